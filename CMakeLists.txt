@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.16)
+project(gltf-lod VERSION 0.1.0 LANGUAGES CXX)
+
+set(GLTFLOD_TOP_LEVEL OFF)
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(GLTFLOD_TOP_LEVEL ON)
+endif()
+
+option(GLTFLOD_BUILD_TESTS "Build the doctest unit tests" ${GLTFLOD_TOP_LEVEL})
+option(GLTFLOD_BUILD_BENCH "Build the benchmarks" ${GLTFLOD_TOP_LEVEL})
+option(GLTFLOD_WERROR "Treat warnings as errors" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(meshoptimizer REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(Threads REQUIRED)
+
+function(gltflod_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow)
+  if(GLTFLOD_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+add_library(gltflod STATIC
+  src/topology.cpp
+  src/simplify.cpp
+  src/metrics.cpp
+  src/mesh_load.cpp
+)
+target_include_directories(gltflod PUBLIC src)
+target_compile_features(gltflod PUBLIC cxx_std_17)
+target_link_libraries(gltflod PUBLIC TinyGLTF::TinyGLTF Threads::Threads)
+gltflod_warnings(gltflod)
+
+add_executable(gltf-lod cli/main.cpp)
+target_link_libraries(gltf-lod PRIVATE gltflod)
+gltflod_warnings(gltf-lod)
+
+# Where the real-model corpus lives; tests and benchmarks skip what is absent.
+set(GLTFLOD_SHARED_MODELS "${CMAKE_CURRENT_SOURCE_DIR}/../shared/models" CACHE PATH "shared model corpus")
+
+if(GLTFLOD_BUILD_TESTS)
+  enable_testing()
+  find_package(doctest REQUIRED)
+  add_executable(gltflod_tests
+    tests/main.cpp
+    tests/test_simplify.cpp
+    tests/test_properties.cpp
+    tests/test_metrics.cpp
+    tests/test_cli.cpp
+  )
+  target_link_libraries(gltflod_tests PRIVATE gltflod doctest::doctest meshoptimizer::meshoptimizer)
+  target_compile_definitions(gltflod_tests PRIVATE
+    GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}"
+    GLTFLOD_CLI_PATH="$<TARGET_FILE:gltf-lod>")
+  gltflod_warnings(gltflod_tests)
+  add_test(NAME gltflod_tests COMMAND gltflod_tests)
+endif()
+
+if(GLTFLOD_BUILD_BENCH)
+  add_executable(gltflod_bench bench/bench_simplify.cpp)
+  target_link_libraries(gltflod_bench PRIVATE gltflod meshoptimizer::meshoptimizer)
+  target_compile_definitions(gltflod_bench PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}")
+  gltflod_warnings(gltflod_bench)
+endif()

@@ -1,0 +1,140 @@
+// gltf-lod: glTF level-of-detail generation with the SESIMP simplifier.
+//
+// Public interface of the library. Everything works on flat arrays: positions are float x3 with a
+// byte stride, triangles are uint32 index triples. The library never prints and never exits; the
+// simplifier core cannot fail (it stops early and reports what it reached), while file-level code
+// throws gltflod::Error with a message that names the file and the glTF object.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace gltflod {
+
+constexpr const char* kVersion = "0.1.0";
+
+struct Error : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Simplifier (src/simplify.cpp, topology in src/topology.cpp)
+// ---------------------------------------------------------------------------------------------
+
+// A value-initialized SimplifyOptions is a safe default.
+struct SimplifyOptions {
+    // Boundary preservation weight of Eq. (8); larger keeps borders and seams tighter.
+    float lambda = 1.0f;
+    // Reject a collapse that turns any surviving face normal by more than this angle (degrees).
+    float foldover_angle_deg = 90.0f;
+    // Never move a border vertex (a vertex on an edge with one face).
+    bool lock_border = false;
+    // Optional: vertex_count bytes; a nonzero entry locks that vertex (and every vertex with the
+    // same position). May be null.
+    const uint8_t* vertex_lock = nullptr;
+    // After a collapse, also refresh the cost of the vertices whose flaps changed (the 2-ring),
+    // not just those whose 1-ring changed. See docs/ARCHITECTURE.md for the measured effect.
+    bool refresh_flaps = false;
+};
+
+struct LodLevel {
+    std::vector<uint32_t> indices;  // triangle list, original vertex ids only
+    uint32_t triangle_count = 0;    // = indices.size() / 3
+    // Geometric error estimate in mesh units: an upper-bound style estimate of the distance from
+    // removed vertices to the simplified surface, accumulated over the collapses so far.
+    float error = 0.0f;
+};
+
+struct SimplifyStats {
+    uint32_t input_triangles = 0;
+    uint32_t degenerate_input = 0;     // input triangles with a repeated position, left out
+    uint32_t duplicate_input = 0;      // input triangles repeating another's vertex set, left out
+    uint32_t nonmanifold_edges = 0;    // edges with more than two faces (their vertices get locked)
+    uint32_t locked_vertices = 0;      // topological vertices that may never move
+    uint32_t collapses = 0;            // half-edge collapses performed
+    uint32_t foldover_rejections = 0;  // candidate collapses refused by the hard fold-over check
+    uint32_t stale_pops = 0;           // heap pops whose stored collapse had become illegal
+    size_t working_bytes = 0;          // peak scratch memory of the simplifier, in bytes
+};
+
+// Simplifies a triangle mesh with SESIMP and returns one level per entry of target_triangles.
+// - indices: index_count uint32 values (a multiple of 3), each < vertex_count.
+// - positions: vertex_count float x3, positions_stride bytes apart (>= 12).
+// - target_triangles: target_count decreasing triangle counts.
+// The whole chain comes from one greedy run: level k is a snapshot of the live faces taken when
+// the face count first reaches target_triangles[k]. When no legal collapse is left, the remaining
+// levels get the mesh as reached (triangle_count then exceeds the target).
+// Degenerate and duplicate input triangles are dropped from every level, including level 0.
+std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count, const float* positions,
+                                    size_t vertex_count, size_t positions_stride,
+                                    const uint32_t* target_triangles, size_t target_count,
+                                    const SimplifyOptions& options = {}, SimplifyStats* stats = nullptr);
+
+// Convenience: one level.
+LodLevel simplify(const uint32_t* indices, size_t index_count, const float* positions, size_t vertex_count,
+                  size_t positions_stride, uint32_t target_triangles, const SimplifyOptions& options = {},
+                  SimplifyStats* stats = nullptr);
+
+// ---------------------------------------------------------------------------------------------
+// Metrics (src/metrics.cpp)
+// ---------------------------------------------------------------------------------------------
+
+// A triangle mesh seen through flat arrays; nothing is owned.
+struct MeshView {
+    const float* positions = nullptr;
+    size_t vertex_count = 0;
+    size_t positions_stride = 12;  // bytes
+    const uint32_t* indices = nullptr;
+    size_t index_count = 0;
+};
+
+struct MetricOptions {
+    // Area-weighted samples per surface: max(min_samples, samples_per_face * face_count).
+    double samples_per_face = 10.0;
+    size_t min_samples = 100000;
+    uint64_t seed = 0x5e51a9u;
+};
+
+// One-sided distances from the samples of surface A to surface B, in mesh units.
+struct OneSidedDistance {
+    double hausdorff = 0;  // max
+    double mean = 0;
+    double rms = 0;
+    double mean_normal_deviation = 0;  // radians, see metrics.cpp for the exact definition
+    size_t samples = 0;
+};
+
+struct SurfaceDeviation {
+    OneSidedDistance forward;   // original -> simplified
+    OneSidedDistance backward;  // simplified -> original
+    double bbox_diagonal = 0;   // of the original, unpadded
+    // Symmetric values: the larger of the two directions (as Metro reports them).
+    double hausdorff = 0, mean = 0, rms = 0;
+    double mean_normal_deviation = 0;  // mean of the two directions, radians
+    // The same as % of bbox_diagonal.
+    double hausdorff_pct = 0, mean_pct = 0, rms_pct = 0;
+};
+
+SurfaceDeviation compareSurfaces(const MeshView& original, const MeshView& simplified,
+                                 const MetricOptions& options = {});
+
+// ---------------------------------------------------------------------------------------------
+// Plain triangle-mesh loading for tests, benchmarks and tools (src/mesh_load.cpp)
+// ---------------------------------------------------------------------------------------------
+
+struct TriangleMesh {
+    std::vector<float> positions;  // x,y,z per vertex
+    std::vector<uint32_t> indices;
+    size_t vertexCount() const { return positions.size() / 3; }
+    MeshView view() const { return {positions.data(), positions.size() / 3, 12, indices.data(), indices.size()}; }
+};
+
+// Loads every TRIANGLES primitive of every mesh of a .glb, .gltf or gzip-compressed .glb.gz file
+// (float positions, any index type or none), concatenated, without node transforms.
+// Throws Error naming the file and the glTF object on bad or unsupported input.
+TriangleMesh loadTriangleMesh(const std::string& path);
+
+}  // namespace gltflod
