@@ -1,1 +1,169 @@
-// placeholder, being written
+// Welding, triangle filtering and corner-table construction for the simplifier.
+// Hash tables are open-addressed with power-of-two sizes and quadratic probing (as meshoptimizer's
+// hashLookup2), so building costs a few flat arrays and no per-vertex containers.
+#include "topology.h"
+
+#include <cassert>
+#include <cstring>
+
+namespace gltflod {
+namespace {
+
+inline uint32_t hashBits(const uint32_t* k, int n) {
+    // MurmurHash2-style mixing of a few 32-bit words.
+    const uint32_t m = 0x5bd1e995;
+    uint32_t h = 0x9747b28c;
+    for (int i = 0; i < n; ++i) {
+        uint32_t w = k[i] * m;
+        w ^= w >> 24;
+        w *= m;
+        h = h * m ^ w;
+    }
+    h ^= h >> 13;
+    h *= m;
+    h ^= h >> 15;
+    return h;
+}
+
+size_t tableSize(size_t count) {
+    size_t size = 1;
+    while (size < count + count / 4 + 1) size *= 2;
+    return size;
+}
+
+inline void positionBits(uint32_t out[3], const float* positions, size_t stride, uint32_t v) {
+    memcpy(out, reinterpret_cast<const char*>(positions) + size_t(v) * stride, 12);
+}
+
+inline void loadPosition(float out[3], const float* positions, size_t stride, uint32_t v) {
+    memcpy(out, reinterpret_cast<const char*>(positions) + size_t(v) * stride, 12);
+}
+
+}  // namespace
+
+void weldPositions(uint32_t* remap, const float* positions, size_t vertex_count, size_t stride) {
+    size_t size = tableSize(vertex_count);
+    std::vector<uint32_t> table(size, kNone);
+    for (size_t i = 0; i < vertex_count; ++i) {
+        uint32_t key[3];
+        positionBits(key, positions, stride, uint32_t(i));
+        size_t bucket = hashBits(key, 3) & (size - 1);
+        for (size_t probe = 0;; ++probe) {
+            uint32_t& slot = table[bucket];
+            if (slot == kNone) {
+                slot = uint32_t(i);
+                remap[i] = uint32_t(i);
+                break;
+            }
+            uint32_t other[3];
+            positionBits(other, positions, stride, slot);
+            if (memcmp(key, other, 12) == 0) {
+                remap[i] = slot;
+                break;
+            }
+            bucket = (bucket + probe + 1) & (size - 1);
+        }
+    }
+}
+
+size_t filterTriangles(std::vector<uint32_t>& corners, const uint32_t* indices, size_t index_count,
+                       const uint32_t* remap, const float* positions, size_t stride, WeldStats& stats,
+                       size_t* scratch_bytes) {
+    size_t face_count = index_count / 3;
+    corners.clear();
+    corners.reserve(face_count * 3);
+    size_t size = tableSize(face_count);
+    std::vector<uint32_t> table(size, kNone);
+    *scratch_bytes = size * sizeof(uint32_t);
+    for (size_t f = 0; f < face_count; ++f) {
+        const uint32_t* w = indices + f * 3;
+        uint32_t v[3] = {remap[w[0]], remap[w[1]], remap[w[2]]};
+        if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) {
+            stats.degenerate++;
+            continue;
+        }
+        float p[3][3];
+        for (int k = 0; k < 3; ++k) loadPosition(p[k], positions, stride, w[k]);
+        float e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
+        float e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
+        float nx = e1[1] * e2[2] - e1[2] * e2[1], ny = e1[2] * e2[0] - e1[0] * e2[2],
+              nz = e1[0] * e2[1] - e1[1] * e2[0];
+        if (nx == 0 && ny == 0 && nz == 0) {
+            stats.degenerate++;
+            continue;
+        }
+        // Duplicates are keyed by the sorted welded vertex set, so a flipped copy counts too.
+        uint32_t key[3] = {v[0], v[1], v[2]};
+        if (key[0] > key[1]) std::swap(key[0], key[1]);
+        if (key[1] > key[2]) std::swap(key[1], key[2]);
+        if (key[0] > key[1]) std::swap(key[0], key[1]);
+        size_t bucket = hashBits(key, 3) & (size - 1);
+        bool duplicate = false;
+        for (size_t probe = 0;; ++probe) {
+            uint32_t slot = table[bucket];
+            if (slot == kNone) {
+                table[bucket] = uint32_t(corners.size() / 3);
+                break;
+            }
+            uint32_t o[3] = {remap[corners[slot * 3]], remap[corners[slot * 3 + 1]], remap[corners[slot * 3 + 2]]};
+            if (o[0] > o[1]) std::swap(o[0], o[1]);
+            if (o[1] > o[2]) std::swap(o[1], o[2]);
+            if (o[0] > o[1]) std::swap(o[0], o[1]);
+            if (o[0] == key[0] && o[1] == key[1] && o[2] == key[2]) {
+                duplicate = true;
+                break;
+            }
+            bucket = (bucket + probe + 1) & (size - 1);
+        }
+        if (duplicate) {
+            stats.duplicate++;
+            continue;
+        }
+        corners.insert(corners.end(), w, w + 3);
+    }
+    return corners.size() / 3;
+}
+
+void buildOpposites(uint32_t* opp, const std::vector<uint32_t>& corners, const uint32_t* remap,
+                    size_t vertex_count, uint8_t* complex, WeldStats& stats, size_t* scratch_bytes) {
+    size_t corner_count = corners.size();
+    // CSR of half-edges by source vertex: the edge facing corner c runs from vertex(nxt(c)) to
+    // vertex(prv(c)).
+    std::vector<uint32_t> offsets(vertex_count + 1, 0);
+    std::vector<uint32_t> edges(corner_count);
+    *scratch_bytes = (offsets.size() + edges.size()) * sizeof(uint32_t);
+    auto vert = [&](uint32_t c) { return remap[corners[c]]; };
+    for (uint32_t c = 0; c < corner_count; ++c) offsets[vert(nxt(c)) + 1]++;
+    for (size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
+    {
+        std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
+        for (uint32_t c = 0; c < corner_count; ++c) edges[fill[vert(nxt(c))]++] = c;
+    }
+    for (uint32_t c = 0; c < corner_count; ++c) {
+        uint32_t a = vert(nxt(c)), b = vert(prv(c));
+        uint32_t twin = kNone, twins = 0, same = 0;
+        for (uint32_t i = offsets[b]; i < offsets[b + 1]; ++i)
+            if (vert(prv(edges[i])) == a) {
+                twin = edges[i];
+                twins++;
+            }
+        for (uint32_t i = offsets[a]; i < offsets[a + 1]; ++i)
+            if (vert(prv(edges[i])) == b) same++;
+        if (same == 1 && twins <= 1) {
+            opp[c] = twin;
+        } else {
+            // More than two faces, or two faces with opposite winding: lock both ends.
+            opp[c] = kNone;
+            complex[a] = complex[b] = 1;
+            if (a < b || twins == 0) stats.nonmanifold_edges++;
+        }
+    }
+    // A pairing must be mutual; with twins > 1 seen from one side only, drop it on both.
+    for (uint32_t c = 0; c < corner_count; ++c)
+        if (opp[c] != kNone && opp[opp[c]] != c) {
+            complex[vert(nxt(c))] = complex[vert(prv(c))] = 1;
+            opp[c] = kNone;
+        }
+}
+
+}  // namespace gltflod
