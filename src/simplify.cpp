@@ -20,6 +20,9 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace gltflod {
 namespace {
@@ -62,13 +65,6 @@ float pointTriangleDistance(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
     return length(p - (a + ab * (vb * denom) + ac * (vc * denom)));
 }
 
-struct FanItem {
-    uint32_t a, b;  // the face's other vertices: next and prev
-    uint32_t wedge;  // the face's wedge at the fan's centre
-    float area;
-    Vec3 pa, pb, n;
-};
-
 struct Candidate {
     float cost;  // C + C_b, the part that depends on the target
     uint32_t target;
@@ -90,7 +86,9 @@ private:
     float cos_foldover_;
 
     // Per face (corner = 3 * face + k).
-    std::vector<uint32_t> corners_;  // wedge (original vertex id); kNone for dead faces
+    std::vector<uint32_t> verts_;    // welded vertex of each corner; kNone for dead faces
+    std::vector<uint32_t> wedges_;   // original vertex id of each corner, kept only when a seam
+                                     // makes some differ from verts_ (one indirection less)
     std::vector<uint32_t> opp_;      // corner across the edge facing this corner
     std::vector<float> normals_;     // unit normal xyz and area, 4 per face
 
@@ -100,7 +98,13 @@ private:
     std::vector<uint8_t> kind_;
     std::vector<float> cost_;
     std::vector<uint32_t> target_;
-    std::vector<uint32_t> heap_;
+    // Heap entries carry their key, so sifting reads one array. A key may be lower than the
+    // vertex's current cost (increases are applied lazily when the vertex reaches the top).
+    struct HeapEntry {
+        float key;
+        uint32_t v;
+    };
+    std::vector<HeapEntry> heap_;
     std::vector<uint32_t> heap_pos_;
     std::vector<uint32_t> stamp_;
     std::vector<float> error_;  // accumulated distance bound around a surviving vertex
@@ -109,30 +113,35 @@ private:
     size_t live_faces_ = 0;
 
     // Small scratch arrays, reused: never one container per vertex.
-    std::vector<uint32_t> fan_, fan_t_, ring_;
+    std::vector<uint32_t> fan_, ring_;
     std::vector<Candidate> candidates_;
-    std::vector<FanItem> items_;
+    std::vector<uint32_t> fan_a_, fan_b_;
+    std::vector<float> soa_;
+    size_t stride4_ = 0;
 
     Vec3 pos(uint32_t wedge) const {
         Vec3 p;
         memcpy(&p, reinterpret_cast<const char*>(positions_) + size_t(wedge) * stride_, 12);
         return p;
     }
-    uint32_t vert(uint32_t c) const { return remap_[corners_[c]]; }
-    bool alive(uint32_t face) const { return corners_[face * 3] != kNone; }
+    uint32_t vert(uint32_t c) const { return verts_[c]; }
+    uint32_t wedge(uint32_t c) const { return wedges_.empty() ? verts_[c] : wedges_[c]; }
+    bool alive(uint32_t face) const { return verts_[face * 3] != kNone; }
     Vec3 normal(uint32_t face) const { return {normals_[face * 4], normals_[face * 4 + 1], normals_[face * 4 + 2]}; }
     float area(uint32_t face) const { return normals_[face * 4 + 3]; }
 
     void updateNormal(uint32_t face);
-    bool gatherFan(uint32_t v, std::vector<uint32_t>& fan) const;
+    bool gatherFan(uint32_t v);
     void classify(const std::vector<uint8_t>& complex, const std::vector<uint32_t>& incident);
     void evaluate(uint32_t v);
-    bool topologyAllows(uint32_t t, const std::vector<uint32_t>& fan);
+    bool topologyAllows(uint32_t t);
+    bool keepsFacesValid(uint32_t t) const;
+    float surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const;
     void collapse(uint32_t s, uint32_t t);
     void snapshot(LodLevel& level) const;
 
-    bool heapLess(uint32_t a, uint32_t b) const {
-        return cost_[a] < cost_[b] || (cost_[a] == cost_[b] && a < b);
+    static bool heapLess(const HeapEntry& a, const HeapEntry& b) {
+        return a.key < b.key || (a.key == b.key && a.v < b.v);
     }
     void heapSiftUp(uint32_t i);
     void heapSiftDown(uint32_t i);
@@ -160,16 +169,25 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     }
     WeldStats weld;
     size_t filter_scratch = 0, opp_scratch = 0;
-    size_t face_count = filterTriangles(corners_, indices, index_count, remap_.data(), positions, stride, weld,
+    std::vector<uint32_t> wedges;
+    size_t face_count = filterTriangles(wedges, indices, index_count, remap_.data(), positions, stride, weld,
                                         &filter_scratch);
+    verts_.resize(wedges.size());
+    bool seams = false;
+    for (size_t c = 0; c < wedges.size(); ++c) {
+        verts_[c] = remap_[wedges[c]];
+        seams |= verts_[c] != wedges[c];
+    }
     std::vector<uint8_t> complex(vertex_count, 0);
-    opp_.resize(corners_.size());
-    buildOpposites(opp_.data(), corners_, remap_.data(), vertex_count, complex.data(), weld, &opp_scratch);
+    opp_.resize(verts_.size());
+    buildOpposites(opp_.data(), verts_, vertex_count, complex.data(), weld, &opp_scratch);
     stats_.degenerate_input = weld.degenerate;
     stats_.duplicate_input = weld.duplicate;
     stats_.nonmanifold_edges = weld.nonmanifold_edges;
-    size_t build_peak = remap_.size() * 4 + std::max(weld_table, corners_.capacity() * 4 + filter_scratch) +
-                        opp_.size() * 4 + complex.size() + opp_scratch;
+    size_t build_peak = remap_.size() * 4 + std::max(weld_table, wedges.capacity() * 4 + filter_scratch) +
+                        verts_.size() * 4 + opp_.size() * 4 + complex.size() + opp_scratch;
+    if (seams) wedges_ = std::move(wedges);
+    wedges = std::vector<uint32_t>();
 
     normals_.resize(face_count * 4);
     for (uint32_t f = 0; f < face_count; ++f) updateNormal(f);
@@ -177,7 +195,7 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
 
     head_.assign(vertex_count, kNone);
     stamp_.assign(vertex_count, 0);  // used as the incidence counter during classification
-    for (uint32_t c = 0; c < corners_.size(); ++c) {
+    for (uint32_t c = 0; c < verts_.size(); ++c) {
         uint32_t v = vert(c);
         if (head_[v] == kNone) head_[v] = c;
         stamp_[v]++;
@@ -186,6 +204,7 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     classify(complex, stamp_);
     std::fill(stamp_.begin(), stamp_.end(), 0);
     complex = std::vector<uint8_t>();
+    remap_ = std::vector<uint32_t>();  // classification was its last use
 
     cost_.assign(vertex_count, kInf);
     target_.assign(vertex_count, kNone);
@@ -194,14 +213,15 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     heap_.reserve(vertex_count);
     heap_.clear();
 
-    size_t run_bytes = remap_.size() * 4 + corners_.capacity() * 4 + opp_.size() * 4 + normals_.size() * 4 +
+    size_t run_bytes = verts_.capacity() * 4 + wedges_.capacity() * 4 + opp_.size() * 4 + normals_.size() * 4 +
                        head_.size() * 4 + kind_.size() + cost_.size() * 4 + target_.size() * 4 +
-                       heap_.capacity() * 4 + heap_pos_.size() * 4 + stamp_.size() * 4 + error_.size() * 4;
+                       heap_.capacity() * sizeof(HeapEntry) + heap_pos_.size() * 4 + stamp_.size() * 4 +
+                       error_.size() * 4;
     stats_.working_bytes = std::max(build_peak, run_bytes);
 }
 
 void Simplifier::updateNormal(uint32_t f) {
-    Vec3 p0 = pos(corners_[f * 3]), p1 = pos(corners_[f * 3 + 1]), p2 = pos(corners_[f * 3 + 2]);
+    Vec3 p0 = pos(verts_[f * 3]), p1 = pos(verts_[f * 3 + 1]), p2 = pos(verts_[f * 3 + 2]);
     Vec3 n = cross(p1 - p0, p2 - p0);
     float len = length(n);
     Vec3 u = len > 0 ? n * (1.0f / len) : Vec3{0, 0, 0};
@@ -212,45 +232,55 @@ void Simplifier::updateNormal(uint32_t f) {
     out[3] = 0.5f * len;
 }
 
-// Collects the corners around v in fan order. For an open fan, fan[0]'s edge (v, next) and the
-// last corner's edge (prev, v) are the two border edges. Returns true for a closed fan.
-bool Simplifier::gatherFan(uint32_t v, std::vector<uint32_t>& fan) const {
-    fan.clear();
+// Collects the corners around v in fan order into fan_, with each corner's next and prev vertex
+// in fan_a_ / fan_b_. For an open fan, the first corner's edge (v, next) and the last corner's
+// edge (prev, v) are the two border edges. Returns true for a closed fan.
+bool Simplifier::gatherFan(uint32_t v) {
+    fan_.clear();
+    fan_a_.clear();
+    fan_b_.clear();
     uint32_t start = head_[v];
     if (start == kNone) return false;
     // Walk forward across (prev, v); a closed fan ends back at the start after one turn.
     uint32_t c = start;
-    for (size_t guard = 0; guard < corners_.size(); ++guard) {
-        fan.push_back(c);
-        uint32_t o = opp_[nxt(c)];
+    for (size_t guard = 0; guard < verts_.size(); ++guard) {
+        uint32_t n = nxt(c), p = prv(c);
+        fan_.push_back(c);
+        fan_a_.push_back(verts_[n]);
+        fan_b_.push_back(verts_[p]);
+        uint32_t o = opp_[n];
         if (o == kNone) break;
         c = nxt(o);
         if (c == start) return true;
     }
     // Open fan: collect the faces behind the start too, then put them first.
-    size_t forward = fan.size();
+    size_t forward = fan_.size();
     c = start;
-    for (size_t guard = 0; guard < corners_.size(); ++guard) {
+    for (size_t guard = 0; guard < verts_.size(); ++guard) {
         uint32_t o = opp_[prv(c)];
         if (o == kNone) break;
         c = prv(o);
-        fan.push_back(c);
+        fan_.push_back(c);
+        fan_a_.push_back(verts_[nxt(c)]);
+        fan_b_.push_back(verts_[prv(c)]);
     }
-    std::reverse(fan.begin() + forward, fan.end());
-    std::rotate(fan.begin(), fan.begin() + forward, fan.end());
+    for (std::vector<uint32_t>* arr : {&fan_, &fan_a_, &fan_b_}) {
+        std::reverse(arr->begin() + forward, arr->end());
+        std::rotate(arr->begin(), arr->begin() + forward, arr->end());
+    }
     return false;
 }
 
 void Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector<uint32_t>& incident) {
     uint32_t locked = 0;
     for (uint32_t v = 0; v < vertex_count_; ++v) {
-        if (remap_[v] != v || head_[v] == kNone) continue;
+        if (head_[v] == kNone) continue;  // not a welded representative, or unused
         if (complex[v]) {
             kind_[v] = kComplex;
             locked++;
             continue;
         }
-        bool closed = gatherFan(v, fan_);
+        bool closed = gatherFan(v);
         if (fan_.size() != incident[v]) {  // several fans meet here: a bowtie vertex
             kind_[v] = kComplex;
             locked++;
@@ -259,7 +289,7 @@ void Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector
         uint32_t seams = 0;
         for (uint32_t c : fan_) {
             uint32_t o = opp_[prv(c)];  // across edge (v, next)
-            if (o != kNone && (corners_[c] != corners_[prv(o)] || corners_[nxt(c)] != corners_[nxt(o)])) seams++;
+            if (o != kNone && (wedge(c) != wedge(prv(o)) || wedge(nxt(c)) != wedge(nxt(o)))) seams++;
         }
         uint8_t k;
         if (seams == 0)
@@ -272,76 +302,179 @@ void Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector
         for (uint32_t v = 0; v < vertex_count_; ++v)
             if (options_.vertex_lock[v] && kind_[remap_[v]] != kComplex) kind_[remap_[v]] = kLocked;
     for (uint32_t v = 0; v < vertex_count_; ++v)
-        if (remap_[v] == v && head_[v] != kNone && kind_[v] == kLocked) locked++;
+        if (head_[v] != kNone && kind_[v] == kLocked) locked++;
     stats_.locked_vertices = locked;
 }
 
-// Link condition, duplicate faces and the wedge map of collapsing s onto t.
-bool Simplifier::topologyAllows(uint32_t t, const std::vector<uint32_t>& fan) {
+// Link condition, duplicate faces and the wedge map of collapsing the centre of fan_ onto t.
+bool Simplifier::topologyAllows(uint32_t t) {
     if (kind_[t] == kComplex) return false;
+    size_t k = fan_.size();
     stamp_id_ += 2;
     uint32_t mark = stamp_id_, counted = stamp_id_ + 1;
     uint32_t removed = 0;
     uint32_t map_from[2] = {kNone, kNone}, map_to[2] = {kNone, kNone};
-    for (uint32_t c : fan) {
-        uint32_t a = vert(nxt(c)), b = vert(prv(c));
+    for (size_t i = 0; i < k; ++i) {
+        uint32_t a = fan_a_[i], b = fan_b_[i];
         stamp_[a] = mark;
         stamp_[b] = mark;
         if (a == t || b == t) {
-            uint32_t ct = a == t ? nxt(c) : prv(c);
+            uint32_t c = fan_[i];
             if (removed == 2) return false;
-            map_from[removed] = corners_[c];
-            map_to[removed] = corners_[ct];
+            map_from[removed] = wedge(c);
+            map_to[removed] = wedge(a == t ? nxt(c) : prv(c));
             removed++;
         }
     }
     // The wedge map must be a function and injective, or a seam would open or merge.
     if (removed == 2 && (map_from[0] == map_from[1]) != (map_to[0] == map_to[1])) return false;
-    for (uint32_t c : fan) {
-        uint32_t w = corners_[c];
-        if (w != map_from[0] && w != map_from[1]) return false;
-    }
-    // Common neighbours of s and t must be exactly the far vertices of the removed faces.
-    gatherFan(t, fan_t_);
+    if (!wedges_.empty())
+        for (uint32_t c : fan_) {
+            uint32_t w = wedges_[c];
+            if (w != map_from[0] && w != map_from[1]) return false;
+        }
+    // Common neighbours of s and t must be exactly the far vertices of the removed faces. In a
+    // manifold fan every neighbour is the next vertex of one corner, plus the last prev vertex
+    // when the fan is open.
     uint32_t common = 0;
-    for (uint32_t c : fan_t_) {
-        uint32_t a = vert(nxt(c)), b = vert(prv(c));
-        if (stamp_[a] == mark) stamp_[a] = counted, common++;
-        if (stamp_[b] == mark) stamp_[b] = counted, common++;
+    auto count = [&](uint32_t v) {
+        if (stamp_[v] == mark) stamp_[v] = counted, common++;
+    };
+    uint32_t start = head_[t], c = start;
+    bool open = false;
+    for (size_t guard = 0; guard < verts_.size(); ++guard) {
+        count(vert(nxt(c)));
+        uint32_t o = opp_[nxt(c)];
+        if (o == kNone) {
+            count(vert(prv(c)));
+            open = true;
+            break;
+        }
+        c = nxt(o);
+        if (c == start) break;
+    }
+    if (open) {
+        c = start;
+        for (size_t guard = 0; guard < verts_.size(); ++guard) {
+            uint32_t o = opp_[prv(c)];
+            if (o == kNone) break;
+            c = prv(o);
+            count(vert(nxt(c)));
+        }
     }
     if (common != removed) return false;
     // A surviving face whose two other vertices are both common would duplicate a face of t.
-    for (uint32_t c : fan) {
-        uint32_t a = vert(nxt(c)), b = vert(prv(c));
+    for (size_t i = 0; i < k; ++i) {
+        uint32_t a = fan_a_[i], b = fan_b_[i];
         if (a == t || b == t) continue;
         if (stamp_[a] == counted && stamp_[b] == counted) return false;
     }
     return true;
 }
 
+// True when moving the centre of fan_ to t leaves every surviving face with a usable area.
+bool Simplifier::keepsFacesValid(uint32_t t) const {
+    Vec3 pt = pos(t);
+    for (size_t i = 0; i < fan_.size(); ++i) {
+        if (fan_a_[i] == t || fan_b_[i] == t) continue;
+        Vec3 ea = pos(fan_a_[i]) - pt, eb = pos(fan_b_[i]) - pt;
+        Vec3 nc = cross(ea, eb);
+        // sin of the angle at t below 1e-6: too thin to keep a meaningful normal.
+        if (!(dot(nc, nc) > 1e-12f * dot(ea, ea) * dot(eb, eb))) return false;
+    }
+    return true;
+}
+
+// Sum of |n_c| - n_c . n^_p over the faces of the cached fan that survive moving its centre to pt
+// (Eqs. 3-4). Sets *folds when a surviving face would turn by more than the fold-over angle or
+// lose its area. Faces that contain t die with the collapse and count nothing.
+float Simplifier::surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const {
+    size_t kp = stride4_;
+    const float *ax = &soa_[0], *ay = ax + kp, *az = ay + kp, *bx = az + kp, *by = bx + kp, *bz = by + kp;
+    const float *nx = bz + kp, *ny = nx + kp, *nz = ny + kp;
+    const uint32_t* fa = fan_a_.data();
+    const uint32_t* fb = fan_b_.data();
+#if defined(__SSE2__)
+    // Four faces per step; padded entries have fa == kNone and are masked out.
+    (void)k;
+    __m128 px = _mm_set1_ps(pt.x), py = _mm_set1_ps(pt.y), pz = _mm_set1_ps(pt.z);
+    __m128 cosf = _mm_set1_ps(cos_foldover_), zero = _mm_setzero_ps();
+    __m128i tt = _mm_set1_epi32(int(t)), none = _mm_set1_epi32(-1);
+    __m128 sum = zero, bad = zero;
+    for (size_t i = 0; i < kp; i += 4) {
+        __m128i ia = _mm_loadu_si128(reinterpret_cast<const __m128i*>(fa + i));
+        __m128i ib = _mm_loadu_si128(reinterpret_cast<const __m128i*>(fb + i));
+        __m128i dead = _mm_or_si128(_mm_or_si128(_mm_cmpeq_epi32(ia, tt), _mm_cmpeq_epi32(ib, tt)),
+                                    _mm_cmpeq_epi32(ia, none));
+        __m128 live = _mm_castsi128_ps(_mm_xor_si128(dead, none));
+        __m128 eax = _mm_sub_ps(_mm_loadu_ps(ax + i), px), eay = _mm_sub_ps(_mm_loadu_ps(ay + i), py),
+               eaz = _mm_sub_ps(_mm_loadu_ps(az + i), pz);
+        __m128 ebx = _mm_sub_ps(_mm_loadu_ps(bx + i), px), eby = _mm_sub_ps(_mm_loadu_ps(by + i), py),
+               ebz = _mm_sub_ps(_mm_loadu_ps(bz + i), pz);
+        __m128 cx = _mm_sub_ps(_mm_mul_ps(eay, ebz), _mm_mul_ps(eaz, eby));
+        __m128 cy = _mm_sub_ps(_mm_mul_ps(eaz, ebx), _mm_mul_ps(eax, ebz));
+        __m128 cz = _mm_sub_ps(_mm_mul_ps(eax, eby), _mm_mul_ps(eay, ebx));
+        __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(cx, cx), _mm_mul_ps(cy, cy)), _mm_mul_ps(cz, cz)));
+        __m128 d = _mm_add_ps(_mm_add_ps(_mm_mul_ps(cx, _mm_loadu_ps(nx + i)), _mm_mul_ps(cy, _mm_loadu_ps(ny + i))),
+                              _mm_mul_ps(cz, _mm_loadu_ps(nz + i)));
+        sum = _mm_add_ps(sum, _mm_and_ps(live, _mm_sub_ps(len, d)));
+        __m128 fold = _mm_or_ps(_mm_cmplt_ps(_mm_sub_ps(d, _mm_mul_ps(cosf, len)), zero), _mm_cmple_ps(len, zero));
+        bad = _mm_or_ps(bad, _mm_and_ps(live, fold));
+    }
+    *folds = _mm_movemask_ps(bad) != 0;
+    alignas(16) float lanes[4];
+    _mm_store_ps(lanes, sum);
+    return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+#else
+    float cost = 0;
+    bool fold = false;
+    for (size_t i = 0; i < k; ++i) {
+        if (fa[i] == t || fb[i] == t) continue;
+        float eax = ax[i] - pt.x, eay = ay[i] - pt.y, eaz = az[i] - pt.z;
+        float ebx = bx[i] - pt.x, eby = by[i] - pt.y, ebz = bz[i] - pt.z;
+        float cx = eay * ebz - eaz * eby, cy = eaz * ebx - eax * ebz, cz = eax * eby - eay * ebx;
+        float len = std::sqrt(cx * cx + cy * cy + cz * cz);
+        float d = cx * nx[i] + cy * ny[i] + cz * nz[i];
+        fold |= !(len > 0) || d - cos_foldover_ * len < 0;
+        cost += len - d;
+    }
+    *folds = fold;
+    return cost;
+#endif
+}
+
 void Simplifier::evaluate(uint32_t s) {
     cost_[s] = kInf;
     target_[s] = kNone;
     if (kind_[s] >= kLocked || head_[s] == kNone) return heapRemove(s);
-    gatherFan(s, fan_);
+    gatherFan(s);
+    size_t k = fan_.size();
 
-    // Cache the fan's vertices, positions and normals once: every candidate reads them.
-    items_.resize(fan_.size());
+    // Cache the fan's positions and normals as flat arrays, padded to a multiple of 4 with
+    // entries that never count: every candidate reads them all, 4 faces at a time.
+    size_t kp = (k + 3) & ~size_t(3);
+    stride4_ = kp;
+    soa_.resize(kp * 10);
+    fan_a_.resize(kp);
+    fan_b_.resize(kp);
+    for (size_t i = k; i < kp; ++i) {
+        fan_a_[i] = fan_b_[i] = kNone;
+        for (size_t f = 0; f < 9; ++f) soa_[f * kp + i] = 0.0f;
+    }
+    float *ax = &soa_[0], *ay = ax + kp, *az = ay + kp, *bx = az + kp, *by = bx + kp, *bz = by + kp;
+    float *nx = bz + kp, *ny = nx + kp, *nz = ny + kp, *ar = nz + kp;
     float kappa = 0;
-    for (size_t i = 0; i < fan_.size(); ++i) {
+    for (size_t i = 0; i < k; ++i) {
         uint32_t c = fan_[i], f = c / 3;
-        FanItem& it = items_[i];
-        it.a = vert(nxt(c));
-        it.b = vert(prv(c));
-        it.pa = pos(it.a);
-        it.pb = pos(it.b);
-        it.n = normal(f);
-        it.area = area(f);
-        it.wedge = corners_[c];
+        Vec3 pa = pos(fan_a_[i]), pb = pos(fan_b_[i]), n = normal(f);
+        ax[i] = pa.x, ay[i] = pa.y, az[i] = pa.z;
+        bx[i] = pb.x, by[i] = pb.y, bz[i] = pb.z;
+        nx[i] = n.x, ny[i] = n.y, nz[i] = n.z;
+        ar[i] = area(f);
         // kappa(s), Eq. (5): spokes weigh 2, link edges (face to flap) weigh 1.
         uint32_t spoke = opp_[nxt(c)], flap = opp_[c];
-        if (spoke != kNone) kappa += 2.0f * 2.0f * it.area * area(spoke / 3) * (1.0f - dot(it.n, normal(spoke / 3)));
-        if (flap != kNone) kappa += 2.0f * it.area * area(flap / 3) * (1.0f - dot(it.n, normal(flap / 3)));
+        if (spoke != kNone) kappa += 2.0f * 2.0f * ar[i] * area(spoke / 3) * (1.0f - dot(n, normal(spoke / 3)));
+        if (flap != kNone) kappa += 2.0f * ar[i] * area(flap / 3) * (1.0f - dot(n, normal(flap / 3)));
     }
 
     // Candidate targets: any neighbour for interior vertices; the two border or seam neighbours
@@ -349,16 +482,17 @@ void Simplifier::evaluate(uint32_t s) {
     candidates_.clear();
     uint32_t line[2] = {kNone, kNone};  // border or seam neighbours
     if (kind_[s] == kManifold) {
-        for (const FanItem& it : items_) candidates_.push_back({0, it.a});
+        candidates_.resize(k);
+        for (size_t i = 0; i < k; ++i) candidates_[i] = {0, fan_a_[i]};
     } else if (kind_[s] == kBorder) {
-        line[0] = items_.front().a;
-        line[1] = items_.back().b;
+        line[0] = fan_a_.front();
+        line[1] = fan_b_[k - 1];
     } else {
         uint32_t n = 0;
-        for (uint32_t c : fan_) {
-            uint32_t o = opp_[prv(c)];
-            if (corners_[c] != corners_[prv(o)] || corners_[nxt(c)] != corners_[nxt(o)]) {
-                if (n < 2) line[n] = vert(nxt(c));
+        for (size_t i = 0; i < k; ++i) {
+            uint32_t c = fan_[i], o = opp_[prv(c)];
+            if (wedge(c) != wedge(prv(o)) || wedge(nxt(c)) != wedge(nxt(o))) {
+                if (n < 2) line[n] = fan_a_[i];
                 n++;
             }
         }
@@ -377,28 +511,17 @@ void Simplifier::evaluate(uint32_t s) {
         candidates_.push_back({0, line[1]});
     }
 
-    // C(s, t) over the surviving faces, Eqs. (3)-(4), with the hard degenerate and fold-over tests.
+    // C(s, t) over the surviving faces, Eqs. (3)-(4), and the hard fold-over test.
+    const uint32_t* fa = fan_a_.data();
+    const uint32_t* fb = fan_b_.data();
     for (Candidate& cand : candidates_) {
         uint32_t t = cand.target;
         Vec3 pt = pos(t);
-        float cost = 0;
-        for (const FanItem& it : items_) {
-            if (it.a == t || it.b == t) continue;
-            Vec3 ea = it.pa - pt, eb = it.pb - pt;
-            Vec3 nc = cross(ea, eb);
-            float len2 = dot(nc, nc);
-            if (!(len2 > 1e-12f * dot(ea, ea) * dot(eb, eb))) {
-                cost = kInf;
-                break;
-            }
-            float len = std::sqrt(len2);
-            float d = dot(nc, it.n);
-            if (d < cos_foldover_ * len) {
-                stats_.foldover_rejections++;
-                cost = kInf;
-                break;
-            }
-            cost += len - d;
+        bool folds = false;
+        float cost = surviveCost(pt, t, k, &folds);
+        if (folds) {
+            stats_.foldover_rejections++;
+            cost = kInf;
         }
         if (cost != kInf && kind_[s] != kManifold) {
             // Eq. (7): C_b = A_fr (D1 + D2), per side of a seam. f_b is the face on (s, t) that
@@ -406,11 +529,12 @@ void Simplifier::evaluate(uint32_t s) {
             uint32_t r = t == line[0] ? line[1] : line[0];
             Vec3 pr = pos(r);
             float d2 = 1.0f - dot(normalize(ps - pr), normalize(pt - pr));
-            for (const FanItem& fb : items_) {
-                if (fb.a != t && fb.b != t) continue;
-                for (const FanItem& fr : items_) {
-                    if (fr.wedge != fb.wedge || (fr.a != r && fr.b != r)) continue;
-                    cost += fr.area * ((1.0f - dot(fr.n, fb.n)) + d2);
+            for (size_t ib = 0; ib < k; ++ib) {
+                if (fa[ib] != t && fb[ib] != t) continue;
+                for (size_t ir = 0; ir < k; ++ir) {
+                    if (wedge(fan_[ir]) != wedge(fan_[ib]) || (fa[ir] != r && fb[ir] != r)) continue;
+                    float d1 = 1.0f - (nx[ir] * nx[ib] + ny[ir] * ny[ib] + nz[ir] * nz[ib]);
+                    cost += ar[ir] * (d1 + d2);
                 }
             }
         }
@@ -424,7 +548,7 @@ void Simplifier::evaluate(uint32_t s) {
                 (!best || cand.cost < best->cost || (cand.cost == best->cost && cand.target < best->target)))
                 best = &cand;
         if (!best) return heapRemove(s);
-        if (topologyAllows(best->target, fan_)) {
+        if (keepsFacesValid(best->target) && topologyAllows(best->target)) {
             cost_[s] = (kappa + kappa_b) * best->cost;
             target_[s] = best->target;
             return heapUpdate(s);
@@ -433,8 +557,8 @@ void Simplifier::evaluate(uint32_t s) {
     }
 }
 
+// Collapses s onto t; fan_ must hold the fan of s.
 void Simplifier::collapse(uint32_t s, uint32_t t) {
-    gatherFan(s, fan_);
     ring_.clear();
     uint32_t map_from[2] = {kNone, kNone}, map_to[2] = {kNone, kNone};
     uint32_t removed_faces[2], removed = 0;
@@ -445,8 +569,8 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
         ring_.push_back(a);
         if (a != t && b != t) continue;
         uint32_t ct = a == t ? nxt(c) : prv(c);
-        map_from[removed] = corners_[c];
-        map_to[removed] = corners_[ct];
+        map_from[removed] = wedge(c);
+        map_to[removed] = wedge(ct);
         removed_faces[removed] = c / 3;
         // The dead face's outer edges (t, x) and (x, s) fold onto each other: glue their faces.
         uint32_t o_tx = opp_[c], o_xs = opp_[ct];
@@ -459,7 +583,7 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
     if (kind_[s] == kBorder) ring_.push_back(vert(prv(fan_.back())));
     for (uint32_t i = 0; i < removed; ++i) {
         uint32_t f = removed_faces[i];
-        corners_[f * 3] = corners_[f * 3 + 1] = corners_[f * 3 + 2] = kNone;
+        verts_[f * 3] = verts_[f * 3 + 1] = verts_[f * 3 + 2] = kNone;
         opp_[f * 3] = opp_[f * 3 + 1] = opp_[f * 3 + 2] = kNone;
     }
     live_faces_ -= removed;
@@ -471,10 +595,11 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
     for (uint32_t c : fan_) {
         uint32_t f = c / 3;
         if (!alive(f)) continue;
-        corners_[c] = corners_[c] == map_from[0] ? map_to[0] : map_to[1];
+        verts_[c] = t;
+        if (!wedges_.empty()) wedges_[c] = wedges_[c] == map_from[0] ? map_to[0] : map_to[1];
         updateNormal(f);
-        dist = std::min(dist, pointTriangleDistance(ps, pos(corners_[f * 3]), pos(corners_[f * 3 + 1]),
-                                                    pos(corners_[f * 3 + 2])));
+        dist = std::min(dist, pointTriangleDistance(ps, pos(verts_[f * 3]), pos(verts_[f * 3 + 1]),
+                                                    pos(verts_[f * 3 + 2])));
         any = c;
     }
     if (any == kNone) dist = 0;
@@ -509,8 +634,9 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
 void Simplifier::snapshot(LodLevel& level) const {
     level.indices.clear();
     level.indices.reserve(live_faces_ * 3);
-    for (size_t f = 0; f < corners_.size() / 3; ++f)
-        if (alive(uint32_t(f))) level.indices.insert(level.indices.end(), &corners_[f * 3], &corners_[f * 3] + 3);
+    for (size_t f = 0; f < verts_.size() / 3; ++f)
+        if (alive(uint32_t(f)))
+            for (uint32_t k = 0; k < 3; ++k) level.indices.push_back(wedge(uint32_t(f * 3 + k)));
     level.triangle_count = uint32_t(level.indices.size() / 3);
     level.error = max_error_;
 }
@@ -526,22 +652,28 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
 
     // Initial costs; each evaluation inserts its vertex into the heap.
     for (uint32_t v = 0; v < vertex_count_; ++v) {
-        if (remap_[v] != v || kind_[v] >= kLocked || head_[v] == kNone) continue;
+        if (kind_[v] >= kLocked || head_[v] == kNone) continue;
         evaluate(v);
     }
 
     std::vector<uint32_t>& ring = ring_;
     std::vector<uint32_t> refresh;
     while (next < target_count && !heap_.empty()) {
-        uint32_t s = heap_[0];
-        // Lazily re-check the top: its flaps or its targets' links may have changed since it was
-        // costed. Only a vertex that is still on top with a fresh cost collapses.
-        evaluate(s);
-        if (target_[s] == kNone || heap_[0] != s) {
-            stats_.stale_pops++;
+        uint32_t s = heap_[0].v;
+        if (heap_[0].key < cost_[s]) {  // a lazily raised cost: re-sift and look again
+            heap_[0].key = cost_[s];
+            heapSiftDown(0);
             continue;
         }
         uint32_t t = target_[s];
+        // The fan of s and the positions are as when s was costed (any change re-costs s), but
+        // the link of t may have changed since: re-check the topology before collapsing.
+        gatherFan(s);
+        if (!topologyAllows(t)) {
+            stats_.stale_pops++;
+            evaluate(s);
+            continue;
+        }
         heapRemove(s);
         collapse(s, t);
         cost_[s] = kInf;
@@ -555,9 +687,8 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
             for (uint32_t v : refresh) stamp_[v] = stamp_id_;
             size_t n = refresh.size();
             for (size_t i = 0; i < n; ++i) {
-                gatherFan(refresh[i], fan_t_);
-                for (uint32_t c : fan_t_) {
-                    uint32_t a = vert(nxt(c));
+                gatherFan(refresh[i]);
+                for (uint32_t a : fan_a_) {
                     if (stamp_[a] != stamp_id_) stamp_[a] = stamp_id_, refresh.push_back(a);
                 }
             }
@@ -573,43 +704,45 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
 }
 
 void Simplifier::heapSiftUp(uint32_t i) {
-    uint32_t v = heap_[i];
+    HeapEntry e = heap_[i];
     while (i > 0) {
         uint32_t parent = (i - 1) / 2;
-        if (!heapLess(v, heap_[parent])) break;
+        if (!heapLess(e, heap_[parent])) break;
         heap_[i] = heap_[parent];
-        heap_pos_[heap_[i]] = i;
+        heap_pos_[heap_[i].v] = i;
         i = parent;
     }
-    heap_[i] = v;
-    heap_pos_[v] = i;
+    heap_[i] = e;
+    heap_pos_[e.v] = i;
 }
 
 void Simplifier::heapSiftDown(uint32_t i) {
-    uint32_t v = heap_[i];
+    HeapEntry e = heap_[i];
     uint32_t n = uint32_t(heap_.size());
     for (;;) {
         uint32_t child = 2 * i + 1;
         if (child >= n) break;
         if (child + 1 < n && heapLess(heap_[child + 1], heap_[child])) child++;
-        if (!heapLess(heap_[child], v)) break;
+        if (!heapLess(heap_[child], e)) break;
         heap_[i] = heap_[child];
-        heap_pos_[heap_[i]] = i;
+        heap_pos_[heap_[i].v] = i;
         i = child;
     }
-    heap_[i] = v;
-    heap_pos_[v] = i;
+    heap_[i] = e;
+    heap_pos_[e.v] = i;
 }
 
+// Inserts v or lowers its key to cost_[v]. A higher cost leaves the key as it is: the pop
+// notices and re-sifts, which saves most of the sifting since costs mostly grow.
 void Simplifier::heapUpdate(uint32_t v) {
-    if (heap_pos_[v] == kNone) {
+    uint32_t i = heap_pos_[v];
+    if (i == kNone) {
         heap_pos_[v] = uint32_t(heap_.size());
-        heap_.push_back(v);
+        heap_.push_back({cost_[v], v});
         heapSiftUp(heap_pos_[v]);
-    } else {
-        uint32_t i = heap_pos_[v];
+    } else if (cost_[v] < heap_[i].key) {
+        heap_[i].key = cost_[v];
         heapSiftUp(i);
-        heapSiftDown(heap_pos_[v]);
     }
 }
 
@@ -617,13 +750,13 @@ void Simplifier::heapRemove(uint32_t v) {
     uint32_t i = heap_pos_[v];
     if (i == kNone) return;
     heap_pos_[v] = kNone;
-    uint32_t last = heap_.back();
+    HeapEntry last = heap_.back();
     heap_.pop_back();
-    if (last == v) return;
+    if (last.v == v) return;
     heap_[i] = last;
-    heap_pos_[last] = i;
+    heap_pos_[last.v] = i;
     heapSiftUp(i);
-    heapSiftDown(heap_pos_[last]);
+    heapSiftDown(heap_pos_[last.v]);
 }
 
 }  // namespace

@@ -124,15 +124,15 @@ size_t filterTriangles(std::vector<uint32_t>& corners, const uint32_t* indices, 
     return corners.size() / 3;
 }
 
-void buildOpposites(uint32_t* opp, const std::vector<uint32_t>& corners, const uint32_t* remap,
-                    size_t vertex_count, uint8_t* complex, WeldStats& stats, size_t* scratch_bytes) {
-    size_t corner_count = corners.size();
+void buildOpposites(uint32_t* opp, const std::vector<uint32_t>& verts, size_t vertex_count, uint8_t* complex,
+                    WeldStats& stats, size_t* scratch_bytes) {
+    size_t corner_count = verts.size();
     // CSR of half-edges by source vertex: the edge facing corner c runs from vertex(nxt(c)) to
     // vertex(prv(c)).
     std::vector<uint32_t> offsets(vertex_count + 1, 0);
     std::vector<uint32_t> edges(corner_count);
     *scratch_bytes = (offsets.size() + edges.size()) * sizeof(uint32_t);
-    auto vert = [&](uint32_t c) { return remap[corners[c]]; };
+    auto vert = [&](uint32_t c) { return verts[c]; };
     for (uint32_t c = 0; c < corner_count; ++c) offsets[vert(nxt(c)) + 1]++;
     for (size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
     {

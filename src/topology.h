@@ -51,9 +51,9 @@ size_t filterTriangles(std::vector<uint32_t>& corners, const uint32_t* indices, 
                        const uint32_t* remap, const float* positions, size_t stride, WeldStats& stats,
                        size_t* scratch_bytes);
 
-// Builds opp[] for corners (size = corners.size()) and marks vertices touched by non-manifold
-// or inconsistently oriented edges in complex[vertex] = 1.
-void buildOpposites(uint32_t* opp, const std::vector<uint32_t>& corners, const uint32_t* remap,
-                    size_t vertex_count, uint8_t* complex, WeldStats& stats, size_t* scratch_bytes);
+// Builds opp[] for corners holding welded vertex ids (size = verts.size()) and marks vertices
+// touched by non-manifold or inconsistently oriented edges in complex[vertex] = 1.
+void buildOpposites(uint32_t* opp, const std::vector<uint32_t>& verts, size_t vertex_count, uint8_t* complex,
+                    WeldStats& stats, size_t* scratch_bytes);
 
 }  // namespace gltflod
