@@ -92,10 +92,12 @@ struct MeshView {
 };
 
 struct MetricOptions {
-    // Area-weighted samples per surface: max(min_samples, samples_per_face * face_count).
+    // Samples per direction: max(min_samples, samples_per_face * the larger triangle count of the
+    // two meshes), spread like Metro's default over the vertices, the edges and (area-weighted) the
+    // faces of the sampled surface; 10 is Metro's default. See metrics.cpp for the exact scheme.
     double samples_per_face = 10.0;
     size_t min_samples = 100000;
-    uint64_t seed = 0x5e51a9u;
+    uint64_t seed = 0x5e51a9u;  // places the face samples
 };
 
 // One-sided distances from the samples of surface A to surface B, in mesh units.

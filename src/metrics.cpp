@@ -1,5 +1,601 @@
-// placeholder, being written
+// Surface deviation between two triangle meshes: Metro-like distances and a MeshDev-like mean
+// normal deviation. docs/METRICS.md repeats these definitions.
+//
+// Sampling of a surface A, for the direction A -> B
+//   N = max(min_samples, samples_per_face * max(Fa, Fb)), Fa and Fb being the triangle counts
+//   (index_count / 3) of the two views. Metro's default is N = 10 * max(Fa, Fb) for both directions.
+//   1. vertex samples: every distinct vertex position used by a sampled triangle of A.
+//   2. edge samples: every distinct edge (endpoints compared by position) of a sampled triangle gets
+//      evenly spaced interior points at a density of sqrt(rho_e) per length unit, with
+//      rho_e = (N - vertex samples) / area(A); fractional counts carry over to the next edge.
+//   3. face samples: the rest of the budget, but at least N / 10, at rho_f = budget / area(A) per
+//      area unit; each triangle gets its share (fractions carried over to the next triangle) at
+//      uniformly random points drawn from a generator seeded by MetricOptions::seed, the direction
+//      and the triangle, so the set does not depend on threads or scheduling.
+//   This is Metro 4.07's default scheme (vertex + edge + face sampling) except that Metro places the
+//   face samples on a similar-triangles grid instead of at random.
+//
+// Distances, over all n samples p of A (vertex, edge and face samples, as Metro counts them)
+//   d(p)      = exact Euclidean distance from p to the closest point of any triangle of B
+//   hausdorff = max d(p);  mean = sum d(p) / n;  rms = sqrt(sum d(p)^2 / n).
+//
+// Mean normal deviation, over the face samples p of A only (a vertex or an edge has no single face)
+//   t = the triangle of A that p was drawn on, u = the triangle of B holding the closest point of p
+//   (exact ties, as at a shared vertex of B, go to the face whose normal is nearest to t's, then to
+//   the earlier triangle of B); angle(p) = angle in [0, pi] between the unit
+//   geometric normals of t and u, orientation included (a flipped face counts as pi);
+//   mean_normal_deviation = mean of angle(p). A sample whose u has zero area is left out of this
+//   mean. Face samples are area-weighted, so this is the area-weighted mean angle over A.
+//
+// Symmetric values: hausdorff, mean and rms are the larger of the two directions (Metro reports
+// the larger max; the calibration takes the larger RMS too); the normal deviation is the average
+// of the two directions. The *_pct values are 100 * value / bbox_diagonal, where bbox_diagonal is
+// the diagonal of the axis-aligned box of the original's used vertices, without padding (Metro
+// pads its box by 2% and measures both meshes; we do neither).
+//
+// Robustness
+//   - A triangle with an index >= vertex_count or a non-finite coordinate is ignored entirely.
+//   - Zero-area triangles are never sampled (nor are their vertices or edges, unless a sampled
+//     triangle uses them too) but are still distance targets.
+//   - A direction whose A has nothing to sample reports zeros and samples = 0.
+//   - If A has samples but B has no triangle, that direction reports hausdorff = mean = rms =
+//     +infinity and mean_normal_deviation = pi.
+//   - pct values are 0 when bbox_diagonal is 0.
+// Accumulation is in double; samples are processed in fixed chunks whose partial sums are combined
+// in chunk order, so results are bit-identical from run to run and for any thread count.
 #include "gltflod.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <numeric>
+#include <system_error>
+#include <thread>
+
 namespace gltflod {
-SurfaceDeviation compareSurfaces(const MeshView&, const MeshView&, const MetricOptions&) { return {}; }
+namespace {
+
+constexpr uint32_t kNone = 0xffffffffu;
+constexpr double kPi = 3.14159265358979323846;
+constexpr size_t kMaxThreads = 2;
+constexpr size_t kChunkSamples = 4096;  // samples per work chunk: small for balance, big for warm starts
+constexpr uint32_t kLeafSize = 4;
+constexpr size_t kMaxSamples = size_t(1) << 31;  // per direction; keeps every count in 32 bits
+
+struct V3 {
+    double x, y, z;
+};
+inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 operator*(V3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+inline double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+inline double length(V3 a) { return std::sqrt(dot(a, a)); }
+
+// The valid triangles of a view, with vertices welded by exact position so that seams do not
+// create extra edges or repeated vertex samples.
+struct Mesh {
+    std::vector<double> verts;   // x,y,z per welded vertex, in the order of their input indices
+    std::vector<uint32_t> tris;  // 3 welded ids per valid triangle
+    size_t face_count = 0;       // index_count / 3 of the view, as Metro counts faces
+
+    size_t triCount() const { return tris.size() / 3; }
+    V3 vert(uint32_t v) const { return {verts[3 * v], verts[3 * v + 1], verts[3 * v + 2]}; }
+    V3 corner(size_t t, int k) const { return vert(tris[3 * t + k]); }
+    double area(size_t t) const {
+        return 0.5 * length(cross(corner(t, 1) - corner(t, 0), corner(t, 2) - corner(t, 0)));
+    }
+};
+
+Mesh prepareMesh(const MeshView& view) {
+    Mesh mesh;
+    mesh.face_count = view.index_count / 3;
+    if (!view.positions || !view.indices || view.vertex_count == 0) return mesh;
+    const unsigned char* base = reinterpret_cast<const unsigned char*>(view.positions);
+    size_t stride = view.positions_stride ? view.positions_stride : 12;
+    auto position = [&](uint32_t v, float out[3]) { memcpy(out, base + size_t(v) * stride, 12); };
+
+    // Keep triangles whose indices are in range and whose coordinates are finite.
+    std::vector<uint32_t> tris;
+    tris.reserve(mesh.face_count * 3);
+    for (size_t t = 0; t < mesh.face_count; ++t) {
+        const uint32_t* tri = view.indices + 3 * t;
+        bool ok = true;
+        for (int k = 0; k < 3 && ok; ++k) {
+            if (tri[k] >= view.vertex_count) {
+                ok = false;
+                break;
+            }
+            float p[3];
+            position(tri[k], p);
+            ok = std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+        }
+        if (ok) tris.insert(tris.end(), tri, tri + 3);
+    }
+    if (tris.empty()) return mesh;
+
+    // Used vertices in index order, then weld: sort by position (ties by index) so the first of each
+    // group is its smallest index, which keeps the input's (usually spatially coherent) order.
+    std::vector<uint32_t> local(view.vertex_count, kNone);  // input vertex -> position in `used`
+    for (uint32_t v : tris) local[v] = 0;
+    std::vector<uint32_t> used;
+    for (size_t v = 0; v < view.vertex_count; ++v)
+        if (local[v] != kNone) {
+            local[v] = uint32_t(used.size());
+            used.push_back(uint32_t(v));
+        }
+    std::vector<float> pos(used.size() * 3);
+    for (size_t i = 0; i < used.size(); ++i) position(used[i], &pos[3 * i]);
+    std::vector<uint32_t> by_pos(used.size());
+    std::iota(by_pos.begin(), by_pos.end(), 0u);
+    std::sort(by_pos.begin(), by_pos.end(), [&](uint32_t a, uint32_t b) {
+        for (int k = 0; k < 3; ++k)
+            if (pos[3 * a + k] != pos[3 * b + k]) return pos[3 * a + k] < pos[3 * b + k];
+        return a < b;
+    });
+    std::vector<uint32_t> rep(used.size());  // position into `used` of the group's first member
+    for (size_t i = 0; i < by_pos.size(); ++i) {
+        uint32_t cur = by_pos[i];
+        uint32_t prev = i > 0 ? by_pos[i - 1] : cur;
+        bool same = i > 0 && pos[3 * cur] == pos[3 * prev] && pos[3 * cur + 1] == pos[3 * prev + 1] &&
+                    pos[3 * cur + 2] == pos[3 * prev + 2];
+        rep[cur] = same ? rep[by_pos[i - 1]] : cur;
+    }
+    std::vector<uint32_t> welded(used.size(), kNone);
+    for (size_t i = 0; i < used.size(); ++i) {
+        if (rep[i] != i) continue;
+        welded[i] = uint32_t(mesh.verts.size() / 3);
+        for (int k = 0; k < 3; ++k) mesh.verts.push_back(pos[3 * i + k]);
+    }
+    for (size_t i = 0; i < used.size(); ++i) welded[i] = welded[rep[i]];
+    mesh.tris.resize(tris.size());
+    for (size_t i = 0; i < tris.size(); ++i) mesh.tris[i] = welded[local[tris[i]]];
+    return mesh;
 }
+
+// Exact closest point on a triangle (Ericson, Real-Time Collision Detection, 5.1.5).
+V3 closestOnTriangle(V3 p, V3 a, V3 b, V3 c) {
+    V3 ab = b - a, ac = c - a, ap = p - a;
+    double d1 = dot(ab, ap), d2 = dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return a;
+    V3 bp = p - b;
+    double d3 = dot(ab, bp), d4 = dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return b;
+    double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+    V3 cp = p - c;
+    double d5 = dot(ab, cp), d6 = dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return c;
+    double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+    double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    double denom = 1.0 / (va + vb + vc);
+    return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+V3 closestOnSegment(V3 p, V3 a, V3 b) {
+    V3 ab = b - a;
+    double len2 = dot(ab, ab);
+    if (len2 <= 0) return a;
+    double t = std::min(1.0, std::max(0.0, dot(p - a, ab) / len2));
+    return a + ab * t;
+}
+
+// Bounding volume hierarchy over the triangles of B (object-median splits, small leaves). Boxes and
+// triangles are float, which holds the input exactly; all distance arithmetic is double. Each node
+// holds the boxes of both its children, so one cache line decides the descent.
+struct Bvh {
+    struct Node {
+        float box[2][6];     // per child: lo xyz, hi xyz
+        uint32_t index[2];   // per child: first slot of a leaf, or the child node
+        uint32_t count[2];   // per child: slots of a leaf; 0 for an inner node
+    };
+    std::vector<Node> nodes;    // nodes[0] is the root
+    std::vector<float> tri;        // 9 floats per slot, in leaf order
+    std::vector<uint8_t> flat;     // zero-area slot: its closest point comes from its three edges
+    std::vector<double> plane;     // per slot: unit normal and offset (all zero for a flat slot)
+    std::vector<uint32_t> source;  // per slot: the triangle's position in B's index order
+
+    V3 corner(uint32_t slot, int k) const {
+        const float* f = &tri[9 * size_t(slot) + 3 * k];
+        return {f[0], f[1], f[2]};
+    }
+    V3 normal(uint32_t slot) const {
+        const double* n = &plane[4 * size_t(slot)];
+        return {n[0], n[1], n[2]};
+    }
+    double dist2(V3 p, uint32_t slot) const {
+        V3 a = corner(slot, 0), b = corner(slot, 1), c = corner(slot, 2);
+        if (!flat[slot]) {
+            V3 d = p - closestOnTriangle(p, a, b, c);
+            return dot(d, d);
+        }
+        V3 d0 = p - closestOnSegment(p, a, b), d1 = p - closestOnSegment(p, b, c), d2 = p - closestOnSegment(p, c, a);
+        return std::min(dot(d0, d0), std::min(dot(d1, d1), dot(d2, d2)));
+    }
+    static double boxDist2(const float* box, V3 p) {
+        double dx = std::max(0.0, std::max(double(box[0]) - p.x, p.x - double(box[3])));
+        double dy = std::max(0.0, std::max(double(box[1]) - p.y, p.y - double(box[4])));
+        double dz = std::max(0.0, std::max(double(box[2]) - p.z, p.z - double(box[5])));
+        return dx * dx + dy * dy + dz * dz;
+    }
+};
+
+Bvh buildBvh(const Mesh& mesh) {
+    Bvh bvh;
+    uint32_t n = uint32_t(mesh.triCount());
+    if (n == 0) return bvh;
+    std::vector<float> tri(9 * size_t(n));
+    std::vector<float> centroid(3 * size_t(n));
+    for (size_t t = 0; t < n; ++t) {
+        for (int k = 0; k < 9; ++k) tri[9 * t + k] = float(mesh.verts[3 * mesh.tris[3 * t + k / 3] + k % 3]);
+        for (int a = 0; a < 3; ++a) centroid[3 * t + a] = (tri[9 * t + a] + tri[9 * t + 3 + a] + tri[9 * t + 6 + a]) / 3.0f;
+    }
+    std::vector<uint32_t> order(n);
+    std::iota(order.begin(), order.end(), 0u);
+
+    // Writes the box of order[begin, end) into `box` and returns where to split it, or 0 for a leaf.
+    auto examine = [&](uint32_t begin, uint32_t end, float* box) -> uint32_t {
+        float clo[3] = {INFINITY, INFINITY, INFINITY}, chi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        for (int a = 0; a < 3; ++a) box[a] = INFINITY, box[3 + a] = -INFINITY;
+        for (uint32_t i = begin; i < end; ++i) {
+            const float* f = &tri[9 * size_t(order[i])];
+            const float* c = &centroid[3 * size_t(order[i])];
+            for (int k = 0; k < 9; ++k) {
+                box[k % 3] = std::min(box[k % 3], f[k]);
+                box[3 + k % 3] = std::max(box[3 + k % 3], f[k]);
+            }
+            for (int a = 0; a < 3; ++a) clo[a] = std::min(clo[a], c[a]), chi[a] = std::max(chi[a], c[a]);
+        }
+        int axis = 0;
+        for (int a = 1; a < 3; ++a)
+            if (chi[a] - clo[a] > chi[axis] - clo[axis]) axis = a;
+        if (end - begin <= kLeafSize || !(chi[axis] > clo[axis])) return 0;
+        uint32_t mid = begin + (end - begin) / 2;
+        std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](uint32_t a, uint32_t b) {
+            float ca = centroid[3 * size_t(a) + axis], cb = centroid[3 * size_t(b) + axis];
+            return ca < cb || (ca == cb && a < b);
+        });
+        return mid;
+    };
+    struct Task {
+        uint32_t node, begin, end;  // an inner node whose two children cover order[begin, end)
+        uint32_t mid;
+    };
+    bvh.nodes.reserve(2 * size_t(n) / kLeafSize + 2);
+    bvh.nodes.push_back({});
+    float root_box[6];
+    uint32_t root_mid = examine(0, n, root_box);
+    std::vector<Task> tasks;
+    if (root_mid) {
+        tasks.push_back({0, 0, n, root_mid});
+    } else {  // one leaf: both children of the root are that leaf (testing it twice changes nothing)
+        Bvh::Node& root = bvh.nodes[0];
+        for (int side = 0; side < 2; ++side) {
+            memcpy(root.box[side], root_box, sizeof(root_box));
+            root.index[side] = 0;
+            root.count[side] = n;
+        }
+    }
+    while (!tasks.empty()) {
+        Task task = tasks.back();
+        tasks.pop_back();
+        uint32_t range[2][2] = {{task.begin, task.mid}, {task.mid, task.end}};
+        for (int side = 0; side < 2; ++side) {
+            float box[6];
+            uint32_t mid = examine(range[side][0], range[side][1], box);
+            uint32_t child = 0;
+            if (mid) {
+                child = uint32_t(bvh.nodes.size());
+                bvh.nodes.push_back({});
+                tasks.push_back({child, range[side][0], range[side][1], mid});
+            }
+            Bvh::Node& node = bvh.nodes[task.node];  // after the push_back
+            memcpy(node.box[side], box, sizeof(box));
+            node.index[side] = mid ? child : range[side][0];
+            node.count[side] = mid ? 0 : range[side][1] - range[side][0];
+        }
+    }
+    bvh.tri.resize(9 * size_t(n));
+    bvh.flat.resize(n);
+    bvh.plane.resize(4 * size_t(n));
+    bvh.source = order;
+    for (uint32_t s = 0; s < n; ++s) {
+        memcpy(&bvh.tri[9 * size_t(s)], &tri[9 * size_t(order[s])], 36);
+        V3 e = cross(bvh.corner(s, 1) - bvh.corner(s, 0), bvh.corner(s, 2) - bvh.corner(s, 0));
+        double len = length(e);
+        bvh.flat[s] = len > 0 ? 0 : 1;
+        if (len > 0) {
+            e = e * (1.0 / len);
+            double* pl = &bvh.plane[4 * size_t(s)];
+            pl[0] = e.x, pl[1] = e.y, pl[2] = e.z, pl[3] = dot(e, bvh.corner(s, 0));
+        }
+    }
+    return bvh;
+}
+
+struct Nearest {
+    double d2 = INFINITY;
+    uint32_t slot = kNone;  // on entry: a hint (the previous answer) that gives an early upper bound
+};
+
+// Whether slot s should replace slot cur when both are exactly as near. With the sample's normal,
+// the better-aligned face wins (at a shared vertex of B every incident face is exactly as near, and
+// B's orientation there is best described by the face closest to A's); then the earlier triangle.
+bool preferOnTie(const Bvh& bvh, uint32_t s, uint32_t cur, const V3* normal) {
+    if (cur == kNone) return true;
+    if (normal) {
+        double align_s = bvh.flat[s] ? -2.0 : dot(*normal, bvh.normal(s));
+        double align_cur = bvh.flat[cur] ? -2.0 : dot(*normal, bvh.normal(cur));
+        if (align_s != align_cur) return align_s > align_cur;
+    }
+    return bvh.source[s] < bvh.source[cur];
+}
+
+// The nearest triangle of B to p, exact ties settled by preferOnTie, whatever the hint: the hint
+// only tightens pruning, so answers do not depend on query order or on the tree's layout.
+void nearest(const Bvh& bvh, V3 p, const V3* normal, Nearest& best) {
+    best.d2 = best.slot == kNone ? INFINITY : bvh.dist2(p, best.slot);
+    // Slightly loose pruning so that rounding in the box distance never skips an exact tie.
+    auto bound = [&]() { return best.d2 * (1.0 + 1e-9); };
+    struct Entry {
+        uint32_t index, count;  // count > 0: a leaf's slots; 0: an inner node
+        double d2;
+    };
+    Entry stack[128];
+    int top = 0;
+    stack[top++] = {0, 0, 0.0};
+    while (top > 0) {
+        Entry e = stack[--top];
+        if (e.d2 > bound()) continue;
+        if (e.count) {
+            for (uint32_t s = e.index; s < e.index + e.count; ++s) {
+                // The plane's distance is a lower bound and much cheaper than the closest point.
+                const double* pl = &bvh.plane[4 * size_t(s)];
+                double to_plane = pl[0] * p.x + pl[1] * p.y + pl[2] * p.z - pl[3];
+                if (to_plane * to_plane > bound()) continue;
+                double d2 = bvh.dist2(p, s);
+                if (d2 < best.d2 || (d2 == best.d2 && preferOnTie(bvh, s, best.slot, normal))) {
+                    best.d2 = d2;
+                    best.slot = s;
+                }
+            }
+            continue;
+        }
+        const Bvh::Node& node = bvh.nodes[e.index];
+        double d0 = Bvh::boxDist2(node.box[0], p), d1 = Bvh::boxDist2(node.box[1], p);
+        int near = d1 < d0 ? 1 : 0;
+        double d_near = near ? d1 : d0, d_far = near ? d0 : d1;
+        // Push the farther child first so that the nearer one is searched first.
+        if (d_far <= bound()) stack[top++] = {node.index[1 - near], node.count[1 - near], d_far};
+        if (d_near <= bound()) stack[top++] = {node.index[near], node.count[near], d_near};
+    }
+}
+
+uint64_t mix64(uint64_t z) {
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+
+// splitmix64: tiny, fast and good enough for sample placement.
+struct Rng {
+    uint64_t state;
+    double uniform() {
+        state += 0x9e3779b97f4a7c15ull;
+        return double(mix64(state) >> 11) * (1.0 / 9007199254740992.0);
+    }
+};
+
+// Partial sums of one chunk of samples.
+struct Acc {
+    double max = 0, sum = 0, sum2 = 0, angle_sum = 0;
+    uint64_t n = 0, angle_n = 0;
+};
+
+struct Chunk {
+    enum Kind : uint8_t { kVertices, kEdges, kFaces } kind;
+    uint32_t begin, end;  // item range: welded vertices, edges or sampled triangles
+};
+
+// The sample set of surface A (see the top of the file) and how it is split into chunks.
+struct SamplePlan {
+    std::vector<uint32_t> vertices;       // welded vertex ids
+    std::vector<uint64_t> edges;          // (lo << 32) | hi welded ids
+    std::vector<uint32_t> edge_samples;   // interior points per edge
+    std::vector<uint32_t> faces;          // sampled triangle ids
+    std::vector<uint32_t> face_samples;   // random points per sampled triangle
+    std::vector<Chunk> chunks;
+    size_t total = 0;
+};
+
+SamplePlan planSamples(const Mesh& a, size_t target) {
+    SamplePlan plan;
+    double area = 0;
+    std::vector<uint8_t> vertex_used(a.verts.size() / 3, 0);
+    for (size_t t = 0; t < a.triCount(); ++t) {
+        double ta = a.area(t);
+        if (!(ta > 0)) continue;
+        area += ta;
+        plan.faces.push_back(uint32_t(t));
+        for (int k = 0; k < 3; ++k) {
+            uint32_t v0 = a.tris[3 * t + k], v1 = a.tris[3 * t + (k + 1) % 3];
+            vertex_used[v0] = 1;
+            if (v0 != v1) plan.edges.push_back(uint64_t(std::min(v0, v1)) << 32 | std::max(v0, v1));
+        }
+    }
+    if (plan.faces.empty()) return plan;
+    for (uint32_t v = 0; v < vertex_used.size(); ++v)
+        if (vertex_used[v]) plan.vertices.push_back(v);
+    std::sort(plan.edges.begin(), plan.edges.end());
+    plan.edges.erase(std::unique(plan.edges.begin(), plan.edges.end()), plan.edges.end());
+
+    size_t used = plan.vertices.size();
+    double rest = target > used ? double(target - used) : 0.0;
+    double per_length = std::sqrt(rest / area);
+    plan.edge_samples.resize(plan.edges.size());
+    double carry = 0;
+    for (size_t e = 0; e < plan.edges.size(); ++e) {
+        V3 p0 = a.vert(uint32_t(plan.edges[e] >> 32)), p1 = a.vert(uint32_t(plan.edges[e]));
+        carry += length(p1 - p0) * per_length;
+        double whole = std::floor(carry);
+        plan.edge_samples[e] = uint32_t(whole);
+        carry -= whole;
+        used += plan.edge_samples[e];
+    }
+    double budget = std::max(target > used ? double(target - used) : 0.0, double(target) / 10.0);
+    double per_area = budget / area;
+    plan.face_samples.resize(plan.faces.size());
+    carry = 0;
+    for (size_t f = 0; f < plan.faces.size(); ++f) {
+        carry += a.area(plan.faces[f]) * per_area;
+        double whole = std::floor(carry);
+        plan.face_samples[f] = uint32_t(whole);
+        carry -= whole;
+        used += plan.face_samples[f];
+    }
+    plan.total = used;
+
+    auto split = [&](Chunk::Kind kind, size_t count, auto samples_of) {
+        size_t begin = 0, in_chunk = 0;
+        for (size_t i = 0; i < count; ++i) {
+            in_chunk += samples_of(i);
+            if (in_chunk >= kChunkSamples || i + 1 == count) {
+                if (in_chunk) plan.chunks.push_back({kind, uint32_t(begin), uint32_t(i + 1)});
+                begin = i + 1;
+                in_chunk = 0;
+            }
+        }
+    };
+    split(Chunk::kVertices, plan.vertices.size(), [](size_t) { return size_t(1); });
+    split(Chunk::kEdges, plan.edges.size(), [&](size_t e) { return size_t(plan.edge_samples[e]); });
+    split(Chunk::kFaces, plan.faces.size(), [&](size_t f) { return size_t(plan.face_samples[f]); });
+    return plan;
+}
+
+Acc runChunk(const Mesh& a, const SamplePlan& plan, const Chunk& chunk, const Bvh& bvh, uint64_t seed) {
+    Acc acc;
+    Nearest hit;
+    auto measure = [&](V3 p, const V3* normal) {
+        nearest(bvh, p, normal, hit);
+        double d = std::sqrt(hit.d2);
+        acc.max = std::max(acc.max, d);
+        acc.sum += d;
+        acc.sum2 += hit.d2;
+        ++acc.n;
+    };
+    switch (chunk.kind) {
+        case Chunk::kVertices:
+            for (uint32_t i = chunk.begin; i < chunk.end; ++i) measure(a.vert(plan.vertices[i]), nullptr);
+            break;
+        case Chunk::kEdges:
+            for (uint32_t e = chunk.begin; e < chunk.end; ++e) {
+                V3 p0 = a.vert(uint32_t(plan.edges[e] >> 32)), p1 = a.vert(uint32_t(plan.edges[e]));
+                uint32_t k = plan.edge_samples[e];
+                for (uint32_t i = 1; i <= k; ++i) measure(p0 + (p1 - p0) * (double(i) / double(k + 1)), nullptr);
+            }
+            break;
+        case Chunk::kFaces:
+            for (uint32_t f = chunk.begin; f < chunk.end; ++f) {
+                uint32_t t = plan.faces[f];
+                V3 p0 = a.corner(t, 0), e1 = a.corner(t, 1) - p0, e2 = a.corner(t, 2) - p0;
+                V3 n = cross(e1, e2);
+                n = n * (1.0 / length(n));
+                Rng rng{mix64(seed ^ mix64(uint64_t(t) + 1))};
+                for (uint32_t i = 0; i < plan.face_samples[f]; ++i) {
+                    double r1 = rng.uniform(), r2 = rng.uniform();
+                    if (r1 + r2 > 1) {
+                        r1 = 1 - r1;
+                        r2 = 1 - r2;
+                    }
+                    measure(p0 + e1 * r1 + e2 * r2, &n);
+                    if (bvh.flat[hit.slot]) continue;
+                    V3 m = bvh.normal(hit.slot);
+                    acc.angle_sum += std::atan2(length(cross(n, m)), dot(n, m));
+                    ++acc.angle_n;
+                }
+            }
+            break;
+    }
+    return acc;
+}
+
+OneSidedDistance oneSided(const Mesh& a, const Bvh& b, size_t target, uint64_t seed) {
+    OneSidedDistance out;
+    SamplePlan plan = planSamples(a, target);
+    out.samples = plan.total;
+    if (plan.total == 0) return out;
+    if (b.nodes.empty()) {
+        out.hausdorff = out.mean = out.rms = std::numeric_limits<double>::infinity();
+        out.mean_normal_deviation = kPi;
+        return out;
+    }
+    std::vector<Acc> parts(plan.chunks.size());
+    std::atomic<size_t> next{0};
+    auto work = [&]() {
+        for (size_t c; (c = next.fetch_add(1)) < plan.chunks.size();) parts[c] = runChunk(a, plan, plan.chunks[c], b, seed);
+    };
+    size_t threads = std::min<size_t>({kMaxThreads, std::max(1u, std::thread::hardware_concurrency()), plan.chunks.size()});
+    std::vector<std::thread> helpers;
+    try {
+        for (size_t i = 1; i < threads; ++i) helpers.emplace_back(work);
+    } catch (const std::system_error&) {
+        // No thread to be had: the calling thread does the rest, with the same result.
+    }
+    work();
+    for (std::thread& t : helpers) t.join();
+
+    Acc all;
+    for (const Acc& p : parts) {
+        all.max = std::max(all.max, p.max);
+        all.sum += p.sum;
+        all.sum2 += p.sum2;
+        all.angle_sum += p.angle_sum;
+        all.n += p.n;
+        all.angle_n += p.angle_n;
+    }
+    out.hausdorff = all.max;
+    out.mean = all.sum / double(all.n);
+    out.rms = std::sqrt(all.sum2 / double(all.n));
+    out.mean_normal_deviation = all.angle_n ? all.angle_sum / double(all.angle_n) : 0.0;
+    return out;
+}
+
+double bboxDiagonal(const Mesh& mesh) {
+    if (mesh.verts.empty()) return 0;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t i = 0; i < mesh.verts.size(); ++i) {
+        lo[i % 3] = std::min(lo[i % 3], mesh.verts[i]);
+        hi[i % 3] = std::max(hi[i % 3], mesh.verts[i]);
+    }
+    return length(V3{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+}
+
+}  // namespace
+
+SurfaceDeviation compareSurfaces(const MeshView& original, const MeshView& simplified, const MetricOptions& options) {
+    Mesh a = prepareMesh(original), b = prepareMesh(simplified);
+    double wanted = options.samples_per_face * double(std::max(a.face_count, b.face_count));
+    size_t target = std::max(options.min_samples, wanted > 0 ? size_t(std::min(wanted, double(kMaxSamples))) : size_t(0));
+    target = std::min(target, kMaxSamples);
+
+    SurfaceDeviation out;
+    out.forward = oneSided(a, buildBvh(b), target, options.seed);
+    out.backward = oneSided(b, buildBvh(a), target, mix64(options.seed + 1));
+    out.bbox_diagonal = bboxDiagonal(a);
+    out.hausdorff = std::max(out.forward.hausdorff, out.backward.hausdorff);
+    out.mean = std::max(out.forward.mean, out.backward.mean);
+    out.rms = std::max(out.forward.rms, out.backward.rms);
+    out.mean_normal_deviation = 0.5 * (out.forward.mean_normal_deviation + out.backward.mean_normal_deviation);
+    if (out.bbox_diagonal > 0) {
+        out.hausdorff_pct = 100.0 * out.hausdorff / out.bbox_diagonal;
+        out.mean_pct = 100.0 * out.mean / out.bbox_diagonal;
+        out.rms_pct = 100.0 * out.rms / out.bbox_diagonal;
+    }
+    return out;
+}
+
+}  // namespace gltflod
