@@ -62,7 +62,7 @@ if(GLTFLOD_BUILD_TESTS)
 endif()
 
 if(GLTFLOD_BUILD_BENCH)
-  add_executable(gltflod_bench bench/bench_simplify.cpp)
+  add_executable(gltflod_bench bench/bench_simplify.cpp bench/procedural.cpp)
   target_link_libraries(gltflod_bench PRIVATE gltflod meshoptimizer::meshoptimizer)
   target_compile_definitions(gltflod_bench PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}")
   gltflod_warnings(gltflod_bench)

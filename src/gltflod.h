@@ -52,7 +52,8 @@ struct SimplifyStats {
     uint32_t input_triangles = 0;
     uint32_t degenerate_input = 0;     // input triangles with a repeated position, left out
     uint32_t duplicate_input = 0;      // input triangles repeating another's vertex set, left out
-    uint32_t nonmanifold_edges = 0;    // edges with more than two faces (their vertices get locked)
+    uint32_t nonmanifold_edges = 0;    // edges with more than two faces or two faces of the same
+                                       // winding (their vertices get locked)
     uint32_t locked_vertices = 0;      // topological vertices that may never move
     uint32_t collapses = 0;            // half-edge collapses performed
     uint32_t foldover_rejections = 0;  // candidate collapses refused by the hard fold-over check

@@ -90,12 +90,13 @@ private:
     std::vector<uint32_t> wedges_;   // original vertex id of each corner, kept only when a seam
                                      // makes some differ from verts_ (one indirection less)
     std::vector<uint32_t> opp_;      // corner across the edge facing this corner
-    std::vector<float> normals_;     // unit normal xyz and area, 4 per face
+    std::vector<float> normals_;     // cross product of the face's edges (2 x area x unit normal)
 
     // Per vertex (indexed by original id; only welded representatives are used).
     std::vector<uint32_t> remap_;
     std::vector<uint32_t> head_;  // some live corner at the vertex, kNone when it has no face
     std::vector<uint8_t> kind_;
+    std::vector<float> input_normals_;  // xyz per vertex
     std::vector<float> cost_;
     std::vector<uint32_t> target_;
     // Heap entries carry their key, so sifting reads one array. A key may be lower than the
@@ -127,15 +128,17 @@ private:
     uint32_t vert(uint32_t c) const { return verts_[c]; }
     uint32_t wedge(uint32_t c) const { return wedges_.empty() ? verts_[c] : wedges_[c]; }
     bool alive(uint32_t face) const { return verts_[face * 3] != kNone; }
-    Vec3 normal(uint32_t face) const { return {normals_[face * 4], normals_[face * 4 + 1], normals_[face * 4 + 2]}; }
-    float area(uint32_t face) const { return normals_[face * 4 + 3]; }
+    Vec3 rawNormal(uint32_t face) const { return {normals_[face * 3], normals_[face * 3 + 1], normals_[face * 3 + 2]}; }
+    Vec3 inputNormal(uint32_t v) const { return {input_normals_[v * 3], input_normals_[v * 3 + 1], input_normals_[v * 3 + 2]}; }
 
     void updateNormal(uint32_t face);
     bool gatherFan(uint32_t v);
     void classify(const std::vector<uint8_t>& complex, const std::vector<uint32_t>& incident);
     void evaluate(uint32_t v);
-    bool topologyAllows(uint32_t t);
-    bool keepsFacesValid(uint32_t t) const;
+    bool topologyAllows(uint32_t s, uint32_t t);
+    uint32_t faceCount(uint32_t v) const;
+    bool gluesConsistently(uint32_t t, const uint32_t map_from[2], const uint32_t map_to[2]) const;
+    bool keepsFacesValid(uint32_t t);
     float surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const;
     void collapse(uint32_t s, uint32_t t);
     void snapshot(LodLevel& level) const;
@@ -157,50 +160,53 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     cos_foldover_ = std::cos(options.foldover_angle_deg * 3.14159265358979f / 180.0f);
     stats_.input_triangles = uint32_t(index_count / 3);
 
-    // Scratch is allocated in this order so the transient tables of welding and corner-table
-    // construction never coexist with the heap arrays: peak = max(build, run).
+    // Scratch is allocated in phases so that the transient tables of welding and corner-table
+    // construction never coexist with the heap arrays; working_bytes is the largest phase.
+    size_t peak = 0;
+    auto phase = [&peak](size_t bytes) { peak = std::max(peak, bytes); };
     remap_.resize(vertex_count);
-    weldPositions(remap_.data(), positions, vertex_count, stride);
-    size_t weld_table = 0;
-    {
-        size_t size = 1;
-        while (size < vertex_count + vertex_count / 4 + 1) size *= 2;
-        weld_table = size * sizeof(uint32_t);
-    }
+    size_t weld_scratch = 0, filter_scratch = 0, opp_scratch = 0;
+    weldPositions(remap_.data(), positions, vertex_count, stride, &weld_scratch);
+    phase(remap_.size() * 4 + weld_scratch);
     WeldStats weld;
-    size_t filter_scratch = 0, opp_scratch = 0;
     std::vector<uint32_t> wedges;
     size_t face_count = filterTriangles(wedges, indices, index_count, remap_.data(), positions, stride, weld,
                                         &filter_scratch);
+    phase(remap_.size() * 4 + wedges.capacity() * 4 + filter_scratch);
     verts_.resize(wedges.size());
     bool seams = false;
     for (size_t c = 0; c < wedges.size(); ++c) {
         verts_[c] = remap_[wedges[c]];
         seams |= verts_[c] != wedges[c];
     }
+    if (seams) wedges_ = std::move(wedges);
+    wedges = std::vector<uint32_t>();
     std::vector<uint8_t> complex(vertex_count, 0);
     opp_.resize(verts_.size());
     buildOpposites(opp_.data(), verts_, vertex_count, complex.data(), weld, &opp_scratch);
+    size_t base = remap_.size() * 4 + wedges_.capacity() * 4 + verts_.capacity() * 4 + opp_.size() * 4 + complex.size();
+    phase(base + opp_scratch);
     stats_.degenerate_input = weld.degenerate;
     stats_.duplicate_input = weld.duplicate;
     stats_.nonmanifold_edges = weld.nonmanifold_edges;
-    size_t build_peak = remap_.size() * 4 + std::max(weld_table, wedges.capacity() * 4 + filter_scratch) +
-                        verts_.size() * 4 + opp_.size() * 4 + complex.size() + opp_scratch;
-    if (seams) wedges_ = std::move(wedges);
-    wedges = std::vector<uint32_t>();
 
-    normals_.resize(face_count * 4);
+    normals_.resize(face_count * 3);
     for (uint32_t f = 0; f < face_count; ++f) updateNormal(f);
     live_faces_ = face_count;
 
+    // Area-weighted input normal per vertex: the reference that no output face may turn against.
+    input_normals_.assign(vertex_count * 3, 0.0f);
     head_.assign(vertex_count, kNone);
     stamp_.assign(vertex_count, 0);  // used as the incidence counter during classification
     for (uint32_t c = 0; c < verts_.size(); ++c) {
         uint32_t v = vert(c);
         if (head_[v] == kNone) head_[v] = c;
         stamp_[v]++;
+        for (int k = 0; k < 3; ++k) input_normals_[v * 3 + k] += normals_[c / 3 * 3 + k];
     }
     kind_.assign(vertex_count, kComplex);
+    phase(base + normals_.size() * 4 + input_normals_.size() * 4 + head_.size() * 4 + stamp_.size() * 4 +
+          kind_.size());
     classify(complex, stamp_);
     std::fill(stamp_.begin(), stamp_.end(), 0);
     complex = std::vector<uint8_t>();
@@ -212,24 +218,19 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     error_.assign(vertex_count, 0.0f);
     heap_.reserve(vertex_count);
     heap_.clear();
-
-    size_t run_bytes = verts_.capacity() * 4 + wedges_.capacity() * 4 + opp_.size() * 4 + normals_.size() * 4 +
-                       head_.size() * 4 + kind_.size() + cost_.size() * 4 + target_.size() * 4 +
-                       heap_.capacity() * sizeof(HeapEntry) + heap_pos_.size() * 4 + stamp_.size() * 4 +
-                       error_.size() * 4;
-    stats_.working_bytes = std::max(build_peak, run_bytes);
+    phase(verts_.capacity() * 4 + wedges_.capacity() * 4 + opp_.size() * 4 + normals_.size() * 4 +
+          input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + cost_.size() * 4 + target_.size() * 4 +
+          heap_.capacity() * sizeof(HeapEntry) + heap_pos_.size() * 4 + stamp_.size() * 4 + error_.size() * 4);
+    stats_.working_bytes = peak;
 }
 
 void Simplifier::updateNormal(uint32_t f) {
     Vec3 p0 = pos(verts_[f * 3]), p1 = pos(verts_[f * 3 + 1]), p2 = pos(verts_[f * 3 + 2]);
     Vec3 n = cross(p1 - p0, p2 - p0);
-    float len = length(n);
-    Vec3 u = len > 0 ? n * (1.0f / len) : Vec3{0, 0, 0};
-    float* out = &normals_[f * 4];
-    out[0] = u.x;
-    out[1] = u.y;
-    out[2] = u.z;
-    out[3] = 0.5f * len;
+    float* out = &normals_[f * 3];
+    out[0] = n.x;
+    out[1] = n.y;
+    out[2] = n.z;
 }
 
 // Collects the corners around v in fan order into fan_, with each corner's next and prev vertex
@@ -307,7 +308,7 @@ void Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector
 }
 
 // Link condition, duplicate faces and the wedge map of collapsing the centre of fan_ onto t.
-bool Simplifier::topologyAllows(uint32_t t) {
+bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
     if (kind_[t] == kComplex) return false;
     size_t k = fan_.size();
     stamp_id_ += 2;
@@ -336,13 +337,14 @@ bool Simplifier::topologyAllows(uint32_t t) {
     // Common neighbours of s and t must be exactly the far vertices of the removed faces. In a
     // manifold fan every neighbour is the next vertex of one corner, plus the last prev vertex
     // when the fan is open.
-    uint32_t common = 0;
+    uint32_t common = 0, t_faces = 0;
     auto count = [&](uint32_t v) {
         if (stamp_[v] == mark) stamp_[v] = counted, common++;
     };
     uint32_t start = head_[t], c = start;
     bool open = false;
     for (size_t guard = 0; guard < verts_.size(); ++guard) {
+        t_faces++;
         count(vert(nxt(c)));
         uint32_t o = opp_[nxt(c)];
         if (o == kNone) {
@@ -359,10 +361,31 @@ bool Simplifier::topologyAllows(uint32_t t) {
             uint32_t o = opp_[prv(c)];
             if (o == kNone) break;
             c = prv(o);
+            t_faces++;
             count(vert(nxt(c)));
         }
     }
     if (common != removed) return false;
+    if (!wedges_.empty() && !gluesConsistently(t, map_from, map_to)) return false;
+    // A seam is a polyline with a link condition of its own: when the other seam neighbour r of
+    // s already touches t, the collapse would fold the seam onto itself and delete the chart
+    // corner (or a whole one-triangle chart) between s-r and s-t.
+    if (kind_[s] == kSeam) {
+        for (size_t i = 0; i < k; ++i) {
+            uint32_t c2 = fan_[i], o = opp_[prv(c2)];
+            uint32_t r = fan_a_[i];
+            if (r == t || (wedge(c2) == wedge(prv(o)) && wedge(nxt(c2)) == wedge(nxt(o)))) continue;
+            if (stamp_[r] == counted) return false;
+        }
+    }
+    // Never delete the last face of t or of a far vertex: a component would vanish.
+    if (k == removed) {
+        if (t_faces == removed) return false;
+        for (size_t i = 0; i < k; ++i) {
+            uint32_t x = fan_a_[i] == t ? fan_b_[i] : fan_a_[i];
+            if (faceCount(x) <= 1) return false;
+        }
+    }
     // A surviving face whose two other vertices are both common would duplicate a face of t.
     for (size_t i = 0; i < k; ++i) {
         uint32_t a = fan_a_[i], b = fan_b_[i];
@@ -372,15 +395,86 @@ bool Simplifier::topologyAllows(uint32_t t) {
     return true;
 }
 
-// True when moving the centre of fan_ to t leaves every surviving face with a usable area.
-bool Simplifier::keepsFacesValid(uint32_t t) const {
-    Vec3 pt = pos(t);
+// The corner of face (c's face) at welded vertex v, or kNone.
+static inline uint32_t cornerAt(const std::vector<uint32_t>& verts, uint32_t c, uint32_t v) {
+    uint32_t base = c - c % 3;
+    for (uint32_t k = 0; k < 3; ++k)
+        if (verts[base + k] == v) return base + k;
+    return kNone;
+}
+
+// Each dying face (s, t, x) glues its neighbours across (t, x) and (x, s) onto each other. Their
+// new shared edge must be a clean seam or no seam: the two faces agree on the wedges at both
+// ends or at neither, and a seam edge never turns into a border edge (a chart side would vanish).
+bool Simplifier::gluesConsistently(uint32_t t, const uint32_t map_from[2], const uint32_t map_to[2]) const {
     for (size_t i = 0; i < fan_.size(); ++i) {
-        if (fan_a_[i] == t || fan_b_[i] == t) continue;
-        Vec3 ea = pos(fan_a_[i]) - pt, eb = pos(fan_b_[i]) - pt;
+        uint32_t c = fan_[i];
+        bool t_next = fan_a_[i] == t;
+        if (!t_next && fan_b_[i] != t) continue;
+        uint32_t ct = t_next ? nxt(c) : prv(c), cx = t_next ? prv(c) : nxt(c);
+        uint32_t x = verts_[cx];
+        uint32_t oa = opp_[c], ob = opp_[ct];  // across (t, x) and across (x, s)
+        uint32_t s = verts_[c];
+        bool seam_a = false, seam_b = false;
+        uint32_t ta = kNone, xa = kNone, sb = kNone, xb = kNone;
+        if (oa != kNone) {
+            ta = wedges_[cornerAt(verts_, oa, t)];
+            xa = wedges_[cornerAt(verts_, oa, x)];
+            seam_a = ta != wedges_[ct] || xa != wedges_[cx];
+        }
+        if (ob != kNone) {
+            sb = wedges_[cornerAt(verts_, ob, s)];
+            xb = wedges_[cornerAt(verts_, ob, x)];
+            seam_b = sb != wedges_[c] || xb != wedges_[cx];
+        }
+        if (oa != kNone && ob != kNone) {
+            uint32_t tb = sb == map_from[0] ? map_to[0] : sb == map_from[1] ? map_to[1] : kNone;
+            if (tb == kNone || (ta == tb) != (xa == xb)) return false;
+        } else if (seam_a || seam_b) {
+            return false;
+        }
+    }
+    return true;
+}
+
+// Number of faces around v reachable from its head corner.
+uint32_t Simplifier::faceCount(uint32_t v) const {
+    uint32_t start = head_[v], c = start, n = 0;
+    if (start == kNone) return 0;
+    for (size_t guard = 0; guard < verts_.size(); ++guard) {
+        n++;
+        uint32_t o = opp_[nxt(c)];
+        if (o == kNone) break;
+        c = nxt(o);
+        if (c == start) return n;
+    }
+    c = start;
+    for (size_t guard = 0; guard < verts_.size(); ++guard) {
+        uint32_t o = opp_[prv(c)];
+        if (o == kNone) break;
+        c = prv(o);
+        n++;
+    }
+    return n;
+}
+
+// True when moving the centre of fan_ to t leaves every surviving face with a usable area and
+// facing the same way as the input surface at its corners. The per-collapse fold-over test only
+// bounds each step, so without this reference small turns could add up to a flip.
+bool Simplifier::keepsFacesValid(uint32_t t) {
+    Vec3 pt = pos(t), nt = inputNormal(t);
+    for (size_t i = 0; i < fan_.size(); ++i) {
+        uint32_t a = fan_a_[i], b = fan_b_[i];
+        if (a == t || b == t) continue;
+        Vec3 ea = pos(a) - pt, eb = pos(b) - pt;
         Vec3 nc = cross(ea, eb);
         // sin of the angle at t below 1e-6: too thin to keep a meaningful normal.
         if (!(dot(nc, nc) > 1e-12f * dot(ea, ea) * dot(eb, eb))) return false;
+        Vec3 ref = nt + inputNormal(a) + inputNormal(b);
+        if (!(dot(nc, ref) > 0)) {
+            stats_.foldover_rejections++;
+            return false;
+        }
     }
     return true;
 }
@@ -466,15 +560,24 @@ void Simplifier::evaluate(uint32_t s) {
     float kappa = 0;
     for (size_t i = 0; i < k; ++i) {
         uint32_t c = fan_[i], f = c / 3;
-        Vec3 pa = pos(fan_a_[i]), pb = pos(fan_b_[i]), n = normal(f);
+        Vec3 pa = pos(fan_a_[i]), pb = pos(fan_b_[i]), r = rawNormal(f);
+        float len = length(r);
+        Vec3 n = r * (1.0f / len);
         ax[i] = pa.x, ay[i] = pa.y, az[i] = pa.z;
         bx[i] = pb.x, by[i] = pb.y, bz[i] = pb.z;
         nx[i] = n.x, ny[i] = n.y, nz[i] = n.z;
-        ar[i] = area(f);
-        // kappa(s), Eq. (5): spokes weigh 2, link edges (face to flap) weigh 1.
+        ar[i] = 0.5f * len;
+        // kappa(s), Eq. (5): spokes weigh 2, link edges (face to flap) weigh 1. With raw normals
+        // r = 2A n^, 2 A1 A2 (1 - n^1.n^2) = (|r1||r2| - r1.r2) / 2.
         uint32_t spoke = opp_[nxt(c)], flap = opp_[c];
-        if (spoke != kNone) kappa += 2.0f * 2.0f * ar[i] * area(spoke / 3) * (1.0f - dot(n, normal(spoke / 3)));
-        if (flap != kNone) kappa += 2.0f * ar[i] * area(flap / 3) * (1.0f - dot(n, normal(flap / 3)));
+        if (spoke != kNone) {
+            Vec3 q = rawNormal(spoke / 3);
+            kappa += len * length(q) - dot(r, q);
+        }
+        if (flap != kNone) {
+            Vec3 q = rawNormal(flap / 3);
+            kappa += 0.5f * (len * length(q) - dot(r, q));
+        }
     }
 
     // Candidate targets: any neighbour for interior vertices; the two border or seam neighbours
@@ -548,7 +651,7 @@ void Simplifier::evaluate(uint32_t s) {
                 (!best || cand.cost < best->cost || (cand.cost == best->cost && cand.target < best->target)))
                 best = &cand;
         if (!best) return heapRemove(s);
-        if (keepsFacesValid(best->target) && topologyAllows(best->target)) {
+        if (keepsFacesValid(best->target) && topologyAllows(s, best->target)) {
             cost_[s] = (kappa + kappa_b) * best->cost;
             target_[s] = best->target;
             return heapUpdate(s);
@@ -669,7 +772,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         // The fan of s and the positions are as when s was costed (any change re-costs s), but
         // the link of t may have changed since: re-check the topology before collapsing.
         gatherFan(s);
-        if (!topologyAllows(t)) {
+        if (!topologyAllows(s, t)) {
             stats_.stale_pops++;
             evaluate(s);
             continue;

@@ -41,9 +41,11 @@ inline void loadPosition(float out[3], const float* positions, size_t stride, ui
 
 }  // namespace
 
-void weldPositions(uint32_t* remap, const float* positions, size_t vertex_count, size_t stride) {
+void weldPositions(uint32_t* remap, const float* positions, size_t vertex_count, size_t stride,
+                   size_t* scratch_bytes) {
     size_t size = tableSize(vertex_count);
     std::vector<uint32_t> table(size, kNone);
+    *scratch_bytes = size * sizeof(uint32_t);
     for (size_t i = 0; i < vertex_count; ++i) {
         uint32_t key[3];
         positionBits(key, positions, stride, uint32_t(i));
@@ -131,7 +133,7 @@ void buildOpposites(uint32_t* opp, const std::vector<uint32_t>& verts, size_t ve
     // vertex(prv(c)).
     std::vector<uint32_t> offsets(vertex_count + 1, 0);
     std::vector<uint32_t> edges(corner_count);
-    *scratch_bytes = (offsets.size() + edges.size()) * sizeof(uint32_t);
+    *scratch_bytes = (offsets.size() * 2 + edges.size()) * sizeof(uint32_t);  // + the fill cursor
     auto vert = [&](uint32_t c) { return verts[c]; };
     for (uint32_t c = 0; c < corner_count; ++c) offsets[vert(nxt(c)) + 1]++;
     for (size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
@@ -142,20 +144,25 @@ void buildOpposites(uint32_t* opp, const std::vector<uint32_t>& verts, size_t ve
     for (uint32_t c = 0; c < corner_count; ++c) {
         uint32_t a = vert(nxt(c)), b = vert(prv(c));
         uint32_t twin = kNone, twins = 0, same = 0;
+        bool first = true;  // c is the lowest corner on this undirected edge: count the edge once
         for (uint32_t i = offsets[b]; i < offsets[b + 1]; ++i)
             if (vert(prv(edges[i])) == a) {
                 twin = edges[i];
                 twins++;
+                first &= edges[i] > c;
             }
         for (uint32_t i = offsets[a]; i < offsets[a + 1]; ++i)
-            if (vert(prv(edges[i])) == b) same++;
+            if (vert(prv(edges[i])) == b) {
+                same++;
+                first &= edges[i] >= c;
+            }
         if (same == 1 && twins <= 1) {
             opp[c] = twin;
         } else {
-            // More than two faces, or two faces with opposite winding: lock both ends.
+            // More than two faces, or two faces with the same winding: lock both ends.
             opp[c] = kNone;
             complex[a] = complex[b] = 1;
-            if (a < b || twins == 0) stats.nonmanifold_edges++;
+            if (first) stats.nonmanifold_edges++;
         }
     }
     // A pairing must be mutual; with twins > 1 seen from one side only, drop it on both.

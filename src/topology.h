@@ -39,11 +39,12 @@ enum VertexKind : uint8_t {
 struct WeldStats {
     uint32_t degenerate = 0;
     uint32_t duplicate = 0;
-    uint32_t nonmanifold_edges = 0;
+    uint32_t nonmanifold_edges = 0;  // edges with more than two faces or two faces of the same winding
 };
 
 // Fills remap[vertex_count]: every vertex maps to the lowest id with a bit-identical position.
-void weldPositions(uint32_t* remap, const float* positions, size_t vertex_count, size_t stride);
+void weldPositions(uint32_t* remap, const float* positions, size_t vertex_count, size_t stride,
+                   size_t* scratch_bytes);
 
 // Copies the input triangles into corners, dropping triangles that repeat a welded vertex, have
 // exactly zero area, or repeat another triangle's welded vertex set. Returns the face count.
