@@ -134,7 +134,7 @@ private:
     void updateNormal(uint32_t face);
     bool gatherFan(uint32_t v);
     void classify(const std::vector<uint8_t>& complex, const std::vector<uint32_t>& incident);
-    void evaluate(uint32_t v);
+    void evaluate(uint32_t v, bool verify);
     bool topologyAllows(uint32_t s, uint32_t t);
     uint32_t faceCount(uint32_t v) const;
     bool gluesConsistently(uint32_t t, const uint32_t map_from[2], const uint32_t map_to[2]) const;
@@ -537,7 +537,7 @@ float Simplifier::surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const 
 #endif
 }
 
-void Simplifier::evaluate(uint32_t s) {
+void Simplifier::evaluate(uint32_t s, bool verify) {
     cost_[s] = kInf;
     target_[s] = kNone;
     if (kind_[s] >= kLocked || head_[s] == kNone) return heapRemove(s);
@@ -643,7 +643,10 @@ void Simplifier::evaluate(uint32_t s) {
         }
         cand.cost = cost;
     }
-    // Best legal target: the cheapest candidate that the topology allows, ties by vertex id.
+    // Best target: the cheapest candidate, ties by vertex id. With verify, the cheapest that
+    // also passes the face and topology checks; without, those run only when the vertex reaches
+    // the top of the heap (most vertices are re-costed many times before that). The key is then
+    // a lower bound of the verified cost, which keeps the greedy order exact.
     for (;;) {
         Candidate* best = nullptr;
         for (Candidate& cand : candidates_)
@@ -651,7 +654,7 @@ void Simplifier::evaluate(uint32_t s) {
                 (!best || cand.cost < best->cost || (cand.cost == best->cost && cand.target < best->target)))
                 best = &cand;
         if (!best) return heapRemove(s);
-        if (keepsFacesValid(best->target) && topologyAllows(s, best->target)) {
+        if (!verify || (keepsFacesValid(best->target) && topologyAllows(s, best->target))) {
             cost_[s] = (kappa + kappa_b) * best->cost;
             target_[s] = best->target;
             return heapUpdate(s);
@@ -756,7 +759,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     // Initial costs; each evaluation inserts its vertex into the heap.
     for (uint32_t v = 0; v < vertex_count_; ++v) {
         if (kind_[v] >= kLocked || head_[v] == kNone) continue;
-        evaluate(v);
+        evaluate(v, false);
     }
 
     std::vector<uint32_t>& ring = ring_;
@@ -769,12 +772,12 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
             continue;
         }
         uint32_t t = target_[s];
-        // The fan of s and the positions are as when s was costed (any change re-costs s), but
-        // the link of t may have changed since: re-check the topology before collapsing.
+        // Check the collapse now: the face and topology tests were deferred (evaluate), and the
+        // link of t may have changed since s was costed.
         gatherFan(s);
-        if (!topologyAllows(s, t)) {
+        if (!keepsFacesValid(t) || !topologyAllows(s, t)) {
             stats_.stale_pops++;
-            evaluate(s);
+            evaluate(s, true);
             continue;
         }
         heapRemove(s);
@@ -798,7 +801,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         }
         std::sort(refresh.begin(), refresh.end());
         refresh.erase(std::unique(refresh.begin(), refresh.end()), refresh.end());
-        for (uint32_t v : refresh) evaluate(v);
+        for (uint32_t v : refresh) evaluate(v, false);
         takeSnapshots();
     }
     // No legal collapse is left: the remaining levels get the mesh as reached.
