@@ -86,10 +86,10 @@ private:
     float cos_foldover_;
 
     // Per face (corner = 3 * face + k).
-    std::vector<uint32_t> verts_;    // welded vertex of each corner; kNone for dead faces
+    std::vector<Corner> corners_;    // welded vertex (kNone for dead faces) and opposite corner;
+                                     // interleaved, since every fan step reads both
     std::vector<uint32_t> wedges_;   // original vertex id of each corner, kept only when a seam
-                                     // makes some differ from verts_ (one indirection less)
-    std::vector<uint32_t> opp_;      // corner across the edge facing this corner
+                                     // makes some differ from the welded vertex
     std::vector<float> normals_;     // cross product of the face's edges (2 x area x unit normal)
 
     // Per vertex (indexed by original id; only welded representatives are used).
@@ -125,9 +125,9 @@ private:
         memcpy(&p, reinterpret_cast<const char*>(positions_) + size_t(wedge) * stride_, 12);
         return p;
     }
-    uint32_t vert(uint32_t c) const { return verts_[c]; }
-    uint32_t wedge(uint32_t c) const { return wedges_.empty() ? verts_[c] : wedges_[c]; }
-    bool alive(uint32_t face) const { return verts_[face * 3] != kNone; }
+    uint32_t vert(uint32_t c) const { return corners_[c].v; }
+    uint32_t wedge(uint32_t c) const { return wedges_.empty() ? corners_[c].v : wedges_[c]; }
+    bool alive(uint32_t face) const { return corners_[face * 3].v != kNone; }
     Vec3 rawNormal(uint32_t face) const { return {normals_[face * 3], normals_[face * 3 + 1], normals_[face * 3 + 2]}; }
     Vec3 inputNormal(uint32_t v) const { return {input_normals_[v * 3], input_normals_[v * 3 + 1], input_normals_[v * 3 + 2]}; }
 
@@ -173,18 +173,17 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     size_t face_count = filterTriangles(wedges, indices, index_count, remap_.data(), positions, stride, weld,
                                         &filter_scratch);
     phase(remap_.size() * 4 + wedges.capacity() * 4 + filter_scratch);
-    verts_.resize(wedges.size());
+    corners_.resize(wedges.size());
     bool seams = false;
     for (size_t c = 0; c < wedges.size(); ++c) {
-        verts_[c] = remap_[wedges[c]];
-        seams |= verts_[c] != wedges[c];
+        corners_[c].v = remap_[wedges[c]];
+        seams |= corners_[c].v != wedges[c];
     }
     if (seams) wedges_ = std::move(wedges);
     wedges = std::vector<uint32_t>();
     std::vector<uint8_t> complex(vertex_count, 0);
-    opp_.resize(verts_.size());
-    buildOpposites(opp_.data(), verts_, vertex_count, complex.data(), weld, &opp_scratch);
-    size_t base = remap_.size() * 4 + wedges_.capacity() * 4 + verts_.capacity() * 4 + opp_.size() * 4 + complex.size();
+    buildOpposites(corners_, vertex_count, complex.data(), weld, &opp_scratch);
+    size_t base = remap_.size() * 4 + wedges_.capacity() * 4 + corners_.capacity() * sizeof(Corner) + complex.size();
     phase(base + opp_scratch);
     stats_.degenerate_input = weld.degenerate;
     stats_.duplicate_input = weld.duplicate;
@@ -198,7 +197,7 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     input_normals_.assign(vertex_count * 3, 0.0f);
     head_.assign(vertex_count, kNone);
     stamp_.assign(vertex_count, 0);  // used as the incidence counter during classification
-    for (uint32_t c = 0; c < verts_.size(); ++c) {
+    for (uint32_t c = 0; c < corners_.size(); ++c) {
         uint32_t v = vert(c);
         if (head_[v] == kNone) head_[v] = c;
         stamp_[v]++;
@@ -218,14 +217,14 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     error_.assign(vertex_count, 0.0f);
     heap_.reserve(vertex_count);
     heap_.clear();
-    phase(verts_.capacity() * 4 + wedges_.capacity() * 4 + opp_.size() * 4 + normals_.size() * 4 +
+    phase(corners_.capacity() * sizeof(Corner) + wedges_.capacity() * 4 + normals_.size() * 4 +
           input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + cost_.size() * 4 + target_.size() * 4 +
           heap_.capacity() * sizeof(HeapEntry) + heap_pos_.size() * 4 + stamp_.size() * 4 + error_.size() * 4);
     stats_.working_bytes = peak;
 }
 
 void Simplifier::updateNormal(uint32_t f) {
-    Vec3 p0 = pos(verts_[f * 3]), p1 = pos(verts_[f * 3 + 1]), p2 = pos(verts_[f * 3 + 2]);
+    Vec3 p0 = pos(corners_[f * 3].v), p1 = pos(corners_[f * 3 + 1].v), p2 = pos(corners_[f * 3 + 2].v);
     Vec3 n = cross(p1 - p0, p2 - p0);
     float* out = &normals_[f * 3];
     out[0] = n.x;
@@ -244,12 +243,12 @@ bool Simplifier::gatherFan(uint32_t v) {
     if (start == kNone) return false;
     // Walk forward across (prev, v); a closed fan ends back at the start after one turn.
     uint32_t c = start;
-    for (size_t guard = 0; guard < verts_.size(); ++guard) {
+    for (size_t guard = 0; guard < corners_.size(); ++guard) {
         uint32_t n = nxt(c), p = prv(c);
         fan_.push_back(c);
-        fan_a_.push_back(verts_[n]);
-        fan_b_.push_back(verts_[p]);
-        uint32_t o = opp_[n];
+        fan_a_.push_back(corners_[n].v);
+        fan_b_.push_back(corners_[p].v);
+        uint32_t o = corners_[n].o;
         if (o == kNone) break;
         c = nxt(o);
         if (c == start) return true;
@@ -257,13 +256,13 @@ bool Simplifier::gatherFan(uint32_t v) {
     // Open fan: collect the faces behind the start too, then put them first.
     size_t forward = fan_.size();
     c = start;
-    for (size_t guard = 0; guard < verts_.size(); ++guard) {
-        uint32_t o = opp_[prv(c)];
+    for (size_t guard = 0; guard < corners_.size(); ++guard) {
+        uint32_t o = corners_[prv(c)].o;
         if (o == kNone) break;
         c = prv(o);
         fan_.push_back(c);
-        fan_a_.push_back(verts_[nxt(c)]);
-        fan_b_.push_back(verts_[prv(c)]);
+        fan_a_.push_back(corners_[nxt(c)].v);
+        fan_b_.push_back(corners_[prv(c)].v);
     }
     for (std::vector<uint32_t>* arr : {&fan_, &fan_a_, &fan_b_}) {
         std::reverse(arr->begin() + forward, arr->end());
@@ -289,7 +288,7 @@ void Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector
         }
         uint32_t seams = 0;
         for (uint32_t c : fan_) {
-            uint32_t o = opp_[prv(c)];  // across edge (v, next)
+            uint32_t o = corners_[prv(c)].o;  // across edge (v, next)
             if (o != kNone && (wedge(c) != wedge(prv(o)) || wedge(nxt(c)) != wedge(nxt(o)))) seams++;
         }
         uint8_t k;
@@ -343,10 +342,10 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
     };
     uint32_t start = head_[t], c = start;
     bool open = false;
-    for (size_t guard = 0; guard < verts_.size(); ++guard) {
+    for (size_t guard = 0; guard < corners_.size(); ++guard) {
         t_faces++;
         count(vert(nxt(c)));
-        uint32_t o = opp_[nxt(c)];
+        uint32_t o = corners_[nxt(c)].o;
         if (o == kNone) {
             count(vert(prv(c)));
             open = true;
@@ -357,8 +356,8 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
     }
     if (open) {
         c = start;
-        for (size_t guard = 0; guard < verts_.size(); ++guard) {
-            uint32_t o = opp_[prv(c)];
+        for (size_t guard = 0; guard < corners_.size(); ++guard) {
+            uint32_t o = corners_[prv(c)].o;
             if (o == kNone) break;
             c = prv(o);
             t_faces++;
@@ -372,7 +371,7 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
     // corner (or a whole one-triangle chart) between s-r and s-t.
     if (kind_[s] == kSeam) {
         for (size_t i = 0; i < k; ++i) {
-            uint32_t c2 = fan_[i], o = opp_[prv(c2)];
+            uint32_t c2 = fan_[i], o = corners_[prv(c2)].o;
             uint32_t r = fan_a_[i];
             if (r == t || (wedge(c2) == wedge(prv(o)) && wedge(nxt(c2)) == wedge(nxt(o)))) continue;
             if (stamp_[r] == counted) return false;
@@ -396,10 +395,10 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
 }
 
 // The corner of face (c's face) at welded vertex v, or kNone.
-static inline uint32_t cornerAt(const std::vector<uint32_t>& verts, uint32_t c, uint32_t v) {
+static inline uint32_t cornerAt(const std::vector<Corner>& corners, uint32_t c, uint32_t v) {
     uint32_t base = c - c % 3;
     for (uint32_t k = 0; k < 3; ++k)
-        if (verts[base + k] == v) return base + k;
+        if (corners[base + k].v == v) return base + k;
     return kNone;
 }
 
@@ -412,19 +411,19 @@ bool Simplifier::gluesConsistently(uint32_t t, const uint32_t map_from[2], const
         bool t_next = fan_a_[i] == t;
         if (!t_next && fan_b_[i] != t) continue;
         uint32_t ct = t_next ? nxt(c) : prv(c), cx = t_next ? prv(c) : nxt(c);
-        uint32_t x = verts_[cx];
-        uint32_t oa = opp_[c], ob = opp_[ct];  // across (t, x) and across (x, s)
-        uint32_t s = verts_[c];
+        uint32_t x = corners_[cx].v;
+        uint32_t oa = corners_[c].o, ob = corners_[ct].o;  // across (t, x) and across (x, s)
+        uint32_t s = corners_[c].v;
         bool seam_a = false, seam_b = false;
         uint32_t ta = kNone, xa = kNone, sb = kNone, xb = kNone;
         if (oa != kNone) {
-            ta = wedges_[cornerAt(verts_, oa, t)];
-            xa = wedges_[cornerAt(verts_, oa, x)];
+            ta = wedges_[cornerAt(corners_, oa, t)];
+            xa = wedges_[cornerAt(corners_, oa, x)];
             seam_a = ta != wedges_[ct] || xa != wedges_[cx];
         }
         if (ob != kNone) {
-            sb = wedges_[cornerAt(verts_, ob, s)];
-            xb = wedges_[cornerAt(verts_, ob, x)];
+            sb = wedges_[cornerAt(corners_, ob, s)];
+            xb = wedges_[cornerAt(corners_, ob, x)];
             seam_b = sb != wedges_[c] || xb != wedges_[cx];
         }
         if (oa != kNone && ob != kNone) {
@@ -441,16 +440,16 @@ bool Simplifier::gluesConsistently(uint32_t t, const uint32_t map_from[2], const
 uint32_t Simplifier::faceCount(uint32_t v) const {
     uint32_t start = head_[v], c = start, n = 0;
     if (start == kNone) return 0;
-    for (size_t guard = 0; guard < verts_.size(); ++guard) {
+    for (size_t guard = 0; guard < corners_.size(); ++guard) {
         n++;
-        uint32_t o = opp_[nxt(c)];
+        uint32_t o = corners_[nxt(c)].o;
         if (o == kNone) break;
         c = nxt(o);
         if (c == start) return n;
     }
     c = start;
-    for (size_t guard = 0; guard < verts_.size(); ++guard) {
-        uint32_t o = opp_[prv(c)];
+    for (size_t guard = 0; guard < corners_.size(); ++guard) {
+        uint32_t o = corners_[prv(c)].o;
         if (o == kNone) break;
         c = prv(o);
         n++;
@@ -569,7 +568,7 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
         ar[i] = 0.5f * len;
         // kappa(s), Eq. (5): spokes weigh 2, link edges (face to flap) weigh 1. With raw normals
         // r = 2A n^, 2 A1 A2 (1 - n^1.n^2) = (|r1||r2| - r1.r2) / 2.
-        uint32_t spoke = opp_[nxt(c)], flap = opp_[c];
+        uint32_t spoke = corners_[nxt(c)].o, flap = corners_[c].o;
         if (spoke != kNone) {
             Vec3 q = rawNormal(spoke / 3);
             kappa += len * length(q) - dot(r, q);
@@ -593,7 +592,7 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
     } else {
         uint32_t n = 0;
         for (size_t i = 0; i < k; ++i) {
-            uint32_t c = fan_[i], o = opp_[prv(c)];
+            uint32_t c = fan_[i], o = corners_[prv(c)].o;
             if (wedge(c) != wedge(prv(o)) || wedge(nxt(c)) != wedge(nxt(o))) {
                 if (n < 2) line[n] = fan_a_[i];
                 n++;
@@ -679,9 +678,9 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
         map_to[removed] = wedge(ct);
         removed_faces[removed] = c / 3;
         // The dead face's outer edges (t, x) and (x, s) fold onto each other: glue their faces.
-        uint32_t o_tx = opp_[c], o_xs = opp_[ct];
-        if (o_tx != kNone) opp_[o_tx] = o_xs;
-        if (o_xs != kNone) opp_[o_xs] = o_tx;
+        uint32_t o_tx = corners_[c].o, o_xs = corners_[ct].o;
+        if (o_tx != kNone) corners_[o_tx].o = o_xs;
+        if (o_xs != kNone) corners_[o_xs].o = o_tx;
         glue[removed * 2] = o_tx;
         glue[removed * 2 + 1] = o_xs;
         removed++;
@@ -689,8 +688,8 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
     if (kind_[s] == kBorder) ring_.push_back(vert(prv(fan_.back())));
     for (uint32_t i = 0; i < removed; ++i) {
         uint32_t f = removed_faces[i];
-        verts_[f * 3] = verts_[f * 3 + 1] = verts_[f * 3 + 2] = kNone;
-        opp_[f * 3] = opp_[f * 3 + 1] = opp_[f * 3 + 2] = kNone;
+        corners_[f * 3].v = corners_[f * 3 + 1].v = corners_[f * 3 + 2].v = kNone;
+        corners_[f * 3].o = corners_[f * 3 + 1].o = corners_[f * 3 + 2].o = kNone;
     }
     live_faces_ -= removed;
 
@@ -701,11 +700,11 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
     for (uint32_t c : fan_) {
         uint32_t f = c / 3;
         if (!alive(f)) continue;
-        verts_[c] = t;
+        corners_[c].v = t;
         if (!wedges_.empty()) wedges_[c] = wedges_[c] == map_from[0] ? map_to[0] : map_to[1];
         updateNormal(f);
-        dist = std::min(dist, pointTriangleDistance(ps, pos(verts_[f * 3]), pos(verts_[f * 3 + 1]),
-                                                    pos(verts_[f * 3 + 2])));
+        dist = std::min(dist, pointTriangleDistance(ps, pos(corners_[f * 3].v), pos(corners_[f * 3 + 1].v),
+                                                    pos(corners_[f * 3 + 2].v)));
         any = c;
     }
     if (any == kNone) dist = 0;
@@ -740,7 +739,7 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
 void Simplifier::snapshot(LodLevel& level) const {
     level.indices.clear();
     level.indices.reserve(live_faces_ * 3);
-    for (size_t f = 0; f < verts_.size() / 3; ++f)
+    for (size_t f = 0; f < corners_.size() / 3; ++f)
         if (alive(uint32_t(f)))
             for (uint32_t k = 0; k < 3; ++k) level.indices.push_back(wedge(uint32_t(f * 3 + k)));
     level.triangle_count = uint32_t(level.indices.size() / 3);

@@ -126,15 +126,15 @@ size_t filterTriangles(std::vector<uint32_t>& corners, const uint32_t* indices, 
     return corners.size() / 3;
 }
 
-void buildOpposites(uint32_t* opp, const std::vector<uint32_t>& verts, size_t vertex_count, uint8_t* complex,
-                    WeldStats& stats, size_t* scratch_bytes) {
-    size_t corner_count = verts.size();
+void buildOpposites(std::vector<Corner>& corners, size_t vertex_count, uint8_t* complex, WeldStats& stats,
+                    size_t* scratch_bytes) {
+    size_t corner_count = corners.size();
     // CSR of half-edges by source vertex: the edge facing corner c runs from vertex(nxt(c)) to
     // vertex(prv(c)).
     std::vector<uint32_t> offsets(vertex_count + 1, 0);
     std::vector<uint32_t> edges(corner_count);
     *scratch_bytes = (offsets.size() * 2 + edges.size()) * sizeof(uint32_t);  // + the fill cursor
-    auto vert = [&](uint32_t c) { return verts[c]; };
+    auto vert = [&](uint32_t c) { return corners[c].v; };
     for (uint32_t c = 0; c < corner_count; ++c) offsets[vert(nxt(c)) + 1]++;
     for (size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
     {
@@ -157,19 +157,19 @@ void buildOpposites(uint32_t* opp, const std::vector<uint32_t>& verts, size_t ve
                 first &= edges[i] >= c;
             }
         if (same == 1 && twins <= 1) {
-            opp[c] = twin;
+            corners[c].o = twin;
         } else {
             // More than two faces, or two faces with the same winding: lock both ends.
-            opp[c] = kNone;
+            corners[c].o = kNone;
             complex[a] = complex[b] = 1;
             if (first) stats.nonmanifold_edges++;
         }
     }
     // A pairing must be mutual; with twins > 1 seen from one side only, drop it on both.
     for (uint32_t c = 0; c < corner_count; ++c)
-        if (opp[c] != kNone && opp[opp[c]] != c) {
+        if (corners[c].o != kNone && corners[corners[c].o].o != c) {
             complex[vert(nxt(c))] = complex[vert(prv(c))] = 1;
-            opp[c] = kNone;
+            corners[c].o = kNone;
         }
 }
 

@@ -12,8 +12,8 @@
 //        next --------- prev
 //             opp[c]: the flap across the edge facing c
 //
-// opp[c] is the corner facing the same welded edge from the other side, or kNone on a border or
-// a non-manifold edge.
+// corners[c].o is the corner facing the same welded edge from the other side, or kNone on a
+// border or a non-manifold edge.
 #pragma once
 
 #include <cstddef>
@@ -52,9 +52,16 @@ size_t filterTriangles(std::vector<uint32_t>& corners, const uint32_t* indices, 
                        const uint32_t* remap, const float* positions, size_t stride, WeldStats& stats,
                        size_t* scratch_bytes);
 
-// Builds opp[] for corners holding welded vertex ids (size = verts.size()) and marks vertices
-// touched by non-manifold or inconsistently oriented edges in complex[vertex] = 1.
-void buildOpposites(uint32_t* opp, const std::vector<uint32_t>& verts, size_t vertex_count, uint8_t* complex,
-                    WeldStats& stats, size_t* scratch_bytes);
+// A corner: its welded vertex, and the corner across the edge that faces it (kNone on a border
+// or non-manifold edge).
+struct Corner {
+    uint32_t v;
+    uint32_t o;
+};
+
+// Fills corners[].o for corners whose .v holds welded vertex ids, and marks vertices touched by
+// non-manifold or inconsistently oriented edges in complex[vertex] = 1.
+void buildOpposites(std::vector<Corner>& corners, size_t vertex_count, uint8_t* complex, WeldStats& stats,
+                    size_t* scratch_bytes);
 
 }  // namespace gltflod
