@@ -133,6 +133,27 @@ private:
 
     void updateNormal(uint32_t face);
     bool gatherFan(uint32_t v);
+    // Calls fn(corner) for every corner of v's fan reachable from its head: forward first, then,
+    // for an open fan, backward from the head.
+    template <typename F>
+    void walkFan(uint32_t v, F&& fn) const {
+        uint32_t start = head_[v], c = start;
+        if (start == kNone) return;
+        for (size_t guard = 0; guard < corners_.size(); ++guard) {
+            fn(c);
+            uint32_t o = corners_[nxt(c)].o;
+            if (o == kNone) break;
+            c = nxt(o);
+            if (c == start) return;
+        }
+        c = start;
+        for (size_t guard = 0; guard < corners_.size(); ++guard) {
+            uint32_t o = corners_[prv(c)].o;
+            if (o == kNone) break;
+            c = prv(o);
+            fn(c);
+        }
+    }
     void classify(const std::vector<uint8_t>& complex, const std::vector<uint32_t>& incident);
     void evaluate(uint32_t v, bool verify);
     bool topologyAllows(uint32_t s, uint32_t t);
@@ -333,37 +354,16 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
             uint32_t w = wedges_[c];
             if (w != map_from[0] && w != map_from[1]) return false;
         }
-    // Common neighbours of s and t must be exactly the far vertices of the removed faces. In a
-    // manifold fan every neighbour is the next vertex of one corner, plus the last prev vertex
-    // when the fan is open.
+    // Common neighbours of s and t must be exactly the far vertices of the removed faces.
     uint32_t common = 0, t_faces = 0;
     auto count = [&](uint32_t v) {
         if (stamp_[v] == mark) stamp_[v] = counted, common++;
     };
-    uint32_t start = head_[t], c = start;
-    bool open = false;
-    for (size_t guard = 0; guard < corners_.size(); ++guard) {
+    walkFan(t, [&](uint32_t c) {
         t_faces++;
         count(vert(nxt(c)));
-        uint32_t o = corners_[nxt(c)].o;
-        if (o == kNone) {
-            count(vert(prv(c)));
-            open = true;
-            break;
-        }
-        c = nxt(o);
-        if (c == start) break;
-    }
-    if (open) {
-        c = start;
-        for (size_t guard = 0; guard < corners_.size(); ++guard) {
-            uint32_t o = corners_[prv(c)].o;
-            if (o == kNone) break;
-            c = prv(o);
-            t_faces++;
-            count(vert(nxt(c)));
-        }
-    }
+        count(vert(prv(c)));
+    });
     if (common != removed) return false;
     if (!wedges_.empty() && !gluesConsistently(t, map_from, map_to)) return false;
     // A seam is a polyline with a link condition of its own: when the other seam neighbour r of
@@ -438,22 +438,8 @@ bool Simplifier::gluesConsistently(uint32_t t, const uint32_t map_from[2], const
 
 // Number of faces around v reachable from its head corner.
 uint32_t Simplifier::faceCount(uint32_t v) const {
-    uint32_t start = head_[v], c = start, n = 0;
-    if (start == kNone) return 0;
-    for (size_t guard = 0; guard < corners_.size(); ++guard) {
-        n++;
-        uint32_t o = corners_[nxt(c)].o;
-        if (o == kNone) break;
-        c = nxt(o);
-        if (c == start) return n;
-    }
-    c = start;
-    for (size_t guard = 0; guard < corners_.size(); ++guard) {
-        uint32_t o = corners_[prv(c)].o;
-        if (o == kNone) break;
-        c = prv(o);
-        n++;
-    }
+    uint32_t n = 0;
+    walkFan(v, [&](uint32_t) { n++; });
     return n;
 }
 
