@@ -17,6 +17,7 @@ endif()
 find_package(meshoptimizer REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(Threads REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
 function(gltflod_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow)
@@ -30,10 +31,15 @@ add_library(gltflod STATIC
   src/simplify.cpp
   src/metrics.cpp
   src/mesh_load.cpp
+  src/gltf_read.cpp
+  src/lod_chain.cpp
+  src/pipeline.cpp
+  src/gltf_write.cpp
 )
 target_include_directories(gltflod PUBLIC src)
 target_compile_features(gltflod PUBLIC cxx_std_17)
 target_link_libraries(gltflod PUBLIC TinyGLTF::TinyGLTF Threads::Threads)
+target_link_libraries(gltflod PRIVATE meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json)
 gltflod_warnings(gltflod)
 
 add_executable(gltf-lod cli/main.cpp)
@@ -52,6 +58,7 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_properties.cpp
     tests/test_metrics.cpp
     tests/test_cli.cpp
+    tests/test_pipeline.cpp
   )
   target_link_libraries(gltflod_tests PRIVATE gltflod doctest::doctest meshoptimizer::meshoptimizer)
   target_compile_definitions(gltflod_tests PRIVATE
@@ -66,4 +73,27 @@ if(GLTFLOD_BUILD_BENCH)
   target_link_libraries(gltflod_bench PRIVATE gltflod meshoptimizer::meshoptimizer)
   target_compile_definitions(gltflod_bench PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}")
   gltflod_warnings(gltflod_bench)
+endif()
+
+# ---- issue 3: sample generator, glTF validator harness, end-to-end pipeline tests -------------
+# make_samples writes samples/*.glb|gltf (committed); `cmake --build build --target samples`
+# regenerates them in place. tests/test_pipeline.cpp runs gltf-lod on them and on ../shared/models
+# and checks every output with tests/validate.mjs (Node.js + npm gltf-validator, found through
+# $GLTF_VALIDATOR_DIR, the build directory or tests/node_modules; see the top of validate.mjs).
+add_executable(make_samples samples/make_samples.cpp)
+target_link_libraries(make_samples PRIVATE nlohmann_json::nlohmann_json)
+target_compile_features(make_samples PRIVATE cxx_std_17)
+gltflod_warnings(make_samples)
+add_custom_target(samples
+  COMMAND make_samples "${CMAKE_CURRENT_SOURCE_DIR}/samples"
+  COMMENT "Regenerating samples/"
+  VERBATIM)
+if(GLTFLOD_BUILD_TESTS)
+  target_link_libraries(gltflod_tests PRIVATE nlohmann_json::nlohmann_json)
+  add_dependencies(gltflod_tests make_samples)
+  target_compile_definitions(gltflod_tests PRIVATE
+    GLTFLOD_SAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/samples"
+    GLTFLOD_VALIDATOR="${CMAKE_CURRENT_SOURCE_DIR}/tests/validate.mjs"
+    GLTFLOD_VALIDATOR_MODULES="${CMAKE_CURRENT_SOURCE_DIR}/build/validator"
+    GLTFLOD_MAKE_SAMPLES_PATH="$<TARGET_FILE:make_samples>")
 endif()

@@ -8,6 +8,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,8 +18,13 @@ namespace gltflod {
 
 constexpr const char* kVersion = "0.1.0";
 
+// What went wrong, for the command line's exit code (the values are the exit codes).
+enum class ErrorKind { Usage = 1, Input = 2, Unsupported = 3, Output = 4 };
+
 struct Error : std::runtime_error {
-    using std::runtime_error::runtime_error;
+    using std::runtime_error::runtime_error;  // ErrorKind::Input
+    Error(ErrorKind error_kind, const std::string& message) : std::runtime_error(message), kind(error_kind) {}
+    ErrorKind kind = ErrorKind::Input;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -139,5 +146,73 @@ struct TriangleMesh {
 // (float positions, any index type or none), concatenated, without node transforms.
 // Throws Error naming the file and the glTF object on bad or unsupported input.
 TriangleMesh loadTriangleMesh(const std::string& path);
+
+// ---------------------------------------------------------------------------------------------
+// The glTF LOD pipeline (src/gltf_read.cpp, src/lod_chain.cpp, src/pipeline.cpp, src/gltf_write.cpp)
+// ---------------------------------------------------------------------------------------------
+
+// A value-initialized LodOptions (plus input) is the default run: 3 levels at ratio 0.5.
+struct LodOptions {
+    std::string input;   // .gltf or .glb
+    std::string output;  // .gltf or .glb; empty = <input stem>.lod.<input extension> beside the input
+    // Level targets, as fractions of each mesh's triangle count: levels k = 1..N get ratio^k ...
+    uint32_t levels = 3;
+    float ratio = 0.5f;
+    // ... or explicit fractions (non-empty replaces levels/ratio) ...
+    std::vector<float> ratios;
+    // ... or absolute triangle counts (non-empty replaces both); a level not below the mesh's own
+    // count is skipped. At most one of ratios and triangles may be non-empty.
+    std::vector<uint32_t> triangles;
+    // A chain ends before the first level whose error, relative to the mesh's bounding-box
+    // diagonal, exceeds max_error. 0 = no limit.
+    float max_error = 0.0f;
+    // Levels that would fall below this many triangles are dropped.
+    uint32_t min_triangles = 8;
+    SimplifyOptions simplify;     // vertex_lock is ignored
+    bool share_vertices = false;  // every level reuses the original vertex accessors
+    unsigned jobs = 0;            // worker threads; 0 = hardware threads. Output is identical for any value.
+    // Optional: called after each mesh is simplified, serialized (never two calls at once).
+    std::function<void(size_t meshes_done, size_t mesh_count)> progress;
+};
+
+struct LodLevelReport {
+    uint32_t level = 0;      // 1..n
+    uint32_t target = 0;     // requested triangles
+    uint32_t triangles = 0;  // reached
+    uint32_t vertices = 0;   // vertices the level's primitives use (compacted count)
+    float error = 0.0f;      // relative to the mesh's bounding-box diagonal
+    double build_ms = 0;     // splitting, vertex cache and fetch optimization, attribute copies
+};
+
+struct MeshLodReport {
+    uint32_t mesh = 0;  // index in meshes[]
+    std::string name;
+    uint32_t triangles = 0;  // input triangles of the mesh's triangle primitives
+    uint32_t vertices = 0;   // input vertices of those primitives
+    uint32_t nodes = 0;      // nodes that got the chain
+    double simplify_ms = 0;  // the one greedy run that produced every level
+    std::vector<LodLevelReport> levels;  // empty: the mesh got no LOD (see warnings)
+};
+
+struct LodReport {
+    std::string input, output;
+    std::vector<MeshLodReport> meshes;  // meshes with triangle primitives, in index order
+    std::vector<std::string> warnings;
+    uint64_t input_bytes = 0, output_bytes = 0;  // main files (.glb, or .gltf without .bin/images)
+    double total_ms = 0;
+};
+
+// Runs the pipeline: reads options.input, adds an MSFT_lod chain to every node with a triangle
+// mesh and writes options.output (see docs/ARCHITECTURE.md for the layout). The input is never
+// modified and no partial output is ever left behind. Throws Error with the kind set: Usage for
+// bad options, Input for a malformed file, Unsupported for Draco/meshopt or an unknown required
+// extension, Output when the output cannot be written.
+LodReport process(const LodOptions& options);
+
+// The report as JSON text (per mesh and level: triangles, vertices, error, time; totals).
+std::string reportJson(const LodReport& report);
+
+// Default output path for an input: "dir/scene.glb" -> "dir/scene.lod.glb".
+std::string defaultOutputPath(const std::string& input);
 
 }  // namespace gltflod

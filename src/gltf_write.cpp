@@ -1,0 +1,241 @@
+// Writing the document: all buffers merged into one (bufferViews remapped), .glb or .gltf + .bin,
+// external images copied beside an output in another folder, every file through a temporary
+// file that is renamed only once it is complete.
+#include "scene.h"
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace gltflod {
+namespace {
+
+namespace fs = std::filesystem;
+
+[[noreturn]] void failOutput(const std::string& what) { throw Error(ErrorKind::Output, what); }
+
+bool endsWith(const std::string& s, const char* suffix) {
+    size_t n = strlen(suffix);
+    return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
+}
+
+std::string canonical(const std::string& p) {
+    std::error_code ec;
+    fs::path c = fs::weakly_canonical(fs::absolute(p.empty() ? std::string(".") : p, ec), ec);
+    return ec ? p : c.string();
+}
+
+// A file written under a temporary name in its final folder, renamed by commit(), removed
+// otherwise.
+class TempFile {
+public:
+    explicit TempFile(const std::string& final_path) : final_(final_path) {
+        std::string pattern = final_path + ".tmp-XXXXXX";
+        std::vector<char> name(pattern.begin(), pattern.end());
+        name.push_back(0);
+        int fd = mkstemp(name.data());
+        if (fd < 0) failOutput(final_path + ": cannot create a file in its folder (" + strerror(errno) + ")");
+        close(fd);
+        temp_ = name.data();
+    }
+    ~TempFile() {
+        if (!temp_.empty()) remove(temp_.c_str());
+    }
+    TempFile(const TempFile&) = delete;
+    TempFile& operator=(const TempFile&) = delete;
+
+    void write(const void* data, size_t size, const void* data2 = nullptr, size_t size2 = 0) {
+        std::ofstream out(temp_, std::ios::binary | std::ios::trunc);
+        if (size) out.write(static_cast<const char*>(data), std::streamsize(size));
+        if (size2) out.write(static_cast<const char*>(data2), std::streamsize(size2));
+        out.close();
+        if (!out) failOutput(final_ + ": write failed (disk full?)");
+    }
+    void commit() {
+        // mkstemp creates 0600; give the output the usual permissions.
+        mode_t mask = umask(0);
+        umask(mask);
+        chmod(temp_.c_str(), 0666 & ~mask);
+        if (rename(temp_.c_str(), final_.c_str()) != 0) failOutput(final_ + ": cannot rename the temporary file (" + strerror(errno) + ")");
+        temp_.clear();
+    }
+
+private:
+    std::string final_, temp_;
+};
+
+void put32(std::vector<uint8_t>& out, uint32_t v) {
+    for (int i = 0; i < 4; ++i) out.push_back(uint8_t(v >> (8 * i)));
+}
+
+// A relative path with no ".." part and no scheme can be copied into the output folder.
+bool copyableRelative(const std::string& path) {
+    if (path.empty() || path[0] == '/' || path.find("://") != std::string::npos) return false;
+    for (const fs::path& part : fs::path(path))
+        if (part == "..") return false;
+    return true;
+}
+
+}  // namespace
+
+uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vector<std::vector<uint8_t>>& buffers,
+                       const std::string& out_path, std::vector<std::string>* warnings) {
+    Json json = json_in;
+    bool glb = endsWith(out_path, ".glb");
+    size_t slash = out_path.find_last_of('/');
+    std::string out_dir = slash == std::string::npos ? "" : out_path.substr(0, slash + 1);
+    std::string out_name = slash == std::string::npos ? out_path : out_path.substr(slash + 1);
+    bool same_folder = canonical(out_dir) == canonical(doc.dir);
+    {
+        std::error_code ec;
+        if (!fs::is_directory(out_dir.empty() ? std::string(".") : out_dir, ec))
+            failOutput(out_path + ": the folder " + out_dir + " does not exist");
+    }
+
+    // One buffer: every input buffer at a 4-byte aligned offset (keeps each accessor's alignment).
+    std::vector<uint64_t> base(buffers.size());
+    uint64_t total = 0;
+    for (size_t b = 0; b < buffers.size(); ++b) {
+        base[b] = total;
+        total = (total + buffers[b].size() + 3) & ~uint64_t(3);
+    }
+    if (total > UINT32_MAX) failOutput(out_path + ": the merged buffer exceeds 4 GiB");
+    if (Json* views = json.contains("bufferViews") ? &json["bufferViews"] : nullptr) {
+        for (Json& v : *views) {
+            size_t b = size_t(v["buffer"].get<int64_t>());
+            uint64_t offset = v.contains("byteOffset") ? v["byteOffset"].get<uint64_t>() : 0;
+            v["buffer"] = 0;
+            if (offset + base[b] != 0) v["byteOffset"] = offset + base[b];
+        }
+    }
+
+    // The .bin of a .gltf output must not take the name of an image it refers to.
+    std::string stem = out_name.substr(0, out_name.find_last_of('.'));
+    std::string bin_name = stem + ".bin";
+    auto nameTaken = [&](const std::string& name) {
+        if (const Json* images = member(json, "images"))
+            for (const Json& im : *images)
+                if (const Json* uri = member(im, "uri"))
+                    if (uri->is_string() && uriToPath(uri->get<std::string>()) == name) return true;
+        return false;
+    };
+    while (nameTaken(bin_name)) bin_name = stem + ".lod" + std::to_string(bin_name.size()) + ".bin";
+    std::string bin_uri;  // percent-encode the few characters a URI cannot hold as is
+    for (char c : bin_name) {
+        if (c == ' ' || c == '%' || c == '#' || c == '?') {
+            char hex[4];
+            snprintf(hex, sizeof(hex), "%%%02X", unsigned(uint8_t(c)));
+            bin_uri += hex;
+        } else {
+            bin_uri += c;
+        }
+    }
+
+    if (total > 0) {
+        Json buffer = Json::object();
+        if (!glb) buffer["uri"] = bin_uri;
+        buffer["byteLength"] = total;
+        json["buffers"] = Json::array({buffer});
+    } else {
+        json.erase("buffers");
+    }
+
+    // Never overwrite an input file.
+    std::vector<std::string> outputs = {out_path};
+    if (!glb && total > 0) outputs.push_back(out_dir + bin_name);
+    for (const std::string& o : outputs)
+        for (const std::string& in : doc.input_files)
+            if (canonical(o) == canonical(in))
+                throw Error(ErrorKind::Usage, o + ": the output would overwrite the input file " + in);
+
+    // External images: the references stay; files are copied when the output is elsewhere.
+    struct Copy {
+        std::string from, to;
+    };
+    std::vector<Copy> copies;
+    if (const Json* images = member(json, "images")) {
+        for (size_t i = 0; i < images->size(); ++i) {
+            const Json* uri = member((*images)[i], "uri");
+            if (!uri || !uri->is_string()) continue;
+            std::string u = uri->get<std::string>();
+            if (u.compare(0, 5, "data:") == 0) continue;
+            std::string rel = uriToPath(u);
+            std::string where = doc.path + ": images[" + std::to_string(i) + "]";
+            std::error_code ec;
+            if (!copyableRelative(rel)) {
+                if (!same_folder) warnings->push_back(where + ": " + u + " is not a plain relative path; reference kept, file not copied");
+                continue;
+            }
+            if (!fs::is_regular_file(doc.dir + rel, ec)) {
+                warnings->push_back(where + ": " + doc.dir + rel + " not found; reference kept");
+                continue;
+            }
+            if (!same_folder) copies.push_back({doc.dir + rel, out_dir + rel});
+        }
+    }
+
+    std::string text = json.dump();
+    std::vector<std::unique_ptr<TempFile>> files;
+    for (const Copy& c : copies) {
+        std::error_code ec;
+        fs::path parent = fs::path(c.to).parent_path();
+        if (!parent.empty()) fs::create_directories(parent, ec);
+        std::ifstream in(c.from, std::ios::binary);
+        std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        if (!in.eof() && in.fail()) {
+            warnings->push_back(c.from + ": cannot read; reference kept, file not copied");
+            continue;
+        }
+        files.push_back(std::make_unique<TempFile>(c.to));
+        files.back()->write(bytes.data(), bytes.size());
+    }
+
+    std::vector<uint8_t> bin;
+    bin.reserve(size_t(total));
+    for (size_t b = 0; b < buffers.size(); ++b) {
+        bin.resize(size_t(base[b]), 0);
+        bin.insert(bin.end(), buffers[b].begin(), buffers[b].end());
+    }
+    bin.resize(size_t(total), 0);
+
+    uint64_t main_size;
+    if (glb) {
+        while (text.size() % 4) text.push_back(' ');
+        std::vector<uint8_t> header;
+        uint64_t length = 12 + 8 + text.size() + (total ? 8 + total : 0);
+        if (length > UINT32_MAX) failOutput(out_path + ": the GLB would exceed 4 GiB");
+        put32(header, 0x46546C67);  // "glTF"
+        put32(header, 2);
+        put32(header, uint32_t(length));
+        put32(header, uint32_t(text.size()));
+        put32(header, 0x4E4F534A);  // "JSON"
+        header.insert(header.end(), text.begin(), text.end());
+        if (total) {
+            put32(header, uint32_t(total));
+            put32(header, 0x004E4942);  // "BIN\0"
+        }
+        files.push_back(std::make_unique<TempFile>(out_path));
+        files.back()->write(header.data(), header.size(), bin.data(), bin.size());
+        main_size = length;
+    } else {
+        if (total) {
+            files.push_back(std::make_unique<TempFile>(out_dir + bin_name));
+            files.back()->write(bin.data(), bin.size());
+        }
+        text.push_back('\n');
+        files.push_back(std::make_unique<TempFile>(out_path));
+        files.back()->write(text.data(), text.size());
+        main_size = text.size();
+    }
+    // Everything is written; rename, the main file last so it never refers to a missing .bin.
+    for (auto& f : files) f->commit();
+    return main_size;
+}
+
+}  // namespace gltflod

@@ -1,0 +1,85 @@
+// Level targets, which simplified levels make the chain, and MSFT_screencoverage.
+#include "scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace gltflod {
+namespace {
+
+// Four significant digits keep the JSON readable; the values are thresholds, not measurements.
+double round4(double v) {
+    char text[32];
+    snprintf(text, sizeof(text), "%.4g", v);
+    return strtod(text, nullptr);
+}
+
+}  // namespace
+
+std::vector<uint32_t> levelTargets(const LodOptions& options, uint32_t triangles) {
+    std::vector<double> wanted;
+    if (!options.triangles.empty()) {
+        for (uint32_t t : options.triangles) wanted.push_back(t);
+    } else if (!options.ratios.empty()) {
+        for (float r : options.ratios) wanted.push_back(std::round(double(triangles) * r));
+    } else {
+        double f = 1.0;
+        for (uint32_t k = 1; k <= options.levels; ++k) {
+            f *= options.ratio;
+            wanted.push_back(std::round(double(triangles) * f));
+        }
+    }
+    std::sort(wanted.begin(), wanted.end(), [](double a, double b) { return a > b; });
+    std::vector<uint32_t> out;
+    uint32_t floor = std::max<uint32_t>(options.min_triangles, 1);
+    for (double w : wanted) {
+        if (w >= triangles || w < floor) continue;  // not below the mesh, or too small
+        if (!out.empty() && uint32_t(w) >= out.back()) continue;
+        out.push_back(uint32_t(w));
+    }
+    return out;
+}
+
+std::vector<size_t> keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triangles, float bbox_diagonal,
+                               const LodOptions& options) {
+    std::vector<size_t> kept;
+    uint32_t previous = input_triangles;
+    for (size_t k = 0; k < levels.size(); ++k) {
+        const LodLevel& l = levels[k];
+        float relative = bbox_diagonal > 0 ? l.error / bbox_diagonal : 0.0f;
+        // Errors only grow along the chain, so the first level over the limit ends it.
+        if (options.max_error > 0 && relative > options.max_error) break;
+        // A simplifier that got stuck repeats a level; a repeat adds nothing.
+        if (l.triangle_count >= previous || l.triangle_count < std::max<uint32_t>(options.min_triangles, 1)) continue;
+        kept.push_back(k);
+        previous = l.triangle_count;
+    }
+    return kept;
+}
+
+// MSFT_screencoverage[i] is the smallest screen coverage (projected area / viewport area) at which
+// LOD i is still shown. We switch from level i to level i+1 once level i+1's error, projected on
+// the screen, falls below kPixel = 1/1000 of the viewport height (about one pixel at 1000 px).
+// With the mesh's bounding sphere of radius r covering a fraction s of the viewport height, an
+// error e in mesh units spans e * s / (2 r) of the height, so level i+1 is acceptable when
+// s <= 2 r kPixel / e_{i+1}. Coverage is an area ratio, taken as s^2:
+//     coverage[i] = (2 r kPixel / max(e_{i+1}, 1e-6 r))^2   for i < n,   coverage[n] = 0.
+// Errors are nondecreasing along a chain, so the values decrease; equal errors (e.g. several
+// exactly planar levels) are pushed apart by 10% so they strictly decrease as MSFT_lod requires.
+std::vector<double> screenCoverage(const std::vector<float>& level_errors, float bounding_radius) {
+    const double kPixel = 1.0 / 1000.0;
+    double r = bounding_radius > 0 ? bounding_radius : 1.0;
+    std::vector<double> out;
+    for (size_t i = 0; i < level_errors.size(); ++i) {
+        double e = std::max(double(level_errors[i]), 1e-6 * r);
+        double v = round4(std::pow(2.0 * r * kPixel / e, 2.0));
+        if (!out.empty() && v >= out.back()) v = round4(out.back() * 0.9);
+        out.push_back(v);
+    }
+    out.push_back(0.0);
+    return out;
+}
+
+}  // namespace gltflod

@@ -1,0 +1,737 @@
+// The pipeline: per mesh, gather the triangle primitives into one vertex space, run one SESIMP
+// chain, split every level back into primitives and copy the bytes of the vertices each uses;
+// then append the LOD accessors, meshes and nodes to the JSON tree and write it. Meshes are
+// processed in parallel; everything that decides bytes of the output happens afterwards, in mesh
+// index order, so the file is the same for any number of threads.
+#include "scene.h"
+
+#include <meshoptimizer.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <numeric>
+#include <thread>
+
+namespace gltflod {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+bool endsWith(const std::string& s, const char* suffix) {
+    size_t n = strlen(suffix);
+    return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
+}
+
+// One vertex stream of a primitive: where it came from and its elements, as stored.
+struct Stream {
+    std::string name;     // attribute semantic
+    int64_t source = -1;  // original accessor
+    AccessorData data;
+};
+
+// One primitive of one LOD mesh.
+struct LevelPrim {
+    size_t prim = 0;             // index in the original mesh.primitives
+    bool pass_through = false;   // points/lines (or no POSITION): the original primitive as is
+    uint32_t vertex_count = 0;   // vertices the indices refer to
+    uint32_t used_vertices = 0;  // of which the indices use
+    std::vector<uint32_t> indices;
+    std::vector<Stream> attributes;            // compacted levels only
+    std::vector<std::vector<Stream>> targets;  // compacted levels only, per morph target
+};
+
+struct BuiltLevel {
+    std::vector<LevelPrim> prims;
+    LodLevelReport report;
+    float error = 0;  // mesh units
+};
+
+struct MeshResult {
+    bool has_triangles = false;
+    MeshLodReport report;
+    std::vector<BuiltLevel> levels;
+    float radius = 0;
+    std::vector<std::string> warnings;
+};
+
+// A triangle primitive's place in the mesh's joint vertex space.
+struct TriPrim {
+    size_t prim;
+    uint32_t base, vertex_count;
+};
+
+// Strips and fans become lists (glTF 2.0, "Primitive topology"); a list drops a partial triangle.
+std::vector<uint32_t> triangleList(int64_t mode, const std::vector<uint32_t>& v) {
+    std::vector<uint32_t> out;
+    if (mode == 4) {
+        out.assign(v.begin(), v.begin() + v.size() / 3 * 3);
+    } else if (v.size() >= 3) {
+        out.reserve((v.size() - 2) * 3);
+        for (size_t i = 0; i + 2 < v.size(); ++i) {
+            if (mode == 5) {
+                out.insert(out.end(), {v[i], v[i + 1 + i % 2], v[i + 2 - i % 2]});
+            } else {
+                out.insert(out.end(), {v[i + 1], v[i + 2], v[0]});
+            }
+        }
+    }
+    return out;
+}
+
+// Decodes one attribute dictionary ({"POSITION": 3, ...}), checking each count.
+std::vector<Stream> readStreams(const Document& doc, const Json& dict, size_t vertex_count, const std::string& where) {
+    std::vector<Stream> out;
+    if (!dict.is_object()) throw Error(ErrorKind::Input, doc.path + ": " + where + " is not an object");
+    for (auto it = dict.begin(); it != dict.end(); ++it) {
+        Stream s;
+        s.name = it.key();
+        if (!it.value().is_number_integer()) throw Error(ErrorKind::Input, doc.path + ": " + where + "." + s.name + " is not an accessor index");
+        s.source = it.value().get<int64_t>();
+        s.data = readAccessor(doc, s.source, where + "." + s.name);
+        if (s.data.count != vertex_count)
+            throw Error(ErrorKind::Input, doc.path + ": " + where + "." + s.name + ": accessor[" + std::to_string(s.source) + "] has " +
+                                              std::to_string(s.data.count) + " elements, POSITION has " + std::to_string(vertex_count));
+        out.push_back(std::move(s));
+    }
+    return out;
+}
+
+// Indices for a non-indexed primitive. Each vertex refers to the first vertex with the same bytes
+// in every attribute and morph target, so that corners the exporter duplicated become one vertex
+// the simplifier can move (distinct ids at every corner would make every edge a seam).
+std::vector<uint32_t> sharedVertexIndices(const Document& doc, const Json& prim, size_t vertex_count, const std::string& where) {
+    std::vector<Stream> streams = readStreams(doc, prim.at("attributes"), vertex_count, where + ".attributes");
+    if (const Json* tg = member(prim, "targets")) {
+        if (!tg->is_array()) throw Error(ErrorKind::Input, doc.path + ": " + where + ": targets is not an array");
+        for (size_t k = 0; k < tg->size(); ++k) {
+            std::vector<Stream> t = readStreams(doc, (*tg)[k], vertex_count, where + ".targets[" + std::to_string(k) + "]");
+            for (Stream& s : t) streams.push_back(std::move(s));
+        }
+    }
+    std::vector<meshopt_Stream> ms;
+    for (const Stream& s : streams) ms.push_back({s.data.bytes.data(), s.data.elem_size, s.data.elem_size});
+    std::vector<uint32_t> remap(vertex_count);
+    size_t unique = meshopt_generateVertexRemapMulti(remap.data(), nullptr, vertex_count, vertex_count, ms.data(), ms.size());
+    std::vector<uint32_t> first(unique, UINT32_MAX);
+    std::vector<uint32_t> out(vertex_count);
+    for (uint32_t i = 0; i < vertex_count; ++i) {
+        if (first[remap[i]] == UINT32_MAX) first[remap[i]] = i;
+        out[i] = first[remap[i]];
+    }
+    return out;
+}
+
+// The elements order[0..n) of a stream, bytes copied.
+Stream gather(const Stream& s, const std::vector<uint32_t>& order) {
+    Stream out;
+    out.name = s.name;
+    out.source = s.source;
+    out.data = s.data;
+    out.data.count = order.size();
+    out.data.bytes.resize(order.size() * s.data.elem_size);
+    for (size_t i = 0; i < order.size(); ++i)
+        memcpy(&out.data.bytes[i * s.data.elem_size], &s.data.bytes[size_t(order[i]) * s.data.elem_size], s.data.elem_size);
+    return out;
+}
+
+const Json& meshJson(const Document& doc, size_t m) { return doc.json.at("meshes").at(m); }
+
+std::string meshLabel(const Json& mesh, size_t m) {
+    const Json* name = member(mesh, "name");
+    return name && name->is_string() ? name->get<std::string>() : "mesh" + std::to_string(m);
+}
+
+MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options) {
+    MeshResult r;
+    const Json& mesh = meshJson(doc, m);
+    std::string where = "meshes[" + std::to_string(m) + "]";
+    r.report.mesh = uint32_t(m);
+    r.report.name = meshLabel(mesh, m);
+    const Json* prims = member(mesh, "primitives");
+    if (!prims || !prims->is_array() || prims->empty()) throw Error(ErrorKind::Input, doc.path + ": " + where + ": no primitives");
+
+    // Joint vertex space: global id = primitive base + local index, so that the simplifier sees
+    // borders between primitives as seams (same positions, different ids) and keeps them closed.
+    std::vector<TriPrim> tris;
+    std::vector<float> positions;
+    std::vector<uint32_t> indices;
+    for (size_t p = 0; p < prims->size(); ++p) {
+        const Json& prim = (*prims)[p];
+        std::string pwhere = where + ".primitives[" + std::to_string(p) + "]";
+        int64_t mode = intMember(prim, "mode", 4, doc.path + ": " + pwhere);
+        if (mode < 0 || mode > 6) throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": mode " + std::to_string(mode) + " invalid");
+        const Json* attrs = member(prim, "attributes");
+        if (!attrs || !attrs->is_object()) throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": no attributes");
+        if (mode < 4) continue;
+        const Json* pos = member(*attrs, "POSITION");
+        if (!pos || !pos->is_number_integer()) {
+            r.warnings.push_back(doc.path + ": " + pwhere + ": triangles without POSITION, passed through unchanged");
+            continue;
+        }
+        AccessorData pa = readAccessor(doc, pos->get<int64_t>(), pwhere + ".attributes.POSITION");
+        std::vector<float> pf = positionsAsFloat(pa, doc.path + ": " + pwhere);
+        std::vector<uint32_t> local;
+        if (const Json* ind = member(prim, "indices")) {
+            if (!ind->is_number_integer()) throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": indices is not an integer");
+            local = indicesAsUint32(readAccessor(doc, ind->get<int64_t>(), pwhere + ".indices"), doc.path + ": " + pwhere);
+            for (uint32_t v : local)
+                if (v >= pa.count)
+                    throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": indices accessor[" + std::to_string(ind->get<int64_t>()) + "]: index " +
+                                                      std::to_string(v) + " >= vertex count " + std::to_string(pa.count));
+        } else {
+            local = sharedVertexIndices(doc, prim, pa.count, pwhere);
+        }
+        local = triangleList(mode, local);
+        size_t base = positions.size() / 3;
+        if (base + pa.count > UINT32_MAX / 2)
+            throw Error(ErrorKind::Unsupported, doc.path + ": " + where + ": more than 2^31 vertices");
+        positions.insert(positions.end(), pf.begin(), pf.end());
+        for (uint32_t v : local) indices.push_back(uint32_t(base) + v);
+        tris.push_back({p, uint32_t(base), uint32_t(pa.count)});
+    }
+    if (tris.empty()) return r;
+    r.has_triangles = true;
+    uint32_t triangles = uint32_t(indices.size() / 3);
+    size_t vertex_count = positions.size() / 3;
+    r.report.triangles = triangles;
+    r.report.vertices = uint32_t(vertex_count);
+
+    std::vector<uint32_t> targets = levelTargets(options, triangles);
+    if (targets.empty()) {
+        r.warnings.push_back(doc.path + ": " + where + " \"" + r.report.name + "\": " + std::to_string(triangles) +
+                             " triangles, no level to make");
+        return r;
+    }
+
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t i = 0; i < vertex_count; ++i)
+        for (int j = 0; j < 3; ++j) {
+            lo[j] = std::min(lo[j], positions[i * 3 + j]);
+            hi[j] = std::max(hi[j], positions[i * 3 + j]);
+        }
+    float diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    r.radius = diagonal / 2;  // bounding sphere: the bbox's circumscribed sphere
+
+    SimplifyOptions so = options.simplify;
+    so.vertex_lock = nullptr;
+    Clock::time_point start = Clock::now();
+    std::vector<LodLevel> chain = simplifyChain(indices.data(), indices.size(), positions.data(), vertex_count, 12, targets.data(),
+                                                targets.size(), so);
+    r.report.simplify_ms = msSince(start);
+    std::vector<size_t> kept = keptLevels(chain, triangles, diagonal, options);
+    if (kept.empty()) return r;
+    indices = {};
+    positions = {};
+
+    // Each triangle primitive's streams, decoded once for all levels (compacting copies them).
+    std::vector<std::vector<Stream>> prim_attrs(tris.size());
+    std::vector<std::vector<std::vector<Stream>>> prim_targets(tris.size());
+    if (!options.share_vertices) {
+        for (size_t t = 0; t < tris.size(); ++t) {
+            const Json& prim = (*prims)[tris[t].prim];
+            std::string pwhere = where + ".primitives[" + std::to_string(tris[t].prim) + "]";
+            prim_attrs[t] = readStreams(doc, prim.at("attributes"), tris[t].vertex_count, pwhere + ".attributes");
+            if (const Json* tg = member(prim, "targets")) {
+                if (!tg->is_array()) throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": targets is not an array");
+                for (size_t k = 0; k < tg->size(); ++k)
+                    prim_targets[t].push_back(
+                        readStreams(doc, (*tg)[k], tris[t].vertex_count, pwhere + ".targets[" + std::to_string(k) + "]"));
+            }
+        }
+    }
+
+    std::vector<uint32_t> bases;
+    for (const TriPrim& t : tris) bases.push_back(t.base);
+    uint32_t level_number = 0;
+    for (size_t k : kept) {
+        Clock::time_point build_start = Clock::now();
+        const LodLevel& level = chain[k];
+        BuiltLevel out;
+        out.error = level.error;
+        // Faces back to their primitives by the id range of their vertices.
+        std::vector<std::vector<uint32_t>> local(tris.size());
+        size_t stray = 0;
+        for (size_t f = 0; f + 2 < level.indices.size(); f += 3) {
+            uint32_t a = level.indices[f];
+            size_t t = size_t(std::upper_bound(bases.begin(), bases.end(), a) - bases.begin()) - 1;
+            uint32_t b0 = tris[t].base, b1 = b0 + tris[t].vertex_count;
+            uint32_t b = level.indices[f + 1], c = level.indices[f + 2];
+            if (b < b0 || b >= b1 || c < b0 || c >= b1) {
+                ++stray;
+                continue;
+            }
+            local[t].insert(local[t].end(), {a - b0, b - b0, c - b0});
+        }
+        if (stray)
+            r.warnings.push_back(doc.path + ": " + where + ": " + std::to_string(stray) + " faces across primitives dropped");
+
+        size_t t = 0;
+        for (size_t p = 0; p < prims->size(); ++p) {
+            LevelPrim lp;
+            lp.prim = p;
+            if (t >= tris.size() || tris[t].prim != p) {
+                lp.pass_through = true;
+                out.prims.push_back(std::move(lp));
+                continue;
+            }
+            std::vector<uint32_t>& idx = local[t];
+            uint32_t vc = tris[t].vertex_count;
+            if (!idx.empty()) {
+                lp.indices.resize(idx.size());
+                meshopt_optimizeVertexCache(lp.indices.data(), idx.data(), idx.size(), vc);
+                if (options.share_vertices) {
+                    std::vector<uint8_t> seen(vc, 0);
+                    for (uint32_t v : lp.indices) lp.used_vertices += seen[v] ? 0 : (seen[v] = 1);
+                    lp.vertex_count = vc;
+                } else {
+                    std::vector<uint32_t> remap(vc);
+                    size_t unique = meshopt_optimizeVertexFetchRemap(remap.data(), lp.indices.data(), lp.indices.size(), vc);
+                    std::vector<uint32_t> order(unique);
+                    for (uint32_t v = 0; v < vc; ++v)
+                        if (remap[v] != ~0u) order[remap[v]] = v;
+                    for (uint32_t& v : lp.indices) v = remap[v];
+                    lp.vertex_count = lp.used_vertices = uint32_t(unique);
+                    for (const Stream& s : prim_attrs[t]) lp.attributes.push_back(gather(s, order));
+                    for (const std::vector<Stream>& target : prim_targets[t]) {
+                        lp.targets.emplace_back();
+                        for (const Stream& s : target) lp.targets.back().push_back(gather(s, order));
+                    }
+                }
+                out.report.triangles += uint32_t(lp.indices.size() / 3);
+                out.report.vertices += lp.used_vertices;
+                out.prims.push_back(std::move(lp));
+            }
+            ++t;
+        }
+        out.report.level = ++level_number;
+        out.report.target = targets[k];
+        out.report.error = diagonal > 0 ? level.error / diagonal : 0.0f;
+        out.report.build_ms = msSince(build_start);
+        r.levels.push_back(std::move(out));
+    }
+    return r;
+}
+
+// Appends bufferViews and accessors to the JSON and their bytes to the new buffer.
+class Appender {
+public:
+    Appender(Json& json, std::vector<uint8_t>& bin, int64_t buffer) : json_(json), bin_(bin), buffer_(buffer) {}
+
+    // A bufferView of count elements of elem bytes. Vertex elements start on 4-byte boundaries
+    // (glTF 2.0, "Data Alignment"), so smaller or odd sizes get padded with a byteStride.
+    int64_t view(const uint8_t* data, size_t elem, size_t count, int target) {
+        while (bin_.size() % 4) bin_.push_back(0);
+        size_t stride = target == 34962 ? (elem + 3) & ~size_t(3) : elem;
+        size_t offset = bin_.size();
+        bin_.resize(offset + stride * count, 0);
+        for (size_t i = 0; i < count; ++i) memcpy(&bin_[offset + i * stride], data + i * elem, elem);
+        Json v = Json::object();
+        v["buffer"] = buffer_;
+        v["byteOffset"] = offset;
+        v["byteLength"] = stride * count;
+        if (stride != elem) v["byteStride"] = stride;
+        v["target"] = target;
+        json_["bufferViews"].push_back(std::move(v));
+        return int64_t(json_["bufferViews"].size()) - 1;
+    }
+
+    // A vertex attribute accessor; min/max (as stored, per the spec) when asked.
+    int64_t attribute(const AccessorData& a, bool with_bounds) {
+        Json acc = Json::object();
+        acc["bufferView"] = view(a.bytes.data(), a.elem_size, a.count, 34962);
+        acc["componentType"] = a.component_type;
+        if (a.normalized) acc["normalized"] = true;
+        acc["count"] = a.count;
+        acc["type"] = a.type;
+        if (with_bounds && a.count > 0) {
+            Json mn = Json::array(), mx = Json::array();
+            for (uint32_t j = 0; j < a.components; ++j) {
+                double lo = INFINITY, hi = -INFINITY;
+                for (size_t i = 0; i < a.count; ++i) {
+                    double v = rawComponent(a, i, j);
+                    lo = std::min(lo, v);
+                    hi = std::max(hi, v);
+                }
+                if (a.component_type == 5126) {
+                    mn.push_back(lo);
+                    mx.push_back(hi);
+                } else {
+                    mn.push_back(int64_t(lo));
+                    mx.push_back(int64_t(hi));
+                }
+            }
+            acc["max"] = std::move(mx);
+            acc["min"] = std::move(mn);
+        }
+        json_["accessors"].push_back(std::move(acc));
+        return int64_t(json_["accessors"].size()) - 1;
+    }
+
+    // An index accessor: unsigned short when every index fits below the restart value 65535.
+    int64_t indices(const std::vector<uint32_t>& idx, uint32_t vertex_count) {
+        Json acc = Json::object();
+        if (vertex_count <= 65535) {
+            std::vector<uint16_t> small(idx.begin(), idx.end());
+            acc["bufferView"] = view(reinterpret_cast<const uint8_t*>(small.data()), 2, small.size(), 34963);
+            acc["componentType"] = 5123;
+        } else {
+            acc["bufferView"] = view(reinterpret_cast<const uint8_t*>(idx.data()), 4, idx.size(), 34963);
+            acc["componentType"] = 5125;
+        }
+        acc["count"] = idx.size();
+        acc["type"] = "SCALAR";
+        json_["accessors"].push_back(std::move(acc));
+        return int64_t(json_["accessors"].size()) - 1;
+    }
+
+private:
+    Json& json_;
+    std::vector<uint8_t>& bin_;
+    int64_t buffer_;
+};
+
+bool hasBounds(const Json& json, int64_t accessor) {
+    const Json& a = json["accessors"][size_t(accessor)];
+    return a.contains("min") || a.contains("max");
+}
+
+// The JSON of one LOD primitive: the original's properties (material, extras, extensions) with
+// new attributes, targets and indices.
+Json lodPrimitive(const Json& original, const LevelPrim& lp, Appender& out, const Json& json, bool share) {
+    Json prim = original;
+    if (lp.pass_through) return prim;
+    prim.erase("mode");  // TRIANGLES
+    if (prim.contains("extensions")) {
+        prim["extensions"].erase("KHR_draco_mesh_compression");  // describes the original's data only
+        if (prim["extensions"].empty()) prim.erase("extensions");
+    }
+    if (!share) {
+        for (const Stream& s : lp.attributes)
+            prim["attributes"][s.name] = out.attribute(s.data, s.name == "POSITION" || hasBounds(json, s.source));
+        for (size_t k = 0; k < lp.targets.size(); ++k)
+            for (const Stream& s : lp.targets[k])
+                prim["targets"][k][s.name] = out.attribute(s.data, s.name == "POSITION" || hasBounds(json, s.source));
+    }
+    prim["indices"] = out.indices(lp.indices, lp.vertex_count);
+    return prim;
+}
+
+// glTF 2.0 forbids byteStride on the bufferViews of animation sampler and inverse-bind-matrix
+// accessors, yet exporters write it (the Fox sample). When the stride equals the element size the
+// data is tightly packed anyway, so dropping it changes no byte and clears the validator error.
+void dropRedundantStrides(Json& json) {
+    if (!json.contains("accessors") || !json.contains("bufferViews")) return;
+    const Json& accessors = json["accessors"];
+    std::vector<uint8_t> no_stride(accessors.size(), 0);
+    auto mark = [&](const Json* a) {
+        if (a && a->is_number_integer() && a->get<int64_t>() >= 0 && size_t(a->get<int64_t>()) < accessors.size())
+            no_stride[size_t(a->get<int64_t>())] = 1;
+    };
+    if (const Json* anims = member(json, "animations"))
+        for (const Json& anim : *anims)
+            if (const Json* samplers = member(anim, "samplers"))
+                for (const Json& sm : *samplers) {
+                    mark(member(sm, "input"));
+                    mark(member(sm, "output"));
+                }
+    if (const Json* skins = member(json, "skins"))
+        for (const Json& skin : *skins) mark(member(skin, "inverseBindMatrices"));
+    Json& views = json["bufferViews"];
+    // A view qualifies when every accessor on it is such an accessor with a tight stride.
+    std::vector<int8_t> ok(views.size(), -1);
+    for (size_t i = 0; i < accessors.size(); ++i) {
+        const Json* bv = member(accessors[i], "bufferView");
+        if (!bv || !bv->is_number_integer() || bv->get<int64_t>() < 0 || size_t(bv->get<int64_t>()) >= views.size()) continue;
+        size_t v = size_t(bv->get<int64_t>());
+        const Json* stride = member(views[v], "byteStride");
+        const Json* type = member(accessors[i], "type");
+        uint32_t elem = componentSize(int(accessors[i].value("componentType", 0))) *
+                        componentCount(type && type->is_string() ? type->get<std::string>() : "");
+        bool tight = stride && stride->is_number_integer() && stride->get<int64_t>() == int64_t(elem);
+        ok[v] = int8_t(ok[v] != 0 && no_stride[i] && tight);
+    }
+    for (size_t v = 0; v < views.size(); ++v)
+        if (ok[v] == 1) views[v].erase("byteStride");
+}
+
+void checkOptions(const LodOptions& o) {
+    auto usage = [](const std::string& what) { throw Error(ErrorKind::Usage, what); };
+    if (o.input.empty()) usage("no input file");
+    if (!o.ratios.empty() && !o.triangles.empty()) usage("--ratios and --triangles cannot be combined");
+    if (o.ratios.empty() && o.triangles.empty() && (o.levels < 1 || !(o.ratio > 0 && o.ratio < 1)))
+        usage("--levels must be at least 1 and --ratio between 0 and 1 (exclusive)");
+    for (float r : o.ratios)
+        if (!(r > 0 && r < 1)) usage("every --ratios value must be between 0 and 1 (exclusive)");
+    for (uint32_t t : o.triangles)
+        if (t == 0) usage("every --triangles value must be at least 1");
+    if (!(o.max_error >= 0)) usage("--max-error must not be negative");
+    if (!(o.simplify.lambda >= 0)) usage("--lambda must not be negative");
+    if (!(o.simplify.foldover_angle_deg > 0 && o.simplify.foldover_angle_deg <= 180))
+        usage("--foldover-angle must be in (0, 180] degrees");
+    if (!o.output.empty() && !endsWith(o.output, ".glb") && !endsWith(o.output, ".gltf"))
+        usage("the output file must end in .glb or .gltf: " + o.output);
+}
+
+}  // namespace
+
+std::string defaultOutputPath(const std::string& input) {
+    if (endsWith(input, ".glb")) return input.substr(0, input.size() - 4) + ".lod.glb";
+    if (endsWith(input, ".gltf")) return input.substr(0, input.size() - 5) + ".lod.gltf";
+    return input + ".lod.glb";
+}
+
+LodReport process(const LodOptions& options) {
+    Clock::time_point start = Clock::now();
+    checkOptions(options);
+    LodReport report;
+    report.input = options.input;
+    report.output = options.output.empty() ? defaultOutputPath(options.input) : options.output;
+    {
+        std::error_code ec;
+        if (std::filesystem::equivalent(report.input, report.output, ec))
+            throw Error(ErrorKind::Usage, report.output + ": the output path is the input file");
+    }
+
+    Document doc = readDocument(options.input);
+    report.input_bytes = 0;
+    {
+        std::error_code ec;
+        report.input_bytes = std::filesystem::file_size(options.input, ec);
+    }
+    Json& json = doc.json;
+    const Json* meshes = member(json, "meshes");
+    const Json* nodes = member(json, "nodes");
+    size_t mesh_count = meshes && meshes->is_array() ? meshes->size() : 0;
+    size_t node_count = nodes && nodes->is_array() ? nodes->size() : 0;
+    if (meshes && !meshes->is_array()) throw Error(ErrorKind::Input, doc.path + ": meshes is not an array");
+    if (nodes && !nodes->is_array()) throw Error(ErrorKind::Input, doc.path + ": nodes is not an array");
+
+    // Which meshes nodes use; each is simplified once however many nodes share it.
+    std::vector<int64_t> node_mesh(node_count, -1);
+    std::vector<uint8_t> used(mesh_count, 0);
+    for (size_t i = 0; i < node_count; ++i) {
+        const Json& node = (*nodes)[i];
+        std::string where = doc.path + ": nodes[" + std::to_string(i) + "]";
+        int64_t m = intMember(node, "mesh", -1, where);
+        if (!member(node, "mesh")) continue;
+        if (m < 0 || size_t(m) >= mesh_count) throw Error(ErrorKind::Input, where + ": mesh " + std::to_string(m) + " out of range");
+        const Json* ext = member(node, "extensions");
+        if (ext && member(*ext, "MSFT_lod")) {
+            doc.warnings.push_back(where + ": already has MSFT_lod, left as is");
+            continue;
+        }
+        node_mesh[i] = m;
+        used[size_t(m)] = 1;
+    }
+    std::vector<size_t> work;
+    for (size_t m = 0; m < mesh_count; ++m)
+        if (used[m]) work.push_back(m);
+
+    // Meshes in parallel; results land in per-mesh slots and errors are rethrown in mesh order.
+    std::vector<MeshResult> results(mesh_count);
+    std::vector<std::exception_ptr> errors(mesh_count);
+    std::atomic<size_t> next{0};
+    std::mutex progress_mutex;
+    size_t done = 0;
+    auto worker = [&]() {
+        for (size_t w; (w = next.fetch_add(1)) < work.size();) {
+            size_t m = work[w];
+            try {
+                results[m] = processMesh(doc, m, options);
+            } catch (...) {
+                errors[m] = std::current_exception();
+            }
+            std::lock_guard<std::mutex> lock(progress_mutex);
+            ++done;
+            if (options.progress) options.progress(done, work.size());
+        }
+    };
+    unsigned jobs = options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
+    jobs = unsigned(std::min<size_t>(jobs, std::max<size_t>(work.size(), 1)));
+    if (jobs <= 1) {
+        worker();
+    } else {
+        std::vector<std::thread> threads;
+        for (unsigned j = 0; j < jobs; ++j) threads.emplace_back(worker);
+        for (std::thread& t : threads) t.join();
+    }
+    for (size_t m : work)
+        if (errors[m]) std::rethrow_exception(errors[m]);
+
+    // Append LOD meshes (with their accessors) in mesh order.
+    std::vector<uint8_t> bin;
+    int64_t buffer = int64_t(doc.buffers.size());
+    for (const char* key : {"accessors", "bufferViews", "meshes", "nodes"})
+        if (!json.contains(key)) json[key] = Json::array();
+    Appender out(json, bin, buffer);
+    std::vector<std::vector<int64_t>> lod_meshes(mesh_count);
+    for (size_t m : work) {
+        MeshResult& r = results[m];
+        report.warnings.insert(report.warnings.end(), r.warnings.begin(), r.warnings.end());
+        if (!r.has_triangles) continue;
+        const Json original = json["meshes"][m];
+        for (const BuiltLevel& level : r.levels) {
+            Json mesh = original;
+            mesh["name"] = r.report.name + "_LOD" + std::to_string(level.report.level);
+            Json prims = Json::array();
+            for (const LevelPrim& lp : level.prims)
+                prims.push_back(lodPrimitive(original["primitives"][lp.prim], lp, out, json, options.share_vertices));
+            mesh["primitives"] = std::move(prims);
+            json["meshes"].push_back(std::move(mesh));
+            lod_meshes[m].push_back(int64_t(json["meshes"].size()) - 1);
+            r.report.levels.push_back(level.report);
+        }
+    }
+
+    // Nodes: the mesh (with skin, weights, instancing) moves to a child <name>_LOD0 that carries
+    // MSFT_lod; <name>_LOD1..n point at the LOD meshes and are in no scene.
+    std::vector<int64_t> lod0_of(node_count, -1);
+    std::vector<std::vector<int64_t>> lods_of(node_count);
+    for (size_t i = 0; i < node_count; ++i) {
+        if (node_mesh[i] < 0 || lod_meshes[size_t(node_mesh[i])].empty()) continue;
+        size_t m = size_t(node_mesh[i]);
+        const MeshResult& r = results[m];
+        ++results[m].report.nodes;
+        Json& node = json["nodes"][i];
+        std::string name = node.contains("name") && node["name"].is_string() ? node["name"].get<std::string>() : "node" + std::to_string(i);
+        Json ext_instancing;
+        if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing")) {
+            ext_instancing = node["extensions"]["EXT_mesh_gpu_instancing"];
+            node["extensions"].erase("EXT_mesh_gpu_instancing");
+            if (node["extensions"].empty()) node.erase("extensions");
+        }
+        Json lod0 = Json::object();
+        lod0["name"] = name + "_LOD0";
+        lod0["mesh"] = node["mesh"];
+        for (const char* key : {"skin", "weights"})
+            if (node.contains(key)) lod0[key] = node[key];
+        node.erase("mesh");
+        node.erase("skin");
+        node.erase("weights");
+
+        int64_t lod0_index = int64_t(json["nodes"].size());
+        std::vector<int64_t> ids;
+        for (size_t k = 0; k < lod_meshes[m].size(); ++k) ids.push_back(lod0_index + 1 + int64_t(k));
+        if (!ext_instancing.is_null()) lod0["extensions"]["EXT_mesh_gpu_instancing"] = ext_instancing;
+        lod0["extensions"]["MSFT_lod"]["ids"] = ids;
+        std::vector<float> errors_abs;
+        for (const BuiltLevel& level : r.levels) errors_abs.push_back(level.error);
+        lod0["extras"]["MSFT_screencoverage"] = screenCoverage(errors_abs, r.radius);
+        node["children"].push_back(lod0_index);
+        json["nodes"].push_back(lod0);
+        lod0_of[i] = lod0_index;
+        for (size_t k = 0; k < lod_meshes[m].size(); ++k) {
+            Json lod = Json::object();
+            lod["name"] = name + "_LOD" + std::to_string(k + 1);
+            lod["mesh"] = lod_meshes[m][k];
+            for (const char* key : {"skin", "weights"})
+                if (lod0.contains(key)) lod[key] = lod0[key];
+            if (!ext_instancing.is_null()) lod["extensions"]["EXT_mesh_gpu_instancing"] = ext_instancing;
+            json["nodes"].push_back(std::move(lod));
+            lods_of[i].push_back(ids[k]);
+        }
+    }
+
+    // Morph weight animations follow the mesh to LOD0, with copies for every LOD node that share
+    // the sampler. Transform channels stay on the original node.
+    if (json.contains("animations") && json["animations"].is_array()) {
+        for (Json& anim : json["animations"]) {
+            if (!anim.contains("channels") || !anim["channels"].is_array()) continue;
+            Json& channels = anim["channels"];
+            size_t original_count = channels.size();
+            for (size_t c = 0; c < original_count; ++c) {
+                const Json* target = member(channels[c], "target");
+                if (!target) continue;
+                const Json* path = member(*target, "path");
+                const Json* node = member(*target, "node");
+                if (!path || !node || *path != "weights" || !node->is_number_integer()) continue;
+                int64_t n = node->get<int64_t>();
+                if (n < 0 || size_t(n) >= node_count || lod0_of[size_t(n)] < 0) continue;
+                channels[c]["target"]["node"] = lod0_of[size_t(n)];
+                for (int64_t lod : lods_of[size_t(n)]) {
+                    Json copy = channels[c];
+                    copy["target"]["node"] = lod;
+                    channels.push_back(std::move(copy));
+                }
+            }
+        }
+    }
+
+    bool any_lod = false;
+    for (size_t i = 0; i < node_count; ++i) any_lod |= lod0_of[i] >= 0;
+    if (any_lod) {
+        if (!json.contains("extensionsUsed")) json["extensionsUsed"] = Json::array();
+        bool listed = false;
+        for (const Json& e : json["extensionsUsed"]) listed |= e == "MSFT_lod";
+        if (!listed) json["extensionsUsed"].push_back("MSFT_lod");
+    }
+    json["asset"]["generator"] = std::string("gltf-lod ") + kVersion;
+    for (const char* key : {"accessors", "bufferViews", "meshes", "nodes"})
+        if (json[key].empty()) json.erase(key);
+
+    dropRedundantStrides(json);
+    std::vector<std::vector<uint8_t>> buffers = std::move(doc.buffers);
+    if (!bin.empty()) {
+        while (bin.size() % 4) bin.push_back(0);
+        if (!json.contains("buffers")) json["buffers"] = Json::array();
+        json["buffers"].push_back(Json{{"byteLength", bin.size()}});
+        buffers.push_back(std::move(bin));
+    }
+    report.warnings.insert(report.warnings.begin(), doc.warnings.begin(), doc.warnings.end());
+    report.output_bytes = writeDocument(doc, json, buffers, report.output, &report.warnings);
+    for (size_t m : work)
+        if (results[m].has_triangles) report.meshes.push_back(std::move(results[m].report));
+    report.total_ms = msSince(start);
+    return report;
+}
+
+std::string reportJson(const LodReport& report) {
+    Json j = Json::object();
+    j["input"] = report.input;
+    j["output"] = report.output;
+    j["input_bytes"] = report.input_bytes;
+    j["output_bytes"] = report.output_bytes;
+    uint64_t in_tris = 0, out_tris = 0;
+    Json meshes = Json::array();
+    for (const MeshLodReport& m : report.meshes) {
+        Json jm = Json::object();
+        jm["mesh"] = m.mesh;
+        jm["name"] = m.name;
+        jm["triangles"] = m.triangles;
+        jm["vertices"] = m.vertices;
+        jm["nodes"] = m.nodes;
+        jm["simplify_ms"] = m.simplify_ms;
+        Json levels = Json::array();
+        in_tris += m.triangles;
+        for (const LodLevelReport& l : m.levels) {
+            levels.push_back(Json{{"level", l.level},
+                                  {"target", l.target},
+                                  {"triangles", l.triangles},
+                                  {"vertices", l.vertices},
+                                  {"error", l.error},
+                                  {"build_ms", l.build_ms}});
+            out_tris += l.triangles;
+        }
+        jm["levels"] = std::move(levels);
+        meshes.push_back(std::move(jm));
+    }
+    j["meshes"] = std::move(meshes);
+    j["totals"] = Json{{"meshes", report.meshes.size()},
+                       {"input_triangles", in_tris},
+                       {"lod_triangles", out_tris},
+                       {"time_ms", report.total_ms}};
+    j["warnings"] = report.warnings;
+    return j.dump(2) + "\n";
+}
+
+}  // namespace gltflod

@@ -1,0 +1,97 @@
+// Internal: the glTF document as read (JSON tree kept as is, buffer bytes loaded), accessor
+// decoding, and the writer. The pipeline edits the JSON by appending objects only, so every
+// property this tool does not know survives by construction.
+#pragma once
+
+#include "gltflod.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace gltflod {
+
+// Insertion-ordered, so the output keeps the input's key order.
+using Json = nlohmann::ordered_json;
+
+struct Document {
+    std::string path;  // as given, used in messages
+    std::string dir;   // folder of the input, for relative URIs ("" = current folder)
+    Json json;
+    std::vector<std::vector<uint8_t>> buffers;  // buffers[i] holds exactly buffers[i].byteLength bytes
+    std::vector<std::string> input_files;  // the file and every external buffer file read
+    std::vector<std::string> warnings;
+};
+
+// Reads a .gltf (external or data: URIs) or .glb file. Checks the structure this tool relies on
+// (buffers, bufferViews) and the required extensions. Throws Error naming the file and object.
+Document readDocument(const std::string& path);
+
+// The elements of one accessor, decoded densely (sparse substitution applied), bytes as stored.
+struct AccessorData {
+    int component_type = 0;   // 5120..5126
+    uint32_t components = 0;  // per element: 1 for SCALAR ... 16 for MAT4
+    uint32_t elem_size = 0;   // bytes per element, with the matrix column padding of the spec
+    size_t count = 0;
+    bool normalized = false;
+    std::string type;            // "SCALAR", "VEC3", ...
+    std::vector<uint8_t> bytes;  // count * elem_size
+};
+
+// Byte size of a component type, 0 when invalid.
+uint32_t componentSize(int component_type);
+// Components of an accessor type ("VEC3" -> 3), 0 when invalid.
+uint32_t componentCount(const std::string& type);
+
+// Decodes accessors[index]; `where` names the referring object for messages.
+AccessorData readAccessor(const Document& doc, int64_t index, const std::string& where);
+
+// Component j of element i as a number: the stored value, not normalized.
+double rawComponent(const AccessorData& a, size_t i, uint32_t j);
+
+// Positions as float x3 (normalized integers mapped per the glTF spec). Requires a VEC3 accessor.
+std::vector<float> positionsAsFloat(const AccessorData& a, const std::string& where);
+
+// Index values as uint32 (unsigned byte/short/int SCALAR).
+std::vector<uint32_t> indicesAsUint32(const AccessorData& a, const std::string& where);
+
+// Writes the document: every buffer (doc.buffers, one per JSON buffer) is merged into one
+// buffer, bufferViews are remapped, and the result goes to out_path as .glb (one BIN chunk) or
+// .gltf (+ <stem>.bin beside it). External images are copied beside a .gltf/.glb written to
+// another folder, keeping their relative paths. Every file goes through a temporary file renamed
+// at the end. Throws Error(ErrorKind::Output) when it cannot write; adds warnings to `warnings`.
+// Returns the size of the main output file in bytes.
+uint64_t writeDocument(const Document& doc, const Json& json, const std::vector<std::vector<uint8_t>>& buffers,
+                       const std::string& out_path, std::vector<std::string>* warnings);
+
+// Helpers for messages and lookups on a const JSON tree (never inserts).
+inline const Json* member(const Json& j, const char* key) {
+    if (!j.is_object()) return nullptr;
+    auto it = j.find(key);
+    return it == j.end() ? nullptr : &*it;
+}
+// An integer member, or `fallback` when absent; throws when present but not an integer.
+int64_t intMember(const Json& j, const char* key, int64_t fallback, const std::string& where);
+
+// Percent-decodes a relative URI into a file path.
+std::string uriToPath(const std::string& uri);
+
+// ---- Level chains (src/lod_chain.cpp) ----
+
+// Triangle targets for a mesh of `triangles` triangles under options: strictly decreasing, each
+// below `triangles` and at least options.min_triangles (and 1). May be empty.
+std::vector<uint32_t> levelTargets(const LodOptions& options, uint32_t triangles);
+
+// Which simplified levels to keep, as indices into `levels`: strictly fewer triangles than the
+// previous kept level (the input first), at least min_triangles, and the chain ends before the
+// first level whose error / bbox_diagonal exceeds max_error (when set).
+std::vector<size_t> keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triangles, float bbox_diagonal,
+                               const LodOptions& options);
+
+// MSFT_screencoverage for LOD0 and the levels with these errors (mesh units, nondecreasing):
+// errors.size() + 1 strictly decreasing values, the last 0. See lod_chain.cpp for the formula.
+std::vector<double> screenCoverage(const std::vector<float>& level_errors, float bounding_radius);
+
+}  // namespace gltflod

@@ -1,0 +1,1310 @@
+// End-to-end tests of the glTF pipeline (issue 3): runs the gltf-lod executable on samples/ and on
+// ../shared/models, then reads the outputs with a small glTF reader of its own (nlohmann-json plus
+// raw accessor bytes) and checks them:
+//   - exit codes (0 ok, 1 usage, 2 bad input, 3 unsupported, 4 cannot write), the input file is
+//     never changed, an output path equal to the input is refused, no partial output on failure;
+//   - the Khronos validator (tests/validate.mjs) reports no errors on any output;
+//   - MSFT_lod layout: <name>_LOD0 child with the mesh, MSFT_lod.ids to <name>_LOD1..n nodes that
+//     are in no scene, MSFT_screencoverage strictly decreasing to 0, extensionsUsed only;
+//   - vertex subset: every LOD vertex, all attributes and morph deltas, equals byte for byte a
+//     vertex of the original primitive;
+//   - level triangle counts for --levels/--ratio, --ratios, --triangles, --min-triangles;
+//   - round trip: everything but meshes, accessors, bufferViews, buffers, the nodes that got LODs,
+//     asset.generator and extensionsUsed is unchanged (accessor-backed data compared by content);
+//   - skins, morph targets, weights and weight animations on every LOD; no cracks between the
+//     primitives of a mesh; byte-identical output for --jobs 1 and --jobs 4; --share-vertices.
+// Tests whose inputs are absent (../shared/models) or whose tools are missing (node, the validator
+// module) skip with a MESSAGE.
+#include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <unordered_set>
+#include <vector>
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+namespace {
+
+const std::string kSamples = GLTFLOD_SAMPLES_DIR;
+const std::string kModels = GLTFLOD_SHARED_MODELS;
+const char* const kSampleFiles[] = {"uv_sphere.glb", "two_materials.gltf", "skinned_cylinder.glb", "morph_shape.glb"};
+
+// ---------------------------------------------------------------------------------------------
+// Files, processes, temporary folders
+// ---------------------------------------------------------------------------------------------
+
+std::string readBytes(const fs::path& path) {
+    std::ifstream f(path, std::ios::binary);
+    REQUIRE_MESSAGE(f.good(), "cannot read " << path);
+    std::ostringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+void writeBytes(const fs::path& path, const std::string& bytes) {
+    std::ofstream f(path, std::ios::binary);
+    f.write(bytes.data(), std::streamsize(bytes.size()));
+    REQUIRE_MESSAGE(f.good(), "cannot write " << path);
+}
+
+std::string quote(const std::string& s) {
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+struct Run {
+    int code = -1;
+    std::string out;  // stdout and stderr together
+};
+
+// Runs a shell command, capturing stdout and stderr.
+Run runShell(const std::string& cmd) {
+    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+    REQUIRE(p != nullptr);
+    Run r;
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
+    int status = pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+Run runCli(const std::string& args) { return runShell(quote(GLTFLOD_CLI_PATH) + " " + args); }
+
+struct TempDir {
+    fs::path path;
+    TempDir() {
+        std::string tmpl = (fs::temp_directory_path() / "gltflod_e2e_XXXXXX").string();
+        REQUIRE(mkdtemp(tmpl.data()) != nullptr);
+        path = tmpl;
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+    std::string operator/(const std::string& name) const { return (path / name).string(); }
+};
+
+std::set<std::string> listDir(const fs::path& dir) {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+    return names;
+}
+
+// The files a glTF file consists of: itself plus, for .gltf, its external buffers and images.
+std::vector<fs::path> gltfFiles(const fs::path& path);
+
+// Runs the CLI on `input` and checks that the input's bytes (all its files) are unchanged.
+Run runOn(const std::string& input, const std::string& args) {
+    std::vector<std::pair<fs::path, std::string>> before;
+    for (const fs::path& f : gltfFiles(input))
+        if (fs::exists(f)) before.emplace_back(f, readBytes(f));
+    Run r = runCli(quote(input) + " " + args);
+    for (const auto& [f, bytes] : before) CHECK_MESSAGE(readBytes(f) == bytes, "gltf-lod changed its input " << f);
+    return r;
+}
+
+std::string ext(const std::string& path) { return fs::path(path).extension().string(); }
+
+// ---------------------------------------------------------------------------------------------
+// A small glTF reader: JSON, buffers, raw accessor elements
+// ---------------------------------------------------------------------------------------------
+
+std::string base64Decode(const std::string& s, size_t from) {
+    auto val = [](char c) -> int {
+        if (c >= 'A' && c <= 'Z') return c - 'A';
+        if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+        if (c >= '0' && c <= '9') return c - '0' + 52;
+        if (c == '+' || c == '-') return 62;
+        if (c == '/' || c == '_') return 63;
+        return -1;
+    };
+    std::string out;
+    uint32_t acc = 0;
+    int bits = 0;
+    for (size_t i = from; i < s.size(); ++i) {
+        int v = val(s[i]);
+        if (v < 0) continue;
+        acc = (acc << 6) | uint32_t(v);
+        bits += 6;
+        if (bits >= 8) {
+            bits -= 8;
+            out.push_back(char((acc >> bits) & 0xff));
+        }
+    }
+    return out;
+}
+
+std::string percentDecode(const std::string& s) {
+    std::string out;
+    for (size_t i = 0; i < s.size(); ++i) {
+        if (s[i] == '%' && i + 2 < s.size()) {
+            out.push_back(char(std::stoi(s.substr(i + 1, 2), nullptr, 16)));
+            i += 2;
+        } else {
+            out.push_back(s[i]);
+        }
+    }
+    return out;
+}
+
+uint32_t le32(const std::string& b, size_t at) {
+    uint32_t v = 0;
+    for (int i = 3; i >= 0; --i) v = (v << 8) | uint8_t(b[at + i]);
+    return v;
+}
+
+size_t componentSize(int type) {
+    switch (type) {
+    case 5120: case 5121: return 1;
+    case 5122: case 5123: return 2;
+    case 5125: case 5126: return 4;
+    default: return 0;
+    }
+}
+
+size_t componentCount(const std::string& type) {
+    static const std::map<std::string, size_t> n = {{"SCALAR", 1}, {"VEC2", 2}, {"VEC3", 3}, {"VEC4", 4},
+                                                    {"MAT2", 4},   {"MAT3", 9}, {"MAT4", 16}};
+    auto it = n.find(type);
+    return it == n.end() ? 0 : it->second;
+}
+
+// Raw, tightly packed accessor elements (sparse substitution applied).
+struct AccessorData {
+    int component_type = 0;
+    std::string type;
+    bool normalized = false;
+    size_t count = 0;
+    size_t elem_size = 0;
+    std::string bytes;  // count * elem_size
+    std::string element(size_t i) const { return bytes.substr(i * elem_size, elem_size); }
+    // One component as an unsigned integer (for indices and sparse indices).
+    uint32_t uintAt(size_t i) const {
+        const char* p = bytes.data() + i * elem_size;
+        if (component_type == 5121) return uint8_t(p[0]);
+        if (component_type == 5123) return uint32_t(uint8_t(p[0])) | uint32_t(uint8_t(p[1])) << 8;
+        uint32_t v;
+        memcpy(&v, p, 4);
+        return v;
+    }
+    float floatAt(size_t i, size_t c) const {
+        float v;
+        memcpy(&v, bytes.data() + i * elem_size + c * 4, 4);
+        return v;
+    }
+};
+
+struct Gltf {
+    fs::path path;
+    Json doc;
+    bool glb = false;
+    std::vector<std::string> buffers;
+
+    explicit Gltf(const fs::path& p) : path(p) {
+        std::string bytes = readBytes(p);
+        std::string bin;
+        if (bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0) {
+            glb = true;
+            REQUIRE_MESSAGE(bytes.size() >= 20, p << ": GLB too short");
+            REQUIRE_MESSAGE(le32(bytes, 4) == 2, p << ": GLB version");
+            REQUIRE_MESSAGE(le32(bytes, 8) == bytes.size(), p << ": GLB length field");
+            size_t at = 12;
+            bool first = true;
+            while (at + 8 <= bytes.size()) {
+                uint32_t len = le32(bytes, at), type = le32(bytes, at + 4);
+                REQUIRE_MESSAGE(at + 8 + len <= bytes.size(), p << ": GLB chunk overruns the file");
+                if (first) {
+                    REQUIRE_MESSAGE(type == 0x4E4F534Au, p << ": first GLB chunk is not JSON");
+                    doc = Json::parse(bytes.substr(at + 8, len));
+                } else if (type == 0x004E4942u) {
+                    bin = bytes.substr(at + 8, len);
+                }
+                first = false;
+                at += 8 + len;
+            }
+        } else {
+            doc = Json::parse(bytes);
+        }
+        if (doc.contains("buffers")) {
+            for (const Json& b : doc["buffers"]) {
+                std::string data;
+                if (!b.contains("uri")) {
+                    data = bin;
+                } else {
+                    std::string uri = b["uri"];
+                    if (uri.compare(0, 5, "data:") == 0)
+                        data = base64Decode(uri, uri.find(',') + 1);
+                    else
+                        data = readBytes(p.parent_path() / percentDecode(uri));
+                }
+                REQUIRE_MESSAGE(data.size() >= b.value("byteLength", size_t(0)), p << ": buffer shorter than byteLength");
+                buffers.push_back(data);
+            }
+        }
+    }
+
+    const Json& arr(const char* key) const {
+        static const Json empty = Json::array();
+        return doc.contains(key) ? doc[key] : empty;
+    }
+
+    std::string viewBytes(size_t view) const {
+        const Json& v = doc["bufferViews"].at(view);
+        const std::string& buf = buffers.at(v["buffer"].get<size_t>());
+        size_t off = v.value("byteOffset", size_t(0)), len = v["byteLength"];
+        REQUIRE_MESSAGE(off + len <= buf.size(), path << ": bufferView[" << view << "] out of its buffer");
+        return buf.substr(off, len);
+    }
+
+    AccessorData accessor(size_t index) const {
+        const Json& a = doc["accessors"].at(index);
+        AccessorData d;
+        d.component_type = a["componentType"];
+        d.type = a["type"];
+        d.normalized = a.value("normalized", false);
+        d.count = a["count"];
+        d.elem_size = componentSize(d.component_type) * componentCount(d.type);
+        REQUIRE_MESSAGE(d.elem_size > 0, path << ": accessor[" << index << "] type");
+        d.bytes.assign(d.count * d.elem_size, '\0');
+        if (a.contains("bufferView")) {
+            size_t view = a["bufferView"];
+            const Json& v = doc["bufferViews"][view];
+            size_t stride = v.value("byteStride", size_t(0));
+            if (stride == 0) stride = d.elem_size;
+            std::string vb = viewBytes(view);
+            size_t off = a.value("byteOffset", size_t(0));
+            REQUIRE_MESSAGE((d.count == 0 || off + (d.count - 1) * stride + d.elem_size <= vb.size()),
+                            path << ": accessor[" << index << "] out of its bufferView");
+            for (size_t i = 0; i < d.count; ++i) memcpy(&d.bytes[i * d.elem_size], vb.data() + off + i * stride, d.elem_size);
+        }
+        if (a.contains("sparse")) {
+            const Json& s = a["sparse"];
+            size_t n = s["count"];
+            AccessorData idx;
+            idx.component_type = s["indices"]["componentType"];
+            idx.elem_size = componentSize(idx.component_type);
+            std::string ib = viewBytes(s["indices"]["bufferView"]);
+            idx.bytes = ib.substr(s["indices"].value("byteOffset", size_t(0)), n * idx.elem_size);
+            std::string vb = viewBytes(s["values"]["bufferView"]);
+            size_t voff = s["values"].value("byteOffset", size_t(0));
+            for (size_t k = 0; k < n; ++k) {
+                uint32_t at = idx.uintAt(k);
+                REQUIRE(at < d.count);
+                memcpy(&d.bytes[at * d.elem_size], vb.data() + voff + k * d.elem_size, d.elem_size);
+            }
+        }
+        return d;
+    }
+
+    // The triangle list of a primitive (strips and fans converted); empty for points and lines.
+    std::vector<uint32_t> triangles(const Json& prim) const {
+        int mode = prim.value("mode", 4);
+        std::vector<uint32_t> idx;
+        if (prim.contains("indices")) {
+            AccessorData a = accessor(prim["indices"]);
+            for (size_t i = 0; i < a.count; ++i) idx.push_back(a.uintAt(i));
+        } else {
+            size_t n = accessor(prim["attributes"]["POSITION"]).count;
+            for (size_t i = 0; i < n; ++i) idx.push_back(uint32_t(i));
+        }
+        std::vector<uint32_t> tri;
+        if (mode == 4) {
+            tri.assign(idx.begin(), idx.end() - idx.size() % 3);
+        } else if (mode == 5) {
+            for (size_t i = 2; i < idx.size(); ++i) {
+                if (i % 2 == 0) tri.insert(tri.end(), {idx[i - 2], idx[i - 1], idx[i]});
+                else tri.insert(tri.end(), {idx[i - 1], idx[i - 2], idx[i]});
+            }
+        } else if (mode == 6) {
+            for (size_t i = 2; i < idx.size(); ++i) tri.insert(tri.end(), {idx[0], idx[i - 1], idx[i]});
+        }
+        return tri;
+    }
+
+    size_t meshTriangles(size_t mesh) const {
+        size_t n = 0;
+        for (const Json& p : doc["meshes"][mesh]["primitives"]) n += triangles(p).size() / 3;
+        return n;
+    }
+
+    // Bytes of an image, wherever they are stored; "<missing>" for an absent external file.
+    std::string imageBytes(size_t image) const {
+        const Json& im = doc["images"][image];
+        if (im.contains("bufferView")) return viewBytes(im["bufferView"]);
+        std::string uri = im.value("uri", std::string());
+        if (uri.compare(0, 5, "data:") == 0) return base64Decode(uri, uri.find(',') + 1);
+        fs::path f = path.parent_path() / percentDecode(uri);
+        return fs::exists(f) ? readBytes(f) : std::string("<missing>");
+    }
+};
+
+std::vector<fs::path> gltfFiles(const fs::path& path) {
+    std::vector<fs::path> files = {path};
+    if (ext(path.string()) != ".gltf" || !fs::exists(path)) return files;
+    Json doc = Json::parse(readBytes(path), nullptr, false);
+    if (doc.is_discarded()) return files;
+    for (const char* key : {"buffers", "images"})
+        if (doc.contains(key))
+            for (const Json& b : doc[key])
+                if (b.contains("uri") && b["uri"].get<std::string>().compare(0, 5, "data:") != 0)
+                    files.push_back(path.parent_path() / percentDecode(b["uri"]));
+    return files;
+}
+
+uint64_t fnv1a(const std::string& s) {
+    uint64_t h = 1469598103934665603ull;
+    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    return h;
+}
+
+// An accessor described by content, so that renumbered accessors compare equal.
+std::string accessorDigest(const Gltf& g, size_t index) {
+    AccessorData d = g.accessor(index);
+    const Json& a = g.doc["accessors"][index];
+    std::ostringstream s;
+    s << "accessor " << d.type << " " << d.component_type << (d.normalized ? " normalized" : "") << " x" << d.count
+      << " #" << std::hex << fnv1a(d.bytes);
+    if (a.contains("min")) s << " min" << a["min"].dump();
+    if (a.contains("max")) s << " max" << a["max"].dump();
+    return s.str();
+}
+
+std::string imageDigest(const Gltf& g, size_t image) {
+    std::ostringstream s;
+    s << "image #" << std::hex << fnv1a(g.imageBytes(image));
+    return s.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The Khronos validator through tests/validate.mjs
+// ---------------------------------------------------------------------------------------------
+
+// $GLTF_VALIDATOR_DIR (a folder holding node_modules/gltf-validator) overrides the build dir.
+std::string validatorCommand() {
+    const char* dir = getenv("GLTF_VALIDATOR_DIR");
+    return "node " + quote(GLTFLOD_VALIDATOR) + " --modules " + quote(dir && *dir ? dir : GLTFLOD_VALIDATOR_MODULES);
+}
+
+bool validatorAvailable() {
+    static int available = -1;
+    if (available < 0) {
+        Run r = runShell(validatorCommand() + " --probe");
+        available = r.code == 0;
+        // CI sets GLTFLOD_REQUIRE_VALIDATOR: there a missing validator is a failure, not a skip.
+        if (!available && getenv("GLTFLOD_REQUIRE_VALIDATOR"))
+            FAIL_CHECK("the Khronos validator is required but unavailable: " << r.out);
+        if (!available)
+            MESSAGE("skipping the Khronos validator checks: node or the gltf-validator module is missing (" << r.out
+                                                                                                          << ")");
+    }
+    return available == 1;
+}
+
+struct Validation {
+    int errors = -1, warnings = -1;
+    std::set<std::string> codes;  // distinct error codes
+    std::string text;             // the script's lines for this file
+};
+
+// Validates files in one node run; returns one entry per file (empty when the validator is absent).
+std::vector<Validation> validate(const std::vector<std::string>& files) {
+    std::vector<Validation> result;
+    if (!validatorAvailable() || files.empty()) return result;
+    std::string cmd = validatorCommand() + " --max-messages 20";
+    for (const std::string& f : files) cmd += " " + quote(f);
+    Run r = runShell(cmd);
+    std::istringstream lines(r.out);
+    std::string line;
+    size_t at = 0;
+    result.resize(files.size());
+    while (std::getline(lines, line)) {
+        if (at < files.size() && line.compare(0, files[at].size() + 1, files[at] + ":") == 0) {
+            ++at;
+            int e = -1, w = -1;
+            sscanf(line.c_str() + files[at - 1].size() + 1, " errors %d, warnings %d", &e, &w);
+            result[at - 1].errors = e;
+            result[at - 1].warnings = w;
+        } else if (at > 0 && line.compare(0, 15, "  error codes: ") == 0) {
+            std::istringstream codes(line.substr(15));
+            std::string c;
+            while (codes >> c) result[at - 1].codes.insert(c);
+        }
+        if (at > 0) result[at - 1].text += line + "\n";
+    }
+    REQUIRE_MESSAGE(at == files.size(), "validator output not understood:\n" << r.out);
+    return result;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output checks
+// ---------------------------------------------------------------------------------------------
+
+// The LOD chain the pipeline wrote for one original node.
+struct NodeLods {
+    size_t node = 0;              // original node index (same in input and output)
+    size_t lod0 = 0;              // output node <name>_LOD0
+    std::vector<size_t> nodes;    // output nodes of LOD0..n (nodes[0] == lod0)
+    std::vector<size_t> meshes;   // their meshes
+    std::vector<size_t> triangles;
+};
+
+bool identityTrs(const Json& n) {
+    if (n.contains("matrix") && n["matrix"] != Json({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1})) return false;
+    if (n.contains("translation") && n["translation"] != Json({0, 0, 0})) return false;
+    if (n.contains("rotation") && n["rotation"] != Json({0, 0, 0, 1})) return false;
+    if (n.contains("scale") && n["scale"] != Json({1, 1, 1})) return false;
+    return true;
+}
+
+std::set<size_t> sceneNodes(const Json& doc) {
+    std::set<size_t> seen;
+    std::vector<size_t> stack;
+    if (doc.contains("scenes"))
+        for (const Json& s : doc["scenes"])
+            for (const Json& n : s.value("nodes", Json::array())) stack.push_back(n.get<size_t>());
+    while (!stack.empty()) {
+        size_t n = stack.back();
+        stack.pop_back();
+        if (!seen.insert(n).second) continue;
+        for (const Json& c : doc["nodes"][n].value("children", Json::array())) stack.push_back(c.get<size_t>());
+    }
+    return seen;
+}
+
+bool contains(const Json& arr, const std::string& s) {
+    return arr.is_array() && std::find(arr.begin(), arr.end(), Json(s)) != arr.end();
+}
+
+// Checks the MSFT_lod layout and returns the chain of every node that had a mesh.
+std::vector<NodeLods> checkLodStructure(const Gltf& in, const Gltf& out) {
+    std::vector<NodeLods> chains;
+    const Json& in_nodes = in.arr("nodes");
+    const Json& out_nodes = out.arr("nodes");
+    REQUIRE(out_nodes.size() >= in_nodes.size());
+    std::set<size_t> in_scene = sceneNodes(out.doc);
+    std::set<size_t> added;
+    bool any_chain = false;
+    for (size_t i = 0; i < in_nodes.size(); ++i) {
+        const Json& src = in_nodes[i];
+        if (!src.contains("mesh")) continue;
+        std::string name = src.value("name", std::string());
+        INFO("node[" << i << "] \"" << name << "\"");
+        const Json& dst = out_nodes[i];
+        size_t src_triangles = in.meshTriangles(src["mesh"]);
+        if (dst.contains("mesh") && dst.value("children", Json::array()) == src.value("children", Json::array())) {
+            // A mesh too small for any level (the default --min-triangles 8 at ratio 0.5) may stay
+            // as it was, without a chain.
+            CHECK_MESSAGE(src_triangles < 16, "a mesh of " << src_triangles << " triangles got no LOD chain");
+            continue;
+        }
+        CHECK_FALSE(dst.contains("mesh"));
+        CHECK_FALSE(dst.contains("skin"));
+        CHECK_FALSE(dst.contains("weights"));
+        std::set<size_t> old_children;
+        for (const Json& c : src.value("children", Json::array())) old_children.insert(c.get<size_t>());
+        std::vector<size_t> fresh;
+        for (const Json& c : dst.value("children", Json::array()))
+            if (!old_children.count(c.get<size_t>())) fresh.push_back(c.get<size_t>());
+        REQUIRE_MESSAGE(fresh.size() == 1, "expected exactly one new child <name>_LOD0");
+        NodeLods ch;
+        ch.node = i;
+        ch.lod0 = fresh[0];
+        REQUIRE(ch.lod0 >= in_nodes.size());
+        REQUIRE(ch.lod0 < out_nodes.size());
+        const Json& lod0 = out_nodes[ch.lod0];
+        if (!name.empty()) CHECK(lod0.value("name", std::string()) == name + "_LOD0");
+        CHECK(identityTrs(lod0));
+        REQUIRE(lod0.contains("mesh"));
+        ch.nodes.push_back(ch.lod0);
+        Json ids = Json::array();
+        if (lod0.contains("extensions") && lod0["extensions"].contains("MSFT_lod"))
+            ids = lod0["extensions"]["MSFT_lod"].value("ids", Json::array());
+        for (size_t k = 0; k < ids.size(); ++k) {
+            size_t id = ids[k];
+            REQUIRE(id < out_nodes.size());
+            REQUIRE(id >= in_nodes.size());
+            const Json& lod = out_nodes[id];
+            if (!name.empty()) CHECK(lod.value("name", std::string()) == name + "_LOD" + std::to_string(k + 1));
+            CHECK(identityTrs(lod));
+            REQUIRE(lod.contains("mesh"));
+            CHECK_MESSAGE(!in_scene.count(id), "LOD node " << id << " is in a scene's node tree");
+            CHECK_FALSE(lod.contains("children"));
+            ch.nodes.push_back(id);
+        }
+        // Screen coverage: ids.length + 1 strictly decreasing values ending in 0.
+        if (!ids.empty()) {
+            REQUIRE(lod0.contains("extras"));
+            REQUIRE(lod0["extras"].contains("MSFT_screencoverage"));
+            const Json& cov = lod0["extras"]["MSFT_screencoverage"];
+            REQUIRE(cov.is_array());
+            REQUIRE(cov.size() == ids.size() + 1);
+            for (size_t k = 0; k + 1 < cov.size(); ++k) CHECK(cov[k].get<double>() > cov[k + 1].get<double>());
+            CHECK(cov.back().get<double>() == 0.0);
+        }
+        for (size_t n : ch.nodes) {
+            CHECK_MESSAGE(added.insert(n).second, "LOD node " << n << " used by two chains");
+            const Json& lod = out_nodes[n];
+            ch.meshes.push_back(lod["mesh"].get<size_t>());
+            // Skin and node weights move to every LOD node.
+            if (src.contains("skin")) CHECK(lod.value("skin", Json()) == src["skin"]);
+            else CHECK_FALSE(lod.contains("skin"));
+            if (src.contains("weights")) CHECK(lod.value("weights", Json()) == src["weights"]);
+            // Instancing attributes, compared by content.
+            if (src.contains("extensions") && src["extensions"].contains("EXT_mesh_gpu_instancing")) {
+                REQUIRE(lod.contains("extensions"));
+                REQUIRE(lod["extensions"].contains("EXT_mesh_gpu_instancing"));
+                const Json& a = src["extensions"]["EXT_mesh_gpu_instancing"]["attributes"];
+                const Json& b = lod["extensions"]["EXT_mesh_gpu_instancing"]["attributes"];
+                CHECK(a.size() == b.size());
+                for (auto it = a.begin(); it != a.end(); ++it) {
+                    REQUIRE(b.contains(it.key()));
+                    CHECK(accessorDigest(in, it.value()) == accessorDigest(out, b[it.key()]));
+                }
+            }
+        }
+        // LOD meshes: same primitives (material, mode, attributes, targets) and weights.
+        const Json& src_mesh = in.doc["meshes"][src["mesh"].get<size_t>()];
+        for (size_t k = 0; k < ch.meshes.size(); ++k) {
+            INFO("LOD" << k << " mesh[" << ch.meshes[k] << "]");
+            const Json& m = out.doc["meshes"].at(ch.meshes[k]);
+            if (k > 0 && src_mesh.contains("name")) CHECK(m.value("name", std::string()) == src_mesh["name"].get<std::string>() + "_LOD" + std::to_string(k));
+            if (k == 0 && src_mesh.contains("extras")) CHECK(m.value("extras", Json()) == src_mesh["extras"]);
+            CHECK(m.value("weights", Json()) == src_mesh.value("weights", Json()));
+            REQUIRE(m["primitives"].size() == src_mesh["primitives"].size());
+            for (size_t p = 0; p < m["primitives"].size(); ++p) {
+                const Json& a = src_mesh["primitives"][p];
+                const Json& b = m["primitives"][p];
+                CHECK(b.value("material", Json()) == a.value("material", Json()));
+                int ma = a.value("mode", 4), mb = b.value("mode", 4);
+                CHECK(mb == (ma == 5 || ma == 6 ? 4 : ma));
+                std::set<std::string> aa, ba;
+                for (auto it = a["attributes"].begin(); it != a["attributes"].end(); ++it) aa.insert(it.key());
+                for (auto it = b["attributes"].begin(); it != b["attributes"].end(); ++it) ba.insert(it.key());
+                CHECK(aa == ba);
+                REQUIRE(b.value("targets", Json::array()).size() == a.value("targets", Json::array()).size());
+                for (size_t t = 0; t < a.value("targets", Json::array()).size(); ++t)
+                    CHECK(b["targets"][t].size() == a["targets"][t].size());
+            }
+            ch.triangles.push_back(out.meshTriangles(ch.meshes[k]));
+        }
+        chains.push_back(ch);
+        any_chain = true;
+    }
+    // Every added node belongs to a chain; MSFT_lod declared as used, never as required.
+    CHECK(added.size() == out_nodes.size() - in_nodes.size());
+    if (any_chain) {
+        CHECK(contains(out.doc.value("extensionsUsed", Json()), "MSFT_lod"));
+        CHECK_FALSE(contains(out.doc.value("extensionsRequired", Json()), "MSFT_lod"));
+    }
+    // Nodes sharing a mesh share the LOD meshes.
+    for (size_t a = 0; a < chains.size(); ++a)
+        for (size_t b = a + 1; b < chains.size(); ++b)
+            if (in_nodes[chains[a].node]["mesh"] == in_nodes[chains[b].node]["mesh"])
+                CHECK_MESSAGE(chains[a].meshes == chains[b].meshes, "nodes " << chains[a].node << " and " << chains[b].node << " share a mesh but not its LOD meshes");
+    return chains;
+}
+
+// The bytes of vertex v of a primitive: every attribute, then every target's deltas, by name.
+struct VertexKeys {
+    std::vector<std::string> names;  // "ATTR" and "target<t>/ATTR", sorted
+    std::vector<AccessorData> data;
+    std::vector<std::string> formats;
+    size_t count = 0;
+    VertexKeys(const Gltf& g, const Json& prim) {
+        std::map<std::string, size_t> acc;
+        for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) acc[it.key()] = it.value();
+        const Json targets = prim.value("targets", Json::array());
+        for (size_t t = 0; t < targets.size(); ++t)
+            for (auto it = targets[t].begin(); it != targets[t].end(); ++it)
+                acc["target" + std::to_string(t) + "/" + it.key()] = it.value();
+        for (const auto& [name, index] : acc) {
+            names.push_back(name);
+            data.push_back(g.accessor(index));
+            formats.push_back(data.back().type + " " + std::to_string(data.back().component_type) + (data.back().normalized ? " n" : ""));
+        }
+        count = data.empty() ? 0 : data[0].count;
+        for (const AccessorData& d : data) CHECK(d.count == count);
+    }
+    std::string key(size_t v) const {
+        std::string k;
+        for (const AccessorData& d : data) k.append(d.bytes, v * d.elem_size, d.elem_size);
+        return k;
+    }
+};
+
+// Every vertex of every LOD primitive equals, byte for byte, a vertex of the original primitive.
+void checkVertexSubset(const Gltf& in, const Gltf& out, const std::vector<NodeLods>& chains) {
+    std::set<std::pair<size_t, size_t>> done;  // (input mesh, output mesh)
+    for (const NodeLods& ch : chains) {
+        size_t src_mesh = in.doc["nodes"][ch.node]["mesh"];
+        for (size_t k = 0; k < ch.meshes.size(); ++k) {
+            if (!done.insert({src_mesh, ch.meshes[k]}).second) continue;
+            const Json& a_prims = in.doc["meshes"][src_mesh]["primitives"];
+            const Json& b_prims = out.doc["meshes"][ch.meshes[k]]["primitives"];
+            for (size_t p = 0; p < a_prims.size() && p < b_prims.size(); ++p) {
+                INFO("mesh[" << src_mesh << "] primitive[" << p << "] LOD" << k << " (output mesh[" << ch.meshes[k] << "])");
+                VertexKeys a(in, a_prims[p]), b(out, b_prims[p]);
+                REQUIRE(a.names == b.names);
+                CHECK(a.formats == b.formats);
+                std::unordered_set<std::string> original;
+                for (size_t v = 0; v < a.count; ++v) original.insert(a.key(v));
+                size_t missing = 0, first_missing = 0;
+                for (size_t v = 0; v < b.count; ++v)
+                    if (!original.count(b.key(v)) && missing++ == 0) first_missing = v;
+                CHECK_MESSAGE(missing == 0, missing << " of " << b.count << " vertices are not original vertices (first: " << first_missing << ")");
+                size_t out_of_range = 0;
+                for (uint32_t i : out.triangles(b_prims[p])) out_of_range += i >= b.count;
+                CHECK(out_of_range == 0);
+            }
+        }
+    }
+}
+
+// Replaces accessor and image references outside meshes by their content.
+Json canonical(const Gltf& g, bool keep_image_uris) {
+    Json d = g.doc;
+    for (const char* key : {"meshes", "accessors", "bufferViews", "buffers", "nodes", "extensionsUsed", "animations"}) d.erase(key);
+    if (d.contains("asset")) d["asset"].erase("generator");
+    if (d.contains("skins"))
+        for (Json& s : d["skins"])
+            if (s.contains("inverseBindMatrices")) s["inverseBindMatrices"] = accessorDigest(g, s["inverseBindMatrices"]);
+    if (d.contains("images"))
+        for (size_t i = 0; i < d["images"].size(); ++i) {
+            Json& im = d["images"][i];
+            bool data_uri = im.contains("uri") && im["uri"].get<std::string>().compare(0, 5, "data:") == 0;
+            if (!keep_image_uris || data_uri) im.erase("uri");
+            im.erase("bufferView");
+            im["bytes"] = imageDigest(g, i);
+        }
+    return d;
+}
+
+Json canonicalSampler(const Gltf& g, const Json& s) {
+    Json c = s;
+    c["input"] = accessorDigest(g, s["input"]);
+    c["output"] = accessorDigest(g, s["output"]);
+    return c;
+}
+
+// Everything but the mesh data and the nodes that got LODs is unchanged.
+void checkRoundTrip(const Gltf& in, const Gltf& out, const std::vector<NodeLods>& chains, bool keep_image_uris = true) {
+    Json a = canonical(in, keep_image_uris), b = canonical(out, keep_image_uris);
+    std::set<std::string> keys;
+    for (auto it = a.begin(); it != a.end(); ++it) keys.insert(it.key());
+    for (auto it = b.begin(); it != b.end(); ++it) keys.insert(it.key());
+    for (const std::string& k : keys) {
+        INFO("top-level \"" << k << "\"");
+        CHECK(a.value(k, Json()).dump() == b.value(k, Json()).dump());
+    }
+    // extensionsUsed: the input's plus MSFT_lod.
+    for (const Json& e : in.doc.value("extensionsUsed", Json::array()))
+        CHECK_MESSAGE(contains(out.doc.value("extensionsUsed", Json()), e.get<std::string>()), "extensionsUsed lost " << e);
+
+    // Original nodes: unchanged apart from mesh, skin, weights, the new child and instancing.
+    std::map<size_t, const NodeLods*> by_node;
+    std::map<size_t, size_t> lod_owner;  // output LOD node -> original node
+    for (const NodeLods& ch : chains) {
+        by_node[ch.node] = &ch;
+        for (size_t n : ch.nodes) lod_owner[n] = ch.node;
+    }
+    const Json& in_nodes = in.arr("nodes");
+    for (size_t i = 0; i < in_nodes.size(); ++i) {
+        INFO("node[" << i << "]");
+        Json x = in_nodes[i], y = out.doc["nodes"][i];
+        if (x.contains("mesh") && y.contains("mesh")) {  // a mesh left without a chain
+            x.erase("mesh");
+            y.erase("mesh");
+        }
+        if (by_node.count(i)) {
+            for (Json* n : {&x, &y}) {
+                for (const char* key : {"mesh", "skin", "weights"}) n->erase(key);
+                if (n->contains("extensions")) {
+                    (*n)["extensions"].erase("EXT_mesh_gpu_instancing");
+                    if ((*n)["extensions"].empty()) n->erase("extensions");
+                }
+            }
+            if (y.contains("children")) {
+                Json kept = Json::array();
+                for (const Json& c : y["children"])
+                    if (c.get<size_t>() != by_node[i]->lod0) kept.push_back(c);
+                if (kept.empty()) y.erase("children");
+                else y["children"] = kept;
+            }
+        } else if (x.contains("extensions") && x["extensions"].contains("EXT_mesh_gpu_instancing")) {
+            for (auto [n, g] : {std::pair<Json*, const Gltf*>{&x, &in}, {&y, &out}})
+                for (auto& [key, acc] : (*n)["extensions"]["EXT_mesh_gpu_instancing"]["attributes"].items()) acc = accessorDigest(*g, acc);
+        }
+        CHECK(x.dump() == y.dump());
+    }
+
+    // Animations: samplers unchanged (by content); channels unchanged, except that a channel on
+    // the morph weights of a node with LODs gets matching channels for its LOD nodes.
+    const Json& in_anims = in.arr("animations");
+    const Json& out_anims = out.arr("animations");
+    REQUIRE(in_anims.size() == out_anims.size());
+    for (size_t i = 0; i < in_anims.size(); ++i) {
+        INFO("animation[" << i << "]");
+        Json x = in_anims[i], y = out_anims[i];
+        REQUIRE(x["samplers"].size() == y["samplers"].size());
+        for (size_t s = 0; s < x["samplers"].size(); ++s)
+            CHECK(canonicalSampler(in, x["samplers"][s]).dump() == canonicalSampler(out, y["samplers"][s]).dump());
+        std::multiset<std::string> plain_in, plain_out;
+        std::set<std::pair<size_t, size_t>> weights_in;  // (sampler, original node)
+        std::set<std::pair<size_t, size_t>> weights_out;
+        for (const Json& c : x["channels"]) {
+            size_t node = c["target"].value("node", size_t(-1));
+            if (c["target"]["path"] == "weights" && by_node.count(node)) weights_in.insert({c["sampler"], node});
+            else plain_in.insert(c.dump());
+        }
+        for (const Json& c : y["channels"]) {
+            size_t node = c["target"].value("node", size_t(-1));
+            if (c["target"]["path"] == "weights" && (by_node.count(node) || lod_owner.count(node))) {
+                size_t owner = lod_owner.count(node) ? lod_owner[node] : node;
+                CHECK_MESSAGE(weights_in.count({c["sampler"], owner}), "unexpected weights channel " << c.dump());
+                weights_out.insert({c["sampler"], node});
+            } else {
+                plain_out.insert(c.dump());
+            }
+        }
+        CHECK(plain_in == plain_out);
+        for (const auto& [sampler, node] : weights_in)
+            for (size_t lod : by_node[node]->nodes)
+                CHECK_MESSAGE(weights_out.count({sampler, lod}), "no weights channel for LOD node " << lod << " (sampler " << sampler << ")");
+        x.erase("samplers");
+        x.erase("channels");
+        y.erase("samplers");
+        y.erase("channels");
+        CHECK(x.dump() == y.dump());
+    }
+}
+
+// Border positions shared by two primitives at LOD0 are shared at every level: the shared
+// positions each side still uses are the same, and a border edge between two of them on one side
+// is an edge on the other.
+void checkNoCracks(const Gltf& in, const Gltf& out, const std::vector<NodeLods>& chains) {
+    using Edge = std::pair<std::string, std::string>;
+    struct Side {
+        std::set<std::string> used;
+        std::set<Edge> edges, border;
+    };
+    auto side = [](const Gltf& g, const Json& prim) {
+        Side s;
+        std::vector<uint32_t> tri = g.triangles(prim);
+        if (tri.empty()) return s;
+        AccessorData pos = g.accessor(prim["attributes"]["POSITION"]);
+        std::map<Edge, int> count;
+        for (size_t t = 0; t + 2 < tri.size(); t += 3) {
+            for (int c = 0; c < 3; ++c) {
+                std::string p = pos.element(tri[t + c]), q = pos.element(tri[t + (c + 1) % 3]);
+                s.used.insert(p);
+                if (p == q) continue;
+                Edge e = p < q ? Edge{p, q} : Edge{q, p};
+                s.edges.insert(e);
+                ++count[e];
+            }
+        }
+        for (const auto& [e, n] : count)
+            if (n == 1) s.border.insert(e);
+        return s;
+    };
+    std::set<size_t> done;
+    for (const NodeLods& ch : chains) {
+        size_t src_mesh = in.doc["nodes"][ch.node]["mesh"];
+        if (!done.insert(src_mesh).second) continue;
+        const Json& prims = in.doc["meshes"][src_mesh]["primitives"];
+        if (prims.size() < 2) continue;
+        std::vector<Side> base;
+        for (const Json& p : prims) base.push_back(side(in, p));
+        for (size_t a = 0; a < prims.size(); ++a) {
+            for (size_t b = a + 1; b < prims.size(); ++b) {
+                std::set<std::string> shared;
+                std::set_intersection(base[a].used.begin(), base[a].used.end(), base[b].used.begin(), base[b].used.end(),
+                                      std::inserter(shared, shared.end()));
+                if (shared.empty()) continue;
+                // The edge rule applies when it holds on the input.
+                auto edgesMatch = [&](const Side& x, const Side& y) {
+                    for (const Edge& e : x.border)
+                        if (shared.count(e.first) && shared.count(e.second) && !y.edges.count(e)) return false;
+                    return true;
+                };
+                bool edge_rule = edgesMatch(base[a], base[b]) && edgesMatch(base[b], base[a]);
+                for (size_t k = 1; k < ch.meshes.size(); ++k) {
+                    INFO("mesh[" << src_mesh << "] primitives " << a << " and " << b << " at LOD" << k);
+                    const Json& lod_prims = out.doc["meshes"][ch.meshes[k]]["primitives"];
+                    Side x = side(out, lod_prims[a]), y = side(out, lod_prims[b]);
+                    std::set<std::string> xs, ys;
+                    for (const std::string& p : x.used)
+                        if (shared.count(p)) xs.insert(p);
+                    for (const std::string& p : y.used)
+                        if (shared.count(p)) ys.insert(p);
+                    CHECK_MESSAGE(xs == ys, xs.size() << " vs " << ys.size() << " shared positions in use (of " << shared.size() << ")");
+                    if (edge_rule) CHECK_MESSAGE((edgesMatch(x, y) && edgesMatch(y, x)), "a border edge between shared positions is missing on the other side: crack");
+                }
+            }
+        }
+    }
+}
+
+// Level triangle counts: target t within 1% (or 2 triangles) for every chain.
+void checkLevels(const std::vector<NodeLods>& chains, const std::function<std::vector<double>(size_t)>& targets) {
+    for (const NodeLods& ch : chains) {
+        size_t t0 = ch.triangles.at(0);
+        std::vector<double> want = targets(t0);
+        INFO("node[" << ch.node << "]: " << t0 << " triangles at LOD0");
+        REQUIRE(ch.triangles.size() == want.size() + 1);
+        for (size_t k = 0; k < want.size(); ++k) {
+            INFO("LOD" << k + 1 << " has " << ch.triangles[k + 1] << " triangles, target " << want[k]);
+            CHECK(std::fabs(double(ch.triangles[k + 1]) - want[k]) <= std::max(0.01 * want[k], 2.0));
+        }
+    }
+}
+
+std::vector<double> geometric(size_t t0, int levels, double ratio, double min_triangles = 8) {
+    std::vector<double> t;
+    for (int k = 1; k <= levels; ++k) {
+        double n = double(t0) * std::pow(ratio, k);
+        if (n < min_triangles) break;
+        t.push_back(n);
+    }
+    return t;
+}
+
+struct Checked {
+    std::vector<NodeLods> chains;
+};
+
+// Runs gltf-lod on input writing `output`, expects exit 0, and runs the structural checks.
+Checked processAndCheck(const std::string& input, const std::string& output, const std::string& options,
+                        bool keep_image_uris = true) {
+    Run r = runOn(input, options);
+    INFO("gltf-lod " << input << " " << options << "\n" << r.out);
+    REQUIRE(r.code == 0);
+    REQUIRE(fs::exists(output));
+    Gltf in(input), out(output);
+    Checked c;
+    c.chains = checkLodStructure(in, out);
+    checkVertexSubset(in, out, c.chains);
+    checkRoundTrip(in, out, c.chains, keep_image_uris);
+    checkNoCracks(in, out, c.chains);
+    return c;
+}
+
+void checkValid(const std::vector<std::string>& outputs) {
+    std::vector<Validation> v = validate(outputs);
+    for (size_t i = 0; i < v.size(); ++i) CHECK_MESSAGE(v[i].errors == 0, v[i].text);
+}
+
+std::string sample(const char* name) { return kSamples + "/" + name; }
+
+bool samplesPresent() {
+    for (const char* s : kSampleFiles)
+        if (!fs::exists(sample(s))) return false;
+    return true;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// The samples themselves
+// ---------------------------------------------------------------------------------------------
+
+TEST_CASE("samples: make_samples reproduces samples/ byte for byte") {
+    TempDir tmp;
+    Run r = runShell(quote(GLTFLOD_MAKE_SAMPLES_PATH) + " " + quote(tmp.path.string()));
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    std::set<std::string> made = listDir(tmp.path);
+    CHECK(made == std::set<std::string>{"morph_shape.glb", "skinned_cylinder.glb", "two_materials.bin", "two_materials.gltf", "uv_sphere.glb"});
+    for (const std::string& f : made) {
+        INFO(f);
+        REQUIRE(fs::exists(kSamples + "/" + f));
+        CHECK(readBytes(tmp.path / f) == readBytes(kSamples + "/" + f));
+        CHECK(fs::file_size(tmp.path / f) < 300 * 1024);
+    }
+}
+
+TEST_CASE("samples: the Khronos validator reports no errors and no warnings") {
+    std::vector<std::string> files;
+    for (const char* s : kSampleFiles) files.push_back(sample(s));
+    for (const Validation& v : validate(files)) {
+        CHECK_MESSAGE(v.errors == 0, v.text);
+        CHECK_MESSAGE(v.warnings == 0, v.text);
+    }
+}
+
+TEST_CASE("samples: what each sample is made of") {
+    Gltf sphere(sample("uv_sphere.glb"));
+    CHECK(sphere.glb);
+    CHECK(sphere.meshTriangles(0) >= 2000);
+    const Json& sp = sphere.doc["meshes"][0]["primitives"][0];
+    CHECK(sp["attributes"].contains("NORMAL"));
+    CHECK(sp["attributes"].contains("TEXCOORD_0"));
+    CHECK(sphere.imageBytes(0).compare(0, 4, "\x89PNG") == 0);
+    {  // UV seams: fewer distinct positions than vertices
+        AccessorData pos = sphere.accessor(sp["attributes"]["POSITION"]);
+        std::set<std::string> distinct;
+        for (size_t i = 0; i < pos.count; ++i) distinct.insert(pos.element(i));
+        CHECK(distinct.size() < pos.count);
+    }
+    Gltf two(sample("two_materials.gltf"));
+    CHECK_FALSE(two.glb);
+    REQUIRE(two.doc["meshes"][0]["primitives"].size() == 2);
+    CHECK(two.doc["meshes"][0]["primitives"][0]["material"] != two.doc["meshes"][0]["primitives"][1]["material"]);
+    CHECK(two.meshTriangles(0) >= 2000);
+    Gltf skin(sample("skinned_cylinder.glb"));
+    CHECK(skin.doc["skins"][0]["joints"].size() == 3);
+    CHECK(skin.doc["skins"][0].contains("inverseBindMatrices"));
+    CHECK(skin.doc["meshes"][0]["primitives"][0]["attributes"].contains("JOINTS_0"));
+    CHECK(skin.doc["animations"][0]["channels"][0]["target"]["path"] == "rotation");
+    CHECK(skin.meshTriangles(0) >= 2000);
+    Gltf morph(sample("morph_shape.glb"));
+    const Json& mp = morph.doc["meshes"][0]["primitives"][0];
+    REQUIRE(mp["targets"].size() == 2);
+    CHECK(mp["targets"][0].contains("POSITION"));
+    CHECK(mp["targets"][0].contains("NORMAL"));
+    CHECK(morph.doc["meshes"][0]["weights"].size() == 2);
+    CHECK(morph.doc["animations"][0]["channels"][0]["target"]["path"] == "weights");
+    CHECK(morph.meshTriangles(0) >= 2000);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The pipeline on the samples
+// ---------------------------------------------------------------------------------------------
+
+TEST_CASE("pipeline: every sample with the default options") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::vector<std::string> outputs;
+    for (const char* s : kSampleFiles) {
+        INFO(std::string(s));
+        std::string out = tmp / (fs::path(s).stem().string() + ".out" + ext(s));
+        Checked c = processAndCheck(sample(s), out, "-o " + quote(out) + " -q");
+        checkLevels(c.chains, [](size_t t0) { return geometric(t0, 3, 0.5); });
+        outputs.push_back(out);
+    }
+    checkValid(outputs);
+}
+
+TEST_CASE("pipeline: default output name is <input>.lod.glb beside the input") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::string in = tmp / "uv_sphere.glb";
+    fs::copy_file(sample("uv_sphere.glb"), in);
+    Run r = runOn(in, "-q");
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    CHECK(listDir(tmp.path) == std::set<std::string>{"uv_sphere.glb", "uv_sphere.lod.glb"});
+    CHECK(Gltf(tmp / "uv_sphere.lod.glb").glb);
+}
+
+TEST_CASE("pipeline: -o picks the format (.glb -> .gltf and .gltf -> .glb)") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::string a = tmp / "sphere.gltf", b = tmp / "plane.glb";
+    processAndCheck(sample("uv_sphere.glb"), a, "-o " + quote(a) + " -q", false);
+    processAndCheck(sample("two_materials.gltf"), b, "-o " + quote(b) + " -q", false);
+    CHECK_FALSE(Gltf(a).glb);
+    CHECK(Gltf(b).glb);
+    checkValid({a, b});
+}
+
+TEST_CASE("pipeline: level options") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::vector<std::string> outputs;
+    int n = 0;
+    auto run = [&](const char* s, const std::string& options, const std::function<std::vector<double>(size_t)>& targets) {
+        INFO(std::string(s) << " " << options);
+        std::string out = tmp / ("levels" + std::to_string(n++) + ext(s));
+        Checked c = processAndCheck(sample(s), out, "-o " + quote(out) + " -q " + options);
+        checkLevels(c.chains, targets);
+        outputs.push_back(out);
+    };
+    // The sphere's pole fans are locked (every pole wedge is a seam corner), so it cannot go much
+    // below ~260 triangles: its targets stay above that; the plane goes down to 144.
+    for (const char* s : {"uv_sphere.glb", "two_materials.gltf"}) {
+        bool plane = std::string(s) == "two_materials.gltf";
+        if (plane) run(s, "--levels 5 --ratio 0.5", [](size_t t0) { return geometric(t0, 5, 0.5); });
+        run(s, "--levels 2 --ratio 0.3", [](size_t t0) { return geometric(t0, 2, 0.3); });
+        if (plane) run(s, "--levels 10 --ratio 0.5 --min-triangles 100", [](size_t t0) { return geometric(t0, 10, 0.5, 100); });
+        else run(s, "--levels 10 --ratio 0.5 --min-triangles 400", [](size_t t0) { return geometric(t0, 10, 0.5, 400); });
+        run(s, "--ratios 0.5,0.25,0.1", [](size_t t0) { return std::vector<double>{0.5 * t0, 0.25 * t0, 0.1 * t0}; });
+        // A level that is not below the mesh's own count is skipped.
+        run(s, "--triangles 100000,2000,500", [](size_t) { return std::vector<double>{2000, 500}; });
+    }
+    checkValid(outputs);
+}
+
+TEST_CASE("pipeline: skins, morph targets and their animations on every LOD") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::string skin_out = tmp / "skin.glb", morph_out = tmp / "morph.glb";
+    Checked skin = processAndCheck(sample("skinned_cylinder.glb"), skin_out, "-o " + quote(skin_out) + " -q --levels 3");
+    Checked morph = processAndCheck(sample("morph_shape.glb"), morph_out, "-o " + quote(morph_out) + " -q --levels 3");
+    Gltf s(skin_out), m(morph_out);
+    REQUIRE(skin.chains.size() == 1);
+    REQUIRE(skin.chains[0].nodes.size() == 4);
+    for (size_t node : skin.chains[0].nodes) {
+        CHECK(s.doc["nodes"][node].value("skin", -1) == 0);
+        const Json& prim = s.doc["meshes"][s.doc["nodes"][node]["mesh"].get<size_t>()]["primitives"][0];
+        CHECK(prim["attributes"].contains("JOINTS_0"));
+        CHECK(prim["attributes"].contains("WEIGHTS_0"));
+    }
+    CHECK(s.doc["skins"].size() == 1);
+    CHECK(s.doc["animations"][0]["channels"].size() == 2);
+
+    REQUIRE(morph.chains.size() == 1);
+    REQUIRE(morph.chains[0].nodes.size() == 4);
+    std::set<size_t> animated;
+    for (const Json& c : m.doc["animations"][0]["channels"])
+        if (c["target"]["path"] == "weights") {
+            CHECK(c["sampler"] == 0);
+            animated.insert(c["target"]["node"].get<size_t>());
+        }
+    for (size_t node : morph.chains[0].nodes) {
+        const Json& mesh = m.doc["meshes"][m.doc["nodes"][node]["mesh"].get<size_t>()];
+        CHECK(mesh["primitives"][0]["targets"].size() == 2);
+        CHECK(mesh["weights"] == Json({0.0, 0.0}));
+        CHECK_MESSAGE(animated.count(node), "LOD node " << node << " has no weights channel");
+    }
+    checkValid({skin_out, morph_out});
+}
+
+TEST_CASE("pipeline: no cracks between the two materials at any level") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::string out = tmp / "plane.gltf";
+    Checked c = processAndCheck(sample("two_materials.gltf"), out, "-o " + quote(out) + " -q --levels 6 --ratio 0.5");
+    checkLevels(c.chains, [](size_t t0) { return geometric(t0, 6, 0.5); });
+    // Make sure the check had something to check: the primitives share positions at every level.
+    Gltf g(out);
+    for (size_t k = 1; k < c.chains.at(0).meshes.size(); ++k) {
+        const Json& prims = g.doc["meshes"][c.chains[0].meshes[k]]["primitives"];
+        std::set<std::string> a, b, both;
+        for (int p = 0; p < 2; ++p) {
+            AccessorData pos = g.accessor(prims[p]["attributes"]["POSITION"]);
+            for (uint32_t i : g.triangles(prims[p])) (p ? b : a).insert(pos.element(i));
+        }
+        std::set_intersection(a.begin(), a.end(), b.begin(), b.end(), std::inserter(both, both.end()));
+        CHECK(both.size() >= 2);
+    }
+}
+
+TEST_CASE("pipeline: the output is byte-identical for --jobs 1 and --jobs 4 and across runs") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::vector<std::string> inputs;
+    for (const char* s : kSampleFiles) inputs.push_back(sample(s));
+    std::string brainstem = kModels + "/gltf/BrainStem/glTF-Binary/BrainStem.glb";  // 59 meshes
+    if (fs::exists(brainstem)) inputs.push_back(brainstem);
+    else MESSAGE("skipping BrainStem.glb in the determinism test: " << brainstem << " is absent");
+    int n = 0;
+    for (const std::string& in : inputs) {
+        INFO(in);
+        std::vector<std::string> bytes;
+        for (const char* jobs : {"1", "4", "4"}) {
+            fs::path dir = tmp.path / std::to_string(n++);
+            fs::create_directory(dir);
+            std::string out = (dir / ("out" + ext(in))).string();
+            Run r = runOn(in, "-o " + quote(out) + " -q --levels 3 --jobs " + jobs);
+            INFO(r.out);
+            REQUIRE(r.code == 0);
+            std::string all;
+            for (const std::string& f : listDir(dir)) all += f + "\n" + readBytes(dir / f);  // .gltf: also .bin
+            bytes.push_back(all);
+        }
+        CHECK_MESSAGE(bytes[0] == bytes[1], "--jobs 1 and --jobs 4 differ");
+        CHECK_MESSAGE(bytes[1] == bytes[2], "two runs with --jobs 4 differ");
+    }
+}
+
+TEST_CASE("pipeline: --share-vertices keeps LOD0's vertex accessors and makes a smaller file") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::string plain = tmp / "plain.glb", shared = tmp / "shared.glb";
+    processAndCheck(sample("uv_sphere.glb"), plain, "-o " + quote(plain) + " -q --levels 3");
+    Checked c = processAndCheck(sample("uv_sphere.glb"), shared, "-o " + quote(shared) + " -q --levels 3 --share-vertices");
+    CHECK(fs::file_size(shared) < fs::file_size(plain));
+    Gltf g(shared);
+    REQUIRE(c.chains.size() == 1);
+    const Json& lod0 = g.doc["meshes"][c.chains[0].meshes[0]]["primitives"][0];
+    for (size_t k = 1; k < c.chains[0].meshes.size(); ++k) {
+        const Json& p = g.doc["meshes"][c.chains[0].meshes[k]]["primitives"][0];
+        CHECK(p["attributes"] == lod0["attributes"]);
+        CHECK(p["indices"] != lod0["indices"]);
+    }
+    checkLevels(c.chains, [](size_t t0) { return geometric(t0, 3, 0.5); });
+    checkValid({shared});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Exit codes and failure hygiene
+// ---------------------------------------------------------------------------------------------
+
+TEST_CASE("pipeline: exit codes, input never changed, no partial output") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::string sphere = tmp / "sphere.glb";
+    fs::copy_file(sample("uv_sphere.glb"), sphere);
+    std::string out = tmp / "out.glb";
+
+    // Each failing run must leave the folder as it was: no output, no temporary file.
+    auto expectFailure = [&](const std::string& input, const std::string& args, int code, const char* what) {
+        std::set<std::string> before = listDir(tmp.path);
+        Run r = runOn(input, args);
+        INFO(std::string(what) << ": gltf-lod " << input << " " << args << "\n" << r.out);
+        CHECK(r.code == code);
+        CHECK(listDir(tmp.path) == before);
+        return r;
+    };
+
+    SUBCASE("usage errors exit 1") {
+        expectFailure(sphere, "-o " + quote(out) + " --no-such-option", 1, "unknown option");
+        expectFailure(sphere, "-o " + quote(out) + " --levels", 1, "missing value");
+        expectFailure(sphere, "-o " + quote(out) + " --levels many", 1, "bad number");
+        expectFailure(sphere, "-o " + quote(out) + " --ratio", 1, "missing value");
+    }
+    SUBCASE("bad input exits 2") {
+        std::string bytes = readBytes(sphere);
+        std::string truncated = tmp / "truncated.glb", garbage = tmp / "garbage.glb", empty = tmp / "empty.glb";
+        writeBytes(truncated, bytes.substr(0, bytes.size() / 2));
+        std::string junk;
+        for (int i = 0; i < 4096; ++i) junk.push_back(char((i * 2654435761u) >> 13));
+        writeBytes(garbage, junk);
+        writeBytes(empty, "");
+        expectFailure(truncated, "-o " + quote(out), 2, "truncated GLB");
+        expectFailure(garbage, "-o " + quote(out), 2, "garbage");
+        expectFailure(empty, "-o " + quote(out), 2, "empty file");
+        expectFailure(tmp / "no_such_file.glb", "-o " + quote(out), 2, "missing input");
+    }
+    SUBCASE("an index out of range exits 2 and names the accessor") {
+        fs::copy_file(sample("two_materials.gltf"), tmp / "bad.gltf");
+        fs::copy_file(sample("two_materials.bin"), tmp / "two_materials.bin");
+        Gltf g(tmp / "bad.gltf");
+        size_t acc = g.doc["meshes"][0]["primitives"][1]["indices"];
+        const Json& a = g.doc["accessors"][acc];
+        REQUIRE(a["componentType"] == 5125);
+        const Json& v = g.doc["bufferViews"][a["bufferView"].get<size_t>()];
+        size_t at = v.value("byteOffset", size_t(0)) + a.value("byteOffset", size_t(0)) + 4 * 7;
+        uint32_t vertex_count = g.doc["accessors"][g.doc["meshes"][0]["primitives"][1]["attributes"]["POSITION"].get<size_t>()]["count"];
+        std::string bin = g.buffers[0];
+        memcpy(&bin[at], &vertex_count, 4);
+        writeBytes(tmp / "two_materials.bin", bin);
+        Run r = expectFailure(tmp / "bad.gltf", "-o " + quote(tmp / "bad.lod.gltf"), 2, "index out of range");
+        CHECK(r.out.find("bad.gltf") != std::string::npos);
+        bool names_accessor = r.out.find("accessor[" + std::to_string(acc) + "]") != std::string::npos ||
+                              r.out.find("accessor " + std::to_string(acc)) != std::string::npos;
+        CHECK_MESSAGE(names_accessor, "the message should name accessor[" << acc << "]");
+    }
+    SUBCASE("a required extension the tool does not know exits 3 and names it") {
+        Json doc = Json::parse(readBytes(sample("two_materials.gltf")));
+        doc["extensionsUsed"] = {"EXT_gltflod_test_unknown"};
+        doc["extensionsRequired"] = {"EXT_gltflod_test_unknown"};
+        writeBytes(tmp / "required.gltf", doc.dump());
+        fs::copy_file(sample("two_materials.bin"), tmp / "two_materials.bin");
+        Run r = expectFailure(tmp / "required.gltf", "-o " + quote(tmp / "required.lod.gltf"), 3, "unknown required extension");
+        CHECK(r.out.find("EXT_gltflod_test_unknown") != std::string::npos);
+    }
+    SUBCASE("an output path equal to the input is refused") {
+        std::string before = readBytes(sphere);
+        Run r = runOn(sphere, "-o " + quote(sphere));
+        INFO(r.out);
+        CHECK(r.code != 0);
+        CHECK(readBytes(sphere) == before);
+        std::string dotted = (tmp.path / "." / "sphere.glb").string();
+        r = runOn(sphere, "-o " + quote(dotted));
+        CHECK(r.code != 0);
+        CHECK(readBytes(sphere) == before);
+        CHECK(listDir(tmp.path) == std::set<std::string>{"sphere.glb"});
+    }
+    SUBCASE("an output that cannot be written exits 4") {
+        expectFailure(sphere, "-o " + quote(tmp / "no_such_dir/out.glb"), 4, "missing output folder");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The real-model corpus (../shared/models)
+// ---------------------------------------------------------------------------------------------
+
+TEST_CASE("pipeline: every model in ../shared/models") {
+    if (!fs::is_directory(kModels)) {
+        MESSAGE("skipping: " << kModels << " is absent");
+        return;
+    }
+    std::vector<std::string> models;
+    for (const auto& e : fs::recursive_directory_iterator(kModels)) {
+        std::string p = e.path().string();
+        if (p.size() > 7 && p.compare(p.size() - 7, 7, ".glb.gz") == 0) {
+            MESSAGE("skipping gzip-compressed " << p);
+            continue;
+        }
+        if (e.is_regular_file() && (ext(p) == ".glb" || ext(p) == ".gltf")) models.push_back(p);
+    }
+    std::sort(models.begin(), models.end());
+    TempDir tmp;
+    std::vector<std::string> ins, outs;
+    int n = 0;
+    for (const std::string& model : models) {
+        INFO(model);
+        Gltf in(model);
+        std::string needs;
+        for (const char* x : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_meshopt_compression"})
+            if (contains(in.doc.value("extensionsRequired", Json()), x) || contains(in.doc.value("extensionsUsed", Json()), x)) needs = x;
+        fs::path dir = tmp.path / std::to_string(n++);
+        fs::create_directory(dir);
+        std::string out = (dir / ("out" + ext(model))).string();
+        if (!needs.empty()) {
+            // Until issue 4: compressed inputs are unsupported, with a message naming the extension.
+            Run r = runOn(model, "-o " + quote(out) + " -q");
+            INFO(r.out);
+            CHECK(r.code == 3);
+            CHECK(r.out.find(needs) != std::string::npos);
+            CHECK(listDir(dir).empty());
+            continue;
+        }
+        Checked c = processAndCheck(model, out, "-o " + quote(out) + " -q --jobs 2");
+        for (const NodeLods& ch : c.chains) {
+            INFO("node[" << ch.node << "] triangles per level");
+            for (size_t k = 1; k < ch.triangles.size(); ++k) CHECK(ch.triangles[k] < ch.triangles[k - 1]);
+            CHECK(ch.triangles.size() <= geometric(ch.triangles[0], 3, 0.5).size() + 1);
+            for (size_t k = 1; k < ch.triangles.size(); ++k) {
+                double target = double(ch.triangles[0]) * std::pow(0.5, double(k));
+                if (ch.triangles[k] > target * 1.01 + 2)
+                    MESSAGE(model << " node[" << ch.node << "] LOD" << k << ": " << ch.triangles[k] << " triangles, target " << target << " (topological minimum?)");
+                CHECK(double(ch.triangles[k]) <= std::max(target * 1.01 + 2, double(ch.triangles[k - 1])));
+            }
+        }
+        ins.push_back(model);
+        outs.push_back(out);
+    }
+    // The validator: an output has no error the input does not already have (two inputs lack an
+    // image file, and a few carry errors of their own, e.g. unnormalized skin weights).
+    std::vector<std::string> all = ins;
+    all.insert(all.end(), outs.begin(), outs.end());
+    std::vector<Validation> v = validate(all);
+    for (size_t i = 0; i < v.size() / 2; ++i) {
+        const Validation& a = v[i];
+        const Validation& b = v[i + ins.size()];
+        INFO(ins[i] << "\ninput: " << a.text << "output: " << b.text);
+        for (const std::string& code : b.codes) CHECK_MESSAGE(a.codes.count(code), "new validator error " << code);
+        if (a.errors == 0) CHECK(b.errors == 0);
+    }
+}
