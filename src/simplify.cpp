@@ -312,8 +312,13 @@ void Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector
             uint32_t o = corners_[prv(c)].o;  // across edge (v, next)
             if (o != kNone && (wedge(c) != wedge(prv(o)) || wedge(nxt(c)) != wedge(nxt(o)))) seams++;
         }
+        // A closed fan whose faces all share v's wedge is manifold for v's own attributes even if
+        // a neighbour's wedges change across some edge (a half seam, as next to a pole with one
+        // wedge per face); topologyAllows keeps those edges where they are.
+        bool one_wedge = true;
+        for (uint32_t c : fan_) one_wedge &= wedge(c) == wedge(fan_[0]);
         uint8_t k;
-        if (seams == 0)
+        if (seams == 0 || (closed && one_wedge))
             k = closed ? kManifold : (options_.lock_border ? kLocked : kBorder);
         else
             k = (closed && seams == 2) ? kSeam : kLocked;
@@ -377,6 +382,14 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
             if (stamp_[r] == counted) return false;
         }
     }
+    // A half seam at a manifold s (a neighbour whose wedge changes across edge s-a) may only merge
+    // into the existing edge t-a: moving it elsewhere would move the seam.
+    if (kind_[s] == kManifold && !wedges_.empty()) {
+        for (size_t i = 0; i < k; ++i) {
+            uint32_t c2 = fan_[i], o = corners_[prv(c2)].o;
+            if (wedge(nxt(c2)) != wedge(nxt(o)) && stamp_[fan_a_[i]] != counted) return false;
+        }
+    }
     // Never delete the last face of t or of a far vertex: a component would vanish.
     if (k == removed) {
         if (t_faces == removed) return false;
@@ -403,8 +416,8 @@ static inline uint32_t cornerAt(const std::vector<Corner>& corners, uint32_t c, 
 }
 
 // Each dying face (s, t, x) glues its neighbours across (t, x) and (x, s) onto each other. Their
-// new shared edge must be a clean seam or no seam: the two faces agree on the wedges at both
-// ends or at neither, and a seam edge never turns into a border edge (a chart side would vanish).
+// new shared edge must keep the seam pattern of both edges it replaces, and a seam edge never
+// turns into a border edge.
 bool Simplifier::gluesConsistently(uint32_t t, const uint32_t map_from[2], const uint32_t map_to[2]) const {
     for (size_t i = 0; i < fan_.size(); ++i) {
         uint32_t c = fan_[i];
@@ -414,23 +427,31 @@ bool Simplifier::gluesConsistently(uint32_t t, const uint32_t map_from[2], const
         uint32_t x = corners_[cx].v;
         uint32_t oa = corners_[c].o, ob = corners_[ct].o;  // across (t, x) and across (x, s)
         uint32_t s = corners_[c].v;
-        bool seam_a = false, seam_b = false;
+        // Patterns: does each end of an edge keep its wedge across it? (t or s end, x end)
+        bool pa_t = true, pa_x = true, pb_t = true, pb_x = true;
         uint32_t ta = kNone, xa = kNone, sb = kNone, xb = kNone;
         if (oa != kNone) {
             ta = wedges_[cornerAt(corners_, oa, t)];
             xa = wedges_[cornerAt(corners_, oa, x)];
-            seam_a = ta != wedges_[ct] || xa != wedges_[cx];
+            pa_t = ta == wedges_[ct];
+            pa_x = xa == wedges_[cx];
         }
         if (ob != kNone) {
             sb = wedges_[cornerAt(corners_, ob, s)];
             xb = wedges_[cornerAt(corners_, ob, x)];
-            seam_b = sb != wedges_[c] || xb != wedges_[cx];
+            pb_t = sb == wedges_[c];
+            pb_x = xb == wedges_[cx];
         }
         if (oa != kNone && ob != kNone) {
+            // The merged edge must be what both edges were: a clean edge stays clean, a seam
+            // edge stays the same kind of seam (also a half seam, as at a pole with a wedge per
+            // face), so no seam is opened, cut or moved.
             uint32_t tb = sb == map_from[0] ? map_to[0] : sb == map_from[1] ? map_to[1] : kNone;
-            if (tb == kNone || (ta == tb) != (xa == xb)) return false;
-        } else if (seam_a || seam_b) {
-            return false;
+            if (tb == kNone) return false;
+            bool p_t = ta == tb, p_x = xa == xb;
+            if (p_t != pa_t || p_x != pa_x || p_t != pb_t || p_x != pb_x) return false;
+        } else if (!(pa_t && pa_x && pb_t && pb_x)) {
+            return false;  // a seam edge would become a border: a chart side would vanish
         }
     }
     return true;

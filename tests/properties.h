@@ -46,7 +46,7 @@
 //     - every seam position still used keeps all its ids (each side of the seam is still there);
 //     - the number of seam edges at every used position is unchanged (a seam edge is a welded
 //       edge with two faces whose ids differ at an endpoint), so no seam is opened, cut or
-//       ended somewhere new;
+//       ended somewhere new; at a junction of more than two it may only decrease;
 //     - if across every input edge the two faces agree on the ids at both endpoints or at
 //       neither, the output does too (a wedge moved to the wrong side breaks this).
 // Along the chain:
@@ -616,8 +616,11 @@ inline void checkLevel(const InputAnalysis& in, const gltflod::LodLevel& level, 
             auto it = s.degree.find(v);
             return it == s.degree.end() ? 0u : it->second;
         };
+        // At a junction of more than two seam edges (a pole with one wedge per face) the count may
+        // only go down, as half-seam edges there merge when the ring around it is simplified.
         for (uint32_t v = 0; v < in.vertex_count; ++v)
-            if (present[v] && in.weld[v] == v && deg(in.seams, v) != deg(out, v))
+            if (present[v] && in.weld[v] == v && deg(in.seams, v) != deg(out, v) &&
+                !(deg(in.seams, v) > 2 && deg(out, v) < deg(in.seams, v)))
                 degree.add([&] {
                     return "position " + std::to_string(v) + ": " + std::to_string(deg(in.seams, v)) + " seam edges in the input, " +
                            std::to_string(deg(out, v)) + " in the output";
