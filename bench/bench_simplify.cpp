@@ -19,6 +19,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <functional>
 #include <iostream>
 #include <sstream>
@@ -718,8 +719,18 @@ int main(int argc, char** argv) {
     if (a.out.empty()) {
         std::cout << md;
     } else {
+        // bench/bench_pipeline.sh keeps its end-to-end table in the same file between markers;
+        // carry that block over so either benchmark can be re-run alone.
+        std::string kept;
+        {
+            std::ifstream old(a.out);
+            std::string text((std::istreambuf_iterator<char>(old)), std::istreambuf_iterator<char>());
+            size_t b = text.find("<!-- pipeline:begin -->"), e = text.find("<!-- pipeline:end -->");
+            if (b != std::string::npos && e != std::string::npos && e > b)
+                kept = "\n" + text.substr(b, e - b + strlen("<!-- pipeline:end -->")) + "\n";
+        }
         std::ofstream f(a.out);
-        f << md;
+        f << md << kept;
         if (!f) {
             progress("cannot write %s", a.out.c_str());
             return 1;
