@@ -1038,19 +1038,40 @@ TEST_CASE("pipeline: level options") {
         checkLevels(c.chains, targets);
         outputs.push_back(out);
     };
-    // The sphere's pole fans are locked (every pole wedge is a seam corner), so it cannot go much
-    // below ~260 triangles: its targets stay above that; the plane goes down to 144.
+    // The sphere's poles are seam junctions (one wedge per pole face) and stay; its targets stay at
+    // 200 and above, the plane's go down to 144.
     for (const char* s : {"uv_sphere.glb", "two_materials.gltf"}) {
         bool plane = std::string(s) == "two_materials.gltf";
         if (plane) run(s, "--levels 5 --ratio 0.5", [](size_t t0) { return geometric(t0, 5, 0.5); });
         run(s, "--levels 2 --ratio 0.3", [](size_t t0) { return geometric(t0, 2, 0.3); });
         if (plane) run(s, "--levels 10 --ratio 0.5 --min-triangles 100", [](size_t t0) { return geometric(t0, 10, 0.5, 100); });
-        else run(s, "--levels 10 --ratio 0.5 --min-triangles 400", [](size_t t0) { return geometric(t0, 10, 0.5, 400); });
+        else run(s, "--levels 10 --ratio 0.5 --min-triangles 200", [](size_t t0) { return geometric(t0, 10, 0.5, 200); });
         run(s, "--ratios 0.5,0.25,0.1", [](size_t t0) { return std::vector<double>{0.5 * t0, 0.25 * t0, 0.1 * t0}; });
         // A level that is not below the mesh's own count is skipped.
         run(s, "--triangles 100000,2000,500", [](size_t) { return std::vector<double>{2000, 500}; });
     }
     checkValid(outputs);
+}
+
+TEST_CASE("pipeline: --max-error ends the chain before the first level above it") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    auto levels = [&](const std::string& options) {
+        std::string out = tmp / "me.glb", report = tmp / "me.json";
+        Run r = runOn(sample("uv_sphere.glb"), "-q -o " + quote(out) + " --report " + quote(report) + " " + options);
+        REQUIRE_MESSAGE(r.code == 0, r.out);
+        nlohmann::json j = nlohmann::json::parse(readBytes(report));
+        return j["meshes"][0]["levels"];
+    };
+    nlohmann::json all = levels("--levels 4");
+    REQUIRE(all.size() == 4);
+    // Errors (relative to the bounding-box diagonal) grow along the chain; cut between 2 and 3.
+    double e2 = all[1]["error"].get<double>(), e3 = all[2]["error"].get<double>();
+    REQUIRE(e2 < e3);
+    double limit = 0.5 * (e2 + e3);
+    nlohmann::json cut = levels("--levels 4 --max-error " + std::to_string(limit));
+    CHECK(cut.size() == 2);
+    for (const auto& l : cut) CHECK(l["error"].get<double>() <= limit);
 }
 
 TEST_CASE("pipeline: skins, morph targets and their animations on every LOD") {
