@@ -19,6 +19,30 @@ find_package(TinyGLTF REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
+# Draco (issue 4), linked STATICALLY on purpose: Debian's libdraco.so (the CMake package's
+# draco::draco target) exports a whole tinygltf, which would interpose on the libtinygltf.so that
+# TinyGLTF::TinyGLTF links. libdraco.a carries the same tinygltf (+ stb_image) in four members,
+# and ld pulls tiny_gltf_utils.cc.o in for any tinygltf or stbi_* reference it sees before
+# libtinygltf.so resolves it (e.g. tinygltf::LoadImageData from src/mesh_load.cpp), whatever the
+# link order; that copy then overrides libtinygltf.so's ("FS callback not set"). So we link a copy
+# of libdraco.a without those members: should Draco code ever need them, the link fails instead.
+# tests/test_draco.cpp checks at run time that libdraco.so is not loaded and tinygltf comes from
+# libtinygltf.
+find_library(GLTFLOD_DRACO_STATIC NAMES libdraco.a)
+find_path(GLTFLOD_DRACO_INCLUDE draco/compression/expert_encode.h)
+if(NOT GLTFLOD_DRACO_STATIC OR NOT GLTFLOD_DRACO_INCLUDE)
+  message(FATAL_ERROR "libdraco.a and the Draco headers are required (Debian: libdraco-dev)")
+endif()
+set(GLTFLOD_DRACO_TRIMMED "${CMAKE_CURRENT_BINARY_DIR}/libdraco_no_tinygltf.a")
+add_custom_command(OUTPUT "${GLTFLOD_DRACO_TRIMMED}"
+  COMMAND "${CMAKE_COMMAND}" -E copy "${GLTFLOD_DRACO_STATIC}" "${GLTFLOD_DRACO_TRIMMED}"
+  COMMAND "${CMAKE_AR}" d "${GLTFLOD_DRACO_TRIMMED}" tiny_gltf_utils.cc.o gltf_decoder.cc.o mesh_io.cc.o scene_io.cc.o
+  COMMAND "${CMAKE_RANLIB}" "${GLTFLOD_DRACO_TRIMMED}"
+  DEPENDS "${GLTFLOD_DRACO_STATIC}"
+  COMMENT "libdraco.a without its tinygltf members"
+  VERBATIM)
+add_custom_target(gltflod_draco_archive DEPENDS "${GLTFLOD_DRACO_TRIMMED}")
+
 function(gltflod_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow)
   if(GLTFLOD_WERROR)
@@ -35,9 +59,14 @@ add_library(gltflod STATIC
   src/lod_chain.cpp
   src/pipeline.cpp
   src/gltf_write.cpp
+  src/draco_io.cpp
+  src/meshopt_io.cpp
 )
 target_include_directories(gltflod PUBLIC src)
 target_compile_features(gltflod PUBLIC cxx_std_17)
+target_include_directories(gltflod SYSTEM PRIVATE "${GLTFLOD_DRACO_INCLUDE}")
+target_link_libraries(gltflod PRIVATE "${GLTFLOD_DRACO_TRIMMED}")
+add_dependencies(gltflod gltflod_draco_archive)
 target_link_libraries(gltflod PUBLIC TinyGLTF::TinyGLTF Threads::Threads)
 target_link_libraries(gltflod PRIVATE meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json)
 gltflod_warnings(gltflod)
@@ -59,8 +88,10 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_metrics.cpp
     tests/test_cli.cpp
     tests/test_pipeline.cpp
+    tests/test_draco.cpp
+    tests/test_meshopt_io.cpp
   )
-  target_link_libraries(gltflod_tests PRIVATE gltflod doctest::doctest meshoptimizer::meshoptimizer)
+  target_link_libraries(gltflod_tests PRIVATE gltflod doctest::doctest meshoptimizer::meshoptimizer ${CMAKE_DL_LIBS})
   target_compile_definitions(gltflod_tests PRIVATE
     GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}"
     GLTFLOD_CLI_PATH="$<TARGET_FILE:gltf-lod>")

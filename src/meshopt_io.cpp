@@ -1,0 +1,413 @@
+// EXT_meshopt_compression / KHR_meshopt_compression bufferView codec, see meshopt_io.h and the
+// extension spec (KhronosGroup/glTF extensions/2.0/Vendor/EXT_meshopt_compression, "JSON schema
+// updates" for the validity rules, Appendix A for the bitstreams, Appendix B for the filters).
+#include "meshopt_io.h"
+
+#include <meshoptimizer.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <mutex>
+
+namespace gltflod {
+
+namespace {
+
+const char* const kExtNames[] = {"KHR_meshopt_compression", "EXT_meshopt_compression"};
+
+// Reads an optional non-negative integer property; "" on success.
+std::string readUint(const Json& obj, const char* key, bool required, uint64_t& value, const std::string& where) {
+    auto it = obj.find(key);
+    if (it == obj.end()) {
+        if (required) return where + ": " + key + " is missing";
+        return "";
+    }
+    if (it->is_number_unsigned()) {
+        value = it->get<uint64_t>();
+        return "";
+    }
+    if (it->is_number_integer() && it->get<int64_t>() >= 0) {
+        value = uint64_t(it->get<int64_t>());
+        return "";
+    }
+    return where + ": " + key + " is not a non-negative integer";
+}
+
+std::string hex(unsigned v) {
+    const char* digits = "0123456789abcdef";
+    std::string s = "0x";
+    s += digits[(v >> 4) & 15];
+    s += digits[v & 15];
+    return s;
+}
+
+[[noreturn]] void encodeFail(const std::string& what) {
+    throw Error(ErrorKind::Output, "meshopt encoding: " + what);
+}
+
+// Filter/stride rules of the extension spec, shared by the decoder and the encoder; "" when legal.
+std::string strideRule(MeshoptMode mode, MeshoptFilter filter, uint64_t stride) {
+    if (mode == MeshoptMode::Attributes) {
+        if (stride == 0 || stride % 4 != 0 || stride > 256)
+            return "byteStride " + std::to_string(stride) + " is not a multiple of 4 in 4..256 (mode ATTRIBUTES)";
+    } else {
+        if (stride != 2 && stride != 4)
+            return "byteStride " + std::to_string(stride) + " must be 2 or 4 (mode " + meshoptModeName(mode) + ")";
+        if (filter != MeshoptFilter::None)
+            return std::string("filter ") + meshoptFilterName(filter) + " is not allowed with mode " + meshoptModeName(mode);
+    }
+    if (filter == MeshoptFilter::Octahedral && stride != 4 && stride != 8)
+        return "byteStride " + std::to_string(stride) + " must be 4 or 8 (filter OCTAHEDRAL)";
+    if (filter == MeshoptFilter::Quaternion && stride != 8)
+        return "byteStride " + std::to_string(stride) + " must be 8 (filter QUATERNION)";
+    // EXPONENTIAL: a multiple of 4, already implied by mode ATTRIBUTES.
+    return "";
+}
+
+Json extensionJson(size_t byte_length, size_t stride, size_t count, MeshoptMode mode, MeshoptFilter filter) {
+    Json ext = Json::object();
+    ext["buffer"] = 0;
+    ext["byteOffset"] = 0;
+    ext["byteLength"] = byte_length;
+    ext["byteStride"] = stride;
+    ext["mode"] = meshoptModeName(mode);
+    ext["count"] = count;
+    if (filter != MeshoptFilter::None) ext["filter"] = meshoptFilterName(filter);
+    return ext;
+}
+
+}  // namespace
+
+const char* meshoptModeName(MeshoptMode mode) {
+    switch (mode) {
+        case MeshoptMode::Attributes: return "ATTRIBUTES";
+        case MeshoptMode::Triangles: return "TRIANGLES";
+        case MeshoptMode::Indices: return "INDICES";
+    }
+    return "?";
+}
+
+const char* meshoptFilterName(MeshoptFilter filter) {
+    switch (filter) {
+        case MeshoptFilter::None: return "NONE";
+        case MeshoptFilter::Octahedral: return "OCTAHEDRAL";
+        case MeshoptFilter::Quaternion: return "QUATERNION";
+        case MeshoptFilter::Exponential: return "EXPONENTIAL";
+    }
+    return "?";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Decoding
+// ---------------------------------------------------------------------------------------------
+
+const Json* findMeshoptExtension(const Json& buffer_view, const char** extension_name) {
+    if (!buffer_view.is_object()) return nullptr;
+    auto exts = buffer_view.find("extensions");
+    if (exts == buffer_view.end() || !exts->is_object()) return nullptr;
+    for (const char* name : kExtNames) {
+        auto it = exts->find(name);
+        if (it != exts->end()) {
+            if (extension_name) *extension_name = name;
+            return &*it;
+        }
+    }
+    return nullptr;
+}
+
+bool isMeshoptFallbackBuffer(const Json& buffer) {
+    if (!buffer.is_object()) return false;
+    auto exts = buffer.find("extensions");
+    if (exts == buffer.end() || !exts->is_object()) return false;
+    for (const char* name : kExtNames) {
+        auto it = exts->find(name);
+        if (it == exts->end() || !it->is_object()) continue;
+        auto fb = it->find("fallback");
+        if (fb != it->end() && fb->is_boolean() && fb->get<bool>()) return true;
+    }
+    return false;
+}
+
+std::string parseMeshoptView(const Json& buffer_view, const std::string& where, MeshoptView& view) {
+    view = MeshoptView{};
+    const char* name = nullptr;
+    const Json* ext = findMeshoptExtension(buffer_view, &name);
+    if (!ext) return where + ": has no EXT_meshopt_compression or KHR_meshopt_compression extension";
+    view.extension_name = name;
+    if (!ext->is_object()) return where + ": " + name + " is not an object";
+    const std::string at = where + ": " + name;
+
+    uint64_t buffer = 0, stride = 0;
+    std::string err;
+    if (!(err = readUint(*ext, "buffer", true, buffer, at)).empty()) return err;
+    if (!(err = readUint(*ext, "byteOffset", false, view.byte_offset, at)).empty()) return err;
+    if (!(err = readUint(*ext, "byteLength", true, view.byte_length, at)).empty()) return err;
+    if (!(err = readUint(*ext, "byteStride", true, stride, at)).empty()) return err;
+    if (!(err = readUint(*ext, "count", true, view.count, at)).empty()) return err;
+    if (buffer > UINT32_MAX) return at + ": buffer " + std::to_string(buffer) + " is out of range";
+    view.buffer = uint32_t(buffer);
+
+    auto mode = ext->find("mode");
+    if (mode == ext->end()) return at + ": mode is missing";
+    if (!mode->is_string()) return at + ": mode is not a string";
+    const std::string mode_name = mode->get<std::string>();
+    if (mode_name == "ATTRIBUTES") view.mode = MeshoptMode::Attributes;
+    else if (mode_name == "TRIANGLES") view.mode = MeshoptMode::Triangles;
+    else if (mode_name == "INDICES") view.mode = MeshoptMode::Indices;
+    else return at + ": unknown mode \"" + mode_name + "\"";
+
+    auto filter = ext->find("filter");
+    if (filter != ext->end()) {
+        if (!filter->is_string()) return at + ": filter is not a string";
+        const std::string filter_name = filter->get<std::string>();
+        if (filter_name == "NONE") view.filter = MeshoptFilter::None;
+        else if (filter_name == "OCTAHEDRAL") view.filter = MeshoptFilter::Octahedral;
+        else if (filter_name == "QUATERNION") view.filter = MeshoptFilter::Quaternion;
+        else if (filter_name == "EXPONENTIAL") view.filter = MeshoptFilter::Exponential;
+        else if (filter_name == "COLOR")
+            return at + ": filter COLOR (KHR_meshopt_compression) is not supported by meshoptimizer " +
+                   std::to_string(MESHOPTIMIZER_VERSION / 1000) + "." + std::to_string(MESHOPTIMIZER_VERSION % 1000 / 10);
+        else return at + ": unknown filter \"" + filter_name + "\"";
+    }
+
+    if (!(err = strideRule(view.mode, view.filter, stride)).empty()) return at + ": " + err;
+    view.byte_stride = uint32_t(stride);
+    if (view.mode == MeshoptMode::Triangles && view.count % 3 != 0)
+        return at + ": count " + std::to_string(view.count) + " is not a multiple of 3 (mode TRIANGLES)";
+
+    // The parent bufferView: its byteLength is the decoded size, its byteStride (if any) matches.
+    uint64_t view_length = 0, view_stride = 0;
+    if (!(err = readUint(buffer_view, "byteLength", true, view_length, where)).empty()) return err;
+    if (buffer_view.contains("byteStride")) {
+        if (!(err = readUint(buffer_view, "byteStride", true, view_stride, where)).empty()) return err;
+        if (view_stride != stride)
+            return where + ": byteStride " + std::to_string(view_stride) + " differs from " + name + ".byteStride " +
+                   std::to_string(stride);
+    }
+    if (view.count > view_length / stride || view.count * stride != view_length)
+        return at + ": count " + std::to_string(view.count) + " x byteStride " + std::to_string(stride) + " != bufferView.byteLength " +
+               std::to_string(view_length);
+    return "";
+}
+
+std::string decodeMeshopt(const MeshoptView& view, const uint8_t* source, size_t source_size, const std::string& where,
+                          std::vector<uint8_t>& out) {
+    out.clear();
+    const std::string at = where + ": " + view.extension_name;
+    const uint64_t stride = view.byte_stride, count = view.count;
+    // Re-check what parseMeshoptView guarantees, so a hand-filled MeshoptView cannot reach an
+    // assert inside meshoptimizer.
+    std::string err = strideRule(view.mode, view.filter, stride);
+    if (!err.empty()) return at + ": " + err;
+    if (view.mode == MeshoptMode::Triangles && count % 3 != 0) return at + ": count is not a multiple of 3";
+    if (count > std::numeric_limits<uint64_t>::max() / 256 / stride) return at + ": count " + std::to_string(count) + " is too large";
+
+    if (view.byte_offset > source_size || view.byte_length > source_size - view.byte_offset)
+        return at + ": byteOffset " + std::to_string(view.byte_offset) + " + byteLength " + std::to_string(view.byte_length) +
+               " exceeds buffer " + std::to_string(view.buffer) + " (" + std::to_string(source_size) + " bytes)";
+    if (view.byte_length == 0) return at + ": byteLength is 0";
+    const uint8_t* data = source + view.byte_offset;
+    const size_t length = size_t(view.byte_length);
+
+    // Plausibility of the decoded size before allocating it: the attribute codec spends at least
+    // 2 header bits per byte per group of 16 elements (decoded <= 64 x compressed), the triangle
+    // codec one code byte per triangle, the index codec at least one byte per index. A bogus
+    // count cannot make us allocate gigabytes for a few compressed bytes.
+    const uint64_t decoded_size = count * stride;
+    uint64_t max_decoded = 0;
+    if (view.mode == MeshoptMode::Attributes) max_decoded = 64 * uint64_t(length);
+    else if (view.mode == MeshoptMode::Triangles) max_decoded = 3 * stride * uint64_t(length);
+    else max_decoded = stride * uint64_t(length);
+    if (decoded_size > max_decoded)
+        return at + ": " + std::to_string(view.byte_length) + " compressed bytes cannot hold " + std::to_string(count) +
+               " elements of " + std::to_string(stride) + " bytes (data truncated or count wrong)";
+
+    // Check the header byte ourselves: meshoptimizer's error codes do not say what is wrong.
+    const unsigned header = data[0];
+    const char* codec = nullptr;
+    unsigned expected = 0, max_version = 0;
+    if (view.mode == MeshoptMode::Attributes) codec = "attribute", expected = 0xa0, max_version = 0;
+    else if (view.mode == MeshoptMode::Triangles) codec = "triangle", expected = 0xe0, max_version = 1;
+    else codec = "index sequence", expected = 0xd0, max_version = 1;
+    if ((header & 0xf0) != expected)
+        return at + ": header byte " + hex(header) + " is not a meshopt " + codec + " stream (mode " + meshoptModeName(view.mode) + ")";
+    if ((header & 0x0f) > max_version)
+        return at + ": " + codec + " codec version " + std::to_string(header & 0x0f) + " is not supported by meshoptimizer " +
+               std::to_string(MESHOPTIMIZER_VERSION / 1000) + "." + std::to_string(MESHOPTIMIZER_VERSION % 1000 / 10) +
+               " (the newest it decodes is " + std::to_string(max_version) + ")";
+
+    out.resize(size_t(decoded_size));
+    int rc = 0;
+    const char* function = "";
+    if (view.mode == MeshoptMode::Attributes) {
+        function = "meshopt_decodeVertexBuffer";
+        rc = meshopt_decodeVertexBuffer(out.data(), size_t(count), size_t(stride), data, length);
+    } else if (view.mode == MeshoptMode::Triangles) {
+        function = "meshopt_decodeIndexBuffer";
+        rc = meshopt_decodeIndexBuffer(out.data(), size_t(count), size_t(stride), data, length);
+    } else {
+        function = "meshopt_decodeIndexSequence";
+        rc = meshopt_decodeIndexSequence(out.data(), size_t(count), size_t(stride), data, length);
+    }
+    if (rc != 0) {
+        out.clear();
+        return at + ": malformed or truncated " + codec + " data (" + function + " returned " + std::to_string(rc) + ")";
+    }
+
+    // Filters run in place on the decoded elements (Appendix B).
+    switch (view.filter) {
+        case MeshoptFilter::None: break;
+        case MeshoptFilter::Octahedral: meshopt_decodeFilterOct(out.data(), size_t(count), size_t(stride)); break;
+        case MeshoptFilter::Quaternion: meshopt_decodeFilterQuat(out.data(), size_t(count), size_t(stride)); break;
+        case MeshoptFilter::Exponential: meshopt_decodeFilterExp(out.data(), size_t(count), size_t(stride)); break;
+    }
+    return "";
+}
+
+std::string decodeMeshoptBufferView(const Json& buffer_view, const std::vector<std::vector<uint8_t>>& buffers,
+                                    const std::string& where, std::vector<uint8_t>& out) {
+    out.clear();
+    MeshoptView view;
+    std::string err = parseMeshoptView(buffer_view, where, view);
+    if (!err.empty()) return err;
+    if (view.buffer >= buffers.size())
+        return where + ": " + view.extension_name + ".buffer " + std::to_string(view.buffer) + " does not exist (" +
+               std::to_string(buffers.size()) + " buffers)";
+    const std::vector<uint8_t>& source = buffers[view.buffer];
+    return decodeMeshopt(view, source.data(), source.size(), where, out);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Encoding
+// ---------------------------------------------------------------------------------------------
+
+MeshoptEncoded encodeMeshoptAttributes(const void* bytes, size_t count, size_t stride, MeshoptFilter filter) {
+    std::string err = strideRule(MeshoptMode::Attributes, filter, stride);
+    if (!err.empty()) encodeFail(err);
+    if (count == 0) encodeFail("no elements (a bufferView cannot be empty)");
+    if (!bytes) encodeFail("no data");
+    MeshoptEncoded result;
+    result.bytes.resize(meshopt_encodeVertexBufferBound(count, stride));
+    size_t size = meshopt_encodeVertexBuffer(result.bytes.data(), result.bytes.size(), bytes, count, stride);
+    if (size == 0) encodeFail("meshopt_encodeVertexBuffer failed");
+    result.bytes.resize(size);
+    result.extension = extensionJson(size, stride, count, MeshoptMode::Attributes, filter);
+    return result;
+}
+
+MeshoptEncoded encodeMeshoptIndices(const uint32_t* indices, size_t count, size_t index_size, MeshoptMode mode) {
+    if (mode == MeshoptMode::Attributes) encodeFail("encodeMeshoptIndices needs mode TRIANGLES or INDICES");
+    std::string err = strideRule(mode, MeshoptFilter::None, index_size);
+    if (!err.empty()) encodeFail(err);
+    if (count == 0) encodeFail("no indices (a bufferView cannot be empty)");
+    if (!indices) encodeFail("no data");
+    if (mode == MeshoptMode::Triangles && count % 3 != 0)
+        encodeFail("index count " + std::to_string(count) + " is not a multiple of 3 (mode TRIANGLES)");
+    uint32_t max_index = *std::max_element(indices, indices + count);
+    if (index_size == 2 && max_index > 0xffff) encodeFail("index " + std::to_string(max_index) + " does not fit 16 bits");
+    const size_t vertex_count = size_t(max_index) + 1;
+    // The extension's bitstreams are index version 1; 0.18 writes version 0 unless told.
+    static std::once_flag version_once;
+    std::call_once(version_once, [] { meshopt_encodeIndexVersion(1); });
+
+    MeshoptEncoded result;
+    size_t size = 0;
+    if (mode == MeshoptMode::Triangles) {
+        result.bytes.resize(meshopt_encodeIndexBufferBound(count, vertex_count));
+        size = meshopt_encodeIndexBuffer(result.bytes.data(), result.bytes.size(), indices, count);
+    } else {
+        result.bytes.resize(meshopt_encodeIndexSequenceBound(count, vertex_count));
+        size = meshopt_encodeIndexSequence(result.bytes.data(), result.bytes.size(), indices, count);
+    }
+    if (size == 0) encodeFail("meshopt index encoding failed");
+    result.bytes.resize(size);
+    result.extension = extensionJson(size, index_size, count, mode, MeshoptFilter::None);
+    return result;
+}
+
+MeshoptFiltered filterMeshoptAttributes(const float* data, size_t count, size_t stride, MeshoptFilter filter, int bits) {
+    if (filter == MeshoptFilter::None) encodeFail("filterMeshoptAttributes needs a filter");
+    std::string err = strideRule(MeshoptMode::Attributes, filter, stride);
+    if (!err.empty()) encodeFail(err);
+    if (count == 0 || !data) encodeFail("no data");
+    int max_bits = 24, min_bits = 1;
+    if (filter == MeshoptFilter::Octahedral) max_bits = stride == 4 ? 8 : 16;
+    if (filter == MeshoptFilter::Quaternion) min_bits = 4, max_bits = 16;
+    if (bits < min_bits || bits > max_bits)
+        encodeFail(std::string("filter ") + meshoptFilterName(filter) + " with byteStride " + std::to_string(stride) + ": bits " +
+                   std::to_string(bits) + " not in " + std::to_string(min_bits) + ".." + std::to_string(max_bits));
+    MeshoptFiltered result;
+    result.encoded.resize(count * stride);
+    switch (filter) {
+        case MeshoptFilter::Octahedral: meshopt_encodeFilterOct(result.encoded.data(), count, stride, bits, data); break;
+        case MeshoptFilter::Quaternion: meshopt_encodeFilterQuat(result.encoded.data(), count, stride, bits, data); break;
+        case MeshoptFilter::Exponential: meshopt_encodeFilterExp(result.encoded.data(), count, stride, bits, data); break;
+        case MeshoptFilter::None: break;
+    }
+    result.decoded = result.encoded;
+    switch (filter) {
+        case MeshoptFilter::Octahedral: meshopt_decodeFilterOct(result.decoded.data(), count, stride); break;
+        case MeshoptFilter::Quaternion: meshopt_decodeFilterQuat(result.decoded.data(), count, stride); break;
+        case MeshoptFilter::Exponential: meshopt_decodeFilterExp(result.decoded.data(), count, stride); break;
+        case MeshoptFilter::None: break;
+    }
+    return result;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Position quantization
+// ---------------------------------------------------------------------------------------------
+
+PositionGrid positionGrid(const float* positions, size_t vertex_count, size_t positions_stride, uint32_t bits, bool normalized) {
+    if (bits < 1 || bits > 16) encodeFail("position bits " + std::to_string(bits) + " not in 1..16");
+    if (positions_stride < 12) encodeFail("positions_stride < 12");
+    PositionGrid grid;
+    grid.bits = bits;
+    grid.normalized = normalized;
+    if (vertex_count == 0) return grid;
+    float lo[3], hi[3];
+    const uint8_t* base = reinterpret_cast<const uint8_t*>(positions);
+    for (size_t i = 0; i < vertex_count; ++i) {
+        float p[3];
+        std::memcpy(p, base + i * positions_stride, sizeof(p));
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = i == 0 ? p[k] : std::min(lo[k], p[k]);
+            hi[k] = i == 0 ? p[k] : std::max(hi[k], p[k]);
+        }
+    }
+    float range = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+        grid.offset[k] = lo[k];
+        range = std::max(range, hi[k] - lo[k]);
+    }
+    grid.range = range;
+    const double steps = double((1u << bits) - 1);
+    // A zero range (one point) keeps scale 1: every q is 0 and the offset alone places it.
+    double unit = range > 0.0f ? double(range) / steps : 1.0;
+    grid.node_scale = float(normalized ? unit * 65535.0 : unit);
+    return grid;
+}
+
+std::vector<uint16_t> quantizePositions(const float* positions, size_t vertex_count, size_t positions_stride,
+                                        const PositionGrid& grid) {
+    if (grid.bits < 1 || grid.bits > 16) encodeFail("position bits not in 1..16");
+    if (positions_stride < 12) encodeFail("positions_stride < 12");
+    std::vector<uint16_t> q(vertex_count * 4, 0);
+    const double steps = double((1u << grid.bits) - 1);
+    const double inv = grid.range > 0.0f ? steps / double(grid.range) : 0.0;
+    const uint8_t* base = reinterpret_cast<const uint8_t*>(positions);
+    for (size_t i = 0; i < vertex_count; ++i) {
+        float p[3];
+        std::memcpy(p, base + i * positions_stride, sizeof(p));
+        for (int k = 0; k < 3; ++k) {
+            double v = std::round((double(p[k]) - double(grid.offset[k])) * inv);
+            if (!(v >= 0.0)) v = 0.0;  // also NaN
+            q[i * 4 + k] = uint16_t(std::min(v, steps));
+        }
+    }
+    return q;
+}
+
+}  // namespace gltflod
