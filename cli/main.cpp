@@ -227,6 +227,11 @@ int main(int argc, char** argv) {
         progress.finish();
         fprintf(stderr, "Error: %s: out of memory\n", cli.options.input.c_str());
         return 2;
+    } catch (const std::exception& e) {
+        // Not expected: every check should raise gltflod::Error. Still never abort on input.
+        progress.finish();
+        fprintf(stderr, "Error: %s: unexpected problem while processing the file: %s\n", cli.options.input.c_str(), e.what());
+        return 2;
     }
     progress.finish();
 

@@ -205,7 +205,7 @@ struct LodReport {
 // Runs the pipeline: reads options.input, adds an MSFT_lod chain to every node with a triangle
 // mesh and writes options.output (see docs/ARCHITECTURE.md for the layout). The input is never
 // modified and no partial output is ever left behind. Throws Error with the kind set: Usage for
-// bad options, Input for a malformed file, Unsupported for Draco/meshopt or an unknown required
+// bad options, Input for a malformed file, Unsupported for meshopt or an unknown required
 // extension, Output when the output cannot be written.
 LodReport process(const LodOptions& options);
 

@@ -893,13 +893,79 @@ struct Checked {
 };
 
 // Runs gltf-lod on input writing `output`, expects exit 0, and runs the structural checks.
+bool hasDraco(const Gltf& g) {
+    return contains(g.doc.value("extensionsRequired", Json()), "KHR_draco_mesh_compression") ||
+           contains(g.doc.value("extensionsUsed", Json()), "KHR_draco_mesh_compression");
+}
+
+// The reference for checking the output of a Draco input. This test's reader does not decode
+// Draco, and the input's accessors have no data; the tool decodes each Draco primitive into the
+// primitive's own accessors (same indices) of LOD0, which the output keeps in place. So the
+// reference is the input with accessors, bufferViews and buffers taken from the output and the
+// extension removed: every LOD is then compared against the decoded vertices as written for
+// LOD0. The decoding itself is checked against what the input declares: same vertex and index
+// counts, same accessor layout, POSITION inside the declared bounds (up to 1% of the extent;
+// quantization only moves values inward or by a fraction of a step).
+Gltf dracoReference(const Gltf& in, const Gltf& out) {
+    Gltf r = in;
+    r.doc["accessors"] = out.doc["accessors"];
+    r.doc["bufferViews"] = out.doc["bufferViews"];
+    r.doc["buffers"] = out.doc["buffers"];
+    r.buffers = out.buffers;
+    for (const char* key : {"extensionsRequired", "extensionsUsed"}) {
+        if (!r.doc.contains(key)) continue;
+        Json kept = Json::array();
+        for (const Json& e : r.doc[key])
+            if (e != "KHR_draco_mesh_compression") kept.push_back(e);
+        if (kept.empty()) r.doc.erase(key);
+        else r.doc[key] = kept;
+    }
+    for (size_t m = 0; m < in.doc["meshes"].size(); ++m)
+        for (size_t p = 0; p < in.doc["meshes"][m]["primitives"].size(); ++p) {
+            const Json& ip = in.doc["meshes"][m]["primitives"][p];
+            Json& rp = r.doc["meshes"][m]["primitives"][p];
+            if (!ip.contains("extensions") || !ip["extensions"].contains("KHR_draco_mesh_compression")) continue;
+            INFO("meshes[" << m << "].primitives[" << p << "]");
+            rp["extensions"].erase("KHR_draco_mesh_compression");
+            if (rp["extensions"].empty()) rp.erase("extensions");
+            // The output's LOD0 primitive (the original mesh) has no Draco extension left.
+            const Json& op = out.doc["meshes"][m]["primitives"][p];
+            CHECK_FALSE((op.contains("extensions") && op["extensions"].contains("KHR_draco_mesh_compression")));
+            for (auto it = ip["attributes"].begin(); it != ip["attributes"].end(); ++it) {
+                const Json& ia = in.doc["accessors"][it->get<size_t>()];
+                const Json& oa = out.doc["accessors"][op["attributes"][it.key()].get<size_t>()];
+                INFO(it.key());
+                CHECK(oa.contains("bufferView"));
+                CHECK(oa["count"] == ia["count"]);
+                CHECK(oa["type"] == ia["type"]);
+                CHECK(oa["componentType"] == ia["componentType"]);
+                if (it.key() == "POSITION" && ia.contains("min") && ia.contains("max")) {
+                    for (size_t j = 0; j < 3; ++j) {
+                        double lo = ia["min"][j], hi = ia["max"][j], tol = 0.01 * (hi - lo) + 1e-6;
+                        CHECK(double(oa["min"][j]) >= lo - tol);
+                        CHECK(double(oa["max"][j]) <= hi + tol);
+                    }
+                }
+            }
+            if (ip.contains("indices"))
+                CHECK(out.doc["accessors"][op["indices"].get<size_t>()]["count"] == in.doc["accessors"][ip["indices"].get<size_t>()]["count"]);
+        }
+    return r;
+}
+
 Checked processAndCheck(const std::string& input, const std::string& output, const std::string& options,
                         bool keep_image_uris = true) {
     Run r = runOn(input, options);
     INFO("gltf-lod " << input << " " << options << "\n" << r.out);
     REQUIRE(r.code == 0);
     REQUIRE(fs::exists(output));
-    Gltf in(input), out(output);
+    Gltf out(output);
+    Gltf in(input);
+    if (hasDraco(in)) {
+        in = dracoReference(in, out);
+        CHECK_FALSE(hasDraco(out));
+        CHECK_FALSE(contains(out.doc.value("extensionsRequired", Json()), "KHR_draco_mesh_compression"));
+    }
     Checked c;
     c.chains = checkLodStructure(in, out);
     checkVertexSubset(in, out, c.chains);
@@ -1287,13 +1353,14 @@ TEST_CASE("pipeline: every model in ../shared/models") {
         INFO(model);
         Gltf in(model);
         std::string needs;
-        for (const char* x : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_meshopt_compression"})
+        for (const char* x : {"EXT_meshopt_compression", "KHR_meshopt_compression"})
             if (contains(in.doc.value("extensionsRequired", Json()), x) || contains(in.doc.value("extensionsUsed", Json()), x)) needs = x;
         fs::path dir = tmp.path / std::to_string(n++);
         fs::create_directory(dir);
         std::string out = (dir / ("out" + ext(model))).string();
         if (!needs.empty()) {
-            // Until issue 4: compressed inputs are unsupported, with a message naming the extension.
+            // Until issue 4 is done: meshopt inputs are unsupported, with a message naming the
+            // extension. Draco inputs are decoded and go through the checks below.
             Run r = runOn(model, "-o " + quote(out) + " -q");
             INFO(r.out);
             CHECK(r.code == 3);
@@ -1327,5 +1394,39 @@ TEST_CASE("pipeline: every model in ../shared/models") {
         INFO(ins[i] << "\ninput: " << a.text << "output: " << b.text);
         for (const std::string& code : b.codes) CHECK_MESSAGE(a.codes.count(code), "new validator error " << code);
         if (a.errors == 0) CHECK(b.errors == 0);
+    }
+}
+
+TEST_CASE("pipeline: a corrupted Draco payload exits 2 and names KHR_draco_mesh_compression") {
+    const std::string box = kModels + "/gltf/Box_Draco/glTF-Binary/Box_Draco.glb";
+    if (!fs::exists(box)) {
+        MESSAGE("skipping: " << box << " is absent");
+        return;
+    }
+    TempDir tmp;
+    std::string bytes = readBytes(box);
+    REQUIRE(bytes.size() >= 20);
+    uint32_t json_len = le32(bytes, 12);
+    Json doc = Json::parse(bytes.substr(20, json_len));
+    const Json& ext = doc["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"];
+    const Json& view = doc["bufferViews"][ext["bufferView"].get<size_t>()];
+    size_t bin_data = 20 + json_len + 8;  // the BIN chunk's data
+    size_t at = bin_data + view.value("byteOffset", size_t(0));
+    size_t length = view["byteLength"];
+    REQUIRE(at + length <= bytes.size());
+    struct Case { const char* what; size_t from, to; };
+    for (const Case& c : {Case{"header overwritten", 0, 16}, Case{"payload overwritten", length / 4, length}}) {
+        INFO(c.what);
+        std::string bad = bytes;
+        for (size_t i = c.from; i < c.to; ++i) bad[at + i] = char(0xA5 ^ (i * 131));
+        std::string input = tmp / "corrupt.glb", out = tmp / "corrupt.lod.glb";
+        writeBytes(input, bad);
+        Run r = runOn(input, "-o " + quote(out));
+        INFO(r.out);
+        CHECK(r.code == 2);
+        CHECK(r.out.find("corrupt.glb") != std::string::npos);
+        CHECK(r.out.find("meshes[0].primitives[0]") != std::string::npos);
+        CHECK(r.out.find("KHR_draco_mesh_compression") != std::string::npos);
+        CHECK_FALSE(fs::exists(out));
     }
 }
