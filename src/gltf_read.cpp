@@ -5,6 +5,7 @@
 #include "scene.h"
 
 #include "draco_io.h"
+#include "meshopt_io.h"
 
 #include <algorithm>
 #include <cmath>
@@ -98,28 +99,15 @@ bool passThroughExtension(const std::string& e) {
 }
 
 void checkExtensions(const Document& doc) {
-    auto isCompression = [](const std::string& e) {
-        return e == "EXT_meshopt_compression" || e == "KHR_meshopt_compression";
-    };
     if (const Json* req = member(doc.json, "extensionsRequired")) {
         if (!req->is_array()) fail(doc.path, "extensionsRequired is not an array");
         for (const Json& e : *req) {
             if (!e.is_string()) fail(doc.path, "extensionsRequired holds a non-string");
             std::string name = e.get<std::string>();
-            if (isCompression(name))
-                throw Error(ErrorKind::Unsupported, doc.path + ": requires " + name +
-                                                        ", which is not supported yet (compressed input comes in a later version)");
-            if (name != "KHR_draco_mesh_compression" && !passThroughExtension(name))
+            if (name != "KHR_draco_mesh_compression" && name != "EXT_meshopt_compression" &&
+                name != "KHR_meshopt_compression" && !passThroughExtension(name))
                 throw Error(ErrorKind::Unsupported, doc.path + ": requires unknown extension " + name);
         }
-    }
-    // meshopt fallback buffers are referenced from bufferView extensions, which buffer merging
-    // would break even when the extension is only used.
-    if (const Json* used = member(doc.json, "extensionsUsed")) {
-        if (used->is_array())
-            for (const Json& e : *used)
-                if (e.is_string() && (e == "EXT_meshopt_compression" || e == "KHR_meshopt_compression"))
-                    throw Error(ErrorKind::Unsupported, doc.path + ": uses " + e.get<std::string>() + ", which is not supported yet");
     }
 }
 
@@ -130,6 +118,53 @@ void parseJson(Document* doc, const char* begin, const char* end) {
         fail(doc->path, std::string("invalid JSON: ") + e.what());
     }
     if (!doc->json.is_object()) fail(doc->path, "the JSON is not an object");
+}
+
+// Decodes every bufferView with EXT_meshopt_compression / KHR_meshopt_compression: the decoded
+// bytes go into a new buffer (appended to doc->buffers and the JSON) and the bufferView is pointed
+// at them (buffer, byteOffset, byteLength; byteStride kept). The extension is removed from the
+// bufferViews and from extensionsUsed/extensionsRequired, so the document reads as uncompressed.
+// Fallback buffers were not loaded (doc->buffers[i] is empty): they contribute nothing to the
+// merged output buffer; a bufferView still on one fails the range check in readDocument.
+void decodeMeshoptViews(Document* doc) {
+    Json& json = doc->json;
+    auto views = json.find("bufferViews");
+    std::vector<uint8_t> bin;
+    const int64_t buffer_index = int64_t(doc->buffers.size());
+    if (views != json.end() && views->is_array()) {
+        for (size_t i = 0; i < views->size(); ++i) {
+            Json& v = (*views)[i];
+            if (!findMeshoptExtension(v)) continue;
+            std::string where = doc->path + ": " + idx("bufferViews", int64_t(i));
+            std::vector<uint8_t> out;
+            std::string why = decodeMeshoptBufferView(v, doc->buffers, where, out);
+            if (!why.empty()) throw Error(ErrorKind::Input, why);
+            if (out.empty()) throw Error(ErrorKind::Input, where + ": meshopt bufferView decodes to no data");
+            while (bin.size() % 4) bin.push_back(0);
+            size_t offset = bin.size();
+            bin.insert(bin.end(), out.begin(), out.end());
+            v["buffer"] = buffer_index;
+            v["byteOffset"] = offset;
+            v["byteLength"] = out.size();
+            v["extensions"].erase("EXT_meshopt_compression");
+            v["extensions"].erase("KHR_meshopt_compression");
+            if (v["extensions"].empty()) v.erase("extensions");
+        }
+    }
+    for (const char* key : {"extensionsRequired", "extensionsUsed"}) {
+        auto list = json.find(key);
+        if (list == json.end() || !list->is_array()) continue;
+        Json kept = Json::array();
+        for (const Json& e : *list)
+            if (e != "EXT_meshopt_compression" && e != "KHR_meshopt_compression") kept.push_back(e);
+        if (kept.empty()) json.erase(key);
+        else *list = std::move(kept);
+    }
+    if (!bin.empty()) {
+        while (bin.size() % 4) bin.push_back(0);
+        json["buffers"].push_back(Json{{"byteLength", bin.size()}});
+        doc->buffers.push_back(std::move(bin));
+    }
 }
 
 // Decodes every primitive with KHR_draco_mesh_compression into ordinary accessors: the decoded
@@ -431,6 +466,12 @@ Document readDocument(const std::string& path) {
             if (length < 1) fail(path, where + ": byteLength missing or < 1");
             std::vector<uint8_t> data;
             const Json* uri = member(b, "uri");
+            if (isMeshoptFallbackBuffer(b)) {
+                // Never loaded: every view on it is decoded from its extension (decodeMeshoptViews),
+                // and the empty data contributes nothing to the merged output buffer.
+                doc.buffers.emplace_back();
+                continue;
+            }
             if (!uri) {
                 if (i != 0 || !has_bin) fail(path, where + ": no uri and no GLB BIN chunk");
                 data = std::move(bin);
@@ -447,6 +488,9 @@ Document readDocument(const std::string& path) {
         }
     }
 
+    // meshopt views first: afterwards they point at decoded data like any other view.
+    decodeMeshoptViews(&doc);
+
     // bufferViews must lie inside their buffers; the writer remaps them.
     if (const Json* views = member(doc.json, "bufferViews")) {
         if (!views->is_array()) fail(path, "bufferViews is not an array");
@@ -458,6 +502,9 @@ Document readDocument(const std::string& path) {
             int64_t length = intMember(v, "byteLength", -1, where);
             if (buffer < 0 || size_t(buffer) >= doc.buffers.size())
                 throw Error(ErrorKind::Input, where + ": buffer " + std::to_string(buffer) + " out of range");
+            if (doc.buffers[size_t(buffer)].empty() && isMeshoptFallbackBuffer(doc.json["buffers"][size_t(buffer)]))
+                throw Error(ErrorKind::Input, where + ": refers to buffer " + std::to_string(buffer) +
+                                                  ", a meshopt fallback buffer without data, but has no meshopt extension");
             if (offset < 0 || length < 1 || uint64_t(offset) + uint64_t(length) > doc.buffers[size_t(buffer)].size())
                 throw Error(ErrorKind::Input, where + ": byteOffset/byteLength outside buffer " + std::to_string(buffer));
         }

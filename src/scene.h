@@ -20,7 +20,7 @@ struct Document {
     std::string path;  // as given, used in messages
     std::string dir;   // folder of the input, for relative URIs ("" = current folder)
     Json json;
-    std::vector<std::vector<uint8_t>> buffers;  // buffers[i] holds exactly buffers[i].byteLength bytes
+    std::vector<std::vector<uint8_t>> buffers;  // buffers[i] holds exactly buffers[i].byteLength bytes (empty for a meshopt fallback buffer)
     std::vector<std::string> input_files;  // the file and every external buffer file read
     std::vector<std::string> warnings;
 };

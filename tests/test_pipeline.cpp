@@ -213,6 +213,16 @@ struct AccessorData {
     }
 };
 
+const char* const kMeshoptExtensions[] = {"EXT_meshopt_compression", "KHR_meshopt_compression"};
+
+// A buffer tagged `extensions.{EXT,KHR}_meshopt_compression.fallback: true`.
+bool isMeshoptFallback(const Json& b) {
+    if (!b.contains("extensions") || !b["extensions"].is_object()) return false;
+    for (const char* x : kMeshoptExtensions)
+        if (b["extensions"].contains(x) && b["extensions"][x].value("fallback", false)) return true;
+    return false;
+}
+
 struct Gltf {
     fs::path path;
     Json doc;
@@ -247,6 +257,10 @@ struct Gltf {
         if (doc.contains("buffers")) {
             for (const Json& b : doc["buffers"]) {
                 std::string data;
+                if (isMeshoptFallback(b)) {  // no data to load: its views are meshopt-compressed
+                    buffers.push_back(data);
+                    continue;
+                }
                 if (!b.contains("uri")) {
                     data = bin;
                 } else {
@@ -953,6 +967,43 @@ Gltf dracoReference(const Gltf& in, const Gltf& out) {
     return r;
 }
 
+bool hasMeshopt(const Gltf& g) {
+    for (const char* x : kMeshoptExtensions)
+        if (contains(g.doc.value("extensionsRequired", Json()), x) || contains(g.doc.value("extensionsUsed", Json()), x))
+            return true;
+    return false;
+}
+
+// The reference for checking the output of a meshopt input: the tool decodes every compressed
+// bufferView in place (same bufferView index, now on decoded data) and leaves accessors alone, so
+// the reference is the input with bufferViews and buffers taken from the output (whose first
+// bufferViews are the input's, decoded) and the extension removed.
+Gltf meshoptReference(const Gltf& in, const Gltf& out) {
+    Gltf r = in;
+    REQUIRE(out.arr("bufferViews").size() >= in.arr("bufferViews").size());
+    r.doc["bufferViews"] = out.doc["bufferViews"];
+    r.doc["buffers"] = out.doc["buffers"];
+    r.buffers = out.buffers;
+    for (size_t i = 0; i < in.arr("bufferViews").size(); ++i) {
+        const Json& iv = in.doc["bufferViews"][i];
+        const Json& ov = out.doc["bufferViews"][i];
+        INFO("bufferView[" << i << "]");
+        CHECK(ov["byteLength"] == iv["byteLength"]);
+        CHECK(ov.value("byteStride", 0) == iv.value("byteStride", 0));
+        for (const char* x : kMeshoptExtensions)
+            CHECK_FALSE((ov.contains("extensions") && ov["extensions"].contains(x)));
+    }
+    for (const char* key : {"extensionsRequired", "extensionsUsed"}) {
+        if (!r.doc.contains(key)) continue;
+        Json kept = Json::array();
+        for (const Json& e : r.doc[key])
+            if (e != "EXT_meshopt_compression" && e != "KHR_meshopt_compression") kept.push_back(e);
+        if (kept.empty()) r.doc.erase(key);
+        else r.doc[key] = kept;
+    }
+    return r;
+}
+
 Checked processAndCheck(const std::string& input, const std::string& output, const std::string& options,
                         bool keep_image_uris = true) {
     Run r = runOn(input, options);
@@ -965,6 +1016,10 @@ Checked processAndCheck(const std::string& input, const std::string& output, con
         in = dracoReference(in, out);
         CHECK_FALSE(hasDraco(out));
         CHECK_FALSE(contains(out.doc.value("extensionsRequired", Json()), "KHR_draco_mesh_compression"));
+    }
+    if (hasMeshopt(in)) {
+        in = meshoptReference(in, out);
+        CHECK_FALSE(hasMeshopt(out));
     }
     Checked c;
     c.chains = checkLodStructure(in, out);
@@ -1351,23 +1406,9 @@ TEST_CASE("pipeline: every model in ../shared/models") {
     int n = 0;
     for (const std::string& model : models) {
         INFO(model);
-        Gltf in(model);
-        std::string needs;
-        for (const char* x : {"EXT_meshopt_compression", "KHR_meshopt_compression"})
-            if (contains(in.doc.value("extensionsRequired", Json()), x) || contains(in.doc.value("extensionsUsed", Json()), x)) needs = x;
         fs::path dir = tmp.path / std::to_string(n++);
         fs::create_directory(dir);
         std::string out = (dir / ("out" + ext(model))).string();
-        if (!needs.empty()) {
-            // Until issue 4 is done: meshopt inputs are unsupported, with a message naming the
-            // extension. Draco inputs are decoded and go through the checks below.
-            Run r = runOn(model, "-o " + quote(out) + " -q");
-            INFO(r.out);
-            CHECK(r.code == 3);
-            CHECK(r.out.find(needs) != std::string::npos);
-            CHECK(listDir(dir).empty());
-            continue;
-        }
         Checked c = processAndCheck(model, out, "-o " + quote(out) + " -q --jobs 2");
         for (const NodeLods& ch : c.chains) {
             INFO("node[" << ch.node << "] triangles per level");
@@ -1427,6 +1468,114 @@ TEST_CASE("pipeline: a corrupted Draco payload exits 2 and names KHR_draco_mesh_
         CHECK(r.out.find("corrupt.glb") != std::string::npos);
         CHECK(r.out.find("meshes[0].primitives[0]") != std::string::npos);
         CHECK(r.out.find("KHR_draco_mesh_compression") != std::string::npos);
+        CHECK_FALSE(fs::exists(out));
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// meshopt-compressed inputs (EXT_meshopt_compression, made with gltfpack)
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+// gltfpack (Debian package gltfpack) makes the meshopt inputs. Missing: skip, but fail where CI
+// requires the external tools (GLTFLOD_REQUIRE_VALIDATOR).
+bool gltfpackAvailable() {
+    bool ok = runShell("command -v gltfpack").code == 0;
+    if (!ok && getenv("GLTFLOD_REQUIRE_VALIDATOR")) FAIL_CHECK("gltfpack is required but not installed");
+    if (!ok) MESSAGE("skipping: gltfpack is not installed");
+    return ok;
+}
+
+std::string glbBytes(const Json& doc, const std::string& bin) {
+    std::string json = doc.dump();
+    while (json.size() % 4) json += ' ';
+    std::string b = bin;
+    while (b.size() % 4) b += '\0';
+    auto u32 = [](std::string& s, uint32_t v) {
+        for (int i = 0; i < 4; ++i) s += char((v >> (8 * i)) & 0xff);
+    };
+    std::string out = "glTF";
+    u32(out, 2);
+    u32(out, uint32_t(12 + 8 + json.size() + (b.empty() ? 0 : 8 + b.size())));
+    u32(out, uint32_t(json.size()));
+    u32(out, 0x4E4F534Au);
+    out += json;
+    if (!b.empty()) {
+        u32(out, uint32_t(b.size()));
+        u32(out, 0x004E4942u);
+        out += b;
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("pipeline: meshopt-compressed inputs (gltfpack -c, -cc, -cf) are decoded") {
+    REQUIRE(samplesPresent());
+    if (!gltfpackAvailable()) return;
+    std::vector<std::string> inputs;
+    for (const char* s : kSampleFiles) inputs.push_back(sample(s));
+    const std::string bunny = kModels + "/scans/bunny_69k.glb";
+    if (fs::exists(bunny)) inputs.push_back(bunny);
+    else MESSAGE("skipping the bunny: " << bunny << " is absent");
+    TempDir tmp;
+    std::vector<std::string> outputs;
+    for (const std::string& input : inputs) {
+        for (const char* mode : {"-c", "-cc", "-cf"}) {
+            std::string stem = fs::path(input).stem().string() + mode;
+            std::string packed = tmp / (stem + ".glb"), out = tmp / (stem + ".lod.glb");
+            Run p = runShell("gltfpack -i " + quote(input) + " -o " + quote(packed) + " " + mode);
+            INFO(input << " gltfpack " << mode << "\n" << p.out);
+            REQUIRE(p.code == 0);
+            Gltf packed_doc(packed);
+            REQUIRE(contains(packed_doc.doc.value("extensionsUsed", Json()), "EXT_meshopt_compression"));
+            Checked c = processAndCheck(packed, out, "-o " + quote(out) + " -q");
+            REQUIRE_FALSE(c.chains.empty());
+            checkLevels(c.chains, [](size_t t0) { return geometric(t0, 3, 0.5); });
+            outputs.push_back(out);
+        }
+    }
+    checkValid(outputs);
+}
+
+TEST_CASE("pipeline: a corrupted or truncated meshopt payload exits 2 and names the bufferView") {
+    REQUIRE(samplesPresent());
+    if (!gltfpackAvailable()) return;
+    TempDir tmp;
+    std::string packed = tmp / "packed.glb";
+    Run p = runShell("gltfpack -i " + quote(sample("uv_sphere.glb")) + " -o " + quote(packed) + " -c");
+    REQUIRE_MESSAGE(p.code == 0, p.out);
+    Gltf g(packed);
+    REQUIRE(g.glb);
+    size_t view = SIZE_MAX;
+    for (size_t i = 0; i < g.arr("bufferViews").size() && view == SIZE_MAX; ++i) {
+        const Json& v = g.doc["bufferViews"][i];
+        if (v.contains("extensions") && v["extensions"].contains("EXT_meshopt_compression")) view = i;
+    }
+    REQUIRE(view != SIZE_MAX);
+    const Json ext = g.doc["bufferViews"][view]["extensions"]["EXT_meshopt_compression"];
+    REQUIRE(ext["buffer"] == 0);
+    size_t at = ext.value("byteOffset", size_t(0)), length = ext["byteLength"];
+    const std::string name = "bufferViews[" + std::to_string(view) + "]";
+    struct Case { const char* what; bool truncate; size_t from, to; };
+    for (const Case& c : {Case{"header overwritten", false, 0, 4}, Case{"payload overwritten", false, 0, length},
+                          Case{"truncated", true, 0, 0}}) {
+        INFO(c.what);
+        Json doc = g.doc;
+        std::string bin = g.buffers[0];
+        if (c.truncate) {
+            doc["bufferViews"][view]["extensions"]["EXT_meshopt_compression"]["byteLength"] = length / 2;
+        } else {
+            for (size_t i = c.from; i < c.to; ++i) bin[at + i] = char(0xA5 ^ (i * 131));
+        }
+        std::string input = tmp / "corrupt.glb", out = tmp / "corrupt.lod.glb";
+        writeBytes(input, glbBytes(doc, bin));
+        Run r = runOn(input, "-o " + quote(out));
+        INFO(r.out);
+        CHECK(r.code == 2);
+        CHECK(r.out.find("corrupt.glb") != std::string::npos);
+        CHECK(r.out.find(name) != std::string::npos);
         CHECK_FALSE(fs::exists(out));
     }
 }
