@@ -213,24 +213,7 @@ void decodeDracoPrimitives(Document* doc) {
             a.elem_size = a.components * componentSize(a.component_type);
             a.count = count;
             a.bytes.assign(data, data + count * a.elem_size);
-            Json mn = Json::array(), mx = Json::array();
-            for (uint32_t j = 0; j < a.components; ++j) {
-                double lo = INFINITY, hi = -INFINITY;
-                for (size_t i = 0; i < a.count; ++i) {
-                    double v = rawComponent(a, i, j);
-                    lo = std::min(lo, v);
-                    hi = std::max(hi, v);
-                }
-                if (a.component_type == 5126) {
-                    mn.push_back(lo);
-                    mx.push_back(hi);
-                } else {
-                    mn.push_back(int64_t(lo));
-                    mx.push_back(int64_t(hi));
-                }
-            }
-            acc["max"] = std::move(mx);
-            acc["min"] = std::move(mn);
+            setBounds(acc, a);
         }
         int64_t index = slot.is_number_integer() ? slot.get<int64_t>() : -1;
         if (index >= 0 && size_t(index) < filled.size() && !filled[size_t(index)]) {
@@ -585,6 +568,27 @@ AccessorData readAccessor(const Document& doc, int64_t index, const std::string&
         }
     }
     return a;
+}
+
+void setBounds(Json& accessor, const AccessorData& a) {
+    Json mn = Json::array(), mx = Json::array();
+    for (uint32_t j = 0; j < a.components; ++j) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (size_t i = 0; i < a.count; ++i) {
+            double v = rawComponent(a, i, j);
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+        }
+        if (a.component_type == 5126) {
+            mn.push_back(lo);
+            mx.push_back(hi);
+        } else {
+            mn.push_back(int64_t(lo));
+            mx.push_back(int64_t(hi));
+        }
+    }
+    accessor["max"] = std::move(mx);
+    accessor["min"] = std::move(mn);
 }
 
 double rawComponent(const AccessorData& a, size_t i, uint32_t j) {

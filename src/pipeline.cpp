@@ -354,24 +354,7 @@ public:
         acc["count"] = a.count;
         acc["type"] = a.type;
         if (with_bounds && a.count > 0) {
-            Json mn = Json::array(), mx = Json::array();
-            for (uint32_t j = 0; j < a.components; ++j) {
-                double lo = INFINITY, hi = -INFINITY;
-                for (size_t i = 0; i < a.count; ++i) {
-                    double v = rawComponent(a, i, j);
-                    lo = std::min(lo, v);
-                    hi = std::max(hi, v);
-                }
-                if (a.component_type == 5126) {
-                    mn.push_back(lo);
-                    mx.push_back(hi);
-                } else {
-                    mn.push_back(int64_t(lo));
-                    mx.push_back(int64_t(hi));
-                }
-            }
-            acc["max"] = std::move(mx);
-            acc["min"] = std::move(mn);
+            setBounds(acc, a);
         }
         json_["accessors"].push_back(std::move(acc));
         return int64_t(json_["accessors"].size()) - 1;

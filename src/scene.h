@@ -50,6 +50,9 @@ AccessorData readAccessor(const Document& doc, int64_t index, const std::string&
 
 // Component j of element i as a number: the stored value, not normalized.
 double rawComponent(const AccessorData& a, size_t i, uint32_t j);
+// Sets accessor.min / accessor.max to the stored values of a (integers as integers, as the spec
+// wants also for normalized accessors).
+void setBounds(Json& accessor, const AccessorData& a);
 
 // Positions as float x3 (normalized integers mapped per the glTF spec). Requires a VEC3 accessor.
 std::vector<float> positionsAsFloat(const AccessorData& a, const std::string& where);
