@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <initializer_list>
 #include <iterator>
 
 namespace gltflod {
@@ -120,6 +121,28 @@ void parseJson(Document* doc, const char* begin, const char* end) {
     if (!doc->json.is_object()) fail(doc->path, "the JSON is not an object");
 }
 
+// Removes the names of a decoded compression extension from extensionsRequired/extensionsUsed
+// (and the lists themselves when they end up empty): the document now reads as uncompressed.
+void dropExtensionNames(Json& json, std::initializer_list<const char*> names) {
+    for (const char* key : {"extensionsRequired", "extensionsUsed"}) {
+        auto list = json.find(key);
+        if (list == json.end() || !list->is_array()) continue;
+        Json kept = Json::array();
+        for (const Json& e : *list)
+            if (std::none_of(names.begin(), names.end(), [&](const char* n) { return e == n; })) kept.push_back(e);
+        if (kept.empty()) json.erase(key);
+        else *list = std::move(kept);
+    }
+}
+
+// Appends the bytes a decoder produced as a new buffer, padded to 4 bytes.
+void appendDecodedBuffer(Document* doc, std::vector<uint8_t> bin) {
+    if (bin.empty()) return;
+    while (bin.size() % 4) bin.push_back(0);
+    doc->json["buffers"].push_back(Json{{"byteLength", bin.size()}});
+    doc->buffers.push_back(std::move(bin));
+}
+
 // Decodes every bufferView with EXT_meshopt_compression / KHR_meshopt_compression: the decoded
 // bytes go into a new buffer (appended to doc->buffers and the JSON) and the bufferView is pointed
 // at them (buffer, byteOffset, byteLength; byteStride kept). The extension is removed from the
@@ -151,20 +174,8 @@ void decodeMeshoptViews(Document* doc) {
             if (v["extensions"].empty()) v.erase("extensions");
         }
     }
-    for (const char* key : {"extensionsRequired", "extensionsUsed"}) {
-        auto list = json.find(key);
-        if (list == json.end() || !list->is_array()) continue;
-        Json kept = Json::array();
-        for (const Json& e : *list)
-            if (e != "EXT_meshopt_compression" && e != "KHR_meshopt_compression") kept.push_back(e);
-        if (kept.empty()) json.erase(key);
-        else *list = std::move(kept);
-    }
-    if (!bin.empty()) {
-        while (bin.size() % 4) bin.push_back(0);
-        json["buffers"].push_back(Json{{"byteLength", bin.size()}});
-        doc->buffers.push_back(std::move(bin));
-    }
+    dropExtensionNames(json, {"EXT_meshopt_compression", "KHR_meshopt_compression"});
+    appendDecodedBuffer(doc, std::move(bin));
 }
 
 // Decodes every primitive with KHR_draco_mesh_compression into ordinary accessors: the decoded
@@ -332,20 +343,8 @@ void decodeDracoPrimitives(Document* doc) {
         }
     }
     if (!any && !json.contains("extensionsRequired")) return;
-    for (const char* key : {"extensionsRequired", "extensionsUsed"}) {
-        auto list = json.find(key);
-        if (list == json.end() || !list->is_array()) continue;
-        Json kept = Json::array();
-        for (const Json& e : *list)
-            if (e != "KHR_draco_mesh_compression") kept.push_back(e);
-        if (kept.empty()) json.erase(key);
-        else *list = std::move(kept);
-    }
-    if (!bin.empty()) {
-        while (bin.size() % 4) bin.push_back(0);
-        json["buffers"].push_back(Json{{"byteLength", bin.size()}});
-        doc->buffers.push_back(std::move(bin));
-    }
+    dropExtensionNames(json, {"KHR_draco_mesh_compression"});
+    appendDecodedBuffer(doc, std::move(bin));
 }
 
 }  // namespace
