@@ -59,6 +59,8 @@ add_library(gltflod STATIC
   src/lod_chain.cpp
   src/pipeline.cpp
   src/gltf_write.cpp
+  src/gltf_append.cpp
+  src/compress.cpp
   src/draco_io.cpp
   src/meshopt_io.cpp
 )

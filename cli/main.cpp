@@ -36,6 +36,15 @@ void printHelp() {
         "                       mesh's bounding-box diagonal (e.g. 0.01)\n"
         "  --min-triangles T    drop levels below T triangles (default 8)\n"
         "  --share-vertices     every level reuses the original vertex accessors (smaller file)\n"
+        "Compression (every mesh, LOD0 included):\n"
+        "  --draco              KHR_draco_mesh_compression (extensionsRequired)\n"
+        "  --draco-fallback     with --draco: keep uncompressed data too (extensionsUsed only)\n"
+        "  --draco-position-bits N  quantization bits (default 14); likewise\n"
+        "  --draco-normal-bits N    (10), --draco-texcoord-bits N (12), --draco-color-bits N (8),\n"
+        "  --draco-generic-bits N   (12: tangents, custom attributes; weights stay lossless)\n"
+        "  --draco-speed S      0 = smallest ... 10 = fastest to encode and decode (default 5)\n"
+        "  --meshopt            EXT_meshopt_compression on vertex, index and animation data\n"
+        "  --quantize           KHR_mesh_quantization: positions 14 bits, normals 8, UVs 12\n"
         "Simplifier:\n"
         "  --lambda L           border and seam preservation weight (default 1)\n"
         "  --lock-border        never move border vertices\n"
@@ -145,6 +154,26 @@ Cli parseArgs(int argc, char** argv) {
             o.min_triangles = count(i);
         } else if (a == "--share-vertices") {
             o.share_vertices = true;
+        } else if (a == "--draco") {
+            o.draco = true;
+        } else if (a == "--draco-fallback") {
+            o.draco_fallback = true;
+        } else if (a == "--draco-position-bits") {
+            o.draco_position_bits = int(count(i));
+        } else if (a == "--draco-normal-bits") {
+            o.draco_normal_bits = int(count(i));
+        } else if (a == "--draco-texcoord-bits") {
+            o.draco_texcoord_bits = int(count(i));
+        } else if (a == "--draco-color-bits") {
+            o.draco_color_bits = int(count(i));
+        } else if (a == "--draco-generic-bits") {
+            o.draco_generic_bits = int(count(i));
+        } else if (a == "--draco-speed") {
+            o.draco_speed = int(count(i));
+        } else if (a == "--meshopt") {
+            o.meshopt = true;
+        } else if (a == "--quantize") {
+            o.quantize = true;
         } else if (a == "--lambda") {
             o.simplify.lambda = float(number(i));
         } else if (a == "--lock-border") {
@@ -248,6 +277,14 @@ int main(int argc, char** argv) {
                 if (cli.verbose) printf(", %u verts, target %u", l.vertices, l.target);
                 printf("\n");
             }
+        }
+        const gltflod::LodOptions& o = cli.options;
+        if (o.draco || o.meshopt || o.quantize) {
+            printf("compressed in %.1f ms:", report.compress_ms);
+            if (o.draco) printf(" %u Draco primitives", report.draco_primitives);
+            if (o.meshopt) printf(" %u meshopt bufferViews", report.meshopt_views);
+            if (o.quantize) printf(" %s%u quantized meshes", o.draco || o.meshopt ? ", " : "", report.quantized_meshes);
+            printf("\n");
         }
         printf("wrote %s (%llu bytes; input %llu bytes) in %.1f ms\n", report.output.c_str(), (unsigned long long)report.output_bytes,
                (unsigned long long)report.input_bytes, report.total_ms);

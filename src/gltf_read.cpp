@@ -85,19 +85,23 @@ bool loadUri(const Document& doc, const std::string& uri, std::vector<uint8_t>* 
     return true;
 }
 
+}  // namespace
+
 // Extensions whose data this tool leaves untouched and whose presence does not change how it
 // reads meshes; any other required extension is refused rather than silently broken.
 bool passThroughExtension(const std::string& e) {
     static const char* known[] = {"KHR_mesh_quantization", "KHR_texture_transform", "KHR_texture_basisu",
                                   "KHR_lights_punctual", "KHR_materials_", "EXT_texture_webp", "EXT_texture_avif",
                                   "EXT_mesh_gpu_instancing", "KHR_xmp_json_ld", "MSFT_texture_dds", "MSFT_lod",
-                                  "EXT_lights_image_based", "KHR_animation_pointer"};
+                                  "EXT_lights_image_based", "KHR_animation_pointer", "FB_ngon_encoding"};
     for (const char* k : known) {
         size_t n = strlen(k);
         if (k[n - 1] == '_' ? e.compare(0, n, k) == 0 : e == k) return true;
     }
     return false;
 }
+
+namespace {
 
 void checkExtensions(const Document& doc) {
     if (const Json* req = member(doc.json, "extensionsRequired")) {

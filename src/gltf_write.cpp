@@ -3,6 +3,8 @@
 // file that is renamed only once it is complete.
 #include "scene.h"
 
+#include "meshopt_io.h"
+
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -98,20 +100,58 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
             failOutput(out_path + ": the folder " + out_dir + " does not exist");
     }
 
-    // One buffer: every input buffer at a 4-byte aligned offset (keeps each accessor's alignment).
+    // One buffer: every buffer with data at a 4-byte aligned offset (keeps each accessor's
+    // alignment). EXT_meshopt_compression fallback buffers hold no data and stay buffers of their
+    // own, numbered after it; the extension's references to data move like the views do.
+    const Json* buffer_json = member(json, "buffers");
+    std::vector<uint8_t> virtual_buffer(buffers.size(), 0);
+    std::vector<int64_t> new_index(buffers.size(), 0);
+    Json fallback_buffers = Json::array();
+    // A fallback buffer of a decoded meshopt input has no view left on it: it is dropped.
+    std::vector<uint8_t> referenced(buffers.size(), 0);
+    if (const Json* views = member(json, "bufferViews"))
+        for (const Json& v : *views) {
+            int64_t b = v.value("buffer", int64_t(-1));
+            if (b >= 0 && size_t(b) < buffers.size()) referenced[size_t(b)] = 1;
+        }
+    for (size_t b = 0; b < buffers.size(); ++b)
+        if (buffers[b].empty() && buffer_json && b < buffer_json->size() && isMeshoptFallbackBuffer((*buffer_json)[b])) {
+            virtual_buffer[b] = 1;
+            if (!referenced[b]) continue;
+            Json fb = (*buffer_json)[b];
+            fb.erase("uri");
+            fallback_buffers.push_back(std::move(fb));
+        }
     std::vector<uint64_t> base(buffers.size());
     uint64_t total = 0;
+    int64_t next_virtual = 0;
     for (size_t b = 0; b < buffers.size(); ++b) {
         base[b] = total;
+        if (virtual_buffer[b]) {
+            if (referenced[b]) new_index[b] = ++next_virtual;  // shifted below when there is no buffer 0
+            continue;
+        }
         total = (total + buffers[b].size() + 3) & ~uint64_t(3);
     }
     if (total > UINT32_MAX) failOutput(out_path + ": the merged buffer exceeds 4 GiB");
+    int64_t first_virtual = total > 0 ? 0 : -1;  // fallback buffers start at 1, or 0 without data
+    auto moveRef = [&](Json& ref_owner) {
+        size_t b = size_t(ref_owner["buffer"].get<int64_t>());
+        if (virtual_buffer[b]) {
+            ref_owner["buffer"] = new_index[b] + first_virtual;
+            return;
+        }
+        uint64_t offset = ref_owner.contains("byteOffset") ? ref_owner["byteOffset"].get<uint64_t>() : 0;
+        ref_owner["buffer"] = 0;
+        if (offset + base[b] != 0 || ref_owner.contains("byteOffset")) ref_owner["byteOffset"] = offset + base[b];
+    };
     if (Json* views = json.contains("bufferViews") ? &json["bufferViews"] : nullptr) {
         for (Json& v : *views) {
-            size_t b = size_t(v["buffer"].get<int64_t>());
-            uint64_t offset = v.contains("byteOffset") ? v["byteOffset"].get<uint64_t>() : 0;
-            v["buffer"] = 0;
-            if (offset + base[b] != 0) v["byteOffset"] = offset + base[b];
+            moveRef(v);
+            if (v.contains("byteOffset") && v["byteOffset"] == 0) v.erase("byteOffset");
+            if (v.contains("extensions"))
+                for (const char* name : {"EXT_meshopt_compression", "KHR_meshopt_compression"})
+                    if (v["extensions"].contains(name)) moveRef(v["extensions"][name]);
         }
     }
 
@@ -137,14 +177,16 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         }
     }
 
+    Json out_buffers = Json::array();
     if (total > 0) {
         Json buffer = Json::object();
         if (!glb) buffer["uri"] = bin_uri;
         buffer["byteLength"] = total;
-        json["buffers"] = Json::array({buffer});
-    } else {
-        json.erase("buffers");
+        out_buffers.push_back(std::move(buffer));
     }
+    for (Json& fb : fallback_buffers) out_buffers.push_back(std::move(fb));
+    if (out_buffers.empty()) json.erase("buffers");
+    else json["buffers"] = std::move(out_buffers);
 
     // Never overwrite an input file.
     std::vector<std::string> outputs = {out_path};

@@ -171,6 +171,15 @@ struct LodOptions {
     SimplifyOptions simplify;     // vertex_lock is ignored
     bool share_vertices = false;  // every level reuses the original vertex accessors
     unsigned jobs = 0;            // worker threads; 0 = hardware threads. Output is identical for any value.
+    // Compression of every mesh in the output, LOD0 included (at most one of draco and meshopt).
+    bool draco = false;           // KHR_draco_mesh_compression on every triangle primitive
+    bool draco_fallback = false;  // keep uncompressed data (what the decoder yields) as a fallback
+    // Draco quantization bits for float attributes (defaults as glTF-Transform) and speed 0..10.
+    // WEIGHTS_n stay lossless so that every vertex's weights still sum to one.
+    int draco_position_bits = 14, draco_normal_bits = 10, draco_texcoord_bits = 12, draco_color_bits = 8,
+        draco_generic_bits = 12, draco_speed = 5;
+    bool meshopt = false;   // EXT_meshopt_compression on vertex, index and animation data
+    bool quantize = false;  // KHR_mesh_quantization: positions 14 bits, normals 8, UVs 12 (not with draco)
     // Optional: called after each mesh is simplified, serialized (never two calls at once).
     std::function<void(size_t meshes_done, size_t mesh_count)> progress;
 };
@@ -200,6 +209,8 @@ struct LodReport {
     std::vector<std::string> warnings;
     uint64_t input_bytes = 0, output_bytes = 0;  // main files (.glb, or .gltf without .bin/images)
     double total_ms = 0;
+    double compress_ms = 0;  // encoding for draco/meshopt/quantize, repacking included
+    uint32_t draco_primitives = 0, meshopt_views = 0, quantized_meshes = 0;
 };
 
 // Runs the pipeline: reads options.input, adds an MSFT_lod chain to every node with a triangle

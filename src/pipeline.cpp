@@ -322,67 +322,6 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options)
     return r;
 }
 
-// Appends bufferViews and accessors to the JSON and their bytes to the new buffer.
-class Appender {
-public:
-    Appender(Json& json, std::vector<uint8_t>& bin, int64_t buffer) : json_(json), bin_(bin), buffer_(buffer) {}
-
-    // A bufferView of count elements of elem bytes. Vertex elements start on 4-byte boundaries
-    // (glTF 2.0, "Data Alignment"), so smaller or odd sizes get padded with a byteStride.
-    int64_t view(const uint8_t* data, size_t elem, size_t count, int target) {
-        while (bin_.size() % 4) bin_.push_back(0);
-        size_t stride = target == 34962 ? (elem + 3) & ~size_t(3) : elem;
-        size_t offset = bin_.size();
-        bin_.resize(offset + stride * count, 0);
-        for (size_t i = 0; i < count; ++i) memcpy(&bin_[offset + i * stride], data + i * elem, elem);
-        Json v = Json::object();
-        v["buffer"] = buffer_;
-        v["byteOffset"] = offset;
-        v["byteLength"] = stride * count;
-        if (stride != elem) v["byteStride"] = stride;
-        v["target"] = target;
-        json_["bufferViews"].push_back(std::move(v));
-        return int64_t(json_["bufferViews"].size()) - 1;
-    }
-
-    // A vertex attribute accessor; min/max (as stored, per the spec) when asked.
-    int64_t attribute(const AccessorData& a, bool with_bounds) {
-        Json acc = Json::object();
-        acc["bufferView"] = view(a.bytes.data(), a.elem_size, a.count, 34962);
-        acc["componentType"] = a.component_type;
-        if (a.normalized) acc["normalized"] = true;
-        acc["count"] = a.count;
-        acc["type"] = a.type;
-        if (with_bounds && a.count > 0) {
-            setBounds(acc, a);
-        }
-        json_["accessors"].push_back(std::move(acc));
-        return int64_t(json_["accessors"].size()) - 1;
-    }
-
-    // An index accessor: unsigned short when every index fits below the restart value 65535.
-    int64_t indices(const std::vector<uint32_t>& idx, uint32_t vertex_count) {
-        Json acc = Json::object();
-        if (vertex_count <= 65535) {
-            std::vector<uint16_t> small(idx.begin(), idx.end());
-            acc["bufferView"] = view(reinterpret_cast<const uint8_t*>(small.data()), 2, small.size(), 34963);
-            acc["componentType"] = 5123;
-        } else {
-            acc["bufferView"] = view(reinterpret_cast<const uint8_t*>(idx.data()), 4, idx.size(), 34963);
-            acc["componentType"] = 5125;
-        }
-        acc["count"] = idx.size();
-        acc["type"] = "SCALAR";
-        json_["accessors"].push_back(std::move(acc));
-        return int64_t(json_["accessors"].size()) - 1;
-    }
-
-private:
-    Json& json_;
-    std::vector<uint8_t>& bin_;
-    int64_t buffer_;
-};
-
 bool hasBounds(const Json& json, int64_t accessor) {
     const Json& a = json["accessors"][size_t(accessor)];
     return a.contains("min") || a.contains("max");
@@ -461,6 +400,14 @@ void checkOptions(const LodOptions& o) {
     if (!(o.simplify.lambda >= 0)) usage("--lambda must not be negative");
     if (!(o.simplify.foldover_angle_deg > 0 && o.simplify.foldover_angle_deg <= 180))
         usage("--foldover-angle must be in (0, 180] degrees");
+    if (o.draco && o.meshopt) usage("--draco and --meshopt cannot be combined");
+    if (o.draco && o.quantize) usage("--quantize does not go with --draco (Draco quantizes on its own; see --draco-position-bits)");
+    if (o.draco_fallback && !o.draco) usage("--draco-fallback needs --draco");
+    for (auto [bits, name] : {std::pair<int, const char*>{o.draco_position_bits, "--draco-position-bits"},
+                              {o.draco_normal_bits, "--draco-normal-bits"}, {o.draco_texcoord_bits, "--draco-texcoord-bits"},
+                              {o.draco_color_bits, "--draco-color-bits"}, {o.draco_generic_bits, "--draco-generic-bits"}})
+        if (bits < 1 || bits > 30) usage(std::string(name) + " must be between 1 and 30");
+    if (o.draco_speed < 0 || o.draco_speed > 10) usage("--draco-speed must be between 0 and 10");
     if (!o.output.empty() && !endsWith(o.output, ".glb") && !endsWith(o.output, ".gltf"))
         usage("the output file must end in .glb or .gltf: " + o.output);
 }
@@ -663,15 +610,28 @@ LodReport process(const LodOptions& options) {
         if (json[key].empty()) json.erase(key);
 
     dropRedundantStrides(json);
-    std::vector<std::vector<uint8_t>> buffers = std::move(doc.buffers);
     if (!bin.empty()) {
         while (bin.size() % 4) bin.push_back(0);
         if (!json.contains("buffers")) json["buffers"] = Json::array();
         json["buffers"].push_back(Json{{"byteLength", bin.size()}});
-        buffers.push_back(std::move(bin));
+        doc.buffers.push_back(std::move(bin));
     }
     report.warnings.insert(report.warnings.begin(), doc.warnings.begin(), doc.warnings.end());
-    report.output_bytes = writeDocument(doc, json, buffers, report.output, &report.warnings);
+    if (options.draco || options.meshopt || options.quantize) {
+        // A mesh and its levels share one quantization grid: no jumps when the level switches.
+        std::vector<MeshGroup> groups;
+        for (size_t m : work) {
+            if (lod_meshes[m].empty()) continue;
+            groups.push_back({int64_t(m)});
+            groups.back().insert(groups.back().end(), lod_meshes[m].begin(), lod_meshes[m].end());
+        }
+        CompressStats cs = compressDocument(doc, groups, options, report.warnings);
+        report.compress_ms = cs.ms;
+        report.draco_primitives = cs.draco_primitives;
+        report.meshopt_views = cs.meshopt_views;
+        report.quantized_meshes = cs.quantized_meshes;
+    }
+    report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings);
     for (size_t m : work)
         if (results[m].has_triangles) report.meshes.push_back(std::move(results[m].report));
     report.total_ms = msSince(start);
@@ -713,6 +673,10 @@ std::string reportJson(const LodReport& report) {
                        {"input_triangles", in_tris},
                        {"lod_triangles", out_tris},
                        {"time_ms", report.total_ms}};
+    j["compression"] = Json{{"time_ms", report.compress_ms},
+                            {"draco_primitives", report.draco_primitives},
+                            {"meshopt_views", report.meshopt_views},
+                            {"quantized_meshes", report.quantized_meshes}};
     j["warnings"] = report.warnings;
     return j.dump(2) + "\n";
 }

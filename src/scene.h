@@ -81,6 +81,50 @@ int64_t intMember(const Json& j, const char* key, int64_t fallback, const std::s
 // Percent-decodes a relative URI into a file path.
 std::string uriToPath(const std::string& uri);
 
+// True for the extensions gltf-lod passes through untouched: known, and known to refer to no
+// accessor, bufferView or buffer by index (EXT_mesh_gpu_instancing's accessors are followed).
+bool passThroughExtension(const std::string& name);
+
+// Appends bufferViews and accessors to a JSON tree and their bytes to one buffer (index `buffer`,
+// bytes in `bin`). Every view starts on a 4-byte boundary; vertex views (target 34962) always get
+// a byteStride, padded to a multiple of 4 (glTF 2.0, "Data Alignment").
+class Appender {
+public:
+    Appender(Json& json, std::vector<uint8_t>& bin, int64_t buffer) : json_(json), bin_(bin), buffer_(buffer) {}
+    // A view of count elements of elem bytes; target 34962 (vertices), 34963 (indices) or 0.
+    int64_t view(const uint8_t* data, size_t elem, size_t count, int target);
+    // A vertex attribute accessor; min/max (as stored, per the spec) when asked.
+    int64_t attribute(const AccessorData& a, bool with_bounds);
+    // An index accessor: unsigned short when vertex_count <= 65535 (below the restart value).
+    int64_t indices(const std::vector<uint32_t>& idx, uint32_t vertex_count);
+
+private:
+    Json& json_;
+    std::vector<uint8_t>& bin_;
+    int64_t buffer_;
+};
+
+// ---- Output compression (src/compress.cpp) ----
+
+// The meshes[] indices that share one quantization grid: a mesh and its LOD meshes.
+using MeshGroup = std::vector<int64_t>;
+
+struct CompressStats {
+    uint32_t draco_primitives = 0;         // encoded with KHR_draco_mesh_compression
+    uint32_t uncompressed_primitives = 0;  // triangle primitives left as they were (warned)
+    uint32_t meshopt_views = 0;            // bufferViews with EXT_meshopt_compression
+    uint32_t quantized_meshes = 0;         // meshes whose positions went to KHR_mesh_quantization
+    double ms = 0;
+};
+
+// Applies options.draco / options.meshopt / options.quantize to the finished document (doc.json
+// and doc.buffers, one entry per JSON buffer): every triangle primitive of every mesh is encoded,
+// then accessors and bufferViews nothing refers to are dropped and the data is repacked (one
+// tightly packed view per accessor) into buffer 0, plus the meshopt fallback buffer. `groups`
+// lists the meshes that share one grid; meshes in no group get their own. Warnings are appended.
+CompressStats compressDocument(Document& doc, const std::vector<MeshGroup>& groups, const LodOptions& options,
+                               std::vector<std::string>& warnings);
+
 // ---- Level chains (src/lod_chain.cpp) ----
 
 // Triangle targets for a mesh of `triangles` triangles under options: strictly decreasing, each

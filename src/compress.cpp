@@ -1,0 +1,636 @@
+// Output compression (issue 4), run on the finished document: Draco per triangle primitive, then
+// garbage collection and repacking of accessors and bufferViews, then EXT_meshopt_compression per
+// bufferView. Contract in scene.h; the layout rules are in docs/ARCHITECTURE.md ("Compression").
+#include "scene.h"
+
+#include "draco_io.h"
+#include "meshopt_io.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <thread>
+
+namespace gltflod {
+namespace {
+
+bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+Json& arrayMember(Json& json, const char* key) {
+    if (!json.contains(key) || !json[key].is_array()) json[key] = Json::array();
+    return json[key];
+}
+
+void addExtensionName(Json& json, const char* list, const char* name) {
+    Json& names = arrayMember(json, list);
+    for (const Json& e : names)
+        if (e == name) return;
+    names.push_back(name);
+}
+
+int64_t accessorIndex(const Json& j) { return j.is_number_integer() ? j.get<int64_t>() : -1; }
+
+// Runs fn(i) for i in [0, n) on `jobs` threads; fn must only touch slot i.
+template <typename F>
+void parallelFor(size_t n, unsigned jobs, F fn) {
+    jobs = unsigned(std::min<size_t>(std::max(1u, jobs), std::max<size_t>(n, 1)));
+    std::atomic<size_t> next{0};
+    auto worker = [&]() {
+        for (size_t i; (i = next.fetch_add(1)) < n;) fn(i);
+    };
+    if (jobs <= 1) return worker();
+    std::vector<std::thread> threads;
+    for (unsigned j = 0; j < jobs; ++j) threads.emplace_back(worker);
+    for (std::thread& t : threads) t.join();
+}
+
+AccessorData fromDraco(const DracoAttribute& d, uint32_t count, const std::string& type) {
+    AccessorData a;
+    a.component_type = d.component_type;
+    a.components = d.component_count;
+    a.elem_size = uint32_t(gltfComponentSize(d.component_type)) * d.component_count;
+    a.count = count;
+    a.normalized = d.normalized;
+    a.type = type;
+    a.bytes = d.data;
+    return a;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Draco
+// ---------------------------------------------------------------------------------------------
+
+struct DracoJob {
+    int64_t mesh = 0;
+    size_t prim = 0;
+    std::string where;  // "file: meshes[m].primitives[p]"
+    uint32_t vertex_count = 0;
+    std::vector<DracoAttribute> attributes;  // in the order of the primitive's attributes
+    std::vector<std::string> types;          // accessor type per attribute ("VEC3", ...)
+    std::vector<uint8_t> had_bounds;         // the source accessor carried min/max
+    std::vector<uint32_t> indices;
+    std::vector<uint32_t> order;  // compaction: new vertex -> old vertex; empty = every vertex used
+    bool has_targets = false;
+    DracoOptions options;
+    DracoEncoded result;
+    std::string error;
+};
+
+// Float attributes other than NORMAL (octahedral, a per-value transform) and WEIGHTS (lossless)
+// are quantized on an explicit grid shared by the whole mesh group.
+bool usesGrid(const DracoAttribute& a) {
+    return a.component_type == kGltfFloat && a.semantic != "NORMAL" && !startsWith(a.semantic, "WEIGHTS_");
+}
+
+// Reads one triangle primitive into a job; returns false (with *skip set when worth a warning)
+// when it cannot go into Draco.
+bool prepareDracoJob(const Document& doc, int64_t m, size_t p, const LodOptions& options, DracoJob& job, std::string* skip) {
+    const Json& prim = doc.json["meshes"][size_t(m)]["primitives"][p];
+    job.mesh = m;
+    job.prim = p;
+    job.where = doc.path + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+    std::string rel = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+    int64_t mode = prim.contains("mode") && prim["mode"].is_number_integer() ? prim["mode"].get<int64_t>() : 4;
+    if (mode < 4) return false;  // points and lines: not triangle primitives
+    if (mode != 4) {
+        *skip = job.where + ": triangle strip/fan left uncompressed (Draco takes triangle lists)";
+        return false;
+    }
+    const Json* attrs = member(prim, "attributes");
+    if (!attrs || !attrs->is_object() || !member(*attrs, "POSITION")) return false;
+    if (const Json* ext = member(prim, "extensions"))
+        if (member(*ext, "KHR_draco_mesh_compression")) return false;
+
+    const Json& accessors = doc.json["accessors"];
+    for (auto it = attrs->begin(); it != attrs->end(); ++it) {
+        int64_t source = accessorIndex(it.value());
+        AccessorData a = readAccessor(doc, source, rel + ".attributes." + it.key());
+        if (a.components < 1 || a.components > 4 || a.type.compare(0, 3, "MAT") == 0) {
+            *skip = job.where + ": attribute " + it.key() + " of type " + a.type + " cannot go into Draco; primitive left uncompressed";
+            return false;
+        }
+        if (job.attributes.empty()) job.vertex_count = uint32_t(a.count);
+        if (a.count != job.vertex_count) throw Error(ErrorKind::Input, job.where + ": attribute " + it.key() + " count differs from POSITION");
+        DracoAttribute d;
+        d.semantic = it.key();
+        d.component_type = a.component_type;
+        d.component_count = a.components;
+        d.normalized = a.normalized;
+        d.data = std::move(a.bytes);
+        if (startsWith(d.semantic, "WEIGHTS_")) d.quantization_bits = 0;
+        const Json& acc = accessors[size_t(source)];
+        job.options.sequential |= acc.contains("sparse");
+        job.had_bounds.push_back(acc.contains("min") || acc.contains("max"));
+        job.types.push_back(a.type);
+        job.attributes.push_back(std::move(d));
+    }
+    // POSITION first: decoders and viewers commonly expect it as the first attribute.
+    for (size_t i = 1; i < job.attributes.size(); ++i)
+        if (job.attributes[i].semantic == "POSITION") {
+            std::swap(job.attributes[0], job.attributes[i]);
+            std::swap(job.types[0], job.types[i]);
+            std::swap(job.had_bounds[0], job.had_bounds[i]);
+        }
+    if (const Json* ind = member(prim, "indices")) {
+        job.indices = indicesAsUint32(readAccessor(doc, accessorIndex(*ind), rel + ".indices"), job.where);
+    } else {
+        job.indices.resize(job.vertex_count);
+        for (uint32_t i = 0; i < job.vertex_count; ++i) job.indices[i] = i;
+    }
+    job.indices.resize(job.indices.size() / 3 * 3);
+    for (uint32_t v : job.indices)
+        if (v >= job.vertex_count) throw Error(ErrorKind::Input, job.where + ": index " + std::to_string(v) + " out of range");
+    if (job.indices.empty()) return false;
+    if (const Json* tg = member(prim, "targets")) job.has_targets = tg->is_array() && !tg->empty();
+    // Morph targets address vertices by their place in the list: only sequential coding keeps it.
+    job.options.sequential |= job.has_targets;
+
+    // Vertices no face uses would be dropped or kept depending on the coder; compact them away
+    // first so the point count is the same either way (targets are gathered alike).
+    std::vector<uint32_t> remap(job.vertex_count, UINT32_MAX);
+    for (uint32_t v : job.indices)
+        if (remap[v] == UINT32_MAX) remap[v] = 0;
+    uint32_t used = 0;
+    for (uint32_t v = 0; v < job.vertex_count; ++v)
+        if (remap[v] == 0) {
+            remap[v] = used++;
+            job.order.push_back(v);
+        }
+    if (used == job.vertex_count) {
+        job.order.clear();
+    } else {
+        for (uint32_t& v : job.indices) v = remap[v];
+        for (DracoAttribute& d : job.attributes) {
+            size_t elem = d.data.size() / job.vertex_count;
+            std::vector<uint8_t> data(size_t(used) * elem);
+            for (uint32_t i = 0; i < used; ++i) memcpy(&data[i * elem], &d.data[size_t(job.order[i]) * elem], elem);
+            d.data = std::move(data);
+        }
+        job.vertex_count = used;
+    }
+
+    job.options.position_bits = options.draco_position_bits;
+    job.options.normal_bits = options.draco_normal_bits;
+    job.options.texcoord_bits = options.draco_texcoord_bits;
+    job.options.color_bits = options.draco_color_bits;
+    job.options.generic_bits = options.draco_generic_bits;
+    job.options.speed = options.draco_speed;
+    return true;
+}
+
+// One grid per (semantic, component count) over every job of a group: origin = the minimum per
+// component, range = the largest extent (Draco's grid is a cube of that side).
+void setGroupGrids(std::vector<DracoJob*>& group) {
+    struct Box {
+        std::vector<float> lo, hi;
+    };
+    std::map<std::pair<std::string, uint32_t>, Box> boxes;
+    for (DracoJob* job : group)
+        for (const DracoAttribute& a : job->attributes) {
+            if (!usesGrid(a)) continue;
+            Box& b = boxes[{a.semantic, a.component_count}];
+            if (b.lo.empty()) {
+                b.lo.assign(a.component_count, std::numeric_limits<float>::max());
+                b.hi.assign(a.component_count, -std::numeric_limits<float>::max());
+            }
+            const float* v = reinterpret_cast<const float*>(a.data.data());
+            size_t n = a.data.size() / 4 / a.component_count;
+            for (size_t i = 0; i < n; ++i)
+                for (uint32_t c = 0; c < a.component_count; ++c) {
+                    float x = v[i * a.component_count + c];
+                    if (!std::isfinite(x)) continue;
+                    b.lo[c] = std::min(b.lo[c], x);
+                    b.hi[c] = std::max(b.hi[c], x);
+                }
+        }
+    for (DracoJob* job : group)
+        for (DracoAttribute& a : job->attributes) {
+            if (!usesGrid(a)) continue;
+            const Box& b = boxes[{a.semantic, a.component_count}];
+            float range = 0.0f;
+            for (uint32_t c = 0; c < a.component_count; ++c) range = std::max(range, b.hi[c] - b.lo[c]);
+            if (!(range > 0.0f) || !std::isfinite(range)) continue;  // constant or empty: Draco's own grid
+            a.quantization_origin = b.lo;
+            a.quantization_range = range;
+        }
+}
+
+// The accessors of one encoded primitive, and its JSON.
+void applyDracoJob(Document& doc, DracoJob& job, Appender& app, bool fallback) {
+    Json& json = doc.json;
+    Json& prim = json["meshes"][size_t(job.mesh)]["primitives"][job.prim];
+    const DracoEncoded& enc = job.result;
+    Json ext_attributes = Json::object();
+    for (size_t i = 0; i < job.attributes.size(); ++i) {
+        const DracoAttribute& d = enc.decoded.attributes[i];
+        AccessorData a = fromDraco(d, enc.point_count, job.types[i]);
+        Json acc = Json::object();
+        if (fallback) acc["bufferView"] = app.view(a.bytes.data(), a.elem_size, a.count, 34962);
+        acc["componentType"] = a.component_type;
+        if (a.normalized) acc["normalized"] = true;
+        acc["count"] = a.count;
+        acc["type"] = a.type;
+        if ((d.semantic == "POSITION" || job.had_bounds[i]) && a.count > 0) setBounds(acc, a);
+        arrayMember(json, "accessors").push_back(std::move(acc));
+        prim["attributes"][d.semantic] = int64_t(json["accessors"].size()) - 1;
+        ext_attributes[d.semantic] = enc.unique_ids[i];
+    }
+    // Keep the primitive's attribute order (POSITION was moved first for the encoder only).
+    Json ordered = Json::object();
+    for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) ordered[it.key()] = ext_attributes[it.key()];
+    {
+        Json acc = Json::object();
+        const std::vector<uint32_t>& idx = enc.decoded.indices;
+        bool small = enc.point_count <= 65535;
+        if (fallback) {
+            if (small) {
+                std::vector<uint16_t> s(idx.begin(), idx.end());
+                acc["bufferView"] = app.view(reinterpret_cast<const uint8_t*>(s.data()), 2, s.size(), 34963);
+            } else {
+                acc["bufferView"] = app.view(reinterpret_cast<const uint8_t*>(idx.data()), 4, idx.size(), 34963);
+            }
+        }
+        acc["componentType"] = small ? 5123 : 5125;
+        acc["count"] = idx.size();
+        acc["type"] = "SCALAR";
+        arrayMember(json, "accessors").push_back(std::move(acc));
+        prim["indices"] = int64_t(json["accessors"].size()) - 1;
+    }
+    // Compacted vertices: the targets are gathered the same way (bytes copied).
+    if (!job.order.empty() && prim.contains("targets")) {
+        for (Json& target : prim["targets"])
+            for (auto it = target.begin(); it != target.end(); ++it) {
+                AccessorData t = readAccessor(doc, accessorIndex(it.value()), job.where + ".targets." + it.key());
+                AccessorData g = t;
+                g.count = job.order.size();
+                g.bytes.resize(g.count * t.elem_size);
+                for (size_t i = 0; i < job.order.size(); ++i)
+                    memcpy(&g.bytes[i * t.elem_size], &t.bytes[size_t(job.order[i]) * t.elem_size], t.elem_size);
+                const Json& src = json["accessors"][size_t(accessorIndex(it.value()))];
+                it.value() = app.attribute(g, it.key() == "POSITION" || src.contains("min") || src.contains("max"));
+            }
+    }
+    Json ext = Json::object();
+    ext["bufferView"] = app.view(enc.bytes.data(), 1, enc.bytes.size(), 0);
+    ext["attributes"] = std::move(ordered);
+    prim["extensions"]["KHR_draco_mesh_compression"] = std::move(ext);
+}
+
+void dracoPass(Document& doc, const std::vector<MeshGroup>& groups, const LodOptions& options, std::vector<std::string>& warnings,
+               CompressStats& stats) {
+    Json& json = doc.json;
+    if (!json.contains("meshes") || !json["meshes"].is_array()) return;
+    size_t mesh_count = json["meshes"].size();
+    // Every mesh in exactly one group; meshes in none get their own.
+    std::vector<MeshGroup> all;
+    std::vector<uint8_t> grouped(mesh_count, 0);
+    for (const MeshGroup& g : groups) {
+        all.push_back(g);
+        for (int64_t m : g) grouped[size_t(m)] = 1;
+    }
+    for (size_t m = 0; m < mesh_count; ++m)
+        if (!grouped[m]) all.push_back({int64_t(m)});
+
+    std::vector<DracoJob> jobs;
+    std::vector<size_t> job_group;
+    for (size_t g = 0; g < all.size(); ++g)
+        for (int64_t m : all[g]) {
+            const Json& prims = json["meshes"][size_t(m)]["primitives"];
+            for (size_t p = 0; p < prims.size(); ++p) {
+                DracoJob job;
+                std::string skip;
+                if (prepareDracoJob(doc, m, p, options, job, &skip)) {
+                    jobs.push_back(std::move(job));
+                    job_group.push_back(g);
+                } else if (!skip.empty()) {
+                    warnings.push_back(skip);
+                    ++stats.uncompressed_primitives;
+                }
+            }
+        }
+    for (size_t g = 0; g < all.size(); ++g) {
+        std::vector<DracoJob*> members;
+        for (size_t j = 0; j < jobs.size(); ++j)
+            if (job_group[j] == g) members.push_back(&jobs[j]);
+        setGroupGrids(members);
+    }
+
+    // Big primitives first, so that the last thread does not start the biggest one alone.
+    std::vector<size_t> by_size(jobs.size());
+    for (size_t j = 0; j < jobs.size(); ++j) by_size[j] = j;
+    std::stable_sort(by_size.begin(), by_size.end(), [&](size_t a, size_t b) { return jobs[a].indices.size() > jobs[b].indices.size(); });
+    unsigned threads = options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
+    parallelFor(jobs.size(), threads, [&](size_t k) {
+        DracoJob& job = jobs[by_size[k]];
+        try {
+            job.result = encodeDracoMesh(job.vertex_count, job.attributes, job.indices, job.options);
+        } catch (const std::exception& e) {
+            job.error = e.what();
+        }
+    });
+
+    // Results in document order, so the file does not depend on the thread count.
+    std::vector<uint8_t> bin;
+    int64_t buffer = int64_t(doc.buffers.size());
+    arrayMember(json, "bufferViews");
+    Appender app(json, bin, buffer);
+    for (DracoJob& job : jobs) {
+        if (!job.error.empty()) {
+            warnings.push_back(job.where + ": " + job.error + "; primitive left uncompressed");
+            ++stats.uncompressed_primitives;
+            continue;
+        }
+        if (job.has_targets && !job.result.order_preserved) {
+            warnings.push_back(job.where + ": Draco did not keep the vertex order its morph targets need; primitive left uncompressed");
+            ++stats.uncompressed_primitives;
+            continue;
+        }
+        applyDracoJob(doc, job, app, options.draco_fallback);
+        job.result = DracoEncoded();
+        ++stats.draco_primitives;
+    }
+    if (!bin.empty()) {
+        while (bin.size() % 4) bin.push_back(0);
+        arrayMember(json, "buffers").push_back(Json{{"byteLength", bin.size()}});
+        doc.buffers.push_back(std::move(bin));
+    }
+    if (stats.draco_primitives) {
+        addExtensionName(json, "extensionsUsed", "KHR_draco_mesh_compression");
+        if (!options.draco_fallback) addExtensionName(json, "extensionsRequired", "KHR_draco_mesh_compression");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Garbage collection and repacking
+// ---------------------------------------------------------------------------------------------
+
+enum Use : uint8_t { kVertex = 1, kTriangleIndices = 2, kOtherIndices = 4, kData = 8 };
+
+// What one repacked bufferView holds, for the meshopt pass.
+struct ViewInfo {
+    uint8_t use = 0;    // Use bits of its one accessor; 0 = raw bytes (images, sparse, Draco)
+    uint32_t elem = 0;  // element size in bytes (the stride for vertex views)
+    uint64_t count = 0;
+    int component_type = 0;
+};
+
+// Visits every accessor reference this tool knows: fn(json value holding the index, use).
+template <typename F>
+void forEachAccessorRef(Json& json, F fn) {
+    if (json.contains("meshes"))
+        for (Json& mesh : json["meshes"]) {
+            if (!mesh.contains("primitives")) continue;
+            for (Json& prim : mesh["primitives"]) {
+                int64_t mode = prim.contains("mode") && prim["mode"].is_number_integer() ? prim["mode"].get<int64_t>() : 4;
+                if (prim.contains("attributes"))
+                    for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) fn(it.value(), kVertex);
+                if (prim.contains("targets"))
+                    for (Json& t : prim["targets"])
+                        for (auto it = t.begin(); it != t.end(); ++it) fn(it.value(), kVertex);
+                if (prim.contains("indices")) fn(prim["indices"], mode == 4 ? kTriangleIndices : kOtherIndices);
+            }
+        }
+    if (json.contains("skins"))
+        for (Json& skin : json["skins"])
+            if (skin.contains("inverseBindMatrices")) fn(skin["inverseBindMatrices"], kData);
+    if (json.contains("animations"))
+        for (Json& anim : json["animations"])
+            if (anim.contains("samplers"))
+                for (Json& s : anim["samplers"]) {
+                    if (s.contains("input")) fn(s["input"], kData);
+                    if (s.contains("output")) fn(s["output"], kData);
+                }
+    if (json.contains("nodes"))
+        for (Json& node : json["nodes"]) {
+            if (!node.contains("extensions") || !node["extensions"].contains("EXT_mesh_gpu_instancing")) continue;
+            Json& inst = node["extensions"]["EXT_mesh_gpu_instancing"];
+            if (inst.contains("attributes"))
+                for (auto it = inst["attributes"].begin(); it != inst["attributes"].end(); ++it) fn(it.value(), kData);
+        }
+}
+
+// An extension in use that may refer to accessors, bufferViews or buffers in ways this tool does
+// not follow; "" when there is none.
+std::string unknownExtension(const Json& json) {
+    if (const Json* used = member(json, "extensionsUsed"))
+        for (const Json& e : *used) {
+            if (!e.is_string()) continue;
+            std::string name = e.get<std::string>();
+            if (name != "KHR_draco_mesh_compression" && name != "EXT_meshopt_compression" && !passThroughExtension(name))
+                return name;
+        }
+    return "";
+}
+
+// The bytes of bufferViews[v] (checked by the reader).
+const uint8_t* viewBytes(const Document& doc, int64_t v, uint64_t* length) {
+    const Json& view = doc.json["bufferViews"][size_t(v)];
+    size_t b = size_t(view["buffer"].get<int64_t>());
+    uint64_t offset = view.contains("byteOffset") ? view["byteOffset"].get<uint64_t>() : 0;
+    *length = view["byteLength"].get<uint64_t>();
+    if (b >= doc.buffers.size() || offset + *length > doc.buffers[b].size())
+        throw Error(ErrorKind::Input, doc.path + ": bufferViews[" + std::to_string(v) + "] lies outside its buffer");
+    return doc.buffers[b].data() + offset;
+}
+
+// Drops every accessor and bufferView nothing refers to and rewrites the data into one buffer:
+// one tightly packed view per accessor (vertex views with a 4-aligned byteStride), sparse
+// accessors without a base view kept sparse, image and Draco views copied as they are.
+std::vector<ViewInfo> repack(Document& doc) {
+    Json& json = doc.json;
+    size_t accessor_count = json.contains("accessors") ? json["accessors"].size() : 0;
+    std::vector<uint8_t> use(accessor_count, 0);
+    forEachAccessorRef(json, [&](Json& ref, uint8_t u) {
+        int64_t a = accessorIndex(ref);
+        if (a >= 0 && size_t(a) < accessor_count) use[size_t(a)] |= u;
+    });
+    std::vector<int64_t> new_index(accessor_count, -1);
+    Json old_accessors = json.contains("accessors") ? json["accessors"] : Json::array();
+    Json accessors = Json::array();
+    Json views = Json::array();
+    std::vector<uint8_t> bin;
+    std::vector<ViewInfo> info;
+    Json scratch = Json::object();
+    scratch["bufferViews"] = Json::array();
+    Appender app(scratch, bin, 0);
+    auto raw = [&](int64_t old_view, uint64_t offset, uint64_t length) {
+        uint64_t view_length = 0;
+        const uint8_t* data = viewBytes(doc, old_view, &view_length);
+        if (offset + length > view_length) throw Error(ErrorKind::Input, doc.path + ": bufferViews[" + std::to_string(old_view) + "] too short");
+        int64_t v = app.view(data + offset, 1, size_t(length), 0);
+        info.push_back(ViewInfo{});
+        return v;
+    };
+    for (size_t a = 0; a < accessor_count; ++a) {
+        if (!use[a]) continue;
+        Json acc = old_accessors[a];
+        std::string where = "accessors[" + std::to_string(a) + "]";
+        if (acc.contains("sparse") && !acc.contains("bufferView")) {
+            // Kept sparse (morph targets are often mostly zero): indices and values copied.
+            Json& sp = acc["sparse"];
+            uint64_t n = sp["count"].get<uint64_t>();
+            int ict = int(sp["indices"]["componentType"].get<int64_t>());
+            uint64_t ioff = sp["indices"].value("byteOffset", uint64_t(0)), voff = sp["values"].value("byteOffset", uint64_t(0));
+            uint64_t elem = uint64_t(componentSize(int(acc["componentType"].get<int64_t>()))) * componentCount(acc["type"].get<std::string>());
+            sp["indices"]["bufferView"] = raw(sp["indices"]["bufferView"].get<int64_t>(), ioff, n * componentSize(ict));
+            sp["indices"].erase("byteOffset");
+            sp["values"]["bufferView"] = raw(sp["values"]["bufferView"].get<int64_t>(), voff, n * elem);
+            sp["values"].erase("byteOffset");
+        } else if (acc.contains("bufferView")) {
+            AccessorData d = readAccessor(doc, int64_t(a), where);
+            acc.erase("sparse");  // densified: its base view may be shared with other data
+            acc.erase("byteOffset");
+            int target = (use[a] & kVertex) ? 34962 : (use[a] & (kTriangleIndices | kOtherIndices)) ? 34963 : 0;
+            acc["bufferView"] = app.view(d.bytes.data(), d.elem_size, d.count, target);
+            ViewInfo vi;
+            vi.use = use[a];
+            vi.elem = target == 34962 ? (d.elem_size + 3) & ~3u : d.elem_size;
+            vi.count = d.count;
+            vi.component_type = d.component_type;
+            info.push_back(vi);
+        }
+        new_index[a] = int64_t(accessors.size());
+        accessors.push_back(std::move(acc));
+    }
+    if (json.contains("images"))
+        for (Json& im : json["images"])
+            if (im.contains("bufferView")) {
+                int64_t v = im["bufferView"].get<int64_t>();
+                uint64_t length = 0;
+                viewBytes(doc, v, &length);
+                im["bufferView"] = raw(v, 0, length);
+            }
+    if (json.contains("meshes"))
+        for (Json& mesh : json["meshes"])
+            for (Json& prim : mesh["primitives"])
+                if (prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression")) {
+                    Json& ext = prim["extensions"]["KHR_draco_mesh_compression"];
+                    int64_t v = ext["bufferView"].get<int64_t>();
+                    uint64_t length = 0;
+                    viewBytes(doc, v, &length);
+                    ext["bufferView"] = raw(v, 0, length);
+                }
+    forEachAccessorRef(json, [&](Json& ref, uint8_t) {
+        int64_t a = accessorIndex(ref);
+        if (a >= 0 && size_t(a) < accessor_count) ref = new_index[size_t(a)];
+    });
+    while (bin.size() % 4) bin.push_back(0);
+    if (accessors.empty()) json.erase("accessors");
+    else json["accessors"] = std::move(accessors);
+    if (scratch["bufferViews"].empty()) json.erase("bufferViews");
+    else json["bufferViews"] = std::move(scratch["bufferViews"]);
+    Json buffer = json.contains("buffers") && !json["buffers"].empty() ? json["buffers"][0] : Json::object();
+    buffer.erase("uri");
+    buffer.erase("extensions");
+    buffer["byteLength"] = bin.size();
+    if (bin.empty()) {
+        json.erase("buffers");
+        doc.buffers.clear();
+    } else {
+        json["buffers"] = Json::array({buffer});
+        doc.buffers.assign(1, std::move(bin));
+    }
+    return info;
+}
+
+// ---------------------------------------------------------------------------------------------
+// EXT_meshopt_compression
+// ---------------------------------------------------------------------------------------------
+
+// Compresses the views of a repacked document. The compressed streams and the raw views go into
+// buffer 0; the views' own buffer becomes the fallback buffer 1, which has no data (see
+// meshopt_io.h for the layout the extension prescribes).
+void meshoptPass(Document& doc, const std::vector<ViewInfo>& info, CompressStats& stats) {
+    Json& json = doc.json;
+    if (!json.contains("bufferViews")) return;
+    Json& views = json["bufferViews"];
+    std::vector<uint8_t> bin;
+    uint64_t fallback = 0;
+    const std::vector<uint8_t>& old = doc.buffers[0];
+    auto align = [](std::vector<uint8_t>& b) {
+        while (b.size() % 4) b.push_back(0);
+    };
+    for (size_t v = 0; v < views.size(); ++v) {
+        Json& view = views[v];
+        uint64_t offset = view.value("byteOffset", uint64_t(0)), length = view["byteLength"].get<uint64_t>();
+        const uint8_t* data = old.data() + offset;
+        const ViewInfo& vi = info[v];
+        MeshoptEncoded enc;
+        bool compressed = false;
+        if ((vi.use & kVertex) || ((vi.use & kData) && vi.elem % 4 == 0)) {
+            if (vi.elem % 4 == 0 && vi.elem <= 256 && vi.count > 0) {
+                enc = encodeMeshoptAttributes(data, size_t(vi.count), vi.elem);
+                compressed = true;
+            }
+        } else if (vi.use & (kTriangleIndices | kOtherIndices)) {
+            if ((vi.elem == 2 || vi.elem == 4) && vi.count > 0) {
+                std::vector<uint32_t> idx(size_t(vi.count));
+                for (size_t i = 0; i < idx.size(); ++i) {
+                    if (vi.elem == 2) {
+                        uint16_t x;
+                        memcpy(&x, data + 2 * i, 2);
+                        idx[i] = x;
+                    } else {
+                        memcpy(&idx[i], data + 4 * i, 4);
+                    }
+                }
+                bool triangles = vi.use == kTriangleIndices && vi.count % 3 == 0;
+                enc = encodeMeshoptIndices(idx.data(), idx.size(), vi.elem, triangles ? MeshoptMode::Triangles : MeshoptMode::Indices);
+                compressed = true;
+            }
+        }
+        if (!compressed) {
+            align(bin);
+            view["byteOffset"] = bin.size();
+            bin.insert(bin.end(), data, data + length);
+            continue;
+        }
+        align(bin);
+        enc.extension["buffer"] = 0;
+        enc.extension["byteOffset"] = bin.size();
+        bin.insert(bin.end(), enc.bytes.begin(), enc.bytes.end());
+        fallback = (fallback + 3) & ~uint64_t(3);
+        view["buffer"] = 1;
+        view["byteOffset"] = fallback;
+        fallback += length;
+        view["extensions"]["EXT_meshopt_compression"] = std::move(enc.extension);
+        ++stats.meshopt_views;
+    }
+    align(bin);
+    if (!stats.meshopt_views) return;
+    for (Json& view : views)
+        if (!view.contains("extensions")) view["buffer"] = 0;
+    json["buffers"][0]["byteLength"] = bin.size();
+    json["buffers"].push_back(Json{{"byteLength", fallback}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}});
+    doc.buffers = {std::move(bin), {}};
+    // The fallback buffer holds no data, so a reader without the extension cannot show the file.
+    addExtensionName(json, "extensionsUsed", "EXT_meshopt_compression");
+    addExtensionName(json, "extensionsRequired", "EXT_meshopt_compression");
+}
+
+}  // namespace
+
+CompressStats compressDocument(Document& doc, const std::vector<MeshGroup>& groups, const LodOptions& options,
+                               std::vector<std::string>& warnings) {
+    auto start = std::chrono::steady_clock::now();
+    CompressStats stats;
+    if (options.draco) dracoPass(doc, groups, options, warnings, stats);
+    std::string unknown = unknownExtension(doc.json);
+    if (!unknown.empty()) {
+        // Renumbering could break that extension's references: keep every object and byte.
+        warnings.push_back(doc.path + ": extension " + unknown +
+                           " may refer to accessors or bufferViews: unused data is kept" +
+                           (options.meshopt ? " and EXT_meshopt_compression is not applied" : ""));
+    } else {
+        std::vector<ViewInfo> info = repack(doc);
+        if (options.meshopt && !doc.buffers.empty()) meshoptPass(doc, info, stats);
+    }
+    stats.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return stats;
+}
+
+}  // namespace gltflod
