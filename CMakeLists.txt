@@ -127,6 +127,7 @@ if(GLTFLOD_BUILD_TESTS)
   target_compile_definitions(gltflod_tests PRIVATE
     GLTFLOD_SAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/samples"
     GLTFLOD_VALIDATOR="${CMAKE_CURRENT_SOURCE_DIR}/tests/validate.mjs"
+    GLTFLOD_DRACO_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/tests/draco_check.mjs"
     GLTFLOD_VALIDATOR_MODULES="${CMAKE_CURRENT_SOURCE_DIR}/build/validator"
     GLTFLOD_MAKE_SAMPLES_PATH="$<TARGET_FILE:make_samples>")
 endif()

@@ -283,7 +283,7 @@ int main(int argc, char** argv) {
             printf("compressed in %.1f ms:", report.compress_ms);
             if (o.draco) printf(" %u Draco primitives", report.draco_primitives);
             if (o.meshopt) printf(" %u meshopt bufferViews", report.meshopt_views);
-            if (o.quantize) printf(" %s%u quantized meshes", o.draco || o.meshopt ? ", " : "", report.quantized_meshes);
+            if (o.quantize) printf("%s %u quantized meshes", o.draco || o.meshopt ? "," : "", report.quantized_meshes);
             printf("\n");
         }
         printf("wrote %s (%llu bytes; input %llu bytes) in %.1f ms\n", report.output.c_str(), (unsigned long long)report.output_bytes,

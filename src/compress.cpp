@@ -60,6 +60,195 @@ AccessorData fromDraco(const DracoAttribute& d, uint32_t count, const std::strin
     return a;
 }
 
+// Every mesh in exactly one group: the given groups, then one group per remaining mesh.
+std::vector<MeshGroup> allGroups(const Json& json, const std::vector<MeshGroup>& groups) {
+    size_t mesh_count = json.contains("meshes") ? json["meshes"].size() : 0;
+    std::vector<MeshGroup> all;
+    std::vector<uint8_t> grouped(mesh_count, 0);
+    for (const MeshGroup& g : groups) {
+        all.push_back(g);
+        for (int64_t m : g) grouped[size_t(m)] = 1;
+    }
+    for (size_t m = 0; m < mesh_count; ++m)
+        if (!grouped[m]) all.push_back({int64_t(m)});
+    return all;
+}
+
+// ---------------------------------------------------------------------------------------------
+// KHR_mesh_quantization
+// ---------------------------------------------------------------------------------------------
+
+constexpr uint32_t kPositionBits = 14, kTexcoordBits = 12;
+
+// Float unit vectors (NORMAL VEC3, TANGENT VEC4) as normalized bytes: 8 bits, round to nearest.
+AccessorData quantizeUnit(const AccessorData& a) {
+    AccessorData q = a;
+    q.component_type = kGltfByte;
+    q.normalized = true;
+    q.elem_size = a.components;
+    q.bytes.assign(a.count * a.components, 0);
+    for (size_t i = 0; i < a.count * a.components; ++i) {
+        float x;
+        memcpy(&x, &a.bytes[i * 4], 4);
+        float v = std::round(std::max(-1.0f, std::min(1.0f, std::isfinite(x) ? x : 0.0f)) * 127.0f);
+        q.bytes[i] = uint8_t(int8_t(v));
+    }
+    return q;
+}
+
+// Float texture coordinates in [0, 1] on a 12-bit grid, stored as normalized unsigned shorts
+// (the grid value k becomes round(k * 65535 / 4095), so it decodes to k / 4095 within 2^-17).
+// Coordinates outside [0, 1] would need a KHR_texture_transform on every material using them:
+// those accessors stay float (returns false).
+bool quantizeTexcoord(const AccessorData& a, AccessorData& q) {
+    const float* v = reinterpret_cast<const float*>(a.bytes.data());
+    size_t n = a.count * a.components;
+    for (size_t i = 0; i < n; ++i)
+        if (!(v[i] >= 0.0f && v[i] <= 1.0f)) return false;
+    q = a;
+    q.component_type = kGltfUnsignedShort;
+    q.normalized = true;
+    q.elem_size = 2 * a.components;
+    q.bytes.assign(n * 2, 0);
+    const double steps = double((1u << kTexcoordBits) - 1);
+    for (size_t i = 0; i < n; ++i) {
+        double k = std::round(double(v[i]) * steps);
+        uint16_t x = uint16_t(std::round(k * 65535.0 / steps));
+        memcpy(&q.bytes[i * 2], &x, 2);
+    }
+    return true;
+}
+
+// Why the positions of a group cannot take a dequantization node transform, or "".
+std::string positionBlocker(const Json& json, const MeshGroup& group, std::vector<int64_t>* nodes) {
+    std::vector<uint8_t> in_group(json["meshes"].size(), 0);
+    for (int64_t m : group) in_group[size_t(m)] = 1;
+    for (int64_t m : group)
+        for (const Json& prim : json["meshes"][size_t(m)]["primitives"])
+            if (prim.contains("targets")) return "it has morph targets";
+    if (!json.contains("nodes")) return "";
+    const Json& all = json["nodes"];
+    for (size_t i = 0; i < all.size(); ++i) {
+        const Json& node = all[i];
+        if (!node.contains("mesh") || !in_group[size_t(node["mesh"].get<int64_t>())]) continue;
+        if (node.contains("skin")) return "it is skinned (skinned meshes ignore node transforms)";
+        if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing"))
+            return "it is instanced (the node transform would apply after the instance transforms)";
+        for (const char* key : {"matrix", "translation", "rotation", "scale", "children"})
+            if (node.contains(key)) return "nodes[" + std::to_string(i) + "] has a transform or children";
+        if (node.contains("extensions") && node["extensions"].contains("MSFT_lod"))
+            for (const Json& id : node["extensions"]["MSFT_lod"]["ids"]) {
+                const Json& lod = all[size_t(id.get<int64_t>())];
+                if (!lod.contains("mesh") || !in_group[size_t(lod["mesh"].get<int64_t>())])
+                    return "nodes[" + std::to_string(i) + "] has MSFT_lod levels outside its mesh group";
+            }
+        nodes->push_back(int64_t(i));
+    }
+    return "";
+}
+
+void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vector<std::string>& warnings, CompressStats& stats) {
+    Json& json = doc.json;
+    if (!json.contains("meshes")) return;
+    std::vector<uint8_t> bin;
+    int64_t buffer = int64_t(doc.buffers.size());
+    arrayMember(json, "bufferViews");
+    arrayMember(json, "accessors");
+    Appender app(json, bin, buffer);
+    bool any = false;
+    for (const MeshGroup& group : allGroups(json, groups)) {
+        std::vector<int64_t> nodes;
+        std::string blocker = positionBlocker(json, group, &nodes);
+        // One position grid for the whole group: levels and primitive borders stay crack free.
+        std::vector<float> all_positions;
+        std::map<int64_t, AccessorData> positions;
+        for (int64_t m : group)
+            for (const Json& prim : json["meshes"][size_t(m)]["primitives"]) {
+                if (!prim["attributes"].contains("POSITION")) continue;
+                int64_t a = accessorIndex(prim["attributes"]["POSITION"]);
+                if (positions.count(a)) continue;
+                AccessorData d = readAccessor(doc, a, "meshes[" + std::to_string(m) + "] POSITION");
+                if (d.component_type != kGltfFloat) {
+                    blocker = "its positions are quantized already";
+                    continue;
+                }
+                all_positions.insert(all_positions.end(), reinterpret_cast<const float*>(d.bytes.data()),
+                                     reinterpret_cast<const float*>(d.bytes.data()) + d.count * 3);
+                positions.emplace(a, std::move(d));
+            }
+        // A mesh no node shows has nowhere to put the dequantization transform.
+        bool quantize_positions = blocker.empty() && !all_positions.empty() && !nodes.empty();
+        if (!blocker.empty() && !all_positions.empty()) {
+            const Json& first = json["meshes"][size_t(group[0])];
+            std::string name = first.contains("name") && first["name"].is_string() ? first["name"].get<std::string>() : "";
+            warnings.push_back(doc.path + ": meshes[" + std::to_string(group[0]) + "] \"" + name + "\": positions stay float because " + blocker);
+        }
+        PositionGrid grid;
+        if (quantize_positions) grid = positionGrid(all_positions.data(), all_positions.size() / 3, 12, kPositionBits);
+        all_positions = {};
+
+        std::map<int64_t, int64_t> done;  // old accessor -> new, for accessors shared by primitives
+        bool group_quantized = false;
+        for (int64_t m : group)
+            for (Json& prim : json["meshes"][size_t(m)]["primitives"])
+                for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+                    const std::string& sem = it.key();
+                    int64_t a = accessorIndex(it.value());
+                    if (auto d = done.find(a); d != done.end()) {
+                        it.value() = d->second;
+                        continue;
+                    }
+                    bool unit = sem == "NORMAL" || sem == "TANGENT";
+                    if (!(sem == "POSITION" && quantize_positions) && !unit && !startsWith(sem, "TEXCOORD_")) continue;
+                    const Json& src = json["accessors"][size_t(a)];
+                    if (src.value("componentType", 0) != kGltfFloat) continue;
+                    bool bounds = sem == "POSITION" || src.contains("min") || src.contains("max");
+                    AccessorData q;
+                    if (sem == "POSITION") {
+                        const AccessorData& d = positions.at(a);
+                        std::vector<uint16_t> q4 = quantizePositions(reinterpret_cast<const float*>(d.bytes.data()), d.count, 12, grid);
+                        q = d;
+                        q.component_type = kGltfUnsignedShort;
+                        q.elem_size = 6;
+                        q.bytes.resize(d.count * 6);
+                        for (size_t i = 0; i < d.count; ++i) memcpy(&q.bytes[i * 6], &q4[i * 4], 6);
+                    } else {
+                        AccessorData d = readAccessor(doc, a, "meshes[" + std::to_string(m) + "]." + sem);
+                        if (unit) {
+                            if (d.components != (sem == "NORMAL" ? 3u : 4u)) continue;
+                            q = quantizeUnit(d);
+                        } else if (!quantizeTexcoord(d, q)) {
+                            continue;
+                        }
+                    }
+                    int64_t n = app.attribute(q, bounds);
+                    done[a] = n;
+                    it.value() = n;
+                    group_quantized = true;
+                }
+        if (quantize_positions)
+            for (int64_t n : nodes) {
+                Json& node = json["nodes"][size_t(n)];
+                node["translation"] = {grid.offset[0], grid.offset[1], grid.offset[2]};
+                node["scale"] = {grid.node_scale, grid.node_scale, grid.node_scale};
+            }
+        if (group_quantized) {
+            stats.quantized_meshes += uint32_t(group.size());
+            any = true;
+        }
+    }
+    if (!bin.empty()) {
+        while (bin.size() % 4) bin.push_back(0);
+        arrayMember(json, "buffers").push_back(Json{{"byteLength", bin.size()}});
+        doc.buffers.push_back(std::move(bin));
+    }
+    if (any) {
+        // Integer attributes are not core glTF: a reader must know the extension.
+        addExtensionName(json, "extensionsUsed", "KHR_mesh_quantization");
+        addExtensionName(json, "extensionsRequired", "KHR_mesh_quantization");
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Draco
 // ---------------------------------------------------------------------------------------------
@@ -284,16 +473,7 @@ void dracoPass(Document& doc, const std::vector<MeshGroup>& groups, const LodOpt
                CompressStats& stats) {
     Json& json = doc.json;
     if (!json.contains("meshes") || !json["meshes"].is_array()) return;
-    size_t mesh_count = json["meshes"].size();
-    // Every mesh in exactly one group; meshes in none get their own.
-    std::vector<MeshGroup> all;
-    std::vector<uint8_t> grouped(mesh_count, 0);
-    for (const MeshGroup& g : groups) {
-        all.push_back(g);
-        for (int64_t m : g) grouped[size_t(m)] = 1;
-    }
-    for (size_t m = 0; m < mesh_count; ++m)
-        if (!grouped[m]) all.push_back({int64_t(m)});
+    std::vector<MeshGroup> all = allGroups(json, groups);
 
     std::vector<DracoJob> jobs;
     std::vector<size_t> job_group;
@@ -618,6 +798,7 @@ CompressStats compressDocument(Document& doc, const std::vector<MeshGroup>& grou
                                std::vector<std::string>& warnings) {
     auto start = std::chrono::steady_clock::now();
     CompressStats stats;
+    if (options.quantize) quantizePass(doc, groups, warnings, stats);
     if (options.draco) dracoPass(doc, groups, options, warnings, stats);
     std::string unknown = unknownExtension(doc.json);
     if (!unknown.empty()) {

@@ -11,6 +11,7 @@
 //   --modules DIR     where to look for the draco3d module (may be repeated): an npm prefix (holding
 //                     node_modules/) or a node_modules folder itself
 //   --no-grid-check   skip check 6 (one quantization grid per MSFT_lod group)
+//   --probe           exit 0 when draco3d loads (3 when it is not found), check nothing
 //
 // The module is searched like tests/validate.mjs searches gltf-validator: $GLTF_VALIDATOR_DIR, the
 // --modules folders, the folder of this script, the working directory (build/validator holds both).
@@ -50,17 +51,18 @@ function usage(message) {
 const args = process.argv.slice(2);
 const files = [];
 const moduleDirs = [];
-let gridCheck = true;
+let gridCheck = true, probe = false;
 for (let i = 0; i < args.length; ++i) {
     const a = args[i];
-    if (a === '--modules') {
+    if (a === '--probe') probe = true;
+    else if (a === '--modules') {
         if (i + 1 >= args.length) usage('--modules needs a value');
         moduleDirs.push(args[++i]);
     } else if (a === '--no-grid-check') gridCheck = false;
     else if (a.startsWith('--')) usage(`unknown option ${a}`);
     else files.push(a);
 }
-if (files.length !== 2) usage('need exactly two files: COMPRESSED PLAIN');
+if (!probe && files.length !== 2) usage('need exactly two files: COMPRESSED PLAIN');
 
 // Finds draco3d through a require() rooted in each candidate folder (same order as validate.mjs).
 function loadDraco3d() {
@@ -84,6 +86,11 @@ function loadDraco3d() {
     console.error(`draco_check.mjs: draco3d not found (looked from: ${[...new Set(tried)].join(', ')}); ` +
         'run npm install --prefix DIR draco3d and set GLTF_VALIDATOR_DIR=DIR or pass --modules DIR');
     process.exit(3);
+}
+
+if (probe) {
+    loadDraco3d();
+    process.exit(0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -369,9 +376,19 @@ function minMaxCheck(where, sem, acc, values, n) {
 }
 
 // Worst |decoded point k - PLAIN vertex v| / tolerance over all attributes and components.
+// A zero-length PLAIN normal has no direction, and Draco's octahedral coding can only decode a
+// unit vector (it yields (1,0,0)): such a normal matches any decoded value. Some scans carry them
+// (dragon_100k.glb has one; the validator reports it on the input already).
+let zeroNormals = 0;  // PLAIN zero normals met (reported in the summary)
+function zeroNormal(s, v) {
+    if (s.sem !== 'NORMAL' || s.n !== 3) return false;
+    return s.plain[3 * v] === 0 && s.plain[3 * v + 1] === 0 && s.plain[3 * v + 2] === 0;
+}
+
 function pointScore(sems, k, v) {
     let worst = 0;
     for (const s of sems) {
+        if (zeroNormal(s, v)) continue;
         for (let c = 0; c < s.n; ++c) {
             const d = Math.abs(s.dec[k * s.n + c] - s.plain[v * s.n + c]);
             if (d === 0) continue;
@@ -426,28 +443,60 @@ function matchPoints(numPoints, plainCount, sems, posSem) {
     return { match, best };
 }
 
-// Canonical PLAIN vertex ids: vertices equal in every attribute (bytes) map to the first of them.
-function canonicalVertices(plainCount, sems) {
-    const canon = new Int32Array(plainCount);
-    const seen = new Map();
-    const parts = sems.map((s) => ({ bytes: new Uint8Array(s.plain.buffer, s.plain.byteOffset, s.plain.byteLength), size: s.n * s.plain.BYTES_PER_ELEMENT }));
+// Canonical PLAIN vertex ids. Vertices that quantization cannot tell apart (every attribute
+// within twice its tolerance of the other's) form one class, represented by its lowest id: a
+// decoded point may match any of them, so faces are compared by class.
+function canonicalVertices(plainCount, sems, posSem) {
+    const parent = new Int32Array(plainCount);
+    for (let i = 0; i < plainCount; ++i) parent[i] = i;
+    const find = (i) => {
+        while (parent[i] !== i) i = parent[i] = parent[parent[i]];
+        return i;
+    };
+    const pos = sems.find((s) => s.sem === posSem);
+    const pp = pos.plain;
+    const cell = Math.max(Math.max(...pos.tol) * 2, 1e-30);
+    const key = (x, y, z) => `${Math.floor(x / cell)},${Math.floor(y / cell)},${Math.floor(z / cell)}`;
+    const grid = new Map();
     for (let i = 0; i < plainCount; ++i) {
-        let k = '';
-        for (const p of parts) k += Buffer.from(p.bytes.buffer, p.bytes.byteOffset + i * p.size, p.size).toString('latin1');
-        const first = seen.get(k);
-        if (first === undefined) { seen.set(k, i); canon[i] = i; } else canon[i] = first;
+        const k = key(pp[3 * i], pp[3 * i + 1], pp[3 * i + 2]);
+        const list = grid.get(k);
+        if (list) list.push(i); else grid.set(k, [i]);
     }
+    const close = (i, j) => {
+        for (const s of sems) {
+            if (zeroNormal(s, i) || zeroNormal(s, j)) continue;
+            for (let c = 0; c < s.n; ++c)
+                if (!(Math.abs(s.plain[i * s.n + c] - s.plain[j * s.n + c]) <= 2 * s.tol[c])) return false;
+        }
+        return true;
+    };
+    for (let i = 0; i < plainCount; ++i) {
+        const x = Math.floor(pp[3 * i] / cell), y = Math.floor(pp[3 * i + 1] / cell), z = Math.floor(pp[3 * i + 2] / cell);
+        for (let dz = -1; dz <= 1; ++dz) for (let dy = -1; dy <= 1; ++dy) for (let dx = -1; dx <= 1; ++dx) {
+            const list = grid.get(`${x + dx},${y + dy},${z + dz}`);
+            if (!list) continue;
+            for (const j of list) {
+                if (j >= i || !close(i, j)) continue;
+                const a = find(i), b = find(j);
+                if (a !== b) parent[Math.max(a, b)] = Math.min(a, b);
+            }
+        }
+    }
+    const canon = new Int32Array(plainCount);
+    for (let i = 0; i < plainCount; ++i) canon[i] = find(i);
     return canon;
 }
 
-// Face keys with the smallest corner first (rotation only, so winding is kept), sorted.
+// Face keys as the lexicographically smallest rotation (rotation only, so winding is kept; a
+// face that repeats a corner has several rotations starting with the same id), sorted.
 function faceKeys(faces, map) {
     const out = [];
     for (let f = 0; f + 2 < faces.length; f += 3) {
-        let a = map(faces[f]), b = map(faces[f + 1]), c = map(faces[f + 2]);
-        if (b < a && b <= c) [a, b, c] = [b, c, a];
-        else if (c < a && c < b) [a, b, c] = [c, a, b];
-        out.push(`${a},${b},${c}`);
+        const a = map(faces[f]), b = map(faces[f + 1]), c = map(faces[f + 2]);
+        const r = [[a, b, c], [b, c, a], [c, a, b]];
+        r.sort((x, y) => x[0] - y[0] || x[1] - y[1] || x[2] - y[2]);
+        out.push(`${r[0][0]},${r[0][1]},${r[0][2]}`);
     }
     return out.sort();
 }
@@ -556,7 +605,10 @@ function checkDracoPrimitive(where, cdoc, pdoc, cprim, pprim, ext, groupsOut) {
         for (const s of sems) {
             if (!s.step) continue;
             let m = maxErrorPerStep[s.sem] || 0;
-            for (const [k, v] of pairs) for (let c = 0; c < s.n; ++c) m = Math.max(m, Math.abs(s.dec[k * s.n + c] - s.plain[v * s.n + c]) / s.step);
+            for (const [k, v] of pairs) {
+                if (zeroNormal(s, v)) { ++zeroNormals; continue; }
+                for (let c = 0; c < s.n; ++c) m = Math.max(m, Math.abs(s.dec[k * s.n + c] - s.plain[v * s.n + c]) / s.step);
+            }
             maxErrorPerStep[s.sem] = m;
         }
     };
@@ -592,7 +644,7 @@ function checkDracoPrimitive(where, cdoc, pdoc, cprim, pprim, ext, groupsOut) {
         if (nearest.length) reportWorst(nearest, 'nearest candidate');
         return; // faces cannot be compared meaningfully
     }
-    const canon = canonicalVertices(plainCount, sems);
+    const canon = canonicalVertices(plainCount, sems, posSem.sem ?? posSem);
     const got = faceKeys(dec.faces, (i) => (i < n ? canon[match[i]] : -1 - i));
     const want = faceKeys(plainFaces, (i) => (i < plainCount ? canon[i] : -1 - i));
     if (got.length !== want.length) fail(where, `Draco has ${got.length} faces, PLAIN ${want.length}`);
@@ -745,7 +797,8 @@ async function main() {
     const errs = Object.entries(maxErrorPerStep).map(([s, v]) => `${s} ${v.toFixed(3)}`);
     for (const s of exactSemantics) if (!(s in maxErrorPerStep)) errs.push(`${s} exact`);
     console.log(`draco_check: OK ${cfile} vs ${pfile}: ${dracoCount} Draco primitives checked, ${plainCount} uncompressed primitives compared` +
-        `${gridCheck ? `, ${groupsChecked} LOD groups share one grid` : ', grid check skipped'}; max error / quantization step: ${errs.join(', ') || 'none'} (${secs} s)`);
+        `${gridCheck ? `, ${groupsChecked} LOD groups share one grid` : ', grid check skipped'}; max error / quantization step: ${errs.join(', ') || 'none'}` +
+        `${zeroNormals ? ` (${zeroNormals} zero-length PLAIN normals accepted as any direction)` : ''} (${secs} s)`);
 }
 
 await main();

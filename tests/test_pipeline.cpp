@@ -18,6 +18,8 @@
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
+#include "scene.h"  // gltf-lod's own reader, used only to decode EXT_meshopt_compression outputs
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -1578,4 +1580,464 @@ TEST_CASE("pipeline: a corrupted or truncated meshopt payload exits 2 and names 
         CHECK(r.out.find(name) != std::string::npos);
         CHECK_FALSE(fs::exists(out));
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Compressed output (issue 4): --draco, --draco-fallback, --meshopt, --quantize
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+// tests/draco_check.mjs decodes with Google's npm draco3d, sharing no code with src/draco_io.cpp.
+std::string dracoCheckCommand() {
+    const char* dir = getenv("GLTF_VALIDATOR_DIR");
+    return "node " + quote(GLTFLOD_DRACO_CHECK) + " --modules " + quote(dir && *dir ? dir : GLTFLOD_VALIDATOR_MODULES);
+}
+
+bool dracoCheckAvailable() {
+    static int available = -1;
+    if (available < 0) {
+        Run r = runShell(dracoCheckCommand() + " --probe");
+        available = r.code == 0;
+        if (!available && getenv("GLTFLOD_REQUIRE_VALIDATOR")) FAIL_CHECK("npm draco3d is required but unavailable: " << r.out);
+        if (!available) MESSAGE("skipping the independent Draco decode checks: " << r.out);
+    }
+    return available == 1;
+}
+
+// Runs shell commands two at a time (the machines have two cores); one Run per command, in order.
+std::vector<Run> runParallel(const std::vector<std::string>& cmds, const fs::path& dir) {
+    std::string script;
+    for (size_t i = 0; i < cmds.size(); ++i) {
+        std::string out = quote((dir / ("job" + std::to_string(i) + ".out")).string());
+        script += "( " + cmds[i] + " ) > " + out + " 2>&1; echo $? > " + out + ".rc\n";
+    }
+    std::string file = (dir / "jobs.txt").string();
+    writeBytes(file, script);
+    runShell("tr '\\n' '\\0' < " + quote(file) + " | xargs -0 -P 2 -I{} sh -c {}");
+    std::vector<Run> runs(cmds.size());
+    for (size_t i = 0; i < cmds.size(); ++i) {
+        fs::path out = dir / ("job" + std::to_string(i) + ".out");
+        runs[i].out = readBytes(out);
+        runs[i].code = std::atoi(readBytes(out.string() + ".rc").c_str());
+    }
+    return runs;
+}
+
+// One primitive as gltf-lod's reader decodes it (EXT_meshopt_compression included).
+struct Decoded {
+    std::map<std::string, gltflod::AccessorData> attributes;
+    std::vector<std::map<std::string, gltflod::AccessorData>> targets;
+    std::vector<uint32_t> indices;
+};
+
+std::vector<std::vector<Decoded>> decodeMeshes(const gltflod::Document& doc) {
+    std::vector<std::vector<Decoded>> out;
+    for (const auto& mesh : doc.json["meshes"]) {
+        out.emplace_back();
+        for (const auto& prim : mesh["primitives"]) {
+            Decoded d;
+            for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
+                d.attributes[it.key()] = gltflod::readAccessor(doc, it.value().get<int64_t>(), it.key());
+            if (prim.contains("targets"))
+                for (const auto& t : prim["targets"]) {
+                    d.targets.emplace_back();
+                    for (auto it = t.begin(); it != t.end(); ++it)
+                        d.targets.back()[it.key()] = gltflod::readAccessor(doc, it.value().get<int64_t>(), "target " + it.key());
+                }
+            if (prim.contains("indices"))
+                d.indices = gltflod::indicesAsUint32(gltflod::readAccessor(doc, prim["indices"].get<int64_t>(), "indices"), "indices");
+            out.back().push_back(std::move(d));
+        }
+    }
+    return out;
+}
+
+// Triangles with the smallest corner first: the meshopt TRIANGLES codec may rotate corners.
+std::vector<uint32_t> rotated(std::vector<uint32_t> idx) {
+    for (size_t f = 0; f + 2 < idx.size(); f += 3) {
+        uint32_t* t = &idx[f];
+        while (t[0] > t[1] || t[0] > t[2]) std::rotate(t, t + 1, t + 3);
+    }
+    return idx;
+}
+
+// --meshopt without --quantize is lossless: every accessor of every mesh, skin and animation
+// decodes to the plain output's bytes.
+void checkMeshoptLossless(const std::string& plain_path, const std::string& packed_path) {
+    gltflod::Document plain = gltflod::readDocument(plain_path), packed = gltflod::readDocument(packed_path);
+    std::vector<std::vector<Decoded>> a = decodeMeshes(plain), b = decodeMeshes(packed);
+    REQUIRE(a.size() == b.size());
+    for (size_t m = 0; m < a.size(); ++m) {
+        REQUIRE(a[m].size() == b[m].size());
+        for (size_t p = 0; p < a[m].size(); ++p) {
+            INFO("meshes[" << m << "].primitives[" << p << "]");
+            REQUIRE(a[m][p].attributes.size() == b[m][p].attributes.size());
+            for (const auto& [name, da] : a[m][p].attributes) {
+                INFO(name);
+                REQUIRE(b[m][p].attributes.count(name));
+                const gltflod::AccessorData& db = b[m][p].attributes.at(name);
+                CHECK(da.component_type == db.component_type);
+                CHECK(da.normalized == db.normalized);
+                CHECK((da.bytes == db.bytes));
+            }
+            REQUIRE(a[m][p].targets.size() == b[m][p].targets.size());
+            for (size_t t = 0; t < a[m][p].targets.size(); ++t)
+                for (const auto& [name, da] : a[m][p].targets[t]) CHECK((da.bytes == b[m][p].targets[t].at(name).bytes));
+            CHECK(rotated(a[m][p].indices) == rotated(b[m][p].indices));
+        }
+    }
+    auto samplerBytes = [](const gltflod::Document& d) {
+        std::vector<std::vector<uint8_t>> out;
+        if (d.json.contains("animations"))
+            for (const auto& anim : d.json["animations"])
+                for (const auto& s : anim["samplers"])
+                    for (const char* key : {"input", "output"}) out.push_back(gltflod::readAccessor(d, s[key].get<int64_t>(), key).bytes);
+        if (d.json.contains("skins"))
+            for (const auto& skin : d.json["skins"])
+                if (skin.contains("inverseBindMatrices"))
+                    out.push_back(gltflod::readAccessor(d, skin["inverseBindMatrices"].get<int64_t>(), "ibm").bytes);
+        return out;
+    };
+    CHECK((samplerBytes(plain) == samplerBytes(packed)));
+}
+
+// KHR_mesh_quantization output against the plain output: positions (through the node transform
+// of every node showing the mesh) within half a 14-bit step of the mesh group's grid, normals and
+// tangents within half an 8-bit step, texture coordinates within half a 12-bit step, everything
+// else unchanged. Returns the number of primitives whose positions were quantized.
+size_t checkQuantized(const std::string& plain_path, const std::string& q_path) {
+    gltflod::Document plain = gltflod::readDocument(plain_path), q = gltflod::readDocument(q_path);
+    std::vector<std::vector<Decoded>> a = decodeMeshes(plain), b = decodeMeshes(q);
+    REQUIRE(a.size() == b.size());
+    size_t quantized_positions = 0;
+    for (size_t m = 0; m < a.size(); ++m) {
+        // The dequantization transform: the same on every node that shows mesh m.
+        std::vector<const gltflod::Json*> nodes;
+        if (q.json.contains("nodes"))
+            for (const auto& n : q.json["nodes"])
+                if (n.contains("mesh") && n["mesh"].get<size_t>() == m) nodes.push_back(&n);
+        for (size_t p = 0; p < a[m].size(); ++p) {
+            INFO(q_path << " meshes[" << m << "].primitives[" << p << "]");
+            CHECK(rotated(a[m][p].indices) == rotated(b[m][p].indices));
+            for (const auto& [name, da] : a[m][p].attributes) {
+                INFO(name);
+                REQUIRE(b[m][p].attributes.count(name));
+                const gltflod::AccessorData& db = b[m][p].attributes.at(name);
+                REQUIRE(da.count == db.count);
+                if (db.component_type == da.component_type) {
+                    CHECK((da.bytes == db.bytes));
+                    continue;
+                }
+                REQUIRE(da.component_type == 5126);
+                size_t n = da.count * da.components;
+                const float* x = reinterpret_cast<const float*>(da.bytes.data());
+                double worst = 0, tol = 0;
+                if (name == "POSITION") {
+                    REQUIRE(db.component_type == 5123);
+                    CHECK_FALSE(db.normalized);
+                    REQUIRE_FALSE(nodes.empty());
+                    const gltflod::Json& t0 = *nodes[0];
+                    REQUIRE(t0.contains("scale"));
+                    for (const gltflod::Json* node : nodes) {
+                        CHECK((*node)["scale"] == t0["scale"]);
+                        CHECK((*node)["translation"] == t0["translation"]);
+                        CHECK_FALSE(node->contains("skin"));
+                    }
+                    double s = t0["scale"][0].get<double>();
+                    CHECK(t0["scale"][1].get<double>() == s);
+                    CHECK(t0["scale"][2].get<double>() == s);
+                    tol = 0.5 * s * 1.001 + 1e-6;
+                    for (size_t i = 0; i < n; ++i) {
+                        double v = gltflod::rawComponent(db, i / 3, uint32_t(i % 3)) * s + t0["translation"][i % 3].get<double>();
+                        worst = std::max(worst, std::fabs(v - x[i]) - 1e-6 * std::fabs(x[i]));
+                    }
+                    ++quantized_positions;
+                } else if (name == "NORMAL" || name == "TANGENT") {
+                    REQUIRE(db.component_type == 5120);
+                    CHECK(db.normalized);
+                    tol = 0.5 / 127 + 1e-6;
+                    for (size_t i = 0; i < n; ++i)
+                        worst = std::max(worst, std::fabs(std::max(gltflod::rawComponent(db, i / da.components, uint32_t(i % da.components)) / 127.0, -1.0) - x[i]));
+                } else {
+                    REQUIRE(name.rfind("TEXCOORD_", 0) == 0);
+                    REQUIRE(db.component_type == 5123);
+                    CHECK(db.normalized);
+                    tol = 0.5 / 4095 + 1.0 / 65535;
+                    for (size_t i = 0; i < n; ++i)
+                        worst = std::max(worst, std::fabs(gltflod::rawComponent(db, i / da.components, uint32_t(i % da.components)) / 65535.0 - x[i]));
+                }
+                CHECK_MESSAGE(worst <= tol, "worst error " << worst << " > tolerance " << tol);
+            }
+            for (size_t t = 0; t < a[m][p].targets.size(); ++t)
+                for (const auto& [name, da] : a[m][p].targets[t]) CHECK((da.bytes == b[m][p].targets[t].at(name).bytes));
+        }
+    }
+    return quantized_positions;
+}
+
+// Counts triangle-list primitives with and without KHR_draco_mesh_compression, and checks the
+// accessors of the compressed ones: data (a bufferView) only with --draco-fallback.
+std::pair<size_t, size_t> dracoPrimitives(const Gltf& g, bool fallback) {
+    size_t with = 0, without = 0;
+    for (const Json& mesh : g.arr("meshes"))
+        for (const Json& prim : mesh["primitives"]) {
+            if (prim.value("mode", 4) != 4) continue;
+            bool draco = prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression");
+            (draco ? with : without)++;
+            if (!draco) continue;
+            for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
+                CHECK(g.doc["accessors"][it.value().get<size_t>()].contains("bufferView") == fallback);
+            CHECK(g.doc["accessors"][prim["indices"].get<size_t>()].contains("bufferView") == fallback);
+        }
+    return {with, without};
+}
+
+// The bytes of every KHR_draco_mesh_compression payload, in mesh and primitive order.
+std::vector<std::string> dracoPayloads(const Gltf& g) {
+    std::vector<std::string> out;
+    for (const Json& mesh : g.arr("meshes"))
+        for (const Json& prim : mesh["primitives"])
+            if (prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression"))
+                out.push_back(g.viewBytes(prim["extensions"]["KHR_draco_mesh_compression"]["bufferView"]));
+    return out;
+}
+
+struct Variant {
+    const char* name;
+    const char* args;
+};
+const Variant kVariants[] = {{"draco", "--draco"},
+                             {"dracofb", "--draco --draco-fallback"},
+                             {"meshopt", "--meshopt"},
+                             {"quantize", "--quantize"},
+                             {"meshoptq", "--meshopt --quantize"}};
+
+// Every variant of one input, checked against the plain output; the file names go to `files`
+// (input first, then plain and variants) for one validator run, and the independent Draco checks
+// to `draco_checks` (run later, in parallel). --draco and --draco-fallback write the same Draco
+// bitstreams (checked here), so the decoder check runs on the fallback output, which also checks
+// the fallback data against the decoded data.
+void checkCompressedVariants(const std::string& input, const fs::path& dir, std::vector<std::vector<std::string>>& files,
+                             std::vector<std::string>& draco_checks, bool quantize_alone = true) {
+    INFO(input);
+    std::string plain = (dir / "plain.glb").string();
+    Run r = runOn(input, "--levels 3 -q -o " + quote(plain));
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    files.push_back({input, plain});
+    std::vector<std::string> payloads;
+    for (const Variant& v : kVariants) {
+        INFO(v.args);
+        if (!quantize_alone && std::string(v.name) == "quantize") continue;
+        std::string out = (dir / (std::string(v.name) + ".glb")).string();
+        Run c = runOn(input, std::string("--levels 3 -o ") + quote(out) + " " + v.args);
+        REQUIRE_MESSAGE(c.code == 0, c.out);
+        files.back().push_back(out);
+        Gltf g(out);
+        std::string name = v.name;
+        if (name == "draco" || name == "dracofb") {
+            bool fallback = name == "dracofb";
+            CHECK(contains(g.doc.value("extensionsUsed", Json()), "KHR_draco_mesh_compression"));
+            CHECK(contains(g.doc.value("extensionsRequired", Json()), "KHR_draco_mesh_compression") == !fallback);
+            auto [with, without] = dracoPrimitives(g, fallback);
+            CHECK(with > 0);
+            // Every triangle primitive is compressed, unless a warning says why not.
+            size_t warned = 0;
+            for (size_t at = 0; (at = c.out.find("left uncompressed", at)) != std::string::npos; ++at) ++warned;
+            CHECK_MESSAGE(without == warned, c.out);
+            if (!fallback) payloads = dracoPayloads(g);
+            else CHECK((payloads == dracoPayloads(g)));
+            if (fallback) draco_checks.push_back(dracoCheckCommand() + " " + quote(out) + " " + quote(plain));
+        } else if (name == "meshopt") {
+            CHECK(contains(g.doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
+            checkMeshoptLossless(plain, out);
+        } else {
+            checkQuantized(plain, out);
+            if (name == "meshoptq") CHECK(contains(g.doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
+        }
+    }
+}
+
+void runDracoChecks(const std::vector<std::string>& cmds, const fs::path& dir) {
+    if (!dracoCheckAvailable()) return;
+    std::vector<Run> runs = runParallel(cmds, dir);
+    size_t ok = 0;
+    for (size_t i = 0; i < runs.size(); ++i) {
+        CHECK_MESSAGE(runs[i].code == 0, cmds[i] << "\n" << runs[i].out);
+        ok += runs[i].code == 0 && runs[i].out.find("draco_check: OK") != std::string::npos;
+    }
+    CHECK(ok == runs.size());
+    MESSAGE(ok << " of " << runs.size() << " outputs passed the npm draco3d decode check");
+}
+
+// The validator on every file: no error the input does not have already; none at all when the
+// input has none.
+void checkValidLikeInput(const std::vector<std::vector<std::string>>& sets) {
+    std::vector<std::string> all;
+    for (const auto& s : sets) all.insert(all.end(), s.begin(), s.end());
+    std::vector<Validation> v = validate(all);
+    if (v.empty()) return;
+    size_t at = 0;
+    for (const auto& s : sets) {
+        const Validation& in = v[at];
+        for (size_t k = 1; k < s.size(); ++k) {
+            const Validation& out = v[at + k];
+            INFO(s[k] << "\ninput: " << in.text << "output: " << out.text);
+            for (const std::string& code : out.codes) CHECK_MESSAGE(in.codes.count(code), "new validator error " << code);
+            if (in.errors == 0) CHECK(out.errors == 0);
+        }
+        at += s.size();
+    }
+}
+
+}  // namespace
+
+TEST_CASE("compression: every sample as --draco, --draco-fallback, --meshopt, --quantize, --meshopt --quantize") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::vector<std::vector<std::string>> files;
+    std::vector<std::string> draco_checks;
+    int n = 0;
+    for (const char* s : kSampleFiles) {
+        fs::path dir = tmp.path / std::to_string(n++);
+        fs::create_directory(dir);
+        checkCompressedVariants(sample(s), dir, files, draco_checks);
+    }
+    runDracoChecks(draco_checks, tmp.path);
+    checkValidLikeInput(files);
+}
+
+TEST_CASE("compression: every model in ../shared/models as --draco, --draco-fallback, --meshopt, --meshopt --quantize") {
+    if (!fs::is_directory(kModels)) {
+        MESSAGE("skipping: " << kModels << " is absent");
+        return;
+    }
+    std::vector<std::string> models;
+    for (const auto& e : fs::recursive_directory_iterator(kModels)) {
+        std::string p = e.path().string();
+        if (e.is_regular_file() && (ext(p) == ".glb" || ext(p) == ".gltf")) models.push_back(p);
+    }
+    std::sort(models.begin(), models.end());
+    TempDir tmp;
+    std::vector<std::vector<std::string>> files;
+    std::vector<std::string> draco_checks;
+    int n = 0;
+    for (const std::string& model : models) {
+        fs::path dir = tmp.path / std::to_string(n++);
+        fs::create_directory(dir);
+        // --quantize alone is --meshopt --quantize without the lossless codec: samples only.
+        checkCompressedVariants(model, dir, files, draco_checks, false);
+    }
+    runDracoChecks(draco_checks, tmp.path);
+    checkValidLikeInput(files);
+}
+
+TEST_CASE("compression: morph targets under Draco keep their vertex order") {
+    REQUIRE(samplesPresent());
+    std::vector<std::string> inputs = {sample("morph_shape.glb")};
+    const std::string stress = kModels + "/gltf/MorphStressTest/glTF-Embedded/MorphStressTest.gltf";
+    if (fs::exists(stress)) inputs.push_back(stress);
+    TempDir tmp;
+    for (const std::string& input : inputs) {
+        INFO(input);
+        std::string out = tmp / "draco.glb";
+        Run r = runOn(input, "--draco -o " + quote(out));
+        REQUIRE(r.code == 0);
+        Gltf g(out);
+        size_t morph = 0, compressed = 0;
+        for (const Json& mesh : g.arr("meshes"))
+            for (const Json& prim : mesh["primitives"]) {
+                if (!prim.contains("targets")) continue;
+                ++morph;
+                bool draco = prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression");
+                compressed += draco;
+                if (!draco) continue;
+                // Targets stay ordinary accessors, indexed by the decoded point order.
+                size_t points = g.doc["accessors"][prim["attributes"]["POSITION"].get<size_t>()]["count"];
+                for (const Json& t : prim["targets"])
+                    for (auto it = t.begin(); it != t.end(); ++it) CHECK(g.doc["accessors"][it.value().get<size_t>()]["count"] == points);
+            }
+        CHECK(morph > 0);
+        // Either encoded in order (draco_check.mjs verifies the order in the variant tests) or
+        // left uncompressed with a warning.
+        size_t warned = 0;
+        for (size_t at = 0; (at = r.out.find("did not keep the vertex order", at)) != std::string::npos; ++at) ++warned;
+        CHECK(compressed + warned == morph);
+        MESSAGE(input << ": " << compressed << " of " << morph << " morph primitives Draco-compressed in order");
+    }
+}
+
+TEST_CASE("compression: option errors exit 1") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::string out = tmp / "out.glb";
+    for (const char* args : {"--draco --meshopt", "--draco --quantize", "--draco-fallback", "--draco --draco-position-bits 0",
+                             "--draco --draco-normal-bits 31", "--draco --draco-speed 11", "--draco --draco-texcoord-bits x"}) {
+        INFO(args);
+        Run r = runOn(sample("uv_sphere.glb"), std::string(args) + " -o " + quote(out));
+        CHECK(r.code == 1);
+        CHECK_FALSE(fs::exists(out));
+    }
+}
+
+TEST_CASE("compression: Draco bits and speed change the output as asked; .gltf outputs") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    auto size = [&](const std::string& args, const std::string& name) {
+        std::string out = tmp / name;
+        Run r = runOn(sample("uv_sphere.glb"), args + " -q -o " + quote(out));
+        REQUIRE_MESSAGE(r.code == 0, r.out);
+        return fs::file_size(out);
+    };
+    uintmax_t p14 = size("--draco", "p14.glb"), p10 = size("--draco --draco-position-bits 10", "p10.glb");
+    uintmax_t p18 = size("--draco --draco-position-bits 18", "p18.glb");
+    CHECK(p10 < p14);
+    CHECK(p14 < p18);
+    uintmax_t n6 = size("--draco --draco-normal-bits 6", "n6.glb"), t8 = size("--draco --draco-texcoord-bits 8", "t8.glb");
+    CHECK(n6 < p14);
+    CHECK(t8 < p14);
+    CHECK(size("--draco --draco-speed 0", "s0.glb") <= size("--draco --draco-speed 10", "s10.glb"));
+    if (dracoCheckAvailable()) {
+        std::string plain = tmp / "plain.glb";
+        REQUIRE(runOn(sample("uv_sphere.glb"), "-q -o " + quote(plain)).code == 0);
+        for (const char* f : {"p10.glb", "p18.glb", "n6.glb", "t8.glb"}) {
+            Run d = runShell(dracoCheckCommand() + " " + quote(tmp / f) + " " + quote(plain));
+            CHECK_MESSAGE(d.code == 0, d.out);
+        }
+    }
+    // .gltf + .bin outputs: buffer 0 is the .bin; the meshopt fallback buffer has no uri.
+    std::vector<std::string> outs;
+    for (const char* args : {"--draco", "--meshopt", "--meshopt --quantize"}) {
+        INFO(args);
+        fs::path dir = tmp.path / ("gltf" + std::to_string(outs.size()));
+        fs::create_directory(dir);
+        std::string out = (dir / "out.gltf").string();
+        Run r = runOn(sample("two_materials.gltf"), std::string(args) + " -q -o " + quote(out));
+        REQUIRE_MESSAGE(r.code == 0, r.out);
+        Gltf g(out);
+        REQUIRE(g.arr("buffers").size() >= 1);
+        CHECK(g.doc["buffers"][0].contains("uri"));
+        for (size_t b = 1; b < g.arr("buffers").size(); ++b) {
+            CHECK(isMeshoptFallback(g.doc["buffers"][b]));
+            CHECK_FALSE(g.doc["buffers"][b].contains("uri"));
+        }
+        outs.push_back(out);
+    }
+    checkValid(outs);
+}
+
+TEST_CASE("compression: gltf-lod reads its own compressed outputs back") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::vector<std::string> outs;
+    for (const char* args : {"--draco", "--meshopt --quantize"}) {
+        INFO(args);
+        std::string first = tmp / "first.glb", second = tmp / ("second" + std::to_string(outs.size()) + ".glb");
+        REQUIRE(runOn(sample("two_materials.gltf"), std::string(args) + " -q -o " + quote(first)).code == 0);
+        // The LOD0 nodes already carry MSFT_lod: they are left as is; the data decodes and is re-encoded.
+        Run r = runOn(first, std::string(args) + " -o " + quote(second));
+        CHECK_MESSAGE(r.code == 0, r.out);
+        outs.push_back(second);
+    }
+    checkValid(outs);
 }
