@@ -181,7 +181,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
         if (!blocker.empty() && !all_positions.empty()) {
             const Json& first = json["meshes"][size_t(group[0])];
             std::string name = first.contains("name") && first["name"].is_string() ? first["name"].get<std::string>() : "";
-            warnings.push_back(doc.path + ": meshes[" + std::to_string(group[0]) + "] \"" + name + "\": positions stay float because " + blocker);
+            warnings.push_back(doc.path + ": meshes[" + std::to_string(group[0]) + "] \"" + name + "\": positions not quantized because " + blocker);
         }
         PositionGrid grid;
         if (quantize_positions) grid = positionGrid(all_positions.data(), all_positions.size() / 3, 12, kPositionBits);
