@@ -128,6 +128,21 @@ std::string positionBlocker(const Json& json, const MeshGroup& group, std::vecto
             if (prim.contains("targets")) return "it has morph targets";
     if (!json.contains("nodes")) return "";
     const Json& all = json["nodes"];
+    // An animated translation or scale would overwrite the dequantization transform.
+    std::vector<uint8_t> animated(all.size(), 0);
+    if (json.contains("animations"))
+        for (const Json& anim : json["animations"])
+            if (anim.contains("channels"))
+                for (const Json& c : anim["channels"]) {
+                    const Json* target = member(c, "target");
+                    const Json* node = target ? member(*target, "node") : nullptr;
+                    const Json* path = target ? member(*target, "path") : nullptr;
+                    if (node && node->is_number_integer() && size_t(node->get<int64_t>()) < all.size() && path && *path != "weights")
+                        animated[size_t(node->get<int64_t>())] = 1;
+                }
+    bool pointer_animations = false;
+    if (const Json* used = member(json, "extensionsUsed"))
+        for (const Json& e : *used) pointer_animations |= e == "KHR_animation_pointer";
     for (size_t i = 0; i < all.size(); ++i) {
         const Json& node = all[i];
         if (!node.contains("mesh") || !in_group[size_t(node["mesh"].get<int64_t>())]) continue;
@@ -136,6 +151,7 @@ std::string positionBlocker(const Json& json, const MeshGroup& group, std::vecto
             return "it is instanced (the node transform would apply after the instance transforms)";
         for (const char* key : {"matrix", "translation", "rotation", "scale", "children"})
             if (node.contains(key)) return "nodes[" + std::to_string(i) + "] has a transform or children";
+        if (animated[i] || pointer_animations) return "nodes[" + std::to_string(i) + "] may have an animated transform";
         if (node.contains("extensions") && node["extensions"].contains("MSFT_lod"))
             for (const Json& id : node["extensions"]["MSFT_lod"]["ids"]) {
                 const Json& lod = all[size_t(id.get<int64_t>())];

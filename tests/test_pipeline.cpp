@@ -2041,3 +2041,50 @@ TEST_CASE("compression: gltf-lod reads its own compressed outputs back") {
     }
     checkValid(outs);
 }
+
+TEST_CASE("compression: --quantize puts the dequantization on a node only when nothing else moves it") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    Gltf g(sample("uv_sphere.glb"));
+    REQUIRE(g.glb);
+    // The sphere's node without its own transform, and no level (every --triangles value is above
+    // the mesh's count), so the mesh stays on that node.
+    Json doc = g.doc;
+    doc["nodes"][0].erase("translation");
+    std::string bin = g.buffers[0];
+    while (bin.size() % 4) bin += '\0';
+    auto put = [&](float v) { bin.append(reinterpret_cast<const char*>(&v), 4); };
+    size_t at = bin.size();
+    for (float v : {0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f}) put(v);
+    doc["buffers"][0]["byteLength"] = bin.size();
+    size_t views = doc["bufferViews"].size(), accessors = doc["accessors"].size();
+    doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at}, {"byteLength", 8}});
+    doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at + 8}, {"byteLength", 24}});
+    doc["accessors"].push_back({{"bufferView", views}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0.0}}, {"max", {1.0}}});
+    doc["accessors"].push_back({{"bufferView", views + 1}, {"componentType", 5126}, {"count", 2}, {"type", "VEC3"}});
+    Json animated = doc;
+    animated["animations"] = Json::array({{{"samplers", {{{"input", accessors}, {"output", accessors + 1}}}},
+                                           {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}}}}}});
+    for (bool animate : {false, true}) {
+        INFO((animate ? "animated" : "still"));
+        std::string input = tmp / (animate ? "animated.glb" : "still.glb"), out = tmp / (animate ? "animated.q.glb" : "still.q.glb");
+        writeBytes(input, glbBytes(animate ? animated : doc, bin));
+        Run r = runOn(input, "--triangles 100000 --quantize -o " + quote(out));
+        REQUIRE_MESSAGE(r.code == 0, r.out);
+        Gltf q(out);
+        const Json& node = q.doc["nodes"][0];
+        int position_type = q.doc["accessors"][q.doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"].get<size_t>()]["componentType"];
+        if (animate) {
+            CHECK(position_type == 5126);
+            CHECK_FALSE(node.contains("scale"));
+            CHECK(r.out.find("may have an animated transform") != std::string::npos);
+        } else {
+            CHECK(position_type == 5123);
+            CHECK(node.contains("scale"));
+            CHECK(node.contains("translation"));
+        }
+        // Normals are quantized either way: they need no transform.
+        CHECK(q.doc["accessors"][q.doc["meshes"][0]["primitives"][0]["attributes"]["NORMAL"].get<size_t>()]["componentType"] == 5120);
+        checkValid({out});
+    }
+}

@@ -1,0 +1,583 @@
+#!/usr/bin/env node
+// Independent checker for EXT_meshopt_compression files written by gltf-lod (--meshopt).
+// It decodes every compressed bufferView with the meshoptimizer project's own JavaScript decoder
+// (npm meshoptimizer, MeshoptDecoder) and compares the result with the uncompressed output, so it
+// shares no code with src/meshopt_io.cpp.
+//
+// Usage:
+//   node tests/meshopt_check.mjs [--modules DIR] [--probe] [--lossy] COMPRESSED PLAIN
+//
+//   COMPRESSED  output of `gltf-lod IN ... --meshopt`, .glb or .gltf
+//   PLAIN       output of the same command without --meshopt: same meshes, same order, same
+//               primitives (accessor and bufferView indices may differ)
+//   --modules DIR  where to look for the meshoptimizer module (may be repeated): an npm prefix
+//                  (holding node_modules/) or a node_modules folder itself
+//   --probe        exit 0 when meshoptimizer's decoder loads (3 when it is not found), check nothing
+//   --lossy        for attributes whose componentType differs from PLAIN's (quantized output) only
+//                  compare counts, not elements
+//
+// The module is searched like tests/draco_check.mjs searches draco3d: $GLTF_VALIDATOR_DIR, the
+// --modules folders, the folder of this script, the working directory (build/validator holds it).
+//
+// Checks:
+//  1. Structure (EXT_meshopt_compression spec): extensionsUsed and extensionsRequired list the
+//     extension; each compressed bufferView's extension object has buffer, byteLength, byteStride,
+//     count, mode (and optional byteOffset, filter) with valid values; bufferView.byteLength ==
+//     count * byteStride; bufferView.byteStride (if any) == the extension's; ATTRIBUTES: byteStride
+//     % 4 == 0 and <= 256; TRIANGLES: count % 3 == 0; TRIANGLES/INDICES: byteStride 2 or 4 and
+//     filter NONE; OCTAHEDRAL: byteStride 4 or 8; QUATERNION: 8; EXPONENTIAL: % 4 == 0; the stream
+//     header byte is the one the spec names (0xa0 / 0xe1 / 0xd1: vertex codec version 0, index
+//     codec version 1); the parent bufferView's buffer is a fallback buffer (extension
+//     `fallback: true`, no uri) that no uncompressed bufferView and no extension object uses, and
+//     whose byteLength covers every parent view; the extension's buffer holds data and the
+//     compressed range lies inside it.
+//  2. Every compressed bufferView decodes (MeshoptDecoder.decodeGltfBuffer) into byteLength bytes;
+//     every accessor of COMPRESSED is read from the decoded views (in range; min/max, when given,
+//     equal the min/max of the decoded data).
+//  3. Against PLAIN: for every mesh primitive, each attribute and morph target accessor equals
+//     PLAIN's element for element (decoded element bytes; layouts may differ); indices equal
+//     triangle by triangle up to a rotation of the corners (winding kept) for TRIANGLES, exactly
+//     otherwise; skins' inverseBindMatrices and joints, every animation sampler's input and output
+//     (and interpolation), EXT_mesh_gpu_instancing attributes equal.
+//
+// Exit status: 0 all checks pass, 1 some check fails (each failure printed), 2 bad usage or an
+// unreadable file, 3 meshoptimizer not found.
+import fs from 'node:fs';
+import path from 'node:path';
+import { createRequire } from 'node:module';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+
+const kExt = 'EXT_meshopt_compression';
+
+function usage(message) {
+    console.error(`meshopt_check.mjs: ${message}`);
+    console.error('usage: node meshopt_check.mjs [--modules DIR] [--probe] [--lossy] COMPRESSED PLAIN');
+    process.exit(2);
+}
+
+const args = process.argv.slice(2);
+const files = [];
+const moduleDirs = [];
+let probe = false, lossy = false;
+for (let i = 0; i < args.length; ++i) {
+    const a = args[i];
+    if (a === '--probe') probe = true;
+    else if (a === '--lossy') lossy = true;
+    else if (a === '--modules') {
+        if (i + 1 >= args.length) usage('--modules needs a value');
+        moduleDirs.push(args[++i]);
+    } else if (a.startsWith('--')) usage(`unknown option ${a}`);
+    else files.push(a);
+}
+if (!probe && files.length !== 2) usage('need exactly two files: COMPRESSED PLAIN');
+
+// Finds meshoptimizer's decoder through a require() rooted in each candidate folder (same order as
+// draco_check.mjs). meshoptimizer >= 0.2x exports a CommonJS build as 'meshoptimizer/decoder.cjs';
+// otherwise the ESM decoder next to the package's main file is imported.
+async function loadMeshoptDecoder() {
+    const candidates = [];
+    if (process.env.GLTF_VALIDATOR_DIR) candidates.push(process.env.GLTF_VALIDATOR_DIR);
+    candidates.push(...moduleDirs);
+    candidates.push(path.dirname(fileURLToPath(import.meta.url)));
+    candidates.push(process.cwd());
+    const tried = [];
+    for (const dir of candidates) {
+        for (const root of [dir, path.dirname(dir)]) {
+            // A require rooted at ROOT/x.js looks in ROOT/node_modules (and its parents).
+            const req = createRequire(path.join(path.resolve(root), 'meshopt-check-resolver.js'));
+            let dec = null;
+            try {
+                dec = req('meshoptimizer/decoder.cjs');
+            } catch (e) {
+                try {
+                    const main = req.resolve('meshoptimizer');
+                    for (const name of ['meshopt_decoder.mjs', 'meshopt_decoder.module.js']) {
+                        const p = path.join(path.dirname(main), name);
+                        if (fs.existsSync(p)) { dec = (await import(pathToFileURL(p).href)).MeshoptDecoder; break; }
+                    }
+                } catch (e2) { /* not here */ }
+            }
+            if (dec && typeof dec.decodeGltfBuffer === 'function') return dec;
+            tried.push(root);
+        }
+    }
+    console.error(`meshopt_check.mjs: meshoptimizer not found (looked from: ${[...new Set(tried)].join(', ')}); ` +
+        'run npm install --prefix DIR meshoptimizer and set GLTF_VALIDATOR_DIR=DIR or pass --modules DIR');
+    process.exit(3);
+}
+
+if (probe) {
+    const dec = await loadMeshoptDecoder();
+    try {
+        await dec.ready;
+    } catch (e) {
+        console.error(`meshopt_check.mjs: meshoptimizer decoder failed to initialise: ${e.message}`);
+        process.exit(3);
+    }
+    process.exit(0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// glTF reading
+
+class Unreadable extends Error {}   // file-level problem: exit 2
+class CheckFailure extends Error {} // malformed object met during a check: counts as a failure
+
+const failures = [];
+function fail(where, message) {
+    failures.push(`${where}: ${message}`);
+    console.log(`FAIL ${where}: ${message}`);
+}
+
+function parseDataUri(uri) {
+    const m = /^data:[^,]*?(;base64)?,(.*)$/s.exec(uri);
+    if (!m) throw new Unreadable(`bad data URI ${uri.slice(0, 40)}...`);
+    return m[1] ? Buffer.from(m[2], 'base64') : Buffer.from(decodeURIComponent(m[2]), 'latin1');
+}
+
+const isFallback = (b) => b?.extensions?.[kExt]?.fallback === true;
+
+// Returns { file, json, glbBin, buffers: [Uint8Array | null], decoded: Map } for a .glb or .gltf.
+// External buffers are resolved relative to the file. A buffer without data (no uri, not the GLB
+// BIN chunk) or one marked as meshopt fallback is null: fallback buffers are never loaded (a loader
+// supporting the extension may skip them), so a fallback buffer with a uri is a check failure, not
+// an unreadable file.
+function readGltf(file) {
+    let bytes;
+    try {
+        bytes = fs.readFileSync(file);
+    } catch (e) {
+        throw new Unreadable(`${file}: cannot read: ${e.message}`);
+    }
+    let json;
+    let bin = null;
+    if (bytes.length >= 12 && bytes.readUInt32LE(0) === 0x46546c67) { // 'glTF'
+        if (bytes.readUInt32LE(4) !== 2) throw new Unreadable(`${file}: GLB version ${bytes.readUInt32LE(4)}`);
+        const total = Math.min(bytes.readUInt32LE(8), bytes.length);
+        for (let off = 12; off + 8 <= total;) {
+            const len = bytes.readUInt32LE(off);
+            const type = bytes.readUInt32LE(off + 4);
+            const chunk = bytes.subarray(off + 8, off + 8 + len);
+            if (chunk.length !== len) throw new Unreadable(`${file}: truncated GLB chunk at ${off}`);
+            if (type === 0x4e4f534a && json === undefined) json = chunk.toString('utf8');   // 'JSON'
+            else if (type === 0x004e4942 && bin === null) bin = new Uint8Array(chunk);      // 'BIN\0'
+            off += 8 + len;
+        }
+        if (json === undefined) throw new Unreadable(`${file}: GLB without JSON chunk`);
+    } else {
+        json = bytes.toString('utf8');
+    }
+    try {
+        json = JSON.parse(json);
+    } catch (e) {
+        throw new Unreadable(`${file}: bad JSON: ${e.message}`);
+    }
+    const buffers = (json.buffers || []).map((b, i) => {
+        if (isFallback(b)) return null;
+        if (b.uri === undefined) return i === 0 && bin ? bin : null;
+        if (b.uri.startsWith('data:')) return new Uint8Array(parseDataUri(b.uri));
+        const p = path.resolve(path.dirname(file), decodeURIComponent(b.uri));
+        try {
+            return new Uint8Array(fs.readFileSync(p));
+        } catch (e) {
+            throw new Unreadable(`${file}: buffers[${i}] (${b.uri}): ${e.message}`);
+        }
+    });
+    return { file, json, glbBin: bin, buffers, decoded: new Map() };
+}
+
+// Bytes of bufferView `index`: the decoded data for a compressed view, else the buffer range.
+function bufferViewBytes(doc, index) {
+    const bv = (doc.json.bufferViews || [])[index];
+    if (!bv) throw new CheckFailure(`bufferViews[${index}] does not exist`);
+    if (bv.extensions?.[kExt]) {
+        const d = doc.decoded.get(index);
+        if (!d) throw new CheckFailure(`bufferViews[${index}] (compressed) could not be decoded`);
+        return { bv, bytes: d };
+    }
+    const buf = doc.buffers[bv.buffer];
+    const start = bv.byteOffset || 0;
+    if (!buf) throw new CheckFailure(`bufferViews[${index}] uses buffers[${bv.buffer}], which has no data`);
+    if (start + bv.byteLength > buf.length) throw new CheckFailure(`bufferViews[${index}] is outside its buffer`);
+    return { bv, bytes: buf.subarray(start, start + bv.byteLength) };
+}
+
+const kComponents = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4, MAT2: 4, MAT3: 9, MAT4: 16 };
+const kTypedArray = { 5120: Int8Array, 5121: Uint8Array, 5122: Int16Array, 5123: Uint16Array, 5125: Uint32Array, 5126: Float32Array };
+
+// Copies `count` elements of `elemSize` bytes from `bytes` (at `offset`, every `stride` bytes) into a
+// tightly packed array, so that differently laid out accessors can be compared byte for byte.
+function gather(bytes, offset, stride, count, elemSize, what) {
+    if (count > 0 && offset + stride * (count - 1) + elemSize > bytes.length) throw new CheckFailure(`${what} reads past its bufferView`);
+    const out = new Uint8Array(count * elemSize);
+    if (stride === elemSize) out.set(bytes.subarray(offset, offset + count * elemSize));
+    else for (let i = 0; i < count; ++i) out.set(bytes.subarray(offset + i * stride, offset + i * stride + elemSize), i * elemSize);
+    return out;
+}
+
+// Decodes accessor `index` into { acc, n, values: TypedArray of count*n, bytes: Uint8Array view of
+// values }. Stored integers are kept as they are (normalized is not applied). Applies sparse
+// substitution. (Matrix column padding for 1- and 2-byte MAT2/MAT3 is not handled: gltf-lod writes
+// only float matrices.)
+function readAccessor(doc, index) {
+    const acc = (doc.json.accessors || [])[index];
+    const what = `accessors[${index}]`;
+    if (!acc) throw new CheckFailure(`${what} does not exist`);
+    const n = kComponents[acc.type];
+    const T = kTypedArray[acc.componentType];
+    if (!n || !T) throw new CheckFailure(`${what}: bad type ${acc.type}/${acc.componentType}`);
+    const elemSize = n * T.BYTES_PER_ELEMENT;
+    let bytes;
+    if (acc.bufferView !== undefined) {
+        const { bv, bytes: view } = bufferViewBytes(doc, acc.bufferView);
+        bytes = gather(view, acc.byteOffset || 0, bv.byteStride || elemSize, acc.count, elemSize, what);
+    } else {
+        bytes = new Uint8Array(acc.count * elemSize); // zeros, unless sparse says otherwise
+    }
+    const values = new T(bytes.buffer, 0, acc.count * n);
+    if (acc.sparse) {
+        const s = acc.sparse;
+        const IT = kTypedArray[s.indices.componentType];
+        if (!IT) throw new CheckFailure(`${what}: bad sparse index componentType ${s.indices.componentType}`);
+        const ib = bufferViewBytes(doc, s.indices.bufferView).bytes;
+        const idx = new IT(gather(ib, s.indices.byteOffset || 0, IT.BYTES_PER_ELEMENT, s.count, IT.BYTES_PER_ELEMENT, `${what} sparse indices`).buffer);
+        const vb = bufferViewBytes(doc, s.values.bufferView).bytes;
+        const sv = new T(gather(vb, s.values.byteOffset || 0, elemSize, s.count, elemSize, `${what} sparse values`).buffer);
+        for (let k = 0; k < s.count; ++k) {
+            if (idx[k] >= acc.count) throw new CheckFailure(`${what}: sparse index ${idx[k]} >= count`);
+            for (let c = 0; c < n; ++c) values[idx[k] * n + c] = sv[k * n + c];
+        }
+    }
+    return { acc, index, n, values, bytes };
+}
+
+function equalBytes(a, b) {
+    if (a.length !== b.length) return false;
+    return Buffer.compare(Buffer.from(a.buffer, a.byteOffset, a.length), Buffer.from(b.buffer, b.byteOffset, b.length)) === 0;
+}
+
+const fmt = (x) => (Number.isInteger(x) ? String(x) : x.toPrecision(9));
+const fmtVec = (arr, e, n) => `(${Array.from(arr.subarray(e * n, e * n + n), fmt).join(', ')})`;
+
+// First element where two decoded accessors differ (bytewise, so -0/NaN patterns count), for messages.
+function firstDifference(a, b) {
+    const es = a.bytes.length / Math.max(a.acc.count, 1);
+    const count = Math.min(a.acc.count, b.acc.count);
+    let diffs = 0, first = -1;
+    for (let e = 0; e < count; ++e) {
+        for (let k = 0; k < es; ++k) {
+            if (a.bytes[e * es + k] !== b.bytes[e * es + k]) { ++diffs; if (first < 0) first = e; break; }
+        }
+    }
+    if (first < 0) return `counts ${a.acc.count} vs ${b.acc.count}`;
+    return `${diffs} of ${count} elements differ, first element ${first}: ${fmtVec(a.values, first, a.n)} vs PLAIN ${fmtVec(b.values, first, b.n)}`;
+}
+
+function minMaxCheck(where, acc, values, n) {
+    if (!acc.min && !acc.max) return;
+    const lo = new Array(n).fill(Infinity);
+    const hi = new Array(n).fill(-Infinity);
+    for (let i = 0; i < values.length; i += n) {
+        for (let c = 0; c < n; ++c) {
+            const v = values[i + c];
+            if (v < lo[c]) lo[c] = v;
+            if (v > hi[c]) hi[c] = v;
+        }
+    }
+    // Stored integers are compared as integers, floats as the float32 the JSON number rounds to.
+    const norm = (x) => (acc.componentType === 5126 ? Math.fround(x) : x);
+    for (const [name, want, got] of [['min', acc.min, lo], ['max', acc.max, hi]]) {
+        if (!want || values.length === 0) continue;
+        const bad = want.length !== n || got.some((g, c) => norm(want[c]) !== g);
+        if (bad) fail(where, `accessor ${name} [${want.map(fmt).join(', ')}] but decoded data has [${got.map(fmt).join(', ')}]`);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. structure and 2. decoding
+
+const kModes = ['ATTRIBUTES', 'TRIANGLES', 'INDICES'];
+const kFilters = ['NONE', 'OCTAHEDRAL', 'QUATERNION', 'EXPONENTIAL'];
+const kHeader = { ATTRIBUTES: 0xa0, TRIANGLES: 0xe1, INDICES: 0xd1 };
+const isCount = (x) => Number.isInteger(x) && x >= 0;
+
+// Checks the extension objects and decodes every compressed view into doc.decoded. Returns
+// statistics for the summary.
+function checkAndDecode(doc, decoder) {
+    const json = doc.json;
+    const buffers = json.buffers || [];
+    const views = json.bufferViews || [];
+    const stats = { byKind: new Map(), compressedBytes: 0, decodedBytes: 0, views: 0 };
+    const where = 'structure';
+    if (!(json.extensionsUsed || []).includes(kExt)) fail(where, `extensionsUsed does not list ${kExt}`);
+    if (!(json.extensionsRequired || []).includes(kExt)) fail(where, `extensionsRequired does not list ${kExt}`);
+
+    const fallbackEnd = new Map(); // buffer index -> end of the furthest parent view
+    buffers.forEach((b, i) => {
+        if (!isFallback(b)) return;
+        fallbackEnd.set(i, 0);
+        if (b.uri !== undefined) fail(`buffers[${i}]`, `fallback buffer has a uri (${b.uri.slice(0, 40)}); gltf-lod writes data-less fallback buffers`);
+        if (i === 0 && doc.glbBin) fail(`buffers[${i}]`, 'fallback buffer is buffer 0 of a GLB, which is the BIN chunk (spec: "the placeholder buffer should have index 1 or above")');
+    });
+
+    views.forEach((bv, vi) => {
+        const w = `bufferViews[${vi}]`;
+        const e = bv.extensions?.[kExt];
+        if (!e) {
+            if (isFallback(buffers[bv.buffer])) fail(w, `uncompressed view uses fallback buffers[${bv.buffer}] (spec: "All references to the buffer must come from bufferViews that have a ${kExt} extension specified")`);
+            else if (!doc.buffers[bv.buffer]) fail(w, `uncompressed view uses buffers[${bv.buffer}], which has no data`);
+            else if ((bv.byteOffset || 0) + bv.byteLength > doc.buffers[bv.buffer].length) fail(w, 'uncompressed view lies outside its buffer');
+            return;
+        }
+        ++stats.views;
+        const mode = e.mode;
+        const filter = e.filter ?? 'NONE';
+        const key = filter === 'NONE' ? `${mode}` : `${mode}/${filter}`;
+        stats.byKind.set(key, (stats.byKind.get(key) || 0) + 1);
+        const bad = [];
+        for (const f of ['buffer', 'byteLength', 'byteStride', 'count']) if (!isCount(e[f])) bad.push(`${f} ${JSON.stringify(e[f])} is missing or not a non-negative integer`);
+        if (e.byteOffset !== undefined && !isCount(e.byteOffset)) bad.push(`byteOffset ${JSON.stringify(e.byteOffset)} is not a non-negative integer`);
+        if (!kModes.includes(mode)) bad.push(`mode ${JSON.stringify(mode)} is not one of ${kModes.join(', ')}`);
+        if (!kFilters.includes(filter)) bad.push(`filter ${JSON.stringify(filter)} is not one of ${kFilters.join(', ')}`);
+        const stride = e.byteStride, count = e.count;
+        if (isCount(stride) && isCount(count) && bv.byteLength !== stride * count) bad.push(`bufferView.byteLength ${bv.byteLength} != count ${count} * byteStride ${stride} (spec: "The parent bufferView.byteLength is equal to byteStride times count")`);
+        if (bv.byteStride !== undefined && bv.byteStride !== stride) bad.push(`bufferView.byteStride ${bv.byteStride} != extension byteStride ${stride} (spec: "When parent bufferView has byteStride defined, it matches byteStride in the extension JSON")`);
+        if (mode === 'ATTRIBUTES' && !(stride % 4 === 0 && stride <= 256 && stride > 0)) bad.push(`ATTRIBUTES with byteStride ${stride} (spec: "byteStride must be divisible by 4 and must be <= 256")`);
+        if (mode === 'TRIANGLES' && count % 3 !== 0) bad.push(`TRIANGLES with count ${count} (spec: "count must be divisible by 3")`);
+        if ((mode === 'TRIANGLES' || mode === 'INDICES') && stride !== 2 && stride !== 4) bad.push(`${mode} with byteStride ${stride} (spec: "byteStride must be equal to 2 or 4")`);
+        if ((mode === 'TRIANGLES' || mode === 'INDICES') && filter !== 'NONE') bad.push(`${mode} with filter ${filter} (spec: "filter must be equal to NONE or omitted")`);
+        if (filter === 'OCTAHEDRAL' && stride !== 4 && stride !== 8) bad.push(`OCTAHEDRAL with byteStride ${stride} (spec: 4 or 8)`);
+        if (filter === 'QUATERNION' && stride !== 8) bad.push(`QUATERNION with byteStride ${stride} (spec: 8)`);
+        if (filter === 'EXPONENTIAL' && stride % 4 !== 0) bad.push(`EXPONENTIAL with byteStride ${stride} (spec: divisible by 4)`);
+        // parent buffer: a data-less fallback buffer large enough for the view
+        const pb = buffers[bv.buffer];
+        if (!pb) bad.push(`parent buffer ${bv.buffer} does not exist`);
+        else if (!isFallback(pb)) bad.push(`parent buffers[${bv.buffer}] is not marked fallback (extensions.${kExt}.fallback: true)`);
+        else fallbackEnd.set(bv.buffer, Math.max(fallbackEnd.get(bv.buffer), (bv.byteOffset || 0) + bv.byteLength));
+        // source buffer: real data, range inside it
+        const sb = buffers[e.buffer];
+        let source = null;
+        if (!sb) bad.push(`extension buffer ${e.buffer} does not exist`);
+        else if (isFallback(sb)) bad.push(`extension buffer ${e.buffer} is a fallback buffer (spec: "No references to the buffer may come from ${kExt} extension JSON")`);
+        else if (!doc.buffers[e.buffer]) bad.push(`extension buffer ${e.buffer} has no data`);
+        else {
+            const data = doc.buffers[e.buffer];
+            const off = e.byteOffset || 0;
+            if (off + e.byteLength > data.length || off + e.byteLength > (sb.byteLength ?? Infinity)) bad.push(`compressed range [${off}, ${off + e.byteLength}) lies outside buffers[${e.buffer}] (${data.length} bytes, byteLength ${sb.byteLength})`);
+            else source = data.subarray(off, off + e.byteLength);
+        }
+        for (const b of bad) fail(w, b);
+        if (bad.length || !source) return;
+        stats.compressedBytes += source.length;
+        stats.decodedBytes += bv.byteLength;
+        if (source.length === 0 || source[0] !== kHeader[mode]) {
+            fail(w, `${mode} stream header byte 0x${(source[0] ?? 0).toString(16)}, spec requires 0x${kHeader[mode].toString(16)}` +
+                (mode === 'ATTRIBUTES' && (source[0] & 0xf0) === 0xa0 ? ` (vertex codec version ${source[0] & 15}; ${kExt} allows only version 0)` : ''));
+            return;
+        }
+        const target = new Uint8Array(count * stride);
+        try {
+            decoder.decodeGltfBuffer(target, count, stride, source, mode, filter);
+        } catch (err) {
+            fail(w, `MeshoptDecoder.decodeGltfBuffer(${mode}${filter !== 'NONE' ? '/' + filter : ''}, count ${count}, stride ${stride}, ${source.length} bytes) failed: ${err.message}`);
+            return;
+        }
+        doc.decoded.set(vi, target);
+    });
+    for (const [bi, end] of fallbackEnd) {
+        const len = buffers[bi].byteLength;
+        if (!(len >= end)) fail(`buffers[${bi}]`, `fallback buffer byteLength ${len} < ${end}, the end of its furthest view (spec: "The byteLength property of such a placeholder buffer MUST be sufficiently large to contain all uncompressed buffer views referencing it")`);
+    }
+    return stats;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. comparison with PLAIN
+
+let compared = 0;
+
+const layout = (x) => `${x.acc.type}/${x.acc.componentType}${x.acc.normalized ? ' normalized' : ''} x${x.acc.count}`;
+
+function compareAccessors(where, what, cdoc, pdoc, ci, pi, allowLossy = false) {
+    let a, b;
+    try {
+        a = readAccessor(cdoc, ci);
+    } catch (e) {
+        if (!(e instanceof CheckFailure)) throw e;
+        return fail(where, `${what}: COMPRESSED ${e.message}`);
+    }
+    try {
+        b = readAccessor(pdoc, pi);
+    } catch (e) {
+        if (!(e instanceof CheckFailure)) throw e;
+        return fail(where, `${what}: PLAIN ${e.message}`);
+    }
+    ++compared;
+    if (allowLossy && lossy && a.acc.componentType !== b.acc.componentType) {
+        if (a.acc.count !== b.acc.count) fail(where, `${what}: COMPRESSED count ${a.acc.count} vs PLAIN ${b.acc.count}`);
+        return;
+    }
+    if (layout(a) !== layout(b)) return fail(where, `${what}: COMPRESSED ${layout(a)} vs PLAIN ${layout(b)}`);
+    if (!equalBytes(a.bytes, b.bytes)) fail(where, `${what} (accessors[${ci}] vs PLAIN accessors[${pi}]) differs: ${firstDifference(a, b)}`);
+}
+
+// Indices: TRIANGLES compared triangle by triangle up to rotation (the TRIANGLES codec may rotate a
+// triangle's corners, never flip it); other modes exactly. Component types may differ.
+function compareIndices(where, cdoc, pdoc, cprim, pprim) {
+    if ((cprim.indices === undefined) !== (pprim.indices === undefined)) return fail(where, `indices only in ${cprim.indices !== undefined ? 'COMPRESSED' : 'PLAIN'}`);
+    if (cprim.indices === undefined) return;
+    let a, b;
+    try {
+        a = readAccessor(cdoc, cprim.indices);
+        b = readAccessor(pdoc, pprim.indices);
+    } catch (e) {
+        if (!(e instanceof CheckFailure)) throw e;
+        return fail(where, `indices: ${e.message}`);
+    }
+    ++compared;
+    const x = a.values, y = b.values;
+    if (a.acc.type !== 'SCALAR' || x.length !== y.length) return fail(where, `indices: COMPRESSED ${layout(a)} vs PLAIN ${layout(b)}`);
+    const mode = cprim.mode ?? 4;
+    if (mode !== 4) {
+        for (let i = 0; i < x.length; ++i) if (x[i] !== y[i]) return fail(where, `indices differ at ${i}: ${x[i]} vs PLAIN ${y[i]}`);
+        return;
+    }
+    if (x.length % 3) return fail(where, `TRIANGLES indices count ${x.length} is not a multiple of 3`);
+    let bad = 0, first = -1, flipped = 0;
+    for (let t = 0; t < x.length; t += 3) {
+        const p0 = y[t], p1 = y[t + 1], p2 = y[t + 2];
+        const c0 = x[t], c1 = x[t + 1], c2 = x[t + 2];
+        const same = (c0 === p0 && c1 === p1 && c2 === p2) || (c0 === p1 && c1 === p2 && c2 === p0) || (c0 === p2 && c1 === p0 && c2 === p1);
+        if (!same) {
+            ++bad;
+            if (first < 0) first = t / 3;
+            if ((c0 === p0 && c1 === p2 && c2 === p1) || (c0 === p1 && c1 === p0 && c2 === p2) || (c0 === p2 && c1 === p1 && c2 === p0)) ++flipped;
+        }
+    }
+    if (bad) {
+        const f = 3 * first;
+        fail(where, `${bad} of ${x.length / 3} triangles differ from PLAIN's (up to rotation)${flipped ? `, ${flipped} of them with flipped winding` : ''}; ` +
+            `first: triangle ${first} (${x[f]}, ${x[f + 1]}, ${x[f + 2]}) vs PLAIN (${y[f]}, ${y[f + 1]}, ${y[f + 2]})`);
+    }
+}
+
+function compareTargets(where, cdoc, pdoc, cprim, pprim) {
+    const ct = cprim.targets || [], pt = pprim.targets || [];
+    if (ct.length !== pt.length) return fail(where, `${ct.length} morph targets vs PLAIN ${pt.length}`);
+    ct.forEach((t, ti) => {
+        for (const sem of new Set([...Object.keys(t), ...Object.keys(pt[ti])])) {
+            if (!(sem in t) || !(sem in pt[ti])) fail(where, `target ${ti} ${sem} only in ${sem in t ? 'COMPRESSED' : 'PLAIN'}`);
+            else compareAccessors(where, `target ${ti} ${sem}`, cdoc, pdoc, t[sem], pt[ti][sem], true);
+        }
+    });
+}
+
+function comparePrimitive(where, cdoc, pdoc, cprim, pprim) {
+    const ca = cprim.attributes || {}, pa = pprim.attributes || {};
+    for (const sem of new Set([...Object.keys(ca), ...Object.keys(pa)])) {
+        if (!(sem in ca) || !(sem in pa)) fail(where, `attribute ${sem} only in ${sem in ca ? 'COMPRESSED' : 'PLAIN'}`);
+        else compareAccessors(where, sem, cdoc, pdoc, ca[sem], pa[sem], true);
+    }
+    if ((cprim.mode ?? 4) !== (pprim.mode ?? 4)) fail(where, `mode ${cprim.mode ?? 4} vs PLAIN ${pprim.mode ?? 4}`);
+    compareIndices(where, cdoc, pdoc, cprim, pprim);
+    compareTargets(where, cdoc, pdoc, cprim, pprim);
+}
+
+function compareOptional(where, what, cdoc, pdoc, ci, pi) {
+    if ((ci === undefined) !== (pi === undefined)) return fail(where, `${what} only in ${ci !== undefined ? 'COMPRESSED' : 'PLAIN'}`);
+    if (ci !== undefined) compareAccessors(where, what, cdoc, pdoc, ci, pi);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+async function main() {
+    const [cfile, pfile] = files;
+    let cdoc, pdoc;
+    try {
+        cdoc = readGltf(cfile);
+        pdoc = readGltf(pfile);
+    } catch (e) {
+        if (e instanceof Unreadable) { console.error(`meshopt_check.mjs: ${e.message}`); process.exit(2); }
+        throw e;
+    }
+    const decoder = await loadMeshoptDecoder();
+    await decoder.ready;
+    const start = Date.now();
+
+    // 1 + 2
+    const stats = checkAndDecode(cdoc, decoder);
+    const caccs = cdoc.json.accessors || [];
+    let readable = 0;
+    caccs.forEach((acc, i) => {
+        try {
+            const a = readAccessor(cdoc, i);
+            ++readable;
+            if (!acc.sparse) minMaxCheck(`accessors[${i}]`, acc, a.values, a.n);
+        } catch (e) {
+            if (!(e instanceof CheckFailure)) throw e;
+            fail(`accessors[${i}]`, e.message);
+        }
+    });
+
+    // 3. meshes
+    const cj = cdoc.json, pj = pdoc.json;
+    const cm = cj.meshes || [], pm = pj.meshes || [];
+    if (cm.length !== pm.length) fail('meshes', `COMPRESSED has ${cm.length} meshes, PLAIN ${pm.length}`);
+    let prims = 0;
+    for (let m = 0; m < Math.min(cm.length, pm.length); ++m) {
+        const cps = cm[m].primitives || [], pps = pm[m].primitives || [];
+        if (cps.length !== pps.length) fail(`mesh ${m}`, `${cps.length} primitives vs PLAIN ${pps.length}`);
+        for (let i = 0; i < Math.min(cps.length, pps.length); ++i) {
+            comparePrimitive(`mesh ${m}${cm[m].name ? ` "${cm[m].name}"` : ''} primitive ${i}`, cdoc, pdoc, cps[i], pps[i]);
+            ++prims;
+        }
+    }
+    // skins
+    const cs = cj.skins || [], ps = pj.skins || [];
+    if (cs.length !== ps.length) fail('skins', `COMPRESSED has ${cs.length} skins, PLAIN ${ps.length}`);
+    for (let s = 0; s < Math.min(cs.length, ps.length); ++s) {
+        const where = `skin ${s}`;
+        if (JSON.stringify(cs[s].joints) !== JSON.stringify(ps[s].joints)) fail(where, 'joints differ from PLAIN');
+        compareOptional(where, 'inverseBindMatrices', cdoc, pdoc, cs[s].inverseBindMatrices, ps[s].inverseBindMatrices);
+    }
+    // animations
+    const ca = cj.animations || [], pa = pj.animations || [];
+    if (ca.length !== pa.length) fail('animations', `COMPRESSED has ${ca.length} animations, PLAIN ${pa.length}`);
+    let samplers = 0;
+    for (let a = 0; a < Math.min(ca.length, pa.length); ++a) {
+        const csm = ca[a].samplers || [], psm = pa[a].samplers || [];
+        if (csm.length !== psm.length) fail(`animation ${a}`, `${csm.length} samplers vs PLAIN ${psm.length}`);
+        const chan = (x) => JSON.stringify((x.channels || []).map((c) => [c.sampler, c.target?.node, c.target?.path]));
+        if (chan(ca[a]) !== chan(pa[a])) fail(`animation ${a}`, 'channels differ from PLAIN');
+        for (let s = 0; s < Math.min(csm.length, psm.length); ++s) {
+            const where = `animation ${a}${ca[a].name ? ` "${ca[a].name}"` : ''} sampler ${s}`;
+            if ((csm[s].interpolation ?? 'LINEAR') !== (psm[s].interpolation ?? 'LINEAR')) fail(where, `interpolation ${csm[s].interpolation} vs PLAIN ${psm[s].interpolation}`);
+            compareAccessors(where, 'input', cdoc, pdoc, csm[s].input, psm[s].input);
+            compareAccessors(where, 'output', cdoc, pdoc, csm[s].output, psm[s].output);
+            ++samplers;
+        }
+    }
+    // EXT_mesh_gpu_instancing (node order is the same in both files)
+    const cn = cj.nodes || [], pn = pj.nodes || [];
+    if (cn.length === pn.length) {
+        cn.forEach((node, i) => {
+            const x = node.extensions?.EXT_mesh_gpu_instancing?.attributes || {};
+            const y = pn[i].extensions?.EXT_mesh_gpu_instancing?.attributes || {};
+            for (const sem of new Set([...Object.keys(x), ...Object.keys(y)])) compareOptional(`node ${i} EXT_mesh_gpu_instancing`, sem, cdoc, pdoc, x[sem], y[sem]);
+        });
+    } else fail('nodes', `COMPRESSED has ${cn.length} nodes, PLAIN ${pn.length}`);
+
+    const secs = ((Date.now() - start) / 1000).toFixed(2);
+    if (failures.length) {
+        console.log(`meshopt_check: ${failures.length} failure(s) in ${cfile} vs ${pfile} (${secs} s)`);
+        process.exit(1);
+    }
+    const kinds = [...stats.byKind].sort().map(([k, v]) => `${v} ${k}`).join(', ') || 'none';
+    const ratio = stats.decodedBytes ? ` (${(100 * stats.compressedBytes / stats.decodedBytes).toFixed(1)}%)` : '';
+    console.log(`meshopt_check: OK ${cfile} vs ${pfile}: ${stats.views} compressed views (${kinds}), ` +
+        `${stats.compressedBytes} bytes decoded to ${stats.decodedBytes}${ratio}; ${readable} accessors read, ` +
+        `${compared} accessors compared (${prims} primitives, ${cs.length} skins, ${samplers} animation samplers)` +
+        `${lossy ? ', --lossy' : ''} (${secs} s)`);
+}
+
+await main();
