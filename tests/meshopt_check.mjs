@@ -395,6 +395,7 @@ function checkAndDecode(doc, decoder) {
 // 3. comparison with PLAIN
 
 let compared = 0;
+let rotated = 0; // triangles whose corners COMPRESSED stores rotated relative to PLAIN (allowed)
 
 const layout = (x) => `${x.acc.type}/${x.acc.componentType}${x.acc.normalized ? ' normalized' : ''} x${x.acc.count}`;
 
@@ -447,7 +448,9 @@ function compareIndices(where, cdoc, pdoc, cprim, pprim) {
     for (let t = 0; t < x.length; t += 3) {
         const p0 = y[t], p1 = y[t + 1], p2 = y[t + 2];
         const c0 = x[t], c1 = x[t + 1], c2 = x[t + 2];
-        const same = (c0 === p0 && c1 === p1 && c2 === p2) || (c0 === p1 && c1 === p2 && c2 === p0) || (c0 === p2 && c1 === p0 && c2 === p1);
+        const exact = c0 === p0 && c1 === p1 && c2 === p2;
+        const same = exact || (c0 === p1 && c1 === p2 && c2 === p0) || (c0 === p2 && c1 === p0 && c2 === p1);
+        if (same && !exact) ++rotated;
         if (!same) {
             ++bad;
             if (first < 0) first = t / 3;
@@ -576,7 +579,7 @@ async function main() {
     const ratio = stats.decodedBytes ? ` (${(100 * stats.compressedBytes / stats.decodedBytes).toFixed(1)}%)` : '';
     console.log(`meshopt_check: OK ${cfile} vs ${pfile}: ${stats.views} compressed views (${kinds}), ` +
         `${stats.compressedBytes} bytes decoded to ${stats.decodedBytes}${ratio}; ${readable} accessors read, ` +
-        `${compared} accessors compared (${prims} primitives, ${cs.length} skins, ${samplers} animation samplers)` +
+        `${compared} accessors compared (${prims} primitives, ${cs.length} skins, ${samplers} animation samplers; ${rotated} triangles rotated)` +
         `${lossy ? ', --lossy' : ''} (${secs} s)`);
 }
 

@@ -1594,6 +1594,23 @@ std::string dracoCheckCommand() {
     return "node " + quote(GLTFLOD_DRACO_CHECK) + " --modules " + quote(dir && *dir ? dir : GLTFLOD_VALIDATOR_MODULES);
 }
 
+// tests/meshopt_check.mjs decodes with meshoptimizer's own JavaScript decoder (npm meshoptimizer).
+std::string meshoptCheckCommand() {
+    const char* dir = getenv("GLTF_VALIDATOR_DIR");
+    return "node " + quote(GLTFLOD_MESHOPT_CHECK) + " --modules " + quote(dir && *dir ? dir : GLTFLOD_VALIDATOR_MODULES);
+}
+
+bool meshoptCheckAvailable() {
+    static int available = -1;
+    if (available < 0) {
+        Run r = runShell(meshoptCheckCommand() + " --probe");
+        available = r.code == 0;
+        if (!available && getenv("GLTFLOD_REQUIRE_VALIDATOR")) FAIL_CHECK("npm meshoptimizer is required but unavailable: " << r.out);
+        if (!available) MESSAGE("skipping the independent meshopt decode checks: " << r.out);
+    }
+    return available == 1;
+}
+
 bool dracoCheckAvailable() {
     static int available = -1;
     if (available < 0) {
@@ -1815,11 +1832,11 @@ const Variant kVariants[] = {{"draco", "--draco"},
 
 // Every variant of one input, checked against the plain output; the file names go to `files`
 // (input first, then plain and variants) for one validator run, and the independent Draco checks
-// to `draco_checks` (run later, in parallel). --draco and --draco-fallback write the same Draco
+// and meshopt checks (tests/*_check.mjs) to `checks` (run later, in parallel). --draco and --draco-fallback write the same Draco
 // bitstreams (checked here), so the decoder check runs on the fallback output, which also checks
 // the fallback data against the decoded data.
 void checkCompressedVariants(const std::string& input, const fs::path& dir, std::vector<std::vector<std::string>>& files,
-                             std::vector<std::string>& draco_checks, bool quantize_alone = true) {
+                             std::vector<std::string>& checks, bool quantize_alone = true) {
     INFO(input);
     std::string plain = (dir / "plain.glb").string();
     Run r = runOn(input, "--levels 3 -q -o " + quote(plain));
@@ -1847,27 +1864,31 @@ void checkCompressedVariants(const std::string& input, const fs::path& dir, std:
             CHECK_MESSAGE(without == warned, c.out);
             if (!fallback) payloads = dracoPayloads(g);
             else CHECK((payloads == dracoPayloads(g)));
-            if (fallback) draco_checks.push_back(dracoCheckCommand() + " " + quote(out) + " " + quote(plain));
+            if (fallback && dracoCheckAvailable()) checks.push_back(dracoCheckCommand() + " " + quote(out) + " " + quote(plain));
         } else if (name == "meshopt") {
             CHECK(contains(g.doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
             checkMeshoptLossless(plain, out);
+            if (meshoptCheckAvailable()) checks.push_back(meshoptCheckCommand() + " " + quote(out) + " " + quote(plain));
         } else {
             checkQuantized(plain, out);
-            if (name == "meshoptq") CHECK(contains(g.doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
+            if (name == "meshoptq") {
+                CHECK(contains(g.doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
+                if (meshoptCheckAvailable()) checks.push_back(meshoptCheckCommand() + " --lossy " + quote(out) + " " + quote(plain));
+            }
         }
     }
 }
 
-void runDracoChecks(const std::vector<std::string>& cmds, const fs::path& dir) {
-    if (!dracoCheckAvailable()) return;
+// The independent decoder checks; each prints "<name>_check: OK" on success.
+void runDecoderChecks(const std::vector<std::string>& cmds, const fs::path& dir) {
     std::vector<Run> runs = runParallel(cmds, dir);
     size_t ok = 0;
     for (size_t i = 0; i < runs.size(); ++i) {
         CHECK_MESSAGE(runs[i].code == 0, cmds[i] << "\n" << runs[i].out);
-        ok += runs[i].code == 0 && runs[i].out.find("draco_check: OK") != std::string::npos;
+        ok += runs[i].code == 0 && runs[i].out.find("_check: OK") != std::string::npos;
     }
     CHECK(ok == runs.size());
-    MESSAGE(ok << " of " << runs.size() << " outputs passed the npm draco3d decode check");
+    MESSAGE(ok << " of " << runs.size() << " outputs passed the npm draco3d / meshoptimizer decode checks");
 }
 
 // The validator on every file: no error the input does not have already; none at all when the
@@ -1896,14 +1917,14 @@ TEST_CASE("compression: every sample as --draco, --draco-fallback, --meshopt, --
     REQUIRE(samplesPresent());
     TempDir tmp;
     std::vector<std::vector<std::string>> files;
-    std::vector<std::string> draco_checks;
+    std::vector<std::string> checks;
     int n = 0;
     for (const char* s : kSampleFiles) {
         fs::path dir = tmp.path / std::to_string(n++);
         fs::create_directory(dir);
-        checkCompressedVariants(sample(s), dir, files, draco_checks);
+        checkCompressedVariants(sample(s), dir, files, checks);
     }
-    runDracoChecks(draco_checks, tmp.path);
+    runDecoderChecks(checks, tmp.path);
     checkValidLikeInput(files);
 }
 
@@ -1920,15 +1941,15 @@ TEST_CASE("compression: every model in ../shared/models as --draco, --draco-fall
     std::sort(models.begin(), models.end());
     TempDir tmp;
     std::vector<std::vector<std::string>> files;
-    std::vector<std::string> draco_checks;
+    std::vector<std::string> checks;
     int n = 0;
     for (const std::string& model : models) {
         fs::path dir = tmp.path / std::to_string(n++);
         fs::create_directory(dir);
         // --quantize alone is --meshopt --quantize without the lossless codec: samples only.
-        checkCompressedVariants(model, dir, files, draco_checks, false);
+        checkCompressedVariants(model, dir, files, checks, false);
     }
-    runDracoChecks(draco_checks, tmp.path);
+    runDecoderChecks(checks, tmp.path);
     checkValidLikeInput(files);
 }
 
