@@ -41,7 +41,7 @@ void printHelp() {
         "  --draco-fallback     with --draco: keep uncompressed data too (extensionsUsed only)\n"
         "  --draco-position-bits N  quantization bits (default 14); likewise\n"
         "  --draco-normal-bits N    (10), --draco-texcoord-bits N (12), --draco-color-bits N (8),\n"
-        "  --draco-generic-bits N   (12: tangents, custom attributes; weights stay lossless)\n"
+        "  --draco-generic-bits N   (12: tangents, weights, custom attributes)\n"
         "  --draco-speed S      0 = smallest ... 10 = fastest to encode and decode (default 5)\n"
         "  --meshopt            EXT_meshopt_compression on vertex, index and animation data\n"
         "  --quantize           KHR_mesh_quantization: positions 14 bits, normals 8, UVs 12\n"

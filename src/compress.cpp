@@ -285,8 +285,64 @@ struct DracoJob {
     std::string error;
 };
 
-// Float attributes other than NORMAL (octahedral, a per-value transform) and WEIGHTS (lossless)
-// are quantized on an explicit grid shared by the whole mesh group.
+// Float skin weights on the fixed grid k / (2^bits - 1) of [0, 1], rounded so that each vertex's
+// integers still sum to 2^bits - 1 (largest remainder over all WEIGHTS_n sets together): the
+// decoded weights then sum to one within float rounding, as the spec and the validator want,
+// where independent rounding leaves sums like 1.00012. A vertex whose weights did not sum to one
+// is rounded value by value. Weights outside [0, 1] (invalid) stay lossless.
+void snapWeights(std::vector<DracoAttribute>& attributes, int bits) {
+    std::vector<DracoAttribute*> sets;
+    for (DracoAttribute& a : attributes)
+        if (startsWith(a.semantic, "WEIGHTS_") && a.component_type == kGltfFloat) sets.push_back(&a);
+    if (sets.empty()) return;
+    size_t n = sets[0]->data.size() / (4 * sets[0]->component_count);
+    for (DracoAttribute* a : sets)
+        for (size_t i = 0; i < a->data.size() / 4; ++i) {
+            float w;
+            memcpy(&w, &a->data[i * 4], 4);
+            if (!(w >= 0.0f && w <= 1.0f)) {
+                for (DracoAttribute* b : sets) b->quantization_bits = 0;
+                return;
+            }
+        }
+    const double steps = double((1u << bits) - 1);
+    std::vector<float*> w;
+    std::vector<double> scaled;
+    std::vector<size_t> order;
+    for (size_t v = 0; v < n; ++v) {
+        w.clear();
+        for (DracoAttribute* a : sets)
+            for (uint32_t c = 0; c < a->component_count; ++c) w.push_back(reinterpret_cast<float*>(a->data.data()) + v * a->component_count + c);
+        double sum = 0;
+        for (float* x : w) sum += *x;
+        scaled.assign(w.size(), 0);
+        long total = 0;
+        for (size_t k = 0; k < w.size(); ++k) {
+            scaled[k] = *w[k] * steps;
+            total += long(std::floor(scaled[k]));
+        }
+        bool unit = std::fabs(sum - 1.0) < 1e-3;
+        long want = unit ? long(steps) : 0;
+        order.resize(w.size());
+        for (size_t k = 0; k < w.size(); ++k) order[k] = k;
+        // Largest fractional parts get the units still missing (stable: ties keep set order).
+        std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+            return scaled[a] - std::floor(scaled[a]) > scaled[b] - std::floor(scaled[b]);
+        });
+        std::vector<long> q(w.size());
+        for (size_t k = 0; k < w.size(); ++k) q[k] = unit ? long(std::floor(scaled[k])) : long(std::round(scaled[k]));
+        for (size_t k = 0; unit && total < want && k < order.size(); ++k, ++total) ++q[order[k]];
+        for (size_t k = 0; k < w.size(); ++k) *w[k] = float(double(q[k]) / steps);
+    }
+    for (DracoAttribute* a : sets) {
+        a->quantization_bits = bits;
+        a->quantization_origin.assign(a->component_count, 0.0f);
+        a->quantization_range = 1.0f;
+    }
+}
+
+// Float attributes other than NORMAL (octahedral, a per-value transform) and WEIGHTS (a fixed
+// grid, see snapWeights) are quantized on an explicit grid shared by the whole mesh group.
 bool usesGrid(const DracoAttribute& a) {
     return a.component_type == kGltfFloat && a.semantic != "NORMAL" && !startsWith(a.semantic, "WEIGHTS_");
 }
@@ -326,13 +382,13 @@ bool prepareDracoJob(const Document& doc, int64_t m, size_t p, const LodOptions&
         d.component_count = a.components;
         d.normalized = a.normalized;
         d.data = std::move(a.bytes);
-        if (startsWith(d.semantic, "WEIGHTS_")) d.quantization_bits = 0;
         const Json& acc = accessors[size_t(source)];
         job.options.sequential |= acc.contains("sparse");
         job.had_bounds.push_back(acc.contains("min") || acc.contains("max"));
         job.types.push_back(a.type);
         job.attributes.push_back(std::move(d));
     }
+    snapWeights(job.attributes, options.draco_generic_bits);
     // POSITION first: decoders and viewers commonly expect it as the first attribute.
     for (size_t i = 1; i < job.attributes.size(); ++i)
         if (job.attributes[i].semantic == "POSITION") {

@@ -248,6 +248,10 @@ DracoEncoded encodeDracoMesh(uint32_t vertex_count, const std::vector<DracoAttri
         }
     }
 
+    // Share equal attribute values between points (the point count and ids stay): edgebreaker
+    // finds the mesh's connectivity through shared POSITION values, so without this every
+    // UV or normal seam would cut the mesh apart and cost ~35% more bytes (CesiumMilkTruck).
+    if (!mesh.DeduplicateAttributeValues()) throw Error("Draco: attribute deduplication failed");
     draco::ExpertEncoder encoder(mesh);
     encoder.SetSpeedOptions(options.speed, options.speed);
     if (options.sequential) encoder.SetEncodingMethod(draco::MESH_SEQUENTIAL_ENCODING);

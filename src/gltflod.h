@@ -175,7 +175,7 @@ struct LodOptions {
     bool draco = false;           // KHR_draco_mesh_compression on every triangle primitive
     bool draco_fallback = false;  // keep uncompressed data (what the decoder yields) as a fallback
     // Draco quantization bits for float attributes (defaults as glTF-Transform) and speed 0..10.
-    // WEIGHTS_n stay lossless so that every vertex's weights still sum to one.
+    // WEIGHTS_n use the generic bits, rounded so that every vertex's weights still sum to one.
     int draco_position_bits = 14, draco_normal_bits = 10, draco_texcoord_bits = 12, draco_color_bits = 8,
         draco_generic_bits = 12, draco_speed = 5;
     bool meshopt = false;   // EXT_meshopt_compression on vertex, index and animation data

@@ -24,7 +24,8 @@
 //     min/max of the decoded data (float32-exact).
 //  2. Every decoded point matches a PLAIN vertex within the tolerance the bitstream implies (see
 //     tolerances()), and the decoded faces, mapped through that matching, are PLAIN's faces as a
-//     multiset (corners compared up to rotation, winding kept).
+//     multiset (corners compared up to rotation, winding kept); PLAIN faces with two corners on
+//     one POSITION value (zero area) may be missing, since edgebreaker drops them.
 //  3. Draco primitive with morph targets: point order is kept (decoded point k ~ PLAIN vertex k),
 //     decoded indices == PLAIN indices, target accessors equal PLAIN's element for element.
 //  4. Fallback data (attribute accessors with a bufferView) equals the decoded data exactly, indices
@@ -324,11 +325,15 @@ function decodeDraco(bytes, extAttributes, accessors) {
 //         step). This assumes PLAIN normals are unit length (glTF requires it; Draco normalizes).
 //  none:  attribute stored exactly (integers, or floats Draco did not quantize): tolerance 0.
 const kOctTolerance = 2.2;
-function tolerances(q, n) {
+// Half a grid step; a whole step for WEIGHTS_n, which gltf-lod rounds so that each vertex's
+// quantized weights keep summing to one (largest remainder: every weight moves by less than one
+// step).
+function tolerances(q, n, sem) {
     if (q.kind === 'quant') {
         const step = q.range / (2 ** q.bits - 1);
         const tol = [];
-        for (let c = 0; c < n; ++c) tol.push(step / 2 * 1.01 + 2 ** -21 * Math.max(Math.abs(q.min[c]), Math.abs(q.min[c] + q.range)) + 1e-30);
+        const half = sem.startsWith('WEIGHTS_') ? 1.0 : 0.5;
+        for (let c = 0; c < n; ++c) tol.push(step * half * 1.01 + 2 ** -21 * Math.max(Math.abs(q.min[c]), Math.abs(q.min[c] + q.range)) + 1e-30);
         return { step, tol };
     }
     if (q.kind === 'oct') {
@@ -380,6 +385,7 @@ function minMaxCheck(where, sem, acc, values, n) {
 // unit vector (it yields (1,0,0)): such a normal matches any decoded value. Some scans carry them
 // (dragon_100k.glb has one; the validator reports it on the input already).
 let zeroNormals = 0;  // PLAIN zero normals met (reported in the summary)
+let droppedDegenerate = 0;  // PLAIN faces with two corners on one position that Draco dropped
 function zeroNormal(s, v) {
     if (s.sem !== 'NORMAL' || s.n !== 3) return false;
     return s.plain[3 * v] === 0 && s.plain[3 * v + 1] === 0 && s.plain[3 * v + 2] === 0;
@@ -574,7 +580,7 @@ function checkDracoPrimitive(where, cdoc, pdoc, cprim, pprim, ext, groupsOut) {
         }
         // Integer data (normalized or not) is never quantized by Draco: it must come back exact.
         const q = acc.componentType === 5126 ? a.q : { kind: 'none' };
-        const { step, tol } = tolerances(q, p.n);
+        const { step, tol } = tolerances(q, p.n, sem);
         sems.push({ sem, dec: a.values, plain: p.values, n: p.n, tol, step, q: a.q });
         if (q.kind === 'none') exactSemantics.add(sem);
     }
@@ -647,16 +653,33 @@ function checkDracoPrimitive(where, cdoc, pdoc, cprim, pprim, ext, groupsOut) {
     const canon = canonicalVertices(plainCount, sems, posSem.sem ?? posSem);
     const got = faceKeys(dec.faces, (i) => (i < n ? canon[match[i]] : -1 - i));
     const want = faceKeys(plainFaces, (i) => (i < plainCount ? canon[i] : -1 - i));
-    if (got.length !== want.length) fail(where, `Draco has ${got.length} faces, PLAIN ${want.length}`);
+    // Draco's edgebreaker drops faces with two corners on the same POSITION value (zero area,
+    // nothing to see); such PLAIN faces may be missing, every other face must be there.
+    const pp = posSem.plain;
+    const samePos = (a, b) => pp[3 * a] === pp[3 * b] && pp[3 * a + 1] === pp[3 * b + 1] && pp[3 * a + 2] === pp[3 * b + 2];
+    const degenerateFaces = [];
+    for (let f = 0; f + 2 < plainFaces.length; f += 3) {
+        const [a, b, c] = [plainFaces[f], plainFaces[f + 1], plainFaces[f + 2]];
+        if (samePos(a, b) || samePos(b, c) || samePos(a, c)) degenerateFaces.push(a, b, c);
+    }
+    const degenerate = new Map();
+    for (const k of faceKeys(degenerateFaces, (i) => canon[i])) degenerate.set(k, (degenerate.get(k) || 0) + 1);
     let i = 0, j = 0, extra = [], missing = [];
     while (i < got.length || j < want.length) {
         if (j >= want.length || (i < got.length && got[i] < want[j])) extra.push(got[i++]);
         else if (i >= got.length || want[j] < got[i]) missing.push(want[j++]);
         else { ++i; ++j; }
     }
-    if (extra.length || missing.length) {
+    const lost = missing.filter((k) => {
+        const left = degenerate.get(k) || 0;
+        if (left === 0) return true;
+        degenerate.set(k, left - 1);
+        return false;
+    });
+    droppedDegenerate += missing.length - lost.length;
+    if (extra.length || lost.length) {
         fail(where, `faces differ after matching points: ${extra.length} decoded faces not in PLAIN (e.g. PLAIN vertices ${extra.slice(0, 3).join(' | ')}), ` +
-            `${missing.length} PLAIN faces not decoded (e.g. ${missing.slice(0, 3).join(' | ')})`);
+            `${lost.length} PLAIN faces of non-zero area not decoded (e.g. ${lost.slice(0, 3).join(' | ')})`);
     }
 }
 
@@ -798,7 +821,8 @@ async function main() {
     for (const s of exactSemantics) if (!(s in maxErrorPerStep)) errs.push(`${s} exact`);
     console.log(`draco_check: OK ${cfile} vs ${pfile}: ${dracoCount} Draco primitives checked, ${plainCount} uncompressed primitives compared` +
         `${gridCheck ? `, ${groupsChecked} LOD groups share one grid` : ', grid check skipped'}; max error / quantization step: ${errs.join(', ') || 'none'}` +
-        `${zeroNormals ? ` (${zeroNormals} zero-length PLAIN normals accepted as any direction)` : ''} (${secs} s)`);
+        `${zeroNormals ? ` (${zeroNormals} zero-length PLAIN normals accepted as any direction)` : ''}` +
+        `${droppedDegenerate ? `; ${droppedDegenerate} zero-area PLAIN faces dropped by Draco` : ''} (${secs} s)`);
 }
 
 await main();
