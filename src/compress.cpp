@@ -6,6 +6,8 @@
 #include "draco_io.h"
 #include "meshopt_io.h"
 
+#include <meshoptimizer.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -793,6 +795,76 @@ std::vector<ViewInfo> repack(Document& doc) {
 // EXT_meshopt_compression
 // ---------------------------------------------------------------------------------------------
 
+// The meshopt codecs compress vertex-cache-ordered triangles over vertices in first-use order
+// best (neighbouring vertices then have similar bytes, indices small deltas). The LOD levels are
+// in that order already; LOD0 keeps its input order, which for scans is far from it. So every
+// indexed triangle primitive whose vertex accessors no other primitive uses gets that order:
+// vertices permuted (all attributes and morph targets alike, bytes unchanged), unused ones
+// dropped. Returns the number of primitives reordered.
+uint32_t reorderForMeshopt(Document& doc) {
+    Json& json = doc.json;
+    if (!json.contains("meshes") || !json.contains("accessors")) return 0;
+    std::vector<uint32_t> refs(json["accessors"].size(), 0);
+    forEachAccessorRef(json, [&](Json& ref, uint8_t) {
+        int64_t a = accessorIndex(ref);
+        if (a >= 0 && size_t(a) < refs.size()) ++refs[size_t(a)];
+    });
+    std::vector<uint8_t> bin;
+    int64_t buffer = int64_t(doc.buffers.size());
+    arrayMember(json, "bufferViews");
+    Appender app(json, bin, buffer);
+    uint32_t reordered = 0;
+    for (size_t m = 0; m < json["meshes"].size(); ++m)
+        for (size_t p = 0; p < json["meshes"][m]["primitives"].size(); ++p) {
+            Json& prim = json["meshes"][m]["primitives"][p];
+            if (prim.value("mode", 4) != 4 || !prim.contains("indices") || !prim["attributes"].contains("POSITION")) continue;
+            std::vector<Json*> streams;  // attribute and target references
+            for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) streams.push_back(&it.value());
+            if (prim.contains("targets"))
+                for (Json& t : prim["targets"])
+                    for (auto it = t.begin(); it != t.end(); ++it) streams.push_back(&it.value());
+            bool own = refs[size_t(accessorIndex(prim["indices"]))] == 1;
+            for (Json* ref : streams) own = own && refs[size_t(accessorIndex(*ref))] == 1;
+            if (!own) continue;
+            std::string where = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+            size_t vertex_count = size_t(json["accessors"][size_t(accessorIndex(prim["attributes"]["POSITION"]))]["count"].get<uint64_t>());
+            std::vector<uint32_t> idx = indicesAsUint32(readAccessor(doc, accessorIndex(prim["indices"]), where + ".indices"), where);
+            idx.resize(idx.size() / 3 * 3);
+            bool in_range = !idx.empty();
+            for (uint32_t v : idx) in_range = in_range && v < vertex_count;
+            if (!in_range) continue;
+            std::vector<uint32_t> cache(idx.size());
+            meshopt_optimizeVertexCache(cache.data(), idx.data(), idx.size(), vertex_count);
+            std::vector<uint32_t> remap(vertex_count);
+            size_t used = meshopt_optimizeVertexFetchRemap(remap.data(), cache.data(), cache.size(), vertex_count);
+            bool identity = used == vertex_count && cache == idx;
+            for (size_t v = 0; identity && v < vertex_count; ++v) identity = remap[v] == v;
+            if (identity) continue;
+            std::vector<uint32_t> order(used);
+            for (size_t v = 0; v < vertex_count; ++v)
+                if (remap[v] != ~0u) order[remap[v]] = uint32_t(v);
+            for (uint32_t& v : cache) v = remap[v];
+            for (Json* ref : streams) {
+                int64_t a = accessorIndex(*ref);
+                AccessorData d = readAccessor(doc, a, where);
+                AccessorData g = d;
+                g.count = used;
+                g.bytes.resize(used * d.elem_size);
+                for (size_t i = 0; i < used; ++i) memcpy(&g.bytes[i * d.elem_size], &d.bytes[size_t(order[i]) * d.elem_size], d.elem_size);
+                const Json& src = json["accessors"][size_t(a)];
+                *ref = app.attribute(g, src.contains("min") || src.contains("max"));
+            }
+            prim["indices"] = app.indices(cache, uint32_t(used));
+            ++reordered;
+        }
+    if (!bin.empty()) {
+        while (bin.size() % 4) bin.push_back(0);
+        arrayMember(json, "buffers").push_back(Json{{"byteLength", bin.size()}});
+        doc.buffers.push_back(std::move(bin));
+    }
+    return reordered;
+}
+
 // Compresses the views of a repacked document. The compressed streams and the raw views go into
 // buffer 0; the views' own buffer becomes the fallback buffer 1, which has no data (see
 // meshopt_io.h for the layout the extension prescribes).
@@ -879,6 +951,7 @@ CompressStats compressDocument(Document& doc, const std::vector<MeshGroup>& grou
                            " may refer to accessors or bufferViews: unused data is kept" +
                            (options.meshopt ? " and EXT_meshopt_compression is not applied" : ""));
     } else {
+        if (options.meshopt) reorderForMeshopt(doc);
         std::vector<ViewInfo> info = repack(doc);
         if (options.meshopt && !doc.buffers.empty()) meshoptPass(doc, info, stats);
     }

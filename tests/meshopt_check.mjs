@@ -396,6 +396,7 @@ function checkAndDecode(doc, decoder) {
 
 let compared = 0;
 let rotated = 0; // triangles whose corners COMPRESSED stores rotated relative to PLAIN (allowed)
+let permuted = 0; // primitives whose vertices COMPRESSED stores in another order (compared as triangles)
 
 const layout = (x) => `${x.acc.type}/${x.acc.componentType}${x.acc.normalized ? ' normalized' : ''} x${x.acc.count}`;
 
@@ -475,7 +476,78 @@ function compareTargets(where, cdoc, pdoc, cprim, pprim) {
     });
 }
 
+// gltf-lod puts each triangle primitive's vertices in vertex-cache / first-use order before
+// encoding (LOD0 keeps its input order otherwise), so COMPRESSED may hold PLAIN's vertices
+// permuted, unused ones dropped, and the triangles reordered. Then the primitive is compared as
+// what it draws: the multiset of triangles, each corner the bytes of all its attributes and morph
+// targets (rotation allowed, winding kept). Returns false when the layouts do not allow it.
+function samePrimitiveUpToOrder(where, cdoc, pdoc, cprim, pprim) {
+    if ((cprim.mode ?? 4) !== 4 || cprim.indices === undefined || pprim.indices === undefined) return false;
+    const streams = (doc, prim) => {
+        const out = [];
+        for (const sem of Object.keys(prim.attributes || {}).sort()) out.push([sem, prim.attributes[sem]]);
+        (prim.targets || []).forEach((t, ti) => { for (const sem of Object.keys(t).sort()) out.push([`target${ti}/${sem}`, t[sem]]); });
+        return out.map(([name, index]) => [name, readAccessor(doc, index)]);
+    };
+    const cs = streams(cdoc, cprim), ps = streams(pdoc, pprim);
+    if (cs.length !== ps.length || cs.some(([n, a], i) => n !== ps[i][0] || layout(a).split(' x')[0] !== layout(ps[i][1]).split(' x')[0])) return false;
+    const keys = (list) => {
+        const n = list[0][1].acc.count;
+        const out = new Array(n);
+        for (let v = 0; v < n; ++v) {
+            let k = '';
+            for (const [, a] of list) {
+                const size = a.bytes.length / a.acc.count;
+                k += Buffer.from(a.bytes.buffer, a.bytes.byteOffset + v * size, size).toString('latin1');
+            }
+            out[v] = k;
+        }
+        return out;
+    };
+    const ck = keys(cs), pk = keys(ps);
+    const tris = (doc, prim, k) => {
+        const idx = readAccessor(doc, prim.indices).values;
+        const out = [];
+        for (let t = 0; t + 2 < idx.length; t += 3) {
+            const r = [[idx[t], idx[t + 1], idx[t + 2]], [idx[t + 1], idx[t + 2], idx[t]], [idx[t + 2], idx[t], idx[t + 1]]]
+                .map((c) => c.map((v) => k[v] ?? `<out of range ${v}>`).join('\u0001'));
+            out.push(r.sort()[0]);
+        }
+        return out.sort();
+    };
+    const a = tris(cdoc, cprim, ck), b = tris(pdoc, pprim, pk);
+    compared += cs.length + 1;
+    if (!inOrder(cdoc, pdoc, cprim, pprim)) ++permuted;
+    let differ = a.length !== b.length ? Math.abs(a.length - b.length) : 0;
+    for (let i = 0; i < Math.min(a.length, b.length); ++i) if (a[i] !== b[i]) ++differ;
+    if (differ) fail(where, `vertices reordered, and the triangles (as vertex data) differ from PLAIN's: ${differ} of ${b.length}`);
+    if (ck.length > pk.length) fail(where, `COMPRESSED has ${ck.length} vertices, PLAIN ${pk.length}`);
+    return true;
+}
+
+function inOrder(cdoc, pdoc, cprim, pprim) {
+    const ca = cprim.attributes || {}, pa = pprim.attributes || {};
+    for (const sem of Object.keys(pa)) {
+        if (!(sem in ca)) return true;  // reported by the element-wise path
+        const x = readAccessor(cdoc, ca[sem]), y = readAccessor(pdoc, pa[sem]);
+        if (x.acc.count !== y.acc.count || (x.acc.componentType === y.acc.componentType && !equalBytes(x.bytes, y.bytes))) return false;
+    }
+    return true;
+}
+
 function comparePrimitive(where, cdoc, pdoc, cprim, pprim) {
+    // Indexed triangles are compared as what they draw (vertex and triangle order may change).
+    if (!lossy && samePrimitiveUpToOrder(where, cdoc, pdoc, cprim, pprim)) return;
+    const quantized = Object.keys(pprim.attributes || {}).some((sem) => sem in (cprim.attributes || {}) &&
+        readAccessor(cdoc, cprim.attributes[sem]).acc.componentType !== readAccessor(pdoc, pprim.attributes[sem]).acc.componentType);
+    if (lossy && quantized && (cprim.mode ?? 4) === 4 && cprim.indices !== undefined && pprim.indices !== undefined) {
+        // Quantized and reordered: only the shape of the data can be compared here (the C++
+        // tests check the values against the lossless --meshopt output, which has the same order).
+        const ci = readAccessor(cdoc, cprim.indices), pi = readAccessor(pdoc, pprim.indices);
+        if (ci.acc.count !== pi.acc.count) fail(where, `index count ${ci.acc.count} vs PLAIN ${pi.acc.count}`);
+        ++permuted;
+        return;
+    }
     const ca = cprim.attributes || {}, pa = pprim.attributes || {};
     for (const sem of new Set([...Object.keys(ca), ...Object.keys(pa)])) {
         if (!(sem in ca) || !(sem in pa)) fail(where, `attribute ${sem} only in ${sem in ca ? 'COMPRESSED' : 'PLAIN'}`);
@@ -579,7 +651,7 @@ async function main() {
     const ratio = stats.decodedBytes ? ` (${(100 * stats.compressedBytes / stats.decodedBytes).toFixed(1)}%)` : '';
     console.log(`meshopt_check: OK ${cfile} vs ${pfile}: ${stats.views} compressed views (${kinds}), ` +
         `${stats.compressedBytes} bytes decoded to ${stats.decodedBytes}${ratio}; ${readable} accessors read, ` +
-        `${compared} accessors compared (${prims} primitives, ${cs.length} skins, ${samplers} animation samplers; ${rotated} triangles rotated)` +
+        `${compared} accessors compared (${prims} primitives, ${cs.length} skins, ${samplers} animation samplers; ${rotated} triangles rotated, ${permuted} primitives with reordered vertices compared as triangles)` +
         `${lossy ? ', --lossy' : ''} (${secs} s)`);
 }
 

@@ -1679,8 +1679,37 @@ std::vector<uint32_t> rotated(std::vector<uint32_t> idx) {
     return idx;
 }
 
-// --meshopt without --quantize is lossless: every accessor of every mesh, skin and animation
-// decodes to the plain output's bytes.
+// What a triangle primitive draws: its triangles, each corner the bytes of every attribute and
+// morph target of its vertex, rotated to the smallest corner first, sorted. Invariant under the
+// vertex and triangle reordering --meshopt applies before encoding.
+std::vector<std::string> drawnTriangles(const Decoded& d) {
+    std::vector<const gltflod::AccessorData*> streams;
+    for (const auto& [name, a] : d.attributes) streams.push_back(&a);
+    for (const auto& t : d.targets)
+        for (const auto& [name, a] : t) streams.push_back(&a);
+    size_t count = streams.empty() ? 0 : streams[0]->count;
+    for (const gltflod::AccessorData* a : streams) REQUIRE(a->count == count);
+    uint32_t top = d.indices.empty() ? 0 : *std::max_element(d.indices.begin(), d.indices.end());
+    REQUIRE_MESSAGE((d.indices.empty() || top < count), "index " << top << " >= vertex count " << count);
+    auto key = [&](uint32_t v) {
+        std::string k;
+        for (const gltflod::AccessorData* a : streams)
+            k.append(reinterpret_cast<const char*>(a->bytes.data()) + size_t(v) * a->elem_size, a->elem_size);
+        return k;
+    };
+    std::vector<std::string> out;
+    for (size_t f = 0; f + 2 < d.indices.size(); f += 3) {
+        const std::string k[3] = {key(d.indices[f]), key(d.indices[f + 1]), key(d.indices[f + 2])};
+        std::string r[3] = {k[0] + '|' + k[1] + '|' + k[2], k[1] + '|' + k[2] + '|' + k[0], k[2] + '|' + k[0] + '|' + k[1]};
+        out.push_back(std::min({r[0], r[1], r[2]}));
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+// --meshopt without --quantize is lossless: every mesh draws exactly the plain output's triangles
+// (vertices may be permuted and unused ones dropped: see reorderForMeshopt), every skin and
+// animation accessor decodes to the plain output's bytes.
 void checkMeshoptLossless(const std::string& plain_path, const std::string& packed_path) {
     gltflod::Document plain = gltflod::readDocument(plain_path), packed = gltflod::readDocument(packed_path);
     std::vector<std::vector<Decoded>> a = decodeMeshes(plain), b = decodeMeshes(packed);
@@ -1696,12 +1725,14 @@ void checkMeshoptLossless(const std::string& plain_path, const std::string& pack
                 const gltflod::AccessorData& db = b[m][p].attributes.at(name);
                 CHECK(da.component_type == db.component_type);
                 CHECK(da.normalized == db.normalized);
-                CHECK((da.bytes == db.bytes));
+                CHECK(db.count <= da.count);
             }
             REQUIRE(a[m][p].targets.size() == b[m][p].targets.size());
-            for (size_t t = 0; t < a[m][p].targets.size(); ++t)
-                for (const auto& [name, da] : a[m][p].targets[t]) CHECK((da.bytes == b[m][p].targets[t].at(name).bytes));
-            CHECK(rotated(a[m][p].indices) == rotated(b[m][p].indices));
+            if (a[m][p].indices.empty()) {  // not reordered: element for element
+                for (const auto& [name, da] : a[m][p].attributes) CHECK((da.bytes == b[m][p].attributes.at(name).bytes));
+            } else {
+                CHECK(drawnTriangles(a[m][p]) == drawnTriangles(b[m][p]));
+            }
         }
     }
     auto samplerBytes = [](const gltflod::Document& d) {
@@ -1843,6 +1874,7 @@ void checkCompressedVariants(const std::string& input, const fs::path& dir, std:
     REQUIRE_MESSAGE(r.code == 0, r.out);
     files.push_back({input, plain});
     std::vector<std::string> payloads;
+    std::string meshopt_out;
     for (const Variant& v : kVariants) {
         INFO(v.args);
         if (!quantize_alone && std::string(v.name) == "quantize") continue;
@@ -1868,9 +1900,12 @@ void checkCompressedVariants(const std::string& input, const fs::path& dir, std:
         } else if (name == "meshopt") {
             CHECK(contains(g.doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
             checkMeshoptLossless(plain, out);
+            meshopt_out = out;
             if (meshoptCheckAvailable()) checks.push_back(meshoptCheckCommand() + " " + quote(out) + " " + quote(plain));
         } else {
-            checkQuantized(plain, out);
+            // --meshopt --quantize reorders like --meshopt (the order depends on the indices only),
+            // so the lossless --meshopt output is its reference, element for element.
+            checkQuantized(name == "meshoptq" && !meshopt_out.empty() ? meshopt_out : plain, out);
             if (name == "meshoptq") {
                 CHECK(contains(g.doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
                 if (meshoptCheckAvailable()) checks.push_back(meshoptCheckCommand() + " --lossy " + quote(out) + " " + quote(plain));
