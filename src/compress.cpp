@@ -76,6 +76,29 @@ std::vector<MeshGroup> allGroups(const Json& json, const std::vector<MeshGroup>&
     return all;
 }
 
+// Skin weights of one vertex (all WEIGHTS_n sets together) on the grid k / steps: each weight
+// rounded down, then the units still missing go to the largest fractional parts (stable), so that
+// the integers sum to `steps` exactly when the weights summed to one (within 1e-3); otherwise each
+// weight is rounded to nearest. Every weight moves by less than one step.
+void roundWeights(const std::vector<float>& w, double steps, std::vector<long>& q) {
+    double sum = 0;
+    for (float x : w) sum += x;
+    bool unit = std::fabs(sum - 1.0) < 1e-3;
+    q.assign(w.size(), 0);
+    std::vector<size_t> order(w.size());
+    long total = 0;
+    for (size_t k = 0; k < w.size(); ++k) {
+        double scaled = double(w[k]) * steps;
+        q[k] = unit ? long(std::floor(scaled)) : long(std::round(scaled));
+        total += q[k];
+        order[k] = k;
+    }
+    if (!unit) return;
+    auto frac = [&](size_t k) { return double(w[k]) * steps - std::floor(double(w[k]) * steps); };
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return frac(a) > frac(b); });
+    for (size_t k = 0; total < long(steps) && k < order.size(); ++k, ++total) ++q[order[k]];
+}
+
 // ---------------------------------------------------------------------------------------------
 // KHR_mesh_quantization
 // ---------------------------------------------------------------------------------------------
@@ -121,8 +144,98 @@ bool quantizeTexcoord(const AccessorData& a, AccessorData& q) {
     return true;
 }
 
+// Float WEIGHTS_n of a primitive as normalized unsigned bytes (8 bits, core glTF), rounded by
+// roundWeights over all sets together so every vertex's weights still sum to one. Sets already
+// stored as integers, or with values outside [0, 1], stay as they are. Returns true when it
+// quantized them.
+bool quantizeWeightSets(const Document& doc, Json& prim, Appender& app, std::map<int64_t, int64_t>& done) {
+    std::vector<std::string> names;
+    for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
+        if (startsWith(it.key(), "WEIGHTS_")) names.push_back(it.key());
+    if (names.empty()) return false;
+    std::vector<int64_t> sources;
+    std::vector<AccessorData> sets;
+    for (const std::string& name : names) {
+        int64_t a = accessorIndex(prim["attributes"][name]);
+        if (done.count(a)) {  // the same accessors in another primitive: already quantized
+            for (const std::string& n : names) prim["attributes"][n] = done.at(accessorIndex(prim["attributes"][n]));
+            return true;
+        }
+        sources.push_back(a);
+        sets.push_back(readAccessor(doc, a, "WEIGHTS"));
+        const AccessorData& d = sets.back();
+        if (d.component_type != kGltfFloat || d.components != 4 || d.count != sets[0].count) return false;
+        const float* v = reinterpret_cast<const float*>(d.bytes.data());
+        for (size_t i = 0; i < d.count * 4; ++i)
+            if (!(v[i] >= 0.0f && v[i] <= 1.0f)) return false;
+    }
+    std::vector<AccessorData> q = sets;
+    for (AccessorData& d : q) {
+        d.component_type = kGltfUnsignedByte;
+        d.normalized = true;
+        d.elem_size = 4;
+        d.bytes.assign(d.count * 4, 0);
+    }
+    std::vector<float> w;
+    std::vector<long> k;
+    for (size_t v = 0; v < sets[0].count; ++v) {
+        w.clear();
+        for (const AccessorData& d : sets)
+            for (int c = 0; c < 4; ++c) w.push_back(reinterpret_cast<const float*>(d.bytes.data())[v * 4 + c]);
+        roundWeights(w, 255.0, k);
+        for (size_t s = 0; s < q.size(); ++s)
+            for (int c = 0; c < 4; ++c) q[s].bytes[v * 4 + c] = uint8_t(std::min(255L, std::max(0L, k[s * 4 + c])));
+    }
+    for (size_t s = 0; s < q.size(); ++s) {
+        const Json& src = doc.json["accessors"][size_t(sources[s])];
+        int64_t n = app.attribute(q[s], src.contains("min") || src.contains("max"));
+        done[sources[s]] = n;
+        prim["attributes"][names[s]] = n;
+    }
+    return true;
+}
+
 // Why the positions of a group cannot take a dequantization node transform, or "".
-std::string positionBlocker(const Json& json, const MeshGroup& group, std::vector<int64_t>* nodes) {
+// Groups whose meshes are shown with the same skin merged into one: a skin has one set of
+// inverse bind matrices, so all its meshes must share the grid folded into them.
+std::vector<MeshGroup> mergeBySkin(const Json& json, std::vector<MeshGroup> groups) {
+    if (!json.contains("nodes") || !json.contains("skins")) return groups;
+    std::vector<int64_t> group_of(json["meshes"].size(), -1);
+    for (size_t g = 0; g < groups.size(); ++g)
+        for (int64_t m : groups[g]) group_of[size_t(m)] = int64_t(g);
+    std::vector<size_t> parent(groups.size());
+    for (size_t g = 0; g < parent.size(); ++g) parent[g] = g;
+    auto find = [&](size_t g) {
+        while (parent[g] != g) g = parent[g] = parent[parent[g]];
+        return g;
+    };
+    std::map<int64_t, size_t> skin_group;
+    for (const Json& node : json["nodes"]) {
+        if (!node.contains("mesh") || !node.contains("skin")) continue;
+        int64_t g = group_of[size_t(node["mesh"].get<int64_t>())];
+        auto [it, fresh] = skin_group.emplace(node["skin"].get<int64_t>(), size_t(g));
+        if (!fresh) parent[find(size_t(g))] = find(it->second);
+    }
+    std::vector<MeshGroup> merged;
+    std::map<size_t, size_t> slot;
+    for (size_t g = 0; g < groups.size(); ++g) {
+        size_t r = find(g);
+        if (!slot.count(r)) {
+            slot[r] = merged.size();
+            merged.emplace_back();
+        }
+        MeshGroup& into = merged[slot[r]];
+        into.insert(into.end(), groups[g].begin(), groups[g].end());
+    }
+    return merged;
+}
+
+// Why the positions of a group cannot be quantized, or "". Unskinned: the dequantization goes on
+// the nodes showing the meshes (collected in *nodes). Skinned (skinning ignores node transforms):
+// it is folded into the skin's inverse bind matrices (*skin), which needs every node showing the
+// meshes to use that one skin and the skin to be used for nothing else.
+std::string positionBlocker(const Json& json, const MeshGroup& group, std::vector<int64_t>* nodes, int64_t* skin) {
+    *skin = -1;
     std::vector<uint8_t> in_group(json["meshes"].size(), 0);
     for (int64_t m : group) in_group[size_t(m)] = 1;
     for (int64_t m : group)
@@ -145,10 +258,23 @@ std::string positionBlocker(const Json& json, const MeshGroup& group, std::vecto
     bool pointer_animations = false;
     if (const Json* used = member(json, "extensionsUsed"))
         for (const Json& e : *used) pointer_animations |= e == "KHR_animation_pointer";
+    bool unskinned = false;
     for (size_t i = 0; i < all.size(); ++i) {
         const Json& node = all[i];
-        if (!node.contains("mesh") || !in_group[size_t(node["mesh"].get<int64_t>())]) continue;
-        if (node.contains("skin")) return "it is skinned (skinned meshes ignore node transforms)";
+        bool shows = node.contains("mesh") && in_group[size_t(node["mesh"].get<int64_t>())];
+        if (node.contains("skin") && !shows && *skin >= 0 && node["skin"].get<int64_t>() == *skin)
+            return "its skin is shared with meshes outside its group";
+        if (!shows) continue;
+        if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing"))
+            return "it is instanced (the node transform would apply after the instance transforms)";
+        if (node.contains("skin")) {
+            int64_t k = node["skin"].get<int64_t>();
+            if (unskinned || (*skin >= 0 && *skin != k)) return "it is shown with different skins or without one";
+            *skin = k;
+            continue;  // skinned nodes' own transforms do not matter
+        }
+        if (*skin >= 0) return "it is shown with different skins or without one";
+        unskinned = true;
         if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing"))
             return "it is instanced (the node transform would apply after the instance transforms)";
         for (const char* key : {"matrix", "translation", "rotation", "scale", "children"})
@@ -162,7 +288,112 @@ std::string positionBlocker(const Json& json, const MeshGroup& group, std::vecto
             }
         nodes->push_back(int64_t(i));
     }
+    if (*skin >= 0)
+        for (const Json& node : all)
+            if (node.contains("skin") && node["skin"].get<int64_t>() == *skin &&
+                !(node.contains("mesh") && in_group[size_t(node["mesh"].get<int64_t>())]))
+                return "its skin is shared with meshes outside its group";
     return "";
+}
+
+// inverseBindMatrices x D, D = translate(offset) * scale(s) the dequantization (column-major
+// MAT4 floats); a skin without matrices gets D for every joint. The new accessor replaces the
+// skin's reference (the old one stays for whatever else uses it).
+void foldIntoSkin(Document& doc, int64_t skin, const PositionGrid& grid, Appender& app) {
+    Json& sk = doc.json["skins"][size_t(skin)];
+    size_t joints = sk["joints"].size();
+    std::vector<float> m(joints * 16, 0.0f);
+    if (sk.contains("inverseBindMatrices")) {
+        AccessorData d = readAccessor(doc, accessorIndex(sk["inverseBindMatrices"]), "skins[" + std::to_string(skin) + "].inverseBindMatrices");
+        if (d.component_type != kGltfFloat || d.type != "MAT4" || d.count < joints)
+            throw Error(ErrorKind::Input, doc.path + ": skins[" + std::to_string(skin) + "]: inverseBindMatrices is not float MAT4 per joint");
+        memcpy(m.data(), d.bytes.data(), joints * 64);
+    } else {
+        for (size_t j = 0; j < joints; ++j)
+            for (int k = 0; k < 4; ++k) m[j * 16 + size_t(k) * 5] = 1.0f;
+    }
+    const double s = grid.node_scale;
+    for (size_t j = 0; j < joints; ++j) {
+        float* a = &m[j * 16];  // a[col * 4 + row]
+        double t[4];
+        for (int r = 0; r < 4; ++r)
+            t[r] = double(a[12 + r]) + double(a[r]) * grid.offset[0] + double(a[4 + r]) * grid.offset[1] + double(a[8 + r]) * grid.offset[2];
+        for (int c = 0; c < 3; ++c)
+            for (int r = 0; r < 4; ++r) a[c * 4 + r] = float(double(a[c * 4 + r]) * s);
+        for (int r = 0; r < 4; ++r) a[12 + r] = float(t[r]);
+    }
+    AccessorData out;
+    out.component_type = kGltfFloat;
+    out.components = 16;
+    out.elem_size = 64;
+    out.count = joints;
+    out.type = "MAT4";
+    out.bytes.assign(reinterpret_cast<const uint8_t*>(m.data()), reinterpret_cast<const uint8_t*>(m.data()) + m.size() * 4);
+    Json acc = Json::object();
+    acc["bufferView"] = app.view(out.bytes.data(), 64, joints, 0);
+    acc["componentType"] = kGltfFloat;
+    acc["count"] = joints;
+    acc["type"] = "MAT4";
+    doc.json["accessors"].push_back(std::move(acc));
+    sk["inverseBindMatrices"] = int64_t(doc.json["accessors"].size()) - 1;
+}
+
+// Rotation keyframes (float VEC4 outputs of "rotation" channels) as normalized shorts, which core
+// glTF allows: 16 bits per component, half the bytes, error below 2^-16 per component. Samplers
+// shared with other paths, or with CUBICSPLINE tangents outside [-1, 1], stay float. Returns the
+// number of accessors quantized.
+uint32_t quantizeRotations(Document& doc, Appender& app) {
+    Json& json = doc.json;
+    if (!json.contains("animations")) return 0;
+    std::map<int64_t, int> kind;  // output accessor -> 1 rotation only, 2 also something else
+    for (const Json& anim : json["animations"]) {
+        if (!anim.contains("channels") || !anim.contains("samplers")) continue;
+        for (const Json& c : anim["channels"]) {
+            size_t si = size_t(c.value("sampler", int64_t(-1)));
+            if (si >= anim["samplers"].size() || !c.contains("target")) continue;
+            int64_t out = accessorIndex(anim["samplers"][si].value("output", Json()));
+            bool rotation = c["target"].value("path", std::string()) == "rotation";
+            int& k = kind[out];
+            k = rotation && k != 2 ? 1 : 2;
+        }
+        for (const Json& sm : anim["samplers"])  // outputs used in no channel: leave them alone
+            if (!kind.count(accessorIndex(sm.value("output", Json())))) kind[accessorIndex(sm.value("output", Json()))] = 2;
+    }
+    std::map<int64_t, int64_t> done;
+    for (const auto& [a, k] : kind) {
+        if (k != 1 || a < 0) continue;
+        const Json& src = json["accessors"][size_t(a)];
+        if (src.value("componentType", 0) != kGltfFloat || src.value("type", std::string()) != "VEC4") continue;
+        AccessorData d = readAccessor(doc, a, "animation rotation output");
+        const float* v = reinterpret_cast<const float*>(d.bytes.data());
+        bool in_range = true;
+        for (size_t i = 0; i < d.count * 4 && in_range; ++i) in_range = v[i] >= -1.0f && v[i] <= 1.0f;
+        if (!in_range) continue;
+        AccessorData q = d;
+        q.component_type = kGltfShort;
+        q.normalized = true;
+        q.elem_size = 8;
+        q.bytes.resize(d.count * 8);
+        for (size_t i = 0; i < d.count * 4; ++i) {
+            int16_t x = int16_t(std::round(v[i] * 32767.0f));
+            memcpy(&q.bytes[i * 2], &x, 2);
+        }
+        Json acc = Json::object();
+        acc["bufferView"] = app.view(q.bytes.data(), 8, q.count, 0);
+        acc["componentType"] = kGltfShort;
+        acc["normalized"] = true;
+        acc["count"] = q.count;
+        acc["type"] = "VEC4";
+        json["accessors"].push_back(std::move(acc));
+        done[a] = int64_t(json["accessors"].size()) - 1;
+    }
+    for (Json& anim : json["animations"])
+        if (anim.contains("samplers"))
+            for (Json& sm : anim["samplers"]) {
+                auto it = done.find(accessorIndex(sm.value("output", Json())));
+                if (it != done.end()) sm["output"] = it->second;
+            }
+    return uint32_t(done.size());
 }
 
 void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vector<std::string>& warnings, CompressStats& stats) {
@@ -174,9 +405,10 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
     arrayMember(json, "accessors");
     Appender app(json, bin, buffer);
     bool any = false;
-    for (const MeshGroup& group : allGroups(json, groups)) {
+    for (const MeshGroup& group : mergeBySkin(json, allGroups(json, groups))) {
         std::vector<int64_t> nodes;
-        std::string blocker = positionBlocker(json, group, &nodes);
+        int64_t skin = -1;
+        std::string blocker = positionBlocker(json, group, &nodes, &skin);
         // One position grid for the whole group: levels and primitive borders stay crack free.
         std::vector<float> all_positions;
         std::map<int64_t, AccessorData> positions;
@@ -195,7 +427,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                 positions.emplace(a, std::move(d));
             }
         // A mesh no node shows has nowhere to put the dequantization transform.
-        bool quantize_positions = blocker.empty() && !all_positions.empty() && !nodes.empty();
+        bool quantize_positions = blocker.empty() && !all_positions.empty() && (!nodes.empty() || skin >= 0);
         if (!blocker.empty() && !all_positions.empty()) {
             const Json& first = json["meshes"][size_t(group[0])];
             std::string name = first.contains("name") && first["name"].is_string() ? first["name"].get<std::string>() : "";
@@ -208,7 +440,8 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
         std::map<int64_t, int64_t> done;  // old accessor -> new, for accessors shared by primitives
         bool group_quantized = false;
         for (int64_t m : group)
-            for (Json& prim : json["meshes"][size_t(m)]["primitives"])
+            for (Json& prim : json["meshes"][size_t(m)]["primitives"]) {
+                if (quantizeWeightSets(doc, prim, app, done)) group_quantized = true;
                 for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
                     const std::string& sem = it.key();
                     int64_t a = accessorIndex(it.value());
@@ -244,6 +477,8 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                     it.value() = n;
                     group_quantized = true;
                 }
+            }
+        if (quantize_positions && skin >= 0) foldIntoSkin(doc, skin, grid, app);
         if (quantize_positions)
             for (int64_t n : nodes) {
                 Json& node = json["nodes"][size_t(n)];
@@ -255,6 +490,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
             any = true;
         }
     }
+    stats.quantized_rotations = quantizeRotations(doc, app);
     if (!bin.empty()) {
         while (bin.size() % 4) bin.push_back(0);
         arrayMember(json, "buffers").push_back(Json{{"byteLength", bin.size()}});
@@ -287,17 +523,15 @@ struct DracoJob {
     std::string error;
 };
 
-// Float skin weights on the fixed grid k / (2^bits - 1) of [0, 1], rounded so that each vertex's
-// integers still sum to 2^bits - 1 (largest remainder over all WEIGHTS_n sets together): the
-// decoded weights then sum to one within float rounding, as the spec and the validator want,
-// where independent rounding leaves sums like 1.00012. A vertex whose weights did not sum to one
-// is rounded value by value. Weights outside [0, 1] (invalid) stay lossless.
+// Float skin weights on the fixed grid k / (2^bits - 1) of [0, 1], rounded by roundWeights over
+// all WEIGHTS_n sets together: the decoded weights then sum to one within float rounding, as the
+// spec and the validator want, where independent rounding leaves sums like 1.00012. Weights
+// outside [0, 1] (invalid) stay lossless.
 void snapWeights(std::vector<DracoAttribute>& attributes, int bits) {
     std::vector<DracoAttribute*> sets;
     for (DracoAttribute& a : attributes)
         if (startsWith(a.semantic, "WEIGHTS_") && a.component_type == kGltfFloat) sets.push_back(&a);
     if (sets.empty()) return;
-    size_t n = sets[0]->data.size() / (4 * sets[0]->component_count);
     for (DracoAttribute* a : sets)
         for (size_t i = 0; i < a->data.size() / 4; ++i) {
             float w;
@@ -308,33 +542,17 @@ void snapWeights(std::vector<DracoAttribute>& attributes, int bits) {
             }
         }
     const double steps = double((1u << bits) - 1);
-    std::vector<float*> w;
-    std::vector<double> scaled;
-    std::vector<size_t> order;
+    size_t n = sets[0]->data.size() / (4 * sets[0]->component_count);
+    std::vector<float> w;
+    std::vector<long> q;
     for (size_t v = 0; v < n; ++v) {
         w.clear();
         for (DracoAttribute* a : sets)
-            for (uint32_t c = 0; c < a->component_count; ++c) w.push_back(reinterpret_cast<float*>(a->data.data()) + v * a->component_count + c);
-        double sum = 0;
-        for (float* x : w) sum += *x;
-        scaled.assign(w.size(), 0);
-        long total = 0;
-        for (size_t k = 0; k < w.size(); ++k) {
-            scaled[k] = *w[k] * steps;
-            total += long(std::floor(scaled[k]));
-        }
-        bool unit = std::fabs(sum - 1.0) < 1e-3;
-        long want = unit ? long(steps) : 0;
-        order.resize(w.size());
-        for (size_t k = 0; k < w.size(); ++k) order[k] = k;
-        // Largest fractional parts get the units still missing (stable: ties keep set order).
-        std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-            return scaled[a] - std::floor(scaled[a]) > scaled[b] - std::floor(scaled[b]);
-        });
-        std::vector<long> q(w.size());
-        for (size_t k = 0; k < w.size(); ++k) q[k] = unit ? long(std::floor(scaled[k])) : long(std::round(scaled[k]));
-        for (size_t k = 0; unit && total < want && k < order.size(); ++k, ++total) ++q[order[k]];
-        for (size_t k = 0; k < w.size(); ++k) *w[k] = float(double(q[k]) / steps);
+            for (uint32_t c = 0; c < a->component_count; ++c) w.push_back(reinterpret_cast<float*>(a->data.data())[v * a->component_count + c]);
+        roundWeights(w, steps, q);
+        size_t k = 0;
+        for (DracoAttribute* a : sets)
+            for (uint32_t c = 0; c < a->component_count; ++c) reinterpret_cast<float*>(a->data.data())[v * a->component_count + c] = float(double(q[k++]) / steps);
     }
     for (DracoAttribute* a : sets) {
         a->quantization_bits = bits;

@@ -113,7 +113,8 @@ struct CompressStats {
     uint32_t draco_primitives = 0;         // encoded with KHR_draco_mesh_compression
     uint32_t uncompressed_primitives = 0;  // triangle primitives left as they were (warned)
     uint32_t meshopt_views = 0;            // bufferViews with EXT_meshopt_compression
-    uint32_t quantized_meshes = 0;         // meshes whose positions went to KHR_mesh_quantization
+    uint32_t quantized_meshes = 0;         // meshes with attributes quantized (KHR_mesh_quantization)
+    uint32_t quantized_rotations = 0;      // animation rotation outputs as normalized shorts
     double ms = 0;
 };
 

@@ -613,7 +613,14 @@ async function main() {
     for (let s = 0; s < Math.min(cs.length, ps.length); ++s) {
         const where = `skin ${s}`;
         if (JSON.stringify(cs[s].joints) !== JSON.stringify(ps[s].joints)) fail(where, 'joints differ from PLAIN');
-        compareOptional(where, 'inverseBindMatrices', cdoc, pdoc, cs[s].inverseBindMatrices, ps[s].inverseBindMatrices);
+        // --quantize folds the position dequantization of skinned meshes into the inverse bind
+        // matrices: with --lossy only their count is compared (the C++ tests check the fold).
+        if (lossy && cs[s].inverseBindMatrices !== undefined && ps[s].inverseBindMatrices !== undefined) {
+            const x = readAccessor(cdoc, cs[s].inverseBindMatrices), y = readAccessor(pdoc, ps[s].inverseBindMatrices);
+            if (x.acc.count !== y.acc.count || x.acc.type !== y.acc.type) fail(where, `inverseBindMatrices: COMPRESSED ${layout(x)} vs PLAIN ${layout(y)}`);
+        } else {
+            compareOptional(where, 'inverseBindMatrices', cdoc, pdoc, cs[s].inverseBindMatrices, ps[s].inverseBindMatrices);
+        }
     }
     // animations
     const ca = cj.animations || [], pa = pj.animations || [];
@@ -628,7 +635,7 @@ async function main() {
             const where = `animation ${a}${ca[a].name ? ` "${ca[a].name}"` : ''} sampler ${s}`;
             if ((csm[s].interpolation ?? 'LINEAR') !== (psm[s].interpolation ?? 'LINEAR')) fail(where, `interpolation ${csm[s].interpolation} vs PLAIN ${psm[s].interpolation}`);
             compareAccessors(where, 'input', cdoc, pdoc, csm[s].input, psm[s].input);
-            compareAccessors(where, 'output', cdoc, pdoc, csm[s].output, psm[s].output);
+            compareAccessors(where, 'output', cdoc, pdoc, csm[s].output, psm[s].output, true);  // --quantize: rotations as shorts
             ++samplers;
         }
     }

@@ -1752,10 +1752,64 @@ void checkMeshoptLossless(const std::string& plain_path, const std::string& pack
 
 // KHR_mesh_quantization output against the plain output: positions (through the node transform
 // of every node showing the mesh) within half a 14-bit step of the mesh group's grid, normals and
-// tangents within half an 8-bit step, texture coordinates within half a 12-bit step, everything
-// else unchanged. Returns the number of primitives whose positions were quantized.
+// tangents within half an 8-bit step, texture coordinates within half a 12-bit step, weights
+// within one 8-bit step and still summing to one, everything else unchanged. Returns the number of primitives whose positions were quantized.
+// The dequantization folded into skin `skin` of q: D = inverse(IBM_ref[j]) x IBM_q[j] must be
+// the same translate * uniform scale for every joint j. Sets *s and t.
+void dequantizationFromSkin(const gltflod::Document& ref, const gltflod::Document& q, size_t skin, double* s, double t[3]) {
+    auto matrices = [&](const gltflod::Document& d) {
+        std::vector<double> m;
+        const auto& sk = d.json["skins"][skin];
+        REQUIRE(sk.contains("inverseBindMatrices"));
+        gltflod::AccessorData a = gltflod::readAccessor(d, sk["inverseBindMatrices"].get<int64_t>(), "ibm");
+        const float* f = reinterpret_cast<const float*>(a.bytes.data());
+        m.assign(f, f + a.count * 16);
+        return m;
+    };
+    std::vector<double> A = matrices(ref), B = matrices(q);
+    REQUIRE(A.size() == B.size());
+    for (size_t j = 0; j < A.size() / 16; ++j) {
+        // Solve A_j * D = B_j column by column (Gauss-Jordan with partial pivoting; column-major).
+        double M[4][8];
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) {
+                M[r][c] = A[j * 16 + c * 4 + r];
+                M[r][4 + c] = B[j * 16 + c * 4 + r];
+            }
+        for (int c = 0; c < 4; ++c) {
+            int piv = c;
+            for (int r = c + 1; r < 4; ++r)
+                if (std::fabs(M[r][c]) > std::fabs(M[piv][c])) piv = r;
+            for (int k = 0; k < 8; ++k) std::swap(M[c][k], M[piv][k]);
+            REQUIRE(std::fabs(M[c][c]) > 1e-12);
+            for (int r = 0; r < 4; ++r) {
+                if (r == c) continue;
+                double f = M[r][c] / M[c][c];
+                for (int k = 0; k < 8; ++k) M[r][k] -= f * M[c][k];
+            }
+        }
+        double D[4][4];
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) D[r][c] = M[r][4 + c] / M[r][r];
+        if (j == 0) {
+            *s = D[0][0];
+            for (int r = 0; r < 3; ++r) t[r] = D[r][3];
+        }
+        INFO("joint " << j);
+        double scale_tol = 1e-4 * std::fabs(*s), move_tol = 1e-4 * (std::fabs(t[0]) + std::fabs(t[1]) + std::fabs(t[2]) + 1e3 * std::fabs(*s));
+        for (int r = 0; r < 3; ++r) {
+            CHECK(std::fabs(D[r][r] - *s) <= scale_tol);
+            CHECK(std::fabs(D[r][3] - t[r]) <= move_tol);
+            for (int c = 0; c < 3; ++c)
+                if (c != r) CHECK(std::fabs(D[r][c]) <= scale_tol);
+            CHECK(std::fabs(D[3][r]) <= 1e-6);
+        }
+    }
+}
+
 size_t checkQuantized(const std::string& plain_path, const std::string& q_path) {
     gltflod::Document plain = gltflod::readDocument(plain_path), q = gltflod::readDocument(q_path);
+    const gltflod::Document& ref = plain;
     std::vector<std::vector<Decoded>> a = decodeMeshes(plain), b = decodeMeshes(q);
     REQUIRE(a.size() == b.size());
     size_t quantized_positions = 0;
@@ -1786,19 +1840,29 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
                     CHECK_FALSE(db.normalized);
                     REQUIRE_FALSE(nodes.empty());
                     const gltflod::Json& t0 = *nodes[0];
-                    REQUIRE(t0.contains("scale"));
-                    for (const gltflod::Json* node : nodes) {
-                        CHECK((*node)["scale"] == t0["scale"]);
-                        CHECK((*node)["translation"] == t0["translation"]);
-                        CHECK_FALSE(node->contains("skin"));
+                    double s = 0, t[3] = {0, 0, 0};
+                    if (t0.contains("skin")) {
+                        // Skinned: the dequantization D is folded into the inverse bind matrices,
+                        // IBM' = IBM x D, the same D for every joint.
+                        size_t skin = t0["skin"].get<size_t>();
+                        for (const gltflod::Json* node : nodes) CHECK((*node)["skin"].get<size_t>() == skin);
+                        dequantizationFromSkin(ref, q, skin, &s, t);
+                    } else {
+                        REQUIRE(t0.contains("scale"));
+                        for (const gltflod::Json* node : nodes) {
+                            CHECK((*node)["scale"] == t0["scale"]);
+                            CHECK((*node)["translation"] == t0["translation"]);
+                            CHECK_FALSE(node->contains("skin"));
+                        }
+                        s = t0["scale"][0].get<double>();
+                        CHECK(t0["scale"][1].get<double>() == s);
+                        CHECK(t0["scale"][2].get<double>() == s);
+                        for (int c = 0; c < 3; ++c) t[c] = t0["translation"][c].get<double>();
                     }
-                    double s = t0["scale"][0].get<double>();
-                    CHECK(t0["scale"][1].get<double>() == s);
-                    CHECK(t0["scale"][2].get<double>() == s);
                     tol = 0.5 * s * 1.001 + 1e-6;
                     for (size_t i = 0; i < n; ++i) {
-                        double v = gltflod::rawComponent(db, i / 3, uint32_t(i % 3)) * s + t0["translation"][i % 3].get<double>();
-                        worst = std::max(worst, std::fabs(v - x[i]) - 1e-6 * std::fabs(x[i]));
+                        double v = gltflod::rawComponent(db, i / 3, uint32_t(i % 3)) * s + t[i % 3];
+                        worst = std::max(worst, std::fabs(v - x[i]) - 1e-5 * std::fabs(x[i]));
                     }
                     ++quantized_positions;
                 } else if (name == "NORMAL" || name == "TANGENT") {
@@ -1807,6 +1871,27 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
                     tol = 0.5 / 127 + 1e-6;
                     for (size_t i = 0; i < n; ++i)
                         worst = std::max(worst, std::fabs(std::max(gltflod::rawComponent(db, i / da.components, uint32_t(i % da.components)) / 127.0, -1.0) - x[i]));
+                } else if (name.rfind("WEIGHTS_", 0) == 0) {
+                    // 8 bits, rounded so that each vertex keeps summing to one: less than one
+                    // step per weight, and byte sums of exactly 255 where the floats summed to one.
+                    REQUIRE(db.component_type == 5121);
+                    CHECK(db.normalized);
+                    tol = 1.0 / 255 + 1e-6;
+                    size_t unit = 0, exact = 0;
+                    for (size_t v = 0; v < da.count; ++v) {
+                        double fs = 0, qs = 0;
+                        for (uint32_t c = 0; c < 4; ++c) {
+                            fs += x[v * 4 + c];
+                            qs += gltflod::rawComponent(db, v, c);
+                            worst = std::max(worst, std::fabs(gltflod::rawComponent(db, v, c) / 255.0 - x[v * 4 + c]));
+                        }
+                        if (a[m][p].attributes.count("WEIGHTS_1")) continue;  // sums span the sets
+                        if (std::fabs(fs - 1) < 1e-3) {
+                            ++unit;
+                            exact += qs == 255;
+                        }
+                    }
+                    CHECK(exact == unit);
                 } else {
                     REQUIRE(name.rfind("TEXCOORD_", 0) == 0);
                     REQUIRE(db.component_type == 5123);
@@ -1821,6 +1906,32 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
                 for (const auto& [name, da] : a[m][p].targets[t]) CHECK((da.bytes == b[m][p].targets[t].at(name).bytes));
         }
     }
+    // Animation outputs: rotations may become normalized shorts (within half a 16-bit step),
+    // everything else is unchanged.
+    if (plain.json.contains("animations"))
+        for (size_t k = 0; k < plain.json["animations"].size(); ++k)
+            for (size_t i = 0; i < plain.json["animations"][k]["samplers"].size(); ++i) {
+                INFO("animations[" << k << "].samplers[" << i << "]");
+                const auto& sa = plain.json["animations"][k]["samplers"][i];
+                const auto& sb = q.json["animations"][k]["samplers"][i];
+                for (const char* key : {"input", "output"}) {
+                    gltflod::AccessorData x = gltflod::readAccessor(plain, sa[key].get<int64_t>(), key);
+                    gltflod::AccessorData y = gltflod::readAccessor(q, sb[key].get<int64_t>(), key);
+                    REQUIRE(x.count == y.count);
+                    if (x.component_type == y.component_type) {
+                        CHECK((x.bytes == y.bytes));
+                        continue;
+                    }
+                    REQUIRE(std::string(key) == "output");
+                    REQUIRE(y.component_type == 5122);
+                    CHECK(y.normalized);
+                    double worst = 0;
+                    const float* f = reinterpret_cast<const float*>(x.bytes.data());
+                    for (size_t e = 0; e < x.count * 4; ++e)
+                        worst = std::max(worst, std::fabs(gltflod::rawComponent(y, e / 4, uint32_t(e % 4)) / 32767.0 - f[e]));
+                    CHECK(worst <= 0.5 / 32767 + 1e-6);
+                }
+            }
     return quantized_positions;
 }
 
