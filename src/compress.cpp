@@ -240,7 +240,13 @@ std::string positionBlocker(const Json& json, const MeshGroup& group, std::vecto
     for (int64_t m : group) in_group[size_t(m)] = 1;
     for (int64_t m : group)
         for (const Json& prim : json["meshes"][size_t(m)]["primitives"])
-            if (prim.contains("targets")) return "it has morph targets";
+            if (prim.contains("targets"))
+                for (const Json& t : prim["targets"])
+                    if (t.contains("POSITION")) {
+                        const Json& acc = json["accessors"][size_t(accessorIndex(t["POSITION"]))];
+                        if (acc.contains("sparse")) return "its morph targets are sparse";
+                        if (acc.value("componentType", 0) != kGltfFloat) return "its morph targets are quantized already";
+                    }
     if (!json.contains("nodes")) return "";
     const Json& all = json["nodes"];
     // An animated translation or scale would overwrite the dequantization transform.
@@ -428,20 +434,54 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
             }
         // A mesh no node shows has nowhere to put the dequantization transform.
         bool quantize_positions = blocker.empty() && !all_positions.empty() && (!nodes.empty() || skin >= 0);
-        if (!blocker.empty() && !all_positions.empty()) {
+        PositionGrid grid;
+        if (quantize_positions) grid = positionGrid(all_positions.data(), all_positions.size() / 3, 12, kPositionBits);
+        all_positions = {};
+        // Morph target POSITION deltas live in the same (quantized) space: d / step, as shorts.
+        std::map<int64_t, AccessorData> deltas;
+        if (quantize_positions)
+            for (int64_t m : group)
+                for (const Json& prim : json["meshes"][size_t(m)]["primitives"])
+                    if (prim.contains("targets"))
+                        for (const Json& t : prim["targets"])
+                            if (t.contains("POSITION") && !deltas.count(accessorIndex(t["POSITION"]))) {
+                                int64_t a = accessorIndex(t["POSITION"]);
+                                AccessorData d = readAccessor(doc, a, "morph target POSITION");
+                                const float* v = reinterpret_cast<const float*>(d.bytes.data());
+                                AccessorData q = d;
+                                q.component_type = kGltfShort;
+                                q.elem_size = 6;
+                                q.bytes.assign(d.count * 6, 0);
+                                for (size_t i = 0; i < d.count * 3; ++i) {
+                                    double x = std::round(double(v[i]) / grid.node_scale);
+                                    if (!(std::fabs(x) <= 32767.0)) {
+                                        blocker = "its morph target deltas exceed the 16-bit range of the position grid";
+                                        break;
+                                    }
+                                    int16_t k = int16_t(x);
+                                    memcpy(&q.bytes[i * 2], &k, 2);
+                                }
+                                deltas.emplace(a, std::move(q));
+                            }
+        if (!blocker.empty()) quantize_positions = false;
+        if (!blocker.empty() && !positions.empty()) {
             const Json& first = json["meshes"][size_t(group[0])];
             std::string name = first.contains("name") && first["name"].is_string() ? first["name"].get<std::string>() : "";
             warnings.push_back(doc.path + ": meshes[" + std::to_string(group[0]) + "] \"" + name + "\": positions not quantized because " + blocker);
         }
-        PositionGrid grid;
-        if (quantize_positions) grid = positionGrid(all_positions.data(), all_positions.size() / 3, 12, kPositionBits);
-        all_positions = {};
 
         std::map<int64_t, int64_t> done;  // old accessor -> new, for accessors shared by primitives
         bool group_quantized = false;
         for (int64_t m : group)
             for (Json& prim : json["meshes"][size_t(m)]["primitives"]) {
                 if (quantizeWeightSets(doc, prim, app, done)) group_quantized = true;
+                if (quantize_positions && prim.contains("targets"))
+                    for (Json& t : prim["targets"]) {
+                        if (!t.contains("POSITION")) continue;
+                        int64_t a = accessorIndex(t["POSITION"]);
+                        if (!done.count(a)) done[a] = app.attribute(deltas.at(a), true);
+                        t["POSITION"] = done.at(a);
+                    }
                 for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
                     const std::string& sem = it.key();
                     int64_t a = accessorIndex(it.value());

@@ -1822,6 +1822,7 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
         for (size_t p = 0; p < a[m].size(); ++p) {
             INFO(q_path << " meshes[" << m << "].primitives[" << p << "]");
             CHECK(rotated(a[m][p].indices) == rotated(b[m][p].indices));
+            double position_step = 0;
             for (const auto& [name, da] : a[m][p].attributes) {
                 INFO(name);
                 REQUIRE(b[m][p].attributes.count(name));
@@ -1864,6 +1865,7 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
                         double v = gltflod::rawComponent(db, i / 3, uint32_t(i % 3)) * s + t[i % 3];
                         worst = std::max(worst, std::fabs(v - x[i]) - 1e-5 * std::fabs(x[i]));
                     }
+                    position_step = s;
                     ++quantized_positions;
                 } else if (name == "NORMAL" || name == "TANGENT") {
                     REQUIRE(db.component_type == 5120);
@@ -1902,8 +1904,24 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
                 }
                 CHECK_MESSAGE(worst <= tol, "worst error " << worst << " > tolerance " << tol);
             }
+            // Morph POSITION deltas of a quantized mesh: shorts in the same space, d / step.
             for (size_t t = 0; t < a[m][p].targets.size(); ++t)
-                for (const auto& [name, da] : a[m][p].targets[t]) CHECK((da.bytes == b[m][p].targets[t].at(name).bytes));
+                for (const auto& [name, da] : a[m][p].targets[t]) {
+                    INFO("target " << t << " " << name);
+                    const gltflod::AccessorData& db = b[m][p].targets[t].at(name);
+                    if (da.component_type == db.component_type) {
+                        CHECK((da.bytes == db.bytes));
+                        continue;
+                    }
+                    REQUIRE(name == "POSITION");
+                    REQUIRE(db.component_type == 5122);
+                    REQUIRE(position_step > 0);
+                    const float* x = reinterpret_cast<const float*>(da.bytes.data());
+                    double worst = 0;
+                    for (size_t i = 0; i < da.count * 3; ++i)
+                        worst = std::max(worst, std::fabs(gltflod::rawComponent(db, i / 3, uint32_t(i % 3)) * position_step - x[i]));
+                    CHECK(worst <= 0.5 * position_step * 1.001 + 1e-6);
+                }
         }
     }
     // Animation outputs: rotations may become normalized shorts (within half a 16-bit step),
