@@ -15,6 +15,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <set>
 #include <thread>
 
 namespace gltflod {
@@ -402,7 +403,8 @@ uint32_t quantizeRotations(Document& doc, Appender& app) {
     return uint32_t(done.size());
 }
 
-void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vector<std::string>& warnings, CompressStats& stats) {
+void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vector<std::string>& warnings, CompressStats& stats,
+                  std::set<int64_t>* unit_vectors) {
     Json& json = doc.json;
     if (!json.contains("meshes")) return;
     std::vector<uint8_t> bin;
@@ -513,6 +515,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                         }
                     }
                     int64_t n = app.attribute(q, bounds);
+                    if (unit) unit_vectors->insert(n);
                     done[a] = n;
                     it.value() = n;
                     group_quantized = true;
@@ -888,6 +891,8 @@ struct ViewInfo {
     uint32_t elem = 0;  // element size in bytes (the stride for vertex views)
     uint64_t count = 0;
     int component_type = 0;
+    bool unit_vectors = false;  // an 8-bit NORMAL or TANGENT from --quantize: the OCTAHEDRAL filter fits
+    int64_t accessor = -1;      // the accessor on it (new numbering)
 };
 
 // Visits every accessor reference this tool knows: fn(json value holding the index, use).
@@ -952,7 +957,7 @@ const uint8_t* viewBytes(const Document& doc, int64_t v, uint64_t* length) {
 // Drops every accessor and bufferView nothing refers to and rewrites the data into one buffer:
 // one tightly packed view per accessor (vertex views with a 4-aligned byteStride), sparse
 // accessors without a base view kept sparse, image and Draco views copied as they are.
-std::vector<ViewInfo> repack(Document& doc) {
+std::vector<ViewInfo> repack(Document& doc, const std::set<int64_t>& unit_vectors) {
     Json& json = doc.json;
     size_t accessor_count = json.contains("accessors") ? json["accessors"].size() : 0;
     std::vector<uint8_t> use(accessor_count, 0);
@@ -960,6 +965,10 @@ std::vector<ViewInfo> repack(Document& doc) {
         int64_t a = accessorIndex(ref);
         if (a >= 0 && size_t(a) < accessor_count) use[size_t(a)] |= u;
     });
+    // The 8-bit normals and tangents --quantize wrote, if used as nothing else.
+    std::vector<int8_t> unit(accessor_count, 0);
+    for (int64_t a : unit_vectors)
+        if (a >= 0 && size_t(a) < accessor_count) unit[size_t(a)] = 1;
     std::vector<int64_t> new_index(accessor_count, -1);
     Json old_accessors = json.contains("accessors") ? json["accessors"] : Json::array();
     Json accessors = Json::array();
@@ -1003,6 +1012,8 @@ std::vector<ViewInfo> repack(Document& doc) {
             vi.elem = target == 34962 ? (d.elem_size + 3) & ~3u : d.elem_size;
             vi.count = d.count;
             vi.component_type = d.component_type;
+            vi.unit_vectors = unit[a] == 1 && (use[a] == kVertex);
+            vi.accessor = int64_t(accessors.size());
             info.push_back(vi);
         }
         new_index[a] = int64_t(accessors.size());
@@ -1126,7 +1137,7 @@ uint32_t reorderForMeshopt(Document& doc) {
 // Compresses the views of a repacked document. The compressed streams and the raw views go into
 // buffer 0; the views' own buffer becomes the fallback buffer 1, which has no data (see
 // meshopt_io.h for the layout the extension prescribes).
-void meshoptPass(Document& doc, const std::vector<ViewInfo>& info, CompressStats& stats) {
+void meshoptPass(Document& doc, const std::vector<ViewInfo>& info, bool filters, CompressStats& stats) {
     Json& json = doc.json;
     if (!json.contains("bufferViews")) return;
     Json& views = json["bufferViews"];
@@ -1143,7 +1154,32 @@ void meshoptPass(Document& doc, const std::vector<ViewInfo>& info, CompressStats
         const ViewInfo& vi = info[v];
         MeshoptEncoded enc;
         bool compressed = false;
-        if ((vi.use & kVertex) || ((vi.use & kData) && vi.elem % 4 == 0)) {
+        if (filters && vi.unit_vectors && vi.elem == 4 && vi.count > 0) {
+            // --quantize: 8-bit normals/tangents through the OCTAHEDRAL filter (8 bits): two octahedral
+            // coordinates instead of three components compress better. The accessor then holds
+            // the filter's decoded form, which the parent view describes (the fallback has no data).
+            std::vector<float> f(size_t(vi.count) * 4);
+            for (size_t i = 0; i < f.size(); ++i) f[i] = std::max(-1.0f, float(int8_t(data[i])) / 127.0f);
+            int components = json["accessors"][size_t(vi.accessor)]["type"] == "VEC4" ? 4 : 3;
+            if (components == 3)
+                for (size_t i = 0; i < size_t(vi.count); ++i) f[i * 4 + 3] = 0.0f;
+            MeshoptFiltered filtered = filterMeshoptAttributes(f.data(), size_t(vi.count), 4, MeshoptFilter::Octahedral, 8);
+            Json& acc = json["accessors"][size_t(vi.accessor)];
+            if (acc.contains("min") || acc.contains("max")) {  // bounds of what a reader decodes
+                AccessorData d;
+                d.component_type = kGltfByte;
+                d.components = uint32_t(components);
+                d.elem_size = uint32_t(components);
+                d.count = size_t(vi.count);
+                d.normalized = true;
+                d.type = components == 4 ? "VEC4" : "VEC3";
+                d.bytes.resize(d.count * d.elem_size);
+                for (size_t i = 0; i < d.count; ++i) memcpy(&d.bytes[i * d.elem_size], &filtered.decoded[i * 4], d.elem_size);
+                setBounds(acc, d);
+            }
+            enc = encodeMeshoptAttributes(filtered.encoded.data(), size_t(vi.count), 4, MeshoptFilter::Octahedral);
+            compressed = true;
+        } else if ((vi.use & kVertex) || ((vi.use & kData) && vi.elem % 4 == 0)) {
             if (vi.elem % 4 == 0 && vi.elem <= 256 && vi.count > 0) {
                 enc = encodeMeshoptAttributes(data, size_t(vi.count), vi.elem);
                 compressed = true;
@@ -1200,7 +1236,8 @@ CompressStats compressDocument(Document& doc, const std::vector<MeshGroup>& grou
                                std::vector<std::string>& warnings) {
     auto start = std::chrono::steady_clock::now();
     CompressStats stats;
-    if (options.quantize) quantizePass(doc, groups, warnings, stats);
+    std::set<int64_t> unit_vectors;  // accessors --quantize made of NORMAL / TANGENT
+    if (options.quantize) quantizePass(doc, groups, warnings, stats, &unit_vectors);
     if (options.draco) dracoPass(doc, groups, options, warnings, stats);
     std::string unknown = unknownExtension(doc.json);
     if (!unknown.empty()) {
@@ -1210,8 +1247,8 @@ CompressStats compressDocument(Document& doc, const std::vector<MeshGroup>& grou
                            (options.meshopt ? " and EXT_meshopt_compression is not applied" : ""));
     } else {
         if (options.meshopt) reorderForMeshopt(doc);
-        std::vector<ViewInfo> info = repack(doc);
-        if (options.meshopt && !doc.buffers.empty()) meshoptPass(doc, info, stats);
+        std::vector<ViewInfo> info = repack(doc, unit_vectors);
+        if (options.meshopt && !doc.buffers.empty()) meshoptPass(doc, info, options.quantize, stats);
     }
     stats.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return stats;

@@ -1809,6 +1809,7 @@ void dequantizationFromSkin(const gltflod::Document& ref, const gltflod::Documen
 
 size_t checkQuantized(const std::string& plain_path, const std::string& q_path) {
     gltflod::Document plain = gltflod::readDocument(plain_path), q = gltflod::readDocument(q_path);
+    Gltf raw(q_path);  // the JSON as written (readDocument removes the meshopt extension it decodes)
     const gltflod::Document& ref = plain;
     std::vector<std::vector<Decoded>> a = decodeMeshes(plain), b = decodeMeshes(q);
     REQUIRE(a.size() == b.size());
@@ -1870,9 +1871,19 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
                 } else if (name == "NORMAL" || name == "TANGENT") {
                     REQUIRE(db.component_type == 5120);
                     CHECK(db.normalized);
-                    tol = 0.5 / 127 + 1e-6;
-                    for (size_t i = 0; i < n; ++i)
+                    // With --meshopt the OCTAHEDRAL filter re-encodes the 8-bit vectors as two
+                    // 8-bit octahedral coordinates (a second rounding): measured worst per component
+                    // 0.0118 on the sphere, 0.0195 over the corpus (about 1.1 degrees).
+                    const Json& acc = raw.doc["accessors"][raw.doc["meshes"][m]["primitives"][p]["attributes"][name].get<size_t>()];
+                    const Json& view = raw.doc["bufferViews"][acc["bufferView"].get<size_t>()];
+                    bool octahedral = view.contains("extensions") && view["extensions"].contains("EXT_meshopt_compression") &&
+                                      view["extensions"]["EXT_meshopt_compression"].value("filter", std::string()) == "OCTAHEDRAL";
+                    tol = octahedral ? 3.0 / 127 : 0.5 / 127 + 1e-6;
+                    for (size_t i = 0; i < n; ++i) {
+                        const float* e = x + i / da.components * da.components;
+                        if (e[0] == 0 && e[1] == 0 && e[2] == 0) continue;  // a zero normal has no direction to keep
                         worst = std::max(worst, std::fabs(std::max(gltflod::rawComponent(db, i / da.components, uint32_t(i % da.components)) / 127.0, -1.0) - x[i]));
+                    }
                 } else if (name.rfind("WEIGHTS_", 0) == 0) {
                     // 8 bits, rounded so that each vertex keeps summing to one: less than one
                     // step per weight, and byte sums of exactly 255 where the floats summed to one.
