@@ -1070,7 +1070,7 @@ std::vector<ViewInfo> repack(Document& doc, const std::set<int64_t>& unit_vector
 // indexed triangle primitive whose vertex accessors no other primitive uses gets that order:
 // vertices permuted (all attributes and morph targets alike, bytes unchanged), unused ones
 // dropped. Returns the number of primitives reordered.
-uint32_t reorderForMeshopt(Document& doc) {
+uint32_t reorderForMeshopt(Document& doc, std::set<int64_t>& unit_vectors) {
     Json& json = doc.json;
     if (!json.contains("meshes") || !json.contains("accessors")) return 0;
     std::vector<uint32_t> refs(json["accessors"].size(), 0);
@@ -1122,6 +1122,7 @@ uint32_t reorderForMeshopt(Document& doc) {
                 for (size_t i = 0; i < used; ++i) memcpy(&g.bytes[i * d.elem_size], &d.bytes[size_t(order[i]) * d.elem_size], d.elem_size);
                 const Json& src = json["accessors"][size_t(a)];
                 *ref = app.attribute(g, src.contains("min") || src.contains("max"));
+                if (unit_vectors.count(a)) unit_vectors.insert(ref->get<int64_t>());  // still an --quantize normal
             }
             prim["indices"] = app.indices(cache, uint32_t(used));
             ++reordered;
@@ -1246,7 +1247,7 @@ CompressStats compressDocument(Document& doc, const std::vector<MeshGroup>& grou
                            " may refer to accessors or bufferViews: unused data is kept" +
                            (options.meshopt ? " and EXT_meshopt_compression is not applied" : ""));
     } else {
-        if (options.meshopt) reorderForMeshopt(doc);
+        if (options.meshopt) reorderForMeshopt(doc, unit_vectors);
         std::vector<ViewInfo> info = repack(doc, unit_vectors);
         if (options.meshopt && !doc.buffers.empty()) meshoptPass(doc, info, options.quantize, stats);
     }

@@ -1879,6 +1879,8 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
                     bool octahedral = view.contains("extensions") && view["extensions"].contains("EXT_meshopt_compression") &&
                                       view["extensions"]["EXT_meshopt_compression"].value("filter", std::string()) == "OCTAHEDRAL";
                     tol = octahedral ? 3.0 / 127 : 0.5 / 127 + 1e-6;
+                    // Every normal/tangent --quantize made goes through the filter under --meshopt.
+                    if (contains(raw.doc.value("extensionsUsed", Json()), "EXT_meshopt_compression")) CHECK(octahedral);
                     for (size_t i = 0; i < n; ++i) {
                         const float* e = x + i / da.components * da.components;
                         if (e[0] == 0 && e[1] == 0 && e[2] == 0) continue;  // a zero normal has no direction to keep
