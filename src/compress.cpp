@@ -534,11 +534,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
         }
     }
     stats.quantized_rotations = quantizeRotations(doc, app);
-    if (!bin.empty()) {
-        while (bin.size() % 4) bin.push_back(0);
-        arrayMember(json, "buffers").push_back(Json{{"byteLength", bin.size()}});
-        doc.buffers.push_back(std::move(bin));
-    }
+    appendBuffer(doc, std::move(bin));
     if (any) {
         // Integer attributes are not core glTF: a reader must know the extension.
         addExtensionName(json, "extensionsUsed", "KHR_mesh_quantization");
@@ -788,12 +784,7 @@ void applyDracoJob(Document& doc, DracoJob& job, Appender& app, bool fallback) {
     if (!job.order.empty() && prim.contains("targets")) {
         for (Json& target : prim["targets"])
             for (auto it = target.begin(); it != target.end(); ++it) {
-                AccessorData t = readAccessor(doc, accessorIndex(it.value()), job.where + ".targets." + it.key());
-                AccessorData g = t;
-                g.count = job.order.size();
-                g.bytes.resize(g.count * t.elem_size);
-                for (size_t i = 0; i < job.order.size(); ++i)
-                    memcpy(&g.bytes[i * t.elem_size], &t.bytes[size_t(job.order[i]) * t.elem_size], t.elem_size);
+                AccessorData g = gatherElements(readAccessor(doc, accessorIndex(it.value()), job.where + ".targets." + it.key()), job.order);
                 const Json& src = json["accessors"][size_t(accessorIndex(it.value()))];
                 it.value() = app.attribute(g, it.key() == "POSITION" || src.contains("min") || src.contains("max"));
             }
@@ -868,11 +859,7 @@ void dracoPass(Document& doc, const std::vector<MeshGroup>& groups, const LodOpt
         job.result = DracoEncoded();
         ++stats.draco_primitives;
     }
-    if (!bin.empty()) {
-        while (bin.size() % 4) bin.push_back(0);
-        arrayMember(json, "buffers").push_back(Json{{"byteLength", bin.size()}});
-        doc.buffers.push_back(std::move(bin));
-    }
+    appendBuffer(doc, std::move(bin));
     if (stats.draco_primitives) {
         addExtensionName(json, "extensionsUsed", "KHR_draco_mesh_compression");
         if (!options.draco_fallback) addExtensionName(json, "extensionsRequired", "KHR_draco_mesh_compression");
@@ -1115,11 +1102,7 @@ uint32_t reorderForMeshopt(Document& doc, std::set<int64_t>& unit_vectors) {
             for (uint32_t& v : cache) v = remap[v];
             for (Json* ref : streams) {
                 int64_t a = accessorIndex(*ref);
-                AccessorData d = readAccessor(doc, a, where);
-                AccessorData g = d;
-                g.count = used;
-                g.bytes.resize(used * d.elem_size);
-                for (size_t i = 0; i < used; ++i) memcpy(&g.bytes[i * d.elem_size], &d.bytes[size_t(order[i]) * d.elem_size], d.elem_size);
+                AccessorData g = gatherElements(readAccessor(doc, a, where), order);
                 const Json& src = json["accessors"][size_t(a)];
                 *ref = app.attribute(g, src.contains("min") || src.contains("max"));
                 if (unit_vectors.count(a)) unit_vectors.insert(ref->get<int64_t>());  // still an --quantize normal
@@ -1127,11 +1110,7 @@ uint32_t reorderForMeshopt(Document& doc, std::set<int64_t>& unit_vectors) {
             prim["indices"] = app.indices(cache, uint32_t(used));
             ++reordered;
         }
-    if (!bin.empty()) {
-        while (bin.size() % 4) bin.push_back(0);
-        arrayMember(json, "buffers").push_back(Json{{"byteLength", bin.size()}});
-        doc.buffers.push_back(std::move(bin));
-    }
+    appendBuffer(doc, std::move(bin));
     return reordered;
 }
 

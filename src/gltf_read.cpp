@@ -87,6 +87,28 @@ bool loadUri(const Document& doc, const std::string& uri, std::vector<uint8_t>* 
 
 }  // namespace
 
+AccessorData gatherElements(const AccessorData& a, const std::vector<uint32_t>& order) {
+    AccessorData out;
+    out.component_type = a.component_type;
+    out.components = a.components;
+    out.elem_size = a.elem_size;
+    out.normalized = a.normalized;
+    out.type = a.type;
+    out.count = order.size();
+    out.bytes.resize(order.size() * a.elem_size);
+    for (size_t i = 0; i < order.size(); ++i)
+        memcpy(&out.bytes[i * a.elem_size], &a.bytes[size_t(order[i]) * a.elem_size], a.elem_size);
+    return out;
+}
+
+void appendBuffer(Document& doc, std::vector<uint8_t> bin) {
+    if (bin.empty()) return;
+    while (bin.size() % 4) bin.push_back(0);
+    if (!doc.json.contains("buffers") || !doc.json["buffers"].is_array()) doc.json["buffers"] = Json::array();
+    doc.json["buffers"].push_back(Json{{"byteLength", bin.size()}});
+    doc.buffers.push_back(std::move(bin));
+}
+
 // Extensions whose data this tool leaves untouched and whose presence does not change how it
 // reads meshes; any other required extension is refused rather than silently broken.
 bool passThroughExtension(const std::string& e) {
@@ -139,14 +161,6 @@ void dropExtensionNames(Json& json, std::initializer_list<const char*> names) {
     }
 }
 
-// Appends the bytes a decoder produced as a new buffer, padded to 4 bytes.
-void appendDecodedBuffer(Document* doc, std::vector<uint8_t> bin) {
-    if (bin.empty()) return;
-    while (bin.size() % 4) bin.push_back(0);
-    doc->json["buffers"].push_back(Json{{"byteLength", bin.size()}});
-    doc->buffers.push_back(std::move(bin));
-}
-
 // Decodes every bufferView with EXT_meshopt_compression / KHR_meshopt_compression: the decoded
 // bytes go into a new buffer (appended to doc->buffers and the JSON) and the bufferView is pointed
 // at them (buffer, byteOffset, byteLength; byteStride kept). The extension is removed from the
@@ -179,7 +193,7 @@ void decodeMeshoptViews(Document* doc) {
         }
     }
     dropExtensionNames(json, {"EXT_meshopt_compression", "KHR_meshopt_compression"});
-    appendDecodedBuffer(doc, std::move(bin));
+    appendBuffer(*doc, std::move(bin));
 }
 
 // Decodes every primitive with KHR_draco_mesh_compression into ordinary accessors: the decoded
@@ -348,7 +362,7 @@ void decodeDracoPrimitives(Document* doc) {
     }
     if (!any && !json.contains("extensionsRequired")) return;
     dropExtensionNames(json, {"KHR_draco_mesh_compression"});
-    appendDecodedBuffer(doc, std::move(bin));
+    appendBuffer(*doc, std::move(bin));
 }
 
 }  // namespace

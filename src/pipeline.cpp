@@ -132,17 +132,7 @@ std::vector<uint32_t> sharedVertexIndices(const Document& doc, const Json& prim,
 }
 
 // The elements order[0..n) of a stream, bytes copied.
-Stream gather(const Stream& s, const std::vector<uint32_t>& order) {
-    Stream out;
-    out.name = s.name;
-    out.source = s.source;
-    out.data = s.data;
-    out.data.count = order.size();
-    out.data.bytes.resize(order.size() * s.data.elem_size);
-    for (size_t i = 0; i < order.size(); ++i)
-        memcpy(&out.data.bytes[i * s.data.elem_size], &s.data.bytes[size_t(order[i]) * s.data.elem_size], s.data.elem_size);
-    return out;
-}
+Stream gather(const Stream& s, const std::vector<uint32_t>& order) { return {s.name, s.source, gatherElements(s.data, order)}; }
 
 const Json& meshJson(const Document& doc, size_t m) { return doc.json.at("meshes").at(m); }
 
@@ -610,12 +600,7 @@ LodReport process(const LodOptions& options) {
         if (json[key].empty()) json.erase(key);
 
     dropRedundantStrides(json);
-    if (!bin.empty()) {
-        while (bin.size() % 4) bin.push_back(0);
-        if (!json.contains("buffers")) json["buffers"] = Json::array();
-        json["buffers"].push_back(Json{{"byteLength", bin.size()}});
-        doc.buffers.push_back(std::move(bin));
-    }
+    appendBuffer(doc, std::move(bin));
     report.warnings.insert(report.warnings.begin(), doc.warnings.begin(), doc.warnings.end());
     if (options.draco || options.meshopt || options.quantize) {
         // A mesh and its levels share one quantization grid: no jumps when the level switches.

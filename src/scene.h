@@ -48,6 +48,9 @@ uint32_t componentCount(const std::string& type);
 // Decodes accessors[index]; `where` names the referring object for messages.
 AccessorData readAccessor(const Document& doc, int64_t index, const std::string& where);
 
+// The elements order[0..n) of a, bytes copied (compaction and reordering of vertex streams).
+AccessorData gatherElements(const AccessorData& a, const std::vector<uint32_t>& order);
+
 // Component j of element i as a number: the stored value, not normalized.
 double rawComponent(const AccessorData& a, size_t i, uint32_t j);
 // Sets accessor.min / accessor.max to the stored values of a (integers as integers, as the spec
@@ -80,6 +83,10 @@ int64_t intMember(const Json& j, const char* key, int64_t fallback, const std::s
 
 // Percent-decodes a relative URI into a file path.
 std::string uriToPath(const std::string& uri);
+
+// Appends `bin` (padded to 4 bytes) as a new buffer of the document: doc.buffers and the JSON.
+// Nothing when bin is empty.
+void appendBuffer(Document& doc, std::vector<uint8_t> bin);
 
 // True for the extensions gltf-lod passes through untouched: known, and known to refer to no
 // accessor, bufferView or buffer by index (EXT_mesh_gpu_instancing's accessors are followed).
