@@ -414,25 +414,31 @@ std::string imageDigest(const Gltf& g, size_t image) {
 // The Khronos validator through tests/validate.mjs
 // ---------------------------------------------------------------------------------------------
 
-// $GLTF_VALIDATOR_DIR (a folder holding node_modules/gltf-validator) overrides the build dir.
-std::string validatorCommand() {
+// The Node.js test tools (tests/*.mjs) find their npm modules in $GLTF_VALIDATOR_DIR (a folder
+// holding node_modules/) or else the build dir.
+std::string nodeToolCommand(const char* script) {
     const char* dir = getenv("GLTF_VALIDATOR_DIR");
-    return "node " + quote(GLTFLOD_VALIDATOR) + " --modules " + quote(dir && *dir ? dir : GLTFLOD_VALIDATOR_MODULES);
+    return "node " + quote(script) + " --modules " + quote(dir && *dir ? dir : GLTFLOD_VALIDATOR_MODULES);
+}
+
+std::string validatorCommand() { return nodeToolCommand(GLTFLOD_VALIDATOR); }
+
+// Whether a tool's --probe succeeds, asked once per tool (*cache: -1 unknown, 0 no, 1 yes). CI sets
+// GLTFLOD_REQUIRE_VALIDATOR: there a missing tool is a failure, not a skip.
+bool toolAvailable(int* cache, const std::string& command, const char* what, const char* skipped) {
+    if (*cache < 0) {
+        Run r = runShell(command + " --probe");
+        *cache = r.code == 0;
+        const std::string tool = what, checks = skipped;  // doctest prints a const char* as a pointer
+        if (!*cache && getenv("GLTFLOD_REQUIRE_VALIDATOR")) FAIL_CHECK(tool << " is required but unavailable: " << r.out);
+        if (!*cache) MESSAGE("skipping " << checks << ": " << tool << " is missing (" << r.out << ")");
+    }
+    return *cache == 1;
 }
 
 bool validatorAvailable() {
     static int available = -1;
-    if (available < 0) {
-        Run r = runShell(validatorCommand() + " --probe");
-        available = r.code == 0;
-        // CI sets GLTFLOD_REQUIRE_VALIDATOR: there a missing validator is a failure, not a skip.
-        if (!available && getenv("GLTFLOD_REQUIRE_VALIDATOR"))
-            FAIL_CHECK("the Khronos validator is required but unavailable: " << r.out);
-        if (!available)
-            MESSAGE("skipping the Khronos validator checks: node or the gltf-validator module is missing (" << r.out
-                                                                                                          << ")");
-    }
-    return available == 1;
+    return toolAvailable(&available, validatorCommand(), "the Khronos validator (node, npm gltf-validator)", "the validator checks");
 }
 
 struct Validation {
@@ -1588,38 +1594,19 @@ TEST_CASE("pipeline: a corrupted or truncated meshopt payload exits 2 and names 
 
 namespace {
 
-// tests/draco_check.mjs decodes with Google's npm draco3d, sharing no code with src/draco_io.cpp.
-std::string dracoCheckCommand() {
-    const char* dir = getenv("GLTF_VALIDATOR_DIR");
-    return "node " + quote(GLTFLOD_DRACO_CHECK) + " --modules " + quote(dir && *dir ? dir : GLTFLOD_VALIDATOR_MODULES);
-}
+// tests/draco_check.mjs decodes with Google's npm draco3d, sharing no code with src/draco_io.cpp;
+// tests/meshopt_check.mjs with meshoptimizer's own JavaScript decoder (npm meshoptimizer).
+std::string dracoCheckCommand() { return nodeToolCommand(GLTFLOD_DRACO_CHECK); }
+std::string meshoptCheckCommand() { return nodeToolCommand(GLTFLOD_MESHOPT_CHECK); }
 
-// tests/meshopt_check.mjs decodes with meshoptimizer's own JavaScript decoder (npm meshoptimizer).
-std::string meshoptCheckCommand() {
-    const char* dir = getenv("GLTF_VALIDATOR_DIR");
-    return "node " + quote(GLTFLOD_MESHOPT_CHECK) + " --modules " + quote(dir && *dir ? dir : GLTFLOD_VALIDATOR_MODULES);
+bool dracoCheckAvailable() {
+    static int available = -1;
+    return toolAvailable(&available, dracoCheckCommand(), "npm draco3d", "the independent Draco decode checks");
 }
 
 bool meshoptCheckAvailable() {
     static int available = -1;
-    if (available < 0) {
-        Run r = runShell(meshoptCheckCommand() + " --probe");
-        available = r.code == 0;
-        if (!available && getenv("GLTFLOD_REQUIRE_VALIDATOR")) FAIL_CHECK("npm meshoptimizer is required but unavailable: " << r.out);
-        if (!available) MESSAGE("skipping the independent meshopt decode checks: " << r.out);
-    }
-    return available == 1;
-}
-
-bool dracoCheckAvailable() {
-    static int available = -1;
-    if (available < 0) {
-        Run r = runShell(dracoCheckCommand() + " --probe");
-        available = r.code == 0;
-        if (!available && getenv("GLTFLOD_REQUIRE_VALIDATOR")) FAIL_CHECK("npm draco3d is required but unavailable: " << r.out);
-        if (!available) MESSAGE("skipping the independent Draco decode checks: " << r.out);
-    }
-    return available == 1;
+    return toolAvailable(&available, meshoptCheckCommand(), "npm meshoptimizer", "the independent meshopt decode checks");
 }
 
 // Runs shell commands two at a time (the machines have two cores); one Run per command, in order.
