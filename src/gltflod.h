@@ -131,6 +131,14 @@ struct SurfaceDeviation {
 SurfaceDeviation compareSurfaces(const MeshView& original, const MeshView& simplified,
                                  const MetricOptions& options = {});
 
+// The measured error of each simplified level against its original, in mesh units: the larger of
+// (a) the farthest vertex of the original from the level's surface and (b) the farthest of seven
+// fixed points on each level triangle (centroid, edge midpoints, three inner points) from the
+// original surface. A symmetric Hausdorff distance on a fixed, deterministic point set: no random
+// samples, so it can be a little below compareSurfaces' hausdorff, never above the true distance.
+// Returns level_count values (+infinity for a level without triangles when the original has some).
+std::vector<double> measureLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count);
+
 // ---------------------------------------------------------------------------------------------
 // Plain triangle-mesh loading for tests, benchmarks and tools (src/mesh_load.cpp)
 // ---------------------------------------------------------------------------------------------

@@ -574,7 +574,66 @@ double bboxDiagonal(const Mesh& mesh) {
     return length(V3{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
 }
 
+// Barycentric weights of the fixed points measured on each level triangle: the centroid, the
+// three edge midpoints and three points between the centroid and the corners.
+constexpr double kFacePoints[7][3] = {{1 / 3.0, 1 / 3.0, 1 / 3.0}, {0.5, 0.5, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5},
+                                      {2 / 3.0, 1 / 6.0, 1 / 6.0}, {1 / 6.0, 2 / 3.0, 1 / 6.0}, {1 / 6.0, 1 / 6.0, 2 / 3.0}};
+
+// Largest distance from a fixed point set of A (its welded vertices, or kFacePoints on each
+// triangle) to surface B. Chunks run on up to kMaxThreads threads; the maximum does not depend on
+// the order.
+double farthest(const Mesh& a, const Bvh& b, bool face_points) {
+    if (b.nodes.empty()) return a.tris.empty() ? 0.0 : std::numeric_limits<double>::infinity();
+    size_t items = face_points ? a.triCount() : a.verts.size() / 3;
+    const size_t kChunk = 2048;
+    size_t chunks = (items + kChunk - 1) / kChunk;
+    std::vector<double> part(chunks, 0.0);
+    std::atomic<size_t> next{0};
+    auto work = [&]() {
+        for (size_t c; (c = next.fetch_add(1)) < chunks;) {
+            Nearest hit;
+            double worst = 0;
+            for (size_t i = c * kChunk; i < std::min(items, (c + 1) * kChunk); ++i) {
+                if (!face_points) {
+                    nearest(b, a.vert(uint32_t(i)), nullptr, hit);
+                    worst = std::max(worst, hit.d2);
+                    continue;
+                }
+                V3 p0 = a.corner(i, 0), p1 = a.corner(i, 1), p2 = a.corner(i, 2);
+                for (const double* w : kFacePoints) {
+                    nearest(b, p0 * w[0] + p1 * w[1] + p2 * w[2], nullptr, hit);
+                    worst = std::max(worst, hit.d2);
+                }
+            }
+            part[c] = worst;
+        }
+    };
+    size_t threads = std::min<size_t>({kMaxThreads, std::max(1u, std::thread::hardware_concurrency()), chunks});
+    std::vector<std::thread> helpers;
+    try {
+        for (size_t i = 1; i < threads; ++i) helpers.emplace_back(work);
+    } catch (const std::system_error&) {
+    }
+    work();
+    for (std::thread& t : helpers) t.join();
+    double worst = 0;
+    for (double d : part) worst = std::max(worst, d);
+    return std::sqrt(worst);
+}
+
 }  // namespace
+
+std::vector<double> measureLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count) {
+    std::vector<double> out(level_count, 0.0);
+    if (level_count == 0) return out;
+    Mesh a = prepareMesh(original);
+    Bvh original_bvh = buildBvh(a);
+    for (size_t k = 0; k < level_count; ++k) {
+        Mesh b = prepareMesh(levels[k]);
+        out[k] = std::max(farthest(a, buildBvh(b), false), farthest(b, original_bvh, true));
+    }
+    return out;
+}
 
 SurfaceDeviation compareSurfaces(const MeshView& original, const MeshView& simplified, const MetricOptions& options) {
     Mesh a = prepareMesh(original), b = prepareMesh(simplified);

@@ -296,3 +296,31 @@ TEST_CASE("metrics: calibration against Metro on the bunny") {
     double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     MESSAGE("5 simplifications and comparisons took " << seconds << " s");
 }
+
+TEST_CASE("metrics: measureLevelErrors sees removed vertices and faces that leave the surface") {
+    SUBCASE("identical and offset copies") {
+        TriangleMesh a = flatSquare(8, 0.0f), b = flatSquare(3, 0.25f);
+        MeshView levels[2] = {a.view(), b.view()};
+        std::vector<double> e = gltflod::measureLevelErrors(a.view(), levels, 2);
+        REQUIRE(e.size() == 2);
+        CHECK(e[0] < 1e-12);  // face points are interpolated in double: rounding only
+        CHECK(e[1] == doctest::Approx(0.25).epsilon(1e-6));
+    }
+    SUBCASE("a tent over a dent: the dent's vertex and the tent's faces are both far") {
+        // A 2x2 grid whose middle vertex is pushed down by 0.5, against the flat square over it.
+        TriangleMesh dent = grid(2, [](double u, double v, float p[3]) {
+            p[0] = float(u), p[1] = float(v), p[2] = (u == 0.5 && v == 0.5) ? -0.5f : 0.0f;
+        });
+        TriangleMesh tent;
+        tent.positions = dent.positions;
+        tent.indices = {0, 2, 8, 0, 8, 6};  // the four corners only
+        MeshView level = tent.view();
+        std::vector<double> e = gltflod::measureLevelErrors(dent.view(), &level, 1);
+        CHECK(e[0] == doctest::Approx(0.5).epsilon(1e-6));  // the dent vertex to the flat tent
+    }
+    SUBCASE("no level triangles") {
+        TriangleMesh a = flatSquare(2, 0.0f), empty;
+        MeshView level = empty.view();
+        CHECK(std::isinf(gltflod::measureLevelErrors(a.view(), &level, 1)[0]));
+    }
+}
