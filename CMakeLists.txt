@@ -55,16 +55,16 @@ add_library(gltflod STATIC
   src/simplify.cpp
   src/metrics.cpp
   src/mesh_load.cpp
-  src/gltf_read.cpp
-  src/lod_chain.cpp
-  src/pipeline.cpp
-  src/gltf_write.cpp
-  src/gltf_append.cpp
-  src/compress.cpp
-  src/draco_io.cpp
-  src/meshopt_io.cpp
+  src/gltf/read.cpp
+  src/gltf/lod_chain.cpp
+  src/gltf/mesh_levels.cpp
+  src/gltf/write.cpp
+  src/gltf/document.cpp
+  src/gltf/compress.cpp
+  src/gltf/draco_io.cpp
+  src/gltf/meshopt_io.cpp
 )
-target_include_directories(gltflod PUBLIC src)
+target_include_directories(gltflod PUBLIC src src/gltf)
 target_compile_features(gltflod PUBLIC cxx_std_17)
 target_include_directories(gltflod SYSTEM PRIVATE "${GLTFLOD_DRACO_INCLUDE}")
 target_link_libraries(gltflod PRIVATE "${GLTFLOD_DRACO_TRIMMED}")

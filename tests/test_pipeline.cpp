@@ -18,7 +18,7 @@
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
-#include "scene.h"  // gltf-lod's own reader, used only to decode EXT_meshopt_compression outputs
+#include "document.h"  // gltf-lod's own reader, used only to decode EXT_meshopt_compression outputs
 
 #include <algorithm>
 #include <cmath>

@@ -2,7 +2,7 @@
 // loaded as bytes (GLB BIN chunk, external files, data: URIs), and accessors are decoded here
 // (byteStride, sparse, normalized and quantized integers) rather than through tinygltf, whose
 // model would drop what it does not know.
-#include "scene.h"
+#include "document.h"
 
 #include "draco_io.h"
 #include "meshopt_io.h"

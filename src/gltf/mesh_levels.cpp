@@ -3,7 +3,7 @@
 // then append the LOD accessors, meshes and nodes to the JSON tree and write it. Meshes are
 // processed in parallel; everything that decides bytes of the output happens afterwards, in mesh
 // index order, so the file is the same for any number of threads.
-#include "scene.h"
+#include "document.h"
 
 #include <meshoptimizer.h>
 

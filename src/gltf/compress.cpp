@@ -1,7 +1,7 @@
 // Output compression (issue 4), run on the finished document: Draco per triangle primitive, then
 // garbage collection and repacking of accessors and bufferViews, then EXT_meshopt_compression per
 // bufferView. Contract in scene.h; the layout rules are in docs/ARCHITECTURE.md ("Compression").
-#include "scene.h"
+#include "document.h"
 
 #include "draco_io.h"
 #include "meshopt_io.h"

@@ -1,5 +1,5 @@
 // Appending views and accessors to a JSON tree (contract in scene.h).
-#include "scene.h"
+#include "document.h"
 
 #include <cstring>
 

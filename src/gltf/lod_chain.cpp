@@ -1,5 +1,5 @@
 // Level targets, which simplified levels make the chain, and MSFT_screencoverage.
-#include "scene.h"
+#include "document.h"
 
 #include <algorithm>
 #include <cmath>

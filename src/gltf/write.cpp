@@ -1,7 +1,7 @@
 // Writing the document: all buffers merged into one (bufferViews remapped), .glb or .gltf + .bin,
 // external images copied beside an output in another folder, every file through a temporary
 // file that is renamed only once it is complete.
-#include "scene.h"
+#include "document.h"
 
 #include "meshopt_io.h"
 
