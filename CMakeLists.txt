@@ -55,12 +55,19 @@ add_library(gltflod STATIC
   src/simplify.cpp
   src/metrics.cpp
   src/mesh_load.cpp
+  src/gltf/document.cpp
   src/gltf/read.cpp
+  src/gltf/decode.cpp
   src/gltf/lod_chain.cpp
   src/gltf/mesh_levels.cpp
-  src/gltf/write.cpp
-  src/gltf/document.cpp
+  src/gltf/lod_nodes.cpp
+  src/gltf/pipeline.cpp
   src/gltf/compress.cpp
+  src/gltf/quantize.cpp
+  src/gltf/draco_compress.cpp
+  src/gltf/repack.cpp
+  src/gltf/meshopt_compress.cpp
+  src/gltf/write.cpp
   src/gltf/draco_io.cpp
   src/gltf/meshopt_io.cpp
 )

@@ -2,6 +2,7 @@
 // of attribute and index buffers through the bufferView JSON a loader sees, every filter against
 // meshopt_decodeFilter* applied directly, and bad inputs that must return an error naming the
 // bufferView without crashing.
+#include <compress.h>  // positionGrid, quantizePositions
 #include <meshopt_io.h>
 
 #include <meshoptimizer.h>

@@ -1,9 +1,151 @@
-// Appending views and accessors to a JSON tree (contract in scene.h).
+// The document model's shared helpers and the Appender (contracts in document.h).
 #include "document.h"
 
+#include <cmath>
 #include <cstring>
 
 namespace gltflod {
+
+std::string item(const char* array, int64_t i) { return std::string(array) + "[" + std::to_string(i) + "]"; }
+
+int64_t accessorIndex(const Json& j) { return j.is_number_integer() ? j.get<int64_t>() : -1; }
+
+Json& arrayMember(Json& json, const char* key) {
+    if (!json.contains(key) || !json[key].is_array()) json[key] = Json::array();
+    return json[key];
+}
+
+void addExtensionName(Json& json, const char* list, const char* name) {
+    Json& names = arrayMember(json, list);
+    for (const Json& e : names)
+        if (e == name) return;
+    names.push_back(name);
+}
+
+bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+bool endsWith(const std::string& s, const char* suffix) {
+    size_t n = strlen(suffix);
+    return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
+}
+
+double msSince(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+int64_t intMember(const Json& j, const char* key, int64_t fallback, const std::string& where) {
+    const Json* v = member(j, key);
+    if (!v) return fallback;
+    if (!v->is_number_integer()) throw Error(ErrorKind::Input, where + ": " + key + " is not an integer");
+    return v->get<int64_t>();
+}
+
+std::string uriToPath(const std::string& uri) {
+    std::string out;
+    out.reserve(uri.size());
+    for (size_t i = 0; i < uri.size(); ++i) {
+        if (uri[i] == '%' && i + 2 < uri.size() && isxdigit(uint8_t(uri[i + 1])) && isxdigit(uint8_t(uri[i + 2]))) {
+            out.push_back(char(std::stoi(uri.substr(i + 1, 2), nullptr, 16)));
+            i += 2;
+        } else {
+            out.push_back(uri[i]);
+        }
+    }
+    return out;
+}
+
+uint32_t componentSize(int component_type) {
+    switch (component_type) {
+        case 5120: case 5121: return 1;
+        case 5122: case 5123: return 2;
+        case 5125: case 5126: return 4;
+        default: return 0;
+    }
+}
+
+uint32_t componentCount(const std::string& type) {
+    if (type == "SCALAR") return 1;
+    if (type == "VEC2") return 2;
+    if (type == "VEC3") return 3;
+    if (type == "VEC4" || type == "MAT2") return 4;
+    if (type == "MAT3") return 9;
+    if (type == "MAT4") return 16;
+    return 0;
+}
+
+AccessorData gatherElements(const AccessorData& a, const std::vector<uint32_t>& order) {
+    AccessorData out;
+    out.component_type = a.component_type;
+    out.components = a.components;
+    out.elem_size = a.elem_size;
+    out.normalized = a.normalized;
+    out.type = a.type;
+    out.count = order.size();
+    out.bytes.resize(order.size() * a.elem_size);
+    for (size_t i = 0; i < order.size(); ++i)
+        memcpy(&out.bytes[i * a.elem_size], &a.bytes[size_t(order[i]) * a.elem_size], a.elem_size);
+    return out;
+}
+
+void appendBuffer(Document& doc, std::vector<uint8_t> bin) {
+    if (bin.empty()) return;
+    while (bin.size() % 4) bin.push_back(0);
+    if (!doc.json.contains("buffers") || !doc.json["buffers"].is_array()) doc.json["buffers"] = Json::array();
+    doc.json["buffers"].push_back(Json{{"byteLength", bin.size()}});
+    doc.buffers.push_back(std::move(bin));
+}
+
+// Extensions whose data this tool leaves untouched and whose presence does not change how it
+// reads meshes; any other required extension is refused rather than silently broken.
+bool passThroughExtension(const std::string& e) {
+    static const char* known[] = {"KHR_mesh_quantization", "KHR_texture_transform", "KHR_texture_basisu",
+                                  "KHR_lights_punctual", "KHR_materials_", "EXT_texture_webp", "EXT_texture_avif",
+                                  "EXT_mesh_gpu_instancing", "KHR_xmp_json_ld", "MSFT_texture_dds", "MSFT_lod",
+                                  "EXT_lights_image_based", "KHR_animation_pointer", "FB_ngon_encoding"};
+    for (const char* k : known) {
+        size_t n = strlen(k);
+        if (k[n - 1] == '_' ? e.compare(0, n, k) == 0 : e == k) return true;
+    }
+    return false;
+}
+
+void setBounds(Json& accessor, const AccessorData& a) {
+    Json mn = Json::array(), mx = Json::array();
+    for (uint32_t j = 0; j < a.components; ++j) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (size_t i = 0; i < a.count; ++i) {
+            double v = rawComponent(a, i, j);
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+        }
+        if (a.component_type == 5126) {
+            mn.push_back(lo);
+            mx.push_back(hi);
+        } else {
+            mn.push_back(int64_t(lo));
+            mx.push_back(int64_t(hi));
+        }
+    }
+    accessor["max"] = std::move(mx);
+    accessor["min"] = std::move(mn);
+}
+
+double rawComponent(const AccessorData& a, size_t i, uint32_t j) {
+    uint32_t cs = componentSize(a.component_type);
+    // Offset of component j inside a (possibly column-padded) element.
+    uint32_t rows = a.type == "MAT2" ? 2 : a.type == "MAT3" ? 3 : a.type == "MAT4" ? 4 : a.components;
+    uint32_t column_bytes = a.elem_size / (a.components / rows);
+    const uint8_t* p = &a.bytes[i * a.elem_size + (j / rows) * column_bytes + (j % rows) * cs];
+    switch (a.component_type) {
+        case 5120: return double(int8_t(p[0]));
+        case 5121: return double(p[0]);
+        case 5122: { int16_t v; memcpy(&v, p, 2); return v; }
+        case 5123: { uint16_t v; memcpy(&v, p, 2); return v; }
+        case 5125: { uint32_t v; memcpy(&v, p, 4); return v; }
+        default: { float v; memcpy(&v, p, 4); return v; }
+    }
+}
+
 
 int64_t Appender::view(const uint8_t* data, size_t elem, size_t count, int target) {
     while (bin_.size() % 4) bin_.push_back(0);

@@ -1,14 +1,18 @@
 // Internal: the glTF document as read (JSON tree kept as is, buffer bytes loaded), accessor
-// decoding, and the writer. The pipeline edits the JSON by appending objects only, so every
-// property this tool does not know survives by construction.
+// decoding, the writer, and the small helpers every part of the glTF tool shares. Properties
+// this tool does not know are never dropped: the JSON tree carries them.
 #pragma once
 
 #include "gltflod.h"
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace gltflod {
@@ -81,6 +85,37 @@ inline const Json* member(const Json& j, const char* key) {
 // An integer member, or `fallback` when absent; throws when present but not an integer.
 int64_t intMember(const Json& j, const char* key, int64_t fallback, const std::string& where);
 
+// "meshes[3]": an object of a top-level array, for messages.
+std::string item(const char* array, int64_t i);
+
+// The accessor index a reference holds, -1 when it is not an integer.
+int64_t accessorIndex(const Json& j);
+// json[key] as an array (created, or replaced when it is something else).
+Json& arrayMember(Json& json, const char* key);
+// Adds `name` to json[list] ("extensionsUsed" / "extensionsRequired") unless it is there.
+void addExtensionName(Json& json, const char* list, const char* name);
+
+bool startsWith(const std::string& s, const char* prefix);
+bool endsWith(const std::string& s, const char* suffix);
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point start);
+
+// Runs fn(i) for i in [0, n) on `jobs` threads (0 = hardware threads); fn must only touch slot i.
+template <typename F>
+void parallelFor(size_t n, unsigned jobs, F fn) {
+    if (jobs == 0) jobs = std::max(1u, std::thread::hardware_concurrency());
+    jobs = unsigned(std::min<size_t>(jobs, std::max<size_t>(n, 1)));
+    std::atomic<size_t> next{0};
+    auto worker = [&]() {
+        for (size_t i; (i = next.fetch_add(1)) < n;) fn(i);
+    };
+    if (jobs <= 1) return worker();
+    std::vector<std::thread> threads;
+    for (unsigned j = 0; j < jobs; ++j) threads.emplace_back(worker);
+    for (std::thread& t : threads) t.join();
+}
+
 // Percent-decodes a relative URI into a file path.
 std::string uriToPath(const std::string& uri);
 
@@ -110,43 +145,5 @@ private:
     std::vector<uint8_t>& bin_;
     int64_t buffer_;
 };
-
-// ---- Output compression (src/compress.cpp) ----
-
-// The meshes[] indices that share one quantization grid: a mesh and its LOD meshes.
-using MeshGroup = std::vector<int64_t>;
-
-struct CompressStats {
-    uint32_t draco_primitives = 0;         // encoded with KHR_draco_mesh_compression
-    uint32_t uncompressed_primitives = 0;  // triangle primitives left as they were (warned)
-    uint32_t meshopt_views = 0;            // bufferViews with EXT_meshopt_compression
-    uint32_t quantized_meshes = 0;         // meshes with attributes quantized (KHR_mesh_quantization)
-    uint32_t quantized_rotations = 0;      // animation rotation outputs as normalized shorts
-    double ms = 0;
-};
-
-// Applies options.draco / options.meshopt / options.quantize to the finished document (doc.json
-// and doc.buffers, one entry per JSON buffer): every triangle primitive of every mesh is encoded,
-// then accessors and bufferViews nothing refers to are dropped and the data is repacked (one
-// tightly packed view per accessor) into buffer 0, plus the meshopt fallback buffer. `groups`
-// lists the meshes that share one grid; meshes in no group get their own. Warnings are appended.
-CompressStats compressDocument(Document& doc, const std::vector<MeshGroup>& groups, const LodOptions& options,
-                               std::vector<std::string>& warnings);
-
-// ---- Level chains (src/lod_chain.cpp) ----
-
-// Triangle targets for a mesh of `triangles` triangles under options: strictly decreasing, each
-// below `triangles` and at least options.min_triangles (and 1). May be empty.
-std::vector<uint32_t> levelTargets(const LodOptions& options, uint32_t triangles);
-
-// Which simplified levels to keep, as indices into `levels`: strictly fewer triangles than the
-// previous kept level (the input first), at least min_triangles, and the chain ends before the
-// first level whose error / bbox_diagonal exceeds max_error (when set).
-std::vector<size_t> keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triangles, float bbox_diagonal,
-                               const LodOptions& options);
-
-// MSFT_screencoverage for LOD0 and the levels with these errors (mesh units, nondecreasing):
-// errors.size() + 1 strictly decreasing values, the last 0. See lod_chain.cpp for the formula.
-std::vector<double> screenCoverage(const std::vector<float>& level_errors, float bounding_radius);
 
 }  // namespace gltflod

@@ -1,5 +1,5 @@
 // Level targets, which simplified levels make the chain, and MSFT_screencoverage.
-#include "document.h"
+#include "lod.h"
 
 #include <algorithm>
 #include <cmath>

@@ -129,38 +129,4 @@ struct MeshoptFiltered {
 };
 MeshoptFiltered filterMeshoptAttributes(const float* data, size_t count, size_t stride, MeshoptFilter filter, int bits);
 
-// ---------------------------------------------------------------------------------------------
-// Position quantization for --quantize (KHR_mesh_quantization)
-// ---------------------------------------------------------------------------------------------
-//
-// Node-transform convention: quantized positions are q = round((p - offset) / range * (2^bits-1))
-// per component, stored as unsigned short x4 (w = 0, so the byteStride is 8, 4-aligned as vertex
-// attributes must be). The dequantization is a node transform, uniform so that normals and
-// tangents stay correct: translation = offset, scale = node_scale on all three axes.
-//   - unnormalized (default, as gltfpack): the accessor is UNSIGNED_SHORT, normalized false,
-//     node_scale = range / (2^bits - 1);
-//   - normalized: UNSIGNED_SHORT, normalized true (decoded q / 65535),
-//     node_scale = range * 65535 / (2^bits - 1).
-// The transform goes on a NEW child node that holds the mesh (the original node keeps its TRS and
-// children, which must not be scaled); with MSFT_lod, every level node gets the same transform,
-// and one grid per mesh (computed over all primitives) keeps levels and primitive borders crack
-// free. Accessor min/max are the quantized integers. Morph target POSITION deltas use the same
-// scale without the offset (signed short). Skinned meshes ignore node transforms: there the
-// dequantization has to be folded into inverseBindMatrices instead (or positions left float).
-struct PositionGrid {
-    float offset[3] = {0.0f, 0.0f, 0.0f};  // bounding-box minimum
-    float range = 0.0f;                    // largest bounding-box extent (0 for a single point)
-    float node_scale = 1.0f;               // see above
-    uint32_t bits = 14;
-    bool normalized = false;
-};
-
-// The grid of vertex_count float x3 positions, positions_stride bytes apart; 1 <= bits <= 16.
-PositionGrid positionGrid(const float* positions, size_t vertex_count, size_t positions_stride, uint32_t bits = 14,
-                          bool normalized = false);
-
-// Quantizes on `grid` (positions outside its box are clamped): 4 uint16 per vertex, w = 0.
-std::vector<uint16_t> quantizePositions(const float* positions, size_t vertex_count, size_t positions_stride,
-                                        const PositionGrid& grid);
-
 }  // namespace gltflod

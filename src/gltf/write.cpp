@@ -22,11 +22,6 @@ namespace fs = std::filesystem;
 
 [[noreturn]] void failOutput(const std::string& what) { throw Error(ErrorKind::Output, what); }
 
-bool endsWith(const std::string& s, const char* suffix) {
-    size_t n = strlen(suffix);
-    return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
-}
-
 std::string canonical(const std::string& p) {
     std::error_code ec;
     fs::path c = fs::weakly_canonical(fs::absolute(p.empty() ? std::string(".") : p, ec), ec);

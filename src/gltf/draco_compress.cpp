@@ -1,0 +1,350 @@
+// KHR_draco_mesh_compression for --draco: every triangle primitive encoded (in parallel), one
+// quantization grid per mesh group and semantic, results applied in document order.
+#include "compress.h"
+
+#include "draco_io.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+
+namespace gltflod {
+namespace {
+
+AccessorData fromDraco(const DracoAttribute& d, uint32_t count, const std::string& type) {
+    AccessorData a;
+    a.component_type = d.component_type;
+    a.components = d.component_count;
+    a.elem_size = uint32_t(gltfComponentSize(d.component_type)) * d.component_count;
+    a.count = count;
+    a.normalized = d.normalized;
+    a.type = type;
+    a.bytes = d.data;
+    return a;
+}
+
+struct DracoJob {
+    int64_t mesh = 0;
+    size_t prim = 0;
+    std::string where;  // "file: meshes[m].primitives[p]"
+    uint32_t vertex_count = 0;
+    std::vector<DracoAttribute> attributes;  // in the order of the primitive's attributes
+    std::vector<std::string> types;          // accessor type per attribute ("VEC3", ...)
+    std::vector<uint8_t> had_bounds;         // the source accessor carried min/max
+    std::vector<uint32_t> indices;
+    std::vector<uint32_t> order;  // compaction: new vertex -> old vertex; empty = every vertex used
+    bool has_targets = false;
+    DracoOptions options;
+    DracoEncoded result;
+    std::string error;
+};
+
+// Float skin weights on the fixed grid k / (2^bits - 1) of [0, 1], rounded by roundWeights over
+// all WEIGHTS_n sets together: the decoded weights then sum to one within float rounding, as the
+// spec and the validator want, where independent rounding leaves sums like 1.00012. Weights
+// outside [0, 1] (invalid) stay lossless.
+void snapWeights(std::vector<DracoAttribute>& attributes, int bits) {
+    std::vector<DracoAttribute*> sets;
+    for (DracoAttribute& a : attributes)
+        if (startsWith(a.semantic, "WEIGHTS_") && a.component_type == kGltfFloat) sets.push_back(&a);
+    if (sets.empty()) return;
+    for (DracoAttribute* a : sets)
+        for (size_t i = 0; i < a->data.size() / 4; ++i) {
+            float w;
+            memcpy(&w, &a->data[i * 4], 4);
+            if (!(w >= 0.0f && w <= 1.0f)) {
+                for (DracoAttribute* b : sets) b->quantization_bits = 0;
+                return;
+            }
+        }
+    const double steps = double((1u << bits) - 1);
+    size_t n = sets[0]->data.size() / (4 * sets[0]->component_count);
+    std::vector<float> w;
+    std::vector<long> q;
+    for (size_t v = 0; v < n; ++v) {
+        w.clear();
+        for (DracoAttribute* a : sets)
+            for (uint32_t c = 0; c < a->component_count; ++c) w.push_back(reinterpret_cast<float*>(a->data.data())[v * a->component_count + c]);
+        roundWeights(w, steps, q);
+        size_t k = 0;
+        for (DracoAttribute* a : sets)
+            for (uint32_t c = 0; c < a->component_count; ++c) reinterpret_cast<float*>(a->data.data())[v * a->component_count + c] = float(double(q[k++]) / steps);
+    }
+    for (DracoAttribute* a : sets) {
+        a->quantization_bits = bits;
+        a->quantization_origin.assign(a->component_count, 0.0f);
+        a->quantization_range = 1.0f;
+    }
+}
+
+// Float attributes other than NORMAL (octahedral, a per-value transform) and WEIGHTS (a fixed
+// grid, see snapWeights) are quantized on an explicit grid shared by the whole mesh group.
+bool usesGrid(const DracoAttribute& a) {
+    return a.component_type == kGltfFloat && a.semantic != "NORMAL" && !startsWith(a.semantic, "WEIGHTS_");
+}
+
+// Reads one triangle primitive into a job; returns false (with *skip set when worth a warning)
+// when it cannot go into Draco.
+bool prepareDracoJob(const Document& doc, int64_t m, size_t p, const LodOptions& options, DracoJob& job, std::string* skip) {
+    const Json& prim = doc.json["meshes"][size_t(m)]["primitives"][p];
+    job.mesh = m;
+    job.prim = p;
+    job.where = doc.path + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+    std::string rel = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+    int64_t mode = prim.contains("mode") && prim["mode"].is_number_integer() ? prim["mode"].get<int64_t>() : 4;
+    if (mode < 4) return false;  // points and lines: not triangle primitives
+    if (mode != 4) {
+        *skip = job.where + ": triangle strip/fan left uncompressed (Draco takes triangle lists)";
+        return false;
+    }
+    const Json* attrs = member(prim, "attributes");
+    if (!attrs || !attrs->is_object() || !member(*attrs, "POSITION")) return false;
+    if (const Json* ext = member(prim, "extensions"))
+        if (member(*ext, "KHR_draco_mesh_compression")) return false;
+
+    const Json& accessors = doc.json["accessors"];
+    for (auto it = attrs->begin(); it != attrs->end(); ++it) {
+        int64_t source = accessorIndex(it.value());
+        AccessorData a = readAccessor(doc, source, rel + ".attributes." + it.key());
+        if (a.components < 1 || a.components > 4 || a.type.compare(0, 3, "MAT") == 0) {
+            *skip = job.where + ": attribute " + it.key() + " of type " + a.type + " cannot go into Draco; primitive left uncompressed";
+            return false;
+        }
+        if (job.attributes.empty()) job.vertex_count = uint32_t(a.count);
+        if (a.count != job.vertex_count) throw Error(ErrorKind::Input, job.where + ": attribute " + it.key() + " count differs from POSITION");
+        DracoAttribute d;
+        d.semantic = it.key();
+        d.component_type = a.component_type;
+        d.component_count = a.components;
+        d.normalized = a.normalized;
+        d.data = std::move(a.bytes);
+        const Json& acc = accessors[size_t(source)];
+        job.options.sequential |= acc.contains("sparse");
+        job.had_bounds.push_back(acc.contains("min") || acc.contains("max"));
+        job.types.push_back(a.type);
+        job.attributes.push_back(std::move(d));
+    }
+    snapWeights(job.attributes, options.draco_generic_bits);
+    // POSITION first: decoders and viewers commonly expect it as the first attribute.
+    for (size_t i = 1; i < job.attributes.size(); ++i)
+        if (job.attributes[i].semantic == "POSITION") {
+            std::swap(job.attributes[0], job.attributes[i]);
+            std::swap(job.types[0], job.types[i]);
+            std::swap(job.had_bounds[0], job.had_bounds[i]);
+        }
+    if (const Json* ind = member(prim, "indices")) {
+        job.indices = indicesAsUint32(readAccessor(doc, accessorIndex(*ind), rel + ".indices"), job.where);
+    } else {
+        job.indices.resize(job.vertex_count);
+        for (uint32_t i = 0; i < job.vertex_count; ++i) job.indices[i] = i;
+    }
+    job.indices.resize(job.indices.size() / 3 * 3);
+    for (uint32_t v : job.indices)
+        if (v >= job.vertex_count) throw Error(ErrorKind::Input, job.where + ": index " + std::to_string(v) + " out of range");
+    if (job.indices.empty()) return false;
+    if (const Json* tg = member(prim, "targets")) job.has_targets = tg->is_array() && !tg->empty();
+    // Morph targets address vertices by their place in the list: only sequential coding keeps it.
+    job.options.sequential |= job.has_targets;
+
+    // Vertices no face uses would be dropped or kept depending on the coder; compact them away
+    // first so the point count is the same either way (targets are gathered alike).
+    std::vector<uint32_t> remap(job.vertex_count, UINT32_MAX);
+    for (uint32_t v : job.indices)
+        if (remap[v] == UINT32_MAX) remap[v] = 0;
+    uint32_t used = 0;
+    for (uint32_t v = 0; v < job.vertex_count; ++v)
+        if (remap[v] == 0) {
+            remap[v] = used++;
+            job.order.push_back(v);
+        }
+    if (used == job.vertex_count) {
+        job.order.clear();
+    } else {
+        for (uint32_t& v : job.indices) v = remap[v];
+        for (DracoAttribute& d : job.attributes) {
+            size_t elem = d.data.size() / job.vertex_count;
+            std::vector<uint8_t> data(size_t(used) * elem);
+            for (uint32_t i = 0; i < used; ++i) memcpy(&data[i * elem], &d.data[size_t(job.order[i]) * elem], elem);
+            d.data = std::move(data);
+        }
+        job.vertex_count = used;
+    }
+
+    job.options.position_bits = options.draco_position_bits;
+    job.options.normal_bits = options.draco_normal_bits;
+    job.options.texcoord_bits = options.draco_texcoord_bits;
+    job.options.color_bits = options.draco_color_bits;
+    job.options.generic_bits = options.draco_generic_bits;
+    job.options.speed = options.draco_speed;
+    return true;
+}
+
+// One grid per (semantic, component count) over every job of a group: origin = the minimum per
+// component, range = the largest extent (Draco's grid is a cube of that side).
+void setGroupGrids(std::vector<DracoJob*>& group) {
+    struct Box {
+        std::vector<float> lo, hi;
+    };
+    std::map<std::pair<std::string, uint32_t>, Box> boxes;
+    for (DracoJob* job : group)
+        for (const DracoAttribute& a : job->attributes) {
+            if (!usesGrid(a)) continue;
+            Box& b = boxes[{a.semantic, a.component_count}];
+            if (b.lo.empty()) {
+                b.lo.assign(a.component_count, std::numeric_limits<float>::max());
+                b.hi.assign(a.component_count, -std::numeric_limits<float>::max());
+            }
+            const float* v = reinterpret_cast<const float*>(a.data.data());
+            size_t n = a.data.size() / 4 / a.component_count;
+            for (size_t i = 0; i < n; ++i)
+                for (uint32_t c = 0; c < a.component_count; ++c) {
+                    float x = v[i * a.component_count + c];
+                    if (!std::isfinite(x)) continue;
+                    b.lo[c] = std::min(b.lo[c], x);
+                    b.hi[c] = std::max(b.hi[c], x);
+                }
+        }
+    for (DracoJob* job : group)
+        for (DracoAttribute& a : job->attributes) {
+            if (!usesGrid(a)) continue;
+            const Box& b = boxes[{a.semantic, a.component_count}];
+            float range = 0.0f;
+            for (uint32_t c = 0; c < a.component_count; ++c) range = std::max(range, b.hi[c] - b.lo[c]);
+            if (!(range > 0.0f) || !std::isfinite(range)) continue;  // constant or empty: Draco's own grid
+            a.quantization_origin = b.lo;
+            a.quantization_range = range;
+        }
+}
+
+// The accessors of one encoded primitive, and its JSON.
+void applyDracoJob(Document& doc, DracoJob& job, Appender& app, bool fallback) {
+    Json& json = doc.json;
+    Json& prim = json["meshes"][size_t(job.mesh)]["primitives"][job.prim];
+    const DracoEncoded& enc = job.result;
+    Json ext_attributes = Json::object();
+    for (size_t i = 0; i < job.attributes.size(); ++i) {
+        const DracoAttribute& d = enc.decoded.attributes[i];
+        AccessorData a = fromDraco(d, enc.point_count, job.types[i]);
+        Json acc = Json::object();
+        if (fallback) acc["bufferView"] = app.view(a.bytes.data(), a.elem_size, a.count, 34962);
+        acc["componentType"] = a.component_type;
+        if (a.normalized) acc["normalized"] = true;
+        acc["count"] = a.count;
+        acc["type"] = a.type;
+        if ((d.semantic == "POSITION" || job.had_bounds[i]) && a.count > 0) setBounds(acc, a);
+        arrayMember(json, "accessors").push_back(std::move(acc));
+        prim["attributes"][d.semantic] = int64_t(json["accessors"].size()) - 1;
+        ext_attributes[d.semantic] = enc.unique_ids[i];
+    }
+    // Keep the primitive's attribute order (POSITION was moved first for the encoder only).
+    Json ordered = Json::object();
+    for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) ordered[it.key()] = ext_attributes[it.key()];
+    {
+        Json acc = Json::object();
+        const std::vector<uint32_t>& idx = enc.decoded.indices;
+        bool small = enc.point_count <= 65535;
+        if (fallback) {
+            if (small) {
+                std::vector<uint16_t> s(idx.begin(), idx.end());
+                acc["bufferView"] = app.view(reinterpret_cast<const uint8_t*>(s.data()), 2, s.size(), 34963);
+            } else {
+                acc["bufferView"] = app.view(reinterpret_cast<const uint8_t*>(idx.data()), 4, idx.size(), 34963);
+            }
+        }
+        acc["componentType"] = small ? 5123 : 5125;
+        acc["count"] = idx.size();
+        acc["type"] = "SCALAR";
+        arrayMember(json, "accessors").push_back(std::move(acc));
+        prim["indices"] = int64_t(json["accessors"].size()) - 1;
+    }
+    // Compacted vertices: the targets are gathered the same way (bytes copied).
+    if (!job.order.empty() && prim.contains("targets")) {
+        for (Json& target : prim["targets"])
+            for (auto it = target.begin(); it != target.end(); ++it) {
+                AccessorData g = gatherElements(readAccessor(doc, accessorIndex(it.value()), job.where + ".targets." + it.key()), job.order);
+                const Json& src = json["accessors"][size_t(accessorIndex(it.value()))];
+                it.value() = app.attribute(g, it.key() == "POSITION" || src.contains("min") || src.contains("max"));
+            }
+    }
+    Json ext = Json::object();
+    ext["bufferView"] = app.view(enc.bytes.data(), 1, enc.bytes.size(), 0);
+    ext["attributes"] = std::move(ordered);
+    prim["extensions"]["KHR_draco_mesh_compression"] = std::move(ext);
+}
+
+}  // namespace
+
+void dracoPass(Document& doc, const std::vector<MeshGroup>& groups, const LodOptions& options, std::vector<std::string>& warnings,
+               CompressStats& stats) {
+    Json& json = doc.json;
+    if (!json.contains("meshes") || !json["meshes"].is_array()) return;
+    std::vector<MeshGroup> all = allGroups(json, groups);
+
+    std::vector<DracoJob> jobs;
+    std::vector<size_t> job_group;
+    for (size_t g = 0; g < all.size(); ++g)
+        for (int64_t m : all[g]) {
+            const Json& prims = json["meshes"][size_t(m)]["primitives"];
+            for (size_t p = 0; p < prims.size(); ++p) {
+                DracoJob job;
+                std::string skip;
+                if (prepareDracoJob(doc, m, p, options, job, &skip)) {
+                    jobs.push_back(std::move(job));
+                    job_group.push_back(g);
+                } else if (!skip.empty()) {
+                    warnings.push_back(skip);
+                    ++stats.uncompressed_primitives;
+                }
+            }
+        }
+    for (size_t g = 0; g < all.size(); ++g) {
+        std::vector<DracoJob*> members;
+        for (size_t j = 0; j < jobs.size(); ++j)
+            if (job_group[j] == g) members.push_back(&jobs[j]);
+        setGroupGrids(members);
+    }
+
+    // Big primitives first, so that the last thread does not start the biggest one alone.
+    std::vector<size_t> by_size(jobs.size());
+    for (size_t j = 0; j < jobs.size(); ++j) by_size[j] = j;
+    std::stable_sort(by_size.begin(), by_size.end(), [&](size_t a, size_t b) { return jobs[a].indices.size() > jobs[b].indices.size(); });
+    unsigned threads = options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
+    parallelFor(jobs.size(), threads, [&](size_t k) {
+        DracoJob& job = jobs[by_size[k]];
+        try {
+            job.result = encodeDracoMesh(job.vertex_count, job.attributes, job.indices, job.options);
+        } catch (const std::exception& e) {
+            job.error = e.what();
+        }
+    });
+
+    // Results in document order, so the file does not depend on the thread count.
+    std::vector<uint8_t> bin;
+    int64_t buffer = int64_t(doc.buffers.size());
+    arrayMember(json, "bufferViews");
+    Appender app(json, bin, buffer);
+    for (DracoJob& job : jobs) {
+        if (!job.error.empty()) {
+            warnings.push_back(job.where + ": " + job.error + "; primitive left uncompressed");
+            ++stats.uncompressed_primitives;
+            continue;
+        }
+        if (job.has_targets && !job.result.order_preserved) {
+            warnings.push_back(job.where + ": Draco did not keep the vertex order its morph targets need; primitive left uncompressed");
+            ++stats.uncompressed_primitives;
+            continue;
+        }
+        applyDracoJob(doc, job, app, options.draco_fallback);
+        job.result = DracoEncoded();
+        ++stats.draco_primitives;
+    }
+    appendBuffer(doc, std::move(bin));
+    if (stats.draco_primitives) {
+        addExtensionName(json, "extensionsUsed", "KHR_draco_mesh_compression");
+        if (!options.draco_fallback) addExtensionName(json, "extensionsRequired", "KHR_draco_mesh_compression");
+    }
+}
+
+}  // namespace gltflod

@@ -1,0 +1,85 @@
+// Internal: LOD assembly. Level targets, kept levels and screen coverage (lod_chain.cpp); the
+// levels of one mesh (mesh_levels.cpp); the LOD meshes, the MSFT_lod nodes and their weight
+// channels in the document (lod_nodes.cpp).
+#pragma once
+
+#include "document.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace gltflod {
+
+// ---- Level chains (lod_chain.cpp) ----
+
+// Triangle targets for a mesh of `triangles` triangles under options: strictly decreasing, each
+// below `triangles` and at least options.min_triangles (and 1). May be empty.
+std::vector<uint32_t> levelTargets(const LodOptions& options, uint32_t triangles);
+
+// Which simplified levels to keep, as indices into `levels`: strictly fewer triangles than the
+// previous kept level (the input first), at least min_triangles, and the chain ends before the
+// first level whose error / bbox_diagonal exceeds max_error (when set).
+std::vector<size_t> keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triangles, float bbox_diagonal,
+                               const LodOptions& options);
+
+// MSFT_screencoverage for LOD0 and the levels with these errors (mesh units, nondecreasing):
+// errors.size() + 1 strictly decreasing values, the last 0. See lod_chain.cpp for the formula.
+std::vector<double> screenCoverage(const std::vector<float>& level_errors, float bounding_radius);
+
+// ---- The levels of one mesh (mesh_levels.cpp) ----
+
+// One vertex stream of a primitive: where it came from and its elements, as stored.
+struct Stream {
+    std::string name;     // attribute semantic
+    int64_t source = -1;  // original accessor
+    AccessorData data;
+};
+
+// One primitive of one LOD mesh.
+struct LevelPrim {
+    size_t prim = 0;             // index in the original mesh.primitives
+    bool pass_through = false;   // points/lines (or no POSITION): the original primitive as is
+    uint32_t vertex_count = 0;   // vertices the indices refer to
+    uint32_t used_vertices = 0;  // of which the indices use
+    std::vector<uint32_t> indices;
+    std::vector<Stream> attributes;            // compacted levels only
+    std::vector<std::vector<Stream>> targets;  // compacted levels only, per morph target
+};
+
+struct BuiltLevel {
+    std::vector<LevelPrim> prims;
+    LodLevelReport report;
+    float error = 0;  // mesh units
+};
+
+struct MeshResult {
+    bool has_triangles = false;
+    MeshLodReport report;
+    std::vector<BuiltLevel> levels;
+    float radius = 0;
+    std::vector<std::string> warnings;
+};
+
+// Simplifies meshes[m] of doc into the levels options ask for (reads the document, never writes
+// it; safe to run for several meshes at once). Throws Error naming the file and the mesh.
+MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options);
+
+// ---- LOD meshes and nodes (lod_nodes.cpp) ----
+
+// Appends, in the order of `work`, the LOD meshes of every mesh that got levels (named
+// <mesh>_LOD<k>, with their accessors through `out`) and records them in results[m].report;
+// the meshes' warnings go to `warnings`. Returns, per mesh, the meshes[] indices of its levels.
+std::vector<std::vector<int64_t>> appendLodMeshes(Json& json, Appender& out, std::vector<MeshResult>& results,
+                                                  const std::vector<size_t>& work, bool share_vertices,
+                                                  std::vector<std::string>& warnings);
+
+// Gives every node in node_mesh (its mesh, or -1) whose mesh has levels an MSFT_lod chain: the
+// mesh (with skin, weights, instancing) moves to a new last child <name>_LOD0 that carries
+// MSFT_lod and MSFT_screencoverage; <name>_LOD1..n point at the LOD meshes and are in no scene.
+// Morph weight channels follow the mesh to LOD0, with a copy per LOD node; MSFT_lod goes into
+// extensionsUsed.
+void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
+                    std::vector<MeshResult>& results);
+
+}  // namespace gltflod

@@ -1,0 +1,148 @@
+// The LOD meshes, the MSFT_lod nodes and their weight channels (contract in lod.h).
+#include "lod.h"
+
+#include <string>
+
+namespace gltflod {
+namespace {
+
+bool hasBounds(const Json& json, int64_t accessor) {
+    const Json& a = json["accessors"][size_t(accessor)];
+    return a.contains("min") || a.contains("max");
+}
+
+// The JSON of one LOD primitive: the original's properties (material, extras, extensions) with
+// new attributes, targets and indices.
+Json lodPrimitive(const Json& original, const LevelPrim& lp, Appender& out, const Json& json, bool share) {
+    Json prim = original;
+    if (lp.pass_through) return prim;
+    prim.erase("mode");  // TRIANGLES
+    if (prim.contains("extensions")) {
+        prim["extensions"].erase("KHR_draco_mesh_compression");  // describes the original's data only
+        if (prim["extensions"].empty()) prim.erase("extensions");
+    }
+    if (!share) {
+        for (const Stream& s : lp.attributes)
+            prim["attributes"][s.name] = out.attribute(s.data, s.name == "POSITION" || hasBounds(json, s.source));
+        for (size_t k = 0; k < lp.targets.size(); ++k)
+            for (const Stream& s : lp.targets[k])
+                prim["targets"][k][s.name] = out.attribute(s.data, s.name == "POSITION" || hasBounds(json, s.source));
+    }
+    prim["indices"] = out.indices(lp.indices, lp.vertex_count);
+    return prim;
+}
+
+}  // namespace
+
+std::vector<std::vector<int64_t>> appendLodMeshes(Json& json, Appender& out, std::vector<MeshResult>& results,
+                                                  const std::vector<size_t>& work, bool share_vertices,
+                                                  std::vector<std::string>& warnings) {
+    std::vector<std::vector<int64_t>> lod_meshes(results.size());
+    for (size_t m : work) {
+        MeshResult& r = results[m];
+        warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
+        if (!r.has_triangles) continue;
+        const Json original = json["meshes"][m];
+        for (const BuiltLevel& level : r.levels) {
+            Json mesh = original;
+            mesh["name"] = r.report.name + "_LOD" + std::to_string(level.report.level);
+            Json prims = Json::array();
+            for (const LevelPrim& lp : level.prims)
+                prims.push_back(lodPrimitive(original["primitives"][lp.prim], lp, out, json, share_vertices));
+            mesh["primitives"] = std::move(prims);
+            json["meshes"].push_back(std::move(mesh));
+            lod_meshes[m].push_back(int64_t(json["meshes"].size()) - 1);
+            r.report.levels.push_back(level.report);
+        }
+    }
+    return lod_meshes;
+}
+
+void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
+                    std::vector<MeshResult>& results) {
+    size_t node_count = node_mesh.size();
+    // Nodes: the mesh (with skin, weights, instancing) moves to a child <name>_LOD0 that carries
+    // MSFT_lod; <name>_LOD1..n point at the LOD meshes and are in no scene.
+    std::vector<int64_t> lod0_of(node_count, -1);
+    std::vector<std::vector<int64_t>> lods_of(node_count);
+    for (size_t i = 0; i < node_count; ++i) {
+        if (node_mesh[i] < 0 || lod_meshes[size_t(node_mesh[i])].empty()) continue;
+        size_t m = size_t(node_mesh[i]);
+        const MeshResult& r = results[m];
+        ++results[m].report.nodes;
+        Json& node = json["nodes"][i];
+        std::string name = node.contains("name") && node["name"].is_string() ? node["name"].get<std::string>() : "node" + std::to_string(i);
+        Json ext_instancing;
+        if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing")) {
+            ext_instancing = node["extensions"]["EXT_mesh_gpu_instancing"];
+            node["extensions"].erase("EXT_mesh_gpu_instancing");
+            if (node["extensions"].empty()) node.erase("extensions");
+        }
+        Json lod0 = Json::object();
+        lod0["name"] = name + "_LOD0";
+        lod0["mesh"] = node["mesh"];
+        for (const char* key : {"skin", "weights"})
+            if (node.contains(key)) lod0[key] = node[key];
+        node.erase("mesh");
+        node.erase("skin");
+        node.erase("weights");
+
+        int64_t lod0_index = int64_t(json["nodes"].size());
+        std::vector<int64_t> ids;
+        for (size_t k = 0; k < lod_meshes[m].size(); ++k) ids.push_back(lod0_index + 1 + int64_t(k));
+        if (!ext_instancing.is_null()) lod0["extensions"]["EXT_mesh_gpu_instancing"] = ext_instancing;
+        lod0["extensions"]["MSFT_lod"]["ids"] = ids;
+        std::vector<float> errors_abs;
+        for (const BuiltLevel& level : r.levels) errors_abs.push_back(level.error);
+        lod0["extras"]["MSFT_screencoverage"] = screenCoverage(errors_abs, r.radius);
+        node["children"].push_back(lod0_index);
+        json["nodes"].push_back(lod0);
+        lod0_of[i] = lod0_index;
+        for (size_t k = 0; k < lod_meshes[m].size(); ++k) {
+            Json lod = Json::object();
+            lod["name"] = name + "_LOD" + std::to_string(k + 1);
+            lod["mesh"] = lod_meshes[m][k];
+            for (const char* key : {"skin", "weights"})
+                if (lod0.contains(key)) lod[key] = lod0[key];
+            if (!ext_instancing.is_null()) lod["extensions"]["EXT_mesh_gpu_instancing"] = ext_instancing;
+            json["nodes"].push_back(std::move(lod));
+            lods_of[i].push_back(ids[k]);
+        }
+    }
+
+    // Morph weight animations follow the mesh to LOD0, with copies for every LOD node that share
+    // the sampler. Transform channels stay on the original node.
+    if (json.contains("animations") && json["animations"].is_array()) {
+        for (Json& anim : json["animations"]) {
+            if (!anim.contains("channels") || !anim["channels"].is_array()) continue;
+            Json& channels = anim["channels"];
+            size_t original_count = channels.size();
+            for (size_t c = 0; c < original_count; ++c) {
+                const Json* target = member(channels[c], "target");
+                if (!target) continue;
+                const Json* path = member(*target, "path");
+                const Json* node = member(*target, "node");
+                if (!path || !node || *path != "weights" || !node->is_number_integer()) continue;
+                int64_t n = node->get<int64_t>();
+                if (n < 0 || size_t(n) >= node_count || lod0_of[size_t(n)] < 0) continue;
+                channels[c]["target"]["node"] = lod0_of[size_t(n)];
+                for (int64_t lod : lods_of[size_t(n)]) {
+                    Json copy = channels[c];
+                    copy["target"]["node"] = lod;
+                    channels.push_back(std::move(copy));
+                }
+            }
+        }
+    }
+
+    bool any_lod = false;
+    for (size_t i = 0; i < node_count; ++i) any_lod |= lod0_of[i] >= 0;
+    if (any_lod) {
+        if (!json.contains("extensionsUsed")) json["extensionsUsed"] = Json::array();
+        bool listed = false;
+        for (const Json& e : json["extensionsUsed"]) listed |= e == "MSFT_lod";
+        if (!listed) json["extensionsUsed"].push_back("MSFT_lod");
+    }
+}
+
+}  // namespace gltflod

@@ -1,0 +1,251 @@
+// The pipeline: read the document, simplify every mesh a node uses (in parallel), add the LOD
+// meshes and MSFT_lod nodes, compress when asked, write. Meshes are processed in parallel;
+// everything that decides bytes of the output happens afterwards, in mesh index order, so the
+// file is the same for any number of threads.
+#include "compress.h"
+#include "document.h"
+#include "lod.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+namespace gltflod {
+namespace {
+
+// glTF 2.0 forbids byteStride on the bufferViews of animation sampler and inverse-bind-matrix
+// accessors, yet exporters write it (the Fox sample). When the stride equals the element size the
+// data is tightly packed anyway, so dropping it changes no byte and clears the validator error.
+void dropRedundantStrides(Json& json) {
+    if (!json.contains("accessors") || !json.contains("bufferViews")) return;
+    const Json& accessors = json["accessors"];
+    std::vector<uint8_t> no_stride(accessors.size(), 0);
+    auto mark = [&](const Json* a) {
+        if (a && a->is_number_integer() && a->get<int64_t>() >= 0 && size_t(a->get<int64_t>()) < accessors.size())
+            no_stride[size_t(a->get<int64_t>())] = 1;
+    };
+    if (const Json* anims = member(json, "animations"))
+        for (const Json& anim : *anims)
+            if (const Json* samplers = member(anim, "samplers"))
+                for (const Json& sm : *samplers) {
+                    mark(member(sm, "input"));
+                    mark(member(sm, "output"));
+                }
+    if (const Json* skins = member(json, "skins"))
+        for (const Json& skin : *skins) mark(member(skin, "inverseBindMatrices"));
+    Json& views = json["bufferViews"];
+    // A view qualifies when every accessor on it is such an accessor with a tight stride.
+    std::vector<int8_t> ok(views.size(), -1);
+    for (size_t i = 0; i < accessors.size(); ++i) {
+        const Json* bv = member(accessors[i], "bufferView");
+        if (!bv || !bv->is_number_integer() || bv->get<int64_t>() < 0 || size_t(bv->get<int64_t>()) >= views.size()) continue;
+        size_t v = size_t(bv->get<int64_t>());
+        const Json* stride = member(views[v], "byteStride");
+        const Json* type = member(accessors[i], "type");
+        uint32_t elem = componentSize(int(accessors[i].value("componentType", 0))) *
+                        componentCount(type && type->is_string() ? type->get<std::string>() : "");
+        bool tight = stride && stride->is_number_integer() && stride->get<int64_t>() == int64_t(elem);
+        ok[v] = int8_t(ok[v] != 0 && no_stride[i] && tight);
+    }
+    for (size_t v = 0; v < views.size(); ++v)
+        if (ok[v] == 1) views[v].erase("byteStride");
+}
+
+void checkOptions(const LodOptions& o) {
+    auto usage = [](const std::string& what) { throw Error(ErrorKind::Usage, what); };
+    if (o.input.empty()) usage("no input file");
+    if (!o.ratios.empty() && !o.triangles.empty()) usage("--ratios and --triangles cannot be combined");
+    if (o.ratios.empty() && o.triangles.empty() && (o.levels < 1 || !(o.ratio > 0 && o.ratio < 1)))
+        usage("--levels must be at least 1 and --ratio between 0 and 1 (exclusive)");
+    for (float r : o.ratios)
+        if (!(r > 0 && r < 1)) usage("every --ratios value must be between 0 and 1 (exclusive)");
+    for (uint32_t t : o.triangles)
+        if (t == 0) usage("every --triangles value must be at least 1");
+    if (!(o.max_error >= 0)) usage("--max-error must not be negative");
+    if (!(o.simplify.lambda >= 0)) usage("--lambda must not be negative");
+    if (!(o.simplify.foldover_angle_deg > 0 && o.simplify.foldover_angle_deg <= 180))
+        usage("--foldover-angle must be in (0, 180] degrees");
+    if (o.draco && o.meshopt) usage("--draco and --meshopt cannot be combined");
+    if (o.draco && o.quantize) usage("--quantize does not go with --draco (Draco quantizes on its own; see --draco-position-bits)");
+    if (o.draco_fallback && !o.draco) usage("--draco-fallback needs --draco");
+    for (auto [bits, name] : {std::pair<int, const char*>{o.draco_position_bits, "--draco-position-bits"},
+                              {o.draco_normal_bits, "--draco-normal-bits"}, {o.draco_texcoord_bits, "--draco-texcoord-bits"},
+                              {o.draco_color_bits, "--draco-color-bits"}, {o.draco_generic_bits, "--draco-generic-bits"}})
+        if (bits < 1 || bits > 30) usage(std::string(name) + " must be between 1 and 30");
+    if (o.draco_speed < 0 || o.draco_speed > 10) usage("--draco-speed must be between 0 and 10");
+    if (!o.output.empty() && !endsWith(o.output, ".glb") && !endsWith(o.output, ".gltf"))
+        usage("the output file must end in .glb or .gltf: " + o.output);
+}
+
+}  // namespace
+
+std::string defaultOutputPath(const std::string& input) {
+    if (endsWith(input, ".glb")) return input.substr(0, input.size() - 4) + ".lod.glb";
+    if (endsWith(input, ".gltf")) return input.substr(0, input.size() - 5) + ".lod.gltf";
+    return input + ".lod.glb";
+}
+
+LodReport process(const LodOptions& options) {
+    Clock::time_point start = Clock::now();
+    checkOptions(options);
+    LodReport report;
+    report.input = options.input;
+    report.output = options.output.empty() ? defaultOutputPath(options.input) : options.output;
+    {
+        std::error_code ec;
+        if (std::filesystem::equivalent(report.input, report.output, ec))
+            throw Error(ErrorKind::Usage, report.output + ": the output path is the input file");
+    }
+
+    Document doc = readDocument(options.input);
+    report.input_bytes = 0;
+    {
+        std::error_code ec;
+        report.input_bytes = std::filesystem::file_size(options.input, ec);
+    }
+    Json& json = doc.json;
+    const Json* meshes = member(json, "meshes");
+    const Json* nodes = member(json, "nodes");
+    size_t mesh_count = meshes && meshes->is_array() ? meshes->size() : 0;
+    size_t node_count = nodes && nodes->is_array() ? nodes->size() : 0;
+    if (meshes && !meshes->is_array()) throw Error(ErrorKind::Input, doc.path + ": meshes is not an array");
+    if (nodes && !nodes->is_array()) throw Error(ErrorKind::Input, doc.path + ": nodes is not an array");
+
+    // Which meshes nodes use; each is simplified once however many nodes share it.
+    std::vector<int64_t> node_mesh(node_count, -1);
+    std::vector<uint8_t> used(mesh_count, 0);
+    for (size_t i = 0; i < node_count; ++i) {
+        const Json& node = (*nodes)[i];
+        std::string where = doc.path + ": nodes[" + std::to_string(i) + "]";
+        int64_t m = intMember(node, "mesh", -1, where);
+        if (!member(node, "mesh")) continue;
+        if (m < 0 || size_t(m) >= mesh_count) throw Error(ErrorKind::Input, where + ": mesh " + std::to_string(m) + " out of range");
+        const Json* ext = member(node, "extensions");
+        if (ext && member(*ext, "MSFT_lod")) {
+            doc.warnings.push_back(where + ": already has MSFT_lod, left as is");
+            continue;
+        }
+        node_mesh[i] = m;
+        used[size_t(m)] = 1;
+    }
+    std::vector<size_t> work;
+    for (size_t m = 0; m < mesh_count; ++m)
+        if (used[m]) work.push_back(m);
+
+    // Meshes in parallel; results land in per-mesh slots and errors are rethrown in mesh order.
+    std::vector<MeshResult> results(mesh_count);
+    std::vector<std::exception_ptr> errors(mesh_count);
+    std::atomic<size_t> next{0};
+    std::mutex progress_mutex;
+    size_t done = 0;
+    auto worker = [&]() {
+        for (size_t w; (w = next.fetch_add(1)) < work.size();) {
+            size_t m = work[w];
+            try {
+                results[m] = processMesh(doc, m, options);
+            } catch (...) {
+                errors[m] = std::current_exception();
+            }
+            std::lock_guard<std::mutex> lock(progress_mutex);
+            ++done;
+            if (options.progress) options.progress(done, work.size());
+        }
+    };
+    unsigned jobs = options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
+    jobs = unsigned(std::min<size_t>(jobs, std::max<size_t>(work.size(), 1)));
+    if (jobs <= 1) {
+        worker();
+    } else {
+        std::vector<std::thread> threads;
+        for (unsigned j = 0; j < jobs; ++j) threads.emplace_back(worker);
+        for (std::thread& t : threads) t.join();
+    }
+    for (size_t m : work)
+        if (errors[m]) std::rethrow_exception(errors[m]);
+
+    // Append LOD meshes (with their accessors) in mesh order.
+    std::vector<uint8_t> bin;
+    int64_t buffer = int64_t(doc.buffers.size());
+    for (const char* key : {"accessors", "bufferViews", "meshes", "nodes"})
+        if (!json.contains(key)) json[key] = Json::array();
+    Appender out(json, bin, buffer);
+    std::vector<std::vector<int64_t>> lod_meshes = appendLodMeshes(json, out, results, work, options.share_vertices, report.warnings);
+    attachLodNodes(json, node_mesh, lod_meshes, results);
+    json["asset"]["generator"] = std::string("gltf-lod ") + kVersion;
+    for (const char* key : {"accessors", "bufferViews", "meshes", "nodes"})
+        if (json[key].empty()) json.erase(key);
+
+    dropRedundantStrides(json);
+    appendBuffer(doc, std::move(bin));
+    report.warnings.insert(report.warnings.begin(), doc.warnings.begin(), doc.warnings.end());
+    if (options.draco || options.meshopt || options.quantize) {
+        // A mesh and its levels share one quantization grid: no jumps when the level switches.
+        std::vector<MeshGroup> groups;
+        for (size_t m : work) {
+            if (lod_meshes[m].empty()) continue;
+            groups.push_back({int64_t(m)});
+            groups.back().insert(groups.back().end(), lod_meshes[m].begin(), lod_meshes[m].end());
+        }
+        CompressStats cs = compressDocument(doc, groups, options, report.warnings);
+        report.compress_ms = cs.ms;
+        report.draco_primitives = cs.draco_primitives;
+        report.meshopt_views = cs.meshopt_views;
+        report.quantized_meshes = cs.quantized_meshes;
+    }
+    report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings);
+    for (size_t m : work)
+        if (results[m].has_triangles) report.meshes.push_back(std::move(results[m].report));
+    report.total_ms = msSince(start);
+    return report;
+}
+
+std::string reportJson(const LodReport& report) {
+    Json j = Json::object();
+    j["input"] = report.input;
+    j["output"] = report.output;
+    j["input_bytes"] = report.input_bytes;
+    j["output_bytes"] = report.output_bytes;
+    uint64_t in_tris = 0, out_tris = 0;
+    Json meshes = Json::array();
+    for (const MeshLodReport& m : report.meshes) {
+        Json jm = Json::object();
+        jm["mesh"] = m.mesh;
+        jm["name"] = m.name;
+        jm["triangles"] = m.triangles;
+        jm["vertices"] = m.vertices;
+        jm["nodes"] = m.nodes;
+        jm["simplify_ms"] = m.simplify_ms;
+        Json levels = Json::array();
+        in_tris += m.triangles;
+        for (const LodLevelReport& l : m.levels) {
+            levels.push_back(Json{{"level", l.level},
+                                  {"target", l.target},
+                                  {"triangles", l.triangles},
+                                  {"vertices", l.vertices},
+                                  {"error", l.error},
+                                  {"build_ms", l.build_ms}});
+            out_tris += l.triangles;
+        }
+        jm["levels"] = std::move(levels);
+        meshes.push_back(std::move(jm));
+    }
+    j["meshes"] = std::move(meshes);
+    j["totals"] = Json{{"meshes", report.meshes.size()},
+                       {"input_triangles", in_tris},
+                       {"lod_triangles", out_tris},
+                       {"time_ms", report.total_ms}};
+    j["compression"] = Json{{"time_ms", report.compress_ms},
+                            {"draco_primitives", report.draco_primitives},
+                            {"meshopt_views", report.meshopt_views},
+                            {"quantized_meshes", report.quantized_meshes}};
+    j["warnings"] = report.warnings;
+    return j.dump(2) + "\n";
+}
+
+}  // namespace gltflod

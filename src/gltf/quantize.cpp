@@ -1,0 +1,510 @@
+// KHR_mesh_quantization for --quantize: positions on one grid per mesh group (dequantization on
+// the nodes or folded into the skin), normals and tangents as bytes, texture coordinates as
+// shorts, skin weights as bytes keeping their sum, rotation keyframes as shorts.
+#include "compress.h"
+
+#include "draco_io.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <set>
+
+namespace gltflod {
+namespace {
+
+constexpr uint32_t kPositionBits = 14, kTexcoordBits = 12;
+
+// Float unit vectors (NORMAL VEC3, TANGENT VEC4) as normalized bytes: 8 bits, round to nearest.
+AccessorData quantizeUnit(const AccessorData& a) {
+    AccessorData q = a;
+    q.component_type = kGltfByte;
+    q.normalized = true;
+    q.elem_size = a.components;
+    q.bytes.assign(a.count * a.components, 0);
+    for (size_t i = 0; i < a.count * a.components; ++i) {
+        float x;
+        memcpy(&x, &a.bytes[i * 4], 4);
+        float v = std::round(std::max(-1.0f, std::min(1.0f, std::isfinite(x) ? x : 0.0f)) * 127.0f);
+        q.bytes[i] = uint8_t(int8_t(v));
+    }
+    return q;
+}
+
+// Float texture coordinates in [0, 1] on a 12-bit grid, stored as normalized unsigned shorts
+// (the grid value k becomes round(k * 65535 / 4095), so it decodes to k / 4095 within 2^-17).
+// Coordinates outside [0, 1] would need a KHR_texture_transform on every material using them:
+// those accessors stay float (returns false).
+bool quantizeTexcoord(const AccessorData& a, AccessorData& q) {
+    const float* v = reinterpret_cast<const float*>(a.bytes.data());
+    size_t n = a.count * a.components;
+    for (size_t i = 0; i < n; ++i)
+        if (!(v[i] >= 0.0f && v[i] <= 1.0f)) return false;
+    q = a;
+    q.component_type = kGltfUnsignedShort;
+    q.normalized = true;
+    q.elem_size = 2 * a.components;
+    q.bytes.assign(n * 2, 0);
+    const double steps = double((1u << kTexcoordBits) - 1);
+    for (size_t i = 0; i < n; ++i) {
+        double k = std::round(double(v[i]) * steps);
+        uint16_t x = uint16_t(std::round(k * 65535.0 / steps));
+        memcpy(&q.bytes[i * 2], &x, 2);
+    }
+    return true;
+}
+
+// Float WEIGHTS_n of a primitive as normalized unsigned bytes (8 bits, core glTF), rounded by
+// roundWeights over all sets together so every vertex's weights still sum to one. Sets already
+// stored as integers, or with values outside [0, 1], stay as they are. Returns true when it
+// quantized them.
+bool quantizeWeightSets(const Document& doc, Json& prim, Appender& app, std::map<int64_t, int64_t>& done) {
+    std::vector<std::string> names;
+    for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
+        if (startsWith(it.key(), "WEIGHTS_")) names.push_back(it.key());
+    if (names.empty()) return false;
+    std::vector<int64_t> sources;
+    std::vector<AccessorData> sets;
+    for (const std::string& name : names) {
+        int64_t a = accessorIndex(prim["attributes"][name]);
+        if (done.count(a)) {  // the same accessors in another primitive: already quantized
+            for (const std::string& n : names) prim["attributes"][n] = done.at(accessorIndex(prim["attributes"][n]));
+            return true;
+        }
+        sources.push_back(a);
+        sets.push_back(readAccessor(doc, a, "WEIGHTS"));
+        const AccessorData& d = sets.back();
+        if (d.component_type != kGltfFloat || d.components != 4 || d.count != sets[0].count) return false;
+        const float* v = reinterpret_cast<const float*>(d.bytes.data());
+        for (size_t i = 0; i < d.count * 4; ++i)
+            if (!(v[i] >= 0.0f && v[i] <= 1.0f)) return false;
+    }
+    std::vector<AccessorData> q = sets;
+    for (AccessorData& d : q) {
+        d.component_type = kGltfUnsignedByte;
+        d.normalized = true;
+        d.elem_size = 4;
+        d.bytes.assign(d.count * 4, 0);
+    }
+    std::vector<float> w;
+    std::vector<long> k;
+    for (size_t v = 0; v < sets[0].count; ++v) {
+        w.clear();
+        for (const AccessorData& d : sets)
+            for (int c = 0; c < 4; ++c) w.push_back(reinterpret_cast<const float*>(d.bytes.data())[v * 4 + c]);
+        roundWeights(w, 255.0, k);
+        for (size_t s = 0; s < q.size(); ++s)
+            for (int c = 0; c < 4; ++c) q[s].bytes[v * 4 + c] = uint8_t(std::min(255L, std::max(0L, k[s * 4 + c])));
+    }
+    for (size_t s = 0; s < q.size(); ++s) {
+        const Json& src = doc.json["accessors"][size_t(sources[s])];
+        int64_t n = app.attribute(q[s], src.contains("min") || src.contains("max"));
+        done[sources[s]] = n;
+        prim["attributes"][names[s]] = n;
+    }
+    return true;
+}
+
+// Why the positions of a group cannot take a dequantization node transform, or "".
+// Groups whose meshes are shown with the same skin merged into one: a skin has one set of
+// inverse bind matrices, so all its meshes must share the grid folded into them.
+std::vector<MeshGroup> mergeBySkin(const Json& json, std::vector<MeshGroup> groups) {
+    if (!json.contains("nodes") || !json.contains("skins")) return groups;
+    std::vector<int64_t> group_of(json["meshes"].size(), -1);
+    for (size_t g = 0; g < groups.size(); ++g)
+        for (int64_t m : groups[g]) group_of[size_t(m)] = int64_t(g);
+    std::vector<size_t> parent(groups.size());
+    for (size_t g = 0; g < parent.size(); ++g) parent[g] = g;
+    auto find = [&](size_t g) {
+        while (parent[g] != g) g = parent[g] = parent[parent[g]];
+        return g;
+    };
+    std::map<int64_t, size_t> skin_group;
+    for (const Json& node : json["nodes"]) {
+        if (!node.contains("mesh") || !node.contains("skin")) continue;
+        int64_t g = group_of[size_t(node["mesh"].get<int64_t>())];
+        auto [it, fresh] = skin_group.emplace(node["skin"].get<int64_t>(), size_t(g));
+        if (!fresh) parent[find(size_t(g))] = find(it->second);
+    }
+    std::vector<MeshGroup> merged;
+    std::map<size_t, size_t> slot;
+    for (size_t g = 0; g < groups.size(); ++g) {
+        size_t r = find(g);
+        if (!slot.count(r)) {
+            slot[r] = merged.size();
+            merged.emplace_back();
+        }
+        MeshGroup& into = merged[slot[r]];
+        into.insert(into.end(), groups[g].begin(), groups[g].end());
+    }
+    return merged;
+}
+
+// Why the positions of a group cannot be quantized, or "". Unskinned: the dequantization goes on
+// the nodes showing the meshes (collected in *nodes). Skinned (skinning ignores node transforms):
+// it is folded into the skin's inverse bind matrices (*skin), which needs every node showing the
+// meshes to use that one skin and the skin to be used for nothing else.
+std::string positionBlocker(const Json& json, const MeshGroup& group, std::vector<int64_t>* nodes, int64_t* skin) {
+    *skin = -1;
+    std::vector<uint8_t> in_group(json["meshes"].size(), 0);
+    for (int64_t m : group) in_group[size_t(m)] = 1;
+    for (int64_t m : group)
+        for (const Json& prim : json["meshes"][size_t(m)]["primitives"])
+            if (prim.contains("targets"))
+                for (const Json& t : prim["targets"])
+                    if (t.contains("POSITION")) {
+                        const Json& acc = json["accessors"][size_t(accessorIndex(t["POSITION"]))];
+                        if (acc.contains("sparse")) return "its morph targets are sparse";
+                        if (acc.value("componentType", 0) != kGltfFloat) return "its morph targets are quantized already";
+                    }
+    if (!json.contains("nodes")) return "";
+    const Json& all = json["nodes"];
+    // An animated translation or scale would overwrite the dequantization transform.
+    std::vector<uint8_t> animated(all.size(), 0);
+    if (json.contains("animations"))
+        for (const Json& anim : json["animations"])
+            if (anim.contains("channels"))
+                for (const Json& c : anim["channels"]) {
+                    const Json* target = member(c, "target");
+                    const Json* node = target ? member(*target, "node") : nullptr;
+                    const Json* path = target ? member(*target, "path") : nullptr;
+                    if (node && node->is_number_integer() && size_t(node->get<int64_t>()) < all.size() && path && *path != "weights")
+                        animated[size_t(node->get<int64_t>())] = 1;
+                }
+    bool pointer_animations = false;
+    if (const Json* used = member(json, "extensionsUsed"))
+        for (const Json& e : *used) pointer_animations |= e == "KHR_animation_pointer";
+    bool unskinned = false;
+    for (size_t i = 0; i < all.size(); ++i) {
+        const Json& node = all[i];
+        bool shows = node.contains("mesh") && in_group[size_t(node["mesh"].get<int64_t>())];
+        if (node.contains("skin") && !shows && *skin >= 0 && node["skin"].get<int64_t>() == *skin)
+            return "its skin is shared with meshes outside its group";
+        if (!shows) continue;
+        if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing"))
+            return "it is instanced (the node transform would apply after the instance transforms)";
+        if (node.contains("skin")) {
+            int64_t k = node["skin"].get<int64_t>();
+            if (unskinned || (*skin >= 0 && *skin != k)) return "it is shown with different skins or without one";
+            *skin = k;
+            continue;  // skinned nodes' own transforms do not matter
+        }
+        if (*skin >= 0) return "it is shown with different skins or without one";
+        unskinned = true;
+        if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing"))
+            return "it is instanced (the node transform would apply after the instance transforms)";
+        for (const char* key : {"matrix", "translation", "rotation", "scale", "children"})
+            if (node.contains(key)) return "nodes[" + std::to_string(i) + "] has a transform or children";
+        if (animated[i] || pointer_animations) return "nodes[" + std::to_string(i) + "] may have an animated transform";
+        if (node.contains("extensions") && node["extensions"].contains("MSFT_lod"))
+            for (const Json& id : node["extensions"]["MSFT_lod"]["ids"]) {
+                const Json& lod = all[size_t(id.get<int64_t>())];
+                if (!lod.contains("mesh") || !in_group[size_t(lod["mesh"].get<int64_t>())])
+                    return "nodes[" + std::to_string(i) + "] has MSFT_lod levels outside its mesh group";
+            }
+        nodes->push_back(int64_t(i));
+    }
+    if (*skin >= 0)
+        for (const Json& node : all)
+            if (node.contains("skin") && node["skin"].get<int64_t>() == *skin &&
+                !(node.contains("mesh") && in_group[size_t(node["mesh"].get<int64_t>())]))
+                return "its skin is shared with meshes outside its group";
+    return "";
+}
+
+// inverseBindMatrices x D, D = translate(offset) * scale(s) the dequantization (column-major
+// MAT4 floats); a skin without matrices gets D for every joint. The new accessor replaces the
+// skin's reference (the old one stays for whatever else uses it).
+void foldIntoSkin(Document& doc, int64_t skin, const PositionGrid& grid, Appender& app) {
+    Json& sk = doc.json["skins"][size_t(skin)];
+    size_t joints = sk["joints"].size();
+    std::vector<float> m(joints * 16, 0.0f);
+    if (sk.contains("inverseBindMatrices")) {
+        AccessorData d = readAccessor(doc, accessorIndex(sk["inverseBindMatrices"]), "skins[" + std::to_string(skin) + "].inverseBindMatrices");
+        if (d.component_type != kGltfFloat || d.type != "MAT4" || d.count < joints)
+            throw Error(ErrorKind::Input, doc.path + ": skins[" + std::to_string(skin) + "]: inverseBindMatrices is not float MAT4 per joint");
+        memcpy(m.data(), d.bytes.data(), joints * 64);
+    } else {
+        for (size_t j = 0; j < joints; ++j)
+            for (int k = 0; k < 4; ++k) m[j * 16 + size_t(k) * 5] = 1.0f;
+    }
+    const double s = grid.node_scale;
+    for (size_t j = 0; j < joints; ++j) {
+        float* a = &m[j * 16];  // a[col * 4 + row]
+        double t[4];
+        for (int r = 0; r < 4; ++r)
+            t[r] = double(a[12 + r]) + double(a[r]) * grid.offset[0] + double(a[4 + r]) * grid.offset[1] + double(a[8 + r]) * grid.offset[2];
+        for (int c = 0; c < 3; ++c)
+            for (int r = 0; r < 4; ++r) a[c * 4 + r] = float(double(a[c * 4 + r]) * s);
+        for (int r = 0; r < 4; ++r) a[12 + r] = float(t[r]);
+    }
+    AccessorData out;
+    out.component_type = kGltfFloat;
+    out.components = 16;
+    out.elem_size = 64;
+    out.count = joints;
+    out.type = "MAT4";
+    out.bytes.assign(reinterpret_cast<const uint8_t*>(m.data()), reinterpret_cast<const uint8_t*>(m.data()) + m.size() * 4);
+    Json acc = Json::object();
+    acc["bufferView"] = app.view(out.bytes.data(), 64, joints, 0);
+    acc["componentType"] = kGltfFloat;
+    acc["count"] = joints;
+    acc["type"] = "MAT4";
+    doc.json["accessors"].push_back(std::move(acc));
+    sk["inverseBindMatrices"] = int64_t(doc.json["accessors"].size()) - 1;
+}
+
+// Rotation keyframes (float VEC4 outputs of "rotation" channels) as normalized shorts, which core
+// glTF allows: 16 bits per component, half the bytes, error below 2^-16 per component. Samplers
+// shared with other paths, or with CUBICSPLINE tangents outside [-1, 1], stay float. Returns the
+// number of accessors quantized.
+uint32_t quantizeRotations(Document& doc, Appender& app) {
+    Json& json = doc.json;
+    if (!json.contains("animations")) return 0;
+    std::map<int64_t, int> kind;  // output accessor -> 1 rotation only, 2 also something else
+    for (const Json& anim : json["animations"]) {
+        if (!anim.contains("channels") || !anim.contains("samplers")) continue;
+        for (const Json& c : anim["channels"]) {
+            size_t si = size_t(c.value("sampler", int64_t(-1)));
+            if (si >= anim["samplers"].size() || !c.contains("target")) continue;
+            int64_t out = accessorIndex(anim["samplers"][si].value("output", Json()));
+            bool rotation = c["target"].value("path", std::string()) == "rotation";
+            int& k = kind[out];
+            k = rotation && k != 2 ? 1 : 2;
+        }
+        for (const Json& sm : anim["samplers"])  // outputs used in no channel: leave them alone
+            if (!kind.count(accessorIndex(sm.value("output", Json())))) kind[accessorIndex(sm.value("output", Json()))] = 2;
+    }
+    std::map<int64_t, int64_t> done;
+    for (const auto& [a, k] : kind) {
+        if (k != 1 || a < 0) continue;
+        const Json& src = json["accessors"][size_t(a)];
+        if (src.value("componentType", 0) != kGltfFloat || src.value("type", std::string()) != "VEC4") continue;
+        AccessorData d = readAccessor(doc, a, "animation rotation output");
+        const float* v = reinterpret_cast<const float*>(d.bytes.data());
+        bool in_range = true;
+        for (size_t i = 0; i < d.count * 4 && in_range; ++i) in_range = v[i] >= -1.0f && v[i] <= 1.0f;
+        if (!in_range) continue;
+        AccessorData q = d;
+        q.component_type = kGltfShort;
+        q.normalized = true;
+        q.elem_size = 8;
+        q.bytes.resize(d.count * 8);
+        for (size_t i = 0; i < d.count * 4; ++i) {
+            int16_t x = int16_t(std::round(v[i] * 32767.0f));
+            memcpy(&q.bytes[i * 2], &x, 2);
+        }
+        Json acc = Json::object();
+        acc["bufferView"] = app.view(q.bytes.data(), 8, q.count, 0);
+        acc["componentType"] = kGltfShort;
+        acc["normalized"] = true;
+        acc["count"] = q.count;
+        acc["type"] = "VEC4";
+        json["accessors"].push_back(std::move(acc));
+        done[a] = int64_t(json["accessors"].size()) - 1;
+    }
+    for (Json& anim : json["animations"])
+        if (anim.contains("samplers"))
+            for (Json& sm : anim["samplers"]) {
+                auto it = done.find(accessorIndex(sm.value("output", Json())));
+                if (it != done.end()) sm["output"] = it->second;
+            }
+    return uint32_t(done.size());
+}
+
+}  // namespace
+
+void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vector<std::string>& warnings, CompressStats& stats,
+                  std::set<int64_t>* unit_vectors) {
+    Json& json = doc.json;
+    if (!json.contains("meshes")) return;
+    std::vector<uint8_t> bin;
+    int64_t buffer = int64_t(doc.buffers.size());
+    arrayMember(json, "bufferViews");
+    arrayMember(json, "accessors");
+    Appender app(json, bin, buffer);
+    bool any = false;
+    for (const MeshGroup& group : mergeBySkin(json, allGroups(json, groups))) {
+        std::vector<int64_t> nodes;
+        int64_t skin = -1;
+        std::string blocker = positionBlocker(json, group, &nodes, &skin);
+        // One position grid for the whole group: levels and primitive borders stay crack free.
+        std::vector<float> all_positions;
+        std::map<int64_t, AccessorData> positions;
+        for (int64_t m : group)
+            for (const Json& prim : json["meshes"][size_t(m)]["primitives"]) {
+                if (!prim["attributes"].contains("POSITION")) continue;
+                int64_t a = accessorIndex(prim["attributes"]["POSITION"]);
+                if (positions.count(a)) continue;
+                AccessorData d = readAccessor(doc, a, "meshes[" + std::to_string(m) + "] POSITION");
+                if (d.component_type != kGltfFloat) {
+                    blocker = "its positions are quantized already";
+                    continue;
+                }
+                all_positions.insert(all_positions.end(), reinterpret_cast<const float*>(d.bytes.data()),
+                                     reinterpret_cast<const float*>(d.bytes.data()) + d.count * 3);
+                positions.emplace(a, std::move(d));
+            }
+        // A mesh no node shows has nowhere to put the dequantization transform.
+        bool quantize_positions = blocker.empty() && !all_positions.empty() && (!nodes.empty() || skin >= 0);
+        PositionGrid grid;
+        if (quantize_positions) grid = positionGrid(all_positions.data(), all_positions.size() / 3, 12, kPositionBits);
+        all_positions = {};
+        // Morph target POSITION deltas live in the same (quantized) space: d / step, as shorts.
+        std::map<int64_t, AccessorData> deltas;
+        if (quantize_positions)
+            for (int64_t m : group)
+                for (const Json& prim : json["meshes"][size_t(m)]["primitives"])
+                    if (prim.contains("targets"))
+                        for (const Json& t : prim["targets"])
+                            if (t.contains("POSITION") && !deltas.count(accessorIndex(t["POSITION"]))) {
+                                int64_t a = accessorIndex(t["POSITION"]);
+                                AccessorData d = readAccessor(doc, a, "morph target POSITION");
+                                const float* v = reinterpret_cast<const float*>(d.bytes.data());
+                                AccessorData q = d;
+                                q.component_type = kGltfShort;
+                                q.elem_size = 6;
+                                q.bytes.assign(d.count * 6, 0);
+                                for (size_t i = 0; i < d.count * 3; ++i) {
+                                    double x = std::round(double(v[i]) / grid.node_scale);
+                                    if (!(std::fabs(x) <= 32767.0)) {
+                                        blocker = "its morph target deltas exceed the 16-bit range of the position grid";
+                                        break;
+                                    }
+                                    int16_t k = int16_t(x);
+                                    memcpy(&q.bytes[i * 2], &k, 2);
+                                }
+                                deltas.emplace(a, std::move(q));
+                            }
+        if (!blocker.empty()) quantize_positions = false;
+        if (!blocker.empty() && !positions.empty()) {
+            const Json& first = json["meshes"][size_t(group[0])];
+            std::string name = first.contains("name") && first["name"].is_string() ? first["name"].get<std::string>() : "";
+            warnings.push_back(doc.path + ": meshes[" + std::to_string(group[0]) + "] \"" + name + "\": positions not quantized because " + blocker);
+        }
+
+        std::map<int64_t, int64_t> done;  // old accessor -> new, for accessors shared by primitives
+        bool group_quantized = false;
+        for (int64_t m : group)
+            for (Json& prim : json["meshes"][size_t(m)]["primitives"]) {
+                if (quantizeWeightSets(doc, prim, app, done)) group_quantized = true;
+                if (quantize_positions && prim.contains("targets"))
+                    for (Json& t : prim["targets"]) {
+                        if (!t.contains("POSITION")) continue;
+                        int64_t a = accessorIndex(t["POSITION"]);
+                        if (!done.count(a)) done[a] = app.attribute(deltas.at(a), true);
+                        t["POSITION"] = done.at(a);
+                    }
+                for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+                    const std::string& sem = it.key();
+                    int64_t a = accessorIndex(it.value());
+                    if (auto d = done.find(a); d != done.end()) {
+                        it.value() = d->second;
+                        continue;
+                    }
+                    bool unit = sem == "NORMAL" || sem == "TANGENT";
+                    if (!(sem == "POSITION" && quantize_positions) && !unit && !startsWith(sem, "TEXCOORD_")) continue;
+                    const Json& src = json["accessors"][size_t(a)];
+                    if (src.value("componentType", 0) != kGltfFloat) continue;
+                    bool bounds = sem == "POSITION" || src.contains("min") || src.contains("max");
+                    AccessorData q;
+                    if (sem == "POSITION") {
+                        const AccessorData& d = positions.at(a);
+                        std::vector<uint16_t> q4 = quantizePositions(reinterpret_cast<const float*>(d.bytes.data()), d.count, 12, grid);
+                        q = d;
+                        q.component_type = kGltfUnsignedShort;
+                        q.elem_size = 6;
+                        q.bytes.resize(d.count * 6);
+                        for (size_t i = 0; i < d.count; ++i) memcpy(&q.bytes[i * 6], &q4[i * 4], 6);
+                    } else {
+                        AccessorData d = readAccessor(doc, a, "meshes[" + std::to_string(m) + "]." + sem);
+                        if (unit) {
+                            if (d.components != (sem == "NORMAL" ? 3u : 4u)) continue;
+                            q = quantizeUnit(d);
+                        } else if (!quantizeTexcoord(d, q)) {
+                            continue;
+                        }
+                    }
+                    int64_t n = app.attribute(q, bounds);
+                    if (unit) unit_vectors->insert(n);
+                    done[a] = n;
+                    it.value() = n;
+                    group_quantized = true;
+                }
+            }
+        if (quantize_positions && skin >= 0) foldIntoSkin(doc, skin, grid, app);
+        if (quantize_positions)
+            for (int64_t n : nodes) {
+                Json& node = json["nodes"][size_t(n)];
+                node["translation"] = {grid.offset[0], grid.offset[1], grid.offset[2]};
+                node["scale"] = {grid.node_scale, grid.node_scale, grid.node_scale};
+            }
+        if (group_quantized) {
+            stats.quantized_meshes += uint32_t(group.size());
+            any = true;
+        }
+    }
+    stats.quantized_rotations = quantizeRotations(doc, app);
+    appendBuffer(doc, std::move(bin));
+    if (any) {
+        // Integer attributes are not core glTF: a reader must know the extension.
+        addExtensionName(json, "extensionsUsed", "KHR_mesh_quantization");
+        addExtensionName(json, "extensionsRequired", "KHR_mesh_quantization");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Position quantization
+// ---------------------------------------------------------------------------------------------
+
+PositionGrid positionGrid(const float* positions, size_t vertex_count, size_t positions_stride, uint32_t bits, bool normalized) {
+    assert(bits >= 1 && bits <= 16 && positions_stride >= 12);
+    PositionGrid grid;
+    grid.bits = bits;
+    grid.normalized = normalized;
+    if (vertex_count == 0) return grid;
+    float lo[3], hi[3];
+    const uint8_t* base = reinterpret_cast<const uint8_t*>(positions);
+    for (size_t i = 0; i < vertex_count; ++i) {
+        float p[3];
+        std::memcpy(p, base + i * positions_stride, sizeof(p));
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = i == 0 ? p[k] : std::min(lo[k], p[k]);
+            hi[k] = i == 0 ? p[k] : std::max(hi[k], p[k]);
+        }
+    }
+    float range = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+        grid.offset[k] = lo[k];
+        range = std::max(range, hi[k] - lo[k]);
+    }
+    grid.range = range;
+    const double steps = double((1u << bits) - 1);
+    // A zero range (one point) keeps scale 1: every q is 0 and the offset alone places it.
+    double unit = range > 0.0f ? double(range) / steps : 1.0;
+    grid.node_scale = float(normalized ? unit * 65535.0 : unit);
+    return grid;
+}
+
+std::vector<uint16_t> quantizePositions(const float* positions, size_t vertex_count, size_t positions_stride,
+                                        const PositionGrid& grid) {
+    assert(grid.bits >= 1 && grid.bits <= 16 && positions_stride >= 12);
+    std::vector<uint16_t> q(vertex_count * 4, 0);
+    const double steps = double((1u << grid.bits) - 1);
+    const double inv = grid.range > 0.0f ? steps / double(grid.range) : 0.0;
+    const uint8_t* base = reinterpret_cast<const uint8_t*>(positions);
+    for (size_t i = 0; i < vertex_count; ++i) {
+        float p[3];
+        std::memcpy(p, base + i * positions_stride, sizeof(p));
+        for (int k = 0; k < 3; ++k) {
+            double v = std::round((double(p[k]) - double(grid.offset[k])) * inv);
+            if (!(v >= 0.0)) v = 0.0;  // also NaN
+            q[i * 4 + k] = uint16_t(std::min(v, steps));
+        }
+    }
+    return q;
+}
+
+}  // namespace gltflod
