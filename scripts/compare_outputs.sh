@@ -8,6 +8,8 @@
 # output file (the .glb, or the .gltf with its .bin and the images copied beside it) byte for byte.
 # Prints one line per difference and a summary; exits 0 when everything is identical, 1 otherwise.
 # GLTFLOD_COMPARE_JOBS (default 2) is passed as --jobs; outputs do not depend on it.
+# GLTFLOD_COMPARE_MORE=1 adds the other compressed variants: --draco --draco-fallback, --meshopt,
+# --quantize.
 set -uo pipefail
 
 if [ $# -lt 2 ]; then
@@ -21,6 +23,7 @@ models=${3:-"$repo/../shared/models"}
 jobs=${GLTFLOD_COMPARE_JOBS:-2}
 
 option_sets=("" "--draco" "--meshopt --quantize" "--share-vertices")
+if [ "${GLTFLOD_COMPARE_MORE:-0}" = 1 ]; then option_sets+=("--draco --draco-fallback" "--meshopt" "--quantize"); fi
 
 inputs=()
 while IFS= read -r f; do inputs+=("$f"); done < <(
