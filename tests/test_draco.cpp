@@ -465,7 +465,7 @@ TEST_CASE("draco: decodes the Box_Draco sample to its accessors' counts") {
                 const nlohmann::json& acc = *accessors[i];
                 const DracoAttribute& a = d.attributes[i];
                 CHECK(d.point_count == acc["count"].get<uint32_t>());
-                CHECK(a.data.size() == size_t(d.point_count) * a.component_count * gltfComponentSize(a.component_type));
+                CHECK(a.data.size() == size_t(d.point_count) * a.component_count * componentSize(a.component_type));
                 if (a.component_type != kGltfFloat || !acc.contains("min")) continue;
                 // Decoded values lie within the accessor bounds (which describe decoded data).
                 for (uint32_t p = 0; p < d.point_count; ++p)

@@ -77,19 +77,11 @@ void decodeDracoPrimitives(Document* doc) {
     const int64_t buffer_index = int64_t(doc->buffers.size());
     std::vector<bool> filled(json.contains("accessors") && json["accessors"].is_array() ? json["accessors"].size() : 0, false);
     bool any = false;
-    // Appends a tightly packed (vertex elements padded to 4 bytes) bufferView; returns its index.
+    // One bufferView per decoded stream, the reader's layout: byteStride only where vertex
+    // elements are padded.
+    Appender app(json, bin, buffer_index);
     auto addView = [&](const uint8_t* data, size_t count, size_t elem, bool vertex) {
-        size_t stride = vertex ? (elem + 3) & ~size_t(3) : elem;
-        while (bin.size() % 4) bin.push_back(0);
-        size_t offset = bin.size();
-        bin.resize(offset + count * stride, 0);
-        for (size_t i = 0; i < count; ++i) memcpy(&bin[offset + i * stride], data + i * elem, elem);
-        Json view = {{"buffer", buffer_index}, {"byteOffset", offset}, {"byteLength", count * stride}};
-        if (vertex && stride != elem) view["byteStride"] = stride;
-        view["target"] = vertex ? 34962 : 34963;
-        if (!json.contains("bufferViews")) json["bufferViews"] = Json::array();
-        json["bufferViews"].push_back(std::move(view));
-        return int64_t(json["bufferViews"].size()) - 1;
+        return app.view(data, elem, count, vertex ? kGltfArrayBuffer : kGltfElementArrayBuffer, Appender::Stride::WhenPadded);
     };
     // Points `slot` (an accessor index on the primitive) at new data, copying the accessor when
     // another Draco primitive already filled it.
@@ -102,12 +94,12 @@ void decodeDracoPrimitives(Document* doc) {
         acc.erase("byteOffset");
         acc["bufferView"] = view;
         acc["count"] = count;
-        if (bounds || acc.contains("min") || acc.contains("max")) {
+        if (bounds || hasBounds(acc)) {
             AccessorData a;
             a.component_type = int(acc["componentType"].get<int64_t>());
             a.type = acc["type"].get<std::string>();
             a.components = componentCount(a.type);
-            a.elem_size = a.components * componentSize(a.component_type);
+            a.elem_size = elementSize(a.component_type, a.type);
             a.count = count;
             a.bytes.assign(data, data + count * a.elem_size);
             setBounds(acc, a);
@@ -116,8 +108,7 @@ void decodeDracoPrimitives(Document* doc) {
         if (index >= 0 && size_t(index) < filled.size() && !filled[size_t(index)]) {
             json["accessors"][size_t(index)] = std::move(acc);
         } else {
-            json["accessors"].push_back(std::move(acc));
-            index = int64_t(json["accessors"].size()) - 1;
+            index = app.add(std::move(acc));
             slot = index;
         }
         if (size_t(index) >= filled.size()) filled.resize(size_t(index) + 1, false);
@@ -137,7 +128,7 @@ void decodeDracoPrimitives(Document* doc) {
             auto bad = [&](const std::string& why) -> void { throw Error(ErrorKind::Input, where + ": " + why); };
             const Json& ext = *ext_it;
             if (!ext.is_object()) bad("not an object");
-            if (intMember(prim, "mode", 4, where) != 4) bad("the primitive mode is not TRIANGLES");
+            if (intMember(prim, "mode", kGltfTriangles, where) != kGltfTriangles) bad("the primitive mode is not TRIANGLES");
             const Json* views = member(json, "bufferViews");
             int64_t bv = intMember(ext, "bufferView", -1, where);
             if (!views || !views->is_array() || bv < 0 || size_t(bv) >= views->size())
@@ -182,7 +173,7 @@ void decodeDracoPrimitives(Document* doc) {
                 if (i >= decoded.point_count) bad("index " + std::to_string(i) + " >= point count " + std::to_string(decoded.point_count));
             for (size_t k = 0; k < requests.size(); ++k) {
                 const DracoAttribute& a = decoded.attributes[k];
-                size_t elem = a.component_count * gltfComponentSize(a.component_type);
+                size_t elem = a.component_count * componentSize(a.component_type);
                 if (elem == 0 || a.data.size() != size_t(decoded.point_count) * elem) bad("attribute " + a.semantic + ": decoded size mismatch");
                 Json& slot = prim["attributes"][requests[k].semantic];
                 const Json model = json["accessors"][size_t(slot.get<int64_t>())];
@@ -194,7 +185,7 @@ void decodeDracoPrimitives(Document* doc) {
             }
             // Indices, in the accessor's component type when every value fits.
             uint32_t max_index = *std::max_element(decoded.indices.begin(), decoded.indices.end());
-            Json model = {{"componentType", 5125}, {"type", "SCALAR"}};
+            Json model = {{"componentType", kGltfUnsignedInt}, {"type", "SCALAR"}};
             if (prim.contains("indices")) {
                 int64_t a = intMember(prim, "indices", -1, where);
                 if (!json.contains("accessors") || a < 0 || size_t(a) >= json["accessors"].size())
@@ -207,22 +198,12 @@ void decodeDracoPrimitives(Document* doc) {
             } else {
                 prim["indices"] = -1;
             }
-            int ct = int(intMember(model, "componentType", 5125, where));
-            if (ct == 5121 && max_index > 0xFE) ct = 5123;
-            if (ct == 5123 && max_index > 0xFFFE) ct = 5125;
-            if (ct != 5121 && ct != 5123) ct = 5125;
+            int ct = indexComponentType(max_index, int(intMember(model, "componentType", kGltfUnsignedInt, where)));
             model["componentType"] = ct;
             model["type"] = "SCALAR";
             model.erase("normalized");
             size_t cs = componentSize(ct);
-            std::vector<uint8_t> ib(decoded.indices.size() * cs);
-            for (size_t i = 0; i < decoded.indices.size(); ++i) {
-                uint32_t v = decoded.indices[i];
-                if (cs == 1) ib[i] = uint8_t(v);
-                else if (cs == 2) { uint16_t s = uint16_t(v); memcpy(&ib[i * 2], &s, 2); }
-                else memcpy(&ib[i * 4], &v, 4);
-            }
-            if (!json.contains("accessors")) json["accessors"] = Json::array();
+            std::vector<uint8_t> ib = packIndices(decoded.indices, ct);
             setAccessor(prim["indices"], addView(ib.data(), decoded.indices.size(), cs, false), decoded.indices.size(), &model, ib.data(), false);
             prim["extensions"].erase("KHR_draco_mesh_compression");
             if (prim["extensions"].empty()) prim.erase("extensions");

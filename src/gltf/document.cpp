@@ -56,9 +56,9 @@ std::string uriToPath(const std::string& uri) {
 
 uint32_t componentSize(int component_type) {
     switch (component_type) {
-        case 5120: case 5121: return 1;
-        case 5122: case 5123: return 2;
-        case 5125: case 5126: return 4;
+        case kGltfByte: case kGltfUnsignedByte: return 1;
+        case kGltfShort: case kGltfUnsignedShort: return 2;
+        case kGltfUnsignedInt: case kGltfFloat: return 4;
         default: return 0;
     }
 }
@@ -72,6 +72,45 @@ uint32_t componentCount(const std::string& type) {
     if (type == "MAT4") return 16;
     return 0;
 }
+
+uint32_t elementSize(int component_type, const std::string& type) {
+    uint32_t cs = componentSize(component_type), n = componentCount(type);
+    if (type == "MAT2" && cs == 1) return 8;
+    if (type == "MAT3" && cs == 1) return 12;
+    if (type == "MAT3" && cs == 2) return 24;
+    return cs * n;
+}
+
+int indexComponentType(uint32_t max_index, int narrowest) {
+    if (narrowest == kGltfUnsignedByte && max_index < 0xFF) return kGltfUnsignedByte;
+    if ((narrowest == kGltfUnsignedByte || narrowest == kGltfUnsignedShort) && max_index < 0xFFFF)
+        return kGltfUnsignedShort;
+    return kGltfUnsignedInt;
+}
+
+std::vector<uint8_t> packIndices(const std::vector<uint32_t>& indices, int component_type) {
+    size_t cs = componentSize(component_type);
+    std::vector<uint8_t> out(indices.size() * cs);
+    for (size_t i = 0; i < indices.size(); ++i) {
+        uint32_t v = indices[i];
+        if (cs == 1) {
+            out[i] = uint8_t(v);
+        } else if (cs == 2) {
+            uint16_t s = uint16_t(v);
+            memcpy(&out[i * 2], &s, 2);
+        } else {
+            memcpy(&out[i * 4], &v, 4);
+        }
+    }
+    return out;
+}
+
+int64_t primitiveMode(const Json& primitive) {
+    const Json* mode = member(primitive, "mode");
+    return mode && mode->is_number_integer() ? mode->get<int64_t>() : kGltfTriangles;
+}
+
+bool hasBounds(const Json& accessor) { return accessor.contains("min") || accessor.contains("max"); }
 
 AccessorData gatherElements(const AccessorData& a, const std::vector<uint32_t>& order) {
     AccessorData out;
@@ -118,7 +157,7 @@ void setBounds(Json& accessor, const AccessorData& a) {
             lo = std::min(lo, v);
             hi = std::max(hi, v);
         }
-        if (a.component_type == 5126) {
+        if (a.component_type == kGltfFloat) {
             mn.push_back(lo);
             mx.push_back(hi);
         } else {
@@ -137,19 +176,19 @@ double rawComponent(const AccessorData& a, size_t i, uint32_t j) {
     uint32_t column_bytes = a.elem_size / (a.components / rows);
     const uint8_t* p = &a.bytes[i * a.elem_size + (j / rows) * column_bytes + (j % rows) * cs];
     switch (a.component_type) {
-        case 5120: return double(int8_t(p[0]));
-        case 5121: return double(p[0]);
-        case 5122: { int16_t v; memcpy(&v, p, 2); return v; }
-        case 5123: { uint16_t v; memcpy(&v, p, 2); return v; }
-        case 5125: { uint32_t v; memcpy(&v, p, 4); return v; }
+        case kGltfByte: return double(int8_t(p[0]));
+        case kGltfUnsignedByte: return double(p[0]);
+        case kGltfShort: { int16_t v; memcpy(&v, p, 2); return v; }
+        case kGltfUnsignedShort: { uint16_t v; memcpy(&v, p, 2); return v; }
+        case kGltfUnsignedInt: { uint32_t v; memcpy(&v, p, 4); return v; }
         default: { float v; memcpy(&v, p, 4); return v; }
     }
 }
 
 
-int64_t Appender::view(const uint8_t* data, size_t elem, size_t count, int target) {
+int64_t Appender::view(const uint8_t* data, size_t elem, size_t count, int target, Stride stride_rule) {
     while (bin_.size() % 4) bin_.push_back(0);
-    size_t stride = target == 34962 ? (elem + 3) & ~size_t(3) : elem;
+    size_t stride = target == kGltfArrayBuffer ? (elem + 3) & ~size_t(3) : elem;
     size_t offset = bin_.size();
     bin_.resize(offset + stride * count, 0);
     for (size_t i = 0; i < count; ++i) memcpy(&bin_[offset + i * stride], data + i * elem, elem);
@@ -157,37 +196,38 @@ int64_t Appender::view(const uint8_t* data, size_t elem, size_t count, int targe
     v["buffer"] = buffer_;
     v["byteOffset"] = offset;
     v["byteLength"] = stride * count;
-    if (target == 34962) v["byteStride"] = stride;
+    if (target == kGltfArrayBuffer && (stride_rule == Stride::Always || stride != elem)) v["byteStride"] = stride;
     if (target) v["target"] = target;
-    json_["bufferViews"].push_back(std::move(v));
+    arrayMember(json_, "bufferViews").push_back(std::move(v));
     return int64_t(json_["bufferViews"].size()) - 1;
 }
 
-int64_t Appender::attribute(const AccessorData& a, bool with_bounds) {
+int64_t Appender::accessor(const AccessorData& a, int target, bool bounds) {
     Json acc = Json::object();
-    acc["bufferView"] = view(a.bytes.data(), a.elem_size, a.count, 34962);
+    if (target != kNoView) acc["bufferView"] = view(a.bytes.data(), a.elem_size, a.count, target);
     acc["componentType"] = a.component_type;
     if (a.normalized) acc["normalized"] = true;
     acc["count"] = a.count;
     acc["type"] = a.type;
-    if (with_bounds && a.count > 0) setBounds(acc, a);
-    json_["accessors"].push_back(std::move(acc));
-    return int64_t(json_["accessors"].size()) - 1;
+    if (bounds && a.count > 0) setBounds(acc, a);
+    return add(std::move(acc));
 }
 
-int64_t Appender::indices(const std::vector<uint32_t>& idx, uint32_t vertex_count) {
+int64_t Appender::indices(const std::vector<uint32_t>& idx, uint32_t vertex_count, int target) {
+    int type = indexComponentType(vertex_count ? vertex_count - 1 : 0);
     Json acc = Json::object();
-    if (vertex_count <= 65535) {
-        std::vector<uint16_t> small(idx.begin(), idx.end());
-        acc["bufferView"] = view(reinterpret_cast<const uint8_t*>(small.data()), 2, small.size(), 34963);
-        acc["componentType"] = 5123;
-    } else {
-        acc["bufferView"] = view(reinterpret_cast<const uint8_t*>(idx.data()), 4, idx.size(), 34963);
-        acc["componentType"] = 5125;
+    if (target != kNoView) {
+        std::vector<uint8_t> packed = packIndices(idx, type);
+        acc["bufferView"] = view(packed.data(), componentSize(type), idx.size(), target);
     }
+    acc["componentType"] = type;
     acc["count"] = idx.size();
     acc["type"] = "SCALAR";
-    json_["accessors"].push_back(std::move(acc));
+    return add(std::move(acc));
+}
+
+int64_t Appender::add(Json accessor) {
+    arrayMember(json_, "accessors").push_back(std::move(accessor));
     return int64_t(json_["accessors"].size()) - 1;
 }
 

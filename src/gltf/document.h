@@ -20,6 +20,39 @@ namespace gltflod {
 // Insertion-ordered, so the output keeps the input's key order.
 using Json = nlohmann::ordered_json;
 
+// ---------------------------------------------------------------------------------------------
+// glTF 2.0 vocabulary: the numbers of the spec, and the rules every part of the tool shares
+// ---------------------------------------------------------------------------------------------
+
+// accessor.componentType
+constexpr int kGltfByte = 5120, kGltfUnsignedByte = 5121, kGltfShort = 5122, kGltfUnsignedShort = 5123,
+              kGltfUnsignedInt = 5125, kGltfFloat = 5126;
+// bufferView.target
+constexpr int kGltfArrayBuffer = 34962, kGltfElementArrayBuffer = 34963;
+// mesh.primitive.mode (POINTS 0, LINES 1, LINE_LOOP 2, LINE_STRIP 3)
+constexpr int64_t kGltfTriangles = 4, kGltfTriangleStrip = 5, kGltfTriangleFan = 6;
+
+// Bytes per component of a component type; 0 when invalid.
+uint32_t componentSize(int component_type);
+// Components of an accessor type ("VEC3" -> 3); 0 when invalid.
+uint32_t componentCount(const std::string& type);
+// Bytes per element of an accessor, with the matrix column padding of the spec ("Data
+// Alignment": MAT2/MAT3 columns of bytes or shorts start on 4-byte boundaries); 0 when invalid.
+uint32_t elementSize(int component_type, const std::string& type);
+
+// The component type of an index accessor: the narrowest of unsigned byte, short and int, and at
+// least `narrowest` (unsigned int when that is neither byte nor short), whose largest value (the
+// primitive restart value) is above max_index. Written indices get at least unsigned short;
+// decoded Draco input keeps the type its accessor declared when the values fit.
+int indexComponentType(uint32_t max_index, int narrowest = kGltfUnsignedShort);
+// Index values stored as `component_type` (unsigned byte, short or int), little endian.
+std::vector<uint8_t> packIndices(const std::vector<uint32_t>& indices, int component_type);
+
+// primitive.mode, TRIANGLES when absent.
+int64_t primitiveMode(const Json& primitive);
+// The accessor object has min or max.
+bool hasBounds(const Json& accessor);
+
 struct Document {
     std::string path;  // as given, used in messages
     std::string dir;   // folder of the input, for relative URIs ("" = current folder)
@@ -35,7 +68,7 @@ Document readDocument(const std::string& path);
 
 // The elements of one accessor, decoded densely (sparse substitution applied), bytes as stored.
 struct AccessorData {
-    int component_type = 0;   // 5120..5126
+    int component_type = 0;   // kGltfByte..kGltfFloat
     uint32_t components = 0;  // per element: 1 for SCALAR ... 16 for MAT4
     uint32_t elem_size = 0;   // bytes per element, with the matrix column padding of the spec
     size_t count = 0;
@@ -43,11 +76,6 @@ struct AccessorData {
     std::string type;            // "SCALAR", "VEC3", ...
     std::vector<uint8_t> bytes;  // count * elem_size
 };
-
-// Byte size of a component type, 0 when invalid.
-uint32_t componentSize(int component_type);
-// Components of an accessor type ("VEC3" -> 3), 0 when invalid.
-uint32_t componentCount(const std::string& type);
 
 // Decodes accessors[index]; `where` names the referring object for messages.
 AccessorData readAccessor(const Document& doc, int64_t index, const std::string& where);
@@ -127,18 +155,32 @@ void appendBuffer(Document& doc, std::vector<uint8_t> bin);
 // accessor, bufferView or buffer by index (EXT_mesh_gpu_instancing's accessors are followed).
 bool passThroughExtension(const std::string& name);
 
-// Appends bufferViews and accessors to a JSON tree and their bytes to one buffer (index `buffer`,
-// bytes in `bin`). Every view starts on a 4-byte boundary; vertex views (target 34962) always get
-// a byteStride, padded to a multiple of 4 (glTF 2.0, "Data Alignment").
+// The one place that creates bufferViews and accessors. Bytes go into one buffer (index
+// `buffer`, bytes in `bin`), every view starts on a 4-byte boundary, vertex elements
+// (kGltfArrayBuffer) are padded to a multiple of 4 bytes (glTF 2.0, "Data Alignment").
 class Appender {
 public:
+    // Vertex views written for gltf-lod's own streams always get a byteStride; decoded input
+    // keeps the reader's layout, a byteStride only where padding needs one.
+    enum class Stride { Always, WhenPadded };
+    // An accessor that only describes its elements, without a bufferView (Draco output without
+    // fallback data: the extension holds the data).
+    static constexpr int kNoView = -1;
+
     Appender(Json& json, std::vector<uint8_t>& bin, int64_t buffer) : json_(json), bin_(bin), buffer_(buffer) {}
-    // A view of count elements of elem bytes; target 34962 (vertices), 34963 (indices) or 0.
-    int64_t view(const uint8_t* data, size_t elem, size_t count, int target);
-    // A vertex attribute accessor; min/max (as stored, per the spec) when asked.
-    int64_t attribute(const AccessorData& a, bool with_bounds);
-    // An index accessor: unsigned short when vertex_count <= 65535 (below the restart value).
-    int64_t indices(const std::vector<uint32_t>& idx, uint32_t vertex_count);
+    // A view of count elements of elem bytes; target kGltfArrayBuffer, kGltfElementArrayBuffer or
+    // 0 (none).
+    int64_t view(const uint8_t* data, size_t elem, size_t count, int target, Stride stride = Stride::Always);
+    // An accessor of a's elements on a new view of `target` (or kNoView); min/max, the stored
+    // values as the spec wants, when `bounds` is set and there are elements.
+    int64_t accessor(const AccessorData& a, int target, bool bounds);
+    // A vertex attribute accessor.
+    int64_t attribute(const AccessorData& a, bool bounds) { return accessor(a, kGltfArrayBuffer, bounds); }
+    // An index accessor of the type indexComponentType gives for vertex_count vertices.
+    int64_t indices(const std::vector<uint32_t>& idx, uint32_t vertex_count, int target = kGltfElementArrayBuffer);
+    // Appends an accessor object made elsewhere from an existing one (decoded input keeps its
+    // accessors' other properties); returns its index.
+    int64_t add(Json accessor);
 
 private:
     Json& json_;

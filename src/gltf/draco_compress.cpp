@@ -17,7 +17,7 @@ AccessorData fromDraco(const DracoAttribute& d, uint32_t count, const std::strin
     AccessorData a;
     a.component_type = d.component_type;
     a.components = d.component_count;
-    a.elem_size = uint32_t(gltfComponentSize(d.component_type)) * d.component_count;
+    a.elem_size = uint32_t(componentSize(d.component_type)) * d.component_count;
     a.count = count;
     a.normalized = d.normalized;
     a.type = type;
@@ -93,9 +93,9 @@ bool prepareDracoJob(const Document& doc, int64_t m, size_t p, const LodOptions&
     job.prim = p;
     job.where = doc.path + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
     std::string rel = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
-    int64_t mode = prim.contains("mode") && prim["mode"].is_number_integer() ? prim["mode"].get<int64_t>() : 4;
-    if (mode < 4) return false;  // points and lines: not triangle primitives
-    if (mode != 4) {
+    int64_t mode = primitiveMode(prim);
+    if (mode < kGltfTriangles) return false;  // points and lines: not triangle primitives
+    if (mode != kGltfTriangles) {
         *skip = job.where + ": triangle strip/fan left uncompressed (Draco takes triangle lists)";
         return false;
     }
@@ -122,7 +122,7 @@ bool prepareDracoJob(const Document& doc, int64_t m, size_t p, const LodOptions&
         d.data = std::move(a.bytes);
         const Json& acc = accessors[size_t(source)];
         job.options.sequential |= acc.contains("sparse");
-        job.had_bounds.push_back(acc.contains("min") || acc.contains("max"));
+        job.had_bounds.push_back(hasBounds(acc));
         job.types.push_back(a.type);
         job.attributes.push_back(std::move(d));
     }
@@ -227,45 +227,20 @@ void applyDracoJob(Document& doc, DracoJob& job, Appender& app, bool fallback) {
     for (size_t i = 0; i < job.attributes.size(); ++i) {
         const DracoAttribute& d = enc.decoded.attributes[i];
         AccessorData a = fromDraco(d, enc.point_count, job.types[i]);
-        Json acc = Json::object();
-        if (fallback) acc["bufferView"] = app.view(a.bytes.data(), a.elem_size, a.count, 34962);
-        acc["componentType"] = a.component_type;
-        if (a.normalized) acc["normalized"] = true;
-        acc["count"] = a.count;
-        acc["type"] = a.type;
-        if ((d.semantic == "POSITION" || job.had_bounds[i]) && a.count > 0) setBounds(acc, a);
-        arrayMember(json, "accessors").push_back(std::move(acc));
-        prim["attributes"][d.semantic] = int64_t(json["accessors"].size()) - 1;
+        prim["attributes"][d.semantic] =
+            app.accessor(a, fallback ? kGltfArrayBuffer : Appender::kNoView, d.semantic == "POSITION" || job.had_bounds[i]);
         ext_attributes[d.semantic] = enc.unique_ids[i];
     }
     // Keep the primitive's attribute order (POSITION was moved first for the encoder only).
     Json ordered = Json::object();
     for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) ordered[it.key()] = ext_attributes[it.key()];
-    {
-        Json acc = Json::object();
-        const std::vector<uint32_t>& idx = enc.decoded.indices;
-        bool small = enc.point_count <= 65535;
-        if (fallback) {
-            if (small) {
-                std::vector<uint16_t> s(idx.begin(), idx.end());
-                acc["bufferView"] = app.view(reinterpret_cast<const uint8_t*>(s.data()), 2, s.size(), 34963);
-            } else {
-                acc["bufferView"] = app.view(reinterpret_cast<const uint8_t*>(idx.data()), 4, idx.size(), 34963);
-            }
-        }
-        acc["componentType"] = small ? 5123 : 5125;
-        acc["count"] = idx.size();
-        acc["type"] = "SCALAR";
-        arrayMember(json, "accessors").push_back(std::move(acc));
-        prim["indices"] = int64_t(json["accessors"].size()) - 1;
-    }
+    prim["indices"] = app.indices(enc.decoded.indices, enc.point_count, fallback ? kGltfElementArrayBuffer : Appender::kNoView);
     // Compacted vertices: the targets are gathered the same way (bytes copied).
     if (!job.order.empty() && prim.contains("targets")) {
         for (Json& target : prim["targets"])
             for (auto it = target.begin(); it != target.end(); ++it) {
                 AccessorData g = gatherElements(readAccessor(doc, accessorIndex(it.value()), job.where + ".targets." + it.key()), job.order);
-                const Json& src = json["accessors"][size_t(accessorIndex(it.value()))];
-                it.value() = app.attribute(g, it.key() == "POSITION" || src.contains("min") || src.contains("max"));
+                it.value() = app.attribute(g, it.key() == "POSITION" || hasBounds(json["accessors"][size_t(accessorIndex(it.value()))]));
             }
     }
     Json ext = Json::object();
@@ -310,8 +285,7 @@ void dracoPass(Document& doc, const std::vector<MeshGroup>& groups, const LodOpt
     std::vector<size_t> by_size(jobs.size());
     for (size_t j = 0; j < jobs.size(); ++j) by_size[j] = j;
     std::stable_sort(by_size.begin(), by_size.end(), [&](size_t a, size_t b) { return jobs[a].indices.size() > jobs[b].indices.size(); });
-    unsigned threads = options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
-    parallelFor(jobs.size(), threads, [&](size_t k) {
+    parallelFor(jobs.size(), options.jobs, [&](size_t k) {
         DracoJob& job = jobs[by_size[k]];
         try {
             job.result = encodeDracoMesh(job.vertex_count, job.attributes, job.indices, job.options);

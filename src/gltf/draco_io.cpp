@@ -1,12 +1,6 @@
-// Draco encode/decode for KHR_draco_mesh_compression (issue 4); contract in draco_io.h.
-//
-// Linked against the static libdraco.a (see CMakeLists.txt): Debian's libdraco.so also exports
-// tinygltf symbols, which would interpose on the tinygltf the rest of the library uses. The
-// static archive only contributes the objects referenced here (encoder, decoder, mesh), none of
-// which holds tinygltf code. tests/test_draco.cpp checks that libdraco.so is not loaded.
+// Draco encode/decode for KHR_draco_mesh_compression; contract in draco_io.h. How libdraco is
+// linked, and why, is explained once, in CMakeLists.txt.
 #include "draco_io.h"
-
-#include "gltflod.h"
 
 #include <draco/compression/config/compression_shared.h>
 #include <draco/compression/decode.h>
@@ -23,21 +17,7 @@
 
 namespace gltflod {
 
-size_t gltfComponentSize(int component_type) {
-    switch (component_type) {
-        case kGltfByte:
-        case kGltfUnsignedByte: return 1;
-        case kGltfShort:
-        case kGltfUnsignedShort: return 2;
-        case kGltfUnsignedInt:
-        case kGltfFloat: return 4;
-        default: return 0;
-    }
-}
-
 namespace {
-
-bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
 
 draco::DataType dracoType(int component_type) {
     switch (component_type) {
@@ -124,7 +104,7 @@ void convertAttribute(const draco::PointAttribute& pa, uint32_t point_count, uin
 }
 
 void extractAttribute(const draco::PointAttribute& pa, uint32_t point_count, DracoAttribute& out) {
-    size_t elem = gltfComponentSize(out.component_type) * out.component_count;
+    size_t elem = componentSize(out.component_type) * out.component_count;
     out.data.assign(size_t(point_count) * elem, 0);
     // Same type and width: the attribute buffer already holds glTF bytes.
     if (gltfType(pa.data_type()) == out.component_type && uint32_t(pa.num_components()) == out.component_count) {
@@ -176,7 +156,7 @@ DracoDecoded fromDracoMesh(const draco::Mesh& mesh, const std::vector<DracoReque
         a.component_type = r.component_type ? r.component_type : gltfType(pa->data_type());
         if (a.component_type == 0) a.component_type = kGltfFloat;
         a.component_count = r.component_count ? r.component_count : uint32_t(pa->num_components());
-        if (gltfComponentSize(a.component_type) == 0)
+        if (componentSize(a.component_type) == 0)
             throw Error("Draco: attribute " + r.semantic + ": invalid component type " + std::to_string(a.component_type));
         if (a.component_count < 1 || a.component_count > 4 || a.component_count != uint32_t(pa->num_components()))
             throw Error("Draco: attribute " + r.semantic + ": " + std::to_string(pa->num_components()) +
@@ -213,7 +193,7 @@ DracoEncoded encodeDracoMesh(uint32_t vertex_count, const std::vector<DracoAttri
     for (size_t i = 0; i < attributes.size(); ++i) {
         const DracoAttribute& a = attributes[i];
         draco::DataType dt = dracoType(a.component_type);
-        size_t elem = gltfComponentSize(a.component_type) * a.component_count;
+        size_t elem = componentSize(a.component_type) * a.component_count;
         std::string what = "Draco: attribute " + a.semantic + ": ";
         if (dt == draco::DT_INVALID) throw Error(what + "invalid component type " + std::to_string(a.component_type));
         if (a.component_count < 1 || a.component_count > 4) throw Error(what + "component count " + std::to_string(a.component_count));

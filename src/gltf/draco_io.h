@@ -1,5 +1,5 @@
-// Draco codec for KHR_draco_mesh_compression (issue 4). Internal header: flat, glTF-shaped data
-// in and out, no tinygltf and no Draco types, so the pipeline never sees draco::Mesh.
+// Draco codec for KHR_draco_mesh_compression. Internal header: flat, glTF-shaped data in and
+// out, no Draco types, so the pipeline never sees draco::Mesh.
 //
 // Encoding builds the draco::Mesh directly (one point per glTF vertex, faces copied as given; no
 // TriangleSoupMeshBuilder, which would deduplicate and reorder) and encodes it with
@@ -9,6 +9,8 @@
 // point order survived (needed for morph targets, which index points by position in the list).
 #pragma once
 
+#include "document.h"
+
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -16,20 +18,13 @@
 
 namespace gltflod {
 
-// glTF accessor component types (5125 only for indices).
-constexpr int kGltfByte = 5120, kGltfUnsignedByte = 5121, kGltfShort = 5122, kGltfUnsignedShort = 5123,
-              kGltfUnsignedInt = 5125, kGltfFloat = 5126;
-
-// Bytes per component of a glTF component type; 0 for an unknown value.
-size_t gltfComponentSize(int component_type);
-
 // One vertex attribute, as a glTF accessor would describe it.
 struct DracoAttribute {
     std::string semantic;          // "POSITION", "NORMAL", "TEXCOORD_0", "COLOR_0", "_CUSTOM", ...
-    int component_type = kGltfFloat;  // 5120..5126
+    int component_type = kGltfFloat;  // kGltfByte..kGltfFloat
     uint32_t component_count = 3;  // 1..4 (SCALAR..VEC4)
     bool normalized = false;
-    // vertex_count * component_count * gltfComponentSize(component_type) bytes, tightly packed.
+    // vertex_count * component_count * componentSize(component_type) bytes, tightly packed.
     std::vector<uint8_t> data;
     // Encoding only. Quantization bits (1..30) for float attributes: -1 = the default for the
     // semantic (see DracoOptions), 0 = none (floats stored losslessly). Ignored for integer

@@ -6,11 +6,6 @@
 namespace gltflod {
 namespace {
 
-bool hasBounds(const Json& json, int64_t accessor) {
-    const Json& a = json["accessors"][size_t(accessor)];
-    return a.contains("min") || a.contains("max");
-}
-
 // The JSON of one LOD primitive: the original's properties (material, extras, extensions) with
 // new attributes, targets and indices.
 Json lodPrimitive(const Json& original, const LevelPrim& lp, Appender& out, const Json& json, bool share) {
@@ -23,10 +18,10 @@ Json lodPrimitive(const Json& original, const LevelPrim& lp, Appender& out, cons
     }
     if (!share) {
         for (const Stream& s : lp.attributes)
-            prim["attributes"][s.name] = out.attribute(s.data, s.name == "POSITION" || hasBounds(json, s.source));
+            prim["attributes"][s.name] = out.attribute(s.data, s.name == "POSITION" || hasBounds(json["accessors"][size_t(s.source)]));
         for (size_t k = 0; k < lp.targets.size(); ++k)
             for (const Stream& s : lp.targets[k])
-                prim["targets"][k][s.name] = out.attribute(s.data, s.name == "POSITION" || hasBounds(json, s.source));
+                prim["targets"][k][s.name] = out.attribute(s.data, s.name == "POSITION" || hasBounds(json["accessors"][size_t(s.source)]));
     }
     prim["indices"] = out.indices(lp.indices, lp.vertex_count);
     return prim;

@@ -34,7 +34,7 @@ uint32_t reorderForMeshopt(Document& doc, std::set<int64_t>& unit_vectors) {
     for (size_t m = 0; m < json["meshes"].size(); ++m)
         for (size_t p = 0; p < json["meshes"][m]["primitives"].size(); ++p) {
             Json& prim = json["meshes"][m]["primitives"][p];
-            if (prim.value("mode", 4) != 4 || !prim.contains("indices") || !prim["attributes"].contains("POSITION")) continue;
+            if (primitiveMode(prim) != kGltfTriangles || !prim.contains("indices") || !prim["attributes"].contains("POSITION")) continue;
             std::vector<Json*> streams;  // attribute and target references
             for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) streams.push_back(&it.value());
             if (prim.contains("targets"))
@@ -65,7 +65,7 @@ uint32_t reorderForMeshopt(Document& doc, std::set<int64_t>& unit_vectors) {
                 int64_t a = accessorIndex(*ref);
                 AccessorData g = gatherElements(readAccessor(doc, a, where), order);
                 const Json& src = json["accessors"][size_t(a)];
-                *ref = app.attribute(g, src.contains("min") || src.contains("max"));
+                *ref = app.attribute(g, hasBounds(src));
                 if (unit_vectors.count(a)) unit_vectors.insert(ref->get<int64_t>());  // still an --quantize normal
             }
             prim["indices"] = app.indices(cache, uint32_t(used));
@@ -106,7 +106,7 @@ void meshoptPass(Document& doc, const std::vector<ViewInfo>& info, bool filters,
                 for (size_t i = 0; i < size_t(vi.count); ++i) f[i * 4 + 3] = 0.0f;
             MeshoptFiltered filtered = filterMeshoptAttributes(f.data(), size_t(vi.count), 4, MeshoptFilter::Octahedral, 8);
             Json& acc = json["accessors"][size_t(vi.accessor)];
-            if (acc.contains("min") || acc.contains("max")) {  // bounds of what a reader decodes
+            if (hasBounds(acc)) {  // bounds of what a reader decodes
                 AccessorData d;
                 d.component_type = kGltfByte;
                 d.components = uint32_t(components);

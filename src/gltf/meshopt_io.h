@@ -1,4 +1,4 @@
-// Internal: the EXT_meshopt_compression / KHR_meshopt_compression bufferView codec (issue 4), on
+// Internal: the EXT_meshopt_compression / KHR_meshopt_compression bufferView codec, on
 // top of meshoptimizer 0.18 (Debian libmeshoptimizer-dev). Decoding turns a compressed bufferView
 // into the bytes its byteLength describes; encoding produces the compressed bytes plus the
 // extension JSON for one bufferView. Nothing here touches the document: the pipeline looks the
@@ -25,9 +25,7 @@
 //     a triangle: decoded index buffers equal the input up to that rotation.
 #pragma once
 
-#include "gltflod.h"
-
-#include <nlohmann/json.hpp>
+#include "document.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -35,8 +33,6 @@
 #include <vector>
 
 namespace gltflod {
-
-using Json = nlohmann::ordered_json;  // the same alias as scene.h
 
 enum class MeshoptMode : uint8_t { Attributes, Triangles, Indices };
 enum class MeshoptFilter : uint8_t { None, Octahedral, Quaternion, Exponential };

@@ -7,14 +7,12 @@
 #include "lod.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <exception>
 #include <filesystem>
 #include <mutex>
-#include <thread>
 
 namespace gltflod {
 namespace {
@@ -48,8 +46,7 @@ void dropRedundantStrides(Json& json) {
         size_t v = size_t(bv->get<int64_t>());
         const Json* stride = member(views[v], "byteStride");
         const Json* type = member(accessors[i], "type");
-        uint32_t elem = componentSize(int(accessors[i].value("componentType", 0))) *
-                        componentCount(type && type->is_string() ? type->get<std::string>() : "");
+        uint32_t elem = elementSize(int(accessors[i].value("componentType", 0)), type && type->is_string() ? type->get<std::string>() : "");
         bool tight = stride && stride->is_number_integer() && stride->get<int64_t>() == int64_t(elem);
         ok[v] = int8_t(ok[v] != 0 && no_stride[i] && tight);
     }
@@ -141,31 +138,19 @@ LodReport process(const LodOptions& options) {
     // Meshes in parallel; results land in per-mesh slots and errors are rethrown in mesh order.
     std::vector<MeshResult> results(mesh_count);
     std::vector<std::exception_ptr> errors(mesh_count);
-    std::atomic<size_t> next{0};
     std::mutex progress_mutex;
     size_t done = 0;
-    auto worker = [&]() {
-        for (size_t w; (w = next.fetch_add(1)) < work.size();) {
-            size_t m = work[w];
-            try {
-                results[m] = processMesh(doc, m, options);
-            } catch (...) {
-                errors[m] = std::current_exception();
-            }
-            std::lock_guard<std::mutex> lock(progress_mutex);
-            ++done;
-            if (options.progress) options.progress(done, work.size());
+    parallelFor(work.size(), options.jobs, [&](size_t w) {
+        size_t m = work[w];
+        try {
+            results[m] = processMesh(doc, m, options);
+        } catch (...) {
+            errors[m] = std::current_exception();
         }
-    };
-    unsigned jobs = options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
-    jobs = unsigned(std::min<size_t>(jobs, std::max<size_t>(work.size(), 1)));
-    if (jobs <= 1) {
-        worker();
-    } else {
-        std::vector<std::thread> threads;
-        for (unsigned j = 0; j < jobs; ++j) threads.emplace_back(worker);
-        for (std::thread& t : threads) t.join();
-    }
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        ++done;
+        if (options.progress) options.progress(done, work.size());
+    });
     for (size_t m : work)
         if (errors[m]) std::rethrow_exception(errors[m]);
 

@@ -100,7 +100,7 @@ bool quantizeWeightSets(const Document& doc, Json& prim, Appender& app, std::map
     }
     for (size_t s = 0; s < q.size(); ++s) {
         const Json& src = doc.json["accessors"][size_t(sources[s])];
-        int64_t n = app.attribute(q[s], src.contains("min") || src.contains("max"));
+        int64_t n = app.attribute(q[s], hasBounds(src));
         done[sources[s]] = n;
         prim["attributes"][names[s]] = n;
     }
@@ -247,13 +247,7 @@ void foldIntoSkin(Document& doc, int64_t skin, const PositionGrid& grid, Appende
     out.count = joints;
     out.type = "MAT4";
     out.bytes.assign(reinterpret_cast<const uint8_t*>(m.data()), reinterpret_cast<const uint8_t*>(m.data()) + m.size() * 4);
-    Json acc = Json::object();
-    acc["bufferView"] = app.view(out.bytes.data(), 64, joints, 0);
-    acc["componentType"] = kGltfFloat;
-    acc["count"] = joints;
-    acc["type"] = "MAT4";
-    doc.json["accessors"].push_back(std::move(acc));
-    sk["inverseBindMatrices"] = int64_t(doc.json["accessors"].size()) - 1;
+    sk["inverseBindMatrices"] = app.accessor(out, 0, false);
 }
 
 // Rotation keyframes (float VEC4 outputs of "rotation" channels) as normalized shorts, which core
@@ -296,14 +290,7 @@ uint32_t quantizeRotations(Document& doc, Appender& app) {
             int16_t x = int16_t(std::round(v[i] * 32767.0f));
             memcpy(&q.bytes[i * 2], &x, 2);
         }
-        Json acc = Json::object();
-        acc["bufferView"] = app.view(q.bytes.data(), 8, q.count, 0);
-        acc["componentType"] = kGltfShort;
-        acc["normalized"] = true;
-        acc["count"] = q.count;
-        acc["type"] = "VEC4";
-        json["accessors"].push_back(std::move(acc));
-        done[a] = int64_t(json["accessors"].size()) - 1;
+        done[a] = app.accessor(q, 0, false);
     }
     for (Json& anim : json["animations"])
         if (anim.contains("samplers"))
@@ -408,7 +395,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                     if (!(sem == "POSITION" && quantize_positions) && !unit && !startsWith(sem, "TEXCOORD_")) continue;
                     const Json& src = json["accessors"][size_t(a)];
                     if (src.value("componentType", 0) != kGltfFloat) continue;
-                    bool bounds = sem == "POSITION" || src.contains("min") || src.contains("max");
+                    bool bounds = sem == "POSITION" || hasBounds(src);
                     AccessorData q;
                     if (sem == "POSITION") {
                         const AccessorData& d = positions.at(a);

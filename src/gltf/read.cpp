@@ -232,11 +232,7 @@ AccessorData readAccessor(const Document& doc, int64_t index, const std::string&
     a.components = componentCount(a.type);
     uint32_t cs = componentSize(a.component_type);
     if (!cs || !a.components) fail(doc.path, at + ": invalid componentType or type");
-    // Matrix columns start on 4-byte boundaries (glTF 2.0, "Data Alignment").
-    if (a.type == "MAT2" && cs == 1) a.elem_size = 8;
-    else if (a.type == "MAT3" && cs == 1) a.elem_size = 12;
-    else if (a.type == "MAT3" && cs == 2) a.elem_size = 24;
-    else a.elem_size = cs * a.components;
+    a.elem_size = elementSize(a.component_type, a.type);
     const Json* norm = member(acc, "normalized");
     a.normalized = norm && norm->is_boolean() && norm->get<bool>();
     int64_t count = intMember(acc, "count", -1, full);
@@ -275,7 +271,7 @@ AccessorData readAccessor(const Document& doc, int64_t index, const std::string&
         if (n < 1 || size_t(n) > a.count || !ind || !val) fail(doc.path, at + ": invalid sparse");
         int ict = int(intMember(*ind, "componentType", 0, full));
         uint32_t ics = componentSize(ict);
-        if (ict != 5121 && ict != 5123 && ict != 5125) fail(doc.path, at + ": sparse.indices componentType invalid");
+        if (ict != kGltfUnsignedByte && ict != kGltfUnsignedShort && ict != kGltfUnsignedInt) fail(doc.path, at + ": sparse.indices componentType invalid");
         size_t istride, vstride;
         const uint8_t* isrc = viewData(intMember(*ind, "bufferView", -1, full), intMember(*ind, "byteOffset", 0, full),
                                        size_t(n), ics, &istride, "sparse.indices ");
@@ -297,10 +293,10 @@ std::vector<float> positionsAsFloat(const AccessorData& a, const std::string& wh
     double scale = 1.0, lo = -1e300;
     if (a.normalized) {
         switch (a.component_type) {
-            case 5120: scale = 1.0 / 127; lo = -1; break;
-            case 5121: scale = 1.0 / 255; break;
-            case 5122: scale = 1.0 / 32767; lo = -1; break;
-            case 5123: scale = 1.0 / 65535; break;
+            case kGltfByte: scale = 1.0 / 127; lo = -1; break;
+            case kGltfUnsignedByte: scale = 1.0 / 255; break;
+            case kGltfShort: scale = 1.0 / 32767; lo = -1; break;
+            case kGltfUnsignedShort: scale = 1.0 / 65535; break;
             default: break;
         }
     }
@@ -314,7 +310,7 @@ std::vector<float> positionsAsFloat(const AccessorData& a, const std::string& wh
 }
 
 std::vector<uint32_t> indicesAsUint32(const AccessorData& a, const std::string& where) {
-    if (a.type != "SCALAR" || (a.component_type != 5121 && a.component_type != 5123 && a.component_type != 5125))
+    if (a.type != "SCALAR" || (a.component_type != kGltfUnsignedByte && a.component_type != kGltfUnsignedShort && a.component_type != kGltfUnsignedInt))
         throw Error(ErrorKind::Input, where + ": indices accessor is not unsigned byte/short/int SCALAR");
     std::vector<uint32_t> out(a.count);
     for (size_t i = 0; i < a.count; ++i) out[i] = uint32_t(rawComponent(a, i, 0));

@@ -70,7 +70,7 @@ std::vector<ViewInfo> repack(Document& doc, const std::set<int64_t>& unit_vector
             uint64_t n = sp["count"].get<uint64_t>();
             int ict = int(sp["indices"]["componentType"].get<int64_t>());
             uint64_t ioff = sp["indices"].value("byteOffset", uint64_t(0)), voff = sp["values"].value("byteOffset", uint64_t(0));
-            uint64_t elem = uint64_t(componentSize(int(acc["componentType"].get<int64_t>()))) * componentCount(acc["type"].get<std::string>());
+            uint64_t elem = elementSize(int(acc["componentType"].get<int64_t>()), acc["type"].get<std::string>());
             sp["indices"]["bufferView"] = raw(sp["indices"]["bufferView"].get<int64_t>(), ioff, n * componentSize(ict));
             sp["indices"].erase("byteOffset");
             sp["values"]["bufferView"] = raw(sp["values"]["bufferView"].get<int64_t>(), voff, n * elem);
@@ -79,11 +79,11 @@ std::vector<ViewInfo> repack(Document& doc, const std::set<int64_t>& unit_vector
             AccessorData d = readAccessor(doc, int64_t(a), where);
             acc.erase("sparse");  // densified: its base view may be shared with other data
             acc.erase("byteOffset");
-            int target = (use[a] & kVertex) ? 34962 : (use[a] & (kTriangleIndices | kOtherIndices)) ? 34963 : 0;
+            int target = (use[a] & kVertex) ? kGltfArrayBuffer : (use[a] & (kTriangleIndices | kOtherIndices)) ? kGltfElementArrayBuffer : 0;
             acc["bufferView"] = app.view(d.bytes.data(), d.elem_size, d.count, target);
             ViewInfo vi;
             vi.use = use[a];
-            vi.elem = target == 34962 ? (d.elem_size + 3) & ~3u : d.elem_size;
+            vi.elem = target == kGltfArrayBuffer ? (d.elem_size + 3) & ~3u : d.elem_size;
             vi.count = d.count;
             vi.component_type = d.component_type;
             vi.unit_vectors = unit[a] == 1 && (use[a] == kVertex);
