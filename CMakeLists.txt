@@ -57,6 +57,7 @@ add_library(gltflod STATIC
   src/mesh_load.cpp
   src/gltf/document.cpp
   src/gltf/read.cpp
+  src/gltf/validate.cpp
   src/gltf/decode.cpp
   src/gltf/lod_chain.cpp
   src/gltf/mesh_levels.cpp

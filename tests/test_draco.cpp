@@ -405,6 +405,8 @@ TEST_CASE("draco: an explicit quantization grid gives shared vertices identical 
     CHECK(ea.position_min[0] == pa[0][0]);
 }
 
+// Invalid arguments (indices out of range, data of the wrong size) are caller bugs, asserted in
+// encodeDracoMesh; what the data can get wrong is refused with a reason.
 TEST_CASE("draco: bad input is refused with a reason") {
     Grid g = makeGrid(3, 3);
     SUBCASE("value outside the explicit grid") {
@@ -413,13 +415,12 @@ TEST_CASE("draco: bad input is refused with a reason") {
         CHECK_THROWS_WITH(encodeDracoMesh(g.vertex_count, g.attributes, g.indices),
                           doctest::Contains("outside the quantization grid"));
     }
-    SUBCASE("index out of range") {
-        g.indices[4] = g.vertex_count;
-        CHECK_THROWS_WITH(encodeDracoMesh(g.vertex_count, g.attributes, g.indices), doctest::Contains("vertex count"));
-    }
-    SUBCASE("wrong data size") {
-        g.attributes[2].data.pop_back();
-        CHECK_THROWS_WITH(encodeDracoMesh(g.vertex_count, g.attributes, g.indices), doctest::Contains("TEXCOORD_0"));
+    SUBCASE("a value that is not finite") {
+        g.attributes[0].quantization_origin = {-10.0f, -10.0f, -10.0f};
+        g.attributes[0].quantization_range = 20.0f;
+        float nan = std::nanf("");
+        memcpy(g.attributes[0].data.data() + 4, &nan, 4);
+        CHECK_THROWS_WITH(encodeDracoMesh(g.vertex_count, g.attributes, g.indices), doctest::Contains("vertex 0 lies outside"));
     }
     SUBCASE("not a Draco bitstream") {
         std::vector<uint8_t> junk(64, 0x5a);

@@ -431,21 +431,24 @@ TEST_CASE("meshopt decoding: a hand-filled MeshoptView is checked too") {
     CHECK(out.empty());
 }
 
-TEST_CASE("meshopt encoding: invalid arguments throw") {
-    std::vector<uint8_t> bytes(64);
-    std::vector<uint32_t> idx = {0, 1, 2, 70000};
-    std::vector<float> data(64);
-    CHECK_THROWS_AS(gltflod::encodeMeshoptAttributes(bytes.data(), 4, 6), gltflod::Error);
-    CHECK_THROWS_AS(gltflod::encodeMeshoptAttributes(bytes.data(), 0, 4), gltflod::Error);
-    CHECK_THROWS_AS(gltflod::encodeMeshoptAttributes(bytes.data(), 4, 12, MeshoptFilter::Octahedral), gltflod::Error);
-    CHECK_THROWS_AS(gltflod::encodeMeshoptIndices(idx.data(), 4, 4, MeshoptMode::Triangles), gltflod::Error);
-    CHECK_THROWS_AS(gltflod::encodeMeshoptIndices(idx.data(), 3, 3, MeshoptMode::Triangles), gltflod::Error);
-    CHECK_THROWS_AS(gltflod::encodeMeshoptIndices(idx.data(), 4, 2, MeshoptMode::Indices), gltflod::Error);
-    CHECK_THROWS_AS(gltflod::encodeMeshoptIndices(idx.data(), 3, 4, MeshoptMode::Attributes), gltflod::Error);
-    CHECK_THROWS_AS(gltflod::filterMeshoptAttributes(data.data(), 4, 4, MeshoptFilter::Octahedral, 12), gltflod::Error);
-    CHECK_THROWS_AS(gltflod::filterMeshoptAttributes(data.data(), 4, 8, MeshoptFilter::Quaternion, 3), gltflod::Error);
-    CHECK_THROWS_AS(gltflod::filterMeshoptAttributes(data.data(), 4, 8, MeshoptFilter::None, 8), gltflod::Error);
-    CHECK_NOTHROW(gltflod::encodeMeshoptIndices(idx.data(), 4, 4, MeshoptMode::Indices));
+// Invalid encoder arguments are caller bugs (asserted); the rule the encoder asserts and the
+// decoder reports is meshoptStrideRule.
+TEST_CASE("meshopt stride rules: legal combinations pass, the others say what is wrong") {
+    using gltflod::meshoptStrideRule;
+    CHECK(meshoptStrideRule(MeshoptMode::Attributes, MeshoptFilter::None, 4) == "");
+    CHECK(meshoptStrideRule(MeshoptMode::Attributes, MeshoptFilter::None, 256) == "");
+    CHECK(meshoptStrideRule(MeshoptMode::Attributes, MeshoptFilter::Octahedral, 8) == "");
+    CHECK(meshoptStrideRule(MeshoptMode::Attributes, MeshoptFilter::Quaternion, 8) == "");
+    CHECK(meshoptStrideRule(MeshoptMode::Triangles, MeshoptFilter::None, 2) == "");
+    CHECK(meshoptStrideRule(MeshoptMode::Indices, MeshoptFilter::None, 4) == "");
+    CHECK(meshoptStrideRule(MeshoptMode::Attributes, MeshoptFilter::None, 6) ==
+          "byteStride 6 is not a multiple of 4 in 4..256 (mode ATTRIBUTES)");
+    CHECK(meshoptStrideRule(MeshoptMode::Attributes, MeshoptFilter::None, 260) ==
+          "byteStride 260 is not a multiple of 4 in 4..256 (mode ATTRIBUTES)");
+    CHECK(meshoptStrideRule(MeshoptMode::Triangles, MeshoptFilter::None, 3) == "byteStride 3 must be 2 or 4 (mode TRIANGLES)");
+    CHECK(meshoptStrideRule(MeshoptMode::Indices, MeshoptFilter::Octahedral, 4) == "filter OCTAHEDRAL is not allowed with mode INDICES");
+    CHECK(meshoptStrideRule(MeshoptMode::Attributes, MeshoptFilter::Octahedral, 12) == "byteStride 12 must be 4 or 8 (filter OCTAHEDRAL)");
+    CHECK(meshoptStrideRule(MeshoptMode::Attributes, MeshoptFilter::Quaternion, 4) == "byteStride 4 must be 8 (filter QUATERNION)");
 }
 
 TEST_CASE("meshopt fallback buffers and extension lookup") {

@@ -1360,8 +1360,8 @@ TEST_CASE("pipeline: exit codes, input never changed, no partial output") {
         writeBytes(tmp / "two_materials.bin", bin);
         Run r = expectFailure(tmp / "bad.gltf", "-o " + quote(tmp / "bad.lod.gltf"), 2, "index out of range");
         CHECK(r.out.find("bad.gltf") != std::string::npos);
-        bool names_accessor = r.out.find("accessor[" + std::to_string(acc) + "]") != std::string::npos ||
-                              r.out.find("accessor " + std::to_string(acc)) != std::string::npos;
+        bool names_accessor = r.out.find("accessors[" + std::to_string(acc) + "]") != std::string::npos ||
+                              r.out.find("accessor[" + std::to_string(acc) + "]") != std::string::npos;
         CHECK_MESSAGE(names_accessor, "the message should name accessor[" << acc << "]");
     }
     SUBCASE("a required extension the tool does not know exits 3 and names it") {
@@ -1388,6 +1388,61 @@ TEST_CASE("pipeline: exit codes, input never changed, no partial output") {
     SUBCASE("an output that cannot be written exits 4") {
         expectFailure(sphere, "-o " + quote(tmp / "no_such_dir/out.glb"), 4, "missing output folder");
     }
+}
+
+// readDocument validates every reference the tool follows (the trust boundary): a defect is exit
+// 2 with "file: object: message", never a crash or a raw JSON exception, with or without the
+// compression steps that follow nodes, skins and animations.
+TEST_CASE("pipeline: malformed references exit 2 and name the file and the object") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    fs::copy_file(sample("two_materials.bin"), tmp / "two_materials.bin");
+    const Json good = Json::parse(readBytes(sample("two_materials.gltf")));
+    struct Case {
+        const char* what;
+        std::function<void(Json&)> spoil;
+        const char* object;  // what the message must name
+    };
+    // A second node showing the mesh, in the scene.
+    auto extraNode = [](Json& d, Json node) {
+        d["nodes"].push_back(std::move(node));
+        d["scenes"][0]["nodes"].push_back(d["nodes"].size() - 1);
+    };
+    const std::vector<Case> cases = {
+        {"MSFT_lod without ids (was SIGSEGV with --quantize)",
+         [&](Json& d) { extraNode(d, {{"mesh", 0}, {"extensions", {{"MSFT_lod", Json::object()}}}}); }, "nodes[1].extensions.MSFT_lod"},
+        {"MSFT_lod ids not integers", [&](Json& d) { extraNode(d, {{"mesh", 0}, {"extensions", {{"MSFT_lod", {{"ids", {"x"}}}}}}}); },
+         "nodes[1].extensions.MSFT_lod.ids[0]"},
+        {"a skin that is a string (was a raw json.exception with --quantize)",
+         [&](Json& d) { extraNode(d, {{"mesh", 0}, {"skin", "zero"}}); }, "nodes[1].skin"},
+        {"a skin out of range", [&](Json& d) { d["nodes"][0]["skin"] = 3; }, "nodes[0].skin"},
+        {"children not an array", [&](Json& d) { d["nodes"][0]["children"] = 1; }, "nodes[0].children"},
+        {"a mesh out of range", [&](Json& d) { d["nodes"][0]["mesh"] = 7; }, "nodes[0].mesh"},
+        {"an attribute that is not an index", [&](Json& d) { d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = "n"; },
+         "meshes[0].primitives[0].attributes.NORMAL"},
+        {"indices out of range", [&](Json& d) { d["meshes"][0]["primitives"][1]["indices"] = 99; }, "meshes[0].primitives[1].indices"},
+        {"a joint out of range", [&](Json& d) { d["skins"] = Json::array({{{"joints", {0, 5}}}}); }, "skins[0].joints[1]"},
+        {"an animation channel on a missing sampler",
+         [&](Json& d) {
+             d["animations"] = Json::array({{{"samplers", Json::array()}, {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "scale"}}}}}}}});
+         },
+         "animations[0].channels[0].sampler"},
+        {"an accessor whose data runs past its bufferView", [&](Json& d) { d["accessors"][0]["count"] = 1000000; }, "accessors[0]"},
+    };
+    for (const Case& c : cases)
+        for (const char* args : {"-q", "--quantize -q", "--meshopt --quantize -q", "--draco -q"}) {
+            INFO(c.what << " with " << args);
+            Json doc = good;
+            c.spoil(doc);
+            writeBytes(tmp / "bad.gltf", doc.dump());
+            std::string out = tmp / "bad.lod.glb";
+            Run r = runOn(tmp / "bad.gltf", std::string(args) + " -o " + quote(out));
+            INFO(r.out);
+            CHECK(r.code == 2);
+            CHECK(r.out.find(std::string("bad.gltf: ") + c.object + ":") != std::string::npos);
+            CHECK(r.out.find("json.exception") == std::string::npos);
+            CHECK_FALSE(fs::exists(out));
+        }
 }
 
 // ---------------------------------------------------------------------------------------------

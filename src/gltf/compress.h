@@ -76,13 +76,13 @@ void forEachAccessorRef(Json& json, F fn) {
         for (Json& mesh : json["meshes"]) {
             if (!mesh.contains("primitives")) continue;
             for (Json& prim : mesh["primitives"]) {
-                int64_t mode = prim.contains("mode") && prim["mode"].is_number_integer() ? prim["mode"].get<int64_t>() : 4;
+                int64_t mode = primitiveMode(prim);
                 if (prim.contains("attributes"))
                     for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) fn(it.value(), kVertex);
                 if (prim.contains("targets"))
                     for (Json& t : prim["targets"])
                         for (auto it = t.begin(); it != t.end(); ++it) fn(it.value(), kVertex);
-                if (prim.contains("indices")) fn(prim["indices"], mode == 4 ? kTriangleIndices : kOtherIndices);
+                if (prim.contains("indices")) fn(prim["indices"], mode == kGltfTriangles ? kTriangleIndices : kOtherIndices);
             }
         }
     if (json.contains("skins"))

@@ -44,11 +44,11 @@ void decodeMeshoptViews(Document* doc) {
         for (size_t i = 0; i < views->size(); ++i) {
             Json& v = (*views)[i];
             if (!findMeshoptExtension(v)) continue;
-            std::string where = doc->path + ": " + item("bufferViews", int64_t(i));
+            std::string where = located(doc->path, "", item("bufferViews", int64_t(i)));
             std::vector<uint8_t> out;
             std::string why = decodeMeshoptBufferView(v, doc->buffers, where, out);
             if (!why.empty()) throw Error(ErrorKind::Input, why);
-            if (out.empty()) throw Error(ErrorKind::Input, where + ": meshopt bufferView decodes to no data");
+            if (out.empty()) fail(ErrorKind::Input, doc->path, item("bufferViews", int64_t(i)), "meshopt bufferView decodes to no data");
             while (bin.size() % 4) bin.push_back(0);
             size_t offset = bin.size();
             bin.insert(bin.end(), out.begin(), out.end());
@@ -123,9 +123,10 @@ void decodeDracoPrimitives(Document* doc) {
             auto ext_it = prim["extensions"].find("KHR_draco_mesh_compression");
             if (ext_it == prim["extensions"].end()) continue;
             any = true;
-            const std::string where = doc->path + ": " + item("meshes", int64_t(m)) + "." + item("primitives", int64_t(p)) +
-                                      ": KHR_draco_mesh_compression";
-            auto bad = [&](const std::string& why) -> void { throw Error(ErrorKind::Input, where + ": " + why); };
+            const std::string object = item("meshes", int64_t(m)) + "." + item("primitives", int64_t(p)) +
+                                       ".extensions.KHR_draco_mesh_compression";
+            const std::string where = located(doc->path, "", object);  // for intMember
+            auto bad = [&](const std::string& why) { fail(ErrorKind::Input, doc->path, object, why); };
             const Json& ext = *ext_it;
             if (!ext.is_object()) bad("not an object");
             if (intMember(prim, "mode", kGltfTriangles, where) != kGltfTriangles) bad("the primitive mode is not TRIANGLES");
@@ -148,7 +149,7 @@ void decodeDracoPrimitives(Document* doc) {
                 if (!slot || !slot->is_number_integer()) bad("attribute " + it.key() + " is not an attribute of the primitive");
                 int64_t a = slot->get<int64_t>();
                 if (!accessors || !accessors->is_array() || a < 0 || size_t(a) >= accessors->size())
-                    bad("attribute " + it.key() + ": accessor[" + std::to_string(a) + "] out of range");
+                    bad("attribute " + it.key() + ": accessors[" + std::to_string(a) + "] out of range");
                 const Json& acc = (*accessors)[size_t(a)];
                 DracoRequest r;
                 r.semantic = it.key();
@@ -157,7 +158,7 @@ void decodeDracoPrimitives(Document* doc) {
                 const Json* type = member(acc, "type");
                 r.component_count = type && type->is_string() ? componentCount(type->get<std::string>()) : 0;
                 if (!componentSize(r.component_type) || r.component_count < 1 || r.component_count > 4)
-                    bad("attribute " + it.key() + ": accessor[" + std::to_string(a) + "] has an invalid componentType or type");
+                    bad("attribute " + it.key() + ": accessors[" + std::to_string(a) + "] has an invalid componentType or type");
                 const Json* norm = member(acc, "normalized");
                 r.normalized = norm && norm->is_boolean() && norm->get<bool>();
                 requests.push_back(r);
@@ -189,7 +190,7 @@ void decodeDracoPrimitives(Document* doc) {
             if (prim.contains("indices")) {
                 int64_t a = intMember(prim, "indices", -1, where);
                 if (!json.contains("accessors") || a < 0 || size_t(a) >= json["accessors"].size())
-                    bad("indices: accessor[" + std::to_string(a) + "] out of range");
+                    bad("indices: accessors[" + std::to_string(a) + "] out of range");
                 model = json["accessors"][size_t(a)];
                 int64_t count = intMember(model, "count", -1, where);
                 if (count != int64_t(decoded.indices.size()))

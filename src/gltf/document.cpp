@@ -6,6 +6,14 @@
 
 namespace gltflod {
 
+std::string located(const std::string& file, const std::string& object, const std::string& message) {
+    return object.empty() ? file + ": " + message : file + ": " + object + ": " + message;
+}
+
+void fail(ErrorKind kind, const std::string& file, const std::string& object, const std::string& message) {
+    throw Error(kind, located(file, object, message));
+}
+
 std::string item(const char* array, int64_t i) { return std::string(array) + "[" + std::to_string(i) + "]"; }
 
 int64_t accessorIndex(const Json& j) { return j.is_number_integer() ? j.get<int64_t>() : -1; }
@@ -36,7 +44,7 @@ double msSince(Clock::time_point start) {
 int64_t intMember(const Json& j, const char* key, int64_t fallback, const std::string& where) {
     const Json* v = member(j, key);
     if (!v) return fallback;
-    if (!v->is_number_integer()) throw Error(ErrorKind::Input, where + ": " + key + " is not an integer");
+    if (!v->is_number_integer()) fail(ErrorKind::Input, where, "", std::string(key) + " is not an integer");
     return v->get<int64_t>();
 }
 

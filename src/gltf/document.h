@@ -62,8 +62,9 @@ struct Document {
     std::vector<std::string> warnings;
 };
 
-// Reads a .gltf (external or data: URIs) or .glb file. Checks the structure this tool relies on
-// (buffers, bufferViews) and the required extensions. Throws Error naming the file and object.
+// Reads a .gltf (external or data: URIs) or .glb file, decodes compressed input (decode.h) and
+// validates the result (validateDocument). Throws Error naming the file and object: Input for a
+// malformed file, Unsupported for a required extension the tool does not know.
 Document readDocument(const std::string& path);
 
 // The elements of one accessor, decoded densely (sparse substitution applied), bytes as stored.
@@ -77,8 +78,26 @@ struct AccessorData {
     std::vector<uint8_t> bytes;  // count * elem_size
 };
 
-// Decodes accessors[index]; `where` names the referring object for messages.
-AccessorData readAccessor(const Document& doc, int64_t index, const std::string& where);
+// Checks every reference the tool follows after reading, in the manner of cgltf_validate:
+// accessors (types, counts, data inside their bufferViews, sparse indices), meshes (primitive
+// modes, attributes and targets in range and of one count, POSITION VEC3, index accessors and
+// their values), nodes (mesh, skin, children, MSFT_lod ids, EXT_mesh_gpu_instancing accessors),
+// skins (joints, inverseBindMatrices float MAT4 per joint), animations (samplers, channels,
+// targets), images (bufferView) and the extension lists. readDocument runs it last; after it,
+// the tool indexes the JSON tree without checks. Throws Error(Input) naming the file and object.
+void validateDocument(const Document& doc);
+
+// The n elements of `elem` bytes at byte offset `offset` of bufferViews[view]: "" with *data
+// and *stride (the view's byteStride, elem when it has none) set when they lie inside the view,
+// else why not. The view itself must be valid (readDocument checks every view first).
+std::string elementsInView(const Document& doc, int64_t view, int64_t offset, size_t n, size_t elem, const uint8_t** data,
+                           size_t* stride);
+
+// Decodes accessors[index] of a validated document.
+AccessorData readAccessor(const Document& doc, int64_t index);
+// The same; mesh_levels.cpp names the referring object, which a validated document no longer
+// needs.
+inline AccessorData readAccessor(const Document& doc, int64_t index, const std::string& /*where*/) { return readAccessor(doc, index); }
 
 // The elements order[0..n) of a, bytes copied (compaction and reordering of vertex streams).
 AccessorData gatherElements(const AccessorData& a, const std::vector<uint32_t>& order);
@@ -104,13 +123,20 @@ std::vector<uint32_t> indicesAsUint32(const AccessorData& a, const std::string& 
 uint64_t writeDocument(const Document& doc, const Json& json, const std::vector<std::vector<uint8_t>>& buffers,
                        const std::string& out_path, std::vector<std::string>* warnings);
 
+// The one format of error and warning text (STYLE.md 7): "file: object: message", or
+// "file: message" when object is empty; the object is its JSON path, e.g. meshes[3].primitives[0].
+std::string located(const std::string& file, const std::string& object, const std::string& message);
+// Throws Error(kind, located(file, object, message)).
+[[noreturn]] void fail(ErrorKind kind, const std::string& file, const std::string& object, const std::string& message);
+
 // Helpers for messages and lookups on a const JSON tree (never inserts).
 inline const Json* member(const Json& j, const char* key) {
     if (!j.is_object()) return nullptr;
     auto it = j.find(key);
     return it == j.end() ? nullptr : &*it;
 }
-// An integer member, or `fallback` when absent; throws when present but not an integer.
+// An integer member, or `fallback` when absent; throws Error(Input) naming `where` ("file:
+// object") when present but not an integer.
 int64_t intMember(const Json& j, const char* key, int64_t fallback, const std::string& where);
 
 // "meshes[3]": an object of a top-level array, for messages.

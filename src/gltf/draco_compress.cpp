@@ -92,7 +92,6 @@ bool prepareDracoJob(const Document& doc, int64_t m, size_t p, const LodOptions&
     job.mesh = m;
     job.prim = p;
     job.where = doc.path + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
-    std::string rel = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
     int64_t mode = primitiveMode(prim);
     if (mode < kGltfTriangles) return false;  // points and lines: not triangle primitives
     if (mode != kGltfTriangles) {
@@ -107,13 +106,12 @@ bool prepareDracoJob(const Document& doc, int64_t m, size_t p, const LodOptions&
     const Json& accessors = doc.json["accessors"];
     for (auto it = attrs->begin(); it != attrs->end(); ++it) {
         int64_t source = accessorIndex(it.value());
-        AccessorData a = readAccessor(doc, source, rel + ".attributes." + it.key());
+        AccessorData a = readAccessor(doc, source);
         if (a.components < 1 || a.components > 4 || a.type.compare(0, 3, "MAT") == 0) {
             *skip = job.where + ": attribute " + it.key() + " of type " + a.type + " cannot go into Draco; primitive left uncompressed";
             return false;
         }
-        if (job.attributes.empty()) job.vertex_count = uint32_t(a.count);
-        if (a.count != job.vertex_count) throw Error(ErrorKind::Input, job.where + ": attribute " + it.key() + " count differs from POSITION");
+        job.vertex_count = uint32_t(a.count);  // one count for all (validateDocument)
         DracoAttribute d;
         d.semantic = it.key();
         d.component_type = a.component_type;
@@ -135,14 +133,12 @@ bool prepareDracoJob(const Document& doc, int64_t m, size_t p, const LodOptions&
             std::swap(job.had_bounds[0], job.had_bounds[i]);
         }
     if (const Json* ind = member(prim, "indices")) {
-        job.indices = indicesAsUint32(readAccessor(doc, accessorIndex(*ind), rel + ".indices"), job.where);
+        job.indices = indicesAsUint32(readAccessor(doc, accessorIndex(*ind)), job.where);
     } else {
         job.indices.resize(job.vertex_count);
         for (uint32_t i = 0; i < job.vertex_count; ++i) job.indices[i] = i;
     }
-    job.indices.resize(job.indices.size() / 3 * 3);
-    for (uint32_t v : job.indices)
-        if (v >= job.vertex_count) throw Error(ErrorKind::Input, job.where + ": index " + std::to_string(v) + " out of range");
+    job.indices.resize(job.indices.size() / 3 * 3);  // every index < vertex_count (validateDocument)
     if (job.indices.empty()) return false;
     if (const Json* tg = member(prim, "targets")) job.has_targets = tg->is_array() && !tg->empty();
     // Morph targets address vertices by their place in the list: only sequential coding keeps it.
@@ -239,7 +235,7 @@ void applyDracoJob(Document& doc, DracoJob& job, Appender& app, bool fallback) {
     if (!job.order.empty() && prim.contains("targets")) {
         for (Json& target : prim["targets"])
             for (auto it = target.begin(); it != target.end(); ++it) {
-                AccessorData g = gatherElements(readAccessor(doc, accessorIndex(it.value()), job.where + ".targets." + it.key()), job.order);
+                AccessorData g = gatherElements(readAccessor(doc, accessorIndex(it.value())), job.order);
                 it.value() = app.attribute(g, it.key() == "POSITION" || hasBounds(json["accessors"][size_t(accessorIndex(it.value()))]));
             }
     }

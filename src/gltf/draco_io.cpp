@@ -10,6 +10,7 @@
 #include <draco/mesh/mesh.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -170,11 +171,9 @@ DracoDecoded fromDracoMesh(const draco::Mesh& mesh, const std::vector<DracoReque
 
 DracoEncoded encodeDracoMesh(uint32_t vertex_count, const std::vector<DracoAttribute>& attributes,
                              const std::vector<uint32_t>& indices, const DracoOptions& options) {
-    if (indices.size() % 3 != 0) throw Error("Draco: index count " + std::to_string(indices.size()) + " is not a multiple of 3");
-    for (uint32_t idx : indices)
-        if (idx >= vertex_count)
-            throw Error("Draco: index " + std::to_string(idx) + " >= vertex count " + std::to_string(vertex_count));
-    if (options.speed < 0 || options.speed > 10) throw Error("Draco: speed " + std::to_string(options.speed) + " is not in 0..10");
+    // Caller bugs, not properties of the data: see the contract in draco_io.h.
+    assert(indices.size() % 3 == 0 && options.speed >= 0 && options.speed <= 10);
+    assert(std::all_of(indices.begin(), indices.end(), [&](uint32_t idx) { return idx < vertex_count; }));
 
     // One point per glTF vertex, faces as given: no deduplication, so the point ids are the
     // vertex ids (sequential encoding keeps them; edgebreaker renumbers).
@@ -195,10 +194,7 @@ DracoEncoded encodeDracoMesh(uint32_t vertex_count, const std::vector<DracoAttri
         draco::DataType dt = dracoType(a.component_type);
         size_t elem = componentSize(a.component_type) * a.component_count;
         std::string what = "Draco: attribute " + a.semantic + ": ";
-        if (dt == draco::DT_INVALID) throw Error(what + "invalid component type " + std::to_string(a.component_type));
-        if (a.component_count < 1 || a.component_count > 4) throw Error(what + "component count " + std::to_string(a.component_count));
-        if (a.data.size() != elem * vertex_count)
-            throw Error(what + std::to_string(a.data.size()) + " bytes, " + std::to_string(elem * vertex_count) + " expected");
+        assert(dt != draco::DT_INVALID && a.component_count >= 1 && a.component_count <= 4 && a.data.size() == elem * vertex_count);
         draco::GeometryAttribute::Type type = dracoSemantic(a.semantic);
         draco::GeometryAttribute ga;
         ga.Init(type, nullptr, uint8_t(a.component_count), dt, a.normalized, int64_t(elem), 0);
@@ -209,14 +205,12 @@ DracoEncoded encodeDracoMesh(uint32_t vertex_count, const std::vector<DracoAttri
         // Only float attributes are quantized; integer ones are stored losslessly.
         if (dt == draco::DT_FLOAT32) {
             bits[i] = a.quantization_bits < 0 ? defaultBits(type, options) : a.quantization_bits;
-            if (bits[i] > 30) throw Error(what + "quantization bits " + std::to_string(bits[i]) + " > 30");
+            assert(bits[i] <= 30);
         }
         if (!a.quantization_origin.empty()) {
-            if (dt != draco::DT_FLOAT32 || type == draco::GeometryAttribute::NORMAL || bits[i] <= 0)
-                throw Error(what + "an explicit quantization grid needs a quantized float attribute other than NORMAL");
-            if (a.quantization_origin.size() != a.component_count || !(a.quantization_range > 0.0f))
-                throw Error(what + "the quantization grid needs one origin per component and a positive range");
-            // Values outside the grid would wrap in the quantizer, so refuse them here.
+            assert(dt == draco::DT_FLOAT32 && type != draco::GeometryAttribute::NORMAL && bits[i] > 0);
+            assert(a.quantization_origin.size() == a.component_count && a.quantization_range > 0.0f);
+            // Values outside the grid (e.g. not finite) would wrap in the quantizer, so refuse them.
             const float* v = reinterpret_cast<const float*>(a.data.data());
             float slack = 1e-6f * std::max(1.0f, a.quantization_range);
             for (uint32_t p = 0; p < vertex_count; ++p)

@@ -80,10 +80,13 @@ struct DracoEncoded {
     DracoDecoded decoded;
 };
 
-// Encodes one triangle primitive: vertex_count points, indices.size() / 3 faces (every index
-// < vertex_count), attribute data sized as documented on DracoAttribute. Throws gltflod::Error
-// (message without file or glTF object; the caller prefixes those) on bad input or when Draco
-// fails.
+// Encodes one triangle primitive: vertex_count points, indices.size() / 3 faces. The arguments
+// must be valid (a multiple of 3 indices, each < vertex_count; attributes of 1..4 components of
+// a glTF component type, data sized as documented on DracoAttribute; at most 30 bits; an
+// explicit grid only on a quantized float attribute other than NORMAL, with one origin per
+// component and a positive range; speed 0..10): invalid ones are caller bugs, checked with
+// assert. Throws gltflod::Error (message without file or glTF object; the caller prefixes
+// those) when a value lies outside its explicit grid or when Draco fails.
 DracoEncoded encodeDracoMesh(uint32_t vertex_count, const std::vector<DracoAttribute>& attributes,
                              const std::vector<uint32_t>& indices, const DracoOptions& options = {});
 

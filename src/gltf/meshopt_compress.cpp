@@ -45,7 +45,7 @@ uint32_t reorderForMeshopt(Document& doc, std::set<int64_t>& unit_vectors) {
             if (!own) continue;
             std::string where = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
             size_t vertex_count = size_t(json["accessors"][size_t(accessorIndex(prim["attributes"]["POSITION"]))]["count"].get<uint64_t>());
-            std::vector<uint32_t> idx = indicesAsUint32(readAccessor(doc, accessorIndex(prim["indices"]), where + ".indices"), where);
+            std::vector<uint32_t> idx = indicesAsUint32(readAccessor(doc, accessorIndex(prim["indices"])), where);
             idx.resize(idx.size() / 3 * 3);
             bool in_range = !idx.empty();
             for (uint32_t v : idx) in_range = in_range && v < vertex_count;
@@ -63,7 +63,7 @@ uint32_t reorderForMeshopt(Document& doc, std::set<int64_t>& unit_vectors) {
             for (uint32_t& v : cache) v = remap[v];
             for (Json* ref : streams) {
                 int64_t a = accessorIndex(*ref);
-                AccessorData g = gatherElements(readAccessor(doc, a, where), order);
+                AccessorData g = gatherElements(readAccessor(doc, a), order);
                 const Json& src = json["accessors"][size_t(a)];
                 *ref = app.attribute(g, hasBounds(src));
                 if (unit_vectors.count(a)) unit_vectors.insert(ref->get<int64_t>());  // still an --quantize normal

@@ -6,6 +6,7 @@
 #include <meshoptimizer.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -21,7 +22,7 @@ const char* const kExtNames[] = {"KHR_meshopt_compression", "EXT_meshopt_compres
 std::string readUint(const Json& obj, const char* key, bool required, uint64_t& value, const std::string& where) {
     auto it = obj.find(key);
     if (it == obj.end()) {
-        if (required) return where + ": " + key + " is missing";
+        if (required) return located(where, "", std::string(key) + " is missing");
         return "";
     }
     if (it->is_number_unsigned()) {
@@ -32,7 +33,7 @@ std::string readUint(const Json& obj, const char* key, bool required, uint64_t& 
         value = uint64_t(it->get<int64_t>());
         return "";
     }
-    return where + ": " + key + " is not a non-negative integer";
+    return located(where, "", std::string(key) + " is not a non-negative integer");
 }
 
 std::string hex(unsigned v) {
@@ -43,12 +44,9 @@ std::string hex(unsigned v) {
     return s;
 }
 
-[[noreturn]] void encodeFail(const std::string& what) {
-    throw Error(ErrorKind::Output, "meshopt encoding: " + what);
-}
+}  // namespace
 
-// Filter/stride rules of the extension spec, shared by the decoder and the encoder; "" when legal.
-std::string strideRule(MeshoptMode mode, MeshoptFilter filter, uint64_t stride) {
+std::string meshoptStrideRule(MeshoptMode mode, MeshoptFilter filter, uint64_t stride) {
     if (mode == MeshoptMode::Attributes) {
         if (stride == 0 || stride % 4 != 0 || stride > 256)
             return "byteStride " + std::to_string(stride) + " is not a multiple of 4 in 4..256 (mode ATTRIBUTES)";
@@ -65,6 +63,8 @@ std::string strideRule(MeshoptMode mode, MeshoptFilter filter, uint64_t stride) 
     // EXPONENTIAL: a multiple of 4, already implied by mode ATTRIBUTES.
     return "";
 }
+
+namespace {
 
 Json extensionJson(size_t byte_length, size_t stride, size_t count, MeshoptMode mode, MeshoptFilter filter) {
     Json ext = Json::object();
@@ -134,10 +134,10 @@ std::string parseMeshoptView(const Json& buffer_view, const std::string& where, 
     view = MeshoptView{};
     const char* name = nullptr;
     const Json* ext = findMeshoptExtension(buffer_view, &name);
-    if (!ext) return where + ": has no EXT_meshopt_compression or KHR_meshopt_compression extension";
+    if (!ext) return located(where, "", "has no EXT_meshopt_compression or KHR_meshopt_compression extension");
     view.extension_name = name;
-    if (!ext->is_object()) return where + ": " + name + " is not an object";
-    const std::string at = where + ": " + name;
+    if (!ext->is_object()) return located(where, "", std::string(name) + " is not an object");
+    const std::string at = located(where, "", name);
 
     uint64_t buffer = 0, stride = 0;
     std::string err;
@@ -146,36 +146,36 @@ std::string parseMeshoptView(const Json& buffer_view, const std::string& where, 
     if (!(err = readUint(*ext, "byteLength", true, view.byte_length, at)).empty()) return err;
     if (!(err = readUint(*ext, "byteStride", true, stride, at)).empty()) return err;
     if (!(err = readUint(*ext, "count", true, view.count, at)).empty()) return err;
-    if (buffer > UINT32_MAX) return at + ": buffer " + std::to_string(buffer) + " is out of range";
+    if (buffer > UINT32_MAX) return located(at, "", "buffer " + std::to_string(buffer) + " is out of range");
     view.buffer = uint32_t(buffer);
 
     auto mode = ext->find("mode");
-    if (mode == ext->end()) return at + ": mode is missing";
-    if (!mode->is_string()) return at + ": mode is not a string";
+    if (mode == ext->end()) return located(at, "", "mode is missing");
+    if (!mode->is_string()) return located(at, "", "mode is not a string");
     const std::string mode_name = mode->get<std::string>();
     if (mode_name == "ATTRIBUTES") view.mode = MeshoptMode::Attributes;
     else if (mode_name == "TRIANGLES") view.mode = MeshoptMode::Triangles;
     else if (mode_name == "INDICES") view.mode = MeshoptMode::Indices;
-    else return at + ": unknown mode \"" + mode_name + "\"";
+    else return located(at, "", "unknown mode \"" + mode_name + "\"");
 
     auto filter = ext->find("filter");
     if (filter != ext->end()) {
-        if (!filter->is_string()) return at + ": filter is not a string";
+        if (!filter->is_string()) return located(at, "", "filter is not a string");
         const std::string filter_name = filter->get<std::string>();
         if (filter_name == "NONE") view.filter = MeshoptFilter::None;
         else if (filter_name == "OCTAHEDRAL") view.filter = MeshoptFilter::Octahedral;
         else if (filter_name == "QUATERNION") view.filter = MeshoptFilter::Quaternion;
         else if (filter_name == "EXPONENTIAL") view.filter = MeshoptFilter::Exponential;
         else if (filter_name == "COLOR")
-            return at + ": filter COLOR (KHR_meshopt_compression) is not supported by meshoptimizer " +
-                   std::to_string(MESHOPTIMIZER_VERSION / 1000) + "." + std::to_string(MESHOPTIMIZER_VERSION % 1000 / 10);
-        else return at + ": unknown filter \"" + filter_name + "\"";
+            return located(at, "", "filter COLOR (KHR_meshopt_compression) is not supported by meshoptimizer " +
+                   std::to_string(MESHOPTIMIZER_VERSION / 1000) + "." + std::to_string(MESHOPTIMIZER_VERSION % 1000 / 10));
+        else return located(at, "", "unknown filter \"" + filter_name + "\"");
     }
 
-    if (!(err = strideRule(view.mode, view.filter, stride)).empty()) return at + ": " + err;
+    if (!(err = meshoptStrideRule(view.mode, view.filter, stride)).empty()) return located(at, "", err);
     view.byte_stride = uint32_t(stride);
     if (view.mode == MeshoptMode::Triangles && view.count % 3 != 0)
-        return at + ": count " + std::to_string(view.count) + " is not a multiple of 3 (mode TRIANGLES)";
+        return located(at, "", "count " + std::to_string(view.count) + " is not a multiple of 3 (mode TRIANGLES)");
 
     // The parent bufferView: its byteLength is the decoded size, its byteStride (if any) matches.
     uint64_t view_length = 0, view_stride = 0;
@@ -183,31 +183,31 @@ std::string parseMeshoptView(const Json& buffer_view, const std::string& where, 
     if (buffer_view.contains("byteStride")) {
         if (!(err = readUint(buffer_view, "byteStride", true, view_stride, where)).empty()) return err;
         if (view_stride != stride)
-            return where + ": byteStride " + std::to_string(view_stride) + " differs from " + name + ".byteStride " +
-                   std::to_string(stride);
+            return located(where, "", "byteStride " + std::to_string(view_stride) + " differs from " + name + ".byteStride " +
+                   std::to_string(stride));
     }
     if (view.count > view_length / stride || view.count * stride != view_length)
-        return at + ": count " + std::to_string(view.count) + " x byteStride " + std::to_string(stride) + " != bufferView.byteLength " +
-               std::to_string(view_length);
+        return located(at, "", "count " + std::to_string(view.count) + " x byteStride " + std::to_string(stride) + " != bufferView.byteLength " +
+               std::to_string(view_length));
     return "";
 }
 
 std::string decodeMeshopt(const MeshoptView& view, const uint8_t* source, size_t source_size, const std::string& where,
                           std::vector<uint8_t>& out) {
     out.clear();
-    const std::string at = where + ": " + view.extension_name;
+    const std::string at = located(where, "", view.extension_name);
     const uint64_t stride = view.byte_stride, count = view.count;
     // Re-check what parseMeshoptView guarantees, so a hand-filled MeshoptView cannot reach an
     // assert inside meshoptimizer.
-    std::string err = strideRule(view.mode, view.filter, stride);
-    if (!err.empty()) return at + ": " + err;
-    if (view.mode == MeshoptMode::Triangles && count % 3 != 0) return at + ": count is not a multiple of 3";
-    if (count > std::numeric_limits<uint64_t>::max() / 256 / stride) return at + ": count " + std::to_string(count) + " is too large";
+    std::string err = meshoptStrideRule(view.mode, view.filter, stride);
+    if (!err.empty()) return located(at, "", err);
+    if (view.mode == MeshoptMode::Triangles && count % 3 != 0) return located(at, "", "count is not a multiple of 3");
+    if (count > std::numeric_limits<uint64_t>::max() / 256 / stride) return located(at, "", "count " + std::to_string(count) + " is too large");
 
     if (view.byte_offset > source_size || view.byte_length > source_size - view.byte_offset)
-        return at + ": byteOffset " + std::to_string(view.byte_offset) + " + byteLength " + std::to_string(view.byte_length) +
-               " exceeds buffer " + std::to_string(view.buffer) + " (" + std::to_string(source_size) + " bytes)";
-    if (view.byte_length == 0) return at + ": byteLength is 0";
+        return located(at, "", "byteOffset " + std::to_string(view.byte_offset) + " + byteLength " + std::to_string(view.byte_length) +
+               " exceeds buffer " + std::to_string(view.buffer) + " (" + std::to_string(source_size) + " bytes)");
+    if (view.byte_length == 0) return located(at, "", "byteLength is 0");
     const uint8_t* data = source + view.byte_offset;
     const size_t length = size_t(view.byte_length);
 
@@ -221,8 +221,8 @@ std::string decodeMeshopt(const MeshoptView& view, const uint8_t* source, size_t
     else if (view.mode == MeshoptMode::Triangles) max_decoded = 3 * stride * uint64_t(length);
     else max_decoded = stride * uint64_t(length);
     if (decoded_size > max_decoded)
-        return at + ": " + std::to_string(view.byte_length) + " compressed bytes cannot hold " + std::to_string(count) +
-               " elements of " + std::to_string(stride) + " bytes (data truncated or count wrong)";
+        return located(at, "", std::to_string(view.byte_length) + " compressed bytes cannot hold " + std::to_string(count) +
+               " elements of " + std::to_string(stride) + " bytes (data truncated or count wrong)");
 
     // Check the header byte ourselves: meshoptimizer's error codes do not say what is wrong.
     const unsigned header = data[0];
@@ -232,11 +232,11 @@ std::string decodeMeshopt(const MeshoptView& view, const uint8_t* source, size_t
     else if (view.mode == MeshoptMode::Triangles) codec = "triangle", expected = 0xe0, max_version = 1;
     else codec = "index sequence", expected = 0xd0, max_version = 1;
     if ((header & 0xf0) != expected)
-        return at + ": header byte " + hex(header) + " is not a meshopt " + codec + " stream (mode " + meshoptModeName(view.mode) + ")";
+        return located(at, "", "header byte " + hex(header) + " is not a meshopt " + codec + " stream (mode " + meshoptModeName(view.mode) + ")");
     if ((header & 0x0f) > max_version)
-        return at + ": " + codec + " codec version " + std::to_string(header & 0x0f) + " is not supported by meshoptimizer " +
+        return located(at, "", std::string() + codec + " codec version " + std::to_string(header & 0x0f) + " is not supported by meshoptimizer " +
                std::to_string(MESHOPTIMIZER_VERSION / 1000) + "." + std::to_string(MESHOPTIMIZER_VERSION % 1000 / 10) +
-               " (the newest it decodes is " + std::to_string(max_version) + ")";
+               " (the newest it decodes is " + std::to_string(max_version) + ")");
 
     out.resize(size_t(decoded_size));
     int rc = 0;
@@ -253,7 +253,7 @@ std::string decodeMeshopt(const MeshoptView& view, const uint8_t* source, size_t
     }
     if (rc != 0) {
         out.clear();
-        return at + ": malformed or truncated " + codec + " data (" + function + " returned " + std::to_string(rc) + ")";
+        return located(at, "", std::string("malformed or truncated ") + codec + " data (" + function + " returned " + std::to_string(rc) + ")");
     }
 
     // Filters run in place on the decoded elements (Appendix B).
@@ -273,8 +273,8 @@ std::string decodeMeshoptBufferView(const Json& buffer_view, const std::vector<s
     std::string err = parseMeshoptView(buffer_view, where, view);
     if (!err.empty()) return err;
     if (view.buffer >= buffers.size())
-        return where + ": " + view.extension_name + ".buffer " + std::to_string(view.buffer) + " does not exist (" +
-               std::to_string(buffers.size()) + " buffers)";
+        return located(where, "", std::string() + view.extension_name + ".buffer " + std::to_string(view.buffer) + " does not exist (" +
+               std::to_string(buffers.size()) + " buffers)");
     const std::vector<uint8_t>& source = buffers[view.buffer];
     return decodeMeshopt(view, source.data(), source.size(), where, out);
 }
@@ -284,29 +284,21 @@ std::string decodeMeshoptBufferView(const Json& buffer_view, const std::vector<s
 // ---------------------------------------------------------------------------------------------
 
 MeshoptEncoded encodeMeshoptAttributes(const void* bytes, size_t count, size_t stride, MeshoptFilter filter) {
-    std::string err = strideRule(MeshoptMode::Attributes, filter, stride);
-    if (!err.empty()) encodeFail(err);
-    if (count == 0) encodeFail("no elements (a bufferView cannot be empty)");
-    if (!bytes) encodeFail("no data");
+    assert(meshoptStrideRule(MeshoptMode::Attributes, filter, stride).empty() && count > 0 && bytes);
     MeshoptEncoded result;
     result.bytes.resize(meshopt_encodeVertexBufferBound(count, stride));
     size_t size = meshopt_encodeVertexBuffer(result.bytes.data(), result.bytes.size(), bytes, count, stride);
-    if (size == 0) encodeFail("meshopt_encodeVertexBuffer failed");
+    assert(size > 0);  // the buffer has the bound's size
     result.bytes.resize(size);
     result.extension = extensionJson(size, stride, count, MeshoptMode::Attributes, filter);
     return result;
 }
 
 MeshoptEncoded encodeMeshoptIndices(const uint32_t* indices, size_t count, size_t index_size, MeshoptMode mode) {
-    if (mode == MeshoptMode::Attributes) encodeFail("encodeMeshoptIndices needs mode TRIANGLES or INDICES");
-    std::string err = strideRule(mode, MeshoptFilter::None, index_size);
-    if (!err.empty()) encodeFail(err);
-    if (count == 0) encodeFail("no indices (a bufferView cannot be empty)");
-    if (!indices) encodeFail("no data");
-    if (mode == MeshoptMode::Triangles && count % 3 != 0)
-        encodeFail("index count " + std::to_string(count) + " is not a multiple of 3 (mode TRIANGLES)");
+    assert(mode != MeshoptMode::Attributes && meshoptStrideRule(mode, MeshoptFilter::None, index_size).empty() && count > 0 && indices);
+    assert(mode != MeshoptMode::Triangles || count % 3 == 0);
     uint32_t max_index = *std::max_element(indices, indices + count);
-    if (index_size == 2 && max_index > 0xffff) encodeFail("index " + std::to_string(max_index) + " does not fit 16 bits");
+    assert(index_size == 4 || max_index <= 0xffff);
     const size_t vertex_count = size_t(max_index) + 1;
     // The extension's bitstreams are index version 1; 0.18 writes version 0 unless told.
     static std::once_flag version_once;
@@ -321,23 +313,16 @@ MeshoptEncoded encodeMeshoptIndices(const uint32_t* indices, size_t count, size_
         result.bytes.resize(meshopt_encodeIndexSequenceBound(count, vertex_count));
         size = meshopt_encodeIndexSequence(result.bytes.data(), result.bytes.size(), indices, count);
     }
-    if (size == 0) encodeFail("meshopt index encoding failed");
+    assert(size > 0);  // the buffer has the bound's size
     result.bytes.resize(size);
     result.extension = extensionJson(size, index_size, count, mode, MeshoptFilter::None);
     return result;
 }
 
 MeshoptFiltered filterMeshoptAttributes(const float* data, size_t count, size_t stride, MeshoptFilter filter, int bits) {
-    if (filter == MeshoptFilter::None) encodeFail("filterMeshoptAttributes needs a filter");
-    std::string err = strideRule(MeshoptMode::Attributes, filter, stride);
-    if (!err.empty()) encodeFail(err);
-    if (count == 0 || !data) encodeFail("no data");
-    int max_bits = 24, min_bits = 1;
-    if (filter == MeshoptFilter::Octahedral) max_bits = stride == 4 ? 8 : 16;
-    if (filter == MeshoptFilter::Quaternion) min_bits = 4, max_bits = 16;
-    if (bits < min_bits || bits > max_bits)
-        encodeFail(std::string("filter ") + meshoptFilterName(filter) + " with byteStride " + std::to_string(stride) + ": bits " +
-                   std::to_string(bits) + " not in " + std::to_string(min_bits) + ".." + std::to_string(max_bits));
+    assert(filter != MeshoptFilter::None && meshoptStrideRule(MeshoptMode::Attributes, filter, stride).empty() && count > 0 && data);
+    assert(bits >= (filter == MeshoptFilter::Quaternion ? 4 : 1) &&
+           bits <= (filter == MeshoptFilter::Octahedral ? (stride == 4 ? 8 : 16) : filter == MeshoptFilter::Quaternion ? 16 : 24));
     MeshoptFiltered result;
     result.encoded.resize(count * stride);
     switch (filter) {

@@ -87,8 +87,9 @@ std::string decodeMeshoptBufferView(const Json& buffer_view, const std::vector<s
                                     const std::string& where, std::vector<uint8_t>& out);
 
 // ---------------------------------------------------------------------------------------------
-// Encoding (for --meshopt). Invalid arguments (a stride or count the extension does not allow,
-// an index too large for index_size) throw Error(ErrorKind::Output, ...); these are caller bugs.
+// Encoding (for --meshopt). The arguments must be valid (a stride and filter the extension allows,
+// see meshoptStrideRule, at least one element, indices that fit index_size): invalid ones are
+// caller bugs, checked with assert.
 // ---------------------------------------------------------------------------------------------
 
 struct MeshoptEncoded {
@@ -98,6 +99,11 @@ struct MeshoptEncoded {
     // mode, count, and filter unless NONE. Goes under bufferView.extensions.EXT_meshopt_compression.
     Json extension;
 };
+
+// The extension spec's byteStride rules for a mode and filter (ATTRIBUTES: a multiple of 4 up to
+// 256; TRIANGLES/INDICES: 2 or 4, no filter; OCTAHEDRAL 4 or 8; QUATERNION 8): "" when the
+// combination is legal, else what is wrong. The decoder reports it; the encoder asserts it.
+std::string meshoptStrideRule(MeshoptMode mode, MeshoptFilter filter, uint64_t stride);
 
 // Mode ATTRIBUTES: count elements of stride bytes (stride a multiple of 4, <= 256), stored
 // verbatim (padding included, so zero it). With a filter, `bytes` must already be in that filter's

@@ -97,7 +97,7 @@ LodReport process(const LodOptions& options) {
     {
         std::error_code ec;
         if (std::filesystem::equivalent(report.input, report.output, ec))
-            throw Error(ErrorKind::Usage, report.output + ": the output path is the input file");
+            fail(ErrorKind::Usage, report.output, "", "the output path is the input file");
     }
 
     Document doc = readDocument(options.input);
@@ -109,23 +109,19 @@ LodReport process(const LodOptions& options) {
     Json& json = doc.json;
     const Json* meshes = member(json, "meshes");
     const Json* nodes = member(json, "nodes");
-    size_t mesh_count = meshes && meshes->is_array() ? meshes->size() : 0;
-    size_t node_count = nodes && nodes->is_array() ? nodes->size() : 0;
-    if (meshes && !meshes->is_array()) throw Error(ErrorKind::Input, doc.path + ": meshes is not an array");
-    if (nodes && !nodes->is_array()) throw Error(ErrorKind::Input, doc.path + ": nodes is not an array");
+    size_t mesh_count = meshes ? meshes->size() : 0;
+    size_t node_count = nodes ? nodes->size() : 0;
 
     // Which meshes nodes use; each is simplified once however many nodes share it.
     std::vector<int64_t> node_mesh(node_count, -1);
     std::vector<uint8_t> used(mesh_count, 0);
     for (size_t i = 0; i < node_count; ++i) {
         const Json& node = (*nodes)[i];
-        std::string where = doc.path + ": nodes[" + std::to_string(i) + "]";
-        int64_t m = intMember(node, "mesh", -1, where);
-        if (!member(node, "mesh")) continue;
-        if (m < 0 || size_t(m) >= mesh_count) throw Error(ErrorKind::Input, where + ": mesh " + std::to_string(m) + " out of range");
+        int64_t m = node.value("mesh", int64_t(-1));  // in range (validateDocument)
+        if (m < 0) continue;
         const Json* ext = member(node, "extensions");
         if (ext && member(*ext, "MSFT_lod")) {
-            doc.warnings.push_back(where + ": already has MSFT_lod, left as is");
+            doc.warnings.push_back(located(doc.path, item("nodes", int64_t(i)), "already has MSFT_lod, left as is"));
             continue;
         }
         node_mesh[i] = m;

@@ -74,7 +74,7 @@ bool quantizeWeightSets(const Document& doc, Json& prim, Appender& app, std::map
             return true;
         }
         sources.push_back(a);
-        sets.push_back(readAccessor(doc, a, "WEIGHTS"));
+        sets.push_back(readAccessor(doc, a));
         const AccessorData& d = sets.back();
         if (d.component_type != kGltfFloat || d.components != 4 || d.count != sets[0].count) return false;
         const float* v = reinterpret_cast<const float*>(d.bytes.data());
@@ -222,9 +222,8 @@ void foldIntoSkin(Document& doc, int64_t skin, const PositionGrid& grid, Appende
     size_t joints = sk["joints"].size();
     std::vector<float> m(joints * 16, 0.0f);
     if (sk.contains("inverseBindMatrices")) {
-        AccessorData d = readAccessor(doc, accessorIndex(sk["inverseBindMatrices"]), "skins[" + std::to_string(skin) + "].inverseBindMatrices");
-        if (d.component_type != kGltfFloat || d.type != "MAT4" || d.count < joints)
-            throw Error(ErrorKind::Input, doc.path + ": skins[" + std::to_string(skin) + "]: inverseBindMatrices is not float MAT4 per joint");
+        // Float MAT4, at least one per joint (validateDocument).
+        AccessorData d = readAccessor(doc, accessorIndex(sk["inverseBindMatrices"]));
         memcpy(m.data(), d.bytes.data(), joints * 64);
     } else {
         for (size_t j = 0; j < joints; ++j)
@@ -276,7 +275,7 @@ uint32_t quantizeRotations(Document& doc, Appender& app) {
         if (k != 1 || a < 0) continue;
         const Json& src = json["accessors"][size_t(a)];
         if (src.value("componentType", 0) != kGltfFloat || src.value("type", std::string()) != "VEC4") continue;
-        AccessorData d = readAccessor(doc, a, "animation rotation output");
+        AccessorData d = readAccessor(doc, a);
         const float* v = reinterpret_cast<const float*>(d.bytes.data());
         bool in_range = true;
         for (size_t i = 0; i < d.count * 4 && in_range; ++i) in_range = v[i] >= -1.0f && v[i] <= 1.0f;
@@ -325,7 +324,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                 if (!prim["attributes"].contains("POSITION")) continue;
                 int64_t a = accessorIndex(prim["attributes"]["POSITION"]);
                 if (positions.count(a)) continue;
-                AccessorData d = readAccessor(doc, a, "meshes[" + std::to_string(m) + "] POSITION");
+                AccessorData d = readAccessor(doc, a);
                 if (d.component_type != kGltfFloat) {
                     blocker = "its positions are quantized already";
                     continue;
@@ -348,7 +347,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                         for (const Json& t : prim["targets"])
                             if (t.contains("POSITION") && !deltas.count(accessorIndex(t["POSITION"]))) {
                                 int64_t a = accessorIndex(t["POSITION"]);
-                                AccessorData d = readAccessor(doc, a, "morph target POSITION");
+                                AccessorData d = readAccessor(doc, a);
                                 const float* v = reinterpret_cast<const float*>(d.bytes.data());
                                 AccessorData q = d;
                                 q.component_type = kGltfShort;
@@ -406,7 +405,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                         q.bytes.resize(d.count * 6);
                         for (size_t i = 0; i < d.count; ++i) memcpy(&q.bytes[i * 6], &q4[i * 4], 6);
                     } else {
-                        AccessorData d = readAccessor(doc, a, "meshes[" + std::to_string(m) + "]." + sem);
+                        AccessorData d = readAccessor(doc, a);
                         if (unit) {
                             if (d.components != (sem == "NORMAL" ? 3u : 4u)) continue;
                             q = quantizeUnit(d);

@@ -8,6 +8,7 @@
 #include "meshopt_io.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -16,8 +17,6 @@
 
 namespace gltflod {
 namespace {
-
-[[noreturn]] void fail(const std::string& path, const std::string& what) { throw Error(ErrorKind::Input, path + ": " + what); }
 
 bool readFile(const std::string& file, std::vector<uint8_t>* data) {
     std::ifstream in(file, std::ios::binary);
@@ -89,13 +88,13 @@ namespace {
 
 void checkExtensions(const Document& doc) {
     if (const Json* req = member(doc.json, "extensionsRequired")) {
-        if (!req->is_array()) fail(doc.path, "extensionsRequired is not an array");
+        if (!req->is_array()) fail(ErrorKind::Input, doc.path, "extensionsRequired", "is not an array");
         for (const Json& e : *req) {
-            if (!e.is_string()) fail(doc.path, "extensionsRequired holds a non-string");
+            if (!e.is_string()) fail(ErrorKind::Input, doc.path, "extensionsRequired", "holds a non-string");
             std::string name = e.get<std::string>();
             if (name != "KHR_draco_mesh_compression" && name != "EXT_meshopt_compression" &&
                 name != "KHR_meshopt_compression" && !passThroughExtension(name))
-                throw Error(ErrorKind::Unsupported, doc.path + ": requires unknown extension " + name);
+                fail(ErrorKind::Unsupported, doc.path, "", "requires unknown extension " + name);
         }
     }
 }
@@ -104,9 +103,9 @@ void parseJson(Document* doc, const char* begin, const char* end) {
     try {
         doc->json = Json::parse(begin, end);
     } catch (const std::exception& e) {
-        fail(doc->path, std::string("invalid JSON: ") + e.what());
+        fail(ErrorKind::Input, doc->path, "", std::string("invalid JSON: ") + e.what());
     }
-    if (!doc->json.is_object()) fail(doc->path, "the JSON is not an object");
+    if (!doc->json.is_object()) fail(ErrorKind::Input, doc->path, "", "the JSON is not an object");
 }
 
 }  // namespace
@@ -119,15 +118,15 @@ Document readDocument(const std::string& path) {
     doc.input_files.push_back(path);
 
     std::vector<uint8_t> file;
-    if (!readFile(path, &file)) fail(path, "cannot read the file");
+    if (!readFile(path, &file)) fail(ErrorKind::Input, path, "", "cannot read the file");
     std::vector<uint8_t> bin;
     bool has_bin = false;
     if (file.size() >= 2 && file[0] == 0x1f && file[1] == 0x8b)
-        throw Error(ErrorKind::Unsupported, path + ": gzip-compressed file; decompress it first");
+        fail(ErrorKind::Unsupported, path, "", "gzip-compressed file; decompress it first");
     if (file.size() >= 4 && memcmp(file.data(), "glTF", 4) == 0) {
         // GLB: 12-byte header, a JSON chunk, an optional BIN chunk (unknown chunks are skipped).
-        if (file.size() < 20) fail(path, "GLB header truncated");
-        if (le32(&file[4]) != 2) fail(path, "GLB version " + std::to_string(le32(&file[4])) + " is not 2");
+        if (file.size() < 20) fail(ErrorKind::Input, path, "", "GLB header truncated");
+        if (le32(&file[4]) != 2) fail(ErrorKind::Input, path, "", "GLB version " + std::to_string(le32(&file[4])) + " is not 2");
         size_t length = std::min<size_t>(le32(&file[8]), file.size());
         size_t pos = 12;
         bool has_json = false;
@@ -135,9 +134,9 @@ Document readDocument(const std::string& path) {
             size_t chunk = le32(&file[pos]);
             uint32_t type = le32(&file[pos + 4]);
             pos += 8;
-            if (chunk > length - pos) fail(path, "GLB chunk runs past the end of the file");
+            if (chunk > length - pos) fail(ErrorKind::Input, path, "", "GLB chunk runs past the end of the file");
             if (!has_json) {
-                if (type != 0x4E4F534A) fail(path, "the first GLB chunk is not JSON");
+                if (type != 0x4E4F534A) fail(ErrorKind::Input, path, "", "the first GLB chunk is not JSON");
                 parseJson(&doc, reinterpret_cast<const char*>(&file[pos]), reinterpret_cast<const char*>(&file[pos + chunk]));
                 has_json = true;
             } else if (type == 0x004E4942 && !has_bin) {
@@ -146,7 +145,7 @@ Document readDocument(const std::string& path) {
             }
             pos += (chunk + 3) & ~size_t(3);
         }
-        if (!has_json) fail(path, "GLB has no JSON chunk");
+        if (!has_json) fail(ErrorKind::Input, path, "", "GLB has no JSON chunk");
     } else {
         parseJson(&doc, reinterpret_cast<const char*>(file.data()), reinterpret_cast<const char*>(file.data() + file.size()));
     }
@@ -155,19 +154,19 @@ Document readDocument(const std::string& path) {
 
     const Json* asset = member(doc.json, "asset");
     const Json* version = asset ? member(*asset, "version") : nullptr;
-    if (!version || !version->is_string()) fail(path, "asset.version is missing");
+    if (!version || !version->is_string()) fail(ErrorKind::Input, path, "", "asset.version is missing");
     if (version->get<std::string>().compare(0, 2, "2.") != 0)
-        throw Error(ErrorKind::Unsupported, path + ": glTF version " + version->get<std::string>() + " is not 2.x");
+        fail(ErrorKind::Unsupported, path, "", "glTF version " + version->get<std::string>() + " is not 2.x");
     checkExtensions(doc);
 
     // Buffers: the first may be the GLB BIN chunk (no uri); the rest come from their URIs.
     if (const Json* buffers = member(doc.json, "buffers")) {
-        if (!buffers->is_array()) fail(path, "buffers is not an array");
+        if (!buffers->is_array()) fail(ErrorKind::Input, path, "buffers", "is not an array");
         for (size_t i = 0; i < buffers->size(); ++i) {
             const Json& b = (*buffers)[i];
             std::string where = item("buffers", int64_t(i));
             int64_t length = intMember(b, "byteLength", -1, path + ": " + where);
-            if (length < 1) fail(path, where + ": byteLength missing or < 1");
+            if (length < 1) fail(ErrorKind::Input, path, where, "byteLength missing or < 1");
             std::vector<uint8_t> data;
             const Json* uri = member(b, "uri");
             if (isMeshoptFallbackBuffer(b)) {
@@ -177,16 +176,16 @@ Document readDocument(const std::string& path) {
                 continue;
             }
             if (!uri) {
-                if (i != 0 || !has_bin) fail(path, where + ": no uri and no GLB BIN chunk");
+                if (i != 0 || !has_bin) fail(ErrorKind::Input, path, where, "no uri and no GLB BIN chunk");
                 data = std::move(bin);
             } else {
-                if (!uri->is_string()) fail(path, where + ": uri is not a string");
+                if (!uri->is_string()) fail(ErrorKind::Input, path, where, "uri is not a string");
                 std::string why;
-                if (!loadUri(doc, uri->get<std::string>(), &data, &why)) fail(path, where + ": " + why);
+                if (!loadUri(doc, uri->get<std::string>(), &data, &why)) fail(ErrorKind::Input, path, where, why);
                 if (uri->get<std::string>().compare(0, 5, "data:") != 0) doc.input_files.push_back(doc.dir + uriToPath(uri->get<std::string>()));
             }
             if (data.size() < size_t(length))
-                fail(path, where + ": byteLength " + std::to_string(length) + " but only " + std::to_string(data.size()) + " bytes");
+                fail(ErrorKind::Input, path, where, "byteLength " + std::to_string(length) + " but only " + std::to_string(data.size()) + " bytes");
             data.resize(size_t(length));
             doc.buffers.push_back(std::move(data));
         }
@@ -197,90 +196,75 @@ Document readDocument(const std::string& path) {
 
     // bufferViews must lie inside their buffers; the writer remaps them.
     if (const Json* views = member(doc.json, "bufferViews")) {
-        if (!views->is_array()) fail(path, "bufferViews is not an array");
+        if (!views->is_array()) fail(ErrorKind::Input, path, "bufferViews", "is not an array");
         for (size_t i = 0; i < views->size(); ++i) {
             const Json& v = (*views)[i];
-            std::string where = path + ": " + item("bufferViews", int64_t(i));
-            int64_t buffer = intMember(v, "buffer", -1, where);
-            int64_t offset = intMember(v, "byteOffset", 0, where);
-            int64_t length = intMember(v, "byteLength", -1, where);
-            if (buffer < 0 || size_t(buffer) >= doc.buffers.size())
-                throw Error(ErrorKind::Input, where + ": buffer " + std::to_string(buffer) + " out of range");
+            std::string where = item("bufferViews", int64_t(i));
+            int64_t buffer = intMember(v, "buffer", -1, path + ": " + where);
+            int64_t offset = intMember(v, "byteOffset", 0, path + ": " + where);
+            int64_t length = intMember(v, "byteLength", -1, path + ": " + where);
+            if (buffer < 0 || size_t(buffer) >= doc.buffers.size()) fail(ErrorKind::Input, path, where, "buffer " + std::to_string(buffer) + " out of range");
             if (doc.buffers[size_t(buffer)].empty() && isMeshoptFallbackBuffer(doc.json["buffers"][size_t(buffer)]))
-                throw Error(ErrorKind::Input, where + ": refers to buffer " + std::to_string(buffer) +
-                                                  ", a meshopt fallback buffer without data, but has no meshopt extension");
+                fail(ErrorKind::Input, path, where, "refers to buffer " + std::to_string(buffer) +
+                                                        ", a meshopt fallback buffer without data, but has no meshopt extension");
             if (offset < 0 || length < 1 || uint64_t(offset) + uint64_t(length) > doc.buffers[size_t(buffer)].size())
-                throw Error(ErrorKind::Input, where + ": byteOffset/byteLength outside buffer " + std::to_string(buffer));
+                fail(ErrorKind::Input, path, where, "byteOffset/byteLength outside buffer " + std::to_string(buffer));
         }
     }
     decodeDracoPrimitives(&doc);
+    validateDocument(doc);
     return doc;
 }
 
-AccessorData readAccessor(const Document& doc, int64_t index, const std::string& where) {
-    const Json* accessors = member(doc.json, "accessors");
-    if (!accessors || !accessors->is_array() || index < 0 || size_t(index) >= accessors->size())
-        fail(doc.path, where + ": accessor[" + std::to_string(index) + "] out of range");
-    const Json& acc = (*accessors)[size_t(index)];
-    std::string at = where + ": accessor[" + std::to_string(index) + "]";
-    std::string full = doc.path + ": " + at;
+std::string elementsInView(const Document& doc, int64_t view, int64_t offset, size_t n, size_t elem, const uint8_t** data,
+                           size_t* stride) {
+    const Json& v = doc.json["bufferViews"][size_t(view)];
+    const Json* s = member(v, "byteStride");
+    if (s && !s->is_number_integer()) return item("bufferViews", view) + ": byteStride is not an integer";
+    int64_t byte_stride = s ? s->get<int64_t>() : 0;
+    if (byte_stride != 0 && (byte_stride < int64_t(elem) || byte_stride > 252))
+        return "byteStride " + std::to_string(byte_stride) + " invalid for elements of " + std::to_string(elem) + " bytes";
+    *stride = byte_stride ? size_t(byte_stride) : elem;
+    // readDocument checked byteOffset and byteLength of every view, and that it lies inside its buffer.
+    uint64_t length = v["byteLength"].get<uint64_t>();
+    if (uint64_t(offset) + uint64_t(n - 1) * *stride + elem > length)
+        return "data runs past the end of bufferViews[" + std::to_string(view) + "]";
+    *data = doc.buffers[v["buffer"].get<size_t>()].data() + v.value("byteOffset", uint64_t(0)) + offset;
+    return "";
+}
 
+AccessorData readAccessor(const Document& doc, int64_t index) {
+    // validateDocument checked everything that is followed here.
+    const Json& acc = doc.json["accessors"][size_t(index)];
     AccessorData a;
-    a.component_type = int(intMember(acc, "componentType", 0, full));
-    const Json* type = member(acc, "type");
-    if (type && type->is_string()) a.type = type->get<std::string>();
+    a.component_type = int(acc["componentType"].get<int64_t>());
+    a.type = acc["type"].get<std::string>();
     a.components = componentCount(a.type);
-    uint32_t cs = componentSize(a.component_type);
-    if (!cs || !a.components) fail(doc.path, at + ": invalid componentType or type");
     a.elem_size = elementSize(a.component_type, a.type);
-    const Json* norm = member(acc, "normalized");
-    a.normalized = norm && norm->is_boolean() && norm->get<bool>();
-    int64_t count = intMember(acc, "count", -1, full);
-    if (count < 1 || count > int64_t(UINT32_MAX)) fail(doc.path, at + ": count missing or out of range");
-    a.count = size_t(count);
+    a.normalized = acc.value("normalized", false);
+    a.count = acc["count"].get<size_t>();
     a.bytes.assign(a.count * a.elem_size, 0);  // no bufferView: zeros (then sparse)
-
-    const Json* views = member(doc.json, "bufferViews");
-    // Returns the bytes of bufferView `bv` and its stride, checked against the view.
-    auto viewData = [&](int64_t bv, int64_t offset, size_t n, size_t elem, size_t* stride, const char* what) {
-        if (!views || bv < 0 || size_t(bv) >= views->size())
-            fail(doc.path, at + ": " + what + "bufferView " + std::to_string(bv) + " out of range");
-        const Json& v = (*views)[size_t(bv)];
-        std::string vwhere = doc.path + ": " + item("bufferViews", bv);
-        int64_t s = intMember(v, "byteStride", 0, vwhere);
-        if (s != 0 && (s < int64_t(elem) || s > 252)) fail(doc.path, at + ": byteStride " + std::to_string(s) + " invalid for elements of " + std::to_string(elem) + " bytes");
-        *stride = s ? size_t(s) : elem;
-        int64_t length = intMember(v, "byteLength", 0, vwhere);
-        if (offset < 0 || uint64_t(offset) + uint64_t(n - 1) * *stride + elem > uint64_t(length))
-            fail(doc.path, at + ": " + what + "data runs past the end of bufferView " + std::to_string(bv));
-        // readDocument checked that the view lies inside its buffer.
-        return doc.buffers[size_t(intMember(v, "buffer", 0, vwhere))].data() + intMember(v, "byteOffset", 0, vwhere) + offset;
+    auto elements = [&](const Json& owner, size_t n, size_t elem, size_t* stride) {
+        const uint8_t* data = nullptr;
+        std::string why = elementsInView(doc, owner["bufferView"].get<int64_t>(), owner.value("byteOffset", int64_t(0)), n, elem, &data, stride);
+        assert(why.empty());
+        return data;
     };
-
-    if (const Json* bv = member(acc, "bufferView")) {
-        if (!bv->is_number_integer()) fail(doc.path, at + ": bufferView is not an integer");
+    if (acc.contains("bufferView")) {
         size_t stride;
-        const uint8_t* src = viewData(bv->get<int64_t>(), intMember(acc, "byteOffset", 0, full), a.count, a.elem_size, &stride, "");
+        const uint8_t* src = elements(acc, a.count, a.elem_size, &stride);
         for (size_t i = 0; i < a.count; ++i) memcpy(&a.bytes[i * a.elem_size], src + i * stride, a.elem_size);
     }
-
     if (const Json* sparse = member(acc, "sparse")) {
-        int64_t n = intMember(*sparse, "count", -1, full + ".sparse");
-        const Json* ind = member(*sparse, "indices");
-        const Json* val = member(*sparse, "values");
-        if (n < 1 || size_t(n) > a.count || !ind || !val) fail(doc.path, at + ": invalid sparse");
-        int ict = int(intMember(*ind, "componentType", 0, full));
-        uint32_t ics = componentSize(ict);
-        if (ict != kGltfUnsignedByte && ict != kGltfUnsignedShort && ict != kGltfUnsignedInt) fail(doc.path, at + ": sparse.indices componentType invalid");
+        size_t n = (*sparse)["count"].get<size_t>();
+        const Json& ind = (*sparse)["indices"];
+        uint32_t ics = componentSize(int(ind["componentType"].get<int64_t>()));
         size_t istride, vstride;
-        const uint8_t* isrc = viewData(intMember(*ind, "bufferView", -1, full), intMember(*ind, "byteOffset", 0, full),
-                                       size_t(n), ics, &istride, "sparse.indices ");
-        const uint8_t* vsrc = viewData(intMember(*val, "bufferView", -1, full), intMember(*val, "byteOffset", 0, full),
-                                       size_t(n), a.elem_size, &vstride, "sparse.values ");
-        for (size_t k = 0; k < size_t(n); ++k) {
-            const uint8_t* p = isrc + k * ics;  // sparse indices are tightly packed
-            uint32_t i = ics == 1 ? p[0] : ics == 2 ? uint32_t(p[0] | p[1] << 8) : le32(p);
-            if (i >= a.count) fail(doc.path, at + ": sparse index " + std::to_string(i) + " >= count " + std::to_string(a.count));
+        const uint8_t* isrc = elements(ind, n, ics, &istride);
+        const uint8_t* vsrc = elements((*sparse)["values"], n, a.elem_size, &vstride);
+        for (size_t k = 0; k < n; ++k) {
+            uint32_t i = 0;
+            memcpy(&i, isrc + k * ics, ics);  // sparse indices are tightly packed, little endian
             memcpy(&a.bytes[size_t(i) * a.elem_size], vsrc + k * a.elem_size, a.elem_size);
         }
     }
@@ -288,7 +272,7 @@ AccessorData readAccessor(const Document& doc, int64_t index, const std::string&
 }
 
 std::vector<float> positionsAsFloat(const AccessorData& a, const std::string& where) {
-    if (a.type != "VEC3") throw Error(ErrorKind::Input, where + ": POSITION is " + a.type + ", not VEC3");
+    if (a.type != "VEC3") fail(ErrorKind::Input, where, "", "POSITION is " + a.type + ", not VEC3");
     std::vector<float> out(a.count * 3);
     double scale = 1.0, lo = -1e300;
     if (a.normalized) {
@@ -303,7 +287,7 @@ std::vector<float> positionsAsFloat(const AccessorData& a, const std::string& wh
     for (size_t i = 0; i < a.count; ++i)
         for (uint32_t j = 0; j < 3; ++j) {
             float v = float(std::max(rawComponent(a, i, j) * scale, lo));
-            if (!std::isfinite(v)) throw Error(ErrorKind::Input, where + ": POSITION " + std::to_string(i) + " is not finite");
+            if (!std::isfinite(v)) fail(ErrorKind::Input, where, "", "POSITION " + std::to_string(i) + " is not finite");
             out[i * 3 + j] = v;
         }
     return out;
@@ -311,7 +295,7 @@ std::vector<float> positionsAsFloat(const AccessorData& a, const std::string& wh
 
 std::vector<uint32_t> indicesAsUint32(const AccessorData& a, const std::string& where) {
     if (a.type != "SCALAR" || (a.component_type != kGltfUnsignedByte && a.component_type != kGltfUnsignedShort && a.component_type != kGltfUnsignedInt))
-        throw Error(ErrorKind::Input, where + ": indices accessor is not unsigned byte/short/int SCALAR");
+        fail(ErrorKind::Input, where, "", "indices accessor is not unsigned byte/short/int SCALAR");
     std::vector<uint32_t> out(a.count);
     for (size_t i = 0; i < a.count; ++i) out[i] = uint32_t(rawComponent(a, i, 0));
     return out;

@@ -2,18 +2,16 @@
 // dropped, the rest get one tightly packed bufferView each in one buffer.
 #include "compress.h"
 
+#include <cassert>
+
 namespace gltflod {
 namespace {
 
-// The bytes of bufferViews[v] (checked by the reader).
+// The bytes of bufferViews[v] (which readDocument checked lies inside its buffer).
 const uint8_t* viewBytes(const Document& doc, int64_t v, uint64_t* length) {
     const Json& view = doc.json["bufferViews"][size_t(v)];
-    size_t b = size_t(view["buffer"].get<int64_t>());
-    uint64_t offset = view.contains("byteOffset") ? view["byteOffset"].get<uint64_t>() : 0;
     *length = view["byteLength"].get<uint64_t>();
-    if (b >= doc.buffers.size() || offset + *length > doc.buffers[b].size())
-        throw Error(ErrorKind::Input, doc.path + ": bufferViews[" + std::to_string(v) + "] lies outside its buffer");
-    return doc.buffers[b].data() + offset;
+    return doc.buffers[view["buffer"].get<size_t>()].data() + view.value("byteOffset", uint64_t(0));
 }
 
 }  // namespace
@@ -55,7 +53,7 @@ std::vector<ViewInfo> repack(Document& doc, const std::set<int64_t>& unit_vector
     auto raw = [&](int64_t old_view, uint64_t offset, uint64_t length) {
         uint64_t view_length = 0;
         const uint8_t* data = viewBytes(doc, old_view, &view_length);
-        if (offset + length > view_length) throw Error(ErrorKind::Input, doc.path + ": bufferViews[" + std::to_string(old_view) + "] too short");
+        assert(offset + length <= view_length);  // sparse data inside its view (validateDocument)
         int64_t v = app.view(data + offset, 1, size_t(length), 0);
         info.push_back(ViewInfo{});
         return v;
@@ -76,7 +74,7 @@ std::vector<ViewInfo> repack(Document& doc, const std::set<int64_t>& unit_vector
             sp["values"]["bufferView"] = raw(sp["values"]["bufferView"].get<int64_t>(), voff, n * elem);
             sp["values"].erase("byteOffset");
         } else if (acc.contains("bufferView")) {
-            AccessorData d = readAccessor(doc, int64_t(a), where);
+            AccessorData d = readAccessor(doc, int64_t(a));
             acc.erase("sparse");  // densified: its base view may be shared with other data
             acc.erase("byteOffset");
             int target = (use[a] & kVertex) ? kGltfArrayBuffer : (use[a] & (kTriangleIndices | kOtherIndices)) ? kGltfElementArrayBuffer : 0;

@@ -20,7 +20,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-[[noreturn]] void failOutput(const std::string& what) { throw Error(ErrorKind::Output, what); }
+// Every output error names the file it concerns: "file: message".
+[[noreturn]] void failOutput(const std::string& file, const std::string& message) { fail(ErrorKind::Output, file, "", message); }
 
 std::string canonical(const std::string& p) {
     std::error_code ec;
@@ -37,7 +38,7 @@ public:
         std::vector<char> name(pattern.begin(), pattern.end());
         name.push_back(0);
         int fd = mkstemp(name.data());
-        if (fd < 0) failOutput(final_path + ": cannot create a file in its folder (" + strerror(errno) + ")");
+        if (fd < 0) failOutput(final_path, std::string("cannot create a file in its folder (") + strerror(errno) + ")");
         close(fd);
         temp_ = name.data();
     }
@@ -52,14 +53,14 @@ public:
         if (size) out.write(static_cast<const char*>(data), std::streamsize(size));
         if (size2) out.write(static_cast<const char*>(data2), std::streamsize(size2));
         out.close();
-        if (!out) failOutput(final_ + ": write failed (disk full?)");
+        if (!out) failOutput(final_, "write failed (disk full?)");
     }
     void commit() {
         // mkstemp creates 0600; give the output the usual permissions.
         mode_t mask = umask(0);
         umask(mask);
         chmod(temp_.c_str(), 0666 & ~mask);
-        if (rename(temp_.c_str(), final_.c_str()) != 0) failOutput(final_ + ": cannot rename the temporary file (" + strerror(errno) + ")");
+        if (rename(temp_.c_str(), final_.c_str()) != 0) failOutput(final_, std::string("cannot rename the temporary file (") + strerror(errno) + ")");
         temp_.clear();
     }
 
@@ -92,7 +93,7 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
     {
         std::error_code ec;
         if (!fs::is_directory(out_dir.empty() ? std::string(".") : out_dir, ec))
-            failOutput(out_path + ": the folder " + out_dir + " does not exist");
+            failOutput(out_path, "the folder " + out_dir + " does not exist");
     }
 
     // One buffer: every buffer with data at a 4-byte aligned offset (keeps each accessor's
@@ -128,7 +129,7 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         }
         total = (total + buffers[b].size() + 3) & ~uint64_t(3);
     }
-    if (total > UINT32_MAX) failOutput(out_path + ": the merged buffer exceeds 4 GiB");
+    if (total > UINT32_MAX) failOutput(out_path, "the merged buffer exceeds 4 GiB");
     int64_t first_virtual = total > 0 ? 0 : -1;  // fallback buffers start at 1, or 0 without data
     auto moveRef = [&](Json& ref_owner) {
         size_t b = size_t(ref_owner["buffer"].get<int64_t>());
@@ -189,7 +190,7 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
     for (const std::string& o : outputs)
         for (const std::string& in : doc.input_files)
             if (canonical(o) == canonical(in))
-                throw Error(ErrorKind::Usage, o + ": the output would overwrite the input file " + in);
+                fail(ErrorKind::Usage, o, "", "the output would overwrite the input file " + in);
 
     // External images: the references stay; files are copied when the output is elsewhere.
     struct Copy {
@@ -246,7 +247,7 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         while (text.size() % 4) text.push_back(' ');
         std::vector<uint8_t> header;
         uint64_t length = 12 + 8 + text.size() + (total ? 8 + total : 0);
-        if (length > UINT32_MAX) failOutput(out_path + ": the GLB would exceed 4 GiB");
+        if (length > UINT32_MAX) failOutput(out_path, "the GLB would exceed 4 GiB");
         put32(header, 0x46546C67);  // "glTF"
         put32(header, 2);
         put32(header, uint32_t(length));

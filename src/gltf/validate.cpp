@@ -1,0 +1,285 @@
+// The trust boundary of the glTF tool, in the manner of cgltf_validate: every reference the tool
+// follows later is checked here once, so that the steps after readDocument may index the JSON
+// tree without checks of their own. Each defect is an Input error (exit 2) that names the file
+// and the glTF object.
+#include "document.h"
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+
+namespace gltflod {
+namespace {
+
+class Validator {
+public:
+    explicit Validator(const Document& doc) : doc_(doc), json_(doc.json) {}
+
+    void run() {
+        for (const char* list : {"extensionsUsed", "extensionsRequired"})
+            if (const Json* names = member(json_, list))
+                for (const Json& name : array(*names, list))
+                    if (!name.is_string()) bad(list, "holds a non-string");
+        accessor_count_ = objects("accessors");
+        view_count_ = objects("bufferViews");
+        mesh_count_ = objects("meshes");
+        node_count_ = objects("nodes");
+        skin_count_ = objects("skins");
+        size_t animation_count = objects("animations"), image_count = objects("images");
+        for (size_t i = 0; i < accessor_count_; ++i) accessor(i);
+        for (size_t m = 0; m < mesh_count_; ++m) mesh(m);
+        for (size_t n = 0; n < node_count_; ++n) node(n);
+        for (size_t s = 0; s < skin_count_; ++s) skin(s);
+        for (size_t a = 0; a < animation_count; ++a) animation(a);
+        for (size_t i = 0; i < image_count; ++i) {
+            const Json& image = json_["images"][i];
+            std::string where = item("images", int64_t(i));
+            index(image, "bufferView", view_count_, where, "bufferViews");
+            if (const Json* uri = member(image, "uri"))
+                if (!uri->is_string()) bad(where, "uri is not a string");
+        }
+    }
+
+private:
+    [[noreturn]] void bad(const std::string& where, const std::string& what) const { fail(ErrorKind::Input, doc_.path, where, what); }
+
+    const Json& array(const Json& value, const std::string& where) const {
+        if (!value.is_array()) bad(where, "is not an array");
+        return value;
+    }
+
+    // A top-level array of objects; returns its size (0 when absent).
+    size_t objects(const char* key) const {
+        const Json* list = member(json_, key);
+        if (!list) return 0;
+        array(*list, key);
+        for (size_t i = 0; i < list->size(); ++i)
+            if (!(*list)[i].is_object()) bad(item(key, int64_t(i)), "is not an object");
+        return list->size();
+    }
+
+    // obj[key], when present, an integer in [0, count) naming an object of `array_name`;
+    // returns it, or -1 when absent (an error when required).
+    int64_t index(const Json& obj, const char* key, size_t count, const std::string& where, const char* array_name,
+                  bool required = false) const {
+        const Json* v = member(obj, key);
+        if (!v) {
+            if (required) bad(where, std::string(key) + " is missing");
+            return -1;
+        }
+        return indexValue(*v, count, where + "." + key, array_name);
+    }
+
+    int64_t indexValue(const Json& v, size_t count, const std::string& where, const char* array_name) const {
+        if (!v.is_number_integer()) bad(where, "is not an integer");
+        int64_t i = v.get<int64_t>();
+        if (i < 0 || uint64_t(i) >= count) bad(where, std::string(array_name) + "[" + std::to_string(i) + "] out of range");
+        return i;
+    }
+
+    // obj[key], when present, an integer >= 0; `fallback` when absent.
+    int64_t count(const Json& obj, const char* key, int64_t fallback, const std::string& where) const {
+        const Json* v = member(obj, key);
+        if (!v) return fallback;
+        if (!v->is_number_integer() || v->get<int64_t>() < 0) bad(where, std::string(key) + " is not a non-negative integer");
+        return v->get<int64_t>();
+    }
+
+    const Json& object(const Json& obj, const char* key, const std::string& where) const {
+        const Json* v = member(obj, key);
+        if (!v) bad(where, std::string(key) + " is missing");
+        if (!v->is_object()) bad(where + "." + key, "is not an object");
+        return *v;
+    }
+
+    // The n elements of elem bytes at obj.byteOffset in obj.bufferView lie inside the view.
+    const uint8_t* elements(const Json& obj, int64_t view, size_t n, size_t elem, const std::string& where) const {
+        const uint8_t* data = nullptr;
+        size_t stride = 0;
+        std::string why = elementsInView(doc_, view, count(obj, "byteOffset", 0, where), n, elem, &data, &stride);
+        if (!why.empty()) bad(where, why);
+        return data;
+    }
+
+    void accessor(size_t i) {
+        const Json& acc = json_["accessors"][i];
+        std::string where = item("accessors", int64_t(i));
+        const Json* ct = member(acc, "componentType");
+        const Json* type = member(acc, "type");
+        if (!ct || !ct->is_number_integer() || !componentSize(int(ct->get<int64_t>())))
+            bad(where, "componentType missing or invalid");
+        if (!type || !type->is_string() || !componentCount(type->get<std::string>())) bad(where, "type missing or invalid");
+        int64_t n = count(acc, "count", 0, where);
+        if (n < 1 || n > int64_t(UINT32_MAX)) bad(where, "count missing or out of range");
+        if (const Json* norm = member(acc, "normalized"))
+            if (!norm->is_boolean()) bad(where, "normalized is not a boolean");
+        size_t elem = elementSize(int(ct->get<int64_t>()), type->get<std::string>());
+        int64_t view = index(acc, "bufferView", view_count_, where, "bufferViews");
+        if (view >= 0) elements(acc, view, size_t(n), elem, where);
+        if (const Json* sparse = member(acc, "sparse")) {
+            std::string at = where + ".sparse";
+            if (!sparse->is_object()) bad(at, "is not an object");
+            int64_t k = count(*sparse, "count", 0, at);
+            if (k < 1 || k > n) bad(at, "count missing or out of range");
+            const Json& ind = object(*sparse, "indices", at);
+            const Json& val = object(*sparse, "values", at);
+            const Json* ict = member(ind, "componentType");
+            int index_type = ict && ict->is_number_integer() ? int(ict->get<int64_t>()) : 0;
+            if (index_type != kGltfUnsignedByte && index_type != kGltfUnsignedShort && index_type != kGltfUnsignedInt)
+                bad(at + ".indices", "componentType invalid");
+            size_t ics = componentSize(index_type);
+            const uint8_t* indices = elements(ind, index(ind, "bufferView", view_count_, at + ".indices", "bufferViews", true),
+                                              size_t(k), ics, at + ".indices");
+            elements(val, index(val, "bufferView", view_count_, at + ".values", "bufferViews", true), size_t(k), elem, at + ".values");
+            for (int64_t s = 0; s < k; ++s) {
+                uint32_t e = 0;
+                memcpy(&e, indices + size_t(s) * ics, ics);  // little endian, as glTF
+                if (e >= uint64_t(n)) bad(at + ".indices", "index " + std::to_string(e) + " >= count " + std::to_string(n));
+            }
+        }
+    }
+
+    const Json& accessorJson(int64_t a) const { return json_["accessors"][size_t(a)]; }
+
+    // An attribute dictionary ({"POSITION": 3, ...}): accessors in range, all of one count.
+    void attributes(const Json& dict, const std::string& where, int64_t* vertex_count) const {
+        if (!dict.is_object()) bad(where, "is not an object");
+        for (auto it = dict.begin(); it != dict.end(); ++it) {
+            int64_t a = indexValue(it.value(), accessor_count_, where + "." + it.key(), "accessors");
+            int64_t n = accessorJson(a)["count"].get<int64_t>();
+            if (*vertex_count < 0) *vertex_count = n;
+            if (n != *vertex_count)
+                bad(where + "." + it.key(), "accessors[" + std::to_string(a) + "] has " + std::to_string(n) + " elements, " +
+                                                "the other attributes " + std::to_string(*vertex_count));
+        }
+    }
+
+    void mesh(size_t m) {
+        const Json& mesh = json_["meshes"][m];
+        std::string where = item("meshes", int64_t(m));
+        const Json* prims = member(mesh, "primitives");
+        if (!prims || !prims->is_array() || prims->empty()) bad(where, "no primitives");
+        for (size_t p = 0; p < prims->size(); ++p) {
+            const Json& prim = (*prims)[p];
+            std::string at = where + ".primitives[" + std::to_string(p) + "]";
+            if (!prim.is_object()) bad(at, "is not an object");
+            const Json* mode = member(prim, "mode");
+            if (mode && (!mode->is_number_integer() || mode->get<int64_t>() < 0 || mode->get<int64_t>() > 6))
+                bad(at, "mode " + mode->dump() + " invalid");
+            const Json* attrs = member(prim, "attributes");
+            if (!attrs || !attrs->is_object()) bad(at, "no attributes");
+            int64_t vertex_count = -1;
+            attributes(*attrs, at + ".attributes", &vertex_count);
+            if (const Json* pos = member(*attrs, "POSITION"))
+                if (accessorJson(pos->get<int64_t>())["type"] != "VEC3") bad(at + ".attributes.POSITION", "is not VEC3");
+            if (const Json* targets = member(prim, "targets")) {
+                array(*targets, at + ".targets");
+                for (size_t k = 0; k < targets->size(); ++k)
+                    attributes((*targets)[k], at + ".targets[" + std::to_string(k) + "]", &vertex_count);
+            }
+            if (const Json* ext = member(prim, "extensions"))
+                if (!ext->is_object()) bad(at + ".extensions", "is not an object");
+            int64_t a = index(prim, "indices", accessor_count_, at, "accessors");
+            if (a >= 0) indices(a, vertex_count, at + ".indices");
+        }
+    }
+
+    // An index accessor: unsigned SCALAR, every value below the primitive's vertex count.
+    void indices(int64_t a, int64_t vertex_count, const std::string& where) const {
+        const Json& acc = accessorJson(a);
+        int type = int(acc["componentType"].get<int64_t>());
+        std::string at = where + ": accessors[" + std::to_string(a) + "]";
+        if (acc["type"] != "SCALAR" || (type != kGltfUnsignedByte && type != kGltfUnsignedShort && type != kGltfUnsignedInt))
+            bad(at, "is not an unsigned byte, short or int SCALAR");
+        AccessorData d = readAccessor(doc_, a);
+        for (size_t i = 0; i < d.count; ++i) {
+            uint32_t v = uint32_t(rawComponent(d, i, 0));
+            if (int64_t(v) >= vertex_count)
+                bad(at, "index " + std::to_string(v) + " >= vertex count " + std::to_string(std::max<int64_t>(vertex_count, 0)));
+        }
+    }
+
+    void node(size_t n) {
+        const Json& node = json_["nodes"][n];
+        std::string where = item("nodes", int64_t(n));
+        index(node, "mesh", mesh_count_, where, "meshes");
+        index(node, "skin", skin_count_, where, "skins");
+        if (const Json* children = member(node, "children"))
+            for (size_t c = 0; c < array(*children, where + ".children").size(); ++c)
+                indexValue((*children)[c], node_count_, where + ".children[" + std::to_string(c) + "]", "nodes");
+        const Json* ext = member(node, "extensions");
+        if (!ext) return;
+        if (!ext->is_object()) bad(where + ".extensions", "is not an object");
+        if (const Json* lod = member(*ext, "MSFT_lod")) {
+            std::string at = where + ".extensions.MSFT_lod";
+            if (!lod->is_object()) bad(at, "is not an object");
+            const Json* ids = member(*lod, "ids");
+            if (!ids) bad(at, "ids is missing");
+            for (size_t k = 0; k < array(*ids, at + ".ids").size(); ++k)
+                indexValue((*ids)[k], node_count_, at + ".ids[" + std::to_string(k) + "]", "nodes");
+        }
+        if (const Json* inst = member(*ext, "EXT_mesh_gpu_instancing")) {
+            std::string at = where + ".extensions.EXT_mesh_gpu_instancing";
+            if (!inst->is_object()) bad(at, "is not an object");
+            if (const Json* attrs = member(*inst, "attributes")) {
+                if (!attrs->is_object()) bad(at + ".attributes", "is not an object");
+                for (auto it = attrs->begin(); it != attrs->end(); ++it)
+                    indexValue(it.value(), accessor_count_, at + ".attributes." + it.key(), "accessors");
+            }
+        }
+    }
+
+    void skin(size_t s) {
+        const Json& skin = json_["skins"][s];
+        std::string where = item("skins", int64_t(s));
+        const Json* joints = member(skin, "joints");
+        if (!joints) bad(where, "joints is missing");
+        for (size_t j = 0; j < array(*joints, where + ".joints").size(); ++j)
+            indexValue((*joints)[j], node_count_, where + ".joints[" + std::to_string(j) + "]", "nodes");
+        index(skin, "skeleton", node_count_, where, "nodes");
+        int64_t a = index(skin, "inverseBindMatrices", accessor_count_, where, "accessors");
+        if (a < 0) return;
+        const Json& acc = accessorJson(a);
+        if (acc["componentType"] != kGltfFloat || acc["type"] != "MAT4" || acc["count"].get<int64_t>() < int64_t(joints->size()))
+            bad(where + ".inverseBindMatrices", "accessors[" + std::to_string(a) + "] is not float MAT4 per joint");
+    }
+
+    void animation(size_t a) {
+        const Json& anim = json_["animations"][a];
+        std::string where = item("animations", int64_t(a));
+        const Json* samplers = member(anim, "samplers");
+        const Json* channels = member(anim, "channels");
+        if (!samplers || !channels) bad(where, "samplers or channels missing");
+        array(*samplers, where + ".samplers");
+        for (size_t s = 0; s < samplers->size(); ++s) {
+            const Json& sampler = (*samplers)[s];
+            std::string at = where + ".samplers[" + std::to_string(s) + "]";
+            if (!sampler.is_object()) bad(at, "is not an object");
+            index(sampler, "input", accessor_count_, at, "accessors", true);
+            index(sampler, "output", accessor_count_, at, "accessors", true);
+            if (const Json* interpolation = member(sampler, "interpolation"))
+                if (!interpolation->is_string()) bad(at, "interpolation is not a string");
+        }
+        array(*channels, where + ".channels");
+        for (size_t c = 0; c < channels->size(); ++c) {
+            const Json& channel = (*channels)[c];
+            std::string at = where + ".channels[" + std::to_string(c) + "]";
+            if (!channel.is_object()) bad(at, "is not an object");
+            index(channel, "sampler", samplers->size(), at, "samplers", true);
+            const Json& target = object(channel, "target", at);
+            index(target, "node", node_count_, at + ".target", "nodes");  // absent with KHR_animation_pointer
+            const Json* path = member(target, "path");
+            if (!path || !path->is_string()) bad(at + ".target", "path missing or not a string");
+        }
+    }
+
+    const Document& doc_;
+    const Json& json_;
+    size_t accessor_count_ = 0, view_count_ = 0, mesh_count_ = 0, node_count_ = 0, skin_count_ = 0;
+};
+
+}  // namespace
+
+void validateDocument(const Document& doc) { Validator(doc).run(); }
+
+}  // namespace gltflod
