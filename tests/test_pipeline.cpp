@@ -2282,6 +2282,36 @@ TEST_CASE("compression: gltf-lod reads its own compressed outputs back") {
     checkValid(outs);
 }
 
+// An extension gltf-lod does not know may refer to accessors or bufferViews by index: nothing of
+// the input is renumbered or dropped, the new streams are appended after it, and --meshopt is not
+// applied.
+TEST_CASE("compression: an unknown extension in use keeps the input's accessors and views where they were") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    fs::copy_file(sample("two_materials.bin"), tmp / "two_materials.bin");
+    Json doc = Json::parse(readBytes(sample("two_materials.gltf")));
+    doc["extensionsUsed"] = {"EXT_gltflod_test_unknown"};
+    writeBytes(tmp / "unknown.gltf", doc.dump());
+    Gltf in(tmp / "unknown.gltf");
+    std::vector<std::string> outs;
+    for (const char* args : {"--quantize", "--meshopt --quantize", "--draco", "--draco --draco-fallback"}) {
+        INFO(args);
+        std::string out = tmp / ("out" + std::to_string(outs.size()) + ".glb");
+        Run r = runOn(tmp / "unknown.gltf", std::string(args) + " -o " + quote(out));
+        REQUIRE_MESSAGE(r.code == 0, r.out);
+        CHECK(r.out.find("EXT_gltflod_test_unknown may refer to accessors or bufferViews: unused data is kept") != std::string::npos);
+        Gltf g(out);
+        REQUIRE(g.arr("accessors").size() > in.arr("accessors").size());
+        for (size_t a = 0; a < in.arr("accessors").size(); ++a) {
+            INFO("accessors[" << a << "]");
+            CHECK(accessorDigest(g, a) == accessorDigest(in, a));
+        }
+        CHECK_FALSE(contains(g.arr("extensionsUsed"), "EXT_meshopt_compression"));
+        outs.push_back(out);
+    }
+    checkValid(outs);
+}
+
 TEST_CASE("compression: --quantize puts the dequantization on a node only when nothing else moves it") {
     REQUIRE(samplesPresent());
     TempDir tmp;

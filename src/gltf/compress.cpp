@@ -2,9 +2,7 @@
 #include "compress.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <set>
 
 namespace gltflod {
 
@@ -42,23 +40,21 @@ void roundWeights(const std::vector<float>& w, double steps, std::vector<long>& 
 
 CompressStats compressDocument(Document& doc, const std::vector<MeshGroup>& groups, const LodOptions& options,
                                std::vector<std::string>& warnings) {
-    auto start = std::chrono::steady_clock::now();
+    Clock::time_point start = Clock::now();
     CompressStats stats;
-    std::set<int64_t> unit_vectors;  // accessors --quantize made of NORMAL / TANGENT
-    if (options.quantize) quantizePass(doc, groups, warnings, stats, &unit_vectors);
+    if (options.quantize) quantizePass(doc, groups, warnings, stats);
     if (options.draco) dracoPass(doc, groups, options, warnings, stats);
     std::string unknown = unknownExtension(doc.json);
     if (!unknown.empty()) {
         // Renumbering could break that extension's references: keep every object and byte.
-        warnings.push_back(doc.path + ": extension " + unknown +
-                           " may refer to accessors or bufferViews: unused data is kept" +
-                           (options.meshopt ? " and EXT_meshopt_compression is not applied" : ""));
+        warnings.push_back(located(doc.path, "", "extension " + unknown + " may refer to accessors or bufferViews: unused data is kept" +
+                                                     (options.meshopt ? " and EXT_meshopt_compression is not applied" : "")));
+        emitAppended(doc);
     } else {
-        if (options.meshopt) reorderForMeshopt(doc, unit_vectors);
-        std::vector<ViewInfo> info = repack(doc, unit_vectors);
-        if (options.meshopt && !doc.buffers.empty()) meshoptPass(doc, info, options.quantize, stats);
+        if (options.meshopt) reorderForMeshopt(doc);
+        stats.meshopt_views = repack(doc, options.meshopt, options.quantize);
     }
-    stats.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    stats.ms = msSince(start);
     return stats;
 }
 

@@ -1,14 +1,16 @@
-// Internal: output compression (--quantize, --draco, --meshopt), run on the finished document.
-// compress.cpp orders the steps; each has a file of its own: quantize.cpp
-// (KHR_mesh_quantization), draco_compress.cpp (KHR_draco_mesh_compression), repack.cpp (unused
-// accessors and bufferViews dropped, data repacked), meshopt_compress.cpp (vertex order for the
-// codec, EXT_meshopt_compression). The layout rules are in docs/ARCHITECTURE.md ("Compression").
+// Internal: output compression (--quantize, --draco, --meshopt) as a plan on the streams the run
+// holds in memory (Document::new_accessors): every step decides on streams and makes new ones;
+// nothing is written until repack emits each surviving stream once. compress.cpp orders the
+// steps; each has a file of its own: quantize.cpp (KHR_mesh_quantization), draco_compress.cpp
+// (KHR_draco_mesh_compression), meshopt_compress.cpp (vertex order and the EXT_meshopt_compression
+// encoding of a view), repack.cpp (the emission). The layout rules are in docs/ARCHITECTURE.md
+// ("Compression").
 #pragma once
 
 #include "document.h"
+#include "meshopt_io.h"
 
 #include <cstdint>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -26,11 +28,12 @@ struct CompressStats {
     double ms = 0;
 };
 
-// Applies options.draco / options.meshopt / options.quantize to the finished document (doc.json
-// and doc.buffers, one entry per JSON buffer): every triangle primitive of every mesh is encoded,
-// then accessors and bufferViews nothing refers to are dropped and the data is repacked (one
-// tightly packed view per accessor) into buffer 0, plus the meshopt fallback buffer. `groups`
-// lists the meshes that share one grid; meshes in no group get their own. Warnings are appended.
+// Applies options.draco / options.meshopt / options.quantize to the run's document (its JSON, its
+// input buffers and the LOD streams in doc.new_accessors) and emits it: every triangle primitive
+// of every mesh is encoded, then accessors and bufferViews nothing refers to are dropped and
+// every stream is written once (one tightly packed view per accessor) into buffer 0, plus the
+// meshopt fallback buffer. `groups` lists the meshes that share one grid (a mesh and its LOD
+// meshes); meshes in no group get their own. Warnings are appended.
 CompressStats compressDocument(Document& doc, const std::vector<MeshGroup>& groups, const LodOptions& options,
                                std::vector<std::string>& warnings);
 
@@ -47,27 +50,18 @@ void roundWeights(const std::vector<float>& w, double steps, std::vector<long>& 
 
 // ---- The steps, in the order compressDocument runs them ----
 
-// quantize.cpp: KHR_mesh_quantization. unit_vectors receives the accessors made of NORMAL and
-// TANGENT (8-bit, for meshopt's OCTAHEDRAL filter).
-void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vector<std::string>& warnings, CompressStats& stats,
-                  std::set<int64_t>* unit_vectors);
+// quantize.cpp: KHR_mesh_quantization, decided per mesh group on the streams (one position grid
+// per group); the quantized streams are new accessors, the 8-bit NORMAL and TANGENT ones marked
+// unit_vectors for meshopt's OCTAHEDRAL filter.
+void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vector<std::string>& warnings, CompressStats& stats);
 
-// draco_compress.cpp: every triangle primitive as KHR_draco_mesh_compression.
+// draco_compress.cpp: every triangle primitive as KHR_draco_mesh_compression (one grid per group
+// and semantic); the decoded streams are new accessors, the payloads new views.
 void dracoPass(Document& doc, const std::vector<MeshGroup>& groups, const LodOptions& options, std::vector<std::string>& warnings,
                CompressStats& stats);
 
-// repack.cpp
+// How an accessor is referenced.
 enum Use : uint8_t { kVertex = 1, kTriangleIndices = 2, kOtherIndices = 4, kData = 8 };
-
-// What one repacked bufferView holds, for the meshopt pass.
-struct ViewInfo {
-    uint8_t use = 0;    // Use bits of its one accessor; 0 = raw bytes (images, sparse, Draco)
-    uint32_t elem = 0;  // element size in bytes (the stride for vertex views)
-    uint64_t count = 0;
-    int component_type = 0;
-    bool unit_vectors = false;  // an 8-bit NORMAL or TANGENT from --quantize: the OCTAHEDRAL filter fits
-    int64_t accessor = -1;      // the accessor on it (new numbering)
-};
 
 // Visits every accessor reference this tool knows: fn(json value holding the index, use).
 template <typename F>
@@ -108,16 +102,28 @@ void forEachAccessorRef(Json& json, F fn) {
 // not follow; "" when there is none.
 std::string unknownExtension(const Json& json);
 
-// Drops every accessor and bufferView nothing refers to and rewrites the data into one buffer:
-// one tightly packed view per accessor (vertex views with a 4-aligned byteStride), sparse
-// accessors without a base view kept sparse, image and Draco views copied as they are.
-std::vector<ViewInfo> repack(Document& doc, const std::set<int64_t>& unit_vectors);
-
 // meshopt_compress.cpp: vertex-cache and first-use order for every indexed triangle primitive
-// whose vertex accessors no other primitive uses; returns the number reordered.
-uint32_t reorderForMeshopt(Document& doc, std::set<int64_t>& unit_vectors);
-// EXT_meshopt_compression on every view of a repacked document.
-void meshoptPass(Document& doc, const std::vector<ViewInfo>& info, bool filters, CompressStats& stats);
+// whose streams no other primitive uses (the reordered streams are new accessors); returns the
+// number reordered.
+uint32_t reorderForMeshopt(Document& doc);
+
+// meshopt_compress.cpp: the EXT_meshopt_compression encoding of one view: count elements of
+// `stride` bytes at data (the layout viewLayout gives), the one accessor on it used as `use`.
+// `octahedral` (the 8-bit NORMAL/TANGENT stream itself, or null) asks for the OCTAHEDRAL filter,
+// applied when the stride is 4; *filtered then receives what a reader decodes, which the
+// accessor's min/max describe. False when the view stays as it is (8-bit indices, strides the
+// codec does not take, no elements).
+bool encodeMeshoptView(const uint8_t* data, size_t stride, size_t count, uint8_t use, const AccessorData* octahedral,
+                       MeshoptEncoded* out, AccessorData* filtered);
+
+// repack.cpp, the emission of every compressed run: drops every accessor and bufferView nothing
+// refers to and writes the rest, input and new, once each, in id order, into one buffer: one
+// tightly packed view per accessor (vertex views with a 4-aligned byteStride), sparse accessors
+// without a base view kept sparse, image and Draco views copied as they are. With `meshopt`,
+// every view the codec takes is EXT_meshopt_compression-encoded as it is written (with
+// `filters`, --quantize's unit vectors through OCTAHEDRAL), its layout in the fallback buffer 1.
+// Returns the number of views encoded.
+uint32_t repack(Document& doc, bool meshopt, bool filters);
 
 // ---------------------------------------------------------------------------------------------
 // Position quantization for --quantize (KHR_mesh_quantization)

@@ -1,6 +1,9 @@
 // The document model's shared helpers and the Appender (contracts in document.h).
 #include "document.h"
 
+#include "meshopt_io.h"
+
+#include <cassert>
 #include <cmath>
 #include <cstring>
 
@@ -194,12 +197,19 @@ double rawComponent(const AccessorData& a, size_t i, uint32_t j) {
 }
 
 
+std::vector<uint8_t> viewLayout(const uint8_t* data, size_t elem, size_t count, int target, size_t* stride) {
+    *stride = target == kGltfArrayBuffer ? (elem + 3) & ~size_t(3) : elem;
+    std::vector<uint8_t> out(*stride * count, 0);
+    for (size_t i = 0; i < count; ++i) memcpy(&out[i * *stride], data + i * elem, elem);
+    return out;
+}
+
 int64_t Appender::view(const uint8_t* data, size_t elem, size_t count, int target, Stride stride_rule) {
     while (bin_.size() % 4) bin_.push_back(0);
-    size_t stride = target == kGltfArrayBuffer ? (elem + 3) & ~size_t(3) : elem;
+    size_t stride;
+    std::vector<uint8_t> bytes = viewLayout(data, elem, count, target, &stride);
     size_t offset = bin_.size();
-    bin_.resize(offset + stride * count, 0);
-    for (size_t i = 0; i < count; ++i) memcpy(&bin_[offset + i * stride], data + i * elem, elem);
+    bin_.insert(bin_.end(), bytes.begin(), bytes.end());
     Json v = Json::object();
     v["buffer"] = buffer_;
     v["byteOffset"] = offset;
@@ -210,33 +220,121 @@ int64_t Appender::view(const uint8_t* data, size_t elem, size_t count, int targe
     return int64_t(json_["bufferViews"].size()) - 1;
 }
 
-int64_t Appender::accessor(const AccessorData& a, int target, bool bounds) {
+int64_t Appender::meshoptView(MeshoptEncoded encoded, size_t stride, size_t count, int target, int64_t fallback_buffer,
+                              uint64_t* fallback_offset) {
+    while (bin_.size() % 4) bin_.push_back(0);
+    encoded.extension["buffer"] = buffer_;  // the placeholders keep the spec's key order
+    encoded.extension["byteOffset"] = bin_.size();
+    bin_.insert(bin_.end(), encoded.bytes.begin(), encoded.bytes.end());
+    *fallback_offset = (*fallback_offset + 3) & ~uint64_t(3);
+    Json v = Json::object();
+    v["buffer"] = fallback_buffer;
+    v["byteOffset"] = *fallback_offset;
+    v["byteLength"] = stride * count;
+    if (target == kGltfArrayBuffer) v["byteStride"] = stride;
+    if (target) v["target"] = target;
+    v["extensions"]["EXT_meshopt_compression"] = std::move(encoded.extension);
+    *fallback_offset += stride * count;
+    arrayMember(json_, "bufferViews").push_back(std::move(v));
+    return int64_t(json_["bufferViews"].size()) - 1;
+}
+
+Json Appender::accessorJson(const AccessorData& a, int64_t view, const AccessorData* bounds) {
     Json acc = Json::object();
-    if (target != kNoView) acc["bufferView"] = view(a.bytes.data(), a.elem_size, a.count, target);
+    if (view != kNoView) acc["bufferView"] = view;
     acc["componentType"] = a.component_type;
     if (a.normalized) acc["normalized"] = true;
     acc["count"] = a.count;
     acc["type"] = a.type;
-    if (bounds && a.count > 0) setBounds(acc, a);
-    return add(std::move(acc));
+    if (bounds && bounds->count > 0) setBounds(acc, *bounds);
+    return acc;
 }
 
-int64_t Appender::indices(const std::vector<uint32_t>& idx, uint32_t vertex_count, int target) {
-    int type = indexComponentType(vertex_count ? vertex_count - 1 : 0);
-    Json acc = Json::object();
-    if (target != kNoView) {
-        std::vector<uint8_t> packed = packIndices(idx, type);
-        acc["bufferView"] = view(packed.data(), componentSize(type), idx.size(), target);
-    }
-    acc["componentType"] = type;
-    acc["count"] = idx.size();
-    acc["type"] = "SCALAR";
-    return add(std::move(acc));
+int64_t Appender::accessor(const AccessorData& a, int target, const AccessorData* bounds) {
+    int64_t v = target == kNoView ? kNoView : view(a.bytes.data(), a.elem_size, a.count, target);
+    return add(accessorJson(a, v, bounds));
 }
 
 int64_t Appender::add(Json accessor) {
     arrayMember(json_, "accessors").push_back(std::move(accessor));
     return int64_t(json_["accessors"].size()) - 1;
+}
+
+// ---- Accessors by id ----
+
+const AccessorData& elements(Document& doc, int64_t id) {
+    if (size_t(id) >= doc.input_accessors) return newAccessor(doc, id).data;
+    if (doc.decoded.size() < doc.input_accessors) doc.decoded.resize(doc.input_accessors);
+    std::unique_ptr<AccessorData>& d = doc.decoded[size_t(id)];
+    if (!d) d = std::make_unique<AccessorData>(readAccessor(doc, id));
+    return *d;
+}
+
+size_t elementCount(const Document& doc, int64_t id) {
+    if (size_t(id) >= doc.input_accessors) return doc.new_accessors[size_t(id) - doc.input_accessors].data.count;
+    return doc.json["accessors"][size_t(id)]["count"].get<size_t>();
+}
+
+int componentType(const Document& doc, int64_t id) {
+    if (size_t(id) >= doc.input_accessors) return doc.new_accessors[size_t(id) - doc.input_accessors].data.component_type;
+    return int(doc.json["accessors"][size_t(id)]["componentType"].get<int64_t>());
+}
+
+bool hasBounds(const Document& doc, int64_t id) {
+    if (size_t(id) >= doc.input_accessors) return doc.new_accessors[size_t(id) - doc.input_accessors].bounds;
+    return hasBounds(doc.json["accessors"][size_t(id)]);
+}
+
+bool isSparse(const Document& doc, int64_t id) {
+    return size_t(id) < doc.input_accessors && doc.json["accessors"][size_t(id)].contains("sparse");
+}
+
+NewAccessor& newAccessor(Document& doc, int64_t id) {
+    assert(id >= 0 && size_t(id) >= doc.input_accessors && size_t(id) - doc.input_accessors < doc.new_accessors.size());
+    return doc.new_accessors[size_t(id) - doc.input_accessors];
+}
+
+int64_t addAccessor(Document& doc, AccessorData data, int target, bool bounds) {
+    NewAccessor a;
+    a.data = std::move(data);
+    a.target = target;
+    a.bounds = bounds;
+    doc.new_accessors.push_back(std::move(a));
+    return int64_t(doc.input_accessors + doc.new_accessors.size() - 1);
+}
+
+int64_t addIndices(Document& doc, const std::vector<uint32_t>& indices, uint32_t vertex_count, int target) {
+    AccessorData a;
+    a.component_type = indexComponentType(vertex_count ? vertex_count - 1 : 0);
+    a.components = 1;
+    a.elem_size = componentSize(a.component_type);
+    a.count = indices.size();
+    a.type = "SCALAR";
+    if (target != kNoView) a.bytes = packIndices(indices, a.component_type);
+    return addAccessor(doc, std::move(a), target, false);
+}
+
+int64_t addView(Document& doc, std::vector<uint8_t> bytes) {
+    doc.new_views.push_back(std::move(bytes));
+    return int64_t(doc.input_views + doc.new_views.size() - 1);
+}
+
+void emitAppended(Document& doc) {
+    std::vector<uint8_t> bin;
+    Appender out(doc.json, bin, int64_t(doc.buffers.size()));
+    for (NewAccessor& a : doc.new_accessors) {
+        out.accessor(a.data, a.target, a.bounds ? &a.data : nullptr);
+        a.data = AccessorData();
+    }
+    for (std::vector<uint8_t>& v : doc.new_views) {
+        out.view(v.data(), 1, v.size(), 0);
+        v = {};
+    }
+    doc.new_accessors.clear();
+    doc.new_views.clear();
+    doc.input_accessors = doc.json.contains("accessors") ? doc.json["accessors"].size() : 0;
+    doc.input_views = doc.json.contains("bufferViews") ? doc.json["bufferViews"].size() : 0;
+    appendBuffer(doc, std::move(bin));
 }
 
 }  // namespace gltflod

@@ -11,6 +11,8 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <deque>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -53,20 +55,6 @@ int64_t primitiveMode(const Json& primitive);
 // The accessor object has min or max.
 bool hasBounds(const Json& accessor);
 
-struct Document {
-    std::string path;  // as given, used in messages
-    std::string dir;   // folder of the input, for relative URIs ("" = current folder)
-    Json json;
-    std::vector<std::vector<uint8_t>> buffers;  // buffers[i] holds exactly buffers[i].byteLength bytes (empty for a meshopt fallback buffer)
-    std::vector<std::string> input_files;  // the file and every external buffer file read
-    std::vector<std::string> warnings;
-};
-
-// Reads a .gltf (external or data: URIs) or .glb file, decodes compressed input (decode.h) and
-// validates the result (validateDocument). Throws Error naming the file and object: Input for a
-// malformed file, Unsupported for a required extension the tool does not know.
-Document readDocument(const std::string& path);
-
 // The elements of one accessor, decoded densely (sparse substitution applied), bytes as stored.
 struct AccessorData {
     int component_type = 0;   // kGltfByte..kGltfFloat
@@ -77,6 +65,43 @@ struct AccessorData {
     std::string type;            // "SCALAR", "VEC3", ...
     std::vector<uint8_t> bytes;  // count * elem_size
 };
+
+// An accessor gltf-lod makes (LOD streams, quantized, reordered or Draco-decoded data): held in
+// memory, with what its accessor and bufferView will say, until the output is emitted.
+struct NewAccessor {
+    AccessorData data;
+    int target = 0;       // bufferView target when appended (kGltfArrayBuffer, kGltfElementArrayBuffer,
+                          // 0), or kNoView: an accessor without data (Draco output without fallback)
+    bool bounds = false;  // min/max of the stored values
+    bool unit_vectors = false;  // 8-bit NORMAL or TANGENT from --quantize: meshopt's OCTAHEDRAL filter fits
+};
+constexpr int kNoView = -1;
+
+// The document of one run. The JSON tree carries everything that is not mesh data, so unknown
+// properties round-trip. Mesh data gltf-lod adds is not written into it while the run decides:
+// an accessor id below input_accessors is an accessor of the input (doc.json["accessors"], bytes
+// in `buffers`), id input_accessors + i is new_accessors[i]; likewise bufferView ids from
+// input_views on are new_views (Draco payloads). Primitives, skins and animations hold such ids
+// until the output is emitted, once (emitAppended, or repack for compressed output), which
+// writes every stream once and gives it its final index.
+struct Document {
+    std::string path;  // as given, used in messages
+    std::string dir;   // folder of the input, for relative URIs ("" = current folder)
+    Json json;
+    std::vector<std::vector<uint8_t>> buffers;  // buffers[i] holds exactly buffers[i].byteLength bytes (empty for a meshopt fallback buffer)
+    std::vector<std::string> input_files;  // the file and every external buffer file read
+    std::vector<std::string> warnings;
+
+    size_t input_accessors = 0, input_views = 0;  // as read (decoded input included)
+    std::deque<NewAccessor> new_accessors;  // a deque: references stay valid while steps add more
+    std::vector<std::vector<uint8_t>> new_views;
+    std::vector<std::unique_ptr<AccessorData>> decoded;  // input accessors decoded for the steps, by id
+};
+
+// Reads a .gltf (external or data: URIs) or .glb file, decodes compressed input (decode.h) and
+// validates the result (validateDocument). Throws Error naming the file and object: Input for a
+// malformed file, Unsupported for a required extension the tool does not know.
+Document readDocument(const std::string& path);
 
 // Checks every reference the tool follows after reading, in the manner of cgltf_validate:
 // accessors (types, counts, data inside their bufferViews, sparse indices), meshes (primitive
@@ -181,37 +206,78 @@ void appendBuffer(Document& doc, std::vector<uint8_t> bin);
 // accessor, bufferView or buffer by index (EXT_mesh_gpu_instancing's accessors are followed).
 bool passThroughExtension(const std::string& name);
 
-// The one place that creates bufferViews and accessors. Bytes go into one buffer (index
-// `buffer`, bytes in `bin`), every view starts on a 4-byte boundary, vertex elements
+// ---------------------------------------------------------------------------------------------
+// Accessors by id while a run decides (see Document); the steps between reading and emission
+// use these rather than the JSON or the buffers
+// ---------------------------------------------------------------------------------------------
+
+// The elements of accessor `id`: a new accessor's data, or the input accessor decoded (once).
+const AccessorData& elements(Document& doc, int64_t id);
+size_t elementCount(const Document& doc, int64_t id);
+int componentType(const Document& doc, int64_t id);
+// Whether the accessor has (input) or will get (new) min/max.
+bool hasBounds(const Document& doc, int64_t id);
+// Input accessors only can be sparse.
+bool isSparse(const Document& doc, int64_t id);
+// The new accessor with this id (id >= doc.input_accessors).
+NewAccessor& newAccessor(Document& doc, int64_t id);
+
+// Adds a new accessor; returns its id. target: see NewAccessor.
+int64_t addAccessor(Document& doc, AccessorData data, int target, bool bounds);
+// A vertex stream (kGltfArrayBuffer).
+inline int64_t addAttribute(Document& doc, AccessorData data, bool bounds) { return addAccessor(doc, std::move(data), kGltfArrayBuffer, bounds); }
+// Index values, stored in the type indexComponentType gives for vertex_count vertices.
+int64_t addIndices(Document& doc, const std::vector<uint32_t>& indices, uint32_t vertex_count, int target = kGltfElementArrayBuffer);
+// A bufferView of raw bytes (a Draco payload); returns its id.
+int64_t addView(Document& doc, std::vector<uint8_t> bytes);
+
+// Writes every new accessor (in id order, with a view each) and new view into one new buffer
+// after the input's, which stays as it is: the output without compression (and with
+// compression when an unknown extension forbids renumbering). Ids become indices unchanged.
+void emitAppended(Document& doc);
+
+// ---------------------------------------------------------------------------------------------
+// Writing JSON objects
+// ---------------------------------------------------------------------------------------------
+
+struct MeshoptEncoded;
+
+// The one place that creates bufferViews and accessors in the JSON. Bytes go into one buffer
+// (index `buffer`, bytes in `bin`), every view starts on a 4-byte boundary, vertex elements
 // (kGltfArrayBuffer) are padded to a multiple of 4 bytes (glTF 2.0, "Data Alignment").
 class Appender {
 public:
     // Vertex views written for gltf-lod's own streams always get a byteStride; decoded input
     // keeps the reader's layout, a byteStride only where padding needs one.
     enum class Stride { Always, WhenPadded };
-    // An accessor that only describes its elements, without a bufferView (Draco output without
-    // fallback data: the extension holds the data).
-    static constexpr int kNoView = -1;
 
     Appender(Json& json, std::vector<uint8_t>& bin, int64_t buffer) : json_(json), bin_(bin), buffer_(buffer) {}
     // A view of count elements of elem bytes; target kGltfArrayBuffer, kGltfElementArrayBuffer or
     // 0 (none).
     int64_t view(const uint8_t* data, size_t elem, size_t count, int target, Stride stride = Stride::Always);
-    // An accessor of a's elements on a new view of `target` (or kNoView); min/max, the stored
-    // values as the spec wants, when `bounds` is set and there are elements.
-    int64_t accessor(const AccessorData& a, int target, bool bounds);
-    // A vertex attribute accessor.
-    int64_t attribute(const AccessorData& a, bool bounds) { return accessor(a, kGltfArrayBuffer, bounds); }
-    // An index accessor of the type indexComponentType gives for vertex_count vertices.
-    int64_t indices(const std::vector<uint32_t>& idx, uint32_t vertex_count, int target = kGltfElementArrayBuffer);
-    // Appends an accessor object made elsewhere from an existing one (decoded input keeps its
-    // accessors' other properties); returns its index.
+    // A view whose data is EXT_meshopt_compression-encoded (`encoded` from count elements of
+    // `stride` bytes, the padded layout view() writes): the compressed bytes go into this
+    // buffer; the view keeps the decoded layout in buffer `fallback_buffer`, at *fallback_offset
+    // (4-aligned, then advanced past it), as the extension's fallback rules want (meshopt_io.h).
+    int64_t meshoptView(MeshoptEncoded encoded, size_t stride, size_t count, int target, int64_t fallback_buffer,
+                        uint64_t* fallback_offset);
+    // An accessor of a's elements: on a new view of `target` (kNoView: none), min/max of
+    // *bounds (the stored values, as the spec wants; usually a itself) when given and not empty.
+    int64_t accessor(const AccessorData& a, int target, const AccessorData* bounds);
+    // Appends an accessor object (one made elsewhere, e.g. decoded input keeping its accessor's
+    // other properties); returns its index.
     int64_t add(Json accessor);
+    // The JSON of an accessor of a's elements on bufferView `view` (kNoView: none); see accessor().
+    static Json accessorJson(const AccessorData& a, int64_t view, const AccessorData* bounds);
 
 private:
     Json& json_;
     std::vector<uint8_t>& bin_;
     int64_t buffer_;
 };
+
+// Count elements of elem bytes as a view of `target` lays them out: vertex elements padded to a
+// multiple of 4 with zeros; *stride receives the element stride.
+std::vector<uint8_t> viewLayout(const uint8_t* data, size_t elem, size_t count, int target, size_t* stride);
 
 }  // namespace gltflod

@@ -28,7 +28,7 @@ AccessorData fromDraco(const DracoAttribute& d, uint32_t count, const std::strin
 struct DracoJob {
     int64_t mesh = 0;
     size_t prim = 0;
-    std::string where;  // "file: meshes[m].primitives[p]"
+    std::string object;  // "meshes[m].primitives[p]", for messages
     uint32_t vertex_count = 0;
     std::vector<DracoAttribute> attributes;  // in the order of the primitive's attributes
     std::vector<std::string> types;          // accessor type per attribute ("VEC3", ...)
@@ -87,15 +87,15 @@ bool usesGrid(const DracoAttribute& a) {
 
 // Reads one triangle primitive into a job; returns false (with *skip set when worth a warning)
 // when it cannot go into Draco.
-bool prepareDracoJob(const Document& doc, int64_t m, size_t p, const LodOptions& options, DracoJob& job, std::string* skip) {
+bool prepareDracoJob(Document& doc, int64_t m, size_t p, const LodOptions& options, DracoJob& job, std::string* skip) {
     const Json& prim = doc.json["meshes"][size_t(m)]["primitives"][p];
     job.mesh = m;
     job.prim = p;
-    job.where = doc.path + ": meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+    job.object = item("meshes", m) + "." + item("primitives", int64_t(p));
     int64_t mode = primitiveMode(prim);
     if (mode < kGltfTriangles) return false;  // points and lines: not triangle primitives
     if (mode != kGltfTriangles) {
-        *skip = job.where + ": triangle strip/fan left uncompressed (Draco takes triangle lists)";
+        *skip = located(doc.path, job.object, "triangle strip/fan left uncompressed (Draco takes triangle lists)");
         return false;
     }
     const Json* attrs = member(prim, "attributes");
@@ -103,12 +103,11 @@ bool prepareDracoJob(const Document& doc, int64_t m, size_t p, const LodOptions&
     if (const Json* ext = member(prim, "extensions"))
         if (member(*ext, "KHR_draco_mesh_compression")) return false;
 
-    const Json& accessors = doc.json["accessors"];
     for (auto it = attrs->begin(); it != attrs->end(); ++it) {
         int64_t source = accessorIndex(it.value());
-        AccessorData a = readAccessor(doc, source);
+        const AccessorData& a = elements(doc, source);
         if (a.components < 1 || a.components > 4 || a.type.compare(0, 3, "MAT") == 0) {
-            *skip = job.where + ": attribute " + it.key() + " of type " + a.type + " cannot go into Draco; primitive left uncompressed";
+            *skip = located(doc.path, job.object, "attribute " + it.key() + " of type " + a.type + " cannot go into Draco; primitive left uncompressed");
             return false;
         }
         job.vertex_count = uint32_t(a.count);  // one count for all (validateDocument)
@@ -117,10 +116,9 @@ bool prepareDracoJob(const Document& doc, int64_t m, size_t p, const LodOptions&
         d.component_type = a.component_type;
         d.component_count = a.components;
         d.normalized = a.normalized;
-        d.data = std::move(a.bytes);
-        const Json& acc = accessors[size_t(source)];
-        job.options.sequential |= acc.contains("sparse");
-        job.had_bounds.push_back(hasBounds(acc));
+        d.data = a.bytes;
+        job.options.sequential |= isSparse(doc, source);
+        job.had_bounds.push_back(hasBounds(doc, source));
         job.types.push_back(a.type);
         job.attributes.push_back(std::move(d));
     }
@@ -133,7 +131,7 @@ bool prepareDracoJob(const Document& doc, int64_t m, size_t p, const LodOptions&
             std::swap(job.had_bounds[0], job.had_bounds[i]);
         }
     if (const Json* ind = member(prim, "indices")) {
-        job.indices = indicesAsUint32(readAccessor(doc, accessorIndex(*ind)), job.where);
+        job.indices = indicesAsUint32(elements(doc, accessorIndex(*ind)), located(doc.path, job.object, "indices"));
     } else {
         job.indices.resize(job.vertex_count);
         for (uint32_t i = 0; i < job.vertex_count; ++i) job.indices[i] = i;
@@ -215,7 +213,7 @@ void setGroupGrids(std::vector<DracoJob*>& group) {
 }
 
 // The accessors of one encoded primitive, and its JSON.
-void applyDracoJob(Document& doc, DracoJob& job, Appender& app, bool fallback) {
+void applyDracoJob(Document& doc, DracoJob& job, bool fallback) {
     Json& json = doc.json;
     Json& prim = json["meshes"][size_t(job.mesh)]["primitives"][job.prim];
     const DracoEncoded& enc = job.result;
@@ -224,23 +222,23 @@ void applyDracoJob(Document& doc, DracoJob& job, Appender& app, bool fallback) {
         const DracoAttribute& d = enc.decoded.attributes[i];
         AccessorData a = fromDraco(d, enc.point_count, job.types[i]);
         prim["attributes"][d.semantic] =
-            app.accessor(a, fallback ? kGltfArrayBuffer : Appender::kNoView, d.semantic == "POSITION" || job.had_bounds[i]);
+            addAccessor(doc, std::move(a), fallback ? kGltfArrayBuffer : kNoView, d.semantic == "POSITION" || job.had_bounds[i]);
         ext_attributes[d.semantic] = enc.unique_ids[i];
     }
     // Keep the primitive's attribute order (POSITION was moved first for the encoder only).
     Json ordered = Json::object();
     for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) ordered[it.key()] = ext_attributes[it.key()];
-    prim["indices"] = app.indices(enc.decoded.indices, enc.point_count, fallback ? kGltfElementArrayBuffer : Appender::kNoView);
+    prim["indices"] = addIndices(doc, enc.decoded.indices, enc.point_count, fallback ? kGltfElementArrayBuffer : kNoView);
     // Compacted vertices: the targets are gathered the same way (bytes copied).
     if (!job.order.empty() && prim.contains("targets")) {
         for (Json& target : prim["targets"])
             for (auto it = target.begin(); it != target.end(); ++it) {
-                AccessorData g = gatherElements(readAccessor(doc, accessorIndex(it.value())), job.order);
-                it.value() = app.attribute(g, it.key() == "POSITION" || hasBounds(json["accessors"][size_t(accessorIndex(it.value()))]));
+                int64_t source = accessorIndex(it.value());
+                it.value() = addAttribute(doc, gatherElements(elements(doc, source), job.order), it.key() == "POSITION" || hasBounds(doc, source));
             }
     }
     Json ext = Json::object();
-    ext["bufferView"] = app.view(enc.bytes.data(), 1, enc.bytes.size(), 0);
+    ext["bufferView"] = addView(doc, std::move(job.result.bytes));
     ext["attributes"] = std::move(ordered);
     prim["extensions"]["KHR_draco_mesh_compression"] = std::move(ext);
 }
@@ -291,26 +289,21 @@ void dracoPass(Document& doc, const std::vector<MeshGroup>& groups, const LodOpt
     });
 
     // Results in document order, so the file does not depend on the thread count.
-    std::vector<uint8_t> bin;
-    int64_t buffer = int64_t(doc.buffers.size());
-    arrayMember(json, "bufferViews");
-    Appender app(json, bin, buffer);
     for (DracoJob& job : jobs) {
         if (!job.error.empty()) {
-            warnings.push_back(job.where + ": " + job.error + "; primitive left uncompressed");
+            warnings.push_back(located(doc.path, job.object, job.error + "; primitive left uncompressed"));
             ++stats.uncompressed_primitives;
             continue;
         }
         if (job.has_targets && !job.result.order_preserved) {
-            warnings.push_back(job.where + ": Draco did not keep the vertex order its morph targets need; primitive left uncompressed");
+            warnings.push_back(located(doc.path, job.object, "Draco did not keep the vertex order its morph targets need; primitive left uncompressed"));
             ++stats.uncompressed_primitives;
             continue;
         }
-        applyDracoJob(doc, job, app, options.draco_fallback);
+        applyDracoJob(doc, job, options.draco_fallback);
         job.result = DracoEncoded();
         ++stats.draco_primitives;
     }
-    appendBuffer(doc, std::move(bin));
     if (stats.draco_primitives) {
         addExtensionName(json, "extensionsUsed", "KHR_draco_mesh_compression");
         if (!options.draco_fallback) addExtensionName(json, "extensionsRequired", "KHR_draco_mesh_compression");

@@ -68,11 +68,11 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options)
 // ---- LOD meshes and nodes (lod_nodes.cpp) ----
 
 // Appends, in the order of `work`, the LOD meshes of every mesh that got levels (named
-// <mesh>_LOD<k>, with their accessors through `out`) and records them in results[m].report;
-// the meshes' warnings go to `warnings`. Returns, per mesh, the meshes[] indices of its levels.
-std::vector<std::vector<int64_t>> appendLodMeshes(Json& json, Appender& out, std::vector<MeshResult>& results,
-                                                  const std::vector<size_t>& work, bool share_vertices,
-                                                  std::vector<std::string>& warnings);
+// <mesh>_LOD<k>; their streams become new accessors of doc, moved out of `results`) and
+// records them in results[m].report; the meshes' warnings go to `warnings`. Returns, per mesh,
+// the meshes[] indices of its levels.
+std::vector<std::vector<int64_t>> appendLodMeshes(Document& doc, std::vector<MeshResult>& results, const std::vector<size_t>& work,
+                                                  bool share_vertices, std::vector<std::string>& warnings);
 
 // Gives every node in node_mesh (its mesh, or -1) whose mesh has levels an MSFT_lod chain: the
 // mesh (with skin, weights, instancing) moves to a new last child <name>_LOD0 that carries

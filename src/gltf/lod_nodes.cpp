@@ -8,7 +8,7 @@ namespace {
 
 // The JSON of one LOD primitive: the original's properties (material, extras, extensions) with
 // new attributes, targets and indices.
-Json lodPrimitive(const Json& original, const LevelPrim& lp, Appender& out, const Json& json, bool share) {
+Json lodPrimitive(Document& doc, const Json& original, LevelPrim& lp, bool share) {
     Json prim = original;
     if (lp.pass_through) return prim;
     prim.erase("mode");  // TRIANGLES
@@ -17,33 +17,32 @@ Json lodPrimitive(const Json& original, const LevelPrim& lp, Appender& out, cons
         if (prim["extensions"].empty()) prim.erase("extensions");
     }
     if (!share) {
-        for (const Stream& s : lp.attributes)
-            prim["attributes"][s.name] = out.attribute(s.data, s.name == "POSITION" || hasBounds(json["accessors"][size_t(s.source)]));
+        for (Stream& s : lp.attributes)
+            prim["attributes"][s.name] = addAttribute(doc, std::move(s.data), s.name == "POSITION" || hasBounds(doc, s.source));
         for (size_t k = 0; k < lp.targets.size(); ++k)
-            for (const Stream& s : lp.targets[k])
-                prim["targets"][k][s.name] = out.attribute(s.data, s.name == "POSITION" || hasBounds(json["accessors"][size_t(s.source)]));
+            for (Stream& s : lp.targets[k])
+                prim["targets"][k][s.name] = addAttribute(doc, std::move(s.data), s.name == "POSITION" || hasBounds(doc, s.source));
     }
-    prim["indices"] = out.indices(lp.indices, lp.vertex_count);
+    prim["indices"] = addIndices(doc, lp.indices, lp.vertex_count);
     return prim;
 }
 
 }  // namespace
 
-std::vector<std::vector<int64_t>> appendLodMeshes(Json& json, Appender& out, std::vector<MeshResult>& results,
-                                                  const std::vector<size_t>& work, bool share_vertices,
-                                                  std::vector<std::string>& warnings) {
+std::vector<std::vector<int64_t>> appendLodMeshes(Document& doc, std::vector<MeshResult>& results, const std::vector<size_t>& work,
+                                                  bool share_vertices, std::vector<std::string>& warnings) {
+    Json& json = doc.json;
     std::vector<std::vector<int64_t>> lod_meshes(results.size());
     for (size_t m : work) {
         MeshResult& r = results[m];
         warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
         if (!r.has_triangles) continue;
         const Json original = json["meshes"][m];
-        for (const BuiltLevel& level : r.levels) {
+        for (BuiltLevel& level : r.levels) {
             Json mesh = original;
             mesh["name"] = r.report.name + "_LOD" + std::to_string(level.report.level);
             Json prims = Json::array();
-            for (const LevelPrim& lp : level.prims)
-                prims.push_back(lodPrimitive(original["primitives"][lp.prim], lp, out, json, share_vertices));
+            for (LevelPrim& lp : level.prims) prims.push_back(lodPrimitive(doc, original["primitives"][lp.prim], lp, share_vertices));
             mesh["primitives"] = std::move(prims);
             json["meshes"].push_back(std::move(mesh));
             lod_meshes[m].push_back(int64_t(json["meshes"].size()) - 1);

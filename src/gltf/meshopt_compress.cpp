@@ -1,8 +1,8 @@
-// EXT_meshopt_compression for --meshopt: vertex order for the codecs, then every view of the
-// repacked document encoded (fallback buffer layout in meshopt_io.h).
+// EXT_meshopt_compression for --meshopt: the vertex order the codecs want, decided on the streams
+// before anything is written, and the encoding of one view, which repack applies to every view as
+// it writes it (fallback buffer layout in meshopt_io.h).
 #include "compress.h"
 
-#include "draco_io.h"
 #include "meshopt_io.h"
 
 #include <meshoptimizer.h>
@@ -18,18 +18,14 @@ namespace gltflod {
 // indexed triangle primitive whose vertex accessors no other primitive uses gets that order:
 // vertices permuted (all attributes and morph targets alike, bytes unchanged), unused ones
 // dropped. Returns the number of primitives reordered.
-uint32_t reorderForMeshopt(Document& doc, std::set<int64_t>& unit_vectors) {
+uint32_t reorderForMeshopt(Document& doc) {
     Json& json = doc.json;
-    if (!json.contains("meshes") || !json.contains("accessors")) return 0;
-    std::vector<uint32_t> refs(json["accessors"].size(), 0);
+    if (!json.contains("meshes")) return 0;
+    std::vector<uint32_t> refs(doc.input_accessors + doc.new_accessors.size(), 0);
     forEachAccessorRef(json, [&](Json& ref, uint8_t) {
         int64_t a = accessorIndex(ref);
         if (a >= 0 && size_t(a) < refs.size()) ++refs[size_t(a)];
     });
-    std::vector<uint8_t> bin;
-    int64_t buffer = int64_t(doc.buffers.size());
-    arrayMember(json, "bufferViews");
-    Appender app(json, bin, buffer);
     uint32_t reordered = 0;
     for (size_t m = 0; m < json["meshes"].size(); ++m)
         for (size_t p = 0; p < json["meshes"][m]["primitives"].size(); ++p) {
@@ -44,8 +40,8 @@ uint32_t reorderForMeshopt(Document& doc, std::set<int64_t>& unit_vectors) {
             for (Json* ref : streams) own = own && refs[size_t(accessorIndex(*ref))] == 1;
             if (!own) continue;
             std::string where = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
-            size_t vertex_count = size_t(json["accessors"][size_t(accessorIndex(prim["attributes"]["POSITION"]))]["count"].get<uint64_t>());
-            std::vector<uint32_t> idx = indicesAsUint32(readAccessor(doc, accessorIndex(prim["indices"])), where);
+            size_t vertex_count = elementCount(doc, accessorIndex(prim["attributes"]["POSITION"]));
+            std::vector<uint32_t> idx = indicesAsUint32(elements(doc, accessorIndex(prim["indices"])), where);
             idx.resize(idx.size() / 3 * 3);
             bool in_range = !idx.empty();
             for (uint32_t v : idx) in_range = in_range && v < vertex_count;
@@ -63,112 +59,58 @@ uint32_t reorderForMeshopt(Document& doc, std::set<int64_t>& unit_vectors) {
             for (uint32_t& v : cache) v = remap[v];
             for (Json* ref : streams) {
                 int64_t a = accessorIndex(*ref);
-                AccessorData g = gatherElements(readAccessor(doc, a), order);
-                const Json& src = json["accessors"][size_t(a)];
-                *ref = app.attribute(g, hasBounds(src));
-                if (unit_vectors.count(a)) unit_vectors.insert(ref->get<int64_t>());  // still an --quantize normal
+                int64_t n = addAttribute(doc, gatherElements(elements(doc, a), order), hasBounds(doc, a));
+                // Still what --quantize made of a NORMAL or TANGENT: the flag travels with the stream.
+                newAccessor(doc, n).unit_vectors = size_t(a) >= doc.input_accessors && newAccessor(doc, a).unit_vectors;
+                *ref = n;
             }
-            prim["indices"] = app.indices(cache, uint32_t(used));
+            prim["indices"] = addIndices(doc, cache, uint32_t(used));
             ++reordered;
         }
-    appendBuffer(doc, std::move(bin));
     return reordered;
 }
 
-// Compresses the views of a repacked document. The compressed streams and the raw views go into
-// buffer 0; the views' own buffer becomes the fallback buffer 1, which has no data (see
-// meshopt_io.h for the layout the extension prescribes).
-void meshoptPass(Document& doc, const std::vector<ViewInfo>& info, bool filters, CompressStats& stats) {
-    Json& json = doc.json;
-    if (!json.contains("bufferViews")) return;
-    Json& views = json["bufferViews"];
-    std::vector<uint8_t> bin;
-    uint64_t fallback = 0;
-    const std::vector<uint8_t>& old = doc.buffers[0];
-    auto align = [](std::vector<uint8_t>& b) {
-        while (b.size() % 4) b.push_back(0);
-    };
-    for (size_t v = 0; v < views.size(); ++v) {
-        Json& view = views[v];
-        uint64_t offset = view.value("byteOffset", uint64_t(0)), length = view["byteLength"].get<uint64_t>();
-        const uint8_t* data = old.data() + offset;
-        const ViewInfo& vi = info[v];
-        MeshoptEncoded enc;
-        bool compressed = false;
-        if (filters && vi.unit_vectors && vi.elem == 4 && vi.count > 0) {
-            // --quantize: 8-bit normals/tangents through the OCTAHEDRAL filter (8 bits): two octahedral
-            // coordinates instead of three components compress better. The accessor then holds
-            // the filter's decoded form, which the parent view describes (the fallback has no data).
-            std::vector<float> f(size_t(vi.count) * 4);
-            for (size_t i = 0; i < f.size(); ++i) f[i] = std::max(-1.0f, float(int8_t(data[i])) / 127.0f);
-            int components = json["accessors"][size_t(vi.accessor)]["type"] == "VEC4" ? 4 : 3;
-            if (components == 3)
-                for (size_t i = 0; i < size_t(vi.count); ++i) f[i * 4 + 3] = 0.0f;
-            MeshoptFiltered filtered = filterMeshoptAttributes(f.data(), size_t(vi.count), 4, MeshoptFilter::Octahedral, 8);
-            Json& acc = json["accessors"][size_t(vi.accessor)];
-            if (hasBounds(acc)) {  // bounds of what a reader decodes
-                AccessorData d;
-                d.component_type = kGltfByte;
-                d.components = uint32_t(components);
-                d.elem_size = uint32_t(components);
-                d.count = size_t(vi.count);
-                d.normalized = true;
-                d.type = components == 4 ? "VEC4" : "VEC3";
-                d.bytes.resize(d.count * d.elem_size);
-                for (size_t i = 0; i < d.count; ++i) memcpy(&d.bytes[i * d.elem_size], &filtered.decoded[i * 4], d.elem_size);
-                setBounds(acc, d);
-            }
-            enc = encodeMeshoptAttributes(filtered.encoded.data(), size_t(vi.count), 4, MeshoptFilter::Octahedral);
-            compressed = true;
-        } else if ((vi.use & kVertex) || ((vi.use & kData) && vi.elem % 4 == 0)) {
-            if (vi.elem % 4 == 0 && vi.elem <= 256 && vi.count > 0) {
-                enc = encodeMeshoptAttributes(data, size_t(vi.count), vi.elem);
-                compressed = true;
-            }
-        } else if (vi.use & (kTriangleIndices | kOtherIndices)) {
-            if ((vi.elem == 2 || vi.elem == 4) && vi.count > 0) {
-                std::vector<uint32_t> idx(size_t(vi.count));
-                for (size_t i = 0; i < idx.size(); ++i) {
-                    if (vi.elem == 2) {
-                        uint16_t x;
-                        memcpy(&x, data + 2 * i, 2);
-                        idx[i] = x;
-                    } else {
-                        memcpy(&idx[i], data + 4 * i, 4);
-                    }
-                }
-                bool triangles = vi.use == kTriangleIndices && vi.count % 3 == 0;
-                enc = encodeMeshoptIndices(idx.data(), idx.size(), vi.elem, triangles ? MeshoptMode::Triangles : MeshoptMode::Indices);
-                compressed = true;
-            }
-        }
-        if (!compressed) {
-            align(bin);
-            view["byteOffset"] = bin.size();
-            bin.insert(bin.end(), data, data + length);
-            continue;
-        }
-        align(bin);
-        enc.extension["buffer"] = 0;
-        enc.extension["byteOffset"] = bin.size();
-        bin.insert(bin.end(), enc.bytes.begin(), enc.bytes.end());
-        fallback = (fallback + 3) & ~uint64_t(3);
-        view["buffer"] = 1;
-        view["byteOffset"] = fallback;
-        fallback += length;
-        view["extensions"]["EXT_meshopt_compression"] = std::move(enc.extension);
-        ++stats.meshopt_views;
+bool encodeMeshoptView(const uint8_t* data, size_t stride, size_t count, uint8_t use, const AccessorData* octahedral,
+                       MeshoptEncoded* out, AccessorData* filtered) {
+    if (count == 0) return false;
+    if (octahedral && stride == 4) {
+        // --quantize: 8-bit normals/tangents through the OCTAHEDRAL filter (8 bits): two octahedral
+        // coordinates instead of three components compress better. The accessor then holds
+        // the filter's decoded form, which the parent view describes (the fallback has no data).
+        std::vector<float> f(count * 4);
+        for (size_t i = 0; i < f.size(); ++i) f[i] = std::max(-1.0f, float(int8_t(data[i])) / 127.0f);
+        uint32_t components = octahedral->components;
+        if (components == 3)
+            for (size_t i = 0; i < count; ++i) f[i * 4 + 3] = 0.0f;
+        MeshoptFiltered filter = filterMeshoptAttributes(f.data(), count, 4, MeshoptFilter::Octahedral, 8);
+        // What a reader decodes, for the accessor's min/max.
+        *filtered = *octahedral;
+        for (size_t i = 0; i < count; ++i) memcpy(&filtered->bytes[i * components], &filter.decoded[i * 4], components);
+        *out = encodeMeshoptAttributes(filter.encoded.data(), count, 4, MeshoptFilter::Octahedral);
+        return true;
     }
-    align(bin);
-    if (!stats.meshopt_views) return;
-    for (Json& view : views)
-        if (!view.contains("extensions")) view["buffer"] = 0;
-    json["buffers"][0]["byteLength"] = bin.size();
-    json["buffers"].push_back(Json{{"byteLength", fallback}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}});
-    doc.buffers = {std::move(bin), {}};
-    // The fallback buffer holds no data, so a reader without the extension cannot show the file.
-    addExtensionName(json, "extensionsUsed", "EXT_meshopt_compression");
-    addExtensionName(json, "extensionsRequired", "EXT_meshopt_compression");
+    if ((use & kVertex) || ((use & kData) && stride % 4 == 0)) {
+        if (stride % 4 != 0 || stride > 256) return false;
+        *out = encodeMeshoptAttributes(data, count, stride);
+        return true;
+    }
+    if (use & (kTriangleIndices | kOtherIndices)) {
+        if (stride != 2 && stride != 4) return false;  // 8-bit indices stay as they are
+        std::vector<uint32_t> idx(count);
+        for (size_t i = 0; i < count; ++i) {
+            if (stride == 2) {
+                uint16_t x;
+                memcpy(&x, data + 2 * i, 2);
+                idx[i] = x;
+            } else {
+                memcpy(&idx[i], data + 4 * i, 4);
+            }
+        }
+        bool triangles = use == kTriangleIndices && count % 3 == 0;
+        *out = encodeMeshoptIndices(idx.data(), idx.size(), stride, triangles ? MeshoptMode::Triangles : MeshoptMode::Indices);
+        return true;
+    }
+    return false;
 }
 
 }  // namespace gltflod

@@ -150,22 +150,23 @@ LodReport process(const LodOptions& options) {
     for (size_t m : work)
         if (errors[m]) std::rethrow_exception(errors[m]);
 
-    // Append LOD meshes (with their accessors) in mesh order.
-    std::vector<uint8_t> bin;
-    int64_t buffer = int64_t(doc.buffers.size());
+    // Append LOD meshes in mesh order; their streams stay in memory (doc.new_accessors) until
+    // the output is emitted.
     for (const char* key : {"accessors", "bufferViews", "meshes", "nodes"})
         if (!json.contains(key)) json[key] = Json::array();
-    Appender out(json, bin, buffer);
-    std::vector<std::vector<int64_t>> lod_meshes = appendLodMeshes(json, out, results, work, options.share_vertices, report.warnings);
+    std::vector<std::vector<int64_t>> lod_meshes = appendLodMeshes(doc, results, work, options.share_vertices, report.warnings);
     attachLodNodes(json, node_mesh, lod_meshes, results);
     json["asset"]["generator"] = std::string("gltf-lod ") + kVersion;
-    for (const char* key : {"accessors", "bufferViews", "meshes", "nodes"})
-        if (json[key].empty()) json.erase(key);
+    for (const char* key : {"accessors", "bufferViews", "meshes", "nodes"}) {
+        bool pending = std::string(key) == "accessors" || std::string(key) == "bufferViews" ? !doc.new_accessors.empty() : false;
+        if (json[key].empty() && !pending) json.erase(key);
+    }
 
     dropRedundantStrides(json);
-    appendBuffer(doc, std::move(bin));
     report.warnings.insert(report.warnings.begin(), doc.warnings.begin(), doc.warnings.end());
-    if (options.draco || options.meshopt || options.quantize) {
+    if (!options.draco && !options.meshopt && !options.quantize) {
+        emitAppended(doc);
+    } else {
         // A mesh and its levels share one quantization grid: no jumps when the level switches.
         std::vector<MeshGroup> groups;
         for (size_t m : work) {

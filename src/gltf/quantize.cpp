@@ -60,7 +60,7 @@ bool quantizeTexcoord(const AccessorData& a, AccessorData& q) {
 // roundWeights over all sets together so every vertex's weights still sum to one. Sets already
 // stored as integers, or with values outside [0, 1], stay as they are. Returns true when it
 // quantized them.
-bool quantizeWeightSets(const Document& doc, Json& prim, Appender& app, std::map<int64_t, int64_t>& done) {
+bool quantizeWeightSets(Document& doc, Json& prim, std::map<int64_t, int64_t>& done) {
     std::vector<std::string> names;
     for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
         if (startsWith(it.key(), "WEIGHTS_")) names.push_back(it.key());
@@ -74,7 +74,7 @@ bool quantizeWeightSets(const Document& doc, Json& prim, Appender& app, std::map
             return true;
         }
         sources.push_back(a);
-        sets.push_back(readAccessor(doc, a));
+        sets.push_back(elements(doc, a));
         const AccessorData& d = sets.back();
         if (d.component_type != kGltfFloat || d.components != 4 || d.count != sets[0].count) return false;
         const float* v = reinterpret_cast<const float*>(d.bytes.data());
@@ -99,8 +99,7 @@ bool quantizeWeightSets(const Document& doc, Json& prim, Appender& app, std::map
             for (int c = 0; c < 4; ++c) q[s].bytes[v * 4 + c] = uint8_t(std::min(255L, std::max(0L, k[s * 4 + c])));
     }
     for (size_t s = 0; s < q.size(); ++s) {
-        const Json& src = doc.json["accessors"][size_t(sources[s])];
-        int64_t n = app.attribute(q[s], hasBounds(src));
+        int64_t n = addAttribute(doc, q[s], hasBounds(doc, sources[s]));
         done[sources[s]] = n;
         prim["attributes"][names[s]] = n;
     }
@@ -146,7 +145,8 @@ std::vector<MeshGroup> mergeBySkin(const Json& json, std::vector<MeshGroup> grou
 // the nodes showing the meshes (collected in *nodes). Skinned (skinning ignores node transforms):
 // it is folded into the skin's inverse bind matrices (*skin), which needs every node showing the
 // meshes to use that one skin and the skin to be used for nothing else.
-std::string positionBlocker(const Json& json, const MeshGroup& group, std::vector<int64_t>* nodes, int64_t* skin) {
+std::string positionBlocker(const Document& doc, const MeshGroup& group, std::vector<int64_t>* nodes, int64_t* skin) {
+    const Json& json = doc.json;
     *skin = -1;
     std::vector<uint8_t> in_group(json["meshes"].size(), 0);
     for (int64_t m : group) in_group[size_t(m)] = 1;
@@ -155,9 +155,9 @@ std::string positionBlocker(const Json& json, const MeshGroup& group, std::vecto
             if (prim.contains("targets"))
                 for (const Json& t : prim["targets"])
                     if (t.contains("POSITION")) {
-                        const Json& acc = json["accessors"][size_t(accessorIndex(t["POSITION"]))];
-                        if (acc.contains("sparse")) return "its morph targets are sparse";
-                        if (acc.value("componentType", 0) != kGltfFloat) return "its morph targets are quantized already";
+                        int64_t a = accessorIndex(t["POSITION"]);
+                        if (isSparse(doc, a)) return "its morph targets are sparse";
+                        if (componentType(doc, a) != kGltfFloat) return "its morph targets are quantized already";
                     }
     if (!json.contains("nodes")) return "";
     const Json& all = json["nodes"];
@@ -217,13 +217,13 @@ std::string positionBlocker(const Json& json, const MeshGroup& group, std::vecto
 // inverseBindMatrices x D, D = translate(offset) * scale(s) the dequantization (column-major
 // MAT4 floats); a skin without matrices gets D for every joint. The new accessor replaces the
 // skin's reference (the old one stays for whatever else uses it).
-void foldIntoSkin(Document& doc, int64_t skin, const PositionGrid& grid, Appender& app) {
+void foldIntoSkin(Document& doc, int64_t skin, const PositionGrid& grid) {
     Json& sk = doc.json["skins"][size_t(skin)];
     size_t joints = sk["joints"].size();
     std::vector<float> m(joints * 16, 0.0f);
     if (sk.contains("inverseBindMatrices")) {
         // Float MAT4, at least one per joint (validateDocument).
-        AccessorData d = readAccessor(doc, accessorIndex(sk["inverseBindMatrices"]));
+        const AccessorData& d = elements(doc, accessorIndex(sk["inverseBindMatrices"]));
         memcpy(m.data(), d.bytes.data(), joints * 64);
     } else {
         for (size_t j = 0; j < joints; ++j)
@@ -246,14 +246,14 @@ void foldIntoSkin(Document& doc, int64_t skin, const PositionGrid& grid, Appende
     out.count = joints;
     out.type = "MAT4";
     out.bytes.assign(reinterpret_cast<const uint8_t*>(m.data()), reinterpret_cast<const uint8_t*>(m.data()) + m.size() * 4);
-    sk["inverseBindMatrices"] = app.accessor(out, 0, false);
+    sk["inverseBindMatrices"] = addAccessor(doc, std::move(out), 0, false);
 }
 
 // Rotation keyframes (float VEC4 outputs of "rotation" channels) as normalized shorts, which core
 // glTF allows: 16 bits per component, half the bytes, error below 2^-16 per component. Samplers
 // shared with other paths, or with CUBICSPLINE tangents outside [-1, 1], stay float. Returns the
 // number of accessors quantized.
-uint32_t quantizeRotations(Document& doc, Appender& app) {
+uint32_t quantizeRotations(Document& doc) {
     Json& json = doc.json;
     if (!json.contains("animations")) return 0;
     std::map<int64_t, int> kind;  // output accessor -> 1 rotation only, 2 also something else
@@ -273,9 +273,9 @@ uint32_t quantizeRotations(Document& doc, Appender& app) {
     std::map<int64_t, int64_t> done;
     for (const auto& [a, k] : kind) {
         if (k != 1 || a < 0) continue;
-        const Json& src = json["accessors"][size_t(a)];
-        if (src.value("componentType", 0) != kGltfFloat || src.value("type", std::string()) != "VEC4") continue;
-        AccessorData d = readAccessor(doc, a);
+        if (componentType(doc, a) != kGltfFloat) continue;
+        const AccessorData& d = elements(doc, a);
+        if (d.type != "VEC4") continue;
         const float* v = reinterpret_cast<const float*>(d.bytes.data());
         bool in_range = true;
         for (size_t i = 0; i < d.count * 4 && in_range; ++i) in_range = v[i] >= -1.0f && v[i] <= 1.0f;
@@ -289,7 +289,7 @@ uint32_t quantizeRotations(Document& doc, Appender& app) {
             int16_t x = int16_t(std::round(v[i] * 32767.0f));
             memcpy(&q.bytes[i * 2], &x, 2);
         }
-        done[a] = app.accessor(q, 0, false);
+        done[a] = addAccessor(doc, std::move(q), 0, false);
     }
     for (Json& anim : json["animations"])
         if (anim.contains("samplers"))
@@ -302,36 +302,30 @@ uint32_t quantizeRotations(Document& doc, Appender& app) {
 
 }  // namespace
 
-void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vector<std::string>& warnings, CompressStats& stats,
-                  std::set<int64_t>* unit_vectors) {
+void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vector<std::string>& warnings, CompressStats& stats) {
     Json& json = doc.json;
     if (!json.contains("meshes")) return;
-    std::vector<uint8_t> bin;
-    int64_t buffer = int64_t(doc.buffers.size());
-    arrayMember(json, "bufferViews");
-    arrayMember(json, "accessors");
-    Appender app(json, bin, buffer);
     bool any = false;
     for (const MeshGroup& group : mergeBySkin(json, allGroups(json, groups))) {
         std::vector<int64_t> nodes;
         int64_t skin = -1;
-        std::string blocker = positionBlocker(json, group, &nodes, &skin);
+        std::string blocker = positionBlocker(doc, group, &nodes, &skin);
         // One position grid for the whole group: levels and primitive borders stay crack free.
         std::vector<float> all_positions;
-        std::map<int64_t, AccessorData> positions;
+        std::map<int64_t, const AccessorData*> positions;
         for (int64_t m : group)
             for (const Json& prim : json["meshes"][size_t(m)]["primitives"]) {
                 if (!prim["attributes"].contains("POSITION")) continue;
                 int64_t a = accessorIndex(prim["attributes"]["POSITION"]);
                 if (positions.count(a)) continue;
-                AccessorData d = readAccessor(doc, a);
+                const AccessorData& d = elements(doc, a);
                 if (d.component_type != kGltfFloat) {
                     blocker = "its positions are quantized already";
                     continue;
                 }
                 all_positions.insert(all_positions.end(), reinterpret_cast<const float*>(d.bytes.data()),
                                      reinterpret_cast<const float*>(d.bytes.data()) + d.count * 3);
-                positions.emplace(a, std::move(d));
+                positions.emplace(a, &d);
             }
         // A mesh no node shows has nowhere to put the dequantization transform.
         bool quantize_positions = blocker.empty() && !all_positions.empty() && (!nodes.empty() || skin >= 0);
@@ -347,7 +341,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                         for (const Json& t : prim["targets"])
                             if (t.contains("POSITION") && !deltas.count(accessorIndex(t["POSITION"]))) {
                                 int64_t a = accessorIndex(t["POSITION"]);
-                                AccessorData d = readAccessor(doc, a);
+                                const AccessorData& d = elements(doc, a);
                                 const float* v = reinterpret_cast<const float*>(d.bytes.data());
                                 AccessorData q = d;
                                 q.component_type = kGltfShort;
@@ -375,12 +369,12 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
         bool group_quantized = false;
         for (int64_t m : group)
             for (Json& prim : json["meshes"][size_t(m)]["primitives"]) {
-                if (quantizeWeightSets(doc, prim, app, done)) group_quantized = true;
+                if (quantizeWeightSets(doc, prim, done)) group_quantized = true;
                 if (quantize_positions && prim.contains("targets"))
                     for (Json& t : prim["targets"]) {
                         if (!t.contains("POSITION")) continue;
                         int64_t a = accessorIndex(t["POSITION"]);
-                        if (!done.count(a)) done[a] = app.attribute(deltas.at(a), true);
+                        if (!done.count(a)) done[a] = addAttribute(doc, deltas.at(a), true);
                         t["POSITION"] = done.at(a);
                     }
                 for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
@@ -392,12 +386,11 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                     }
                     bool unit = sem == "NORMAL" || sem == "TANGENT";
                     if (!(sem == "POSITION" && quantize_positions) && !unit && !startsWith(sem, "TEXCOORD_")) continue;
-                    const Json& src = json["accessors"][size_t(a)];
-                    if (src.value("componentType", 0) != kGltfFloat) continue;
-                    bool bounds = sem == "POSITION" || hasBounds(src);
+                    if (componentType(doc, a) != kGltfFloat) continue;
+                    bool bounds = sem == "POSITION" || hasBounds(doc, a);
                     AccessorData q;
                     if (sem == "POSITION") {
-                        const AccessorData& d = positions.at(a);
+                        const AccessorData& d = *positions.at(a);
                         std::vector<uint16_t> q4 = quantizePositions(reinterpret_cast<const float*>(d.bytes.data()), d.count, 12, grid);
                         q = d;
                         q.component_type = kGltfUnsignedShort;
@@ -405,7 +398,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                         q.bytes.resize(d.count * 6);
                         for (size_t i = 0; i < d.count; ++i) memcpy(&q.bytes[i * 6], &q4[i * 4], 6);
                     } else {
-                        AccessorData d = readAccessor(doc, a);
+                        const AccessorData& d = elements(doc, a);
                         if (unit) {
                             if (d.components != (sem == "NORMAL" ? 3u : 4u)) continue;
                             q = quantizeUnit(d);
@@ -413,14 +406,14 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                             continue;
                         }
                     }
-                    int64_t n = app.attribute(q, bounds);
-                    if (unit) unit_vectors->insert(n);
+                    int64_t n = addAttribute(doc, std::move(q), bounds);
+                    newAccessor(doc, n).unit_vectors = unit;
                     done[a] = n;
                     it.value() = n;
                     group_quantized = true;
                 }
             }
-        if (quantize_positions && skin >= 0) foldIntoSkin(doc, skin, grid, app);
+        if (quantize_positions && skin >= 0) foldIntoSkin(doc, skin, grid);
         if (quantize_positions)
             for (int64_t n : nodes) {
                 Json& node = json["nodes"][size_t(n)];
@@ -432,8 +425,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
             any = true;
         }
     }
-    stats.quantized_rotations = quantizeRotations(doc, app);
-    appendBuffer(doc, std::move(bin));
+    stats.quantized_rotations = quantizeRotations(doc);
     if (any) {
         // Integer attributes are not core glTF: a reader must know the extension.
         addExtensionName(json, "extensionsUsed", "KHR_mesh_quantization");

@@ -213,6 +213,8 @@ Document readDocument(const std::string& path) {
     }
     decodeDracoPrimitives(&doc);
     validateDocument(doc);
+    doc.input_accessors = doc.json.contains("accessors") ? doc.json["accessors"].size() : 0;
+    doc.input_views = doc.json.contains("bufferViews") ? doc.json["bufferViews"].size() : 0;
     return doc;
 }
 

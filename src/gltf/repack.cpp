@@ -1,14 +1,24 @@
-// Garbage collection and repacking for every compressed output: accessors nothing refers to are
-// dropped, the rest get one tightly packed bufferView each in one buffer.
+// The output of every compressed run: accessors nothing refers to are dropped (the input's
+// replaced data, the compressed bytes of decoded input), and every other stream, input or new,
+// is written once, in id order, into one tightly packed bufferView of its own in one buffer,
+// meshopt-encoded with --meshopt.
 #include "compress.h"
+
+#include "meshopt_io.h"
 
 #include <cassert>
 
 namespace gltflod {
 namespace {
 
-// The bytes of bufferViews[v] (which readDocument checked lies inside its buffer).
+// The bytes of bufferView id v: an input view (which readDocument checked lies inside its
+// buffer) or a new one.
 const uint8_t* viewBytes(const Document& doc, int64_t v, uint64_t* length) {
+    if (size_t(v) >= doc.input_views) {
+        const std::vector<uint8_t>& bytes = doc.new_views[size_t(v) - doc.input_views];
+        *length = bytes.size();
+        return bytes.data();
+    }
     const Json& view = doc.json["bufferViews"][size_t(v)];
     *length = view["byteLength"].get<uint64_t>();
     return doc.buffers[view["buffer"].get<size_t>()].data() + view.value("byteOffset", uint64_t(0));
@@ -29,39 +39,61 @@ std::string unknownExtension(const Json& json) {
     return "";
 }
 
-std::vector<ViewInfo> repack(Document& doc, const std::set<int64_t>& unit_vectors) {
+uint32_t repack(Document& doc, bool meshopt, bool filters) {
     Json& json = doc.json;
-    size_t accessor_count = json.contains("accessors") ? json["accessors"].size() : 0;
+    const size_t input_count = doc.input_accessors, accessor_count = doc.input_accessors + doc.new_accessors.size();
     std::vector<uint8_t> use(accessor_count, 0);
     forEachAccessorRef(json, [&](Json& ref, uint8_t u) {
         int64_t a = accessorIndex(ref);
         if (a >= 0 && size_t(a) < accessor_count) use[size_t(a)] |= u;
     });
-    // The 8-bit normals and tangents --quantize wrote, if used as nothing else.
-    std::vector<int8_t> unit(accessor_count, 0);
-    for (int64_t a : unit_vectors)
-        if (a >= 0 && size_t(a) < accessor_count) unit[size_t(a)] = 1;
     std::vector<int64_t> new_index(accessor_count, -1);
-    Json old_accessors = json.contains("accessors") ? json["accessors"] : Json::array();
     Json accessors = Json::array();
-    Json views = Json::array();
     std::vector<uint8_t> bin;
-    std::vector<ViewInfo> info;
     Json scratch = Json::object();
     scratch["bufferViews"] = Json::array();
     Appender app(scratch, bin, 0);
+    // With --meshopt every view is encoded as it is written when the codec takes it: the
+    // compressed bytes go into buffer 0, the view's decoded layout into the fallback buffer 1.
+    uint64_t fallback = 0;
+    uint32_t compressed = 0;
     auto raw = [&](int64_t old_view, uint64_t offset, uint64_t length) {
         uint64_t view_length = 0;
         const uint8_t* data = viewBytes(doc, old_view, &view_length);
         assert(offset + length <= view_length);  // sparse data inside its view (validateDocument)
-        int64_t v = app.view(data + offset, 1, size_t(length), 0);
-        info.push_back(ViewInfo{});
-        return v;
+        return app.view(data + offset, 1, size_t(length), 0);
+    };
+    // One accessor's elements as a view; *bounds becomes what its min/max describe.
+    auto stream = [&](const AccessorData& d, uint8_t u, bool unit_vectors, AccessorData* filtered, const AccessorData** bounds) {
+        int target = (u & kVertex) ? kGltfArrayBuffer : (u & (kTriangleIndices | kOtherIndices)) ? kGltfElementArrayBuffer : 0;
+        *bounds = &d;
+        MeshoptEncoded enc;
+        size_t stride;
+        if (meshopt) {
+            std::vector<uint8_t> layout = viewLayout(d.bytes.data(), d.elem_size, d.count, target, &stride);
+            const AccessorData* octahedral = filters && unit_vectors && u == kVertex ? &d : nullptr;
+            if (encodeMeshoptView(layout.data(), stride, d.count, u, octahedral, &enc, filtered)) {
+                if (octahedral && stride == 4) *bounds = filtered;
+                ++compressed;
+                return app.meshoptView(std::move(enc), stride, d.count, target, 1, &fallback);
+            }
+        }
+        return app.view(d.bytes.data(), d.elem_size, d.count, target);
     };
     for (size_t a = 0; a < accessor_count; ++a) {
         if (!use[a]) continue;
-        Json acc = old_accessors[a];
-        std::string where = "accessors[" + std::to_string(a) + "]";
+        new_index[a] = int64_t(accessors.size());
+        AccessorData filtered;
+        const AccessorData* bounds = nullptr;
+        if (a >= input_count) {
+            // A stream gltf-lod made: written here, once.
+            NewAccessor& n = doc.new_accessors[a - input_count];
+            int64_t v = n.target == kNoView ? kNoView : stream(n.data, use[a], n.unit_vectors, &filtered, &bounds);
+            accessors.push_back(Appender::accessorJson(n.data, v, n.bounds ? (bounds ? bounds : &n.data) : nullptr));
+            n.data = AccessorData();
+            continue;
+        }
+        Json acc = json["accessors"][a];
         if (acc.contains("sparse") && !acc.contains("bufferView")) {
             // Kept sparse (morph targets are often mostly zero): indices and values copied.
             Json& sp = acc["sparse"];
@@ -74,21 +106,10 @@ std::vector<ViewInfo> repack(Document& doc, const std::set<int64_t>& unit_vector
             sp["values"]["bufferView"] = raw(sp["values"]["bufferView"].get<int64_t>(), voff, n * elem);
             sp["values"].erase("byteOffset");
         } else if (acc.contains("bufferView")) {
-            AccessorData d = readAccessor(doc, int64_t(a));
             acc.erase("sparse");  // densified: its base view may be shared with other data
             acc.erase("byteOffset");
-            int target = (use[a] & kVertex) ? kGltfArrayBuffer : (use[a] & (kTriangleIndices | kOtherIndices)) ? kGltfElementArrayBuffer : 0;
-            acc["bufferView"] = app.view(d.bytes.data(), d.elem_size, d.count, target);
-            ViewInfo vi;
-            vi.use = use[a];
-            vi.elem = target == kGltfArrayBuffer ? (d.elem_size + 3) & ~3u : d.elem_size;
-            vi.count = d.count;
-            vi.component_type = d.component_type;
-            vi.unit_vectors = unit[a] == 1 && (use[a] == kVertex);
-            vi.accessor = int64_t(accessors.size());
-            info.push_back(vi);
+            acc["bufferView"] = stream(elements(doc, int64_t(a)), use[a], false, &filtered, &bounds);
         }
-        new_index[a] = int64_t(accessors.size());
         accessors.push_back(std::move(acc));
     }
     if (json.contains("images"))
@@ -129,7 +150,19 @@ std::vector<ViewInfo> repack(Document& doc, const std::set<int64_t>& unit_vector
         json["buffers"] = Json::array({buffer});
         doc.buffers.assign(1, std::move(bin));
     }
-    return info;
+    if (compressed) {
+        json["buffers"].push_back(Json{{"byteLength", fallback}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}});
+        doc.buffers.emplace_back();
+        // The fallback buffer holds no data, so a reader without the extension cannot show the file.
+        addExtensionName(json, "extensionsUsed", "EXT_meshopt_compression");
+        addExtensionName(json, "extensionsRequired", "EXT_meshopt_compression");
+    }
+    doc.new_accessors.clear();
+    doc.new_views.clear();
+    doc.decoded.clear();
+    doc.input_accessors = json.contains("accessors") ? json["accessors"].size() : 0;
+    doc.input_views = json.contains("bufferViews") ? json["bufferViews"].size() : 0;
+    return compressed;
 }
 
 }  // namespace gltflod
