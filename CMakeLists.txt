@@ -54,7 +54,7 @@ add_library(gltflod STATIC
   src/topology.cpp
   src/simplify.cpp
   src/metrics.cpp
-  src/mesh_load.cpp
+  tests/mesh_load.cpp
   src/gltf/document.cpp
   src/gltf/read.cpp
   src/gltf/validate.cpp
