@@ -15,28 +15,58 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 find_package(meshoptimizer REQUIRED)
-find_package(TinyGLTF REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json REQUIRED)
+if(GLTFLOD_BUILD_TESTS OR GLTFLOD_BUILD_BENCH)
+  find_package(TinyGLTF REQUIRED)  # the tests' and benchmarks' independent reader only
+endif()
 
-# Draco (issue 4), linked STATICALLY on purpose: Debian's libdraco.so (the CMake package's
-# draco::draco target) exports a whole tinygltf, which would interpose on the libtinygltf.so that
-# TinyGLTF::TinyGLTF links. libdraco.a carries the same tinygltf (+ stb_image) in four members,
-# and ld pulls tiny_gltf_utils.cc.o in for any tinygltf or stbi_* reference it sees before
-# libtinygltf.so resolves it (e.g. tinygltf::LoadImageData from src/mesh_load.cpp), whatever the
-# link order; that copy then overrides libtinygltf.so's ("FS callback not set"). So we link a copy
-# of libdraco.a without those members: should Draco code ever need them, the link fails instead.
-# tests/test_draco.cpp checks at run time that libdraco.so is not loaded and tinygltf comes from
-# libtinygltf.
+# ---- Draco, and why gltflod links a trimmed copy of libdraco.a (the one place this is explained)
+# Draco is linked statically: Debian's libdraco.so (the CMake package's draco::draco target)
+# exports a whole tinygltf, which would interpose on libtinygltf.so in any program that links both,
+# as the tests and benchmarks do (their loader, tests/mesh_load.cpp, reads with tinygltf). libdraco.a
+# carries the same tinygltf (+ stb_image) in the members GLTFLOD_DRACO_TINYGLTF_MEMBERS, and ld
+# pulls tiny_gltf_utils.cc.o in for any tinygltf or stbi_* reference it sees before libtinygltf.so
+# resolves it, whatever the link order; that copy then overrides libtinygltf.so's ("FS callback
+# not set"). So gltflod links a copy of libdraco.a without those members: should Draco code ever
+# need them, the link fails instead. `ar d` exits 0 on a member that does not exist, so configure
+# first checks with nm that exactly these members define tinygltf or stb_image symbols, and stops
+# when the archive differs (a libdraco that renamed them). tests/test_draco.cpp checks at run time
+# that no libdraco.so is loaded and that tinygltf comes from libtinygltf.
 find_library(GLTFLOD_DRACO_STATIC NAMES libdraco.a)
 find_path(GLTFLOD_DRACO_INCLUDE draco/compression/expert_encode.h)
 if(NOT GLTFLOD_DRACO_STATIC OR NOT GLTFLOD_DRACO_INCLUDE)
   message(FATAL_ERROR "libdraco.a and the Draco headers are required (Debian: libdraco-dev)")
 endif()
+set(GLTFLOD_DRACO_TINYGLTF_MEMBERS tiny_gltf_utils.cc.o gltf_decoder.cc.o mesh_io.cc.o scene_io.cc.o)
+execute_process(COMMAND "${CMAKE_NM}" -C --defined-only -A "${GLTFLOD_DRACO_STATIC}"
+  OUTPUT_VARIABLE gltflod_draco_symbols RESULT_VARIABLE gltflod_nm_result ERROR_QUIET)
+if(NOT gltflod_nm_result EQUAL 0)
+  message(FATAL_ERROR "cannot list the symbols of ${GLTFLOD_DRACO_STATIC} with ${CMAKE_NM}")
+endif()
+string(REGEX MATCHALL "[^\n:]+\\.o:[0-9a-fA-F]* [A-Za-z] (tinygltf::|stbi_)" gltflod_hits "${gltflod_draco_symbols}")
+set(gltflod_found_members "")
+foreach(hit IN LISTS gltflod_hits)
+  string(REGEX REPLACE ":.*" "" member "${hit}")
+  list(APPEND gltflod_found_members "${member}")
+endforeach()
+list(REMOVE_DUPLICATES gltflod_found_members)
+foreach(member IN LISTS GLTFLOD_DRACO_TINYGLTF_MEMBERS)
+  if(NOT member IN_LIST gltflod_found_members)
+    message(FATAL_ERROR "${GLTFLOD_DRACO_STATIC} has no member ${member} defining tinygltf/stb_image symbols; "
+      "the members that do are: ${gltflod_found_members}. Update GLTFLOD_DRACO_TINYGLTF_MEMBERS (see the comment above it).")
+  endif()
+endforeach()
+foreach(member IN LISTS gltflod_found_members)
+  if(NOT member IN_LIST GLTFLOD_DRACO_TINYGLTF_MEMBERS)
+    message(FATAL_ERROR "${GLTFLOD_DRACO_STATIC}: member ${member} defines tinygltf/stb_image symbols but would be kept; "
+      "add it to GLTFLOD_DRACO_TINYGLTF_MEMBERS (see the comment above it).")
+  endif()
+endforeach()
 set(GLTFLOD_DRACO_TRIMMED "${CMAKE_CURRENT_BINARY_DIR}/libdraco_no_tinygltf.a")
 add_custom_command(OUTPUT "${GLTFLOD_DRACO_TRIMMED}"
   COMMAND "${CMAKE_COMMAND}" -E copy "${GLTFLOD_DRACO_STATIC}" "${GLTFLOD_DRACO_TRIMMED}"
-  COMMAND "${CMAKE_AR}" d "${GLTFLOD_DRACO_TRIMMED}" tiny_gltf_utils.cc.o gltf_decoder.cc.o mesh_io.cc.o scene_io.cc.o
+  COMMAND "${CMAKE_AR}" d "${GLTFLOD_DRACO_TRIMMED}" ${GLTFLOD_DRACO_TINYGLTF_MEMBERS}
   COMMAND "${CMAKE_RANLIB}" "${GLTFLOD_DRACO_TRIMMED}"
   DEPENDS "${GLTFLOD_DRACO_STATIC}"
   COMMENT "libdraco.a without its tinygltf members"
@@ -50,11 +80,11 @@ function(gltflod_warnings target)
   endif()
 endfunction()
 
+# The library: the JSON-free core in src/, the glTF tool in src/gltf/ (docs/ARCHITECTURE.md).
 add_library(gltflod STATIC
   src/topology.cpp
   src/simplify.cpp
   src/metrics.cpp
-  tests/mesh_load.cpp
   src/gltf/document.cpp
   src/gltf/read.cpp
   src/gltf/validate.cpp
@@ -72,18 +102,31 @@ add_library(gltflod STATIC
   src/gltf/draco_io.cpp
   src/gltf/meshopt_io.cpp
 )
-target_include_directories(gltflod PUBLIC src src/gltf)
+add_library(gltflod::gltflod ALIAS gltflod)
+# Consumers see gltflod.h only: it is linked alone into an include folder of the build tree, and
+# the internal headers (src/topology.h, src/gltf/*.h) are PRIVATE (the tests add them themselves).
+set(GLTFLOD_PUBLIC_INCLUDE "${CMAKE_CURRENT_BINARY_DIR}/include")
+file(MAKE_DIRECTORY "${GLTFLOD_PUBLIC_INCLUDE}")
+file(CREATE_LINK "${CMAKE_CURRENT_SOURCE_DIR}/src/gltflod.h" "${GLTFLOD_PUBLIC_INCLUDE}/gltflod.h" SYMBOLIC COPY_ON_ERROR)
+target_include_directories(gltflod PUBLIC "$<BUILD_INTERFACE:${GLTFLOD_PUBLIC_INCLUDE}>" PRIVATE src src/gltf)
 target_compile_features(gltflod PUBLIC cxx_std_17)
 target_include_directories(gltflod SYSTEM PRIVATE "${GLTFLOD_DRACO_INCLUDE}")
-target_link_libraries(gltflod PRIVATE "${GLTFLOD_DRACO_TRIMMED}")
 add_dependencies(gltflod gltflod_draco_archive)
-target_link_libraries(gltflod PUBLIC TinyGLTF::TinyGLTF Threads::Threads)
-target_link_libraries(gltflod PRIVATE meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json)
+target_link_libraries(gltflod PRIVATE "${GLTFLOD_DRACO_TRIMMED}" meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json
+  Threads::Threads)
 gltflod_warnings(gltflod)
 
 add_executable(gltf-lod cli/main.cpp)
-target_link_libraries(gltf-lod PRIVATE gltflod)
+target_link_libraries(gltf-lod PRIVATE gltflod::gltflod)
 gltflod_warnings(gltf-lod)
+
+# The tests' and benchmarks' plain triangle-mesh loader (tinygltf), not part of the library.
+if(GLTFLOD_BUILD_TESTS OR GLTFLOD_BUILD_BENCH)
+  add_library(gltflod_mesh_load STATIC tests/mesh_load.cpp)
+  target_include_directories(gltflod_mesh_load PUBLIC tests)
+  target_link_libraries(gltflod_mesh_load PUBLIC gltflod::gltflod PRIVATE TinyGLTF::TinyGLTF)
+  gltflod_warnings(gltflod_mesh_load)
+endif()
 
 # Where the real-model corpus lives; tests and benchmarks skip what is absent.
 set(GLTFLOD_SHARED_MODELS "${CMAKE_CURRENT_SOURCE_DIR}/../shared/models" CACHE PATH "shared model corpus")
@@ -101,7 +144,10 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_draco.cpp
     tests/test_meshopt_io.cpp
   )
-  target_link_libraries(gltflod_tests PRIVATE gltflod doctest::doctest meshoptimizer::meshoptimizer ${CMAKE_DL_LIBS})
+  target_link_libraries(gltflod_tests PRIVATE gltflod::gltflod gltflod_mesh_load doctest::doctest meshoptimizer::meshoptimizer
+    ${CMAKE_DL_LIBS})
+  # White-box tests of the glTF layer and of the codecs use the internal headers.
+  target_include_directories(gltflod_tests PRIVATE src src/gltf)
   target_compile_definitions(gltflod_tests PRIVATE
     GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}"
     GLTFLOD_CLI_PATH="$<TARGET_FILE:gltf-lod>")
@@ -111,12 +157,12 @@ endif()
 
 if(GLTFLOD_BUILD_BENCH)
   add_executable(gltflod_bench bench/bench_simplify.cpp bench/procedural.cpp)
-  target_link_libraries(gltflod_bench PRIVATE gltflod meshoptimizer::meshoptimizer)
+  target_link_libraries(gltflod_bench PRIVATE gltflod::gltflod gltflod_mesh_load meshoptimizer::meshoptimizer)
   target_compile_definitions(gltflod_bench PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}")
   gltflod_warnings(gltflod_bench)
 endif()
 
-# ---- issue 3: sample generator, glTF validator harness, end-to-end pipeline tests -------------
+# ---- Sample generator, glTF validator harness, end-to-end pipeline tests ----------------------
 # make_samples writes samples/*.glb|gltf (committed); `cmake --build build --target samples`
 # regenerates them in place. tests/test_pipeline.cpp runs gltf-lod on them and on ../shared/models
 # and checks every output with tests/validate.mjs (Node.js + npm gltf-validator, found through

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "gltflod.h"
+#include "mesh_load.h"
 
 #include <cstdint>
 #include <string>

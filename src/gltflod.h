@@ -8,7 +8,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <cstdint>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -140,23 +139,7 @@ SurfaceDeviation compareSurfaces(const MeshView& original, const MeshView& simpl
 std::vector<double> measureLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count);
 
 // ---------------------------------------------------------------------------------------------
-// Plain triangle-mesh loading for tests, benchmarks and tools (src/mesh_load.cpp)
-// ---------------------------------------------------------------------------------------------
-
-struct TriangleMesh {
-    std::vector<float> positions;  // x,y,z per vertex
-    std::vector<uint32_t> indices;
-    size_t vertexCount() const { return positions.size() / 3; }
-    MeshView view() const { return {positions.data(), positions.size() / 3, 12, indices.data(), indices.size()}; }
-};
-
-// Loads every TRIANGLES primitive of every mesh of a .glb, .gltf or gzip-compressed .glb.gz file
-// (float positions, any index type or none), concatenated, without node transforms.
-// Throws Error naming the file and the glTF object on bad or unsupported input.
-TriangleMesh loadTriangleMesh(const std::string& path);
-
-// ---------------------------------------------------------------------------------------------
-// The glTF LOD pipeline (src/gltf_read.cpp, src/lod_chain.cpp, src/pipeline.cpp, src/gltf_write.cpp)
+// The glTF LOD pipeline (src/gltf/, drawn in docs/ARCHITECTURE.md)
 // ---------------------------------------------------------------------------------------------
 
 // A value-initialized LodOptions (plus input) is the default run: 3 levels at ratio 0.5.
@@ -224,8 +207,9 @@ struct LodReport {
 // Runs the pipeline: reads options.input, adds an MSFT_lod chain to every node with a triangle
 // mesh and writes options.output (see docs/ARCHITECTURE.md for the layout). The input is never
 // modified and no partial output is ever left behind. Throws Error with the kind set: Usage for
-// bad options, Input for a malformed file, Unsupported for meshopt or an unknown required
-// extension, Output when the output cannot be written.
+// bad options, Input for a malformed file (every defect names the file and the glTF object),
+// Unsupported for an unknown required extension or a glTF version other than 2.x, Output when the
+// output cannot be written.
 LodReport process(const LodOptions& options);
 
 // The report as JSON text (per mesh and level: triangles, vertices, error, time; totals).

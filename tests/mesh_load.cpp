@@ -1,6 +1,6 @@
-// Minimal triangle-mesh loader for tests and benchmarks: positions and indices only.
-// The full scene pipeline (every attribute, every extension) lives in gltf_read.cpp.
-#include "gltflod.h"
+// Minimal triangle-mesh loader for tests and benchmarks (contract in mesh_load.h). The full
+// scene pipeline (every attribute, every extension) lives in src/gltf/read.cpp.
+#include "mesh_load.h"
 
 #include <tiny_gltf.h>
 

@@ -10,6 +10,7 @@
 //     from libtinygltf, and tinygltf still loads a small GLB.
 #include "draco_io.h"
 #include "gltflod.h"
+#include "mesh_load.h"
 
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>

@@ -1,6 +1,7 @@
 // Surface deviation metrics (src/metrics.cpp): exact answers on hand-built meshes, edge cases, and
 // the calibration against Metro on meshopt-simplified bunnies.
 #include <gltflod.h>
+#include "mesh_load.h"
 
 #include <doctest/doctest.h>
 #include <meshoptimizer.h>

@@ -4,6 +4,7 @@
 #include "properties.h"
 
 #include <gltflod.h>
+#include "mesh_load.h"
 
 #include <doctest/doctest.h>
 
