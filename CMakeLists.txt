@@ -140,7 +140,10 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_properties.cpp
     tests/test_metrics.cpp
     tests/test_cli.cpp
+    tests/e2e.cpp
+    tests/gltf_oracle.cpp
     tests/test_pipeline.cpp
+    tests/test_compress.cpp
     tests/test_draco.cpp
     tests/test_meshopt_io.cpp
   )

@@ -1,0 +1,85 @@
+// The end-to-end test harness shared by test_pipeline.cpp (LOD checks) and test_compress.cpp
+// (compression checks): files, processes, temporary folders, and the Node.js tools (the Khronos
+// validator, the independent Draco and meshopt decoders). A missing tool skips its checks with a
+// MESSAGE, or fails them under GLTFLOD_REQUIRE_VALIDATOR (CI).
+#pragma once
+
+#include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace e2e {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+extern const std::string kSamples;  // samples/
+extern const std::string kModels;   // the shared model corpus (GLTFLOD_SHARED_MODELS)
+
+// ---- Files, processes, temporary folders ----
+
+std::string readBytes(const fs::path& path);
+void writeBytes(const fs::path& path, const std::string& bytes);
+std::string quote(const std::string& s);
+
+struct Run {
+    int code = -1;
+    std::string out;  // stdout and stderr together
+};
+
+// Runs a shell command, capturing stdout and stderr.
+Run runShell(const std::string& cmd);
+Run runCli(const std::string& args);
+
+struct TempDir {
+    fs::path path;
+    TempDir() {
+        std::string tmpl = (fs::temp_directory_path() / "gltflod_e2e_XXXXXX").string();
+        REQUIRE(mkdtemp(tmpl.data()) != nullptr);
+        path = tmpl;
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+    std::string operator/(const std::string& name) const { return (path / name).string(); }
+};
+
+std::set<std::string> listDir(const fs::path& dir);
+// Runs the CLI on `input` and checks that the input's bytes (all its files) are unchanged.
+Run runOn(const std::string& input, const std::string& args);
+std::string ext(const std::string& path);
+
+// ---- The samples (test_pipeline.cpp holds their list) ----
+
+std::string sample(const char* name);
+std::vector<std::string> sampleFiles();
+bool samplesPresent();
+
+// ---- The Node.js tools ----
+
+// The Node.js test tools (tests/*.mjs) find their npm modules in $GLTF_VALIDATOR_DIR (a folder
+// holding node_modules/) or else the build dir.
+std::string nodeToolCommand(const char* script);
+std::string validatorCommand();
+// Whether a tool's --probe succeeds, asked once per tool (*cache: -1 unknown, 0 no, 1 yes). CI sets
+// GLTFLOD_REQUIRE_VALIDATOR: there a missing tool is a failure, not a skip.
+bool toolAvailable(int* cache, const std::string& command, const char* what, const char* skipped);
+bool validatorAvailable();
+
+struct Validation {
+    int errors = -1, warnings = -1;
+    std::set<std::string> codes;  // distinct error codes
+    std::string text;             // the script's lines for this file
+};
+
+// Validates files in one node run; returns one entry per file (empty when the validator is absent).
+std::vector<Validation> validate(const std::vector<std::string>& files);
+// Every output validates without errors.
+void checkValid(const std::vector<std::string>& outputs);
+
+}  // namespace e2e

@@ -1,0 +1,743 @@
+// End-to-end tests of compressed output: every sample and corpus model is written as --draco,
+// --draco-fallback, --meshopt, --quantize and --meshopt --quantize, and each output is checked
+// against the plain output with gltf-lod's own reader, with independent decoders
+// (tests/draco_check.mjs with npm draco3d, tests/meshopt_check.mjs with npm meshoptimizer) and
+// with the Khronos validator.
+#include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
+
+#include "document.h"  // gltf-lod's own reader, used only to decode EXT_meshopt_compression outputs
+#include "e2e.h"
+#include "gltf_oracle.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+using namespace e2e;
+
+// ---------------------------------------------------------------------------------------------
+// Compressed output: --draco, --draco-fallback, --meshopt, --quantize
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+// tests/draco_check.mjs decodes with Google's npm draco3d, sharing no code with src/draco_io.cpp;
+// tests/meshopt_check.mjs with meshoptimizer's own JavaScript decoder (npm meshoptimizer).
+std::string dracoCheckCommand() { return nodeToolCommand(GLTFLOD_DRACO_CHECK); }
+std::string meshoptCheckCommand() { return nodeToolCommand(GLTFLOD_MESHOPT_CHECK); }
+
+bool dracoCheckAvailable() {
+    static int available = -1;
+    return toolAvailable(&available, dracoCheckCommand(), "npm draco3d", "the independent Draco decode checks");
+}
+
+bool meshoptCheckAvailable() {
+    static int available = -1;
+    return toolAvailable(&available, meshoptCheckCommand(), "npm meshoptimizer", "the independent meshopt decode checks");
+}
+
+// Runs shell commands two at a time (the machines have two cores); one Run per command, in order.
+std::vector<Run> runParallel(const std::vector<std::string>& cmds, const fs::path& dir) {
+    std::string script;
+    for (size_t i = 0; i < cmds.size(); ++i) {
+        std::string out = quote((dir / ("job" + std::to_string(i) + ".out")).string());
+        script += "( " + cmds[i] + " ) > " + out + " 2>&1; echo $? > " + out + ".rc\n";
+    }
+    std::string file = (dir / "jobs.txt").string();
+    writeBytes(file, script);
+    runShell("tr '\\n' '\\0' < " + quote(file) + " | xargs -0 -P 2 -I{} sh -c {}");
+    std::vector<Run> runs(cmds.size());
+    for (size_t i = 0; i < cmds.size(); ++i) {
+        fs::path out = dir / ("job" + std::to_string(i) + ".out");
+        runs[i].out = readBytes(out);
+        runs[i].code = std::atoi(readBytes(out.string() + ".rc").c_str());
+    }
+    return runs;
+}
+
+// One primitive as gltf-lod's reader decodes it (EXT_meshopt_compression included).
+struct Decoded {
+    std::map<std::string, gltflod::AccessorData> attributes;
+    std::vector<std::map<std::string, gltflod::AccessorData>> targets;
+    std::vector<uint32_t> indices;
+};
+
+std::vector<std::vector<Decoded>> decodeMeshes(const gltflod::Document& doc) {
+    std::vector<std::vector<Decoded>> out;
+    for (const auto& mesh : doc.json["meshes"]) {
+        out.emplace_back();
+        for (const auto& prim : mesh["primitives"]) {
+            Decoded d;
+            for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
+                d.attributes[it.key()] = gltflod::readAccessor(doc, it.value().get<int64_t>(), it.key());
+            if (prim.contains("targets"))
+                for (const auto& t : prim["targets"]) {
+                    d.targets.emplace_back();
+                    for (auto it = t.begin(); it != t.end(); ++it)
+                        d.targets.back()[it.key()] = gltflod::readAccessor(doc, it.value().get<int64_t>(), "target " + it.key());
+                }
+            if (prim.contains("indices"))
+                d.indices = gltflod::indicesAsUint32(gltflod::readAccessor(doc, prim["indices"].get<int64_t>(), "indices"), "indices");
+            out.back().push_back(std::move(d));
+        }
+    }
+    return out;
+}
+
+// Triangles with the smallest corner first: the meshopt TRIANGLES codec may rotate corners.
+std::vector<uint32_t> rotated(std::vector<uint32_t> idx) {
+    for (size_t f = 0; f + 2 < idx.size(); f += 3) {
+        uint32_t* t = &idx[f];
+        while (t[0] > t[1] || t[0] > t[2]) std::rotate(t, t + 1, t + 3);
+    }
+    return idx;
+}
+
+// What a triangle primitive draws: its triangles, each corner the bytes of every attribute and
+// morph target of its vertex, rotated to the smallest corner first, sorted. Invariant under the
+// vertex and triangle reordering --meshopt applies before encoding.
+std::vector<std::string> drawnTriangles(const Decoded& d) {
+    std::vector<const gltflod::AccessorData*> streams;
+    for (const auto& [name, a] : d.attributes) streams.push_back(&a);
+    for (const auto& t : d.targets)
+        for (const auto& [name, a] : t) streams.push_back(&a);
+    size_t count = streams.empty() ? 0 : streams[0]->count;
+    for (const gltflod::AccessorData* a : streams) REQUIRE(a->count == count);
+    uint32_t top = d.indices.empty() ? 0 : *std::max_element(d.indices.begin(), d.indices.end());
+    REQUIRE_MESSAGE((d.indices.empty() || top < count), "index " << top << " >= vertex count " << count);
+    auto key = [&](uint32_t v) {
+        std::string k;
+        for (const gltflod::AccessorData* a : streams)
+            k.append(reinterpret_cast<const char*>(a->bytes.data()) + size_t(v) * a->elem_size, a->elem_size);
+        return k;
+    };
+    std::vector<std::string> out;
+    for (size_t f = 0; f + 2 < d.indices.size(); f += 3) {
+        const std::string k[3] = {key(d.indices[f]), key(d.indices[f + 1]), key(d.indices[f + 2])};
+        std::string r[3] = {k[0] + '|' + k[1] + '|' + k[2], k[1] + '|' + k[2] + '|' + k[0], k[2] + '|' + k[0] + '|' + k[1]};
+        out.push_back(std::min({r[0], r[1], r[2]}));
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+// --meshopt without --quantize is lossless: every mesh draws exactly the plain output's triangles
+// (vertices may be permuted and unused ones dropped: see reorderForMeshopt), every skin and
+// animation accessor decodes to the plain output's bytes.
+void checkMeshoptLossless(const std::string& plain_path, const std::string& packed_path) {
+    gltflod::Document plain = gltflod::readDocument(plain_path), packed = gltflod::readDocument(packed_path);
+    std::vector<std::vector<Decoded>> a = decodeMeshes(plain), b = decodeMeshes(packed);
+    REQUIRE(a.size() == b.size());
+    for (size_t m = 0; m < a.size(); ++m) {
+        REQUIRE(a[m].size() == b[m].size());
+        for (size_t p = 0; p < a[m].size(); ++p) {
+            INFO("meshes[" << m << "].primitives[" << p << "]");
+            REQUIRE(a[m][p].attributes.size() == b[m][p].attributes.size());
+            for (const auto& [name, da] : a[m][p].attributes) {
+                INFO(name);
+                REQUIRE(b[m][p].attributes.count(name));
+                const gltflod::AccessorData& db = b[m][p].attributes.at(name);
+                CHECK(da.component_type == db.component_type);
+                CHECK(da.normalized == db.normalized);
+                CHECK(db.count <= da.count);
+            }
+            REQUIRE(a[m][p].targets.size() == b[m][p].targets.size());
+            if (a[m][p].indices.empty()) {  // not reordered: element for element
+                for (const auto& [name, da] : a[m][p].attributes) CHECK((da.bytes == b[m][p].attributes.at(name).bytes));
+            } else {
+                CHECK(drawnTriangles(a[m][p]) == drawnTriangles(b[m][p]));
+            }
+        }
+    }
+    auto samplerBytes = [](const gltflod::Document& d) {
+        std::vector<std::vector<uint8_t>> out;
+        if (d.json.contains("animations"))
+            for (const auto& anim : d.json["animations"])
+                for (const auto& s : anim["samplers"])
+                    for (const char* key : {"input", "output"}) out.push_back(gltflod::readAccessor(d, s[key].get<int64_t>(), key).bytes);
+        if (d.json.contains("skins"))
+            for (const auto& skin : d.json["skins"])
+                if (skin.contains("inverseBindMatrices"))
+                    out.push_back(gltflod::readAccessor(d, skin["inverseBindMatrices"].get<int64_t>(), "ibm").bytes);
+        return out;
+    };
+    CHECK((samplerBytes(plain) == samplerBytes(packed)));
+}
+
+// KHR_mesh_quantization output against the plain output: positions (through the node transform
+// of every node showing the mesh) within half a 14-bit step of the mesh group's grid, normals and
+// tangents within half an 8-bit step, texture coordinates within half a 12-bit step, weights
+// within one 8-bit step and still summing to one, everything else unchanged. Returns the number of primitives whose positions were quantized.
+// The dequantization folded into skin `skin` of q: D = inverse(IBM_ref[j]) x IBM_q[j] must be
+// the same translate * uniform scale for every joint j. Sets *s and t.
+void dequantizationFromSkin(const gltflod::Document& ref, const gltflod::Document& q, size_t skin, double* s, double t[3]) {
+    auto matrices = [&](const gltflod::Document& d) {
+        std::vector<double> m;
+        const auto& sk = d.json["skins"][skin];
+        REQUIRE(sk.contains("inverseBindMatrices"));
+        gltflod::AccessorData a = gltflod::readAccessor(d, sk["inverseBindMatrices"].get<int64_t>(), "ibm");
+        const float* f = reinterpret_cast<const float*>(a.bytes.data());
+        m.assign(f, f + a.count * 16);
+        return m;
+    };
+    std::vector<double> A = matrices(ref), B = matrices(q);
+    REQUIRE(A.size() == B.size());
+    for (size_t j = 0; j < A.size() / 16; ++j) {
+        // Solve A_j * D = B_j column by column (Gauss-Jordan with partial pivoting; column-major).
+        double M[4][8];
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) {
+                M[r][c] = A[j * 16 + c * 4 + r];
+                M[r][4 + c] = B[j * 16 + c * 4 + r];
+            }
+        for (int c = 0; c < 4; ++c) {
+            int piv = c;
+            for (int r = c + 1; r < 4; ++r)
+                if (std::fabs(M[r][c]) > std::fabs(M[piv][c])) piv = r;
+            for (int k = 0; k < 8; ++k) std::swap(M[c][k], M[piv][k]);
+            REQUIRE(std::fabs(M[c][c]) > 1e-12);
+            for (int r = 0; r < 4; ++r) {
+                if (r == c) continue;
+                double f = M[r][c] / M[c][c];
+                for (int k = 0; k < 8; ++k) M[r][k] -= f * M[c][k];
+            }
+        }
+        double D[4][4];
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) D[r][c] = M[r][4 + c] / M[r][r];
+        if (j == 0) {
+            *s = D[0][0];
+            for (int r = 0; r < 3; ++r) t[r] = D[r][3];
+        }
+        INFO("joint " << j);
+        double scale_tol = 1e-4 * std::fabs(*s), move_tol = 1e-4 * (std::fabs(t[0]) + std::fabs(t[1]) + std::fabs(t[2]) + 1e3 * std::fabs(*s));
+        for (int r = 0; r < 3; ++r) {
+            CHECK(std::fabs(D[r][r] - *s) <= scale_tol);
+            CHECK(std::fabs(D[r][3] - t[r]) <= move_tol);
+            for (int c = 0; c < 3; ++c)
+                if (c != r) CHECK(std::fabs(D[r][c]) <= scale_tol);
+            CHECK(std::fabs(D[3][r]) <= 1e-6);
+        }
+    }
+}
+
+size_t checkQuantized(const std::string& plain_path, const std::string& q_path) {
+    gltflod::Document plain = gltflod::readDocument(plain_path), q = gltflod::readDocument(q_path);
+    Gltf raw(q_path);  // the JSON as written (readDocument removes the meshopt extension it decodes)
+    const gltflod::Document& ref = plain;
+    std::vector<std::vector<Decoded>> a = decodeMeshes(plain), b = decodeMeshes(q);
+    REQUIRE(a.size() == b.size());
+    size_t quantized_positions = 0;
+    for (size_t m = 0; m < a.size(); ++m) {
+        // The dequantization transform: the same on every node that shows mesh m.
+        std::vector<const gltflod::Json*> nodes;
+        if (q.json.contains("nodes"))
+            for (const auto& n : q.json["nodes"])
+                if (n.contains("mesh") && n["mesh"].get<size_t>() == m) nodes.push_back(&n);
+        for (size_t p = 0; p < a[m].size(); ++p) {
+            INFO(q_path << " meshes[" << m << "].primitives[" << p << "]");
+            CHECK(rotated(a[m][p].indices) == rotated(b[m][p].indices));
+            double position_step = 0;
+            for (const auto& [name, da] : a[m][p].attributes) {
+                INFO(name);
+                REQUIRE(b[m][p].attributes.count(name));
+                const gltflod::AccessorData& db = b[m][p].attributes.at(name);
+                REQUIRE(da.count == db.count);
+                if (db.component_type == da.component_type) {
+                    CHECK((da.bytes == db.bytes));
+                    continue;
+                }
+                REQUIRE(da.component_type == 5126);
+                size_t n = da.count * da.components;
+                const float* x = reinterpret_cast<const float*>(da.bytes.data());
+                double worst = 0, tol = 0;
+                if (name == "POSITION") {
+                    REQUIRE(db.component_type == 5123);
+                    CHECK_FALSE(db.normalized);
+                    REQUIRE_FALSE(nodes.empty());
+                    const gltflod::Json& t0 = *nodes[0];
+                    double s = 0, t[3] = {0, 0, 0};
+                    if (t0.contains("skin")) {
+                        // Skinned: the dequantization D is folded into the inverse bind matrices,
+                        // IBM' = IBM x D, the same D for every joint.
+                        size_t skin = t0["skin"].get<size_t>();
+                        for (const gltflod::Json* node : nodes) CHECK((*node)["skin"].get<size_t>() == skin);
+                        dequantizationFromSkin(ref, q, skin, &s, t);
+                    } else {
+                        REQUIRE(t0.contains("scale"));
+                        for (const gltflod::Json* node : nodes) {
+                            CHECK((*node)["scale"] == t0["scale"]);
+                            CHECK((*node)["translation"] == t0["translation"]);
+                            CHECK_FALSE(node->contains("skin"));
+                        }
+                        s = t0["scale"][0].get<double>();
+                        CHECK(t0["scale"][1].get<double>() == s);
+                        CHECK(t0["scale"][2].get<double>() == s);
+                        for (int c = 0; c < 3; ++c) t[c] = t0["translation"][c].get<double>();
+                    }
+                    tol = 0.5 * s * 1.001 + 1e-6;
+                    for (size_t i = 0; i < n; ++i) {
+                        double v = gltflod::rawComponent(db, i / 3, uint32_t(i % 3)) * s + t[i % 3];
+                        worst = std::max(worst, std::fabs(v - x[i]) - 1e-5 * std::fabs(x[i]));
+                    }
+                    position_step = s;
+                    ++quantized_positions;
+                } else if (name == "NORMAL" || name == "TANGENT") {
+                    REQUIRE(db.component_type == 5120);
+                    CHECK(db.normalized);
+                    // With --meshopt the OCTAHEDRAL filter re-encodes the 8-bit vectors as two
+                    // 8-bit octahedral coordinates (a second rounding): measured worst per component
+                    // 0.0118 on the sphere, 0.0195 over the corpus (about 1.1 degrees).
+                    const Json& acc = raw.doc["accessors"][raw.doc["meshes"][m]["primitives"][p]["attributes"][name].get<size_t>()];
+                    const Json& view = raw.doc["bufferViews"][acc["bufferView"].get<size_t>()];
+                    bool octahedral = view.contains("extensions") && view["extensions"].contains("EXT_meshopt_compression") &&
+                                      view["extensions"]["EXT_meshopt_compression"].value("filter", std::string()) == "OCTAHEDRAL";
+                    tol = octahedral ? 3.0 / 127 : 0.5 / 127 + 1e-6;
+                    // Every normal/tangent --quantize made goes through the filter under --meshopt.
+                    if (contains(raw.doc.value("extensionsUsed", Json()), "EXT_meshopt_compression")) CHECK(octahedral);
+                    for (size_t i = 0; i < n; ++i) {
+                        const float* e = x + i / da.components * da.components;
+                        if (e[0] == 0 && e[1] == 0 && e[2] == 0) continue;  // a zero normal has no direction to keep
+                        worst = std::max(worst, std::fabs(std::max(gltflod::rawComponent(db, i / da.components, uint32_t(i % da.components)) / 127.0, -1.0) - x[i]));
+                    }
+                } else if (name.rfind("WEIGHTS_", 0) == 0) {
+                    // 8 bits, rounded so that each vertex keeps summing to one: less than one
+                    // step per weight, and byte sums of exactly 255 where the floats summed to one.
+                    REQUIRE(db.component_type == 5121);
+                    CHECK(db.normalized);
+                    tol = 1.0 / 255 + 1e-6;
+                    size_t unit = 0, exact = 0;
+                    for (size_t v = 0; v < da.count; ++v) {
+                        double fs = 0, qs = 0;
+                        for (uint32_t c = 0; c < 4; ++c) {
+                            fs += x[v * 4 + c];
+                            qs += gltflod::rawComponent(db, v, c);
+                            worst = std::max(worst, std::fabs(gltflod::rawComponent(db, v, c) / 255.0 - x[v * 4 + c]));
+                        }
+                        if (a[m][p].attributes.count("WEIGHTS_1")) continue;  // sums span the sets
+                        if (std::fabs(fs - 1) < 1e-3) {
+                            ++unit;
+                            exact += qs == 255;
+                        }
+                    }
+                    CHECK(exact == unit);
+                } else {
+                    REQUIRE(name.rfind("TEXCOORD_", 0) == 0);
+                    REQUIRE(db.component_type == 5123);
+                    CHECK(db.normalized);
+                    tol = 0.5 / 4095 + 1.0 / 65535;
+                    for (size_t i = 0; i < n; ++i)
+                        worst = std::max(worst, std::fabs(gltflod::rawComponent(db, i / da.components, uint32_t(i % da.components)) / 65535.0 - x[i]));
+                }
+                CHECK_MESSAGE(worst <= tol, "worst error " << worst << " > tolerance " << tol);
+            }
+            // Morph POSITION deltas of a quantized mesh: shorts in the same space, d / step.
+            for (size_t t = 0; t < a[m][p].targets.size(); ++t)
+                for (const auto& [name, da] : a[m][p].targets[t]) {
+                    INFO("target " << t << " " << name);
+                    const gltflod::AccessorData& db = b[m][p].targets[t].at(name);
+                    if (da.component_type == db.component_type) {
+                        CHECK((da.bytes == db.bytes));
+                        continue;
+                    }
+                    REQUIRE(name == "POSITION");
+                    REQUIRE(db.component_type == 5122);
+                    REQUIRE(position_step > 0);
+                    const float* x = reinterpret_cast<const float*>(da.bytes.data());
+                    double worst = 0;
+                    for (size_t i = 0; i < da.count * 3; ++i)
+                        worst = std::max(worst, std::fabs(gltflod::rawComponent(db, i / 3, uint32_t(i % 3)) * position_step - x[i]));
+                    CHECK(worst <= 0.5 * position_step * 1.001 + 1e-6);
+                }
+        }
+    }
+    // Animation outputs: rotations may become normalized shorts (within half a 16-bit step),
+    // everything else is unchanged.
+    if (plain.json.contains("animations"))
+        for (size_t k = 0; k < plain.json["animations"].size(); ++k)
+            for (size_t i = 0; i < plain.json["animations"][k]["samplers"].size(); ++i) {
+                INFO("animations[" << k << "].samplers[" << i << "]");
+                const auto& sa = plain.json["animations"][k]["samplers"][i];
+                const auto& sb = q.json["animations"][k]["samplers"][i];
+                for (const char* key : {"input", "output"}) {
+                    gltflod::AccessorData x = gltflod::readAccessor(plain, sa[key].get<int64_t>(), key);
+                    gltflod::AccessorData y = gltflod::readAccessor(q, sb[key].get<int64_t>(), key);
+                    REQUIRE(x.count == y.count);
+                    if (x.component_type == y.component_type) {
+                        CHECK((x.bytes == y.bytes));
+                        continue;
+                    }
+                    REQUIRE(std::string(key) == "output");
+                    REQUIRE(y.component_type == 5122);
+                    CHECK(y.normalized);
+                    double worst = 0;
+                    const float* f = reinterpret_cast<const float*>(x.bytes.data());
+                    for (size_t e = 0; e < x.count * 4; ++e)
+                        worst = std::max(worst, std::fabs(gltflod::rawComponent(y, e / 4, uint32_t(e % 4)) / 32767.0 - f[e]));
+                    CHECK(worst <= 0.5 / 32767 + 1e-6);
+                }
+            }
+    return quantized_positions;
+}
+
+// Counts triangle-list primitives with and without KHR_draco_mesh_compression, and checks the
+// accessors of the compressed ones: data (a bufferView) only with --draco-fallback.
+std::pair<size_t, size_t> dracoPrimitives(const Gltf& g, bool fallback) {
+    size_t with = 0, without = 0;
+    for (const Json& mesh : g.arr("meshes"))
+        for (const Json& prim : mesh["primitives"]) {
+            if (prim.value("mode", 4) != 4) continue;
+            bool draco = prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression");
+            (draco ? with : without)++;
+            if (!draco) continue;
+            for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
+                CHECK(g.doc["accessors"][it.value().get<size_t>()].contains("bufferView") == fallback);
+            CHECK(g.doc["accessors"][prim["indices"].get<size_t>()].contains("bufferView") == fallback);
+        }
+    return {with, without};
+}
+
+// The bytes of every KHR_draco_mesh_compression payload, in mesh and primitive order.
+std::vector<std::string> dracoPayloads(const Gltf& g) {
+    std::vector<std::string> out;
+    for (const Json& mesh : g.arr("meshes"))
+        for (const Json& prim : mesh["primitives"])
+            if (prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression"))
+                out.push_back(g.viewBytes(prim["extensions"]["KHR_draco_mesh_compression"]["bufferView"]));
+    return out;
+}
+
+struct Variant {
+    const char* name;
+    const char* args;
+};
+const Variant kVariants[] = {{"draco", "--draco"},
+                             {"dracofb", "--draco --draco-fallback"},
+                             {"meshopt", "--meshopt"},
+                             {"quantize", "--quantize"},
+                             {"meshoptq", "--meshopt --quantize"}};
+
+// Every variant of one input, checked against the plain output; the file names go to `files`
+// (input first, then plain and variants) for one validator run, and the independent Draco checks
+// and meshopt checks (tests/*_check.mjs) to `checks` (run later, in parallel). --draco and --draco-fallback write the same Draco
+// bitstreams (checked here), so the decoder check runs on the fallback output, which also checks
+// the fallback data against the decoded data.
+void checkCompressedVariants(const std::string& input, const fs::path& dir, std::vector<std::vector<std::string>>& files,
+                             std::vector<std::string>& checks, bool quantize_alone = true) {
+    INFO(input);
+    std::string plain = (dir / "plain.glb").string();
+    Run r = runOn(input, "--levels 3 -q -o " + quote(plain));
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    files.push_back({input, plain});
+    std::vector<std::string> payloads;
+    std::string meshopt_out;
+    for (const Variant& v : kVariants) {
+        INFO(v.args);
+        if (!quantize_alone && std::string(v.name) == "quantize") continue;
+        std::string out = (dir / (std::string(v.name) + ".glb")).string();
+        Run c = runOn(input, std::string("--levels 3 -o ") + quote(out) + " " + v.args);
+        REQUIRE_MESSAGE(c.code == 0, c.out);
+        files.back().push_back(out);
+        Gltf g(out);
+        std::string name = v.name;
+        if (name == "draco" || name == "dracofb") {
+            bool fallback = name == "dracofb";
+            CHECK(contains(g.doc.value("extensionsUsed", Json()), "KHR_draco_mesh_compression"));
+            CHECK(contains(g.doc.value("extensionsRequired", Json()), "KHR_draco_mesh_compression") == !fallback);
+            auto [with, without] = dracoPrimitives(g, fallback);
+            CHECK(with > 0);
+            // Every triangle primitive is compressed, unless a warning says why not.
+            size_t warned = 0;
+            for (size_t at = 0; (at = c.out.find("left uncompressed", at)) != std::string::npos; ++at) ++warned;
+            CHECK_MESSAGE(without == warned, c.out);
+            if (!fallback) payloads = dracoPayloads(g);
+            else CHECK((payloads == dracoPayloads(g)));
+            if (fallback && dracoCheckAvailable()) checks.push_back(dracoCheckCommand() + " " + quote(out) + " " + quote(plain));
+        } else if (name == "meshopt") {
+            CHECK(contains(g.doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
+            checkMeshoptLossless(plain, out);
+            meshopt_out = out;
+            if (meshoptCheckAvailable()) checks.push_back(meshoptCheckCommand() + " " + quote(out) + " " + quote(plain));
+        } else {
+            // --meshopt --quantize reorders like --meshopt (the order depends on the indices only),
+            // so the lossless --meshopt output is its reference, element for element.
+            checkQuantized(name == "meshoptq" && !meshopt_out.empty() ? meshopt_out : plain, out);
+            if (name == "meshoptq") {
+                CHECK(contains(g.doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
+                if (meshoptCheckAvailable()) checks.push_back(meshoptCheckCommand() + " --lossy " + quote(out) + " " + quote(plain));
+            }
+        }
+    }
+}
+
+// The independent decoder checks; each prints "<name>_check: OK" on success.
+void runDecoderChecks(const std::vector<std::string>& cmds, const fs::path& dir) {
+    std::vector<Run> runs = runParallel(cmds, dir);
+    size_t ok = 0;
+    for (size_t i = 0; i < runs.size(); ++i) {
+        CHECK_MESSAGE(runs[i].code == 0, cmds[i] << "\n" << runs[i].out);
+        ok += runs[i].code == 0 && runs[i].out.find("_check: OK") != std::string::npos;
+    }
+    CHECK(ok == runs.size());
+    MESSAGE(ok << " of " << runs.size() << " outputs passed the npm draco3d / meshoptimizer decode checks");
+}
+
+// The validator on every file: no error the input does not have already; none at all when the
+// input has none.
+void checkValidLikeInput(const std::vector<std::vector<std::string>>& sets) {
+    std::vector<std::string> all;
+    for (const auto& s : sets) all.insert(all.end(), s.begin(), s.end());
+    std::vector<Validation> v = validate(all);
+    if (v.empty()) return;
+    size_t at = 0;
+    for (const auto& s : sets) {
+        const Validation& in = v[at];
+        for (size_t k = 1; k < s.size(); ++k) {
+            const Validation& out = v[at + k];
+            INFO(s[k] << "\ninput: " << in.text << "output: " << out.text);
+            for (const std::string& code : out.codes) CHECK_MESSAGE(in.codes.count(code), "new validator error " << code);
+            if (in.errors == 0) CHECK(out.errors == 0);
+        }
+        at += s.size();
+    }
+}
+
+}  // namespace
+
+TEST_CASE("compression: every sample as --draco, --draco-fallback, --meshopt, --quantize, --meshopt --quantize") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::vector<std::vector<std::string>> files;
+    std::vector<std::string> checks;
+    int n = 0;
+    for (const std::string& name : sampleFiles()) {
+        const char* s = name.c_str();
+        fs::path dir = tmp.path / std::to_string(n++);
+        fs::create_directory(dir);
+        checkCompressedVariants(sample(s), dir, files, checks);
+    }
+    runDecoderChecks(checks, tmp.path);
+    checkValidLikeInput(files);
+}
+
+TEST_CASE("compression: every model in ../shared/models as --draco, --draco-fallback, --meshopt, --meshopt --quantize") {
+    if (!fs::is_directory(kModels)) {
+        MESSAGE("skipping: " << kModels << " is absent");
+        return;
+    }
+    std::vector<std::string> models;
+    for (const auto& e : fs::recursive_directory_iterator(kModels)) {
+        std::string p = e.path().string();
+        if (e.is_regular_file() && (ext(p) == ".glb" || ext(p) == ".gltf")) models.push_back(p);
+    }
+    std::sort(models.begin(), models.end());
+    TempDir tmp;
+    std::vector<std::vector<std::string>> files;
+    std::vector<std::string> checks;
+    int n = 0;
+    for (const std::string& model : models) {
+        fs::path dir = tmp.path / std::to_string(n++);
+        fs::create_directory(dir);
+        // --quantize alone is --meshopt --quantize without the lossless codec: samples only.
+        checkCompressedVariants(model, dir, files, checks, false);
+    }
+    runDecoderChecks(checks, tmp.path);
+    checkValidLikeInput(files);
+}
+
+TEST_CASE("compression: morph targets under Draco keep their vertex order") {
+    REQUIRE(samplesPresent());
+    std::vector<std::string> inputs = {sample("morph_shape.glb")};
+    const std::string stress = kModels + "/gltf/MorphStressTest/glTF-Embedded/MorphStressTest.gltf";
+    if (fs::exists(stress)) inputs.push_back(stress);
+    TempDir tmp;
+    for (const std::string& input : inputs) {
+        INFO(input);
+        std::string out = tmp / "draco.glb";
+        Run r = runOn(input, "--draco -o " + quote(out));
+        REQUIRE(r.code == 0);
+        Gltf g(out);
+        size_t morph = 0, compressed = 0;
+        for (const Json& mesh : g.arr("meshes"))
+            for (const Json& prim : mesh["primitives"]) {
+                if (!prim.contains("targets")) continue;
+                ++morph;
+                bool draco = prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression");
+                compressed += draco;
+                if (!draco) continue;
+                // Targets stay ordinary accessors, indexed by the decoded point order.
+                size_t points = g.doc["accessors"][prim["attributes"]["POSITION"].get<size_t>()]["count"];
+                for (const Json& t : prim["targets"])
+                    for (auto it = t.begin(); it != t.end(); ++it) CHECK(g.doc["accessors"][it.value().get<size_t>()]["count"] == points);
+            }
+        CHECK(morph > 0);
+        // Either encoded in order (draco_check.mjs verifies the order in the variant tests) or
+        // left uncompressed with a warning.
+        size_t warned = 0;
+        for (size_t at = 0; (at = r.out.find("did not keep the vertex order", at)) != std::string::npos; ++at) ++warned;
+        CHECK(compressed + warned == morph);
+        MESSAGE(input << ": " << compressed << " of " << morph << " morph primitives Draco-compressed in order");
+    }
+}
+
+TEST_CASE("compression: option errors exit 1") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::string out = tmp / "out.glb";
+    for (const char* args : {"--draco --meshopt", "--draco --quantize", "--draco-fallback", "--draco --draco-position-bits 0",
+                             "--draco --draco-normal-bits 31", "--draco --draco-speed 11", "--draco --draco-texcoord-bits x"}) {
+        INFO(args);
+        Run r = runOn(sample("uv_sphere.glb"), std::string(args) + " -o " + quote(out));
+        CHECK(r.code == 1);
+        CHECK_FALSE(fs::exists(out));
+    }
+}
+
+TEST_CASE("compression: Draco bits and speed change the output as asked; .gltf outputs") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    auto size = [&](const std::string& args, const std::string& name) {
+        std::string out = tmp / name;
+        Run r = runOn(sample("uv_sphere.glb"), args + " -q -o " + quote(out));
+        REQUIRE_MESSAGE(r.code == 0, r.out);
+        return fs::file_size(out);
+    };
+    uintmax_t p14 = size("--draco", "p14.glb"), p10 = size("--draco --draco-position-bits 10", "p10.glb");
+    uintmax_t p18 = size("--draco --draco-position-bits 18", "p18.glb");
+    CHECK(p10 < p14);
+    CHECK(p14 < p18);
+    uintmax_t n6 = size("--draco --draco-normal-bits 6", "n6.glb"), t8 = size("--draco --draco-texcoord-bits 8", "t8.glb");
+    CHECK(n6 < p14);
+    CHECK(t8 < p14);
+    CHECK(size("--draco --draco-speed 0", "s0.glb") <= size("--draco --draco-speed 10", "s10.glb"));
+    if (dracoCheckAvailable()) {
+        std::string plain = tmp / "plain.glb";
+        REQUIRE(runOn(sample("uv_sphere.glb"), "-q -o " + quote(plain)).code == 0);
+        for (const char* f : {"p10.glb", "p18.glb", "n6.glb", "t8.glb"}) {
+            Run d = runShell(dracoCheckCommand() + " " + quote(tmp / f) + " " + quote(plain));
+            CHECK_MESSAGE(d.code == 0, d.out);
+        }
+    }
+    // .gltf + .bin outputs: buffer 0 is the .bin; the meshopt fallback buffer has no uri.
+    std::vector<std::string> outs;
+    for (const char* args : {"--draco", "--meshopt", "--meshopt --quantize"}) {
+        INFO(args);
+        fs::path dir = tmp.path / ("gltf" + std::to_string(outs.size()));
+        fs::create_directory(dir);
+        std::string out = (dir / "out.gltf").string();
+        Run r = runOn(sample("two_materials.gltf"), std::string(args) + " -q -o " + quote(out));
+        REQUIRE_MESSAGE(r.code == 0, r.out);
+        Gltf g(out);
+        REQUIRE(g.arr("buffers").size() >= 1);
+        CHECK(g.doc["buffers"][0].contains("uri"));
+        for (size_t b = 1; b < g.arr("buffers").size(); ++b) {
+            CHECK(isMeshoptFallback(g.doc["buffers"][b]));
+            CHECK_FALSE(g.doc["buffers"][b].contains("uri"));
+        }
+        outs.push_back(out);
+    }
+    checkValid(outs);
+}
+
+TEST_CASE("compression: gltf-lod reads its own compressed outputs back") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::vector<std::string> outs;
+    for (const char* args : {"--draco", "--meshopt --quantize"}) {
+        INFO(args);
+        std::string first = tmp / "first.glb", second = tmp / ("second" + std::to_string(outs.size()) + ".glb");
+        REQUIRE(runOn(sample("two_materials.gltf"), std::string(args) + " -q -o " + quote(first)).code == 0);
+        // The LOD0 nodes already carry MSFT_lod: they are left as is; the data decodes and is re-encoded.
+        Run r = runOn(first, std::string(args) + " -o " + quote(second));
+        CHECK_MESSAGE(r.code == 0, r.out);
+        outs.push_back(second);
+    }
+    checkValid(outs);
+}
+
+// An extension gltf-lod does not know may refer to accessors or bufferViews by index: nothing of
+// the input is renumbered or dropped, the new streams are appended after it, and --meshopt is not
+// applied.
+TEST_CASE("compression: an unknown extension in use keeps the input's accessors and views where they were") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    fs::copy_file(sample("two_materials.bin"), tmp / "two_materials.bin");
+    Json doc = Json::parse(readBytes(sample("two_materials.gltf")));
+    doc["extensionsUsed"] = {"EXT_gltflod_test_unknown"};
+    writeBytes(tmp / "unknown.gltf", doc.dump());
+    Gltf in(tmp / "unknown.gltf");
+    std::vector<std::string> outs;
+    for (const char* args : {"--quantize", "--meshopt --quantize", "--draco", "--draco --draco-fallback"}) {
+        INFO(args);
+        std::string out = tmp / ("out" + std::to_string(outs.size()) + ".glb");
+        Run r = runOn(tmp / "unknown.gltf", std::string(args) + " -o " + quote(out));
+        REQUIRE_MESSAGE(r.code == 0, r.out);
+        CHECK(r.out.find("EXT_gltflod_test_unknown may refer to accessors or bufferViews: unused data is kept") != std::string::npos);
+        Gltf g(out);
+        REQUIRE(g.arr("accessors").size() > in.arr("accessors").size());
+        for (size_t a = 0; a < in.arr("accessors").size(); ++a) {
+            INFO("accessors[" << a << "]");
+            CHECK(accessorDigest(g, a) == accessorDigest(in, a));
+        }
+        CHECK_FALSE(contains(g.arr("extensionsUsed"), "EXT_meshopt_compression"));
+        outs.push_back(out);
+    }
+    checkValid(outs);
+}
+
+TEST_CASE("compression: --quantize puts the dequantization on a node only when nothing else moves it") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    Gltf g(sample("uv_sphere.glb"));
+    REQUIRE(g.glb);
+    // The sphere's node without its own transform, and no level (every --triangles value is above
+    // the mesh's count), so the mesh stays on that node.
+    Json doc = g.doc;
+    doc["nodes"][0].erase("translation");
+    std::string bin = g.buffers[0];
+    while (bin.size() % 4) bin += '\0';
+    auto put = [&](float v) { bin.append(reinterpret_cast<const char*>(&v), 4); };
+    size_t at = bin.size();
+    for (float v : {0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f}) put(v);
+    doc["buffers"][0]["byteLength"] = bin.size();
+    size_t views = doc["bufferViews"].size(), accessors = doc["accessors"].size();
+    doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at}, {"byteLength", 8}});
+    doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at + 8}, {"byteLength", 24}});
+    doc["accessors"].push_back({{"bufferView", views}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0.0}}, {"max", {1.0}}});
+    doc["accessors"].push_back({{"bufferView", views + 1}, {"componentType", 5126}, {"count", 2}, {"type", "VEC3"}});
+    Json animated = doc;
+    animated["animations"] = Json::array({{{"samplers", {{{"input", accessors}, {"output", accessors + 1}}}},
+                                           {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}}}}}});
+    for (bool animate : {false, true}) {
+        INFO((animate ? "animated" : "still"));
+        std::string input = tmp / (animate ? "animated.glb" : "still.glb"), out = tmp / (animate ? "animated.q.glb" : "still.q.glb");
+        writeBytes(input, glbBytes(animate ? animated : doc, bin));
+        Run r = runOn(input, "--triangles 100000 --quantize -o " + quote(out));
+        REQUIRE_MESSAGE(r.code == 0, r.out);
+        Gltf q(out);
+        const Json& node = q.doc["nodes"][0];
+        int position_type = q.doc["accessors"][q.doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"].get<size_t>()]["componentType"];
+        if (animate) {
+            CHECK(position_type == 5126);
+            CHECK_FALSE(node.contains("scale"));
+            CHECK(r.out.find("may have an animated transform") != std::string::npos);
+        } else {
+            CHECK(position_type == 5123);
+            CHECK(node.contains("scale"));
+            CHECK(node.contains("translation"));
+        }
+        // Normals are quantized either way: they need no transform.
+        CHECK(q.doc["accessors"][q.doc["meshes"][0]["primitives"][0]["attributes"]["NORMAL"].get<size_t>()]["componentType"] == 5120);
+        checkValid({out});
+    }
+}
