@@ -155,7 +155,15 @@ if(GLTFLOD_BUILD_TESTS)
     GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}"
     GLTFLOD_CLI_PATH="$<TARGET_FILE:gltf-lod>")
   gltflod_warnings(gltflod_tests)
-  add_test(NAME gltflod_tests COMMAND gltflod_tests)
+  # Two entries: the unit and sample tests (seconds), and the doctest suite "corpus": the cases
+  # that need ../shared/models or an external tool (node modules, gltfpack) for their checks
+  # (minutes). The core's two corpus cases (test_metrics.cpp, test_properties.cpp) are picked by
+  # name, with the case that fails under GLTFLOD_REQUIRE_CORPUS when the corpus is absent.
+  set(GLTFLOD_CORE_CORPUS_CASES "metrics: calibration against Metro on the bunny,properties: real meshes from the shared corpus")
+  add_test(NAME gltflod_tests COMMAND gltflod_tests -tse=corpus "-tce=${GLTFLOD_CORE_CORPUS_CASES}")
+  add_test(NAME gltflod_corpus COMMAND gltflod_tests -ts=corpus)
+  add_test(NAME gltflod_corpus_core COMMAND gltflod_tests "-tc=${GLTFLOD_CORE_CORPUS_CASES},corpus: ../shared/models is present")
+  set_tests_properties(gltflod_corpus gltflod_corpus_core PROPERTIES TIMEOUT 7200)
 endif()
 
 if(GLTFLOD_BUILD_BENCH)

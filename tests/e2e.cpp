@@ -3,6 +3,7 @@
 
 #include "gltf_oracle.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -122,6 +123,24 @@ std::vector<Validation> validate(const std::vector<std::string>& files) {
     }
     REQUIRE_MESSAGE(at == files.size(), "validator output not understood:\n" << r.out);
     return result;
+}
+
+bool corpusPresent(const std::string& path) {
+    if (fs::exists(path)) return true;
+    if (getenv("GLTFLOD_REQUIRE_CORPUS")) FAIL_CHECK(path << " is absent, and GLTFLOD_REQUIRE_CORPUS requires the corpus");
+    else MESSAGE("skipping: " << path << " is absent");
+    return false;
+}
+
+std::vector<std::string> corpusModels() {
+    std::vector<std::string> models;
+    if (!corpusPresent()) return models;
+    for (const auto& e : fs::recursive_directory_iterator(kModels)) {
+        std::string p = e.path().string();
+        if (e.is_regular_file() && (ext(p) == ".glb" || ext(p) == ".gltf")) models.push_back(p);
+    }
+    std::sort(models.begin(), models.end());
+    return models;
 }
 
 void checkValid(const std::vector<std::string>& outputs) {

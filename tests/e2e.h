@@ -54,6 +54,19 @@ std::set<std::string> listDir(const fs::path& dir);
 Run runOn(const std::string& input, const std::string& args);
 std::string ext(const std::string& path);
 
+// ---- The shared model corpus ----
+//
+// Cases that need ../shared/models (GLTFLOD_SHARED_MODELS) or an external tool for their main
+// checks are in the doctest suite "corpus", run by the ctest entry gltflod_corpus; gltflod_tests
+// runs the rest. Where the corpus is absent they skip with a MESSAGE, but under
+// GLTFLOD_REQUIRE_CORPUS (.ci/run sets it) an absent corpus is a failure.
+
+// Whether `path` (a corpus file or folder; default the corpus) exists; when not: a MESSAGE, or a
+// failed check under GLTFLOD_REQUIRE_CORPUS.
+bool corpusPresent(const std::string& path = kModels);
+// Every .glb and .gltf of the corpus, sorted (none when it is absent: see corpusPresent).
+std::vector<std::string> corpusModels();
+
 // ---- The samples (test_pipeline.cpp holds their list) ----
 
 std::string sample(const char* name);

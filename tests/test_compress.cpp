@@ -514,7 +514,9 @@ void checkValidLikeInput(const std::vector<std::vector<std::string>>& sets) {
 
 }  // namespace
 
-TEST_CASE("compression: every sample as --draco, --draco-fallback, --meshopt, --quantize, --meshopt --quantize") {
+// The independent decoders (node) are what this checks: a tool-dependent case.
+TEST_CASE("compression: every sample as --draco, --draco-fallback, --meshopt, --quantize, --meshopt --quantize" *
+          doctest::test_suite("corpus")) {
     REQUIRE(samplesPresent());
     TempDir tmp;
     std::vector<std::vector<std::string>> files;
@@ -530,17 +532,10 @@ TEST_CASE("compression: every sample as --draco, --draco-fallback, --meshopt, --
     checkValidLikeInput(files);
 }
 
-TEST_CASE("compression: every model in ../shared/models as --draco, --draco-fallback, --meshopt, --meshopt --quantize") {
-    if (!fs::is_directory(kModels)) {
-        MESSAGE("skipping: " << kModels << " is absent");
-        return;
-    }
-    std::vector<std::string> models;
-    for (const auto& e : fs::recursive_directory_iterator(kModels)) {
-        std::string p = e.path().string();
-        if (e.is_regular_file() && (ext(p) == ".glb" || ext(p) == ".gltf")) models.push_back(p);
-    }
-    std::sort(models.begin(), models.end());
+TEST_CASE("compression: every model in ../shared/models as --draco, --draco-fallback, --meshopt, --meshopt --quantize" *
+          doctest::test_suite("corpus")) {
+    std::vector<std::string> models = corpusModels();
+    if (models.empty()) return;
     TempDir tmp;
     std::vector<std::vector<std::string>> files;
     std::vector<std::string> checks;
@@ -559,7 +554,7 @@ TEST_CASE("compression: morph targets under Draco keep their vertex order") {
     REQUIRE(samplesPresent());
     std::vector<std::string> inputs = {sample("morph_shape.glb")};
     const std::string stress = kModels + "/gltf/MorphStressTest/glTF-Embedded/MorphStressTest.gltf";
-    if (fs::exists(stress)) inputs.push_back(stress);
+    if (corpusPresent(stress)) inputs.push_back(stress);
     TempDir tmp;
     for (const std::string& input : inputs) {
         INFO(input);

@@ -10,6 +10,7 @@
 //     from libtinygltf, and tinygltf still loads a small GLB.
 #include "draco_io.h"
 #include "gltflod.h"
+#include "e2e.h"  // corpusPresent
 #include "mesh_load.h"
 
 #include <doctest/doctest.h>
@@ -434,12 +435,9 @@ TEST_CASE("draco: bad input is refused with a reason") {
     }
 }
 
-TEST_CASE("draco: decodes the Box_Draco sample to its accessors' counts") {
+TEST_CASE("draco: decodes the Box_Draco sample to its accessors' counts" * doctest::test_suite("corpus")) {
     std::string path = std::string(GLTFLOD_SHARED_MODELS) + "/gltf/Box_Draco/glTF-Binary/Box_Draco.glb";
-    if (!std::filesystem::exists(path)) {
-        MESSAGE("skipped: " << path << " is absent");
-        return;
-    }
+    if (!e2e::corpusPresent(path)) return;
     Glb glb = parseGlb(readFile(path));
     const nlohmann::json& j = glb.json;
     int primitives = 0;

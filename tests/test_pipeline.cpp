@@ -636,7 +636,7 @@ TEST_CASE("samples: make_samples reproduces samples/ byte for byte") {
     }
 }
 
-TEST_CASE("samples: the Khronos validator reports no errors and no warnings") {
+TEST_CASE("samples: the Khronos validator reports no errors and no warnings" * doctest::test_suite("corpus")) {
     std::vector<std::string> files;
     for (const char* s : kSampleFiles) files.push_back(sample(s));
     for (const Validation& v : validate(files)) {
@@ -830,8 +830,7 @@ TEST_CASE("pipeline: the output is byte-identical for --jobs 1 and --jobs 4 and 
     std::vector<std::string> inputs;
     for (const char* s : kSampleFiles) inputs.push_back(sample(s));
     std::string brainstem = kModels + "/gltf/BrainStem/glTF-Binary/BrainStem.glb";  // 59 meshes
-    if (fs::exists(brainstem)) inputs.push_back(brainstem);
-    else MESSAGE("skipping BrainStem.glb in the determinism test: " << brainstem << " is absent");
+    if (corpusPresent(brainstem)) inputs.push_back(brainstem);
     int n = 0;
     for (const std::string& in : inputs) {
         INFO(in);
@@ -1015,21 +1014,16 @@ TEST_CASE("pipeline: malformed references exit 2 and name the file and the objec
 // The real-model corpus (../shared/models)
 // ---------------------------------------------------------------------------------------------
 
-TEST_CASE("pipeline: every model in ../shared/models") {
-    if (!fs::is_directory(kModels)) {
-        MESSAGE("skipping: " << kModels << " is absent");
-        return;
-    }
-    std::vector<std::string> models;
-    for (const auto& e : fs::recursive_directory_iterator(kModels)) {
-        std::string p = e.path().string();
-        if (p.size() > 7 && p.compare(p.size() - 7, 7, ".glb.gz") == 0) {
-            MESSAGE("skipping gzip-compressed " << p);
-            continue;
-        }
-        if (e.is_regular_file() && (ext(p) == ".glb" || ext(p) == ".gltf")) models.push_back(p);
-    }
-    std::sort(models.begin(), models.end());
+// Fails under GLTFLOD_REQUIRE_CORPUS when the corpus is absent, also for the corpus cases that
+// cannot say so themselves (the core's: test_metrics.cpp, test_properties.cpp).
+TEST_CASE("corpus: ../shared/models is present" * doctest::test_suite("corpus")) {
+    if (corpusPresent()) CHECK_FALSE(corpusModels().empty());
+}
+
+// Every .glb and .gltf of the corpus (gzip-compressed .glb.gz files are refused by gltf-lod).
+TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("corpus")) {
+    std::vector<std::string> models = corpusModels();
+    if (models.empty()) return;
     TempDir tmp;
     std::vector<std::string> ins, outs;
     int n = 0;
@@ -1067,12 +1061,9 @@ TEST_CASE("pipeline: every model in ../shared/models") {
     }
 }
 
-TEST_CASE("pipeline: a corrupted Draco payload exits 2 and names KHR_draco_mesh_compression") {
+TEST_CASE("pipeline: a corrupted Draco payload exits 2 and names KHR_draco_mesh_compression" * doctest::test_suite("corpus")) {
     const std::string box = kModels + "/gltf/Box_Draco/glTF-Binary/Box_Draco.glb";
-    if (!fs::exists(box)) {
-        MESSAGE("skipping: " << box << " is absent");
-        return;
-    }
+    if (!corpusPresent(box)) return;
     TempDir tmp;
     std::string bytes = readBytes(box);
     REQUIRE(bytes.size() >= 20);
@@ -1118,14 +1109,13 @@ bool gltfpackAvailable() {
 
 }  // namespace
 
-TEST_CASE("pipeline: meshopt-compressed inputs (gltfpack -c, -cc, -cf) are decoded") {
+TEST_CASE("pipeline: meshopt-compressed inputs (gltfpack -c, -cc, -cf) are decoded" * doctest::test_suite("corpus")) {
     REQUIRE(samplesPresent());
     if (!gltfpackAvailable()) return;
     std::vector<std::string> inputs;
     for (const char* s : kSampleFiles) inputs.push_back(sample(s));
     const std::string bunny = kModels + "/scans/bunny_69k.glb";
-    if (fs::exists(bunny)) inputs.push_back(bunny);
-    else MESSAGE("skipping the bunny: " << bunny << " is absent");
+    if (corpusPresent(bunny)) inputs.push_back(bunny);
     TempDir tmp;
     std::vector<std::string> outputs;
     for (const std::string& input : inputs) {
@@ -1146,7 +1136,7 @@ TEST_CASE("pipeline: meshopt-compressed inputs (gltfpack -c, -cc, -cf) are decod
     checkValid(outputs);
 }
 
-TEST_CASE("pipeline: a corrupted or truncated meshopt payload exits 2 and names the bufferView") {
+TEST_CASE("pipeline: a corrupted or truncated meshopt payload exits 2 and names the bufferView" * doctest::test_suite("corpus")) {
     REQUIRE(samplesPresent());
     if (!gltfpackAvailable()) return;
     TempDir tmp;
