@@ -146,6 +146,9 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_compress.cpp
     tests/test_draco.cpp
     tests/test_meshopt_io.cpp
+    tests/test_lod_chain.cpp
+    tests/test_quantize.cpp
+    tests/test_document.cpp
   )
   target_link_libraries(gltflod_tests PRIVATE gltflod::gltflod gltflod_mesh_load doctest::doctest meshoptimizer::meshoptimizer
     ${CMAKE_DL_LIBS})

@@ -2,7 +2,6 @@
 // of attribute and index buffers through the bufferView JSON a loader sees, every filter against
 // meshopt_decodeFilter* applied directly, and bad inputs that must return an error naming the
 // bufferView without crashing.
-#include <compress.h>  // positionGrid, quantizePositions
 #include <meshopt_io.h>
 
 #include <meshoptimizer.h>
@@ -11,9 +10,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <random>
 
 using gltflod::Json;
@@ -465,50 +461,4 @@ TEST_CASE("meshopt fallback buffers and extension lookup") {
     std::vector<uint8_t> out;
     CHECK(gltflod::decodeMeshoptBufferView(Json::parse(R"({"buffer": 0, "byteLength": 4})"), {}, kWhere, out).find("has no") !=
           std::string::npos);
-}
-
-TEST_CASE("meshopt position quantization helper") {
-    std::vector<float> p = {-1.0f, 2.0f, 0.5f, 3.0f, 2.5f, 0.0f, 0.25f, 4.0f, -2.0f, 1.0f, 1.0f, 1.0f};
-    for (bool normalized : {false, true}) {
-        gltflod::PositionGrid g = gltflod::positionGrid(p.data(), 4, 12, 14, normalized);
-        CHECK(g.offset[0] == -1.0f);
-        CHECK(g.offset[1] == 1.0f);
-        CHECK(g.offset[2] == -2.0f);
-        CHECK(g.range == 4.0f);
-        std::vector<uint16_t> q = gltflod::quantizePositions(p.data(), 4, 12, g);
-        REQUIRE(q.size() == 16);
-        const double step = 4.0 / 16383.0;
-        for (size_t i = 0; i < 4; ++i) {
-            CHECK(q[i * 4 + 3] == 0);
-            for (size_t k = 0; k < 3; ++k) {
-                CHECK(q[i * 4 + k] <= 16383);
-                double decoded = (normalized ? q[i * 4 + k] / 65535.0 : double(q[i * 4 + k])) * g.node_scale + g.offset[k];
-                CHECK(std::fabs(decoded - p[i * 3 + k]) <= step / 2 + 1e-5);
-            }
-        }
-    }
-    float one[3] = {1.0f, 2.0f, 3.0f};
-    gltflod::PositionGrid single = gltflod::positionGrid(one, 1, 12);
-    CHECK(gltflod::quantizePositions(one, 1, 12, single) == std::vector<uint16_t>{0, 0, 0, 0});
-}
-
-TEST_CASE("meshopt corpus: compressed models in ../shared/models") {
-    namespace fs = std::filesystem;
-    const fs::path root = GLTFLOD_SHARED_MODELS;
-    if (!fs::exists(root)) {
-        MESSAGE("skipped: " << root.string() << " is absent");
-        return;
-    }
-    std::vector<std::string> found;
-    for (const auto& entry : fs::recursive_directory_iterator(root)) {
-        const std::string ext = entry.path().extension().string();
-        if (ext != ".gltf" && ext != ".glb") continue;
-        std::ifstream in(entry.path(), std::ios::binary);
-        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        if (text.find("_meshopt_compression") != std::string::npos) found.push_back(entry.path().string());
-    }
-    if (found.empty()) MESSAGE("no EXT/KHR_meshopt_compression model in " << root.string() << "; corpus decode not exercised");
-    // A model that appears here is decoded end to end by the pipeline's own tests once the
-    // integration lands (readDocument refuses meshopt until then).
-    for (const std::string& f : found) MESSAGE("meshopt-compressed model: " << f);
 }

@@ -48,6 +48,11 @@ std::vector<MeshGroup> allGroups(const Json& json, const std::vector<MeshGroup>&
 // weight is rounded to nearest. Every weight moves by less than one step.
 void roundWeights(const std::vector<float>& w, double steps, std::vector<long>& q);
 
+// quantize.cpp: groups whose meshes nodes show with the same skin, merged into one (in the order
+// of their first group): a skin has one set of inverse bind matrices, so all its meshes must
+// share the position grid folded into them.
+std::vector<MeshGroup> mergeBySkin(const Json& json, std::vector<MeshGroup> groups);
+
 // ---- The steps, in the order compressDocument runs them ----
 
 // quantize.cpp: KHR_mesh_quantization, decided per mesh group on the streams (one position grid

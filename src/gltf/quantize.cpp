@@ -106,41 +106,6 @@ bool quantizeWeightSets(Document& doc, Json& prim, std::map<int64_t, int64_t>& d
     return true;
 }
 
-// Why the positions of a group cannot take a dequantization node transform, or "".
-// Groups whose meshes are shown with the same skin merged into one: a skin has one set of
-// inverse bind matrices, so all its meshes must share the grid folded into them.
-std::vector<MeshGroup> mergeBySkin(const Json& json, std::vector<MeshGroup> groups) {
-    if (!json.contains("nodes") || !json.contains("skins")) return groups;
-    std::vector<int64_t> group_of(json["meshes"].size(), -1);
-    for (size_t g = 0; g < groups.size(); ++g)
-        for (int64_t m : groups[g]) group_of[size_t(m)] = int64_t(g);
-    std::vector<size_t> parent(groups.size());
-    for (size_t g = 0; g < parent.size(); ++g) parent[g] = g;
-    auto find = [&](size_t g) {
-        while (parent[g] != g) g = parent[g] = parent[parent[g]];
-        return g;
-    };
-    std::map<int64_t, size_t> skin_group;
-    for (const Json& node : json["nodes"]) {
-        if (!node.contains("mesh") || !node.contains("skin")) continue;
-        int64_t g = group_of[size_t(node["mesh"].get<int64_t>())];
-        auto [it, fresh] = skin_group.emplace(node["skin"].get<int64_t>(), size_t(g));
-        if (!fresh) parent[find(size_t(g))] = find(it->second);
-    }
-    std::vector<MeshGroup> merged;
-    std::map<size_t, size_t> slot;
-    for (size_t g = 0; g < groups.size(); ++g) {
-        size_t r = find(g);
-        if (!slot.count(r)) {
-            slot[r] = merged.size();
-            merged.emplace_back();
-        }
-        MeshGroup& into = merged[slot[r]];
-        into.insert(into.end(), groups[g].begin(), groups[g].end());
-    }
-    return merged;
-}
-
 // Why the positions of a group cannot be quantized, or "". Unskinned: the dequantization goes on
 // the nodes showing the meshes (collected in *nodes). Skinned (skinning ignores node transforms):
 // it is folded into the skin's inverse bind matrices (*skin), which needs every node showing the
@@ -301,6 +266,38 @@ uint32_t quantizeRotations(Document& doc) {
 }
 
 }  // namespace
+
+std::vector<MeshGroup> mergeBySkin(const Json& json, std::vector<MeshGroup> groups) {
+    if (!json.contains("nodes") || !json.contains("skins")) return groups;
+    std::vector<int64_t> group_of(json["meshes"].size(), -1);
+    for (size_t g = 0; g < groups.size(); ++g)
+        for (int64_t m : groups[g]) group_of[size_t(m)] = int64_t(g);
+    std::vector<size_t> parent(groups.size());
+    for (size_t g = 0; g < parent.size(); ++g) parent[g] = g;
+    auto find = [&](size_t g) {
+        while (parent[g] != g) g = parent[g] = parent[parent[g]];
+        return g;
+    };
+    std::map<int64_t, size_t> skin_group;
+    for (const Json& node : json["nodes"]) {
+        if (!node.contains("mesh") || !node.contains("skin")) continue;
+        int64_t g = group_of[size_t(node["mesh"].get<int64_t>())];
+        auto [it, fresh] = skin_group.emplace(node["skin"].get<int64_t>(), size_t(g));
+        if (!fresh) parent[find(size_t(g))] = find(it->second);
+    }
+    std::vector<MeshGroup> merged;
+    std::map<size_t, size_t> slot;
+    for (size_t g = 0; g < groups.size(); ++g) {
+        size_t r = find(g);
+        if (!slot.count(r)) {
+            slot[r] = merged.size();
+            merged.emplace_back();
+        }
+        MeshGroup& into = merged[slot[r]];
+        into.insert(into.end(), groups[g].begin(), groups[g].end());
+    }
+    return merged;
+}
 
 void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vector<std::string>& warnings, CompressStats& stats) {
     Json& json = doc.json;
