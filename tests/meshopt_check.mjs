@@ -16,8 +16,8 @@
 //   --lossy        for attributes whose componentType differs from PLAIN's (quantized output) only
 //                  compare counts, not elements
 //
-// The module is searched like tests/draco_check.mjs searches draco3d: $GLTF_VALIDATOR_DIR, the
-// --modules folders, the folder of this script, the working directory (build/validator holds it).
+// The module is searched like tests/draco_check.mjs searches draco3d (gltf_common.mjs):
+// $GLTF_VALIDATOR_DIR, the --modules folders, the folder of this script, the working directory.
 //
 // Checks:
 //  1. Structure (EXT_meshopt_compression spec): extensionsUsed and extensionsRequired list the
@@ -44,8 +44,12 @@
 // unreadable file, 3 meshoptimizer not found.
 import fs from 'node:fs';
 import path from 'node:path';
-import { createRequire } from 'node:module';
-import { fileURLToPath, pathToFileURL } from 'node:url';
+import { pathToFileURL } from 'node:url';
+
+import {
+    CheckFailure, Unreadable, equalBytes, fail, failures, fmt, fmtVec, moduleNotFound, moduleRequires, readAccessor,
+    readGltf as readGltfFile,
+} from './gltf_common.mjs';
 
 const kExt = 'EXT_meshopt_compression';
 
@@ -71,39 +75,28 @@ for (let i = 0; i < args.length; ++i) {
 }
 if (!probe && files.length !== 2) usage('need exactly two files: COMPRESSED PLAIN');
 
-// Finds meshoptimizer's decoder through a require() rooted in each candidate folder (same order as
-// draco_check.mjs). meshoptimizer >= 0.2x exports a CommonJS build as 'meshoptimizer/decoder.cjs';
-// otherwise the ESM decoder next to the package's main file is imported.
+// Finds meshoptimizer's decoder through a require() rooted in each candidate folder
+// (gltf_common.mjs, moduleRequires). meshoptimizer >= 0.2x exports a CommonJS build as
+// 'meshoptimizer/decoder.cjs'; otherwise the ESM decoder next to the package's main file is imported.
 async function loadMeshoptDecoder() {
-    const candidates = [];
-    if (process.env.GLTF_VALIDATOR_DIR) candidates.push(process.env.GLTF_VALIDATOR_DIR);
-    candidates.push(...moduleDirs);
-    candidates.push(path.dirname(fileURLToPath(import.meta.url)));
-    candidates.push(process.cwd());
     const tried = [];
-    for (const dir of candidates) {
-        for (const root of [dir, path.dirname(dir)]) {
-            // A require rooted at ROOT/x.js looks in ROOT/node_modules (and its parents).
-            const req = createRequire(path.join(path.resolve(root), 'meshopt-check-resolver.js'));
-            let dec = null;
+    for (const { root, req } of moduleRequires(moduleDirs)) {
+        let dec = null;
+        try {
+            dec = req('meshoptimizer/decoder.cjs');
+        } catch (e) {
             try {
-                dec = req('meshoptimizer/decoder.cjs');
-            } catch (e) {
-                try {
-                    const main = req.resolve('meshoptimizer');
-                    for (const name of ['meshopt_decoder.mjs', 'meshopt_decoder.module.js']) {
-                        const p = path.join(path.dirname(main), name);
-                        if (fs.existsSync(p)) { dec = (await import(pathToFileURL(p).href)).MeshoptDecoder; break; }
-                    }
-                } catch (e2) { /* not here */ }
-            }
-            if (dec && typeof dec.decodeGltfBuffer === 'function') return dec;
-            tried.push(root);
+                const main = req.resolve('meshoptimizer');
+                for (const name of ['meshopt_decoder.mjs', 'meshopt_decoder.module.js']) {
+                    const p = path.join(path.dirname(main), name);
+                    if (fs.existsSync(p)) { dec = (await import(pathToFileURL(p).href)).MeshoptDecoder; break; }
+                }
+            } catch (e2) { /* not here */ }
         }
+        if (dec && typeof dec.decodeGltfBuffer === 'function') return dec;
+        tried.push(root);
     }
-    console.error(`meshopt_check.mjs: meshoptimizer not found (looked from: ${[...new Set(tried)].join(', ')}); ` +
-        'run npm install --prefix DIR meshoptimizer and set GLTF_VALIDATOR_DIR=DIR or pass --modules DIR');
-    process.exit(3);
+    moduleNotFound('meshopt_check.mjs', 'meshoptimizer', tried, 'meshoptimizer');
 }
 
 if (probe) {
@@ -120,144 +113,14 @@ if (probe) {
 // ---------------------------------------------------------------------------------------------
 // glTF reading
 
-class Unreadable extends Error {}   // file-level problem: exit 2
-class CheckFailure extends Error {} // malformed object met during a check: counts as a failure
-
-const failures = [];
-function fail(where, message) {
-    failures.push(`${where}: ${message}`);
-    console.log(`FAIL ${where}: ${message}`);
-}
-
-function parseDataUri(uri) {
-    const m = /^data:[^,]*?(;base64)?,(.*)$/s.exec(uri);
-    if (!m) throw new Unreadable(`bad data URI ${uri.slice(0, 40)}...`);
-    return m[1] ? Buffer.from(m[2], 'base64') : Buffer.from(decodeURIComponent(m[2]), 'latin1');
-}
-
 const isFallback = (b) => b?.extensions?.[kExt]?.fallback === true;
 
-// Returns { file, json, glbBin, buffers: [Uint8Array | null], decoded: Map } for a .glb or .gltf.
-// External buffers are resolved relative to the file. A buffer without data (no uri, not the GLB
-// BIN chunk) or one marked as meshopt fallback is null: fallback buffers are never loaded (a loader
+// gltf_common.mjs's reader, with this file's rules: fallback buffers are never loaded (a loader
 // supporting the extension may skip them), so a fallback buffer with a uri is a check failure, not
-// an unreadable file.
+// an unreadable file; a buffer without data is null; compressed views read from doc.decoded.
 function readGltf(file) {
-    let bytes;
-    try {
-        bytes = fs.readFileSync(file);
-    } catch (e) {
-        throw new Unreadable(`${file}: cannot read: ${e.message}`);
-    }
-    let json;
-    let bin = null;
-    if (bytes.length >= 12 && bytes.readUInt32LE(0) === 0x46546c67) { // 'glTF'
-        if (bytes.readUInt32LE(4) !== 2) throw new Unreadable(`${file}: GLB version ${bytes.readUInt32LE(4)}`);
-        const total = Math.min(bytes.readUInt32LE(8), bytes.length);
-        for (let off = 12; off + 8 <= total;) {
-            const len = bytes.readUInt32LE(off);
-            const type = bytes.readUInt32LE(off + 4);
-            const chunk = bytes.subarray(off + 8, off + 8 + len);
-            if (chunk.length !== len) throw new Unreadable(`${file}: truncated GLB chunk at ${off}`);
-            if (type === 0x4e4f534a && json === undefined) json = chunk.toString('utf8');   // 'JSON'
-            else if (type === 0x004e4942 && bin === null) bin = new Uint8Array(chunk);      // 'BIN\0'
-            off += 8 + len;
-        }
-        if (json === undefined) throw new Unreadable(`${file}: GLB without JSON chunk`);
-    } else {
-        json = bytes.toString('utf8');
-    }
-    try {
-        json = JSON.parse(json);
-    } catch (e) {
-        throw new Unreadable(`${file}: bad JSON: ${e.message}`);
-    }
-    const buffers = (json.buffers || []).map((b, i) => {
-        if (isFallback(b)) return null;
-        if (b.uri === undefined) return i === 0 && bin ? bin : null;
-        if (b.uri.startsWith('data:')) return new Uint8Array(parseDataUri(b.uri));
-        const p = path.resolve(path.dirname(file), decodeURIComponent(b.uri));
-        try {
-            return new Uint8Array(fs.readFileSync(p));
-        } catch (e) {
-            throw new Unreadable(`${file}: buffers[${i}] (${b.uri}): ${e.message}`);
-        }
-    });
-    return { file, json, glbBin: bin, buffers, decoded: new Map() };
+    return readGltfFile(file, { skipBuffer: isFallback, lenient: true, compressed: (bv) => bv.extensions?.[kExt] !== undefined });
 }
-
-// Bytes of bufferView `index`: the decoded data for a compressed view, else the buffer range.
-function bufferViewBytes(doc, index) {
-    const bv = (doc.json.bufferViews || [])[index];
-    if (!bv) throw new CheckFailure(`bufferViews[${index}] does not exist`);
-    if (bv.extensions?.[kExt]) {
-        const d = doc.decoded.get(index);
-        if (!d) throw new CheckFailure(`bufferViews[${index}] (compressed) could not be decoded`);
-        return { bv, bytes: d };
-    }
-    const buf = doc.buffers[bv.buffer];
-    const start = bv.byteOffset || 0;
-    if (!buf) throw new CheckFailure(`bufferViews[${index}] uses buffers[${bv.buffer}], which has no data`);
-    if (start + bv.byteLength > buf.length) throw new CheckFailure(`bufferViews[${index}] is outside its buffer`);
-    return { bv, bytes: buf.subarray(start, start + bv.byteLength) };
-}
-
-const kComponents = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4, MAT2: 4, MAT3: 9, MAT4: 16 };
-const kTypedArray = { 5120: Int8Array, 5121: Uint8Array, 5122: Int16Array, 5123: Uint16Array, 5125: Uint32Array, 5126: Float32Array };
-
-// Copies `count` elements of `elemSize` bytes from `bytes` (at `offset`, every `stride` bytes) into a
-// tightly packed array, so that differently laid out accessors can be compared byte for byte.
-function gather(bytes, offset, stride, count, elemSize, what) {
-    if (count > 0 && offset + stride * (count - 1) + elemSize > bytes.length) throw new CheckFailure(`${what} reads past its bufferView`);
-    const out = new Uint8Array(count * elemSize);
-    if (stride === elemSize) out.set(bytes.subarray(offset, offset + count * elemSize));
-    else for (let i = 0; i < count; ++i) out.set(bytes.subarray(offset + i * stride, offset + i * stride + elemSize), i * elemSize);
-    return out;
-}
-
-// Decodes accessor `index` into { acc, n, values: TypedArray of count*n, bytes: Uint8Array view of
-// values }. Stored integers are kept as they are (normalized is not applied). Applies sparse
-// substitution. (Matrix column padding for 1- and 2-byte MAT2/MAT3 is not handled: gltf-lod writes
-// only float matrices.)
-function readAccessor(doc, index) {
-    const acc = (doc.json.accessors || [])[index];
-    const what = `accessors[${index}]`;
-    if (!acc) throw new CheckFailure(`${what} does not exist`);
-    const n = kComponents[acc.type];
-    const T = kTypedArray[acc.componentType];
-    if (!n || !T) throw new CheckFailure(`${what}: bad type ${acc.type}/${acc.componentType}`);
-    const elemSize = n * T.BYTES_PER_ELEMENT;
-    let bytes;
-    if (acc.bufferView !== undefined) {
-        const { bv, bytes: view } = bufferViewBytes(doc, acc.bufferView);
-        bytes = gather(view, acc.byteOffset || 0, bv.byteStride || elemSize, acc.count, elemSize, what);
-    } else {
-        bytes = new Uint8Array(acc.count * elemSize); // zeros, unless sparse says otherwise
-    }
-    const values = new T(bytes.buffer, 0, acc.count * n);
-    if (acc.sparse) {
-        const s = acc.sparse;
-        const IT = kTypedArray[s.indices.componentType];
-        if (!IT) throw new CheckFailure(`${what}: bad sparse index componentType ${s.indices.componentType}`);
-        const ib = bufferViewBytes(doc, s.indices.bufferView).bytes;
-        const idx = new IT(gather(ib, s.indices.byteOffset || 0, IT.BYTES_PER_ELEMENT, s.count, IT.BYTES_PER_ELEMENT, `${what} sparse indices`).buffer);
-        const vb = bufferViewBytes(doc, s.values.bufferView).bytes;
-        const sv = new T(gather(vb, s.values.byteOffset || 0, elemSize, s.count, elemSize, `${what} sparse values`).buffer);
-        for (let k = 0; k < s.count; ++k) {
-            if (idx[k] >= acc.count) throw new CheckFailure(`${what}: sparse index ${idx[k]} >= count`);
-            for (let c = 0; c < n; ++c) values[idx[k] * n + c] = sv[k * n + c];
-        }
-    }
-    return { acc, index, n, values, bytes };
-}
-
-function equalBytes(a, b) {
-    if (a.length !== b.length) return false;
-    return Buffer.compare(Buffer.from(a.buffer, a.byteOffset, a.length), Buffer.from(b.buffer, b.byteOffset, b.length)) === 0;
-}
-
-const fmt = (x) => (Number.isInteger(x) ? String(x) : x.toPrecision(9));
-const fmtVec = (arr, e, n) => `(${Array.from(arr.subarray(e * n, e * n + n), fmt).join(', ')})`;
 
 // First element where two decoded accessors differ (bytewise, so -0/NaN patterns count), for messages.
 function firstDifference(a, b) {

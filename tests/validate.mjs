@@ -26,8 +26,8 @@
 // 1 when some file does, 2 on bad usage or an unreadable file, 3 when the module is not found.
 import fs from 'node:fs';
 import path from 'node:path';
-import { createRequire } from 'node:module';
-import { fileURLToPath } from 'node:url';
+
+import { moduleNotFound, moduleRequires } from './gltf_common.mjs';
 
 const kSeverity = ['error', 'warning', 'info', 'hint'];
 
@@ -66,28 +66,17 @@ for (let i = 0; i < args.length; ++i) {
     else files.push(a);
 }
 
-// Finds gltf-validator through a require() rooted in each candidate folder.
+// Finds gltf-validator through a require() rooted in each candidate folder (gltf_common.mjs).
 function loadValidator() {
-    const candidates = [];
-    if (process.env.GLTF_VALIDATOR_DIR) candidates.push(process.env.GLTF_VALIDATOR_DIR);
-    candidates.push(...moduleDirs);
-    candidates.push(path.dirname(fileURLToPath(import.meta.url)));
-    candidates.push(process.cwd());
     const tried = [];
-    for (const dir of candidates) {
-        for (const root of [dir, path.dirname(dir)]) {
-            // A require rooted at ROOT/x.js looks in ROOT/node_modules (and its parents).
-            const req = createRequire(path.join(path.resolve(root), 'validate-resolver.js'));
-            try {
-                return { validator: req('gltf-validator'), where: req.resolve('gltf-validator') };
-            } catch (e) {
-                tried.push(root);
-            }
+    for (const { root, req } of moduleRequires(moduleDirs)) {
+        try {
+            return { validator: req('gltf-validator'), where: req.resolve('gltf-validator') };
+        } catch (e) {
+            tried.push(root);
         }
     }
-    console.error(`validate.mjs: gltf-validator not found (looked from: ${[...new Set(tried)].join(', ')}); ` +
-        'run npm install --prefix DIR gltf-validator@2.0.0-dev.3.10 and set GLTF_VALIDATOR_DIR=DIR');
-    process.exit(3);
+    moduleNotFound('validate.mjs', 'gltf-validator', tried, 'gltf-validator@2.0.0-dev.3.10');
 }
 
 const { validator, where } = loadValidator();
