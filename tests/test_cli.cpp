@@ -1,31 +1,12 @@
 // The command-line front end: help, version, usage errors and exit codes.
+#include "e2e.h"
+
 #include <doctest/doctest.h>
 
-#include <cstdio>
 #include <string>
-#include <sys/wait.h>
 
-namespace {
-
-struct Run {
-    int code;
-    std::string out;
-};
-
-// Runs the CLI with arguments, capturing stdout (stderr goes to /dev/null).
-Run runCli(const std::string& args) {
-    std::string cmd = std::string("'") + GLTFLOD_CLI_PATH + "' " + args + " 2>/dev/null";
-    FILE* p = popen(cmd.c_str(), "r");
-    REQUIRE(p != nullptr);
-    std::string out;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-    int status = pclose(p);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-}  // namespace
+using e2e::Run;
+using e2e::runCli;
 
 TEST_CASE("cli: --help and --version print to stdout and exit 0") {
     Run help = runCli("--help");
