@@ -1,4 +1,4 @@
-// Tests of the Draco codec module (src/draco_io.{h,cpp}, issue 4):
+// Tests of the Draco codec module (src/gltf/draco_io.{h,cpp}):
 //   - encode/decode round trips of a generated grid with POSITION, NORMAL, TEXCOORD_0, COLOR_0
 //     (uint8 normalized), JOINTS_0 (uint8), WEIGHTS_0 and a custom _ATTR: every attribute of every
 //     vertex within its quantization step (integers exact), the faces unchanged up to renumbering;

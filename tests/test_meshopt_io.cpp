@@ -1,4 +1,4 @@
-// EXT_meshopt_compression / KHR_meshopt_compression codec (src/meshopt_io.h, issue 4): round trips
+// EXT_meshopt_compression / KHR_meshopt_compression codec (src/gltf/meshopt_io.h): round trips
 // of attribute and index buffers through the bufferView JSON a loader sees, every filter against
 // meshopt_decodeFilter* applied directly, and bad inputs that must return an error naming the
 // bufferView without crashing.

@@ -135,19 +135,20 @@ uint32_t repack(Document& doc, bool meshopt, bool filters);
 // ---------------------------------------------------------------------------------------------
 //
 // Node-transform convention: quantized positions are q = round((p - offset) / range * (2^bits-1))
-// per component, stored as unsigned short x4 (w = 0, so the byteStride is 8, 4-aligned as vertex
-// attributes must be). The dequantization is a node transform, uniform so that normals and
+// per component, returned as unsigned short x4 (w = 0); the accessor is an unsigned short VEC3
+// whose view pads each element to 8 bytes, 4-aligned as vertex attributes must be. The dequantization is a node transform, uniform so that normals and
 // tangents stay correct: translation = offset, scale = node_scale on all three axes.
 //   - unnormalized (default, as gltfpack): the accessor is UNSIGNED_SHORT, normalized false,
 //     node_scale = range / (2^bits - 1);
 //   - normalized: UNSIGNED_SHORT, normalized true (decoded q / 65535),
 //     node_scale = range * 65535 / (2^bits - 1).
-// The transform goes on a NEW child node that holds the mesh (the original node keeps its TRS and
-// children, which must not be scaled); with MSFT_lod, every level node gets the same transform,
-// and one grid per mesh (computed over all primitives) keeps levels and primitive borders crack
-// free. Accessor min/max are the quantized integers. Morph target POSITION deltas use the same
-// scale without the offset (signed short). Skinned meshes ignore node transforms: there the
-// dequantization has to be folded into inverseBindMatrices instead (or positions left float).
+// The transform goes on the nodes that show the mesh group, when they have no TRS, children or
+// animation of their own (the <name>_LOD0 and _LODk nodes the pipeline made have none), so every
+// level gets the same transform; one grid per mesh group (computed over all primitives and levels)
+// keeps levels and primitive borders crack free. Accessor min/max are the quantized integers.
+// Morph target POSITION deltas use the same scale without the offset (signed short). Skinned
+// meshes ignore node transforms: there the dequantization is folded into inverseBindMatrices
+// instead (or positions stay float). See positionBlocker in quantize.cpp and ARCHITECTURE.md.
 struct PositionGrid {
     float offset[3] = {0.0f, 0.0f, 0.0f};  // bounding-box minimum
     float range = 0.0f;                    // largest bounding-box extent (0 for a single point)

@@ -1,6 +1,8 @@
-// Internal: the glTF document as read (JSON tree kept as is, buffer bytes loaded), accessor
-// decoding, the writer, and the small helpers every part of the glTF tool shares. Properties
-// this tool does not know are never dropped: the JSON tree carries them.
+// Internal: the glTF layer's document model and vocabulary. The document as read (JSON tree kept
+// as is, buffer bytes loaded) plus the streams a run adds in memory; reading, validating and
+// decoding accessors; the writer; the one place that creates accessors and views (Appender); and
+// the glTF numbers and small helpers every part of the tool shares. Properties this tool does not
+// know are never dropped: the JSON tree carries them.
 #pragma once
 
 #include "gltflod.h"
