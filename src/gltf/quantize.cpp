@@ -359,7 +359,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
         if (!blocker.empty() && !positions.empty()) {
             const Json& first = json["meshes"][size_t(group[0])];
             std::string name = first.contains("name") && first["name"].is_string() ? first["name"].get<std::string>() : "";
-            warnings.push_back(doc.path + ": meshes[" + std::to_string(group[0]) + "] \"" + name + "\": positions not quantized because " + blocker);
+            warnings.push_back(located(doc.path, item("meshes", group[0]) + " \"" + name + "\"", "positions not quantized because " + blocker));
         }
 
         std::map<int64_t, int64_t> done;  // old accessor -> new, for accessors shared by primitives

@@ -165,7 +165,7 @@ Document readDocument(const std::string& path) {
         for (size_t i = 0; i < buffers->size(); ++i) {
             const Json& b = (*buffers)[i];
             std::string where = item("buffers", int64_t(i));
-            int64_t length = intMember(b, "byteLength", -1, path + ": " + where);
+            int64_t length = intMember(b, "byteLength", -1, located(path, "", where));
             if (length < 1) fail(ErrorKind::Input, path, where, "byteLength missing or < 1");
             std::vector<uint8_t> data;
             const Json* uri = member(b, "uri");
@@ -200,9 +200,10 @@ Document readDocument(const std::string& path) {
         for (size_t i = 0; i < views->size(); ++i) {
             const Json& v = (*views)[i];
             std::string where = item("bufferViews", int64_t(i));
-            int64_t buffer = intMember(v, "buffer", -1, path + ": " + where);
-            int64_t offset = intMember(v, "byteOffset", 0, path + ": " + where);
-            int64_t length = intMember(v, "byteLength", -1, path + ": " + where);
+            const std::string at = located(path, "", where);  // "file: bufferViews[i]", for intMember
+            int64_t buffer = intMember(v, "buffer", -1, at);
+            int64_t offset = intMember(v, "byteOffset", 0, at);
+            int64_t length = intMember(v, "byteLength", -1, at);
             if (buffer < 0 || size_t(buffer) >= doc.buffers.size()) fail(ErrorKind::Input, path, where, "buffer " + std::to_string(buffer) + " out of range");
             if (doc.buffers[size_t(buffer)].empty() && isMeshoptFallbackBuffer(doc.json["buffers"][size_t(buffer)]))
                 fail(ErrorKind::Input, path, where, "refers to buffer " + std::to_string(buffer) +

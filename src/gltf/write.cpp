@@ -204,14 +204,14 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
             std::string u = uri->get<std::string>();
             if (u.compare(0, 5, "data:") == 0) continue;
             std::string rel = uriToPath(u);
-            std::string where = doc.path + ": images[" + std::to_string(i) + "]";
+            std::string where = item("images", int64_t(i));
             std::error_code ec;
             if (!copyableRelative(rel)) {
-                if (!same_folder) warnings->push_back(where + ": " + u + " is not a plain relative path; reference kept, file not copied");
+                if (!same_folder) warnings->push_back(located(doc.path, where, u + " is not a plain relative path; reference kept, file not copied"));
                 continue;
             }
             if (!fs::is_regular_file(doc.dir + rel, ec)) {
-                warnings->push_back(where + ": " + doc.dir + rel + " not found; reference kept");
+                warnings->push_back(located(doc.path, where, doc.dir + rel + " not found; reference kept"));
                 continue;
             }
             if (!same_folder) copies.push_back({doc.dir + rel, out_dir + rel});
@@ -227,7 +227,7 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         std::ifstream in(c.from, std::ios::binary);
         std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
         if (!in.eof() && in.fail()) {
-            warnings->push_back(c.from + ": cannot read; reference kept, file not copied");
+            warnings->push_back(located(c.from, "", "cannot read; reference kept, file not copied"));
             continue;
         }
         files.push_back(std::make_unique<TempFile>(c.to));
