@@ -99,6 +99,9 @@ add_library(gltflod STATIC
   src/gltf/repack.cpp
   src/gltf/meshopt_compress.cpp
   src/gltf/write.cpp
+  src/gltf/depfile.cpp
+  src/gltf/run.cpp
+  src/gltf/config.cpp
   src/gltf/draco_io.cpp
   src/gltf/meshopt_io.cpp
 )
@@ -149,6 +152,9 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_lod_chain.cpp
     tests/test_quantize.cpp
     tests/test_document.cpp
+    tests/test_depfile.cpp
+    tests/test_batch.cpp
+    tests/test_config.cpp
   )
   target_link_libraries(gltflod_tests PRIVATE gltflod::gltflod gltflod_mesh_load doctest::doctest meshoptimizer::meshoptimizer
     ${CMAKE_DL_LIBS})

@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <string>
 #include <unistd.h>
 
@@ -18,15 +17,35 @@ void printHelp() {
     printf(
         "gltf-lod %s - glTF level-of-detail generator (SESIMP half-edge collapse)\n"
         "\n"
-        "Usage: gltf-lod [options] INPUT\n"
+        "Usage: gltf-lod [options] INPUT...\n"
         "\n"
-        "Reads a glTF 2.0 scene (.gltf or .glb) and writes the same scene with a chain of\n"
-        "simplified levels for every triangle mesh, attached as MSFT_lod nodes.\n"
+        "Reads glTF 2.0 scenes (.gltf or .glb) and writes each with a chain of simplified\n"
+        "levels for every triangle mesh, attached as MSFT_lod nodes. An argument @LIST.txt\n"
+        "stands for the paths LIST.txt holds, one a line ('#' lines and blank lines skipped).\n"
         "\n"
         "Output:\n"
-        "  -o FILE              output .glb or .gltf (+ .bin and images beside it);\n"
+        "  -o FILE              output .glb or .gltf (+ .bin and images beside it; one input);\n"
         "                       default INPUT with .lod before the extension\n"
-        "  --report FILE.json   write per-mesh, per-level statistics as JSON\n"
+        "  --out-dir DIR        write DIR/<input name>.glb for every input\n"
+        "  --format glb|gltf    the output format (default .glb with --out-dir, else the input's)\n"
+        "  --report FILE.json   write per-mesh, per-level statistics as JSON (one array for\n"
+        "                       several inputs)\n"
+        "Settings per mesh (precedence, lowest first: defaults < config \"defaults\" <\n"
+        "command line < config \"meshes\" rules < extras[\"gltf-lod\"] hints in the file):\n"
+        "  --config FILE.json   {\"version\":1,\"defaults\":{...},\"meshes\":[{\"match\":\"Tree_*\",...}]};\n"
+        "                       keys are the options below without \"--\", '-' as '_', plus\n"
+        "                       \"skip\"; \"match\" is a case-sensitive glob on the mesh name\n"
+        "                       (else its node's); unknown keys are usage errors\n"
+        "  --ignore-extras      do not read extras[\"gltf-lod\"] on meshes and nodes\n"
+        "Dependencies (Make syntax, escaped as clang does; Ninja and make read them):\n"
+        "  --depfile FILE, -MF FILE  write the files the run read (input, buffers, images,\n"
+        "                       config) as a depfile, last and only on success (one input)\n"
+        "  -MD                  write OUTPUT.d beside every output\n"
+        "  --depfile-target T, -MT T  the rule's target (default: the output path as given)\n"
+        "  --depfile-phony, -MP an empty rule for every dependency but the input\n"
+        "  --print-deps[=make|list], -M  print the dependencies without processing: a depfile\n"
+        "                       rule (make, to -MF/-MD files when given), or one path a line,\n"
+        "                       sorted (list)\n"
         "Levels (triangle counts per mesh):\n"
         "  --levels N           number of levels (default 3) ...\n"
         "  --ratio R            ... each R times the previous (default 0.5)\n"
@@ -51,7 +70,8 @@ void printHelp() {
         "  --foldover-angle D   refuse collapses turning a face by more than D degrees (default 90)\n"
         "Run:\n"
         "  --jobs N             meshes simplified in parallel (default: hardware threads);\n"
-        "                       the output is the same for any N\n"
+        "                       the output is the same for any N; files run one after another\n"
+        "  --progress=WHEN      auto (default: only when stderr is a terminal), always, never\n"
         "  -q, --quiet          print nothing but errors\n"
         "  -v, --verbose        print more detail\n"
         "  --help               show this help and exit\n"
@@ -59,7 +79,8 @@ void printHelp() {
         "\n"
         "The summary has one line per mesh and level; a level's time includes, for lod1, the one\n"
         "simplifier run that makes the whole chain.\n"
-        "Exit codes: 0 ok, 1 usage, 2 bad input, 3 unsupported input, 4 cannot write output.\n",
+        "Exit codes: 0 ok, 1 usage, 2 bad input, 3 unsupported input, 4 cannot write output;\n"
+        "with several inputs, the largest code of any file (each failure names its file).\n",
         gltflod::kVersion);
 }
 
@@ -100,8 +121,10 @@ std::vector<T> parseList(const std::string& flag, const char* s, F parse) {
 }
 
 struct Cli {
-    gltflod::LodOptions options;
-    std::string report;
+    gltflod::RunOptions run;
+    std::vector<std::string> args;  // inputs and @lists, as given
+    enum { Process, PrintMake, PrintList } mode = Process;
+    enum { Auto, Always, Never } progress = Auto;
     bool quiet = false, verbose = false;
 };
 
@@ -124,13 +147,53 @@ Cli parseArgs(int argc, char** argv) {
         if (!parseUint(value(i), &v)) throw Usage{std::string(flag) + " expects a whole number, got \"" + argv[i] + "\"."};
         return v;
     };
+    // The options that have a config key (the flag without "--", '-' as '_'): the command line's
+    // layer of the settings (gltflod::LodOptions::set_keys).
+    static const char* const kSettings[] = {"--levels", "--ratio", "--ratios", "--triangles", "--max-error", "--min-triangles",
+                                            "--share-vertices", "--draco", "--draco-fallback", "--draco-position-bits",
+                                            "--draco-normal-bits", "--draco-texcoord-bits", "--draco-color-bits",
+                                            "--draco-generic-bits", "--draco-speed", "--meshopt", "--quantize", "--lambda",
+                                            "--lock-border", "--foldover-angle"};
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
-        gltflod::LodOptions& o = cli.options;
+        for (const char* flag : kSettings)
+            if (a == flag) {
+                std::string key = a.substr(2);
+                for (char& c : key) c = c == '-' ? '_' : c;
+                cli.run.lod.set_keys.push_back(key);
+            }
+        gltflod::LodOptions& o = cli.run.lod;
+        gltflod::RunOptions& r = cli.run;
         if (a == "-o" || a == "--output") {
-            o.output = value(i);
+            r.output = value(i);
+        } else if (a == "--out-dir") {
+            r.out_dir = value(i);
+        } else if (a == "--format") {
+            r.format = value(i);
         } else if (a == "--report") {
-            cli.report = value(i);
+            r.report = value(i);
+        } else if (a == "--config") {
+            o.config = value(i);
+        } else if (a == "--ignore-extras") {
+            o.ignore_extras = true;
+        } else if (a == "--depfile" || a == "-MF") {
+            r.depfile = value(i);
+        } else if (a == "-MD") {
+            r.depfile_per_output = true;
+        } else if (a == "--depfile-target" || a == "-MT") {
+            r.depfile_target = value(i);
+        } else if (a == "--depfile-phony" || a == "-MP") {
+            r.depfile_phony = true;
+        } else if (a == "-M" || a == "--print-deps" || a == "--print-deps=make") {
+            cli.mode = Cli::PrintMake;
+        } else if (a == "--print-deps=list") {
+            cli.mode = Cli::PrintList;
+        } else if (a.compare(0, 11, "--progress=") == 0) {
+            std::string when = a.substr(11);
+            if (when == "auto") cli.progress = Cli::Auto;
+            else if (when == "always") cli.progress = Cli::Always;
+            else if (when == "never") cli.progress = Cli::Never;
+            else throw Usage{"--progress must be auto, always or never, not \"" + when + "\"."};
         } else if (a == "--levels") {
             o.levels = count(i);
             levels_set = true;
@@ -190,12 +253,11 @@ Cli parseArgs(int argc, char** argv) {
         } else if (a.size() > 1 && a[0] == '-') {
             throw Usage{"unknown option " + a + "."};
         } else {
-            if (!o.input.empty()) throw Usage{"only one input file is accepted (got " + o.input + " and " + a + ")."};
-            o.input = a;
+            cli.args.push_back(a);
         }
     }
-    const gltflod::LodOptions& o = cli.options;
-    if (o.input.empty()) throw Usage{"no input file."};
+    const gltflod::LodOptions& o = cli.run.lod;
+    if (cli.args.empty()) throw Usage{"no input file."};
     if (!o.ratios.empty() && !o.triangles.empty()) throw Usage{"--ratios and --triangles cannot be combined."};
     if ((levels_set || ratio_set) && (!o.ratios.empty() || !o.triangles.empty()))
         throw Usage{"--levels/--ratio cannot be combined with --ratios or --triangles."};
@@ -221,6 +283,37 @@ struct Progress {
     }
 };
 
+// The per-file summary: warnings, one line per mesh and level, compression, the output.
+void printSummary(const Cli& cli, const gltflod::LodReport& report) {
+    for (const std::string& w : report.warnings) fprintf(stderr, "Warning: %s\n", w.c_str());
+    for (const gltflod::MeshLodReport& m : report.meshes) {
+        if (m.skipped) {
+            printf("mesh[%u] \"%s\": skipped (%s)\n", m.mesh, m.name.c_str(), m.settings.empty() ? "" : m.settings[0].source.c_str());
+            continue;
+        }
+        if (cli.verbose)
+            printf("mesh[%u] \"%s\": %u tris, %u verts, %u node(s), chain in %.1f ms\n", m.mesh, m.name.c_str(), m.triangles,
+                   m.vertices, m.nodes, m.simplify_ms);
+        for (const gltflod::LodLevelReport& l : m.levels) {
+            double ms = l.build_ms + (l.level == 1 ? m.simplify_ms : 0.0);
+            printf("mesh[%u] \"%s\" lod%u: %u => %u tris (%.2f%% error) in %.1f ms", m.mesh, m.name.c_str(), l.level, m.triangles,
+                   l.triangles, 100.0 * l.error, ms);
+            if (cli.verbose) printf(", %u verts, target %u", l.vertices, l.target);
+            printf("\n");
+        }
+    }
+    const gltflod::LodOptions& o = cli.run.lod;
+    if (o.draco || o.meshopt || o.quantize) {
+        printf("compressed in %.1f ms:", report.compress_ms);
+        if (o.draco) printf(" %u Draco primitives", report.draco_primitives);
+        if (o.meshopt) printf(" %u meshopt bufferViews", report.meshopt_views);
+        if (o.quantize) printf("%s %u quantized meshes", o.draco || o.meshopt ? "," : "", report.quantized_meshes);
+        printf("\n");
+    }
+    printf("wrote %s (%llu bytes; input %llu bytes) in %.1f ms\n", report.output.c_str(), (unsigned long long)report.output_bytes,
+           (unsigned long long)report.input_bytes, report.total_ms);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -238,65 +331,38 @@ int main(int argc, char** argv) {
     Cli cli;
     try {
         cli = parseArgs(argc, argv);
+        cli.run.inputs = gltflod::expandInputs(cli.args);
     } catch (const Usage& u) {
         fprintf(stderr, "Error: %s See gltf-lod --help.\n", u.message.c_str());
         return 1;
-    }
-
-    Progress progress;
-    if (!cli.quiet && isatty(fileno(stderr))) cli.options.progress = [&](size_t done, size_t total) { progress.update(done, total); };
-    gltflod::LodReport report;
-    try {
-        report = gltflod::process(cli.options);
     } catch (const gltflod::Error& e) {
-        progress.finish();
         fprintf(stderr, "Error: %s\n", e.what());
         return int(e.kind);
-    } catch (const std::bad_alloc&) {
-        progress.finish();
-        fprintf(stderr, "Error: %s: out of memory\n", cli.options.input.c_str());
-        return 2;
-    } catch (const std::exception& e) {
-        // Not expected: every check should raise gltflod::Error. Still never abort on input.
-        progress.finish();
-        fprintf(stderr, "Error: %s: unexpected problem while processing the file: %s\n", cli.options.input.c_str(), e.what());
-        return 2;
     }
-    progress.finish();
 
-    if (!cli.quiet) {
-        for (const std::string& w : report.warnings) fprintf(stderr, "Warning: %s\n", w.c_str());
-        for (const gltflod::MeshLodReport& m : report.meshes) {
-            if (cli.verbose)
-                printf("mesh[%u] \"%s\": %u tris, %u verts, %u node(s), chain in %.1f ms\n", m.mesh, m.name.c_str(), m.triangles,
-                       m.vertices, m.nodes, m.simplify_ms);
-            for (const gltflod::LodLevelReport& l : m.levels) {
-                double ms = l.build_ms + (l.level == 1 ? m.simplify_ms : 0.0);
-                printf("mesh[%u] \"%s\" lod%u: %u => %u tris (%.2f%% error) in %.1f ms", m.mesh, m.name.c_str(), l.level, m.triangles,
-                       l.triangles, 100.0 * l.error, ms);
-                if (cli.verbose) printf(", %u verts, target %u", l.vertices, l.target);
-                printf("\n");
-            }
+    gltflod::RunResult result;
+    Progress progress;
+    try {
+        if (cli.mode != Cli::Process) {
+            result = gltflod::printDependencies(cli.run, cli.mode == Cli::PrintList);
+            fputs(result.text.c_str(), stdout);
+            for (const gltflod::FileRun& f : result.files)
+                if (f.exit_code) fprintf(stderr, "Error: %s\n", f.error.c_str());
+        } else {
+            bool bar = cli.progress == Cli::Always || (cli.progress == Cli::Auto && !cli.quiet && isatty(fileno(stderr)));
+            if (bar) cli.run.lod.progress = [&](size_t done, size_t total) { progress.update(done, total); };
+            result = gltflod::run(cli.run, [&](const gltflod::FileRun& f) {
+                progress.finish();
+                progress = Progress();
+                if (f.exit_code) fprintf(stderr, "Error: %s\n", f.error.c_str());
+                else if (!cli.quiet) printSummary(cli, f.report);
+                fflush(stdout);
+            });
         }
-        const gltflod::LodOptions& o = cli.options;
-        if (o.draco || o.meshopt || o.quantize) {
-            printf("compressed in %.1f ms:", report.compress_ms);
-            if (o.draco) printf(" %u Draco primitives", report.draco_primitives);
-            if (o.meshopt) printf(" %u meshopt bufferViews", report.meshopt_views);
-            if (o.quantize) printf("%s %u quantized meshes", o.draco || o.meshopt ? "," : "", report.quantized_meshes);
-            printf("\n");
-        }
-        printf("wrote %s (%llu bytes; input %llu bytes) in %.1f ms\n", report.output.c_str(), (unsigned long long)report.output_bytes,
-               (unsigned long long)report.input_bytes, report.total_ms);
+    } catch (const gltflod::Error& e) {
+        fprintf(stderr, "Error: %s%s\n", e.what(), e.kind == gltflod::ErrorKind::Usage ? ". See gltf-lod --help." : "");
+        return int(e.kind);
     }
-    if (!cli.report.empty()) {
-        std::ofstream out(cli.report, std::ios::binary | std::ios::trunc);
-        out << gltflod::reportJson(report);
-        out.close();
-        if (!out) {
-            fprintf(stderr, "Error: %s: cannot write the report\n", cli.report.c_str());
-            return 4;
-        }
-    }
-    return 0;
+    if (!result.error.empty()) fprintf(stderr, "Error: %s\n", result.error.c_str());
+    return result.exit_code;
 }

@@ -173,6 +173,17 @@ struct LodOptions {
     bool quantize = false;  // KHR_mesh_quantization: positions 14 bits, normals 8, UVs 12 (not with draco)
     // Optional: called after each mesh is simplified, serialized (never two calls at once).
     std::function<void(size_t meshes_done, size_t mesh_count)> progress;
+    // A depfile will be written: a dependency whose path holds CR, LF or NUL (Make cannot say it)
+    // is an Input error before anything is written.
+    bool check_dependency_paths = false;
+    // Settings in layers (src/gltf/config.h), lowest to highest: these fields' built-in defaults <
+    // the config file's "defaults" < the fields named in set_keys (the command line) < the config's
+    // "meshes" rules matching a mesh < the mesh's (then its first node's) extras["gltf-lod"] hints.
+    // The keys are the option names without "--", '-' as '_' (levels, max_error, draco_speed, ...).
+    // An empty set_keys means: every field that differs from its built-in default.
+    std::string config;                 // a JSON config file (docs: README "Configuration"), "" = none
+    std::vector<std::string> set_keys;  // the keys these options set explicitly
+    bool ignore_extras = false;         // extras["gltf-lod"] hints are not read
 };
 
 struct LodLevelReport {
@@ -184,6 +195,14 @@ struct LodLevelReport {
     double build_ms = 0;     // splitting, vertex cache and fetch optimization, attribute copies
 };
 
+// Where a setting of a mesh came from: "default", "config defaults", "command line",
+// "config meshes[i]" or "extras meshes[m]" / "extras nodes[n]".
+struct SettingSource {
+    std::string key;
+    std::string value;  // JSON text
+    std::string source;
+};
+
 struct MeshLodReport {
     uint32_t mesh = 0;  // index in meshes[]
     std::string name;
@@ -192,6 +211,9 @@ struct MeshLodReport {
     uint32_t nodes = 0;      // nodes that got the chain
     double simplify_ms = 0;  // the one greedy run that produced every level
     std::vector<LodLevelReport> levels;  // empty: the mesh got no LOD (see warnings)
+    bool skipped = false;                // a config rule or hint said skip (or levels 0); triangles,
+                                         // vertices and nodes are then 0
+    std::vector<SettingSource> settings;  // the per-mesh settings and their sources
 };
 
 struct LodReport {
@@ -202,6 +224,8 @@ struct LodReport {
     double total_ms = 0;
     double compress_ms = 0;  // encoding for draco/meshopt/quantize, repacking included
     uint32_t draco_primitives = 0, meshopt_views = 0, quantized_meshes = 0;
+    // Every file the run read (see listDependencies), in the order a depfile lists them.
+    std::vector<std::string> dependencies;
 };
 
 // Runs the pipeline: reads options.input, adds an MSFT_lod chain to every node with a triangle
@@ -217,5 +241,86 @@ std::string reportJson(const LodReport& report);
 
 // Default output path for an input: "dir/scene.glb" -> "dir/scene.lod.glb".
 std::string defaultOutputPath(const std::string& input);
+
+// ---------------------------------------------------------------------------------------------
+// Build-system integration: dependency output (src/gltf/depfile.cpp)
+// ---------------------------------------------------------------------------------------------
+
+// Every file a run on `input` reads, found without processing it: the input as given, then each
+// buffer and image URI that is not a data: URI (percent-decoded, resolved against the input's
+// folder; URIs with a scheme are not files), buffers first, in index order, then `config` when
+// not empty; no duplicates. A missing buffer or image is still listed, so that creating it
+// triggers a rebuild. Throws Error(Input) when the input cannot be read or its JSON parsed.
+std::vector<std::string> listDependencies(const std::string& input, const std::string& config = "");
+
+// A path in Make syntax, as clang writes it, which GNU make and Ninja both read back unchanged:
+// a space or tab gets a backslash (the backslashes directly before it doubled), '#' becomes "\#",
+// '$' becomes "$$"; everything else as is. Throws Error(Input) naming the path when it holds CR,
+// LF or NUL, which a depfile cannot represent.
+std::string makeEscape(const std::string& path);
+
+// A depfile: one rule "target: dep..." with one dependency a line (" \" continued); with
+// `phony`, an empty rule "dep:" for every dependency but the first (the input), as -MP does, so
+// that deleting a file does not break the build.
+std::string depfileText(const std::string& target, const std::vector<std::string>& deps, bool phony);
+
+// The dependencies one path a line, sorted, no duplicates (--print-deps=list).
+std::string dependencyListText(std::vector<std::string> deps);
+
+// Writes `text` to `path` through a temporary file in the same folder, renamed when complete:
+// readers see the old file or the whole new one. Throws Error(Output) naming the path.
+void writeFileAtomically(const std::string& path, const std::string& text);
+
+// ---------------------------------------------------------------------------------------------
+// A command-line run: one input or a batch, depfiles and the report (src/gltf/run.cpp)
+// ---------------------------------------------------------------------------------------------
+
+struct RunOptions {
+    LodOptions lod;                   // for every file; input and output are set per file
+    std::vector<std::string> inputs;  // processed in this order (expandInputs resolves @lists)
+    std::string output;               // -o: one input only
+    std::string out_dir;              // outputs go to out_dir/<input stem>.<format>
+    std::string format;               // "glb", "gltf", or "" (glb with out_dir, else the input's)
+    std::string depfile;              // --depfile/-MF: one input only
+    bool depfile_per_output = false;  // -MD: <output>.d for every output
+    std::string depfile_target;       // --depfile-target/-MT: one input only; default the output path
+    bool depfile_phony = false;       // --depfile-phony/-MP
+    std::string report;               // JSON report: an object for one input, an array for several
+};
+
+struct FileRun {
+    std::string input, output;
+    std::string depfile;  // "" when none is asked for
+    int exit_code = 0;    // 0, or the ErrorKind value of the failure
+    std::string error;    // the message of the failure
+    LodReport report;     // when exit_code == 0
+};
+
+struct RunResult {
+    std::vector<FileRun> files;  // in input order
+    int exit_code = 0;           // the worst (largest) per-file exit code, or the report's failure
+    std::string error;           // a failure of the whole run (the report), "" when none
+    std::string text;            // --print-deps output meant for stdout
+};
+
+// "@list.txt" arguments are replaced by the paths the list holds, one a line (blank lines and
+// lines starting with '#' skipped, trailing blanks and CR dropped; paths relative to the current
+// folder). Throws Error(Input) naming a list that cannot be read.
+std::vector<std::string> expandInputs(const std::vector<std::string>& args);
+
+// The output path of `input` under the options (-o, --out-dir, --format, or the default).
+std::string outputPathFor(const RunOptions& options, const std::string& input);
+
+// Processes every input in order; a failed file never stops the others, and never leaves an
+// output or a depfile (a stale one is removed). Then writes the report, then the depfiles of the
+// files that succeeded (each atomically). Throws Error(Usage) for options that do not fit the
+// inputs (-o, --depfile or --depfile-target with several inputs, two inputs with one output).
+// `on_file` is called after each file, in order.
+RunResult run(const RunOptions& options, const std::function<void(const FileRun&)>& on_file = {});
+
+// --print-deps: the dependencies of every input without processing it, as a depfile rule per
+// input (`make`) or one sorted list of them all (`list`). With --depfile or -MD the rules go to
+// those files (atomically) instead of RunResult::text.
+RunResult printDependencies(const RunOptions& options, bool list);
 
 }  // namespace gltflod

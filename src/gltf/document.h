@@ -200,6 +200,11 @@ void parallelFor(size_t n, unsigned jobs, F fn) {
 // Percent-decodes a relative URI into a file path.
 std::string uriToPath(const std::string& uri);
 
+// The files a run on `path` reads (depfile.cpp): `path` as given, then each buffer and image URI
+// of `json` that is not a data: URI and has no scheme, percent-decoded and resolved against the
+// folder of `path`, in index order (buffers first), without duplicates.
+std::vector<std::string> documentDependencies(const std::string& path, const Json& json);
+
 // Appends `bin` (padded to 4 bytes) as a new buffer of the document: doc.buffers and the JSON.
 // Nothing when bin is empty.
 void appendBuffer(Document& doc, std::vector<uint8_t> bin);

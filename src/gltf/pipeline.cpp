@@ -3,6 +3,7 @@
 // everything that decides bytes of the output happens afterwards, in mesh index order, so the
 // file is the same for any number of threads.
 #include "compress.h"
+#include "config.h"
 #include "document.h"
 #include "lod.h"
 
@@ -54,9 +55,9 @@ void dropRedundantStrides(Json& json) {
         if (ok[v] == 1) views[v].erase("byteStride");
 }
 
-void checkOptions(const LodOptions& o) {
+// The settings of one mesh's chain (the run's, or a mesh's after its rules and hints).
+void checkLevelOptions(const LodOptions& o) {
     auto usage = [](const std::string& what) { throw Error(ErrorKind::Usage, what); };
-    if (o.input.empty()) usage("no input file");
     if (!o.ratios.empty() && !o.triangles.empty()) usage("--ratios and --triangles cannot be combined");
     if (o.ratios.empty() && o.triangles.empty() && (o.levels < 1 || !(o.ratio > 0 && o.ratio < 1)))
         usage("--levels must be at least 1 and --ratio between 0 and 1 (exclusive)");
@@ -68,6 +69,13 @@ void checkOptions(const LodOptions& o) {
     if (!(o.simplify.lambda >= 0)) usage("--lambda must not be negative");
     if (!(o.simplify.foldover_angle_deg > 0 && o.simplify.foldover_angle_deg <= 180))
         usage("--foldover-angle must be in (0, 180] degrees");
+}
+
+// `levels`: the run's level settings are used (not every mesh skipped by levels 0).
+void checkOptions(const LodOptions& o, bool levels) {
+    auto usage = [](const std::string& what) { throw Error(ErrorKind::Usage, what); };
+    if (o.input.empty()) usage("no input file");
+    if (levels) checkLevelOptions(o);
     if (o.draco && o.meshopt) usage("--draco and --meshopt cannot be combined");
     if (o.draco && o.quantize) usage("--quantize does not go with --draco (Draco quantizes on its own; see --draco-position-bits)");
     if (o.draco_fallback && !o.draco) usage("--draco-fallback needs --draco");
@@ -88,9 +96,11 @@ std::string defaultOutputPath(const std::string& input) {
     return input + ".lod.glb";
 }
 
-LodReport process(const LodOptions& options) {
+LodReport process(const LodOptions& requested) {
     Clock::time_point start = Clock::now();
-    checkOptions(options);
+    const ResolvedConfig config = resolveConfig(requested);
+    const LodOptions& options = config.base.options;  // defaults < config defaults < requested
+    checkOptions(options, !config.base.skip);
     LodReport report;
     report.input = options.input;
     report.output = options.output.empty() ? defaultOutputPath(options.input) : options.output;
@@ -101,6 +111,11 @@ LodReport process(const LodOptions& options) {
     }
 
     Document doc = readDocument(options.input);
+    report.dependencies = documentDependencies(doc.path, doc.json);
+    if (!config.path.empty() && std::find(report.dependencies.begin(), report.dependencies.end(), config.path) == report.dependencies.end())
+        report.dependencies.push_back(config.path);
+    if (options.check_dependency_paths)
+        for (const std::string& d : report.dependencies) makeEscape(d);
     report.input_bytes = 0;
     {
         std::error_code ec;
@@ -115,6 +130,7 @@ LodReport process(const LodOptions& options) {
     // Which meshes nodes use; each is simplified once however many nodes share it.
     std::vector<int64_t> node_mesh(node_count, -1);
     std::vector<uint8_t> used(mesh_count, 0);
+    std::vector<int64_t> first_node(mesh_count, -1);
     for (size_t i = 0; i < node_count; ++i) {
         const Json& node = (*nodes)[i];
         int64_t m = node.value("mesh", int64_t(-1));  // in range (validateDocument)
@@ -126,10 +142,32 @@ LodReport process(const LodOptions& options) {
         }
         node_mesh[i] = m;
         used[size_t(m)] = 1;
+        if (first_node[size_t(m)] < 0) first_node[size_t(m)] = int64_t(i);
     }
+    // Each mesh's settings: the run's, its config rules, its hints. Skipped meshes keep no chain.
+    std::vector<Settings> settings(mesh_count);
+    std::vector<MeshLodReport> skipped;
     std::vector<size_t> work;
-    for (size_t m = 0; m < mesh_count; ++m)
-        if (used[m]) work.push_back(m);
+    for (size_t m = 0; m < mesh_count; ++m) {
+        if (!used[m]) continue;
+        settings[m] = meshSettings(config, doc, m, first_node[m]);
+        if (settings[m].skip) {
+            MeshLodReport r;
+            r.mesh = uint32_t(m);
+            const Json* name = member((*meshes)[m], "name");
+            r.name = name && name->is_string() ? name->get<std::string>() : "mesh" + std::to_string(m);
+            r.skipped = true;
+            r.settings = reportedSettings(settings[m]);
+            skipped.push_back(std::move(r));
+            continue;
+        }
+        try {
+            checkLevelOptions(settings[m].options);
+        } catch (const Error& e) {
+            fail(ErrorKind::Usage, doc.path, item("meshes", int64_t(m)), std::string(e.what()) + " (after the config rules and hints)");
+        }
+        work.push_back(m);
+    }
 
     // Meshes in parallel; results land in per-mesh slots and errors are rethrown in mesh order.
     std::vector<MeshResult> results(mesh_count);
@@ -139,7 +177,7 @@ LodReport process(const LodOptions& options) {
     parallelFor(work.size(), options.jobs, [&](size_t w) {
         size_t m = work[w];
         try {
-            results[m] = processMesh(doc, m, options);
+            results[m] = processMesh(doc, m, settings[m].options);
         } catch (...) {
             errors[m] = std::current_exception();
         }
@@ -182,7 +220,12 @@ LodReport process(const LodOptions& options) {
     }
     report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings);
     for (size_t m : work)
-        if (results[m].has_triangles) report.meshes.push_back(std::move(results[m].report));
+        if (results[m].has_triangles) {
+            results[m].report.settings = reportedSettings(settings[m]);
+            report.meshes.push_back(std::move(results[m].report));
+        }
+    for (MeshLodReport& r : skipped) report.meshes.push_back(std::move(r));
+    std::stable_sort(report.meshes.begin(), report.meshes.end(), [](const MeshLodReport& a, const MeshLodReport& b) { return a.mesh < b.mesh; });
     report.total_ms = msSince(start);
     return report;
 }
@@ -215,6 +258,12 @@ std::string reportJson(const LodReport& report) {
             out_tris += l.triangles;
         }
         jm["levels"] = std::move(levels);
+        if (m.skipped) jm["skipped"] = true;
+        if (!m.settings.empty()) {
+            Json settings = Json::object();
+            for (const SettingSource& st : m.settings) settings[st.key] = Json{{"value", Json::parse(st.value)}, {"source", st.source}};
+            jm["settings"] = std::move(settings);
+        }
         meshes.push_back(std::move(jm));
     }
     j["meshes"] = std::move(meshes);

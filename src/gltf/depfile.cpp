@@ -1,0 +1,162 @@
+// Dependency output for build systems: the files a run reads, Make-syntax depfiles as clang writes
+// them (Ninja and GNU make read the same text), the sorted list for build systems without
+// depfiles, and the atomic file write the depfile and the report go through.
+#include "document.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace gltflod {
+namespace {
+
+uint32_t le32(const uint8_t* p) { return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24; }
+
+// The JSON of a .gltf, or of a GLB's first chunk; only what finding the URIs needs (readDocument
+// checks the rest when the file is processed).
+Json readJsonOnly(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) fail(ErrorKind::Input, path, "", "cannot read the file");
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) fail(ErrorKind::Input, path, "", "cannot read the file");
+    const char* begin = bytes.data();
+    const char* end = bytes.data() + bytes.size();
+    if (bytes.size() >= 4 && memcmp(begin, "glTF", 4) == 0) {
+        const uint8_t* p = reinterpret_cast<const uint8_t*>(begin);
+        if (bytes.size() < 20 || le32(p + 16) != 0x4E4F534A) fail(ErrorKind::Input, path, "", "the first GLB chunk is not JSON");
+        size_t length = le32(p + 12);
+        if (length > bytes.size() - 20) fail(ErrorKind::Input, path, "", "GLB chunk runs past the end of the file");
+        begin += 20;
+        end = begin + length;
+    }
+    Json json;
+    try {
+        json = Json::parse(begin, end);
+    } catch (const std::exception& e) {
+        fail(ErrorKind::Input, path, "", std::string("invalid JSON: ") + e.what());
+    }
+    if (!json.is_object()) fail(ErrorKind::Input, path, "", "the JSON is not an object");
+    return json;
+}
+
+// A path as a message shows it: control characters as escapes.
+std::string visible(const std::string& path) {
+    std::string out;
+    for (char c : path) {
+        if (c == '\n') out += "\\n";
+        else if (c == '\r') out += "\\r";
+        else if (c == 0) out += "\\0";
+        else out += c;
+    }
+    return out;
+}
+
+}  // namespace
+
+std::vector<std::string> documentDependencies(const std::string& path, const Json& json) {
+    size_t slash = path.find_last_of('/');
+    std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+    std::vector<std::string> deps = {path};
+    for (const char* key : {"buffers", "images"}) {
+        const Json* list = member(json, key);
+        if (!list || !list->is_array()) continue;
+        for (const Json& entry : *list) {
+            const Json* uri = member(entry, "uri");
+            if (!uri || !uri->is_string()) continue;
+            const std::string u = uri->get<std::string>();
+            if (u.compare(0, 5, "data:") == 0 || u.find("://") != std::string::npos) continue;
+            deps.push_back(dir + uriToPath(u));
+        }
+    }
+    // Duplicates out, first occurrence kept.
+    std::vector<std::string> unique;
+    std::set<std::string> seen;
+    for (std::string& d : deps)
+        if (seen.insert(d).second) unique.push_back(std::move(d));
+    return unique;
+}
+
+std::vector<std::string> listDependencies(const std::string& input, const std::string& config) {
+    std::vector<std::string> deps = documentDependencies(input, readJsonOnly(input));
+    if (!config.empty() && std::find(deps.begin(), deps.end(), config) == deps.end()) deps.push_back(config);
+    return deps;
+}
+
+std::string makeEscape(const std::string& path) {
+    std::string out;
+    out.reserve(path.size() + 8);
+    for (size_t i = 0; i < path.size(); ++i) {
+        char c = path[i];
+        if (c == '\n' || c == '\r' || c == 0)
+            fail(ErrorKind::Input, visible(path), "", "a file name with a line break or NUL cannot be written to a depfile");
+        if (c == ' ' || c == '\t') {
+            // The backslashes directly before it are doubled, then one escapes the blank.
+            for (size_t j = i; j > 0 && path[j - 1] == '\\'; --j) out += '\\';
+            out += '\\';
+        } else if (c == '#') {
+            out += '\\';
+        } else if (c == '$') {
+            out += '$';
+        }
+        out += c;
+    }
+    return out;
+}
+
+std::string depfileText(const std::string& target, const std::vector<std::string>& deps, bool phony) {
+    std::string text = makeEscape(target) + ":";
+    for (const std::string& d : deps) text += " \\\n  " + makeEscape(d);
+    text += "\n";
+    if (phony)
+        for (size_t i = 1; i < deps.size(); ++i) text += makeEscape(deps[i]) + ":\n";
+    return text;
+}
+
+std::string dependencyListText(std::vector<std::string> deps) {
+    std::sort(deps.begin(), deps.end());
+    deps.erase(std::unique(deps.begin(), deps.end()), deps.end());
+    std::string text;
+    for (const std::string& d : deps) {
+        if (d.find_first_of(std::string("\n\r\0", 3)) != std::string::npos)
+            fail(ErrorKind::Input, visible(d), "", "a file name with a line break or NUL cannot be listed one per line");
+        text += d + "\n";
+    }
+    return text;
+}
+
+void writeFileAtomically(const std::string& path, const std::string& text) {
+    std::string pattern = path + ".tmp-XXXXXX";
+    std::vector<char> name(pattern.begin(), pattern.end());
+    name.push_back(0);
+    int fd = mkstemp(name.data());
+    if (fd < 0) fail(ErrorKind::Output, path, "", std::string("cannot create a file in its folder (") + strerror(errno) + ")");
+    size_t done = 0;
+    while (done < text.size()) {
+        ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;
+        done += size_t(n);
+    }
+    bool ok = done == text.size() && close(fd) == 0;
+    if (!ok) {
+        remove(name.data());
+        fail(ErrorKind::Output, path, "", "write failed (disk full?)");
+    }
+    mode_t mask = umask(0);
+    umask(mask);
+    chmod(name.data(), 0666 & ~mask);
+    if (rename(name.data(), path.c_str()) != 0) {
+        int err = errno;
+        remove(name.data());
+        fail(ErrorKind::Output, path, "", std::string("cannot rename the temporary file (") + strerror(err) + ")");
+    }
+}
+
+}  // namespace gltflod

@@ -1,0 +1,218 @@
+// A command-line run: the inputs (a list, @list files), one output per input, process() on each in
+// order with every failure kept to its file, the report (one object, or one array for a batch),
+// and the depfiles, written last and only for the files that succeeded.
+#include "config.h"
+#include "document.h"
+
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <new>
+
+namespace gltflod {
+namespace {
+
+std::string stemOf(const std::string& path) {
+    size_t slash = path.find_last_of('/');
+    std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+    size_t dot = name.find_last_of('.');
+    return dot == std::string::npos || dot == 0 ? name : name.substr(0, dot);
+}
+
+// The depfile of one output, "" when none is asked for.
+std::string depfileFor(const RunOptions& o, const std::string& output) {
+    if (!o.depfile.empty()) return o.depfile;
+    if (o.depfile_per_output) return output + ".d";
+    return "";
+}
+
+void checkRunOptions(const RunOptions& o) {
+    auto usage = [](const std::string& what) { throw Error(ErrorKind::Usage, what); };
+    if (o.inputs.empty()) usage("no input file");
+    if (o.inputs.size() > 1) {
+        if (!o.output.empty()) usage("-o takes one input; with several inputs use --out-dir");
+        if (!o.depfile.empty()) usage("--depfile takes one input; with several inputs use -MD (one depfile per output)");
+        if (!o.depfile_target.empty()) usage("--depfile-target takes one input");
+    }
+    if (!o.output.empty() && !o.out_dir.empty()) usage("-o and --out-dir cannot be combined");
+    if (!o.format.empty() && o.format != "glb" && o.format != "gltf") usage("--format must be glb or gltf, not " + o.format);
+    if (!o.output.empty() && !o.format.empty() && !endsWith(o.output, ("." + o.format).c_str()))
+        usage("--format " + o.format + " does not match the output " + o.output);
+    if (!o.depfile.empty() && o.depfile_per_output) usage("--depfile and -MD cannot be combined");
+    if ((o.depfile_phony || !o.depfile_target.empty()) && o.depfile.empty() && !o.depfile_per_output)
+        usage("--depfile-target and --depfile-phony need --depfile or -MD");
+    // Two inputs must not write one output (DIR/a.glb from a/x.glb and b/x.glb).
+    std::map<std::string, std::string> seen;
+    for (const std::string& in : o.inputs) {
+        std::string out = outputPathFor(o, in);
+        auto [it, fresh] = seen.emplace(out, in);
+        if (!fresh) usage("the inputs " + it->second + " and " + in + " would both write " + out);
+    }
+}
+
+void removeStale(const std::string& depfile) {
+    if (!depfile.empty()) std::remove(depfile.c_str());
+}
+
+// The report of one file as JSON, with its exit code (and message when it failed).
+Json fileReportJson(const FileRun& f) {
+    Json j;
+    if (f.exit_code == 0) {
+        // reportJson is the one serialization of a LodReport; parsed back to be an array element.
+        j = Json::parse(reportJson(f.report));
+    } else {
+        j = Json::object();
+        j["input"] = f.input;
+        j["output"] = f.output;
+        j["error"] = f.error;
+    }
+    j["exit_code"] = f.exit_code;
+    return j;
+}
+
+}  // namespace
+
+std::vector<std::string> expandInputs(const std::vector<std::string>& args) {
+    std::vector<std::string> out;
+    for (const std::string& a : args) {
+        if (a.size() < 2 || a[0] != '@') {
+            out.push_back(a);
+            continue;
+        }
+        std::string list = a.substr(1);
+        std::ifstream in(list, std::ios::binary);
+        if (!in) fail(ErrorKind::Input, list, "", "cannot read the list file");
+        std::string line;
+        while (std::getline(in, line)) {
+            while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
+            size_t start = line.find_first_not_of(" \t");
+            if (start == std::string::npos || line[start] == '#') continue;
+            out.push_back(line.substr(start));
+        }
+        if (in.bad()) fail(ErrorKind::Input, list, "", "cannot read the list file");
+    }
+    return out;
+}
+
+std::string outputPathFor(const RunOptions& o, const std::string& input) {
+    if (!o.output.empty()) return o.output;
+    if (!o.out_dir.empty()) {
+        std::string dir = o.out_dir;
+        if (dir.back() != '/') dir += '/';
+        return dir + stemOf(input) + "." + (o.format.empty() ? std::string("glb") : o.format);
+    }
+    std::string out = defaultOutputPath(input);
+    if (!o.format.empty()) out = out.substr(0, out.find_last_of('.') + 1) + o.format;
+    return out;
+}
+
+RunResult run(const RunOptions& options, const std::function<void(const FileRun&)>& on_file) {
+    checkRunOptions(options);
+    resolveConfig(options.lod);  // a bad config is one usage error, before any file
+    RunResult result;
+    bool want_depfile = !options.depfile.empty() || options.depfile_per_output;
+    for (const std::string& input : options.inputs) {
+        FileRun f;
+        f.input = input;
+        f.output = outputPathFor(options, input);
+        f.depfile = depfileFor(options, f.output);
+        LodOptions lod = options.lod;
+        lod.input = input;
+        lod.output = f.output;
+        lod.check_dependency_paths = want_depfile;
+        try {
+            f.report = process(lod);
+        } catch (const Error& e) {
+            f.exit_code = int(e.kind);
+            f.error = e.what();
+        } catch (const std::bad_alloc&) {
+            f.exit_code = int(ErrorKind::Input);
+            f.error = input + ": out of memory";
+        } catch (const std::exception& e) {
+            // Not expected: every check should raise Error. Still never abort on input.
+            f.exit_code = int(ErrorKind::Input);
+            f.error = input + ": unexpected problem while processing the file: " + e.what();
+        }
+        if (f.exit_code != 0) removeStale(f.depfile);
+        result.exit_code = std::max(result.exit_code, f.exit_code);
+        if (on_file) on_file(f);
+        result.files.push_back(std::move(f));
+    }
+
+    auto failRun = [&](const Error& e) {
+        result.error = e.what();
+        result.exit_code = std::max(result.exit_code, int(e.kind));
+        for (const FileRun& f : result.files) removeStale(f.depfile);
+    };
+    // One input that failed leaves no report, like no output; a batch reports its failures.
+    bool single_failed = options.inputs.size() == 1 && result.files[0].exit_code != 0;
+    if (!options.report.empty() && !single_failed) {
+        Json j;
+        if (options.inputs.size() == 1 && result.files[0].exit_code == 0) {
+            j = Json::parse(reportJson(result.files[0].report));
+        } else {
+            j = Json::array();
+            for (const FileRun& f : result.files) j.push_back(fileReportJson(f));
+        }
+        try {
+            writeFileAtomically(options.report, j.dump(2) + "\n");
+        } catch (const Error& e) {
+            failRun(e);
+            return result;
+        }
+    }
+    // Last: the depfiles, of the files that succeeded.
+    for (const FileRun& f : result.files) {
+        if (f.exit_code != 0 || f.depfile.empty()) continue;
+        try {
+            std::string target = options.depfile_target.empty() ? f.output : options.depfile_target;
+            writeFileAtomically(f.depfile, depfileText(target, f.report.dependencies, options.depfile_phony));
+        } catch (const Error& e) {
+            failRun(e);
+            return result;
+        }
+    }
+    return result;
+}
+
+RunResult printDependencies(const RunOptions& options, bool list) {
+    checkRunOptions(options);
+    resolveConfig(options.lod);
+    RunResult result;
+    std::vector<std::string> all;
+    std::vector<std::pair<std::string, std::string>> depfiles;  // path, text
+    for (const std::string& input : options.inputs) {
+        FileRun f;
+        f.input = input;
+        f.output = outputPathFor(options, input);
+        f.depfile = depfileFor(options, f.output);
+        try {
+            std::vector<std::string> deps = listDependencies(input, options.lod.config);
+            if (list) {
+                all.insert(all.end(), deps.begin(), deps.end());
+            } else {
+                std::string target = options.depfile_target.empty() ? f.output : options.depfile_target;
+                std::string text = depfileText(target, deps, options.depfile_phony);
+                if (f.depfile.empty()) result.text += text;
+                else depfiles.emplace_back(f.depfile, text);
+            }
+            f.report.dependencies = std::move(deps);
+        } catch (const Error& e) {
+            f.exit_code = int(e.kind);
+            f.error = e.what();
+            removeStale(f.depfile);
+        }
+        result.exit_code = std::max(result.exit_code, f.exit_code);
+        result.files.push_back(std::move(f));
+    }
+    try {
+        if (list) result.text = dependencyListText(all);
+        for (const auto& [path, text] : depfiles) writeFileAtomically(path, text);
+    } catch (const Error& e) {
+        result.error = e.what();
+        result.exit_code = std::max(result.exit_code, int(e.kind));
+    }
+    return result;
+}
+
+}  // namespace gltflod
