@@ -111,17 +111,59 @@ add_library(gltflod::gltflod ALIAS gltflod)
 set(GLTFLOD_PUBLIC_INCLUDE "${CMAKE_CURRENT_BINARY_DIR}/include")
 file(MAKE_DIRECTORY "${GLTFLOD_PUBLIC_INCLUDE}")
 file(CREATE_LINK "${CMAKE_CURRENT_SOURCE_DIR}/src/gltflod.h" "${GLTFLOD_PUBLIC_INCLUDE}/gltflod.h" SYMBOLIC COPY_ON_ERROR)
-target_include_directories(gltflod PUBLIC "$<BUILD_INTERFACE:${GLTFLOD_PUBLIC_INCLUDE}>" PRIVATE src src/gltf)
+include(GNUInstallDirs)
+target_include_directories(gltflod PUBLIC "$<BUILD_INTERFACE:${GLTFLOD_PUBLIC_INCLUDE}>"
+  "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>" PRIVATE src src/gltf)
 target_compile_features(gltflod PUBLIC cxx_std_17)
 target_include_directories(gltflod SYSTEM PRIVATE "${GLTFLOD_DRACO_INCLUDE}")
 add_dependencies(gltflod gltflod_draco_archive)
-target_link_libraries(gltflod PRIVATE "${GLTFLOD_DRACO_TRIMMED}" meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json
-  Threads::Threads)
+# The installed library links the installed copy of the trimmed archive (see Install, below).
+target_link_libraries(gltflod PRIVATE "$<BUILD_INTERFACE:${GLTFLOD_DRACO_TRIMMED}>"
+  "$<INSTALL_INTERFACE:$<INSTALL_PREFIX>/${CMAKE_INSTALL_LIBDIR}/gltf-lod/libdraco_no_tinygltf.a>"
+  meshoptimizer::meshoptimizer "$<BUILD_INTERFACE:nlohmann_json::nlohmann_json>" Threads::Threads)
 gltflod_warnings(gltflod)
 
 add_executable(gltf-lod cli/main.cpp)
 target_link_libraries(gltf-lod PRIVATE gltflod::gltflod)
 gltflod_warnings(gltf-lod)
+# The names an installed package gives (gltf-lod::gltf-lod, gltf-lod::gltflod) work in the build
+# tree too, so add_subdirectory and FetchContent consumers use the same spelling.
+add_executable(gltf-lod::gltf-lod ALIAS gltf-lod)
+add_library(gltf-lod::gltflod ALIAS gltflod)
+
+# ---- Install, the CMake package, CPack (docs/INTEGRATION.md) --------------------------------
+# Components: tools (bin/gltf-lod, the package files, gltf_lod_add_lods) and dev (gltflod.h, the
+# static library, the trimmed Draco archive it links, its exported target). Two export sets, so
+# that a tools-only install still gives a working package.
+include(CMakePackageConfigHelpers)
+set(GLTFLOD_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/gltf-lod")
+install(TARGETS gltf-lod EXPORT gltf-lodToolTargets RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}" COMPONENT tools)
+install(TARGETS gltflod EXPORT gltf-lodLibraryTargets ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}" COMPONENT dev)
+install(FILES src/gltflod.h DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}" COMPONENT dev)
+install(FILES "${GLTFLOD_DRACO_TRIMMED}" DESTINATION "${CMAKE_INSTALL_LIBDIR}/gltf-lod" COMPONENT dev)
+install(EXPORT gltf-lodToolTargets NAMESPACE gltf-lod:: DESTINATION "${GLTFLOD_CMAKE_DIR}" COMPONENT tools)
+install(EXPORT gltf-lodLibraryTargets NAMESPACE gltf-lod:: DESTINATION "${GLTFLOD_CMAKE_DIR}" COMPONENT dev)
+configure_package_config_file(cmake/gltf-lodConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/gltf-lodConfig.cmake"
+  INSTALL_DESTINATION "${GLTFLOD_CMAKE_DIR}")
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/gltf-lodConfigVersion.cmake" COMPATIBILITY SameMajorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/gltf-lodConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/gltf-lodConfigVersion.cmake"
+  cmake/gltf-lodFunctions.cmake DESTINATION "${GLTFLOD_CMAKE_DIR}" COMPONENT tools)
+# In the build tree (add_subdirectory, FetchContent): the same function.
+include(cmake/gltf-lodFunctions.cmake)
+
+set(CPACK_PACKAGE_NAME gltf-lod)
+set(CPACK_PACKAGE_VENDOR "gltf-lod")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "glTF level-of-detail generator (SESIMP), with depfiles and a CMake package")
+set(CPACK_PACKAGE_CONTACT "gltf-lod maintainers <gltf-lod@localhost>")
+set(CPACK_GENERATOR DEB)
+set(CPACK_COMPONENTS_ALL tools dev)
+set(CPACK_DEB_COMPONENT_INSTALL OFF)  # one gltf-lod_<version>_<arch>.deb with both components
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # Depends from the binary's shared libraries (dpkg-shlibdeps)
+# What find_package(gltf-lod) needs for the library target (the tool needs neither).
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "libmeshoptimizer-dev, cmake")
+include(CPack)
 
 # The tests' and benchmarks' plain triangle-mesh loader (tinygltf), not part of the library.
 if(GLTFLOD_BUILD_TESTS OR GLTFLOD_BUILD_BENCH)
@@ -173,6 +215,12 @@ if(GLTFLOD_BUILD_TESTS)
   add_test(NAME gltflod_corpus COMMAND gltflod_tests -ts=corpus)
   add_test(NAME gltflod_corpus_core COMMAND gltflod_tests "-tc=${GLTFLOD_CORE_CORPUS_CASES},corpus: ../shared/models is present")
   set_tests_properties(gltflod_corpus gltflod_corpus_core PROPERTIES TIMEOUT 7200)
+  # The installed CMake package, consumed by examples/cmake with Ninja and Unix Makefiles.
+  option(GLTFLOD_PACKAGE_TESTS "Test the installed CMake package (tests/cmake_package.sh)" ON)
+  if(GLTFLOD_PACKAGE_TESTS)
+    add_test(NAME gltflod_cmake_package COMMAND bash tests/cmake_package.sh "${CMAKE_BINARY_DIR}"
+      WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}")
+  endif()
 endif()
 
 if(GLTFLOD_BUILD_BENCH)

@@ -1,0 +1,131 @@
+# gltf_lod_add_lods(<target> INPUTS files... [OUTPUT_DIR dir] [FORMAT glb|gltf] [LEVELS n]
+#                   [CONFIG file] [COMPRESS none|draco|meshopt] [REPORT] [OPTIONS args...]
+#                   [OUTPUTS_VAR var])
+#
+# One add_custom_command per input: gltf-lod writes OUTPUT_DIR/<name>.<FORMAT> (default
+# ${CMAKE_CURRENT_BINARY_DIR}/lods, glb) and a depfile listing everything it read (the input,
+# its .bin and textures, the config), so that editing any of them re-runs exactly that asset. The
+# tool is in DEPENDS too, so rebuilding gltf-lod re-runs the assets. The outputs are attached to
+# <target> (created as a custom target in ALL when it does not exist). REPORT writes
+# <output>.json beside each output. OUTPUTS_VAR receives the output paths.
+#
+# DEPFILE needs CMake >= 3.20 with the Makefile generators (>= 3.7 with Ninja). Before that the
+# dependencies are read once at configure time with `gltf-lod --print-deps=list` (the configure
+# re-runs when an input changes), with a warning. GLTF_LOD_NO_DEPFILE=ON forces that path.
+include_guard(GLOBAL)
+
+function(gltf_lod_add_lods target)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "REPORT" "OUTPUT_DIR;FORMAT;LEVELS;CONFIG;COMPRESS;OUTPUTS_VAR" "INPUTS;OPTIONS")
+  if(arg_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "gltf_lod_add_lods: unknown arguments: ${arg_UNPARSED_ARGUMENTS}")
+  endif()
+  if(NOT arg_INPUTS)
+    message(FATAL_ERROR "gltf_lod_add_lods(${target}): INPUTS is empty")
+  endif()
+  if(NOT TARGET gltf-lod::gltf-lod)
+    message(FATAL_ERROR "gltf_lod_add_lods: no gltf-lod::gltf-lod target and no gltf-lod on PATH (set GLTF_LOD_EXECUTABLE)")
+  endif()
+  if(NOT arg_OUTPUT_DIR)
+    set(arg_OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/lods")
+  endif()
+  get_filename_component(arg_OUTPUT_DIR "${arg_OUTPUT_DIR}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_BINARY_DIR}")
+  if(NOT arg_FORMAT)
+    set(arg_FORMAT glb)
+  endif()
+  if(NOT arg_FORMAT MATCHES "^(glb|gltf)$")
+    message(FATAL_ERROR "gltf_lod_add_lods(${target}): FORMAT must be glb or gltf, not ${arg_FORMAT}")
+  endif()
+
+  set(options -q)
+  if(DEFINED arg_LEVELS)
+    list(APPEND options --levels "${arg_LEVELS}")
+  endif()
+  set(config_dep "")
+  if(arg_CONFIG)
+    get_filename_component(config "${arg_CONFIG}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+    list(APPEND options --config "${config}")
+    set(config_dep "${config}")
+  endif()
+  if(arg_COMPRESS STREQUAL "draco")
+    list(APPEND options --draco)
+  elseif(arg_COMPRESS STREQUAL "meshopt")
+    list(APPEND options --meshopt)
+  elseif(arg_COMPRESS AND NOT arg_COMPRESS STREQUAL "none")
+    message(FATAL_ERROR "gltf_lod_add_lods(${target}): COMPRESS must be none, draco or meshopt, not ${arg_COMPRESS}")
+  endif()
+  list(APPEND options ${arg_OPTIONS})
+
+  set(use_depfile ON)
+  if(GLTF_LOD_NO_DEPFILE OR (CMAKE_VERSION VERSION_LESS 3.20 AND NOT CMAKE_GENERATOR MATCHES "Ninja"))
+    set(use_depfile OFF)
+    message(WARNING "gltf_lod_add_lods(${target}): no DEPFILE support here (CMake ${CMAKE_VERSION}, ${CMAKE_GENERATOR}); "
+      "the dependencies are read at configure time (gltf-lod --print-deps=list)")
+    get_target_property(tool gltf-lod::gltf-lod IMPORTED_LOCATION)
+    if(NOT tool)
+      get_target_property(tool gltf-lod::gltf-lod IMPORTED_LOCATION_RELEASE)
+    endif()
+  endif()
+
+  file(MAKE_DIRECTORY "${arg_OUTPUT_DIR}")
+  set(outputs "")
+  foreach(input IN LISTS arg_INPUTS)
+    get_filename_component(input "${input}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+    get_filename_component(name "${input}" NAME_WLE)
+    set(output "${arg_OUTPUT_DIR}/${name}.${arg_FORMAT}")
+    set(byproducts "")
+    if(arg_FORMAT STREQUAL "gltf")
+      list(APPEND byproducts "${arg_OUTPUT_DIR}/${name}.bin")
+    endif()
+    set(report "")
+    if(arg_REPORT)
+      set(report --report "${output}.json")
+      list(APPEND byproducts "${output}.json")
+    endif()
+    if(use_depfile)
+      if(POLICY CMP0116)
+        cmake_policy(PUSH)
+        cmake_policy(SET CMP0116 NEW)  # CMake rewrites the depfile's paths for the generator
+      endif()
+      add_custom_command(OUTPUT "${output}"
+        BYPRODUCTS ${byproducts}
+        COMMAND gltf-lod::gltf-lod "${input}" -o "${output}" --depfile "${output}.d" ${options} ${report}
+        DEPENDS "${input}" gltf-lod::gltf-lod ${config_dep}
+        DEPFILE "${output}.d"
+        COMMENT "gltf-lod ${name}"
+        VERBATIM)
+      if(POLICY CMP0116)
+        cmake_policy(POP)
+      endif()
+    else()
+      set(deps "${input}")
+      if(tool)
+        execute_process(COMMAND "${tool}" "${input}" --print-deps=list ${options}
+          OUTPUT_VARIABLE listed RESULT_VARIABLE result ERROR_VARIABLE error)
+        if(NOT result EQUAL 0)
+          message(FATAL_ERROR "gltf_lod_add_lods(${target}): gltf-lod --print-deps=list failed on ${input}: ${error}")
+        endif()
+        string(REGEX REPLACE "\n$" "" listed "${listed}")
+        string(REPLACE ";" "\\;" listed "${listed}")
+        string(REPLACE "\n" ";" listed "${listed}")
+        set(deps ${listed})
+      endif()
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${input}")
+      add_custom_command(OUTPUT "${output}"
+        BYPRODUCTS ${byproducts}
+        COMMAND gltf-lod::gltf-lod "${input}" -o "${output}" ${options} ${report}
+        DEPENDS ${deps} gltf-lod::gltf-lod ${config_dep}
+        COMMENT "gltf-lod ${name}"
+        VERBATIM)
+    endif()
+    list(APPEND outputs "${output}")
+  endforeach()
+
+  if(TARGET ${target})
+    target_sources(${target} PRIVATE ${outputs})
+  else()
+    add_custom_target(${target} ALL DEPENDS ${outputs})
+  endif()
+  if(arg_OUTPUTS_VAR)
+    set(${arg_OUTPUTS_VAR} "${outputs}" PARENT_SCOPE)
+  endif()
+endfunction()

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# The installed CMake package, end to end (ctest entry gltflod_cmake_package): installs the build
+# into a temporary prefix, then builds examples/cmake with Ninja and with Unix Makefiles and
+# checks, from the build logs and the outputs' timestamps, that
+#   - the first build converts both assets and links a program against gltf-lod::gltflod;
+#   - a second build runs nothing;
+#   - touching the .bin or the texture of the .gltf re-runs exactly that asset;
+#   - touching an unrelated file in the asset folder re-runs nothing;
+#   - touching the installed tool re-runs both assets.
+# Usage: tests/cmake_package.sh BUILD_DIR (run from the repository root).
+set -euo pipefail
+build="$(cd "$1" && pwd)"
+src="$(pwd)"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+
+cmake --install "$build" --prefix "$tmp/prefix" > "$tmp/install.log"
+mkdir -p "$tmp/assets"
+cp samples/two_materials.bin samples/uv_sphere.glb "$tmp/assets/"
+# two_materials.gltf with a texture (never decoded: any bytes do).
+sed 's/^{/{"images":[{"uri":"tex%20one.png"}],/' samples/two_materials.gltf > "$tmp/assets/two_materials.gltf"
+printf 'png' > "$tmp/assets/tex one.png"
+
+fail() {
+  echo "FAIL ($generator): $*" >&2
+  exit 1
+}
+mtime() { stat -c %.9Y "$1"; }
+# Builds; sets ran to the assets whose rule ran, sorted, space-separated.
+build_example() {
+  cmake --build "$dir" > "$tmp/log" 2>&1 || { cat "$tmp/log"; fail "build failed"; }
+  ran="$(grep -o 'gltf-lod [a-z_]*$' "$tmp/log" | sed 's/gltf-lod //' | sort | tr '\n' ' ' || true)"
+}
+expect_ran() {
+  build_example
+  [ "$ran" = "$1" ] || { cat "$tmp/log"; fail "after $2: expected '$1' to run, got '$ran'"; }
+}
+
+for generator in Ninja "Unix Makefiles"; do
+  dir="$tmp/build-${generator// /-}"
+  cmake -S examples/cmake -B "$dir" -G "$generator" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_ASSETS="$tmp/assets" \
+    > "$tmp/configure.log" 2>&1 || { cat "$tmp/configure.log"; fail "configure failed"; }
+  expect_ran "two_materials uv_sphere " "the first build"
+  [ -f "$dir/lods/two_materials.glb" ] && [ -f "$dir/lods/uv_sphere.glb" ] && [ -f "$dir/lods/uv_sphere.glb.json" ] || fail "outputs missing"
+  "$dir/example_version" | grep -q '^gltflod 0\.' || fail "the program linked against gltf-lod::gltflod does not run"
+  expect_ran "" "a second build"
+
+  for touched in two_materials.bin "tex one.png"; do
+    sleep 0.02
+    before="$(mtime "$dir/lods/uv_sphere.glb")"
+    touch "$tmp/assets/$touched"
+    expect_ran "two_materials " "touching $touched"
+    [ "$(mtime "$dir/lods/uv_sphere.glb")" = "$before" ] || fail "uv_sphere.glb was rewritten after touching $touched"
+    expect_ran "" "a build after touching $touched"
+  done
+  touch "$tmp/assets/unrelated.txt"
+  expect_ran "" "adding an unrelated file"
+  sleep 0.02
+  touch "$tmp/prefix/bin/gltf-lod"
+  expect_ran "two_materials uv_sphere " "touching the installed tool"
+  echo "ok: $generator"
+done
