@@ -55,6 +55,9 @@ void printHelp() {
         "                       mesh's bounding-box diagonal (e.g. 0.01)\n"
         "  --min-triangles T    drop levels below T triangles (default 8)\n"
         "  --share-vertices     every level reuses the original vertex accessors (smaller file)\n"
+        "  --pixel-error P      MSFT_screencoverage: switch to a level once its error spans at\n"
+        "                       most P pixels (default 1) ...\n"
+        "  --viewport-height H  ... of a viewport H pixels high (default 1080)\n"
         "Compression (every mesh, LOD0 included):\n"
         "  --draco              KHR_draco_mesh_compression (extensionsRequired)\n"
         "  --draco-fallback     with --draco: keep uncompressed data too (extensionsUsed only)\n"
@@ -71,7 +74,8 @@ void printHelp() {
         "Run:\n"
         "  --jobs N             meshes simplified in parallel (default: hardware threads);\n"
         "                       the output is the same for any N; files run one after another\n"
-        "  --progress=WHEN      auto (default: only when stderr is a terminal), always, never\n"
+        "  --progress=WHEN      a progress bar on stderr: auto (default: only when stderr is a\n"
+        "                       terminal, as Ninja buffers its jobs' output), always, never\n"
         "  -q, --quiet          print nothing but errors\n"
         "  -v, --verbose        print more detail\n"
         "  --help               show this help and exit\n"
@@ -150,6 +154,7 @@ Cli parseArgs(int argc, char** argv) {
     // The options that have a config key (the flag without "--", '-' as '_'): the command line's
     // layer of the settings (gltflod::LodOptions::set_keys).
     static const char* const kSettings[] = {"--levels", "--ratio", "--ratios", "--triangles", "--max-error", "--min-triangles",
+                                            "--pixel-error", "--viewport-height",
                                             "--share-vertices", "--draco", "--draco-fallback", "--draco-position-bits",
                                             "--draco-normal-bits", "--draco-texcoord-bits", "--draco-color-bits",
                                             "--draco-generic-bits", "--draco-speed", "--meshopt", "--quantize", "--lambda",
@@ -215,6 +220,10 @@ Cli parseArgs(int argc, char** argv) {
             o.max_error = float(number(i));
         } else if (a == "--min-triangles") {
             o.min_triangles = count(i);
+        } else if (a == "--pixel-error") {
+            o.pixel_error = float(number(i));
+        } else if (a == "--viewport-height") {
+            o.viewport_height = count(i);
         } else if (a == "--share-vertices") {
             o.share_vertices = true;
         } else if (a == "--draco") {
@@ -265,13 +274,15 @@ Cli parseArgs(int argc, char** argv) {
     return cli;
 }
 
-// A progress bar on a terminal, shown only once the work has taken more than a second.
+// A progress bar on stderr. On a terminal (--progress=auto) it is shown only once the work has
+// taken more than a second; --progress=always draws it from the first mesh, terminal or not.
 struct Progress {
     std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
     bool shown = false;
+    bool immediate = false;
     void update(size_t done, size_t total) {
         double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        if (s < 1.0 && !shown) return;
+        if (s < 1.0 && !shown && !immediate) return;
         shown = true;
         const int width = 30;
         int filled = total ? int(width * done / total) : width;
@@ -350,10 +361,12 @@ int main(int argc, char** argv) {
                 if (f.exit_code) fprintf(stderr, "Error: %s\n", f.error.c_str());
         } else {
             bool bar = cli.progress == Cli::Always || (cli.progress == Cli::Auto && !cli.quiet && isatty(fileno(stderr)));
+            progress.immediate = cli.progress == Cli::Always;
             if (bar) cli.run.lod.progress = [&](size_t done, size_t total) { progress.update(done, total); };
             result = gltflod::run(cli.run, [&](const gltflod::FileRun& f) {
                 progress.finish();
                 progress = Progress();
+                progress.immediate = cli.progress == Cli::Always;
                 if (f.exit_code) fprintf(stderr, "Error: %s\n", f.error.c_str());
                 else if (!cli.quiet) printSummary(cli, f.report);
                 fflush(stdout);

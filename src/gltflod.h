@@ -159,6 +159,11 @@ struct LodOptions {
     float max_error = 0.0f;
     // Levels that would fall below this many triangles are dropped.
     uint32_t min_triangles = 8;
+    // MSFT_screencoverage: a level is shown once its error, projected, spans at most pixel_error
+    // pixels of a viewport viewport_height pixels high (coverage = fraction of the viewport height
+    // the bounding sphere's diameter spans; see docs/ARCHITECTURE.md).
+    float pixel_error = 1.0f;
+    uint32_t viewport_height = 1080;
     SimplifyOptions simplify;     // vertex_lock is ignored
     bool share_vertices = false;  // every level reuses the original vertex accessors
     unsigned jobs = 0;            // worker threads; 0 = hardware threads. Output is identical for any value.

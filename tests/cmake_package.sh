@@ -6,7 +6,8 @@
 #   - a second build runs nothing;
 #   - touching the .bin or the texture of the .gltf re-runs exactly that asset;
 #   - touching an unrelated file in the asset folder re-runs nothing;
-#   - touching the installed tool re-runs both assets.
+#   - touching the installed tool re-runs both assets;
+# and the configure-time fallback without DEPFILE (GLTF_LOD_NO_DEPFILE=ON) with Makefiles.
 # Usage: tests/cmake_package.sh BUILD_DIR (run from the repository root).
 set -euo pipefail
 build="$(cd "$1" && pwd)"
@@ -60,3 +61,16 @@ for generator in Ninja "Unix Makefiles"; do
   expect_ran "two_materials uv_sphere " "touching the installed tool"
   echo "ok: $generator"
 done
+
+# The fallback without DEPFILE (CMake < 3.20 with Makefiles), forced: the dependencies come from
+# gltf-lod --print-deps=list at configure time, with a warning.
+generator="Unix Makefiles, GLTF_LOD_NO_DEPFILE"
+dir="$tmp/build-no-depfile"
+cmake -S examples/cmake -B "$dir" -G "Unix Makefiles" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_ASSETS="$tmp/assets" \
+  -DGLTF_LOD_NO_DEPFILE=ON > "$tmp/configure.log" 2>&1 || { cat "$tmp/configure.log"; fail "configure failed"; }
+grep -q "no DEPFILE support here" "$tmp/configure.log" || fail "no warning about the missing DEPFILE support"
+expect_ran "two_materials uv_sphere " "the first build"
+expect_ran "" "a second build"
+touch "$tmp/assets/tex one.png"
+expect_ran "two_materials " "touching tex one.png"
+echo "ok: $generator"

@@ -5,6 +5,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <vector>
 
 using gltflod::LodLevel;
@@ -84,14 +85,88 @@ TEST_CASE("lod chain: kept levels") {
 }
 
 TEST_CASE("lod chain: MSFT_screencoverage") {
-    // coverage[i] = (2 r / 1000 / max(e[i+1], 1e-6 r))^2, 4 significant digits, then 0.
-    CHECK(gltflod::screenCoverage({}, 1.0f) == std::vector<double>{0.0});
-    CHECK(gltflod::screenCoverage({0.001f, 0.01f}, 1.0f) == std::vector<double>{4.0, 0.04, 0.0});
-    CHECK(gltflod::screenCoverage({0.002f}, 0.5f) == std::vector<double>{0.25, 0.0});
-    // Equal errors are pushed 10% apart so that the values strictly decrease.
-    CHECK(gltflod::screenCoverage({0.01f, 0.01f, 0.01f}, 1.0f) == std::vector<double>{0.04, 0.036, 0.0324, 0.0});
-    // An exactly planar level (error 0) is capped at 1e-6 r: (2e-3 / 1e-6)^2.
-    CHECK(gltflod::screenCoverage({0.0f}, 1.0f) == std::vector<double>{4e6, 0.0});
+    // coverage[i] = min(1, 2 r f / max(e[i+1], 1e-6 r)), 4 significant digits, then 0; f = pixel
+    // error / viewport height (here 1/1000).
+    const double f = 1e-3;
+    CHECK(gltflod::screenCoverage({}, 1.0f, f) == std::vector<double>{0.0});
+    CHECK(gltflod::screenCoverage({0.001f, 0.01f}, 1.0f, f) == std::vector<double>{1.0, 0.2, 0.0});  // 2 clamped to 1
+    CHECK(gltflod::screenCoverage({0.002f}, 0.5f, f) == std::vector<double>{0.5, 0.0});
+    // Linear in the pixel error and in 1 / viewport height: 1 px at 1080 px.
+    CHECK(gltflod::screenCoverage({0.01f}, 1.0f, 1.0 / 1080) == std::vector<double>{0.1852, 0.0});
+    CHECK(gltflod::screenCoverage({0.01f}, 1.0f, 2.0 / 1080) == std::vector<double>{0.3704, 0.0});
+    // Equal values (equal errors, or several clamped to 1) are pushed 10% apart: strictly decreasing.
+    CHECK(gltflod::screenCoverage({0.01f, 0.01f, 0.01f}, 1.0f, f) == std::vector<double>{0.2, 0.18, 0.162, 0.0});
+    CHECK(gltflod::screenCoverage({0.0001f, 0.0005f}, 1.0f, f) == std::vector<double>{1.0, 0.9, 0.0});
+    // An exactly planar level (error 0) is capped at 1e-6 r, then clamped.
+    CHECK(gltflod::screenCoverage({0.0f}, 1.0f, f) == std::vector<double>{1.0, 0.0});
     // A mesh without extent is taken as radius 1.
-    CHECK(gltflod::screenCoverage({0.001f}, 0.0f) == std::vector<double>{4.0, 0.0});
+    CHECK(gltflod::screenCoverage({0.004f}, 0.0f, f) == std::vector<double>{0.5, 0.0});
+}
+
+namespace {
+
+// How the two readers that use MSFT_screencoverage pick a level.
+// three.js, takahirox/three-gltf-extensions loaders/MSFT_lod/MSFT_lod.js: the values are used only
+// when there are ids.length + 1 of them; level L >= 1 is added to a THREE.LOD at distance
+// 1 / coverage[L - 1] (LOD0 at 0), and THREE.LOD.update shows the last level whose distance the
+// camera distance reaches. -1 when the plugin would ignore the values.
+int threeJsLevel(const std::vector<double>& coverage, size_t ids, double camera_distance) {
+    if (coverage.size() != ids + 1) return -1;
+    int shown = 0;
+    for (size_t level = 1; level <= ids; ++level)
+        if (camera_distance >= 1.0 / coverage[level - 1]) shown = int(level);
+        else break;
+    return shown;
+}
+// UnityGLTF, Runtime/Scripts/SceneImporter/ImporterLODs.cs: coverage[i] becomes LOD i's
+// screenRelativeTransitionHeight; Unity's LODGroup shows the first LOD whose transition height the
+// object's screen-relative height reaches (the last, 0, is never culled).
+size_t unityLevel(const std::vector<double>& coverage, double relative_height) {
+    for (size_t i = 0; i < coverage.size(); ++i)
+        if (relative_height >= coverage[i]) return i;
+    return coverage.size() - 1;
+}
+
+}  // namespace
+
+TEST_CASE("lod chain: MSFT_screencoverage as three.js's MSFT_lod plugin and UnityGLTF read it") {
+    // A bunny-like chain: radius 0.12, level errors growing from 0.0002 to 0.01 (mesh units),
+    // 1 pixel at 1080 pixels.
+    const float r = 0.12f;
+    const std::vector<float> errors = {0.0002f, 0.0006f, 0.002f, 0.01f};
+    const double pixels = 1.0, height = 1080.0;
+    const std::vector<double> cov = gltflod::screenCoverage(errors, r, pixels / height);
+    REQUIRE(cov.size() == errors.size() + 1);
+    for (size_t i = 0; i + 1 < cov.size(); ++i) {
+        CHECK(cov[i] > 0.0);
+        CHECK(cov[i] <= 1.0);
+        CHECK(cov[i] > cov[i + 1]);
+    }
+    CHECK(cov.back() == 0.0);
+
+    // three.js: the plugin reads the values (count ids + 1), every level gets a finite distance,
+    // the distances grow, and a camera closer than 1 unit shows LOD0 (the old area values put
+    // LOD1 at 0.32 units on the bunny).
+    CHECK(threeJsLevel(cov, errors.size(), 0.0) == 0);
+    CHECK(threeJsLevel(cov, errors.size(), 0.99) == 0);
+    for (size_t level = 1; level <= errors.size(); ++level) {
+        double d = 1.0 / cov[level - 1];
+        CHECK(std::isfinite(d));
+        CHECK(d >= 1.0);
+        CHECK(threeJsLevel(cov, errors.size(), d) == int(level));
+    }
+    CHECK(threeJsLevel(cov, errors.size(), 1e9) == int(errors.size()));
+
+    // Unity: an object spanning the whole viewport height shows LOD0 (the old values needed it
+    // to span three screens); and at any screen height the level shown has at most `pixels` of
+    // projected error, error e spanning e * h / (2 r) of the viewport height.
+    CHECK(unityLevel(cov, 1.0) == 0);
+    for (double h = 1.0; h > 1e-4; h *= 0.93) {
+        size_t level = unityLevel(cov, h);
+        double e = level == 0 ? 0.0 : double(errors[level - 1]);
+        CHECK_MESSAGE(e * h / (2.0 * r) * height <= pixels * 1.0005, "height " << h << " shows LOD" << level);
+        // And it is the coarsest such level, but where a value was clamped to 1 (at full height
+        // LOD0 shows) or pushed 10% below an equal one.
+        if (level < errors.size() && cov[level] < 1.0) CHECK(double(errors[level]) * h / (2.0 * r) * height > pixels * 0.9995);
+    }
 }

@@ -160,6 +160,7 @@ std::vector<NodeLods> checkLodStructure(const Gltf& in, const Gltf& out) {
             REQUIRE(cov.is_array());
             REQUIRE(cov.size() == ids.size() + 1);
             for (size_t k = 0; k + 1 < cov.size(); ++k) CHECK(cov[k].get<double>() > cov[k + 1].get<double>());
+            CHECK(cov[0].get<double>() <= 1.0);  // a fraction of the viewport height, clamped to 1
             CHECK(cov.back().get<double>() == 0.0);
         }
         for (size_t n : ch.nodes) {

@@ -95,6 +95,8 @@ const std::vector<Key>& keys() {
         GLTFLOD_KEY("lambda", true, simplify.lambda, asFloat, "a number"),
         GLTFLOD_KEY("lock_border", true, simplify.lock_border, asBool, "true or false"),
         GLTFLOD_KEY("foldover_angle", true, simplify.foldover_angle_deg, asFloat, "a number"),
+        GLTFLOD_KEY("pixel_error", false, pixel_error, asFloat, "a number"),
+        GLTFLOD_KEY("viewport_height", false, viewport_height, asUint, "a whole number"),
         GLTFLOD_KEY("share_vertices", false, share_vertices, asBool, "true or false"),
         GLTFLOD_KEY("draco", false, draco, asBool, "true or false"),
         GLTFLOD_KEY("draco_fallback", false, draco_fallback, asBool, "true or false"),

@@ -334,6 +334,7 @@ void emitAppended(Document& doc) {
     doc.new_views.clear();
     doc.input_accessors = doc.json.contains("accessors") ? doc.json["accessors"].size() : 0;
     doc.input_views = doc.json.contains("bufferViews") ? doc.json["bufferViews"].size() : 0;
+    if (!bin.empty()) doc.first_buffer = int64_t(doc.buffers.size());
     appendBuffer(doc, std::move(bin));
 }
 

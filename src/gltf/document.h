@@ -98,6 +98,9 @@ struct Document {
     std::deque<NewAccessor> new_accessors;  // a deque: references stay valid while steps add more
     std::vector<std::vector<uint8_t>> new_views;
     std::vector<std::unique_ptr<AccessorData>> decoded;  // input accessors decoded for the steps, by id
+    // The buffer writeDocument puts first in the merged buffer, -1 = none: emitAppended's LOD
+    // levels (coarsest first), so that they precede LOD0's input data.
+    int64_t first_buffer = -1;
 };
 
 // Reads a .gltf (external or data: URIs) or .glb file, decodes compressed input (decode.h) and

@@ -23,9 +23,10 @@ std::vector<uint32_t> levelTargets(const LodOptions& options, uint32_t triangles
 std::vector<size_t> keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triangles, float bbox_diagonal,
                                const LodOptions& options);
 
-// MSFT_screencoverage for LOD0 and the levels with these errors (mesh units, nondecreasing):
-// errors.size() + 1 strictly decreasing values, the last 0. See lod_chain.cpp for the formula.
-std::vector<double> screenCoverage(const std::vector<float>& level_errors, float bounding_radius);
+// MSFT_screencoverage for LOD0 and the levels with these errors (mesh units, nondecreasing), a
+// level being acceptable when its error spans at most pixel_fraction of the viewport height:
+// errors.size() + 1 strictly decreasing values in (0, 1], the last 0. See lod_chain.cpp.
+std::vector<double> screenCoverage(const std::vector<float>& level_errors, float bounding_radius, double pixel_fraction);
 
 // ---- The levels of one mesh (mesh_levels.cpp) ----
 
@@ -79,7 +80,8 @@ std::vector<std::vector<int64_t>> appendLodMeshes(Document& doc, std::vector<Mes
 // MSFT_lod and MSFT_screencoverage; <name>_LOD1..n point at the LOD meshes and are in no scene.
 // Morph weight channels follow the mesh to LOD0, with a copy per LOD node; MSFT_lod goes into
 // extensionsUsed.
+// pixel_fraction: LodOptions::pixel_error / viewport_height, for MSFT_screencoverage.
 void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
-                    std::vector<MeshResult>& results);
+                    std::vector<MeshResult>& results, double pixel_fraction);
 
 }  // namespace gltflod

@@ -59,22 +59,23 @@ std::vector<size_t> keptLevels(const std::vector<LodLevel>& levels, uint32_t inp
     return kept;
 }
 
-// MSFT_screencoverage[i] is the smallest screen coverage (projected area / viewport area) at which
-// LOD i is still shown. We switch from level i to level i+1 once level i+1's error, projected on
-// the screen, falls below kPixel = 1/1000 of the viewport height (about one pixel at 1000 px).
-// With the mesh's bounding sphere of radius r covering a fraction s of the viewport height, an
-// error e in mesh units spans e * s / (2 r) of the height, so level i+1 is acceptable when
-// s <= 2 r kPixel / e_{i+1}. Coverage is an area ratio, taken as s^2:
-//     coverage[i] = (2 r kPixel / max(e_{i+1}, 1e-6 r))^2   for i < n,   coverage[n] = 0.
-// Errors are nondecreasing along a chain, so the values decrease; equal errors (e.g. several
-// exactly planar levels) are pushed apart by 10% so they strictly decrease as MSFT_lod requires.
-std::vector<double> screenCoverage(const std::vector<float>& level_errors, float bounding_radius) {
-    const double kPixel = 1.0 / 1000.0;
+// MSFT_screencoverage[i] is the smallest screen coverage at which LOD i is still shown, coverage
+// being the fraction of the viewport height that the bounding sphere's diameter spans: a linear
+// measure, as UnityGLTF feeds it to Unity's LODGroup (screenRelativeTransitionHeight). We switch
+// from level i to level i+1 once level i+1's error, projected on the screen, is at most
+// `pixel_fraction` of the viewport height (--pixel-error pixels at --viewport-height pixels). With
+// the mesh's bounding sphere of radius r covering a fraction s of the viewport height, an error e
+// in mesh units spans e * s / (2 r) of it, so level i+1 is acceptable when s <= 2 r f / e_{i+1}:
+//     coverage[i] = min(1, 2 r f / max(e_{i+1}, 1e-6 r))   for i < n,   coverage[n] = 0.
+// Clamped to 1: a level that is acceptable even when the object fills the viewport height takes
+// over from there. Errors are nondecreasing along a chain, so the values decrease; equal values
+// (equal errors, or several clamped to 1) are pushed apart by 10% so they strictly decrease.
+std::vector<double> screenCoverage(const std::vector<float>& level_errors, float bounding_radius, double pixel_fraction) {
     double r = bounding_radius > 0 ? bounding_radius : 1.0;
     std::vector<double> out;
     for (size_t i = 0; i < level_errors.size(); ++i) {
         double e = std::max(double(level_errors[i]), 1e-6 * r);
-        double v = round4(std::pow(2.0 * r * kPixel / e, 2.0));
+        double v = round4(std::min(1.0, 2.0 * r * pixel_fraction / e));
         if (!out.empty() && v >= out.back()) v = round4(out.back() * 0.9);
         out.push_back(v);
     }

@@ -38,22 +38,30 @@ std::vector<std::vector<int64_t>> appendLodMeshes(Document& doc, std::vector<Mes
         warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
         if (!r.has_triangles) continue;
         const Json original = json["meshes"][m];
-        for (BuiltLevel& level : r.levels) {
+        // Streams are made coarsest level first, so that the output holds each level's views as
+        // one byte range in that order (a loader can fetch the coarse levels first, one range
+        // request each); the meshes stay in level order.
+        std::vector<Json> level_meshes(r.levels.size());
+        for (size_t k = r.levels.size(); k-- > 0;) {
+            BuiltLevel& level = r.levels[k];
             Json mesh = original;
             mesh["name"] = r.report.name + "_LOD" + std::to_string(level.report.level);
             Json prims = Json::array();
             for (LevelPrim& lp : level.prims) prims.push_back(lodPrimitive(doc, original["primitives"][lp.prim], lp, share_vertices));
             mesh["primitives"] = std::move(prims);
-            json["meshes"].push_back(std::move(mesh));
+            level_meshes[k] = std::move(mesh);
+        }
+        for (size_t k = 0; k < r.levels.size(); ++k) {
+            json["meshes"].push_back(std::move(level_meshes[k]));
             lod_meshes[m].push_back(int64_t(json["meshes"].size()) - 1);
-            r.report.levels.push_back(level.report);
+            r.report.levels.push_back(r.levels[k].report);
         }
     }
     return lod_meshes;
 }
 
 void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
-                    std::vector<MeshResult>& results) {
+                    std::vector<MeshResult>& results, double pixel_fraction) {
     size_t node_count = node_mesh.size();
     // Nodes: the mesh (with skin, weights, instancing) moves to a child <name>_LOD0 that carries
     // MSFT_lod; <name>_LOD1..n point at the LOD meshes and are in no scene.
@@ -88,7 +96,7 @@ void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std
         lod0["extensions"]["MSFT_lod"]["ids"] = ids;
         std::vector<float> errors_abs;
         for (const BuiltLevel& level : r.levels) errors_abs.push_back(level.error);
-        lod0["extras"]["MSFT_screencoverage"] = screenCoverage(errors_abs, r.radius);
+        lod0["extras"]["MSFT_screencoverage"] = screenCoverage(errors_abs, r.radius, pixel_fraction);
         node["children"].push_back(lod0_index);
         json["nodes"].push_back(lod0);
         lod0_of[i] = lod0_index;

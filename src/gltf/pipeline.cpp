@@ -76,6 +76,8 @@ void checkOptions(const LodOptions& o, bool levels) {
     auto usage = [](const std::string& what) { throw Error(ErrorKind::Usage, what); };
     if (o.input.empty()) usage("no input file");
     if (levels) checkLevelOptions(o);
+    if (!(o.pixel_error > 0)) usage("--pixel-error must be above 0");
+    if (o.viewport_height < 1) usage("--viewport-height must be at least 1");
     if (o.draco && o.meshopt) usage("--draco and --meshopt cannot be combined");
     if (o.draco && o.quantize) usage("--quantize does not go with --draco (Draco quantizes on its own; see --draco-position-bits)");
     if (o.draco_fallback && !o.draco) usage("--draco-fallback needs --draco");
@@ -193,7 +195,7 @@ LodReport process(const LodOptions& requested) {
     for (const char* key : {"accessors", "bufferViews", "meshes", "nodes"})
         if (!json.contains(key)) json[key] = Json::array();
     std::vector<std::vector<int64_t>> lod_meshes = appendLodMeshes(doc, results, work, options.share_vertices, report.warnings);
-    attachLodNodes(json, node_mesh, lod_meshes, results);
+    attachLodNodes(json, node_mesh, lod_meshes, results, double(options.pixel_error) / double(options.viewport_height));
     json["asset"]["generator"] = std::string("gltf-lod ") + kVersion;
     for (const char* key : {"accessors", "bufferViews", "meshes", "nodes"}) {
         bool pending = std::string(key) == "accessors" || std::string(key) == "bufferViews" ? !doc.new_accessors.empty() : false;

@@ -1,7 +1,8 @@
 // The output of every compressed run: accessors nothing refers to are dropped (the input's
 // replaced data, the compressed bytes of decoded input), and every other stream, input or new,
-// is written once, in id order, into one tightly packed bufferView of its own in one buffer,
-// meshopt-encoded with --meshopt.
+// is written once into one tightly packed bufferView of its own in one buffer, meshopt-encoded
+// with --meshopt: first the LOD levels of every chain, coarsest first, one byte range per level
+// (streams and Draco payloads), then the other streams in id order.
 #include "compress.h"
 
 #include "meshopt_io.h"
@@ -22,6 +23,48 @@ const uint8_t* viewBytes(const Document& doc, int64_t v, uint64_t* length) {
     const Json& view = doc.json["bufferViews"][size_t(v)];
     *length = view["byteLength"].get<uint64_t>();
     return doc.buffers[view["buffer"].get<size_t>()].data() + view.value("byteOffset", uint64_t(0));
+}
+
+// The meshes of every MSFT_lod chain's levels LOD1..n, coarsest first, chain by chain in node
+// order (each mesh once): repack writes their streams first, so each level is one byte range and
+// the coarse levels come first, ahead of LOD0 and everything else.
+std::vector<size_t> levelMeshesCoarsestFirst(const Json& json) {
+    std::vector<size_t> order;
+    const Json* nodes = member(json, "nodes");
+    const Json* meshes = member(json, "meshes");
+    if (!nodes || !meshes) return order;
+    std::vector<uint8_t> seen(meshes->size(), 0);
+    for (const Json& node : *nodes) {
+        const Json* ext = member(node, "extensions");
+        const Json* lod = ext ? member(*ext, "MSFT_lod") : nullptr;
+        const Json* ids = lod ? member(*lod, "ids") : nullptr;
+        if (!ids || !ids->is_array()) continue;
+        for (size_t k = ids->size(); k-- > 0;) {
+            const Json& id = (*ids)[k];
+            if (!id.is_number_integer() || id.get<int64_t>() < 0 || size_t(id.get<int64_t>()) >= nodes->size()) continue;
+            const Json* mesh = member((*nodes)[id.get<size_t>()], "mesh");
+            if (!mesh || !mesh->is_number_integer() || mesh->get<int64_t>() < 0 || size_t(mesh->get<int64_t>()) >= meshes->size()) continue;
+            size_t m = mesh->get<size_t>();
+            if (!seen[m]) order.push_back(m);
+            seen[m] = 1;
+        }
+    }
+    return order;
+}
+
+// The accessors a mesh's primitives refer to, in order: attributes, indices, morph targets.
+template <typename F>
+void forEachMeshAccessor(const Json& mesh, F fn) {
+    const Json* prims = member(mesh, "primitives");
+    if (!prims) return;
+    for (const Json& prim : *prims) {
+        if (const Json* attrs = member(prim, "attributes"))
+            for (const Json& a : *attrs) fn(accessorIndex(a));
+        if (const Json* ind = member(prim, "indices")) fn(accessorIndex(*ind));
+        if (const Json* targets = member(prim, "targets"))
+            for (const Json& t : *targets)
+                for (const Json& a : t) fn(accessorIndex(a));
+    }
 }
 
 }  // namespace
@@ -80,8 +123,7 @@ uint32_t repack(Document& doc, bool meshopt, bool filters) {
         }
         return app.view(d.bytes.data(), d.elem_size, d.count, target);
     };
-    for (size_t a = 0; a < accessor_count; ++a) {
-        if (!use[a]) continue;
+    auto emitAccessor = [&](size_t a) {
         new_index[a] = int64_t(accessors.size());
         AccessorData filtered;
         const AccessorData* bounds = nullptr;
@@ -91,7 +133,7 @@ uint32_t repack(Document& doc, bool meshopt, bool filters) {
             int64_t v = n.target == kNoView ? kNoView : stream(n.data, use[a], n.unit_vectors, &filtered, &bounds);
             accessors.push_back(Appender::accessorJson(n.data, v, n.bounds ? (bounds ? bounds : &n.data) : nullptr));
             n.data = AccessorData();
-            continue;
+            return;
         }
         Json acc = json["accessors"][a];
         if (acc.contains("sparse") && !acc.contains("bufferView")) {
@@ -111,7 +153,34 @@ uint32_t repack(Document& doc, bool meshopt, bool filters) {
             acc["bufferView"] = stream(elements(doc, int64_t(a)), use[a], false, &filtered, &bounds);
         }
         accessors.push_back(std::move(acc));
+    };
+    auto emitDraco = [&](Json& mesh) {
+        for (Json& prim : mesh["primitives"])
+            if (prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression")) {
+                Json& ext = prim["extensions"]["KHR_draco_mesh_compression"];
+                int64_t v = ext["bufferView"].get<int64_t>();
+                uint64_t length = 0;
+                viewBytes(doc, v, &length);
+                ext["bufferView"] = raw(v, 0, length);
+            }
+    };
+    // Emission order: the LOD levels of every chain, coarsest first, each level's streams and
+    // Draco payloads together (one byte range per level); then the other streams in id order,
+    // images, the other meshes' Draco payloads.
+    const std::vector<size_t> level_meshes = levelMeshesCoarsestFirst(json);
+    std::vector<uint8_t> placed(accessor_count, 0), level_mesh(json.contains("meshes") ? json["meshes"].size() : 0, 0);
+    for (size_t m : level_meshes) {
+        forEachMeshAccessor(json["meshes"][m], [&](int64_t a) {
+            if (a >= 0 && size_t(a) < accessor_count && use[size_t(a)] && !placed[size_t(a)]) {
+                placed[size_t(a)] = 1;
+                emitAccessor(size_t(a));
+            }
+        });
+        emitDraco(json["meshes"][m]);
+        level_mesh[m] = 1;
     }
+    for (size_t a = 0; a < accessor_count; ++a)
+        if (use[a] && !placed[a]) emitAccessor(a);
     if (json.contains("images"))
         for (Json& im : json["images"])
             if (im.contains("bufferView")) {
@@ -120,16 +189,8 @@ uint32_t repack(Document& doc, bool meshopt, bool filters) {
                 viewBytes(doc, v, &length);
                 im["bufferView"] = raw(v, 0, length);
             }
-    if (json.contains("meshes"))
-        for (Json& mesh : json["meshes"])
-            for (Json& prim : mesh["primitives"])
-                if (prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression")) {
-                    Json& ext = prim["extensions"]["KHR_draco_mesh_compression"];
-                    int64_t v = ext["bufferView"].get<int64_t>();
-                    uint64_t length = 0;
-                    viewBytes(doc, v, &length);
-                    ext["bufferView"] = raw(v, 0, length);
-                }
+    for (size_t m = 0; m < level_mesh.size(); ++m)
+        if (!level_mesh[m]) emitDraco(json["meshes"][m]);
     forEachAccessorRef(json, [&](Json& ref, uint8_t) {
         int64_t a = accessorIndex(ref);
         if (a >= 0 && size_t(a) < accessor_count) ref = new_index[size_t(a)];

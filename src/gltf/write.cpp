@@ -118,10 +118,15 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
             fb.erase("uri");
             fallback_buffers.push_back(std::move(fb));
         }
+    // Merge order: doc.first_buffer (the LOD levels), then the others in index order.
+    std::vector<size_t> order;
+    if (doc.first_buffer >= 0 && size_t(doc.first_buffer) < buffers.size()) order.push_back(size_t(doc.first_buffer));
+    for (size_t b = 0; b < buffers.size(); ++b)
+        if (int64_t(b) != doc.first_buffer) order.push_back(b);
     std::vector<uint64_t> base(buffers.size());
     uint64_t total = 0;
     int64_t next_virtual = 0;
-    for (size_t b = 0; b < buffers.size(); ++b) {
+    for (size_t b : order) {
         base[b] = total;
         if (virtual_buffer[b]) {
             if (referenced[b]) new_index[b] = ++next_virtual;  // shifted below when there is no buffer 0
@@ -236,7 +241,8 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
 
     std::vector<uint8_t> bin;
     bin.reserve(size_t(total));
-    for (size_t b = 0; b < buffers.size(); ++b) {
+    for (size_t b : order) {
+        if (virtual_buffer[b]) continue;
         bin.resize(size_t(base[b]), 0);
         bin.insert(bin.end(), buffers[b].begin(), buffers[b].end());
     }
