@@ -97,6 +97,10 @@ struct MeshView {
     size_t positions_stride = 12;  // bytes
     const uint32_t* indices = nullptr;
     size_t index_count = 0;
+    // Optional per-vertex shading normals (float x3, normals_stride bytes apart), read per corner,
+    // for mean_shading_deviation. May be null.
+    const float* normals = nullptr;
+    size_t normals_stride = 12;  // bytes
 };
 
 struct MetricOptions {
@@ -114,6 +118,9 @@ struct OneSidedDistance {
     double mean = 0;
     double rms = 0;
     double mean_normal_deviation = 0;  // radians, see metrics.cpp for the exact definition
+    // Radians: interpolated shading normals of A and B at each face sample and its closest point;
+    // 0 unless both views have normals (see metrics.cpp).
+    double mean_shading_deviation = 0;
     size_t samples = 0;
 };
 
@@ -124,6 +131,7 @@ struct SurfaceDeviation {
     // Symmetric values: the larger of the two directions (as Metro reports them).
     double hausdorff = 0, mean = 0, rms = 0;
     double mean_normal_deviation = 0;  // mean of the two directions, radians
+    double mean_shading_deviation = 0;  // mean of the two directions, radians; 0 without normals
     // The same as % of bbox_diagonal.
     double hausdorff_pct = 0, mean_pct = 0, rms_pct = 0;
 };

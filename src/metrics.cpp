@@ -27,9 +27,19 @@
 //   mean_normal_deviation = mean of angle(p). A sample whose u has zero area is left out of this
 //   mean. Face samples are area-weighted, so this is the area-weighted mean angle over A.
 //
+// Mean shading-normal deviation, only when both views have normals (MeshView::normals), else 0;
+// over the same face samples p of A and the same u:
+//   nA = the barycentric interpolation at p of the normals of t's three corners, nB = the same at
+//   the closest point of p on u with u's three corners (normals are read per corner, from the
+//   view's own vertex ids: welding by position does not merge them, so flat-shaded and seam
+//   corners keep their own normals); shading(p) = angle in [0, pi] between nA and nB (the angle
+//   between the normalized vectors; interpolated vectors are not normalized first, as a renderer
+//   normalizes them per pixel); mean_shading_deviation = mean of shading(p). A sample whose u has
+//   zero area, or where nA or nB is zero or not finite, is left out of this mean.
+//
 // Symmetric values: hausdorff, mean and rms are the larger of the two directions (Metro reports
 // the larger max; the calibration takes the larger RMS too); the normal deviation is the average
-// of the two directions. The *_pct values are 100 * value / bbox_diagonal, where bbox_diagonal is
+// of the two directions, and so is the shading deviation. The *_pct values are 100 * value / bbox_diagonal, where bbox_diagonal is
 // the diagonal of the axis-aligned box of the original's used vertices, without padding (Metro
 // pads its box by 2% and measures both meshes; we do neither).
 //
@@ -39,7 +49,8 @@
 //     triangle uses them too) but are still distance targets.
 //   - A direction whose A has nothing to sample reports zeros and samples = 0.
 //   - If A has samples but B has no triangle, that direction reports hausdorff = mean = rms =
-//     +infinity and mean_normal_deviation = pi.
+//     +infinity and mean_normal_deviation = pi (mean_shading_deviation = pi too if A has normals
+//     and B's view has a normal stream).
 //   - pct values are 0 when bbox_diagonal is 0.
 // Accumulation is in double; samples are processed in fixed chunks whose partial sums are combined
 // in chunk order, so results are bit-identical from run to run and for any thread count.
@@ -80,6 +91,8 @@ struct Mesh {
     std::vector<double> verts;   // x,y,z per welded vertex, in the order of their input indices
     std::vector<uint32_t> tris;  // 3 welded ids per valid triangle
     size_t face_count = 0;       // index_count / 3 of the view, as Metro counts faces
+    bool has_normals = false;    // the view has a normal stream
+    std::vector<float> normals;  // with one: x,y,z per corner of tris (per corner, not per welded vertex)
 
     size_t triCount() const { return tris.size() / 3; }
     V3 vert(uint32_t v) const { return {verts[3 * v], verts[3 * v + 1], verts[3 * v + 2]}; }
@@ -92,6 +105,7 @@ struct Mesh {
 Mesh prepareMesh(const MeshView& view) {
     Mesh mesh;
     mesh.face_count = view.index_count / 3;
+    mesh.has_normals = view.normals != nullptr;
     if (!view.positions || !view.indices || view.vertex_count == 0) return mesh;
     const unsigned char* base = reinterpret_cast<const unsigned char*>(view.positions);
     size_t stride = view.positions_stride ? view.positions_stride : 12;
@@ -115,6 +129,14 @@ Mesh prepareMesh(const MeshView& view) {
         if (ok) tris.insert(tris.end(), tri, tri + 3);
     }
     if (tris.empty()) return mesh;
+
+    // Normals per corner, from the view's vertex ids, before welding merges the seam corners.
+    if (mesh.has_normals) {
+        const unsigned char* nbase = reinterpret_cast<const unsigned char*>(view.normals);
+        size_t nstride = view.normals_stride ? view.normals_stride : 12;
+        mesh.normals.resize(tris.size() * 3);
+        for (size_t c = 0; c < tris.size(); ++c) memcpy(&mesh.normals[3 * c], nbase + size_t(tris[c]) * nstride, 12);
+    }
 
     // Used vertices in index order, then weld: sort by position (ties by index) so the first of each
     // group is its smallest index, which keeps the input's (usually spatially coherent) order.
@@ -392,9 +414,30 @@ struct Rng {
 
 // Partial sums of one chunk of samples.
 struct Acc {
-    double max = 0, sum = 0, sum2 = 0, angle_sum = 0;
-    uint64_t n = 0, angle_n = 0;
+    double max = 0, sum = 0, sum2 = 0, angle_sum = 0, shading_sum = 0;
+    uint64_t n = 0, angle_n = 0, shading_n = 0;
 };
+
+// Barycentric interpolation of three corner normals (9 floats), not normalized.
+V3 interpolateNormal(const float* corners, double w0, double w1, double w2) {
+    return V3{corners[0], corners[1], corners[2]} * w0 + V3{corners[3], corners[4], corners[5]} * w1 +
+           V3{corners[6], corners[7], corners[8]} * w2;
+}
+
+bool usableNormal(V3 n) {
+    double l2 = dot(n, n);
+    return l2 > 0 && std::isfinite(l2);
+}
+
+// Barycentric weights of q, a point on triangle (a, b, c) (Ericson 3.4).
+void barycentric(V3 q, V3 a, V3 b, V3 c, double w[3]) {
+    V3 v0 = b - a, v1 = c - a, v2 = q - a;
+    double d00 = dot(v0, v0), d01 = dot(v0, v1), d11 = dot(v1, v1), d20 = dot(v2, v0), d21 = dot(v2, v1);
+    double denom = d00 * d11 - d01 * d01;
+    w[1] = (d11 * d20 - d01 * d21) / denom;
+    w[2] = (d00 * d21 - d01 * d20) / denom;
+    w[0] = 1.0 - w[1] - w[2];
+}
 
 struct Chunk {
     enum Kind : uint8_t { kVertices, kEdges, kFaces } kind;
@@ -476,7 +519,10 @@ SamplePlan planSamples(const Mesh& a, size_t target) {
     return plan;
 }
 
-Acc runChunk(const Mesh& a, const SamplePlan& plan, const Chunk& chunk, const Bvh& bvh, uint64_t seed) {
+// b_normals: B's corner normals (9 floats per triangle of B, in B's order) when both meshes have
+// normals, else null.
+Acc runChunk(const Mesh& a, const SamplePlan& plan, const Chunk& chunk, const Bvh& bvh, const float* b_normals,
+             uint64_t seed) {
     Acc acc;
     Nearest hit;
     auto measure = [&](V3 p, const V3* normal) {
@@ -511,11 +557,22 @@ Acc runChunk(const Mesh& a, const SamplePlan& plan, const Chunk& chunk, const Bv
                         r1 = 1 - r1;
                         r2 = 1 - r2;
                     }
-                    measure(p0 + e1 * r1 + e2 * r2, &n);
+                    V3 p = p0 + e1 * r1 + e2 * r2;
+                    measure(p, &n);
                     if (bvh.flat[hit.slot]) continue;
                     V3 m = bvh.normal(hit.slot);
                     acc.angle_sum += std::atan2(length(cross(n, m)), dot(n, m));
                     ++acc.angle_n;
+                    if (!b_normals) continue;
+                    // Shading normals: A's at the sample, B's at the closest point of the same face u.
+                    V3 na = interpolateNormal(&a.normals[9 * size_t(t)], 1.0 - r1 - r2, r1, r2);
+                    V3 c0 = bvh.corner(hit.slot, 0), c1 = bvh.corner(hit.slot, 1), c2 = bvh.corner(hit.slot, 2);
+                    double w[3];
+                    barycentric(closestOnTriangle(p, c0, c1, c2), c0, c1, c2, w);
+                    V3 nb = interpolateNormal(b_normals + 9 * size_t(bvh.source[hit.slot]), w[0], w[1], w[2]);
+                    if (!usableNormal(na) || !usableNormal(nb)) continue;
+                    acc.shading_sum += std::atan2(length(cross(na, nb)), dot(na, nb));
+                    ++acc.shading_n;
                 }
             }
             break;
@@ -523,20 +580,24 @@ Acc runChunk(const Mesh& a, const SamplePlan& plan, const Chunk& chunk, const Bv
     return acc;
 }
 
-OneSidedDistance oneSided(const Mesh& a, const Bvh& b, size_t target, uint64_t seed) {
+// b_mesh: the mesh b was built from, for its normals.
+OneSidedDistance oneSided(const Mesh& a, const Mesh& b_mesh, const Bvh& b, size_t target, uint64_t seed) {
     OneSidedDistance out;
     SamplePlan plan = planSamples(a, target);
     out.samples = plan.total;
     if (plan.total == 0) return out;
+    bool shading = a.has_normals && b_mesh.has_normals;
     if (b.nodes.empty()) {
         out.hausdorff = out.mean = out.rms = std::numeric_limits<double>::infinity();
         out.mean_normal_deviation = kPi;
+        if (shading) out.mean_shading_deviation = kPi;
         return out;
     }
+    const float* b_normals = shading ? b_mesh.normals.data() : nullptr;
     std::vector<Acc> parts(plan.chunks.size());
     std::atomic<size_t> next{0};
     auto work = [&]() {
-        for (size_t c; (c = next.fetch_add(1)) < plan.chunks.size();) parts[c] = runChunk(a, plan, plan.chunks[c], b, seed);
+        for (size_t c; (c = next.fetch_add(1)) < plan.chunks.size();) parts[c] = runChunk(a, plan, plan.chunks[c], b, b_normals, seed);
     };
     size_t threads = std::min<size_t>({kMaxThreads, std::max(1u, std::thread::hardware_concurrency()), plan.chunks.size()});
     std::vector<std::thread> helpers;
@@ -554,13 +615,16 @@ OneSidedDistance oneSided(const Mesh& a, const Bvh& b, size_t target, uint64_t s
         all.sum += p.sum;
         all.sum2 += p.sum2;
         all.angle_sum += p.angle_sum;
+        all.shading_sum += p.shading_sum;
         all.n += p.n;
         all.angle_n += p.angle_n;
+        all.shading_n += p.shading_n;
     }
     out.hausdorff = all.max;
     out.mean = all.sum / double(all.n);
     out.rms = std::sqrt(all.sum2 / double(all.n));
     out.mean_normal_deviation = all.angle_n ? all.angle_sum / double(all.angle_n) : 0.0;
+    out.mean_shading_deviation = all.shading_n ? all.shading_sum / double(all.shading_n) : 0.0;
     return out;
 }
 
@@ -642,13 +706,14 @@ SurfaceDeviation compareSurfaces(const MeshView& original, const MeshView& simpl
     target = std::min(target, kMaxSamples);
 
     SurfaceDeviation out;
-    out.forward = oneSided(a, buildBvh(b), target, options.seed);
-    out.backward = oneSided(b, buildBvh(a), target, mix64(options.seed + 1));
+    out.forward = oneSided(a, b, buildBvh(b), target, options.seed);
+    out.backward = oneSided(b, a, buildBvh(a), target, mix64(options.seed + 1));
     out.bbox_diagonal = bboxDiagonal(a);
     out.hausdorff = std::max(out.forward.hausdorff, out.backward.hausdorff);
     out.mean = std::max(out.forward.mean, out.backward.mean);
     out.rms = std::max(out.forward.rms, out.backward.rms);
     out.mean_normal_deviation = 0.5 * (out.forward.mean_normal_deviation + out.backward.mean_normal_deviation);
+    out.mean_shading_deviation = 0.5 * (out.forward.mean_shading_deviation + out.backward.mean_shading_deviation);
     if (out.bbox_diagonal > 0) {
         out.hausdorff_pct = 100.0 * out.hausdorff / out.bbox_diagonal;
         out.mean_pct = 100.0 * out.mean / out.bbox_diagonal;

@@ -324,3 +324,167 @@ TEST_CASE("metrics: measureLevelErrors sees removed vertices and faces that leav
         CHECK(std::isinf(gltflod::measureLevelErrors(a.view(), &level, 1)[0]));
     }
 }
+
+namespace {
+
+// Unit normals for every vertex of m, all equal to n.
+std::vector<float> constantNormals(const TriangleMesh& m, float nx, float ny, float nz) {
+    std::vector<float> normals;
+    for (size_t v = 0; v < m.vertexCount(); ++v) normals.insert(normals.end(), {nx, ny, nz});
+    return normals;
+}
+
+MeshView withNormals(const TriangleMesh& m, const std::vector<float>& normals) {
+    MeshView v = m.view();
+    v.normals = normals.data();
+    return v;
+}
+
+// The same triangles with every corner its own vertex (as an unwelded, flat-shaded export).
+TriangleMesh unwelded(const TriangleMesh& m) {
+    TriangleMesh out;
+    for (uint32_t i : m.indices) {
+        out.positions.insert(out.positions.end(), m.positions.begin() + 3 * i, m.positions.begin() + 3 * i + 3);
+        out.indices.push_back(uint32_t(out.indices.size()));
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("metrics: shading normals tilted by a known angle give that angle") {
+    const double angle = 0.3;
+    const float s = float(std::sin(angle)), c = float(std::cos(angle));
+    TriangleMesh a = flatSquare(1, 0.0f), b = flatSquare(6, 0.0f);
+    std::vector<float> up = constantNormals(a, 0, 0, 1), tilted = constantNormals(b, 0, s, c);
+    SurfaceDeviation d = compareSurfaces(withNormals(a, up), withNormals(b, tilted));
+    CHECK(d.forward.mean_shading_deviation == doctest::Approx(angle).epsilon(1e-6));
+    CHECK(d.backward.mean_shading_deviation == doctest::Approx(angle).epsilon(1e-6));
+    CHECK(d.mean_shading_deviation == doctest::Approx(angle).epsilon(1e-6));
+    CHECK(d.mean_normal_deviation < 1e-12);  // the geometry is the same plane
+    CHECK(d.hausdorff < 1e-12);
+
+    // Normals of any length: only their directions count.
+    std::vector<float> long_up = constantNormals(a, 0, 0, 5);
+    CHECK(compareSurfaces(withNormals(a, long_up), withNormals(b, tilted)).mean_shading_deviation ==
+          doctest::Approx(angle).epsilon(1e-6));
+    // Identical normals: zero.
+    CHECK(compareSurfaces(withNormals(a, up), withNormals(a, up)).mean_shading_deviation == 0);
+}
+
+TEST_CASE("metrics: shading deviation is 0 and nothing else changes unless both meshes have normals") {
+    TriangleMesh a = wavy(12);
+    TriangleMesh b = grid(3, [](double u, double v, float p[3]) {
+        p[0] = float(u), p[1] = float(v), p[2] = float(0.05 * u * v);
+    });
+    std::vector<float> na = constantNormals(a, 0, 0, 1), nb = constantNormals(b, 1, 0, 0);
+    SurfaceDeviation plain = compareSurfaces(a.view(), b.view());
+    for (int which = 0; which < 3; ++which) {
+        CAPTURE(which);
+        MeshView va = a.view(), vb = b.view();
+        if (which != 1) va.normals = na.data();
+        if (which != 0) vb.normals = nb.data();
+        SurfaceDeviation d = compareSurfaces(va, vb);
+        if (which < 2) {
+            CHECK(d.mean_shading_deviation == 0);
+            CHECK(d.forward.mean_shading_deviation == 0);
+            CHECK(d.backward.mean_shading_deviation == 0);
+        } else {
+            CHECK(d.mean_shading_deviation == doctest::Approx(kPi / 2).epsilon(1e-9));
+        }
+        // Bit-identical distances and geometric normal deviation in every case.
+        for (auto side : {std::make_pair(d.forward, plain.forward), std::make_pair(d.backward, plain.backward)}) {
+            CHECK(side.first.hausdorff == side.second.hausdorff);
+            CHECK(side.first.mean == side.second.mean);
+            CHECK(side.first.rms == side.second.rms);
+            CHECK(side.first.mean_normal_deviation == side.second.mean_normal_deviation);
+            CHECK(side.first.samples == side.second.samples);
+        }
+        CHECK(d.rms_pct == plain.rms_pct);
+        CHECK(d.mean_normal_deviation == plain.mean_normal_deviation);
+    }
+}
+
+TEST_CASE("metrics: shading normals are carried per corner, not per welded vertex") {
+    // Both triangles of the unit square (diagonal (0,0)-(1,1)), every corner its own vertex:
+    // triangle 0 has normals tilted by a, triangle 1 by b. Welding by position would merge them.
+    const double ta = 0.2, tb = 0.6;
+    TriangleMesh flat = unwelded(flatSquare(1, 0.0f));
+    REQUIRE(flat.vertexCount() == 6);
+    std::vector<float> split;
+    for (int v = 0; v < 6; ++v) {
+        double t = v < 3 ? ta : tb;
+        split.insert(split.end(), {0.0f, float(std::sin(t)), float(std::cos(t))});
+    }
+    TriangleMesh reference = flatSquare(1, 0.0f);
+    std::vector<float> up = constantNormals(reference, 0, 0, 1);
+    SurfaceDeviation d = compareSurfaces(withNormals(reference, up), withNormals(flat, split));
+    // Each triangle holds half of the face samples (up to one sample), each of its own tilt.
+    CHECK(d.forward.mean_shading_deviation == doctest::Approx(0.5 * (ta + tb)).epsilon(1e-4));
+    CHECK(d.backward.mean_shading_deviation == doctest::Approx(0.5 * (ta + tb)).epsilon(1e-4));
+    CHECK(d.hausdorff < 1e-12);
+}
+
+TEST_CASE("metrics: shading normals are interpolated barycentrically on both meshes") {
+    const double tilt = 0.8;
+    const float s = float(std::sin(tilt)), c = float(std::cos(tilt));
+    // The angle, from n0 = (0,0,1), of w n0 + (1 - w) n1 with n1 at `tilt` from n0.
+    auto angleAt = [&](double w) { return std::atan2((1 - w) * std::sin(tilt), w + (1 - w) * std::cos(tilt)); };
+
+    SUBCASE("on B, at the closest point") {
+        // B: one triangle (0,0)-(1,0)-(0,1) with the normal at (0,0) up and the other two tilted.
+        // A: a tiny square around (0.25, 0.25), so B's interpolation weight of (0,0) is 0.5 there.
+        TriangleMesh b;
+        b.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+        b.indices = {0, 1, 2};
+        std::vector<float> nb = {0, 0, 1, 0, s, c, 0, s, c};
+        TriangleMesh a = grid(1, [](double u, double v, float p[3]) {
+            p[0] = float(0.25 + 1e-5 * (u - 0.5)), p[1] = float(0.25 + 1e-5 * (v - 0.5)), p[2] = 0;
+        });
+        std::vector<float> na = constantNormals(a, 0, 0, 1);
+        SurfaceDeviation d = compareSurfaces(withNormals(a, na), withNormals(b, nb));
+        CHECK(d.forward.mean_shading_deviation == doctest::Approx(angleAt(0.5)).epsilon(1e-4));
+    }
+    SUBCASE("on A, at the sample") {
+        // A: the same triangle with the same normals; B: the flat triangle with constant normals.
+        // The weight w of corner (0,0) at a uniform point of a triangle has density 2 (1 - w), so
+        // the mean angle is the integral of 2 (1 - w) angleAt(w) over [0, 1].
+        TriangleMesh a;
+        a.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+        a.indices = {0, 1, 2};
+        std::vector<float> na = {0, 0, 1, 0, s, c, 0, s, c};
+        std::vector<float> nb = constantNormals(a, 0, 0, 1);
+        double expected = 0;
+        const int steps = 100000;
+        for (int i = 0; i < steps; ++i) {  // midpoint rule
+            double w = (i + 0.5) / steps;
+            expected += 2 * (1 - w) * angleAt(w) / steps;
+        }
+        MetricOptions dense;
+        dense.min_samples = 2000000;  // random face samples: the mean is within about 0.1% of the integral
+        SurfaceDeviation d = compareSurfaces(withNormals(a, na), withNormals(a, nb), dense);
+        CHECK(d.forward.mean_shading_deviation == doctest::Approx(expected).epsilon(3e-3));
+        CHECK(d.backward.mean_shading_deviation == doctest::Approx(expected).epsilon(3e-3));
+    }
+}
+
+TEST_CASE("metrics: strided normals and missing triangles") {
+    TriangleMesh a = flatSquare(2, 0.0f), b = flatSquare(3, 0.0f);
+    const double angle = 0.5;
+    std::vector<float> wide;  // x y z, then the normal, then one unrelated float per vertex
+    for (size_t v = 0; v < b.vertexCount(); ++v) {
+        wide.insert(wide.end(), b.positions.begin() + 3 * v, b.positions.begin() + 3 * v + 3);
+        wide.insert(wide.end(), {float(std::sin(angle)), 0.0f, float(std::cos(angle)), 42.0f});
+    }
+    MeshView strided{wide.data(), b.vertexCount(), 28, b.indices.data(), b.indices.size(), wide.data() + 3, 28};
+    std::vector<float> up = constantNormals(a, 0, 0, 1);
+    SurfaceDeviation d = compareSurfaces(withNormals(a, up), strided);
+    CHECK(d.mean_shading_deviation == doctest::Approx(angle).epsilon(1e-6));
+
+    // Nothing left of B: pi, like the geometric normal deviation.
+    MeshView empty;
+    empty.normals = up.data();
+    d = compareSurfaces(withNormals(a, up), empty);
+    CHECK(d.forward.mean_shading_deviation == doctest::Approx(kPi));
+    CHECK(d.backward.mean_shading_deviation == 0);
+}
