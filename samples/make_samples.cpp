@@ -14,8 +14,30 @@
 //                           WEIGHTS_0 float, inverseBindMatrices) with a rotation animation.
 //   morph_shape.glb         a torus with 2 morph targets (POSITION and NORMAL deltas), mesh
 //                           weights, target names and an animation of the weights.
+// and six hard-surface test meshes (issue 8), as game and CAD exporters write them: each one
+// mesh, one node, one scene, one material; closed ones are watertight by position and wound
+// counter-clockwise seen from outside; hard edges split the vertices (same position, own normal).
+//   panel_cutout.glb        a single-sided plane (z = 0, normal +z) 2 x 1 with a semicircular
+//                           cutout (48 segments) in its lower long edge; a polar grid, 1728
+//                           triangles; planar TEXCOORD_0, the 32x32 checker as baseColorTexture.
+//   hex_bolt.glb            a hex bolt: flat-shaded hexagonal head, smooth cylindrical shank in 20
+//                           rings, flat end cap; 2232 triangles, NORMAL only.
+//   spur_gear.glb           a 16-tooth spur gear (trapezoid teeth, flat faces, smooth bore),
+//                           tessellated front and back faces; 3072 triangles, NORMAL only.
+//   box_hole.glb            a box with a round through-hole (smooth bore) between two opposite
+//                           faces, all faces tessellated; 3072 triangles, NORMAL only.
+//   icosphere_flat.glb      a flat-shaded icosphere (level 3, 1280 triangles): every triangle
+//                           has three vertices of its own with its face normal; TEXCOORD_0, but
+//                           the material has no texture.
+//   bevel_cube_unwelded.glb a cube with a chamfer on every edge (1196 triangles), non-indexed:
+//                           every corner its own vertex, NORMAL flat per face and chamfer,
+//                           TEXCOORD_0, and a TANGENT per triangle that differs (by up to about
+//                           0.5 degrees) between corners sharing a position, normal and UV; the
+//                           material has a normalTexture (an embedded 32x32 rivet normal map).
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -37,6 +59,8 @@ struct Vec3 {
 Vec3 sub(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 Vec3 cross(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
 float dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+Vec3 add(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+Vec3 scale(Vec3 a, float s) { return {a.x * s, a.y * s, a.z * s}; }
 Vec3 normalize(Vec3 a) {
     float l = std::sqrt(dot(a, a));
     return {a.x / l, a.y / l, a.z / l};
@@ -163,15 +187,16 @@ uint32_t crc32(const uint8_t* p, size_t n, uint32_t crc = 0) {
     return ~crc;
 }
 
-std::vector<uint8_t> checkerPng(int size) {
+// An RGB PNG of `size` x `size` pixels; pixel(x, y, rgb) fills rgb[0..2].
+template <class Pixel>
+std::vector<uint8_t> rgbPng(int size, Pixel pixel) {
     std::vector<uint8_t> raw;
     for (int y = 0; y < size; ++y) {
         raw.push_back(0);  // filter: none
         for (int x = 0; x < size; ++x) {
-            bool dark = ((x / 4) + (y / 4)) % 2;
-            raw.push_back(dark ? 40 : uint8_t(200 + x));
-            raw.push_back(dark ? 60 : uint8_t(120 + 3 * y));
-            raw.push_back(dark ? 140 : 60);
+            uint8_t rgb[3];
+            pixel(x, y, rgb);
+            raw.insert(raw.end(), rgb, rgb + 3);
         }
     }
     // zlib stream: header, stored blocks of at most 65535 bytes, adler32.
@@ -214,6 +239,15 @@ std::vector<uint8_t> checkerPng(int size) {
     chunk("IDAT", z);
     chunk("IEND", {});
     return png;
+}
+
+std::vector<uint8_t> checkerPng(int size) {
+    return rgbPng(size, [](int x, int y, uint8_t* rgb) {
+        bool dark = ((x / 4) + (y / 4)) % 2;
+        rgb[0] = dark ? 40 : uint8_t(200 + x);
+        rgb[1] = dark ? 60 : uint8_t(120 + 3 * y);
+        rgb[2] = dark ? 140 : 60;
+    });
 }
 
 // Appends triangle (a, b, c), wound so that its normal points along `outward`.
@@ -541,6 +575,529 @@ bool makeMorphShape(const std::string& dir) {
     return g.writeGlb(dir + "/morph_shape.glb");
 }
 
+// ---------------------------------------------------------------------------------------------
+// (e) hard-surface test meshes (issue 8): one mesh, one node, one scene, one material each
+// ---------------------------------------------------------------------------------------------
+
+// Points are computed in double and rounded to float once, by the same expression wherever two
+// faces meet, so that the vertices of a hard edge are split but bit-identical in position.
+struct Vec2d {
+    double x, y;
+};
+Vec2d lerp(Vec2d a, Vec2d b, double t) { return {a.x * (1 - t) + b.x * t, a.y * (1 - t) + b.y * t}; }  // exact at t = 0, 1
+double length(Vec2d a) { return std::sqrt(a.x * a.x + a.y * a.y); }
+
+// Unit direction of ray i of n around a circle, exact on the axes.
+Vec2d rayDir(int i, int n) {
+    i %= n;
+    if (4 * i % n == 0) {
+        const Vec2d axis[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+        return axis[4 * i / n];
+    }
+    double a = 2 * kPi * i / n;
+    return {std::cos(a), std::sin(a)};
+}
+
+// A point at radius r along a ray, the radius growing geometrically from r0 (t = 0) to r1
+// (t = 1), so that rings of a polar grid keep their cells close to square.
+double gradedRadius(double r0, double r1, double t) { return t == 1.0 ? r1 : r0 * std::pow(r1 / r0, t); }
+
+// An indexed mesh under construction. Each flat face (or smooth group) makes its own vertices,
+// so that two faces meeting at a hard edge share positions but not vertices.
+struct HardMesh {
+    std::vector<float> pos, nrm, uv;
+    std::vector<uint16_t> idx;
+
+    uint32_t vertex(Vec3 p, Vec3 n, float u = 0.0f, float v = 0.0f) {
+        pos.insert(pos.end(), {p.x, p.y, p.z});
+        nrm.insert(nrm.end(), {n.x, n.y, n.z});
+        uv.insert(uv.end(), {u, v});
+        return uint32_t(pos.size() / 3 - 1);
+    }
+    Vec3 normal(uint32_t i) const { return {nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2]}; }
+};
+using IdGrid = std::vector<std::vector<uint32_t>>;
+
+// Two triangles per cell of ids[row][column], the diagonals alternating so that the
+// triangulation has no preferred direction, each wound to face along the vertex normals. A
+// cell with a repeated id (a row holding one centre vertex: a fan) gives one triangle.
+void quads(HardMesh& m, const IdGrid& ids) {
+    for (size_t r = 0; r + 1 < ids.size(); ++r) {
+        for (size_t c = 0; c + 1 < ids[r].size(); ++c) {
+            uint32_t a = ids[r][c], b = ids[r][c + 1], d = ids[r + 1][c], e = ids[r + 1][c + 1];
+            Vec3 out = add(add(m.normal(a), m.normal(b)), add(m.normal(d), m.normal(e)));
+            auto emit = [&](uint32_t x, uint32_t y, uint32_t z) {
+                if (x != y && y != z && x != z) triangle(m.idx, m.pos, x, y, z, out);
+            };
+            if ((r + c) % 2) {
+                emit(a, b, e);
+                emit(a, e, d);
+            } else {
+                emit(a, b, d);
+                emit(b, e, d);
+            }
+        }
+    }
+}
+
+// Writes a .glb of one mesh ("name") in one node of one scene with one material. Empty uv or
+// tan leave that attribute out; a null idx writes a non-indexed primitive; a non-empty png
+// becomes image 0 of texture 0 for the material to refer to.
+bool writeSingleMesh(const std::string& path, const char* name, const std::vector<float>& pos, const std::vector<float>& nrm,
+                     const std::vector<float>& uv, const std::vector<float>& tan, const std::vector<uint16_t>* idx,
+                     const Json& material, const std::vector<uint8_t>& png, const char* image_name) {
+    Builder g;
+    Json prim;
+    prim["attributes"]["POSITION"] = g.floats(pos, 3, "VEC3", kArrayBuffer, true);
+    prim["attributes"]["NORMAL"] = g.floats(nrm, 3, "VEC3", kArrayBuffer);
+    if (!uv.empty()) prim["attributes"]["TEXCOORD_0"] = g.floats(uv, 2, "VEC2", kArrayBuffer);
+    if (!tan.empty()) prim["attributes"]["TANGENT"] = g.floats(tan, 4, "VEC4", kArrayBuffer);
+    if (idx) prim["indices"] = g.indices(*idx);
+    prim["material"] = 0;
+    Json& d = g.doc;
+    if (!png.empty()) {
+        int png_view = g.bufferView(png.data(), png.size(), 0);
+        d["textures"] = Json::array({{{"sampler", 0}, {"source", 0}}});
+        d["samplers"] = Json::array({{{"magFilter", 9729}, {"minFilter", 9987}, {"wrapS", 10497}, {"wrapT", 10497}}});
+        d["images"] = Json::array({{{"name", image_name}, {"bufferView", png_view}, {"mimeType", "image/png"}}});
+    }
+    d["scene"] = 0;
+    d["scenes"] = Json::array({{{"nodes", {0}}}});
+    d["nodes"] = Json::array({{{"name", name}, {"mesh", 0}}});
+    d["meshes"] = Json::array({{{"name", name}, {"primitives", {prim}}}});
+    d["materials"] = Json::array({material});
+    return g.writeGlb(path);
+}
+
+bool writeHardMesh(const std::string& path, const char* name, const HardMesh& m, bool with_uv, const Json& material,
+                   const std::vector<uint8_t>& png = {}, const char* image_name = nullptr) {
+    assert(m.pos.size() / 3 <= 65536);
+    return writeSingleMesh(path, name, m.pos, m.nrm, with_uv ? m.uv : std::vector<float>(), {}, &m.idx, material, png, image_name);
+}
+
+Vec3 toFloat(Vec2d p, double z) { return {float(p.x), float(p.y), float(z)}; }
+
+// (e1) panel_cutout.glb: the plane z = 0 over [-1, 1] x [0, 1] less the half disc of radius
+// 0.35 around the origin. The panel is star-shaped around the origin, so it is a polar grid: 48
+// rays over the semicircle, each from the cutout to the panel's outline in 18 graded steps.
+bool makePanelCutout(const std::string& dir) {
+    const int segments = 48, rings = 18;
+    const double half_w = 1.0, height = 1.0, radius = 0.35;
+    HardMesh m;
+    IdGrid ids(rings + 1);
+    for (int i = 0; i <= segments; ++i) {
+        Vec2d d = rayDir(i, 2 * segments);  // angle pi i / segments, exact at 0, 90, 180 degrees
+        // Where the ray leaves the panel: the side edges or the top edge.
+        double far = d.y * half_w >= std::fabs(d.x) * height ? height / d.y : half_w / std::fabs(d.x);
+        for (int j = 0; j <= rings; ++j) {
+            double r = gradedRadius(radius, far, double(j) / rings);
+            Vec2d p = {r * d.x, r * d.y};
+            if (j == rings) {  // exactly on the outline
+                if (d.y * half_w >= std::fabs(d.x) * height) p.y = height;
+                else p.x = std::copysign(half_w, d.x);
+            }
+            Vec3 q = toFloat(p, 0.0);
+            ids[j].push_back(m.vertex(q, {0, 0, 1}, float((p.x + half_w) / (2 * half_w)), float(1.0 - p.y / height)));
+        }
+    }
+    quads(m, ids);
+    Json material = {{"name", "PaintedPanel"},
+                     {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.6}}}};
+    return writeHardMesh(dir + "/panel_cutout.glb", "PanelCutout", m, true, material, checkerPng(32), "checker");
+}
+
+// (e2) hex_bolt.glb: a M10x40-like bolt, y up, in units of the shank diameter: a hexagonal
+// head (across flats 1.6, height 0.64, y in [0, 0.64]) on a shank of radius 0.5 down to y = -4.
+// 36 rays around the axis, 6 per side of the hexagon, give every ring its points.
+bool makeHexBolt(const std::string& dir) {
+    const int rays = 36, top_rings = 4, under_rings = 2, side_rows = 3, shank_rows = 20, cap_rings = 3;
+    const double apothem = 0.8, head_h = 0.64, shank_r = 0.5, length = 4.0;
+    // Ray k in the xz plane (x = cos, z = -sin) and where it meets the hexagon (corners on rays 6j).
+    auto ray = [&](int k) { return rayDir(k, rays); };
+    auto hexagon = [&](int k) {
+        int side = (k % rays) / 6;
+        double off = 2 * kPi * (k % rays) / rays - (side + 0.5) * kPi / 3;
+        Vec2d d = ray(k);
+        double r = apothem / std::cos(off);
+        return Vec2d{r * d.x, r * d.y};
+    };
+    auto at = [](Vec2d p, double y) { return Vec3{float(p.x), float(y), float(-p.y)}; };
+    HardMesh m;
+    // Head top (+y) and underside (-y, from the shank circle out to the hexagon), bottom cap.
+    IdGrid top(top_rings + 1), under(under_rings + 1), cap(cap_rings + 1);
+    uint32_t top_centre = m.vertex(at({0, 0}, head_h), {0, 1, 0});
+    uint32_t cap_centre = m.vertex(at({0, 0}, -length), {0, -1, 0});
+    for (int k = 0; k <= rays; ++k) {
+        top[0].push_back(top_centre);
+        cap[0].push_back(cap_centre);
+        Vec2d d = ray(k), circle = {shank_r * d.x, shank_r * d.y};
+        for (int j = 1; j <= top_rings; ++j)
+            top[j].push_back(k == rays ? top[j][0] : m.vertex(at(lerp({0, 0}, hexagon(k), double(j) / top_rings), head_h), {0, 1, 0}));
+        for (int j = 0; j <= under_rings; ++j)
+            under[j].push_back(k == rays ? under[j][0] : m.vertex(at(lerp(circle, hexagon(k), double(j) / under_rings), 0.0), {0, -1, 0}));
+        for (int j = 1; j <= cap_rings; ++j)
+            cap[j].push_back(k == rays ? cap[j][0] : m.vertex(at(lerp({0, 0}, circle, double(j) / cap_rings), -length), {0, -1, 0}));
+    }
+    quads(m, top);
+    quads(m, under);
+    quads(m, cap);
+    // The six flat sides of the head, each with its own vertices.
+    for (int side = 0; side < 6; ++side) {
+        Vec2d nd = rayDir(2 * side + 1, 12);
+        Vec3 n = {float(nd.x), 0.0f, float(-nd.y)};
+        IdGrid face(side_rows + 1);
+        for (int r = 0; r <= side_rows; ++r)
+            for (int k = 6 * side; k <= 6 * side + 6; ++k) face[r].push_back(m.vertex(at(hexagon(k), head_h * (double(r) / side_rows)), n));
+        quads(m, face);
+    }
+    // The shank, smooth around, in rings along its length (y = +0 at the top, like the head's
+    // underside, not -0).
+    IdGrid shank(shank_rows + 1);
+    for (int r = 0; r <= shank_rows; ++r) {
+        for (int k = 0; k <= rays; ++k) {
+            Vec2d d = ray(k);
+            shank[r].push_back(k == rays ? shank[r][0]
+                                         : m.vertex(at({shank_r * d.x, shank_r * d.y}, length * (double(-r) / shank_rows)), at(d, 0.0)));
+        }
+    }
+    quads(m, shank);
+    Json material = {{"name", "Steel"},
+                     {"pbrMetallicRoughness", {{"baseColorFactor", {0.62, 0.62, 0.64, 1.0}}, {"metallicFactor", 1.0}, {"roughnessFactor", 0.35}}}};
+    return writeHardMesh(dir + "/hex_bolt.glb", "HexBolt", m, false, material);
+}
+
+// (e3) spur_gear.glb: 16 trapezoid teeth on a disc of radius 1 (tip radius 1.22), a bore of
+// radius 0.4, 0.3 thick along z. Rays every 5.625 degrees: ray 4t is the centre of tooth t,
+// rays 4t -+ 1 the corners of its base (a regular 32-gon of radius 1), ray 4t + 2 the middle of
+// the gap. The faces are the hub (a polar grid from the bore to the 32-gon) plus a 2 x 3 grid
+// per tooth; the outline and the bore are extruded in 2 rows.
+bool makeSpurGear(const std::string& dir) {
+    const int teeth = 16, rays = 4 * teeth, hub_rings = 7, tooth_rows = 3, depth_rows = 2;
+    const double root_r = 1.0, tip_r = 1.22, tip_half = 0.055, bore_r = 0.4, half_t = 0.15;
+    std::vector<Vec2d> outer(rays);  // the 32-gon, sampled on every ray
+    for (int i = 0; i < rays; ++i) {
+        Vec2d d = rayDir(i, rays);
+        double r = i % 2 ? root_r : root_r * std::cos(kPi / rays);
+        outer[i] = {r * d.x, r * d.y};
+    }
+    // tooth[t][row][col]: row 0 on the base (rays 4t-1, 4t, 4t+1), row tooth_rows the tip.
+    std::vector<std::vector<std::vector<Vec2d>>> tooth(teeth);
+    for (int t = 0; t < teeth; ++t) {
+        Vec2d d = rayDir(4 * t, rays), e = {-d.y, d.x};
+        Vec2d tip0 = {tip_r * d.x - tip_half * e.x, tip_r * d.y - tip_half * e.y};
+        Vec2d tip1 = {tip_r * d.x + tip_half * e.x, tip_r * d.y + tip_half * e.y};
+        tooth[t].resize(tooth_rows + 1);
+        for (int r = 0; r <= tooth_rows; ++r)
+            for (int c = 0; c <= 2; ++c)
+                tooth[t][r].push_back(r == 0 ? outer[(4 * t - 1 + c + rays) % rays]
+                                             : lerp(outer[(4 * t - 1 + c + rays) % rays], lerp(tip0, tip1, c / 2.0), double(r) / tooth_rows));
+    }
+    HardMesh m;
+    // Front (+z) and back (-z) faces: hub grid, then the teeth on its outer ring.
+    for (double z : {half_t, -half_t}) {
+        Vec3 n = {0, 0, z > 0 ? 1.0f : -1.0f};
+        IdGrid hub(hub_rings + 1);
+        for (int i = 0; i <= rays; ++i) {
+            Vec2d d = rayDir(i, rays);
+            for (int j = 0; j <= hub_rings; ++j) {
+                if (i == rays) {
+                    hub[j].push_back(hub[j][0]);
+                    continue;
+                }
+                double r = gradedRadius(bore_r, length(outer[i]), double(j) / hub_rings);
+                Vec2d p = j == hub_rings ? outer[i] : Vec2d{r * d.x, r * d.y};
+                if (j == 0) p = {bore_r * d.x, bore_r * d.y};
+                hub[j].push_back(m.vertex(toFloat(p, z), n));
+            }
+        }
+        quads(m, hub);
+        for (int t = 0; t < teeth; ++t) {
+            IdGrid g(tooth_rows + 1);
+            for (int c = 0; c <= 2; ++c) g[0].push_back(hub[hub_rings][(4 * t - 1 + c + rays) % rays]);
+            for (int r = 1; r <= tooth_rows; ++r)
+                for (int c = 0; c <= 2; ++c) g[r].push_back(m.vertex(toFloat(tooth[t][r][c], z), n));
+            quads(m, g);
+        }
+    }
+    // Side faces: the outline, counter-clockwise seen from +z, split into its straight pieces
+    // (flank, tip, flank, gap per tooth); each piece is one flat face extruded along z.
+    auto extrude = [&](const std::vector<Vec2d>& piece) {
+        Vec2d a = piece.front(), b = piece.back();
+        double l = std::hypot(b.x - a.x, b.y - a.y);
+        Vec3 n = {float((b.y - a.y) / l), float(-(b.x - a.x) / l), 0.0f};
+        IdGrid g(depth_rows + 1);
+        for (int r = 0; r <= depth_rows; ++r) {
+            double z = -half_t * (1 - double(r) / depth_rows) + half_t * (double(r) / depth_rows);
+            for (const Vec2d& p : piece) g[r].push_back(m.vertex(toFloat(p, z), n));
+        }
+        quads(m, g);
+    };
+    for (int t = 0; t < teeth; ++t) {
+        std::vector<Vec2d> flank0, tip, flank1;
+        for (int r = 0; r <= tooth_rows; ++r) flank0.push_back(tooth[t][r][0]);
+        for (int c = 0; c <= 2; ++c) tip.push_back(tooth[t][tooth_rows][c]);
+        for (int r = tooth_rows; r >= 0; --r) flank1.push_back(tooth[t][r][2]);
+        extrude(flank0);
+        extrude(tip);
+        extrude(flank1);
+        extrude({outer[4 * t + 1], outer[4 * t + 2], outer[(4 * t + 3) % rays]});
+    }
+    // The bore, smooth, its normals towards the axis.
+    IdGrid bore(depth_rows + 1);
+    for (int r = 0; r <= depth_rows; ++r) {
+        double z = -half_t * (1 - double(r) / depth_rows) + half_t * (double(r) / depth_rows);
+        for (int i = 0; i <= rays; ++i) {
+            Vec2d d = rayDir(i, rays);
+            bore[r].push_back(i == rays ? bore[r][0] : m.vertex(toFloat({bore_r * d.x, bore_r * d.y}, z), {float(-d.x), float(-d.y), 0.0f}));
+        }
+    }
+    quads(m, bore);
+    Json material = {{"name", "Brass"},
+                     {"pbrMetallicRoughness", {{"baseColorFactor", {0.78, 0.6, 0.3, 1.0}}, {"metallicFactor", 1.0}, {"roughnessFactor", 0.4}}}};
+    return writeHardMesh(dir + "/spur_gear.glb", "SpurGear", m, false, material);
+}
+
+// (e4) box_hole.glb: the box [-1, 1]^2 x [-0.6, 0.6] with a bore of radius 0.45 along z. The
+// front and back faces are polar grids of 64 rays (the square's corners on rays 8, 24, 40, 56)
+// and 8 graded rings; the four sides and the bore have 4 rows along z.
+bool makeBoxHole(const std::string& dir) {
+    const int rays = 64, rings = 8, depth_rows = 4;
+    const double half = 1.0, half_d = 0.6, hole_r = 0.45;
+    std::vector<Vec2d> square(rays);
+    for (int i = 0; i < rays; ++i) {
+        Vec2d d = rayDir(i, rays);
+        if (i % (rays / 4) == rays / 8) square[i] = {std::copysign(half, d.x), std::copysign(half, d.y)};
+        else if (std::fabs(d.x) > std::fabs(d.y)) square[i] = {std::copysign(half, d.x), half * d.y / std::fabs(d.x)};
+        else square[i] = {half * d.x / std::fabs(d.y), std::copysign(half, d.y)};
+    }
+    auto depth = [&](int r) { return -half_d * (1 - double(r) / depth_rows) + half_d * (double(r) / depth_rows); };
+    HardMesh m;
+    for (double z : {half_d, -half_d}) {
+        Vec3 n = {0, 0, z > 0 ? 1.0f : -1.0f};
+        IdGrid g(rings + 1);
+        for (int i = 0; i <= rays; ++i) {
+            Vec2d d = rayDir(i, rays);
+            for (int j = 0; j <= rings; ++j) {
+                if (i == rays) {
+                    g[j].push_back(g[j][0]);
+                    continue;
+                }
+                double r = gradedRadius(hole_r, length(square[i]), double(j) / rings);
+                Vec2d p = j == rings ? square[i] : Vec2d{r * d.x, r * d.y};
+                if (j == 0) p = {hole_r * d.x, hole_r * d.y};
+                g[j].push_back(m.vertex(toFloat(p, z), n));
+            }
+        }
+        quads(m, g);
+    }
+    for (int side = 0; side < 4; ++side) {
+        Vec2d nd = rayDir(side, 4);
+        Vec3 n = {float(nd.x), float(nd.y), 0.0f};
+        IdGrid g(depth_rows + 1);
+        for (int r = 0; r <= depth_rows; ++r)
+            for (int i = side * rays / 4 - rays / 8; i <= side * rays / 4 + rays / 8; ++i)
+                g[r].push_back(m.vertex(toFloat(square[(i + rays) % rays], depth(r)), n));
+        quads(m, g);
+    }
+    IdGrid bore(depth_rows + 1);
+    for (int r = 0; r <= depth_rows; ++r) {
+        for (int i = 0; i <= rays; ++i) {
+            Vec2d d = rayDir(i, rays);
+            bore[r].push_back(i == rays ? bore[r][0] : m.vertex(toFloat({hole_r * d.x, hole_r * d.y}, depth(r)), {float(-d.x), float(-d.y), 0.0f}));
+        }
+    }
+    quads(m, bore);
+    Json material = {{"name", "GreyPlastic"},
+                     {"pbrMetallicRoughness", {{"baseColorFactor", {0.45, 0.47, 0.5, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.55}}}};
+    return writeHardMesh(dir + "/box_hole.glb", "BoxHole", m, false, material);
+}
+
+// (e5) icosphere_flat.glb: the unit icosahedron subdivided three times (midpoints pushed onto
+// the sphere), 1280 triangles, each with three vertices of its own carrying its face normal and
+// an equirectangular UV (unwrapped per triangle across u = 0/1; at the poles the mean u of the
+// other two corners). The material has no texture.
+bool makeIcosphereFlat(const std::string& dir) {
+    const float t = 1.6180339887498949f;
+    std::vector<Vec3> tris;  // three corners per triangle
+    const Vec3 v[12] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                        {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    const int f[20][3] = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                          {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
+                          {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+    for (const auto& face : f)
+        for (int k = 0; k < 3; ++k) tris.push_back(normalize(v[face[k]]));
+    for (int level = 0; level < 3; ++level) {
+        std::vector<Vec3> next;
+        // Midpoints are commutative in float, so an edge gets the same midpoint from both sides.
+        auto mid = [](Vec3 a, Vec3 b) { return normalize(scale(add(a, b), 0.5f)); };
+        for (size_t i = 0; i < tris.size(); i += 3) {
+            Vec3 a = tris[i], b = tris[i + 1], c = tris[i + 2], ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
+            for (Vec3 p : {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca}) next.push_back(p);
+        }
+        tris.swap(next);
+    }
+    HardMesh m;
+    for (size_t i = 0; i < tris.size(); i += 3) {
+        Vec3 p[3] = {tris[i], tris[i + 1], tris[i + 2]};
+        Vec3 centre = add(add(p[0], p[1]), p[2]);
+        if (dot(cross(sub(p[1], p[0]), sub(p[2], p[0])), centre) < 0) std::swap(p[1], p[2]);
+        Vec3 n = normalize(cross(sub(p[1], p[0]), sub(p[2], p[0])));
+        double u[3], w[3];
+        bool pole[3];
+        for (int k = 0; k < 3; ++k) {
+            pole[k] = p[k].x == 0.0f && p[k].z == 0.0f;
+            u[k] = pole[k] ? 0.0 : 0.5 + std::atan2(double(p[k].x), double(p[k].z)) / (2 * kPi);
+            w[k] = std::acos(std::fmax(-1.0, std::fmin(1.0, double(p[k].y)))) / kPi;
+        }
+        double lo = 1, hi = 0;
+        for (int k = 0; k < 3; ++k)
+            if (!pole[k]) lo = std::fmin(lo, u[k]), hi = std::fmax(hi, u[k]);
+        for (int k = 0; k < 3; ++k)
+            if (!pole[k] && hi - lo > 0.5 && u[k] < 0.5) u[k] += 1.0;
+        for (int k = 0; k < 3; ++k)
+            if (pole[k]) u[k] = 0.5 * (u[(k + 1) % 3] + u[(k + 2) % 3]);
+        for (int k = 0; k < 3; ++k) m.idx.push_back(uint16_t(m.vertex(p[k], n, float(u[k]), float(w[k]))));
+    }
+    Json material = {{"name", "FlatRed"},
+                     {"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.15, 0.1, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.5}}}};
+    return writeHardMesh(dir + "/icosphere_flat.glb", "IcosphereFlat", m, true, material);
+}
+
+// (e6) bevel_cube_unwelded.glb: the cube [-1, 1]^3 with a 45-degree chamfer of 0.1 on all 12
+// edges: 6 faces (9 x 9 grids), 12 chamfer strips (9 x 1) and 8 corner triangles, each flat
+// with its own normal. UVs: each piece is an island of an atlas, slightly stretched (as by an
+// angle-based unwrap), so tangents computed per triangle differ from triangle to triangle. The
+// file is non-indexed, every corner its own vertex with NORMAL, TEXCOORD_0 and that TANGENT;
+// the material has a normal map.
+bool makeBevelCubeUnwelded(const std::string& dir) {
+    const int n = 9;
+    const float b = 0.1f, h = 1.0f - b;
+    auto coord = [&](int i) { return h * (float(2 * i - n) / float(n)); };  // exact -h, 0, h
+    auto axis = [](int a, float s) {
+        Vec3 e = {0, 0, 0};
+        (a == 0 ? e.x : a == 1 ? e.y : e.z) = s;
+        return e;
+    };
+    auto point = [](int a0, float c0, int a1, float c1, int a2, float c2) {
+        float c[3];
+        c[a0] = c0, c[a1] = c1, c[a2] = c2;
+        return Vec3{c[0], c[1], c[2]};
+    };
+    HardMesh m;
+    // One island: local coordinates (along e1, e2 from o), stretched, scaled into an atlas cell.
+    auto island = [&](Vec3 p, Vec3 o, Vec3 e1, Vec3 e2, float cu, float cv, float phase, float* u, float* v) {
+        float x = dot(sub(p, o), e1), y = dot(sub(p, o), e2);
+        *u = cu + 0.12f * (x + 0.0075f * std::sin(2.5f * y + phase));
+        *v = cv + 0.12f * (y + 0.0075f * std::sin(2.5f * x + 2.0f * phase));
+    };
+    int cell = 0;
+    auto next_cell = [&](float* cu, float* cv) {
+        *cu = 0.125f + 0.25f * float(cell % 4);
+        *cv = 0.125f + 0.25f * float(cell / 4);
+        ++cell;
+    };
+    // Faces.
+    for (int a = 0; a < 3; ++a) {
+        for (float s : {1.0f, -1.0f}) {
+            int a1 = (a + 1) % 3, a2 = (a + 2) % 3;
+            Vec3 nn = axis(a, s), e1 = axis(a1, s), e2 = axis(a2, 1.0f);
+            float cu, cv;
+            next_cell(&cu, &cv);
+            IdGrid g(n + 1);
+            for (int i = 0; i <= n; ++i) {
+                for (int j = 0; j <= n; ++j) {
+                    Vec3 p = point(a, s, a1, coord(j), a2, coord(i));
+                    float u, v;
+                    island(p, nn, e1, e2, cu, cv, float(cell), &u, &v);
+                    g[i].push_back(m.vertex(p, nn, u, v));
+                }
+            }
+            quads(m, g);
+        }
+    }
+    // Chamfer strips, four to an atlas cell: the edge between faces (a, sa) and (c, sc) runs
+    // along axis k.
+    int strip = 0;
+    float cu = 0, cv = 0;
+    for (int k = 0; k < 3; ++k) {
+        int a = (k + 1) % 3, c = (k + 2) % 3;
+        for (float sa : {1.0f, -1.0f}) {
+            for (float sc : {1.0f, -1.0f}) {
+                if (strip % 4 == 0) next_cell(&cu, &cv);
+                float sv = cv - 0.09375f + 0.0625f * float(strip % 4);
+                ++strip;
+                Vec3 nn = normalize(add(axis(a, sa), axis(c, sc))), e1 = axis(k, 1.0f), e2 = cross(nn, e1);
+                Vec3 o = point(a, sa * (1.0f - 0.5f * b), c, sc * (1.0f - 0.5f * b), k, 0.0f);
+                IdGrid g(2);
+                for (int i = 0; i <= n; ++i) {
+                    Vec3 p0 = point(a, sa, c, sc * h, k, coord(i)), p1 = point(a, sa * h, c, sc, k, coord(i));
+                    float u, v;
+                    island(p0, o, e1, e2, cu, sv, float(strip), &u, &v);
+                    g[0].push_back(m.vertex(p0, nn, u, v));
+                    island(p1, o, e1, e2, cu, sv, float(strip), &u, &v);
+                    g[1].push_back(m.vertex(p1, nn, u, v));
+                }
+                quads(m, g);
+            }
+        }
+    }
+    // Corner triangles, eight to a cell.
+    next_cell(&cu, &cv);
+    int corner = 0;
+    for (float sx : {1.0f, -1.0f}) {
+        for (float sy : {1.0f, -1.0f}) {
+            for (float sz : {1.0f, -1.0f}) {
+                Vec3 nn = normalize({sx, sy, sz}), e1 = normalize(cross(nn, {0, 1, 0})), e2 = cross(nn, e1);
+                Vec3 p[3] = {{sx, sy * h, sz * h}, {sx * h, sy, sz * h}, {sx * h, sy * h, sz}};
+                Vec3 o = scale(add(add(p[0], p[1]), p[2]), 1.0f / 3.0f);
+                float ccu = cu - 0.09375f + 0.0625f * float(corner % 4), ccv = cv - 0.0625f + 0.125f * float(corner / 4);
+                uint32_t id[3];
+                for (int q = 0; q < 3; ++q) {
+                    float u, v;
+                    island(p[q], o, e1, e2, ccu, ccv, float(corner), &u, &v);
+                    id[q] = m.vertex(p[q], nn, u, v);
+                }
+                triangle(m.idx, m.pos, id[0], id[1], id[2], nn);
+                ++corner;
+            }
+        }
+    }
+    // Unweld: every corner its own vertex; the tangent from its triangle's UV gradient,
+    // orthogonal to the normal, w the handedness.
+    std::vector<float> pos, nrm, uv, tan;
+    for (size_t f = 0; f < m.idx.size(); f += 3) {
+        uint32_t c[3] = {m.idx[f], m.idx[f + 1], m.idx[f + 2]};
+        auto P = [&](int k) { return Vec3{m.pos[3 * c[k]], m.pos[3 * c[k] + 1], m.pos[3 * c[k] + 2]}; };
+        auto U = [&](int k, int comp) { return m.uv[2 * c[k] + comp]; };
+        Vec3 d1 = sub(P(1), P(0)), d2 = sub(P(2), P(0));
+        float du1 = U(1, 0) - U(0, 0), dv1 = U(1, 1) - U(0, 1), du2 = U(2, 0) - U(0, 0), dv2 = U(2, 1) - U(0, 1);
+        float r = 1.0f / (du1 * dv2 - du2 * dv1);
+        Vec3 tu = scale(sub(scale(d1, dv2), scale(d2, dv1)), r), tv = scale(sub(scale(d2, du1), scale(d1, du2)), r);
+        Vec3 nn = m.normal(c[0]);
+        Vec3 tt = normalize(sub(tu, scale(nn, dot(nn, tu))));
+        float w = dot(cross(nn, tt), tv) < 0 ? -1.0f : 1.0f;
+        for (int k = 0; k < 3; ++k) {
+            Vec3 p = P(k);
+            pos.insert(pos.end(), {p.x, p.y, p.z});
+            nrm.insert(nrm.end(), {nn.x, nn.y, nn.z});
+            uv.insert(uv.end(), {U(k, 0), U(k, 1)});
+            tan.insert(tan.end(), {tt.x, tt.y, tt.z, w});
+        }
+    }
+    // The normal map: round rivets on a flat plate, tangent space (x right, y up).
+    std::vector<uint8_t> png = rgbPng(32, [](int x, int y, uint8_t* rgb) {
+        float dx = float(x % 16) - 7.5f, dy = 7.5f - float(y % 16), r2 = dx * dx + dy * dy;
+        Vec3 nn = r2 < 25.0f ? normalize({dx, dy, std::sqrt(36.0f - r2)}) : Vec3{0, 0, 1};
+        rgb[0] = uint8_t(std::lround(127.5f + 127.5f * nn.x));
+        rgb[1] = uint8_t(std::lround(127.5f + 127.5f * nn.y));
+        rgb[2] = uint8_t(std::lround(127.5f + 127.5f * nn.z));
+    });
+    Json material = {{"name", "BevelledMetal"},
+                     {"normalTexture", {{"index", 0}}},
+                     {"pbrMetallicRoughness", {{"baseColorFactor", {0.55, 0.57, 0.6, 1.0}}, {"metallicFactor", 0.8}, {"roughnessFactor", 0.4}}}};
+    return writeSingleMesh(dir + "/bevel_cube_unwelded.glb", "BevelCubeUnwelded", pos, nrm, uv, tan, nullptr, material, png, "rivets_normal");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -553,5 +1110,11 @@ int main(int argc, char** argv) {
     ok = makeTwoMaterials(dir) && ok;
     ok = makeSkinnedCylinder(dir) && ok;
     ok = makeMorphShape(dir) && ok;
+    ok = makePanelCutout(dir) && ok;
+    ok = makeHexBolt(dir) && ok;
+    ok = makeSpurGear(dir) && ok;
+    ok = makeBoxHole(dir) && ok;
+    ok = makeIcosphereFlat(dir) && ok;
+    ok = makeBevelCubeUnwelded(dir) && ok;
     return ok ? 0 : 4;
 }

@@ -46,6 +46,10 @@ namespace {
 const std::string kSamples = GLTFLOD_SAMPLES_DIR;
 const std::string kModels = GLTFLOD_SHARED_MODELS;
 const char* const kSampleFiles[] = {"uv_sphere.glb", "two_materials.gltf", "skinned_cylinder.glb", "morph_shape.glb"};
+// Generated hard-surface meshes (issue 8), apart from kSampleFiles so the pipeline tests above
+// do not run on them by default.
+const char* const kHardSurfaceSamples[] = {"panel_cutout.glb", "hex_bolt.glb", "spur_gear.glb",
+                                           "box_hole.glb", "icosphere_flat.glb", "bevel_cube_unwelded.glb"};
 
 // ---------------------------------------------------------------------------------------------
 // Files, processes, temporary folders
@@ -1061,7 +1065,9 @@ TEST_CASE("samples: make_samples reproduces samples/ byte for byte") {
     Run r = runShell(quote(GLTFLOD_MAKE_SAMPLES_PATH) + " " + quote(tmp.path.string()));
     REQUIRE_MESSAGE(r.code == 0, r.out);
     std::set<std::string> made = listDir(tmp.path);
-    CHECK(made == std::set<std::string>{"morph_shape.glb", "skinned_cylinder.glb", "two_materials.bin", "two_materials.gltf", "uv_sphere.glb"});
+    CHECK(made == std::set<std::string>{"bevel_cube_unwelded.glb", "box_hole.glb", "hex_bolt.glb", "icosphere_flat.glb",
+                                        "morph_shape.glb", "panel_cutout.glb", "skinned_cylinder.glb", "spur_gear.glb",
+                                        "two_materials.bin", "two_materials.gltf", "uv_sphere.glb"});
     for (const std::string& f : made) {
         INFO(f);
         REQUIRE(fs::exists(kSamples + "/" + f));
@@ -1073,6 +1079,7 @@ TEST_CASE("samples: make_samples reproduces samples/ byte for byte") {
 TEST_CASE("samples: the Khronos validator reports no errors and no warnings") {
     std::vector<std::string> files;
     for (const char* s : kSampleFiles) files.push_back(sample(s));
+    for (const char* s : kHardSurfaceSamples) files.push_back(sample(s));
     for (const Validation& v : validate(files)) {
         CHECK_MESSAGE(v.errors == 0, v.text);
         CHECK_MESSAGE(v.warnings == 0, v.text);
@@ -1112,6 +1119,334 @@ TEST_CASE("samples: what each sample is made of") {
     CHECK(morph.doc["meshes"][0]["weights"].size() == 2);
     CHECK(morph.doc["animations"][0]["channels"][0]["target"]["path"] == "weights");
     CHECK(morph.meshTriangles(0) >= 2000);
+}
+
+TEST_CASE("samples: the hard-surface meshes are what they claim") {
+    struct V3 {
+        double x, y, z;
+        double operator[](int i) const { return i == 0 ? x : i == 1 ? y : z; }
+        bool operator==(const V3& o) const { return x == o.x && y == o.y && z == o.z; }
+        bool operator!=(const V3& o) const { return !(*this == o); }
+    };
+    auto sub = [](V3 a, V3 b) { return V3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+    auto dot = [](V3 a, V3 b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+    auto cross = [](V3 a, V3 b) { return V3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; };
+    auto len = [&](V3 a) { return std::sqrt(dot(a, a)); };
+    auto unit = [&](V3 a) {
+        double l = len(a);
+        return V3{a[0] / l, a[1] / l, a[2] / l};
+    };
+
+    // One sample read back: its one primitive, the vertices welded by bit-identical position.
+    struct Sample {
+        Gltf g;
+        Json prim, material;
+        AccessorData pos, nrm;
+        std::vector<uint32_t> tri, weld;  // weld[v]: the position id of vertex v
+        size_t positions = 0;
+        std::map<std::pair<uint32_t, uint32_t>, int> half_edges;  // directed, by position id
+
+        explicit Sample(const std::string& name) : g(sample(name.c_str())) {
+            REQUIRE(g.glb);
+            REQUIRE(g.arr("scenes").size() == 1);
+            REQUIRE(g.arr("nodes").size() == 1);
+            REQUIRE(g.arr("meshes").size() == 1);
+            REQUIRE(g.arr("materials").size() == 1);
+            CHECK(g.doc["scenes"][0]["nodes"] == Json::array({0}));
+            CHECK(g.doc["nodes"][0]["mesh"] == 0);
+            REQUIRE(g.doc["meshes"][0]["primitives"].size() == 1);
+            prim = g.doc["meshes"][0]["primitives"][0];
+            CHECK(prim.value("mode", 4) == 4);
+            REQUIRE(prim.value("material", -1) == 0);
+            material = g.doc["materials"][0];
+            size_t pi = prim["attributes"]["POSITION"];
+            pos = g.accessor(pi);
+            nrm = g.accessor(prim["attributes"]["NORMAL"]);
+            REQUIRE(pos.component_type == 5126);
+            REQUIRE(nrm.count == pos.count);
+            tri = g.triangles(prim);
+            // POSITION min/max are set and are the bounds of the data.
+            const Json& a = g.doc["accessors"][pi];
+            REQUIRE(a.contains("min"));
+            REQUIRE(a.contains("max"));
+            for (size_t c = 0; c < 3; ++c) {
+                float lo = pos.floatAt(0, c), hi = lo;
+                for (size_t i = 0; i < pos.count; ++i) lo = std::min(lo, pos.floatAt(i, c)), hi = std::max(hi, pos.floatAt(i, c));
+                CHECK(a["min"][c].get<float>() == lo);
+                CHECK(a["max"][c].get<float>() == hi);
+            }
+            std::map<std::string, uint32_t> ids;
+            for (size_t i = 0; i < pos.count; ++i) weld.push_back(ids.emplace(pos.element(i), uint32_t(ids.size())).first->second);
+            positions = ids.size();
+            for (size_t f = 0; f < tri.size(); f += 3)
+                for (int k = 0; k < 3; ++k) ++half_edges[{weld[tri[f + k]], weld[tri[f + (k + 1) % 3]]}];
+        }
+        size_t triangles() const { return tri.size() / 3; }
+        V3 p(size_t v) const { return {pos.floatAt(v, 0), pos.floatAt(v, 1), pos.floatAt(v, 2)}; }
+        V3 n(size_t v) const { return {nrm.floatAt(v, 0), nrm.floatAt(v, 1), nrm.floatAt(v, 2)}; }
+        // V - E + F of the welded surface.
+        long euler() const {
+            std::set<std::pair<uint32_t, uint32_t>> edges;
+            for (const auto& [e, count] : half_edges) edges.insert({std::min(e.first, e.second), std::max(e.first, e.second)});
+            return long(positions) - long(edges.size()) + long(triangles());
+        }
+        // Directed edges whose reverse is absent (the border, for an oriented surface).
+        std::vector<std::pair<uint32_t, uint32_t>> border() const {
+            std::vector<std::pair<uint32_t, uint32_t>> b;
+            for (const auto& [e, count] : half_edges)
+                if (!half_edges.count({e.second, e.first})) b.push_back(e);
+            return b;
+        }
+        // Every half-edge once, and its reverse present: closed, edge-manifold and consistently wound.
+        bool closedOriented() const {
+            for (const auto& [e, count] : half_edges)
+                if (count != 1 || !half_edges.count({e.second, e.first})) return false;
+            return true;
+        }
+    };
+    auto faceNormal = [&](const Sample& m, size_t f) {
+        V3 a = m.p(m.tri[f]), b = m.p(m.tri[f + 1]), c = m.p(m.tri[f + 2]);
+        return unit(cross(sub(b, a), sub(c, a)));
+    };
+    auto volume = [&](const Sample& m) {
+        double v = 0;
+        for (size_t f = 0; f < m.tri.size(); f += 3) v += dot(m.p(m.tri[f]), cross(m.p(m.tri[f + 1]), m.p(m.tri[f + 2]))) / 6;
+        return v;
+    };
+    // The largest distance between a corner's NORMAL and its triangle's normal: small when the
+    // winding follows the normals and no vertex is shared across a hard edge.
+    auto cornerDeviation = [&](const Sample& m) {
+        double worst = 0;
+        for (size_t f = 0; f < m.tri.size(); f += 3)
+            for (int k = 0; k < 3; ++k) worst = std::max(worst, len(sub(m.n(m.tri[f + k]), faceNormal(m, f))));
+        return worst;
+    };
+    // Triangles whose three corners carry the same NORMAL bytes (flat shading).
+    auto flatTriangles = [&](const Sample& m) {
+        size_t n = 0;
+        for (size_t f = 0; f < m.tri.size(); f += 3)
+            n += m.nrm.element(m.tri[f]) == m.nrm.element(m.tri[f + 1]) && m.nrm.element(m.tri[f]) == m.nrm.element(m.tri[f + 2]);
+        return n;
+    };
+    // Positions with more than one NORMAL: the vertices split along hard edges.
+    auto splitPositions = [&](const Sample& m) {
+        std::map<uint32_t, std::set<std::string>> normals;
+        for (size_t v = 0; v < m.pos.count; ++v) normals[m.weld[v]].insert(m.nrm.element(v));
+        size_t n = 0;
+        for (const auto& [p, s] : normals) n += s.size() > 1;
+        return n;
+    };
+    // Distinct NORMALs of flat triangles whose normal is perpendicular to axis `axis`.
+    auto sideNormals = [&](const Sample& m, int axis) {
+        std::set<std::string> s;
+        for (size_t f = 0; f < m.tri.size(); f += 3)
+            if (m.nrm.element(m.tri[f]) == m.nrm.element(m.tri[f + 1]) && m.nrm.element(m.tri[f]) == m.nrm.element(m.tri[f + 2]) &&
+                std::fabs(m.n(m.tri[f])[axis]) < 1e-6)
+                s.insert(m.nrm.element(m.tri[f]));
+        return s.size();
+    };
+    // The vertices of the triangles with NORMAL (0, 0, 1) that are not on the border of that face.
+    auto frontInterior = [&](const Sample& m) {
+        std::map<std::pair<uint32_t, uint32_t>, int> edges;
+        std::set<uint32_t> all, border;
+        for (size_t f = 0; f < m.tri.size(); f += 3) {
+            if (m.n(m.tri[f]) != V3{0, 0, 1}) continue;
+            for (int k = 0; k < 3; ++k) {
+                uint32_t a = m.tri[f + k], b = m.tri[f + (k + 1) % 3];
+                ++edges[{std::min(a, b), std::max(a, b)}];
+                all.insert(a);
+            }
+        }
+        for (const auto& [e, count] : edges)
+            if (count == 1) border.insert({e.first, e.second});
+        return all.size() - border.size();
+    };
+    auto normalsUnit = [&](const Sample& m) {
+        for (size_t v = 0; v < m.nrm.count; ++v)
+            if (std::fabs(len(m.n(v)) - 1) > 1e-6) return false;
+        return true;
+    };
+    auto isPng = [&](const Sample& m, const Json& texture_info) {
+        size_t source = m.g.doc["textures"].at(texture_info["index"].get<size_t>())["source"];
+        return m.g.imageBytes(source).compare(0, 4, "\x89PNG") == 0;
+    };
+
+    SUBCASE("panel_cutout: one planar, single-sided, textured panel with a semicircular cutout") {
+        Sample m("panel_cutout.glb");
+        CHECK(m.triangles() == 1728);
+        CHECK(m.pos.count == 931);
+        CHECK(m.positions == 931);
+        CHECK(m.euler() == 1);  // a disc
+        CHECK(normalsUnit(m));
+        CHECK(flatTriangles(m) == 1728);
+        for (size_t v = 0; v < m.pos.count; ++v) {
+            CHECK(m.p(v)[2] == 0.0);
+            CHECK(m.n(v) == V3{0, 0, 1});
+        }
+        for (size_t f = 0; f < m.tri.size(); f += 3) CHECK(faceNormal(m, f)[2] > 0.999999);  // counter-clockwise from +z
+        // Planar mapping: u follows x over [-1, 1], v = 1 - y.
+        REQUIRE(m.prim["attributes"].contains("TEXCOORD_0"));
+        AccessorData uv = m.g.accessor(m.prim["attributes"]["TEXCOORD_0"]);
+        for (size_t v = 0; v < uv.count; ++v) {
+            CHECK(uv.floatAt(v, 0) == doctest::Approx((m.p(v)[0] + 1) / 2).epsilon(1e-6));
+            CHECK(uv.floatAt(v, 1) == doctest::Approx(1 - m.p(v)[1]).epsilon(1e-6));
+        }
+        REQUIRE(m.material["pbrMetallicRoughness"].contains("baseColorTexture"));
+        CHECK(isPng(m, m.material["pbrMetallicRoughness"]["baseColorTexture"]));
+        // The border is one loop: 48 segments on the semicircle of radius 0.35 around the
+        // origin, the rest on the rectangle [-1, 1] x [0, 1].
+        auto border = m.border();
+        CHECK(border.size() == 132);
+        std::map<uint32_t, uint32_t> next;
+        std::map<uint32_t, size_t> vertex_of;
+        for (const auto& e : border) next[e.first] = e.second;
+        for (size_t v = 0; v < m.pos.count; ++v) vertex_of[m.weld[v]] = v;
+        REQUIRE(next.size() == border.size());
+        std::vector<uint32_t> loop = {border[0].first};
+        while (next[loop.back()] != loop[0] && loop.size() <= border.size()) loop.push_back(next[loop.back()]);
+        CHECK(loop.size() == border.size());
+        size_t on_circle = 0, run = 0, longest = 0;
+        for (size_t k = 0; k < 2 * loop.size(); ++k) {  // twice round, for a run across the start
+            V3 p = m.p(vertex_of[loop[k % loop.size()]]);
+            bool circle = std::fabs(len(p) - 0.35) < 1e-6 && p[1] >= 0;
+            if (k < loop.size()) {
+                on_circle += circle;
+                if (!circle) CHECK((std::fabs(p[0]) == 1.0 || p[1] == 0.0 || p[1] == 1.0));
+            }
+            run = circle ? run + 1 : 0;
+            longest = std::max(longest, run);
+        }
+        CHECK(on_circle == 49);
+        CHECK(longest == 49);  // consecutive: the loop follows the semicircle
+    }
+
+    SUBCASE("hex_bolt: a closed bolt, flat-shaded head split at every hard edge, smooth shank") {
+        Sample m("hex_bolt.glb");
+        CHECK(m.triangles() == 2232);
+        CHECK(m.pos.count == 1286);
+        CHECK(m.positions == 1118);
+        CHECK(m.closedOriented());
+        CHECK(m.euler() == 2);
+        CHECK(volume(m) == doctest::Approx(4.5446).epsilon(1e-4));  // > 0: wound outwards
+        CHECK(normalsUnit(m));
+        CHECK(cornerDeviation(m) < 0.09);  // the shank's smooth normals: 5 degrees off its facets
+        CHECK(flatTriangles(m) == 2232 - 36 * 20 * 2);
+        CHECK(sideNormals(m, 1) == 6);     // the head's six sides
+        CHECK(splitPositions(m) == 156);   // 4 rims of 36, 2 inner points on each of 6 head edges
+        for (size_t v = 0; v < m.pos.count; ++v) {
+            V3 p = m.p(v), n = m.n(v);
+            if (p[1] < 0 && std::fabs(n[1]) < 1e-6) {  // shank side: the radial direction
+                CHECK(n[0] == doctest::Approx(p[0] / 0.5).epsilon(1e-6));
+                CHECK(n[2] == doctest::Approx(p[2] / 0.5).epsilon(1e-6));
+            }
+        }
+        CHECK_FALSE(m.prim["attributes"].contains("TEXCOORD_0"));
+    }
+
+    SUBCASE("spur_gear: a closed 16-tooth gear with a bore, flat faces split, faces tessellated") {
+        Sample m("spur_gear.glb");
+        CHECK(m.triangles() == 3072);
+        CHECK(m.pos.count == 2176);
+        CHECK(m.positions == 1536);
+        CHECK(m.closedOriented());
+        CHECK(m.euler() == 0);  // one hole: the bore
+        CHECK(volume(m) > 0);
+        CHECK(normalsUnit(m));
+        CHECK(cornerDeviation(m) < 0.05);
+        CHECK(flatTriangles(m) == 3072 - 64 * 2 * 2);  // all but the bore
+        CHECK(sideNormals(m, 2) == 16 * 4);            // flank, tip, flank, gap per tooth
+        CHECK(splitPositions(m) == 512);
+        CHECK(frontInterior(m) == 432);  // not fans: 432 of the front face's 656 vertices inside
+    }
+
+    SUBCASE("box_hole: a closed box with a round through-hole, hard edges split, faces tessellated") {
+        Sample m("box_hole.glb");
+        CHECK(m.triangles() == 3072);
+        CHECK(m.pos.count == 1812);
+        CHECK(m.positions == 1536);
+        CHECK(m.closedOriented());
+        CHECK(m.euler() == 0);  // genus 1
+        CHECK(volume(m) > 0);
+        CHECK(normalsUnit(m));
+        CHECK(cornerDeviation(m) < 0.05);
+        CHECK(flatTriangles(m) == 3072 - 64 * 4 * 2);  // all but the bore
+        CHECK(sideNormals(m, 2) == 4);
+        CHECK(splitPositions(m) == 268);
+        CHECK(frontInterior(m) == 448);
+    }
+
+    SUBCASE("icosphere_flat: 1280 triangles, three vertices of their own each, face normals") {
+        Sample m("icosphere_flat.glb");
+        CHECK(m.triangles() == 1280);
+        CHECK(m.pos.count == 3840);
+        CHECK(m.positions == 642);
+        REQUIRE(m.prim.contains("indices"));
+        std::vector<int> uses(m.pos.count, 0);
+        for (uint32_t v : m.tri) ++uses[v];
+        CHECK(std::count(uses.begin(), uses.end(), 1) == 3840);
+        CHECK(m.closedOriented());
+        CHECK(m.euler() == 2);
+        CHECK(volume(m) > 0);
+        CHECK(normalsUnit(m));
+        CHECK(flatTriangles(m) == 1280);
+        CHECK(cornerDeviation(m) < 1e-6);  // every triangle's NORMALs are its face normal
+        CHECK(splitPositions(m) == 642);   // every edge is a normal seam
+        for (size_t v = 0; v < m.pos.count; ++v) CHECK(len(m.p(v)) == doctest::Approx(1.0).epsilon(1e-6));
+        CHECK(m.prim["attributes"].contains("TEXCOORD_0"));
+        // A material without textures.
+        CHECK_FALSE(m.g.doc.contains("textures"));
+        CHECK_FALSE(m.g.doc.contains("images"));
+        CHECK(m.material.dump().find("Texture") == std::string::npos);
+    }
+
+    SUBCASE("bevel_cube_unwelded: non-indexed, per-triangle tangents, normal map") {
+        Sample m("bevel_cube_unwelded.glb");
+        CHECK_FALSE(m.prim.contains("indices"));
+        CHECK(m.triangles() == 1196);
+        CHECK(m.pos.count == 3 * m.triangles());
+        CHECK(m.positions == 600);
+        CHECK(m.closedOriented());
+        CHECK(m.euler() == 2);
+        CHECK(volume(m) > 0);
+        CHECK(normalsUnit(m));
+        CHECK(flatTriangles(m) == 1196);
+        CHECK(cornerDeviation(m) < 1e-6);
+        std::set<std::string> normals;
+        for (size_t v = 0; v < m.nrm.count; ++v) normals.insert(m.nrm.element(v));
+        CHECK(normals.size() == 6 + 12 + 8);  // faces, chamfers, corners
+        CHECK(splitPositions(m) == 216);      // the 36 border positions of each face
+        REQUIRE(m.prim["attributes"].contains("TEXCOORD_0"));
+        REQUIRE(m.prim["attributes"].contains("TANGENT"));
+        AccessorData uv = m.g.accessor(m.prim["attributes"]["TEXCOORD_0"]);
+        AccessorData tan = m.g.accessor(m.prim["attributes"]["TANGENT"]);
+        REQUIRE(tan.type == "VEC4");
+        REQUIRE(tan.count == m.pos.count);
+        for (size_t v = 0; v < tan.count; ++v) {
+            V3 t = {tan.floatAt(v, 0), tan.floatAt(v, 1), tan.floatAt(v, 2)};
+            CHECK(std::fabs(tan.floatAt(v, 3)) == 1.0f);
+            CHECK(len(t) == doctest::Approx(1.0).epsilon(1e-6));
+            CHECK(std::fabs(dot(t, m.n(v))) < 1e-6);
+        }
+        // Corners at one position with the same NORMAL and TEXCOORD_0 carry different TANGENTs
+        // (computed per triangle), all within a degree of each other.
+        std::map<std::string, std::vector<size_t>> at_position;
+        for (size_t v = 0; v < m.pos.count; ++v) at_position[m.pos.element(v)].push_back(v);
+        size_t differing = 0;
+        double worst = 0;
+        for (const auto& [p, vs] : at_position)
+            for (size_t i : vs)
+                for (size_t j : vs)
+                    if (i < j && m.nrm.element(i) == m.nrm.element(j) && uv.element(i) == uv.element(j) && tan.element(i) != tan.element(j)) {
+                        ++differing;
+                        V3 ti = {tan.floatAt(i, 0), tan.floatAt(i, 1), tan.floatAt(i, 2)}, tj = {tan.floatAt(j, 0), tan.floatAt(j, 1), tan.floatAt(j, 2)};
+                        worst = std::max(worst, len(sub(ti, tj)));
+                    }
+        CHECK(differing > 1000);
+        CHECK(worst > 0.001);
+        CHECK(worst < 0.0175);  // 1 degree
+        REQUIRE(m.material.contains("normalTexture"));
+        CHECK(isPng(m, m.material["normalTexture"]));
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
