@@ -45,14 +45,57 @@ struct SimplifyOptions {
     // After a collapse, also refresh the cost of the vertices whose flaps changed (the 2-ring),
     // not just those whose 1-ring changed. See docs/ARCHITECTURE.md for the measured effect.
     bool refresh_flaps = false;
+
+    // Attribute-aware seams. Vertices (ids) at one position are the wedges of one topological
+    // vertex; an edge is a seam, which only collapses along itself, where the wedges on its two
+    // sides differ. With vertex_class, wedges are compared by class instead of by id.
+    // - vertex_class: vertex_count entries, or null (every id is its own class). Two vertices at
+    //   one position with the same value are one wedge for topology. The values must be vertex
+    //   ids at that position (the usual choice: the lowest id of the class).
+    const uint32_t* vertex_class = nullptr;
+    // - vertex_attributes: vertex_count x attribute_count floats, or null: the attributes that
+    //   shading sees (e.g. normal, tangent, colour), pre-scaled so that the squared Euclidean
+    //   distance is the error of showing one vertex's values instead of another's. When a face
+    //   corner moves onto a vertex of several wedges of its class, it takes the nearest of them, and
+    //   what that costs beyond the change along the collapsed edge is added to the cost (Eq. 4's
+    //   units: face area x squared distance).
+    const float* vertex_attributes = nullptr;
+    size_t attribute_count = 0;
+    // - vertex_uvs: vertex_count x 2 floats (the texture coordinates a texture uses), or null.
+    //   Feed the texture deviation into the geometric guard: how far (mesh units) the point of
+    //   the texture that was at the removed vertex moves on the surface. NaN: no texture there.
+    const float* vertex_uvs = nullptr;
+
+    // Geometric guard next to SESIMP's ranking. Every candidate collapse has a distance error e
+    // (per-vertex quadrics of the original planes plus border and seam planes, and the texture
+    // deviation), relative to the bounding-box diagonal. Collapses are taken in order of
+    // (bucket of e, SESIMP cost): bucket 0 holds e <= 1e-5, and each further bucket spans a factor
+    // guard_step. So no collapse moves the surface by more than the current bucket's bound while
+    // one below it remains, and within a bucket SESIMP decides. 0 turns the guard off (the paper's
+    // ranking alone).
+    float guard_step = 2.0f;
+    // Measure every level's error (measureLevelErrors) for LodLevel::error. Off: error = 0.
+    bool measure_error = true;
 };
 
 struct LodLevel {
     std::vector<uint32_t> indices;  // triangle list, original vertex ids only
     uint32_t triangle_count = 0;    // = indices.size() / 3
-    // Geometric error estimate in mesh units: an upper-bound style estimate of the distance from
-    // removed vertices to the simplified surface, accumulated over the collapses so far.
+    // Measured error in mesh units (measureLevelErrors: symmetric, original vertices to the level
+    // and seven points per level face to the original); 0 unless SimplifyOptions::measure_error.
     float error = 0.0f;
+    // The largest guard error (relative to the bounding-box diagonal) among the collapses that
+    // made this level: the bucket bound the level stayed within.
+    float guard_error = 0.0f;
+};
+
+// Why a chain stopped before a target (SimplifyStats::stop).
+enum class SimplifyStop : uint8_t {
+    kReached = 0,     // every target was reached
+    kTopology = 1,    // no legal collapse left; most remaining vertices are locked by topology
+                      // (non-manifold, bowties, borders, or collapses that would break the mesh)
+    kSeams = 2,       // no legal collapse left; most remaining vertices are on attribute seams
+                      // (UV chart borders, primitive borders, other hard attributes)
 };
 
 struct SimplifyStats {
@@ -66,6 +109,9 @@ struct SimplifyStats {
     uint32_t foldover_rejections = 0;  // candidate collapses refused by the hard fold-over check
     uint32_t stale_pops = 0;           // heap pops whose stored collapse had become illegal
     size_t working_bytes = 0;          // peak scratch memory of the simplifier, in bytes
+    SimplifyStop stop = SimplifyStop::kReached;
+    uint32_t stuck_vertices = 0;       // when stopped early: vertices left with faces
+    uint32_t stuck_on_seams = 0;       // of which on attribute seams (seam or seam-locked)
 };
 
 // Simplifies a triangle mesh with SESIMP and returns one level per entry of target_triangles.
@@ -140,7 +186,8 @@ SurfaceDeviation compareSurfaces(const MeshView& original, const MeshView& simpl
                                  const MetricOptions& options = {});
 
 // The measured error of each simplified level against its original, in mesh units: the larger of
-// (a) the farthest vertex of the original from the level's surface and (b) the farthest of seven
+// (a) the farthest vertex of the original's surface (vertices only zero-area triangles use do not
+// count) from the level's surface and (b) the farthest of seven
 // fixed points on each level triangle (centroid, edge midpoints, three inner points) from the
 // original surface. A symmetric Hausdorff distance on a fixed, deterministic point set: no random
 // samples, so it can be a little below compareSurfaces' hausdorff, never above the true distance.

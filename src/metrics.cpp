@@ -647,6 +647,14 @@ constexpr double kFacePoints[7][3] = {{1 / 3.0, 1 / 3.0, 1 / 3.0}, {0.5, 0.5, 0}
 // triangle) to surface B. Chunks run on up to kMaxThreads threads; the maximum does not depend on
 // the order.
 double farthest(const Mesh& a, const Bvh& b, bool face_points) {
+    // Vertices only zero-area triangles use are not on A's surface (as in compareSurfaces).
+    std::vector<uint8_t> on_surface;
+    if (!face_points) {
+        on_surface.assign(a.verts.size() / 3, 0);
+        for (size_t t = 0; t < a.triCount(); ++t)
+            if (a.area(t) > 0)
+                for (int k = 0; k < 3; ++k) on_surface[a.tris[3 * t + k]] = 1;
+    }
     if (b.nodes.empty()) return a.tris.empty() ? 0.0 : std::numeric_limits<double>::infinity();
     size_t items = face_points ? a.triCount() : a.verts.size() / 3;
     const size_t kChunk = 2048;
@@ -659,6 +667,7 @@ double farthest(const Mesh& a, const Bvh& b, bool face_points) {
             double worst = 0;
             for (size_t i = c * kChunk; i < std::min(items, (c + 1) * kChunk); ++i) {
                 if (!face_points) {
+                    if (!on_surface[i]) continue;
                     nearest(b, a.vert(uint32_t(i)), nullptr, hit);
                     worst = std::max(worst, hit.d2);
                     continue;

@@ -11,7 +11,13 @@
 // Vertices, not half-edges, sit in a binary heap of size n with back-links; each keeps its best
 // legal target. Beyond the paper, every collapse must keep the mesh valid: vertices are welded by
 // position (attribute seams become wedges), and the link condition, duplicate faces, degenerate
-// faces and fold-overs are checked before a collapse is accepted. See docs/ARCHITECTURE.md.
+// faces and fold-overs are checked before a collapse is accepted. Also beyond the paper:
+//   - a geometric guard: heap keys are (bucket of a distance error, SESIMP cost), the distance
+//     from per-vertex quadrics of the original planes (Garland & Heckbert 1997; border and seam
+//     planes as in meshoptimizer) and the texture deviation (Cohen, Olano & Manocha 1998);
+//   - attribute seams by class: soft attributes (shading) never lock; a corner that moves picks
+//     the nearest wedge of its class and pays for what the pick changes.
+// See docs/ARCHITECTURE.md.
 #include "gltflod.h"
 #include "topology.h"
 
@@ -43,31 +49,58 @@ inline Vec3 normalize(Vec3 a) {
     return l > 0 ? a * (1.0f / l) : a;
 }
 
-// Distance from p to triangle (a, b, c): closest point by Voronoi regions (Ericson, RTCD 5.1.5).
-float pointTriangleDistance(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
-    Vec3 ab = b - a, ac = c - a, ap = p - a;
-    float d1 = dot(ab, ap), d2 = dot(ac, ap);
-    if (d1 <= 0 && d2 <= 0) return length(ap);
-    Vec3 bp = p - b;
-    float d3 = dot(ab, bp), d4 = dot(ac, bp);
-    if (d3 >= 0 && d4 <= d3) return length(bp);
-    float vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) return length(p - (a + ab * (d1 / (d1 - d3))));
-    Vec3 cp = p - c;
-    float d5 = dot(ab, cp), d6 = dot(ac, cp);
-    if (d6 >= 0 && d5 <= d6) return length(cp);
-    float vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) return length(p - (a + ac * (d2 / (d2 - d6))));
-    float va = d3 * d6 - d5 * d4;
-    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-        return length(p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))));
-    float denom = 1.0f / (va + vb + vc);
-    return length(p - (a + ab * (vb * denom) + ac * (vc * denom)));
+struct Candidate {
+    float cost;  // C + C_b (+ the shading cost of attribute picks), the part that depends on the target
+    uint32_t target;
+    uint32_t bucket;  // guard bucket of the collapse's distance error
+    float error;      // that error, relative to the bounding-box diagonal
+};
+
+// A quadric of squared plane distances, stored relative to its vertex (which never moves under
+// half-edge collapse), so that float keeps the precision of small offsets: q(x) = x'Ax + 2b'x + c
+// for x = point - vertex, in units of the bounding-box diagonal; w is the total plane weight.
+struct Quadric {
+    float a00, a01, a02, a11, a12, a22, b0, b1, b2, c, w;
+};
+
+void addPlane(Quadric& q, Vec3 n, float d, float w) {
+    q.a00 += w * n.x * n.x, q.a01 += w * n.x * n.y, q.a02 += w * n.x * n.z;
+    q.a11 += w * n.y * n.y, q.a12 += w * n.y * n.z, q.a22 += w * n.z * n.z;
+    q.b0 += w * n.x * d, q.b1 += w * n.y * d, q.b2 += w * n.z * d;
+    q.c += w * d * d;
+    q.w += w;
 }
 
-struct Candidate {
-    float cost;  // C + C_b, the part that depends on the target
-    uint32_t target;
+float quadricValue(const Quadric& q, Vec3 x) {
+    float rx = q.a00 * x.x + q.a01 * x.y + q.a02 * x.z;
+    float ry = q.a01 * x.x + q.a11 * x.y + q.a12 * x.z;
+    float rz = q.a02 * x.x + q.a12 * x.y + q.a22 * x.z;
+    return rx * x.x + ry * x.y + rz * x.z + 2 * (q.b0 * x.x + q.b1 * x.y + q.b2 * x.z) + q.c;
+}
+
+// dst += src, with src re-centred by delta = src's vertex - dst's vertex (x_src = x_dst - delta).
+void addQuadric(Quadric& dst, const Quadric& src, Vec3 delta) {
+    Vec3 ad = {src.a00 * delta.x + src.a01 * delta.y + src.a02 * delta.z,
+               src.a01 * delta.x + src.a11 * delta.y + src.a12 * delta.z,
+               src.a02 * delta.x + src.a12 * delta.y + src.a22 * delta.z};
+    // q(x - d) = x'Ax + 2(b - Ad)'x + (d'Ad - 2b'd + c)
+    dst.a00 += src.a00, dst.a01 += src.a01, dst.a02 += src.a02;
+    dst.a11 += src.a11, dst.a12 += src.a12, dst.a22 += src.a22;
+    dst.b0 += src.b0 - ad.x, dst.b1 += src.b1 - ad.y, dst.b2 += src.b2 - ad.z;
+    dst.c += dot(ad, delta) - 2 * (src.b0 * delta.x + src.b1 * delta.y + src.b2 * delta.z) + src.c;
+    dst.w += src.w;
+}
+
+// Guard buckets: 0 for errors up to kGuardFloor (float noise of planar collapses), then one per
+// factor guard_step.
+const float kGuardFloor = 1e-5f;
+// Border and seam planes weigh this much per unit of edge length, as meshoptimizer's
+// kBoundaryWeight: a border that moves sideways costs about as much as a face lifted off its plane.
+const float kBoundaryWeight = 2.0f;
+
+// A face on the collapsing edge: its wedges (hard class and actual id) at s and at t.
+struct Dying {
+    uint32_t hs, as, ht, at;
 };
 
 class Simplifier {
@@ -75,6 +108,7 @@ public:
     Simplifier(const uint32_t* indices, size_t index_count, const float* positions, size_t vertex_count,
                size_t stride, const SimplifyOptions& options, SimplifyStats& stats);
     std::vector<LodLevel> run(const uint32_t* targets, size_t target_count);
+    float diagonal() const { return 1.0f / inv_diagonal_; }
 
 private:
     // Inputs.
@@ -84,12 +118,16 @@ private:
     SimplifyOptions options_;
     SimplifyStats& stats_;
     float cos_foldover_;
+    float inv_diagonal_ = 1;  // guard errors are relative to the bounding-box diagonal
+    float inv_log_step_ = 0;  // 1 / log(guard_step); 0: the guard is off
 
     // Per face (corner = 3 * face + k).
     std::vector<Corner> corners_;    // welded vertex (kNone for dead faces) and opposite corner;
                                      // interleaved, since every fan step reads both
-    std::vector<uint32_t> wedges_;   // original vertex id of each corner, kept only when a seam
+    std::vector<uint32_t> wedges_;   // hard wedge (class) of each corner, kept only when a seam
                                      // makes some differ from the welded vertex
+    std::vector<uint32_t> actual_;   // the vertex id each corner shows, kept only when some differs
+                                     // from its hard wedge (soft attributes, equal classes)
     std::vector<float> normals_;     // cross product of the face's edges (2 x area x unit normal)
 
     // Per vertex (indexed by original id; only welded representatives are used).
@@ -97,20 +135,25 @@ private:
     std::vector<uint32_t> head_;  // some live corner at the vertex, kNone when it has no face
     std::vector<uint8_t> kind_;
     std::vector<float> input_normals_;  // xyz per vertex
+    std::vector<Quadric> quadrics_;     // empty when the guard is off
     std::vector<float> cost_;
+    std::vector<uint32_t> bucket_;
     std::vector<uint32_t> target_;
     // Heap entries carry their key, so sifting reads one array. A key may be lower than the
     // vertex's current cost (increases are applied lazily when the vertex reaches the top).
     struct HeapEntry {
+        uint32_t bucket;
         float key;
         uint32_t v;
     };
     std::vector<HeapEntry> heap_;
     std::vector<uint32_t> heap_pos_;
     std::vector<uint32_t> stamp_;
-    std::vector<float> error_;  // accumulated distance bound around a surviving vertex
+    // Wedges of each welded vertex (all original ids at its position), for soft picks: ids
+    // wedge_ids_[wedge_start_[v] .. wedge_start_[v + 1]). Empty without vertex_attributes.
+    std::vector<uint32_t> wedge_start_, wedge_ids_;
     uint32_t stamp_id_ = 0;
-    float max_error_ = 0;
+    float guard_max_ = 0;
     size_t live_faces_ = 0;
 
     // Small scratch arrays, reused: never one container per vertex.
@@ -118,6 +161,7 @@ private:
     std::vector<Candidate> candidates_;
     std::vector<uint32_t> fan_a_, fan_b_;
     std::vector<float> soa_;
+    std::vector<uint32_t> new_hard_, new_actual_;  // per fan face, after collapsing onto a target
     size_t stride4_ = 0;
 
     Vec3 pos(uint32_t wedge) const {
@@ -127,9 +171,18 @@ private:
     }
     uint32_t vert(uint32_t c) const { return corners_[c].v; }
     uint32_t wedge(uint32_t c) const { return wedges_.empty() ? corners_[c].v : wedges_[c]; }
+    uint32_t actual(uint32_t c) const { return actual_.empty() ? wedge(c) : actual_[c]; }
+    uint32_t classOf(uint32_t id) const { return options_.vertex_class ? options_.vertex_class[id] : id; }
     bool alive(uint32_t face) const { return corners_[face * 3].v != kNone; }
     Vec3 rawNormal(uint32_t face) const { return {normals_[face * 3], normals_[face * 3 + 1], normals_[face * 3 + 2]}; }
     Vec3 inputNormal(uint32_t v) const { return {input_normals_[v * 3], input_normals_[v * 3 + 1], input_normals_[v * 3 + 2]}; }
+    float attributeDistance(uint32_t a, uint32_t b) const {
+        const float* x = options_.vertex_attributes + size_t(a) * options_.attribute_count;
+        const float* y = options_.vertex_attributes + size_t(b) * options_.attribute_count;
+        float d = 0;
+        for (size_t k = 0; k < options_.attribute_count; ++k) d += (x[k] - y[k]) * (x[k] - y[k]);
+        return d;
+    }
 
     void updateNormal(uint32_t face);
     bool gatherFan(uint32_t v);
@@ -154,8 +207,14 @@ private:
             fn(c);
         }
     }
+    bool seamAcross(uint32_t c) const;
     void classify(const std::vector<uint8_t>& complex, const std::vector<uint32_t>& incident);
+    void buildQuadrics();
+    void buildWedgeLists();
     void evaluate(uint32_t v, bool verify);
+    bool mapCorners(uint32_t t, float* shade_cost);
+    float textureDeviation(uint32_t t) const;
+    uint32_t bucketOf(float error) const;
     bool topologyAllows(uint32_t s, uint32_t t);
     uint32_t faceCount(uint32_t v) const;
     bool gluesConsistently(uint32_t t, const uint32_t map_from[2], const uint32_t map_to[2]) const;
@@ -163,9 +222,14 @@ private:
     float surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const;
     void collapse(uint32_t s, uint32_t t);
     void snapshot(LodLevel& level) const;
+    void explainStop();
 
     static bool heapLess(const HeapEntry& a, const HeapEntry& b) {
+        if (a.bucket != b.bucket) return a.bucket < b.bucket;
         return a.key < b.key || (a.key == b.key && a.v < b.v);
+    }
+    bool keyBelowCost(const HeapEntry& e) const {
+        return e.bucket < bucket_[e.v] || (e.bucket == bucket_[e.v] && e.key < cost_[e.v]);
     }
     void heapSiftUp(uint32_t i);
     void heapSiftDown(uint32_t i);
@@ -178,7 +242,9 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     : positions_(positions), stride_(stride), vertex_count_(vertex_count), options_(options), stats_(stats) {
     assert(stride >= 12 && index_count % 3 == 0);
     assert(vertex_count < kNone);
+    assert(!options.vertex_attributes || options.attribute_count > 0);
     cos_foldover_ = std::cos(options.foldover_angle_deg * 3.14159265358979f / 180.0f);
+    if (options.guard_step > 1) inv_log_step_ = 1.0f / std::log(options.guard_step);
     stats_.input_triangles = uint32_t(index_count / 3);
 
     // Scratch is allocated in phases so that the transient tables of welding and corner-table
@@ -195,16 +261,23 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
                                         &filter_scratch);
     phase(remap_.size() * 4 + wedges.capacity() * 4 + filter_scratch);
     corners_.resize(wedges.size());
-    bool seams = false;
+    bool seams = false, picks = false;
     for (size_t c = 0; c < wedges.size(); ++c) {
-        corners_[c].v = remap_[wedges[c]];
-        seams |= corners_[c].v != wedges[c];
+        uint32_t id = wedges[c], hard = classOf(id);
+        corners_[c].v = remap_[id];
+        seams |= corners_[c].v != hard;
+        picks |= hard != id;
+    }
+    if (picks) {
+        actual_ = wedges;
+        for (uint32_t& w : wedges) w = classOf(w);
     }
     if (seams) wedges_ = std::move(wedges);
     wedges = std::vector<uint32_t>();
     std::vector<uint8_t> complex(vertex_count, 0);
     buildOpposites(corners_, vertex_count, complex.data(), weld, &opp_scratch);
-    size_t base = remap_.size() * 4 + wedges_.capacity() * 4 + corners_.capacity() * sizeof(Corner) + complex.size();
+    size_t base = remap_.size() * 4 + wedges_.capacity() * 4 + actual_.capacity() * 4 +
+                  corners_.capacity() * sizeof(Corner) + complex.size();
     phase(base + opp_scratch);
     stats_.degenerate_input = weld.degenerate;
     stats_.duplicate_input = weld.duplicate;
@@ -218,29 +291,40 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     input_normals_.assign(vertex_count * 3, 0.0f);
     head_.assign(vertex_count, kNone);
     stamp_.assign(vertex_count, 0);  // used as the incidence counter during classification
+    float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
     for (uint32_t c = 0; c < corners_.size(); ++c) {
         uint32_t v = vert(c);
-        if (head_[v] == kNone) head_[v] = c;
+        if (head_[v] == kNone) {
+            head_[v] = c;
+            Vec3 p = pos(v);
+            lo[0] = std::min(lo[0], p.x), lo[1] = std::min(lo[1], p.y), lo[2] = std::min(lo[2], p.z);
+            hi[0] = std::max(hi[0], p.x), hi[1] = std::max(hi[1], p.y), hi[2] = std::max(hi[2], p.z);
+        }
         stamp_[v]++;
         for (int k = 0; k < 3; ++k) input_normals_[v * 3 + k] += normals_[c / 3 * 3 + k];
     }
+    float diagonal = face_count ? length(Vec3{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]}) : 0.0f;
+    inv_diagonal_ = diagonal > 0 && std::isfinite(diagonal) ? 1.0f / diagonal : 1.0f;
     kind_.assign(vertex_count, kComplex);
     phase(base + normals_.size() * 4 + input_normals_.size() * 4 + head_.size() * 4 + stamp_.size() * 4 +
           kind_.size());
     classify(complex, stamp_);
     std::fill(stamp_.begin(), stamp_.end(), 0);
     complex = std::vector<uint8_t>();
-    remap_ = std::vector<uint32_t>();  // classification was its last use
+    if (options_.vertex_attributes && !actual_.empty()) buildWedgeLists();
+    remap_ = std::vector<uint32_t>();  // classification and the wedge lists were its last use
+    if (inv_log_step_ > 0) buildQuadrics();
 
     cost_.assign(vertex_count, kInf);
+    bucket_.assign(vertex_count, 0);
     target_.assign(vertex_count, kNone);
     heap_pos_.assign(vertex_count, kNone);
-    error_.assign(vertex_count, 0.0f);
     heap_.reserve(vertex_count);
     heap_.clear();
-    phase(corners_.capacity() * sizeof(Corner) + wedges_.capacity() * 4 + normals_.size() * 4 +
-          input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + cost_.size() * 4 + target_.size() * 4 +
-          heap_.capacity() * sizeof(HeapEntry) + heap_pos_.size() * 4 + stamp_.size() * 4 + error_.size() * 4);
+    phase(corners_.capacity() * sizeof(Corner) + wedges_.capacity() * 4 + actual_.capacity() * 4 + normals_.size() * 4 +
+          input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + quadrics_.size() * sizeof(Quadric) +
+          cost_.size() * 4 + bucket_.size() * 4 + target_.size() * 4 + heap_.capacity() * sizeof(HeapEntry) +
+          heap_pos_.size() * 4 + stamp_.size() * 4 + wedge_start_.size() * 4 + wedge_ids_.size() * 4);
     stats_.working_bytes = peak;
 }
 
@@ -251,6 +335,52 @@ void Simplifier::updateNormal(uint32_t f) {
     out[0] = n.x;
     out[1] = n.y;
     out[2] = n.z;
+}
+
+// Does the hard wedge change across the edge facing corner prv(c), i.e. edge (vert(c), vert(nxt c))?
+bool Simplifier::seamAcross(uint32_t c) const {
+    uint32_t o = corners_[prv(c)].o;
+    return o != kNone && (wedge(c) != wedge(prv(o)) || wedge(nxt(c)) != wedge(nxt(o)));
+}
+
+// Per-vertex quadrics: the planes of the faces around each vertex, weighted by sqrt(2 x area) (as
+// meshoptimizer weighs them, so that face and edge planes scale alike), plus, for every border or
+// hard-seam edge, the plane through the edge perpendicular to its face, weighted by
+// kBoundaryWeight x edge length. Planes through the vertex itself have offset 0 in its frame.
+void Simplifier::buildQuadrics() {
+    quadrics_.assign(vertex_count_, Quadric{});
+    const float s = inv_diagonal_;
+    for (uint32_t c = 0; c < corners_.size(); ++c) {
+        uint32_t v = vert(c), f = c / 3;
+        Vec3 r = rawNormal(f) * (s * s);
+        float len = length(r);
+        if (!(len > 0)) continue;
+        Vec3 n = r * (1.0f / len);
+        addPlane(quadrics_[v], n, 0.0f, std::sqrt(len));
+        // The edge (v, next) of this face, when it is a border or a hard seam: its plane goes to
+        // both of its ends.
+        if (corners_[prv(c)].o != kNone && !seamAcross(c)) continue;
+        uint32_t w = vert(nxt(c));
+        Vec3 e = (pos(w) - pos(v)) * s;
+        float el = length(e);
+        if (!(el > 0)) continue;
+        Vec3 m = normalize(cross(e, n));
+        addPlane(quadrics_[v], m, 0.0f, kBoundaryWeight * el);
+        addPlane(quadrics_[w], m, 0.0f, kBoundaryWeight * el);
+    }
+}
+
+// Lists every original id at each welded position, sorted by (class, id), for soft picks.
+void Simplifier::buildWedgeLists() {
+    wedge_start_.assign(vertex_count_ + 1, 0);
+    for (uint32_t id = 0; id < vertex_count_; ++id) wedge_start_[remap_[id] + 1]++;
+    for (size_t v = 0; v < vertex_count_; ++v) wedge_start_[v + 1] += wedge_start_[v];
+    wedge_ids_.resize(vertex_count_);
+    std::vector<uint32_t> fill(wedge_start_.begin(), wedge_start_.end() - 1);
+    for (uint32_t id = 0; id < vertex_count_; ++id) wedge_ids_[fill[remap_[id]]++] = id;
+    for (size_t v = 0; v < vertex_count_; ++v)
+        std::sort(wedge_ids_.begin() + wedge_start_[v], wedge_ids_.begin() + wedge_start_[v + 1],
+                  [&](uint32_t a, uint32_t b) { return classOf(a) < classOf(b) || (classOf(a) == classOf(b) && a < b); });
 }
 
 // Collects the corners around v in fan order into fan_, with each corner's next and prev vertex
@@ -308,10 +438,7 @@ void Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector
             continue;
         }
         uint32_t seams = 0;
-        for (uint32_t c : fan_) {
-            uint32_t o = corners_[prv(c)].o;  // across edge (v, next)
-            if (o != kNone && (wedge(c) != wedge(prv(o)) || wedge(nxt(c)) != wedge(nxt(o)))) seams++;
-        }
+        for (uint32_t c : fan_) seams += seamAcross(c) ? 1 : 0;
         // A closed fan whose faces all share v's wedge is manifold for v's own attributes even if
         // a neighbour's wedges change across some edge (a half seam, as next to a pole with one
         // wedge per face); topologyAllows keeps those edges where they are.
@@ -331,7 +458,6 @@ void Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector
         if (head_[v] != kNone && kind_[v] == kLocked) locked++;
     stats_.locked_vertices = locked;
 }
-
 // Link condition, duplicate faces and the wedge map of collapsing the centre of fan_ onto t.
 bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
     if (kind_[t] == kComplex) return false;
@@ -543,8 +669,122 @@ float Simplifier::surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const 
 #endif
 }
 
+uint32_t Simplifier::bucketOf(float error) const {
+    if (inv_log_step_ == 0 || !(error > kGuardFloor)) return 0;
+    if (!std::isfinite(error)) return 1000;
+    return 1 + uint32_t(std::log(error / kGuardFloor) * inv_log_step_);
+}
+
+// Where each face of fan_ goes when its centre s collapses onto t: new_hard_[i] and
+// new_actual_[i] for the surviving faces (kNone for the dying ones). A corner keeps the wedge
+// pattern of the dying face on its side: the same actual wedge as a dying face's corner at s maps
+// to that face's corner at t; a corner of the same class but another actual wedge (a soft seam,
+// such as a flat-shading crease) takes the wedge of t in the mapped class nearest to what it
+// showed, and *shade_cost gets area x (its squared distance - the one along the dying face's
+// edge). Returns false when some corner's class has no image (a hard seam that would tear).
+bool Simplifier::mapCorners(uint32_t t, float* shade_cost) {
+    size_t k = fan_.size();
+    new_hard_.resize(k);
+    new_actual_.resize(k);
+    Dying dying[2];
+    uint32_t removed = 0;
+    for (size_t i = 0; i < k; ++i) {
+        new_hard_[i] = new_actual_[i] = kNone;
+        if (fan_a_[i] != t && fan_b_[i] != t) continue;
+        if (removed == 2) return false;
+        uint32_t c = fan_[i], ct = fan_a_[i] == t ? nxt(c) : prv(c);
+        dying[removed++] = {wedge(c), actual(c), wedge(ct), actual(ct)};
+    }
+    float shade = 0;
+    Vec3 pt = pos(t);
+    for (size_t i = 0; i < k; ++i) {
+        if (fan_a_[i] == t || fan_b_[i] == t) continue;
+        uint32_t c = fan_[i], h = wedge(c), a = actual(c);
+        const Dying* same = nullptr;
+        for (uint32_t j = 0; j < removed && !same; ++j)
+            if (dying[j].as == a) same = &dying[j];
+        if (same) {
+            new_hard_[i] = same->ht;
+            new_actual_[i] = same->at;
+            continue;
+        }
+        for (uint32_t j = 0; j < removed && !same; ++j)
+            if (dying[j].hs == h) same = &dying[j];
+        if (!same) return false;
+        new_hard_[i] = same->ht;
+        new_actual_[i] = same->at;
+        if (wedge_ids_.empty()) continue;
+        // A soft seam: the nearest wedge of t's class, ties to the lower id.
+        float best = kInf;
+        for (uint32_t w = wedge_start_[t]; w < wedge_start_[t + 1]; ++w) {
+            uint32_t id = wedge_ids_[w];
+            if (classOf(id) != same->ht) continue;
+            float d = attributeDistance(a, id);
+            if (d < best) best = d, new_actual_[i] = id;
+        }
+        float along = attributeDistance(same->as, same->at);
+        if (best > along) {
+            float area = 0.5f * length(cross(pos(fan_a_[i]) - pt, pos(fan_b_[i]) - pt));
+            shade += area * (best - along);
+        }
+    }
+    *shade_cost = shade;
+    return true;
+}
+
+// Texture deviation of collapsing fan_'s centre s onto t, after mapCorners: for each texture
+// chart around s (hard wedge), the texture point uv(s) is shown, after the collapse, where the
+// face whose new UV triangle holds it maps it (barycentric in UV, then in 3D); the deviation is
+// its distance from s, the smallest over the faces holding it (all faces of the chart when none
+// does). Constant-UV faces (palette charts) move no texture. Relative to the diagonal.
+float Simplifier::textureDeviation(uint32_t t) const {
+    const float* uv = options_.vertex_uvs;
+    Vec3 ps = pos(fan_.empty() ? t : vert(fan_[0])), pt = pos(t);
+    float worst = 0;
+    size_t k = fan_.size();
+    for (size_t i = 0; i < k; ++i) {
+        if (new_hard_[i] == kNone) continue;
+        uint32_t h = wedge(fan_[i]);
+        bool first = true;
+        for (size_t j = 0; j < i && first; ++j) first = !(new_hard_[j] != kNone && wedge(fan_[j]) == h);
+        if (!first) continue;  // this chart was measured with an earlier face
+        const float* q = uv + 2 * size_t(actual(fan_[i]));
+        if (!(q[0] == q[0] && q[1] == q[1])) continue;  // no texture here
+        float inside = kInf, any = kInf;
+        for (size_t j = i; j < k; ++j) {
+            if (new_hard_[j] == kNone || wedge(fan_[j]) != h) continue;
+            uint32_t c = fan_[j];
+            const float* ua = uv + 2 * size_t(actual(nxt(c)));
+            const float* ub = uv + 2 * size_t(actual(prv(c)));
+            const float* un = uv + 2 * size_t(new_actual_[j]);
+            float e1x = ub[0] - ua[0], e1y = ub[1] - ua[1], e2x = un[0] - ua[0], e2y = un[1] - ua[1];
+            float det = e1x * e2y - e1y * e2x;
+            float scale = std::fabs(e1x) + std::fabs(e1y) + std::fabs(e2x) + std::fabs(e2y);
+            float d;
+            if (!(std::fabs(det) > 1e-7f * scale * scale)) {
+                // Degenerate UV triangle: no texture moves when every UV is the same point.
+                bool constant = scale == 0 && q[0] == ua[0] && q[1] == ua[1];
+                if (!constant) continue;
+                d = 0;
+                inside = 0;
+            } else {
+                float qx = q[0] - ua[0], qy = q[1] - ua[1];
+                float lb = (qx * e2y - qy * e2x) / det, ln = (e1x * qy - e1y * qx) / det, la = 1 - lb - ln;
+                Vec3 p = pos(fan_a_[j]) * la + pos(fan_b_[j]) * lb + pt * ln;
+                d = length(p - ps);
+                if (la >= -1e-3f && lb >= -1e-3f && ln >= -1e-3f) inside = std::min(inside, d);
+            }
+            any = std::min(any, d);
+        }
+        float dev = inside != kInf ? inside : any;
+        if (dev != kInf) worst = std::max(worst, dev);
+    }
+    return worst * inv_diagonal_;
+}
+
 void Simplifier::evaluate(uint32_t s, bool verify) {
     cost_[s] = kInf;
+    bucket_[s] = 0;
     target_[s] = kNone;
     if (kind_[s] >= kLocked || head_[s] == kNone) return heapRemove(s);
     gatherFan(s);
@@ -585,22 +825,20 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
             kappa += 0.5f * (len * length(q) - dot(r, q));
         }
     }
-
     // Candidate targets: any neighbour for interior vertices; the two border or seam neighbours
     // otherwise, since collapsing across a border or seam would distort or tear it.
     candidates_.clear();
     uint32_t line[2] = {kNone, kNone};  // border or seam neighbours
     if (kind_[s] == kManifold) {
         candidates_.resize(k);
-        for (size_t i = 0; i < k; ++i) candidates_[i] = {0, fan_a_[i]};
+        for (size_t i = 0; i < k; ++i) candidates_[i] = {0, fan_a_[i], 0, 0};
     } else if (kind_[s] == kBorder) {
         line[0] = fan_a_.front();
         line[1] = fan_b_[k - 1];
     } else {
         uint32_t n = 0;
         for (size_t i = 0; i < k; ++i) {
-            uint32_t c = fan_[i], o = corners_[prv(c)].o;
-            if (wedge(c) != wedge(prv(o)) || wedge(nxt(c)) != wedge(nxt(o))) {
+            if (seamAcross(fan_[i])) {
                 if (n < 2) line[n] = fan_a_[i];
                 n++;
             }
@@ -616,13 +854,14 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
         float lsr = length(sr), lst = length(st);
         float d3 = 1.0f + dot(sr, st) / (lsr * lst);
         kappa_b = (lsr * lst) * (lsr * lst) * (options_.lambda + d3);
-        candidates_.push_back({0, line[0]});
-        candidates_.push_back({0, line[1]});
+        candidates_.push_back({0, line[0], 0, 0});
+        candidates_.push_back({0, line[1], 0, 0});
     }
 
     // C(s, t) over the surviving faces, Eqs. (3)-(4), and the hard fold-over test.
     const uint32_t* fa = fan_a_.data();
     const uint32_t* fb = fan_b_.data();
+    bool attributes = !actual_.empty() || options_.vertex_uvs;
     for (Candidate& cand : candidates_) {
         uint32_t t = cand.target;
         Vec3 pt = pos(t);
@@ -647,21 +886,41 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
                 }
             }
         }
+        float error = 0;
+        if (cost != kInf && !quadrics_.empty()) {
+            const Quadric& q = quadrics_[s];
+            float e2 = q.w > 0 ? quadricValue(q, (pt - ps) * inv_diagonal_) / q.w : 0.0f;
+            error = std::sqrt(std::max(e2, 0.0f));
+        }
+        if (cost != kInf && attributes) {
+            float shade = 0;
+            if (!mapCorners(t, &shade)) {
+                cost = kInf;
+            } else {
+                cost += shade;
+                if (options_.vertex_uvs && !quadrics_.empty()) error = std::max(error, textureDeviation(t));
+            }
+        }
         cand.cost = cost;
+        cand.error = error;
+        cand.bucket = bucketOf(error);
     }
-    // Best target: the cheapest candidate, ties by vertex id. With verify, the cheapest that
-    // also passes the face and topology checks; without, those run only when the vertex reaches
-    // the top of the heap (most vertices are re-costed many times before that). The key is then
-    // a lower bound of the verified cost, which keeps the greedy order exact.
+    // Best target: the cheapest candidate by (guard bucket, cost), ties by vertex id. With verify,
+    // the cheapest that also passes the face and topology checks; without, those run only when
+    // the vertex reaches the top of the heap (most vertices are re-costed many times before
+    // that). The key is then a lower bound of the verified one, which keeps the greedy order exact.
     for (;;) {
         Candidate* best = nullptr;
         for (Candidate& cand : candidates_)
             if (cand.cost != kInf &&
-                (!best || cand.cost < best->cost || (cand.cost == best->cost && cand.target < best->target)))
+                (!best || cand.bucket < best->bucket ||
+                 (cand.bucket == best->bucket &&
+                  (cand.cost < best->cost || (cand.cost == best->cost && cand.target < best->target)))))
                 best = &cand;
         if (!best) return heapRemove(s);
         if (!verify || (keepsFacesValid(best->target) && topologyAllows(s, best->target))) {
             cost_[s] = (kappa + kappa_b) * best->cost;
+            bucket_[s] = best->bucket;
             target_[s] = best->target;
             return heapUpdate(s);
         }
@@ -671,18 +930,27 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
 
 // Collapses s onto t; fan_ must hold the fan of s.
 void Simplifier::collapse(uint32_t s, uint32_t t) {
+    float unused_shade;
+    bool mapped = mapCorners(t, &unused_shade);
+    assert(mapped);
+    (void)mapped;
+    if (!quadrics_.empty()) {
+        Vec3 ps = pos(s), pt = pos(t);
+        const Quadric& q = quadrics_[s];
+        float e2 = q.w > 0 ? quadricValue(q, (pt - ps) * inv_diagonal_) / q.w : 0.0f;
+        float error = std::sqrt(std::max(e2, 0.0f));
+        if (options_.vertex_uvs) error = std::max(error, textureDeviation(t));
+        guard_max_ = std::max(guard_max_, error);
+        addQuadric(quadrics_[t], q, (ps - pt) * inv_diagonal_);
+    }
     ring_.clear();
-    uint32_t map_from[2] = {kNone, kNone}, map_to[2] = {kNone, kNone};
     uint32_t removed_faces[2], removed = 0;
     uint32_t glue[4] = {kNone, kNone, kNone, kNone};  // faces next to the dead ones, to repair heads
-    Vec3 ps = pos(s);
     for (uint32_t c : fan_) {
         uint32_t a = vert(nxt(c)), b = vert(prv(c));
         ring_.push_back(a);
         if (a != t && b != t) continue;
         uint32_t ct = a == t ? nxt(c) : prv(c);
-        map_from[removed] = wedge(c);
-        map_to[removed] = wedge(ct);
         removed_faces[removed] = c / 3;
         // The dead face's outer edges (t, x) and (x, s) fold onto each other: glue their faces.
         uint32_t o_tx = corners_[c].o, o_xs = corners_[ct].o;
@@ -700,24 +968,17 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
     }
     live_faces_ -= removed;
 
-    // Surviving faces take t's wedge on their side, and the distance from s to them feeds the
-    // error bound.
-    float dist = kInf;
+    // Surviving faces take t's wedges as mapCorners chose them.
     uint32_t any = kNone;
-    for (uint32_t c : fan_) {
-        uint32_t f = c / 3;
+    for (size_t i = 0; i < fan_.size(); ++i) {
+        uint32_t c = fan_[i], f = c / 3;
         if (!alive(f)) continue;
         corners_[c].v = t;
-        if (!wedges_.empty()) wedges_[c] = wedges_[c] == map_from[0] ? map_to[0] : map_to[1];
+        if (!wedges_.empty()) wedges_[c] = new_hard_[i];
+        if (!actual_.empty()) actual_[c] = new_actual_[i];
         updateNormal(f);
-        dist = std::min(dist, pointTriangleDistance(ps, pos(corners_[f * 3].v), pos(corners_[f * 3 + 1].v),
-                                                    pos(corners_[f * 3 + 2].v)));
         any = c;
     }
-    if (any == kNone) dist = 0;
-    float e = std::max(error_[t], error_[s] + dist);
-    error_[t] = e;
-    max_error_ = std::max(max_error_, e);
 
     // Heads that pointed into dead faces move to a live corner of the same vertex.
     head_[s] = kNone;
@@ -748,9 +1009,25 @@ void Simplifier::snapshot(LodLevel& level) const {
     level.indices.reserve(live_faces_ * 3);
     for (size_t f = 0; f < corners_.size() / 3; ++f)
         if (alive(uint32_t(f)))
-            for (uint32_t k = 0; k < 3; ++k) level.indices.push_back(wedge(uint32_t(f * 3 + k)));
+            for (uint32_t k = 0; k < 3; ++k) level.indices.push_back(actual(uint32_t(f * 3 + k)));
     level.triangle_count = uint32_t(level.indices.size() / 3);
-    level.error = max_error_;
+    level.guard_error = guard_max_;
+}
+
+// No legal collapse is left: count what holds the remaining vertices (SimplifyStats::stop).
+void Simplifier::explainStop() {
+    uint32_t left = 0, seams = 0;
+    for (uint32_t v = 0; v < vertex_count_; ++v) {
+        if (head_[v] == kNone) continue;
+        left++;
+        if (kind_[v] == kComplex) continue;
+        bool on_seam = false;
+        walkFan(v, [&](uint32_t c) { on_seam |= seamAcross(c); });
+        seams += on_seam ? 1 : 0;
+    }
+    stats_.stuck_vertices = left;
+    stats_.stuck_on_seams = seams;
+    stats_.stop = 2 * seams > left ? SimplifyStop::kSeams : SimplifyStop::kTopology;
 }
 
 std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_count) {
@@ -772,7 +1049,8 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     std::vector<uint32_t> refresh;
     while (next < target_count && !heap_.empty()) {
         uint32_t s = heap_[0].v;
-        if (heap_[0].key < cost_[s]) {  // a lazily raised cost: re-sift and look again
+        if (keyBelowCost(heap_[0])) {  // a lazily raised cost: re-sift and look again
+            heap_[0].bucket = bucket_[s];
             heap_[0].key = cost_[s];
             heapSiftDown(0);
             continue;
@@ -811,6 +1089,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         takeSnapshots();
     }
     // No legal collapse is left: the remaining levels get the mesh as reached.
+    if (next < target_count) explainStop();
     while (next < target_count) snapshot(levels[next++]);
     return levels;
 }
@@ -844,16 +1123,17 @@ void Simplifier::heapSiftDown(uint32_t i) {
     heap_pos_[e.v] = i;
 }
 
-// Inserts v or lowers its key to cost_[v]. A higher cost leaves the key as it is: the pop
+// Inserts v or lowers its key to (bucket_[v], cost_[v]). A higher key is left as it is: the pop
 // notices and re-sifts, which saves most of the sifting since costs mostly grow.
 void Simplifier::heapUpdate(uint32_t v) {
     uint32_t i = heap_pos_[v];
+    HeapEntry e = {bucket_[v], cost_[v], v};
     if (i == kNone) {
         heap_pos_[v] = uint32_t(heap_.size());
-        heap_.push_back({cost_[v], v});
+        heap_.push_back(e);
         heapSiftUp(heap_pos_[v]);
-    } else if (cost_[v] < heap_[i].key) {
-        heap_[i].key = cost_[v];
+    } else if (heapLess(e, heap_[i])) {
+        heap_[i] = e;
         heapSiftUp(i);
     }
 }
@@ -879,8 +1159,36 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
     SimplifyStats local;
     SimplifyStats& st = stats ? *stats : local;
     st = SimplifyStats{};
-    Simplifier simplifier(indices, index_count, positions, vertex_count, positions_stride, options, st);
-    return simplifier.run(target_triangles, target_count);
+    std::vector<LodLevel> levels;
+    float diagonal = 0;
+    {
+        Simplifier simplifier(indices, index_count, positions, vertex_count, positions_stride, options, st);
+        levels = simplifier.run(target_triangles, target_count);
+        diagonal = simplifier.diagonal();
+    }
+    if (options.measure_error && !levels.empty()) {
+        // Measured, not estimated: a level repeated by a stuck run repeats its error.
+        MeshView original{positions, vertex_count, positions_stride, indices, index_count};
+        std::vector<MeshView> views;
+        std::vector<size_t> which;
+        for (size_t k = 0; k < levels.size(); ++k) {
+            if (k > 0 && levels[k].indices == levels[k - 1].indices) {
+                which.push_back(which.back());
+                continue;
+            }
+            which.push_back(views.size());
+            views.push_back({positions, vertex_count, positions_stride, levels[k].indices.data(), levels[k].indices.size()});
+        }
+        std::vector<double> errors = measureLevelErrors(original, views.data(), views.size());
+        // Below float resolution of the mesh's extent a distance is rounding (face points are
+        // interpolated in double); a mesh of only degenerate triangles has nothing to measure.
+        bool nothing = st.input_triangles == st.degenerate_input + st.duplicate_input;
+        for (size_t k = 0; k < levels.size(); ++k) {
+            float e = float(errors[which[k]]);
+            levels[k].error = e > 1e-7f * diagonal && !nothing ? e : 0.0f;
+        }
+    }
+    return levels;
 }
 
 LodLevel simplify(const uint32_t* indices, size_t index_count, const float* positions, size_t vertex_count,

@@ -726,7 +726,15 @@ inline void checkLodProperties(const TestMesh& input, const std::vector<uint32_t
         // 9. Error.
         CHECK(std::isfinite(level.error));
         CHECK(level.error >= 0.0f);
-        if (k > 0) CHECK_MESSAGE(level.error >= levels[k - 1].error, "error decreased along the chain");
+        // The error is measured (a Hausdorff distance need not grow along a chain, so only the
+        // guard's bound is monotone): it must be what measureLevelErrors says of this level.
+        if (k > 0) CHECK_MESSAGE(level.guard_error >= levels[k - 1].guard_error, "guard error decreased along the chain");
+        if (options.measure_error && level.error != 0.0f) {
+            gltflod::MeshView lv{input.positions.data(), input.vertexCount(), 12, level.indices.data(), level.indices.size()};
+            gltflod::MeshView ov{input.positions.data(), input.vertexCount(), 12, input.indices.data(), input.indices.size()};
+            CHECK_MESSAGE(level.error == float(gltflod::measureLevelErrors(ov, &lv, 1)[0]),
+                          "the level's error is not its measured distance");
+        }
         if (level.triangle_count == kept) CHECK_MESSAGE(level.error == 0.0f, "no collapse was made, yet error is nonzero");
 
         prev = level.triangle_count;
