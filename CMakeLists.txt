@@ -106,6 +106,12 @@ if(GLTFLOD_BUILD_BENCH)
   target_link_libraries(gltflod_bench PRIVATE gltflod meshoptimizer::meshoptimizer)
   target_compile_definitions(gltflod_bench PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}")
   gltflod_warnings(gltflod_bench)
+  # Issue 8: gltf-lod --levels 4 against meshopt_simplify on game assets (bench/bench_lods.cpp).
+  add_executable(gltflod_bench_lods bench/bench_lods.cpp)
+  target_link_libraries(gltflod_bench_lods PRIVATE gltflod meshoptimizer::meshoptimizer TinyGLTF::TinyGLTF)
+  target_compile_definitions(gltflod_bench_lods PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}"
+    GLTFLOD_SAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/samples")
+  gltflod_warnings(gltflod_bench_lods)
 endif()
 
 # ---- issue 3: sample generator, glTF validator harness, end-to-end pipeline tests -------------

@@ -1,22 +1,19 @@
 // Benchmark: SESIMP (gltflod::simplifyChain) against meshoptimizer's meshopt_simplify (unbounded
 // error) on the same meshes and triangle counts, with quality from gltflod::compareSurfaces, and
 // the project's speed, quality and memory targets checked in the same run. Run with --help.
+#include "bench_common.h"
 #include "gltflod.h"
 #include "procedural.h"
 
 #include <meshoptimizer.h>
-#include <sys/resource.h>
-#include <sys/utsname.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cfloat>
 #include <chrono>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -27,48 +24,12 @@
 #include <thread>
 #include <vector>
 
-using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
 
 // ---------------------------------------------------------------------------------------------
 // Small helpers
 // ---------------------------------------------------------------------------------------------
 
-__attribute__((format(printf, 1, 2))) std::string strf(const char* fmt, ...) {
-    char buf[1024];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(buf, sizeof(buf), fmt, ap);
-    va_end(ap);
-    return buf;
-}
-
-const Clock::time_point g_start = Clock::now();
-
-// Progress goes to stderr so stdout can carry the Markdown report.
-__attribute__((format(printf, 1, 2))) void progress(const char* fmt, ...) {
-    double s = std::chrono::duration<double>(Clock::now() - g_start).count();
-    fprintf(stderr, "[bench %7.1fs] ", s);
-    va_list ap;
-    va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
-    va_end(ap);
-    fputc('\n', stderr);
-}
-
-double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
-double median(std::vector<double> v) {
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-std::string fmtMs(double ms) {
-    if (ms < 0) return "–";
-    return ms < 10 ? strf("%.2f", ms) : ms < 1000 ? strf("%.1f", ms) : strf("%.0f", ms);
-}
 std::string fmtRatio(double a, double b) { return (a >= 0 && b > 0) ? strf("%.2f", a / b) : "n/a"; }
 std::string fmtPct(double v) { return strf("%.4f", v); }
 std::string fmtRad(double v) { return strf("%.4f", v); }
@@ -301,76 +262,6 @@ MinSpeed benchMinimum(const gltflod::TriangleMesh& m, const Args& a) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Machine description
-// ---------------------------------------------------------------------------------------------
-
-// First "key: value" line of a /proc-style or dpkg-status file, after an optional section marker.
-std::string fileField(const char* path, const std::string& key, const std::string& section = "") {
-    std::ifstream f(path);
-    std::string line;
-    bool in = section.empty();
-    while (std::getline(f, line)) {
-        if (!in) {
-            in = line == section;
-            continue;
-        }
-        if (!section.empty() && line.empty()) break;
-        if (line.compare(0, key.size(), key) == 0) {
-            size_t c = line.find(':');
-            if (c == std::string::npos) continue;
-            size_t b = line.find_first_not_of(" \t", c + 1);
-            return b == std::string::npos ? "" : line.substr(b);
-        }
-    }
-    return "";
-}
-
-std::string compilerVersion() {
-#if defined(__clang__)
-    return "clang " __clang_version__;
-#elif defined(__GNUC__)
-    return "GCC " __VERSION__;
-#else
-    return "unknown compiler";
-#endif
-}
-
-std::string meshoptVersion() {
-    std::string s = strf("%d.%d (MESHOPTIMIZER_VERSION %d)", MESHOPTIMIZER_VERSION / 1000,
-                         (MESHOPTIMIZER_VERSION % 1000) / 10, MESHOPTIMIZER_VERSION);
-    std::string deb = fileField("/var/lib/dpkg/status", "Version", "Package: libmeshoptimizer-dev");
-    if (!deb.empty()) s += ", Debian package libmeshoptimizer-dev " + deb;
-    return s;
-}
-
-std::string machineLines() {
-    std::string cpu = fileField("/proc/cpuinfo", "model name");
-    std::string mem = fileField("/proc/meminfo", "MemTotal");
-    double gib = mem.empty() ? 0 : atof(mem.c_str()) / (1024.0 * 1024.0);
-    utsname u{};
-    uname(&u);
-    std::string s;
-    s += "- CPU: " + (cpu.empty() ? std::string("unknown") : cpu) +
-         strf(", %u hardware threads (the benchmark is single-threaded)\n", std::thread::hardware_concurrency());
-    s += strf("- Memory: %.1f GiB\n", gib);
-    s += std::string("- OS: ") + u.sysname + " " + u.release + " " + u.machine + "\n";
-    return s;
-}
-
-std::string utcNow() {
-    std::time_t t = std::time(nullptr);
-    char buf[64];
-    std::strftime(buf, sizeof(buf), "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&t));
-    return buf;
-}
-
-double peakRssMiB() {
-    rusage ru{};
-    getrusage(RUSAGE_SELF, &ru);
-    return double(ru.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
-
-// ---------------------------------------------------------------------------------------------
 // Report
 // ---------------------------------------------------------------------------------------------
 
@@ -410,7 +301,7 @@ std::string renderReport(const Report& rep, const Args& a) {
     std::ostringstream o;
     o << "# SESIMP vs meshoptimizer benchmark\n\n";
     o << "- Date: " << utcNow() << "\n";
-    o << machineLines();
+    o << machineLines("the benchmark is single-threaded");
     o << "- Compiler: " << compilerVersion()
 #ifdef NDEBUG
       << " (NDEBUG, optimized build)"
@@ -607,9 +498,6 @@ std::string renderReport(const Report& rep, const Args& a) {
 // Inputs
 // ---------------------------------------------------------------------------------------------
 
-bool endsWith(const std::string& s, const std::string& suffix) {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
 
 std::string stem(const std::string& file) {
     for (const char* ext : {".glb.gz", ".glb", ".gltf"})
