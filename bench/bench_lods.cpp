@@ -498,8 +498,10 @@ std::vector<uint32_t> shareTargets(const std::vector<size_t>& tris, uint32_t tot
 
 struct Method {
     uint32_t tris = 0;
-    bool short_of_target = false;  // meshopt stopped above the count it was asked for
+    bool short_of_target = false;  // meshopt stopped above the count it was asked for (†)
+    bool below_target = false;     // meshopt went below 90 % of it (↓)
     gltflod::SurfaceDeviation dev;
+    bool comparable() const { return !short_of_target && !below_target; }
 };
 
 struct LevelRow {
@@ -574,6 +576,8 @@ void runMeshopt(std::vector<MeshRun>& meshes) {
             locked += msSince(t0);
             r.mo.short_of_target = r.mo.tris > r.asked;
             r.lb.short_of_target = r.lb.tris > r.asked;
+            r.mo.below_target = r.mo.tris < 0.9 * r.asked;
+            r.lb.below_target = r.lb.tris < 0.9 * r.asked;
         }
         mr.meshopt_ms.push_back(plain);
         mr.lockborder_ms.push_back(locked);
@@ -795,27 +799,30 @@ std::string renderReport(const std::vector<ModelResult>& models, const std::vect
          "does for meshes it does not merge). Distances are symmetric (the larger direction) in % of the original's "
          "bounding-box diagonal; *shading dev* is `mean_shading_deviation` (radians, interpolated vertex normals, mean of "
          "both directions; – when the mesh has no NORMAL). *reported* is LodLevelReport::error in % of the diagonal, "
-         "beside the measured Hausdorff. † meshopt stopped above the asked count: compared at the count it reached. "
+         "beside the measured Hausdorff. † meshopt stopped above the asked count, ↓ it went below 90 % of it: compared at "
+         "the count it reached. "
          "‡ gltf-lod stopped above 110 % of its own target.\n\n";
 
     // ---- summary
     o << "### Summary\n\n";
     o << "Levels: made of asked (" << a.levels << " per triangle mesh); within 10 %: reached <= 1.1 x gltf-lod's target. "
          "H <=: levels where gltf-lod's Hausdorff is no higher (ties within " << kTiePct << " % of the diagonal). "
-         "H ratio: gltf-lod / other, (H + " << kTiePct << " %) on both sides, median and worst over the compared levels without †. "
-         "†: levels where meshopt (LockBorder) stopped above the asked count; they are compared at the count reached.\n\n";
+         "H ratio: gltf-lod / other, (H + " << kTiePct << " %) on both sides, median and worst over the levels without † or ↓. "
+         "†: levels where meshopt (LockBorder) stopped above the asked count, ↓: where it went below 90 % of it; both "
+         "are compared at the count reached, and the counts in parentheses leave them out.\n\n";
     o << "| model | triangle meshes | meshes with " << a.levels << " levels | levels made / asked | within 10 % of target "
-         "| levels compared | meshopt † / LockBorder † | H <= meshopt | H <= LockBorder "
+         "| levels compared | meshopt † / LockBorder † | meshopt ↓ / LockBorder ↓ | H <= meshopt | H <= LockBorder "
          "| H ratio vs meshopt, median (worst) | H ratio vs LockBorder, median (worst) | gltf-lod ms | meshopt ms "
          "| LockBorder ms |\n";
-    o << "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+    o << "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
     for (const ModelResult& m : models) {
         if (!m.error.empty()) {
-            o << "| " << m.path << " | " << escapeCell(m.error) << " | | | | | | | | | | | | |\n";
+            o << "| " << m.path << " | " << escapeCell(m.error) << " | | | | | | | | | | | | | |\n";
             continue;
         }
         size_t full = 0, made = 0, within = 0, compared = 0, le_mo = 0, le_lb = 0, short_mo = 0, short_lb = 0;
-        size_t le_mo_full = 0, le_lb_full = 0;  // among the levels meshopt (LockBorder) reached
+        size_t le_mo_full = 0, le_lb_full = 0;  // among the levels where meshopt (LockBorder) hit the count
+        size_t below_mo = 0, below_lb = 0, apart_mo = 0, apart_lb = 0;
         std::vector<double> r_mo, r_lb;
         std::vector<double> gl_ms, mo_ms, lb_ms;
         size_t runs = 0;
@@ -827,12 +834,16 @@ std::string renderReport(const std::vector<ModelResult>& models, const std::vect
                 ++compared;
                 short_mo += r.mo.short_of_target;
                 short_lb += r.lb.short_of_target;
+                below_mo += r.mo.below_target;
+                below_lb += r.lb.below_target;
+                apart_mo += !r.mo.comparable();
+                apart_lb += !r.lb.comparable();
                 le_mo += noWorse(r.lod, r.mo);
                 le_lb += noWorse(r.lod, r.lb);
-                le_mo_full += !r.mo.short_of_target && noWorse(r.lod, r.mo);
-                le_lb_full += !r.lb.short_of_target && noWorse(r.lod, r.lb);
-                if (!r.mo.short_of_target) r_mo.push_back(hausdorffRatio(r.lod, r.mo));
-                if (!r.lb.short_of_target) r_lb.push_back(hausdorffRatio(r.lod, r.lb));
+                le_mo_full += r.mo.comparable() && noWorse(r.lod, r.mo);
+                le_lb_full += r.lb.comparable() && noWorse(r.lod, r.lb);
+                if (r.mo.comparable()) r_mo.push_back(hausdorffRatio(r.lod, r.mo));
+                if (r.lb.comparable()) r_lb.push_back(hausdorffRatio(r.lod, r.lb));
             }
             if (!mr.rows.empty()) runs = std::max(runs, mr.meshopt_ms.size());
         }
@@ -846,10 +857,10 @@ std::string renderReport(const std::vector<ModelResult>& models, const std::vect
             }
             gl_ms.push_back(g), mo_ms.push_back(p), lb_ms.push_back(l);
         }
-        // "a / n", and among the levels the method reached when it stopped short at some.
-        auto count = [&](size_t le, size_t le_full, size_t shorts) {
+        // "a / n", and among the levels where the method hit the count, when it missed some.
+        auto count = [&](size_t le, size_t le_full, size_t apart) {
             std::string c = strf("%zu / %zu", le, compared);
-            if (shorts) c += strf(" (%zu / %zu without †)", le_full, compared - shorts);
+            if (apart) c += strf(" (%zu / %zu without † ↓)", le_full, compared - apart);
             return c;
         };
         auto ratios = [](const std::vector<double>& v) {
@@ -858,7 +869,8 @@ std::string renderReport(const std::vector<ModelResult>& models, const std::vect
         };
         o << "| " << m.path << " | " << m.meshes.size() << " | " << full << " | " << made << " / "
           << m.meshes.size() * a.levels << " | " << within << " | " << compared << " | " << short_mo << " / " << short_lb
-          << " | " << count(le_mo, le_mo_full, short_mo) << " | " << count(le_lb, le_lb_full, short_lb) << " | "
+          << " | " << below_mo << " / " << below_lb << " | " << count(le_mo, le_mo_full, apart_mo) << " | "
+          << count(le_lb, le_lb_full, apart_lb) << " | "
           << ratios(r_mo) << " | " << ratios(r_lb) << " | "
           << (runs ? fmtMs(median(gl_ms)) : "–") << " | " << (runs ? fmtMs(median(mo_ms)) : "–") << " | "
           << (runs ? fmtMs(median(lb_ms)) : "–") << " |\n";
@@ -898,7 +910,9 @@ std::string renderReport(const std::vector<ModelResult>& models, const std::vect
         std::string name = modelName(m.path);
         for (const MeshRun& mr : m.meshes)
             for (const LevelRow& r : mr.rows) {
-                auto mark = [](const Method& x) { return x.short_of_target ? std::string(" †") : std::string(); };
+                auto mark = [](const Method& x) {
+                    return x.short_of_target ? std::string(" †") : x.below_target ? std::string(" ↓") : std::string();
+                };
                 auto shade = [&](const Method& x) { return mr.normals ? fmtRad(x.dev.mean_shading_deviation) : std::string("–"); };
                 double reported = 100.0 * double(r.reported_error);
                 bool over = r.asked > 1.1 * r.target;
