@@ -61,6 +61,7 @@ add_library(gltflod STATIC
   src/gltf_write.cpp
   src/gltf_append.cpp
   src/compress.cpp
+  src/attribute_seams.cpp
   src/draco_io.cpp
   src/meshopt_io.cpp
 )

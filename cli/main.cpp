@@ -32,8 +32,8 @@ void printHelp() {
         "  --ratio R            ... each R times the previous (default 0.5)\n"
         "  --ratios A,B,...     or fractions of the mesh's triangle count\n"
         "  --triangles A,B,...  or absolute counts (levels not below a mesh's count are skipped)\n"
-        "  --max-error E        end a chain before a level whose error exceeds E times the\n"
-        "                       mesh's bounding-box diagonal (e.g. 0.01)\n"
+        "  --max-error E        end a chain before a level whose measured error exceeds E times\n"
+        "                       the mesh's bounding-box diagonal (default 0.05; 0 = no limit)\n"
         "  --min-triangles T    drop levels below T triangles (default 8)\n"
         "  --share-vertices     every level reuses the original vertex accessors (smaller file)\n"
         "Compression (every mesh, LOD0 included):\n"
@@ -49,6 +49,9 @@ void printHelp() {
         "  --lambda L           border and seam preservation weight (default 1)\n"
         "  --lock-border        never move border vertices\n"
         "  --foldover-angle D   refuse collapses turning a face by more than D degrees (default 90)\n"
+        "  --keep-seams         every attribute difference is a seam that only collapses along\n"
+        "                       itself (by default, normals, tangents and colours may change\n"
+        "                       across a crease at a cost, and unused attributes are ignored)\n"
         "Run:\n"
         "  --jobs N             meshes simplified in parallel (default: hardware threads);\n"
         "                       the output is the same for any N\n"
@@ -178,6 +181,8 @@ Cli parseArgs(int argc, char** argv) {
             o.simplify.lambda = float(number(i));
         } else if (a == "--lock-border") {
             o.simplify.lock_border = true;
+        } else if (a == "--keep-seams") {
+            o.keep_seams = true;
         } else if (a == "--foldover-angle") {
             o.simplify.foldover_angle_deg = float(number(i));
         } else if (a == "--jobs" || a == "-j") {

@@ -66,14 +66,18 @@ struct SimplifyOptions {
     //   the texture that was at the removed vertex moves on the surface. NaN: no texture there.
     const float* vertex_uvs = nullptr;
 
-    // Geometric guard next to SESIMP's ranking. Every candidate collapse has a distance error e
-    // (per-vertex quadrics of the original planes plus border and seam planes, and the texture
-    // deviation), relative to the bounding-box diagonal. Collapses are taken in order of
-    // (bucket of e, SESIMP cost): bucket 0 holds e <= 1e-5, and each further bucket spans a factor
-    // guard_step. So no collapse moves the surface by more than the current bucket's bound while
-    // one below it remains, and within a bucket SESIMP decides. 0 turns the guard off (the paper's
-    // ranking alone).
-    float guard_step = 2.0f;
+    // Geometric guard next to SESIMP's ranking. Every candidate collapse has a guard error e: the
+    // distance (RMS over the planes it absorbed) from per-vertex quadrics of the original faces
+    // plus border and seam planes, or the texture deviation if larger; relative to the
+    // bounding-box diagonal. The run keeps a budget B, starting at 1e-5: collapses with
+    // e <= guard_slack x B are ranked by SESIMP's cost; the others wait. When none fits, B rises
+    // to the smallest waiting e. So no collapse moves the surface by more than the budget allows
+    // while one that fits remains, and among those SESIMP decides. 0 turns the guard off (the
+    // paper's ranking alone); values below 1 count as 1.
+    float guard_slack = 1.5f;
+    // With the guard on: never take a collapse whose guard error exceeds this (relative to the
+    // bounding-box diagonal); the run stops there (SimplifyStop::kErrorCap). 0 = no cap.
+    float max_error = 0.0f;
     // Measure every level's error (measureLevelErrors) for LodLevel::error. Off: error = 0.
     bool measure_error = true;
 };
@@ -96,6 +100,7 @@ enum class SimplifyStop : uint8_t {
                       // (non-manifold, bowties, borders, or collapses that would break the mesh)
     kSeams = 2,       // no legal collapse left; most remaining vertices are on attribute seams
                       // (UV chart borders, primitive borders, other hard attributes)
+    kErrorCap = 3,    // every collapse left would exceed SimplifyOptions::max_error
 };
 
 struct SimplifyStats {
@@ -226,12 +231,16 @@ struct LodOptions {
     // ... or absolute triangle counts (non-empty replaces both); a level not below the mesh's own
     // count is skipped. At most one of ratios and triangles may be non-empty.
     std::vector<uint32_t> triangles;
-    // A chain ends before the first level whose error, relative to the mesh's bounding-box
-    // diagonal, exceeds max_error. 0 = no limit.
-    float max_error = 0.0f;
+    // A chain ends before the first level whose measured error, relative to the mesh's
+    // bounding-box diagonal, exceeds max_error. 0 = no limit.
+    float max_error = 0.05f;
     // Levels that would fall below this many triangles are dropped.
     uint32_t min_triangles = 8;
-    SimplifyOptions simplify;     // vertex_lock is ignored
+    SimplifyOptions simplify;     // vertex_lock and the vertex_* attribute arrays are ignored (the
+                                  // pipeline derives the attribute seams from each material)
+    // Every difference in any vertex attribute is a seam that only collapses along itself (the
+    // strict behaviour of gltf-lod 0.1): no soft attributes, no tolerance, unused ones count.
+    bool keep_seams = false;
     bool share_vertices = false;  // every level reuses the original vertex accessors
     unsigned jobs = 0;            // worker threads; 0 = hardware threads. Output is identical for any value.
     // Compression of every mesh in the output, LOD0 included (at most one of draco and meshopt).
@@ -252,7 +261,7 @@ struct LodLevelReport {
     uint32_t target = 0;     // requested triangles
     uint32_t triangles = 0;  // reached
     uint32_t vertices = 0;   // vertices the level's primitives use (compacted count)
-    float error = 0.0f;      // relative to the mesh's bounding-box diagonal
+    float error = 0.0f;      // measured (LodLevel::error), relative to the mesh's bounding-box diagonal
     double build_ms = 0;     // splitting, vertex cache and fetch optimization, attribute copies
 };
 
@@ -262,8 +271,12 @@ struct MeshLodReport {
     uint32_t triangles = 0;  // input triangles of the mesh's triangle primitives
     uint32_t vertices = 0;   // input vertices of those primitives
     uint32_t nodes = 0;      // nodes that got the chain
-    double simplify_ms = 0;  // the one greedy run that produced every level
+    double simplify_ms = 0;  // the one greedy run that produced every level, measuring included
     std::vector<LodLevelReport> levels;  // empty: the mesh got no LOD (see warnings)
+    uint32_t levels_asked = 0;
+    // Why levels.size() < levels_asked: "error_cap", "seams", "topology" or "min_triangles"
+    // (one warning says more); empty when every level was made.
+    std::string short_reason;
 };
 
 struct LodReport {

@@ -42,21 +42,85 @@ std::vector<uint32_t> levelTargets(const LodOptions& options, uint32_t triangles
     return out;
 }
 
-std::vector<size_t> keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triangles, float bbox_diagonal,
-                               const LodOptions& options) {
-    std::vector<size_t> kept;
+KeptLevels keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triangles, float bbox_diagonal,
+                      const LodOptions& options) {
+    KeptLevels kept;
     uint32_t previous = input_triangles;
     for (size_t k = 0; k < levels.size(); ++k) {
         const LodLevel& l = levels[k];
         float relative = bbox_diagonal > 0 ? l.error / bbox_diagonal : 0.0f;
-        // Errors only grow along the chain, so the first level over the limit ends it.
-        if (options.max_error > 0 && relative > options.max_error) break;
+        // The first level over the limit ends the chain: a coarser one would only be used farther
+        // away, where the finer one over the limit would already have been needed.
+        if (options.max_error > 0 && relative > options.max_error) {
+            kept.cut = k;
+            break;
+        }
         // A simplifier that got stuck repeats a level; a repeat adds nothing.
         if (l.triangle_count >= previous || l.triangle_count < std::max<uint32_t>(options.min_triangles, 1)) continue;
-        kept.push_back(k);
+        kept.levels.push_back(k);
         previous = l.triangle_count;
     }
     return kept;
+}
+
+uint32_t levelsAsked(const LodOptions& options, uint32_t triangles) {
+    if (!options.triangles.empty()) {
+        uint32_t n = 0;
+        for (uint32_t t : options.triangles) n += t < triangles ? 1 : 0;
+        return n;
+    }
+    if (!options.ratios.empty()) return uint32_t(options.ratios.size());
+    return options.levels;
+}
+
+namespace {
+
+std::string percent(double v) {
+    char text[32];
+    snprintf(text, sizeof(text), "%.3g%%", 100.0 * v);
+    return text;
+}
+
+}  // namespace
+
+ShortChain explainShortChain(const LodOptions& options, const std::vector<uint32_t>& targets,
+                             const std::vector<LodLevel>& levels, const KeptLevels& kept, const SimplifyStats& stats,
+                             float bbox_diagonal) {
+    ShortChain out;
+    std::string made = kept.levels.empty() ? "no level" : "";
+    for (size_t i = 0; i < kept.levels.size(); ++i)
+        made += std::string(i ? ", " : "") + "LOD" + std::to_string(i + 1) + " " +
+                std::to_string(levels[kept.levels[i]].triangle_count);
+    if (!kept.levels.empty()) made += " triangles";
+    if (kept.cut < levels.size()) {
+        const LodLevel& l = levels[kept.cut];
+        out.reason = "error_cap";
+        out.detail = made + "; the next level (" + std::to_string(l.triangle_count) + " triangles) would be " +
+                     percent(bbox_diagonal > 0 ? l.error / bbox_diagonal : 0.0) +
+                     " of the bounding-box diagonal from the original, above the error cap of " +
+                     percent(options.max_error) + " (--max-error)";
+    } else if (stats.stop == SimplifyStop::kErrorCap) {
+        uint32_t reached = levels.empty() ? 0 : levels.back().triangle_count;
+        out.reason = "error_cap";
+        out.detail = made + "; the simplifier stopped at " + std::to_string(reached) +
+                     " triangles, where every collapse left would move the surface by more than the error cap of " +
+                     percent(options.max_error) + " of the bounding-box diagonal (--max-error)";
+    } else if (stats.stop != SimplifyStop::kReached) {
+        uint32_t reached = levels.empty() ? 0 : levels.back().triangle_count;
+        out.reason = stats.stop == SimplifyStop::kSeams ? "seams" : "topology";
+        out.detail = made + "; no legal collapse below " + std::to_string(reached) + " triangles: " +
+                     std::to_string(stats.stuck_on_seams) + " of the " + std::to_string(stats.stuck_vertices) +
+                     " remaining vertices are on attribute seams (texture chart, material, skin or morph borders)" +
+                     (stats.stop == SimplifyStop::kSeams
+                          ? ""
+                          : "; the rest is held by the topology (borders, non-manifold edges, or collapses that "
+                            "would fold or break the surface)");
+    } else {
+        out.reason = "min_triangles";
+        out.detail = made + "; the other targets are below --min-triangles " + std::to_string(options.min_triangles) +
+                     " (" + std::to_string(targets.size()) + " targets)";
+    }
+    return out;
 }
 
 // MSFT_screencoverage[i] is the smallest screen coverage (projected area / viewport area) at which

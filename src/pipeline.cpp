@@ -3,6 +3,7 @@
 // then append the LOD accessors, meshes and nodes to the JSON tree and write it. Meshes are
 // processed in parallel; everything that decides bytes of the output happens afterwards, in mesh
 // index order, so the file is the same for any number of threads.
+#include "attribute_seams.h"
 #include "scene.h"
 
 #include <meshoptimizer.h>
@@ -141,7 +142,173 @@ std::string meshLabel(const Json& mesh, size_t m) {
     return name && name->is_string() ? name->get<std::string>() : "mesh" + std::to_string(m);
 }
 
-MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options) {
+// ---- The error cap's scale -------------------------------------------------------------------
+// The cap (LodOptions::max_error) is relative to the bounding-box diagonal of the whole scene as
+// shown (node transforms applied), seen in each mesh's own units; never tighter than relative to
+// the mesh's own diagonal. A mesh that is a small part of an asset (an arm of a character, a
+// wheel) is judged by what its error does to the asset, which is what a viewer sees.
+
+struct Box {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    void add(const double p[3]) {
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+    }
+    bool empty() const { return !(lo[0] <= hi[0]); }
+    double diagonal() const {
+        if (empty()) return 0;
+        double d = 0;
+        for (int k = 0; k < 3; ++k) d += (hi[k] - lo[k]) * (hi[k] - lo[k]);
+        return std::sqrt(d);
+    }
+};
+
+// The numbers of a JSON array of exactly n finite numbers, or false.
+bool numbers(const Json* j, size_t n, double* out) {
+    if (!j || !j->is_array() || j->size() != n) return false;
+    for (size_t i = 0; i < n; ++i) {
+        if (!(*j)[i].is_number()) return false;
+        out[i] = (*j)[i].get<double>();
+        if (!std::isfinite(out[i])) return false;
+    }
+    return true;
+}
+
+// Column-major 4x4 local matrix of a node (matrix, or TRS); identity where malformed.
+void localMatrix(const Json& node, double m[16]) {
+    for (int i = 0; i < 16; ++i) m[i] = i % 5 == 0 ? 1 : 0;
+    if (numbers(member(node, "matrix"), 16, m)) return;
+    double t[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, sc[3] = {1, 1, 1};
+    if (!numbers(member(node, "translation"), 3, t)) t[0] = t[1] = t[2] = 0;
+    if (!numbers(member(node, "rotation"), 4, q)) q[0] = q[1] = q[2] = 0, q[3] = 1;
+    if (!numbers(member(node, "scale"), 3, sc)) sc[0] = sc[1] = sc[2] = 1;
+    double x = q[0], y = q[1], z = q[2], w = q[3];
+    double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w),     2 * (x * z - y * w),
+                   2 * (x * y - z * w),     1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
+                   2 * (x * z + y * w),     2 * (y * z - x * w),     1 - 2 * (x * x + y * y)};
+    for (int c = 0; c < 3; ++c)
+        for (int k = 0; k < 3; ++k) m[c * 4 + k] = r[c * 3 + k] * sc[c];
+    m[12] = t[0], m[13] = t[1], m[14] = t[2];
+}
+
+void multiply(const double a[16], const double b[16], double out[16]) {
+    for (int c = 0; c < 4; ++c)
+        for (int k = 0; k < 4; ++k) {
+            double v = 0;
+            for (int i = 0; i < 4; ++i) v += a[i * 4 + k] * b[c * 4 + i];
+            out[c * 4 + k] = v;
+        }
+}
+
+// A mesh's bounding box from its POSITION accessors' min/max (decoded data where they are
+// missing or malformed).
+Box meshBox(const Document& doc, const Json& mesh, size_t m) {
+    Box box;
+    const Json* prims = member(mesh, "primitives");
+    if (!prims || !prims->is_array()) return box;
+    for (size_t p = 0; p < prims->size(); ++p) {
+        const Json* attrs = member((*prims)[p], "attributes");
+        const Json* pos = attrs ? member(*attrs, "POSITION") : nullptr;
+        if (!pos || !pos->is_number_integer()) continue;
+        const Json* accessors = member(doc.json, "accessors");
+        int64_t a = pos->get<int64_t>();
+        if (!accessors || !accessors->is_array() || a < 0 || size_t(a) >= accessors->size()) continue;
+        double lo[3], hi[3];
+        const Json& acc = (*accessors)[size_t(a)];
+        if (numbers(member(acc, "min"), 3, lo) && numbers(member(acc, "max"), 3, hi)) {
+            box.add(lo);
+            box.add(hi);
+            continue;
+        }
+        std::string where = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "].attributes.POSITION";
+        std::vector<float> f = positionsAsFloat(readAccessor(doc, a, where), doc.path + ": " + where);
+        for (size_t i = 0; i + 2 < f.size(); i += 3) {
+            double q[3] = {f[i], f[i + 1], f[i + 2]};
+            if (std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2])) box.add(q);
+        }
+    }
+    return box;
+}
+
+// Per mesh: the factor (>= 1) by which the error cap relative to the mesh's own diagonal is
+// widened, so that it is the cap relative to the scene's diagonal at the mesh's largest scale.
+std::vector<float> capScales(const Document& doc, size_t mesh_count) {
+    std::vector<float> out(mesh_count, 1.0f);
+    const Json* meshes = member(doc.json, "meshes");
+    const Json* nodes = member(doc.json, "nodes");
+    const Json* scenes = member(doc.json, "scenes");
+    if (!meshes || !nodes || !scenes || !nodes->is_array() || !scenes->is_array()) return out;
+    std::vector<Box> boxes(mesh_count);
+    std::vector<uint8_t> boxed(mesh_count, 0);
+    std::vector<double> scale(mesh_count, 0.0);
+    Box scene;
+    // Depth-first over every scene; a node is visited once per path, and a depth limit stops
+    // cycles in malformed files.
+    struct Item {
+        size_t node;
+        double world[16];
+        int depth;
+    };
+    std::vector<Item> stack;
+    for (const Json& sc : *scenes) {
+        const Json* roots = member(sc, "nodes");
+        if (!roots || !roots->is_array()) continue;
+        for (const Json& r : *roots) {
+            if (!r.is_number_integer() || r.get<int64_t>() < 0 || size_t(r.get<int64_t>()) >= nodes->size()) continue;
+            Item it;
+            it.node = size_t(r.get<int64_t>());
+            it.depth = 0;
+            for (int i = 0; i < 16; ++i) it.world[i] = i % 5 == 0 ? 1 : 0;
+            stack.push_back(it);
+        }
+    }
+    size_t visits = 0;
+    while (!stack.empty() && visits++ < 4 * nodes->size() + 64) {
+        Item it = stack.back();
+        stack.pop_back();
+        const Json& node = (*nodes)[it.node];
+        double local[16], world[16];
+        localMatrix(node, local);
+        multiply(it.world, local, world);
+        const Json* mj = member(node, "mesh");
+        if (mj && mj->is_number_integer() && mj->get<int64_t>() >= 0 && size_t(mj->get<int64_t>()) < mesh_count) {
+            size_t m = size_t(mj->get<int64_t>());
+            if (!boxed[m]) boxes[m] = meshBox(doc, (*meshes)[m], m), boxed[m] = 1;
+            double s = 0;
+            for (int c = 0; c < 3; ++c)
+                s = std::max(s, std::sqrt(world[c * 4] * world[c * 4] + world[c * 4 + 1] * world[c * 4 + 1] +
+                                          world[c * 4 + 2] * world[c * 4 + 2]));
+            scale[m] = std::max(scale[m], s);
+            if (!boxes[m].empty())
+                for (int corner = 0; corner < 8; ++corner) {
+                    double p[3] = {boxes[m].lo[0], boxes[m].lo[1], boxes[m].lo[2]};
+                    for (int k = 0; k < 3; ++k)
+                        if (corner >> k & 1) p[k] = boxes[m].hi[k];
+                    double q[3];
+                    for (int k = 0; k < 3; ++k) q[k] = world[k] * p[0] + world[4 + k] * p[1] + world[8 + k] * p[2] + world[12 + k];
+                    if (std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2])) scene.add(q);
+                }
+        }
+        const Json* children = member(node, "children");
+        if (!children || !children->is_array() || it.depth >= 64) continue;
+        for (const Json& c : *children) {
+            if (!c.is_number_integer() || c.get<int64_t>() < 0 || size_t(c.get<int64_t>()) >= nodes->size()) continue;
+            Item child;
+            child.node = size_t(c.get<int64_t>());
+            child.depth = it.depth + 1;
+            memcpy(child.world, world, sizeof(world));
+            stack.push_back(child);
+        }
+    }
+    double scene_diagonal = scene.diagonal();
+    for (size_t m = 0; m < mesh_count; ++m) {
+        double own = boxes[m].diagonal();
+        if (!(own > 0) || !(scale[m] > 0) || !std::isfinite(scene_diagonal)) continue;
+        out[m] = float(std::max(1.0, scene_diagonal / scale[m] / own));
+    }
+    return out;
+}
+
+MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options, float cap_scale) {
     MeshResult r;
     const Json& mesh = meshJson(doc, m);
     std::string where = "meshes[" + std::to_string(m) + "]";
@@ -196,13 +363,6 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options)
     r.report.triangles = triangles;
     r.report.vertices = uint32_t(vertex_count);
 
-    std::vector<uint32_t> targets = levelTargets(options, triangles);
-    if (targets.empty()) {
-        r.warnings.push_back(doc.path + ": " + where + " \"" + r.report.name + "\": " + std::to_string(triangles) +
-                             " triangles, no level to make");
-        return r;
-    }
-
     float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t i = 0; i < vertex_count; ++i)
         for (int j = 0; j < 3; ++j) {
@@ -212,32 +372,96 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options)
     float diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
     r.radius = diagonal / 2;  // bounding sphere: the bbox's circumscribed sphere
 
+    std::vector<uint32_t> targets = levelTargets(options, triangles);
+    if (targets.empty()) {
+        r.report.levels_asked = levelsAsked(options, triangles);
+        r.report.short_reason = "min_triangles";
+        r.warnings.push_back(doc.path + ": " + where + " \"" + r.report.name + "\": " + std::to_string(triangles) +
+                             " triangles, no level to make (every target is below --min-triangles " +
+                             std::to_string(options.min_triangles) + " or not below the mesh)");
+        return r;
+    }
+
+    // Each triangle primitive's streams, decoded once: the seam analysis reads them, and the
+    // levels copy their elements.
+    std::vector<std::vector<Stream>> prim_attrs(tris.size());
+    std::vector<std::vector<std::vector<Stream>>> prim_targets(tris.size());
+    std::vector<SeamPrimitive> seam_prims(tris.size());
+    const Json* materials = member(doc.json, "materials");
+    for (size_t t = 0; t < tris.size(); ++t) {
+        const Json& prim = (*prims)[tris[t].prim];
+        std::string pwhere = where + ".primitives[" + std::to_string(tris[t].prim) + "]";
+        prim_attrs[t] = readStreams(doc, prim.at("attributes"), tris[t].vertex_count, pwhere + ".attributes");
+        if (const Json* tg = member(prim, "targets")) {
+            if (!tg->is_array()) throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": targets is not an array");
+            for (size_t k = 0; k < tg->size(); ++k)
+                prim_targets[t].push_back(
+                    readStreams(doc, (*tg)[k], tris[t].vertex_count, pwhere + ".targets[" + std::to_string(k) + "]"));
+        }
+        SeamPrimitive& sp = seam_prims[t];
+        sp.base = tris[t].base;
+        sp.vertex_count = tris[t].vertex_count;
+        int64_t material = intMember(prim, "material", -1, doc.path + ": " + pwhere);
+        if (material >= 0) {
+            if (!materials || !materials->is_array() || size_t(material) >= materials->size())
+                throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": material " + std::to_string(material) + " out of range");
+            sp.material = &(*materials)[size_t(material)];
+        }
+        for (const Stream& st : prim_attrs[t]) sp.attributes.push_back({st.name, &st.data});
+        for (const std::vector<Stream>& target : prim_targets[t]) {
+            sp.targets.emplace_back();
+            for (const Stream& st : target) sp.targets.back().push_back({st.name, &st.data});
+        }
+    }
+    SeamData seams = buildSeamData(seam_prims, positions, diagonal, options.keep_seams);
+
     SimplifyOptions so = options.simplify;
     so.vertex_lock = nullptr;
+    so.vertex_class = seams.vertex_class.empty() ? nullptr : seams.vertex_class.data();
+    so.vertex_attributes = seams.attributes.empty() ? nullptr : seams.attributes.data();
+    so.attribute_count = seams.attributes.empty() ? 0 : seams.attribute_count;
+    so.vertex_uvs = seams.uvs.empty() ? nullptr : seams.uvs.data();
+    so.measure_error = true;
+    so.max_error = options.max_error * cap_scale;
     Clock::time_point start = Clock::now();
-    std::vector<LodLevel> chain = simplifyChain(indices.data(), indices.size(), positions.data(), vertex_count, 12, targets.data(),
-                                                targets.size(), so);
+    LodOptions capped = options;
+    capped.max_error = options.max_error * cap_scale;
+    SimplifyStats stats;
+    std::vector<LodLevel> chain;
+    KeptLevels kept_levels;
+    // The guard's error is an estimate; the cap applies to the measured one. When a level comes
+    // out above the cap, a run with a tighter guard cap stops earlier and may keep a level within
+    // it: a few tries, keeping the one with the most levels (the first of equals).
+    for (int attempt = 0; attempt < 6; ++attempt) {
+        SimplifyStats st;
+        std::vector<LodLevel> c = simplifyChain(indices.data(), indices.size(), positions.data(), vertex_count, 12,
+                                                targets.data(), targets.size(), so, &st);
+        KeptLevels k = keptLevels(c, triangles, diagonal, capped);
+        if (attempt == 0 || k.levels.size() > kept_levels.levels.size()) {
+            chain = std::move(c);
+            kept_levels = std::move(k);
+            stats = st;
+        }
+        if (kept_levels.cut == SIZE_MAX || so.max_error <= 0) break;
+        so.max_error *= 0.8f;
+    }
     r.report.simplify_ms = msSince(start);
-    std::vector<size_t> kept = keptLevels(chain, triangles, diagonal, options);
+    const std::vector<size_t>& kept = kept_levels.levels;
+    r.report.levels_asked = levelsAsked(options, triangles);
+    if (kept.size() < r.report.levels_asked) {
+        ShortChain why = explainShortChain(capped, targets, chain, kept_levels, stats, diagonal);
+        r.report.short_reason = why.reason;
+        r.warnings.push_back(doc.path + ": " + where + " \"" + r.report.name + "\": " + std::to_string(kept.size()) + " of " +
+                             std::to_string(r.report.levels_asked) + " levels: " + why.detail);
+    }
     if (kept.empty()) return r;
     indices = {};
     positions = {};
-
-    // Each triangle primitive's streams, decoded once for all levels (compacting copies them).
-    std::vector<std::vector<Stream>> prim_attrs(tris.size());
-    std::vector<std::vector<std::vector<Stream>>> prim_targets(tris.size());
-    if (!options.share_vertices) {
-        for (size_t t = 0; t < tris.size(); ++t) {
-            const Json& prim = (*prims)[tris[t].prim];
-            std::string pwhere = where + ".primitives[" + std::to_string(tris[t].prim) + "]";
-            prim_attrs[t] = readStreams(doc, prim.at("attributes"), tris[t].vertex_count, pwhere + ".attributes");
-            if (const Json* tg = member(prim, "targets")) {
-                if (!tg->is_array()) throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": targets is not an array");
-                for (size_t k = 0; k < tg->size(); ++k)
-                    prim_targets[t].push_back(
-                        readStreams(doc, (*tg)[k], tris[t].vertex_count, pwhere + ".targets[" + std::to_string(k) + "]"));
-            }
-        }
+    seams = {};
+    seam_prims = {};
+    if (options.share_vertices) {
+        prim_attrs = {};
+        prim_targets = {};
     }
 
     std::vector<uint32_t> bases;
@@ -458,6 +682,7 @@ LodReport process(const LodOptions& options) {
         if (used[m]) work.push_back(m);
 
     // Meshes in parallel; results land in per-mesh slots and errors are rethrown in mesh order.
+    std::vector<float> cap_scales = options.max_error > 0 ? capScales(doc, mesh_count) : std::vector<float>(mesh_count, 1.0f);
     std::vector<MeshResult> results(mesh_count);
     std::vector<std::exception_ptr> errors(mesh_count);
     std::atomic<size_t> next{0};
@@ -467,7 +692,7 @@ LodReport process(const LodOptions& options) {
         for (size_t w; (w = next.fetch_add(1)) < work.size();) {
             size_t m = work[w];
             try {
-                results[m] = processMesh(doc, m, options);
+                results[m] = processMesh(doc, m, options, cap_scales[m]);
             } catch (...) {
                 errors[m] = std::current_exception();
             }
@@ -545,7 +770,9 @@ LodReport process(const LodOptions& options) {
         if (!ext_instancing.is_null()) lod0["extensions"]["EXT_mesh_gpu_instancing"] = ext_instancing;
         lod0["extensions"]["MSFT_lod"]["ids"] = ids;
         std::vector<float> errors_abs;
-        for (const BuiltLevel& level : r.levels) errors_abs.push_back(level.error);
+        // Measured errors need not grow along a chain; a level is shown no closer than a finer one.
+        for (const BuiltLevel& level : r.levels)
+            errors_abs.push_back(std::max(level.error, errors_abs.empty() ? 0.0f : errors_abs.back()));
         lod0["extras"]["MSFT_screencoverage"] = screenCoverage(errors_abs, r.radius);
         node["children"].push_back(lod0_index);
         json["nodes"].push_back(lod0);
@@ -639,6 +866,8 @@ std::string reportJson(const LodReport& report) {
         jm["vertices"] = m.vertices;
         jm["nodes"] = m.nodes;
         jm["simplify_ms"] = m.simplify_ms;
+        jm["levels_asked"] = m.levels_asked;
+        if (!m.short_reason.empty()) jm["short_reason"] = m.short_reason;
         Json levels = Json::array();
         in_tris += m.triangles;
         for (const LodLevelReport& l : m.levels) {

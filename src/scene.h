@@ -141,9 +141,25 @@ std::vector<uint32_t> levelTargets(const LodOptions& options, uint32_t triangles
 
 // Which simplified levels to keep, as indices into `levels`: strictly fewer triangles than the
 // previous kept level (the input first), at least min_triangles, and the chain ends before the
-// first level whose error / bbox_diagonal exceeds max_error (when set).
-std::vector<size_t> keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triangles, float bbox_diagonal,
-                               const LodOptions& options);
+// first level whose error / bbox_diagonal exceeds max_error (when set); `cut` is that level.
+struct KeptLevels {
+    std::vector<size_t> levels;
+    size_t cut = SIZE_MAX;
+};
+KeptLevels keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triangles, float bbox_diagonal,
+                      const LodOptions& options);
+
+// How many levels the options ask of a mesh of `triangles` triangles.
+uint32_t levelsAsked(const LodOptions& options, uint32_t triangles);
+
+// Why a chain has fewer levels than asked: reason is "error_cap", "seams", "topology" or
+// "min_triangles"; detail is one sentence naming the levels made and the cause.
+struct ShortChain {
+    std::string reason, detail;
+};
+ShortChain explainShortChain(const LodOptions& options, const std::vector<uint32_t>& targets,
+                             const std::vector<LodLevel>& levels, const KeptLevels& kept, const SimplifyStats& stats,
+                             float bbox_diagonal);
 
 // MSFT_screencoverage for LOD0 and the levels with these errors (mesh units, nondecreasing):
 // errors.size() + 1 strictly decreasing values, the last 0. See lod_chain.cpp for the formula.

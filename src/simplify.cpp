@@ -49,11 +49,32 @@ inline Vec3 normalize(Vec3 a) {
     return l > 0 ? a * (1.0f / l) : a;
 }
 
+// Distance from p to triangle (a, b, c): closest point by Voronoi regions (Ericson, RTCD 5.1.5).
+float pointTriangleDistance(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
+    Vec3 ab = b - a, ac = c - a, ap = p - a;
+    float d1 = dot(ab, ap), d2 = dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return length(ap);
+    Vec3 bp = p - b;
+    float d3 = dot(ab, bp), d4 = dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return length(bp);
+    float vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return length(p - (a + ab * (d1 / (d1 - d3))));
+    Vec3 cp = p - c;
+    float d5 = dot(ab, cp), d6 = dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return length(cp);
+    float vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return length(p - (a + ac * (d2 / (d2 - d6))));
+    float va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+        return length(p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))));
+    float denom = 1.0f / (va + vb + vc);
+    return length(p - (a + ab * (vb * denom) + ac * (vc * denom)));
+}
+
 struct Candidate {
     float cost;  // C + C_b (+ the shading cost of attribute picks), the part that depends on the target
     uint32_t target;
-    uint32_t bucket;  // guard bucket of the collapse's distance error
-    float error;      // that error, relative to the bounding-box diagonal
+    float error;  // the collapse's guard error, relative to the bounding-box diagonal
 };
 
 // A quadric of squared plane distances, stored relative to its vertex (which never moves under
@@ -91,8 +112,7 @@ void addQuadric(Quadric& dst, const Quadric& src, Vec3 delta) {
     dst.w += src.w;
 }
 
-// Guard buckets: 0 for errors up to kGuardFloor (float noise of planar collapses), then one per
-// factor guard_step.
+// The guard's first budget, relative to the diagonal: about the float noise of planar collapses.
 const float kGuardFloor = 1e-5f;
 // Border and seam planes weigh this much per unit of edge length, as meshoptimizer's
 // kBoundaryWeight: a border that moves sideways costs about as much as a face lifted off its plane.
@@ -119,7 +139,8 @@ private:
     SimplifyStats& stats_;
     float cos_foldover_;
     float inv_diagonal_ = 1;  // guard errors are relative to the bounding-box diagonal
-    float inv_log_step_ = 0;  // 1 / log(guard_step); 0: the guard is off
+    float slack_ = 0;                 // SimplifyOptions::guard_slack; 0: the guard is off
+    float budget_ = kGuardFloor;      // the guard's budget (relative); grows only when nothing fits
 
     // Per face (corner = 3 * face + k).
     std::vector<Corner> corners_;    // welded vertex (kNone for dead faces) and opposite corner;
@@ -136,22 +157,33 @@ private:
     std::vector<uint8_t> kind_;
     std::vector<float> input_normals_;  // xyz per vertex
     std::vector<Quadric> quadrics_;     // empty when the guard is off
+    std::vector<float> reach_;          // how far (relative) the surface a vertex absorbed may be from it
+    // Removed vertices, tracked on the face they are nearest to among those that replaced their
+    // surroundings (a linked list per face), with that distance: the guard's measured part.
+    std::vector<uint32_t> face_points_;  // per face: first tracked vertex, kNone
+    std::vector<uint32_t> point_next_;   // per vertex: next tracked vertex on the same face
+    std::vector<float> point_dist_;      // per vertex: its distance (mesh units) to that face
     std::vector<float> cost_;
-    std::vector<uint32_t> bucket_;
+    std::vector<float> guard_;  // guard error of the vertex's chosen collapse
     std::vector<uint32_t> target_;
-    // Heap entries carry their key, so sifting reads one array. A key may be lower than the
-    // vertex's current cost (increases are applied lazily when the vertex reaches the top).
+    // Two heaps of vertices: heap 0 holds collapses within the guard's budget, keyed by SESIMP's
+    // cost; heap 1 holds those over it, keyed by their guard error. Entries carry their key, so
+    // sifting reads one array. A key may be lower than the vertex's current one (increases are
+    // applied lazily when the vertex reaches the top).
     struct HeapEntry {
-        uint32_t bucket;
         float key;
         uint32_t v;
     };
-    std::vector<HeapEntry> heap_;
-    std::vector<uint32_t> heap_pos_;
+    std::vector<HeapEntry> heaps_[2];
+    std::vector<uint32_t> heap_pos_;  // kNone, or (heap << 31) | index
     std::vector<uint32_t> stamp_;
     // Wedges of each welded vertex (all original ids at its position), for soft picks: ids
     // wedge_ids_[wedge_start_[v] .. wedge_start_[v + 1]). Empty without vertex_attributes.
     std::vector<uint32_t> wedge_start_, wedge_ids_;
+    // Complex (non-manifold) vertices never move, but may receive: their corners are listed here
+    // (their fans are split at the non-manifold edges, so walking from one head misses faces).
+    std::vector<uint32_t> complex_ids_;                 // sorted
+    std::vector<std::vector<uint32_t>> complex_corners_;  // per complex vertex, live or dead
     uint32_t stamp_id_ = 0;
     float guard_max_ = 0;
     size_t live_faces_ = 0;
@@ -208,13 +240,23 @@ private:
         }
     }
     bool seamAcross(uint32_t c) const;
+    // Calls fn(corner) for every live corner of v: its fan, or every listed corner of a complex v.
+    template <typename F>
+    void forEachCorner(uint32_t v, F&& fn) const {
+        if (kind_[v] != kComplex) return walkFan(v, fn);
+        auto it = std::lower_bound(complex_ids_.begin(), complex_ids_.end(), v);
+        if (it == complex_ids_.end() || *it != v) return;
+        for (uint32_t c : complex_corners_[size_t(it - complex_ids_.begin())])
+            if (corners_[c].v == v) fn(c);
+    }
     void classify(const std::vector<uint8_t>& complex, const std::vector<uint32_t>& incident);
     void buildQuadrics();
     void buildWedgeLists();
     void evaluate(uint32_t v, bool verify);
     bool mapCorners(uint32_t t, float* shade_cost);
     float textureDeviation(uint32_t t) const;
-    uint32_t bucketOf(float error) const;
+    float fanDistance(Vec3 p, uint32_t t) const;
+    float trackedDistance(uint32_t s, uint32_t t, bool attach);
     bool topologyAllows(uint32_t s, uint32_t t);
     uint32_t faceCount(uint32_t v) const;
     bool gluesConsistently(uint32_t t, const uint32_t map_from[2], const uint32_t map_to[2]) const;
@@ -224,15 +266,13 @@ private:
     void snapshot(LodLevel& level) const;
     void explainStop();
 
-    static bool heapLess(const HeapEntry& a, const HeapEntry& b) {
-        if (a.bucket != b.bucket) return a.bucket < b.bucket;
-        return a.key < b.key || (a.key == b.key && a.v < b.v);
+    static bool heapLess(const HeapEntry& a, const HeapEntry& b) { return a.key < b.key || (a.key == b.key && a.v < b.v); }
+    bool fits(float error) const {
+        return slack_ == 0 || (error <= slack_ * budget_ && (options_.max_error <= 0 || error <= options_.max_error));
     }
-    bool keyBelowCost(const HeapEntry& e) const {
-        return e.bucket < bucket_[e.v] || (e.bucket == bucket_[e.v] && e.key < cost_[e.v]);
-    }
-    void heapSiftUp(uint32_t i);
-    void heapSiftDown(uint32_t i);
+    float keyOf(uint32_t v, uint32_t h) const { return h == 0 ? cost_[v] : guard_[v]; }
+    void heapSiftUp(uint32_t h, uint32_t i);
+    void heapSiftDown(uint32_t h, uint32_t i);
     void heapUpdate(uint32_t v);
     void heapRemove(uint32_t v);
 };
@@ -244,7 +284,7 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     assert(vertex_count < kNone);
     assert(!options.vertex_attributes || options.attribute_count > 0);
     cos_foldover_ = std::cos(options.foldover_angle_deg * 3.14159265358979f / 180.0f);
-    if (options.guard_step > 1) inv_log_step_ = 1.0f / std::log(options.guard_step);
+    if (options.guard_slack > 0) slack_ = std::max(options.guard_slack, 1.0f);
     stats_.input_triangles = uint32_t(index_count / 3);
 
     // Scratch is allocated in phases so that the transient tables of welding and corner-table
@@ -257,7 +297,7 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     phase(remap_.size() * 4 + weld_scratch);
     WeldStats weld;
     std::vector<uint32_t> wedges;
-    size_t face_count = filterTriangles(wedges, indices, index_count, remap_.data(), positions, stride, weld,
+    size_t face_count = filterTriangles(wedges, indices, index_count, remap_.data(), weld,
                                         &filter_scratch);
     phase(remap_.size() * 4 + wedges.capacity() * 4 + filter_scratch);
     corners_.resize(wedges.size());
@@ -310,20 +350,33 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
           kind_.size());
     classify(complex, stamp_);
     std::fill(stamp_.begin(), stamp_.end(), 0);
+    for (uint32_t v = 0; v < vertex_count; ++v)
+        if (head_[v] != kNone && kind_[v] == kComplex) complex_ids_.push_back(v);
+    complex_corners_.resize(complex_ids_.size());
+    for (uint32_t c = 0; c < corners_.size(); ++c) {
+        if (kind_[vert(c)] != kComplex) continue;
+        auto it = std::lower_bound(complex_ids_.begin(), complex_ids_.end(), vert(c));
+        complex_corners_[size_t(it - complex_ids_.begin())].push_back(c);
+    }
     complex = std::vector<uint8_t>();
     if (options_.vertex_attributes && !actual_.empty()) buildWedgeLists();
     remap_ = std::vector<uint32_t>();  // classification and the wedge lists were its last use
-    if (inv_log_step_ > 0) buildQuadrics();
+    if (slack_ > 0) {
+        buildQuadrics();
+        reach_.assign(vertex_count, 0.0f);
+        face_points_.assign(face_count, kNone);
+        point_next_.assign(vertex_count, kNone);
+        point_dist_.assign(vertex_count, 0.0f);
+    }
 
     cost_.assign(vertex_count, kInf);
-    bucket_.assign(vertex_count, 0);
+    guard_.assign(vertex_count, 0.0f);
     target_.assign(vertex_count, kNone);
     heap_pos_.assign(vertex_count, kNone);
-    heap_.reserve(vertex_count);
-    heap_.clear();
+    heaps_[0].reserve(vertex_count);
     phase(corners_.capacity() * sizeof(Corner) + wedges_.capacity() * 4 + actual_.capacity() * 4 + normals_.size() * 4 +
-          input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + quadrics_.size() * sizeof(Quadric) +
-          cost_.size() * 4 + bucket_.size() * 4 + target_.size() * 4 + heap_.capacity() * sizeof(HeapEntry) +
+          input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + quadrics_.size() * sizeof(Quadric) + reach_.size() * 4 +
+          cost_.size() * 4 + guard_.size() * 4 + target_.size() * 4 + heaps_[0].capacity() * sizeof(HeapEntry) +
           heap_pos_.size() * 4 + stamp_.size() * 4 + wedge_start_.size() * 4 + wedge_ids_.size() * 4);
     stats_.working_bytes = peak;
 }
@@ -460,7 +513,6 @@ void Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector
 }
 // Link condition, duplicate faces and the wedge map of collapsing the centre of fan_ onto t.
 bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
-    if (kind_[t] == kComplex) return false;
     size_t k = fan_.size();
     stamp_id_ += 2;
     uint32_t mark = stamp_id_, counted = stamp_id_ + 1;
@@ -490,7 +542,7 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
     auto count = [&](uint32_t v) {
         if (stamp_[v] == mark) stamp_[v] = counted, common++;
     };
-    walkFan(t, [&](uint32_t c) {
+    forEachCorner(t, [&](uint32_t c) {
         t_faces++;
         count(vert(nxt(c)));
         count(vert(prv(c)));
@@ -524,11 +576,18 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
             if (faceCount(x) <= 1) return false;
         }
     }
-    // A surviving face whose two other vertices are both common would duplicate a face of t.
+    // A surviving face whose two other vertices are both common would duplicate a face of t if t
+    // has a face on both of them (a valence-3 vertex on a closed patch, as a tetrahedron's apex).
     for (size_t i = 0; i < k; ++i) {
         uint32_t a = fan_a_[i], b = fan_b_[i];
         if (a == t || b == t) continue;
-        if (stamp_[a] == counted && stamp_[b] == counted) return false;
+        if (stamp_[a] != counted || stamp_[b] != counted) continue;
+        bool twin = false;
+        forEachCorner(t, [&](uint32_t c) {
+            uint32_t x = vert(nxt(c)), y = vert(prv(c));
+            twin |= (x == a && y == b) || (x == b && y == a);
+        });
+        if (twin) return false;
     }
     return true;
 }
@@ -586,7 +645,7 @@ bool Simplifier::gluesConsistently(uint32_t t, const uint32_t map_from[2], const
 // Number of faces around v reachable from its head corner.
 uint32_t Simplifier::faceCount(uint32_t v) const {
     uint32_t n = 0;
-    walkFan(v, [&](uint32_t) { n++; });
+    forEachCorner(v, [&](uint32_t) { n++; });
     return n;
 }
 
@@ -603,7 +662,9 @@ bool Simplifier::keepsFacesValid(uint32_t t) {
         // sin of the angle at t below 1e-6: too thin to keep a meaningful normal.
         if (!(dot(nc, nc) > 1e-12f * dot(ea, ea) * dot(eb, eb))) return false;
         Vec3 ref = nt + inputNormal(a) + inputNormal(b);
-        if (!(dot(nc, ref) > 0)) {
+        // Strictly in front, with a margin for rounding: a face at right angles to its reference
+        // is no better than a flipped one.
+        if (!(dot(nc, ref) > 1e-3f * length(nc) * length(ref))) {
             stats_.foldover_rejections++;
             return false;
         }
@@ -669,11 +730,6 @@ float Simplifier::surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const 
 #endif
 }
 
-uint32_t Simplifier::bucketOf(float error) const {
-    if (inv_log_step_ == 0 || !(error > kGuardFloor)) return 0;
-    if (!std::isfinite(error)) return 1000;
-    return 1 + uint32_t(std::log(error / kGuardFloor) * inv_log_step_);
-}
 
 // Where each face of fan_ goes when its centre s collapses onto t: new_hard_[i] and
 // new_actual_[i] for the surviving faces (kNone for the dying ones). A corner keeps the wedge
@@ -782,9 +838,73 @@ float Simplifier::textureDeviation(uint32_t t) const {
     return worst * inv_diagonal_;
 }
 
+// Distance from p (the collapsing vertex's position) to the faces of fan_ that survive a collapse
+// onto t, as they will be; 0 when none survives.
+float Simplifier::fanDistance(Vec3 p, uint32_t t) const {
+    float best = kInf;
+    Vec3 pt = pos(t);
+    for (size_t i = 0; i < fan_.size(); ++i) {
+        if (fan_a_[i] == t || fan_b_[i] == t) continue;
+        best = std::min(best, pointTriangleDistance(p, pt, pos(fan_a_[i]), pos(fan_b_[i])));
+    }
+    return best == kInf ? 0.0f : best;
+}
+
+// The farthest that s and the removed vertices tracked on its faces will be from the faces that
+// replace them when s collapses onto t (each to the nearest of them), relative to the diagonal.
+// With attach, they are re-attached to those faces (the collapse must then follow at once).
+float Simplifier::trackedDistance(uint32_t s, uint32_t t, bool attach) {
+    Vec3 pt = pos(t);
+    uint32_t points = s;
+    if (attach) {
+        // Unlink every point of the fan's faces into one list headed by s.
+        point_next_[s] = kNone;
+        for (uint32_t c : fan_) {
+            uint32_t f = c / 3, p = face_points_[f];
+            face_points_[f] = kNone;
+            while (p != kNone) {
+                uint32_t n = point_next_[p];
+                point_next_[p] = points;
+                points = p;
+                p = n;
+            }
+        }
+    }
+    float worst = 0;
+    auto place = [&](uint32_t p) {
+        Vec3 q = pos(p);
+        float best = kInf;
+        uint32_t face = kNone;
+        for (size_t i = 0; i < fan_.size(); ++i) {
+            if (fan_a_[i] == t || fan_b_[i] == t) continue;
+            float d = pointTriangleDistance(q, pt, pos(fan_a_[i]), pos(fan_b_[i]));
+            if (d < best) best = d, face = fan_[i] / 3;
+        }
+        if (face == kNone) return;  // nothing survives around s: the collapse is refused anyway
+        worst = std::max(worst, best);
+        if (attach) {
+            point_dist_[p] = best;
+            point_next_[p] = face_points_[face];
+            face_points_[face] = p;
+        }
+    };
+    if (attach) {
+        for (uint32_t p = points; p != kNone;) {
+            uint32_t n = point_next_[p];
+            place(p);
+            p = n;
+        }
+    } else {
+        place(s);
+        for (uint32_t c : fan_)
+            for (uint32_t p = face_points_[c / 3]; p != kNone; p = point_next_[p]) place(p);
+    }
+    return worst * inv_diagonal_;
+}
+
 void Simplifier::evaluate(uint32_t s, bool verify) {
     cost_[s] = kInf;
-    bucket_[s] = 0;
+    guard_[s] = 0;
     target_[s] = kNone;
     if (kind_[s] >= kLocked || head_[s] == kNone) return heapRemove(s);
     gatherFan(s);
@@ -808,7 +928,8 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
         uint32_t c = fan_[i], f = c / 3;
         Vec3 pa = pos(fan_a_[i]), pb = pos(fan_b_[i]), r = rawNormal(f);
         float len = length(r);
-        Vec3 n = r * (1.0f / len);
+        // A zero-area face (a T-junction sliver) has no normal: any area it gains reads as a fold.
+        Vec3 n = len > 0 ? r * (1.0f / len) : Vec3{0, 0, 0};
         ax[i] = pa.x, ay[i] = pa.y, az[i] = pa.z;
         bx[i] = pb.x, by[i] = pb.y, bz[i] = pb.z;
         nx[i] = n.x, ny[i] = n.y, nz[i] = n.z;
@@ -831,7 +952,7 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
     uint32_t line[2] = {kNone, kNone};  // border or seam neighbours
     if (kind_[s] == kManifold) {
         candidates_.resize(k);
-        for (size_t i = 0; i < k; ++i) candidates_[i] = {0, fan_a_[i], 0, 0};
+        for (size_t i = 0; i < k; ++i) candidates_[i] = {0, fan_a_[i], 0};
     } else if (kind_[s] == kBorder) {
         line[0] = fan_a_.front();
         line[1] = fan_b_[k - 1];
@@ -854,8 +975,8 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
         float lsr = length(sr), lst = length(st);
         float d3 = 1.0f + dot(sr, st) / (lsr * lst);
         kappa_b = (lsr * lst) * (lsr * lst) * (options_.lambda + d3);
-        candidates_.push_back({0, line[0], 0, 0});
-        candidates_.push_back({0, line[1], 0, 0});
+        candidates_.push_back({0, line[0], 0});
+        candidates_.push_back({0, line[1], 0});
     }
 
     // C(s, t) over the surviving faces, Eqs. (3)-(4), and the hard fold-over test.
@@ -890,7 +1011,7 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
         if (cost != kInf && !quadrics_.empty()) {
             const Quadric& q = quadrics_[s];
             float e2 = q.w > 0 ? quadricValue(q, (pt - ps) * inv_diagonal_) / q.w : 0.0f;
-            error = std::sqrt(std::max(e2, 0.0f));
+            error = std::max(std::sqrt(std::max(e2, 0.0f)), reach_[s] + fanDistance(ps, t) * inv_diagonal_);
         }
         if (cost != kInf && attributes) {
             float shade = 0;
@@ -903,24 +1024,26 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
         }
         cand.cost = cost;
         cand.error = error;
-        cand.bucket = bucketOf(error);
     }
-    // Best target: the cheapest candidate by (guard bucket, cost), ties by vertex id. With verify,
-    // the cheapest that also passes the face and topology checks; without, those run only when
-    // the vertex reaches the top of the heap (most vertices are re-costed many times before
-    // that). The key is then a lower bound of the verified one, which keeps the greedy order exact.
+    // Best target: the cheapest candidate within the guard's budget, ties by vertex id; when none
+    // fits, the one with the smallest guard error. With verify, the best that also passes the
+    // face and topology checks; without, those run only when the vertex reaches the top of the
+    // heap (most vertices are re-costed many times before that). The key is then a lower bound of
+    // the verified one, which keeps the greedy order exact.
+    auto better = [this](const Candidate& a, const Candidate& b) {
+        bool a_fits = fits(a.error), b_fits = fits(b.error);
+        if (a_fits != b_fits) return a_fits;
+        if (a_fits) return a.cost < b.cost || (a.cost == b.cost && a.target < b.target);
+        return a.error < b.error || (a.error == b.error && (a.cost < b.cost || (a.cost == b.cost && a.target < b.target)));
+    };
     for (;;) {
         Candidate* best = nullptr;
         for (Candidate& cand : candidates_)
-            if (cand.cost != kInf &&
-                (!best || cand.bucket < best->bucket ||
-                 (cand.bucket == best->bucket &&
-                  (cand.cost < best->cost || (cand.cost == best->cost && cand.target < best->target)))))
-                best = &cand;
+            if (cand.cost != kInf && (!best || better(cand, *best))) best = &cand;
         if (!best) return heapRemove(s);
         if (!verify || (keepsFacesValid(best->target) && topologyAllows(s, best->target))) {
             cost_[s] = (kappa + kappa_b) * best->cost;
-            bucket_[s] = best->bucket;
+            guard_[s] = best->error;
             target_[s] = best->target;
             return heapUpdate(s);
         }
@@ -938,9 +1061,12 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
         Vec3 ps = pos(s), pt = pos(t);
         const Quadric& q = quadrics_[s];
         float e2 = q.w > 0 ? quadricValue(q, (pt - ps) * inv_diagonal_) / q.w : 0.0f;
-        float error = std::sqrt(std::max(e2, 0.0f));
+        float reach = reach_[s] + fanDistance(ps, t) * inv_diagonal_;
+        float error = std::max(std::sqrt(std::max(e2, 0.0f)), reach);
         if (options_.vertex_uvs) error = std::max(error, textureDeviation(t));
+        error = std::max(error, trackedDistance(s, t, true));
         guard_max_ = std::max(guard_max_, error);
+        reach_[t] = std::max(reach_[t], reach);
         addQuadric(quadrics_[t], q, (ps - pt) * inv_diagonal_);
     }
     ring_.clear();
@@ -970,12 +1096,18 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
 
     // Surviving faces take t's wedges as mapCorners chose them.
     uint32_t any = kNone;
+    std::vector<uint32_t>* listed = nullptr;
+    if (kind_[t] == kComplex) {
+        auto it = std::lower_bound(complex_ids_.begin(), complex_ids_.end(), t);
+        listed = &complex_corners_[size_t(it - complex_ids_.begin())];
+    }
     for (size_t i = 0; i < fan_.size(); ++i) {
         uint32_t c = fan_[i], f = c / 3;
         if (!alive(f)) continue;
         corners_[c].v = t;
         if (!wedges_.empty()) wedges_[c] = new_hard_[i];
         if (!actual_.empty()) actual_[c] = new_actual_[i];
+        if (listed) listed->push_back(c);
         updateNormal(f);
         any = c;
     }
@@ -1047,12 +1179,41 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
 
     std::vector<uint32_t>& ring = ring_;
     std::vector<uint32_t> refresh;
-    while (next < target_count && !heap_.empty()) {
-        uint32_t s = heap_[0].v;
-        if (keyBelowCost(heap_[0])) {  // a lazily raised cost: re-sift and look again
-            heap_[0].bucket = bucket_[s];
-            heap_[0].key = cost_[s];
-            heapSiftDown(0);
+    std::vector<HeapEntry>& heap = heaps_[0];
+    std::vector<HeapEntry>& waiting = heaps_[1];
+    bool capped = false;
+    while (next < target_count) {
+        if (heap.empty()) {
+            // Nothing fits the guard's budget: raise it to the smallest waiting error (times the
+            // slack), and let every collapse that now fits be re-costed into heap 0.
+            if (waiting.empty()) break;
+            uint32_t w = waiting[0].v;
+            if (waiting[0].key < guard_[w]) {
+                waiting[0].key = guard_[w];
+                heapSiftDown(1, 0);
+                continue;
+            }
+            if (options_.max_error > 0 && guard_[w] > options_.max_error) {
+                capped = true;  // every collapse left would exceed the cap
+                break;
+            }
+            budget_ = std::max(budget_, guard_[w]);
+            while (!waiting.empty() && fits(waiting[0].key)) {
+                uint32_t v = waiting[0].v;
+                if (waiting[0].key < guard_[v]) {
+                    waiting[0].key = guard_[v];
+                    heapSiftDown(1, 0);
+                    continue;
+                }
+                heapRemove(v);
+                evaluate(v, false);
+            }
+            continue;
+        }
+        uint32_t s = heap[0].v;
+        if (heap[0].key < cost_[s]) {  // a lazily raised cost: re-sift and look again
+            heap[0].key = cost_[s];
+            heapSiftDown(0, 0);
             continue;
         }
         uint32_t t = target_[s];
@@ -1063,6 +1224,18 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
             stats_.stale_pops++;
             evaluate(s, true);
             continue;
+        }
+        // The guard's estimate is a prediction; the removed vertices near s say how far the
+        // surface really goes. A collapse that no longer fits the budget waits with that error.
+        if (!quadrics_.empty()) {
+            float measured = trackedDistance(s, t, false);
+            if (measured > guard_[s]) {
+                guard_[s] = measured;
+                if (!fits(measured)) {
+                    heapUpdate(s);
+                    continue;
+                }
+            }
         }
         heapRemove(s);
         collapse(s, t);
@@ -1089,66 +1262,78 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         takeSnapshots();
     }
     // No legal collapse is left: the remaining levels get the mesh as reached.
-    if (next < target_count) explainStop();
+    if (next < target_count) {
+        explainStop();
+        // The cap is the reason when the collapses it refused could have moved a good part of
+        // what is left; a few over it beside a mesh held by its seams or topology are not.
+        if (capped && 4 * waiting.size() >= stats_.stuck_vertices) stats_.stop = SimplifyStop::kErrorCap;
+    }
     while (next < target_count) snapshot(levels[next++]);
     return levels;
 }
 
-void Simplifier::heapSiftUp(uint32_t i) {
-    HeapEntry e = heap_[i];
+void Simplifier::heapSiftUp(uint32_t h, uint32_t i) {
+    std::vector<HeapEntry>& heap = heaps_[h];
+    HeapEntry e = heap[i];
     while (i > 0) {
         uint32_t parent = (i - 1) / 2;
-        if (!heapLess(e, heap_[parent])) break;
-        heap_[i] = heap_[parent];
-        heap_pos_[heap_[i].v] = i;
+        if (!heapLess(e, heap[parent])) break;
+        heap[i] = heap[parent];
+        heap_pos_[heap[i].v] = h << 31 | i;
         i = parent;
     }
-    heap_[i] = e;
-    heap_pos_[e.v] = i;
+    heap[i] = e;
+    heap_pos_[e.v] = h << 31 | i;
 }
 
-void Simplifier::heapSiftDown(uint32_t i) {
-    HeapEntry e = heap_[i];
-    uint32_t n = uint32_t(heap_.size());
+void Simplifier::heapSiftDown(uint32_t h, uint32_t i) {
+    std::vector<HeapEntry>& heap = heaps_[h];
+    HeapEntry e = heap[i];
+    uint32_t n = uint32_t(heap.size());
     for (;;) {
         uint32_t child = 2 * i + 1;
         if (child >= n) break;
-        if (child + 1 < n && heapLess(heap_[child + 1], heap_[child])) child++;
-        if (!heapLess(heap_[child], e)) break;
-        heap_[i] = heap_[child];
-        heap_pos_[heap_[i].v] = i;
+        if (child + 1 < n && heapLess(heap[child + 1], heap[child])) child++;
+        if (!heapLess(heap[child], e)) break;
+        heap[i] = heap[child];
+        heap_pos_[heap[i].v] = h << 31 | i;
         i = child;
     }
-    heap_[i] = e;
-    heap_pos_[e.v] = i;
+    heap[i] = e;
+    heap_pos_[e.v] = h << 31 | i;
 }
 
-// Inserts v or lowers its key to (bucket_[v], cost_[v]). A higher key is left as it is: the pop
-// notices and re-sifts, which saves most of the sifting since costs mostly grow.
+// Puts v into the heap its guard error belongs to, or lowers its key there. A higher key is left
+// as it is: the pop notices and re-sifts, which saves most of the sifting since costs mostly grow.
 void Simplifier::heapUpdate(uint32_t v) {
-    uint32_t i = heap_pos_[v];
-    HeapEntry e = {bucket_[v], cost_[v], v};
-    if (i == kNone) {
-        heap_pos_[v] = uint32_t(heap_.size());
-        heap_.push_back(e);
-        heapSiftUp(heap_pos_[v]);
-    } else if (heapLess(e, heap_[i])) {
-        heap_[i] = e;
-        heapSiftUp(i);
+    uint32_t h = fits(guard_[v]) ? 0 : 1;
+    if (heap_pos_[v] != kNone && heap_pos_[v] >> 31 != h) heapRemove(v);
+    HeapEntry e = {keyOf(v, h), v};
+    std::vector<HeapEntry>& heap = heaps_[h];
+    if (heap_pos_[v] == kNone) {
+        heap.push_back(e);
+        heapSiftUp(h, uint32_t(heap.size() - 1));
+        return;
+    }
+    uint32_t i = heap_pos_[v] & 0x7fffffffu;
+    if (heapLess(e, heap[i])) {
+        heap[i] = e;
+        heapSiftUp(h, i);
     }
 }
 
 void Simplifier::heapRemove(uint32_t v) {
-    uint32_t i = heap_pos_[v];
-    if (i == kNone) return;
+    if (heap_pos_[v] == kNone) return;
+    uint32_t h = heap_pos_[v] >> 31, i = heap_pos_[v] & 0x7fffffffu;
+    std::vector<HeapEntry>& heap = heaps_[h];
     heap_pos_[v] = kNone;
-    HeapEntry last = heap_.back();
-    heap_.pop_back();
+    HeapEntry last = heap.back();
+    heap.pop_back();
     if (last.v == v) return;
-    heap_[i] = last;
-    heap_pos_[last.v] = i;
-    heapSiftUp(i);
-    heapSiftDown(heap_pos_[last.v]);
+    heap[i] = last;
+    heap_pos_[last.v] = h << 31 | i;
+    heapSiftUp(h, i);
+    heapSiftDown(h, heap_pos_[last.v] & 0x7fffffffu);
 }
 
 }  // namespace

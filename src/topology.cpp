@@ -31,12 +31,18 @@ size_t tableSize(size_t count) {
     return size;
 }
 
+// The position's bits with -0.0 as +0.0: exporters write both for one point (Kenney models do),
+// and a weld that told them apart would open the surface there.
 inline void positionBits(uint32_t out[3], const float* positions, size_t stride, uint32_t v) {
     memcpy(out, reinterpret_cast<const char*>(positions) + size_t(v) * stride, 12);
+    for (int k = 0; k < 3; ++k)
+        if (out[k] == 0x80000000u) out[k] = 0;
 }
 
-inline void loadPosition(float out[3], const float* positions, size_t stride, uint32_t v) {
-    memcpy(out, reinterpret_cast<const char*>(positions) + size_t(v) * stride, 12);
+// The triangle rotated so that its smallest id comes first; the winding is kept.
+inline void canonicalRotation(const uint32_t* t, uint32_t out[3]) {
+    int m = t[1] < t[0] ? (t[2] < t[1] ? 2 : 1) : (t[2] < t[0] ? 2 : 0);
+    for (int k = 0; k < 3; ++k) out[k] = t[(m + k) % 3];
 }
 
 }  // namespace
@@ -69,8 +75,7 @@ void weldPositions(uint32_t* remap, const float* positions, size_t vertex_count,
 }
 
 size_t filterTriangles(std::vector<uint32_t>& corners, const uint32_t* indices, size_t index_count,
-                       const uint32_t* remap, const float* positions, size_t stride, WeldStats& stats,
-                       size_t* scratch_bytes) {
+                       const uint32_t* remap, WeldStats& stats, size_t* scratch_bytes) {
     size_t face_count = index_count / 3;
     corners.clear();
     corners.reserve(face_count * 3);
@@ -84,21 +89,15 @@ size_t filterTriangles(std::vector<uint32_t>& corners, const uint32_t* indices, 
             stats.degenerate++;
             continue;
         }
-        float p[3][3];
-        for (int k = 0; k < 3; ++k) loadPosition(p[k], positions, stride, w[k]);
-        float e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
-        float e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
-        float nx = e1[1] * e2[2] - e1[2] * e2[1], ny = e1[2] * e2[0] - e1[0] * e2[2],
-              nz = e1[0] * e2[1] - e1[1] * e2[0];
-        if (nx == 0 && ny == 0 && nz == 0) {
-            stats.degenerate++;
-            continue;
-        }
-        // Duplicates are keyed by the sorted welded vertex set, so a flipped copy counts too.
-        uint32_t key[3] = {v[0], v[1], v[2]};
-        if (key[0] > key[1]) std::swap(key[0], key[1]);
-        if (key[1] > key[2]) std::swap(key[1], key[2]);
-        if (key[0] > key[1]) std::swap(key[0], key[1]);
+        // A zero-area triangle with three distinct positions stays: exporters use such slivers to
+        // close T-junctions, and without it the surface would open along them (it dies with the
+        // first collapse of its edge; until then it is invisible, as in the input).
+        // Duplicates are exact copies: the same vertex ids in the same winding (any rotation). A
+        // reversed copy is the other side of a two-sided sheet or flap, and a copy at the same
+        // positions with other ids may be another primitive's face: dropping either would open
+        // the surface, so they stay (their shared edges are then non-manifold, or a closed pair).
+        uint32_t key[3];
+        canonicalRotation(w, key);
         size_t bucket = hashBits(key, 3) & (size - 1);
         bool duplicate = false;
         for (size_t probe = 0;; ++probe) {
@@ -107,10 +106,8 @@ size_t filterTriangles(std::vector<uint32_t>& corners, const uint32_t* indices, 
                 table[bucket] = uint32_t(corners.size() / 3);
                 break;
             }
-            uint32_t o[3] = {remap[corners[slot * 3]], remap[corners[slot * 3 + 1]], remap[corners[slot * 3 + 2]]};
-            if (o[0] > o[1]) std::swap(o[0], o[1]);
-            if (o[1] > o[2]) std::swap(o[1], o[2]);
-            if (o[0] > o[1]) std::swap(o[0], o[1]);
+            uint32_t o[3];
+            canonicalRotation(&corners[slot * 3], o);
             if (o[0] == key[0] && o[1] == key[1] && o[2] == key[2]) {
                 duplicate = true;
                 break;

@@ -42,15 +42,17 @@ struct WeldStats {
     uint32_t nonmanifold_edges = 0;  // edges with more than two faces or two faces of the same winding
 };
 
-// Fills remap[vertex_count]: every vertex maps to the lowest id with a bit-identical position.
+// Fills remap[vertex_count]: every vertex maps to the lowest id with a bit-identical position
+// (-0.0 and +0.0 count as one).
 void weldPositions(uint32_t* remap, const float* positions, size_t vertex_count, size_t stride,
                    size_t* scratch_bytes);
 
-// Copies the input triangles into corners, dropping triangles that repeat a welded vertex, have
-// exactly zero area, or repeat another triangle's welded vertex set. Returns the face count.
+// Copies the input triangles into corners, dropping triangles that repeat a welded vertex or
+// copy another triangle exactly (the same ids in the same winding, any rotation). Zero-area
+// triangles with three distinct positions and reversed copies are kept (they close T-junctions
+// and two-sided flaps). Returns the face count.
 size_t filterTriangles(std::vector<uint32_t>& corners, const uint32_t* indices, size_t index_count,
-                       const uint32_t* remap, const float* positions, size_t stride, WeldStats& stats,
-                       size_t* scratch_bytes);
+                       const uint32_t* remap, WeldStats& stats, size_t* scratch_bytes);
 
 // A corner: its welded vertex, and the corner across the edge that faces it (kNone on a border
 // or non-manifold edge).

@@ -106,7 +106,11 @@ inline std::vector<uint32_t> weldByBits(const TestMesh& m) {
     size_t n = m.vertexCount();
     std::vector<uint32_t> order(n), weld(n);
     std::vector<std::array<uint32_t, 3>> bits(n);
-    for (size_t v = 0; v < n; ++v) memcpy(bits[v].data(), &m.positions[3 * v], 12);
+    for (size_t v = 0; v < n; ++v) {
+        memcpy(bits[v].data(), &m.positions[3 * v], 12);
+        for (uint32_t& b : bits[v])
+            if (b == 0x80000000u) b = 0;  // -0.0 is +0.0, as the simplifier welds
+    }
     for (size_t v = 0; v < n; ++v) order[v] = uint32_t(v);
     std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
         return bits[a] != bits[b] ? bits[a] < bits[b] : a < b;

@@ -538,10 +538,12 @@ function inOrder(cdoc, pdoc, cprim, pprim) {
 }
 
 function comparePrimitive(where, cdoc, pdoc, cprim, pprim) {
-    // Indexed triangles are compared as what they draw (vertex and triangle order may change).
-    if (!lossy && samePrimitiveUpToOrder(where, cdoc, pdoc, cprim, pprim)) return;
+    // Indexed triangles are compared as what they draw (vertex and triangle order may change:
+    // meshoptimizer's vertex-cache order is not a fixed point, so a second pass can permute).
+    // With --lossy, that holds for primitives whose attributes --quantize left as they were.
     const quantized = Object.keys(pprim.attributes || {}).some((sem) => sem in (cprim.attributes || {}) &&
         readAccessor(cdoc, cprim.attributes[sem]).acc.componentType !== readAccessor(pdoc, pprim.attributes[sem]).acc.componentType);
+    if ((!lossy || !quantized) && samePrimitiveUpToOrder(where, cdoc, pdoc, cprim, pprim)) return;
     if (lossy && quantized && (cprim.mode ?? 4) === 4 && cprim.indices !== undefined && pprim.indices !== undefined) {
         // Quantized and reordered: only the shape of the data can be compared here (the C++
         // tests check the values against the lossless --meshopt output, which has the same order).

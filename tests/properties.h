@@ -5,8 +5,10 @@
 //   checkLodProperties(mesh, targets, levels, options, stats)   checks levels already computed.
 //
 // "Position" below means the welded vertex: all ids whose three position floats are
-// bit-identical, as the simplifier welds them. The kept input is the input without the triangles
-// that repeat a position (degenerate) or repeat an earlier triangle's positions (duplicate).
+// bit-identical (-0.0 as +0.0), as the simplifier welds them. The kept input is the input without
+// the triangles that repeat a position (degenerate) or copy an earlier triangle exactly (the same
+// ids in the same winding: duplicate); zero-area triangles of three positions (T-junction
+// slivers) and reversed copies (two-sided flaps) are kept.
 // Each property is asserted for every level; a property of the form "X if the input had X"
 // is only asserted when the kept input has X.
 //
@@ -82,6 +84,7 @@
 #include <string>
 #include <unordered_map>
 #include <utility>
+#include <set>
 #include <vector>
 
 namespace lodtest {
@@ -111,6 +114,12 @@ inline std::vector<uint32_t> fractionTargets(const TestMesh& m, const std::vecto
 }
 
 // A face as (a, b, c) rotated so that the smallest id comes first; orientation is kept.
+inline std::array<uint32_t, 3> sortedTriple(const uint32_t* t) {
+    std::array<uint32_t, 3> k = {t[0], t[1], t[2]};
+    std::sort(k.begin(), k.end());
+    return k;
+}
+
 inline std::array<uint32_t, 3> canonicalFace(uint32_t a, uint32_t b, uint32_t c) {
     if (b < a && b < c) return {b, c, a};
     if (c < a && c < b) return {c, a, b};
@@ -293,7 +302,7 @@ struct InputAnalysis {
     std::vector<uint32_t> weld;
     std::vector<uint8_t> used;  // id used by a non-degenerate input triangle
     std::vector<uint32_t> kept;  // kept triangles (ids), 3 per face, input order
-    uint32_t degenerate = 0, zero_area = 0, dup_by_ids = 0, dup_by_positions = 0;
+    uint32_t degenerate = 0, zero_area = 0, dup_exact = 0, dup_by_ids = 0, dup_by_positions = 0;
     Topology topo;
     bool vertex_manifold = true;
     bool closed_manifold = false;
@@ -307,6 +316,7 @@ struct InputAnalysis {
     std::vector<uint8_t> folded;  // kept face failing its own flip test
     size_t folded_count = 0;
     double diagonal = 0;
+    std::set<std::array<uint32_t, 3>> zero_area_faces;  // welded, sorted: zero-area input slivers
 };
 
 inline std::array<double, 3> triangleCross(const TestMesh& m, uint32_t a, uint32_t b, uint32_t c) {
@@ -351,17 +361,25 @@ inline InputAnalysis analyzeInput(const TestMesh& m) {
             continue;
         }
         auto cr = triangleCross(m, t[0], t[1], t[2]);
-        if (cr[0] == 0 && cr[1] == 0 && cr[2] == 0) in.zero_area++;
+        if (cr[0] == 0 && cr[1] == 0 && cr[2] == 0) {
+            in.zero_area++;
+            uint32_t wt[3] = {a, b, c};
+            in.zero_area_faces.insert(sortedTriple(wt));
+        }
         for (int k = 0; k < 3; ++k) in.used[t[k]] = 1;
         candidates.push_back(f);
     }
     // Find duplicates with a sort, keeping the first occurrence.
-    auto dedup = [&](bool welded) {
+    // exact: the same ids in the same winding (any rotation), what the simplifier drops.
+    auto dedup = [&](bool welded, bool exact = false) {
         std::vector<std::pair<std::array<uint32_t, 3>, size_t>> keys;
         for (size_t f : candidates) {
             std::array<uint32_t, 3> k;
             for (int j = 0; j < 3; ++j) k[j] = welded ? in.weld[m.indices[f + j]] : m.indices[f + j];
-            std::sort(k.begin(), k.end());
+            if (exact)
+                k = canonicalFace(k[0], k[1], k[2]);
+            else
+                std::sort(k.begin(), k.end());
             keys.push_back({k, f});
         }
         std::sort(keys.begin(), keys.end());
@@ -374,12 +392,14 @@ inline InputAnalysis analyzeInput(const TestMesh& m) {
             }
         return std::make_pair(count, dup);
     };
+    auto exact = dedup(false, true);
     auto ids = dedup(false);
     auto pos = dedup(true);
+    in.dup_exact = exact.first;
     in.dup_by_ids = ids.first;
     in.dup_by_positions = pos.first;
     for (size_t f : candidates)
-        if (!pos.second[f / 3]) in.kept.insert(in.kept.end(), &m.indices[f], &m.indices[f] + 3);
+        if (!exact.second[f / 3]) in.kept.insert(in.kept.end(), &m.indices[f], &m.indices[f] + 3);
 
     std::vector<uint32_t> welded(in.kept.size());
     for (size_t i = 0; i < in.kept.size(); ++i) welded[i] = in.weld[in.kept[i]];
@@ -504,8 +524,8 @@ inline void checkLevel(const InputAnalysis& in, const gltflod::LodLevel& level, 
             degen.add([&] { return faceString(idx, f) + ": repeated id"; });
         else if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2])
             degen.add([&] { return faceString(idx, f) + ": repeated position"; });
-        else if (cr[0] == 0 && cr[1] == 0 && cr[2] == 0)
-            degen.add([&] { return faceString(idx, f) + ": zero area (collinear)"; });
+        else if (cr[0] == 0 && cr[1] == 0 && cr[2] == 0 && !in.zero_area_faces.count(sortedTriple(w)))
+            degen.add([&] { return faceString(idx, f) + ": zero area (collinear), and not an input sliver"; });
     }
     LODTEST_EXPECT_NONE(degen);
 
@@ -656,11 +676,9 @@ inline void checkLodProperties(const TestMesh& input, const std::vector<uint32_t
     // 10. Stats that depend only on the input.
     if (stats) {
         CHECK(stats->input_triangles == input.triangleCount());
-        CHECK(stats->degenerate_input >= in.degenerate);
-        CHECK(stats->degenerate_input <= in.degenerate + in.zero_area);
-        CHECK(stats->duplicate_input >= in.dup_by_ids);
-        CHECK(stats->duplicate_input <= in.dup_by_positions);
-        if (stats->degenerate_input == in.degenerate && stats->duplicate_input == in.dup_by_positions)
+        CHECK(stats->degenerate_input == in.degenerate);
+        CHECK(stats->duplicate_input == in.dup_exact);
+        if (stats->degenerate_input == in.degenerate && stats->duplicate_input == in.dup_exact)
             CHECK(stats->nonmanifold_edges == in.topo.nonmanifold_edges + in.topo.same_winding_edges);
         // The simplifier's own count of what it kept, when its stats are plausible.
         if (stats->input_triangles == input.triangleCount() &&

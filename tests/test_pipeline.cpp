@@ -857,6 +857,30 @@ void checkNoCracks(const Gltf& in, const Gltf& out, const std::vector<NodeLods>&
         size_t src_mesh = in.doc["nodes"][ch.node]["mesh"];
         if (!done.insert(src_mesh).second) continue;
         const Json& prims = in.doc["meshes"][src_mesh]["primitives"];
+        // A mesh whose primitives together are closed stays closed at every level: every edge (by
+        // position) has two faces, whichever primitives they belong to.
+        auto unionBorder = [&](const Gltf& g, const Json& ps) {
+            std::map<Edge, int> count;
+            for (const Json& p : ps) {
+                std::vector<uint32_t> tri = g.triangles(p);
+                if (tri.empty()) continue;
+                AccessorData pos = g.accessor(p["attributes"]["POSITION"]);
+                for (size_t t = 0; t + 2 < tri.size(); t += 3)
+                    for (int c = 0; c < 3; ++c) {
+                        std::string u = pos.element(tri[t + c]), v = pos.element(tri[t + (c + 1) % 3]);
+                        if (u != v) ++count[u < v ? Edge{u, v} : Edge{v, u}];
+                    }
+            }
+            size_t open = 0;
+            for (const auto& [e, n] : count) open += n == 1;
+            return open;
+        };
+        if (unionBorder(in, prims) == 0)
+            for (size_t k = 1; k < ch.meshes.size(); ++k) {
+                INFO("mesh[" << src_mesh << "] at LOD" << k);
+                CHECK_MESSAGE(unionBorder(out, out.doc["meshes"][ch.meshes[k]]["primitives"]) == 0,
+                              "the closed mesh has border edges at this level: a crack or a hole");
+            }
         if (prims.size() < 2) continue;
         std::vector<Side> base;
         for (const Json& p : prims) base.push_back(side(in, p));
@@ -866,24 +890,33 @@ void checkNoCracks(const Gltf& in, const Gltf& out, const std::vector<NodeLods>&
                 std::set_intersection(base[a].used.begin(), base[a].used.end(), base[b].used.begin(), base[b].used.end(),
                                       std::inserter(shared, shared.end()));
                 if (shared.empty()) continue;
-                // The edge rule applies when it holds on the input.
-                auto edgesMatch = [&](const Side& x, const Side& y) {
-                    for (const Edge& e : x.border)
-                        if (shared.count(e.first) && shared.count(e.second) && !y.edges.count(e)) return false;
+                // The edge rule applies when it holds on the input. Where three or more primitives
+                // meet, a border edge of x between positions shared with y may be closed by a third
+                // primitive instead: it must then be an edge of one of the others.
+                auto edgesMatch = [&](const Side& x, const Side& y, const std::vector<Side>* others) {
+                    for (const Edge& e : x.border) {
+                        if (!shared.count(e.first) || !shared.count(e.second) || y.edges.count(e)) continue;
+                        bool closed = false;
+                        if (others)
+                            for (const Side& z : *others) closed |= &z != &x && &z != &y && z.edges.count(e);
+                        if (!closed) return false;
+                    }
                     return true;
                 };
-                bool edge_rule = edgesMatch(base[a], base[b]) && edgesMatch(base[b], base[a]);
+                bool edge_rule = edgesMatch(base[a], base[b], &base) && edgesMatch(base[b], base[a], &base);
                 for (size_t k = 1; k < ch.meshes.size(); ++k) {
                     INFO("mesh[" << src_mesh << "] primitives " << a << " and " << b << " at LOD" << k);
                     const Json& lod_prims = out.doc["meshes"][ch.meshes[k]]["primitives"];
-                    Side x = side(out, lod_prims[a]), y = side(out, lod_prims[b]);
+                    std::vector<Side> all;
+                    for (const Json& p : lod_prims) all.push_back(side(out, p));
+                    const Side &x = all[a], &y = all[b];
                     std::set<std::string> xs, ys;
                     for (const std::string& p : x.used)
                         if (shared.count(p)) xs.insert(p);
                     for (const std::string& p : y.used)
                         if (shared.count(p)) ys.insert(p);
                     CHECK_MESSAGE(xs == ys, xs.size() << " vs " << ys.size() << " shared positions in use (of " << shared.size() << ")");
-                    if (edge_rule) CHECK_MESSAGE((edgesMatch(x, y) && edgesMatch(y, x)), "a border edge between shared positions is missing on the other side: crack");
+                    if (edge_rule) CHECK_MESSAGE((edgesMatch(x, y, &all) && edgesMatch(y, x, &all)), "a border edge between shared positions is missing on the other side: crack");
                 }
             }
         }
@@ -908,7 +941,7 @@ std::vector<double> geometric(size_t t0, int levels, double ratio, double min_tr
     std::vector<double> t;
     for (int k = 1; k <= levels; ++k) {
         double n = double(t0) * std::pow(ratio, k);
-        if (n < min_triangles) break;
+        if (std::round(n) < min_triangles) break;  // the tool rounds a target before comparing
         t.push_back(n);
     }
     return t;
@@ -1467,6 +1500,96 @@ TEST_CASE("pipeline: every sample with the default options") {
     checkValid(outputs);
 }
 
+// The generated hard-surface meshes (samples/make_samples.cpp): game and CAD exports whose
+// every hard edge splits the vertices, where a position-welded simplifier that treats every
+// attribute difference as a seam does nothing.
+TEST_CASE("pipeline: hard-surface samples simplify, keep their outlines and stay closed") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::vector<std::string> outputs;
+    std::map<std::string, Checked> checked;
+    for (const char* s : kHardSurfaceSamples) {
+        INFO(std::string(s));
+        std::string out = tmp / (fs::path(s).stem().string() + ".out.glb");
+        checked[s] = processAndCheck(sample(s), out, "-o " + quote(out) + " -q --levels 4");
+        REQUIRE(checked[s].chains.size() == 1);
+        outputs.push_back(out);
+    }
+    checkValid(outputs);
+    // Flat shading (a normal per face) and per-corner tangents are not seams: half the triangles
+    // go at the first level.
+    for (const char* s : {"icosphere_flat.glb", "bevel_cube_unwelded.glb"}) {
+        INFO(s);
+        const NodeLods& ch = checked[s].chains[0];
+        REQUIRE(ch.triangles.size() >= 2);
+        CHECK(ch.triangles[1] * 2 <= ch.triangles[0]);
+    }
+    // The panel's semicircular cutout (radius 0.35 around the origin, in the edge y = 0 of the
+    // 2 x 1 panel) keeps its outline at 25 %: every original cutout vertex is within 1 % of the
+    // diagonal of the level's border, and every level border edge on the cutout is within 1 % of
+    // the circle.
+    {
+        Gltf out(tmp / "panel_cutout.out.glb");
+        const NodeLods& ch = checked["panel_cutout.glb"].chains[0];
+        REQUIRE(ch.meshes.size() >= 3);
+        const double r = 0.35, limit = 0.01 * std::sqrt(5.0);
+        Gltf in(sample("panel_cutout.glb"));
+        auto border = [](const Gltf& g, size_t mesh) {
+            const Json& prim = g.doc["meshes"][mesh]["primitives"][0];
+            std::vector<uint32_t> tri = g.triangles(prim);
+            AccessorData pos = g.accessor(prim["attributes"]["POSITION"]);
+            auto p = [&](uint32_t i) {
+                float v[3];
+                memcpy(v, pos.bytes.data() + size_t(i) * pos.elem_size, 12);
+                return std::array<double, 3>{v[0], v[1], v[2]};
+            };
+            std::map<std::pair<std::string, std::string>, std::pair<std::array<double, 3>, std::array<double, 3>>> edges;
+            std::map<std::pair<std::string, std::string>, int> count;
+            for (size_t t = 0; t + 2 < tri.size(); t += 3)
+                for (int c = 0; c < 3; ++c) {
+                    uint32_t a = tri[t + c], b = tri[t + (c + 1) % 3];
+                    std::string ka = pos.element(a), kb = pos.element(b);
+                    auto key = ka < kb ? std::make_pair(ka, kb) : std::make_pair(kb, ka);
+                    ++count[key];
+                    edges[key] = {p(a), p(b)};
+                }
+            std::vector<std::pair<std::array<double, 3>, std::array<double, 3>>> out_edges;
+            for (const auto& [k, n] : count)
+                if (n == 1) out_edges.push_back(edges[k]);
+            return out_edges;
+        };
+        auto on_cutout = [&](const std::array<double, 3>& q) { return std::fabs(std::hypot(q[0], q[1]) - r) < 1e-4; };
+        auto segment_distance = [](const std::array<double, 3>& q, const std::array<double, 3>& a, const std::array<double, 3>& b) {
+            double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, aq[3] = {q[0] - a[0], q[1] - a[1], q[2] - a[2]};
+            double len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+            double t = len2 > 0 ? std::max(0.0, std::min(1.0, (aq[0] * ab[0] + aq[1] * ab[1] + aq[2] * ab[2]) / len2)) : 0.0;
+            double d[3] = {aq[0] - t * ab[0], aq[1] - t * ab[1], aq[2] - t * ab[2]};
+            return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        };
+        auto original = border(in, 0), level = border(out, ch.meshes[2]);
+        INFO("LOD2: " << ch.triangles[2] << " of " << ch.triangles[0] << " triangles");
+        CHECK(double(ch.triangles[2]) <= 0.26 * double(ch.triangles[0]));
+        size_t cutout_vertices = 0;
+        double worst_vertex = 0, worst_edge = 0;
+        for (const auto& e : original)
+            for (const auto& q : {e.first, e.second}) {
+                if (!on_cutout(q)) continue;
+                ++cutout_vertices;
+                double best = INFINITY;
+                for (const auto& f : level) best = std::min(best, segment_distance(q, f.first, f.second));
+                worst_vertex = std::max(worst_vertex, best);
+            }
+        for (const auto& f : level) {
+            if (!on_cutout(f.first) || !on_cutout(f.second)) continue;
+            std::array<double, 3> m = {(f.first[0] + f.second[0]) / 2, (f.first[1] + f.second[1]) / 2, 0};
+            worst_edge = std::max(worst_edge, r - std::hypot(m[0], m[1]));
+        }
+        CHECK(cutout_vertices >= 2 * 49);  // each cutout vertex is on two border edges
+        CHECK_MESSAGE(worst_vertex <= limit, "an original cutout vertex is " << worst_vertex << " from the level's border");
+        CHECK_MESSAGE(worst_edge <= limit, "a level border edge on the cutout cuts " << worst_edge << " into it");
+    }
+}
+
 TEST_CASE("pipeline: default output name is <input>.lod.glb beside the input") {
     REQUIRE(samplesPresent());
     TempDir tmp;
@@ -1517,7 +1640,7 @@ TEST_CASE("pipeline: level options") {
     checkValid(outputs);
 }
 
-TEST_CASE("pipeline: --max-error ends the chain before the first level above it") {
+TEST_CASE("pipeline: --max-error keeps every level within it and ends the chain there") {
     REQUIRE(samplesPresent());
     TempDir tmp;
     auto levels = [&](const std::string& options) {
@@ -1534,8 +1657,18 @@ TEST_CASE("pipeline: --max-error ends the chain before the first level above it"
     REQUIRE(e2 < e3);
     double limit = 0.5 * (e2 + e3);
     nlohmann::json cut = levels("--levels 4 --max-error " + std::to_string(limit));
-    CHECK(cut.size() == 2);
+    // The first two levels are as before; the simplifier then stops where the next collapse would
+    // exceed the cap, which may make one more level between the second and the third.
+    REQUIRE(cut.size() >= 2);
+    CHECK(cut.size() <= 3);
+    for (size_t k = 0; k < 2; ++k) CHECK(cut[k]["triangles"] == all[k]["triangles"]);
+    if (cut.size() == 3) {
+        CHECK(cut[2]["triangles"].get<int>() < all[1]["triangles"].get<int>());
+        CHECK(cut[2]["triangles"].get<int>() > all[2]["triangles"].get<int>());
+    }
     for (const auto& l : cut) CHECK(l["error"].get<double>() <= limit);
+    // --max-error 0 lifts the default cap of 5 %.
+    CHECK(levels("--levels 4 --max-error 0").size() == 4);
 }
 
 TEST_CASE("pipeline: skins, morph targets and their animations on every LOD") {
@@ -1598,6 +1731,7 @@ TEST_CASE("pipeline: the output is byte-identical for --jobs 1 and --jobs 4 and 
     TempDir tmp;
     std::vector<std::string> inputs;
     for (const char* s : kSampleFiles) inputs.push_back(sample(s));
+    for (const char* s : kHardSurfaceSamples) inputs.push_back(sample(s));
     std::string brainstem = kModels + "/gltf/BrainStem/glTF-Binary/BrainStem.glb";  // 59 meshes
     if (fs::exists(brainstem)) inputs.push_back(brainstem);
     else MESSAGE("skipping BrainStem.glb in the determinism test: " << brainstem << " is absent");

@@ -427,19 +427,18 @@ TEST_CASE("simplify: degenerate and duplicate input triangles are dropped and co
     g.addTriangle(gridId(n, 1, 1), gridId(n, 1, 1), gridId(n, 2, 1));
     g.addTriangle(gridId(n, 3, 3), gridId(n, 2, 3), gridId(n, 3, 3));
     g.addTriangle(gridId(n, 2, 2), degen_twin, gridId(n, 3, 2));
-    // Duplicates of earlier triangles: same, rotated, reversed.
+    // Exact duplicates of earlier triangles: the same, and rotated.
     auto tri = [&](size_t f) { return std::array<uint32_t, 3>{clean.indices[3 * f], clean.indices[3 * f + 1], clean.indices[3 * f + 2]}; };
-    auto t0 = tri(0), t5 = tri(5), t10 = tri(10);
+    auto t0 = tri(0), t5 = tri(5);
     g.addTriangle(t0[0], t0[1], t0[2]);
     g.addTriangle(t5[1], t5[2], t5[0]);
-    g.addTriangle(t10[0], t10[2], t10[1]);
-    REQUIRE(g.triangleCount() == 38);
+    REQUIRE(g.triangleCount() == 37);
 
     SimplifyStats stats;
     std::vector<LodLevel> levels = simplifyAndCheck(g, {100, 32, 16, 2}, {}, &stats);
-    CHECK(stats.input_triangles == 38);
+    CHECK(stats.input_triangles == 37);
     CHECK(stats.degenerate_input == 3);
-    CHECK(stats.duplicate_input == 3);
+    CHECK(stats.duplicate_input == 2);
     CHECK(stats.nonmanifold_edges == 0);
     CHECK(levels[0].triangle_count == 32);
     CHECK(canonicalFaces(levels[0].indices) == canonicalFaces(clean.indices));
@@ -454,6 +453,45 @@ TEST_CASE("simplify: degenerate and duplicate input triangles are dropped and co
     for (size_t k = 0; k < levels.size(); ++k) {
         INFO("level " << k);
         CHECK(canonicalFaces(levels[k].indices) == canonicalFaces(ref[k].indices));
+    }
+}
+
+TEST_CASE("simplify: a reversed copy and a zero-area sliver are kept: they close the surface") {
+    SUBCASE("a two-sided flap on a closed mesh: the reversed copy is the flap's back") {
+        // A tetrahedron with a flap: triangle (0, 1, 4) and its reversed copy (4, 1, 0) share the
+        // tetrahedron's edge 0-1; without the copy, the flap's two free edges would open.
+        TestMesh m = tetrahedron();
+        uint32_t apex = m.addVertex(0.5f, -1.0f, 0.5f);
+        m.addTriangle(0, 1, apex);
+        m.addTriangle(apex, 1, 0);
+        SimplifyStats stats;
+        LodLevel l = simplify(m.indices.data(), m.indices.size(), m.positions.data(), m.vertexCount(), 12, 0, {}, &stats);
+        CHECK(stats.duplicate_input == 0);
+        CHECK(l.triangle_count == 6);
+        CHECK(usesId(l.indices, apex));
+    }
+    SUBCASE("a T-junction closed by a sliver: the sliver stays until a collapse removes it") {
+        // Two triangles 0-1-2 and 0-2-4 (4 between 0 and 1 on... ) built as a quad split with a
+        // T-vertex 4 on edge 0-1 of the other side: face (0, 4, 1) has zero area and closes it.
+        TestMesh m;
+        m.addVertex(0, 0, 0);   // 0
+        m.addVertex(2, 0, 0);   // 1
+        m.addVertex(1, 1, 0);   // 2
+        m.addVertex(1, -1, 0);  // 3
+        m.addVertex(1, 0, 0);   // 4, on edge 0-1
+        m.addTriangle(0, 1, 2);   // upper side uses the long edge 0-1
+        m.addTriangle(0, 3, 4);   // lower side uses 0-4 and 4-1
+        m.addTriangle(4, 3, 1);
+        m.addTriangle(0, 4, 1);   // the sliver: zero area, closes 0-1 against 0-4-1
+        SimplifyStats stats;
+        std::vector<uint32_t> targets = {4, 2};
+        std::vector<LodLevel> l = simplifyChain(m.indices.data(), m.indices.size(), m.positions.data(), m.vertexCount(), 12,
+                                                targets.data(), targets.size(), {}, &stats);
+        CHECK(stats.degenerate_input == 0);
+        CHECK(l[0].triangle_count == 4);  // the input, sliver included
+        // Collapsing the T-vertex 4 onto 0 or 1 removes the sliver with one of its neighbours.
+        CHECK(l[1].triangle_count == 2);
+        CHECK(!usesId(l[1].indices, 4));
     }
 }
 
@@ -542,9 +580,16 @@ TEST_CASE("simplify: vertex_lock keeps the locked vertices") {
 }
 
 TEST_CASE("simplify: lambda changes the result on an open mesh and on seams, not on a closed seamless one") {
+    // lambda is Eq. (8)'s border weight, a term of SESIMP's ranking: its effect on the border is
+    // measured on that ranking alone (guard off), where nothing else decides among border
+    // collapses. With the guard on (below), it must still change the result.
     SimplifyOptions low, high;
     low.lambda = 0.0f;
     high.lambda = 100.0f;
+    low.guard_slack = high.guard_slack = 0.0f;
+    SimplifyOptions low_guarded, high_guarded;
+    low_guarded.lambda = 0.0f;
+    high_guarded.lambda = 100.0f;
     // (A clean cone is developable: its interior vertices cost nothing, so its border is not
     // touched before 5% either way. A noisy cone and a rough terrain make the border compete.)
     for (TestMesh m : {openCone(32, 8), jitteredGrid(16, 16, 3, 0.5f)}) {
@@ -560,6 +605,7 @@ TEST_CASE("simplify: lambda changes the result on an open mesh and on seams, not
         size_t border_a = borderEdges(m, a.indices).size(), border_b = borderEdges(m, b.indices).size();
         INFO("border edges: lambda 0: " << border_a << ", lambda 100: " << border_b);
         CHECK(border_b > border_a);
+        CHECK(simplifyAndCheck(m, {target}, low_guarded)[0].indices != simplifyAndCheck(m, {target}, high_guarded)[0].indices);
     }
     SUBCASE("seamed cylinder") {
         TestMesh cyl = uvSeamCylinder(24, 8, Caps::Separate);
