@@ -102,8 +102,11 @@ struct Mesh {
     }
 };
 
-Mesh prepareMesh(const MeshView& view) {
+// id_to_welded, when given, receives per input vertex id its welded vertex (kNone when no kept
+// triangle uses it).
+Mesh prepareMesh(const MeshView& view, std::vector<uint32_t>* id_to_welded = nullptr) {
     Mesh mesh;
+    if (id_to_welded) id_to_welded->assign(view.vertex_count, kNone);
     mesh.face_count = view.index_count / 3;
     mesh.has_normals = view.normals != nullptr;
     if (!view.positions || !view.indices || view.vertex_count == 0) return mesh;
@@ -174,6 +177,10 @@ Mesh prepareMesh(const MeshView& view) {
     for (size_t i = 0; i < used.size(); ++i) welded[i] = welded[rep[i]];
     mesh.tris.resize(tris.size());
     for (size_t i = 0; i < tris.size(); ++i) mesh.tris[i] = welded[local[tris[i]]];
+    if (id_to_welded) {
+        for (size_t v = 0; v < view.vertex_count; ++v)
+            if (local[v] != kNone) (*id_to_welded)[v] = welded[local[v]];
+    }
     return mesh;
 }
 
@@ -646,7 +653,9 @@ constexpr double kFacePoints[7][3] = {{1 / 3.0, 1 / 3.0, 1 / 3.0}, {0.5, 0.5, 0}
 // Largest distance from a fixed point set of A (its welded vertices, or kFacePoints on each
 // triangle) to surface B. Chunks run on up to kMaxThreads threads; the maximum does not depend on
 // the order.
-double farthest(const Mesh& a, const Bvh& b, bool face_points) {
+// skip (optional): per item (welded vertex, or triangle), nonzero to leave it out: a vertex the
+// other surface shares, a triangle that is also one of the other's.
+double farthest(const Mesh& a, const Bvh& b, bool face_points, const std::vector<uint8_t>* skip = nullptr) {
     // Vertices only zero-area triangles use are not on A's surface (as in compareSurfaces).
     std::vector<uint8_t> on_surface;
     if (!face_points) {
@@ -666,6 +675,7 @@ double farthest(const Mesh& a, const Bvh& b, bool face_points) {
             Nearest hit;
             double worst = 0;
             for (size_t i = c * kChunk; i < std::min(items, (c + 1) * kChunk); ++i) {
+                if (skip && (*skip)[i]) continue;
                 if (!face_points) {
                     if (!on_surface[i]) continue;
                     nearest(b, a.vert(uint32_t(i)), nullptr, hit);
@@ -699,11 +709,39 @@ double farthest(const Mesh& a, const Bvh& b, bool face_points) {
 std::vector<double> measureLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count) {
     std::vector<double> out(level_count, 0.0);
     if (level_count == 0) return out;
-    Mesh a = prepareMesh(original);
+    std::vector<uint32_t> weld;
+    Mesh a = prepareMesh(original, &weld);
     Bvh original_bvh = buildBvh(a);
+    // The original's triangles by welded vertex set: a level triangle that is one of them is at
+    // distance 0 from the original, and so is an original vertex the level still uses.
+    std::vector<std::array<uint32_t, 3>> faces(a.triCount());
+    for (size_t t = 0; t < a.triCount(); ++t) {
+        faces[t] = {a.tris[3 * t], a.tris[3 * t + 1], a.tris[3 * t + 2]};
+        std::sort(faces[t].begin(), faces[t].end());
+    }
+    std::sort(faces.begin(), faces.end());
     for (size_t k = 0; k < level_count; ++k) {
-        Mesh b = prepareMesh(levels[k]);
-        out[k] = std::max(farthest(a, buildBvh(b), false), farthest(b, original_bvh, true));
+        std::vector<uint32_t> level_weld;
+        Mesh b = prepareMesh(levels[k], &level_weld);
+        std::vector<uint8_t> shared_vertex(a.verts.size() / 3, 0), original_face(b.triCount(), 0);
+        const MeshView& l = levels[k];
+        // Level views index the original's vertex array (LodLevel), so ids map through its weld.
+        bool same_vertices = l.positions == original.positions && l.vertex_count == original.vertex_count &&
+                             l.positions_stride == original.positions_stride;
+        if (same_vertices) {
+            for (size_t v = 0; v < l.vertex_count; ++v)
+                if (level_weld[v] != kNone && weld[v] != kNone) shared_vertex[weld[v]] = 1;
+            // b's triangles are the level's kept ones in order; map each corner back by position.
+            std::vector<uint32_t> b_to_a(b.verts.size() / 3, kNone);
+            for (size_t v = 0; v < l.vertex_count; ++v)
+                if (level_weld[v] != kNone && weld[v] != kNone) b_to_a[level_weld[v]] = weld[v];
+            for (size_t t = 0; t < b.triCount(); ++t) {
+                std::array<uint32_t, 3> f = {b_to_a[b.tris[3 * t]], b_to_a[b.tris[3 * t + 1]], b_to_a[b.tris[3 * t + 2]]};
+                std::sort(f.begin(), f.end());
+                original_face[t] = f[0] != kNone && std::binary_search(faces.begin(), faces.end(), f);
+            }
+        }
+        out[k] = std::max(farthest(a, buildBvh(b), false, &shared_vertex), farthest(b, original_bvh, true, &original_face));
     }
     return out;
 }
