@@ -74,7 +74,7 @@ struct SimplifyOptions {
     // to the smallest waiting e. So no collapse moves the surface by more than the budget allows
     // while one that fits remains, and among those SESIMP decides. 0 turns the guard off (the
     // paper's ranking alone); values below 1 count as 1.
-    float guard_slack = 1.5f;
+    float guard_slack = 1.4f;
     // With the guard on: never take a collapse whose guard error exceeds this (relative to the
     // bounding-box diagonal); the run stops there (SimplifyStop::kErrorCap). 0 = no cap.
     float max_error = 0.0f;
