@@ -113,6 +113,12 @@ if(GLTFLOD_BUILD_BENCH)
   target_compile_definitions(gltflod_bench_lods PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}"
     GLTFLOD_SAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/samples")
   gltflod_warnings(gltflod_bench_lods)
+  # Issue 12: helper of bench/bench_speed.sh (big meshes, meshopt_simplify in process, quality
+  # of the outputs read back with tinygltf, wall time and peak RSS of a command).
+  add_executable(gltflod_bench_speed bench/bench_speed_tool.cpp bench/procedural.cpp)
+  target_link_libraries(gltflod_bench_speed PRIVATE gltflod meshoptimizer::meshoptimizer TinyGLTF::TinyGLTF)
+  target_compile_definitions(gltflod_bench_speed PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}")
+  gltflod_warnings(gltflod_bench_speed)
 endif()
 
 # ---- issue 3: sample generator, glTF validator harness, end-to-end pipeline tests -------------
