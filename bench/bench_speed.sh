@@ -371,7 +371,7 @@ if b in s and e in s:
     i, j = s.index(b), s.index(e) + len(e)
     s = s[:i] + block + s[j:]
 else:
-    s = s + ("" if s.endswith("\n") or not s else "\n") + "\n" + block + "\n"
+    s += ("" if not s or s.endswith("\n\n") else "\n" if s.endswith("\n") else "\n\n") + block + "\n"
 open(p, "w").write(s)
 PY
   log "section written to $out (total $((t_total / 60)) min $((t_total % 60)) s)"
