@@ -78,15 +78,20 @@ struct SimplifyOptions {
     // With the guard on: never take a collapse whose guard error exceeds this (relative to the
     // bounding-box diagonal); the run stops there (SimplifyStop::kErrorCap). 0 = no cap.
     float max_error = 0.0f;
-    // Measure every level's error (measureLevelErrors) for LodLevel::error. Off: error = 0.
-    bool measure_error = true;
+    // LodLevel::error: false (default) gives the tracked distance of the removed vertices (each
+    // kept on the face nearest it among those that replaced its surroundings): a one-sided
+    // distance from the original's vertices to the level, never below the exact one, at no extra
+    // cost. true measures the symmetric distance instead (measureLevelErrors: BVH queries, about
+    // as long as the simplification on big meshes).
+    bool exact_error = false;
 };
 
 struct LodLevel {
     std::vector<uint32_t> indices;  // triangle list, original vertex ids only
     uint32_t triangle_count = 0;    // = indices.size() / 3
-    // Measured error in mesh units (measureLevelErrors: symmetric, original vertices to the level
-    // and seven points per level face to the original); 0 unless SimplifyOptions::measure_error.
+    // Measured error in mesh units: by default the farthest removed vertex from the face it is
+    // tracked on (a one-sided distance, original vertices to the level, never below the exact
+    // one); with SimplifyOptions::exact_error, measureLevelErrors (symmetric).
     float error = 0.0f;
     // The largest guard error (relative to the bounding-box diagonal) among the collapses that
     // made this level: the bucket bound the level stayed within.
@@ -198,6 +203,10 @@ SurfaceDeviation compareSurfaces(const MeshView& original, const MeshView& simpl
 // samples, so it can be a little below compareSurfaces' hausdorff, never above the true distance.
 // Returns level_count values (+infinity for a level without triangles when the original has some).
 std::vector<double> measureLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count);
+
+// Part (a) of measureLevelErrors alone: the farthest vertex of the original's surface from each
+// level's surface, in mesh units (what the simplifier's tracked LodLevel::error bounds from above).
+std::vector<double> measureVertexDistances(const MeshView& original, const MeshView* levels, size_t level_count);
 
 // ---------------------------------------------------------------------------------------------
 // Plain triangle-mesh loading for tests, benchmarks and tools (src/mesh_load.cpp)

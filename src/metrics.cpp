@@ -706,7 +706,9 @@ double farthest(const Mesh& a, const Bvh& b, bool face_points, const std::vector
 
 }  // namespace
 
-std::vector<double> measureLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count) {
+namespace {
+
+std::vector<double> levelDistances(const MeshView& original, const MeshView* levels, size_t level_count, bool both) {
     std::vector<double> out(level_count, 0.0);
     if (level_count == 0) return out;
     std::vector<uint32_t> weld;
@@ -741,9 +743,20 @@ std::vector<double> measureLevelErrors(const MeshView& original, const MeshView*
                 original_face[t] = f[0] != kNone && std::binary_search(faces.begin(), faces.end(), f);
             }
         }
-        out[k] = std::max(farthest(a, buildBvh(b), false, &shared_vertex), farthest(b, original_bvh, true, &original_face));
+        out[k] = farthest(a, buildBvh(b), false, &shared_vertex);
+        if (both) out[k] = std::max(out[k], farthest(b, original_bvh, true, &original_face));
     }
     return out;
+}
+
+}  // namespace
+
+std::vector<double> measureLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count) {
+    return levelDistances(original, levels, level_count, true);
+}
+
+std::vector<double> measureVertexDistances(const MeshView& original, const MeshView* levels, size_t level_count) {
+    return levelDistances(original, levels, level_count, false);
 }
 
 SurfaceDeviation compareSurfaces(const MeshView& original, const MeshView& simplified, const MetricOptions& options) {

@@ -421,7 +421,6 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options,
     so.vertex_attributes = seams.attributes.empty() ? nullptr : seams.attributes.data();
     so.attribute_count = seams.attributes.empty() ? 0 : seams.attribute_count;
     so.vertex_uvs = seams.uvs.empty() ? nullptr : seams.uvs.data();
-    so.measure_error = true;
     so.max_error = options.max_error * cap_scale;
     Clock::time_point start = Clock::now();
     LodOptions capped = options;

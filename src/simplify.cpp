@@ -364,10 +364,12 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     if (slack_ > 0) {
         buildQuadrics();
         reach_.assign(vertex_count, 0.0f);
-        face_points_.assign(face_count, kNone);
-        point_next_.assign(vertex_count, kNone);
-        point_dist_.assign(vertex_count, 0.0f);
     }
+    // Removed vertices are tracked with or without the guard: their distances are the levels'
+    // errors (LodLevel::error).
+    face_points_.assign(face_count, kNone);
+    point_next_.assign(vertex_count, kNone);
+    point_dist_.assign(vertex_count, 0.0f);
 
     cost_.assign(vertex_count, kInf);
     guard_.assign(vertex_count, 0.0f);
@@ -880,7 +882,18 @@ float Simplifier::trackedDistance(uint32_t s, uint32_t t, bool attach) {
             float d = pointTriangleDistance(q, pt, pos(fan_a_[i]), pos(fan_b_[i]));
             if (d < best) best = d, face = fan_[i] / 3;
         }
-        if (face == kNone) return;  // nothing survives around s: the collapse is refused anyway
+        if (face == kNone) {
+            // Every face of s dies (its last two): the points go to t's faces that do not touch
+            // s, which the collapse leaves as they are.
+            uint32_t s_vertex = vert(fan_[0]);
+            forEachCorner(t, [&](uint32_t c) {
+                uint32_t a = vert(nxt(c)), b = vert(prv(c));
+                if (a == s_vertex || b == s_vertex) return;
+                float d = pointTriangleDistance(q, pt, pos(a), pos(b));
+                if (d < best) best = d, face = c / 3;
+            });
+        }
+        if (face == kNone) return;  // nothing would be left: the collapse is refused anyway
         worst = std::max(worst, best);
         if (attach) {
             point_dist_[p] = best;
@@ -1068,6 +1081,8 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
         guard_max_ = std::max(guard_max_, error);
         reach_[t] = std::max(reach_[t], reach);
         addQuadric(quadrics_[t], q, (ps - pt) * inv_diagonal_);
+    } else {
+        trackedDistance(s, t, true);
     }
     ring_.clear();
     uint32_t removed_faces[2], removed = 0;
@@ -1144,6 +1159,10 @@ void Simplifier::snapshot(LodLevel& level) const {
             for (uint32_t k = 0; k < 3; ++k) level.indices.push_back(actual(uint32_t(f * 3 + k)));
     level.triangle_count = uint32_t(level.indices.size() / 3);
     level.guard_error = guard_max_;
+    // Every removed vertex sits on a live face at its tracked distance; live ones are at 0.
+    float worst = 0;
+    for (float d : point_dist_) worst = std::max(worst, d);
+    level.error = worst;
 }
 
 // No legal collapse is left: count what holds the remaining vertices (SimplifyStats::stop).
@@ -1351,7 +1370,7 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
         levels = simplifier.run(target_triangles, target_count);
         diagonal = simplifier.diagonal();
     }
-    if (options.measure_error && !levels.empty()) {
+    if (options.exact_error && !levels.empty()) {
         // Measured, not estimated: a level repeated by a stuck run repeats its error.
         MeshView original{positions, vertex_count, positions_stride, indices, index_count};
         std::vector<MeshView> views;

@@ -744,14 +744,21 @@ inline void checkLodProperties(const TestMesh& input, const std::vector<uint32_t
         // 9. Error.
         CHECK(std::isfinite(level.error));
         CHECK(level.error >= 0.0f);
-        // The error is measured (a Hausdorff distance need not grow along a chain, so only the
-        // guard's bound is monotone): it must be what measureLevelErrors says of this level.
+        // The error is measured (a distance need not grow along a chain, so only the guard's
+        // bound is monotone): the tracked one-sided distance is never below the exact distance
+        // of the original's vertices to the level, and the exact mode is measureLevelErrors.
         if (k > 0) CHECK_MESSAGE(level.guard_error >= levels[k - 1].guard_error, "guard error decreased along the chain");
-        if (options.measure_error && level.error != 0.0f) {
+        {
             gltflod::MeshView lv{input.positions.data(), input.vertexCount(), 12, level.indices.data(), level.indices.size()};
             gltflod::MeshView ov{input.positions.data(), input.vertexCount(), 12, input.indices.data(), input.indices.size()};
-            CHECK_MESSAGE(level.error == float(gltflod::measureLevelErrors(ov, &lv, 1)[0]),
-                          "the level's error is not its measured distance");
+            if (options.exact_error && level.error != 0.0f)
+                CHECK_MESSAGE(level.error == float(gltflod::measureLevelErrors(ov, &lv, 1)[0]),
+                              "the level's error is not its measured distance");
+            if (!options.exact_error && !lv.index_count == 0) {
+                double exact = gltflod::measureVertexDistances(ov, &lv, 1)[0];
+                CHECK_MESSAGE(double(level.error) >= exact * (1 - 1e-5) - 1e-7 * in.diagonal,
+                              "the tracked error " << level.error << " is below the exact vertex distance " << exact);
+            }
         }
         if (level.triangle_count == kept) CHECK_MESSAGE(level.error == 0.0f, "no collapse was made, yet error is nonzero");
 
