@@ -261,7 +261,7 @@ private:
     uint32_t faceCount(uint32_t v) const;
     bool gluesConsistently(uint32_t t, const uint32_t map_from[2], const uint32_t map_to[2]) const;
     bool keepsFacesValid(uint32_t t);
-    float surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const;
+    float surviveCost(Vec3 ps, Vec3 pt, uint32_t t, size_t k, bool* folds, float* plane_distance) const;
     void collapse(uint32_t s, uint32_t t);
     void snapshot(LodLevel& level) const;
     void explainStop();
@@ -677,7 +677,7 @@ bool Simplifier::keepsFacesValid(uint32_t t) {
 // Sum of |n_c| - n_c . n^_p over the faces of the cached fan that survive moving its centre to pt
 // (Eqs. 3-4). Sets *folds when a surviving face would turn by more than the fold-over angle or
 // lose its area. Faces that contain t die with the collapse and count nothing.
-float Simplifier::surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const {
+float Simplifier::surviveCost(Vec3 ps, Vec3 pt, uint32_t t, size_t k, bool* folds, float* plane_distance) const {
     size_t kp = stride4_;
     const float *ax = &soa_[0], *ay = ax + kp, *az = ay + kp, *bx = az + kp, *by = bx + kp, *bz = by + kp;
     const float *nx = bz + kp, *ny = nx + kp, *nz = ny + kp;
@@ -689,7 +689,9 @@ float Simplifier::surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const 
     __m128 px = _mm_set1_ps(pt.x), py = _mm_set1_ps(pt.y), pz = _mm_set1_ps(pt.z);
     __m128 cosf = _mm_set1_ps(cos_foldover_), zero = _mm_setzero_ps();
     __m128i tt = _mm_set1_epi32(int(t)), none = _mm_set1_epi32(-1);
-    __m128 sum = zero, bad = zero;
+    __m128 sum = zero, bad = zero, nearest = _mm_set1_ps(kInf);
+    __m128 dx = _mm_set1_ps(ps.x - pt.x), dy = _mm_set1_ps(ps.y - pt.y), dz = _mm_set1_ps(ps.z - pt.z);
+    __m128 sign = _mm_set1_ps(-0.0f);
     for (size_t i = 0; i < kp; i += 4) {
         __m128i ia = _mm_loadu_si128(reinterpret_cast<const __m128i*>(fa + i));
         __m128i ib = _mm_loadu_si128(reinterpret_cast<const __m128i*>(fb + i));
@@ -709,14 +711,22 @@ float Simplifier::surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const 
         sum = _mm_add_ps(sum, _mm_and_ps(live, _mm_sub_ps(len, d)));
         __m128 fold = _mm_or_ps(_mm_cmplt_ps(_mm_sub_ps(d, _mm_mul_ps(cosf, len)), zero), _mm_cmple_ps(len, zero));
         bad = _mm_or_ps(bad, _mm_and_ps(live, fold));
+        // Distance from s to the plane of the moved face, for the guard's reach.
+        __m128 off = _mm_andnot_ps(sign, _mm_add_ps(_mm_add_ps(_mm_mul_ps(cx, dx), _mm_mul_ps(cy, dy)), _mm_mul_ps(cz, dz)));
+        __m128 dist = _mm_div_ps(off, _mm_max_ps(len, _mm_set1_ps(1e-30f)));
+        nearest = _mm_min_ps(nearest, _mm_or_ps(_mm_and_ps(live, dist), _mm_andnot_ps(live, _mm_set1_ps(kInf))));
     }
     *folds = _mm_movemask_ps(bad) != 0;
-    alignas(16) float lanes[4];
+    alignas(16) float lanes[4], near_lanes[4];
     _mm_store_ps(lanes, sum);
+    _mm_store_ps(near_lanes, nearest);
+    float n = std::min(std::min(near_lanes[0], near_lanes[1]), std::min(near_lanes[2], near_lanes[3]));
+    *plane_distance = n == kInf ? 0.0f : n;
     return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
 #else
-    float cost = 0;
+    float cost = 0, nearest = kInf;
     bool fold = false;
+    Vec3 off = ps - pt;
     for (size_t i = 0; i < k; ++i) {
         if (fa[i] == t || fb[i] == t) continue;
         float eax = ax[i] - pt.x, eay = ay[i] - pt.y, eaz = az[i] - pt.z;
@@ -726,8 +736,10 @@ float Simplifier::surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const 
         float d = cx * nx[i] + cy * ny[i] + cz * nz[i];
         fold |= !(len > 0) || d - cos_foldover_ * len < 0;
         cost += len - d;
+        nearest = std::min(nearest, std::fabs(cx * off.x + cy * off.y + cz * off.z) / std::max(len, 1e-30f));
     }
     *folds = fold;
+    *plane_distance = nearest == kInf ? 0.0f : nearest;
     return cost;
 #endif
 }
@@ -1000,7 +1012,8 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
         uint32_t t = cand.target;
         Vec3 pt = pos(t);
         bool folds = false;
-        float cost = surviveCost(pt, t, k, &folds);
+        float plane_distance = 0;
+        float cost = surviveCost(ps, pt, t, k, &folds, &plane_distance);
         if (folds) {
             stats_.foldover_rejections++;
             cost = kInf;
@@ -1024,7 +1037,9 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
         if (cost != kInf && !quadrics_.empty()) {
             const Quadric& q = quadrics_[s];
             float e2 = q.w > 0 ? quadricValue(q, (pt - ps) * inv_diagonal_) / q.w : 0.0f;
-            error = std::max(std::sqrt(std::max(e2, 0.0f)), reach_[s] + fanDistance(ps, t) * inv_diagonal_);
+            // The reach, with the distance from s to the new faces' planes (a lower bound of the
+            // distance to the faces, from the SIMD pass; the pop measures the real one).
+            error = std::max(std::sqrt(std::max(e2, 0.0f)), reach_[s] + plane_distance * inv_diagonal_);
         }
         if (cost != kInf && attributes) {
             float shade = 0;
