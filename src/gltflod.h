@@ -44,14 +44,67 @@ struct SimplifyOptions {
     // After a collapse, also refresh the cost of the vertices whose flaps changed (the 2-ring),
     // not just those whose 1-ring changed. See docs/ARCHITECTURE.md for the measured effect.
     bool refresh_flaps = false;
+
+    // Attribute-aware seams. Vertices (ids) at one position are the wedges of one topological
+    // vertex; an edge is a seam, which only collapses along itself, where the wedges on its two
+    // sides differ. With vertex_class, wedges are compared by class instead of by id.
+    // - vertex_class: vertex_count entries, or null (every id is its own class). Two vertices at
+    //   one position with the same value are one wedge for topology. The values must be vertex
+    //   ids at that position (the usual choice: the lowest id of the class).
+    const uint32_t* vertex_class = nullptr;
+    // - vertex_attributes: vertex_count x attribute_count floats, or null: the attributes that
+    //   shading sees (e.g. normal, tangent, colour), pre-scaled so that the squared Euclidean
+    //   distance is the error of showing one vertex's values instead of another's. When a face
+    //   corner moves onto a vertex of several wedges of its class, it takes the nearest of them, and
+    //   what that costs beyond the change along the collapsed edge is added to the cost (Eq. 4's
+    //   units: face area x squared distance).
+    const float* vertex_attributes = nullptr;
+    size_t attribute_count = 0;
+    // - vertex_uvs: vertex_count x 2 floats (the texture coordinates a texture uses), or null.
+    //   Feed the texture deviation into the geometric guard: how far (mesh units) the point of
+    //   the texture that was at the removed vertex moves on the surface. NaN: no texture there.
+    const float* vertex_uvs = nullptr;
+
+    // Geometric guard next to SESIMP's ranking. Every candidate collapse has a guard error e: the
+    // distance (RMS over the planes it absorbed) from per-vertex quadrics of the original faces
+    // plus border and seam planes, or the texture deviation if larger; relative to the
+    // bounding-box diagonal. The run keeps a budget B, starting at 1e-5: collapses with
+    // e <= guard_slack x B are ranked by SESIMP's cost; the others wait. When none fits, B rises
+    // to the smallest waiting e. So no collapse moves the surface by more than the budget allows
+    // while one that fits remains, and among those SESIMP decides. 0 turns the guard off (the
+    // paper's ranking alone); values below 1 count as 1.
+    float guard_slack = 1.4f;
+    // With the guard on: never take a collapse whose guard error exceeds this (relative to the
+    // bounding-box diagonal); the run stops there (SimplifyStop::kErrorCap). 0 = no cap.
+    float max_error = 0.0f;
+    // LodLevel::error: false (default) gives the tracked distance of the removed vertices (each
+    // kept on the face nearest it among those that replaced its surroundings): a one-sided
+    // distance from the original's vertices to the level, never below the exact one, at no extra
+    // cost. true measures the symmetric distance instead (measureLevelErrors: BVH queries, about
+    // as long as the simplification on big meshes).
+    bool exact_error = false;
 };
 
 struct LodLevel {
     std::vector<uint32_t> indices;  // triangle list, original vertex ids only
     uint32_t triangle_count = 0;    // = indices.size() / 3
-    // Geometric error estimate in mesh units: an upper-bound style estimate of the distance from
-    // removed vertices to the simplified surface, accumulated over the collapses so far.
+    // Measured error in mesh units: by default the farthest removed vertex from the face it is
+    // tracked on (a one-sided distance, original vertices to the level, never below the exact
+    // one); with SimplifyOptions::exact_error, measureLevelErrors (symmetric).
     float error = 0.0f;
+    // The largest guard error (relative to the bounding-box diagonal) among the collapses that
+    // made this level: the bucket bound the level stayed within.
+    float guard_error = 0.0f;
+};
+
+// Why a chain stopped before a target (SimplifyStats::stop).
+enum class SimplifyStop : uint8_t {
+    kReached = 0,     // every target was reached
+    kTopology = 1,    // no legal collapse left; most remaining vertices are locked by topology
+                      // (non-manifold, bowties, borders, or collapses that would break the mesh)
+    kSeams = 2,       // no legal collapse left; most remaining vertices are on attribute seams
+                      // (UV chart borders, primitive borders, other hard attributes)
+    kErrorCap = 3,    // every collapse left would exceed SimplifyOptions::max_error
 };
 
 struct SimplifyStats {
@@ -65,6 +118,9 @@ struct SimplifyStats {
     uint32_t foldover_rejections = 0;  // candidate collapses refused by the hard fold-over check
     uint32_t stale_pops = 0;           // heap pops whose stored collapse had become illegal
     size_t working_bytes = 0;          // peak scratch memory of the simplifier, in bytes
+    SimplifyStop stop = SimplifyStop::kReached;
+    uint32_t stuck_vertices = 0;       // when stopped early: vertices left with faces
+    uint32_t stuck_on_seams = 0;       // of which on attribute seams (seam or seam-locked)
 };
 
 // Simplifies a triangle mesh with SESIMP and returns one level per entry of target_triangles.
@@ -96,6 +152,10 @@ struct MeshView {
     size_t positions_stride = 12;  // bytes
     const uint32_t* indices = nullptr;
     size_t index_count = 0;
+    // Optional per-vertex shading normals (float x3, normals_stride bytes apart), read per corner,
+    // for mean_shading_deviation. May be null.
+    const float* normals = nullptr;
+    size_t normals_stride = 12;  // bytes
 };
 
 struct MetricOptions {
@@ -113,6 +173,9 @@ struct OneSidedDistance {
     double mean = 0;
     double rms = 0;
     double mean_normal_deviation = 0;  // radians, see metrics.cpp for the exact definition
+    // Radians: interpolated shading normals of A and B at each face sample and its closest point;
+    // 0 unless both views have normals (see metrics.cpp).
+    double mean_shading_deviation = 0;
     size_t samples = 0;
 };
 
@@ -123,6 +186,7 @@ struct SurfaceDeviation {
     // Symmetric values: the larger of the two directions (as Metro reports them).
     double hausdorff = 0, mean = 0, rms = 0;
     double mean_normal_deviation = 0;  // mean of the two directions, radians
+    double mean_shading_deviation = 0;  // mean of the two directions, radians; 0 without normals
     // The same as % of bbox_diagonal.
     double hausdorff_pct = 0, mean_pct = 0, rms_pct = 0;
 };
@@ -131,12 +195,17 @@ SurfaceDeviation compareSurfaces(const MeshView& original, const MeshView& simpl
                                  const MetricOptions& options = {});
 
 // The measured error of each simplified level against its original, in mesh units: the larger of
-// (a) the farthest vertex of the original from the level's surface and (b) the farthest of seven
+// (a) the farthest vertex of the original's surface (vertices only zero-area triangles use do not
+// count) from the level's surface and (b) the farthest of seven
 // fixed points on each level triangle (centroid, edge midpoints, three inner points) from the
 // original surface. A symmetric Hausdorff distance on a fixed, deterministic point set: no random
 // samples, so it can be a little below compareSurfaces' hausdorff, never above the true distance.
 // Returns level_count values (+infinity for a level without triangles when the original has some).
 std::vector<double> measureLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count);
+
+// Part (a) of measureLevelErrors alone: the farthest vertex of the original's surface from each
+// level's surface, in mesh units (what the simplifier's tracked LodLevel::error bounds from above).
+std::vector<double> measureVertexDistances(const MeshView& original, const MeshView* levels, size_t level_count);
 
 // ---------------------------------------------------------------------------------------------
 // The glTF LOD pipeline (src/gltf/, drawn in docs/ARCHITECTURE.md)
@@ -154,12 +223,16 @@ struct LodOptions {
     // ... or absolute triangle counts (non-empty replaces both); a level not below the mesh's own
     // count is skipped. At most one of ratios and triangles may be non-empty.
     std::vector<uint32_t> triangles;
-    // A chain ends before the first level whose error, relative to the mesh's bounding-box
-    // diagonal, exceeds max_error. 0 = no limit.
-    float max_error = 0.0f;
+    // A chain ends before the first level whose measured error, relative to the mesh's
+    // bounding-box diagonal, exceeds max_error. 0 = no limit.
+    float max_error = 0.05f;
     // Levels that would fall below this many triangles are dropped.
     uint32_t min_triangles = 8;
-    SimplifyOptions simplify;     // vertex_lock is ignored
+    SimplifyOptions simplify;     // vertex_lock and the vertex_* attribute arrays are ignored (the
+                                  // pipeline derives the attribute seams from each material)
+    // Every difference in any vertex attribute is a seam that only collapses along itself (the
+    // strict behaviour of gltf-lod 0.1): no soft attributes, no tolerance, unused ones count.
+    bool keep_seams = false;
     bool share_vertices = false;  // every level reuses the original vertex accessors
     unsigned jobs = 0;            // worker threads; 0 = hardware threads. Output is identical for any value.
     // Compression of every mesh in the output, LOD0 included (at most one of draco and meshopt).
@@ -180,7 +253,7 @@ struct LodLevelReport {
     uint32_t target = 0;     // requested triangles
     uint32_t triangles = 0;  // reached
     uint32_t vertices = 0;   // vertices the level's primitives use (compacted count)
-    float error = 0.0f;      // relative to the mesh's bounding-box diagonal
+    float error = 0.0f;      // measured (LodLevel::error), relative to the mesh's bounding-box diagonal
     double build_ms = 0;     // splitting, vertex cache and fetch optimization, attribute copies
 };
 
@@ -190,8 +263,12 @@ struct MeshLodReport {
     uint32_t triangles = 0;  // input triangles of the mesh's triangle primitives
     uint32_t vertices = 0;   // input vertices of those primitives
     uint32_t nodes = 0;      // nodes that got the chain
-    double simplify_ms = 0;  // the one greedy run that produced every level
+    double simplify_ms = 0;  // the one greedy run that produced every level, measuring included
     std::vector<LodLevelReport> levels;  // empty: the mesh got no LOD (see warnings)
+    uint32_t levels_asked = 0;
+    // Why levels.size() < levels_asked: "error_cap", "seams", "topology" or "min_triangles"
+    // (one warning says more); empty when every level was made.
+    std::string short_reason;
 };
 
 struct LodReport {

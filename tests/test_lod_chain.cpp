@@ -1,10 +1,12 @@
 // The level chain's pure functions (src/gltf/lod_chain.cpp) with exact expectations: which
-// triangle targets a mesh gets, which simplified levels make the chain, and the
-// MSFT_screencoverage values.
+// triangle targets a mesh gets, which simplified levels make the chain, how many were asked and
+// why a chain is short, and the MSFT_screencoverage values.
 #include "lod.h"
 
 #include <doctest/doctest.h>
 
+#include <cstdint>
+#include <string>
 #include <vector>
 
 using gltflod::LodLevel;
@@ -60,26 +62,89 @@ TEST_CASE("lod chain: level targets") {
 
 TEST_CASE("lod chain: kept levels") {
     LodOptions o;
+    o.max_error = 0;  // no cap unless a case sets one (the default cap is 5 %)
     SUBCASE("a level that repeats the previous count adds nothing; levels below min_triangles go") {
         std::vector<LodLevel> levels = {level(600, 0.01f), level(600, 0.02f), level(300, 0.03f), level(5, 0.04f)};
-        CHECK(gltflod::keptLevels(levels, 1000, 1.0f, o) == Kept{0, 2});
+        CHECK(gltflod::keptLevels(levels, 1000, 1.0f, o).levels == Kept{0, 2});
+        CHECK(gltflod::keptLevels(levels, 1000, 1.0f, o).cut == SIZE_MAX);
     }
     SUBCASE("a level not below the input is dropped") {
         std::vector<LodLevel> levels = {level(1000, 0.0f), level(400, 0.1f)};
-        CHECK(gltflod::keptLevels(levels, 1000, 1.0f, o) == Kept{1});
+        CHECK(gltflod::keptLevels(levels, 1000, 1.0f, o).levels == Kept{1});
     }
     SUBCASE("--max-error ends the chain before the first level above it, relative to the diagonal") {
         std::vector<LodLevel> levels = {level(500, 0.1f), level(250, 0.2f), level(125, 0.5f), level(60, 0.1f)};
         o.max_error = 0.1f;
-        CHECK(gltflod::keptLevels(levels, 1000, 2.0f, o) == Kept{0, 1});
+        CHECK(gltflod::keptLevels(levels, 1000, 2.0f, o).levels == Kept{0, 1});
+        CHECK(gltflod::keptLevels(levels, 1000, 2.0f, o).cut == 2);  // the level that ended it
         o.max_error = 0.0f;  // no limit
-        CHECK(gltflod::keptLevels(levels, 1000, 2.0f, o) == Kept{0, 1, 2, 3});
+        CHECK(gltflod::keptLevels(levels, 1000, 2.0f, o).levels == Kept{0, 1, 2, 3});
+        CHECK(gltflod::keptLevels(levels, 1000, 2.0f, o).cut == SIZE_MAX);
         o.max_error = 0.01f;
-        CHECK(gltflod::keptLevels(levels, 1000, 2.0f, o).empty());
+        CHECK(gltflod::keptLevels(levels, 1000, 2.0f, o).levels.empty());
+        CHECK(gltflod::keptLevels(levels, 1000, 2.0f, o).cut == 0);
     }
     SUBCASE("a zero diagonal (one point) counts as zero error") {
         o.max_error = 0.01f;
-        CHECK(gltflod::keptLevels({level(500, 1.0f)}, 1000, 0.0f, o) == Kept{0});
+        CHECK(gltflod::keptLevels({level(500, 1.0f)}, 1000, 0.0f, o).levels == Kept{0});
+    }
+}
+
+TEST_CASE("lod chain: levels asked and why a chain is short") {
+    LodOptions o;
+    o.levels = 4;
+    CHECK(gltflod::levelsAsked(o, 1000) == 4);
+    o.ratios = {0.5f, 0.25f};
+    CHECK(gltflod::levelsAsked(o, 1000) == 2);
+    o.triangles = {2000, 500, 1000, 100};  // only the counts below the mesh are asked
+    CHECK(gltflod::levelsAsked(o, 1000) == 2);
+
+    LodOptions c;
+    c.max_error = 0.05f;
+    std::vector<uint32_t> targets = {500, 250, 125};
+    std::vector<LodLevel> levels = {level(500, 0.01f), level(250, 0.2f)};
+    gltflod::SimplifyStats stats;
+    SUBCASE("a level above the cap") {
+        gltflod::KeptLevels kept = gltflod::keptLevels(levels, 1000, 1.0f, c);
+        REQUIRE(kept.cut == 1);
+        gltflod::ShortChain why = gltflod::explainShortChain(c, targets, levels, kept, stats, 1.0f);
+        CHECK(why.reason == "error_cap");
+        CHECK(why.detail ==
+              "LOD1 500 triangles; the next level (250 triangles) would be 20% of the bounding-box diagonal from the "
+              "original, above the error cap of 5% (--max-error)");
+    }
+    SUBCASE("the simplifier stopped at the cap") {
+        gltflod::KeptLevels kept;
+        kept.levels = {0, 1};
+        stats.stop = gltflod::SimplifyStop::kErrorCap;
+        gltflod::ShortChain why = gltflod::explainShortChain(c, targets, levels, kept, stats, 1.0f);
+        CHECK(why.reason == "error_cap");
+        CHECK(why.detail ==
+              "LOD1 500, LOD2 250 triangles; the simplifier stopped at 250 triangles, where every collapse "
+              "left would move the surface by more than the error cap of 5% of the bounding-box diagonal (--max-error)");
+    }
+    SUBCASE("seams and topology") {
+        gltflod::KeptLevels kept;
+        kept.levels = {0};
+        stats.stuck_vertices = 10;
+        stats.stuck_on_seams = 4;
+        stats.stop = gltflod::SimplifyStop::kSeams;
+        gltflod::ShortChain why = gltflod::explainShortChain(c, targets, {level(500, 0.01f)}, kept, stats, 1.0f);
+        CHECK(why.reason == "seams");
+        CHECK(why.detail ==
+              "LOD1 500 triangles; no legal collapse below 500 triangles: 4 of the 10 remaining vertices are on attribute "
+              "seams (texture chart, material, skin or morph borders)");
+        stats.stop = gltflod::SimplifyStop::kTopology;
+        why = gltflod::explainShortChain(c, targets, {level(500, 0.01f)}, kept, stats, 1.0f);
+        CHECK(why.reason == "topology");
+        CHECK(why.detail.find("; the rest is held by the topology") != std::string::npos);
+    }
+    SUBCASE("targets below --min-triangles") {
+        gltflod::KeptLevels kept;
+        c.min_triangles = 200;
+        gltflod::ShortChain why = gltflod::explainShortChain(c, targets, {}, kept, stats, 1.0f);
+        CHECK(why.reason == "min_triangles");
+        CHECK(why.detail == "no level; the other targets are below --min-triangles 200 (3 targets)");
     }
 }
 
