@@ -163,6 +163,17 @@ private:
     std::vector<uint32_t> face_points_;  // per face: first tracked vertex, kNone
     std::vector<uint32_t> point_next_;   // per vertex: next tracked vertex on the same face
     std::vector<float> point_dist_;      // per vertex: its distance (mesh units) to that face
+    struct MovedFace {
+        Vec3 a, b, n;
+        uint32_t face;
+    };
+    struct Placed {
+        uint32_t point, face;
+        float dist;
+    };
+    std::vector<MovedFace> moved_;  // scratch of measureTracked
+    std::vector<Placed> placed_;    // measureTracked's placements, for attachTracked
+    float placed_worst_ = 0;        // and their farthest distance, relative to the diagonal
     std::vector<float> cost_;
     std::vector<float> guard_;  // guard error of the vertex's chosen collapse
     std::vector<uint32_t> target_;
@@ -256,7 +267,8 @@ private:
     bool mapCorners(uint32_t t, float* shade_cost);
     float textureDeviation(uint32_t t) const;
     float fanDistance(Vec3 p, uint32_t t) const;
-    float trackedDistance(uint32_t s, uint32_t t, bool attach);
+    float measureTracked(uint32_t s, uint32_t t);
+    void attachTracked();
     bool topologyAllows(uint32_t s, uint32_t t);
     uint32_t faceCount(uint32_t v) const;
     bool gluesConsistently(uint32_t t, const uint32_t map_from[2], const uint32_t map_to[2]) const;
@@ -266,7 +278,18 @@ private:
     void snapshot(LodLevel& level) const;
     void explainStop();
 
-    static bool heapLess(const HeapEntry& a, const HeapEntry& b) { return a.key < b.key || (a.key == b.key && a.v < b.v); }
+    // Ties (frequent on flat synthetic meshes) go by the caller's vertex ids, so that the
+    // spatial reordering of simplifyChain never changes which collapse comes first.
+    bool heapLess(const HeapEntry& a, const HeapEntry& b) const {
+        return a.key < b.key || (a.key == b.key && callerId(a.v) < callerId(b.v));
+    }
+    uint32_t callerId(uint32_t v) const { return caller_ids_ ? caller_ids_[v] : v; }
+    const uint32_t* caller_ids_ = nullptr;  // new id -> the caller's id, or null
+
+public:
+    void setCallerIds(const uint32_t* ids) { caller_ids_ = ids; }
+
+private:
     bool fits(float error) const {
         return slack_ == 0 || (error <= slack_ * budget_ && (options_.max_error <= 0 || error <= options_.max_error));
     }
@@ -866,38 +889,36 @@ float Simplifier::fanDistance(Vec3 p, uint32_t t) const {
 
 // The farthest that s and the removed vertices tracked on its faces will be from the faces that
 // replace them when s collapses onto t (each to the nearest of them), relative to the diagonal.
-// With attach, they are re-attached to those faces (the collapse must then follow at once).
-float Simplifier::trackedDistance(uint32_t s, uint32_t t, bool attach) {
+// Each point's placement is kept in placed_, for attachTracked to apply if the collapse follows.
+float Simplifier::measureTracked(uint32_t s, uint32_t t) {
+    // The fan's surviving faces as they will be: corner positions and unit normal, so that a
+    // face whose plane is already farther than the best one so far costs one dot product.
     Vec3 pt = pos(t);
-    uint32_t points = s;
-    if (attach) {
-        // Unlink every point of the fan's faces into one list headed by s.
-        point_next_[s] = kNone;
-        for (uint32_t c : fan_) {
-            uint32_t f = c / 3, p = face_points_[f];
-            face_points_[f] = kNone;
-            while (p != kNone) {
-                uint32_t n = point_next_[p];
-                point_next_[p] = points;
-                points = p;
-                p = n;
-            }
-        }
+    moved_.clear();
+    for (size_t i = 0; i < fan_.size(); ++i) {
+        if (fan_a_[i] == t || fan_b_[i] == t) continue;
+        Vec3 a = pos(fan_a_[i]), b = pos(fan_b_[i]);
+        moved_.push_back({a, b, normalize(cross(a - pt, b - pt)), fan_[i] / 3});
     }
+    uint32_t s_vertex = vert(fan_[0]);
+    placed_.clear();
     float worst = 0;
-    auto place = [&](uint32_t p) {
+    auto place = [&](uint32_t p, size_t first) {
         Vec3 q = pos(p);
         float best = kInf;
         uint32_t face = kNone;
-        for (size_t i = 0; i < fan_.size(); ++i) {
-            if (fan_a_[i] == t || fan_b_[i] == t) continue;
-            float d = pointTriangleDistance(q, pt, pos(fan_a_[i]), pos(fan_b_[i]));
-            if (d < best) best = d, face = fan_[i] / 3;
-        }
+        auto tryFace = [&](const MovedFace& m) {
+            if (std::fabs(dot(m.n, q - pt)) >= best) return;
+            float d = pointTriangleDistance(q, pt, m.a, m.b);
+            if (d < best) best = d, face = m.face;
+        };
+        // The moved copy of the point's own face first: usually the nearest, it prunes the rest.
+        if (first < moved_.size()) tryFace(moved_[first]);
+        for (size_t i = 0; i < moved_.size(); ++i)
+            if (i != first) tryFace(moved_[i]);
         if (face == kNone) {
             // Every face of s dies (its last two): the points go to t's faces that do not touch
             // s, which the collapse leaves as they are.
-            uint32_t s_vertex = vert(fan_[0]);
             forEachCorner(t, [&](uint32_t c) {
                 uint32_t a = vert(nxt(c)), b = vert(prv(c));
                 if (a == s_vertex || b == s_vertex) return;
@@ -907,24 +928,28 @@ float Simplifier::trackedDistance(uint32_t s, uint32_t t, bool attach) {
         }
         if (face == kNone) return;  // nothing would be left: the collapse is refused anyway
         worst = std::max(worst, best);
-        if (attach) {
-            point_dist_[p] = best;
-            point_next_[p] = face_points_[face];
-            face_points_[face] = p;
-        }
+        placed_.push_back({p, face, best});
     };
-    if (attach) {
-        for (uint32_t p = points; p != kNone;) {
-            uint32_t n = point_next_[p];
-            place(p);
-            p = n;
-        }
-    } else {
-        place(s);
-        for (uint32_t c : fan_)
-            for (uint32_t p = face_points_[c / 3]; p != kNone; p = point_next_[p]) place(p);
+    place(s, moved_.size());
+    size_t live = 0;
+    for (size_t i = 0; i < fan_.size(); ++i) {
+        bool survives = fan_a_[i] != t && fan_b_[i] != t;
+        size_t first = survives ? live : moved_.size();
+        for (uint32_t p = face_points_[fan_[i] / 3]; p != kNone; p = point_next_[p]) place(p, first);
+        live += survives;
     }
-    return worst * inv_diagonal_;
+    placed_worst_ = worst * inv_diagonal_;
+    return placed_worst_;
+}
+
+// Moves the points that measureTracked placed onto their new faces; the collapse must follow.
+void Simplifier::attachTracked() {
+    for (uint32_t c : fan_) face_points_[c / 3] = kNone;
+    for (const Placed& pl : placed_) {
+        point_dist_[pl.point] = pl.dist;
+        point_next_[pl.point] = face_points_[pl.face];
+        face_points_[pl.face] = pl.point;
+    }
 }
 
 void Simplifier::evaluate(uint32_t s, bool verify) {
@@ -1061,8 +1086,9 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
     auto better = [this](const Candidate& a, const Candidate& b) {
         bool a_fits = fits(a.error), b_fits = fits(b.error);
         if (a_fits != b_fits) return a_fits;
-        if (a_fits) return a.cost < b.cost || (a.cost == b.cost && a.target < b.target);
-        return a.error < b.error || (a.error == b.error && (a.cost < b.cost || (a.cost == b.cost && a.target < b.target)));
+        if (a_fits) return a.cost < b.cost || (a.cost == b.cost && callerId(a.target) < callerId(b.target));
+        return a.error < b.error ||
+               (a.error == b.error && (a.cost < b.cost || (a.cost == b.cost && callerId(a.target) < callerId(b.target))));
     };
     for (;;) {
         Candidate* best = nullptr;
@@ -1079,7 +1105,7 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
     }
 }
 
-// Collapses s onto t; fan_ must hold the fan of s.
+// Collapses s onto t; fan_ must hold the fan of s, and measureTracked(s, t) must have just run.
 void Simplifier::collapse(uint32_t s, uint32_t t) {
     float unused_shade;
     bool mapped = mapCorners(t, &unused_shade);
@@ -1092,13 +1118,12 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
         float reach = reach_[s] + fanDistance(ps, t) * inv_diagonal_;
         float error = std::max(std::sqrt(std::max(e2, 0.0f)), reach);
         if (options_.vertex_uvs) error = std::max(error, textureDeviation(t));
-        error = std::max(error, trackedDistance(s, t, true));
+        error = std::max(error, placed_worst_);
         guard_max_ = std::max(guard_max_, error);
         reach_[t] = std::max(reach_[t], reach);
         addQuadric(quadrics_[t], q, (ps - pt) * inv_diagonal_);
-    } else {
-        trackedDistance(s, t, true);
     }
+    attachTracked();
     ring_.clear();
     uint32_t removed_faces[2], removed = 0;
     uint32_t glue[4] = {kNone, kNone, kNone, kNone};  // faces next to the dead ones, to repair heads
@@ -1261,8 +1286,8 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         }
         // The guard's estimate is a prediction; the removed vertices near s say how far the
         // surface really goes. A collapse that no longer fits the budget waits with that error.
+        float measured = measureTracked(s, t);
         if (!quadrics_.empty()) {
-            float measured = trackedDistance(s, t, false);
             if (measured > guard_[s]) {
                 guard_[s] = measured;
                 if (!fits(measured)) {
@@ -1310,7 +1335,7 @@ void Simplifier::heapSiftUp(uint32_t h, uint32_t i) {
     std::vector<HeapEntry>& heap = heaps_[h];
     HeapEntry e = heap[i];
     while (i > 0) {
-        uint32_t parent = (i - 1) / 2;
+        uint32_t parent = (i - 1) / 4;
         if (!heapLess(e, heap[parent])) break;
         heap[i] = heap[parent];
         heap_pos_[heap[i].v] = h << 31 | i;
@@ -1325,9 +1350,12 @@ void Simplifier::heapSiftDown(uint32_t h, uint32_t i) {
     HeapEntry e = heap[i];
     uint32_t n = uint32_t(heap.size());
     for (;;) {
-        uint32_t child = 2 * i + 1;
-        if (child >= n) break;
-        if (child + 1 < n && heapLess(heap[child + 1], heap[child])) child++;
+        // A 4-ary heap: half the depth of a binary one, and the four children sit in one or two cache lines.
+        uint32_t first = 4 * i + 1;
+        if (first >= n) break;
+        uint32_t child = first, last = std::min(first + 4, n);
+        for (uint32_t c = first + 1; c < last; ++c)
+            if (heapLess(heap[c], heap[child])) child = c;
         if (!heapLess(heap[child], e)) break;
         heap[i] = heap[child];
         heap_pos_[heap[i].v] = h << 31 | i;
@@ -1370,6 +1398,110 @@ void Simplifier::heapRemove(uint32_t v) {
     heapSiftDown(h, heap_pos_[last.v] & 0x7fffffffu);
 }
 
+// A copy of the simplifier's input with vertices in Morton order of their positions and faces in
+// order of their first vertex; order[new id] = caller's id. Ties keep the caller's order, so the
+// copy depends on the input alone.
+struct SpatialCopy {
+    std::vector<uint32_t> order, indices, classes;
+    std::vector<float> positions, attributes, uvs;
+    std::vector<uint8_t> locks;
+    SimplifyOptions options;
+
+    SpatialCopy(const uint32_t* in_indices, size_t index_count, const float* in_positions, size_t vertex_count,
+                size_t stride, const SimplifyOptions& in_options)
+        : options(in_options) {
+        auto at = [&](size_t v) {
+            const float* p = reinterpret_cast<const float*>(reinterpret_cast<const char*>(in_positions) + v * stride);
+            return Vec3{p[0], p[1], p[2]};
+        };
+        // The box of the vertices faces use: an unused far vertex must not coarsen the grid.
+        float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+        for (size_t i = 0; i < index_count; ++i) {
+            Vec3 p = at(in_indices[i]);
+            float c[3] = {p.x, p.y, p.z};
+            for (int k = 0; k < 3; ++k)
+                if (std::isfinite(c[k])) lo[k] = std::min(lo[k], c[k]), hi[k] = std::max(hi[k], c[k]);
+        }
+        float extent = 0;
+        for (int k = 0; k < 3; ++k) extent = std::max(extent, hi[k] > lo[k] ? hi[k] - lo[k] : 0.0f);
+        float scale = extent > 0 ? 1023.0f / extent : 0.0f;
+        auto spread = [](uint32_t x) {  // 10 bits to every third of 30
+            x &= 0x3ff;
+            x = (x | (x << 16)) & 0x30000ff;
+            x = (x | (x << 8)) & 0x300f00f;
+            x = (x | (x << 4)) & 0x30c30c3;
+            return (x | (x << 2)) & 0x9249249;
+        };
+        std::vector<uint64_t> keys(vertex_count);
+        for (size_t v = 0; v < vertex_count; ++v) {
+            Vec3 p = at(v);
+            float c[3] = {p.x, p.y, p.z};
+            uint32_t q[3];
+            for (int k = 0; k < 3; ++k) {
+                float x = std::isfinite(c[k]) ? (c[k] - lo[k]) * scale : 0.0f;
+                q[k] = uint32_t(std::min(std::max(x, 0.0f), 1023.0f));
+            }
+            uint64_t code = spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2;
+            keys[v] = code << 32 | v;
+        }
+        std::sort(keys.begin(), keys.end());
+        order.resize(vertex_count);
+        std::vector<uint32_t> rank(vertex_count);
+        for (size_t i = 0; i < vertex_count; ++i) {
+            order[i] = uint32_t(keys[i]);
+            rank[order[i]] = uint32_t(i);
+        }
+        keys = std::vector<uint64_t>();
+        positions.resize(vertex_count * 3);
+        for (size_t i = 0; i < vertex_count; ++i) {
+            Vec3 p = at(order[i]);
+            positions[i * 3] = p.x, positions[i * 3 + 1] = p.y, positions[i * 3 + 2] = p.z;
+        }
+        // Faces by their smallest new vertex id (a counting sort, stable).
+        size_t face_count = index_count / 3;
+        std::vector<uint32_t> start(vertex_count + 1, 0);
+        auto first = [&](size_t f) {
+            return std::min(std::min(rank[in_indices[f * 3]], rank[in_indices[f * 3 + 1]]), rank[in_indices[f * 3 + 2]]);
+        };
+        for (size_t f = 0; f < face_count; ++f) start[first(f) + 1]++;
+        for (size_t v = 0; v < vertex_count; ++v) start[v + 1] += start[v];
+        indices.resize(face_count * 3);
+        for (size_t f = 0; f < face_count; ++f) {
+            uint32_t slot = start[first(f)]++;
+            for (int k = 0; k < 3; ++k) indices[slot * 3 + k] = rank[in_indices[f * 3 + k]];
+        }
+        if (in_options.vertex_lock) {
+            locks.resize(vertex_count);
+            for (size_t i = 0; i < vertex_count; ++i) locks[i] = in_options.vertex_lock[order[i]];
+            options.vertex_lock = locks.data();
+        }
+        if (in_options.vertex_class) {
+            // A class stays a vertex id at its position; ranks keep that.
+            classes.resize(vertex_count);
+            for (size_t i = 0; i < vertex_count; ++i) classes[i] = rank[in_options.vertex_class[order[i]]];
+            options.vertex_class = classes.data();
+        }
+        if (in_options.vertex_attributes) {
+            size_t n = in_options.attribute_count;
+            attributes.resize(vertex_count * n);
+            for (size_t i = 0; i < vertex_count; ++i)
+                std::copy_n(in_options.vertex_attributes + size_t(order[i]) * n, n, &attributes[i * n]);
+            options.vertex_attributes = attributes.data();
+        }
+        if (in_options.vertex_uvs) {
+            uvs.resize(vertex_count * 2);
+            for (size_t i = 0; i < vertex_count; ++i)
+                std::copy_n(in_options.vertex_uvs + size_t(order[i]) * 2, 2, &uvs[i * 2]);
+            options.vertex_uvs = uvs.data();
+        }
+    }
+    // What stays allocated during the run.
+    size_t bytes() const {
+        return order.capacity() * 4 + classes.capacity() * 4 + positions.capacity() * 4 + attributes.capacity() * 4 +
+               uvs.capacity() * 4 + locks.capacity();
+    }
+};
+
 }  // namespace
 
 std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count, const float* positions,
@@ -1381,9 +1513,19 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
     std::vector<LodLevel> levels;
     float diagonal = 0;
     {
-        Simplifier simplifier(indices, index_count, positions, vertex_count, positions_stride, options, st);
+        // The run works on a spatially sorted copy: neighbours then sit near each other in every
+        // per-vertex and per-face array, so the fan walks and re-costs after a collapse hit the
+        // cache instead of memory. Levels are mapped back to the caller's vertex ids.
+        SpatialCopy sorted(indices, index_count, positions, vertex_count, positions_stride, options);
+        Simplifier simplifier(sorted.indices.data(), sorted.indices.size(), sorted.positions.data(), vertex_count, 12,
+                              sorted.options, st);
+        simplifier.setCallerIds(sorted.order.data());
+        sorted.indices = std::vector<uint32_t>();  // the simplifier has its own corner table now
         levels = simplifier.run(target_triangles, target_count);
         diagonal = simplifier.diagonal();
+        st.working_bytes += sorted.bytes();
+        for (LodLevel& level : levels)
+            for (uint32_t& i : level.indices) i = sorted.order[i];
     }
     if (options.exact_error && !levels.empty()) {
         // Measured, not estimated: a level repeated by a stuck run repeats its error.
