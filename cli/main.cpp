@@ -51,8 +51,8 @@ void printHelp() {
         "  --ratio R            ... each R times the previous (default 0.5)\n"
         "  --ratios A,B,...     or fractions of the mesh's triangle count\n"
         "  --triangles A,B,...  or absolute counts (levels not below a mesh's count are skipped)\n"
-        "  --max-error E        end a chain before a level whose error exceeds E times the\n"
-        "                       mesh's bounding-box diagonal (e.g. 0.01)\n"
+        "  --max-error E        end a chain before a level whose measured error exceeds E times\n"
+        "                       the mesh's bounding-box diagonal (default 0.05; 0 = no limit)\n"
         "  --min-triangles T    drop levels below T triangles (default 8)\n"
         "  --share-vertices     every level reuses the original vertex accessors (smaller file)\n"
         "  --pixel-error P      MSFT_screencoverage: switch to a level once its error spans at\n"
@@ -71,6 +71,9 @@ void printHelp() {
         "  --lambda L           border and seam preservation weight (default 1)\n"
         "  --lock-border        never move border vertices\n"
         "  --foldover-angle D   refuse collapses turning a face by more than D degrees (default 90)\n"
+        "  --keep-seams         every attribute difference is a seam that only collapses along\n"
+        "                       itself (by default, normals, tangents and colours may change\n"
+        "                       across a crease at a cost, and unused attributes are ignored)\n"
         "Run:\n"
         "  --jobs N             meshes simplified in parallel (default: hardware threads);\n"
         "                       the output is the same for any N; files run one after another\n"
@@ -158,7 +161,7 @@ Cli parseArgs(int argc, char** argv) {
                                             "--share-vertices", "--draco", "--draco-fallback", "--draco-position-bits",
                                             "--draco-normal-bits", "--draco-texcoord-bits", "--draco-color-bits",
                                             "--draco-generic-bits", "--draco-speed", "--meshopt", "--quantize", "--lambda",
-                                            "--lock-border", "--foldover-angle"};
+                                            "--lock-border", "--foldover-angle", "--keep-seams"};
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         for (const char* flag : kSettings)
@@ -250,6 +253,8 @@ Cli parseArgs(int argc, char** argv) {
             o.simplify.lambda = float(number(i));
         } else if (a == "--lock-border") {
             o.simplify.lock_border = true;
+        } else if (a == "--keep-seams") {
+            o.keep_seams = true;
         } else if (a == "--foldover-angle") {
             o.simplify.foldover_angle_deg = float(number(i));
         } else if (a == "--jobs" || a == "-j") {

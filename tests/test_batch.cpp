@@ -59,8 +59,9 @@ TEST_CASE("batch: outputs are byte-identical for --jobs 1 and --jobs 4; --format
     fs::create_directories(dir.path / "j4");
     REQUIRE(runCli("-q" + inputs + " --out-dir " + quote(dir / "j1") + " --jobs 1").code == 0);
     REQUIRE(runCli("-q" + inputs + " --out-dir " + quote(dir / "j4") + " --jobs 4").code == 0);
-    std::set<std::string> names = listDir(dir.path / "j1");
-    CHECK(names == std::set<std::string>{"uv_sphere.glb", "two_materials.glb", "skinned_cylinder.glb", "morph_shape.glb"});
+    std::set<std::string> names = listDir(dir.path / "j1"), expected;
+    for (const std::string& s : sampleFiles()) expected.insert(fs::path(s).stem().string() + ".glb");
+    CHECK(names == expected);
     CHECK(listDir(dir.path / "j4") == names);
     for (const std::string& n : names) CHECK_MESSAGE(readBytes(dir.path / "j1" / n) == readBytes(dir.path / "j4" / n), n);
 

@@ -214,7 +214,7 @@ TEST_CASE("config: every level, simplifier and compression option of --help has 
         // A defaults entry of the right type must be accepted (the value is checked later).
         Json value = key == "ratios" ? Json::array({0.5}) : key == "triangles" ? Json::array({10}) : Json(1);
         bool flag_only = key == "share_vertices" || key == "draco" || key == "draco_fallback" || key == "meshopt" ||
-                         key == "quantize" || key == "lock_border";
+                         key == "quantize" || key == "lock_border" || key == "keep_seams";
         if (flag_only) value = false;
         if (key == "ratio") value = 0.5;
         writeBytes(dir / "c.json", Json{{"version", 1}, {"defaults", {{key, value}}}}.dump());

@@ -1,6 +1,7 @@
 // The LOD meshes, the MSFT_lod nodes and their weight channels (contract in lod.h).
 #include "lod.h"
 
+#include <algorithm>
 #include <string>
 
 namespace gltflod {
@@ -95,7 +96,9 @@ void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std
         if (!ext_instancing.is_null()) lod0["extensions"]["EXT_mesh_gpu_instancing"] = ext_instancing;
         lod0["extensions"]["MSFT_lod"]["ids"] = ids;
         std::vector<float> errors_abs;
-        for (const BuiltLevel& level : r.levels) errors_abs.push_back(level.error);
+        // Measured errors need not grow along a chain; a level is shown no closer than a finer one.
+        for (const BuiltLevel& level : r.levels)
+            errors_abs.push_back(std::max(level.error, errors_abs.empty() ? 0.0f : errors_abs.back()));
         lod0["extras"]["MSFT_screencoverage"] = screenCoverage(errors_abs, r.radius, pixel_fraction);
         node["children"].push_back(lod0_index);
         json["nodes"].push_back(lod0);

@@ -1,6 +1,7 @@
 // Per mesh: gather the triangle primitives into one vertex space, run one SESIMP chain, split
 // every level back into primitives and copy the bytes of the vertices each uses. Meshes are
 // processed in parallel (pipeline.cpp); nothing here writes to the document.
+#include "attribute_seams.h"
 #include "lod.h"
 
 #include <meshoptimizer.h>
@@ -90,9 +91,144 @@ std::string meshLabel(const Json& mesh, size_t m) {
     return name && name->is_string() ? name->get<std::string>() : "mesh" + std::to_string(m);
 }
 
+
+// ---- What the seam analysis sees (attribute_seams.h) ----------------------------------------
+// Which attributes of a primitive are hard (make seams), which are soft (only cost) and which play
+// no part, from the attribute semantics and the material:
+//   - hard: the texture coordinates some texture of the material reads (within 1/8192), JOINTS_n
+//     (exact) and WEIGHTS_n (within 1/1000), morph-target POSITION deltas (within 1e-5 of the
+//     mesh's diagonal) and custom attributes (_NAME, exact); the primitive itself (its own
+//     vertex range), so that borders between materials never open.
+//   - soft: NORMAL (not with KHR_materials_unlit), TANGENT when the material has a normal map or
+//     anisotropy, COLOR_0; and the material's primary texture coordinates for the texture
+//     deviation.
+//   - everything else (texture coordinates no texture reads, COLOR_1+, ...) plays no part; a
+//     level may show any of the wedges such attributes tell apart, byte for byte.
+// With keep_seams, every difference in any attribute or target byte is a hard seam (the strict
+// behaviour of earlier versions) and nothing is soft.
+
+// What a material reads: the texture coordinate sets of its textures (core and extensions, with
+// KHR_texture_transform's override), whether it is lit and whether it needs tangents.
+struct MaterialUse {
+    std::vector<int64_t> texcoords;
+    int64_t primary = -1;  // the base colour texture's set, else the lowest used
+    bool normals = true;
+    bool tangents = false;
+};
+
+int64_t texCoordOf(const Json& info) {
+    int64_t set = 0;
+    if (const Json* tc = member(info, "texCoord"))
+        if (tc->is_number_integer()) set = tc->get<int64_t>();
+    if (const Json* ext = member(info, "extensions"))
+        if (const Json* tt = member(*ext, "KHR_texture_transform"))
+            if (const Json* tc = member(*tt, "texCoord"))
+                if (tc->is_number_integer()) set = tc->get<int64_t>();
+    return set;
+}
+
+// Every object under a key "...Texture" is a textureInfo; the walk is bounded by the depth
+// limit, which materials never come near.
+void walkMaterial(const Json& j, MaterialUse& use, int depth) {
+    if (!j.is_object() || depth > 8) return;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+        if (!it.value().is_object()) continue;
+        if (endsWith(it.key(), "Texture")) {
+            int64_t set = texCoordOf(it.value());
+            if (set >= 0 && set < 64) use.texcoords.push_back(set);
+            if (it.key() == "baseColorTexture" || it.key() == "diffuseTexture") use.primary = set;
+            if (it.key() == "normalTexture" || it.key() == "clearcoatNormalTexture") use.tangents = true;
+        }
+        if (it.key() == "KHR_materials_anisotropy") use.tangents = true;
+        walkMaterial(it.value(), use, depth + 1);
+    }
+}
+
+MaterialUse materialUse(const Json* material) {
+    MaterialUse use;
+    if (!material || !material->is_object()) return use;
+    walkMaterial(*material, use, 0);
+    if (const Json* ext = member(*material, "extensions"))
+        if (member(*ext, "KHR_materials_unlit")) use.normals = use.tangents = false;
+    std::sort(use.texcoords.begin(), use.texcoords.end());
+    use.texcoords.erase(std::unique(use.texcoords.begin(), use.texcoords.end()), use.texcoords.end());
+    if (use.primary < 0 && !use.texcoords.empty()) use.primary = use.texcoords.front();
+    return use;
+}
+
+// The n of a semantic "<prefix>n", or -1.
+int64_t setNumber(const std::string& name, const char* prefix) {
+    if (!startsWith(name, prefix)) return -1;
+    const char* p = name.c_str() + strlen(prefix);
+    if (!*p) return -1;
+    int64_t n = 0;
+    for (; *p; ++p) {
+        if (*p < '0' || *p > '9' || n > 1000) return -1;
+        n = n * 10 + (*p - '0');
+    }
+    return n;
+}
+
+SeamStream seamStream(const AccessorData& a) {
+    SeamStream s;
+    s.bytes = a.bytes.data();
+    s.elem_size = a.elem_size;
+    s.components = a.components;
+    s.normalized = a.normalized;
+    switch (a.component_type) {
+        case kGltfByte: s.component = SeamComponent::kInt8; break;
+        case kGltfUnsignedByte: s.component = SeamComponent::kUint8; break;
+        case kGltfShort: s.component = SeamComponent::kInt16; break;
+        case kGltfUnsignedShort: s.component = SeamComponent::kUint16; break;
+        case kGltfUnsignedInt: s.component = SeamComponent::kUint32; break;
+        default: s.component = SeamComponent::kFloat; break;
+    }
+    return s;
+}
+
+// One triangle primitive for buildSeamData: its streams classified by semantic and material.
+SeamPrimitive seamPrimitive(const Json* material, uint32_t base, uint32_t vertex_count, const std::vector<Stream>& attributes,
+                            const std::vector<std::vector<Stream>>& targets, float diagonal, bool keep_seams) {
+    SeamPrimitive sp;
+    sp.base = base;
+    sp.vertex_count = vertex_count;
+    MaterialUse use = materialUse(material);
+    for (const Stream& st : attributes) {
+        const std::string& name = st.name;
+        if (name == "POSITION") continue;
+        SeamStream s = seamStream(st.data);
+        if (keep_seams) {
+            sp.hard.push_back({s, -1.0f});
+            continue;
+        }
+        int64_t uv = setNumber(name, "TEXCOORD_");
+        if (uv >= 0) {
+            if (std::binary_search(use.texcoords.begin(), use.texcoords.end(), uv)) sp.hard.push_back({s, 1.0f / 8192});
+            if (uv == use.primary) sp.uv = s;
+        } else if (startsWith(name, "JOINTS_") || startsWith(name, "_")) {
+            sp.hard.push_back({s, -1.0f});
+        } else if (startsWith(name, "WEIGHTS_")) {
+            sp.hard.push_back({s, 1e-3f});
+        } else if (name == "NORMAL") {
+            if (use.normals) sp.normal = s;
+        } else if (name == "TANGENT") {
+            if (use.tangents) sp.tangent = s;
+        } else if (name == "COLOR_0") {
+            sp.color = s;
+        }
+    }
+    for (const std::vector<Stream>& target : targets)
+        for (const Stream& st : target)
+            if (keep_seams)
+                sp.hard.push_back({seamStream(st.data), -1.0f});
+            else if (st.name == "POSITION")
+                sp.hard.push_back({seamStream(st.data), 1e-5f * diagonal});
+    return sp;
+}
+
 }  // namespace
 
-MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options) {
+MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options, float cap_scale) {
     MeshResult r;
     const Json& mesh = meshJson(doc, m);
     std::string where = "meshes[" + std::to_string(m) + "]";
@@ -147,13 +283,6 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options)
     r.report.triangles = triangles;
     r.report.vertices = uint32_t(vertex_count);
 
-    std::vector<uint32_t> targets = levelTargets(options, triangles);
-    if (targets.empty()) {
-        r.warnings.push_back(doc.path + ": " + where + " \"" + r.report.name + "\": " + std::to_string(triangles) +
-                             " triangles, no level to make");
-        return r;
-    }
-
     float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t i = 0; i < vertex_count; ++i)
         for (int j = 0; j < 3; ++j) {
@@ -163,32 +292,84 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options)
     float diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
     r.radius = diagonal / 2;  // bounding sphere: the bbox's circumscribed sphere
 
+    std::vector<uint32_t> targets = levelTargets(options, triangles);
+    if (targets.empty()) {
+        r.report.levels_asked = levelsAsked(options, triangles);
+        r.report.short_reason = "min_triangles";
+        r.warnings.push_back(doc.path + ": " + where + " \"" + r.report.name + "\": " + std::to_string(triangles) +
+                             " triangles, no level to make (every target is below --min-triangles " +
+                             std::to_string(options.min_triangles) + " or not below the mesh)");
+        return r;
+    }
+
+    // Each triangle primitive's streams, decoded once: the seam analysis reads them, and the
+    // levels copy their elements.
+    std::vector<std::vector<Stream>> prim_attrs(tris.size());
+    std::vector<std::vector<std::vector<Stream>>> prim_targets(tris.size());
+    std::vector<SeamPrimitive> seam_prims(tris.size());
+    const Json* materials = member(doc.json, "materials");
+    for (size_t t = 0; t < tris.size(); ++t) {
+        const Json& prim = (*prims)[tris[t].prim];
+        std::string pwhere = where + ".primitives[" + std::to_string(tris[t].prim) + "]";
+        prim_attrs[t] = readStreams(doc, prim.at("attributes"), tris[t].vertex_count, pwhere + ".attributes");
+        if (const Json* tg = member(prim, "targets")) {
+            if (!tg->is_array()) throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": targets is not an array");
+            for (size_t k = 0; k < tg->size(); ++k)
+                prim_targets[t].push_back(
+                    readStreams(doc, (*tg)[k], tris[t].vertex_count, pwhere + ".targets[" + std::to_string(k) + "]"));
+        }
+        int64_t material = prim.value("material", int64_t(-1));  // in range (validateDocument)
+        seam_prims[t] = seamPrimitive(material >= 0 ? &(*materials)[size_t(material)] : nullptr, tris[t].base, tris[t].vertex_count,
+                                      prim_attrs[t], prim_targets[t], diagonal, options.keep_seams);
+    }
+    SeamData seams = buildSeamData(seam_prims, positions);
+
     SimplifyOptions so = options.simplify;
     so.vertex_lock = nullptr;
+    so.vertex_class = seams.vertex_class.empty() ? nullptr : seams.vertex_class.data();
+    so.vertex_attributes = seams.attributes.empty() ? nullptr : seams.attributes.data();
+    so.attribute_count = seams.attributes.empty() ? 0 : seams.attribute_count;
+    so.vertex_uvs = seams.uvs.empty() ? nullptr : seams.uvs.data();
+    so.max_error = options.max_error * cap_scale;
     Clock::time_point start = Clock::now();
-    std::vector<LodLevel> chain = simplifyChain(indices.data(), indices.size(), positions.data(), vertex_count, 12, targets.data(),
-                                                targets.size(), so);
+    LodOptions capped = options;
+    capped.max_error = options.max_error * cap_scale;
+    SimplifyStats stats;
+    std::vector<LodLevel> chain;
+    KeptLevels kept_levels;
+    // The guard's error is an estimate; the cap applies to the measured one. When a level comes
+    // out above the cap, a run with a tighter guard cap stops earlier and may keep a level within
+    // it: a few tries, keeping the one with the most levels (the first of equals).
+    for (int attempt = 0; attempt < 6; ++attempt) {
+        SimplifyStats st;
+        std::vector<LodLevel> c = simplifyChain(indices.data(), indices.size(), positions.data(), vertex_count, 12,
+                                                targets.data(), targets.size(), so, &st);
+        KeptLevels k = keptLevels(c, triangles, diagonal, capped);
+        if (attempt == 0 || k.levels.size() > kept_levels.levels.size()) {
+            chain = std::move(c);
+            kept_levels = std::move(k);
+            stats = st;
+        }
+        if (kept_levels.cut == SIZE_MAX || so.max_error <= 0) break;
+        so.max_error *= 0.8f;
+    }
     r.report.simplify_ms = msSince(start);
-    std::vector<size_t> kept = keptLevels(chain, triangles, diagonal, options);
+    const std::vector<size_t>& kept = kept_levels.levels;
+    r.report.levels_asked = levelsAsked(options, triangles);
+    if (kept.size() < r.report.levels_asked) {
+        ShortChain why = explainShortChain(capped, targets, chain, kept_levels, stats, diagonal);
+        r.report.short_reason = why.reason;
+        r.warnings.push_back(doc.path + ": " + where + " \"" + r.report.name + "\": " + std::to_string(kept.size()) + " of " +
+                             std::to_string(r.report.levels_asked) + " levels: " + why.detail);
+    }
     if (kept.empty()) return r;
     indices = {};
     positions = {};
-
-    // Each triangle primitive's streams, decoded once for all levels (compacting copies them).
-    std::vector<std::vector<Stream>> prim_attrs(tris.size());
-    std::vector<std::vector<std::vector<Stream>>> prim_targets(tris.size());
-    if (!options.share_vertices) {
-        for (size_t t = 0; t < tris.size(); ++t) {
-            const Json& prim = (*prims)[tris[t].prim];
-            std::string pwhere = where + ".primitives[" + std::to_string(tris[t].prim) + "]";
-            prim_attrs[t] = readStreams(doc, prim.at("attributes"), tris[t].vertex_count, pwhere + ".attributes");
-            if (const Json* tg = member(prim, "targets")) {
-                if (!tg->is_array()) throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": targets is not an array");
-                for (size_t k = 0; k < tg->size(); ++k)
-                    prim_targets[t].push_back(
-                        readStreams(doc, (*tg)[k], tris[t].vertex_count, pwhere + ".targets[" + std::to_string(k) + "]"));
-            }
-        }
+    seams = {};
+    seam_prims = {};
+    if (options.share_vertices) {
+        prim_attrs = {};
+        prim_targets = {};
     }
 
     std::vector<uint32_t> bases;

@@ -172,6 +172,9 @@ LodReport process(const LodOptions& requested) {
     }
 
     // Meshes in parallel; results land in per-mesh slots and errors are rethrown in mesh order.
+    bool any_cap = false;  // a mesh's settings may set max_error of their own
+    for (size_t m : work) any_cap |= settings[m].options.max_error > 0;
+    std::vector<float> cap_scales = any_cap ? capScales(doc, mesh_count) : std::vector<float>(mesh_count, 1.0f);
     std::vector<MeshResult> results(mesh_count);
     std::vector<std::exception_ptr> errors(mesh_count);
     std::mutex progress_mutex;
@@ -179,7 +182,7 @@ LodReport process(const LodOptions& requested) {
     parallelFor(work.size(), options.jobs, [&](size_t w) {
         size_t m = work[w];
         try {
-            results[m] = processMesh(doc, m, settings[m].options);
+            results[m] = processMesh(doc, m, settings[m].options, cap_scales[m]);
         } catch (...) {
             errors[m] = std::current_exception();
         }
@@ -248,6 +251,8 @@ std::string reportJson(const LodReport& report) {
         jm["vertices"] = m.vertices;
         jm["nodes"] = m.nodes;
         jm["simplify_ms"] = m.simplify_ms;
+        jm["levels_asked"] = m.levels_asked;
+        if (!m.short_reason.empty()) jm["short_reason"] = m.short_reason;
         Json levels = Json::array();
         in_tris += m.triangles;
         for (const LodLevelReport& l : m.levels) {

@@ -25,6 +25,7 @@ public:
         mesh_count_ = objects("meshes");
         node_count_ = objects("nodes");
         skin_count_ = objects("skins");
+        material_count_ = objects("materials");
         size_t animation_count = objects("animations"), image_count = objects("images");
         for (size_t i = 0; i < accessor_count_; ++i) accessor(i);
         for (size_t m = 0; m < mesh_count_; ++m) mesh(m);
@@ -179,6 +180,7 @@ private:
             }
             if (const Json* ext = member(prim, "extensions"))
                 if (!ext->is_object()) bad(at + ".extensions", "is not an object");
+            index(prim, "material", material_count_, at, "materials");  // the seam analysis reads it
             int64_t a = index(prim, "indices", accessor_count_, at, "accessors");
             if (a >= 0) indices(a, vertex_count, at + ".indices");
         }
@@ -275,7 +277,7 @@ private:
 
     const Document& doc_;
     const Json& json_;
-    size_t accessor_count_ = 0, view_count_ = 0, mesh_count_ = 0, node_count_ = 0, skin_count_ = 0;
+    size_t accessor_count_ = 0, view_count_ = 0, mesh_count_ = 0, node_count_ = 0, skin_count_ = 0, material_count_ = 0;
 };
 
 }  // namespace
