@@ -393,7 +393,9 @@ std::vector<std::string> expandInputs(const std::vector<std::string>& args);
 // The output path of `input` under the options (-o, --out-dir, --format, or the default).
 std::string outputPathFor(const RunOptions& options, const std::string& input);
 
-// Processes every input in order; a failed file never stops the others, and never leaves an
+// Processes every input, up to lod.jobs files at once (each meshes on its share of the threads;
+// the outputs are the same for any jobs), reporting them in input order; a failed file never
+// stops the others, and never leaves an
 // output or a depfile (a stale one is removed). Then writes the report, then the depfiles of the
 // files that succeeded (each atomically). Throws Error(Usage) for options that do not fit the
 // inputs (-o, --depfile or --depfile-target with several inputs, two inputs with one output).

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <mutex>
+#include <thread>
 #include <new>
 
 namespace gltflod {
@@ -111,15 +113,28 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
     resolveConfig(options.lod);  // a bad config is one usage error, before any file
     RunResult result;
     bool want_depfile = !options.depfile.empty() || options.depfile_per_output;
-    for (const std::string& input : options.inputs) {
-        FileRun f;
+    // --jobs is shared: up to `jobs` files at once, each simplifying its meshes on its share of the
+    // threads (the output does not depend on either). Results are reported in input order.
+    const size_t n = options.inputs.size();
+    unsigned jobs = options.lod.jobs ? options.lod.jobs : std::max(1u, std::thread::hardware_concurrency());
+    unsigned file_workers = unsigned(std::min<size_t>(jobs, n));
+    unsigned mesh_jobs = std::max(1u, jobs / std::max(1u, file_workers));
+    std::vector<FileRun> files(n);
+    std::vector<uint8_t> done(n, 0);
+    size_t next_reported = 0;
+    std::mutex mutex;
+    parallelFor(n, file_workers, [&](size_t i) {
+        const std::string& input = options.inputs[i];
+        FileRun& f = files[i];
         f.input = input;
         f.output = outputPathFor(options, input);
         f.depfile = depfileFor(options, f.output);
         LodOptions lod = options.lod;
         lod.input = input;
         lod.output = f.output;
+        lod.jobs = mesh_jobs;
         lod.check_dependency_paths = want_depfile;
+        if (file_workers > 1) lod.progress = nullptr;  // one bar per file would interleave
         try {
             f.report = process(lod);
         } catch (const Error& e) {
@@ -134,10 +149,13 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
             f.error = input + ": unexpected problem while processing the file: " + e.what();
         }
         if (f.exit_code != 0) removeStale(f.depfile);
-        result.exit_code = std::max(result.exit_code, f.exit_code);
-        if (on_file) on_file(f);
-        result.files.push_back(std::move(f));
-    }
+        std::lock_guard<std::mutex> lock(mutex);
+        done[i] = 1;
+        for (; next_reported < n && done[next_reported]; ++next_reported)
+            if (on_file) on_file(files[next_reported]);
+    });
+    for (FileRun& f : files) result.exit_code = std::max(result.exit_code, f.exit_code);
+    result.files = std::move(files);
 
     auto failRun = [&](const Error& e) {
         result.error = e.what();
