@@ -9,7 +9,6 @@
 
 #include <doctest/doctest.h>
 
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -201,11 +200,16 @@ TEST_CASE("config: every level, simplifier and compression option of --help has 
     std::string section;
     std::istringstream lines(help);
     std::string line;
-    std::regex flag_re("--[a-z][a-z-]*");
     while (std::getline(lines, line)) {
         if (!line.empty() && line[0] != ' ') section = line.substr(0, line.find_first_of(" :("));
         if (section != "Levels" && section != "Compression" && section != "Simplifier") continue;
-        for (std::sregex_iterator it(line.begin(), line.end(), flag_re), end; it != end; ++it) flags.push_back(it->str());
+        // Every "--word-word" on the line.
+        for (size_t at = line.find("--"); at != std::string::npos; at = line.find("--", at + 2)) {
+            size_t end = at + 2;
+            while (end < line.size() && ((line[end] >= 'a' && line[end] <= 'z') || line[end] == '-')) ++end;
+            if (end > at + 2 && line[at + 2] != '-') flags.push_back(line.substr(at, end - at));
+            at = end - 2;
+        }
     }
     CHECK(flags.size() >= 19);
     for (const std::string& flag : flags) {
