@@ -166,9 +166,13 @@ if(GLTFLOD_BUILD_TESTS)
   # name, with the case that fails under GLTFLOD_REQUIRE_CORPUS when the corpus is absent.
   set(GLTFLOD_CORE_CORPUS_CASES "metrics: calibration against Metro on the bunny,properties: real meshes from the shared corpus")
   add_test(NAME gltflod_tests COMMAND gltflod_tests -tse=corpus "-tce=${GLTFLOD_CORE_CORPUS_CASES}")
-  add_test(NAME gltflod_corpus COMMAND gltflod_tests -ts=corpus)
+  # The compressed variants of every corpus model are the longest case: their own entry, so that
+  # `ctest -j` runs it beside the others.
+  set(GLTFLOD_COMPRESSION_CORPUS_CASE "compression: every model in ../shared/models*")
+  add_test(NAME gltflod_corpus COMMAND gltflod_tests -ts=corpus "-tce=${GLTFLOD_COMPRESSION_CORPUS_CASE}")
+  add_test(NAME gltflod_corpus_compression COMMAND gltflod_tests -ts=corpus "-tc=${GLTFLOD_COMPRESSION_CORPUS_CASE}")
   add_test(NAME gltflod_corpus_core COMMAND gltflod_tests "-tc=${GLTFLOD_CORE_CORPUS_CASES},corpus: ../shared/models is present")
-  set_tests_properties(gltflod_corpus gltflod_corpus_core PROPERTIES TIMEOUT 7200)
+  set_tests_properties(gltflod_corpus gltflod_corpus_compression gltflod_corpus_core PROPERTIES TIMEOUT 7200)
 endif()
 
 if(GLTFLOD_BUILD_BENCH)

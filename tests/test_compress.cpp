@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <future>
 #include <functional>
 #include <map>
 #include <set>
@@ -436,7 +437,16 @@ void checkCompressedVariants(const std::string& input, const fs::path& dir, std:
                              std::vector<std::string>& checks, bool quantize_alone = true) {
     INFO(input);
     std::string plain = (dir / "plain.glb").string();
-    Run r = runOn(input, "--levels 3 -q -o " + quote(plain));
+    // The runs are independent: start them all at once (CI time), check them in order.
+    std::vector<std::future<Run>> runs;
+    runs.push_back(std::async(std::launch::async, [=] { return runOn(input, "--levels 3 -q -o " + quote(plain)); }));
+    for (const Variant& v : kVariants) {
+        if (!quantize_alone && std::string(v.name) == "quantize") continue;
+        std::string args = std::string("--levels 3 -o ") + quote((dir / (std::string(v.name) + ".glb")).string()) + " " + v.args;
+        runs.push_back(std::async(std::launch::async, [=] { return runOn(input, args); }));
+    }
+    size_t next_run = 0;
+    Run r = runs[next_run++].get();
     REQUIRE_MESSAGE(r.code == 0, r.out);
     files.push_back({input, plain});
     std::vector<std::string> payloads;
@@ -445,7 +455,7 @@ void checkCompressedVariants(const std::string& input, const fs::path& dir, std:
         INFO(v.args);
         if (!quantize_alone && std::string(v.name) == "quantize") continue;
         std::string out = (dir / (std::string(v.name) + ".glb")).string();
-        Run c = runOn(input, std::string("--levels 3 -o ") + quote(out) + " " + v.args);
+        Run c = runs[next_run++].get();
         REQUIRE_MESSAGE(c.code == 0, c.out);
         files.back().push_back(out);
         Gltf g(out);
