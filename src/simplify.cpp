@@ -273,23 +273,12 @@ private:
     uint32_t faceCount(uint32_t v) const;
     bool gluesConsistently(uint32_t t, const uint32_t map_from[2], const uint32_t map_to[2]) const;
     bool keepsFacesValid(uint32_t t);
-    float surviveCost(Vec3 ps, Vec3 pt, uint32_t t, size_t k, bool* folds, float* plane_distance) const;
+    float surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const;
     void collapse(uint32_t s, uint32_t t);
     void snapshot(LodLevel& level) const;
     void explainStop();
 
-    // Ties (frequent on flat synthetic meshes) go by the caller's vertex ids, so that the
-    // spatial reordering of simplifyChain never changes which collapse comes first.
-    bool heapLess(const HeapEntry& a, const HeapEntry& b) const {
-        return a.key < b.key || (a.key == b.key && callerId(a.v) < callerId(b.v));
-    }
-    uint32_t callerId(uint32_t v) const { return caller_ids_ ? caller_ids_[v] : v; }
-    const uint32_t* caller_ids_ = nullptr;  // new id -> the caller's id, or null
-
-public:
-    void setCallerIds(const uint32_t* ids) { caller_ids_ = ids; }
-
-private:
+    static bool heapLess(const HeapEntry& a, const HeapEntry& b) { return a.key < b.key || (a.key == b.key && a.v < b.v); }
     bool fits(float error) const {
         return slack_ == 0 || (error <= slack_ * budget_ && (options_.max_error <= 0 || error <= options_.max_error));
     }
@@ -700,7 +689,7 @@ bool Simplifier::keepsFacesValid(uint32_t t) {
 // Sum of |n_c| - n_c . n^_p over the faces of the cached fan that survive moving its centre to pt
 // (Eqs. 3-4). Sets *folds when a surviving face would turn by more than the fold-over angle or
 // lose its area. Faces that contain t die with the collapse and count nothing.
-float Simplifier::surviveCost(Vec3 ps, Vec3 pt, uint32_t t, size_t k, bool* folds, float* plane_distance) const {
+float Simplifier::surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const {
     size_t kp = stride4_;
     const float *ax = &soa_[0], *ay = ax + kp, *az = ay + kp, *bx = az + kp, *by = bx + kp, *bz = by + kp;
     const float *nx = bz + kp, *ny = nx + kp, *nz = ny + kp;
@@ -712,9 +701,7 @@ float Simplifier::surviveCost(Vec3 ps, Vec3 pt, uint32_t t, size_t k, bool* fold
     __m128 px = _mm_set1_ps(pt.x), py = _mm_set1_ps(pt.y), pz = _mm_set1_ps(pt.z);
     __m128 cosf = _mm_set1_ps(cos_foldover_), zero = _mm_setzero_ps();
     __m128i tt = _mm_set1_epi32(int(t)), none = _mm_set1_epi32(-1);
-    __m128 sum = zero, bad = zero, nearest = _mm_set1_ps(kInf);
-    __m128 dx = _mm_set1_ps(ps.x - pt.x), dy = _mm_set1_ps(ps.y - pt.y), dz = _mm_set1_ps(ps.z - pt.z);
-    __m128 sign = _mm_set1_ps(-0.0f);
+    __m128 sum = zero, bad = zero;
     for (size_t i = 0; i < kp; i += 4) {
         __m128i ia = _mm_loadu_si128(reinterpret_cast<const __m128i*>(fa + i));
         __m128i ib = _mm_loadu_si128(reinterpret_cast<const __m128i*>(fb + i));
@@ -734,22 +721,14 @@ float Simplifier::surviveCost(Vec3 ps, Vec3 pt, uint32_t t, size_t k, bool* fold
         sum = _mm_add_ps(sum, _mm_and_ps(live, _mm_sub_ps(len, d)));
         __m128 fold = _mm_or_ps(_mm_cmplt_ps(_mm_sub_ps(d, _mm_mul_ps(cosf, len)), zero), _mm_cmple_ps(len, zero));
         bad = _mm_or_ps(bad, _mm_and_ps(live, fold));
-        // Distance from s to the plane of the moved face, for the guard's reach.
-        __m128 off = _mm_andnot_ps(sign, _mm_add_ps(_mm_add_ps(_mm_mul_ps(cx, dx), _mm_mul_ps(cy, dy)), _mm_mul_ps(cz, dz)));
-        __m128 dist = _mm_div_ps(off, _mm_max_ps(len, _mm_set1_ps(1e-30f)));
-        nearest = _mm_min_ps(nearest, _mm_or_ps(_mm_and_ps(live, dist), _mm_andnot_ps(live, _mm_set1_ps(kInf))));
     }
     *folds = _mm_movemask_ps(bad) != 0;
-    alignas(16) float lanes[4], near_lanes[4];
+    alignas(16) float lanes[4];
     _mm_store_ps(lanes, sum);
-    _mm_store_ps(near_lanes, nearest);
-    float n = std::min(std::min(near_lanes[0], near_lanes[1]), std::min(near_lanes[2], near_lanes[3]));
-    *plane_distance = n == kInf ? 0.0f : n;
     return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
 #else
-    float cost = 0, nearest = kInf;
+    float cost = 0;
     bool fold = false;
-    Vec3 off = ps - pt;
     for (size_t i = 0; i < k; ++i) {
         if (fa[i] == t || fb[i] == t) continue;
         float eax = ax[i] - pt.x, eay = ay[i] - pt.y, eaz = az[i] - pt.z;
@@ -759,10 +738,8 @@ float Simplifier::surviveCost(Vec3 ps, Vec3 pt, uint32_t t, size_t k, bool* fold
         float d = cx * nx[i] + cy * ny[i] + cz * nz[i];
         fold |= !(len > 0) || d - cos_foldover_ * len < 0;
         cost += len - d;
-        nearest = std::min(nearest, std::fabs(cx * off.x + cy * off.y + cz * off.z) / std::max(len, 1e-30f));
     }
     *folds = fold;
-    *plane_distance = nearest == kInf ? 0.0f : nearest;
     return cost;
 #endif
 }
@@ -903,7 +880,7 @@ float Simplifier::measureTracked(uint32_t s, uint32_t t) {
     uint32_t s_vertex = vert(fan_[0]);
     placed_.clear();
     float worst = 0;
-    auto place = [&](uint32_t p, size_t first) {
+    auto place = [&](uint32_t p) {
         Vec3 q = pos(p);
         float best = kInf;
         uint32_t face = kNone;
@@ -912,10 +889,8 @@ float Simplifier::measureTracked(uint32_t s, uint32_t t) {
             float d = pointTriangleDistance(q, pt, m.a, m.b);
             if (d < best) best = d, face = m.face;
         };
-        // The moved copy of the point's own face first: usually the nearest, it prunes the rest.
-        if (first < moved_.size()) tryFace(moved_[first]);
-        for (size_t i = 0; i < moved_.size(); ++i)
-            if (i != first) tryFace(moved_[i]);
+        // In fan order, the first nearest wins (ties matter: they decide later attachments).
+        for (const MovedFace& m : moved_) tryFace(m);
         if (face == kNone) {
             // Every face of s dies (its last two): the points go to t's faces that do not touch
             // s, which the collapse leaves as they are.
@@ -930,14 +905,9 @@ float Simplifier::measureTracked(uint32_t s, uint32_t t) {
         worst = std::max(worst, best);
         placed_.push_back({p, face, best});
     };
-    place(s, moved_.size());
-    size_t live = 0;
-    for (size_t i = 0; i < fan_.size(); ++i) {
-        bool survives = fan_a_[i] != t && fan_b_[i] != t;
-        size_t first = survives ? live : moved_.size();
-        for (uint32_t p = face_points_[fan_[i] / 3]; p != kNone; p = point_next_[p]) place(p, first);
-        live += survives;
-    }
+    place(s);
+    for (uint32_t c : fan_)
+        for (uint32_t p = face_points_[c / 3]; p != kNone; p = point_next_[p]) place(p);
     placed_worst_ = worst * inv_diagonal_;
     return placed_worst_;
 }
@@ -1037,8 +1007,7 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
         uint32_t t = cand.target;
         Vec3 pt = pos(t);
         bool folds = false;
-        float plane_distance = 0;
-        float cost = surviveCost(ps, pt, t, k, &folds, &plane_distance);
+        float cost = surviveCost(pt, t, k, &folds);
         if (folds) {
             stats_.foldover_rejections++;
             cost = kInf;
@@ -1062,9 +1031,7 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
         if (cost != kInf && !quadrics_.empty()) {
             const Quadric& q = quadrics_[s];
             float e2 = q.w > 0 ? quadricValue(q, (pt - ps) * inv_diagonal_) / q.w : 0.0f;
-            // The reach, with the distance from s to the new faces' planes (a lower bound of the
-            // distance to the faces, from the SIMD pass; the pop measures the real one).
-            error = std::max(std::sqrt(std::max(e2, 0.0f)), reach_[s] + plane_distance * inv_diagonal_);
+            error = std::max(std::sqrt(std::max(e2, 0.0f)), reach_[s] + fanDistance(ps, t) * inv_diagonal_);
         }
         if (cost != kInf && attributes) {
             float shade = 0;
@@ -1086,9 +1053,9 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
     auto better = [this](const Candidate& a, const Candidate& b) {
         bool a_fits = fits(a.error), b_fits = fits(b.error);
         if (a_fits != b_fits) return a_fits;
-        if (a_fits) return a.cost < b.cost || (a.cost == b.cost && callerId(a.target) < callerId(b.target));
+        if (a_fits) return a.cost < b.cost || (a.cost == b.cost && a.target < b.target);
         return a.error < b.error ||
-               (a.error == b.error && (a.cost < b.cost || (a.cost == b.cost && callerId(a.target) < callerId(b.target))));
+               (a.error == b.error && (a.cost < b.cost || (a.cost == b.cost && a.target < b.target)));
     };
     for (;;) {
         Candidate* best = nullptr;
@@ -1398,110 +1365,6 @@ void Simplifier::heapRemove(uint32_t v) {
     heapSiftDown(h, heap_pos_[last.v] & 0x7fffffffu);
 }
 
-// A copy of the simplifier's input with vertices in Morton order of their positions and faces in
-// order of their first vertex; order[new id] = caller's id. Ties keep the caller's order, so the
-// copy depends on the input alone.
-struct SpatialCopy {
-    std::vector<uint32_t> order, indices, classes;
-    std::vector<float> positions, attributes, uvs;
-    std::vector<uint8_t> locks;
-    SimplifyOptions options;
-
-    SpatialCopy(const uint32_t* in_indices, size_t index_count, const float* in_positions, size_t vertex_count,
-                size_t stride, const SimplifyOptions& in_options)
-        : options(in_options) {
-        auto at = [&](size_t v) {
-            const float* p = reinterpret_cast<const float*>(reinterpret_cast<const char*>(in_positions) + v * stride);
-            return Vec3{p[0], p[1], p[2]};
-        };
-        // The box of the vertices faces use: an unused far vertex must not coarsen the grid.
-        float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
-        for (size_t i = 0; i < index_count; ++i) {
-            Vec3 p = at(in_indices[i]);
-            float c[3] = {p.x, p.y, p.z};
-            for (int k = 0; k < 3; ++k)
-                if (std::isfinite(c[k])) lo[k] = std::min(lo[k], c[k]), hi[k] = std::max(hi[k], c[k]);
-        }
-        float extent = 0;
-        for (int k = 0; k < 3; ++k) extent = std::max(extent, hi[k] > lo[k] ? hi[k] - lo[k] : 0.0f);
-        float scale = extent > 0 ? 1023.0f / extent : 0.0f;
-        auto spread = [](uint32_t x) {  // 10 bits to every third of 30
-            x &= 0x3ff;
-            x = (x | (x << 16)) & 0x30000ff;
-            x = (x | (x << 8)) & 0x300f00f;
-            x = (x | (x << 4)) & 0x30c30c3;
-            return (x | (x << 2)) & 0x9249249;
-        };
-        std::vector<uint64_t> keys(vertex_count);
-        for (size_t v = 0; v < vertex_count; ++v) {
-            Vec3 p = at(v);
-            float c[3] = {p.x, p.y, p.z};
-            uint32_t q[3];
-            for (int k = 0; k < 3; ++k) {
-                float x = std::isfinite(c[k]) ? (c[k] - lo[k]) * scale : 0.0f;
-                q[k] = uint32_t(std::min(std::max(x, 0.0f), 1023.0f));
-            }
-            uint64_t code = spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2;
-            keys[v] = code << 32 | v;
-        }
-        std::sort(keys.begin(), keys.end());
-        order.resize(vertex_count);
-        std::vector<uint32_t> rank(vertex_count);
-        for (size_t i = 0; i < vertex_count; ++i) {
-            order[i] = uint32_t(keys[i]);
-            rank[order[i]] = uint32_t(i);
-        }
-        keys = std::vector<uint64_t>();
-        positions.resize(vertex_count * 3);
-        for (size_t i = 0; i < vertex_count; ++i) {
-            Vec3 p = at(order[i]);
-            positions[i * 3] = p.x, positions[i * 3 + 1] = p.y, positions[i * 3 + 2] = p.z;
-        }
-        // Faces by their smallest new vertex id (a counting sort, stable).
-        size_t face_count = index_count / 3;
-        std::vector<uint32_t> start(vertex_count + 1, 0);
-        auto first = [&](size_t f) {
-            return std::min(std::min(rank[in_indices[f * 3]], rank[in_indices[f * 3 + 1]]), rank[in_indices[f * 3 + 2]]);
-        };
-        for (size_t f = 0; f < face_count; ++f) start[first(f) + 1]++;
-        for (size_t v = 0; v < vertex_count; ++v) start[v + 1] += start[v];
-        indices.resize(face_count * 3);
-        for (size_t f = 0; f < face_count; ++f) {
-            uint32_t slot = start[first(f)]++;
-            for (int k = 0; k < 3; ++k) indices[slot * 3 + k] = rank[in_indices[f * 3 + k]];
-        }
-        if (in_options.vertex_lock) {
-            locks.resize(vertex_count);
-            for (size_t i = 0; i < vertex_count; ++i) locks[i] = in_options.vertex_lock[order[i]];
-            options.vertex_lock = locks.data();
-        }
-        if (in_options.vertex_class) {
-            // A class stays a vertex id at its position; ranks keep that.
-            classes.resize(vertex_count);
-            for (size_t i = 0; i < vertex_count; ++i) classes[i] = rank[in_options.vertex_class[order[i]]];
-            options.vertex_class = classes.data();
-        }
-        if (in_options.vertex_attributes) {
-            size_t n = in_options.attribute_count;
-            attributes.resize(vertex_count * n);
-            for (size_t i = 0; i < vertex_count; ++i)
-                std::copy_n(in_options.vertex_attributes + size_t(order[i]) * n, n, &attributes[i * n]);
-            options.vertex_attributes = attributes.data();
-        }
-        if (in_options.vertex_uvs) {
-            uvs.resize(vertex_count * 2);
-            for (size_t i = 0; i < vertex_count; ++i)
-                std::copy_n(in_options.vertex_uvs + size_t(order[i]) * 2, 2, &uvs[i * 2]);
-            options.vertex_uvs = uvs.data();
-        }
-    }
-    // What stays allocated during the run.
-    size_t bytes() const {
-        return order.capacity() * 4 + classes.capacity() * 4 + positions.capacity() * 4 + attributes.capacity() * 4 +
-               uvs.capacity() * 4 + locks.capacity();
-    }
-};
-
 }  // namespace
 
 std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count, const float* positions,
@@ -1513,19 +1376,9 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
     std::vector<LodLevel> levels;
     float diagonal = 0;
     {
-        // The run works on a spatially sorted copy: neighbours then sit near each other in every
-        // per-vertex and per-face array, so the fan walks and re-costs after a collapse hit the
-        // cache instead of memory. Levels are mapped back to the caller's vertex ids.
-        SpatialCopy sorted(indices, index_count, positions, vertex_count, positions_stride, options);
-        Simplifier simplifier(sorted.indices.data(), sorted.indices.size(), sorted.positions.data(), vertex_count, 12,
-                              sorted.options, st);
-        simplifier.setCallerIds(sorted.order.data());
-        sorted.indices = std::vector<uint32_t>();  // the simplifier has its own corner table now
+        Simplifier simplifier(indices, index_count, positions, vertex_count, positions_stride, options, st);
         levels = simplifier.run(target_triangles, target_count);
         diagonal = simplifier.diagonal();
-        st.working_bytes += sorted.bytes();
-        for (LodLevel& level : levels)
-            for (uint32_t& i : level.indices) i = sorted.order[i];
     }
     if (options.exact_error && !levels.empty()) {
         // Measured, not estimated: a level repeated by a stuck run repeats its error.
