@@ -9,6 +9,9 @@ endif()
 option(GLTFLOD_BUILD_TESTS "Build the doctest unit tests" ${GLTFLOD_TOP_LEVEL})
 option(GLTFLOD_BUILD_BENCH "Build the benchmarks" ${GLTFLOD_TOP_LEVEL})
 option(GLTFLOD_WERROR "Treat warnings as errors" OFF)
+# The libFuzzer target fuzz/fuzz_pipeline.cpp (clang only): everything is built with coverage
+# instrumentation (-fsanitize=fuzzer-no-link); combine with ASan/UBSan in CMAKE_CXX_FLAGS.
+option(GLTFLOD_FUZZ "Build the libFuzzer target gltflod_fuzz (needs clang)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -73,6 +76,19 @@ add_custom_command(OUTPUT "${GLTFLOD_DRACO_TRIMMED}"
   VERBATIM)
 add_custom_target(gltflod_draco_archive DEPENDS "${GLTFLOD_DRACO_TRIMMED}")
 
+if(GLTFLOD_FUZZ)
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_FLAGS "-fsanitize=fuzzer")
+  check_cxx_source_compiles("#include <cstdint>
+#include <cstddef>
+extern \"C\" int LLVMFuzzerTestOneInput(const uint8_t*, size_t) { return 0; }" GLTFLOD_HAVE_LIBFUZZER)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(NOT GLTFLOD_HAVE_LIBFUZZER)
+    message(FATAL_ERROR "GLTFLOD_FUZZ needs a compiler with libFuzzer (Debian: clang and libclang-rt-dev; -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 function(gltflod_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow)
   if(GLTFLOD_WERROR)
@@ -120,6 +136,13 @@ add_executable(gltf-lod cli/main.cpp)
 target_link_libraries(gltf-lod PRIVATE gltflod::gltflod)
 gltflod_warnings(gltf-lod)
 
+if(GLTFLOD_FUZZ)
+  add_executable(gltflod_fuzz fuzz/fuzz_pipeline.cpp)
+  target_link_libraries(gltflod_fuzz PRIVATE gltflod::gltflod nlohmann_json::nlohmann_json)
+  target_link_options(gltflod_fuzz PRIVATE -fsanitize=fuzzer)
+  gltflod_warnings(gltflod_fuzz)
+endif()
+
 # The tests' and benchmarks' plain triangle-mesh loader (tinygltf), not part of the library.
 if(GLTFLOD_BUILD_TESTS OR GLTFLOD_BUILD_BENCH)
   add_library(gltflod_mesh_load STATIC tests/mesh_load.cpp)
@@ -149,13 +172,16 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_lod_chain.cpp
     tests/test_quantize.cpp
     tests/test_document.cpp
+    tests/test_bad_input.cpp
+    tests/test_fuzz_replay.cpp
   )
   target_link_libraries(gltflod_tests PRIVATE gltflod::gltflod gltflod_mesh_load doctest::doctest meshoptimizer::meshoptimizer
     ${CMAKE_DL_LIBS})
   # White-box tests of the glTF layer and of the codecs use the internal headers.
-  target_include_directories(gltflod_tests PRIVATE src src/gltf)
+  target_include_directories(gltflod_tests PRIVATE src src/gltf fuzz)
   target_compile_definitions(gltflod_tests PRIVATE
     GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}"
+    GLTFLOD_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests"
     GLTFLOD_CLI_PATH="$<TARGET_FILE:gltf-lod>")
   gltflod_warnings(gltflod_tests)
   # Two entries: the unit and sample tests (seconds), and the doctest suite "corpus": the cases

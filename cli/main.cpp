@@ -26,7 +26,8 @@ void printHelp() {
         "Output:\n"
         "  -o FILE              output .glb or .gltf (+ .bin and images beside it);\n"
         "                       default INPUT with .lod before the extension\n"
-        "  --report FILE.json   write per-mesh, per-level statistics as JSON\n"
+        "  --report FILE.json   write per-mesh, per-level statistics as JSON (with the output:\n"
+        "                       when either cannot be written, neither is)\n"
         "Levels (triangle counts per mesh):\n"
         "  --levels N           number of levels (default 3) ...\n"
         "  --ratio R            ... each R times the previous (default 0.5)\n"
@@ -50,6 +51,10 @@ void printHelp() {
         "  --lock-border        never move border vertices\n"
         "  --foldover-angle D   refuse collapses turning a face by more than D degrees (default 90)\n"
         "Run:\n"
+        "  --max-memory SIZE    refuse inputs whose declared sizes need more memory than\n"
+        "                       SIZE bytes (suffix K, M or G; default half the RAM)\n"
+        "  --allow-external-uris  read buffer and image uris outside the input's folder\n"
+        "                       (absolute, \"..\", symbolic links out of it); refused by default\n"
         "  --jobs N             meshes simplified in parallel (default: hardware threads);\n"
         "                       the output is the same for any N\n"
         "  -q, --quiet          print nothing but errors\n"
@@ -82,6 +87,21 @@ bool parseUint(const char* s, uint32_t* out) {
     return true;
 }
 
+// A byte count with an optional K, M or G (powers of 1024) suffix.
+bool parseSize(const char* s, uint64_t* out) {
+    char* end = nullptr;
+    if (*s < '0' || *s > '9') return false;
+    unsigned long long v = strtoull(s, &end, 10);
+    int shift = 0;
+    if (*end == 'K' || *end == 'k') shift = 10;
+    else if (*end == 'M' || *end == 'm') shift = 20;
+    else if (*end == 'G' || *end == 'g') shift = 30;
+    if (shift) ++end;
+    if (*end != 0 || v == 0 || v > (~0ull >> shift)) return false;
+    *out = uint64_t(v) << shift;
+    return true;
+}
+
 template <typename T, typename F>
 std::vector<T> parseList(const std::string& flag, const char* s, F parse) {
     std::vector<T> out;
@@ -101,7 +121,6 @@ std::vector<T> parseList(const std::string& flag, const char* s, F parse) {
 
 struct Cli {
     gltflod::LodOptions options;
-    std::string report;
     bool quiet = false, verbose = false;
 };
 
@@ -130,7 +149,7 @@ Cli parseArgs(int argc, char** argv) {
         if (a == "-o" || a == "--output") {
             o.output = value(i);
         } else if (a == "--report") {
-            cli.report = value(i);
+            o.report = value(i);
         } else if (a == "--levels") {
             o.levels = count(i);
             levels_set = true;
@@ -180,6 +199,12 @@ Cli parseArgs(int argc, char** argv) {
             o.simplify.lock_border = true;
         } else if (a == "--foldover-angle") {
             o.simplify.foldover_angle_deg = float(number(i));
+        } else if (a == "--max-memory") {
+            const char* flag = argv[i];
+            if (!parseSize(value(i), &o.max_memory))
+                throw Usage{std::string(flag) + " expects a size in bytes such as 512M or 4G, got \"" + argv[i] + "\"."};
+        } else if (a == "--allow-external-uris") {
+            o.allow_external_uris = true;
         } else if (a == "--jobs" || a == "-j") {
             o.jobs = count(i);
             if (o.jobs == 0) throw Usage{"--jobs must be at least 1."};
@@ -288,15 +313,6 @@ int main(int argc, char** argv) {
         }
         printf("wrote %s (%llu bytes; input %llu bytes) in %.1f ms\n", report.output.c_str(), (unsigned long long)report.output_bytes,
                (unsigned long long)report.input_bytes, report.total_ms);
-    }
-    if (!cli.report.empty()) {
-        std::ofstream out(cli.report, std::ios::binary | std::ios::trunc);
-        out << gltflod::reportJson(report);
-        out.close();
-        if (!out) {
-            fprintf(stderr, "Error: %s: cannot write the report\n", cli.report.c_str());
-            return 4;
-        }
     }
     return 0;
 }

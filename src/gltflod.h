@@ -171,6 +171,16 @@ struct LodOptions {
         draco_generic_bits = 12, draco_speed = 5;
     bool meshopt = false;   // EXT_meshopt_compression on vertex, index and animation data
     bool quantize = false;  // KHR_mesh_quantization: positions 14 bits, normals 8, UVs 12 (not with draco)
+    // Memory budget in bytes: an input whose declared sizes (buffers, accessors without data,
+    // about bytes_per_vertex working memory per vertex simplified, Draco's coder tables) need more
+    // is refused before anything is allocated for it. 0 = half the machine's RAM.
+    uint64_t max_memory = 0;
+    // Buffer and image uris outside the input's folder (absolute paths, "..", symbolic links out
+    // of it) are read only when this is set; otherwise they are an input error.
+    bool allow_external_uris = false;
+    // Optional: the statistics (reportJson) are written here, in the same all-or-nothing step as
+    // the output: when either cannot be written, neither is.
+    std::string report;
     // Optional: called after each mesh is simplified, serialized (never two calls at once).
     std::function<void(size_t meshes_done, size_t mesh_count)> progress;
 };

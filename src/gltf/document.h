@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -100,10 +101,32 @@ struct Document {
     std::vector<std::unique_ptr<AccessorData>> decoded;  // input accessors decoded for the steps, by id
 };
 
+// What reading may use and follow.
+struct ReadLimits {
+    // The declared sizes (used buffers, accessors without a bufferView, decoded meshopt views,
+    // bytes_per_vertex per vertex of every triangle primitive) must fit in max_memory bytes;
+    // checked before anything is allocated for them.
+    uint64_t max_memory = UINT64_MAX;
+    uint64_t bytes_per_vertex = 0;
+    // Buffer and image uris outside the input's folder (absolute, "..", symbolic links out of
+    // it) are an Input error unless this is set; schemes other than data: always are.
+    bool allow_external_uris = false;
+};
+
 // Reads a .gltf (external or data: URIs) or .glb file, decodes compressed input (decode.h) and
 // validates the result (validateDocument). Throws Error naming the file and object: Input for a
-// malformed file, Unsupported for a required extension the tool does not know.
-Document readDocument(const std::string& path);
+// malformed file, Unsupported for a required extension the tool does not know. Only regular
+// files are opened, and only buffers some bufferView uses are read.
+Document readDocument(const std::string& path, const ReadLimits& limits = ReadLimits());
+
+// The file a buffer or image uri (not data:) names: "" with *file set, else why it is refused
+// (see ReadLimits::allow_external_uris).
+std::string resolveUri(const Document& doc, const std::string& uri, bool allow_external, std::string* file);
+
+// "4.80 GB", for messages.
+std::string gigabytes(uint64_t bytes);
+// Half the machine's RAM: the default --max-memory.
+uint64_t defaultMaxMemory();
 
 // Checks every reference the tool follows after reading, in the manner of cgltf_validate:
 // accessors (types, counts, data inside their bufferViews, sparse indices), meshes (primitive
@@ -147,8 +170,14 @@ std::vector<uint32_t> indicesAsUint32(const AccessorData& a, const std::string& 
 // another folder, keeping their relative paths. Every file goes through a temporary file renamed
 // at the end. Throws Error(ErrorKind::Output) when it cannot write; adds warnings to `warnings`.
 // Returns the size of the main output file in bytes.
+// `extra` files (the report) are written in the same step, their contents made from the main
+// file's size once everything else is written: when any file cannot be written, none is.
+struct ExtraOutput {
+    std::string path;
+    std::function<std::string(uint64_t main_size)> contents;
+};
 uint64_t writeDocument(const Document& doc, const Json& json, const std::vector<std::vector<uint8_t>>& buffers,
-                       const std::string& out_path, std::vector<std::string>* warnings);
+                       const std::string& out_path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& extra = {});
 
 // The one format of error and warning text (STYLE.md 7): "file: object: message", or
 // "file: message" when object is empty; the object is its JSON path, e.g. meshes[3].primitives[0].

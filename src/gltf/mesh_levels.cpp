@@ -67,16 +67,25 @@ std::vector<uint32_t> sharedVertexIndices(const Document& doc, const Json& prim,
             for (Stream& s : t) streams.push_back(std::move(s));
         }
     }
-    std::vector<meshopt_Stream> ms;
-    for (const Stream& s : streams) ms.push_back({s.data.bytes.data(), s.data.elem_size, s.data.elem_size});
-    std::vector<uint32_t> remap(vertex_count);
-    size_t unique = meshopt_generateVertexRemapMulti(remap.data(), nullptr, vertex_count, vertex_count, ms.data(), ms.size());
-    std::vector<uint32_t> first(unique, UINT32_MAX);
+    // Not meshopt_generateVertexRemapMulti: it asserts at most 16 streams (8 morph targets of
+    // POSITION and NORMAL are 18) and, in Debian's build, a vertex count that is a multiple of 3.
+    // Vertices sorted by their bytes (then id): equal vertices are consecutive, lowest id first.
+    auto compare = [&](uint32_t a, uint32_t b) {
+        for (const Stream& s : streams) {
+            size_t e = s.data.elem_size;
+            if (int c = memcmp(s.data.bytes.data() + a * e, s.data.bytes.data() + b * e, e)) return c;
+        }
+        return 0;
+    };
+    std::vector<uint32_t> order(vertex_count);
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+        int c = compare(a, b);
+        return c != 0 ? c < 0 : a < b;
+    });
     std::vector<uint32_t> out(vertex_count);
-    for (uint32_t i = 0; i < vertex_count; ++i) {
-        if (first[remap[i]] == UINT32_MAX) first[remap[i]] = i;
-        out[i] = first[remap[i]];
-    }
+    for (size_t i = 0; i < vertex_count; ++i)
+        out[order[i]] = i > 0 && compare(order[i - 1], order[i]) == 0 ? out[order[i - 1]] : order[i];
     return out;
 }
 
@@ -170,7 +179,11 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options)
                                                 targets.size(), so);
     r.report.simplify_ms = msSince(start);
     std::vector<size_t> kept = keptLevels(chain, triangles, diagonal, options);
-    if (kept.empty()) return r;
+    if (kept.empty()) {
+        r.warnings.push_back(doc.path + ": " + where + " \"" + r.report.name + "\": " + std::to_string(triangles) +
+                             " triangles, no level to make (the simplifier found no smaller mesh within the limits)");
+        return r;
+    }
     indices = {};
     positions = {};
 

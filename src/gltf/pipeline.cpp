@@ -54,12 +54,24 @@ void dropRedundantStrides(Json& json) {
         if (ok[v] == 1) views[v].erase("byteStride");
 }
 
-void checkOptions(const LodOptions& o) {
+// More levels than this are never useful (2^-32 of a mesh), and --levels 4294967295 would run for
+// ever.
+constexpr uint32_t kMaxLevels = 32;
+
+// Working memory per vertex simplified, for the --max-memory check (bench/RESULTS.md: about 304 B
+// per input vertex plain and 663 B with --draco on the 5M-triangle mesh).
+constexpr uint64_t kBytesPerVertex = 320, kBytesPerVertexDraco = 700;
+
+void checkOptions(const LodOptions& o, uint64_t max_memory, std::vector<std::string>* warnings) {
     auto usage = [](const std::string& what) { throw Error(ErrorKind::Usage, what); };
     if (o.input.empty()) usage("no input file");
     if (!o.ratios.empty() && !o.triangles.empty()) usage("--ratios and --triangles cannot be combined");
-    if (o.ratios.empty() && o.triangles.empty() && (o.levels < 1 || !(o.ratio > 0 && o.ratio < 1)))
-        usage("--levels must be at least 1 and --ratio between 0 and 1 (exclusive)");
+    if (o.ratios.empty() && o.triangles.empty() && (o.levels < 1 || o.levels > kMaxLevels))
+        usage("--levels must be between 1 and " + std::to_string(kMaxLevels));
+    if (o.ratios.empty() && o.triangles.empty() && !(o.ratio > 0 && o.ratio < 1))
+        usage("--ratio must be between 0 and 1 (exclusive)");
+    if (o.ratios.size() > kMaxLevels || o.triangles.size() > kMaxLevels)
+        usage("at most " + std::to_string(kMaxLevels) + " --ratios or --triangles values");
     for (float r : o.ratios)
         if (!(r > 0 && r < 1)) usage("every --ratios value must be between 0 and 1 (exclusive)");
     for (uint32_t t : o.triangles)
@@ -76,6 +88,21 @@ void checkOptions(const LodOptions& o) {
                               {o.draco_color_bits, "--draco-color-bits"}, {o.draco_generic_bits, "--draco-generic-bits"}})
         if (bits < 1 || bits > 30) usage(std::string(name) + " must be between 1 and 30");
     if (o.draco_speed < 0 || o.draco_speed > 10) usage("--draco-speed must be between 0 and 10");
+    if (o.draco) {
+        // Draco's entropy coder holds tables of 2^bits entries of 8 bytes (measured: 28 position
+        // bits take 2.1 GB on a 162-vertex mesh, 30 more than 7 GB).
+        for (auto [bits, name] : {std::pair<int, const char*>{o.draco_position_bits, "--draco-position-bits"},
+                                  {o.draco_normal_bits, "--draco-normal-bits"}, {o.draco_texcoord_bits, "--draco-texcoord-bits"},
+                                  {o.draco_color_bits, "--draco-color-bits"}, {o.draco_generic_bits, "--draco-generic-bits"}}) {
+            uint64_t need = uint64_t(8) << bits;
+            if (need > max_memory)
+                usage(std::string(name) + " " + std::to_string(bits) + " needs about " + gigabytes(need) +
+                      " for Draco's entropy coder, over the --max-memory budget of " + gigabytes(max_memory));
+            if (bits > 20 && warnings)
+                warnings->push_back(std::string(name) + " " + std::to_string(bits) + " is above 20: Draco's coder tables take " +
+                                    gigabytes(need) + ", for precision few decoders keep");
+        }
+    }
     if (!o.output.empty() && !endsWith(o.output, ".glb") && !endsWith(o.output, ".gltf"))
         usage("the output file must end in .glb or .gltf: " + o.output);
 }
@@ -90,8 +117,9 @@ std::string defaultOutputPath(const std::string& input) {
 
 LodReport process(const LodOptions& options) {
     Clock::time_point start = Clock::now();
-    checkOptions(options);
     LodReport report;
+    uint64_t max_memory = options.max_memory ? options.max_memory : defaultMaxMemory();
+    checkOptions(options, max_memory, &report.warnings);
     report.input = options.input;
     report.output = options.output.empty() ? defaultOutputPath(options.input) : options.output;
     {
@@ -100,7 +128,17 @@ LodReport process(const LodOptions& options) {
             fail(ErrorKind::Usage, report.output, "", "the output path is the input file");
     }
 
-    Document doc = readDocument(options.input);
+    if (!options.report.empty()) {
+        std::error_code ec;
+        if (std::filesystem::equivalent(report.input, options.report, ec))
+            fail(ErrorKind::Usage, options.report, "", "the report path is the input file");
+    }
+
+    ReadLimits limits;
+    limits.max_memory = max_memory;
+    limits.bytes_per_vertex = options.draco ? kBytesPerVertexDraco : kBytesPerVertex;
+    limits.allow_external_uris = options.allow_external_uris;
+    Document doc = readDocument(options.input, limits);
     report.input_bytes = 0;
     {
         std::error_code ec;
@@ -180,9 +218,16 @@ LodReport process(const LodOptions& options) {
         report.meshopt_views = cs.meshopt_views;
         report.quantized_meshes = cs.quantized_meshes;
     }
-    report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings);
     for (size_t m : work)
         if (results[m].has_triangles) report.meshes.push_back(std::move(results[m].report));
+    std::vector<ExtraOutput> extra;
+    if (!options.report.empty())
+        extra.push_back({options.report, [&](uint64_t main_size) {
+                             report.output_bytes = main_size;
+                             report.total_ms = msSince(start);
+                             return reportJson(report);
+                         }});
+    report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings, extra);
     report.total_ms = msSince(start);
     return report;
 }

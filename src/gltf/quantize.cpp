@@ -363,6 +363,9 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
         }
 
         std::map<int64_t, int64_t> done;  // old accessor -> new, for accessors shared by primitives
+        // Morph deltas apart: one accessor may be both a POSITION and a target's POSITION (the
+        // positions and their deltas are different streams then).
+        std::map<int64_t, int64_t> done_deltas;
         bool group_quantized = false;
         for (int64_t m : group)
             for (Json& prim : json["meshes"][size_t(m)]["primitives"]) {
@@ -371,8 +374,9 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                     for (Json& t : prim["targets"]) {
                         if (!t.contains("POSITION")) continue;
                         int64_t a = accessorIndex(t["POSITION"]);
-                        if (!done.count(a)) done[a] = addAttribute(doc, deltas.at(a), true);
-                        t["POSITION"] = done.at(a);
+                        if (!done_deltas.count(a)) done_deltas[a] = addAttribute(doc, deltas.at(a), true);
+                        t["POSITION"] = done_deltas.at(a);
+                        group_quantized = true;
                     }
                 for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
                     const std::string& sem = it.key();

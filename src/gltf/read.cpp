@@ -14,20 +14,51 @@
 #include <fstream>
 #include <initializer_list>
 #include <iterator>
+#include <fcntl.h>
+#include <filesystem>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace gltflod {
 namespace {
 
-bool readFile(const std::string& file, std::vector<uint8_t>* data) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) return false;
-    in.seekg(0, std::ios::end);
-    std::streamoff size = in.tellg();
-    if (size < 0) return false;
-    in.seekg(0, std::ios::beg);
-    data->resize(size_t(size));
-    if (size > 0) in.read(reinterpret_cast<char*>(data->data()), size);
-    return bool(in);
+// Reads a regular file: folders, FIFOs and devices are refused before they are opened (a FIFO
+// would block, a folder reads as 2^63 bytes), and only the first `want` bytes are read (the whole
+// file when want is UINT64_MAX). "" on success, else why not.
+std::string readFile(const std::string& file, uint64_t want, uint64_t max_bytes, std::vector<uint8_t>* data) {
+    struct stat st;
+    if (stat(file.c_str(), &st) != 0) return "cannot read " + file + " (" + strerror(errno) + ")";
+    if (!S_ISREG(st.st_mode)) return file + ": not a regular file";
+    int fd = open(file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+    if (fd < 0) return "cannot read " + file + " (" + strerror(errno) + ")";
+    // The file may have been replaced since stat: check what was opened.
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        close(fd);
+        return file + ": not a regular file";
+    }
+    uint64_t size = uint64_t(st.st_size);
+    if (want != UINT64_MAX && size < want) {
+        close(fd);
+        return "byteLength " + std::to_string(want) + " but " + file + " has only " + std::to_string(size) + " bytes";
+    }
+    if (want == UINT64_MAX) want = size;
+    if (want > max_bytes) {
+        close(fd);
+        return file + ": " + gigabytes(want) + ", over the --max-memory budget of " + gigabytes(max_bytes);
+    }
+    data->resize(size_t(want));
+    size_t got = 0;
+    while (got < data->size()) {
+        ssize_t n = read(fd, data->data() + got, data->size() - got);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            close(fd);
+            return "cannot read " + file + (n < 0 ? std::string(" (") + strerror(errno) + ")" : std::string(" (shorter than it was)"));
+        }
+        got += size_t(n);
+    }
+    close(fd);
+    return "";
 }
 
 uint32_t le32(const uint8_t* p) { return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24; }
@@ -56,8 +87,10 @@ bool decodeBase64(const char* s, size_t n, std::vector<uint8_t>* out) {
     return true;
 }
 
-// Loads the bytes a URI (data: or relative file) points to; false with *why set on failure.
-bool loadUri(const Document& doc, const std::string& uri, std::vector<uint8_t>* data, std::string* why) {
+// Loads the bytes a URI (data: or a file inside the input's folder) points to, exactly `length`
+// of them; false with *why set on failure.
+bool loadUri(const Document& doc, const std::string& uri, uint64_t length, const ReadLimits& limits, std::vector<uint8_t>* data,
+             std::string* why, std::string* file) {
     if (uri.compare(0, 5, "data:") == 0) {
         size_t comma = uri.find(',');
         if (comma == std::string::npos || uri.rfind(";base64", comma) == std::string::npos) {
@@ -68,18 +101,17 @@ bool loadUri(const Document& doc, const std::string& uri, std::vector<uint8_t>* 
             *why = "data: URI has invalid base64";
             return false;
         }
+        if (data->size() < length) {
+            *why = "byteLength " + std::to_string(length) + " but the data: URI holds only " + std::to_string(data->size()) + " bytes";
+            return false;
+        }
+        data->resize(size_t(length));
         return true;
     }
-    if (uri.find("://") != std::string::npos) {
-        *why = "URI " + uri + " is not a relative file path";
-        return false;
-    }
-    std::string file = doc.dir + uriToPath(uri);
-    if (!readFile(file, data)) {
-        *why = "cannot read " + file;
-        return false;
-    }
-    return true;
+    *why = resolveUri(doc, uri, limits.allow_external_uris, file);
+    if (!why->empty()) return false;
+    *why = readFile(*file, length, limits.max_memory, data);
+    return why->empty();
 }
 
 }  // namespace
@@ -99,18 +131,138 @@ void checkExtensions(const Document& doc) {
     }
 }
 
+// Deeper JSON is refused while it is parsed: the tree is copied and written recursively, and
+// 100,000 levels in an extras value overflow the stack. glTF itself needs about 8.
+constexpr int kMaxJsonDepth = 256;
+
 void parseJson(Document* doc, const char* begin, const char* end) {
     try {
-        doc->json = Json::parse(begin, end);
-    } catch (const std::exception& e) {
+        doc->json = Json::parse(begin, end, [](int depth, Json::parse_event_t, Json&) {
+            if (depth > kMaxJsonDepth) throw Error(ErrorKind::Input, "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+            return true;
+        });
+    } catch (const Error& e) {
         fail(ErrorKind::Input, doc->path, "", std::string("invalid JSON: ") + e.what());
+    } catch (const std::exception& e) {
+        // nlohmann's text: "[json.exception.parse_error.101] parse error at line 1, column 9: ...;
+        // last read: '<the token>'": without the prefix, and short (a token can be megabytes).
+        std::string what = e.what();
+        size_t bracket = what.find("] ");
+        if (what.compare(0, 1, "[") == 0 && bracket != std::string::npos) what = what.substr(bracket + 2);
+        if (what.size() > 200) what = what.substr(0, 200) + "...";
+        fail(ErrorKind::Input, doc->path, "", "invalid JSON: " + what);
     }
     if (!doc->json.is_object()) fail(ErrorKind::Input, doc->path, "", "the JSON is not an object");
 }
 
+// The buffers a bufferView refers to (its buffer, or the data buffer of its meshopt extension):
+// the others are never read.
+std::vector<uint8_t> usedBuffers(const Json& json, size_t buffer_count) {
+    std::vector<uint8_t> used(buffer_count, 0);
+    auto mark = [&](const Json& owner) {
+        const Json* b = member(owner, "buffer");
+        if (b && b->is_number_integer() && b->get<int64_t>() >= 0 && uint64_t(b->get<int64_t>()) < buffer_count)
+            used[size_t(b->get<int64_t>())] = 1;
+    };
+    if (const Json* views = member(json, "bufferViews"))
+        if (views->is_array())
+            for (const Json& v : *views) {
+                mark(v);
+                if (const Json* ext = member(v, "extensions"))
+                    for (const char* name : {"EXT_meshopt_compression", "KHR_meshopt_compression"})
+                        if (const Json* e = member(*ext, name)) mark(*e);
+            }
+    return used;
+}
+
+uint64_t nonNegative(const Json& obj, const char* key) {
+    const Json* v = member(obj, key);
+    return v && v->is_number_integer() && v->get<int64_t>() > 0 ? uint64_t(v->get<int64_t>()) : 0;
+}
+
+// What the declared sizes of the document need, checked against the budget before anything is
+// allocated for them: the used buffers, accessors without a bufferView (materialized as zeros),
+// decoded meshopt views, and the simplifier's working memory per vertex of every triangle
+// primitive. Malformed values count as 0 here; validateDocument names them.
+void checkDeclaredSizes(const Document& doc, const std::vector<uint8_t>& used, const ReadLimits& limits) {
+    const Json& json = doc.json;
+    uint64_t total = 0;
+    auto add = [&](uint64_t bytes) { total = total + bytes < total ? UINT64_MAX : total + bytes; };
+    if (const Json* buffers = member(json, "buffers"))
+        for (size_t i = 0; i < buffers->size() && i < used.size(); ++i)
+            if (used[i]) add(nonNegative((*buffers)[i], "byteLength"));
+    if (const Json* accessors = member(json, "accessors"); accessors && accessors->is_array())
+        for (size_t i = 0; i < accessors->size(); ++i) {
+            const Json& a = (*accessors)[i];
+            const Json* type = member(a, "type");
+            uint32_t elem = elementSize(int(nonNegative(a, "componentType")), type && type->is_string() ? type->get<std::string>() : "");
+            if (member(a, "bufferView") || !elem) continue;
+            uint64_t bytes = std::min<uint64_t>(nonNegative(a, "count"), UINT32_MAX) * elem;
+            if (bytes > limits.max_memory)
+                fail(ErrorKind::Input, doc.path, item("accessors", int64_t(i)),
+                     gigabytes(bytes) + " of data without a bufferView; over the --max-memory budget of " + gigabytes(limits.max_memory));
+            add(bytes);
+        }
+    if (const Json* views = member(json, "bufferViews"); views && views->is_array())
+        for (const Json& v : *views)
+            if (const Json* ext = member(v, "extensions"))
+                for (const char* name : {"EXT_meshopt_compression", "KHR_meshopt_compression"})
+                    if (const Json* e = member(*ext, name)) add(std::min<uint64_t>(nonNegative(*e, "count"), UINT32_MAX) * std::min<uint64_t>(nonNegative(*e, "byteStride"), 256));
+    const Json* accessors = member(json, "accessors");
+    if (const Json* meshes = member(json, "meshes"); meshes && meshes->is_array() && accessors && accessors->is_array())
+        for (const Json& mesh : *meshes)
+            if (const Json* prims = member(mesh, "primitives"); prims && prims->is_array())
+                for (const Json& prim : *prims) {
+                    const Json* mode = member(prim, "mode");
+                    if (mode && mode->is_number_integer() && mode->get<int64_t>() < kGltfTriangles) continue;
+                    const Json* attrs = member(prim, "attributes");
+                    const Json* pos = attrs ? member(*attrs, "POSITION") : nullptr;
+                    if (!pos || !pos->is_number_integer() || pos->get<int64_t>() < 0 || uint64_t(pos->get<int64_t>()) >= accessors->size()) continue;
+                    add(std::min<uint64_t>(nonNegative((*accessors)[size_t(pos->get<int64_t>())], "count"), UINT32_MAX) * limits.bytes_per_vertex);
+                }
+    if (total > limits.max_memory)
+        fail(ErrorKind::Input, doc.path, "",
+             "the declared sizes need about " + gigabytes(total) + ", over the --max-memory budget of " + gigabytes(limits.max_memory));
+}
+
 }  // namespace
 
-Document readDocument(const std::string& path) {
+std::string gigabytes(uint64_t bytes) {
+    char text[32];
+    snprintf(text, sizeof(text), "%.2f GB", double(bytes) / 1e9);
+    return text;
+}
+
+uint64_t defaultMaxMemory() {
+    long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && page > 0 ? uint64_t(pages) * uint64_t(page) / 2 : (uint64_t(4) << 30);
+}
+
+std::string resolveUri(const Document& doc, const std::string& uri, bool allow_external, std::string* file) {
+    namespace fs = std::filesystem;
+    // A scheme ("http:", "file:"): only relative paths and data: URIs name data of the asset.
+    size_t colon = uri.find(':');
+    if (colon != std::string::npos && colon > 0 && uri.find('/') > colon && isalpha(uint8_t(uri[0])))
+        return "uri " + uri + " is not a relative file path";
+    std::string rel = uriToPath(uri);
+    if (rel.empty() || rel.find('\0') != std::string::npos) return "uri " + uri + " is not a file path";
+    *file = rel[0] == '/' ? rel : doc.dir + rel;
+    if (allow_external) return "";
+    // Inside the input's folder once ".." and symbolic links are resolved.
+    std::error_code ec;
+    fs::path base = fs::weakly_canonical(fs::absolute(doc.dir.empty() ? std::string(".") : doc.dir, ec), ec);
+    fs::path target = ec ? fs::path() : fs::weakly_canonical(fs::absolute(*file, ec), ec);
+    if (!ec && rel[0] != '/') {
+        auto b = base.begin(), t = target.begin();
+        for (; b != base.end() && t != target.end() && *b == *t; ++b, ++t) {
+        }
+        while (b != base.end() && b->empty()) ++b;  // a trailing separator
+        if (b == base.end() && t != target.end()) return "";
+    }
+    return "uri " + uri + " is outside the input's folder (see --allow-external-uris)";
+}
+
+Document readDocument(const std::string& path, const ReadLimits& limits) {
     Document doc;
     doc.path = path;
     size_t slash = path.find_last_of('/');
@@ -118,7 +270,8 @@ Document readDocument(const std::string& path) {
     doc.input_files.push_back(path);
 
     std::vector<uint8_t> file;
-    if (!readFile(path, &file)) fail(ErrorKind::Input, path, "", "cannot read the file");
+    std::string why = readFile(path, UINT64_MAX, limits.max_memory, &file);
+    if (!why.empty()) fail(ErrorKind::Input, path, "", why);
     std::vector<uint8_t> bin;
     bool has_bin = false;
     if (file.size() >= 2 && file[0] == 0x1f && file[1] == 0x8b)
@@ -127,7 +280,9 @@ Document readDocument(const std::string& path) {
         // GLB: 12-byte header, a JSON chunk, an optional BIN chunk (unknown chunks are skipped).
         if (file.size() < 20) fail(ErrorKind::Input, path, "", "GLB header truncated");
         if (le32(&file[4]) != 2) fail(ErrorKind::Input, path, "", "GLB version " + std::to_string(le32(&file[4])) + " is not 2");
-        size_t length = std::min<size_t>(le32(&file[8]), file.size());
+        if (le32(&file[8]) > file.size())
+            fail(ErrorKind::Input, path, "", "GLB length " + std::to_string(le32(&file[8])) + " but the file has " + std::to_string(file.size()) + " bytes");
+        size_t length = le32(&file[8]);
         size_t pos = 12;
         bool has_json = false;
         while (pos + 8 <= length) {
@@ -159,9 +314,28 @@ Document readDocument(const std::string& path) {
         fail(ErrorKind::Unsupported, path, "", "glTF version " + version->get<std::string>() + " is not 2.x");
     checkExtensions(doc);
 
-    // Buffers: the first may be the GLB BIN chunk (no uri); the rest come from their URIs.
+    // Every uri resolves inside the input's folder (or is data:), used or not.
+    for (const char* list : {"buffers", "images"})
+        if (const Json* objects = member(doc.json, list)) {
+            if (!objects->is_array()) fail(ErrorKind::Input, path, list, "is not an array");
+            for (size_t i = 0; i < objects->size(); ++i) {
+                const Json* uri = member((*objects)[i], "uri");
+                if (!uri) continue;
+                if (!uri->is_string()) fail(ErrorKind::Input, path, item(list, int64_t(i)), "uri is not a string");
+                std::string u = uri->get<std::string>(), resolved;
+                if (u.compare(0, 5, "data:") == 0) continue;
+                std::string bad = resolveUri(doc, u, limits.allow_external_uris, &resolved);
+                if (!bad.empty()) fail(ErrorKind::Input, path, item(list, int64_t(i)), bad);
+                // Read or not, a buffer file is an input file the output must never overwrite.
+                if (std::string(list) == "buffers") doc.input_files.push_back(resolved);
+            }
+        }
+
+    // Buffers: the first may be the GLB BIN chunk (no uri); the rest come from their URIs. Only
+    // the buffers a bufferView uses are read, after the declared sizes fit the budget.
     if (const Json* buffers = member(doc.json, "buffers")) {
-        if (!buffers->is_array()) fail(ErrorKind::Input, path, "buffers", "is not an array");
+        std::vector<uint8_t> used = usedBuffers(doc.json, buffers->size());
+        checkDeclaredSizes(doc, used, limits);
         for (size_t i = 0; i < buffers->size(); ++i) {
             const Json& b = (*buffers)[i];
             std::string where = item("buffers", int64_t(i));
@@ -169,26 +343,27 @@ Document readDocument(const std::string& path) {
             if (length < 1) fail(ErrorKind::Input, path, where, "byteLength missing or < 1");
             std::vector<uint8_t> data;
             const Json* uri = member(b, "uri");
-            if (isMeshoptFallbackBuffer(b)) {
-                // Never loaded: every view on it is decoded from its extension (decodeMeshoptViews),
-                // and the empty data contributes nothing to the merged output buffer.
+            if (isMeshoptFallbackBuffer(b) || !used[i]) {
+                // Never loaded: a fallback buffer's views are decoded from their extension
+                // (decodeMeshoptViews); an unused buffer has no view. The empty data contributes
+                // nothing to the merged output buffer.
                 doc.buffers.emplace_back();
                 continue;
             }
             if (!uri) {
                 if (i != 0 || !has_bin) fail(ErrorKind::Input, path, where, "no uri and no GLB BIN chunk");
                 data = std::move(bin);
+                if (data.size() < size_t(length))
+                    fail(ErrorKind::Input, path, where, "byteLength " + std::to_string(length) + " but the GLB BIN chunk has only " + std::to_string(data.size()) + " bytes");
+                data.resize(size_t(length));
             } else {
-                if (!uri->is_string()) fail(ErrorKind::Input, path, where, "uri is not a string");
-                std::string why;
-                if (!loadUri(doc, uri->get<std::string>(), &data, &why)) fail(ErrorKind::Input, path, where, why);
-                if (uri->get<std::string>().compare(0, 5, "data:") != 0) doc.input_files.push_back(doc.dir + uriToPath(uri->get<std::string>()));
+                std::string file_path;
+                if (!loadUri(doc, uri->get<std::string>(), uint64_t(length), limits, &data, &why, &file_path)) fail(ErrorKind::Input, path, where, why);
             }
-            if (data.size() < size_t(length))
-                fail(ErrorKind::Input, path, where, "byteLength " + std::to_string(length) + " but only " + std::to_string(data.size()) + " bytes");
-            data.resize(size_t(length));
             doc.buffers.push_back(std::move(data));
         }
+    } else {
+        checkDeclaredSizes(doc, {}, limits);
     }
 
     // meshopt views first: afterwards they point at decoded data like any other view.

@@ -5,11 +5,17 @@
 #include "document.h"
 
 #include <algorithm>
+#include <cmath>
+#include <set>
 #include <cstring>
 #include <string>
 
 namespace gltflod {
 namespace {
+
+// POSITION components beyond 2^62 are refused: the squared bounding-box extent (3 (2^63)^2 < FLT_MAX)
+// must stay finite in single precision, in the simplifier and in the codecs' quantization.
+constexpr double kMaxPosition = 4611686018427387904.0;
 
 class Validator {
 public:
@@ -25,10 +31,13 @@ public:
         mesh_count_ = objects("meshes");
         node_count_ = objects("nodes");
         skin_count_ = objects("skins");
+        material_count_ = objects("materials");
         size_t animation_count = objects("animations"), image_count = objects("images");
         for (size_t i = 0; i < accessor_count_; ++i) accessor(i);
         for (size_t m = 0; m < mesh_count_; ++m) mesh(m);
+        parent_.assign(node_count_, -1);
         for (size_t n = 0; n < node_count_; ++n) node(n);
+        hierarchy();
         for (size_t s = 0; s < skin_count_; ++s) skin(s);
         for (size_t a = 0; a < animation_count; ++a) animation(a);
         for (size_t i = 0; i < image_count; ++i) {
@@ -113,6 +122,8 @@ private:
         if (n < 1 || n > int64_t(UINT32_MAX)) bad(where, "count missing or out of range");
         if (const Json* norm = member(acc, "normalized"))
             if (!norm->is_boolean()) bad(where, "normalized is not a boolean");
+        for (const char* key : {"min", "max"})
+            if (const Json* bound = member(acc, key)) numbers(*bound, 0, where + "." + key);
         size_t elem = elementSize(int(ct->get<int64_t>()), type->get<std::string>());
         int64_t view = index(acc, "bufferView", view_count_, where, "bufferViews");
         if (view >= 0) elements(acc, view, size_t(n), elem, where);
@@ -141,12 +152,55 @@ private:
 
     const Json& accessorJson(int64_t a) const { return json_["accessors"][size_t(a)]; }
 
+    // An array of numbers (of n of them, when n > 0).
+    void numbers(const Json& v, size_t n, const std::string& where) const {
+        bool ok = v.is_array() && (n == 0 || v.size() == n);
+        for (size_t i = 0; ok && i < v.size(); ++i) ok = v[i].is_number();
+        if (!ok) bad(where, n ? "is not an array of " + std::to_string(n) + " numbers" : std::string("is not an array of numbers"));
+    }
+
+    // POSITION values (and morph target deltas) are finite and within kMaxPosition; decoded once
+    // per accessor.
+    void positionValues(int64_t a, const std::string& where) {
+        if (!positions_checked_.insert(a).second) return;
+        AccessorData d = readAccessor(doc_, a);
+        if (d.type != "VEC3") return;  // named as "is not VEC3" by mesh()
+        for (size_t i = 0; i < d.count; ++i)
+            for (uint32_t j = 0; j < 3; ++j) {
+                double v = rawComponent(d, i, j);
+                if (!std::isfinite(v)) bad(where, "element " + std::to_string(i) + " is not finite");
+                if (std::fabs(v) > kMaxPosition)
+                    bad(where, "element " + std::to_string(i) + " is outside +-4.6e18 (2^62: the squared extent of the mesh "
+                                                                "would overflow single precision)");
+            }
+    }
+
+    // glTF's nodes form a forest: no node is its own ancestor (every node has at most one parent,
+    // checked by node()). Iterative: a chain of 100,000 nodes must not overflow the stack.
+    void hierarchy() const {
+        std::vector<uint32_t> stamp(node_count_, 0);  // the walk that reached the node, 0 = none
+        for (size_t n = 0; n < node_count_; ++n) {
+            if (stamp[n]) continue;
+            uint32_t walk = uint32_t(n + 1);
+            int64_t at = int64_t(n);
+            while (at >= 0 && !stamp[size_t(at)]) {
+                stamp[size_t(at)] = walk;
+                at = parent_[size_t(at)];
+            }
+            if (at >= 0 && stamp[size_t(at)] == walk) bad(item("nodes", at), "is its own ancestor (its children form a cycle)");
+        }
+    }
+
     // An attribute dictionary ({"POSITION": 3, ...}): accessors in range, all of one count.
-    void attributes(const Json& dict, const std::string& where, int64_t* vertex_count) const {
+    void attributes(const Json& dict, const std::string& where, int64_t* vertex_count, bool target = false) {
         if (!dict.is_object()) bad(where, "is not an object");
         for (auto it = dict.begin(); it != dict.end(); ++it) {
             int64_t a = indexValue(it.value(), accessor_count_, where + "." + it.key(), "accessors");
             int64_t n = accessorJson(a)["count"].get<int64_t>();
+            std::string at = where + "." + it.key() + ": accessors[" + std::to_string(a) + "]";
+            if (it.key() == "POSITION") positionValues(a, at);
+            if (!target && (it.key() == "NORMAL" || it.key() == "TANGENT") && !member(accessorJson(a), "bufferView"))
+                bad(at, "has no bufferView: its " + it.key() + " values would be zero vectors, which glTF forbids");
             if (*vertex_count < 0) *vertex_count = n;
             if (n != *vertex_count)
                 bad(where + "." + it.key(), "accessors[" + std::to_string(a) + "] has " + std::to_string(n) + " elements, " +
@@ -175,10 +229,11 @@ private:
             if (const Json* targets = member(prim, "targets")) {
                 array(*targets, at + ".targets");
                 for (size_t k = 0; k < targets->size(); ++k)
-                    attributes((*targets)[k], at + ".targets[" + std::to_string(k) + "]", &vertex_count);
+                    attributes((*targets)[k], at + ".targets[" + std::to_string(k) + "]", &vertex_count, true);
             }
             if (const Json* ext = member(prim, "extensions"))
                 if (!ext->is_object()) bad(at + ".extensions", "is not an object");
+            index(prim, "material", material_count_, at, "materials");
             int64_t a = index(prim, "indices", accessor_count_, at, "accessors");
             if (a >= 0) indices(a, vertex_count, at + ".indices");
         }
@@ -204,9 +259,17 @@ private:
         std::string where = item("nodes", int64_t(n));
         index(node, "mesh", mesh_count_, where, "meshes");
         index(node, "skin", skin_count_, where, "skins");
+        for (auto [key, n_values] : {std::pair<const char*, size_t>{"translation", 3}, {"rotation", 4}, {"scale", 3}, {"matrix", 16}})
+            if (const Json* v = member(node, key)) numbers(*v, n_values, where + "." + key);
+        if (const Json* weights = member(node, "weights")) numbers(*weights, 0, where + ".weights");
         if (const Json* children = member(node, "children"))
-            for (size_t c = 0; c < array(*children, where + ".children").size(); ++c)
-                indexValue((*children)[c], node_count_, where + ".children[" + std::to_string(c) + "]", "nodes");
+            for (size_t c = 0; c < array(*children, where + ".children").size(); ++c) {
+                std::string at = where + ".children[" + std::to_string(c) + "]";
+                int64_t child = indexValue((*children)[c], node_count_, at, "nodes");
+                if (parent_[size_t(child)] >= 0)
+                    bad(at, "nodes[" + std::to_string(child) + "] is already a child of nodes[" + std::to_string(parent_[size_t(child)]) + "]");
+                parent_[size_t(child)] = int64_t(n);
+            }
         const Json* ext = member(node, "extensions");
         if (!ext) return;
         if (!ext->is_object()) bad(where + ".extensions", "is not an object");
@@ -275,7 +338,9 @@ private:
 
     const Document& doc_;
     const Json& json_;
-    size_t accessor_count_ = 0, view_count_ = 0, mesh_count_ = 0, node_count_ = 0, skin_count_ = 0;
+    size_t accessor_count_ = 0, view_count_ = 0, mesh_count_ = 0, node_count_ = 0, skin_count_ = 0, material_count_ = 0;
+    std::vector<int64_t> parent_;         // per node, -1 = a root
+    std::set<int64_t> positions_checked_;
 };
 
 }  // namespace

@@ -83,7 +83,7 @@ bool copyableRelative(const std::string& path) {
 }  // namespace
 
 uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vector<std::vector<uint8_t>>& buffers,
-                       const std::string& out_path, std::vector<std::string>* warnings) {
+                       const std::string& out_path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& extra) {
     Json json = json_in;
     bool glb = endsWith(out_path, ".glb");
     size_t slash = out_path.find_last_of('/');
@@ -187,6 +187,7 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
     // Never overwrite an input file.
     std::vector<std::string> outputs = {out_path};
     if (!glb && total > 0) outputs.push_back(out_dir + bin_name);
+    for (const ExtraOutput& e : extra) outputs.push_back(e.path);
     for (const std::string& o : outputs)
         for (const std::string& in : doc.input_files)
             if (canonical(o) == canonical(in))
@@ -271,7 +272,15 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         files.back()->write(text.data(), text.size());
         main_size = text.size();
     }
+    // The extra files (the report) last: they may describe the main file.
+    std::vector<std::unique_ptr<TempFile>> extra_files;
+    for (const ExtraOutput& e : extra) {
+        extra_files.push_back(std::make_unique<TempFile>(e.path));
+        std::string contents = e.contents(main_size);
+        extra_files.back()->write(contents.data(), contents.size());
+    }
     // Everything is written; rename, the main file last so it never refers to a missing .bin.
+    for (auto& f : extra_files) f->commit();
     for (auto& f : files) f->commit();
     return main_size;
 }

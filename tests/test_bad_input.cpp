@@ -1,0 +1,635 @@
+// The malformed-input corpus (issue 10): one generated file per defect class, each run through the
+// CLI by its own test case, which checks the exact exit code, a fragment of the message (the file
+// and the glTF object), that the input is unchanged and that no output (nor a temporary file) is
+// left. The corpus is generated here rather than committed under tests/data/bad/, so a file can
+// never drift from the test that checks it; every case is small (a few KB) and fast.
+// Inputs that are valid glTF however odd (non-indexed lists of any count, 18 vertex streams)
+// must give exit 0 and an output without validator errors.
+#include "e2e.h"
+#include "gltf_oracle.h"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+#include <set>
+#include <string>
+#include <sys/stat.h>
+#include <vector>
+
+using namespace e2e;
+
+namespace {
+
+std::string le32s(uint32_t v) {
+    std::string s(4, '\0');
+    for (int i = 0; i < 4; ++i) s[size_t(i)] = char(uint8_t(v >> (8 * i)));
+    return s;
+}
+
+template <typename T>
+std::string bytesOf(const std::vector<T>& v) {
+    return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+
+// A glTF document under construction: JSON plus the bytes of buffer 0.
+struct Model {
+    Json json = {{"asset", {{"version", "2.0"}}}};
+    std::string bin;
+
+    int view(const std::string& bytes, int target = 0) {
+        while (bin.size() % 4) bin.push_back('\0');
+        Json v = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes.size()}};
+        if (target) v["target"] = target;
+        bin += bytes;
+        json["bufferViews"].push_back(v);
+        return int(json["bufferViews"].size()) - 1;
+    }
+    int accessor(int view, int component_type, const char* type, size_t count) {
+        Json a = {{"componentType", component_type}, {"type", type}, {"count", count}};
+        if (view >= 0) a["bufferView"] = view;
+        json["accessors"].push_back(a);
+        return int(json["accessors"].size()) - 1;
+    }
+    int floats(const std::vector<float>& v, const char* type, int target = 34962) {
+        size_t n = componentCount(type);
+        int a = accessor(view(bytesOf(v), target), 5126, type, v.size() / n);
+        if (std::string(type) == "VEC3") {
+            Json lo = Json::array(), hi = Json::array();
+            for (size_t j = 0; j < 3; ++j) {
+                float l = INFINITY, h = -INFINITY;
+                for (size_t i = j; i < v.size(); i += 3) l = std::min(l, v[i]), h = std::max(h, v[i]);
+                lo.push_back(l);
+                hi.push_back(h);
+            }
+            json["accessors"][size_t(a)]["min"] = lo;
+            json["accessors"][size_t(a)]["max"] = hi;
+        }
+        return a;
+    }
+    int indices(const std::vector<uint32_t>& v) { return accessor(view(bytesOf(v), 34963), 5125, "SCALAR", v.size()); }
+    // buffers[0] with `uri` ("" for a GLB BIN chunk); the JSON text.
+    std::string text(const std::string& uri = "model.bin") {
+        while (bin.size() % 4) bin.push_back('\0');
+        Json b = {{"byteLength", bin.size()}};
+        if (!uri.empty()) b["uri"] = uri;
+        json["buffers"] = Json::array({b});
+        return json.dump();
+    }
+    std::string glb() {
+        std::string j = text("");
+        while (j.size() % 4) j.push_back(' ');
+        std::string out = "glTF" + le32s(2) + le32s(uint32_t(12 + 8 + j.size() + 8 + bin.size()));
+        out += le32s(uint32_t(j.size())) + "JSON" + j;
+        out += le32s(uint32_t(bin.size())) + std::string("BIN\0", 4) + bin;
+        return out;
+    }
+};
+
+struct Grid {
+    std::vector<float> positions, normals;
+    std::vector<uint32_t> indices;
+};
+
+// An n x n quad grid in the z = 0 plane: 2 n^2 triangles, (n+1)^2 vertices.
+Grid grid(int n) {
+    Grid g;
+    for (int y = 0; y <= n; ++y)
+        for (int x = 0; x <= n; ++x) {
+            g.positions.insert(g.positions.end(), {float(x), float(y), 0.1f * float((x * 7 + y * 3) % 5)});
+            g.normals.insert(g.normals.end(), {0, 0, 1});
+        }
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            uint32_t a = uint32_t(y * (n + 1) + x), b = a + 1, c = a + uint32_t(n + 1), d = c + 1;
+            g.indices.insert(g.indices.end(), {a, b, d, a, d, c});
+        }
+    return g;
+}
+
+// One node showing one mesh of the grid: POSITION is accessor 0, NORMAL 1, indices 2.
+Model gridModel(int n = 8) {
+    Model m;
+    Grid g = grid(n);
+    int pos = m.floats(g.positions, "VEC3");
+    int nrm = m.floats(g.normals, "VEC3");
+    int ind = m.indices(g.indices);
+    Json prim = {{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}}}, {"indices", ind}};
+    m.json["meshes"] = Json::array({Json{{"primitives", Json::array({prim})}}});
+    m.json["nodes"] = Json::array({Json{{"mesh", 0}, {"name", "grid"}}});
+    m.json["scenes"] = Json::array({Json{{"nodes", {0}}}});
+    m.json["scene"] = 0;
+    return m;
+}
+
+// The same triangles without indices: every corner its own vertex (6 n^2 vertices).
+Model unindexedGridModel(int n, size_t drop_last = 0) {
+    Model m;
+    Grid g = grid(n);
+    std::vector<float> p, nr;
+    for (uint32_t i : g.indices) {
+        p.insert(p.end(), {g.positions[i * 3], g.positions[i * 3 + 1], g.positions[i * 3 + 2]});
+        nr.insert(nr.end(), {0, 0, 1});
+    }
+    p.resize(p.size() - 3 * drop_last);
+    nr.resize(nr.size() - 3 * drop_last);
+    int pos = m.floats(p, "VEC3"), nrm = m.floats(nr, "VEC3");
+    Json prim = {{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}}}};
+    m.json["meshes"] = Json::array({Json{{"primitives", Json::array({prim})}}});
+    m.json["nodes"] = Json::array({Json{{"mesh", 0}, {"name", "grid"}}});
+    m.json["scenes"] = Json::array({Json{{"nodes", {0}}}});
+    return m;
+}
+
+// A folder holding one generated input; runs gltf-lod on it and checks the outcome.
+struct BadCase {
+    TempDir tmp;
+    std::string input;  // path of the main file
+
+    void write(const std::string& name, const std::string& bytes) { writeBytes(tmp / name, bytes); }
+    // model.gltf + model.bin
+    void gltf(Model& m, const std::string& uri = "model.bin") {
+        write("model.gltf", m.text(uri));
+        write("model.bin", m.bin);
+        input = tmp / "model.gltf";
+    }
+    void glb(Model& m) {
+        write("model.glb", m.glb());
+        input = tmp / "model.glb";
+    }
+    void raw(const std::string& name, const std::string& bytes) {
+        write(name, bytes);
+        input = tmp / name;
+    }
+
+    // Runs gltf-lod; every regular file of the folder (the input's) must be unchanged. Not
+    // e2e::runOn: it would read a FIFO the case makes, and block.
+    Run run(const std::string& args) {
+        std::vector<std::pair<fs::path, std::string>> before;
+        for (const auto& e : fs::directory_iterator(tmp.path))
+            if (e.is_regular_file() && !e.is_symlink()) before.emplace_back(e.path(), readBytes(e.path()));
+        Run r = runCli(quote(input) + " " + args);
+        for (const auto& [f, bytes] : before) CHECK_MESSAGE(readBytes(f) == bytes, "gltf-lod changed its input " << f);
+        return r;
+    }
+
+    // The run must exit `code` with `fragment` in its output, leave the input as it was and
+    // write nothing (no output, no temporary file).
+    Run fails(int code, const std::string& fragment, const std::string& args = "") {
+        std::set<std::string> before = listDir(tmp.path);
+        std::string out = tmp / "out.glb";
+        Run r = run(args + " -o " + quote(out));
+        INFO("gltf-lod " << input << " " << args << "\n" << r.out.substr(0, 4000));
+        CHECK(r.code == code);
+        CHECK(r.out.find(fragment) != std::string::npos);
+        CHECK(r.out.find("json.exception") == std::string::npos);
+        CHECK(r.out.size() < 2000);  // one clear line, no echo of the input
+        CHECK(listDir(tmp.path) == before);
+        return r;
+    }
+    // The run must exit 0 and its output validate.
+    void succeeds(const std::string& args = "") {
+        std::string out = tmp / "out.glb";
+        Run r = run(args + " -q -o " + quote(out));
+        INFO("gltf-lod " << input << " " << args << "\n" << r.out.substr(0, 4000));
+        REQUIRE(r.code == 0);
+        REQUIRE(fs::exists(out));
+        checkValid({out});
+        fs::remove(out);
+    }
+};
+
+}  // namespace
+
+// ---- Crashes: aborts, segfaults, reads out of bounds ----
+
+TEST_CASE("bad input: a non-indexed list whose vertex count is not a multiple of 3 (meshopt assertion)") {
+    BadCase c;
+    Model m = unindexedGridModel(6, 2);
+    c.gltf(m);
+    for (const char* args : {"", "--meshopt --quantize", "--draco"}) c.succeeds(args);
+}
+
+TEST_CASE("bad input: non-indexed strips and fans of any vertex count") {
+    for (int mode : {5, 6}) {
+        BadCase c;
+        Model m = unindexedGridModel(6, 1);
+        m.json["meshes"][0]["primitives"][0]["mode"] = mode;
+        c.gltf(m);
+        c.succeeds();
+    }
+}
+
+TEST_CASE("bad input: a non-indexed primitive with 8 morph targets of POSITION and NORMAL (18 streams)") {
+    BadCase c;
+    Model m = unindexedGridModel(6);
+    size_t n = m.json["accessors"][0]["count"];
+    Json targets = Json::array();
+    for (int k = 0; k < 8; ++k) {
+        std::vector<float> d(n * 3, 0.0f), dn(n * 3, 0.0f);
+        for (size_t i = 0; i < n; ++i) d[i * 3 + 2] = 0.01f * float(k + 1) * float(i % 7);
+        targets.push_back({{"POSITION", m.floats(d, "VEC3")}, {"NORMAL", m.floats(dn, "VEC3")}});
+    }
+    m.json["meshes"][0]["primitives"][0]["targets"] = targets;
+    m.json["meshes"][0]["weights"] = std::vector<float>(8, 0.0f);
+    c.gltf(m);
+    c.succeeds();
+}
+
+TEST_CASE("bad input: JSON nested 100000 deep in extras (stack overflow when written)") {
+    BadCase c;
+    Model m = gridModel();
+    std::string text = m.text();
+    std::string deep = std::string(100000, '[') + std::string(100000, ']');
+    text.insert(text.size() - 1, ",\"extras\":" + deep);
+    c.write("model.bin", m.bin);
+    c.raw("model.gltf", text);
+    c.fails(2, "model.gltf: invalid JSON: nested deeper than");
+}
+
+TEST_CASE("bad input: POSITION near FLT_MAX (Draco crash, null node scale with --quantize)") {
+    BadCase c;
+    Model m = gridModel();
+    Grid g = grid(8);
+    for (float& v : g.positions) v = v * 1.7e37f - 4e37f;
+    m.json["accessors"][0].erase("min");
+    m.bin.replace(0, g.positions.size() * 4, bytesOf(g.positions));
+    c.gltf(m);
+    for (const char* args : {"", "--draco", "--quantize", "--meshopt"})
+        c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.POSITION: accessors[0]: element 0 is outside", args);
+}
+
+TEST_CASE("bad input: a non-finite POSITION is an input error naming the accessor") {
+    BadCase c;
+    Model m = gridModel();
+    float nan = NAN;
+    memcpy(&m.bin[12 * 5 + 4], &nan, 4);
+    c.gltf(m);
+    c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.POSITION: accessors[0]: element 5 is not finite");
+}
+
+TEST_CASE("bad input: a non-finite morph target POSITION delta") {
+    BadCase c;
+    Model m = gridModel();
+    std::vector<float> d(81 * 3, 0.0f);
+    d[7] = INFINITY;
+    int t = m.floats(d, "VEC3");
+    m.json["accessors"][size_t(t)].erase("min");
+    m.json["accessors"][size_t(t)].erase("max");
+    m.json["meshes"][0]["primitives"][0]["targets"] = {{{"POSITION", t}}};
+    c.gltf(m);
+    c.fails(2, "model.gltf: meshes[0].primitives[0].targets[0].POSITION: accessors[3]: element 2 is not finite", "--quantize");
+}
+
+TEST_CASE("bad input: a Draco bufferView past the end of its buffer") {
+    BadCase c;
+    Model m = gridModel();
+    int v = m.view(std::string(16, 'x'));
+    m.json["bufferViews"][size_t(v)]["byteLength"] = 1 << 20;
+    m.json["meshes"][0]["primitives"][0]["extensions"] = {
+        {"KHR_draco_mesh_compression", {{"bufferView", v}, {"attributes", {{"POSITION", 0}}}}}};
+    m.json["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+    c.gltf(m);
+    c.fails(2, "model.gltf: bufferViews[3]: byteOffset/byteLength outside buffer 0");
+}
+
+TEST_CASE("bad input: attribute accessors missing, negative or shorter than POSITION") {
+    for (const char* args : {"", "--meshopt", "--quantize", "--meshopt --quantize"}) {
+        {
+            BadCase c;
+            Model m = gridModel();
+            m.json["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = 99;
+            c.gltf(m);
+            c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.TEXCOORD_0: accessors[99] out of range", args);
+        }
+        {
+            BadCase c;
+            Model m = gridModel();
+            m.json["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = -1;
+            c.gltf(m);
+            c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[-1] out of range", args);
+        }
+        {
+            BadCase c;
+            Model m = gridModel();
+            m.json["accessors"][1]["count"] = 10;
+            c.gltf(m);
+            c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.POSITION: accessors[0] has 81 elements, the other attributes 10", args);
+        }
+    }
+}
+
+TEST_CASE("bad input: MSFT_lod ids out of range or negative") {
+    for (int id : {7, -1}) {
+        BadCase c;
+        Model m = gridModel();
+        m.json["nodes"][0]["extensions"] = {{"MSFT_lod", {{"ids", {id}}}}};
+        c.gltf(m);
+        c.fails(2, "model.gltf: nodes[0].extensions.MSFT_lod.ids[0]: nodes[" + std::to_string(id) + "] out of range", "--quantize");
+    }
+}
+
+TEST_CASE("bad input: a skin's inverseBindMatrices out of range") {
+    BadCase c;
+    Model m = gridModel();
+    m.json["skins"] = Json::array({{{"joints", {0}}, {"inverseBindMatrices", 42}}});
+    m.json["nodes"][0]["skin"] = 0;
+    c.gltf(m);
+    c.fails(2, "model.gltf: skins[0].inverseBindMatrices: accessors[42] out of range", "--quantize");
+}
+
+TEST_CASE("bad input: node children that form a cycle, or a node with two parents") {
+    {
+        BadCase c;
+        Model m = gridModel();
+        m.json["nodes"].push_back({{"children", {0}}});
+        m.json["nodes"][0]["children"] = {1};
+        c.gltf(m);
+        c.fails(2, "model.gltf: nodes[0]: is its own ancestor (its children form a cycle)");
+    }
+    {
+        BadCase c;
+        Model m = gridModel();
+        m.json["nodes"][0]["children"] = {0};
+        c.gltf(m);
+        c.fails(2, "model.gltf: nodes[0]: is its own ancestor (its children form a cycle)");
+    }
+    {
+        BadCase c;
+        Model m = gridModel();
+        m.json["nodes"].push_back({{"children", {0}}});
+        m.json["nodes"].push_back({{"children", {0}}});
+        m.json["scenes"][0]["nodes"] = {1, 2};
+        c.gltf(m);
+        c.fails(2, "model.gltf: nodes[2].children[0]: nodes[0] is already a child of nodes[1]");
+    }
+}
+
+// ---- Memory and time blow-ups ----
+
+TEST_CASE("bad input: a huge declared accessor count is refused before any allocation") {
+    {
+        BadCase c;  // with a bufferView: the data would run past it
+        Model m = gridModel();
+        m.json["accessors"][1]["count"] = 400000000;
+        c.gltf(m);
+        c.fails(2, "model.gltf: accessors[1]: data runs past the end of bufferViews[1]");
+    }
+    {
+        BadCase c;  // without one: 4.8 GB of zeros, more than the --max-memory budget
+        Model m = gridModel();
+        m.json["accessors"].push_back({{"componentType", 5126}, {"type", "VEC3"}, {"count", 400000000}});
+        Json points = {{"attributes", {{"POSITION", 3}}}, {"mode", 0}};
+        m.json["meshes"].push_back(Json{{"primitives", Json::array({points})}});
+        c.gltf(m);
+        c.fails(2, "model.gltf: accessors[3]: 4.80 GB of data without a bufferView; over the --max-memory budget", "--max-memory 1G");
+    }
+    {
+        BadCase c;  // simplifying 400M vertices would need far more than the default budget
+        Model m = gridModel();
+        m.json["accessors"][0].erase("bufferView");
+        m.json["accessors"][0]["count"] = 400000000;
+        m.json["accessors"][1].erase("bufferView");
+        m.json["accessors"][1]["count"] = 400000000;
+        c.gltf(m);
+        c.fails(2, "over the --max-memory budget");
+    }
+}
+
+TEST_CASE("bad input: a buffer whose byteLength is larger than its file") {
+    BadCase c;
+    Model m = gridModel();
+    c.gltf(m);
+    Json j = Json::parse(readBytes(c.input));
+    j["buffers"][0]["byteLength"] = 5000000000ull;
+    c.write("model.gltf", j.dump());
+    c.fails(2, "model.gltf: buffers[0]: byteLength 5000000000 but " + (c.tmp / "model.bin") + " has only 3480 bytes");
+}
+
+TEST_CASE("bad input: a folder as input or as a buffer uri") {
+    BadCase c;
+    fs::create_directory(c.tmp / "folder.glb");
+    c.input = c.tmp / "folder.glb";
+    c.fails(2, "folder.glb: not a regular file");
+    Model m = gridModel();
+    fs::create_directory(c.tmp / "sub");
+    c.gltf(m, "sub");
+    c.fails(2, "model.gltf: buffers[0]: ");
+    c.fails(2, "sub: not a regular file");
+}
+
+TEST_CASE("bad input: a FIFO as input or as a buffer uri is refused, not read (it would block)") {
+    BadCase c;
+    REQUIRE(mkfifo((c.tmp / "fifo.glb").c_str(), 0600) == 0);
+    c.input = c.tmp / "fifo.glb";
+    c.fails(2, "fifo.glb: not a regular file");
+    REQUIRE(mkfifo((c.tmp / "fifo.bin").c_str(), 0600) == 0);
+    Model m = gridModel();
+    c.gltf(m, "fifo.bin");
+    c.fails(2, "model.gltf: buffers[0]: ");
+    c.fails(2, "fifo.bin: not a regular file");
+}
+
+TEST_CASE("bad input: option values outside what the formats allow") {
+    BadCase c;
+    Model m = gridModel();
+    c.gltf(m);
+    c.fails(1, "--levels must be between 1 and 32", "--levels 4294967295");
+    c.fails(1, "--levels must be between 1 and 32", "--levels 33");
+    c.fails(1, "--levels must be between 1 and 32", "--levels 0");
+    c.fails(1, "--draco-position-bits must be between 1 and 30", "--draco --draco-position-bits 31");
+    c.fails(1, "--draco-normal-bits must be between 1 and 30", "--draco --draco-normal-bits 0");
+    c.fails(1, "--max-memory", "--max-memory lots");
+    // Draco's entropy coder takes memory in proportion to 2^bits: 28 bits need 2 GB or more.
+    c.fails(1, "--draco-position-bits 28 needs about", "--draco --draco-position-bits 28 --max-memory 1G");
+    Run r = c.run("--draco --draco-position-bits 21 -o " + quote(c.tmp / "out.glb"));
+    CHECK(r.code == 0);
+    CHECK(r.out.find("Warning: --draco-position-bits 21 is above 20") != std::string::npos);
+}
+
+// ---- Exit 0 with an invalid output ----
+
+TEST_CASE("bad input: --quantize on an accessor shared by POSITION and a morph target of a mesh without levels") {
+    BadCase c;
+    Model m = gridModel(1);  // 2 triangles: no level to make
+    m.json["meshes"][0]["primitives"][0]["targets"] = {{{"POSITION", 0}}};
+    m.json["meshes"][0]["weights"] = {0.0};
+    c.gltf(m);
+    c.succeeds("--quantize");
+    c.succeeds("--quantize --meshopt");
+}
+
+TEST_CASE("bad input: NORMAL without a bufferView (zero normals) is refused") {
+    BadCase c;
+    Model m = gridModel();
+    m.json["accessors"][1].erase("bufferView");
+    c.gltf(m);
+    c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[1]: has no bufferView");
+}
+
+TEST_CASE("bad input: JSON of the wrong type gives a message naming the object, never a json.exception") {
+    {
+        BadCase c;
+        Model m = gridModel();
+        m.json["nodes"][0]["scale"] = "big";
+        c.gltf(m);
+        c.fails(2, "model.gltf: nodes[0].scale: is not an array of 3 numbers", "--quantize");
+    }
+    {
+        BadCase c;
+        Model m = gridModel();
+        m.json["accessors"][0]["min"] = "low";
+        c.gltf(m);
+        c.fails(2, "model.gltf: accessors[0].min: is not an array of numbers", "--quantize");
+    }
+    {
+        BadCase c;
+        Model m = gridModel();
+        m.json["meshes"][0]["primitives"][0]["material"] = "red";
+        c.gltf(m);
+        c.fails(2, "model.gltf: meshes[0].primitives[0].material: is not an integer");
+    }
+}
+
+TEST_CASE("bad input: a huge bad JSON token is not echoed") {
+    BadCase c;
+    c.raw("token.gltf", "{\"asset\":{\"version\":\"2.0\"},\"x\":" + std::string(600000, '7') + "q}");
+    c.fails(2, "token.gltf: invalid JSON");
+}
+
+// ---- Path safety ----
+
+TEST_CASE("bad input: a buffer uri outside the input's folder is refused, used or not") {
+    TempDir outer;
+    writeBytes(outer / "secret.txt", std::string(64, 'S'));
+    for (const char* uri : {"../secret.txt", "%2E%2E/secret.txt", "sub/../../secret.txt"})
+        for (bool used : {true, false}) {
+            INFO(uri << (used ? " used" : " unused"));
+            BadCase c;
+            fs::rename(c.tmp.path, outer.path / "in");
+            c.tmp.path = outer.path / "in";
+            Model m = gridModel();
+            c.gltf(m);
+            Json j = Json::parse(readBytes(c.input));
+            j["buffers"].push_back({{"uri", uri}, {"byteLength", 64}});
+            if (used) j["bufferViews"][0]["buffer"] = 1, j["bufferViews"][0]["byteOffset"] = 0, j["bufferViews"][0]["byteLength"] = 64;
+            c.write("model.gltf", j.dump());
+            c.fails(2, std::string("model.gltf: buffers[1]: uri ") + uri + " is outside the input's folder");
+            if (!used) c.succeeds("--allow-external-uris");
+        }
+}
+
+TEST_CASE("bad input: absolute and scheme buffer uris are refused") {
+    for (std::string uri : {std::string("/etc/hostname"), std::string("file:///etc/hostname"), std::string("http://127.0.0.1/x.bin")}) {
+        BadCase c;
+        Model m = gridModel();
+        c.gltf(m);
+        Json j = Json::parse(readBytes(c.input));
+        j["buffers"].push_back({{"uri", uri}, {"byteLength", 4}});
+        c.write("model.gltf", j.dump());
+        c.fails(2, "model.gltf: buffers[1]: uri " + uri);
+    }
+}
+
+TEST_CASE("bad input: a symlink out of the input's folder is refused") {
+    TempDir outer;
+    writeBytes(outer / "secret.bin", std::string(4096, 'S'));
+    BadCase c;
+    Model m = gridModel();
+    c.gltf(m);
+    fs::remove(c.tmp / "model.bin");
+    fs::create_symlink(outer / "secret.bin", c.tmp / "model.bin");
+    c.fails(2, "model.gltf: buffers[0]: uri model.bin is outside the input's folder");
+}
+
+TEST_CASE("bad input: an image uri outside the input's folder is refused") {
+    BadCase c;
+    Model m = gridModel();
+    m.json["images"] = Json::array({{{"uri", "../picture.png"}}});
+    c.gltf(m);
+    c.fails(2, "model.gltf: images[0]: uri ../picture.png is outside the input's folder");
+}
+
+TEST_CASE("bad input: an unused buffer is not read") {
+    BadCase c;
+    Model m = gridModel();
+    c.gltf(m);
+    Json j = Json::parse(readBytes(c.input));
+    j["buffers"].push_back({{"uri", "missing.bin"}, {"byteLength", 1000}});
+    c.write("model.gltf", j.dump());
+    REQUIRE(mkfifo((c.tmp / "missing.bin").c_str(), 0600) == 0);  // would block if opened
+    c.succeeds();
+}
+
+TEST_CASE("bad input: --report to an unwritable path leaves no output") {
+    BadCase c;
+    Model m = gridModel();
+    c.gltf(m);
+    c.fails(4, "no_such_dir/report.json", "--report " + quote(c.tmp / "no_such_dir/report.json"));
+}
+
+// ---- The usual ones ----
+
+TEST_CASE("bad input: a truncated GLB") {
+    BadCase c;
+    Model m = gridModel();
+    std::string glb = m.glb();
+    c.raw("model.glb", glb.substr(0, glb.size() - 100));
+    c.fails(2, "model.glb: GLB length " + std::to_string(glb.size()) + " but the file has " + std::to_string(glb.size() - 100) + " bytes");
+    c.raw("model.glb", glb.substr(0, 16));
+    c.fails(2, "model.glb: GLB header truncated");
+}
+
+TEST_CASE("bad input: GLB chunk lengths that disagree with the file") {
+    BadCase c;
+    Model m = gridModel();
+    std::string glb = m.glb();
+    std::string huge = glb;
+    huge.replace(12, 4, le32s(0xfffffff0u));  // the JSON chunk
+    c.raw("model.glb", huge);
+    c.fails(2, "model.glb: GLB chunk runs past the end of the file");
+    std::string length = glb;
+    length.replace(8, 4, le32s(uint32_t(glb.size() + 1000)));  // header length past the file
+    c.raw("model.glb", length);
+    c.fails(2, "model.glb: GLB length");
+}
+
+TEST_CASE("bad input: invalid JSON") {
+    BadCase c;
+    c.raw("model.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [");
+    c.fails(2, "model.gltf: invalid JSON");
+}
+
+TEST_CASE("bad input: a missing .bin") {
+    BadCase c;
+    Model m = gridModel();
+    c.gltf(m);
+    fs::remove(c.tmp / "model.bin");
+    c.fails(2, "model.gltf: buffers[0]: cannot read");
+}
+
+TEST_CASE("bad input: bad data: uris") {
+    for (std::string uri : {std::string("data:application/octet-stream,AAAA"), std::string("data:application/octet-stream;base64,AA*A"),
+                            std::string("data:application/octet-stream;base64,AAAA")}) {
+        BadCase c;
+        Model m = gridModel();
+        c.gltf(m, uri);
+        c.fails(2, "model.gltf: buffers[0]: ");
+    }
+}
+
+TEST_CASE("bad input: an all-degenerate mesh") {
+    BadCase c;
+    Model m = gridModel();
+    std::vector<float> same(81 * 3, 1.0f);
+    m.bin.replace(0, same.size() * 4, bytesOf(same));
+    m.json["accessors"][0]["min"] = {1.0, 1.0, 1.0};
+    m.json["accessors"][0]["max"] = {1.0, 1.0, 1.0};
+    c.gltf(m);
+    std::string out = c.tmp / "out.glb";
+    Run r = c.run("-o " + quote(out));
+    INFO(r.out);
+    CHECK(r.code == 0);
+    CHECK(r.out.find("no level") != std::string::npos);
+    checkValid({out});
+}
