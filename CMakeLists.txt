@@ -9,7 +9,7 @@ endif()
 option(GLTFLOD_BUILD_TESTS "Build the doctest unit tests" ${GLTFLOD_TOP_LEVEL})
 option(GLTFLOD_BUILD_BENCH "Build the benchmarks" ${GLTFLOD_TOP_LEVEL})
 option(GLTFLOD_WERROR "Treat warnings as errors" OFF)
-# The libFuzzer target fuzz/fuzz_pipeline.cpp (clang only): everything is built with coverage
+# The libFuzzer target fuzz/fuzz_pipeline.cpp (clang only): the glTF layer is built with coverage
 # instrumentation (-fsanitize=fuzzer-no-link); combine with ASan/UBSan in CMAKE_CXX_FLAGS.
 option(GLTFLOD_FUZZ "Build the libFuzzer target gltflod_fuzz (needs clang)" OFF)
 
@@ -86,7 +86,6 @@ extern \"C\" int LLVMFuzzerTestOneInput(const uint8_t*, size_t) { return 0; }" G
   if(NOT GLTFLOD_HAVE_LIBFUZZER)
     message(FATAL_ERROR "GLTFLOD_FUZZ needs a compiler with libFuzzer (Debian: clang and libclang-rt-dev; -DCMAKE_CXX_COMPILER=clang++)")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 function(gltflod_warnings target)
@@ -119,6 +118,14 @@ add_library(gltflod STATIC
   src/gltf/meshopt_io.cpp
 )
 add_library(gltflod::gltflod ALIAS gltflod)
+if(GLTFLOD_FUZZ)
+  # Coverage for the fuzzer where input is parsed and followed: the glTF layer. The core's hot
+  # loops (src/*.cpp) stay uninstrumented, so the sanitizer test run that shares this build is not
+  # slowed down.
+  get_target_property(gltflod_sources gltflod SOURCES)
+  list(FILTER gltflod_sources INCLUDE REGEX "^src/gltf/")
+  set_source_files_properties(${gltflod_sources} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+endif()
 # Consumers see gltflod.h only: it is linked alone into an include folder of the build tree, and
 # the internal headers (src/topology.h, src/gltf/*.h) are PRIVATE (the tests add them themselves).
 set(GLTFLOD_PUBLIC_INCLUDE "${CMAKE_CURRENT_BINARY_DIR}/include")
@@ -138,6 +145,7 @@ gltflod_warnings(gltf-lod)
 
 if(GLTFLOD_FUZZ)
   add_executable(gltflod_fuzz fuzz/fuzz_pipeline.cpp)
+  target_compile_options(gltflod_fuzz PRIVATE -fsanitize=fuzzer-no-link)
   target_link_libraries(gltflod_fuzz PRIVATE gltflod::gltflod nlohmann_json::nlohmann_json)
   target_link_options(gltflod_fuzz PRIVATE -fsanitize=fuzzer)
   gltflod_warnings(gltflod_fuzz)

@@ -268,6 +268,15 @@ TEST_CASE("bad input: a non-finite POSITION is an input error naming the accesso
     c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.POSITION: accessors[0]: element 5 is not finite");
 }
 
+TEST_CASE("bad input: an infinite NORMAL (Draco's encoder ran for a minute; fuzz finding)") {
+    BadCase c;
+    Model m = gridModel();
+    float inf = INFINITY;
+    memcpy(&m.bin[81 * 12 + 12 * 3 + 8], &inf, 4);
+    c.gltf(m);
+    c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[1]: element 3 is not finite", "--draco");
+}
+
 TEST_CASE("bad input: a non-finite morph target POSITION delta") {
     BadCase c;
     Model m = gridModel();
@@ -452,6 +461,7 @@ TEST_CASE("bad input: option values outside what the formats allow") {
 TEST_CASE("bad input: --quantize on an accessor shared by POSITION and a morph target of a mesh without levels") {
     BadCase c;
     Model m = gridModel(1);  // 2 triangles: no level to make
+    m.json["meshes"][0]["primitives"][0]["attributes"].erase("NORMAL");  // nothing else quantized
     m.json["meshes"][0]["primitives"][0]["targets"] = {{{"POSITION", 0}}};
     m.json["meshes"][0]["weights"] = {0.0};
     c.gltf(m);

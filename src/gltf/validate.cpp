@@ -13,7 +13,7 @@
 namespace gltflod {
 namespace {
 
-// POSITION components beyond 2^62 are refused: the squared bounding-box extent (3 (2^63)^2 < FLT_MAX)
+// Float components beyond 2^62 are refused: the squared bounding-box extent (3 (2^63)^2 < FLT_MAX)
 // must stay finite in single precision, in the simplifier and in the codecs' quantization.
 constexpr double kMaxPosition = 4611686018427387904.0;
 
@@ -159,19 +159,20 @@ private:
         if (!ok) bad(where, n ? "is not an array of " + std::to_string(n) + " numbers" : std::string("is not an array of numbers"));
     }
 
-    // POSITION values (and morph target deltas) are finite and within kMaxPosition; decoded once
-    // per accessor.
-    void positionValues(int64_t a, const std::string& where) {
-        if (!positions_checked_.insert(a).second) return;
+    // The float values the codecs and the simplifier compute with (attributes and morph deltas,
+    // inverse bind matrices, animation outputs) are finite and within kMaxPosition (glTF forbids
+    // NaN and infinity; an infinite NORMAL made Draco's encoder run for a minute, huge positions
+    // crashed it); decoded once per accessor.
+    void floatValues(int64_t a, const std::string& where) {
+        if (accessorJson(a)["componentType"] != kGltfFloat || !floats_checked_.insert(a).second) return;
         AccessorData d = readAccessor(doc_, a);
-        if (d.type != "VEC3") return;  // named as "is not VEC3" by mesh()
         for (size_t i = 0; i < d.count; ++i)
-            for (uint32_t j = 0; j < 3; ++j) {
+            for (uint32_t j = 0; j < d.components; ++j) {
                 double v = rawComponent(d, i, j);
                 if (!std::isfinite(v)) bad(where, "element " + std::to_string(i) + " is not finite");
                 if (std::fabs(v) > kMaxPosition)
-                    bad(where, "element " + std::to_string(i) + " is outside +-4.6e18 (2^62: the squared extent of the mesh "
-                                                                "would overflow single precision)");
+                    bad(where, "element " + std::to_string(i) + " is outside +-4.6e18 (2^62: beyond it, squared extents overflow "
+                                                                "single precision)");
             }
     }
 
@@ -198,7 +199,7 @@ private:
             int64_t a = indexValue(it.value(), accessor_count_, where + "." + it.key(), "accessors");
             int64_t n = accessorJson(a)["count"].get<int64_t>();
             std::string at = where + "." + it.key() + ": accessors[" + std::to_string(a) + "]";
-            if (it.key() == "POSITION") positionValues(a, at);
+            floatValues(a, at);
             if (!target && (it.key() == "NORMAL" || it.key() == "TANGENT") && !member(accessorJson(a), "bufferView"))
                 bad(at, "has no bufferView: its " + it.key() + " values would be zero vectors, which glTF forbids");
             if (*vertex_count < 0) *vertex_count = n;
@@ -305,6 +306,7 @@ private:
         const Json& acc = accessorJson(a);
         if (acc["componentType"] != kGltfFloat || acc["type"] != "MAT4" || acc["count"].get<int64_t>() < int64_t(joints->size()))
             bad(where + ".inverseBindMatrices", "accessors[" + std::to_string(a) + "] is not float MAT4 per joint");
+        floatValues(a, where + ".inverseBindMatrices: accessors[" + std::to_string(a) + "]");
     }
 
     void animation(size_t a) {
@@ -318,8 +320,10 @@ private:
             const Json& sampler = (*samplers)[s];
             std::string at = where + ".samplers[" + std::to_string(s) + "]";
             if (!sampler.is_object()) bad(at, "is not an object");
-            index(sampler, "input", accessor_count_, at, "accessors", true);
-            index(sampler, "output", accessor_count_, at, "accessors", true);
+            int64_t input = index(sampler, "input", accessor_count_, at, "accessors", true);
+            int64_t output = index(sampler, "output", accessor_count_, at, "accessors", true);
+            floatValues(input, at + ".input: accessors[" + std::to_string(input) + "]");
+            floatValues(output, at + ".output: accessors[" + std::to_string(output) + "]");
             if (const Json* interpolation = member(sampler, "interpolation"))
                 if (!interpolation->is_string()) bad(at, "interpolation is not a string");
         }
@@ -340,7 +344,7 @@ private:
     const Json& json_;
     size_t accessor_count_ = 0, view_count_ = 0, mesh_count_ = 0, node_count_ = 0, skin_count_ = 0, material_count_ = 0;
     std::vector<int64_t> parent_;         // per node, -1 = a root
-    std::set<int64_t> positions_checked_;
+    std::set<int64_t> floats_checked_;
 };
 
 }  // namespace
