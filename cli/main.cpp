@@ -29,7 +29,7 @@ void printHelp() {
         "  --report FILE.json   write per-mesh, per-level statistics as JSON (with the output:\n"
         "                       when either cannot be written, neither is)\n"
         "Levels (triangle counts per mesh):\n"
-        "  --levels N           number of levels (default 3) ...\n"
+        "  --levels N           number of levels, 1 to 32 (default 3) ...\n"
         "  --ratio R            ... each R times the previous (default 0.5)\n"
         "  --ratios A,B,...     or fractions of the mesh's triangle count\n"
         "  --triangles A,B,...  or absolute counts (levels not below a mesh's count are skipped)\n"

@@ -58,8 +58,8 @@ void dropRedundantStrides(Json& json) {
 // ever.
 constexpr uint32_t kMaxLevels = 32;
 
-// Working memory per vertex simplified, for the --max-memory check (bench/RESULTS.md: about 304 B
-// per input vertex plain and 663 B with --draco on the 5M-triangle mesh).
+// Working memory per vertex simplified, for the --max-memory check, with a margin (bench/RESULTS.md,
+// "Scale": peak RSS 215 B per input vertex plain and 477 B with --draco on the 5M-triangle grid).
 constexpr uint64_t kBytesPerVertex = 320, kBytesPerVertexDraco = 700;
 
 void checkOptions(const LodOptions& o, uint64_t max_memory, std::vector<std::string>* warnings) {
@@ -89,8 +89,8 @@ void checkOptions(const LodOptions& o, uint64_t max_memory, std::vector<std::str
         if (bits < 1 || bits > 30) usage(std::string(name) + " must be between 1 and 30");
     if (o.draco_speed < 0 || o.draco_speed > 10) usage("--draco-speed must be between 0 and 10");
     if (o.draco) {
-        // Draco's entropy coder holds tables of 2^bits entries of 8 bytes (measured: 28 position
-        // bits take 2.1 GB on a 162-vertex mesh, 30 more than 7 GB).
+        // Draco's entropy coder holds tables of 2^bits entries of 8 bytes (measured on an 81-vertex
+        // grid: peak RSS 6 MB at 14 position bits, 37 MB at 22, 135 MB at 24; issue 10: 2.1 GB at 28).
         for (auto [bits, name] : {std::pair<int, const char*>{o.draco_position_bits, "--draco-position-bits"},
                                   {o.draco_normal_bits, "--draco-normal-bits"}, {o.draco_texcoord_bits, "--draco-texcoord-bits"},
                                   {o.draco_color_bits, "--draco-color-bits"}, {o.draco_generic_bits, "--draco-generic-bits"}}) {
