@@ -63,7 +63,8 @@ Run runOn(const std::string& input, const std::string& args) {
     for (const fs::path& f : gltfFiles(input))
         if (fs::exists(f)) before.emplace_back(f, readBytes(f));
     Run r = runCli(quote(input) + " " + args);
-    for (const auto& [f, bytes] : before) CHECK_MESSAGE(readBytes(f) == bytes, "gltf-lod changed its input " << f);
+    for (const auto& file : before)  // not a structured binding: clang 14 cannot capture those
+        CHECK_MESSAGE(readBytes(file.first) == file.second, "gltf-lod changed its input " << file.first);
     return r;
 }
 

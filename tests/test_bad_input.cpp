@@ -169,7 +169,8 @@ struct BadCase {
         for (const auto& e : fs::directory_iterator(tmp.path))
             if (e.is_regular_file() && !e.is_symlink()) before.emplace_back(e.path(), readBytes(e.path()));
         Run r = runCli(quote(input) + " " + args);
-        for (const auto& [f, bytes] : before) CHECK_MESSAGE(readBytes(f) == bytes, "gltf-lod changed its input " << f);
+        for (const auto& file : before)  // not a structured binding: clang 14 cannot capture those
+            CHECK_MESSAGE(readBytes(file.first) == file.second, "gltf-lod changed its input " << file.first);
         return r;
     }
 

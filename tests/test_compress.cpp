@@ -143,7 +143,9 @@ void checkMeshoptLossless(const std::string& plain_path, const std::string& pack
         for (size_t p = 0; p < a[m].size(); ++p) {
             INFO("meshes[" << m << "].primitives[" << p << "]");
             REQUIRE(a[m][p].attributes.size() == b[m][p].attributes.size());
-            for (const auto& [name, da] : a[m][p].attributes) {
+            for (const auto& entry : a[m][p].attributes) {
+                const auto& name = entry.first;  // not a structured binding: clang 14 cannot capture those
+                const auto& da = entry.second;
                 INFO(name);
                 REQUIRE(b[m][p].attributes.count(name));
                 const gltflod::AccessorData& db = b[m][p].attributes.at(name);
@@ -248,7 +250,9 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
             INFO(q_path << " meshes[" << m << "].primitives[" << p << "]");
             CHECK(rotated(a[m][p].indices) == rotated(b[m][p].indices));
             double position_step = 0;
-            for (const auto& [name, da] : a[m][p].attributes) {
+            for (const auto& entry : a[m][p].attributes) {
+                const auto& name = entry.first;  // not a structured binding: clang 14 cannot capture those
+                const auto& da = entry.second;
                 INFO(name);
                 REQUIRE(b[m][p].attributes.count(name));
                 const gltflod::AccessorData& db = b[m][p].attributes.at(name);
@@ -343,7 +347,9 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
             }
             // Morph POSITION deltas of a quantized mesh: shorts in the same space, d / step.
             for (size_t t = 0; t < a[m][p].targets.size(); ++t)
-                for (const auto& [name, da] : a[m][p].targets[t]) {
+                for (const auto& entry : a[m][p].targets[t]) {
+                    const auto& name = entry.first;  // not a structured binding: clang 14 cannot capture those
+                    const auto& da = entry.second;
                     INFO("target " << t << " " << name);
                     const gltflod::AccessorData& db = b[m][p].targets[t].at(name);
                     if (da.component_type == db.component_type) {

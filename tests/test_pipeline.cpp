@@ -388,9 +388,11 @@ void checkRoundTrip(const Gltf& in, const Gltf& out, const std::vector<NodeLods>
             }
         }
         CHECK(plain_in == plain_out);
-        for (const auto& [sampler, node] : weights_in)
-            for (size_t lod : by_node[node]->nodes)
+        for (const auto& entry : weights_in) {
+            const auto& sampler = entry.first;  // not a structured binding: clang 14 cannot capture those
+            for (size_t lod : by_node[entry.second]->nodes)
                 CHECK_MESSAGE(weights_out.count({sampler, lod}), "no weights channel for LOD node " << lod << " (sampler " << sampler << ")");
+        }
         x.erase("samplers");
         x.erase("channels");
         y.erase("samplers");
