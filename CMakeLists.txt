@@ -100,11 +100,13 @@ add_library(gltflod STATIC
   src/topology.cpp
   src/simplify.cpp
   src/metrics.cpp
+  src/attribute_seams.cpp
   src/gltf/document.cpp
   src/gltf/read.cpp
   src/gltf/validate.cpp
   src/gltf/decode.cpp
   src/gltf/lod_chain.cpp
+  src/gltf/error_cap.cpp
   src/gltf/mesh_levels.cpp
   src/gltf/lod_nodes.cpp
   src/gltf/pipeline.cpp
@@ -208,6 +210,18 @@ if(GLTFLOD_BUILD_BENCH)
   target_link_libraries(gltflod_bench PRIVATE gltflod::gltflod gltflod_mesh_load meshoptimizer::meshoptimizer)
   target_compile_definitions(gltflod_bench PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}")
   gltflod_warnings(gltflod_bench)
+  # Issue 8: gltf-lod --levels 4 against meshopt_simplify on game assets (bench/bench_lods.cpp).
+  add_executable(gltflod_bench_lods bench/bench_lods.cpp)
+  target_link_libraries(gltflod_bench_lods PRIVATE gltflod::gltflod meshoptimizer::meshoptimizer TinyGLTF::TinyGLTF)
+  target_compile_definitions(gltflod_bench_lods PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}"
+    GLTFLOD_SAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/samples")
+  gltflod_warnings(gltflod_bench_lods)
+  # Issue 12: helper of bench/bench_speed.sh (big meshes, meshopt_simplify in process, quality
+  # of the outputs read back with tinygltf, wall time and peak RSS of a command).
+  add_executable(gltflod_bench_speed bench/bench_speed_tool.cpp bench/procedural.cpp)
+  target_link_libraries(gltflod_bench_speed PRIVATE gltflod::gltflod gltflod_mesh_load meshoptimizer::meshoptimizer TinyGLTF::TinyGLTF)
+  target_compile_definitions(gltflod_bench_speed PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}")
+  gltflod_warnings(gltflod_bench_speed)
 endif()
 
 # ---- Sample generator, glTF validator harness, end-to-end pipeline tests ----------------------

@@ -11,7 +11,13 @@
 // Vertices, not half-edges, sit in a binary heap of size n with back-links; each keeps its best
 // legal target. Beyond the paper, every collapse must keep the mesh valid: vertices are welded by
 // position (attribute seams become wedges), and the link condition, duplicate faces, degenerate
-// faces and fold-overs are checked before a collapse is accepted. See docs/ARCHITECTURE.md.
+// faces and fold-overs are checked before a collapse is accepted. Also beyond the paper:
+//   - a geometric guard: heap keys are (bucket of a distance error, SESIMP cost), the distance
+//     from per-vertex quadrics of the original planes (Garland & Heckbert 1997; border and seam
+//     planes as in meshoptimizer) and the texture deviation (Cohen, Olano & Manocha 1998);
+//   - attribute seams by class: soft attributes (shading) never lock; a corner that moves picks
+//     the nearest wedge of its class and pays for what the pick changes.
+// See docs/ARCHITECTURE.md.
 #include "gltflod.h"
 #include "topology.h"
 
@@ -66,8 +72,55 @@ float pointTriangleDistance(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
 }
 
 struct Candidate {
-    float cost;  // C + C_b, the part that depends on the target
+    float cost;  // C + C_b (+ the shading cost of attribute picks), the part that depends on the target
     uint32_t target;
+    float error;  // the collapse's guard error, relative to the bounding-box diagonal
+};
+
+// A quadric of squared plane distances, stored relative to its vertex (which never moves under
+// half-edge collapse), so that float keeps the precision of small offsets: q(x) = x'Ax + 2b'x + c
+// for x = point - vertex, in units of the bounding-box diagonal; w is the total plane weight.
+struct Quadric {
+    float a00, a01, a02, a11, a12, a22, b0, b1, b2, c, w;
+};
+
+void addPlane(Quadric& q, Vec3 n, float d, float w) {
+    q.a00 += w * n.x * n.x, q.a01 += w * n.x * n.y, q.a02 += w * n.x * n.z;
+    q.a11 += w * n.y * n.y, q.a12 += w * n.y * n.z, q.a22 += w * n.z * n.z;
+    q.b0 += w * n.x * d, q.b1 += w * n.y * d, q.b2 += w * n.z * d;
+    q.c += w * d * d;
+    q.w += w;
+}
+
+float quadricValue(const Quadric& q, Vec3 x) {
+    float rx = q.a00 * x.x + q.a01 * x.y + q.a02 * x.z;
+    float ry = q.a01 * x.x + q.a11 * x.y + q.a12 * x.z;
+    float rz = q.a02 * x.x + q.a12 * x.y + q.a22 * x.z;
+    return rx * x.x + ry * x.y + rz * x.z + 2 * (q.b0 * x.x + q.b1 * x.y + q.b2 * x.z) + q.c;
+}
+
+// dst += src, with src re-centred by delta = src's vertex - dst's vertex (x_src = x_dst - delta).
+void addQuadric(Quadric& dst, const Quadric& src, Vec3 delta) {
+    Vec3 ad = {src.a00 * delta.x + src.a01 * delta.y + src.a02 * delta.z,
+               src.a01 * delta.x + src.a11 * delta.y + src.a12 * delta.z,
+               src.a02 * delta.x + src.a12 * delta.y + src.a22 * delta.z};
+    // q(x - d) = x'Ax + 2(b - Ad)'x + (d'Ad - 2b'd + c)
+    dst.a00 += src.a00, dst.a01 += src.a01, dst.a02 += src.a02;
+    dst.a11 += src.a11, dst.a12 += src.a12, dst.a22 += src.a22;
+    dst.b0 += src.b0 - ad.x, dst.b1 += src.b1 - ad.y, dst.b2 += src.b2 - ad.z;
+    dst.c += dot(ad, delta) - 2 * (src.b0 * delta.x + src.b1 * delta.y + src.b2 * delta.z) + src.c;
+    dst.w += src.w;
+}
+
+// The guard's first budget, relative to the diagonal: about the float noise of planar collapses.
+const float kGuardFloor = 1e-5f;
+// Border and seam planes weigh this much per unit of edge length, as meshoptimizer's
+// kBoundaryWeight: a border that moves sideways costs about as much as a face lifted off its plane.
+const float kBoundaryWeight = 2.0f;
+
+// A face on the collapsing edge: its wedges (hard class and actual id) at s and at t.
+struct Dying {
+    uint32_t hs, as, ht, at;
 };
 
 class Simplifier {
@@ -75,6 +128,7 @@ public:
     Simplifier(const uint32_t* indices, size_t index_count, const float* positions, size_t vertex_count,
                size_t stride, const SimplifyOptions& options, SimplifyStats& stats);
     std::vector<LodLevel> run(const uint32_t* targets, size_t target_count);
+    float diagonal() const { return 1.0f / inv_diagonal_; }
 
 private:
     // Inputs.
@@ -84,12 +138,17 @@ private:
     SimplifyOptions options_;
     SimplifyStats& stats_;
     float cos_foldover_;
+    float inv_diagonal_ = 1;  // guard errors are relative to the bounding-box diagonal
+    float slack_ = 0;                 // SimplifyOptions::guard_slack; 0: the guard is off
+    float budget_ = kGuardFloor;      // the guard's budget (relative); grows only when nothing fits
 
     // Per face (corner = 3 * face + k).
     std::vector<Corner> corners_;    // welded vertex (kNone for dead faces) and opposite corner;
                                      // interleaved, since every fan step reads both
-    std::vector<uint32_t> wedges_;   // original vertex id of each corner, kept only when a seam
+    std::vector<uint32_t> wedges_;   // hard wedge (class) of each corner, kept only when a seam
                                      // makes some differ from the welded vertex
+    std::vector<uint32_t> actual_;   // the vertex id each corner shows, kept only when some differs
+                                     // from its hard wedge (soft attributes, equal classes)
     std::vector<float> normals_;     // cross product of the face's edges (2 x area x unit normal)
 
     // Per vertex (indexed by original id; only welded representatives are used).
@@ -97,20 +156,47 @@ private:
     std::vector<uint32_t> head_;  // some live corner at the vertex, kNone when it has no face
     std::vector<uint8_t> kind_;
     std::vector<float> input_normals_;  // xyz per vertex
+    std::vector<Quadric> quadrics_;     // empty when the guard is off
+    std::vector<float> reach_;          // how far (relative) the surface a vertex absorbed may be from it
+    // Removed vertices, tracked on the face they are nearest to among those that replaced their
+    // surroundings (a linked list per face), with that distance: the guard's measured part.
+    std::vector<uint32_t> face_points_;  // per face: first tracked vertex, kNone
+    std::vector<uint32_t> point_next_;   // per vertex: next tracked vertex on the same face
+    std::vector<float> point_dist_;      // per vertex: its distance (mesh units) to that face
+    struct MovedFace {
+        Vec3 a, b, n;
+        uint32_t face;
+    };
+    struct Placed {
+        uint32_t point, face;
+        float dist;
+    };
+    std::vector<MovedFace> moved_;  // scratch of measureTracked
+    std::vector<Placed> placed_;    // measureTracked's placements, for attachTracked
+    float placed_worst_ = 0;        // and their farthest distance, relative to the diagonal
     std::vector<float> cost_;
+    std::vector<float> guard_;  // guard error of the vertex's chosen collapse
     std::vector<uint32_t> target_;
-    // Heap entries carry their key, so sifting reads one array. A key may be lower than the
-    // vertex's current cost (increases are applied lazily when the vertex reaches the top).
+    // Two heaps of vertices: heap 0 holds collapses within the guard's budget, keyed by SESIMP's
+    // cost; heap 1 holds those over it, keyed by their guard error. Entries carry their key, so
+    // sifting reads one array. A key may be lower than the vertex's current one (increases are
+    // applied lazily when the vertex reaches the top).
     struct HeapEntry {
         float key;
         uint32_t v;
     };
-    std::vector<HeapEntry> heap_;
-    std::vector<uint32_t> heap_pos_;
+    std::vector<HeapEntry> heaps_[2];
+    std::vector<uint32_t> heap_pos_;  // kNone, or (heap << 31) | index
     std::vector<uint32_t> stamp_;
-    std::vector<float> error_;  // accumulated distance bound around a surviving vertex
+    // Wedges of each welded vertex (all original ids at its position), for soft picks: ids
+    // wedge_ids_[wedge_start_[v] .. wedge_start_[v + 1]). Empty without vertex_attributes.
+    std::vector<uint32_t> wedge_start_, wedge_ids_;
+    // Complex (non-manifold) vertices never move, but may receive: their corners are listed here
+    // (their fans are split at the non-manifold edges, so walking from one head misses faces).
+    std::vector<uint32_t> complex_ids_;                 // sorted
+    std::vector<std::vector<uint32_t>> complex_corners_;  // per complex vertex, live or dead
     uint32_t stamp_id_ = 0;
-    float max_error_ = 0;
+    float guard_max_ = 0;
     size_t live_faces_ = 0;
 
     // Small scratch arrays, reused: never one container per vertex.
@@ -118,6 +204,7 @@ private:
     std::vector<Candidate> candidates_;
     std::vector<uint32_t> fan_a_, fan_b_;
     std::vector<float> soa_;
+    std::vector<uint32_t> new_hard_, new_actual_;  // per fan face, after collapsing onto a target
     size_t stride4_ = 0;
 
     Vec3 pos(uint32_t wedge) const {
@@ -127,9 +214,18 @@ private:
     }
     uint32_t vert(uint32_t c) const { return corners_[c].v; }
     uint32_t wedge(uint32_t c) const { return wedges_.empty() ? corners_[c].v : wedges_[c]; }
+    uint32_t actual(uint32_t c) const { return actual_.empty() ? wedge(c) : actual_[c]; }
+    uint32_t classOf(uint32_t id) const { return options_.vertex_class ? options_.vertex_class[id] : id; }
     bool alive(uint32_t face) const { return corners_[face * 3].v != kNone; }
     Vec3 rawNormal(uint32_t face) const { return {normals_[face * 3], normals_[face * 3 + 1], normals_[face * 3 + 2]}; }
     Vec3 inputNormal(uint32_t v) const { return {input_normals_[v * 3], input_normals_[v * 3 + 1], input_normals_[v * 3 + 2]}; }
+    float attributeDistance(uint32_t a, uint32_t b) const {
+        const float* x = options_.vertex_attributes + size_t(a) * options_.attribute_count;
+        const float* y = options_.vertex_attributes + size_t(b) * options_.attribute_count;
+        float d = 0;
+        for (size_t k = 0; k < options_.attribute_count; ++k) d += (x[k] - y[k]) * (x[k] - y[k]);
+        return d;
+    }
 
     void updateNormal(uint32_t face);
     bool gatherFan(uint32_t v);
@@ -154,21 +250,52 @@ private:
             fn(c);
         }
     }
+    bool seamAcross(uint32_t c) const;
+    // Calls fn(corner) for every live corner of v: its fan, or every listed corner of a complex v.
+    template <typename F>
+    void forEachCorner(uint32_t v, F&& fn) const {
+        if (kind_[v] != kComplex) return walkFan(v, fn);
+        auto it = std::lower_bound(complex_ids_.begin(), complex_ids_.end(), v);
+        if (it == complex_ids_.end() || *it != v) return;
+        for (uint32_t c : complex_corners_[size_t(it - complex_ids_.begin())])
+            if (corners_[c].v == v) fn(c);
+    }
     void classify(const std::vector<uint8_t>& complex, const std::vector<uint32_t>& incident);
+    void buildQuadrics();
+    void buildWedgeLists();
     void evaluate(uint32_t v, bool verify);
+    bool mapCorners(uint32_t t, float* shade_cost);
+    float textureDeviation(uint32_t t) const;
+    float fanDistance(Vec3 p, uint32_t t) const;
+    float measureTracked(uint32_t s, uint32_t t);
+    void attachTracked();
     bool topologyAllows(uint32_t s, uint32_t t);
     uint32_t faceCount(uint32_t v) const;
     bool gluesConsistently(uint32_t t, const uint32_t map_from[2], const uint32_t map_to[2]) const;
     bool keepsFacesValid(uint32_t t);
-    float surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const;
+    float surviveCost(Vec3 ps, Vec3 pt, uint32_t t, size_t k, bool* folds, float* plane_distance) const;
     void collapse(uint32_t s, uint32_t t);
     void snapshot(LodLevel& level) const;
+    void explainStop();
 
-    static bool heapLess(const HeapEntry& a, const HeapEntry& b) {
-        return a.key < b.key || (a.key == b.key && a.v < b.v);
+    // Ties (frequent on flat synthetic meshes) go by the caller's vertex ids, so that the
+    // spatial reordering of simplifyChain never changes which collapse comes first.
+    bool heapLess(const HeapEntry& a, const HeapEntry& b) const {
+        return a.key < b.key || (a.key == b.key && callerId(a.v) < callerId(b.v));
     }
-    void heapSiftUp(uint32_t i);
-    void heapSiftDown(uint32_t i);
+    uint32_t callerId(uint32_t v) const { return caller_ids_ ? caller_ids_[v] : v; }
+    const uint32_t* caller_ids_ = nullptr;  // new id -> the caller's id, or null
+
+public:
+    void setCallerIds(const uint32_t* ids) { caller_ids_ = ids; }
+
+private:
+    bool fits(float error) const {
+        return slack_ == 0 || (error <= slack_ * budget_ && (options_.max_error <= 0 || error <= options_.max_error));
+    }
+    float keyOf(uint32_t v, uint32_t h) const { return h == 0 ? cost_[v] : guard_[v]; }
+    void heapSiftUp(uint32_t h, uint32_t i);
+    void heapSiftDown(uint32_t h, uint32_t i);
     void heapUpdate(uint32_t v);
     void heapRemove(uint32_t v);
 };
@@ -178,7 +305,9 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     : positions_(positions), stride_(stride), vertex_count_(vertex_count), options_(options), stats_(stats) {
     assert(stride >= 12 && index_count % 3 == 0);
     assert(vertex_count < kNone);
+    assert(!options.vertex_attributes || options.attribute_count > 0);
     cos_foldover_ = std::cos(options.foldover_angle_deg * 3.14159265358979f / 180.0f);
+    if (options.guard_slack > 0) slack_ = std::max(options.guard_slack, 1.0f);
     stats_.input_triangles = uint32_t(index_count / 3);
 
     // Scratch is allocated in phases so that the transient tables of welding and corner-table
@@ -191,20 +320,27 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     phase(remap_.size() * 4 + weld_scratch);
     WeldStats weld;
     std::vector<uint32_t> wedges;
-    size_t face_count = filterTriangles(wedges, indices, index_count, remap_.data(), positions, stride, weld,
+    size_t face_count = filterTriangles(wedges, indices, index_count, remap_.data(), weld,
                                         &filter_scratch);
     phase(remap_.size() * 4 + wedges.capacity() * 4 + filter_scratch);
     corners_.resize(wedges.size());
-    bool seams = false;
+    bool seams = false, picks = false;
     for (size_t c = 0; c < wedges.size(); ++c) {
-        corners_[c].v = remap_[wedges[c]];
-        seams |= corners_[c].v != wedges[c];
+        uint32_t id = wedges[c], hard = classOf(id);
+        corners_[c].v = remap_[id];
+        seams |= corners_[c].v != hard;
+        picks |= hard != id;
+    }
+    if (picks) {
+        actual_ = wedges;
+        for (uint32_t& w : wedges) w = classOf(w);
     }
     if (seams) wedges_ = std::move(wedges);
     wedges = std::vector<uint32_t>();
     std::vector<uint8_t> complex(vertex_count, 0);
     buildOpposites(corners_, vertex_count, complex.data(), weld, &opp_scratch);
-    size_t base = remap_.size() * 4 + wedges_.capacity() * 4 + corners_.capacity() * sizeof(Corner) + complex.size();
+    size_t base = remap_.size() * 4 + wedges_.capacity() * 4 + actual_.capacity() * 4 +
+                  corners_.capacity() * sizeof(Corner) + complex.size();
     phase(base + opp_scratch);
     stats_.degenerate_input = weld.degenerate;
     stats_.duplicate_input = weld.duplicate;
@@ -218,29 +354,55 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     input_normals_.assign(vertex_count * 3, 0.0f);
     head_.assign(vertex_count, kNone);
     stamp_.assign(vertex_count, 0);  // used as the incidence counter during classification
+    float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
     for (uint32_t c = 0; c < corners_.size(); ++c) {
         uint32_t v = vert(c);
-        if (head_[v] == kNone) head_[v] = c;
+        if (head_[v] == kNone) {
+            head_[v] = c;
+            Vec3 p = pos(v);
+            lo[0] = std::min(lo[0], p.x), lo[1] = std::min(lo[1], p.y), lo[2] = std::min(lo[2], p.z);
+            hi[0] = std::max(hi[0], p.x), hi[1] = std::max(hi[1], p.y), hi[2] = std::max(hi[2], p.z);
+        }
         stamp_[v]++;
         for (int k = 0; k < 3; ++k) input_normals_[v * 3 + k] += normals_[c / 3 * 3 + k];
     }
+    float diagonal = face_count ? length(Vec3{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]}) : 0.0f;
+    inv_diagonal_ = diagonal > 0 && std::isfinite(diagonal) ? 1.0f / diagonal : 1.0f;
     kind_.assign(vertex_count, kComplex);
     phase(base + normals_.size() * 4 + input_normals_.size() * 4 + head_.size() * 4 + stamp_.size() * 4 +
           kind_.size());
     classify(complex, stamp_);
     std::fill(stamp_.begin(), stamp_.end(), 0);
+    for (uint32_t v = 0; v < vertex_count; ++v)
+        if (head_[v] != kNone && kind_[v] == kComplex) complex_ids_.push_back(v);
+    complex_corners_.resize(complex_ids_.size());
+    for (uint32_t c = 0; c < corners_.size(); ++c) {
+        if (kind_[vert(c)] != kComplex) continue;
+        auto it = std::lower_bound(complex_ids_.begin(), complex_ids_.end(), vert(c));
+        complex_corners_[size_t(it - complex_ids_.begin())].push_back(c);
+    }
     complex = std::vector<uint8_t>();
-    remap_ = std::vector<uint32_t>();  // classification was its last use
+    if (options_.vertex_attributes && !actual_.empty()) buildWedgeLists();
+    remap_ = std::vector<uint32_t>();  // classification and the wedge lists were its last use
+    if (slack_ > 0) {
+        buildQuadrics();
+        reach_.assign(vertex_count, 0.0f);
+    }
+    // Removed vertices are tracked with or without the guard: their distances are the levels'
+    // errors (LodLevel::error).
+    face_points_.assign(face_count, kNone);
+    point_next_.assign(vertex_count, kNone);
+    point_dist_.assign(vertex_count, 0.0f);
 
     cost_.assign(vertex_count, kInf);
+    guard_.assign(vertex_count, 0.0f);
     target_.assign(vertex_count, kNone);
     heap_pos_.assign(vertex_count, kNone);
-    error_.assign(vertex_count, 0.0f);
-    heap_.reserve(vertex_count);
-    heap_.clear();
-    phase(corners_.capacity() * sizeof(Corner) + wedges_.capacity() * 4 + normals_.size() * 4 +
-          input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + cost_.size() * 4 + target_.size() * 4 +
-          heap_.capacity() * sizeof(HeapEntry) + heap_pos_.size() * 4 + stamp_.size() * 4 + error_.size() * 4);
+    heaps_[0].reserve(vertex_count);
+    phase(corners_.capacity() * sizeof(Corner) + wedges_.capacity() * 4 + actual_.capacity() * 4 + normals_.size() * 4 +
+          input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + quadrics_.size() * sizeof(Quadric) + reach_.size() * 4 +
+          cost_.size() * 4 + guard_.size() * 4 + target_.size() * 4 + heaps_[0].capacity() * sizeof(HeapEntry) +
+          heap_pos_.size() * 4 + stamp_.size() * 4 + wedge_start_.size() * 4 + wedge_ids_.size() * 4);
     stats_.working_bytes = peak;
 }
 
@@ -251,6 +413,52 @@ void Simplifier::updateNormal(uint32_t f) {
     out[0] = n.x;
     out[1] = n.y;
     out[2] = n.z;
+}
+
+// Does the hard wedge change across the edge facing corner prv(c), i.e. edge (vert(c), vert(nxt c))?
+bool Simplifier::seamAcross(uint32_t c) const {
+    uint32_t o = corners_[prv(c)].o;
+    return o != kNone && (wedge(c) != wedge(prv(o)) || wedge(nxt(c)) != wedge(nxt(o)));
+}
+
+// Per-vertex quadrics: the planes of the faces around each vertex, weighted by sqrt(2 x area) (as
+// meshoptimizer weighs them, so that face and edge planes scale alike), plus, for every border or
+// hard-seam edge, the plane through the edge perpendicular to its face, weighted by
+// kBoundaryWeight x edge length. Planes through the vertex itself have offset 0 in its frame.
+void Simplifier::buildQuadrics() {
+    quadrics_.assign(vertex_count_, Quadric{});
+    const float s = inv_diagonal_;
+    for (uint32_t c = 0; c < corners_.size(); ++c) {
+        uint32_t v = vert(c), f = c / 3;
+        Vec3 r = rawNormal(f) * (s * s);
+        float len = length(r);
+        if (!(len > 0)) continue;
+        Vec3 n = r * (1.0f / len);
+        addPlane(quadrics_[v], n, 0.0f, std::sqrt(len));
+        // The edge (v, next) of this face, when it is a border or a hard seam: its plane goes to
+        // both of its ends.
+        if (corners_[prv(c)].o != kNone && !seamAcross(c)) continue;
+        uint32_t w = vert(nxt(c));
+        Vec3 e = (pos(w) - pos(v)) * s;
+        float el = length(e);
+        if (!(el > 0)) continue;
+        Vec3 m = normalize(cross(e, n));
+        addPlane(quadrics_[v], m, 0.0f, kBoundaryWeight * el);
+        addPlane(quadrics_[w], m, 0.0f, kBoundaryWeight * el);
+    }
+}
+
+// Lists every original id at each welded position, sorted by (class, id), for soft picks.
+void Simplifier::buildWedgeLists() {
+    wedge_start_.assign(vertex_count_ + 1, 0);
+    for (uint32_t id = 0; id < vertex_count_; ++id) wedge_start_[remap_[id] + 1]++;
+    for (size_t v = 0; v < vertex_count_; ++v) wedge_start_[v + 1] += wedge_start_[v];
+    wedge_ids_.resize(vertex_count_);
+    std::vector<uint32_t> fill(wedge_start_.begin(), wedge_start_.end() - 1);
+    for (uint32_t id = 0; id < vertex_count_; ++id) wedge_ids_[fill[remap_[id]]++] = id;
+    for (size_t v = 0; v < vertex_count_; ++v)
+        std::sort(wedge_ids_.begin() + wedge_start_[v], wedge_ids_.begin() + wedge_start_[v + 1],
+                  [&](uint32_t a, uint32_t b) { return classOf(a) < classOf(b) || (classOf(a) == classOf(b) && a < b); });
 }
 
 // Collects the corners around v in fan order into fan_, with each corner's next and prev vertex
@@ -308,10 +516,7 @@ void Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector
             continue;
         }
         uint32_t seams = 0;
-        for (uint32_t c : fan_) {
-            uint32_t o = corners_[prv(c)].o;  // across edge (v, next)
-            if (o != kNone && (wedge(c) != wedge(prv(o)) || wedge(nxt(c)) != wedge(nxt(o)))) seams++;
-        }
+        for (uint32_t c : fan_) seams += seamAcross(c) ? 1 : 0;
         // A closed fan whose faces all share v's wedge is manifold for v's own attributes even if
         // a neighbour's wedges change across some edge (a half seam, as next to a pole with one
         // wedge per face); topologyAllows keeps those edges where they are.
@@ -331,10 +536,8 @@ void Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector
         if (head_[v] != kNone && kind_[v] == kLocked) locked++;
     stats_.locked_vertices = locked;
 }
-
 // Link condition, duplicate faces and the wedge map of collapsing the centre of fan_ onto t.
 bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
-    if (kind_[t] == kComplex) return false;
     size_t k = fan_.size();
     stamp_id_ += 2;
     uint32_t mark = stamp_id_, counted = stamp_id_ + 1;
@@ -364,7 +567,7 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
     auto count = [&](uint32_t v) {
         if (stamp_[v] == mark) stamp_[v] = counted, common++;
     };
-    walkFan(t, [&](uint32_t c) {
+    forEachCorner(t, [&](uint32_t c) {
         t_faces++;
         count(vert(nxt(c)));
         count(vert(prv(c)));
@@ -398,11 +601,18 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
             if (faceCount(x) <= 1) return false;
         }
     }
-    // A surviving face whose two other vertices are both common would duplicate a face of t.
+    // A surviving face whose two other vertices are both common would duplicate a face of t if t
+    // has a face on both of them (a valence-3 vertex on a closed patch, as a tetrahedron's apex).
     for (size_t i = 0; i < k; ++i) {
         uint32_t a = fan_a_[i], b = fan_b_[i];
         if (a == t || b == t) continue;
-        if (stamp_[a] == counted && stamp_[b] == counted) return false;
+        if (stamp_[a] != counted || stamp_[b] != counted) continue;
+        bool twin = false;
+        forEachCorner(t, [&](uint32_t c) {
+            uint32_t x = vert(nxt(c)), y = vert(prv(c));
+            twin |= (x == a && y == b) || (x == b && y == a);
+        });
+        if (twin) return false;
     }
     return true;
 }
@@ -460,7 +670,7 @@ bool Simplifier::gluesConsistently(uint32_t t, const uint32_t map_from[2], const
 // Number of faces around v reachable from its head corner.
 uint32_t Simplifier::faceCount(uint32_t v) const {
     uint32_t n = 0;
-    walkFan(v, [&](uint32_t) { n++; });
+    forEachCorner(v, [&](uint32_t) { n++; });
     return n;
 }
 
@@ -477,7 +687,9 @@ bool Simplifier::keepsFacesValid(uint32_t t) {
         // sin of the angle at t below 1e-6: too thin to keep a meaningful normal.
         if (!(dot(nc, nc) > 1e-12f * dot(ea, ea) * dot(eb, eb))) return false;
         Vec3 ref = nt + inputNormal(a) + inputNormal(b);
-        if (!(dot(nc, ref) > 0)) {
+        // Strictly in front, with a margin for rounding: a face at right angles to its reference
+        // is no better than a flipped one.
+        if (!(dot(nc, ref) > 1e-3f * length(nc) * length(ref))) {
             stats_.foldover_rejections++;
             return false;
         }
@@ -488,7 +700,7 @@ bool Simplifier::keepsFacesValid(uint32_t t) {
 // Sum of |n_c| - n_c . n^_p over the faces of the cached fan that survive moving its centre to pt
 // (Eqs. 3-4). Sets *folds when a surviving face would turn by more than the fold-over angle or
 // lose its area. Faces that contain t die with the collapse and count nothing.
-float Simplifier::surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const {
+float Simplifier::surviveCost(Vec3 ps, Vec3 pt, uint32_t t, size_t k, bool* folds, float* plane_distance) const {
     size_t kp = stride4_;
     const float *ax = &soa_[0], *ay = ax + kp, *az = ay + kp, *bx = az + kp, *by = bx + kp, *bz = by + kp;
     const float *nx = bz + kp, *ny = nx + kp, *nz = ny + kp;
@@ -500,7 +712,9 @@ float Simplifier::surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const 
     __m128 px = _mm_set1_ps(pt.x), py = _mm_set1_ps(pt.y), pz = _mm_set1_ps(pt.z);
     __m128 cosf = _mm_set1_ps(cos_foldover_), zero = _mm_setzero_ps();
     __m128i tt = _mm_set1_epi32(int(t)), none = _mm_set1_epi32(-1);
-    __m128 sum = zero, bad = zero;
+    __m128 sum = zero, bad = zero, nearest = _mm_set1_ps(kInf);
+    __m128 dx = _mm_set1_ps(ps.x - pt.x), dy = _mm_set1_ps(ps.y - pt.y), dz = _mm_set1_ps(ps.z - pt.z);
+    __m128 sign = _mm_set1_ps(-0.0f);
     for (size_t i = 0; i < kp; i += 4) {
         __m128i ia = _mm_loadu_si128(reinterpret_cast<const __m128i*>(fa + i));
         __m128i ib = _mm_loadu_si128(reinterpret_cast<const __m128i*>(fb + i));
@@ -520,14 +734,22 @@ float Simplifier::surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const 
         sum = _mm_add_ps(sum, _mm_and_ps(live, _mm_sub_ps(len, d)));
         __m128 fold = _mm_or_ps(_mm_cmplt_ps(_mm_sub_ps(d, _mm_mul_ps(cosf, len)), zero), _mm_cmple_ps(len, zero));
         bad = _mm_or_ps(bad, _mm_and_ps(live, fold));
+        // Distance from s to the plane of the moved face, for the guard's reach.
+        __m128 off = _mm_andnot_ps(sign, _mm_add_ps(_mm_add_ps(_mm_mul_ps(cx, dx), _mm_mul_ps(cy, dy)), _mm_mul_ps(cz, dz)));
+        __m128 dist = _mm_div_ps(off, _mm_max_ps(len, _mm_set1_ps(1e-30f)));
+        nearest = _mm_min_ps(nearest, _mm_or_ps(_mm_and_ps(live, dist), _mm_andnot_ps(live, _mm_set1_ps(kInf))));
     }
     *folds = _mm_movemask_ps(bad) != 0;
-    alignas(16) float lanes[4];
+    alignas(16) float lanes[4], near_lanes[4];
     _mm_store_ps(lanes, sum);
+    _mm_store_ps(near_lanes, nearest);
+    float n = std::min(std::min(near_lanes[0], near_lanes[1]), std::min(near_lanes[2], near_lanes[3]));
+    *plane_distance = n == kInf ? 0.0f : n;
     return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
 #else
-    float cost = 0;
+    float cost = 0, nearest = kInf;
     bool fold = false;
+    Vec3 off = ps - pt;
     for (size_t i = 0; i < k; ++i) {
         if (fa[i] == t || fb[i] == t) continue;
         float eax = ax[i] - pt.x, eay = ay[i] - pt.y, eaz = az[i] - pt.z;
@@ -537,14 +759,202 @@ float Simplifier::surviveCost(Vec3 pt, uint32_t t, size_t k, bool* folds) const 
         float d = cx * nx[i] + cy * ny[i] + cz * nz[i];
         fold |= !(len > 0) || d - cos_foldover_ * len < 0;
         cost += len - d;
+        nearest = std::min(nearest, std::fabs(cx * off.x + cy * off.y + cz * off.z) / std::max(len, 1e-30f));
     }
     *folds = fold;
+    *plane_distance = nearest == kInf ? 0.0f : nearest;
     return cost;
 #endif
 }
 
+
+// Where each face of fan_ goes when its centre s collapses onto t: new_hard_[i] and
+// new_actual_[i] for the surviving faces (kNone for the dying ones). A corner keeps the wedge
+// pattern of the dying face on its side: the same actual wedge as a dying face's corner at s maps
+// to that face's corner at t; a corner of the same class but another actual wedge (a soft seam,
+// such as a flat-shading crease) takes the wedge of t in the mapped class nearest to what it
+// showed, and *shade_cost gets area x (its squared distance - the one along the dying face's
+// edge). Returns false when some corner's class has no image (a hard seam that would tear).
+bool Simplifier::mapCorners(uint32_t t, float* shade_cost) {
+    size_t k = fan_.size();
+    new_hard_.resize(k);
+    new_actual_.resize(k);
+    Dying dying[2];
+    uint32_t removed = 0;
+    for (size_t i = 0; i < k; ++i) {
+        new_hard_[i] = new_actual_[i] = kNone;
+        if (fan_a_[i] != t && fan_b_[i] != t) continue;
+        if (removed == 2) return false;
+        uint32_t c = fan_[i], ct = fan_a_[i] == t ? nxt(c) : prv(c);
+        dying[removed++] = {wedge(c), actual(c), wedge(ct), actual(ct)};
+    }
+    float shade = 0;
+    Vec3 pt = pos(t);
+    for (size_t i = 0; i < k; ++i) {
+        if (fan_a_[i] == t || fan_b_[i] == t) continue;
+        uint32_t c = fan_[i], h = wedge(c), a = actual(c);
+        const Dying* same = nullptr;
+        for (uint32_t j = 0; j < removed && !same; ++j)
+            if (dying[j].as == a) same = &dying[j];
+        if (same) {
+            new_hard_[i] = same->ht;
+            new_actual_[i] = same->at;
+            continue;
+        }
+        for (uint32_t j = 0; j < removed && !same; ++j)
+            if (dying[j].hs == h) same = &dying[j];
+        if (!same) return false;
+        new_hard_[i] = same->ht;
+        new_actual_[i] = same->at;
+        if (wedge_ids_.empty()) continue;
+        // A soft seam: the nearest wedge of t's class, ties to the lower id.
+        float best = kInf;
+        for (uint32_t w = wedge_start_[t]; w < wedge_start_[t + 1]; ++w) {
+            uint32_t id = wedge_ids_[w];
+            if (classOf(id) != same->ht) continue;
+            float d = attributeDistance(a, id);
+            if (d < best) best = d, new_actual_[i] = id;
+        }
+        float along = attributeDistance(same->as, same->at);
+        if (best > along) {
+            float area = 0.5f * length(cross(pos(fan_a_[i]) - pt, pos(fan_b_[i]) - pt));
+            shade += area * (best - along);
+        }
+    }
+    *shade_cost = shade;
+    return true;
+}
+
+// Texture deviation of collapsing fan_'s centre s onto t, after mapCorners: for each texture
+// chart around s (hard wedge), the texture point uv(s) is shown, after the collapse, where the
+// face whose new UV triangle holds it maps it (barycentric in UV, then in 3D); the deviation is
+// its distance from s, the smallest over the faces holding it (all faces of the chart when none
+// does). Constant-UV faces (palette charts) move no texture. Relative to the diagonal.
+float Simplifier::textureDeviation(uint32_t t) const {
+    const float* uv = options_.vertex_uvs;
+    Vec3 ps = pos(fan_.empty() ? t : vert(fan_[0])), pt = pos(t);
+    float worst = 0;
+    size_t k = fan_.size();
+    for (size_t i = 0; i < k; ++i) {
+        if (new_hard_[i] == kNone) continue;
+        uint32_t h = wedge(fan_[i]);
+        bool first = true;
+        for (size_t j = 0; j < i && first; ++j) first = !(new_hard_[j] != kNone && wedge(fan_[j]) == h);
+        if (!first) continue;  // this chart was measured with an earlier face
+        const float* q = uv + 2 * size_t(actual(fan_[i]));
+        if (!(q[0] == q[0] && q[1] == q[1])) continue;  // no texture here
+        float inside = kInf, any = kInf;
+        for (size_t j = i; j < k; ++j) {
+            if (new_hard_[j] == kNone || wedge(fan_[j]) != h) continue;
+            uint32_t c = fan_[j];
+            const float* ua = uv + 2 * size_t(actual(nxt(c)));
+            const float* ub = uv + 2 * size_t(actual(prv(c)));
+            const float* un = uv + 2 * size_t(new_actual_[j]);
+            float e1x = ub[0] - ua[0], e1y = ub[1] - ua[1], e2x = un[0] - ua[0], e2y = un[1] - ua[1];
+            float det = e1x * e2y - e1y * e2x;
+            float scale = std::fabs(e1x) + std::fabs(e1y) + std::fabs(e2x) + std::fabs(e2y);
+            float d;
+            if (!(std::fabs(det) > 1e-7f * scale * scale)) {
+                // Degenerate UV triangle: no texture moves when every UV is the same point.
+                bool constant = scale == 0 && q[0] == ua[0] && q[1] == ua[1];
+                if (!constant) continue;
+                d = 0;
+                inside = 0;
+            } else {
+                float qx = q[0] - ua[0], qy = q[1] - ua[1];
+                float lb = (qx * e2y - qy * e2x) / det, ln = (e1x * qy - e1y * qx) / det, la = 1 - lb - ln;
+                Vec3 p = pos(fan_a_[j]) * la + pos(fan_b_[j]) * lb + pt * ln;
+                d = length(p - ps);
+                if (la >= -1e-3f && lb >= -1e-3f && ln >= -1e-3f) inside = std::min(inside, d);
+            }
+            any = std::min(any, d);
+        }
+        float dev = inside != kInf ? inside : any;
+        if (dev != kInf) worst = std::max(worst, dev);
+    }
+    return worst * inv_diagonal_;
+}
+
+// Distance from p (the collapsing vertex's position) to the faces of fan_ that survive a collapse
+// onto t, as they will be; 0 when none survives.
+float Simplifier::fanDistance(Vec3 p, uint32_t t) const {
+    float best = kInf;
+    Vec3 pt = pos(t);
+    for (size_t i = 0; i < fan_.size(); ++i) {
+        if (fan_a_[i] == t || fan_b_[i] == t) continue;
+        best = std::min(best, pointTriangleDistance(p, pt, pos(fan_a_[i]), pos(fan_b_[i])));
+    }
+    return best == kInf ? 0.0f : best;
+}
+
+// The farthest that s and the removed vertices tracked on its faces will be from the faces that
+// replace them when s collapses onto t (each to the nearest of them), relative to the diagonal.
+// Each point's placement is kept in placed_, for attachTracked to apply if the collapse follows.
+float Simplifier::measureTracked(uint32_t s, uint32_t t) {
+    // The fan's surviving faces as they will be: corner positions and unit normal, so that a
+    // face whose plane is already farther than the best one so far costs one dot product.
+    Vec3 pt = pos(t);
+    moved_.clear();
+    for (size_t i = 0; i < fan_.size(); ++i) {
+        if (fan_a_[i] == t || fan_b_[i] == t) continue;
+        Vec3 a = pos(fan_a_[i]), b = pos(fan_b_[i]);
+        moved_.push_back({a, b, normalize(cross(a - pt, b - pt)), fan_[i] / 3});
+    }
+    uint32_t s_vertex = vert(fan_[0]);
+    placed_.clear();
+    float worst = 0;
+    auto place = [&](uint32_t p, size_t first) {
+        Vec3 q = pos(p);
+        float best = kInf;
+        uint32_t face = kNone;
+        auto tryFace = [&](const MovedFace& m) {
+            if (std::fabs(dot(m.n, q - pt)) >= best) return;
+            float d = pointTriangleDistance(q, pt, m.a, m.b);
+            if (d < best) best = d, face = m.face;
+        };
+        // The moved copy of the point's own face first: usually the nearest, it prunes the rest.
+        if (first < moved_.size()) tryFace(moved_[first]);
+        for (size_t i = 0; i < moved_.size(); ++i)
+            if (i != first) tryFace(moved_[i]);
+        if (face == kNone) {
+            // Every face of s dies (its last two): the points go to t's faces that do not touch
+            // s, which the collapse leaves as they are.
+            forEachCorner(t, [&](uint32_t c) {
+                uint32_t a = vert(nxt(c)), b = vert(prv(c));
+                if (a == s_vertex || b == s_vertex) return;
+                float d = pointTriangleDistance(q, pt, pos(a), pos(b));
+                if (d < best) best = d, face = c / 3;
+            });
+        }
+        if (face == kNone) return;  // nothing would be left: the collapse is refused anyway
+        worst = std::max(worst, best);
+        placed_.push_back({p, face, best});
+    };
+    place(s, moved_.size());
+    size_t live = 0;
+    for (size_t i = 0; i < fan_.size(); ++i) {
+        bool survives = fan_a_[i] != t && fan_b_[i] != t;
+        size_t first = survives ? live : moved_.size();
+        for (uint32_t p = face_points_[fan_[i] / 3]; p != kNone; p = point_next_[p]) place(p, first);
+        live += survives;
+    }
+    placed_worst_ = worst * inv_diagonal_;
+    return placed_worst_;
+}
+
+// Moves the points that measureTracked placed onto their new faces; the collapse must follow.
+void Simplifier::attachTracked() {
+    for (uint32_t c : fan_) face_points_[c / 3] = kNone;
+    for (const Placed& pl : placed_) {
+        point_dist_[pl.point] = pl.dist;
+        point_next_[pl.point] = face_points_[pl.face];
+        face_points_[pl.face] = pl.point;
+    }
+}
+
 void Simplifier::evaluate(uint32_t s, bool verify) {
     cost_[s] = kInf;
+    guard_[s] = 0;
     target_[s] = kNone;
     if (kind_[s] >= kLocked || head_[s] == kNone) return heapRemove(s);
     gatherFan(s);
@@ -568,7 +978,8 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
         uint32_t c = fan_[i], f = c / 3;
         Vec3 pa = pos(fan_a_[i]), pb = pos(fan_b_[i]), r = rawNormal(f);
         float len = length(r);
-        Vec3 n = r * (1.0f / len);
+        // A zero-area face (a T-junction sliver) has no normal: any area it gains reads as a fold.
+        Vec3 n = len > 0 ? r * (1.0f / len) : Vec3{0, 0, 0};
         ax[i] = pa.x, ay[i] = pa.y, az[i] = pa.z;
         bx[i] = pb.x, by[i] = pb.y, bz[i] = pb.z;
         nx[i] = n.x, ny[i] = n.y, nz[i] = n.z;
@@ -585,22 +996,20 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
             kappa += 0.5f * (len * length(q) - dot(r, q));
         }
     }
-
     // Candidate targets: any neighbour for interior vertices; the two border or seam neighbours
     // otherwise, since collapsing across a border or seam would distort or tear it.
     candidates_.clear();
     uint32_t line[2] = {kNone, kNone};  // border or seam neighbours
     if (kind_[s] == kManifold) {
         candidates_.resize(k);
-        for (size_t i = 0; i < k; ++i) candidates_[i] = {0, fan_a_[i]};
+        for (size_t i = 0; i < k; ++i) candidates_[i] = {0, fan_a_[i], 0};
     } else if (kind_[s] == kBorder) {
         line[0] = fan_a_.front();
         line[1] = fan_b_[k - 1];
     } else {
         uint32_t n = 0;
         for (size_t i = 0; i < k; ++i) {
-            uint32_t c = fan_[i], o = corners_[prv(c)].o;
-            if (wedge(c) != wedge(prv(o)) || wedge(nxt(c)) != wedge(nxt(o))) {
+            if (seamAcross(fan_[i])) {
                 if (n < 2) line[n] = fan_a_[i];
                 n++;
             }
@@ -616,18 +1025,20 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
         float lsr = length(sr), lst = length(st);
         float d3 = 1.0f + dot(sr, st) / (lsr * lst);
         kappa_b = (lsr * lst) * (lsr * lst) * (options_.lambda + d3);
-        candidates_.push_back({0, line[0]});
-        candidates_.push_back({0, line[1]});
+        candidates_.push_back({0, line[0], 0});
+        candidates_.push_back({0, line[1], 0});
     }
 
     // C(s, t) over the surviving faces, Eqs. (3)-(4), and the hard fold-over test.
     const uint32_t* fa = fan_a_.data();
     const uint32_t* fb = fan_b_.data();
+    bool attributes = !actual_.empty() || options_.vertex_uvs;
     for (Candidate& cand : candidates_) {
         uint32_t t = cand.target;
         Vec3 pt = pos(t);
         bool folds = false;
-        float cost = surviveCost(pt, t, k, &folds);
+        float plane_distance = 0;
+        float cost = surviveCost(ps, pt, t, k, &folds, &plane_distance);
         if (folds) {
             stats_.foldover_rejections++;
             cost = kInf;
@@ -647,21 +1058,46 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
                 }
             }
         }
+        float error = 0;
+        if (cost != kInf && !quadrics_.empty()) {
+            const Quadric& q = quadrics_[s];
+            float e2 = q.w > 0 ? quadricValue(q, (pt - ps) * inv_diagonal_) / q.w : 0.0f;
+            // The reach, with the distance from s to the new faces' planes (a lower bound of the
+            // distance to the faces, from the SIMD pass; the pop measures the real one).
+            error = std::max(std::sqrt(std::max(e2, 0.0f)), reach_[s] + plane_distance * inv_diagonal_);
+        }
+        if (cost != kInf && attributes) {
+            float shade = 0;
+            if (!mapCorners(t, &shade)) {
+                cost = kInf;
+            } else {
+                cost += shade;
+                if (options_.vertex_uvs && !quadrics_.empty()) error = std::max(error, textureDeviation(t));
+            }
+        }
         cand.cost = cost;
+        cand.error = error;
     }
-    // Best target: the cheapest candidate, ties by vertex id. With verify, the cheapest that
-    // also passes the face and topology checks; without, those run only when the vertex reaches
-    // the top of the heap (most vertices are re-costed many times before that). The key is then
-    // a lower bound of the verified cost, which keeps the greedy order exact.
+    // Best target: the cheapest candidate within the guard's budget, ties by vertex id; when none
+    // fits, the one with the smallest guard error. With verify, the best that also passes the
+    // face and topology checks; without, those run only when the vertex reaches the top of the
+    // heap (most vertices are re-costed many times before that). The key is then a lower bound of
+    // the verified one, which keeps the greedy order exact.
+    auto better = [this](const Candidate& a, const Candidate& b) {
+        bool a_fits = fits(a.error), b_fits = fits(b.error);
+        if (a_fits != b_fits) return a_fits;
+        if (a_fits) return a.cost < b.cost || (a.cost == b.cost && callerId(a.target) < callerId(b.target));
+        return a.error < b.error ||
+               (a.error == b.error && (a.cost < b.cost || (a.cost == b.cost && callerId(a.target) < callerId(b.target))));
+    };
     for (;;) {
         Candidate* best = nullptr;
         for (Candidate& cand : candidates_)
-            if (cand.cost != kInf &&
-                (!best || cand.cost < best->cost || (cand.cost == best->cost && cand.target < best->target)))
-                best = &cand;
+            if (cand.cost != kInf && (!best || better(cand, *best))) best = &cand;
         if (!best) return heapRemove(s);
         if (!verify || (keepsFacesValid(best->target) && topologyAllows(s, best->target))) {
             cost_[s] = (kappa + kappa_b) * best->cost;
+            guard_[s] = best->error;
             target_[s] = best->target;
             return heapUpdate(s);
         }
@@ -669,20 +1105,33 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
     }
 }
 
-// Collapses s onto t; fan_ must hold the fan of s.
+// Collapses s onto t; fan_ must hold the fan of s, and measureTracked(s, t) must have just run.
 void Simplifier::collapse(uint32_t s, uint32_t t) {
+    float unused_shade;
+    bool mapped = mapCorners(t, &unused_shade);
+    assert(mapped);
+    (void)mapped;
+    if (!quadrics_.empty()) {
+        Vec3 ps = pos(s), pt = pos(t);
+        const Quadric& q = quadrics_[s];
+        float e2 = q.w > 0 ? quadricValue(q, (pt - ps) * inv_diagonal_) / q.w : 0.0f;
+        float reach = reach_[s] + fanDistance(ps, t) * inv_diagonal_;
+        float error = std::max(std::sqrt(std::max(e2, 0.0f)), reach);
+        if (options_.vertex_uvs) error = std::max(error, textureDeviation(t));
+        error = std::max(error, placed_worst_);
+        guard_max_ = std::max(guard_max_, error);
+        reach_[t] = std::max(reach_[t], reach);
+        addQuadric(quadrics_[t], q, (ps - pt) * inv_diagonal_);
+    }
+    attachTracked();
     ring_.clear();
-    uint32_t map_from[2] = {kNone, kNone}, map_to[2] = {kNone, kNone};
     uint32_t removed_faces[2], removed = 0;
     uint32_t glue[4] = {kNone, kNone, kNone, kNone};  // faces next to the dead ones, to repair heads
-    Vec3 ps = pos(s);
     for (uint32_t c : fan_) {
         uint32_t a = vert(nxt(c)), b = vert(prv(c));
         ring_.push_back(a);
         if (a != t && b != t) continue;
         uint32_t ct = a == t ? nxt(c) : prv(c);
-        map_from[removed] = wedge(c);
-        map_to[removed] = wedge(ct);
         removed_faces[removed] = c / 3;
         // The dead face's outer edges (t, x) and (x, s) fold onto each other: glue their faces.
         uint32_t o_tx = corners_[c].o, o_xs = corners_[ct].o;
@@ -700,24 +1149,23 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
     }
     live_faces_ -= removed;
 
-    // Surviving faces take t's wedge on their side, and the distance from s to them feeds the
-    // error bound.
-    float dist = kInf;
+    // Surviving faces take t's wedges as mapCorners chose them.
     uint32_t any = kNone;
-    for (uint32_t c : fan_) {
-        uint32_t f = c / 3;
+    std::vector<uint32_t>* listed = nullptr;
+    if (kind_[t] == kComplex) {
+        auto it = std::lower_bound(complex_ids_.begin(), complex_ids_.end(), t);
+        listed = &complex_corners_[size_t(it - complex_ids_.begin())];
+    }
+    for (size_t i = 0; i < fan_.size(); ++i) {
+        uint32_t c = fan_[i], f = c / 3;
         if (!alive(f)) continue;
         corners_[c].v = t;
-        if (!wedges_.empty()) wedges_[c] = wedges_[c] == map_from[0] ? map_to[0] : map_to[1];
+        if (!wedges_.empty()) wedges_[c] = new_hard_[i];
+        if (!actual_.empty()) actual_[c] = new_actual_[i];
+        if (listed) listed->push_back(c);
         updateNormal(f);
-        dist = std::min(dist, pointTriangleDistance(ps, pos(corners_[f * 3].v), pos(corners_[f * 3 + 1].v),
-                                                    pos(corners_[f * 3 + 2].v)));
         any = c;
     }
-    if (any == kNone) dist = 0;
-    float e = std::max(error_[t], error_[s] + dist);
-    error_[t] = e;
-    max_error_ = std::max(max_error_, e);
 
     // Heads that pointed into dead faces move to a live corner of the same vertex.
     head_[s] = kNone;
@@ -748,9 +1196,29 @@ void Simplifier::snapshot(LodLevel& level) const {
     level.indices.reserve(live_faces_ * 3);
     for (size_t f = 0; f < corners_.size() / 3; ++f)
         if (alive(uint32_t(f)))
-            for (uint32_t k = 0; k < 3; ++k) level.indices.push_back(wedge(uint32_t(f * 3 + k)));
+            for (uint32_t k = 0; k < 3; ++k) level.indices.push_back(actual(uint32_t(f * 3 + k)));
     level.triangle_count = uint32_t(level.indices.size() / 3);
-    level.error = max_error_;
+    level.guard_error = guard_max_;
+    // Every removed vertex sits on a live face at its tracked distance; live ones are at 0.
+    float worst = 0;
+    for (float d : point_dist_) worst = std::max(worst, d);
+    level.error = worst;
+}
+
+// No legal collapse is left: count what holds the remaining vertices (SimplifyStats::stop).
+void Simplifier::explainStop() {
+    uint32_t left = 0, seams = 0;
+    for (uint32_t v = 0; v < vertex_count_; ++v) {
+        if (head_[v] == kNone) continue;
+        left++;
+        if (kind_[v] == kComplex) continue;
+        bool on_seam = false;
+        walkFan(v, [&](uint32_t c) { on_seam |= seamAcross(c); });
+        seams += on_seam ? 1 : 0;
+    }
+    stats_.stuck_vertices = left;
+    stats_.stuck_on_seams = seams;
+    stats_.stop = 2 * seams > left ? SimplifyStop::kSeams : SimplifyStop::kTopology;
 }
 
 std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_count) {
@@ -770,11 +1238,41 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
 
     std::vector<uint32_t>& ring = ring_;
     std::vector<uint32_t> refresh;
-    while (next < target_count && !heap_.empty()) {
-        uint32_t s = heap_[0].v;
-        if (heap_[0].key < cost_[s]) {  // a lazily raised cost: re-sift and look again
-            heap_[0].key = cost_[s];
-            heapSiftDown(0);
+    std::vector<HeapEntry>& heap = heaps_[0];
+    std::vector<HeapEntry>& waiting = heaps_[1];
+    bool capped = false;
+    while (next < target_count) {
+        if (heap.empty()) {
+            // Nothing fits the guard's budget: raise it to the smallest waiting error (times the
+            // slack), and let every collapse that now fits be re-costed into heap 0.
+            if (waiting.empty()) break;
+            uint32_t w = waiting[0].v;
+            if (waiting[0].key < guard_[w]) {
+                waiting[0].key = guard_[w];
+                heapSiftDown(1, 0);
+                continue;
+            }
+            if (options_.max_error > 0 && guard_[w] > options_.max_error) {
+                capped = true;  // every collapse left would exceed the cap
+                break;
+            }
+            budget_ = std::max(budget_, guard_[w]);
+            while (!waiting.empty() && fits(waiting[0].key)) {
+                uint32_t v = waiting[0].v;
+                if (waiting[0].key < guard_[v]) {
+                    waiting[0].key = guard_[v];
+                    heapSiftDown(1, 0);
+                    continue;
+                }
+                heapRemove(v);
+                evaluate(v, false);
+            }
+            continue;
+        }
+        uint32_t s = heap[0].v;
+        if (heap[0].key < cost_[s]) {  // a lazily raised cost: re-sift and look again
+            heap[0].key = cost_[s];
+            heapSiftDown(0, 0);
             continue;
         }
         uint32_t t = target_[s];
@@ -785,6 +1283,18 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
             stats_.stale_pops++;
             evaluate(s, true);
             continue;
+        }
+        // The guard's estimate is a prediction; the removed vertices near s say how far the
+        // surface really goes. A collapse that no longer fits the budget waits with that error.
+        float measured = measureTracked(s, t);
+        if (!quadrics_.empty()) {
+            if (measured > guard_[s]) {
+                guard_[s] = measured;
+                if (!fits(measured)) {
+                    heapUpdate(s);
+                    continue;
+                }
+            }
         }
         heapRemove(s);
         collapse(s, t);
@@ -811,65 +1321,186 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         takeSnapshots();
     }
     // No legal collapse is left: the remaining levels get the mesh as reached.
+    if (next < target_count) {
+        explainStop();
+        // The cap is the reason when the collapses it refused could have moved a good part of
+        // what is left; a few over it beside a mesh held by its seams or topology are not.
+        if (capped && 4 * waiting.size() >= stats_.stuck_vertices) stats_.stop = SimplifyStop::kErrorCap;
+    }
     while (next < target_count) snapshot(levels[next++]);
     return levels;
 }
 
-void Simplifier::heapSiftUp(uint32_t i) {
-    HeapEntry e = heap_[i];
+void Simplifier::heapSiftUp(uint32_t h, uint32_t i) {
+    std::vector<HeapEntry>& heap = heaps_[h];
+    HeapEntry e = heap[i];
     while (i > 0) {
-        uint32_t parent = (i - 1) / 2;
-        if (!heapLess(e, heap_[parent])) break;
-        heap_[i] = heap_[parent];
-        heap_pos_[heap_[i].v] = i;
+        uint32_t parent = (i - 1) / 4;
+        if (!heapLess(e, heap[parent])) break;
+        heap[i] = heap[parent];
+        heap_pos_[heap[i].v] = h << 31 | i;
         i = parent;
     }
-    heap_[i] = e;
-    heap_pos_[e.v] = i;
+    heap[i] = e;
+    heap_pos_[e.v] = h << 31 | i;
 }
 
-void Simplifier::heapSiftDown(uint32_t i) {
-    HeapEntry e = heap_[i];
-    uint32_t n = uint32_t(heap_.size());
+void Simplifier::heapSiftDown(uint32_t h, uint32_t i) {
+    std::vector<HeapEntry>& heap = heaps_[h];
+    HeapEntry e = heap[i];
+    uint32_t n = uint32_t(heap.size());
     for (;;) {
-        uint32_t child = 2 * i + 1;
-        if (child >= n) break;
-        if (child + 1 < n && heapLess(heap_[child + 1], heap_[child])) child++;
-        if (!heapLess(heap_[child], e)) break;
-        heap_[i] = heap_[child];
-        heap_pos_[heap_[i].v] = i;
+        // A 4-ary heap: half the depth of a binary one, and the four children sit in one or two cache lines.
+        uint32_t first = 4 * i + 1;
+        if (first >= n) break;
+        uint32_t child = first, last = std::min(first + 4, n);
+        for (uint32_t c = first + 1; c < last; ++c)
+            if (heapLess(heap[c], heap[child])) child = c;
+        if (!heapLess(heap[child], e)) break;
+        heap[i] = heap[child];
+        heap_pos_[heap[i].v] = h << 31 | i;
         i = child;
     }
-    heap_[i] = e;
-    heap_pos_[e.v] = i;
+    heap[i] = e;
+    heap_pos_[e.v] = h << 31 | i;
 }
 
-// Inserts v or lowers its key to cost_[v]. A higher cost leaves the key as it is: the pop
-// notices and re-sifts, which saves most of the sifting since costs mostly grow.
+// Puts v into the heap its guard error belongs to, or lowers its key there. A higher key is left
+// as it is: the pop notices and re-sifts, which saves most of the sifting since costs mostly grow.
 void Simplifier::heapUpdate(uint32_t v) {
-    uint32_t i = heap_pos_[v];
-    if (i == kNone) {
-        heap_pos_[v] = uint32_t(heap_.size());
-        heap_.push_back({cost_[v], v});
-        heapSiftUp(heap_pos_[v]);
-    } else if (cost_[v] < heap_[i].key) {
-        heap_[i].key = cost_[v];
-        heapSiftUp(i);
+    uint32_t h = fits(guard_[v]) ? 0 : 1;
+    if (heap_pos_[v] != kNone && heap_pos_[v] >> 31 != h) heapRemove(v);
+    HeapEntry e = {keyOf(v, h), v};
+    std::vector<HeapEntry>& heap = heaps_[h];
+    if (heap_pos_[v] == kNone) {
+        heap.push_back(e);
+        heapSiftUp(h, uint32_t(heap.size() - 1));
+        return;
+    }
+    uint32_t i = heap_pos_[v] & 0x7fffffffu;
+    if (heapLess(e, heap[i])) {
+        heap[i] = e;
+        heapSiftUp(h, i);
     }
 }
 
 void Simplifier::heapRemove(uint32_t v) {
-    uint32_t i = heap_pos_[v];
-    if (i == kNone) return;
+    if (heap_pos_[v] == kNone) return;
+    uint32_t h = heap_pos_[v] >> 31, i = heap_pos_[v] & 0x7fffffffu;
+    std::vector<HeapEntry>& heap = heaps_[h];
     heap_pos_[v] = kNone;
-    HeapEntry last = heap_.back();
-    heap_.pop_back();
+    HeapEntry last = heap.back();
+    heap.pop_back();
     if (last.v == v) return;
-    heap_[i] = last;
-    heap_pos_[last.v] = i;
-    heapSiftUp(i);
-    heapSiftDown(heap_pos_[last.v]);
+    heap[i] = last;
+    heap_pos_[last.v] = h << 31 | i;
+    heapSiftUp(h, i);
+    heapSiftDown(h, heap_pos_[last.v] & 0x7fffffffu);
 }
+
+// A copy of the simplifier's input with vertices in Morton order of their positions and faces in
+// order of their first vertex; order[new id] = caller's id. Ties keep the caller's order, so the
+// copy depends on the input alone.
+struct SpatialCopy {
+    std::vector<uint32_t> order, indices, classes;
+    std::vector<float> positions, attributes, uvs;
+    std::vector<uint8_t> locks;
+    SimplifyOptions options;
+
+    SpatialCopy(const uint32_t* in_indices, size_t index_count, const float* in_positions, size_t vertex_count,
+                size_t stride, const SimplifyOptions& in_options)
+        : options(in_options) {
+        auto at = [&](size_t v) {
+            const float* p = reinterpret_cast<const float*>(reinterpret_cast<const char*>(in_positions) + v * stride);
+            return Vec3{p[0], p[1], p[2]};
+        };
+        // The box of the vertices faces use: an unused far vertex must not coarsen the grid.
+        float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+        for (size_t i = 0; i < index_count; ++i) {
+            Vec3 p = at(in_indices[i]);
+            float c[3] = {p.x, p.y, p.z};
+            for (int k = 0; k < 3; ++k)
+                if (std::isfinite(c[k])) lo[k] = std::min(lo[k], c[k]), hi[k] = std::max(hi[k], c[k]);
+        }
+        float extent = 0;
+        for (int k = 0; k < 3; ++k) extent = std::max(extent, hi[k] > lo[k] ? hi[k] - lo[k] : 0.0f);
+        float scale = extent > 0 ? 1023.0f / extent : 0.0f;
+        auto spread = [](uint32_t x) {  // 10 bits to every third of 30
+            x &= 0x3ff;
+            x = (x | (x << 16)) & 0x30000ff;
+            x = (x | (x << 8)) & 0x300f00f;
+            x = (x | (x << 4)) & 0x30c30c3;
+            return (x | (x << 2)) & 0x9249249;
+        };
+        std::vector<uint64_t> keys(vertex_count);
+        for (size_t v = 0; v < vertex_count; ++v) {
+            Vec3 p = at(v);
+            float c[3] = {p.x, p.y, p.z};
+            uint32_t q[3];
+            for (int k = 0; k < 3; ++k) {
+                float x = std::isfinite(c[k]) ? (c[k] - lo[k]) * scale : 0.0f;
+                q[k] = uint32_t(std::min(std::max(x, 0.0f), 1023.0f));
+            }
+            uint64_t code = spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2;
+            keys[v] = code << 32 | v;
+        }
+        std::sort(keys.begin(), keys.end());
+        order.resize(vertex_count);
+        std::vector<uint32_t> rank(vertex_count);
+        for (size_t i = 0; i < vertex_count; ++i) {
+            order[i] = uint32_t(keys[i]);
+            rank[order[i]] = uint32_t(i);
+        }
+        keys = std::vector<uint64_t>();
+        positions.resize(vertex_count * 3);
+        for (size_t i = 0; i < vertex_count; ++i) {
+            Vec3 p = at(order[i]);
+            positions[i * 3] = p.x, positions[i * 3 + 1] = p.y, positions[i * 3 + 2] = p.z;
+        }
+        // Faces by their smallest new vertex id (a counting sort, stable).
+        size_t face_count = index_count / 3;
+        std::vector<uint32_t> start(vertex_count + 1, 0);
+        auto first = [&](size_t f) {
+            return std::min(std::min(rank[in_indices[f * 3]], rank[in_indices[f * 3 + 1]]), rank[in_indices[f * 3 + 2]]);
+        };
+        for (size_t f = 0; f < face_count; ++f) start[first(f) + 1]++;
+        for (size_t v = 0; v < vertex_count; ++v) start[v + 1] += start[v];
+        indices.resize(face_count * 3);
+        for (size_t f = 0; f < face_count; ++f) {
+            uint32_t slot = start[first(f)]++;
+            for (int k = 0; k < 3; ++k) indices[slot * 3 + k] = rank[in_indices[f * 3 + k]];
+        }
+        if (in_options.vertex_lock) {
+            locks.resize(vertex_count);
+            for (size_t i = 0; i < vertex_count; ++i) locks[i] = in_options.vertex_lock[order[i]];
+            options.vertex_lock = locks.data();
+        }
+        if (in_options.vertex_class) {
+            // A class stays a vertex id at its position; ranks keep that.
+            classes.resize(vertex_count);
+            for (size_t i = 0; i < vertex_count; ++i) classes[i] = rank[in_options.vertex_class[order[i]]];
+            options.vertex_class = classes.data();
+        }
+        if (in_options.vertex_attributes) {
+            size_t n = in_options.attribute_count;
+            attributes.resize(vertex_count * n);
+            for (size_t i = 0; i < vertex_count; ++i)
+                std::copy_n(in_options.vertex_attributes + size_t(order[i]) * n, n, &attributes[i * n]);
+            options.vertex_attributes = attributes.data();
+        }
+        if (in_options.vertex_uvs) {
+            uvs.resize(vertex_count * 2);
+            for (size_t i = 0; i < vertex_count; ++i)
+                std::copy_n(in_options.vertex_uvs + size_t(order[i]) * 2, 2, &uvs[i * 2]);
+            options.vertex_uvs = uvs.data();
+        }
+    }
+    // What stays allocated during the run.
+    size_t bytes() const {
+        return order.capacity() * 4 + classes.capacity() * 4 + positions.capacity() * 4 + attributes.capacity() * 4 +
+               uvs.capacity() * 4 + locks.capacity();
+    }
+};
 
 }  // namespace
 
@@ -879,8 +1510,46 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
     SimplifyStats local;
     SimplifyStats& st = stats ? *stats : local;
     st = SimplifyStats{};
-    Simplifier simplifier(indices, index_count, positions, vertex_count, positions_stride, options, st);
-    return simplifier.run(target_triangles, target_count);
+    std::vector<LodLevel> levels;
+    float diagonal = 0;
+    {
+        // The run works on a spatially sorted copy: neighbours then sit near each other in every
+        // per-vertex and per-face array, so the fan walks and re-costs after a collapse hit the
+        // cache instead of memory. Levels are mapped back to the caller's vertex ids.
+        SpatialCopy sorted(indices, index_count, positions, vertex_count, positions_stride, options);
+        Simplifier simplifier(sorted.indices.data(), sorted.indices.size(), sorted.positions.data(), vertex_count, 12,
+                              sorted.options, st);
+        simplifier.setCallerIds(sorted.order.data());
+        sorted.indices = std::vector<uint32_t>();  // the simplifier has its own corner table now
+        levels = simplifier.run(target_triangles, target_count);
+        diagonal = simplifier.diagonal();
+        st.working_bytes += sorted.bytes();
+        for (LodLevel& level : levels)
+            for (uint32_t& i : level.indices) i = sorted.order[i];
+    }
+    if (options.exact_error && !levels.empty()) {
+        // Measured, not estimated: a level repeated by a stuck run repeats its error.
+        MeshView original{positions, vertex_count, positions_stride, indices, index_count};
+        std::vector<MeshView> views;
+        std::vector<size_t> which;
+        for (size_t k = 0; k < levels.size(); ++k) {
+            if (k > 0 && levels[k].indices == levels[k - 1].indices) {
+                which.push_back(which.back());
+                continue;
+            }
+            which.push_back(views.size());
+            views.push_back({positions, vertex_count, positions_stride, levels[k].indices.data(), levels[k].indices.size()});
+        }
+        std::vector<double> errors = measureLevelErrors(original, views.data(), views.size());
+        // Below float resolution of the mesh's extent a distance is rounding (face points are
+        // interpolated in double); a mesh of only degenerate triangles has nothing to measure.
+        bool nothing = st.input_triangles == st.degenerate_input + st.duplicate_input;
+        for (size_t k = 0; k < levels.size(); ++k) {
+            float e = float(errors[which[k]]);
+            levels[k].error = e > 1e-7f * diagonal && !nothing ? e : 0.0f;
+        }
+    }
+    return levels;
 }
 
 LodLevel simplify(const uint32_t* indices, size_t index_count, const float* positions, size_t vertex_count,

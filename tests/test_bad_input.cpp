@@ -641,6 +641,6 @@ TEST_CASE("bad input: an all-degenerate mesh") {
     Run r = c.run("-o " + quote(out));
     INFO(r.out);
     CHECK(r.code == 0);
-    CHECK(r.out.find("no level") != std::string::npos);
+    CHECK(r.out.find("0 of 3 levels") != std::string::npos);
     checkValid({out});
 }

@@ -6,6 +6,7 @@
 #include "document.h"
 
 #include <cstdint>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -19,13 +20,36 @@ std::vector<uint32_t> levelTargets(const LodOptions& options, uint32_t triangles
 
 // Which simplified levels to keep, as indices into `levels`: strictly fewer triangles than the
 // previous kept level (the input first), at least min_triangles, and the chain ends before the
-// first level whose error / bbox_diagonal exceeds max_error (when set).
-std::vector<size_t> keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triangles, float bbox_diagonal,
-                               const LodOptions& options);
+// first level whose error / bbox_diagonal exceeds max_error (when set); `cut` is that level.
+struct KeptLevels {
+    std::vector<size_t> levels;
+    size_t cut = SIZE_MAX;
+};
+KeptLevels keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triangles, float bbox_diagonal,
+                      const LodOptions& options);
+
+// How many levels the options ask of a mesh of `triangles` triangles.
+uint32_t levelsAsked(const LodOptions& options, uint32_t triangles);
+
+// Why a chain has fewer levels than asked: reason is "error_cap", "seams", "topology" or
+// "min_triangles"; detail is one sentence naming the levels made and the cause.
+struct ShortChain {
+    std::string reason, detail;
+};
+ShortChain explainShortChain(const LodOptions& options, const std::vector<uint32_t>& targets,
+                             const std::vector<LodLevel>& levels, const KeptLevels& kept, const SimplifyStats& stats,
+                             float bbox_diagonal);
 
 // MSFT_screencoverage for LOD0 and the levels with these errors (mesh units, nondecreasing):
 // errors.size() + 1 strictly decreasing values, the last 0. See lod_chain.cpp for the formula.
 std::vector<double> screenCoverage(const std::vector<float>& level_errors, float bounding_radius);
+
+// ---- The error cap's scale (error_cap.cpp) ----
+
+// Per mesh: the factor (>= 1) by which the error cap relative to the mesh's own diagonal is
+// widened, so that it is the cap relative to the bounding-box diagonal of the whole scene as shown
+// (node transforms applied), seen at the mesh's largest scale.
+std::vector<float> capScales(const Document& doc, size_t mesh_count);
 
 // ---- The levels of one mesh (mesh_levels.cpp) ----
 
@@ -61,9 +85,10 @@ struct MeshResult {
     std::vector<std::string> warnings;
 };
 
-// Simplifies meshes[m] of doc into the levels options ask for (reads the document, never writes
+// Simplifies meshes[m] of doc into the levels options ask for, under the error cap
+// options.max_error * cap_scale relative to the mesh's diagonal (reads the document, never writes
 // it; safe to run for several meshes at once). Throws Error naming the file and the mesh.
-MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options);
+MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options, float cap_scale);
 
 // ---- LOD meshes and nodes (lod_nodes.cpp) ----
 

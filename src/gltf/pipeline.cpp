@@ -170,6 +170,7 @@ LodReport process(const LodOptions& options) {
         if (used[m]) work.push_back(m);
 
     // Meshes in parallel; results land in per-mesh slots and errors are rethrown in mesh order.
+    std::vector<float> cap_scales = options.max_error > 0 ? capScales(doc, mesh_count) : std::vector<float>(mesh_count, 1.0f);
     std::vector<MeshResult> results(mesh_count);
     std::vector<std::exception_ptr> errors(mesh_count);
     std::mutex progress_mutex;
@@ -177,7 +178,7 @@ LodReport process(const LodOptions& options) {
     parallelFor(work.size(), options.jobs, [&](size_t w) {
         size_t m = work[w];
         try {
-            results[m] = processMesh(doc, m, options);
+            results[m] = processMesh(doc, m, options, cap_scales[m]);
         } catch (...) {
             errors[m] = std::current_exception();
         }
@@ -248,6 +249,8 @@ std::string reportJson(const LodReport& report) {
         jm["vertices"] = m.vertices;
         jm["nodes"] = m.nodes;
         jm["simplify_ms"] = m.simplify_ms;
+        jm["levels_asked"] = m.levels_asked;
+        if (!m.short_reason.empty()) jm["short_reason"] = m.short_reason;
         Json levels = Json::array();
         in_tris += m.triangles;
         for (const LodLevelReport& l : m.levels) {

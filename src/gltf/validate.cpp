@@ -234,7 +234,7 @@ private:
             }
             if (const Json* ext = member(prim, "extensions"))
                 if (!ext->is_object()) bad(at + ".extensions", "is not an object");
-            index(prim, "material", material_count_, at, "materials");
+            index(prim, "material", material_count_, at, "materials");  // the seam analysis reads it
             int64_t a = index(prim, "indices", accessor_count_, at, "accessors");
             if (a >= 0) indices(a, vertex_count, at + ".indices");
         }
