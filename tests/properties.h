@@ -754,7 +754,7 @@ inline void checkLodProperties(const TestMesh& input, const std::vector<uint32_t
             if (options.exact_error && level.error != 0.0f)
                 CHECK_MESSAGE(level.error == float(gltflod::measureLevelErrors(ov, &lv, 1)[0]),
                               "the level's error is not its measured distance");
-            if (!options.exact_error && !lv.index_count == 0) {
+            if (!options.exact_error && lv.index_count != 0) {
                 double exact = gltflod::measureVertexDistances(ov, &lv, 1)[0];
                 CHECK_MESSAGE(double(level.error) >= exact * (1 - 1e-5) - 1e-7 * in.diagonal,
                               "the tracked error " << level.error << " is below the exact vertex distance " << exact);
