@@ -9,6 +9,9 @@ endif()
 option(GLTFLOD_BUILD_TESTS "Build the doctest unit tests" ${GLTFLOD_TOP_LEVEL})
 option(GLTFLOD_BUILD_BENCH "Build the benchmarks" ${GLTFLOD_TOP_LEVEL})
 option(GLTFLOD_WERROR "Treat warnings as errors" OFF)
+# The libFuzzer target fuzz/fuzz_pipeline.cpp (clang only): the glTF layer is built with coverage
+# instrumentation (-fsanitize=fuzzer-no-link); combine with ASan/UBSan in CMAKE_CXX_FLAGS.
+option(GLTFLOD_FUZZ "Build the libFuzzer target gltflod_fuzz (needs clang)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -73,6 +76,18 @@ add_custom_command(OUTPUT "${GLTFLOD_DRACO_TRIMMED}"
   VERBATIM)
 add_custom_target(gltflod_draco_archive DEPENDS "${GLTFLOD_DRACO_TRIMMED}")
 
+if(GLTFLOD_FUZZ)
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_FLAGS "-fsanitize=fuzzer")
+  check_cxx_source_compiles("#include <cstdint>
+#include <cstddef>
+extern \"C\" int LLVMFuzzerTestOneInput(const uint8_t*, size_t) { return 0; }" GLTFLOD_HAVE_LIBFUZZER)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(NOT GLTFLOD_HAVE_LIBFUZZER)
+    message(FATAL_ERROR "GLTFLOD_FUZZ needs a compiler with libFuzzer (Debian: clang and libclang-rt-dev; -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+endif()
+
 function(gltflod_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow)
   if(GLTFLOD_WERROR)
@@ -108,6 +123,14 @@ add_library(gltflod STATIC
   src/gltf/meshopt_io.cpp
 )
 add_library(gltflod::gltflod ALIAS gltflod)
+if(GLTFLOD_FUZZ)
+  # Coverage for the fuzzer where input is parsed and followed: the glTF layer. The core's hot
+  # loops (src/*.cpp) stay uninstrumented, so the sanitizer test run that shares this build is not
+  # slowed down.
+  get_target_property(gltflod_sources gltflod SOURCES)
+  list(FILTER gltflod_sources INCLUDE REGEX "^src/gltf/")
+  set_source_files_properties(${gltflod_sources} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+endif()
 # Consumers see gltflod.h only: it is linked alone into an include folder of the build tree, and
 # the internal headers (src/topology.h, src/gltf/*.h) are PRIVATE (the tests add them themselves).
 set(GLTFLOD_PUBLIC_INCLUDE "${CMAKE_CURRENT_BINARY_DIR}/include")
@@ -167,6 +190,14 @@ set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # Depends from the binary's shared libra
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "libmeshoptimizer-dev, cmake")
 include(CPack)
 
+if(GLTFLOD_FUZZ)
+  add_executable(gltflod_fuzz fuzz/fuzz_pipeline.cpp)
+  target_compile_options(gltflod_fuzz PRIVATE -fsanitize=fuzzer-no-link)
+  target_link_libraries(gltflod_fuzz PRIVATE gltflod::gltflod nlohmann_json::nlohmann_json)
+  target_link_options(gltflod_fuzz PRIVATE -fsanitize=fuzzer)
+  gltflod_warnings(gltflod_fuzz)
+endif()
+
 # The tests' and benchmarks' plain triangle-mesh loader (tinygltf), not part of the library.
 if(GLTFLOD_BUILD_TESTS OR GLTFLOD_BUILD_BENCH)
   add_library(gltflod_mesh_load STATIC tests/mesh_load.cpp)
@@ -196,6 +227,8 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_lod_chain.cpp
     tests/test_quantize.cpp
     tests/test_document.cpp
+    tests/test_bad_input.cpp
+    tests/test_fuzz_replay.cpp
     tests/test_depfile.cpp
     tests/test_batch.cpp
     tests/test_config.cpp
@@ -204,9 +237,10 @@ if(GLTFLOD_BUILD_TESTS)
   target_link_libraries(gltflod_tests PRIVATE gltflod::gltflod gltflod_mesh_load doctest::doctest meshoptimizer::meshoptimizer
     ${CMAKE_DL_LIBS})
   # White-box tests of the glTF layer and of the codecs use the internal headers.
-  target_include_directories(gltflod_tests PRIVATE src src/gltf)
+  target_include_directories(gltflod_tests PRIVATE src src/gltf fuzz)
   target_compile_definitions(gltflod_tests PRIVATE
     GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}"
+    GLTFLOD_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests"
     GLTFLOD_CLI_PATH="$<TARGET_FILE:gltf-lod>")
   gltflod_warnings(gltflod_tests)
   # Two entries: the unit and sample tests (seconds), and the doctest suite "corpus": the cases
@@ -215,9 +249,13 @@ if(GLTFLOD_BUILD_TESTS)
   # name, with the case that fails under GLTFLOD_REQUIRE_CORPUS when the corpus is absent.
   set(GLTFLOD_CORE_CORPUS_CASES "metrics: calibration against Metro on the bunny,properties: real meshes from the shared corpus")
   add_test(NAME gltflod_tests COMMAND gltflod_tests -tse=corpus "-tce=${GLTFLOD_CORE_CORPUS_CASES}")
-  add_test(NAME gltflod_corpus COMMAND gltflod_tests -ts=corpus)
+  # The compressed variants of every corpus model are the longest case: their own entry, so that
+  # `ctest -j` runs it beside the others.
+  set(GLTFLOD_COMPRESSION_CORPUS_CASE "compression: every model in ../shared/models*")
+  add_test(NAME gltflod_corpus COMMAND gltflod_tests -ts=corpus "-tce=${GLTFLOD_COMPRESSION_CORPUS_CASE}")
+  add_test(NAME gltflod_corpus_compression COMMAND gltflod_tests -ts=corpus "-tc=${GLTFLOD_COMPRESSION_CORPUS_CASE}")
   add_test(NAME gltflod_corpus_core COMMAND gltflod_tests "-tc=${GLTFLOD_CORE_CORPUS_CASES},corpus: ../shared/models is present")
-  set_tests_properties(gltflod_corpus gltflod_corpus_core PROPERTIES TIMEOUT 7200)
+  set_tests_properties(gltflod_corpus gltflod_corpus_compression gltflod_corpus_core PROPERTIES TIMEOUT 7200)
   # The installed CMake package, consumed by examples/cmake with Ninja and Unix Makefiles.
   option(GLTFLOD_PACKAGE_TESTS "Test the installed CMake package (tests/cmake_package.sh)" ON)
   if(GLTFLOD_PACKAGE_TESTS)

@@ -29,7 +29,8 @@ void printHelp() {
         "  --out-dir DIR        write DIR/<input name>.glb for every input\n"
         "  --format glb|gltf    the output format (default .glb with --out-dir, else the input's)\n"
         "  --report FILE.json   write per-mesh, per-level statistics as JSON (one array for\n"
-        "                       several inputs)\n"
+        "                       several inputs; with one input, written with the output:\n"
+        "                       when either cannot be written, neither is)\n"
         "Settings per mesh (precedence, lowest first: defaults < config \"defaults\" <\n"
         "command line < config \"meshes\" rules < extras[\"gltf-lod\"] hints in the file):\n"
         "  --config FILE.json   {\"version\":1,\"defaults\":{...},\"meshes\":[{\"match\":\"Tree_*\",...}]};\n"
@@ -47,7 +48,7 @@ void printHelp() {
         "                       rule (make, to -MF/-MD files when given), or one path a line,\n"
         "                       sorted (list)\n"
         "Levels (triangle counts per mesh):\n"
-        "  --levels N           number of levels (default 3) ...\n"
+        "  --levels N           number of levels, 1 to 32 (default 3) ...\n"
         "  --ratio R            ... each R times the previous (default 0.5)\n"
         "  --ratios A,B,...     or fractions of the mesh's triangle count\n"
         "  --triangles A,B,...  or absolute counts (levels not below a mesh's count are skipped)\n"
@@ -75,6 +76,10 @@ void printHelp() {
         "                       itself (by default, normals, tangents and colours may change\n"
         "                       across a crease at a cost, and unused attributes are ignored)\n"
         "Run:\n"
+        "  --max-memory SIZE    refuse inputs whose declared sizes need more memory than\n"
+        "                       SIZE bytes (suffix K, M or G; default half the RAM)\n"
+        "  --allow-external-uris  read buffer and image uris outside the input's folder\n"
+        "                       (absolute, \"..\", symbolic links out of it); refused by default\n"
         "  --jobs N             meshes simplified in parallel (default: hardware threads);\n"
         "                       the output is the same for any N; with several inputs, up to\n"
         "                       N files at once share them\n"
@@ -108,6 +113,21 @@ bool parseUint(const char* s, uint32_t* out) {
     unsigned long long v = strtoull(s, &end, 10);
     if (*end != 0 || v > 0xffffffffull) return false;
     *out = uint32_t(v);
+    return true;
+}
+
+// A byte count with an optional K, M or G (powers of 1024) suffix.
+bool parseSize(const char* s, uint64_t* out) {
+    char* end = nullptr;
+    if (*s < '0' || *s > '9') return false;
+    unsigned long long v = strtoull(s, &end, 10);
+    int shift = 0;
+    if (*end == 'K' || *end == 'k') shift = 10;
+    else if (*end == 'M' || *end == 'm') shift = 20;
+    else if (*end == 'G' || *end == 'g') shift = 30;
+    if (shift) ++end;
+    if (*end != 0 || v == 0 || v > (~0ull >> shift)) return false;
+    *out = uint64_t(v) << shift;
     return true;
 }
 
@@ -205,6 +225,8 @@ Cli parseArgs(int argc, char** argv) {
             else throw Usage{"--progress must be auto, always or never, not \"" + when + "\"."};
         } else if (a == "--levels") {
             o.levels = count(i);
+            // 0 skips a mesh in a config rule or an extras hint; on the command line it is a typo.
+            if (o.levels == 0) throw Usage{"--levels must be between 1 and 32 (0, to skip meshes, only in --config rules and extras hints)."};
             levels_set = true;
         } else if (a == "--ratio") {
             o.ratio = float(number(i));
@@ -258,6 +280,12 @@ Cli parseArgs(int argc, char** argv) {
             o.keep_seams = true;
         } else if (a == "--foldover-angle") {
             o.simplify.foldover_angle_deg = float(number(i));
+        } else if (a == "--max-memory") {
+            const char* flag = argv[i];
+            if (!parseSize(value(i), &o.max_memory))
+                throw Usage{std::string(flag) + " expects a size in bytes such as 512M or 4G, got \"" + argv[i] + "\"."};
+        } else if (a == "--allow-external-uris") {
+            o.allow_external_uris = true;
         } else if (a == "--jobs" || a == "-j") {
             o.jobs = count(i);
             if (o.jobs == 0) throw Usage{"--jobs must be at least 1."};

@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <future>
 #include <functional>
 #include <map>
 #include <set>
@@ -143,7 +144,9 @@ void checkMeshoptLossless(const std::string& plain_path, const std::string& pack
         for (size_t p = 0; p < a[m].size(); ++p) {
             INFO("meshes[" << m << "].primitives[" << p << "]");
             REQUIRE(a[m][p].attributes.size() == b[m][p].attributes.size());
-            for (const auto& [name, da] : a[m][p].attributes) {
+            for (const auto& entry : a[m][p].attributes) {
+                const auto& name = entry.first;  // not a structured binding: clang 14 cannot capture those
+                const auto& da = entry.second;
                 INFO(name);
                 REQUIRE(b[m][p].attributes.count(name));
                 const gltflod::AccessorData& db = b[m][p].attributes.at(name);
@@ -248,7 +251,9 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
             INFO(q_path << " meshes[" << m << "].primitives[" << p << "]");
             CHECK(rotated(a[m][p].indices) == rotated(b[m][p].indices));
             double position_step = 0;
-            for (const auto& [name, da] : a[m][p].attributes) {
+            for (const auto& entry : a[m][p].attributes) {
+                const auto& name = entry.first;  // not a structured binding: clang 14 cannot capture those
+                const auto& da = entry.second;
                 INFO(name);
                 REQUIRE(b[m][p].attributes.count(name));
                 const gltflod::AccessorData& db = b[m][p].attributes.at(name);
@@ -343,7 +348,9 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
             }
             // Morph POSITION deltas of a quantized mesh: shorts in the same space, d / step.
             for (size_t t = 0; t < a[m][p].targets.size(); ++t)
-                for (const auto& [name, da] : a[m][p].targets[t]) {
+                for (const auto& entry : a[m][p].targets[t]) {
+                    const auto& name = entry.first;  // not a structured binding: clang 14 cannot capture those
+                    const auto& da = entry.second;
                     INFO("target " << t << " " << name);
                     const gltflod::AccessorData& db = b[m][p].targets[t].at(name);
                     if (da.component_type == db.component_type) {
@@ -436,7 +443,16 @@ void checkCompressedVariants(const std::string& input, const fs::path& dir, std:
                              std::vector<std::string>& checks, bool quantize_alone = true) {
     INFO(input);
     std::string plain = (dir / "plain.glb").string();
-    Run r = runOn(input, "--levels 3 -q -o " + quote(plain));
+    // The runs are independent: start them all at once (CI time), check them in order.
+    std::vector<std::future<Run>> runs;
+    runs.push_back(std::async(std::launch::async, [=] { return runOn(input, "--levels 3 -q -o " + quote(plain)); }));
+    for (const Variant& v : kVariants) {
+        if (!quantize_alone && std::string(v.name) == "quantize") continue;
+        std::string args = std::string("--levels 3 -o ") + quote((dir / (std::string(v.name) + ".glb")).string()) + " " + v.args;
+        runs.push_back(std::async(std::launch::async, [=] { return runOn(input, args); }));
+    }
+    size_t next_run = 0;
+    Run r = runs[next_run++].get();
     REQUIRE_MESSAGE(r.code == 0, r.out);
     files.push_back({input, plain});
     std::vector<std::string> payloads;
@@ -445,7 +461,7 @@ void checkCompressedVariants(const std::string& input, const fs::path& dir, std:
         INFO(v.args);
         if (!quantize_alone && std::string(v.name) == "quantize") continue;
         std::string out = (dir / (std::string(v.name) + ".glb")).string();
-        Run c = runOn(input, std::string("--levels 3 -o ") + quote(out) + " " + v.args);
+        Run c = runs[next_run++].get();
         REQUIRE_MESSAGE(c.code == 0, c.out);
         files.back().push_back(out);
         Gltf g(out);

@@ -55,12 +55,24 @@ void dropRedundantStrides(Json& json) {
         if (ok[v] == 1) views[v].erase("byteStride");
 }
 
+// More levels than this are never useful (2^-32 of a mesh), and --levels 4294967295 would run for
+// ever.
+constexpr uint32_t kMaxLevels = 32;
+
+// Working memory per vertex simplified, for the --max-memory check, with a margin (bench/RESULTS.md,
+// "Scale": peak RSS 215 B per input vertex plain and 477 B with --draco on the 5M-triangle grid).
+constexpr uint64_t kBytesPerVertex = 320, kBytesPerVertexDraco = 700;
+
 // The settings of one mesh's chain (the run's, or a mesh's after its rules and hints).
 void checkLevelOptions(const LodOptions& o) {
     auto usage = [](const std::string& what) { throw Error(ErrorKind::Usage, what); };
     if (!o.ratios.empty() && !o.triangles.empty()) usage("--ratios and --triangles cannot be combined");
-    if (o.ratios.empty() && o.triangles.empty() && (o.levels < 1 || !(o.ratio > 0 && o.ratio < 1)))
-        usage("--levels must be at least 1 and --ratio between 0 and 1 (exclusive)");
+    if (o.ratios.empty() && o.triangles.empty() && (o.levels < 1 || o.levels > kMaxLevels))
+        usage("--levels must be between 1 and " + std::to_string(kMaxLevels));
+    if (o.ratios.empty() && o.triangles.empty() && !(o.ratio > 0 && o.ratio < 1))
+        usage("--ratio must be between 0 and 1 (exclusive)");
+    if (o.ratios.size() > kMaxLevels || o.triangles.size() > kMaxLevels)
+        usage("at most " + std::to_string(kMaxLevels) + " --ratios or --triangles values");
     for (float r : o.ratios)
         if (!(r > 0 && r < 1)) usage("every --ratios value must be between 0 and 1 (exclusive)");
     for (uint32_t t : o.triangles)
@@ -72,7 +84,7 @@ void checkLevelOptions(const LodOptions& o) {
 }
 
 // `levels`: the run's level settings are used (not every mesh skipped by levels 0).
-void checkOptions(const LodOptions& o, bool levels) {
+void checkOptions(const LodOptions& o, bool levels, uint64_t max_memory, std::vector<std::string>* warnings) {
     auto usage = [](const std::string& what) { throw Error(ErrorKind::Usage, what); };
     if (o.input.empty()) usage("no input file");
     if (levels) checkLevelOptions(o);
@@ -86,6 +98,21 @@ void checkOptions(const LodOptions& o, bool levels) {
                               {o.draco_color_bits, "--draco-color-bits"}, {o.draco_generic_bits, "--draco-generic-bits"}})
         if (bits < 1 || bits > 30) usage(std::string(name) + " must be between 1 and 30");
     if (o.draco_speed < 0 || o.draco_speed > 10) usage("--draco-speed must be between 0 and 10");
+    if (o.draco) {
+        // Draco's entropy coder holds tables of 2^bits entries of 8 bytes (measured on an 81-vertex
+        // grid: peak RSS 6 MB at 14 position bits, 37 MB at 22, 135 MB at 24; issue 10: 2.1 GB at 28).
+        for (auto [bits, name] : {std::pair<int, const char*>{o.draco_position_bits, "--draco-position-bits"},
+                                  {o.draco_normal_bits, "--draco-normal-bits"}, {o.draco_texcoord_bits, "--draco-texcoord-bits"},
+                                  {o.draco_color_bits, "--draco-color-bits"}, {o.draco_generic_bits, "--draco-generic-bits"}}) {
+            uint64_t need = uint64_t(8) << bits;
+            if (need > max_memory)
+                usage(std::string(name) + " " + std::to_string(bits) + " needs about " + gigabytes(need) +
+                      " for Draco's entropy coder, over the --max-memory budget of " + gigabytes(max_memory));
+            if (bits > 20 && warnings)
+                warnings->push_back(std::string(name) + " " + std::to_string(bits) + " is above 20: Draco's coder tables take " +
+                                    gigabytes(need) + ", for precision few decoders keep");
+        }
+    }
     if (!o.output.empty() && !endsWith(o.output, ".glb") && !endsWith(o.output, ".gltf"))
         usage("the output file must end in .glb or .gltf: " + o.output);
 }
@@ -102,8 +129,9 @@ LodReport process(const LodOptions& requested) {
     Clock::time_point start = Clock::now();
     const ResolvedConfig config = resolveConfig(requested);
     const LodOptions& options = config.base.options;  // defaults < config defaults < requested
-    checkOptions(options, !config.base.skip);
     LodReport report;
+    uint64_t max_memory = options.max_memory ? options.max_memory : defaultMaxMemory();
+    checkOptions(options, !config.base.skip, max_memory, &report.warnings);
     report.input = options.input;
     report.output = options.output.empty() ? defaultOutputPath(options.input) : options.output;
     {
@@ -112,7 +140,17 @@ LodReport process(const LodOptions& requested) {
             fail(ErrorKind::Usage, report.output, "", "the output path is the input file");
     }
 
-    Document doc = readDocument(options.input);
+    if (!options.report.empty()) {
+        std::error_code ec;
+        if (std::filesystem::equivalent(report.input, options.report, ec))
+            fail(ErrorKind::Usage, options.report, "", "the report path is the input file");
+    }
+
+    ReadLimits limits;
+    limits.max_memory = max_memory;
+    limits.bytes_per_vertex = options.draco ? kBytesPerVertexDraco : kBytesPerVertex;
+    limits.allow_external_uris = options.allow_external_uris;
+    Document doc = readDocument(options.input, limits);
     report.dependencies = documentDependencies(doc.path, doc.json);
     if (!config.path.empty() && std::find(report.dependencies.begin(), report.dependencies.end(), config.path) == report.dependencies.end())
         report.dependencies.push_back(config.path);
@@ -223,7 +261,6 @@ LodReport process(const LodOptions& requested) {
         report.meshopt_views = cs.meshopt_views;
         report.quantized_meshes = cs.quantized_meshes;
     }
-    report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings);
     for (size_t m : work)
         if (results[m].has_triangles) {
             results[m].report.settings = reportedSettings(settings[m]);
@@ -231,6 +268,14 @@ LodReport process(const LodOptions& requested) {
         }
     for (MeshLodReport& r : skipped) report.meshes.push_back(std::move(r));
     std::stable_sort(report.meshes.begin(), report.meshes.end(), [](const MeshLodReport& a, const MeshLodReport& b) { return a.mesh < b.mesh; });
+    std::vector<ExtraOutput> extra;
+    if (!options.report.empty())
+        extra.push_back({options.report, [&](uint64_t main_size) {
+                             report.output_bytes = main_size;
+                             report.total_ms = msSince(start);
+                             return reportJson(report);
+                         }});
+    report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings, extra);
     report.total_ms = msSince(start);
     return report;
 }

@@ -134,6 +134,9 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
         lod.output = f.output;
         lod.jobs = mesh_jobs;
         lod.check_dependency_paths = want_depfile;
+        // One input: its report is written with its output, all or nothing (process); a batch's
+        // array is written below, once every file is done.
+        lod.report = n == 1 ? options.report : std::string();
         if (file_workers > 1) lod.progress = nullptr;  // one bar per file would interleave
         try {
             f.report = process(lod);
@@ -164,7 +167,7 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
     };
     // One input that failed leaves no report, like no output; a batch reports its failures.
     bool single_failed = options.inputs.size() == 1 && result.files[0].exit_code != 0;
-    if (!options.report.empty() && !single_failed) {
+    if (!options.report.empty() && !single_failed && n > 1) {
         Json j;
         if (options.inputs.size() == 1 && result.files[0].exit_code == 0) {
             j = Json::parse(reportJson(result.files[0].report));
