@@ -7,6 +7,7 @@
 #include "config.h"
 #include "gltflod.h"
 
+#include <algorithm>
 #include <doctest/doctest.h>
 
 #include <sstream>
@@ -232,5 +233,8 @@ TEST_CASE("config: the config file is a dependency") {
     TempDir dir;
     writeBytes(dir / "c.json", R"({"version":1})");
     Run r = runCli(quote(sample("uv_sphere.glb")) + " --config " + quote(dir / "c.json") + " --print-deps=list");
-    CHECK(r.out == dir / "c.json" + "\n" + sample("uv_sphere.glb") + "\n");
+    // --print-deps=list is sorted: which comes first depends on where the checkout and /tmp are.
+    std::vector<std::string> expected = {dir / "c.json", sample("uv_sphere.glb")};
+    std::sort(expected.begin(), expected.end());
+    CHECK(r.out == expected[0] + "\n" + expected[1] + "\n");
 }
