@@ -16,10 +16,10 @@
 // Timing: gltf-lod's chains (MeshLodReport::simplify_ms) and the meshopt calls, runs alternated.
 // Run with --help.
 #include "bench_common.h"
+#include "bench_gltf.h"
 #include "gltflod.h"
 
 #include <meshoptimizer.h>
-#include <tiny_gltf.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -171,21 +171,6 @@ Flat flatten(const Mesh& m) {
     bool normals = m.hasNormals();
     for (const Prim& p : m.prims) f.append(p.positions, p.normals, p.indices, normals);
     return f;
-}
-
-bool noImages(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
-    return true;  // images are never needed here (some are missing, some are KTX2)
-}
-
-tinygltf::Model loadModel(const std::string& path) {
-    tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(noImages, nullptr);
-    tinygltf::Model model;
-    std::string err, warn;
-    bool ok = endsWith(path, ".gltf") ? loader.LoadASCIIFromFile(&model, &err, &warn, path)
-                                      : loader.LoadBinaryFromFile(&model, &err, &warn, path);
-    if (!ok) throw std::runtime_error(path + ": tinygltf: " + (err.empty() ? std::string("cannot load") : err));
-    return model;
 }
 
 // The bytes of a bufferView range: element i of size elem at offset + i * stride, bounds checked.

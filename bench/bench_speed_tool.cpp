@@ -18,9 +18,8 @@
 // The outputs of gltf-lod and gltfpack are read with tinygltf here, not with the library's
 // loader, so that a bug in gltf-lod's reading or writing cannot hide itself.
 #include "bench_common.h"
+#include "bench_gltf.h"
 #include "procedural.h"
-
-#include <tiny_gltf.h>
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -259,21 +258,6 @@ int modeGen(const std::string& name, const std::string& out) {
 // ---------------------------------------------------------------------------------------------
 // Independent reading of outputs (tinygltf)
 // ---------------------------------------------------------------------------------------------
-
-bool noImages(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
-    return true;
-}
-
-tinygltf::Model loadModel(const std::string& path) {
-    tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(noImages, nullptr);
-    tinygltf::Model model;
-    std::string err, warn;
-    bool ok = endsWith(path, ".gltf") ? loader.LoadASCIIFromFile(&model, &err, &warn, path)
-                                      : loader.LoadBinaryFromFile(&model, &err, &warn, path);
-    if (!ok) throw std::runtime_error(path + ": tinygltf: " + (err.empty() ? std::string("cannot load") : err));
-    return model;
-}
 
 // Element i of accessor index as raw bytes (no sparse accessors: neither writer makes them).
 const uint8_t* element(const tinygltf::Model& model, int index, size_t i, size_t elem, const std::string& where) {
