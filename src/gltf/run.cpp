@@ -165,16 +165,11 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
         result.exit_code = std::max(result.exit_code, int(e.kind));
         for (const FileRun& f : result.files) removeStale(f.depfile);
     };
-    // One input that failed leaves no report, like no output; a batch reports its failures.
-    bool single_failed = options.inputs.size() == 1 && result.files[0].exit_code != 0;
-    if (!options.report.empty() && !single_failed && n > 1) {
-        Json j;
-        if (options.inputs.size() == 1 && result.files[0].exit_code == 0) {
-            j = Json::parse(reportJson(result.files[0].report));
-        } else {
-            j = Json::array();
-            for (const FileRun& f : result.files) j.push_back(fileReportJson(f));
-        }
+    // One input's report went out with its output (process); a batch's is one array, failures
+    // included.
+    if (!options.report.empty() && n > 1) {
+        Json j = Json::array();
+        for (const FileRun& f : result.files) j.push_back(fileReportJson(f));
         try {
             writeFileAtomically(options.report, j.dump(2) + "\n");
         } catch (const Error& e) {
