@@ -6,6 +6,7 @@
 // Inputs that are valid glTF however odd (non-indexed lists of any count, 18 vertex streams)
 // must give exit 0 and an output without validator errors.
 #include "e2e.h"
+#include "draco_io.h"
 #include "gltf_oracle.h"
 
 #include <doctest/doctest.h>
@@ -301,6 +302,39 @@ TEST_CASE("bad input: a Draco bufferView past the end of its buffer") {
     m.json["extensionsUsed"] = {"KHR_draco_mesh_compression"};
     c.gltf(m);
     c.fails(2, "model.gltf: bufferViews[3]: byteOffset/byteLength outside buffer 0");
+}
+
+TEST_CASE("bad input: a Draco bufferView naming a view that an earlier primitive's decode appended (fuzz finding)") {
+    // The first primitive decodes into views appended after the input's; the second names the
+    // first of those, whose buffer does not exist yet. That read past doc->buffers under ASan.
+    BadCase c;
+    Model m = gridModel(4);
+    Grid g = grid(4);
+    gltflod::DracoAttribute pos;
+    pos.semantic = "POSITION";
+    pos.data.assign(reinterpret_cast<const uint8_t*>(g.positions.data()),
+                    reinterpret_cast<const uint8_t*>(g.positions.data() + g.positions.size()));
+    gltflod::DracoEncoded e = gltflod::encodeDracoMesh(uint32_t(g.positions.size() / 3), {pos}, g.indices, {});
+    REQUIRE(!e.bytes.empty());
+    int payload = m.view(std::string(e.bytes.begin(), e.bytes.end()));
+    int appended = int(m.json["bufferViews"].size());  // the first view the decode appends
+    Json prim = m.json["meshes"][0]["primitives"][0];
+    prim["attributes"].erase("NORMAL");
+    Json first = prim, second = prim;
+    first["extensions"] = {{"KHR_draco_mesh_compression", {{"bufferView", payload}, {"attributes", {{"POSITION", e.unique_ids[0]}}}}}};
+    second["extensions"] = {{"KHR_draco_mesh_compression", {{"bufferView", appended}, {"attributes", {{"POSITION", e.unique_ids[0]}}}}}};
+    m.json["meshes"][0]["primitives"] = Json::array({first, second});
+    m.json["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+    m.json["accessors"][0]["count"] = e.point_count;
+    m.json["accessors"][2]["count"] = 3 * e.face_count;
+    c.gltf(m);
+    c.fails(2, "model.gltf: meshes[0].primitives[1].extensions.KHR_draco_mesh_compression: bufferView " +
+                   std::to_string(appended) + " out of range");
+    // The same file with the second primitive on the real payload decodes.
+    m.json["meshes"][0]["primitives"][1]["extensions"]["KHR_draco_mesh_compression"]["bufferView"] = payload;
+    BadCase ok;
+    ok.gltf(m);
+    ok.succeeds("");
 }
 
 TEST_CASE("bad input: attribute accessors missing, negative or shorter than POSITION") {

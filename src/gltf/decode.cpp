@@ -75,6 +75,7 @@ void decodeDracoPrimitives(Document* doc) {
     if (meshes == json.end() || !meshes->is_array()) return;
     std::vector<uint8_t> bin;
     const int64_t buffer_index = int64_t(doc->buffers.size());
+    const size_t input_views = json.contains("bufferViews") && json["bufferViews"].is_array() ? json["bufferViews"].size() : 0;
     std::vector<bool> filled(json.contains("accessors") && json["accessors"].is_array() ? json["accessors"].size() : 0, false);
     bool any = false;
     // One bufferView per decoded stream, the reader's layout: byteStride only where vertex
@@ -132,7 +133,9 @@ void decodeDracoPrimitives(Document* doc) {
             if (intMember(prim, "mode", kGltfTriangles, where) != kGltfTriangles) bad("the primitive mode is not TRIANGLES");
             const Json* views = member(json, "bufferViews");
             int64_t bv = intMember(ext, "bufferView", -1, where);
-            if (!views || !views->is_array() || bv < 0 || size_t(bv) >= views->size())
+            // Views appended by an earlier primitive's decode point at a buffer that exists only
+            // once this function ends, and are not the input's: a payload must be an input view.
+            if (!views || !views->is_array() || bv < 0 || size_t(bv) >= input_views)
                 bad("bufferView " + std::to_string(bv) + " out of range");
             const Json& view = (*views)[size_t(bv)];
             // readDocument checked that the view lies inside its buffer.
