@@ -304,17 +304,24 @@ TEST_CASE("bad input: a Draco bufferView past the end of its buffer") {
     c.fails(2, "model.gltf: bufferViews[3]: byteOffset/byteLength outside buffer 0");
 }
 
+namespace {
+// The grid's positions as one Draco payload (lossless floats when `lossless`).
+gltflod::DracoEncoded dracoGrid(const Grid& g, bool lossless = false) {
+    gltflod::DracoAttribute pos;
+    pos.semantic = "POSITION";
+    if (lossless) pos.quantization_bits = 0;
+    pos.data.assign(reinterpret_cast<const uint8_t*>(g.positions.data()),
+                    reinterpret_cast<const uint8_t*>(g.positions.data() + g.positions.size()));
+    return gltflod::encodeDracoMesh(uint32_t(g.positions.size() / 3), {pos}, g.indices, {});
+}
+}  // namespace
+
 TEST_CASE("bad input: a Draco bufferView naming a view that an earlier primitive's decode appended (fuzz finding)") {
     // The first primitive decodes into views appended after the input's; the second names the
     // first of those, whose buffer does not exist yet. That read past doc->buffers under ASan.
     BadCase c;
     Model m = gridModel(4);
-    Grid g = grid(4);
-    gltflod::DracoAttribute pos;
-    pos.semantic = "POSITION";
-    pos.data.assign(reinterpret_cast<const uint8_t*>(g.positions.data()),
-                    reinterpret_cast<const uint8_t*>(g.positions.data() + g.positions.size()));
-    gltflod::DracoEncoded e = gltflod::encodeDracoMesh(uint32_t(g.positions.size() / 3), {pos}, g.indices, {});
+    gltflod::DracoEncoded e = dracoGrid(grid(4));
     REQUIRE(!e.bytes.empty());
     int payload = m.view(std::string(e.bytes.begin(), e.bytes.end()));
     int appended = int(m.json["bufferViews"].size());  // the first view the decode appends
@@ -335,6 +342,58 @@ TEST_CASE("bad input: a Draco bufferView naming a view that an earlier primitive
     BadCase ok;
     ok.gltf(m);
     ok.succeeds("");
+}
+
+TEST_CASE("bad input: a reference past the input's objects never reaches what the Draco decode appended") {
+    // Decoding appends bufferViews (and, for a second primitive sharing an accessor, a copy of
+    // it); an input reference one past its own last object would have been read as that.
+    Grid g = grid(4);
+    gltflod::DracoEncoded e = dracoGrid(g);
+    REQUIRE(!e.bytes.empty());
+    auto dracoModel = [&](int primitives) {
+        Model m = gridModel(4);
+        int payload = m.view(std::string(e.bytes.begin(), e.bytes.end()));
+        Json prim = m.json["meshes"][0]["primitives"][0];
+        prim["attributes"].erase("NORMAL");
+        prim["extensions"] = {{"KHR_draco_mesh_compression", {{"bufferView", payload}, {"attributes", {{"POSITION", e.unique_ids[0]}}}}}};
+        m.json["meshes"][0]["primitives"] = Json::array();
+        for (int p = 0; p < primitives; ++p) m.json["meshes"][0]["primitives"].push_back(prim);
+        m.json["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+        m.json["accessors"][0]["count"] = e.point_count;
+        m.json["accessors"][2]["count"] = 3 * e.face_count;
+        return m;
+    };
+    {
+        BadCase c;
+        Model m = dracoModel(1);
+        int views = int(m.json["bufferViews"].size());
+        m.accessor(views, 5126, "VEC2", 1);  // the first view the decode appends
+        c.gltf(m);
+        c.fails(2, "model.gltf: accessors[3].bufferView: bufferViews[" + std::to_string(views) + "] out of range");
+    }
+    {
+        BadCase c;
+        Model m = dracoModel(2);  // the second primitive's POSITION becomes accessors[3], a copy
+        Json plain = {{"attributes", {{"POSITION", 3}}}};
+        m.json["meshes"].push_back({{"primitives", {plain}}});
+        c.gltf(m);
+        c.fails(2, "model.gltf: meshes[1].primitives[0].attributes.POSITION: accessors[3] out of range");
+    }
+    {
+        // A value refused in the second primitive's decoded POSITION names the input's accessor 0,
+        // not the copy (accessors[3]) that the input does not have.
+        BadCase c;
+        Model m = dracoModel(2);
+        Grid huge = g;
+        huge.positions[4] = 1e19f;
+        gltflod::DracoEncoded h = dracoGrid(huge, true);
+        REQUIRE(!h.bytes.empty());
+        int payload = m.view(std::string(h.bytes.begin(), h.bytes.end()));
+        m.json["meshes"][0]["primitives"][1]["extensions"]["KHR_draco_mesh_compression"] = {
+            {"bufferView", payload}, {"attributes", {{"POSITION", h.unique_ids[0]}}}};
+        c.gltf(m);
+        c.fails(2, "model.gltf: meshes[0].primitives[1].attributes.POSITION: accessors[0]: element ");
+    }
 }
 
 TEST_CASE("bad input: attribute accessors missing, negative or shorter than POSITION") {

@@ -109,8 +109,10 @@ void decodeDracoPrimitives(Document* doc) {
         if (index >= 0 && size_t(index) < filled.size() && !filled[size_t(index)]) {
             json["accessors"][size_t(index)] = std::move(acc);
         } else {
+            int64_t source = index;
             index = app.add(std::move(acc));
             slot = index;
+            if (source >= 0) doc->decoded_copies[index] = source;
         }
         if (size_t(index) >= filled.size()) filled.resize(size_t(index) + 1, false);
         filled[size_t(index)] = true;

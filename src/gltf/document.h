@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <functional>
 #include <memory>
 #include <string>
@@ -96,6 +97,9 @@ struct Document {
     std::vector<std::string> warnings;
 
     size_t input_accessors = 0, input_views = 0;  // as read (decoded input included)
+    // Accessors decodeDracoPrimitives added for a primitive that shares an input accessor with
+    // another Draco primitive -> that input accessor; messages name the input's.
+    std::map<int64_t, int64_t> decoded_copies;
     std::deque<NewAccessor> new_accessors;  // a deque: references stay valid while steps add more
     std::vector<std::vector<uint8_t>> new_views;
     std::vector<std::unique_ptr<AccessorData>> decoded;  // input accessors decoded for the steps, by id
@@ -138,7 +142,10 @@ uint64_t defaultMaxMemory();
 // skins (joints, inverseBindMatrices float MAT4 per joint), animations (samplers, channels,
 // targets), images (bufferView) and the extension lists. readDocument runs it last; after it,
 // the tool indexes the JSON tree without checks. Throws Error(Input) naming the file and object.
-void validateDocument(const Document& doc);
+// references_only: check the structure and every reference, not the values (for the document as
+// read, before decodeDracoPrimitives appends accessors and views that an input reference past the
+// input's own must not reach).
+void validateDocument(const Document& doc, bool references_only = false);
 
 // The n elements of `elem` bytes at byte offset `offset` of bufferViews[view]: "" with *data
 // and *stride (the view's byteStride, elem when it has none) set when they lie inside the view,

@@ -387,6 +387,9 @@ Document readDocument(const std::string& path, const ReadLimits& limits) {
                 fail(ErrorKind::Input, path, where, "byteOffset/byteLength outside buffer " + std::to_string(buffer));
         }
     }
+    // References first, against the input's own objects: the decode appends accessors and
+    // views that a reference past the input's last one would otherwise reach.
+    validateDocument(doc, true);
     decodeDracoPrimitives(&doc);
     validateDocument(doc);
     doc.input_accessors = doc.json.contains("accessors") ? doc.json["accessors"].size() : 0;

@@ -19,7 +19,7 @@ constexpr double kMaxPosition = 4611686018427387904.0;
 
 class Validator {
 public:
-    explicit Validator(const Document& doc) : doc_(doc), json_(doc.json) {}
+    Validator(const Document& doc, bool references_only) : doc_(doc), json_(doc.json), references_only_(references_only) {}
 
     void run() {
         for (const char* list : {"extensionsUsed", "extensionsRequired"})
@@ -112,7 +112,7 @@ private:
 
     void accessor(size_t i) {
         const Json& acc = json_["accessors"][i];
-        std::string where = item("accessors", int64_t(i));
+        std::string where = accessorName(int64_t(i));
         const Json* ct = member(acc, "componentType");
         const Json* type = member(acc, "type");
         if (!ct || !ct->is_number_integer() || !componentSize(int(ct->get<int64_t>())))
@@ -152,6 +152,12 @@ private:
 
     const Json& accessorJson(int64_t a) const { return json_["accessors"][size_t(a)]; }
 
+    // "accessors[a]", or for a Draco decode's copy the input accessor it copies.
+    std::string accessorName(int64_t a) const {
+        auto it = doc_.decoded_copies.find(a);
+        return item("accessors", it == doc_.decoded_copies.end() ? a : it->second);
+    }
+
     // An array of numbers (of n of them, when n > 0).
     void numbers(const Json& v, size_t n, const std::string& where) const {
         bool ok = v.is_array() && (n == 0 || v.size() == n);
@@ -164,7 +170,7 @@ private:
     // NaN and infinity; an infinite NORMAL made Draco's encoder run for a minute, huge positions
     // crashed it); decoded once per accessor.
     void floatValues(int64_t a, const std::string& where) {
-        if (accessorJson(a)["componentType"] != kGltfFloat || !floats_checked_.insert(a).second) return;
+        if (references_only_ || accessorJson(a)["componentType"] != kGltfFloat || !floats_checked_.insert(a).second) return;
         AccessorData d = readAccessor(doc_, a);
         for (size_t i = 0; i < d.count; ++i)
             for (uint32_t j = 0; j < d.components; ++j) {
@@ -198,13 +204,14 @@ private:
         for (auto it = dict.begin(); it != dict.end(); ++it) {
             int64_t a = indexValue(it.value(), accessor_count_, where + "." + it.key(), "accessors");
             int64_t n = accessorJson(a)["count"].get<int64_t>();
-            std::string at = where + "." + it.key() + ": accessors[" + std::to_string(a) + "]";
+            std::string at = where + "." + it.key() + ": " + accessorName(a);
             floatValues(a, at);
-            if (!target && (it.key() == "NORMAL" || it.key() == "TANGENT") && !member(accessorJson(a), "bufferView"))
+            // A Draco primitive's accessors have no bufferView until decoded.
+            if (!references_only_ && !target && (it.key() == "NORMAL" || it.key() == "TANGENT") && !member(accessorJson(a), "bufferView"))
                 bad(at, "has no bufferView: its " + it.key() + " values would be zero vectors, which glTF forbids");
             if (*vertex_count < 0) *vertex_count = n;
             if (n != *vertex_count)
-                bad(where + "." + it.key(), "accessors[" + std::to_string(a) + "] has " + std::to_string(n) + " elements, " +
+                bad(where + "." + it.key(), accessorName(a) + " has " + std::to_string(n) + " elements, " +
                                                 "the other attributes " + std::to_string(*vertex_count));
         }
     }
@@ -244,9 +251,10 @@ private:
     void indices(int64_t a, int64_t vertex_count, const std::string& where) const {
         const Json& acc = accessorJson(a);
         int type = int(acc["componentType"].get<int64_t>());
-        std::string at = where + ": accessors[" + std::to_string(a) + "]";
+        std::string at = where + ": " + accessorName(a);
         if (acc["type"] != "SCALAR" || (type != kGltfUnsignedByte && type != kGltfUnsignedShort && type != kGltfUnsignedInt))
             bad(at, "is not an unsigned byte, short or int SCALAR");
+        if (references_only_) return;
         AccessorData d = readAccessor(doc_, a);
         for (size_t i = 0; i < d.count; ++i) {
             uint32_t v = uint32_t(rawComponent(d, i, 0));
@@ -305,8 +313,8 @@ private:
         if (a < 0) return;
         const Json& acc = accessorJson(a);
         if (acc["componentType"] != kGltfFloat || acc["type"] != "MAT4" || acc["count"].get<int64_t>() < int64_t(joints->size()))
-            bad(where + ".inverseBindMatrices", "accessors[" + std::to_string(a) + "] is not float MAT4 per joint");
-        floatValues(a, where + ".inverseBindMatrices: accessors[" + std::to_string(a) + "]");
+            bad(where + ".inverseBindMatrices", accessorName(a) + " is not float MAT4 per joint");
+        floatValues(a, where + ".inverseBindMatrices: " + accessorName(a));
     }
 
     void animation(size_t a) {
@@ -322,8 +330,8 @@ private:
             if (!sampler.is_object()) bad(at, "is not an object");
             int64_t input = index(sampler, "input", accessor_count_, at, "accessors", true);
             int64_t output = index(sampler, "output", accessor_count_, at, "accessors", true);
-            floatValues(input, at + ".input: accessors[" + std::to_string(input) + "]");
-            floatValues(output, at + ".output: accessors[" + std::to_string(output) + "]");
+            floatValues(input, at + ".input: " + accessorName(input));
+            floatValues(output, at + ".output: " + accessorName(output));
             if (const Json* interpolation = member(sampler, "interpolation"))
                 if (!interpolation->is_string()) bad(at, "interpolation is not a string");
         }
@@ -342,6 +350,7 @@ private:
 
     const Document& doc_;
     const Json& json_;
+    const bool references_only_;
     size_t accessor_count_ = 0, view_count_ = 0, mesh_count_ = 0, node_count_ = 0, skin_count_ = 0, material_count_ = 0;
     std::vector<int64_t> parent_;         // per node, -1 = a root
     std::set<int64_t> floats_checked_;
@@ -349,6 +358,6 @@ private:
 
 }  // namespace
 
-void validateDocument(const Document& doc) { Validator(doc).run(); }
+void validateDocument(const Document& doc, bool references_only) { Validator(doc, references_only).run(); }
 
 }  // namespace gltflod
