@@ -270,6 +270,10 @@ const AccessorData& elements(Document& doc, int64_t id) {
     return *d;
 }
 
+void releaseElements(Document& doc, int64_t id) {
+    if (id >= 0 && size_t(id) < doc.decoded.size()) doc.decoded[size_t(id)].reset();
+}
+
 size_t elementCount(const Document& doc, int64_t id) {
     if (size_t(id) >= doc.input_accessors) return doc.new_accessors[size_t(id) - doc.input_accessors].data.count;
     return doc.json["accessors"][size_t(id)]["count"].get<size_t>();

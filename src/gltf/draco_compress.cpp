@@ -121,6 +121,10 @@ bool prepareDracoJob(Document& doc, int64_t m, size_t p, const LodOptions& optio
         job.had_bounds.push_back(hasBounds(doc, source));
         job.types.push_back(a.type);
         job.attributes.push_back(std::move(d));
+        // The primitive's input accessors are replaced by the Draco ones (or decoded again
+        // should the encode fail): the decoded copy would only add to the pass's peak. `a` is
+        // not used past here.
+        releaseElements(doc, source);
     }
     snapWeights(job.attributes, options.draco_generic_bits);
     // POSITION first: decoders and viewers commonly expect it as the first attribute.
@@ -132,6 +136,7 @@ bool prepareDracoJob(Document& doc, int64_t m, size_t p, const LodOptions& optio
         }
     if (const Json* ind = member(prim, "indices")) {
         job.indices = indicesAsUint32(elements(doc, accessorIndex(*ind)), located(doc.path, job.object, "indices"));
+        releaseElements(doc, accessorIndex(*ind));
     } else {
         job.indices.resize(job.vertex_count);
         for (uint32_t i = 0; i < job.vertex_count; ++i) job.indices[i] = i;
@@ -279,13 +284,31 @@ void dracoPass(Document& doc, const std::vector<MeshGroup>& groups, const LodOpt
     std::vector<size_t> by_size(jobs.size());
     for (size_t j = 0; j < jobs.size(); ++j) by_size[j] = j;
     std::stable_sort(by_size.begin(), by_size.end(), [&](size_t a, size_t b) { return jobs[a].indices.size() > jobs[b].indices.size(); });
-    parallelFor(jobs.size(), options.jobs, [&](size_t k) {
+    // Draco's encoder takes several times a primitive's own size while it runs (corner table,
+    // attribute mappings, the decoded copy). Encodes overlap only while their sizes together
+    // stay within half of all the primitives' (or the biggest one alone): a scene of many
+    // meshes still uses every thread, while LOD0 of one big mesh runs on its own and its
+    // levels together after it. With two threads this took the 5M-triangle grid's peak from
+    // 1160 to ~930 MB (bench/RESULTS.md, Scale).
+    std::vector<uint64_t> cost(jobs.size());
+    uint64_t total = 0;
+    for (size_t k = 0; k < jobs.size(); ++k) {
+        const DracoJob& job = jobs[by_size[k]];
+        cost[k] = job.indices.size() * 4;
+        for (const DracoAttribute& a : job.attributes) cost[k] += a.data.size();
+        total += cost[k];
+    }
+    parallelForWithin(jobs.size(), options.jobs, cost, std::max<uint64_t>(total / 2, cost.empty() ? 0 : cost[0]), [&](size_t k) {
         DracoJob& job = jobs[by_size[k]];
         try {
             job.result = encodeDracoMesh(job.vertex_count, job.attributes, job.indices, job.options);
         } catch (const std::exception& e) {
             job.error = e.what();
         }
+        // The encoder's input copy is not needed past here; freeing it bounds the pass's peak
+        // at the jobs in flight plus the results, not every primitive's data twice.
+        for (DracoAttribute& a : job.attributes) std::vector<uint8_t>().swap(a.data);
+        std::vector<uint32_t>().swap(job.indices);
     });
 
     // Results in document order, so the file does not depend on the thread count.

@@ -167,14 +167,11 @@ DracoDecoded fromDracoMesh(const draco::Mesh& mesh, const std::vector<DracoReque
     return out;
 }
 
-}  // namespace
-
-DracoEncoded encodeDracoMesh(uint32_t vertex_count, const std::vector<DracoAttribute>& attributes,
-                             const std::vector<uint32_t>& indices, const DracoOptions& options) {
-    // Caller bugs, not properties of the data: see the contract in draco_io.h.
-    assert(indices.size() % 3 == 0 && options.speed >= 0 && options.speed <= 10);
-    assert(std::all_of(indices.begin(), indices.end(), [&](uint32_t idx) { return idx < vertex_count; }));
-
+// encodeDracoMesh's encoding half: out->bytes and out->unique_ids, and the quantization bits per
+// attribute. Its own function so that the draco::Mesh, the encoder and its buffer are freed before
+// the bytes are decoded again: two meshes' worth of Draco's data never coexist (peak memory).
+void encodeBytes(uint32_t vertex_count, const std::vector<DracoAttribute>& attributes, const std::vector<uint32_t>& indices,
+                 const DracoOptions& options, DracoEncoded* out, std::vector<int>* bits) {
     // One point per glTF vertex, faces as given: no deduplication, so the point ids are the
     // vertex ids (sequential encoding keeps them; edgebreaker renumbers).
     draco::Mesh mesh;
@@ -188,7 +185,6 @@ DracoEncoded encodeDracoMesh(uint32_t vertex_count, const std::vector<DracoAttri
     }
 
     std::vector<int> attribute_ids(attributes.size());
-    std::vector<int> bits(attributes.size(), 0);
     for (size_t i = 0; i < attributes.size(); ++i) {
         const DracoAttribute& a = attributes[i];
         draco::DataType dt = dracoType(a.component_type);
@@ -204,11 +200,11 @@ DracoEncoded encodeDracoMesh(uint32_t vertex_count, const std::vector<DracoAttri
         attribute_ids[i] = id;
         // Only float attributes are quantized; integer ones are stored losslessly.
         if (dt == draco::DT_FLOAT32) {
-            bits[i] = a.quantization_bits < 0 ? defaultBits(type, options) : a.quantization_bits;
-            assert(bits[i] <= 30);
+            (*bits)[i] = a.quantization_bits < 0 ? defaultBits(type, options) : a.quantization_bits;
+            assert((*bits)[i] <= 30);
         }
         if (!a.quantization_origin.empty()) {
-            assert(dt == draco::DT_FLOAT32 && type != draco::GeometryAttribute::NORMAL && bits[i] > 0);
+            assert(dt == draco::DT_FLOAT32 && type != draco::GeometryAttribute::NORMAL && (*bits)[i] > 0);
             assert(a.quantization_origin.size() == a.component_count && a.quantization_range > 0.0f);
             // Values outside the grid (e.g. not finite) would wrap in the quantizer, so refuse them.
             const float* v = reinterpret_cast<const float*>(a.data.data());
@@ -231,31 +227,40 @@ DracoEncoded encodeDracoMesh(uint32_t vertex_count, const std::vector<DracoAttri
     if (options.sequential) encoder.SetEncodingMethod(draco::MESH_SEQUENTIAL_ENCODING);
     for (size_t i = 0; i < attributes.size(); ++i) {
         const DracoAttribute& a = attributes[i];
-        if (bits[i] <= 0) continue;
+        if ((*bits)[i] <= 0) continue;
         if (!a.quantization_origin.empty())
-            encoder.SetAttributeExplicitQuantization(attribute_ids[i], bits[i], int(a.component_count),
+            encoder.SetAttributeExplicitQuantization(attribute_ids[i], (*bits)[i], int(a.component_count),
                                                      a.quantization_origin.data(), a.quantization_range);
         else
-            encoder.SetAttributeQuantization(attribute_ids[i], bits[i]);
+            encoder.SetAttributeQuantization(attribute_ids[i], (*bits)[i]);
     }
     draco::EncoderBuffer buffer;
     draco::Status status = encoder.EncodeToBuffer(&buffer);
     if (!status.ok()) throw Error("Draco: encoding failed (" + status.error_msg_string() + ")");
 
+    out->bytes.assign(reinterpret_cast<const uint8_t*>(buffer.data()),
+                      reinterpret_cast<const uint8_t*>(buffer.data()) + buffer.size());
+    for (size_t i = 0; i < attributes.size(); ++i) out->unique_ids[i] = int(mesh.attribute(attribute_ids[i])->unique_id());
+}
+}  // namespace
+
+DracoEncoded encodeDracoMesh(uint32_t vertex_count, const std::vector<DracoAttribute>& attributes,
+                             const std::vector<uint32_t>& indices, const DracoOptions& options) {
+    // Caller bugs, not properties of the data: see the contract in draco_io.h.
+    assert(indices.size() % 3 == 0 && options.speed >= 0 && options.speed <= 10);
+    assert(std::all_of(indices.begin(), indices.end(), [&](uint32_t idx) { return idx < vertex_count; }));
+
     DracoEncoded out;
-    out.bytes.assign(reinterpret_cast<const uint8_t*>(buffer.data()),
-                     reinterpret_cast<const uint8_t*>(buffer.data()) + buffer.size());
+    std::vector<int> bits(attributes.size(), 0);
     out.unique_ids.resize(attributes.size());
+    encodeBytes(vertex_count, attributes, indices, options, &out, &bits);
     std::vector<DracoRequest> requests(attributes.size());
-    for (size_t i = 0; i < attributes.size(); ++i) {
-        out.unique_ids[i] = int(mesh.attribute(attribute_ids[i])->unique_id());
+    for (size_t i = 0; i < attributes.size(); ++i)
         requests[i] = {attributes[i].semantic, out.unique_ids[i], attributes[i].component_type,
                        attributes[i].component_count, attributes[i].normalized};
-    }
 
     // Decode what was written: readers see these counts and values, not the input's.
-    std::unique_ptr<draco::Mesh> decoded = decodeMesh(out.bytes.data(), out.bytes.size());
-    out.decoded = fromDracoMesh(*decoded, requests);
+    out.decoded = fromDracoMesh(*decodeMesh(out.bytes.data(), out.bytes.size()), requests);
     out.point_count = out.decoded.point_count;
     out.face_count = uint32_t(out.decoded.indices.size() / 3);
 
