@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# gltf-lod outputs in real glTF clients (run by .ci/run after ctest): BUILD_DIR/gltf-lod writes the
+# bundled samples and a few corpus models three ways (plain, --draco, --meshopt --quantize) into a
+# temporary folder, and tests/clients/run.mjs loads each in Babylon.js and three.js in headless
+# Chromium (/usr/bin/chromium, Debian's package chromium, which .ci/run installs). The npm packages
+# are installed with `npm ci` from tests/clients/package-lock.json into tests/clients/node_modules.
+# Exits non-zero on any failure; each failing line names the file, the client and the check.
+# Usage: tests/clients.sh BUILD_DIR [--contact NAME:VARIANT:OUT.png] (run from anywhere)
+# The corpus (../shared/models beside the repository, or $GLTFLOD_SHARED_MODELS) is skipped with a
+# message when absent, unless GLTFLOD_REQUIRE_CORPUS=1.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+build="$(cd "$1" && pwd)"
+shift
+tool="$build/gltf-lod"
+[ -x "$tool" ] || { echo "clients: $tool is not built"; exit 1; }
+[ -x /usr/bin/chromium ] || [ -n "${CHROMIUM:-}" ] || { echo "clients: /usr/bin/chromium is missing (apt-get install chromium)"; exit 1; }
+
+clients="$root/tests/clients"
+# npm ci once per lock file: node_modules/.gltflod-lock is a copy of the lock it was installed from.
+if ! cmp -s "$clients/package-lock.json" "$clients/node_modules/.gltflod-lock" 2> /dev/null; then
+  (cd "$clients" && npm ci --silent --no-audit --no-fund)
+  cp "$clients/package-lock.json" "$clients/node_modules/.gltflod-lock"
+fi
+
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+
+# name and input; the corpus models are small (each under 0.6 MB, under 5,000 triangles) so that
+# CI stays fast: a textured multi-material .gltf with a shared mesh, a low-poly game prop of 18
+# primitives, a voxel character, and a Draco input.
+inputs=()
+for f in "$root"/samples/*.glb "$root/samples/two_materials.gltf"; do inputs+=("$f"); done
+models="${GLTFLOD_SHARED_MODELS:-$root/../shared/models}"
+corpus=(gltf/CesiumMilkTruck/glTF/CesiumMilkTruck.gltf gltf/kenney/alien.glb gltf/chr_knight/chr_knight.glb
+  gltf/Box_Draco/glTF-Binary/Box_Draco.glb)
+if [ -d "$models" ]; then
+  for f in "${corpus[@]}"; do
+    if [ -f "$models/$f" ]; then inputs+=("$models/$f")
+    elif [ "${GLTFLOD_REQUIRE_CORPUS:-}" = 1 ]; then echo "clients: $models/$f is absent"; exit 1
+    else echo "clients: skipping $f (absent from $models)"; fi
+  done
+elif [ "${GLTFLOD_REQUIRE_CORPUS:-}" = 1 ]; then
+  echo "clients: the corpus $models is absent, and GLTFLOD_REQUIRE_CORPUS=1 requires it"; exit 1
+else
+  echo "clients: skipping the corpus models ($models is absent)"
+fi
+
+for v in plain draco meshopt; do
+  case $v in plain) flags=() ;; draco) flags=(--draco) ;; meshopt) flags=(--meshopt --quantize) ;; esac
+  mkdir -p "$tmp/$v"
+  "$tool" --levels 3 "${flags[@]}" --out-dir "$tmp/$v" --format glb "${inputs[@]}" > "$tmp/$v.log" 2>&1 ||
+    { cat "$tmp/$v.log"; echo "clients: gltf-lod --levels 3 ${flags[*]} failed"; exit 1; }
+done
+
+for f in "${inputs[@]}"; do
+  base="$(basename "$f")"; name="${base%.*}"
+  printf '%s\t%s\tplain=%s\tdraco=%s\tmeshopt=%s\n' "$name" "$f" "$tmp/plain/$name.glb" "$tmp/draco/$name.glb" "$tmp/meshopt/$name.glb"
+done > "$tmp/cases.tsv"
+
+node "$clients/run.mjs" "$tmp/cases.tsv" --canary uv_sphere "$@"

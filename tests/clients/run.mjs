@@ -1,0 +1,311 @@
+// gltf-lod outputs in real glTF clients: Babylon.js (its MSFT_lod loader extension) and three.js
+// (GLTFLoader with three-gltf-extensions' MSFT_lod plugin), in headless Chromium driven by
+// playwright-core. Run by tests/clients.sh, which makes the outputs; see docs/ARCHITECTURE.md
+// ("Tests") for what is checked and why.
+//
+//   node tests/clients/run.mjs CASES.tsv [--canary NAME] [--dump DIR] [--contact NAME:VARIANT:OUT.png]
+//
+// CASES.tsv: one model a line, "name<TAB>input<TAB>variant=output<TAB>variant=output...".
+// --canary NAME adds to model NAME an output known to be wrong, made here from its "plain" output
+// (makeCanary: every MSFT_lod node swaps meshes with its coarsest level), which the LOD0 check
+// must reject in both clients. --dump DIR writes, for each model and client, the input's render,
+// the last output's LOD0 and its coarsest level side by side. --contact writes LOD0..LODn of one output, rendered by Babylon.js,
+// side by side into a PNG.
+// Every check prints one line; the last line is "N passed, N failed"; the exit code is 1 if any
+// check failed. Nothing is fetched from anywhere but the server started here on 127.0.0.1.
+import fs from 'node:fs';
+import http from 'node:http';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+
+// LOD0 of an output "matches" its input's render when at most FRAC_MAX of the pixels differ by
+// more than 32 (of 255) in a channel and the mean absolute difference is at most MEAN_MAX. Draco
+// (14-bit positions, 10-bit normals) and quantization (14-bit positions, 8-bit normals) move
+// vertices and shading a little, which shows as a few flipped pixels along silhouettes and faint
+// shading changes; a coarser level instead changes outlines and shading over a large area. The
+// numbers measured on the covered files are in docs/ARCHITECTURE.md ("Tests").
+const FRAC_MAX = 0.004;
+const MEAN_MAX = 0.6;
+const MIN_COVERAGE = 0.02; // the input's render must show the model on at least 2 % of the pixels
+const CASE_TIMEOUT_MS = 300000; // a hang protection only; no check depends on time
+
+const args = process.argv.slice(2);
+if (args.length < 1) {
+  console.error('usage: node run.mjs CASES.tsv [--canary NAME] [--dump DIR] [--contact NAME:VARIANT:OUT.png]');
+  process.exit(2);
+}
+let contact = null, canary = null, dump = null;
+for (let i = 1; i < args.length; i++) {
+  if (args[i] === '--contact') {
+    const [name, variant, ...rest] = args[++i].split(':');
+    contact = { name, variant, out: rest.join(':') };
+  } else if (args[i] === '--dump') {
+    dump = args[++i];
+  } else if (args[i] === '--canary') {
+    canary = args[++i];
+  } else {
+    console.error(`unknown argument ${args[i]}`);
+    process.exit(2);
+  }
+}
+
+// ---- cases -------------------------------------------------------------------------------------
+
+function readGltfJson(file) {
+  const b = fs.readFileSync(file);
+  if (b.readUInt32LE(0) !== 0x46546c67) return JSON.parse(b.toString('utf8'));
+  const len = b.readUInt32LE(12);
+  return JSON.parse(b.subarray(20, 20 + len).toString('utf8'));
+}
+
+// The MSFT_lod chains the file declares, read here and not from either client: [{node, ids}].
+function declaredLods(file) {
+  const json = readGltfJson(file);
+  return (json.nodes || []).flatMap((n, i) => (n.extensions && n.extensions.MSFT_lod ? [{ node: i, ids: n.extensions.MSFT_lod.ids }] : []));
+}
+
+// A wrong output: the same file with every MSFT_lod node's mesh swapped with its coarsest level's,
+// so that LOD0 shows the coarsest mesh. Both clients still find every level, each with a mesh of
+// its own; only the picture of LOD0 gives it away.
+function makeCanary(file, out) {
+  const b = fs.readFileSync(file);
+  if (b.readUInt32LE(0) !== 0x46546c67) throw new Error(`${file}: the canary needs a .glb`);
+  const jsonLen = b.readUInt32LE(12);
+  const json = JSON.parse(b.subarray(20, 20 + jsonLen).toString('utf8'));
+  for (const n of json.nodes || []) {
+    if (!n.extensions || !n.extensions.MSFT_lod) continue;
+    const coarsest = json.nodes[n.extensions.MSFT_lod.ids.at(-1)];
+    [n.mesh, coarsest.mesh] = [coarsest.mesh, n.mesh];
+  }
+  let text = Buffer.from(JSON.stringify(json));
+  text = Buffer.concat([text, Buffer.alloc((4 - (text.length % 4)) % 4, 0x20)]);
+  const rest = b.subarray(20 + jsonLen);
+  const header = Buffer.alloc(20);
+  header.writeUInt32LE(0x46546c67, 0);
+  header.writeUInt32LE(2, 4);
+  header.writeUInt32LE(20 + text.length + rest.length, 8);
+  header.writeUInt32LE(text.length, 12);
+  header.writeUInt32LE(0x4e4f534a, 16);
+  fs.writeFileSync(out, Buffer.concat([header, text, rest]));
+}
+
+const cases = fs.readFileSync(args[0], 'utf8').split('\n').filter((l) => l.trim() && !l.startsWith('#')).map((line) => {
+  const [name, input, ...outs] = line.split('\t');
+  return {
+    name,
+    input: path.resolve(input),
+    outputs: outs.map((o) => {
+      const eq = o.indexOf('=');
+      const file = path.resolve(o.slice(eq + 1));
+      return { variant: o.slice(0, eq), file, lods: declaredLods(file) };
+    }),
+  };
+});
+if (canary) {
+  const c = cases.find((x) => x.name === canary);
+  const plain = c && c.outputs.find((o) => o.variant === 'plain');
+  if (!plain || !plain.lods.length) {
+    console.error(`--canary ${canary}: no such model with a plain output that has MSFT_lod`);
+    process.exit(2);
+  }
+  const file = plain.file.replace(/\.glb$/, '.canary.glb');
+  makeCanary(plain.file, file);
+  c.outputs.push({ variant: 'canary', file, lods: declaredLods(file) });
+}
+
+// ---- server: 127.0.0.1, an ephemeral port, only the page, node_modules and the case files ------
+
+const TYPES = { '.html': 'text/html', '.js': 'text/javascript', '.mjs': 'text/javascript', '.cjs': 'text/javascript',
+  '.wasm': 'application/wasm', '.json': 'application/json', '.glb': 'model/gltf-binary', '.gltf': 'model/gltf+json',
+  '.bin': 'application/octet-stream', '.png': 'image/png', '.jpg': 'image/jpeg', '.jpeg': 'image/jpeg' };
+const fileRoots = [...new Set(cases.flatMap((c) => [c.input, ...c.outputs.map((o) => o.file)]).map((f) => path.dirname(f)))];
+const badRequests = [];
+
+function resolveUrl(pathname) {
+  if (/^\/(babylon|three)\.html$|^\/(babylon|three|common)\.mjs$/.test(pathname)) return path.join(here, pathname);
+  if (pathname.startsWith('/node_modules/')) {
+    const p = path.normalize(path.join(here, pathname));
+    return p.startsWith(path.join(here, 'node_modules') + path.sep) ? p : null;
+  }
+  if (pathname.startsWith('/fs/')) {
+    const p = path.normalize(pathname.slice(3));
+    return fileRoots.some((r) => p.startsWith(r + path.sep)) ? p : null;
+  }
+  return null;
+}
+
+const server = http.createServer((req, res) => {
+  const url = new URL(req.url, 'http://127.0.0.1');
+  const file = resolveUrl(decodeURIComponent(url.pathname));
+  if (req.method !== 'GET' || !file || !fs.existsSync(file) || !fs.statSync(file).isFile()) {
+    if (url.pathname !== '/favicon.ico') badRequests.push(`${req.method} ${url.pathname}`);
+    res.writeHead(404);
+    res.end();
+    return;
+  }
+  res.writeHead(200, { 'Content-Type': TYPES[path.extname(file).toLowerCase()] || 'application/octet-stream', 'Cache-Control': 'no-store' });
+  fs.createReadStream(file).pipe(res);
+});
+await new Promise((resolve) => server.listen(0, '127.0.0.1', resolve));
+const origin = `http://127.0.0.1:${server.address().port}`;
+const fileUrl = (f) => `${origin}/fs${f.split(path.sep).map(encodeURIComponent).join('/')}`;
+
+// ---- browser -----------------------------------------------------------------------------------
+
+const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'gltflod-chromium-'));
+const context = await chromium.launchPersistentContext(userDataDir, {
+  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+  headless: true,
+  viewport: { width: 600, height: 300 },
+  deviceScaleFactor: 1,
+  // WebGL on SwiftShader (ANGLE's software Vulkan; Chromium wants --enable-unsafe-swiftshader for
+  // it), the page itself composited in software (compositing through SwiftShader costs as much
+  // CPU as the test's own drawing), and none of Chromium's background connections.
+  args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--disable-gpu-compositing',
+    '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-quic'],
+});
+const offOrigin = [];
+await context.route('**/*', (route) => {
+  const u = route.request().url();
+  if (u.startsWith(origin + '/') || u.startsWith('data:') || u.startsWith('blob:')) return route.continue();
+  offOrigin.push(u);
+  return route.abort();
+});
+// One page per client (babylon.html, three.html), both running at once.
+const CLIENTS = ['babylon', 'three'];
+const pages = {};
+const pageErrors = [];
+for (const client of CLIENTS) {
+  const page = client === 'babylon' && context.pages()[0] ? context.pages()[0] : await context.newPage();
+  page.on('pageerror', (e) => pageErrors.push(`${client} page: ${e}`));
+  page.on('console', (m) => {
+    if (m.type() === 'error') pageErrors.push(`${client} page: ${m.text()}`);
+    else if (process.env.CLIENTS_DEBUG) console.log(`  ${client} page:`, m.text());
+  });
+  pages[client] = page;
+}
+
+let passed = 0, failed = 0;
+// One check, one line; detail (why it failed) is printed only on failure.
+function check(ok, what, detail) {
+  if (ok) passed++; else failed++;
+  console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}${!ok && detail ? ': ' + detail : ''}`);
+  return ok;
+}
+const fmt = (d) => `mean |diff| ${d.mean.toFixed(2)}, ${(d.frac * 100).toFixed(2)} % of pixels differ`;
+const matches = (d) => d.frac <= FRAC_MAX && d.mean <= MEAN_MAX;
+const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
+
+// Runs every model through one client, in order; a model that hangs fails the whole run.
+async function runClient(client) {
+  const page = pages[client];
+  await page.goto(`${origin}/${client}.html`);
+  await Promise.race([
+    page.waitForFunction(() => window.pageReady === true, null, { timeout: 120000 }),
+    new Promise((_, reject) => page.once('pageerror', reject)),
+  ]);
+  const results = [];
+  for (const c of cases) {
+    const spec = {
+      input: fileUrl(c.input),
+      outputs: c.outputs.map((o) => ({ variant: o.variant, url: fileUrl(o.file), lods: o.lods })),
+      contact: client === 'babylon' && contact && contact.name === c.name ? { variant: contact.variant } : null,
+      dump: !!dump,
+    };
+    let timer;
+    results.push(await Promise.race([
+      page.evaluate((sp) => window.runModel(sp), spec),
+      new Promise((_, reject) => { timer = setTimeout(() => reject(new Error(`${client}: ${c.name} timed out`)), CASE_TIMEOUT_MS); }),
+    ]).finally(() => clearTimeout(timer)));
+  }
+  return results;
+}
+
+try {
+  const started = Date.now();
+  const [babylonResults, threeResults] = await Promise.all(CLIENTS.map(runClient));
+  console.log(`     both clients ran in ${((Date.now() - started) / 1000).toFixed(1)} s (not checked)`);
+  const results = { babylon: babylonResults, three: threeResults };
+
+  const coarseCaught = { babylon: 0, three: 0 };
+  const coarseTotal = { babylon: 0, three: 0 };
+  cases.forEach((c, ci) => {
+    for (const client of CLIENTS) {
+      const r = results[client][ci];
+      const inName = `${client} ${path.basename(c.input)} (input)`;
+      if (dump && r.dump) {
+        fs.mkdirSync(dump, { recursive: true });
+        fs.writeFileSync(path.join(dump, `${c.name}.${client}.png`), Buffer.from(r.dump.split(',')[1], 'base64'));
+      }
+      if (!check(!r.input.error, `${inName} loads`, r.input.error)) continue;
+      check(r.input.coverage >= MIN_COVERAGE, `${inName} is on screen (${(r.input.coverage * 100).toFixed(1)} % of the pixels)`, `below ${MIN_COVERAGE * 100} %`);
+      for (const o of c.outputs) {
+        const name = `${client} ${c.name}.${o.variant} (${path.basename(o.file)})`;
+        const x = r.outputs[o.variant];
+        if (!check(!x.error, `${name} loads`, x.error)) continue;
+        const chains = o.lods.map((l) => [l.node, ...l.ids]);
+        const lodText = `${chains.length} MSFT_lod node(s), levels ${[...new Set(chains.map((ch) => ch.length))].join('/') || '-'}`;
+        if (client === 'babylon') {
+          const want = Math.max(0, ...chains.map((ch) => ch.length));
+          const bad = x.lods.filter((l) => !l.created.every(Boolean) || !same(l.shown, l.shown.map((_, i) => i === 0)));
+          check(bad.length === 0 && same(x.lodEvents, [...Array(want).keys()]),
+            `${name} MSFT_lod reaches every level (${lodText})`,
+            `LOD events ${JSON.stringify(x.lodEvents)}, want 0..${want - 1}; ` +
+            bad.map((l) => `node ${l.node}: created ${JSON.stringify(l.created)}, shown at the end ${JSON.stringify(l.shown)}`).join('; '));
+        } else {
+          const got = x.lods.map((l) => JSON.stringify(l)).sort();
+          check(same(got, chains.map((ch) => JSON.stringify(ch)).sort()),
+            `${name} builds a THREE.LOD with every level (${lodText})`,
+            `THREE.LOD levels (glTF nodes) ${JSON.stringify(x.lods)}, want ${JSON.stringify(chains)}`);
+        }
+        if (o.variant === 'canary') {
+          check(!matches(x.lod0), `${name} a file whose LOD0 is its coarsest level fails the LOD0 check (${fmt(x.lod0)})`,
+            'the LOD0 tolerance lets it pass');
+          continue;
+        }
+        check(matches(x.lod0), `${name} LOD0 renders as the input (${fmt(x.lod0)})`, `over ${FRAC_MAX * 100} % or ${MEAN_MAX}`);
+        if (client === 'babylon' && (x.coarsest || x.coarsestError)) {
+          if (!check(!x.coarsestError, `${name} loads with maxLODsToLoad 1`, x.coarsestError)) continue;
+          const bad = x.coarsestLods.filter((l) => !same(l.created, l.created.map((_, i) => i === l.created.length - 1)) ||
+            !same(l.shown, l.created.map((_, i) => i === l.created.length - 1)));
+          check(bad.length === 0, `${name} maxLODsToLoad 1 shows the coarsest level alone`,
+            bad.map((l) => `node ${l.node}: created ${JSON.stringify(l.created)}, shown ${JSON.stringify(l.shown)}`).join('; '));
+        }
+        if (chains.length && x.coarsest) {
+          coarseTotal[client]++;
+          if (!matches(x.coarsest)) coarseCaught[client]++;
+          console.log(`     ${name} coarsest level against the input: ${fmt(x.coarsest)}${matches(x.coarsest) ? ' (within the LOD0 tolerance)' : ''}`);
+        }
+      }
+      if (client === 'babylon' && contact && contact.name === c.name) {
+        if (check(!!r.contact, `contact image of ${c.name}.${contact.variant}`, r.outputs[contact.variant]?.contactError || 'not made')) {
+          fs.writeFileSync(contact.out, Buffer.from(r.contact.split(',')[1], 'base64'));
+          console.log(`     wrote ${contact.out}`);
+        }
+      }
+    }
+  });
+  // The negative check: the tolerance that LOD0 passes must reject a coarser level. The canary
+  // case does that on a made-up file; this does it on the real chains.
+  for (const client of ['babylon', 'three']) {
+    check(coarseTotal[client] === 0 || coarseCaught[client] > 0,
+      `${client}: the LOD0 tolerance rejects the coarsest level of ${coarseCaught[client]} of ${coarseTotal[client]} outputs`,
+      'a coarser level passes as LOD0: the tolerance is too loose');
+  }
+  check(badRequests.length === 0, 'every file the clients asked for exists', badRequests.join(', '));
+  check(pageErrors.length === 0, "no error in the pages' consoles", pageErrors.join(' | '));
+  check(offOrigin.length === 0, 'nothing was fetched from outside 127.0.0.1', offOrigin.join(', '));
+} catch (e) {
+  check(false, 'client test', (e.stack || String(e)) + (pageErrors.length ? '\n  page errors: ' + pageErrors.join('\n  ') : '') +
+    (badRequests.length ? '\n  missing files: ' + badRequests.join(', ') : ''));
+} finally {
+  await context.close().catch(() => {});
+  server.close();
+  fs.rmSync(userDataDir, { recursive: true, force: true });
+}
+console.log(`clients: ${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);

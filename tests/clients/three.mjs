@@ -1,0 +1,122 @@
+// three.js's side of tests/clients/run.mjs (three.html): GLTFLoader with three-gltf-extensions'
+// MSFT_lod plugin, DRACOLoader and the meshopt decoder, all from node_modules; records the
+// THREE.LOD objects it builds and renders LOD0 and the coarsest level.
+import * as THREE from 'three';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
+import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
+import GLTFLodExtension from 'three-gltf-extensions/loaders/MSFT_lod/MSFT_lod.js';
+import { SIZE, BACKGROUND, compare, coverage, toPng, errorText, framing, FOV } from './common.mjs';
+
+let renderer = null;
+function threeRenderer() {
+  if (!renderer) {
+    renderer = new THREE.WebGLRenderer({ canvas: document.getElementById('canvas'), antialias: false, preserveDrawingBuffer: true });
+    renderer.setPixelRatio(1);
+    renderer.setSize(SIZE, SIZE, false);
+  }
+  return renderer;
+}
+
+const draco = new DRACOLoader();
+draco.setDecoderPath('/node_modules/three/examples/jsm/libs/draco/gltf/');
+
+async function threeLoad(url) {
+  threeRenderer();
+  const loader = new GLTFLoader();
+  loader.setDRACOLoader(draco);
+  loader.setMeshoptDecoder(MeshoptDecoder);
+  // loadingMode 'all' (the default): the THREE.LOD gets every level before the load resolves.
+  loader.register((parser) => new GLTFLodExtension(parser, { loadingMode: 'all' }));
+  try {
+    return { gltf: await loader.loadAsync(url) };
+  } catch (e) {
+    return { error: errorText(e) };
+  }
+}
+
+function threeFrame(root) {
+  root.updateMatrixWorld(true);
+  const box = new THREE.Box3().setFromObject(root, true);
+  return { min: box.min.toArray(), max: box.max.toArray() };
+}
+
+// level: 0 (the finest) or 'coarsest'; every THREE.LOD shows that level alone.
+function threeShow(root, level) {
+  root.traverse((o) => {
+    if (!o.isLOD) return;
+    o.autoUpdate = false;
+    const k = level === 'coarsest' ? o.levels.length - 1 : level;
+    o.levels.forEach((l, i) => { l.object.visible = i === k; });
+  });
+}
+
+function threeRender(root, frame) {
+  const f = framing(frame);
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color().setRGB(...BACKGROUND, THREE.SRGBColorSpace);
+  scene.add(new THREE.HemisphereLight(0xffffff, 0x404050, 1.0));
+  const sun = new THREE.DirectionalLight(0xffffff, 2.0);
+  sun.position.set(0.4, 0.8, 0.6);
+  scene.add(sun);
+  scene.add(root);
+  const cam = new THREE.PerspectiveCamera(FOV * 180 / Math.PI, 1, Math.max(f.dist - f.r * 1.5, f.dist * 0.01), f.dist + f.r * 1.5);
+  cam.position.set(...f.c.map((v, i) => v + f.dir[i] * f.dist));
+  cam.lookAt(...f.c);
+  const r = threeRenderer();
+  r.render(scene, cam);
+  scene.remove(root);
+  const gl = r.getContext();
+  const px = new Uint8Array(SIZE * SIZE * 4);
+  gl.readPixels(0, 0, SIZE, SIZE, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  return px;
+}
+
+// Frees a loaded scene's geometry and textures. Materials are left to the garbage collector, not
+// disposed: three.js deletes a shader program with the last material using it, and keeping the
+// programs saves compiling them again (in SwiftShader, on the CPU) for the next file.
+function dispose(root) {
+  root.traverse((o) => {
+    if (o.geometry) o.geometry.dispose();
+    if (o.material) for (const m of [].concat(o.material)) {
+      for (const v of Object.values(m)) if (v && v.isTexture) v.dispose();
+    }
+  });
+}
+
+async function threeCase(spec) {
+  const out = { input: {}, outputs: {} };
+  const input = await threeLoad(spec.input);
+  if (input.error) { out.input.error = input.error; return out; }
+  const frame = threeFrame(input.gltf.scene);
+  const ref = threeRender(input.gltf.scene, frame);
+  dispose(input.gltf.scene);
+  out.input.coverage = coverage(ref);
+  for (const o of spec.outputs) {
+    const r = (out.outputs[o.variant] = {});
+    const loaded = await threeLoad(o.url);
+    if (loaded.error) { r.error = loaded.error; continue; }
+    const { scene, parser } = loaded.gltf;
+    // Each THREE.LOD as the list of glTF node indices of its levels, finest first.
+    r.lods = [];
+    scene.traverse((obj) => {
+      if (!obj.isLOD) return;
+      r.lods.push(obj.levels.map((l) => {
+        const a = parser.associations.get(l.object);
+        return a && a.nodes !== undefined ? a.nodes : -1;
+      }));
+    });
+    threeShow(scene, 0);
+    const lod0 = threeRender(scene, frame);
+    r.lod0 = compare(ref, lod0);
+    threeShow(scene, 'coarsest');
+    const coarsest = threeRender(scene, frame);
+    r.coarsest = compare(ref, coarsest);
+    if (spec.dump) out.dump = toPng([ref, lod0, coarsest]);
+    dispose(scene);
+  }
+  return out;
+}
+
+window.runModel = (spec) => threeCase(spec);
+window.pageReady = true;
