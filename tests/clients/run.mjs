@@ -9,8 +9,9 @@
 // --canary NAME adds to model NAME an output known to be wrong, made here from its "plain" output
 // (makeCanary: every MSFT_lod node swaps meshes with its coarsest level), which the LOD0 check
 // must reject in both clients. --dump DIR writes, for each model and client, the input's render,
-// the last output's LOD0 and its coarsest level side by side. --contact writes LOD0..LODn of one output, rendered by Babylon.js,
-// side by side into a PNG.
+// LOD0 and the coarsest level side by side (of the plain output in Babylon.js, of the last one in
+// three.js). --contact writes LOD0..LODn of one output, rendered by Babylon.js, side by side into
+// a PNG (docs/clients_CesiumMilkTruck.png is made so).
 // Every check prints one line; the last line is "N passed, N failed"; the exit code is 1 if any
 // check failed. Nothing is fetched from anywhere but the server started here on 127.0.0.1.
 import fs from 'node:fs';
