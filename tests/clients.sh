@@ -5,23 +5,27 @@
 # Chromium (/usr/bin/chromium, Debian's package chromium, which .ci/run installs). The npm packages
 # are installed with `npm ci` from tests/clients/package-lock.json into tests/clients/node_modules.
 # Exits non-zero on any failure; each failing line names the file, the client and the check.
-# Usage: tests/clients.sh BUILD_DIR [--contact NAME:VARIANT:OUT.png] (run from anywhere)
+# Usage: tests/clients.sh BUILD_DIR [--dump DIR] [--contact NAME:VARIANT:OUT.png] (from anywhere)
+#        tests/clients.sh --install   (only the npm ci; .ci/run does it while ctest runs)
 # The corpus (../shared/models beside the repository, or $GLTFLOD_SHARED_MODELS) is skipped with a
 # message when absent, unless GLTFLOD_REQUIRE_CORPUS=1.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-build="$(cd "$1" && pwd)"
-shift
-tool="$build/gltf-lod"
-[ -x "$tool" ] || { echo "clients: $tool is not built"; exit 1; }
-[ -x /usr/bin/chromium ] || [ -n "${CHROMIUM:-}" ] || { echo "clients: /usr/bin/chromium is missing (apt-get install chromium)"; exit 1; }
-
 clients="$root/tests/clients"
+[ $# -ge 1 ] || { echo "usage: tests/clients.sh BUILD_DIR [--dump DIR] [--contact NAME:VARIANT:OUT.png] | --install"; exit 2; }
+
 # npm ci once per lock file: node_modules/.gltflod-lock is a copy of the lock it was installed from.
 if ! cmp -s "$clients/package-lock.json" "$clients/node_modules/.gltflod-lock" 2> /dev/null; then
   (cd "$clients" && npm ci --silent --no-audit --no-fund)
   cp "$clients/package-lock.json" "$clients/node_modules/.gltflod-lock"
 fi
+[ "$1" != --install ] || exit 0
+
+build="$(cd "$1" && pwd)"
+shift
+tool="$build/gltf-lod"
+[ -x "$tool" ] || { echo "clients: $tool is not built"; exit 1; }
+[ -x "${CHROMIUM:-/usr/bin/chromium}" ] || { echo "clients: ${CHROMIUM:-/usr/bin/chromium} is missing (apt-get install chromium)"; exit 1; }
 
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT

@@ -163,10 +163,10 @@ const context = await chromium.launchPersistentContext(userDataDir, {
   headless: true,
   viewport: { width: 600, height: 300 },
   deviceScaleFactor: 1,
-  // WebGL on SwiftShader (ANGLE's software Vulkan; Chromium wants --enable-unsafe-swiftshader for
-  // it), the page itself composited in software (compositing through SwiftShader costs as much
-  // CPU as the test's own drawing), and none of Chromium's background connections.
-  args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--disable-gpu-compositing',
+  // WebGL on SwiftShader (ANGLE over its software Vulkan), the page itself composited in software
+  // (compositing through SwiftShader costs as much CPU as the test's own drawing), and none of
+  // Chromium's background connections.
+  args: ['--no-sandbox', '--use-angle=swiftshader', '--disable-gpu-compositing',
     '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-quic'],
 });
 const offOrigin = [];
