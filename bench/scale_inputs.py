@@ -1,6 +1,8 @@
 # Writes the scale-benchmark inputs of bench/RESULTS.md ("Scale"): python3 bench/scale_inputs.py big
 # -> grid5m.glb (a 1581 x 1581 quad grid, 4,999,122 triangles, 2,502,724 vertices, wavy in z);
-# python3 bench/scale_inputs.py scene -> scene2000.glb (2,000 meshes of 288 triangles, one node each).
+# python3 bench/scale_inputs.py big20 -> grid20m.glb (3162 x 3162 quads, 19,996,488 triangles,
+# 10,004,569 vertices: the linear-growth check); python3 bench/scale_inputs.py scene ->
+# scene2000.glb (2,000 meshes of 288 triangles, one node each).
 import array, math, struct, json, sys
 def grid(n, x0=0.0):
     p = array.array('f')
@@ -29,4 +31,5 @@ def write(path, meshes):
     with open(path,'wb') as f:
         f.write(b'glTF'+struct.pack('<II',2,12+8+len(t)+8+len(bin_))+struct.pack('<I',len(t))+b'JSON'+t+struct.pack('<I',len(bin_))+b'BIN\0'+bin_)
 if sys.argv[1]=='big': write('grid5m.glb',[grid(1581)])
+elif sys.argv[1]=='big20': write('grid20m.glb',[grid(3162)])
 else: write('scene2000.glb',[grid(12, x0=i*0.2) for i in range(2000)])
