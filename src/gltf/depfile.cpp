@@ -71,8 +71,10 @@ std::vector<std::string> documentDependencies(const std::string& path, const Jso
             const Json* uri = member(entry, "uri");
             if (!uri || !uri->is_string()) continue;
             const std::string u = uri->get<std::string>();
-            if (u.compare(0, 5, "data:") == 0 || u.find("://") != std::string::npos) continue;
-            deps.push_back(dir + uriToPath(u));
+            std::string file;
+            // Resolved as the reader resolves it (uriFile), so the depfile names the file it reads.
+            if (u.compare(0, 5, "data:") == 0 || !uriFile(dir, u, &file).empty()) continue;
+            deps.push_back(file);
         }
     }
     // Duplicates out, first occurrence kept.

@@ -4,6 +4,7 @@
 #include "meshopt_io.h"
 
 #include <cassert>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 
@@ -63,6 +64,17 @@ std::string uriToPath(const std::string& uri) {
         }
     }
     return out;
+}
+
+std::string uriFile(const std::string& dir, const std::string& uri, std::string* file) {
+    // A scheme ("http:", "file:"): only relative paths and data: URIs name data of the asset.
+    size_t colon = uri.find(':');
+    if (colon != std::string::npos && colon > 0 && uri.find('/') > colon && isalpha(uint8_t(uri[0])))
+        return "uri " + uri + " is not a relative file path";
+    std::string rel = uriToPath(uri);
+    if (rel.empty() || rel.find('\0') != std::string::npos) return "uri " + uri + " is not a file path";
+    *file = rel[0] == '/' ? rel : dir + rel;
+    return "";
 }
 
 uint32_t componentSize(int component_type) {

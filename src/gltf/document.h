@@ -278,6 +278,10 @@ void parallelForWithin(size_t n, unsigned jobs, const std::vector<uint64_t>& cos
 
 // Percent-decodes a relative URI into a file path.
 std::string uriToPath(const std::string& uri);
+// The file a buffer or image uri (not data:) names, resolved against `dir` (the input's folder,
+// "" or ending in '/'): "" with *file set, else why it names no file (a scheme such as http:,
+// an empty path or a NUL). Whether the file may be read is resolveUri's question.
+std::string uriFile(const std::string& dir, const std::string& uri, std::string* file);
 
 // The files a run on `path` reads (depfile.cpp): `path` as given, then each buffer and image URI
 // of `json` that is not a data: URI and has no scheme, percent-decoded and resolved against the

@@ -240,19 +240,14 @@ uint64_t defaultMaxMemory() {
 
 std::string resolveUri(const Document& doc, const std::string& uri, bool allow_external, std::string* file) {
     namespace fs = std::filesystem;
-    // A scheme ("http:", "file:"): only relative paths and data: URIs name data of the asset.
-    size_t colon = uri.find(':');
-    if (colon != std::string::npos && colon > 0 && uri.find('/') > colon && isalpha(uint8_t(uri[0])))
-        return "uri " + uri + " is not a relative file path";
-    std::string rel = uriToPath(uri);
-    if (rel.empty() || rel.find('\0') != std::string::npos) return "uri " + uri + " is not a file path";
-    *file = rel[0] == '/' ? rel : doc.dir + rel;
-    if (allow_external) return "";
+    std::string why = uriFile(doc.dir, uri, file);
+    if (!why.empty() || allow_external) return why;
+    const bool absolute = uriToPath(uri)[0] == '/';  // outside, whatever it names, unless allowed
     // Inside the input's folder once ".." and symbolic links are resolved.
     std::error_code ec;
     fs::path base = fs::weakly_canonical(fs::absolute(doc.dir.empty() ? std::string(".") : doc.dir, ec), ec);
     fs::path target = ec ? fs::path() : fs::weakly_canonical(fs::absolute(*file, ec), ec);
-    if (!ec && rel[0] != '/') {
+    if (!ec && !absolute) {
         auto b = base.begin(), t = target.begin();
         for (; b != base.end() && t != target.end() && *b == *t; ++b, ++t) {
         }
