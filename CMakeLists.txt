@@ -215,6 +215,7 @@ if(GLTFLOD_BUILD_TESTS)
   add_executable(gltflod_tests
     tests/main.cpp
     tests/test_simplify.cpp
+    tests/test_parallel.cpp
     tests/test_properties.cpp
     tests/test_metrics.cpp
     tests/test_cli.cpp

@@ -41,6 +41,10 @@ uint32_t percentOf(uint32_t n, double pct) { return uint32_t(std::llround(double
 // Options
 // ---------------------------------------------------------------------------------------------
 
+// SimplifyOptions of every SESIMP run: the defaults, or the cluster settings given by
+// --cluster-min, --cluster-faces and --threads (to measure the cluster path on the scans).
+gltflod::SimplifyOptions g_options;
+
 struct Args {
     int runs = 5;
     bool quick = false;
@@ -62,7 +66,10 @@ void usage() {
             "  --out FILE            write the Markdown report to FILE (default: stdout)\n"
             "  --models DIR          model corpus (default: %s)\n"
             "  --only STR            only meshes whose name contains STR (e.g. bunny, sphere)\n"
-            "  --samples-per-face X  compareSurfaces sampling density (default %g)\n",
+            "  --samples-per-face X  compareSurfaces sampling density (default %g)\n"
+            "  --cluster-min N       SimplifyOptions::cluster_min_triangles (default 300000; 0: never)\n"
+            "  --cluster-faces N     SimplifyOptions::cluster_triangles (default 65536)\n"
+            "  --threads N           SimplifyOptions::threads (default 1; 0: hardware threads)\n",
             GLTFLOD_SHARED_MODELS, gltflod::MetricOptions{}.samples_per_face);
 }
 
@@ -86,6 +93,9 @@ int parseArgs(int argc, char** argv, Args& a) {
         else if (s == "--models" && (v = value())) a.models = v;
         else if (s == "--only" && (v = value())) a.only = v;
         else if (s == "--samples-per-face" && (v = value())) a.samples_per_face = atof(v);
+        else if (s == "--cluster-min" && (v = value())) g_options.cluster_min_triangles = uint32_t(atol(v));
+        else if (s == "--cluster-faces" && (v = value())) g_options.cluster_triangles = uint32_t(atol(v));
+        else if (s == "--threads" && (v = value())) g_options.threads = unsigned(atoi(v));
         else {
             bool help = s == "--help" || s == "-h";
             if (!help) fprintf(stderr, "unknown or incomplete option: %s\n", s.c_str());
@@ -135,7 +145,7 @@ double timeMedian(int runs, const std::function<void()>& fn) {
 std::vector<gltflod::LodLevel> runChain(const gltflod::TriangleMesh& m, const std::vector<uint32_t>& targets,
                                         gltflod::SimplifyStats* stats) {
     return gltflod::simplifyChain(m.indices.data(), m.indices.size(), m.positions.data(), m.vertexCount(), 12,
-                                  targets.data(), targets.size(), gltflod::SimplifyOptions{}, stats);
+                                  targets.data(), targets.size(), g_options, stats);
 }
 
 // meshopt_simplify with no error bound, so only the triangle count stops it.

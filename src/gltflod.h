@@ -83,6 +83,20 @@ struct SimplifyOptions {
     // cost. true measures the symmetric distance instead (measureLevelErrors: BVH queries, about
     // as long as the simplification on big meshes).
     bool exact_error = false;
+
+    // Parallel simplification of one big mesh (docs/ARCHITECTURE.md, "Spatial clusters"). When the
+    // input has at least cluster_min_triangles faces (0 = never), every level whose start has at
+    // least 2 x cluster_triangles live faces is made in two steps: the live faces, in the Morton
+    // order of the input faces' centroids, are cut into floor(live / cluster_triangles) clusters,
+    // whose interiors are simplified independently (vertices within one ring of another cluster
+    // stay put) to a bit above their share of the level's target, then one serial greedy pass
+    // over the whole mesh finishes the level across the cluster borders. The partition depends on
+    // the mesh only: the output is the same for every thread count.
+    uint32_t cluster_min_triangles = 300000;
+    uint32_t cluster_triangles = 65536;
+    // Threads for the clusters of one mesh (and the re-costing after them); 0 = hardware
+    // threads. The output never depends on it. Meshes below cluster_min_triangles use one thread.
+    unsigned threads = 1;
 };
 
 struct LodLevel {
@@ -118,6 +132,9 @@ struct SimplifyStats {
     uint32_t foldover_rejections = 0;  // candidate collapses refused by the hard fold-over check
     uint32_t stale_pops = 0;           // heap pops whose stored collapse had become illegal
     size_t working_bytes = 0;          // peak scratch memory of the simplifier, in bytes
+    uint32_t clusters = 0;             // spatial clusters simplified on their own, summed over the
+                                       // levels (0: the whole run was one serial greedy run)
+    uint32_t border_collapses = 0;     // of collapses: those of the serial passes after clusters
     SimplifyStop stop = SimplifyStop::kReached;
     uint32_t stuck_vertices = 0;       // when stopped early: vertices left with faces
     uint32_t stuck_on_seams = 0;       // of which on attribute seams (seam or seam-locked)

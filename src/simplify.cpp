@@ -19,6 +19,7 @@
 //     the nearest wedge of its class and pays for what the pick changes.
 // See docs/ARCHITECTURE.md.
 #include "gltflod.h"
+#include "parallel.h"
 #include "topology.h"
 
 #include <algorithm>
@@ -26,6 +27,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -123,6 +125,43 @@ struct Dying {
     uint32_t hs, as, ht, at;
 };
 
+// The mesh state of a run: per face, per corner and per vertex. One Simplifier owns it; during a
+// cluster phase, one worker Simplifier per cluster shares it, each touching only the faces and
+// vertices of its own cluster (see clusterPhase).
+struct MeshState {
+    // Per face (corner = 3 * face + k).
+    std::vector<Corner> corners;    // welded vertex (kNone for dead faces) and opposite corner;
+                                    // interleaved, since every fan step reads both
+    std::vector<uint32_t> wedges;   // hard wedge (class) of each corner, kept only when a seam
+                                    // makes some differ from the welded vertex
+    std::vector<uint32_t> actual;   // the vertex id each corner shows, kept only when some differs
+                                    // from its hard wedge (soft attributes, equal classes)
+    std::vector<float> normals;     // cross product of the face's edges (2 x area x unit normal)
+    // Per vertex (indexed by original id; only welded representatives are used).
+    std::vector<uint32_t> remap;
+    std::vector<uint32_t> head;  // some live corner at the vertex, kNone when it has no face
+    std::vector<uint8_t> kind;
+    std::vector<float> input_normals;  // xyz per vertex
+    std::vector<Quadric> quadrics;     // empty when the guard is off
+    std::vector<float> reach;          // how far (relative) the surface a vertex absorbed may be from it
+    // Removed vertices, tracked on the face they are nearest to among those that replaced their
+    // surroundings (a linked list per face), with that distance: the guard's measured part.
+    std::vector<uint32_t> face_points;  // per face: first tracked vertex, kNone
+    std::vector<uint32_t> point_next;   // per vertex: next tracked vertex on the same face
+    std::vector<float> point_dist;      // per vertex: its distance (mesh units) to that face
+    std::vector<float> cost;
+    std::vector<float> guard;  // guard error of the vertex's chosen collapse
+    std::vector<uint32_t> target;
+    std::vector<uint32_t> heap_pos;  // kNone, or (heap << 31) | index
+    // Wedges of each welded vertex (all original ids at its position), for soft picks: ids
+    // wedge_ids[wedge_start[v] .. wedge_start[v + 1]). Empty without vertex_attributes.
+    std::vector<uint32_t> wedge_start, wedge_ids;
+    // Complex (non-manifold) vertices never move, but may receive: their corners are listed here
+    // (their fans are split at the non-manifold edges, so walking from one head misses faces).
+    std::vector<uint32_t> complex_ids;                 // sorted
+    std::vector<std::vector<uint32_t>> complex_corners;  // per complex vertex, live or dead
+};
+
 class Simplifier {
 public:
     Simplifier(const uint32_t* indices, size_t index_count, const float* positions, size_t vertex_count,
@@ -131,6 +170,12 @@ public:
     float diagonal() const { return 1.0f / inv_diagonal_; }
 
 private:
+    // A worker of a cluster phase: shares primary's mesh state; its heaps, scratch, counters,
+    // budget and stamps are its own.
+    Simplifier(const Simplifier& primary, SimplifyStats& stats);
+
+    std::unique_ptr<MeshState> own_;  // null in a worker
+    MeshState& mesh_;
     // Inputs.
     const float* positions_;
     size_t stride_;
@@ -141,28 +186,31 @@ private:
     float inv_diagonal_ = 1;  // guard errors are relative to the bounding-box diagonal
     float slack_ = 0;                 // SimplifyOptions::guard_slack; 0: the guard is off
     float budget_ = kGuardFloor;      // the guard's budget (relative); grows only when nothing fits
+    float lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};  // bounding box of the used vertices
 
-    // Per face (corner = 3 * face + k).
-    std::vector<Corner> corners_;    // welded vertex (kNone for dead faces) and opposite corner;
-                                     // interleaved, since every fan step reads both
-    std::vector<uint32_t> wedges_;   // hard wedge (class) of each corner, kept only when a seam
-                                     // makes some differ from the welded vertex
-    std::vector<uint32_t> actual_;   // the vertex id each corner shows, kept only when some differs
-                                     // from its hard wedge (soft attributes, equal classes)
-    std::vector<float> normals_;     // cross product of the face's edges (2 x area x unit normal)
+    // The mesh state (MeshState), by its old names.
+    std::vector<Corner>& corners_ = mesh_.corners;
+    std::vector<uint32_t>& wedges_ = mesh_.wedges;
+    std::vector<uint32_t>& actual_ = mesh_.actual;
+    std::vector<float>& normals_ = mesh_.normals;
+    std::vector<uint32_t>& remap_ = mesh_.remap;
+    std::vector<uint32_t>& head_ = mesh_.head;
+    std::vector<uint8_t>& kind_ = mesh_.kind;
+    std::vector<float>& input_normals_ = mesh_.input_normals;
+    std::vector<Quadric>& quadrics_ = mesh_.quadrics;
+    std::vector<float>& reach_ = mesh_.reach;
+    std::vector<uint32_t>& face_points_ = mesh_.face_points;
+    std::vector<uint32_t>& point_next_ = mesh_.point_next;
+    std::vector<float>& point_dist_ = mesh_.point_dist;
+    std::vector<float>& cost_ = mesh_.cost;
+    std::vector<float>& guard_ = mesh_.guard;
+    std::vector<uint32_t>& target_ = mesh_.target;
+    std::vector<uint32_t>& heap_pos_ = mesh_.heap_pos;
+    std::vector<uint32_t>& wedge_start_ = mesh_.wedge_start;
+    std::vector<uint32_t>& wedge_ids_ = mesh_.wedge_ids;
+    std::vector<uint32_t>& complex_ids_ = mesh_.complex_ids;
+    std::vector<std::vector<uint32_t>>& complex_corners_ = mesh_.complex_corners;
 
-    // Per vertex (indexed by original id; only welded representatives are used).
-    std::vector<uint32_t> remap_;
-    std::vector<uint32_t> head_;  // some live corner at the vertex, kNone when it has no face
-    std::vector<uint8_t> kind_;
-    std::vector<float> input_normals_;  // xyz per vertex
-    std::vector<Quadric> quadrics_;     // empty when the guard is off
-    std::vector<float> reach_;          // how far (relative) the surface a vertex absorbed may be from it
-    // Removed vertices, tracked on the face they are nearest to among those that replaced their
-    // surroundings (a linked list per face), with that distance: the guard's measured part.
-    std::vector<uint32_t> face_points_;  // per face: first tracked vertex, kNone
-    std::vector<uint32_t> point_next_;   // per vertex: next tracked vertex on the same face
-    std::vector<float> point_dist_;      // per vertex: its distance (mesh units) to that face
     struct MovedFace {
         Vec3 a, b, n;
         uint32_t face;
@@ -174,9 +222,6 @@ private:
     std::vector<MovedFace> moved_;  // scratch of measureTracked
     std::vector<Placed> placed_;    // measureTracked's placements, for attachTracked
     float placed_worst_ = 0;        // and their farthest distance, relative to the diagonal
-    std::vector<float> cost_;
-    std::vector<float> guard_;  // guard error of the vertex's chosen collapse
-    std::vector<uint32_t> target_;
     // Two heaps of vertices: heap 0 holds collapses within the guard's budget, keyed by SESIMP's
     // cost; heap 1 holds those over it, keyed by their guard error. Entries carry their key, so
     // sifting reads one array. A key may be lower than the vertex's current one (increases are
@@ -186,21 +231,23 @@ private:
         uint32_t v;
     };
     std::vector<HeapEntry> heaps_[2];
-    std::vector<uint32_t> heap_pos_;  // kNone, or (heap << 31) | index
     std::vector<uint32_t> stamp_;
-    // Wedges of each welded vertex (all original ids at its position), for soft picks: ids
-    // wedge_ids_[wedge_start_[v] .. wedge_start_[v + 1]). Empty without vertex_attributes.
-    std::vector<uint32_t> wedge_start_, wedge_ids_;
-    // Complex (non-manifold) vertices never move, but may receive: their corners are listed here
-    // (their fans are split at the non-manifold edges, so walking from one head misses faces).
-    std::vector<uint32_t> complex_ids_;                 // sorted
-    std::vector<std::vector<uint32_t>> complex_corners_;  // per complex vertex, live or dead
     uint32_t stamp_id_ = 0;
     float guard_max_ = 0;
     size_t live_faces_ = 0;
 
+    // Cluster phases (clusterPhase). In a worker: region_[v] is the cluster whose interior v is
+    // in (kNone: v stays put), region_id_ the worker's cluster. With defer_heap_ (the parallel
+    // re-costing), evaluate only computes cost, guard error and target; the heaps are untouched.
+    const uint32_t* region_ = nullptr;
+    uint32_t region_id_ = kNone;
+    bool defer_heap_ = false;
+    std::vector<uint32_t> morton_;  // the input faces in the Morton order of their centroids
+    size_t cluster_bytes_ = 0;      // peak extra memory of the cluster phases
+    size_t run_bytes_ = 0;          // the run's own arrays (the constructor's last phase)
+
     // Small scratch arrays, reused: never one container per vertex.
-    std::vector<uint32_t> fan_, ring_;
+    std::vector<uint32_t> fan_, ring_, refresh_;
     std::vector<Candidate> candidates_;
     std::vector<uint32_t> fan_a_, fan_b_;
     std::vector<float> soa_;
@@ -260,7 +307,8 @@ private:
         for (uint32_t c : complex_corners_[size_t(it - complex_ids_.begin())])
             if (corners_[c].v == v) fn(c);
     }
-    void classify(const std::vector<uint8_t>& complex, const std::vector<uint32_t>& incident);
+    uint32_t classify(const std::vector<uint8_t>& complex, const std::vector<uint32_t>& incident, uint32_t begin,
+                      uint32_t end);
     void buildQuadrics();
     void buildWedgeLists();
     void evaluate(uint32_t v, bool verify);
@@ -277,6 +325,10 @@ private:
     void collapse(uint32_t s, uint32_t t);
     void snapshot(LodLevel& level) const;
     void explainStop();
+    bool greedyTo(size_t target, bool* capped);
+    bool clusterPhase(uint32_t target);
+    void buildMortonOrder();
+    void recostAll();
 
     static bool heapLess(const HeapEntry& a, const HeapEntry& b) { return a.key < b.key || (a.key == b.key && a.v < b.v); }
     bool fits(float error) const {
@@ -291,7 +343,8 @@ private:
 
 Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float* positions, size_t vertex_count,
                        size_t stride, const SimplifyOptions& options, SimplifyStats& stats)
-    : positions_(positions), stride_(stride), vertex_count_(vertex_count), options_(options), stats_(stats) {
+    : own_(new MeshState), mesh_(*own_), positions_(positions), stride_(stride), vertex_count_(vertex_count),
+      options_(options), stats_(stats) {
     assert(stride >= 12 && index_count % 3 == 0);
     assert(vertex_count < kNone);
     assert(!options.vertex_attributes || options.attribute_count > 0);
@@ -327,7 +380,7 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     if (seams) wedges_ = std::move(wedges);
     wedges = std::vector<uint32_t>();
     std::vector<uint8_t> complex(vertex_count, 0);
-    buildOpposites(corners_, vertex_count, complex.data(), weld, &opp_scratch);
+    buildOpposites(corners_, vertex_count, complex.data(), weld, &opp_scratch, options.threads);
     size_t base = remap_.size() * 4 + wedges_.capacity() * 4 + actual_.capacity() * 4 +
                   corners_.capacity() * sizeof(Corner) + complex.size();
     phase(base + opp_scratch);
@@ -336,7 +389,14 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     stats_.nonmanifold_edges = weld.nonmanifold_edges;
 
     normals_.resize(face_count * 3);
-    for (uint32_t f = 0; f < face_count; ++f) updateNormal(f);
+    // Big meshes build on their threads where the work is per face or per vertex (the result does
+    // not depend on it); small ones on the calling thread.
+    const size_t chunk = 1u << 16;
+    unsigned build_threads = face_count >= 4 * chunk ? options.threads : 1;
+    parallelFor((face_count + chunk - 1) / chunk, build_threads, [&](size_t k) {
+        uint32_t end = uint32_t(std::min(face_count, (k + 1) * chunk));
+        for (uint32_t f = uint32_t(k * chunk); f < end; ++f) updateNormal(f);
+    });
     live_faces_ = face_count;
 
     // Area-weighted input normal per vertex: the reference that no output face may turn against.
@@ -355,12 +415,30 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
         stamp_[v]++;
         for (int k = 0; k < 3; ++k) input_normals_[v * 3 + k] += normals_[c / 3 * 3 + k];
     }
+    for (int k = 0; k < 3; ++k) lo_[k] = lo[k], hi_[k] = hi[k];
     float diagonal = face_count ? length(Vec3{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]}) : 0.0f;
     inv_diagonal_ = diagonal > 0 && std::isfinite(diagonal) ? 1.0f / diagonal : 1.0f;
     kind_.assign(vertex_count, kComplex);
     phase(base + normals_.size() * 4 + input_normals_.size() * 4 + head_.size() * 4 + stamp_.size() * 4 +
           kind_.size());
-    classify(complex, stamp_);
+    {
+        // Classification walks each vertex's fan with a worker's scratch arrays.
+        size_t chunks = (vertex_count + chunk - 1) / chunk;
+        std::vector<uint32_t> locked(chunks, 0);
+        std::vector<SimplifyStats> unused(chunks);
+        parallelFor(chunks, vertex_count >= 4 * chunk ? options.threads : 1, [&](size_t k) {
+            Simplifier w(*this, unused[k]);
+            locked[k] = w.classify(complex, stamp_, uint32_t(k * chunk), uint32_t(std::min(vertex_count, (k + 1) * chunk)));
+        });
+        uint32_t total = 0;
+        for (uint32_t n : locked) total += n;
+        if (options_.vertex_lock)
+            for (uint32_t v = 0; v < vertex_count; ++v)
+                if (options_.vertex_lock[v] && kind_[remap_[v]] != kComplex) kind_[remap_[v]] = kLocked;
+        for (uint32_t v = 0; v < vertex_count; ++v)
+            if (head_[v] != kNone && kind_[v] == kLocked) total++;
+        stats_.locked_vertices = total;
+    }
     std::fill(stamp_.begin(), stamp_.end(), 0);
     for (uint32_t v = 0; v < vertex_count; ++v)
         if (head_[v] != kNone && kind_[v] == kComplex) complex_ids_.push_back(v);
@@ -388,12 +466,20 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     target_.assign(vertex_count, kNone);
     heap_pos_.assign(vertex_count, kNone);
     heaps_[0].reserve(vertex_count);
-    phase(corners_.capacity() * sizeof(Corner) + wedges_.capacity() * 4 + actual_.capacity() * 4 + normals_.size() * 4 +
-          input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + quadrics_.size() * sizeof(Quadric) + reach_.size() * 4 +
-          cost_.size() * 4 + guard_.size() * 4 + target_.size() * 4 + heaps_[0].capacity() * sizeof(HeapEntry) +
-          heap_pos_.size() * 4 + stamp_.size() * 4 + wedge_start_.size() * 4 + wedge_ids_.size() * 4);
+    run_bytes_ = corners_.capacity() * sizeof(Corner) + wedges_.capacity() * 4 + actual_.capacity() * 4 + normals_.size() * 4 +
+                 input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + quadrics_.size() * sizeof(Quadric) +
+                 reach_.size() * 4 + cost_.size() * 4 + guard_.size() * 4 + target_.size() * 4 +
+                 heaps_[0].capacity() * sizeof(HeapEntry) + heap_pos_.size() * 4 + stamp_.size() * 4 +
+                 wedge_start_.size() * 4 + wedge_ids_.size() * 4;
+    phase(run_bytes_);
     stats_.working_bytes = peak;
 }
+
+Simplifier::Simplifier(const Simplifier& primary, SimplifyStats& stats)
+    : mesh_(primary.mesh_), positions_(primary.positions_), stride_(primary.stride_),
+      vertex_count_(primary.vertex_count_), options_(primary.options_), stats_(stats),
+      cos_foldover_(primary.cos_foldover_), inv_diagonal_(primary.inv_diagonal_), slack_(primary.slack_),
+      budget_(primary.budget_) {}
 
 void Simplifier::updateNormal(uint32_t f) {
     Vec3 p0 = pos(corners_[f * 3].v), p1 = pos(corners_[f * 3 + 1].v), p2 = pos(corners_[f * 3 + 2].v);
@@ -489,9 +575,12 @@ bool Simplifier::gatherFan(uint32_t v) {
     return false;
 }
 
-void Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector<uint32_t>& incident) {
+// Classifies vertices [begin, end); returns how many of them are complex (the locked ones are
+// counted once vertex_lock is applied).
+uint32_t Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector<uint32_t>& incident,
+                              uint32_t begin, uint32_t end) {
     uint32_t locked = 0;
-    for (uint32_t v = 0; v < vertex_count_; ++v) {
+    for (uint32_t v = begin; v < end; ++v) {
         if (head_[v] == kNone) continue;  // not a welded representative, or unused
         if (complex[v]) {
             kind_[v] = kComplex;
@@ -518,12 +607,7 @@ void Simplifier::classify(const std::vector<uint8_t>& complex, const std::vector
             k = (closed && seams == 2) ? kSeam : kLocked;
         kind_[v] = k;
     }
-    if (options_.vertex_lock)
-        for (uint32_t v = 0; v < vertex_count_; ++v)
-            if (options_.vertex_lock[v] && kind_[remap_[v]] != kComplex) kind_[remap_[v]] = kLocked;
-    for (uint32_t v = 0; v < vertex_count_; ++v)
-        if (head_[v] != kNone && kind_[v] == kLocked) locked++;
-    stats_.locked_vertices = locked;
+    return locked;
 }
 // Link condition, duplicate faces and the wedge map of collapsing the centre of fan_ onto t.
 bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
@@ -923,6 +1007,8 @@ void Simplifier::attachTracked() {
 }
 
 void Simplifier::evaluate(uint32_t s, bool verify) {
+    // A cluster worker re-costs only the interior of its cluster: the vertices it may move.
+    if (region_ && region_[s] != region_id_) return;
     cost_[s] = kInf;
     guard_[s] = 0;
     target_[s] = kNone;
@@ -1188,31 +1274,18 @@ void Simplifier::explainStop() {
     stats_.stop = 2 * seams > left ? SimplifyStop::kSeams : SimplifyStop::kTopology;
 }
 
-std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_count) {
-    std::vector<LodLevel> levels(target_count);
-    size_t next = 0;
-    auto takeSnapshots = [&] {
-        while (next < target_count && live_faces_ <= targets[next]) snapshot(levels[next++]);
-    };
-    takeSnapshots();
-    if (next == target_count) return levels;
-
-    // Initial costs; each evaluation inserts its vertex into the heap.
-    for (uint32_t v = 0; v < vertex_count_; ++v) {
-        if (kind_[v] >= kLocked || head_[v] == kNone) continue;
-        evaluate(v, false);
-    }
-
+// The greedy loop: collapses until at most `target` faces are live. Returns false when no legal
+// collapse is left before that; *capped then says whether the error cap stopped it.
+bool Simplifier::greedyTo(size_t target, bool* capped) {
     std::vector<uint32_t>& ring = ring_;
-    std::vector<uint32_t> refresh;
+    std::vector<uint32_t>& refresh = refresh_;
     std::vector<HeapEntry>& heap = heaps_[0];
     std::vector<HeapEntry>& waiting = heaps_[1];
-    bool capped = false;
-    while (next < target_count) {
+    while (live_faces_ > target) {
         if (heap.empty()) {
             // Nothing fits the guard's budget: raise it to the smallest waiting error (times the
             // slack), and let every collapse that now fits be re-costed into heap 0.
-            if (waiting.empty()) break;
+            if (waiting.empty()) return false;
             uint32_t w = waiting[0].v;
             if (waiting[0].key < guard_[w]) {
                 waiting[0].key = guard_[w];
@@ -1220,8 +1293,8 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
                 continue;
             }
             if (options_.max_error > 0 && guard_[w] > options_.max_error) {
-                capped = true;  // every collapse left would exceed the cap
-                break;
+                *capped = true;  // every collapse left would exceed the cap
+                return false;
             }
             budget_ = std::max(budget_, guard_[w]);
             while (!waiting.empty() && fits(waiting[0].key)) {
@@ -1285,6 +1358,38 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         std::sort(refresh.begin(), refresh.end());
         refresh.erase(std::unique(refresh.begin(), refresh.end()), refresh.end());
         for (uint32_t v : refresh) evaluate(v, false);
+    }
+    return true;
+}
+
+std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_count) {
+    std::vector<LodLevel> levels(target_count);
+    size_t next = 0;
+    auto takeSnapshots = [&] {
+        while (next < target_count && live_faces_ <= targets[next]) snapshot(levels[next++]);
+    };
+    takeSnapshots();
+    if (next == target_count) return levels;
+
+    // Big meshes go level by level through cluster phases (clusterPhase); the others, and the
+    // levels too small for two clusters, are one serial greedy run.
+    bool clustered = options_.cluster_min_triangles > 0 && options_.cluster_triangles > 0 &&
+                     live_faces_ >= options_.cluster_min_triangles;
+    bool costed = false, capped = false;
+    while (next < target_count) {
+        bool phase = clustered && clusterPhase(targets[next]);
+        if (!phase && !costed) {
+            // Initial costs; each evaluation inserts its vertex into the heap.
+            for (uint32_t v = 0; v < vertex_count_; ++v) {
+                if (kind_[v] >= kLocked || head_[v] == kNone) continue;
+                evaluate(v, false);
+            }
+        }
+        costed = true;
+        uint32_t before = stats_.collapses;
+        bool more = greedyTo(targets[next], &capped);
+        if (phase) stats_.border_collapses += stats_.collapses - before;
+        if (!more) break;
         takeSnapshots();
     }
     // No legal collapse is left: the remaining levels get the mesh as reached.
@@ -1292,10 +1397,189 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         explainStop();
         // The cap is the reason when the collapses it refused could have moved a good part of
         // what is left; a few over it beside a mesh held by its seams or topology are not.
-        if (capped && 4 * waiting.size() >= stats_.stuck_vertices) stats_.stop = SimplifyStop::kErrorCap;
+        if (capped && 4 * heaps_[1].size() >= stats_.stuck_vertices) stats_.stop = SimplifyStop::kErrorCap;
     }
     while (next < target_count) snapshot(levels[next++]);
+    if (cluster_bytes_) stats_.working_bytes = std::max(stats_.working_bytes, run_bytes_ + cluster_bytes_);
     return levels;
+}
+
+// Spreads the low 10 bits of x to every third bit (Morton codes).
+static inline uint32_t spreadBits(uint32_t x) {
+    x &= 0x3ffu;
+    x = (x | (x << 16)) & 0x030000ffu;
+    x = (x | (x << 8)) & 0x0300f00fu;
+    x = (x | (x << 4)) & 0x030c30c3u;
+    x = (x | (x << 2)) & 0x09249249u;
+    return x;
+}
+
+// The live faces in the Morton order of their centroids on a 1024^3 grid over the bounding cube,
+// ties by face id: the cluster phases cut this order into runs.
+void Simplifier::buildMortonOrder() {
+    size_t faces = corners_.size() / 3;
+    // One scale for the three axes (a cube around the box): per-axis scales would let the noise
+    // of a thin axis (a flat terrain's heights) scramble the order.
+    float extent = std::max(hi_[0] - lo_[0], std::max(hi_[1] - lo_[1], hi_[2] - lo_[2]));
+    float unit = extent > 0 && std::isfinite(extent) ? 1023.0f / extent : 0.0f;
+    float scale[3] = {unit, unit, unit};
+    // Keys (code, face) are unique, so the sorted order is the same however it is sorted: here in
+    // two halves at once, then merged. Dead faces get the largest key and are cut off.
+    std::vector<uint64_t> keys(faces);
+    const size_t chunk = 1u << 16;
+    parallelFor((faces + chunk - 1) / chunk, options_.threads, [&](size_t i) {
+        uint32_t end = uint32_t(std::min(faces, (i + 1) * chunk));
+        for (uint32_t f = uint32_t(i * chunk); f < end; ++f) {
+            if (!alive(f)) {
+                keys[f] = ~uint64_t(0);
+                continue;
+            }
+            Vec3 c = (pos(vert(f * 3)) + pos(vert(f * 3 + 1)) + pos(vert(f * 3 + 2))) * (1.0f / 3.0f);
+            float q[3] = {(c.x - lo_[0]) * scale[0], (c.y - lo_[1]) * scale[1], (c.z - lo_[2]) * scale[2]};
+            uint32_t code = 0;
+            for (int k = 0; k < 3; ++k) {
+                float x = q[k] >= 0 ? std::min(q[k], 1023.0f) : 0.0f;  // NaN goes to 0 too
+                code |= spreadBits(uint32_t(x)) << k;
+            }
+            keys[f] = uint64_t(code) << 32 | f;
+        }
+    });
+    size_t half = faces / 2;
+    parallelFor(2, options_.threads, [&](size_t i) {
+        std::sort(keys.begin() + long(i ? half : 0), i ? keys.end() : keys.begin() + long(half));
+    });
+    std::inplace_merge(keys.begin(), keys.begin() + long(half), keys.end());
+    morton_.resize(live_faces_);
+    for (size_t i = 0; i < live_faces_; ++i) morton_[i] = uint32_t(keys[i]);
+}
+
+// One level's cluster phase: the live faces, in Morton order, are cut into K runs of equal size
+// (K = live / cluster_triangles, from the mesh alone, never from the thread count). A vertex is in
+// the interior of cluster c when all its faces and all its neighbours' faces are in c: collapsing
+// it reads and writes only c's faces and c's vertices, so the clusters run at once, each its own
+// worker on the shared mesh state, and each one's result does not depend on the others or on the
+// threads. Every other vertex stays put. Each cluster removes its share of the faces to go,
+// leaving a margin (twice the border vertices times the level's reduction) for the serial pass
+// that follows, which re-costs every vertex and finishes the level across the borders. Returns
+// false (nothing done) when the level is too small for two clusters or within the margin.
+bool Simplifier::clusterPhase(uint32_t target) {
+    size_t live = live_faces_;
+    size_t k_clusters = live / options_.cluster_triangles;
+    if (k_clusters < 2 || live <= target) return false;
+    if (morton_.empty()) buildMortonOrder();
+    const uint32_t kBusy = 0x80000000u, kMixed = 0xfffffffeu;
+    std::vector<uint32_t> region(vertex_count_, kNone);
+    std::vector<size_t> faces_in(k_clusters, 0);
+    // The cluster of a face: its rank among the live faces in Morton order, cut into equal runs.
+    size_t rank = 0;
+    for (uint32_t f : morton_) {
+        if (!alive(f)) continue;
+        uint32_t c = uint32_t(rank++ * k_clusters / live);
+        faces_in[c]++;
+        for (uint32_t k = 0; k < 3; ++k) {
+            uint32_t& o = region[vert(f * 3 + k)];
+            o = o == kNone || o == c ? c : kMixed;
+        }
+    }
+    // Every vertex of a face that is not wholly inside one cluster's owned vertices is busy.
+    rank = 0;
+    for (uint32_t f : morton_) {
+        if (!alive(f)) continue;
+        uint32_t c = uint32_t(rank++ * k_clusters / live);
+        uint32_t* o[3] = {&region[vert(f * 3)], &region[vert(f * 3 + 1)], &region[vert(f * 3 + 2)]};
+        if ((*o[0] & ~kBusy) == c && (*o[1] & ~kBusy) == c && (*o[2] & ~kBusy) == c) continue;
+        for (uint32_t* x : o) *x |= kBusy;
+    }
+    std::vector<std::vector<uint32_t>> interior(k_clusters);
+    size_t border = 0, listed = 0;
+    for (uint32_t v = 0; v < vertex_count_; ++v) {
+        bool movable = head_[v] != kNone && kind_[v] < kLocked;
+        if (region[v] & kBusy) {  // busy, mixed or unused
+            region[v] = kNone;
+            border += movable ? 1 : 0;
+            continue;
+        }
+        if (movable) interior[region[v]].push_back(v), listed++;
+    }
+    double reduction = 1.0 - double(target) / double(live);
+    // At least two faces per cluster, so that the clusters' last collapses (one may remove a face
+    // more than its goal) never take the level below its target.
+    size_t margin = std::max(size_t(2.0 * double(border) * reduction), 2 * k_clusters);
+    if (live <= size_t(target) + margin) return false;
+    size_t remove = live - target - margin;
+
+    heaps_[0].clear();
+    heaps_[1].clear();
+    std::fill(heap_pos_.begin(), heap_pos_.end(), kNone);
+    struct Outcome {
+        SimplifyStats stats;
+        size_t live = 0, bytes = 0;
+        float budget = 0, guard_max = 0;
+    };
+    std::vector<Outcome> out(k_clusters);
+    parallelFor(k_clusters, options_.threads, [&](size_t c) {
+        Outcome& o = out[c];
+        Simplifier w(*this, o.stats);
+        w.region_ = region.data();
+        w.region_id_ = uint32_t(c);
+        w.live_faces_ = faces_in[c];
+        w.stamp_.assign(vertex_count_, 0);
+        w.heaps_[0].reserve(interior[c].size());
+        for (uint32_t v : interior[c]) w.evaluate(v, false);
+        size_t goal = faces_in[c] - size_t(double(remove) * double(faces_in[c]) / double(live));
+        bool capped = false;
+        w.greedyTo(goal, &capped);
+        o.live = w.live_faces_;
+        o.budget = w.budget_;
+        o.guard_max = w.guard_max_;
+        o.bytes = w.stamp_.capacity() * 4 + (w.heaps_[0].capacity() + w.heaps_[1].capacity()) * sizeof(HeapEntry);
+    });
+    size_t live_after = 0, worker_bytes = 0;
+    float budget = kInf;
+    for (const Outcome& o : out) {
+        live_after += o.live;
+        budget = std::min(budget, o.budget);
+        guard_max_ = std::max(guard_max_, o.guard_max);
+        stats_.collapses += o.stats.collapses;
+        stats_.foldover_rejections += o.stats.foldover_rejections;
+        stats_.stale_pops += o.stats.stale_pops;
+        worker_bytes = std::max(worker_bytes, o.bytes);
+    }
+    live_faces_ = live_after;
+    std::fill(heap_pos_.begin(), heap_pos_.end(), kNone);  // the workers' heaps are gone
+    // The serial pass starts from the lowest budget any cluster reached: no collapse it takes
+    // fits a budget that one of the clusters did not need.
+    budget_ = std::max(budget_, budget);
+    stats_.clusters += uint32_t(k_clusters);
+    // Workers alive at once: one per thread (the scratch arrays of a worker are small).
+    unsigned threads = options_.threads ? options_.threads : std::max(1u, std::thread::hardware_concurrency());
+    cluster_bytes_ = std::max(cluster_bytes_, morton_.capacity() * 4 + region.capacity() * 4 + listed * 4 +
+                                                  std::min<size_t>(threads, k_clusters) * (sizeof(Simplifier) + worker_bytes));
+    recostAll();
+    return true;
+}
+
+// Re-costs every vertex for a serial pass, in parallel (an evaluation reads the mesh and writes
+// only its own vertex's cost, guard error and target), then fills the heaps in vertex order, as
+// the serial run's initial costing does.
+void Simplifier::recostAll() {
+    const size_t per_chunk = 8192;
+    size_t chunks = (vertex_count_ + per_chunk - 1) / per_chunk;
+    std::vector<SimplifyStats> st(chunks);
+    parallelFor(chunks, options_.threads, [&](size_t i) {
+        Simplifier w(*this, st[i]);
+        w.defer_heap_ = true;
+        uint32_t end = uint32_t(std::min(vertex_count_, (i + 1) * per_chunk));
+        for (uint32_t v = uint32_t(i * per_chunk); v < end; ++v) {
+            if (kind_[v] >= kLocked || head_[v] == kNone) continue;
+            w.evaluate(v, false);
+        }
+    });
+    for (const SimplifyStats& s : st) stats_.foldover_rejections += s.foldover_rejections;
+    for (uint32_t v = 0; v < vertex_count_; ++v) {
+        if (kind_[v] >= kLocked || head_[v] == kNone || target_[v] == kNone) continue;
+        heapUpdate(v);
+    }
 }
 
 void Simplifier::heapSiftUp(uint32_t h, uint32_t i) {
@@ -1335,6 +1619,7 @@ void Simplifier::heapSiftDown(uint32_t h, uint32_t i) {
 // Puts v into the heap its guard error belongs to, or lowers its key there. A higher key is left
 // as it is: the pop notices and re-sifts, which saves most of the sifting since costs mostly grow.
 void Simplifier::heapUpdate(uint32_t v) {
+    if (defer_heap_) return;
     uint32_t h = fits(guard_[v]) ? 0 : 1;
     if (heap_pos_[v] != kNone && heap_pos_[v] >> 31 != h) heapRemove(v);
     HeapEntry e = {keyOf(v, h), v};
@@ -1352,6 +1637,7 @@ void Simplifier::heapUpdate(uint32_t v) {
 }
 
 void Simplifier::heapRemove(uint32_t v) {
+    if (defer_heap_) return;
     if (heap_pos_[v] == kNone) return;
     uint32_t h = heap_pos_[v] >> 31, i = heap_pos_[v] & 0x7fffffffu;
     std::vector<HeapEntry>& heap = heaps_[h];

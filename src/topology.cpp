@@ -2,6 +2,7 @@
 // Hash tables are open-addressed with power-of-two sizes and quadratic probing (as meshoptimizer's
 // hashLookup2), so building costs a few flat arrays and no per-vertex containers.
 #include "topology.h"
+#include "parallel.h"
 
 #include <cassert>
 #include <cstring>
@@ -124,7 +125,7 @@ size_t filterTriangles(std::vector<uint32_t>& corners, const uint32_t* indices, 
 }
 
 void buildOpposites(std::vector<Corner>& corners, size_t vertex_count, uint8_t* complex, WeldStats& stats,
-                    size_t* scratch_bytes) {
+                    size_t* scratch_bytes, unsigned threads) {
     size_t corner_count = corners.size();
     // CSR of half-edges by source vertex: the edge facing corner c runs from vertex(nxt(c)) to
     // vertex(prv(c)).
@@ -138,29 +139,43 @@ void buildOpposites(std::vector<Corner>& corners, size_t vertex_count, uint8_t* 
         std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
         for (uint32_t c = 0; c < corner_count; ++c) edges[fill[vert(nxt(c))]++] = c;
     }
-    for (uint32_t c = 0; c < corner_count; ++c) {
-        uint32_t a = vert(nxt(c)), b = vert(prv(c));
-        uint32_t twin = kNone, twins = 0, same = 0;
-        bool first = true;  // c is the lowest corner on this undirected edge: count the edge once
-        for (uint32_t i = offsets[b]; i < offsets[b + 1]; ++i)
-            if (vert(prv(edges[i])) == a) {
-                twin = edges[i];
-                twins++;
-                first &= edges[i] > c;
+    // Each corner's pairing reads the CSR and writes only its own opposite: in chunks, each with
+    // its own count and list of complex vertices, merged in chunk order.
+    const size_t chunk = 1u << 16;
+    size_t chunks = (corner_count + chunk - 1) / chunk;
+    std::vector<uint32_t> nonmanifold(chunks, 0);
+    std::vector<std::vector<uint32_t>> complex_ids(chunks);
+    parallelFor(chunks, corner_count >= 4 * chunk ? threads : 1, [&](size_t k) {
+        uint32_t end = uint32_t(std::min(corner_count, (k + 1) * chunk));
+        for (uint32_t c = uint32_t(k * chunk); c < end; ++c) {
+            uint32_t a = vert(nxt(c)), b = vert(prv(c));
+            uint32_t twin = kNone, twins = 0, same = 0;
+            bool first = true;  // c is the lowest corner on this undirected edge: count the edge once
+            for (uint32_t i = offsets[b]; i < offsets[b + 1]; ++i)
+                if (vert(prv(edges[i])) == a) {
+                    twin = edges[i];
+                    twins++;
+                    first &= edges[i] > c;
+                }
+            for (uint32_t i = offsets[a]; i < offsets[a + 1]; ++i)
+                if (vert(prv(edges[i])) == b) {
+                    same++;
+                    first &= edges[i] >= c;
+                }
+            if (same == 1 && twins <= 1) {
+                corners[c].o = twin;
+            } else {
+                // More than two faces, or two faces with the same winding: lock both ends.
+                corners[c].o = kNone;
+                complex_ids[k].push_back(a);
+                complex_ids[k].push_back(b);
+                if (first) nonmanifold[k]++;
             }
-        for (uint32_t i = offsets[a]; i < offsets[a + 1]; ++i)
-            if (vert(prv(edges[i])) == b) {
-                same++;
-                first &= edges[i] >= c;
-            }
-        if (same == 1 && twins <= 1) {
-            corners[c].o = twin;
-        } else {
-            // More than two faces, or two faces with the same winding: lock both ends.
-            corners[c].o = kNone;
-            complex[a] = complex[b] = 1;
-            if (first) stats.nonmanifold_edges++;
         }
+    });
+    for (size_t k = 0; k < chunks; ++k) {
+        stats.nonmanifold_edges += nonmanifold[k];
+        for (uint32_t v : complex_ids[k]) complex[v] = 1;
     }
     // A pairing must be mutual; with twins > 1 seen from one side only, drop it on both.
     for (uint32_t c = 0; c < corner_count; ++c)

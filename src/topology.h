@@ -62,8 +62,9 @@ struct Corner {
 };
 
 // Fills corners[].o for corners whose .v holds welded vertex ids, and marks vertices touched by
-// non-manifold or inconsistently oriented edges in complex[vertex] = 1.
+// non-manifold or inconsistently oriented edges in complex[vertex] = 1. The pairing runs on up to
+// `threads` threads (0 = hardware threads); the result does not depend on it.
 void buildOpposites(std::vector<Corner>& corners, size_t vertex_count, uint8_t* complex, WeldStats& stats,
-                    size_t* scratch_bytes);
+                    size_t* scratch_bytes, unsigned threads = 1);
 
 }  // namespace gltflod

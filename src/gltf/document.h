@@ -6,6 +6,7 @@
 #pragma once
 
 #include "gltflod.h"
+#include "parallel.h"
 
 #include <nlohmann/json.hpp>
 
@@ -214,20 +215,7 @@ bool endsWith(const std::string& s, const char* suffix);
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point start);
 
-// Runs fn(i) for i in [0, n) on `jobs` threads (0 = hardware threads); fn must only touch slot i.
-template <typename F>
-void parallelFor(size_t n, unsigned jobs, F fn) {
-    if (jobs == 0) jobs = std::max(1u, std::thread::hardware_concurrency());
-    jobs = unsigned(std::min<size_t>(jobs, std::max<size_t>(n, 1)));
-    std::atomic<size_t> next{0};
-    auto worker = [&]() {
-        for (size_t i; (i = next.fetch_add(1)) < n;) fn(i);
-    };
-    if (jobs <= 1) return worker();
-    std::vector<std::thread> threads;
-    for (unsigned j = 0; j < jobs; ++j) threads.emplace_back(worker);
-    for (std::thread& t : threads) t.join();
-}
+// parallelFor, the one thread pool: src/parallel.h (the core uses it too).
 
 // Percent-decodes a relative URI into a file path.
 std::string uriToPath(const std::string& uri);

@@ -335,6 +335,9 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options,
 
     SimplifyOptions so = options.simplify;
     so.vertex_lock = nullptr;
+    // A big mesh is simplified on the threads process() gave it (LodOptions::jobs is this mesh's
+    // share here); its output is the same for any count.
+    so.threads = options.jobs;
     so.vertex_class = seams.vertex_class.empty() ? nullptr : seams.vertex_class.data();
     so.vertex_attributes = seams.attributes.empty() ? nullptr : seams.attributes.data();
     so.attribute_count = seams.attributes.empty() ? 0 : seams.attribute_count;
@@ -383,8 +386,11 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options,
 
     std::vector<uint32_t> bases;
     for (const TriPrim& t : tris) bases.push_back(t.base);
-    uint32_t level_number = 0;
-    for (size_t k : kept) {
+    // The levels are built at once, each into its own slot, on the mesh's threads.
+    std::vector<BuiltLevel> built(kept.size());
+    std::vector<std::string> stray_warnings(kept.size());
+    parallelFor(kept.size(), options.jobs, [&](size_t level_index) {
+        size_t k = kept[level_index];
         Clock::time_point build_start = Clock::now();
         const LodLevel& level = chain[k];
         BuiltLevel out;
@@ -404,7 +410,7 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options,
             local[t].insert(local[t].end(), {a - b0, b - b0, c - b0});
         }
         if (stray)
-            r.warnings.push_back(doc.path + ": " + where + ": " + std::to_string(stray) + " faces across primitives dropped");
+            stray_warnings[level_index] = doc.path + ": " + where + ": " + std::to_string(stray) + " faces across primitives dropped";
 
         size_t t = 0;
         for (size_t p = 0; p < prims->size(); ++p) {
@@ -444,11 +450,15 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options,
             }
             ++t;
         }
-        out.report.level = ++level_number;
+        out.report.level = uint32_t(level_index + 1);
         out.report.target = targets[k];
         out.report.error = diagonal > 0 ? level.error / diagonal : 0.0f;
         out.report.build_ms = msSince(build_start);
-        r.levels.push_back(std::move(out));
+        built[level_index] = std::move(out);
+    });
+    for (size_t i = 0; i < built.size(); ++i) {
+        if (!stray_warnings[i].empty()) r.warnings.push_back(stray_warnings[i]);
+        r.levels.push_back(std::move(built[i]));
     }
     return r;
 }

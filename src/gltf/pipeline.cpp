@@ -14,6 +14,7 @@
 #include <exception>
 #include <filesystem>
 #include <mutex>
+#include <thread>
 
 namespace gltflod {
 namespace {
@@ -217,10 +218,18 @@ LodReport process(const LodOptions& requested) {
     std::vector<std::exception_ptr> errors(mesh_count);
     std::mutex progress_mutex;
     size_t done = 0;
-    parallelFor(work.size(), options.jobs, [&](size_t w) {
+    // The threads are shared out: up to `jobs` meshes at once, and each mesh's simplifier gets
+    // the threads left over (a scene of one big mesh gives it all of them; see
+    // SimplifyOptions::threads). The output does not depend on either.
+    unsigned jobs = options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
+    unsigned mesh_workers = unsigned(std::max<size_t>(1, std::min<size_t>(jobs, work.size())));
+    unsigned mesh_threads = std::max(1u, jobs / mesh_workers);
+    parallelFor(work.size(), mesh_workers, [&](size_t w) {
         size_t m = work[w];
         try {
-            results[m] = processMesh(doc, m, settings[m].options, cap_scales[m]);
+            LodOptions mesh_options = settings[m].options;
+            mesh_options.jobs = mesh_threads;
+            results[m] = processMesh(doc, m, mesh_options, cap_scales[m]);
         } catch (...) {
             errors[m] = std::current_exception();
         }
