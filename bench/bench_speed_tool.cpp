@@ -10,6 +10,13 @@
 //   gltflod_bench_speed quality IN.glb OUT.glb lods|scene SAMPLES_PER_FACE
 //       lods: every MSFT_lod level of the (single) LOD0 node of OUT; scene: every mesh instance of
 //       OUT's scene with node transforms (gltfpack). Lines "quality NAME TRIS HAUSDORFF% RMS%".
+//   gltflod_bench_speed chain IN.glb THREADS RUNS [CLUSTER_MIN]
+//       simplifyChain in process, levels 1-4 at ratio 0.5 as gltf-lod --levels 4 asks for them
+//       (default SimplifyOptions, SimplifyOptions::threads = THREADS, and cluster_min_triangles =
+//       CLUSTER_MIN when given: 0 is the serial run), RUNS timed calls: one line
+//       "chain WALL_MS CPU_MS" each (CPU: the process's user + system time during the call), then
+//       "stats" (collapses, clusters, border collapses, working bytes per input vertex) and a
+//       checksum of the levels ("levels" line: triangles and an FNV-1a hash of every index buffer)
 //   gltflod_bench_speed exec RESULT -- CMD ARGS...
 //       runs CMD, writes "WALL_MS MAXRSS_KIB EXIT CPU_MS" (user + system) into RESULT, exits with
 //       CMD's code
@@ -425,6 +432,46 @@ int modeMeshopt(const std::string& in, double ratio, int runs, double samples_pe
 }
 
 // ---------------------------------------------------------------------------------------------
+// chain: simplifyChain in process, on THREADS threads
+// ---------------------------------------------------------------------------------------------
+
+double processCpuMs() {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return 1e3 * double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-3 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+int modeChain(const std::string& in, unsigned threads, int runs, long cluster_min) {
+    TriangleMesh mesh = gltflod::loadTriangleMesh(in);
+    uint32_t n = uint32_t(mesh.indices.size() / 3);
+    std::vector<uint32_t> targets;
+    for (int k = 1; k <= 4; ++k) targets.push_back(uint32_t(std::lround(double(n) * std::pow(0.5, k))));
+    gltflod::SimplifyOptions options;
+    options.threads = threads;
+    if (cluster_min >= 0) options.cluster_min_triangles = uint32_t(cluster_min);
+    gltflod::SimplifyStats stats;
+    std::vector<gltflod::LodLevel> levels;
+    for (int r = 0; r < runs; ++r) {
+        double cpu0 = processCpuMs();
+        Clock::time_point t0 = Clock::now();
+        levels = gltflod::simplifyChain(mesh.indices.data(), mesh.indices.size(), mesh.positions.data(), mesh.vertexCount(),
+                                        12, targets.data(), targets.size(), options, &stats);
+        printf("chain %.1f %.1f\n", msSince(t0), processCpuMs() - cpu0);
+        fflush(stdout);
+    }
+    printf("stats collapses %u clusters %u border_collapses %u working_bytes_per_vertex %.1f\n", stats.collapses,
+           stats.clusters, stats.border_collapses, double(stats.working_bytes) / double(mesh.vertexCount()));
+    printf("levels");
+    for (const gltflod::LodLevel& l : levels) {
+        uint64_t h = 1469598103934665603ull;
+        for (uint32_t i : l.indices) h = (h ^ i) * 1099511628211ull;
+        printf(" %u:%016llx", l.triangle_count, (unsigned long long)h);
+    }
+    printf("\n");
+    return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
 // exec: wall time and peak RSS of one command
 // ---------------------------------------------------------------------------------------------
 
@@ -461,6 +508,7 @@ int usage() {
             "usage: gltflod_bench_speed gen NAME OUT.glb\n"
             "       gltflod_bench_speed meshopt IN.glb RATIO RUNS [SAMPLES_PER_FACE]\n"
             "       gltflod_bench_speed quality IN.glb OUT.glb lods|scene SAMPLES_PER_FACE\n"
+            "       gltflod_bench_speed chain IN.glb THREADS RUNS [CLUSTER_MIN]\n"
             "       gltflod_bench_speed exec RESULT -- CMD [ARGS...]\n"
             "       gltflod_bench_speed about\n"
             "(a helper of bench/bench_speed.sh; see the top of bench/bench_speed_tool.cpp)\n");
@@ -478,6 +526,8 @@ int main(int argc, char** argv) {
         if (mode == "meshopt" && (argc == 5 || argc == 6))
             return modeMeshopt(argv[2], atof(argv[3]), std::max(1, atoi(argv[4])), argc == 6 ? atof(argv[5]) : 0.0);
         if (mode == "quality" && argc == 6) return modeQuality(argv[2], argv[3], argv[4], atof(argv[5]));
+        if (mode == "chain" && (argc == 5 || argc == 6))
+            return modeChain(argv[2], unsigned(atoi(argv[3])), std::max(1, atoi(argv[4])), argc == 6 ? atol(argv[5]) : -1);
         if (mode == "exec" && argc >= 5 && std::string(argv[3]) == "--") return modeExec(argv[2], argv + 4);
     } catch (const std::exception& e) {
         fprintf(stderr, "gltflod_bench_speed %s: %s\n", mode.c_str(), e.what());
