@@ -55,6 +55,7 @@
 // Accumulation is in double; samples are processed in fixed chunks whose partial sums are combined
 // in chunk order, so results are bit-identical from run to run and for any thread count.
 #include "gltflod.h"
+#include "parallel.h"
 
 #include <algorithm>
 #include <atomic>
@@ -606,7 +607,7 @@ OneSidedDistance oneSided(const Mesh& a, const Mesh& b_mesh, const Bvh& b, size_
     auto work = [&]() {
         for (size_t c; (c = next.fetch_add(1)) < plan.chunks.size();) parts[c] = runChunk(a, plan, plan.chunks[c], b, b_normals, seed);
     };
-    size_t threads = std::min<size_t>({kMaxThreads, std::max(1u, std::thread::hardware_concurrency()), plan.chunks.size()});
+    size_t threads = std::min<size_t>({kMaxThreads, size_t(threadCount(0)), plan.chunks.size()});
     std::vector<std::thread> helpers;
     try {
         for (size_t i = 1; i < threads; ++i) helpers.emplace_back(work);
@@ -691,7 +692,7 @@ double farthest(const Mesh& a, const Bvh& b, bool face_points, const std::vector
             part[c] = worst;
         }
     };
-    size_t threads = std::min<size_t>({kMaxThreads, std::max(1u, std::thread::hardware_concurrency()), chunks});
+    size_t threads = std::min<size_t>({kMaxThreads, size_t(threadCount(0)), chunks});
     std::vector<std::thread> helpers;
     try {
         for (size_t i = 1; i < threads; ++i) helpers.emplace_back(work);

@@ -1552,7 +1552,7 @@ bool Simplifier::clusterPhase(uint32_t target) {
     budget_ = std::max(budget_, budget);
     stats_.clusters += uint32_t(k_clusters);
     // Workers alive at once: one per thread (the scratch arrays of a worker are small).
-    unsigned threads = options_.threads ? options_.threads : std::max(1u, std::thread::hardware_concurrency());
+    unsigned threads = threadCount(options_.threads);
     cluster_bytes_ = std::max(cluster_bytes_, morton_.capacity() * 4 + region.capacity() * 4 + listed * 4 +
                                                   std::min<size_t>(threads, k_clusters) * (sizeof(Simplifier) + worker_bytes));
     recostAll();

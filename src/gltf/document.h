@@ -13,13 +13,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <map>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -220,49 +218,14 @@ void addExtensionName(Json& json, const char* list, const char* name);
 
 bool startsWith(const std::string& s, const char* prefix);
 bool endsWith(const std::string& s, const char* suffix);
+// The folder of a path, with its trailing '/' ("" for a bare file name): what relative URIs
+// resolve against.
+std::string folderOf(const std::string& path);
 
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point start);
 
-// parallelFor, the one thread pool: src/parallel.h (the core uses it too).
-
-// parallelFor with a memory gate: task i (taken in index order) starts only when the costs of
-// the tasks running plus cost[i] fit in `budget`, or when nothing runs. The outputs do not
-// depend on it; only how many big tasks overlap does.
-template <typename F>
-void parallelForWithin(size_t n, unsigned jobs, const std::vector<uint64_t>& cost, uint64_t budget, F fn) {
-    if (jobs == 0) jobs = std::max(1u, std::thread::hardware_concurrency());
-    jobs = unsigned(std::min<size_t>(jobs, std::max<size_t>(n, 1)));
-    if (jobs <= 1) {
-        for (size_t i = 0; i < n; ++i) fn(i);
-        return;
-    }
-    std::mutex mutex;
-    std::condition_variable freed;
-    size_t next = 0;
-    uint64_t running = 0;
-    auto worker = [&]() {
-        for (;;) {
-            size_t i;
-            {
-                std::unique_lock<std::mutex> lock(mutex);
-                if (next >= n) return;
-                i = next++;
-                freed.wait(lock, [&] { return running == 0 || running + cost[i] <= budget; });
-                running += cost[i];
-            }
-            fn(i);
-            {
-                std::lock_guard<std::mutex> lock(mutex);
-                running -= cost[i];
-            }
-            freed.notify_all();
-        }
-    };
-    std::vector<std::thread> threads;
-    for (unsigned j = 0; j < jobs; ++j) threads.emplace_back(worker);
-    for (std::thread& t : threads) t.join();
-}
+// parallelFor and parallelForWithin, the one thread pool: src/parallel.h (the core uses it too).
 
 // Percent-decodes a relative URI into a file path.
 std::string uriToPath(const std::string& uri);

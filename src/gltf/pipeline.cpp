@@ -14,7 +14,6 @@
 #include <exception>
 #include <filesystem>
 #include <mutex>
-#include <thread>
 
 namespace gltflod {
 namespace {
@@ -221,7 +220,7 @@ LodReport process(const LodOptions& requested) {
     // The threads are shared out: up to `jobs` meshes at once, and each mesh's simplifier gets
     // the threads left over (a scene of one big mesh gives it all of them; see
     // SimplifyOptions::threads). The output does not depend on either.
-    unsigned jobs = options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
+    unsigned jobs = threadCount(options.jobs);
     unsigned mesh_workers = unsigned(std::max<size_t>(1, std::min<size_t>(jobs, work.size())));
     unsigned mesh_threads = std::max(1u, jobs / mesh_workers);
     parallelFor(work.size(), mesh_workers, [&](size_t w) {

@@ -8,7 +8,6 @@
 #include <fstream>
 #include <map>
 #include <mutex>
-#include <thread>
 #include <new>
 
 namespace gltflod {
@@ -116,7 +115,7 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
     // --jobs is shared: up to `jobs` files at once, each simplifying its meshes on its share of the
     // threads (the output does not depend on either). Results are reported in input order.
     const size_t n = options.inputs.size();
-    unsigned jobs = options.lod.jobs ? options.lod.jobs : std::max(1u, std::thread::hardware_concurrency());
+    unsigned jobs = threadCount(options.lod.jobs);
     unsigned file_workers = unsigned(std::min<size_t>(jobs, n));
     unsigned mesh_jobs = std::max(1u, jobs / std::max(1u, file_workers));
     std::vector<FileRun> files(n);
