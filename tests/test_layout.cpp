@@ -22,6 +22,18 @@ struct Range {
     uint64_t begin = UINT64_MAX, end = 0;
 };
 
+// A view's bytes in buffer 0 (a meshopt view's compressed bytes, which its extension places);
+// false for a view of another buffer.
+bool rangeInBuffer0(const Json& view, Range* r) {
+    const Json* where = &view;
+    if (view.contains("extensions") && view["extensions"].contains("EXT_meshopt_compression"))
+        where = &view["extensions"]["EXT_meshopt_compression"];
+    if ((*where)["buffer"].get<int64_t>() != 0) return false;
+    uint64_t at = where->value("byteOffset", uint64_t(0));
+    *r = {at, at + (*where)["byteLength"].get<uint64_t>()};
+    return true;
+}
+
 // The byte ranges in buffer 0 of the views a mesh uses.
 std::vector<Range> meshViews(const Json& doc, size_t mesh) {
     std::vector<int64_t> views;
@@ -43,15 +55,9 @@ std::vector<Range> meshViews(const Json& doc, size_t mesh) {
             views.push_back(prim["extensions"]["KHR_draco_mesh_compression"]["bufferView"].get<int64_t>());
     }
     std::vector<Range> out;
-    for (int64_t v : views) {
-        const Json& view = doc["bufferViews"][size_t(v)];
-        const Json* where = &view;
-        if (view.contains("extensions") && view["extensions"].contains("EXT_meshopt_compression"))
-            where = &view["extensions"]["EXT_meshopt_compression"];
-        if ((*where)["buffer"].get<int64_t>() != 0) continue;
-        uint64_t at = where->value("byteOffset", uint64_t(0));
-        out.push_back({at, at + (*where)["byteLength"].get<uint64_t>()});
-    }
+    Range r;
+    for (int64_t v : views)
+        if (rangeInBuffer0(doc["bufferViews"][size_t(v)], &r)) out.push_back(r);
     return out;
 }
 
@@ -73,14 +79,9 @@ size_t checkLayout(const std::string& output) {
     CHECK_FALSE(required);
     // Every view of buffer 0 with its byte range, to find foreign data inside a level's range.
     std::vector<Range> all;
-    for (const Json& view : doc["bufferViews"]) {
-        const Json* where = &view;
-        if (view.contains("extensions") && view["extensions"].contains("EXT_meshopt_compression"))
-            where = &view["extensions"]["EXT_meshopt_compression"];
-        if ((*where)["buffer"].get<int64_t>() != 0) continue;
-        uint64_t at = where->value("byteOffset", uint64_t(0));
-        all.push_back({at, at + (*where)["byteLength"].get<uint64_t>()});
-    }
+    Range r;
+    for (const Json& view : doc["bufferViews"])
+        if (rangeInBuffer0(view, &r)) all.push_back(r);
     size_t checked = 0;
     for (const Json& node : doc["nodes"]) {
         if (!node.contains("extensions") || !node["extensions"].contains("MSFT_lod")) continue;

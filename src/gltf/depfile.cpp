@@ -61,8 +61,7 @@ std::string visible(const std::string& path) {
 }  // namespace
 
 std::vector<std::string> documentDependencies(const std::string& path, const Json& json) {
-    size_t slash = path.find_last_of('/');
-    std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+    const std::string dir = folderOf(path);
     std::vector<std::string> deps = {path};
     for (const char* key : {"buffers", "images"}) {
         const Json* list = member(json, key);

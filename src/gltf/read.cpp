@@ -260,8 +260,7 @@ std::string resolveUri(const Document& doc, const std::string& uri, bool allow_e
 Document readDocument(const std::string& path, const ReadLimits& limits) {
     Document doc;
     doc.path = path;
-    size_t slash = path.find_last_of('/');
-    doc.dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+    doc.dir = folderOf(path);
     doc.input_files.push_back(path);
 
     std::vector<uint8_t> file;

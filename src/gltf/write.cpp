@@ -86,9 +86,8 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
                        const std::string& out_path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& extra) {
     Json json = json_in;
     bool glb = endsWith(out_path, ".glb");
-    size_t slash = out_path.find_last_of('/');
-    std::string out_dir = slash == std::string::npos ? "" : out_path.substr(0, slash + 1);
-    std::string out_name = slash == std::string::npos ? out_path : out_path.substr(slash + 1);
+    std::string out_dir = folderOf(out_path);
+    std::string out_name = out_path.substr(out_dir.size());
     bool same_folder = canonical(out_dir) == canonical(doc.dir);
     {
         std::error_code ec;
