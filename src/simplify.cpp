@@ -151,6 +151,7 @@ struct MeshState {
     std::vector<float> point_dist;      // per vertex: its distance (mesh units) to that face
     std::vector<float> cost;
     std::vector<float> guard;  // guard error of the vertex's chosen collapse
+    std::vector<uint8_t> bounded;  // 1: guard holds only a lower bound of it (evaluate)
     std::vector<uint32_t> target;
     std::vector<uint32_t> heap_pos;  // kNone, or (heap << 31) | index
     // Wedges of each welded vertex (all original ids at its position), for soft picks: ids
@@ -204,6 +205,7 @@ private:
     std::vector<float>& point_dist_ = mesh_.point_dist;
     std::vector<float>& cost_ = mesh_.cost;
     std::vector<float>& guard_ = mesh_.guard;
+    std::vector<uint8_t>& bounded_ = mesh_.bounded;
     std::vector<uint32_t>& target_ = mesh_.target;
     std::vector<uint32_t>& heap_pos_ = mesh_.heap_pos;
     std::vector<uint32_t>& wedge_start_ = mesh_.wedge_start;
@@ -311,7 +313,9 @@ private:
                       uint32_t end);
     void buildQuadrics();
     void buildWedgeLists();
-    void evaluate(uint32_t v, bool verify);
+    // exact: measure the guard error even when a bound shows it over the budget.
+    void evaluate(uint32_t v, bool verify, bool exact = false);
+    float candidateError(uint32_t s, uint32_t t);
     bool mapCorners(uint32_t t, float* shade_cost);
     float textureDeviation(uint32_t t) const;
     float fanDistance(Vec3 p, uint32_t t) const;
@@ -463,12 +467,13 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
 
     cost_.assign(vertex_count, kInf);
     guard_.assign(vertex_count, 0.0f);
+    bounded_.assign(vertex_count, 0);
     target_.assign(vertex_count, kNone);
     heap_pos_.assign(vertex_count, kNone);
     heaps_[0].reserve(vertex_count);
     run_bytes_ = corners_.capacity() * sizeof(Corner) + wedges_.capacity() * 4 + actual_.capacity() * 4 + normals_.size() * 4 +
                  input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + quadrics_.size() * sizeof(Quadric) +
-                 reach_.size() * 4 + cost_.size() * 4 + guard_.size() * 4 + target_.size() * 4 +
+                 reach_.size() * 4 + cost_.size() * 4 + guard_.size() * 4 + bounded_.size() + target_.size() * 4 +
                  heaps_[0].capacity() * sizeof(HeapEntry) + heap_pos_.size() * 4 + stamp_.size() * 4 +
                  wedge_start_.size() * 4 + wedge_ids_.size() * 4;
     phase(run_bytes_);
@@ -1006,7 +1011,7 @@ void Simplifier::attachTracked() {
     }
 }
 
-void Simplifier::evaluate(uint32_t s, bool verify) {
+void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
     // A cluster worker re-costs only the interior of its cluster: the vertices it may move.
     if (region_ && region_[s] != region_id_) return;
     cost_[s] = kInf;
@@ -1015,6 +1020,64 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
     if (kind_[s] >= kLocked || head_[s] == kNone) return heapRemove(s);
     gatherFan(s);
     size_t k = fan_.size();
+
+    // Candidate targets: any neighbour for interior vertices; the two border or seam neighbours
+    // otherwise, since collapsing across a border or seam would distort or tear it.
+    candidates_.clear();
+    uint32_t line[2] = {kNone, kNone};  // border or seam neighbours
+    if (kind_[s] == kManifold) {
+        candidates_.resize(k);
+        for (size_t i = 0; i < k; ++i) candidates_[i] = {0, fan_a_[i], 0};
+    } else if (kind_[s] == kBorder) {
+        line[0] = fan_a_.front();
+        line[1] = fan_b_[k - 1];
+    } else {
+        uint32_t n = 0;
+        for (size_t i = 0; i < k; ++i) {
+            if (seamAcross(fan_[i])) {
+                if (n < 2) line[n] = fan_a_[i];
+                n++;
+            }
+        }
+        if (n != 2) return heapRemove(s);
+    }
+    float kappa_b = 0;
+    Vec3 ps = pos(s);
+    if (kind_[s] != kManifold) {
+        if (line[0] == line[1]) return heapRemove(s);
+        // Eq. (8): kappa_b = (L_sr L_st)^2 (lambda + D3), D3 = 1 - v^_sr . v^_ts; symmetric in r, t.
+        Vec3 sr = pos(line[0]) - ps, st = pos(line[1]) - ps;
+        float lsr = length(sr), lst = length(st);
+        float d3 = 1.0f + dot(sr, st) / (lsr * lst);
+        kappa_b = (lsr * lst) * (lsr * lst) * (options_.lambda + d3);
+        candidates_.push_back({0, line[0], 0});
+        candidates_.push_back({0, line[1], 0});
+    }
+
+    // A vertex with no collapse within the guard's budget waits in heap 1 under its smallest
+    // guard error. A lower bound of that error costs one quadric per candidate; when even the
+    // bound is over the budget, the vertex waits under the bound, and its exact error (fan
+    // distances and SESIMP costs) is measured only when it reaches the top of heap 1 (greedyTo).
+    // Since the bound never exceeds the error, the budgets and the collapses stay the same.
+    if (!verify && !exact && !quadrics_.empty()) {
+        const Quadric& q = quadrics_[s];
+        float bound = kInf;
+        uint32_t arg = kNone;
+        for (const Candidate& cand : candidates_) {
+            // As candidateError computes it, so that the bound is never above the error.
+            float e2 = q.w > 0 ? quadricValue(q, (pos(cand.target) - ps) * inv_diagonal_) / q.w : 0.0f;
+            float e = std::sqrt(std::max(e2, 0.0f));
+            if (e < bound) bound = e, arg = cand.target;
+        }
+        bound = std::max(bound, reach_[s]);
+        if (arg != kNone && !fits(bound)) {
+            guard_[s] = bound;
+            target_[s] = arg;
+            bounded_[s] = 1;
+            return heapUpdate(s);
+        }
+    }
+    bounded_[s] = 0;
 
     // Cache the fan's positions and normals as flat arrays, padded to a multiple of 4 with
     // entries that never count: every candidate reads them all, 4 faces at a time.
@@ -1052,39 +1115,6 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
             kappa += 0.5f * (len * length(q) - dot(r, q));
         }
     }
-    // Candidate targets: any neighbour for interior vertices; the two border or seam neighbours
-    // otherwise, since collapsing across a border or seam would distort or tear it.
-    candidates_.clear();
-    uint32_t line[2] = {kNone, kNone};  // border or seam neighbours
-    if (kind_[s] == kManifold) {
-        candidates_.resize(k);
-        for (size_t i = 0; i < k; ++i) candidates_[i] = {0, fan_a_[i], 0};
-    } else if (kind_[s] == kBorder) {
-        line[0] = fan_a_.front();
-        line[1] = fan_b_[k - 1];
-    } else {
-        uint32_t n = 0;
-        for (size_t i = 0; i < k; ++i) {
-            if (seamAcross(fan_[i])) {
-                if (n < 2) line[n] = fan_a_[i];
-                n++;
-            }
-        }
-        if (n != 2) return heapRemove(s);
-    }
-    float kappa_b = 0;
-    Vec3 ps = pos(s);
-    if (kind_[s] != kManifold) {
-        if (line[0] == line[1]) return heapRemove(s);
-        // Eq. (8): kappa_b = (L_sr L_st)^2 (lambda + D3), D3 = 1 - v^_sr . v^_ts; symmetric in r, t.
-        Vec3 sr = pos(line[0]) - ps, st = pos(line[1]) - ps;
-        float lsr = length(sr), lst = length(st);
-        float d3 = 1.0f + dot(sr, st) / (lsr * lst);
-        kappa_b = (lsr * lst) * (lsr * lst) * (options_.lambda + d3);
-        candidates_.push_back({0, line[0], 0});
-        candidates_.push_back({0, line[1], 0});
-    }
-
     // C(s, t) over the surviving faces, Eqs. (3)-(4), and the hard fold-over test.
     const uint32_t* fa = fan_a_.data();
     const uint32_t* fb = fan_b_.data();
@@ -1113,40 +1143,49 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
                 }
             }
         }
-        float error = 0;
-        if (cost != kInf && !quadrics_.empty()) {
-            const Quadric& q = quadrics_[s];
-            float e2 = q.w > 0 ? quadricValue(q, (pt - ps) * inv_diagonal_) / q.w : 0.0f;
-            error = std::max(std::sqrt(std::max(e2, 0.0f)), reach_[s] + fanDistance(ps, t) * inv_diagonal_);
-        }
         if (cost != kInf && attributes) {
             float shade = 0;
-            if (!mapCorners(t, &shade)) {
+            if (!mapCorners(t, &shade))
                 cost = kInf;
-            } else {
+            else
                 cost += shade;
-                if (options_.vertex_uvs && !quadrics_.empty()) error = std::max(error, textureDeviation(t));
-            }
         }
         cand.cost = cost;
-        cand.error = error;
+        cand.error = -1;  // measured lazily, by candidateError
     }
     // Best target: the cheapest candidate within the guard's budget, ties by vertex id; when none
     // fits, the one with the smallest guard error. With verify, the best that also passes the
     // face and topology checks; without, those run only when the vertex reaches the top of the
     // heap (most vertices are re-costed many times before that). The key is then a lower bound of
     // the verified one, which keeps the greedy order exact.
-    auto better = [this](const Candidate& a, const Candidate& b) {
-        bool a_fits = fits(a.error), b_fits = fits(b.error);
-        if (a_fits != b_fits) return a_fits;
-        if (a_fits) return a.cost < b.cost || (a.cost == b.cost && a.target < b.target);
-        return a.error < b.error ||
-               (a.error == b.error && (a.cost < b.cost || (a.cost == b.cost && a.target < b.target)));
+    // The guard error (a point-to-fan distance per candidate) is the costly part, so candidates
+    // are measured in the order of their cost and the first that fits ends the search: only a
+    // vertex with nothing within the budget measures them all. The choice is the same as
+    // measuring every candidate first.
+    auto cheaper = [](const Candidate& a, const Candidate& b) {
+        return a.cost < b.cost || (a.cost == b.cost && a.target < b.target);
     };
     for (;;) {
         Candidate* best = nullptr;
-        for (Candidate& cand : candidates_)
-            if (cand.cost != kInf && (!best || better(cand, *best))) best = &cand;
+        for (;;) {
+            Candidate* next = nullptr;
+            for (Candidate& cand : candidates_)
+                if (cand.cost != kInf && cand.error < 0 && (!next || cheaper(cand, *next))) next = &cand;
+            if (!next) break;
+            next->error = candidateError(s, next->target);
+            if (fits(next->error)) {
+                best = next;  // every cheaper candidate is measured and over the budget
+                break;
+            }
+        }
+        if (!best) {
+            // Nothing fits (every candidate is measured): the smallest guard error.
+            auto smaller = [&](const Candidate& x, const Candidate& y) {
+                return x.error < y.error || (x.error == y.error && cheaper(x, y));
+            };
+            for (Candidate& cand : candidates_)
+                if (cand.cost != kInf && (!best || smaller(cand, *best))) best = &cand;
+        }
         if (!best) return heapRemove(s);
         if (!verify || (keepsFacesValid(best->target) && topologyAllows(s, best->target))) {
             cost_[s] = (kappa + kappa_b) * best->cost;
@@ -1156,6 +1195,22 @@ void Simplifier::evaluate(uint32_t s, bool verify) {
         }
         best->cost = kInf;
     }
+}
+
+// The guard error of collapsing fan_'s centre s onto t, relative to the diagonal: the quadric
+// distance, the reach of what s absorbed plus s's distance to the fan as it will be, and, with
+// UVs, the texture deviation. 0 when the guard is off.
+float Simplifier::candidateError(uint32_t s, uint32_t t) {
+    if (quadrics_.empty()) return 0;
+    Vec3 ps = pos(s), pt = pos(t);
+    const Quadric& q = quadrics_[s];
+    float e2 = q.w > 0 ? quadricValue(q, (pt - ps) * inv_diagonal_) / q.w : 0.0f;
+    float error = std::max(std::sqrt(std::max(e2, 0.0f)), reach_[s] + fanDistance(ps, t) * inv_diagonal_);
+    if (options_.vertex_uvs) {
+        float unused_shade;
+        if (mapCorners(t, &unused_shade)) error = std::max(error, textureDeviation(t));
+    }
+    return error;
 }
 
 // Collapses s onto t; fan_ must hold the fan of s, and measureTracked(s, t) must have just run.
@@ -1287,6 +1342,10 @@ bool Simplifier::greedyTo(size_t target, bool* capped) {
             // slack), and let every collapse that now fits be re-costed into heap 0.
             if (waiting.empty()) return false;
             uint32_t w = waiting[0].v;
+            if (bounded_[w]) {  // its key is a bound: measure it, then look again
+                evaluate(w, false, true);
+                continue;
+            }
             if (waiting[0].key < guard_[w]) {
                 waiting[0].key = guard_[w];
                 heapSiftDown(1, 0);
@@ -1394,6 +1453,12 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     }
     // No legal collapse is left: the remaining levels get the mesh as reached.
     if (next < target_count) {
+        // The stop's reason counts the collapses waiting over the cap: those waiting under a
+        // bound may have no legal collapse at all, so measure them first.
+        std::vector<uint32_t> waiting;
+        for (const HeapEntry& e : heaps_[1])
+            if (bounded_[e.v]) waiting.push_back(e.v);
+        for (uint32_t v : waiting) evaluate(v, false, true);
         explainStop();
         // The cap is the reason when the collapses it refused could have moved a good part of
         // what is left; a few over it beside a mesh held by its seams or topology are not.
