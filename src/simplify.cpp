@@ -244,6 +244,7 @@ private:
     const uint32_t* region_ = nullptr;
     uint32_t region_id_ = kNone;
     bool defer_heap_ = false;
+    bool current_ = false;  // every live vertex's cost, guard error and target are up to date
     std::vector<uint32_t> morton_;  // the input faces in the Morton order of their centroids
     size_t cluster_bytes_ = 0;      // peak extra memory of the cluster phases
     size_t run_bytes_ = 0;          // the run's own arrays (the constructor's last phase)
@@ -332,7 +333,7 @@ private:
     bool greedyTo(size_t target, bool* capped);
     bool clusterPhase(uint32_t target);
     void buildMortonOrder();
-    void recostAll();
+    void recostAll(const uint32_t* region);
 
     static bool heapLess(const HeapEntry& a, const HeapEntry& b) { return a.key < b.key || (a.key == b.key && a.v < b.v); }
     bool fits(float error) const {
@@ -1444,7 +1445,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
                 evaluate(v, false);
             }
         }
-        costed = true;
+        costed = current_ = true;
         uint32_t before = stats_.collapses;
         bool more = greedyTo(targets[next], &capped);
         if (phase) stats_.border_collapses += stats_.collapses - before;
@@ -1590,7 +1591,15 @@ bool Simplifier::clusterPhase(uint32_t target) {
         w.live_faces_ = faces_in[c];
         w.stamp_.assign(vertex_count_, 0);
         w.heaps_[0].reserve(interior[c].size());
-        for (uint32_t v : interior[c]) w.evaluate(v, false);
+        // After the first pass every live vertex's collapse is current (each collapse re-costs
+        // what it changes, and recostAll what the workers could not), so a worker only files
+        // them; the first phase costs them.
+        for (uint32_t v : interior[c]) {
+            if (!current_)
+                w.evaluate(v, false);
+            else if (target_[v] != kNone)
+                w.heapUpdate(v);
+        }
         size_t goal = faces_in[c] - size_t(double(remove) * double(faces_in[c]) / double(live));
         bool capped = false;
         w.greedyTo(goal, &capped);
@@ -1620,14 +1629,17 @@ bool Simplifier::clusterPhase(uint32_t target) {
     unsigned threads = threadCount(options_.threads);
     cluster_bytes_ = std::max(cluster_bytes_, morton_.capacity() * 4 + region.capacity() * 4 + listed * 4 +
                                                   std::min<size_t>(threads, k_clusters) * (sizeof(Simplifier) + worker_bytes));
-    recostAll();
+    recostAll(region.data());
+    current_ = true;
     return true;
 }
 
-// Re-costs every vertex for a serial pass, in parallel (an evaluation reads the mesh and writes
-// only its own vertex's cost, guard error and target), then fills the heaps in vertex order, as
-// the serial run's initial costing does.
-void Simplifier::recostAll() {
+// Re-costs the vertices between clusters for a serial pass, in parallel (an evaluation reads the
+// mesh and writes only its own vertex's cost, guard error and target), then fills the heaps in
+// vertex order, as the serial run's initial costing does. The interior vertices keep what their
+// workers last computed: their fans are the workers' own, so nothing changed them since. (A
+// collapse costed under a lower budget keeps its choice, as in a serial run.)
+void Simplifier::recostAll(const uint32_t* region) {
     const size_t per_chunk = 8192;
     size_t chunks = (vertex_count_ + per_chunk - 1) / per_chunk;
     std::vector<SimplifyStats> st(chunks);
@@ -1636,7 +1648,9 @@ void Simplifier::recostAll() {
         w.defer_heap_ = true;
         uint32_t end = uint32_t(std::min(vertex_count_, (i + 1) * per_chunk));
         for (uint32_t v = uint32_t(i * per_chunk); v < end; ++v) {
-            if (kind_[v] >= kLocked || head_[v] == kNone) continue;
+            // A cluster's workers kept its interior current; the vertices between clusters
+            // (region kNone) are the ones whose fans changed unseen.
+            if (kind_[v] >= kLocked || head_[v] == kNone || region[v] != kNone) continue;
             w.evaluate(v, false);
         }
     });
