@@ -77,6 +77,8 @@ struct Candidate {
     float cost;  // C + C_b (+ the shading cost of attribute picks), the part that depends on the target
     uint32_t target;
     float error;  // the collapse's guard error, relative to the bounding-box diagonal
+    float bound;  // a lower bound of error: the quadric distance and the vertex's reach
+    bool lower;   // error holds only the bound (the collapse cannot fit the budget)
 };
 
 // A quadric of squared plane distances, stored relative to its vertex (which never moves under
@@ -177,6 +179,7 @@ private:
 
     std::unique_ptr<MeshState> own_;  // null in a worker
     MeshState& mesh_;
+    std::vector<uint32_t> worker_heap_pos_;  // a cluster worker's heap slots (clusterPhase)
     // Inputs.
     const float* positions_;
     size_t stride_;
@@ -485,7 +488,7 @@ Simplifier::Simplifier(const Simplifier& primary, SimplifyStats& stats)
     : mesh_(primary.mesh_), positions_(primary.positions_), stride_(primary.stride_),
       vertex_count_(primary.vertex_count_), options_(primary.options_), stats_(stats),
       cos_foldover_(primary.cos_foldover_), inv_diagonal_(primary.inv_diagonal_), slack_(primary.slack_),
-      budget_(primary.budget_) {}
+      budget_(primary.budget_), heap_pos_(worker_heap_pos_) {}
 
 void Simplifier::updateNormal(uint32_t f) {
     Vec3 p0 = pos(corners_[f * 3].v), p1 = pos(corners_[f * 3 + 1].v), p2 = pos(corners_[f * 3 + 2].v);
@@ -506,27 +509,37 @@ bool Simplifier::seamAcross(uint32_t c) const {
 // meshoptimizer weighs them, so that face and edge planes scale alike), plus, for every border or
 // hard-seam edge, the plane through the edge perpendicular to its face, weighted by
 // kBoundaryWeight x edge length. Planes through the vertex itself have offset 0 in its frame.
+// Big meshes split the vertices into one range per thread; each range takes its planes in corner
+// order, as the one serial loop does, so every quadric is summed in the same order whatever the
+// thread count.
 void Simplifier::buildQuadrics() {
     quadrics_.assign(vertex_count_, Quadric{});
     const float s = inv_diagonal_;
-    for (uint32_t c = 0; c < corners_.size(); ++c) {
-        uint32_t v = vert(c), f = c / 3;
-        Vec3 r = rawNormal(f) * (s * s);
-        float len = length(r);
-        if (!(len > 0)) continue;
-        Vec3 n = r * (1.0f / len);
-        addPlane(quadrics_[v], n, 0.0f, std::sqrt(len));
-        // The edge (v, next) of this face, when it is a border or a hard seam: its plane goes to
-        // both of its ends.
-        if (corners_[prv(c)].o != kNone && !seamAcross(c)) continue;
-        uint32_t w = vert(nxt(c));
-        Vec3 e = (pos(w) - pos(v)) * s;
-        float el = length(e);
-        if (!(el > 0)) continue;
-        Vec3 m = normalize(cross(e, n));
-        addPlane(quadrics_[v], m, 0.0f, kBoundaryWeight * el);
-        addPlane(quadrics_[w], m, 0.0f, kBoundaryWeight * el);
-    }
+    size_t parts = corners_.size() >= (size_t(3) << 18) ? threadCount(options_.threads) : 1;
+    parallelFor(parts, unsigned(parts), [&](size_t part) {
+        uint32_t lo = uint32_t(vertex_count_ * part / parts), hi = uint32_t(vertex_count_ * (part + 1) / parts);
+        auto mine = [lo, hi](uint32_t v) { return v >= lo && v < hi; };
+        for (uint32_t c = 0; c < corners_.size(); ++c) {
+            uint32_t v = vert(c), f = c / 3;
+            bool border = corners_[prv(c)].o == kNone || seamAcross(c);
+            if (!mine(v) && !(border && mine(vert(nxt(c))))) continue;
+            Vec3 r = rawNormal(f) * (s * s);
+            float len = length(r);
+            if (!(len > 0)) continue;
+            Vec3 n = r * (1.0f / len);
+            if (mine(v)) addPlane(quadrics_[v], n, 0.0f, std::sqrt(len));
+            // The edge (v, next) of this face, when it is a border or a hard seam: its plane goes
+            // to both of its ends.
+            if (!border) continue;
+            uint32_t w = vert(nxt(c));
+            Vec3 e = (pos(w) - pos(v)) * s;
+            float el = length(e);
+            if (!(el > 0)) continue;
+            Vec3 m = normalize(cross(e, n));
+            if (mine(v)) addPlane(quadrics_[v], m, 0.0f, kBoundaryWeight * el);
+            if (mine(w)) addPlane(quadrics_[w], m, 0.0f, kBoundaryWeight * el);
+        }
+    });
 }
 
 // Lists every original id at each welded position, sorted by (class, id), for soft picks.
@@ -1028,7 +1041,7 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
     uint32_t line[2] = {kNone, kNone};  // border or seam neighbours
     if (kind_[s] == kManifold) {
         candidates_.resize(k);
-        for (size_t i = 0; i < k; ++i) candidates_[i] = {0, fan_a_[i], 0};
+        for (size_t i = 0; i < k; ++i) candidates_[i] = {0, fan_a_[i], 0, 0, false};
     } else if (kind_[s] == kBorder) {
         line[0] = fan_a_.front();
         line[1] = fan_b_[k - 1];
@@ -1051,8 +1064,8 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
         float lsr = length(sr), lst = length(st);
         float d3 = 1.0f + dot(sr, st) / (lsr * lst);
         kappa_b = (lsr * lst) * (lsr * lst) * (options_.lambda + d3);
-        candidates_.push_back({0, line[0], 0});
-        candidates_.push_back({0, line[1], 0});
+        candidates_.push_back({0, line[0], 0, 0, false});
+        candidates_.push_back({0, line[1], 0, 0, false});
     }
 
     // A vertex with no collapse within the guard's budget waits in heap 1 under its smallest
@@ -1060,14 +1073,18 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
     // bound is over the budget, the vertex waits under the bound, and its exact error (fan
     // distances and SESIMP costs) is measured only when it reaches the top of heap 1 (greedyTo).
     // Since the bound never exceeds the error, the budgets and the collapses stay the same.
-    if (!verify && !exact && !quadrics_.empty()) {
+    // Measured candidate by candidate, the same bound spares the fan distance of a candidate that
+    // cannot fit (below).
+    bool bounds = !verify && !exact && !quadrics_.empty();
+    if (bounds) {
         const Quadric& q = quadrics_[s];
         float bound = kInf;
         uint32_t arg = kNone;
-        for (const Candidate& cand : candidates_) {
+        for (Candidate& cand : candidates_) {
             // As candidateError computes it, so that the bound is never above the error.
             float e2 = q.w > 0 ? quadricValue(q, (pos(cand.target) - ps) * inv_diagonal_) / q.w : 0.0f;
             float e = std::sqrt(std::max(e2, 0.0f));
+            cand.bound = std::max(e, reach_[s]);
             if (e < bound) bound = e, arg = cand.target;
         }
         bound = std::max(bound, reach_[s]);
@@ -1153,6 +1170,7 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
         }
         cand.cost = cost;
         cand.error = -1;  // measured lazily, by candidateError
+        cand.lower = false;
     }
     // Best target: the cheapest candidate within the guard's budget, ties by vertex id; when none
     // fits, the one with the smallest guard error. With verify, the best that also passes the
@@ -1173,6 +1191,11 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
             for (Candidate& cand : candidates_)
                 if (cand.cost != kInf && cand.error < 0 && (!next || cheaper(cand, *next))) next = &cand;
             if (!next) break;
+            if (bounds && !fits(next->bound)) {
+                next->error = next->bound;
+                next->lower = true;
+                continue;
+            }
             next->error = candidateError(s, next->target);
             if (fits(next->error)) {
                 best = next;  // every cheaper candidate is measured and over the budget
@@ -1180,12 +1203,28 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
             }
         }
         if (!best) {
-            // Nothing fits (every candidate is measured): the smallest guard error.
+            // Nothing fits (every candidate is measured or bounded over the budget): the smallest
+            // guard error. Where a bound could be below it, the vertex waits under the smallest
+            // bound, as above.
             auto smaller = [&](const Candidate& x, const Candidate& y) {
                 return x.error < y.error || (x.error == y.error && cheaper(x, y));
             };
-            for (Candidate& cand : candidates_)
-                if (cand.cost != kInf && (!best || smaller(cand, *best))) best = &cand;
+            float low = kInf;
+            uint32_t low_target = kNone;
+            for (Candidate& cand : candidates_) {
+                if (cand.cost == kInf) continue;
+                if (cand.lower) {
+                    if (cand.error < low) low = cand.error, low_target = cand.target;
+                } else if (!best || smaller(cand, *best)) {
+                    best = &cand;
+                }
+            }
+            if (low_target != kNone && (!best || low <= best->error)) {
+                guard_[s] = low;
+                target_[s] = low_target;
+                bounded_[s] = 1;
+                return heapUpdate(s);
+            }
         }
         if (!best) return heapRemove(s);
         if (!verify || (keepsFacesValid(best->target) && topologyAllows(s, best->target))) {
@@ -1590,6 +1629,7 @@ bool Simplifier::clusterPhase(uint32_t target) {
         w.region_id_ = uint32_t(c);
         w.live_faces_ = faces_in[c];
         w.stamp_.assign(vertex_count_, 0);
+        w.heap_pos_.assign(vertex_count_, kNone);
         w.heaps_[0].reserve(interior[c].size());
         // After the first pass every live vertex's collapse is current (each collapse re-costs
         // what it changes, and recostAll what the workers could not), so a worker only files
@@ -1606,7 +1646,7 @@ bool Simplifier::clusterPhase(uint32_t target) {
         o.live = w.live_faces_;
         o.budget = w.budget_;
         o.guard_max = w.guard_max_;
-        o.bytes = w.stamp_.capacity() * 4 + (w.heaps_[0].capacity() + w.heaps_[1].capacity()) * sizeof(HeapEntry);
+        o.bytes = w.stamp_.capacity() * 4 + w.heap_pos_.capacity() * 4 + (w.heaps_[0].capacity() + w.heaps_[1].capacity()) * sizeof(HeapEntry);
     });
     size_t live_after = 0, worker_bytes = 0;
     float budget = kInf;
