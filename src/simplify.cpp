@@ -521,8 +521,9 @@ void Simplifier::buildQuadrics() {
         auto mine = [lo, hi](uint32_t v) { return v >= lo && v < hi; };
         for (uint32_t c = 0; c < corners_.size(); ++c) {
             uint32_t v = vert(c), f = c / 3;
+            if (!mine(v) && !mine(vert(nxt(c)))) continue;
             bool border = corners_[prv(c)].o == kNone || seamAcross(c);
-            if (!mine(v) && !(border && mine(vert(nxt(c))))) continue;
+            if (!mine(v) && !border) continue;
             Vec3 r = rawNormal(f) * (s * s);
             float len = length(r);
             if (!(len > 0)) continue;
