@@ -216,6 +216,7 @@ if(GLTFLOD_BUILD_TESTS)
     tests/main.cpp
     tests/test_simplify.cpp
     tests/test_parallel.cpp
+    tests/test_lazy_guard.cpp
     tests/test_properties.cpp
     tests/test_metrics.cpp
     tests/test_cli.cpp

@@ -83,6 +83,12 @@ struct SimplifyOptions {
     // cost. true measures the symmetric distance instead (measureLevelErrors: BVH queries, about
     // as long as the simplification on big meshes).
     bool exact_error = false;
+    // With the guard on, a re-costing first takes a cheap lower bound of each candidate's guard
+    // error (its quadric distance and the vertex's reach) and measures the fan distances only
+    // where the bound may fit the budget (docs/ARCHITECTURE.md, "The guard error is measured
+    // lazily"). The collapses are the same either way: false measures every candidate, the
+    // reference the tests compare with.
+    bool lazy_guard = true;
 
     // Parallel simplification of one big mesh (docs/ARCHITECTURE.md, "Spatial clusters"). When the
     // input has at least cluster_min_triangles faces (0 = never), every level whose start has at

@@ -79,6 +79,7 @@ struct Candidate {
     float error;  // the collapse's guard error, relative to the bounding-box diagonal
     float bound;  // a lower bound of error: the quadric distance and the vertex's reach
     bool lower;   // error holds only the bound (the collapse cannot fit the budget)
+    bool seen;    // taken by evaluate's search in cost order
 };
 
 // A quadric of squared plane distances, stored relative to its vertex (which never moves under
@@ -1042,7 +1043,7 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
     uint32_t line[2] = {kNone, kNone};  // border or seam neighbours
     if (kind_[s] == kManifold) {
         candidates_.resize(k);
-        for (size_t i = 0; i < k; ++i) candidates_[i] = {0, fan_a_[i], 0, 0, false};
+        for (size_t i = 0; i < k; ++i) candidates_[i] = {0, fan_a_[i], 0, 0, false, false};
     } else if (kind_[s] == kBorder) {
         line[0] = fan_a_.front();
         line[1] = fan_b_[k - 1];
@@ -1065,8 +1066,8 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
         float lsr = length(sr), lst = length(st);
         float d3 = 1.0f + dot(sr, st) / (lsr * lst);
         kappa_b = (lsr * lst) * (lsr * lst) * (options_.lambda + d3);
-        candidates_.push_back({0, line[0], 0, 0, false});
-        candidates_.push_back({0, line[1], 0, 0, false});
+        candidates_.push_back({0, line[0], 0, 0, false, false});
+        candidates_.push_back({0, line[1], 0, 0, false, false});
     }
 
     // A vertex with no collapse within the guard's budget waits in heap 1 under its smallest
@@ -1076,7 +1077,7 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
     // Since the bound never exceeds the error, the budgets and the collapses stay the same.
     // Measured candidate by candidate, the same bound spares the fan distance of a candidate that
     // cannot fit (below).
-    bool bounds = !verify && !exact && !quadrics_.empty();
+    bool bounds = options_.lazy_guard && !verify && !exact && !quadrics_.empty();
     if (bounds) {
         const Quadric& q = quadrics_[s];
         float bound = kInf;
@@ -1172,6 +1173,7 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
         cand.cost = cost;
         cand.error = -1;  // measured lazily, by candidateError
         cand.lower = false;
+        cand.seen = false;
     }
     // Best target: the cheapest candidate within the guard's budget, ties by vertex id; when none
     // fits, the one with the smallest guard error. With verify, the best that also passes the
@@ -1185,20 +1187,26 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
     auto cheaper = [](const Candidate& a, const Candidate& b) {
         return a.cost < b.cost || (a.cost == b.cost && a.target < b.target);
     };
+    if (!options_.lazy_guard)
+        for (Candidate& cand : candidates_)
+            if (cand.cost != kInf) cand.error = candidateError(s, cand.target);
     for (;;) {
         Candidate* best = nullptr;
         for (;;) {
             Candidate* next = nullptr;
             for (Candidate& cand : candidates_)
-                if (cand.cost != kInf && cand.error < 0 && (!next || cheaper(cand, *next))) next = &cand;
+                if (cand.cost != kInf && !cand.seen && (!next || cheaper(cand, *next))) next = &cand;
             if (!next) break;
-            if (bounds && !fits(next->bound)) {
-                next->error = next->bound;
-                next->lower = true;
-                continue;
+            next->seen = true;
+            if (next->error < 0) {
+                if (bounds && !fits(next->bound)) {
+                    next->error = next->bound;
+                    next->lower = true;
+                    continue;
+                }
+                next->error = candidateError(s, next->target);
             }
-            next->error = candidateError(s, next->target);
-            if (fits(next->error)) {
+            if (!next->lower && fits(next->error)) {
                 best = next;  // every cheaper candidate is measured and over the budget
                 break;
             }
