@@ -337,6 +337,7 @@ private:
     bool greedyTo(size_t target, bool* capped);
     bool clusterPhase(uint32_t target);
     void buildMortonOrder();
+    void compactFaces();
     void recostAll(const uint32_t* region);
 
     static bool heapLess(const HeapEntry& a, const HeapEntry& b) { return a.key < b.key || (a.key == b.key && a.v < b.v); }
@@ -1386,6 +1387,8 @@ bool Simplifier::greedyTo(size_t target, bool* capped) {
     std::vector<HeapEntry>& heap = heaps_[0];
     std::vector<HeapEntry>& waiting = heaps_[1];
     while (live_faces_ > target) {
+        // Only the primary compacts: a cluster worker shares the arrays with the others.
+        if (own_ && 2 * live_faces_ < corners_.size() / 3) compactFaces();
         if (heap.empty()) {
             // Nothing fits the guard's budget: raise it to the smallest waiting error (times the
             // slack), and let every collapse that now fits be re-costed into heap 0.
@@ -1576,11 +1579,78 @@ void Simplifier::buildMortonOrder() {
 // leaving a margin (twice the border vertices times the level's reduction) for the serial pass
 // that follows, which re-costs every vertex and finishes the level across the borders. Returns
 // false (nothing done) when the level is too small for two clusters or within the margin.
+// Renumbers the live faces 0, 1, ... in their order and drops the dead ones from every per-face
+// and per-corner array and from every stored corner or face id (opposites, heads, the corner
+// lists of complex vertices, the Morton order); the arrays keep their capacity. Face ids only order the snapshot and the Morton
+// keys, and both keep their order, so the run goes on exactly as before: the point is locality
+// (at LOD4 of a 1.1M-triangle mesh, 6 % of the faces are alive, spread over the whole array).
+static inline uint32_t popcount64(uint64_t x) {
+#if defined(__GNUC__)
+    return uint32_t(__builtin_popcountll(x));
+#else
+    uint32_t n = 0;
+    for (; x; x &= x - 1) n++;
+    return n;
+#endif
+}
+
+void Simplifier::compactFaces() {
+    // In place: a live face only moves down. Its new id is its rank among the live faces, read
+    // from a bit per face and a count per 64 faces (a fifth of a byte per face, where a table of
+    // new ids would add 8 bytes per vertex to the run's peak).
+    size_t faces = corners_.size() / 3, words = (faces + 63) / 64;
+    std::vector<uint64_t> bits(words, 0);
+    std::vector<uint32_t> before(words, 0);
+    for (size_t f = 0; f < faces; ++f)
+        if (alive(uint32_t(f))) bits[f / 64] |= uint64_t(1) << (f % 64);
+    uint32_t live = 0;
+    for (size_t w = 0; w < words; ++w) before[w] = live, live += popcount64(bits[w]);
+    auto isLive = [&](uint32_t f) { return (bits[f / 64] >> (f % 64)) & 1; };
+    auto rank = [&](uint32_t f) {
+        return before[f / 64] + popcount64(bits[f / 64] & ((uint64_t(1) << (f % 64)) - 1));
+    };
+    auto corner = [&](uint32_t c) { return c == kNone || !isLive(c / 3) ? kNone : rank(c / 3) * 3 + c % 3; };
+    for (uint32_t f = 0; f < faces; ++f) {
+        if (!isLive(f)) continue;
+        uint32_t n = rank(f);
+        face_points_[n] = face_points_[f];
+        for (uint32_t k = 0; k < 3; ++k) {
+            uint32_t c = f * 3 + k, d = n * 3 + k;
+            // A live corner's opposite is live: a dying face's neighbours are glued to each other.
+            assert(corners_[c].o == kNone || isLive(corners_[c].o / 3));
+            corners_[d] = {corners_[c].v, corner(corners_[c].o)};
+            normals_[d] = normals_[c];
+            if (!wedges_.empty()) wedges_[d] = wedges_[c];
+            if (!actual_.empty()) actual_[d] = actual_[c];
+        }
+    }
+    cluster_bytes_ = std::max(cluster_bytes_, bits.capacity() * 8 + before.capacity() * 4);
+    corners_.resize(size_t(live) * 3);
+    normals_.resize(size_t(live) * 3);
+    face_points_.resize(live);
+    if (!wedges_.empty()) wedges_.resize(size_t(live) * 3);
+    if (!actual_.empty()) actual_.resize(size_t(live) * 3);
+    for (uint32_t& h : head_) h = corner(h);
+    for (std::vector<uint32_t>& list : complex_corners_) {
+        size_t kept = 0;
+        for (uint32_t c : list)
+            if (isLive(c / 3)) list[kept++] = corner(c);
+        list.resize(kept);
+    }
+    size_t kept = 0;
+    for (uint32_t f : morton_)
+        if (isLive(f)) morton_[kept++] = rank(f);
+    morton_.resize(kept);
+}
+
 bool Simplifier::clusterPhase(uint32_t target) {
     size_t live = live_faces_;
     size_t k_clusters = live / options_.cluster_triangles;
     if (k_clusters < 2 || live <= target) return false;
     if (morton_.empty()) buildMortonOrder();
+    // Dead faces make up most of the per-face arrays at the coarse levels, where the live ones
+    // then sit one per cache line: drop them first (the live faces keep their order).
+    if (2 * live_faces_ < corners_.size() / 3) compactFaces();
     const uint32_t kBusy = 0x80000000u, kMixed = 0xfffffffeu;
     std::vector<uint32_t> region(vertex_count_, kNone);
     std::vector<size_t> faces_in(k_clusters, 0);
