@@ -180,7 +180,6 @@ private:
 
     std::unique_ptr<MeshState> own_;  // null in a worker
     MeshState& mesh_;
-    std::vector<uint32_t> worker_heap_pos_;  // a cluster worker's heap slots (clusterPhase)
     // Inputs.
     const float* positions_;
     size_t stride_;
@@ -490,7 +489,7 @@ Simplifier::Simplifier(const Simplifier& primary, SimplifyStats& stats)
     : mesh_(primary.mesh_), positions_(primary.positions_), stride_(primary.stride_),
       vertex_count_(primary.vertex_count_), options_(primary.options_), stats_(stats),
       cos_foldover_(primary.cos_foldover_), inv_diagonal_(primary.inv_diagonal_), slack_(primary.slack_),
-      budget_(primary.budget_), heap_pos_(worker_heap_pos_) {}
+      budget_(primary.budget_) {}
 
 void Simplifier::updateNormal(uint32_t f) {
     Vec3 p0 = pos(corners_[f * 3].v), p1 = pos(corners_[f * 3 + 1].v), p2 = pos(corners_[f * 3 + 2].v);
@@ -1708,7 +1707,6 @@ bool Simplifier::clusterPhase(uint32_t target) {
         w.region_id_ = uint32_t(c);
         w.live_faces_ = faces_in[c];
         w.stamp_.assign(vertex_count_, 0);
-        w.heap_pos_.assign(vertex_count_, kNone);
         w.heaps_[0].reserve(interior[c].size());
         // After the first pass every live vertex's collapse is current (each collapse re-costs
         // what it changes, and recostAll what the workers could not), so a worker only files
@@ -1725,7 +1723,7 @@ bool Simplifier::clusterPhase(uint32_t target) {
         o.live = w.live_faces_;
         o.budget = w.budget_;
         o.guard_max = w.guard_max_;
-        o.bytes = w.stamp_.capacity() * 4 + w.heap_pos_.capacity() * 4 + (w.heaps_[0].capacity() + w.heaps_[1].capacity()) * sizeof(HeapEntry);
+        o.bytes = w.stamp_.capacity() * 4 + (w.heaps_[0].capacity() + w.heaps_[1].capacity()) * sizeof(HeapEntry);
     });
     size_t live_after = 0, worker_bytes = 0;
     float budget = kInf;
