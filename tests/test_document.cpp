@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -60,6 +61,43 @@ std::string errorOf(const Json& json) {
 }
 
 }  // namespace
+
+TEST_CASE("document: rawComponent reads column-padded matrices and packed elements") {
+    gltflod::AccessorData mat2;  // unsigned byte MAT2: columns (1, 2) and (3, 4), each padded to 4 bytes
+    mat2.component_type = gltflod::kGltfUnsignedByte;
+    mat2.components = 4;
+    mat2.elem_size = 8;
+    mat2.count = 2;
+    mat2.type = "MAT2";
+    mat2.bytes = {1, 2, 99, 99, 3, 4, 99, 99, 5, 6, 99, 99, 7, 8, 99, 99};
+    CHECK(gltflod::rawComponent(mat2, 0, 0) == 1);
+    CHECK(gltflod::rawComponent(mat2, 0, 1) == 2);
+    CHECK(gltflod::rawComponent(mat2, 0, 2) == 3);
+    CHECK(gltflod::rawComponent(mat2, 0, 3) == 4);
+    CHECK(gltflod::rawComponent(mat2, 1, 3) == 8);
+    gltflod::AccessorData vec3;  // unsigned short VEC3, packed: 6 bytes per element
+    vec3.component_type = gltflod::kGltfUnsignedShort;
+    vec3.components = 3;
+    vec3.elem_size = 6;
+    vec3.count = 2;
+    vec3.type = "VEC3";
+    vec3.bytes = {1, 0, 2, 0, 3, 0, 4, 1, 5, 1, 6, 1};
+    CHECK(gltflod::rawComponent(vec3, 0, 2) == 3);
+    CHECK(gltflod::rawComponent(vec3, 1, 0) == 260);
+    CHECK(gltflod::rawComponent(vec3, 1, 2) == 262);
+    gltflod::AccessorData mat4;  // float MAT4: never padded
+    mat4.component_type = gltflod::kGltfFloat;
+    mat4.components = 16;
+    mat4.elem_size = 64;
+    mat4.count = 1;
+    mat4.type = "MAT4";
+    mat4.bytes.resize(64);
+    for (int k = 0; k < 16; ++k) {
+        float v = float(k) + 0.5f;
+        std::memcpy(&mat4.bytes[size_t(k) * 4], &v, 4);
+    }
+    CHECK(gltflod::rawComponent(mat4, 0, 13) == 13.5);
+}
 
 TEST_CASE("document: component and element sizes") {
     CHECK(gltflod::componentSize(gltflod::kGltfByte) == 1);

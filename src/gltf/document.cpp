@@ -199,10 +199,16 @@ void setBounds(Json& accessor, const AccessorData& a) {
 
 double rawComponent(const AccessorData& a, size_t i, uint32_t j) {
     uint32_t cs = componentSize(a.component_type);
-    // Offset of component j inside a (possibly column-padded) element.
-    uint32_t rows = a.type == "MAT2" ? 2 : a.type == "MAT3" ? 3 : a.type == "MAT4" ? 4 : a.components;
-    uint32_t column_bytes = a.elem_size / (a.components / rows);
-    const uint8_t* p = &a.bytes[i * a.elem_size + (j / rows) * column_bytes + (j % rows) * cs];
+    // Offset of component j inside a (possibly column-padded) element. Only MAT2 and MAT3 of
+    // bytes or shorts are padded; every other element is its components back to back, which
+    // skips the type's name (this runs once per value of every accessor the validator reads).
+    size_t offset = i * a.elem_size + size_t(j) * cs;
+    if (a.elem_size != a.components * cs) {
+        uint32_t rows = a.type == "MAT2" ? 2 : a.type == "MAT3" ? 3 : a.type == "MAT4" ? 4 : a.components;
+        uint32_t column_bytes = a.elem_size / (a.components / rows);
+        offset = i * a.elem_size + (j / rows) * column_bytes + (j % rows) * cs;
+    }
+    const uint8_t* p = &a.bytes[offset];
     switch (a.component_type) {
         case kGltfByte: return double(int8_t(p[0]));
         case kGltfUnsignedByte: return double(p[0]);
