@@ -320,6 +320,12 @@ private:
     // exact: measure the guard error even when a bound shows it over the budget.
     void evaluate(uint32_t v, bool verify, bool exact = false);
     float candidateError(uint32_t s, uint32_t t);
+    // The quadric part of the guard error of moving s (at ps) to pt, relative to the diagonal.
+    float quadricError(uint32_t s, Vec3 ps, Vec3 pt) const {
+        const Quadric& q = quadrics_[s];
+        float e2 = q.w > 0 ? quadricValue(q, (pt - ps) * inv_diagonal_) / q.w : 0.0f;
+        return std::sqrt(std::max(e2, 0.0f));
+    }
     bool mapCorners(uint32_t t, float* shade_cost);
     float textureDeviation(uint32_t t) const;
     float fanDistance(Vec3 p, uint32_t t) const;
@@ -1032,6 +1038,7 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
     if (region_ && region_[s] != region_id_) return;
     cost_[s] = kInf;
     guard_[s] = 0;
+    bounded_[s] = 0;
     target_[s] = kNone;
     if (kind_[s] >= kLocked || head_[s] == kNone) return heapRemove(s);
     gatherFan(s);
@@ -1079,13 +1086,11 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
     // cannot fit (below).
     bool bounds = options_.lazy_guard && !verify && !exact && !quadrics_.empty();
     if (bounds) {
-        const Quadric& q = quadrics_[s];
         float bound = kInf;
         uint32_t arg = kNone;
         for (Candidate& cand : candidates_) {
-            // As candidateError computes it, so that the bound is never above the error.
-            float e2 = q.w > 0 ? quadricValue(q, (pos(cand.target) - ps) * inv_diagonal_) / q.w : 0.0f;
-            float e = std::sqrt(std::max(e2, 0.0f));
+            // The term candidateError takes the maximum with, so the bound is never above it.
+            float e = quadricError(s, ps, pos(cand.target));
             cand.bound = std::max(e, reach_[s]);
             if (e < bound) bound = e, arg = cand.target;
         }
@@ -1097,7 +1102,6 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
             return heapUpdate(s);
         }
     }
-    bounded_[s] = 0;
 
     // Cache the fan's positions and normals as flat arrays, padded to a multiple of 4 with
     // entries that never count: every candidate reads them all, 4 faces at a time.
@@ -1252,9 +1256,7 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
 float Simplifier::candidateError(uint32_t s, uint32_t t) {
     if (quadrics_.empty()) return 0;
     Vec3 ps = pos(s), pt = pos(t);
-    const Quadric& q = quadrics_[s];
-    float e2 = q.w > 0 ? quadricValue(q, (pt - ps) * inv_diagonal_) / q.w : 0.0f;
-    float error = std::max(std::sqrt(std::max(e2, 0.0f)), reach_[s] + fanDistance(ps, t) * inv_diagonal_);
+    float error = std::max(quadricError(s, ps, pt), reach_[s] + fanDistance(ps, t) * inv_diagonal_);
     if (options_.vertex_uvs) {
         float unused_shade;
         if (mapCorners(t, &unused_shade)) error = std::max(error, textureDeviation(t));
@@ -1270,15 +1272,13 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
     (void)mapped;
     if (!quadrics_.empty()) {
         Vec3 ps = pos(s), pt = pos(t);
-        const Quadric& q = quadrics_[s];
-        float e2 = q.w > 0 ? quadricValue(q, (pt - ps) * inv_diagonal_) / q.w : 0.0f;
         float reach = reach_[s] + fanDistance(ps, t) * inv_diagonal_;
-        float error = std::max(std::sqrt(std::max(e2, 0.0f)), reach);
+        float error = std::max(quadricError(s, ps, pt), reach);
         if (options_.vertex_uvs) error = std::max(error, textureDeviation(t));
         error = std::max(error, placed_worst_);
         guard_max_ = std::max(guard_max_, error);
         reach_[t] = std::max(reach_[t], reach);
-        addQuadric(quadrics_[t], q, (ps - pt) * inv_diagonal_);
+        addQuadric(quadrics_[t], quadrics_[s], (ps - pt) * inv_diagonal_);
     }
     attachTracked();
     ring_.clear();
@@ -1485,17 +1485,17 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     // levels too small for two clusters, are one serial greedy run.
     bool clustered = options_.cluster_min_triangles > 0 && options_.cluster_triangles > 0 &&
                      live_faces_ >= options_.cluster_min_triangles;
-    bool costed = false, capped = false;
+    bool capped = false;
     while (next < target_count) {
         bool phase = clustered && clusterPhase(targets[next]);
-        if (!phase && !costed) {
+        if (!phase && !current_) {
             // Initial costs; each evaluation inserts its vertex into the heap.
             for (uint32_t v = 0; v < vertex_count_; ++v) {
                 if (kind_[v] >= kLocked || head_[v] == kNone) continue;
                 evaluate(v, false);
             }
         }
-        costed = current_ = true;
+        current_ = true;
         uint32_t before = stats_.collapses;
         bool more = greedyTo(targets[next], &capped);
         if (phase) stats_.border_collapses += stats_.collapses - before;
@@ -1569,20 +1569,6 @@ void Simplifier::buildMortonOrder() {
     for (size_t i = 0; i < live_faces_; ++i) morton_[i] = uint32_t(keys[i]);
 }
 
-// One level's cluster phase: the live faces, in Morton order, are cut into K runs of equal size
-// (K = live / cluster_triangles, from the mesh alone, never from the thread count). A vertex is in
-// the interior of cluster c when all its faces and all its neighbours' faces are in c: collapsing
-// it reads and writes only c's faces and c's vertices, so the clusters run at once, each its own
-// worker on the shared mesh state, and each one's result does not depend on the others or on the
-// threads. Every other vertex stays put. Each cluster removes its share of the faces to go,
-// leaving a margin (twice the border vertices times the level's reduction) for the serial pass
-// that follows, which re-costs every vertex and finishes the level across the borders. Returns
-// false (nothing done) when the level is too small for two clusters or within the margin.
-// Renumbers the live faces 0, 1, ... in their order and drops the dead ones from every per-face
-// and per-corner array and from every stored corner or face id (opposites, heads, the corner
-// lists of complex vertices, the Morton order); the arrays keep their capacity. Face ids only order the snapshot and the Morton
-// keys, and both keep their order, so the run goes on exactly as before: the point is locality
-// (at LOD4 of a 1.1M-triangle mesh, 6 % of the faces are alive, spread over the whole array).
 static inline uint32_t popcount64(uint64_t x) {
 #if defined(__GNUC__)
     return uint32_t(__builtin_popcountll(x));
@@ -1593,6 +1579,12 @@ static inline uint32_t popcount64(uint64_t x) {
 #endif
 }
 
+// Renumbers the live faces 0, 1, ... in their order and drops the dead ones from every per-face
+// and per-corner array and from every stored corner or face id (opposites, heads, the corner
+// lists of complex vertices, the Morton order); the arrays keep their capacity. Face ids only
+// order the snapshot and the Morton keys, and both keep their order, so the run goes on exactly
+// as before: the point is locality (at LOD4 of a 1.1M-triangle mesh, 6 % of the faces are alive,
+// spread over the whole array).
 void Simplifier::compactFaces() {
     // In place: a live face only moves down. Its new id is its rank among the live faces, read
     // from a bit per face and a count per 64 faces (a fifth of a byte per face, where a table of
@@ -1642,6 +1634,16 @@ void Simplifier::compactFaces() {
     morton_.resize(kept);
 }
 
+// One level's cluster phase: the live faces, in Morton order, are cut into K runs of equal size
+// (K = live / cluster_triangles, from the mesh alone, never from the thread count). A vertex is in
+// the interior of cluster c when all its faces and all its neighbours' faces are in c: collapsing
+// it reads and writes only c's faces and c's vertices, so the clusters run at once, each its own
+// worker on the shared mesh state, and each one's result does not depend on the others or on the
+// threads. Every other vertex stays put. Each cluster removes its share of the faces to go,
+// leaving a margin (twice the border vertices times the level's reduction) for the serial pass
+// that follows, which re-costs the vertices between clusters and finishes the level across the
+// borders. Returns
+// false (nothing done) when the level is too small for two clusters or within the margin.
 bool Simplifier::clusterPhase(uint32_t target) {
     size_t live = live_faces_;
     size_t k_clusters = live / options_.cluster_triangles;
