@@ -280,7 +280,7 @@ const uint32_t kPaperCounts[] = {4000, 3000, 2000, 1000, 500};
 const double kPaperRms[] = {0.054, 0.070, 0.098, 0.175, 0.303};
 const char* kBunnyPaperName = "bunny_69k (paper counts)";
 constexpr double kChainSpeedLimit = 1.5;     // SESIMP 4-level chain time / meshopt-to-10 % time
-constexpr double kMinimumLimitMs = 150.0;   // bunny to its minimum
+constexpr double kMinimumLimitMs = 60.0;    // bunny to its minimum (issue 12; issue 1 asked < 150)
 constexpr double kBytesPerVertexLimit = 120.0;
 
 struct Report {

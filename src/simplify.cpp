@@ -139,7 +139,6 @@ struct MeshState {
                                     // makes some differ from the welded vertex
     std::vector<uint32_t> actual;   // the vertex id each corner shows, kept only when some differs
                                     // from its hard wedge (soft attributes, equal classes)
-    std::vector<float> normals;     // cross product of the face's edges (2 x area x unit normal)
     // Per vertex (indexed by original id; only welded representatives are used).
     std::vector<uint32_t> remap;
     std::vector<uint32_t> head;  // some live corner at the vertex, kNone when it has no face
@@ -174,8 +173,8 @@ public:
     float diagonal() const { return 1.0f / inv_diagonal_; }
 
 private:
-    // A worker of a cluster phase: shares primary's mesh state; its heaps, scratch, counters,
-    // budget and stamps are its own.
+    // A worker of a cluster phase: shares primary's mesh state; its heaps, scratch, counters and
+    // budget are its own.
     Simplifier(const Simplifier& primary, SimplifyStats& stats);
 
     std::unique_ptr<MeshState> own_;  // null in a worker
@@ -196,7 +195,6 @@ private:
     std::vector<Corner>& corners_ = mesh_.corners;
     std::vector<uint32_t>& wedges_ = mesh_.wedges;
     std::vector<uint32_t>& actual_ = mesh_.actual;
-    std::vector<float>& normals_ = mesh_.normals;
     std::vector<uint32_t>& remap_ = mesh_.remap;
     std::vector<uint32_t>& head_ = mesh_.head;
     std::vector<uint8_t>& kind_ = mesh_.kind;
@@ -236,8 +234,10 @@ private:
         uint32_t v;
     };
     std::vector<HeapEntry> heaps_[2];
-    std::vector<uint32_t> stamp_;
-    uint32_t stamp_id_ = 0;
+    // topologyAllows: the neighbours of s and whether t's fan reached each. A small list instead
+    // of a stamp per vertex (4 bytes per vertex, and per worker).
+    std::vector<uint32_t> near_;
+    std::vector<uint8_t> near_counted_;
     float guard_max_ = 0;
     size_t live_faces_ = 0;
 
@@ -257,6 +257,11 @@ private:
     std::vector<Candidate> candidates_;
     std::vector<uint32_t> fan_a_, fan_b_;
     std::vector<float> soa_;
+    struct RawNormal {
+        Vec3 r;
+        float len;
+    };
+    std::vector<RawNormal> raw_;  // evaluate's fan faces
     std::vector<uint32_t> new_hard_, new_actual_;  // per fan face, after collapsing onto a target
     size_t stride4_ = 0;
 
@@ -270,7 +275,13 @@ private:
     uint32_t actual(uint32_t c) const { return actual_.empty() ? wedge(c) : actual_[c]; }
     uint32_t classOf(uint32_t id) const { return options_.vertex_class ? options_.vertex_class[id] : id; }
     bool alive(uint32_t face) const { return corners_[face * 3].v != kNone; }
-    Vec3 rawNormal(uint32_t face) const { return {normals_[face * 3], normals_[face * 3 + 1], normals_[face * 3 + 2]}; }
+    // The cross product of the face's edges (2 x area x unit normal), from its first corner. It is
+    // computed where it is needed rather than stored (12 bytes per face): the fan's positions are
+    // loaded anyway, and always the same expression gives the same bits.
+    Vec3 rawNormal(uint32_t face) const {
+        Vec3 p0 = pos(corners_[face * 3].v), p1 = pos(corners_[face * 3 + 1].v), p2 = pos(corners_[face * 3 + 2].v);
+        return cross(p1 - p0, p2 - p0);
+    }
     Vec3 inputNormal(uint32_t v) const { return {input_normals_[v * 3], input_normals_[v * 3 + 1], input_normals_[v * 3 + 2]}; }
     float attributeDistance(uint32_t a, uint32_t b) const {
         const float* x = options_.vertex_attributes + size_t(a) * options_.attribute_count;
@@ -280,7 +291,6 @@ private:
         return d;
     }
 
-    void updateNormal(uint32_t face);
     bool gatherFan(uint32_t v);
     // Calls fn(corner) for every corner of v's fan reachable from its head: forward first, then,
     // for an open fan, backward from the head.
@@ -403,38 +413,36 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     stats_.duplicate_input = weld.duplicate;
     stats_.nonmanifold_edges = weld.nonmanifold_edges;
 
-    normals_.resize(face_count * 3);
     // Big meshes build on their threads where the work is per face or per vertex (the result does
     // not depend on it); small ones on the calling thread.
     const size_t chunk = 1u << 16;
-    unsigned build_threads = face_count >= 4 * chunk ? options.threads : 1;
-    parallelFor((face_count + chunk - 1) / chunk, build_threads, [&](size_t k) {
-        uint32_t end = uint32_t(std::min(face_count, (k + 1) * chunk));
-        for (uint32_t f = uint32_t(k * chunk); f < end; ++f) updateNormal(f);
-    });
     live_faces_ = face_count;
 
     // Area-weighted input normal per vertex: the reference that no output face may turn against.
     input_normals_.assign(vertex_count * 3, 0.0f);
     head_.assign(vertex_count, kNone);
-    stamp_.assign(vertex_count, 0);  // used as the incidence counter during classification
+    std::vector<uint32_t> incident(vertex_count, 0);  // faces per vertex, for classification
     float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+    Vec3 face_normal{};
     for (uint32_t c = 0; c < corners_.size(); ++c) {
         uint32_t v = vert(c);
+        if (c % 3 == 0) face_normal = rawNormal(c / 3);
         if (head_[v] == kNone) {
             head_[v] = c;
             Vec3 p = pos(v);
             lo[0] = std::min(lo[0], p.x), lo[1] = std::min(lo[1], p.y), lo[2] = std::min(lo[2], p.z);
             hi[0] = std::max(hi[0], p.x), hi[1] = std::max(hi[1], p.y), hi[2] = std::max(hi[2], p.z);
         }
-        stamp_[v]++;
-        for (int k = 0; k < 3; ++k) input_normals_[v * 3 + k] += normals_[c / 3 * 3 + k];
+        incident[v]++;
+        input_normals_[v * 3] += face_normal.x;
+        input_normals_[v * 3 + 1] += face_normal.y;
+        input_normals_[v * 3 + 2] += face_normal.z;
     }
     for (int k = 0; k < 3; ++k) lo_[k] = lo[k], hi_[k] = hi[k];
     float diagonal = face_count ? length(Vec3{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]}) : 0.0f;
     inv_diagonal_ = diagonal > 0 && std::isfinite(diagonal) ? 1.0f / diagonal : 1.0f;
     kind_.assign(vertex_count, kComplex);
-    phase(base + normals_.size() * 4 + input_normals_.size() * 4 + head_.size() * 4 + stamp_.size() * 4 +
+    phase(base + input_normals_.size() * 4 + head_.size() * 4 + incident.size() * 4 +
           kind_.size());
     {
         // Classification walks each vertex's fan with a worker's scratch arrays.
@@ -443,7 +451,7 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
         std::vector<SimplifyStats> unused(chunks);
         parallelFor(chunks, vertex_count >= 4 * chunk ? options.threads : 1, [&](size_t k) {
             Simplifier w(*this, unused[k]);
-            locked[k] = w.classify(complex, stamp_, uint32_t(k * chunk), uint32_t(std::min(vertex_count, (k + 1) * chunk)));
+            locked[k] = w.classify(complex, incident, uint32_t(k * chunk), uint32_t(std::min(vertex_count, (k + 1) * chunk)));
         });
         uint32_t total = 0;
         for (uint32_t n : locked) total += n;
@@ -454,7 +462,7 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
             if (head_[v] != kNone && kind_[v] == kLocked) total++;
         stats_.locked_vertices = total;
     }
-    std::fill(stamp_.begin(), stamp_.end(), 0);
+    incident = std::vector<uint32_t>();
     for (uint32_t v = 0; v < vertex_count; ++v)
         if (head_[v] != kNone && kind_[v] == kComplex) complex_ids_.push_back(v);
     complex_corners_.resize(complex_ids_.size());
@@ -482,10 +490,10 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     target_.assign(vertex_count, kNone);
     heap_pos_.assign(vertex_count, kNone);
     heaps_[0].reserve(vertex_count);
-    run_bytes_ = corners_.capacity() * sizeof(Corner) + wedges_.capacity() * 4 + actual_.capacity() * 4 + normals_.size() * 4 +
+    run_bytes_ = corners_.capacity() * sizeof(Corner) + wedges_.capacity() * 4 + actual_.capacity() * 4 +
                  input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + quadrics_.size() * sizeof(Quadric) +
                  reach_.size() * 4 + cost_.size() * 4 + guard_.size() * 4 + bounded_.size() + target_.size() * 4 +
-                 heaps_[0].capacity() * sizeof(HeapEntry) + heap_pos_.size() * 4 + stamp_.size() * 4 +
+                 heaps_[0].capacity() * sizeof(HeapEntry) + heap_pos_.size() * 4 +
                  wedge_start_.size() * 4 + wedge_ids_.size() * 4;
     phase(run_bytes_);
     stats_.working_bytes = peak;
@@ -496,15 +504,6 @@ Simplifier::Simplifier(const Simplifier& primary, SimplifyStats& stats)
       vertex_count_(primary.vertex_count_), options_(primary.options_), stats_(stats),
       cos_foldover_(primary.cos_foldover_), inv_diagonal_(primary.inv_diagonal_), slack_(primary.slack_),
       budget_(primary.budget_) {}
-
-void Simplifier::updateNormal(uint32_t f) {
-    Vec3 p0 = pos(corners_[f * 3].v), p1 = pos(corners_[f * 3 + 1].v), p2 = pos(corners_[f * 3 + 2].v);
-    Vec3 n = cross(p1 - p0, p2 - p0);
-    float* out = &normals_[f * 3];
-    out[0] = n.x;
-    out[1] = n.y;
-    out[2] = n.z;
-}
 
 // Does the hard wedge change across the edge facing corner prv(c), i.e. edge (vert(c), vert(nxt c))?
 bool Simplifier::seamAcross(uint32_t c) const {
@@ -639,14 +638,37 @@ uint32_t Simplifier::classify(const std::vector<uint8_t>& complex, const std::ve
 // Link condition, duplicate faces and the wedge map of collapsing the centre of fan_ onto t.
 bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
     size_t k = fan_.size();
-    stamp_id_ += 2;
-    uint32_t mark = stamp_id_, counted = stamp_id_ + 1;
+    // In a fan, b of one face is a of the next, so the a's and the open ends are every neighbour.
+    near_.clear();
+    for (size_t i = 0; i < k; ++i) {
+        near_.push_back(fan_a_[i]);
+        if (fan_b_[i] != fan_a_[i + 1 < k ? i + 1 : 0]) near_.push_back(fan_b_[i]);
+    }
+    // A few neighbours are searched in place; many (a pole, a fan cap) sorted.
+    const bool sorted = near_.size() > 24;
+    if (sorted) {
+        std::sort(near_.begin(), near_.end());
+        near_.erase(std::unique(near_.begin(), near_.end()), near_.end());
+    }
+    near_counted_.assign(near_.size(), 0);
+    auto slot = [&](uint32_t v) -> uint8_t* {
+        if (sorted) {
+            auto it = std::lower_bound(near_.begin(), near_.end(), v);
+            return it != near_.end() && *it == v ? &near_counted_[size_t(it - near_.begin())] : nullptr;
+        }
+        for (size_t i = 0; i < near_.size(); ++i)  // the first copy of v, if listed twice
+            if (near_[i] == v) return &near_counted_[i];
+        return nullptr;
+    };
+    // Whether v is a neighbour of s that t's fan reached (a common neighbour).
+    auto common_to_both = [&](uint32_t v) {
+        const uint8_t* p = slot(v);
+        return p && *p;
+    };
     uint32_t removed = 0;
     uint32_t map_from[2] = {kNone, kNone}, map_to[2] = {kNone, kNone};
     for (size_t i = 0; i < k; ++i) {
         uint32_t a = fan_a_[i], b = fan_b_[i];
-        stamp_[a] = mark;
-        stamp_[b] = mark;
         if (a == t || b == t) {
             uint32_t c = fan_[i];
             if (removed == 2) return false;
@@ -665,7 +687,8 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
     // Common neighbours of s and t must be exactly the far vertices of the removed faces.
     uint32_t common = 0, t_faces = 0;
     auto count = [&](uint32_t v) {
-        if (stamp_[v] == mark) stamp_[v] = counted, common++;
+        uint8_t* p = slot(v);
+        if (p && !*p) *p = 1, common++;
     };
     forEachCorner(t, [&](uint32_t c) {
         t_faces++;
@@ -682,7 +705,7 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
             uint32_t c2 = fan_[i], o = corners_[prv(c2)].o;
             uint32_t r = fan_a_[i];
             if (r == t || (wedge(c2) == wedge(prv(o)) && wedge(nxt(c2)) == wedge(nxt(o)))) continue;
-            if (stamp_[r] == counted) return false;
+            if (common_to_both(r)) return false;
         }
     }
     // A half seam at a manifold s (a neighbour whose wedge changes across edge s-a) may only merge
@@ -690,7 +713,7 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
     if (kind_[s] == kManifold && !wedges_.empty()) {
         for (size_t i = 0; i < k; ++i) {
             uint32_t c2 = fan_[i], o = corners_[prv(c2)].o;
-            if (wedge(nxt(c2)) != wedge(nxt(o)) && stamp_[fan_a_[i]] != counted) return false;
+            if (wedge(nxt(c2)) != wedge(nxt(o)) && !common_to_both(fan_a_[i])) return false;
         }
     }
     // Never delete the last face of t or of a far vertex: a component would vanish.
@@ -706,7 +729,7 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
     for (size_t i = 0; i < k; ++i) {
         uint32_t a = fan_a_[i], b = fan_b_[i];
         if (a == t || b == t) continue;
-        if (stamp_[a] != counted || stamp_[b] != counted) continue;
+        if (!common_to_both(a) || !common_to_both(b)) continue;
         bool twin = false;
         forEachCorner(t, [&](uint32_t c) {
             uint32_t x = vert(nxt(c)), y = vert(prv(c));
@@ -1116,11 +1139,20 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
     }
     float *ax = &soa_[0], *ay = ax + kp, *az = ay + kp, *bx = az + kp, *by = bx + kp, *bz = by + kp;
     float *nx = bz + kp, *ny = nx + kp, *nz = ny + kp, *ar = nz + kp;
+    // The fan's raw normals, from the positions at hand: the corners (c, nxt c, prv c) show
+    // (s, a, b), and the face's first corner decides the order, as in rawNormal.
+    raw_.resize(k);
+    for (size_t i = 0; i < k; ++i) {
+        uint32_t c = fan_[i];
+        Vec3 pa = pos(fan_a_[i]), pb = pos(fan_b_[i]);
+        Vec3 r = c % 3 == 0 ? cross(pa - ps, pb - ps) : c % 3 == 1 ? cross(ps - pb, pa - pb) : cross(pb - pa, ps - pa);
+        raw_[i] = {r, length(r)};
+    }
     float kappa = 0;
     for (size_t i = 0; i < k; ++i) {
-        uint32_t c = fan_[i], f = c / 3;
-        Vec3 pa = pos(fan_a_[i]), pb = pos(fan_b_[i]), r = rawNormal(f);
-        float len = length(r);
+        uint32_t c = fan_[i];
+        Vec3 pa = pos(fan_a_[i]), pb = pos(fan_b_[i]), r = raw_[i].r;
+        float len = raw_[i].len;
         // A zero-area face (a T-junction sliver) has no normal: any area it gains reads as a fold.
         Vec3 n = len > 0 ? r * (1.0f / len) : Vec3{0, 0, 0};
         ax[i] = pa.x, ay[i] = pa.y, az[i] = pa.z;
@@ -1131,8 +1163,11 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
         // r = 2A n^, 2 A1 A2 (1 - n^1.n^2) = (|r1||r2| - r1.r2) / 2.
         uint32_t spoke = corners_[nxt(c)].o, flap = corners_[c].o;
         if (spoke != kNone) {
-            Vec3 q = rawNormal(spoke / 3);
-            kappa += len * length(q) - dot(r, q);
+            // Across the spoke (s, b) lies the next face of the fan, unless the fan is open there.
+            size_t j = i + 1 < k ? i + 1 : 0;
+            bool next = spoke / 3 == fan_[j] / 3;
+            Vec3 q = next ? raw_[j].r : rawNormal(spoke / 3);
+            kappa += len * (next ? raw_[j].len : length(q)) - dot(r, q);
         }
         if (flap != kNone) {
             Vec3 q = rawNormal(flap / 3);
@@ -1320,7 +1355,6 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
         if (!wedges_.empty()) wedges_[c] = new_hard_[i];
         if (!actual_.empty()) actual_[c] = new_actual_[i];
         if (listed) listed->push_back(c);
-        updateNormal(f);
         any = c;
     }
 
@@ -1455,14 +1489,10 @@ bool Simplifier::greedyTo(size_t target, bool* capped) {
         refresh.assign(ring.begin(), ring.end());
         refresh.push_back(t);
         if (options_.refresh_flaps) {
-            stamp_id_ += 2;
-            for (uint32_t v : refresh) stamp_[v] = stamp_id_;
             size_t n = refresh.size();
             for (size_t i = 0; i < n; ++i) {
                 gatherFan(refresh[i]);
-                for (uint32_t a : fan_a_) {
-                    if (stamp_[a] != stamp_id_) stamp_[a] = stamp_id_, refresh.push_back(a);
-                }
+                refresh.insert(refresh.end(), fan_a_.begin(), fan_a_.end());  // made unique below
             }
         }
         std::sort(refresh.begin(), refresh.end());
@@ -1610,14 +1640,12 @@ void Simplifier::compactFaces() {
             // A live corner's opposite is live: a dying face's neighbours are glued to each other.
             assert(corners_[c].o == kNone || isLive(corners_[c].o / 3));
             corners_[d] = {corners_[c].v, corner(corners_[c].o)};
-            normals_[d] = normals_[c];
             if (!wedges_.empty()) wedges_[d] = wedges_[c];
             if (!actual_.empty()) actual_[d] = actual_[c];
         }
     }
     cluster_bytes_ = std::max(cluster_bytes_, bits.capacity() * 8 + before.capacity() * 4);
     corners_.resize(size_t(live) * 3);
-    normals_.resize(size_t(live) * 3);
     face_points_.resize(live);
     if (!wedges_.empty()) wedges_.resize(size_t(live) * 3);
     if (!actual_.empty()) actual_.resize(size_t(live) * 3);
@@ -1708,7 +1736,6 @@ bool Simplifier::clusterPhase(uint32_t target) {
         w.region_ = region.data();
         w.region_id_ = uint32_t(c);
         w.live_faces_ = faces_in[c];
-        w.stamp_.assign(vertex_count_, 0);
         w.heaps_[0].reserve(interior[c].size());
         // After the first pass every live vertex's collapse is current (each collapse re-costs
         // what it changes, and recostAll what the workers could not), so a worker only files
@@ -1725,7 +1752,7 @@ bool Simplifier::clusterPhase(uint32_t target) {
         o.live = w.live_faces_;
         o.budget = w.budget_;
         o.guard_max = w.guard_max_;
-        o.bytes = w.stamp_.capacity() * 4 + (w.heaps_[0].capacity() + w.heaps_[1].capacity()) * sizeof(HeapEntry);
+        o.bytes = (w.heaps_[0].capacity() + w.heaps_[1].capacity()) * sizeof(HeapEntry);
     });
     size_t live_after = 0, worker_bytes = 0;
     float budget = kInf;
