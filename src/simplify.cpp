@@ -229,11 +229,22 @@ private:
     // cost; heap 1 holds those over it, keyed by their guard error. Entries carry their key, so
     // sifting reads one array. A key may be lower than the vertex's current one (increases are
     // applied lazily when the vertex reaches the top).
+    // A vertex is in at most one heap, so both share one array: heap 0 from the front, heap 1
+    // from the back, in reverse (8 bytes per vertex for both, instead of two vectors growing
+    // by doubling). The primary's array holds every vertex; during a cluster phase, when the
+    // primary's heaps are empty, each worker takes the slice of it its interior needs.
     struct HeapEntry {
         float key;
         uint32_t v;
     };
-    std::vector<HeapEntry> heaps_[2];
+    std::vector<HeapEntry> heap_own_;  // the array, unless lent by the primary
+    HeapEntry* heap_data_ = nullptr;
+    size_t heap_cap_ = 0;
+    uint32_t heap_size_[2] = {0, 0};
+    HeapEntry* heapBase(uint32_t h) { return h ? heap_data_ + heap_cap_ - 1 : heap_data_; }
+    static ptrdiff_t heapStep(uint32_t h) { return h ? -1 : 1; }
+    HeapEntry& heapAt(uint32_t h, uint32_t i) { return heapBase(h)[heapStep(h) * ptrdiff_t(i)]; }
+    void heapPush(uint32_t h, HeapEntry e);
     // topologyAllows: the neighbours of s and whether t's fan reached each. A small list instead
     // of a stamp per vertex (4 bytes per vertex, and per worker).
     std::vector<uint32_t> near_;
@@ -281,6 +292,11 @@ private:
     Vec3 rawNormal(uint32_t face) const {
         Vec3 p0 = pos(corners_[face * 3].v), p1 = pos(corners_[face * 3 + 1].v), p2 = pos(corners_[face * 3 + 2].v);
         return cross(p1 - p0, p2 - p0);
+    }
+    // The same, for the face of corner c, given the positions at c, nxt(c) and prv(c): the face's
+    // first corner decides the order, as in rawNormal.
+    static Vec3 rawNormalAt(uint32_t c, Vec3 pc, Vec3 pn, Vec3 pp) {
+        return c % 3 == 0 ? cross(pn - pc, pp - pc) : c % 3 == 1 ? cross(pc - pp, pn - pp) : cross(pp - pn, pc - pn);
     }
     Vec3 inputNormal(uint32_t v) const { return {input_normals_[v * 3], input_normals_[v * 3 + 1], input_normals_[v * 3 + 2]}; }
     float attributeDistance(uint32_t a, uint32_t b) const {
@@ -489,12 +505,14 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     bounded_.assign(vertex_count, 0);
     target_.assign(vertex_count, kNone);
     heap_pos_.assign(vertex_count, kNone);
-    heaps_[0].reserve(vertex_count);
+    heap_own_.resize(vertex_count);
+    heap_data_ = heap_own_.data();
+    heap_cap_ = heap_own_.size();
     run_bytes_ = corners_.capacity() * sizeof(Corner) + wedges_.capacity() * 4 + actual_.capacity() * 4 +
                  input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + quadrics_.size() * sizeof(Quadric) +
                  reach_.size() * 4 + cost_.size() * 4 + guard_.size() * 4 + bounded_.size() + target_.size() * 4 +
-                 heaps_[0].capacity() * sizeof(HeapEntry) + heap_pos_.size() * 4 +
-                 wedge_start_.size() * 4 + wedge_ids_.size() * 4;
+                 heap_cap_ * sizeof(HeapEntry) + heap_pos_.size() * 4 + face_points_.size() * 4 +
+                 point_next_.size() * 4 + point_dist_.size() * 4 + wedge_start_.size() * 4 + wedge_ids_.size() * 4;
     phase(run_bytes_);
     stats_.working_bytes = peak;
 }
@@ -525,12 +543,14 @@ void Simplifier::buildQuadrics() {
     parallelFor(parts, unsigned(parts), [&](size_t part) {
         uint32_t lo = uint32_t(vertex_count_ * part / parts), hi = uint32_t(vertex_count_ * (part + 1) / parts);
         auto mine = [lo, hi](uint32_t v) { return v >= lo && v < hi; };
+        uint32_t normal_of = kNone;  // the face whose normal r holds: once per face, not per corner
+        Vec3 r{};
         for (uint32_t c = 0; c < corners_.size(); ++c) {
             uint32_t v = vert(c), f = c / 3;
             if (!mine(v) && !mine(vert(nxt(c)))) continue;
             bool border = corners_[prv(c)].o == kNone || seamAcross(c);
             if (!mine(v) && !border) continue;
-            Vec3 r = rawNormal(f) * (s * s);
+            if (f != normal_of) r = rawNormal(f) * (s * s), normal_of = f;
             float len = length(r);
             if (!(len > 0)) continue;
             Vec3 n = r * (1.0f / len);
@@ -1140,12 +1160,10 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
     float *ax = &soa_[0], *ay = ax + kp, *az = ay + kp, *bx = az + kp, *by = bx + kp, *bz = by + kp;
     float *nx = bz + kp, *ny = nx + kp, *nz = ny + kp, *ar = nz + kp;
     // The fan's raw normals, from the positions at hand: the corners (c, nxt c, prv c) show
-    // (s, a, b), and the face's first corner decides the order, as in rawNormal.
+    // (s, a, b).
     raw_.resize(k);
     for (size_t i = 0; i < k; ++i) {
-        uint32_t c = fan_[i];
-        Vec3 pa = pos(fan_a_[i]), pb = pos(fan_b_[i]);
-        Vec3 r = c % 3 == 0 ? cross(pa - ps, pb - ps) : c % 3 == 1 ? cross(ps - pb, pa - pb) : cross(pb - pa, ps - pa);
+        Vec3 r = rawNormalAt(fan_[i], ps, pos(fan_a_[i]), pos(fan_b_[i]));
         raw_[i] = {r, length(r)};
     }
     float kappa = 0;
@@ -1170,7 +1188,11 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
             kappa += len * (next ? raw_[j].len : length(q)) - dot(r, q);
         }
         if (flap != kNone) {
-            Vec3 q = rawNormal(flap / 3);
+            // The flap runs the link edge the other way: its corners (flap, nxt, prv) show
+            // (far, b, a) unless the input's orientation flips there.
+            uint32_t fb = fan_b_[i], fa = fan_a_[i];
+            bool usual = corners_[nxt(flap)].v == fb && corners_[prv(flap)].v == fa;
+            Vec3 q = usual ? rawNormalAt(flap, pos(corners_[flap].v), pb, pa) : rawNormal(flap / 3);
             kappa += 0.5f * (len * length(q) - dot(r, q));
         }
     }
@@ -1417,22 +1439,20 @@ void Simplifier::explainStop() {
 bool Simplifier::greedyTo(size_t target, bool* capped) {
     std::vector<uint32_t>& ring = ring_;
     std::vector<uint32_t>& refresh = refresh_;
-    std::vector<HeapEntry>& heap = heaps_[0];
-    std::vector<HeapEntry>& waiting = heaps_[1];
     while (live_faces_ > target) {
         // Only the primary compacts: a cluster worker shares the arrays with the others.
         if (own_ && 2 * live_faces_ < corners_.size() / 3) compactFaces();
-        if (heap.empty()) {
+        if (heap_size_[0] == 0) {
             // Nothing fits the guard's budget: raise it to the smallest waiting error (times the
             // slack), and let every collapse that now fits be re-costed into heap 0.
-            if (waiting.empty()) return false;
-            uint32_t w = waiting[0].v;
+            if (heap_size_[1] == 0) return false;
+            uint32_t w = heapAt(1, 0).v;
             if (bounded_[w]) {  // its key is a bound: measure it, then look again
                 evaluate(w, false, true);
                 continue;
             }
-            if (waiting[0].key < guard_[w]) {
-                waiting[0].key = guard_[w];
+            if (heapAt(1, 0).key < guard_[w]) {
+                heapAt(1, 0).key = guard_[w];
                 heapSiftDown(1, 0);
                 continue;
             }
@@ -1441,10 +1461,10 @@ bool Simplifier::greedyTo(size_t target, bool* capped) {
                 return false;
             }
             budget_ = std::max(budget_, guard_[w]);
-            while (!waiting.empty() && fits(waiting[0].key)) {
-                uint32_t v = waiting[0].v;
-                if (waiting[0].key < guard_[v]) {
-                    waiting[0].key = guard_[v];
+            while (heap_size_[1] > 0 && fits(heapAt(1, 0).key)) {
+                uint32_t v = heapAt(1, 0).v;
+                if (heapAt(1, 0).key < guard_[v]) {
+                    heapAt(1, 0).key = guard_[v];
                     heapSiftDown(1, 0);
                     continue;
                 }
@@ -1453,9 +1473,9 @@ bool Simplifier::greedyTo(size_t target, bool* capped) {
             }
             continue;
         }
-        uint32_t s = heap[0].v;
-        if (heap[0].key < cost_[s]) {  // a lazily raised cost: re-sift and look again
-            heap[0].key = cost_[s];
+        uint32_t s = heapAt(0, 0).v;
+        if (heapAt(0, 0).key < cost_[s]) {  // a lazily raised cost: re-sift and look again
+            heapAt(0, 0).key = cost_[s];
             heapSiftDown(0, 0);
             continue;
         }
@@ -1537,13 +1557,13 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         // The stop's reason counts the collapses waiting over the cap: those waiting under a
         // bound may have no legal collapse at all, so measure them first.
         std::vector<uint32_t> waiting;
-        for (const HeapEntry& e : heaps_[1])
-            if (bounded_[e.v]) waiting.push_back(e.v);
+        for (uint32_t i = 0; i < heap_size_[1]; ++i)
+            if (bounded_[heapAt(1, i).v]) waiting.push_back(heapAt(1, i).v);
         for (uint32_t v : waiting) evaluate(v, false, true);
         explainStop();
         // The cap is the reason when the collapses it refused could have moved a good part of
         // what is left; a few over it beside a mesh held by its seams or topology are not.
-        if (capped && 4 * heaps_[1].size() >= stats_.stuck_vertices) stats_.stop = SimplifyStop::kErrorCap;
+        if (capped && 4 * heap_size_[1] >= stats_.stuck_vertices) stats_.stop = SimplifyStop::kErrorCap;
     }
     while (next < target_count) snapshot(levels[next++]);
     if (cluster_bytes_) stats_.working_bytes = std::max(stats_.working_bytes, run_bytes_ + cluster_bytes_);
@@ -1721,9 +1741,11 @@ bool Simplifier::clusterPhase(uint32_t target) {
     if (live <= size_t(target) + margin) return false;
     size_t remove = live - target - margin;
 
-    heaps_[0].clear();
-    heaps_[1].clear();
+    heap_size_[0] = heap_size_[1] = 0;
     std::fill(heap_pos_.begin(), heap_pos_.end(), kNone);
+    std::vector<size_t> slice(k_clusters + 1, 0);  // each worker's part of the primary's heap array
+    for (size_t c = 0; c < k_clusters; ++c) slice[c + 1] = slice[c] + interior[c].size();
+    assert(slice[k_clusters] <= heap_cap_);  // interiors are disjoint
     struct Outcome {
         SimplifyStats stats;
         size_t live = 0, bytes = 0;
@@ -1736,7 +1758,8 @@ bool Simplifier::clusterPhase(uint32_t target) {
         w.region_ = region.data();
         w.region_id_ = uint32_t(c);
         w.live_faces_ = faces_in[c];
-        w.heaps_[0].reserve(interior[c].size());
+        w.heap_data_ = heap_data_ + slice[c];
+        w.heap_cap_ = interior[c].size();
         // After the first pass every live vertex's collapse is current (each collapse re-costs
         // what it changes, and recostAll what the workers could not), so a worker only files
         // them; the first phase costs them.
@@ -1752,7 +1775,7 @@ bool Simplifier::clusterPhase(uint32_t target) {
         o.live = w.live_faces_;
         o.budget = w.budget_;
         o.guard_max = w.guard_max_;
-        o.bytes = (w.heaps_[0].capacity() + w.heaps_[1].capacity()) * sizeof(HeapEntry);
+        o.bytes = w.heap_own_.capacity() * sizeof(HeapEntry);  // 0 unless its slice overflowed
     });
     size_t live_after = 0, worker_bytes = 0;
     float budget = kInf;
@@ -1808,37 +1831,56 @@ void Simplifier::recostAll(const uint32_t* region) {
 }
 
 void Simplifier::heapSiftUp(uint32_t h, uint32_t i) {
-    std::vector<HeapEntry>& heap = heaps_[h];
-    HeapEntry e = heap[i];
+    HeapEntry* base = heapBase(h);
+    ptrdiff_t step = heapStep(h);
+    auto heap = [&](uint32_t j) -> HeapEntry& { return base[step * ptrdiff_t(j)]; };
+    HeapEntry e = heap(i);
     while (i > 0) {
         uint32_t parent = (i - 1) / 4;
-        if (!heapLess(e, heap[parent])) break;
-        heap[i] = heap[parent];
-        heap_pos_[heap[i].v] = h << 31 | i;
+        if (!heapLess(e, heap(parent))) break;
+        heap(i) = heap(parent);
+        heap_pos_[heap(i).v] = h << 31 | i;
         i = parent;
     }
-    heap[i] = e;
+    heap(i) = e;
     heap_pos_[e.v] = h << 31 | i;
 }
 
 void Simplifier::heapSiftDown(uint32_t h, uint32_t i) {
-    std::vector<HeapEntry>& heap = heaps_[h];
-    HeapEntry e = heap[i];
-    uint32_t n = uint32_t(heap.size());
+    HeapEntry* base = heapBase(h);
+    ptrdiff_t step = heapStep(h);
+    auto heap = [&](uint32_t j) -> HeapEntry& { return base[step * ptrdiff_t(j)]; };
+    HeapEntry e = heap(i);
+    uint32_t n = heap_size_[h];
     for (;;) {
         // A 4-ary heap: half the depth of a binary one, and the four children sit in one or two cache lines.
         uint32_t first = 4 * i + 1;
         if (first >= n) break;
         uint32_t child = first, last = std::min(first + 4, n);
         for (uint32_t c = first + 1; c < last; ++c)
-            if (heapLess(heap[c], heap[child])) child = c;
-        if (!heapLess(heap[child], e)) break;
-        heap[i] = heap[child];
-        heap_pos_[heap[i].v] = h << 31 | i;
+            if (heapLess(heap(c), heap(child))) child = c;
+        if (!heapLess(heap(child), e)) break;
+        heap(i) = heap(child);
+        heap_pos_[heap(i).v] = h << 31 | i;
         i = child;
     }
-    heap[i] = e;
+    heap(i) = e;
     heap_pos_[e.v] = h << 31 | i;
+}
+
+// Appends e to heap h (sifted by the caller). A full array (never expected: the primary's holds
+// every vertex, a worker's slice its interior) moves to a larger one of its own, heap 1 to the
+// new back.
+void Simplifier::heapPush(uint32_t h, HeapEntry e) {
+    if (heap_size_[0] + heap_size_[1] == heap_cap_) {
+        std::vector<HeapEntry> grown(std::max<size_t>(16, 2 * heap_cap_));
+        std::copy(heap_data_, heap_data_ + heap_size_[0], grown.begin());
+        std::copy(heap_data_ + heap_cap_ - heap_size_[1], heap_data_ + heap_cap_, grown.end() - heap_size_[1]);
+        heap_own_.swap(grown);
+        heap_data_ = heap_own_.data();
+        heap_cap_ = heap_own_.size();
+    }
+    heapAt(h, heap_size_[h]++) = e;
 }
 
 // Puts v into the heap its guard error belongs to, or lowers its key there. A higher key is left
@@ -1848,15 +1890,14 @@ void Simplifier::heapUpdate(uint32_t v) {
     uint32_t h = fits(guard_[v]) ? 0 : 1;
     if (heap_pos_[v] != kNone && heap_pos_[v] >> 31 != h) heapRemove(v);
     HeapEntry e = {keyOf(v, h), v};
-    std::vector<HeapEntry>& heap = heaps_[h];
     if (heap_pos_[v] == kNone) {
-        heap.push_back(e);
-        heapSiftUp(h, uint32_t(heap.size() - 1));
+        heapPush(h, e);
+        heapSiftUp(h, heap_size_[h] - 1);
         return;
     }
     uint32_t i = heap_pos_[v] & 0x7fffffffu;
-    if (heapLess(e, heap[i])) {
-        heap[i] = e;
+    if (heapLess(e, heapAt(h, i))) {
+        heapAt(h, i) = e;
         heapSiftUp(h, i);
     }
 }
@@ -1865,12 +1906,10 @@ void Simplifier::heapRemove(uint32_t v) {
     if (defer_heap_) return;
     if (heap_pos_[v] == kNone) return;
     uint32_t h = heap_pos_[v] >> 31, i = heap_pos_[v] & 0x7fffffffu;
-    std::vector<HeapEntry>& heap = heaps_[h];
     heap_pos_[v] = kNone;
-    HeapEntry last = heap.back();
-    heap.pop_back();
+    HeapEntry last = heapAt(h, --heap_size_[h]);
     if (last.v == v) return;
-    heap[i] = last;
+    heapAt(h, i) = last;
     heap_pos_[last.v] = h << 31 | i;
     heapSiftUp(h, i);
     heapSiftDown(h, heap_pos_[last.v] & 0x7fffffffu);
