@@ -260,7 +260,7 @@ private:
     bool defer_heap_ = false;
     bool current_ = false;  // every live vertex's cost, guard error and target are up to date
     std::vector<uint32_t> morton_;  // the input faces in the Morton order of their centroids
-    size_t cluster_bytes_ = 0;      // peak extra memory of the cluster phases
+    size_t cluster_bytes_ = 0;      // peak extra memory of the cluster phases and face compaction
     size_t run_bytes_ = 0;          // the run's own arrays (the constructor's last phase)
 
     // Small scratch arrays, reused: never one container per vertex.
@@ -1160,23 +1160,25 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
     float *ax = &soa_[0], *ay = ax + kp, *az = ay + kp, *bx = az + kp, *by = bx + kp, *bz = by + kp;
     float *nx = bz + kp, *ny = nx + kp, *nz = ny + kp, *ar = nz + kp;
     // The fan's raw normals, from the positions at hand: the corners (c, nxt c, prv c) show
-    // (s, a, b).
+    // (s, a, b). The normals come first, since the spoke term of a face reads the next one's.
     raw_.resize(k);
     for (size_t i = 0; i < k; ++i) {
-        Vec3 r = rawNormalAt(fan_[i], ps, pos(fan_a_[i]), pos(fan_b_[i]));
-        raw_[i] = {r, length(r)};
-    }
-    float kappa = 0;
-    for (size_t i = 0; i < k; ++i) {
-        uint32_t c = fan_[i];
-        Vec3 pa = pos(fan_a_[i]), pb = pos(fan_b_[i]), r = raw_[i].r;
-        float len = raw_[i].len;
+        Vec3 pa = pos(fan_a_[i]), pb = pos(fan_b_[i]);
+        Vec3 r = rawNormalAt(fan_[i], ps, pa, pb);
+        float len = length(r);
+        raw_[i] = {r, len};
         // A zero-area face (a T-junction sliver) has no normal: any area it gains reads as a fold.
         Vec3 n = len > 0 ? r * (1.0f / len) : Vec3{0, 0, 0};
         ax[i] = pa.x, ay[i] = pa.y, az[i] = pa.z;
         bx[i] = pb.x, by[i] = pb.y, bz[i] = pb.z;
         nx[i] = n.x, ny[i] = n.y, nz[i] = n.z;
         ar[i] = 0.5f * len;
+    }
+    float kappa = 0;
+    for (size_t i = 0; i < k; ++i) {
+        uint32_t c = fan_[i];
+        Vec3 r = raw_[i].r;
+        float len = raw_[i].len;
         // kappa(s), Eq. (5): spokes weigh 2, link edges (face to flap) weigh 1. With raw normals
         // r = 2A n^, 2 A1 A2 (1 - n^1.n^2) = (|r1||r2| - r1.r2) / 2.
         uint32_t spoke = corners_[nxt(c)].o, flap = corners_[c].o;
@@ -1190,8 +1192,8 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
         if (flap != kNone) {
             // The flap runs the link edge the other way: its corners (flap, nxt, prv) show
             // (far, b, a) unless the input's orientation flips there.
-            uint32_t fb = fan_b_[i], fa = fan_a_[i];
-            bool usual = corners_[nxt(flap)].v == fb && corners_[prv(flap)].v == fa;
+            bool usual = corners_[nxt(flap)].v == fan_b_[i] && corners_[prv(flap)].v == fan_a_[i];
+            Vec3 pa = {ax[i], ay[i], az[i]}, pb = {bx[i], by[i], bz[i]};
             Vec3 q = usual ? rawNormalAt(flap, pos(corners_[flap].v), pb, pa) : rawNormal(flap / 3);
             kappa += 0.5f * (len * length(q) - dot(r, q));
         }
