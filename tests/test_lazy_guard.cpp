@@ -55,6 +55,16 @@ std::string fileBytes(const std::string& path) {
     return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
+// The bytes of the .glb that process() writes for input, with the lazy guard on or off.
+std::string processedBytes(const std::string& input, const TempDir& dir, bool lazy) {
+    gltflod::LodOptions o;
+    o.input = input;
+    o.output = dir / (std::string(lazy ? "lazy" : "reference") + ".glb");
+    o.simplify.lazy_guard = lazy;
+    gltflod::process(o);
+    return fileBytes(o.output);
+}
+
 }  // namespace
 
 TEST_CASE("lazy guard: the same levels as measuring every candidate") {
@@ -119,14 +129,7 @@ TEST_CASE("lazy guard: every sample gives the same file as the reference") {
         INFO("sample: " << name);
         const std::string input = sample(name.c_str());
         std::string out[2];
-        for (int lazy = 0; lazy < 2; ++lazy) {
-            gltflod::LodOptions o;
-            o.input = input;
-            o.output = dir / (std::string(lazy ? "lazy" : "reference") + ".glb");
-            o.simplify.lazy_guard = lazy == 1;
-            gltflod::process(o);
-            out[lazy] = fileBytes(o.output);
-        }
+        for (int lazy = 0; lazy < 2; ++lazy) out[lazy] = processedBytes(input, dir, lazy == 1);
         CHECK(!out[0].empty());
         CHECK(out[0] == out[1]);
     }
@@ -141,13 +144,8 @@ TEST_CASE("lazy guard: every model in ../shared/models gives the same file as th
         std::string out[2];
         bool failed[2] = {false, false};
         for (int lazy = 0; lazy < 2; ++lazy) {
-            gltflod::LodOptions o;
-            o.input = input;
-            o.output = dir / (std::string(lazy ? "lazy" : "reference") + ".glb");
-            o.simplify.lazy_guard = lazy == 1;
             try {
-                gltflod::process(o);
-                out[lazy] = fileBytes(o.output);
+                out[lazy] = processedBytes(input, dir, lazy == 1);
             } catch (const gltflod::Error&) {
                 failed[lazy] = true;  // refused input (e.g. an unknown required extension): both must refuse
             }
