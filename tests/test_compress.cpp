@@ -601,6 +601,98 @@ TEST_CASE("compression: morph targets under Draco keep their vertex order") {
     }
 }
 
+// Issue 22, item 0: RobotExpressive's hand has weights of 1.0000001 (float normalisation) in one
+// primitive only; that primitive's weights stayed lossless while the other primitive and the
+// levels went on the 12-bit grid: two grids in one mesh. Built here from the skinned sample: the
+// mesh split into two primitives, the second with its own weights, one of them an ulp past 1.
+TEST_CASE("compression: skin weights an ulp past 1 keep one grid for the mesh and its levels" * doctest::test_suite("corpus")) {
+    REQUIRE(samplesPresent());
+    Gltf in(sample("skinned_cylinder.glb"));
+    Json doc = in.doc;
+    REQUIRE(doc["meshes"].size() == 1);
+    REQUIRE(doc["meshes"][0]["primitives"].size() == 1);
+    Json prim = doc["meshes"][0]["primitives"][0];
+    std::string bin = in.buffers.at(0);
+    while (bin.size() % 4) bin += '\0';
+    auto appendView = [&](const std::string& bytes) {
+        doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes.size()}});
+        bin += bytes;
+        while (bin.size() % 4) bin += '\0';
+        return doc["bufferViews"].size() - 1;
+    };
+    // Indices as uint32, split in two halves of whole triangles.
+    AccessorData ind = in.accessor(prim["indices"]);
+    std::vector<uint32_t> idx(ind.count);
+    for (size_t i = 0; i < ind.count; ++i) {
+        uint32_t v = 0;
+        memcpy(&v, &ind.bytes[i * ind.elem_size], ind.elem_size);
+        idx[i] = v;
+    }
+    size_t half = idx.size() / 6 * 3;
+    REQUIRE(half > 0);
+    std::string idx_bytes(reinterpret_cast<const char*>(idx.data()), idx.size() * 4);
+    size_t idx_view = appendView(idx_bytes);
+    Json a0 = {{"bufferView", idx_view}, {"componentType", 5125}, {"count", half}, {"type", "SCALAR"}};
+    Json a1 = {{"bufferView", idx_view}, {"byteOffset", half * 4}, {"componentType", 5125}, {"count", idx.size() - half}, {"type", "SCALAR"}};
+    doc["accessors"].push_back(a0);
+    doc["accessors"].push_back(a1);
+    size_t first = doc["accessors"].size() - 2;
+    // The second primitive's weights: a copy, every vertex that has one full weight nudged to
+    // 1.0000001 (the next float above 1).
+    size_t wa = prim["attributes"]["WEIGHTS_0"];
+    AccessorData w = in.accessor(wa);
+    REQUIRE(w.component_type == 5126);
+    std::vector<float> wf(w.count * 4);
+    memcpy(wf.data(), w.bytes.data(), wf.size() * 4);
+    const float above = std::nextafter(1.0f, 2.0f);
+    size_t nudged = 0;
+    for (float& x : wf)
+        if (x == 1.0f) x = above, ++nudged;
+    REQUIRE(nudged > 0);
+    Json wacc = doc["accessors"][wa];
+    wacc["bufferView"] = appendView(std::string(reinterpret_cast<const char*>(wf.data()), wf.size() * 4));
+    wacc.erase("byteOffset");
+    doc["accessors"].push_back(wacc);
+    Json p0 = prim, p1 = prim;
+    p0["indices"] = first;
+    p1["indices"] = first + 1;
+    p1["attributes"]["WEIGHTS_0"] = doc["accessors"].size() - 1;
+    doc["meshes"][0]["primitives"] = Json::array({p0, p1});
+    doc["buffers"][0]["byteLength"] = bin.size();
+    TempDir tmp;
+    std::string input = tmp / "two_prims.glb";
+    {
+        std::string text = doc.dump();
+        while (text.size() % 4) text += ' ';
+        auto u32 = [](uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+        writeBytes(input, "glTF" + u32(2) + u32(uint32_t(28 + text.size() + bin.size())) + u32(uint32_t(text.size())) + "JSON" + text +
+                              u32(uint32_t(bin.size())) + std::string("BIN\0", 4) + bin);
+    }
+    std::string plain = tmp / "plain.glb", fb = tmp / "fb.glb", q = tmp / "q.glb";
+    REQUIRE(runOn(input, "--levels 3 -q -o " + quote(plain)).code == 0);
+    Run d = runOn(input, "--levels 3 -q --draco --draco-fallback -o " + quote(fb));
+    REQUIRE_MESSAGE(d.code == 0, d.out);
+    Run r = runOn(input, "--levels 3 -q --quantize -o " + quote(q));
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    // --quantize: every primitive of every level has 8-bit weights.
+    Gltf gq(q);
+    size_t prims = 0;
+    for (const Json& mesh : gq.arr("meshes"))
+        for (const Json& pr : mesh["primitives"]) {
+            const Json& acc = gq.doc["accessors"][pr["attributes"]["WEIGHTS_0"].get<size_t>()];
+            CHECK(acc["componentType"] == 5121);
+            CHECK(acc.value("normalized", false));
+            ++prims;
+        }
+    CHECK(prims >= 4);  // two primitives, and at least one level
+    // --draco: the independent decoder checks one grid per LOD group and semantic.
+    if (dracoCheckAvailable()) {
+        Run c = runShell(dracoCheckCommand() + " " + quote(fb) + " " + quote(plain));
+        CHECK_MESSAGE(c.code == 0, c.out);
+    }
+    checkValid({plain, fb, q});
+}
+
 TEST_CASE("compression: option errors exit 1") {
     REQUIRE(samplesPresent());
     TempDir tmp;

@@ -28,6 +28,17 @@ TEST_CASE("quantize: skin weights keep their sum (largest remainder)") {
         gltflod::roundWeights({0.5f, 0.25f, 0.125f, 0.0625f, 0.0625f, 0.0f, 0.0f, 0.0f}, 4095.0, q);
         CHECK(q == std::vector<long>{2047, 1024, 512, 256, 256, 0, 0, 0});
     }
+    SUBCASE("a few ulps outside [0, 1] are on the grid and round onto its ends") {
+        const float above = std::nextafter(1.0f, 2.0f), below = -std::nextafter(0.0f, 1.0f);
+        CHECK(gltflod::weightOnGrid(above));
+        CHECK(gltflod::weightOnGrid(below));
+        CHECK_FALSE(gltflod::weightOnGrid(1.001f));
+        CHECK_FALSE(gltflod::weightOnGrid(-0.001f));
+        gltflod::roundWeights({above, below, 0.0f, 0.0f}, 255.0, q);
+        CHECK(q == std::vector<long>{255, 0, 0, 0});
+        gltflod::roundWeights({above, 0.5f, 0.0f, 0.0f}, 4095.0, q);  // not a unit sum: nearest
+        CHECK(q == std::vector<long>{4095, 2048, 0, 0});
+    }
     SUBCASE("weights that do not sum to one are rounded value by value") {
         gltflod::roundWeights({0.2f, 0.2f, 0.0f, 0.0f}, 255.0, q);
         CHECK(q == std::vector<long>{51, 51, 0, 0});

@@ -20,6 +20,8 @@ std::vector<MeshGroup> allGroups(const Json& json, const std::vector<MeshGroup>&
 }
 
 void roundWeights(const std::vector<float>& w, double steps, std::vector<long>& q) {
+    // Clamped first: weightOnGrid lets a few ulps past [0, 1] through.
+    auto scaled = [&](size_t k) { return std::min(1.0, std::max(0.0, double(w[k]))) * steps; };
     double sum = 0;
     for (float x : w) sum += x;
     bool unit = std::fabs(sum - 1.0) < 1e-3;
@@ -27,13 +29,12 @@ void roundWeights(const std::vector<float>& w, double steps, std::vector<long>& 
     std::vector<size_t> order(w.size());
     long total = 0;
     for (size_t k = 0; k < w.size(); ++k) {
-        double scaled = double(w[k]) * steps;
-        q[k] = unit ? long(std::floor(scaled)) : long(std::round(scaled));
+        q[k] = unit ? long(std::floor(scaled(k))) : long(std::round(scaled(k)));
         total += q[k];
         order[k] = k;
     }
     if (!unit) return;
-    auto frac = [&](size_t k) { return double(w[k]) * steps - std::floor(double(w[k]) * steps); };
+    auto frac = [&](size_t k) { return scaled(k) - std::floor(scaled(k)); };
     std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return frac(a) > frac(b); });
     for (size_t k = 0; total < long(steps) && k < order.size(); ++k, ++total) ++q[order[k]];
 }

@@ -48,6 +48,11 @@ std::vector<MeshGroup> allGroups(const Json& json, const std::vector<MeshGroup>&
 // weight is rounded to nearest. Every weight moves by less than one step.
 void roundWeights(const std::vector<float>& w, double steps, std::vector<long>& q);
 
+// A float skin weight that can go on a grid of [0, 1]. Exporters that normalise in float leave
+// weights a few ulps outside it (RobotExpressive has 1.0000001); those round onto the grid's end
+// like any other value. Farther out the data is not a weight, and the sets stay lossless.
+inline bool weightOnGrid(float w) { return w >= -1e-6f && w <= 1.0f + 1e-6f; }
+
 // quantize.cpp: groups whose meshes nodes show with the same skin, merged into one (in the order
 // of their first group): a skin has one set of inverse bind matrices, so all its meshes must
 // share the position grid folded into them.

@@ -43,44 +43,54 @@ struct DracoJob {
 
 // Float skin weights on the fixed grid k / (2^bits - 1) of [0, 1], rounded by roundWeights over
 // all WEIGHTS_n sets together: the decoded weights then sum to one within float rounding, as the
-// spec and the validator want, where independent rounding leaves sums like 1.00012. Weights
-// outside [0, 1] (invalid) stay lossless.
-void snapWeights(std::vector<DracoAttribute>& attributes, int bits) {
-    std::vector<DracoAttribute*> sets;
-    for (DracoAttribute& a : attributes)
-        if (startsWith(a.semantic, "WEIGHTS_") && a.component_type == kGltfFloat) sets.push_back(&a);
-    if (sets.empty()) return;
-    for (DracoAttribute* a : sets)
-        for (size_t i = 0; i < a->data.size() / 4; ++i) {
-            float w;
-            memcpy(&w, &a->data[i * 4], 4);
-            if (!(w >= 0.0f && w <= 1.0f)) {
-                for (DracoAttribute* b : sets) b->quantization_bits = 0;
-                return;
-            }
-        }
+// spec and the validator want, where independent rounding leaves sums like 1.00012. Decided for
+// the whole mesh group, as the other grids are: when any primitive of any level has a weight
+// that is not weightOnGrid, every primitive's weights stay lossless, so that one mesh never mixes
+// a 12-bit grid with unquantized weights.
+void snapGroupWeights(std::vector<DracoJob*>& group, int bits) {
+    auto isWeights = [](const DracoAttribute& a) { return startsWith(a.semantic, "WEIGHTS_") && a.component_type == kGltfFloat; };
+    bool on_grid = true;
+    for (DracoJob* job : group)
+        for (const DracoAttribute& a : job->attributes)
+            if (isWeights(a))
+                for (size_t i = 0; i < a.data.size() / 4 && on_grid; ++i) {
+                    float w;
+                    memcpy(&w, &a.data[i * 4], 4);
+                    on_grid = weightOnGrid(w);
+                }
     const double steps = double((1u << bits) - 1);
-    size_t n = sets[0]->data.size() / (4 * sets[0]->component_count);
     std::vector<float> w;
     std::vector<long> q;
-    for (size_t v = 0; v < n; ++v) {
-        w.clear();
-        for (DracoAttribute* a : sets)
-            for (uint32_t c = 0; c < a->component_count; ++c) w.push_back(reinterpret_cast<float*>(a->data.data())[v * a->component_count + c]);
-        roundWeights(w, steps, q);
-        size_t k = 0;
-        for (DracoAttribute* a : sets)
-            for (uint32_t c = 0; c < a->component_count; ++c) reinterpret_cast<float*>(a->data.data())[v * a->component_count + c] = float(double(q[k++]) / steps);
-    }
-    for (DracoAttribute* a : sets) {
-        a->quantization_bits = bits;
-        a->quantization_origin.assign(a->component_count, 0.0f);
-        a->quantization_range = 1.0f;
+    for (DracoJob* job : group) {
+        std::vector<DracoAttribute*> sets;
+        for (DracoAttribute& a : job->attributes)
+            if (isWeights(a)) sets.push_back(&a);
+        if (sets.empty()) continue;
+        if (!on_grid) {
+            for (DracoAttribute* a : sets) a->quantization_bits = 0;
+            continue;
+        }
+        size_t n = sets[0]->data.size() / (4 * sets[0]->component_count);
+        for (size_t v = 0; v < n; ++v) {
+            w.clear();
+            for (DracoAttribute* a : sets)
+                for (uint32_t c = 0; c < a->component_count; ++c) w.push_back(reinterpret_cast<float*>(a->data.data())[v * a->component_count + c]);
+            roundWeights(w, steps, q);
+            size_t k = 0;
+            for (DracoAttribute* a : sets)
+                for (uint32_t c = 0; c < a->component_count; ++c)
+                    reinterpret_cast<float*>(a->data.data())[v * a->component_count + c] = float(double(q[k++]) / steps);
+        }
+        for (DracoAttribute* a : sets) {
+            a->quantization_bits = bits;
+            a->quantization_origin.assign(a->component_count, 0.0f);
+            a->quantization_range = 1.0f;
+        }
     }
 }
 
 // Float attributes other than NORMAL (octahedral, a per-value transform) and WEIGHTS (a fixed
-// grid, see snapWeights) are quantized on an explicit grid shared by the whole mesh group.
+// grid, see snapGroupWeights) are quantized on an explicit grid shared by the whole mesh group.
 bool usesGrid(const DracoAttribute& a) {
     return a.component_type == kGltfFloat && a.semantic != "NORMAL" && !startsWith(a.semantic, "WEIGHTS_");
 }
@@ -126,7 +136,6 @@ bool prepareDracoJob(Document& doc, int64_t m, size_t p, const LodOptions& optio
         // not used past here.
         releaseElements(doc, source);
     }
-    snapWeights(job.attributes, options.draco_generic_bits);
     // POSITION first: decoders and viewers commonly expect it as the first attribute.
     for (size_t i = 1; i < job.attributes.size(); ++i)
         if (job.attributes[i].semantic == "POSITION") {
@@ -278,6 +287,7 @@ void dracoPass(Document& doc, const std::vector<MeshGroup>& groups, const LodOpt
         for (size_t j = 0; j < jobs.size(); ++j)
             if (job_group[j] == g) members.push_back(&jobs[j]);
         setGroupGrids(members);
+        snapGroupWeights(members, options.draco_generic_bits);
     }
 
     // Big primitives first, so that the last thread does not start the biggest one alone.

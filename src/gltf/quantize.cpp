@@ -79,7 +79,7 @@ bool quantizeWeightSets(Document& doc, Json& prim, std::map<int64_t, int64_t>& d
         if (d.component_type != kGltfFloat || d.components != 4 || d.count != sets[0].count) return false;
         const float* v = reinterpret_cast<const float*>(d.bytes.data());
         for (size_t i = 0; i < d.count * 4; ++i)
-            if (!(v[i] >= 0.0f && v[i] <= 1.0f)) return false;
+            if (!weightOnGrid(v[i])) return false;
     }
     std::vector<AccessorData> q = sets;
     for (AccessorData& d : q) {
@@ -103,6 +103,24 @@ bool quantizeWeightSets(Document& doc, Json& prim, std::map<int64_t, int64_t>& d
         done[sources[s]] = n;
         prim["attributes"][names[s]] = n;
     }
+    return true;
+}
+
+// Whether every float WEIGHTS_n of every primitive of the group can go on the 8-bit grid: the
+// group's weights are quantized all together or not at all, one grid per mesh and its levels.
+bool groupWeightsOnGrid(Document& doc, const MeshGroup& group) {
+    for (int64_t m : group)
+        for (const Json& prim : doc.json["meshes"][size_t(m)]["primitives"]) {
+            if (!prim.contains("attributes")) continue;
+            for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+                if (!startsWith(it.key(), "WEIGHTS_")) continue;
+                const AccessorData& d = elements(doc, accessorIndex(it.value()));
+                if (d.component_type != kGltfFloat) continue;
+                const float* v = reinterpret_cast<const float*>(d.bytes.data());
+                for (size_t i = 0; i < d.count * d.components; ++i)
+                    if (!weightOnGrid(v[i])) return false;
+            }
+        }
     return true;
 }
 
@@ -367,9 +385,10 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
         // positions and their deltas are different streams then).
         std::map<int64_t, int64_t> done_deltas;
         bool group_quantized = false;
+        const bool weights = groupWeightsOnGrid(doc, group);
         for (int64_t m : group)
             for (Json& prim : json["meshes"][size_t(m)]["primitives"]) {
-                if (quantizeWeightSets(doc, prim, done)) group_quantized = true;
+                if (weights && quantizeWeightSets(doc, prim, done)) group_quantized = true;
                 if (quantize_positions && prim.contains("targets"))
                     for (Json& t : prim["targets"]) {
                         if (!t.contains("POSITION")) continue;
