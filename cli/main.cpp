@@ -54,6 +54,8 @@ void printHelp() {
         "  --triangles A,B,...  or absolute counts (levels not below a mesh's count are skipped)\n"
         "  --max-error E        end a chain before a level whose measured error exceeds E times\n"
         "                       the mesh's bounding-box diagonal (default 0.05; 0 = no limit)\n"
+        "  --max-error-ratio F  no level's error above F times the previous level's: a level that\n"
+        "                       would go past it ends above its target (default 3; 0 = off)\n"
         "  --min-triangles T    drop levels below T triangles (default 8)\n"
         "  --share-vertices     every level reuses the original vertex accessors (smaller file)\n"
         "  --pixel-error P      MSFT_screencoverage: switch to a level once its error spans at\n"
@@ -178,7 +180,7 @@ Cli parseArgs(int argc, char** argv) {
     // The options that have a config key (the flag without "--", '-' as '_'): the command line's
     // layer of the settings (gltflod::LodOptions::set_keys).
     static const char* const kSettings[] = {"--levels", "--ratio", "--ratios", "--triangles", "--max-error", "--min-triangles",
-                                            "--pixel-error", "--viewport-height",
+                                            "--max-error-ratio", "--pixel-error", "--viewport-height",
                                             "--share-vertices", "--draco", "--draco-fallback", "--draco-position-bits",
                                             "--draco-normal-bits", "--draco-texcoord-bits", "--draco-color-bits",
                                             "--draco-generic-bits", "--draco-speed", "--meshopt", "--quantize", "--lambda",
@@ -244,6 +246,8 @@ Cli parseArgs(int argc, char** argv) {
             o.triangles = parseList<uint32_t>(flag, value(i), parseUint);
         } else if (a == "--max-error") {
             o.max_error = float(number(i));
+        } else if (a == "--max-error-ratio") {
+            o.max_error_ratio = float(number(i));
         } else if (a == "--min-triangles") {
             o.min_triangles = count(i);
         } else if (a == "--pixel-error") {

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <stdexcept>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -83,6 +84,22 @@ struct SimplifyOptions {
     // cost. true measures the symmetric distance instead (measureLevelErrors: BVH queries, about
     // as long as the simplification on big meshes).
     bool exact_error = false;
+    // With the guard on: refuse a collapse after which a removed vertex (tracked on the face
+    // nearest it) sits on a face that points away from its own input normal: a slab flattened
+    // onto its other side, a thin part turned into a blade, a shell folded.
+    bool tracked_orientation = true;
+    // LodLevel::error as boundLevelErrors measures it at each snapshot: an upper bound of the
+    // symmetric Hausdorff distance, within (1 + bound_tolerance) of it above bound_floor
+    // (relative to the bounding-box diagonal). Takes precedence over exact_error.
+    bool bound_error = false;
+    float bound_tolerance = 0.3f;
+    float bound_floor = 1e-4f;
+    // The cliff rule: no level's error above max_error_ratio x the larger of the previous level's
+    // error and error_ratio_floor (relative to the bounding-box diagonal). A level that would
+    // have to go past it to reach its target ends where it is (LodLevel::ratio_capped), and the
+    // next level starts from there. 0 = off. Needs the guard (guard_slack > 0).
+    float max_error_ratio = 0.0f;
+    float error_ratio_floor = 0.0f;
     // With the guard on, a re-costing first takes a cheap lower bound of each candidate's guard
     // error (its quadric distance and the vertex's reach) and measures the fan distances only
     // where the bound may fit the budget (docs/ARCHITECTURE.md, "The guard error is measured
@@ -115,6 +132,8 @@ struct LodLevel {
     // The largest guard error (relative to the bounding-box diagonal) among the collapses that
     // made this level: the bucket bound the level stayed within.
     float guard_error = 0.0f;
+    // The cliff rule (SimplifyOptions::max_error_ratio) ended this level above its target.
+    bool ratio_capped = false;
 };
 
 // Why a chain stopped before a target (SimplifyStats::stop).
@@ -136,6 +155,8 @@ struct SimplifyStats {
     uint32_t locked_vertices = 0;      // topological vertices that may never move
     uint32_t collapses = 0;            // half-edge collapses performed
     uint32_t foldover_rejections = 0;  // candidate collapses refused by the hard fold-over check
+    uint32_t ratio_capped_levels = 0;  // levels the cliff rule ended above their target
+    uint32_t tracked_fold_rejections = 0;  // collapses refused by SimplifyOptions::tracked_orientation
     uint32_t stale_pops = 0;           // heap pops whose stored collapse had become illegal
     size_t working_bytes = 0;          // peak scratch memory of the simplifier, in bytes
     uint32_t clusters = 0;             // spatial clusters simplified on their own, summed over the
@@ -230,6 +251,34 @@ std::vector<double> measureLevelErrors(const MeshView& original, const MeshView*
 // level's surface, in mesh units (what the simplifier's tracked LodLevel::error bounds from above).
 std::vector<double> measureVertexDistances(const MeshView& original, const MeshView* levels, size_t level_count);
 
+// The symmetric Hausdorff distance between each level and its original, in mesh units, from
+// above: never below the true distance (so never below what Metro or compareSurfaces sample)
+// when the refinement converges, and then within (1 + tolerance) of the largest distance it
+// measured (or at most `floor`, mesh units). Distances are 1-Lipschitz and the distance to one
+// triangle is convex, so sampled distances plus the sampling radius bound a whole triangle;
+// branch and bound refines only the pieces that could hold the maximum, within a budget of
+// about two nearest-point queries per triangle of the two meshes. Out of budget the result is
+// the smaller of the bound reached and 1.5 x the largest distance measured: an estimate then,
+// where big level faces lie over a finely curved original (docs/ARCHITECTURE.md, "Level
+// error"). Level views index the original's vertex array, as LodLevel does.
+std::vector<double> boundLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count,
+                                     double tolerance = 0.1, double floor = 0.0);
+
+// The same, one level at a time against an original prepared once (the simplifier measures each
+// level at its snapshot). The original's arrays must outlive it.
+class LevelErrorBound {
+public:
+    LevelErrorBound(const MeshView& original, double tolerance = 0.1, double floor = 0.0);
+    ~LevelErrorBound();
+    LevelErrorBound(const LevelErrorBound&) = delete;
+    LevelErrorBound& operator=(const LevelErrorBound&) = delete;
+    double operator()(const MeshView& level) const;
+
+private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
+
 // ---------------------------------------------------------------------------------------------
 // The glTF LOD pipeline (src/gltf/, drawn in docs/ARCHITECTURE.md)
 // ---------------------------------------------------------------------------------------------
@@ -249,6 +298,10 @@ struct LodOptions {
     // A chain ends before the first level whose measured error, relative to the mesh's
     // bounding-box diagonal, exceeds max_error. 0 = no limit.
     float max_error = 0.05f;
+    // The cliff rule: no level's error above max_error_ratio x the previous level's (or, when
+    // that is smaller, x the error that is pixel_error pixels with the mesh filling the viewport
+    // height). A level that would go past it ends above its target. 0 = off.
+    float max_error_ratio = 3.0f;
     // Levels that would fall below this many triangles are dropped.
     uint32_t min_triangles = 8;
     // MSFT_screencoverage: a level is shown once its error, projected, spans at most pixel_error
@@ -303,6 +356,12 @@ struct LodLevelReport {
     uint32_t triangles = 0;  // reached
     uint32_t vertices = 0;   // vertices the level's primitives use (compacted count)
     float error = 0.0f;      // measured (LodLevel::error), relative to the mesh's bounding-box diagonal
+    // error / the larger of the previous level's error and the cliff rule's floor (the error of
+    // pixel_error px with the mesh filling the viewport height): what max_error_ratio limits.
+    // 0 for the first level.
+    float error_ratio = 0.0f;
+    // The cliff rule (LodOptions::max_error_ratio) ended this level above its target.
+    bool ratio_capped = false;
     double build_ms = 0;     // splitting, vertex cache and fetch optimization, attribute copies
 };
 
@@ -323,7 +382,7 @@ struct MeshLodReport {
     double simplify_ms = 0;  // the one greedy run that produced every level, measuring included
     std::vector<LodLevelReport> levels;  // empty: the mesh got no LOD (see warnings)
     uint32_t levels_asked = 0;
-    // Why levels.size() < levels_asked: "error_cap", "seams", "topology" or "min_triangles"
+    // Why levels.size() < levels_asked: "error_cap", "error_ratio", "seams", "topology" or "min_triangles"
     // (one warning says more); empty when every level was made.
     std::string short_reason;
     bool skipped = false;                // a config rule or hint said skip (or levels 0); triangles,

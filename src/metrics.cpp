@@ -58,6 +58,7 @@
 #include "parallel.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -750,6 +751,184 @@ std::vector<double> levelDistances(const MeshView& original, const MeshView* lev
     return out;
 }
 
+// ---- Bounded Hausdorff distance (boundLevelErrors) ----
+
+// Distance from p to the nearest triangle of B (one BVH query); *slot gets that triangle.
+// hint: a triangle likely near p (kNone: none), for an early bound on the search.
+double distanceTo(const Bvh& b, V3 p, uint32_t* slot, uint32_t hint = kNone) {
+    Nearest hit;
+    hit.slot = hint;
+    nearest(b, p, nullptr, hit);
+    *slot = hit.slot;
+    return std::sqrt(hit.d2);
+}
+
+// An upper bound of the largest distance from a point of one surface to the other, over both
+// directions at once (side 0: A's triangles to B, side 1: B's to A). The distance to a surface is
+// 1-Lipschitz, so on a piece P of a triangle it is at most the largest distance of P's corners plus
+// P's covering radius (every point of P is within longest edge / sqrt(3) of a corner), and at most
+// the distance of P's centroid plus the centroid's farthest corner; the distance to one triangle
+// F of the other surface is convex, so on P it is at most its largest value at P's corners (F: the
+// triangle nearest a corner or the centroid). Branch and bound on the maximum: the pieces sit in
+// one heap by bound, and only the top one is refined (its centroid measured, then split in four at
+// its edge midpoints), until the top bound is within `tolerance` of the largest distance measured
+// anywhere (`lower` to start with) or below `floor`, or a budget of queries proportional to the
+// meshes is spent. The top bound is then the answer: every other piece is bounded below it. One
+// thread, in a fixed order: the result never depends on the thread count.
+struct BoundSide {
+    const Mesh* mesh;
+    const Bvh* other;
+    const std::vector<double>* vertex_d;
+    const std::vector<uint32_t>* vertex_slot;
+    const std::vector<uint8_t>* skip_face;
+};
+
+double boundBoth(const BoundSide sides[2], double lower, double tolerance, double floor) {
+    for (int k = 0; k < 2; ++k)
+        if (sides[k].other->nodes.empty() && !sides[k].mesh->tris.empty()) return std::numeric_limits<double>::infinity();
+    constexpr int kMaxDepth = 10;
+    const double kCover = 1.0 / std::sqrt(3.0);
+    struct Piece {
+        V3 p[3];
+        double d[3];
+        uint32_t slot[3];  // the triangle of the other surface nearest each corner (kNone: shared)
+        double bound;
+        uint32_t id;       // insertion order: ties in the heap
+        uint8_t side, depth, measured;  // measured: the centroid bound is in `bound`
+    };
+    std::vector<Piece> heap;
+    uint32_t next_id = 0;
+    auto less = [](const Piece& x, const Piece& y) { return x.bound < y.bound || (x.bound == y.bound && x.id > y.id); };
+    auto cornerBound = [&](const Piece& q) {
+        const Bvh& b = *sides[q.side].other;
+        double best = std::numeric_limits<double>::infinity();
+        for (int i = 0; i < 3; ++i) {
+            if (q.slot[i] == kNone) continue;
+            double m = 0;
+            for (int k = 0; k < 3 && m < best; ++k) m = std::max(m, b.dist2(q.p[k], q.slot[i]));
+            best = std::min(best, m);
+        }
+        return std::sqrt(best);
+    };
+    auto cheapBound = [&](Piece& q) {
+        double dmax = std::max(q.d[0], std::max(q.d[1], q.d[2]));
+        double e = std::max(length(q.p[1] - q.p[0]), std::max(length(q.p[2] - q.p[1]), length(q.p[0] - q.p[2])));
+        q.bound = std::min(dmax + kCover * e, cornerBound(q));
+    };
+    size_t work = 0;
+    for (int k = 0; k < 2; ++k) {
+        const Mesh& a = *sides[k].mesh;
+        work += a.triCount();
+        for (size_t t = 0; t < a.triCount(); ++t) {
+            if ((*sides[k].skip_face)[t] || !(a.area(t) > 0)) continue;
+            Piece q;
+            for (int c = 0; c < 3; ++c) {
+                uint32_t v = a.tris[3 * t + c];
+                q.p[c] = a.vert(v);
+                q.d[c] = (*sides[k].vertex_d)[v];
+                q.slot[c] = (*sides[k].vertex_slot)[v];
+            }
+            q.side = uint8_t(k);
+            q.depth = 0;
+            q.measured = 0;
+            q.id = next_id++;
+            cheapBound(q);
+            if (q.bound > std::max((1.0 + tolerance) * lower, floor)) heap.push_back(q);
+        }
+    }
+    std::make_heap(heap.begin(), heap.end(), less);
+    double seen = lower;
+    size_t queries = 0;
+    const size_t budget = 2 * work + 4096;
+    const double kLoose = 1.5;
+    auto query = [&](int side, V3 p, uint32_t* slot, uint32_t hint) {
+        ++queries;
+        double d = distanceTo(*sides[side].other, p, slot, hint);
+        seen = std::max(seen, d);
+        return d;
+    };
+    while (!heap.empty()) {
+        std::pop_heap(heap.begin(), heap.end(), less);
+        Piece q = heap.back();
+        heap.pop_back();
+        if (q.bound <= std::max((1.0 + tolerance) * seen, floor)) return std::max(q.bound, seen);
+        // Out of budget: the top bound is still an upper bound, but may be loose where big faces
+        // lie over a finely curved original (the Lipschitz part needs samples about as close as
+        // the error). Capped at kLoose x the largest distance measured, it is then an estimate.
+        if (queries >= budget || (q.depth >= kMaxDepth && q.measured)) return std::min(q.bound, kLoose * seen);
+        if (!q.measured) {
+            V3 centre = (q.p[0] + q.p[1] + q.p[2]) * (1.0 / 3.0);
+            uint32_t slot;
+            uint32_t hint = q.slot[0] != kNone ? q.slot[0] : q.slot[1] != kNone ? q.slot[1] : q.slot[2];
+            double dc = query(q.side, centre, &slot, hint);
+            double reach = 0, convex = 0;
+            for (int k = 0; k < 3; ++k) {
+                reach = std::max(reach, length(q.p[k] - centre));
+                convex = std::max(convex, sides[q.side].other->dist2(q.p[k], slot));
+            }
+            q.bound = std::min(q.bound, std::min(dc + reach, std::sqrt(convex)));
+            q.measured = 1;
+            heap.push_back(q);
+            std::push_heap(heap.begin(), heap.end(), less);
+            continue;
+        }
+        V3 m[3] = {(q.p[0] + q.p[1]) * 0.5, (q.p[1] + q.p[2]) * 0.5, (q.p[2] + q.p[0]) * 0.5};
+        double md[3];
+        uint32_t ms[3];
+        for (int k = 0; k < 3; ++k) md[k] = query(q.side, m[k], &ms[k], q.slot[k] != kNone ? q.slot[k] : q.slot[(k + 1) % 3]);
+        const V3 cp[4][3] = {{q.p[0], m[0], m[2]}, {m[0], q.p[1], m[1]}, {m[2], m[1], q.p[2]}, {m[0], m[1], m[2]}};
+        const double cd[4][3] = {{q.d[0], md[0], md[2]}, {md[0], q.d[1], md[1]}, {md[2], md[1], q.d[2]}, {md[0], md[1], md[2]}};
+        const uint32_t cs[4][3] = {{q.slot[0], ms[0], ms[2]}, {ms[0], q.slot[1], ms[1]}, {ms[2], ms[1], q.slot[2]}, {ms[0], ms[1], ms[2]}};
+        for (int c = 0; c < 4; ++c) {
+            Piece child;
+            for (int k = 0; k < 3; ++k) child.p[k] = cp[c][k], child.d[k] = cd[c][k], child.slot[k] = cs[c][k];
+            child.side = q.side;
+            child.depth = uint8_t(q.depth + 1);
+            child.measured = 0;
+            child.id = next_id++;
+            cheapBound(child);
+            child.bound = std::min(child.bound, q.bound);  // a piece of q is within q's bound
+            heap.push_back(child);
+            std::push_heap(heap.begin(), heap.end(), less);
+        }
+    }
+    return seen;
+}
+
+// Distance of every welded vertex of A (on its surface, not shared with B) to B, and the
+// triangle of B nearest it (kNone where not measured).
+std::vector<double> vertexDistances(const Mesh& a, const Bvh& b, const std::vector<uint8_t>& shared, std::vector<uint32_t>& slots) {
+    std::vector<double> d(a.verts.size() / 3, 0.0);
+    slots.assign(d.size(), kNone);
+    if (b.nodes.empty()) return d;
+    std::vector<uint8_t> on_surface(d.size(), 0);
+    for (size_t t = 0; t < a.triCount(); ++t)
+        if (a.area(t) > 0)
+            for (int k = 0; k < 3; ++k) on_surface[a.tris[3 * t + k]] = 1;
+    const size_t kChunk = 2048;
+    size_t chunks = (d.size() + kChunk - 1) / kChunk;
+    std::atomic<size_t> next{0};
+    auto work = [&]() {
+        for (size_t c; (c = next.fetch_add(1)) < chunks;) {
+            uint32_t hint = kNone;  // vertices come in the input's (spatially coherent) order
+            for (size_t i = c * kChunk; i < std::min(d.size(), (c + 1) * kChunk); ++i) {
+                if (shared[i] || !on_surface[i]) continue;
+                d[i] = distanceTo(b, a.vert(uint32_t(i)), &slots[i], hint);
+                hint = slots[i];
+            }
+        }
+    };
+    size_t threads = std::min<size_t>({kMaxThreads, size_t(threadCount(0)), chunks});
+    std::vector<std::thread> helpers;
+    try {
+        for (size_t i = 1; i < threads; ++i) helpers.emplace_back(work);
+    } catch (const std::system_error&) {
+    }
+    work();
+    for (std::thread& t : helpers) t.join();
+    return d;
+}
+
 }  // namespace
 
 std::vector<double> measureLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count) {
@@ -758,6 +937,87 @@ std::vector<double> measureLevelErrors(const MeshView& original, const MeshView*
 
 std::vector<double> measureVertexDistances(const MeshView& original, const MeshView* levels, size_t level_count) {
     return levelDistances(original, levels, level_count, false);
+}
+
+// The original's side of boundLevelErrors, prepared once for every level.
+struct LevelErrorBound::State {
+    MeshView original;
+    double tolerance = 0.1, floor = 0;
+    std::vector<uint32_t> weld;
+    Mesh a;
+    Bvh bvh;
+    std::vector<std::array<uint32_t, 3>> faces, sorted_faces;  // welded vertex sets, in order / sorted
+};
+
+LevelErrorBound::LevelErrorBound(const MeshView& original, double tolerance, double floor) : state_(new State) {
+    State& st = *state_;
+    st.original = original;
+    st.tolerance = tolerance;
+    st.floor = floor;
+    st.a = prepareMesh(original, &st.weld);
+    st.bvh = buildBvh(st.a);
+    st.faces.resize(st.a.triCount());
+    for (size_t t = 0; t < st.a.triCount(); ++t) {
+        st.faces[t] = {st.a.tris[3 * t], st.a.tris[3 * t + 1], st.a.tris[3 * t + 2]};
+        std::sort(st.faces[t].begin(), st.faces[t].end());
+    }
+    st.sorted_faces = st.faces;
+    std::sort(st.sorted_faces.begin(), st.sorted_faces.end());
+}
+
+LevelErrorBound::~LevelErrorBound() = default;
+
+double LevelErrorBound::operator()(const MeshView& l) const {
+    const State& st = *state_;
+    const Mesh& a = st.a;
+    const MeshView& original = st.original;
+    std::vector<uint32_t> level_weld;
+    Mesh b = prepareMesh(l, &level_weld);
+    // What the level shares with the original is at distance 0 from it, both ways: the
+    // original's vertices it keeps, its faces that are original faces (by welded vertex set),
+    // and the original's faces it keeps.
+    std::vector<uint8_t> a_shared(a.verts.size() / 3, 0), b_shared(b.verts.size() / 3, 0);
+    std::vector<uint8_t> a_face(a.triCount(), 0), b_face(b.triCount(), 0);
+    bool same_vertices = l.positions == original.positions && l.vertex_count == original.vertex_count &&
+                         l.positions_stride == original.positions_stride;
+    if (same_vertices) {
+        std::vector<uint32_t> b_to_a(b.verts.size() / 3, kNone);
+        for (size_t v = 0; v < l.vertex_count; ++v)
+            if (level_weld[v] != kNone && st.weld[v] != kNone) {
+                a_shared[st.weld[v]] = 1;
+                b_to_a[level_weld[v]] = st.weld[v];
+            }
+        for (size_t v = 0; v < b_to_a.size(); ++v) b_shared[v] = b_to_a[v] != kNone;
+        std::vector<std::array<uint32_t, 3>> kept;
+        for (size_t t = 0; t < b.triCount(); ++t) {
+            std::array<uint32_t, 3> f = {b_to_a[b.tris[3 * t]], b_to_a[b.tris[3 * t + 1]], b_to_a[b.tris[3 * t + 2]]};
+            std::sort(f.begin(), f.end());
+            b_face[t] = f[0] != kNone && std::binary_search(st.sorted_faces.begin(), st.sorted_faces.end(), f);
+            if (b_face[t]) kept.push_back(f);
+        }
+        std::sort(kept.begin(), kept.end());
+        for (size_t t = 0; t < a.triCount(); ++t) a_face[t] = std::binary_search(kept.begin(), kept.end(), st.faces[t]);
+    }
+    Bvh level_bvh = buildBvh(b);
+    if (level_bvh.nodes.empty()) return a.tris.empty() ? 0.0 : std::numeric_limits<double>::infinity();
+    if (st.bvh.nodes.empty()) return b.tris.empty() ? 0.0 : std::numeric_limits<double>::infinity();
+    std::vector<uint32_t> a_slot, b_slot;
+    std::vector<double> a_d = vertexDistances(a, level_bvh, a_shared, a_slot);
+    std::vector<double> b_d = vertexDistances(b, st.bvh, b_shared, b_slot);
+    double lower = 0;
+    for (double d : a_d) lower = std::max(lower, d);
+    for (double d : b_d) lower = std::max(lower, d);
+    const BoundSide sides[2] = {{&a, &level_bvh, &a_d, &a_slot, &a_face}, {&b, &st.bvh, &b_d, &b_slot, &b_face}};
+    return std::max(lower, boundBoth(sides, lower, st.tolerance, st.floor));
+}
+
+std::vector<double> boundLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count, double tolerance,
+                                     double floor) {
+    std::vector<double> out(level_count, 0.0);
+    if (level_count == 0) return out;
+    LevelErrorBound bound(original, tolerance, floor);
+    for (size_t k = 0; k < level_count; ++k) out[k] = bound(levels[k]);
+    return out;
 }
 
 SurfaceDeviation compareSurfaces(const MeshView& original, const MeshView& simplified, const MetricOptions& options) {

@@ -23,6 +23,7 @@
 #include "topology.h"
 
 #include <algorithm>
+#include <functional>
 #include <cassert>
 #include <cmath>
 #include <cstring>
@@ -171,6 +172,8 @@ public:
                size_t stride, const SimplifyOptions& options, SimplifyStats& stats);
     std::vector<LodLevel> run(const uint32_t* targets, size_t target_count);
     float diagonal() const { return 1.0f / inv_diagonal_; }
+    // Measures a level's error at its snapshot (mesh units), instead of the tracked distance.
+    std::function<float(const LodLevel&)> measure_;
 
 private:
     // A worker of a cluster phase: shares primary's mesh state; its heaps, scratch, counters and
@@ -189,6 +192,10 @@ private:
     float inv_diagonal_ = 1;  // guard errors are relative to the bounding-box diagonal
     float slack_ = 0;                 // SimplifyOptions::guard_slack; 0: the guard is off
     float budget_ = kGuardFloor;      // the guard's budget (relative); grows only when nothing fits
+    // The cliff rule (SimplifyOptions::max_error_ratio): no collapse over this guard or measured
+    // error (relative) while the current level is made; 0 = none. Set after each snapshot.
+    float level_cap_ = 0;
+    bool level_capped_ = false;  // greedyTo stopped at level_cap_
     float lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};  // bounding box of the used vertices
 
     // The mesh state (MeshState), by its old names.
@@ -373,7 +380,8 @@ private:
 
     static bool heapLess(const HeapEntry& a, const HeapEntry& b) { return a.key < b.key || (a.key == b.key && a.v < b.v); }
     bool fits(float error) const {
-        return slack_ == 0 || (error <= slack_ * budget_ && (options_.max_error <= 0 || error <= options_.max_error));
+        return slack_ == 0 || (error <= slack_ * budget_ && (options_.max_error <= 0 || error <= options_.max_error) &&
+                               (level_cap_ <= 0 || error <= level_cap_));
     }
     float keyOf(uint32_t v, uint32_t h) const { return h == 0 ? cost_[v] : guard_[v]; }
     void heapSiftUp(uint32_t h, uint32_t i);
@@ -521,7 +529,7 @@ Simplifier::Simplifier(const Simplifier& primary, SimplifyStats& stats)
     : mesh_(primary.mesh_), positions_(primary.positions_), stride_(primary.stride_),
       vertex_count_(primary.vertex_count_), options_(primary.options_), stats_(stats),
       cos_foldover_(primary.cos_foldover_), inv_diagonal_(primary.inv_diagonal_), slack_(primary.slack_),
-      budget_(primary.budget_) {}
+      budget_(primary.budget_), level_cap_(primary.level_cap_) {}
 
 // Does the hard wedge change across the edge facing corner prv(c), i.e. edge (vert(c), vert(nxt c))?
 bool Simplifier::seamAcross(uint32_t c) const {
@@ -1034,14 +1042,16 @@ float Simplifier::measureTracked(uint32_t s, uint32_t t) {
     uint32_t s_vertex = vert(fan_[0]);
     placed_.clear();
     float worst = 0;
+    bool folded = false;
     auto place = [&](uint32_t p) {
         Vec3 q = pos(p);
         float best = kInf;
         uint32_t face = kNone;
+        Vec3 normal = {0, 0, 0};
         auto tryFace = [&](const MovedFace& m) {
             if (std::fabs(dot(m.n, q - pt)) >= best) return;
             float d = pointTriangleDistance(q, pt, m.a, m.b);
-            if (d < best) best = d, face = m.face;
+            if (d < best) best = d, face = m.face, normal = m.n;
         };
         // In fan order, the first nearest wins (ties matter: they decide later attachments).
         for (const MovedFace& m : moved_) tryFace(m);
@@ -1052,10 +1062,14 @@ float Simplifier::measureTracked(uint32_t s, uint32_t t) {
                 uint32_t a = vert(nxt(c)), b = vert(prv(c));
                 if (a == s_vertex || b == s_vertex) return;
                 float d = pointTriangleDistance(q, pt, pos(a), pos(b));
-                if (d < best) best = d, face = c / 3;
+                if (d < best) best = d, face = c / 3, normal = cross(pos(a) - pt, pos(b) - pt);
             });
         }
         if (face == kNone) return;  // nothing would be left: the collapse is refused anyway
+        // The surface a removed vertex stood for must not face away from the face it now sits
+        // on: that is a slab flattened onto its other side, a thin part turned into a blade, a
+        // shell folded (issue 18). Its input normal is the area-weighted sum of its faces'.
+        if (options_.tracked_orientation && dot(normal, inputNormal(p)) < 0) folded = true;
         worst = std::max(worst, best);
         placed_.push_back({p, face, best});
     };
@@ -1063,6 +1077,10 @@ float Simplifier::measureTracked(uint32_t s, uint32_t t) {
     for (uint32_t c : fan_)
         for (uint32_t p = face_points_[c / 3]; p != kNone; p = point_next_[p]) place(p);
     placed_worst_ = worst * inv_diagonal_;
+    if (folded) {
+        stats_.tracked_fold_rejections++;
+        return kInf;  // never fits: the collapse waits until s's neighbourhood changes
+    }
     return placed_worst_;
 }
 
@@ -1458,8 +1476,13 @@ bool Simplifier::greedyTo(size_t target, bool* capped) {
                 heapSiftDown(1, 0);
                 continue;
             }
+            if (!(guard_[w] < kInf)) return false;  // only refused collapses wait (tracked_orientation)
             if (options_.max_error > 0 && guard_[w] > options_.max_error) {
                 *capped = true;  // every collapse left would exceed the cap
+                return false;
+            }
+            if (level_cap_ > 0 && guard_[w] > level_cap_) {
+                level_capped_ = true;  // the level ends here; the next one may go further
                 return false;
             }
             budget_ = std::max(budget_, guard_[w]);
@@ -1527,8 +1550,45 @@ bool Simplifier::greedyTo(size_t target, bool* capped) {
 std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_count) {
     std::vector<LodLevel> levels(target_count);
     size_t next = 0;
+    const bool rule = options_.max_error_ratio > 0 && slack_ > 0;
+    // Earlier states of the run between the last level and this one (the cliff rule's fallback).
+    std::vector<LodLevel> candidates;
+    // Level k from the current state: its snapshot and error (bounded when a measure is set).
+    // Under the cliff rule a level whose error passes the cap is replaced by the coarsest earlier
+    // candidate within it, or else by the previous level (a repeat, which the chain drops); the
+    // next level's cap is ratio x the larger of this level's error and the floor.
+    auto measureLevel = [&](LodLevel& level, size_t k) {
+        if (k > 0 && level.indices == levels[k - 1].indices) {
+            level.error = levels[k - 1].error;  // a stuck run repeats a level, and its error
+        } else if (measure_) {
+            level.error = measure_(level);
+        }
+    };
+    auto within = [&](const LodLevel& level) { return level_cap_ <= 0 || level.error * inv_diagonal_ <= level_cap_ * 1.0001f; };
+    auto takeLevel = [&](size_t k) {
+        LodLevel& level = levels[k];
+        snapshot(level);
+        measureLevel(level, k);
+        if (rule && !within(level)) {
+            bool found = false;
+            for (size_t j = candidates.size(); j-- > 0 && !found;) {
+                measureLevel(candidates[j], k);
+                if (within(candidates[j])) {
+                    level = std::move(candidates[j]);
+                    found = true;
+                }
+            }
+            if (!found) level = levels[k - 1];  // k > 0: the first level has no cap
+            level.ratio_capped = true;
+        } else if (rule && level_capped_) {
+            level.ratio_capped = true;
+        }
+        if (level.ratio_capped) stats_.ratio_capped_levels++;
+        candidates.clear();
+        if (rule) level_cap_ = options_.max_error_ratio * std::max(level.error * inv_diagonal_, options_.error_ratio_floor);
+    };
     auto takeSnapshots = [&] {
-        while (next < target_count && live_faces_ <= targets[next]) snapshot(levels[next++]);
+        while (next < target_count && live_faces_ <= targets[next]) takeLevel(next++);
     };
     takeSnapshots();
     if (next == target_count) return levels;
@@ -1538,6 +1598,9 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     bool clustered = options_.cluster_min_triangles > 0 && options_.cluster_triangles > 0 &&
                      live_faces_ >= options_.cluster_min_triangles;
     bool capped = false;
+    // Candidates per level under the cliff rule: states at face counts spaced geometrically
+    // between the last level and the target, measured only when the target's state passes it.
+    constexpr int kCandidates = 6;
     while (next < target_count) {
         bool phase = clustered && clusterPhase(targets[next]);
         if (!phase && !current_) {
@@ -1549,8 +1612,27 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         }
         current_ = true;
         uint32_t before = stats_.collapses;
-        bool more = greedyTo(targets[next], &capped);
+        level_capped_ = false;
+        bool more = true;
+        if (rule && level_cap_ > 0) {
+            double from = double(live_faces_), to = double(targets[next]);
+            for (int i = 1; i < kCandidates && more; ++i) {
+                size_t count = size_t(from * std::pow(to / from, double(i) / kCandidates));
+                if (count <= targets[next] || count >= live_faces_) continue;
+                more = greedyTo(count, &capped);
+                if (!more) break;
+                candidates.emplace_back();
+                snapshot(candidates.back());
+            }
+        }
+        if (more) more = greedyTo(targets[next], &capped);
         if (phase) stats_.border_collapses += stats_.collapses - before;
+        if (!more && level_capped_) {
+            // The cliff rule ended this level above its target: take it as it is, and let the
+            // next level go up to its own cap.
+            takeLevel(next++);
+            continue;
+        }
         if (!more) break;
         takeSnapshots();
     }
@@ -1567,7 +1649,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         // what is left; a few over it beside a mesh held by its seams or topology are not.
         if (capped && 4 * heap_size_[1] >= stats_.stuck_vertices) stats_.stop = SimplifyStop::kErrorCap;
     }
-    while (next < target_count) snapshot(levels[next++]);
+    while (next < target_count) takeLevel(next++);
     if (cluster_bytes_) stats_.working_bytes = std::max(stats_.working_bytes, run_bytes_ + cluster_bytes_);
     return levels;
 }
@@ -1929,10 +2011,22 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
     float diagonal = 0;
     {
         Simplifier simplifier(indices, index_count, positions, vertex_count, positions_stride, options, st);
+        std::unique_ptr<LevelErrorBound> bound;
+        bool nothing = false;  // set by the constructor's filtering: a mesh of degenerate triangles only
+        if (options.bound_error) {
+            MeshView original{positions, vertex_count, positions_stride, indices, index_count};
+            bound.reset(new LevelErrorBound(original, options.bound_tolerance, double(options.bound_floor) * simplifier.diagonal()));
+            nothing = st.input_triangles == st.degenerate_input + st.duplicate_input;
+            simplifier.measure_ = [&](const LodLevel& level) {
+                if (nothing) return 0.0f;
+                MeshView view{positions, vertex_count, positions_stride, level.indices.data(), level.indices.size()};
+                return float((*bound)(view));
+            };
+        }
         levels = simplifier.run(target_triangles, target_count);
         diagonal = simplifier.diagonal();
     }
-    if (options.exact_error && !levels.empty()) {
+    if (options.exact_error && !options.bound_error && !levels.empty()) {
         // Measured, not estimated: a level repeated by a stuck run repeats its error.
         MeshView original{positions, vertex_count, positions_stride, indices, index_count};
         std::vector<MeshView> views;

@@ -90,7 +90,7 @@ TEST_CASE("config: matching, rule order, skip, and the source of every value") {
                   {"match":"*Pine","ratios":[0.2]},
                   {"match":"Hero*","skip":true},
                   {"match":"Rock","levels":1}]})");
-    Json meshes = runReport(dir, scene, "--config " + quote(dir / "lod.json") + " --max-error 0.9");
+    Json meshes = runReport(dir, scene, "--config " + quote(dir / "lod.json") + " --max-error 0.9 --max-error-ratio 0");
     REQUIRE(meshes.size() == 4);
     // Hero_A: skipped, by rule 2.
     CHECK(meshes[0]["skipped"] == true);

@@ -326,6 +326,77 @@ TEST_CASE("metrics: measureLevelErrors sees removed vertices and faces that leav
     }
 }
 
+TEST_CASE("metrics: boundLevelErrors is an upper bound of the Hausdorff distance, within its tolerance") {
+    SUBCASE("identical, offset and tent-over-dent, exactly") {
+        TriangleMesh a = flatSquare(8, 0.0f), b = flatSquare(3, 0.25f);
+        MeshView levels[2] = {a.view(), b.view()};
+        std::vector<double> e = gltflod::boundLevelErrors(a.view(), levels, 2, 0.1, 0.0);
+        REQUIRE(e.size() == 2);
+        CHECK(e[0] == 0.0);  // every face is the original's: nothing to bound
+        // Parallel squares 0.25 apart: every point is exactly 0.25 away, and the bound's
+        // convex part (distance to the nearest triangle, largest at the piece's corners) is exact.
+        CHECK(e[1] >= 0.25 * (1 - 1e-6));
+        CHECK(e[1] <= 0.25 * 1.1 + 1e-6);
+        TriangleMesh dent = grid(2, [](double u, double v, float p[3]) {
+            p[0] = float(u), p[1] = float(v), p[2] = (u == 0.5 && v == 0.5) ? -0.5f : 0.0f;
+        });
+        TriangleMesh tent;
+        tent.positions = dent.positions;
+        tent.indices = {0, 2, 8, 0, 8, 6};
+        MeshView level = tent.view();
+        double d = gltflod::boundLevelErrors(dent.view(), &level, 1, 0.1, 0.0)[0];
+        CHECK(d >= 0.5 * (1 - 1e-6));
+        CHECK(d <= 0.55 + 1e-6);
+    }
+    SUBCASE("a level face bridging a notch is seen from the level's side") {
+        // Original: a V-shaped groove (depth 0.5) across the unit square, whose vertices the
+        // level keeps; the level spans the groove with flat faces. The original's vertices are all
+        // on the level except the groove's bottom; measureVertexDistances sees only those, and
+        // the level's faces over the groove are 0.5/sqrt(1.25)... away from the groove's walls.
+        TriangleMesh groove;
+        groove.positions = {0, 0, 0, 0, 1, 0, 0.5f, 0, -0.5f, 0.5f, 1, -0.5f, 1, 0, 0, 1, 1, 0};
+        groove.indices = {0, 2, 3, 0, 3, 1, 2, 4, 5, 2, 5, 3};
+        TriangleMesh lid;
+        lid.positions = groove.positions;
+        lid.indices = {0, 4, 5, 0, 5, 1};
+        MeshView level = lid.view();
+        double d = gltflod::boundLevelErrors(groove.view(), &level, 1, 0.1, 0.0)[0];
+        SurfaceDeviation m = compareSurfaces(groove.view(), level);
+        CHECK(d >= m.hausdorff * (1 - 1e-6));
+        CHECK(d <= m.hausdorff * 1.1 + 1e-6);
+        CHECK(d == doctest::Approx(0.5).epsilon(0.1));  // the groove's bottom, 0.5 below the lid
+    }
+    SUBCASE("no level triangles") {
+        TriangleMesh a = flatSquare(2, 0.0f), empty;
+        MeshView level = empty.view();
+        CHECK(std::isinf(gltflod::boundLevelErrors(a.view(), &level, 1)[0]));
+    }
+    SUBCASE("simplified bunnies: at or above compareSurfaces' Hausdorff, within 1.5x of it") {
+        const std::string path = std::string(GLTFLOD_SHARED_MODELS) + "/scans/bunny_69k.glb";
+        if (!fileExists(path)) {
+            MESSAGE("skipped: " << path << " is absent");
+            return;
+        }
+        TriangleMesh bunny = loadTriangleMesh(path);
+        for (uint32_t faces : {4000u, 500u}) {
+            CAPTURE(faces);
+            std::vector<uint32_t> dst(bunny.indices.size());
+            size_t count = meshopt_simplify(dst.data(), bunny.indices.data(), bunny.indices.size(), bunny.positions.data(),
+                                            bunny.vertexCount(), 12, size_t(faces) * 3, FLT_MAX, 0, nullptr);
+            MeshView level{bunny.positions.data(), bunny.vertexCount(), 12, dst.data(), count};
+            double bound = gltflod::boundLevelErrors(bunny.view(), &level, 1, 0.1, 0.0)[0];
+            MetricOptions dense;
+            dense.samples_per_face = 40;
+            SurfaceDeviation m = compareSurfaces(bunny.view(), level, dense);
+            MESSAGE(faces << " faces: bound " << bound << ", sampled Hausdorff " << m.hausdorff << " (ratio " << bound / m.hausdorff << ")");
+            CHECK(bound >= m.hausdorff);
+            // Within the tolerance of its largest sample when the refinement converges; out of
+            // its query budget, at most 1.5x that sample.
+            CHECK(bound <= 1.5 * m.hausdorff);
+        }
+    }
+}
+
 namespace {
 
 // Unit normals for every vertex of m, all equal to n.

@@ -1190,7 +1190,8 @@ TEST_CASE("pipeline: level options") {
     auto run = [&](const char* s, const std::string& options, const std::function<std::vector<double>(size_t)>& targets) {
         INFO(std::string(s) << " " << options);
         std::string out = tmp / ("levels" + std::to_string(n++) + ext(s));
-        Checked c = processAndCheck(sample(s), out, "-o " + quote(out) + " -q " + options);
+        // The cliff rule would end levels above their targets; this case checks the targets.
+        Checked c = processAndCheck(sample(s), out, "-o " + quote(out) + " -q --max-error-ratio 0 " + options);
         checkLevels(c.chains, targets);
         outputs.push_back(out);
     };
@@ -1493,6 +1494,56 @@ TEST_CASE("corpus: ../shared/models is present" * doctest::test_suite("corpus"))
 }
 
 // Every .glb and .gltf of the corpus (gzip-compressed .glb.gz files are refused by gltf-lod).
+namespace {
+
+// The cliff rule in a report: no level's error_ratio (to the larger of the previous level's
+// error and the floor of 1 px with the mesh filling the viewport) above `ratio`, and the ratio
+// is what the errors say.
+void checkCliffRule(const Json& report, double ratio) {
+    for (const Json& m : report["meshes"]) {
+        const Json& levels = m["levels"];
+        for (size_t k = 1; k < levels.size(); ++k) {
+            INFO("mesh " << m["mesh"] << " \"" << m["name"].get<std::string>() << "\" LOD" << k + 1);
+            double e = levels[k]["error"].get<double>(), prev = levels[k - 1]["error"].get<double>();
+            double r = levels[k]["error_ratio"].get<double>();
+            CHECK(r <= ratio * 1.001);
+            if (prev > 0) CHECK(r <= e / prev * 1.0001);  // the floor only ever lowers it
+        }
+    }
+}
+
+}  // namespace
+
+TEST_CASE("pipeline: the cliff rule: no level's error above 3x the previous one's, and the report says where it held a level") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    // The spur gear's teeth go at once: without the rule its fourth level is 12x the third.
+    std::string out = tmp / "gear.glb", report = tmp / "gear.json";
+    REQUIRE(runOn(sample("spur_gear.glb"), "-q --levels 4 --max-error-ratio 0 -o " + quote(out) + " --report " + quote(report)).code == 0);
+    Json free = Json::parse(readBytes(report))["meshes"][0]["levels"];
+    double worst = 0;
+    for (size_t k = 1; k < free.size(); ++k) worst = std::max(worst, free[k]["error_ratio"].get<double>());
+    MESSAGE("spur gear without the rule: worst step " << worst << "x over " << free.size() << " levels");
+    REQUIRE(worst > 3.0);
+    Run r = runOn(sample("spur_gear.glb"), "--levels 4 -o " + quote(out) + " --report " + quote(report));
+    REQUIRE(r.code == 0);
+    Json j = Json::parse(readBytes(report));
+    checkCliffRule(j, 3.0);
+    const Json& m = j["meshes"][0];
+    bool held = false;
+    for (const Json& l : m["levels"]) held |= l["ratio_capped"].get<bool>();
+    // Either a level ended above its target, or the chain ended with the rule as its reason.
+    CHECK((held || m.value("short_reason", "") == "error_ratio"));
+    if (m.value("short_reason", "") == "error_ratio") CHECK(r.out.find("--max-error-ratio") != std::string::npos);
+    // Every sample, with the default rule.
+    for (const std::string& name : sampleFiles()) {
+        INFO(name);
+        std::string o = tmp / ("s" + ext(name)), rep = tmp / "s.json";
+        REQUIRE(runOn(sample(name.c_str()), "-q --levels 5 -o " + quote(o) + " --report " + quote(rep)).code == 0);
+        checkCliffRule(Json::parse(readBytes(rep)), 3.0);
+    }
+}
+
 TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("corpus")) {
     std::vector<std::string> models = corpusModels();
     if (models.empty()) return;
@@ -1504,7 +1555,9 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
         fs::path dir = tmp.path / std::to_string(n++);
         fs::create_directory(dir);
         std::string out = (dir / ("out" + ext(model))).string();
-        Checked c = processAndCheck(model, out, "-o " + quote(out) + " -q --jobs 2");
+        std::string report = (dir / "report.json").string();
+        Checked c = processAndCheck(model, out, "-o " + quote(out) + " -q --jobs 2 --report " + quote(report));
+        checkCliffRule(Json::parse(readBytes(report)), 3.0);
         for (const NodeLods& ch : c.chains) {
             INFO("node[" << ch.node << "] triangles per level");
             for (size_t k = 1; k < ch.triangles.size(); ++k) CHECK(ch.triangles[k] < ch.triangles[k - 1]);

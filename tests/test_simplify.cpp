@@ -758,3 +758,69 @@ TEST_CASE("simplify: the error is meaningful") {
         }
     }
 }
+
+// Issue 18: each level's error as an upper bound of its symmetric Hausdorff distance, and the
+// cliff rule. A flat 16 x 16 grid with one spike (its centre raised by 2 of its 16 units) and a
+// gentle slope on one row: the flat part goes for free, then the spike goes at once. Without the
+// rule some step grows the error by more than 3x (checked, so the case shows the rule has
+// something to do); with it, every level's bounded error stays within 3x the previous one's (or
+// the floor), levels that had to stop early say so, and the bound is never below the sampled
+// distances of measureLevelErrors.
+TEST_CASE("simplify: bound_error bounds the Hausdorff distance; the cliff rule ends levels before a 3x jump") {
+    TestMesh cube = quadGrid(16, 16);
+    cube.positions[3 * gridId(16, 8, 8) + 2] = 2.0f;
+    for (uint32_t i = 0; i <= 16; ++i) cube.positions[3 * gridId(16, i, 3) + 2] = 0.02f * float(i % 3);
+    const std::vector<uint32_t> targets = {256, 128, 64, 32, 16};
+    float diag = float(bboxDiagonal(cube));
+    auto run = [&](float ratio) {
+        SimplifyOptions o;
+        o.bound_error = true;
+        o.max_error_ratio = ratio;
+        o.error_ratio_floor = 1e-3f;
+        SimplifyStats st;
+        std::vector<LodLevel> levels = gltflod::simplifyChain(cube.indices.data(), cube.indices.size(), cube.positions.data(),
+                                                              cube.vertexCount(), 12, targets.data(), targets.size(), o, &st);
+        // The bound is never below a sampled distance (measureLevelErrors: vertices and seven
+        // fixed points per level face).
+        std::vector<gltflod::MeshView> views;
+        for (const LodLevel& l : levels) views.push_back({cube.positions.data(), cube.vertexCount(), 12, l.indices.data(), l.indices.size()});
+        gltflod::MeshView original{cube.positions.data(), cube.vertexCount(), 12, cube.indices.data(), cube.indices.size()};
+        std::vector<double> sampled = gltflod::measureLevelErrors(original, views.data(), views.size());
+        for (size_t k = 0; k < levels.size(); ++k) {
+            CAPTURE(k);
+            CHECK(double(levels[k].error) >= sampled[k] * (1 - 1e-5));
+        }
+        return std::make_pair(levels, st);
+    };
+    auto worstStep = [&](const std::vector<LodLevel>& levels) {
+        double worst = 0;
+        for (size_t k = 1; k < levels.size(); ++k)
+            if (levels[k].indices != levels[k - 1].indices)
+                worst = std::max(worst, double(levels[k].error) / std::max(double(levels[k - 1].error), 1e-3 * diag));
+        return worst;
+    };
+    auto [free_levels, free_stats] = run(0.0f);
+    double free_worst = worstStep(free_levels);
+    MESSAGE("without the rule: worst step " << free_worst << "x");
+    REQUIRE(free_worst > 3.0);
+    CHECK(free_stats.ratio_capped_levels == 0);
+    for (size_t k = 0; k < targets.size(); ++k) CHECK(free_levels[k].triangle_count <= targets[k]);
+
+    auto [levels, stats] = run(3.0f);
+    double worst = worstStep(levels);
+    MESSAGE("with the rule: worst step " << worst << "x, " << stats.ratio_capped_levels << " levels ended above their target");
+    CHECK(stats.ratio_capped_levels > 0);
+    size_t above = 0;
+    for (size_t k = 0; k < targets.size(); ++k) {
+        CAPTURE(k);
+        if (levels[k].ratio_capped) {
+            above++;
+            CHECK(levels[k].triangle_count >= targets[k]);
+        }
+        if (k > 0) CHECK(levels[k].triangle_count <= levels[k - 1].triangle_count);
+    }
+    CHECK(above == stats.ratio_capped_levels);
+    // The simplifier holds the rule on its own estimate (the guard and the tracked distance); the
+    // pipeline cuts a chain where the bound still passes it (keptLevels). Here it holds outright.
+    CHECK(worst <= 3.0 * 1.0001);
+}

@@ -91,6 +91,7 @@ const std::vector<Key>& keys() {
         GLTFLOD_KEY("ratios", true, ratios, asFloats, "a non-empty array of numbers"),
         GLTFLOD_KEY("triangles", true, triangles, asUints, "a non-empty array of whole numbers"),
         GLTFLOD_KEY("max_error", true, max_error, asFloat, "a number"),
+        GLTFLOD_KEY("max_error_ratio", true, max_error_ratio, asFloat, "a number"),
         GLTFLOD_KEY("min_triangles", true, min_triangles, asUint, "a whole number"),
         GLTFLOD_KEY("lambda", true, simplify.lambda, asFloat, "a number"),
         GLTFLOD_KEY("lock_border", true, simplify.lock_border, asBool, "true or false"),

@@ -24,14 +24,20 @@ std::vector<uint32_t> levelTargets(const LodOptions& options, uint32_t triangles
 struct KeptLevels {
     std::vector<size_t> levels;
     size_t cut = SIZE_MAX;
+    bool ratio_cut = false;  // the cut is the cliff rule's (max_error_ratio), not the error cap's
 };
 KeptLevels keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triangles, float bbox_diagonal,
                       const LodOptions& options);
 
+// The cliff rule's floor in mesh units: the error that spans pixel_error pixels when the mesh's
+// bounding sphere (diameter: its bbox diagonal) fills the viewport height. Below it a level is
+// invisible however close the camera comes, so ratios from smaller errors do not count.
+float ratioFloor(const LodOptions& options, float bbox_diagonal);
+
 // How many levels the options ask of a mesh of `triangles` triangles.
 uint32_t levelsAsked(const LodOptions& options, uint32_t triangles);
 
-// Why a chain has fewer levels than asked: reason is "error_cap", "seams", "topology" or
+// Why a chain has fewer levels than asked: reason is "error_cap", "error_ratio", "seams", "topology" or
 // "min_triangles"; detail is one sentence naming the levels made and the cause.
 struct ShortChain {
     std::string reason, detail;

@@ -46,6 +46,7 @@ KeptLevels keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triang
                       const LodOptions& options) {
     KeptLevels kept;
     uint32_t previous = input_triangles;
+    const float floor = ratioFloor(options, bbox_diagonal);
     for (size_t k = 0; k < levels.size(); ++k) {
         const LodLevel& l = levels[k];
         float relative = bbox_diagonal > 0 ? l.error / bbox_diagonal : 0.0f;
@@ -57,10 +58,22 @@ KeptLevels keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triang
         }
         // A simplifier that got stuck repeats a level; a repeat adds nothing.
         if (l.triangle_count >= previous || l.triangle_count < std::max<uint32_t>(options.min_triangles, 1)) continue;
+        // The cliff rule, on the measured errors (the simplifier kept to it on its own estimate):
+        // a level more than max_error_ratio x the previous kept one ends the chain.
+        if (options.max_error_ratio > 0 && !kept.levels.empty() &&
+            l.error > options.max_error_ratio * std::max(levels[kept.levels.back()].error, floor) * 1.0001f) {
+            kept.cut = k;
+            kept.ratio_cut = true;
+            break;
+        }
         kept.levels.push_back(k);
         previous = l.triangle_count;
     }
     return kept;
+}
+
+float ratioFloor(const LodOptions& options, float bbox_diagonal) {
+    return options.viewport_height > 0 ? bbox_diagonal * options.pixel_error / float(options.viewport_height) : 0.0f;
 }
 
 uint32_t levelsAsked(const LodOptions& options, uint32_t triangles) {
@@ -92,7 +105,23 @@ ShortChain explainShortChain(const LodOptions& options, const std::vector<uint32
         made += std::string(i ? ", " : "") + "LOD" + std::to_string(i + 1) + " " +
                 std::to_string(levels[kept.levels[i]].triangle_count);
     if (!kept.levels.empty()) made += " triangles";
-    if (kept.cut < levels.size()) {
+    if (kept.cut < levels.size() && kept.ratio_cut) {
+        const LodLevel& l = levels[kept.cut];
+        const LodLevel& p = levels[kept.levels.back()];
+        out.reason = "error_ratio";
+        out.detail = made + "; the next level (" + std::to_string(l.triangle_count) + " triangles) would be " +
+                     percent(bbox_diagonal > 0 ? l.error / bbox_diagonal : 0.0) + " of the mesh's bounding-box diagonal from the original, " +
+                     "more than " + std::to_string(options.max_error_ratio).substr(0, 4) + " times the previous level's " +
+                     percent(bbox_diagonal > 0 ? p.error / bbox_diagonal : 0.0) + " (--max-error-ratio)";
+    } else if (std::any_of(levels.begin(), levels.end(), [&](const LodLevel& l) {
+                   return l.ratio_capped && (kept.levels.empty() || l.triangle_count >= levels[kept.levels.back()].triangle_count);
+               })) {
+        // The simplifier's own cliff rule: the level after the last one kept could not lose a
+        // triangle without its error passing the ratio, so it repeated that level.
+        out.reason = "error_ratio";
+        out.detail = made + "; no collapse was left that keeps the next level's error within " +
+                     std::to_string(options.max_error_ratio).substr(0, 4) + " times the previous level's (--max-error-ratio)";
+    } else if (kept.cut < levels.size()) {
         const LodLevel& l = levels[kept.cut];
         out.reason = "error_cap";
         out.detail = made + "; the next level (" + std::to_string(l.triangle_count) + " triangles) would be " +

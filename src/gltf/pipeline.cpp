@@ -78,6 +78,7 @@ void checkLevelOptions(const LodOptions& o) {
     for (uint32_t t : o.triangles)
         if (t == 0) usage("every --triangles value must be at least 1");
     if (!(o.max_error >= 0)) usage("--max-error must not be negative");
+    if (!(o.max_error_ratio == 0 || o.max_error_ratio >= 1)) usage("--max-error-ratio must be 0 (off) or at least 1");
     if (!(o.simplify.lambda >= 0)) usage("--lambda must not be negative");
     if (!(o.simplify.foldover_angle_deg > 0 && o.simplify.foldover_angle_deg <= 180))
         usage("--foldover-angle must be in (0, 180] degrees");
@@ -314,6 +315,8 @@ std::string reportJson(const LodReport& report) {
                                   {"triangles", l.triangles},
                                   {"vertices", l.vertices},
                                   {"error", l.error},
+                                  {"error_ratio", l.error_ratio},
+                                  {"ratio_capped", l.ratio_capped},
                                   {"build_ms", l.build_ms}});
             out_tris += l.triangles;
         }
