@@ -173,13 +173,18 @@ configure_package_config_file(cmake/gltf-lodConfig.cmake.in "${CMAKE_CURRENT_BIN
 write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/gltf-lodConfigVersion.cmake" COMPATIBILITY SameMajorVersion)
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/gltf-lodConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/gltf-lodConfigVersion.cmake"
   cmake/gltf-lodFunctions.cmake DESTINATION "${GLTFLOD_CMAKE_DIR}" COMPONENT tools)
+# The licence and the third-party notice (Draco is Apache-2.0 and linked in), where Debian keeps
+# them: share/doc/gltf-lod/copyright.
+install(FILES LICENSE packaging/copyright DESTINATION "${CMAKE_INSTALL_DATAROOTDIR}/doc/gltf-lod" COMPONENT tools)
 # In the build tree (add_subdirectory, FetchContent): the same function.
 include(cmake/gltf-lodFunctions.cmake)
 
 set(CPACK_PACKAGE_NAME gltf-lod)
 set(CPACK_PACKAGE_VENDOR "gltf-lod")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "glTF level-of-detail generator (SESIMP), with depfiles and a CMake package")
-set(CPACK_PACKAGE_CONTACT "gltf-lod maintainers <gltf-lod@localhost>")
+set(CPACK_PACKAGE_CONTACT "gltf-lod authors <gltf-lod-maintainers@users.noreply.github.com>")
+set(CPACK_DEBIAN_PACKAGE_MAINTAINER "${CPACK_PACKAGE_CONTACT}")
+set(CPACK_RESOURCE_FILE_LICENSE "${CMAKE_CURRENT_SOURCE_DIR}/LICENSE")
 set(CPACK_GENERATOR DEB)
 set(CPACK_COMPONENTS_ALL tools dev)
 set(CPACK_DEB_COMPONENT_INSTALL OFF)  # one gltf-lod_<version>_<arch>.deb with both components
