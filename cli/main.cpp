@@ -85,6 +85,7 @@ void printHelp() {
         "                       N files at once share them\n"
         "  --progress=WHEN      a progress bar on stderr: auto (default: only when stderr is a\n"
         "                       terminal, as Ninja buffers its jobs' output), always, never\n"
+        "  --warnings-as-errors any warning fails the file (exit 5) and nothing is written\n"
         "  -q, --quiet          print nothing but errors\n"
         "  -v, --verbose        print more detail\n"
         "  --help               show this help and exit\n"
@@ -92,7 +93,8 @@ void printHelp() {
         "\n"
         "The summary has one line per mesh and level; a level's time includes, for lod1, the one\n"
         "simplifier run that makes the whole chain.\n"
-        "Exit codes: 0 ok, 1 usage, 2 bad input, 3 unsupported input, 4 cannot write output;\n"
+        "Exit codes: 0 ok, 1 usage, 2 bad input, 3 unsupported input, 4 cannot write output,\n"
+        "5 warnings with --warnings-as-errors;\n"
         "with several inputs, the largest code of any file (each failure names its file).\n",
         gltflod::kVersion);
 }
@@ -289,6 +291,8 @@ Cli parseArgs(int argc, char** argv) {
         } else if (a == "--jobs" || a == "-j") {
             o.jobs = count(i);
             if (o.jobs == 0) throw Usage{"--jobs must be at least 1."};
+        } else if (a == "--warnings-as-errors") {
+            cli.run.lod.warnings_as_errors = true;
         } else if (a == "-q" || a == "--quiet") {
             cli.quiet = true;
         } else if (a == "-v" || a == "--verbose") {

@@ -1,6 +1,6 @@
-# gltf_lod_add_lods(<target> INPUTS files... [OUTPUT_DIR dir] [FORMAT glb|gltf] [LEVELS n]
-#                   [CONFIG file] [COMPRESS none|draco|meshopt] [REPORT] [OPTIONS args...]
-#                   [OUTPUTS_VAR var])
+# gltf_lod_add_lods(<target> INPUTS files... [OUTPUT_DIR dir] [BASE_DIR dir] [FORMAT glb|gltf]
+#                   [LEVELS n] [CONFIG file] [COMPRESS none|draco|meshopt] [REPORT] [QUIET]
+#                   [WARNINGS_AS_ERRORS] [OPTIONS args...] [OUTPUTS_VAR var])
 #
 # One add_custom_command per input: gltf-lod writes OUTPUT_DIR/<name>.<FORMAT> (default
 # ${CMAKE_CURRENT_BINARY_DIR}/lods, glb) and a depfile listing everything it read (the input,
@@ -9,13 +9,22 @@
 # <target> (created as a custom target in ALL when it does not exist). REPORT writes
 # <output>.json beside each output. OUTPUTS_VAR receives the output paths.
 #
+# BASE_DIR (relative to CMAKE_CURRENT_SOURCE_DIR): each input's folder relative to it is kept
+# under OUTPUT_DIR (BASE_DIR/trees/oak/scene.gltf -> OUTPUT_DIR/trees/oak/scene.glb); every input
+# must be inside it. Two inputs that would write one output (two scene.gltf without BASE_DIR, or
+# in two calls) are a configure error naming both.
+# gltf-lod's warnings reach the build log (its summary too; QUIET passes -q, which keeps only
+# errors). WARNINGS_AS_ERRORS passes --warnings-as-errors: a warning fails the asset (exit 5) and
+# nothing is written. The report, the depfile and a .gltf's .bin are declared BYPRODUCTS, so the
+# generator's clean removes them.
+#
 # DEPFILE needs CMake >= 3.20 with the Makefile generators (>= 3.7 with Ninja). Before that the
 # dependencies are read once at configure time with `gltf-lod --print-deps=list` (the configure
 # re-runs when an input changes), with a warning. GLTF_LOD_NO_DEPFILE=ON forces that path.
 include_guard(GLOBAL)
 
 function(gltf_lod_add_lods target)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "REPORT" "OUTPUT_DIR;FORMAT;LEVELS;CONFIG;COMPRESS;OUTPUTS_VAR" "INPUTS;OPTIONS")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "REPORT;QUIET;WARNINGS_AS_ERRORS" "OUTPUT_DIR;BASE_DIR;FORMAT;LEVELS;CONFIG;COMPRESS;OUTPUTS_VAR" "INPUTS;OPTIONS")
   if(arg_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "gltf_lod_add_lods: unknown arguments: ${arg_UNPARSED_ARGUMENTS}")
   endif()
@@ -29,6 +38,9 @@ function(gltf_lod_add_lods target)
     set(arg_OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/lods")
   endif()
   get_filename_component(arg_OUTPUT_DIR "${arg_OUTPUT_DIR}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_BINARY_DIR}")
+  if(arg_BASE_DIR)
+    get_filename_component(arg_BASE_DIR "${arg_BASE_DIR}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+  endif()
   if(NOT arg_FORMAT)
     set(arg_FORMAT glb)
   endif()
@@ -36,7 +48,13 @@ function(gltf_lod_add_lods target)
     message(FATAL_ERROR "gltf_lod_add_lods(${target}): FORMAT must be glb or gltf, not ${arg_FORMAT}")
   endif()
 
-  set(options -q)
+  set(options "")
+  if(arg_QUIET)
+    list(APPEND options -q)
+  endif()
+  if(arg_WARNINGS_AS_ERRORS)
+    list(APPEND options --warnings-as-errors)
+  endif()
   if(DEFINED arg_LEVELS)
     list(APPEND options --levels "${arg_LEVELS}")
   endif()
@@ -66,15 +84,36 @@ function(gltf_lod_add_lods target)
     endif()
   endif()
 
-  file(MAKE_DIRECTORY "${arg_OUTPUT_DIR}")
   set(outputs "")
   foreach(input IN LISTS arg_INPUTS)
     get_filename_component(input "${input}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
     get_filename_component(name "${input}" NAME_WLE)
-    set(output "${arg_OUTPUT_DIR}/${name}.${arg_FORMAT}")
-    set(byproducts "")
+    # The output's folder: OUTPUT_DIR, plus the input's folder relative to BASE_DIR.
+    set(output_dir "${arg_OUTPUT_DIR}")
+    if(arg_BASE_DIR)
+      get_filename_component(input_dir "${input}" DIRECTORY)
+      file(RELATIVE_PATH rel "${arg_BASE_DIR}" "${input_dir}")
+      if(rel MATCHES "^\\.\\./|^\\.\\.$" OR IS_ABSOLUTE "${rel}")
+        message(FATAL_ERROR "gltf_lod_add_lods(${target}): the input ${input} is not inside BASE_DIR ${arg_BASE_DIR}")
+      endif()
+      if(rel)
+        set(output_dir "${output_dir}/${rel}")
+      endif()
+    endif()
+    set(output "${output_dir}/${name}.${arg_FORMAT}")
+    file(RELATIVE_PATH comment_name "${arg_OUTPUT_DIR}" "${output_dir}/${name}")
+    # Two inputs must not write one output, in this call or any other (a raw CMake error about
+    # the .rule file otherwise, or one asset silently replacing the other).
+    get_property(earlier GLOBAL PROPERTY "GLTF_LOD_OUTPUT_OF:${output}")
+    if(earlier)
+      message(FATAL_ERROR "gltf_lod_add_lods(${target}): the inputs ${earlier} and ${input} would both write ${output}; "
+        "give BASE_DIR to keep their folders under OUTPUT_DIR, or add them with different OUTPUT_DIRs")
+    endif()
+    set_property(GLOBAL PROPERTY "GLTF_LOD_OUTPUT_OF:${output}" "${input}")
+    file(MAKE_DIRECTORY "${output_dir}")
+    set(byproducts "${output}.d")
     if(arg_FORMAT STREQUAL "gltf")
-      list(APPEND byproducts "${arg_OUTPUT_DIR}/${name}.bin")
+      list(APPEND byproducts "${output_dir}/${name}.bin")
     endif()
     set(report "")
     if(arg_REPORT)
@@ -91,7 +130,7 @@ function(gltf_lod_add_lods target)
         COMMAND gltf-lod::gltf-lod "${input}" -o "${output}" --depfile "${output}.d" ${options} ${report}
         DEPENDS "${input}" gltf-lod::gltf-lod ${config_dep}
         DEPFILE "${output}.d"
-        COMMENT "gltf-lod ${name}"
+        COMMENT "gltf-lod ${comment_name}"
         VERBATIM)
       if(POLICY CMP0116)
         cmake_policy(POP)
@@ -110,11 +149,12 @@ function(gltf_lod_add_lods target)
         set(deps ${listed})
       endif()
       set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${input}")
+      list(REMOVE_ITEM byproducts "${output}.d")
       add_custom_command(OUTPUT "${output}"
         BYPRODUCTS ${byproducts}
         COMMAND gltf-lod::gltf-lod "${input}" -o "${output}" ${options} ${report}
         DEPENDS ${deps} gltf-lod::gltf-lod ${config_dep}
-        COMMENT "gltf-lod ${name}"
+        COMMENT "gltf-lod ${comment_name}"
         VERBATIM)
     endif()
     list(APPEND outputs "${output}")

@@ -17,8 +17,9 @@ namespace gltflod {
 
 constexpr const char* kVersion = "0.1.0";
 
-// What went wrong, for the command line's exit code (the values are the exit codes).
-enum class ErrorKind { Usage = 1, Input = 2, Unsupported = 3, Output = 4 };
+// What went wrong, for the command line's exit code (the values are the exit codes). Warnings:
+// LodOptions::warnings_as_errors was set and the run had warnings (nothing was written).
+enum class ErrorKind { Usage = 1, Input = 2, Unsupported = 3, Output = 4, Warnings = 5 };
 
 struct Error : std::runtime_error {
     using std::runtime_error::runtime_error;  // ErrorKind::Input
@@ -282,6 +283,9 @@ struct LodOptions {
     // Optional: the statistics (reportJson) are written here, in the same all-or-nothing step as
     // the output: when either cannot be written, neither is.
     std::string report;
+    // Any warning (LodReport::warnings) fails the run with Error(ErrorKind::Warnings), listing
+    // them, before anything is written, as a compiler's -Werror does.
+    bool warnings_as_errors = false;
     // Optional: called after each mesh is simplified, serialized (never two calls at once).
     std::function<void(size_t meshes_done, size_t mesh_count)> progress;
     // A depfile will be written: a dependency whose path holds CR, LF or NUL (Make cannot say it)

@@ -36,7 +36,7 @@ mtime() { stat -c %.9Y "$1"; }
 # Builds; sets ran to the assets whose rule ran, sorted, space-separated.
 build_example() {
   cmake --build "$dir" > "$tmp/log" 2>&1 || { cat "$tmp/log"; fail "build failed"; }
-  ran="$(grep -o 'gltf-lod [a-z_]*$' "$tmp/log" | sed 's/gltf-lod //' | sort | tr '\n' ' ' || true)"
+  ran="$(grep -o 'gltf-lod [a-z_/]*$' "$tmp/log" | sed 's/gltf-lod //' | sort | tr '\n' ' ' || true)"
 }
 expect_ran() {
   build_example
@@ -50,6 +50,8 @@ for generator in Ninja "Unix Makefiles"; do
   expect_ran "two_materials uv_sphere " "the first build"
   [ -f "$dir/lods/two_materials.glb" ] && [ -f "$dir/lods/uv_sphere.glb" ] && [ -f "$dir/lods/uv_sphere.glb.json" ] || fail "outputs missing"
   "$dir/example_version" | grep -q '^gltflod 0\.' || fail "the program linked against gltf-lod::gltflod does not run"
+  # No -q: gltf-lod's summary (and so its warnings) reaches the build log.
+  grep -q "^wrote .*lods/uv_sphere.glb" "$tmp/log" || { cat "$tmp/log"; fail "gltf-lod's output is not in the build log"; }
   expect_ran "" "a second build"
 
   for touched in two_materials.bin "tex one.png"; do
@@ -79,4 +81,45 @@ expect_ran "two_materials uv_sphere " "the first build"
 expect_ran "" "a second build"
 touch "$tmp/assets/tex one.png"
 expect_ran "two_materials " "touching tex one.png"
+echo "ok: $generator"
+
+# An asset-only project (examples/assets: LANGUAGES NONE) over a tree whose files are all called
+# scene.*: BASE_DIR keeps the folders, WARNINGS_AS_ERRORS fails an asset with a warning (and removes
+# its stale output), clean removes outputs, reports and depfiles, and without BASE_DIR the two
+# scene.glb are a configure error naming both.
+mkdir -p "$tmp/tree/props" "$tmp/tree/characters" "$tmp/tree/vehicles/truck"
+cp samples/uv_sphere.glb "$tmp/tree/props/scene.glb"
+cp samples/morph_shape.glb "$tmp/tree/characters/scene.glb"
+cp samples/two_materials.gltf "$tmp/tree/vehicles/truck/scene.gltf"
+cp samples/two_materials.bin "$tmp/tree/vehicles/truck/"
+tree_outputs="characters/scene.glb props/scene.glb vehicles/truck/scene.glb"
+for generator in Ninja "Unix Makefiles"; do
+  dir="$tmp/assets-${generator// /-}"
+  cmake -S examples/assets -B "$dir" -G "$generator" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_TREE="$tmp/tree" \
+    > "$tmp/configure.log" 2>&1 || { cat "$tmp/configure.log"; fail "configure of the LANGUAGES NONE project failed"; }
+  expect_ran "characters/scene props/scene vehicles/truck/scene " "the first build of the tree"
+  for o in $tree_outputs; do
+    [ -f "$dir/lods/$o" ] && [ -f "$dir/lods/$o.json" ] || fail "lods/$o or its report is missing"
+  done
+  expect_ran "" "a second build of the tree"
+  # A warning (a missing texture) fails that asset and removes its previous output.
+  sed 's/^{/{"images":[{"uri":"missing.png"}],/' samples/two_materials.gltf > "$tmp/tree/vehicles/truck/scene.gltf"
+  if cmake --build "$dir" > "$tmp/log" 2>&1; then cat "$tmp/log"; fail "a warning did not fail the build under WARNINGS_AS_ERRORS"; fi
+  grep -q "Warning: .*missing.png not found" "$tmp/log" || { cat "$tmp/log"; fail "the warning is not in the build log"; }
+  [ ! -e "$dir/lods/vehicles/truck/scene.glb" ] || fail "the failed asset's stale output is left"
+  cp samples/two_materials.gltf "$tmp/tree/vehicles/truck/scene.gltf"
+  expect_ran "vehicles/truck/scene " "fixing the warning"
+  # clean removes what the rules wrote: outputs, reports, depfiles.
+  cmake --build "$dir" --target clean > "$tmp/log" 2>&1 || { cat "$tmp/log"; fail "clean failed"; }
+  left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
+  [ -z "$left" ] || fail "clean left $left"
+  echo "ok: $generator, LANGUAGES NONE, BASE_DIR, WARNINGS_AS_ERRORS, clean"
+done
+generator="duplicate basenames"
+if cmake -S examples/assets -B "$tmp/assets-collide" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_TREE="$tmp/tree" \
+  -DEXAMPLE_COLLIDE=ON > "$tmp/configure.log" 2>&1; then fail "two scene.glb without BASE_DIR configured"; fi
+flat="$(tr -s ' \n' '  ' < "$tmp/configure.log")"  # CMake wraps long messages
+grep -q "would both write" <<< "$flat" || { cat "$tmp/configure.log"; fail "no clear error for two inputs with one output"; }
+grep -q "characters/scene.glb" <<< "$flat" && grep -q "props/scene.glb" <<< "$flat" ||
+  { cat "$tmp/configure.log"; fail "the error does not name both inputs"; }
 echo "ok: $generator"

@@ -37,3 +37,49 @@ TEST_CASE("cli: --progress=auto draws nothing when stderr is not a terminal; alw
     }
     CHECK(runCli(run + " --progress=sometimes").code == 1);
 }
+
+namespace {
+// two_materials.gltf (and its .bin) in `dir`, with an image whose file is missing: one warning.
+std::string inputWithWarning(const e2e::TempDir& dir) {
+    e2e::Json j = e2e::Json::parse(e2e::readBytes(e2e::sample("two_materials.gltf")));
+    j["images"] = e2e::Json::array({{{"uri", "missing.png"}}});
+    e2e::writeBytes(dir / "w.gltf", j.dump());
+    std::filesystem::copy_file(e2e::sample("two_materials.bin"), dir / "two_materials.bin");
+    return dir / "w.gltf";
+}
+}  // namespace
+
+TEST_CASE("cli: --warnings-as-errors: a warning fails the file with exit 5, writes nothing, removes the stale output") {
+    if (!e2e::samplesPresent()) return;
+    e2e::TempDir dir;
+    std::string input = inputWithWarning(dir);
+    std::filesystem::create_directories(dir.path / "out");
+    const std::string out = dir / "out/w.glb";
+    // Without the flag: exit 0, the warning printed (also what gltf_lod_add_lods shows in a build log).
+    Run plain = runCli(e2e::quote(input) + " -o " + e2e::quote(out));
+    CHECK(plain.code == 0);
+    CHECK(plain.out.find("Warning: " + input + ": images[0]: ") != std::string::npos);
+    REQUIRE(std::filesystem::exists(out));
+    // With it: exit 5, the warning in the error, the previous output and report removed, no temporary left.
+    e2e::writeBytes(dir / "out/w.glb.json", "{}");
+    Run strict = runCli(e2e::quote(input) + " -o " + e2e::quote(out) + " --report " + e2e::quote(dir / "out/w.glb.json") +
+                        " -MD --warnings-as-errors -q");
+    CHECK(strict.code == 5);
+    CHECK(strict.out.find("Error: " + out + ": not written: --warnings-as-errors, and the run had 1 warning:") != std::string::npos);
+    CHECK(strict.out.find("missing.png not found") != std::string::npos);
+    CHECK(e2e::listDir(dir.path / "out").empty());
+    // A file without warnings is unaffected.
+    CHECK(runCli(e2e::quote(e2e::sample("uv_sphere.glb")) + " -q --warnings-as-errors -o " + e2e::quote(out)).code == 0);
+    CHECK(runCli("--help").out.find("5 warnings with --warnings-as-errors") != std::string::npos);
+}
+
+TEST_CASE("cli: a failed file removes its previous output and report, never the input") {
+    if (!e2e::samplesPresent()) return;
+    e2e::TempDir dir;
+    e2e::writeBytes(dir / "bad.glb", std::string("glTF\x02\0\0\0", 8) + "truncated");
+    e2e::writeBytes(dir / "bad.lod.glb", "old output");
+    e2e::writeBytes(dir / "r.json", "{}");
+    Run r = runCli(e2e::quote(dir / "bad.glb") + " --report " + e2e::quote(dir / "r.json"));
+    CHECK(r.code == 2);
+    CHECK(e2e::listDir(dir.path) == std::set<std::string>{"bad.glb"});
+}

@@ -183,12 +183,15 @@ std::vector<uint32_t> indicesAsUint32(const AccessorData& a, const std::string& 
 // Returns the size of the main output file in bytes.
 // `extra` files (the report) are written in the same step, their contents made from the main
 // file's size once everything else is written: when any file cannot be written, none is.
+// `warnings_as_errors`: any warning (those already in `warnings` included) throws
+// Error(ErrorKind::Warnings) listing them, before anything is renamed into place.
 struct ExtraOutput {
     std::string path;
     std::function<std::string(uint64_t main_size)> contents;
 };
 uint64_t writeDocument(const Document& doc, const Json& json, const std::vector<std::vector<uint8_t>>& buffers,
-                       const std::string& out_path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& extra = {});
+                       const std::string& out_path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& extra = {},
+                       bool warnings_as_errors = false);
 
 // The one format of error and warning text (STYLE.md 7): "file: object: message", or
 // "file: message" when object is empty; the object is its JSON path, e.g. meshes[3].primitives[0].

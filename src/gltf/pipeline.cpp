@@ -283,7 +283,7 @@ LodReport process(const LodOptions& requested) {
                              report.total_ms = msSince(start);
                              return reportJson(report);
                          }});
-    report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings, extra);
+    report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings, extra, options.warnings_as_errors);
     report.total_ms = msSince(start);
     return report;
 }

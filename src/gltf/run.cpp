@@ -5,6 +5,7 @@
 #include "document.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -53,6 +54,16 @@ void checkRunOptions(const RunOptions& o) {
 
 void removeStale(const std::string& depfile) {
     if (!depfile.empty()) std::remove(depfile.c_str());
+}
+
+// A failed file leaves no previous output behind, as a compiler removes its -o file: a build
+// system would otherwise take the old output for up to date. Never a path that is the input.
+void removeStaleOutputs(const std::string& input, const std::vector<std::string>& paths) {
+    for (const std::string& p : paths) {
+        std::error_code ec;
+        if (p.empty() || std::filesystem::equivalent(p, input, ec) || !std::filesystem::is_regular_file(p, ec)) continue;
+        std::remove(p.c_str());
+    }
 }
 
 // The report of one file as JSON, with its exit code (and message when it failed).
@@ -150,7 +161,11 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
             f.exit_code = int(ErrorKind::Input);
             f.error = input + ": unexpected problem while processing the file: " + e.what();
         }
-        if (f.exit_code != 0) removeStale(f.depfile);
+        if (f.exit_code != 0) {
+            removeStale(f.depfile);
+            // Not after a usage error: among them, an output path that is one of the input's files.
+            if (f.exit_code != int(ErrorKind::Usage)) removeStaleOutputs(input, {f.output, lod.report});
+        }
         std::lock_guard<std::mutex> lock(mutex);
         done[i] = 1;
         for (; next_reported < n && done[next_reported]; ++next_reported)

@@ -80,10 +80,19 @@ bool copyableRelative(const std::string& path) {
     return true;
 }
 
+// --warnings-as-errors: one error that carries every warning, one a line, as the build log shows it.
+[[noreturn]] void failOnWarnings(const std::string& out_path, const std::vector<std::string>& warnings) {
+    std::string text = out_path + ": not written: --warnings-as-errors, and the run had " + std::to_string(warnings.size()) +
+                       (warnings.size() == 1 ? " warning:" : " warnings:");
+    for (const std::string& w : warnings) text += "\n  Warning: " + w;
+    throw Error(ErrorKind::Warnings, text);
+}
+
 }  // namespace
 
 uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vector<std::vector<uint8_t>>& buffers,
-                       const std::string& out_path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& extra) {
+                       const std::string& out_path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& extra,
+                       bool warnings_as_errors) {
     Json json = json_in;
     bool glb = endsWith(out_path, ".glb");
     std::string out_dir = folderOf(out_path);
@@ -277,6 +286,8 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         files.back()->write(text.data(), text.size());
         main_size = text.size();
     }
+    // Every warning is known now (the image copies add theirs); the temporary files go away unrenamed.
+    if (warnings_as_errors && !warnings->empty()) failOnWarnings(out_path, *warnings);
     // The extra files (the report) last: they may describe the main file.
     std::vector<std::unique_ptr<TempFile>> extra_files;
     for (const ExtraOutput& e : extra) {

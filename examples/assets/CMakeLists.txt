@@ -1,0 +1,33 @@
+# An asset-only project (no compiler: LANGUAGES NONE) that consumes an installed gltf-lod: every
+# scene.gltf / scene.glb of an asset tree, as downloaded assets come, gets its LODs under lods/
+# with the tree's folders kept (BASE_DIR), a report, and warnings failing the build
+# (WARNINGS_AS_ERRORS). tests/cmake_package.sh builds it with Ninja and Unix Makefiles. By hand:
+#   cmake --install build --prefix /tmp/gltf-lod
+#   mkdir -p /tmp/tree/props /tmp/tree/characters
+#   cp samples/uv_sphere.glb /tmp/tree/props/scene.glb && cp samples/morph_shape.glb /tmp/tree/characters/scene.glb
+#   cmake -S examples/assets -B /tmp/assets -DCMAKE_PREFIX_PATH=/tmp/gltf-lod -DEXAMPLE_TREE=/tmp/tree && cmake --build /tmp/assets
+cmake_minimum_required(VERSION 3.20)
+project(gltf_lod_assets LANGUAGES NONE)
+
+find_package(gltf-lod 0.1 REQUIRED)
+
+set(EXAMPLE_TREE "" CACHE PATH "an asset tree with scene.gltf / scene.glb files in sub-folders")
+if(NOT EXAMPLE_TREE)
+  message(FATAL_ERROR "set EXAMPLE_TREE to an asset tree (see the top of this file)")
+endif()
+file(GLOB_RECURSE scenes CONFIGURE_DEPENDS "${EXAMPLE_TREE}/*/scene.gltf" "${EXAMPLE_TREE}/*/scene.glb")
+list(SORT scenes)
+
+gltf_lod_add_lods(asset_lods
+  INPUTS ${scenes}
+  BASE_DIR "${EXAMPLE_TREE}"
+  OUTPUT_DIR lods
+  LEVELS 2
+  REPORT
+  WARNINGS_AS_ERRORS)
+
+# Without BASE_DIR, two scene.glb would write one lods/scene.glb: a configure error naming both.
+option(EXAMPLE_COLLIDE "add the tree's scenes again without BASE_DIR (a configure error)" OFF)
+if(EXAMPLE_COLLIDE)
+  gltf_lod_add_lods(colliding_lods INPUTS ${scenes} OUTPUT_DIR flat)
+endif()
