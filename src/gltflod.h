@@ -247,8 +247,8 @@ struct LodOptions {
     // ... or absolute triangle counts (non-empty replaces both); a level not below the mesh's own
     // count is skipped. At most one of ratios and triangles may be non-empty.
     std::vector<uint32_t> triangles;
-    // A chain ends before the first level whose measured error, relative to the mesh's
-    // bounding-box diagonal, exceeds max_error. 0 = no limit.
+    // A chain ends before the first level whose measured error, relative to the scene's
+    // bounding-box diagonal (every mesh as its nodes place it), exceeds max_error. 0 = no limit.
     float max_error = 0.05f;
     // Levels that would fall below this many triangles are dropped.
     uint32_t min_triangles = 8;
@@ -306,8 +306,15 @@ struct LodLevelReport {
     uint32_t target = 0;     // requested triangles
     uint32_t triangles = 0;  // reached
     uint32_t vertices = 0;   // vertices the level's primitives use (compacted count)
-    float error = 0.0f;      // measured (LodLevel::error), relative to the mesh's bounding-box diagonal
+    // Measured (LodLevel::error) relative to the scene's bounding-box diagonal, the unit of
+    // LodOptions::max_error; and the same distance in the mesh's own (POSITION) units.
+    float error = 0.0f;
+    float error_mesh_units = 0.0f;
     double build_ms = 0;     // splitting, vertex cache and fetch optimization, attribute copies
+    // triangles misses target by more than 10 %: short_level, and short_reason says why the
+    // simplifier stopped above it ("seams", "topology", "error_cap", or "not_reached").
+    bool short_level = false;
+    std::string short_reason;
 };
 
 // Where a setting of a mesh came from: "default", "config defaults", "command line",
@@ -339,7 +346,9 @@ struct LodReport {
     std::string input, output;
     std::vector<MeshLodReport> meshes;  // meshes with triangle primitives, in index order
     std::vector<std::string> warnings;
-    uint64_t input_bytes = 0, output_bytes = 0;  // main files (.glb, or .gltf without .bin/images)
+    // input_bytes: every file of the input (the .gltf or .glb, its external buffers and images);
+    // output_bytes: the main output file (.glb, or .gltf without .bin/images).
+    uint64_t input_bytes = 0, output_bytes = 0;
     double total_ms = 0;
     double compress_ms = 0;  // encoding for draco/meshopt/quantize, repacking included
     uint32_t draco_primitives = 0, meshopt_views = 0, quantized_meshes = 0;
@@ -355,7 +364,11 @@ struct LodReport {
 // output cannot be written.
 LodReport process(const LodOptions& options);
 
-// The report as JSON text (per mesh and level: triangles, vertices, error, time; totals).
+// The version of docs/report.schema.json the report follows (its "schema_version").
+constexpr int kReportSchemaVersion = 1;
+
+// The report as JSON text (per mesh and level: triangles, vertices, error, time; totals), as
+// docs/report.schema.json describes it.
 std::string reportJson(const LodReport& report);
 
 // Default output path for an input: "dir/scene.glb" -> "dir/scene.lod.glb".

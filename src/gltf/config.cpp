@@ -265,14 +265,38 @@ ResolvedConfig resolveConfig(const LodOptions& options) {
     return r;
 }
 
+namespace {
+// The name rules match: the mesh's, or its first node's when it has none.
+std::string ruleLabel(const Document& doc, size_t m, int64_t node) {
+    const Json* nodes = member(doc.json, "nodes");
+    const Json* node_json = node >= 0 && nodes ? &(*nodes)[size_t(node)] : nullptr;
+    const Json* name = member(doc.json["meshes"][m], "name");
+    if (!name || !name->is_string()) name = node_json ? member(*node_json, "name") : nullptr;
+    return name && name->is_string() ? name->get<std::string>() : "";
+}
+}  // namespace
+
+std::vector<std::string> unmatchedRuleWarnings(const ResolvedConfig& config, const Document& doc,
+                                               const std::vector<int64_t>& first_node) {
+    std::vector<std::string> out;
+    for (size_t i = 0; i < config.rules.size(); ++i) {
+        const std::string pattern = config.rules[i]["match"].get<std::string>();
+        bool matched = false;
+        for (size_t m = 0; m < first_node.size() && !matched; ++m)
+            matched = first_node[m] >= 0 && globMatch(pattern, ruleLabel(doc, m, first_node[m]));
+        if (!matched)
+            out.push_back(located(config.path, "meshes[" + std::to_string(i) + "]",
+                                  "\"match\": \"" + pattern + "\" matches no mesh of " + doc.path));
+    }
+    return out;
+}
+
 Settings meshSettings(const ResolvedConfig& config, const Document& doc, size_t m, int64_t node) {
     Settings s = config.base;
     const Json& mesh = doc.json["meshes"][m];
     const Json* nodes = member(doc.json, "nodes");
     const Json* node_json = node >= 0 && nodes ? &(*nodes)[size_t(node)] : nullptr;
-    const Json* name = member(mesh, "name");
-    if (!name || !name->is_string()) name = node_json ? member(*node_json, "name") : nullptr;
-    std::string label = name && name->is_string() ? name->get<std::string>() : "";
+    std::string label = ruleLabel(doc, m, node);
     auto applySkip = [&](const Json& obj, const std::string& source) {
         if (const Json* skip = member(obj, "skip")) {
             s.skip = skip->get<bool>();

@@ -36,6 +36,11 @@ ResolvedConfig resolveConfig(const LodOptions& options);
 // the file and the object for a hint of the wrong type or an unknown hint key.
 Settings meshSettings(const ResolvedConfig& config, const Document& doc, size_t m, int64_t node);
 
+// One warning for each "meshes" rule that matches none of the meshes nodes show (first_node[m]:
+// the first node showing meshes[m], -1 when none), naming the config file, the rule and the input.
+std::vector<std::string> unmatchedRuleWarnings(const ResolvedConfig& config, const Document& doc,
+                                               const std::vector<int64_t>& first_node);
+
 // The settings a mesh report shows: key, value (JSON text) and source, in a fixed key order;
 // only the level-target keys in effect (triangles, or ratios, or levels and ratio).
 std::vector<SettingSource> reportedSettings(const Settings& settings);

@@ -193,6 +193,10 @@ uint64_t writeDocument(const Document& doc, const Json& json, const std::vector<
                        const std::string& out_path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& extra = {},
                        bool warnings_as_errors = false);
 
+// schema_version and generator: the first fields of every report object (pipeline.cpp), a batch's
+// failed entries included.
+Json reportHeader();
+
 // The one format of error and warning text (STYLE.md 7): "file: object: message", or
 // "file: message" when object is empty; the object is its JSON path, e.g. meshes[3].primitives[0].
 std::string located(const std::string& file, const std::string& object, const std::string& message);

@@ -84,6 +84,7 @@ struct MeshResult {
     std::vector<BuiltLevel> levels;
     float radius = 0;
     std::vector<std::string> warnings;
+    SimplifyStop stop = SimplifyStop::kReached;  // why the chain's greedy run ended (the report's short levels)
 };
 
 // Simplifies meshes[m] of doc into the levels options ask for, under the error cap

@@ -366,6 +366,7 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options,
         so.max_error *= 0.8f;
     }
     r.report.simplify_ms = msSince(start);
+    r.stop = stats.stop;
     const std::vector<size_t>& kept = kept_levels.levels;
     r.report.levels_asked = levelsAsked(options, triangles);
     if (kept.size() < r.report.levels_asked) {

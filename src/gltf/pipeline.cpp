@@ -117,7 +117,67 @@ void checkOptions(const LodOptions& o, bool levels, uint64_t max_memory, std::ve
         usage("the output file must end in .glb or .gltf: " + o.output);
 }
 
+// ---- The report's fields for CI (docs/report.schema.json); each a function of its own ----
+
+// Bytes of every file of the input that exists: the .gltf or .glb, its buffers and images.
+uint64_t inputBytes(const std::vector<std::string>& files) {
+    uint64_t total = 0;
+    for (const std::string& f : files) {
+        std::error_code ec;
+        uint64_t size = std::filesystem::file_size(f, ec);
+        if (!ec) total += size;
+    }
+    return total;
+}
+
+// The levels' errors in the unit of --max-error (the scene's diagonal), with the mesh-unit value
+// beside. cap_scale turns scene-relative into mesh-relative (capScales), as the cap itself does.
+void reportErrorsInSceneUnits(MeshResult& r, float cap_scale) {
+    for (BuiltLevel& b : r.levels) {
+        b.report.error_mesh_units = b.error;
+        b.report.error = b.report.error / cap_scale;
+    }
+}
+
+const char* stopName(SimplifyStop stop) {
+    switch (stop) {
+        case SimplifyStop::kSeams: return "seams";
+        case SimplifyStop::kTopology: return "topology";
+        case SimplifyStop::kErrorCap: return "error_cap";
+        case SimplifyStop::kReached: break;
+    }
+    return "not_reached";
+}
+
+// A level more than 10 % above its target is flagged with why the greedy run stopped there.
+void flagShortLevels(MeshResult& r) {
+    for (BuiltLevel& b : r.levels)
+        if (uint64_t(b.report.triangles) * 10 > uint64_t(b.report.target) * 11) {
+            b.report.short_level = true;
+            b.report.short_reason = stopName(r.stop);
+        }
+}
+
+// schema_version and generator, first in every report object (a batch's failed entries too).
+void addReportHeader(Json& j) {
+    j["schema_version"] = kReportSchemaVersion;
+    j["generator"] = std::string("gltf-lod ") + kVersion;
+}
+
+// The per-level fields the schema adds beside the original ones.
+void addLevelFields(Json& jl, const LodLevelReport& l) {
+    jl["error_mesh_units"] = l.error_mesh_units;
+    jl["short"] = l.short_level;
+    if (l.short_level) jl["short_reason"] = l.short_reason;
+}
+
 }  // namespace
+
+Json reportHeader() {
+    Json j = Json::object();
+    addReportHeader(j);
+    return j;
+}
 
 std::string defaultOutputPath(const std::string& input) {
     if (endsWith(input, ".glb")) return input.substr(0, input.size() - 4) + ".lod.glb";
@@ -156,11 +216,7 @@ LodReport process(const LodOptions& requested) {
         report.dependencies.push_back(config.path);
     if (options.check_dependency_paths)
         for (const std::string& d : report.dependencies) makeEscape(d);
-    report.input_bytes = 0;
-    {
-        std::error_code ec;
-        report.input_bytes = std::filesystem::file_size(options.input, ec);
-    }
+    report.input_bytes = inputBytes(documentDependencies(doc.path, doc.json));
     Json& json = doc.json;
     const Json* meshes = member(json, "meshes");
     const Json* nodes = member(json, "nodes");
@@ -208,11 +264,11 @@ LodReport process(const LodOptions& requested) {
         }
         work.push_back(m);
     }
+    for (std::string& w : unmatchedRuleWarnings(config, doc, first_node)) report.warnings.push_back(std::move(w));
 
     // Meshes in parallel; results land in per-mesh slots and errors are rethrown in mesh order.
-    bool any_cap = false;  // a mesh's settings may set max_error of their own
-    for (size_t m : work) any_cap |= settings[m].options.max_error > 0;
-    std::vector<float> cap_scales = any_cap ? capScales(doc, mesh_count) : std::vector<float>(mesh_count, 1.0f);
+    // Each mesh's scale to the scene's diagonal: its error cap, and the report's error unit.
+    std::vector<float> cap_scales = work.empty() ? std::vector<float>(mesh_count, 1.0f) : capScales(doc, mesh_count);
     std::vector<MeshResult> results(mesh_count);
     std::vector<std::exception_ptr> errors(mesh_count);
     std::mutex progress_mutex;
@@ -238,6 +294,10 @@ LodReport process(const LodOptions& requested) {
     });
     for (size_t m : work)
         if (errors[m]) std::rethrow_exception(errors[m]);
+    for (size_t m : work) {
+        reportErrorsInSceneUnits(results[m], cap_scales[m]);
+        flagShortLevels(results[m]);
+    }
 
     // Append LOD meshes in mesh order; their streams stay in memory (doc.new_accessors) until
     // the output is emitted.
@@ -290,6 +350,7 @@ LodReport process(const LodOptions& requested) {
 
 std::string reportJson(const LodReport& report) {
     Json j = Json::object();
+    addReportHeader(j);
     j["input"] = report.input;
     j["output"] = report.output;
     j["input_bytes"] = report.input_bytes;
@@ -315,6 +376,7 @@ std::string reportJson(const LodReport& report) {
                                   {"vertices", l.vertices},
                                   {"error", l.error},
                                   {"build_ms", l.build_ms}});
+            addLevelFields(levels.back(), l);
             out_tris += l.triangles;
         }
         jm["levels"] = std::move(levels);

@@ -73,7 +73,7 @@ Json fileReportJson(const FileRun& f) {
         // reportJson is the one serialization of a LodReport; parsed back to be an array element.
         j = Json::parse(reportJson(f.report));
     } else {
-        j = Json::object();
+        j = reportHeader();
         j["input"] = f.input;
         j["output"] = f.output;
         j["error"] = f.error;
