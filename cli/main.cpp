@@ -2,6 +2,7 @@
 // and prints. No logic lives here.
 #include "gltflod.h"
 
+#include <algorithm>
 #include <chrono>
 #include <clocale>
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <cstring>
 #include <string>
 #include <unistd.h>
+#include <vector>
 
 namespace {
 
@@ -26,7 +28,7 @@ void printHelp() {
         "Output:\n"
         "  -o FILE              output .glb or .gltf (+ .bin and images beside it; one input);\n"
         "                       default INPUT with .lod before the extension\n"
-        "  --out-dir DIR        write DIR/<input name>.glb for every input\n"
+        "  --out-dir DIR        write DIR/<input name>.glb for every input (DIR is created)\n"
         "  --format glb|gltf    the output format (default .glb with --out-dir, else the input's)\n"
         "  --report FILE.json   write per-mesh, per-level statistics as JSON (one array for\n"
         "                       several inputs; with one input, written with the output:\n"
@@ -48,7 +50,8 @@ void printHelp() {
         "                       rule (make, to -MF/-MD files when given), or one path a line,\n"
         "                       sorted (list)\n"
         "Levels (triangle counts per mesh):\n"
-        "  --levels N           number of levels, 1 to 32 (default 3) ...\n"
+        "  --levels N           number of levels, 1 to 32 (default 3) ...; 0: no levels, the\n"
+        "                       scene only rewritten and compressed (--draco, --meshopt)\n"
         "  --ratio R            ... each R times the previous (default 0.5)\n"
         "  --ratios A,B,...     or fractions of the mesh's triangle count\n"
         "  --triangles A,B,...  or absolute counts (levels not below a mesh's count are skipped)\n"
@@ -84,8 +87,9 @@ void printHelp() {
         "  --jobs N             meshes simplified in parallel (default: hardware threads);\n"
         "                       the output is the same for any N; with several inputs, up to\n"
         "                       N files at once share them\n"
-        "  --progress=WHEN      a progress bar on stderr: auto (default: only when stderr is a\n"
-        "                       terminal, as Ninja buffers its jobs' output), always, never\n"
+        "  --progress[=WHEN]    a progress bar on stderr: auto (default: only when stderr is a\n"
+        "                       terminal, as Ninja buffers its jobs' output), always (also\n"
+        "                       --progress alone), never\n"
         "  --warnings-as-errors any warning fails the file (exit 5) and nothing is written\n"
         "  -q, --quiet          print nothing but errors\n"
         "  -v, --verbose        print more detail\n"
@@ -159,6 +163,46 @@ struct Cli {
     bool quiet = false, verbose = false;
 };
 
+// Every option, for "did you mean" (keep in step with parseArgs and printHelp).
+const char* const kOptions[] = {
+    "-o", "--output", "--out-dir", "--format", "--report", "--config", "--ignore-extras", "--depfile", "-MF", "-MD",
+    "--depfile-target", "-MT", "--depfile-phony", "-MP", "-M", "--print-deps", "--print-deps=make", "--print-deps=list",
+    "--progress", "--progress=auto", "--progress=always", "--progress=never", "--levels", "--ratio", "--ratios",
+    "--triangles", "--max-error", "--min-triangles", "--pixel-error", "--viewport-height", "--share-vertices", "--draco",
+    "--draco-fallback", "--draco-position-bits", "--draco-normal-bits", "--draco-texcoord-bits", "--draco-color-bits",
+    "--draco-generic-bits", "--draco-speed", "--meshopt", "--quantize", "--lambda", "--lock-border", "--keep-seams",
+    "--foldover-angle", "--max-memory", "--allow-external-uris", "--jobs", "-j", "--warnings-as-errors", "-q", "--quiet",
+    "-v", "--verbose", "--help", "-h", "--version"};
+
+// Levenshtein distance (insertions, deletions, substitutions; a swap of two letters counts 2).
+size_t editDistance(const std::string& a, const std::string& b) {
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+        size_t diagonal = row[0];
+        row[0] = i;
+        for (size_t j = 1; j <= b.size(); ++j) {
+            size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            diagonal = up;
+        }
+    }
+    return row[b.size()];
+}
+
+// " (did you mean --levels?)" for the known option nearest to `a`, "" when none is near: within
+// a third of the option's length (at least 1, so -x does not suggest -o).
+std::string nearestOption(const std::string& a) {
+    const char* best = nullptr;
+    size_t best_distance = SIZE_MAX;
+    for (const char* option : kOptions) {
+        size_t d = editDistance(a, option);
+        if (d < best_distance) best = option, best_distance = d;
+    }
+    size_t limit = std::max<size_t>(1, strlen(best) / 3);
+    return best && best_distance <= limit && strlen(best) > 2 ? std::string(" (did you mean ") + best + "?)" : std::string();
+}
+
 Cli parseArgs(int argc, char** argv) {
     Cli cli;
     bool levels_set = false, ratio_set = false;
@@ -220,6 +264,8 @@ Cli parseArgs(int argc, char** argv) {
             cli.mode = Cli::PrintMake;
         } else if (a == "--print-deps=list") {
             cli.mode = Cli::PrintList;
+        } else if (a == "--progress") {
+            cli.progress = Cli::Always;  // bare: asked for, so drawn (as --progress=always)
         } else if (a.compare(0, 11, "--progress=") == 0) {
             std::string when = a.substr(11);
             if (when == "auto") cli.progress = Cli::Auto;
@@ -227,9 +273,8 @@ Cli parseArgs(int argc, char** argv) {
             else if (when == "never") cli.progress = Cli::Never;
             else throw Usage{"--progress must be auto, always or never, not \"" + when + "\"."};
         } else if (a == "--levels") {
+            // 0: no mesh gets levels; the scene is rewritten (and compressed when asked) as it is.
             o.levels = count(i);
-            // 0 skips a mesh in a config rule or an extras hint; on the command line it is a typo.
-            if (o.levels == 0) throw Usage{"--levels must be between 1 and 32 (0, to skip meshes, only in --config rules and extras hints)."};
             levels_set = true;
         } else if (a == "--ratio") {
             o.ratio = float(number(i));
@@ -299,7 +344,7 @@ Cli parseArgs(int argc, char** argv) {
         } else if (a == "-v" || a == "--verbose") {
             cli.verbose = true;
         } else if (a.size() > 1 && a[0] == '-') {
-            throw Usage{"unknown option " + a + "."};
+            throw Usage{"unknown option " + a + nearestOption(a) + "."};
         } else {
             cli.args.push_back(a);
         }

@@ -1,8 +1,11 @@
 // The command-line front end: help, version, usage errors and exit codes.
 #include "e2e.h"
+#include "gltf_oracle.h"
 
 #include <doctest/doctest.h>
 
+#include <filesystem>
+#include <set>
 #include <string>
 
 using e2e::Run;
@@ -82,4 +85,69 @@ TEST_CASE("cli: a failed file removes its previous output and report, never the 
     Run r = runCli(e2e::quote(dir / "bad.glb") + " --report " + e2e::quote(dir / "r.json"));
     CHECK(r.code == 2);
     CHECK(e2e::listDir(dir.path) == std::set<std::string>{"bad.glb"});
+}
+
+TEST_CASE("cli: --out-dir is created; every output folder is checked before any work") {
+    if (!e2e::samplesPresent()) return;
+    e2e::TempDir dir;
+    const std::string two = e2e::quote(e2e::sample("uv_sphere.glb")) + " " + e2e::quote(e2e::sample("two_materials.gltf"));
+    Run made = runCli("-q " + two + " --out-dir " + e2e::quote(dir / "new/sub"));
+    CHECK(made.code == 0);
+    CHECK(e2e::listDir(dir.path / "new/sub") == std::set<std::string>{"uv_sphere.glb", "two_materials.glb"});
+    // A report in a missing folder fails the batch before any file is processed: no output at all.
+    std::filesystem::create_directories(dir.path / "out");
+    Run r = runCli("-q " + two + " --out-dir " + e2e::quote(dir / "out") + " --report " + e2e::quote(dir / "missing/r.json"));
+    CHECK(r.code == 4);
+    CHECK(r.out.find(dir / "missing/r.json" + ": the folder " + dir / "missing/" + " does not exist") != std::string::npos);
+    CHECK(e2e::listDir(dir.path / "out").empty());
+    Run o = runCli("-q " + e2e::quote(e2e::sample("uv_sphere.glb")) + " -o " + e2e::quote(dir / "nowhere/o.glb"));
+    CHECK(o.code == 4);
+    CHECK(o.out.find("nowhere/ does not exist") != std::string::npos);
+}
+
+TEST_CASE("cli: bare --progress means always") {
+    if (!e2e::samplesPresent()) return;
+    e2e::TempDir dir;
+    Run r = runCli(e2e::quote(e2e::sample("uv_sphere.glb")) + " -q --progress -o " + e2e::quote(dir / "o.glb"));
+    CHECK(r.code == 0);
+    CHECK(r.out.find("1/1 meshes") != std::string::npos);
+}
+
+TEST_CASE("cli: an unknown option suggests the nearest one") {
+    Run r = runCli("--levles 3 scene.glb");
+    CHECK(r.code == 1);
+    CHECK(r.out.find("unknown option --levles (did you mean --levels?)") != std::string::npos);
+    CHECK(runCli("--drako scene.glb").out.find("(did you mean --draco?)") != std::string::npos);
+    CHECK(runCli("--warnings-as-error scene.glb").out.find("(did you mean --warnings-as-errors?)") != std::string::npos);
+    Run far = runCli("--no-such-option scene.glb");
+    CHECK(far.code == 1);
+    CHECK(far.out.find("did you mean") == std::string::npos);
+}
+
+TEST_CASE("cli: --levels 0 rewrites and compresses the scene without adding levels") {
+    if (!e2e::samplesPresent()) return;
+    e2e::TempDir dir;
+    const std::string input = e2e::sample("two_materials.gltf");
+    Run r = runCli(e2e::quote(input) + " --levels 0 --draco -o " + e2e::quote(dir / "o.glb") + " --report " + e2e::quote(dir / "r.json"));
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    e2e::Gltf in(input), out(dir / "o.glb");
+    CHECK(out.doc["meshes"].size() == in.doc["meshes"].size());
+    CHECK(out.doc["nodes"].size() == in.doc["nodes"].size());
+    CHECK(out.doc.dump().find("MSFT_lod") == std::string::npos);
+    for (const e2e::Json& p : out.doc["meshes"][0]["primitives"]) CHECK(p["extensions"].contains("KHR_draco_mesh_compression"));
+    e2e::Json report = e2e::Json::parse(e2e::readBytes(dir / "r.json"));
+    CHECK(report["meshes"][0]["skipped"] == true);
+    e2e::checkValid({dir / "o.glb"});
+}
+
+TEST_CASE("cli: --levels 0 on the command line, a config rule's levels still apply to its meshes") {
+    if (!e2e::samplesPresent()) return;
+    e2e::TempDir dir;
+    e2e::writeBytes(dir / "lod.json", R"({"version":1,"meshes":[{"match":"*","levels":2}]})");
+    Run r = runCli(e2e::quote(e2e::sample("uv_sphere.glb")) + " -q --levels 0 --config " + e2e::quote(dir / "lod.json") + " -o " +
+                   e2e::quote(dir / "o.glb") + " --report " + e2e::quote(dir / "r.json"));
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    e2e::Json report = e2e::Json::parse(e2e::readBytes(dir / "r.json"));
+    CHECK(report["meshes"][0]["levels"].size() == 2);
+    CHECK(!report["meshes"][0].contains("skipped"));
 }

@@ -212,7 +212,7 @@ TEST_CASE("depfile: lifetime, CR/LF refused, --print-deps") {
     CHECK(bad.out.find(dir / "bad.glb") != std::string::npos);
     CHECK(!fs::exists(dir / "bad.lod.glb.d"));
     CHECK(!fs::exists(dir / "bad.lod.glb"));
-    // An unwritable report fails the run (exit 4): the output stays, the depfile does not.
+    // A report in a missing folder fails the run (exit 4) before any work; the stale depfile goes.
     writeBytes(d, "stale: dep\n");
     Run no_report = runCli("-q " + quote(in) + " -o " + quote(dir / "out.glb") + " -MD --report " + quote(dir / "no/such/r.json"));
     CHECK(no_report.code == 4);

@@ -293,6 +293,9 @@ std::vector<std::string> unmatchedRuleWarnings(const ResolvedConfig& config, con
 
 Settings meshSettings(const ResolvedConfig& config, const Document& doc, size_t m, int64_t node) {
     Settings s = config.base;
+    // The run's skip comes only from levels 0 (--levels 0, config defaults): re-derived at the
+    // end from the levels in effect, so that a rule or hint that sets levels still gets them.
+    s.skip = false;
     const Json& mesh = doc.json["meshes"][m];
     const Json* nodes = member(doc.json, "nodes");
     const Json* node_json = node >= 0 && nodes ? &(*nodes)[size_t(node)] : nullptr;

@@ -82,6 +82,29 @@ Json fileReportJson(const FileRun& f) {
     return j;
 }
 
+// Before any work: --out-dir is created, and the folder of every output, depfile and the report
+// must exist, so that a typo fails at once rather than after the simplification.
+void prepareOutputFolders(const RunOptions& o) {
+    if (!o.out_dir.empty()) {
+        std::error_code ec;
+        std::filesystem::create_directories(o.out_dir, ec);
+        if (ec || !std::filesystem::is_directory(o.out_dir, ec))
+            fail(ErrorKind::Output, o.out_dir, "", "cannot create the --out-dir folder" + (ec ? ": " + ec.message() : std::string()));
+    }
+    auto check = [](const std::string& file) {
+        std::string dir = folderOf(file);
+        std::error_code ec;
+        if (!file.empty() && !dir.empty() && !std::filesystem::is_directory(dir, ec))
+            fail(ErrorKind::Output, file, "", "the folder " + dir + " does not exist");
+    };
+    for (const std::string& in : o.inputs) {
+        std::string out = outputPathFor(o, in);
+        check(out);
+        check(depfileFor(o, out));
+    }
+    check(o.report);
+}
+
 }  // namespace
 
 std::vector<std::string> expandInputs(const std::vector<std::string>& args) {
@@ -121,6 +144,13 @@ std::string outputPathFor(const RunOptions& o, const std::string& input) {
 RunResult run(const RunOptions& options, const std::function<void(const FileRun&)>& on_file) {
     checkRunOptions(options);
     resolveConfig(options.lod);  // a bad config is one usage error, before any file
+    try {
+        prepareOutputFolders(options);
+    } catch (const Error&) {
+        // Nothing is processed, and a failed run leaves no depfile: the stale ones go too.
+        for (const std::string& in : options.inputs) removeStale(depfileFor(options, outputPathFor(options, in)));
+        throw;
+    }
     RunResult result;
     bool want_depfile = !options.depfile.empty() || options.depfile_per_output;
     // --jobs is shared: up to `jobs` files at once, each simplifying its meshes on its share of the
