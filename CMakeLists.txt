@@ -242,6 +242,7 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_layout.cpp
     tests/test_memory.cpp
     tests/test_report.cpp
+    tests/test_images.cpp
   )
   target_link_libraries(gltflod_tests PRIVATE gltflod::gltflod gltflod_mesh_load doctest::doctest meshoptimizer::meshoptimizer
     ${CMAKE_DL_LIBS})

@@ -26,10 +26,14 @@ void printHelp() {
         "stands for the paths LIST.txt holds, one a line ('#' lines and blank lines skipped).\n"
         "\n"
         "Output:\n"
-        "  -o FILE              output .glb or .gltf (+ .bin and images beside it; one input);\n"
+        "  -o FILE              output .glb or .gltf (+ .bin beside it; one input);\n"
         "                       default INPUT with .lod before the extension\n"
         "  --out-dir DIR        write DIR/<input name>.glb for every input (DIR is created)\n"
         "  --format glb|gltf    the output format (default .glb with --out-dir, else the input's)\n"
+        "  --images MODE        external images: embed (default for .glb: in the output's\n"
+        "                       buffer), copy (default for .gltf: beside an output in another\n"
+        "                       folder; two different files onto one path are refused before\n"
+        "                       anything is written), keep (URIs rewritten to the originals)\n"
         "  --report FILE.json   write per-mesh, per-level statistics as JSON (one array for\n"
         "                       several inputs; with one input, written with the output:\n"
         "                       when either cannot be written, neither is)\n"
@@ -172,7 +176,7 @@ const char* const kOptions[] = {
     "--draco-fallback", "--draco-position-bits", "--draco-normal-bits", "--draco-texcoord-bits", "--draco-color-bits",
     "--draco-generic-bits", "--draco-speed", "--meshopt", "--quantize", "--lambda", "--lock-border", "--keep-seams",
     "--foldover-angle", "--max-memory", "--allow-external-uris", "--jobs", "-j", "--warnings-as-errors", "-q", "--quiet",
-    "-v", "--verbose", "--help", "-h", "--version"};
+    "-v", "--verbose", "--help", "-h", "--version", "--images"};
 
 // Levenshtein distance (insertions, deletions, substitutions; a swap of two letters counts 2).
 size_t editDistance(const std::string& a, const std::string& b) {
@@ -337,6 +341,8 @@ Cli parseArgs(int argc, char** argv) {
         } else if (a == "--jobs" || a == "-j") {
             o.jobs = count(i);
             if (o.jobs == 0) throw Usage{"--jobs must be at least 1."};
+        } else if (a == "--images") {
+            cli.run.lod.images = value(i);
         } else if (a == "--warnings-as-errors") {
             cli.run.lod.warnings_as_errors = true;
         } else if (a == "-q" || a == "--quiet") {

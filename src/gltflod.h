@@ -283,6 +283,10 @@ struct LodOptions {
     // Optional: the statistics (reportJson) are written here, in the same all-or-nothing step as
     // the output: when either cannot be written, neither is.
     std::string report;
+    // External images (not data: URIs) in the output: "embed" them in the output's buffer (the
+    // default for .glb), "copy" them beside an output in another folder (the default for
+    // .gltf), or "keep" the files where they are, the URIs rewritten relative to the output.
+    std::string images;
     // Any warning (LodReport::warnings) fails the run with Error(ErrorKind::Warnings), listing
     // them, before anything is written, as a compiler's -Werror does.
     bool warnings_as_errors = false;

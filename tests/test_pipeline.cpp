@@ -298,7 +298,10 @@ Json canonical(const Gltf& g, bool keep_image_uris) {
         for (size_t i = 0; i < d["images"].size(); ++i) {
             Json& im = d["images"][i];
             bool data_uri = im.contains("uri") && im["uri"].get<std::string>().compare(0, 5, "data:") == 0;
-            if (!keep_image_uris || data_uri) im.erase("uri");
+            if (!keep_image_uris || data_uri) {
+                im.erase("uri");
+                im.erase("mimeType");  // an embedded image gets one
+            }
             im.erase("bufferView");
             im["bytes"] = imageDigest(g, i);
         }
@@ -652,7 +655,8 @@ Checked processAndCheck(const std::string& input, const std::string& output, con
     Checked c;
     c.chains = checkLodStructure(in, out);
     checkVertexSubset(in, out, c.chains);
-    checkRoundTrip(in, out, c.chains, keep_image_uris);
+    // A .glb output embeds its images (--images embed): the bytes are compared, not the URIs.
+    checkRoundTrip(in, out, c.chains, keep_image_uris && !out.glb);
     checkNoCracks(in, out, c.chains);
     return c;
 }

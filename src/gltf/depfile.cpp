@@ -19,6 +19,8 @@ namespace {
 
 uint32_t le32(const uint8_t* p) { return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24; }
 
+}  // namespace
+
 // The JSON of a .gltf, or of a GLB's first chunk; only what finding the URIs needs (readDocument
 // checks the rest when the file is processed).
 Json readJsonOnly(const std::string& path) {
@@ -58,7 +60,6 @@ std::string visible(const std::string& path) {
     return out;
 }
 
-}  // namespace
 
 std::vector<std::string> documentDependencies(const std::string& path, const Json& json) {
     const std::string dir = folderOf(path);

@@ -177,21 +177,34 @@ std::vector<uint32_t> indicesAsUint32(const AccessorData& a, const std::string& 
 
 // Writes the document: every buffer (doc.buffers, one per JSON buffer) is merged into one
 // buffer, bufferViews are remapped, and the result goes to out_path as .glb (one BIN chunk) or
-// .gltf (+ <stem>.bin beside it). External images are copied beside a .gltf/.glb written to
-// another folder, keeping their relative paths. Every file goes through a temporary file renamed
+// .gltf (+ <stem>.bin beside it). External images (WriteOptions::images) are embedded in the
+// merged buffer, each in a bufferView of its own after all other data (embed), copied beside an
+// output in another folder, keeping their relative paths (copy), or left where they are with
+// their URIs rewritten relative to the output (keep). Every file goes through a temporary file renamed
 // at the end. Throws Error(ErrorKind::Output) when it cannot write; adds warnings to `warnings`.
 // Returns the size of the main output file in bytes.
 // `extra` files (the report) are written in the same step, their contents made from the main
 // file's size once everything else is written: when any file cannot be written, none is.
-// `warnings_as_errors`: any warning (those already in `warnings` included) throws
+// WriteOptions::warnings_as_errors: any warning (those already in `warnings` included) throws
 // Error(ErrorKind::Warnings) listing them, before anything is renamed into place.
+// WriteOptions::images: LodOptions::images ("" = embed for .glb, copy for .gltf).
+struct WriteOptions {
+    bool warnings_as_errors = false;
+    std::string images;
+};
+// The image mode in effect for an output path ("embed", "copy" or "keep").
+std::string imagesMode(const std::string& requested, const std::string& out_path);
+// The image files writeDocument would copy (images "copy"): {source, destination}, for the
+// images of `json` (the input `input_path`) written beside `out_path`.
+std::vector<std::pair<std::string, std::string>> plannedImageCopies(const std::string& input_path, const Json& json,
+                                                                    const std::string& out_path);
 struct ExtraOutput {
     std::string path;
     std::function<std::string(uint64_t main_size)> contents;
 };
 uint64_t writeDocument(const Document& doc, const Json& json, const std::vector<std::vector<uint8_t>>& buffers,
                        const std::string& out_path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& extra = {},
-                       bool warnings_as_errors = false);
+                       const WriteOptions& write_options = {});
 
 // schema_version and generator: the first fields of every report object (pipeline.cpp), a batch's
 // failed entries included.
@@ -240,6 +253,10 @@ std::string uriToPath(const std::string& uri);
 // "" or ending in '/'): "" with *file set, else why it names no file (a scheme such as http:,
 // an empty path or a NUL). Whether the file may be read is resolveUri's question.
 std::string uriFile(const std::string& dir, const std::string& uri, std::string* file);
+
+// The JSON of a .gltf, or of a GLB's first chunk, without checking the rest (depfile.cpp).
+// Throws Error(Input) naming the file when it cannot be read or parsed.
+Json readJsonOnly(const std::string& path);
 
 // The files a run on `path` reads (depfile.cpp): `path` as given, then each buffer and image URI
 // of `json` that is not a data: URI and has no scheme, percent-decoded and resolved against the

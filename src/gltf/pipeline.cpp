@@ -93,6 +93,8 @@ void checkOptions(const LodOptions& o, bool levels, uint64_t max_memory, std::ve
     if (o.draco && o.meshopt) usage("--draco and --meshopt cannot be combined");
     if (o.draco && o.quantize) usage("--quantize does not go with --draco (Draco quantizes on its own; see --draco-position-bits)");
     if (o.draco_fallback && !o.draco) usage("--draco-fallback needs --draco");
+    if (!o.images.empty() && o.images != "embed" && o.images != "copy" && o.images != "keep")
+        usage("--images must be embed, copy or keep, not " + o.images);
     for (auto [bits, name] : {std::pair<int, const char*>{o.draco_position_bits, "--draco-position-bits"},
                               {o.draco_normal_bits, "--draco-normal-bits"}, {o.draco_texcoord_bits, "--draco-texcoord-bits"},
                               {o.draco_color_bits, "--draco-color-bits"}, {o.draco_generic_bits, "--draco-generic-bits"}})
@@ -343,7 +345,8 @@ LodReport process(const LodOptions& requested) {
                              report.total_ms = msSince(start);
                              return reportJson(report);
                          }});
-    report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings, extra, options.warnings_as_errors);
+    report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings, extra,
+                                        WriteOptions{options.warnings_as_errors, options.images});
     report.total_ms = msSince(start);
     return report;
 }

@@ -105,6 +105,33 @@ void prepareOutputFolders(const RunOptions& o) {
     check(o.report);
 }
 
+// --images copy (the default for .gltf outputs): two different files must not be copied onto one
+// path (two inputs' Texture.png into one --out-dir: one asset would show the other's texture),
+// checked before anything is written. One file shared by several inputs is fine.
+void checkImageCopies(const RunOptions& o) {
+    std::map<std::string, std::pair<std::string, std::string>> source_of;  // destination -> {source, input}
+    for (const std::string& in : o.inputs) {
+        std::string out = outputPathFor(o, in);
+        if (imagesMode(o.lod.images, out) != "copy") continue;
+        Json json;
+        try {
+            json = readJsonOnly(in);
+        } catch (const Error&) {
+            continue;  // reported when the file is processed
+        }
+        for (const auto& [from, to] : plannedImageCopies(in, json, out)) {
+            std::error_code ec;
+            std::string dest = std::filesystem::weakly_canonical(to, ec).string();
+            std::string src = std::filesystem::weakly_canonical(from, ec).string();
+            auto [it, fresh] = source_of.emplace(dest, std::make_pair(src, in));
+            if (!fresh && it->second.first != src)
+                throw Error(ErrorKind::Usage, "the inputs " + it->second.second + " and " + in + " would both copy an image to " + to +
+                                                  " (" + it->second.first + " and " + src +
+                                                  "); use --images embed or keep, or separate output folders");
+        }
+    }
+}
+
 }  // namespace
 
 std::vector<std::string> expandInputs(const std::vector<std::string>& args) {
@@ -146,6 +173,7 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
     resolveConfig(options.lod);  // a bad config is one usage error, before any file
     try {
         prepareOutputFolders(options);
+        checkImageCopies(options);
     } catch (const Error&) {
         // Nothing is processed, and a failed run leaves no depfile: the stale ones go too.
         for (const std::string& in : options.inputs) removeStale(depfileFor(options, outputPathFor(options, in)));

@@ -1,10 +1,11 @@
 // Writing the document: all buffers merged into one (bufferViews remapped), .glb or .gltf + .bin,
-// external images copied beside an output in another folder, every file through a temporary
-// file that is renamed only once it is complete.
+// external images embedded in that buffer, copied beside an output in another folder, or kept
+// (URIs rewritten), every file through a temporary file that is renamed only once it is complete.
 #include "document.h"
 
 #include "meshopt_io.h"
 
+#include <cctype>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -80,6 +81,80 @@ bool copyableRelative(const std::string& path) {
     return true;
 }
 
+// A path as a relative URI: percent-encode the few characters a URI cannot hold as is.
+std::string uriEncode(const std::string& path) {
+    std::string out;
+    for (char c : path) {
+        if (c == ' ' || c == '%' || c == '#' || c == '?') {
+            char hex[4];
+            snprintf(hex, sizeof(hex), "%%%02X", unsigned(uint8_t(c)));
+            out += hex;
+        } else {
+            out += c;
+        }
+    }
+    return out;
+}
+
+// glTF needs the MIME type of an image in a bufferView: from its first bytes, else its name.
+std::string imageMimeType(const std::vector<char>& b, const std::string& name) {
+    auto starts = [&](const char* magic, size_t n, size_t at = 0) { return b.size() >= at + n && memcmp(b.data() + at, magic, n) == 0; };
+    if (starts("\x89PNG", 4)) return "image/png";
+    if (starts("\xFF\xD8\xFF", 3)) return "image/jpeg";
+    if (starts("RIFF", 4) && starts("WEBP", 4, 8)) return "image/webp";
+    if (starts("\xABKTX 20", 7)) return "image/ktx2";
+    std::string ext = name.substr(name.find_last_of('.') == std::string::npos ? name.size() : name.find_last_of('.'));
+    for (char& c : ext) c = char(tolower(c));
+    if (ext == ".png") return "image/png";
+    if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
+    if (ext == ".webp") return "image/webp";
+    if (ext == ".ktx2") return "image/ktx2";
+    return "";
+}
+
+struct EmbeddedImage {
+    size_t image = 0;     // index in images[]
+    uint64_t offset = 0;  // in the merged buffer
+    std::vector<char> bytes;
+    std::string mime_type;
+};
+
+// The external image files to embed, read now, placed at *total (4-byte aligned), which grows.
+// An image that is missing, unreadable or of no known type is not embedded: the copy step then
+// handles it as before (copied or kept, with its warning). So is a KTX2 or WebP image that a
+// texture's core "source" names: glTF allows only PNG and JPEG there once the type is explicit.
+std::vector<EmbeddedImage> readImagesToEmbed(const Document& doc, const Json& json, uint64_t* total) {
+    std::vector<EmbeddedImage> out;
+    const Json* images = member(json, "images");
+    if (!images) return out;
+    std::vector<uint8_t> core_source(images->size(), 0);
+    if (const Json* textures = member(json, "textures"))
+        for (const Json& t : *textures)
+            if (const Json* s = member(t, "source"))
+                if (s->is_number_integer() && s->get<int64_t>() >= 0 && size_t(s->get<int64_t>()) < images->size())
+                    core_source[size_t(s->get<int64_t>())] = 1;
+    for (size_t i = 0; i < images->size(); ++i) {
+        const Json* uri = member((*images)[i], "uri");
+        if (!uri || !uri->is_string() || uri->get<std::string>().compare(0, 5, "data:") == 0) continue;
+        std::string file;
+        std::error_code ec;
+        if (!uriFile(doc.dir, uri->get<std::string>(), &file).empty() || !fs::is_regular_file(file, ec)) continue;
+        std::ifstream in(file, std::ios::binary);
+        EmbeddedImage e;
+        e.bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        if (!in.eof() && in.fail()) continue;
+        const Json* mime = member((*images)[i], "mimeType");
+        e.mime_type = mime && mime->is_string() ? mime->get<std::string>() : imageMimeType(e.bytes, file);
+        bool core = e.mime_type == "image/png" || e.mime_type == "image/jpeg";
+        if (e.mime_type.empty() || (!core && core_source[i])) continue;
+        e.image = i;
+        e.offset = *total;  // 4-byte aligned, as every step keeps it (GLB chunks end aligned)
+        *total = (e.offset + e.bytes.size() + 3) & ~uint64_t(3);
+        out.push_back(std::move(e));
+    }
+    return out;
+}
+
 // --warnings-as-errors: one error that carries every warning, one a line, as the build log shows it.
 [[noreturn]] void failOnWarnings(const std::string& out_path, const std::vector<std::string>& warnings) {
     std::string text = out_path + ": not written: --warnings-as-errors, and the run had " + std::to_string(warnings.size()) +
@@ -90,9 +165,32 @@ bool copyableRelative(const std::string& path) {
 
 }  // namespace
 
+std::string imagesMode(const std::string& requested, const std::string& out_path) {
+    if (!requested.empty()) return requested;
+    return endsWith(out_path, ".glb") ? "embed" : "copy";
+}
+
+std::vector<std::pair<std::string, std::string>> plannedImageCopies(const std::string& input_path, const Json& json,
+                                                                    const std::string& out_path) {
+    std::vector<std::pair<std::string, std::string>> out;
+    const std::string dir = folderOf(input_path), out_dir = folderOf(out_path);
+    const Json* images = member(json, "images");
+    if (!images || !images->is_array() || canonical(out_dir) == canonical(dir)) return out;
+    for (const Json& im : *images) {
+        const Json* uri = member(im, "uri");
+        if (!uri || !uri->is_string() || uri->get<std::string>().compare(0, 5, "data:") == 0) continue;
+        std::string rel = uriToPath(uri->get<std::string>());
+        std::error_code ec;
+        if (copyableRelative(rel) && fs::is_regular_file(dir + rel, ec)) out.emplace_back(dir + rel, out_dir + rel);
+    }
+    return out;
+}
+
 uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vector<std::vector<uint8_t>>& buffers,
                        const std::string& out_path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& extra,
-                       bool warnings_as_errors) {
+                       const WriteOptions& write_options) {
+    const bool warnings_as_errors = write_options.warnings_as_errors;
+    const std::string images_mode = imagesMode(write_options.images, out_path);
     Json json = json_in;
     bool glb = endsWith(out_path, ".glb");
     std::string out_dir = folderOf(out_path);
@@ -142,6 +240,9 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         }
         total = (total + buffers[b].size() + 3) & ~uint64_t(3);
     }
+    // --images embed: each external image file after the buffers' data, a bufferView of its own.
+    std::vector<EmbeddedImage> embedded;
+    if (images_mode == "embed") embedded = readImagesToEmbed(doc, json, &total);
     if (total > UINT32_MAX) failOutput(out_path, "the merged buffer exceeds 4 GiB");
     int64_t first_virtual = total > 0 ? 0 : -1;  // fallback buffers start at 1, or 0 without data
     auto moveRef = [&](Json& ref_owner) {
@@ -163,6 +264,16 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
                     if (v["extensions"].contains(name)) moveRef(v["extensions"][name]);
         }
     }
+    for (const EmbeddedImage& e : embedded) {
+        if (!json.contains("bufferViews")) json["bufferViews"] = Json::array();
+        Json view = {{"buffer", 0}, {"byteLength", e.bytes.size()}};
+        if (e.offset) view["byteOffset"] = e.offset;
+        json["bufferViews"].push_back(std::move(view));
+        Json& image = json["images"][e.image];
+        image.erase("uri");
+        image["bufferView"] = json["bufferViews"].size() - 1;
+        image["mimeType"] = e.mime_type;
+    }
 
     // The .bin of a .gltf output must not take the name of an image it refers to.
     std::string stem = out_name.substr(0, out_name.find_last_of('.'));
@@ -175,16 +286,7 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         return false;
     };
     while (nameTaken(bin_name)) bin_name = stem + ".lod" + std::to_string(bin_name.size()) + ".bin";
-    std::string bin_uri;  // percent-encode the few characters a URI cannot hold as is
-    for (char c : bin_name) {
-        if (c == ' ' || c == '%' || c == '#' || c == '?') {
-            char hex[4];
-            snprintf(hex, sizeof(hex), "%%%02X", unsigned(uint8_t(c)));
-            bin_uri += hex;
-        } else {
-            bin_uri += c;
-        }
-    }
+    std::string bin_uri = uriEncode(bin_name);
 
     Json out_buffers = Json::array();
     if (total > 0) {
@@ -206,7 +308,8 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
             if (canonical(o) == canonical(in))
                 fail(ErrorKind::Usage, o, "", "the output would overwrite the input file " + in);
 
-    // External images: the references stay; files are copied when the output is elsewhere.
+    // External images not embedded (copy, keep, or what embed left): the references stay; files
+    // are copied when the output is elsewhere, or (keep) the URIs lead back to them.
     struct Copy {
         std::string from, to;
     };
@@ -228,7 +331,14 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
                 warnings->push_back(located(doc.path, where, doc.dir + rel + " not found; reference kept"));
                 continue;
             }
-            if (!same_folder) copies.push_back({doc.dir + rel, out_dir + rel});
+            if (same_folder) continue;
+            if (images_mode == "keep") {
+                // The file stays where it is; the URI now leads there from the output's folder.
+                fs::path to = fs::relative(canonical(doc.dir + rel), canonical(out_dir), ec);
+                if (!ec && !to.empty()) json["images"][i]["uri"] = uriEncode(to.generic_string());
+                continue;
+            }
+            copies.push_back({doc.dir + rel, out_dir + rel});
         }
     }
 
@@ -254,6 +364,10 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         if (virtual_buffer[b]) continue;
         bin.resize(size_t(base[b]), 0);
         bin.insert(bin.end(), buffers[b].begin(), buffers[b].end());
+    }
+    for (const EmbeddedImage& e : embedded) {
+        bin.resize(size_t(e.offset), 0);
+        bin.insert(bin.end(), e.bytes.begin(), e.bytes.end());
     }
     bin.resize(size_t(total), 0);
 

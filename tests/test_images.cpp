@@ -1,0 +1,105 @@
+// External images in the output (--images): embedded in a .glb by default, copied beside a .gltf
+// in another folder, or kept where they are with the URIs rewritten; two different files copied
+// onto one path are refused before anything is written.
+#include "e2e.h"
+#include "gltf_oracle.h"
+
+#include <doctest/doctest.h>
+
+#include <string>
+
+using namespace e2e;
+
+namespace {
+
+// A valid 1x1 RGB PNG.
+const std::string kPng("\x89\x50\x4e\x47\x0d\x0a\x1a\x0a\x00\x00\x00\x0d\x49\x48\x44\x52\x00\x00\x00\x01\x00\x00\x00\x01\x08\x02"
+                       "\x00\x00\x00\x90\x77\x53\xde\x00\x00\x00\x0c\x49\x44\x41\x54\x78\x9c\x63\xf8\xcf\xc0\x00\x00\x03\x01"
+                       "\x01\x00\xc9\xfe\x92\xef\x00\x00\x00\x00\x49\x45\x4e\x44\xae\x42\x60\x82",
+                       69);
+
+// dir/<folder>/<name>.gltf: two_materials with one image, tex.png (holding `image`), beside it.
+std::string texturedInput(const TempDir& dir, const std::string& folder, const std::string& name, const std::string& image = kPng) {
+    fs::create_directories(dir.path / folder);
+    Json j = Json::parse(readBytes(sample("two_materials.gltf")));
+    j["images"] = Json::array({{{"uri", "tex.png"}}});
+    writeBytes(dir / (folder + "/" + name + ".gltf"), j.dump());
+    fs::copy_file(sample("two_materials.bin"), dir / (folder + "/two_materials.bin"));
+    writeBytes(dir / (folder + "/tex.png"), image);
+    return dir / (folder + "/" + name + ".gltf");
+}
+
+}  // namespace
+
+TEST_CASE("images: a .glb output embeds its images by default; copy and keep on request") {
+    if (!samplesPresent()) return;
+    TempDir dir;
+    const std::string input = texturedInput(dir, "in", "scene");
+    fs::create_directories(dir.path / "out");
+    const std::string out = dir / "out/o.glb";
+    SUBCASE("embed (default)") {
+        Run r = runCli("-q " + quote(input) + " -o " + quote(out));
+        REQUIRE_MESSAGE(r.code == 0, r.out);
+        CHECK(listDir(dir.path / "out") == std::set<std::string>{"o.glb"});
+        Gltf g(out);
+        const Json& image = g.doc["images"][0];
+        CHECK(!image.contains("uri"));
+        CHECK(image["mimeType"] == "image/png");
+        CHECK(image.contains("bufferView"));
+        CHECK(g.imageBytes(0) == kPng);
+        checkValid({out});
+    }
+    SUBCASE("keep") {
+        REQUIRE(runCli("-q " + quote(input) + " -o " + quote(out) + " --images keep").code == 0);
+        CHECK(listDir(dir.path / "out") == std::set<std::string>{"o.glb"});
+        Gltf g(out);
+        CHECK(g.doc["images"][0]["uri"] == "../in/tex.png");
+        CHECK(g.imageBytes(0) == kPng);
+    }
+    SUBCASE("copy") {
+        REQUIRE(runCli("-q " + quote(input) + " -o " + quote(out) + " --images copy").code == 0);
+        CHECK(listDir(dir.path / "out") == std::set<std::string>{"o.glb", "tex.png"});
+        CHECK(Gltf(out).doc["images"][0]["uri"] == "tex.png");
+    }
+    CHECK(runCli("-q " + quote(input) + " -o " + quote(out) + " --images link").code == 1);
+}
+
+TEST_CASE("images: copy refuses two different files onto one path before writing anything") {
+    if (!samplesPresent()) return;
+    TempDir dir;
+    // As Fox.gltf and Truck.gltf each with a Texture.png, written to one folder.
+    const std::string a = texturedInput(dir, "fox", "fox"), b = texturedInput(dir, "truck", "truck", kPng + "other");
+    fs::create_directories(dir.path / "out");
+    Run r = runCli("-q " + quote(a) + " " + quote(b) + " --out-dir " + quote(dir / "out") + " --format gltf");
+    CHECK(r.code == 1);
+    CHECK(r.out.find("the inputs " + a + " and " + b + " would both copy an image to " + dir / "out/tex.png") != std::string::npos);
+    CHECK(listDir(dir.path / "out").empty());
+    // Embedded (the .glb default), each output has its own texture.
+    REQUIRE(runCli("-q " + quote(a) + " " + quote(b) + " --out-dir " + quote(dir / "out")).code == 0);
+    CHECK(listDir(dir.path / "out") == std::set<std::string>{"fox.glb", "truck.glb"});
+    CHECK(Gltf(dir / "out/fox.glb").imageBytes(0) == kPng);
+    CHECK(Gltf(dir / "out/truck.glb").imageBytes(0) == kPng + "other");
+}
+
+TEST_CASE("images: a KTX2 image that a texture's core source names is copied, not embedded") {
+    if (!samplesPresent()) return;
+    TempDir dir;
+    // glTF allows only PNG and JPEG as a texture's "source" once the MIME type is explicit (as a
+    // bufferView image's must be), so this reference stays a URI (AnisotropyBarnLamp has such).
+    fs::create_directories(dir.path / "in");
+    fs::create_directories(dir.path / "out");
+    Json j = Json::parse(readBytes(sample("two_materials.gltf")));
+    j["images"] = Json::array({{{"uri", "tex.ktx2"}}, {{"uri", "tex.png"}}});
+    j["textures"] = Json::array({{{"source", 0}}, {{"source", 1}}});
+    writeBytes(dir / "in/scene.gltf", j.dump());
+    fs::copy_file(sample("two_materials.bin"), dir / "in/two_materials.bin");
+    writeBytes(dir / "in/tex.ktx2", std::string("\xABKTX 20\xBB\r\n\x1A\n", 12));
+    writeBytes(dir / "in/tex.png", kPng);
+    Run r = runCli("-q " + quote(dir / "in/scene.gltf") + " -o " + quote(dir / "out/o.glb"));
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    CHECK(listDir(dir.path / "out") == std::set<std::string>{"o.glb", "tex.ktx2"});
+    Gltf g(dir / "out/o.glb");
+    CHECK(g.doc["images"][0]["uri"] == "tex.ktx2");
+    CHECK(g.doc["images"][1]["mimeType"] == "image/png");
+    CHECK(!g.doc["images"][1].contains("uri"));
+}
