@@ -1,5 +1,6 @@
 # gltf_lod_add_lods(<target> INPUTS files... [OUTPUT_DIR dir] [BASE_DIR dir] [FORMAT glb|gltf]
-#                   [LEVELS n] [CONFIG file] [COMPRESS none|draco|meshopt] [REPORT] [QUIET]
+#                   [LEVELS n] [CONFIG file] [COMPRESS none|draco|meshopt] [IMAGES embed|copy|keep]
+#                   [REPORT] [QUIET]
 #                   [WARNINGS_AS_ERRORS] [OPTIONS args...] [OUTPUTS_VAR var])
 #
 # One add_custom_command per input: gltf-lod writes OUTPUT_DIR/<name>.<FORMAT> (default
@@ -16,7 +17,8 @@
 # gltf-lod's warnings reach the build log (its summary too; QUIET passes -q, which keeps only
 # errors). WARNINGS_AS_ERRORS passes --warnings-as-errors: a warning fails the asset (exit 5) and
 # nothing is written. The report, the depfile and a .gltf's .bin are declared BYPRODUCTS, so the
-# generator's clean removes them.
+# generator's clean removes them. IMAGES (default embed, for FORMAT gltf too: the images go into
+# the .bin) is passed as --images; with copy, the copied images are files no rule declares.
 #
 # DEPFILE needs CMake >= 3.20 with the Makefile generators (>= 3.7 with Ninja). Before that the
 # dependencies are read once at configure time with `gltf-lod --print-deps=list` (the configure
@@ -24,7 +26,7 @@
 include_guard(GLOBAL)
 
 function(gltf_lod_add_lods target)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "REPORT;QUIET;WARNINGS_AS_ERRORS" "OUTPUT_DIR;BASE_DIR;FORMAT;LEVELS;CONFIG;COMPRESS;OUTPUTS_VAR" "INPUTS;OPTIONS")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "REPORT;QUIET;WARNINGS_AS_ERRORS" "OUTPUT_DIR;BASE_DIR;FORMAT;LEVELS;CONFIG;COMPRESS;IMAGES;OUTPUTS_VAR" "INPUTS;OPTIONS")
   if(arg_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "gltf_lod_add_lods: unknown arguments: ${arg_UNPARSED_ARGUMENTS}")
   endif()
@@ -48,7 +50,13 @@ function(gltf_lod_add_lods target)
     message(FATAL_ERROR "gltf_lod_add_lods(${target}): FORMAT must be glb or gltf, not ${arg_FORMAT}")
   endif()
 
-  set(options "")
+  if(NOT arg_IMAGES)
+    set(arg_IMAGES embed)  # nothing beside the output that no rule declares
+  endif()
+  if(NOT arg_IMAGES MATCHES "^(embed|copy|keep)$")
+    message(FATAL_ERROR "gltf_lod_add_lods(${target}): IMAGES must be embed, copy or keep, not ${arg_IMAGES}")
+  endif()
+  set(options --images "${arg_IMAGES}")
   if(arg_QUIET)
     list(APPEND options -q)
   endif()

@@ -115,6 +115,27 @@ for generator in Ninja "Unix Makefiles"; do
   [ -z "$left" ] || fail "clean left $left"
   echo "ok: $generator, LANGUAGES NONE, BASE_DIR, WARNINGS_AS_ERRORS, clean"
 done
+# FORMAT gltf with a textured asset: the image goes into the .bin (IMAGES embed), so the rule
+# writes nothing it does not declare, and clean leaves nothing.
+generator="Ninja, FORMAT gltf, a texture"
+mkdir -p "$tmp/tree2/textured"
+sed 's/^{/{"images":[{"uri":"tex.png"}],/' samples/two_materials.gltf > "$tmp/tree2/textured/scene.gltf"
+cp samples/two_materials.bin "$tmp/tree2/textured/"
+printf 'png' > "$tmp/tree2/textured/tex.png"
+dir="$tmp/assets-gltf"
+cmake -S examples/assets -B "$dir" -G Ninja -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_TREE="$tmp/tree2" -DEXAMPLE_FORMAT=gltf \
+  > "$tmp/configure.log" 2>&1 || { cat "$tmp/configure.log"; fail "configure failed"; }
+expect_ran "textured/scene " "the first build"
+left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
+[ "$left" = "./textured/scene.bin ./textured/scene.gltf ./textured/scene.gltf.d ./textured/scene.gltf.json " ] ||
+  fail "lods/ holds $left (an undeclared image copy?)"
+grep -q '"bufferView"' "$dir/lods/textured/scene.gltf" && ! grep -q 'tex.png' "$dir/lods/textured/scene.gltf" ||
+  fail "the image is not embedded in the .gltf's .bin"
+cmake --build "$dir" --target clean > "$tmp/log" 2>&1 || { cat "$tmp/log"; fail "clean failed"; }
+left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
+[ -z "$left" ] || fail "clean left $left"
+echo "ok: $generator"
+
 generator="duplicate basenames"
 if cmake -S examples/assets -B "$tmp/assets-collide" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_TREE="$tmp/tree" \
   -DEXAMPLE_COLLIDE=ON > "$tmp/configure.log" 2>&1; then fail "two scene.glb without BASE_DIR configured"; fi

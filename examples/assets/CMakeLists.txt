@@ -17,11 +17,14 @@ if(NOT EXAMPLE_TREE)
 endif()
 file(GLOB_RECURSE scenes CONFIGURE_DEPENDS "${EXAMPLE_TREE}/*/scene.gltf" "${EXAMPLE_TREE}/*/scene.glb")
 list(SORT scenes)
+# gltf: .gltf + .bin outputs, their images embedded in the .bin (IMAGES embed, the default).
+set(EXAMPLE_FORMAT glb CACHE STRING "the outputs' format: glb or gltf")
 
 gltf_lod_add_lods(asset_lods
   INPUTS ${scenes}
   BASE_DIR "${EXAMPLE_TREE}"
   OUTPUT_DIR lods
+  FORMAT ${EXAMPLE_FORMAT}
   LEVELS 2
   REPORT
   WARNINGS_AS_ERRORS)
