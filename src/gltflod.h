@@ -17,8 +17,9 @@ namespace gltflod {
 
 constexpr const char* kVersion = "0.1.0";
 
-// What went wrong, for the command line's exit code (the values are the exit codes).
-enum class ErrorKind { Usage = 1, Input = 2, Unsupported = 3, Output = 4 };
+// What went wrong, for the command line's exit code (the values are the exit codes). Warnings:
+// LodOptions::warnings_as_errors was set and the run had warnings (nothing was written).
+enum class ErrorKind { Usage = 1, Input = 2, Unsupported = 3, Output = 4, Warnings = 5 };
 
 struct Error : std::runtime_error {
     using std::runtime_error::runtime_error;  // ErrorKind::Input
@@ -246,8 +247,8 @@ struct LodOptions {
     // ... or absolute triangle counts (non-empty replaces both); a level not below the mesh's own
     // count is skipped. At most one of ratios and triangles may be non-empty.
     std::vector<uint32_t> triangles;
-    // A chain ends before the first level whose measured error, relative to the mesh's
-    // bounding-box diagonal, exceeds max_error. 0 = no limit.
+    // A chain ends before the first level whose measured error, relative to the scene's
+    // bounding-box diagonal (every mesh as its nodes place it), exceeds max_error. 0 = no limit.
     float max_error = 0.05f;
     // Levels that would fall below this many triangles are dropped.
     uint32_t min_triangles = 8;
@@ -282,6 +283,13 @@ struct LodOptions {
     // Optional: the statistics (reportJson) are written here, in the same all-or-nothing step as
     // the output: when either cannot be written, neither is.
     std::string report;
+    // External images (not data: URIs) in the output: "embed" them in the output's buffer (the
+    // default for .glb), "copy" them beside an output in another folder (the default for
+    // .gltf), or "keep" the files where they are, the URIs rewritten relative to the output.
+    std::string images;
+    // Any warning (LodReport::warnings) fails the run with Error(ErrorKind::Warnings), listing
+    // them, before anything is written, as a compiler's -Werror does.
+    bool warnings_as_errors = false;
     // Optional: called after each mesh is simplified, serialized (never two calls at once).
     std::function<void(size_t meshes_done, size_t mesh_count)> progress;
     // A depfile will be written: a dependency whose path holds CR, LF or NUL (Make cannot say it)
@@ -302,8 +310,15 @@ struct LodLevelReport {
     uint32_t target = 0;     // requested triangles
     uint32_t triangles = 0;  // reached
     uint32_t vertices = 0;   // vertices the level's primitives use (compacted count)
-    float error = 0.0f;      // measured (LodLevel::error), relative to the mesh's bounding-box diagonal
+    // Measured (LodLevel::error) relative to the scene's bounding-box diagonal, the unit of
+    // LodOptions::max_error; and the same distance in the mesh's own (POSITION) units.
+    float error = 0.0f;
+    float error_mesh_units = 0.0f;
     double build_ms = 0;     // splitting, vertex cache and fetch optimization, attribute copies
+    // triangles misses target by more than 10 %: short_level, and short_reason says why the
+    // simplifier stopped above it ("seams", "topology", "error_cap", or "not_reached").
+    bool short_level = false;
+    std::string short_reason;
 };
 
 // Where a setting of a mesh came from: "default", "config defaults", "command line",
@@ -335,7 +350,9 @@ struct LodReport {
     std::string input, output;
     std::vector<MeshLodReport> meshes;  // meshes with triangle primitives, in index order
     std::vector<std::string> warnings;
-    uint64_t input_bytes = 0, output_bytes = 0;  // main files (.glb, or .gltf without .bin/images)
+    // input_bytes: every file of the input (the .gltf or .glb, its external buffers and images);
+    // output_bytes: the main output file (.glb, or .gltf without .bin/images).
+    uint64_t input_bytes = 0, output_bytes = 0;
     double total_ms = 0;
     double compress_ms = 0;  // encoding for draco/meshopt/quantize, repacking included
     uint32_t draco_primitives = 0, meshopt_views = 0, quantized_meshes = 0;
@@ -351,7 +368,11 @@ struct LodReport {
 // output cannot be written.
 LodReport process(const LodOptions& options);
 
-// The report as JSON text (per mesh and level: triangles, vertices, error, time; totals).
+// The version of docs/report.schema.json the report follows (its "schema_version").
+constexpr int kReportSchemaVersion = 1;
+
+// The report as JSON text (per mesh and level: triangles, vertices, error, time; totals), as
+// docs/report.schema.json describes it.
 std::string reportJson(const LodReport& report);
 
 // Default output path for an input: "dir/scene.glb" -> "dir/scene.lod.glb".

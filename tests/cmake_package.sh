@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The installed CMake package, end to end (ctest entry gltflod_cmake_package): installs the build
 # into a temporary prefix, then builds examples/cmake with Ninja and with Unix Makefiles and
-# checks, from the build logs and the outputs' timestamps, that
+# checks that the licence and the third-party notice are installed, and, from the build logs and the outputs' timestamps, that
 #   - the first build converts both assets and links a program against gltf-lod::gltflod;
 #   - a second build runs nothing;
 #   - touching the .bin or the texture of the .gltf re-runs exactly that asset;
@@ -16,6 +16,12 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 
 cmake --install "$build" --prefix "$tmp/prefix" > "$tmp/install.log"
+# The licence and the third-party notice are installed with the tool (Draco is Apache-2.0).
+for f in LICENSE copyright; do
+  [ -f "$tmp/prefix/share/doc/gltf-lod/$f" ] || { echo "FAIL: share/doc/gltf-lod/$f is not installed" >&2; exit 1; }
+done
+grep -q "MIT" "$tmp/prefix/share/doc/gltf-lod/copyright" && grep -q "Apache License, Version 2.0" "$tmp/prefix/share/doc/gltf-lod/copyright" ||
+  { echo "FAIL: share/doc/gltf-lod/copyright names neither the MIT licence nor Draco's Apache-2.0" >&2; exit 1; }
 mkdir -p "$tmp/assets"
 cp samples/two_materials.bin samples/uv_sphere.glb "$tmp/assets/"
 # two_materials.gltf with a texture (never decoded: any bytes do).
@@ -30,7 +36,7 @@ mtime() { stat -c %.9Y "$1"; }
 # Builds; sets ran to the assets whose rule ran, sorted, space-separated.
 build_example() {
   cmake --build "$dir" > "$tmp/log" 2>&1 || { cat "$tmp/log"; fail "build failed"; }
-  ran="$(grep -o 'gltf-lod [a-z_]*$' "$tmp/log" | sed 's/gltf-lod //' | sort | tr '\n' ' ' || true)"
+  ran="$(grep -o 'gltf-lod [a-z_/]*$' "$tmp/log" | sed 's/gltf-lod //' | sort | tr '\n' ' ' || true)"
 }
 expect_ran() {
   build_example
@@ -44,6 +50,8 @@ for generator in Ninja "Unix Makefiles"; do
   expect_ran "two_materials uv_sphere " "the first build"
   [ -f "$dir/lods/two_materials.glb" ] && [ -f "$dir/lods/uv_sphere.glb" ] && [ -f "$dir/lods/uv_sphere.glb.json" ] || fail "outputs missing"
   "$dir/example_version" | grep -q '^gltflod 0\.' || fail "the program linked against gltf-lod::gltflod does not run"
+  # No -q: gltf-lod's summary (and so its warnings) reaches the build log.
+  grep -q "^wrote .*lods/uv_sphere.glb" "$tmp/log" || { cat "$tmp/log"; fail "gltf-lod's output is not in the build log"; }
   expect_ran "" "a second build"
 
   for touched in two_materials.bin "tex one.png"; do
@@ -73,4 +81,66 @@ expect_ran "two_materials uv_sphere " "the first build"
 expect_ran "" "a second build"
 touch "$tmp/assets/tex one.png"
 expect_ran "two_materials " "touching tex one.png"
+echo "ok: $generator"
+
+# An asset-only project (examples/assets: LANGUAGES NONE) over a tree whose files are all called
+# scene.*: BASE_DIR keeps the folders, WARNINGS_AS_ERRORS fails an asset with a warning (and removes
+# its stale output), clean removes outputs, reports and depfiles, and without BASE_DIR the two
+# scene.glb are a configure error naming both.
+mkdir -p "$tmp/tree/props" "$tmp/tree/characters" "$tmp/tree/vehicles/truck"
+cp samples/uv_sphere.glb "$tmp/tree/props/scene.glb"
+cp samples/morph_shape.glb "$tmp/tree/characters/scene.glb"
+cp samples/two_materials.gltf "$tmp/tree/vehicles/truck/scene.gltf"
+cp samples/two_materials.bin "$tmp/tree/vehicles/truck/"
+tree_outputs="characters/scene.glb props/scene.glb vehicles/truck/scene.glb"
+for generator in Ninja "Unix Makefiles"; do
+  dir="$tmp/assets-${generator// /-}"
+  cmake -S examples/assets -B "$dir" -G "$generator" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_TREE="$tmp/tree" \
+    > "$tmp/configure.log" 2>&1 || { cat "$tmp/configure.log"; fail "configure of the LANGUAGES NONE project failed"; }
+  expect_ran "characters/scene props/scene vehicles/truck/scene " "the first build of the tree"
+  for o in $tree_outputs; do
+    [ -f "$dir/lods/$o" ] && [ -f "$dir/lods/$o.json" ] || fail "lods/$o or its report is missing"
+  done
+  expect_ran "" "a second build of the tree"
+  # A warning (a missing texture) fails that asset and removes its previous output.
+  sed 's/^{/{"images":[{"uri":"missing.png"}],/' samples/two_materials.gltf > "$tmp/tree/vehicles/truck/scene.gltf"
+  if cmake --build "$dir" > "$tmp/log" 2>&1; then cat "$tmp/log"; fail "a warning did not fail the build under WARNINGS_AS_ERRORS"; fi
+  grep -q "Warning: .*missing.png not found" "$tmp/log" || { cat "$tmp/log"; fail "the warning is not in the build log"; }
+  [ ! -e "$dir/lods/vehicles/truck/scene.glb" ] || fail "the failed asset's stale output is left"
+  cp samples/two_materials.gltf "$tmp/tree/vehicles/truck/scene.gltf"
+  expect_ran "vehicles/truck/scene " "fixing the warning"
+  # clean removes what the rules wrote: outputs, reports, depfiles.
+  cmake --build "$dir" --target clean > "$tmp/log" 2>&1 || { cat "$tmp/log"; fail "clean failed"; }
+  left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
+  [ -z "$left" ] || fail "clean left $left"
+  echo "ok: $generator, LANGUAGES NONE, BASE_DIR, WARNINGS_AS_ERRORS, clean"
+done
+# FORMAT gltf with a textured asset: the image goes into the .bin (IMAGES embed), so the rule
+# writes nothing it does not declare, and clean leaves nothing.
+generator="Ninja, FORMAT gltf, a texture"
+mkdir -p "$tmp/tree2/textured"
+sed 's/^{/{"images":[{"uri":"tex.png"}],/' samples/two_materials.gltf > "$tmp/tree2/textured/scene.gltf"
+cp samples/two_materials.bin "$tmp/tree2/textured/"
+printf 'png' > "$tmp/tree2/textured/tex.png"
+dir="$tmp/assets-gltf"
+cmake -S examples/assets -B "$dir" -G Ninja -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_TREE="$tmp/tree2" -DEXAMPLE_FORMAT=gltf \
+  > "$tmp/configure.log" 2>&1 || { cat "$tmp/configure.log"; fail "configure failed"; }
+expect_ran "textured/scene " "the first build"
+left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
+[ "$left" = "./textured/scene.bin ./textured/scene.gltf ./textured/scene.gltf.d ./textured/scene.gltf.json " ] ||
+  fail "lods/ holds $left (an undeclared image copy?)"
+grep -q '"bufferView"' "$dir/lods/textured/scene.gltf" && ! grep -q 'tex.png' "$dir/lods/textured/scene.gltf" ||
+  fail "the image is not embedded in the .gltf's .bin"
+cmake --build "$dir" --target clean > "$tmp/log" 2>&1 || { cat "$tmp/log"; fail "clean failed"; }
+left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
+[ -z "$left" ] || fail "clean left $left"
+echo "ok: $generator"
+
+generator="duplicate basenames"
+if cmake -S examples/assets -B "$tmp/assets-collide" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_TREE="$tmp/tree" \
+  -DEXAMPLE_COLLIDE=ON > "$tmp/configure.log" 2>&1; then fail "two scene.glb without BASE_DIR configured"; fi
+flat="$(tr -s ' \n' '  ' < "$tmp/configure.log")"  # CMake wraps long messages
+grep -q "would both write" <<< "$flat" || { cat "$tmp/configure.log"; fail "no clear error for two inputs with one output"; }
+grep -q "characters/scene.glb" <<< "$flat" && grep -q "props/scene.glb" <<< "$flat" ||
+  { cat "$tmp/configure.log"; fail "the error does not name both inputs"; }
 echo "ok: $generator"

@@ -5,6 +5,7 @@
 #include "document.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -55,6 +56,16 @@ void removeStale(const std::string& depfile) {
     if (!depfile.empty()) std::remove(depfile.c_str());
 }
 
+// A failed file leaves no previous output behind, as a compiler removes its -o file: a build
+// system would otherwise take the old output for up to date. Never a path that is the input.
+void removeStaleOutputs(const std::string& input, const std::vector<std::string>& paths) {
+    for (const std::string& p : paths) {
+        std::error_code ec;
+        if (p.empty() || std::filesystem::equivalent(p, input, ec) || !std::filesystem::is_regular_file(p, ec)) continue;
+        std::remove(p.c_str());
+    }
+}
+
 // The report of one file as JSON, with its exit code (and message when it failed).
 Json fileReportJson(const FileRun& f) {
     Json j;
@@ -62,13 +73,63 @@ Json fileReportJson(const FileRun& f) {
         // reportJson is the one serialization of a LodReport; parsed back to be an array element.
         j = Json::parse(reportJson(f.report));
     } else {
-        j = Json::object();
+        j = reportHeader();
         j["input"] = f.input;
         j["output"] = f.output;
         j["error"] = f.error;
     }
     j["exit_code"] = f.exit_code;
     return j;
+}
+
+// Before any work: --out-dir is created, and the folder of every output, depfile and the report
+// must exist, so that a typo fails at once rather than after the simplification.
+void prepareOutputFolders(const RunOptions& o) {
+    if (!o.out_dir.empty()) {
+        std::error_code ec;
+        std::filesystem::create_directories(o.out_dir, ec);
+        if (ec || !std::filesystem::is_directory(o.out_dir, ec))
+            fail(ErrorKind::Output, o.out_dir, "", "cannot create the --out-dir folder" + (ec ? ": " + ec.message() : std::string()));
+    }
+    auto check = [](const std::string& file) {
+        std::string dir = folderOf(file);
+        std::error_code ec;
+        if (!file.empty() && !dir.empty() && !std::filesystem::is_directory(dir, ec))
+            fail(ErrorKind::Output, file, "", "the folder " + dir + " does not exist");
+    };
+    for (const std::string& in : o.inputs) {
+        std::string out = outputPathFor(o, in);
+        check(out);
+        check(depfileFor(o, out));
+    }
+    check(o.report);
+}
+
+// --images copy (the default for .gltf outputs): two different files must not be copied onto one
+// path (two inputs' Texture.png into one --out-dir: one asset would show the other's texture),
+// checked before anything is written. One file shared by several inputs is fine.
+void checkImageCopies(const RunOptions& o) {
+    std::map<std::string, std::pair<std::string, std::string>> source_of;  // destination -> {source, input}
+    for (const std::string& in : o.inputs) {
+        std::string out = outputPathFor(o, in);
+        if (imagesMode(o.lod.images, out) != "copy") continue;
+        Json json;
+        try {
+            json = readJsonOnly(in);
+        } catch (const Error&) {
+            continue;  // reported when the file is processed
+        }
+        for (const auto& [from, to] : plannedImageCopies(in, json, out)) {
+            std::error_code ec;
+            std::string dest = std::filesystem::weakly_canonical(to, ec).string();
+            std::string src = std::filesystem::weakly_canonical(from, ec).string();
+            auto [it, fresh] = source_of.emplace(dest, std::make_pair(src, in));
+            if (!fresh && it->second.first != src)
+                throw Error(ErrorKind::Usage, "the inputs " + it->second.second + " and " + in + " would both copy an image to " + to +
+                                                  " (" + it->second.first + " and " + src +
+                                                  "); use --images embed or keep, or separate output folders");
+        }
+    }
 }
 
 }  // namespace
@@ -110,6 +171,14 @@ std::string outputPathFor(const RunOptions& o, const std::string& input) {
 RunResult run(const RunOptions& options, const std::function<void(const FileRun&)>& on_file) {
     checkRunOptions(options);
     resolveConfig(options.lod);  // a bad config is one usage error, before any file
+    try {
+        prepareOutputFolders(options);
+        checkImageCopies(options);
+    } catch (const Error&) {
+        // Nothing is processed, and a failed run leaves no depfile: the stale ones go too.
+        for (const std::string& in : options.inputs) removeStale(depfileFor(options, outputPathFor(options, in)));
+        throw;
+    }
     RunResult result;
     bool want_depfile = !options.depfile.empty() || options.depfile_per_output;
     // --jobs is shared: up to `jobs` files at once, each simplifying its meshes on its share of the
@@ -150,7 +219,11 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
             f.exit_code = int(ErrorKind::Input);
             f.error = input + ": unexpected problem while processing the file: " + e.what();
         }
-        if (f.exit_code != 0) removeStale(f.depfile);
+        if (f.exit_code != 0) {
+            removeStale(f.depfile);
+            // Not after a usage error: among them, an output path that is one of the input's files.
+            if (f.exit_code != int(ErrorKind::Usage)) removeStaleOutputs(input, {f.output, lod.report});
+        }
         std::lock_guard<std::mutex> lock(mutex);
         done[i] = 1;
         for (; next_reported < n && done[next_reported]; ++next_reported)
