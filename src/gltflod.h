@@ -304,6 +304,14 @@ struct LodLevelReport {
     uint32_t vertices = 0;   // vertices the level's primitives use (compacted count)
     float error = 0.0f;      // measured (LodLevel::error), relative to the mesh's bounding-box diagonal
     double build_ms = 0;     // splitting, vertex cache and fetch optimization, attribute copies
+    // How the level switches (the chain's: errors made nondecreasing along it). error_abs: mesh
+    // units (extras.lod_errors[level]); coverage: MSFT_screencoverage[level - 1], the fraction of
+    // the viewport height below which the level shows; distance_fov60: mesh units, the camera
+    // distance from which the level shows for a 60 degree vertical field of view, where error_abs
+    // spans pixel_error pixels of viewport_height.
+    float error_abs = 0.0f;
+    double coverage = 0;
+    double distance_fov60 = 0;
 };
 
 // Where a setting of a mesh came from: "default", "config defaults", "command line",

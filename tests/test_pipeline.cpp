@@ -166,6 +166,13 @@ std::vector<NodeLods> checkLodStructure(const Gltf& in, const Gltf& out) {
             for (size_t k = 0; k + 1 < cov.size(); ++k) CHECK(cov[k].get<double>() > cov[k + 1].get<double>());
             CHECK(cov[0].get<double>() <= 1.0);  // a fraction of the viewport height, clamped to 1
             CHECK(cov.back().get<double>() == 0.0);
+            // Each level's error in mesh units, LOD0's (0) first, nondecreasing.
+            REQUIRE(lod0["extras"].contains("lod_errors"));
+            const Json& errs = lod0["extras"]["lod_errors"];
+            REQUIRE(errs.is_array());
+            REQUIRE(errs.size() == ids.size() + 1);
+            CHECK(errs[0].get<double>() == 0.0);
+            for (size_t k = 0; k + 1 < errs.size(); ++k) CHECK(errs[k].get<double>() <= errs[k + 1].get<double>());
         }
         for (size_t n : ch.nodes) {
             CHECK_MESSAGE(added.insert(n).second, "LOD node " << n << " used by two chains");
@@ -1238,6 +1245,53 @@ TEST_CASE("pipeline: --max-error keeps every level within it and ends the chain 
     for (const auto& l : cut) CHECK(l["error"].get<double>() <= limit);
     // --max-error 0 lifts the default cap of 5 %.
     CHECK(levels("--levels 4 --max-error 0").size() == 4);
+}
+
+TEST_CASE("pipeline: extras.lod_errors and the report's coverage and distance_fov60 per level") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::string out = tmp / "me.glb", report = tmp / "me.json";
+    // Not the defaults (1 px of 1080), so that both reach the values.
+    Run r = runOn(sample("uv_sphere.glb"), "-q -o " + quote(out) + " --report " + quote(report) +
+                                              " --levels 3 --pixel-error 2 --viewport-height 720");
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    Json levels = Json::parse(readBytes(report))["meshes"][0]["levels"];
+    REQUIRE(levels.size() == 3);
+    Gltf g(out);
+    const Json* lod0 = nullptr;
+    for (const Json& n : g.doc["nodes"])
+        if (n.contains("extensions") && n["extensions"].contains("MSFT_lod")) lod0 = &n;
+    REQUIRE(lod0);
+    const Json& errs = (*lod0)["extras"]["lod_errors"];
+    const Json& cov = (*lod0)["extras"]["MSFT_screencoverage"];
+    REQUIRE(errs.size() == 4);
+    // The sphere's mesh spans [-1, 1]^3: the bounding sphere's radius is half the box diagonal.
+    const double diagonal = 2.0 * std::sqrt(3.0), radius = diagonal / 2, fraction = 2.0 / 720.0;
+    const double tan30 = std::tan(30.0 * 3.14159265358979323846 / 180.0);
+    double running = 0;
+    size_t unclamped = 0;
+    for (size_t k = 0; k < 3; ++k) {
+        INFO("LOD" << k + 1);
+        const Json& l = levels[k];
+        // error_abs: the measured error (relative to the diagonal in "error"), made nondecreasing.
+        running = std::max(running, l["error"].get<double>() * diagonal);
+        double e = l["error_abs"].get<double>();
+        CHECK(e > 0);
+        CHECK(e == doctest::Approx(running).epsilon(1e-4));
+        CHECK(errs[k + 1].get<double>() == doctest::Approx(e).epsilon(1e-5));
+        CHECK(l["coverage"].get<double>() == cov[k].get<double>());
+        // From distance_fov60 on, the error spans at most 2 px of 720 at 60 degrees.
+        double d = l["distance_fov60"].get<double>();
+        CHECK(e / (2.0 * d * tan30) == doctest::Approx(fraction).epsilon(1e-6));
+        // Unity's reading of the coverage (the sphere's diameter as a fraction of the viewport
+        // height, r / (d tan(fov/2))) gives the same distance where it is not clamped to 1.
+        double c = cov[k].get<double>();
+        if (c < 1.0 && (k == 0 || c < 0.9 * cov[k - 1].get<double>())) {
+            ++unclamped;
+            CHECK(radius / (c * tan30) == doctest::Approx(d).epsilon(1e-3));
+        }
+    }
+    CHECK(unclamped >= 1);
 }
 
 TEST_CASE("pipeline: skins, morph targets and their animations on every LOD") {

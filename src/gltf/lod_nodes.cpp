@@ -2,6 +2,9 @@
 #include "lod.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 
 namespace gltflod {
@@ -26,6 +29,44 @@ Json lodPrimitive(Document& doc, const Json& original, LevelPrim& lp, bool share
     }
     prim["indices"] = addIndices(doc, lp.indices, lp.vertex_count);
     return prim;
+}
+
+// The errors (mesh units) that a chain's switching is derived from, one per level. Measured
+// errors need not grow along a chain; a level is shown no closer than a finer one.
+std::vector<float> switchingErrors(const MeshResult& r) {
+    std::vector<float> errors_abs;
+    for (const BuiltLevel& level : r.levels) errors_abs.push_back(std::max(level.error, errors_abs.empty() ? 0.0f : errors_abs.back()));
+    return errors_abs;
+}
+
+// extras.lod_errors of a LOD0 node: LOD0's error (0) and then each level's, in the LOD0 node's
+// own units, six significant digits. A client multiplies them by the node's world scale and shows
+// a level from the distance where its error spans --pixel-error pixels (clients/, README).
+Json lodErrorsJson(const std::vector<float>& errors_abs) {
+    Json out = Json::array({0.0});
+    for (float e : errors_abs) {
+        char text[32];
+        snprintf(text, sizeof(text), "%.6g", double(e));
+        out.push_back(strtod(text, nullptr));
+    }
+    return out;
+}
+
+// The report's view of the switching, per level: the error used (mesh units), the coverage below
+// which the level shows (MSFT_screencoverage[k - 1]) and the distance (mesh units) from which it
+// shows for a 60 degree vertical field of view: where its error spans pixel_fraction of the
+// viewport height, e / (2 d tan 30deg) = pixel_fraction.
+void reportSwitching(MeshResult& r, double pixel_fraction) {
+    if (r.levels.empty() || r.report.levels.size() != r.levels.size()) return;
+    std::vector<float> errors_abs = switchingErrors(r);
+    std::vector<double> coverage = screenCoverage(errors_abs, r.radius, pixel_fraction);
+    const double tan30 = std::tan(30.0 * 3.14159265358979323846 / 180.0);
+    for (size_t k = 0; k < r.levels.size(); ++k) {
+        LodLevelReport& l = r.report.levels[k];
+        l.error_abs = errors_abs[k];
+        l.coverage = coverage[k];
+        l.distance_fov60 = double(errors_abs[k]) / (2.0 * tan30 * pixel_fraction);
+    }
 }
 
 }  // namespace
@@ -64,6 +105,7 @@ std::vector<std::vector<int64_t>> appendLodMeshes(Document& doc, std::vector<Mes
 void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
                     std::vector<MeshResult>& results, double pixel_fraction) {
     size_t node_count = node_mesh.size();
+    for (MeshResult& r : results) reportSwitching(r, pixel_fraction);
     // Nodes: the mesh (with skin, weights, instancing) moves to a child <name>_LOD0 that carries
     // MSFT_lod; <name>_LOD1..n point at the LOD meshes and are in no scene.
     std::vector<int64_t> lod0_of(node_count, -1);
@@ -95,11 +137,9 @@ void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std
         for (size_t k = 0; k < lod_meshes[m].size(); ++k) ids.push_back(lod0_index + 1 + int64_t(k));
         if (!ext_instancing.is_null()) lod0["extensions"]["EXT_mesh_gpu_instancing"] = ext_instancing;
         lod0["extensions"]["MSFT_lod"]["ids"] = ids;
-        std::vector<float> errors_abs;
-        // Measured errors need not grow along a chain; a level is shown no closer than a finer one.
-        for (const BuiltLevel& level : r.levels)
-            errors_abs.push_back(std::max(level.error, errors_abs.empty() ? 0.0f : errors_abs.back()));
+        std::vector<float> errors_abs = switchingErrors(r);
         lod0["extras"]["MSFT_screencoverage"] = screenCoverage(errors_abs, r.radius, pixel_fraction);
+        lod0["extras"]["lod_errors"] = lodErrorsJson(errors_abs);
         node["children"].push_back(lod0_index);
         json["nodes"].push_back(lod0);
         lod0_of[i] = lod0_index;

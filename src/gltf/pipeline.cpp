@@ -288,6 +288,17 @@ LodReport process(const LodOptions& requested) {
     return report;
 }
 
+namespace {
+
+// A level's switching (LodLevelReport::error_abs, coverage, distance_fov60) in its report entry.
+void addLevelSwitching(Json& level, const LodLevelReport& l) {
+    level["error_abs"] = l.error_abs;
+    level["coverage"] = l.coverage;
+    level["distance_fov60"] = l.distance_fov60;
+}
+
+}  // namespace
+
 std::string reportJson(const LodReport& report) {
     Json j = Json::object();
     j["input"] = report.input;
@@ -315,6 +326,7 @@ std::string reportJson(const LodReport& report) {
                                   {"vertices", l.vertices},
                                   {"error", l.error},
                                   {"build_ms", l.build_ms}});
+            addLevelSwitching(levels.back(), l);
             out_tris += l.triangles;
         }
         jm["levels"] = std::move(levels);
