@@ -62,4 +62,21 @@ for f in "${inputs[@]}"; do
   printf '%s\t%s\tplain=%s\tdraco=%s\tmeshopt=%s\n' "$name" "$f" "$tmp/plain/$name.glb" "$tmp/draco/$name.glb" "$tmp/meshopt/$name.glb"
 done > "$tmp/cases.tsv"
 
-node "$clients/run.mjs" "$tmp/cases.tsv" --canary uv_sphere "$@"
+# The switching-distance test (run.mjs --distances, clients/*-msft-lod.js): uv_sphere made 5 m and
+# 0.3 m across by a scaling root node, each with --levels 3 and its --report, both checked by the
+# Khronos validator (tests/validate.mjs; skipped without it unless GLTFLOD_REQUIRE_VALIDATOR=1).
+mkdir -p "$tmp/dist"
+: > "$tmp/distances.tsv"
+for size in 5 0.3; do
+  name="uv_sphere_${size}m"
+  scale="$(node "$clients/scaled_asset.mjs" "$root/samples/uv_sphere.glb" "$tmp/dist/$name.in.glb" "$size")"
+  "$tool" --levels 3 -q "$tmp/dist/$name.in.glb" -o "$tmp/dist/$name.glb" --report "$tmp/dist/$name.json" > "$tmp/dist.log" 2>&1 ||
+    { cat "$tmp/dist.log"; echo "clients: gltf-lod --levels 3 on $name failed"; exit 1; }
+  printf '%s\t%s\t%s\t%s\n' "$name" "$scale" "$tmp/dist/$name.glb" "$tmp/dist/$name.json" >> "$tmp/distances.tsv"
+done
+rc=0
+node "$root/tests/validate.mjs" "$tmp/dist"/*.glb || rc=$?
+if [ $rc = 3 ] && [ "${GLTFLOD_REQUIRE_VALIDATOR:-}" != 1 ]; then echo "clients: skipping the validator (gltf-validator not found)"
+elif [ $rc != 0 ]; then echo "clients: the distance test's files fail the validator"; exit 1; fi
+
+node "$clients/run.mjs" "$tmp/cases.tsv" --canary uv_sphere --distances "$tmp/distances.tsv" "$@"

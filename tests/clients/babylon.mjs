@@ -2,7 +2,8 @@
 // babylonjs-loaders, global BABYLON): loads each file, records what its MSFT_lod loader extension
 // built, and renders LOD0 and the coarsest level. The Draco and meshopt decoders come from
 // node_modules through the page's own origin.
-import { SIZE, BACKGROUND, abs, compare, coverage, toPng, errorText, framing, FOV } from './common.mjs';
+import { SIZE, BACKGROUND, abs, compare, coverage, toPng, errorText, framing, FOV, VIEW_DIR } from './common.mjs';
+import { registerMsftLod, setLodDistances } from '/clients/babylon-msft-lod.js';
 
 BABYLON.DracoDecoder.DefaultConfiguration = {
   wasmUrl: abs('/node_modules/three/examples/jsm/libs/draco/gltf/draco_wasm_wrapper.js'),
@@ -76,7 +77,7 @@ async function babylonLoad(url, maxLODsToLoad) {
     plugin.animationStartMode = BABYLON.GLTFLoaderAnimationStartMode.NONE;
     plugin.extensionOptions = { MSFT_lod: { maxLODsToLoad } };
     plugin.onExtensionLoadedObservable.add((ext) => {
-      if (ext.name === 'MSFT_lod') ext.onNodeLODsLoadedObservable.add((i) => log.lodEvents.push(i));
+      if (ext.name === 'MSFT_lod' && ext.onNodeLODsLoadedObservable) ext.onNodeLODsLoadedObservable.add((i) => log.lodEvents.push(i));
     });
     plugin.onCompleteObservable.addOnce(() => completed.resolve());
     plugin.onErrorObservable.addOnce((e) => completed.reject(e));
@@ -182,5 +183,59 @@ async function babylonCase(spec, contact) {
   return out;
 }
 
+// The switching-distance test (run.mjs --distances), as threeDistances in three.mjs: the file is
+// loaded with clients/babylon-msft-lod.js in place of Babylon's MSFT_lod (registered here, after
+// every runModel case, which test Babylon's own), and the level shown at each distance is the mesh
+// that Mesh.getLOD picked during scene.render (onLODLevelSelection). Each run is one
+// setLodDistances call with its viewportHeight.
+let babylonLodRegistered = false;
+async function babylonDistances(spec) {
+  if (!babylonLodRegistered) {
+    registerMsftLod(BABYLON);
+    babylonLodRegistered = true;
+  }
+  const loaded = await babylonLoad(spec.url, 1000);
+  if (loaded.error) return { error: loaded.error };
+  const scene = loaded.scene;
+  const f = framing(babylonFrame(scene));
+  const n = Math.hypot(...VIEW_DIR);
+  const target = new BABYLON.Vector3(-f.c[0], f.c[1], f.c[2]);
+  const cam = new BABYLON.UniversalCamera('cam', target.add(new BABYLON.Vector3(0, 0, 1)), scene);
+  cam.fov = spec.fov;
+  scene.activeCamera = cam;
+  await scene.whenReadyAsync();
+  const chains = [...scene.transformNodes, ...scene.meshes].flatMap((t) => (t.metadata && t.metadata.gltflodChain ? [t.metadata.gltflodChain] : []));
+  // What getLOD picked for each LOD0 primitive during the last render, as a level index.
+  const picked = chains.map((c) => c.levels.map(() => -2));
+  chains.forEach((c, i) => c.levels.forEach((meshes, j) => {
+    meshes[0].onLODLevelSelection = (value, master, selected) => { picked[i][j] = meshes.indexOf(selected); };
+  }));
+  const out = { lods: chains.length, runs: {} };
+  for (const run of spec.runs) {
+    const set = setLodDistances(scene, cam, run.viewportHeight, { pixelError: spec.pixelError });
+    const rows = [];
+    for (const d of spec.distances) {
+      cam.position = target.add(new BABYLON.Vector3(-VIEW_DIR[0], VIEW_DIR[1], VIEW_DIR[2]).scale(d / n));
+      cam.setTarget(target);
+      cam.minZ = Math.max(d - f.r * 1.5, d * 0.01);
+      cam.maxZ = d + f.r * 1.5;
+      for (const p of picked) p.fill(-2);
+      scene.render();
+      const px = await babylonEngine().readPixels(0, 0, SIZE, SIZE);
+      // A chain shows one level when all its primitives picked the same one.
+      rows.push({ distance: d, shown: picked.map((p) => (p.every((k) => k === p[0]) ? p[0] : -1)),
+        coverage: coverage(new Uint8Array(px.buffer, px.byteOffset, px.byteLength)) });
+    }
+    out.runs[run.name] = {
+      set,
+      levelDistances: chains.map((c) => [0, ...c.levels[0][0].getLODLevels().map((l) => l.distanceOrScreenCoverage).reverse()]),
+      rows,
+    };
+  }
+  scene.dispose();
+  return out;
+}
+
 window.runModel = (spec) => babylonCase(spec, spec.contact);
+window.runDistances = (spec) => babylonDistances(spec);
 window.pageReady = true;

@@ -4,6 +4,7 @@
 // ("Tests") for what is checked and why.
 //
 //   node tests/clients/run.mjs CASES.tsv [--canary NAME] [--dump DIR] [--contact NAME:VARIANT:OUT.png]
+//                              [--distances DISTANCES.tsv]
 //
 // CASES.tsv: one model a line, "name<TAB>input<TAB>variant=output<TAB>variant=output...".
 // --canary NAME adds to model NAME an output known to be wrong, made here from its "plain" output
@@ -12,6 +13,9 @@
 // LOD0 and the coarsest level side by side (of the plain output in Babylon.js, of the last one in
 // three.js). --contact writes LOD0..LODn of one output, rendered by Babylon.js, side by side into
 // a PNG (docs/clients_CesiumMilkTruck.png is made so).
+// --distances: the switching-distance test of clients/three-msft-lod.js and
+// clients/babylon-msft-lod.js (see distanceCases below); DISTANCES.tsv has one gltf-lod output a
+// line, "name<TAB>world scale of its mesh<TAB>output.glb<TAB>its --report".
 // Every check prints one line; the last line is "N passed, N failed"; the exit code is 1 if any
 // check failed. Nothing is fetched from anywhere but the server started here on 127.0.0.1.
 import fs from 'node:fs';
@@ -39,13 +43,15 @@ if (args.length < 1) {
   console.error('usage: node run.mjs CASES.tsv [--canary NAME] [--dump DIR] [--contact NAME:VARIANT:OUT.png]');
   process.exit(2);
 }
-let contact = null, canary = null, dump = null;
+let contact = null, canary = null, dump = null, distancesFile = null;
 for (let i = 1; i < args.length; i++) {
   if (args[i] === '--contact') {
     const [name, variant, ...rest] = args[++i].split(':');
     contact = { name, variant, out: rest.join(':') };
   } else if (args[i] === '--dump') {
     dump = args[++i];
+  } else if (args[i] === '--distances') {
+    distancesFile = args[++i];
   } else if (args[i] === '--canary') {
     canary = args[++i];
   } else {
@@ -118,16 +124,44 @@ if (canary) {
   c.outputs.push({ variant: 'canary', file, lods: declaredLods(file) });
 }
 
+// ---- switching distances ------------------------------------------------------------------------
+
+// The camera of the distance test: a 60 degree vertical field of view and one pixel of error in a
+// viewport 1080 pixels high (gltf-lod's defaults, so that the report's distance_fov60 applies;
+// the modules are handed 1080, the canvas that renders it is 256 pixels: which level shows
+// depends only on the number handed over, and at 256 the near levels' distances would put the
+// camera inside the 5 m sphere). Level k (error e_k in world units: the report's error_abs times
+// the mesh's world scale, which the test made) is acceptable from d_k = e_k * H / (2 tan(fov/2) px)
+// on; the level expected at distance d is the coarsest acceptable one, the largest k with
+// d_k <= d. The scripted distances are 0.8 and 1.25 times each d_k, and half of d_1 (LOD0).
+const DIST_FOV = Math.PI / 3, DIST_PIXEL_ERROR = 1, DIST_VIEWPORT = 1080;
+// The canary run hands the modules a viewport 8 times too small: distances 8 times too short,
+// which the within-one-level check must catch.
+const DIST_CANARY_FACTOR = 8;
+const distanceCases = !distancesFile ? [] : fs.readFileSync(distancesFile, 'utf8').split('\n').filter((l) => l.trim()).map((line) => {
+  const [name, scale, output, report] = line.split('\t');
+  const levels = JSON.parse(fs.readFileSync(report, 'utf8')).meshes[0].levels;
+  const errors = [0, ...levels.map((l) => l.error_abs * Number(scale))];
+  const switchAt = errors.map((e) => (e * DIST_VIEWPORT) / (2 * Math.tan(DIST_FOV / 2) * DIST_PIXEL_ERROR));
+  const distances = [...new Set([0.5 * switchAt[1], ...switchAt.slice(1).flatMap((d) => [0.8 * d, 1.25 * d])])].sort((a, b) => a - b);
+  const expected = distances.map((d) => switchAt.reduce((best, dk, k) => (dk <= d ? k : best), 0));
+  const reported = [0, ...levels.map((l) => l.distance_fov60 * Number(scale))];
+  return { name, file: path.resolve(output), errors, switchAt, reported, distances, expected };
+});
+
 // ---- server: 127.0.0.1, an ephemeral port, only the page, node_modules and the case files ------
 
 const TYPES = { '.html': 'text/html', '.js': 'text/javascript', '.mjs': 'text/javascript', '.cjs': 'text/javascript',
   '.wasm': 'application/wasm', '.json': 'application/json', '.glb': 'model/gltf-binary', '.gltf': 'model/gltf+json',
   '.bin': 'application/octet-stream', '.png': 'image/png', '.jpg': 'image/jpeg', '.jpeg': 'image/jpeg' };
-const fileRoots = [...new Set(cases.flatMap((c) => [c.input, ...c.outputs.map((o) => o.file)]).map((f) => path.dirname(f)))];
+const fileRoots = [...new Set(cases.flatMap((c) => [c.input, ...c.outputs.map((o) => o.file)]).concat(distanceCases.map((c) => c.file))
+  .map((f) => path.dirname(f)))];
+const clientModules = path.join(here, '..', '..', 'clients');
 const badRequests = [];
 
 function resolveUrl(pathname) {
   if (/^\/(babylon|three)\.html$|^\/(babylon|three|common)\.mjs$/.test(pathname)) return path.join(here, pathname);
+  if (/^\/clients\/[a-z0-9-]+\.js$/.test(pathname)) return path.join(clientModules, pathname.slice('/clients/'.length));
   if (pathname.startsWith('/node_modules/')) {
     const p = path.normalize(path.join(here, pathname));
     return p.startsWith(path.join(here, 'node_modules') + path.sep) ? p : null;
@@ -290,6 +324,58 @@ try {
       }
     }
   });
+  if (distanceCases.length) {
+    const runs = {
+      three: [{ name: 'plugin', viewportHeight: null }, { name: 'module', viewportHeight: DIST_VIEWPORT },
+        { name: 'canary', viewportHeight: DIST_VIEWPORT / DIST_CANARY_FACTOR }],
+      babylon: [{ name: 'module', viewportHeight: DIST_VIEWPORT }, { name: 'canary', viewportHeight: DIST_VIEWPORT / DIST_CANARY_FACTOR }],
+    };
+    const dist = {};
+    await Promise.all(CLIENTS.map(async (client) => {
+      dist[client] = [];
+      for (const c of distanceCases) {
+        dist[client].push(await pages[client].evaluate((sp) => window.runDistances(sp),
+          { url: fileUrl(c.file), distances: c.distances, fov: DIST_FOV, pixelError: DIST_PIXEL_ERROR, runs: runs[client] }));
+      }
+    }));
+    distanceCases.forEach((c, ci) => {
+      for (const client of CLIENTS) {
+        const r = dist[client][ci];
+        const name = `${client} ${c.name} switching distances`;
+        if (!check(!r.error, `${name}: loads`, r.error)) continue;
+        const m = r.runs.module, bad = [];
+        const px = (k, d) => (c.errors[k] * DIST_VIEWPORT) / (2 * d * Math.tan(DIST_FOV / 2));
+        check(r.lods === 1 && m.set === 1, `${name}: the module sets the one chain`, `${r.lods} chains, ${m.set} set`);
+        if (client === CLIENTS[0]) {
+          check(c.reported.every((d, k) => Math.abs(d - c.switchAt[k]) <= 1e-4 * c.switchAt[k]),
+            `${c.name}: the report's distance_fov60 times the scale is each level's distance`,
+            `report ${c.reported.join(', ')}, from error_abs ${c.switchAt.join(', ')}`);
+        }
+        console.log(`     ${client} ${c.name}: levels from ${c.switchAt.map((d) => d.toPrecision(3)).join(', ')} m (expected); ` +
+          `the module set ${m.levelDistances[0].map((d) => d.toPrecision(3)).join(', ')}` +
+          (r.runs.plugin ? `; the plugin alone ${r.runs.plugin.levelDistances[0].map((d) => d.toPrecision(3)).join(', ')}` : ''));
+        console.log(`     | distance (m) | level expected | level shown | its error (px, from the measured error) | shown, canary (distances / ${DIST_CANARY_FACTOR}) |` +
+          (r.runs.plugin ? ' shown, plugin alone |' : ''));
+        c.distances.forEach((d, i) => {
+          const shown = m.rows[i].shown[0];
+          if (!(shown >= 0 && Math.abs(shown - c.expected[i]) <= 1)) bad.push(`at ${d.toPrecision(3)} m LOD${shown} (expected LOD${c.expected[i]})`);
+          if (!(m.rows[i].coverage > 0)) bad.push(`at ${d.toPrecision(3)} m nothing on screen`);
+          console.log(`     | ${d.toPrecision(3)} | LOD${c.expected[i]} | LOD${shown} | ${shown >= 0 ? px(shown, d).toFixed(2) : '-'} | ` +
+            `LOD${r.runs.canary.rows[i].shown[0]} |` + (r.runs.plugin ? ` LOD${r.runs.plugin.rows[i].shown[0]} |` : ''));
+        });
+        const exact = c.distances.filter((_, i) => m.rows[i].shown[0] === c.expected[i]).length;
+        check(bad.length === 0, `${name}: the level shown is within one level of the expected one at all ${c.distances.length} distances, ` +
+          `on screen at each (${exact} exact)`, bad.join('; '));
+        const caught = c.distances.filter((_, i) => Math.abs(r.runs.canary.rows[i].shown[0] - c.expected[i]) > 1).length;
+        check(caught > 0, `${name}: canary, distances ${DIST_CANARY_FACTOR} times too short, fails the check at ${caught} of ${c.distances.length} distances`,
+          'the check lets wrong distances pass');
+        if (r.runs.plugin) {
+          const off = c.distances.filter((_, i) => Math.abs(r.runs.plugin.rows[i].shown[0] - c.expected[i]) > 1).length;
+          console.log(`     ${name}: the plugin's own distances (1 / coverage) are off by more than one level at ${off} of ${c.distances.length} distances (not checked)`);
+        }
+      }
+    });
+  }
   // The negative check: the tolerance that LOD0 passes must reject a coarser level. The canary
   // case does that on a made-up file; this does it on the real chains.
   for (const client of ['babylon', 'three']) {

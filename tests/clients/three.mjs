@@ -6,7 +6,8 @@ import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
 import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import GLTFLodExtension from 'three-gltf-extensions/loaders/MSFT_lod/MSFT_lod.js';
-import { SIZE, BACKGROUND, compare, coverage, toPng, errorText, framing, FOV } from './common.mjs';
+import { SIZE, BACKGROUND, compare, coverage, toPng, errorText, framing, FOV, VIEW_DIR } from './common.mjs';
+import { setLodDistances } from '/clients/three-msft-lod.js';
 
 let renderer = null;
 function threeRenderer() {
@@ -118,5 +119,52 @@ async function threeCase(spec) {
   return out;
 }
 
+// The switching-distance test (run.mjs --distances): one gltf-lod output, the camera at each of
+// spec.distances from the scene's centre along VIEW_DIR with a vertical fov of spec.fov radians;
+// for each entry of spec.runs ({name, viewportHeight} handed to clients/three-msft-lod.js, or
+// viewportHeight null: the plugin's own distances, 1 / coverage) the level each THREE.LOD shows
+// after a render, as THREE.LOD.update picked it during renderer.render, and the fraction of the
+// pixels the model covers.
+async function threeDistances(spec) {
+  const loaded = await threeLoad(spec.url);
+  if (loaded.error) return { error: loaded.error };
+  const root = loaded.gltf.scene;
+  const f = framing(threeFrame(root));
+  const n = Math.hypot(...VIEW_DIR);
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color().setRGB(...BACKGROUND, THREE.SRGBColorSpace);
+  scene.add(new THREE.HemisphereLight(0xffffff, 0x404050, 1.0));
+  scene.add(root);
+  const lods = [];
+  root.traverse((o) => { if (o.isLOD) lods.push(o); });
+  const cam = new THREE.PerspectiveCamera(spec.fov * 180 / Math.PI, 1, 0.01, 1000);
+  const r = threeRenderer();
+  const gl = r.getContext();
+  const px = new Uint8Array(SIZE * SIZE * 4);
+  const out = { lods: lods.length, runs: {} };
+  for (const run of spec.runs) {
+    const set = run.viewportHeight === null ? 0 : setLodDistances(root, cam, run.viewportHeight, { pixelError: spec.pixelError });
+    const rows = [];
+    for (const d of spec.distances) {
+      cam.position.set(...f.c.map((v, i) => v + (VIEW_DIR[i] / n) * d));
+      cam.near = Math.max(d - f.r * 1.5, d * 0.01);
+      cam.far = d + f.r * 1.5;
+      cam.updateProjectionMatrix();
+      cam.lookAt(...f.c);
+      r.render(scene, cam);
+      gl.readPixels(0, 0, SIZE, SIZE, gl.RGBA, gl.UNSIGNED_BYTE, px);
+      rows.push({ distance: d, shown: lods.map((l) => {
+        const visible = l.levels.flatMap((lv, k) => (lv.object.visible ? [k] : []));
+        return visible.length === 1 ? visible[0] : -1;
+      }), coverage: coverage(px) });
+    }
+    out.runs[run.name] = { set, levelDistances: lods.map((l) => l.levels.map((lv) => lv.distance)), rows };
+  }
+  scene.remove(root);
+  dispose(root);
+  return out;
+}
+
 window.runModel = (spec) => threeCase(spec);
+window.runDistances = (spec) => threeDistances(spec);
 window.pageReady = true;
