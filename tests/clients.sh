@@ -4,7 +4,9 @@
 # temporary folder, and tests/clients/run.mjs loads each in Babylon.js and three.js in headless
 # Chromium (/usr/bin/chromium, Debian's package chromium, which .ci/run installs). The npm packages
 # are installed with `npm ci` from tests/clients/package-lock.json into tests/clients/node_modules.
-# Exits non-zero on any failure; each failing line names the file, the client and the check.
+# Then tests/clients/gltf_transform.mjs runs a few plain outputs through glTF-Transform (npm) with
+# clients/gltf-transform-msft-lod.js. Exits non-zero on any failure; each failing line names the
+# file, the client and the check.
 # Usage: tests/clients.sh BUILD_DIR [--dump DIR] [--contact NAME:VARIANT:OUT.png] (from anywhere)
 #        tests/clients.sh --install   (only the npm ci; .ci/run does it while ctest runs)
 # The corpus (../shared/models beside the repository, or $GLTFLOD_SHARED_MODELS) is skipped with a
@@ -74,9 +76,27 @@ for size in 5 0.3; do
     { cat "$tmp/dist.log"; echo "clients: gltf-lod --levels 3 on $name failed"; exit 1; }
   printf '%s\t%s\t%s\t%s\n' "$name" "$scale" "$tmp/dist/$name.glb" "$tmp/dist/$name.json" >> "$tmp/distances.tsv"
 done
-rc=0
-node "$root/tests/validate.mjs" "$tmp/dist"/*.glb || rc=$?
-if [ $rc = 3 ] && [ "${GLTFLOD_REQUIRE_VALIDATOR:-}" != 1 ]; then echo "clients: skipping the validator (gltf-validator not found)"
-elif [ $rc != 0 ]; then echo "clients: the distance test's files fail the validator"; exit 1; fi
+# validate WHAT FILE...: the Khronos validator on FILE..., skipped (with a message) when it is not
+# installed, unless GLTFLOD_REQUIRE_VALIDATOR=1.
+validate() {
+  local what="$1" rc=0
+  shift
+  node "$root/tests/validate.mjs" "$@" || rc=$?
+  if [ $rc = 3 ] && [ "${GLTFLOD_REQUIRE_VALIDATOR:-}" != 1 ]; then echo "clients: skipping the validator (gltf-validator not found)"
+  elif [ $rc != 0 ]; then echo "clients: $what fail the validator"; return 1; fi
+}
+validate "the distance test's files" "$tmp/dist"/*.glb
 
-node "$clients/run.mjs" "$tmp/cases.tsv" --canary uv_sphere --distances "$tmp/distances.tsv" "$@"
+status=0
+node "$clients/run.mjs" "$tmp/cases.tsv" --canary uv_sphere --distances "$tmp/distances.tsv" "$@" || status=1
+
+# glTF-Transform with clients/gltf-transform-msft-lod.js (tests/clients/gltf_transform.mjs): plain
+# outputs of two samples and, when present, two corpus models through dedup, prune, draco, meshopt
+# and a texture resize; what it writes must pass the validator.
+gt_inputs=()
+for name in uv_sphere two_materials CesiumMilkTruck alien; do
+  [ ! -f "$tmp/plain/$name.glb" ] || gt_inputs+=("$tmp/plain/$name.glb")
+done
+node "$clients/gltf_transform.mjs" "$tmp/gltf-transform" "${gt_inputs[@]}" || status=1
+validate "glTF-Transform's outputs" "$tmp/gltf-transform"/*.glb || status=1
+exit $status
