@@ -79,15 +79,22 @@ function declaredLods(file) {
 // so that LOD0 shows the coarsest mesh. Both clients still find every level, each with a mesh of
 // its own; only the picture of LOD0 gives it away.
 function makeCanary(file, out) {
+  editGlbJson(file, out, (json) => {
+    for (const n of json.nodes || []) {
+      if (!n.extensions || !n.extensions.MSFT_lod) continue;
+      const coarsest = json.nodes[n.extensions.MSFT_lod.ids.at(-1)];
+      [n.mesh, coarsest.mesh] = [coarsest.mesh, n.mesh];
+    }
+  });
+}
+
+// Writes the .glb file to out with its JSON changed by edit(json); the binary chunk as it was.
+function editGlbJson(file, out, edit) {
   const b = fs.readFileSync(file);
-  if (b.readUInt32LE(0) !== 0x46546c67) throw new Error(`${file}: the canary needs a .glb`);
+  if (b.readUInt32LE(0) !== 0x46546c67) throw new Error(`${file}: not a .glb`);
   const jsonLen = b.readUInt32LE(12);
   const json = JSON.parse(b.subarray(20, 20 + jsonLen).toString('utf8'));
-  for (const n of json.nodes || []) {
-    if (!n.extensions || !n.extensions.MSFT_lod) continue;
-    const coarsest = json.nodes[n.extensions.MSFT_lod.ids.at(-1)];
-    [n.mesh, coarsest.mesh] = [coarsest.mesh, n.mesh];
-  }
+  edit(json);
   let text = Buffer.from(JSON.stringify(json));
   text = Buffer.concat([text, Buffer.alloc((4 - (text.length % 4)) % 4, 0x20)]);
   const rest = b.subarray(20 + jsonLen);
@@ -146,7 +153,12 @@ const distanceCases = !distancesFile ? [] : fs.readFileSync(distancesFile, 'utf8
   const distances = [...new Set([0.5 * switchAt[1], ...switchAt.slice(1).flatMap((d) => [0.8 * d, 1.25 * d])])].sort((a, b) => a - b);
   const expected = distances.map((d) => switchAt.reduce((best, dk, k) => (dk <= d ? k : best), 0));
   const reported = [0, ...levels.map((l) => l.distance_fov60 * Number(scale))];
-  return { name, file: path.resolve(output), errors, switchAt, reported, distances, expected };
+  // The same file without lod_errors, as another tool would write it: the modules must fall back
+  // to MSFT_screencoverage (Unity's reading), which gltf-lod derived from the same errors at the
+  // same 1080 pixels and 1 px, and show the same levels.
+  const coverageOnly = path.resolve(output).replace(/\.glb$/, '.coverage-only.glb');
+  editGlbJson(output, coverageOnly, (json) => { for (const n of json.nodes) if (n.extras) delete n.extras.lod_errors; });
+  return { name, file: path.resolve(output), coverageOnly, errors, switchAt, reported, distances, expected };
 });
 
 // ---- server: 127.0.0.1, an ephemeral port, only the page, node_modules and the case files ------
@@ -334,8 +346,12 @@ try {
     await Promise.all(CLIENTS.map(async (client) => {
       dist[client] = [];
       for (const c of distanceCases) {
-        dist[client].push(await pages[client].evaluate((sp) => window.runDistances(sp),
-          { url: fileUrl(c.file), distances: c.distances, fov: DIST_FOV, pixelError: DIST_PIXEL_ERROR, runs: runs[client] }));
+        const r = await pages[client].evaluate((sp) => window.runDistances(sp),
+          { url: fileUrl(c.file), distances: c.distances, fov: DIST_FOV, pixelError: DIST_PIXEL_ERROR, runs: runs[client] });
+        r.coverageOnly = await pages[client].evaluate((sp) => window.runDistances(sp),
+          { url: fileUrl(c.coverageOnly), distances: c.distances, fov: DIST_FOV, pixelError: DIST_PIXEL_ERROR,
+            runs: [{ name: 'module', viewportHeight: DIST_VIEWPORT }] });
+        dist[client].push(r);
       }
     }));
     distanceCases.forEach((c, ci) => {
@@ -369,6 +385,16 @@ try {
         const caught = c.distances.filter((_, i) => Math.abs(r.runs.canary.rows[i].shown[0] - c.expected[i]) > 1).length;
         check(caught > 0, `${name}: canary, distances ${DIST_CANARY_FACTOR} times too short, fails the check at ${caught} of ${c.distances.length} distances`,
           'the check lets wrong distances pass');
+        const co = r.coverageOnly;
+        if (check(!co.error, `${name}: the file without lod_errors loads`, co.error)) {
+          const cm = co.runs.module;
+          const off = c.distances.flatMap((d, i) => (cm.rows[i].shown[0] >= 0 && Math.abs(cm.rows[i].shown[0] - c.expected[i]) <= 1 && cm.rows[i].coverage > 0
+            ? [] : [`at ${d.toPrecision(3)} m LOD${cm.rows[i].shown[0]} (expected LOD${c.expected[i]})`]));
+          const same = c.distances.filter((_, i) => cm.rows[i].shown[0] === c.expected[i]).length;
+          check(cm.set === 1 && off.length === 0, `${name}: without lod_errors (MSFT_screencoverage as Unity reads it, levels from ` +
+            `${cm.levelDistances[0].map((d) => d.toPrecision(3)).join(', ')} m) within one level at all ${c.distances.length} distances (${same} exact)`,
+            `${cm.set} chain(s) set; ${off.join('; ')}`);
+        }
         if (r.runs.plugin) {
           const off = c.distances.filter((_, i) => Math.abs(r.runs.plugin.rows[i].shown[0] - c.expected[i]) > 1).length;
           console.log(`     ${name}: the plugin's own distances (1 / coverage) are off by more than one level at ${off} of ${c.distances.length} distances (not checked)`);
