@@ -27,14 +27,15 @@ class MsftLodLevels {
 
   loadNodeAsync(context, node, assign) {
     const ext = node.extensions && node.extensions[NAME];
-    if (!ext || !Array.isArray(ext.ids)) return null;
     const loader = this._loader;
+    const nodes = loader.gltf.nodes || [];
+    if (!ext || !Array.isArray(ext.ids) || !ext.ids.every((id) => nodes[id] && nodes[id] !== node)) return null;
     // LOD0 as the loader would load it (it skips this extension for this node); each level's node
     // is loaded disabled, until setLodDistances makes its meshes LOD levels: Babylon then draws a
     // level only through its LOD0 mesh (with that mesh's world matrix), never on its own.
     const lod0 = loader.loadNodeAsync(context, node, assign);
     const levels = ext.ids.map((id) => {
-      const n = loader.gltf.nodes[id];
+      const n = nodes[id];
       return loader.loadNodeAsync(`/nodes/${id}`, n, (t) => t.setEnabled(false)).then(() => n);
     });
     return Promise.all([lod0, ...levels]).then(([root, ...levelNodes]) => {

@@ -25,7 +25,7 @@ export function setLodDistances(root, camera, viewportHeight, { pixelError = 1 }
     // The plugin's levels are in chain order (its own distances grow along the chain); level 0's
     // object is the LOD0 node, whose userData holds the node's extras (GLTFLoader copies them).
     const lod0 = lod.levels[0].object;
-    box.setFromObject(lod0, true).getBoundingSphere(sphere);
+    box.setFromObject(lod0).getBoundingSphere(sphere);  // for files without lod_errors only
     const d = levelDistances(lod0.userData, lod.levels.length, {
       worldScale: lod0.matrixWorld.getMaxScaleOnAxis(),
       worldRadius: sphere.radius,
