@@ -158,7 +158,11 @@ const distanceCases = !distancesFile ? [] : fs.readFileSync(distancesFile, 'utf8
   // same 1080 pixels and 1 px, and show the same levels.
   const coverageOnly = path.resolve(output).replace(/\.glb$/, '.coverage-only.glb');
   editGlbJson(output, coverageOnly, (json) => { for (const n of json.nodes) if (n.extras) delete n.extras.lod_errors; });
-  return { name, file: path.resolve(output), coverageOnly, errors, switchAt, reported, distances, expected };
+  // The sphere's world radius, for three.mjs's outline measurement: half the mesh's box, scaled.
+  const json = readGltfJson(output);
+  const pos = json.accessors[json.meshes[0].primitives[0].attributes.POSITION];
+  const radius = (Math.max(...pos.max.map((v, a) => v - pos.min[a])) / 2) * Number(scale);
+  return { name, file: path.resolve(output), coverageOnly, errors, switchAt, reported, distances, expected, radius };
 });
 
 // ---- server: 127.0.0.1, an ephemeral port, only the page, node_modules and the case files ------
@@ -347,7 +351,8 @@ try {
       dist[client] = [];
       for (const c of distanceCases) {
         const r = await pages[client].evaluate((sp) => window.runDistances(sp),
-          { url: fileUrl(c.file), distances: c.distances, fov: DIST_FOV, pixelError: DIST_PIXEL_ERROR, runs: runs[client] });
+          { url: fileUrl(c.file), distances: c.distances, fov: DIST_FOV, pixelError: DIST_PIXEL_ERROR, runs: runs[client],
+            outlineRadius: c.radius, viewportHeight: DIST_VIEWPORT });
         r.coverageOnly = await pages[client].evaluate((sp) => window.runDistances(sp),
           { url: fileUrl(c.coverageOnly), distances: c.distances, fov: DIST_FOV, pixelError: DIST_PIXEL_ERROR,
             runs: [{ name: 'module', viewportHeight: DIST_VIEWPORT }] });
@@ -370,14 +375,17 @@ try {
         console.log(`     ${client} ${c.name}: levels from ${c.switchAt.map((d) => d.toPrecision(3)).join(', ')} m (expected); ` +
           `the module set ${m.levelDistances[0].map((d) => d.toPrecision(3)).join(', ')}` +
           (r.runs.plugin ? `; the plugin alone ${r.runs.plugin.levelDistances[0].map((d) => d.toPrecision(3)).join(', ')}` : ''));
-        console.log(`     | distance (m) | level expected | level shown | its error (px, from the measured error) | shown, canary (distances / ${DIST_CANARY_FACTOR}) |` +
-          (r.runs.plugin ? ' shown, plugin alone |' : ''));
+        const measured = (row) => (row.outlinePx === undefined ? '' : ` ${row.outlinePx === null ? '-' : row.outlinePx.toFixed(2)} |`);
+        console.log(`     | distance (m) | level expected | level shown | its error (px, from the measured error) |` +
+          (r.runs.plugin ? ' its outline error (px, rendered) |' : '') + ` shown, canary (distances / ${DIST_CANARY_FACTOR}) |` +
+          (r.runs.plugin ? ' canary outline error (px, rendered) | shown, plugin alone |' : ''));
         c.distances.forEach((d, i) => {
           const shown = m.rows[i].shown[0];
           if (!(shown >= 0 && Math.abs(shown - c.expected[i]) <= 1)) bad.push(`at ${d.toPrecision(3)} m LOD${shown} (expected LOD${c.expected[i]})`);
           if (!(m.rows[i].coverage > 0)) bad.push(`at ${d.toPrecision(3)} m nothing on screen`);
-          console.log(`     | ${d.toPrecision(3)} | LOD${c.expected[i]} | LOD${shown} | ${shown >= 0 ? px(shown, d).toFixed(2) : '-'} | ` +
-            `LOD${r.runs.canary.rows[i].shown[0]} |` + (r.runs.plugin ? ` LOD${r.runs.plugin.rows[i].shown[0]} |` : ''));
+          console.log(`     | ${d.toPrecision(3)} | LOD${c.expected[i]} | LOD${shown} | ${shown >= 0 ? px(shown, d).toFixed(2) : '-'} |` +
+            measured(m.rows[i]) + ` LOD${r.runs.canary.rows[i].shown[0]} |` + measured(r.runs.canary.rows[i]) +
+            (r.runs.plugin ? ` LOD${r.runs.plugin.rows[i].shown[0]} |` : ''));
         });
         const exact = c.distances.filter((_, i) => m.rows[i].shown[0] === c.expected[i]).length;
         check(bad.length === 0, `${name}: the level shown is within one level of the expected one at all ${c.distances.length} distances, ` +
@@ -385,6 +393,20 @@ try {
         const caught = c.distances.filter((_, i) => Math.abs(r.runs.canary.rows[i].shown[0] - c.expected[i]) > 1).length;
         check(caught > 0, `${name}: canary, distances ${DIST_CANARY_FACTOR} times too short, fails the check at ${caught} of ${c.distances.length} distances`,
           'the check lets wrong distances pass');
+        // three.js measures each shown level's outline against LOD0's by rendering (three.mjs,
+        // outlineError, in steps of a quarter pixel): at most the pixel error plus one step for
+        // the module's levels, and more than that somewhere for the canary's.
+        if (r.runs.plugin) {
+          const step = 0.25, limit = DIST_PIXEL_ERROR + step;
+          const over = c.distances.flatMap((d, i) => (m.rows[i].outlinePx !== null && m.rows[i].outlinePx <= limit ? []
+            : [`at ${d.toPrecision(3)} m ${m.rows[i].outlinePx === null ? 'no outline found' : m.rows[i].outlinePx + ' px'}`]));
+          const worst = Math.max(...m.rows.map((row) => row.outlinePx || 0));
+          check(over.length === 0, `${name}: the shown level's outline, rendered, is within ${limit} px of LOD0's at every distance (at most ${worst.toFixed(2)})`,
+            over.join('; '));
+          const canaryWorst = Math.max(...r.runs.canary.rows.map((row) => row.outlinePx || 0));
+          check(canaryWorst > limit, `${name}: canary, its outline is up to ${canaryWorst.toFixed(2)} px off, over ${limit}`,
+            'the measurement does not see a level shown too close');
+        }
         const co = r.coverageOnly;
         if (check(!co.error, `${name}: the file without lod_errors loads`, co.error)) {
           const cm = co.runs.module;

@@ -124,7 +124,60 @@ async function threeCase(spec) {
 // for each entry of spec.runs ({name, viewportHeight} handed to clients/three-msft-lod.js, or
 // viewportHeight null: the plugin's own distances, 1 / coverage) the level each THREE.LOD shows
 // after a render, as THREE.LOD.update picked it during renderer.render, and the fraction of the
-// pixels the model covers.
+// pixels the model covers; with spec.outlineRadius (the sphere's world radius), also the shown
+// level's measured outline error (outlineError) in pixels of spec.viewportHeight.
+// The shown level's on-screen error, measured by rendering: its outline against LOD0's over the
+// upper 60 degrees of the object's outline (run.mjs uses a sphere, centred in the view, whose
+// outline is a circle of radius rho about the centre), in pixels of a viewport viewportHeight
+// high. Both levels are drawn alone, EDGE_SS times finer, into 256 x 256 windows of a viewport
+// EDGE_SS * viewportHeight high (PerspectiveCamera.setViewOffset), side by side along that arc;
+// per column, the first row from the top that is not background is the edge, and the two edges'
+// distance, times the cosine of the outline's slope there (the distance across the outline), is
+// the error. The largest, / EDGE_SS, is returned: a lower bound of the level's projected
+// distance from LOD0 (the outline is where the eye sees it), in steps of 1 / EDGE_SS px.
+const EDGE_SS = 4;
+function outlineError(scene, cam, lod, level, viewportHeight, radius, d, px) {
+  const v = EDGE_SS * viewportHeight;
+  const t = Math.tan((cam.fov * Math.PI) / 360);
+  const rho = ((v / 2) * Math.tan(Math.asin(Math.min(radius / d, 0.999)))) / t;
+  const r = threeRenderer();
+  const gl = r.getContext();
+  const bg = BACKGROUND.map((c) => Math.round(c * 255));
+  const half = rho / 2;  // the arc's half width: 30 degrees either side of the top
+  const windows = Math.max(1, Math.ceil((2 * half) / SIZE));
+  let worst = 0, columns = 0;
+  lod.autoUpdate = false;
+  for (let w = 0; w < windows; w++) {
+    const x0 = Math.round(v / 2 - half + w * SIZE);
+    const um = x0 + SIZE / 2 - v / 2;  // the window's middle column, from the centre
+    const y0 = Math.round(v / 2 - Math.sqrt(Math.max(rho * rho - um * um, 0)) - SIZE / 2);
+    cam.setViewOffset(v, v, x0, y0, SIZE, SIZE);
+    const edges = [0, level].map((k) => {
+      lod.levels.forEach((l, i) => { l.object.visible = i === k; });
+      r.render(scene, cam);
+      gl.readPixels(0, 0, SIZE, SIZE, gl.RGBA, gl.UNSIGNED_BYTE, px);
+      const top = new Array(SIZE).fill(-1);
+      for (let x = 0; x < SIZE; x++) {
+        for (let y = 0; y < SIZE; y++) {  // from the top: readPixels rows are bottom-up
+          const i = ((SIZE - 1 - y) * SIZE + x) * 4;
+          if (Math.max(Math.abs(px[i] - bg[0]), Math.abs(px[i + 1] - bg[1]), Math.abs(px[i + 2] - bg[2])) > 8) { top[x] = y; break; }
+        }
+      }
+      return top;
+    });
+    for (let x = 0; x < SIZE; x++) {
+      const u = x0 + x + 0.5 - v / 2;
+      // Both edges inside the window (not at its first row: the outline may be above it).
+      if (Math.abs(u) > half || edges[0][x] <= 0 || edges[1][x] <= 0) continue;
+      columns++;
+      worst = Math.max(worst, (Math.abs(edges[0][x] - edges[1][x]) * Math.sqrt(rho * rho - u * u)) / rho);
+    }
+  }
+  lod.autoUpdate = true;
+  cam.clearViewOffset();
+  return columns > half ? worst / EDGE_SS : null;  // null: the windows missed most of the arc
+}
+
 async function threeDistances(spec) {
   const loaded = await threeLoad(spec.url);
   if (loaded.error) return { error: loaded.error };
@@ -153,10 +206,15 @@ async function threeDistances(spec) {
       cam.lookAt(...f.c);
       r.render(scene, cam);
       gl.readPixels(0, 0, SIZE, SIZE, gl.RGBA, gl.UNSIGNED_BYTE, px);
-      rows.push({ distance: d, shown: lods.map((l) => {
+      const shown = lods.map((l) => {
         const visible = l.levels.flatMap((lv, k) => (lv.object.visible ? [k] : []));
         return visible.length === 1 ? visible[0] : -1;
-      }), coverage: coverage(px) });
+      });
+      const row = { distance: d, shown, coverage: coverage(px) };
+      if (spec.outlineRadius && run.viewportHeight && lods.length === 1 && shown[0] >= 0) {
+        row.outlinePx = outlineError(scene, cam, lods[0], shown[0], spec.viewportHeight, spec.outlineRadius, d, px);
+      }
+      rows.push(row);
     }
     out.runs[run.name] = { set, levelDistances: lods.map((l) => l.levels.map((lv) => lv.distance)), rows };
   }
