@@ -319,6 +319,14 @@ struct LodLevelReport {
     // simplifier stopped above it ("seams", "topology", "error_cap", or "not_reached").
     bool short_level = false;
     std::string short_reason;
+    // How the level switches (the chain's: errors made nondecreasing along it). error_abs: mesh
+    // units (extras.lod_errors[level]); coverage: MSFT_screencoverage[level - 1], the fraction of
+    // the viewport height below which the level shows; distance_fov60: mesh units, the camera
+    // distance from which the level shows for a 60 degree vertical field of view, where error_abs
+    // spans pixel_error pixels of viewport_height.
+    float error_abs = 0.0f;
+    double coverage = 0;
+    double distance_fov60 = 0;
 };
 
 // Where a setting of a mesh came from: "default", "config defaults", "command line",
