@@ -100,6 +100,7 @@ add_library(gltflod STATIC
   src/topology.cpp
   src/simplify.cpp
   src/metrics.cpp
+  src/shape_metrics.cpp
   src/attribute_seams.cpp
   src/gltf/document.cpp
   src/gltf/read.cpp
@@ -219,6 +220,7 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_lazy_guard.cpp
     tests/test_properties.cpp
     tests/test_metrics.cpp
+    tests/test_shape_metrics.cpp
     tests/test_cli.cpp
     tests/e2e.cpp
     tests/gltf_oracle.cpp

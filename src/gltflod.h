@@ -231,6 +231,55 @@ std::vector<double> measureLevelErrors(const MeshView& original, const MeshView*
 std::vector<double> measureVertexDistances(const MeshView& original, const MeshView* levels, size_t level_count);
 
 // ---------------------------------------------------------------------------------------------
+// Shape metrics: folds and cracks of a level against its original (src/shape_metrics.cpp, issue 18)
+// ---------------------------------------------------------------------------------------------
+
+struct FoldOptions {
+    // Each level face is cut into subdivisions x subdivisions similar sub-triangles; the centroid
+    // of each is one sample standing for 1 / subdivisions^2 of the face's area (0 counts as 1).
+    uint32_t subdivisions = 4;
+};
+
+struct FoldedArea {
+    double level_area = 0;     // total area of the level's non-zero-area faces (mesh units^2)
+    double original_area = 0;  // total area of the original's faces
+    double folded_area = 0;    // the part of level_area whose samples are folded (below)
+    double fraction = 0;       // folded_area / level_area; 0 when level_area is 0
+    double fraction_of_original = 0;  // folded_area / original_area; 0 when original_area is 0
+    uint32_t faces = 0;         // non-zero-area level faces measured
+    uint32_t folded_faces = 0;  // of which with at least one folded sample
+};
+
+// The folded part of a level: a sample point p of a level face is folded when the face's normal
+// and the normal of the original face nearest to p point away from each other (dot < 0). Nearest:
+// exact distance to the original's non-zero-area triangles; faces within 1e-9 x the original's
+// bounding-box diagonal of the nearest distance are equally near, and of those the one whose
+// normal is closest to the level face's is taken (so coincident back-to-back input faces are not
+// folds; an input measured against itself gives 0). Zero-area level faces are skipped. Triangles
+// with an index out of range or a non-finite coordinate are ignored. The original without
+// non-zero-area faces gives folded_area 0. Single-threaded; about subdivisions^2 nearest-face
+// queries per level face.
+FoldedArea foldedArea(const MeshView& original, const MeshView& level, const FoldOptions& options = {});
+
+struct BorderEdges {
+    uint32_t original_border_edges = 0, level_border_edges = 0;
+    // Border edges of the level that are not border edges of the original (literally), ...
+    uint32_t new_border_edges = 0;
+    // ... and of those, the ones that open the surface: an endpoint that is not on the original's
+    // border, or endpoints on two different border loops of the original. The rest are chords of
+    // one original border loop (a border collapse that shortens the border), not cracks.
+    uint32_t opened_border_edges = 0;
+    uint32_t original_nonmanifold_edges = 0, level_nonmanifold_edges = 0;
+    uint32_t new_nonmanifold_edges = 0;  // non-manifold edges of the level not non-manifold in the original
+};
+
+// Edges of the level against the original, both welded by position bit for bit (-0 == +0) in one
+// vertex space: an edge (an unordered pair of welded vertices) is a border edge with one face and
+// non-manifold with more than two. Triangles with an index out of range, a non-finite coordinate
+// or two corners at one welded position are left out. Orientation is not looked at.
+BorderEdges newBorderEdges(const MeshView& original, const MeshView& level);
+
+// ---------------------------------------------------------------------------------------------
 // The glTF LOD pipeline (src/gltf/, drawn in docs/ARCHITECTURE.md)
 // ---------------------------------------------------------------------------------------------
 
