@@ -286,6 +286,12 @@ if(GLTFLOD_BUILD_BENCH)
   target_link_libraries(gltflod_bench_speed PRIVATE gltflod::gltflod gltflod_mesh_load meshoptimizer::meshoptimizer TinyGLTF::TinyGLTF)
   target_compile_definitions(gltflod_bench_speed PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}")
   gltflod_warnings(gltflod_bench_speed)
+  # Issue 18: the measuring half of bench/shape_bench.sh (folds, cracks, Hausdorff against
+  # gltfpack 1.3 and meshopt_simplify). A benchmark: not part of ctest.
+  add_executable(gltflod_shape_bench bench/shape_metrics_tool.cpp)
+  target_link_libraries(gltflod_shape_bench PRIVATE gltflod::gltflod meshoptimizer::meshoptimizer TinyGLTF::TinyGLTF
+    nlohmann_json::nlohmann_json)
+  gltflod_warnings(gltflod_shape_bench)
 endif()
 
 # ---- Sample generator, glTF validator harness, end-to-end pipeline tests ----------------------
