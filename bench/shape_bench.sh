@@ -10,6 +10,7 @@
 #   --only STR   only models whose shown path (samples/..., gltf/..., scans/...) contains STR
 #   --out FILE   the results file (default bench/RESULTS.md); "-" for stdout
 #   --build DIR  the CMake build folder with GLTFLOD_BUILD_BENCH on (default build/)
+#   --note TEXT  an extra line for the section header (repeatable)
 # Environment: GLTFLOD_SHARED_MODELS (default ../shared/models), JOBS (default 3), GLTFPACK (a
 # gltfpack 1.3 to use instead of installing build/peers/node_modules/.bin/gltfpack from npm).
 set -euo pipefail
@@ -18,6 +19,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build=$root/build
 out=$root/bench/RESULTS.md
 only=""
+notes=()
 models=${GLTFLOD_SHARED_MODELS:-$root/../shared/models}
 jobs=${JOBS:-3}
 command="bench/shape_bench.sh $*"
@@ -26,7 +28,8 @@ while [ $# -gt 0 ]; do
     --only) only=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
     --build) build=$(cd "$2" && pwd); shift 2 ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    --note) notes+=(--note "$2"); shift 2 ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     *) echo "shape_bench.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -109,4 +112,4 @@ note="Program runs (gltf-lod and gltfpack, $jobs at once): ${runs_s} s; models: 
 outarg=(--out "$out")
 [ "$out" = "-" ] && outarg=()
 "$build/gltflod_shape_bench" --list "$list" "${outarg[@]}" --command "$command" --commit "$commit" \
-  --gltfpack "$gltfpack_version" --note "$note"
+  --gltfpack "$gltfpack_version" --note "$note" "${notes[@]}"
