@@ -342,6 +342,7 @@ struct Peer {
     bool present = false;
     uint32_t tris = 0;
     double hausdorff = 0, rms = 0;  // % of the diagonal
+    double folded = -1;             // % of the level's area; measured for gltfpack -sp only
 };
 
 struct Row {
@@ -418,7 +419,12 @@ ModelResult benchModel(const std::string& shown, const std::string& input, const
             for (uint32_t k = 0; k < kLevels; ++k) {
                 fs::path p = dir / strf("gp_%s_%u.glb", kVariants[v], k + 1);
                 if (!fs::exists(p, ec)) {
-                    res.notes.push_back(strf("gltfpack %s -si %g wrote no output", kVariants[v], std::pow(0.5, k + 1)));
+                    std::string log = readText(dir / strf("gp_%s_%u.log", kVariants[v], k + 1));
+                    while (!log.empty() && (log.back() == '\n' || log.back() == '\r')) log.pop_back();
+                    size_t nl = log.rfind('\n');
+                    if (nl != std::string::npos) log = log.substr(nl + 1);
+                    res.notes.push_back(strf("gltfpack %s -si %g wrote no output: %s", kVariants[v], std::pow(0.5, k + 1),
+                                             log.empty() ? "(no message)" : log.c_str()));
                     continue;
                 }
                 try {
@@ -491,6 +497,7 @@ ModelResult benchModel(const std::string& shown, const std::string& input, const
                     }
                     gltflod::SurfaceDeviation gd = gltflod::compareSurfaces(ov, g.view(), mopt);
                     r.gp[v] = {true, uint32_t(g.triangles()), gd.hausdorff_pct, gd.rms_pct};
+                    if (v == 1) r.gp[v].folded = 100.0 * gltflod::foldedArea(ov, g.view()).fraction;
                 }
                 mr.rows.push_back(r);
             }
@@ -567,9 +574,11 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
          "original, and in parentheses those that open the surface (an end off the original's border, or ends on two "
          "border loops); *new nm*: new non-manifold edges. *reported*: the report's level error (a fraction of the "
          "mesh's bounding-box diagonal, src/gltf/mesh_levels.cpp) in %, *rep/H* reported over measured Hausdorff. "
-         "*step*: H over the previous level's H. Peers: triangles / H %.\n\n";
+         "*step*: H over the previous level's H. Peers: triangles / H %; *-sp folded %*: foldedArea of gltfpack -sp's "
+         "level, for scale.\n\n";
 
     // ---- summary
+    size_t sp_levels = 0, sp_over_fold = 0;
     size_t levels = 0, corpus_levels = 0, over_fold = 0, with_new = 0, with_opened = 0, with_nm = 0;
     size_t vs_gp = 0, vs_gp_over = 0, vs_mo = 0, vs_mo_over = 0, steps = 0, steps_over = 0, corpus_steps = 0,
            corpus_steps_over = 0, steps_from_exact = 0, rep_n = 0, rep_low = 0, rep_high = 0;
@@ -584,6 +593,7 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
                 double f = 100.0 * r.fold.fraction;
                 over_fold += f > 1.0;
                 if (f > worst_fold) worst_fold = f, worst_fold_where = strf("%s [%u] LOD%u", m.shown.c_str(), mr.mesh, r.level);
+                if (r.gp[1].present) ++sp_levels, sp_over_fold += r.gp[1].folded > 1.0;
                 with_new += r.edges.new_border_edges > 0;
                 with_opened += r.edges.opened_border_edges > 0;
                 with_nm += r.edges.new_nonmanifold_edges > 0;
@@ -611,8 +621,10 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
     o << "### Summary per issue-18 target\n\n";
     o << strf("Measured: %zu levels (%zu in ../shared/models, %zu in samples/).\n\n", levels, corpus_levels, levels - corpus_levels);
     o << strf("- **Folds** (target 0 levels over 1 %% folded area): **%zu** of %zu levels over 1 %%; the worst %.2f %% (%s). "
-              "No exemption applied: foldedArea of an input against itself is 0 by construction.\n",
-              over_fold, levels, worst_fold, worst_fold_where.empty() ? "–" : worst_fold_where.c_str());
+              "No exemption applied: foldedArea of an input against itself is 0 by construction. For scale: %zu of "
+              "the %zu gltfpack -sp levels measured (any count) are over 1 %%.\n",
+              over_fold, levels, worst_fold, worst_fold_where.empty() ? "–" : worst_fold_where.c_str(), sp_over_fold,
+              sp_levels);
     o << strf("- **Cracks** (target 0 new border edges): **%zu** of %zu levels have new border edges; %zu have opened "
               "ones (an end off the original's border, or across two border loops); %zu have new non-manifold edges.\n",
               with_new, levels, with_opened, with_nm);
@@ -678,17 +690,17 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
     // ---- per model
     o << "### Per mesh and level\n\n";
     o << "| model | mesh | level | asked | reached | H % | RMS % | folded % | new border (opened) | new nm | reported % "
-         "| rep/H | step | gltfpack tris / H % | -sp tris / H % | meshopt tris / H % |\n";
-    o << "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+         "| rep/H | step | gltfpack tris / H % | -sp tris / H % | -sp folded % | meshopt tris / H % |\n";
+    o << "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
     for (const ModelResult& m : models) {
         if (!m.error.empty()) {
-            o << "| " << m.shown << " | " << cell(m.error) << " |||||||||||||||\n";
+            o << "| " << m.shown << " | " << cell(m.error) << " ||||||||||||||||\n";
             continue;
         }
         for (const MeshResult& mr : m.meshes) {
             std::string mesh = cell(strf("[%u] %s", mr.mesh, mr.name.c_str()));
             if (mr.rows.empty()) {
-                o << "| " << m.shown << " | " << mesh << " | – | | | | | | | | | | | | | |\n";
+                o << "| " << m.shown << " | " << mesh << " | – | | | | | | | | | | | | | | |\n";
                 continue;
             }
             for (size_t k = 0; k < mr.rows.size(); ++k) {
@@ -702,7 +714,8 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
                   << pct(r.hausdorff) << " | " << pct(r.rms) << " | " << strf("%.2f", 100.0 * r.fold.fraction) << " | "
                   << r.edges.new_border_edges << " (" << r.edges.opened_border_edges << ") | " << r.edges.new_nonmanifold_edges
                   << " | " << pct(r.reported) << " | " << rep << " | " << step << " | " << peerCell(r.gp[0]) << " | "
-                  << peerCell(r.gp[1]) << " | " << peerCell(r.mo) << " |\n";
+                  << peerCell(r.gp[1]) << " | " << (r.gp[1].present ? strf("%.2f", r.gp[1].folded) : std::string("–"))
+                  << " | " << peerCell(r.mo) << " |\n";
             }
         }
     }
