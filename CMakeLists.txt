@@ -100,6 +100,7 @@ add_library(gltflod STATIC
   src/topology.cpp
   src/simplify.cpp
   src/metrics.cpp
+  src/shape_metrics.cpp
   src/attribute_seams.cpp
   src/gltf/document.cpp
   src/gltf/read.cpp
@@ -224,6 +225,7 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_lazy_guard.cpp
     tests/test_properties.cpp
     tests/test_metrics.cpp
+    tests/test_shape_metrics.cpp
     tests/test_cli.cpp
     tests/e2e.cpp
     tests/gltf_oracle.cpp
@@ -291,6 +293,12 @@ if(GLTFLOD_BUILD_BENCH)
   target_link_libraries(gltflod_bench_speed PRIVATE gltflod::gltflod gltflod_mesh_load meshoptimizer::meshoptimizer TinyGLTF::TinyGLTF)
   target_compile_definitions(gltflod_bench_speed PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}")
   gltflod_warnings(gltflod_bench_speed)
+  # Issue 18: the measuring half of bench/shape_bench.sh (folds, cracks, Hausdorff against
+  # gltfpack 1.3 and meshopt_simplify). A benchmark: not part of ctest.
+  add_executable(gltflod_shape_bench bench/shape_metrics_tool.cpp)
+  target_link_libraries(gltflod_shape_bench PRIVATE gltflod::gltflod meshoptimizer::meshoptimizer TinyGLTF::TinyGLTF
+    nlohmann_json::nlohmann_json)
+  gltflod_warnings(gltflod_shape_bench)
 endif()
 
 # ---- Sample generator, glTF validator harness, end-to-end pipeline tests ----------------------
