@@ -100,6 +100,7 @@ add_library(gltflod STATIC
   src/topology.cpp
   src/simplify.cpp
   src/metrics.cpp
+  src/shape_metrics.cpp
   src/attribute_seams.cpp
   src/gltf/document.cpp
   src/gltf/read.cpp
@@ -173,13 +174,18 @@ configure_package_config_file(cmake/gltf-lodConfig.cmake.in "${CMAKE_CURRENT_BIN
 write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/gltf-lodConfigVersion.cmake" COMPATIBILITY SameMajorVersion)
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/gltf-lodConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/gltf-lodConfigVersion.cmake"
   cmake/gltf-lodFunctions.cmake DESTINATION "${GLTFLOD_CMAKE_DIR}" COMPONENT tools)
+# The licence and the third-party notice (Draco is Apache-2.0 and linked in), where Debian keeps
+# them: share/doc/gltf-lod/copyright.
+install(FILES LICENSE packaging/copyright DESTINATION "${CMAKE_INSTALL_DATAROOTDIR}/doc/gltf-lod" COMPONENT tools)
 # In the build tree (add_subdirectory, FetchContent): the same function.
 include(cmake/gltf-lodFunctions.cmake)
 
 set(CPACK_PACKAGE_NAME gltf-lod)
 set(CPACK_PACKAGE_VENDOR "gltf-lod")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "glTF level-of-detail generator (SESIMP), with depfiles and a CMake package")
-set(CPACK_PACKAGE_CONTACT "gltf-lod maintainers <gltf-lod@localhost>")
+set(CPACK_PACKAGE_CONTACT "gltf-lod authors <gltf-lod-maintainers@users.noreply.github.com>")
+set(CPACK_DEBIAN_PACKAGE_MAINTAINER "${CPACK_PACKAGE_CONTACT}")
+set(CPACK_RESOURCE_FILE_LICENSE "${CMAKE_CURRENT_SOURCE_DIR}/LICENSE")
 set(CPACK_GENERATOR DEB)
 set(CPACK_COMPONENTS_ALL tools dev)
 set(CPACK_DEB_COMPONENT_INSTALL OFF)  # one gltf-lod_<version>_<arch>.deb with both components
@@ -219,6 +225,7 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_lazy_guard.cpp
     tests/test_properties.cpp
     tests/test_metrics.cpp
+    tests/test_shape_metrics.cpp
     tests/test_cli.cpp
     tests/e2e.cpp
     tests/gltf_oracle.cpp
@@ -236,6 +243,8 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_config.cpp
     tests/test_layout.cpp
     tests/test_memory.cpp
+    tests/test_report.cpp
+    tests/test_images.cpp
   )
   target_link_libraries(gltflod_tests PRIVATE gltflod::gltflod gltflod_mesh_load doctest::doctest meshoptimizer::meshoptimizer
     ${CMAKE_DL_LIBS})
@@ -284,6 +293,12 @@ if(GLTFLOD_BUILD_BENCH)
   target_link_libraries(gltflod_bench_speed PRIVATE gltflod::gltflod gltflod_mesh_load meshoptimizer::meshoptimizer TinyGLTF::TinyGLTF)
   target_compile_definitions(gltflod_bench_speed PRIVATE GLTFLOD_SHARED_MODELS="${GLTFLOD_SHARED_MODELS}")
   gltflod_warnings(gltflod_bench_speed)
+  # Issue 18: the measuring half of bench/shape_bench.sh (folds, cracks, Hausdorff against
+  # gltfpack 1.3 and meshopt_simplify). A benchmark: not part of ctest.
+  add_executable(gltflod_shape_bench bench/shape_metrics_tool.cpp)
+  target_link_libraries(gltflod_shape_bench PRIVATE gltflod::gltflod meshoptimizer::meshoptimizer TinyGLTF::TinyGLTF
+    nlohmann_json::nlohmann_json)
+  gltflod_warnings(gltflod_shape_bench)
 endif()
 
 # ---- Sample generator, glTF validator harness, end-to-end pipeline tests ----------------------

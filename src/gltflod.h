@@ -18,8 +18,9 @@ namespace gltflod {
 
 constexpr const char* kVersion = "0.1.0";
 
-// What went wrong, for the command line's exit code (the values are the exit codes).
-enum class ErrorKind { Usage = 1, Input = 2, Unsupported = 3, Output = 4 };
+// What went wrong, for the command line's exit code (the values are the exit codes). Warnings:
+// LodOptions::warnings_as_errors was set and the run had warnings (nothing was written).
+enum class ErrorKind { Usage = 1, Input = 2, Unsupported = 3, Output = 4, Warnings = 5 };
 
 struct Error : std::runtime_error {
     using std::runtime_error::runtime_error;  // ErrorKind::Input
@@ -280,6 +281,55 @@ private:
 };
 
 // ---------------------------------------------------------------------------------------------
+// Shape metrics: folds and cracks of a level against its original (src/shape_metrics.cpp, issue 18)
+// ---------------------------------------------------------------------------------------------
+
+struct FoldOptions {
+    // Each level face is cut into subdivisions x subdivisions similar sub-triangles; the centroid
+    // of each is one sample standing for 1 / subdivisions^2 of the face's area (0 counts as 1).
+    uint32_t subdivisions = 4;
+};
+
+struct FoldedArea {
+    double level_area = 0;     // total area of the level's non-zero-area faces (mesh units^2)
+    double original_area = 0;  // total area of the original's faces
+    double folded_area = 0;    // the part of level_area whose samples are folded (below)
+    double fraction = 0;       // folded_area / level_area; 0 when level_area is 0
+    double fraction_of_original = 0;  // folded_area / original_area; 0 when original_area is 0
+    uint32_t faces = 0;         // non-zero-area level faces measured
+    uint32_t folded_faces = 0;  // of which with at least one folded sample
+};
+
+// The folded part of a level: a sample point p of a level face is folded when the face's normal
+// and the normal of the original face nearest to p point away from each other (dot < 0). Nearest:
+// exact distance to the original's non-zero-area triangles; faces within 1e-9 x the original's
+// bounding-box diagonal of the nearest distance are equally near, and of those the one whose
+// normal is closest to the level face's is taken (so coincident back-to-back input faces are not
+// folds; an input measured against itself gives 0). Zero-area level faces are skipped. Triangles
+// with an index out of range or a non-finite coordinate are ignored. The original without
+// non-zero-area faces gives folded_area 0. Single-threaded; about subdivisions^2 nearest-face
+// queries per level face.
+FoldedArea foldedArea(const MeshView& original, const MeshView& level, const FoldOptions& options = {});
+
+struct BorderEdges {
+    uint32_t original_border_edges = 0, level_border_edges = 0;
+    // Border edges of the level that are not border edges of the original (literally), ...
+    uint32_t new_border_edges = 0;
+    // ... and of those, the ones that open the surface: an endpoint that is not on the original's
+    // border, or endpoints on two different border loops of the original. The rest are chords of
+    // one original border loop (a border collapse that shortens the border), not cracks.
+    uint32_t opened_border_edges = 0;
+    uint32_t original_nonmanifold_edges = 0, level_nonmanifold_edges = 0;
+    uint32_t new_nonmanifold_edges = 0;  // non-manifold edges of the level not non-manifold in the original
+};
+
+// Edges of the level against the original, both welded by position bit for bit (-0 == +0) in one
+// vertex space: an edge (an unordered pair of welded vertices) is a border edge with one face and
+// non-manifold with more than two. Triangles with an index out of range, a non-finite coordinate
+// or two corners at one welded position are left out. Orientation is not looked at.
+BorderEdges newBorderEdges(const MeshView& original, const MeshView& level);
+
+// ---------------------------------------------------------------------------------------------
 // The glTF LOD pipeline (src/gltf/, drawn in docs/ARCHITECTURE.md)
 // ---------------------------------------------------------------------------------------------
 
@@ -295,8 +345,8 @@ struct LodOptions {
     // ... or absolute triangle counts (non-empty replaces both); a level not below the mesh's own
     // count is skipped. At most one of ratios and triangles may be non-empty.
     std::vector<uint32_t> triangles;
-    // A chain ends before the first level whose measured error, relative to the mesh's
-    // bounding-box diagonal, exceeds max_error. 0 = no limit.
+    // A chain ends before the first level whose measured error, relative to the scene's
+    // bounding-box diagonal (every mesh as its nodes place it), exceeds max_error. 0 = no limit.
     float max_error = 0.05f;
     // The cliff rule: no level's error above max_error_ratio x the previous level's (or, when
     // that is smaller, x the error that is pixel_error pixels with the mesh filling the viewport
@@ -335,6 +385,13 @@ struct LodOptions {
     // Optional: the statistics (reportJson) are written here, in the same all-or-nothing step as
     // the output: when either cannot be written, neither is.
     std::string report;
+    // External images (not data: URIs) in the output: "embed" them in the output's buffer (the
+    // default for .glb), "copy" them beside an output in another folder (the default for
+    // .gltf), or "keep" the files where they are, the URIs rewritten relative to the output.
+    std::string images;
+    // Any warning (LodReport::warnings) fails the run with Error(ErrorKind::Warnings), listing
+    // them, before anything is written, as a compiler's -Werror does.
+    bool warnings_as_errors = false;
     // Optional: called after each mesh is simplified, serialized (never two calls at once).
     std::function<void(size_t meshes_done, size_t mesh_count)> progress;
     // A depfile will be written: a dependency whose path holds CR, LF or NUL (Make cannot say it)
@@ -355,7 +412,10 @@ struct LodLevelReport {
     uint32_t target = 0;     // requested triangles
     uint32_t triangles = 0;  // reached
     uint32_t vertices = 0;   // vertices the level's primitives use (compacted count)
-    float error = 0.0f;      // measured (LodLevel::error), relative to the mesh's bounding-box diagonal
+    // Measured (LodLevel::error) relative to the scene's bounding-box diagonal, the unit of
+    // LodOptions::max_error; and the same distance in the mesh's own (POSITION) units.
+    float error = 0.0f;
+    float error_mesh_units = 0.0f;
     // error / the larger of the previous level's error and the cliff rule's floor (the error of
     // pixel_error px with the mesh filling the viewport height): what max_error_ratio limits.
     // 0 for the first level.
@@ -363,6 +423,18 @@ struct LodLevelReport {
     // The cliff rule (LodOptions::max_error_ratio) ended this level above its target.
     bool ratio_capped = false;
     double build_ms = 0;     // splitting, vertex cache and fetch optimization, attribute copies
+    // triangles misses target by more than 10 %: short_level, and short_reason says why the
+    // simplifier stopped above it ("seams", "topology", "error_cap", or "not_reached").
+    bool short_level = false;
+    std::string short_reason;
+    // How the level switches (the chain's: errors made nondecreasing along it). error_abs: mesh
+    // units (extras.lod_errors[level]); coverage: MSFT_screencoverage[level - 1], the fraction of
+    // the viewport height below which the level shows; distance_fov60: mesh units, the camera
+    // distance from which the level shows for a 60 degree vertical field of view, where error_abs
+    // spans pixel_error pixels of viewport_height.
+    float error_abs = 0.0f;
+    double coverage = 0;
+    double distance_fov60 = 0;
 };
 
 // Where a setting of a mesh came from: "default", "config defaults", "command line",
@@ -394,7 +466,9 @@ struct LodReport {
     std::string input, output;
     std::vector<MeshLodReport> meshes;  // meshes with triangle primitives, in index order
     std::vector<std::string> warnings;
-    uint64_t input_bytes = 0, output_bytes = 0;  // main files (.glb, or .gltf without .bin/images)
+    // input_bytes: every file of the input (the .gltf or .glb, its external buffers and images);
+    // output_bytes: the main output file (.glb, or .gltf without .bin/images).
+    uint64_t input_bytes = 0, output_bytes = 0;
     double total_ms = 0;
     double compress_ms = 0;  // encoding for draco/meshopt/quantize, repacking included
     uint32_t draco_primitives = 0, meshopt_views = 0, quantized_meshes = 0;
@@ -410,7 +484,11 @@ struct LodReport {
 // output cannot be written.
 LodReport process(const LodOptions& options);
 
-// The report as JSON text (per mesh and level: triangles, vertices, error, time; totals).
+// The version of docs/report.schema.json the report follows (its "schema_version").
+constexpr int kReportSchemaVersion = 1;
+
+// The report as JSON text (per mesh and level: triangles, vertices, error, time; totals), as
+// docs/report.schema.json describes it.
 std::string reportJson(const LodReport& report);
 
 // Default output path for an input: "dir/scene.glb" -> "dir/scene.lod.glb".

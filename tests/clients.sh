@@ -4,7 +4,9 @@
 # temporary folder, and tests/clients/run.mjs loads each in Babylon.js and three.js in headless
 # Chromium (/usr/bin/chromium, Debian's package chromium, which .ci/run installs). The npm packages
 # are installed with `npm ci` from tests/clients/package-lock.json into tests/clients/node_modules.
-# Exits non-zero on any failure; each failing line names the file, the client and the check.
+# Then tests/clients/gltf_transform.mjs runs a few plain outputs through glTF-Transform (npm) with
+# clients/gltf-transform-msft-lod.js. Exits non-zero on any failure; each failing line names the
+# file, the client and the check.
 # Usage: tests/clients.sh BUILD_DIR [--dump DIR] [--contact NAME:VARIANT:OUT.png] (from anywhere)
 #        tests/clients.sh --install   (only the npm ci; .ci/run does it while ctest runs)
 # The corpus (../shared/models beside the repository, or $GLTFLOD_SHARED_MODELS) is skipped with a
@@ -62,4 +64,39 @@ for f in "${inputs[@]}"; do
   printf '%s\t%s\tplain=%s\tdraco=%s\tmeshopt=%s\n' "$name" "$f" "$tmp/plain/$name.glb" "$tmp/draco/$name.glb" "$tmp/meshopt/$name.glb"
 done > "$tmp/cases.tsv"
 
-node "$clients/run.mjs" "$tmp/cases.tsv" --canary uv_sphere "$@"
+# The switching-distance test (run.mjs --distances, clients/*-msft-lod.js): uv_sphere made 5 m and
+# 0.3 m across by a scaling root node, each with --levels 3 and its --report, both checked by the
+# Khronos validator (tests/validate.mjs; skipped without it unless GLTFLOD_REQUIRE_VALIDATOR=1).
+mkdir -p "$tmp/dist"
+: > "$tmp/distances.tsv"
+for size in 5 0.3; do
+  name="uv_sphere_${size}m"
+  scale="$(node "$clients/scaled_asset.mjs" "$root/samples/uv_sphere.glb" "$tmp/dist/$name.in.glb" "$size")"
+  "$tool" --levels 3 -q "$tmp/dist/$name.in.glb" -o "$tmp/dist/$name.glb" --report "$tmp/dist/$name.json" > "$tmp/dist.log" 2>&1 ||
+    { cat "$tmp/dist.log"; echo "clients: gltf-lod --levels 3 on $name failed"; exit 1; }
+  printf '%s\t%s\t%s\t%s\n' "$name" "$scale" "$tmp/dist/$name.glb" "$tmp/dist/$name.json" >> "$tmp/distances.tsv"
+done
+# validate WHAT FILE...: the Khronos validator on FILE..., skipped (with a message) when it is not
+# installed, unless GLTFLOD_REQUIRE_VALIDATOR=1.
+validate() {
+  local what="$1" rc=0
+  shift
+  node "$root/tests/validate.mjs" "$@" || rc=$?
+  if [ $rc = 3 ] && [ "${GLTFLOD_REQUIRE_VALIDATOR:-}" != 1 ]; then echo "clients: skipping the validator (gltf-validator not found)"
+  elif [ $rc != 0 ]; then echo "clients: $what fail the validator"; return 1; fi
+}
+validate "the distance test's files" "$tmp/dist"/*.glb
+
+status=0
+node "$clients/run.mjs" "$tmp/cases.tsv" --canary uv_sphere --distances "$tmp/distances.tsv" "$@" || status=1
+
+# glTF-Transform with clients/gltf-transform-msft-lod.js (tests/clients/gltf_transform.mjs): plain
+# outputs of two samples and, when present, two corpus models through dedup, prune, draco, meshopt
+# and a texture resize; what it writes must pass the validator.
+gt_inputs=()
+for name in uv_sphere two_materials CesiumMilkTruck alien; do
+  [ ! -f "$tmp/plain/$name.glb" ] || gt_inputs+=("$tmp/plain/$name.glb")
+done
+node "$clients/gltf_transform.mjs" "$tmp/gltf-transform" "${gt_inputs[@]}" || status=1
+validate "glTF-Transform's outputs" "$tmp/gltf-transform"/*.glb || status=1
+exit $status
