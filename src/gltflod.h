@@ -105,7 +105,8 @@ struct SimplifyOptions {
     // error (its quadric distance and the vertex's reach) and measures the fan distances only
     // where the bound may fit the budget (docs/ARCHITECTURE.md, "The guard error is measured
     // lazily"). The collapses are the same either way: false measures every candidate, the
-    // reference the tests compare with.
+    // reference the tests compare with. Not used under the cliff rule (max_error_ratio > 0):
+    // there the two took different collapses on BrainStem, a defect not found yet.
     bool lazy_guard = true;
 
     // Parallel simplification of one big mesh (docs/ARCHITECTURE.md, "Spatial clusters"). When the

@@ -396,6 +396,9 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
       options_(options), stats_(stats) {
     assert(stride >= 12 && index_count % 3 == 0);
     assert(vertex_count < kNone);
+    // Under the cliff rule the lazy guard no longer takes the same collapses as measuring every
+    // candidate (BrainStem's output differed; the cause is not found yet), so it is off there.
+    if (options_.max_error_ratio > 0) options_.lazy_guard = false;
     assert(!options.vertex_attributes || options.attribute_count > 0);
     cos_foldover_ = std::cos(options.foldover_angle_deg * 3.14159265358979f / 180.0f);
     if (options.guard_slack > 0) slack_ = std::max(options.guard_slack, 1.0f);

@@ -61,6 +61,9 @@ std::string processedBytes(const std::string& input, const TempDir& dir, bool la
     o.input = input;
     o.output = dir / (std::string(lazy ? "lazy" : "reference") + ".glb");
     o.simplify.lazy_guard = lazy;
+    // The simplifier measures every candidate under the cliff rule (SimplifyOptions::lazy_guard),
+    // so the lazy guard is compared without it.
+    o.max_error_ratio = 0;
     gltflod::process(o);
     return fileBytes(o.output);
 }

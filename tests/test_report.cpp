@@ -189,7 +189,7 @@ TEST_CASE("report: a level that misses its target by more than 10 % is flagged s
     TempDir dir;
     // The unwelded bevelled cube's per-corner tangents are seams: the greedy run stops at 72
     // triangles, far above 1 % of its 1196.
-    Json j = reportOf(quote(sample("bevel_cube_unwelded.glb")) + " -q --max-error 0 --min-triangles 1 --ratios 0.5,0.01 -o " +
+    Json j = reportOf(quote(sample("bevel_cube_unwelded.glb")) + " -q --max-error 0 --max-error-ratio 0 --min-triangles 1 --ratios 0.5,0.01 -o " +
                       quote(dir / "o.glb"));
     CHECK(violations(j).empty());
     bool any_short = false;
