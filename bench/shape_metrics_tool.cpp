@@ -446,7 +446,11 @@ ModelResult benchModel(const std::string& shown, const std::string& input, const
         for (const Json& jl : jm.at("levels")) {
             mr.targets.push_back(jl.at("target").get<uint32_t>());
             mr.reached.push_back(jl.at("triangles").get<uint32_t>());
-            reported.push_back(100.0 * jl.at("error").get<double>());
+            // Mesh units where the report has them (the report's "error" is relative to the
+            // scene's diagonal since issue 20): converted below with the original's diagonal, the
+            // unit of H. Older reports: relative to the mesh's diagonal, as a negative marker.
+            if (jl.contains("error_mesh_units")) reported.push_back(jl.at("error_mesh_units").get<double>());
+            else reported.push_back(-100.0 * jl.at("error").get<double>());
         }
         if (jm.value("skipped", false) || mr.reached.empty()) {
             res.meshes.push_back(std::move(mr));
@@ -468,10 +472,10 @@ ModelResult benchModel(const std::string& shown, const std::string& input, const
                 r.level = uint32_t(k + 1);
                 r.target = mr.targets[k];
                 r.reached = mr.reached[k];
-                r.reported = reported[k];
                 Mesh lod = readMesh(out, size_t(lods[k]), lod_path);
                 gltflod::SurfaceDeviation d = gltflod::compareSurfaces(ov, lod.view(), mopt);
                 r.hausdorff = d.hausdorff_pct, r.rms = d.rms_pct;
+                r.reported = reported[k] >= 0 ? (d.bbox_diagonal > 0 ? 100.0 * reported[k] / d.bbox_diagonal : 0.0) : -reported[k];
                 r.fold = gltflod::foldedArea(ov, lod.view());
                 r.edges = gltflod::newBorderEdges(ov, lod.view());
                 // meshopt at our reached count
@@ -572,8 +576,8 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
       << " / triangles) x triangles). *folded %*: gltflod::foldedArea (16 samples a face) as % of the level's area. "
          "*new border (opened)*: gltflod::newBorderEdges, border edges of the level that are not border edges of the "
          "original, and in parentheses those that open the surface (an end off the original's border, or ends on two "
-         "border loops); *new nm*: new non-manifold edges. *reported*: the report's level error (a fraction of the "
-         "mesh's bounding-box diagonal, src/gltf/mesh_levels.cpp) in %, *rep/H* reported over measured Hausdorff. "
+         "border loops); *new nm*: new non-manifold edges. *reported*: the report's level error (error_mesh_units, as % "
+         "of the same diagonal as H) in %, *rep/H* reported over measured Hausdorff. "
          "*step*: H over the previous level's H. Peers: triangles / H %; *-sp folded %*: foldedArea of gltfpack -sp's "
          "level, for scale.\n\n";
 

@@ -303,7 +303,9 @@ try {
         if (client === 'babylon') {
           const want = Math.max(0, ...chains.map((ch) => ch.length));
           const bad = x.lods.filter((l) => !l.created.every(Boolean) || !same(l.shown, l.shown.map((_, i) => i === 0)));
-          check(bad.length === 0 && same(x.lodEvents, [...Array(want).keys()]),
+          // Every LOD index once; the order may vary where chains differ in length and Draco
+          // decodes in workers (CesiumMilkTruck --draco: [0,3,1,2], every level created and shown).
+          check(bad.length === 0 && same([...x.lodEvents].sort((p, q) => p - q), [...Array(want).keys()]),
             `${name} MSFT_lod reaches every level (${lodText})`,
             `LOD events ${JSON.stringify(x.lodEvents)}, want 0..${want - 1}; ` +
             bad.map((l) => `node ${l.node}: created ${JSON.stringify(l.created)}, shown at the end ${JSON.stringify(l.shown)}`).join('; '));
