@@ -590,6 +590,31 @@ Acc runChunk(const Mesh& a, const SamplePlan& plan, const Chunk& chunk, const Bv
 }
 
 // b_mesh: the mesh b was built from, for its normals.
+// Runs `work` (which takes chunks from a shared counter until none is left) on up to
+// kMaxThreads threads, the calling one included; with no thread to be had, the calling thread
+// does it all, with the same result.
+template <class Work>
+void runWorkers(size_t chunks, const Work& work) {
+    size_t threads = std::min<size_t>({kMaxThreads, size_t(threadCount(0)), chunks});
+    std::vector<std::thread> helpers;
+    try {
+        for (size_t i = 1; i < threads; ++i) helpers.emplace_back(work);
+    } catch (const std::system_error&) {
+    }
+    work();
+    for (std::thread& t : helpers) t.join();
+}
+
+// Per welded vertex, whether a triangle of non-zero area uses it: vertices only zero-area
+// triangles use are not on the surface (as in compareSurfaces).
+std::vector<uint8_t> surfaceVertices(const Mesh& a) {
+    std::vector<uint8_t> on_surface(a.verts.size() / 3, 0);
+    for (size_t t = 0; t < a.triCount(); ++t)
+        if (a.area(t) > 0)
+            for (int k = 0; k < 3; ++k) on_surface[a.tris[3 * t + k]] = 1;
+    return on_surface;
+}
+
 OneSidedDistance oneSided(const Mesh& a, const Mesh& b_mesh, const Bvh& b, size_t target, uint64_t seed) {
     OneSidedDistance out;
     SamplePlan plan = planSamples(a, target);
@@ -608,15 +633,7 @@ OneSidedDistance oneSided(const Mesh& a, const Mesh& b_mesh, const Bvh& b, size_
     auto work = [&]() {
         for (size_t c; (c = next.fetch_add(1)) < plan.chunks.size();) parts[c] = runChunk(a, plan, plan.chunks[c], b, b_normals, seed);
     };
-    size_t threads = std::min<size_t>({kMaxThreads, size_t(threadCount(0)), plan.chunks.size()});
-    std::vector<std::thread> helpers;
-    try {
-        for (size_t i = 1; i < threads; ++i) helpers.emplace_back(work);
-    } catch (const std::system_error&) {
-        // No thread to be had: the calling thread does the rest, with the same result.
-    }
-    work();
-    for (std::thread& t : helpers) t.join();
+    runWorkers(plan.chunks.size(), work);
 
     Acc all;
     for (const Acc& p : parts) {
@@ -658,14 +675,8 @@ constexpr double kFacePoints[7][3] = {{1 / 3.0, 1 / 3.0, 1 / 3.0}, {0.5, 0.5, 0}
 // skip (optional): per item (welded vertex, or triangle), nonzero to leave it out: a vertex the
 // other surface shares, a triangle that is also one of the other's.
 double farthest(const Mesh& a, const Bvh& b, bool face_points, const std::vector<uint8_t>* skip = nullptr) {
-    // Vertices only zero-area triangles use are not on A's surface (as in compareSurfaces).
     std::vector<uint8_t> on_surface;
-    if (!face_points) {
-        on_surface.assign(a.verts.size() / 3, 0);
-        for (size_t t = 0; t < a.triCount(); ++t)
-            if (a.area(t) > 0)
-                for (int k = 0; k < 3; ++k) on_surface[a.tris[3 * t + k]] = 1;
-    }
+    if (!face_points) on_surface = surfaceVertices(a);
     if (b.nodes.empty()) return a.tris.empty() ? 0.0 : std::numeric_limits<double>::infinity();
     size_t items = face_points ? a.triCount() : a.verts.size() / 3;
     const size_t kChunk = 2048;
@@ -693,14 +704,7 @@ double farthest(const Mesh& a, const Bvh& b, bool face_points, const std::vector
             part[c] = worst;
         }
     };
-    size_t threads = std::min<size_t>({kMaxThreads, size_t(threadCount(0)), chunks});
-    std::vector<std::thread> helpers;
-    try {
-        for (size_t i = 1; i < threads; ++i) helpers.emplace_back(work);
-    } catch (const std::system_error&) {
-    }
-    work();
-    for (std::thread& t : helpers) t.join();
+    runWorkers(chunks, work);
     double worst = 0;
     for (double d : part) worst = std::max(worst, d);
     return std::sqrt(worst);
@@ -710,43 +714,79 @@ double farthest(const Mesh& a, const Bvh& b, bool face_points, const std::vector
 
 namespace {
 
+// The original's side of a level comparison, prepared once for every level: its welded mesh, the
+// weld of its vertex ids, its BVH, and its triangles as sorted welded vertex sets (in order, and
+// sorted for lookups).
+struct Original {
+    MeshView view;
+    std::vector<uint32_t> weld;
+    Mesh mesh;
+    Bvh bvh;
+    std::vector<std::array<uint32_t, 3>> faces, sorted_faces;
+};
+
+void prepareOriginal(const MeshView& view, Original& o) {
+    o.view = view;
+    o.mesh = prepareMesh(view, &o.weld);
+    o.bvh = buildBvh(o.mesh);
+    o.faces.resize(o.mesh.triCount());
+    for (size_t t = 0; t < o.mesh.triCount(); ++t) {
+        o.faces[t] = {o.mesh.tris[3 * t], o.mesh.tris[3 * t + 1], o.mesh.tris[3 * t + 2]};
+        std::sort(o.faces[t].begin(), o.faces[t].end());
+    }
+    o.sorted_faces = o.faces;
+    std::sort(o.sorted_faces.begin(), o.sorted_faces.end());
+}
+
+// What a level (welded as b, level_weld its weld) shares with the original, each at distance 0
+// from the other surface: the original's vertices it keeps (a_shared), its own vertices that are
+// the original's (b_shared), its faces that are original faces by welded vertex set (b_face), and
+// the original's faces it keeps (a_face). Level views index the original's vertex array
+// (LodLevel), so ids map through both welds; other views share nothing.
+struct LevelMatch {
+    std::vector<uint8_t> a_shared, b_shared, a_face, b_face;
+};
+
+LevelMatch matchLevel(const Original& o, const MeshView& l, const Mesh& b, const std::vector<uint32_t>& level_weld) {
+    const Mesh& a = o.mesh;
+    LevelMatch m;
+    m.a_shared.assign(a.verts.size() / 3, 0);
+    m.b_shared.assign(b.verts.size() / 3, 0);
+    m.a_face.assign(a.triCount(), 0);
+    m.b_face.assign(b.triCount(), 0);
+    bool same_vertices = l.positions == o.view.positions && l.vertex_count == o.view.vertex_count &&
+                         l.positions_stride == o.view.positions_stride;
+    if (!same_vertices) return m;
+    std::vector<uint32_t> b_to_a(b.verts.size() / 3, kNone);
+    for (size_t v = 0; v < l.vertex_count; ++v)
+        if (level_weld[v] != kNone && o.weld[v] != kNone) {
+            m.a_shared[o.weld[v]] = 1;
+            b_to_a[level_weld[v]] = o.weld[v];
+        }
+    for (size_t v = 0; v < b_to_a.size(); ++v) m.b_shared[v] = b_to_a[v] != kNone;
+    std::vector<std::array<uint32_t, 3>> kept;
+    for (size_t t = 0; t < b.triCount(); ++t) {
+        std::array<uint32_t, 3> f = {b_to_a[b.tris[3 * t]], b_to_a[b.tris[3 * t + 1]], b_to_a[b.tris[3 * t + 2]]};
+        std::sort(f.begin(), f.end());
+        m.b_face[t] = f[0] != kNone && std::binary_search(o.sorted_faces.begin(), o.sorted_faces.end(), f);
+        if (m.b_face[t]) kept.push_back(f);
+    }
+    std::sort(kept.begin(), kept.end());
+    for (size_t t = 0; t < a.triCount(); ++t) m.a_face[t] = std::binary_search(kept.begin(), kept.end(), o.faces[t]);
+    return m;
+}
+
 std::vector<double> levelDistances(const MeshView& original, const MeshView* levels, size_t level_count, bool both) {
     std::vector<double> out(level_count, 0.0);
     if (level_count == 0) return out;
-    std::vector<uint32_t> weld;
-    Mesh a = prepareMesh(original, &weld);
-    Bvh original_bvh = buildBvh(a);
-    // The original's triangles by welded vertex set: a level triangle that is one of them is at
-    // distance 0 from the original, and so is an original vertex the level still uses.
-    std::vector<std::array<uint32_t, 3>> faces(a.triCount());
-    for (size_t t = 0; t < a.triCount(); ++t) {
-        faces[t] = {a.tris[3 * t], a.tris[3 * t + 1], a.tris[3 * t + 2]};
-        std::sort(faces[t].begin(), faces[t].end());
-    }
-    std::sort(faces.begin(), faces.end());
+    Original o;
+    prepareOriginal(original, o);
     for (size_t k = 0; k < level_count; ++k) {
         std::vector<uint32_t> level_weld;
         Mesh b = prepareMesh(levels[k], &level_weld);
-        std::vector<uint8_t> shared_vertex(a.verts.size() / 3, 0), original_face(b.triCount(), 0);
-        const MeshView& l = levels[k];
-        // Level views index the original's vertex array (LodLevel), so ids map through its weld.
-        bool same_vertices = l.positions == original.positions && l.vertex_count == original.vertex_count &&
-                             l.positions_stride == original.positions_stride;
-        if (same_vertices) {
-            for (size_t v = 0; v < l.vertex_count; ++v)
-                if (level_weld[v] != kNone && weld[v] != kNone) shared_vertex[weld[v]] = 1;
-            // b's triangles are the level's kept ones in order; map each corner back by position.
-            std::vector<uint32_t> b_to_a(b.verts.size() / 3, kNone);
-            for (size_t v = 0; v < l.vertex_count; ++v)
-                if (level_weld[v] != kNone && weld[v] != kNone) b_to_a[level_weld[v]] = weld[v];
-            for (size_t t = 0; t < b.triCount(); ++t) {
-                std::array<uint32_t, 3> f = {b_to_a[b.tris[3 * t]], b_to_a[b.tris[3 * t + 1]], b_to_a[b.tris[3 * t + 2]]};
-                std::sort(f.begin(), f.end());
-                original_face[t] = f[0] != kNone && std::binary_search(faces.begin(), faces.end(), f);
-            }
-        }
-        out[k] = farthest(a, buildBvh(b), false, &shared_vertex);
-        if (both) out[k] = std::max(out[k], farthest(b, original_bvh, true, &original_face));
+        LevelMatch m = matchLevel(o, levels[k], b, level_weld);
+        out[k] = farthest(o.mesh, buildBvh(b), false, &m.a_shared);
+        if (both) out[k] = std::max(out[k], farthest(b, o.bvh, true, &m.b_face));
     }
     return out;
 }
@@ -901,10 +941,7 @@ std::vector<double> vertexDistances(const Mesh& a, const Bvh& b, const std::vect
     std::vector<double> d(a.verts.size() / 3, 0.0);
     slots.assign(d.size(), kNone);
     if (b.nodes.empty()) return d;
-    std::vector<uint8_t> on_surface(d.size(), 0);
-    for (size_t t = 0; t < a.triCount(); ++t)
-        if (a.area(t) > 0)
-            for (int k = 0; k < 3; ++k) on_surface[a.tris[3 * t + k]] = 1;
+    std::vector<uint8_t> on_surface = surfaceVertices(a);
     const size_t kChunk = 2048;
     size_t chunks = (d.size() + kChunk - 1) / kChunk;
     std::atomic<size_t> next{0};
@@ -918,14 +955,7 @@ std::vector<double> vertexDistances(const Mesh& a, const Bvh& b, const std::vect
             }
         }
     };
-    size_t threads = std::min<size_t>({kMaxThreads, size_t(threadCount(0)), chunks});
-    std::vector<std::thread> helpers;
-    try {
-        for (size_t i = 1; i < threads; ++i) helpers.emplace_back(work);
-    } catch (const std::system_error&) {
-    }
-    work();
-    for (std::thread& t : helpers) t.join();
+    runWorkers(chunks, work);
     return d;
 }
 
@@ -941,73 +971,35 @@ std::vector<double> measureVertexDistances(const MeshView& original, const MeshV
 
 // The original's side of boundLevelErrors, prepared once for every level.
 struct LevelErrorBound::State {
-    MeshView original;
+    Original original;
     double tolerance = 0.1, floor = 0;
-    std::vector<uint32_t> weld;
-    Mesh a;
-    Bvh bvh;
-    std::vector<std::array<uint32_t, 3>> faces, sorted_faces;  // welded vertex sets, in order / sorted
 };
 
 LevelErrorBound::LevelErrorBound(const MeshView& original, double tolerance, double floor) : state_(new State) {
-    State& st = *state_;
-    st.original = original;
-    st.tolerance = tolerance;
-    st.floor = floor;
-    st.a = prepareMesh(original, &st.weld);
-    st.bvh = buildBvh(st.a);
-    st.faces.resize(st.a.triCount());
-    for (size_t t = 0; t < st.a.triCount(); ++t) {
-        st.faces[t] = {st.a.tris[3 * t], st.a.tris[3 * t + 1], st.a.tris[3 * t + 2]};
-        std::sort(st.faces[t].begin(), st.faces[t].end());
-    }
-    st.sorted_faces = st.faces;
-    std::sort(st.sorted_faces.begin(), st.sorted_faces.end());
+    state_->tolerance = tolerance;
+    state_->floor = floor;
+    prepareOriginal(original, state_->original);
 }
 
 LevelErrorBound::~LevelErrorBound() = default;
 
 double LevelErrorBound::operator()(const MeshView& l) const {
     const State& st = *state_;
-    const Mesh& a = st.a;
-    const MeshView& original = st.original;
+    const Mesh& a = st.original.mesh;
+    const Bvh& original_bvh = st.original.bvh;
     std::vector<uint32_t> level_weld;
     Mesh b = prepareMesh(l, &level_weld);
-    // What the level shares with the original is at distance 0 from it, both ways: the
-    // original's vertices it keeps, its faces that are original faces (by welded vertex set),
-    // and the original's faces it keeps.
-    std::vector<uint8_t> a_shared(a.verts.size() / 3, 0), b_shared(b.verts.size() / 3, 0);
-    std::vector<uint8_t> a_face(a.triCount(), 0), b_face(b.triCount(), 0);
-    bool same_vertices = l.positions == original.positions && l.vertex_count == original.vertex_count &&
-                         l.positions_stride == original.positions_stride;
-    if (same_vertices) {
-        std::vector<uint32_t> b_to_a(b.verts.size() / 3, kNone);
-        for (size_t v = 0; v < l.vertex_count; ++v)
-            if (level_weld[v] != kNone && st.weld[v] != kNone) {
-                a_shared[st.weld[v]] = 1;
-                b_to_a[level_weld[v]] = st.weld[v];
-            }
-        for (size_t v = 0; v < b_to_a.size(); ++v) b_shared[v] = b_to_a[v] != kNone;
-        std::vector<std::array<uint32_t, 3>> kept;
-        for (size_t t = 0; t < b.triCount(); ++t) {
-            std::array<uint32_t, 3> f = {b_to_a[b.tris[3 * t]], b_to_a[b.tris[3 * t + 1]], b_to_a[b.tris[3 * t + 2]]};
-            std::sort(f.begin(), f.end());
-            b_face[t] = f[0] != kNone && std::binary_search(st.sorted_faces.begin(), st.sorted_faces.end(), f);
-            if (b_face[t]) kept.push_back(f);
-        }
-        std::sort(kept.begin(), kept.end());
-        for (size_t t = 0; t < a.triCount(); ++t) a_face[t] = std::binary_search(kept.begin(), kept.end(), st.faces[t]);
-    }
+    LevelMatch m = matchLevel(st.original, l, b, level_weld);
     Bvh level_bvh = buildBvh(b);
     if (level_bvh.nodes.empty()) return a.tris.empty() ? 0.0 : std::numeric_limits<double>::infinity();
-    if (st.bvh.nodes.empty()) return b.tris.empty() ? 0.0 : std::numeric_limits<double>::infinity();
+    if (original_bvh.nodes.empty()) return b.tris.empty() ? 0.0 : std::numeric_limits<double>::infinity();
     std::vector<uint32_t> a_slot, b_slot;
-    std::vector<double> a_d = vertexDistances(a, level_bvh, a_shared, a_slot);
-    std::vector<double> b_d = vertexDistances(b, st.bvh, b_shared, b_slot);
+    std::vector<double> a_d = vertexDistances(a, level_bvh, m.a_shared, a_slot);
+    std::vector<double> b_d = vertexDistances(b, original_bvh, m.b_shared, b_slot);
     double lower = 0;
     for (double d : a_d) lower = std::max(lower, d);
     for (double d : b_d) lower = std::max(lower, d);
-    const BoundSide sides[2] = {{&a, &level_bvh, &a_d, &a_slot, &a_face}, {&b, &st.bvh, &b_d, &b_slot, &b_face}};
+    const BoundSide sides[2] = {{&a, &level_bvh, &a_d, &a_slot, &m.a_face}, {&b, &original_bvh, &b_d, &b_slot, &m.b_face}};
     return std::max(lower, boundBoth(sides, lower, st.tolerance, st.floor));
 }
 
