@@ -28,6 +28,7 @@ if [ ! -x "$gt" ] || [ "$("$gt" --version 2>/dev/null)" != "$gt_version" ]; then
   npm install --prefix "$npm_dir" --no-audit --no-fund "@gltf-transform/cli@$gt_version" > /dev/null
 fi
 cp bench/gltf_transform_msft_lod.mjs "$gt_config"   # imports must resolve in $npm_dir
+cp clients/gltf-transform-msft-lod.js "$npm_dir/"     # the extension the config registers
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 load_start=$(cut -d' ' -f1-3 /proc/loadavg)
