@@ -99,6 +99,7 @@ endfunction()
 add_library(gltflod STATIC
   src/topology.cpp
   src/simplify.cpp
+  src/face_bvh.cpp
   src/metrics.cpp
   src/shape_metrics.cpp
   src/attribute_seams.cpp
@@ -226,6 +227,7 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_properties.cpp
     tests/test_metrics.cpp
     tests/test_shape_metrics.cpp
+    tests/test_failure_classes.cpp
     tests/test_cli.cpp
     tests/e2e.cpp
     tests/gltf_oracle.cpp

@@ -34,6 +34,22 @@
 //                           TEXCOORD_0, and a TANGENT per triangle that differs (by up to about
 //                           0.5 degrees) between corners sharing a position, normal and UV; the
 //                           material has a normalTexture (an embedded 32x32 rivet normal map).
+// and six failure-class meshes (issue 18), flat-shaded like the game assets whose levels broke;
+// each closed piece is its own shell (no vertex shared with another piece), as exporters write
+// separate objects merged into one mesh:
+//   post_on_base.glb        a thin round post (radius 0.03, 1.0 high, 12 sides, smooth) standing
+//                           on a 1 x 0.1 x 1 base slab; 2 shells.
+//   bevelled_slab.glb       a 2 x 0.12 x 2 slab with a 0.03 chamfer on its top edges; 1 shell.
+//   door_box.glb            a 2 x 1.5 x 1 box with a 0.5 x 1.0 door opening through it, front to
+//                           back, from the floor up; 1 shell of genus 1.
+//   robot_head.glb          a flat-shaded "robot head": a 1 x 0.9 x 0.9 box, two eye boxes and
+//                           four rivets standing proud of its front, an antenna post on top; 8
+//                           shells.
+//   finned_part.glb         a cylinder (radius 0.3, 0.6 high) with 8 radial fins 0.02 thick and
+//                           0.25 deep; 9 shells.
+//   brush_room.glb          a brush-style room: floor, ceiling and four walls, each a closed
+//                           0.1-thick box whose big faces are split into coplanar pieces (a 4 x 4
+//                           grid of quads, as a level editor's brush faces are); 6 shells.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -1098,6 +1114,240 @@ bool makeBevelCubeUnwelded(const std::string& dir) {
     return writeSingleMesh(dir + "/bevel_cube_unwelded.glb", "BevelCubeUnwelded", pos, nrm, uv, tan, nullptr, material, png, "rivets_normal");
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// Failure-class meshes (issue 18). Every piece is flat-shaded per face (its own vertices with
+// the face normal) except round sides, which are smooth; a piece shares no vertex with another.
+// ---------------------------------------------------------------------------------------------
+
+// One axis-aligned flat face: the plane coordinate `axis` = at, facing nsign along it, a grid
+// over coordinate tables u (axis + 1) and v (axis + 2), cells (i, j) for which skip is true left
+// out. Positions come from the tables alone, so faces that meet share bit-identical positions.
+template <class Skip>
+void addFace(HardMesh& m, int axis, float at, float nsign, const std::vector<float>& u, const std::vector<float>& v, Skip skip) {
+    int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+    float nn[3] = {0, 0, 0};
+    nn[axis] = nsign;
+    Vec3 n = {nn[0], nn[1], nn[2]};
+    std::vector<uint32_t> ids((u.size()) * v.size(), UINT32_MAX);
+    auto id = [&](size_t i, size_t j) {
+        uint32_t& slot = ids[j * u.size() + i];
+        if (slot == UINT32_MAX) {
+            float c[3];
+            c[axis] = at, c[a1] = u[i], c[a2] = v[j];
+            slot = m.vertex({c[0], c[1], c[2]}, n);
+        }
+        return slot;
+    };
+    for (size_t j = 0; j + 1 < v.size(); ++j)
+        for (size_t i = 0; i + 1 < u.size(); ++i) {
+            if (skip(i, j)) continue;
+            uint32_t p00 = id(i, j), p10 = id(i + 1, j), p01 = id(i, j + 1), p11 = id(i + 1, j + 1);
+            if ((i + j) % 2) {
+                triangle(m.idx, m.pos, p00, p10, p11, n);
+                triangle(m.idx, m.pos, p00, p11, p01, n);
+            } else {
+                triangle(m.idx, m.pos, p00, p10, p01, n);
+                triangle(m.idx, m.pos, p10, p11, p01, n);
+            }
+        }
+}
+
+// n + 1 coordinates from a to b, exact at both ends.
+std::vector<float> steps(float a, float b, int n) {
+    std::vector<float> c;
+    for (int i = 0; i <= n; ++i) c.push_back(i == n ? b : float(a + (double(b) - a) * i / n));
+    return c;
+}
+
+// Concatenated coordinate tables (the shared end of one and start of the next once).
+std::vector<float> joined(std::initializer_list<std::vector<float>> parts) {
+    std::vector<float> c;
+    for (const std::vector<float>& p : parts) c.insert(c.end(), c.empty() ? p.begin() : p.begin() + 1, p.end());
+    return c;
+}
+
+const auto kNoSkip = [](size_t, size_t) { return false; };
+
+// A box [lo, hi], each face a grid of n quads per axis, optionally turned by `angle` about y.
+void addBox(HardMesh& m, Vec3 lo, Vec3 hi, const int n[3], double angle = 0) {
+    size_t first = m.pos.size() / 3;
+    float l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
+    std::vector<float> coord[3];
+    for (int a = 0; a < 3; ++a) coord[a] = steps(l[a], h[a], n[a]);
+    for (int a = 0; a < 3; ++a)
+        for (int side = 0; side < 2; ++side)
+            addFace(m, a, side ? h[a] : l[a], side ? 1.0f : -1.0f, coord[(a + 1) % 3], coord[(a + 2) % 3], kNoSkip);
+    if (angle == 0) return;
+    float c = float(std::cos(angle)), s = float(std::sin(angle));
+    for (size_t i = first; i < m.pos.size() / 3; ++i)
+        for (std::vector<float>* arr : {&m.pos, &m.nrm}) {
+            float x = (*arr)[3 * i], z = (*arr)[3 * i + 2];
+            (*arr)[3 * i] = c * x + s * z;
+            (*arr)[3 * i + 2] = -s * x + c * z;
+        }
+}
+
+// A round post along y from y0 to y1 at (x, z): `sides` smooth side columns in `rows` rows, a
+// flat top cap (a fan around a centre vertex) and a flat bottom cap.
+void addPost(HardMesh& m, float x, float z, float radius, float y0, float y1, int sides, int rows) {
+    IdGrid side(size_t(rows) + 1);
+    std::vector<Vec3> ring;
+    for (int i = 0; i < sides; ++i) {
+        Vec2d d = rayDir(i, sides);
+        ring.push_back({float(x + radius * d.x), 0.0f, float(z + radius * d.y)});
+    }
+    auto height = [&](int r) { return r == rows ? y1 : float(y0 + (double(y1) - y0) * r / rows); };
+    for (int r = 0; r <= rows; ++r) {
+        for (int i = 0; i <= sides; ++i) {
+            if (i == sides) {
+                side[r].push_back(side[r][0]);
+                continue;
+            }
+            Vec2d d = rayDir(i, sides);
+            side[r].push_back(m.vertex({ring[i].x, height(r), ring[i].z}, {float(d.x), 0.0f, float(d.y)}));
+        }
+    }
+    quads(m, side);
+    for (int top = 0; top < 2; ++top) {
+        float y = top ? y1 : y0;
+        Vec3 n = {0, top ? 1.0f : -1.0f, 0};
+        uint32_t centre = m.vertex({x, y, z}, n);
+        std::vector<uint32_t> rim;
+        for (int i = 0; i < sides; ++i) rim.push_back(m.vertex({ring[i].x, y, ring[i].z}, n));
+        for (int i = 0; i < sides; ++i) triangle(m.idx, m.pos, centre, rim[i], rim[(i + 1) % sides], n);
+    }
+}
+
+Json flatMaterial(const char* name, double r, double g, double b) {
+    return {{"name", name}, {"pbrMetallicRoughness", {{"baseColorFactor", {r, g, b, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.6}}}};
+}
+
+// (f1) post_on_base.glb: a lamp post or a candle on its base.
+bool makePostOnBase(const std::string& dir) {
+    HardMesh m;
+    const int base_n[3] = {8, 1, 8};
+    addBox(m, {-0.5f, 0.0f, -0.5f}, {0.5f, 0.1f, 0.5f}, base_n);
+    addPost(m, 0.0f, 0.0f, 0.03f, 0.1f, 1.1f, 12, 16);
+    return writeHardMesh(dir + "/post_on_base.glb", "PostOnBase", m, false, flatMaterial("DarkMetal", 0.2, 0.2, 0.22));
+}
+
+// (f2) bevelled_slab.glb: a floor tile or a roof slab, y up: the box [-1, 1] x [0, 0.12] x
+// [-1, 1] whose four top edges are chamfered by 0.03 (flat chamfer strips, flat corner pieces
+// closing the top), every big face tessellated 8 x 8.
+bool makeBevelledSlab(const std::string& dir) {
+    const int n = 8;
+    const float half = 1.0f, inner = 0.97f, top = 0.12f, shoulder = 0.09f;
+    HardMesh m;
+    std::vector<float> outer_c, inner_c;  // coordinates along a side: the outline and the top's
+    for (int i = 0; i <= n; ++i) {
+        outer_c.push_back(i == n ? half : float(-half + 2.0 * half * i / n));
+        inner_c.push_back(i == n ? inner : float(-inner + 2.0 * inner * i / n));
+    }
+    // Top (y = top) over [-inner, inner]^2.
+    IdGrid g(n + 1);
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) g[j].push_back(m.vertex({inner_c[i], top, inner_c[j]}, {0, 1, 0}));
+    quads(m, g);
+    // Bottom (y = 0) over [-half, half]^2.
+    IdGrid b(n + 1);
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) b[j].push_back(m.vertex({outer_c[i], 0.0f, outer_c[j]}, {0, -1, 0}));
+    quads(m, b);
+    // Four sides: a wall from y = 0 to the shoulder, and a chamfer from the shoulder to the top.
+    // Side k runs along x (k = 0: z = +half, 1: z = -half) or along z (2: x = +half, 3: x = -half).
+    for (int k = 0; k < 4; ++k) {
+        float sign = (k % 2) ? -1.0f : 1.0f;
+        bool along_x = k < 2;
+        auto at = [&](float along, float across, float y) {
+            return along_x ? Vec3{along, y, sign * across} : Vec3{sign * across, y, along};
+        };
+        Vec3 wall_n = along_x ? Vec3{0, 0, sign} : Vec3{sign, 0, 0};
+        Vec3 bevel_n = normalize(add(wall_n, {0, 1, 0}));
+        IdGrid wall(2), bevel(2);
+        for (int i = 0; i <= n; ++i) {
+            wall[0].push_back(m.vertex(at(outer_c[i], half, 0.0f), wall_n));
+            wall[1].push_back(m.vertex(at(outer_c[i], half, shoulder), wall_n));
+        }
+        // The chamfer strip: from the shoulder (the outline's coordinates) to the top's edge.
+        for (int i = 0; i <= n; ++i) {
+            bevel[0].push_back(m.vertex(at(outer_c[i], half, shoulder), bevel_n));
+            bevel[1].push_back(m.vertex(at(inner_c[i], inner, top), bevel_n));
+        }
+        quads(m, wall);
+        quads(m, bevel);
+    }
+    // Neighbouring chamfer strips meet along the diagonal from the outline's corner at the
+    // shoulder to the top's corner, so the slab is closed without corner pieces.
+    return writeHardMesh(dir + "/bevelled_slab.glb", "BevelledSlab", m, false, flatMaterial("Concrete", 0.6, 0.58, 0.55));
+}
+
+// (f3) door_box.glb: the box [-1, 1] x [0, 1.5] x [-0.5, 0.5] less the door opening
+// |x| < 0.25, y < 1, through it along z: a wall with a doorway.
+bool makeDoorBox(const std::string& dir) {
+    HardMesh m;
+    std::vector<float> xs = joined({steps(-1.0f, -0.25f, 3), steps(-0.25f, 0.25f, 2), steps(0.25f, 1.0f, 3)});
+    std::vector<float> ys = joined({steps(0.0f, 1.0f, 4), steps(1.0f, 1.5f, 2)});
+    std::vector<float> zs = steps(-0.5f, 0.5f, 2);
+    auto door_x = [&](size_t i) { return xs[i] >= -0.25f && xs[i + 1] <= 0.25f; };
+    auto door_y = [&](size_t j) { return ys[j + 1] <= 1.0f; };
+    // Front and back (axis z: u = x, v = y).
+    for (int side = 0; side < 2; ++side)
+        addFace(m, 2, side ? 0.5f : -0.5f, side ? 1.0f : -1.0f, xs, ys, [&](size_t i, size_t j) { return door_x(i) && door_y(j); });
+    // Floor and top (axis y: u = z, v = x), the floor cut by the doorway.
+    addFace(m, 1, 0.0f, -1.0f, zs, xs, [&](size_t, size_t j) { return door_x(j); });
+    addFace(m, 1, 1.5f, 1.0f, zs, xs, kNoSkip);
+    // Ends (axis x: u = y, v = z).
+    addFace(m, 0, -1.0f, -1.0f, ys, zs, kNoSkip);
+    addFace(m, 0, 1.0f, 1.0f, ys, zs, kNoSkip);
+    // The doorway: two jambs facing into it and the lintel facing down.
+    std::vector<float> jamb_y = steps(0.0f, 1.0f, 4);
+    addFace(m, 0, -0.25f, 1.0f, jamb_y, zs, kNoSkip);
+    addFace(m, 0, 0.25f, -1.0f, jamb_y, zs, kNoSkip);
+    addFace(m, 1, 1.0f, -1.0f, zs, steps(-0.25f, 0.25f, 2), kNoSkip);
+    return writeHardMesh(dir + "/door_box.glb", "DoorBox", m, false, flatMaterial("Plaster", 0.85, 0.82, 0.75));
+}
+
+// (f4) robot_head.glb: a low-poly robot head as separate flat-shaded shells merged into one
+// mesh: the head box, two eyes and four rivets sunk a little into its front (z = 0.45) and
+// standing proud of it, an antenna post sunk into its top.
+bool makeRobotHead(const std::string& dir) {
+    HardMesh m;
+    const int head_n[3] = {4, 4, 4}, eye_n[3] = {2, 1, 1}, rivet_n[3] = {1, 1, 1};
+    addBox(m, {-0.5f, 0.0f, -0.45f}, {0.5f, 0.9f, 0.45f}, head_n);
+    addBox(m, {-0.3f, 0.5f, 0.43f}, {-0.1f, 0.65f, 0.5f}, eye_n);
+    addBox(m, {0.1f, 0.5f, 0.43f}, {0.3f, 0.65f, 0.5f}, eye_n);
+    for (float x : {-0.4f, 0.36f})
+        for (float y : {0.08f, 0.78f}) addBox(m, {x, y, 0.43f}, {x + 0.04f, y + 0.04f, 0.47f}, rivet_n);
+    addPost(m, 0.0f, 0.0f, 0.02f, 0.88f, 1.2f, 8, 4);
+    return writeHardMesh(dir + "/robot_head.glb", "RobotHead", m, false, flatMaterial("RobotWhite", 0.9, 0.9, 0.92));
+}
+
+// (f5) finned_part.glb: a cooling-fin part: a cylinder (radius 0.3, y in [0, 0.6], 32 smooth
+// sides, flat caps) with 8 radial fins 0.02 thick reaching out to radius 0.55, sunk 0.02 into it.
+bool makeFinnedPart(const std::string& dir) {
+    HardMesh m;
+    addPost(m, 0.0f, 0.0f, 0.3f, 0.0f, 0.6f, 32, 6);
+    const int fin_n[3] = {4, 4, 1};
+    for (int k = 0; k < 8; ++k)
+        addBox(m, {0.28f, 0.05f, -0.01f}, {0.55f, 0.55f, 0.01f}, fin_n, kPi * k / 4);
+    return writeHardMesh(dir + "/finned_part.glb", "FinnedPart", m, false, flatMaterial("Aluminium", 0.7, 0.72, 0.75));
+}
+
+// (f6) brush_room.glb: a room as a level editor builds it from brushes: floor, ceiling and four
+// walls, each a closed box 0.1 thick, their big faces split into a 4 x 4 grid of coplanar quads.
+bool makeBrushRoom(const std::string& dir) {
+    HardMesh m;
+    const int slab_n[3] = {4, 1, 4}, wall_x[3] = {1, 4, 4}, wall_z[3] = {4, 4, 1};
+    addBox(m, {-2.0f, -0.1f, -2.0f}, {2.0f, 0.0f, 2.0f}, slab_n);
+    addBox(m, {-2.0f, 2.5f, -2.0f}, {2.0f, 2.6f, 2.0f}, slab_n);
+    addBox(m, {1.9f, 0.0f, -2.0f}, {2.0f, 2.5f, 2.0f}, wall_x);
+    addBox(m, {-2.0f, 0.0f, -2.0f}, {-1.9f, 2.5f, 2.0f}, wall_x);
+    addBox(m, {-1.9f, 0.0f, 1.9f}, {1.9f, 2.5f, 2.0f}, wall_z);
+    addBox(m, {-1.9f, 0.0f, -2.0f}, {1.9f, 2.5f, -1.9f}, wall_z);
+    return writeHardMesh(dir + "/brush_room.glb", "BrushRoom", m, false, flatMaterial("Brick", 0.6, 0.3, 0.25));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -1116,5 +1366,11 @@ int main(int argc, char** argv) {
     ok = makeBoxHole(dir) && ok;
     ok = makeIcosphereFlat(dir) && ok;
     ok = makeBevelCubeUnwelded(dir) && ok;
+    ok = makePostOnBase(dir) && ok;
+    ok = makeBevelledSlab(dir) && ok;
+    ok = makeDoorBox(dir) && ok;
+    ok = makeRobotHead(dir) && ok;
+    ok = makeFinnedPart(dir) && ok;
+    ok = makeBrushRoom(dir) && ok;
     return ok ? 0 : 4;
 }

@@ -89,6 +89,16 @@ struct SimplifyOptions {
     // nearest it) sits on a face that points away from its own input normal: a slab flattened
     // onto its other side, a thin part turned into a blade, a shell folded.
     bool tracked_orientation = true;
+    // Refuse a collapse after which a new face points away from the input face nearest to it,
+    // sampled at the centroids of its four half-size sub-triangles (the folded area of
+    // foldedArea, which samples 16): a face bridging a gap, a recess or a thin part, a shell
+    // pushed through its other side. One BVH over the input faces (about 40 bytes a face).
+    bool surface_orientation = true;
+    // With the guard on: a closed shell's volume change counts in the guard error, as
+    // volume_weight x |V - V0| / |V0| x the shell's box diagonal (relative to the mesh's): a
+    // collapse that flattens a slab or thins a post ranks behind those that keep volumes. Open,
+    // non-manifold and flat shells are not guarded. 0 = off.
+    float volume_weight = 0.25f;
     // LodLevel::error as boundLevelErrors measures it at each snapshot: an upper bound of the
     // symmetric Hausdorff distance, within (1 + bound_tolerance) of it above bound_floor
     // (relative to the bounding-box diagonal). Takes precedence over exact_error.
@@ -101,6 +111,10 @@ struct SimplifyOptions {
     // next level starts from there. 0 = off. Needs the guard (guard_slack > 0).
     float max_error_ratio = 0.0f;
     float error_ratio_floor = 0.0f;
+    // Under the cliff rule, the first level's cap: the larger of max_error_ratio x
+    // error_ratio_floor and this (relative to the diagonal; gltfpack's default error limit is
+    // 1 % of a mesh's extent).
+    float first_level_error = 0.01f;
     // With the guard on, a re-costing first takes a cheap lower bound of each candidate's guard
     // error (its quadric distance and the vertex's reach) and measures the fan distances only
     // where the bound may fit the budget (docs/ARCHITECTURE.md, "The guard error is measured
@@ -159,6 +173,7 @@ struct SimplifyStats {
     uint32_t foldover_rejections = 0;  // candidate collapses refused by the hard fold-over check
     uint32_t ratio_capped_levels = 0;  // levels the cliff rule ended above their target
     uint32_t tracked_fold_rejections = 0;  // collapses refused by SimplifyOptions::tracked_orientation
+    uint32_t surface_fold_rejections = 0;  // collapses refused by SimplifyOptions::surface_orientation
     uint32_t stale_pops = 0;           // heap pops whose stored collapse had become illegal
     size_t working_bytes = 0;          // peak scratch memory of the simplifier, in bytes
     uint32_t clusters = 0;             // spatial clusters simplified on their own, summed over the

@@ -19,6 +19,7 @@
 //     the nearest wedge of its class and pays for what the pick changes.
 // See docs/ARCHITECTURE.md.
 #include "gltflod.h"
+#include "face_bvh.h"
 #include "parallel.h"
 #include "topology.h"
 
@@ -52,26 +53,16 @@ inline Vec3 normalize(Vec3 a) {
     return l > 0 ? a * (1.0f / l) : a;
 }
 
-// Distance from p to triangle (a, b, c): closest point by Voronoi regions (Ericson, RTCD 5.1.5).
-float pointTriangleDistance(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
-    Vec3 ab = b - a, ac = c - a, ap = p - a;
-    float d1 = dot(ab, ap), d2 = dot(ac, ap);
-    if (d1 <= 0 && d2 <= 0) return length(ap);
-    Vec3 bp = p - b;
-    float d3 = dot(ab, bp), d4 = dot(ac, bp);
-    if (d3 >= 0 && d4 <= d3) return length(bp);
-    float vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) return length(p - (a + ab * (d1 / (d1 - d3))));
-    Vec3 cp = p - c;
-    float d5 = dot(ab, cp), d6 = dot(ac, cp);
-    if (d6 >= 0 && d5 <= d6) return length(cp);
-    float vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) return length(p - (a + ac * (d2 / (d2 - d6))));
-    float va = d3 * d6 - d5 * d4;
-    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-        return length(p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))));
-    float denom = 1.0f / (va + vb + vc);
-    return length(p - (a + ab * (vb * denom) + ac * (vc * denom)));
+// Distance from p to triangle (a, b, c) (face_bvh.cpp).
+inline float pointTriangleDistance(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
+    return gltflod::pointTriangleDistance(&p.x, &a.x, &b.x, &c.x);
+}
+
+// The signed volume of the tetrahedron (origin, p0, p1, p2), in double: a closed shell's volume
+// is the sum over its faces.
+double tetraVolume(Vec3 p0, Vec3 p1, Vec3 p2) {
+    return (double(p0.x) * (double(p1.y) * p2.z - double(p1.z) * p2.y) + double(p0.y) * (double(p1.z) * p2.x - double(p1.x) * p2.z) +
+            double(p0.z) * (double(p1.x) * p2.y - double(p1.y) * p2.x)) / 6.0;
 }
 
 struct Candidate {
@@ -118,6 +109,9 @@ void addQuadric(Quadric& dst, const Quadric& src, Vec3 delta) {
     dst.w += src.w;
 }
 
+// SimplifyOptions::surface_orientation: the folded area a run may leave, as a share of the input's
+// area (issue 18's bar is 1 % of a level's area; levels rarely keep less than half the area).
+const double kFoldAllowance = 0.0025;
 // The guard's first budget, relative to the diagonal: about the float noise of planar collapses.
 const float kGuardFloor = 1e-5f;
 // Border and seam planes weigh this much per unit of edge length, as meshoptimizer's
@@ -164,6 +158,14 @@ struct MeshState {
     // (their fans are split at the non-manifold edges, so walking from one head misses faces).
     std::vector<uint32_t> complex_ids;                 // sorted
     std::vector<std::vector<uint32_t>> complex_corners;  // per complex vertex, live or dead
+    FaceBvh surface;  // the input faces (SimplifyOptions::surface_orientation), read-only
+    std::vector<float> fold_area;  // per face: the area of its folded samples (surface_orientation)
+    // Closed shells (SimplifyOptions::volume_weight): per vertex its shell (connected component
+    // of faces), per shell its input volume, its volume now and the scale that turns a relative
+    // volume change into a guard error (0: an open, non-manifold or flat shell, never guarded).
+    std::vector<uint32_t> shell;
+    std::vector<double> shell_volume0, shell_volume;
+    std::vector<float> shell_scale;
 };
 
 class Simplifier {
@@ -220,10 +222,22 @@ private:
     std::vector<uint32_t>& wedge_ids_ = mesh_.wedge_ids;
     std::vector<uint32_t>& complex_ids_ = mesh_.complex_ids;
     std::vector<std::vector<uint32_t>>& complex_corners_ = mesh_.complex_corners;
+    const FaceBvh& surface_ = mesh_.surface;
+    std::vector<float>& fold_area_ = mesh_.fold_area;
+    // surface_orientation: the folded area of the live faces, the most it may reach (a share of
+    // the input's area), and the change the collapse measured last would make.
+    double folded_total_ = 0, fold_allowance_ = 0, fold_delta_ = 0;
+    std::vector<uint32_t>& shell_ = mesh_.shell;
+    std::vector<double>& shell_volume0_ = mesh_.shell_volume0;
+    std::vector<double>& shell_volume_ = mesh_.shell_volume;
+    std::vector<float>& shell_scale_ = mesh_.shell_scale;
+    Vec3 fan_normal_sum_ = {0, 0, 0};  // evaluate: the sum of the raw normals of s's fan
+    std::vector<uint32_t> bvh_stack_;  // scratch of the surface queries
 
     struct MovedFace {
         Vec3 a, b, n;
         uint32_t face;
+        float fold;  // facesAwayFromSurface: the area of its folded samples
     };
     struct Placed {
         uint32_t point, face;
@@ -363,6 +377,31 @@ private:
     float textureDeviation(uint32_t t) const;
     float fanDistance(Vec3 p, uint32_t t) const;
     float measureTracked(uint32_t s, uint32_t t);
+    size_t buildShells();  // returns the bytes it held at its peak
+    void recomputeShellVolumes();
+    // The volume part of the guard error of collapsing s onto t, given the sum of the raw normals
+    // of s's fan: how far the shell's volume would then be from its input volume, relative to it,
+    // times the shell's scale. 0 for an unguarded shell, and in cluster workers (which share the
+    // volumes: recomputeShellVolumes follows each phase).
+    float volumeError(uint32_t s, uint32_t t, Vec3 normal_sum) const {
+        if (shell_.empty() || !own_) return 0.0f;
+        uint32_t c = shell_[s];
+        if (shell_scale_[c] == 0) return 0.0f;
+        double dv = volumeChange(s, t, normal_sum);
+        return float(std::fabs(shell_volume_[c] + dv - shell_volume0_[c]) / std::fabs(shell_volume0_[c])) * shell_scale_[c];
+    }
+    // Moving s to t sweeps the tetrahedra (s, a, b, t) of its fan; V is linear in s, and over a
+    // closed fan the sum of (a - s) x (b - s) is the sum of a x b, so dV = (t - s) . sum / 6.
+    double volumeChange(uint32_t s, uint32_t t, Vec3 normal_sum) const {
+        Vec3 d = pos(t) - pos(s);
+        return (double(d.x) * normal_sum.x + double(d.y) * normal_sum.y + double(d.z) * normal_sum.z) / 6.0;
+    }
+    Vec3 fanNormalSum() const {
+        Vec3 sum = {0, 0, 0};
+        for (uint32_t c : fan_) sum = sum + rawNormal(c / 3);
+        return sum;
+    }
+    double foldChange(Vec3 pt, double room);
     void attachTracked();
     bool topologyAllows(uint32_t s, uint32_t t);
     uint32_t faceCount(uint32_t v) const;
@@ -468,9 +507,28 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     for (int k = 0; k < 3; ++k) lo_[k] = lo[k], hi_[k] = hi[k];
     float diagonal = face_count ? length(Vec3{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]}) : 0.0f;
     inv_diagonal_ = diagonal > 0 && std::isfinite(diagonal) ? 1.0f / diagonal : 1.0f;
+    // The surface BVH and the shells stay for the run; the phases from here on hold them.
+    const size_t normals_phase = base + input_normals_.size() * 4 + head_.size() * 4 + incident.size() * 4;
+    size_t lasting = 0;
+    if (options_.surface_orientation && slack_ > 0) {
+        std::vector<uint32_t> ids(corners_.size());
+        for (size_t c = 0; c < ids.size(); ++c) ids[c] = corners_[c].v;
+        size_t bvh_scratch = 0;
+        mesh_.surface = buildFaceBvh(ids.data(), face_count, positions, stride, &bvh_scratch);
+        phase(normals_phase + ids.size() * 4 + mesh_.surface.bytes() + bvh_scratch);
+        lasting += mesh_.surface.bytes();
+        double area = 0;
+        for (uint32_t f = 0; f < face_count; ++f) area += 0.5 * double(length(rawNormal(f)));
+        fold_allowance_ = kFoldAllowance * area;
+    }
+    // After the diagonal: a shell's scale is relative to it.
+    if (options_.volume_weight > 0 && options.guard_slack > 0) {
+        phase(normals_phase + lasting + buildShells());
+        lasting += shell_.capacity() * 4 + (shell_volume0_.capacity() + shell_volume_.capacity()) * 8 +
+                   shell_scale_.capacity() * 4;
+    }
     kind_.assign(vertex_count, kComplex);
-    phase(base + input_normals_.size() * 4 + head_.size() * 4 + incident.size() * 4 +
-          kind_.size());
+    phase(normals_phase + lasting + kind_.size());
     {
         // Classification walks each vertex's fan with a worker's scratch arrays.
         size_t chunks = (vertex_count + chunk - 1) / chunk;
@@ -508,6 +566,7 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     // Removed vertices are tracked with or without the guard: their distances are the levels'
     // errors (LodLevel::error).
     face_points_.assign(face_count, kNone);
+    if (!surface_.nodes.empty()) fold_area_.assign(face_count, 0.0f);
     point_next_.assign(vertex_count, kNone);
     point_dist_.assign(vertex_count, 0.0f);
 
@@ -523,7 +582,9 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
                  input_normals_.size() * 4 + head_.size() * 4 + kind_.size() + quadrics_.size() * sizeof(Quadric) +
                  reach_.size() * 4 + cost_.size() * 4 + guard_.size() * 4 + bounded_.size() + target_.size() * 4 +
                  heap_cap_ * sizeof(HeapEntry) + heap_pos_.size() * 4 + face_points_.size() * 4 +
-                 point_next_.size() * 4 + point_dist_.size() * 4 + wedge_start_.size() * 4 + wedge_ids_.size() * 4;
+                 point_next_.size() * 4 + point_dist_.size() * 4 + wedge_start_.size() * 4 + wedge_ids_.size() * 4 +
+                 mesh_.surface.bytes() + fold_area_.capacity() * 4 + shell_.capacity() * 4 +
+                 (shell_volume0_.capacity() + shell_volume_.capacity()) * 8 + shell_scale_.capacity() * 4;
     phase(run_bytes_);
     stats_.working_bytes = peak;
 }
@@ -532,7 +593,8 @@ Simplifier::Simplifier(const Simplifier& primary, SimplifyStats& stats)
     : mesh_(primary.mesh_), positions_(primary.positions_), stride_(primary.stride_),
       vertex_count_(primary.vertex_count_), options_(primary.options_), stats_(stats),
       cos_foldover_(primary.cos_foldover_), inv_diagonal_(primary.inv_diagonal_), slack_(primary.slack_),
-      budget_(primary.budget_), level_cap_(primary.level_cap_) {}
+      budget_(primary.budget_), level_cap_(primary.level_cap_), folded_total_(primary.folded_total_),
+      fold_allowance_(primary.fold_allowance_) {}
 
 // Does the hard wedge change across the edge facing corner prv(c), i.e. edge (vert(c), vert(nxt c))?
 bool Simplifier::seamAcross(uint32_t c) const {
@@ -1040,7 +1102,7 @@ float Simplifier::measureTracked(uint32_t s, uint32_t t) {
     for (size_t i = 0; i < fan_.size(); ++i) {
         if (fan_a_[i] == t || fan_b_[i] == t) continue;
         Vec3 a = pos(fan_a_[i]), b = pos(fan_b_[i]);
-        moved_.push_back({a, b, normalize(cross(a - pt, b - pt)), fan_[i] / 3});
+        moved_.push_back({a, b, normalize(cross(a - pt, b - pt)), fan_[i] / 3, 0.0f});
     }
     uint32_t s_vertex = vert(fan_[0]);
     placed_.clear();
@@ -1084,12 +1146,119 @@ float Simplifier::measureTracked(uint32_t s, uint32_t t) {
         stats_.tracked_fold_rejections++;
         return kInf;  // never fits: the collapse waits until s's neighbourhood changes
     }
+    if (!surface_.nodes.empty()) {
+        double room = fold_allowance_ - folded_total_;
+        fold_delta_ = foldChange(pt, room);
+        if (fold_delta_ > 0 && fold_delta_ > room) {
+            stats_.surface_fold_rejections++;
+            return kInf;
+        }
+    }
     return placed_worst_;
+}
+
+// Shells: connected components of the input's faces (through shared welded vertices). A shell
+// is guarded when it is closed (every edge has its opposite) and encloses a volume worth the
+// name: at least 1e-3 of its area times its box diagonal (a flat double-sided card does not).
+size_t Simplifier::buildShells() {
+    std::vector<uint32_t> parent(vertex_count_);
+    for (uint32_t v = 0; v < vertex_count_; ++v) parent[v] = v;
+    auto find = [&](uint32_t v) {
+        while (parent[v] != v) v = parent[v] = parent[parent[v]];
+        return v;
+    };
+    for (uint32_t c = 0; c < corners_.size(); c += 3) {
+        uint32_t a = find(vert(c)), b = find(vert(c + 1)), d = find(vert(c + 2));
+        uint32_t r = std::min({a, b, d});
+        parent[a] = parent[b] = parent[d] = r;
+    }
+    shell_.assign(vertex_count_, kNone);
+    uint32_t shells = 0;
+    for (uint32_t v = 0; v < vertex_count_; ++v) {
+        uint32_t r = find(v);
+        if (shell_[r] == kNone) shell_[r] = shells++;
+        shell_[v] = shell_[r];
+    }
+    std::vector<uint8_t> open(shells, 0);
+    std::vector<double> area(shells, 0.0);
+    std::vector<float> lo(3 * size_t(shells), kInf), hi(3 * size_t(shells), -kInf);
+    shell_volume0_.assign(shells, 0.0);
+    for (uint32_t c = 0; c < corners_.size(); c += 3) {
+        uint32_t sh = shell_[vert(c)];
+        Vec3 p0 = pos(vert(c)), p1 = pos(vert(c + 1)), p2 = pos(vert(c + 2));
+        Vec3 n = cross(p1 - p0, p2 - p0);
+        area[sh] += 0.5 * double(length(n));
+        shell_volume0_[sh] += tetraVolume(p0, p1, p2);
+        for (int k = 0; k < 3; ++k) {
+            if (corners_[c + k].o == kNone) open[sh] = 1;
+            Vec3 p = pos(vert(c + k));
+            float q[3] = {p.x, p.y, p.z};
+            for (int a = 0; a < 3; ++a) lo[3 * sh + a] = std::min(lo[3 * sh + a], q[a]), hi[3 * sh + a] = std::max(hi[3 * sh + a], q[a]);
+        }
+    }
+    shell_volume_ = shell_volume0_;
+    shell_scale_.assign(shells, 0.0f);
+    for (uint32_t sh = 0; sh < shells; ++sh) {
+        Vec3 d = {hi[3 * sh] - lo[3 * sh], hi[3 * sh + 1] - lo[3 * sh + 1], hi[3 * sh + 2] - lo[3 * sh + 2]};
+        double diag = double(length(d));
+        if (open[sh] || !(std::fabs(shell_volume0_[sh]) >= 1e-3 * area[sh] * diag) || !(diag > 0)) continue;
+        shell_scale_[sh] = float(options_.volume_weight * diag) * inv_diagonal_;
+    }
+    return parent.capacity() * 4 + shell_.capacity() * 4 + open.capacity() + area.capacity() * 8 +
+           (lo.capacity() + hi.capacity()) * 4 + (shell_volume0_.capacity() + shell_volume_.capacity()) * 8 +
+           shell_scale_.capacity() * 4;
+}
+
+// The shells' volumes from the live faces (after a cluster phase, whose workers do not track them).
+void Simplifier::recomputeShellVolumes() {
+    std::fill(shell_volume_.begin(), shell_volume_.end(), 0.0);
+    for (uint32_t c = 0; c < corners_.size(); c += 3) {
+        if (vert(c) == kNone) continue;
+        Vec3 p0 = pos(vert(c)), p1 = pos(vert(c + 1)), p2 = pos(vert(c + 2));
+        shell_volume_[shell_[vert(c)]] += tetraVolume(p0, p1, p2);
+    }
+}
+
+// The change in folded area if the fan's surviving faces (moved_, their corner at pt) replace
+// s's fan: a sample of a face is folded when the input face nearest to it points away from it.
+// Samples are the centroids of the 16 quarter-size sub-triangles, as foldedArea samples at its
+// default subdivision; each face's folded area goes into moved_[].fold. Every face of a level is
+// an input face or was measured here when a collapse last changed it, so the level's folded area
+// is the running total (folded_total_). Stops counting once the change exceeds room.
+double Simplifier::foldChange(Vec3 pt, double room) {
+    double before = 0, after = 0;
+    for (uint32_t c : fan_) before += fold_area_[c / 3];
+    // Faces within this distance of the nearest count as equally near (float noise of points on
+    // an input face); among them the best-aligned decides, so back-to-back faces never fold.
+    const float tol = 1e-5f * diagonal();
+    constexpr int kSub = 4;
+    const float inv = 1.0f / kSub;
+    for (MovedFace& m : moved_) {
+        if (!(dot(m.n, m.n) > 0)) continue;  // a zero-area face has no side
+        Vec3 e1 = m.a - pt, e2 = m.b - pt;
+        float share = 0.5f * length(cross(e1, e2)) * inv * inv;
+        for (int j = 0; j < kSub; ++j)
+            for (int i = 0; i + j < kSub; ++i)
+                for (int up = 0; up < 2; ++up) {
+                    if (up == 1 && i + j + 1 >= kSub) continue;
+                    float o = up ? 2.0f / 3.0f : 1.0f / 3.0f;
+                    Vec3 p = pt + e1 * ((i + o) * inv) + e2 * ((j + o) * inv);
+                    if (nearestFaceAlignment(surface_, &p.x, &m.n.x, tol, bvh_stack_) < 0) m.fold += share;
+                }
+        after += m.fold;
+        if (after - before > room && after - before > 0) break;  // refused whatever the rest holds
+    }
+    return after - before;
 }
 
 // Moves the points that measureTracked placed onto their new faces; the collapse must follow.
 void Simplifier::attachTracked() {
     for (uint32_t c : fan_) face_points_[c / 3] = kNone;
+    if (!fold_area_.empty()) {
+        for (uint32_t c : fan_) fold_area_[c / 3] = 0;
+        for (const MovedFace& m : moved_) fold_area_[m.face] = m.fold;
+        folded_total_ += fold_delta_;
+    }
     for (const Placed& pl : placed_) {
         point_dist_[pl.point] = pl.dist;
         point_next_[pl.point] = face_points_[pl.face];
@@ -1195,6 +1364,8 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
         nx[i] = n.x, ny[i] = n.y, nz[i] = n.z;
         ar[i] = 0.5f * len;
     }
+    fan_normal_sum_ = {0, 0, 0};
+    for (size_t i = 0; i < k; ++i) fan_normal_sum_ = fan_normal_sum_ + raw_[i].r;
     float kappa = 0;
     for (size_t i = 0; i < k; ++i) {
         uint32_t c = fan_[i];
@@ -1320,7 +1491,10 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
             }
         }
         if (!best) return heapRemove(s);
-        if (!verify || (keepsFacesValid(best->target) && topologyAllows(s, best->target))) {
+        // With verify, the orientation rules of measureTracked too (their kInf): a vertex that
+        // comes back refused (greedyTo) takes its next legal target instead of waiting.
+        if (!verify || (keepsFacesValid(best->target) && topologyAllows(s, best->target) &&
+                        measureTracked(s, best->target) != kInf)) {
             cost_[s] = (kappa + kappa_b) * best->cost;
             guard_[s] = best->error;
             target_[s] = best->target;
@@ -1341,7 +1515,7 @@ float Simplifier::candidateError(uint32_t s, uint32_t t) {
         float unused_shade;
         if (mapCorners(t, &unused_shade)) error = std::max(error, textureDeviation(t));
     }
-    return error;
+    return std::max(error, volumeError(s, t, fan_normal_sum_));
 }
 
 // Collapses s onto t; fan_ must hold the fan of s, and measureTracked(s, t) must have just run.
@@ -1356,6 +1530,11 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
         float error = std::max(quadricError(s, ps, pt), reach);
         if (options_.vertex_uvs) error = std::max(error, textureDeviation(t));
         error = std::max(error, placed_worst_);
+        if (!shell_.empty() && own_) {
+            Vec3 sum = fanNormalSum();
+            error = std::max(error, volumeError(s, t, sum));
+            shell_volume_[shell_[s]] += volumeChange(s, t, sum);
+        }
         guard_max_ = std::max(guard_max_, error);
         reach_[t] = std::max(reach_[t], reach);
         addQuadric(quadrics_[t], quadrics_[s], (ps - pt) * inv_diagonal_);
@@ -1519,6 +1698,13 @@ bool Simplifier::greedyTo(size_t target, bool* capped) {
         // The guard's estimate is a prediction; the removed vertices near s say how far the
         // surface really goes. A collapse that no longer fits the budget waits with that error.
         float measured = measureTracked(s, t);
+        if (measured == kInf) {
+            // An orientation rule refuses t: s takes its best target that passes them all, or
+            // leaves the heap until its neighbourhood changes.
+            evaluate(s, true);
+            continue;
+        }
+        if (!shell_.empty()) measured = std::max(measured, volumeError(s, t, fanNormalSum()));
         if (!quadrics_.empty()) {
             if (measured > guard_[s]) {
                 guard_[s] = measured;
@@ -1556,6 +1742,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     const bool rule = options_.max_error_ratio > 0 && slack_ > 0;
     // Earlier states of the run between the last level and this one (the cliff rule's fallback).
     std::vector<LodLevel> candidates;
+    LodLevel input;  // the input's state, the first level's fallback under the cliff rule
     // Level k from the current state: its snapshot and error (bounded when a measure is set).
     // Under the cliff rule a level whose error passes the cap is replaced by the coarsest earlier
     // candidate within it, or else by the previous level (a repeat, which the chain drops); the
@@ -1581,7 +1768,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
                     found = true;
                 }
             }
-            if (!found) level = levels[k - 1];  // k > 0: the first level has no cap
+            if (!found) level = k > 0 ? levels[k - 1] : input;  // a repeat, which the chain drops
             level.ratio_capped = true;
         } else if (rule && level_capped_) {
             level.ratio_capped = true;
@@ -1593,6 +1780,15 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     auto takeSnapshots = [&] {
         while (next < target_count && live_faces_ <= targets[next]) takeLevel(next++);
     };
+    // The first level is capped too (LOD0's error is 0), at the larger of ratio x the floor and
+    // first_level_error: a chain starts with what is nearly free, and a mesh with nothing of the
+    // kind (a low-poly prop at half its triangles) has no level rather than a broken one.
+    if (rule) {
+        snapshot(input);
+        input.error = 0;
+        candidates.push_back(input);
+        level_cap_ = std::max(options_.max_error_ratio * options_.error_ratio_floor, options_.first_level_error);
+    }
     takeSnapshots();
     if (next == target_count) return levels;
 
@@ -1742,6 +1938,7 @@ void Simplifier::compactFaces() {
         if (!isLive(f)) continue;
         uint32_t n = rank(f);
         face_points_[n] = face_points_[f];
+        if (!fold_area_.empty()) fold_area_[n] = fold_area_[f];
         for (uint32_t k = 0; k < 3; ++k) {
             uint32_t c = f * 3 + k, d = n * 3 + k;
             // A live corner's opposite is live: a dying face's neighbours are glued to each other.
@@ -1754,6 +1951,7 @@ void Simplifier::compactFaces() {
     cluster_bytes_ = std::max(cluster_bytes_, bits.capacity() * 8 + before.capacity() * 4);
     corners_.resize(size_t(live) * 3);
     face_points_.resize(live);
+    if (!fold_area_.empty()) fold_area_.resize(live);
     if (!wedges_.empty()) wedges_.resize(size_t(live) * 3);
     if (!actual_.empty()) actual_.resize(size_t(live) * 3);
     for (uint32_t& h : head_) h = corner(h);
@@ -1845,6 +2043,9 @@ bool Simplifier::clusterPhase(uint32_t target) {
         w.region_ = region.data();
         w.region_id_ = uint32_t(c);
         w.live_faces_ = faces_in[c];
+        // Each cluster may fold its share of what is left of the allowance (by faces), so that
+        // the clusters together stay within it whatever their order.
+        w.fold_allowance_ = folded_total_ + (fold_allowance_ - folded_total_) * double(faces_in[c]) / double(live);
         w.heap_data_ = heap_data_ + slice[c];
         w.heap_cap_ = interior[c].size();
         // After the first pass every live vertex's collapse is current (each collapse re-costs
@@ -1873,6 +2074,8 @@ bool Simplifier::clusterPhase(uint32_t target) {
         stats_.collapses += o.stats.collapses;
         stats_.foldover_rejections += o.stats.foldover_rejections;
         stats_.stale_pops += o.stats.stale_pops;
+        stats_.tracked_fold_rejections += o.stats.tracked_fold_rejections;
+        stats_.surface_fold_rejections += o.stats.surface_fold_rejections;
         worker_bytes = std::max(worker_bytes, o.bytes);
     }
     live_faces_ = live_after;
@@ -1885,6 +2088,12 @@ bool Simplifier::clusterPhase(uint32_t target) {
     unsigned threads = threadCount(options_.threads);
     cluster_bytes_ = std::max(cluster_bytes_, morton_.capacity() * 4 + region.capacity() * 4 + listed * 4 +
                                                   std::min<size_t>(threads, k_clusters) * (sizeof(Simplifier) + worker_bytes));
+    if (!shell_.empty()) recomputeShellVolumes();
+    if (!fold_area_.empty()) {
+        folded_total_ = 0;
+        for (uint32_t f = 0; f < fold_area_.size(); ++f)
+            if (alive(f)) folded_total_ += fold_area_[f];
+    }
     recostAll(region.data());
     current_ = true;
     return true;

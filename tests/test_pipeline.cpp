@@ -46,7 +46,10 @@ const char* const kSampleFiles[] = {"uv_sphere.glb", "two_materials.gltf", "skin
 // Generated hard-surface meshes (issue 8), apart from kSampleFiles so the pipeline tests above
 // do not run on them by default.
 const char* const kHardSurfaceSamples[] = {"panel_cutout.glb", "hex_bolt.glb", "spur_gear.glb",
-                                           "box_hole.glb", "icosphere_flat.glb", "bevel_cube_unwelded.glb"};
+                                           "box_hole.glb", "icosphere_flat.glb", "bevel_cube_unwelded.glb",
+                                           // issue 18's failure classes (test_failure_classes.cpp)
+                                           "post_on_base.glb", "bevelled_slab.glb", "door_box.glb",
+                                           "robot_head.glb", "finned_part.glb", "brush_room.glb"};
 
 }  // namespace
 
@@ -100,8 +103,9 @@ std::set<size_t> sceneNodes(const Json& doc) {
     return seen;
 }
 
-// Checks the MSFT_lod layout and returns the chain of every node that had a mesh.
-std::vector<NodeLods> checkLodStructure(const Gltf& in, const Gltf& out) {
+// Checks the MSFT_lod layout and returns the chain of every node that had a mesh. `report` (the
+// run's --report, when there is one) must say why a mesh of 16 triangles or more has no chain.
+std::vector<NodeLods> checkLodStructure(const Gltf& in, const Gltf& out, const Json* report = nullptr) {
     std::vector<NodeLods> chains;
     const Json& in_nodes = in.arr("nodes");
     const Json& out_nodes = out.arr("nodes");
@@ -118,8 +122,16 @@ std::vector<NodeLods> checkLodStructure(const Gltf& in, const Gltf& out) {
         size_t src_triangles = in.meshTriangles(src["mesh"]);
         if (dst.contains("mesh") && dst.value("children", Json::array()) == src.value("children", Json::array())) {
             // A mesh too small for any level (the default --min-triangles 8 at ratio 0.5) may stay
-            // as it was, without a chain.
-            CHECK_MESSAGE(src_triangles < 16, "a mesh of " << src_triangles << " triangles got no LOD chain");
+            // as it was, without a chain; a bigger one only with a reason in the report (the cliff
+            // rule keeps a low-poly mesh whose first level would already be a cliff as it is).
+            if (src_triangles >= 16) {
+                bool said = false;
+                if (report)
+                    for (const Json& m : report->value("meshes", Json::array()))
+                        if (m.value("mesh", -1) == src["mesh"].get<int>())
+                            said = m.value("levels", Json::array()).empty() && m.contains("short_reason");
+                CHECK_MESSAGE(said, "a mesh of " << src_triangles << " triangles got no LOD chain, and no report says why");
+            }
             continue;
         }
         CHECK_FALSE(dst.contains("mesh"));
@@ -644,10 +656,16 @@ Gltf meshoptReference(const Gltf& in, const Gltf& out) {
 
 Checked processAndCheck(const std::string& input, const std::string& output, const std::string& options,
                         bool keep_image_uris = true) {
-    Run r = runOn(input, options);
+    // A report beside the run, unless the caller asks for its own: it says why a mesh has no chain.
+    TempDir report_dir;
+    std::string report_path = report_dir / "report.json";
+    bool own_report = options.find("--report") == std::string::npos;
+    Run r = runOn(input, options + (own_report ? " --report " + quote(report_path) : ""));
     INFO("gltf-lod " << input << " " << options << "\n" << r.out);
     REQUIRE(r.code == 0);
     REQUIRE(fs::exists(output));
+    Json report;
+    if (own_report && fs::exists(report_path)) report = Json::parse(readBytes(report_path));
     Gltf out(output);
     Gltf in(input);
     if (hasDraco(in)) {
@@ -660,7 +678,7 @@ Checked processAndCheck(const std::string& input, const std::string& output, con
         CHECK_FALSE(hasMeshopt(out));
     }
     Checked c;
-    c.chains = checkLodStructure(in, out);
+    c.chains = checkLodStructure(in, out, report.is_object() ? &report : nullptr);
     checkVertexSubset(in, out, c.chains);
     // A .glb output embeds its images (--images embed): the bytes are compared, not the URIs.
     checkRoundTrip(in, out, c.chains, keep_image_uris && !out.glb);
@@ -678,9 +696,11 @@ TEST_CASE("samples: make_samples reproduces samples/ byte for byte") {
     Run r = runShell(quote(GLTFLOD_MAKE_SAMPLES_PATH) + " " + quote(tmp.path.string()));
     REQUIRE_MESSAGE(r.code == 0, r.out);
     std::set<std::string> made = listDir(tmp.path);
-    CHECK(made == std::set<std::string>{"bevel_cube_unwelded.glb", "box_hole.glb", "hex_bolt.glb", "icosphere_flat.glb",
-                                        "morph_shape.glb", "panel_cutout.glb", "skinned_cylinder.glb", "spur_gear.glb",
-                                        "two_materials.bin", "two_materials.gltf", "uv_sphere.glb"});
+    CHECK(made == std::set<std::string>{"bevel_cube_unwelded.glb", "bevelled_slab.glb", "box_hole.glb", "brush_room.glb",
+                                        "door_box.glb", "finned_part.glb", "hex_bolt.glb", "icosphere_flat.glb",
+                                        "morph_shape.glb", "panel_cutout.glb", "post_on_base.glb", "robot_head.glb",
+                                        "skinned_cylinder.glb", "spur_gear.glb", "two_materials.bin", "two_materials.gltf",
+                                        "uv_sphere.glb"});
     for (const std::string& f : made) {
         INFO(f);
         REQUIRE(fs::exists(kSamples + "/" + f));

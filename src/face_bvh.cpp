@@ -1,0 +1,167 @@
+// Nearest-face queries for the simplifier's surface-orientation rule (face_bvh.h).
+#include "face_bvh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace gltflod {
+namespace {
+
+constexpr uint32_t kLeaf = 4;  // faces per leaf at most
+
+inline float dot3(const float* a, const float* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+inline float boxDistance2(const FaceBvh::Node& n, const float p[3]) {
+    float d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+        float d = p[a] < n.lo[a] ? n.lo[a] - p[a] : p[a] > n.hi[a] ? p[a] - n.hi[a] : 0.0f;
+        d2 += d * d;
+    }
+    return d2;
+}
+
+}  // namespace
+
+// Each branch returns |p - closest point|, the closest point summed as o + u v + x w in that
+// order: the simplifier's guard distances depend on these exact bits.
+float pointTriangleDistance(const float p[3], const float a[3], const float b[3], const float c[3]) {
+    float ab[3], ac[3], ap[3];
+    for (int k = 0; k < 3; ++k) ab[k] = b[k] - a[k], ac[k] = c[k] - a[k], ap[k] = p[k] - a[k];
+    // |p - (o + u v + w x)| with the closest point o + u v + w x.
+    auto from = [p](const float* o, const float* u, float v, const float* x, float w) {
+        float d[3];
+        for (int k = 0; k < 3; ++k) d[k] = p[k] - (o[k] + u[k] * v + x[k] * w);
+        return std::sqrt(dot3(d, d));
+    };
+    auto to = [p](const float* o) {
+        float d[3] = {p[0] - o[0], p[1] - o[1], p[2] - o[2]};
+        return std::sqrt(dot3(d, d));
+    };
+    float d1 = dot3(ab, ap), d2 = dot3(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return to(a);
+    float bp[3] = {p[0] - b[0], p[1] - b[1], p[2] - b[2]};
+    float d3 = dot3(ab, bp), d4 = dot3(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return to(b);
+    float vc = d1 * d4 - d3 * d2;
+    const float zero[3] = {0, 0, 0};
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return from(a, ab, d1 / (d1 - d3), zero, 0);
+    float cp[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]};
+    float d5 = dot3(ab, cp), d6 = dot3(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return to(c);
+    float vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return from(a, ac, d2 / (d2 - d6), zero, 0);
+    float va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+        float bc[3] = {c[0] - b[0], c[1] - b[1], c[2] - b[2]};
+        return from(b, bc, (d4 - d3) / ((d4 - d3) + (d5 - d6)), zero, 0);
+    }
+    float denom = 1.0f / (va + vb + vc);
+    return from(a, ab, vb * denom, ac, vc * denom);
+}
+
+FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* positions, size_t stride,
+                     size_t* scratch_bytes) {
+    FaceBvh bvh;
+    std::vector<float> corners, centroids, normals;
+    corners.reserve(face_count * 9);
+    for (size_t f = 0; f < face_count; ++f) {
+        float c[9];
+        for (int k = 0; k < 3; ++k)
+            memcpy(c + 3 * k, reinterpret_cast<const char*>(positions) + size_t(indices[3 * f + k]) * stride, 12);
+        float e1[3] = {c[3] - c[0], c[4] - c[1], c[5] - c[2]}, e2[3] = {c[6] - c[0], c[7] - c[1], c[8] - c[2]};
+        float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        float len = std::sqrt(dot3(n, n));
+        if (!(len > 0) || !std::isfinite(len)) continue;
+        corners.insert(corners.end(), c, c + 9);
+        for (int a = 0; a < 3; ++a) normals.push_back(n[a] / len);
+        for (int a = 0; a < 3; ++a) centroids.push_back((c[a] + c[3 + a] + c[6 + a]) * (1.0f / 3.0f));
+    }
+    uint32_t n = uint32_t(normals.size() / 3);
+    if (n == 0) return bvh;
+    std::vector<uint32_t> order(n);
+    for (uint32_t f = 0; f < n; ++f) order[f] = f;
+    bvh.nodes.reserve(2 * (n / kLeaf) + 2);
+    bvh.nodes.push_back({{0, 0, 0}, {0, 0, 0}, 0, n});
+    std::vector<uint32_t> stack{0};
+    while (!stack.empty()) {
+        uint32_t id = stack.back();
+        stack.pop_back();
+        uint32_t first = bvh.nodes[id].first, count = bvh.nodes[id].count;
+        float lo[3], hi[3], clo[3], chi[3];
+        for (int a = 0; a < 3; ++a) lo[a] = clo[a] = std::numeric_limits<float>::infinity(), hi[a] = chi[a] = -lo[a];
+        for (uint32_t i = first; i < first + count; ++i) {
+            uint32_t f = order[i];
+            for (int a = 0; a < 3; ++a) {
+                for (int k = 0; k < 3; ++k) {
+                    lo[a] = std::min(lo[a], corners[9 * f + 3 * k + a]);
+                    hi[a] = std::max(hi[a], corners[9 * f + 3 * k + a]);
+                }
+                clo[a] = std::min(clo[a], centroids[3 * f + a]);
+                chi[a] = std::max(chi[a], centroids[3 * f + a]);
+            }
+        }
+        memcpy(bvh.nodes[id].lo, lo, sizeof lo);
+        memcpy(bvh.nodes[id].hi, hi, sizeof hi);
+        if (count <= kLeaf) continue;
+        int axis = 0;
+        for (int a = 1; a < 3; ++a)
+            if (chi[a] - clo[a] > chi[axis] - clo[axis]) axis = a;
+        uint32_t mid = first + count / 2;
+        std::nth_element(order.begin() + first, order.begin() + mid, order.begin() + first + count,
+                         [&](uint32_t x, uint32_t y) {
+                             float kx = centroids[3 * x + axis], ky = centroids[3 * y + axis];
+                             return kx < ky || (kx == ky && x < y);
+                         });
+        uint32_t child = uint32_t(bvh.nodes.size());
+        bvh.nodes[id].first = child;
+        bvh.nodes[id].count = 0;
+        bvh.nodes.push_back({{0, 0, 0}, {0, 0, 0}, first, mid - first});
+        bvh.nodes.push_back({{0, 0, 0}, {0, 0, 0}, mid, first + count - mid});
+        stack.push_back(child);
+        stack.push_back(child + 1);
+    }
+    bvh.corners.resize(size_t(n) * 9);
+    bvh.normals.resize(size_t(n) * 3);
+    if (scratch_bytes)
+        *scratch_bytes = (corners.capacity() + centroids.capacity() + normals.capacity()) * 4 + order.capacity() * 4 +
+                         stack.capacity() * 4;
+    for (uint32_t i = 0; i < n; ++i) {
+        memcpy(&bvh.corners[9 * size_t(i)], &corners[9 * size_t(order[i])], 36);
+        memcpy(&bvh.normals[3 * size_t(i)], &normals[3 * size_t(order[i])], 12);
+    }
+    return bvh;
+}
+
+float nearestFaceAlignment(const FaceBvh& bvh, const float p[3], const float n[3], float tol,
+                           std::vector<uint32_t>& stack) {
+    if (bvh.nodes.empty()) return 1.0f;
+    float dmin = std::numeric_limits<float>::infinity(), best_d = dmin, best_cos = -2.0f;
+    stack.clear();
+    stack.push_back(0);
+    while (!stack.empty()) {
+        const FaceBvh::Node& node = bvh.nodes[stack.back()];
+        stack.pop_back();
+        float reach = dmin + tol;
+        if (boxDistance2(node, p) > reach * reach) continue;
+        if (node.count == 0) {
+            float dl = boxDistance2(bvh.nodes[node.first], p), dr = boxDistance2(bvh.nodes[node.first + 1], p);
+            // The nearer child is popped first.
+            stack.push_back(dl <= dr ? node.first + 1 : node.first);
+            stack.push_back(dl <= dr ? node.first : node.first + 1);
+            continue;
+        }
+        for (uint32_t f = node.first; f < node.first + node.count; ++f) {
+            const float* c = &bvh.corners[9 * size_t(f)];
+            float d = pointTriangleDistance(p, c, c + 3, c + 6);
+            float cs = dot3(n, &bvh.normals[3 * size_t(f)]);
+            dmin = std::min(dmin, d);
+            // In leaf order, the first of equal alignments wins: the same answer for any thread.
+            if (best_d > dmin + tol || (d <= dmin + tol && cs > best_cos)) best_d = d, best_cos = cs;
+        }
+    }
+    return best_cos;
+}
+
+}  // namespace gltflod

@@ -1,0 +1,39 @@
+// Internal: nearest-face queries on a fixed triangle set, in float. The simplifier keeps one over
+// its input surface, so that a collapse can ask which way the original faces next to its new
+// faces point (SimplifyOptions::surface_orientation). Not part of the public API.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace gltflod {
+
+struct FaceBvh {
+    // A box over faces [first, first + count) in leaf order; an inner node has count 0 and its
+    // children at first and first + 1 (stored together).
+    struct Node {
+        float lo[3], hi[3];
+        uint32_t first, count;
+    };
+    std::vector<Node> nodes;
+    std::vector<float> corners;  // 9 per face, in leaf order
+    std::vector<float> normals;  // unit, 3 per face, in leaf order
+    size_t bytes() const { return nodes.capacity() * sizeof(Node) + (corners.capacity() + normals.capacity()) * 4; }
+};
+
+// The faces (3 vertex ids each into positions, `stride` bytes apart) with non-zero area.
+// *scratch_bytes (when given): the most the build holds besides the result.
+FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* positions, size_t stride,
+                     size_t* scratch_bytes = nullptr);
+
+// Distance from p to triangle (a, b, c): closest point by Voronoi regions (Ericson, RTCD 5.1.5).
+float pointTriangleDistance(const float p[3], const float a[3], const float b[3], const float c[3]);
+
+// The face nearest to p; among the faces within `tol` of the nearest distance, the one whose unit
+// normal is closest to `n` (so that back-to-back faces of the input never read as a fold). Returns
+// the dot product of that face's normal with n, or 1 when the set is empty. `stack` is scratch.
+float nearestFaceAlignment(const FaceBvh& bvh, const float p[3], const float n[3], float tol,
+                           std::vector<uint32_t>& stack);
+
+}  // namespace gltflod
