@@ -15,7 +15,10 @@
 #include <cstring>
 #include <set>
 #include <string>
+#include <csignal>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <vector>
 
 using namespace e2e;
@@ -247,6 +250,48 @@ TEST_CASE("bad input: JSON nested 100000 deep in extras (stack overflow when wri
     c.write("model.bin", m.bin);
     c.raw("model.gltf", text);
     c.fails(2, "model.gltf: invalid JSON: nested deeper than");
+}
+
+TEST_CASE("bad input: a million small objects in extras parse (the depth check was quadratic)") {
+    // Before the depth check moved to a SAX pass this took over 100 s (a million) or 7 s (100,000);
+    // now about a second. No clock here: the case only has to succeed, and hangs show in ctest's timeout.
+    BadCase c;
+    Model m = gridModel();
+    std::string text = m.text();
+    std::string many = "[";
+    for (int i = 0; i < 1000000; ++i) many += i ? ",{\"a\":1}" : "{\"a\":1}";
+    many += "]";
+    text.insert(text.size() - 1, ",\"extras\":" + many);
+    c.write("model.bin", m.bin);
+    c.raw("model.gltf", text);
+    c.succeeds("--levels 1");
+}
+
+TEST_CASE("bad input: an object of a million members is refused (ordered_json would build it in quadratic time)") {
+    BadCase c;
+    Model m = gridModel();
+    std::string text = m.text();
+    std::string many = "{";
+    for (int i = 0; i < 1000000; ++i) many += (i ? ",\"k" : "\"k") + std::to_string(i) + "\":1";
+    many += "}";
+    text.insert(text.size() - 1, ",\"extras\":" + many);
+    c.write("model.bin", m.bin);
+    c.raw("model.gltf", text);
+    c.fails(2, "model.gltf: invalid JSON: objects with too many members (one has 2317");
+}
+
+TEST_CASE("bad input: JSON nested 257 deep is refused, 256 deep is not") {
+    for (int depth : {256, 257}) {
+        BadCase c;
+        Model m = gridModel();
+        std::string text = m.text();
+        // extras at depth 2 (the document object is 1): its arrays open levels 2 to depth
+        text.insert(text.size() - 1, ",\"extras\":" + std::string(size_t(depth - 1), '[') + std::string(size_t(depth - 1), ']'));
+        c.write("model.bin", m.bin);
+        c.raw("model.gltf", text);
+        if (depth > 256) c.fails(2, "model.gltf: invalid JSON: nested deeper than 256 levels");
+        else c.succeeds("--levels 1");
+    }
 }
 
 TEST_CASE("bad input: POSITION near FLT_MAX (Draco crash, null node scale with --quantize)") {
@@ -499,6 +544,50 @@ TEST_CASE("bad input: a huge declared accessor count is refused before any alloc
     }
 }
 
+TEST_CASE("bad input: implicit-zero indices, strips and fans are budgeted at their expanded cost") {
+    for (int mode : {4, 5, 6}) {
+        // 300M indices of zeros (1.2 GB as uint32) in a 1 KB file: 100M triangles of a list, or
+        // ~300M of a strip or fan, each about half a vertex's working memory.
+        BadCase c;
+        Model m = gridModel();
+        m.json["accessors"][2].erase("bufferView");
+        m.json["accessors"][2]["count"] = 300000000;
+        m.json["meshes"][0]["primitives"][0]["mode"] = mode;
+        c.gltf(m);
+        CHECK(fs::file_size(c.input) < 1024);
+        c.fails(2, "model.gltf: the declared sizes need about", "--max-memory 1500M");
+    }
+    {
+        BadCase c;  // unsigned-byte zeros are materialized as 4-byte integers: 1.6 GB, not 0.4
+        Model m = gridModel();
+        m.json["accessors"].push_back({{"componentType", 5121}, {"type", "SCALAR"}, {"count", 400000000}});
+        Json points = {{"attributes", {{"POSITION", 0}}}, {"indices", 3}, {"mode", 0}};
+        m.json["meshes"].push_back(Json{{"primitives", Json::array({points})}});
+        c.gltf(m);
+        c.fails(2, "model.gltf: accessors[3]: 1.60 GB of data without a bufferView; over the --max-memory budget", "--max-memory 1G");
+    }
+}
+
+TEST_CASE("bad input: an integer attribute over a wide range is budgeted for Draco's entropy coder") {
+    BadCase c;
+    Model m = gridModel();
+    size_t n = m.json["accessors"][0]["count"];
+    std::vector<uint32_t> ids(n);
+    for (size_t i = 0; i < n; ++i) ids[i] = uint32_t(i * 53000000u);  // 0 .. 4.24e9
+    int v = m.view(bytesOf(ids), 34962);
+    int a = m.accessor(v, 5125, "SCALAR", n);
+    m.json["meshes"][0]["primitives"][0]["attributes"]["_ID"] = a;
+    c.gltf(m);
+    CHECK(fs::file_size(c.input) < 2048);
+    c.fails(2, "model.gltf: meshes[0].primitives[0].attributes._ID: integer values from 0 to 4240000000 need about 67.84 GB for Draco's entropy coder, over the --max-memory budget of 1.07 GB", "--draco --max-memory 1G");
+    // A narrow range is fine (unsigned short: glTF allows no UNSIGNED_INT attribute).
+    std::vector<uint16_t> narrow(n);
+    for (size_t i = 0; i < n; ++i) narrow[i] = uint16_t(60000 + i);
+    m.json["meshes"][0]["primitives"][0]["attributes"]["_ID"] = m.accessor(m.view(bytesOf(narrow), 34962), 5123, "SCALAR", n);
+    c.gltf(m);
+    c.succeeds("--draco --max-memory 1G");
+}
+
 TEST_CASE("bad input: a buffer whose byteLength is larger than its file") {
     BadCase c;
     Model m = gridModel();
@@ -531,6 +620,36 @@ TEST_CASE("bad input: a FIFO as input or as a buffer uri is refused, not read (i
     c.gltf(m, "fifo.bin");
     c.fails(2, "model.gltf: buffers[0]: ");
     c.fails(2, "fifo.bin: not a regular file");
+}
+
+TEST_CASE("bad input: @/dev/zero, @FIFO and an oversized list file are refused, not read (unbounded, blocking)") {
+    BadCase c;
+    c.input = "@/dev/zero";
+    c.fails(2, "/dev/zero: not a regular file (the list file @/dev/zero)");
+    REQUIRE(mkfifo((c.tmp / "list.fifo").c_str(), 0600) == 0);
+    c.input = "@" + (c.tmp / "list.fifo");
+    c.fails(2, "list.fifo: not a regular file (the list file @");
+    TempDir big;  // sparse: nothing is written, and BadCase does not read it back
+    FILE* f = fopen((big / "list.txt").c_str(), "wb");
+    REQUIRE(f != nullptr);
+    REQUIRE(ftruncate(fileno(f), off_t(65) << 20) == 0);
+    fclose(f);
+    c.input = "@" + (big / "list.txt");
+    c.fails(2, "list.txt: 0.07 GB, over the list file limit of ");
+    c.input = c.tmp / "model.glb";  // and --config likewise
+    Model m = gridModel();
+    c.glb(m);
+    c.fails(2, "/dev/zero: not a regular file (the config file)", "--config /dev/zero");
+    c.fails(2, "list.fifo: not a regular file (the config file)", "--config " + quote(c.tmp / "list.fifo"));
+}
+
+TEST_CASE("bad input: a FIFO named model.gltf as input is refused, not read (the image-copy check read it)") {
+    BadCase c;
+    REQUIRE(mkfifo((c.tmp / "model.gltf").c_str(), 0600) == 0);
+    c.input = c.tmp / "model.gltf";
+    Run r = c.run("-o " + quote(c.tmp / "out.gltf"));
+    CHECK(r.code == 2);
+    CHECK(r.out.find("model.gltf: not a regular file") != std::string::npos);
 }
 
 TEST_CASE("bad input: option values outside what the formats allow") {

@@ -168,14 +168,11 @@ void applyObject(Settings& s, const Json& obj, bool per_mesh_only, const std::st
 }
 
 Json readConfig(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail(ErrorKind::Input, path, "", "cannot read the config file");
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    try {
-        return Json::parse(text);
-    } catch (const std::exception& e) {
-        fail(ErrorKind::Input, path, "", std::string("invalid JSON: ") + e.what());
-    }
+    std::vector<uint8_t> data;
+    std::string why = readRegularFile(path, kMaxSmallFileBytes, "the config file limit", &data);
+    if (!why.empty()) throw Error(ErrorKind::Input, why + " (the config file)");
+    const char* text = reinterpret_cast<const char*>(data.data());
+    return parseJsonText(path, text, text + data.size());
 }
 
 std::string keyPath(const std::string& object, const std::string& key) {

@@ -24,10 +24,10 @@ uint32_t le32(const uint8_t* p) { return uint32_t(p[0]) | uint32_t(p[1]) << 8 | 
 // The JSON of a .gltf, or of a GLB's first chunk; only what finding the URIs needs (readDocument
 // checks the rest when the file is processed).
 Json readJsonOnly(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail(ErrorKind::Input, path, "", "cannot read the file");
-    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (in.bad()) fail(ErrorKind::Input, path, "", "cannot read the file");
+    std::vector<uint8_t> data;
+    std::string why = readRegularFile(path, defaultMaxMemory(), "the --max-memory default", &data);
+    if (!why.empty()) throw Error(ErrorKind::Input, why);
+    std::string bytes(data.begin(), data.end());
     const char* begin = bytes.data();
     const char* end = bytes.data() + bytes.size();
     if (bytes.size() >= 4 && memcmp(begin, "glTF", 4) == 0) {
@@ -38,12 +38,7 @@ Json readJsonOnly(const std::string& path) {
         begin += 20;
         end = begin + length;
     }
-    Json json;
-    try {
-        json = Json::parse(begin, end);
-    } catch (const std::exception& e) {
-        fail(ErrorKind::Input, path, "", std::string("invalid JSON: ") + e.what());
-    }
+    Json json = parseJsonText(path, begin, end);
     if (!json.is_object()) fail(ErrorKind::Input, path, "", "the JSON is not an object");
     return json;
 }

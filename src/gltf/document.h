@@ -131,6 +131,13 @@ Document readDocument(const std::string& path, const ReadLimits& limits = ReadLi
 // (see ReadLimits::allow_external_uris).
 std::string resolveUri(const Document& doc, const std::string& uri, bool allow_external, std::string* file);
 
+// Reads the whole of a regular file of at most max_bytes into *data: "" on success, else why not
+// ("FILE: not a regular file" for a folder, FIFO or device, which is never opened for reading;
+// "FILE: 0.07 GB, over LIMIT of 0.06 GB"). Every file a run reads goes through it or readDocument.
+std::string readRegularFile(const std::string& file, uint64_t max_bytes, const char* limit, std::vector<uint8_t>* data);
+// The largest list file (@list) and config file read: 64 MiB, about 700,000 paths.
+constexpr uint64_t kMaxSmallFileBytes = uint64_t(64) << 20;
+
 // "4.80 GB", for messages.
 std::string gigabytes(uint64_t bytes);
 // Half the machine's RAM: the default --max-memory.
@@ -253,6 +260,11 @@ std::string uriToPath(const std::string& uri);
 // "" or ending in '/'): "" with *file set, else why it names no file (a scheme such as http:,
 // an empty path or a NUL). Whether the file may be read is resolveUri's question.
 std::string uriFile(const std::string& dir, const std::string& uri, std::string* file);
+
+// The JSON text of `path` parsed in linear time: nesting deeper than 256 levels, objects whose
+// members would take more than 2^28 key comparisons to insert (ordered_json searches the earlier
+// keys) and syntax errors are Error(Input) "path: invalid JSON: ..." (read.cpp).
+Json parseJsonText(const std::string& path, const char* begin, const char* end);
 
 // The JSON of a .gltf, or of a GLB's first chunk, without checking the rest (depfile.cpp).
 // Throws Error(Input) naming the file when it cannot be read or parsed.

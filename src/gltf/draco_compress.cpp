@@ -97,6 +97,37 @@ bool usesGrid(const DracoAttribute& a) {
 
 // Reads one triangle primitive into a job; returns false (with *skip set when worth a warning)
 // when it cannot go into Draco.
+// Draco stores integer attributes losslessly, and its entropy coder sizes its tables by the
+// largest symbol: about 8 bytes for each value of twice the attribute's range (prediction
+// residuals, signed). A JOINTS_0 of bytes needs 4 KB; UNSIGNED_INT ids spread over 2^32 would
+// need 68 GB (issue 22 measured 3.9-6.8 GB in use under --max-memory 1G). Budgeted here, before any
+// encoding, against --max-memory.
+void checkIntegerRange(const Document& doc, const std::string& object, const std::string& semantic, const AccessorData& a,
+                       const LodOptions& options) {
+    if (a.component_type == kGltfFloat || a.count == 0) return;
+    const size_t size = componentSize(a.component_type), n = a.bytes.size() / size;
+    int64_t lo = INT64_MAX, hi = INT64_MIN;
+    for (size_t i = 0; i < n; ++i) {
+        const uint8_t* p = &a.bytes[i * size];
+        int64_t v = 0;
+        switch (a.component_type) {
+            case kGltfByte: v = int8_t(p[0]); break;
+            case kGltfUnsignedByte: v = p[0]; break;
+            case kGltfShort: { int16_t x; memcpy(&x, p, 2); v = x; break; }
+            case kGltfUnsignedShort: { uint16_t x; memcpy(&x, p, 2); v = x; break; }
+            default: { uint32_t x; memcpy(&x, p, 4); v = x; break; }
+        }
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+    }
+    const uint64_t need = 8 * (2 * uint64_t(hi - lo) + 2);
+    const uint64_t budget = options.max_memory ? options.max_memory : defaultMaxMemory();
+    if (need > budget)
+        fail(ErrorKind::Input, doc.path, object + ".attributes." + semantic,
+             "integer values from " + std::to_string(lo) + " to " + std::to_string(hi) + " need about " + gigabytes(need) +
+                 " for Draco's entropy coder, over the --max-memory budget of " + gigabytes(budget) + " (leave out --draco)");
+}
+
 bool prepareDracoJob(Document& doc, int64_t m, size_t p, const LodOptions& options, DracoJob& job, std::string* skip) {
     const Json& prim = doc.json["meshes"][size_t(m)]["primitives"][p];
     job.mesh = m;
@@ -127,6 +158,7 @@ bool prepareDracoJob(Document& doc, int64_t m, size_t p, const LodOptions& optio
         d.component_count = a.components;
         d.normalized = a.normalized;
         d.data = a.bytes;
+        checkIntegerRange(doc, job.object, it.key(), a, options);
         job.options.sequential |= isSparse(doc, source);
         job.had_bounds.push_back(hasBounds(doc, source));
         job.types.push_back(a.type);

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <iterator>
+#include <map>
 #include <fcntl.h>
 #include <filesystem>
 #include <sys/stat.h>
@@ -24,8 +25,10 @@ namespace {
 
 // Reads a regular file: folders, FIFOs and devices are refused before they are opened (a FIFO
 // would block, a folder reads as 2^63 bytes), and only the first `want` bytes are read (the whole
-// file when want is UINT64_MAX). "" on success, else why not.
-std::string readFile(const std::string& file, uint64_t want, uint64_t max_bytes, std::vector<uint8_t>* data) {
+// file when want is UINT64_MAX), at most max_bytes (`limit` names that bound in the message). ""
+// on success, else why not.
+std::string readFile(const std::string& file, uint64_t want, uint64_t max_bytes, std::vector<uint8_t>* data,
+                     const char* limit = "the --max-memory budget") {
     struct stat st;
     if (stat(file.c_str(), &st) != 0) return "cannot read " + file + " (" + strerror(errno) + ")";
     if (!S_ISREG(st.st_mode)) return file + ": not a regular file";
@@ -44,7 +47,7 @@ std::string readFile(const std::string& file, uint64_t want, uint64_t max_bytes,
     if (want == UINT64_MAX) want = size;
     if (want > max_bytes) {
         close(fd);
-        return file + ": " + gigabytes(want) + ", over the --max-memory budget of " + gigabytes(max_bytes);
+        return file + ": " + gigabytes(want) + ", over " + limit + " of " + gigabytes(max_bytes);
     }
     data->resize(size_t(want));
     size_t got = 0;
@@ -131,27 +134,69 @@ void checkExtensions(const Document& doc) {
     }
 }
 
-// Deeper JSON is refused while it is parsed: the tree is copied and written recursively, and
+// Deeper JSON is refused before it is parsed: the tree is copied and written recursively, and
 // 100,000 levels in an extras value overflow the stack. glTF itself needs about 8.
 constexpr int kMaxJsonDepth = 256;
+// ordered_json inserts a member by a linear search of its object's earlier keys, so an object of
+// k members costs k^2 / 2 key comparisons to build: their sum over the document is bounded (2^28,
+// about a quarter of a second; an object of 23,000 members alone reaches it).
+constexpr uint64_t kMaxKeyComparisons = uint64_t(1) << 28;
+
+// nlohmann's text: "[json.exception.parse_error.101] parse error at line 1, column 9: ...; last
+// read: '<the token>'": without the prefix, and short (a token can be megabytes).
+std::string shortJsonError(std::string what) {
+    size_t bracket = what.find("] ");
+    if (what.compare(0, 1, "[") == 0 && bracket != std::string::npos) what = what.substr(bracket + 2);
+    if (what.size() > 200) what = what.substr(0, 200) + "...";
+    return what;
+}
+
+// A first pass over the text with nlohmann's SAX interface, which builds nothing and takes linear
+// time: it measures the nesting depth and the cost of the members, and keeps the syntax error, if
+// any. (The DOM parser's callback, which the depth check used before, rescans the parent object at
+// every end_object: over 75 s for a million small objects in 3 MB.)
+struct JsonPrecheck {
+    using number_integer_t = Json::number_integer_t;
+    using number_unsigned_t = Json::number_unsigned_t;
+    using number_float_t = Json::number_float_t;
+    using string_t = Json::string_t;
+    using binary_t = Json::binary_t;
+
+    std::string why;                 // "" while the text is acceptable
+    std::vector<uint64_t> members;  // per open container: its members so far (objects only)
+    uint64_t comparisons = 0;
+
+    bool null() { return true; }
+    bool boolean(bool) { return true; }
+    bool number_integer(number_integer_t) { return true; }
+    bool number_unsigned(number_unsigned_t) { return true; }
+    bool number_float(number_float_t, const string_t&) { return true; }
+    bool string(string_t&) { return true; }
+    bool binary(binary_t&) { return true; }
+    bool open() {
+        members.push_back(0);
+        if (members.size() <= size_t(kMaxJsonDepth)) return true;
+        why = "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels";
+        return false;
+    }
+    bool start_object(size_t) { return open(); }
+    bool start_array(size_t) { return open(); }
+    bool end_object() { return members.pop_back(), true; }
+    bool end_array() { return members.pop_back(), true; }
+    bool key(string_t&) {
+        comparisons += members.back()++;
+        if (comparisons <= kMaxKeyComparisons) return true;
+        why = "objects with too many members (one has " + std::to_string(members.back()) + ")";
+        return false;
+    }
+    bool parse_error(size_t, const std::string&, const nlohmann::detail::exception& e) {
+        why = shortJsonError(e.what());
+        return false;
+    }
+};
 
 void parseJson(Document* doc, const char* begin, const char* end) {
-    try {
-        doc->json = Json::parse(begin, end, [](int depth, Json::parse_event_t, Json&) {
-            if (depth > kMaxJsonDepth) throw Error(ErrorKind::Input, "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
-            return true;
-        });
-    } catch (const Error& e) {
-        fail(ErrorKind::Input, doc->path, "", std::string("invalid JSON: ") + e.what());
-    } catch (const std::exception& e) {
-        // nlohmann's text: "[json.exception.parse_error.101] parse error at line 1, column 9: ...;
-        // last read: '<the token>'": without the prefix, and short (a token can be megabytes).
-        std::string what = e.what();
-        size_t bracket = what.find("] ");
-        if (what.compare(0, 1, "[") == 0 && bracket != std::string::npos) what = what.substr(bracket + 2);
-        if (what.size() > 200) what = what.substr(0, 200) + "...";
-        fail(ErrorKind::Input, doc->path, "", "invalid JSON: " + what);
-    }
+    doc->json = parseJsonText(doc->path, begin, end);
     if (!doc->json.is_object()) fail(ErrorKind::Input, doc->path, "", "the JSON is not an object");
 }
 
@@ -195,8 +240,11 @@ void checkDeclaredSizes(const Document& doc, const std::vector<uint8_t>& used, c
         for (size_t i = 0; i < accessors->size(); ++i) {
             const Json& a = (*accessors)[i];
             const Json* type = member(a, "type");
-            uint32_t elem = elementSize(int(nonNegative(a, "componentType")), type && type->is_string() ? type->get<std::string>() : "");
+            std::string type_name = type && type->is_string() ? type->get<std::string>() : "";
+            uint32_t elem = elementSize(int(nonNegative(a, "componentType")), type_name);
             if (member(a, "bufferView") || !elem) continue;
+            // Materialized as 4-byte floats or integers, whatever the declared component size.
+            elem = std::max(elem, 4 * componentCount(type_name));
             uint64_t bytes = std::min<uint64_t>(nonNegative(a, "count"), UINT32_MAX) * elem;
             if (bytes > limits.max_memory)
                 fail(ErrorKind::Input, doc.path, item("accessors", int64_t(i)),
@@ -215,14 +263,76 @@ void checkDeclaredSizes(const Document& doc, const std::vector<uint8_t>& used, c
                 for (const Json& prim : *prims) {
                     const Json* mode = member(prim, "mode");
                     if (mode && mode->is_number_integer() && mode->get<int64_t>() < kGltfTriangles) continue;
+                    auto countOf = [&](const Json* ref) -> uint64_t {
+                        if (!ref || !ref->is_number_integer() || ref->get<int64_t>() < 0 || uint64_t(ref->get<int64_t>()) >= accessors->size()) return 0;
+                        return std::min<uint64_t>(nonNegative((*accessors)[size_t(ref->get<int64_t>())], "count"), UINT32_MAX);
+                    };
                     const Json* attrs = member(prim, "attributes");
-                    const Json* pos = attrs ? member(*attrs, "POSITION") : nullptr;
-                    if (!pos || !pos->is_number_integer() || pos->get<int64_t>() < 0 || uint64_t(pos->get<int64_t>()) >= accessors->size()) continue;
-                    add(std::min<uint64_t>(nonNegative((*accessors)[size_t(pos->get<int64_t>())], "count"), UINT32_MAX) * limits.bytes_per_vertex);
+                    uint64_t vertices = countOf(attrs ? member(*attrs, "POSITION") : nullptr);
+                    if (!vertices) continue;
+                    // The triangles as the simplifier sees them: strips and fans expanded to lists
+                    // (n - 2 triangles of 3 new indices each), indices of implicit zeros included.
+                    // bytes_per_vertex was measured on grids, 2 triangles per vertex: a primitive
+                    // with more triangles than that is charged per triangle.
+                    const Json* ind = member(prim, "indices");
+                    uint64_t corners = ind ? countOf(ind) : vertices;
+                    bool list = !mode || !mode->is_number_integer() || mode->get<int64_t>() == kGltfTriangles;
+                    uint64_t triangles = list ? corners / 3 : (corners > 2 ? corners - 2 : 0);
+                    add(std::max(vertices, (triangles + 1) / 2) * limits.bytes_per_vertex);
+                    if (!list) add(triangles * 12);  // the expanded list itself
                 }
     if (total > limits.max_memory)
         fail(ErrorKind::Input, doc.path, "",
              "the declared sizes need about " + gigabytes(total) + ", over the --max-memory budget of " + gigabytes(limits.max_memory));
+}
+
+}  // namespace
+
+Json parseJsonText(const std::string& path, const char* begin, const char* end) {
+    JsonPrecheck check;
+    if (!Json::sax_parse(begin, end, &check) || !check.why.empty())
+        fail(ErrorKind::Input, path, "", "invalid JSON: " + (check.why.empty() ? std::string("rejected") : check.why));
+    try {
+        return Json::parse(begin, end);
+    } catch (const std::exception& e) {  // not expected once the first pass accepted the text
+        fail(ErrorKind::Input, path, "", "invalid JSON: " + shortJsonError(e.what()));
+    }
+}
+
+std::string readRegularFile(const std::string& file, uint64_t max_bytes, const char* limit, std::vector<uint8_t>* data) {
+    return readFile(file, UINT64_MAX, max_bytes, data, limit);
+}
+
+namespace {
+
+// Each use of an accessor is rewritten on its own terms by the steps: one accessor serving as
+// indices and as an attribute, or under two attribute semantics, got the layout or quantization
+// of one use in both (a byteStride on indices, MESH_PRIMITIVE_INDICES_ACCESSOR_WITH_BYTESTRIDE; a
+// COLOR_0 sharing NORMAL's accessor got its signed-byte normals). Indices keep the accessor, and
+// so does the first semantic using it as an attribute; each other semantic gets one copy of the
+// accessor's JSON (same bufferView and data), appended as an input accessor. The same semantic in
+// several primitives still shares one accessor.
+void unshareAccessors(Json& json) {
+    if (!json.contains("meshes") || !json.contains("accessors")) return;
+    std::map<int64_t, std::string> role;  // accessor -> "" (indices) or the first semantic
+    std::map<std::pair<int64_t, std::string>, int64_t> copy_of;
+    for (const Json& mesh : json["meshes"])
+        for (const Json& prim : mesh["primitives"])
+            if (const Json* ind = member(prim, "indices")) role.emplace(ind->get<int64_t>(), "");
+    for (Json& mesh : json["meshes"])
+        for (Json& prim : mesh["primitives"])
+            for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+                int64_t id = it.value().get<int64_t>();
+                auto [r, fresh] = role.emplace(id, it.key());
+                if (fresh || r->second == it.key()) continue;
+                auto [c, first] = copy_of.emplace(std::make_pair(id, it.key()), -1);
+                if (first) {
+                    Json copy = json["accessors"][size_t(id)];
+                    json["accessors"].push_back(std::move(copy));
+                    c->second = int64_t(json["accessors"].size()) - 1;
+                }
+                it.value() = c->second;
+            }
 }
 
 }  // namespace
@@ -361,6 +471,12 @@ Document readDocument(const std::string& path, const ReadLimits& limits) {
     }
 
     // meshopt views first: afterwards they point at decoded data like any other view.
+    std::vector<uint8_t> meshopt_view;
+    if (const Json* views = member(doc.json, "bufferViews"); views && views->is_array())
+        for (const Json& v : *views) {
+            const Json* ext = member(v, "extensions");
+            meshopt_view.push_back(ext && (member(*ext, "EXT_meshopt_compression") || member(*ext, "KHR_meshopt_compression")));
+        }
     decodeMeshoptViews(&doc);
 
     // bufferViews must lie inside their buffers; the writer remaps them.
@@ -386,6 +502,17 @@ Document readDocument(const std::string& path, const ReadLimits& limits) {
     validateDocument(doc, true);
     decodeDracoPrimitives(&doc);
     validateDocument(doc);
+    // Decoded meshopt data may disagree with the min/max declared beside it (corrupt or not, the
+    // validator cannot tell from the compressed file): the bounds are taken from the data. (The
+    // Draco decode recomputes its own.)
+    if (std::find(meshopt_view.begin(), meshopt_view.end(), 1) != meshopt_view.end() && doc.json.contains("accessors"))
+        for (size_t i = 0; i < doc.json["accessors"].size(); ++i) {
+            Json& a = doc.json["accessors"][i];
+            const Json* bv = member(a, "bufferView");
+            if (!bv || size_t(bv->get<int64_t>()) >= meshopt_view.size() || !meshopt_view[size_t(bv->get<int64_t>())] || !hasBounds(a)) continue;
+            setBounds(a, readAccessor(doc, int64_t(i)));
+        }
+    unshareAccessors(doc.json);
     doc.input_accessors = doc.json.contains("accessors") ? doc.json["accessors"].size() : 0;
     doc.input_views = doc.json.contains("bufferViews") ? doc.json["bufferViews"].size() : 0;
     return doc;

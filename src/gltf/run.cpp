@@ -141,17 +141,23 @@ std::vector<std::string> expandInputs(const std::vector<std::string>& args) {
             out.push_back(a);
             continue;
         }
+        // A regular file of bounded size, or it is refused before it is read: @/dev/zero would
+        // grow without end and @FIFO would block.
         std::string list = a.substr(1);
-        std::ifstream in(list, std::ios::binary);
-        if (!in) fail(ErrorKind::Input, list, "", "cannot read the list file");
-        std::string line;
-        while (std::getline(in, line)) {
+        std::vector<uint8_t> bytes;
+        std::string why = readRegularFile(list, kMaxSmallFileBytes, "the list file limit", &bytes);
+        if (!why.empty()) throw Error(ErrorKind::Input, why + " (the list file " + a + ")");
+        std::string text(bytes.begin(), bytes.end());
+        for (size_t pos = 0; pos < text.size();) {
+            size_t eol = text.find('\n', pos);
+            if (eol == std::string::npos) eol = text.size();
+            std::string line = text.substr(pos, eol - pos);
+            pos = eol + 1;
             while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
             size_t start = line.find_first_not_of(" \t");
             if (start == std::string::npos || line[start] == '#') continue;
             out.push_back(line.substr(start));
         }
-        if (in.bad()) fail(ErrorKind::Input, list, "", "cannot read the list file");
     }
     return out;
 }
