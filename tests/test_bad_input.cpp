@@ -467,6 +467,112 @@ TEST_CASE("bad input: attribute accessors missing, negative or shorter than POSI
     }
 }
 
+TEST_CASE("bad input: scene and scenes[].nodes out of range, not roots, or listed twice (SCENE_NON_ROOT_NODE in the output)") {
+    BadCase c;
+    Model m = gridModel();
+    m.json["scene"] = 1;
+    c.gltf(m);
+    c.fails(2, "model.gltf: scene: scenes[1] out of range");
+    m = gridModel();
+    m.json["scenes"][0]["nodes"] = {1};  // the index the first LOD node would take
+    c.gltf(m);
+    c.fails(2, "model.gltf: scenes[0].nodes[0]: nodes[1] out of range");
+    m = gridModel();
+    m.json["scenes"][0]["nodes"] = "0";
+    c.gltf(m);
+    c.fails(2, "model.gltf: scenes[0].nodes: is not an array");
+    m = gridModel();
+    m.json["nodes"].push_back({{"children", {0}}});
+    m.json["scenes"][0]["nodes"] = {1, 0};
+    c.gltf(m);
+    c.fails(2, "model.gltf: scenes[0].nodes[1]: nodes[0] is not a root node (its parent is nodes[1])");
+    m = gridModel();
+    m.json["scenes"][0]["nodes"] = {0, 0};
+    c.gltf(m);
+    c.fails(2, "model.gltf: scenes[0].nodes[1]: nodes[0] is listed twice");
+}
+
+TEST_CASE("bad input: extensionsRequired without extensionsUsed gives an output whose required names are all used") {
+    BadCase c;
+    Model m = gridModel();
+    m.json["extensionsRequired"] = {"KHR_texture_transform"};
+    c.gltf(m);
+    for (const char* args : {"", "--draco", "--meshopt --quantize"}) c.succeeds(args);
+    std::string out = c.tmp / "out.gltf";
+    Run r = c.run("-q -o " + quote(out));
+    REQUIRE(r.code == 0);
+    Json j = Json::parse(readBytes(out));
+    std::set<std::string> used(j["extensionsUsed"].begin(), j["extensionsUsed"].end());
+    CHECK(used == std::set<std::string>{"KHR_texture_transform", "MSFT_lod"});
+}
+
+TEST_CASE("bad input: one accessor as indices and as an attribute gets no byteStride on its indices use") {
+    BadCase c;
+    Model m = unindexedGridModel(4);
+    size_t n = m.json["accessors"][0]["count"];
+    std::vector<uint16_t> ids(n);
+    for (size_t i = 0; i < n; ++i) ids[i] = uint16_t(i);
+    int a = m.accessor(m.view(bytesOf(ids)), 5123, "SCALAR", n);  // a view without target: both uses
+    m.json["meshes"][0]["primitives"][0]["indices"] = a;
+    m.json["meshes"][0]["primitives"][0]["attributes"]["_ID"] = a;
+    c.gltf(m);
+    // Not without compression: the output keeps the input's one view for both uses, which the
+    // validator calls BUFFER_VIEW_TARGET_OVERRIDE in the input as in the output (not fixed yet).
+    for (const char* args : {"--draco", "--meshopt", "--quantize", "--meshopt --quantize"}) c.succeeds(args);
+}
+
+TEST_CASE("bad input: --quantize on a COLOR_0 that shares NORMAL's accessor (a valid input)") {
+    BadCase c;
+    Model m = gridModel();
+    m.json["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = 1;
+    c.gltf(m);
+    for (const char* args : {"--quantize", "--meshopt --quantize", "--draco"}) c.succeeds(args);
+}
+
+TEST_CASE("bad input: JOINTS_0 values past the skin's joint count") {
+    for (uint8_t joint : {2, 1}) {  // the skin has 2 joints
+        BadCase c;
+        Model m = gridModel();
+        size_t n = m.json["accessors"][0]["count"];
+        std::vector<uint8_t> joints(n * 4, 0);
+        std::vector<float> weights(n * 4, 0.0f);
+        for (size_t i = 0; i < n; ++i) weights[i * 4] = 1.0f;
+        joints[7 * 4] = joint;
+        int j = m.accessor(m.view(bytesOf(joints), 34962), 5121, "VEC4", n);
+        int w = m.floats(weights, "VEC4");
+        m.json["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"] = j;
+        m.json["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = w;
+        m.json["nodes"][0]["skin"] = 0;
+        m.json["nodes"].push_back({{"name", "bone0"}, {"children", {2}}});
+        m.json["nodes"].push_back({{"name", "bone1"}});
+        m.json["scenes"][0]["nodes"] = {0, 1};
+        m.json["skins"] = Json::array({Json{{"joints", {1, 2}}}});
+        c.gltf(m);
+        if (joint >= 2)
+            c.fails(2, "model.gltf: meshes[0] JOINTS_0: accessors[3]: element 7 names joint 2 of skins[0], which has 2 (used by nodes[0])");
+        else
+            c.succeeds();
+    }
+}
+
+TEST_CASE("bad input: meshopt input whose declared min/max disagree with its data gets bounds from the data") {
+    BadCase c;
+    Model m = gridModel();
+    c.gltf(m);
+    std::string packed = c.tmp / "packed.gltf";
+    Run r = c.run("-q --meshopt --levels 1 -o " + quote(packed));
+    REQUIRE(r.code == 0);
+    Json j = Json::parse(readBytes(packed));
+    REQUIRE(j.dump().find("EXT_meshopt_compression") != std::string::npos);
+    // The validator cannot decode meshopt data, so it cannot see these bounds are wrong.
+    for (Json& a : j["accessors"])
+        if (a.contains("min") && a["type"] == "VEC3") a["max"] = {100.0, 100.0, 100.0};
+    c.write("packed.gltf", j.dump());
+    c.input = packed;
+    c.succeeds();
+    c.succeeds("--meshopt");
+}
+
 TEST_CASE("bad input: MSFT_lod ids out of range or negative") {
     for (int id : {7, -1}) {
         BadCase c;

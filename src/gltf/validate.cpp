@@ -38,6 +38,7 @@ public:
         parent_.assign(node_count_, -1);
         for (size_t n = 0; n < node_count_; ++n) node(n);
         hierarchy();
+        scenes();
         for (size_t s = 0; s < skin_count_; ++s) skin(s);
         for (size_t a = 0; a < animation_count; ++a) animation(a);
         for (size_t i = 0; i < image_count; ++i) {
@@ -198,6 +199,27 @@ private:
         }
     }
 
+    // `scene` names a scene; each scene's nodes are distinct roots. A dangling index would
+    // otherwise name an object the run appends (a new LOD node: SCENE_NON_ROOT_NODE).
+    void scenes() const {
+        size_t scene_count = objects("scenes");
+        if (const Json* scene = member(json_, "scene")) indexValue(*scene, scene_count, "scene", "scenes");
+        std::vector<uint32_t> seen(node_count_, 0);  // the scene that listed the node, + 1
+        for (size_t s = 0; s < scene_count; ++s) {
+            std::string where = item("scenes", int64_t(s));
+            const Json* nodes = member(json_["scenes"][s], "nodes");
+            if (!nodes) continue;
+            array(*nodes, where + ".nodes");
+            for (size_t k = 0; k < nodes->size(); ++k) {
+                std::string at = where + ".nodes[" + std::to_string(k) + "]";
+                int64_t n = indexValue((*nodes)[k], node_count_, at, "nodes");
+                if (parent_[size_t(n)] >= 0) bad(at, item("nodes", n) + " is not a root node (its parent is " + item("nodes", parent_[size_t(n)]) + ")");
+                if (seen[size_t(n)] == s + 1) bad(at, item("nodes", n) + " is listed twice");
+                seen[size_t(n)] = uint32_t(s + 1);
+            }
+        }
+    }
+
     // An attribute dictionary ({"POSITION": 3, ...}): accessors in range, all of one count.
     void attributes(const Json& dict, const std::string& where, int64_t* vertex_count, bool target = false) {
         if (!dict.is_object()) bad(where, "is not an object");
@@ -266,8 +288,9 @@ private:
     void node(size_t n) {
         const Json& node = json_["nodes"][n];
         std::string where = item("nodes", int64_t(n));
-        index(node, "mesh", mesh_count_, where, "meshes");
-        index(node, "skin", skin_count_, where, "skins");
+        int64_t mesh = index(node, "mesh", mesh_count_, where, "meshes");
+        int64_t skin = index(node, "skin", skin_count_, where, "skins");
+        if (mesh >= 0 && skin >= 0) jointValues(mesh, skin, where);
         for (auto [key, n_values] : {std::pair<const char*, size_t>{"translation", 3}, {"rotation", 4}, {"scale", 3}, {"matrix", 16}})
             if (const Json* v = member(node, key)) numbers(*v, n_values, where + "." + key);
         if (const Json* weights = member(node, "weights")) numbers(*weights, 0, where + ".weights");
@@ -299,6 +322,27 @@ private:
                     indexValue(it.value(), accessor_count_, at + ".attributes." + it.key(), "accessors");
             }
         }
+    }
+
+    // The JOINTS_n values of a skinned node's mesh name joints of its skin (ACCESSOR_JOINTS_INDEX_OOB;
+    // decoded Draco or meshopt data is checked here too, the validator cannot see inside those).
+    void jointValues(int64_t m, int64_t s, const std::string& where) {
+        const Json* joints = member(json_["skins"][size_t(s)], "joints");
+        const Json* prims = member(json_["meshes"][size_t(m)], "primitives");
+        if (references_only_ || !joints || !joints->is_array() || !prims) return;
+        for (const Json& prim : *prims)
+            for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+                if (it.key().compare(0, 7, "JOINTS_") != 0) continue;
+                int64_t a = it.value().get<int64_t>();
+                if (!joints_checked_.emplace(a, joints->size()).second) continue;
+                AccessorData d = readAccessor(doc_, a);
+                for (size_t i = 0; i < d.count; ++i)
+                    for (uint32_t j = 0; j < d.components; ++j)
+                        if (rawComponent(d, i, j) >= double(joints->size()))
+                            bad(item("meshes", m) + " " + it.key() + ": " + accessorName(a),
+                                "element " + std::to_string(i) + " names joint " + std::to_string(int64_t(rawComponent(d, i, j))) + " of " +
+                                    item("skins", s) + ", which has " + std::to_string(joints->size()) + " (used by " + where + ")");
+            }
     }
 
     void skin(size_t s) {
@@ -354,6 +398,7 @@ private:
     size_t accessor_count_ = 0, view_count_ = 0, mesh_count_ = 0, node_count_ = 0, skin_count_ = 0, material_count_ = 0;
     std::vector<int64_t> parent_;         // per node, -1 = a root
     std::set<int64_t> floats_checked_;
+    std::set<std::pair<int64_t, size_t>> joints_checked_;  // accessor, joint count
 };
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include "meshopt_io.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <cstring>
@@ -342,6 +343,13 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         }
     }
 
+    // Every required extension is also used (UNSATISFIED_DEPENDENCY otherwise), whatever the
+    // input said or the steps dropped.
+    if (const Json* req = member(json, "extensionsRequired"); req && req->is_array())
+        for (const Json& name : Json(*req)) {  // a copy: adding extensionsUsed moves the members
+            Json& used = arrayMember(json, "extensionsUsed");
+            if (std::find(used.begin(), used.end(), name) == used.end()) used.push_back(name);
+        }
     std::string text = json.dump();
     std::vector<std::unique_ptr<TempFile>> files;
     for (const Copy& c : copies) {
