@@ -433,6 +433,8 @@ int main(int argc, char** argv) {
             return 0;
         }
     }
+    // A kill during the write leaves no out.glb.tmp-XXXXXX behind.
+    gltflod::installTemporaryFileCleanup();
     Cli cli;
     try {
         cli = parseArgs(argc, argv);

@@ -524,6 +524,12 @@ std::string dependencyListText(std::vector<std::string> deps);
 // readers see the old file or the whole new one. Throws Error(Output) naming the path.
 void writeFileAtomically(const std::string& path, const std::string& text);
 
+// Installs handlers for SIGINT, SIGTERM, SIGHUP and SIGQUIT that remove the temporary files
+// (`*.tmp-XXXXXX`) of writes still in progress, then die of the signal as before. For programs
+// (the CLI calls it); the library installs nothing itself. SIGKILL cannot be caught: a file it
+// leaves is removed by nothing.
+void installTemporaryFileCleanup();
+
 // ---------------------------------------------------------------------------------------------
 // A command-line run: one input or a batch, depfiles and the report (src/gltf/run.cpp)
 // ---------------------------------------------------------------------------------------------

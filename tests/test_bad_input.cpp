@@ -961,3 +961,89 @@ TEST_CASE("bad input: an all-degenerate mesh") {
     CHECK(r.out.find("0 of 3 levels") != std::string::npos);
     checkValid({out});
 }
+
+// ---- Files left behind ----
+
+TEST_CASE("bad input: a fatal signal during a write removes the temporary files") {
+    for (int sig : {SIGTERM, SIGINT}) {
+        TempDir dir;
+        std::string temp = dir / "out.glb.tmp-AbC123", other = dir / "report.json.tmp-XyZ789";
+        pid_t pid = fork();
+        REQUIRE(pid >= 0);
+        if (pid == 0) {  // the child: two writes in progress, then the signal
+            gltflod::installTemporaryFileCleanup();
+            for (const std::string& t : {temp, other}) {
+                FILE* f = fopen(t.c_str(), "wb");
+                if (!f) _exit(3);
+                fputs("partial", f);
+                fclose(f);
+                if (gltflod::registerTempFile(t.c_str()) < 0) _exit(4);
+            }
+            raise(sig);
+            _exit(5);  // not reached: the handler dies of the signal
+        }
+        int status = 0;
+        REQUIRE(waitpid(pid, &status, 0) == pid);
+        CHECK(WIFSIGNALED(status));
+        CHECK(WTERMSIG(status) == sig);
+        CHECK(!fs::exists(temp));
+        CHECK(!fs::exists(other));
+    }
+}
+
+// ---- Files the run reads are never written or removed ----
+
+TEST_CASE("bad input: the depfile, report and .bin must not be the input, its files or another output") {
+    BadCase c;
+    Model m = gridModel();
+    c.gltf(m);
+    const std::string in = c.input, bin = c.tmp / "model.bin";
+    c.fails(1, "the depfile would overwrite a file the run reads", "--depfile " + quote(in));
+    c.fails(1, "the depfile would overwrite a file the run reads", "--depfile " + quote(bin));
+    c.fails(1, "the report would overwrite a file the run reads", "--report " + quote(bin));
+    c.fails(1, "is both the output and the depfile", "--depfile " + quote(c.tmp / "out.glb"));
+    c.fails(1, "is both the output and the report", "--report " + quote(c.tmp / "out.glb"));
+    c.fails(1, "is both the depfile and the report", "--depfile " + quote(c.tmp / "d") + " --report " + quote(c.tmp / "d"));
+    // A .gltf output's .bin
+    std::set<std::string> before = listDir(c.tmp.path);
+    Run r = c.run("-o " + quote(c.tmp / "out.gltf") + " --report " + quote(c.tmp / "out.bin"));
+    CHECK(r.code == 1);
+    CHECK(r.out.find("is both the output's .bin and the report") != std::string::npos);
+    CHECK(listDir(c.tmp.path) == before);
+}
+
+TEST_CASE("bad input: a failed run removes no file it did not create") {
+    BadCase c;
+    c.raw("model.gltf", "{ not json");
+    c.write("notes.txt", "not a depfile\n");
+    // An input error: the stale depfile of this output goes (in another folder: BadCase checks
+    // that every file of its own stays), a file that is not one stays.
+    TempDir other;
+    writeBytes(other / "stale.d", gltflod::makeEscape(c.tmp / "out.glb") + ": old.gltf\n");
+    Run r = c.run("-o " + quote(c.tmp / "out.glb") + " --depfile " + quote(other / "stale.d"));
+    CHECK(r.code == 2);
+    CHECK(!fs::exists(other / "stale.d"));
+    r = c.run("-o " + quote(c.tmp / "out.glb") + " --depfile " + quote(c.tmp / "notes.txt"));
+    CHECK(r.code == 2);
+    CHECK(readBytes(c.tmp / "notes.txt") == "not a depfile\n");
+    // --depfile naming the input: refused before anything, and the input stays.
+    r = c.run("-o " + quote(c.tmp / "out.glb") + " --depfile " + quote(c.input));
+    CHECK(r.code == 1);
+    CHECK(readBytes(c.input) == "{ not json");
+}
+
+TEST_CASE("bad input: an image whose uri is the output's name is never overwritten") {
+    BadCase c;
+    Model m = gridModel();
+    m.json["images"] = Json::array({Json{{"uri", "out.gltf"}, {"mimeType", "image/png"}}});
+    c.gltf(m);
+    c.write("out.gltf", "an input image, whatever its name");
+    for (const char* images : {"", "--images keep", "--images copy"}) {
+        Run r = c.run(std::string(images) + " -o " + quote(c.tmp / "out.gltf"));
+        INFO(images << "\n" << r.out);
+        CHECK(r.code == 1);
+        CHECK(r.out.find("would overwrite a file the run reads") != std::string::npos);
+        CHECK(readBytes(c.tmp / "out.gltf") == "an input image, whatever its name");
+    }
+}
+

@@ -4,6 +4,8 @@
 #include "document.h"
 
 #include <algorithm>
+#include <atomic>
+#include <csignal>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -128,12 +130,56 @@ std::string dependencyListText(std::vector<std::string> deps) {
     return text;
 }
 
+namespace {
+
+// Fixed storage, so that the signal handler only reads memory (no allocation, no locks).
+constexpr size_t kTempSlots = 64, kTempPathMax = 4096;
+std::atomic<int> temp_state[kTempSlots];  // 0 free, 1 being filled, 2 registered
+char temp_path[kTempSlots][kTempPathMax];
+
+extern "C" void removeTempFilesAndDie(int sig) {
+    for (size_t i = 0; i < kTempSlots; ++i)
+        if (temp_state[i].load() == 2) unlink(temp_path[i]);
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+}  // namespace
+
+int registerTempFile(const char* path) {
+    size_t n = strlen(path);
+    if (n >= kTempPathMax) return -1;
+    for (size_t i = 0; i < kTempSlots; ++i) {
+        int expected = 0;
+        if (!temp_state[i].compare_exchange_strong(expected, 1)) continue;
+        memcpy(temp_path[i], path, n + 1);
+        temp_state[i].store(2);
+        return int(i);
+    }
+    return -1;
+}
+
+void unregisterTempFile(int slot) {
+    if (slot >= 0) temp_state[size_t(slot)].store(0);
+}
+
+void installTemporaryFileCleanup() {
+    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) {
+        struct sigaction sa;
+        memset(&sa, 0, sizeof(sa));
+        sa.sa_handler = removeTempFilesAndDie;
+        sigemptyset(&sa.sa_mask);
+        sigaction(sig, &sa, nullptr);
+    }
+}
+
 void writeFileAtomically(const std::string& path, const std::string& text) {
     std::string pattern = path + ".tmp-XXXXXX";
     std::vector<char> name(pattern.begin(), pattern.end());
     name.push_back(0);
     int fd = mkstemp(name.data());
     if (fd < 0) fail(ErrorKind::Output, path, "", std::string("cannot create a file in its folder (") + strerror(errno) + ")");
+    const int slot = registerTempFile(name.data());
     size_t done = 0;
     while (done < text.size()) {
         ssize_t n = ::write(fd, text.data() + done, text.size() - done);
@@ -144,6 +190,7 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
     bool ok = done == text.size() && close(fd) == 0;
     if (!ok) {
         remove(name.data());
+        unregisterTempFile(slot);
         fail(ErrorKind::Output, path, "", "write failed (disk full?)");
     }
     mode_t mask = umask(0);
@@ -152,8 +199,10 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
     if (rename(name.data(), path.c_str()) != 0) {
         int err = errno;
         remove(name.data());
+        unregisterTempFile(slot);
         fail(ErrorKind::Output, path, "", std::string("cannot rename the temporary file (") + strerror(err) + ")");
     }
+    unregisterTempFile(slot);
 }
 
 }  // namespace gltflod

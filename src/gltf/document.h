@@ -279,6 +279,12 @@ std::vector<std::string> documentDependencies(const std::string& path, const Jso
 // Nothing when bin is empty.
 void appendBuffer(Document& doc, std::vector<uint8_t> bin);
 
+// The temporary files of writes in progress, for installTemporaryFileCleanup's signal handler:
+// registerTempFile returns a slot (-1 when all 64 are taken or the path is too long: that file is
+// then not cleaned up on a signal), unregisterTempFile frees it once the file is renamed or removed.
+int registerTempFile(const char* path);
+void unregisterTempFile(int slot);
+
 // True for the extensions gltf-lod passes through untouched: known, and known to refer to no
 // accessor, bufferView or buffer by index (EXT_mesh_gpu_instancing's accessors are followed).
 bool passThroughExtension(const std::string& name);

@@ -6,8 +6,9 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
+#include <set>
+#include <algorithm>
 #include <mutex>
 #include <new>
 
@@ -52,18 +53,79 @@ void checkRunOptions(const RunOptions& o) {
     }
 }
 
-void removeStale(const std::string& depfile) {
-    if (!depfile.empty()) std::remove(depfile.c_str());
+std::string canonicalPath(const std::string& p) {
+    std::error_code ec;
+    std::filesystem::path c = std::filesystem::weakly_canonical(std::filesystem::absolute(p, ec), ec);
+    return ec ? p : c.string();
+}
+
+// The files a run on `input` reads, canonical: the input, its buffers and images, the config.
+// Only the input itself when its JSON cannot be read (processing it reports why).
+std::set<std::string> inputsOf(const RunOptions& o, const std::string& input) {
+    std::set<std::string> out = {canonicalPath(input)};
+    if (!o.lod.config.empty()) out.insert(canonicalPath(o.lod.config));
+    try {
+        for (const std::string& d : listDependencies(input, o.lod.config)) out.insert(canonicalPath(d));
+    } catch (const Error&) {
+    }
+    return out;
+}
+
+// Before anything is written: the files one input's run writes (output, its .bin, depfile, report,
+// copied images) are distinct paths, and none is a file any input of the run reads. Otherwise a
+// usage error (exit 1): `--depfile IN.glb` would replace the input, `--report o.bin` be lost.
+void checkOutputPaths(const RunOptions& o, const std::string& input, const std::string& output, const std::string& depfile,
+                      const std::string& report, const std::set<std::string>& inputs) {
+    Json json;
+    try {
+        json = readJsonOnly(input);
+    } catch (const Error&) {
+        // Reported when the file is processed; the paths given are still compared.
+    }
+    std::vector<std::pair<std::string, std::string>> written = {{output, "the output"}};  // path, what
+    if (endsWith(output, ".gltf")) {
+        // The writer's name for it, unless an image has that name (it then picks another).
+        std::string bin = output.substr(0, output.size() - 5) + ".bin", bin_name = bin.substr(folderOf(bin).size());
+        bool taken = false;
+        if (const Json* images = member(json, "images"); images && images->is_array())
+            for (const Json& im : *images)
+                if (const Json* uri = member(im, "uri")) taken |= uri->is_string() && uriToPath(uri->get<std::string>()) == bin_name;
+        if (!taken) written.emplace_back(bin, "the output's .bin");
+    }
+    if (!depfile.empty()) written.emplace_back(depfile, "the depfile");
+    if (!report.empty()) written.emplace_back(report, "the report");
+    if (imagesMode(o.lod.images, output) == "copy" && json.is_object())
+        for (const auto& copy : plannedImageCopies(input, json, output)) written.emplace_back(copy.second, "a copied image");
+    std::map<std::string, std::string> seen;  // canonical path -> what
+    for (const auto& [path, what] : written) {
+        std::string c = canonicalPath(path);
+        if (inputs.count(c)) fail(ErrorKind::Usage, path, "", what + " would overwrite a file the run reads (of " + input + ")");
+        auto [it, fresh] = seen.emplace(c, what);
+        if (!fresh && !(what == "a copied image" && it->second == what))  // one image file used twice
+            fail(ErrorKind::Usage, path, "", "is both " + it->second + " and " + what);
+    }
 }
 
 // A failed file leaves no previous output behind, as a compiler removes its -o file: a build
-// system would otherwise take the old output for up to date. Never a path that is the input.
-void removeStaleOutputs(const std::string& input, const std::vector<std::string>& paths) {
+// system would otherwise take the old output for up to date. Never a file the run reads, and a
+// depfile only when it is one: a file that starts with its own target's rule.
+void removeStaleOutputs(const std::set<std::string>& inputs, const std::vector<std::string>& paths) {
     for (const std::string& p : paths) {
         std::error_code ec;
-        if (p.empty() || std::filesystem::equivalent(p, input, ec) || !std::filesystem::is_regular_file(p, ec)) continue;
+        if (p.empty() || inputs.count(canonicalPath(p)) || !std::filesystem::is_regular_file(p, ec)) continue;
         std::remove(p.c_str());
     }
+}
+
+void removeStaleDepfile(const std::set<std::string>& inputs, const std::string& depfile) {
+    std::error_code ec;
+    if (depfile.empty() || inputs.count(canonicalPath(depfile)) || !std::filesystem::is_regular_file(depfile, ec)) return;
+    std::vector<uint8_t> text;
+    if (!readRegularFile(depfile, kMaxSmallFileBytes, "the depfile limit", &text).empty()) return;
+    // A Make rule: "target: dependencies" on its first line (a previous -MT may have named
+    // another target). Anything else is not a depfile gltf-lod wrote.
+    auto eol = std::find(text.begin(), text.end(), uint8_t('\n'));
+    if (std::find(text.begin(), eol, uint8_t(':')) != eol) std::remove(depfile.c_str());
 }
 
 // The report of one file as JSON, with its exit code (and message when it failed).
@@ -182,7 +244,10 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
         checkImageCopies(options);
     } catch (const Error&) {
         // Nothing is processed, and a failed run leaves no depfile: the stale ones go too.
-        for (const std::string& in : options.inputs) removeStale(depfileFor(options, outputPathFor(options, in)));
+        for (const std::string& in : options.inputs) {
+            std::string out = outputPathFor(options, in);
+            removeStaleDepfile(inputsOf(options, in), depfileFor(options, out));
+        }
         throw;
     }
     RunResult result;
@@ -212,7 +277,9 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
         // array is written below, once every file is done.
         lod.report = n == 1 ? options.report : std::string();
         if (file_workers > 1) lod.progress = nullptr;  // one bar per file would interleave
+        const std::set<std::string> inputs = inputsOf(options, input);
         try {
+            checkOutputPaths(options, input, f.output, f.depfile, options.report, inputs);
             f.report = process(lod);
         } catch (const Error& e) {
             f.exit_code = int(e.kind);
@@ -226,9 +293,9 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
             f.error = input + ": unexpected problem while processing the file: " + e.what();
         }
         if (f.exit_code != 0) {
-            removeStale(f.depfile);
+            removeStaleDepfile(inputs, f.depfile);
             // Not after a usage error: among them, an output path that is one of the input's files.
-            if (f.exit_code != int(ErrorKind::Usage)) removeStaleOutputs(input, {f.output, lod.report});
+            if (f.exit_code != int(ErrorKind::Usage)) removeStaleOutputs(inputs, {f.output, lod.report});
         }
         std::lock_guard<std::mutex> lock(mutex);
         done[i] = 1;
@@ -241,7 +308,7 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
     auto failRun = [&](const Error& e) {
         result.error = e.what();
         result.exit_code = std::max(result.exit_code, int(e.kind));
-        for (const FileRun& f : result.files) removeStale(f.depfile);
+        for (const FileRun& f : result.files) removeStaleDepfile(inputsOf(options, f.input), f.depfile);
     };
     // One input's report went out with its output (process); a batch's is one array, failures
     // included.
@@ -288,13 +355,15 @@ RunResult printDependencies(const RunOptions& options, bool list) {
                 std::string target = options.depfile_target.empty() ? f.output : options.depfile_target;
                 std::string text = depfileText(target, deps, options.depfile_phony);
                 if (f.depfile.empty()) result.text += text;
+                else if (inputsOf(options, input).count(canonicalPath(f.depfile)))
+                    fail(ErrorKind::Usage, f.depfile, "", "the depfile would overwrite a file the run reads (of " + input + ")");
                 else depfiles.emplace_back(f.depfile, text);
             }
             f.report.dependencies = std::move(deps);
         } catch (const Error& e) {
             f.exit_code = int(e.kind);
             f.error = e.what();
-            removeStale(f.depfile);
+            removeStaleDepfile(inputsOf(options, input), f.depfile);
         }
         result.exit_code = std::max(result.exit_code, f.exit_code);
         result.files.push_back(std::move(f));

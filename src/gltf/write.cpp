@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <set>
 #include <stdlib.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -43,9 +44,11 @@ public:
         if (fd < 0) failOutput(final_path, std::string("cannot create a file in its folder (") + strerror(errno) + ")");
         close(fd);
         temp_ = name.data();
+        slot_ = registerTempFile(temp_.c_str());
     }
     ~TempFile() {
         if (!temp_.empty()) remove(temp_.c_str());
+        unregisterTempFile(slot_);
     }
     TempFile(const TempFile&) = delete;
     TempFile& operator=(const TempFile&) = delete;
@@ -64,10 +67,13 @@ public:
         chmod(temp_.c_str(), 0666 & ~mask);
         if (rename(temp_.c_str(), final_.c_str()) != 0) failOutput(final_, std::string("cannot rename the temporary file (") + strerror(errno) + ")");
         temp_.clear();
+        unregisterTempFile(slot_);
+        slot_ = -1;
     }
 
 private:
     std::string final_, temp_;
+    int slot_ = -1;
 };
 
 void put32(std::vector<uint8_t>& out, uint32_t v) {
@@ -300,14 +306,6 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
     if (out_buffers.empty()) json.erase("buffers");
     else json["buffers"] = std::move(out_buffers);
 
-    // Never overwrite an input file.
-    std::vector<std::string> outputs = {out_path};
-    if (!glb && total > 0) outputs.push_back(out_dir + bin_name);
-    for (const ExtraOutput& e : extra) outputs.push_back(e.path);
-    for (const std::string& o : outputs)
-        for (const std::string& in : doc.input_files)
-            if (canonical(o) == canonical(in))
-                fail(ErrorKind::Usage, o, "", "the output would overwrite the input file " + in);
 
     // External images not embedded (copy, keep, or what embed left): the references stay; files
     // are copied when the output is elsewhere, or (keep) the URIs lead back to them.
@@ -340,6 +338,33 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
                 continue;
             }
             copies.push_back({doc.dir + rel, out_dir + rel});
+        }
+    }
+
+    // Never overwrite a file the run reads (the input, its buffers, its images), nor one output
+    // with another: all checked before anything is written.
+    {
+        std::vector<std::string> outputs = {out_path};
+        if (!glb && total > 0) outputs.push_back(out_dir + bin_name);
+        for (const ExtraOutput& e : extra) outputs.push_back(e.path);
+        std::set<std::pair<std::string, std::string>> copied;  // two images of one file: one copy
+        for (const Copy& c : copies)
+            if (copied.emplace(canonical(c.from), canonical(c.to)).second) outputs.push_back(c.to);
+        std::vector<std::string> inputs = doc.input_files;
+        if (const Json* images = member(json_in, "images"))
+            for (const Json& im : *images) {
+                const Json* uri = member(im, "uri");
+                std::string file;
+                if (uri && uri->is_string() && uri->get<std::string>().compare(0, 5, "data:") != 0 &&
+                    uriFile(doc.dir, uri->get<std::string>(), &file).empty())
+                    inputs.push_back(file);
+            }
+        std::set<std::string> input_set, output_set;
+        for (const std::string& in : inputs) input_set.insert(canonical(in));
+        for (const std::string& o : outputs) {
+            std::string c = canonical(o);
+            if (input_set.count(c)) fail(ErrorKind::Usage, o, "", "the output would overwrite a file the run reads");
+            if (!output_set.insert(c).second) fail(ErrorKind::Usage, o, "", "two of the run's outputs would be this one file");
         }
     }
 
