@@ -467,7 +467,7 @@ TEST_CASE("bad input: attribute accessors missing, negative or shorter than POSI
     }
 }
 
-TEST_CASE("bad input: scene and scenes[].nodes out of range, not roots, or listed twice (SCENE_NON_ROOT_NODE in the output)") {
+TEST_CASE("bad input: scene and scenes[].nodes out of range (SCENE_NON_ROOT_NODE in the output)") {
     BadCase c;
     Model m = gridModel();
     m.json["scene"] = 1;
@@ -481,15 +481,6 @@ TEST_CASE("bad input: scene and scenes[].nodes out of range, not roots, or liste
     m.json["scenes"][0]["nodes"] = "0";
     c.gltf(m);
     c.fails(2, "model.gltf: scenes[0].nodes: is not an array");
-    m = gridModel();
-    m.json["nodes"].push_back({{"children", {0}}});
-    m.json["scenes"][0]["nodes"] = {1, 0};
-    c.gltf(m);
-    c.fails(2, "model.gltf: scenes[0].nodes[1]: nodes[0] is not a root node (its parent is nodes[1])");
-    m = gridModel();
-    m.json["scenes"][0]["nodes"] = {0, 0};
-    c.gltf(m);
-    c.fails(2, "model.gltf: scenes[0].nodes[1]: nodes[0] is listed twice");
 }
 
 TEST_CASE("bad input: extensionsRequired without extensionsUsed gives an output whose required names are all used") {

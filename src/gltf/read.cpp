@@ -510,7 +510,14 @@ Document readDocument(const std::string& path, const ReadLimits& limits) {
             Json& a = doc.json["accessors"][i];
             const Json* bv = member(a, "bufferView");
             if (!bv || size_t(bv->get<int64_t>()) >= meshopt_view.size() || !meshopt_view[size_t(bv->get<int64_t>())] || !hasBounds(a)) continue;
-            setBounds(a, readAccessor(doc, int64_t(i)));
+            // Kept when it agrees in single precision (the declared text may differ in its digits).
+            Json fresh = a;
+            setBounds(fresh, readAccessor(doc, int64_t(i)));
+            bool same = a["min"].size() == fresh["min"].size() && a["max"].size() == fresh["max"].size();
+            for (const char* key : {"min", "max"})
+                for (size_t j = 0; same && j < fresh[key].size(); ++j)
+                    same = a[key][j].is_number() && float(a[key][j].get<double>()) == float(fresh[key][j].get<double>());
+            if (!same) a = std::move(fresh);
         }
     unshareAccessors(doc.json);
     doc.input_accessors = doc.json.contains("accessors") ? doc.json["accessors"].size() : 0;

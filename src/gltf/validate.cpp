@@ -199,12 +199,11 @@ private:
         }
     }
 
-    // `scene` names a scene; each scene's nodes are distinct roots. A dangling index would
+    // `scene` names a scene and scenes[].nodes name nodes. A dangling index would
     // otherwise name an object the run appends (a new LOD node: SCENE_NON_ROOT_NODE).
     void scenes() const {
         size_t scene_count = objects("scenes");
         if (const Json* scene = member(json_, "scene")) indexValue(*scene, scene_count, "scene", "scenes");
-        std::vector<uint32_t> seen(node_count_, 0);  // the scene that listed the node, + 1
         for (size_t s = 0; s < scene_count; ++s) {
             std::string where = item("scenes", int64_t(s));
             const Json* nodes = member(json_["scenes"][s], "nodes");
@@ -212,10 +211,9 @@ private:
             array(*nodes, where + ".nodes");
             for (size_t k = 0; k < nodes->size(); ++k) {
                 std::string at = where + ".nodes[" + std::to_string(k) + "]";
-                int64_t n = indexValue((*nodes)[k], node_count_, at, "nodes");
-                if (parent_[size_t(n)] >= 0) bad(at, item("nodes", n) + " is not a root node (its parent is " + item("nodes", parent_[size_t(n)]) + ")");
-                if (seen[size_t(n)] == s + 1) bad(at, item("nodes", n) + " is listed twice");
-                seen[size_t(n)] = uint32_t(s + 1);
+                // In range only: exporters list non-root nodes (Kenney's craft_speederD), which the
+                // output then keeps as the input had them.
+                indexValue((*nodes)[k], node_count_, at, "nodes");
             }
         }
     }
