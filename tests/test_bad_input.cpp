@@ -15,7 +15,10 @@
 #include <cstring>
 #include <set>
 #include <string>
+#include <csignal>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <vector>
 
 using namespace e2e;
@@ -249,6 +252,48 @@ TEST_CASE("bad input: JSON nested 100000 deep in extras (stack overflow when wri
     c.fails(2, "model.gltf: invalid JSON: nested deeper than");
 }
 
+TEST_CASE("bad input: a million small objects in extras parse (the depth check was quadratic)") {
+    // Before the depth check moved to a SAX pass this took over 100 s (a million) or 7 s (100,000);
+    // now about a second. No clock here: the case only has to succeed, and hangs show in ctest's timeout.
+    BadCase c;
+    Model m = gridModel();
+    std::string text = m.text();
+    std::string many = "[";
+    for (int i = 0; i < 1000000; ++i) many += i ? ",{\"a\":1}" : "{\"a\":1}";
+    many += "]";
+    text.insert(text.size() - 1, ",\"extras\":" + many);
+    c.write("model.bin", m.bin);
+    c.raw("model.gltf", text);
+    c.succeeds("--levels 1");
+}
+
+TEST_CASE("bad input: an object of a million members is refused (ordered_json would build it in quadratic time)") {
+    BadCase c;
+    Model m = gridModel();
+    std::string text = m.text();
+    std::string many = "{";
+    for (int i = 0; i < 1000000; ++i) many += (i ? ",\"k" : "\"k") + std::to_string(i) + "\":1";
+    many += "}";
+    text.insert(text.size() - 1, ",\"extras\":" + many);
+    c.write("model.bin", m.bin);
+    c.raw("model.gltf", text);
+    c.fails(2, "model.gltf: invalid JSON: objects with too many members (one has 2317");
+}
+
+TEST_CASE("bad input: JSON nested 257 deep is refused, 256 deep is not") {
+    for (int depth : {256, 257}) {
+        BadCase c;
+        Model m = gridModel();
+        std::string text = m.text();
+        // extras at depth 2 (the document object is 1): its arrays open levels 2 to depth
+        text.insert(text.size() - 1, ",\"extras\":" + std::string(size_t(depth - 1), '[') + std::string(size_t(depth - 1), ']'));
+        c.write("model.bin", m.bin);
+        c.raw("model.gltf", text);
+        if (depth > 256) c.fails(2, "model.gltf: invalid JSON: nested deeper than 256 levels");
+        else c.succeeds("--levels 1");
+    }
+}
+
 TEST_CASE("bad input: POSITION near FLT_MAX (Draco crash, null node scale with --quantize)") {
     BadCase c;
     Model m = gridModel();
@@ -422,6 +467,103 @@ TEST_CASE("bad input: attribute accessors missing, negative or shorter than POSI
     }
 }
 
+TEST_CASE("bad input: scene and scenes[].nodes out of range (SCENE_NON_ROOT_NODE in the output)") {
+    BadCase c;
+    Model m = gridModel();
+    m.json["scene"] = 1;
+    c.gltf(m);
+    c.fails(2, "model.gltf: scene: scenes[1] out of range");
+    m = gridModel();
+    m.json["scenes"][0]["nodes"] = {1};  // the index the first LOD node would take
+    c.gltf(m);
+    c.fails(2, "model.gltf: scenes[0].nodes[0]: nodes[1] out of range");
+    m = gridModel();
+    m.json["scenes"][0]["nodes"] = "0";
+    c.gltf(m);
+    c.fails(2, "model.gltf: scenes[0].nodes: is not an array");
+}
+
+TEST_CASE("bad input: extensionsRequired without extensionsUsed gives an output whose required names are all used") {
+    BadCase c;
+    Model m = gridModel();
+    m.json["extensionsRequired"] = {"KHR_texture_transform"};
+    c.gltf(m);
+    for (const char* args : {"", "--draco", "--meshopt --quantize"}) c.succeeds(args);
+    std::string out = c.tmp / "out.gltf";
+    Run r = c.run("-q -o " + quote(out));
+    REQUIRE(r.code == 0);
+    Json j = Json::parse(readBytes(out));
+    std::set<std::string> used(j["extensionsUsed"].begin(), j["extensionsUsed"].end());
+    CHECK(used == std::set<std::string>{"KHR_texture_transform", "MSFT_lod"});
+}
+
+TEST_CASE("bad input: one accessor as indices and as an attribute gets no byteStride on its indices use") {
+    BadCase c;
+    Model m = unindexedGridModel(4);
+    size_t n = m.json["accessors"][0]["count"];
+    std::vector<uint16_t> ids(n);
+    for (size_t i = 0; i < n; ++i) ids[i] = uint16_t(i);
+    int a = m.accessor(m.view(bytesOf(ids)), 5123, "SCALAR", n);  // a view without target: both uses
+    m.json["meshes"][0]["primitives"][0]["indices"] = a;
+    m.json["meshes"][0]["primitives"][0]["attributes"]["_ID"] = a;
+    c.gltf(m);
+    // Not without compression: the output keeps the input's one view for both uses, which the
+    // validator calls BUFFER_VIEW_TARGET_OVERRIDE in the input as in the output (not fixed yet).
+    for (const char* args : {"--draco", "--meshopt", "--quantize", "--meshopt --quantize"}) c.succeeds(args);
+}
+
+TEST_CASE("bad input: --quantize on a COLOR_0 that shares NORMAL's accessor (a valid input)") {
+    BadCase c;
+    Model m = gridModel();
+    m.json["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = 1;
+    c.gltf(m);
+    for (const char* args : {"--quantize", "--meshopt --quantize", "--draco"}) c.succeeds(args);
+}
+
+TEST_CASE("bad input: JOINTS_0 values past the skin's joint count") {
+    for (uint8_t joint : {2, 1}) {  // the skin has 2 joints
+        BadCase c;
+        Model m = gridModel();
+        size_t n = m.json["accessors"][0]["count"];
+        std::vector<uint8_t> joints(n * 4, 0);
+        std::vector<float> weights(n * 4, 0.0f);
+        for (size_t i = 0; i < n; ++i) weights[i * 4] = 1.0f;
+        joints[7 * 4] = joint;
+        int j = m.accessor(m.view(bytesOf(joints), 34962), 5121, "VEC4", n);
+        int w = m.floats(weights, "VEC4");
+        m.json["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"] = j;
+        m.json["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = w;
+        m.json["nodes"][0]["skin"] = 0;
+        m.json["nodes"].push_back({{"name", "bone0"}, {"children", {2}}});
+        m.json["nodes"].push_back({{"name", "bone1"}});
+        m.json["scenes"][0]["nodes"] = {0, 1};
+        m.json["skins"] = Json::array({Json{{"joints", {1, 2}}}});
+        c.gltf(m);
+        if (joint >= 2)
+            c.fails(2, "model.gltf: meshes[0] JOINTS_0: accessors[3]: element 7 names joint 2 of skins[0], which has 2 (used by nodes[0])");
+        else
+            c.succeeds();
+    }
+}
+
+TEST_CASE("bad input: meshopt input whose declared min/max disagree with its data gets bounds from the data") {
+    BadCase c;
+    Model m = gridModel();
+    c.gltf(m);
+    std::string packed = c.tmp / "packed.gltf";
+    Run r = c.run("-q --meshopt --levels 1 -o " + quote(packed));
+    REQUIRE(r.code == 0);
+    Json j = Json::parse(readBytes(packed));
+    REQUIRE(j.dump().find("EXT_meshopt_compression") != std::string::npos);
+    // The validator cannot decode meshopt data, so it cannot see these bounds are wrong.
+    for (Json& a : j["accessors"])
+        if (a.contains("min") && a["type"] == "VEC3") a["max"] = {100.0, 100.0, 100.0};
+    c.write("packed.gltf", j.dump());
+    c.input = packed;
+    c.succeeds();
+    c.succeeds("--meshopt");
+}
+
 TEST_CASE("bad input: MSFT_lod ids out of range or negative") {
     for (int id : {7, -1}) {
         BadCase c;
@@ -499,6 +641,50 @@ TEST_CASE("bad input: a huge declared accessor count is refused before any alloc
     }
 }
 
+TEST_CASE("bad input: implicit-zero indices, strips and fans are budgeted at their expanded cost") {
+    for (int mode : {4, 5, 6}) {
+        // 300M indices of zeros (1.2 GB as uint32) in a 1 KB file: 100M triangles of a list, or
+        // ~300M of a strip or fan, each about half a vertex's working memory.
+        BadCase c;
+        Model m = gridModel();
+        m.json["accessors"][2].erase("bufferView");
+        m.json["accessors"][2]["count"] = 300000000;
+        m.json["meshes"][0]["primitives"][0]["mode"] = mode;
+        c.gltf(m);
+        CHECK(fs::file_size(c.input) < 1024);
+        c.fails(2, "model.gltf: the declared sizes need about", "--max-memory 1500M");
+    }
+    {
+        BadCase c;  // unsigned-byte zeros are materialized as 4-byte integers: 1.6 GB, not 0.4
+        Model m = gridModel();
+        m.json["accessors"].push_back({{"componentType", 5121}, {"type", "SCALAR"}, {"count", 400000000}});
+        Json points = {{"attributes", {{"POSITION", 0}}}, {"indices", 3}, {"mode", 0}};
+        m.json["meshes"].push_back(Json{{"primitives", Json::array({points})}});
+        c.gltf(m);
+        c.fails(2, "model.gltf: accessors[3]: 1.60 GB of data without a bufferView; over the --max-memory budget", "--max-memory 1G");
+    }
+}
+
+TEST_CASE("bad input: an integer attribute over a wide range is budgeted for Draco's entropy coder") {
+    BadCase c;
+    Model m = gridModel();
+    size_t n = m.json["accessors"][0]["count"];
+    std::vector<uint32_t> ids(n);
+    for (size_t i = 0; i < n; ++i) ids[i] = uint32_t(i * 53000000u);  // 0 .. 4.24e9
+    int v = m.view(bytesOf(ids), 34962);
+    int a = m.accessor(v, 5125, "SCALAR", n);
+    m.json["meshes"][0]["primitives"][0]["attributes"]["_ID"] = a;
+    c.gltf(m);
+    CHECK(fs::file_size(c.input) < 2048);
+    c.fails(2, "model.gltf: meshes[0].primitives[0].attributes._ID: integer values from 0 to 4240000000 need about 67.84 GB for Draco's entropy coder, over the --max-memory budget of 1.07 GB", "--draco --max-memory 1G");
+    // A narrow range is fine (unsigned short: glTF allows no UNSIGNED_INT attribute).
+    std::vector<uint16_t> narrow(n);
+    for (size_t i = 0; i < n; ++i) narrow[i] = uint16_t(60000 + i);
+    m.json["meshes"][0]["primitives"][0]["attributes"]["_ID"] = m.accessor(m.view(bytesOf(narrow), 34962), 5123, "SCALAR", n);
+    c.gltf(m);
+    c.succeeds("--draco --max-memory 1G");
+}
+
 TEST_CASE("bad input: a buffer whose byteLength is larger than its file") {
     BadCase c;
     Model m = gridModel();
@@ -531,6 +717,36 @@ TEST_CASE("bad input: a FIFO as input or as a buffer uri is refused, not read (i
     c.gltf(m, "fifo.bin");
     c.fails(2, "model.gltf: buffers[0]: ");
     c.fails(2, "fifo.bin: not a regular file");
+}
+
+TEST_CASE("bad input: @/dev/zero, @FIFO and an oversized list file are refused, not read (unbounded, blocking)") {
+    BadCase c;
+    c.input = "@/dev/zero";
+    c.fails(2, "/dev/zero: not a regular file (the list file @/dev/zero)");
+    REQUIRE(mkfifo((c.tmp / "list.fifo").c_str(), 0600) == 0);
+    c.input = "@" + (c.tmp / "list.fifo");
+    c.fails(2, "list.fifo: not a regular file (the list file @");
+    TempDir big;  // sparse: nothing is written, and BadCase does not read it back
+    FILE* f = fopen((big / "list.txt").c_str(), "wb");
+    REQUIRE(f != nullptr);
+    REQUIRE(ftruncate(fileno(f), off_t(65) << 20) == 0);
+    fclose(f);
+    c.input = "@" + (big / "list.txt");
+    c.fails(2, "list.txt: 0.07 GB, over the list file limit of ");
+    c.input = c.tmp / "model.glb";  // and --config likewise
+    Model m = gridModel();
+    c.glb(m);
+    c.fails(2, "/dev/zero: not a regular file (the config file)", "--config /dev/zero");
+    c.fails(2, "list.fifo: not a regular file (the config file)", "--config " + quote(c.tmp / "list.fifo"));
+}
+
+TEST_CASE("bad input: a FIFO named model.gltf as input is refused, not read (the image-copy check read it)") {
+    BadCase c;
+    REQUIRE(mkfifo((c.tmp / "model.gltf").c_str(), 0600) == 0);
+    c.input = c.tmp / "model.gltf";
+    Run r = c.run("-o " + quote(c.tmp / "out.gltf"));
+    CHECK(r.code == 2);
+    CHECK(r.out.find("model.gltf: not a regular file") != std::string::npos);
 }
 
 TEST_CASE("bad input: option values outside what the formats allow") {
@@ -736,3 +952,89 @@ TEST_CASE("bad input: an all-degenerate mesh") {
     CHECK(r.out.find("0 of 3 levels") != std::string::npos);
     checkValid({out});
 }
+
+// ---- Files left behind ----
+
+TEST_CASE("bad input: a fatal signal during a write removes the temporary files") {
+    for (int sig : {SIGTERM, SIGINT}) {
+        TempDir dir;
+        std::string temp = dir / "out.glb.tmp-AbC123", other = dir / "report.json.tmp-XyZ789";
+        pid_t pid = fork();
+        REQUIRE(pid >= 0);
+        if (pid == 0) {  // the child: two writes in progress, then the signal
+            gltflod::installTemporaryFileCleanup();
+            for (const std::string& t : {temp, other}) {
+                FILE* f = fopen(t.c_str(), "wb");
+                if (!f) _exit(3);
+                fputs("partial", f);
+                fclose(f);
+                if (gltflod::registerTempFile(t.c_str()) < 0) _exit(4);
+            }
+            raise(sig);
+            _exit(5);  // not reached: the handler dies of the signal
+        }
+        int status = 0;
+        REQUIRE(waitpid(pid, &status, 0) == pid);
+        CHECK(WIFSIGNALED(status));
+        CHECK(WTERMSIG(status) == sig);
+        CHECK(!fs::exists(temp));
+        CHECK(!fs::exists(other));
+    }
+}
+
+// ---- Files the run reads are never written or removed ----
+
+TEST_CASE("bad input: the depfile, report and .bin must not be the input, its files or another output") {
+    BadCase c;
+    Model m = gridModel();
+    c.gltf(m);
+    const std::string in = c.input, bin = c.tmp / "model.bin";
+    c.fails(1, "the depfile would overwrite a file the run reads", "--depfile " + quote(in));
+    c.fails(1, "the depfile would overwrite a file the run reads", "--depfile " + quote(bin));
+    c.fails(1, "the report would overwrite a file the run reads", "--report " + quote(bin));
+    c.fails(1, "is both the output and the depfile", "--depfile " + quote(c.tmp / "out.glb"));
+    c.fails(1, "is both the output and the report", "--report " + quote(c.tmp / "out.glb"));
+    c.fails(1, "is both the depfile and the report", "--depfile " + quote(c.tmp / "d") + " --report " + quote(c.tmp / "d"));
+    // A .gltf output's .bin
+    std::set<std::string> before = listDir(c.tmp.path);
+    Run r = c.run("-o " + quote(c.tmp / "out.gltf") + " --report " + quote(c.tmp / "out.bin"));
+    CHECK(r.code == 1);
+    CHECK(r.out.find("is both the output's .bin and the report") != std::string::npos);
+    CHECK(listDir(c.tmp.path) == before);
+}
+
+TEST_CASE("bad input: a failed run removes no file it did not create") {
+    BadCase c;
+    c.raw("model.gltf", "{ not json");
+    c.write("notes.txt", "not a depfile\n");
+    // An input error: the stale depfile of this output goes (in another folder: BadCase checks
+    // that every file of its own stays), a file that is not one stays.
+    TempDir other;
+    writeBytes(other / "stale.d", gltflod::makeEscape(c.tmp / "out.glb") + ": old.gltf\n");
+    Run r = c.run("-o " + quote(c.tmp / "out.glb") + " --depfile " + quote(other / "stale.d"));
+    CHECK(r.code == 2);
+    CHECK(!fs::exists(other / "stale.d"));
+    r = c.run("-o " + quote(c.tmp / "out.glb") + " --depfile " + quote(c.tmp / "notes.txt"));
+    CHECK(r.code == 2);
+    CHECK(readBytes(c.tmp / "notes.txt") == "not a depfile\n");
+    // --depfile naming the input: refused before anything, and the input stays.
+    r = c.run("-o " + quote(c.tmp / "out.glb") + " --depfile " + quote(c.input));
+    CHECK(r.code == 1);
+    CHECK(readBytes(c.input) == "{ not json");
+}
+
+TEST_CASE("bad input: an image whose uri is the output's name is never overwritten") {
+    BadCase c;
+    Model m = gridModel();
+    m.json["images"] = Json::array({Json{{"uri", "out.gltf"}, {"mimeType", "image/png"}}});
+    c.gltf(m);
+    c.write("out.gltf", "an input image, whatever its name");
+    for (const char* images : {"", "--images keep", "--images copy"}) {
+        Run r = c.run(std::string(images) + " -o " + quote(c.tmp / "out.gltf"));
+        INFO(images << "\n" << r.out);
+        CHECK(r.code == 1);
+        CHECK(r.out.find("would overwrite a file the run reads") != std::string::npos);
+        CHECK(readBytes(c.tmp / "out.gltf") == "an input image, whatever its name");
+    }
+}
+
