@@ -110,6 +110,7 @@ add_library(gltflod STATIC
   src/gltf/error_cap.cpp
   src/gltf/mesh_levels.cpp
   src/gltf/lod_nodes.cpp
+  src/gltf/emit_files.cpp
   src/gltf/pipeline.cpp
   src/gltf/compress.cpp
   src/gltf/quantize.cpp
@@ -230,6 +231,7 @@ if(GLTFLOD_BUILD_TESTS)
     tests/e2e.cpp
     tests/gltf_oracle.cpp
     tests/test_pipeline.cpp
+    tests/test_existing_lods.cpp
     tests/test_compress.cpp
     tests/test_draco.cpp
     tests/test_meshopt_io.cpp

@@ -34,6 +34,13 @@ void printHelp() {
         "                       buffer), copy (default for .gltf: beside an output in another\n"
         "                       folder; two different files onto one path are refused before\n"
         "                       anything is written), keep (URIs rewritten to the originals)\n"
+        "  --emit MODE          how the levels are written: msft_lod (default: MSFT_lod chains),\n"
+        "                       nodes (children <name>_LOD0..n of each mesh's node, LOD1..n\n"
+        "                       hidden with KHR_node_visibility), files (one complete file per\n"
+        "                       level: OUTPUT is LOD0, OUTPUT_LOD1.glb ... beside it)\n"
+        "  --existing-lods keep nodes that already have MSFT_lod keep their chain as it is,\n"
+        "                       never simplified again (the default and, for now, the only\n"
+        "                       mode; rebuild and merge are not implemented yet)\n"
         "  --report FILE.json   write per-mesh, per-level statistics as JSON (one array for\n"
         "                       several inputs; with one input, written with the output:\n"
         "                       when either cannot be written, neither is)\n"
@@ -178,7 +185,7 @@ const char* const kOptions[] = {
     "--draco-fallback", "--draco-position-bits", "--draco-normal-bits", "--draco-texcoord-bits", "--draco-color-bits",
     "--draco-generic-bits", "--draco-speed", "--meshopt", "--quantize", "--lambda", "--lock-border", "--keep-seams",
     "--foldover-angle", "--max-memory", "--allow-external-uris", "--jobs", "-j", "--warnings-as-errors", "-q", "--quiet",
-    "-v", "--verbose", "--help", "-h", "--version", "--images"};
+    "-v", "--verbose", "--help", "-h", "--version", "--images", "--emit", "--existing-lods"};
 
 // Levenshtein distance (insertions, deletions, substitutions; a swap of two letters counts 2).
 size_t editDistance(const std::string& a, const std::string& b) {
@@ -235,7 +242,7 @@ Cli parseArgs(int argc, char** argv) {
                                             "--share-vertices", "--draco", "--draco-fallback", "--draco-position-bits",
                                             "--draco-normal-bits", "--draco-texcoord-bits", "--draco-color-bits",
                                             "--draco-generic-bits", "--draco-speed", "--meshopt", "--quantize", "--lambda",
-                                            "--lock-border", "--foldover-angle", "--keep-seams"};
+                                            "--lock-border", "--foldover-angle", "--keep-seams", "--emit", "--existing-lods"};
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         for (const char* flag : kSettings)
@@ -347,6 +354,10 @@ Cli parseArgs(int argc, char** argv) {
             if (o.jobs == 0) throw Usage{"--jobs must be at least 1."};
         } else if (a == "--images") {
             cli.run.lod.images = value(i);
+        } else if (a == "--emit") {
+            o.emit = value(i);
+        } else if (a == "--existing-lods") {
+            o.existing_lods = value(i);
         } else if (a == "--warnings-as-errors") {
             cli.run.lod.warnings_as_errors = true;
         } else if (a == "-q" || a == "--quiet") {

@@ -366,6 +366,15 @@ struct LodOptions {
     // strict behaviour of gltf-lod 0.1): no soft attributes, no tolerance, unused ones count.
     bool keep_seams = false;
     bool share_vertices = false;  // every level reuses the original vertex accessors
+    // How the levels are written (README, "Engines without MSFT_lod"): "msft_lod" (empty: the
+    // default) MSFT_lod chains; "nodes" children <name>_LOD0..n of each mesh's node, LOD1..n with
+    // KHR_node_visibility {"visible": false}, no MSFT_lod; "files" the output holds LOD0 and
+    // <output stem>_LOD<k>.<ext> beside it level k, each a complete scene (not with meshopt).
+    std::string emit;
+    // Nodes of the input that already have MSFT_lod: "keep" (empty: the default) their chains as
+    // they are, never simplified again (also where another node shows one of their meshes), with
+    // one warning naming them. "rebuild" and "merge" are planned (issue 19) and a usage error.
+    std::string existing_lods;
     unsigned jobs = 0;            // worker threads; 0 = hardware threads. Output is identical for any value.
     // Compression of every mesh in the output, LOD0 included (at most one of draco and meshopt).
     bool draco = false;           // KHR_draco_mesh_compression on every triangle primitive

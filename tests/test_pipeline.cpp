@@ -32,6 +32,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -542,6 +543,7 @@ std::vector<double> geometric(size_t t0, int levels, double ratio, double min_tr
 
 struct Checked {
     std::vector<NodeLods> chains;
+    std::optional<Gltf> reference;  // the input as the checks saw it (Draco and meshopt decoded)
 };
 
 // Runs gltf-lod on input writing `output`, expects exit 0, and runs the structural checks.
@@ -642,6 +644,66 @@ Gltf meshoptReference(const Gltf& in, const Gltf& out) {
     return r;
 }
 
+// --emit nodes: the output in the MSFT_lod layout it stands for, checked on the way. A chained
+// node's new children are <name>_LOD0..n, LOD0 without KHR_node_visibility and LOD1..n with
+// {"visible": false}; they are moved into LOD0's MSFT_lod ids (out of the node's children), so
+// that checkLodStructure and the other checks apply as they are.
+Gltf nodesAsMsftLod(const Gltf& in, Gltf out) {
+    const Json& in_nodes = in.arr("nodes");
+    Json& nodes = out.doc["nodes"];
+    REQUIRE(nodes.size() >= in_nodes.size());
+    bool any = false;
+    for (size_t i = 0; i < in_nodes.size(); ++i) {
+        if (!in_nodes[i].contains("mesh")) continue;
+        INFO("node[" << i << "] (--emit nodes)");
+        std::set<size_t> old_children;
+        for (const Json& c : in_nodes[i].value("children", Json::array())) old_children.insert(c.get<size_t>());
+        std::vector<size_t> fresh;
+        Json kept = Json::array();
+        for (const Json& c : nodes[i].value("children", Json::array())) {
+            if (!old_children.count(c.get<size_t>()) && !fresh.empty()) {
+                fresh.push_back(c.get<size_t>());
+                continue;
+            }
+            if (!old_children.count(c.get<size_t>())) fresh.push_back(c.get<size_t>());
+            kept.push_back(c);
+        }
+        if (fresh.empty()) continue;
+        REQUIRE(fresh[0] < nodes.size());
+        CHECK_FALSE(nodes[fresh[0]].value("extensions", Json::object()).contains("KHR_node_visibility"));
+        CHECK_FALSE(nodes[fresh[0]].value("extensions", Json::object()).contains("MSFT_lod"));
+        Json ids = Json::array();
+        for (size_t k = 1; k < fresh.size(); ++k) {
+            REQUIRE(fresh[k] < nodes.size());
+            Json& lod = nodes[fresh[k]];
+            CHECK(lod.value("extensions", Json::object()).value("KHR_node_visibility", Json::object()).value("visible", true) == false);
+            if (lod.contains("extensions")) {
+                lod["extensions"].erase("KHR_node_visibility");
+                if (lod["extensions"].empty()) lod.erase("extensions");
+            }
+            ids.push_back(fresh[k]);
+        }
+        nodes[i]["children"] = kept;
+        if (!ids.empty()) {
+            nodes[fresh[0]]["extensions"]["MSFT_lod"]["ids"] = ids;
+            any = true;
+        }
+    }
+    Json used = Json::array();
+    bool visibility = false;
+    for (const Json& e : out.doc.value("extensionsUsed", Json::array())) {
+        CHECK(e != "MSFT_lod");
+        if (e == "KHR_node_visibility") visibility = true;
+        else used.push_back(e);
+    }
+    CHECK(visibility == any);
+    CHECK_FALSE(contains(out.doc.value("extensionsRequired", Json()), "KHR_node_visibility"));
+    if (any) used.push_back("MSFT_lod");
+    if (used.empty()) out.doc.erase("extensionsUsed");
+    else out.doc["extensionsUsed"] = used;
+    return out;
+}
+
 Checked processAndCheck(const std::string& input, const std::string& output, const std::string& options,
                         bool keep_image_uris = true) {
     Run r = runOn(input, options);
@@ -649,6 +711,7 @@ Checked processAndCheck(const std::string& input, const std::string& output, con
     REQUIRE(r.code == 0);
     REQUIRE(fs::exists(output));
     Gltf out(output);
+    if (options.find("--emit nodes") != std::string::npos) out = nodesAsMsftLod(Gltf(input), out);
     Gltf in(input);
     if (hasDraco(in)) {
         in = dracoReference(in, out);
@@ -665,7 +728,56 @@ Checked processAndCheck(const std::string& input, const std::string& output, con
     // A .glb output embeds its images (--images embed): the bytes are compared, not the URIs.
     checkRoundTrip(in, out, c.chains, keep_image_uris && !out.glb);
     checkNoCracks(in, out, c.chains);
+    c.reference = in;
     return c;
+}
+
+// --emit files: `output` is LOD0 and <stem>_LOD<k><ext> level k, for k up to the longest chain of
+// `expected` (the chains of the MSFT_lod output of the same run). In level k's file every node
+// that has a chain shows a mesh with the triangle count of that chain's level k (its last level
+// when shorter), whose vertices are vertices of the reference's mesh and which has no crack; the
+// nodes are the input's, no MSFT_lod. Returns every file written.
+std::vector<std::string> checkLevelFiles(const Gltf& reference, const std::string& output, const std::vector<NodeLods>& expected) {
+    size_t levels = 0;
+    for (const NodeLods& ch : expected) levels = std::max(levels, ch.meshes.size() - 1);
+    std::vector<std::string> files;
+    const Json& in_nodes = reference.arr("nodes");
+    for (size_t k = 0; k <= levels + 1; ++k) {
+        std::string path = output;
+        if (k > 0) path = path.substr(0, path.rfind('.')) + "_LOD" + std::to_string(k) + path.substr(path.rfind('.'));
+        INFO("level file " << path);
+        if (k == levels + 1) {
+            CHECK_FALSE(fs::exists(path));
+            break;
+        }
+        REQUIRE(fs::exists(path));
+        files.push_back(path);
+        Gltf f(path);
+        CHECK_FALSE(contains(f.doc.value("extensionsUsed", Json()), "MSFT_lod"));
+        REQUIRE(f.arr("nodes").size() == in_nodes.size());
+        for (size_t i = 0; i < in_nodes.size(); ++i) {
+            Json a = in_nodes[i], b = f.doc["nodes"][i];
+            CHECK(a.contains("mesh") == b.contains("mesh"));
+            for (Json* n : {&a, &b}) {
+                n->erase("mesh");
+                if (n->contains("extensions")) (*n)["extensions"].erase("EXT_mesh_gpu_instancing");  // accessors renumbered
+            }
+            CHECK_MESSAGE(a.dump() == b.dump(), "node[" << i << "] changed");
+        }
+        std::vector<NodeLods> chains;
+        for (const NodeLods& ch : expected) {
+            NodeLods level;
+            level.node = ch.node;
+            size_t mesh = f.doc["nodes"][ch.node]["mesh"];
+            level.meshes = {mesh, mesh};  // checkNoCracks compares levels 1.., the subset check every one
+            size_t want = ch.triangles[std::min(k, ch.triangles.size() - 1)];
+            CHECK_MESSAGE(f.meshTriangles(mesh) == want, "node[" << ch.node << "]: " << f.meshTriangles(mesh) << " triangles, the chain's level has " << want);
+            chains.push_back(level);
+        }
+        checkVertexSubset(reference, f, chains);
+        checkNoCracks(reference, f, chains);
+    }
+    return files;
 }
 }  // namespace
 
@@ -1607,6 +1719,7 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
     if (models.empty()) return;
     TempDir tmp;
     std::vector<std::string> ins, outs;
+    std::vector<std::pair<size_t, std::string>> emitted;  // (model, --emit nodes or files output)
     int n = 0;
     for (const std::string& model : models) {
         INFO(model);
@@ -1615,6 +1728,17 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
         std::string out = (dir / ("out" + ext(model))).string();
         std::string report = (dir / "report.json").string();
         Checked c = processAndCheck(model, out, "-o " + quote(out) + " -q --jobs 2 --report " + quote(report));
+        // The same run as --emit nodes and --emit files: the same levels, the same checks.
+        std::string nodes_out = (dir / ("nodes" + ext(model))).string();
+        Checked cn = processAndCheck(model, nodes_out, "-o " + quote(nodes_out) + " -q --jobs 2 --emit nodes");
+        REQUIRE(cn.chains.size() == c.chains.size());
+        for (size_t k = 0; k < c.chains.size(); ++k) CHECK(cn.chains[k].triangles == c.chains[k].triangles);
+        emitted.push_back({ins.size(), nodes_out});
+        std::string files_out = (dir / ("files" + ext(model))).string();
+        Run rf = runOn(model, "-o " + quote(files_out) + " -q --jobs 2 --emit files");
+        INFO(rf.out);
+        REQUIRE(rf.code == 0);
+        for (const std::string& f : checkLevelFiles(*c.reference, files_out, c.chains)) emitted.push_back({ins.size(), f});
         checkCliffRule(Json::parse(readBytes(report)), 3.0);
         for (const NodeLods& ch : c.chains) {
             INFO("node[" << ch.node << "] triangles per level");
@@ -1642,6 +1766,46 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
         for (const std::string& code : b.codes) CHECK_MESSAGE(a.codes.count(code), "new validator error " << code);
         if (a.errors == 0) CHECK(b.errors == 0);
     }
+    // The --emit nodes and files outputs: the same rule.
+    std::vector<std::string> files;
+    for (const auto& e : emitted) files.push_back(e.second);
+    std::vector<Validation> ve = validate(files);
+    MESSAGE(files.size() << " --emit nodes/files outputs validated");
+    for (size_t i = 0; i < ve.size() && v.size() == 2 * ins.size(); ++i) {
+        const Validation& a = v[emitted[i].first];
+        INFO(emitted[i].second << "\ninput: " << a.text << "output: " << ve[i].text);
+        for (const std::string& code : ve[i].codes) CHECK_MESSAGE(a.codes.count(code), "new validator error " << code);
+        if (a.errors == 0) CHECK(ve[i].errors == 0);
+    }
+}
+
+TEST_CASE("pipeline: --emit nodes and --emit files on every sample") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::vector<std::string> outputs;
+    for (const char* s : kSampleFiles) {
+        INFO(std::string(s));
+        std::string stem = fs::path(s).stem().string();
+        std::string out = tmp / (stem + ".out" + ext(s));
+        Checked c = processAndCheck(sample(s), out, "-o " + quote(out) + " -q");
+        std::string nodes_out = tmp / (stem + ".nodes" + ext(s));
+        Checked cn = processAndCheck(sample(s), nodes_out, "-o " + quote(nodes_out) + " -q --emit nodes");
+        REQUIRE(cn.chains.size() == c.chains.size());
+        for (size_t k = 0; k < c.chains.size(); ++k) CHECK(cn.chains[k].triangles == c.chains[k].triangles);
+        std::string files_out = tmp / (stem + ".files" + ext(s));
+        Run r = runOn(sample(s), "-o " + quote(files_out) + " -q --emit files");
+        INFO(r.out);
+        REQUIRE(r.code == 0);
+        std::vector<std::string> files = checkLevelFiles(*c.reference, files_out, c.chains);
+        CHECK(files.size() == 4);  // LOD0 and the three levels of every sample
+        outputs.push_back(nodes_out);
+        outputs.insert(outputs.end(), files.begin(), files.end());
+    }
+    checkValid(outputs);
+    // A usage error for a mode that does not exist, and for files with meshopt.
+    CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --emit lods").code == 1);
+    CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --emit files --meshopt").code == 1);
+    CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --existing-lods drop").code == 1);
 }
 
 TEST_CASE("pipeline: a corrupted Draco payload exits 2 and names KHR_draco_mesh_compression" * doctest::test_suite("corpus")) {

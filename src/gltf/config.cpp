@@ -41,6 +41,11 @@ bool asFloat(const Json& v, float* out) {
     *out = float(v.get<double>());
     return true;
 }
+bool asString(const Json& v, std::string* out) {
+    if (!v.is_string()) return false;
+    *out = v.get<std::string>();
+    return true;
+}
 bool asBool(const Json& v, bool* out) {
     if (!v.is_boolean()) return false;
     *out = v.get<bool>();
@@ -100,6 +105,8 @@ const std::vector<Key>& keys() {
         GLTFLOD_KEY("pixel_error", false, pixel_error, asFloat, "a number"),
         GLTFLOD_KEY("viewport_height", false, viewport_height, asUint, "a whole number"),
         GLTFLOD_KEY("share_vertices", false, share_vertices, asBool, "true or false"),
+        GLTFLOD_KEY("emit", false, emit, asString, "\"msft_lod\", \"nodes\" or \"files\""),
+        GLTFLOD_KEY("existing_lods", false, existing_lods, asString, "\"keep\", \"rebuild\" or \"merge\""),
         GLTFLOD_KEY("draco", false, draco, asBool, "true or false"),
         GLTFLOD_KEY("draco_fallback", false, draco_fallback, asBool, "true or false"),
         GLTFLOD_KEY("draco_position_bits", false, draco_position_bits, asInt, "a whole number"),

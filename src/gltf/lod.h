@@ -113,7 +113,27 @@ std::vector<std::vector<int64_t>> appendLodMeshes(Document& doc, std::vector<Mes
 // Morph weight channels follow the mesh to LOD0, with a copy per LOD node; MSFT_lod goes into
 // extensionsUsed.
 // pixel_fraction: LodOptions::pixel_error / viewport_height, for MSFT_screencoverage.
+// as_nodes (--emit nodes): no MSFT_lod; <name>_LOD1..n are children of the node too, after LOD0,
+// each with KHR_node_visibility {"visible": false} (in extensionsUsed, not required).
 void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
-                    std::vector<MeshResult>& results, double pixel_fraction);
+                    std::vector<MeshResult>& results, double pixel_fraction, bool as_nodes = false);
+
+// ---- One file per level (emit_files.cpp, --emit files) ----
+
+// <output stem>_LOD<level><output extension>.
+std::string levelFilePath(const std::string& output, size_t level);
+
+// The JSON and buffers of level `level`'s file (0 = LOD0), from the emitted document: every node
+// in node_mesh with levels shows lod_meshes[m][level - 1] (the coarsest it has when its chain is
+// shorter). Meshes no node shows are dropped unless keep_mesh marks them (the input's meshes no
+// node showed), and so are the accessors and bufferViews nothing refers to; the views left are
+// packed into one buffer (no uri: the writer names it). With an extension gltf-lod does not know,
+// nothing is dropped. Not for meshopt-compressed output (its fallback buffer).
+struct LevelFile {
+    Json json;
+    std::vector<std::vector<uint8_t>> buffers;
+};
+LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& buffers, const std::vector<int64_t>& node_mesh,
+                    const std::vector<std::vector<int64_t>>& lod_meshes, size_t level, const std::vector<uint8_t>& keep_mesh);
 
 }  // namespace gltflod

@@ -103,7 +103,7 @@ std::vector<std::vector<int64_t>> appendLodMeshes(Document& doc, std::vector<Mes
 }
 
 void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
-                    std::vector<MeshResult>& results, double pixel_fraction) {
+                    std::vector<MeshResult>& results, double pixel_fraction, bool as_nodes) {
     size_t node_count = node_mesh.size();
     for (MeshResult& r : results) reportSwitching(r, pixel_fraction);
     // Nodes: the mesh (with skin, weights, instancing) moves to a child <name>_LOD0 that carries
@@ -136,7 +136,7 @@ void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std
         std::vector<int64_t> ids;
         for (size_t k = 0; k < lod_meshes[m].size(); ++k) ids.push_back(lod0_index + 1 + int64_t(k));
         if (!ext_instancing.is_null()) lod0["extensions"]["EXT_mesh_gpu_instancing"] = ext_instancing;
-        lod0["extensions"]["MSFT_lod"]["ids"] = ids;
+        if (!as_nodes) lod0["extensions"]["MSFT_lod"]["ids"] = ids;
         std::vector<float> errors_abs = switchingErrors(r);
         lod0["extras"]["MSFT_screencoverage"] = screenCoverage(errors_abs, r.radius, pixel_fraction);
         lod0["extras"]["lod_errors"] = lodErrorsJson(errors_abs);
@@ -150,6 +150,11 @@ void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std
             for (const char* key : {"skin", "weights"})
                 if (lod0.contains(key)) lod[key] = lod0[key];
             if (!ext_instancing.is_null()) lod["extensions"]["EXT_mesh_gpu_instancing"] = ext_instancing;
+            if (as_nodes) {
+                // --emit nodes: a sibling of LOD0, hidden where KHR_node_visibility is read.
+                lod["extensions"]["KHR_node_visibility"]["visible"] = false;
+                json["nodes"][i]["children"].push_back(ids[k]);  // not `node`: the push_backs move it
+            }
             json["nodes"].push_back(std::move(lod));
             lods_of[i].push_back(ids[k]);
         }
@@ -184,9 +189,10 @@ void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std
     for (size_t i = 0; i < node_count; ++i) any_lod |= lod0_of[i] >= 0;
     if (any_lod) {
         if (!json.contains("extensionsUsed")) json["extensionsUsed"] = Json::array();
+        const char* used = as_nodes ? "KHR_node_visibility" : "MSFT_lod";
         bool listed = false;
-        for (const Json& e : json["extensionsUsed"]) listed |= e == "MSFT_lod";
-        if (!listed) json["extensionsUsed"].push_back("MSFT_lod");
+        for (const Json& e : json["extensionsUsed"]) listed |= e == used;
+        if (!listed) json["extensionsUsed"].push_back(used);
     }
 }
 

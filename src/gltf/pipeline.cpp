@@ -116,6 +116,13 @@ void checkOptions(const LodOptions& o, bool levels, uint64_t max_memory, std::ve
                                     gigabytes(need) + ", for precision few decoders keep");
         }
     }
+    if (!o.emit.empty() && o.emit != "msft_lod" && o.emit != "nodes" && o.emit != "files")
+        usage("--emit must be msft_lod, nodes or files, not " + o.emit);
+    if (o.emit == "files" && o.meshopt) usage("--emit files does not go with --meshopt yet (its fallback buffer is not split per file)");
+    if (o.existing_lods == "rebuild" || o.existing_lods == "merge")
+        usage("--existing-lods " + o.existing_lods + " is not implemented yet (issue 19): existing MSFT_lod chains are kept");
+    if (!o.existing_lods.empty() && o.existing_lods != "keep")
+        usage("--existing-lods must be keep, rebuild or merge, not " + o.existing_lods);
     if (!o.output.empty() && !endsWith(o.output, ".glb") && !endsWith(o.output, ".gltf"))
         usage("the output file must end in .glb or .gltf: " + o.output);
 }
@@ -175,6 +182,68 @@ void addLevelFields(Json& jl, const LodLevelReport& l) {
     if (l.short_level) jl["short_reason"] = l.short_reason;
 }
 
+// The meshes of the input's MSFT_lod chains: the mesh of every node with MSFT_lod and of every
+// node its ids name. They are kept as they are (never simplified again, also where another node
+// shows them), with one warning naming the chains; a run over gltf-lod's own output so writes the
+// same chains.
+std::vector<uint8_t> authoredChainMeshes(const Document& doc, size_t mesh_count, std::vector<std::string>* warnings) {
+    std::vector<uint8_t> authored(mesh_count, 0);
+    const Json* nodes = member(doc.json, "nodes");
+    if (!nodes) return authored;
+    std::vector<std::string> names;
+    auto mark = [&](const Json& node) {
+        const Json* mesh = member(node, "mesh");
+        if (mesh && mesh->is_number_integer() && mesh->get<int64_t>() >= 0 && size_t(mesh->get<int64_t>()) < mesh_count)
+            authored[mesh->get<size_t>()] = 1;
+    };
+    for (size_t i = 0; i < nodes->size(); ++i) {
+        const Json* ext = member((*nodes)[i], "extensions");
+        const Json* lod = ext ? member(*ext, "MSFT_lod") : nullptr;
+        if (!lod) continue;
+        mark((*nodes)[i]);
+        if (const Json* ids = member(*lod, "ids"))  // in range (validateDocument)
+            for (const Json& id : *ids) mark((*nodes)[id.get<size_t>()]);
+        names.push_back(item("nodes", int64_t(i)));
+    }
+    if (!names.empty()) {
+        std::string list;
+        for (size_t k = 0; k < names.size() && k < 8; ++k) list += (k ? ", " : "") + names[k];
+        if (names.size() > 8) list += ", ...";
+        warnings->push_back(doc.path + ": " + std::to_string(names.size()) + " node" + (names.size() == 1 ? "" : "s") +
+                            " already ha" + (names.size() == 1 ? "s" : "ve") + " an MSFT_lod chain (" + list +
+                            "): kept as authored, " + (names.size() == 1 ? "its" : "their") + " level meshes not simplified again");
+    }
+    return authored;
+}
+
+// --emit files: <out>_LOD1 .. <out>_LODn first, then the output itself (LOD0) with `extra`; when
+// one fails, the level files already written are removed. Returns the output's size.
+uint64_t writeLevelFiles(const Document& doc, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
+                         const std::vector<uint8_t>& unshown, LodReport& report, const std::vector<ExtraOutput>& extra,
+                         const LodOptions& options) {
+    size_t levels = 0;
+    for (const std::vector<int64_t>& l : lod_meshes) levels = std::max(levels, l.size());
+    std::vector<std::string> written;
+    try {
+        for (size_t k = 1; k <= levels; ++k) {
+            LevelFile f = levelFile(doc.json, doc.buffers, node_mesh, lod_meshes, k, unshown);
+            std::string path = levelFilePath(report.output, k);
+            std::vector<std::string> warnings;  // the same image warnings as LOD0's: said once, below
+            writeDocument(doc, f.json, f.buffers, path, &warnings, {}, WriteOptions{options.warnings_as_errors, options.images});
+            written.push_back(path);
+        }
+        LevelFile f = levelFile(doc.json, doc.buffers, node_mesh, lod_meshes, 0, unshown);
+        return writeDocument(doc, f.json, f.buffers, report.output, &report.warnings, extra,
+                             WriteOptions{options.warnings_as_errors, options.images});
+    } catch (...) {
+        for (const std::string& path : written) {
+            std::error_code ec;
+            std::filesystem::remove(path, ec);
+        }
+        throw;
+    }
+}
+
 }  // namespace
 
 Json reportHeader() {
@@ -227,19 +296,20 @@ LodReport process(const LodOptions& requested) {
     size_t mesh_count = meshes ? meshes->size() : 0;
     size_t node_count = nodes ? nodes->size() : 0;
 
+    // The input's meshes no node shows: a level file keeps them as the default output does.
+    std::vector<uint8_t> unshown(mesh_count, 1);
+    for (size_t i = 0; i < node_count; ++i)
+        if ((*nodes)[i].value("mesh", int64_t(-1)) >= 0) unshown[(*nodes)[i]["mesh"].get<size_t>()] = 0;
     // Which meshes nodes use; each is simplified once however many nodes share it.
     std::vector<int64_t> node_mesh(node_count, -1);
     std::vector<uint8_t> used(mesh_count, 0);
     std::vector<int64_t> first_node(mesh_count, -1);
+    // Authored chains (--existing-lods keep): their nodes and meshes are left as they are.
+    std::vector<uint8_t> authored = authoredChainMeshes(doc, mesh_count, &report.warnings);
     for (size_t i = 0; i < node_count; ++i) {
         const Json& node = (*nodes)[i];
         int64_t m = node.value("mesh", int64_t(-1));  // in range (validateDocument)
-        if (m < 0) continue;
-        const Json* ext = member(node, "extensions");
-        if (ext && member(*ext, "MSFT_lod")) {
-            doc.warnings.push_back(located(doc.path, item("nodes", int64_t(i)), "already has MSFT_lod, left as is"));
-            continue;
-        }
+        if (m < 0 || authored[size_t(m)]) continue;
         node_mesh[i] = m;
         used[size_t(m)] = 1;
         if (first_node[size_t(m)] < 0) first_node[size_t(m)] = int64_t(i);
@@ -308,7 +378,10 @@ LodReport process(const LodOptions& requested) {
     for (const char* key : {"accessors", "bufferViews", "meshes", "nodes"})
         if (!json.contains(key)) json[key] = Json::array();
     std::vector<std::vector<int64_t>> lod_meshes = appendLodMeshes(doc, results, work, options.share_vertices, report.warnings);
-    attachLodNodes(json, node_mesh, lod_meshes, results, double(options.pixel_error) / double(options.viewport_height));
+    // --emit files: no chain in the document; each level's file is cut from it after emission.
+    const bool files = options.emit == "files";
+    attachLodNodes(json, files ? std::vector<int64_t>(node_count, -1) : node_mesh, lod_meshes, results,
+                   double(options.pixel_error) / double(options.viewport_height), options.emit == "nodes");
     json["asset"]["generator"] = std::string("gltf-lod ") + kVersion;
     for (const char* key : {"accessors", "bufferViews", "meshes", "nodes"}) {
         bool pending = std::string(key) == "accessors" || std::string(key) == "bufferViews" ? !doc.new_accessors.empty() : false;
@@ -347,8 +420,12 @@ LodReport process(const LodOptions& requested) {
                              report.total_ms = msSince(start);
                              return reportJson(report);
                          }});
-    report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings, extra,
-                                        WriteOptions{options.warnings_as_errors, options.images});
+    if (files) {
+        report.output_bytes = writeLevelFiles(doc, node_mesh, lod_meshes, unshown, report, extra, options);
+    } else {
+        report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings, extra,
+                                            WriteOptions{options.warnings_as_errors, options.images});
+    }
     report.total_ms = msSince(start);
     return report;
 }

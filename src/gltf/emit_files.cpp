@@ -1,0 +1,118 @@
+// --emit files: one complete file per level (contract in lod.h); accessor references are
+// compress.h's forEachAccessorRef. Level k's file is the scene with
+// every chained node showing its mesh's level k (or the coarsest it has), and only what that
+// file uses: meshes, accessors and bufferViews nothing refers to are dropped and the views that
+// are left are packed into one buffer.
+#include "compress.h"
+#include "lod.h"
+
+#include <cstring>
+
+namespace gltflod {
+namespace {
+
+// Every bufferView reference: accessors (and their sparse parts), images, Draco payloads.
+template <typename F>
+void forEachViewRef(Json& json, F fn) {
+    auto ref = [&](Json& j, const char* key) {
+        if (j.is_object() && j.contains(key) && j[key].is_number_integer()) fn(j[key]);
+    };
+    if (json.contains("accessors"))
+        for (Json& a : json["accessors"]) {
+            ref(a, "bufferView");
+            if (a.contains("sparse")) {
+                ref(a["sparse"]["indices"], "bufferView");
+                ref(a["sparse"]["values"], "bufferView");
+            }
+        }
+    if (json.contains("images"))
+        for (Json& image : json["images"]) ref(image, "bufferView");
+    if (json.contains("meshes"))
+        for (Json& mesh : json["meshes"])
+            for (Json& prim : mesh["primitives"])
+                if (prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression"))
+                    ref(prim["extensions"]["KHR_draco_mesh_compression"], "bufferView");
+}
+
+// Drops the elements of json[key] that `used` does not mark and renumbers the references.
+template <typename Refs>
+void dropUnused(Json& json, const char* key, const std::vector<uint8_t>& used, Refs refs) {
+    std::vector<int64_t> remap(used.size(), -1);
+    Json kept = Json::array();
+    for (size_t i = 0; i < used.size(); ++i)
+        if (used[i]) {
+            remap[i] = int64_t(kept.size());
+            kept.push_back(std::move(json[key][i]));
+        }
+    json[key] = std::move(kept);
+    refs(json, [&](Json& j) { j = remap[j.get<size_t>()]; });
+    if (json[key].empty()) json.erase(key);
+}
+
+}  // namespace
+
+std::string levelFilePath(const std::string& output, size_t level) {
+    size_t dot = output.rfind('.');
+    return output.substr(0, dot) + "_LOD" + std::to_string(level) + output.substr(dot);
+}
+
+LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& buffers, const std::vector<int64_t>& node_mesh,
+                    const std::vector<std::vector<int64_t>>& lod_meshes, size_t level, const std::vector<uint8_t>& keep_mesh) {
+    LevelFile f;
+    f.json = json;
+    Json& j = f.json;
+    for (size_t i = 0; i < node_mesh.size(); ++i) {
+        if (node_mesh[i] < 0) continue;
+        const std::vector<int64_t>& lods = lod_meshes[size_t(node_mesh[i])];
+        if (level == 0 || lods.empty()) continue;
+        j["nodes"][i]["mesh"] = lods[std::min(level, lods.size()) - 1];
+    }
+    if (!unknownExtension(j).empty()) {  // its references are unknown: nothing is dropped
+        f.buffers = buffers;
+        return f;
+    }
+    // Meshes: those a node shows, and the input's own that no node showed.
+    size_t mesh_count = j.contains("meshes") ? j["meshes"].size() : 0;
+    std::vector<uint8_t> used_mesh(mesh_count, 0);
+    for (size_t m = 0; m < mesh_count && m < keep_mesh.size(); ++m) used_mesh[m] = keep_mesh[m];
+    if (j.contains("nodes"))
+        for (const Json& node : j["nodes"])
+            if (node.contains("mesh")) used_mesh[node["mesh"].get<size_t>()] = 1;
+    if (mesh_count)
+        dropUnused(j, "meshes", used_mesh, [](Json& doc, auto fn) {
+            if (doc.contains("nodes"))
+                for (Json& node : doc["nodes"])
+                    if (node.contains("mesh")) fn(node["mesh"]);
+        });
+    // Accessors, then bufferViews, that something still refers to.
+    size_t accessor_count = j.contains("accessors") ? j["accessors"].size() : 0;
+    std::vector<uint8_t> used_accessor(accessor_count, 0);
+    forEachAccessorRef(j, [&](Json& r, Use) { used_accessor[r.get<size_t>()] = 1; });
+    if (accessor_count)
+        dropUnused(j, "accessors", used_accessor, [](Json& doc, auto fn) { forEachAccessorRef(doc, [&](Json& r, Use) { fn(r); }); });
+    size_t view_count = j.contains("bufferViews") ? j["bufferViews"].size() : 0;
+    std::vector<uint8_t> used_view(view_count, 0);
+    forEachViewRef(j, [&](Json& r) { used_view[r.get<size_t>()] = 1; });
+    if (view_count) dropUnused(j, "bufferViews", used_view, [](Json& doc, auto fn) { forEachViewRef(doc, fn); });
+    // The views left, packed into one buffer at 4-byte (vertex data: stride) aligned offsets.
+    std::vector<uint8_t> data;
+    if (j.contains("bufferViews"))
+        for (Json& view : j["bufferViews"]) {
+            const std::vector<uint8_t>& src = buffers[view["buffer"].get<size_t>()];
+            uint64_t offset = view.value("byteOffset", uint64_t(0)), length = view["byteLength"].get<uint64_t>();
+            data.resize((data.size() + 3) & ~size_t(3));
+            view["buffer"] = 0;
+            if (data.size()) view["byteOffset"] = data.size();
+            else view.erase("byteOffset");
+            data.insert(data.end(), src.begin() + int64_t(offset), src.begin() + int64_t(offset + length));
+        }
+    data.resize((data.size() + 3) & ~size_t(3));
+    j.erase("buffers");
+    if (!data.empty()) {
+        j["buffers"] = Json::array({Json{{"byteLength", data.size()}}});
+        f.buffers.push_back(std::move(data));
+    }
+    return f;
+}
+
+}  // namespace gltflod
