@@ -87,8 +87,21 @@ validate() {
 }
 validate "the distance test's files" "$tmp/dist"/*.glb
 
+# --emit nodes (run.mjs --nodes): the samples and the corpus models written with the levels as
+# hidden sibling nodes; Babylon.js must draw exactly LOD0 of each mesh, three.js (which does not read
+# KHR_node_visibility) every level, as the README says.
+mkdir -p "$tmp/nodes"
+"$tool" --levels 3 --emit nodes --out-dir "$tmp/nodes" --format glb "${inputs[@]}" > "$tmp/nodes.log" 2>&1 ||
+  { cat "$tmp/nodes.log"; echo "clients: gltf-lod --levels 3 --emit nodes failed"; exit 1; }
+: > "$tmp/nodes.tsv"
+for f in "${inputs[@]}"; do
+  base="$(basename "$f")"; name="${base%.*}"
+  printf '%s\t%s\n' "$name" "$tmp/nodes/$name.glb" >> "$tmp/nodes.tsv"
+done
+validate "the --emit nodes outputs" "$tmp/nodes"/*.glb
+
 status=0
-node "$clients/run.mjs" "$tmp/cases.tsv" --canary uv_sphere --distances "$tmp/distances.tsv" "$@" || status=1
+node "$clients/run.mjs" "$tmp/cases.tsv" --canary uv_sphere --distances "$tmp/distances.tsv" --nodes "$tmp/nodes.tsv" "$@" || status=1
 
 # glTF-Transform with clients/gltf-transform-msft-lod.js (tests/clients/gltf_transform.mjs): plain
 # outputs of two samples and, when present, two corpus models through dedup, prune, draco, meshopt

@@ -236,6 +236,21 @@ async function babylonDistances(spec) {
   return out;
 }
 
+// --emit nodes (run.mjs --nodes): which glTF nodes' meshes Babylon draws after a plain load,
+// from the loader's own node objects (the probe above): a node is drawn when one of its primitive
+// meshes is enabled and visible (KHR_node_visibility sets isVisible false).
+async function babylonNodes(spec) {
+  const r = await babylonLoad(spec.url, 10);
+  if (r.error) return { error: r.error };
+  const drawn = [];
+  for (const node of r.log.gltf.nodes || []) {
+    const meshes = node._primitiveBabylonMeshes || [];
+    if (meshes.some((m) => m.isEnabled() && m.isVisible && m.getTotalVertices() > 0)) drawn.push(node.index);
+  }
+  r.scene.dispose();
+  return { drawn };
+}
+window.runNodes = (spec) => babylonNodes(spec);
 window.runModel = (spec) => babylonCase(spec, spec.contact);
 window.runDistances = (spec) => babylonDistances(spec);
 window.pageReady = true;

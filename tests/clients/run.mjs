@@ -43,7 +43,7 @@ if (args.length < 1) {
   console.error('usage: node run.mjs CASES.tsv [--canary NAME] [--dump DIR] [--contact NAME:VARIANT:OUT.png]');
   process.exit(2);
 }
-let contact = null, canary = null, dump = null, distancesFile = null;
+let contact = null, canary = null, dump = null, distancesFile = null, nodesFile = null;
 for (let i = 1; i < args.length; i++) {
   if (args[i] === '--contact') {
     const [name, variant, ...rest] = args[++i].split(':');
@@ -52,6 +52,8 @@ for (let i = 1; i < args.length; i++) {
     dump = args[++i];
   } else if (args[i] === '--distances') {
     distancesFile = args[++i];
+  } else if (args[i] === '--nodes') {
+    nodesFile = args[++i];
   } else if (args[i] === '--canary') {
     canary = args[++i];
   } else {
@@ -165,12 +167,38 @@ const distanceCases = !distancesFile ? [] : fs.readFileSync(distancesFile, 'utf8
   return { name, file: path.resolve(output), coverageOnly, errors, switchAt, reported, distances, expected, radius };
 });
 
+// --nodes NODES.tsv: outputs of --emit nodes, "name<TAB>output.glb" a line. Read from the file
+// here: the mesh nodes of the default scene, and those KHR_node_visibility hides (LOD1..n). Babylon
+// reads the extension and must draw exactly the others (each <name>_LOD0); three.js does not read
+// it and draws them all (README, "Engines without MSFT_lod"). The canary is the same file without
+// the extension, which Babylon's check must reject.
+const nodesCases = !nodesFile ? [] : fs.readFileSync(nodesFile, 'utf8').split('\n').filter((l) => l.trim()).map((line) => {
+  const [name, output] = line.split('\t');
+  const json = readGltfJson(output);
+  const nodes = json.nodes || [];
+  const inScene = new Set(), stack = [...((json.scenes || [])[json.scene || 0] || { nodes: [] }).nodes];
+  while (stack.length) {
+    const n = stack.pop();
+    if (inScene.has(n)) continue;
+    inScene.add(n);
+    stack.push(...(nodes[n].children || []));
+  }
+  const hiddenNode = (n) => n.extensions && n.extensions.KHR_node_visibility && n.extensions.KHR_node_visibility.visible === false;
+  const meshNodes = [...inScene].filter((i) => nodes[i].mesh !== undefined).sort((a, b) => a - b);
+  const hidden = meshNodes.filter((i) => hiddenNode(nodes[i]));
+  const shown = meshNodes.filter((i) => !hiddenNode(nodes[i]));
+  const canaryFile = path.resolve(output).replace(/\.glb$/, '.visible.glb');
+  editGlbJson(output, canaryFile, (j) => { for (const n of j.nodes) if (n.extensions) delete n.extensions.KHR_node_visibility; });
+  return { name, file: path.resolve(output), canaryFile, meshNodes, hidden, shown };
+});
+
 // ---- server: 127.0.0.1, an ephemeral port, only the page, node_modules and the case files ------
 
 const TYPES = { '.html': 'text/html', '.js': 'text/javascript', '.mjs': 'text/javascript', '.cjs': 'text/javascript',
   '.wasm': 'application/wasm', '.json': 'application/json', '.glb': 'model/gltf-binary', '.gltf': 'model/gltf+json',
   '.bin': 'application/octet-stream', '.png': 'image/png', '.jpg': 'image/jpeg', '.jpeg': 'image/jpeg' };
 const fileRoots = [...new Set(cases.flatMap((c) => [c.input, ...c.outputs.map((o) => o.file)]).concat(distanceCases.map((c) => c.file))
+  .concat(nodesCases.map((c) => c.file))
   .map((f) => path.dirname(f)))];
 const clientModules = path.join(here, '..', '..', 'clients');
 const badRequests = [];
@@ -423,6 +451,33 @@ try {
           const off = c.distances.filter((_, i) => Math.abs(r.runs.plugin.rows[i].shown[0] - c.expected[i]) > 1).length;
           console.log(`     ${name}: the plugin's own distances (1 / coverage) are off by more than one level at ${off} of ${c.distances.length} distances (not checked)`);
         }
+      }
+    });
+  }
+  if (nodesCases.length) {
+    const res = {};
+    await Promise.all(CLIENTS.map(async (client) => {
+      res[client] = [];
+      for (const c of nodesCases) {
+        const r = await pages[client].evaluate((sp) => window.runNodes(sp), { url: fileUrl(c.file) });
+        r.canary = await pages[client].evaluate((sp) => window.runNodes(sp), { url: fileUrl(c.canaryFile) });
+        res[client].push(r);
+      }
+    }));
+    const hiddenTotal = nodesCases.reduce((n, c) => n + c.hidden.length, 0);
+    check(hiddenTotal > 0, `--emit nodes: the files hide ${hiddenTotal} level nodes with KHR_node_visibility`);
+    nodesCases.forEach((c, ci) => {
+      for (const client of CLIENTS) {
+        const r = res[client][ci];
+        const name = `${client} --emit nodes ${c.name}`;
+        if (!check(!r.error && !r.canary.error, `${name}: loads`, r.error || r.canary.error)) continue;
+        // Babylon: exactly the shown nodes (LOD0 of each mesh); three.js: every level, as documented.
+        const want = client === 'babylon' ? c.shown : c.meshNodes;
+        check(same(r.drawn, want), `${name}: draws ${client === 'babylon' ? 'exactly LOD0 of every mesh' : 'every level (it does not read KHR_node_visibility)'} ` +
+          `(${r.drawn.length} nodes)`, `drew nodes ${r.drawn.join(',')}, expected ${want.join(',')}`);
+        if (client === 'babylon' && c.hidden.length)
+          check(!same(r.canary.drawn, c.shown), `${name}: canary, the file without KHR_node_visibility, fails that check (${r.canary.drawn.length} nodes drawn)`,
+            'the check cannot see hidden levels drawn');
       }
     });
   }

@@ -223,6 +223,24 @@ async function threeDistances(spec) {
   return out;
 }
 
+// --emit nodes (run.mjs --nodes): which glTF nodes' meshes three.js draws after a plain load: a
+// node (parser.associations) is drawn when it and all its ancestors are visible and it, or one of
+// its children that is a primitive of its mesh, is a mesh.
+async function threeNodes(spec) {
+  const r = await threeLoad(spec.url);
+  if (r.error) return { error: r.error };
+  const parser = r.gltf.parser;
+  const drawn = new Set();
+  r.gltf.scene.traverse((o) => {
+    if (!o.isMesh) return;
+    for (let p = o; p; p = p.parent) if (!p.visible) return;
+    let a = parser.associations.get(o);
+    if (!a || a.nodes === undefined) a = o.parent ? parser.associations.get(o.parent) : null;
+    if (a && a.nodes !== undefined) drawn.add(a.nodes);
+  });
+  return { drawn: [...drawn].sort((x, y) => x - y) };
+}
+window.runNodes = (spec) => threeNodes(spec);
 window.runModel = (spec) => threeCase(spec);
 window.runDistances = (spec) => threeDistances(spec);
 window.pageReady = true;
