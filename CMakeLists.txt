@@ -111,6 +111,7 @@ add_library(gltflod STATIC
   src/gltf/mesh_levels.cpp
   src/gltf/lod_nodes.cpp
   src/gltf/emit_files.cpp
+  src/gltf/existing_lods.cpp
   src/gltf/pipeline.cpp
   src/gltf/compress.cpp
   src/gltf/quantize.cpp

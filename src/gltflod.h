@@ -373,7 +373,8 @@ struct LodOptions {
     std::string emit;
     // Nodes of the input that already have MSFT_lod: "keep" (empty: the default) their chains as
     // they are, never simplified again (also where another node shows one of their meshes), with
-    // one warning naming them. "rebuild" and "merge" are planned (issue 19) and a usage error.
+    // one warning naming them; "rebuild" drops the old chains (level nodes and meshes) and builds
+    // new ones from each LOD0 (dropAuthoredChains); "merge" is planned (issue 19), a usage error.
     std::string existing_lods;
     unsigned jobs = 0;            // worker threads; 0 = hardware threads. Output is identical for any value.
     // Compression of every mesh in the output, LOD0 included (at most one of draco and meshopt).

@@ -86,4 +86,52 @@ TEST_CASE("existing lods: a second run keeps the chains of a corpus model" * doc
     const std::string truck = kModels + "/gltf/CesiumMilkTruck/glTF/CesiumMilkTruck.gltf";
     if (!corpusPresent(truck)) return;
     checkSecondRun(truck, "--levels 4");
+    // --existing-lods rebuild over it: what --levels 2 on the input writes.
+    TempDir tmp;
+    std::string first = tmp / "first.gltf", direct = tmp / "direct.gltf", rebuilt = tmp / "rebuilt.gltf";
+    REQUIRE(runOn(truck, "-q --levels 4 -o " + quote(first)).code == 0);
+    REQUIRE(runOn(truck, "-q --levels 2 -o " + quote(direct)).code == 0);
+    REQUIRE(runOn(first, "-q --levels 2 --existing-lods rebuild -o " + quote(rebuilt)).code == 0);
+    Gltf d(direct), b(rebuilt);
+    CHECK(chainsByName(d) == chainsByName(b));
+    CHECK(d.arr("nodes").size() == b.arr("nodes").size());
+    CHECK(d.arr("meshes").size() == b.arr("meshes").size());
+    CHECK(d.arr("accessors").size() == b.arr("accessors").size());
+    checkValid({rebuilt});
+}
+
+TEST_CASE("existing lods: --existing-lods rebuild drops the old chains and builds them again from LOD0") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::vector<std::string> outputs;
+    for (const char* s : {"uv_sphere.glb", "two_materials.gltf", "morph_shape.glb", "skinned_cylinder.glb"})
+        for (const char* extra : {"", " --draco"}) {
+            std::string input = sample(s), x = ext(input), tag = std::string(s) + (*extra ? ".draco" : "");
+            INFO(tag);
+            std::string first = tmp / (tag + ".first" + x), direct = tmp / (tag + ".direct" + x), rebuilt = tmp / (tag + ".rebuilt" + x);
+            REQUIRE(runOn(input, "-q --levels 3 -o " + quote(first)).code == 0);
+            // Two levels now: what a run of --levels 2 on the input writes, the same chains and no
+            // mesh of the old chains left.
+            REQUIRE(runOn(input, "-q --levels 2" + std::string(extra) + " -o " + quote(direct)).code == 0);
+            Run r = runOn(first, "--levels 2 --existing-lods rebuild" + std::string(extra) + " -o " + quote(rebuilt));
+            INFO(r.out);
+            REQUIRE(r.code == 0);
+            CHECK(r.out.find("1 MSFT_lod chain dropped") != std::string::npos);
+            if (*extra) continue;  // this test's reader does not decode Draco: the plain run compares
+            Gltf d(direct), b(rebuilt);
+            std::map<std::string, std::vector<size_t>> cd = chainsByName(d), cb = chainsByName(b);
+            REQUIRE(!cd.empty());
+            for (const auto& [name, tris] : cd) CHECK(tris.size() == 3);
+            CHECK(cd == cb);
+            CHECK(d.arr("nodes").size() == b.arr("nodes").size());
+            CHECK(d.arr("meshes").size() == b.arr("meshes").size());
+            CHECK(d.arr("accessors").size() == b.arr("accessors").size());
+            outputs.push_back(rebuilt);
+        }
+    for (const char* s : {"uv_sphere.glb", "two_materials.gltf", "morph_shape.glb", "skinned_cylinder.glb"}) {
+        std::string x = ext(sample(s));
+        outputs.push_back(tmp / (std::string(s) + ".draco.rebuilt" + x));
+    }
+    checkValid(outputs);
+    CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --existing-lods merge").code == 1);
 }

@@ -1739,6 +1739,18 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
         INFO(rf.out);
         REQUIRE(rf.code == 0);
         for (const std::string& f : checkLevelFiles(*c.reference, files_out, c.chains)) emitted.push_back({ins.size(), f});
+        // A second run over the output (--existing-lods keep, the default) writes the same chains.
+        std::string again = (dir / ("again" + ext(model))).string();
+        Run ra = runOn(out, "-o " + quote(again) + " -q --jobs 2");
+        INFO(ra.out);
+        REQUIRE(ra.code == 0);
+        Gltf first(out), second(again);
+        std::vector<NodeLods> c2 = checkLodStructure(*c.reference, second);
+        REQUIRE(c2.size() == c.chains.size());
+        for (size_t k = 0; k < c.chains.size(); ++k) CHECK(c2[k].triangles == c.chains[k].triangles);
+        CHECK(second.arr("nodes").size() == first.arr("nodes").size());
+        CHECK(second.arr("meshes").size() == first.arr("meshes").size());
+        emitted.push_back({ins.size(), again});
         checkCliffRule(Json::parse(readBytes(report)), 3.0);
         for (const NodeLods& ch : c.chains) {
             INFO("node[" << ch.node << "] triangles per level");
@@ -1770,7 +1782,7 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
     std::vector<std::string> files;
     for (const auto& e : emitted) files.push_back(e.second);
     std::vector<Validation> ve = validate(files);
-    MESSAGE(files.size() << " --emit nodes/files outputs validated");
+    MESSAGE(files.size() << " --emit nodes/files and second-run outputs validated");
     for (size_t i = 0; i < ve.size() && v.size() == 2 * ins.size(); ++i) {
         const Validation& a = v[emitted[i].first];
         INFO(emitted[i].second << "\ninput: " << a.text << "output: " << ve[i].text);

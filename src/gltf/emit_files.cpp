@@ -71,6 +71,7 @@ LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& b
         f.buffers = buffers;
         return f;
     }
+    Json unpruned = j;
     // Meshes: those a node shows, and the input's own that no node showed.
     size_t mesh_count = j.contains("meshes") ? j["meshes"].size() : 0;
     std::vector<uint8_t> used_mesh(mesh_count, 0);
@@ -94,7 +95,18 @@ LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& b
     std::vector<uint8_t> used_view(view_count, 0);
     forEachViewRef(j, [&](Json& r) { used_view[r.get<size_t>()] = 1; });
     if (view_count) dropUnused(j, "bufferViews", used_view, [](Json& doc, auto fn) { forEachViewRef(doc, fn); });
-    // The views left, packed into one buffer at 4-byte (vertex data: stride) aligned offsets.
+    // The views left, packed into one buffer at 4-byte aligned offsets. A view whose bytes are not
+    // in memory (a meshopt fallback buffer) cannot be packed: then nothing is dropped.
+    if (j.contains("bufferViews"))
+        for (const Json& view : j["bufferViews"]) {
+            size_t b = view["buffer"].get<size_t>();
+            uint64_t end = view.value("byteOffset", uint64_t(0)) + view["byteLength"].get<uint64_t>();
+            if (b >= buffers.size() || end > buffers[b].size()) {
+                f.json = std::move(unpruned);
+                f.buffers = buffers;
+                return f;
+            }
+        }
     std::vector<uint8_t> data;
     if (j.contains("bufferViews"))
         for (Json& view : j["bufferViews"]) {

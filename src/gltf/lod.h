@@ -118,6 +118,17 @@ std::vector<std::vector<int64_t>> appendLodMeshes(Document& doc, std::vector<Mes
 void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
                     std::vector<MeshResult>& results, double pixel_fraction, bool as_nodes = false);
 
+// ---- Authored chains (existing_lods.cpp, --existing-lods rebuild) ----
+
+// Drops every MSFT_lod chain of json before the run: the extension and the extras
+// MSFT_screencoverage and lod_errors leave the LOD0 node, its level nodes are removed (those in
+// no scene's tree, without children, not a joint; others only lose their mesh), node references
+// renumbered (scenes, children, skins, animation channels; a channel on a removed node goes). In
+// gltf-lod's own layout (a LOD0 node <parent name>_LOD0 without transform or children, under a
+// node without a mesh) the mesh, skin, weights, instancing and weight channels go back to the
+// parent, which so gets the new chain in the same layout. Returns the number of chains dropped.
+size_t dropAuthoredChains(Json& json);
+
 // ---- One file per level (emit_files.cpp, --emit files) ----
 
 // <output stem>_LOD<level><output extension>.

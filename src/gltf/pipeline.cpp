@@ -119,9 +119,9 @@ void checkOptions(const LodOptions& o, bool levels, uint64_t max_memory, std::ve
     if (!o.emit.empty() && o.emit != "msft_lod" && o.emit != "nodes" && o.emit != "files")
         usage("--emit must be msft_lod, nodes or files, not " + o.emit);
     if (o.emit == "files" && o.meshopt) usage("--emit files does not go with --meshopt yet (its fallback buffer is not split per file)");
-    if (o.existing_lods == "rebuild" || o.existing_lods == "merge")
-        usage("--existing-lods " + o.existing_lods + " is not implemented yet (issue 19): existing MSFT_lod chains are kept");
-    if (!o.existing_lods.empty() && o.existing_lods != "keep")
+    if (o.existing_lods == "merge")
+        usage("--existing-lods merge is not implemented yet (issue 19): use keep or rebuild");
+    if (!o.existing_lods.empty() && o.existing_lods != "keep" && o.existing_lods != "rebuild")
         usage("--existing-lods must be keep, rebuild or merge, not " + o.existing_lods);
     if (!o.output.empty() && !endsWith(o.output, ".glb") && !endsWith(o.output, ".gltf"))
         usage("the output file must end in .glb or .gltf: " + o.output);
@@ -291,15 +291,21 @@ LodReport process(const LodOptions& requested) {
         for (const std::string& d : report.dependencies) makeEscape(d);
     report.input_bytes = inputBytes(documentDependencies(doc.path, doc.json));
     Json& json = doc.json;
+    // The input's meshes no node shows: a level file keeps them as the default output does.
+    std::vector<uint8_t> unshown(json.contains("meshes") ? json["meshes"].size() : 0, 1);
+    if (json.contains("nodes"))
+        for (const Json& node : json["nodes"])
+            if (node.value("mesh", int64_t(-1)) >= 0) unshown[node["mesh"].get<size_t>()] = 0;
+    // --existing-lods rebuild: the old chains go before anything looks at the nodes.
+    size_t rebuilt = options.existing_lods == "rebuild" ? dropAuthoredChains(json) : 0;
+    if (rebuilt)
+        report.warnings.push_back(doc.path + ": " + std::to_string(rebuilt) + " MSFT_lod chain" + (rebuilt == 1 ? "" : "s") +
+                                  " dropped, the levels built again from LOD0 (--existing-lods rebuild)");
     const Json* meshes = member(json, "meshes");
     const Json* nodes = member(json, "nodes");
     size_t mesh_count = meshes ? meshes->size() : 0;
     size_t node_count = nodes ? nodes->size() : 0;
 
-    // The input's meshes no node shows: a level file keeps them as the default output does.
-    std::vector<uint8_t> unshown(mesh_count, 1);
-    for (size_t i = 0; i < node_count; ++i)
-        if ((*nodes)[i].value("mesh", int64_t(-1)) >= 0) unshown[(*nodes)[i]["mesh"].get<size_t>()] = 0;
     // Which meshes nodes use; each is simplified once however many nodes share it.
     std::vector<int64_t> node_mesh(node_count, -1);
     std::vector<uint8_t> used(mesh_count, 0);
@@ -422,6 +428,11 @@ LodReport process(const LodOptions& requested) {
                          }});
     if (files) {
         report.output_bytes = writeLevelFiles(doc, node_mesh, lod_meshes, unshown, report, extra, options);
+    } else if (rebuilt && !options.meshopt) {
+        // The old levels' meshes, which no node shows any more, are dropped with their data.
+        LevelFile f = levelFile(json, doc.buffers, node_mesh, lod_meshes, 0, unshown);
+        report.output_bytes = writeDocument(doc, f.json, f.buffers, report.output, &report.warnings, extra,
+                                            WriteOptions{options.warnings_as_errors, options.images});
     } else {
         report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings, extra,
                                             WriteOptions{options.warnings_as_errors, options.images});
