@@ -245,6 +245,9 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_memory.cpp
     tests/test_report.cpp
     tests/test_images.cpp
+    tests/test_rules.cpp
+    tests/test_accessor_bounds.cpp
+    tests/test_precedence.cpp
   )
   target_link_libraries(gltflod_tests PRIVATE gltflod::gltflod gltflod_mesh_load doctest::doctest meshoptimizer::meshoptimizer
     ${CMAKE_DL_LIBS})

@@ -1,0 +1,408 @@
+// One test per rule of the simplifier (issue 23, point 1): each on a tiny hand-built mesh with an
+// exact expectation, derived from the geometry (the SESIMP terms through the independent
+// re-statement in sesimp_reference.h), and each checked to fail when its rule is broken
+// (scripts/mutants.txt names the mutant every case kills).
+#include "meshes.h"
+#include "sesimp_reference.h"
+
+#include <gltflod.h>
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <vector>
+
+using namespace lodtest;
+using gltflod::LodLevel;
+using gltflod::SimplifyOptions;
+using gltflod::SimplifyStats;
+
+namespace {
+
+// quadGrid(n, n) with every z drawn from [-h, h] and x, y moved by up to +-jitter (seeded).
+TestMesh randomGrid(uint32_t n, uint64_t seed, double h, double jitter) {
+    TestMesh g = quadGrid(n, n);
+    Rng rng(seed);
+    for (size_t v = 0; v < g.vertexCount(); ++v) {
+        g.positions[3 * v] += float(rng.range(-jitter, jitter));
+        g.positions[3 * v + 1] += float(rng.range(-jitter, jitter));
+        g.positions[3 * v + 2] = float(rng.range(-h, h));
+    }
+    return g;
+}
+
+enum class Movable { Interior, Border, Centre };
+
+std::vector<uint32_t> movableIds(uint32_t n, Movable which) {
+    std::vector<uint32_t> out;
+    for (uint32_t j = 0; j <= n; ++j)
+        for (uint32_t i = 0; i <= n; ++i) {
+            bool border = i == 0 || j == 0 || i == n || j == n;
+            bool corner = (i == 0 || i == n) && (j == 0 || j == n);
+            bool take = which == Movable::Interior ? !border
+                        : which == Movable::Border ? border && !corner
+                                                   : (i == n / 2 && j == n / 2);
+            if (take) out.push_back(gridId(n, i, j));
+        }
+    return out;
+}
+
+std::vector<uint8_t> lockAllBut(size_t vertex_count, const std::vector<uint32_t>& movable) {
+    std::vector<uint8_t> lock(vertex_count, 1);
+    for (uint32_t v : movable) lock[v] = 0;
+    return lock;
+}
+
+// One collapse (target: one face fewer) with the guard off: SESIMP's ranking alone.
+LodLevel firstCollapse(const TestMesh& m, const std::vector<uint8_t>& lock, SimplifyOptions o = {},
+                       SimplifyStats* stats = nullptr) {
+    o.guard_slack = 0;
+    o.vertex_lock = lock.data();
+    return gltflod::simplify(m.indices.data(), m.indices.size(), m.positions.data(), m.vertexCount(), 12,
+                             m.triangleCount() - 1, o, stats);
+}
+
+// The mesh of a SESIMP-term case tells the full ranking from the one without (or with a wrong)
+// term: the reference predicts different first collapses, each with a 3 % margin over the next
+// best, and the simplifier must take the full ranking's.
+void checkTerm(const char* what, uint64_t seed, double jitter, Movable which, const SesimpVariant& broken) {
+    CAPTURE(what);
+    const uint32_t n = 4;
+    TestMesh g = randomGrid(n, seed, 0.3, jitter);
+    std::vector<uint32_t> movable = movableIds(n, which);
+    SesimpReference ref(g);
+    Collapse full = ref.first(movable, SesimpVariant{});
+    Collapse wrong = ref.first(movable, broken);
+    CAPTURE(full.s);
+    CAPTURE(full.t);
+    CAPTURE(wrong.s);
+    CAPTURE(wrong.t);
+    REQUIRE(full != wrong);  // the mesh tells the two rankings apart ...
+    REQUIRE(full.runner_up > 1.03 * full.cost);  // ... by more than float rounding
+    REQUIRE(wrong.runner_up > 1.03 * wrong.cost);
+    LodLevel l = firstCollapse(g, lockAllBut(g.vertexCount(), movable));
+    CHECK(l.indices == ref.collapsed(full.s, full.t));
+}
+
+std::array<double, 3> faceNormal(const TestMesh& m, const uint32_t* f) {
+    auto a = m.position(f[0]), b = m.position(f[1]), c = m.position(f[2]);
+    std::array<double, 3> u = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+    std::array<double, 3> v = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
+    return {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+}
+
+double angleDeg(std::array<double, 3> a, std::array<double, 3> b) {
+    double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    double la = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]), lb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+    return std::acos(std::max(-1.0, std::min(1.0, d / (la * lb)))) * 180.0 / 3.14159265358979;
+}
+
+std::set<uint32_t> usedIds(const std::vector<uint32_t>& indices) { return {indices.begin(), indices.end()}; }
+
+}  // namespace
+
+// ---- SESIMP's terms (Eqs. 3-9) ----------------------------------------------------------------
+
+TEST_CASE("rules: the surviving-face deviation C(s, t) counts |n_c| - n_c . n^_p, not +") {
+    // Only the centre vertex may move, so the target alone decides: kappa(s) is common to all.
+    SesimpVariant v;
+    v.flipped_sign = true;
+    checkTerm("flipped sign", 53, 0.0, Movable::Centre, v);
+}
+
+TEST_CASE("rules: kappa(s) has the link-edge (flap) term of Eq. 5") {
+    SesimpVariant v;
+    v.no_flap = true;
+    checkTerm("no flap term", 2, 0.0, Movable::Interior, v);
+}
+
+TEST_CASE("rules: kappa(s) has the spoke term of Eq. 5") {
+    SesimpVariant v;
+    v.no_spoke = true;
+    checkTerm("no spoke term", 7, 0.0, Movable::Interior, v);
+}
+
+TEST_CASE("rules: a border vertex's cost has C_b (Eq. 7)") {
+    SesimpVariant v;
+    v.no_cb = true;
+    checkTerm("no C_b", 4, 0.2, Movable::Border, v);
+}
+
+TEST_CASE("rules: a border vertex's cost has kappa_b (Eq. 8)") {
+    SesimpVariant v;
+    v.no_kappa_b = true;
+    checkTerm("no kappa_b", 7, 0.2, Movable::Border, v);
+}
+
+TEST_CASE("rules: kappa_b's D3 is 1 - v^_sr . v^_ts (a straight border costs lambda, a folded one more)") {
+    SesimpVariant v;
+    v.d3_plus = true;
+    checkTerm("D3 of the wrong angle", 487, 0.3, Movable::Border, v);
+}
+
+// ---- Legality -----------------------------------------------------------------------------------
+
+TEST_CASE("rules: the link condition refuses a collapse across a triangular hole") {
+    // quadGrid(4, 4) without face (7, 13, 12): the centre 12 is on the hole's border, and both its
+    // border neighbours 7 and 13 are also neighbours of each other (the hole's third side). Either
+    // collapse would close the hole onto a doubled edge: s and t have two common neighbours
+    // (the hole's corner and the far vertex of the dying face) where one face dies.
+    TestMesh g = quadGrid(4, 4);
+    std::vector<uint32_t> idx;
+    for (size_t f = 0; f < g.indices.size(); f += 3)
+        if (!(g.indices[f] == 7 && g.indices[f + 1] == 13 && g.indices[f + 2] == 12))
+            idx.insert(idx.end(), g.indices.begin() + long(f), g.indices.begin() + long(f) + 3);
+    REQUIRE(idx.size() + 3 == g.indices.size());
+    g.indices = idx;
+    SimplifyStats st;
+    LodLevel l = firstCollapse(g, lockAllBut(g.vertexCount(), {12}), {}, &st);
+    CHECK(l.indices == g.indices);  // nothing legal: the mesh as it was
+    CHECK(st.collapses == 0);
+}
+
+TEST_CASE("rules: the wedge map must be injective: a slit's two wedges never merge into one") {
+    // quadGrid(4, 4) with a slit along 7 - 12 - 17 (x = 2, y = 1..3): the faces of 12 right of
+    // it use a second id at 12's position (another wedge), while 7 and 17 keep one wedge. 12 is a
+    // seam vertex whose only targets are 7 and 17; collapsing onto either maps both of 12's
+    // wedges onto the one wedge of the target: two texture charts would merge. So 12 stays.
+    TestMesh g = quadGrid(4, 4);
+    uint32_t right = g.duplicateVertex(12);
+    for (size_t f = 0; f < g.indices.size(); f += 3) {
+        bool has = false, rightside = true;
+        for (int k = 0; k < 3; ++k) {
+            uint32_t v = g.indices[f + k];
+            has |= v == 12;
+            if (v != 12 && g.positions[3 * v] < 2.0f) rightside = false;
+        }
+        if (has && rightside)
+            for (int k = 0; k < 3; ++k)
+                if (g.indices[f + k] == 12) g.indices[f + k] = right;
+    }
+    std::vector<uint8_t> lock(g.vertexCount(), 1);
+    lock[12] = lock[right] = 0;
+    SimplifyStats st;
+    LodLevel l = firstCollapse(g, lock, {}, &st);
+    CHECK(l.indices == g.indices);
+    CHECK(st.collapses == 0);
+    // The same slit reaching the border at 2 (x = 2, y = 0..3, the wedges of 7 split too) is an
+    // ordinary seam: 12 may slide along it onto 17 (both wedges map onto 17's two).
+}
+
+TEST_CASE("rules: the last face of a far vertex, or of t, is never deleted") {
+    // quadGrid(2, 2) plus a triangle (8, 9, 10) hanging off its corner 8 by that vertex alone.
+    // 9 is the only vertex that may move; its targets are 8 and 10. Onto 8 the triangle dies and
+    // takes the far vertex 10 (no other face) with it; onto 10, t's last face dies.
+    TestMesh g = quadGrid(2, 2);
+    uint32_t s = g.addVertex(3, 2, 0), x = g.addVertex(3, 3, 0);
+    g.addTriangle(8, s, x);
+    SimplifyStats st;
+    LodLevel l = firstCollapse(g, lockAllBut(g.vertexCount(), {s}), {}, &st);
+    CHECK(l.indices == g.indices);
+    CHECK(st.collapses == 0);
+}
+
+TEST_CASE("rules: --foldover-angle D: no collapse turns a surviving face by more than D") {
+    // A chain one collapse per level: each level is the one before with one vertex s moved onto
+    // t, so every face that survives a step can be compared with itself before it.
+    for (int variant = 0; variant < 4; ++variant)
+    for (float deg : {10.0f, 25.0f}) {
+        CAPTURE(deg);
+        CAPTURE(variant);
+        TestMesh g = randomGrid(6, 11, 0.35, 0.2);
+        SimplifyOptions o;
+        o.foldover_angle_deg = deg;
+        o.lazy_guard = variant & 1;
+        o.guard_slack = variant & 2 ? 0.0f : 1.4f;
+        std::vector<uint32_t> targets;
+        for (uint32_t t = g.triangleCount() - 1; t >= 4; --t) targets.push_back(t);
+        SimplifyStats st;
+        std::vector<LodLevel> levels = gltflod::simplifyChain(g.indices.data(), g.indices.size(), g.positions.data(),
+                                                              g.vertexCount(), 12, targets.data(), targets.size(), o, &st);
+        REQUIRE(st.foldover_rejections > 0);  // the rule was exercised
+        double worst = 0;
+        size_t steps = 0;
+        std::vector<uint32_t> prev = g.indices;
+        for (const LodLevel& l : levels) {
+            if (l.indices == prev) continue;
+            std::set<uint32_t> before = usedIds(prev), after = usedIds(l.indices);
+            std::vector<uint32_t> gone;
+            std::set_difference(before.begin(), before.end(), after.begin(), after.end(), std::back_inserter(gone));
+            REQUIRE(gone.size() == 1);  // one collapse a step
+            uint32_t s = gone[0];
+            // t: a vertex whose substitution for s gives this level. A valence-3 s gives the same
+            // level whichever neighbour it goes to; the step is legal when one of them keeps every
+            // turn within D, so the smallest turn over the t that fit counts.
+            bool found = false;
+            double step_worst = 1e300;
+            for (uint32_t t : before) {
+                std::vector<uint32_t> moved;
+                for (size_t f = 0; f < prev.size(); f += 3) {
+                    uint32_t c[3] = {prev[f], prev[f + 1], prev[f + 2]};
+                    bool hs = c[0] == s || c[1] == s || c[2] == s, ht = c[0] == t || c[1] == t || c[2] == t;
+                    if (hs && ht) continue;
+                    for (uint32_t& v : c) v = v == s ? t : v;
+                    moved.insert(moved.end(), c, c + 3);
+                }
+                if (moved != l.indices) continue;
+                found = true;
+                double turn = 0;
+                for (size_t f = 0, h = 0; f < prev.size(); f += 3) {
+                    const uint32_t* c = &prev[f];
+                    bool hs = c[0] == s || c[1] == s || c[2] == s, ht = c[0] == t || c[1] == t || c[2] == t;
+                    if (hs && ht) continue;
+                    if (hs) turn = std::max(turn, angleDeg(faceNormal(g, c), faceNormal(g, &l.indices[h])));
+                    h += 3;
+                }
+                step_worst = std::min(step_worst, turn);
+            }
+            if (found) {
+                if (step_worst > deg + 1e-3) MESSAGE("step " << steps << ": vertex " << s << " turns a face by " << step_worst);
+                worst = std::max(worst, step_worst);
+            }
+            REQUIRE(found);
+            steps++;
+            prev = l.indices;
+        }
+        CHECK(steps >= 10);
+        CHECK(worst <= deg + 1e-3);
+    }
+}
+
+// ---- The guard ----------------------------------------------------------------------------------
+
+TEST_CASE("rules: the guard's error cap: a spike higher than max_error stays") {
+    // A flat 4 x 4 grid whose centre 12 is raised by h. Every flat vertex can go at no distance;
+    // removing 12 leaves a flat fan at z = 0, h from where 12 was, so every collapse of 12 moves
+    // the surface by at least h. Down to 2 triangles: with a cap below h the spike stays; with
+    // no cap the grid ends as the flat square's 2 triangles on its 4 corners.
+    const float h = 0.5f;
+    TestMesh g = quadGrid(4, 4);
+    g.positions[3 * 12 + 2] = h;
+    double diag = bboxDiagonal(g);
+    auto run = [&](float cap, SimplifyStats* st) {
+        SimplifyOptions o;
+        o.max_error = cap;
+        return gltflod::simplify(g.indices.data(), g.indices.size(), g.positions.data(), g.vertexCount(), 12, 2, o, st);
+    };
+    SimplifyStats capped, free;
+    LodLevel a = run(float(0.9 * h / diag), &capped);
+    CHECK(usedIds(a.indices).count(12) == 1);
+    CHECK(a.triangle_count > 2);
+    CHECK(capped.stop == gltflod::SimplifyStop::kErrorCap);
+    LodLevel b = run(0.0f, &free);
+    CHECK(b.triangle_count == 2);
+    std::vector<uint32_t> corners = gridCornerIds(4, 4);
+    CHECK(usedIds(b.indices) == std::set<uint32_t>(corners.begin(), corners.end()));
+}
+
+// ---- Level errors (issue 23, point 3) -------------------------------------------------------------
+
+namespace {
+
+// A unit square folded along its diagonal A-C (C raised by 1), and the level over the same four
+// vertices folded along B-D instead: every original vertex is on the level and the reverse, yet
+// the level's faces leave the original surface.
+struct FoldedSquare {
+    TestMesh original, level;
+    FoldedSquare() {
+        for (TestMesh* m : {&original, &level}) {
+            m->addVertex(0, 0, 0);  // A
+            m->addVertex(1, 0, 0);  // B
+            m->addVertex(1, 1, 1);  // C
+            m->addVertex(0, 1, 0);  // D
+        }
+        original.indices = {0, 1, 2, 0, 2, 3};
+        level.indices = {0, 1, 3, 1, 2, 3};
+    }
+};
+
+gltflod::MeshView view(const TestMesh& m, const std::vector<uint32_t>& indices) {
+    return {m.positions.data(), m.vertexCount(), 12, indices.data(), indices.size()};
+}
+
+// The Hausdorff distance from `from`'s faces to `to`'s, densely: every face sampled on a
+// barycentric grid of 64 steps, each sample's exact distance to every face of `to`.
+double denseOneSided(const TestMesh& from, const std::vector<uint32_t>& fi, const TestMesh& to, const std::vector<uint32_t>& ti) {
+    auto P = [](const TestMesh& m, uint32_t v) {
+        return std::array<double, 3>{m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
+    };
+    // Distance point-triangle by dense projection is overkill: use the closed form (Ericson 5.1.5).
+    auto dist = [](std::array<double, 3> p, std::array<double, 3> a, std::array<double, 3> b, std::array<double, 3> c) {
+        auto sub = [](std::array<double, 3> x, std::array<double, 3> y) { return std::array<double, 3>{x[0] - y[0], x[1] - y[1], x[2] - y[2]}; };
+        auto dot = [](std::array<double, 3> x, std::array<double, 3> y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+        auto at = [](std::array<double, 3> o, std::array<double, 3> d, double t) { return std::array<double, 3>{o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t}; };
+        auto len = [&](std::array<double, 3> q) { auto d = sub(p, q); return std::sqrt(dot(d, d)); };
+        auto ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
+        double d1 = dot(ab, ap), d2 = dot(ac, ap);
+        if (d1 <= 0 && d2 <= 0) return len(a);
+        auto bp = sub(p, b);
+        double d3 = dot(ab, bp), d4 = dot(ac, bp);
+        if (d3 >= 0 && d4 <= d3) return len(b);
+        double vc = d1 * d4 - d3 * d2;
+        if (vc <= 0 && d1 >= 0 && d3 <= 0) return len(at(a, ab, d1 / (d1 - d3)));
+        auto cp = sub(p, c);
+        double d5 = dot(ab, cp), d6 = dot(ac, cp);
+        if (d6 >= 0 && d5 <= d6) return len(c);
+        double vb = d5 * d2 - d1 * d6;
+        if (vb <= 0 && d2 >= 0 && d6 <= 0) return len(at(a, ac, d2 / (d2 - d6)));
+        double va = d3 * d6 - d5 * d4;
+        if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return len(at(b, sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6))));
+        double denom = 1.0 / (va + vb + vc);
+        return len(at(at(a, ab, vb * denom), ac, vc * denom));
+    };
+    const int N = 64;
+    double worst = 0;
+    for (size_t f = 0; f < fi.size(); f += 3) {
+        auto a = P(from, fi[f]), b = P(from, fi[f + 1]), c = P(from, fi[f + 2]);
+        for (int i = 0; i <= N; ++i)
+            for (int j = 0; i + j <= N; ++j) {
+                double u = double(i) / N, v = double(j) / N, w = 1 - u - v;
+                std::array<double, 3> p = {w * a[0] + u * b[0] + v * c[0], w * a[1] + u * b[1] + v * c[1], w * a[2] + u * b[2] + v * c[2]};
+                double best = 1e300;
+                for (size_t g = 0; g < ti.size(); g += 3) best = std::min(best, dist(p, P(to, ti[g]), P(to, ti[g + 1]), P(to, ti[g + 2])));
+                worst = std::max(worst, best);
+            }
+    }
+    return worst;
+}
+
+}  // namespace
+
+TEST_CASE("rules: measureLevelErrors is two-sided: a level face that leaves the surface counts") {
+    FoldedSquare q;
+    gltflod::MeshView level = view(q.level, q.level.indices);
+    double vertices = gltflod::measureVertexDistances(view(q.original, q.original.indices), &level, 1)[0];
+    double measured = gltflod::measureLevelErrors(view(q.original, q.original.indices), &level, 1)[0];
+    double truth = std::max(denseOneSided(q.original, q.original.indices, q.level, q.level.indices),
+                            denseOneSided(q.level, q.level.indices, q.original, q.original.indices));
+    CHECK(vertices < 1e-6);  // every vertex is on both surfaces
+    // The level's fold line B-D has its midpoint (0.5, 0.5, 0) 0.5 / sqrt(2) from plane ABC
+    // (normal (0, -1, 1) / sqrt 2; the foot (0.5, 0.25, 0.25) lies inside ABC): at least that far.
+    CHECK(truth >= 0.5 / std::sqrt(2.0) - 1e-9);
+    CHECK(measured <= truth + 1e-6);
+    CHECK(measured >= 0.95 * truth);
+}
+
+TEST_CASE("rules: exact_error gives each level's symmetric error, not the vertices' one-sided one") {
+    // On a rough grid some level's faces leave the original farther than any original vertex is
+    // from the level (checked): exact_error must report the symmetric measure for every level.
+    TestMesh g = randomGrid(8, 2, 0.3, 0.2);
+    SimplifyOptions o;
+    o.exact_error = true;
+    std::vector<uint32_t> targets = {64, 32, 16, 8};
+    std::vector<LodLevel> levels = gltflod::simplifyChain(g.indices.data(), g.indices.size(), g.positions.data(),
+                                                          g.vertexCount(), 12, targets.data(), targets.size(), o);
+    REQUIRE(levels.size() == targets.size());
+    gltflod::MeshView original = view(g, g.indices);
+    bool faces_farther = false;
+    for (const LodLevel& l : levels) {
+        gltflod::MeshView level = view(g, l.indices);
+        double symmetric = gltflod::measureLevelErrors(original, &level, 1)[0];
+        double vertices = gltflod::measureVertexDistances(original, &level, 1)[0];
+        faces_farther |= symmetric > 1.05 * vertices;
+        CHECK(double(l.error) == doctest::Approx(symmetric).epsilon(1e-5));
+    }
+    REQUIRE(faces_farther);
+}
