@@ -318,6 +318,33 @@ struct FoldedSquare {
     }
 };
 
+using D3 = std::array<double, 3>;
+
+// Distance from p to triangle abc (Ericson, Real-Time Collision Detection 5.1.5), in double.
+double triangleDistance(D3 p, D3 a, D3 b, D3 c) {
+    auto sub = [](D3 x, D3 y) { return D3{x[0] - y[0], x[1] - y[1], x[2] - y[2]}; };
+    auto dot = [](D3 x, D3 y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+    auto at = [](D3 o, D3 d, double t) { return D3{o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t}; };
+    auto len = [&](D3 q) { auto d = sub(p, q); return std::sqrt(dot(d, d)); };
+    auto ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
+    double d1 = dot(ab, ap), d2 = dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return len(a);
+    auto bp = sub(p, b);
+    double d3 = dot(ab, bp), d4 = dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return len(b);
+    double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return len(at(a, ab, d1 / (d1 - d3)));
+    auto cp = sub(p, c);
+    double d5 = dot(ab, cp), d6 = dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return len(c);
+    double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return len(at(a, ac, d2 / (d2 - d6)));
+    double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return len(at(b, sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6))));
+    double denom = 1.0 / (va + vb + vc);
+    return len(at(at(a, ab, vb * denom), ac, vc * denom));
+}
+
 gltflod::MeshView view(const TestMesh& m, const std::vector<uint32_t>& indices) {
     return {m.positions.data(), m.vertexCount(), 12, indices.data(), indices.size()};
 }
@@ -328,30 +355,6 @@ double denseOneSided(const TestMesh& from, const std::vector<uint32_t>& fi, cons
     auto P = [](const TestMesh& m, uint32_t v) {
         return std::array<double, 3>{m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
     };
-    // Distance point-triangle by dense projection is overkill: use the closed form (Ericson 5.1.5).
-    auto dist = [](std::array<double, 3> p, std::array<double, 3> a, std::array<double, 3> b, std::array<double, 3> c) {
-        auto sub = [](std::array<double, 3> x, std::array<double, 3> y) { return std::array<double, 3>{x[0] - y[0], x[1] - y[1], x[2] - y[2]}; };
-        auto dot = [](std::array<double, 3> x, std::array<double, 3> y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
-        auto at = [](std::array<double, 3> o, std::array<double, 3> d, double t) { return std::array<double, 3>{o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t}; };
-        auto len = [&](std::array<double, 3> q) { auto d = sub(p, q); return std::sqrt(dot(d, d)); };
-        auto ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
-        double d1 = dot(ab, ap), d2 = dot(ac, ap);
-        if (d1 <= 0 && d2 <= 0) return len(a);
-        auto bp = sub(p, b);
-        double d3 = dot(ab, bp), d4 = dot(ac, bp);
-        if (d3 >= 0 && d4 <= d3) return len(b);
-        double vc = d1 * d4 - d3 * d2;
-        if (vc <= 0 && d1 >= 0 && d3 <= 0) return len(at(a, ab, d1 / (d1 - d3)));
-        auto cp = sub(p, c);
-        double d5 = dot(ab, cp), d6 = dot(ac, cp);
-        if (d6 >= 0 && d5 <= d6) return len(c);
-        double vb = d5 * d2 - d1 * d6;
-        if (vb <= 0 && d2 >= 0 && d6 <= 0) return len(at(a, ac, d2 / (d2 - d6)));
-        double va = d3 * d6 - d5 * d4;
-        if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return len(at(b, sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6))));
-        double denom = 1.0 / (va + vb + vc);
-        return len(at(at(a, ab, vb * denom), ac, vc * denom));
-    };
     const int N = 64;
     double worst = 0;
     for (size_t f = 0; f < fi.size(); f += 3) {
@@ -361,7 +364,7 @@ double denseOneSided(const TestMesh& from, const std::vector<uint32_t>& fi, cons
                 double u = double(i) / N, v = double(j) / N, w = 1 - u - v;
                 std::array<double, 3> p = {w * a[0] + u * b[0] + v * c[0], w * a[1] + u * b[1] + v * c[1], w * a[2] + u * b[2] + v * c[2]};
                 double best = 1e300;
-                for (size_t g = 0; g < ti.size(); g += 3) best = std::min(best, dist(p, P(to, ti[g]), P(to, ti[g + 1]), P(to, ti[g + 2])));
+                for (size_t g = 0; g < ti.size(); g += 3) best = std::min(best, triangleDistance(p, P(to, ti[g]), P(to, ti[g + 1]), P(to, ti[g + 2])));
                 worst = std::max(worst, best);
             }
     }
@@ -405,4 +408,89 @@ TEST_CASE("rules: exact_error gives each level's symmetric error, not the vertic
         CHECK(double(l.error) == doctest::Approx(symmetric).epsilon(1e-5));
     }
     REQUIRE(faces_farther);
+}
+
+// ---- The guard's budget ---------------------------------------------------------------------------
+
+namespace {
+
+// A hexagonal fan: centre at height `height` over a ring of radius r at z = 0, centred at (x, 0);
+// counter-clockwise from +z. Returns the centre's id; the ring follows it.
+uint32_t addHexFan(TestMesh& m, float x, float r, float height) {
+    uint32_t c = m.addVertex(x, 0, height);
+    for (int k = 0; k < 6; ++k) {
+        double a = k * 3.14159265358979 / 3;
+        m.addVertex(x + float(r * std::cos(a)), float(r * std::sin(a)), 0);
+    }
+    for (uint32_t k = 0; k < 6; ++k) m.addTriangle(c, c + 1 + k, c + 1 + (k + 1) % 6);
+    return c;
+}
+
+D3 pos3(const TestMesh& m, uint32_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
+
+// How far collapsing s onto t moves s's point: its distance to s's surviving faces as they will be.
+double fanDistance(const TestMesh& m, uint32_t s, uint32_t t) {
+    double best = 1e300;
+    for (size_t f = 0; f < m.indices.size(); f += 3) {
+        const uint32_t* c = &m.indices[f];
+        bool hs = c[0] == s || c[1] == s || c[2] == s, ht = c[0] == t || c[1] == t || c[2] == t;
+        if (!hs || ht) continue;
+        D3 p[3];
+        for (int k = 0; k < 3; ++k) p[k] = pos3(m, c[k] == s ? t : c[k]);
+        best = std::min(best, triangleDistance(pos3(m, s), p[0], p[1], p[2]));
+    }
+    return best;
+}
+
+// The farthest t is from the plane of a face of s: the quadric distance (an RMS over those planes,
+// s being interior) is at most this.
+double farthestPlane(const TestMesh& m, uint32_t s, uint32_t t) {
+    double worst = 0;
+    for (size_t f = 0; f < m.indices.size(); f += 3) {
+        const uint32_t* c = &m.indices[f];
+        if (c[0] != s && c[1] != s && c[2] != s) continue;
+        D3 a = pos3(m, c[0]), b = pos3(m, c[1]), d = pos3(m, c[2]), q = pos3(m, t);
+        D3 u = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+        D3 n = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+        double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        worst = std::max(worst, std::fabs(n[0] * (q[0] - a[0]) + n[1] * (q[1] - a[1]) + n[2] * (q[2] - a[2])) / l);
+    }
+    return worst;
+}
+
+}  // namespace
+
+TEST_CASE("rules: the guard's budget: a collapse that moves the surface less goes first, whatever SESIMP prefers") {
+    // Two fans, each with only its centre free: a small steep spike (r 0.005, height 0.05) and a
+    // wide low dome (r 1, height 0.005). SESIMP's cost shrinks with the faces' area much faster than
+    // with the angles, so it removes the spike first; but removing the spike moves the surface
+    // by its height, removing the dome's top by at most its own. The guard ranks by that first
+    // (within its slack of 1.4): the dome goes first.
+    TestMesh m;
+    uint32_t spike = addHexFan(m, 0, 0.005f, 0.05f);
+    uint32_t dome = addHexFan(m, 3, 1.0f, 0.005f);
+    std::vector<uint8_t> lock(m.vertexCount(), 1);
+    lock[spike] = lock[dome] = 0;
+    double spike_moves = 1e300, dome_moves = 1e300;
+    for (uint32_t k = 1; k <= 6; ++k) {
+        spike_moves = std::min(spike_moves, fanDistance(m, spike, spike + k));
+        dome_moves = std::min(dome_moves, std::max(fanDistance(m, dome, dome + k), farthestPlane(m, dome, dome + k)));
+    }
+    REQUIRE(spike_moves > 1.5 * 1.4 * dome_moves);  // the guard tells them apart beyond its slack
+    SesimpReference ref(m);
+    Collapse paper = ref.first({spike, dome}, SesimpVariant{});
+    REQUIRE(paper.s == spike);  // SESIMP alone prefers the spike
+    REQUIRE(ref.first({dome}, SesimpVariant{}).cost > 1.03 * paper.cost);  // by more than rounding
+    SimplifyOptions o;
+    o.vertex_lock = lock.data();
+    auto first = [&](float slack) {
+        o.guard_slack = slack;
+        LodLevel l = gltflod::simplify(m.indices.data(), m.indices.size(), m.positions.data(), m.vertexCount(), 12,
+                                       m.triangleCount() - 1, o);
+        std::set<uint32_t> used = usedIds(l.indices);
+        REQUIRE(l.triangle_count == m.triangleCount() - 2);
+        return used.count(spike) ? (used.count(dome) ? UINT32_MAX : dome) : spike;  // the vertex removed
+    };
+    CHECK(first(0.0f) == spike);  // the paper's ranking, as the reference says
+    CHECK(first(1.4f) == dome);   // the guard's
 }
