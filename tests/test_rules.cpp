@@ -494,3 +494,22 @@ TEST_CASE("rules: the guard's budget: a collapse that moves the surface less goe
     CHECK(first(0.0f) == spike);  // the paper's ranking, as the reference says
     CHECK(first(1.4f) == dome);   // the guard's
 }
+
+TEST_CASE("rules: the default tracked error is never below the vertices' exact distance to the level") {
+    // LodLevel::error without exact_error: the farthest removed vertex from the face it is tracked
+    // on, an upper bound of each original vertex's distance to the level (gltflod.h).
+    for (uint64_t seed : {2u, 3u, 4u}) {
+        CAPTURE(seed);
+        TestMesh g = randomGrid(8, seed, 0.3, 0.2);
+        std::vector<uint32_t> targets = {64, 32, 16, 8};
+        std::vector<LodLevel> levels = gltflod::simplifyChain(g.indices.data(), g.indices.size(), g.positions.data(),
+                                                              g.vertexCount(), 12, targets.data(), targets.size());
+        gltflod::MeshView original = view(g, g.indices);
+        for (const LodLevel& l : levels) {
+            gltflod::MeshView level = view(g, l.indices);
+            double exact = gltflod::measureVertexDistances(original, &level, 1)[0];
+            CHECK(exact > 0);
+            CHECK(double(l.error) >= exact * (1 - 1e-5));
+        }
+    }
+}
