@@ -248,6 +248,7 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_rules.cpp
     tests/test_accessor_bounds.cpp
     tests/test_precedence.cpp
+    tests/test_quality_record.cpp
   )
   target_link_libraries(gltflod_tests PRIVATE gltflod::gltflod gltflod_mesh_load doctest::doctest meshoptimizer::meshoptimizer
     ${CMAKE_DL_LIBS})
