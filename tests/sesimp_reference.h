@@ -35,6 +35,7 @@ struct SesimpVariant {
     bool no_cb = false;         // no C_b
     bool no_kappa_b = false;    // no kappa_b
     bool d3_plus = false;       // D3 = 1 + v^_sr . v^_ts (the angle at s measured the wrong way)
+    bool no_d2 = false;         // C_b without D2
     double lambda = 1.0;
     double foldover_deg = 90.0;
 };
@@ -142,7 +143,7 @@ public:
         std::vector<uint32_t> line = borderNeighbours(s);
         if (line.size() == 2 && !v.no_cb) {
             uint32_t r = line[0] == t ? line[1] : line[0];
-            double d2 = 1 - dot(unit(sub(p(s), p(r))), unit(sub(p(t), p(r))));
+            double d2 = v.no_d2 ? 0 : 1 - dot(unit(sub(p(s), p(r))), unit(sub(p(t), p(r))));
             for (uint32_t fb : fan) {
                 auto cb = at(fb, s);
                 if (cb[1] != t && cb[2] != t) continue;

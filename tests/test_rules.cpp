@@ -130,6 +130,12 @@ TEST_CASE("rules: a border vertex's cost has C_b (Eq. 7)") {
     checkTerm("no C_b", 4, 0.2, Movable::Border, v);
 }
 
+TEST_CASE("rules: C_b has D2, the turn of the border at r (Eq. 7)") {
+    SesimpVariant v;
+    v.no_d2 = true;
+    checkTerm("C_b without D2", 38, 0.2, Movable::Border, v);
+}
+
 TEST_CASE("rules: a border vertex's cost has kappa_b (Eq. 8)") {
     SesimpVariant v;
     v.no_kappa_b = true;
