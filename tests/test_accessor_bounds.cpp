@@ -57,9 +57,11 @@ void writeBytes(const fs::path& p, const std::string& bytes) {
 
 // Reads `json` as model.gltf beside model.bin (bin_bytes zero bytes, unless `bin_bytes` < 0: no
 // file). "" when accepted, else the error message.
-std::string readWith(const Json& json, size_t bin_bytes) {
+std::string readWith(const Json& json, size_t bin_bytes, const std::string& head = "") {
     TempDir t;
-    writeBytes(t.dir / "model.bin", std::string(bin_bytes, '\0'));
+    std::string bin(bin_bytes, '\0');
+    bin.replace(0, head.size(), head);  // the first bytes, when given
+    writeBytes(t.dir / "model.bin", bin);
     writeBytes(t.dir / "model.gltf", json.dump());
     try {
         gltflod::readDocument((t.dir / "model.gltf").string());
@@ -213,4 +215,19 @@ TEST_CASE("bounds: a sparse part's view with a byteStride is refused (glTF 2.0: 
     doc = sparseAccessor(5125, k, 4 + k * 4, 4 + (k - 1) * 16 + 12);
     doc["bufferViews"][1]["byteStride"] = 16;
     CHECK(readWith(doc, kBuffer) != "");
+}
+
+TEST_CASE("bounds: a sparse index below the accessor's count is accepted, one equal to it refused; so is a sparse count above it") {
+    // sparseAccessor: 8 elements; the indices (u8) at byte 4 of bufferViews[0], at buffer byte 0.
+    const size_t k = 3;
+    auto indices = [](uint8_t last) { return std::string("\0\0\0\0", 4) + std::string{char(0), char(1), char(last)}; };
+    CHECK(readWith(sparseAccessor(5121, k, 4 + k, 4 + k * 12), kBuffer, indices(7)) == "");
+    std::string why = readWith(sparseAccessor(5121, k, 4 + k, 4 + k * 12), kBuffer, indices(8));
+    CHECK(why.find("accessors[0].sparse.indices") != std::string::npos);
+    CHECK(why.find("index 8 >= count 8") != std::string::npos);
+    // sparse.count may be the accessor's count (8), not more.
+    CHECK(readWith(sparseAccessor(5121, 8, 4 + 8, 4 + 8 * 12), kBuffer) == "");
+    why = readWith(sparseAccessor(5121, 9, 4 + 9, 4 + 9 * 12), kBuffer);
+    CHECK(why.find("accessors[0].sparse") != std::string::npos);
+    CHECK(why.find("count missing or out of range") != std::string::npos);
 }
