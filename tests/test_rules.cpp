@@ -211,7 +211,8 @@ TEST_CASE("rules: the last face of a far vertex, or of t, is never deleted") {
 
 TEST_CASE("rules: --foldover-angle D: no collapse turns a surviving face by more than D") {
     // A chain one collapse per level: each level is the one before with one vertex s moved onto
-    // t, so every face that survives a step can be compared with itself before it.
+    // t, so every face that survives a step can be compared with itself before it. With and
+    // without the guard, measured lazily or not: each of the four paths to a collapse.
     for (int variant = 0; variant < 4; ++variant)
     for (float deg : {10.0f, 25.0f}) {
         CAPTURE(deg);
