@@ -16,8 +16,8 @@
 # CesiumMilkTruck, SciFiHelmet, chr_knight, FlightHelmet.
 #
 # Usage: bash bench/contact_sheets.sh [MODEL...]      (default: all; e.g. zdm2 chr_knight)
-# Environment: GLTF_LOD (default build/gltf-lod), GLTFPACK (default
-#   /work/tools/node_modules/.bin/gltfpack, must be 1.3), MODELS (default ../shared/models/gltf),
+# Environment: GLTF_LOD (default build/gltf-lod), GLTFPACK (a gltfpack 1.3; default
+#   build/peers/node_modules/.bin/gltfpack, installed from npm when missing), MODELS (default ../shared/models/gltf),
 #   OUT (default docs), SIZE (cell size in pixels, default 232: sheets 1160 px wide),
 #   RENDER_ARGS (extra compose_sheets.py options, e.g. --ss 1 or --zoom 2), REV (revision named
 #   in the header), KEEP (a directory to keep the gltf-lod and gltfpack outputs in, KEEP/<model>/).
@@ -29,7 +29,13 @@ set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
 tool=${GLTF_LOD:-$root/build/gltf-lod}
-gltfpack=${GLTFPACK:-/work/tools/node_modules/.bin/gltfpack}
+# gltfpack 1.3 from npm, installed into build/peers as bench/shape_bench.sh does, unless GLTFPACK
+# names one.
+gltfpack=${GLTFPACK:-$root/build/peers/node_modules/.bin/gltfpack}
+if [ -z "${GLTFPACK:-}" ] && ! "$gltfpack" -v 2>&1 | grep -q '^gltfpack 1\.3'; then
+  echo "installing gltfpack 1.3.0 into $root/build/peers" >&2
+  npm install --silent --no-audit --no-fund --prefix "$root/build/peers" gltfpack@1.3.0 >&2
+fi
 models=${MODELS:-$root/../shared/models/gltf}
 out=${OUT:-$root/docs}
 size=${SIZE:-232}

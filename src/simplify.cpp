@@ -380,15 +380,19 @@ private:
     size_t buildShells();  // returns the bytes it held at its peak
     void recomputeShellVolumes();
     // The volume part of the guard error of collapsing s onto t, given the sum of the raw normals
-    // of s's fan: how far the shell's volume would then be from its input volume, relative to it,
-    // times the shell's scale. 0 for an unguarded shell, and in cluster workers (which share the
-    // volumes: recomputeShellVolumes follows each phase).
-    float volumeError(uint32_t s, uint32_t t, Vec3 normal_sum) const {
+    // of s's fan, relative to the shell's input volume, times the shell's scale: the collapse's
+    // own change (cumulative = false), or how far the shell's volume would then be from its input
+    // volume (true). Re-costing uses the first, which depends on s's neighbourhood alone, so that
+    // when a vertex is costed (eagerly, or lazily under the lazy guard) never changes the cost;
+    // the top of the heap checks the second. 0 for an unguarded shell, and in cluster workers
+    // (which share the volumes: recomputeShellVolumes follows each phase).
+    float volumeError(uint32_t s, uint32_t t, Vec3 normal_sum, bool cumulative) const {
         if (shell_.empty() || !own_) return 0.0f;
         uint32_t c = shell_[s];
         if (shell_scale_[c] == 0) return 0.0f;
         double dv = volumeChange(s, t, normal_sum);
-        return float(std::fabs(shell_volume_[c] + dv - shell_volume0_[c]) / std::fabs(shell_volume0_[c])) * shell_scale_[c];
+        double off = cumulative ? shell_volume_[c] + dv - shell_volume0_[c] : dv;
+        return float(std::fabs(off) / std::fabs(shell_volume0_[c])) * shell_scale_[c];
     }
     // Moving s to t sweeps the tetrahedra (s, a, b, t) of its fan; V is linear in s, and over a
     // closed fan the sum of (a - s) x (b - s) is the sum of a x b, so dV = (t - s) . sum / 6.
@@ -1515,7 +1519,7 @@ float Simplifier::candidateError(uint32_t s, uint32_t t) {
         float unused_shade;
         if (mapCorners(t, &unused_shade)) error = std::max(error, textureDeviation(t));
     }
-    return std::max(error, volumeError(s, t, fan_normal_sum_));
+    return std::max(error, volumeError(s, t, fan_normal_sum_, false));
 }
 
 // Collapses s onto t; fan_ must hold the fan of s, and measureTracked(s, t) must have just run.
@@ -1532,7 +1536,7 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
         error = std::max(error, placed_worst_);
         if (!shell_.empty() && own_) {
             Vec3 sum = fanNormalSum();
-            error = std::max(error, volumeError(s, t, sum));
+            error = std::max(error, volumeError(s, t, sum, true));
             shell_volume_[shell_[s]] += volumeChange(s, t, sum);
         }
         guard_max_ = std::max(guard_max_, error);
@@ -1704,7 +1708,7 @@ bool Simplifier::greedyTo(size_t target, bool* capped) {
             evaluate(s, true);
             continue;
         }
-        if (!shell_.empty()) measured = std::max(measured, volumeError(s, t, fanNormalSum()));
+        if (!shell_.empty()) measured = std::max(measured, volumeError(s, t, fanNormalSum(), true));
         if (!quadrics_.empty()) {
             if (measured > guard_[s]) {
                 guard_[s] = measured;

@@ -718,16 +718,23 @@ Gltf nodesAsMsftLod(const Gltf& in, Gltf out) {
 
 Checked processAndCheck(const std::string& input, const std::string& output, const std::string& options,
                         bool keep_image_uris = true) {
-    // A report beside the run, unless the caller asks for its own: it says why a mesh has no chain.
+    // The run's report says why a mesh has no chain: the caller's (--report 'PATH', quoted as
+    // quote() does), or one beside the run.
     TempDir report_dir;
     std::string report_path = report_dir / "report.json";
-    bool own_report = options.find("--report") == std::string::npos;
+    size_t given = options.find("--report '");
+    bool own_report = given == std::string::npos;
+    if (!own_report) {
+        size_t from = given + 10, to = options.find('\'', from);
+        REQUIRE(to != std::string::npos);
+        report_path = options.substr(from, to - from);
+    }
     Run r = runOn(input, options + (own_report ? " --report " + quote(report_path) : ""));
     INFO("gltf-lod " << input << " " << options << "\n" << r.out);
     REQUIRE(r.code == 0);
     REQUIRE(fs::exists(output));
     Json report;
-    if (own_report && fs::exists(report_path)) report = Json::parse(readBytes(report_path));
+    if (fs::exists(report_path)) report = Json::parse(readBytes(report_path));
     Gltf out(output);
     if (options.find("--emit nodes") != std::string::npos) out = nodesAsMsftLod(Gltf(input), out);
     Gltf in(input);
