@@ -1772,7 +1772,8 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
         INFO(ra.out);
         REQUIRE(ra.code == 0);
         Gltf first(out), second(again);
-        std::vector<NodeLods> c2 = checkLodStructure(*c.reference, second);
+        Json first_report = Json::parse(readBytes(report));  // why a mesh has no chain: the same in both
+        std::vector<NodeLods> c2 = checkLodStructure(*c.reference, second, &first_report);
         REQUIRE(c2.size() == c.chains.size());
         for (size_t k = 0; k < c.chains.size(); ++k) CHECK(c2[k].triangles == c.chains[k].triangles);
         CHECK(second.arr("nodes").size() == first.arr("nodes").size());
