@@ -104,10 +104,10 @@ status=0
 node "$clients/run.mjs" "$tmp/cases.tsv" --canary uv_sphere --distances "$tmp/distances.tsv" --nodes "$tmp/nodes.tsv" "$@" || status=1
 
 # glTF-Transform with clients/gltf-transform-msft-lod.js (tests/clients/gltf_transform.mjs): plain
-# outputs of two samples and, when present, two corpus models through dedup, prune, draco, meshopt
+# outputs of three samples and, when present, one corpus model through dedup, prune, draco, meshopt
 # and a texture resize; what it writes must pass the validator.
 gt_inputs=()
-for name in uv_sphere two_materials CesiumMilkTruck alien; do
+for name in uv_sphere two_materials CesiumMilkTruck panel_cutout; do
   [ ! -f "$tmp/plain/$name.glb" ] || gt_inputs+=("$tmp/plain/$name.glb")
 done
 node "$clients/gltf_transform.mjs" "$tmp/gltf-transform" "${gt_inputs[@]}" || status=1
