@@ -237,7 +237,7 @@ private:
     struct MovedFace {
         Vec3 a, b, n;
         uint32_t face;
-        float fold;  // facesAwayFromSurface: the area of its folded samples
+        float fold;  // foldChange: the area of its folded samples
     };
     struct Placed {
         uint32_t point, face;
