@@ -134,33 +134,48 @@ FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* po
     return bvh;
 }
 
-float nearestFaceAlignment(const FaceBvh& bvh, const float p[3], const float n[3], float tol,
-                           std::vector<uint32_t>& stack) {
+float nearestFaceAlignment(const FaceBvh& bvh, const float p[3], const float n[3], float tol, FaceQuery& q) {
     if (bvh.nodes.empty()) return 1.0f;
-    float dmin = std::numeric_limits<float>::infinity(), best_d = dmin, best_cos = -2.0f;
-    stack.clear();
-    stack.push_back(0);
-    while (!stack.empty()) {
-        const FaceBvh::Node& node = bvh.nodes[stack.back()];
-        stack.pop_back();
+    auto distance = [&](uint32_t f) {
+        const float* c = &bvh.corners[9 * size_t(f)];
+        return pointTriangleDistance(p, c, c + 3, c + 6);
+    };
+    // Any face's distance bounds the nearest one's from above: the last query's nearest face is
+    // usually this one's too, or next to it.
+    uint32_t count = uint32_t(bvh.normals.size() / 3);
+    float dmin = q.last < count ? distance(q.last) : std::numeric_limits<float>::infinity();
+    // Every face within tol of the running minimum; those within tol of the final one are among
+    // them whatever the order of the visit, and decide.
+    q.near.clear();
+    q.stack.clear();
+    q.stack.push_back(0);
+    while (!q.stack.empty()) {
+        const FaceBvh::Node& node = bvh.nodes[q.stack.back()];
+        q.stack.pop_back();
         float reach = dmin + tol;
         if (boxDistance2(node, p) > reach * reach) continue;
         if (node.count == 0) {
             float dl = boxDistance2(bvh.nodes[node.first], p), dr = boxDistance2(bvh.nodes[node.first + 1], p);
             // The nearer child is popped first.
-            stack.push_back(dl <= dr ? node.first + 1 : node.first);
-            stack.push_back(dl <= dr ? node.first : node.first + 1);
+            q.stack.push_back(dl <= dr ? node.first + 1 : node.first);
+            q.stack.push_back(dl <= dr ? node.first : node.first + 1);
             continue;
         }
         for (uint32_t f = node.first; f < node.first + node.count; ++f) {
-            const float* c = &bvh.corners[9 * size_t(f)];
-            float d = pointTriangleDistance(p, c, c + 3, c + 6);
-            float cs = dot3(n, &bvh.normals[3 * size_t(f)]);
+            float d = distance(f);
+            if (d > dmin + tol) continue;
             dmin = std::min(dmin, d);
-            // In leaf order, the first of equal alignments wins: the same answer for any thread.
-            if (best_d > dmin + tol || (d <= dmin + tol && cs > best_cos)) best_d = d, best_cos = cs;
+            q.near.push_back({d, dot3(n, &bvh.normals[3 * size_t(f)]), f});
         }
     }
+    float best_cos = -2.0f, nearest = std::numeric_limits<float>::infinity();
+    uint32_t best_face = ~0u, nearest_face = ~0u;
+    for (const FaceQuery::Candidate& c : q.near) {
+        if (c.d > dmin + tol) continue;
+        if (c.cos > best_cos || (c.cos == best_cos && c.face < best_face)) best_cos = c.cos, best_face = c.face;
+        if (c.d < nearest || (c.d == nearest && c.face < nearest_face)) nearest = c.d, nearest_face = c.face;
+    }
+    q.last = nearest_face;
     return best_cos;
 }
 

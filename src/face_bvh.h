@@ -30,10 +30,22 @@ FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* po
 // Distance from p to triangle (a, b, c): closest point by Voronoi regions (Ericson, RTCD 5.1.5).
 float pointTriangleDistance(const float p[3], const float a[3], const float b[3], const float c[3]);
 
+// Scratch of nearestFaceAlignment, and the nearest face of its last query: queries at points
+// close together (the samples of one face) start from it, which prunes most of the tree at once.
+struct FaceQuery {
+    struct Candidate {
+        float d, cos;
+        uint32_t face;
+    };
+    std::vector<uint32_t> stack;
+    std::vector<Candidate> near;
+    uint32_t last = ~0u;  // leaf-order index of the last query's nearest face
+};
+
 // The face nearest to p; among the faces within `tol` of the nearest distance, the one whose unit
-// normal is closest to `n` (so that back-to-back faces of the input never read as a fold). Returns
-// the dot product of that face's normal with n, or 1 when the set is empty. `stack` is scratch.
-float nearestFaceAlignment(const FaceBvh& bvh, const float p[3], const float n[3], float tol,
-                           std::vector<uint32_t>& stack);
+// normal is closest to `n` (so that back-to-back faces of the input never read as a fold; ties go
+// to the first in leaf order). Returns the dot product of that face's normal with n, or 1 when the
+// set is empty. The answer depends on p, n and tol only, not on q's last face.
+float nearestFaceAlignment(const FaceBvh& bvh, const float p[3], const float n[3], float tol, FaceQuery& q);
 
 }  // namespace gltflod

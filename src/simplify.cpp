@@ -232,7 +232,7 @@ private:
     std::vector<double>& shell_volume_ = mesh_.shell_volume;
     std::vector<float>& shell_scale_ = mesh_.shell_scale;
     Vec3 fan_normal_sum_ = {0, 0, 0};  // evaluate: the sum of the raw normals of s's fan
-    std::vector<uint32_t> bvh_stack_;  // scratch of the surface queries
+    FaceQuery surface_query_;  // scratch of the surface queries
 
     struct MovedFace {
         Vec3 a, b, n;
@@ -1247,7 +1247,7 @@ double Simplifier::foldChange(Vec3 pt, double room) {
                     if (up == 1 && i + j + 1 >= kSub) continue;
                     float o = up ? 2.0f / 3.0f : 1.0f / 3.0f;
                     Vec3 p = pt + e1 * ((i + o) * inv) + e2 * ((j + o) * inv);
-                    if (nearestFaceAlignment(surface_, &p.x, &m.n.x, tol, bvh_stack_) < 0) m.fold += share;
+                    if (nearestFaceAlignment(surface_, &p.x, &m.n.x, tol, surface_query_) < 0) m.fold += share;
                 }
         after += m.fold;
         if (after - before > room && after - before > 0) break;  // refused whatever the rest holds

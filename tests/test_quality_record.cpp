@@ -76,7 +76,8 @@ TEST_CASE("quality: recorded per-level figures of the scans and game assets do n
     for (const char* file : kRecorded) {
         std::string path = std::string(e2e::kModels) + "/" + file;
         if (!e2e::corpusPresent(path)) continue;
-        CAPTURE(file);
+        const std::string model = file;  // CAPTURE of a const char* shows the pointer
+        CAPTURE(model);
         Json levels = measure(path);
         now["models"][file] = levels;
         if (record) continue;
@@ -87,9 +88,9 @@ TEST_CASE("quality: recorded per-level figures of the scans and game assets do n
             CAPTURE(k);
             auto check = [&](const char* key, double floor) {
                 double a = levels[k][key].get<double>(), b = was[k][key].get<double>();
-                CHECK_MESSAGE(a <= b * (1 + kTolerance) + floor, file << " level " << k + 1 << " " << key << " " << a << " (recorded " << b << ")");
+                CHECK_MESSAGE(a <= b * (1 + kTolerance) + floor, model << " level " << k + 1 << " " << key << " " << a << " (recorded " << b << ")");
                 if (a < b * (1 - 5 * kTolerance) - floor)
-                    MESSAGE(file << " level " << k + 1 << " " << key << " improved: " << a << " (recorded " << b << "): regenerate");
+                    MESSAGE(model << " level " << k + 1 << " " << key << " improved: " << a << " (recorded " << b << "): regenerate");
             };
             check("triangles", 0.0);
             check("hausdorff_pct", floors.pct);
