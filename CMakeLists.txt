@@ -151,6 +151,13 @@ target_link_libraries(gltflod PRIVATE "$<BUILD_INTERFACE:${GLTFLOD_DRACO_TRIMMED
   "$<INSTALL_INTERFACE:$<INSTALL_PREFIX>/${CMAKE_INSTALL_LIBDIR}/gltf-lod/libdraco_no_tinygltf.a>"
   meshoptimizer::meshoptimizer "$<BUILD_INTERFACE:nlohmann_json::nlohmann_json>" Threads::Threads)
 gltflod_warnings(gltflod)
+# Precompiled headers: nlohmann/json (and doctest in the tests) are most of what a glTF-layer or
+# test source takes to compile, and a cold build (scripts/setup, CI) compiles each of them once
+# instead of once per source. Off for the fuzz build, whose glTF sources take their own options.
+option(GLTFLOD_PCH "Precompile nlohmann/json and doctest for the library and the tests" ON)
+if(GLTFLOD_PCH AND NOT GLTFLOD_FUZZ)
+  target_precompile_headers(gltflod PRIVATE <nlohmann/json.hpp> <string> <vector> <map> <functional> <algorithm>)
+endif()
 
 add_executable(gltf-lod cli/main.cpp)
 target_link_libraries(gltf-lod PRIVATE gltflod::gltflod)
@@ -264,6 +271,15 @@ if(GLTFLOD_BUILD_TESTS)
     GLTFLOD_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests"
     GLTFLOD_CLI_PATH="$<TARGET_FILE:gltf-lod>")
   gltflod_warnings(gltflod_tests)
+  # The tests' own code is checks and file handling: -O1 compiles it in about half the time of
+  # -O3, and the time they run is the library's (built with the build type's flags).
+  target_compile_options(gltflod_tests PRIVATE $<$<CONFIG:Release>:-O1>)
+  if(GLTFLOD_PCH)
+    target_precompile_headers(gltflod_tests PRIVATE <doctest/doctest.h> <nlohmann/json.hpp> <filesystem> <string> <vector>
+      <map> <set> <functional> <algorithm>)
+    # main.cpp defines DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN before it includes doctest.
+    set_source_files_properties(tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+  endif()
   # Two entries: the unit and sample tests (seconds), and the doctest suite "corpus": the cases
   # that need ../shared/models or an external tool (node modules, gltfpack) for their checks
   # (minutes). The core's two corpus cases (test_metrics.cpp, test_properties.cpp) are picked by
@@ -272,11 +288,20 @@ if(GLTFLOD_BUILD_TESTS)
   add_test(NAME gltflod_tests COMMAND gltflod_tests -tse=corpus "-tce=${GLTFLOD_CORE_CORPUS_CASES}")
   # The compressed variants of every corpus model are the longest case: their own entry, so that
   # `ctest -j` runs it beside the others.
+  # So is the pipeline over every corpus model, with its --emit variants and second runs.
   set(GLTFLOD_COMPRESSION_CORPUS_CASE "compression: every model in ../shared/models*")
-  add_test(NAME gltflod_corpus COMMAND gltflod_tests -ts=corpus "-tce=${GLTFLOD_COMPRESSION_CORPUS_CASE}")
+  set(GLTFLOD_PIPELINE_CORPUS_CASE "pipeline: every model in ../shared/models")
+  add_test(NAME gltflod_corpus COMMAND gltflod_tests -ts=corpus "-tce=${GLTFLOD_COMPRESSION_CORPUS_CASE},${GLTFLOD_PIPELINE_CORPUS_CASE}")
   add_test(NAME gltflod_corpus_compression COMMAND gltflod_tests -ts=corpus "-tc=${GLTFLOD_COMPRESSION_CORPUS_CASE}")
+  add_test(NAME gltflod_corpus_pipeline COMMAND gltflod_tests -ts=corpus "-tc=${GLTFLOD_PIPELINE_CORPUS_CASE}")
   add_test(NAME gltflod_corpus_core COMMAND gltflod_tests "-tc=${GLTFLOD_CORE_CORPUS_CASES},corpus: ../shared/models is present")
-  set_tests_properties(gltflod_corpus gltflod_corpus_compression gltflod_corpus_core PROPERTIES TIMEOUT 7200)
+  set_tests_properties(gltflod_corpus gltflod_corpus_compression gltflod_corpus_pipeline gltflod_corpus_core PROPERTIES TIMEOUT 7200)
+  # ctest -j starts the costliest first (CPU seconds, 2-core VM): on a fresh clone it has no
+  # timings of its own, and the longest entry started last would set CI's wall time.
+  set_tests_properties(gltflod_corpus_compression PROPERTIES COST 230)
+  set_tests_properties(gltflod_corpus PROPERTIES COST 170)
+  set_tests_properties(gltflod_corpus_pipeline PROPERTIES COST 160)
+  set_tests_properties(gltflod_tests PROPERTIES COST 140)
   # The installed CMake package, consumed by examples/cmake with Ninja and Unix Makefiles.
   option(GLTFLOD_PACKAGE_TESTS "Test the installed CMake package (tests/cmake_package.sh)" ON)
   if(GLTFLOD_PACKAGE_TESTS)

@@ -144,6 +144,22 @@ std::vector<std::string> corpusModels() {
     return models;
 }
 
+size_t declaredTriangles(const std::string& model) {
+    Gltf g(model);
+    size_t n = 0;
+    for (const Json& mesh : g.arr("meshes"))
+        for (const Json& p : mesh.value("primitives", Json::array())) {
+            int mode = p.value("mode", 4);
+            const Json& attrs = p.value("attributes", Json::object());
+            size_t count = 0;
+            if (p.contains("indices")) count = g.doc["accessors"].at(p["indices"].get<size_t>()).value("count", size_t(0));
+            else if (attrs.contains("POSITION")) count = g.doc["accessors"].at(attrs["POSITION"].get<size_t>()).value("count", size_t(0));
+            if (mode == 4) n += count / 3;
+            else if ((mode == 5 || mode == 6) && count >= 3) n += count - 2;
+        }
+    return n;
+}
+
 void checkValid(const std::vector<std::string>& outputs) {
     std::vector<Validation> v = validate(outputs);
     for (size_t i = 0; i < v.size(); ++i) CHECK_MESSAGE(v[i].errors == 0, v[i].text);

@@ -66,6 +66,14 @@ std::string ext(const std::string& path);
 bool corpusPresent(const std::string& path = kModels);
 // Every .glb and .gltf of the corpus, sorted (none when it is absent: see corpusPresent).
 std::vector<std::string> corpusModels();
+// The triangles a model's primitives declare (the count of their indices or POSITION accessor;
+// compressed inputs declare it too), over every mesh. It picks the models on which the checks that
+// repeat a whole run (--emit variants, the lazy guard's reference, every codec) go: CI's time is
+// mostly the big scans' simplification, and what those checks test (the glTF layer, the guard's
+// bounds, the codecs) does not grow with the triangle count. Every model still gets the plain run.
+size_t declaredTriangles(const std::string& model);
+// The largest declaredTriangles of a model that gets every repeated-run check.
+constexpr size_t kRepeatedRunTriangles = 30000;
 
 // ---- The samples (test_pipeline.cpp holds their list) ----
 

@@ -440,15 +440,16 @@ const Variant kVariants[] = {{"draco", "--draco"},
 // bitstreams (checked here), so the decoder check runs on the fallback output, which also checks
 // the fallback data against the decoded data.
 void checkCompressedVariants(const std::string& input, const fs::path& dir, std::vector<std::vector<std::string>>& files,
-                             std::vector<std::string>& checks, bool quantize_alone = true) {
+                             std::vector<std::string>& checks, const std::set<std::string>& skip = {}, int levels = 3) {
     INFO(input);
+    const std::string lv = "--levels " + std::to_string(levels);
     std::string plain = (dir / "plain.glb").string();
     // The runs are independent: start them all at once (CI time), check them in order.
     std::vector<std::future<Run>> runs;
-    runs.push_back(std::async(std::launch::async, [=] { return runOn(input, "--levels 3 -q -o " + quote(plain)); }));
+    runs.push_back(std::async(std::launch::async, [=] { return runOn(input, lv + " -q -o " + quote(plain)); }));
     for (const Variant& v : kVariants) {
-        if (!quantize_alone && std::string(v.name) == "quantize") continue;
-        std::string args = std::string("--levels 3 -o ") + quote((dir / (std::string(v.name) + ".glb")).string()) + " " + v.args;
+        if (skip.count(v.name)) continue;
+        std::string args = lv + " -o " + quote((dir / (std::string(v.name) + ".glb")).string()) + " " + v.args;
         runs.push_back(std::async(std::launch::async, [=] { return runOn(input, args); }));
     }
     size_t next_run = 0;
@@ -459,7 +460,7 @@ void checkCompressedVariants(const std::string& input, const fs::path& dir, std:
     std::string meshopt_out;
     for (const Variant& v : kVariants) {
         INFO(v.args);
-        if (!quantize_alone && std::string(v.name) == "quantize") continue;
+        if (skip.count(v.name)) continue;
         std::string out = (dir / (std::string(v.name) + ".glb")).string();
         Run c = runs[next_run++].get();
         REQUIRE_MESSAGE(c.code == 0, c.out);
@@ -477,7 +478,7 @@ void checkCompressedVariants(const std::string& input, const fs::path& dir, std:
             for (size_t at = 0; (at = c.out.find("left uncompressed", at)) != std::string::npos; ++at) ++warned;
             CHECK_MESSAGE(without == warned, c.out);
             if (!fallback) payloads = dracoPayloads(g);
-            else CHECK((payloads == dracoPayloads(g)));
+            else if (!skip.count("draco")) CHECK((payloads == dracoPayloads(g)));
             if (fallback && dracoCheckAvailable()) checks.push_back(dracoCheckCommand() + " " + quote(out) + " " + quote(plain));
         } else if (name == "meshopt") {
             CHECK(contains(g.doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
@@ -559,8 +560,12 @@ TEST_CASE("compression: every model in ../shared/models as --draco, --draco-fall
     for (const std::string& model : models) {
         fs::path dir = tmp.path / std::to_string(n++);
         fs::create_directory(dir);
-        // --quantize alone is --meshopt --quantize without the lossless codec: samples only.
-        checkCompressedVariants(model, dir, files, checks, false);
+        // --quantize alone is --meshopt --quantize without the lossless codec: samples only. A
+        // model over kRepeatedRunTriangles gets one level (its codecs' ranges are those of its
+        // mesh; the layout of longer chains is checked on the others) and no --draco, which
+        // writes the bitstreams of --draco-fallback, the variant the independent decoder reads.
+        if (declaredTriangles(model) <= kRepeatedRunTriangles) checkCompressedVariants(model, dir, files, checks, {"quantize"});
+        else checkCompressedVariants(model, dir, files, checks, {"quantize", "draco"}, 1);
     }
     runDecoderChecks(checks, tmp.path);
     checkValidLikeInput(files);

@@ -138,12 +138,18 @@ TEST_CASE("lazy guard: every sample gives the same file as the reference") {
     }
 }
 
-TEST_CASE("lazy guard: every model in ../shared/models gives the same file as the reference" *
+TEST_CASE("lazy guard: the corpus models up to 30,000 triangles give the same file as the reference" *
           doctest::test_suite("corpus")) {
     std::vector<std::string> models = corpusModels();
     TempDir dir;
+    size_t compared = 0;
     for (const std::string& input : models) {
         INFO("model: " << input);
+        // The reference measures every candidate: the scans would take most of CI's time, and the
+        // bounds are the same code on any size (the serial and cluster paths are compared on
+        // generated meshes above).
+        if (declaredTriangles(input) > kRepeatedRunTriangles) continue;
+        ++compared;
         std::string out[2];
         bool failed[2] = {false, false};
         for (int lazy = 0; lazy < 2; ++lazy) {
@@ -156,4 +162,6 @@ TEST_CASE("lazy guard: every model in ../shared/models gives the same file as th
         CHECK(failed[0] == failed[1]);
         CHECK(out[0] == out[1]);
     }
+    MESSAGE(compared << " of " << models.size() << " corpus models compared");
+    CHECK(compared > 0);
 }

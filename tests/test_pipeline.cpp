@@ -1755,17 +1755,20 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
         std::string out = (dir / ("out" + ext(model))).string();
         std::string report = (dir / "report.json").string();
         Checked c = processAndCheck(model, out, "-o " + quote(out) + " -q --jobs 2 --report " + quote(report));
-        // The same run as --emit nodes and --emit files: the same levels, the same checks.
-        std::string nodes_out = (dir / ("nodes" + ext(model))).string();
-        Checked cn = processAndCheck(model, nodes_out, "-o " + quote(nodes_out) + " -q --jobs 2 --emit nodes");
-        REQUIRE(cn.chains.size() == c.chains.size());
-        for (size_t k = 0; k < c.chains.size(); ++k) CHECK(cn.chains[k].triangles == c.chains[k].triangles);
-        emitted.push_back({ins.size(), nodes_out});
-        std::string files_out = (dir / ("files" + ext(model))).string();
-        Run rf = runOn(model, "-o " + quote(files_out) + " -q --jobs 2 --emit files");
-        INFO(rf.out);
-        REQUIRE(rf.code == 0);
-        for (const std::string& f : checkLevelFiles(*c.reference, files_out, c.chains)) emitted.push_back({ins.size(), f});
+        // The same run as --emit nodes and --emit files: the same levels, the same checks (on the
+        // models of up to kRepeatedRunTriangles; the bigger ones add simplification time only).
+        if (declaredTriangles(model) <= kRepeatedRunTriangles) {
+            std::string nodes_out = (dir / ("nodes" + ext(model))).string();
+            Checked cn = processAndCheck(model, nodes_out, "-o " + quote(nodes_out) + " -q --jobs 2 --emit nodes");
+            REQUIRE(cn.chains.size() == c.chains.size());
+            for (size_t k = 0; k < c.chains.size(); ++k) CHECK(cn.chains[k].triangles == c.chains[k].triangles);
+            emitted.push_back({ins.size(), nodes_out});
+            std::string files_out = (dir / ("files" + ext(model))).string();
+            Run rf = runOn(model, "-o " + quote(files_out) + " -q --jobs 2 --emit files");
+            INFO(rf.out);
+            REQUIRE(rf.code == 0);
+            for (const std::string& f : checkLevelFiles(*c.reference, files_out, c.chains)) emitted.push_back({ins.size(), f});
+        }
         // A second run over the output (--existing-lods keep, the default) writes the same chains.
         std::string again = (dir / ("again" + ext(model))).string();
         Run ra = runOn(out, "-o " + quote(again) + " -q --jobs 2");
