@@ -60,6 +60,8 @@ void printHelp() {
         "  --print-deps[=make|list], -M  print the dependencies without processing: a depfile\n"
         "                       rule (make, to -MF/-MD files when given), or one path a line,\n"
         "                       sorted (list)\n"
+        "  --print-outputs      print the files the run would write (outputs, .bin, copied\n"
+        "                       images, depfiles, report), one a line, sorted, without processing\n"
         "Levels (triangle counts per mesh):\n"
         "  --levels N           number of levels, 1 to 32 (default 3) ...; 0: no levels, the\n"
         "                       scene only rewritten and compressed (--draco, --meshopt)\n"
@@ -171,7 +173,7 @@ std::vector<T> parseList(const std::string& flag, const char* s, F parse) {
 struct Cli {
     gltflod::RunOptions run;
     std::vector<std::string> args;  // inputs and @lists, as given
-    enum { Process, PrintMake, PrintList } mode = Process;
+    enum { Process, PrintMake, PrintList, PrintOutputs } mode = Process;
     enum { Auto, Always, Never } progress = Auto;
     bool quiet = false, verbose = false;
 };
@@ -180,7 +182,7 @@ struct Cli {
 const char* const kOptions[] = {
     "-o", "--output", "--out-dir", "--format", "--report", "--config", "--ignore-extras", "--depfile", "-MF", "-MD",
     "--depfile-target", "-MT", "--depfile-phony", "-MP", "-M", "--print-deps", "--print-deps=make", "--print-deps=list",
-    "--progress", "--progress=auto", "--progress=always", "--progress=never", "--levels", "--ratio", "--ratios",
+    "--print-outputs", "--progress", "--progress=auto", "--progress=always", "--progress=never", "--levels", "--ratio", "--ratios",
     "--triangles", "--max-error", "--min-triangles", "--pixel-error", "--viewport-height", "--share-vertices", "--draco",
     "--draco-fallback", "--draco-position-bits", "--draco-normal-bits", "--draco-texcoord-bits", "--draco-color-bits",
     "--draco-generic-bits", "--draco-speed", "--meshopt", "--quantize", "--lambda", "--lock-border", "--keep-seams",
@@ -277,6 +279,8 @@ Cli parseArgs(int argc, char** argv) {
             cli.mode = Cli::PrintMake;
         } else if (a == "--print-deps=list") {
             cli.mode = Cli::PrintList;
+        } else if (a == "--print-outputs") {
+            cli.mode = Cli::PrintOutputs;
         } else if (a == "--progress") {
             cli.progress = Cli::Always;  // bare: asked for, so drawn (as --progress=always)
         } else if (a.compare(0, 11, "--progress=") == 0) {
@@ -462,7 +466,8 @@ int main(int argc, char** argv) {
     Progress progress;
     try {
         if (cli.mode != Cli::Process) {
-            result = gltflod::printDependencies(cli.run, cli.mode == Cli::PrintList);
+            result = cli.mode == Cli::PrintOutputs ? gltflod::printOutputs(cli.run)
+                                                   : gltflod::printDependencies(cli.run, cli.mode == Cli::PrintList);
             fputs(result.text.c_str(), stdout);
             for (const gltflod::FileRun& f : result.files)
                 if (f.exit_code) fprintf(stderr, "Error: %s\n", f.error.c_str());

@@ -18,7 +18,12 @@
 # errors). WARNINGS_AS_ERRORS passes --warnings-as-errors: a warning fails the asset (exit 5) and
 # nothing is written. The report, the depfile and a .gltf's .bin are declared BYPRODUCTS, so the
 # generator's clean removes them. IMAGES (default embed, for FORMAT gltf too: the images go into
-# the .bin) is passed as --images; with copy, the copied images are files no rule declares.
+# the .bin) is passed as --images. With copy, the installed tool lists the images it will copy
+# (gltf-lod --print-outputs) at configure time, and they are BYPRODUCTS too: clean removes them and
+# a deleted copy is written again (the configure re-runs when the input changes, so a new image is
+# declared). In a build tree that builds gltf-lod itself the tool does not exist yet at configure
+# time: IMAGES copy is then a configure error. (Under embed, an image that cannot be embedded, a
+# KTX2 or WebP a texture's core source names, is still copied and not declared.)
 #
 # DEPFILE needs CMake >= 3.20 with the Makefile generators (>= 3.7 with Ninja). Before that the
 # dependencies are read once at configure time with `gltf-lod --print-deps=list` (the configure
@@ -81,15 +86,27 @@ function(gltf_lod_add_lods target)
   endif()
   list(APPEND options ${arg_OPTIONS})
 
+  # The tool as a file at configure time: an installed (imported) gltf-lod, not one this build makes.
+  set(tool "")
+  get_target_property(imported gltf-lod::gltf-lod IMPORTED)
+  if(imported)
+    foreach(property IMPORTED_LOCATION IMPORTED_LOCATION_RELEASE IMPORTED_LOCATION_RELWITHDEBINFO IMPORTED_LOCATION_NOCONFIG)
+      get_target_property(location gltf-lod::gltf-lod ${property})
+      if(location AND NOT tool)
+        set(tool "${location}")
+      endif()
+    endforeach()
+  endif()
+  if(arg_IMAGES STREQUAL "copy" AND NOT tool)
+    message(FATAL_ERROR "gltf_lod_add_lods(${target}): IMAGES copy needs an installed gltf-lod, which lists the copies at "
+      "configure time so that they are declared; this build makes gltf-lod itself. Use IMAGES embed or keep.")
+  endif()
+
   set(use_depfile ON)
   if(GLTF_LOD_NO_DEPFILE OR (CMAKE_VERSION VERSION_LESS 3.20 AND NOT CMAKE_GENERATOR MATCHES "Ninja"))
     set(use_depfile OFF)
     message(WARNING "gltf_lod_add_lods(${target}): no DEPFILE support here (CMake ${CMAKE_VERSION}, ${CMAKE_GENERATOR}); "
       "the dependencies are read at configure time (gltf-lod --print-deps=list)")
-    get_target_property(tool gltf-lod::gltf-lod IMPORTED_LOCATION)
-    if(NOT tool)
-      get_target_property(tool gltf-lod::gltf-lod IMPORTED_LOCATION_RELEASE)
-    endif()
   endif()
 
   set(outputs "")
@@ -122,6 +139,30 @@ function(gltf_lod_add_lods target)
     set(byproducts "${output}.d")
     if(arg_FORMAT STREQUAL "gltf")
       list(APPEND byproducts "${output_dir}/${name}.bin")
+    endif()
+    if(arg_IMAGES STREQUAL "copy")
+      # What the run will write, from the input's JSON: the images it copies become byproducts.
+      execute_process(COMMAND "${tool}" "${input}" -o "${output}" --print-outputs ${options}
+        OUTPUT_VARIABLE written RESULT_VARIABLE result ERROR_VARIABLE error)
+      if(NOT result EQUAL 0)
+        message(FATAL_ERROR "gltf_lod_add_lods(${target}): gltf-lod --print-outputs failed on ${input}: ${error}")
+      endif()
+      string(REGEX REPLACE "\n$" "" written "${written}")
+      string(REPLACE ";" "\\;" written "${written}")
+      string(REPLACE "\n" ";" written "${written}")
+      list(REMOVE_ITEM written "${output}" "${output_dir}/${name}.bin")
+      # Two rules must not write one image (Fox's and Truck's Texture.png into one folder).
+      foreach(copy IN LISTS written)
+        get_property(earlier GLOBAL PROPERTY "GLTF_LOD_OUTPUT_OF:${copy}")
+        if(earlier)
+          message(FATAL_ERROR "gltf_lod_add_lods(${target}): the inputs ${earlier} and ${input} would both write ${copy} "
+            "(a copied image); give BASE_DIR or different OUTPUT_DIRs, or use IMAGES embed")
+        endif()
+        set_property(GLOBAL PROPERTY "GLTF_LOD_OUTPUT_OF:${copy}" "${input}")
+      endforeach()
+      list(APPEND byproducts ${written})
+      list(REMOVE_DUPLICATES byproducts)
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${input}")
     endif()
     set(report "")
     if(arg_REPORT)

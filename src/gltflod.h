@@ -609,4 +609,11 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
 // those files (atomically) instead of RunResult::text.
 RunResult printDependencies(const RunOptions& options, bool list);
 
+// --print-outputs: every file a run of the options would write, found from the inputs' JSON
+// without processing them, one path a line, sorted (RunResult::text): each output, a .gltf's .bin,
+// the copied images (--images copy, and what embed cannot embed), depfiles and the report. Not the
+// per-level files of --emit files, whose number is known only once the chains are built. A file
+// whose JSON cannot be read is a failure of that file (its exit code and error).
+RunResult printOutputs(const RunOptions& options);
+
 }  // namespace gltflod

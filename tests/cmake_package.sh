@@ -144,3 +144,49 @@ grep -q "would both write" <<< "$flat" || { cat "$tmp/configure.log"; fail "no c
 grep -q "characters/scene.glb" <<< "$flat" && grep -q "props/scene.glb" <<< "$flat" ||
   { cat "$tmp/configure.log"; fail "the error does not name both inputs"; }
 echo "ok: $generator"
+
+# IMAGES copy, FORMAT gltf: the images gltf-lod copies beside the outputs are listed at configure
+# time (gltf-lod --print-outputs) and declared BYPRODUCTS, so the rule writes nothing undeclared,
+# a deleted copy is written again (Ninja: a missing byproduct makes its rule run) and clean removes
+# the copies. Two inputs copying one Texture.png into one folder are a configure error.
+mkdir -p "$tmp/tree3/textured"
+sed 's/^{/{"images":[{"uri":"tex.png"}],/' samples/two_materials.gltf > "$tmp/tree3/textured/scene.gltf"
+cp samples/two_materials.bin "$tmp/tree3/textured/"
+printf 'png' > "$tmp/tree3/textured/tex.png"
+for generator in Ninja "Unix Makefiles"; do
+  dir="$tmp/assets-copy-${generator// /-}"
+  cmake -S examples/assets -B "$dir" -G "$generator" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_TREE="$tmp/tree3" \
+    -DEXAMPLE_FORMAT=gltf -DEXAMPLE_IMAGES=copy > "$tmp/configure.log" 2>&1 || { cat "$tmp/configure.log"; fail "configure failed"; }
+  expect_ran "textured/scene " "the first build"
+  left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
+  [ "$left" = "./textured/scene.bin ./textured/scene.gltf ./textured/scene.gltf.d ./textured/scene.gltf.json ./textured/tex.png " ] ||
+    fail "lods/ holds $left"
+  expect_ran "" "a second build"
+  rm "$dir/lods/textured/tex.png"
+  if [ "$generator" = Ninja ]; then
+    expect_ran "textured/scene " "deleting the copied image"
+    [ -f "$dir/lods/textured/tex.png" ] || fail "the deleted copy was not written again"
+  else
+    # Make does not re-run a rule for a missing byproduct (CMake's Makefiles only touch it).
+    build_example
+  fi
+  cmake --build "$dir" --target clean > "$tmp/log" 2>&1 || { cat "$tmp/log"; fail "clean failed"; }
+  left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
+  [ -z "$left" ] || fail "clean left $left"
+  echo "ok: $generator, IMAGES copy"
+done
+generator="IMAGES copy, one image path for two inputs"
+mkdir -p "$tmp/tree4/fox" "$tmp/tree4/truck"
+for a in fox truck; do
+  sed 's/^{/{"images":[{"uri":"Texture.png"}],/' samples/two_materials.gltf > "$tmp/tree4/$a/$a.gltf"
+  cp samples/two_materials.bin "$tmp/tree4/$a/"
+  printf "png $a" > "$tmp/tree4/$a/Texture.png"
+done
+if cmake -S examples/assets -B "$tmp/assets-copy-collide" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_TREE="$tmp/tree4" \
+  -DEXAMPLE_FORMAT=gltf -DEXAMPLE_IMAGES=copy -DEXAMPLE_COLLIDE=ON > "$tmp/configure.log" 2>&1; then
+  fail "two Texture.png copied into flat/ configured"
+fi
+flat="$(tr -s ' \n' '  ' < "$tmp/configure.log")"
+grep -q "would both write $tmp/assets-copy-collide/flat/Texture.png (a copied image)" <<< "$flat" ||
+  { cat "$tmp/configure.log"; fail "no clear error for two copies onto one path"; }
+echo "ok: $generator"

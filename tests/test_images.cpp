@@ -6,6 +6,8 @@
 
 #include <doctest/doctest.h>
 
+#include <set>
+#include <sstream>
 #include <string>
 
 using namespace e2e;
@@ -27,6 +29,23 @@ std::string texturedInput(const TempDir& dir, const std::string& folder, const s
     fs::copy_file(sample("two_materials.bin"), dir / (folder + "/two_materials.bin"));
     writeBytes(dir / (folder + "/tex.png"), image);
     return dir / (folder + "/" + name + ".gltf");
+}
+
+// The paths --print-outputs prints, one a line, as a set.
+std::set<std::string> printedOutputs(const std::string& args) {
+    Run r = runShell("( " + quote(GLTFLOD_CLI_PATH) + " " + args + " --print-outputs 2>/dev/null )");
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    std::set<std::string> out;
+    std::istringstream lines(r.out);
+    for (std::string line; std::getline(lines, line);) out.insert(line);
+    return out;
+}
+
+std::set<std::string> filesUnder(const fs::path& dir) {
+    std::set<std::string> out;
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+        if (e.is_regular_file()) out.insert(e.path().string());
+    return out;
 }
 
 }  // namespace
@@ -98,8 +117,58 @@ TEST_CASE("images: a KTX2 image that a texture's core source names is copied, no
     Run r = runCli("-q " + quote(dir / "in/scene.gltf") + " -o " + quote(dir / "out/o.glb"));
     REQUIRE_MESSAGE(r.code == 0, r.out);
     CHECK(listDir(dir.path / "out") == std::set<std::string>{"o.glb", "tex.ktx2"});
+    // What a build rule must declare: the copy too.
+    CHECK(printedOutputs(quote(dir / "in/scene.gltf") + " -o " + quote(dir / "out/o.glb")) ==
+          std::set<std::string>{dir / "out/o.glb", dir / "out/tex.ktx2"});
     Gltf g(dir / "out/o.glb");
     CHECK(g.doc["images"][0]["uri"] == "tex.ktx2");
     CHECK(g.doc["images"][1]["mimeType"] == "image/png");
     CHECK(!g.doc["images"][1].contains("uri"));
+    // Two inputs each with a different tex.ktx2 into one folder: refused before anything is written.
+    fs::create_directories(dir.path / "in2");
+    writeBytes(dir / "in2/scene2.gltf", j.dump());
+    fs::copy_file(sample("two_materials.bin"), dir / "in2/two_materials.bin");
+    writeBytes(dir / "in2/tex.ktx2", std::string("\xABKTX 20\xBB\r\n\x1A\nother", 17));
+    writeBytes(dir / "in2/tex.png", kPng);
+    fs::remove_all(dir.path / "out");
+    Run both = runCli("-q " + quote(dir / "in/scene.gltf") + " " + quote(dir / "in2/scene2.gltf") + " --out-dir " + quote(dir / "out"));
+    CHECK(both.code == 1);
+    CHECK(both.out.find("would both copy an image to " + dir / "out/tex.ktx2") != std::string::npos);
+    CHECK(listDir(dir.path / "out").empty());
+}
+
+TEST_CASE("images: --print-outputs lists exactly the files the run then writes (what a build system declares)") {
+    if (!samplesPresent()) return;
+    TempDir dir;
+    const std::string input = texturedInput(dir, "in", "scene");
+    const std::string out = dir / "out";
+    fs::create_directories(out);
+    struct Case {
+        const char* args;
+        std::set<std::string> expected;
+    };
+    const Case cases[] = {
+        {"-o OUT/o.gltf", {out + "/o.gltf", out + "/o.bin", out + "/tex.png"}},  // .gltf: copy by default
+        {"-o OUT/o.gltf --images embed", {out + "/o.gltf", out + "/o.bin"}},
+        {"-o OUT/o.gltf --images keep", {out + "/o.gltf", out + "/o.bin"}},
+        {"-o OUT/o.glb", {out + "/o.glb"}},
+        {"-o OUT/o.glb --images copy -MD --report OUT/r.json", {out + "/o.glb", out + "/o.glb.d", out + "/tex.png", out + "/r.json"}},
+    };
+    for (const Case& c : cases) {
+        CAPTURE(c.args);
+        std::string args = c.args;
+        args.replace(args.find("OUT"), 3, quote(out));
+        if (args.find("OUT") != std::string::npos) args.replace(args.find("OUT"), 3, quote(out));
+        CHECK(printedOutputs(quote(input) + " " + args) == c.expected);
+        Run r = runCli("-q " + quote(input) + " " + args);
+        REQUIRE_MESSAGE(r.code == 0, r.out);
+        CHECK(filesUnder(out) == c.expected);
+        fs::remove_all(out);
+        fs::create_directories(out);
+    }
+    // A file whose JSON cannot be read: that file's error, exit 2.
+    writeBytes(dir / "bad.gltf", "{");
+    Run bad = runCli(quote(dir / "bad.gltf") + " --print-outputs");
+    CHECK(bad.code == 2);
+    CHECK(bad.out.find("bad.gltf") != std::string::npos);
 }

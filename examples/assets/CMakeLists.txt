@@ -1,5 +1,5 @@
 # An asset-only project (no compiler: LANGUAGES NONE) that consumes an installed gltf-lod: every
-# scene.gltf / scene.glb of an asset tree, as downloaded assets come, gets its LODs under lods/
+# .gltf / .glb of an asset tree (often all called scene.gltf, as downloaded assets come) gets its LODs under lods/
 # with the tree's folders kept (BASE_DIR), a report, and warnings failing the build
 # (WARNINGS_AS_ERRORS). tests/cmake_package.sh builds it with Ninja and Unix Makefiles. By hand:
 #   cmake --install build --prefix /tmp/gltf-lod
@@ -15,22 +15,27 @@ set(EXAMPLE_TREE "" CACHE PATH "an asset tree with scene.gltf / scene.glb files 
 if(NOT EXAMPLE_TREE)
   message(FATAL_ERROR "set EXAMPLE_TREE to an asset tree (see the top of this file)")
 endif()
-file(GLOB_RECURSE scenes CONFIGURE_DEPENDS "${EXAMPLE_TREE}/*/scene.gltf" "${EXAMPLE_TREE}/*/scene.glb")
+file(GLOB_RECURSE scenes CONFIGURE_DEPENDS "${EXAMPLE_TREE}/*.gltf" "${EXAMPLE_TREE}/*.glb")
 list(SORT scenes)
 # gltf: .gltf + .bin outputs, their images embedded in the .bin (IMAGES embed, the default).
 set(EXAMPLE_FORMAT glb CACHE STRING "the outputs' format: glb or gltf")
+# copy: the images beside the outputs, declared as byproducts (listed by gltf-lod --print-outputs
+# at configure time), so that clean removes them and a deleted one is written again.
+set(EXAMPLE_IMAGES embed CACHE STRING "the images: embed, copy or keep")
 
 gltf_lod_add_lods(asset_lods
   INPUTS ${scenes}
   BASE_DIR "${EXAMPLE_TREE}"
   OUTPUT_DIR lods
   FORMAT ${EXAMPLE_FORMAT}
+  IMAGES ${EXAMPLE_IMAGES}
   LEVELS 2
   REPORT
   WARNINGS_AS_ERRORS)
 
-# Without BASE_DIR, two scene.glb would write one lods/scene.glb: a configure error naming both.
+# Without BASE_DIR, two scene.glb would write one lods/scene.glb, and with IMAGES copy two
+# Texture.png one flat/Texture.png: a configure error naming both.
 option(EXAMPLE_COLLIDE "add the tree's scenes again without BASE_DIR (a configure error)" OFF)
 if(EXAMPLE_COLLIDE)
-  gltf_lod_add_lods(colliding_lods INPUTS ${scenes} OUTPUT_DIR flat)
+  gltf_lod_add_lods(colliding_lods INPUTS ${scenes} OUTPUT_DIR flat FORMAT ${EXAMPLE_FORMAT} IMAGES ${EXAMPLE_IMAGES})
 endif()

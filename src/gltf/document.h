@@ -201,10 +201,12 @@ struct WriteOptions {
 };
 // The image mode in effect for an output path ("embed", "copy" or "keep").
 std::string imagesMode(const std::string& requested, const std::string& out_path);
-// The image files writeDocument would copy (images "copy"): {source, destination}, for the
-// images of `json` (the input `input_path`) written beside `out_path`.
+// The image files writeDocument would copy in the image mode `mode` (imagesMode): {source,
+// destination}, for the images of `json` (the input `input_path`) written beside `out_path`.
+// copy: every external image file; embed: those it cannot embed (KTX2/WebP as a core source, an
+// unknown type); keep: none.
 std::vector<std::pair<std::string, std::string>> plannedImageCopies(const std::string& input_path, const Json& json,
-                                                                    const std::string& out_path);
+                                                                    const std::string& out_path, const std::string& mode);
 struct ExtraOutput {
     std::string path;
     std::function<std::string(uint64_t main_size)> contents;

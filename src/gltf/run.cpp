@@ -71,17 +71,12 @@ std::set<std::string> inputsOf(const RunOptions& o, const std::string& input) {
     return out;
 }
 
-// Before anything is written: the files one input's run writes (output, its .bin, depfile, report,
-// copied images) are distinct paths, and none is a file any input of the run reads. Otherwise a
-// usage error (exit 1): `--depfile IN.glb` would replace the input, `--report o.bin` be lost.
-void checkOutputPaths(const RunOptions& o, const std::string& input, const std::string& output, const std::string& depfile,
-                      const std::string& report, const std::set<std::string>& inputs) {
-    Json json;
-    try {
-        json = readJsonOnly(input);
-    } catch (const Error&) {
-        // Reported when the file is processed; the paths given are still compared.
-    }
+// The files one input's run writes, found from its JSON alone: {path, what} for the output, its
+// .bin, the depfile, the report and the copied images. (--emit files adds a file per level made,
+// known only once the chains are built.)
+std::vector<std::pair<std::string, std::string>> filesWritten(const RunOptions& o, const std::string& input, const Json& json,
+                                                              const std::string& output, const std::string& depfile,
+                                                              const std::string& report) {
     std::vector<std::pair<std::string, std::string>> written = {{output, "the output"}};  // path, what
     if (endsWith(output, ".gltf")) {
         // The writer's name for it, unless an image has that name (it then picks another).
@@ -94,8 +89,26 @@ void checkOutputPaths(const RunOptions& o, const std::string& input, const std::
     }
     if (!depfile.empty()) written.emplace_back(depfile, "the depfile");
     if (!report.empty()) written.emplace_back(report, "the report");
-    if (imagesMode(o.lod.images, output) == "copy" && json.is_object())
-        for (const auto& copy : plannedImageCopies(input, json, output)) written.emplace_back(copy.second, "a copied image");
+    if (json.is_object())
+        for (const auto& copy : plannedImageCopies(input, json, output, imagesMode(o.lod.images, output)))
+            written.emplace_back(copy.second, "a copied image");
+    return written;
+}
+
+Json readJsonOrNull(const std::string& input) {
+    try {
+        return readJsonOnly(input);
+    } catch (const Error&) {
+        return Json();  // reported when the file is processed; the paths given are still compared
+    }
+}
+
+// Before anything is written: the files one input's run writes (filesWritten) are distinct paths,
+// and none is a file any input of the run reads. Otherwise a usage error (exit 1): `--depfile
+// IN.glb` would replace the input, `--report o.bin` be lost.
+void checkOutputPaths(const RunOptions& o, const std::string& input, const std::string& output, const std::string& depfile,
+                      const std::string& report, const std::set<std::string>& inputs) {
+    const auto written = filesWritten(o, input, readJsonOrNull(input), output, depfile, report);
     std::map<std::string, std::string> seen;  // canonical path -> what
     for (const auto& [path, what] : written) {
         std::string c = canonicalPath(path);
@@ -167,21 +180,21 @@ void prepareOutputFolders(const RunOptions& o) {
     check(o.report);
 }
 
-// --images copy (the default for .gltf outputs): two different files must not be copied onto one
-// path (two inputs' Texture.png into one --out-dir: one asset would show the other's texture),
-// checked before anything is written. One file shared by several inputs is fine.
+// Copied images (--images copy, the default for .gltf outputs, and what embed cannot embed): two
+// different files must not be copied onto one path (two inputs' Texture.png into one --out-dir: one
+// asset would show the other's texture), checked before anything is written. One file shared by
+// several inputs is fine.
 void checkImageCopies(const RunOptions& o) {
     std::map<std::string, std::pair<std::string, std::string>> source_of;  // destination -> {source, input}
     for (const std::string& in : o.inputs) {
         std::string out = outputPathFor(o, in);
-        if (imagesMode(o.lod.images, out) != "copy") continue;
         Json json;
         try {
             json = readJsonOnly(in);
         } catch (const Error&) {
             continue;  // reported when the file is processed
         }
-        for (const auto& [from, to] : plannedImageCopies(in, json, out)) {
+        for (const auto& [from, to] : plannedImageCopies(in, json, out, imagesMode(o.lod.images, out))) {
             std::error_code ec;
             std::string dest = std::filesystem::weakly_canonical(to, ec).string();
             std::string src = std::filesystem::weakly_canonical(from, ec).string();
@@ -375,6 +388,34 @@ RunResult printDependencies(const RunOptions& options, bool list) {
         result.error = e.what();
         result.exit_code = std::max(result.exit_code, int(e.kind));
     }
+    return result;
+}
+
+RunResult printOutputs(const RunOptions& options) {
+    checkRunOptions(options);
+    resolveConfig(options.lod);
+    RunResult result;
+    std::vector<std::string> all;
+    for (const std::string& input : options.inputs) {
+        FileRun f;
+        f.input = input;
+        f.output = outputPathFor(options, input);
+        f.depfile = depfileFor(options, f.output);
+        try {
+            // The input's JSON must be readable here: a file that cannot be planned is an error,
+            // as it is for --print-deps.
+            const Json json = readJsonOnly(input);
+            for (const auto& w : filesWritten(options, input, json, f.output, f.depfile, options.inputs.size() == 1 ? options.report : ""))
+                all.push_back(w.first);
+        } catch (const Error& e) {
+            f.exit_code = int(e.kind);
+            f.error = e.what();
+        }
+        result.exit_code = std::max(result.exit_code, f.exit_code);
+        result.files.push_back(std::move(f));
+    }
+    if (options.inputs.size() > 1 && !options.report.empty()) all.push_back(options.report);
+    result.text = dependencyListText(all);
     return result;
 }
 

@@ -126,34 +126,53 @@ struct EmbeddedImage {
     std::string mime_type;
 };
 
+// images[i] is named by a texture's core "source" (there glTF allows only PNG and JPEG once the
+// type is explicit).
+std::vector<uint8_t> coreSources(const Json& json, size_t image_count) {
+    std::vector<uint8_t> core_source(image_count, 0);
+    if (const Json* textures = member(json, "textures"))
+        for (const Json& t : *textures)
+            if (const Json* s = member(t, "source"))
+                if (s->is_number_integer() && s->get<int64_t>() >= 0 && size_t(s->get<int64_t>()) < image_count)
+                    core_source[size_t(s->get<int64_t>())] = 1;
+    return core_source;
+}
+
+// The MIME type an external image file is embedded with, "" when it is not embedded: of no known
+// type, or a KTX2 or WebP image that a texture's core source names. One rule for the writer and
+// for the plan of copies (plannedImageCopies), so that what is declared is what is written.
+std::string embedMimeType(const Json& image, const std::vector<char>& bytes, const std::string& file, bool core_source) {
+    const Json* mime = member(image, "mimeType");
+    std::string type = mime && mime->is_string() ? mime->get<std::string>() : imageMimeType(bytes, file);
+    bool core = type == "image/png" || type == "image/jpeg";
+    return type.empty() || (!core && core_source) ? std::string() : type;
+}
+
+// An image file's bytes; false when it cannot be read.
+bool readImageFile(const std::string& file, std::vector<char>* bytes) {
+    std::ifstream in(file, std::ios::binary);
+    bytes->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    return in.eof() || !in.fail();
+}
+
 // The external image files to embed, read now, placed at *total (4-byte aligned), which grows.
-// An image that is missing, unreadable or of no known type is not embedded: the copy step then
-// handles it as before (copied or kept, with its warning). So is a KTX2 or WebP image that a
-// texture's core "source" names: glTF allows only PNG and JPEG there once the type is explicit.
+// An image that is missing, unreadable or not embeddable (embedMimeType) is not embedded: the
+// copy step then handles it as before (copied or kept, with its warning).
 std::vector<EmbeddedImage> readImagesToEmbed(const Document& doc, const Json& json, uint64_t* total) {
     std::vector<EmbeddedImage> out;
     const Json* images = member(json, "images");
     if (!images) return out;
-    std::vector<uint8_t> core_source(images->size(), 0);
-    if (const Json* textures = member(json, "textures"))
-        for (const Json& t : *textures)
-            if (const Json* s = member(t, "source"))
-                if (s->is_number_integer() && s->get<int64_t>() >= 0 && size_t(s->get<int64_t>()) < images->size())
-                    core_source[size_t(s->get<int64_t>())] = 1;
+    const std::vector<uint8_t> core_source = coreSources(json, images->size());
     for (size_t i = 0; i < images->size(); ++i) {
         const Json* uri = member((*images)[i], "uri");
         if (!uri || !uri->is_string() || uri->get<std::string>().compare(0, 5, "data:") == 0) continue;
         std::string file;
         std::error_code ec;
         if (!uriFile(doc.dir, uri->get<std::string>(), &file).empty() || !fs::is_regular_file(file, ec)) continue;
-        std::ifstream in(file, std::ios::binary);
         EmbeddedImage e;
-        e.bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-        if (!in.eof() && in.fail()) continue;
-        const Json* mime = member((*images)[i], "mimeType");
-        e.mime_type = mime && mime->is_string() ? mime->get<std::string>() : imageMimeType(e.bytes, file);
-        bool core = e.mime_type == "image/png" || e.mime_type == "image/jpeg";
-        if (e.mime_type.empty() || (!core && core_source[i])) continue;
+        if (!readImageFile(file, &e.bytes)) continue;
+        e.mime_type = embedMimeType((*images)[i], e.bytes, file, core_source[i]);
+        if (e.mime_type.empty()) continue;
         e.image = i;
         e.offset = *total;  // 4-byte aligned, as every step keeps it (GLB chunks end aligned)
         *total = (e.offset + e.bytes.size() + 3) & ~uint64_t(3);
@@ -178,17 +197,23 @@ std::string imagesMode(const std::string& requested, const std::string& out_path
 }
 
 std::vector<std::pair<std::string, std::string>> plannedImageCopies(const std::string& input_path, const Json& json,
-                                                                    const std::string& out_path) {
+                                                                    const std::string& out_path, const std::string& mode) {
     std::vector<std::pair<std::string, std::string>> out;
     const std::string dir = folderOf(input_path), out_dir = folderOf(out_path);
     const Json* images = member(json, "images");
-    if (!images || !images->is_array() || canonical(out_dir) == canonical(dir)) return out;
-    for (const Json& im : *images) {
-        const Json* uri = member(im, "uri");
+    if (mode == "keep" || !images || !images->is_array() || canonical(out_dir) == canonical(dir)) return out;
+    const std::vector<uint8_t> core_source = coreSources(json, images->size());
+    for (size_t i = 0; i < images->size(); ++i) {
+        const Json* uri = member((*images)[i], "uri");
         if (!uri || !uri->is_string() || uri->get<std::string>().compare(0, 5, "data:") == 0) continue;
         std::string rel = uriToPath(uri->get<std::string>());
         std::error_code ec;
-        if (copyableRelative(rel) && fs::is_regular_file(dir + rel, ec)) out.emplace_back(dir + rel, out_dir + rel);
+        if (!copyableRelative(rel) || !fs::is_regular_file(dir + rel, ec)) continue;
+        // embed copies only what it cannot embed; an unreadable file is neither (a warning).
+        std::vector<char> bytes;
+        if (mode == "embed" && (!readImageFile(dir + rel, &bytes) || !embedMimeType((*images)[i], bytes, dir + rel, core_source[i]).empty()))
+            continue;
+        out.emplace_back(dir + rel, out_dir + rel);
     }
     return out;
 }
