@@ -27,7 +27,9 @@ void printHelp() {
         "\n"
         "Output:\n"
         "  -o FILE              output .glb or .gltf (+ .bin beside it; one input);\n"
-        "                       default INPUT with .lod before the extension\n"
+        "                       default INPUT with .lod before the extension; -o - writes\n"
+        "                       a .glb to stdout (the summary then goes to stderr). INPUT -\n"
+        "                       reads a self-contained .glb from stdin (needs -o)\n"
         "  --out-dir DIR        write DIR/<input name>.glb for every input (DIR is created)\n"
         "  --format glb|gltf    the output format (default .glb with --out-dir, else the input's)\n"
         "  --images MODE        external images: embed (default for .glb: in the output's\n"
@@ -404,33 +406,34 @@ struct Progress {
 };
 
 // The per-file summary: warnings, one line per mesh and level, compression, the output.
-void printSummary(const Cli& cli, const gltflod::LodReport& report) {
+// To stderr when the output itself goes to stdout (-o -).
+void printSummary(const Cli& cli, const gltflod::LodReport& report, FILE* out) {
     for (const std::string& w : report.warnings) fprintf(stderr, "Warning: %s\n", w.c_str());
     for (const gltflod::MeshLodReport& m : report.meshes) {
         if (m.skipped) {
-            printf("mesh[%u] \"%s\": skipped (%s)\n", m.mesh, m.name.c_str(), m.settings.empty() ? "" : m.settings[0].source.c_str());
+            fprintf(out, "mesh[%u] \"%s\": skipped (%s)\n", m.mesh, m.name.c_str(), m.settings.empty() ? "" : m.settings[0].source.c_str());
             continue;
         }
         if (cli.verbose)
-            printf("mesh[%u] \"%s\": %u tris, %u verts, %u node(s), chain in %.1f ms\n", m.mesh, m.name.c_str(), m.triangles,
+            fprintf(out, "mesh[%u] \"%s\": %u tris, %u verts, %u node(s), chain in %.1f ms\n", m.mesh, m.name.c_str(), m.triangles,
                    m.vertices, m.nodes, m.simplify_ms);
         for (const gltflod::LodLevelReport& l : m.levels) {
             double ms = l.build_ms + (l.level == 1 ? m.simplify_ms : 0.0);
-            printf("mesh[%u] \"%s\" lod%u: %u => %u tris (%.2f%% error) in %.1f ms", m.mesh, m.name.c_str(), l.level, m.triangles,
+            fprintf(out, "mesh[%u] \"%s\" lod%u: %u => %u tris (%.2f%% error) in %.1f ms", m.mesh, m.name.c_str(), l.level, m.triangles,
                    l.triangles, 100.0 * l.error, ms);
-            if (cli.verbose) printf(", %u verts, target %u", l.vertices, l.target);
-            printf("\n");
+            if (cli.verbose) fprintf(out, ", %u verts, target %u", l.vertices, l.target);
+            fprintf(out, "\n");
         }
     }
     const gltflod::LodOptions& o = cli.run.lod;
     if (o.draco || o.meshopt || o.quantize) {
-        printf("compressed in %.1f ms:", report.compress_ms);
-        if (o.draco) printf(" %u Draco primitives", report.draco_primitives);
-        if (o.meshopt) printf(" %u meshopt bufferViews", report.meshopt_views);
-        if (o.quantize) printf("%s %u quantized meshes", o.draco || o.meshopt ? "," : "", report.quantized_meshes);
-        printf("\n");
+        fprintf(out, "compressed in %.1f ms:", report.compress_ms);
+        if (o.draco) fprintf(out, " %u Draco primitives", report.draco_primitives);
+        if (o.meshopt) fprintf(out, " %u meshopt bufferViews", report.meshopt_views);
+        if (o.quantize) fprintf(out, "%s %u quantized meshes", o.draco || o.meshopt ? "," : "", report.quantized_meshes);
+        fprintf(out, "\n");
     }
-    printf("wrote %s (%llu bytes; input %llu bytes) in %.1f ms\n", report.output.c_str(), (unsigned long long)report.output_bytes,
+    fprintf(out, "wrote %s (%llu bytes; input %llu bytes) in %.1f ms\n", report.output.c_str(), (unsigned long long)report.output_bytes,
            (unsigned long long)report.input_bytes, report.total_ms);
 }
 
@@ -480,8 +483,8 @@ int main(int argc, char** argv) {
                 progress = Progress();
                 progress.immediate = cli.progress == Cli::Always;
                 if (f.exit_code) fprintf(stderr, "Error: %s\n", f.error.c_str());
-                else if (!cli.quiet) printSummary(cli, f.report);
-                fflush(stdout);
+                else if (!cli.quiet) printSummary(cli, f.report, cli.run.output == "-" ? stderr : stdout);
+                if (cli.run.output != "-") fflush(stdout);
             });
         }
     } catch (const gltflod::Error& e) {

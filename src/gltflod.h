@@ -561,8 +561,13 @@ void installTemporaryFileCleanup();
 
 struct RunOptions {
     LodOptions lod;                   // for every file; input and output are set per file
-    std::vector<std::string> inputs;  // processed in this order (expandInputs resolves @lists)
-    std::string output;               // -o: one input only
+    // Processed in this order (expandInputs resolves @lists). "-": a .glb read from standard input
+    // (one input; it needs output; its external URIs are not found, so it must be self-contained;
+    // no depfile).
+    std::vector<std::string> inputs;
+    // -o: one input only. "-": a .glb written to standard output once it is complete (nothing is
+    // written there when the run fails); the report's "output" is then "-".
+    std::string output;
     std::string out_dir;              // outputs go to out_dir/<input stem>.<format>
     std::string format;               // "glb", "gltf", or "" (glb with out_dir, else the input's)
     std::string depfile;              // --depfile/-MF: one input only

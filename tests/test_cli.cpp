@@ -4,6 +4,8 @@
 
 #include <doctest/doctest.h>
 
+#include <cctype>
+#include <cstring>
 #include <filesystem>
 #include <set>
 #include <string>
@@ -150,4 +152,50 @@ TEST_CASE("cli: --levels 0 on the command line, a config rule's levels still app
     e2e::Json report = e2e::Json::parse(e2e::readBytes(dir / "r.json"));
     CHECK(report["meshes"][0]["levels"].size() == 2);
     CHECK(!report["meshes"][0].contains("skipped"));
+}
+
+TEST_CASE("cli: - reads a .glb from stdin, -o - writes one to stdout (summary on stderr); nothing on stdout on failure") {
+    if (!e2e::samplesPresent()) return;
+    e2e::TempDir dir;
+    const std::string cli = e2e::quote(GLTFLOD_CLI_PATH), input = e2e::quote(e2e::sample("uv_sphere.glb"));
+    // The same bytes as a run on files.
+    REQUIRE(runCli("-q " + input + " -o " + e2e::quote(dir / "file.glb")).code == 0);
+    Run piped = e2e::runShell("( " + cli + " - -o - --report " + e2e::quote(dir / "r.json") + " < " + input + " > " +
+                              e2e::quote(dir / "piped.glb") + " 2> " + e2e::quote(dir / "err.txt") + " )");
+    REQUIRE_MESSAGE(piped.code == 0, e2e::readBytes(dir / "err.txt"));
+    CHECK(e2e::readBytes(dir / "piped.glb") == e2e::readBytes(dir / "file.glb"));
+    CHECK(e2e::readBytes(dir / "err.txt").find("wrote - (") != std::string::npos);
+    e2e::Json report = e2e::Json::parse(e2e::readBytes(dir / "r.json"));
+    CHECK(report["input"] == "-");
+    CHECK(report["output"] == "-");
+    e2e::checkValid({dir / "piped.glb"});
+    // A file from stdin, and stdout from a file.
+    REQUIRE(e2e::runShell("( " + cli + " -q - -o " + e2e::quote(dir / "from_stdin.glb") + " < " + input + " )").code == 0);
+    CHECK(e2e::readBytes(dir / "from_stdin.glb") == e2e::readBytes(dir / "file.glb"));
+    REQUIRE(e2e::runShell("( " + cli + " -q " + input + " -o - > " + e2e::quote(dir / "to_stdout.glb") + " )").code == 0);
+    CHECK(e2e::readBytes(dir / "to_stdout.glb") == e2e::readBytes(dir / "file.glb"));
+
+    // Not a .glb on stdin: exit 2 naming -, nothing on stdout, nothing left in the temporary folder.
+    std::filesystem::create_directories(dir.path / "tmp");
+    e2e::writeBytes(dir / "tmp/.keep", "");
+    Run notglb = e2e::runShell("( TMPDIR=" + e2e::quote(dir / "tmp") + " " + cli + " - -o - < " + e2e::quote(e2e::sample("two_materials.gltf")) +
+                               " > " + e2e::quote(dir / "none.glb") + " )");
+    CHECK(notglb.code == 2);
+    CHECK(notglb.out.find("-: standard input is not a binary glTF") != std::string::npos);
+    CHECK(e2e::readBytes(dir / "none.glb").empty());
+    CHECK(e2e::listDir(dir.path / "tmp") == std::set<std::string>{".keep"});
+    // A corrupt .glb: its error names -, not the spooled file.
+    std::string bytes = e2e::readBytes(e2e::sample("uv_sphere.glb"));
+    e2e::writeBytes(dir / "cut.glb", bytes.substr(0, bytes.size() / 2));
+    Run cut = e2e::runShell("( " + cli + " - -o - < " + e2e::quote(dir / "cut.glb") + " > " + e2e::quote(dir / "none.glb") + " )");
+    CHECK(cut.code == 2);
+    CHECK(cut.out.find("Error: -: ") != std::string::npos);
+    CHECK(cut.out.find("gltf-lod-") == std::string::npos);
+    CHECK(e2e::readBytes(dir / "none.glb").empty());
+    // Usage: - needs -o; -o - takes a .glb with embedded images only; no depfile.
+    CHECK(e2e::runShell("( " + cli + " - < " + input + " )").code == 1);
+    CHECK(runCli(input + " -o - --format gltf").code == 1);
+    CHECK(runCli(input + " -o - --images copy").code == 1);
+    CHECK(runCli(input + " -o - --emit files").code == 1);
+    CHECK(e2e::runShell("( " + cli + " - -o " + e2e::quote(dir / "x.glb") + " -MD < " + input + " )").code == 1);
 }

@@ -4,7 +4,10 @@
 #include "config.h"
 #include "document.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -38,8 +41,20 @@ void checkRunOptions(const RunOptions& o) {
         if (!o.depfile_target.empty()) usage("--depfile-target takes one input");
     }
     if (!o.output.empty() && !o.out_dir.empty()) usage("-o and --out-dir cannot be combined");
+    // "-": standard input or output, a .glb without files beside it.
+    if (std::find(o.inputs.begin(), o.inputs.end(), "-") != o.inputs.end()) {
+        if (o.inputs.size() > 1) usage("- (standard input) takes one input");
+        if (o.output.empty()) usage("reading standard input (-) needs -o FILE or -o - (standard output)");
+        if (!o.depfile.empty() || o.depfile_per_output) usage("a depfile cannot list standard input (-)");
+    }
+    if (o.output == "-") {
+        if (!o.format.empty() && o.format != "glb") usage("standard output (-o -) takes --format glb only");
+        if (!o.lod.images.empty() && o.lod.images != "embed") usage("standard output (-o -) takes --images embed only");
+        if (o.lod.emit == "files") usage("--emit files writes several files: not to standard output (-o -)");
+        if (!o.depfile.empty() || o.depfile_per_output) usage("a depfile cannot name standard output (-o -) as its target");
+    }
     if (!o.format.empty() && o.format != "glb" && o.format != "gltf") usage("--format must be glb or gltf, not " + o.format);
-    if (!o.output.empty() && !o.format.empty() && !endsWith(o.output, ("." + o.format).c_str()))
+    if (!o.output.empty() && o.output != "-" && !o.format.empty() && !endsWith(o.output, ("." + o.format).c_str()))
         usage("--format " + o.format + " does not match the output " + o.output);
     if (!o.depfile.empty() && o.depfile_per_output) usage("--depfile and -MD cannot be combined");
     if ((o.depfile_phony || !o.depfile_target.empty()) && o.depfile.empty() && !o.depfile_per_output)
@@ -249,8 +264,7 @@ std::string outputPathFor(const RunOptions& o, const std::string& input) {
     return out;
 }
 
-RunResult run(const RunOptions& options, const std::function<void(const FileRun&)>& on_file) {
-    checkRunOptions(options);
+static RunResult runFiles(const RunOptions& options, const std::function<void(const FileRun&)>& on_file) {
     resolveConfig(options.lod);  // a bad config is one usage error, before any file
     try {
         prepareOutputFolders(options);
@@ -349,8 +363,134 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
     return result;
 }
 
+namespace {
+
+void replaceAll(std::string& text, const std::string& from, const std::string& to) {
+    for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size())) text.replace(at, from.size(), to);
+}
+
+// "-" in a file's messages and report instead of the spooled file's path.
+void nameStreams(FileRun& f, const std::vector<std::pair<std::string, std::string>>& names) {
+    for (const auto& [path, name] : names) {
+        replaceAll(f.error, path, name);
+        if (f.input == path) f.input = name;
+        if (f.output == path) f.output = name;
+        LodReport& r = f.report;
+        if (r.input == path) r.input = name;
+        if (r.output == path) r.output = name;
+        for (std::string& w : r.warnings) replaceAll(w, path, name);
+        for (std::string& d : r.dependencies) replaceAll(d, path, name);
+    }
+}
+
+// A private folder for the spooled standard input and output, removed with everything in it.
+struct StreamFolder {
+    std::string path;
+    StreamFolder() {
+        const char* tmp = getenv("TMPDIR");
+        std::string name = std::string(tmp && *tmp ? tmp : "/tmp") + "/gltf-lod-XXXXXX";
+        if (!mkdtemp(name.data())) fail(ErrorKind::Output, name, "", std::string("cannot create a temporary folder (") + strerror(errno) + ")");
+        path = name;
+    }
+    ~StreamFolder() {
+        std::error_code ec;
+        std::filesystem::remove_all(path, ec);
+    }
+};
+
+// Standard input into `path`, which must then be a binary glTF.
+void spoolStdin(const std::string& path) {
+    FILE* out = fopen(path.c_str(), "wb");
+    if (!out) fail(ErrorKind::Output, path, "", std::string("cannot create (") + strerror(errno) + ")");
+    char buffer[1 << 16];
+    size_t n, total = 0;
+    char magic[4] = {};
+    while ((n = fread(buffer, 1, sizeof(buffer), stdin)) > 0) {
+        if (total < 4) memcpy(magic + total, buffer, std::min<size_t>(4 - total, n));
+        total += n;
+        if (fwrite(buffer, 1, n, out) != n) {
+            fclose(out);
+            fail(ErrorKind::Output, path, "", "write failed (disk full?) while reading standard input");
+        }
+    }
+    bool read_error = ferror(stdin) != 0;
+    if (fclose(out) != 0) fail(ErrorKind::Output, path, "", "write failed (disk full?) while reading standard input");
+    if (read_error) throw Error(ErrorKind::Input, "-: cannot read standard input");
+    if (total < 4 || memcmp(magic, "glTF", 4) != 0)
+        throw Error(ErrorKind::Input, "-: standard input is not a binary glTF (.glb): reading - takes .glb only");
+}
+
+// The finished output file onto standard output.
+void copyToStdout(const std::string& path) {
+    FILE* in = fopen(path.c_str(), "rb");
+    if (!in) fail(ErrorKind::Output, path, "", std::string("cannot open (") + strerror(errno) + ")");
+    char buffer[1 << 16];
+    size_t n;
+    bool ok = true;
+    while (ok && (n = fread(buffer, 1, sizeof(buffer), in)) > 0) ok = fwrite(buffer, 1, n, stdout) == n;
+    ok = ok && !ferror(in) && fflush(stdout) == 0;
+    fclose(in);
+    if (!ok) throw Error(ErrorKind::Output, std::string("-: cannot write standard output (") + strerror(errno) + ")");
+}
+
+}  // namespace
+
+RunResult run(const RunOptions& options, const std::function<void(const FileRun&)>& on_file) {
+    checkRunOptions(options);
+    const bool from_stdin = options.inputs.size() == 1 && options.inputs[0] == "-", to_stdout = options.output == "-";
+    if (!from_stdin && !to_stdout) return runFiles(options, on_file);
+
+    // The library reads and writes files: the streams are spooled through a private folder, and
+    // the output reaches stdout only once the run has succeeded (never a partial .glb there).
+    prepareOutputFolders(options);  // the report's folder, before stdin is read
+    StreamFolder folder;
+    RunOptions o = options;
+    std::vector<std::pair<std::string, std::string>> names;
+    if (from_stdin) {
+        o.inputs[0] = folder.path + "/stdin.glb";
+        spoolStdin(o.inputs[0]);
+        names.emplace_back(o.inputs[0], "-");
+        // Errors and warnings name the input's folder too (its missing URIs).
+        names.emplace_back(folder.path + "/", "");
+    }
+    if (to_stdout) {
+        o.output = folder.path + "/stdout.glb";
+        o.lod.images = "embed";
+        names.emplace(names.begin(), o.output, "-");
+    }
+    // The report is written here, after the names are put back; process() writes none.
+    const std::string report = o.report;
+    o.report.clear();
+    RunResult result = runFiles(o, {});
+    FileRun& f = result.files[0];
+    if (f.exit_code == 0 && !report.empty()) {
+        try {
+            FileRun named = f;
+            nameStreams(named, names);
+            writeFileAtomically(report, reportJson(named.report));
+        } catch (const Error& e) {
+            f.exit_code = int(e.kind);
+            f.error = e.what();
+            if (!to_stdout) std::remove(o.output.c_str());
+        }
+    }
+    if (f.exit_code == 0 && to_stdout) {
+        try {
+            copyToStdout(o.output);
+        } catch (const Error& e) {
+            f.exit_code = int(e.kind);
+            f.error = e.what();
+        }
+    }
+    result.exit_code = std::max(result.exit_code, f.exit_code);
+    nameStreams(f, names);
+    if (on_file) on_file(f);
+    return result;
+}
+
 RunResult printDependencies(const RunOptions& options, bool list) {
     checkRunOptions(options);
+    if (options.inputs == std::vector<std::string>{"-"}) throw Error(ErrorKind::Usage, "--print-deps cannot read standard input (-)");
     resolveConfig(options.lod);
     RunResult result;
     std::vector<std::string> all;
@@ -393,6 +533,7 @@ RunResult printDependencies(const RunOptions& options, bool list) {
 
 RunResult printOutputs(const RunOptions& options) {
     checkRunOptions(options);
+    if (options.inputs == std::vector<std::string>{"-"}) throw Error(ErrorKind::Usage, "--print-outputs cannot read standard input (-)");
     resolveConfig(options.lod);
     RunResult result;
     std::vector<std::string> all;
