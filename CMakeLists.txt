@@ -180,6 +180,8 @@ install(FILES "${CMAKE_CURRENT_BINARY_DIR}/gltf-lodConfig.cmake" "${CMAKE_CURREN
 # The licence and the third-party notice (Draco is Apache-2.0 and linked in), where Debian keeps
 # them: share/doc/gltf-lod/copyright.
 install(FILES LICENSE packaging/copyright DESTINATION "${CMAKE_INSTALL_DATAROOTDIR}/doc/gltf-lod" COMPONENT tools)
+# The man page, written from --help (tests/test_cli.cpp checks it names every option --help does).
+install(FILES docs/gltf-lod.1 DESTINATION "${CMAKE_INSTALL_MANDIR}/man1" COMPONENT tools)
 # In the build tree (add_subdirectory, FetchContent): the same function.
 include(cmake/gltf-lodFunctions.cmake)
 

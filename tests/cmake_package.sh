@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The installed CMake package, end to end (ctest entry gltflod_cmake_package): installs the build
 # into a temporary prefix, then builds examples/cmake with Ninja and with Unix Makefiles and
-# checks that the licence and the third-party notice are installed, and, from the build logs and the outputs' timestamps, that
+# checks that the licence, the third-party notice and the man page are installed, and, from the build logs and the outputs' timestamps, that
 #   - the first build converts both assets and links a program against gltf-lod::gltflod;
 #   - a second build runs nothing;
 #   - touching the .bin or the texture of the .gltf re-runs exactly that asset;
@@ -20,6 +20,7 @@ cmake --install "$build" --prefix "$tmp/prefix" > "$tmp/install.log"
 for f in LICENSE copyright; do
   [ -f "$tmp/prefix/share/doc/gltf-lod/$f" ] || { echo "FAIL: share/doc/gltf-lod/$f is not installed" >&2; exit 1; }
 done
+[ -f "$tmp/prefix/share/man/man1/gltf-lod.1" ] || { echo "FAIL: the man page share/man/man1/gltf-lod.1 is not installed" >&2; exit 1; }
 grep -q "MIT" "$tmp/prefix/share/doc/gltf-lod/copyright" && grep -q "Apache License, Version 2.0" "$tmp/prefix/share/doc/gltf-lod/copyright" ||
   { echo "FAIL: share/doc/gltf-lod/copyright names neither the MIT licence nor Draco's Apache-2.0" >&2; exit 1; }
 mkdir -p "$tmp/assets"

@@ -199,3 +199,30 @@ TEST_CASE("cli: - reads a .glb from stdin, -o - writes one to stdout (summary on
     CHECK(runCli(input + " -o - --emit files").code == 1);
     CHECK(e2e::runShell("( " + cli + " - -o " + e2e::quote(dir / "x.glb") + " -MD < " + input + " )").code == 1);
 }
+
+TEST_CASE("cli: the man page (docs/gltf-lod.1) names every option --help names") {
+    std::string page = e2e::readBytes(std::string(GLTFLOD_TESTS_DIR) + "/../docs/gltf-lod.1");
+    REQUIRE(!page.empty());
+    // roff writes a hyphen that must stay one as "\-".
+    for (size_t at = page.find("\\-"); at != std::string::npos; at = page.find("\\-", at)) page.erase(at, 1);
+    Run help = runCli("--help");
+    REQUIRE(help.code == 0);
+    std::set<std::string> options;
+    for (size_t i = 0; i + 1 < help.out.size(); ++i) {
+        // An option: "-" after a blank, "(" or ",", then a letter or a second "-".
+        if (help.out[i] != '-' || (i > 0 && !strchr(" (,", help.out[i - 1]))) continue;
+        size_t j = i + 1;
+        if (help.out[j] == '-') ++j;
+        if (!isalpha(static_cast<unsigned char>(help.out[j]))) continue;
+        while (j < help.out.size() && (isalnum(static_cast<unsigned char>(help.out[j])) || help.out[j] == '-')) ++j;
+        std::string option = help.out.substr(i, j - i);
+        while (option.back() == '-') option.pop_back();
+        options.insert(option);
+    }
+    CHECK(options.size() > 40);
+    CHECK(options.count("--print-outputs") == 1);
+    for (const std::string& option : options) {
+        CAPTURE(option);
+        CHECK(page.find(option) != std::string::npos);
+    }
+}
