@@ -141,6 +141,18 @@ set(GLTFLOD_PUBLIC_INCLUDE "${CMAKE_CURRENT_BINARY_DIR}/include")
 file(MAKE_DIRECTORY "${GLTFLOD_PUBLIC_INCLUDE}")
 file(CREATE_LINK "${CMAKE_CURRENT_SOURCE_DIR}/src/gltflod.h" "${GLTFLOD_PUBLIC_INCLUDE}/gltflod.h" SYMBOLIC COPY_ON_ERROR)
 include(GNUInstallDirs)
+# The library and the CMake package go into the multiarch folder (lib/x86_64-linux-gnu) where the
+# platform has one, as Debian's -dev packages do, whatever the prefix (GNUInstallDirs picks it only
+# for the prefix /usr, and the .deb is laid out at configure time). An explicit LIBDIR stays.
+# The CMake package files stay in lib/cmake/gltf-lod: a project without languages (an asset-only
+# project(app NONE)) has no CMAKE_LIBRARY_ARCHITECTURE, so its find_package does not look in the
+# multiarch folder.
+set(GLTFLOD_INSTALL_LIBDIR "${CMAKE_INSTALL_LIBDIR}")
+set(GLTFLOD_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/gltf-lod")
+if(CMAKE_LIBRARY_ARCHITECTURE AND CMAKE_INSTALL_LIBDIR MATCHES "^lib(/${CMAKE_LIBRARY_ARCHITECTURE})?$")
+  set(GLTFLOD_INSTALL_LIBDIR "lib/${CMAKE_LIBRARY_ARCHITECTURE}")
+  set(GLTFLOD_CMAKE_DIR "lib/cmake/gltf-lod")
+endif()
 target_include_directories(gltflod PUBLIC "$<BUILD_INTERFACE:${GLTFLOD_PUBLIC_INCLUDE}>"
   "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>" PRIVATE src src/gltf)
 target_compile_features(gltflod PUBLIC cxx_std_17)
@@ -148,7 +160,7 @@ target_include_directories(gltflod SYSTEM PRIVATE "${GLTFLOD_DRACO_INCLUDE}")
 add_dependencies(gltflod gltflod_draco_archive)
 # The installed library links the installed copy of the trimmed archive (see Install, below).
 target_link_libraries(gltflod PRIVATE "$<BUILD_INTERFACE:${GLTFLOD_DRACO_TRIMMED}>"
-  "$<INSTALL_INTERFACE:$<INSTALL_PREFIX>/${CMAKE_INSTALL_LIBDIR}/gltf-lod/libdraco_no_tinygltf.a>"
+  "$<INSTALL_INTERFACE:$<INSTALL_PREFIX>/${GLTFLOD_INSTALL_LIBDIR}/gltf-lod/libdraco_no_tinygltf.a>"
   meshoptimizer::meshoptimizer "$<BUILD_INTERFACE:nlohmann_json::nlohmann_json>" Threads::Threads)
 gltflod_warnings(gltflod)
 
@@ -161,15 +173,15 @@ add_executable(gltf-lod::gltf-lod ALIAS gltf-lod)
 add_library(gltf-lod::gltflod ALIAS gltflod)
 
 # ---- Install, the CMake package, CPack (docs/INTEGRATION.md) --------------------------------
-# Components: tools (bin/gltf-lod, the package files, gltf_lod_add_lods) and dev (gltflod.h, the
-# static library, the trimmed Draco archive it links, its exported target). Two export sets, so
-# that a tools-only install still gives a working package.
+# Components: tools (bin/gltf-lod, the package files, gltf_lod_add_lods, the man page) and dev
+# (gltflod.h, the static library, the trimmed Draco archive it links, its exported target), the
+# .debs gltf-lod and gltf-lod-dev. Two export sets, so that a tools-only install still gives a
+# working package.
 include(CMakePackageConfigHelpers)
-set(GLTFLOD_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/gltf-lod")
 install(TARGETS gltf-lod EXPORT gltf-lodToolTargets RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}" COMPONENT tools)
-install(TARGETS gltflod EXPORT gltf-lodLibraryTargets ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}" COMPONENT dev)
+install(TARGETS gltflod EXPORT gltf-lodLibraryTargets ARCHIVE DESTINATION "${GLTFLOD_INSTALL_LIBDIR}" COMPONENT dev)
 install(FILES src/gltflod.h DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}" COMPONENT dev)
-install(FILES "${GLTFLOD_DRACO_TRIMMED}" DESTINATION "${CMAKE_INSTALL_LIBDIR}/gltf-lod" COMPONENT dev)
+install(FILES "${GLTFLOD_DRACO_TRIMMED}" DESTINATION "${GLTFLOD_INSTALL_LIBDIR}/gltf-lod" COMPONENT dev)
 install(EXPORT gltf-lodToolTargets NAMESPACE gltf-lod:: DESTINATION "${GLTFLOD_CMAKE_DIR}" COMPONENT tools)
 install(EXPORT gltf-lodLibraryTargets NAMESPACE gltf-lod:: DESTINATION "${GLTFLOD_CMAKE_DIR}" COMPONENT dev)
 configure_package_config_file(cmake/gltf-lodConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/gltf-lodConfig.cmake"
@@ -180,6 +192,8 @@ install(FILES "${CMAKE_CURRENT_BINARY_DIR}/gltf-lodConfig.cmake" "${CMAKE_CURREN
 # The licence and the third-party notice (Draco is Apache-2.0 and linked in), where Debian keeps
 # them: share/doc/gltf-lod/copyright.
 install(FILES LICENSE packaging/copyright DESTINATION "${CMAKE_INSTALL_DATAROOTDIR}/doc/gltf-lod" COMPONENT tools)
+# Debian gives every package its own copyright file.
+install(FILES LICENSE packaging/copyright DESTINATION "${CMAKE_INSTALL_DATAROOTDIR}/doc/gltf-lod-dev" COMPONENT dev)
 # The man page, written from --help (tests/test_cli.cpp checks it names every option --help does).
 install(FILES docs/gltf-lod.1 DESTINATION "${CMAKE_INSTALL_MANDIR}/man1" COMPONENT tools)
 # In the build tree (add_subdirectory, FetchContent): the same function.
@@ -193,12 +207,20 @@ set(CPACK_DEBIAN_PACKAGE_MAINTAINER "${CPACK_PACKAGE_CONTACT}")
 set(CPACK_RESOURCE_FILE_LICENSE "${CMAKE_CURRENT_SOURCE_DIR}/LICENSE")
 set(CPACK_GENERATOR DEB)
 set(CPACK_COMPONENTS_ALL tools dev)
-set(CPACK_DEB_COMPONENT_INSTALL OFF)  # one gltf-lod_<version>_<arch>.deb with both components
+# Two packages: gltf-lod_<version>_<arch>.deb (the tool) and gltf-lod-dev_<version>_<arch>.deb (the
+# library), each with the component's files only.
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_DEBIAN_TOOLS_PACKAGE_NAME gltf-lod)
+set(CPACK_DEBIAN_DEV_PACKAGE_NAME gltf-lod-dev)
+set(CPACK_COMPONENT_TOOLS_DESCRIPTION "glTF level-of-detail generator (SESIMP): the gltf-lod tool, its CMake package and gltf_lod_add_lods()")
+set(CPACK_COMPONENT_DEV_DESCRIPTION "glTF level-of-detail generator (SESIMP): the gltflod static library and header")
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
-set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # Depends from the binary's shared libraries (dpkg-shlibdeps)
-# What find_package(gltf-lod) needs for the library target (the tool needs neither).
-set(CPACK_DEBIAN_PACKAGE_SUGGESTS "libmeshoptimizer-dev, cmake")
+set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
+set(CPACK_DEBIAN_TOOLS_PACKAGE_SHLIBDEPS ON)  # Depends from the binary's shared libraries (dpkg-shlibdeps)
+# The library's exported target sits beside the tool's package files and needs meshoptimizer's.
+set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "gltf-lod (= ${PROJECT_VERSION}), libmeshoptimizer-dev")
+set(CPACK_DEBIAN_TOOLS_PACKAGE_SUGGESTS "gltf-lod-dev, cmake")
 include(CPack)
 
 if(GLTFLOD_FUZZ)
