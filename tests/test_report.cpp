@@ -235,3 +235,18 @@ TEST_CASE("report: a batch's array follows the schema, failed entries included")
     }
     CHECK(j[2]["input_bytes"].get<uint64_t>() == fs::file_size(sample("two_materials.gltf")) + fs::file_size(sample("two_materials.bin")));
 }
+
+TEST_CASE("report: a run from stdin to stdout follows the schema, naming both -, with the input's bytes") {
+    if (!samplesPresent()) return;
+    TempDir dir;
+    const std::string input = sample("uv_sphere.glb");
+    Run r = runShell("( " + quote(GLTFLOD_CLI_PATH) + " - -o - -q --report " + quote(dir / "r.json") + " < " + quote(input) + " > " +
+                     quote(dir / "o.glb") + " )");
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    Json j = Json::parse(readBytes(dir / "r.json"));
+    CHECK_MESSAGE(violations(j).empty(), joined(violations(j)));
+    CHECK(j["input"] == "-");
+    CHECK(j["output"] == "-");
+    CHECK(j["input_bytes"] == readBytes(input).size());
+    CHECK(j["output_bytes"] == readBytes(dir / "o.glb").size());
+}
