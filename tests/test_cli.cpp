@@ -226,3 +226,20 @@ TEST_CASE("cli: the man page (docs/gltf-lod.1) names every option --help names")
         CHECK(page.find(option) != std::string::npos);
     }
 }
+
+TEST_CASE("cli: a fatal signal while reading stdin leaves no temporary folder") {
+    e2e::TempDir dir;
+    std::filesystem::create_directories(dir.path / "tmp");
+    const std::string tmp = e2e::quote(dir / "tmp");
+    // stdin stays open (a FIFO this shell holds), so gltf-lod is still spooling it when SIGTERM
+    // comes; the kill waits until the spool file exists, so the handler is known to be installed.
+    const std::string fifo = e2e::quote(dir / "in.fifo");
+    Run r = e2e::runShell("( export TMPDIR=" + tmp + "; mkfifo " + fifo + "; " + e2e::quote(GLTFLOD_CLI_PATH) + " - -o - < " + fifo +
+                          " > /dev/null & pid=$!; exec 3> " + fifo + "; printf glTF >&3; for i in $(seq 200); do ls " + tmp +
+                          "/gltf-lod-*/stdin.glb > /dev/null 2>&1 && break; sleep 0.05; done; ls " + tmp +
+                          "/gltf-lod-*/stdin.glb; kill -TERM $pid; wait $pid; echo \"exit $?\"; exec 3>&- )");
+    CAPTURE(r.out);
+    CHECK(r.out.find("/stdin.glb\n") != std::string::npos);  // it was spooling
+    CHECK(r.out.find("exit 143") != std::string::npos);      // and died of the signal
+    CHECK(e2e::listDir(dir.path / "tmp").empty());
+}

@@ -140,6 +140,10 @@ char temp_path[kTempSlots][kTempPathMax];
 extern "C" void removeTempFilesAndDie(int sig) {
     for (size_t i = 0; i < kTempSlots; ++i)
         if (temp_state[i].load() == 2) unlink(temp_path[i]);
+    // Then the registered folders (the stdin/stdout spool), now empty: rmdir fails on the files
+    // already gone, and the order of the slots does not matter.
+    for (size_t i = 0; i < kTempSlots; ++i)
+        if (temp_state[i].load() == 2) rmdir(temp_path[i]);
     signal(sig, SIG_DFL);
     raise(sig);
 }

@@ -284,6 +284,7 @@ void appendBuffer(Document& doc, std::vector<uint8_t> bin);
 // The temporary files of writes in progress, for installTemporaryFileCleanup's signal handler:
 // registerTempFile returns a slot (-1 when all 64 are taken or the path is too long: that file is
 // then not cleaned up on a signal), unregisterTempFile frees it once the file is renamed or removed.
+// A registered empty folder is removed too, after the files.
 int registerTempFile(const char* path);
 void unregisterTempFile(int slot);
 

@@ -383,18 +383,27 @@ void nameStreams(FileRun& f, const std::vector<std::pair<std::string, std::strin
     }
 }
 
-// A private folder for the spooled standard input and output, removed with everything in it.
+// A private folder for the spooled standard input and output, removed with everything in it; a
+// fatal signal removes it too (installTemporaryFileCleanup), with the files registered by add().
 struct StreamFolder {
     std::string path;
+    std::vector<int> slots;
     StreamFolder() {
         const char* tmp = getenv("TMPDIR");
         std::string name = std::string(tmp && *tmp ? tmp : "/tmp") + "/gltf-lod-XXXXXX";
         if (!mkdtemp(name.data())) fail(ErrorKind::Output, name, "", std::string("cannot create a temporary folder (") + strerror(errno) + ")");
         path = name;
+        slots.push_back(registerTempFile(path.c_str()));
+    }
+    std::string add(const std::string& name) {
+        std::string file = path + "/" + name;
+        slots.push_back(registerTempFile(file.c_str()));
+        return file;
     }
     ~StreamFolder() {
         std::error_code ec;
         std::filesystem::remove_all(path, ec);
+        for (int slot : slots) unregisterTempFile(slot);
     }
 };
 
@@ -447,14 +456,14 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
     RunOptions o = options;
     std::vector<std::pair<std::string, std::string>> names;
     if (from_stdin) {
-        o.inputs[0] = folder.path + "/stdin.glb";
+        o.inputs[0] = folder.add("stdin.glb");
         spoolStdin(o.inputs[0]);
         names.emplace_back(o.inputs[0], "-");
         // Errors and warnings name the input's folder too (its missing URIs).
         names.emplace_back(folder.path + "/", "");
     }
     if (to_stdout) {
-        o.output = folder.path + "/stdout.glb";
+        o.output = folder.add("stdout.glb");
         o.lod.images = "embed";
         names.emplace(names.begin(), o.output, "-");
     }
