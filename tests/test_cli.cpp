@@ -198,6 +198,16 @@ TEST_CASE("cli: - reads a .glb from stdin, -o - writes one to stdout (summary on
     CHECK(runCli(input + " -o - --images copy").code == 1);
     CHECK(runCli(input + " -o - --emit files").code == 1);
     CHECK(e2e::runShell("( " + cli + " - -o " + e2e::quote(dir / "x.glb") + " -MD < " + input + " )").code == 1);
+    // The report is never a file the run reads, and a failed run removes its previous one.
+    std::filesystem::copy_file(e2e::sample("uv_sphere.glb"), dir / "in.glb");
+    Run onto_input = e2e::runShell("( " + cli + " " + e2e::quote(dir / "in.glb") + " -o - --report " + e2e::quote(dir / "in.glb") + " > /dev/null )");
+    CHECK(onto_input.code == 1);
+    CHECK(onto_input.out.find("the report would overwrite a file the run reads") != std::string::npos);
+    CHECK(e2e::readBytes(dir / "in.glb") == e2e::readBytes(e2e::sample("uv_sphere.glb")));
+    REQUIRE(e2e::readBytes(dir / "r.json").size() > 0);
+    Run failed = e2e::runShell("( " + cli + " - -o - --report " + e2e::quote(dir / "r.json") + " < " + e2e::quote(dir / "cut.glb") + " > /dev/null )");
+    CHECK(failed.code == 2);
+    CHECK(!std::filesystem::exists(dir / "r.json"));
 }
 
 TEST_CASE("cli: the man page (docs/gltf-lod.1) names every option --help names") {

@@ -452,6 +452,10 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
     // The library reads and writes files: the streams are spooled through a private folder, and
     // the output reaches stdout only once the run has succeeded (never a partial .glb there).
     prepareOutputFolders(options);  // the report's folder, before stdin is read
+    // The report is written here (below), so it is checked here as runFiles checks its own.
+    const std::set<std::string> reads = inputsOf(options, options.inputs[0]);
+    if (!options.report.empty() && reads.count(canonicalPath(options.report)))
+        fail(ErrorKind::Usage, options.report, "", "the report would overwrite a file the run reads (of " + options.inputs[0] + ")");
     StreamFolder folder;
     RunOptions o = options;
     std::vector<std::pair<std::string, std::string>> names;
@@ -491,6 +495,8 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
             f.error = e.what();
         }
     }
+    // A failed run leaves no previous report behind (runFiles did the same for a file output).
+    if (f.exit_code != 0 && f.exit_code != int(ErrorKind::Usage)) removeStaleOutputs(reads, {report});
     result.exit_code = std::max(result.exit_code, f.exit_code);
     nameStreams(f, names);
     if (on_file) on_file(f);
