@@ -27,7 +27,9 @@ void printHelp() {
         "\n"
         "Output:\n"
         "  -o FILE              output .glb or .gltf (+ .bin beside it; one input);\n"
-        "                       default INPUT with .lod before the extension\n"
+        "                       default INPUT with .lod before the extension; -o - writes\n"
+        "                       a .glb to stdout (the summary then goes to stderr). INPUT -\n"
+        "                       reads a self-contained .glb from stdin (needs -o)\n"
         "  --out-dir DIR        write DIR/<input name>.glb for every input (DIR is created)\n"
         "  --format glb|gltf    the output format (default .glb with --out-dir, else the input's)\n"
         "  --images MODE        external images: embed (default for .glb: in the output's\n"
@@ -60,6 +62,8 @@ void printHelp() {
         "  --print-deps[=make|list], -M  print the dependencies without processing: a depfile\n"
         "                       rule (make, to -MF/-MD files when given), or one path a line,\n"
         "                       sorted (list)\n"
+        "  --print-outputs      print the files the run would write (outputs, .bin, copied\n"
+        "                       images, depfiles, report), one a line, sorted, without processing\n"
         "Levels (triangle counts per mesh):\n"
         "  --levels N           number of levels, 1 to 32 (default 3) ...; 0: no levels, the\n"
         "                       scene only rewritten and compressed (--draco, --meshopt)\n"
@@ -171,7 +175,7 @@ std::vector<T> parseList(const std::string& flag, const char* s, F parse) {
 struct Cli {
     gltflod::RunOptions run;
     std::vector<std::string> args;  // inputs and @lists, as given
-    enum { Process, PrintMake, PrintList } mode = Process;
+    enum { Process, PrintMake, PrintList, PrintOutputs } mode = Process;
     enum { Auto, Always, Never } progress = Auto;
     bool quiet = false, verbose = false;
 };
@@ -180,7 +184,7 @@ struct Cli {
 const char* const kOptions[] = {
     "-o", "--output", "--out-dir", "--format", "--report", "--config", "--ignore-extras", "--depfile", "-MF", "-MD",
     "--depfile-target", "-MT", "--depfile-phony", "-MP", "-M", "--print-deps", "--print-deps=make", "--print-deps=list",
-    "--progress", "--progress=auto", "--progress=always", "--progress=never", "--levels", "--ratio", "--ratios",
+    "--print-outputs", "--progress", "--progress=auto", "--progress=always", "--progress=never", "--levels", "--ratio", "--ratios",
     "--triangles", "--max-error", "--min-triangles", "--pixel-error", "--viewport-height", "--share-vertices", "--draco",
     "--draco-fallback", "--draco-position-bits", "--draco-normal-bits", "--draco-texcoord-bits", "--draco-color-bits",
     "--draco-generic-bits", "--draco-speed", "--meshopt", "--quantize", "--lambda", "--lock-border", "--keep-seams",
@@ -277,6 +281,8 @@ Cli parseArgs(int argc, char** argv) {
             cli.mode = Cli::PrintMake;
         } else if (a == "--print-deps=list") {
             cli.mode = Cli::PrintList;
+        } else if (a == "--print-outputs") {
+            cli.mode = Cli::PrintOutputs;
         } else if (a == "--progress") {
             cli.progress = Cli::Always;  // bare: asked for, so drawn (as --progress=always)
         } else if (a.compare(0, 11, "--progress=") == 0) {
@@ -400,33 +406,34 @@ struct Progress {
 };
 
 // The per-file summary: warnings, one line per mesh and level, compression, the output.
-void printSummary(const Cli& cli, const gltflod::LodReport& report) {
+// To stderr when the output itself goes to stdout (-o -).
+void printSummary(const Cli& cli, const gltflod::LodReport& report, FILE* out) {
     for (const std::string& w : report.warnings) fprintf(stderr, "Warning: %s\n", w.c_str());
     for (const gltflod::MeshLodReport& m : report.meshes) {
         if (m.skipped) {
-            printf("mesh[%u] \"%s\": skipped (%s)\n", m.mesh, m.name.c_str(), m.settings.empty() ? "" : m.settings[0].source.c_str());
+            fprintf(out, "mesh[%u] \"%s\": skipped (%s)\n", m.mesh, m.name.c_str(), m.settings.empty() ? "" : m.settings[0].source.c_str());
             continue;
         }
         if (cli.verbose)
-            printf("mesh[%u] \"%s\": %u tris, %u verts, %u node(s), chain in %.1f ms\n", m.mesh, m.name.c_str(), m.triangles,
+            fprintf(out, "mesh[%u] \"%s\": %u tris, %u verts, %u node(s), chain in %.1f ms\n", m.mesh, m.name.c_str(), m.triangles,
                    m.vertices, m.nodes, m.simplify_ms);
         for (const gltflod::LodLevelReport& l : m.levels) {
             double ms = l.build_ms + (l.level == 1 ? m.simplify_ms : 0.0);
-            printf("mesh[%u] \"%s\" lod%u: %u => %u tris (%.2f%% error) in %.1f ms", m.mesh, m.name.c_str(), l.level, m.triangles,
+            fprintf(out, "mesh[%u] \"%s\" lod%u: %u => %u tris (%.2f%% error) in %.1f ms", m.mesh, m.name.c_str(), l.level, m.triangles,
                    l.triangles, 100.0 * l.error, ms);
-            if (cli.verbose) printf(", %u verts, target %u", l.vertices, l.target);
-            printf("\n");
+            if (cli.verbose) fprintf(out, ", %u verts, target %u", l.vertices, l.target);
+            fprintf(out, "\n");
         }
     }
     const gltflod::LodOptions& o = cli.run.lod;
     if (o.draco || o.meshopt || o.quantize) {
-        printf("compressed in %.1f ms:", report.compress_ms);
-        if (o.draco) printf(" %u Draco primitives", report.draco_primitives);
-        if (o.meshopt) printf(" %u meshopt bufferViews", report.meshopt_views);
-        if (o.quantize) printf("%s %u quantized meshes", o.draco || o.meshopt ? "," : "", report.quantized_meshes);
-        printf("\n");
+        fprintf(out, "compressed in %.1f ms:", report.compress_ms);
+        if (o.draco) fprintf(out, " %u Draco primitives", report.draco_primitives);
+        if (o.meshopt) fprintf(out, " %u meshopt bufferViews", report.meshopt_views);
+        if (o.quantize) fprintf(out, "%s %u quantized meshes", o.draco || o.meshopt ? "," : "", report.quantized_meshes);
+        fprintf(out, "\n");
     }
-    printf("wrote %s (%llu bytes; input %llu bytes) in %.1f ms\n", report.output.c_str(), (unsigned long long)report.output_bytes,
+    fprintf(out, "wrote %s (%llu bytes; input %llu bytes) in %.1f ms\n", report.output.c_str(), (unsigned long long)report.output_bytes,
            (unsigned long long)report.input_bytes, report.total_ms);
 }
 
@@ -462,7 +469,8 @@ int main(int argc, char** argv) {
     Progress progress;
     try {
         if (cli.mode != Cli::Process) {
-            result = gltflod::printDependencies(cli.run, cli.mode == Cli::PrintList);
+            result = cli.mode == Cli::PrintOutputs ? gltflod::printOutputs(cli.run)
+                                                   : gltflod::printDependencies(cli.run, cli.mode == Cli::PrintList);
             fputs(result.text.c_str(), stdout);
             for (const gltflod::FileRun& f : result.files)
                 if (f.exit_code) fprintf(stderr, "Error: %s\n", f.error.c_str());
@@ -475,8 +483,8 @@ int main(int argc, char** argv) {
                 progress = Progress();
                 progress.immediate = cli.progress == Cli::Always;
                 if (f.exit_code) fprintf(stderr, "Error: %s\n", f.error.c_str());
-                else if (!cli.quiet) printSummary(cli, f.report);
-                fflush(stdout);
+                else if (!cli.quiet) printSummary(cli, f.report, cli.run.output == "-" ? stderr : stdout);
+                if (cli.run.output != "-") fflush(stdout);
             });
         }
     } catch (const gltflod::Error& e) {

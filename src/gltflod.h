@@ -561,8 +561,13 @@ void installTemporaryFileCleanup();
 
 struct RunOptions {
     LodOptions lod;                   // for every file; input and output are set per file
-    std::vector<std::string> inputs;  // processed in this order (expandInputs resolves @lists)
-    std::string output;               // -o: one input only
+    // Processed in this order (expandInputs resolves @lists). "-": a .glb read from standard input
+    // (one input; it needs output; its external URIs are not found, so it must be self-contained;
+    // no depfile).
+    std::vector<std::string> inputs;
+    // -o: one input only. "-": a .glb written to standard output once it is complete (nothing is
+    // written there when the run fails); the report's "output" is then "-".
+    std::string output;
     std::string out_dir;              // outputs go to out_dir/<input stem>.<format>
     std::string format;               // "glb", "gltf", or "" (glb with out_dir, else the input's)
     std::string depfile;              // --depfile/-MF: one input only
@@ -608,5 +613,12 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
 // input (`make`) or one sorted list of them all (`list`). With --depfile or -MD the rules go to
 // those files (atomically) instead of RunResult::text.
 RunResult printDependencies(const RunOptions& options, bool list);
+
+// --print-outputs: every file a run of the options would write, found from the inputs' JSON
+// without processing them, one path a line, sorted (RunResult::text): each output, a .gltf's .bin,
+// the copied images (--images copy, and what embed cannot embed), depfiles and the report. Not the
+// per-level files of --emit files, whose number is known only once the chains are built. A file
+// whose JSON cannot be read is a failure of that file (its exit code and error).
+RunResult printOutputs(const RunOptions& options);
 
 }  // namespace gltflod

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The installed CMake package, end to end (ctest entry gltflod_cmake_package): installs the build
 # into a temporary prefix, then builds examples/cmake with Ninja and with Unix Makefiles and
-# checks that the licence and the third-party notice are installed, and, from the build logs and the outputs' timestamps, that
+# checks that the licence, the third-party notice and the man page are installed, and, from the build logs and the outputs' timestamps, that
 #   - the first build converts both assets and links a program against gltf-lod::gltflod;
 #   - a second build runs nothing;
 #   - touching the .bin or the texture of the .gltf re-runs exactly that asset;
@@ -20,6 +20,7 @@ cmake --install "$build" --prefix "$tmp/prefix" > "$tmp/install.log"
 for f in LICENSE copyright; do
   [ -f "$tmp/prefix/share/doc/gltf-lod/$f" ] || { echo "FAIL: share/doc/gltf-lod/$f is not installed" >&2; exit 1; }
 done
+[ -f "$tmp/prefix/share/man/man1/gltf-lod.1" ] || { echo "FAIL: the man page share/man/man1/gltf-lod.1 is not installed" >&2; exit 1; }
 grep -q "MIT" "$tmp/prefix/share/doc/gltf-lod/copyright" && grep -q "Apache License, Version 2.0" "$tmp/prefix/share/doc/gltf-lod/copyright" ||
   { echo "FAIL: share/doc/gltf-lod/copyright names neither the MIT licence nor Draco's Apache-2.0" >&2; exit 1; }
 mkdir -p "$tmp/assets"
@@ -143,4 +144,50 @@ flat="$(tr -s ' \n' '  ' < "$tmp/configure.log")"  # CMake wraps long messages
 grep -q "would both write" <<< "$flat" || { cat "$tmp/configure.log"; fail "no clear error for two inputs with one output"; }
 grep -q "characters/scene.glb" <<< "$flat" && grep -q "props/scene.glb" <<< "$flat" ||
   { cat "$tmp/configure.log"; fail "the error does not name both inputs"; }
+echo "ok: $generator"
+
+# IMAGES copy, FORMAT gltf: the images gltf-lod copies beside the outputs are listed at configure
+# time (gltf-lod --print-outputs) and declared BYPRODUCTS, so the rule writes nothing undeclared,
+# a deleted copy is written again (Ninja: a missing byproduct makes its rule run) and clean removes
+# the copies. Two inputs copying one Texture.png into one folder are a configure error.
+mkdir -p "$tmp/tree3/textured"
+sed 's/^{/{"images":[{"uri":"tex.png"}],/' samples/two_materials.gltf > "$tmp/tree3/textured/scene.gltf"
+cp samples/two_materials.bin "$tmp/tree3/textured/"
+printf 'png' > "$tmp/tree3/textured/tex.png"
+for generator in Ninja "Unix Makefiles"; do
+  dir="$tmp/assets-copy-${generator// /-}"
+  cmake -S examples/assets -B "$dir" -G "$generator" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_TREE="$tmp/tree3" \
+    -DEXAMPLE_FORMAT=gltf -DEXAMPLE_IMAGES=copy > "$tmp/configure.log" 2>&1 || { cat "$tmp/configure.log"; fail "configure failed"; }
+  expect_ran "textured/scene " "the first build"
+  left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
+  [ "$left" = "./textured/scene.bin ./textured/scene.gltf ./textured/scene.gltf.d ./textured/scene.gltf.json ./textured/tex.png " ] ||
+    fail "lods/ holds $left"
+  expect_ran "" "a second build"
+  rm "$dir/lods/textured/tex.png"
+  if [ "$generator" = Ninja ]; then
+    expect_ran "textured/scene " "deleting the copied image"
+    [ -f "$dir/lods/textured/tex.png" ] || fail "the deleted copy was not written again"
+  else
+    # Make does not re-run a rule for a missing byproduct (CMake's Makefiles only touch it).
+    build_example
+  fi
+  cmake --build "$dir" --target clean > "$tmp/log" 2>&1 || { cat "$tmp/log"; fail "clean failed"; }
+  left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
+  [ -z "$left" ] || fail "clean left $left"
+  echo "ok: $generator, IMAGES copy"
+done
+generator="IMAGES copy, one image path for two inputs"
+mkdir -p "$tmp/tree4/fox" "$tmp/tree4/truck"
+for a in fox truck; do
+  sed 's/^{/{"images":[{"uri":"Texture.png"}],/' samples/two_materials.gltf > "$tmp/tree4/$a/$a.gltf"
+  cp samples/two_materials.bin "$tmp/tree4/$a/"
+  printf "png $a" > "$tmp/tree4/$a/Texture.png"
+done
+if cmake -S examples/assets -B "$tmp/assets-copy-collide" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_TREE="$tmp/tree4" \
+  -DEXAMPLE_FORMAT=gltf -DEXAMPLE_IMAGES=copy -DEXAMPLE_COLLIDE=ON > "$tmp/configure.log" 2>&1; then
+  fail "two Texture.png copied into flat/ configured"
+fi
+flat="$(tr -s ' \n' '  ' < "$tmp/configure.log")"
+grep -q "would both write $tmp/assets-copy-collide/flat/Texture.png (a copied image)" <<< "$flat" ||
+  { cat "$tmp/configure.log"; fail "no clear error for two copies onto one path"; }
 echo "ok: $generator"

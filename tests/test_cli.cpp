@@ -4,6 +4,8 @@
 
 #include <doctest/doctest.h>
 
+#include <cctype>
+#include <cstring>
 #include <filesystem>
 #include <set>
 #include <string>
@@ -150,4 +152,104 @@ TEST_CASE("cli: --levels 0 on the command line, a config rule's levels still app
     e2e::Json report = e2e::Json::parse(e2e::readBytes(dir / "r.json"));
     CHECK(report["meshes"][0]["levels"].size() == 2);
     CHECK(!report["meshes"][0].contains("skipped"));
+}
+
+TEST_CASE("cli: - reads a .glb from stdin, -o - writes one to stdout (summary on stderr); nothing on stdout on failure") {
+    if (!e2e::samplesPresent()) return;
+    e2e::TempDir dir;
+    const std::string cli = e2e::quote(GLTFLOD_CLI_PATH), input = e2e::quote(e2e::sample("uv_sphere.glb"));
+    // The same bytes as a run on files.
+    REQUIRE(runCli("-q " + input + " -o " + e2e::quote(dir / "file.glb")).code == 0);
+    Run piped = e2e::runShell("( " + cli + " - -o - --report " + e2e::quote(dir / "r.json") + " < " + input + " > " +
+                              e2e::quote(dir / "piped.glb") + " 2> " + e2e::quote(dir / "err.txt") + " )");
+    REQUIRE_MESSAGE(piped.code == 0, e2e::readBytes(dir / "err.txt"));
+    CHECK(e2e::readBytes(dir / "piped.glb") == e2e::readBytes(dir / "file.glb"));
+    CHECK(e2e::readBytes(dir / "err.txt").find("wrote - (") != std::string::npos);
+    e2e::Json report = e2e::Json::parse(e2e::readBytes(dir / "r.json"));
+    CHECK(report["input"] == "-");
+    CHECK(report["output"] == "-");
+    e2e::checkValid({dir / "piped.glb"});
+    // A file from stdin, and stdout from a file.
+    REQUIRE(e2e::runShell("( " + cli + " -q - -o " + e2e::quote(dir / "from_stdin.glb") + " < " + input + " )").code == 0);
+    CHECK(e2e::readBytes(dir / "from_stdin.glb") == e2e::readBytes(dir / "file.glb"));
+    REQUIRE(e2e::runShell("( " + cli + " -q " + input + " -o - > " + e2e::quote(dir / "to_stdout.glb") + " )").code == 0);
+    CHECK(e2e::readBytes(dir / "to_stdout.glb") == e2e::readBytes(dir / "file.glb"));
+
+    // Not a .glb on stdin: exit 2 naming -, nothing on stdout, nothing left in the temporary folder.
+    std::filesystem::create_directories(dir.path / "tmp");
+    e2e::writeBytes(dir / "tmp/.keep", "");
+    Run notglb = e2e::runShell("( TMPDIR=" + e2e::quote(dir / "tmp") + " " + cli + " - -o - < " + e2e::quote(e2e::sample("two_materials.gltf")) +
+                               " > " + e2e::quote(dir / "none.glb") + " )");
+    CHECK(notglb.code == 2);
+    CHECK(notglb.out.find("-: standard input is not a binary glTF") != std::string::npos);
+    CHECK(e2e::readBytes(dir / "none.glb").empty());
+    CHECK(e2e::listDir(dir.path / "tmp") == std::set<std::string>{".keep"});
+    // A corrupt .glb: its error names -, not the spooled file.
+    std::string bytes = e2e::readBytes(e2e::sample("uv_sphere.glb"));
+    e2e::writeBytes(dir / "cut.glb", bytes.substr(0, bytes.size() / 2));
+    Run cut = e2e::runShell("( " + cli + " - -o - < " + e2e::quote(dir / "cut.glb") + " > " + e2e::quote(dir / "none.glb") + " )");
+    CHECK(cut.code == 2);
+    CHECK(cut.out.find("Error: -: ") != std::string::npos);
+    CHECK(cut.out.find("gltf-lod-") == std::string::npos);
+    CHECK(e2e::readBytes(dir / "none.glb").empty());
+    // Usage: - needs -o; -o - takes a .glb with embedded images only; no depfile.
+    CHECK(e2e::runShell("( " + cli + " - < " + input + " )").code == 1);
+    CHECK(runCli(input + " -o - --format gltf").code == 1);
+    CHECK(runCli(input + " -o - --images copy").code == 1);
+    CHECK(runCli(input + " -o - --emit files").code == 1);
+    CHECK(e2e::runShell("( " + cli + " - -o " + e2e::quote(dir / "x.glb") + " -MD < " + input + " )").code == 1);
+    // The report is never a file the run reads, and a failed run removes its previous one.
+    std::filesystem::copy_file(e2e::sample("uv_sphere.glb"), dir / "in.glb");
+    Run onto_input = e2e::runShell("( " + cli + " " + e2e::quote(dir / "in.glb") + " -o - --report " + e2e::quote(dir / "in.glb") + " > /dev/null )");
+    CHECK(onto_input.code == 1);
+    CHECK(onto_input.out.find("the report would overwrite a file the run reads") != std::string::npos);
+    CHECK(e2e::readBytes(dir / "in.glb") == e2e::readBytes(e2e::sample("uv_sphere.glb")));
+    REQUIRE(e2e::readBytes(dir / "r.json").size() > 0);
+    Run failed = e2e::runShell("( " + cli + " - -o - --report " + e2e::quote(dir / "r.json") + " < " + e2e::quote(dir / "cut.glb") + " > /dev/null )");
+    CHECK(failed.code == 2);
+    CHECK(!std::filesystem::exists(dir / "r.json"));
+}
+
+TEST_CASE("cli: the man page (docs/gltf-lod.1) names every option --help names") {
+    std::string page = e2e::readBytes(std::string(GLTFLOD_TESTS_DIR) + "/../docs/gltf-lod.1");
+    REQUIRE(!page.empty());
+    // roff writes a hyphen that must stay one as "\-".
+    for (size_t at = page.find("\\-"); at != std::string::npos; at = page.find("\\-", at)) page.erase(at, 1);
+    Run help = runCli("--help");
+    REQUIRE(help.code == 0);
+    std::set<std::string> options;
+    for (size_t i = 0; i + 1 < help.out.size(); ++i) {
+        // An option: "-" after a blank, "(" or ",", then a letter or a second "-".
+        if (help.out[i] != '-' || (i > 0 && !strchr(" (,", help.out[i - 1]))) continue;
+        size_t j = i + 1;
+        if (help.out[j] == '-') ++j;
+        if (!isalpha(static_cast<unsigned char>(help.out[j]))) continue;
+        while (j < help.out.size() && (isalnum(static_cast<unsigned char>(help.out[j])) || help.out[j] == '-')) ++j;
+        std::string option = help.out.substr(i, j - i);
+        while (option.back() == '-') option.pop_back();
+        options.insert(option);
+    }
+    CHECK(options.size() > 40);
+    CHECK(options.count("--print-outputs") == 1);
+    for (const std::string& option : options) {
+        CAPTURE(option);
+        CHECK(page.find(option) != std::string::npos);
+    }
+}
+
+TEST_CASE("cli: a fatal signal while reading stdin leaves no temporary folder") {
+    e2e::TempDir dir;
+    std::filesystem::create_directories(dir.path / "tmp");
+    const std::string tmp = e2e::quote(dir / "tmp");
+    // stdin stays open (a FIFO this shell holds), so gltf-lod is still spooling it when SIGTERM
+    // comes; the kill waits until the spool file exists, so the handler is known to be installed.
+    const std::string fifo = e2e::quote(dir / "in.fifo");
+    Run r = e2e::runShell("( export TMPDIR=" + tmp + "; mkfifo " + fifo + "; " + e2e::quote(GLTFLOD_CLI_PATH) + " - -o - < " + fifo +
+                          " > /dev/null & pid=$!; exec 3> " + fifo + "; printf glTF >&3; for i in $(seq 200); do ls " + tmp +
+                          "/gltf-lod-*/stdin.glb > /dev/null 2>&1 && break; sleep 0.05; done; ls " + tmp +
+                          "/gltf-lod-*/stdin.glb; kill -TERM $pid; wait $pid; echo \"exit $?\"; exec 3>&- )");
+    CAPTURE(r.out);
+    CHECK(r.out.find("/stdin.glb\n") != std::string::npos);  // it was spooling
+    CHECK(r.out.find("exit 143") != std::string::npos);      // and died of the signal
+    CHECK(e2e::listDir(dir.path / "tmp").empty());
 }

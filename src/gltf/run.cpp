@@ -4,7 +4,10 @@
 #include "config.h"
 #include "document.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -38,8 +41,20 @@ void checkRunOptions(const RunOptions& o) {
         if (!o.depfile_target.empty()) usage("--depfile-target takes one input");
     }
     if (!o.output.empty() && !o.out_dir.empty()) usage("-o and --out-dir cannot be combined");
+    // "-": standard input or output, a .glb without files beside it.
+    if (std::find(o.inputs.begin(), o.inputs.end(), "-") != o.inputs.end()) {
+        if (o.inputs.size() > 1) usage("- (standard input) takes one input");
+        if (o.output.empty()) usage("reading standard input (-) needs -o FILE or -o - (standard output)");
+        if (!o.depfile.empty() || o.depfile_per_output) usage("a depfile cannot list standard input (-)");
+    }
+    if (o.output == "-") {
+        if (!o.format.empty() && o.format != "glb") usage("standard output (-o -) takes --format glb only");
+        if (!o.lod.images.empty() && o.lod.images != "embed") usage("standard output (-o -) takes --images embed only");
+        if (o.lod.emit == "files") usage("--emit files writes several files: not to standard output (-o -)");
+        if (!o.depfile.empty() || o.depfile_per_output) usage("a depfile cannot name standard output (-o -) as its target");
+    }
     if (!o.format.empty() && o.format != "glb" && o.format != "gltf") usage("--format must be glb or gltf, not " + o.format);
-    if (!o.output.empty() && !o.format.empty() && !endsWith(o.output, ("." + o.format).c_str()))
+    if (!o.output.empty() && o.output != "-" && !o.format.empty() && !endsWith(o.output, ("." + o.format).c_str()))
         usage("--format " + o.format + " does not match the output " + o.output);
     if (!o.depfile.empty() && o.depfile_per_output) usage("--depfile and -MD cannot be combined");
     if ((o.depfile_phony || !o.depfile_target.empty()) && o.depfile.empty() && !o.depfile_per_output)
@@ -71,17 +86,12 @@ std::set<std::string> inputsOf(const RunOptions& o, const std::string& input) {
     return out;
 }
 
-// Before anything is written: the files one input's run writes (output, its .bin, depfile, report,
-// copied images) are distinct paths, and none is a file any input of the run reads. Otherwise a
-// usage error (exit 1): `--depfile IN.glb` would replace the input, `--report o.bin` be lost.
-void checkOutputPaths(const RunOptions& o, const std::string& input, const std::string& output, const std::string& depfile,
-                      const std::string& report, const std::set<std::string>& inputs) {
-    Json json;
-    try {
-        json = readJsonOnly(input);
-    } catch (const Error&) {
-        // Reported when the file is processed; the paths given are still compared.
-    }
+// The files one input's run writes, found from its JSON alone: {path, what} for the output, its
+// .bin, the depfile, the report and the copied images. (--emit files adds a file per level made,
+// known only once the chains are built.)
+std::vector<std::pair<std::string, std::string>> filesWritten(const RunOptions& o, const std::string& input, const Json& json,
+                                                              const std::string& output, const std::string& depfile,
+                                                              const std::string& report) {
     std::vector<std::pair<std::string, std::string>> written = {{output, "the output"}};  // path, what
     if (endsWith(output, ".gltf")) {
         // The writer's name for it, unless an image has that name (it then picks another).
@@ -94,8 +104,26 @@ void checkOutputPaths(const RunOptions& o, const std::string& input, const std::
     }
     if (!depfile.empty()) written.emplace_back(depfile, "the depfile");
     if (!report.empty()) written.emplace_back(report, "the report");
-    if (imagesMode(o.lod.images, output) == "copy" && json.is_object())
-        for (const auto& copy : plannedImageCopies(input, json, output)) written.emplace_back(copy.second, "a copied image");
+    if (json.is_object())
+        for (const auto& copy : plannedImageCopies(input, json, output, imagesMode(o.lod.images, output)))
+            written.emplace_back(copy.second, "a copied image");
+    return written;
+}
+
+Json readJsonOrNull(const std::string& input) {
+    try {
+        return readJsonOnly(input);
+    } catch (const Error&) {
+        return Json();  // reported when the file is processed; the paths given are still compared
+    }
+}
+
+// Before anything is written: the files one input's run writes (filesWritten) are distinct paths,
+// and none is a file any input of the run reads. Otherwise a usage error (exit 1): `--depfile
+// IN.glb` would replace the input, `--report o.bin` be lost.
+void checkOutputPaths(const RunOptions& o, const std::string& input, const std::string& output, const std::string& depfile,
+                      const std::string& report, const std::set<std::string>& inputs) {
+    const auto written = filesWritten(o, input, readJsonOrNull(input), output, depfile, report);
     std::map<std::string, std::string> seen;  // canonical path -> what
     for (const auto& [path, what] : written) {
         std::string c = canonicalPath(path);
@@ -167,21 +195,21 @@ void prepareOutputFolders(const RunOptions& o) {
     check(o.report);
 }
 
-// --images copy (the default for .gltf outputs): two different files must not be copied onto one
-// path (two inputs' Texture.png into one --out-dir: one asset would show the other's texture),
-// checked before anything is written. One file shared by several inputs is fine.
+// Copied images (--images copy, the default for .gltf outputs, and what embed cannot embed): two
+// different files must not be copied onto one path (two inputs' Texture.png into one --out-dir: one
+// asset would show the other's texture), checked before anything is written. One file shared by
+// several inputs is fine.
 void checkImageCopies(const RunOptions& o) {
     std::map<std::string, std::pair<std::string, std::string>> source_of;  // destination -> {source, input}
     for (const std::string& in : o.inputs) {
         std::string out = outputPathFor(o, in);
-        if (imagesMode(o.lod.images, out) != "copy") continue;
         Json json;
         try {
             json = readJsonOnly(in);
         } catch (const Error&) {
             continue;  // reported when the file is processed
         }
-        for (const auto& [from, to] : plannedImageCopies(in, json, out)) {
+        for (const auto& [from, to] : plannedImageCopies(in, json, out, imagesMode(o.lod.images, out))) {
             std::error_code ec;
             std::string dest = std::filesystem::weakly_canonical(to, ec).string();
             std::string src = std::filesystem::weakly_canonical(from, ec).string();
@@ -236,8 +264,7 @@ std::string outputPathFor(const RunOptions& o, const std::string& input) {
     return out;
 }
 
-RunResult run(const RunOptions& options, const std::function<void(const FileRun&)>& on_file) {
-    checkRunOptions(options);
+static RunResult runFiles(const RunOptions& options, const std::function<void(const FileRun&)>& on_file) {
     resolveConfig(options.lod);  // a bad config is one usage error, before any file
     try {
         prepareOutputFolders(options);
@@ -336,8 +363,149 @@ RunResult run(const RunOptions& options, const std::function<void(const FileRun&
     return result;
 }
 
+namespace {
+
+void replaceAll(std::string& text, const std::string& from, const std::string& to) {
+    for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size())) text.replace(at, from.size(), to);
+}
+
+// "-" in a file's messages and report instead of the spooled file's path.
+void nameStreams(FileRun& f, const std::vector<std::pair<std::string, std::string>>& names) {
+    for (const auto& [path, name] : names) {
+        replaceAll(f.error, path, name);
+        if (f.input == path) f.input = name;
+        if (f.output == path) f.output = name;
+        LodReport& r = f.report;
+        if (r.input == path) r.input = name;
+        if (r.output == path) r.output = name;
+        for (std::string& w : r.warnings) replaceAll(w, path, name);
+        for (std::string& d : r.dependencies) replaceAll(d, path, name);
+    }
+}
+
+// A private folder for the spooled standard input and output, removed with everything in it; a
+// fatal signal removes it too (installTemporaryFileCleanup), with the files registered by add().
+struct StreamFolder {
+    std::string path;
+    std::vector<int> slots;
+    StreamFolder() {
+        const char* tmp = getenv("TMPDIR");
+        std::string name = std::string(tmp && *tmp ? tmp : "/tmp") + "/gltf-lod-XXXXXX";
+        if (!mkdtemp(name.data())) fail(ErrorKind::Output, name, "", std::string("cannot create a temporary folder (") + strerror(errno) + ")");
+        path = name;
+        slots.push_back(registerTempFile(path.c_str()));
+    }
+    std::string add(const std::string& name) {
+        std::string file = path + "/" + name;
+        slots.push_back(registerTempFile(file.c_str()));
+        return file;
+    }
+    ~StreamFolder() {
+        std::error_code ec;
+        std::filesystem::remove_all(path, ec);
+        for (int slot : slots) unregisterTempFile(slot);
+    }
+};
+
+// Standard input into `path`, which must then be a binary glTF.
+void spoolStdin(const std::string& path) {
+    FILE* out = fopen(path.c_str(), "wb");
+    if (!out) fail(ErrorKind::Output, path, "", std::string("cannot create (") + strerror(errno) + ")");
+    char buffer[1 << 16];
+    size_t n, total = 0;
+    char magic[4] = {};
+    while ((n = fread(buffer, 1, sizeof(buffer), stdin)) > 0) {
+        if (total < 4) memcpy(magic + total, buffer, std::min<size_t>(4 - total, n));
+        total += n;
+        if (fwrite(buffer, 1, n, out) != n) {
+            fclose(out);
+            fail(ErrorKind::Output, path, "", "write failed (disk full?) while reading standard input");
+        }
+    }
+    bool read_error = ferror(stdin) != 0;
+    if (fclose(out) != 0) fail(ErrorKind::Output, path, "", "write failed (disk full?) while reading standard input");
+    if (read_error) throw Error(ErrorKind::Input, "-: cannot read standard input");
+    if (total < 4 || memcmp(magic, "glTF", 4) != 0)
+        throw Error(ErrorKind::Input, "-: standard input is not a binary glTF (.glb): reading - takes .glb only");
+}
+
+// The finished output file onto standard output.
+void copyToStdout(const std::string& path) {
+    FILE* in = fopen(path.c_str(), "rb");
+    if (!in) fail(ErrorKind::Output, path, "", std::string("cannot open (") + strerror(errno) + ")");
+    char buffer[1 << 16];
+    size_t n;
+    bool ok = true;
+    while (ok && (n = fread(buffer, 1, sizeof(buffer), in)) > 0) ok = fwrite(buffer, 1, n, stdout) == n;
+    ok = ok && !ferror(in) && fflush(stdout) == 0;
+    fclose(in);
+    if (!ok) throw Error(ErrorKind::Output, std::string("-: cannot write standard output (") + strerror(errno) + ")");
+}
+
+}  // namespace
+
+RunResult run(const RunOptions& options, const std::function<void(const FileRun&)>& on_file) {
+    checkRunOptions(options);
+    const bool from_stdin = options.inputs.size() == 1 && options.inputs[0] == "-", to_stdout = options.output == "-";
+    if (!from_stdin && !to_stdout) return runFiles(options, on_file);
+
+    // The library reads and writes files: the streams are spooled through a private folder, and
+    // the output reaches stdout only once the run has succeeded (never a partial .glb there).
+    prepareOutputFolders(options);  // the report's folder, before stdin is read
+    // The report is written here (below), so it is checked here as runFiles checks its own.
+    const std::set<std::string> reads = inputsOf(options, options.inputs[0]);
+    if (!options.report.empty() && reads.count(canonicalPath(options.report)))
+        fail(ErrorKind::Usage, options.report, "", "the report would overwrite a file the run reads (of " + options.inputs[0] + ")");
+    StreamFolder folder;
+    RunOptions o = options;
+    std::vector<std::pair<std::string, std::string>> names;
+    if (from_stdin) {
+        o.inputs[0] = folder.add("stdin.glb");
+        spoolStdin(o.inputs[0]);
+        names.emplace_back(o.inputs[0], "-");
+        // Errors and warnings name the input's folder too (its missing URIs).
+        names.emplace_back(folder.path + "/", "");
+    }
+    if (to_stdout) {
+        o.output = folder.add("stdout.glb");
+        o.lod.images = "embed";
+        names.emplace(names.begin(), o.output, "-");
+    }
+    // The report is written here, after the names are put back; process() writes none.
+    const std::string report = o.report;
+    o.report.clear();
+    RunResult result = runFiles(o, {});
+    FileRun& f = result.files[0];
+    if (f.exit_code == 0 && !report.empty()) {
+        try {
+            FileRun named = f;
+            nameStreams(named, names);
+            writeFileAtomically(report, reportJson(named.report));
+        } catch (const Error& e) {
+            f.exit_code = int(e.kind);
+            f.error = e.what();
+            if (!to_stdout) std::remove(o.output.c_str());
+        }
+    }
+    if (f.exit_code == 0 && to_stdout) {
+        try {
+            copyToStdout(o.output);
+        } catch (const Error& e) {
+            f.exit_code = int(e.kind);
+            f.error = e.what();
+        }
+    }
+    // A failed run leaves no previous report behind (runFiles did the same for a file output).
+    if (f.exit_code != 0 && f.exit_code != int(ErrorKind::Usage)) removeStaleOutputs(reads, {report});
+    result.exit_code = std::max(result.exit_code, f.exit_code);
+    nameStreams(f, names);
+    if (on_file) on_file(f);
+    return result;
+}
+
 RunResult printDependencies(const RunOptions& options, bool list) {
     checkRunOptions(options);
+    if (options.inputs == std::vector<std::string>{"-"}) throw Error(ErrorKind::Usage, "--print-deps cannot read standard input (-)");
     resolveConfig(options.lod);
     RunResult result;
     std::vector<std::string> all;
@@ -375,6 +543,35 @@ RunResult printDependencies(const RunOptions& options, bool list) {
         result.error = e.what();
         result.exit_code = std::max(result.exit_code, int(e.kind));
     }
+    return result;
+}
+
+RunResult printOutputs(const RunOptions& options) {
+    checkRunOptions(options);
+    if (options.inputs == std::vector<std::string>{"-"}) throw Error(ErrorKind::Usage, "--print-outputs cannot read standard input (-)");
+    resolveConfig(options.lod);
+    RunResult result;
+    std::vector<std::string> all;
+    for (const std::string& input : options.inputs) {
+        FileRun f;
+        f.input = input;
+        f.output = outputPathFor(options, input);
+        f.depfile = depfileFor(options, f.output);
+        try {
+            // The input's JSON must be readable here: a file that cannot be planned is an error,
+            // as it is for --print-deps.
+            const Json json = readJsonOnly(input);
+            for (const auto& w : filesWritten(options, input, json, f.output, f.depfile, options.inputs.size() == 1 ? options.report : ""))
+                all.push_back(w.first);
+        } catch (const Error& e) {
+            f.exit_code = int(e.kind);
+            f.error = e.what();
+        }
+        result.exit_code = std::max(result.exit_code, f.exit_code);
+        result.files.push_back(std::move(f));
+    }
+    if (options.inputs.size() > 1 && !options.report.empty()) all.push_back(options.report);
+    result.text = dependencyListText(all);
     return result;
 }
 
