@@ -296,8 +296,9 @@ if(GLTFLOD_BUILD_TESTS)
     GLTFLOD_CLI_PATH="$<TARGET_FILE:gltf-lod>")
   gltflod_warnings(gltflod_tests)
   # The tests' own code is checks and file handling: -O1 compiles it in about half the time of
-  # -O3, and the time they run is the library's (built with the build type's flags).
-  target_compile_options(gltflod_tests PRIVATE $<$<CONFIG:Release>:-O1>)
+  # -O3, and the time they run is the library's (built with the build type's flags). Also in the
+  # sanitizer build (RelWithDebInfo).
+  target_compile_options(gltflod_tests PRIVATE $<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O1>)
   if(GLTFLOD_PCH)
     target_precompile_headers(gltflod_tests PRIVATE <doctest/doctest.h> <nlohmann/json.hpp> <filesystem> <string> <vector>
       <map> <set> <functional> <algorithm>)
