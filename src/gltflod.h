@@ -275,7 +275,7 @@ std::vector<double> measureVertexDistances(const MeshView& original, const MeshV
 // triangle is convex, so sampled distances plus the sampling radius bound a whole triangle;
 // branch and bound refines only the pieces that could hold the maximum, within a budget of
 // about two nearest-point queries per triangle of the two meshes. Out of budget the result is
-// the smaller of the bound reached and 1.5 x the largest distance measured: an estimate then,
+// the smaller of the bound reached and 1.3 x the largest distance measured: an estimate then,
 // where big level faces lie over a finely curved original (docs/ARCHITECTURE.md, "Level
 // error"). Level views index the original's vertex array, as LodLevel does.
 std::vector<double> boundLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count,

@@ -880,7 +880,7 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
     double seen = lower;
     size_t queries = 0;
     const size_t budget = 2 * work + 4096;
-    const double kLoose = 1.5;
+    const double kLoose = 1.3;
     auto query = [&](int side, V3 p, uint32_t* slot, uint32_t hint) {
         ++queries;
         double d = distanceTo(*sides[side].other, p, slot, hint);
