@@ -15,9 +15,11 @@
 
 #include <doctest/doctest.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 using e2e::Json;
@@ -73,12 +75,28 @@ TEST_CASE("quality: recorded per-level figures of the scans and game assets do n
     Json now = {{"fractions", Json::array()}, {"tolerance", kTolerance}, {"models", Json::object()}};
     for (double f : kFractions) now["fractions"].push_back(f);
     Floors floors;
+    // The models are measured two at a time (the case is the last of its ctest entry, which runs
+    // alone at the end of ctest -j2), then checked in order; measure() makes no doctest checks.
+    std::vector<std::string> paths;
     for (const char* file : kRecorded) {
         std::string path = std::string(e2e::kModels) + "/" + file;
-        if (!e2e::corpusPresent(path)) continue;
+        paths.push_back(e2e::corpusPresent(path) ? path : std::string());
+    }
+    std::vector<Json> measured(paths.size());
+    std::atomic<size_t> next{0};
+    auto work = [&] {
+        for (size_t i; (i = next.fetch_add(1)) < paths.size();)
+            if (!paths[i].empty()) measured[i] = measure(paths[i]);
+    };
+    std::thread helper(work);
+    work();
+    helper.join();
+    for (size_t i = 0; i < paths.size(); ++i) {
+        const char* file = kRecorded[i];
+        if (paths[i].empty()) continue;
         const std::string model = file;  // CAPTURE of a const char* shows the pointer
         CAPTURE(model);
-        Json levels = measure(path);
+        Json levels = measured[i];
         now["models"][file] = levels;
         if (record) continue;
         REQUIRE_MESSAGE(recorded["models"].contains(file), file << " has no recorded figures: regenerate " << recorded_path);
