@@ -17,6 +17,7 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <exception>
 #include <fstream>
 #include <string>
 #include <thread>
@@ -83,10 +84,14 @@ TEST_CASE("quality: recorded per-level figures of the scans and game assets do n
         paths.push_back(e2e::corpusPresent(path) ? path : std::string());
     }
     std::vector<Json> measured(paths.size());
+    std::vector<std::exception_ptr> failed(paths.size());  // rethrown below, where doctest sees it
     std::atomic<size_t> next{0};
     auto work = [&] {
-        for (size_t i; (i = next.fetch_add(1)) < paths.size();)
-            if (!paths[i].empty()) measured[i] = measure(paths[i]);
+        for (size_t i; (i = next.fetch_add(1)) < paths.size();) try {
+                if (!paths[i].empty()) measured[i] = measure(paths[i]);
+            } catch (...) {
+                failed[i] = std::current_exception();
+            }
     };
     std::thread helper(work);
     work();
@@ -96,7 +101,8 @@ TEST_CASE("quality: recorded per-level figures of the scans and game assets do n
         if (paths[i].empty()) continue;
         const std::string model = file;  // CAPTURE of a const char* shows the pointer
         CAPTURE(model);
-        Json levels = measured[i];
+        if (failed[i]) std::rethrow_exception(failed[i]);
+        const Json& levels = measured[i];
         now["models"][file] = levels;
         if (record) continue;
         REQUIRE_MESSAGE(recorded["models"].contains(file), file << " has no recorded figures: regenerate " << recorded_path);
