@@ -264,6 +264,15 @@ std::string outputPathFor(const RunOptions& o, const std::string& input) {
     return out;
 }
 
+// A file's entry of a run: its input and the paths the run writes for it.
+static FileRun fileRunFor(const RunOptions& o, const std::string& input) {
+    FileRun f;
+    f.input = input;
+    f.output = outputPathFor(o, input);
+    f.depfile = depfileFor(o, f.output);
+    return f;
+}
+
 static RunResult runFiles(const RunOptions& options, const std::function<void(const FileRun&)>& on_file) {
     resolveConfig(options.lod);  // a bad config is one usage error, before any file
     try {
@@ -292,9 +301,7 @@ static RunResult runFiles(const RunOptions& options, const std::function<void(co
     parallelFor(n, file_workers, [&](size_t i) {
         const std::string& input = options.inputs[i];
         FileRun& f = files[i];
-        f.input = input;
-        f.output = outputPathFor(options, input);
-        f.depfile = depfileFor(options, f.output);
+        f = fileRunFor(options, input);
         LodOptions lod = options.lod;
         lod.input = input;
         lod.output = f.output;
@@ -511,10 +518,7 @@ RunResult printDependencies(const RunOptions& options, bool list) {
     std::vector<std::string> all;
     std::vector<std::pair<std::string, std::string>> depfiles;  // path, text
     for (const std::string& input : options.inputs) {
-        FileRun f;
-        f.input = input;
-        f.output = outputPathFor(options, input);
-        f.depfile = depfileFor(options, f.output);
+        FileRun f = fileRunFor(options, input);
         try {
             std::vector<std::string> deps = listDependencies(input, options.lod.config);
             if (list) {
@@ -553,10 +557,7 @@ RunResult printOutputs(const RunOptions& options) {
     RunResult result;
     std::vector<std::string> all;
     for (const std::string& input : options.inputs) {
-        FileRun f;
-        f.input = input;
-        f.output = outputPathFor(options, input);
-        f.depfile = depfileFor(options, f.output);
+        FileRun f = fileRunFor(options, input);
         try {
             // The input's JSON must be readable here: a file that cannot be planned is an error,
             // as it is for --print-deps.
