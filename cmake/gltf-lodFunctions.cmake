@@ -30,6 +30,21 @@
 # re-runs when an input changes), with a warning. GLTF_LOD_NO_DEPFILE=ON forces that path.
 include_guard(GLOBAL)
 
+# _gltf_lod_tool_list(<var> <tool> <target> <input> <flag> [args...]): the lines that
+# `<tool> <input> <flag> [args...]` prints at configure time (--print-deps=list, --print-outputs),
+# as a CMake list in <var>; a failure stops the configure, naming the target and the input.
+function(_gltf_lod_tool_list var tool target input flag)
+  execute_process(COMMAND "${tool}" "${input}" ${flag} ${ARGN}
+    OUTPUT_VARIABLE lines RESULT_VARIABLE result ERROR_VARIABLE error)
+  if(NOT result EQUAL 0)
+    message(FATAL_ERROR "gltf_lod_add_lods(${target}): gltf-lod ${flag} failed on ${input}: ${error}")
+  endif()
+  string(REGEX REPLACE "\n$" "" lines "${lines}")
+  string(REPLACE ";" "\\;" lines "${lines}")
+  string(REPLACE "\n" ";" lines "${lines}")
+  set(${var} "${lines}" PARENT_SCOPE)
+endfunction()
+
 function(gltf_lod_add_lods target)
   cmake_parse_arguments(PARSE_ARGV 1 arg "REPORT;QUIET;WARNINGS_AS_ERRORS" "OUTPUT_DIR;BASE_DIR;FORMAT;LEVELS;CONFIG;COMPRESS;IMAGES;OUTPUTS_VAR" "INPUTS;OPTIONS")
   if(arg_UNPARSED_ARGUMENTS)
@@ -142,14 +157,7 @@ function(gltf_lod_add_lods target)
     endif()
     if(arg_IMAGES STREQUAL "copy")
       # What the run will write, from the input's JSON: the images it copies become byproducts.
-      execute_process(COMMAND "${tool}" "${input}" -o "${output}" --print-outputs ${options}
-        OUTPUT_VARIABLE written RESULT_VARIABLE result ERROR_VARIABLE error)
-      if(NOT result EQUAL 0)
-        message(FATAL_ERROR "gltf_lod_add_lods(${target}): gltf-lod --print-outputs failed on ${input}: ${error}")
-      endif()
-      string(REGEX REPLACE "\n$" "" written "${written}")
-      string(REPLACE ";" "\\;" written "${written}")
-      string(REPLACE "\n" ";" written "${written}")
+      _gltf_lod_tool_list(written "${tool}" "${target}" "${input}" --print-outputs -o "${output}" ${options})
       list(REMOVE_ITEM written "${output}" "${output_dir}/${name}.bin")
       # Two rules must not write one image (Fox's and Truck's Texture.png into one folder).
       foreach(copy IN LISTS written)
@@ -187,14 +195,7 @@ function(gltf_lod_add_lods target)
     else()
       set(deps "${input}")
       if(tool)
-        execute_process(COMMAND "${tool}" "${input}" --print-deps=list ${options}
-          OUTPUT_VARIABLE listed RESULT_VARIABLE result ERROR_VARIABLE error)
-        if(NOT result EQUAL 0)
-          message(FATAL_ERROR "gltf_lod_add_lods(${target}): gltf-lod --print-deps=list failed on ${input}: ${error}")
-        endif()
-        string(REGEX REPLACE "\n$" "" listed "${listed}")
-        string(REPLACE ";" "\\;" listed "${listed}")
-        string(REPLACE "\n" ";" listed "${listed}")
+        _gltf_lod_tool_list(listed "${tool}" "${target}" "${input}" --print-deps=list ${options})
         set(deps ${listed})
       endif()
       set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${input}")

@@ -43,6 +43,12 @@ expect_ran() {
   build_example
   [ "$ran" = "$1" ] || { cat "$tmp/log"; fail "after $2: expected '$1' to run, got '$ran'"; }
 }
+# clean removes everything the rules in $dir wrote under lods/.
+expect_clean() {
+  cmake --build "$dir" --target clean > "$tmp/log" 2>&1 || { cat "$tmp/log"; fail "clean failed"; }
+  left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
+  [ -z "$left" ] || fail "clean left $left"
+}
 
 for generator in Ninja "Unix Makefiles"; do
   dir="$tmp/build-${generator// /-}"
@@ -111,9 +117,7 @@ for generator in Ninja "Unix Makefiles"; do
   cp samples/two_materials.gltf "$tmp/tree/vehicles/truck/scene.gltf"
   expect_ran "vehicles/truck/scene " "fixing the warning"
   # clean removes what the rules wrote: outputs, reports, depfiles.
-  cmake --build "$dir" --target clean > "$tmp/log" 2>&1 || { cat "$tmp/log"; fail "clean failed"; }
-  left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
-  [ -z "$left" ] || fail "clean left $left"
+  expect_clean
   echo "ok: $generator, LANGUAGES NONE, BASE_DIR, WARNINGS_AS_ERRORS, clean"
 done
 # FORMAT gltf with a textured asset: the image goes into the .bin (IMAGES embed), so the rule
@@ -132,9 +136,7 @@ left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
   fail "lods/ holds $left (an undeclared image copy?)"
 grep -q '"bufferView"' "$dir/lods/textured/scene.gltf" && ! grep -q 'tex.png' "$dir/lods/textured/scene.gltf" ||
   fail "the image is not embedded in the .gltf's .bin"
-cmake --build "$dir" --target clean > "$tmp/log" 2>&1 || { cat "$tmp/log"; fail "clean failed"; }
-left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
-[ -z "$left" ] || fail "clean left $left"
+expect_clean
 echo "ok: $generator"
 
 generator="duplicate basenames"
@@ -171,9 +173,7 @@ for generator in Ninja "Unix Makefiles"; do
     # Make does not re-run a rule for a missing byproduct (CMake's Makefiles only touch it).
     build_example
   fi
-  cmake --build "$dir" --target clean > "$tmp/log" 2>&1 || { cat "$tmp/log"; fail "clean failed"; }
-  left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
-  [ -z "$left" ] || fail "clean left $left"
+  expect_clean
   echo "ok: $generator, IMAGES copy"
 done
 generator="IMAGES copy, one image path for two inputs"
