@@ -113,8 +113,12 @@ struct SimplifyOptions {
     float error_ratio_floor = 0.0f;
     // Under the cliff rule, the first level's cap: the larger of max_error_ratio x
     // error_ratio_floor and this (relative to the diagonal; gltfpack's default error limit is
-    // 1 % of a mesh's extent).
+    // 1 % of a mesh's extent). A level after one with no measurable error (at most
+    // kFreeLevelError) gets this cap too: it is the chain's first real step.
     float first_level_error = 0.01f;
+    // The bounding-box diagonal that relative options and errors refer to; 0: the input's. A run
+    // that goes on from an earlier level (simplifyChain under the cliff rule) keeps the original's.
+    float reference_diagonal = 0.0f;
     // With the guard on, a re-costing first takes a cheap lower bound of each candidate's guard
     // error (its quadric distance and the vertex's reach) and measures the fan distances only
     // where the bound may fit the budget (docs/ARCHITECTURE.md, "The guard error is measured
@@ -161,6 +165,11 @@ enum class SimplifyStop : uint8_t {
                       // (UV chart borders, primitive borders, other hard attributes)
     kErrorCap = 3,    // every collapse left would exceed SimplifyOptions::max_error
 };
+
+// A level whose error is at most this (relative to the bounding-box diagonal) shows the input
+// again, as far as the chain's errors go: the cliff rule measures the next step from LOD0, as for
+// the first level (bench/shape_bench.sh leaves steps from such levels out of its ratios too).
+constexpr float kFreeLevelError = 1e-5f;
 
 struct SimplifyStats {
     uint32_t input_triangles = 0;

@@ -176,6 +176,10 @@ public:
     float diagonal() const { return 1.0f / inv_diagonal_; }
     // Measures a level's error at its snapshot (mesh units), instead of the tracked distance.
     std::function<float(const LodLevel&)> measure_;
+    // Under the cliff rule: the first level that came from an earlier state of the run (its
+    // target's state was over the cap). The run ends there, since the state has gone past it;
+    // simplifyChain goes on from that level. SIZE_MAX: none.
+    size_t rewound_ = SIZE_MAX;
 
 private:
     // A worker of a cluster phase: shares primary's mesh state; its heaps, scratch, counters and
@@ -510,6 +514,7 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     }
     for (int k = 0; k < 3; ++k) lo_[k] = lo[k], hi_[k] = hi[k];
     float diagonal = face_count ? length(Vec3{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]}) : 0.0f;
+    if (options_.reference_diagonal > 0) diagonal = options_.reference_diagonal;
     inv_diagonal_ = diagonal > 0 && std::isfinite(diagonal) ? 1.0f / diagonal : 1.0f;
     // The surface BVH and the shells stay for the run; the phases from here on hold them.
     const size_t normals_phase = base + input_normals_.size() * 4 + head_.size() * 4 + incident.size() * 4;
@@ -1747,6 +1752,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     // Earlier states of the run between the last level and this one (the cliff rule's fallback).
     std::vector<LodLevel> candidates;
     LodLevel input;  // the input's state, the first level's fallback under the cliff rule
+    const uint32_t input_triangles = uint32_t(live_faces_);
     // Level k from the current state: its snapshot and error (bounded when a measure is set).
     // Under the cliff rule a level whose error passes the cap is replaced by the coarsest earlier
     // candidate within it, or else by the previous level (a repeat, which the chain drops); the
@@ -1758,6 +1764,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
             level.error = measure_(level);
         }
     };
+    const float first_cap = std::max(options_.max_error_ratio * options_.error_ratio_floor, options_.first_level_error);
     auto within = [&](const LodLevel& level) { return level_cap_ <= 0 || level.error * inv_diagonal_ <= level_cap_ * 1.0001f; };
     auto takeLevel = [&](size_t k) {
         LodLevel& level = levels[k];
@@ -1765,6 +1772,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         measureLevel(level, k);
         if (rule && !within(level)) {
             bool found = false;
+            uint32_t before = k > 0 ? levels[k - 1].triangle_count : input_triangles;
             for (size_t j = candidates.size(); j-- > 0 && !found;) {
                 measureLevel(candidates[j], k);
                 if (within(candidates[j])) {
@@ -1772,6 +1780,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
                     found = true;
                 }
             }
+            if (found && measure_ && level.triangle_count < before && rewound_ == SIZE_MAX) rewound_ = k;
             if (!found) level = k > 0 ? levels[k - 1] : input;  // a repeat, which the chain drops
             level.ratio_capped = true;
         } else if (rule && level_capped_) {
@@ -1779,7 +1788,8 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         }
         if (level.ratio_capped) stats_.ratio_capped_levels++;
         candidates.clear();
-        if (rule) level_cap_ = options_.max_error_ratio * std::max(level.error * inv_diagonal_, options_.error_ratio_floor);
+        if (rule) level_cap_ = level.error * inv_diagonal_ <= kFreeLevelError ? first_cap
+                                                                               : options_.max_error_ratio * std::max(level.error * inv_diagonal_, options_.error_ratio_floor);
     };
     auto takeSnapshots = [&] {
         while (next < target_count && live_faces_ <= targets[next]) takeLevel(next++);
@@ -1791,7 +1801,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         snapshot(input);
         input.error = 0;
         candidates.push_back(input);
-        level_cap_ = std::max(options_.max_error_ratio * options_.error_ratio_floor, options_.first_level_error);
+        level_cap_ = first_cap;
     }
     takeSnapshots();
     if (next == target_count) return levels;
@@ -1834,10 +1844,15 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
             // The cliff rule ended this level above its target: take it as it is, and let the
             // next level go up to its own cap.
             takeLevel(next++);
-            continue;
+        } else {
+            if (!more) break;
+            takeSnapshots();
         }
-        if (!more) break;
-        takeSnapshots();
+        if (rewound_ != SIZE_MAX && next < target_count) {
+            // The state is past the level just taken: the rest is simplifyChain's next run.
+            while (next < target_count) levels[next++] = levels[rewound_];
+            return levels;
+        }
     }
     // No legal collapse is left: the remaining levels get the mesh as reached.
     if (next < target_count) {
@@ -2225,22 +2240,56 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
     st = SimplifyStats{};
     std::vector<LodLevel> levels;
     float diagonal = 0;
+    std::unique_ptr<LevelErrorBound> bound;
+    bool nothing = false;  // set by the constructor's filtering: a mesh of degenerate triangles only
+    std::function<float(const LodLevel&)> measure;
+    size_t from = SIZE_MAX;
     {
         Simplifier simplifier(indices, index_count, positions, vertex_count, positions_stride, options, st);
-        std::unique_ptr<LevelErrorBound> bound;
-        bool nothing = false;  // set by the constructor's filtering: a mesh of degenerate triangles only
+        nothing = st.input_triangles == st.degenerate_input + st.duplicate_input;
         if (options.bound_error) {
             MeshView original{positions, vertex_count, positions_stride, indices, index_count};
             bound.reset(new LevelErrorBound(original, options.bound_tolerance, double(options.bound_floor) * simplifier.diagonal()));
-            nothing = st.input_triangles == st.degenerate_input + st.duplicate_input;
-            simplifier.measure_ = [&](const LodLevel& level) {
+            measure = [&](const LodLevel& level) {
                 if (nothing) return 0.0f;
                 MeshView view{positions, vertex_count, positions_stride, level.indices.data(), level.indices.size()};
                 return float((*bound)(view));
             };
+            simplifier.measure_ = measure;
         }
         levels = simplifier.run(target_triangles, target_count);
         diagonal = simplifier.diagonal();
+        from = simplifier.rewound_;
+    }
+    // Under the cliff rule a level taken from an earlier state ends the run there (the state went
+    // past it, so nothing after it could keep within its cap): the next run starts from that
+    // level, once the last one is gone, with its errors measured against the original and a cap
+    // of ratio x that level's error, on the original's scale. Its guard starts over from the
+    // level's own planes.
+    while (from != SIZE_MAX && from + 1 < target_count) {
+        const LodLevel base = levels[from];
+        SimplifyOptions o = options;
+        o.reference_diagonal = diagonal;
+        float relative = diagonal > 0 ? base.error / diagonal : 0.0f;
+        if (relative > kFreeLevelError) o.first_level_error = o.max_error_ratio * std::max(relative, o.error_ratio_floor);
+        SimplifyStats more;
+        Simplifier next(base.indices.data(), base.indices.size(), positions, vertex_count, positions_stride, o, more);
+        next.measure_ = measure;
+        std::vector<LodLevel> rest = next.run(target_triangles + from + 1, target_count - from - 1);
+        for (size_t i = 0; i < rest.size(); ++i) levels[from + 1 + i] = std::move(rest[i]);
+        st.collapses += more.collapses;
+        st.foldover_rejections += more.foldover_rejections;
+        st.ratio_capped_levels += more.ratio_capped_levels;
+        st.tracked_fold_rejections += more.tracked_fold_rejections;
+        st.surface_fold_rejections += more.surface_fold_rejections;
+        st.stale_pops += more.stale_pops;
+        st.working_bytes = std::max(st.working_bytes, more.working_bytes);
+        st.clusters += more.clusters;
+        st.border_collapses += more.border_collapses;
+        st.stop = more.stop;
+        st.stuck_vertices = more.stuck_vertices;
+        st.stuck_on_seams = more.stuck_on_seams;
+        from = next.rewound_ == SIZE_MAX ? SIZE_MAX : from + 1 + next.rewound_;
     }
     if (options.exact_error && !options.bound_error && !levels.empty()) {
         // Measured, not estimated: a level repeated by a stuck run repeats its error.
@@ -2258,7 +2307,6 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
         std::vector<double> errors = measureLevelErrors(original, views.data(), views.size());
         // Below float resolution of the mesh's extent a distance is rounding (face points are
         // interpolated in double); a mesh of only degenerate triangles has nothing to measure.
-        bool nothing = st.input_triangles == st.degenerate_input + st.duplicate_input;
         for (size_t k = 0; k < levels.size(); ++k) {
             float e = float(errors[which[k]]);
             levels[k].error = e > 1e-7f * diagonal && !nothing ? e : 0.0f;

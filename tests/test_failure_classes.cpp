@@ -5,8 +5,10 @@
 //
 // Two regimes:
 //   - defaults: every shape has a lossless minimum (coplanar faces merged, collinear rows dropped),
-//     and the cliff rule keeps the chain there: every level must measure 0 (Hausdorff), and the
-//     slab and the doorway must reach their minimum counts, worked out by hand below;
+//     and the chain goes there first: its levels measure 0 (Hausdorff) until the first lossy one,
+//     which the cliff rule caps as a first level (1 % of the diagonal, gltfpack's default limit);
+//     the slab and the doorway have nothing lossy within that and must end at their minimum
+//     counts, worked out by hand below;
 //   - forced (--max-error-ratio 0, 6 levels): lossy levels. No level may fold (foldedArea, 16
 //     samples a face: the surface-orientation rule checks the same points and allows 0.25 % of
 //     the input's area), open a border, lose a shell, or lose three quarters of a shell's volume.
@@ -109,7 +111,7 @@ const char* const kFailureSamples[] = {"post_on_base.glb", "door_box.glb", "beve
 
 }  // namespace
 
-TEST_CASE("failure classes: at the defaults every level is lossless, and the slab and the doorway reach their minimum") {
+TEST_CASE("failure classes: at the defaults the levels are lossless down to the first lossy one, which stays within 1 %, and the slab and the doorway end at their minimum") {
     // The minimum of each, by hand. Slab: top 2, bottom 2, four walls and four chamfers 2 each = 20.
     // Door box: front and back are U-shaped octagons (6 each), the floor two rectangles (4), the top
     // 2, the ends 4, the jambs 4 and the lintel 2 = 28.
@@ -118,10 +120,19 @@ TEST_CASE("failure classes: at the defaults every level is lossless, and the sla
         std::string name = sample_name;
         CAPTURE(name);
         std::vector<LevelMesh> levels = runLevels(sample_name, "--levels 6");
+        bool lossless = true;  // so far
         for (size_t k = 1; k < levels.size(); ++k) {
             CAPTURE(k);
             gltflod::SurfaceDeviation d = gltflod::compareSurfaces(levels[0].view(), levels[k].view());
-            CHECK(d.hausdorff_pct < 1e-4);
+            if (lossless && d.hausdorff_pct >= 1e-4) {
+                lossless = false;
+                // The first lossy level: within the first level's cap (the reported error bounds
+                // the Hausdorff distance from above, and the cap applies to it).
+                CHECK(d.hausdorff_pct < 1.0);
+            }
+            // No level folds, lossy or not (the forced case below holds the other shape bars).
+            gltflod::FoldedArea folds = gltflod::foldedArea(levels[0].view(), levels[k].view());
+            CHECK(folds.folded_area <= 0.0025 * 1.05 * folds.original_area);
         }
         auto it = minimum.find(name);
         if (it != minimum.end()) CHECK(levels.back().indices.size() / 3 == it->second);

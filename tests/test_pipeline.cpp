@@ -21,6 +21,7 @@
 
 #include "e2e.h"
 #include "gltf_oracle.h"
+#include "gltflod.h"
 
 #include <algorithm>
 #include <cmath>
@@ -1695,7 +1696,8 @@ namespace {
 
 // The cliff rule in a report: no level's error_ratio (to the larger of the previous level's
 // error and the floor of 1 px with the mesh filling the viewport) above `ratio`, and the ratio
-// is what the errors say.
+// is what the errors say. After a level with no measurable error (gltflod::kFreeLevelError) the
+// next is capped as a first level is, at 1 % of the diagonal (the level error bounds it).
 void checkCliffRule(const Json& report, double ratio) {
     for (const Json& m : report["meshes"]) {
         const Json& levels = m["levels"];
@@ -1703,6 +1705,10 @@ void checkCliffRule(const Json& report, double ratio) {
             INFO("mesh " << m["mesh"] << " \"" << m["name"].get<std::string>() << "\" LOD" << k + 1);
             double e = levels[k]["error"].get<double>(), prev = levels[k - 1]["error"].get<double>();
             double r = levels[k]["error_ratio"].get<double>();
+            if (prev <= gltflod::kFreeLevelError) {
+                CHECK(e <= 0.01 * 1.001);  // the cap applies to the measured level error
+                continue;
+            }
             CHECK(r <= ratio * 1.001);
             if (prev > 0) CHECK(r <= e / prev * 1.0001);  // the floor only ever lowers it
         }
@@ -1739,6 +1745,29 @@ TEST_CASE("pipeline: the cliff rule: no level's error above 3x the previous one'
         REQUIRE(runOn(sample(name.c_str()), "-q --levels 5 -o " + quote(o) + " --report " + quote(rep)).code == 0);
         checkCliffRule(Json::parse(readBytes(rep)), 3.0);
     }
+}
+
+// A level the cliff rule takes from an earlier state of the run (the state at its target measured
+// over the cap) used to end the chain: the run had gone past it, so every later level was over its
+// cap too. The run now goes on from that level. On the finned part at the defaults the first lossy
+// level is such a level (the lossless minimum comes first, then the fins' cylinder loses sides);
+// a level after it must have fewer triangles, within the rule (checkCliffRule).
+TEST_CASE("pipeline: a level the cliff rule held above its target does not end the chain") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::string out = tmp / "fins.glb", report = tmp / "fins.json";
+    REQUIRE(runOn(sample("finned_part.glb"), "-q --levels 4 -o " + quote(out) + " --report " + quote(report)).code == 0);
+    Json j = Json::parse(readBytes(report));
+    checkCliffRule(j, 3.0);
+    const Json& levels = j["meshes"][0]["levels"];
+    size_t held = SIZE_MAX;
+    for (size_t k = 0; k < levels.size() && held == SIZE_MAX; ++k)
+        if (levels[k]["ratio_capped"].get<bool>() && levels[k]["triangles"].get<uint32_t>() > levels[k]["target"].get<uint32_t>()) held = k;
+    INFO(levels.dump());
+    REQUIRE(held != SIZE_MAX);
+    REQUIRE(held + 1 < levels.size());
+    CHECK(levels[held + 1]["triangles"].get<uint32_t>() < levels[held]["triangles"].get<uint32_t>());
+    CHECK(levels[held + 1]["error"].get<double>() > levels[held]["error"].get<double>());
 }
 
 TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("corpus")) {

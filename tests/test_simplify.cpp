@@ -824,3 +824,4 @@ TEST_CASE("simplify: bound_error bounds the Hausdorff distance; the cliff rule e
     // pipeline cuts a chain where the bound still passes it (keptLevels). Here it holds outright.
     CHECK(worst <= 3.0 * 1.0001);
 }
+

@@ -59,8 +59,10 @@ KeptLevels keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triang
         // A simplifier that got stuck repeats a level; a repeat adds nothing.
         if (l.triangle_count >= previous || l.triangle_count < std::max<uint32_t>(options.min_triangles, 1)) continue;
         // The cliff rule, on the measured errors (the simplifier kept to it on its own estimate):
-        // a level more than max_error_ratio x the previous kept one ends the chain.
+        // a level more than max_error_ratio x the previous kept one ends the chain. After a level
+        // with no measurable error the next is capped as a first level is, by the simplifier.
         if (options.max_error_ratio > 0 && !kept.levels.empty() &&
+            levels[kept.levels.back()].error > kFreeLevelError * bbox_diagonal &&
             l.error > options.max_error_ratio * std::max(levels[kept.levels.back()].error, floor) * 1.0001f) {
             kept.cut = k;
             kept.ratio_cut = true;
