@@ -279,6 +279,7 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_config.cpp
     tests/test_layout.cpp
     tests/test_memory.cpp
+    tests/test_memory_io.cpp
     tests/test_report.cpp
     tests/test_images.cpp
     tests/test_rules.cpp

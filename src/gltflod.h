@@ -6,6 +6,7 @@
 // throws gltflod::Error with a message that names the file and the glTF object.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -136,6 +137,10 @@ struct SimplifyOptions {
     // Threads for the clusters of one mesh (and the re-costing after them); 0 = hardware
     // threads. The output never depends on it. Meshes below cluster_min_triangles use one thread.
     unsigned threads = 1;
+    // Optional: read every 4096 collapses; once true the run stops where it is, its levels are
+    // the mesh as reached (not measured) and SimplifyStats::stop is kCancelled. May be set from
+    // another thread.
+    const std::atomic<bool>* cancel = nullptr;
 };
 
 struct LodLevel {
@@ -160,6 +165,7 @@ enum class SimplifyStop : uint8_t {
     kSeams = 2,       // no legal collapse left; most remaining vertices are on attribute seams
                       // (UV chart borders, primitive borders, other hard attributes)
     kErrorCap = 3,    // every collapse left would exceed SimplifyOptions::max_error
+    kCancelled = 4,   // SimplifyOptions::cancel was set during the run: discard the levels
 };
 
 struct SimplifyStats {

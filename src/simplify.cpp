@@ -1646,6 +1646,9 @@ bool Simplifier::greedyTo(size_t target, bool* capped) {
     std::vector<uint32_t>& ring = ring_;
     std::vector<uint32_t>& refresh = refresh_;
     while (live_faces_ > target) {
+        // SimplifyOptions::cancel, read every 4096 collapses (a relaxed load: the stop need not be
+        // exact). run() then ends as when no collapse is left; simplifyChain sets the stop reason.
+        if (options_.cancel && (stats_.collapses & 4095) == 0 && options_.cancel->load(std::memory_order_relaxed)) return false;
         // Only the primary compacts: a cluster worker shares the arrays with the others.
         if (own_ && 2 * live_faces_ < corners_.size() / 3) compactFaces();
         if (heap_size_[0] == 0) {
@@ -2234,7 +2237,7 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
             bound.reset(new LevelErrorBound(original, options.bound_tolerance, double(options.bound_floor) * simplifier.diagonal()));
             nothing = st.input_triangles == st.degenerate_input + st.duplicate_input;
             simplifier.measure_ = [&](const LodLevel& level) {
-                if (nothing) return 0.0f;
+                if (nothing || (options.cancel && options.cancel->load())) return 0.0f;  // cancelled: discarded
                 MeshView view{positions, vertex_count, positions_stride, level.indices.data(), level.indices.size()};
                 return float((*bound)(view));
             };
@@ -2242,7 +2245,8 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
         levels = simplifier.run(target_triangles, target_count);
         diagonal = simplifier.diagonal();
     }
-    if (options.exact_error && !options.bound_error && !levels.empty()) {
+    if (options.cancel && options.cancel->load()) st.stop = SimplifyStop::kCancelled;
+    if (options.exact_error && !options.bound_error && !levels.empty() && st.stop != SimplifyStop::kCancelled) {
         // Measured, not estimated: a level repeated by a stuck run repeats its error.
         MeshView original{positions, vertex_count, positions_stride, indices, index_count};
         std::vector<MeshView> views;
