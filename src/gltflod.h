@@ -21,7 +21,8 @@ constexpr const char* kVersion = "0.1.0";
 
 // What went wrong, for the command line's exit code (the values are the exit codes). Warnings:
 // LodOptions::warnings_as_errors was set and the run had warnings (nothing was written).
-enum class ErrorKind { Usage = 1, Input = 2, Unsupported = 3, Output = 4, Warnings = 5 };
+// Cancelled: LodOptions::cancel was set (nothing was written; the command line never sets it).
+enum class ErrorKind { Usage = 1, Input = 2, Unsupported = 3, Output = 4, Warnings = 5, Cancelled = 6 };
 
 struct Error : std::runtime_error {
     using std::runtime_error::runtime_error;  // ErrorKind::Input
@@ -426,6 +427,11 @@ struct LodOptions {
     bool warnings_as_errors = false;
     // Optional: called after each mesh is simplified, serialized (never two calls at once).
     std::function<void(size_t meshes_done, size_t mesh_count)> progress;
+    // Optional: once *cancel is true, the run stops with Error(ErrorKind::Cancelled) and writes
+    // nothing. Read before the input is read, before each mesh, inside each simplification (as
+    // SimplifyOptions::cancel, which this replaces) and before the output is written; may be set
+    // from another thread or from `progress`. The flag must outlive the run.
+    const std::atomic<bool>* cancel = nullptr;
     // A depfile will be written: a dependency whose path holds CR, LF or NUL (Make cannot say it)
     // is an Input error before anything is written.
     bool check_dependency_paths = false;
@@ -515,6 +521,49 @@ struct LodReport {
 // Unsupported for an unknown required extension or a glTF version other than 2.x, Output when the
 // output cannot be written.
 LodReport process(const LodOptions& options);
+
+// ---------------------------------------------------------------------------------------------
+// The pipeline on bytes in memory (src/gltf/pipeline.cpp), for an engine importer or an editor
+// plug-in that holds the asset: nothing is read from or written to the filesystem, except the
+// config file when LodOptions::config names one.
+// ---------------------------------------------------------------------------------------------
+
+// Gives the bytes of an external file of an in-memory input: `path` is a buffer's or image's uri
+// (not a data: uri) percent-decoded and normalized, relative to the input ("tex/a b.png" for
+// "./tex/a%20b.png"). Returns false, *error optionally set, when there is no such file. A uri
+// outside the input's folder ("..", absolute) never reaches it unless allow_external_uris is set.
+using UriResolver = std::function<bool(const std::string& path, std::vector<uint8_t>* bytes, std::string* error)>;
+
+struct MemoryInput {
+    const uint8_t* data = nullptr;  // a .glb, or a .gltf's JSON text (told apart by the first bytes);
+    size_t size = 0;                // not copied: it must outlive the call
+    // Stands for the input's path: in messages, the report's "input", and the default output
+    // name (defaultOutputPath).
+    std::string name = "memory.glb";
+    UriResolver resolver;  // empty: every external uri is an Input error naming it
+};
+
+// A file of the output, as a file run would write it beside the main output.
+struct MemoryFile {
+    std::string name;  // relative to the main output: the path its uri in the output names
+    std::vector<uint8_t> bytes;
+};
+
+struct MemoryOutput {
+    std::vector<uint8_t> bytes;      // the .glb, or the .gltf's JSON text
+    std::vector<MemoryFile> files;   // a .gltf's .bin, copied images, --emit files' level files
+};
+
+// process() on bytes in memory: reads `input` (its external files through input.resolver, under
+// the rules of a file input: uris confined to the input's folder unless allow_external_uris, every
+// declared size and every file the resolver gives within max_memory) and fills *output, byte for
+// byte what process() writes for the same files. options.input is not used (input.name stands for
+// it); options.output only names the output: its extension picks .glb or .gltf and its stem the
+// .bin's name (empty: defaultOutputPath(input.name)); options.report must be empty (reportJson of
+// the returned report gives it). Images: "embed" (the .glb default) puts them in the output,
+// "copy" (the .gltf default) in output->files, "keep" leaves their uris as the input has them.
+// Throws as process() does; *output is changed only when the run succeeds.
+LodReport processMemory(const MemoryInput& input, const LodOptions& options, MemoryOutput* output);
 
 // The version of docs/report.schema.json the report follows (its "schema_version").
 constexpr int kReportSchemaVersion = 1;

@@ -107,6 +107,13 @@ struct Document {
     // The buffer writeDocument puts first in the merged buffer, -1 = none: emitAppended's LOD
     // levels (coarsest first), so that they precede LOD0's input data.
     int64_t first_buffer = -1;
+    // processMemory: the input's bytes and resolver (null: the filesystem). Its image files are
+    // resolved once, when the document is read, into memory_images (by uri as written; an image
+    // the resolver does not give is absent, as a missing file); memory_bytes counts every byte
+    // the input and the resolver gave (the report's input_bytes).
+    const MemoryInput* memory = nullptr;
+    std::map<std::string, std::vector<uint8_t>> memory_images;
+    uint64_t memory_bytes = 0;
 };
 
 // What reading may use and follow.
@@ -124,11 +131,14 @@ struct ReadLimits {
 // Reads a .gltf (external or data: URIs) or .glb file, decodes compressed input (decode.h) and
 // validates the result (validateDocument). Throws Error naming the file and object: Input for a
 // malformed file, Unsupported for a required extension the tool does not know. Only regular
-// files are opened, and only buffers some bufferView uses are read.
-Document readDocument(const std::string& path, const ReadLimits& limits = ReadLimits());
+// files are opened, and only buffers some bufferView uses are read. With `memory`, the file is
+// memory->data and its external files come from memory->resolver (path then only names it).
+Document readDocument(const std::string& path, const ReadLimits& limits = ReadLimits(), const MemoryInput* memory = nullptr);
 
 // The file a buffer or image uri (not data:) names: "" with *file set, else why it is refused
-// (see ReadLimits::allow_external_uris).
+// (see ReadLimits::allow_external_uris). For an in-memory input (doc.memory) the test is on the
+// path alone (no ".." out of the input's folder, not absolute), and *file is normalized: what
+// the resolver gets.
 std::string resolveUri(const Document& doc, const std::string& uri, bool allow_external, std::string* file);
 
 // Reads the whole of a regular file of at most max_bytes into *data: "" on success, else why not
@@ -195,9 +205,13 @@ std::vector<uint32_t> indicesAsUint32(const AccessorData& a, const std::string& 
 // WriteOptions::warnings_as_errors: any warning (those already in `warnings` included) throws
 // Error(ErrorKind::Warnings) listing them, before anything is renamed into place.
 // WriteOptions::images: LodOptions::images ("" = embed for .glb, copy for .gltf).
+// WriteOptions::memory (processMemory): every file goes into it, {path as the file would have,
+// bytes}, once all are complete, and the filesystem is not touched; a document read from memory
+// has its images in doc.memory_images, and "keep" leaves their uris as they are.
 struct WriteOptions {
     bool warnings_as_errors = false;
     std::string images;
+    std::vector<MemoryFile>* memory = nullptr;
 };
 // The image mode in effect for an output path ("embed", "copy" or "keep").
 std::string imagesMode(const std::string& requested, const std::string& out_path);
@@ -224,6 +238,12 @@ Json reportHeader();
 std::string located(const std::string& file, const std::string& object, const std::string& message);
 // Throws Error(kind, located(file, object, message)).
 [[noreturn]] void fail(ErrorKind kind, const std::string& file, const std::string& object, const std::string& message);
+
+// LodOptions::cancel is set; and the one error of a cancelled run, "file: cancelled".
+inline bool cancelled(const std::atomic<bool>* cancel) { return cancel && cancel->load(); }
+inline void checkCancel(const std::atomic<bool>* cancel, const std::string& file) {
+    if (cancelled(cancel)) fail(ErrorKind::Cancelled, file, "", "cancelled");
+}
 
 // Helpers for messages and lookups on a const JSON tree (never inserts).
 inline const Json* member(const Json& j, const char* key) {

@@ -338,6 +338,7 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options,
     // A big mesh is simplified on the threads process() gave it (LodOptions::jobs is this mesh's
     // share here); its output is the same for any count.
     so.threads = options.jobs;
+    so.cancel = options.cancel;
     so.vertex_class = seams.vertex_class.empty() ? nullptr : seams.vertex_class.data();
     so.vertex_attributes = seams.attributes.empty() ? nullptr : seams.attributes.data();
     so.attribute_count = seams.attributes.empty() ? 0 : seams.attribute_count;
@@ -361,6 +362,7 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options,
         SimplifyStats st;
         std::vector<LodLevel> c = simplifyChain(indices.data(), indices.size(), positions.data(), vertex_count, 12,
                                                 targets.data(), targets.size(), so, &st);
+        if (st.stop == SimplifyStop::kCancelled) checkCancel(options.cancel, doc.path);
         KeptLevels k = keptLevels(c, triangles, diagonal, capped);
         if (attempt == 0 || k.levels.size() > kept_levels.levels.size()) {
             chain = std::move(c);

@@ -221,7 +221,7 @@ std::vector<uint8_t> authoredChainMeshes(const Document& doc, size_t mesh_count,
 // one fails, the level files already written are removed. Returns the output's size.
 uint64_t writeLevelFiles(const Document& doc, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
                          const std::vector<uint8_t>& unshown, LodReport& report, const std::vector<ExtraOutput>& extra,
-                         const LodOptions& options) {
+                         const WriteOptions& write_options) {
     size_t levels = 0;
     for (const std::vector<int64_t>& l : lod_meshes) levels = std::max(levels, l.size());
     std::vector<std::string> written;
@@ -230,12 +230,11 @@ uint64_t writeLevelFiles(const Document& doc, const std::vector<int64_t>& node_m
             LevelFile f = levelFile(doc.json, doc.buffers, node_mesh, lod_meshes, k, unshown);
             std::string path = levelFilePath(report.output, k);
             std::vector<std::string> warnings;  // the same image warnings as LOD0's: said once, below
-            writeDocument(doc, f.json, f.buffers, path, &warnings, {}, WriteOptions{options.warnings_as_errors, options.images});
-            written.push_back(path);
+            writeDocument(doc, f.json, f.buffers, path, &warnings, {}, write_options);
+            if (!write_options.memory) written.push_back(path);  // in memory a failed run hands over nothing
         }
         LevelFile f = levelFile(doc.json, doc.buffers, node_mesh, lod_meshes, 0, unshown);
-        return writeDocument(doc, f.json, f.buffers, report.output, &report.warnings, extra,
-                             WriteOptions{options.warnings_as_errors, options.images});
+        return writeDocument(doc, f.json, f.buffers, report.output, &report.warnings, extra, write_options);
     } catch (...) {
         for (const std::string& path : written) {
             std::error_code ec;
@@ -259,7 +258,11 @@ std::string defaultOutputPath(const std::string& input) {
     return input + ".lod.glb";
 }
 
-LodReport process(const LodOptions& requested) {
+namespace {
+
+// process() and processMemory(): with `memory`, the input comes from it and every file written
+// goes into *written instead of the filesystem.
+LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, std::vector<MemoryFile>* written) {
     Clock::time_point start = Clock::now();
     const ResolvedConfig config = resolveConfig(requested);
     const LodOptions& options = config.base.options;  // defaults < config defaults < requested
@@ -268,14 +271,14 @@ LodReport process(const LodOptions& requested) {
     checkOptions(options, !config.base.skip, max_memory, &report.warnings);
     report.input = options.input;
     report.output = options.output.empty() ? defaultOutputPath(options.input) : options.output;
-    {
-        std::error_code ec;
-        if (std::filesystem::equivalent(report.input, report.output, ec))
-            fail(ErrorKind::Usage, report.output, "", "the output path is the input file");
-    }
+    checkCancel(options.cancel, report.input);
+    if (memory && !options.report.empty())
+        throw Error(ErrorKind::Usage, "processMemory writes no file: options.report must be empty (reportJson gives the report)");
+    std::error_code ec;
+    if (!memory && std::filesystem::equivalent(report.input, report.output, ec))
+        fail(ErrorKind::Usage, report.output, "", "the output path is the input file");
 
     if (!options.report.empty()) {
-        std::error_code ec;
         if (std::filesystem::equivalent(report.input, options.report, ec))
             fail(ErrorKind::Usage, options.report, "", "the report path is the input file");
     }
@@ -284,13 +287,13 @@ LodReport process(const LodOptions& requested) {
     limits.max_memory = max_memory;
     limits.bytes_per_vertex = options.draco ? kBytesPerVertexDraco : kBytesPerVertex;
     limits.allow_external_uris = options.allow_external_uris;
-    Document doc = readDocument(options.input, limits);
+    Document doc = readDocument(options.input, limits, memory);
     report.dependencies = documentDependencies(doc.path, doc.json);
     if (!config.path.empty() && std::find(report.dependencies.begin(), report.dependencies.end(), config.path) == report.dependencies.end())
         report.dependencies.push_back(config.path);
     if (options.check_dependency_paths)
         for (const std::string& d : report.dependencies) makeEscape(d);
-    report.input_bytes = inputBytes(documentDependencies(doc.path, doc.json));
+    report.input_bytes = memory ? doc.memory_bytes : inputBytes(documentDependencies(doc.path, doc.json));
     Json& json = doc.json;
     // The input's meshes no node shows: a level file keeps them as the default output does.
     std::vector<uint8_t> unshown(json.contains("meshes") ? json["meshes"].size() : 0, 1);
@@ -361,6 +364,7 @@ LodReport process(const LodOptions& requested) {
     unsigned mesh_workers = unsigned(std::max<size_t>(1, std::min<size_t>(jobs, work.size())));
     unsigned mesh_threads = std::max(1u, jobs / mesh_workers);
     parallelFor(work.size(), mesh_workers, [&](size_t w) {
+        if (cancelled(options.cancel)) return;  // the meshes left are not started
         size_t m = work[w];
         try {
             LodOptions mesh_options = settings[m].options;
@@ -373,6 +377,7 @@ LodReport process(const LodOptions& requested) {
         ++done;
         if (options.progress) options.progress(done, work.size());
     });
+    checkCancel(options.cancel, doc.path);  // before the meshes' errors: a cancelled mesh stops with one
     for (size_t m : work)
         if (errors[m]) std::rethrow_exception(errors[m]);
     for (size_t m : work) {
@@ -420,6 +425,8 @@ LodReport process(const LodOptions& requested) {
         }
     for (MeshLodReport& r : skipped) report.meshes.push_back(std::move(r));
     std::stable_sort(report.meshes.begin(), report.meshes.end(), [](const MeshLodReport& a, const MeshLodReport& b) { return a.mesh < b.mesh; });
+    checkCancel(options.cancel, doc.path);  // the last point before anything is written
+    const WriteOptions write_options{options.warnings_as_errors, options.images, written};
     std::vector<ExtraOutput> extra;
     if (!options.report.empty())
         extra.push_back({options.report, [&](uint64_t main_size) {
@@ -428,17 +435,41 @@ LodReport process(const LodOptions& requested) {
                              return reportJson(report);
                          }});
     if (files) {
-        report.output_bytes = writeLevelFiles(doc, node_mesh, lod_meshes, unshown, report, extra, options);
+        report.output_bytes = writeLevelFiles(doc, node_mesh, lod_meshes, unshown, report, extra, write_options);
     } else if (rebuilt && !options.meshopt) {
         // The old levels' meshes, which no node shows any more, are dropped with their data.
         LevelFile f = levelFile(json, doc.buffers, node_mesh, lod_meshes, 0, unshown);
-        report.output_bytes = writeDocument(doc, f.json, f.buffers, report.output, &report.warnings, extra,
-                                            WriteOptions{options.warnings_as_errors, options.images});
+        report.output_bytes = writeDocument(doc, f.json, f.buffers, report.output, &report.warnings, extra, write_options);
     } else {
-        report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings, extra,
-                                            WriteOptions{options.warnings_as_errors, options.images});
+        report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings, extra, write_options);
     }
     report.total_ms = msSince(start);
+    return report;
+}
+
+}  // namespace
+
+LodReport process(const LodOptions& options) { return runPipeline(options, nullptr, nullptr); }
+
+LodReport processMemory(const MemoryInput& input, const LodOptions& options, MemoryOutput* output) {
+    LodOptions o = options;
+    o.input = input.name.empty() ? std::string("memory.glb") : input.name;
+    std::vector<MemoryFile> written;
+    LodReport report = runPipeline(o, &input, &written);
+    // The main file, and the others by the path relative to it that their uris name (an image
+    // shared by --emit files' level files is one file).
+    MemoryOutput out;
+    const std::string dir = folderOf(report.output);
+    for (MemoryFile& f : written) {
+        if (f.name == report.output) {
+            out.bytes = std::move(f.bytes);
+            continue;
+        }
+        if (startsWith(f.name, dir.c_str())) f.name = f.name.substr(dir.size());
+        auto same = [&](const MemoryFile& g) { return g.name == f.name; };
+        if (std::none_of(out.files.begin(), out.files.end(), same)) out.files.push_back(std::move(f));
+    }
+    *output = std::move(out);
     return report;
 }
 

@@ -23,6 +23,11 @@
 namespace gltflod {
 namespace {
 
+// "FILE: 0.07 GB, over LIMIT of 0.06 GB".
+std::string overLimit(const std::string& file, uint64_t bytes, uint64_t max_bytes, const char* limit) {
+    return file + ": " + gigabytes(bytes) + ", over " + limit + " of " + gigabytes(max_bytes);
+}
+
 // Reads a regular file: folders, FIFOs and devices are refused before they are opened (a FIFO
 // would block, a folder reads as 2^63 bytes), and only the first `want` bytes are read (the whole
 // file when want is UINT64_MAX), at most max_bytes (`limit` names that bound in the message). ""
@@ -47,7 +52,7 @@ std::string readFile(const std::string& file, uint64_t want, uint64_t max_bytes,
     if (want == UINT64_MAX) want = size;
     if (want > max_bytes) {
         close(fd);
-        return file + ": " + gigabytes(want) + ", over " + limit + " of " + gigabytes(max_bytes);
+        return overLimit(file, want, max_bytes, limit);
     }
     data->resize(size_t(want));
     size_t got = 0;
@@ -61,6 +66,35 @@ std::string readFile(const std::string& file, uint64_t want, uint64_t max_bytes,
         got += size_t(n);
     }
     close(fd);
+    return "";
+}
+
+// An external file of the input (a buffer's or an image's, `file` as resolveUri gives it), read as
+// readFile reads it: from the filesystem, or for an in-memory input from its resolver, under the
+// same limits (the whole answer within max_bytes, at least `want` bytes, of which `want` are
+// kept). Every byte given counts in doc.memory_bytes. "" on success, else why not, naming the uri;
+// *missing (optional) is set when the resolver has no such file.
+std::string readExternal(Document& doc, const std::string& uri, const std::string& file, uint64_t want, uint64_t max_bytes,
+                         std::vector<uint8_t>* data, bool* missing = nullptr) {
+    if (!doc.memory) return readFile(file, want, max_bytes, data);
+    std::string error;
+    data->clear();
+    if (!doc.memory->resolver || !doc.memory->resolver(file, data, &error)) {
+        if (missing) *missing = true;
+        data->clear();
+        return "uri " + uri + ": " + (doc.memory->resolver ? "the resolver has no file " + file : std::string("no resolver for external files")) +
+               (error.empty() ? "" : " (" + error + ")");
+    }
+    doc.memory_bytes += data->size();
+    if (data->size() > max_bytes) {
+        std::string why = overLimit("uri " + uri + ": the resolver gave " + std::to_string(data->size()) + " bytes", data->size(),
+                                    max_bytes, "the --max-memory budget");
+        *data = {};
+        return why;
+    }
+    if (want != UINT64_MAX && data->size() < want)
+        return "byteLength " + std::to_string(want) + " but uri " + uri + " has only " + std::to_string(data->size()) + " bytes";
+    if (want != UINT64_MAX) data->resize(size_t(want));
     return "";
 }
 
@@ -92,7 +126,7 @@ bool decodeBase64(const char* s, size_t n, std::vector<uint8_t>* out) {
 
 // Loads the bytes a URI (data: or a file inside the input's folder) points to, exactly `length`
 // of them; false with *why set on failure.
-bool loadUri(const Document& doc, const std::string& uri, uint64_t length, const ReadLimits& limits, std::vector<uint8_t>* data,
+bool loadUri(Document& doc, const std::string& uri, uint64_t length, const ReadLimits& limits, std::vector<uint8_t>* data,
              std::string* why, std::string* file) {
     if (uri.compare(0, 5, "data:") == 0) {
         size_t comma = uri.find(',');
@@ -113,7 +147,7 @@ bool loadUri(const Document& doc, const std::string& uri, uint64_t length, const
     }
     *why = resolveUri(doc, uri, limits.allow_external_uris, file);
     if (!why->empty()) return false;
-    *why = readFile(*file, length, limits.max_memory, data);
+    *why = readExternal(doc, uri, *file, length, limits.max_memory, data);
     return why->empty();
 }
 
@@ -348,65 +382,91 @@ uint64_t defaultMaxMemory() {
     return pages > 0 && page > 0 ? uint64_t(pages) * uint64_t(page) / 2 : (uint64_t(4) << 30);
 }
 
-std::string resolveUri(const Document& doc, const std::string& uri, bool allow_external, std::string* file) {
+namespace {
+
+// Inside the folder `dir` once ".." and symbolic links are resolved.
+bool insideFolder(const std::string& dir, const std::string& file) {
     namespace fs = std::filesystem;
-    std::string why = uriFile(doc.dir, uri, file);
-    if (!why.empty() || allow_external) return why;
-    const bool absolute = uriToPath(uri)[0] == '/';  // outside, whatever it names, unless allowed
-    // Inside the input's folder once ".." and symbolic links are resolved.
     std::error_code ec;
-    fs::path base = fs::weakly_canonical(fs::absolute(doc.dir.empty() ? std::string(".") : doc.dir, ec), ec);
-    fs::path target = ec ? fs::path() : fs::weakly_canonical(fs::absolute(*file, ec), ec);
-    if (!ec && !absolute) {
-        auto b = base.begin(), t = target.begin();
-        for (; b != base.end() && t != target.end() && *b == *t; ++b, ++t) {
-        }
-        while (b != base.end() && b->empty()) ++b;  // a trailing separator
-        if (b == base.end() && t != target.end()) return "";
+    fs::path base = fs::weakly_canonical(fs::absolute(dir.empty() ? std::string(".") : dir, ec), ec);
+    fs::path target = ec ? fs::path() : fs::weakly_canonical(fs::absolute(file, ec), ec);
+    if (ec) return false;
+    auto b = base.begin(), t = target.begin();
+    for (; b != base.end() && t != target.end() && *b == *t; ++b, ++t) {
     }
+    while (b != base.end() && b->empty()) ++b;  // a trailing separator
+    return b == base.end() && t != target.end();
+}
+
+}  // namespace
+
+std::string resolveUri(const Document& doc, const std::string& uri, bool allow_external, std::string* file) {
+    std::string why = uriFile(doc.dir, uri, file);
+    if (!why.empty()) return why;
+    // In memory there is no folder and there are no links: the normalized path says where it
+    // leads, and is the name the resolver gets.
+    if (doc.memory) *file = std::filesystem::path(*file).lexically_normal().string();
+    if (allow_external) return "";
+    const bool absolute = uriToPath(uri)[0] == '/';  // outside, whatever it names, unless allowed
+    const bool inside = doc.memory ? !file->empty() && *std::filesystem::path(*file).begin() != ".." : insideFolder(doc.dir, *file);
+    if (!absolute && inside) return "";
     return "uri " + uri + " is outside the input's folder (see --allow-external-uris)";
 }
 
-Document readDocument(const std::string& path, const ReadLimits& limits) {
+Document readDocument(const std::string& path, const ReadLimits& limits, const MemoryInput* memory) {
     Document doc;
     doc.path = path;
-    doc.dir = folderOf(path);
+    doc.memory = memory;
+    doc.dir = memory ? "" : folderOf(path);  // in memory, uris stay relative to the input
     doc.input_files.push_back(path);
 
+    // The file's bytes: read (`file`), or the caller's, within the same budget.
     std::vector<uint8_t> file;
-    std::string why = readFile(path, UINT64_MAX, limits.max_memory, &file);
-    if (!why.empty()) fail(ErrorKind::Input, path, "", why);
+    const uint8_t* bytes = file.data();
+    size_t size = 0;
+    if (memory) {
+        if (memory->size > limits.max_memory) fail(ErrorKind::Input, path, "", overLimit(path, memory->size, limits.max_memory, "the --max-memory budget"));
+        bytes = memory->data;
+        size = memory->data ? memory->size : 0;
+        doc.memory_bytes = size;
+    } else {
+        std::string why = readFile(path, UINT64_MAX, limits.max_memory, &file);
+        if (!why.empty()) fail(ErrorKind::Input, path, "", why);
+        bytes = file.data();
+        size = file.size();
+    }
+    std::string why;
     std::vector<uint8_t> bin;
     bool has_bin = false;
-    if (file.size() >= 2 && file[0] == 0x1f && file[1] == 0x8b)
+    if (size >= 2 && bytes[0] == 0x1f && bytes[1] == 0x8b)
         fail(ErrorKind::Unsupported, path, "", "gzip-compressed file; decompress it first");
-    if (file.size() >= 4 && memcmp(file.data(), "glTF", 4) == 0) {
+    if (size >= 4 && memcmp(bytes, "glTF", 4) == 0) {
         // GLB: 12-byte header, a JSON chunk, an optional BIN chunk (unknown chunks are skipped).
-        if (file.size() < 20) fail(ErrorKind::Input, path, "", "GLB header truncated");
-        if (le32(&file[4]) != 2) fail(ErrorKind::Input, path, "", "GLB version " + std::to_string(le32(&file[4])) + " is not 2");
-        if (le32(&file[8]) > file.size())
-            fail(ErrorKind::Input, path, "", "GLB length " + std::to_string(le32(&file[8])) + " but the file has " + std::to_string(file.size()) + " bytes");
-        size_t length = le32(&file[8]);
+        if (size < 20) fail(ErrorKind::Input, path, "", "GLB header truncated");
+        if (le32(&bytes[4]) != 2) fail(ErrorKind::Input, path, "", "GLB version " + std::to_string(le32(&bytes[4])) + " is not 2");
+        if (le32(&bytes[8]) > size)
+            fail(ErrorKind::Input, path, "", "GLB length " + std::to_string(le32(&bytes[8])) + " but the file has " + std::to_string(size) + " bytes");
+        size_t length = le32(&bytes[8]);
         size_t pos = 12;
         bool has_json = false;
         while (pos + 8 <= length) {
-            size_t chunk = le32(&file[pos]);
-            uint32_t type = le32(&file[pos + 4]);
+            size_t chunk = le32(&bytes[pos]);
+            uint32_t type = le32(&bytes[pos + 4]);
             pos += 8;
             if (chunk > length - pos) fail(ErrorKind::Input, path, "", "GLB chunk runs past the end of the file");
             if (!has_json) {
                 if (type != 0x4E4F534A) fail(ErrorKind::Input, path, "", "the first GLB chunk is not JSON");
-                parseJson(&doc, reinterpret_cast<const char*>(&file[pos]), reinterpret_cast<const char*>(&file[pos + chunk]));
+                parseJson(&doc, reinterpret_cast<const char*>(&bytes[pos]), reinterpret_cast<const char*>(&bytes[pos + chunk]));
                 has_json = true;
             } else if (type == 0x004E4942 && !has_bin) {
-                bin.assign(file.begin() + pos, file.begin() + pos + chunk);
+                bin.assign(bytes + pos, bytes + pos + chunk);
                 has_bin = true;
             }
             pos += (chunk + 3) & ~size_t(3);
         }
         if (!has_json) fail(ErrorKind::Input, path, "", "GLB has no JSON chunk");
     } else {
-        parseJson(&doc, reinterpret_cast<const char*>(file.data()), reinterpret_cast<const char*>(file.data() + file.size()));
+        parseJson(&doc, reinterpret_cast<const char*>(bytes), reinterpret_cast<const char*>(bytes + size));
     }
     file.clear();
     file.shrink_to_fit();
@@ -432,6 +492,14 @@ Document readDocument(const std::string& path, const ReadLimits& limits) {
                 if (!bad.empty()) fail(ErrorKind::Input, path, item(list, int64_t(i)), bad);
                 // Read or not, a buffer file is an input file the output must never overwrite.
                 if (std::string(list) == "buffers") doc.input_files.push_back(resolved);
+                // In memory an image is resolved now: the writer embeds or copies these bytes.
+                if (memory && std::string(list) == "images" && !doc.memory_images.count(u)) {
+                    std::vector<uint8_t> image;
+                    bool missing = false;
+                    std::string bad_image = readExternal(doc, u, resolved, UINT64_MAX, limits.max_memory, &image, &missing);
+                    if (!bad_image.empty() && !missing) fail(ErrorKind::Input, path, item(list, int64_t(i)), bad_image);
+                    if (!missing) doc.memory_images[u] = std::move(image);
+                }
             }
         }
 

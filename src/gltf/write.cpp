@@ -76,6 +76,34 @@ private:
     int slot_ = -1;
 };
 
+// The files of one write, all or nothing: temporary files renamed by commit(), or for an
+// in-memory run (WriteOptions::memory) blobs handed over by commit(); dropped otherwise.
+class OutputFiles {
+public:
+    explicit OutputFiles(std::vector<MemoryFile>* memory) : memory_(memory) {}
+    void add(const std::string& path, const void* data, size_t size, const void* data2 = nullptr, size_t size2 = 0) {
+        if (memory_) {
+            const uint8_t *a = static_cast<const uint8_t*>(data), *b = static_cast<const uint8_t*>(data2);
+            pending_.push_back({path, std::vector<uint8_t>(a, a + size)});
+            if (size2) pending_.back().bytes.insert(pending_.back().bytes.end(), b, b + size2);
+            return;
+        }
+        files_.push_back(std::make_unique<TempFile>(path));
+        files_.back()->write(data, size, data2, size2);
+    }
+    void commit() {
+        for (auto& f : files_) f->commit();
+        if (memory_)
+            for (MemoryFile& f : pending_) memory_->push_back(std::move(f));
+        pending_.clear();
+    }
+
+private:
+    std::vector<MemoryFile>* memory_;
+    std::vector<std::unique_ptr<TempFile>> files_;
+    std::vector<MemoryFile> pending_;
+};
+
 void put32(std::vector<uint8_t>& out, uint32_t v) {
     for (int i = 0; i < 4; ++i) out.push_back(uint8_t(v >> (8 * i)));
 }
@@ -155,6 +183,26 @@ bool readImageFile(const std::string& file, std::vector<char>* bytes) {
     return in.eof() || !in.fail();
 }
 
+// The bytes of the external image `uri` names (`file`, resolved against the input's folder): read
+// from the filesystem, or the in-memory input's (resolved when it was read). False when there is
+// no such regular file or it cannot be read.
+bool inputImage(const Document& doc, const std::string& uri, const std::string& file, std::vector<char>* bytes) {
+    if (doc.memory) {
+        auto it = doc.memory_images.find(uri);
+        if (it == doc.memory_images.end()) return false;
+        bytes->assign(it->second.begin(), it->second.end());
+        return true;
+    }
+    std::error_code ec;
+    return fs::is_regular_file(file, ec) && readImageFile(file, bytes);
+}
+
+// Whether that image exists (a regular file, or an image the resolver gave).
+bool inputImageExists(const Document& doc, const std::string& uri, const std::string& file) {
+    std::error_code ec;
+    return doc.memory ? doc.memory_images.count(uri) > 0 : fs::is_regular_file(file, ec);
+}
+
 // The external image files to embed, read now, placed at *total (4-byte aligned), which grows.
 // An image that is missing, unreadable or not embeddable (embedMimeType) is not embedded: the
 // copy step then handles it as before (copied or kept, with its warning).
@@ -167,10 +215,8 @@ std::vector<EmbeddedImage> readImagesToEmbed(const Document& doc, const Json& js
         const Json* uri = member((*images)[i], "uri");
         if (!uri || !uri->is_string() || uri->get<std::string>().compare(0, 5, "data:") == 0) continue;
         std::string file;
-        std::error_code ec;
-        if (!uriFile(doc.dir, uri->get<std::string>(), &file).empty() || !fs::is_regular_file(file, ec)) continue;
         EmbeddedImage e;
-        if (!readImageFile(file, &e.bytes)) continue;
+        if (!uriFile(doc.dir, uri->get<std::string>(), &file).empty() || !inputImage(doc, uri->get<std::string>(), file, &e.bytes)) continue;
         e.mime_type = embedMimeType((*images)[i], e.bytes, file, core_source[i]);
         if (e.mime_type.empty()) continue;
         e.image = i;
@@ -227,8 +273,10 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
     bool glb = endsWith(out_path, ".glb");
     std::string out_dir = folderOf(out_path);
     std::string out_name = out_path.substr(out_dir.size());
-    bool same_folder = canonical(out_dir) == canonical(doc.dir);
-    {
+    // In memory the output has no folder: images are copied into it or kept as they are.
+    const bool memory = write_options.memory != nullptr;
+    bool same_folder = !memory && canonical(out_dir) == canonical(doc.dir);
+    if (!memory) {
         std::error_code ec;
         if (!fs::is_directory(out_dir.empty() ? std::string(".") : out_dir, ec))
             failOutput(out_path, "the folder " + out_dir + " does not exist");
@@ -335,7 +383,7 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
     // External images not embedded (copy, keep, or what embed left): the references stay; files
     // are copied when the output is elsewhere, or (keep) the URIs lead back to them.
     struct Copy {
-        std::string from, to;
+        std::string from, to, uri;
     };
     std::vector<Copy> copies;
     if (const Json* images = member(json, "images")) {
@@ -351,18 +399,18 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
                 if (!same_folder) warnings->push_back(located(doc.path, where, u + " is not a plain relative path; reference kept, file not copied"));
                 continue;
             }
-            if (!fs::is_regular_file(doc.dir + rel, ec)) {
+            if (!inputImageExists(doc, u, doc.dir + rel)) {
                 warnings->push_back(located(doc.path, where, doc.dir + rel + " not found; reference kept"));
                 continue;
             }
-            if (same_folder) continue;
+            if (same_folder || (memory && images_mode == "keep")) continue;
             if (images_mode == "keep") {
                 // The file stays where it is; the URI now leads there from the output's folder.
                 fs::path to = fs::relative(canonical(doc.dir + rel), canonical(out_dir), ec);
                 if (!ec && !to.empty()) json["images"][i]["uri"] = uriEncode(to.generic_string());
                 continue;
             }
-            copies.push_back({doc.dir + rel, out_dir + rel});
+            copies.push_back({doc.dir + rel, out_dir + rel, u});
         }
     }
 
@@ -375,8 +423,9 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         std::set<std::pair<std::string, std::string>> copied;  // two images of one file: one copy
         for (const Copy& c : copies)
             if (copied.emplace(canonical(c.from), canonical(c.to)).second) outputs.push_back(c.to);
-        std::vector<std::string> inputs = doc.input_files;
-        if (const Json* images = member(json_in, "images"))
+        // In memory no output can overwrite an input: they are blobs.
+        std::vector<std::string> inputs = doc.memory ? std::vector<std::string>() : doc.input_files;
+        if (const Json* images = doc.memory ? nullptr : member(json_in, "images"))
             for (const Json& im : *images) {
                 const Json* uri = member(im, "uri");
                 std::string file;
@@ -401,19 +450,17 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
             if (std::find(used.begin(), used.end(), name) == used.end()) used.push_back(name);
         }
     std::string text = json.dump();
-    std::vector<std::unique_ptr<TempFile>> files;
+    OutputFiles files(write_options.memory);
     for (const Copy& c : copies) {
         std::error_code ec;
         fs::path parent = fs::path(c.to).parent_path();
-        if (!parent.empty()) fs::create_directories(parent, ec);
-        std::ifstream in(c.from, std::ios::binary);
-        std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        if (!in.eof() && in.fail()) {
+        if (!parent.empty() && !memory) fs::create_directories(parent, ec);
+        std::vector<char> bytes;
+        if (!inputImage(doc, c.uri, c.from, &bytes)) {
             warnings->push_back(located(c.from, "", "cannot read; reference kept, file not copied"));
             continue;
         }
-        files.push_back(std::make_unique<TempFile>(c.to));
-        files.back()->write(bytes.data(), bytes.size());
+        files.add(c.to, bytes.data(), bytes.size());
     }
 
     std::vector<uint8_t> bin;
@@ -445,31 +492,25 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
             put32(header, uint32_t(total));
             put32(header, 0x004E4942);  // "BIN\0"
         }
-        files.push_back(std::make_unique<TempFile>(out_path));
-        files.back()->write(header.data(), header.size(), bin.data(), bin.size());
+        files.add(out_path, header.data(), header.size(), bin.data(), bin.size());
         main_size = length;
     } else {
-        if (total) {
-            files.push_back(std::make_unique<TempFile>(out_dir + bin_name));
-            files.back()->write(bin.data(), bin.size());
-        }
+        if (total) files.add(out_dir + bin_name, bin.data(), bin.size());
         text.push_back('\n');
-        files.push_back(std::make_unique<TempFile>(out_path));
-        files.back()->write(text.data(), text.size());
+        files.add(out_path, text.data(), text.size());
         main_size = text.size();
     }
     // Every warning is known now (the image copies add theirs); the temporary files go away unrenamed.
     if (warnings_as_errors && !warnings->empty()) failOnWarnings(out_path, *warnings);
     // The extra files (the report) last: they may describe the main file.
-    std::vector<std::unique_ptr<TempFile>> extra_files;
+    OutputFiles extra_files(write_options.memory);
     for (const ExtraOutput& e : extra) {
-        extra_files.push_back(std::make_unique<TempFile>(e.path));
         std::string contents = e.contents(main_size);
-        extra_files.back()->write(contents.data(), contents.size());
+        extra_files.add(e.path, contents.data(), contents.size());
     }
     // Everything is written; rename, the main file last so it never refers to a missing .bin.
-    for (auto& f : extra_files) f->commit();
-    for (auto& f : files) f->commit();
+    extra_files.commit();
+    files.commit();
     return main_size;
 }
 
