@@ -1,7 +1,9 @@
 // The library on bytes in memory (processMemory) and the cancel flag (LodOptions::cancel,
 // SimplifyOptions::cancel): an in-memory run gives the bytes a file run writes, reads external
 // files through the resolver under the file input's rules, and a cancelled run writes nothing.
+#include "document.h"
 #include "e2e.h"
+#include "lod.h"
 #include "meshes.h"
 
 #include <gltflod.h>
@@ -350,6 +352,21 @@ TEST_CASE("library: a cancelled run stops with ErrorKind::Cancelled and writes n
         CHECK(out.bytes.empty());
     }
     CHECK(listDir(dir.path) == inputs);  // no output, no report, no temporary file
+}
+
+TEST_CASE("library: a mesh's simplification gets the run's cancel flag") {
+    if (!samplesPresent()) return;
+    const std::string input = sample("uv_sphere.glb");
+    gltflod::Document doc = gltflod::readDocument(input);
+    std::atomic<bool> cancel{false};
+    gltflod::LodOptions o;
+    o.cancel = &cancel;
+    o.jobs = 1;
+    CHECK(!gltflod::processMesh(doc, 0, o, 1.0f).levels.empty());
+    cancel = true;  // only the simplifier reads it in processMesh: it stops, and the mesh with it
+    Thrown t = thrown([&] { gltflod::processMesh(doc, 0, o, 1.0f); });
+    CHECK(t.kind == int(gltflod::ErrorKind::Cancelled));
+    CHECK(t.what == input + ": cancelled");
 }
 
 TEST_CASE("library: SimplifyOptions::cancel stops the greedy run inside a simplification") {
