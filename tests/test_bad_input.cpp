@@ -546,6 +546,104 @@ TEST_CASE("bad input: JOINTS_0 values past the skin's joint count") {
     }
 }
 
+TEST_CASE("bad input: NORMAL and TANGENT that are not unit vectors (ACCESSOR_VECTOR3_NON_UNIT, ACCESSOR_INVALID_SIGN)") {
+    SUBCASE("plain NORMAL") {
+        BadCase c;
+        Model m = gridModel();
+        float half = 0.5f;
+        memcpy(&m.bin[81 * 12 + 5 * 12 + 8], &half, 4);  // element 5: (0, 0, 0.5)
+        c.gltf(m);
+        c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[1]: element 5 is not a unit vector (length 0.5");
+    }
+    SUBCASE("plain NORMAL within the validator's tolerance is accepted") {
+        BadCase c;
+        Model m = gridModel();
+        float z = 1.006f;  // |length - 1| <= 0.00674 is valid glTF
+        memcpy(&m.bin[81 * 12 + 5 * 12 + 8], &z, 4);
+        m.json["accessors"][1]["max"][2] = z;
+        c.gltf(m);
+        c.succeeds();
+    }
+    SUBCASE("normalized byte NORMAL (KHR_mesh_quantization) is dequantized first") {
+        BadCase c;
+        Model m = gridModel();
+        std::vector<int8_t> n(81 * 3, 0);
+        for (size_t i = 0; i < 81; ++i) n[i * 3 + 2] = 127;
+        n[9 * 3 + 2] = 64;  // 64 / 127: length 0.504
+        int q = m.accessor(m.view(bytesOf(n), 34962), 5120, "VEC3", 81);
+        m.json["accessors"][size_t(q)]["normalized"] = true;
+        m.json["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = q;
+        m.json["extensionsUsed"] = {"KHR_mesh_quantization"};
+        m.json["extensionsRequired"] = {"KHR_mesh_quantization"};
+        c.gltf(m);
+        c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[3]: element 9 is not a unit vector (length 0.50");
+    }
+    SUBCASE("TANGENT w not 1 or -1, TANGENT not VEC4") {
+        for (bool vec3 : {false, true}) {
+            BadCase c;
+            Model m = gridModel();
+            std::vector<float> t;
+            for (size_t i = 0; i < 81; ++i) t.insert(t.end(), {1, 0, 0, i == 3 ? 0.5f : -1.0f});
+            if (vec3) t.resize(81 * 3, 0.0f);
+            int a = m.accessor(m.view(bytesOf(t), 34962), 5126, vec3 ? "VEC3" : "VEC4", 81);
+            m.json["meshes"][0]["primitives"][0]["attributes"]["TANGENT"] = a;
+            c.gltf(m);
+            if (vec3)
+                c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.TANGENT: accessors[3]: is not a VEC4 of floats");
+            else
+                c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.TANGENT: accessors[3]: element 3 has w 0.5");
+        }
+    }
+    SUBCASE("Draco: NORMAL mapped to the POSITION attribute of the payload") {
+        // The validator cannot decode Draco, so the input looks valid; decoded, NORMAL holds
+        // positions, which the output would carry as plain data.
+        BadCase c;
+        Model m = gridModel(4);
+        gltflod::DracoEncoded e = dracoGrid(grid(4));
+        REQUIRE(!e.bytes.empty());
+        int payload = m.view(std::string(e.bytes.begin(), e.bytes.end()));
+        m.json["meshes"][0]["primitives"][0]["extensions"] = {
+            {"KHR_draco_mesh_compression", {{"bufferView", payload}, {"attributes", {{"POSITION", e.unique_ids[0]}, {"NORMAL", e.unique_ids[0]}}}}}};
+        m.json["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+        m.json["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+        for (int a : {0, 1}) {
+            m.json["accessors"][size_t(a)].erase("bufferView");
+            m.json["accessors"][size_t(a)]["count"] = e.point_count;
+        }
+        m.json["accessors"][2].erase("bufferView");
+        m.json["accessors"][2]["count"] = 3 * e.face_count;
+        c.gltf(m);
+        Run r = c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[1]: element ");
+        CHECK(r.out.find("is not a unit vector") != std::string::npos);
+        // The same payload with NORMAL left out decodes, and the run succeeds.
+        m.json["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["attributes"].erase("NORMAL");
+        m.json["meshes"][0]["primitives"][0]["attributes"].erase("NORMAL");
+        BadCase ok;
+        ok.gltf(m);
+        ok.succeeds();
+    }
+    SUBCASE("meshopt: NORMAL's accessor on POSITION's decoded stream") {
+        BadCase c;
+        Model m = gridModel();
+        c.gltf(m);
+        std::string packed = c.tmp / "packed.gltf";
+        Run r = c.run("-q --meshopt --levels 1 -o " + quote(packed));
+        REQUIRE(r.code == 0);
+        Json j = Json::parse(readBytes(packed));
+        Json& attrs = j["meshes"][0]["primitives"][0]["attributes"];
+        REQUIRE(attrs.contains("NORMAL"));
+        size_t normal = attrs["NORMAL"].get<size_t>(), position = attrs["POSITION"].get<size_t>();
+        REQUIRE(j["bufferViews"][j["accessors"][position]["bufferView"].get<size_t>()]["extensions"].contains("EXT_meshopt_compression"));
+        j["accessors"][normal] = j["accessors"][position];  // the validator cannot see what the view decodes to
+        c.write("packed.gltf", j.dump());
+        c.input = packed;
+        for (const char* args : {"", "--meshopt"}) {
+            Run f = c.fails(2, "packed.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[" + std::to_string(normal) + "]: element ", args);
+            CHECK(f.out.find("is not a unit vector") != std::string::npos);
+        }
+    }
+}
+
 TEST_CASE("bad input: meshopt input whose declared min/max disagree with its data gets bounds from the data") {
     BadCase c;
     Model m = gridModel();

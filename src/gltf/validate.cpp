@@ -183,6 +183,35 @@ private:
             }
     }
 
+    // NORMAL (VEC3) and TANGENT (VEC4: xyz, then w the handedness) hold unit vectors, within the
+    // Khronos validator's tolerance (ACCESSOR_VECTOR3_NON_UNIT), and TANGENT's w is 1 or -1
+    // (ACCESSOR_INVALID_SIGN). Checked on the values as decoded, so corrupt Draco or meshopt data,
+    // which the validator cannot see in the input, is refused as plain data is; the output keeps
+    // these bytes. Normalized integers (KHR_mesh_quantization) are mapped as the spec says.
+    void unitVectors(int64_t a, bool tangent, const std::string& where) {
+        const Json& acc = accessorJson(a);
+        const char* type = tangent ? "VEC4" : "VEC3";
+        int ct = int(acc["componentType"].get<int64_t>());
+        bool normalized = acc.value("normalized", false);
+        bool ok_type = ct == kGltfFloat || (normalized && (ct == kGltfByte || ct == kGltfShort));
+        if (acc["type"] != type || !ok_type)
+            bad(where, std::string("is not a ") + type + " of floats or of normalized bytes or shorts");
+        if (!units_checked_.insert(a).second) return;
+        AccessorData d = readAccessor(doc_, a);
+        double scale = ct == kGltfByte ? 1.0 / 127 : ct == kGltfShort ? 1.0 / 32767 : 1.0;
+        auto value = [&](size_t i, uint32_t j) { return ct == kGltfFloat ? rawComponent(d, i, j) : std::max(rawComponent(d, i, j) * scale, -1.0); };
+        for (size_t i = 0; i < d.count; ++i) {
+            double x = value(i, 0), y = value(i, 1), z = value(i, 2);
+            double length = std::sqrt(x * x + y * y + z * z);
+            if (!(std::fabs(length - 1.0) <= 0.00674))  // the validator's threshold; NaN fails too
+                bad(where, "element " + std::to_string(i) + " is not a unit vector (length " + std::to_string(length) + ")");
+            if (tangent) {
+                double w = value(i, 3);
+                if (w != 1.0 && w != -1.0) bad(where, "element " + std::to_string(i) + " has w " + std::to_string(w) + ", not 1 or -1");
+            }
+        }
+    }
+
     // glTF's nodes form a forest: no node is its own ancestor (every node has at most one parent,
     // checked by node()). Iterative: a chain of 100,000 nodes must not overflow the stack.
     void hierarchy() const {
@@ -227,8 +256,11 @@ private:
             std::string at = where + "." + it.key() + ": " + accessorName(a);
             floatValues(a, at);
             // A Draco primitive's accessors have no bufferView until decoded.
-            if (!references_only_ && !target && (it.key() == "NORMAL" || it.key() == "TANGENT") && !member(accessorJson(a), "bufferView"))
-                bad(at, "has no bufferView: its " + it.key() + " values would be zero vectors, which glTF forbids");
+            if (!references_only_ && !target && (it.key() == "NORMAL" || it.key() == "TANGENT")) {
+                if (!member(accessorJson(a), "bufferView"))
+                    bad(at, "has no bufferView: its " + it.key() + " values would be zero vectors, which glTF forbids");
+                unitVectors(a, it.key() == "TANGENT", at);
+            }
             if (*vertex_count < 0) *vertex_count = n;
             if (n != *vertex_count)
                 bad(where + "." + it.key(), accessorName(a) + " has " + std::to_string(n) + " elements, " +
@@ -395,7 +427,7 @@ private:
     const bool references_only_;
     size_t accessor_count_ = 0, view_count_ = 0, mesh_count_ = 0, node_count_ = 0, skin_count_ = 0, material_count_ = 0;
     std::vector<int64_t> parent_;         // per node, -1 = a root
-    std::set<int64_t> floats_checked_;
+    std::set<int64_t> floats_checked_, units_checked_;
     std::set<std::pair<int64_t, size_t>> joints_checked_;  // accessor, joint count
 };
 
