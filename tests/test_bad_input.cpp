@@ -546,81 +546,79 @@ TEST_CASE("bad input: JOINTS_0 values past the skin's joint count") {
     }
 }
 
-TEST_CASE("bad input: NORMAL and TANGENT that are not unit vectors (ACCESSOR_VECTOR3_NON_UNIT, ACCESSOR_INVALID_SIGN)") {
-    SUBCASE("plain NORMAL") {
-        BadCase c;
-        Model m = gridModel();
-        float half = 0.5f;
-        memcpy(&m.bin[81 * 12 + 5 * 12 + 8], &half, 4);  // element 5: (0, 0, 0.5)
-        c.gltf(m);
-        c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[1]: element 5 is not a unit vector (length 0.5");
+namespace {
+// gridModel(n) as one Draco primitive: the payload holds `attrs` (POSITION first), the
+// extension maps `mapping` (semantic -> index into attrs) and the accessors lose their data.
+Model dracoGridModel(int n, const std::vector<gltflod::DracoAttribute>& attrs, const std::vector<std::pair<std::string, size_t>>& mapping) {
+    Model m = gridModel(n);
+    Grid g = grid(n);
+    gltflod::DracoEncoded e = gltflod::encodeDracoMesh(uint32_t(g.positions.size() / 3), attrs, g.indices, {});
+    REQUIRE(!e.bytes.empty());
+    int payload = m.view(std::string(e.bytes.begin(), e.bytes.end()));
+    Json ids = Json::object();
+    Json& prim = m.json["meshes"][0]["primitives"][0];
+    for (const auto& [semantic, k] : mapping) {
+        ids[semantic] = e.unique_ids[k];
+        if (!prim["attributes"].contains(semantic)) {
+            bool vec4 = attrs[k].component_count == 4;
+            prim["attributes"][semantic] = m.accessor(-1, 5126, vec4 ? "VEC4" : "VEC3", 1);
+        }
     }
-    SUBCASE("plain NORMAL within the validator's tolerance is accepted") {
+    Json kept = Json::object();
+    for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
+        if (ids.contains(it.key())) kept[it.key()] = it.value();
+    prim["attributes"] = kept;
+    prim["extensions"] = {{"KHR_draco_mesh_compression", {{"bufferView", payload}, {"attributes", ids}}}};
+    m.json["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+    m.json["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+    for (auto it = kept.begin(); it != kept.end(); ++it) {
+        Json& a = m.json["accessors"][it.value().get<size_t>()];
+        a.erase("bufferView");
+        a["count"] = e.point_count;
+    }
+    m.json["accessors"][2].erase("bufferView");
+    m.json["accessors"][2]["count"] = 3 * e.face_count;
+    return m;
+}
+
+template <typename T>
+gltflod::DracoAttribute dracoAttribute(const char* semantic, const std::vector<T>& v, uint32_t components, int bits = -1) {
+    gltflod::DracoAttribute a;
+    a.semantic = semantic;
+    a.component_count = components;
+    a.quantization_bits = bits;
+    a.data.assign(reinterpret_cast<const uint8_t*>(v.data()), reinterpret_cast<const uint8_t*>(v.data() + v.size()));
+    return a;
+}
+}  // namespace
+
+TEST_CASE("bad input: decoded NORMAL and TANGENT that are not unit vectors (ACCESSOR_VECTOR3_NON_UNIT, ACCESSOR_INVALID_SIGN)") {
+    // The validator cannot decode Draco or meshopt data, so these inputs look valid to it; the
+    // output would carry the decoded values as plain data (or compressed again).
+    Grid g = grid(4);
+    SUBCASE("Draco: NORMAL mapped to the payload's POSITION attribute") {
         BadCase c;
-        Model m = gridModel();
-        float z = 1.006f;  // |length - 1| <= 0.00674 is valid glTF
-        memcpy(&m.bin[81 * 12 + 5 * 12 + 8], &z, 4);
-        m.json["accessors"][1]["max"][2] = z;
+        Model m = dracoGridModel(4, {dracoAttribute("POSITION", g.positions, 3)}, {{"POSITION", 0}, {"NORMAL", 0}});
+        c.gltf(m);
+        Run r = c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[1]: element ");
+        CHECK(r.out.find("(decoded) is not a unit vector") != std::string::npos);
+    }
+    SUBCASE("Draco: real normals (octahedral, 10 bits) decode within the validator's tolerance") {
+        BadCase c;
+        Model m = dracoGridModel(4, {dracoAttribute("POSITION", g.positions, 3), dracoAttribute("NORMAL", g.normals, 3)},
+                                 {{"POSITION", 0}, {"NORMAL", 1}});
         c.gltf(m);
         c.succeeds();
     }
-    SUBCASE("normalized byte NORMAL (KHR_mesh_quantization) is dequantized first") {
+    SUBCASE("Draco: a TANGENT whose w decodes to 0.5") {
+        std::vector<float> t;
+        for (size_t i = 0; i < g.positions.size() / 3; ++i) t.insert(t.end(), {1, 0, 0, i == 3 ? 0.5f : -1.0f});
         BadCase c;
-        Model m = gridModel();
-        std::vector<int8_t> n(81 * 3, 0);
-        for (size_t i = 0; i < 81; ++i) n[i * 3 + 2] = 127;
-        n[9 * 3 + 2] = 64;  // 64 / 127: length 0.504
-        int q = m.accessor(m.view(bytesOf(n), 34962), 5120, "VEC3", 81);
-        m.json["accessors"][size_t(q)]["normalized"] = true;
-        m.json["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = q;
-        m.json["extensionsUsed"] = {"KHR_mesh_quantization"};
-        m.json["extensionsRequired"] = {"KHR_mesh_quantization"};
+        Model m = dracoGridModel(4, {dracoAttribute("POSITION", g.positions, 3), dracoAttribute("TANGENT", t, 4, 0)},
+                                 {{"POSITION", 0}, {"TANGENT", 1}});
         c.gltf(m);
-        c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[3]: element 9 is not a unit vector (length 0.50");
-    }
-    SUBCASE("TANGENT w not 1 or -1, TANGENT not VEC4") {
-        for (bool vec3 : {false, true}) {
-            BadCase c;
-            Model m = gridModel();
-            std::vector<float> t;
-            for (size_t i = 0; i < 81; ++i) t.insert(t.end(), {1, 0, 0, i == 3 ? 0.5f : -1.0f});
-            if (vec3) t.resize(81 * 3, 0.0f);
-            int a = m.accessor(m.view(bytesOf(t), 34962), 5126, vec3 ? "VEC3" : "VEC4", 81);
-            m.json["meshes"][0]["primitives"][0]["attributes"]["TANGENT"] = a;
-            c.gltf(m);
-            if (vec3)
-                c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.TANGENT: accessors[3]: is not a VEC4 of floats");
-            else
-                c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.TANGENT: accessors[3]: element 3 has w 0.5");
-        }
-    }
-    SUBCASE("Draco: NORMAL mapped to the POSITION attribute of the payload") {
-        // The validator cannot decode Draco, so the input looks valid; decoded, NORMAL holds
-        // positions, which the output would carry as plain data.
-        BadCase c;
-        Model m = gridModel(4);
-        gltflod::DracoEncoded e = dracoGrid(grid(4));
-        REQUIRE(!e.bytes.empty());
-        int payload = m.view(std::string(e.bytes.begin(), e.bytes.end()));
-        m.json["meshes"][0]["primitives"][0]["extensions"] = {
-            {"KHR_draco_mesh_compression", {{"bufferView", payload}, {"attributes", {{"POSITION", e.unique_ids[0]}, {"NORMAL", e.unique_ids[0]}}}}}};
-        m.json["extensionsUsed"] = {"KHR_draco_mesh_compression"};
-        m.json["extensionsRequired"] = {"KHR_draco_mesh_compression"};
-        for (int a : {0, 1}) {
-            m.json["accessors"][size_t(a)].erase("bufferView");
-            m.json["accessors"][size_t(a)]["count"] = e.point_count;
-        }
-        m.json["accessors"][2].erase("bufferView");
-        m.json["accessors"][2]["count"] = 3 * e.face_count;
-        c.gltf(m);
-        Run r = c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[1]: element ");
-        CHECK(r.out.find("is not a unit vector") != std::string::npos);
-        // The same payload with NORMAL left out decodes, and the run succeeds.
-        m.json["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["attributes"].erase("NORMAL");
-        m.json["meshes"][0]["primitives"][0]["attributes"].erase("NORMAL");
-        BadCase ok;
-        ok.gltf(m);
-        ok.succeeds();
+        Run r = c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.TANGENT: accessors[3]: element ");
+        CHECK(r.out.find("(decoded) has w 0.5") != std::string::npos);
     }
     SUBCASE("meshopt: NORMAL's accessor on POSITION's decoded stream") {
         BadCase c;
@@ -634,12 +632,29 @@ TEST_CASE("bad input: NORMAL and TANGENT that are not unit vectors (ACCESSOR_VEC
         REQUIRE(attrs.contains("NORMAL"));
         size_t normal = attrs["NORMAL"].get<size_t>(), position = attrs["POSITION"].get<size_t>();
         REQUIRE(j["bufferViews"][j["accessors"][position]["bufferView"].get<size_t>()]["extensions"].contains("EXT_meshopt_compression"));
-        j["accessors"][normal] = j["accessors"][position];  // the validator cannot see what the view decodes to
+        j["accessors"][normal] = j["accessors"][position];
         c.write("packed.gltf", j.dump());
         c.input = packed;
         for (const char* args : {"", "--meshopt"}) {
             Run f = c.fails(2, "packed.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[" + std::to_string(normal) + "]: element ", args);
-            CHECK(f.out.find("is not a unit vector") != std::string::npos);
+            CHECK(f.out.find("(decoded) is not a unit vector") != std::string::npos);
+        }
+    }
+    SUBCASE("plain data is left as the input has it: the validator reports it in the input") {
+        // As every other defect the validator sees in the input (the corpus' dragon_100k has a
+        // zero normal): the output adds no error of its own.
+        BadCase c;
+        Model m = gridModel();
+        float half = 0.5f;
+        memcpy(&m.bin[81 * 12 + 5 * 12 + 8], &half, 4);
+        c.gltf(m);
+        std::string out = c.tmp / "out.glb";
+        Run r = c.run("-q -o " + quote(out));
+        CHECK(r.code == 0);
+        std::vector<Validation> v = validate({c.input, out});
+        if (v.size() == 2) {
+            CHECK(v[0].codes.count("ACCESSOR_VECTOR3_NON_UNIT"));
+            for (const std::string& code : v[1].codes) CHECK_MESSAGE(v[0].codes.count(code), "new validator error " << code);
         }
     }
 }

@@ -101,6 +101,8 @@ struct Document {
     // Accessors decodeDracoPrimitives added for a primitive that shares an input accessor with
     // another Draco primitive -> that input accessor; messages name the input's.
     std::map<int64_t, int64_t> decoded_copies;
+    // Buffers from this index on hold decoded Draco and meshopt data (set by readDocument).
+    size_t decoded_buffers_from = SIZE_MAX;
     std::deque<NewAccessor> new_accessors;  // a deque: references stay valid while steps add more
     std::vector<std::vector<uint8_t>> new_views;
     std::vector<std::unique_ptr<AccessorData>> decoded;  // input accessors decoded for the steps, by id

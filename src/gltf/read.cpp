@@ -477,6 +477,9 @@ Document readDocument(const std::string& path, const ReadLimits& limits) {
             const Json* ext = member(v, "extensions");
             meshopt_view.push_back(ext && (member(*ext, "EXT_meshopt_compression") || member(*ext, "KHR_meshopt_compression")));
         }
+    // Every buffer the decodes append comes after the input's (validateDocument checks decoded
+    // values the Khronos validator cannot see in the compressed input).
+    doc.decoded_buffers_from = doc.buffers.size();
     decodeMeshoptViews(&doc);
 
     // bufferViews must lie inside their buffers; the writer remaps them.

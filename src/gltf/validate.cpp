@@ -183,20 +183,36 @@ private:
             }
     }
 
-    // NORMAL (VEC3) and TANGENT (VEC4: xyz, then w the handedness) hold unit vectors, within the
-    // Khronos validator's tolerance (ACCESSOR_VECTOR3_NON_UNIT), and TANGENT's w is 1 or -1
-    // (ACCESSOR_INVALID_SIGN). Checked on the values as decoded, so corrupt Draco or meshopt data,
-    // which the validator cannot see in the input, is refused as plain data is; the output keeps
-    // these bytes. Normalized integers (KHR_mesh_quantization) are mapped as the spec says.
+    // Whether accessor a's data (its view, or its sparse values) came out of a Draco or meshopt
+    // decode: data the Khronos validator cannot check in the input.
+    bool decoded(int64_t a) const {
+        const Json& acc = accessorJson(a);
+        auto onDecodedBuffer = [&](const Json* view) {
+            if (!view || !view->is_number_integer()) return false;
+            const Json& v = json_["bufferViews"][size_t(view->get<int64_t>())];
+            const Json* buffer = member(v, "buffer");
+            return buffer && buffer->is_number_integer() && uint64_t(buffer->get<int64_t>()) >= doc_.decoded_buffers_from;
+        };
+        const Json* sparse = member(acc, "sparse");
+        const Json* values = sparse ? member(*sparse, "values") : nullptr;
+        return onDecodedBuffer(member(acc, "bufferView")) || (values && onDecodedBuffer(member(*values, "bufferView")));
+    }
+
+    // Decoded NORMAL (VEC3) and TANGENT (VEC4: xyz, then w the handedness) hold unit vectors within
+    // the Khronos validator's tolerance (ACCESSOR_VECTOR3_NON_UNIT), TANGENT's w 1 or -1
+    // (ACCESSOR_INVALID_SIGN): corrupt Draco or meshopt data (another attribute's values in NORMAL)
+    // would otherwise give an output with an error the input did not show. Plain data is left as
+    // it is, as every other defect the validator reports in the input itself: the output has no
+    // error the input does not (a zero normal in a scan). Normalized integers
+    // (KHR_mesh_quantization) are mapped as the spec says; other formats are the JSON's, which
+    // the validator sees.
     void unitVectors(int64_t a, bool tangent, const std::string& where) {
         const Json& acc = accessorJson(a);
-        const char* type = tangent ? "VEC4" : "VEC3";
         int ct = int(acc["componentType"].get<int64_t>());
         bool normalized = acc.value("normalized", false);
-        bool ok_type = ct == kGltfFloat || (normalized && (ct == kGltfByte || ct == kGltfShort));
-        if (acc["type"] != type || !ok_type)
-            bad(where, std::string("is not a ") + type + " of floats or of normalized bytes or shorts");
-        if (!units_checked_.insert(a).second) return;
+        if (acc["type"] != (tangent ? "VEC4" : "VEC3") || !(ct == kGltfFloat || (normalized && (ct == kGltfByte || ct == kGltfShort))))
+            return;
+        if (!decoded(a) || !units_checked_.insert(a).second) return;
         AccessorData d = readAccessor(doc_, a);
         double scale = ct == kGltfByte ? 1.0 / 127 : ct == kGltfShort ? 1.0 / 32767 : 1.0;
         auto value = [&](size_t i, uint32_t j) { return ct == kGltfFloat ? rawComponent(d, i, j) : std::max(rawComponent(d, i, j) * scale, -1.0); };
@@ -204,10 +220,10 @@ private:
             double x = value(i, 0), y = value(i, 1), z = value(i, 2);
             double length = std::sqrt(x * x + y * y + z * z);
             if (!(std::fabs(length - 1.0) <= 0.00674))  // the validator's threshold; NaN fails too
-                bad(where, "element " + std::to_string(i) + " is not a unit vector (length " + std::to_string(length) + ")");
+                bad(where, "element " + std::to_string(i) + " (decoded) is not a unit vector (length " + std::to_string(length) + ")");
             if (tangent) {
                 double w = value(i, 3);
-                if (w != 1.0 && w != -1.0) bad(where, "element " + std::to_string(i) + " has w " + std::to_string(w) + ", not 1 or -1");
+                if (w != 1.0 && w != -1.0) bad(where, "element " + std::to_string(i) + " (decoded) has w " + std::to_string(w) + ", not 1 or -1");
             }
         }
     }
