@@ -219,7 +219,9 @@ private:
         for (size_t i = 0; i < d.count; ++i) {
             double x = value(i, 0), y = value(i, 1), z = value(i, 2);
             double length = std::sqrt(x * x + y * y + z * z);
-            if (!(std::fabs(length - 1.0) <= 0.00674))  // the validator's threshold; NaN fails too
+            // A zero vector is let through as plain data is: gltf-lod's own --meshopt output of
+            // an input with a zero normal (dragon_100k) carries it, and must read back.
+            if (length != 0.0 && !(std::fabs(length - 1.0) <= 0.00674))  // the validator's threshold; NaN fails too
                 bad(where, "element " + std::to_string(i) + " (decoded) is not a unit vector (length " + std::to_string(length) + ")");
             if (tangent) {
                 double w = value(i, 3);
