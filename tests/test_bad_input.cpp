@@ -546,6 +546,119 @@ TEST_CASE("bad input: JOINTS_0 values past the skin's joint count") {
     }
 }
 
+namespace {
+// gridModel(n) as one Draco primitive: the payload holds `attrs` (POSITION first), the
+// extension maps `mapping` (semantic -> index into attrs) and the accessors lose their data.
+Model dracoGridModel(int n, const std::vector<gltflod::DracoAttribute>& attrs, const std::vector<std::pair<std::string, size_t>>& mapping) {
+    Model m = gridModel(n);
+    Grid g = grid(n);
+    gltflod::DracoEncoded e = gltflod::encodeDracoMesh(uint32_t(g.positions.size() / 3), attrs, g.indices, {});
+    REQUIRE(!e.bytes.empty());
+    int payload = m.view(std::string(e.bytes.begin(), e.bytes.end()));
+    Json ids = Json::object();
+    Json& prim = m.json["meshes"][0]["primitives"][0];
+    for (const auto& [semantic, k] : mapping) {
+        ids[semantic] = e.unique_ids[k];
+        if (!prim["attributes"].contains(semantic)) {
+            bool vec4 = attrs[k].component_count == 4;
+            prim["attributes"][semantic] = m.accessor(-1, 5126, vec4 ? "VEC4" : "VEC3", 1);
+        }
+    }
+    Json kept = Json::object();
+    for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
+        if (ids.contains(it.key())) kept[it.key()] = it.value();
+    prim["attributes"] = kept;
+    prim["extensions"] = {{"KHR_draco_mesh_compression", {{"bufferView", payload}, {"attributes", ids}}}};
+    m.json["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+    m.json["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+    for (auto it = kept.begin(); it != kept.end(); ++it) {
+        Json& a = m.json["accessors"][it.value().get<size_t>()];
+        a.erase("bufferView");
+        a["count"] = e.point_count;
+    }
+    m.json["accessors"][2].erase("bufferView");
+    m.json["accessors"][2]["count"] = 3 * e.face_count;
+    return m;
+}
+
+template <typename T>
+gltflod::DracoAttribute dracoAttribute(const char* semantic, const std::vector<T>& v, uint32_t components, int bits = -1) {
+    gltflod::DracoAttribute a;
+    a.semantic = semantic;
+    a.component_count = components;
+    a.quantization_bits = bits;
+    a.data.assign(reinterpret_cast<const uint8_t*>(v.data()), reinterpret_cast<const uint8_t*>(v.data() + v.size()));
+    return a;
+}
+}  // namespace
+
+TEST_CASE("bad input: decoded NORMAL and TANGENT that are not unit vectors (ACCESSOR_VECTOR3_NON_UNIT, ACCESSOR_INVALID_SIGN)") {
+    // The validator cannot decode Draco or meshopt data, so these inputs look valid to it; the
+    // output would carry the decoded values as plain data (or compressed again).
+    Grid g = grid(4);
+    SUBCASE("Draco: NORMAL mapped to the payload's POSITION attribute") {
+        BadCase c;
+        Model m = dracoGridModel(4, {dracoAttribute("POSITION", g.positions, 3)}, {{"POSITION", 0}, {"NORMAL", 0}});
+        c.gltf(m);
+        Run r = c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[1]: element ");
+        CHECK(r.out.find("(decoded) is not a unit vector") != std::string::npos);
+    }
+    SUBCASE("Draco: real normals (octahedral, 10 bits) decode within the validator's tolerance") {
+        BadCase c;
+        Model m = dracoGridModel(4, {dracoAttribute("POSITION", g.positions, 3), dracoAttribute("NORMAL", g.normals, 3)},
+                                 {{"POSITION", 0}, {"NORMAL", 1}});
+        c.gltf(m);
+        c.succeeds();
+    }
+    SUBCASE("Draco: a TANGENT whose w decodes to 0.5") {
+        std::vector<float> t;
+        for (size_t i = 0; i < g.positions.size() / 3; ++i) t.insert(t.end(), {1, 0, 0, i == 3 ? 0.5f : -1.0f});
+        BadCase c;
+        Model m = dracoGridModel(4, {dracoAttribute("POSITION", g.positions, 3), dracoAttribute("TANGENT", t, 4, 0)},
+                                 {{"POSITION", 0}, {"TANGENT", 1}});
+        c.gltf(m);
+        Run r = c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.TANGENT: accessors[3]: element ");
+        CHECK(r.out.find("(decoded) has w 0.5") != std::string::npos);
+    }
+    SUBCASE("meshopt: NORMAL's accessor on POSITION's decoded stream") {
+        BadCase c;
+        Model m = gridModel();
+        c.gltf(m);
+        std::string packed = c.tmp / "packed.gltf";
+        Run r = c.run("-q --meshopt --levels 1 -o " + quote(packed));
+        REQUIRE(r.code == 0);
+        Json j = Json::parse(readBytes(packed));
+        Json& attrs = j["meshes"][0]["primitives"][0]["attributes"];
+        REQUIRE(attrs.contains("NORMAL"));
+        size_t normal = attrs["NORMAL"].get<size_t>(), position = attrs["POSITION"].get<size_t>();
+        REQUIRE(j["bufferViews"][j["accessors"][position]["bufferView"].get<size_t>()]["extensions"].contains("EXT_meshopt_compression"));
+        j["accessors"][normal] = j["accessors"][position];
+        c.write("packed.gltf", j.dump());
+        c.input = packed;
+        for (const char* args : {"", "--meshopt"}) {
+            Run f = c.fails(2, "packed.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[" + std::to_string(normal) + "]: element ", args);
+            CHECK(f.out.find("(decoded) is not a unit vector") != std::string::npos);
+        }
+    }
+    SUBCASE("plain data is left as the input has it: the validator reports it in the input") {
+        // As every other defect the validator sees in the input (the corpus' dragon_100k has a
+        // zero normal): the output adds no error of its own.
+        BadCase c;
+        Model m = gridModel();
+        float half = 0.5f;
+        memcpy(&m.bin[81 * 12 + 5 * 12 + 8], &half, 4);
+        c.gltf(m);
+        std::string out = c.tmp / "out.glb";
+        Run r = c.run("-q -o " + quote(out));
+        CHECK(r.code == 0);
+        std::vector<Validation> v = validate({c.input, out});
+        if (v.size() == 2) {
+            CHECK(v[0].codes.count("ACCESSOR_VECTOR3_NON_UNIT"));
+            for (const std::string& code : v[1].codes) CHECK_MESSAGE(v[0].codes.count(code), "new validator error " << code);
+        }
+    }
+}
+
 TEST_CASE("bad input: meshopt input whose declared min/max disagree with its data gets bounds from the data") {
     BadCase c;
     Model m = gridModel();

@@ -183,6 +183,53 @@ private:
             }
     }
 
+    // Whether accessor a's data (its view, or its sparse values) came out of a Draco or meshopt
+    // decode: data the Khronos validator cannot check in the input.
+    bool decoded(int64_t a) const {
+        const Json& acc = accessorJson(a);
+        auto onDecodedBuffer = [&](const Json* view) {
+            if (!view || !view->is_number_integer()) return false;
+            const Json& v = json_["bufferViews"][size_t(view->get<int64_t>())];
+            const Json* buffer = member(v, "buffer");
+            return buffer && buffer->is_number_integer() && uint64_t(buffer->get<int64_t>()) >= doc_.decoded_buffers_from;
+        };
+        const Json* sparse = member(acc, "sparse");
+        const Json* values = sparse ? member(*sparse, "values") : nullptr;
+        return onDecodedBuffer(member(acc, "bufferView")) || (values && onDecodedBuffer(member(*values, "bufferView")));
+    }
+
+    // Decoded NORMAL (VEC3) and TANGENT (VEC4: xyz, then w the handedness) hold unit vectors within
+    // the Khronos validator's tolerance (ACCESSOR_VECTOR3_NON_UNIT), TANGENT's w 1 or -1
+    // (ACCESSOR_INVALID_SIGN): corrupt Draco or meshopt data (another attribute's values in NORMAL)
+    // would otherwise give an output with an error the input did not show. Plain data is left as
+    // it is, as every other defect the validator reports in the input itself: the output has no
+    // error the input does not (a zero normal in a scan). Normalized integers
+    // (KHR_mesh_quantization) are mapped as the spec says; other formats are the JSON's, which
+    // the validator sees.
+    void unitVectors(int64_t a, bool tangent, const std::string& where) {
+        const Json& acc = accessorJson(a);
+        int ct = int(acc["componentType"].get<int64_t>());
+        bool normalized = acc.value("normalized", false);
+        if (acc["type"] != (tangent ? "VEC4" : "VEC3") || !(ct == kGltfFloat || (normalized && (ct == kGltfByte || ct == kGltfShort))))
+            return;
+        if (!decoded(a) || !units_checked_.insert(a).second) return;
+        AccessorData d = readAccessor(doc_, a);
+        double scale = ct == kGltfByte ? 1.0 / 127 : ct == kGltfShort ? 1.0 / 32767 : 1.0;
+        auto value = [&](size_t i, uint32_t j) { return ct == kGltfFloat ? rawComponent(d, i, j) : std::max(rawComponent(d, i, j) * scale, -1.0); };
+        for (size_t i = 0; i < d.count; ++i) {
+            double x = value(i, 0), y = value(i, 1), z = value(i, 2);
+            double length = std::sqrt(x * x + y * y + z * z);
+            // A zero vector is let through as plain data is: gltf-lod's own --meshopt output of
+            // an input with a zero normal (dragon_100k) carries it, and must read back.
+            if (length != 0.0 && !(std::fabs(length - 1.0) <= 0.00674))  // the validator's threshold; NaN fails too
+                bad(where, "element " + std::to_string(i) + " (decoded) is not a unit vector (length " + std::to_string(length) + ")");
+            if (tangent) {
+                double w = value(i, 3);
+                if (w != 1.0 && w != -1.0) bad(where, "element " + std::to_string(i) + " (decoded) has w " + std::to_string(w) + ", not 1 or -1");
+            }
+        }
+    }
+
     // glTF's nodes form a forest: no node is its own ancestor (every node has at most one parent,
     // checked by node()). Iterative: a chain of 100,000 nodes must not overflow the stack.
     void hierarchy() const {
@@ -227,8 +274,11 @@ private:
             std::string at = where + "." + it.key() + ": " + accessorName(a);
             floatValues(a, at);
             // A Draco primitive's accessors have no bufferView until decoded.
-            if (!references_only_ && !target && (it.key() == "NORMAL" || it.key() == "TANGENT") && !member(accessorJson(a), "bufferView"))
-                bad(at, "has no bufferView: its " + it.key() + " values would be zero vectors, which glTF forbids");
+            if (!references_only_ && !target && (it.key() == "NORMAL" || it.key() == "TANGENT")) {
+                if (!member(accessorJson(a), "bufferView"))
+                    bad(at, "has no bufferView: its " + it.key() + " values would be zero vectors, which glTF forbids");
+                unitVectors(a, it.key() == "TANGENT", at);
+            }
             if (*vertex_count < 0) *vertex_count = n;
             if (n != *vertex_count)
                 bad(where + "." + it.key(), accessorName(a) + " has " + std::to_string(n) + " elements, " +
@@ -395,7 +445,7 @@ private:
     const bool references_only_;
     size_t accessor_count_ = 0, view_count_ = 0, mesh_count_ = 0, node_count_ = 0, skin_count_ = 0, material_count_ = 0;
     std::vector<int64_t> parent_;         // per node, -1 = a root
-    std::set<int64_t> floats_checked_;
+    std::set<int64_t> floats_checked_, units_checked_;
     std::set<std::pair<int64_t, size_t>> joints_checked_;  // accessor, joint count
 };
 
