@@ -1238,14 +1238,17 @@ double Simplifier::foldChange(Vec3 pt, double room) {
     double before = 0, after = 0;
     for (uint32_t c : fan_) before += fold_area_[c / 3];
     // Faces within this distance of the nearest count as equally near (float noise of points on
-    // an input face); among them the best-aligned decides, so back-to-back faces never fold.
-    const float tol = 1e-5f * diagonal();
+    // an input face); among them the best-aligned decides, so back-to-back faces never fold. At
+    // most a tenth of the face's own size: one far outlier vertex makes the diagonal so large
+    // that every face of the rest would be within 1e-5 of it, and each query would visit them all.
+    const float tol_mesh = 1e-5f * diagonal();
     constexpr int kSub = 4;
     const float inv = 1.0f / kSub;
     for (MovedFace& m : moved_) {
         if (!(dot(m.n, m.n) > 0)) continue;  // a zero-area face has no side
         Vec3 e1 = m.a - pt, e2 = m.b - pt;
         float share = 0.5f * length(cross(e1, e2)) * inv * inv;
+        const float tol = std::min(tol_mesh, 0.1f * std::sqrt(std::max(dot(e1, e1), dot(e2, e2))));
         for (int j = 0; j < kSub; ++j)
             for (int i = 0; i + j < kSub; ++i)
                 for (int up = 0; up < 2; ++up) {
