@@ -170,8 +170,12 @@ struct MeshState {
 
 class Simplifier {
 public:
+    // reference: the faces the surface-orientation rule measures folds against and whose area
+    // its allowance is a share of (index_count entries), or null for the input itself. A run that
+    // goes on from an earlier level passes the original.
     Simplifier(const uint32_t* indices, size_t index_count, const float* positions, size_t vertex_count,
-               size_t stride, const SimplifyOptions& options, SimplifyStats& stats);
+               size_t stride, const SimplifyOptions& options, SimplifyStats& stats,
+               const uint32_t* reference = nullptr, size_t reference_index_count = 0);
     std::vector<LodLevel> run(const uint32_t* targets, size_t target_count);
     float diagonal() const { return 1.0f / inv_diagonal_; }
     // Measures a level's error at its snapshot (mesh units), instead of the tracked distance.
@@ -410,6 +414,7 @@ private:
         return sum;
     }
     double foldChange(Vec3 pt, double room);
+    double faceFold(Vec3 pt, Vec3 a, Vec3 b, Vec3 n);
     void attachTracked();
     bool topologyAllows(uint32_t s, uint32_t t);
     uint32_t faceCount(uint32_t v) const;
@@ -438,7 +443,8 @@ private:
 };
 
 Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float* positions, size_t vertex_count,
-                       size_t stride, const SimplifyOptions& options, SimplifyStats& stats)
+                       size_t stride, const SimplifyOptions& options, SimplifyStats& stats,
+                       const uint32_t* reference, size_t reference_index_count)
     : own_(new MeshState), mesh_(*own_), positions_(positions), stride_(stride), vertex_count_(vertex_count),
       options_(options), stats_(stats) {
     assert(stride >= 12 && index_count % 3 == 0);
@@ -520,14 +526,20 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     const size_t normals_phase = base + input_normals_.size() * 4 + head_.size() * 4 + incident.size() * 4;
     size_t lasting = 0;
     if (options_.surface_orientation && slack_ > 0) {
-        std::vector<uint32_t> ids(corners_.size());
-        for (size_t c = 0; c < ids.size(); ++c) ids[c] = corners_[c].v;
+        std::vector<uint32_t> ids;
+        if (reference) {
+            ids.assign(reference, reference + reference_index_count);
+        } else {
+            ids.resize(corners_.size());
+            for (size_t c = 0; c < ids.size(); ++c) ids[c] = corners_[c].v;
+        }
         size_t bvh_scratch = 0;
-        mesh_.surface = buildFaceBvh(ids.data(), face_count, positions, stride, &bvh_scratch);
+        mesh_.surface = buildFaceBvh(ids.data(), ids.size() / 3, positions, stride, &bvh_scratch);
         phase(normals_phase + ids.size() * 4 + mesh_.surface.bytes() + bvh_scratch);
         lasting += mesh_.surface.bytes();
         double area = 0;
-        for (uint32_t f = 0; f < face_count; ++f) area += 0.5 * double(length(rawNormal(f)));
+        for (size_t f = 0; f + 2 < ids.size(); f += 3)
+            area += 0.5 * double(length(cross(pos(ids[f + 1]) - pos(ids[f]), pos(ids[f + 2]) - pos(ids[f]))));
         fold_allowance_ = kFoldAllowance * area;
     }
     // After the diagonal: a shell's scale is relative to it.
@@ -575,7 +587,19 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
     // Removed vertices are tracked with or without the guard: their distances are the levels'
     // errors (LodLevel::error).
     face_points_.assign(face_count, kNone);
-    if (!surface_.nodes.empty()) fold_area_.assign(face_count, 0.0f);
+    if (!surface_.nodes.empty()) {
+        fold_area_.assign(face_count, 0.0f);
+        // Against a reference, the input's own faces may already be folded: they count from the
+        // start, as the run's earlier collapses did.
+        if (reference)
+            for (uint32_t f = 0; f < face_count; ++f) {
+                Vec3 p0 = pos(corners_[3 * f].v), p1 = pos(corners_[3 * f + 1].v), p2 = pos(corners_[3 * f + 2].v);
+                Vec3 n = cross(p1 - p0, p2 - p0);
+                if (!(dot(n, n) > 0)) continue;
+                fold_area_[f] = float(faceFold(p0, p1, p2, normalize(n)));
+                folded_total_ += fold_area_[f];
+            }
+    }
     point_next_.assign(vertex_count, kNone);
     point_dist_.assign(vertex_count, 0.0f);
 
@@ -1237,30 +1261,37 @@ void Simplifier::recomputeShellVolumes() {
 double Simplifier::foldChange(Vec3 pt, double room) {
     double before = 0, after = 0;
     for (uint32_t c : fan_) before += fold_area_[c / 3];
-    // Faces within this distance of the nearest count as equally near (float noise of points on
-    // an input face); among them the best-aligned decides, so back-to-back faces never fold. At
-    // most a tenth of the face's own size: one far outlier vertex makes the diagonal so large
-    // that every face of the rest would be within 1e-5 of it, and each query would visit them all.
-    const float tol_mesh = 1e-5f * diagonal();
-    constexpr int kSub = 4;
-    const float inv = 1.0f / kSub;
     for (MovedFace& m : moved_) {
         if (!(dot(m.n, m.n) > 0)) continue;  // a zero-area face has no side
-        Vec3 e1 = m.a - pt, e2 = m.b - pt;
-        float share = 0.5f * length(cross(e1, e2)) * inv * inv;
-        const float tol = std::min(tol_mesh, 0.1f * std::sqrt(std::max(dot(e1, e1), dot(e2, e2))));
-        for (int j = 0; j < kSub; ++j)
-            for (int i = 0; i + j < kSub; ++i)
-                for (int up = 0; up < 2; ++up) {
-                    if (up == 1 && i + j + 1 >= kSub) continue;
-                    float o = up ? 2.0f / 3.0f : 1.0f / 3.0f;
-                    Vec3 p = pt + e1 * ((i + o) * inv) + e2 * ((j + o) * inv);
-                    if (nearestFaceAlignment(surface_, &p.x, &m.n.x, tol, surface_query_) < 0) m.fold += share;
-                }
+        m.fold += float(faceFold(pt, m.a, m.b, m.n));
         after += m.fold;
         if (after - before > room && after - before > 0) break;  // refused whatever the rest holds
     }
     return after - before;
+}
+
+// The folded area of face (pt, a, b) with unit normal n: its 16 samples (foldChange) whose nearest
+// reference face points away from n.
+double Simplifier::faceFold(Vec3 pt, Vec3 a, Vec3 b, Vec3 n) {
+    // Faces within this distance of the nearest count as equally near (float noise of points on
+    // an input face); among them the best-aligned decides, so back-to-back faces never fold. At
+    // most a tenth of the face's own size: one far outlier vertex makes the diagonal so large
+    // that every face of the rest would be within 1e-5 of it, and each query would visit them all.
+    constexpr int kSub = 4;
+    const float inv = 1.0f / kSub;
+    Vec3 e1 = a - pt, e2 = b - pt;
+    const float tol = std::min(1e-5f * diagonal(), 0.1f * std::sqrt(std::max(dot(e1, e1), dot(e2, e2))));
+    float share = 0.5f * length(cross(e1, e2)) * inv * inv;
+    float fold = 0;
+    for (int j = 0; j < kSub; ++j)
+        for (int i = 0; i + j < kSub; ++i)
+            for (int up = 0; up < 2; ++up) {
+                if (up == 1 && i + j + 1 >= kSub) continue;
+                float o = up ? 2.0f / 3.0f : 1.0f / 3.0f;
+                Vec3 p = pt + e1 * ((i + o) * inv) + e2 * ((j + o) * inv);
+                if (nearestFaceAlignment(surface_, &p.x, &n.x, tol, surface_query_) < 0) fold += share;
+            }
+    return fold;
 }
 
 // Moves the points that measureTracked placed onto their new faces; the collapse must follow.
@@ -2279,7 +2310,8 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
         float relative = diagonal > 0 ? base.error / diagonal : 0.0f;
         if (relative > kFreeLevelError) o.first_level_error = o.max_error_ratio * std::max(relative, o.error_ratio_floor);
         SimplifyStats more;
-        Simplifier next(base.indices.data(), base.indices.size(), positions, vertex_count, positions_stride, o, more);
+        Simplifier next(base.indices.data(), base.indices.size(), positions, vertex_count, positions_stride, o, more, indices,
+                        index_count);
         next.measure_ = measure;
         std::vector<LodLevel> rest = next.run(target_triangles + from + 1, target_count - from - 1);
         for (size_t i = 0; i < rest.size(); ++i) levels[from + 1 + i] = std::move(rest[i]);
