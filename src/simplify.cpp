@@ -168,6 +168,16 @@ struct MeshState {
     std::vector<float> shell_scale;
 };
 
+// The counters of a run's collapses and refusals, added into those of the run it is part of (a
+// cluster worker's into its phase's, a run that went on from a held level into the chain's).
+void addCollapseCounts(SimplifyStats& into, const SimplifyStats& from) {
+    into.collapses += from.collapses;
+    into.foldover_rejections += from.foldover_rejections;
+    into.stale_pops += from.stale_pops;
+    into.tracked_fold_rejections += from.tracked_fold_rejections;
+    into.surface_fold_rejections += from.surface_fold_rejections;
+}
+
 class Simplifier {
 public:
     // reference: the faces the surface-orientation rule measures folds against and whose area
@@ -2127,11 +2137,7 @@ bool Simplifier::clusterPhase(uint32_t target) {
         live_after += o.live;
         budget = std::min(budget, o.budget);
         guard_max_ = std::max(guard_max_, o.guard_max);
-        stats_.collapses += o.stats.collapses;
-        stats_.foldover_rejections += o.stats.foldover_rejections;
-        stats_.stale_pops += o.stats.stale_pops;
-        stats_.tracked_fold_rejections += o.stats.tracked_fold_rejections;
-        stats_.surface_fold_rejections += o.stats.surface_fold_rejections;
+        addCollapseCounts(stats_, o.stats);
         worker_bytes = std::max(worker_bytes, o.bytes);
     }
     live_faces_ = live_after;
@@ -2304,7 +2310,7 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
     // of ratio x that level's error, on the original's scale. Its guard starts over from the
     // level's own planes.
     while (from != SIZE_MAX && from + 1 < target_count && !(options.cancel && options.cancel->load())) {
-        const LodLevel base = levels[from];
+        const LodLevel& base = levels[from];  // the next run writes only the levels after it
         SimplifyOptions o = options;
         o.reference_diagonal = diagonal;
         float relative = diagonal > 0 ? base.error / diagonal : 0.0f;
@@ -2315,12 +2321,8 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
         next.measure_ = measure;
         std::vector<LodLevel> rest = next.run(target_triangles + from + 1, target_count - from - 1);
         for (size_t i = 0; i < rest.size(); ++i) levels[from + 1 + i] = std::move(rest[i]);
-        st.collapses += more.collapses;
-        st.foldover_rejections += more.foldover_rejections;
+        addCollapseCounts(st, more);
         st.ratio_capped_levels += more.ratio_capped_levels;
-        st.tracked_fold_rejections += more.tracked_fold_rejections;
-        st.surface_fold_rejections += more.surface_fold_rejections;
-        st.stale_pops += more.stale_pops;
         st.working_bytes = std::max(st.working_bytes, more.working_bytes);
         st.clusters += more.clusters;
         st.border_collapses += more.border_collapses;

@@ -204,6 +204,18 @@ struct BadCase {
     }
 };
 
+// The grid packed by gltf-lod --meshopt into c's folder as packed.gltf, now c's input; returns its
+// JSON for the case to edit (and write back as packed.gltf).
+Json meshoptPackedGrid(BadCase& c) {
+    Model m = gridModel();
+    c.gltf(m);
+    std::string packed = c.tmp / "packed.gltf";
+    Run r = c.run("-q --meshopt --levels 1 -o " + quote(packed));
+    REQUIRE(r.code == 0);
+    c.input = packed;
+    return Json::parse(readBytes(packed));
+}
+
 }  // namespace
 
 // ---- Crashes: aborts, segfaults, reads out of bounds ----
@@ -622,19 +634,13 @@ TEST_CASE("bad input: decoded NORMAL and TANGENT that are not unit vectors (ACCE
     }
     SUBCASE("meshopt: NORMAL's accessor on POSITION's decoded stream") {
         BadCase c;
-        Model m = gridModel();
-        c.gltf(m);
-        std::string packed = c.tmp / "packed.gltf";
-        Run r = c.run("-q --meshopt --levels 1 -o " + quote(packed));
-        REQUIRE(r.code == 0);
-        Json j = Json::parse(readBytes(packed));
+        Json j = meshoptPackedGrid(c);
         Json& attrs = j["meshes"][0]["primitives"][0]["attributes"];
         REQUIRE(attrs.contains("NORMAL"));
         size_t normal = attrs["NORMAL"].get<size_t>(), position = attrs["POSITION"].get<size_t>();
         REQUIRE(j["bufferViews"][j["accessors"][position]["bufferView"].get<size_t>()]["extensions"].contains("EXT_meshopt_compression"));
         j["accessors"][normal] = j["accessors"][position];
         c.write("packed.gltf", j.dump());
-        c.input = packed;
         for (const char* args : {"", "--meshopt"}) {
             Run f = c.fails(2, "packed.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[" + std::to_string(normal) + "]: element ", args);
             CHECK(f.out.find("(decoded) is not a unit vector") != std::string::npos);
@@ -661,18 +667,12 @@ TEST_CASE("bad input: decoded NORMAL and TANGENT that are not unit vectors (ACCE
 
 TEST_CASE("bad input: meshopt input whose declared min/max disagree with its data gets bounds from the data") {
     BadCase c;
-    Model m = gridModel();
-    c.gltf(m);
-    std::string packed = c.tmp / "packed.gltf";
-    Run r = c.run("-q --meshopt --levels 1 -o " + quote(packed));
-    REQUIRE(r.code == 0);
-    Json j = Json::parse(readBytes(packed));
+    Json j = meshoptPackedGrid(c);
     REQUIRE(j.dump().find("EXT_meshopt_compression") != std::string::npos);
     // The validator cannot decode meshopt data, so it cannot see these bounds are wrong.
     for (Json& a : j["accessors"])
         if (a.contains("min") && a["type"] == "VEC3") a["max"] = {100.0, 100.0, 100.0};
     c.write("packed.gltf", j.dump());
-    c.input = packed;
     c.succeeds();
     c.succeeds("--meshopt");
 }
