@@ -42,7 +42,9 @@ void printHelp() {
         "                       level: OUTPUT is LOD0, OUTPUT_LOD1.glb ... beside it)\n"
         "  --existing-lods MODE nodes that already have MSFT_lod: keep (default: the chain as\n"
         "                       it is, never simplified again), rebuild (the old levels\n"
-        "                       dropped, new ones built from LOD0); merge is not implemented yet\n"
+        "                       dropped, new ones built from LOD0), merge (as keep, and sibling\n"
+        "                       nodes <name>_LOD0, <name>_LOD1 ... become one MSFT_lod chain\n"
+        "                       with measured errors, their meshes not simplified)\n"
         "  --report FILE.json   write per-mesh, per-level statistics as JSON (one array for\n"
         "                       several inputs; with one input, written with the output:\n"
         "                       when either cannot be written, neither is)\n"
@@ -422,6 +424,7 @@ void printSummary(const Cli& cli, const gltflod::LodReport& report, FILE* out) {
             fprintf(out, "mesh[%u] \"%s\" lod%u: %u => %u tris (%.2f%% error) in %.1f ms", m.mesh, m.name.c_str(), l.level, m.triangles,
                    l.triangles, 100.0 * l.error, ms);
             if (cli.verbose) fprintf(out, ", %u verts, target %u", l.vertices, l.target);
+            if (!l.node.empty()) fprintf(out, ", authored: node \"%s\" (--existing-lods merge)", l.node.c_str());
             fprintf(out, "\n");
         }
     }

@@ -405,7 +405,9 @@ struct LodOptions {
     // Nodes of the input that already have MSFT_lod: "keep" (empty: the default) their chains as
     // they are, never simplified again (also where another node shows one of their meshes), with
     // one warning naming them; "rebuild" drops the old chains (level nodes and meshes) and builds
-    // new ones from each LOD0 (dropAuthoredChains); "merge" is planned (issue 19), a usage error.
+    // new ones from each LOD0 (dropAuthoredChains); "merge" also makes sibling nodes named
+    // <name>_LOD0, <name>_LOD1, ... into MSFT_lod chains with measured errors (mergeNamedLods),
+    // their meshes never simplified.
     std::string existing_lods;
     unsigned jobs = 0;            // worker threads; 0 = hardware threads. Output is identical for any value.
     // Compression of every mesh in the output, LOD0 included (at most one of draco and meshopt).
@@ -482,6 +484,9 @@ struct LodLevelReport {
     float error_abs = 0.0f;
     double coverage = 0;
     double distance_fov60 = 0;
+    // --existing-lods merge: the authored node that shows the level (its _LODn name); empty for
+    // a level gltf-lod made.
+    std::string node;
 };
 
 // Where a setting of a mesh came from: "default", "config defaults", "command line",
@@ -507,6 +512,9 @@ struct MeshLodReport {
     bool skipped = false;                // a config rule or hint said skip (or levels 0); triangles,
                                          // vertices and nodes are then 0
     std::vector<SettingSource> settings;  // the per-mesh settings and their sources
+    // --existing-lods merge: the levels are authored _LODn nodes made into a chain (measured, not
+    // made); target is then the level's own triangle count and simplify_ms 0.
+    bool merged = false;
 };
 
 struct LodReport {

@@ -5,6 +5,10 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <map>
 #include <string>
 #include <vector>
@@ -133,5 +137,339 @@ TEST_CASE("existing lods: --existing-lods rebuild drops the old chains and build
         outputs.push_back(tmp / (std::string(s) + ".draco.rebuilt" + x));
     }
     checkValid(outputs);
-    CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --existing-lods merge").code == 1);
+    CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --existing-lods merge --emit nodes").code == 1);
+}
+
+// ---- --existing-lods merge: <name>_LODn sibling nodes made into one MSFT_lod chain ----
+
+namespace {
+
+// A small scene built in the test: flat square grids in z = 0 over [0, 1]^2 as meshes, nodes
+// named as exporters name authored levels.
+struct Scene {
+    Json json = {{"asset", {{"version", "2.0"}}},
+                 {"scene", 0},
+                 {"scenes", Json::array({Json::object({{"nodes", Json::array()}})})},
+                 {"nodes", Json::array()},
+                 {"meshes", Json::array()},
+                 {"materials", Json::array({Json{{"name", "wood"}}})},
+                 {"accessors", Json::array()},
+                 {"bufferViews", Json::array()}};
+    std::string bin;
+
+    size_t view(const std::string& bytes, int target) {
+        while (bin.size() % 4) bin += '\0';
+        json["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes.size()}, {"target", target}});
+        bin += bytes;
+        return json["bufferViews"].size() - 1;
+    }
+
+    // An n x n grid of quads (two triangles each): (n + 1)^2 vertices, row-major; the centre
+    // vertex (n even) raised by `lift`. Returns the mesh index.
+    size_t grid(const std::string& name, int n, float lift = 0) {
+        std::vector<float> p;
+        for (int y = 0; y <= n; ++y)
+            for (int x = 0; x <= n; ++x) {
+                bool centre = 2 * x == n && 2 * y == n;
+                p.insert(p.end(), {float(x) / float(n), float(y) / float(n), centre ? lift : 0.0f});
+            }
+        std::vector<uint16_t> idx;
+        for (int y = 0; y < n; ++y)
+            for (int x = 0; x < n; ++x) {
+                uint16_t a = uint16_t(y * (n + 1) + x), b = uint16_t(a + 1), c = uint16_t(a + n + 1), d = uint16_t(c + 1);
+                idx.insert(idx.end(), {a, b, d, a, d, c});
+            }
+        std::string pb(p.size() * 4, '\0'), ib(idx.size() * 2, '\0');
+        memcpy(&pb[0], p.data(), pb.size());
+        memcpy(&ib[0], idx.data(), ib.size());
+        float zmax = std::max(0.0f, lift), zmin = std::min(0.0f, lift);
+        json["accessors"].push_back({{"bufferView", view(pb, 34962)}, {"componentType", 5126}, {"count", p.size() / 3}, {"type", "VEC3"},
+                                     {"min", {0.0, 0.0, zmin}}, {"max", {1.0, 1.0, zmax}}});
+        size_t pos = json["accessors"].size() - 1;
+        json["accessors"].push_back({{"bufferView", view(ib, 34963)}, {"componentType", 5123}, {"count", idx.size()}, {"type", "SCALAR"}});
+        size_t ind = json["accessors"].size() - 1;
+        json["meshes"].push_back({{"name", name}, {"primitives", Json::array({Json{{"attributes", {{"POSITION", pos}}}, {"indices", ind}, {"material", 0}}})}});
+        return json["meshes"].size() - 1;
+    }
+
+    // A node showing `mesh` (-1: none), a child of `parent` (-1: a root of scene 0).
+    size_t node(const std::string& name, int64_t mesh, int64_t parent = -1) {
+        Json n = {{"name", name}};
+        if (mesh >= 0) n["mesh"] = mesh;
+        json["nodes"].push_back(n);
+        size_t i = json["nodes"].size() - 1;
+        if (parent >= 0) json["nodes"][size_t(parent)]["children"].push_back(i);
+        else json["scenes"][0]["nodes"].push_back(i);
+        return i;
+    }
+
+    std::string write(const TempDir& dir, const std::string& name) {
+        Json j = json;
+        while (bin.size() % 4) bin += '\0';
+        j["buffers"] = Json::array({Json{{"byteLength", bin.size()}}});
+        std::string path = dir / name;
+        writeBytes(path, glbBytes(j, bin));
+        return path;
+    }
+};
+
+size_t nodeNamed(const Gltf& g, const std::string& name) {
+    const Json& nodes = g.arr("nodes");
+    for (size_t i = 0; i < nodes.size(); ++i)
+        if (nodes[i].value("name", "") == name) return i;
+    FAIL("no node " << name);
+    return 0;
+}
+
+std::vector<std::string> idNames(const Gltf& g, const std::string& lod0) {
+    std::vector<std::string> out;
+    const Json& n = g.arr("nodes")[nodeNamed(g, lod0)];
+    for (const Json& id : n["extensions"]["MSFT_lod"]["ids"]) out.push_back(g.arr("nodes")[id.get<size_t>()].value("name", ""));
+    return out;
+}
+
+bool contains(const Json& list, size_t i) {
+    for (const Json& x : list)
+        if (x == i) return true;
+    return false;
+}
+
+// Four significant digits, as lod_chain.cpp writes MSFT_screencoverage.
+double round4(double v) {
+    char text[32];
+    snprintf(text, sizeof(text), "%.4g", v);
+    return strtod(text, nullptr);
+}
+
+// MSFT_screencoverage as lod_chain.cpp's screenCoverage derives it from lod_errors (gltf-lod's own
+// levels' rule): round4(min(1, 2 r pixel_fraction / e)), pushed below an equal predecessor.
+std::vector<double> expectedCoverage(const Json& lod_errors, double radius, double pixel_fraction) {
+    std::vector<double> out;
+    for (size_t k = 1; k < lod_errors.size(); ++k) {
+        double e = std::max(lod_errors[k].get<double>(), 1e-6 * radius);
+        double v = round4(std::min(1.0, 2.0 * radius * pixel_fraction / e));
+        if (!out.empty() && v >= out.back()) v = round4(out.back() * 0.9);
+        out.push_back(v);
+    }
+    out.push_back(0.0);
+    return out;
+}
+
+// Chair (a parent with Chair_LOD0: 4 x 4 grid, Chair_LOD1: 2 x 2 with the centre raised by kLift,
+// Chair_LOD2: 1 x 1) and Table_LOD0 / Table_LOD1 at the scene's root, plus an ordinary Box.
+constexpr float kLift = 0.05f;
+Scene chairScene() {
+    Scene s;
+    size_t chair = s.node("Chair", -1);
+    s.json["nodes"][chair]["translation"] = {2.0, 0.0, 0.0};
+    s.node("Chair_LOD0", int64_t(s.grid("chair_hi", 4)), int64_t(chair));
+    s.node("Chair_LOD1", int64_t(s.grid("chair_mid", 2, kLift)), int64_t(chair));
+    s.node("Chair_LOD2", int64_t(s.grid("chair_lo", 1)), int64_t(chair));
+    s.node("Table_LOD0", int64_t(s.grid("table_hi", 8)));
+    s.node("Table_LOD1", int64_t(s.grid("table_lo", 2)));
+    s.node("Box", int64_t(s.grid("box", 8)));
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("existing lods merge: _LODn siblings become one MSFT_lod chain on _LOD0, with measured errors and coverage") {
+    TempDir tmp;
+    Scene s = chairScene();
+    std::string in = s.write(tmp, "chairs.glb"), out = tmp / "out.glb", report_path = tmp / "report.json";
+    Run r = runOn(in, "--existing-lods merge -o " + quote(out) + " --report " + quote(report_path));
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    // One line says how many chains were merged, and nothing calls them "already" chains.
+    CHECK(count(r.out, "merged into MSFT_lod") == 1);
+    CHECK(r.out.find("2 _LODn chains merged into MSFT_lod (\"Chair_LOD0\" (nodes[1]) with 2 levels, \"Table_LOD0\" (nodes[4]) with 1 level)") !=
+          std::string::npos);
+    CHECK(count(r.out, "already ha") == 0);
+    CHECK(count(r.out, "not merged") == 0);
+    // The summary lines name the authored nodes; the error is relative to the scene's diagonal
+    // (sqrt(10): the chair at x = 2..3 beside the table and the box), as for made levels.
+    CHECK(r.out.find("mesh[0] \"chair_hi\" lod1: 32 => 8 tris (1.58% error)") != std::string::npos);
+    CHECK(r.out.find("authored: node \"Chair_LOD1\" (--existing-lods merge)") != std::string::npos);
+
+    Gltf g(out);
+    const Json& nodes = g.arr("nodes");
+    // The authored meshes are the chain, as they are: Chair 32 / 8 / 2, Table 128 / 8 triangles.
+    std::map<std::string, std::vector<size_t>> chains = chainsByName(g);
+    CHECK(chains["Chair_LOD0"] == std::vector<size_t>{32, 8, 2});
+    CHECK(chains["Table_LOD0"] == std::vector<size_t>{128, 8});
+    CHECK(idNames(g, "Chair_LOD0") == std::vector<std::string>{"Chair_LOD1", "Chair_LOD2"});
+    CHECK(idNames(g, "Table_LOD0") == std::vector<std::string>{"Table_LOD1"});
+    // The level nodes left the scene (their parent's children, the scene's roots); LOD0 stayed.
+    const Json& chair = nodes[nodeNamed(g, "Chair")];
+    CHECK(chair["children"] == Json::array({nodeNamed(g, "Chair_LOD0")}));
+    CHECK(chair["translation"] == Json::array({2.0, 0.0, 0.0}));
+    const Json& roots = g.doc["scenes"][0]["nodes"];
+    CHECK(contains(roots, nodeNamed(g, "Table_LOD0")));
+    CHECK(!contains(roots, nodeNamed(g, "Table_LOD1")));
+    // Nothing lost: every input node and mesh is there, materials on every primitive; only the
+    // ordinary Box got generated levels (its 3 meshes and nodes: <Box>_LOD0.._LOD3).
+    CHECK(nodes.size() == s.json["nodes"].size() + 4);
+    CHECK(g.arr("meshes").size() == s.json["meshes"].size() + 3);
+    for (const char* m : {"chair_hi", "chair_mid", "chair_lo", "table_hi", "table_lo"}) {
+        bool found = false;
+        for (const Json& mesh : g.arr("meshes"))
+            if (mesh.value("name", "") == m) found = mesh["primitives"][0].value("material", -1) == 0;
+        CHECK_MESSAGE(found, m);
+    }
+    CHECK(chains.count("Box_LOD0") == 1);
+    CHECK(chains["Box_LOD0"].size() == 4);
+
+    // Measured errors: Chair_LOD1 is the flat grid with its centre raised by kLift, so its
+    // symmetric Hausdorff distance to LOD0 is kLift (the bound, an upper bound within 30 %, meets
+    // its lower bound here: the raised vertex's distance); Chair_LOD2 lies on LOD0 (0), made
+    // nondecreasing along the chain as every chain's switching errors are; Table_LOD1 lies on
+    // Table_LOD0.
+    const Json& chair0 = nodes[nodeNamed(g, "Chair_LOD0")];
+    const Json& errors = chair0["extras"]["lod_errors"];
+    REQUIRE(errors.size() == 3);
+    CHECK(errors[0] == 0.0);
+    CHECK(errors[1].get<double>() == doctest::Approx(kLift).epsilon(1e-5));
+    CHECK(errors[2] == errors[1]);
+    const double pixel_fraction = 1.0 / 1080.0, chair_radius = std::sqrt(2.0) / 2;
+    CHECK(chair0["extras"]["MSFT_screencoverage"] == Json(expectedCoverage(errors, chair_radius, pixel_fraction)));
+    const Json& table0 = nodes[nodeNamed(g, "Table_LOD0")];
+    CHECK(table0["extras"]["lod_errors"][1].get<double>() <= 1e-4 * std::sqrt(2.0));
+    CHECK(table0["extras"]["MSFT_screencoverage"] == Json(expectedCoverage(table0["extras"]["lod_errors"], std::sqrt(2.0) / 2, pixel_fraction)));
+    CHECK(contains(g.doc["extensionsUsed"], std::string("MSFT_lod")));
+
+    // The report lists the merged levels with their errors, coverage and nodes.
+    Json report = Json::parse(readBytes(report_path));
+    const Json* chair_report = nullptr;
+    for (const Json& m : report["meshes"])
+        if (m["name"] == "chair_hi") chair_report = &m;
+    REQUIRE(chair_report);
+    CHECK((*chair_report)["merged"] == true);
+    CHECK((*chair_report)["triangles"] == 32);
+    REQUIRE((*chair_report)["levels"].size() == 2);
+    for (size_t k = 0; k < 2; ++k) {
+        const Json& l = (*chair_report)["levels"][k];
+        CHECK(l["level"] == k + 1);
+        CHECK(l["node"] == "Chair_LOD" + std::to_string(k + 1));
+        CHECK(l["triangles"] == (k == 0 ? 8 : 2));
+        CHECK(l["coverage"].get<double>() == doctest::Approx(chair0["extras"]["MSFT_screencoverage"][k].get<double>()));
+        CHECK(l["error_abs"].get<double>() == doctest::Approx(errors[k + 1].get<double>()).epsilon(1e-5));
+    }
+    CHECK((*chair_report)["levels"][0]["error_mesh_units"].get<double>() == doctest::Approx(errors[1].get<double>()).epsilon(1e-5));
+    CHECK((*chair_report)["levels"][1]["error_mesh_units"].get<double>() <= 1e-4 * std::sqrt(2.0));
+    checkValid({out});
+
+    // Compressed, the same chains, and valid.
+    std::string draco = tmp / "draco.glb";
+    Run d = runOn(in, "-q --existing-lods merge --draco -o " + quote(draco));
+    INFO(d.out);
+    CHECK(d.code == 0);
+    checkValid({draco});
+}
+
+TEST_CASE("existing lods merge: a second run with defaults keeps the merged chains as they are") {
+    TempDir tmp;
+    std::string in = chairScene().write(tmp, "chairs.glb"), first = tmp / "first.glb", second = tmp / "second.glb";
+    REQUIRE(runOn(in, "-q --existing-lods merge -o " + quote(first)).code == 0);
+    Run b = runOn(first, "-o " + quote(second) + " --report " + quote(tmp / "report.json"));
+    INFO(b.out);
+    REQUIRE(b.code == 0);
+    CHECK(count(b.out, "already ha") == 1);
+    CHECK(b.out.find("kept as authored") != std::string::npos);
+    Gltf g1(first), g2(second);
+    CHECK(chainsByName(g1) == chainsByName(g2));
+    CHECK(g1.arr("nodes") == g2.arr("nodes"));
+    CHECK(g1.arr("meshes").size() == g2.arr("meshes").size());
+    CHECK(g1.arr("accessors").size() == g2.arr("accessors").size());
+    Json report = Json::parse(readBytes(tmp / "report.json"));
+    for (const Json& m : report["meshes"]) CHECK_MESSAGE(m["levels"].empty(), "mesh " << m["name"] << " was simplified again");
+    // Merging again finds nothing new.
+    std::string third = tmp / "third.glb";
+    Run c = runOn(first, "--existing-lods merge -o " + quote(third));
+    INFO(c.out);
+    REQUIRE(c.code == 0);
+    CHECK(c.out.find("no <name>_LOD0, <name>_LOD1... sibling nodes merged") != std::string::npos);
+    CHECK(Gltf(third).arr("nodes") == g1.arr("nodes"));
+    checkValid({second, third});
+}
+
+TEST_CASE("existing lods merge: gaps close up and levels out of order keep the names' order, each with a warning") {
+    TempDir tmp;
+    Scene s;
+    s.node("Gap_LOD0", int64_t(s.grid("gap_hi", 4)));
+    s.node("Gap_LOD2", int64_t(s.grid("gap_lo", 1)));
+    s.node("Odd_LOD0", int64_t(s.grid("odd_hi", 4)));
+    s.node("Odd_LOD1", int64_t(s.grid("odd_lo", 1)));
+    s.node("Odd_LOD2", int64_t(s.grid("odd_mid", 2)));
+    std::string in = s.write(tmp, "odd.glb"), out = tmp / "out.glb";
+    Run r = runOn(in, "--existing-lods merge -o " + quote(out));
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    CHECK(r.out.find("\"Gap\" chain: level 1 is \"Gap_LOD2\" (nodes[1]) (no \"Gap_LOD1\"): the numbers' gaps closed up") != std::string::npos);
+    CHECK(r.out.find("\"Odd\" chain: \"Odd_LOD2\" (nodes[4]) has 8 triangles, no fewer than the 2 of \"Odd_LOD1\" (nodes[3]): kept in the names' order") !=
+          std::string::npos);
+    CHECK(r.out.find("2 _LODn chains merged") != std::string::npos);
+    Gltf g(out);
+    CHECK(idNames(g, "Gap_LOD0") == std::vector<std::string>{"Gap_LOD2"});
+    CHECK(idNames(g, "Odd_LOD0") == std::vector<std::string>{"Odd_LOD1", "Odd_LOD2"});
+    std::map<std::string, std::vector<size_t>> chains = chainsByName(g);
+    CHECK(chains["Odd_LOD0"] == std::vector<size_t>{32, 2, 8});
+    // The coverage still falls along the chain.
+    const Json& cov = g.arr("nodes")[nodeNamed(g, "Odd_LOD0")]["extras"]["MSFT_screencoverage"];
+    REQUIRE(cov.size() == 3);
+    CHECK(cov[0].get<double>() > cov[1].get<double>());
+    CHECK(cov[2] == 0.0);
+    checkValid({out});
+}
+
+TEST_CASE("existing lods merge: odd groups are left as they are, each with a warning naming the node and why") {
+    TempDir tmp;
+    Scene s;
+    // Index:                                            0..
+    s.node("Lone_LOD1", int64_t(s.grid("lone", 2)));  // no _LOD0
+    size_t p1 = s.node("P1", -1), p2 = s.node("P2", -1);
+    s.node("Split_LOD0", int64_t(s.grid("split_hi", 4)), int64_t(p1));
+    s.node("Split_LOD1", int64_t(s.grid("split_lo", 2)), int64_t(p2));  // another parent
+    s.node("Kids_LOD0", int64_t(s.grid("kids_hi", 4)));
+    size_t kids1 = s.node("Kids_LOD1", int64_t(s.grid("kids_lo", 2)));
+    s.node("Kid", -1, int64_t(kids1));  // a child of a level
+    s.node("Cam_LOD0", int64_t(s.grid("cam_hi", 4)));
+    size_t cam1 = s.node("Cam_LOD1", int64_t(s.grid("cam_lo", 2)));
+    s.json["cameras"] = Json::array({Json{{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 0.1}}}}});
+    s.json["nodes"][cam1]["camera"] = 0;
+    s.node("Moved_LOD0", int64_t(s.grid("moved_hi", 4)));
+    size_t moved1 = s.node("Moved_LOD1", int64_t(s.grid("moved_lo", 2)));
+    s.json["nodes"][moved1]["translation"] = {1.5, 0.0, 0.0};  // side by side, as in an editor
+    s.node("Lamp_LOD0", int64_t(s.grid("lamp_hi", 4)));
+    size_t lamp1 = s.node("Lamp_LOD1", int64_t(s.grid("lamp_lo", 2)));
+    s.json["extensions"]["KHR_lights_punctual"]["lights"] = Json::array({Json{{"type", "point"}}});
+    s.json["extensionsUsed"] = Json::array({"KHR_lights_punctual"});
+    s.json["nodes"][lamp1]["extensions"]["KHR_lights_punctual"]["light"] = 0;
+    s.node("Twice_LOD0", int64_t(s.grid("twice_hi", 4)));
+    s.node("Twice_LOD1", int64_t(s.grid("twice_a", 2)));
+    s.node("Twice_LOD1", int64_t(s.grid("twice_b", 2)));
+    s.node("Low_lod0", int64_t(s.grid("low_hi", 4)));
+    s.node("Low_lod1", int64_t(s.grid("low_lo", 2)));
+    std::string in = s.write(tmp, "odd.glb"), out = tmp / "out.glb";
+    // --levels 0: no mesh gets levels of gltf-lod's, so that the nodes can be compared as they are.
+    Run r = runOn(in, "--existing-lods merge --levels 0 -o " + quote(out));
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    for (const char* why : {"\"Lone_LOD1\" (nodes[0]) not merged into an MSFT_lod chain: no sibling \"Lone_LOD0\", the level every chain starts from",
+                            "\"Split_LOD1\" (nodes[4]) not merged into an MSFT_lod chain: no sibling \"Split_LOD0\" (\"Split_LOD0\" (nodes[3]) is under another parent)",
+                            "\"Kids_LOD1\" (nodes[6]) has children, which would leave the scene with it",
+                            "\"Cam_LOD1\" (nodes[9]) has a camera",
+                            "\"Moved_LOD1\" (nodes[11]) has another local transform than \"Moved_LOD0\" (nodes[10])",
+                            "\"Lamp_LOD1\" (nodes[13]) has KHR_lights_punctual",
+                            "\"Twice_LOD1\" (nodes[15]) and \"Twice_LOD1\" (nodes[16]) are both level 1",
+                            "2 nodes named like a level but not <name>_LOD<n> (\"Low_lod0\" (nodes[17]), \"Low_lod1\" (nodes[18]))",
+                            "no <name>_LOD0, <name>_LOD1... sibling nodes merged"})
+        CHECK_MESSAGE(r.out.find(why) != std::string::npos, why);
+    CHECK(count(r.out, "the nodes are left as they are") == 7);
+    Gltf g(out);
+    // Left as they are: the same nodes, scenes and meshes, no chain anywhere.
+    CHECK(g.arr("nodes") == s.json["nodes"]);
+    CHECK(g.doc["scenes"] == s.json["scenes"]);
+    CHECK(g.arr("meshes").size() == s.json["meshes"].size());
+    CHECK(chainsByName(g).empty());
+    checkValid({out});
 }

@@ -172,4 +172,6 @@ std::vector<float> capScales(const Document& doc, size_t mesh_count) {
     return out;
 }
 
+void nodeLocalMatrix(const Json& node, double m[16]) { localMatrix(node, m); }
+
 }  // namespace gltflod

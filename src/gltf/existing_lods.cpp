@@ -1,7 +1,12 @@
 // --existing-lods rebuild: the input's MSFT_lod chains dropped before the run, so that their LOD0
-// meshes get new chains (contract in lod.h).
+// meshes get new chains; --existing-lods merge: <base>_LODn sibling nodes made into MSFT_lod
+// chains with measured errors (contracts in lod.h).
 #include "lod.h"
 
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <map>
 #include <set>
 
 namespace gltflod {
@@ -79,6 +84,75 @@ void removeNodes(Json& json, const std::vector<uint8_t>& gone) {
             }
             anim["channels"] = std::move(out);
         }
+}
+
+// <base>_LOD<n>, Unity's convention (its importer makes a LODGroup of <base>_LOD0, _LOD1, ...):
+// the base (not empty) and n (one to three digits).
+bool lodName(const std::string& name, std::string* base, uint32_t* level) {
+    size_t at = name.rfind("_LOD");
+    if (at == std::string::npos || at == 0) return false;
+    size_t digits = name.size() - (at + 4);
+    if (digits < 1 || digits > 3) return false;
+    for (size_t i = at + 4; i < name.size(); ++i)
+        if (!std::isdigit(static_cast<unsigned char>(name[i]))) return false;
+    *base = name.substr(0, at);
+    *level = uint32_t(std::stoul(name.substr(at + 4)));
+    return true;
+}
+
+// A name that reads as a level but is not spelled <base>_LOD<n>: Chair_lod1, Chair.LOD1, Chair LOD1,
+// Chair-Lod2 (no exporter we know writes these for LODs; they are reported, not merged).
+bool nearLodName(const std::string& name) {
+    size_t end = name.size(), d = end;
+    while (d > 0 && std::isdigit(static_cast<unsigned char>(name[d - 1]))) --d;
+    if (d == end || d < 5) return false;
+    std::string lod = name.substr(d - 3, 3);
+    for (char& c : lod) c = char(std::tolower(static_cast<unsigned char>(c)));
+    char sep = name[d - 4];
+    return lod == "lod" && (sep == '_' || sep == '.' || sep == ' ' || sep == '-');
+}
+
+// The local transforms agree to 1e-5 of their largest entry (at least 1).
+bool sameTransform(const Json& a, const Json& b) {
+    double ma[16], mb[16];
+    nodeLocalMatrix(a, ma);
+    nodeLocalMatrix(b, mb);
+    double scale = 1;
+    for (int i = 0; i < 16; ++i) scale = std::max({scale, std::fabs(ma[i]), std::fabs(mb[i])});
+    for (int i = 0; i < 16; ++i)
+        if (!(std::fabs(ma[i] - mb[i]) <= 1e-5 * scale)) return false;
+    return true;
+}
+
+const Json* instancingOf(const Json& node) {
+    const Json* ext = member(node, "extensions");
+    return ext ? member(*ext, "EXT_mesh_gpu_instancing") : nullptr;
+}
+
+int64_t intOr(const Json& node, const char* key) {
+    const Json* v = member(node, key);
+    return v && v->is_number_integer() ? v->get<int64_t>() : -1;
+}
+
+float bboxDiagonal(const std::vector<float>& p) {
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t i = 0; i + 2 < p.size(); i += 3)
+        for (int j = 0; j < 3; ++j) {
+            lo[j] = std::min(lo[j], p[i + j]);
+            hi[j] = std::max(hi[j], p[i + j]);
+        }
+    if (!(lo[0] <= hi[0])) return 0;
+    return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+// A node as messages name it: "Chair_LOD1" (nodes[3]).
+std::string nodeLabel(const Json& nodes, size_t i) { return "\"" + nameOf(nodes[i]) + "\" (nodes[" + std::to_string(i) + "])"; }
+
+std::string firstEight(const std::vector<std::string>& items) {
+    std::string list;
+    for (size_t k = 0; k < items.size() && k < 8; ++k) list += (k ? ", " : "") + items[k];
+    if (items.size() > 8) list += ", ...";
+    return list;
 }
 
 }  // namespace
@@ -166,6 +240,253 @@ size_t dropAuthoredChains(Json& json) {
         else json["extensionsUsed"] = used;
     }
     return dropped;
+}
+
+MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vector<std::string>& warnings) {
+    MergedChains out;
+    Json& json = doc.json;
+    const std::string tag = " (--existing-lods merge)";
+    if (!json.contains("nodes") || !json["nodes"].is_array()) {
+        warnings.push_back(doc.path + ": no <name>_LOD0, <name>_LOD1... sibling nodes to merge" + tag);
+        return out;
+    }
+    Json& nodes = json["nodes"];
+    const size_t count = nodes.size();
+    std::vector<int64_t> parent(count, -1);
+    std::vector<uint8_t> root(count, 0), joint(count, 0), animated(count, 0), chained(count, 0);
+    for (size_t i = 0; i < count; ++i)
+        for (const Json& c : nodes[i].value("children", Json::array()))
+            if (nodeRef(c, count) >= 0) parent[size_t(nodeRef(c, count))] = int64_t(i);
+    if (json.contains("scenes"))
+        for (const Json& scene : json["scenes"])
+            for (const Json& n : scene.value("nodes", Json::array()))
+                if (nodeRef(n, count) >= 0) root[size_t(nodeRef(n, count))] = 1;
+    if (json.contains("skins"))
+        for (const Json& skin : json["skins"]) {
+            for (const Json& n : skin.value("joints", Json::array()))
+                if (nodeRef(n, count) >= 0) joint[size_t(nodeRef(n, count))] = 1;
+            if (skin.contains("skeleton") && nodeRef(skin["skeleton"], count) >= 0) joint[size_t(nodeRef(skin["skeleton"], count))] = 1;
+        }
+    if (json.contains("animations"))
+        for (const Json& anim : json["animations"])
+            for (const Json& c : anim.value("channels", Json::array())) {
+                const Json* target = member(c, "target");
+                const Json* node = target ? member(*target, "node") : nullptr;
+                const Json* path = target ? member(*target, "path") : nullptr;
+                if (node && nodeRef(*node, count) >= 0 && !(path && *path == "weights")) animated[size_t(nodeRef(*node, count))] = 1;
+            }
+    // Nodes of an MSFT_lod chain already (kept as authored) are not looked at.
+    for (size_t i = 0; i < count; ++i) {
+        const Json* ext = member(nodes[i], "extensions");
+        const Json* lod = ext ? member(*ext, "MSFT_lod") : nullptr;
+        if (!lod) continue;
+        chained[i] = 1;
+        if (const Json* ids = member(*lod, "ids"))
+            if (ids->is_array())
+                for (const Json& id : *ids)
+                    if (nodeRef(id, count) >= 0) chained[size_t(nodeRef(id, count))] = 1;
+    }
+
+    // Groups: the same base name under the same parent (-1: the scenes' roots). Nodes in no scene
+    // and no parent's children are not in a group.
+    struct Level {
+        uint32_t level;
+        size_t node;
+    };
+    std::map<std::pair<int64_t, std::string>, std::vector<Level>> groups;
+    std::vector<std::string> near;
+    for (size_t i = 0; i < count; ++i) {
+        if (chained[i]) continue;
+        std::string name = nameOf(nodes[i]), base;
+        uint32_t level = 0;
+        if (!lodName(name, &base, &level)) {
+            if (nearLodName(name)) near.push_back(nodeLabel(nodes, i));
+            continue;
+        }
+        int64_t key = parent[i] >= 0 ? parent[i] : root[i] ? -1 : -2;
+        if (key == -2) continue;
+        groups[{key, base}].push_back({level, i});
+    }
+    if (!near.empty())
+        warnings.push_back(doc.path + ": " + std::to_string(near.size()) + " node" + (near.size() == 1 ? "" : "s") +
+                           " named like a level but not <name>_LOD<n> (" + firstEight(near) +
+                           "): not merged, the convention is Unity's: _LOD and the number" + tag);
+    // In the order of each group's first node, so that messages and chains follow the file.
+    std::vector<std::pair<size_t, const std::pair<const std::pair<int64_t, std::string>, std::vector<Level>>*>> order;
+    for (const auto& g : groups) {
+        size_t first = SIZE_MAX;
+        for (const Level& l : g.second) first = std::min(first, l.node);
+        order.push_back({first, &g});
+    }
+    std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+
+    const double pixel_fraction = double(options.pixel_error) / double(options.viewport_height);
+    std::vector<std::string> merged;
+    for (const auto& entry : order) {
+        const int64_t key = entry.second->first.first;
+        const std::string& base = entry.second->first.second;
+        std::vector<Level> levels = entry.second->second;
+        std::stable_sort(levels.begin(), levels.end(), [](const Level& a, const Level& b) { return a.level < b.level; });
+        std::vector<std::string> labels;
+        for (const Level& l : levels) labels.push_back(nodeLabel(nodes, l.node));
+        auto refuse = [&](const std::string& why) {
+            warnings.push_back(doc.path + ": " + firstEight(labels) + " not merged into an MSFT_lod chain: " + why +
+                               "; the nodes are left as they are" + tag);
+        };
+        bool duplicate = false;
+        for (size_t k = 1; k < levels.size(); ++k)
+            if (levels[k].level == levels[k - 1].level) {
+                refuse(nodeLabel(nodes, levels[k - 1].node) + " and " + nodeLabel(nodes, levels[k].node) + " are both level " +
+                       std::to_string(levels[k].level));
+                duplicate = true;
+                break;
+            }
+        if (duplicate) continue;
+        if (levels[0].level != 0) {
+            std::string elsewhere;
+            for (size_t i = 0; i < count && elsewhere.empty(); ++i)
+                if (nameOf(nodes[i]) == base + "_LOD0")
+                    elsewhere = chained[i] ? " (" + nodeLabel(nodes, i) + " has an MSFT_lod chain already)"
+                                           : " (" + nodeLabel(nodes, i) + " is under another parent)";
+            refuse("no sibling \"" + base + "_LOD0\"" + elsewhere + ", the level every chain starts from");
+            continue;
+        }
+        if (levels.size() == 1) continue;  // a lone _LOD0: nothing to merge, an ordinary mesh
+        const size_t lod0 = levels[0].node;
+        const Json& n0 = nodes[lod0];
+        const int64_t m0 = intOr(n0, "mesh");
+        std::string why;
+        if (m0 < 0) why = nodeLabel(nodes, lod0) + " has no mesh";
+        else if (n0.contains("extras") && !n0["extras"].is_object()) why = nodeLabel(nodes, lod0) + " has extras that are not an object";
+        for (size_t k = 1; k < levels.size() && why.empty(); ++k) {
+            const size_t n = levels[k].node;
+            const Json& node = nodes[n];
+            const std::string label = nodeLabel(nodes, n);
+            if (intOr(node, "mesh") < 0) why = label + " has no mesh";
+            else if (node.contains("children")) why = label + " has children, which would leave the scene with it";
+            else if (node.contains("camera")) why = label + " has a camera, which would leave the scene with it";
+            else if (joint[n]) why = label + " is a joint or a skeleton of a skin";
+            else if (animated[n]) why = label + " is the target of an animation channel (other than weights)";
+            else if (intOr(node, "skin") != intOr(n0, "skin")) why = label + " has another skin than " + nodeLabel(nodes, lod0);
+            else if ((instancingOf(node) == nullptr) != (instancingOf(n0) == nullptr) ||
+                     (instancingOf(node) && *instancingOf(node) != *instancingOf(n0)))
+                why = label + " has other EXT_mesh_gpu_instancing than " + nodeLabel(nodes, lod0);
+            else if (!sameTransform(node, n0))
+                why = label + " has another local transform than " + nodeLabel(nodes, lod0) +
+                      " (a runtime draws every level with LOD0's transform: give the nodes the same one)";
+            if (why.empty())
+                if (const Json* ext = member(node, "extensions"))
+                    for (auto it = ext->begin(); it != ext->end() && why.empty(); ++it)
+                        if (it.key() != "EXT_mesh_gpu_instancing") why = label + " has " + it.key() + ", which would leave the scene with it";
+            if (why.empty() && key == -1 && json.contains("scenes"))
+                for (const Json& scene : json["scenes"]) {
+                    const Json roots = scene.value("nodes", Json::array());
+                    bool has_level = false, has_lod0 = false;
+                    for (const Json& r : roots) {
+                        has_level |= nodeRef(r, count) == int64_t(n);
+                        has_lod0 |= nodeRef(r, count) == int64_t(lod0);
+                    }
+                    if (has_level && !has_lod0) why = label + " is in a scene " + nodeLabel(nodes, lod0) + " is not in";
+                }
+        }
+        if (!why.empty()) {
+            refuse(why);
+            continue;
+        }
+        // The levels measured against LOD0, in LOD0's mesh space (the transforms are the same).
+        std::vector<MeshTriangles> tris(levels.size());
+        try {
+            for (size_t k = 0; k < levels.size(); ++k) tris[k] = meshTriangles(doc, size_t(intOr(nodes[levels[k].node], "mesh")));
+        } catch (const Error& e) {
+            refuse(std::string("its meshes cannot be read: ") + e.what());
+            continue;
+        }
+        for (size_t k = 0; k < levels.size() && why.empty(); ++k)
+            if (tris[k].indices.empty()) why = nodeLabel(nodes, levels[k].node) + "'s mesh has no triangles";
+        if (!why.empty()) {
+            refuse(why);
+            continue;
+        }
+        std::vector<MeshView> views(levels.size());
+        for (size_t k = 0; k < levels.size(); ++k) {
+            views[k].positions = tris[k].positions.data();
+            views[k].vertex_count = tris[k].positions.size() / 3;
+            views[k].indices = tris[k].indices.data();
+            views[k].index_count = tris[k].indices.size();
+        }
+        const float diagonal = bboxDiagonal(tris[0].positions);
+        std::vector<double> errors = boundLevelErrors(views[0], views.data() + 1, views.size() - 1, options.simplify.bound_tolerance,
+                                                      double(options.simplify.bound_floor) * diagonal);
+        for (size_t k = 0; k < errors.size() && why.empty(); ++k)
+            if (!std::isfinite(errors[k])) why = nodeLabel(nodes, levels[k + 1].node) + " has no measurable distance to LOD0";
+        if (!why.empty()) {
+            refuse(why);
+            continue;
+        }
+
+        MeshResult r;
+        r.has_triangles = true;
+        r.radius = diagonal / 2;  // as processMesh: the bbox's circumscribed sphere
+        const Json& mesh0 = json["meshes"][size_t(m0)];
+        r.report.mesh = uint32_t(m0);
+        r.report.name = mesh0.contains("name") && mesh0["name"].is_string() ? mesh0["name"].get<std::string>() : "mesh" + std::to_string(m0);
+        r.report.triangles = uint32_t(tris[0].indices.size() / 3);
+        r.report.vertices = uint32_t(tris[0].positions.size() / 3);
+        r.report.nodes = 1;
+        r.report.levels_asked = uint32_t(levels.size() - 1);
+        r.report.merged = true;
+        std::vector<int64_t> ids;
+        std::vector<std::string> notes;
+        for (size_t k = 1; k < levels.size(); ++k) {
+            BuiltLevel b;
+            b.error = float(errors[k - 1]);
+            b.report.level = uint32_t(k);
+            b.report.triangles = b.report.target = uint32_t(tris[k].indices.size() / 3);
+            b.report.vertices = uint32_t(tris[k].positions.size() / 3);
+            b.report.error_mesh_units = b.error;
+            b.report.error = diagonal > 0 ? b.error / diagonal : 0.0f;
+            b.report.node = nameOf(nodes[levels[k].node]);
+            r.report.levels.push_back(b.report);
+            r.levels.push_back(std::move(b));
+            ids.push_back(int64_t(levels[k].node));
+            if (levels[k].level != k)
+                notes.push_back("level " + std::to_string(k) + " is " + nodeLabel(nodes, levels[k].node) + " (no \"" + base + "_LOD" +
+                                std::to_string(levels[k - 1].level + 1) + "\"): the numbers' gaps closed up");
+            if (tris[k].indices.size() >= tris[k - 1].indices.size())
+                notes.push_back(nodeLabel(nodes, levels[k].node) + " has " + std::to_string(tris[k].indices.size() / 3) +
+                                " triangles, no fewer than the " + std::to_string(tris[k - 1].indices.size() / 3) + " of " +
+                                nodeLabel(nodes, levels[k - 1].node) + ": kept in the names' order");
+        }
+        for (const std::string& note : notes) warnings.push_back(doc.path + ": \"" + base + "\" chain: " + note + tag);
+        // The level nodes leave the scene: a runtime shows them through LOD0's MSFT_lod only.
+        auto drop = [&](Json& list, size_t n) {
+            Json kept = Json::array();
+            for (const Json& c : list)
+                if (nodeRef(c, count) != int64_t(n)) kept.push_back(c);
+            list = std::move(kept);
+        };
+        for (int64_t id : ids) {
+            if (key >= 0) {
+                Json& p = nodes[size_t(key)];
+                drop(p["children"], size_t(id));
+                if (p["children"].empty()) p.erase("children");
+            } else {
+                for (Json& scene : json["scenes"])
+                    if (scene.contains("nodes")) drop(scene["nodes"], size_t(id));
+            }
+        }
+        attachAuthoredChain(json, lod0, ids, r, pixel_fraction);
+        merged.push_back(nodeLabel(nodes, lod0) + " with " + std::to_string(ids.size()) + " level" + (ids.size() == 1 ? "" : "s"));
+        out.reports.push_back(std::move(r.report));
+        out.lod0_nodes.push_back(lod0);
+    }
+    if (merged.empty())
+        warnings.push_back(doc.path + ": no <name>_LOD0, <name>_LOD1... sibling nodes merged" + tag);
+    else
+        warnings.push_back(doc.path + ": " + std::to_string(merged.size()) + " _LODn chain" + (merged.size() == 1 ? "" : "s") +
+                           " merged into MSFT_lod (" + firstEight(merged) +
+                           "): the authored meshes kept as they are, not simplified and no level generated for them" + tag);
+    return out;
 }
 
 }  // namespace gltflod

@@ -53,6 +53,9 @@ std::vector<double> screenCoverage(const std::vector<float>& level_errors, float
 
 // ---- The error cap's scale (error_cap.cpp) ----
 
+// A node's column-major 4x4 local matrix (matrix, or TRS); identity where malformed.
+void nodeLocalMatrix(const Json& node, double m[16]);
+
 // Per mesh: the factor (>= 1) by which the error cap relative to the mesh's own diagonal is
 // widened, so that it is the cap relative to the bounding-box diagonal of the whole scene as shown
 // (node transforms applied), seen at the mesh's largest scale.
@@ -93,6 +96,16 @@ struct MeshResult {
     SimplifyStop stop = SimplifyStop::kReached;  // why the chain's greedy run ended (the report's short levels)
 };
 
+// The triangles of meshes[m]'s triangle primitives in one vertex space, primitive after
+// primitive as processMesh joins them: x, y, z per vertex and three indices per triangle (strips
+// and fans as lists). Points, lines and primitives without POSITION are left out. Throws Error
+// naming the file and the primitive.
+struct MeshTriangles {
+    std::vector<float> positions;
+    std::vector<uint32_t> indices;
+};
+MeshTriangles meshTriangles(const Document& doc, size_t m);
+
 // Simplifies meshes[m] of doc into the levels options ask for, under the error cap
 // options.max_error * cap_scale relative to the mesh's diagonal (reads the document, never writes
 // it; safe to run for several meshes at once). Throws Error naming the file and the mesh.
@@ -118,7 +131,13 @@ std::vector<std::vector<int64_t>> appendLodMeshes(Document& doc, std::vector<Mes
 void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
                     std::vector<MeshResult>& results, double pixel_fraction, bool as_nodes = false);
 
-// ---- Authored chains (existing_lods.cpp, --existing-lods rebuild) ----
+// --existing-lods merge: gives json.nodes[lod0] the chain MSFT_lod {ids: level_nodes} with
+// extras MSFT_screencoverage and lod_errors from r's levels (their errors, mesh units, and
+// r.radius) exactly as attachLodNodes derives them, fills r.report.levels' switching, and puts
+// MSFT_lod in extensionsUsed. No node is added or moved.
+void attachAuthoredChain(Json& json, size_t lod0, const std::vector<int64_t>& level_nodes, MeshResult& r, double pixel_fraction);
+
+// ---- Authored chains (existing_lods.cpp, --existing-lods rebuild and merge) ----
 
 // Drops every MSFT_lod chain of json before the run: the extension and the extras
 // MSFT_screencoverage and lod_errors leave the LOD0 node, its level nodes are removed (those in
@@ -128,6 +147,28 @@ void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std
 // node without a mesh) the mesh, skin, weights, instancing and weight channels go back to the
 // parent, which so gets the new chain in the same layout. Returns the number of chains dropped.
 size_t dropAuthoredChains(Json& json);
+
+// --existing-lods merge: every group of sibling nodes named <base>_LOD0, <base>_LOD1, ... (the
+// names Unity's importer reads, as Blender, Maya and Unity exports write them; under one parent,
+// or all scene roots) becomes one MSFT_lod chain on the _LOD0 node, its levels the other nodes in
+// the order of their numbers (gaps closed up, with a warning). Each level's error is measured
+// against LOD0 in LOD0's mesh space (boundLevelErrors, the tolerance and floor of
+// options.simplify, as gltf-lod's own levels are measured), and the coverage follows from it as
+// for gltf-lod's levels (attachAuthoredChain). The level nodes leave their parent's children (or
+// the scenes' roots): they are in no scene, as MSFT_lod wants. No mesh is changed. A group is left
+// as it is, with a warning naming the node and the reason, when it has no _LOD0, when two nodes
+// claim one number, when a level node has children, a camera, an extension other than
+// EXT_mesh_gpu_instancing, no mesh or no triangles, is a joint or animated (TRS), or has another
+// local transform, skin or instancing than LOD0, or when LOD0 has no triangles. A level with no
+// fewer triangles than the one before is kept in the names' order, with a warning. Nodes in an
+// MSFT_lod chain already are not looked at. Returns one report per merged chain (the LOD0 mesh,
+// its levels with errors in mesh units, `error` still relative to the LOD0 mesh's diagonal) and the
+// LOD0 nodes; warnings are appended.
+struct MergedChains {
+    std::vector<MeshLodReport> reports;
+    std::vector<size_t> lod0_nodes;
+};
+MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vector<std::string>& warnings);
 
 // ---- One file per level (emit_files.cpp, --emit files) ----
 

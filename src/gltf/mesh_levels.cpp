@@ -237,6 +237,42 @@ SeamPrimitive seamPrimitive(const Json* material, uint32_t base, uint32_t vertex
 
 }  // namespace
 
+MeshTriangles meshTriangles(const Document& doc, size_t m) {
+    MeshTriangles out;
+    const Json& mesh = meshJson(doc, m);
+    std::string where = "meshes[" + std::to_string(m) + "]";
+    const Json* prims = member(mesh, "primitives");
+    if (!prims || !prims->is_array()) return out;
+    for (size_t p = 0; p < prims->size(); ++p) {
+        const Json& prim = (*prims)[p];
+        std::string pwhere = where + ".primitives[" + std::to_string(p) + "]";
+        int64_t mode = intMember(prim, "mode", 4, doc.path + ": " + pwhere);
+        const Json* attrs = member(prim, "attributes");
+        const Json* pos = attrs && attrs->is_object() ? member(*attrs, "POSITION") : nullptr;
+        if (mode < 4 || mode > 6 || !pos || !pos->is_number_integer()) continue;
+        AccessorData pa = readAccessor(doc, pos->get<int64_t>(), pwhere + ".attributes.POSITION");
+        std::vector<float> pf = positionsAsFloat(pa, doc.path + ": " + pwhere);
+        std::vector<uint32_t> local;
+        if (const Json* ind = member(prim, "indices")) {
+            if (!ind->is_number_integer()) throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": indices is not an integer");
+            local = indicesAsUint32(readAccessor(doc, ind->get<int64_t>(), pwhere + ".indices"), doc.path + ": " + pwhere);
+            for (uint32_t v : local)
+                if (v >= pa.count)
+                    throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": index " + std::to_string(v) + " >= vertex count " +
+                                                      std::to_string(pa.count));
+        } else {
+            local.resize(pa.count);
+            std::iota(local.begin(), local.end(), 0u);
+        }
+        local = triangleList(mode, local);
+        size_t base = out.positions.size() / 3;
+        if (base + pa.count > UINT32_MAX / 2) throw Error(ErrorKind::Unsupported, doc.path + ": " + where + ": more than 2^31 vertices");
+        out.positions.insert(out.positions.end(), pf.begin(), pf.end());
+        for (uint32_t v : local) out.indices.push_back(uint32_t(base) + v);
+    }
+    return out;
+}
+
 MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options, float cap_scale) {
     MeshResult r;
     const Json& mesh = meshJson(doc, m);

@@ -119,9 +119,9 @@ void checkOptions(const LodOptions& o, bool levels, uint64_t max_memory, std::ve
     if (!o.emit.empty() && o.emit != "msft_lod" && o.emit != "nodes" && o.emit != "files")
         usage("--emit must be msft_lod, nodes or files, not " + o.emit);
     if (o.emit == "files" && o.meshopt) usage("--emit files does not go with --meshopt yet (its fallback buffer is not split per file)");
-    if (o.existing_lods == "merge")
-        usage("--existing-lods merge is not implemented yet (issue 19): use keep or rebuild");
-    if (!o.existing_lods.empty() && o.existing_lods != "keep" && o.existing_lods != "rebuild")
+    if (o.existing_lods == "merge" && (o.emit == "nodes" || o.emit == "files"))
+        usage("--existing-lods merge writes MSFT_lod chains: it does not go with --emit " + o.emit);
+    if (!o.existing_lods.empty() && o.existing_lods != "keep" && o.existing_lods != "rebuild" && o.existing_lods != "merge")
         usage("--existing-lods must be keep, rebuild or merge, not " + o.existing_lods);
     if (!o.output.empty() && !endsWith(o.output, ".glb") && !endsWith(o.output, ".gltf"))
         usage("the output file must end in .glb or .gltf: " + o.output);
@@ -187,7 +187,9 @@ void addLevelFields(Json& jl, const LodLevelReport& l) {
 // node its ids name. They are kept as they are (never simplified again, also where another node
 // shows them), with one warning naming the chains; a run over gltf-lod's own output so writes the
 // same chains.
-std::vector<uint8_t> authoredChainMeshes(const Document& doc, size_t mesh_count, std::vector<std::string>* warnings) {
+// merged: nodes whose chains --existing-lods merge just made (said by its own line, not here).
+std::vector<uint8_t> authoredChainMeshes(const Document& doc, size_t mesh_count, const std::vector<size_t>& merged,
+                                         std::vector<std::string>* warnings) {
     std::vector<uint8_t> authored(mesh_count, 0);
     const Json* nodes = member(doc.json, "nodes");
     if (!nodes) return authored;
@@ -204,7 +206,7 @@ std::vector<uint8_t> authoredChainMeshes(const Document& doc, size_t mesh_count,
         mark((*nodes)[i]);
         if (const Json* ids = member(*lod, "ids"))  // in range (validateDocument)
             for (const Json& id : *ids) mark((*nodes)[id.get<size_t>()]);
-        names.push_back(item("nodes", int64_t(i)));
+        if (std::find(merged.begin(), merged.end(), i) == merged.end()) names.push_back(item("nodes", int64_t(i)));
     }
     if (!names.empty()) {
         std::string list;
@@ -305,6 +307,9 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
     if (rebuilt)
         report.warnings.push_back(doc.path + ": " + std::to_string(rebuilt) + " MSFT_lod chain" + (rebuilt == 1 ? "" : "s") +
                                   " dropped, the levels built again from LOD0 (--existing-lods rebuild)");
+    // --existing-lods merge: <name>_LODn siblings become chains, which the rest keeps as authored.
+    MergedChains merged;
+    if (options.existing_lods == "merge") merged = mergeNamedLods(doc, options, report.warnings);
     const Json* meshes = member(json, "meshes");
     const Json* nodes = member(json, "nodes");
     size_t mesh_count = meshes ? meshes->size() : 0;
@@ -315,7 +320,7 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
     std::vector<uint8_t> used(mesh_count, 0);
     std::vector<int64_t> first_node(mesh_count, -1);
     // Authored chains (--existing-lods keep): their nodes and meshes are left as they are.
-    std::vector<uint8_t> authored = authoredChainMeshes(doc, mesh_count, &report.warnings);
+    std::vector<uint8_t> authored = authoredChainMeshes(doc, mesh_count, merged.lod0_nodes, &report.warnings);
     for (size_t i = 0; i < node_count; ++i) {
         const Json& node = (*nodes)[i];
         int64_t m = node.value("mesh", int64_t(-1));  // in range (validateDocument)
@@ -424,6 +429,14 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
             report.meshes.push_back(std::move(results[m].report));
         }
     for (MeshLodReport& r : skipped) report.meshes.push_back(std::move(r));
+    if (!merged.reports.empty()) {
+        // The merged levels' errors in the scene's unit, as the made levels' (reportErrorsInSceneUnits).
+        std::vector<float> scales = capScales(doc, mesh_count);
+        for (MeshLodReport& r : merged.reports) {
+            for (LodLevelReport& l : r.levels) l.error /= scales[r.mesh];
+            report.meshes.push_back(std::move(r));
+        }
+    }
     std::stable_sort(report.meshes.begin(), report.meshes.end(), [](const MeshLodReport& a, const MeshLodReport& b) { return a.mesh < b.mesh; });
     checkCancel(options.cancel, doc.path);  // the last point before anything is written
     const WriteOptions write_options{options.warnings_as_errors, options.images, written};
@@ -516,10 +529,12 @@ std::string reportJson(const LodReport& report) {
                                   {"build_ms", l.build_ms}});
             addLevelFields(levels.back(), l);
             addLevelSwitching(levels.back(), l);
+            if (!l.node.empty()) levels.back()["node"] = l.node;
             out_tris += l.triangles;
         }
         jm["levels"] = std::move(levels);
         if (m.skipped) jm["skipped"] = true;
+        if (m.merged) jm["merged"] = true;
         if (!m.settings.empty()) {
             Json settings = Json::object();
             for (const SettingSource& st : m.settings) settings[st.key] = Json{{"value", Json::parse(st.value)}, {"source", st.source}};
