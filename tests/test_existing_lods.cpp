@@ -166,7 +166,7 @@ struct Scene {
 
     // An n x n grid of quads (two triangles each): (n + 1)^2 vertices, row-major; the centre
     // vertex (n even) raised by `lift`. Returns the mesh index.
-    size_t grid(const std::string& name, int n, float lift = 0) {
+    size_t grid(const std::string& name, int n, float lift = 0, bool skinned = false) {
         std::vector<float> p;
         for (int y = 0; y <= n; ++y)
             for (int x = 0; x <= n; ++x) {
@@ -188,7 +188,18 @@ struct Scene {
         size_t pos = json["accessors"].size() - 1;
         json["accessors"].push_back({{"bufferView", view(ib, 34963)}, {"componentType", 5123}, {"count", idx.size()}, {"type", "SCALAR"}});
         size_t ind = json["accessors"].size() - 1;
-        json["meshes"].push_back({{"name", name}, {"primitives", Json::array({Json{{"attributes", {{"POSITION", pos}}}, {"indices", ind}, {"material", 0}}})}});
+        Json attributes = {{"POSITION", pos}};
+        if (skinned) {  // every vertex on joint 0 with weight 1
+            size_t count = p.size() / 3;
+            std::string joints(count * 4, '\0'), weights(count * 16, '\0');
+            const float one = 1.0f;
+            for (size_t v = 0; v < count; ++v) memcpy(&weights[v * 16], &one, 4);
+            json["accessors"].push_back({{"bufferView", view(joints, 34962)}, {"componentType", 5121}, {"count", count}, {"type", "VEC4"}});
+            attributes["JOINTS_0"] = json["accessors"].size() - 1;
+            json["accessors"].push_back({{"bufferView", view(weights, 34962)}, {"componentType", 5126}, {"count", count}, {"type", "VEC4"}});
+            attributes["WEIGHTS_0"] = json["accessors"].size() - 1;
+        }
+        json["meshes"].push_back({{"name", name}, {"primitives", Json::array({Json{{"attributes", attributes}, {"indices", ind}, {"material", 0}}})}});
         return json["meshes"].size() - 1;
     }
 
@@ -472,4 +483,102 @@ TEST_CASE("existing lods merge: odd groups are left as they are, each with a war
     CHECK(g.arr("meshes").size() == s.json["meshes"].size());
     CHECK(chainsByName(g).empty());
     checkValid({out});
+}
+
+TEST_CASE("existing lods merge: skins, joints and animated levels") {
+    TempDir tmp;
+    Scene s;
+    size_t bone = s.node("Bone", -1);
+    size_t other = s.node("OtherBone", -1);
+    s.json["skins"] = Json::array({Json{{"joints", {bone}}}, Json{{"joints", {other}}}});
+    // Same skin on both: merged, each node keeping it.
+    size_t same0 = s.node("Same_LOD0", int64_t(s.grid("same_hi", 4, 0, true)));
+    size_t same1 = s.node("Same_LOD1", int64_t(s.grid("same_lo", 2, 0, true)));
+    s.json["nodes"][same0]["skin"] = 0;
+    s.json["nodes"][same1]["skin"] = 0;
+    // Another skin on the level: left as it is.
+    size_t skin0 = s.node("Skin_LOD0", int64_t(s.grid("skin_hi", 4, 0, true)));
+    size_t skin1 = s.node("Skin_LOD1", int64_t(s.grid("skin_lo", 2, 0, true)));
+    s.json["nodes"][skin0]["skin"] = 0;
+    s.json["nodes"][skin1]["skin"] = 1;
+    // A level that is a joint, and one a translation channel moves: left as they are.
+    s.node("Joint_LOD0", int64_t(s.grid("joint_hi", 4)));
+    size_t joint1 = s.node("Joint_LOD1", int64_t(s.grid("joint_lo", 2)));
+    s.json["skins"].push_back({{"joints", {joint1}}});
+    s.node("Anim_LOD0", int64_t(s.grid("anim_hi", 4)));
+    size_t anim1 = s.node("Anim_LOD1", int64_t(s.grid("anim_lo", 2)));
+    std::vector<float> times = {0.0f, 1.0f}, moves = {0, 0, 0, 0, 1, 0};
+    std::string tb(8, '\0'), mb(24, '\0');
+    memcpy(&tb[0], times.data(), 8);
+    memcpy(&mb[0], moves.data(), 24);
+    s.json["accessors"].push_back({{"bufferView", s.view(tb, 0)}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0.0}}, {"max", {1.0}}});
+    s.json["bufferViews"].back().erase("target");
+    s.json["accessors"].push_back({{"bufferView", s.view(mb, 0)}, {"componentType", 5126}, {"count", 2}, {"type", "VEC3"}});
+    s.json["bufferViews"].back().erase("target");
+    size_t acc = s.json["accessors"].size();
+    s.json["animations"] = Json::array({Json{{"samplers", Json::array({Json{{"input", acc - 2}, {"output", acc - 1}}})},
+                                             {"channels", Json::array({Json{{"sampler", 0}, {"target", {{"node", anim1}, {"path", "translation"}}}}})}}});
+    std::string in = s.write(tmp, "skins.glb"), out = tmp / "out.glb";
+    Run r = runOn(in, "--existing-lods merge --levels 0 -o " + quote(out));
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    CHECK(r.out.find("1 _LODn chain merged into MSFT_lod (\"Same_LOD0\" (nodes[2]) with 1 level)") != std::string::npos);
+    CHECK(r.out.find("\"Skin_LOD1\" (nodes[5]) has another skin than \"Skin_LOD0\" (nodes[4])") != std::string::npos);
+    CHECK(r.out.find("\"Joint_LOD1\" (nodes[7]) is a joint or a skeleton of a skin") != std::string::npos);
+    CHECK(r.out.find("\"Anim_LOD1\" (nodes[9]) is the target of an animation channel (other than weights)") != std::string::npos);
+    Gltf g(out);
+    CHECK(idNames(g, "Same_LOD0") == std::vector<std::string>{"Same_LOD1"});
+    CHECK(g.arr("nodes")[same1]["skin"] == 0);
+    CHECK(g.arr("nodes")[same0]["skin"] == 0);
+    CHECK(!contains(g.doc["scenes"][0]["nodes"], same1));
+    // The others as they were; the animation and both skins kept.
+    for (size_t n : {skin0, skin1, size_t(6), joint1, size_t(8), anim1}) {
+        CHECK(g.arr("nodes")[n] == s.json["nodes"][n]);
+        CHECK(contains(g.doc["scenes"][0]["nodes"], n));
+    }
+    CHECK(g.doc["skins"] == s.json["skins"]);
+    CHECK(g.doc["animations"][0]["channels"] == s.json["animations"][0]["channels"]);
+    checkValid({out});
+}
+
+TEST_CASE("existing lods merge: --emit nodes' layout merges back into the chain --emit msft_lod writes") {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::vector<std::string> outputs;
+    for (const char* s : {"uv_sphere.glb", "two_materials.gltf", "morph_shape.glb", "skinned_cylinder.glb"}) {
+        std::string input = sample(s), x = ext(input);
+        INFO(s);
+        std::string as_nodes = tmp / (std::string(s) + ".nodes" + x), direct = tmp / (std::string(s) + ".direct" + x),
+                    merged = tmp / (std::string(s) + ".merged" + x);
+        REQUIRE(runOn(input, "-q --levels 3 --emit nodes -o " + quote(as_nodes)).code == 0);
+        REQUIRE(runOn(input, "-q --levels 3 -o " + quote(direct)).code == 0);
+        Run r = runOn(as_nodes, "--existing-lods merge -o " + quote(merged));
+        INFO(r.out);
+        REQUIRE(r.code == 0);
+        CHECK(count(r.out, "not merged") == 0);
+        Gltf d(direct), m(merged);
+        std::map<std::string, std::vector<size_t>> cd = chainsByName(d), cm = chainsByName(m);
+        REQUIRE(!cd.empty());
+        CHECK(cd == cm);
+        CHECK(d.arr("nodes").size() == m.arr("nodes").size());
+        CHECK(d.arr("meshes").size() == m.arr("meshes").size());
+        CHECK(!contains(m.doc.value("extensionsUsed", Json::array()), std::string("KHR_node_visibility")));
+        for (const auto& [name, tris] : cm) {
+            const Json& lm = m.arr("nodes")[nodeNamed(m, name)];
+            const Json& ld = d.arr("nodes")[nodeNamed(d, name)];
+            CHECK(idNames(m, name) == idNames(d, name));
+            // Measured again, without the vertices a made level shares with LOD0: both are bounds
+            // from above within 30 % of the largest distance measured, so within 1.3x of each other
+            // (on these four samples they came out equal to lod_errors' six digits).
+            const Json &em = lm["extras"]["lod_errors"], &ed = ld["extras"]["lod_errors"];
+            REQUIRE(em.size() == ed.size());
+            for (size_t k = 1; k < em.size(); ++k) {
+                INFO(name << " lod" << k << ": merged " << em[k] << ", made " << ed[k]);
+                CHECK(em[k].get<double>() <= 1.3 * ed[k].get<double>() + 1e-9);
+                CHECK(ed[k].get<double>() <= 1.3 * em[k].get<double>() + 1e-9);
+            }
+        }
+        outputs.push_back(merged);
+    }
+    checkValid(outputs);
 }

@@ -250,3 +250,25 @@ TEST_CASE("report: a run from stdin to stdout follows the schema, naming both -,
     CHECK(j["input_bytes"] == readBytes(input).size());
     CHECK(j["output_bytes"] == readBytes(dir / "o.glb").size());
 }
+
+TEST_CASE("report: --existing-lods merge lists the merged levels within the schema") {
+    if (!samplesPresent()) return;
+    TempDir dir;
+    // Plane_LOD0 and a sibling Plane_LOD1 showing the same mesh (its error is 0).
+    std::string input = editedSample(dir, [](Json& j) {
+        j["nodes"][0]["name"] = "Plane_LOD0";
+        Json level = j["nodes"][0];
+        level["name"] = "Plane_LOD1";
+        j["nodes"].push_back(level);
+        j["scenes"][0]["nodes"].push_back(1);
+    });
+    Json j = reportOf(quote(input) + " -q --existing-lods merge -o " + quote(dir / "o.glb"));
+    CHECK_MESSAGE(violations(j).empty(), joined(violations(j)));
+    REQUIRE(j["meshes"].size() == 1);
+    const Json& m = j["meshes"][0];
+    CHECK(m["merged"] == true);
+    REQUIRE(m["levels"].size() == 1);
+    CHECK(m["levels"][0]["node"] == "Plane_LOD1");
+    CHECK(m["levels"][0]["triangles"] == m["triangles"]);
+    CHECK(m["levels"][0]["error_mesh_units"].get<double>() <= 1e-6);
+}

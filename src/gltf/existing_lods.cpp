@@ -274,6 +274,20 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
                 const Json* node = target ? member(*target, "node") : nullptr;
                 const Json* path = target ? member(*target, "path") : nullptr;
                 if (node && nodeRef(*node, count) >= 0 && !(path && *path == "weights")) animated[size_t(nodeRef(*node, count))] = 1;
+                // KHR_animation_pointer: "/nodes/<n>/..." animates node n (its visibility, say).
+                const Json* ext = target ? member(*target, "extensions") : nullptr;
+                const Json* ptr = ext ? member(*ext, "KHR_animation_pointer") : nullptr;
+                const Json* pointer = ptr ? member(*ptr, "pointer") : nullptr;
+                if (pointer && pointer->is_string()) {
+                    const std::string& text = pointer->get_ref<const std::string&>();
+                    size_t n = 0, at = 7;
+                    bool digits = text.compare(0, 7, "/nodes/") == 0 && at < text.size();
+                    for (; digits && at < text.size() && text[at] != '/'; ++at) {
+                        digits = std::isdigit(static_cast<unsigned char>(text[at])) && n < count;
+                        n = n * 10 + size_t(text[at] - '0');
+                    }
+                    if (digits && at > 7 && n < count) animated[n] = 1;
+                }
             }
     // Nodes of an MSFT_lod chain already (kept as authored) are not looked at.
     for (size_t i = 0; i < count; ++i) {
@@ -322,6 +336,7 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
 
     const double pixel_fraction = double(options.pixel_error) / double(options.viewport_height);
     std::vector<std::string> merged;
+    bool dropped_visibility = false;
     for (const auto& entry : order) {
         const int64_t key = entry.second->first.first;
         const std::string& base = entry.second->first.second;
@@ -377,7 +392,8 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
             if (why.empty())
                 if (const Json* ext = member(node, "extensions"))
                     for (auto it = ext->begin(); it != ext->end() && why.empty(); ++it)
-                        if (it.key() != "EXT_mesh_gpu_instancing") why = label + " has " + it.key() + ", which would leave the scene with it";
+                        if (it.key() != "EXT_mesh_gpu_instancing" && it.key() != "KHR_node_visibility")
+                            why = label + " has " + it.key() + ", which would leave the scene with it";
             if (why.empty() && key == -1 && json.contains("scenes"))
                 for (const Json& scene : json["scenes"]) {
                     const Json roots = scene.value("nodes", Json::array());
@@ -466,6 +482,14 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
             list = std::move(kept);
         };
         for (int64_t id : ids) {
+            // KHR_node_visibility hid the level in the scene (--emit nodes' layout): in no scene,
+            // shown through MSFT_lod, it would only hide the level where a runtime reads it.
+            Json& level = nodes[size_t(id)];
+            if (level.contains("extensions") && level["extensions"].contains("KHR_node_visibility")) {
+                level["extensions"].erase("KHR_node_visibility");
+                if (level["extensions"].empty()) level.erase("extensions");
+                dropped_visibility = true;
+            }
             if (key >= 0) {
                 Json& p = nodes[size_t(key)];
                 drop(p["children"], size_t(id));
@@ -479,6 +503,18 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
         merged.push_back(nodeLabel(nodes, lod0) + " with " + std::to_string(ids.size()) + " level" + (ids.size() == 1 ? "" : "s"));
         out.reports.push_back(std::move(r.report));
         out.lod0_nodes.push_back(lod0);
+    }
+    if (dropped_visibility) {  // KHR_node_visibility leaves the extension lists when no node has it any more
+        bool any = false;
+        for (const Json& node : nodes) any |= node.contains("extensions") && node["extensions"].contains("KHR_node_visibility");
+        for (const char* list : {"extensionsUsed", "extensionsRequired"}) {
+            if (any || !json.contains(list)) continue;
+            Json kept = Json::array();
+            for (const Json& e : json[list])
+                if (e != "KHR_node_visibility") kept.push_back(e);
+            if (kept.empty()) json.erase(list);
+            else json[list] = std::move(kept);
+        }
     }
     if (merged.empty())
         warnings.push_back(doc.path + ": no <name>_LOD0, <name>_LOD1... sibling nodes merged" + tag);

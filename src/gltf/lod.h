@@ -158,8 +158,10 @@ size_t dropAuthoredChains(Json& json);
 // the scenes' roots): they are in no scene, as MSFT_lod wants. No mesh is changed. A group is left
 // as it is, with a warning naming the node and the reason, when it has no _LOD0, when two nodes
 // claim one number, when a level node has children, a camera, an extension other than
-// EXT_mesh_gpu_instancing, no mesh or no triangles, is a joint or animated (TRS), or has another
-// local transform, skin or instancing than LOD0, or when LOD0 has no triangles. A level with no
+// EXT_mesh_gpu_instancing and KHR_node_visibility (which a merged level loses: --emit nodes'
+// layout hides the levels with it), no mesh or no triangles, is a joint or animated (TRS, or any
+// KHR_animation_pointer into it), or has another local transform, skin or instancing than LOD0,
+// or when LOD0 has no triangles. A level with no
 // fewer triangles than the one before is kept in the names' order, with a warning. Nodes in an
 // MSFT_lod chain already are not looked at. Returns one report per merged chain (the LOD0 mesh,
 // its levels with errors in mesh units, `error` still relative to the LOD0 mesh's diagonal) and the
