@@ -460,6 +460,8 @@ TEST_CASE("existing lods merge: odd groups are left as they are, each with a war
     s.node("Twice_LOD1", int64_t(s.grid("twice_b", 2)));
     s.node("Low_lod0", int64_t(s.grid("low_hi", 4)));
     s.node("Low_lod1", int64_t(s.grid("low_lo", 2)));
+    s.json["nodes"].push_back({{"name", "Orphan_LOD0"}, {"mesh", s.grid("orphan_hi", 4)}});  // in no scene
+    s.node("Orphan_LOD1", int64_t(s.grid("orphan_lo", 2)));
     std::string in = s.write(tmp, "odd.glb"), out = tmp / "out.glb";
     // --levels 0: no mesh gets levels of gltf-lod's, so that the nodes can be compared as they are.
     Run r = runOn(in, "--existing-lods merge --levels 0 -o " + quote(out));
@@ -473,9 +475,10 @@ TEST_CASE("existing lods merge: odd groups are left as they are, each with a war
                             "\"Lamp_LOD1\" (nodes[13]) has KHR_lights_punctual",
                             "\"Twice_LOD1\" (nodes[15]) and \"Twice_LOD1\" (nodes[16]) are both level 1",
                             "2 nodes named like a level but not <name>_LOD<n> (\"Low_lod0\" (nodes[17]), \"Low_lod1\" (nodes[18]))",
+                            "no sibling \"Orphan_LOD0\" (\"Orphan_LOD0\" (nodes[19]) is in no scene)",
                             "no <name>_LOD0, <name>_LOD1... sibling nodes merged"})
         CHECK_MESSAGE(r.out.find(why) != std::string::npos, why);
-    CHECK(count(r.out, "the nodes are left as they are") == 7);
+    CHECK(count(r.out, "the nodes are left as they are") == 8);
     Gltf g(out);
     // Left as they are: the same nodes, scenes and meshes, no chain anywhere.
     CHECK(g.arr("nodes") == s.json["nodes"]);

@@ -361,8 +361,12 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
             std::string elsewhere;
             for (size_t i = 0; i < count && elsewhere.empty(); ++i)
                 if (nameOf(nodes[i]) == base + "_LOD0")
-                    elsewhere = chained[i] ? " (" + nodeLabel(nodes, i) + " has an MSFT_lod chain already)"
-                                           : " (" + nodeLabel(nodes, i) + " is under another parent)";
+                {
+                    const char* where = chained[i] ? " has an MSFT_lod chain already)"
+                                        : parent[i] < 0 && !root[i] ? " is in no scene)"
+                                                                    : " is under another parent)";
+                    elsewhere = " (" + nodeLabel(nodes, i) + where;
+                }
             refuse("no sibling \"" + base + "_LOD0\"" + elsewhere + ", the level every chain starts from");
             continue;
         }
