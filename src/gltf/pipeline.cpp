@@ -313,6 +313,13 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
     const Json* meshes = member(json, "meshes");
     const Json* nodes = member(json, "nodes");
     size_t mesh_count = meshes ? meshes->size() : 0;
+    if (!merged.reports.empty()) {
+        // The merged levels' errors in the scene's unit, as the made levels' (reportErrorsInSceneUnits),
+        // from the scene as it is now shown (the level nodes out of it).
+        std::vector<float> scales = capScales(doc, mesh_count);
+        for (MeshLodReport& r : merged.reports)
+            for (LodLevelReport& l : r.levels) l.error /= scales[r.mesh];
+    }
     size_t node_count = nodes ? nodes->size() : 0;
 
     // Which meshes nodes use; each is simplified once however many nodes share it.
@@ -429,14 +436,7 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
             report.meshes.push_back(std::move(results[m].report));
         }
     for (MeshLodReport& r : skipped) report.meshes.push_back(std::move(r));
-    if (!merged.reports.empty()) {
-        // The merged levels' errors in the scene's unit, as the made levels' (reportErrorsInSceneUnits).
-        std::vector<float> scales = capScales(doc, mesh_count);
-        for (MeshLodReport& r : merged.reports) {
-            for (LodLevelReport& l : r.levels) l.error /= scales[r.mesh];
-            report.meshes.push_back(std::move(r));
-        }
-    }
+    for (MeshLodReport& r : merged.reports) report.meshes.push_back(std::move(r));
     std::stable_sort(report.meshes.begin(), report.meshes.end(), [](const MeshLodReport& a, const MeshLodReport& b) { return a.mesh < b.mesh; });
     checkCancel(options.cancel, doc.path);  // the last point before anything is written
     const WriteOptions write_options{options.warnings_as_errors, options.images, written};
