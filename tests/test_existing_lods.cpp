@@ -566,7 +566,8 @@ TEST_CASE("existing lods merge: --emit nodes' layout merges back into the chain 
         CHECK(d.arr("nodes").size() == m.arr("nodes").size());
         CHECK(d.arr("meshes").size() == m.arr("meshes").size());
         CHECK(!contains(m.doc.value("extensionsUsed", Json::array()), std::string("KHR_node_visibility")));
-        for (const auto& [name, tris] : cm) {
+        for (const auto& chain : cm) {  // not a structured binding: clang 14 cannot capture those (INFO)
+            const std::string& name = chain.first;
             const Json& lm = m.arr("nodes")[nodeNamed(m, name)];
             const Json& ld = d.arr("nodes")[nodeNamed(d, name)];
             CHECK(idNames(m, name) == idNames(d, name));
