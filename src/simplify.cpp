@@ -427,6 +427,7 @@ private:
     double faceFold(Vec3 pt, Vec3 a, Vec3 b, Vec3 n);
     void attachTracked();
     bool topologyAllows(uint32_t s, uint32_t t);
+    bool seamEar(uint32_t t, uint32_t r) const;
     uint32_t faceCount(uint32_t v) const;
     bool gluesConsistently(uint32_t t, const uint32_t map_from[2], const uint32_t map_to[2]) const;
     bool keepsFacesValid(uint32_t t);
@@ -835,13 +836,14 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
     if (!wedges_.empty() && !gluesConsistently(t, map_from, map_to)) return false;
     // A seam is a polyline with a link condition of its own: when the other seam neighbour r of
     // s already touches t, the collapse would fold the seam onto itself and delete the chart
-    // corner (or a whole one-triangle chart) between s-r and s-t.
+    // corner (or a whole one-triangle chart) between s-r and s-t, unless r touches t only
+    // across an ear of the seam.
     if (kind_[s] == kSeam) {
         for (size_t i = 0; i < k; ++i) {
             uint32_t c2 = fan_[i], o = corners_[prv(c2)].o;
             uint32_t r = fan_a_[i];
             if (r == t || (wedge(c2) == wedge(prv(o)) && wedge(nxt(c2)) == wedge(nxt(o)))) continue;
-            if (common_to_both(r)) return false;
+            if (common_to_both(r) && !seamEar(t, r)) return false;
         }
     }
     // A half seam at a manifold s (a neighbour whose wedge changes across edge s-a) may only merge
@@ -874,6 +876,15 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
         if (twin) return false;
     }
     return true;
+}
+
+// Whether s's seam neighbour r touches t only through a dying face (s, t, r) whose third edge
+// (t, r) is no seam: an ear of the seam, which the collapse cuts off as a border loses one (the
+// seam r-s-t becomes the chord r-t). When (t, r) is a seam too, that face is a chart of its own.
+bool Simplifier::seamEar(uint32_t t, uint32_t r) const {
+    for (size_t j = 0; j < fan_.size(); ++j)
+        if ((fan_a_[j] == t && fan_b_[j] == r) || (fan_a_[j] == r && fan_b_[j] == t)) return !seamAcross(nxt(fan_[j]));
+    return false;
 }
 
 // The corner of face (c's face) at welded vertex v, or kNone.
@@ -912,13 +923,17 @@ bool Simplifier::gluesConsistently(uint32_t t, const uint32_t map_from[2], const
             pb_x = xb == wedges_[cx];
         }
         if (oa != kNone && ob != kNone) {
-            // The merged edge must be what both edges were: a clean edge stays clean, a seam
-            // edge stays the same kind of seam (also a half seam, as at a pole with a wedge per
-            // face), so no seam is opened, cut or moved.
+            // The merged edge lies where (t, x) was. It may keep (t, x)'s pattern: a seam there
+            // stays where it is, and a clean (x, s) only vanishes (a face next to a chart border
+            // collapsing onto it). It may take (x, s)'s pattern only when s slides along its
+            // seam: the seam x-s-t becomes the chord x-t, as a border loses an ear, and the
+            // texture deviation measures what that moves. Anything else opens, cuts or moves a
+            // seam, or a half seam (as at a pole with a wedge per face).
             uint32_t tb = sb == map_from[0] ? map_to[0] : sb == map_from[1] ? map_to[1] : kNone;
             if (tb == kNone) return false;
             bool p_t = ta == tb, p_x = xa == xb;
-            if (p_t != pa_t || p_x != pa_x || p_t != pb_t || p_x != pb_x) return false;
+            bool keeps_tx = p_t == pa_t && p_x == pa_x, keeps_xs = p_t == pb_t && p_x == pb_x;
+            if (!keeps_tx && !(keeps_xs && kind_[s] == kSeam)) return false;
         } else if (!(pa_t && pa_x && pb_t && pb_x)) {
             return false;  // a seam edge would become a border: a chart side would vanish
         }

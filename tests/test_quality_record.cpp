@@ -112,9 +112,9 @@ TEST_CASE("quality: recorded per-level figures of the scans and game assets do n
             CAPTURE(k);
             auto check = [&](const char* key, double floor) {
                 double a = levels[k][key].get<double>(), b = was[k][key].get<double>();
-                CHECK_MESSAGE(a <= b * (1 + kTolerance) + floor, model << " level " << k + 1 << " " << key << " " << a << " (recorded " << b << ")");
+                CHECK_MESSAGE(a <= b * (1 + kTolerance) + floor, model << " level " << k + 1 << " " << std::string(key) << " " << a << " (recorded " << b << ")");
                 if (a < b * (1 - 5 * kTolerance) - floor)
-                    MESSAGE(model << " level " << k + 1 << " " << key << " improved: " << a << " (recorded " << b << "): regenerate");
+                    MESSAGE(model << " level " << k + 1 << " " << std::string(key) << " improved: " << a << " (recorded " << b << "): regenerate");
             };
             check("triangles", 0.0);
             check("hausdorff_pct", floors.pct);

@@ -201,6 +201,103 @@ TEST_CASE("simplify: a flat 8x8 grid collapses to 2 triangles on its 4 corners")
         for (uint32_t c : gridCornerIds(8, 8)) CHECK(usesId(l.indices, c));
 }
 
+// quadGrid(8, 8) cut along x = 4 into two charts: the right chart's faces use a second id at each
+// position of that column, as a texture seam does.
+static TestMesh seamedGrid(std::vector<uint32_t>* right_ids) {
+    const uint32_t n = 8;
+    TestMesh g = quadGrid(n, n);
+    g.name = "quadGrid(8,8) with a seam at x = 4";
+    std::vector<uint32_t> twin(g.vertexCount(), UINT32_MAX);
+    for (uint32_t j = 0; j <= n; ++j) twin[gridId(n, 4, j)] = g.duplicateVertex(gridId(n, 4, j));
+    for (size_t f = 0; f < g.indices.size(); f += 3) {
+        bool right = false;
+        for (int k = 0; k < 3; ++k) right |= g.position(g.indices[f + k])[0] > 4;
+        if (right)
+            for (int k = 0; k < 3; ++k)
+                if (twin[g.indices[f + k]] != UINT32_MAX) g.indices[f + k] = twin[g.indices[f + k]];
+    }
+    *right_ids = {twin[gridId(n, 4, 0)], twin[gridId(n, 4, n)]};
+    return g;
+}
+
+TEST_CASE("simplify: a flat grid with a seam down its middle collapses to one quad per chart") {
+    // The seam's interior vertices slide along it onto its two ends (which touch the border and
+    // are locked), the faces next to it collapse onto it, and the ears it leaves are cut off: 2
+    // triangles per chart remain, on the grid's corners and the seam's ends (both ids of each).
+    // Refusing a face next to the seam to collapse onto it, or an ear of the seam to be cut off,
+    // leaves more.
+    std::vector<uint32_t> right;
+    TestMesh g = seamedGrid(&right);
+    // Under an error cap, the collapses that keep the outline (error 0) are all there is.
+    SimplifyOptions o;
+    o.max_error = 1e-4f;
+    std::vector<LodLevel> levels = simplifyAndCheck(g, {0}, o);
+    REQUIRE(levels.size() == 1);
+    CHECK(levels[0].triangle_count == 4);
+    std::vector<uint32_t> want = gridCornerIds(8, 8);
+    want.insert(want.end(), {gridId(8, 4, 0), gridId(8, 4, 8), right[0], right[1]});
+    CHECK(usedIds(levels[0].indices) == sortedIds(want));
+    CHECK(levels[0].error == 0.0f);
+}
+
+TEST_CASE("simplify: a seam's ear is cut off, and the seam becomes its chord") {
+    // Flat, z = 0. Chart A: the ear (p0, s, p2) under the seam's bend and the face (p0, p2, top)
+    // above it; chart B: (p0, b, s) and (s, b, p2) below. The border is locked, so s alone can
+    // move, along its seam. Sliding it onto p2 (or p0) cuts off A's ear: B's faces fan from the
+    // chord p0-p2, and nothing leaves the plane. Refusing it because p0 touches p2 (the seam's
+    // link condition), or because the chord takes the seam's side pattern (the glue rule),
+    // leaves all 4 faces.
+    TestMesh m;
+    m.name = "seam ear";
+    uint32_t a0 = m.addVertex(0, 0, 0), as = m.addVertex(1, -0.2f, 0), a2 = m.addVertex(2, 0, 0), top = m.addVertex(1, 1, 0);
+    uint32_t b0 = m.duplicateVertex(a0), bs = m.duplicateVertex(as), b2 = m.duplicateVertex(a2), b = m.addVertex(1, -1, 0);
+    m.addTriangle(a0, as, a2);
+    m.addTriangle(a0, a2, top);
+    m.addTriangle(b0, b, bs);
+    m.addTriangle(bs, b, b2);
+    SimplifyOptions o;
+    o.lock_border = true;  // no error cap: the chord moves the chart border by 0.2
+    std::vector<LodLevel> levels = simplifyAndCheck(m, {0}, o);
+    REQUIRE(levels.size() == 1);
+    CHECK(levels[0].triangle_count == 2);
+    CHECK(canonicalFaces(levels[0].indices) == canonicalFaces({a0, a2, top, b0, b, b2}));
+    CHECK(levels[0].error < 1e-6f);  // s lies in the plane of the faces that replace it
+}
+
+TEST_CASE("simplify: a face next to a seam collapses onto it, and the seam stays where it is") {
+    // A roof, z = 0.5 |x - 1|, cut into three charts by two seams across its ridge: B (y < 0),
+    // A (0 < y < 1), C (y > 1). A's only inner vertex s = (1, 0.5) lies on the ridge, between
+    // the seam vertices m = (1, 0) and q = (1, 1). With the border locked and an error cap,
+    // the only collapses that keep the roof are s onto m or onto q along the ridge (every other
+    // target cuts the ridge; m and q may only slide along their seams, which cuts it too). Each
+    // of those two kills two faces whose third edge is on a seam, so the seam stays in place:
+    // 14 faces become 12. Refusing them (a merged edge must be clean or seam on both sides)
+    // leaves 14.
+    const float h = 0.5f;
+    TestMesh g;
+    g.name = "seamed roof";
+    auto z = [&](float x) { return h * std::fabs(x - 1); };
+    auto add = [&](float x, float y) { return g.addVertex(x, y, z(x)); };
+    uint32_t p0 = add(0, 0), mm = add(1, 0), p2 = add(2, 0), q0 = add(0, 1), q = add(1, 1), q2 = add(2, 1), s = add(1, 0.5f);
+    uint32_t bp0 = g.duplicateVertex(p0), bm = g.duplicateVertex(mm), bp2 = g.duplicateVertex(p2);
+    uint32_t b0 = add(0, -1), b1 = add(1, -1), b2 = add(2, -1);
+    uint32_t cq0 = g.duplicateVertex(q0), cq = g.duplicateVertex(q), cq2 = g.duplicateVertex(q2);
+    uint32_t c0 = add(0, 2), c1 = add(1, 2), c2 = add(2, 2);
+    for (auto f : std::vector<std::array<uint32_t, 3>>{{s, p2, q2}, {s, q2, q}, {s, q, q0}, {s, q0, p0}, {s, p0, mm}, {s, mm, p2},
+                                                       {bp0, b0, b1}, {bp0, b1, bm}, {bm, b1, b2}, {bm, b2, bp2},
+                                                       {cq0, cq, c1}, {cq0, c1, c0}, {cq, cq2, c2}, {cq, c2, c1}})
+        g.addTriangle(f[0], f[1], f[2]);
+    SimplifyOptions o;
+    o.lock_border = true;
+    o.max_error = 1e-4f;
+    std::vector<LodLevel> levels = simplifyAndCheck(g, {0}, o);
+    REQUIRE(levels.size() == 1);
+    CHECK(levels[0].triangle_count == 12);
+    CHECK(!usesId(levels[0].indices, s));
+    for (uint32_t id : {p0, mm, p2, q0, q, q2, bp0, bm, bp2, cq0, cq, cq2}) CHECK_MESSAGE(usesId(levels[0].indices, id), "seam id " << id << " is gone");
+    CHECK(levels[0].error == 0.0f);
+}
+
 TEST_CASE("simplify: an open grid's straight border stays straight and keeps its corners") {
     const uint32_t n = 16;
     TestMesh g = bumpyGrid(n, n, 3.0f);
