@@ -1890,9 +1890,16 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         level_capped_ = false;
         bool more = true;
         if (rule && level_cap_ > 0) {
+            // Two more just above the target (9 % and 4.5 %): a level held there is still within
+            // 10 % of what was asked.
             double from = double(live_faces_), to = double(targets[next]);
-            for (int i = 1; i < kCandidates && more; ++i) {
-                size_t count = size_t(from * std::pow(to / from, double(i) / kCandidates));
+            size_t counts[kCandidates + 1];
+            for (int i = 1; i < kCandidates; ++i) counts[i - 1] = size_t(from * std::pow(to / from, double(i) / kCandidates));
+            counts[kCandidates - 1] = size_t(to * 1.09);
+            counts[kCandidates] = size_t(to * 1.045);
+            std::sort(counts, counts + kCandidates + 1, std::greater<size_t>());
+            for (size_t count : counts) {
+                if (!more) break;
                 if (count <= targets[next] || count >= live_faces_) continue;
                 more = greedyTo(count, &capped);
                 if (!more) break;
