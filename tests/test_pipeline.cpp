@@ -24,6 +24,7 @@
 #include "gltflod.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -32,6 +33,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <set>
@@ -302,6 +304,144 @@ void checkVertexSubset(const Gltf& in, const Gltf& out, const std::vector<NodeLo
                 size_t out_of_range = 0;
                 for (uint32_t i : out.triangles(b_prims[p])) out_of_range += i >= b.count;
                 CHECK(out_of_range == 0);
+            }
+        }
+    }
+}
+
+// Whether a material reads TEXCOORD_0: a textureInfo (an object with "index") whose texCoord is 0.
+bool readsTexcoord0(const Json& j) {
+    if (j.is_object()) {
+        if (j.contains("index") && j["index"].is_number_integer() && j.value("texCoord", 0) == 0) return true;
+        for (auto it = j.begin(); it != j.end(); ++it)
+            if (readsTexcoord0(it.value())) return true;
+    } else if (j.is_array()) {
+        for (const Json& e : j)
+            if (readsTexcoord0(e)) return true;
+    }
+    return false;
+}
+
+// Texture charts survive (issue 23): in every level of every primitive whose material reads
+// TEXCOORD_0, no face joins two texture charts of the original primitive (its three corners must
+// have a chart in common), and every edge of a level that is a chart border (its faces disagree
+// on a corner's texture coordinates, or it has one face) ends on chart-border positions of the
+// original. A chart: original faces connected across edges whose two faces agree on position and
+// texture coordinates at both ends. Corners are compared by position and TEXCOORD_0 bytes.
+void checkChartsKept(const Gltf& in, const Gltf& out, const std::vector<NodeLods>& chains) {
+    std::set<std::pair<size_t, size_t>> done;
+    for (const NodeLods& ch : chains) {
+        size_t src_mesh = in.doc["nodes"][ch.node]["mesh"];
+        const Json& a_prims = in.doc["meshes"][src_mesh]["primitives"];
+        for (size_t k = 1; k < ch.meshes.size(); ++k) {
+            if (!done.insert({src_mesh, ch.meshes[k]}).second) continue;
+            const Json& b_prims = out.doc["meshes"][ch.meshes[k]]["primitives"];
+            for (size_t p = 0; p < a_prims.size() && p < b_prims.size(); ++p) {
+                const Json& ap = a_prims[p];
+                if (ap.value("mode", 4) != 4 || !ap["attributes"].contains("TEXCOORD_0") || !ap.contains("material")) continue;
+                if (!readsTexcoord0(in.doc["materials"][ap["material"].get<size_t>()])) continue;
+                INFO("mesh[" << src_mesh << "] primitive[" << p << "] LOD" << k << " (output mesh[" << ch.meshes[k] << "])");
+                // Corner keys: position bytes + the texture coordinates, where those within 1/8192 of
+                // an earlier pair at the same position count as that pair (gltf-lod's tolerance for
+                // texture coordinates: such wedges are one for it); positions alone for borders.
+                std::map<std::string, std::vector<std::array<float, 2>>> uv_reps;
+                auto keys = [&](const Gltf& g, const Json& prim, std::vector<std::string>* corner, std::vector<std::string>* position) {
+                    AccessorData pos = g.accessor(prim["attributes"]["POSITION"]), uv = g.accessor(prim["attributes"]["TEXCOORD_0"]);
+                    auto value = [&](uint32_t i, size_t c) -> float {  // as the spec maps it
+                        const char* q = uv.bytes.data() + i * uv.elem_size;
+                        if (uv.component_type == 5126) return uv.floatAt(i, c);
+                        if (uv.component_type == 5123) {
+                            uint16_t x;
+                            memcpy(&x, q + 2 * c, 2);
+                            return uv.normalized ? x / 65535.0f : float(x);
+                        }
+                        if (uv.component_type == 5121) return uv.normalized ? uint8_t(q[c]) / 255.0f : float(uint8_t(q[c]));
+                        if (uv.component_type == 5122) {
+                            int16_t x;
+                            memcpy(&x, q + 2 * c, 2);
+                            return uv.normalized ? std::max(x / 32767.0f, -1.0f) : float(x);
+                        }
+                        return uv.normalized ? std::max(int8_t(q[c]) / 127.0f, -1.0f) : float(int8_t(q[c]));
+                    };
+                    for (uint32_t i : g.triangles(prim)) {
+                        std::string at = pos.element(i);
+                        std::array<float, 2> t = {value(i, 0), value(i, 1)};
+                        std::vector<std::array<float, 2>>& reps = uv_reps[at];
+                        size_t r = 0;
+                        while (r < reps.size() && !(std::fabs(reps[r][0] - t[0]) <= 1.0f / 8192 && std::fabs(reps[r][1] - t[1]) <= 1.0f / 8192)) ++r;
+                        if (r == reps.size()) reps.push_back(t);
+                        position->push_back(at);
+                        corner->push_back(at + std::to_string(r));
+                    }
+                };
+                std::vector<std::string> ac, apos, bc, bpos;
+                keys(in, ap, &ac, &apos);
+                keys(out, b_prims[p], &bc, &bpos);
+                // Original charts: union-find over faces across edges keyed by their corner keys.
+                size_t nf = ac.size() / 3;
+                std::vector<size_t> parent(nf);
+                for (size_t f = 0; f < nf; ++f) parent[f] = f;
+                std::function<size_t(size_t)> find = [&](size_t f) { return parent[f] == f ? f : parent[f] = find(parent[f]); };
+                std::map<std::pair<std::string, std::string>, size_t> edge_face;
+                std::map<std::pair<std::string, std::string>, int> position_edges;  // faces per position edge
+                std::map<std::pair<std::string, std::string>, int> corner_edges;    // faces per corner edge
+                auto ordered = [](const std::string& x, const std::string& y) { return x < y ? std::make_pair(x, y) : std::make_pair(y, x); };
+                for (size_t f = 0; f < nf; ++f)
+                    for (int e = 0; e < 3; ++e) {
+                        auto key = ordered(ac[3 * f + e], ac[3 * f + (e + 1) % 3]);
+                        auto it = edge_face.find(key);
+                        if (it == edge_face.end())
+                            edge_face[key] = f;
+                        else
+                            parent[find(f)] = find(it->second);
+                        position_edges[ordered(apos[3 * f + e], apos[3 * f + (e + 1) % 3])]++;
+                        corner_edges[key]++;
+                    }
+                std::map<std::string, std::set<size_t>> charts_of;  // corner key -> charts
+                for (size_t c = 0; c < ac.size(); ++c) charts_of[ac[c]].insert(find(c / 3));
+                // Chart-border positions of the original: ends of a position edge whose faces do
+                // not share both corners (a seam), or that has one face (a border).
+                std::set<std::string> border_positions;
+                for (size_t f = 0; f < nf; ++f)
+                    for (int e = 0; e < 3; ++e) {
+                        int faces = position_edges[ordered(apos[3 * f + e], apos[3 * f + (e + 1) % 3])];
+                        int same = corner_edges[ordered(ac[3 * f + e], ac[3 * f + (e + 1) % 3])];
+                        if (faces != 2 || same != 2) border_positions.insert({apos[3 * f + e], apos[3 * f + (e + 1) % 3]});
+                    }
+                size_t joined = 0, first_joined = 0, moved = 0;
+                std::map<std::pair<std::string, std::string>, int> out_position_edges, out_corner_edges;
+                for (size_t f = 0; f < bc.size() / 3; ++f) {
+                    std::set<size_t> common;
+                    bool first = true, unknown = false;
+                    for (int e = 0; e < 3; ++e) {
+                        auto it = charts_of.find(bc[3 * f + e]);
+                        if (it == charts_of.end()) {
+                            unknown = true;  // not an original corner: the subset check reports it
+                            break;
+                        }
+                        if (first) {
+                            common = it->second;
+                            first = false;
+                        } else {
+                            std::set<size_t> both;
+                            std::set_intersection(common.begin(), common.end(), it->second.begin(), it->second.end(), std::inserter(both, both.end()));
+                            common.swap(both);
+                        }
+                    }
+                    if (!unknown && common.empty() && joined++ == 0) first_joined = f;
+                    for (int e = 0; e < 3; ++e) {
+                        out_position_edges[ordered(bpos[3 * f + e], bpos[3 * f + (e + 1) % 3])]++;
+                        out_corner_edges[ordered(bc[3 * f + e], bc[3 * f + (e + 1) % 3])]++;
+                    }
+                }
+                for (size_t f = 0; f < bc.size() / 3; ++f)
+                    for (int e = 0; e < 3; ++e) {
+                        const std::string &x = bpos[3 * f + e], &y = bpos[3 * f + (e + 1) % 3];
+                        bool chart_border = out_position_edges[ordered(x, y)] != 2 || out_corner_edges[ordered(bc[3 * f + e], bc[3 * f + (e + 1) % 3])] != 2;
+                        if (chart_border && (!border_positions.count(x) || !border_positions.count(y))) moved++;
+                    }
+                CHECK_MESSAGE(joined == 0, joined << " of " << bc.size() / 3 << " faces join two texture charts (first: face " << first_joined << ")");
+                CHECK_MESSAGE(moved == 0, moved << " chart-border edge sides of the level end off the original's chart borders");
             }
         }
     }
@@ -751,6 +891,7 @@ Checked processAndCheck(const std::string& input, const std::string& output, con
     Checked c;
     c.chains = checkLodStructure(in, out, report.is_object() ? &report : nullptr);
     checkVertexSubset(in, out, c.chains);
+    checkChartsKept(in, out, c.chains);
     // A .glb output embeds its images (--images embed): the bytes are compared, not the URIs.
     checkRoundTrip(in, out, c.chains, keep_image_uris && !out.glb);
     checkNoCracks(in, out, c.chains);
