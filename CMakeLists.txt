@@ -96,13 +96,15 @@ function(gltflod_warnings target)
 endfunction()
 
 # The library: the JSON-free core in src/, the glTF tool in src/gltf/ (docs/ARCHITECTURE.md).
-add_library(gltflod STATIC
+set(GLTFLOD_CORE_SOURCES
   src/topology.cpp
   src/simplify.cpp
   src/face_bvh.cpp
   src/metrics.cpp
   src/shape_metrics.cpp
   src/attribute_seams.cpp
+)
+set(GLTFLOD_GLTF_SOURCES
   src/gltf/document.cpp
   src/gltf/read.cpp
   src/gltf/validate.cpp
@@ -126,15 +128,19 @@ add_library(gltflod STATIC
   src/gltf/draco_io.cpp
   src/gltf/meshopt_io.cpp
 )
-add_library(gltflod::gltflod ALIAS gltflod)
-if(GLTFLOD_FUZZ)
+if(NOT GLTFLOD_FUZZ)
+  add_library(gltflod STATIC ${GLTFLOD_CORE_SOURCES} ${GLTFLOD_GLTF_SOURCES})
+else()
   # Coverage for the fuzzer where input is parsed and followed: the glTF layer. The core's hot
   # loops (src/*.cpp) stay uninstrumented, so the sanitizer test run that shares this build is not
-  # slowed down.
-  get_target_property(gltflod_sources gltflod SOURCES)
-  list(FILTER gltflod_sources INCLUDE REGEX "^src/gltf/")
-  set_source_files_properties(${gltflod_sources} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+  # slowed down. The glTF layer is an object library of its own, so that it gets a precompiled
+  # nlohmann/json built with its -fsanitize=fuzzer-no-link (clang refuses a PCH built without it).
+  add_library(gltflod STATIC ${GLTFLOD_CORE_SOURCES})
+  add_library(gltflod_gltf_objects OBJECT ${GLTFLOD_GLTF_SOURCES})
+  target_compile_options(gltflod_gltf_objects PRIVATE -fsanitize=fuzzer-no-link)
+  target_sources(gltflod PRIVATE $<TARGET_OBJECTS:gltflod_gltf_objects>)
 endif()
+add_library(gltflod::gltflod ALIAS gltflod)
 # Consumers see gltflod.h only: it is linked alone into an include folder of the build tree, and
 # the internal headers (src/topology.h, src/gltf/*.h) are PRIVATE (the tests add them themselves).
 set(GLTFLOD_PUBLIC_INCLUDE "${CMAKE_CURRENT_BINARY_DIR}/include")
@@ -163,12 +169,23 @@ target_link_libraries(gltflod PRIVATE "$<BUILD_INTERFACE:${GLTFLOD_DRACO_TRIMMED
   "$<INSTALL_INTERFACE:$<INSTALL_PREFIX>/${GLTFLOD_INSTALL_LIBDIR}/gltf-lod/libdraco_no_tinygltf.a>"
   meshoptimizer::meshoptimizer "$<BUILD_INTERFACE:nlohmann_json::nlohmann_json>" Threads::Threads)
 gltflod_warnings(gltflod)
+if(GLTFLOD_FUZZ)
+  # What gltflod's own sources get, but the link.
+  target_include_directories(gltflod_gltf_objects PRIVATE "${GLTFLOD_PUBLIC_INCLUDE}" src src/gltf)
+  target_include_directories(gltflod_gltf_objects SYSTEM PRIVATE "${GLTFLOD_DRACO_INCLUDE}")
+  target_compile_features(gltflod_gltf_objects PRIVATE cxx_std_17)
+  target_link_libraries(gltflod_gltf_objects PRIVATE meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json Threads::Threads)
+  gltflod_warnings(gltflod_gltf_objects)
+endif()
 # Precompiled headers: nlohmann/json (and doctest in the tests) are most of what a glTF-layer or
 # test source takes to compile, and a cold build (scripts/setup, CI) compiles each of them once
-# instead of once per source. Off for the fuzz build, whose glTF sources take their own options.
+# instead of once per source. In the fuzz build the glTF layer has its own (it takes its own
+# options) and the JSON-free core none.
 option(GLTFLOD_PCH "Precompile nlohmann/json and doctest for the library and the tests" ON)
 if(GLTFLOD_PCH AND NOT GLTFLOD_FUZZ)
   target_precompile_headers(gltflod PRIVATE <nlohmann/json.hpp> <string> <vector> <map> <functional> <algorithm>)
+elseif(GLTFLOD_PCH)
+  target_precompile_headers(gltflod_gltf_objects PRIVATE <nlohmann/json.hpp> <string> <vector> <map> <functional> <algorithm>)
 endif()
 
 add_executable(gltf-lod cli/main.cpp)
