@@ -142,17 +142,17 @@ TEST_CASE("properties: real meshes from the shared corpus") {
         REQUIRE(m.triangleCount() > 0);
         std::vector<uint32_t> targets = fractionTargets(m, kChain);
 
+        // The stats are those of simplifyAndCheck's first run (the same chain, the same options):
+        // no run of its own only for this message.
         auto t0 = std::chrono::steady_clock::now();
         SimplifyStats stats;
-        runChain(m, targets, {}, &stats);
+        CheckReport report;
+        std::vector<LodLevel> levels = simplifyAndCheck(m, targets, {}, &stats, {}, &report);
         double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        MESSAGE(std::string(file) << ": " << m.triangleCount() << " triangles, chain {50%, 25%, 10%, 1%} in " << ms << " ms; "
+        MESSAGE(std::string(file) << ": " << m.triangleCount() << " triangles, chain {50%, 25%, 10%, 1%} and its checks in " << ms << " ms; "
                      << stats.collapses << " collapses, " << stats.foldover_rejections << " fold-over rejections, "
                      << stats.locked_vertices << " locked, " << stats.nonmanifold_edges << " non-manifold edges, "
                      << stats.degenerate_input << " degenerate + " << stats.duplicate_input << " duplicate input triangles");
-
-        CheckReport report;
-        std::vector<LodLevel> levels = simplifyAndCheck(m, targets, {}, nullptr, {}, &report);
         std::string counts;
         for (const LodLevel& l : levels) counts += " " + std::to_string(l.triangle_count) + " (error " + std::to_string(l.error) + ")";
         MESSAGE(std::string(file) << ": levels" << counts << "; flip test checked " << report.flip_checked << " faces, skipped "
