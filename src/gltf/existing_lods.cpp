@@ -26,6 +26,32 @@ int64_t nodeRef(const Json& j, size_t count) {
     return n >= 0 && size_t(n) < count ? n : -1;
 }
 
+// Each node's parent (-1: none), and whether it is a scene root or a skin's joint or skeleton.
+struct NodeRoles {
+    std::vector<int64_t> parent;
+    std::vector<uint8_t> root, joint;
+};
+
+NodeRoles nodeRoles(const Json& json) {
+    const Json& nodes = json["nodes"];
+    size_t count = nodes.size();
+    NodeRoles r{std::vector<int64_t>(count, -1), std::vector<uint8_t>(count, 0), std::vector<uint8_t>(count, 0)};
+    for (size_t i = 0; i < count; ++i)
+        for (const Json& c : nodes[i].value("children", Json::array()))
+            if (nodeRef(c, count) >= 0) r.parent[size_t(nodeRef(c, count))] = int64_t(i);
+    if (json.contains("scenes"))
+        for (const Json& scene : json["scenes"])
+            for (const Json& n : scene.value("nodes", Json::array()))
+                if (nodeRef(n, count) >= 0) r.root[size_t(nodeRef(n, count))] = 1;
+    if (json.contains("skins"))
+        for (const Json& skin : json["skins"]) {
+            for (const Json& n : skin.value("joints", Json::array()))
+                if (nodeRef(n, count) >= 0) r.joint[size_t(nodeRef(n, count))] = 1;
+            if (skin.contains("skeleton") && nodeRef(skin["skeleton"], count) >= 0) r.joint[size_t(nodeRef(skin["skeleton"], count))] = 1;
+        }
+    return r;
+}
+
 std::string nameOf(const Json& node) { return node.contains("name") && node["name"].is_string() ? node["name"].get<std::string>() : ""; }
 
 // The name attachLodNodes gives a LOD0 node's parent: its own, else node<index>.
@@ -161,21 +187,10 @@ size_t dropAuthoredChains(Json& json) {
     if (!json.contains("nodes")) return 0;
     Json& nodes = json["nodes"];
     size_t count = nodes.size();
-    std::vector<int64_t> parent(count, -1);
+    NodeRoles roles = nodeRoles(json);
+    const std::vector<int64_t>& parent = roles.parent;
     std::vector<uint8_t> pinned(count, 0);  // scene roots, skin joints and skeletons stay
-    for (size_t i = 0; i < count; ++i)
-        for (const Json& c : nodes[i].value("children", Json::array()))
-            if (nodeRef(c, count) >= 0) parent[size_t(nodeRef(c, count))] = int64_t(i);
-    if (json.contains("scenes"))
-        for (const Json& scene : json["scenes"])
-            for (const Json& n : scene.value("nodes", Json::array()))
-                if (nodeRef(n, count) >= 0) pinned[size_t(nodeRef(n, count))] = 1;
-    if (json.contains("skins"))
-        for (const Json& skin : json["skins"]) {
-            for (const Json& n : skin.value("joints", Json::array()))
-                if (nodeRef(n, count) >= 0) pinned[size_t(nodeRef(n, count))] = 1;
-            if (skin.contains("skeleton") && nodeRef(skin["skeleton"], count) >= 0) pinned[size_t(nodeRef(skin["skeleton"], count))] = 1;
-        }
+    for (size_t i = 0; i < count; ++i) pinned[i] = roles.root[i] | roles.joint[i];
     auto removable = [&](size_t n) { return !pinned[n] && parent[n] < 0 && !nodes[n].contains("children"); };
     auto eraseIn = [](Json& node, const char* object, const char* key) {
         if (!node.contains(object)) return;
@@ -252,21 +267,10 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
     }
     Json& nodes = json["nodes"];
     const size_t count = nodes.size();
-    std::vector<int64_t> parent(count, -1);
-    std::vector<uint8_t> root(count, 0), joint(count, 0), animated(count, 0), chained(count, 0);
-    for (size_t i = 0; i < count; ++i)
-        for (const Json& c : nodes[i].value("children", Json::array()))
-            if (nodeRef(c, count) >= 0) parent[size_t(nodeRef(c, count))] = int64_t(i);
-    if (json.contains("scenes"))
-        for (const Json& scene : json["scenes"])
-            for (const Json& n : scene.value("nodes", Json::array()))
-                if (nodeRef(n, count) >= 0) root[size_t(nodeRef(n, count))] = 1;
-    if (json.contains("skins"))
-        for (const Json& skin : json["skins"]) {
-            for (const Json& n : skin.value("joints", Json::array()))
-                if (nodeRef(n, count) >= 0) joint[size_t(nodeRef(n, count))] = 1;
-            if (skin.contains("skeleton") && nodeRef(skin["skeleton"], count) >= 0) joint[size_t(nodeRef(skin["skeleton"], count))] = 1;
-        }
+    NodeRoles roles = nodeRoles(json);
+    const std::vector<int64_t>& parent = roles.parent;
+    const std::vector<uint8_t>&root = roles.root, &joint = roles.joint;
+    std::vector<uint8_t> animated(count, 0), chained(count, 0);
     if (json.contains("animations"))
         for (const Json& anim : json["animations"])
             for (const Json& c : anim.value("channels", Json::array())) {

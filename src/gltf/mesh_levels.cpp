@@ -235,6 +235,32 @@ SeamPrimitive seamPrimitive(const Json* material, uint32_t base, uint32_t vertex
     return sp;
 }
 
+// Appends a triangle primitive (mode 4-6) to one joint vertex space: its positions as floats, and
+// its triangles as indices past the vertices already there. A non-indexed primitive shares the
+// vertices its exporter duplicated (sharedVertexIndices). Returns the primitive's vertex count.
+size_t appendTriangles(const Document& doc, const Json& prim, int64_t mode, const Json& pos, const std::string& pwhere,
+                       const std::string& where, std::vector<float>* positions, std::vector<uint32_t>* indices) {
+    AccessorData pa = readAccessor(doc, pos.get<int64_t>(), pwhere + ".attributes.POSITION");
+    std::vector<float> pf = positionsAsFloat(pa, doc.path + ": " + pwhere);
+    std::vector<uint32_t> local;
+    if (const Json* ind = member(prim, "indices")) {
+        if (!ind->is_number_integer()) throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": indices is not an integer");
+        local = indicesAsUint32(readAccessor(doc, ind->get<int64_t>(), pwhere + ".indices"), doc.path + ": " + pwhere);
+        for (uint32_t v : local)
+            if (v >= pa.count)
+                throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": indices accessor[" + std::to_string(ind->get<int64_t>()) + "]: index " +
+                                                  std::to_string(v) + " >= vertex count " + std::to_string(pa.count));
+    } else {
+        local = sharedVertexIndices(doc, prim, pa.count, pwhere);
+    }
+    local = triangleList(mode, local);
+    size_t base = positions->size() / 3;
+    if (base + pa.count > UINT32_MAX / 2) throw Error(ErrorKind::Unsupported, doc.path + ": " + where + ": more than 2^31 vertices");
+    positions->insert(positions->end(), pf.begin(), pf.end());
+    for (uint32_t v : local) indices->push_back(uint32_t(base) + v);
+    return pa.count;
+}
+
 }  // namespace
 
 MeshTriangles meshTriangles(const Document& doc, size_t m) {
@@ -250,25 +276,7 @@ MeshTriangles meshTriangles(const Document& doc, size_t m) {
         const Json* attrs = member(prim, "attributes");
         const Json* pos = attrs && attrs->is_object() ? member(*attrs, "POSITION") : nullptr;
         if (mode < 4 || mode > 6 || !pos || !pos->is_number_integer()) continue;
-        AccessorData pa = readAccessor(doc, pos->get<int64_t>(), pwhere + ".attributes.POSITION");
-        std::vector<float> pf = positionsAsFloat(pa, doc.path + ": " + pwhere);
-        std::vector<uint32_t> local;
-        if (const Json* ind = member(prim, "indices")) {
-            if (!ind->is_number_integer()) throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": indices is not an integer");
-            local = indicesAsUint32(readAccessor(doc, ind->get<int64_t>(), pwhere + ".indices"), doc.path + ": " + pwhere);
-            for (uint32_t v : local)
-                if (v >= pa.count)
-                    throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": index " + std::to_string(v) + " >= vertex count " +
-                                                      std::to_string(pa.count));
-        } else {
-            local.resize(pa.count);
-            std::iota(local.begin(), local.end(), 0u);
-        }
-        local = triangleList(mode, local);
-        size_t base = out.positions.size() / 3;
-        if (base + pa.count > UINT32_MAX / 2) throw Error(ErrorKind::Unsupported, doc.path + ": " + where + ": more than 2^31 vertices");
-        out.positions.insert(out.positions.end(), pf.begin(), pf.end());
-        for (uint32_t v : local) out.indices.push_back(uint32_t(base) + v);
+        appendTriangles(doc, prim, mode, *pos, pwhere, where, &out.positions, &out.indices);
     }
     return out;
 }
@@ -300,26 +308,9 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options,
             r.warnings.push_back(doc.path + ": " + pwhere + ": triangles without POSITION, passed through unchanged");
             continue;
         }
-        AccessorData pa = readAccessor(doc, pos->get<int64_t>(), pwhere + ".attributes.POSITION");
-        std::vector<float> pf = positionsAsFloat(pa, doc.path + ": " + pwhere);
-        std::vector<uint32_t> local;
-        if (const Json* ind = member(prim, "indices")) {
-            if (!ind->is_number_integer()) throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": indices is not an integer");
-            local = indicesAsUint32(readAccessor(doc, ind->get<int64_t>(), pwhere + ".indices"), doc.path + ": " + pwhere);
-            for (uint32_t v : local)
-                if (v >= pa.count)
-                    throw Error(ErrorKind::Input, doc.path + ": " + pwhere + ": indices accessor[" + std::to_string(ind->get<int64_t>()) + "]: index " +
-                                                      std::to_string(v) + " >= vertex count " + std::to_string(pa.count));
-        } else {
-            local = sharedVertexIndices(doc, prim, pa.count, pwhere);
-        }
-        local = triangleList(mode, local);
         size_t base = positions.size() / 3;
-        if (base + pa.count > UINT32_MAX / 2)
-            throw Error(ErrorKind::Unsupported, doc.path + ": " + where + ": more than 2^31 vertices");
-        positions.insert(positions.end(), pf.begin(), pf.end());
-        for (uint32_t v : local) indices.push_back(uint32_t(base) + v);
-        tris.push_back({p, uint32_t(base), uint32_t(pa.count)});
+        size_t count = appendTriangles(doc, prim, mode, *pos, pwhere, where, &positions, &indices);
+        tris.push_back({p, uint32_t(base), uint32_t(count)});
     }
     if (tris.empty()) return r;
     r.has_triangles = true;
