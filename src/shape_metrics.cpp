@@ -16,6 +16,7 @@
 //   left out. An edge (unordered pair of welded vertices) with one face is a border edge, with
 //   more than two a non-manifold edge.
 #include "gltflod.h"
+#include "sub_triangles.h"
 
 #include <algorithm>
 #include <cassert>
@@ -324,18 +325,12 @@ FoldedArea foldedArea(const MeshView& original, const MeshView& level, const Fol
         ++r.faces;
         r.level_area += area;
         if (bvh.nodes.empty()) continue;
-        // Sub-triangle centroids: (i + 1/3, j + 1/3) / s for the s(s+1)/2 upright ones,
-        // (i + 2/3, j + 2/3) / s for the s(s-1)/2 inverted ones, in barycentric (e1, e2) steps.
         uint32_t folded = 0;
-        for (uint32_t j = 0; j < s; ++j)
-            for (uint32_t i = 0; i + j < s; ++i)
-                for (int up = 0; up < 2; ++up) {
-                    if (up == 1 && i + j + 1 >= s) continue;
-                    double o = up ? 2.0 / 3.0 : 1.0 / 3.0;
-                    D3 p = c[0] + e1 * ((i + o) * inv) + e2 * ((j + o) * inv);
-                    uint32_t u = nearestFace(bvh, p, unit, tol, stack);
-                    if (u != UINT32_MAX && dot(unit, bvh.normals[u]) < 0) ++folded;
-                }
+        forEachSubTriangleCentroid<double>(s, [&](double u, double v) {
+            D3 p = c[0] + e1 * u + e2 * v;
+            uint32_t near = nearestFace(bvh, p, unit, tol, stack);
+            if (near != UINT32_MAX && dot(unit, bvh.normals[near]) < 0) ++folded;
+        });
         if (folded) {
             ++r.folded_faces;
             r.folded_area += area * double(folded) * inv * inv;

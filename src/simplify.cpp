@@ -21,6 +21,7 @@
 #include "gltflod.h"
 #include "face_bvh.h"
 #include "parallel.h"
+#include "sub_triangles.h"
 #include "topology.h"
 
 #include <algorithm>
@@ -1302,20 +1303,16 @@ double Simplifier::faceFold(Vec3 pt, Vec3 a, Vec3 b, Vec3 n) {
     // an input face); among them the best-aligned decides, so back-to-back faces never fold. At
     // most a tenth of the face's own size: one far outlier vertex makes the diagonal so large
     // that every face of the rest would be within 1e-5 of it, and each query would visit them all.
-    constexpr int kSub = 4;
+    constexpr uint32_t kSub = 4;
     const float inv = 1.0f / kSub;
     Vec3 e1 = a - pt, e2 = b - pt;
     const float tol = std::min(1e-5f * diagonal(), 0.1f * std::sqrt(std::max(dot(e1, e1), dot(e2, e2))));
     float share = 0.5f * length(cross(e1, e2)) * inv * inv;
     float fold = 0;
-    for (int j = 0; j < kSub; ++j)
-        for (int i = 0; i + j < kSub; ++i)
-            for (int up = 0; up < 2; ++up) {
-                if (up == 1 && i + j + 1 >= kSub) continue;
-                float o = up ? 2.0f / 3.0f : 1.0f / 3.0f;
-                Vec3 p = pt + e1 * ((i + o) * inv) + e2 * ((j + o) * inv);
-                if (nearestFaceAlignment(surface_, &p.x, &n.x, tol, surface_query_) < 0) fold += share;
-            }
+    forEachSubTriangleCentroid<float>(kSub, [&](float u, float v) {
+        Vec3 p = pt + e1 * u + e2 * v;
+        if (nearestFaceAlignment(surface_, &p.x, &n.x, tol, surface_query_) < 0) fold += share;
+    });
     return fold;
 }
 
@@ -1899,7 +1896,6 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
             counts[kCandidates] = size_t(to * 1.045);
             std::sort(counts, counts + kCandidates + 1, std::greater<size_t>());
             for (size_t count : counts) {
-                if (!more) break;
                 if (count <= targets[next] || count >= live_faces_) continue;
                 more = greedyTo(count, &capped);
                 if (!more) break;
