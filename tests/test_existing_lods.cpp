@@ -33,6 +33,17 @@ std::map<std::string, std::vector<size_t>> chainsByName(const Gltf& g) {
     return chains;
 }
 
+// Two outputs with the same chains (names, and triangles per level) and as many nodes and meshes;
+// returns the first's chains.
+std::map<std::string, std::vector<size_t>> checkSameChains(const Gltf& a, const Gltf& b) {
+    std::map<std::string, std::vector<size_t>> ca = chainsByName(a), cb = chainsByName(b);
+    REQUIRE(!ca.empty());
+    CHECK(ca == cb);
+    CHECK(a.arr("nodes").size() == b.arr("nodes").size());
+    CHECK(a.arr("meshes").size() == b.arr("meshes").size());
+    return ca;
+}
+
 size_t count(const std::string& text, const std::string& what) {
     size_t n = 0;
     for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
@@ -61,11 +72,7 @@ void checkSecondRun(const std::string& input, const std::string& args) {
         }
     }
     Gltf g1(first), g2(second);
-    std::map<std::string, std::vector<size_t>> c1 = chainsByName(g1), c2 = chainsByName(g2);
-    REQUIRE(!c1.empty());
-    CHECK(c1 == c2);
-    CHECK(g1.arr("nodes").size() == g2.arr("nodes").size());
-    CHECK(g1.arr("meshes").size() == g2.arr("meshes").size());
+    checkSameChains(g1, g2);
     // One line names the kept chains.
     CHECK(count(b.out, "already ha") == 1);
     CHECK(b.out.find("kept as authored") != std::string::npos);
@@ -123,12 +130,8 @@ TEST_CASE("existing lods: --existing-lods rebuild drops the old chains and build
             CHECK(r.out.find("1 MSFT_lod chain dropped") != std::string::npos);
             if (*extra) continue;  // this test's reader does not decode Draco: the plain run compares
             Gltf d(direct), b(rebuilt);
-            std::map<std::string, std::vector<size_t>> cd = chainsByName(d), cb = chainsByName(b);
-            REQUIRE(!cd.empty());
+            std::map<std::string, std::vector<size_t>> cd = checkSameChains(d, b);
             for (const auto& [name, tris] : cd) CHECK(tris.size() == 3);
-            CHECK(cd == cb);
-            CHECK(d.arr("nodes").size() == b.arr("nodes").size());
-            CHECK(d.arr("meshes").size() == b.arr("meshes").size());
             CHECK(d.arr("accessors").size() == b.arr("accessors").size());
             outputs.push_back(rebuilt);
         }
@@ -560,13 +563,9 @@ TEST_CASE("existing lods merge: --emit nodes' layout merges back into the chain 
         REQUIRE(r.code == 0);
         CHECK(count(r.out, "not merged") == 0);
         Gltf d(direct), m(merged);
-        std::map<std::string, std::vector<size_t>> cd = chainsByName(d), cm = chainsByName(m);
-        REQUIRE(!cd.empty());
-        CHECK(cd == cm);
-        CHECK(d.arr("nodes").size() == m.arr("nodes").size());
-        CHECK(d.arr("meshes").size() == m.arr("meshes").size());
+        std::map<std::string, std::vector<size_t>> cd = checkSameChains(d, m);
         CHECK(!contains(m.doc.value("extensionsUsed", Json::array()), std::string("KHR_node_visibility")));
-        for (const auto& chain : cm) {  // not a structured binding: clang 14 cannot capture those (INFO)
+        for (const auto& chain : cd) {  // not a structured binding: clang 14 cannot capture those (INFO)
             const std::string& name = chain.first;
             const Json& lm = m.arr("nodes")[nodeNamed(m, name)];
             const Json& ld = d.arr("nodes")[nodeNamed(d, name)];
