@@ -123,6 +123,7 @@ FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* po
         stack.push_back(child + 1);
     }
     bvh.corners.resize(size_t(n) * 9);
+    for (float v : corners) bvh.scale = std::max(bvh.scale, std::fabs(v));
     bvh.normals.resize(size_t(n) * 3);
     if (scratch_bytes)
         *scratch_bytes = (corners.capacity() + centroids.capacity() + normals.capacity()) * 4 + order.capacity() * 4 +
@@ -147,25 +148,46 @@ float nearestFaceAlignment(const FaceBvh& bvh, const float p[3], const float n[3
     // Every face within tol of the running minimum; those within tol of the final one are among
     // them whatever the order of the visit, and decide.
     q.near.clear();
-    q.stack.clear();
-    q.stack.push_back(0);
-    while (!q.stack.empty()) {
-        const FaceBvh::Node& node = bvh.nodes[q.stack.back()];
-        q.stack.pop_back();
+    // A node's box distance goes on the stack with it: the pop compares it with the reach, which
+    // can only have shrunk since the push. The tree splits at the median, so its depth is at most
+    // log2 of the face count, and a visit holds at most one entry per level plus one.
+    struct Entry {
+        uint32_t node;
+        float d2;  // squared distance from the query point to the node's box
+    };
+    Entry stack[64];
+    int top = 0;
+    stack[top++] = {0, boxDistance2(bvh.nodes[0], p)};
+    // The distance to a face's plane bounds the distance to the face from below and costs one dot
+    // product. The margin covers the rounding of both distances (a few ulps of the coordinates), so
+    // a face the plane test skips is one the exact distance would have skipped too.
+    float scale = std::max({bvh.scale, std::fabs(p[0]), std::fabs(p[1]), std::fabs(p[2])});
+    const float margin = 64 * std::numeric_limits<float>::epsilon() * scale;
+    while (top > 0) {
+        Entry e = stack[--top];
         float reach = dmin + tol;
-        if (boxDistance2(node, p) > reach * reach) continue;
+        if (e.d2 > reach * reach) continue;
+        const FaceBvh::Node& node = bvh.nodes[e.node];
         if (node.count == 0) {
             float dl = boxDistance2(bvh.nodes[node.first], p), dr = boxDistance2(bvh.nodes[node.first + 1], p);
             // The nearer child is popped first.
-            q.stack.push_back(dl <= dr ? node.first + 1 : node.first);
-            q.stack.push_back(dl <= dr ? node.first : node.first + 1);
+            bool left_first = dl <= dr;
+            float r2 = reach * reach;
+            uint32_t nearer = left_first ? node.first : node.first + 1, farther = left_first ? node.first + 1 : node.first;
+            float d_near = left_first ? dl : dr, d_far = left_first ? dr : dl;
+            if (d_far <= r2) stack[top++] = {farther, d_far};
+            if (d_near <= r2) stack[top++] = {nearer, d_near};
             continue;
         }
         for (uint32_t f = node.first; f < node.first + node.count; ++f) {
+            const float* c = &bvh.corners[9 * size_t(f)];
+            const float* fn = &bvh.normals[3 * size_t(f)];
+            float ap[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]};
+            if (std::fabs(dot3(ap, fn)) > dmin + tol + margin) continue;
             float d = distance(f);
             if (d > dmin + tol) continue;
             dmin = std::min(dmin, d);
-            q.near.push_back({d, dot3(n, &bvh.normals[3 * size_t(f)]), f});
+            q.near.push_back({d, dot3(n, fn), f});
         }
     }
     float best_cos = -2.0f, nearest = std::numeric_limits<float>::infinity();

@@ -19,6 +19,7 @@ struct FaceBvh {
     std::vector<Node> nodes;
     std::vector<float> corners;  // 9 per face, in leaf order
     std::vector<float> normals;  // unit, 3 per face, in leaf order
+    float scale = 0;             // the largest |coordinate| of a corner: the size of rounding errors
     size_t bytes() const { return nodes.capacity() * sizeof(Node) + (corners.capacity() + normals.capacity()) * 4; }
 };
 
@@ -37,7 +38,6 @@ struct FaceQuery {
         float d, cos;
         uint32_t face;
     };
-    std::vector<uint32_t> stack;
     std::vector<Candidate> near;
     uint32_t last = ~0u;  // leaf-order index of the last query's nearest face
 };

@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 namespace gltflod {
 namespace {
@@ -176,13 +177,29 @@ double boxDistance2(const Bvh::Node& n, D3 p) {
     return d2;
 }
 
+// Scratch of nearestFace: its traversal stack and the faces found near the current minimum.
+struct NearScratch {
+    std::vector<uint32_t> stack;
+    std::vector<std::pair<double, uint32_t>> close;  // (distance, face)
+};
+
 // The face of the BVH nearest to p; among faces within tol of the nearest distance, the one whose
 // normal is closest to `normal` (then the lower face id). UINT32_MAX when the BVH is empty.
-uint32_t nearestFace(const Bvh& bvh, D3 p, D3 normal, double tol, std::vector<uint32_t>& stack) {
+// hint (a face id, or UINT32_MAX) only tightens pruning: its distance bounds the nearest one from
+// above, every face within tol of the nearest is still visited, and the choice among them is made
+// once the nearest distance is known, so the answer does not depend on the hint or on the order
+// of the traversal. Neighbouring samples share their nearest face: the last answer is a good hint.
+uint32_t nearestFace(const Bvh& bvh, D3 p, D3 normal, double tol, uint32_t hint, NearScratch& scratch) {
     if (bvh.nodes.empty()) return UINT32_MAX;
-    double dmin = INFINITY, best_d = INFINITY, best_cos = -INFINITY;
-    uint32_t best = UINT32_MAX;
+    auto distance = [&](uint32_t f) {
+        D3 q = closestPoint(p, bvh.corners[3 * f], bvh.corners[3 * f + 1], bvh.corners[3 * f + 2]);
+        return std::sqrt(dot(p - q, p - q));
+    };
+    double dmin = hint != UINT32_MAX ? distance(hint) : INFINITY;
+    std::vector<uint32_t>& stack = scratch.stack;
+    std::vector<std::pair<double, uint32_t>>& close = scratch.close;
     stack.clear();
+    close.clear();
     stack.push_back(0);
     while (!stack.empty()) {
         const Bvh::Node& node = bvh.nodes[stack.back()];
@@ -198,14 +215,17 @@ uint32_t nearestFace(const Bvh& bvh, D3 p, D3 normal, double tol, std::vector<ui
         }
         for (uint32_t i = node.first; i < node.first + node.count; ++i) {
             uint32_t f = bvh.faces[i];
-            D3 q = closestPoint(p, bvh.corners[3 * f], bvh.corners[3 * f + 1], bvh.corners[3 * f + 2]);
-            double d = std::sqrt(dot(p - q, p - q));
-            double c = dot(normal, bvh.normals[f]);
+            double d = distance(f);
             dmin = std::min(dmin, d);
-            if (best_d > dmin + tol || (d <= dmin + tol && (c > best_cos || (c == best_cos && f < best)))) {
-                best = f, best_d = d, best_cos = c;
-            }
+            if (d <= dmin + tol) close.push_back({d, f});
         }
+    }
+    uint32_t best = UINT32_MAX;
+    double best_cos = -INFINITY;
+    for (const auto& [d, f] : close) {
+        if (d > dmin + tol) continue;
+        double c = dot(normal, bvh.normals[f]);
+        if (c > best_cos || (c == best_cos && f < best)) best = f, best_cos = c;
     }
     return best;
 }
@@ -313,7 +333,8 @@ FoldedArea foldedArea(const MeshView& original, const MeshView& level, const Fol
     double tol = 1e-9 * diagonalOf(orig);
     uint32_t s = std::max<uint32_t>(1, options.subdivisions);
     double inv = 1.0 / double(s);
-    std::vector<uint32_t> stack;
+    NearScratch scratch;
+    uint32_t hint = UINT32_MAX;
     for (size_t f = 0; f < lev.count(); ++f) {
         const D3* c = &lev.corners[3 * f];
         D3 e1 = c[1] - c[0], e2 = c[2] - c[0];
@@ -328,8 +349,9 @@ FoldedArea foldedArea(const MeshView& original, const MeshView& level, const Fol
         uint32_t folded = 0;
         forEachSubTriangleCentroid<double>(s, [&](double u, double v) {
             D3 p = c[0] + e1 * u + e2 * v;
-            uint32_t near = nearestFace(bvh, p, unit, tol, stack);
+            uint32_t near = nearestFace(bvh, p, unit, tol, hint, scratch);
             if (near != UINT32_MAX && dot(unit, bvh.normals[near]) < 0) ++folded;
+            hint = near;
         });
         if (folded) {
             ++r.folded_faces;
