@@ -440,8 +440,8 @@ struct LodOptions {
     std::function<void(size_t meshes_done, size_t mesh_count)> progress;
     // Optional: once *cancel is true, the run stops with Error(ErrorKind::Cancelled) and writes
     // nothing. Read before the input is read, before each mesh, inside each simplification (as
-    // SimplifyOptions::cancel, which this replaces) and before the output is written; may be set
-    // from another thread or from `progress`. The flag must outlive the run.
+    // SimplifyOptions::cancel), between primitives in compression (a Draco encode, once started,
+    // runs to its end) and before each file is written; set it from any thread or `progress`.
     const std::atomic<bool>* cancel = nullptr;
     // A depfile will be written: a dependency whose path holds CR, LF or NUL (Make cannot say it)
     // is an Input error before anything is written.

@@ -1,6 +1,7 @@
 // The library on bytes in memory (processMemory) and the cancel flag (LodOptions::cancel,
 // SimplifyOptions::cancel): an in-memory run gives the bytes a file run writes, reads external
 // files through the resolver under the file input's rules, and a cancelled run writes nothing.
+#include "compress.h"
 #include "document.h"
 #include "e2e.h"
 #include "lod.h"
@@ -12,6 +13,7 @@
 
 #include <atomic>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -390,4 +392,61 @@ TEST_CASE("library: SimplifyOptions::cancel stops the greedy run inside a simpli
     CHECK(stopped.collapses == 0);  // read before the first collapse
     REQUIRE(levels.size() == 1);
     CHECK(levels[0].triangle_count == g.triangleCount());
+}
+
+TEST_CASE("library: the cancel flag reaches compression (--draco, --meshopt) and the write") {
+    if (!samplesPresent()) return;
+    TempDir dir;
+    const std::string input = twoMeshes().writeTo(dir, "scene.gltf");
+    const std::set<std::string> inputs = listDir(dir.path);
+    for (const char* codec : {"draco", "meshopt"}) {
+        CAPTURE(codec);
+        std::atomic<bool> cancel{false};
+        gltflod::LodOptions o = optionsFor(input, dir / "out.glb");
+        o.draco = std::string(codec) == "draco";
+        o.meshopt = !o.draco;
+        o.report = dir / "report.json";
+        o.cancel = &cancel;
+        o.jobs = 1;
+        // Set once simplification is over (the progress callback's last call): the run stops
+        // with Cancelled and writes nothing.
+        size_t calls = 0;
+        o.progress = [&](size_t done, size_t total) {
+            ++calls;
+            if (done == total) cancel = true;
+        };
+        Thrown t = thrown([&] { gltflod::process(o); });
+        CHECK(t.kind == int(gltflod::ErrorKind::Cancelled));
+        CHECK(t.what == input + ": cancelled");
+        CHECK(calls == 2);  // both meshes were simplified
+        CHECK(listDir(dir.path) == inputs);  // no output, no report, no temporary file
+
+        // compressDocument itself reads the flag: set, it stops before the first primitive is
+        // encoded (no Draco payload, no meshopt view).
+        gltflod::Document doc = gltflod::readDocument(input);
+        const size_t views = doc.new_views.size();
+        std::vector<std::string> warnings;
+        cancel = true;
+        t = thrown([&] { gltflod::compressDocument(doc, {{0}, {1}}, o, warnings); });
+        CHECK(t.kind == int(gltflod::ErrorKind::Cancelled));
+        CHECK(t.what == input + ": cancelled");
+        CHECK(doc.new_views.size() == views);
+        // And each long step on its own (each on the document as read), per primitive or accessor.
+        gltflod::CompressStats none;
+        if (o.draco) {
+            gltflod::Document d = gltflod::readDocument(input);
+            CHECK(thrown([&] { gltflod::dracoPass(d, {{0}, {1}}, o, warnings, none); }).kind == int(gltflod::ErrorKind::Cancelled));
+            CHECK(d.new_views.size() == views);
+            CHECK(none.draco_primitives == 0);
+        } else {
+            gltflod::Document d = gltflod::readDocument(input), e = gltflod::readDocument(input);
+            CHECK(thrown([&] { gltflod::reorderForMeshopt(d, &cancel); }).kind == int(gltflod::ErrorKind::Cancelled));
+            CHECK(thrown([&] { gltflod::repack(e, true, false, &cancel); }).kind == int(gltflod::ErrorKind::Cancelled));
+        }
+        // Not cancelled, the same call compresses both meshes.
+        cancel = false;
+        gltflod::Document again = gltflod::readDocument(input);
+        gltflod::CompressStats stats = gltflod::compressDocument(again, {{0}, {1}}, o, warnings);
+        CHECK((o.draco ? stats.draco_primitives : stats.meshopt_views) > 0);
+    }
 }

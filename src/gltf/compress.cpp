@@ -43,8 +43,14 @@ CompressStats compressDocument(Document& doc, const std::vector<MeshGroup>& grou
                                std::vector<std::string>& warnings) {
     Clock::time_point start = Clock::now();
     CompressStats stats;
+    // LodOptions::cancel between the steps, and inside the long ones (dracoPass, reorderForMeshopt
+    // and repack, per primitive or accessor): a cancelled run stops here rather than after the
+    // whole scene is compressed.
+    checkCancel(options.cancel, doc.path);
     if (options.quantize) quantizePass(doc, groups, warnings, stats);
+    checkCancel(options.cancel, doc.path);
     if (options.draco) dracoPass(doc, groups, options, warnings, stats);
+    checkCancel(options.cancel, doc.path);
     std::string unknown = unknownExtension(doc.json);
     if (!unknown.empty()) {
         // Renumbering could break that extension's references: keep every object and byte.
@@ -52,8 +58,8 @@ CompressStats compressDocument(Document& doc, const std::vector<MeshGroup>& grou
                                                      (options.meshopt ? " and EXT_meshopt_compression is not applied" : "")));
         emitAppended(doc);
     } else {
-        if (options.meshopt) reorderForMeshopt(doc);
-        stats.meshopt_views = repack(doc, options.meshopt, options.quantize);
+        if (options.meshopt) reorderForMeshopt(doc, options.cancel);
+        stats.meshopt_views = repack(doc, options.meshopt, options.quantize, options.cancel);
     }
     stats.ms = msSince(start);
     return stats;

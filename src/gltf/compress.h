@@ -66,7 +66,9 @@ std::vector<MeshGroup> mergeBySkin(const Json& json, std::vector<MeshGroup> grou
 void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vector<std::string>& warnings, CompressStats& stats);
 
 // draco_compress.cpp: every triangle primitive as KHR_draco_mesh_compression (one grid per group
-// and semantic); the decoded streams are new accessors, the payloads new views.
+// and semantic); the decoded streams are new accessors, the payloads new views. options.cancel is
+// read before each primitive is prepared and before each is encoded (one encode, once started,
+// runs to its end: Draco's encoder has no way to be interrupted).
 void dracoPass(Document& doc, const std::vector<MeshGroup>& groups, const LodOptions& options, std::vector<std::string>& warnings,
                CompressStats& stats);
 
@@ -114,8 +116,8 @@ std::string unknownExtension(const Json& json);
 
 // meshopt_compress.cpp: vertex-cache and first-use order for every indexed triangle primitive
 // whose streams no other primitive uses (the reordered streams are new accessors); returns the
-// number reordered.
-uint32_t reorderForMeshopt(Document& doc);
+// number reordered. `cancel` (LodOptions::cancel) is read before each primitive.
+uint32_t reorderForMeshopt(Document& doc, const std::atomic<bool>* cancel = nullptr);
 
 // meshopt_compress.cpp: the EXT_meshopt_compression encoding of one view: count elements of
 // `stride` bytes at data (the layout viewLayout gives), the one accessor on it used as `use`.
@@ -132,8 +134,9 @@ bool encodeMeshoptView(const uint8_t* data, size_t stride, size_t count, uint8_t
 // without a base view kept sparse, image and Draco views copied as they are. With `meshopt`,
 // every view the codec takes is EXT_meshopt_compression-encoded as it is written (with
 // `filters`, --quantize's unit vectors through OCTAHEDRAL), its layout in the fallback buffer 1.
-// Returns the number of views encoded.
-uint32_t repack(Document& doc, bool meshopt, bool filters);
+// Returns the number of views encoded. `cancel` (LodOptions::cancel) is read before each accessor
+// is written (and so before each meshopt encoding): a cancelled run throws Error(Cancelled).
+uint32_t repack(Document& doc, bool meshopt, bool filters, const std::atomic<bool>* cancel = nullptr);
 
 // ---------------------------------------------------------------------------------------------
 // Position quantization for --quantize (KHR_mesh_quantization)

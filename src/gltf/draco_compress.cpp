@@ -303,6 +303,7 @@ void dracoPass(Document& doc, const std::vector<MeshGroup>& groups, const LodOpt
         for (int64_t m : all[g]) {
             const Json& prims = json["meshes"][size_t(m)]["primitives"];
             for (size_t p = 0; p < prims.size(); ++p) {
+                checkCancel(options.cancel, doc.path);
                 DracoJob job;
                 std::string skip;
                 if (prepareDracoJob(doc, m, p, options, job, &skip)) {
@@ -342,6 +343,9 @@ void dracoPass(Document& doc, const std::vector<MeshGroup>& groups, const LodOpt
     }
     parallelForWithin(jobs.size(), options.jobs, cost, std::max<uint64_t>(total / 2, cost.empty() ? 0 : cost[0]), [&](size_t k) {
         DracoJob& job = jobs[by_size[k]];
+        // Cancelled: the primitives not started are skipped. One that has started runs to its
+        // end, as Draco's encoder cannot be interrupted; the run then stops below.
+        if (cancelled(options.cancel)) return;
         try {
             job.result = encodeDracoMesh(job.vertex_count, job.attributes, job.indices, job.options);
         } catch (const std::exception& e) {
@@ -352,6 +356,7 @@ void dracoPass(Document& doc, const std::vector<MeshGroup>& groups, const LodOpt
         for (DracoAttribute& a : job.attributes) std::vector<uint8_t>().swap(a.data);
         std::vector<uint32_t>().swap(job.indices);
     });
+    checkCancel(options.cancel, doc.path);
 
     // Results in document order, so the file does not depend on the thread count.
     for (DracoJob& job : jobs) {

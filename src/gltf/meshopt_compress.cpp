@@ -18,7 +18,7 @@ namespace gltflod {
 // indexed triangle primitive whose vertex accessors no other primitive uses gets that order:
 // vertices permuted (all attributes and morph targets alike, bytes unchanged), unused ones
 // dropped. Returns the number of primitives reordered.
-uint32_t reorderForMeshopt(Document& doc) {
+uint32_t reorderForMeshopt(Document& doc, const std::atomic<bool>* cancel) {
     Json& json = doc.json;
     if (!json.contains("meshes")) return 0;
     std::vector<uint32_t> refs(doc.input_accessors + doc.new_accessors.size(), 0);
@@ -29,6 +29,7 @@ uint32_t reorderForMeshopt(Document& doc) {
     uint32_t reordered = 0;
     for (size_t m = 0; m < json["meshes"].size(); ++m)
         for (size_t p = 0; p < json["meshes"][m]["primitives"].size(); ++p) {
+            checkCancel(cancel, doc.path);
             Json& prim = json["meshes"][m]["primitives"][p];
             if (primitiveMode(prim) != kGltfTriangles || !prim.contains("indices") || !prim["attributes"].contains("POSITION")) continue;
             std::vector<Json*> streams;  // attribute and target references

@@ -220,21 +220,24 @@ std::vector<uint8_t> authoredChainMeshes(const Document& doc, size_t mesh_count,
 }
 
 // --emit files: <out>_LOD1 .. <out>_LODn first, then the output itself (LOD0) with `extra`; when
-// one fails, the level files already written are removed. Returns the output's size.
+// one fails or the run is cancelled (`cancel`, read before each file), the level files already
+// written are removed. Returns the output's size.
 uint64_t writeLevelFiles(const Document& doc, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
                          const std::vector<uint8_t>& unshown, LodReport& report, const std::vector<ExtraOutput>& extra,
-                         const WriteOptions& write_options) {
+                         const WriteOptions& write_options, const std::atomic<bool>* cancel) {
     size_t levels = 0;
     for (const std::vector<int64_t>& l : lod_meshes) levels = std::max(levels, l.size());
     std::vector<std::string> written;
     try {
         for (size_t k = 1; k <= levels; ++k) {
+            checkCancel(cancel, doc.path);
             LevelFile f = levelFile(doc.json, doc.buffers, node_mesh, lod_meshes, k, unshown);
             std::string path = levelFilePath(report.output, k);
             std::vector<std::string> warnings;  // the same image warnings as LOD0's: said once, below
             writeDocument(doc, f.json, f.buffers, path, &warnings, {}, write_options);
             if (!write_options.memory) written.push_back(path);  // in memory a failed run hands over nothing
         }
+        checkCancel(cancel, doc.path);
         LevelFile f = levelFile(doc.json, doc.buffers, node_mesh, lod_meshes, 0, unshown);
         return writeDocument(doc, f.json, f.buffers, report.output, &report.warnings, extra, write_options);
     } catch (...) {
@@ -448,7 +451,7 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
                              return reportJson(report);
                          }});
     if (files) {
-        report.output_bytes = writeLevelFiles(doc, node_mesh, lod_meshes, unshown, report, extra, write_options);
+        report.output_bytes = writeLevelFiles(doc, node_mesh, lod_meshes, unshown, report, extra, write_options, options.cancel);
     } else if (rebuilt && !options.meshopt) {
         // The old levels' meshes, which no node shows any more, are dropped with their data.
         LevelFile f = levelFile(json, doc.buffers, node_mesh, lod_meshes, 0, unshown);

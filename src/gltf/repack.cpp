@@ -82,7 +82,7 @@ std::string unknownExtension(const Json& json) {
     return "";
 }
 
-uint32_t repack(Document& doc, bool meshopt, bool filters) {
+uint32_t repack(Document& doc, bool meshopt, bool filters, const std::atomic<bool>* cancel) {
     Json& json = doc.json;
     const size_t input_count = doc.input_accessors, accessor_count = doc.input_accessors + doc.new_accessors.size();
     std::vector<uint8_t> use(accessor_count, 0);
@@ -124,6 +124,7 @@ uint32_t repack(Document& doc, bool meshopt, bool filters) {
         return app.view(d.bytes.data(), d.elem_size, d.count, target);
     };
     auto emitAccessor = [&](size_t a) {
+        checkCancel(cancel, doc.path);  // each accessor is one meshopt encoding at most
         new_index[a] = int64_t(accessors.size());
         AccessorData filtered;
         const AccessorData* bounds = nullptr;
