@@ -299,6 +299,7 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_memory_io.cpp
     tests/test_report.cpp
     tests/test_images.cpp
+    tests/test_outputs.cpp
     tests/test_rules.cpp
     tests/test_accessor_bounds.cpp
     tests/test_precedence.cpp

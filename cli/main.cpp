@@ -454,7 +454,7 @@ int main(int argc, char** argv) {
             return 0;
         }
     }
-    // A kill during the write leaves no out.glb.tmp-XXXXXX behind.
+    // A kill during the write leaves no out.glb.tmp-<pid>-XXXXXX behind (SIGKILL: the next run removes it).
     gltflod::installTemporaryFileCleanup();
     Cli cli;
     try {

@@ -617,14 +617,16 @@ std::string depfileText(const std::string& target, const std::vector<std::string
 // The dependencies one path a line, sorted, no duplicates (--print-deps=list).
 std::string dependencyListText(std::vector<std::string> deps);
 
-// Writes `text` to `path` through a temporary file in the same folder, renamed when complete:
-// readers see the old file or the whole new one. Throws Error(Output) naming the path.
+// Writes `text` to `path` through a temporary file in the same folder (`<path>.tmp-<pid>-XXXXXX`),
+// renamed when complete: readers see the old file or the whole new one. Throws Error(Output)
+// naming the path.
 void writeFileAtomically(const std::string& path, const std::string& text);
 
 // Installs handlers for SIGINT, SIGTERM, SIGHUP and SIGQUIT that remove the temporary files
-// (`*.tmp-XXXXXX`) of writes still in progress, then die of the signal as before. For programs
-// (the CLI calls it); the library installs nothing itself. SIGKILL cannot be caught: a file it
-// leaves is removed by nothing.
+// (`<file>.tmp-<pid>-XXXXXX`) of writes still in progress, then die of the signal as before. For
+// programs (the CLI calls it); the library installs nothing itself. SIGKILL cannot be caught: the
+// files it leaves are removed by the next write of the same file, whose temporary file names a
+// process that no longer exists.
 void installTemporaryFileCleanup();
 
 // ---------------------------------------------------------------------------------------------

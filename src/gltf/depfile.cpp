@@ -6,14 +6,17 @@
 #include <algorithm>
 #include <atomic>
 #include <csignal>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <dirent.h>
 #include <fstream>
 #include <iterator>
 #include <set>
 #include <stdlib.h>
 #include <sys/stat.h>
+#include <sys/types.h>
 #include <unistd.h>
 
 namespace gltflod {
@@ -177,12 +180,57 @@ void installTemporaryFileCleanup() {
     }
 }
 
-void writeFileAtomically(const std::string& path, const std::string& text) {
-    std::string pattern = path + ".tmp-XXXXXX";
+namespace {
+
+// The PID in a temporary file's name for `prefix` ("<final>.tmp-"): "<prefix><pid>-XXXXXX", 0 when
+// the name is not one of those (another file, or an older gltf-lod's "<prefix>XXXXXX").
+pid_t tempFilePid(const std::string& name, const std::string& prefix) {
+    if (name.compare(0, prefix.size(), prefix) != 0) return 0;
+    size_t at = prefix.size(), end = at;
+    while (end < name.size() && end - at < 10 && isdigit(static_cast<unsigned char>(name[end]))) ++end;
+    if (end == at || end >= name.size() || name[end] != '-' || name.size() - end - 1 != 6) return 0;
+    long pid = strtol(name.c_str() + at, nullptr, 10);
+    return pid > 0 && pid <= 0x7fffffff ? pid_t(pid) : 0;
+}
+
+// A SIGKILL (or a crash) leaves its temporary files: those of `final_path` whose process is gone
+// (kill(pid, 0) fails with ESRCH) are removed before a new one is made. A live PID's file is kept,
+// as it may be a write in progress of another run (EPERM: alive, another user's).
+void removeStaleTempFiles(const std::string& final_path) {
+    const std::string dir = folderOf(final_path), prefix = final_path.substr(dir.size()) + ".tmp-";
+    DIR* d = opendir(dir.empty() ? "." : dir.c_str());
+    if (!d) return;
+    std::vector<std::string> stale;
+    while (const dirent* e = readdir(d)) {
+        pid_t pid = tempFilePid(e->d_name, prefix);
+        if (pid == 0 || pid == getpid()) continue;
+        if (kill(pid, 0) != 0 && errno == ESRCH) stale.push_back(dir + e->d_name);
+    }
+    closedir(d);
+    for (const std::string& f : stale) {
+        struct stat st;
+        if (lstat(f.c_str(), &st) == 0 && S_ISREG(st.st_mode)) unlink(f.c_str());
+    }
+}
+
+}  // namespace
+
+int createTempFile(const std::string& final_path, std::string* temp_path) {
+    removeStaleTempFiles(final_path);
+    std::string pattern = final_path + ".tmp-" + std::to_string(long(getpid())) + "-XXXXXX";
     std::vector<char> name(pattern.begin(), pattern.end());
     name.push_back(0);
     int fd = mkstemp(name.data());
-    if (fd < 0) fail(ErrorKind::Output, path, "", std::string("cannot create a file in its folder (") + strerror(errno) + ")");
+    if (fd < 0) fail(ErrorKind::Output, final_path, "", std::string("cannot create a file in its folder (") + strerror(errno) + ")");
+    *temp_path = name.data();
+    return fd;
+}
+
+void writeFileAtomically(const std::string& path, const std::string& text) {
+    std::string temp;
+    int fd = createTempFile(path, &temp);
+    std::vector<char> name(temp.begin(), temp.end());
+    name.push_back(0);
     const int slot = registerTempFile(name.data());
     size_t done = 0;
     while (done < text.size()) {

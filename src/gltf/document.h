@@ -309,6 +309,11 @@ void appendBuffer(Document& doc, std::vector<uint8_t> bin);
 // A registered empty folder is removed too, after the files.
 int registerTempFile(const char* path);
 void unregisterTempFile(int slot);
+// Creates (mkstemp, 0600) the temporary file of a write to final_path, in its folder, named
+// "<final_path>.tmp-<pid>-XXXXXX" so that a later run can tell a file a killed run left: first
+// removes those of final_path whose process no longer exists. Returns the open descriptor, the
+// name in *temp_path; throws Error(Output) naming final_path when it cannot be created.
+int createTempFile(const std::string& final_path, std::string* temp_path);
 
 // True for the extensions gltf-lod passes through untouched: known, and known to refer to no
 // accessor, bufferView or buffer by index (EXT_mesh_gpu_instancing's accessors are followed).

@@ -37,13 +37,7 @@ std::string canonical(const std::string& p) {
 class TempFile {
 public:
     explicit TempFile(const std::string& final_path) : final_(final_path) {
-        std::string pattern = final_path + ".tmp-XXXXXX";
-        std::vector<char> name(pattern.begin(), pattern.end());
-        name.push_back(0);
-        int fd = mkstemp(name.data());
-        if (fd < 0) failOutput(final_path, std::string("cannot create a file in its folder (") + strerror(errno) + ")");
-        close(fd);
-        temp_ = name.data();
+        close(createTempFile(final_path, &temp_));
         slot_ = registerTempFile(temp_.c_str());
     }
     ~TempFile() {
