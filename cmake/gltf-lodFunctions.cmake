@@ -18,12 +18,15 @@
 # errors). WARNINGS_AS_ERRORS passes --warnings-as-errors: a warning fails the asset (exit 5) and
 # nothing is written. The report, the depfile and a .gltf's .bin are declared BYPRODUCTS, so the
 # generator's clean removes them. IMAGES (default embed, for FORMAT gltf too: the images go into
-# the .bin) is passed as --images. With copy, the installed tool lists the images it will copy
-# (gltf-lod --print-outputs) at configure time, and they are BYPRODUCTS too: clean removes them and
-# a deleted copy is written again (the configure re-runs when the input changes, so a new image is
-# declared). In a build tree that builds gltf-lod itself the tool does not exist yet at configure
-# time: IMAGES copy is then a configure error. (Under embed, an image that cannot be embedded, a
-# KTX2 or WebP a texture's core source names, is still copied and not declared.)
+# the .bin) is passed as --images. Everything else a run writes is listed at configure time by the
+# installed tool (gltf-lod --print-outputs) and declared BYPRODUCTS too: the images IMAGES copy
+# copies, an image embed cannot embed and copies instead (a KTX2 or WebP a texture's core source
+# names), and the level files of OPTIONS --emit files (<name>_LOD1 ... and their .bin), so that
+# clean removes them and, with Ninja, a deleted one is written again. The configure re-runs when
+# an input or the config changes, so that a new image or level is declared. In a build tree that
+# builds gltf-lod itself the tool does not exist yet at configure time: IMAGES copy and OPTIONS
+# --emit files are then a configure error, and under embed an image it cannot embed is copied
+# undeclared (as is a level file when the CONFIG's defaults set emit).
 #
 # DEPFILE needs CMake >= 3.20 with the Makefile generators (>= 3.7 with Ninja). Before that the
 # dependencies are read once at configure time with `gltf-lod --print-deps=list` (the configure
@@ -116,6 +119,18 @@ function(gltf_lod_add_lods target)
     message(FATAL_ERROR "gltf_lod_add_lods(${target}): IMAGES copy needs an installed gltf-lod, which lists the copies at "
       "configure time so that they are declared; this build makes gltf-lod itself. Use IMAGES embed or keep.")
   endif()
+  list(FIND arg_OPTIONS "--emit" emit_at)
+  if(NOT emit_at EQUAL -1 AND NOT tool)
+    math(EXPR emit_at "${emit_at} + 1")
+    list(LENGTH arg_OPTIONS n)
+    if(emit_at LESS n)
+      list(GET arg_OPTIONS ${emit_at} emit)
+      if(emit STREQUAL "files")
+        message(FATAL_ERROR "gltf_lod_add_lods(${target}): OPTIONS --emit files needs an installed gltf-lod, which lists the "
+          "level files at configure time so that they are declared; this build makes gltf-lod itself.")
+      endif()
+    endif()
+  endif()
 
   set(use_depfile ON)
   if(GLTF_LOD_NO_DEPFILE OR (CMAKE_VERSION VERSION_LESS 3.20 AND NOT CMAKE_GENERATOR MATCHES "Ninja"))
@@ -155,22 +170,23 @@ function(gltf_lod_add_lods target)
     if(arg_FORMAT STREQUAL "gltf")
       list(APPEND byproducts "${output_dir}/${name}.bin")
     endif()
-    if(arg_IMAGES STREQUAL "copy")
-      # What the run will write, from the input's JSON: the images it copies become byproducts.
+    if(tool)
+      # What the run will write, from the input's JSON: copied images (copy, and what embed
+      # cannot embed) and --emit files' level files become byproducts.
       _gltf_lod_tool_list(written "${tool}" "${target}" "${input}" --print-outputs -o "${output}" ${options})
       list(REMOVE_ITEM written "${output}" "${output_dir}/${name}.bin")
-      # Two rules must not write one image (Fox's and Truck's Texture.png into one folder).
-      foreach(copy IN LISTS written)
-        get_property(earlier GLOBAL PROPERTY "GLTF_LOD_OUTPUT_OF:${copy}")
+      # Two rules must not write one file (Fox's and Truck's Texture.png into one folder).
+      foreach(file IN LISTS written)
+        get_property(earlier GLOBAL PROPERTY "GLTF_LOD_OUTPUT_OF:${file}")
         if(earlier)
-          message(FATAL_ERROR "gltf_lod_add_lods(${target}): the inputs ${earlier} and ${input} would both write ${copy} "
-            "(a copied image); give BASE_DIR or different OUTPUT_DIRs, or use IMAGES embed")
+          message(FATAL_ERROR "gltf_lod_add_lods(${target}): the inputs ${earlier} and ${input} would both write ${file} "
+            "(a copied image or a level file); give BASE_DIR or different OUTPUT_DIRs, or use IMAGES embed")
         endif()
-        set_property(GLOBAL PROPERTY "GLTF_LOD_OUTPUT_OF:${copy}" "${input}")
+        set_property(GLOBAL PROPERTY "GLTF_LOD_OUTPUT_OF:${file}" "${input}")
       endforeach()
       list(APPEND byproducts ${written})
       list(REMOVE_DUPLICATES byproducts)
-      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${input}")
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${input}" ${config_dep})
     endif()
     set(report "")
     if(arg_REPORT)

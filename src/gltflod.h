@@ -690,9 +690,9 @@ RunResult printDependencies(const RunOptions& options, bool list);
 
 // --print-outputs: every file a run of the options would write, found from the inputs' JSON
 // without processing them, one path a line, sorted (RunResult::text): each output, a .gltf's .bin,
-// the copied images (--images copy, and what embed cannot embed), depfiles and the report. Not the
-// per-level files of --emit files, whose number is known only once the chains are built. A file
-// whose JSON cannot be read is a failure of that file (its exit code and error).
+// the copied images (--images copy, and what embed cannot embed), depfiles, the report, and each
+// --emit files level file with its .bin (as many as the most levels a mesh asks for, whatever its
+// chain reaches). A file whose JSON cannot be read is a failure of that file (its exit code and error).
 RunResult printOutputs(const RunOptions& options);
 
 }  // namespace gltflod

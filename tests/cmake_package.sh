@@ -176,6 +176,37 @@ for generator in Ninja "Unix Makefiles"; do
   expect_clean
   echo "ok: $generator, IMAGES copy"
 done
+# IMAGES embed with an image it cannot embed (a KTX2 a texture's core source names: copied beside
+# the output instead), and OPTIONS --emit files (scene_LOD1.glb, scene_LOD2.glb beside the output):
+# both listed by gltf-lod --print-outputs at configure time and declared BYPRODUCTS, so the rule
+# writes nothing undeclared, a deleted one is written again (Ninja) and clean removes them.
+mkdir -p "$tmp/tree5/textured"
+sed 's/^{/{"images":[{"uri":"tex.png"},{"uri":"tex.ktx2"}],"textures":[{"source":0},{"source":1}],/' samples/two_materials.gltf \
+  > "$tmp/tree5/textured/scene.gltf"
+cp samples/two_materials.bin "$tmp/tree5/textured/"
+printf 'png' > "$tmp/tree5/textured/tex.png"
+printf '\253KTX 20\273\r\n\032\n' > "$tmp/tree5/textured/tex.ktx2"
+for generator in Ninja "Unix Makefiles"; do
+  dir="$tmp/assets-emit-${generator// /-}"
+  cmake -S examples/assets -B "$dir" -G "$generator" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DEXAMPLE_TREE="$tmp/tree5" \
+    '-DEXAMPLE_OPTIONS=--emit;files' > "$tmp/configure.log" 2>&1 || { cat "$tmp/configure.log"; fail "configure failed"; }
+  expect_ran "textured/scene " "the first build"
+  left="$(cd "$dir/lods" && find . -type f | sort | tr '\n' ' ')"
+  [ "$left" = "./textured/scene.glb ./textured/scene.glb.d ./textured/scene.glb.json ./textured/scene_LOD1.glb ./textured/scene_LOD2.glb ./textured/tex.ktx2 " ] ||
+    fail "lods/ holds $left"
+  expect_ran "" "a second build"
+  for deleted in tex.ktx2 scene_LOD2.glb; do
+    rm "$dir/lods/textured/$deleted"
+    if [ "$generator" = Ninja ]; then
+      expect_ran "textured/scene " "deleting $deleted"
+      [ -f "$dir/lods/textured/$deleted" ] || fail "the deleted $deleted was not written again"
+    else
+      build_example  # Make does not re-run a rule for a missing byproduct
+    fi
+  done
+  expect_clean
+  echo "ok: $generator, IMAGES embed with an image it cannot embed, --emit files"
+done
 generator="IMAGES copy, one image path for two inputs"
 mkdir -p "$tmp/tree4/fox" "$tmp/tree4/truck"
 for a in fox truck; do
@@ -188,6 +219,6 @@ if cmake -S examples/assets -B "$tmp/assets-copy-collide" -DCMAKE_PREFIX_PATH="$
   fail "two Texture.png copied into flat/ configured"
 fi
 flat="$(tr -s ' \n' '  ' < "$tmp/configure.log")"
-grep -q "would both write $tmp/assets-copy-collide/flat/Texture.png (a copied image)" <<< "$flat" ||
+grep -q "would both write $tmp/assets-copy-collide/flat/Texture.png (a copied image" <<< "$flat" ||
   { cat "$tmp/configure.log"; fail "no clear error for two copies onto one path"; }
 echo "ok: $generator"

@@ -1,9 +1,11 @@
-// What a run leaves on disk: the temporary files a killed run left are removed by the next write.
+// What a run leaves on disk: --print-outputs names exactly the files the run then writes (every
+// --images and --emit mode), and the temporary files a killed run left are removed by the next write.
 #include "e2e.h"
 
 #include <doctest/doctest.h>
 
 #include <set>
+#include <sstream>
 #include <string>
 
 #include <sys/wait.h>
@@ -48,4 +50,95 @@ TEST_CASE("outputs: a write removes the temporary files a killed run left, not a
     std::set<std::string> expected = {"out.gltf", "out.bin", "report.json", "out.gltf.d"};
     for (const std::string& f : kept) expected.insert(fs::path(f).filename().string());
     CHECK(listDir(dir.path) == expected);
+}
+
+namespace {
+
+// A valid 1x1 RGB PNG (as test_images.cpp uses).
+const std::string kPng("\x89\x50\x4e\x47\x0d\x0a\x1a\x0a\x00\x00\x00\x0d\x49\x48\x44\x52\x00\x00\x00\x01\x00\x00\x00\x01\x08\x02"
+                       "\x00\x00\x00\x90\x77\x53\xde\x00\x00\x00\x0c\x49\x44\x41\x54\x78\x9c\x63\xf8\xcf\xc0\x00\x00\x03\x01"
+                       "\x01\x00\xc9\xfe\x92\xef\x00\x00\x00\x00\x49\x45\x4e\x44\xae\x42\x60\x82",
+                       69);
+
+// dir/<folder>/<name>.gltf: two_materials with its mesh on two nodes' meshes, a PNG and a KTX2
+// texture (the KTX2 named by a texture's core source: embed cannot embed it and copies it).
+// `second_levels`: the second mesh's extras hint asks for that many levels (0: no hint).
+std::string texturedInput(const TempDir& dir, const std::string& folder, const std::string& name, int second_levels = 0) {
+    fs::create_directories(dir.path / folder);
+    Json j = Json::parse(readBytes(sample("two_materials.gltf")));
+    j["images"] = Json::array({{{"uri", "tex.png"}}, {{"uri", "tex.ktx2"}}});
+    j["textures"] = Json::array({{{"source", 0}}, {{"source", 1}}});
+    j["meshes"].push_back(j["meshes"][0]);
+    j["meshes"][1]["name"] = "Second";
+    if (second_levels) j["meshes"][1]["extras"]["gltf-lod"]["levels"] = second_levels;
+    j["nodes"].push_back({{"mesh", 1}, {"translation", {3, 0, 0}}});
+    j["scenes"][0]["nodes"].push_back(j["nodes"].size() - 1);
+    writeBytes(dir / (folder + "/" + name + ".gltf"), j.dump());
+    fs::copy_file(sample("two_materials.bin"), dir / (folder + "/two_materials.bin"), fs::copy_options::overwrite_existing);
+    writeBytes(dir / (folder + "/tex.png"), kPng);
+    writeBytes(dir / (folder + "/tex.ktx2"), std::string("\xABKTX 20\xBB\r\n\x1A\n", 12));
+    return dir / (folder + "/" + name + ".gltf");
+}
+
+std::set<std::string> lines(const std::string& text) {
+    std::set<std::string> out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) out.insert(line);
+    return out;
+}
+
+// Every regular file under dir, as paths.
+std::set<std::string> filesUnder(const fs::path& dir) {
+    std::set<std::string> out;
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+        if (e.is_regular_file()) out.insert(e.path().string());
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("outputs: --print-outputs names exactly the files the run writes, for every --images and --emit mode") {
+    if (!samplesPresent()) return;
+    TempDir dir;
+    // The second mesh asks for 4 levels by a hint, the run for 2: four level files.
+    const std::string input = texturedInput(dir, "in", "scene", 4);
+    const std::string out = dir / "out";
+    for (const char* format : {"glb", "gltf"})
+        for (const char* images : {"embed", "copy", "keep"})
+            for (const char* emit : {"msft_lod", "nodes", "files"}) {
+                const std::string args = quote(input) + " -o " + quote(out + "/o." + format) + " --images " + images + " --emit " + emit +
+                                         " --levels 2 -MD --report " + quote(out + "/r.json");
+                CAPTURE(args);
+                fs::remove_all(out);
+                fs::create_directories(out);
+                Run printed = runCli(args + " --print-outputs");
+                REQUIRE_MESSAGE(printed.code == 0, printed.out);
+                Run r = runCli("-q " + args);
+                REQUIRE_MESSAGE(r.code == 0, r.out);
+                CHECK(lines(printed.out) == filesUnder(out));
+                if (std::string(emit) == "files") CHECK(filesUnder(out).count(out + "/o_LOD4." + format) == 1);
+                if (std::string(images) == "embed") CHECK(filesUnder(out).count(out + "/tex.ktx2") == 1);  // not embeddable
+            }
+    // More levels asked than the chains reach (a 12-triangle mesh): the files are still the ones
+    // named, the coarsest level repeated.
+    fs::remove_all(out);
+    fs::create_directories(out);
+    const std::string args = quote(sample("uv_sphere.glb")) + " -o " + quote(out + "/s.glb") + " --emit files --levels 12";
+    Run printed = runCli(args + " --print-outputs");
+    REQUIRE_MESSAGE(printed.code == 0, printed.out);
+    Run r = runCli(args);
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    CHECK(r.out.find("of 12 levels") != std::string::npos);  // the chain is shorter than asked
+    CHECK(lines(printed.out) == filesUnder(out));
+    CHECK(filesUnder(out).count(out + "/s_LOD12.glb") == 1);
+    // A batch into one folder: both inputs' files (their images are the same files, so the
+    // copies may share one path).
+    fs::remove_all(out);
+    const std::string other = texturedInput(dir, "in", "other");
+    const std::string batch = quote(input) + " " + quote(other) + " --out-dir " + quote(out) + " --format gltf --emit files -MD";
+    printed = runCli(batch + " --print-outputs");
+    REQUIRE_MESSAGE(printed.code == 0, printed.out);
+    r = runCli("-q " + batch);
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    CHECK(lines(printed.out) == filesUnder(out));
 }

@@ -22,6 +22,9 @@ set(EXAMPLE_FORMAT glb CACHE STRING "the outputs' format: glb or gltf")
 # copy: the images beside the outputs, declared as byproducts (listed by gltf-lod --print-outputs
 # at configure time), so that clean removes them and a deleted one is written again.
 set(EXAMPLE_IMAGES embed CACHE STRING "the images: embed, copy or keep")
+# For example "--emit;files": one file per level beside each output (<name>_LOD1.glb ...), declared
+# as byproducts as the copied images are.
+set(EXAMPLE_OPTIONS "" CACHE STRING "more gltf-lod options, a CMake list")
 
 gltf_lod_add_lods(asset_lods
   INPUTS ${scenes}
@@ -31,7 +34,8 @@ gltf_lod_add_lods(asset_lods
   IMAGES ${EXAMPLE_IMAGES}
   LEVELS 2
   REPORT
-  WARNINGS_AS_ERRORS)
+  WARNINGS_AS_ERRORS
+  OPTIONS ${EXAMPLE_OPTIONS})
 
 # Without BASE_DIR, two scene.glb would write one lods/scene.glb, and with IMAGES copy two
 # Texture.png one flat/Texture.png: a configure error naming both.

@@ -177,6 +177,16 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
 // <output stem>_LOD<level><output extension>.
 std::string levelFilePath(const std::string& output, size_t level);
 
+struct ResolvedConfig;  // config.h
+
+// --emit files (config.base.options.emit; 0 otherwise): how many level files a run on the input
+// `path` writes, from its JSON as read (not validated: what is malformed is skipped, and nothing
+// throws): the most levels any mesh a node shows asks for after its rules and hints (skipped
+// meshes and, with --existing-lods keep, authored chains' meshes not counted). The run writes
+// exactly this many (a chain that ends sooner shows its coarsest level in the files after it), so
+// that --print-outputs, which knows only the JSON, names every file a build system must declare.
+size_t levelFileCount(const ResolvedConfig& config, const std::string& path, const Json& json);
+
 // The JSON and buffers of level `level`'s file (0 = LOD0), from the emitted document: every node
 // in node_mesh with levels shows lod_meshes[m][level - 1] (the coarsest it has when its chain is
 // shorter). Meshes no node shows are dropped unless keep_mesh marks them (the input's meshes no

@@ -221,11 +221,11 @@ std::vector<uint8_t> authoredChainMeshes(const Document& doc, size_t mesh_count,
 
 // --emit files: <out>_LOD1 .. <out>_LODn first, then the output itself (LOD0) with `extra`; when
 // one fails or the run is cancelled (`cancel`, read before each file), the level files already
-// written are removed. Returns the output's size.
+// written are removed. `planned` (levelFileCount) files at least. Returns the output's size.
 uint64_t writeLevelFiles(const Document& doc, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
                          const std::vector<uint8_t>& unshown, LodReport& report, const std::vector<ExtraOutput>& extra,
-                         const WriteOptions& write_options, const std::atomic<bool>* cancel) {
-    size_t levels = 0;
+                         const WriteOptions& write_options, const std::atomic<bool>* cancel, size_t planned) {
+    size_t levels = planned;  // levelFileCount: what --print-outputs names, also where chains end sooner
     for (const std::vector<int64_t>& l : lod_meshes) levels = std::max(levels, l.size());
     std::vector<std::string> written;
     try {
@@ -250,6 +250,58 @@ uint64_t writeLevelFiles(const Document& doc, const std::vector<int64_t>& node_m
 }
 
 }  // namespace
+
+size_t levelFileCount(const ResolvedConfig& config, const std::string& path, const Json& json) {
+    const LodOptions& o = config.base.options;
+    const Json* meshes = member(json, "meshes");
+    const Json* nodes = member(json, "nodes");
+    if (o.emit != "files" || !meshes || !meshes->is_array() || !nodes || !nodes->is_array()) return 0;
+    for (const Json* list : {meshes, nodes})
+        for (const Json& object : *list)
+            if (!object.is_object()) return 0;  // the run fails on it (validateDocument)
+    const size_t mesh_count = meshes->size(), node_count = nodes->size();
+    auto inRange = [](const Json* v, size_t count) {
+        return v && v->is_number_integer() && v->get<int64_t>() >= 0 && uint64_t(v->get<int64_t>()) < count;
+    };
+    auto meshOf = [&](size_t n) { const Json* m = member((*nodes)[n], "mesh"); return inRange(m, mesh_count) ? m->get<int64_t>() : -1; };
+    // Authored MSFT_lod chains: keep leaves their meshes alone; rebuild drops the level nodes and
+    // simplifies LOD0 again (authoredChainMeshes, dropAuthoredChains).
+    const bool keep = o.existing_lods != "rebuild";
+    std::vector<uint8_t> authored(mesh_count, 0), level_node(node_count, 0);
+    for (size_t n = 0; n < node_count; ++n) {
+        const Json* ext = member((*nodes)[n], "extensions");
+        const Json* lod = ext ? member(*ext, "MSFT_lod") : nullptr;
+        if (!lod) continue;
+        if (keep && meshOf(n) >= 0) authored[size_t(meshOf(n))] = 1;
+        if (const Json* ids = member(*lod, "ids"); ids && ids->is_array())
+            for (const Json& id : *ids)
+                if (inRange(&id, node_count)) {
+                    level_node[id.get<size_t>()] = 1;
+                    if (keep && meshOf(id.get<size_t>()) >= 0) authored[size_t(meshOf(id.get<size_t>()))] = 1;
+                }
+    }
+    Document doc;  // what meshSettings reads: the JSON and the path
+    doc.path = path;
+    doc.json = json;
+    size_t most = 0;
+    std::vector<uint8_t> seen(mesh_count, 0);
+    for (size_t n = 0; n < node_count; ++n) {
+        int64_t m = meshOf(n);
+        if (m < 0 || level_node[n] || authored[size_t(m)] || seen[size_t(m)]) continue;
+        seen[size_t(m)] = 1;  // its first node: the one whose name and hints apply
+        Settings s = config.base;
+        try {
+            s = meshSettings(config, doc, size_t(m), int64_t(n));
+        } catch (const Error&) {
+            // A bad hint fails the run; the count only has to be the same for the run and
+            // --print-outputs.
+        }
+        if (s.skip) continue;
+        const LodOptions& mo = s.options;
+        most = std::max<size_t>(most, !mo.triangles.empty() ? mo.triangles.size() : !mo.ratios.empty() ? mo.ratios.size() : mo.levels);
+    }
+    return std::min<size_t>(most, kMaxLevels);
+}
 
 Json reportHeader() {
     Json j = Json::object();
@@ -305,6 +357,8 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
     if (json.contains("nodes"))
         for (const Json& node : json["nodes"])
             if (node.value("mesh", int64_t(-1)) >= 0) unshown[node["mesh"].get<size_t>()] = 0;
+    // --emit files: how many level files, from the JSON as read, as --print-outputs counts them.
+    const size_t level_files = levelFileCount(config, doc.path, json);
     // --existing-lods rebuild: the old chains go before anything looks at the nodes.
     size_t rebuilt = options.existing_lods == "rebuild" ? dropAuthoredChains(json) : 0;
     if (rebuilt)
@@ -451,7 +505,7 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
                              return reportJson(report);
                          }});
     if (files) {
-        report.output_bytes = writeLevelFiles(doc, node_mesh, lod_meshes, unshown, report, extra, write_options, options.cancel);
+        report.output_bytes = writeLevelFiles(doc, node_mesh, lod_meshes, unshown, report, extra, write_options, options.cancel, level_files);
     } else if (rebuilt && !options.meshopt) {
         // The old levels' meshes, which no node shows any more, are dropped with their data.
         LevelFile f = levelFile(json, doc.buffers, node_mesh, lod_meshes, 0, unshown);

@@ -3,6 +3,7 @@
 // and the depfiles, written last and only for the files that succeeded.
 #include "config.h"
 #include "document.h"
+#include "lod.h"
 
 #include <cerrno>
 #include <cstdio>
@@ -87,26 +88,36 @@ std::set<std::string> inputsOf(const RunOptions& o, const std::string& input) {
 }
 
 // The files one input's run writes, found from its JSON alone: {path, what} for the output, its
-// .bin, the depfile, the report and the copied images. (--emit files adds a file per level made,
-// known only once the chains are built.)
+// .bin, the depfile, the report, the copied images and, with --emit files, each level's file
+// (levelFileCount, as the run counts them) and its .bin.
 std::vector<std::pair<std::string, std::string>> filesWritten(const RunOptions& o, const std::string& input, const Json& json,
                                                               const std::string& output, const std::string& depfile,
                                                               const std::string& report) {
     std::vector<std::pair<std::string, std::string>> written = {{output, "the output"}};  // path, what
-    if (endsWith(output, ".gltf")) {
-        // The writer's name for it, unless an image has that name (it then picks another).
-        std::string bin = output.substr(0, output.size() - 5) + ".bin", bin_name = bin.substr(folderOf(bin).size());
+    // A .gltf's .bin: the writer's name for it, unless an image has that name (it then picks another).
+    auto addBin = [&](const std::string& gltf, const std::string& what) {
+        if (!endsWith(gltf, ".gltf")) return;
+        std::string bin = gltf.substr(0, gltf.size() - 5) + ".bin", bin_name = bin.substr(folderOf(bin).size());
         bool taken = false;
         if (const Json* images = member(json, "images"); images && images->is_array())
             for (const Json& im : *images)
                 if (const Json* uri = member(im, "uri")) taken |= uri->is_string() && uriToPath(uri->get<std::string>()) == bin_name;
-        if (!taken) written.emplace_back(bin, "the output's .bin");
-    }
+        if (!taken) written.emplace_back(bin, what);
+    };
+    addBin(output, "the output's .bin");
     if (!depfile.empty()) written.emplace_back(depfile, "the depfile");
     if (!report.empty()) written.emplace_back(report, "the report");
-    if (json.is_object())
+    if (json.is_object()) {
         for (const auto& copy : plannedImageCopies(input, json, output, imagesMode(o.lod.images, output)))
             written.emplace_back(copy.second, "a copied image");
+        // The level files share the copied images (one folder), and each has its own .bin.
+        const size_t levels = levelFileCount(resolveConfig(o.lod), input, json);
+        for (size_t k = 1; k <= levels; ++k) {
+            const std::string level = levelFilePath(output, k);
+            written.emplace_back(level, "a level file (--emit files)");
+            addBin(level, "a level file's .bin");
+        }
+    }
     return written;
 }
 
