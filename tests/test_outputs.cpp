@@ -1,5 +1,6 @@
 // What a run leaves on disk: --print-outputs names exactly the files the run then writes (every
-// --images and --emit mode), and the temporary files a killed run left are removed by the next write.
+// --images and --emit mode), a failed run removes the stale files at its output paths (never one
+// it reads), and the temporary files a killed run left are removed by the next write.
 #include "e2e.h"
 
 #include <doctest/doctest.h>
@@ -141,4 +142,61 @@ TEST_CASE("outputs: --print-outputs names exactly the files the run writes, for 
     r = runCli("-q " + batch);
     REQUIRE_MESSAGE(r.code == 0, r.out);
     CHECK(lines(printed.out) == filesUnder(out));
+}
+
+TEST_CASE("outputs: a failed run removes the stale files at its output paths, never a file it reads") {
+    if (!samplesPresent()) return;
+    TempDir dir;
+    const std::string input = texturedInput(dir, "in", "scene");
+    const std::string out = dir / "out";
+    fs::create_directories(out);
+    const std::string args = quote(input) + " -o " + quote(out + "/o.gltf") + " --images copy --emit files --levels 2 -MD --report " +
+                             quote(out + "/r.json");
+    Run ok = runCli("-q " + args);
+    REQUIRE_MESSAGE(ok.code == 0, ok.out);
+    const std::set<std::string> written = filesUnder(out);
+    REQUIRE(written.count(out + "/o.bin") == 1);
+    REQUIRE(written.count(out + "/tex.png") == 1);
+    REQUIRE(written.count(out + "/o_LOD2.bin") == 1);
+    writeBytes(out + "/unrelated.txt", "mine");
+    const std::set<std::string> inputs = filesUnder(dir.path / "in");
+    std::string bin = readBytes(dir / "in/two_materials.bin");
+    // The next run fails on bad input (its .bin is cut short): everything the first one wrote at
+    // these paths goes (output, .bin, level files and theirs, copied images, report, depfile).
+    writeBytes(dir / "in/two_materials.bin", bin.substr(0, 1000));
+    Run bad = runCli("-q " + args);
+    CHECK(bad.code == 2);
+    CHECK(filesUnder(out) == std::set<std::string>{out + "/unrelated.txt"});
+    CHECK(filesUnder(dir.path / "in") == inputs);  // nothing it reads is removed
+    writeBytes(dir / "in/two_materials.bin", bin);
+
+    SUBCASE("an output path that is an input is not removed") {
+        // The output in the input's folder: no copies, and the .bin path is the input's own
+        // buffer's name (o.gltf -> two_materials.bin is not it; name the output so that it is).
+        const std::string same = quote(input) + " -o " + quote(dir / "in/two_materials.gltf");
+        Run r = runCli("-q " + same);
+        CHECK(r.code == 1);  // refused before anything is written: the .bin would be the input's
+        CHECK(filesUnder(dir.path / "in") == inputs);
+    }
+    SUBCASE("a batch: a copied image another input wrote stays") {
+        // other.gltf beside scene.gltf, the same images, a .bin of its own.
+        Json j = Json::parse(readBytes(input));
+        j["buffers"][0]["uri"] = "other.bin";
+        writeBytes(dir / "in/other.gltf", j.dump());
+        writeBytes(dir / "in/other.bin", bin);
+        const std::string batch = quote(input) + " " + quote(dir / "in/other.gltf") + " --out-dir " + quote(out) + " --format gltf";
+        Run both = runCli("-q " + batch);
+        REQUIRE_MESSAGE(both.code == 0, both.out);
+        REQUIRE(filesUnder(out).count(out + "/other.bin") == 1);
+        writeBytes(dir / "in/other.bin", bin.substr(0, 1000));
+        Run one = runCli("-q " + batch);
+        CHECK(one.code == 2);
+        const std::set<std::string> left = filesUnder(out);
+        CHECK(left.count(out + "/scene.gltf") == 1);
+        CHECK(left.count(out + "/scene.bin") == 1);
+        CHECK(left.count(out + "/tex.png") == 1);  // scene's copy, which other's would have been too
+        CHECK(left.count(out + "/tex.ktx2") == 1);
+        CHECK(left.count(out + "/other.gltf") == 0);
+        CHECK(left.count(out + "/other.bin") == 0);
+    }
 }

@@ -156,6 +156,36 @@ void removeStaleOutputs(const std::set<std::string>& inputs, const std::vector<s
     }
 }
 
+// The stale outputs of the files that failed (not after a usage error: among them, an output path
+// that is one of the input's files): every file the run would have written for them
+// (filesWritten: the output, its .bin, copied images, level files, `report`), but never a file any
+// input of the run reads, nor one that a file which succeeded wrote (two inputs may share a
+// copied image). When a failed file's JSON cannot be read, only its output and the report: its
+// .bin and images are not known. The depfiles are removeStaleDepfile's.
+void removeFailedFilesOutputs(const RunOptions& o, const std::vector<FileRun>& files, const std::string& report) {
+    auto failed = [](const FileRun& f) { return f.exit_code != 0 && f.exit_code != int(ErrorKind::Usage); };
+    if (std::none_of(files.begin(), files.end(), failed)) return;
+    std::set<std::string> reads, kept;  // canonical
+    std::vector<std::string> stale;
+    for (const FileRun& f : files) {
+        const std::set<std::string> in = inputsOf(o, f.input);
+        reads.insert(in.begin(), in.end());
+        if (f.exit_code != 0 && !failed(f)) continue;
+        const Json json = readJsonOrNull(f.input);
+        std::vector<std::pair<std::string, std::string>> written;
+        if (json.is_object()) written = filesWritten(o, f.input, json, f.output, "", report);
+        else written = {{f.output, "the output"}, {report, "the report"}};
+        for (const auto& w : written) {
+            if (f.exit_code == 0) kept.insert(canonicalPath(w.first));
+            else stale.push_back(w.first);
+        }
+    }
+    std::vector<std::string> remove;
+    for (const std::string& p : stale)
+        if (!kept.count(canonicalPath(p))) remove.push_back(p);
+    removeStaleOutputs(reads, remove);
+}
+
 void removeStaleDepfile(const std::set<std::string>& inputs, const std::string& depfile) {
     std::error_code ec;
     if (depfile.empty() || inputs.count(canonicalPath(depfile)) || !std::filesystem::is_regular_file(depfile, ec)) return;
@@ -337,17 +367,14 @@ static RunResult runFiles(const RunOptions& options, const std::function<void(co
             f.exit_code = int(ErrorKind::Input);
             f.error = input + ": unexpected problem while processing the file: " + e.what();
         }
-        if (f.exit_code != 0) {
-            removeStaleDepfile(inputs, f.depfile);
-            // Not after a usage error: among them, an output path that is one of the input's files.
-            if (f.exit_code != int(ErrorKind::Usage)) removeStaleOutputs(inputs, {f.output, lod.report});
-        }
+        if (f.exit_code != 0) removeStaleDepfile(inputs, f.depfile);
         std::lock_guard<std::mutex> lock(mutex);
         done[i] = 1;
         for (; next_reported < n && done[next_reported]; ++next_reported)
             if (on_file) on_file(files[next_reported]);
     });
     for (FileRun& f : files) result.exit_code = std::max(result.exit_code, f.exit_code);
+    removeFailedFilesOutputs(options, files, n == 1 ? options.report : std::string());
     result.files = std::move(files);
 
     auto failRun = [&](const Error& e) {
