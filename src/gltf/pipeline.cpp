@@ -292,9 +292,9 @@ size_t levelFileCount(const ResolvedConfig& config, const std::string& path, con
         Settings s = config.base;
         try {
             s = meshSettings(config, doc, size_t(m), int64_t(n));
-        } catch (const Error&) {
-            // A bad hint fails the run; the count only has to be the same for the run and
-            // --print-outputs.
+        } catch (const std::exception&) {
+            // A bad hint fails the run (or, in JSON not yet validated, the reading); the count only
+            // has to be the same for the run and --print-outputs.
         }
         if (s.skip) continue;
         const LodOptions& mo = s.options;

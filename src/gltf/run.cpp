@@ -172,9 +172,12 @@ void removeFailedFilesOutputs(const RunOptions& o, const std::vector<FileRun>& f
         reads.insert(in.begin(), in.end());
         if (f.exit_code != 0 && !failed(f)) continue;
         const Json json = readJsonOrNull(f.input);
-        std::vector<std::pair<std::string, std::string>> written;
-        if (json.is_object()) written = filesWritten(o, f.input, json, f.output, "", report);
-        else written = {{f.output, "the output"}, {report, "the report"}};
+        std::vector<std::pair<std::string, std::string>> written = {{f.output, "the output"}, {report, "the report"}};
+        try {
+            if (json.is_object()) written = filesWritten(o, f.input, json, f.output, "", report);
+        } catch (const Error&) {
+            // The config gone since the run began: the output and the report, as when the JSON is unreadable.
+        }
         for (const auto& w : written) {
             if (f.exit_code == 0) kept.insert(canonicalPath(w.first));
             else stale.push_back(w.first);
