@@ -65,7 +65,8 @@ void printHelp() {
         "                       rule (make, to -MF/-MD files when given), or one path a line,\n"
         "                       sorted (list)\n"
         "  --print-outputs      print the files the run would write (outputs, .bin, copied\n"
-        "                       images, depfiles, report), one a line, sorted, without processing\n"
+        "                       images, --emit files level files, depfiles, report), one a\n"
+        "                       line, sorted, without processing\n"
         "Levels (triangle counts per mesh):\n"
         "  --levels N           number of levels, 1 to 32 (default 3) ...; 0: no levels, the\n"
         "                       scene only rewritten and compressed (--draco, --meshopt)\n"
@@ -454,7 +455,7 @@ int main(int argc, char** argv) {
             return 0;
         }
     }
-    // A kill during the write leaves no out.glb.tmp-XXXXXX behind.
+    // A kill during the write leaves no out.glb.tmp-<pid>-XXXXXX behind (SIGKILL: the next run removes it).
     gltflod::installTemporaryFileCleanup();
     Cli cli;
     try {

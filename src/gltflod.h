@@ -440,8 +440,8 @@ struct LodOptions {
     std::function<void(size_t meshes_done, size_t mesh_count)> progress;
     // Optional: once *cancel is true, the run stops with Error(ErrorKind::Cancelled) and writes
     // nothing. Read before the input is read, before each mesh, inside each simplification (as
-    // SimplifyOptions::cancel, which this replaces) and before the output is written; may be set
-    // from another thread or from `progress`. The flag must outlive the run.
+    // SimplifyOptions::cancel), between primitives in compression (a Draco encode, once started,
+    // runs to its end) and before each file is written; set it from any thread or `progress`.
     const std::atomic<bool>* cancel = nullptr;
     // A depfile will be written: a dependency whose path holds CR, LF or NUL (Make cannot say it)
     // is an Input error before anything is written.
@@ -617,14 +617,16 @@ std::string depfileText(const std::string& target, const std::vector<std::string
 // The dependencies one path a line, sorted, no duplicates (--print-deps=list).
 std::string dependencyListText(std::vector<std::string> deps);
 
-// Writes `text` to `path` through a temporary file in the same folder, renamed when complete:
-// readers see the old file or the whole new one. Throws Error(Output) naming the path.
+// Writes `text` to `path` through a temporary file in the same folder (`<path>.tmp-<pid>-XXXXXX`),
+// renamed when complete: readers see the old file or the whole new one. Throws Error(Output)
+// naming the path.
 void writeFileAtomically(const std::string& path, const std::string& text);
 
 // Installs handlers for SIGINT, SIGTERM, SIGHUP and SIGQUIT that remove the temporary files
-// (`*.tmp-XXXXXX`) of writes still in progress, then die of the signal as before. For programs
-// (the CLI calls it); the library installs nothing itself. SIGKILL cannot be caught: a file it
-// leaves is removed by nothing.
+// (`<file>.tmp-<pid>-XXXXXX`) of writes still in progress, then die of the signal as before. For
+// programs (the CLI calls it); the library installs nothing itself. SIGKILL cannot be caught: the
+// files it leaves are removed by the next write of the same file, whose temporary file names a
+// process that no longer exists.
 void installTemporaryFileCleanup();
 
 // ---------------------------------------------------------------------------------------------
@@ -688,9 +690,9 @@ RunResult printDependencies(const RunOptions& options, bool list);
 
 // --print-outputs: every file a run of the options would write, found from the inputs' JSON
 // without processing them, one path a line, sorted (RunResult::text): each output, a .gltf's .bin,
-// the copied images (--images copy, and what embed cannot embed), depfiles and the report. Not the
-// per-level files of --emit files, whose number is known only once the chains are built. A file
-// whose JSON cannot be read is a failure of that file (its exit code and error).
+// the copied images (--images copy, and what embed cannot embed), depfiles, the report, and each
+// --emit files level file with its .bin (as many as the most levels a mesh asks for, whatever its
+// chain reaches). A file whose JSON cannot be read is a failure of that file (its exit code and error).
 RunResult printOutputs(const RunOptions& options);
 
 }  // namespace gltflod

@@ -3,6 +3,7 @@
 // and the depfiles, written last and only for the files that succeeded.
 #include "config.h"
 #include "document.h"
+#include "lod.h"
 
 #include <cerrno>
 #include <cstdio>
@@ -87,26 +88,36 @@ std::set<std::string> inputsOf(const RunOptions& o, const std::string& input) {
 }
 
 // The files one input's run writes, found from its JSON alone: {path, what} for the output, its
-// .bin, the depfile, the report and the copied images. (--emit files adds a file per level made,
-// known only once the chains are built.)
+// .bin, the depfile, the report, the copied images and, with --emit files, each level's file
+// (levelFileCount, as the run counts them) and its .bin.
 std::vector<std::pair<std::string, std::string>> filesWritten(const RunOptions& o, const std::string& input, const Json& json,
                                                               const std::string& output, const std::string& depfile,
                                                               const std::string& report) {
     std::vector<std::pair<std::string, std::string>> written = {{output, "the output"}};  // path, what
-    if (endsWith(output, ".gltf")) {
-        // The writer's name for it, unless an image has that name (it then picks another).
-        std::string bin = output.substr(0, output.size() - 5) + ".bin", bin_name = bin.substr(folderOf(bin).size());
+    // A .gltf's .bin: the writer's name for it, unless an image has that name (it then picks another).
+    auto addBin = [&](const std::string& gltf, const std::string& what) {
+        if (!endsWith(gltf, ".gltf")) return;
+        std::string bin = gltf.substr(0, gltf.size() - 5) + ".bin", bin_name = bin.substr(folderOf(bin).size());
         bool taken = false;
         if (const Json* images = member(json, "images"); images && images->is_array())
             for (const Json& im : *images)
                 if (const Json* uri = member(im, "uri")) taken |= uri->is_string() && uriToPath(uri->get<std::string>()) == bin_name;
-        if (!taken) written.emplace_back(bin, "the output's .bin");
-    }
+        if (!taken) written.emplace_back(bin, what);
+    };
+    addBin(output, "the output's .bin");
     if (!depfile.empty()) written.emplace_back(depfile, "the depfile");
     if (!report.empty()) written.emplace_back(report, "the report");
-    if (json.is_object())
+    if (json.is_object()) {
         for (const auto& copy : plannedImageCopies(input, json, output, imagesMode(o.lod.images, output)))
             written.emplace_back(copy.second, "a copied image");
+        // The level files share the copied images (one folder), and each has its own .bin.
+        const size_t levels = levelFileCount(resolveConfig(o.lod), input, json);
+        for (size_t k = 1; k <= levels; ++k) {
+            const std::string level = levelFilePath(output, k);
+            written.emplace_back(level, "a level file (--emit files)");
+            addBin(level, "a level file's .bin");
+        }
+    }
     return written;
 }
 
@@ -143,6 +154,39 @@ void removeStaleOutputs(const std::set<std::string>& inputs, const std::vector<s
         if (p.empty() || inputs.count(canonicalPath(p)) || !std::filesystem::is_regular_file(p, ec)) continue;
         std::remove(p.c_str());
     }
+}
+
+// The stale outputs of the files that failed (not after a usage error: among them, an output path
+// that is one of the input's files): every file the run would have written for them
+// (filesWritten: the output, its .bin, copied images, level files, `report`), but never a file any
+// input of the run reads, nor one that a file which succeeded wrote (two inputs may share a
+// copied image). When a failed file's JSON cannot be read, only its output and the report: its
+// .bin and images are not known. The depfiles are removeStaleDepfile's.
+void removeFailedFilesOutputs(const RunOptions& o, const std::vector<FileRun>& files, const std::string& report) {
+    auto failed = [](const FileRun& f) { return f.exit_code != 0 && f.exit_code != int(ErrorKind::Usage); };
+    if (std::none_of(files.begin(), files.end(), failed)) return;
+    std::set<std::string> reads, kept;  // canonical
+    std::vector<std::string> stale;
+    for (const FileRun& f : files) {
+        const std::set<std::string> in = inputsOf(o, f.input);
+        reads.insert(in.begin(), in.end());
+        if (f.exit_code != 0 && !failed(f)) continue;
+        const Json json = readJsonOrNull(f.input);
+        std::vector<std::pair<std::string, std::string>> written = {{f.output, "the output"}, {report, "the report"}};
+        try {
+            if (json.is_object()) written = filesWritten(o, f.input, json, f.output, "", report);
+        } catch (const Error&) {
+            // The config gone since the run began: the output and the report, as when the JSON is unreadable.
+        }
+        for (const auto& w : written) {
+            if (f.exit_code == 0) kept.insert(canonicalPath(w.first));
+            else stale.push_back(w.first);
+        }
+    }
+    std::vector<std::string> remove;
+    for (const std::string& p : stale)
+        if (!kept.count(canonicalPath(p))) remove.push_back(p);
+    removeStaleOutputs(reads, remove);
 }
 
 void removeStaleDepfile(const std::set<std::string>& inputs, const std::string& depfile) {
@@ -326,17 +370,14 @@ static RunResult runFiles(const RunOptions& options, const std::function<void(co
             f.exit_code = int(ErrorKind::Input);
             f.error = input + ": unexpected problem while processing the file: " + e.what();
         }
-        if (f.exit_code != 0) {
-            removeStaleDepfile(inputs, f.depfile);
-            // Not after a usage error: among them, an output path that is one of the input's files.
-            if (f.exit_code != int(ErrorKind::Usage)) removeStaleOutputs(inputs, {f.output, lod.report});
-        }
+        if (f.exit_code != 0) removeStaleDepfile(inputs, f.depfile);
         std::lock_guard<std::mutex> lock(mutex);
         done[i] = 1;
         for (; next_reported < n && done[next_reported]; ++next_reported)
             if (on_file) on_file(files[next_reported]);
     });
     for (FileRun& f : files) result.exit_code = std::max(result.exit_code, f.exit_code);
+    removeFailedFilesOutputs(options, files, n == 1 ? options.report : std::string());
     result.files = std::move(files);
 
     auto failRun = [&](const Error& e) {
