@@ -103,6 +103,7 @@ struct Bvh {
     std::vector<uint32_t> faces;  // face ids in leaf order
     std::vector<D3> corners;      // 3 per face id
     std::vector<D3> normals;      // unit, per face id
+    double scale = 0;             // the largest |coordinate| of a corner: the size of rounding errors
 };
 
 Bvh buildBvh(const Triangles& tris) {
@@ -114,6 +115,8 @@ Bvh buildBvh(const Triangles& tris) {
         if (!(len > 0) || !std::isfinite(len)) continue;
         bvh.corners.insert(bvh.corners.end(), c, c + 3);
         bvh.normals.push_back(n * (1.0 / len));
+        for (int k = 0; k < 3; ++k)
+            bvh.scale = std::max({bvh.scale, std::fabs(c[k].x), std::fabs(c[k].y), std::fabs(c[k].z)});
     }
     uint32_t n = uint32_t(bvh.normals.size());
     if (n == 0) return bvh;
@@ -177,9 +180,8 @@ double boxDistance2(const Bvh::Node& n, D3 p) {
     return d2;
 }
 
-// Scratch of nearestFace: its traversal stack and the faces found near the current minimum.
+// Scratch of nearestFace: the faces found near the current minimum.
 struct NearScratch {
-    std::vector<uint32_t> stack;
     std::vector<std::pair<double, uint32_t>> close;  // (distance, face)
 };
 
@@ -189,6 +191,8 @@ struct NearScratch {
 // above, every face within tol of the nearest is still visited, and the choice among them is made
 // once the nearest distance is known, so the answer does not depend on the hint or on the order
 // of the traversal. Neighbouring samples share their nearest face: the last answer is a good hint.
+// The traversal is face_bvh.cpp's nearestFaceAlignment in double (see there for the stack and
+// the plane test).
 uint32_t nearestFace(const Bvh& bvh, D3 p, D3 normal, double tol, uint32_t hint, NearScratch& scratch) {
     if (bvh.nodes.empty()) return UINT32_MAX;
     auto distance = [&](uint32_t f) {
@@ -196,25 +200,36 @@ uint32_t nearestFace(const Bvh& bvh, D3 p, D3 normal, double tol, uint32_t hint,
         return std::sqrt(dot(p - q, p - q));
     };
     double dmin = hint != UINT32_MAX ? distance(hint) : INFINITY;
-    std::vector<uint32_t>& stack = scratch.stack;
     std::vector<std::pair<double, uint32_t>>& close = scratch.close;
-    stack.clear();
     close.clear();
-    stack.push_back(0);
-    while (!stack.empty()) {
-        const Bvh::Node& node = bvh.nodes[stack.back()];
-        stack.pop_back();
+    struct Entry {
+        uint32_t node;
+        double d2;
+    };
+    Entry stack[64];  // median splits: depth at most log2 of the face count
+    int top = 0;
+    stack[top++] = {0, boxDistance2(bvh.nodes[0], p)};
+    double scale = std::max({bvh.scale, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+    const double margin = 64 * std::numeric_limits<double>::epsilon() * scale;
+    while (top > 0) {
+        Entry e = stack[--top];
         double reach = dmin + tol;
-        if (boxDistance2(node, p) > reach * reach) continue;
+        if (e.d2 > reach * reach) continue;
+        const Bvh::Node& node = bvh.nodes[e.node];
         if (node.count == 0) {
             double dl = boxDistance2(bvh.nodes[node.child], p), dr = boxDistance2(bvh.nodes[node.child + 1], p);
+            double r2 = reach * reach;
             // The nearer child is popped first.
-            stack.push_back(dl <= dr ? node.child + 1 : node.child);
-            stack.push_back(dl <= dr ? node.child : node.child + 1);
+            bool left_first = dl <= dr;
+            uint32_t nearer = left_first ? node.child : node.child + 1, farther = left_first ? node.child + 1 : node.child;
+            double d_near = left_first ? dl : dr, d_far = left_first ? dr : dl;
+            if (d_far <= r2) stack[top++] = {farther, d_far};
+            if (d_near <= r2) stack[top++] = {nearer, d_near};
             continue;
         }
         for (uint32_t i = node.first; i < node.first + node.count; ++i) {
             uint32_t f = bvh.faces[i];
+            if (std::fabs(dot(bvh.normals[f], p - bvh.corners[3 * f])) > dmin + tol + margin) continue;
             double d = distance(f);
             dmin = std::min(dmin, d);
             if (d <= dmin + tol) close.push_back({d, f});
