@@ -57,6 +57,20 @@ std::set<std::string> listDir(const fs::path& dir) {
     return names;
 }
 
+std::set<std::string> filesUnder(const fs::path& dir) {
+    std::set<std::string> out;
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+        if (e.is_regular_file()) out.insert(e.path().string());
+    return out;
+}
+
+std::set<std::string> lineSet(const std::string& text) {
+    std::set<std::string> out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) out.insert(line);
+    return out;
+}
+
 // Runs the CLI on `input` and checks that the input's bytes (all its files) are unchanged.
 Run runOn(const std::string& input, const std::string& args) {
     std::vector<std::pair<fs::path, std::string>> before;

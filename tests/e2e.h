@@ -50,6 +50,10 @@ struct TempDir {
 };
 
 std::set<std::string> listDir(const fs::path& dir);
+// Every regular file under dir, recursively, as full paths.
+std::set<std::string> filesUnder(const fs::path& dir);
+// The lines of text, as a set (the output of --print-outputs).
+std::set<std::string> lineSet(const std::string& text);
 // Runs the CLI on `input` and checks that the input's bytes (all its files) are unchanged.
 Run runOn(const std::string& input, const std::string& args);
 std::string ext(const std::string& path);

@@ -35,17 +35,7 @@ std::string texturedInput(const TempDir& dir, const std::string& folder, const s
 std::set<std::string> printedOutputs(const std::string& args) {
     Run r = runShell("( " + quote(GLTFLOD_CLI_PATH) + " " + args + " --print-outputs 2>/dev/null )");
     REQUIRE_MESSAGE(r.code == 0, r.out);
-    std::set<std::string> out;
-    std::istringstream lines(r.out);
-    for (std::string line; std::getline(lines, line);) out.insert(line);
-    return out;
-}
-
-std::set<std::string> filesUnder(const fs::path& dir) {
-    std::set<std::string> out;
-    for (const auto& e : fs::recursive_directory_iterator(dir))
-        if (e.is_regular_file()) out.insert(e.path().string());
-    return out;
+    return lineSet(r.out);
 }
 
 }  // namespace

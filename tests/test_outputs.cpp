@@ -81,21 +81,6 @@ std::string texturedInput(const TempDir& dir, const std::string& folder, const s
     return dir / (folder + "/" + name + ".gltf");
 }
 
-std::set<std::string> lines(const std::string& text) {
-    std::set<std::string> out;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) out.insert(line);
-    return out;
-}
-
-// Every regular file under dir, as paths.
-std::set<std::string> filesUnder(const fs::path& dir) {
-    std::set<std::string> out;
-    for (const auto& e : fs::recursive_directory_iterator(dir))
-        if (e.is_regular_file()) out.insert(e.path().string());
-    return out;
-}
-
 }  // namespace
 
 TEST_CASE("outputs: --print-outputs names exactly the files the run writes, for every --images and --emit mode") {
@@ -116,7 +101,7 @@ TEST_CASE("outputs: --print-outputs names exactly the files the run writes, for 
                 REQUIRE_MESSAGE(printed.code == 0, printed.out);
                 Run r = runCli("-q " + args);
                 REQUIRE_MESSAGE(r.code == 0, r.out);
-                CHECK(lines(printed.out) == filesUnder(out));
+                CHECK(lineSet(printed.out) == filesUnder(out));
                 if (std::string(emit) == "files") CHECK(filesUnder(out).count(out + "/o_LOD4." + format) == 1);
                 if (std::string(images) == "embed") CHECK(filesUnder(out).count(out + "/tex.ktx2") == 1);  // not embeddable
             }
@@ -130,7 +115,7 @@ TEST_CASE("outputs: --print-outputs names exactly the files the run writes, for 
     Run r = runCli(args);
     REQUIRE_MESSAGE(r.code == 0, r.out);
     CHECK(r.out.find("of 12 levels") != std::string::npos);  // the chain is shorter than asked
-    CHECK(lines(printed.out) == filesUnder(out));
+    CHECK(lineSet(printed.out) == filesUnder(out));
     CHECK(filesUnder(out).count(out + "/s_LOD12.glb") == 1);
     // A batch into one folder: both inputs' files (their images are the same files, so the
     // copies may share one path).
@@ -141,7 +126,7 @@ TEST_CASE("outputs: --print-outputs names exactly the files the run writes, for 
     REQUIRE_MESSAGE(printed.code == 0, printed.out);
     r = runCli("-q " + batch);
     REQUIRE_MESSAGE(r.code == 0, r.out);
-    CHECK(lines(printed.out) == filesUnder(out));
+    CHECK(lineSet(printed.out) == filesUnder(out));
 }
 
 TEST_CASE("outputs: a failed run removes the stale files at its output paths, never a file it reads") {
