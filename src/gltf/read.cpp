@@ -476,6 +476,7 @@ Document readDocument(const std::string& path, const ReadLimits& limits, const M
     if (!version || !version->is_string()) fail(ErrorKind::Input, path, "", "asset.version is missing");
     if (version->get<std::string>().compare(0, 2, "2.") != 0)
         fail(ErrorKind::Unsupported, path, "", "glTF version " + version->get<std::string>() + " is not 2.x");
+    repairDocument(doc);
     checkExtensions(doc);
 
     // Every uri resolves inside the input's folder (or is data:), used or not.

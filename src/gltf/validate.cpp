@@ -8,6 +8,8 @@
 #include <cmath>
 #include <set>
 #include <cstring>
+#include <functional>
+#include <map>
 #include <string>
 
 namespace gltflod {
@@ -48,6 +50,7 @@ public:
             if (const Json* uri = member(image, "uri"))
                 if (!uri->is_string()) bad(where, "uri is not a string");
         }
+        if (references_only_) passThrough();
     }
 
 private:
@@ -123,6 +126,9 @@ private:
         if (n < 1 || n > int64_t(UINT32_MAX)) bad(where, "count missing or out of range");
         if (const Json* norm = member(acc, "normalized"))
             if (!norm->is_boolean()) bad(where, "normalized is not a boolean");
+        if (acc.value("normalized", false) && ct->get<int64_t>() != kGltfByte && ct->get<int64_t>() != kGltfUnsignedByte &&
+            ct->get<int64_t>() != kGltfShort && ct->get<int64_t>() != kGltfUnsignedShort)
+            bad(where, "is normalized, but not of (unsigned) bytes or shorts");
         for (const char* key : {"min", "max"})
             if (const Json* bound = member(acc, key)) numbers(*bound, 0, where + "." + key);
         size_t elem = elementSize(int(ct->get<int64_t>()), type->get<std::string>());
@@ -258,9 +264,11 @@ private:
             array(*nodes, where + ".nodes");
             for (size_t k = 0; k < nodes->size(); ++k) {
                 std::string at = where + ".nodes[" + std::to_string(k) + "]";
-                // In range only: exporters list non-root nodes (Kenney's craft_speederD), which the
-                // output then keeps as the input had them.
-                indexValue((*nodes)[k], node_count_, at, "nodes");
+                // repairDocument dropped or detached the non-root nodes it could.
+                int64_t n = indexValue((*nodes)[k], node_count_, at, "nodes");
+                if (parent_[size_t(n)] >= 0)
+                    bad(at, item("nodes", n) + " is not a root (a child of " + item("nodes", parent_[size_t(n)]) +
+                                "), and its root is listed by another scene");
             }
         }
     }
@@ -324,6 +332,9 @@ private:
         std::string at = where + ": " + accessorName(a);
         if (acc["type"] != "SCALAR" || (type != kGltfUnsignedByte && type != kGltfUnsignedShort && type != kGltfUnsignedInt))
             bad(at, "is not an unsigned byte, short or int SCALAR");
+        if (const Json* view = member(acc, "bufferView"))  // in range (accessor())
+            if (member(json_["bufferViews"][size_t(view->get<int64_t>())], "byteStride"))
+                bad(at, "its bufferView has a byteStride, which index data may not have");
         if (references_only_) return;
         AccessorData d = readAccessor(doc_, a);
         for (size_t i = 0; i < d.count; ++i) {
@@ -440,6 +451,279 @@ private:
         }
     }
 
+
+    // ---- The objects gltf-lod passes through (issue 22, point 4) ----
+    // The output carries cameras, materials, textures, samplers, images, names and the like as
+    // read, so a schema error in them would be an error in an exit-0 output. repairDocument
+    // has made the lossless fixes; what is left is refused here, naming the object. Only what
+    // the Khronos validator reports as an error is checked (an unknown enum value is a warning).
+    void passThrough() const {
+        static const char* kArrays[] = {"accessors", "animations", "buffers", "bufferViews", "cameras", "images", "materials",
+                                        "meshes", "nodes", "samplers", "scenes", "skins", "textures"};
+        for (const char* list : kArrays) {
+            size_t n = objects(list);
+            for (size_t i = 0; i < n; ++i) optionalString(json_[list][i], "name", item(list, int64_t(i)));
+        }
+        asset();
+        extensionObjects(json_, "", 0);
+        size_t camera_count = objects("cameras"), texture_count = objects("textures");
+        for (size_t c = 0; c < camera_count; ++c) camera(json_["cameras"][c], item("cameras", int64_t(c)));
+        for (size_t m = 0; m < material_count_; ++m) material(m, texture_count);
+        size_t sampler_count = objects("samplers"), image_count = objects("images");
+        for (size_t t = 0; t < texture_count; ++t) {
+            const Json& texture = json_["textures"][t];
+            std::string where = item("textures", int64_t(t));
+            index(texture, "sampler", sampler_count, where, "samplers");
+            index(texture, "source", image_count, where, "images");
+        }
+        for (size_t s = 0; s < sampler_count; ++s)
+            for (const char* key : {"magFilter", "minFilter", "wrapS", "wrapT"})
+                if (const Json* v = member(json_["samplers"][s], key))
+                    if (!v->is_number_integer()) bad(item("samplers", int64_t(s)) + "." + key, "is not an integer");
+        for (size_t i = 0; i < image_count; ++i) {
+            const Json& image = json_["images"][i];
+            std::string where = item("images", int64_t(i));
+            optionalString(image, "mimeType", where);
+            bool has_uri = member(image, "uri"), has_view = member(image, "bufferView");
+            if (has_uri == has_view) bad(where, has_uri ? "has both uri and bufferView" : "has neither uri nor bufferView");
+            if (has_view && !member(image, "mimeType")) bad(where, "has a bufferView but no mimeType");
+        }
+        for (size_t m = 0; m < mesh_count_; ++m) morphCounts(m);
+        for (size_t n = 0; n < node_count_; ++n) nodeSchema(n, camera_count);
+    }
+
+    const Json* optionalString(const Json& obj, const char* key, const std::string& where) const {
+        const Json* v = member(obj, key);
+        if (v && !v->is_string()) bad(where + "." + key, "is not a string");
+        return v;
+    }
+
+    // obj[key], when present, a number in [lo, hi] (lo excluded when `above`); `fallback` when absent.
+    double number(const Json& obj, const char* key, const std::string& where, double lo, double hi, bool above = false,
+                  bool required = false, double fallback = 0.0) const {
+        const Json* v = member(obj, key);
+        if (!v) {
+            if (required) bad(where, std::string(key) + " is missing");
+            return fallback;
+        }
+        if (!v->is_number()) bad(where + "." + key, "is not a number");
+        double x = v->get<double>();
+        if (x < lo || x > hi || (above && x == lo))
+            bad(where + "." + key, v->dump() + " is outside " + (above ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "]");
+        return x;
+    }
+    static std::string fmt(double x) {
+        if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+        std::string s = std::to_string(x);
+        while (s.back() == '0') s.pop_back();
+        if (s.back() == '.') s.pop_back();
+        return s;
+    }
+
+    // obj[key], when present, an array of n numbers in [lo, hi].
+    void factors(const Json& obj, const char* key, size_t n, const std::string& where) const {
+        const Json* v = member(obj, key);
+        if (!v) return;
+        numbers(*v, n, where + "." + key);
+        for (size_t i = 0; i < n; ++i)
+            if ((*v)[i].get<double>() < 0.0 || (*v)[i].get<double>() > 1.0)
+                bad(where + "." + key, "element " + std::to_string(i) + " (" + (*v)[i].dump() + ") is outside [0, 1]");
+    }
+
+    // asset: strings, version and minVersion MAJOR.MINOR, minVersion not above version.
+    void asset() const {
+        const Json& a = json_["asset"];
+        if (!a.is_object()) bad("asset", "is not an object");
+        for (const char* key : {"copyright", "generator"}) optionalString(a, key, "asset");
+        auto version = [&](const char* key) {
+            const Json* v = optionalString(a, key, "asset");
+            if (!v) return std::pair<long, long>(-1, -1);
+            const std::string& s = v->get_ref<const std::string&>();
+            size_t dot = s.find('.');
+            bool ok = dot != std::string::npos && dot > 0 && dot + 1 < s.size() && s.size() < 20 &&
+                      s.find_first_not_of("0123456789.") == std::string::npos && s.find('.', dot + 1) == std::string::npos;
+            if (!ok) bad(std::string("asset.") + key, "\"" + s + "\" is not MAJOR.MINOR");
+            return std::pair<long, long>(std::stol(s.substr(0, dot)), std::stol(s.substr(dot + 1)));
+        };
+        auto v = version("version"), min_v = version("minVersion");
+        if (min_v > v) bad("asset.minVersion", "is above asset.version");
+    }
+
+    // Every `extensions` member of a glTF object (extras are the application's, and not looked
+    // into) is an object of objects; repairDocument declared every name in extensionsUsed.
+    void extensionObjects(const Json& v, const std::string& where, int depth) const {
+        if (depth > 300) return;  // the parser refused deeper JSON
+        if (v.is_array()) {
+            for (size_t i = 0; i < v.size(); ++i) extensionObjects(v[i], where + "[" + std::to_string(i) + "]", depth + 1);
+            return;
+        }
+        if (!v.is_object()) return;
+        for (auto it = v.begin(); it != v.end(); ++it) {
+            if (it.key() == "extras") continue;
+            std::string at = where.empty() ? it.key() : where + "." + it.key();
+            if (it.key() == "extensions") {
+                if (!it.value().is_object()) bad(at, "is not an object");
+                for (auto e = it.value().begin(); e != it.value().end(); ++e)
+                    if (!e.value().is_object()) bad(at + "." + e.key(), "is not an object");
+            }
+            extensionObjects(it.value(), at, depth + 1);
+        }
+    }
+
+    void camera(const Json& cam, const std::string& where) const {
+        const Json* type = optionalString(cam, "type", where);
+        if (!type) bad(where, "type is missing");
+        const Json* persp = member(cam, "perspective");
+        const Json* ortho = member(cam, "orthographic");
+        if (persp && ortho) bad(where, "has both perspective and orthographic");
+        if (*type == "perspective" && !persp) bad(where, "perspective is missing");
+        if (*type == "orthographic" && !ortho) bad(where, "orthographic is missing");
+        const double inf = INFINITY;
+        if (persp) {
+            std::string at = where + ".perspective";
+            if (!persp->is_object()) bad(at, "is not an object");
+            number(*persp, "aspectRatio", at, 0.0, inf, true);
+            number(*persp, "yfov", at, 0.0, inf, true, true);
+            double znear = number(*persp, "znear", at, 0.0, inf, true, true);
+            if (member(*persp, "zfar") && number(*persp, "zfar", at, 0.0, inf, true) <= znear) bad(at, "zfar is not above znear");
+        }
+        if (ortho) {
+            std::string at = where + ".orthographic";
+            if (!ortho->is_object()) bad(at, "is not an object");
+            for (const char* key : {"xmag", "ymag"})
+                if (number(*ortho, key, at, -inf, inf, false, true) == 0.0) bad(at + "." + key, "is zero");
+            double znear = number(*ortho, "znear", at, 0.0, inf, false, true);
+            if (number(*ortho, "zfar", at, 0.0, inf, true, true) <= znear) bad(at, "zfar is not above znear");
+        }
+    }
+
+    // A textureInfo: index a texture, texCoord >= 0 (KHR_texture_transform may override it);
+    // returns the set it reads, -1 when absent.
+    int64_t textureInfo(const Json& obj, const char* key, size_t texture_count, const std::string& where) const {
+        const Json* info = member(obj, key);
+        if (!info) return -1;
+        std::string at = where + "." + key;
+        if (!info->is_object()) bad(at, "is not an object");
+        index(*info, "index", texture_count, at, "textures", true);
+        int64_t set = count(*info, "texCoord", 0, at);
+        const Json* ext = member(*info, "extensions");
+        if (const Json* tt = ext ? member(*ext, "KHR_texture_transform") : nullptr)
+            set = count(*tt, "texCoord", set, at + ".extensions.KHR_texture_transform");
+        return set;
+    }
+
+    void material(size_t m, size_t texture_count) const {
+        const Json& mat = json_["materials"][m];
+        std::string where = item("materials", int64_t(m));
+        int64_t sets = -1;  // the highest TEXCOORD_n its textures read
+        if (const Json* pbr = member(mat, "pbrMetallicRoughness")) {
+            std::string at = where + ".pbrMetallicRoughness";
+            if (!pbr->is_object()) bad(at, "is not an object");
+            factors(*pbr, "baseColorFactor", 4, at);
+            number(*pbr, "metallicFactor", at, 0.0, 1.0);
+            number(*pbr, "roughnessFactor", at, 0.0, 1.0);
+            for (const char* key : {"baseColorTexture", "metallicRoughnessTexture"})
+                sets = std::max(sets, textureInfo(*pbr, key, texture_count, at));
+        }
+        for (const char* key : {"normalTexture", "occlusionTexture", "emissiveTexture"})
+            sets = std::max(sets, textureInfo(mat, key, texture_count, where));
+        if (const Json* normal = member(mat, "normalTexture")) number(*normal, "scale", where + ".normalTexture", -INFINITY, INFINITY);
+        if (const Json* occlusion = member(mat, "occlusionTexture")) number(*occlusion, "strength", where + ".occlusionTexture", 0.0, 1.0);
+        factors(mat, "emissiveFactor", 3, where);
+        optionalString(mat, "alphaMode", where);
+        number(mat, "alphaCutoff", where, 0.0, INFINITY);
+        if (const Json* ds = member(mat, "doubleSided"))
+            if (!ds->is_boolean()) bad(where + ".doubleSided", "is not a boolean");
+        material_sets_[m] = sets;
+    }
+
+    // Attribute names, morph target counts and weights (MESH_PRIMITIVE_INVALID_ATTRIBUTE,
+    // MESH_PRIMITIVES_UNEQUAL_TARGETS_COUNT, MESH_INVALID_WEIGHTS_COUNT), the TEXCOORD_n sets its
+    // material reads (MESH_PRIMITIVE_TOO_FEW_TEXCOORDS).
+    void morphCounts(size_t m) const {
+        const Json& mesh = json_["meshes"][m];
+        std::string where = item("meshes", int64_t(m));
+        const Json& prims = mesh["primitives"];
+        size_t targets = 0;
+        for (size_t p = 0; p < prims.size(); ++p) {
+            const Json& prim = prims[p];
+            std::string at = where + ".primitives[" + std::to_string(p) + "]";
+            std::map<std::string, int> sets;  // per indexed semantic, its highest set + 1
+            for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+                const std::string& name = it.key();
+                if (!validAttribute(name, &sets)) bad(at + ".attributes." + name, "is not a glTF attribute name (custom ones start with _)");
+            }
+            for (const auto& semantic : sets)
+                for (int k = 0; k < semantic.second; ++k)
+                    if (!member(prim["attributes"], (semantic.first + "_" + std::to_string(k)).c_str()))
+                        bad(at + ".attributes", semantic.first + "_" + std::to_string(semantic.second - 1) + " without " +
+                                                    semantic.first + "_" + std::to_string(k));
+            if (sets["JOINTS"] != sets["WEIGHTS"]) bad(at + ".attributes", "JOINTS_n and WEIGHTS_n sets differ in number");
+            if (const Json* mat = member(prim, "material")) {
+                int64_t need = material_sets_[size_t(mat->get<int64_t>())];
+                if (need >= sets["TEXCOORD"])
+                    bad(at, item("materials", mat->get<int64_t>()) + " reads TEXCOORD_" + std::to_string(need) + ", which the primitive lacks");
+            }
+            const Json* t = member(prim, "targets");
+            size_t n = t ? t->size() : 0;
+            if (t)
+                for (size_t k = 0; k < n; ++k) {
+                    std::string tk = at + ".targets[" + std::to_string(k) + "]";
+                    if ((*t)[k].empty()) bad(tk, "is empty");
+                    for (auto it = (*t)[k].begin(); it != (*t)[k].end(); ++it)
+                        if (!member(prim["attributes"], it.key().c_str())) bad(tk + "." + it.key(), "has no base attribute");
+                }
+            if (p > 0 && n != targets) bad(at, std::to_string(n) + " morph targets, primitives[0] " + std::to_string(targets));
+            targets = n;
+        }
+        if (const Json* w = member(mesh, "weights")) {
+            numbers(*w, 0, where + ".weights");
+            if (w->size() != targets) bad(where + ".weights", std::to_string(w->size()) + " weights for " + std::to_string(targets) + " morph targets");
+        }
+    }
+
+    static bool validAttribute(const std::string& name, std::map<std::string, int>* sets) {
+        if (name == "POSITION" || name == "NORMAL" || name == "TANGENT" || (!name.empty() && name[0] == '_')) return true;
+        for (const char* semantic : {"TEXCOORD", "COLOR", "JOINTS", "WEIGHTS"}) {
+            size_t n = strlen(semantic);
+            if (name.compare(0, n + 1, std::string(semantic) + "_") != 0) continue;
+            std::string digits = name.substr(n + 1);
+            if (digits.empty() || digits.size() > 4 || digits.find_first_not_of("0123456789") != std::string::npos) return false;
+            int& top = (*sets)[semantic];
+            top = std::max(top, std::stoi(digits) + 1);
+            return true;
+        }
+        return false;
+    }
+
+    // camera in range; matrix or TRS, not both; rotation a unit quaternion; weights one per morph target.
+    void nodeSchema(size_t n, size_t camera_count) const {
+        const Json& node = json_["nodes"][n];
+        std::string where = item("nodes", int64_t(n));
+        index(node, "camera", camera_count, where, "cameras");
+        if (member(node, "matrix") && (member(node, "translation") || member(node, "rotation") || member(node, "scale")))
+            bad(where, "has both matrix and translation, rotation or scale");
+        if (const Json* r = member(node, "rotation")) {
+            double sum = 0.0;
+            for (size_t i = 0; i < 4; ++i) {
+                double q = (*r)[i].get<double>();
+                if (q < -1.0 || q > 1.0) bad(where + ".rotation", "element " + std::to_string(i) + " is outside [-1, 1]");
+                sum += q * q;
+            }
+            if (!(std::fabs(std::sqrt(sum) - 1.0) <= 0.00674)) bad(where + ".rotation", "is not a unit quaternion");
+        }
+        if (const Json* w = member(node, "weights")) {
+            const Json* mesh = member(node, "mesh");
+            size_t targets = 0;
+            if (mesh) {
+                const Json* t = member(json_["meshes"][size_t(mesh->get<int64_t>())]["primitives"][0], "targets");
+                targets = t ? t->size() : 0;
+            }
+            if (!mesh || w->size() != targets)
+                bad(where + ".weights", std::to_string(w->size()) + " weights for " + std::to_string(targets) + " morph targets");
+        }
+    }
+
     const Document& doc_;
     const Json& json_;
     const bool references_only_;
@@ -447,9 +731,137 @@ private:
     std::vector<int64_t> parent_;         // per node, -1 = a root
     std::set<int64_t> floats_checked_, units_checked_;
     std::set<std::pair<int64_t, size_t>> joints_checked_;  // accessor, joint count
+    mutable std::map<size_t, int64_t> material_sets_;      // per material, the highest TEXCOORD_n it reads
 };
 
+
+// Every extension name an `extensions` object of a glTF object uses (extras not looked into).
+void usedExtensions(const Json& v, int depth, std::vector<std::string>* names) {
+    if (depth > 300) return;  // the parser refused deeper JSON
+    if (v.is_array())
+        for (const Json& e : v) usedExtensions(e, depth + 1, names);
+    if (!v.is_object()) return;
+    for (auto it = v.begin(); it != v.end(); ++it) {
+        if (it.key() == "extras") continue;
+        if (it.key() == "extensions" && it.value().is_object())
+            for (auto e = it.value().begin(); e != it.value().end(); ++e) names->push_back(e.key());
+        usedExtensions(it.value(), depth + 1, names);
+    }
+}
+
+
+// A scene lists roots only (SCENE_NON_ROOT_NODE). A listed child whose root is listed too is
+// drawn through it: the entry goes. One whose root no scene lists (Kenney's craft_speederD lists
+// its one mesh node, not the "tmpParent" above it) is shown by viewers as a root, the parent's
+// transform not applied: it is detached from its parent. Anything else validateDocument refuses.
+void rootSceneNodes(Document& doc, const std::function<void(const std::string&, const std::string&)>& repaired) {
+    Json& json = doc.json;
+    if (!json.contains("scenes") || !json["scenes"].is_array() || !json.contains("nodes") || !json["nodes"].is_array()) return;
+    Json& nodes = json["nodes"];
+    auto nodeIndex = [&](const Json& v) { return v.is_number_integer() && v.get<int64_t>() >= 0 && uint64_t(v.get<int64_t>()) < nodes.size() ? v.get<int64_t>() : -1; };
+    std::vector<int64_t> parent(nodes.size(), -1);
+    for (size_t n = 0; n < nodes.size(); ++n)
+        if (nodes[n].is_object() && nodes[n].contains("children") && nodes[n]["children"].is_array())
+            for (const Json& c : nodes[n]["children"])
+                if (int64_t child = nodeIndex(c); child >= 0 && parent[size_t(child)] < 0) parent[size_t(child)] = int64_t(n);
+    auto root = [&](int64_t n) {  // -1 in a cycle (refused by validateDocument): nothing is repaired there
+        for (size_t steps = 0; parent[size_t(n)] >= 0; ++steps) {
+            if (steps > nodes.size()) return int64_t(-1);
+            n = parent[size_t(n)];
+        }
+        return n;
+    };
+    std::set<int64_t> listed;
+    for (const Json& scene : json["scenes"])
+        if (scene.is_object() && scene.contains("nodes") && scene["nodes"].is_array())
+            for (const Json& v : scene["nodes"]) listed.insert(nodeIndex(v));
+    for (size_t s = 0; s < json["scenes"].size(); ++s) {
+        Json& scene = json["scenes"][s];
+        if (!scene.is_object() || !scene.contains("nodes") || !scene["nodes"].is_array()) continue;
+        Json kept = Json::array();
+        for (const Json& v : scene["nodes"]) {
+            int64_t n = nodeIndex(v);
+            int64_t p = n >= 0 && root(n) >= 0 ? parent[size_t(n)] : -1;
+            std::string where = item("scenes", int64_t(s)) + ".nodes";
+            if (p >= 0 && std::find(scene["nodes"].begin(), scene["nodes"].end(), Json(root(n))) != scene["nodes"].end()) {
+                repaired(where, item("nodes", n) + " is not a root, and its root " + item("nodes", root(n)) + " is listed; entry dropped");
+                continue;
+            }
+            if (p >= 0 && !listed.count(root(n))) {
+                Json& children = nodes[size_t(p)]["children"];
+                children.erase(std::remove(children.begin(), children.end(), Json(n)), children.end());
+                if (children.empty()) nodes[size_t(p)].erase("children");
+                parent[size_t(n)] = -1;
+                repaired(where, item("nodes", n) + " is not a root, and no scene lists its root; detached from its parent " + item("nodes", p) +
+                                    " (as viewers show it)");
+            }
+            kept.push_back(v);
+        }
+        scene["nodes"] = std::move(kept);
+        if (scene["nodes"].empty()) scene.erase("nodes");
+    }
+}
+
 }  // namespace
+
+void repairDocument(Document& doc) {
+    Json& json = doc.json;
+    auto repaired = [&](const std::string& where, const std::string& what) { doc.warnings.push_back(located(doc.path, where, what)); };
+    // Names listed twice (DUPLICATE_ELEMENTS), required but not used, used but not declared
+    // (UNDECLARED_EXTENSION): the lists say what the document uses, which is known.
+    std::vector<std::string> used;
+    usedExtensions(json, 0, &used);
+    for (const char* list : {"extensionsRequired", "extensionsUsed"}) {
+        Json* names = json.contains(list) ? &json[list] : nullptr;
+        if (!names || !names->is_array()) continue;
+        if (std::string(list) == "extensionsUsed")
+            for (const Json& name : json.value("extensionsRequired", Json::array()))
+                if (name.is_string()) used.push_back(name.get<std::string>());
+        Json unique = Json::array();
+        std::set<std::string> seen;
+        bool duplicates = false;
+        for (const Json& name : *names) {
+            if (name.is_string() && !seen.insert(name.get<std::string>()).second) duplicates = true;
+            else unique.push_back(name);
+        }
+        if (duplicates) repaired(list, "lists a name twice; listed once");
+        *names = std::move(unique);
+    }
+    std::set<std::string> declared;
+    if (json.contains("extensionsUsed") && json["extensionsUsed"].is_array())
+        for (const Json& name : json["extensionsUsed"])
+            if (name.is_string()) declared.insert(name.get<std::string>());
+    if (!json.contains("extensionsUsed") || json["extensionsUsed"].is_array())
+        for (const std::string& name : used)
+            if (declared.insert(name).second) {
+                arrayMember(json, "extensionsUsed").push_back(name);
+                repaired("extensionsUsed", "lacks " + name + ", which the document uses; added");
+            }
+    // A scene's nodes: each listed once (DUPLICATE_ELEMENTS), no empty list (EMPTY_ENTITY).
+    if (json.contains("scenes") && json["scenes"].is_array())
+        for (size_t s = 0; s < json["scenes"].size(); ++s) {
+            Json& scene = json["scenes"][s];
+            if (!scene.is_object() || !scene.contains("nodes") || !scene["nodes"].is_array()) continue;
+            Json unique = Json::array();
+            for (const Json& n : scene["nodes"])
+                if (std::find(unique.begin(), unique.end(), n) == unique.end()) unique.push_back(n);
+            if (unique.size() != scene["nodes"].size()) repaired(item("scenes", int64_t(s)) + ".nodes", "lists a node twice; listed once");
+            scene["nodes"] = std::move(unique);
+            if (scene["nodes"].empty()) scene.erase("nodes");
+        }
+    rootSceneNodes(doc, repaired);
+    // Empty arrays the schema gives at least one item (EMPTY_ENTITY) say nothing: dropped.
+    for (const char* key : {"children", "weights"})
+        if (json.contains("nodes") && json["nodes"].is_array())
+            for (Json& node : json["nodes"])
+                if (node.is_object() && node.contains(key) && node[key].is_array() && node[key].empty()) node.erase(key);
+    if (json.contains("meshes") && json["meshes"].is_array())
+        for (Json& mesh : json["meshes"])
+            if (mesh.is_object() && mesh.contains("weights") && mesh["weights"].is_array() && mesh["weights"].empty()) mesh.erase("weights");
+    for (const char* list : {"accessors", "animations", "buffers", "bufferViews", "cameras", "images", "materials", "meshes", "nodes",
+                             "samplers", "scenes", "skins", "textures", "extensionsUsed", "extensionsRequired"})
+        if (json.contains(list) && json[list].is_array() && json[list].empty()) json.erase(list);
+}
 
 void validateDocument(const Document& doc, bool references_only) { Validator(doc, references_only).run(); }
 
