@@ -13,6 +13,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <functional>
+#include <memory>
 #include <set>
 #include <string>
 #include <csignal>
@@ -1151,3 +1153,220 @@ TEST_CASE("bad input: an image whose uri is the output's name is never overwritt
     }
 }
 
+
+// ---- Objects passed through untouched: schema errors an exit-0 output would carry (issue 22, point 4) ----
+//
+// Each case is a defect the Khronos validator reports as an error (its code, checked in the input)
+// in an object gltf-lod copies to the output as read. Refused: a clear error naming the object,
+// exit 2, nothing written. Repaired (lossless fixes, src/gltf/validate.cpp repairDocument): exit 0
+// and an output without validator errors.
+
+namespace {
+
+// The grid with TEXCOORD_0 (accessor 3, bufferView 3), a textured material, its texture, sampler
+// and image (a data: PNG) and a camera on node 1.
+Model passThroughModel() {
+    Model m = gridModel(4);
+    std::vector<float> uv;
+    for (int y = 0; y <= 4; ++y)
+        for (int x = 0; x <= 4; ++x) uv.insert(uv.end(), {float(x) / 4, float(y) / 4});
+    m.json["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = m.floats(uv, "VEC2");
+    m.json["meshes"][0]["primitives"][0]["material"] = 0;
+    m.json["images"] = Json::array({Json{{"uri", "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8BQDwAEhQGAhKmMIQAAAABJRU5ErkJggg=="}}});
+    m.json["samplers"] = Json::array({Json{{"magFilter", 9729}, {"minFilter", 9987}}});
+    m.json["textures"] = Json::array({Json{{"sampler", 0}, {"source", 0}}});
+    m.json["materials"] = Json::array({Json{{"name", "m"},
+                                            {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}, {"metallicFactor", 0.5}}}}});
+    m.json["cameras"] = Json::array({Json{{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}, {"zfar", 100}}}}});
+    m.json["nodes"].push_back({{"camera", 0}, {"translation", {0, 0, 10}}});
+    m.json["scenes"][0]["nodes"] = {0, 1};
+    return m;
+}
+
+struct SchemaCase {
+    const char* code;      // the validator's error code in the input
+    const char* fragment;  // refused: the message after "model.gltf: "; repaired: the warning's
+    std::function<void(Json&)> edit;
+};
+
+// Each case's input (kept until the end) must show its validator error code.
+void checkInputCodes(const std::vector<std::unique_ptr<BadCase>>& runs, const std::vector<SchemaCase>& cases) {
+    std::vector<std::string> inputs;
+    for (const auto& c : runs) inputs.push_back(c->input);
+    std::vector<Validation> v = validate(inputs);
+    for (size_t i = 0; i < v.size(); ++i) CHECK_MESSAGE(v[i].codes.count(cases[i].code), cases[i].fragment << " (" << cases[i].code << "): " << v[i].text);
+}
+
+}  // namespace
+
+TEST_CASE("bad input: schema errors in passed-through objects are refused, naming the object") {
+    auto set = [](const char* pointer, Json value) {
+        return [p = Json::json_pointer(pointer), value](Json& j) { j[p] = value; };
+    };
+    const Json one_pixel = "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8BQDwAEhQGAhKmMIQAAAABJRU5ErkJggg==";
+    std::vector<SchemaCase> cases = {
+        // cameras
+        {"VALUE_NOT_IN_RANGE", "cameras[0].perspective.yfov: 0 is outside (0, inf]", set("/cameras/0/perspective/yfov", 0)},
+        {"VALUE_NOT_IN_RANGE", "cameras[0].perspective.znear: -1 is outside (0, inf]", set("/cameras/0/perspective/znear", -1)},
+        {"VALUE_NOT_IN_RANGE", "cameras[0].perspective.aspectRatio: 0 is outside (0, inf]", set("/cameras/0/perspective/aspectRatio", 0)},
+        {"CAMERA_ZFAR_LEQUAL_ZNEAR", "cameras[0].perspective: zfar is not above znear", set("/cameras/0/perspective/zfar", 0.05)},
+        {"TYPE_MISMATCH", "cameras[0].perspective.yfov: is not a number", set("/cameras/0/perspective/yfov", "wide")},
+        {"UNDEFINED_PROPERTY", "cameras[0]: type is missing", [](Json& j) { j["cameras"][0].erase("type"); }},
+        {"UNDEFINED_PROPERTY", "cameras[0]: perspective is missing", [](Json& j) { j["cameras"][0].erase("perspective"); }},
+        {"ONE_OF_MISMATCH", "cameras[0]: has both perspective and orthographic",
+         set("/cameras/0/orthographic", {{"xmag", 1}, {"ymag", 1}, {"znear", 0}, {"zfar", 10}})},
+        {"CAMERA_XMAG_YMAG_ZERO", "cameras[0].orthographic.xmag: is zero",
+         set("/cameras/0", {{"type", "orthographic"}, {"orthographic", {{"xmag", 0}, {"ymag", 1}, {"znear", 0}, {"zfar", 10}}}})},
+        {"UNDEFINED_PROPERTY", "cameras[0].orthographic: znear is missing",
+         set("/cameras/0", {{"type", "orthographic"}, {"orthographic", {{"xmag", 1}, {"ymag", 1}, {"zfar", 10}}}})},
+        {"VALUE_NOT_IN_RANGE", "cameras[0].orthographic.zfar: 0 is outside (0, inf]",
+         set("/cameras/0", {{"type", "orthographic"}, {"orthographic", {{"xmag", 1}, {"ymag", 1}, {"znear", 0}, {"zfar", 0}}}})},
+        {"UNRESOLVED_REFERENCE", "nodes[1].camera: cameras[3] out of range", set("/nodes/1/camera", 3)},
+        {"TYPE_MISMATCH", "cameras[0]: is not an object", set("/cameras/0", "eye")},
+        // materials
+        {"VALUE_NOT_IN_RANGE", "materials[0].pbrMetallicRoughness.metallicFactor: 2 is outside [0, 1]",
+         set("/materials/0/pbrMetallicRoughness/metallicFactor", 2)},
+        {"VALUE_NOT_IN_RANGE", "materials[0].pbrMetallicRoughness.roughnessFactor: -0.5 is outside [0, 1]",
+         set("/materials/0/pbrMetallicRoughness/roughnessFactor", -0.5)},
+        {"VALUE_NOT_IN_RANGE", "materials[0].pbrMetallicRoughness.baseColorFactor: element 0 (2) is outside [0, 1]",
+         set("/materials/0/pbrMetallicRoughness/baseColorFactor", {2, 1, 1, 1})},
+        {"ARRAY_LENGTH_NOT_IN_LIST", "materials[0].pbrMetallicRoughness.baseColorFactor: is not an array of 4 numbers",
+         set("/materials/0/pbrMetallicRoughness/baseColorFactor", {1, 1, 1})},
+        {"VALUE_NOT_IN_RANGE", "materials[0].emissiveFactor: element 1 (3) is outside [0, 1]", set("/materials/0/emissiveFactor", {0, 3, 0})},
+        {"VALUE_NOT_IN_RANGE", "materials[0].alphaCutoff: -1 is outside [0, inf]", set("/materials/0/alphaCutoff", -1)},
+        {"VALUE_NOT_IN_RANGE", "materials[0].occlusionTexture.strength: 2 is outside [0, 1]",
+         set("/materials/0/occlusionTexture", {{"index", 0}, {"strength", 2}})},
+        {"TYPE_MISMATCH", "materials[0].doubleSided: is not a boolean", set("/materials/0/doubleSided", 1)},
+        {"TYPE_MISMATCH", "materials[0].alphaMode: is not a string", set("/materials/0/alphaMode", 5)},
+        {"TYPE_MISMATCH", "materials[0].pbrMetallicRoughness: is not an object", set("/materials/0/pbrMetallicRoughness", 5)},
+        {"UNDEFINED_PROPERTY", "materials[0].emissiveTexture: index is missing", set("/materials/0/emissiveTexture", Json::object())},
+        {"UNRESOLVED_REFERENCE", "materials[0].pbrMetallicRoughness.baseColorTexture.index: textures[5] out of range",
+         set("/materials/0/pbrMetallicRoughness/baseColorTexture/index", 5)},
+        {"VALUE_NOT_IN_RANGE", "materials[0].pbrMetallicRoughness.baseColorTexture: texCoord is not a non-negative integer",
+         set("/materials/0/pbrMetallicRoughness/baseColorTexture/texCoord", -1)},
+        {"MESH_PRIMITIVE_TOO_FEW_TEXCOORDS", "meshes[0].primitives[0]: materials[0] reads TEXCOORD_1, which the primitive lacks",
+         set("/materials/0/pbrMetallicRoughness/baseColorTexture/texCoord", 1)},
+        // textures, samplers, images
+        {"UNRESOLVED_REFERENCE", "textures[0].source: images[7] out of range", set("/textures/0/source", 7)},
+        {"UNRESOLVED_REFERENCE", "textures[0].sampler: samplers[7] out of range", set("/textures/0/sampler", 7)},
+        {"INVALID_INDEX", "textures[0].source: images[-1] out of range", set("/textures/0/source", -1)},
+        {"TYPE_MISMATCH", "samplers[0].magFilter: is not an integer", set("/samplers/0/magFilter", "LINEAR")},
+        {"ONE_OF_MISMATCH", "images[0]: has both uri and bufferView", set("/images/0", {{"uri", one_pixel}, {"bufferView", 0}, {"mimeType", "image/png"}})},
+        {"ONE_OF_MISMATCH", "images[0]: has neither uri nor bufferView", set("/images/0", Json::object())},
+        {"UNSATISFIED_DEPENDENCY", "images[0]: has a bufferView but no mimeType", set("/images/0", {{"bufferView", 0}})},
+        {"TYPE_MISMATCH", "images[0].mimeType: is not a string", set("/images/0/mimeType", 5)},
+        // names and asset
+        {"TYPE_MISMATCH", "nodes[0].name: is not a string", set("/nodes/0/name", 5)},
+        {"TYPE_MISMATCH", "meshes[0].name: is not a string", set("/meshes/0/name", 5)},
+        {"TYPE_MISMATCH", "materials[0].name: is not a string", set("/materials/0/name", {1})},
+        {"TYPE_MISMATCH", "scenes[0].name: is not a string", set("/scenes/0/name", true)},
+        {"TYPE_MISMATCH", "accessors[0].name: is not a string", set("/accessors/0/name", 1)},
+        {"TYPE_MISMATCH", "bufferViews[0].name: is not a string", set("/bufferViews/0/name", 1)},
+        {"TYPE_MISMATCH", "asset.generator: is not a string", set("/asset/generator", 5)},
+        {"TYPE_MISMATCH", "asset.copyright: is not a string", set("/asset/copyright", 5)},
+        {"ASSET_MIN_VERSION_GREATER_THAN_VERSION", "asset.minVersion: is above asset.version", set("/asset/minVersion", "2.1")},
+        // extensions objects
+        {"TYPE_MISMATCH", "materials[0].extensions: is not an object", set("/materials/0/extensions", 5)},
+        {"TYPE_MISMATCH", "extensions: is not an object", set("/extensions", 5)},
+        {"TYPE_MISMATCH", "nodes[0].extensions.EXT_foo: is not an object",
+         [](Json& j) { j["extensionsUsed"] = {"EXT_foo"}; j["nodes"][0]["extensions"] = {{"EXT_foo", 5}}; }},
+        // meshes, nodes, accessors
+        {"MESH_INVALID_WEIGHTS_COUNT", "meshes[0].weights: 1 weights for 0 morph targets", set("/meshes/0/weights", {1})},
+        {"NODE_WEIGHTS_INVALID", "nodes[0].weights: 1 weights for 0 morph targets", set("/nodes/0/weights", {1})},
+        {"EMPTY_ENTITY", "meshes[0].primitives[0].targets[0]: is empty", set("/meshes/0/primitives/0/targets", {Json::object()})},
+        {"MESH_PRIMITIVE_MORPH_TARGET_NO_BASE_ACCESSOR", "meshes[0].primitives[0].targets[0].COLOR_0: has no base attribute",
+         set("/meshes/0/primitives/0/targets", {{{"COLOR_0", 1}}})},
+        {"MESH_PRIMITIVES_UNEQUAL_TARGETS_COUNT", "meshes[0].primitives[1]: 1 morph targets, primitives[0] 0",
+         [](Json& j) {
+             Json prim = j["meshes"][0]["primitives"][0];
+             prim["targets"] = {{{"NORMAL", 1}}};
+             j["meshes"][0]["primitives"].push_back(prim);
+         }},
+        {"MESH_PRIMITIVE_INVALID_ATTRIBUTE", "meshes[0].primitives[0].attributes.texcoord_0: is not a glTF attribute name",
+         set("/meshes/0/primitives/0/attributes/texcoord_0", 3)},
+        {"MESH_PRIMITIVE_INDEXED_SEMANTIC_CONTINUITY", "meshes[0].primitives[0].attributes: COLOR_1 without COLOR_0",
+         set("/meshes/0/primitives/0/attributes/COLOR_1", 1)},
+        {"MESH_PRIMITIVE_JOINTS_WEIGHTS_MISMATCH", "meshes[0].primitives[0].attributes: JOINTS_n and WEIGHTS_n sets differ in number",
+         set("/meshes/0/primitives/0/attributes/WEIGHTS_0", 1)},
+        {"NODE_MATRIX_TRS", "nodes[0]: has both matrix and translation, rotation or scale",
+         [](Json& j) { j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}; j["nodes"][0]["scale"] = {1, 1, 1}; }},
+        {"VALUE_NOT_IN_RANGE", "nodes[0].rotation: element 3 is outside [-1, 1]", set("/nodes/0/rotation", {0, 0, 0, 2})},
+        {"ROTATION_NON_UNIT", "nodes[0].rotation: is not a unit quaternion", set("/nodes/0/rotation", {0, 0, 0.5, 0.5})},
+        {"ACCESSOR_NORMALIZED_INVALID", "accessors[1]: is normalized, but not of (unsigned) bytes or shorts", set("/accessors/1/normalized", true)},
+        {"MESH_PRIMITIVE_INDICES_ACCESSOR_WITH_BYTESTRIDE",
+         "meshes[0].primitives[0].indices: accessors[2]: its bufferView has a byteStride, which index data may not have",
+         set("/bufferViews/2/byteStride", 4)},
+        // a non-root scene node whose root another scene lists: which scene shows it is a guess
+        {"SCENE_NON_ROOT_NODE", "scenes[0].nodes[0]: nodes[0] is not a root (a child of nodes[2])",
+         [](Json& j) {
+             j["nodes"].push_back({{"name", "parent"}, {"children", {0}}});
+             j["scenes"].push_back({{"nodes", {2}}});
+         }},
+    };
+    std::vector<std::unique_ptr<BadCase>> runs;
+    for (const SchemaCase& k : cases) {
+        const std::string label = std::string(k.code) + ": " + k.fragment;
+        INFO(label);
+        runs.push_back(std::make_unique<BadCase>());
+        Model m = passThroughModel();
+        k.edit(m.json);
+        runs.back()->gltf(m);
+        runs.back()->fails(2, std::string("model.gltf: ") + k.fragment);
+    }
+    checkInputCodes(runs, cases);
+}
+
+TEST_CASE("bad input: lossless schema repairs give an output without validator errors") {
+    auto set = [](const char* pointer, Json value) {
+        return [p = Json::json_pointer(pointer), value](Json& j) { j[p] = value; };
+    };
+    std::vector<SchemaCase> cases = {
+        {"DUPLICATE_ELEMENTS", "extensionsUsed: lists a name twice; listed once", set("/extensionsUsed", {"KHR_texture_transform", "KHR_texture_transform"})},
+        {"DUPLICATE_ELEMENTS", "extensionsUsed: lists a name twice; listed once", set("/extensionsUsed", {"MSFT_lod", "MSFT_lod"})},
+        {"DUPLICATE_ELEMENTS", "extensionsRequired: lists a name twice; listed once",
+         [](Json& j) { j["extensionsUsed"] = {"KHR_texture_transform"}; j["extensionsRequired"] = {"KHR_texture_transform", "KHR_texture_transform"}; }},
+        {"UNDECLARED_EXTENSION", "extensionsUsed: lacks EXT_foo, which the document uses; added", set("/nodes/0/extensions", {{"EXT_foo", Json::object()}})},
+        {"UNDECLARED_EXTENSION", "extensionsUsed: lacks KHR_materials_unlit, which the document uses; added",
+         set("/materials/0/extensions", {{"KHR_materials_unlit", Json::object()}})},
+        {"UNDECLARED_EXTENSION", "extensionsUsed: lacks KHR_lights_punctual, which the document uses; added",
+         set("/extensions", {{"KHR_lights_punctual", {{"lights", {{{"type", "point"}}}}}}})},
+        {"UNDECLARED_EXTENSION", "extensionsUsed: lacks KHR_texture_transform, which the document uses; added",
+         set("/materials/0/pbrMetallicRoughness/baseColorTexture/extensions", {{"KHR_texture_transform", {{"scale", {2, 2}}}}})},
+        {"DUPLICATE_ELEMENTS", "scenes[0].nodes: lists a node twice; listed once", set("/scenes/0/nodes", {0, 1, 0})},
+        {"EMPTY_ENTITY", "", set("/scenes/0/nodes", Json::array())},
+        {"EMPTY_ENTITY", "", [](Json& j) { j["scenes"] = Json::array(); j.erase("scene"); }},
+        {"EMPTY_ENTITY", "", set("/extensionsUsed", Json::array())},
+        {"EMPTY_ENTITY", "", set("/nodes/0/children", Json::array())},
+        {"EMPTY_ENTITY", "", set("/meshes/0/weights", Json::array())},
+        {"EMPTY_ENTITY", "", set("/nodes/0/weights", Json::array())},
+        {"EMPTY_ENTITY", "", [](Json& j) { j["cameras"] = Json::array(); j["nodes"][1].erase("camera"); }},
+        {"EMPTY_ENTITY", "", [](Json& j) { j["samplers"] = Json::array(); j["textures"][0].erase("sampler"); }},
+        {"EMPTY_ENTITY", "", [](Json& j) { j["materials"] = Json::array(); j["meshes"][0]["primitives"][0].erase("material"); }},
+        {"EMPTY_ENTITY", "", set("/skins", Json::array())},
+        // Kenney's craft_speederD: the scene lists the mesh node, not the "tmpParent" above it
+        {"SCENE_NON_ROOT_NODE", "scenes[0].nodes: nodes[0] is not a root, and no scene lists its root; detached from its parent nodes[2]",
+         [](Json& j) { j["nodes"].push_back({{"name", "tmpParent"}, {"children", {0}}}); }},
+        {"SCENE_NON_ROOT_NODE", "scenes[0].nodes: nodes[0] is not a root, and its root nodes[2] is listed; entry dropped",
+         [](Json& j) {
+             j["nodes"].push_back({{"name", "parent"}, {"children", {0}}});
+             j["scenes"][0]["nodes"] = {0, 1, 2};
+         }},
+    };
+    std::vector<std::unique_ptr<BadCase>> runs;
+    for (const SchemaCase& k : cases) {
+        const std::string label = std::string(k.code) + ": " + k.fragment;
+        INFO(label);
+        runs.push_back(std::make_unique<BadCase>());
+        BadCase& c = *runs.back();
+        Model m = passThroughModel();
+        k.edit(m.json);
+        c.gltf(m);
+        c.succeeds();
+        // The repair says what it did (a warning; empty arrays are dropped silently).
+        Run r = c.run("--levels 1 -o " + quote(c.tmp / "out.glb"));
+        CHECK(r.code == 0);
+        if (*k.fragment) CHECK_MESSAGE(r.out.find(std::string("model.gltf: ") + k.fragment) != std::string::npos, r.out);
+        fs::remove(c.tmp / "out.glb");
+    }
+    checkInputCodes(runs, cases);
+}

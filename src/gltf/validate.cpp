@@ -264,11 +264,11 @@ private:
             array(*nodes, where + ".nodes");
             for (size_t k = 0; k < nodes->size(); ++k) {
                 std::string at = where + ".nodes[" + std::to_string(k) + "]";
-                // repairDocument dropped or detached the non-root nodes it could.
+                // repairDocument dropped or detached the non-root nodes it could: what is left
+                // is one whose root another scene lists, where which scene shows it is a guess.
                 int64_t n = indexValue((*nodes)[k], node_count_, at, "nodes");
                 if (parent_[size_t(n)] >= 0)
-                    bad(at, item("nodes", n) + " is not a root (a child of " + item("nodes", parent_[size_t(n)]) +
-                                "), and its root is listed by another scene");
+                    bad(at, item("nodes", n) + " is not a root (a child of " + item("nodes", parent_[size_t(n)]) + ")");
             }
         }
     }
