@@ -1316,6 +1316,20 @@ TEST_CASE("bad input: schema errors in passed-through objects are refused, namin
     checkInputCodes(runs, cases);
 }
 
+TEST_CASE("bad input: an animation input accessor without min/max gets them from the data") {
+    BadCase c;
+    Model m = passThroughModel();
+    int times = m.floats({0.0f, 1.0f}, "SCALAR", 0);
+    int moves = m.floats({0, 0, 0, 1, 0, 0}, "VEC3", 0);
+    Json sampler = {{"input", times}, {"output", moves}};
+    Json channel = {{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}};
+    m.json["animations"] = Json::array({Json{{"samplers", Json::array({sampler})}, {"channels", Json::array({channel})}}});
+    c.gltf(m);
+    std::vector<Validation> v = validate(std::vector<std::string>{c.input});
+    if (!v.empty()) CHECK_MESSAGE(v[0].codes.count("ANIMATION_SAMPLER_INPUT_ACCESSOR_WITHOUT_BOUNDS"), v[0].text);
+    c.succeeds();
+}
+
 TEST_CASE("bad input: lossless schema repairs give an output without validator errors") {
     auto set = [](const char* pointer, Json value) {
         return [p = Json::json_pointer(pointer), value](Json& j) { j[p] = value; };
@@ -1351,6 +1365,13 @@ TEST_CASE("bad input: lossless schema repairs give an output without validator e
              j["nodes"].push_back({{"name", "parent"}, {"children", {0}}});
              j["scenes"][0]["nodes"] = {0, 1, 2};
          }},
+        // accessor bounds are derived from the data
+        {"MESH_PRIMITIVE_POSITION_ACCESSOR_WITHOUT_BOUNDS", "accessors[0]: min/max missing; taken from the data",
+         [](Json& j) { j["accessors"][0].erase("min"); j["accessors"][0].erase("max"); }},
+        {"ARRAY_LENGTH_NOT_IN_LIST", "accessors[0]: min/max disagree with the data; taken from the data", set("/accessors/0/min", {0, 0})},
+        {"ACCESSOR_ELEMENT_OUT_OF_MAX_BOUND", "accessors[0]: min/max disagree with the data; taken from the data", set("/accessors/0/max", {1, 1, 0})},
+        {"ACCESSOR_MIN_MISMATCH", "accessors[1]: min/max disagree with the data; taken from the data",
+         [](Json& j) { j["accessors"][1]["min"] = {-1, -1, -1}; j["accessors"][1]["max"] = {1, 1, 1}; }},
     };
     std::vector<std::unique_ptr<BadCase>> runs;
     for (const SchemaCase& k : cases) {

@@ -167,10 +167,11 @@ uint64_t defaultMaxMemory();
 // input's own must not reach).
 void validateDocument(const Document& doc, bool references_only = false);
 // The lossless, obvious repairs of an input the validator would reject, made before
-// validateDocument (each with a warning): extensionsUsed/extensionsRequired listed once each,
-// every extension the document uses declared, scenes[].nodes listed once, and empty arrays the
-// schema gives at least one item (scenes[].nodes, nodes[].children, weights, top-level lists)
-// dropped. What cannot be fixed without guessing validateDocument refuses.
+// validateDocument, each with a warning: extensionsUsed/extensionsRequired listed once each,
+// every extension the document uses declared, scenes[].nodes listed once and roots only (see
+// rootSceneNodes); empty arrays the schema gives at least one item (scenes[].nodes,
+// nodes[].children, weights, top-level lists) are dropped silently. What cannot be fixed without
+// guessing validateDocument refuses.
 void repairDocument(Document& doc);
 
 // The n elements of `elem` bytes at byte offset `offset` of bufferViews[view]: "" with *data

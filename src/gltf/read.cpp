@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -413,6 +414,50 @@ std::string resolveUri(const Document& doc, const std::string& uri, bool allow_e
     return "uri " + uri + " is outside the input's folder (see --allow-external-uris)";
 }
 
+namespace {
+
+// See the call in readDocument. Declared bounds are kept when they agree in single precision
+// (the declared text may differ in its digits); a repair of plain data is warned about.
+void repairBounds(Document& doc, const std::vector<uint8_t>& meshopt_view) {
+    if (!doc.json.contains("accessors")) return;
+    Json& accessors = doc.json["accessors"];
+    std::vector<uint8_t> required(accessors.size(), 0);
+    auto require = [&](const Json* a) {
+        if (a && a->is_number_integer() && uint64_t(a->get<int64_t>()) < required.size()) required[size_t(a->get<int64_t>())] = 1;
+    };
+    if (const Json* meshes = member(doc.json, "meshes"))
+        for (const Json& mesh : *meshes)
+            for (const Json& prim : mesh["primitives"]) {
+                require(member(prim["attributes"], "POSITION"));
+                if (const Json* targets = member(prim, "targets"))
+                    for (const Json& t : *targets) require(member(t, "POSITION"));
+            }
+    if (const Json* animations = member(doc.json, "animations"))
+        for (const Json& anim : *animations)
+            for (const Json& sampler : anim["samplers"]) require(member(sampler, "input"));
+    for (size_t i = 0; i < accessors.size(); ++i) {
+        Json& a = accessors[i];
+        if (!hasBounds(a) && !required[i]) continue;
+        Json fresh = a;
+        setBounds(fresh, readAccessor(doc, int64_t(i)));
+        bool same = hasBounds(a) && a.contains("min") && a.contains("max") && a["min"].size() == fresh["min"].size() &&
+                    a["max"].size() == fresh["max"].size();
+        for (const char* key : {"min", "max"})
+            for (size_t j = 0; same && j < fresh[key].size(); ++j)
+                same = a[key][j].is_number() && std::fabs(a[key][j].get<double>()) <= FLT_MAX &&
+                       float(a[key][j].get<double>()) == float(fresh[key][j].get<double>());
+        if (same) continue;
+        const Json* bv = member(a, "bufferView");
+        bool meshopt = bv && size_t(bv->get<int64_t>()) < meshopt_view.size() && meshopt_view[size_t(bv->get<int64_t>())];
+        if (!meshopt && !doc.decoded_copies.count(int64_t(i)))
+            doc.warnings.push_back(located(doc.path, item("accessors", int64_t(i)),
+                                           hasBounds(a) ? "min/max disagree with the data; taken from the data" : "min/max missing; taken from the data"));
+        a = std::move(fresh);
+    }
+}
+
+}  // namespace
+
 Document readDocument(const std::string& path, const ReadLimits& limits, const MemoryInput* memory) {
     Document doc;
     doc.path = path;
@@ -574,23 +619,13 @@ Document readDocument(const std::string& path, const ReadLimits& limits, const M
     validateDocument(doc, true);
     decodeDracoPrimitives(&doc);
     validateDocument(doc);
-    // Decoded meshopt data may disagree with the min/max declared beside it (corrupt or not, the
-    // validator cannot tell from the compressed file): the bounds are taken from the data. (The
-    // Draco decode recomputes its own.)
-    if (std::find(meshopt_view.begin(), meshopt_view.end(), 1) != meshopt_view.end() && doc.json.contains("accessors"))
-        for (size_t i = 0; i < doc.json["accessors"].size(); ++i) {
-            Json& a = doc.json["accessors"][i];
-            const Json* bv = member(a, "bufferView");
-            if (!bv || size_t(bv->get<int64_t>()) >= meshopt_view.size() || !meshopt_view[size_t(bv->get<int64_t>())] || !hasBounds(a)) continue;
-            // Kept when it agrees in single precision (the declared text may differ in its digits).
-            Json fresh = a;
-            setBounds(fresh, readAccessor(doc, int64_t(i)));
-            bool same = a["min"].size() == fresh["min"].size() && a["max"].size() == fresh["max"].size();
-            for (const char* key : {"min", "max"})
-                for (size_t j = 0; same && j < fresh[key].size(); ++j)
-                    same = a[key][j].is_number() && float(a[key][j].get<double>()) == float(fresh[key][j].get<double>());
-            if (!same) a = std::move(fresh);
-        }
+    // Bounds are data derived from the values, so wrong or missing ones are repaired from the data
+    // (lossless): decoded meshopt data may disagree with the min/max declared beside it (the
+    // validator cannot tell from the compressed file), plain data too (ACCESSOR_MIN_MISMATCH,
+    // ACCESSOR_ELEMENT_OUT_OF_MAX_BOUND), and POSITION and animation inputs must have them
+    // (MESH_PRIMITIVE_POSITION_ACCESSOR_WITHOUT_BOUNDS, ANIMATION_SAMPLER_INPUT_ACCESSOR_WITHOUT_BOUNDS).
+    // (The Draco decode computes its own.)
+    repairBounds(doc, meshopt_view);
     unshareAccessors(doc.json);
     doc.input_accessors = doc.json.contains("accessors") ? doc.json["accessors"].size() : 0;
     doc.input_views = doc.json.contains("bufferViews") ? doc.json["bufferViews"].size() : 0;
