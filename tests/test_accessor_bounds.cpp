@@ -201,20 +201,17 @@ TEST_CASE("bounds: a buffer ending at its file's end is accepted, one byte more 
     }
 }
 
-TEST_CASE("bounds: a sparse part's view with a byteStride is refused (glTF 2.0: sparse views MUST NOT have one)" *
-          doctest::may_fail()) {
-    // may_fail: a real defect of src/gltf/validate.cpp, reported in issue 23's note: the sparse
-    // views' byteStride is not refused; elementsInView then bounds the sparse part with the
-    // stride while readAccessor reads it tightly packed. Not a read out of bounds (the check
-    // is the larger), but an invalid input accepted.
-    // The views are long enough for the strided layout too, so only the stride is wrong.
+TEST_CASE("bounds: a sparse part's view with a byteStride is refused (glTF 2.0: sparse views MUST NOT have one)") {
+    // elementsInView would bound the sparse part with the stride while readAccessor reads it
+    // tightly packed (issue 23's note). The views are long enough for the strided layout too, so
+    // only the stride is wrong.
     const size_t k = 3;
     Json doc = sparseAccessor(5125, k, 4 + (k - 1) * 8 + 4, 4 + k * 12);
     doc["bufferViews"][0]["byteStride"] = 8;
-    CHECK(readWith(doc, kBuffer) != "");
+    CHECK(readWith(doc, kBuffer).find("accessors[0].sparse.indices: bufferViews[0] has a byteStride") != std::string::npos);
     doc = sparseAccessor(5125, k, 4 + k * 4, 4 + (k - 1) * 16 + 12);
     doc["bufferViews"][1]["byteStride"] = 16;
-    CHECK(readWith(doc, kBuffer) != "");
+    CHECK(readWith(doc, kBuffer).find("accessors[0].sparse.values: bufferViews[1] has a byteStride") != std::string::npos);
 }
 
 TEST_CASE("bounds: a sparse index below the accessor's count is accepted, one equal to it refused; so is a sparse count above it") {

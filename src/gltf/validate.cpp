@@ -146,9 +146,14 @@ private:
             if (index_type != kGltfUnsignedByte && index_type != kGltfUnsignedShort && index_type != kGltfUnsignedInt)
                 bad(at + ".indices", "componentType invalid");
             size_t ics = componentSize(index_type);
-            const uint8_t* indices = elements(ind, index(ind, "bufferView", view_count_, at + ".indices", "bufferViews", true),
-                                              size_t(k), ics, at + ".indices");
-            elements(val, index(val, "bufferView", view_count_, at + ".values", "bufferViews", true), size_t(k), elem, at + ".values");
+            int64_t index_view = index(ind, "bufferView", view_count_, at + ".indices", "bufferViews", true);
+            int64_t value_view = index(val, "bufferView", view_count_, at + ".values", "bufferViews", true);
+            // Sparse data is tightly packed: readAccessor reads it so, and glTF forbids a byteStride there.
+            for (auto [part_view, part] : {std::pair<int64_t, const char*>{index_view, ".indices"}, {value_view, ".values"}})
+                if (member(json_["bufferViews"][size_t(part_view)], "byteStride"))
+                    bad(at + part, item("bufferViews", part_view) + " has a byteStride, which sparse data may not have");
+            const uint8_t* indices = elements(ind, index_view, size_t(k), ics, at + ".indices");
+            elements(val, value_view, size_t(k), elem, at + ".values");
             for (int64_t s = 0; s < k; ++s) {
                 uint32_t e = 0;
                 memcpy(&e, indices + size_t(s) * ics, ics);  // little endian, as glTF
