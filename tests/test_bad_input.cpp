@@ -1194,7 +1194,10 @@ void checkInputCodes(const std::vector<std::unique_ptr<BadCase>>& runs, const st
     std::vector<std::string> inputs;
     for (const auto& c : runs) inputs.push_back(c->input);
     std::vector<Validation> v = validate(inputs);
-    for (size_t i = 0; i < v.size(); ++i) CHECK_MESSAGE(v[i].codes.count(cases[i].code), cases[i].fragment << " (" << cases[i].code << "): " << v[i].text);
+    for (size_t i = 0; i < v.size(); ++i) {
+        const std::string label = std::string(cases[i].fragment) + " (" + cases[i].code + "): " + v[i].text;
+        CHECK_MESSAGE(v[i].codes.count(cases[i].code), label);
+    }
 }
 
 }  // namespace
@@ -1290,6 +1293,18 @@ TEST_CASE("bad input: schema errors in passed-through objects are refused, namin
          set("/meshes/0/primitives/0/attributes/WEIGHTS_0", 1)},
         {"NODE_MATRIX_TRS", "nodes[0]: has both matrix and translation, rotation or scale",
          [](Json& j) { j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}; j["nodes"][0]["scale"] = {1, 1, 1}; }},
+        {"NODE_MATRIX_NON_TRS", "nodes[0].matrix: is not a translation, rotation and scale", set("/nodes/0/matrix", std::vector<double>(16, 0.0))},
+        {"NODE_MATRIX_NON_TRS", "nodes[0].matrix: is not a translation, rotation and scale",  // a shear
+         set("/nodes/0/matrix", {1, 0, 0, 0, 0.5, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1})},
+        {"NODE_MATRIX_NON_TRS", "nodes[0].matrix: is not a translation, rotation and scale",  // a projection row
+         set("/nodes/0/matrix", {1, 0, 0, 0.1, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1})},
+        {"UNSATISFIED_DEPENDENCY", "nodes[1]: has a skin but no mesh",
+         [](Json& j) { j["skins"] = {{{"joints", {0}}}}; j["nodes"][1]["skin"] = 0; }},
+        {"UNRESOLVED_REFERENCE", "materials[0].extensions.KHR_materials_clearcoat.clearcoatTexture.index: textures[9] out of range",
+         [](Json& j) {
+             j["extensionsUsed"] = {"KHR_materials_clearcoat"};
+             j["materials"][0]["extensions"] = {{"KHR_materials_clearcoat", {{"clearcoatFactor", 1}, {"clearcoatTexture", {{"index", 9}}}}}};
+         }},
         {"VALUE_NOT_IN_RANGE", "nodes[0].rotation: element 3 is outside [-1, 1]", set("/nodes/0/rotation", {0, 0, 0, 2})},
         {"ROTATION_NON_UNIT", "nodes[0].rotation: is not a unit quaternion", set("/nodes/0/rotation", {0, 0, 0.5, 0.5})},
         {"ACCESSOR_NORMALIZED_INVALID", "accessors[1]: is normalized, but not of (unsigned) bytes or shorts", set("/accessors/1/normalized", true)},
@@ -1328,6 +1343,31 @@ TEST_CASE("bad input: an animation input accessor without min/max gets them from
     std::vector<Validation> v = validate(std::vector<std::string>{c.input});
     if (!v.empty()) CHECK_MESSAGE(v[0].codes.count("ANIMATION_SAMPLER_INPUT_ACCESSOR_WITHOUT_BOUNDS"), v[0].text);
     c.succeeds();
+}
+
+TEST_CASE("bad input: TRS matrices as exporters write them are accepted (NODE_MATRIX_NON_TRS is not over-eager)") {
+    // Rotations about a tilted axis, scales (one mirrored), translations, in single precision.
+    for (int k = 0; k < 6; ++k) {
+        BadCase c;
+        Model m = passThroughModel();
+        double angle = 0.3 + 1.1 * k, ax = 0.48, ay = 0.6, az = 0.64;  // a unit axis
+        double x = ax * std::sin(angle / 2), y = ay * std::sin(angle / 2), z = az * std::sin(angle / 2), w = std::cos(angle / 2);
+        double sc[3] = {k == 3 ? -2.0 : 2.0, 0.001 + k, 0.5};
+        double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y), 2 * (x * y - w * z), 1 - 2 * (x * x + z * z),
+                       2 * (y * z + w * x),     2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)};
+        Json matrix = Json::array();
+        for (int col = 0; col < 3; ++col) {
+            for (int row = 0; row < 3; ++row) matrix.push_back(float(r[3 * col + row] * sc[col]));
+            matrix.push_back(0);
+        }
+        for (double t : {3.0 * k, -7.25, 1e3 * k}) matrix.push_back(float(t));
+        matrix.push_back(1);
+        m.json["nodes"][0]["matrix"] = matrix;
+        c.gltf(m);
+        std::vector<Validation> v = validate(std::vector<std::string>{c.input});
+        if (!v.empty()) CHECK_MESSAGE(v[0].errors == 0, v[0].text);
+        c.succeeds();
+    }
 }
 
 TEST_CASE("bad input: lossless schema repairs give an output without validator errors") {

@@ -639,6 +639,12 @@ private:
         number(mat, "alphaCutoff", where, 0.0, INFINITY);
         if (const Json* ds = member(mat, "doubleSided"))
             if (!ds->is_boolean()) bad(where + ".doubleSided", "is not a boolean");
+        // The KHR_materials_* textures (clearcoatTexture, sheenColorTexture, ...) name textures too.
+        if (const Json* ext = member(mat, "extensions"))
+            for (auto e = ext->begin(); e != ext->end(); ++e)
+                if (e.key().compare(0, 14, "KHR_materials_") == 0)
+                    for (auto t = e.value().begin(); t != e.value().end(); ++t)
+                        if (endsWith(t.key(), "Texture")) textureInfo(e.value(), t.key().c_str(), texture_count, where + ".extensions." + e.key());
         material_sets_[m] = sets;
     }
 
@@ -701,6 +707,56 @@ private:
         return false;
     }
 
+    // The Khronos validator's test (NODE_MATRIX_NON_TRS, its isTrsDecomposable): the last row
+    // 0 0 0 1, a non-zero determinant, and the matrix rebuilt from its decomposition with the
+    // same infinity norm, in single precision. Refused only at twice its threshold: a real
+    // exporter's matrix the validator accepts must not be refused for a rounding difference.
+    static bool trsDecomposable(const Json& matrix) {
+        float a[16];
+        for (size_t i = 0; i < 16; ++i) a[i] = float(matrix[i].get<double>());  // 16 numbers (node())
+        if (a[3] != 0.0f || a[7] != 0.0f || a[11] != 0.0f || a[15] != 1.0f) return false;
+        double n01 = double(a[0]) * a[5] - double(a[1]) * a[4], n02 = double(a[0]) * a[6] - double(a[2]) * a[4],
+               n03 = double(a[0]) * a[7] - double(a[3]) * a[4], n12 = double(a[1]) * a[6] - double(a[2]) * a[5],
+               n13 = double(a[1]) * a[7] - double(a[3]) * a[5], n23 = double(a[2]) * a[7] - double(a[3]) * a[6];
+        double det = -(a[9] * n23 - a[10] * n13 + a[11] * n12) * a[12] + (a[8] * n23 - a[10] * n03 + a[11] * n02) * a[13] -
+                     (a[8] * n13 - a[9] * n03 + a[11] * n01) * a[14] + (a[8] * n12 - a[9] * n02 + a[10] * n01) * a[15];
+        if (det == 0.0) return false;
+        double s[3];
+        for (int c = 0; c < 3; ++c) s[c] = std::sqrt(double(a[4 * c]) * a[4 * c] + double(a[4 * c + 1]) * a[4 * c + 1] + double(a[4 * c + 2]) * a[4 * c + 2]);
+        if (det < 0) s[0] = -s[0];
+        double f[9];  // the rotation, column-major
+        for (int c = 0; c < 3; ++c)
+            for (int r = 0; r < 3; ++r) f[3 * c + r] = a[4 * c + r] / s[c];
+        double q[4];  // x y z w
+        double trace = f[0] + f[4] + f[8];
+        if (trace > 0) {
+            double c = std::sqrt(trace + 1);
+            q[3] = c * 0.5;
+            c = 0.5 / c;
+            q[0] = (f[5] - f[7]) * c, q[1] = (f[6] - f[2]) * c, q[2] = (f[1] - f[3]) * c;
+        } else {
+            int b = f[0] < f[4] ? (f[4] < f[8] ? 2 : 1) : (f[0] < f[8] ? 2 : 0), i = (b + 1) % 3, j = (b + 2) % 3;
+            double c = std::sqrt(f[b * 3 + b] - f[i * 3 + i] - f[j * 3 + j] + 1);
+            q[b] = c * 0.5;
+            c = 0.5 / c;
+            q[3] = (f[i * 3 + j] - f[j * 3 + i]) * c, q[i] = (f[b * 3 + i] + f[i * 3 + b]) * c, q[j] = (f[b * 3 + j] + f[j * 3 + b]) * c;
+        }
+        double x = q[0], y = q[1], z = q[2], w = q[3];
+        double r[16] = {1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y), 0,
+                        2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x), 0,
+                        2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y), 0,
+                        a[12], a[13], a[14], 1};
+        for (int c = 0; c < 3; ++c)
+            for (int k = 0; k < 4; ++k) r[4 * c + k] *= s[c];
+        auto norm = [](const auto* m) {  // the largest column sum of absolute values
+            double best = 0;
+            for (int c = 0; c < 4; ++c)
+                best = std::max(best, double(std::fabs(m[4 * c]) + std::fabs(m[4 * c + 1]) + std::fabs(m[4 * c + 2]) + std::fabs(m[4 * c + 3])));
+            return best;
+        };
+        return std::fabs(norm(r) - norm(a)) < 0.0001;  // NaN (no rotation inside) fails
+    }
+
     // camera in range; matrix or TRS, not both; rotation a unit quaternion; weights one per morph target.
     void nodeSchema(size_t n, size_t camera_count) const {
         const Json& node = json_["nodes"][n];
@@ -715,8 +771,11 @@ private:
                 if (q < -1.0 || q > 1.0) bad(where + ".rotation", "element " + std::to_string(i) + " is outside [-1, 1]");
                 sum += q * q;
             }
-            if (!(std::fabs(std::sqrt(sum) - 1.0) <= 0.00674)) bad(where + ".rotation", "is not a unit quaternion");
+            if (!(std::fabs(std::sqrt(sum) - 1.0) <= 0.00769)) bad(where + ".rotation", "is not a unit quaternion");  // the validator's tolerance
         }
+        if (const Json* m = member(node, "matrix"))
+            if (!trsDecomposable(*m)) bad(where + ".matrix", "is not a translation, rotation and scale");
+        if (member(node, "skin") && !member(node, "mesh")) bad(where, "has a skin but no mesh");
         if (const Json* w = member(node, "weights")) {
             const Json* mesh = member(node, "mesh");
             size_t targets = 0;
