@@ -1311,6 +1311,18 @@ TEST_CASE("bad input: schema errors in passed-through objects are refused, namin
         {"MESH_PRIMITIVE_INDICES_ACCESSOR_WITH_BYTESTRIDE",
          "meshes[0].primitives[0].indices: accessors[2]: its bufferView has a byteStride, which index data may not have",
          set("/bufferViews/2/byteStride", 4)},
+        // bufferViews and accessor layout
+        {"TYPE_MISMATCH", "bufferViews[0].target: is not an integer", set("/bufferViews/0/target", "ARRAY_BUFFER")},
+        {"VALUE_MULTIPLE_OF", "bufferViews[4].byteStride: 14 is not a multiple of 4 in [4, 252]",
+         [](Json& j) { j["bufferViews"].push_back({{"buffer", 0}, {"byteLength", 28}, {"byteStride", 14}}); }},
+        {"UNSATISFIED_DEPENDENCY", "accessors[0]: has a byteOffset but no bufferView",
+         [](Json& j) { j["accessors"][0].erase("bufferView"); j["accessors"][0]["byteOffset"] = 0; }},
+        {"ACCESSOR_OFFSET_ALIGNMENT", "accessors[1]: byteOffset 2 (302 in its buffer) is not a multiple of its component size 4",
+         [](Json& j) { j["accessors"][1]["byteOffset"] = 2; j["accessors"][1]["count"] = 24; }},
+        {"ACCESSOR_TOTAL_OFFSET_ALIGNMENT", "accessors[1]: byteOffset 0 (302 in its buffer) is not a multiple of its component size 4",
+         [](Json& j) { j["bufferViews"][1]["byteOffset"] = 302; j["bufferViews"][1]["byteLength"] = 298; j["accessors"][1]["count"] = 24; }},
+        {"MESH_PRIMITIVE_ACCESSOR_WITHOUT_BYTESTRIDE", "meshes[0].primitives[0].attributes.NORMAL: bufferViews[0] holds 2 vertex accessors but has no byteStride",
+         set("/accessors/1/bufferView", 0)},
         // a non-root scene node whose root another scene lists: which scene shows it is a guess
         {"SCENE_NON_ROOT_NODE", "scenes[0].nodes[0]: nodes[0] is not a root (a child of nodes[2])",
          [](Json& j) {
@@ -1405,6 +1417,7 @@ TEST_CASE("bad input: lossless schema repairs give an output without validator e
              j["nodes"].push_back({{"name", "parent"}, {"children", {0}}});
              j["scenes"][0]["nodes"] = {0, 1, 2};
          }},
+        {"VALUE_NOT_IN_RANGE", "bufferViews[0]: byteStride 0 dropped (tightly packed)", set("/bufferViews/0/byteStride", 0)},
         // accessor bounds are derived from the data
         {"MESH_PRIMITIVE_POSITION_ACCESSOR_WITHOUT_BOUNDS", "accessors[0]: min/max missing; taken from the data",
          [](Json& j) { j["accessors"][0].erase("min"); j["accessors"][0].erase("max"); }},

@@ -133,7 +133,16 @@ private:
             if (const Json* bound = member(acc, key)) numbers(*bound, 0, where + "." + key);
         size_t elem = elementSize(int(ct->get<int64_t>()), type->get<std::string>());
         int64_t view = index(acc, "bufferView", view_count_, where, "bufferViews");
-        if (view >= 0) elements(acc, view, size_t(n), elem, where);
+        if (view >= 0) {
+            elements(acc, view, size_t(n), elem, where);
+            // Readers may map the data as typed arrays (ACCESSOR_OFFSET_ALIGNMENT, ACCESSOR_TOTAL_OFFSET_ALIGNMENT).
+            size_t cs = componentSize(int(ct->get<int64_t>()));
+            int64_t offset = count(acc, "byteOffset", 0, where);
+            int64_t total = offset + count(json_["bufferViews"][size_t(view)], "byteOffset", 0, item("bufferViews", view));
+            if (offset % int64_t(cs) || total % int64_t(cs))
+                bad(where, "byteOffset " + std::to_string(offset) + " (" + std::to_string(total) + " in its buffer) is not a multiple of its component size " +
+                               std::to_string(cs));
+        }
         if (const Json* sparse = member(acc, "sparse")) {
             std::string at = where + ".sparse";
             if (!sparse->is_object()) bad(at, "is not an object");
@@ -493,8 +502,49 @@ private:
             if (has_uri == has_view) bad(where, has_uri ? "has both uri and bufferView" : "has neither uri nor bufferView");
             if (has_view && !member(image, "mimeType")) bad(where, "has a bufferView but no mimeType");
         }
+        for (size_t v = 0; v < view_count_; ++v) {
+            const Json& view = json_["bufferViews"][v];
+            std::string where = item("bufferViews", int64_t(v));
+            if (const Json* target = member(view, "target"))
+                if (!target->is_number_integer()) bad(where + ".target", "is not an integer");
+            if (const Json* stride = member(view, "byteStride"))
+                if (!stride->is_number_integer() || stride->get<int64_t>() < 4 || stride->get<int64_t>() > 252 || stride->get<int64_t>() % 4)
+                    bad(where + ".byteStride", stride->dump() + " is not a multiple of 4 in [4, 252]");
+        }
+        for (size_t a = 0; a < accessor_count_; ++a)
+            if (member(json_["accessors"][a], "byteOffset") && !member(json_["accessors"][a], "bufferView"))
+                bad(item("accessors", int64_t(a)), "has a byteOffset but no bufferView");
+        sharedVertexViews();
         for (size_t m = 0; m < mesh_count_; ++m) morphCounts(m);
         for (size_t n = 0; n < node_count_; ++n) nodeSchema(n, camera_count);
+    }
+
+    // Two vertex-attribute accessors in one bufferView need its byteStride: without one, a reader
+    // cannot tell the layout (MESH_PRIMITIVE_ACCESSOR_WITHOUT_BYTESTRIDE).
+    void sharedVertexViews() const {
+        std::map<int64_t, std::set<int64_t>> users;  // view -> vertex accessors in it
+        std::map<int64_t, std::string> first;        // view -> an attribute naming it, for the message
+        auto note = [&](const Json& dict, const std::string& where) {
+            for (auto it = dict.begin(); it != dict.end(); ++it) {
+                const Json* view = member(accessorJson(it.value().get<int64_t>()), "bufferView");
+                if (!view) continue;
+                users[view->get<int64_t>()].insert(it.value().get<int64_t>());
+                first.emplace(view->get<int64_t>(), where + "." + it.key());
+            }
+        };
+        for (size_t m = 0; m < mesh_count_; ++m) {
+            const Json& prims = json_["meshes"][m]["primitives"];
+            for (size_t p = 0; p < prims.size(); ++p) {
+                std::string at = item("meshes", int64_t(m)) + ".primitives[" + std::to_string(p) + "]";
+                note(prims[p]["attributes"], at + ".attributes");
+                if (const Json* targets = member(prims[p], "targets"))
+                    for (size_t k = 0; k < targets->size(); ++k) note((*targets)[k], at + ".targets[" + std::to_string(k) + "]");
+            }
+        }
+        for (const auto& [view, accessors] : users)
+            if (accessors.size() > 1 && !member(json_["bufferViews"][size_t(view)], "byteStride"))
+                bad(first[view], item("bufferViews", view) + " holds " + std::to_string(accessors.size()) +
+                                     " vertex accessors but has no byteStride");
     }
 
     const Json* optionalString(const Json& obj, const char* key, const std::string& where) const {
@@ -914,6 +964,15 @@ void repairDocument(Document& doc) {
             if (scene["nodes"].empty()) scene.erase("nodes");
         }
     rootSceneNodes(doc, repaired);
+    // byteStride 0 (glTF 1.0's "tightly packed") says what no byteStride says.
+    if (json.contains("bufferViews") && json["bufferViews"].is_array())
+        for (size_t v = 0; v < json["bufferViews"].size(); ++v) {
+            Json& view = json["bufferViews"][v];
+            if (view.is_object() && view.contains("byteStride") && view["byteStride"] == 0) {
+                view.erase("byteStride");
+                repaired(item("bufferViews", int64_t(v)), "byteStride 0 dropped (tightly packed)");
+            }
+        }
     // Empty arrays the schema gives at least one item (EMPTY_ENTITY) say nothing: dropped.
     for (const char* key : {"children", "weights"})
         if (json.contains("nodes") && json["nodes"].is_array())
