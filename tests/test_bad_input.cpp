@@ -1183,6 +1183,16 @@ Model passThroughModel() {
     return m;
 }
 
+// One animation of these channels (node, path), its sampler's accessors implicit zeros.
+void animate(Json& j, const std::vector<std::pair<int, const char*>>& channels) {
+    size_t input = j["accessors"].size();
+    j["accessors"].push_back({{"componentType", 5126}, {"type", "SCALAR"}, {"count", 2}, {"min", {0}}, {"max", {0}}});
+    j["accessors"].push_back({{"componentType", 5126}, {"type", "VEC4"}, {"count", 2}});
+    Json list = Json::array();
+    for (const auto& channel : channels) list.push_back({{"sampler", 0}, {"target", {{"node", channel.first}, {"path", channel.second}}}});
+    j["animations"] = Json::array({Json{{"samplers", Json::array({Json{{"input", input}, {"output", input + 1}}})}, {"channels", list}}});
+}
+
 struct SchemaCase {
     const char* code;      // the validator's error code in the input
     const char* fragment;  // refused: the message after "model.gltf: "; repaired: the warning's
@@ -1323,6 +1333,17 @@ TEST_CASE("bad input: schema errors in passed-through objects are refused, namin
          [](Json& j) { j["bufferViews"][1]["byteOffset"] = 302; j["bufferViews"][1]["byteLength"] = 298; j["accessors"][1]["count"] = 24; }},
         {"MESH_PRIMITIVE_ACCESSOR_WITHOUT_BYTESTRIDE", "meshes[0].primitives[0].attributes.NORMAL: bufferViews[0] holds 2 vertex accessors but has no byteStride",
          set("/accessors/1/bufferView", 0)},
+        // animation channels (the sampler's accessors hold implicit zeros)
+        {"ANIMATION_DUPLICATE_TARGETS", "animations[0].channels[1].target: animates nodes[0] translation as channels[0] does",
+         [](Json& j) { animate(j, {{0, "translation"}, {0, "translation"}}); }},
+        {"ANIMATION_CHANNEL_TARGET_NODE_MATRIX", "animations[0].channels[0].target: animates the rotation of nodes[0], which has a matrix",
+         [](Json& j) {
+             j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+             animate(j, {{0, "rotation"}});
+         }},
+        {"ANIMATION_CHANNEL_TARGET_NODE_WEIGHTS_NO_MORPHS",
+         "animations[0].channels[0].target: animates the weights of nodes[0], whose mesh has no morph targets",
+         [](Json& j) { animate(j, {{0, "weights"}}); }},
         // a non-root scene node whose root another scene lists: which scene shows it is a guess
         {"SCENE_NON_ROOT_NODE", "scenes[0].nodes[0]: nodes[0] is not a root (a child of nodes[2])",
          [](Json& j) {

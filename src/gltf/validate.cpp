@@ -453,15 +453,30 @@ private:
                 if (!interpolation->is_string()) bad(at, "interpolation is not a string");
         }
         array(*channels, where + ".channels");
+        std::map<std::pair<int64_t, std::string>, size_t> targets;  // (node, path) -> channel
         for (size_t c = 0; c < channels->size(); ++c) {
             const Json& channel = (*channels)[c];
             std::string at = where + ".channels[" + std::to_string(c) + "]";
             if (!channel.is_object()) bad(at, "is not an object");
             index(channel, "sampler", samplers->size(), at, "samplers", true);
             const Json& target = object(channel, "target", at);
-            index(target, "node", node_count_, at + ".target", "nodes");  // absent with KHR_animation_pointer
+            int64_t node = index(target, "node", node_count_, at + ".target", "nodes");  // absent with KHR_animation_pointer
             const Json* path = member(target, "path");
             if (!path || !path->is_string()) bad(at + ".target", "path missing or not a string");
+            if (node < 0) continue;
+            // Errors the output would carry (ANIMATION_DUPLICATE_TARGETS, ANIMATION_CHANNEL_TARGET_NODE_MATRIX,
+            // ANIMATION_CHANNEL_TARGET_NODE_WEIGHTS_NO_MORPHS).
+            const std::string& p = path->get_ref<const std::string&>();
+            auto [it, fresh] = targets.emplace(std::make_pair(node, p), c);
+            if (!fresh) bad(at + ".target", "animates " + item("nodes", node) + " " + p + " as channels[" + std::to_string(it->second) + "] does");
+            const Json& n = json_["nodes"][size_t(node)];
+            if ((p == "translation" || p == "rotation" || p == "scale") && member(n, "matrix"))
+                bad(at + ".target", "animates the " + p + " of " + item("nodes", node) + ", which has a matrix");
+            if (p == "weights") {
+                const Json* mesh = member(n, "mesh");
+                const Json* morphs = mesh ? member(json_["meshes"][size_t(mesh->get<int64_t>())]["primitives"][0], "targets") : nullptr;
+                if (!morphs) bad(at + ".target", "animates the weights of " + item("nodes", node) + ", whose mesh has no morph targets");
+            }
         }
     }
 
