@@ -476,6 +476,33 @@ Json canonicalSampler(const Gltf& g, const Json& s) {
     return c;
 }
 
+// The input's nodes as gltf-lod's input repair leaves them (README, "untrusted input"): a node a
+// scene lists that is not a root, and whose root no scene lists, is detached from its parent (what
+// viewers draw: the scene's entry, without the parent's transform). Written here from the rule, not
+// from the code, so that the node checks compare against what the output must hold.
+Json repairedNodes(const Json& doc) {
+    Json nodes = doc.value("nodes", Json::array());
+    std::vector<size_t> parent(nodes.size(), SIZE_MAX);
+    for (size_t p = 0; p < nodes.size(); ++p)
+        for (const Json& c : nodes[p].value("children", Json::array())) parent[c.get<size_t>()] = p;
+    std::set<size_t> listed;
+    for (const Json& scene : doc.value("scenes", Json::array()))
+        for (const Json& n : scene.value("nodes", Json::array())) listed.insert(n.get<size_t>());
+    for (size_t n : listed) {
+        if (parent[n] == SIZE_MAX) continue;
+        size_t root = n;
+        while (parent[root] != SIZE_MAX) root = parent[root];
+        if (listed.count(root)) continue;
+        Json& p = nodes[parent[n]];
+        Json kept = Json::array();
+        for (const Json& c : p["children"])
+            if (c.get<size_t>() != n) kept.push_back(c);
+        if (kept.empty()) p.erase("children");
+        else p["children"] = kept;
+    }
+    return nodes;
+}
+
 // Everything but the mesh data and the nodes that got LODs is unchanged.
 void checkRoundTrip(const Gltf& in, const Gltf& out, const std::vector<NodeLods>& chains, bool keep_image_uris = true) {
     Json a = canonical(in, keep_image_uris), b = canonical(out, keep_image_uris);
@@ -497,7 +524,7 @@ void checkRoundTrip(const Gltf& in, const Gltf& out, const std::vector<NodeLods>
         by_node[ch.node] = &ch;
         for (size_t n : ch.nodes) lod_owner[n] = ch.node;
     }
-    const Json& in_nodes = in.arr("nodes");
+    const Json in_nodes = repairedNodes(in.doc);
     for (size_t i = 0; i < in_nodes.size(); ++i) {
         INFO("node[" << i << "]");
         Json x = in_nodes[i], y = out.doc["nodes"][i];
@@ -899,16 +926,18 @@ Checked processAndCheck(const std::string& input, const std::string& output, con
     return c;
 }
 
-// --emit files: `output` is LOD0 and <stem>_LOD<k><ext> level k, for k up to the longest chain of
-// `expected` (the chains of the MSFT_lod output of the same run). In level k's file every node
-// that has a chain shows a mesh with the triangle count of that chain's level k (its last level
-// when shorter), whose vertices are vertices of the reference's mesh and which has no crack; the
-// nodes are the input's, no MSFT_lod. Returns every file written.
-std::vector<std::string> checkLevelFiles(const Gltf& reference, const std::string& output, const std::vector<NodeLods>& expected) {
-    size_t levels = 0;
-    for (const NodeLods& ch : expected) levels = std::max(levels, ch.meshes.size() - 1);
+// --emit files: `output` is LOD0 and <stem>_LOD<k><ext> level k, for k up to `asked`, the most
+// levels a mesh asks for (so that --print-outputs knows the files before any work), whatever the
+// chains of `expected` (the chains of the MSFT_lod output of the same run) reach. In level k's
+// file every node that has a chain shows a mesh with the triangle count of that chain's level k
+// (its last level when shorter), whose vertices are vertices of the reference's mesh and which has
+// no crack; the nodes are the input's, no MSFT_lod. Returns every file written.
+std::vector<std::string> checkLevelFiles(const Gltf& reference, const std::string& output, const std::vector<NodeLods>& expected,
+                                         size_t asked) {
+    size_t levels = asked;
+    for (const NodeLods& ch : expected) REQUIRE(ch.meshes.size() - 1 <= asked);
     std::vector<std::string> files;
-    const Json& in_nodes = reference.arr("nodes");
+    const Json in_nodes = repairedNodes(reference.doc);
     for (size_t k = 0; k <= levels + 1; ++k) {
         std::string path = output;
         if (k > 0) path = path.substr(0, path.rfind('.')) + "_LOD" + std::to_string(k) + path.substr(path.rfind('.'));
@@ -1937,7 +1966,10 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
             Run rf = runOn(model, "-o " + quote(files_out) + " -q --jobs 2 --emit files");
             INFO(rf.out);
             REQUIRE(rf.code == 0);
-            for (const std::string& f : checkLevelFiles(*c.reference, files_out, c.chains)) emitted.push_back({ins.size(), f});
+            // The default --levels (3) for every mesh: three level files when a node draws a mesh.
+            size_t asked = 0;
+            for (const Json& node : c.reference->arr("nodes")) asked = node.contains("mesh") ? 3 : asked;
+            for (const std::string& f : checkLevelFiles(*c.reference, files_out, c.chains, asked)) emitted.push_back({ins.size(), f});
         }
         // A second run over the output (--existing-lods keep, the default) writes the same chains.
         std::string again = (dir / ("again" + ext(model))).string();
@@ -2009,7 +2041,7 @@ TEST_CASE("pipeline: --emit nodes and --emit files on every sample") {
         Run r = runOn(sample(s), "-o " + quote(files_out) + " -q --emit files");
         INFO(r.out);
         REQUIRE(r.code == 0);
-        std::vector<std::string> files = checkLevelFiles(*c.reference, files_out, c.chains);
+        std::vector<std::string> files = checkLevelFiles(*c.reference, files_out, c.chains, 3);
         CHECK(files.size() == 4);  // LOD0 and the three levels of every sample
         outputs.push_back(nodes_out);
         outputs.insert(outputs.end(), files.begin(), files.end());
