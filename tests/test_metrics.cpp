@@ -560,3 +560,35 @@ TEST_CASE("metrics: strided normals and missing triangles") {
     CHECK(d.forward.mean_shading_deviation == doctest::Approx(kPi));
     CHECK(d.backward.mean_shading_deviation == 0);
 }
+
+TEST_CASE("metrics: the normal deviation is the mean of both directions, which differ") {
+    // A: the unit square in z = 0, facing +z. B: the same square, plus a copy one unit above it
+    // facing -z. Forward (A's samples): the nearest face of B is always the coincident square,
+    // so every angle is 0. Backward (B's samples): half of them (the two squares are the same
+    // triangles, so they get the same face samples) lie on the coincident square (angle 0), the
+    // other half on the flipped copy, whose nearest face of A is straight below it and faces the
+    // other way (angle pi). So forward = 0, backward = pi / 2, and the symmetric value, the
+    // average of the two directions, is pi / 4 (a one-sided value would be 0). The sample plan
+    // rounds its per-face counts (the two halves differ by a few of ~10^5 face samples): 1e-4.
+    TriangleMesh a = flatSquare(1, 0.0f), b = flatSquare(1, 0.0f), top = flatSquare(1, 1.0f);
+    uint32_t base = uint32_t(b.positions.size() / 3);
+    b.positions.insert(b.positions.end(), top.positions.begin(), top.positions.end());
+    for (size_t t = 0; t < top.indices.size(); t += 3) {
+        b.indices.push_back(base + top.indices[t]);
+        b.indices.push_back(base + top.indices[t + 2]);  // reversed winding: faces -z
+        b.indices.push_back(base + top.indices[t + 1]);
+    }
+    SurfaceDeviation d = compareSurfaces(a.view(), b.view());
+    CHECK(d.forward.mean_normal_deviation < 1e-12);
+    CHECK(d.backward.mean_normal_deviation == doctest::Approx(kPi / 2).epsilon(1e-4));
+    CHECK(d.mean_normal_deviation == doctest::Approx(kPi / 4).epsilon(1e-4));
+    // And the other way round: the same value (the symmetric one does not depend on the order).
+    SurfaceDeviation r = compareSurfaces(b.view(), a.view());
+    CHECK(r.forward.mean_normal_deviation == doctest::Approx(kPi / 2).epsilon(1e-4));
+    CHECK(r.backward.mean_normal_deviation < 1e-12);
+    CHECK(r.mean_normal_deviation == doctest::Approx(kPi / 4).epsilon(1e-4));
+    CHECK(d.mean_normal_deviation == 0.5 * (d.forward.mean_normal_deviation + d.backward.mean_normal_deviation));
+    // The distances are one-sided the other way: B's flipped copy is 1 from A.
+    CHECK(d.forward.hausdorff < 1e-12);
+    CHECK(d.backward.hausdorff == doctest::Approx(1.0).epsilon(1e-12));
+}
