@@ -250,3 +250,30 @@ TEST_CASE("shape metrics: a third face on an edge is a new non-manifold edge") {
     CHECK(e.opened_border_edges == 2);  // the tetrahedron has no border
     CHECK(gltflod::newBorderEdges(l.view(), l.view()).new_nonmanifold_edges == 0);
 }
+
+TEST_CASE("shape metrics: a face turned by 100 degrees is folded, one turned by 80 is not") {
+    // Original: the unit square in z = 0 facing +z (every nearest face has normal +z). Level: two
+    // triangles hinged on the x axis, each (0,0,0), (1,0,0), (0.5, 0.5 cos a, 0.5 sin a), whose
+    // normal (0, -sin a, cos a) is turned by a from +z; area 1/4 each. A face is folded when its
+    // normal and its nearest original face's are more than 90 degrees apart (dot < 0): the one
+    // turned by 100 degrees (dot = cos 100 = -0.17) is, whole; the one turned by 80 is not.
+    Mesh o;
+    o.add(0, 0, 0), o.add(1, 0, 0), o.add(1, 1, 0), o.add(0, 1, 0);
+    o.tri(0, 1, 2), o.tri(0, 2, 3);
+    const double deg = 3.14159265358979323846 / 180;
+    Mesh l;
+    for (double a : {100 * deg, 80 * deg}) {
+        uint32_t p = l.add(0, 0, 0), q = l.add(1, 0, 0);
+        uint32_t r = l.add(0.5f, float(0.5 * std::cos(a)), float(0.5 * std::sin(a)));
+        l.tri(p, q, r);
+    }
+    for (uint32_t s : {1u, 4u}) {
+        CAPTURE(s);
+        FoldedArea f = gltflod::foldedArea(o.view(), l.view(), {s});
+        CHECK(f.faces == 2);
+        CHECK(f.level_area == doctest::Approx(0.5).epsilon(1e-6));
+        CHECK(f.folded_faces == 1);
+        CHECK(f.folded_area == doctest::Approx(0.25).epsilon(1e-6));
+        CHECK(f.fraction == doctest::Approx(0.5).epsilon(1e-6));
+    }
+}
