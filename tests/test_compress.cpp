@@ -849,3 +849,210 @@ TEST_CASE("compression: --quantize puts the dequantization on a node only when n
         checkValid({out});
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// The compression grids on small hand-built inputs, with exact expectations (docs/MUTATION.md)
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+// An n x n grid of quads (two triangles each), vertex (i, j) = (i, j) / n in [0, 1]^2.
+std::vector<uint32_t> gridIndices(uint32_t n) {
+    std::vector<uint32_t> idx;
+    for (uint32_t j = 0; j < n; ++j)
+        for (uint32_t i = 0; i < n; ++i) {
+            uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+            idx.insert(idx.end(), {a, b, d, a, d, c});
+        }
+    return idx;
+}
+
+struct FloatAttribute {
+    std::string name, type;  // "POSITION", "VEC3"
+    std::vector<float> values;
+};
+
+// One mesh of one indexed triangle primitive on node 0, as a GLB. With `skinned`, JOINTS_0 (all
+// joint 0) is added and node 0 has skin 0, whose one joint is node 1.
+std::string smallGlb(const std::vector<FloatAttribute>& attributes, const std::vector<uint32_t>& indices, bool skinned) {
+    Json doc = {{"asset", {{"version", "2.0"}}}, {"scene", 0}, {"scenes", {{{"nodes", {0}}}}}};
+    std::string bin;
+    Json prim = {{"mode", 4}, {"attributes", Json::object()}};
+    auto view = [&](const void* data, size_t bytes, int target) {
+        doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes}, {"target", target}});
+        bin.append(static_cast<const char*>(data), bytes);
+        while (bin.size() % 4) bin += '\0';
+        return doc["bufferViews"].size() - 1;
+    };
+    size_t count = 0;
+    for (const FloatAttribute& a : attributes) {
+        size_t k = a.type == "VEC2" ? 2 : a.type == "VEC3" ? 3 : 4;
+        count = a.values.size() / k;
+        Json lo = Json::array(), hi = Json::array();
+        for (size_t c = 0; c < k; ++c) {
+            float mn = a.values[c], mx = a.values[c];
+            for (size_t v = 0; v < count; ++v) mn = std::min(mn, a.values[v * k + c]), mx = std::max(mx, a.values[v * k + c]);
+            lo.push_back(mn), hi.push_back(mx);
+        }
+        size_t bv = view(a.values.data(), a.values.size() * 4, 34962);
+        doc["accessors"].push_back({{"bufferView", bv}, {"componentType", 5126}, {"count", count}, {"type", a.type}, {"min", lo}, {"max", hi}});
+        prim["attributes"][a.name] = doc["accessors"].size() - 1;
+    }
+    if (skinned) {
+        std::vector<uint8_t> joints(count * 4, 0);
+        size_t bv = view(joints.data(), joints.size(), 34962);
+        doc["accessors"].push_back({{"bufferView", bv}, {"componentType", 5121}, {"count", count}, {"type", "VEC4"}});
+        prim["attributes"]["JOINTS_0"] = doc["accessors"].size() - 1;
+    }
+    size_t iv = view(indices.data(), indices.size() * 4, 34963);
+    doc["accessors"].push_back({{"bufferView", iv}, {"componentType", 5125}, {"count", indices.size()}, {"type", "SCALAR"}});
+    prim["indices"] = doc["accessors"].size() - 1;
+    doc["meshes"] = Json::array({{{"primitives", Json::array({prim})}}});
+    doc["nodes"] = Json::array({{{"mesh", 0}}});
+    if (skinned) {
+        doc["nodes"][0]["skin"] = 0;
+        doc["nodes"].push_back({{"name", "joint"}});
+        doc["scenes"][0]["nodes"].push_back(1);
+        doc["skins"] = Json::array({{{"joints", {1}}}});
+    }
+    doc["buffers"] = Json::array({{{"byteLength", bin.size()}}});
+    return glbBytes(doc, bin);
+}
+
+// Whether every primitive of every mesh of the output is Draco-compressed.
+bool allDraco(const Gltf& g) {
+    size_t n = 0;
+    for (const Json& mesh : g.arr("meshes"))
+        for (const Json& prim : mesh["primitives"]) {
+            if (!prim.contains("extensions") || !prim["extensions"].contains("KHR_draco_mesh_compression")) return false;
+            ++n;
+        }
+    return n > 0;
+}
+
+}  // namespace
+
+TEST_CASE("compression: --quantize rounds a texture coordinate's 12-bit grid value k to round(k * 65535 / 4095)") {
+    // quantize.cpp: u in [0, 1] becomes k = round(u * 4095), stored as the normalized ushort
+    // round(k * 65535 / 4095) (so that it decodes to k / 4095 within 2^-17). k * 65535 / 4095 =
+    // 16 k + k / 273, so for k mod 273 >= 137 rounding and truncating differ by one: k = 200 is
+    // stored as 3201 (3200.73 rounded), not 3200. The grid's u, v values are k / 4095 for the k
+    // below (and one value off the grid, 0.3, float 0.3 is k = 1228.50005 -> 1229 -> 19668.502 -> 19669).
+    TempDir tmp;
+    const uint32_t n = 4;
+    const uint32_t ku[n + 1] = {0, 200, 1500, 2600, 4095}, kv[n + 1] = {150, 410, 1000, 3333, 4000};
+    std::vector<float> pos, uv;
+    for (uint32_t j = 0; j <= n; ++j)
+        for (uint32_t i = 0; i <= n; ++i) {
+            pos.insert(pos.end(), {float(i), float(j), 0.1f * float((i * 7 + j * 3) % 5)});
+            uv.push_back(i == 3 && j == 3 ? 0.3f : float(ku[i] / 4095.0));
+            uv.push_back(float(kv[j] / 4095.0));
+        }
+    std::string input = tmp / "uv.glb", out = tmp / "uv.q.glb";
+    writeBytes(input, smallGlb({{"POSITION", "VEC3", pos}, {"TEXCOORD_0", "VEC2", uv}}, gridIndices(n), false));
+    Run r = runOn(input, "--triangles 100000 --quantize -o " + quote(out));  // no level: every vertex stays
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    // The expected stored pairs, in any order (the output may reorder vertices).
+    std::vector<std::pair<uint32_t, uint32_t>> want, got;
+    auto stored = [](uint32_t k) { return uint32_t(std::lround(double(k) * 65535.0 / 4095.0)); };
+    for (uint32_t j = 0; j <= n; ++j)
+        for (uint32_t i = 0; i <= n; ++i) want.push_back({i == 3 && j == 3 ? 19669u : stored(ku[i]), stored(kv[j])});
+    CHECK(stored(200) == 3201);
+    Gltf q(out);
+    const Json& prim = q.doc["meshes"][0]["primitives"][0];
+    e2e::AccessorData t = q.accessor(prim["attributes"]["TEXCOORD_0"]);
+    REQUIRE(t.component_type == 5123);
+    REQUIRE(t.normalized);
+    REQUIRE(t.count == want.size());
+    for (size_t v = 0; v < t.count; ++v) {
+        uint16_t x[2];
+        memcpy(x, t.bytes.data() + v * t.elem_size, 4);
+        got.push_back({x[0], x[1]});
+    }
+    std::sort(want.begin(), want.end());
+    std::sort(got.begin(), got.end());
+    CHECK(got == want);
+}
+
+TEST_CASE("compression: --draco positions share one grid whose side is the group's widest extent, here y") {
+    // A 6 x 6 grid bent along x (z = 2 x^2), extents 1 (x), 10 (y) and 2 (z), and its levels: one mesh group, one
+    // explicit Draco grid for POSITION (draco_compress.cpp: origin = the group's minimum per
+    // component, side = its largest extent, 10). Every primitive is compressed (a grid whose side
+    // is the x extent would leave y values outside it: refused, left uncompressed), and every
+    // decoded position is within half a step, 10 / (2^14 - 1) / 2, of an input vertex per
+    // component (SESIMP's levels keep input positions).
+    TempDir tmp;
+    const uint32_t n = 6;
+    std::vector<float> pos;
+    for (uint32_t j = 0; j <= n; ++j)
+        for (uint32_t i = 0; i <= n; ++i)
+            pos.insert(pos.end(), {float(i) / n, 10.0f * float(j) / n - 5.0f, 2.0f * float(i * i) / float(n * n)});
+    float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+    for (size_t v = 0; v < pos.size() / 3; ++v)
+        for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], pos[v * 3 + c]), hi[c] = std::max(hi[c], pos[v * 3 + c]);
+    REQUIRE(hi[1] - lo[1] == 10.0f);
+    REQUIRE(hi[0] - lo[0] < hi[1] - lo[1]);
+    REQUIRE(hi[2] - lo[2] < hi[1] - lo[1]);
+    std::string input = tmp / "tall.glb", out = tmp / "tall.draco.glb";
+    writeBytes(input, smallGlb({{"POSITION", "VEC3", pos}}, gridIndices(n), false));
+    Run r = runOn(input, "--levels 2 --draco -o " + quote(out));
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    CHECK_MESSAGE(r.out.find("left uncompressed") == std::string::npos, r.out);
+    Gltf raw(out);
+    CHECK(allDraco(raw));
+    CHECK(raw.arr("meshes").size() >= 2);  // the mesh and at least one level: a group of several
+    gltflod::Document d = gltflod::readDocument(out);
+    const double half = 10.0 / 16383.0 / 2 * 1.001 + 1e-6;
+    size_t checked = 0;
+    for (const auto& mesh : d.json["meshes"])
+        for (const auto& prim : mesh["primitives"]) {
+            gltflod::AccessorData a = gltflod::readAccessor(d, prim["attributes"]["POSITION"].get<int64_t>());
+            REQUIRE(a.component_type == 5126);
+            const float* p = reinterpret_cast<const float*>(a.bytes.data());
+            for (size_t v = 0; v < a.count; ++v) {
+                bool near = false;
+                for (size_t u = 0; u < pos.size() / 3 && !near; ++u)
+                    near = std::fabs(p[v * 3] - pos[u * 3]) <= half && std::fabs(p[v * 3 + 1] - pos[u * 3 + 1]) <= half &&
+                           std::fabs(p[v * 3 + 2] - pos[u * 3 + 2]) <= half;
+                CHECK_MESSAGE(near, "decoded vertex " << v << " (" << p[v * 3] << ", " << p[v * 3 + 1] << ", " << p[v * 3 + 2]
+                                                      << ") is not within half a grid step of an input vertex");
+                ++checked;
+            }
+        }
+    CHECK(checked > (n + 1) * (n + 1));
+}
+
+TEST_CASE("compression: --draco skin weights are on the grid k / (2^12 - 1), rounded to keep their sum") {
+    // Every vertex weighs (0.75, 0.25, 0, 0). Draco's weights are snapped to k / 4095 (12 bits,
+    // draco_generic_bits) by largest remainder: 0.75 * 4095 = 3071.25 and 0.25 * 4095 = 1023.75
+    // floor to 3071 + 1023 = 4094, and the one step left goes to the larger remainder, so the
+    // decoded weights are exactly 3071 / 4095 and 1024 / 4095. (On a grid of 4094 steps the
+    // snapped 3071 / 4094 would decode as 3072 / 4095.)
+    TempDir tmp;
+    const uint32_t n = 3;
+    std::vector<float> pos, weights;
+    for (uint32_t j = 0; j <= n; ++j)
+        for (uint32_t i = 0; i <= n; ++i) {
+            pos.insert(pos.end(), {float(i), float(j), 0.25f * float((i + 2 * j) % 3)});
+            weights.insert(weights.end(), {0.75f, 0.25f, 0.0f, 0.0f});
+        }
+    std::string input = tmp / "skinned.glb", out = tmp / "skinned.draco.glb";
+    writeBytes(input, smallGlb({{"POSITION", "VEC3", pos}, {"WEIGHTS_0", "VEC4", weights}}, gridIndices(n), true));
+    Run r = runOn(input, "--triangles 100000 --draco -o " + quote(out));
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    Gltf raw(out);
+    REQUIRE(allDraco(raw));
+    gltflod::Document d = gltflod::readDocument(out);
+    const auto& prim = d.json["meshes"][0]["primitives"][0];
+    gltflod::AccessorData w = gltflod::readAccessor(d, prim["attributes"]["WEIGHTS_0"].get<int64_t>());
+    REQUIRE(w.component_type == 5126);
+    REQUIRE(w.count == pos.size() / 3);
+    const float* x = reinterpret_cast<const float*>(w.bytes.data());
+    for (size_t v = 0; v < w.count; ++v) {
+        CAPTURE(v);
+        CHECK(std::fabs(x[v * 4] - 3071.0 / 4095.0) < 1e-6);
+        CHECK(std::fabs(x[v * 4 + 1] - 1024.0 / 4095.0) < 1e-6);
+        CHECK(x[v * 4 + 2] == 0.0f);
+        CHECK(x[v * 4 + 3] == 0.0f);
+    }
+}
