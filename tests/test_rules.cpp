@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <vector>
 
@@ -518,5 +519,138 @@ TEST_CASE("rules: the default tracked error is never below the vertices' exact d
             CHECK(exact > 0);
             CHECK(double(l.error) >= exact * (1 - 1e-5));
         }
+    }
+}
+
+// ---- Level errors against a dense symmetric truth (issue 23, point 3) -------------------------
+
+namespace {
+
+// Three inputs with known answers: the unit square folded along its diagonal (quadGrid(6, 6) with
+// z = min(x, y): two planes meeting on the grid diagonal), a rough random grid, and a spike (a
+// flat 4 x 4 grid whose centre is raised by 0.5: every level without the centre is 0.5 from its
+// tip, and the 2-triangle level is the flat square on the corners, at exactly 0.5).
+struct KnownMesh {
+    const char* name;
+    TestMesh mesh;
+    std::vector<uint32_t> targets;
+};
+
+std::vector<KnownMesh> knownMeshes() {
+    std::vector<KnownMesh> out;
+    TestMesh folded = quadGrid(6, 6);
+    for (size_t v = 0; v < folded.vertexCount(); ++v)
+        folded.positions[3 * v + 2] = std::min(folded.positions[3 * v], folded.positions[3 * v + 1]);
+    out.push_back({"folded square", folded, {36, 16, 8, 2}});
+    out.push_back({"rough grid", randomGrid(8, 2, 0.3, 0.2), {64, 32, 16, 8}});
+    TestMesh spike = quadGrid(4, 4);
+    spike.positions[3 * 12 + 2] = 0.5f;
+    out.push_back({"spike", spike, {16, 8, 2}});
+    return out;
+}
+
+double longestEdge(const TestMesh& m, const std::vector<uint32_t>& indices) {
+    double worst = 0;
+    for (size_t f = 0; f < indices.size(); f += 3)
+        for (int k = 0; k < 3; ++k) {
+            D3 a = pos3(m, indices[f + k]), b = pos3(m, indices[f + (k + 1) % 3]);
+            worst = std::max(worst, std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2])));
+        }
+    return worst;
+}
+
+// The farthest vertex of `from`'s faces from `to`'s faces, brute force (exact up to rounding).
+double vertexOneSided(const TestMesh& from, const std::vector<uint32_t>& fi, const TestMesh& to, const std::vector<uint32_t>& ti) {
+    double worst = 0;
+    for (uint32_t v : usedIds(fi)) {
+        double best = 1e300;
+        for (size_t g = 0; g < ti.size(); g += 3)
+            best = std::min(best, triangleDistance(pos3(from, v), pos3(to, ti[g]), pos3(to, ti[g + 1]), pos3(to, ti[g + 2])));
+        worst = std::max(worst, best);
+    }
+    return worst;
+}
+
+// Dense symmetric distance between a level and its original, cached per level (the three runs
+// below mostly make the same levels).
+struct DenseTruth {
+    const TestMesh& m;
+    std::map<std::vector<uint32_t>, double> cache;
+    double operator()(const std::vector<uint32_t>& level) {
+        auto it = cache.find(level);
+        if (it != cache.end()) return it->second;
+        double s = std::max(denseOneSided(m, m.indices, m, level), denseOneSided(m, level, m, m.indices));
+        return cache[level] = s;
+    }
+};
+
+}  // namespace
+
+TEST_CASE("rules: each level's error against a dense symmetric measurement: exact_error, the tracked error, the pipeline's bound") {
+    // S = the dense symmetric distance of a level (both directions of denseOneSided: every face
+    // sampled on a 64-step barycentric grid, each sample's exact distance to the other mesh).
+    // Any point of a face is within e / 64 of a sample (e: the longest edge of that mesh), and
+    // distances are 1-Lipschitz, so the true symmetric Hausdorff distance H is in [S, S + e / 64].
+    // Expectations, per level:
+    //   - exact_error: LodLevel::error is measureLevelErrors (symmetric, on fixed points, never
+    //     above H): error <= S + e / 64, and error >= 0.9 S (its seven points per level face and
+    //     the original's vertices find the far points of these meshes; measured, not a bound).
+    //   - the default tracked error (gltflod.h: one-sided, original vertices to the level, never
+    //     below the exact one): error >= the farthest original vertex from the level, measured
+    //     here by brute force. It is not promised to bound S: on the folded square and the rough
+    //     grid some level faces leave the original farther than any vertex is from the level.
+    //   - the pipeline's error (mesh_levels.cpp sets SimplifyOptions::bound_error: boundLevelErrors
+    //     at each snapshot, tolerance 0.3, floor 1e-4 of the diagonal; the report's distances and
+    //     MSFT_screencoverage come from it): an upper bound, error >= H >= S, and within 1.3 of
+    //     what it measured, so error <= 1.5 S (or <= the floor when S is below it).
+    // And the spike's 2-triangle level is the flat square, at exactly 0.5 from the tip: S = 0.5,
+    // exact_error = 0.5, the tracked error = 0.5, the bound in [0.5, 0.65].
+    for (const KnownMesh& k : knownMeshes()) {
+        std::string name = k.name;
+        CAPTURE(name);
+        const TestMesh& g = k.mesh;
+        DenseTruth dense{g, {}};
+        const double e = longestEdge(g, g.indices), diag = bboxDiagonal(g);
+        gltflod::MeshView original = view(g, g.indices);
+        auto chain = [&](bool exact, bool bound) {
+            SimplifyOptions o;
+            o.exact_error = exact;
+            o.bound_error = bound;
+            std::vector<LodLevel> levels = gltflod::simplifyChain(g.indices.data(), g.indices.size(), g.positions.data(),
+                                                                  g.vertexCount(), 12, k.targets.data(), k.targets.size(), o);
+            REQUIRE(levels.size() == k.targets.size());
+            return levels;
+        };
+        bool tracked_below = false;
+        for (const LodLevel& l : chain(true, false)) {
+            CAPTURE(l.triangle_count);
+            double s = dense(l.indices), slack = std::max(e, longestEdge(g, l.indices)) / 64;
+            CHECK(double(l.error) <= s + slack + 1e-6);
+            CHECK(double(l.error) >= 0.9 * s - 1e-6);
+            gltflod::MeshView level = view(g, l.indices);
+            CHECK(double(l.error) == doctest::Approx(gltflod::measureLevelErrors(original, &level, 1)[0]).epsilon(1e-5));
+            if (k.name == std::string("spike") && l.triangle_count == 2) {
+                CHECK(s == doctest::Approx(0.5).epsilon(1e-9));
+                CHECK(double(l.error) == doctest::Approx(0.5).epsilon(1e-6));
+            }
+        }
+        for (const LodLevel& l : chain(false, false)) {
+            CAPTURE(l.triangle_count);
+            double vertices = vertexOneSided(g, g.indices, g, l.indices);
+            CHECK(double(l.error) >= vertices * (1 - 1e-5) - 1e-7);
+            tracked_below |= double(l.error) < 0.95 * dense(l.indices);
+            if (k.name == std::string("spike") && l.triangle_count == 2) CHECK(double(l.error) == doctest::Approx(0.5).epsilon(1e-6));
+        }
+        for (const LodLevel& l : chain(false, true)) {
+            CAPTURE(l.triangle_count);
+            double s = dense(l.indices);
+            CHECK(double(l.error) >= s * (1 - 1e-5) - 1e-9);  // 1e-9: S of an exact level is rounding (1e-15)
+            CHECK(double(l.error) <= std::max(1.5 * s, 1e-4 * diag) + 1e-6);
+            if (k.name == std::string("spike") && l.triangle_count == 2) {
+                CHECK(double(l.error) >= 0.5 * (1 - 1e-6));
+                CHECK(double(l.error) <= 0.65);
+            }
+        }
+        if (k.name != std::string("spike")) CHECK(tracked_below);  // why exact_error and the bound exist
     }
 }
