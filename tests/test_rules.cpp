@@ -2,6 +2,7 @@
 // exact expectation, derived from the geometry (the SESIMP terms through the independent
 // re-statement in sesimp_reference.h), and each checked to fail when its rule is broken
 // (scripts/mutants.txt names the mutant every case kills).
+#include "gltf_oracle.h"  // e2e: the end-to-end case of the level errors
 #include "meshes.h"
 #include "sesimp_reference.h"
 
@@ -652,5 +653,60 @@ TEST_CASE("rules: each level's error against a dense symmetric measurement: exac
             }
         }
         if (k.name != std::string("spike")) CHECK(tracked_below);  // why exact_error and the bound exist
+    }
+}
+
+TEST_CASE("rules: the pipeline's reported level error is within [1, 1.5] x the dense symmetric distance, end to end") {
+    // The rough grid through gltf-lod (--levels 3; the cliff rule off and the cap at 20 %, since
+    // the grid's first level is already above the defaults' first-level cap): the report's "error" of each
+    // level (relative to the mesh's box diagonal; the bound of SimplifyOptions::bound_error, which
+    // extras.lod_errors and MSFT_screencoverage are made from) times the diagonal, against S, the
+    // dense symmetric distance between the input and the level as written (its own vertices, read
+    // back from the output). The bound is never below the true distance H >= S, and is within 1.3
+    // of what it measured (<= H), and H <= S + e / 64 here is far below 1.15 S: so S <= error <= 1.5 S.
+    TestMesh g = randomGrid(8, 2, 0.3, 0.2);
+    e2e::Json doc = {{"asset", {{"version", "2.0"}}}, {"scene", 0}, {"scenes", {{{"nodes", {0}}}}}, {"nodes", {{{"mesh", 0}}}}};
+    std::string bin(reinterpret_cast<const char*>(g.positions.data()), g.positions.size() * 4);
+    bin.append(reinterpret_cast<const char*>(g.indices.data()), g.indices.size() * 4);
+    float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+    for (size_t v = 0; v < g.vertexCount(); ++v)
+        for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], g.positions[3 * v + c]), hi[c] = std::max(hi[c], g.positions[3 * v + c]);
+    doc["bufferViews"] = {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", g.positions.size() * 4}, {"target", 34962}},
+                          {{"buffer", 0}, {"byteOffset", g.positions.size() * 4}, {"byteLength", g.indices.size() * 4}, {"target", 34963}}};
+    doc["accessors"] = {{{"bufferView", 0}, {"componentType", 5126}, {"count", g.vertexCount()}, {"type", "VEC3"},
+                         {"min", {lo[0], lo[1], lo[2]}}, {"max", {hi[0], hi[1], hi[2]}}},
+                        {{"bufferView", 1}, {"componentType", 5125}, {"count", g.indices.size()}, {"type", "SCALAR"}}};
+    e2e::Json input_prim = {{"attributes", {{"POSITION", 0}}}, {"indices", 1}, {"mode", 4}};
+    doc["meshes"] = e2e::Json::array({{{"primitives", e2e::Json::array({input_prim})}}});
+    doc["buffers"] = {{{"byteLength", bin.size()}}};
+    e2e::TempDir tmp;
+    std::string input = tmp / "rough.glb", out = tmp / "rough.lod.glb", report = tmp / "rough.json";
+    e2e::writeBytes(input, e2e::glbBytes(doc, bin));
+    e2e::Run r = e2e::runOn(input, "-q --levels 3 --max-error-ratio 0 --max-error 0.2 -o " + e2e::quote(out) + " --report " + e2e::quote(report));
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    e2e::Json levels = e2e::Json::parse(e2e::readBytes(report))["meshes"][0]["levels"];
+    e2e::Gltf o(out);
+    const e2e::Json* lod0 = nullptr;
+    for (const e2e::Json& n : o.doc["nodes"])
+        if (n.contains("extensions") && n["extensions"].contains("MSFT_lod")) lod0 = &n;
+    REQUIRE(lod0);
+    const e2e::Json& ids = (*lod0)["extensions"]["MSFT_lod"]["ids"];
+    REQUIRE(ids.size() == levels.size());
+    REQUIRE(levels.size() >= 2);
+    const double diag = bboxDiagonal(g);
+    for (size_t k = 0; k < ids.size(); ++k) {
+        CAPTURE(k);
+        const e2e::Json& prim = o.doc["meshes"][o.doc["nodes"][ids[k].get<size_t>()]["mesh"].get<size_t>()]["primitives"][0];
+        e2e::AccessorData p = o.accessor(prim["attributes"]["POSITION"]), t = o.accessor(prim["indices"]);
+        TestMesh level;
+        for (size_t v = 0; v < p.count; ++v) level.addVertex(p.floatAt(v, 0), p.floatAt(v, 1), p.floatAt(v, 2));
+        for (size_t i = 0; i < t.count; ++i) level.indices.push_back(t.uintAt(i));
+        double s = std::max(denseOneSided(g, g.indices, level, level.indices), denseOneSided(level, level.indices, g, g.indices));
+        double error = levels[k]["error"].get<double>() * diag;
+        CAPTURE(s);
+        CAPTURE(error);
+        CHECK(s > 0);
+        CHECK(error >= s * (1 - 1e-4));  // 1e-4: the report's rounding of a float
+        CHECK(error <= 1.5 * s);
     }
 }
