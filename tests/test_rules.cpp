@@ -590,11 +590,14 @@ struct DenseTruth {
 TEST_CASE("rules: each level's error against a dense symmetric measurement: exact_error, the tracked error, the pipeline's bound") {
     // S = the dense symmetric distance of a level (both directions of denseOneSided: every face
     // sampled on a 64-step barycentric grid, each sample's exact distance to the other mesh).
-    // Any point of a face is within e / 64 of a sample (e: the longest edge of that mesh), and
-    // distances are 1-Lipschitz, so the true symmetric Hausdorff distance H is in [S, S + e / 64].
+    // The samples cut each face into similar sub-triangles of edges e / 64 at most (e: the longest
+    // edge of that mesh); any point of a triangle is within its longest edge / sqrt 3 of a corner
+    // (the circumradius of an acute one, at most half the longest edge otherwise), and distances
+    // are 1-Lipschitz, so the true symmetric Hausdorff distance H is in [S, S + slack], slack =
+    // e / (64 sqrt 3), e the longest edge of either mesh.
     // Expectations, per level:
     //   - exact_error: LodLevel::error is measureLevelErrors (symmetric, on fixed points, never
-    //     above H): error <= S + e / 64, and error >= 0.9 S (its seven points per level face and
+    //     above H): error <= S + slack, and error >= 0.9 S (its seven points per level face and
     //     the original's vertices find the far points of these meshes; measured, not a bound).
     //   - the default tracked error (gltflod.h: one-sided, original vertices to the level, never
     //     below the exact one): error >= the farthest original vertex from the level, measured
@@ -602,8 +605,10 @@ TEST_CASE("rules: each level's error against a dense symmetric measurement: exac
     //     grid some level faces leave the original farther than any vertex is from the level.
     //   - the pipeline's error (mesh_levels.cpp sets SimplifyOptions::bound_error: boundLevelErrors
     //     at each snapshot, tolerance 0.3, floor 1e-4 of the diagonal; the report's distances and
-    //     MSFT_screencoverage come from it): an upper bound, error >= H >= S, and within 1.3 of
-    //     what it measured, so error <= 1.5 S (or <= the floor when S is below it).
+    //     MSFT_screencoverage come from it): an upper bound, error >= H >= S, and at most 1.3 x
+    //     what it measured (<= H <= S + slack), so error <= 1.3 (S + slack): <= 1.5 S wherever
+    //     slack <= 0.15 S, and <= the floor (1e-4 of the diagonal) when S is below it. Where the
+    //     slack is larger (small S on big level faces) the 1.5 is measured, not derived.
     // And the spike's 2-triangle level is the flat square, at exactly 0.5 from the tip: S = 0.5,
     // exact_error = 0.5, the tracked error = 0.5, the bound in [0.5, 0.65].
     for (const KnownMesh& k : knownMeshes()) {
@@ -625,7 +630,7 @@ TEST_CASE("rules: each level's error against a dense symmetric measurement: exac
         bool tracked_below = false;
         for (const LodLevel& l : chain(true, false)) {
             CAPTURE(l.triangle_count);
-            double s = dense(l.indices), slack = std::max(e, longestEdge(g, l.indices)) / 64;
+            double s = dense(l.indices), slack = std::max(e, longestEdge(g, l.indices)) / (64 * std::sqrt(3.0));
             CHECK(double(l.error) <= s + slack + 1e-6);
             CHECK(double(l.error) >= 0.9 * s - 1e-6);
             gltflod::MeshView level = view(g, l.indices);
@@ -663,7 +668,9 @@ TEST_CASE("rules: the pipeline's reported level error is within [1, 1.5] x the d
     // extras.lod_errors and MSFT_screencoverage are made from) times the diagonal, against S, the
     // dense symmetric distance between the input and the level as written (its own vertices, read
     // back from the output). The bound is never below the true distance H >= S, and is within 1.3
-    // of what it measured (<= H), and H <= S + e / 64 here is far below 1.15 S: so S <= error <= 1.5 S.
+    // of what it measured (<= H), and H <= S + slack with slack = (the longest edge of either
+    // mesh) / (64 sqrt 3) (see the case above), checked below to be at most 0.15 S: so
+    // S <= error <= 1.3 x 1.15 S < 1.5 S.
     TestMesh g = randomGrid(8, 2, 0.3, 0.2);
     e2e::Json doc = {{"asset", {{"version", "2.0"}}}, {"scene", 0}, {"scenes", {{{"nodes", {0}}}}}, {"nodes", {{{"mesh", 0}}}}};
     std::string bin(reinterpret_cast<const char*>(g.positions.data()), g.positions.size() * 4);
@@ -703,9 +710,12 @@ TEST_CASE("rules: the pipeline's reported level error is within [1, 1.5] x the d
         for (size_t i = 0; i < t.count; ++i) level.indices.push_back(t.uintAt(i));
         double s = std::max(denseOneSided(g, g.indices, level, level.indices), denseOneSided(level, level.indices, g, g.indices));
         double error = levels[k]["error"].get<double>() * diag;
+        double slack = std::max(longestEdge(g, g.indices), longestEdge(level, level.indices)) / (64 * std::sqrt(3.0));
         CAPTURE(s);
         CAPTURE(error);
+        CAPTURE(slack);
         CHECK(s > 0);
+        REQUIRE(slack <= 0.15 * s);  // the precondition of the 1.5 below
         CHECK(error >= s * (1 - 1e-4));  // 1e-4: the report's rounding of a float
         CHECK(error <= 1.5 * s);
     }
