@@ -2,6 +2,7 @@
 // exact expectation, derived from the geometry (the SESIMP terms through the independent
 // re-statement in sesimp_reference.h), and each checked to fail when its rule is broken
 // (scripts/mutants.txt names the mutant every case kills).
+#include "gltf_oracle.h"  // e2e: the end-to-end case of the level errors
 #include "meshes.h"
 #include "sesimp_reference.h"
 
@@ -11,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <vector>
 
@@ -518,5 +520,203 @@ TEST_CASE("rules: the default tracked error is never below the vertices' exact d
             CHECK(exact > 0);
             CHECK(double(l.error) >= exact * (1 - 1e-5));
         }
+    }
+}
+
+// ---- Level errors against a dense symmetric truth (issue 23, point 3) -------------------------
+
+namespace {
+
+// Three inputs with known answers: the unit square folded along its diagonal (quadGrid(6, 6) with
+// z = min(x, y): two planes meeting on the grid diagonal), a rough random grid, and a spike (a
+// flat 4 x 4 grid whose centre is raised by 0.5: every level without the centre is 0.5 from its
+// tip, and the 2-triangle level is the flat square on the corners, at exactly 0.5).
+struct KnownMesh {
+    const char* name;
+    TestMesh mesh;
+    std::vector<uint32_t> targets;
+};
+
+std::vector<KnownMesh> knownMeshes() {
+    std::vector<KnownMesh> out;
+    TestMesh folded = quadGrid(6, 6);
+    for (size_t v = 0; v < folded.vertexCount(); ++v)
+        folded.positions[3 * v + 2] = std::min(folded.positions[3 * v], folded.positions[3 * v + 1]);
+    out.push_back({"folded square", folded, {36, 16, 8, 2}});
+    out.push_back({"rough grid", randomGrid(8, 2, 0.3, 0.2), {64, 32, 16, 8}});
+    TestMesh spike = quadGrid(4, 4);
+    spike.positions[3 * 12 + 2] = 0.5f;
+    out.push_back({"spike", spike, {16, 8, 2}});
+    return out;
+}
+
+double longestEdge(const TestMesh& m, const std::vector<uint32_t>& indices) {
+    double worst = 0;
+    for (size_t f = 0; f < indices.size(); f += 3)
+        for (int k = 0; k < 3; ++k) {
+            D3 a = pos3(m, indices[f + k]), b = pos3(m, indices[f + (k + 1) % 3]);
+            worst = std::max(worst, std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2])));
+        }
+    return worst;
+}
+
+// The farthest vertex of `from`'s faces from `to`'s faces, brute force (exact up to rounding).
+double vertexOneSided(const TestMesh& from, const std::vector<uint32_t>& fi, const TestMesh& to, const std::vector<uint32_t>& ti) {
+    double worst = 0;
+    for (uint32_t v : usedIds(fi)) {
+        double best = 1e300;
+        for (size_t g = 0; g < ti.size(); g += 3)
+            best = std::min(best, triangleDistance(pos3(from, v), pos3(to, ti[g]), pos3(to, ti[g + 1]), pos3(to, ti[g + 2])));
+        worst = std::max(worst, best);
+    }
+    return worst;
+}
+
+// Dense symmetric distance between a level and its original, cached per level (the three runs
+// below mostly make the same levels).
+struct DenseTruth {
+    const TestMesh& m;
+    std::map<std::vector<uint32_t>, double> cache;
+    double operator()(const std::vector<uint32_t>& level) {
+        auto it = cache.find(level);
+        if (it != cache.end()) return it->second;
+        double s = std::max(denseOneSided(m, m.indices, m, level), denseOneSided(m, level, m, m.indices));
+        return cache[level] = s;
+    }
+};
+
+}  // namespace
+
+TEST_CASE("rules: each level's error against a dense symmetric measurement: exact_error, the tracked error, the pipeline's bound") {
+    // S = the dense symmetric distance of a level (both directions of denseOneSided: every face
+    // sampled on a 64-step barycentric grid, each sample's exact distance to the other mesh).
+    // The samples cut each face into similar sub-triangles of edges e / 64 at most (e: the longest
+    // edge of that mesh); any point of a triangle is within its longest edge / sqrt 3 of a corner
+    // (the circumradius of an acute one, at most half the longest edge otherwise), and distances
+    // are 1-Lipschitz, so the true symmetric Hausdorff distance H is in [S, S + slack], slack =
+    // e / (64 sqrt 3), e the longest edge of either mesh.
+    // Expectations, per level:
+    //   - exact_error: LodLevel::error is measureLevelErrors (symmetric, on fixed points, never
+    //     above H): error <= S + slack, and error >= 0.9 S (its seven points per level face and
+    //     the original's vertices find the far points of these meshes; measured, not a bound).
+    //   - the default tracked error (gltflod.h: one-sided, original vertices to the level, never
+    //     below the exact one): error >= the farthest original vertex from the level, measured
+    //     here by brute force. It is not promised to bound S: on the folded square and the rough
+    //     grid some level faces leave the original farther than any vertex is from the level.
+    //   - the pipeline's error (mesh_levels.cpp sets SimplifyOptions::bound_error: boundLevelErrors
+    //     at each snapshot, tolerance 0.3, floor 1e-4 of the diagonal; the report's distances and
+    //     MSFT_screencoverage come from it): an upper bound, error >= H >= S, and at most 1.3 x
+    //     what it measured (<= H <= S + slack), so error <= 1.3 (S + slack): <= 1.5 S wherever
+    //     slack <= 0.15 S, and <= the floor (1e-4 of the diagonal) when S is below it. Where the
+    //     slack is larger (small S on big level faces) the 1.5 is measured, not derived.
+    // And the spike's 2-triangle level is the flat square, at exactly 0.5 from the tip: S = 0.5,
+    // exact_error = 0.5, the tracked error = 0.5, the bound in [0.5, 0.65].
+    for (const KnownMesh& k : knownMeshes()) {
+        std::string name = k.name;
+        CAPTURE(name);
+        const TestMesh& g = k.mesh;
+        DenseTruth dense{g, {}};
+        const double e = longestEdge(g, g.indices), diag = bboxDiagonal(g);
+        gltflod::MeshView original = view(g, g.indices);
+        auto chain = [&](bool exact, bool bound) {
+            SimplifyOptions o;
+            o.exact_error = exact;
+            o.bound_error = bound;
+            std::vector<LodLevel> levels = gltflod::simplifyChain(g.indices.data(), g.indices.size(), g.positions.data(),
+                                                                  g.vertexCount(), 12, k.targets.data(), k.targets.size(), o);
+            REQUIRE(levels.size() == k.targets.size());
+            return levels;
+        };
+        bool tracked_below = false;
+        for (const LodLevel& l : chain(true, false)) {
+            CAPTURE(l.triangle_count);
+            double s = dense(l.indices), slack = std::max(e, longestEdge(g, l.indices)) / (64 * std::sqrt(3.0));
+            CHECK(double(l.error) <= s + slack + 1e-6);
+            CHECK(double(l.error) >= 0.9 * s - 1e-6);
+            gltflod::MeshView level = view(g, l.indices);
+            CHECK(double(l.error) == doctest::Approx(gltflod::measureLevelErrors(original, &level, 1)[0]).epsilon(1e-5));
+            if (k.name == std::string("spike") && l.triangle_count == 2) {
+                CHECK(s == doctest::Approx(0.5).epsilon(1e-9));
+                CHECK(double(l.error) == doctest::Approx(0.5).epsilon(1e-6));
+            }
+        }
+        for (const LodLevel& l : chain(false, false)) {
+            CAPTURE(l.triangle_count);
+            double vertices = vertexOneSided(g, g.indices, g, l.indices);
+            CHECK(double(l.error) >= vertices * (1 - 1e-5) - 1e-7);
+            tracked_below |= double(l.error) < 0.95 * dense(l.indices);
+            if (k.name == std::string("spike") && l.triangle_count == 2) CHECK(double(l.error) == doctest::Approx(0.5).epsilon(1e-6));
+        }
+        for (const LodLevel& l : chain(false, true)) {
+            CAPTURE(l.triangle_count);
+            double s = dense(l.indices);
+            CHECK(double(l.error) >= s * (1 - 1e-5) - 1e-9);  // 1e-9: S of an exact level is rounding (1e-15)
+            CHECK(double(l.error) <= std::max(1.5 * s, 1e-4 * diag) + 1e-6);
+            if (k.name == std::string("spike") && l.triangle_count == 2) {
+                CHECK(double(l.error) >= 0.5 * (1 - 1e-6));
+                CHECK(double(l.error) <= 0.65);
+            }
+        }
+        if (k.name != std::string("spike")) CHECK(tracked_below);  // why exact_error and the bound exist
+    }
+}
+
+TEST_CASE("rules: the pipeline's reported level error is within [1, 1.5] x the dense symmetric distance, end to end") {
+    // The rough grid through gltf-lod (--levels 3; the cliff rule off and the cap at 20 %, since
+    // the grid's first level is already above the defaults' first-level cap): the report's "error" of each
+    // level (relative to the mesh's box diagonal; the bound of SimplifyOptions::bound_error, which
+    // extras.lod_errors and MSFT_screencoverage are made from) times the diagonal, against S, the
+    // dense symmetric distance between the input and the level as written (its own vertices, read
+    // back from the output). The bound is never below the true distance H >= S, and is within 1.3
+    // of what it measured (<= H), and H <= S + slack with slack = (the longest edge of either
+    // mesh) / (64 sqrt 3) (see the case above), checked below to be at most 0.15 S: so
+    // S <= error <= 1.3 x 1.15 S < 1.5 S.
+    TestMesh g = randomGrid(8, 2, 0.3, 0.2);
+    e2e::Json doc = {{"asset", {{"version", "2.0"}}}, {"scene", 0}, {"scenes", {{{"nodes", {0}}}}}, {"nodes", {{{"mesh", 0}}}}};
+    std::string bin(reinterpret_cast<const char*>(g.positions.data()), g.positions.size() * 4);
+    bin.append(reinterpret_cast<const char*>(g.indices.data()), g.indices.size() * 4);
+    float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+    for (size_t v = 0; v < g.vertexCount(); ++v)
+        for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], g.positions[3 * v + c]), hi[c] = std::max(hi[c], g.positions[3 * v + c]);
+    doc["bufferViews"] = {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", g.positions.size() * 4}, {"target", 34962}},
+                          {{"buffer", 0}, {"byteOffset", g.positions.size() * 4}, {"byteLength", g.indices.size() * 4}, {"target", 34963}}};
+    doc["accessors"] = {{{"bufferView", 0}, {"componentType", 5126}, {"count", g.vertexCount()}, {"type", "VEC3"},
+                         {"min", {lo[0], lo[1], lo[2]}}, {"max", {hi[0], hi[1], hi[2]}}},
+                        {{"bufferView", 1}, {"componentType", 5125}, {"count", g.indices.size()}, {"type", "SCALAR"}}};
+    e2e::Json input_prim = {{"attributes", {{"POSITION", 0}}}, {"indices", 1}, {"mode", 4}};
+    doc["meshes"] = e2e::Json::array({{{"primitives", e2e::Json::array({input_prim})}}});
+    doc["buffers"] = {{{"byteLength", bin.size()}}};
+    e2e::TempDir tmp;
+    std::string input = tmp / "rough.glb", out = tmp / "rough.lod.glb", report = tmp / "rough.json";
+    e2e::writeBytes(input, e2e::glbBytes(doc, bin));
+    e2e::Run r = e2e::runOn(input, "-q --levels 3 --max-error-ratio 0 --max-error 0.2 -o " + e2e::quote(out) + " --report " + e2e::quote(report));
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    e2e::Json levels = e2e::Json::parse(e2e::readBytes(report))["meshes"][0]["levels"];
+    e2e::Gltf o(out);
+    const e2e::Json* lod0 = nullptr;
+    for (const e2e::Json& n : o.doc["nodes"])
+        if (n.contains("extensions") && n["extensions"].contains("MSFT_lod")) lod0 = &n;
+    REQUIRE(lod0);
+    const e2e::Json& ids = (*lod0)["extensions"]["MSFT_lod"]["ids"];
+    REQUIRE(ids.size() == levels.size());
+    REQUIRE(levels.size() >= 2);
+    const double diag = bboxDiagonal(g);
+    for (size_t k = 0; k < ids.size(); ++k) {
+        CAPTURE(k);
+        const e2e::Json& prim = o.doc["meshes"][o.doc["nodes"][ids[k].get<size_t>()]["mesh"].get<size_t>()]["primitives"][0];
+        e2e::AccessorData p = o.accessor(prim["attributes"]["POSITION"]), t = o.accessor(prim["indices"]);
+        TestMesh level;
+        for (size_t v = 0; v < p.count; ++v) level.addVertex(p.floatAt(v, 0), p.floatAt(v, 1), p.floatAt(v, 2));
+        for (size_t i = 0; i < t.count; ++i) level.indices.push_back(t.uintAt(i));
+        double s = std::max(denseOneSided(g, g.indices, level, level.indices), denseOneSided(level, level.indices, g, g.indices));
+        double error = levels[k]["error"].get<double>() * diag;
+        double slack = std::max(longestEdge(g, g.indices), longestEdge(level, level.indices)) / (64 * std::sqrt(3.0));
+        CAPTURE(s);
+        CAPTURE(error);
+        CAPTURE(slack);
+        CHECK(s > 0);
+        REQUIRE(slack <= 0.15 * s);  // the precondition of the 1.5 below
+        CHECK(error >= s * (1 - 1e-4));  // 1e-4: the report's rounding of a float
+        CHECK(error <= 1.5 * s);
     }
 }
