@@ -215,14 +215,14 @@ void removeStaleTempFiles(const std::string& final_path) {
 
 }  // namespace
 
-int createTempFile(const std::string& final_path, std::string* temp_path) {
+int createTempFile(const std::string& final_path, std::string* made) {
     removeStaleTempFiles(final_path);
     std::string pattern = final_path + ".tmp-" + std::to_string(long(getpid())) + "-XXXXXX";
     std::vector<char> name(pattern.begin(), pattern.end());
     name.push_back(0);
     int fd = mkstemp(name.data());
     if (fd < 0) fail(ErrorKind::Output, final_path, "", std::string("cannot create a file in its folder (") + strerror(errno) + ")");
-    *temp_path = name.data();
+    *made = name.data();
     return fd;
 }
 
