@@ -1286,7 +1286,7 @@ TEST_CASE("bad input: schema errors in passed-through objects are refused, namin
         // meshes, nodes, accessors
         {"MESH_INVALID_WEIGHTS_COUNT", "meshes[0].weights: 1 weights for 0 morph targets", set("/meshes/0/weights", {1})},
         {"NODE_WEIGHTS_INVALID", "nodes[0].weights: 1 weights for 0 morph targets", set("/nodes/0/weights", {1})},
-        {"EMPTY_ENTITY", "meshes[0].primitives[0].targets[0]: is empty", set("/meshes/0/primitives/0/targets", {Json::object()})},
+        {"EMPTY_ENTITY", "meshes[0].primitives[0].targets[0]: is empty", set("/meshes/0/primitives/0/targets", Json::array({Json::object()}))},
         {"MESH_PRIMITIVE_MORPH_TARGET_NO_BASE_ACCESSOR", "meshes[0].primitives[0].targets[0].COLOR_0: has no base attribute",
          set("/meshes/0/primitives/0/targets", {{{"COLOR_0", 1}}})},
         {"MESH_PRIMITIVES_UNEQUAL_TARGETS_COUNT", "meshes[0].primitives[1]: 1 morph targets, primitives[0] 0",
