@@ -50,6 +50,8 @@ struct TempDir {
 };
 
 std::set<std::string> listDir(const fs::path& dir);
+// A valid 1x1 RGB PNG, for tests that need an image file.
+extern const std::string kPng;
 // Every regular file under dir, recursively, as full paths.
 std::set<std::string> filesUnder(const fs::path& dir);
 // The lines of text, as a set (the output of --print-outputs).

@@ -14,12 +14,6 @@ using namespace e2e;
 
 namespace {
 
-// A valid 1x1 RGB PNG.
-const std::string kPng("\x89\x50\x4e\x47\x0d\x0a\x1a\x0a\x00\x00\x00\x0d\x49\x48\x44\x52\x00\x00\x00\x01\x00\x00\x00\x01\x08\x02"
-                       "\x00\x00\x00\x90\x77\x53\xde\x00\x00\x00\x0c\x49\x44\x41\x54\x78\x9c\x63\xf8\xcf\xc0\x00\x00\x03\x01"
-                       "\x01\x00\xc9\xfe\x92\xef\x00\x00\x00\x00\x49\x45\x4e\x44\xae\x42\x60\x82",
-                       69);
-
 // dir/<folder>/<name>.gltf: two_materials with one image, tex.png (holding `image`), beside it.
 std::string texturedInput(const TempDir& dir, const std::string& folder, const std::string& name, const std::string& image = kPng) {
     fs::create_directories(dir.path / folder);
