@@ -334,9 +334,11 @@ struct FoldedArea {
 
 // The folded part of a level: a sample point p of a level face is folded when the face's normal
 // and the normal of the original face nearest to p point away from each other (dot < 0). Nearest:
-// exact distance to the original's non-zero-area triangles; faces within 1e-9 x the original's
-// bounding-box diagonal of the nearest distance are equally near, and of those the one whose
-// normal is closest to the level face's is taken (so coincident back-to-back input faces are not
+// exact distance to the original's non-zero-area triangles; faces within 16 x FLT_EPSILON x the
+// original's largest |coordinate| (at least 1e-9 x its bounding-box diagonal) of the nearest
+// distance are equally near: the input is float data, and faces closer than a few of its float
+// steps are coincident. Of those the one whose normal is closest to the level face's is taken (so
+// coincident back-to-back input faces, also when rounding set them a few ulps apart, are not
 // folds; an input measured against itself gives 0). Zero-area level faces are skipped. Triangles
 // with an index out of range or a non-finite coordinate are ignored. The original without
 // non-zero-area faces gives folded_area 0. Single-threaded; about subdivisions^2 nearest-face

@@ -5,7 +5,8 @@
 //   Every non-zero-area face of the level is cut into s x s similar sub-triangles (s =
 //   FoldOptions::subdivisions); the centroid of each is one sample carrying area / s^2. For each
 //   sample p, u = the non-zero-area face of the original nearest to p (exact Euclidean distance to
-//   the triangle; faces within 1e-9 x the original's bounding-box diagonal of the nearest count as
+//   the triangle; faces within 16 float steps of the original's largest |coordinate| (16 x
+//   FLT_EPSILON x it; at least 1e-9 x its bounding-box diagonal) of the nearest count as
 //   equally near, and among them the one whose unit normal is closest to the level face's wins, so
 //   that coincident back-to-back faces of the input are no fold). The sample is folded when
 //   dot(n_level, n_u) < 0. folded_area = sum of the folded samples' areas.
@@ -345,7 +346,11 @@ FoldedArea foldedArea(const MeshView& original, const MeshView& level, const Fol
         r.original_area += 0.5 * std::sqrt(dot(n, n));
     }
     Bvh bvh = buildBvh(orig);
-    double tol = 1e-9 * diagonalOf(orig);
+    // The original's coordinates are floats: two faces whose distances differ by a few float
+    // steps of its largest coordinate are as near as its data can say (a doubled sheet a few
+    // ulps apart is coincident), so the tie tolerance is 16 such steps, and at least 1e-9 of the
+    // diagonal.
+    double tol = std::max(1e-9 * diagonalOf(orig), 16.0 * double(std::numeric_limits<float>::epsilon()) * bvh.scale);
     uint32_t s = std::max<uint32_t>(1, options.subdivisions);
     double inv = 1.0 / double(s);
     NearScratch scratch;

@@ -130,6 +130,30 @@ TEST_CASE("shape metrics: a face split between a facing and an opposed original 
     CHECK(gltflod::foldedArea(two.view(), l.view()).folded_area == 0);
 }
 
+TEST_CASE("shape metrics: back-to-back sheets a few float steps apart are coincident, farther apart they are not") {
+    // Original: the unit square facing +z at z = 0 and, above it at z = d, the same square facing
+    // -z (a two-sided card whose sheets rounding set apart). Level: the square facing +z at
+    // z = 0.25, nearer to the upper sheet by d. A level face there is folded only when d is more
+    // than the float data can tell from 0: 16 x FLT_EPSILON x the largest coordinate (1 here).
+    auto card = [](float d) {
+        Mesh m;
+        m.add(0, 0, 0), m.add(1, 0, 0), m.add(1, 1, 0), m.add(0, 1, 0);
+        m.add(0, 0, d), m.add(1, 0, d), m.add(1, 1, d), m.add(0, 1, d);
+        m.tri(0, 1, 2), m.tri(0, 2, 3);  // +z
+        m.tri(4, 6, 5), m.tri(4, 7, 6);  // -z
+        return m;
+    };
+    Mesh l;
+    l.add(0, 0, 0.25f), l.add(1, 0, 0.25f), l.add(1, 1, 0.25f), l.add(0, 1, 0.25f);
+    l.tri(0, 1, 2), l.tri(0, 2, 3);
+    const float ulp = std::ldexp(1.0f, -23);  // FLT_EPSILON: one float step at 1
+    CHECK(gltflod::foldedArea(card(4 * ulp).view(), l.view()).folded_area == 0);
+    CHECK(gltflod::foldedArea(card(15 * ulp).view(), l.view()).folded_area == 0);
+    FoldedArea apart = gltflod::foldedArea(card(64 * ulp).view(), l.view());
+    CHECK(apart.folded_area == doctest::Approx(1.0).epsilon(1e-12));
+    CHECK(gltflod::foldedArea(card(1e-3f).view(), l.view()).folded_area == doctest::Approx(1.0).epsilon(1e-12));
+}
+
 TEST_CASE("shape metrics: zero-area faces are skipped") {
     Mesh t = tetrahedron(), l = tetrahedron();
     l.tri(0, 0, 1);                       // repeated index
