@@ -140,6 +140,41 @@ TEST_CASE("lod chain: levels asked and why a chain is short") {
         CHECK(why.reason == "topology");
         CHECK(why.detail.find("; the rest is held by the topology") != std::string::npos);
     }
+    SUBCASE("the simplifier's cliff rule held the chain") {
+        // A level repeated with ratio_capped: the simplifier found no collapse within its cap.
+        // The first step's cap is the larger of 1 % (SimplifyOptions::first_level_error) and
+        // ratio x the floor (1 px of 1000 here: 3 x 0.1 % = 0.3 %); after a level with an error,
+        // ratio x that error.
+        c.max_error_ratio = 3.0f;
+        c.pixel_error = 1.0f;
+        c.viewport_height = 1000;
+        LodLevel held = level(1000, 0.0f);
+        held.ratio_capped = true;
+        gltflod::KeptLevels none;
+        gltflod::ShortChain why = gltflod::explainShortChain(c, targets, {held}, none, stats, 1.0f);
+        CHECK(why.reason == "error_ratio");
+        CHECK(why.detail ==
+              "no level; no collapse was left that keeps the first level within 1% of the mesh's bounding-box diagonal "
+              "from the original, the cap of a chain's first step under --max-error-ratio (gltfpack's default error "
+              "limit is 1 % too)");
+        c.viewport_height = 100;  // the floor is 1 % now: 3 x 1 % = 3 %
+        CHECK(gltflod::explainShortChain(c, targets, {held}, none, stats, 1.0f).detail.find(" within 3% of ") !=
+              std::string::npos);
+        c.viewport_height = 1000;
+        gltflod::KeptLevels one;
+        one.levels = {0};
+        LodLevel again = level(500, 0.0f);
+        again.ratio_capped = true;
+        why = gltflod::explainShortChain(c, targets, {level(500, 0.0f), again}, one, stats, 1.0f);
+        CHECK(why.detail.find("LOD1 500 triangles; no collapse was left that keeps the next level (the first with a "
+                              "measurable error) within 1% of") == 0);
+        again.error = 0.01f;
+        why = gltflod::explainShortChain(c, targets, {level(500, 0.01f), again}, one, stats, 1.0f);
+        CHECK(why.reason == "error_ratio");
+        CHECK(why.detail ==
+              "LOD1 500 triangles; no collapse was left that keeps the next level's error within 3.00 times the "
+              "previous level's (--max-error-ratio)");
+    }
     SUBCASE("targets below --min-triangles") {
         gltflod::KeptLevels kept;
         c.min_triangles = 200;

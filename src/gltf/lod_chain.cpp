@@ -119,10 +119,22 @@ ShortChain explainShortChain(const LodOptions& options, const std::vector<uint32
                    return l.ratio_capped && (kept.levels.empty() || l.triangle_count >= levels[kept.levels.back()].triangle_count);
                })) {
         // The simplifier's own cliff rule: the level after the last one kept could not lose a
-        // triangle without its error passing the ratio, so it repeated that level.
+        // triangle without its error passing the ratio, so it repeated that level. With no level
+        // kept, or after one with no measurable error, the cap was the first step's
+        // (SimplifyOptions::first_level_error, or ratio x the floor where that is larger).
         out.reason = "error_ratio";
-        out.detail = made + "; no collapse was left that keeps the next level's error within " +
-                     std::to_string(options.max_error_ratio).substr(0, 4) + " times the previous level's (--max-error-ratio)";
+        bool first = kept.levels.empty() || !(levels[kept.levels.back()].error > kFreeLevelError * bbox_diagonal);
+        if (first) {
+            float floor = bbox_diagonal > 0 ? ratioFloor(options, bbox_diagonal) / bbox_diagonal : 0.0f;
+            float cap = std::max(options.max_error_ratio * floor, SimplifyOptions{}.first_level_error);
+            out.detail = made + "; no collapse was left that keeps the " +
+                         (kept.levels.empty() ? std::string("first level") : "next level (the first with a measurable error)") +
+                         " within " + percent(cap) + " of the mesh's bounding-box diagonal from the original, the cap of a " +
+                         "chain's first step under --max-error-ratio (gltfpack's default error limit is 1 % too)";
+        } else {
+            out.detail = made + "; no collapse was left that keeps the next level's error within " +
+                         std::to_string(options.max_error_ratio).substr(0, 4) + " times the previous level's (--max-error-ratio)";
+        }
     } else if (kept.cut < levels.size()) {
         const LodLevel& l = levels[kept.cut];
         out.reason = "error_cap";
