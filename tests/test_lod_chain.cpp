@@ -174,6 +174,19 @@ TEST_CASE("lod chain: levels asked and why a chain is short") {
         CHECK(why.detail ==
               "LOD1 500 triangles; no collapse was left that keeps the next level's error within 3.00 times the "
               "previous level's (--max-error-ratio)");
+        // A kept level the rule held above its target is not why the chain ends: here the
+        // simplifier stopped at the error cap after LOD2 (Fox: LOD1 held at 300 of 288, LOD3 at 132
+        // by the 5 % cap, was reported as "error_ratio").
+        LodLevel first = level(600, 0.01f);
+        first.ratio_capped = true;
+        gltflod::KeptLevels two;
+        two.levels = {0, 1};
+        stats.stop = gltflod::SimplifyStop::kErrorCap;
+        why = gltflod::explainShortChain(c, targets, {first, level(250, 0.03f), level(250, 0.03f)}, two, stats, 1.0f);
+        CHECK(why.reason == "error_cap");
+        CHECK(why.detail ==
+              "LOD1 600, LOD2 250 triangles; the simplifier stopped at 250 triangles, where every collapse left would "
+              "move the surface by more than the error cap of 5% of the bounding-box diagonal (--max-error)");
     }
     SUBCASE("targets below --min-triangles") {
         gltflod::KeptLevels kept;

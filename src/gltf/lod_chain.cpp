@@ -115,11 +115,14 @@ ShortChain explainShortChain(const LodOptions& options, const std::vector<uint32
                      percent(bbox_diagonal > 0 ? l.error / bbox_diagonal : 0.0) + " of the mesh's bounding-box diagonal from the original, " +
                      "more than " + std::to_string(options.max_error_ratio).substr(0, 4) + " times the previous level's " +
                      percent(bbox_diagonal > 0 ? p.error / bbox_diagonal : 0.0) + " (--max-error-ratio)";
-    } else if (std::any_of(levels.begin(), levels.end(), [&](const LodLevel& l) {
-                   return l.ratio_capped && (kept.levels.empty() || l.triangle_count >= levels[kept.levels.back()].triangle_count);
-               })) {
-        // The simplifier's own cliff rule: the level after the last one kept could not lose a
-        // triangle without its error passing the ratio, so it repeated that level. With no level
+    } else if (std::any_of(levels.begin() + long(std::min(levels.size(), kept.levels.empty() ? 0 : kept.levels.back() + 1)),
+                           levels.end(), [&](const LodLevel& l) {
+                               return l.ratio_capped &&
+                                      (kept.levels.empty() || l.triangle_count >= levels[kept.levels.back()].triangle_count);
+                           })) {
+        // The simplifier's own cliff rule: a level after the last one kept could not lose a
+        // triangle without its error passing the ratio, so it repeated that level (a kept level
+        // that the rule held above its target says nothing about why the chain ends). With no level
         // kept, or after one with no measurable error, the cap was the first step's
         // (SimplifyOptions::first_level_error, or ratio x the floor where that is larger).
         out.reason = "error_ratio";
