@@ -343,6 +343,7 @@ struct Peer {
     uint32_t tris = 0;
     double hausdorff = 0, rms = 0;  // % of the diagonal
     double folded = -1;             // % of the level's area; measured for gltfpack -sp only
+    gltflod::BorderEdges edges;     // new border edges against the original; gltfpack -sp only
 };
 
 struct Row {
@@ -484,7 +485,7 @@ ModelResult benchModel(const std::string& shown, const std::string& input, const
                                             whole.positions.size() / 3, 12, size_t(r.reached) * 3, FLT_MAX, 0, nullptr);
                 gltflod::MeshView mv{whole.positions.data(), whole.positions.size() / 3, 12, dst.data(), n};
                 gltflod::SurfaceDeviation md = gltflod::compareSurfaces(ov, mv, mopt);
-                r.mo = {true, uint32_t(n / 3), md.hausdorff_pct, md.rms_pct};
+                r.mo = {true, uint32_t(n / 3), md.hausdorff_pct, md.rms_pct, -1, {}};
                 // gltfpack at the same level
                 for (int v = 0; v < 2 && from_input; ++v) {
                     if (k >= kLevels || !gp[v][k]) continue;
@@ -500,8 +501,11 @@ ModelResult benchModel(const std::string& shown, const std::string& input, const
                         continue;
                     }
                     gltflod::SurfaceDeviation gd = gltflod::compareSurfaces(ov, g.view(), mopt);
-                    r.gp[v] = {true, uint32_t(g.triangles()), gd.hausdorff_pct, gd.rms_pct};
-                    if (v == 1) r.gp[v].folded = 100.0 * gltflod::foldedArea(ov, g.view()).fraction;
+                    r.gp[v] = {true, uint32_t(g.triangles()), gd.hausdorff_pct, gd.rms_pct, -1, {}};
+                    if (v == 1) {
+                        r.gp[v].folded = 100.0 * gltflod::foldedArea(ov, g.view()).fraction;
+                        r.gp[v].edges = gltflod::newBorderEdges(ov, g.view());
+                    }
                 }
                 mr.rows.push_back(r);
             }
@@ -578,11 +582,11 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
          "original, and in parentheses those that open the surface (an end off the original's border, or ends on two "
          "border loops); *new nm*: new non-manifold edges. *reported*: the report's level error (error_mesh_units, as % "
          "of the same diagonal as H) in %, *rep/H* reported over measured Hausdorff. "
-         "*step*: H over the previous level's H. Peers: triangles / H %; *-sp folded %*: foldedArea of gltfpack -sp's "
-         "level, for scale.\n\n";
+         "*step*: H over the previous level's H. Peers: triangles / H %; *-sp folded %* and *-sp new border (opened)*: "
+         "foldedArea and newBorderEdges of gltfpack -sp's level, for scale.\n\n";
 
     // ---- summary
-    size_t sp_levels = 0, sp_over_fold = 0;
+    size_t sp_levels = 0, sp_over_fold = 0, sp_with_new = 0, sp_with_opened = 0;
     size_t levels = 0, corpus_levels = 0, over_fold = 0, with_new = 0, with_opened = 0, with_nm = 0;
     size_t vs_gp = 0, vs_gp_over = 0, vs_mo = 0, vs_mo_over = 0, steps = 0, steps_over = 0, corpus_steps = 0,
            corpus_steps_over = 0, steps_from_exact = 0, rep_n = 0, rep_low = 0, rep_high = 0;
@@ -597,7 +601,11 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
                 double f = 100.0 * r.fold.fraction;
                 over_fold += f > 1.0;
                 if (f > worst_fold) worst_fold = f, worst_fold_where = strf("%s [%u] LOD%u", m.shown.c_str(), mr.mesh, r.level);
-                if (r.gp[1].present) ++sp_levels, sp_over_fold += r.gp[1].folded > 1.0;
+                if (r.gp[1].present) {
+                    ++sp_levels, sp_over_fold += r.gp[1].folded > 1.0;
+                    sp_with_new += r.gp[1].edges.new_border_edges > 0;
+                    sp_with_opened += r.gp[1].edges.opened_border_edges > 0;
+                }
                 with_new += r.edges.new_border_edges > 0;
                 with_opened += r.edges.opened_border_edges > 0;
                 with_nm += r.edges.new_nonmanifold_edges > 0;
@@ -630,8 +638,9 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
               over_fold, levels, worst_fold, worst_fold_where.empty() ? "–" : worst_fold_where.c_str(), sp_over_fold,
               sp_levels);
     o << strf("- **Cracks** (target 0 new border edges): **%zu** of %zu levels have new border edges; %zu have opened "
-              "ones (an end off the original's border, or across two border loops); %zu have new non-manifold edges.\n",
-              with_new, levels, with_opened, with_nm);
+              "ones (an end off the original's border, or across two border loops); %zu have new non-manifold edges. "
+              "For scale: %zu of the %zu gltfpack -sp levels measured have new border edges, %zu opened ones.\n",
+              with_new, levels, with_opened, with_nm, sp_with_new, sp_levels, sp_with_opened);
     o << strf("- **Hausdorff** (target: none above 1.1x the better gltfpack variant within +-25 %% of our count, else "
               "meshopt at our count): **%zu** of %zu levels above 1.1x gltfpack; **%zu** of %zu levels (no comparable "
               "gltfpack count) above 1.1x meshopt. Differences below %g %% of the diagonal are ties.\n",
@@ -694,17 +703,17 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
     // ---- per model
     o << "### Per mesh and level\n\n";
     o << "| model | mesh | level | asked | reached | H % | RMS % | folded % | new border (opened) | new nm | reported % "
-         "| rep/H | step | gltfpack tris / H % | -sp tris / H % | -sp folded % | meshopt tris / H % |\n";
-    o << "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+         "| rep/H | step | gltfpack tris / H % | -sp tris / H % | -sp folded % | -sp new border (opened) | meshopt tris / H % |\n";
+    o << "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
     for (const ModelResult& m : models) {
         if (!m.error.empty()) {
-            o << "| " << m.shown << " | " << cell(m.error) << " ||||||||||||||||\n";
+            o << "| " << m.shown << " | " << cell(m.error) << " |||||||||||||||||\n";
             continue;
         }
         for (const MeshResult& mr : m.meshes) {
             std::string mesh = cell(strf("[%u] %s", mr.mesh, mr.name.c_str()));
             if (mr.rows.empty()) {
-                o << "| " << m.shown << " | " << mesh << " | – | | | | | | | | | | | | | | |\n";
+                o << "| " << m.shown << " | " << mesh << " | – | | | | | | | | | | | | | | | |\n";
                 continue;
             }
             for (size_t k = 0; k < mr.rows.size(); ++k) {
@@ -719,6 +728,9 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
                   << r.edges.new_border_edges << " (" << r.edges.opened_border_edges << ") | " << r.edges.new_nonmanifold_edges
                   << " | " << pct(r.reported) << " | " << rep << " | " << step << " | " << peerCell(r.gp[0]) << " | "
                   << peerCell(r.gp[1]) << " | " << (r.gp[1].present ? strf("%.2f", r.gp[1].folded) : std::string("–"))
+                  << " | "
+                  << (r.gp[1].present ? strf("%u (%u)", r.gp[1].edges.new_border_edges, r.gp[1].edges.opened_border_edges)
+                                      : std::string("–"))
                   << " | " << peerCell(r.mo) << " |\n";
             }
         }
