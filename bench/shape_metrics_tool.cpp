@@ -588,7 +588,7 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
     // ---- summary
     size_t sp_levels = 0, sp_over_fold = 0, sp_with_new = 0, sp_with_opened = 0;
     size_t levels = 0, corpus_levels = 0, over_fold = 0, with_new = 0, with_opened = 0, with_nm = 0;
-    size_t vs_gp = 0, vs_gp_over = 0, vs_mo = 0, vs_mo_over = 0, steps = 0, steps_over = 0, corpus_steps = 0,
+    size_t vs_gp = 0, vs_gp_over = 0, vs_mo = 0, vs_mo_over = 0, mo_stalled = 0, steps = 0, steps_over = 0, corpus_steps = 0,
            corpus_steps_over = 0, steps_from_exact = 0, rep_n = 0, rep_low = 0, rep_high = 0;
     double worst_fold = 0;
     std::string worst_fold_where;
@@ -613,9 +613,11 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
                 if (g >= 0) {
                     ++vs_gp;
                     vs_gp_over += r.hausdorff > 1.1 * r.gp[g].hausdorff + kTiePct;
-                } else if (r.mo.present) {
+                } else if (r.mo.present && r.mo.tris <= 1.25 * r.reached) {
                     ++vs_mo;
                     vs_mo_over += r.hausdorff > 1.1 * r.mo.hausdorff + kTiePct;
+                } else if (r.mo.present) {
+                    ++mo_stalled;  // meshopt stopped over 25 % above our count: no peer at our count
                 }
                 if (k > 0 && mr.rows[k - 1].hausdorff <= kTiePct) ++steps_from_exact;
                 if (k > 0 && mr.rows[k - 1].hausdorff > kTiePct) {
@@ -643,8 +645,9 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
               with_new, levels, with_opened, with_nm, sp_with_new, sp_levels, sp_with_opened);
     o << strf("- **Hausdorff** (target: none above 1.1x the better gltfpack variant within +-25 %% of our count, else "
               "meshopt at our count): **%zu** of %zu levels above 1.1x gltfpack; **%zu** of %zu levels (no comparable "
-              "gltfpack count) above 1.1x meshopt. Differences below %g %% of the diagonal are ties.\n",
-              vs_gp_over, vs_gp, vs_mo_over, vs_mo, kTiePct);
+              "gltfpack count) above 1.1x meshopt. Differences below %g %% of the diagonal are ties. %zu levels have no "
+              "peer to compare with: gltfpack has no count within 25 %% and meshopt stopped more than 25 %% above ours.\n",
+              vs_gp_over, vs_gp, vs_mo_over, vs_mo, kTiePct, mo_stalled);
     o << strf("- **Cliffs** (target 0 steps over 3x in the shared corpus, measured Hausdorff): **%zu** of %zu steps in "
               "../shared/models over 3x (%zu of %zu with the samples); %zu steps from a level with H <= %g %% "
               "(no ratio) left out.\n",
