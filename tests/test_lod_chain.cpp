@@ -142,12 +142,11 @@ TEST_CASE("lod chain: levels asked and why a chain is short") {
     }
     SUBCASE("the simplifier's cliff rule held the chain") {
         // A level repeated with ratio_capped: the simplifier found no collapse within its cap.
-        // The first step's cap is the larger of 1 % (SimplifyOptions::first_level_error) and
-        // ratio x the floor (1 px of 1000 here: 3 x 0.1 % = 0.3 %); after a level with an error,
-        // ratio x that error.
+        // The first step's cap is 1 % (SimplifyOptions::first_level_error), whatever the pixel
+        // error and viewport; after a level with an error, ratio x that error.
         c.max_error_ratio = 3.0f;
         c.pixel_error = 1.0f;
-        c.viewport_height = 1000;
+        c.viewport_height = 100;  // 1 px is 1 % of the diagonal here: no floor under the ratio
         LodLevel held = level(1000, 0.0f);
         held.ratio_capped = true;
         gltflod::KeptLevels none;
@@ -157,10 +156,6 @@ TEST_CASE("lod chain: levels asked and why a chain is short") {
               "no level; no collapse was left that keeps the first level within 1% of the mesh's bounding-box diagonal "
               "from the original, the cap of a chain's first step under --max-error-ratio (gltfpack's default error "
               "limit is 1 % too)");
-        c.viewport_height = 100;  // the floor is 1 % now: 3 x 1 % = 3 %
-        CHECK(gltflod::explainShortChain(c, targets, {held}, none, stats, 1.0f).detail.find(" within 3% of ") !=
-              std::string::npos);
-        c.viewport_height = 1000;
         gltflod::KeptLevels one;
         one.levels = {0};
         LodLevel again = level(500, 0.0f);

@@ -1864,9 +1864,8 @@ TEST_CASE("corpus: ../shared/models is present" * doctest::test_suite("corpus"))
 // Every .glb and .gltf of the corpus (gzip-compressed .glb.gz files are refused by gltf-lod).
 namespace {
 
-// The cliff rule in a report: no level's error_ratio (to the larger of the previous level's
-// error and the floor of 1 px with the mesh filling the viewport) above `ratio`, and the ratio
-// is what the errors say. After a level with no measurable error (gltflod::kFreeLevelError) the
+// The cliff rule in a report: no level's error_ratio (to the previous level's error) above
+// `ratio`, and the ratio is what the errors say. After a level with no measurable error (gltflod::kFreeLevelError) the
 // next is capped as a first level is, at 1 % of the diagonal (the level error bounds it).
 void checkCliffRule(const Json& report, double ratio) {
     for (const Json& m : report["meshes"]) {
@@ -1880,7 +1879,7 @@ void checkCliffRule(const Json& report, double ratio) {
                 continue;
             }
             CHECK(r <= ratio * 1.001);
-            if (prev > 0) CHECK(r <= e / prev * 1.0001);  // the floor only ever lowers it
+            CHECK(r == doctest::Approx(e / prev).epsilon(1e-4));
         }
     }
 }

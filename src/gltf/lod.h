@@ -29,11 +29,6 @@ struct KeptLevels {
 KeptLevels keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triangles, float bbox_diagonal,
                       const LodOptions& options);
 
-// The cliff rule's floor in mesh units: the error that spans pixel_error pixels when the mesh's
-// bounding sphere (diameter: its bbox diagonal) fills the viewport height. Below it a level is
-// invisible however close the camera comes, so ratios from smaller errors do not count.
-float ratioFloor(const LodOptions& options, float bbox_diagonal);
-
 // How many levels the options ask of a mesh of `triangles` triangles.
 uint32_t levelsAsked(const LodOptions& options, uint32_t triangles);
 

@@ -46,7 +46,6 @@ KeptLevels keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triang
                       const LodOptions& options) {
     KeptLevels kept;
     uint32_t previous = input_triangles;
-    const float floor = ratioFloor(options, bbox_diagonal);
     for (size_t k = 0; k < levels.size(); ++k) {
         const LodLevel& l = levels[k];
         float relative = bbox_diagonal > 0 ? l.error / bbox_diagonal : 0.0f;
@@ -63,7 +62,7 @@ KeptLevels keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triang
         // with no measurable error the next is capped as a first level is, by the simplifier.
         if (options.max_error_ratio > 0 && !kept.levels.empty() &&
             levels[kept.levels.back()].error > kFreeLevelError * bbox_diagonal &&
-            l.error > options.max_error_ratio * std::max(levels[kept.levels.back()].error, floor) * 1.0001f) {
+            l.error > options.max_error_ratio * levels[kept.levels.back()].error * 1.0001f) {
             kept.cut = k;
             kept.ratio_cut = true;
             break;
@@ -72,10 +71,6 @@ KeptLevels keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triang
         previous = l.triangle_count;
     }
     return kept;
-}
-
-float ratioFloor(const LodOptions& options, float bbox_diagonal) {
-    return options.viewport_height > 0 ? bbox_diagonal * options.pixel_error / float(options.viewport_height) : 0.0f;
 }
 
 uint32_t levelsAsked(const LodOptions& options, uint32_t triangles) {
@@ -124,12 +119,11 @@ ShortChain explainShortChain(const LodOptions& options, const std::vector<uint32
         // triangle without its error passing the ratio, so it repeated that level (a kept level
         // that the rule held above its target says nothing about why the chain ends). With no level
         // kept, or after one with no measurable error, the cap was the first step's
-        // (SimplifyOptions::first_level_error, or ratio x the floor where that is larger).
+        // (SimplifyOptions::first_level_error).
         out.reason = "error_ratio";
         bool first = kept.levels.empty() || !(levels[kept.levels.back()].error > kFreeLevelError * bbox_diagonal);
         if (first) {
-            float floor = bbox_diagonal > 0 ? ratioFloor(options, bbox_diagonal) / bbox_diagonal : 0.0f;
-            float cap = std::max(options.max_error_ratio * floor, SimplifyOptions{}.first_level_error);
+            float cap = SimplifyOptions{}.first_level_error;
             out.detail = made + "; no collapse was left that keeps the " +
                          (kept.levels.empty() ? std::string("first level") : "next level (the first with a measurable error)") +
                          " within " + percent(cap) + " of the mesh's bounding-box diagonal from the original, the cap of a " +

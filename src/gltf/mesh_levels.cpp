@@ -375,7 +375,6 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options,
     // snapshot; the cliff rule ends a level before its error passes max_error_ratio x the last.
     so.bound_error = true;
     so.max_error_ratio = options.max_error_ratio;
-    so.error_ratio_floor = diagonal > 0 ? ratioFloor(options, diagonal) / diagonal : 0.0f;
     Clock::time_point start = Clock::now();
     LodOptions capped = options;
     capped.max_error = options.max_error * cap_scale;
@@ -489,9 +488,9 @@ MeshResult processMesh(const Document& doc, size_t m, const LodOptions& options,
         out.report.target = targets[k];
         out.report.error = diagonal > 0 ? level.error / diagonal : 0.0f;
         out.report.ratio_capped = level.ratio_capped;
-        // The ratio the cliff rule limits: to the previous level's error, or the floor if larger.
-        if (level_index > 0 && ratioFloor(options, diagonal) > 0)
-            out.report.error_ratio = level.error / std::max(chain[kept[level_index - 1]].error, ratioFloor(options, diagonal));
+        // The ratio the cliff rule limits: to the previous level's error (0 after a level with none).
+        if (level_index > 0 && chain[kept[level_index - 1]].error > 0)
+            out.report.error_ratio = level.error / chain[kept[level_index - 1]].error;
         out.report.build_ms = msSince(build_start);
         built[level_index] = std::move(out);
     });
