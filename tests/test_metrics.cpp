@@ -275,6 +275,12 @@ TEST_CASE("metrics: calibration against Metro on the bunny") {
         {3000, 0.0863, 0.467, true}, {4000, 0.0671, 0.363, true},
     };
     TriangleMesh bunny = loadTriangleMesh(path);
+    struct Level {
+        uint32_t faces;
+        std::vector<uint32_t> indices;
+        size_t count;
+    };
+    std::vector<Level> levels;  // the 500- and 4000-face ones, for boundLevelErrors below
     auto start = std::chrono::steady_clock::now();
     for (const Reference& ref : refs) {
         CAPTURE(ref.faces);
@@ -293,9 +299,27 @@ TEST_CASE("metrics: calibration against Metro on the bunny") {
             CHECK(d.hausdorff_pct == doctest::Approx(ref.hausdorff_pct).epsilon(0.05));
         else
             WARN(d.hausdorff_pct == doctest::Approx(ref.hausdorff_pct).epsilon(0.05));
+        if (ref.faces == 500 || ref.faces == 4000) levels.push_back({ref.faces, std::move(dst), count});
     }
     double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     MESSAGE("5 simplifications and comparisons took " << seconds << " s");
+    // boundLevelErrors on two of these levels (moved here from "metrics: boundLevelErrors is an
+    // upper bound of the Hausdorff distance, within its tolerance", which made the same
+    // meshopt_simplify calls on its own load of the bunny): at or above compareSurfaces' dense
+    // Hausdorff, within 1.5x of it.
+    for (const Level& l : levels) {
+        CAPTURE(l.faces);
+        MeshView level{bunny.positions.data(), bunny.vertexCount(), 12, l.indices.data(), l.count};
+        double bound = gltflod::boundLevelErrors(bunny.view(), &level, 1, 0.1, 0.0)[0];
+        MetricOptions dense;
+        dense.samples_per_face = 40;
+        SurfaceDeviation m = compareSurfaces(bunny.view(), level, dense);
+        MESSAGE(l.faces << " faces: bound " << bound << ", sampled Hausdorff " << m.hausdorff << " (ratio " << bound / m.hausdorff << ")");
+        CHECK(bound >= m.hausdorff);
+        // Within the tolerance of its largest sample when the refinement converges; out of
+        // its query budget, at most 1.5x that sample.
+        CHECK(bound <= 1.5 * m.hausdorff);
+    }
 }
 
 TEST_CASE("metrics: measureLevelErrors sees removed vertices and faces that leave the surface") {
@@ -371,30 +395,10 @@ TEST_CASE("metrics: boundLevelErrors is an upper bound of the Hausdorff distance
         MeshView level = empty.view();
         CHECK(std::isinf(gltflod::boundLevelErrors(a.view(), &level, 1)[0]));
     }
-    SUBCASE("simplified bunnies: at or above compareSurfaces' Hausdorff, within 1.5x of it") {
-        const std::string path = std::string(GLTFLOD_SHARED_MODELS) + "/scans/bunny_69k.glb";
-        if (!fileExists(path)) {
-            MESSAGE("skipped: " << path << " is absent");
-            return;
-        }
-        TriangleMesh bunny = loadTriangleMesh(path);
-        for (uint32_t faces : {4000u, 500u}) {
-            CAPTURE(faces);
-            std::vector<uint32_t> dst(bunny.indices.size());
-            size_t count = meshopt_simplify(dst.data(), bunny.indices.data(), bunny.indices.size(), bunny.positions.data(),
-                                            bunny.vertexCount(), 12, size_t(faces) * 3, FLT_MAX, 0, nullptr);
-            MeshView level{bunny.positions.data(), bunny.vertexCount(), 12, dst.data(), count};
-            double bound = gltflod::boundLevelErrors(bunny.view(), &level, 1, 0.1, 0.0)[0];
-            MetricOptions dense;
-            dense.samples_per_face = 40;
-            SurfaceDeviation m = compareSurfaces(bunny.view(), level, dense);
-            MESSAGE(faces << " faces: bound " << bound << ", sampled Hausdorff " << m.hausdorff << " (ratio " << bound / m.hausdorff << ")");
-            CHECK(bound >= m.hausdorff);
-            // Within the tolerance of its largest sample when the refinement converges; out of
-            // its query budget, at most 1.5x that sample.
-            CHECK(bound <= 1.5 * m.hausdorff);
-        }
-    }
+    // The simplified bunnies (at or above compareSurfaces' dense Hausdorff, within 1.5x of it) are
+    // checked in "metrics: calibration against Metro on the bunny", on the 500- and 4000-face
+    // meshopt levels that case makes anyway: they need the corpus (the ctest entry
+    // gltflod_corpus_core, which fails without it), and one load and simplification serves both.
 }
 
 namespace {
