@@ -33,6 +33,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <future>
 #include <iterator>
 #include <map>
 #include <optional>
@@ -1664,32 +1665,54 @@ TEST_CASE("pipeline: no cracks between the two materials at any level") {
     }
 }
 
+namespace {
+
+// Runs `in` with --jobs 1, --jobs 4 and --jobs 4 again (side by side: the runs are independent,
+// and a shared machine only adds to what --jobs 4 must not depend on), each into a folder of its
+// own under tmp; the three must write the same bytes (a .gltf output: its .bin too).
+void checkSameBytesForJobs(const std::string& in, const TempDir& tmp, int& n) {
+    INFO(in);
+    std::vector<fs::path> dirs;
+    std::vector<std::future<Run>> runs;
+    for (const char* jobs : {"1", "4", "4"}) {
+        fs::path dir = tmp.path / std::to_string(n++);
+        fs::create_directory(dir);
+        std::string args = "-o " + quote((dir / ("out" + ext(in))).string()) + " -q --levels 3 --jobs " + jobs;
+        dirs.push_back(dir);
+        runs.push_back(std::async(std::launch::async, [in, args] { return runOn(in, args); }));
+    }
+    std::vector<std::string> bytes;
+    for (size_t k = 0; k < runs.size(); ++k) {
+        Run r = runs[k].get();
+        INFO(r.out);
+        REQUIRE(r.code == 0);
+        std::string all;
+        for (const std::string& f : listDir(dirs[k])) all += f + "\n" + readBytes(dirs[k] / f);
+        bytes.push_back(all);
+    }
+    CHECK_MESSAGE(bytes[0] == bytes[1], "--jobs 1 and --jobs 4 differ");
+    CHECK_MESSAGE(bytes[1] == bytes[2], "two runs with --jobs 4 differ");
+}
+
+}  // namespace
+
 TEST_CASE("pipeline: the output is byte-identical for --jobs 1 and --jobs 4 and across runs") {
     REQUIRE(samplesPresent());
     TempDir tmp;
-    std::vector<std::string> inputs;
-    for (const char* s : kSampleFiles) inputs.push_back(sample(s));
-    for (const char* s : kHardSurfaceSamples) inputs.push_back(sample(s));
-    std::string brainstem = kModels + "/gltf/BrainStem/glTF-Binary/BrainStem.glb";  // 59 meshes
-    if (corpusPresent(brainstem)) inputs.push_back(brainstem);
     int n = 0;
-    for (const std::string& in : inputs) {
-        INFO(in);
-        std::vector<std::string> bytes;
-        for (const char* jobs : {"1", "4", "4"}) {
-            fs::path dir = tmp.path / std::to_string(n++);
-            fs::create_directory(dir);
-            std::string out = (dir / ("out" + ext(in))).string();
-            Run r = runOn(in, "-o " + quote(out) + " -q --levels 3 --jobs " + jobs);
-            INFO(r.out);
-            REQUIRE(r.code == 0);
-            std::string all;
-            for (const std::string& f : listDir(dir)) all += f + "\n" + readBytes(dir / f);  // .gltf: also .bin
-            bytes.push_back(all);
-        }
-        CHECK_MESSAGE(bytes[0] == bytes[1], "--jobs 1 and --jobs 4 differ");
-        CHECK_MESSAGE(bytes[1] == bytes[2], "two runs with --jobs 4 differ");
-    }
+    for (const char* s : kSampleFiles) checkSameBytesForJobs(sample(s), tmp, n);
+    for (const char* s : kHardSurfaceSamples) checkSameBytesForJobs(sample(s), tmp, n);
+}
+
+// The same on the corpus model with the most meshes (59): a case of the suite "corpus" (its ctest
+// entry fails without the corpus), out of the fast entry, where it took 9 of its 150 s of CPU.
+TEST_CASE("pipeline: the output is byte-identical for --jobs 1 and --jobs 4 and across runs on BrainStem (59 meshes)" *
+          doctest::test_suite("corpus")) {
+    std::string brainstem = kModels + "/gltf/BrainStem/glTF-Binary/BrainStem.glb";
+    if (!corpusPresent(brainstem)) return;
+    TempDir tmp;
+    int n = 0;
+    checkSameBytesForJobs(brainstem, tmp, n);
 }
 
 TEST_CASE("pipeline: --share-vertices keeps LOD0's vertex accessors and makes a smaller file") {
@@ -2101,13 +2124,11 @@ bool gltfpackAvailable() {
 
 }  // namespace
 
-TEST_CASE("pipeline: meshopt-compressed inputs (gltfpack -c, -cc, -cf) are decoded" * doctest::test_suite("corpus")) {
-    REQUIRE(samplesPresent());
-    if (!gltfpackAvailable()) return;
-    std::vector<std::string> inputs;
-    for (const char* s : kSampleFiles) inputs.push_back(sample(s));
-    const std::string bunny = kModels + "/scans/bunny_69k.glb";
-    if (corpusPresent(bunny)) inputs.push_back(bunny);
+namespace {
+
+// gltfpack -c, -cc and -cf on each input, then gltf-lod on the packed files: decoded, simplified
+// and valid.
+void checkMeshoptInputs(const std::vector<std::string>& inputs) {
     TempDir tmp;
     std::vector<std::string> outputs;
     for (const std::string& input : inputs) {
@@ -2126,6 +2147,25 @@ TEST_CASE("pipeline: meshopt-compressed inputs (gltfpack -c, -cc, -cf) are decod
         }
     }
     checkValid(outputs);
+}
+
+}  // namespace
+
+TEST_CASE("pipeline: meshopt-compressed inputs (gltfpack -c, -cc, -cf) are decoded" * doctest::test_suite("corpus")) {
+    REQUIRE(samplesPresent());
+    if (!gltfpackAvailable()) return;
+    std::vector<std::string> inputs;
+    for (const char* s : kSampleFiles) inputs.push_back(sample(s));
+    checkMeshoptInputs(inputs);
+}
+
+// The same on a scan: a case of its own, which the sanitizer pass of .ci/run leaves out (there its
+// three simplifications of 69k triangles took 20 of the case's 27 s of CPU).
+TEST_CASE("pipeline: meshopt-compressed inputs (gltfpack -c, -cc, -cf) are decoded: the bunny scan" * doctest::test_suite("corpus")) {
+    if (!gltfpackAvailable()) return;
+    const std::string bunny = kModels + "/scans/bunny_69k.glb";
+    if (!corpusPresent(bunny)) return;
+    checkMeshoptInputs({bunny});
 }
 
 TEST_CASE("pipeline: a corrupted or truncated meshopt payload exits 2 and names the bufferView" * doctest::test_suite("corpus")) {
