@@ -13,6 +13,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <future>
 #include <iterator>
 
 using namespace lodtest;
@@ -34,14 +35,18 @@ void checkSameLevels(const std::vector<LodLevel>& lazy, const std::vector<LodLev
     }
 }
 
-// Runs m both ways and compares; returns the lazy run's stats.
+// Runs m both ways and compares; returns the lazy run's stats. The reference runs on a thread of
+// its own beside the lazy run (runChain makes no doctest checks): the same two runs, in about half
+// the wall time when the test binary has the machine to itself.
 SimplifyStats compareRuns(const TestMesh& m, const std::vector<uint32_t>& targets, SimplifyOptions o) {
     o.lazy_guard = false;
     SimplifyStats reference_stats;
-    std::vector<LodLevel> reference = runChain(m, targets, o, &reference_stats);
+    std::future<std::vector<LodLevel>> reference_run =
+        std::async(std::launch::async, [&m, &targets, o, &reference_stats] { return runChain(m, targets, o, &reference_stats); });
     o.lazy_guard = true;
     SimplifyStats lazy_stats;
     std::vector<LodLevel> lazy = runChain(m, targets, o, &lazy_stats);
+    std::vector<LodLevel> reference = reference_run.get();
     checkSameLevels(lazy, reference);
     CHECK(lazy_stats.collapses == reference_stats.collapses);
     CHECK(lazy_stats.border_collapses == reference_stats.border_collapses);

@@ -11,6 +11,7 @@
 #include <doctest/doctest.h>
 
 #include <cstring>
+#include <future>
 
 using namespace lodtest;
 using gltflod::LodLevel;
@@ -52,15 +53,24 @@ TEST_CASE("parallel: the cluster path gives byte-identical levels for 1, 2 and 4
     for (const TestMesh& m : clusterMeshes()) {
         INFO("mesh: " << m.name);
         std::vector<uint32_t> targets = fractionTargets(m, {0.5, 0.25, 0.125, 0.0625});
+        // The 2- and 4-thread runs go on a thread of their own beside the 1-thread run (runChain
+        // makes no doctest checks; the thread counts are the simplifier's either way).
+        SimplifyStats many_stats[2];
+        std::future<std::vector<LodLevel>> many[2];
+        for (int i = 0; i < 2; ++i)
+            many[i] = std::async(std::launch::async, [&m, &targets, &many_stats, i] {
+                return runChain(m, targets, clusterOptions(i ? 4u : 2u), &many_stats[i]);
+            });
         SimplifyStats one_stats;
         std::vector<LodLevel> one = runChain(m, targets, clusterOptions(1), &one_stats);
         CHECK_MESSAGE(one_stats.clusters >= 4, "the cluster path engaged (" << one_stats.clusters << " clusters)");
         CHECK(one_stats.border_collapses > 0);
         CHECK(one_stats.border_collapses < one_stats.collapses);
-        for (unsigned threads : {2u, 4u}) {
+        for (int i = 0; i < 2; ++i) {
+            unsigned threads = i ? 4u : 2u;
             INFO("threads " << threads);
-            SimplifyStats st;
-            std::vector<LodLevel> other = runChain(m, targets, clusterOptions(threads), &st);
+            const SimplifyStats& st = many_stats[i];
+            std::vector<LodLevel> other = many[i].get();
             CHECK_MESSAGE(sameLevels(one, other), "the levels differ from those of one thread");
             CHECK(st.collapses == one_stats.collapses);
             CHECK(st.clusters == one_stats.clusters);
