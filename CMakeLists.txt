@@ -329,7 +329,10 @@ if(GLTFLOD_BUILD_TESTS)
   # (minutes). The core's two corpus cases (test_metrics.cpp, test_properties.cpp) are picked by
   # name, with the case that fails under GLTFLOD_REQUIRE_CORPUS when the corpus is absent.
   set(GLTFLOD_CORE_CORPUS_CASES "metrics: calibration against Metro on the bunny,properties: real meshes from the shared corpus")
-  add_test(NAME gltflod_tests COMMAND gltflod_tests -tse=corpus "-tce=${GLTFLOD_CORE_CORPUS_CASES}")
+  # The fast entry runs in 10 pieces, two at a time (scripts/test_pieces): its cases are serial
+  # within a process, and one process left the second core idle (2:41 alone on the 2-core VM).
+  add_test(NAME gltflod_tests COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_pieces" 2 10 "$<TARGET_FILE:gltflod_tests>"
+    -tse=corpus "-tce=${GLTFLOD_CORE_CORPUS_CASES}")
   # The compressed variants of every corpus model are the longest case: their own entry, so that
   # `ctest -j` runs it beside the others.
   # So is the pipeline over every corpus model, with its --emit variants and second runs.
