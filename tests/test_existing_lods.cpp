@@ -115,12 +115,14 @@ TEST_CASE("existing lods: --existing-lods rebuild drops the old chains and build
     REQUIRE(samplesPresent());
     TempDir tmp;
     std::vector<std::string> outputs;
-    for (const char* s : {"uv_sphere.glb", "two_materials.gltf", "morph_shape.glb", "skinned_cylinder.glb"})
+    for (const char* s : {"uv_sphere.glb", "two_materials.gltf", "morph_shape.glb", "skinned_cylinder.glb"}) {
+        // The first run (three levels, no codec) is the same for both rebuilds below: made once.
+        std::string input = sample(s), x = ext(input), first = tmp / (std::string(s) + ".first" + x);
+        REQUIRE(runOn(input, "-q --levels 3 -o " + quote(first)).code == 0);
         for (const char* extra : {"", " --draco"}) {
-            std::string input = sample(s), x = ext(input), tag = std::string(s) + (*extra ? ".draco" : "");
+            std::string tag = std::string(s) + (*extra ? ".draco" : "");
             INFO(tag);
-            std::string first = tmp / (tag + ".first" + x), direct = tmp / (tag + ".direct" + x), rebuilt = tmp / (tag + ".rebuilt" + x);
-            REQUIRE(runOn(input, "-q --levels 3 -o " + quote(first)).code == 0);
+            std::string direct = tmp / (tag + ".direct" + x), rebuilt = tmp / (tag + ".rebuilt" + x);
             // Two levels now: what a run of --levels 2 on the input writes, the same chains and no
             // mesh of the old chains left.
             REQUIRE(runOn(input, "-q --levels 2" + std::string(extra) + " -o " + quote(direct)).code == 0);
@@ -135,6 +137,7 @@ TEST_CASE("existing lods: --existing-lods rebuild drops the old chains and build
             CHECK(d.arr("accessors").size() == b.arr("accessors").size());
             outputs.push_back(rebuilt);
         }
+    }
     for (const char* s : {"uv_sphere.glb", "two_materials.gltf", "morph_shape.glb", "skinned_cylinder.glb"}) {
         std::string x = ext(sample(s));
         outputs.push_back(tmp / (std::string(s) + ".draco.rebuilt" + x));
