@@ -12,6 +12,11 @@ option(GLTFLOD_WERROR "Treat warnings as errors" OFF)
 # The libFuzzer target fuzz/fuzz_pipeline.cpp (clang only): the glTF layer is built with coverage
 # instrumentation (-fsanitize=fuzzer-no-link); combine with ASan/UBSan in CMAKE_CXX_FLAGS.
 option(GLTFLOD_FUZZ "Build the libFuzzer target gltflod_fuzz (needs clang)" OFF)
+# With sanitizers in CMAKE_CXX_FLAGS: compile the tests' own sources (tests/*.cpp, the tinygltf
+# loader) with -fno-sanitize=all, so that the library, the CLI and the fuzz target stay
+# instrumented while the test code, which is checks and file handling, compiles in about half the
+# time (test_pipeline.cpp 35 -> 18 s under clang ASan). The link keeps the sanitizer runtimes.
+option(GLTFLOD_TESTS_UNINSTRUMENTED "Compile the test sources without sanitizer instrumentation" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -261,6 +266,9 @@ if(GLTFLOD_BUILD_TESTS OR GLTFLOD_BUILD_BENCH)
   target_include_directories(gltflod_mesh_load PUBLIC tests)
   target_link_libraries(gltflod_mesh_load PUBLIC gltflod::gltflod PRIVATE TinyGLTF::TinyGLTF)
   gltflod_warnings(gltflod_mesh_load)
+  if(GLTFLOD_TESTS_UNINSTRUMENTED)
+    target_compile_options(gltflod_mesh_load PRIVATE -fno-sanitize=all)
+  endif()
 endif()
 
 # Where the real-model corpus lives; tests and benchmarks skip what is absent.
@@ -318,6 +326,9 @@ if(GLTFLOD_BUILD_TESTS)
   # -O3, and the time they run is the library's (built with the build type's flags). Also in the
   # sanitizer build (RelWithDebInfo).
   target_compile_options(gltflod_tests PRIVATE $<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O1>)
+  if(GLTFLOD_TESTS_UNINSTRUMENTED)
+    target_compile_options(gltflod_tests PRIVATE -fno-sanitize=all)
+  endif()
   if(GLTFLOD_PCH)
     target_precompile_headers(gltflod_tests PRIVATE <doctest/doctest.h> <nlohmann/json.hpp> <filesystem> <string> <vector>
       <map> <set> <functional> <algorithm>)
