@@ -290,6 +290,7 @@ if(GLTFLOD_BUILD_TESTS)
     tests/test_quantize.cpp
     tests/test_document.cpp
     tests/test_bad_input.cpp
+    tests/test_bad_input_data.cpp
     tests/test_fuzz_replay.cpp
     tests/test_depfile.cpp
     tests/test_batch.cpp

@@ -28,6 +28,8 @@ public:
             if (const Json* names = member(json_, list))
                 for (const Json& name : array(*names, list))
                     if (!name.is_string()) bad(list, "holds a non-string");
+        if (const Json* used = member(json_, "extensionsUsed"))
+            quantization_ = std::find(used->begin(), used->end(), Json("KHR_mesh_quantization")) != used->end();
         accessor_count_ = objects("accessors");
         view_count_ = objects("bufferViews");
         mesh_count_ = objects("meshes");
@@ -295,6 +297,7 @@ private:
             int64_t n = accessorJson(a)["count"].get<int64_t>();
             std::string at = where + "." + it.key() + ": " + accessorName(a);
             floatValues(a, at);
+            if (references_only_) attributeFormat(it.key(), a, at, target);
             // A Draco primitive's accessors have no bufferView until decoded.
             if (!references_only_ && !target && (it.key() == "NORMAL" || it.key() == "TANGENT")) {
                 if (!member(accessorJson(a), "bufferView"))
@@ -306,6 +309,42 @@ private:
                 bad(where + "." + it.key(), accessorName(a) + " has " + std::to_string(n) + " elements, " +
                                                 "the other attributes " + std::to_string(*vertex_count));
         }
+    }
+
+    // The formats glTF allows per attribute semantic (MESH_PRIMITIVE_ATTRIBUTES_ACCESSOR_INVALID_FORMAT,
+    // the Khronos validator's tables), widened by KHR_mesh_quantization; morph targets have their
+    // own; custom attributes (_NAME), and JOINTS_n/WEIGHTS_n of a morph target, may have any.
+    static bool formatAllowed(const std::string& semantic, const std::string& type, int ct, bool norm, bool morph, bool quantization) {
+        const bool f = ct == kGltfFloat && !norm, b = ct == kGltfByte, ub = ct == kGltfUnsignedByte, s = ct == kGltfShort,
+                   us = ct == kGltfUnsignedShort, small = b || ub || s || us;
+        const std::string name = semantic.substr(0, semantic.find('_'));
+        if (name == "POSITION") return type == "VEC3" && (f || (quantization && (morph ? b || s : small)));
+        if (name == "NORMAL") return type == "VEC3" && (f || (quantization && norm && (b || s)));
+        if (name == "TANGENT") return type == (morph ? "VEC3" : "VEC4") && (f || (quantization && norm && (b || s)));
+        if (name == "TEXCOORD")
+            return type == "VEC2" && (f || (norm && (morph ? small : ub || us)) || (quantization && (morph ? b || s : small)));
+        if (name == "COLOR") return (type == "VEC3" || type == "VEC4") && (f || (norm && (morph ? small : ub || us)));
+        if (name == "JOINTS") return morph || (type == "VEC4" && (ub || us) && !norm);
+        if (name == "WEIGHTS") return morph || (type == "VEC4" && (f || (norm && (ub || us))));
+        return true;
+    }
+
+    // An attribute in a format glTF does not allow for its semantic is refused: the tool carries
+    // attribute bytes over as they are, and any other format would be a guess at what the values
+    // mean (unsigned bytes as WEIGHTS_0: 255 or 1.0?). Checked on the input as read (the first
+    // pass), where the Khronos validator reports it.
+    void attributeFormat(const std::string& semantic, int64_t a, const std::string& where, bool morph) const {
+        const Json& acc = accessorJson(a);
+        int ct = int(acc["componentType"].get<int64_t>());
+        const std::string& type = acc["type"].get_ref<const std::string&>();
+        bool norm = acc.value("normalized", false);
+        if (formatAllowed(semantic, type, ct, norm, morph, quantization_)) return;
+        static const std::map<int, const char*> kNames = {{kGltfByte, "BYTE"}, {kGltfUnsignedByte, "UNSIGNED_BYTE"}, {kGltfShort, "SHORT"},
+                                                          {kGltfUnsignedShort, "UNSIGNED_SHORT"}, {kGltfUnsignedInt, "UNSIGNED_INT"}, {kGltfFloat, "FLOAT"}};
+        bool with_quantization = !quantization_ && formatAllowed(semantic, type, ct, norm, morph, true);
+        bad(where, type + " " + kNames.at(ct) + (norm ? " normalized" : "") + " is not a format glTF allows for " +
+                       (morph ? "a morph target's " : "") + semantic.substr(0, semantic.find('_')) +
+                       (with_quantization ? " without KHR_mesh_quantization, which the file does not use" : ""));
     }
 
     void mesh(size_t m) {
@@ -363,7 +402,10 @@ private:
         std::string where = item("nodes", int64_t(n));
         int64_t mesh = index(node, "mesh", mesh_count_, where, "meshes");
         int64_t skin = index(node, "skin", skin_count_, where, "skins");
-        if (mesh >= 0 && skin >= 0) jointValues(mesh, skin, where);
+        if (mesh >= 0 && skin >= 0) {
+            jointValues(mesh, skin, where);
+            influences(mesh);
+        }
         for (auto [key, n_values] : {std::pair<const char*, size_t>{"translation", 3}, {"rotation", 4}, {"scale", 3}, {"matrix", 16}})
             if (const Json* v = member(node, key)) numbers(*v, n_values, where + "." + key);
         if (const Json* weights = member(node, "weights")) numbers(*weights, 0, where + ".weights");
@@ -418,6 +460,57 @@ private:
             }
     }
 
+    // Per vertex of a skinned node's mesh, over all its JOINTS_n/WEIGHTS_n sets, a joint with a
+    // non-zero weight is named once and no weight is negative (ACCESSOR_JOINTS_INDEX_DUPLICATE,
+    // ACCESSOR_WEIGHTS_NEGATIVE, as the Khronos validator tests them: a zero weight may repeat a
+    // joint, and exporters pad with joint 0 so). Refused, not repaired: joints and weights are
+    // carried over byte for byte, and merging or zeroing an influence would change the skinning.
+    // No model of the shared corpus has either (CesiumMan and RobotExpressive have unnormalized
+    // weights only). Decoded Draco and meshopt data are checked too.
+    void influences(int64_t m) {
+        if (references_only_ || !influences_checked_.insert(m).second) return;
+        const Json& prims = json_["meshes"][size_t(m)]["primitives"];
+        for (size_t p = 0; p < prims.size(); ++p) {
+            const Json& attrs = prims[p]["attributes"];
+            std::string at = item("meshes", m) + ".primitives[" + std::to_string(p) + "].attributes.";
+            std::vector<std::pair<int64_t, int64_t>> sets;  // JOINTS_k, WEIGHTS_k
+            for (size_t k = 0;; ++k) {
+                const Json* j = member(attrs, ("JOINTS_" + std::to_string(k)).c_str());
+                const Json* w = member(attrs, ("WEIGHTS_" + std::to_string(k)).c_str());
+                if (!j || !w) break;
+                sets.emplace_back(j->get<int64_t>(), w->get<int64_t>());
+            }
+            if (sets.empty()) continue;
+            std::vector<AccessorData> joints, weights;
+            bool vec4 = true;  // else refused in the first pass (attributeFormat)
+            for (const auto& set : sets) {
+                joints.push_back(readAccessor(doc_, set.first));
+                weights.push_back(readAccessor(doc_, set.second));
+                vec4 = vec4 && joints.back().components == 4 && weights.back().components == 4;
+            }
+            if (!vec4) continue;
+            std::vector<std::pair<double, size_t>> seen;  // joint, set*4+component, this vertex
+            for (size_t i = 0; i < joints[0].count; ++i) {
+                seen.clear();
+                for (size_t k = 0; k < sets.size(); ++k)
+                    for (uint32_t c = 0; c < 4; ++c) {
+                        double w = rawComponent(weights[k], i, c), joint = rawComponent(joints[k], i, c);
+                        if (w == 0) continue;
+                        for (const auto& s : seen)
+                            if (s.first == joint)
+                                bad(at + "JOINTS_" + std::to_string(k) + ": " + accessorName(sets[k].first),
+                                    "element " + std::to_string(i) + " names joint " + std::to_string(int64_t(joint)) + " twice with non-zero weights (JOINTS_" +
+                                        std::to_string(s.second / 4) + " component " + std::to_string(s.second % 4) + " and JOINTS_" + std::to_string(k) +
+                                        " component " + std::to_string(c) + ")");
+                        if (w < 0)
+                            bad(at + "WEIGHTS_" + std::to_string(k) + ": " + accessorName(sets[k].second),
+                                "element " + std::to_string(i) + " component " + std::to_string(c) + " is the negative weight " + fmt(w));
+                        seen.emplace_back(joint, k * 4 + c);
+                    }
+            }
+        }
+    }
+
     void skin(size_t s) {
         const Json& skin = json_["skins"][s];
         std::string where = item("skins", int64_t(s));
@@ -431,7 +524,26 @@ private:
         const Json& acc = accessorJson(a);
         if (acc["componentType"] != kGltfFloat || acc["type"] != "MAT4" || acc["count"].get<int64_t>() < int64_t(joints->size()))
             bad(where + ".inverseBindMatrices", accessorName(a) + " is not float MAT4 per joint");
+        tightlyPacked(a, where + ".inverseBindMatrices", "inverse bind matrices");
         floatValues(a, where + ".inverseBindMatrices: " + accessorName(a));
+    }
+
+    // glTF forbids a byteStride on the views of animation samplers and inverse bind matrices
+    // (ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE, SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE), yet
+    // exporters write one. One equal to the element size says what none says: pipeline.cpp drops
+    // it (dropRedundantStrides: the Fox sample). A larger one interleaves
+    // other bytes with the elements: refused, rather than the data written again tightly packed,
+    // which would take a copy of the data at emission (repairDocument changes the JSON only); no
+    // model seen has one (the corpus's Fox has tight strides only).
+    void tightlyPacked(int64_t a, const std::string& where, const char* what) const {
+        const Json& acc = accessorJson(a);
+        const Json* view = member(acc, "bufferView");
+        if (!view) return;
+        const Json* stride = member(json_["bufferViews"][size_t(view->get<int64_t>())], "byteStride");  // an integer (accessor())
+        uint32_t elem = elementSize(int(acc["componentType"].get<int64_t>()), acc["type"].get<std::string>());
+        if (stride && stride->get<int64_t>() != int64_t(elem))
+            bad(where + ": " + accessorName(a), item("bufferViews", view->get<int64_t>()) + " has byteStride " + stride->dump() + " for elements of " +
+                                                    std::to_string(elem) + " bytes; " + what + " must be tightly packed");
     }
 
     void animation(size_t a) {
@@ -447,6 +559,8 @@ private:
             if (!sampler.is_object()) bad(at, "is not an object");
             int64_t input = index(sampler, "input", accessor_count_, at, "accessors", true);
             int64_t output = index(sampler, "output", accessor_count_, at, "accessors", true);
+            tightlyPacked(input, at + ".input", "animation sampler data");
+            tightlyPacked(output, at + ".output", "animation sampler data");
             floatValues(input, at + ".input: " + accessorName(input));
             floatValues(output, at + ".output: " + accessorName(output));
             if (const Json* interpolation = member(sampler, "interpolation"))
@@ -859,6 +973,8 @@ private:
     size_t accessor_count_ = 0, view_count_ = 0, mesh_count_ = 0, node_count_ = 0, skin_count_ = 0, material_count_ = 0;
     std::vector<int64_t> parent_;         // per node, -1 = a root
     std::set<int64_t> floats_checked_, units_checked_;
+    std::set<int64_t> influences_checked_;  // meshes
+    bool quantization_ = false;             // KHR_mesh_quantization is used: more attribute formats
     std::set<std::pair<int64_t, size_t>> joints_checked_;  // accessor, joint count
     mutable std::map<size_t, int64_t> material_sets_;      // per material, the highest TEXCOORD_n it reads
 };
@@ -930,6 +1046,7 @@ void rootSceneNodes(Document& doc, const std::function<void(const std::string&, 
         if (scene["nodes"].empty()) scene.erase("nodes");
     }
 }
+
 
 }  // namespace
 

@@ -1,0 +1,441 @@
+// Inputs whose data or data layout the Khronos validator rejects, which gltf-lod used to pass
+// through to an exit-0 output (issue 22, point 4: the output is valid whenever the exit code is
+// 0). Per class, the input is refused (exit 2, the file and the glTF object named, nothing
+// written) where a repair would have to change attribute bytes the tool carries over byte for
+// byte, or repaired without writing a byte (src/gltf/validate.cpp says why, per class):
+//   - attribute formats the spec does not allow for the semantic: refused;
+//   - a byteStride on animation or inverse-bind-matrix data: tight strides repaired, others refused;
+//   - a joint named twice with non-zero weights, a negative weight: refused.
+// Every input is checked to show its validator error code, every exit-0 output to validate.
+#include "e2e.h"
+#include "gltf_oracle.h"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+using namespace e2e;
+
+namespace {
+
+template <typename T>
+std::string bytesOf(const std::vector<T>& v) {
+    return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+
+// A glTF document under construction: JSON plus the bytes of buffer 0 (as in test_bad_input.cpp).
+struct Model {
+    Json json = {{"asset", {{"version", "2.0"}}}};
+    std::string bin;
+
+    int view(const std::string& bytes, int target = 0, int stride = 0) {
+        while (bin.size() % 4) bin.push_back('\0');
+        Json v = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes.size()}};
+        if (stride) v["byteStride"] = stride;
+        if (target) v["target"] = target;
+        bin += bytes;
+        json["bufferViews"].push_back(v);
+        return int(json["bufferViews"].size()) - 1;
+    }
+    int accessor(int view, int component_type, const char* type, size_t count, bool normalized = false) {
+        Json a = {{"componentType", component_type}, {"type", type}, {"count", count}};
+        if (view >= 0) a["bufferView"] = view;
+        if (normalized) a["normalized"] = true;
+        json["accessors"].push_back(a);
+        return int(json["accessors"].size()) - 1;
+    }
+    // min/max for every float accessor (POSITION and animation inputs need them; none is wrong).
+    int floats(const std::vector<float>& v, const char* type, int target = 34962) {
+        size_t n = componentCount(type);
+        int a = accessor(view(bytesOf(v), target), 5126, type, v.size() / n);
+        Json lo = Json::array(), hi = Json::array();
+        for (size_t j = 0; j < n; ++j) {
+            float l = INFINITY, h = -INFINITY;
+            for (size_t i = j; i < v.size(); i += n) l = std::min(l, v[i]), h = std::max(h, v[i]);
+            lo.push_back(l);
+            hi.push_back(h);
+        }
+        json["accessors"][size_t(a)]["min"] = lo;
+        json["accessors"][size_t(a)]["max"] = hi;
+        return a;
+    }
+    int indices(const std::vector<uint32_t>& v) { return accessor(view(bytesOf(v), 34963), 5125, "SCALAR", v.size()); }
+    std::string text() {
+        while (bin.size() % 4) bin.push_back('\0');
+        json["buffers"] = Json::array({Json{{"byteLength", bin.size()}, {"uri", "model.bin"}}});
+        return json.dump();
+    }
+    size_t vertices() const { return json["accessors"][0]["count"].get<size_t>(); }
+};
+
+// An n x n quad grid in z = 0 (a little relief), one node: POSITION is accessor 0 (view 0),
+// NORMAL 1 (view 1), indices 2 (view 2).
+Model gridModel(int n = 6) {
+    Model m;
+    std::vector<float> p, nr;
+    std::vector<uint32_t> ind;
+    for (int y = 0; y <= n; ++y)
+        for (int x = 0; x <= n; ++x) {
+            p.insert(p.end(), {float(x), float(y), 0.1f * float((x * 7 + y * 3) % 5)});
+            nr.insert(nr.end(), {0, 0, 1});
+        }
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            uint32_t a = uint32_t(y * (n + 1) + x), b = a + 1, c = a + uint32_t(n + 1), d = c + 1;
+            ind.insert(ind.end(), {a, b, d, a, d, c});
+        }
+    int pos = m.floats(p, "VEC3"), nrm = m.floats(nr, "VEC3");
+    m.json["accessors"][size_t(nrm)].erase("min");
+    m.json["accessors"][size_t(nrm)].erase("max");
+    int i = m.indices(ind);
+    Json prim = {{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}}}, {"indices", i}};
+    m.json["meshes"] = Json::array({Json{{"primitives", Json::array({prim})}}});
+    m.json["nodes"] = Json::array({Json{{"mesh", 0}, {"name", "grid"}}});
+    m.json["scenes"] = Json::array({Json{{"nodes", {0}}}});
+    m.json["scene"] = 0;
+    return m;
+}
+
+// The grid skinned to two joints (nodes 1 and 2) with `sets` JOINTS_n/WEIGHTS_n pairs of these
+// per-vertex values (unsigned byte joints, float weights); returns the model.
+Model skinnedGrid(const std::vector<std::vector<uint8_t>>& joints, const std::vector<std::vector<float>>& weights) {
+    Model m = gridModel();
+    for (size_t k = 0; k < joints.size(); ++k) {
+        int j = m.accessor(m.view(bytesOf(joints[k]), 34962), 5121, "VEC4", joints[k].size() / 4);
+        int w = m.accessor(m.view(bytesOf(weights[k]), 34962), 5126, "VEC4", weights[k].size() / 4);
+        m.json["meshes"][0]["primitives"][0]["attributes"]["JOINTS_" + std::to_string(k)] = j;
+        m.json["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_" + std::to_string(k)] = w;
+    }
+    m.json["nodes"][0]["skin"] = 0;
+    m.json["nodes"].push_back({{"name", "bone0"}, {"children", {2}}});
+    m.json["nodes"].push_back({{"name", "bone1"}, {"translation", {1, 0, 0}}});
+    m.json["scenes"][0]["nodes"] = {0, 1};
+    m.json["skins"] = Json::array({Json{{"joints", {1, 2}}}});
+    return m;
+}
+
+// Per vertex: joint 0 at weight 1 (the other three slots joint 0, weight 0).
+void rigidInfluences(size_t n, std::vector<uint8_t>* joints, std::vector<float>* weights) {
+    joints->assign(n * 4, 0);
+    weights->assign(n * 4, 0.0f);
+    for (size_t i = 0; i < n; ++i) (*weights)[i * 4] = 1.0f;
+}
+
+// A folder holding one generated input (model.gltf + model.bin); runs gltf-lod on it.
+struct Case {
+    TempDir tmp;
+    std::string input;
+
+    void gltf(Model& m) {
+        writeBytes(tmp / "model.gltf", m.text());
+        writeBytes(tmp / "model.bin", m.bin);
+        input = tmp / "model.gltf";
+    }
+    Run run(const std::string& args) {
+        std::string before_gltf = readBytes(input), before_bin = readBytes(tmp / "model.bin");
+        Run r = runCli(quote(input) + " " + args);
+        CHECK_MESSAGE(readBytes(input) == before_gltf, "gltf-lod changed its input");
+        CHECK(readBytes(tmp / "model.bin") == before_bin);
+        return r;
+    }
+    // Exit 2 naming "model.gltf: " + fragment, nothing written. An exit-0 run's output is
+    // validated, so that a failure says what the output carried.
+    void refused(const std::string& fragment, const std::string& args = "") {
+        std::set<std::string> before = listDir(tmp.path);
+        std::string out = tmp / "out.glb";
+        Run r = run(args + " -o " + quote(out));
+        INFO("gltf-lod " << input << " " << args << "\n" << r.out.substr(0, 3000));
+        if (r.code == 0) {
+            std::vector<Validation> v = validate(std::vector<std::string>{out});
+            if (!v.empty()) MESSAGE("exit 0; the output: " << v[0].text);
+            fs::remove(out);
+        }
+        CHECK(r.code == 2);
+        CHECK(r.out.find("model.gltf: " + fragment) != std::string::npos);
+        CHECK(r.out.size() < 2000);
+        CHECK(listDir(tmp.path) == before);
+    }
+    // Exit 0, the output validates; returns the run's output text (its warnings).
+    std::string succeeds(const std::string& args = "") {
+        std::string out = tmp / "out.glb";
+        Run r = run(args + " -o " + quote(out));
+        INFO("gltf-lod " << input << " " << args << "\n" << r.out.substr(0, 3000));
+        REQUIRE(r.code == 0);
+        checkValid({out});
+        fs::remove(out);
+        return r.out;
+    }
+};
+
+struct DataCase {
+    const char* code;      // the validator's error code in the input
+    const char* fragment;  // refused: the message after "model.gltf: "; repaired: the warning's
+    std::function<void(Model&)> edit;
+};
+
+// Each case's input must show its validator error code (all in one validator run).
+void checkInputCodes(const std::vector<std::unique_ptr<Case>>& runs, const std::vector<DataCase>& cases) {
+    std::vector<std::string> inputs;
+    for (const auto& c : runs) inputs.push_back(c->input);
+    std::vector<Validation> v = validate(inputs);
+    for (size_t i = 0; i < v.size(); ++i)
+        CHECK_MESSAGE(v[i].codes.count(cases[i].code), cases[i].fragment << " (" << cases[i].code << "): " << v[i].text);
+}
+
+// Runs each case on the grid: refused (repair false) or repaired with its warning, exit 0 and a
+// valid output for every option set in `args` (repair true).
+void runCases(const std::vector<DataCase>& cases, bool repair, const std::function<Model()>& base = [] { return gridModel(); },
+              const std::vector<std::string>& args = {""}) {
+    std::vector<std::unique_ptr<Case>> runs;
+    for (const DataCase& k : cases) {
+        INFO(k.code << ": " << k.fragment);
+        runs.push_back(std::make_unique<Case>());
+        Model m = base();
+        k.edit(m);
+        runs.back()->gltf(m);
+        if (!repair) {
+            runs.back()->refused(k.fragment);
+            continue;
+        }
+        for (const std::string& a : args) {
+            std::string out = runs.back()->succeeds(a);
+            if (*k.fragment) CHECK_MESSAGE(out.find(std::string("model.gltf: ") + k.fragment) != std::string::npos, out);
+        }
+    }
+    checkInputCodes(runs, cases);
+}
+
+// An animation of node 0's translation over n keys (times 0, 1, ...; output implicit zeros),
+// its input accessor `input` when given.
+void animateTranslation(Model& m, size_t n, int input = -1) {
+    if (input < 0) {
+        std::vector<float> times(n);
+        for (size_t i = 0; i < n; ++i) times[i] = float(i);
+        input = m.floats(times, "SCALAR", 0);
+    }
+    int output = m.accessor(-1, 5126, "VEC3", n);
+    Json sampler = {{"input", input}, {"output", output}};
+    Json channel = {{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}};
+    m.json["animations"] = Json::array({Json{{"samplers", Json::array({sampler})}, {"channels", Json::array({channel})}}});
+}
+
+// Inverse bind matrices for the skinned grid's two joints, identity (and the inverse of bone1's
+// translation), on a view of `target` and `stride` (64: tight; then `stride` - 64 bytes of padding).
+int inverseBindMatrices(Model& m, int target, int stride) {
+    std::vector<float> bytes;
+    for (int j = 0; j < 2; ++j) {
+        std::vector<float> mat = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, j ? -1.0f : 0.0f, 0, 0, 1};
+        bytes.insert(bytes.end(), mat.begin(), mat.end());
+        bytes.resize(bytes.size() + size_t(stride - 64) / 4, 0.0f);
+    }
+    int a = m.accessor(m.view(bytesOf(bytes), target, stride == 64 ? 0 : stride), 5126, "MAT4", 2);
+    m.json["skins"][0]["inverseBindMatrices"] = a;
+    return a;
+}
+
+Model skinnedRigid() {
+    std::vector<uint8_t> j;
+    std::vector<float> w;
+    rigidInfluences(gridModel().vertices(), &j, &w);
+    return skinnedGrid({j}, {w});
+}
+
+}  // namespace
+
+// ---- 1. MESH_PRIMITIVE_ATTRIBUTES_ACCESSOR_INVALID_FORMAT: refused ----
+// The tool carries attribute bytes over as they are; another format would be a guess at what the
+// values mean, so a format the spec does not allow for the semantic is refused (validate.cpp,
+// attributeFormat).
+
+TEST_CASE("bad data: attribute formats glTF does not allow for their semantic are refused") {
+    auto attribute = [](const char* semantic, int component_type, const char* type, bool normalized, bool morph = false) {
+        return [=](Model& m) {
+            size_t n = m.vertices(), size = component_type == 5126 ? 4 : component_type <= 5121 ? 1 : 2;
+            size_t stride = (componentCount(type) * size + 3) / 4 * 4;
+            int a = m.accessor(m.view(std::string(n * stride, '\0'), 34962, int(stride)), component_type, type, n, normalized);
+            if (morph) m.json["meshes"][0]["primitives"][0]["targets"] = Json::array({Json{{semantic, a}}});
+            else m.json["meshes"][0]["primitives"][0]["attributes"][semantic] = a;
+        };
+    };
+    const char* kCode = "MESH_PRIMITIVE_ATTRIBUTES_ACCESSOR_INVALID_FORMAT";
+    std::vector<DataCase> cases = {
+        {kCode, "meshes[0].primitives[0].attributes.TEXCOORD_0: accessors[3]: VEC3 FLOAT is not a format glTF allows for TEXCOORD",
+         attribute("TEXCOORD_0", 5126, "VEC3", false)},
+        {kCode, "meshes[0].primitives[0].attributes.TEXCOORD_0: accessors[3]: VEC2 UNSIGNED_BYTE is not a format glTF allows for TEXCOORD "
+                "without KHR_mesh_quantization, which the file does not use",
+         attribute("TEXCOORD_0", 5121, "VEC2", false)},
+        {kCode, "meshes[0].primitives[0].attributes.COLOR_0: accessors[3]: VEC4 BYTE normalized is not a format glTF allows for COLOR",
+         attribute("COLOR_0", 5120, "VEC4", true)},
+        {kCode, "meshes[0].primitives[0].attributes.TANGENT: accessors[3]: VEC3 FLOAT is not a format glTF allows for TANGENT",
+         attribute("TANGENT", 5126, "VEC3", false)},
+        {kCode, "meshes[0].primitives[0].targets[0].NORMAL: accessors[3]: VEC3 BYTE normalized is not a format glTF allows for a morph target's NORMAL "
+                "without KHR_mesh_quantization",
+         attribute("NORMAL", 5120, "VEC3", true, true)},
+        {kCode, "meshes[0].primitives[0].attributes.POSITION: accessors[3]: VEC3 SHORT is not a format glTF allows for POSITION without KHR_mesh_quantization",
+         [](Model& m) {
+             std::vector<int16_t> p;
+             for (size_t i = 0; i < m.vertices(); ++i) p.insert(p.end(), {int16_t(i % 7), int16_t(i / 7), 0, 0});
+             int a = m.accessor(m.view(bytesOf(p), 34962, 8), 5122, "VEC3", m.vertices());
+             m.json["accessors"][size_t(a)]["min"] = {0, 0, 0};
+             m.json["accessors"][size_t(a)]["max"] = {6, int(m.vertices() - 1) / 7, 0};
+             m.json["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = a;
+         }},
+        // skin attributes: joints are unsigned integers, weights floats or normalized
+        {kCode, "meshes[0].primitives[0].attributes.JOINTS_0: accessors[3]: VEC4 FLOAT is not a format glTF allows for JOINTS",
+         [](Model& m) {
+             size_t n = m.vertices();
+             std::vector<float> zeros(n * 4, 0.0f), w(n * 4, 0.0f);
+             for (size_t i = 0; i < n; ++i) w[i * 4] = 1.0f;
+             m.json["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"] = m.accessor(m.view(bytesOf(zeros), 34962), 5126, "VEC4", n);
+             m.json["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = m.accessor(m.view(bytesOf(w), 34962), 5126, "VEC4", n);
+         }},
+        {kCode, "meshes[0].primitives[0].attributes.WEIGHTS_0: accessors[4]: VEC4 UNSIGNED_BYTE is not a format glTF allows for WEIGHTS",
+         [](Model& m) {
+             size_t n = m.vertices();
+             std::vector<uint8_t> j(n * 4, 0), w(n * 4, 0);
+             for (size_t i = 0; i < n; ++i) w[i * 4] = 255;
+             m.json["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"] = m.accessor(m.view(bytesOf(j), 34962), 5121, "VEC4", n);
+             m.json["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = m.accessor(m.view(bytesOf(w), 34962), 5121, "VEC4", n);
+         }},
+    };
+    runCases(cases, false);
+}
+
+TEST_CASE("bad data: the formats KHR_mesh_quantization adds and custom attributes of any format are accepted") {
+    Case c;
+    Model m = gridModel();
+    size_t n = m.vertices();
+    std::vector<int16_t> p;
+    std::vector<int8_t> nr;
+    for (size_t i = 0; i < n; ++i) {
+        p.insert(p.end(), {int16_t(i % 7), int16_t(i / 7), int16_t((i * 3) % 5), 0});
+        nr.insert(nr.end(), {0, 0, 127, 0});
+    }
+    int a = m.accessor(m.view(bytesOf(p), 34962, 8), 5122, "VEC3", n);
+    m.json["accessors"][size_t(a)]["min"] = {0, 0, 0};
+    m.json["accessors"][size_t(a)]["max"] = {6, int(n - 1) / 7, 4};
+    Json& attrs = m.json["meshes"][0]["primitives"][0]["attributes"];
+    attrs["POSITION"] = a;
+    attrs["NORMAL"] = m.accessor(m.view(bytesOf(nr), 34962, 4), 5120, "VEC3", n, true);
+    std::vector<uint8_t> custom(n * 4, 7);
+    attrs["_TEMPERATURE"] = m.accessor(m.view(bytesOf(custom), 34962, 4), 5121, "VEC3", n);  // any format
+    m.json["extensionsUsed"] = {"KHR_mesh_quantization"};
+    m.json["extensionsRequired"] = {"KHR_mesh_quantization"};
+    c.gltf(m);
+    std::vector<Validation> v = validate(std::vector<std::string>{c.input});
+    if (!v.empty()) CHECK_MESSAGE(v[0].errors == 0, v[0].text);
+    for (const char* args : {"", "--meshopt"}) c.succeeds(args);
+}
+
+// ---- 3. ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE, SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE ----
+// A byteStride equal to the element size says what none says: dropped (the Fox sample). A larger
+// one interleaves other bytes: refused (validate.cpp, tightlyPacked).
+
+TEST_CASE("bad data: animation and inverse-bind-matrix data with a byteStride") {
+    runCases({{"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE",
+               "animations[0].samplers[0].input: accessors[3]: bufferViews[3] has byteStride 8 for elements of 4 bytes; "
+               "animation sampler data must be tightly packed",
+               [](Model& m) {
+                   std::vector<float> keys = {0, 5, 1, 5, 2, 5};  // times interleaved with other values
+                   int t = m.accessor(m.view(bytesOf(keys), 0, 8), 5126, "SCALAR", 3);
+                   m.json["accessors"][size_t(t)]["min"] = {0};
+                   m.json["accessors"][size_t(t)]["max"] = {2};
+                   animateTranslation(m, 3, t);
+               }},
+              {"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE",
+               "animations[0].samplers[0].output: accessors[4]: bufferViews[4] has byteStride 16 for elements of 12 bytes; "
+               "animation sampler data must be tightly packed",
+               [](Model& m) {
+                   animateTranslation(m, 3);
+                   std::vector<float> moves(12, 0.0f);
+                   m.json["accessors"].back()["bufferView"] = m.view(bytesOf(moves), 0, 16);
+               }}},
+             false);
+    runCases({{"SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE",
+               "skins[0].inverseBindMatrices: accessors[5]: bufferViews[5] has byteStride 80 for elements of 64 bytes; inverse bind matrices must be tightly packed",
+               [](Model& m) { inverseBindMatrices(m, 0, 80); }}},
+             false, skinnedRigid);
+    // A tight stride on a view of its own (as in the Fox sample).
+    runCases({{"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE", "",
+               [](Model& m) {
+                   animateTranslation(m, 3);
+                   std::vector<float> moves(9, 0.0f);
+                   m.json["accessors"].back()["bufferView"] = m.view(bytesOf(moves), 0, 12);
+               }}},
+             true, [] { return gridModel(); }, {"", "--meshopt"});
+    runCases({{"SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE", "", [](Model& m) {
+                   int a = inverseBindMatrices(m, 0, 64);
+                   m.json["bufferViews"][size_t(m.json["accessors"][size_t(a)]["bufferView"].get<int>())]["byteStride"] = 64;
+               }}},
+             true, skinnedRigid);
+}
+
+// ---- 4. ACCESSOR_JOINTS_INDEX_DUPLICATE, ACCESSOR_WEIGHTS_NEGATIVE: refused ----
+// Joints and weights are carried over byte for byte; merging or zeroing an influence would change
+// the skinning, so both are refused (validate.cpp, influences), as the Khronos validator tests
+// them: joints with a non-zero weight, of a mesh a skinned node shows. No corpus model has either.
+
+TEST_CASE("bad data: a joint named twice with non-zero weights, or a negative weight, is refused") {
+    auto skinned = [](size_t sets, const std::function<void(std::vector<std::vector<uint8_t>>&, std::vector<std::vector<float>>&)>& edit) {
+        return [=](Model& m) {
+            size_t n = m.vertices();
+            std::vector<std::vector<uint8_t>> joints(sets);
+            std::vector<std::vector<float>> weights(sets);
+            for (size_t k = 0; k < sets; ++k) rigidInfluences(n, &joints[k], &weights[k]);
+            for (size_t k = 1; k < sets; ++k) std::fill(weights[k].begin(), weights[k].end(), 0.0f);
+            edit(joints, weights);
+            m = skinnedGrid(joints, weights);
+        };
+    };
+    std::vector<DataCase> cases = {
+        {"ACCESSOR_JOINTS_INDEX_DUPLICATE",
+         "meshes[0].primitives[0].attributes.JOINTS_0: accessors[3]: element 7 names joint 1 twice with non-zero weights (JOINTS_0 component 0 and JOINTS_0 component 1)",
+         skinned(1, [](auto& j, auto& w) {
+             j[0][28] = j[0][29] = 1;
+             w[0][28] = w[0][29] = 0.5f;
+         })},
+        {"ACCESSOR_JOINTS_INDEX_DUPLICATE",
+         "meshes[0].primitives[0].attributes.JOINTS_1: accessors[5]: element 3 names joint 0 twice with non-zero weights (JOINTS_0 component 0 and JOINTS_1 component 2)",
+         skinned(2, [](auto& j, auto& w) {
+             j[1][14] = 0;
+             w[0][12] = 0.75f;
+             w[1][14] = 0.25f;
+         })},
+        {"ACCESSOR_WEIGHTS_NEGATIVE", "meshes[0].primitives[0].attributes.WEIGHTS_0: accessors[4]: element 9 component 1 is the negative weight -0.25",
+         skinned(1, [](auto& j, auto& w) {
+             j[0][37] = 1;
+             w[0][36] = 1.25f;
+             w[0][37] = -0.25f;
+         })},
+    };
+    runCases(cases, false);
+}
+
+TEST_CASE("bad data: repeated joints at weight 0, and influences of a mesh no skinned node shows, are accepted") {
+    // joint 0 in every slot, weight 1 in the first (exporters pad so): the validator accepts it
+    Case c;
+    Model m = skinnedRigid();
+    c.gltf(m);
+    std::vector<Validation> v = validate(std::vector<std::string>{c.input});
+    if (!v.empty()) CHECK_MESSAGE(v[0].errors == 0, v[0].text);
+    c.succeeds();
+    // a duplicate on a mesh without a skinned node: the validator does not test it, nor does gltf-lod
+    Case d;
+    std::vector<uint8_t> j;
+    std::vector<float> w;
+    rigidInfluences(gridModel().vertices(), &j, &w);
+    j[29] = 0;
+    w[28] = w[29] = 0.5f;
+    Model u = skinnedGrid({j}, {w});
+    u.json["nodes"][0].erase("skin");
+    u.json.erase("skins");
+    d.gltf(u);
+    v = validate(std::vector<std::string>{d.input});
+    if (!v.empty()) CHECK_MESSAGE(v[0].errors == 0, v[0].text);
+    d.succeeds();
+}
