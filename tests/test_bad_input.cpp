@@ -521,8 +521,10 @@ TEST_CASE("bad input: one accessor as indices and as an attribute gets no byteSt
     m.json["meshes"][0]["primitives"][0]["indices"] = a;
     m.json["meshes"][0]["primitives"][0]["attributes"]["_ID"] = a;
     c.gltf(m);
-    // Not without compression: the output keeps the input's one view for both uses, which the
-    // validator calls BUFFER_VIEW_TARGET_OVERRIDE in the input as in the output (not fixed yet).
+    // Without compression each use now gets its own accessor and view too (repairDocument's
+    // splitSharedUses, tests/test_bad_input_data.cpp), but the 16-bit attribute use stays
+    // unaligned there (MESH_PRIMITIVE_ACCESSOR_UNALIGNED, in the input as in the output); the
+    // compressed outputs write it padded, so only they are checked for no error at all here.
     for (const char* args : {"--draco", "--meshopt", "--quantize", "--meshopt --quantize"}) c.succeeds(args);
 }
 

@@ -4,6 +4,7 @@
 // written) where a repair would have to change attribute bytes the tool carries over byte for
 // byte, or repaired without writing a byte (src/gltf/validate.cpp says why, per class):
 //   - attribute formats the spec does not allow for the semantic: refused;
+//   - one accessor or bufferView under two uses, or against its target: repaired (a copy per use);
 //   - a byteStride on animation or inverse-bind-matrix data: tight strides repaired, others refused;
 //   - a joint named twice with non-zero weights, a negative weight: refused.
 // Every input is checked to show its validator error code, every exit-0 output to validate.
@@ -332,9 +333,94 @@ TEST_CASE("bad data: the formats KHR_mesh_quantization adds and custom attribute
     for (const char* args : {"", "--meshopt"}) c.succeeds(args);
 }
 
+// ---- 2. ACCESSOR_USAGE_OVERRIDE, BUFFER_VIEW_TARGET_OVERRIDE: repaired ----
+// The uses are known from the references, and the repair writes no byte: a JSON copy of the
+// accessor per extra use, a second view object over the same bytes per extra use of a view, the
+// target set to the one use or dropped (validate.cpp, splitSharedUses). Refusing would refuse
+// files every viewer reads.
+
+TEST_CASE("bad data: one accessor or view under two uses, or against its target, gets one per use") {
+    std::vector<DataCase> cases = {
+        // the index view declared ARRAY_BUFFER
+        {"BUFFER_VIEW_TARGET_OVERRIDE", "bufferViews[2]: target 34962 contradicts its use as indices; corrected",
+         [](Model& m) { m.json["bufferViews"][2]["target"] = 34962; }},
+        // an animation input that is also a vertex attribute (times 0, 1, ... per vertex)
+        {"ACCESSOR_USAGE_OVERRIDE", "accessors[3]: is used as a vertex attribute and as an animation input",
+         [](Model& m) {
+             std::vector<float> times(m.vertices());
+             for (size_t i = 0; i < times.size(); ++i) times[i] = float(i);
+             int t = m.floats(times, "SCALAR", 34962);
+             m.json["meshes"][0]["primitives"][0]["attributes"]["_TIME"] = t;
+             animateTranslation(m, times.size(), t);
+         }},
+        // animation data on a view declared ARRAY_BUFFER
+        {"BUFFER_VIEW_TARGET_OVERRIDE", "bufferViews[3]: target 34962 contradicts its use as sparse or animation data; dropped",
+         [](Model& m) {
+             animateTranslation(m, 4);
+             m.json["bufferViews"][3]["target"] = 34962;
+         }},
+        // an animation output reading the NORMAL view (the same bytes as vertex data)
+        {"BUFFER_VIEW_TARGET_OVERRIDE", "bufferViews[1]: is used as a vertex attribute and as sparse or animation data; the second use gets bufferViews[",
+         [](Model& m) {
+             animateTranslation(m, m.vertices());
+             m.json["accessors"].back()["bufferView"] = 1;
+         }},
+    };
+    runCases(cases, true, [] { return gridModel(); }, {"", "--share-vertices", "--emit nodes"});
+}
+
+TEST_CASE("bad data: inverse bind matrices on a view declared ARRAY_BUFFER lose the target") {
+    std::vector<DataCase> cases = {
+        {"BUFFER_VIEW_TARGET_OVERRIDE", "bufferViews[5]: target 34962 contradicts its use as inverse bind matrices; dropped",
+         [](Model& m) { inverseBindMatrices(m, 34962, 64); }},
+    };
+    runCases(cases, true, skinnedRigid, {"", "--quantize"});
+}
+
+// One accessor as indices and as a vertex attribute (the case test_bad_input.cpp runs with
+// compression): each use gets its own accessor and view now without compression too. Index data
+// is tightly packed, so the attribute use of 16-bit values stays unaligned
+// (MESH_PRIMITIVE_ACCESSOR_UNALIGNED, in the input as in the output: an unaligned attribute is
+// passed through as in any input); that is the only validator error the output may have.
+TEST_CASE("bad data: one accessor as indices and as a vertex attribute gets one accessor and one view per use") {
+    for (int variant = 0; variant < 2; ++variant) {
+        Case c;
+        Model m = gridModel();
+        size_t n = m.vertices();
+        std::vector<uint16_t> ids(n);
+        for (size_t i = 0; i < n; ++i) ids[i] = uint16_t(i);
+        int a = m.accessor(m.view(bytesOf(ids)), 5123, "SCALAR", n);  // a view without target: both uses
+        m.json["meshes"][0]["primitives"][0]["attributes"]["_ID"] = a;
+        if (variant == 0) {  // in one primitive (points: every vertex once)
+            m.json["meshes"][0]["primitives"][0]["indices"] = a;
+            m.json["meshes"][0]["primitives"][0]["mode"] = 0;
+        } else {  // in two
+            Json points = {{"attributes", {{"POSITION", 0}, {"_ID", a}}}, {"indices", a}, {"mode", 0}};
+            m.json["meshes"][0]["primitives"].push_back(points);
+        }
+        c.gltf(m);
+        std::vector<std::string> files = {c.input};
+        for (const char* args : {"", "--share-vertices", "--draco", "--meshopt", "--quantize"}) {
+            std::string out = c.tmp / (std::string("out") + std::to_string(files.size()) + ".gltf");
+            Run r = c.run(std::string(args) + " -o " + quote(out));
+            INFO(args << ": " << r.out);
+            REQUIRE(r.code == 0);
+            if (!*args) CHECK(r.out.find("model.gltf: accessors[3]: is used as a vertex attribute and as indices; the second use gets a copy of it (accessors[4])") != std::string::npos);
+            files.push_back(out);
+        }
+        std::vector<Validation> v = validate(files);
+        if (v.empty()) continue;
+        CHECK_MESSAGE(v[0].codes.count("ACCESSOR_USAGE_OVERRIDE"), v[0].text);
+        CHECK_MESSAGE(v[0].codes.count("BUFFER_VIEW_TARGET_OVERRIDE"), v[0].text);
+        for (size_t i = 1; i < v.size(); ++i)
+            for (const std::string& code : v[i].codes) CHECK_MESSAGE(code == "MESH_PRIMITIVE_ACCESSOR_UNALIGNED", files[i] << ": " << v[i].text);
+    }
+}
+
 // ---- 3. ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE, SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE ----
-// A byteStride equal to the element size says what none says: dropped (the Fox sample). A larger
-// one interleaves other bytes: refused (validate.cpp, tightlyPacked).
+// A byteStride equal to the element size says what none says: dropped (the Fox sample; now also
+// where the view holds vertex data, which gets a view of its own). A larger one interleaves other
+// bytes: refused (validate.cpp, tightlyPacked).
 
 TEST_CASE("bad data: animation and inverse-bind-matrix data with a byteStride") {
     runCases({{"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE",
@@ -360,12 +446,18 @@ TEST_CASE("bad data: animation and inverse-bind-matrix data with a byteStride") 
                "skins[0].inverseBindMatrices: accessors[5]: bufferViews[5] has byteStride 80 for elements of 64 bytes; inverse bind matrices must be tightly packed",
                [](Model& m) { inverseBindMatrices(m, 0, 80); }}},
              false, skinnedRigid);
-    // A tight stride on a view of its own (as in the Fox sample).
+    // Tight strides: on a view of their own, or on the NORMAL view (stride 12 for VEC3 output).
     runCases({{"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE", "",
                [](Model& m) {
                    animateTranslation(m, 3);
                    std::vector<float> moves(9, 0.0f);
                    m.json["accessors"].back()["bufferView"] = m.view(bytesOf(moves), 0, 12);
+               }},
+              {"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE", "bufferViews[1]: is used as a vertex attribute and as sparse or animation data",
+               [](Model& m) {
+                   m.json["bufferViews"][1]["byteStride"] = 12;
+                   animateTranslation(m, m.vertices());
+                   m.json["accessors"].back()["bufferView"] = 1;
                }}},
              true, [] { return gridModel(); }, {"", "--meshopt"});
     runCases({{"SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE", "", [](Model& m) {

@@ -99,7 +99,8 @@ struct Document {
 
     size_t input_accessors = 0, input_views = 0;  // as read (decoded input included)
     // Accessors decodeDracoPrimitives added for a primitive that shares an input accessor with
-    // another Draco primitive -> that input accessor; messages name the input's.
+    // another Draco primitive, and the copies repairDocument made for an accessor's second use
+    // (indices and a vertex attribute, say) -> that input accessor; messages name the input's.
     std::map<int64_t, int64_t> decoded_copies;
     // Buffers from this index on hold decoded Draco and meshopt data (set by readDocument).
     size_t decoded_buffers_from = SIZE_MAX;

@@ -531,7 +531,8 @@ private:
     // glTF forbids a byteStride on the views of animation samplers and inverse bind matrices
     // (ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE, SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE), yet
     // exporters write one. One equal to the element size says what none says: pipeline.cpp drops
-    // it (dropRedundantStrides: the Fox sample). A larger one interleaves
+    // it (dropRedundantStrides: the Fox sample), and repairDocument gave these accessors a view of
+    // their own where the view held vertex data too (splitSharedUses). A larger one interleaves
     // other bytes with the elements: refused, rather than the data written again tightly packed,
     // which would take a copy of the data at emission (repairDocument changes the JSON only); no
     // model seen has one (the corpus's Fox has tight strides only).
@@ -1048,6 +1049,140 @@ void rootSceneNodes(Document& doc, const std::function<void(const std::string&, 
 }
 
 
+// One use per accessor and per bufferView (ACCESSOR_USAGE_OVERRIDE, BUFFER_VIEW_TARGET_OVERRIDE):
+// glTF gives each accessor one role (a vertex attribute, indices, an animation input or output,
+// inverse bind matrices) and each view one (vertex data, index data, animation or sparse data,
+// inverse bind matrices, an image), and a view's `target` must say its role. The uses are known
+// from the references, and the repair writes no byte: an accessor used in a second role gets a
+// JSON copy for it (same view, same data; messages name the input's accessor), a view used in a
+// second role gets a second view object over the same bytes for it (the target of that role, the
+// byteStride kept: a stride an index or animation use may not have is refused by validateDocument,
+// as on the input), and a target that contradicts the view's one use is set to it or dropped.
+// Views of a compression extension (EXT_meshopt_compression) are left as they are. Without this,
+// an output without compression kept the input's one view for both uses (the compressed outputs
+// write a view per accessor anyway).
+void splitSharedUses(Document& doc, const std::function<void(const std::string&, const std::string&)>& repaired) {
+    Json& json = doc.json;
+    if (!json.contains("accessors") || !json["accessors"].is_array()) return;
+    Json& accessors = json["accessors"];
+    const size_t input_count = accessors.size();
+    enum Use { kNone = 0, kVertex, kIndex, kAnimationInput, kAnimationOutput, kInverseBind, kOther, kImage };
+    static const char* kUseName[] = {"", "a vertex attribute", "indices", "an animation input", "an animation output",
+                                     "inverse bind matrices", "sparse or animation data", "an image"};
+    auto accessorAt = [&](const Json& v) {
+        return v.is_number_integer() && v.get<int64_t>() >= 0 && uint64_t(v.get<int64_t>()) < input_count && accessors[size_t(v.get<int64_t>())].is_object()
+                   ? v.get<int64_t>() : int64_t(-1);
+    };
+    // Every accessor reference with its role, in the order the validator links them.
+    std::vector<std::pair<Json*, Use>> refs;
+    auto note = [&](Json& owner, const char* key, Use use) {
+        if (owner.is_object() && owner.contains(key) && accessorAt(owner[key]) >= 0) refs.emplace_back(&owner[key], use);
+    };
+    if (json.contains("meshes") && json["meshes"].is_array())
+        for (Json& mesh : json["meshes"]) {
+            if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+            for (Json& prim : mesh["primitives"]) {
+                if (!prim.is_object()) continue;
+                if (prim.contains("attributes") && prim["attributes"].is_object())
+                    for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
+                        if (accessorAt(it.value()) >= 0) refs.emplace_back(&it.value(), kVertex);
+                note(prim, "indices", kIndex);
+                if (prim.contains("targets") && prim["targets"].is_array())
+                    for (Json& target : prim["targets"])
+                        if (target.is_object())
+                            for (auto it = target.begin(); it != target.end(); ++it)
+                                if (accessorAt(it.value()) >= 0) refs.emplace_back(&it.value(), kVertex);
+            }
+        }
+    if (json.contains("animations") && json["animations"].is_array())
+        for (Json& anim : json["animations"])
+            if (anim.is_object() && anim.contains("samplers") && anim["samplers"].is_array())
+                for (Json& sampler : anim["samplers"]) {
+                    note(sampler, "input", kAnimationInput);
+                    note(sampler, "output", kAnimationOutput);
+                }
+    if (json.contains("skins") && json["skins"].is_array())
+        for (Json& skin : json["skins"]) note(skin, "inverseBindMatrices", kInverseBind);
+    // Accessors: the first role keeps the accessor, each other role gets one copy.
+    std::vector<Use> role(input_count, kNone);
+    std::map<std::pair<int64_t, Use>, int64_t> copies;
+    std::vector<Use> copy_role;  // per copy, in order
+    for (auto& [ref, use] : refs) {
+        int64_t a = ref->get<int64_t>();
+        Use& first = role[size_t(a)];
+        if (first == kNone) first = use;
+        if (first == use) continue;
+        auto [c, fresh] = copies.emplace(std::make_pair(a, use), int64_t(accessors.size()));
+        if (fresh) {
+            accessors.push_back(accessors[size_t(a)]);
+            copy_role.push_back(use);
+            doc.decoded_copies[c->second] = a;
+            repaired(item("accessors", a), std::string("is used as ") + kUseName[first] + " and as " + kUseName[use] +
+                                               "; the second use gets a copy of it (accessors[" + std::to_string(c->second) + "])");
+        }
+        *ref = c->second;
+    }
+    if (!json.contains("bufferViews") || !json["bufferViews"].is_array()) return;
+    Json& views = json["bufferViews"];
+    const size_t view_count = views.size();
+    auto viewAt = [&](const Json& owner) -> int64_t {
+        if (!owner.is_object() || !owner.contains("bufferView")) return -1;
+        const Json& v = owner["bufferView"];
+        bool ok = v.is_number_integer() && v.get<int64_t>() >= 0 && uint64_t(v.get<int64_t>()) < view_count &&
+                  views[size_t(v.get<int64_t>())].is_object() && !views[size_t(v.get<int64_t>())].contains("extensions");
+        return ok ? v.get<int64_t>() : -1;
+    };
+    // Every view reference with its role: the accessors' roles, sparse data, images.
+    std::vector<std::vector<std::pair<Json*, Use>>> users(view_count);
+    auto noteView = [&](Json& owner, Use use) {
+        if (int64_t v = viewAt(owner); v >= 0) users[size_t(v)].emplace_back(&owner["bufferView"], use);
+    };
+    for (size_t a = 0; a < accessors.size(); ++a) {
+        Json& acc = accessors[a];
+        if (!acc.is_object()) continue;
+        Use use = a < input_count ? role[a] : copy_role[a - input_count];
+        if (use != kNone) noteView(acc, use == kAnimationInput || use == kAnimationOutput ? kOther : use);
+        if (acc.contains("sparse") && acc["sparse"].is_object())
+            for (const char* part : {"indices", "values"})
+                if (acc["sparse"].contains(part)) noteView(acc["sparse"][part], kOther);
+    }
+    if (json.contains("images") && json["images"].is_array())
+        for (Json& image : json["images"]) noteView(image, kImage);
+    for (size_t v = 0; v < view_count; ++v) {
+        if (users[v].empty()) continue;
+        const Json* target = member(views[v], "target");
+        Use declared = !target ? kNone : *target == kGltfArrayBuffer ? kVertex : *target == kGltfElementArrayBuffer ? kIndex : kNone;
+        std::vector<Use> uses;  // distinct, the declared one first when it is used
+        for (const auto& user : users[v])
+            if (std::find(uses.begin(), uses.end(), user.second) == uses.end()) uses.push_back(user.second);
+        if (std::find(uses.begin(), uses.end(), declared) != uses.end()) {
+            uses.erase(std::find(uses.begin(), uses.end(), declared));
+            uses.insert(uses.begin(), declared);
+        }
+        std::string where = item("bufferViews", int64_t(v));
+        auto setTarget = [](Json& view, Use use) {
+            if (use == kVertex) view["target"] = kGltfArrayBuffer;
+            else if (use == kIndex) view["target"] = kGltfElementArrayBuffer;
+            else view.erase("target");
+        };
+        if (target && uses[0] != declared) {
+            repaired(where, "target " + target->dump() + " contradicts its use as " + kUseName[uses[0]] + "; " +
+                                (uses[0] == kVertex || uses[0] == kIndex ? "corrected" : "dropped"));
+            setTarget(views[v], uses[0]);
+        }
+        for (size_t k = 1; k < uses.size(); ++k) {
+            Json alias = views[v];
+            setTarget(alias, uses[k]);
+            int64_t id = int64_t(views.size());
+            views.push_back(std::move(alias));
+            for (auto& [ref, use] : users[v])
+                if (use == uses[k]) *ref = id;
+            repaired(where, std::string("is used as ") + kUseName[uses[0]] + " and as " + kUseName[uses[k]] + "; the second use gets bufferViews[" +
+                                std::to_string(id) + "], a second view of the same bytes");
+        }
+    }
+}
+
 }  // namespace
 
 void repairDocument(Document& doc) {
@@ -1105,6 +1240,7 @@ void repairDocument(Document& doc) {
                 repaired(item("bufferViews", int64_t(v)), "byteStride 0 dropped (tightly packed)");
             }
         }
+    splitSharedUses(doc, repaired);
     // Empty arrays the schema gives at least one item (EMPTY_ENTITY) say nothing: dropped.
     for (const char* key : {"children", "weights"})
         if (json.contains("nodes") && json["nodes"].is_array())
