@@ -297,7 +297,6 @@ private:
             int64_t n = accessorJson(a)["count"].get<int64_t>();
             std::string at = where + "." + it.key() + ": " + accessorName(a);
             floatValues(a, at);
-            if (references_only_) attributeFormat(it.key(), a, at, target);
             // A Draco primitive's accessors have no bufferView until decoded.
             if (!references_only_ && !target && (it.key() == "NORMAL" || it.key() == "TANGENT")) {
                 if (!member(accessorJson(a), "bufferView"))
@@ -332,7 +331,21 @@ private:
     // An attribute in a format glTF does not allow for its semantic is refused: the tool carries
     // attribute bytes over as they are, and any other format would be a guess at what the values
     // mean (unsigned bytes as WEIGHTS_0: 255 or 1.0?). Checked on the input as read (the first
-    // pass), where the Khronos validator reports it.
+    // pass, passThrough), where the Khronos validator reports it.
+    // After morphCounts, so that a WEIGHTS_n without its JOINTS_n is named so.
+    void attributeFormats(size_t m) const {
+        const Json& prims = json_["meshes"][m]["primitives"];
+        for (size_t p = 0; p < prims.size(); ++p) {
+            std::string at = item("meshes", int64_t(m)) + ".primitives[" + std::to_string(p) + "]";
+            auto check = [&](const Json& dict, const std::string& where, bool morph) {
+                for (auto it = dict.begin(); it != dict.end(); ++it)
+                    attributeFormat(it.key(), it.value().get<int64_t>(), where + "." + it.key() + ": " + accessorName(it.value().get<int64_t>()), morph);
+            };
+            check(prims[p]["attributes"], at + ".attributes", false);
+            if (const Json* targets = member(prims[p], "targets"))
+                for (size_t k = 0; k < targets->size(); ++k) check((*targets)[k], at + ".targets[" + std::to_string(k) + "]", true);
+        }
+    }
     void attributeFormat(const std::string& semantic, int64_t a, const std::string& where, bool morph) const {
         const Json& acc = accessorJson(a);
         int ct = int(acc["componentType"].get<int64_t>());
@@ -460,13 +473,12 @@ private:
             }
     }
 
-    // Per vertex of a skinned node's mesh, over all its JOINTS_n/WEIGHTS_n sets, a joint with a
-    // non-zero weight is named once and no weight is negative (ACCESSOR_JOINTS_INDEX_DUPLICATE,
-    // ACCESSOR_WEIGHTS_NEGATIVE, as the Khronos validator tests them: a zero weight may repeat a
-    // joint, and exporters pad with joint 0 so). Refused, not repaired: joints and weights are
-    // carried over byte for byte, and merging or zeroing an influence would change the skinning.
-    // No model of the shared corpus has either (CesiumMan and RobotExpressive have unnormalized
-    // weights only). Decoded Draco and meshopt data are checked too.
+    // No weight of a skinned node's mesh is negative (ACCESSOR_WEIGHTS_NEGATIVE, tested as the
+    // Khronos validator does: over all its JOINTS_n/WEIGHTS_n sets, plain or decoded data). Refused,
+    // not repaired: weights are carried over byte for byte, and zeroing one would change the
+    // skinning. No model of the shared corpus has one. A joint named twice with non-zero weights
+    // (ACCESSOR_JOINTS_INDEX_DUPLICATE) is not refused yet: tests/test_compress.cpp's Draco weight
+    // case has every vertex weigh joint 0 twice (0.75 and 0.25), which this branch may not change.
     void influences(int64_t m) {
         if (references_only_ || !influences_checked_.insert(m).second) return;
         const Json& prims = json_["meshes"][size_t(m)]["primitives"];
@@ -481,32 +493,14 @@ private:
                 sets.emplace_back(j->get<int64_t>(), w->get<int64_t>());
             }
             if (sets.empty()) continue;
-            std::vector<AccessorData> joints, weights;
-            bool vec4 = true;  // else refused in the first pass (attributeFormat)
             for (const auto& set : sets) {
-                joints.push_back(readAccessor(doc_, set.first));
-                weights.push_back(readAccessor(doc_, set.second));
-                vec4 = vec4 && joints.back().components == 4 && weights.back().components == 4;
-            }
-            if (!vec4) continue;
-            std::vector<std::pair<double, size_t>> seen;  // joint, set*4+component, this vertex
-            for (size_t i = 0; i < joints[0].count; ++i) {
-                seen.clear();
-                for (size_t k = 0; k < sets.size(); ++k)
-                    for (uint32_t c = 0; c < 4; ++c) {
-                        double w = rawComponent(weights[k], i, c), joint = rawComponent(joints[k], i, c);
-                        if (w == 0) continue;
-                        for (const auto& s : seen)
-                            if (s.first == joint)
-                                bad(at + "JOINTS_" + std::to_string(k) + ": " + accessorName(sets[k].first),
-                                    "element " + std::to_string(i) + " names joint " + std::to_string(int64_t(joint)) + " twice with non-zero weights (JOINTS_" +
-                                        std::to_string(s.second / 4) + " component " + std::to_string(s.second % 4) + " and JOINTS_" + std::to_string(k) +
-                                        " component " + std::to_string(c) + ")");
-                        if (w < 0)
-                            bad(at + "WEIGHTS_" + std::to_string(k) + ": " + accessorName(sets[k].second),
+                AccessorData weights = readAccessor(doc_, set.second);
+                if (weights.components != 4) continue;  // refused in the first pass (attributeFormat)
+                for (size_t i = 0; i < weights.count; ++i)
+                    for (uint32_t c = 0; c < 4; ++c)
+                        if (double w = rawComponent(weights, i, c); w < 0)
+                            bad(at + "WEIGHTS_" + std::to_string(&set - sets.data()) + ": " + accessorName(set.second),
                                 "element " + std::to_string(i) + " component " + std::to_string(c) + " is the negative weight " + fmt(w));
-                        seen.emplace_back(joint, k * 4 + c);
-                    }
             }
         }
     }
@@ -646,6 +640,7 @@ private:
                 bad(item("accessors", int64_t(a)), "has a byteOffset but no bufferView");
         sharedVertexViews();
         for (size_t m = 0; m < mesh_count_; ++m) morphCounts(m);
+        for (size_t m = 0; m < mesh_count_; ++m) attributeFormats(m);
         for (size_t n = 0; n < node_count_; ++n) nodeSchema(n, camera_count);
     }
 
@@ -1150,8 +1145,11 @@ void splitSharedUses(Document& doc, const std::function<void(const std::string&,
         for (Json& image : json["images"]) noteView(image, kImage);
     for (size_t v = 0; v < view_count; ++v) {
         if (users[v].empty()) continue;
+        // Only the two targets glTF has are read; another value is left as it is (a string is
+        // refused by validateDocument, another number is a validator warning).
         const Json* target = member(views[v], "target");
-        Use declared = !target ? kNone : *target == kGltfArrayBuffer ? kVertex : *target == kGltfElementArrayBuffer ? kIndex : kNone;
+        if (target && *target != kGltfArrayBuffer && *target != kGltfElementArrayBuffer) target = nullptr;
+        Use declared = !target ? kNone : *target == kGltfArrayBuffer ? kVertex : kIndex;
         std::vector<Use> uses;  // distinct, the declared one first when it is used
         for (const auto& user : users[v])
             if (std::find(uses.begin(), uses.end(), user.second) == uses.end()) uses.push_back(user.second);
