@@ -1068,7 +1068,7 @@ void splitSharedUses(Document& doc, const std::function<void(const std::string&,
         return v.is_number_integer() && v.get<int64_t>() >= 0 && uint64_t(v.get<int64_t>()) < input_count && accessors[size_t(v.get<int64_t>())].is_object()
                    ? v.get<int64_t>() : int64_t(-1);
     };
-    // Every accessor reference with its role, in the order the validator links them.
+    // Every accessor reference with its role: meshes, then animations, then skins.
     std::vector<std::pair<Json*, Use>> refs;
     auto note = [&](Json& owner, const char* key, Use use) {
         if (owner.is_object() && owner.contains(key) && accessorAt(owner[key]) >= 0) refs.emplace_back(&owner[key], use);
