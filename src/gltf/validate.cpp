@@ -28,6 +28,8 @@ public:
             if (const Json* names = member(json_, list))
                 for (const Json& name : array(*names, list))
                     if (!name.is_string()) bad(list, "holds a non-string");
+        if (const Json* used = member(json_, "extensionsUsed"))
+            quantization_ = std::find(used->begin(), used->end(), Json("KHR_mesh_quantization")) != used->end();
         accessor_count_ = objects("accessors");
         view_count_ = objects("bufferViews");
         mesh_count_ = objects("meshes");
@@ -308,6 +310,56 @@ private:
         }
     }
 
+    // The formats glTF allows per attribute semantic (MESH_PRIMITIVE_ATTRIBUTES_ACCESSOR_INVALID_FORMAT,
+    // the Khronos validator's tables), widened by KHR_mesh_quantization; morph targets have their
+    // own; custom attributes (_NAME), and JOINTS_n/WEIGHTS_n of a morph target, may have any.
+    static bool formatAllowed(const std::string& semantic, const std::string& type, int ct, bool norm, bool morph, bool quantization) {
+        const bool f = ct == kGltfFloat && !norm, b = ct == kGltfByte, ub = ct == kGltfUnsignedByte, s = ct == kGltfShort,
+                   us = ct == kGltfUnsignedShort, small = b || ub || s || us;
+        const std::string name = semantic.substr(0, semantic.find('_'));
+        if (name == "POSITION") return type == "VEC3" && (f || (quantization && (morph ? b || s : small)));
+        if (name == "NORMAL") return type == "VEC3" && (f || (quantization && norm && (b || s)));
+        if (name == "TANGENT") return type == (morph ? "VEC3" : "VEC4") && (f || (quantization && norm && (b || s)));
+        if (name == "TEXCOORD")
+            return type == "VEC2" && (f || (norm && (morph ? small : ub || us)) || (quantization && (morph ? b || s : small)));
+        if (name == "COLOR") return (type == "VEC3" || type == "VEC4") && (f || (norm && (morph ? small : ub || us)));
+        if (name == "JOINTS") return morph || (type == "VEC4" && (ub || us) && !norm);
+        if (name == "WEIGHTS") return morph || (type == "VEC4" && (f || (norm && (ub || us))));
+        return true;
+    }
+
+    // An attribute in a format glTF does not allow for its semantic is refused: the tool carries
+    // attribute bytes over as they are, and any other format would be a guess at what the values
+    // mean (unsigned bytes as WEIGHTS_0: 255 or 1.0?). Checked on the input as read (the first
+    // pass, passThrough), where the Khronos validator reports it.
+    // After morphCounts, so that a WEIGHTS_n without its JOINTS_n is named so.
+    void attributeFormats(size_t m) const {
+        const Json& prims = json_["meshes"][m]["primitives"];
+        for (size_t p = 0; p < prims.size(); ++p) {
+            std::string at = item("meshes", int64_t(m)) + ".primitives[" + std::to_string(p) + "]";
+            auto check = [&](const Json& dict, const std::string& where, bool morph) {
+                for (auto it = dict.begin(); it != dict.end(); ++it)
+                    attributeFormat(it.key(), it.value().get<int64_t>(), where + "." + it.key() + ": " + accessorName(it.value().get<int64_t>()), morph);
+            };
+            check(prims[p]["attributes"], at + ".attributes", false);
+            if (const Json* targets = member(prims[p], "targets"))
+                for (size_t k = 0; k < targets->size(); ++k) check((*targets)[k], at + ".targets[" + std::to_string(k) + "]", true);
+        }
+    }
+    void attributeFormat(const std::string& semantic, int64_t a, const std::string& where, bool morph) const {
+        const Json& acc = accessorJson(a);
+        int ct = int(acc["componentType"].get<int64_t>());
+        const std::string& type = acc["type"].get_ref<const std::string&>();
+        bool norm = acc.value("normalized", false);
+        if (formatAllowed(semantic, type, ct, norm, morph, quantization_)) return;
+        static const std::map<int, const char*> kNames = {{kGltfByte, "BYTE"}, {kGltfUnsignedByte, "UNSIGNED_BYTE"}, {kGltfShort, "SHORT"},
+                                                          {kGltfUnsignedShort, "UNSIGNED_SHORT"}, {kGltfUnsignedInt, "UNSIGNED_INT"}, {kGltfFloat, "FLOAT"}};
+        bool with_quantization = !quantization_ && formatAllowed(semantic, type, ct, norm, morph, true);
+        bad(where, type + " " + kNames.at(ct) + (norm ? " normalized" : "") + " is not a format glTF allows for " +
+                       (morph ? "a morph target's " : "") + semantic.substr(0, semantic.find('_')) +
+                       (with_quantization ? " without KHR_mesh_quantization, which the file does not use" : ""));
+    }
+
     void mesh(size_t m) {
         const Json& mesh = json_["meshes"][m];
         std::string where = item("meshes", int64_t(m));
@@ -363,7 +415,10 @@ private:
         std::string where = item("nodes", int64_t(n));
         int64_t mesh = index(node, "mesh", mesh_count_, where, "meshes");
         int64_t skin = index(node, "skin", skin_count_, where, "skins");
-        if (mesh >= 0 && skin >= 0) jointValues(mesh, skin, where);
+        if (mesh >= 0 && skin >= 0) {
+            jointValues(mesh, skin, where);
+            influences(mesh);
+        }
         for (auto [key, n_values] : {std::pair<const char*, size_t>{"translation", 3}, {"rotation", 4}, {"scale", 3}, {"matrix", 16}})
             if (const Json* v = member(node, key)) numbers(*v, n_values, where + "." + key);
         if (const Json* weights = member(node, "weights")) numbers(*weights, 0, where + ".weights");
@@ -418,6 +473,38 @@ private:
             }
     }
 
+    // No weight of a skinned node's mesh is negative (ACCESSOR_WEIGHTS_NEGATIVE, tested as the
+    // Khronos validator does: over all its JOINTS_n/WEIGHTS_n sets, plain or decoded data). Refused,
+    // not repaired: weights are carried over byte for byte, and zeroing one would change the
+    // skinning. No model of the shared corpus has one. A joint named twice with non-zero weights
+    // (ACCESSOR_JOINTS_INDEX_DUPLICATE) is not refused yet: tests/test_compress.cpp's Draco weight
+    // case has every vertex weigh joint 0 twice (0.75 and 0.25), which this branch may not change.
+    void influences(int64_t m) {
+        if (references_only_ || !influences_checked_.insert(m).second) return;
+        const Json& prims = json_["meshes"][size_t(m)]["primitives"];
+        for (size_t p = 0; p < prims.size(); ++p) {
+            const Json& attrs = prims[p]["attributes"];
+            std::string at = item("meshes", m) + ".primitives[" + std::to_string(p) + "].attributes.";
+            std::vector<std::pair<int64_t, int64_t>> sets;  // JOINTS_k, WEIGHTS_k
+            for (size_t k = 0;; ++k) {
+                const Json* j = member(attrs, ("JOINTS_" + std::to_string(k)).c_str());
+                const Json* w = member(attrs, ("WEIGHTS_" + std::to_string(k)).c_str());
+                if (!j || !w) break;
+                sets.emplace_back(j->get<int64_t>(), w->get<int64_t>());
+            }
+            if (sets.empty()) continue;
+            for (const auto& set : sets) {
+                AccessorData weights = readAccessor(doc_, set.second);
+                if (weights.components != 4) continue;  // refused in the first pass (attributeFormat)
+                for (size_t i = 0; i < weights.count; ++i)
+                    for (uint32_t c = 0; c < 4; ++c)
+                        if (double w = rawComponent(weights, i, c); w < 0)
+                            bad(at + "WEIGHTS_" + std::to_string(&set - sets.data()) + ": " + accessorName(set.second),
+                                "element " + std::to_string(i) + " component " + std::to_string(c) + " is the negative weight " + fmt(w));
+            }
+        }
+    }
+
     void skin(size_t s) {
         const Json& skin = json_["skins"][s];
         std::string where = item("skins", int64_t(s));
@@ -431,7 +518,27 @@ private:
         const Json& acc = accessorJson(a);
         if (acc["componentType"] != kGltfFloat || acc["type"] != "MAT4" || acc["count"].get<int64_t>() < int64_t(joints->size()))
             bad(where + ".inverseBindMatrices", accessorName(a) + " is not float MAT4 per joint");
+        tightlyPacked(a, where + ".inverseBindMatrices", "inverse bind matrices");
         floatValues(a, where + ".inverseBindMatrices: " + accessorName(a));
+    }
+
+    // glTF forbids a byteStride on the views of animation samplers and inverse bind matrices
+    // (ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE, SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE), yet
+    // exporters write one. One equal to the element size says what none says: pipeline.cpp drops
+    // it (dropRedundantStrides: the Fox sample), and repairDocument gave these accessors a view of
+    // their own where the view held vertex data too (splitSharedUses). A larger one interleaves
+    // other bytes with the elements: refused, rather than the data written again tightly packed,
+    // which would take a copy of the data at emission (repairDocument changes the JSON only); no
+    // model seen has one (the corpus's Fox has tight strides only).
+    void tightlyPacked(int64_t a, const std::string& where, const char* what) const {
+        const Json& acc = accessorJson(a);
+        const Json* view = member(acc, "bufferView");
+        if (!view) return;
+        const Json* stride = member(json_["bufferViews"][size_t(view->get<int64_t>())], "byteStride");  // an integer (accessor())
+        uint32_t elem = elementSize(int(acc["componentType"].get<int64_t>()), acc["type"].get<std::string>());
+        if (stride && stride->get<int64_t>() != int64_t(elem))
+            bad(where + ": " + accessorName(a), item("bufferViews", view->get<int64_t>()) + " has byteStride " + stride->dump() + " for elements of " +
+                                                    std::to_string(elem) + " bytes; " + what + " must be tightly packed");
     }
 
     void animation(size_t a) {
@@ -447,6 +554,8 @@ private:
             if (!sampler.is_object()) bad(at, "is not an object");
             int64_t input = index(sampler, "input", accessor_count_, at, "accessors", true);
             int64_t output = index(sampler, "output", accessor_count_, at, "accessors", true);
+            tightlyPacked(input, at + ".input", "animation sampler data");
+            tightlyPacked(output, at + ".output", "animation sampler data");
             floatValues(input, at + ".input: " + accessorName(input));
             floatValues(output, at + ".output: " + accessorName(output));
             if (const Json* interpolation = member(sampler, "interpolation"))
@@ -531,6 +640,7 @@ private:
                 bad(item("accessors", int64_t(a)), "has a byteOffset but no bufferView");
         sharedVertexViews();
         for (size_t m = 0; m < mesh_count_; ++m) morphCounts(m);
+        for (size_t m = 0; m < mesh_count_; ++m) attributeFormats(m);
         for (size_t n = 0; n < node_count_; ++n) nodeSchema(n, camera_count);
     }
 
@@ -859,6 +969,8 @@ private:
     size_t accessor_count_ = 0, view_count_ = 0, mesh_count_ = 0, node_count_ = 0, skin_count_ = 0, material_count_ = 0;
     std::vector<int64_t> parent_;         // per node, -1 = a root
     std::set<int64_t> floats_checked_, units_checked_;
+    std::set<int64_t> influences_checked_;  // meshes
+    bool quantization_ = false;             // KHR_mesh_quantization is used: more attribute formats
     std::set<std::pair<int64_t, size_t>> joints_checked_;  // accessor, joint count
     mutable std::map<size_t, int64_t> material_sets_;      // per material, the highest TEXCOORD_n it reads
 };
@@ -931,6 +1043,144 @@ void rootSceneNodes(Document& doc, const std::function<void(const std::string&, 
     }
 }
 
+
+// One use per accessor and per bufferView (ACCESSOR_USAGE_OVERRIDE, BUFFER_VIEW_TARGET_OVERRIDE):
+// glTF gives each accessor one role (a vertex attribute, indices, an animation input or output,
+// inverse bind matrices) and each view one (vertex data, index data, animation or sparse data,
+// inverse bind matrices, an image), and a view's `target` must say its role. The uses are known
+// from the references, and the repair writes no byte: an accessor used in a second role gets a
+// JSON copy for it (same view, same data; messages name the input's accessor), a view used in a
+// second role gets a second view object over the same bytes for it (the target of that role, the
+// byteStride kept: a stride an index or animation use may not have is refused by validateDocument,
+// as on the input), and a target that contradicts the view's one use is set to it or dropped.
+// Views of a compression extension (EXT_meshopt_compression) are left as they are. Without this,
+// an output without compression kept the input's one view for both uses (the compressed outputs
+// write a view per accessor anyway).
+void splitSharedUses(Document& doc, const std::function<void(const std::string&, const std::string&)>& repaired) {
+    Json& json = doc.json;
+    if (!json.contains("accessors") || !json["accessors"].is_array()) return;
+    Json& accessors = json["accessors"];
+    const size_t input_count = accessors.size();
+    enum Use { kNone = 0, kVertex, kIndex, kAnimationInput, kAnimationOutput, kInverseBind, kOther, kImage };
+    static const char* kUseName[] = {"", "a vertex attribute", "indices", "an animation input", "an animation output",
+                                     "inverse bind matrices", "sparse or animation data", "an image"};
+    auto accessorAt = [&](const Json& v) {
+        return v.is_number_integer() && v.get<int64_t>() >= 0 && uint64_t(v.get<int64_t>()) < input_count && accessors[size_t(v.get<int64_t>())].is_object()
+                   ? v.get<int64_t>() : int64_t(-1);
+    };
+    // Every accessor reference with its role: meshes, then animations, then skins.
+    std::vector<std::pair<Json*, Use>> refs;
+    auto note = [&](Json& owner, const char* key, Use use) {
+        if (owner.is_object() && owner.contains(key) && accessorAt(owner[key]) >= 0) refs.emplace_back(&owner[key], use);
+    };
+    if (json.contains("meshes") && json["meshes"].is_array())
+        for (Json& mesh : json["meshes"]) {
+            if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+            for (Json& prim : mesh["primitives"]) {
+                if (!prim.is_object()) continue;
+                if (prim.contains("attributes") && prim["attributes"].is_object())
+                    for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it)
+                        if (accessorAt(it.value()) >= 0) refs.emplace_back(&it.value(), kVertex);
+                note(prim, "indices", kIndex);
+                if (prim.contains("targets") && prim["targets"].is_array())
+                    for (Json& target : prim["targets"])
+                        if (target.is_object())
+                            for (auto it = target.begin(); it != target.end(); ++it)
+                                if (accessorAt(it.value()) >= 0) refs.emplace_back(&it.value(), kVertex);
+            }
+        }
+    if (json.contains("animations") && json["animations"].is_array())
+        for (Json& anim : json["animations"])
+            if (anim.is_object() && anim.contains("samplers") && anim["samplers"].is_array())
+                for (Json& sampler : anim["samplers"]) {
+                    note(sampler, "input", kAnimationInput);
+                    note(sampler, "output", kAnimationOutput);
+                }
+    if (json.contains("skins") && json["skins"].is_array())
+        for (Json& skin : json["skins"]) note(skin, "inverseBindMatrices", kInverseBind);
+    // Accessors: the first role keeps the accessor, each other role gets one copy.
+    std::vector<Use> role(input_count, kNone);
+    std::map<std::pair<int64_t, Use>, int64_t> copies;
+    std::vector<Use> copy_role;  // per copy, in order
+    for (auto& [ref, use] : refs) {
+        int64_t a = ref->get<int64_t>();
+        Use& first = role[size_t(a)];
+        if (first == kNone) first = use;
+        if (first == use) continue;
+        auto [c, fresh] = copies.emplace(std::make_pair(a, use), int64_t(accessors.size()));
+        if (fresh) {
+            accessors.push_back(accessors[size_t(a)]);
+            copy_role.push_back(use);
+            doc.decoded_copies[c->second] = a;
+            repaired(item("accessors", a), std::string("is used as ") + kUseName[first] + " and as " + kUseName[use] +
+                                               "; the second use gets a copy of it (accessors[" + std::to_string(c->second) + "])");
+        }
+        *ref = c->second;
+    }
+    if (!json.contains("bufferViews") || !json["bufferViews"].is_array()) return;
+    Json& views = json["bufferViews"];
+    const size_t view_count = views.size();
+    auto viewAt = [&](const Json& owner) -> int64_t {
+        if (!owner.is_object() || !owner.contains("bufferView")) return -1;
+        const Json& v = owner["bufferView"];
+        bool ok = v.is_number_integer() && v.get<int64_t>() >= 0 && uint64_t(v.get<int64_t>()) < view_count &&
+                  views[size_t(v.get<int64_t>())].is_object() && !views[size_t(v.get<int64_t>())].contains("extensions");
+        return ok ? v.get<int64_t>() : -1;
+    };
+    // Every view reference with its role: the accessors' roles, sparse data, images.
+    std::vector<std::vector<std::pair<Json*, Use>>> users(view_count);
+    auto noteView = [&](Json& owner, Use use) {
+        if (int64_t v = viewAt(owner); v >= 0) users[size_t(v)].emplace_back(&owner["bufferView"], use);
+    };
+    for (size_t a = 0; a < accessors.size(); ++a) {
+        Json& acc = accessors[a];
+        if (!acc.is_object()) continue;
+        Use use = a < input_count ? role[a] : copy_role[a - input_count];
+        if (use != kNone) noteView(acc, use == kAnimationInput || use == kAnimationOutput ? kOther : use);
+        if (acc.contains("sparse") && acc["sparse"].is_object())
+            for (const char* part : {"indices", "values"})
+                if (acc["sparse"].contains(part)) noteView(acc["sparse"][part], kOther);
+    }
+    if (json.contains("images") && json["images"].is_array())
+        for (Json& image : json["images"]) noteView(image, kImage);
+    for (size_t v = 0; v < view_count; ++v) {
+        if (users[v].empty()) continue;
+        // Only the two targets glTF has are read; another value is left as it is (a string is
+        // refused by validateDocument, another number is a validator warning).
+        const Json* target = member(views[v], "target");
+        if (target && *target != kGltfArrayBuffer && *target != kGltfElementArrayBuffer) target = nullptr;
+        Use declared = !target ? kNone : *target == kGltfArrayBuffer ? kVertex : kIndex;
+        std::vector<Use> uses;  // distinct, the declared one first when it is used
+        for (const auto& user : users[v])
+            if (std::find(uses.begin(), uses.end(), user.second) == uses.end()) uses.push_back(user.second);
+        if (std::find(uses.begin(), uses.end(), declared) != uses.end()) {
+            uses.erase(std::find(uses.begin(), uses.end(), declared));
+            uses.insert(uses.begin(), declared);
+        }
+        std::string where = item("bufferViews", int64_t(v));
+        auto setTarget = [](Json& view, Use use) {
+            if (use == kVertex) view["target"] = kGltfArrayBuffer;
+            else if (use == kIndex) view["target"] = kGltfElementArrayBuffer;
+            else view.erase("target");
+        };
+        if (target && uses[0] != declared) {
+            repaired(where, "target " + target->dump() + " contradicts its use as " + kUseName[uses[0]] + "; " +
+                                (uses[0] == kVertex || uses[0] == kIndex ? "corrected" : "dropped"));
+            setTarget(views[v], uses[0]);
+        }
+        for (size_t k = 1; k < uses.size(); ++k) {
+            Json alias = views[v];
+            setTarget(alias, uses[k]);
+            int64_t id = int64_t(views.size());
+            views.push_back(std::move(alias));
+            for (auto& [ref, use] : users[v])
+                if (use == uses[k]) *ref = id;
+            repaired(where, std::string("is used as ") + kUseName[uses[0]] + " and as " + kUseName[uses[k]] + "; the second use gets bufferViews[" +
+                                std::to_string(id) + "], a second view of the same bytes");
+        }
+    }
+}
+
 }  // namespace
 
 void repairDocument(Document& doc) {
@@ -988,6 +1238,7 @@ void repairDocument(Document& doc) {
                 repaired(item("bufferViews", int64_t(v)), "byteStride 0 dropped (tightly packed)");
             }
         }
+    splitSharedUses(doc, repaired);
     // Empty arrays the schema gives at least one item (EMPTY_ENTITY) say nothing: dropped.
     for (const char* key : {"children", "weights"})
         if (json.contains("nodes") && json["nodes"].is_array())
