@@ -7,6 +7,7 @@
 // must give exit 0 and an output without validator errors.
 #include "e2e.h"
 #include "draco_io.h"
+#include "gltf_model.h"
 #include "gltf_oracle.h"
 
 #include <doctest/doctest.h>
@@ -26,71 +27,6 @@
 using namespace e2e;
 
 namespace {
-
-std::string le32s(uint32_t v) {
-    std::string s(4, '\0');
-    for (int i = 0; i < 4; ++i) s[size_t(i)] = char(uint8_t(v >> (8 * i)));
-    return s;
-}
-
-template <typename T>
-std::string bytesOf(const std::vector<T>& v) {
-    return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
-}
-
-// A glTF document under construction: JSON plus the bytes of buffer 0.
-struct Model {
-    Json json = {{"asset", {{"version", "2.0"}}}};
-    std::string bin;
-
-    int view(const std::string& bytes, int target = 0) {
-        while (bin.size() % 4) bin.push_back('\0');
-        Json v = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes.size()}};
-        if (target) v["target"] = target;
-        bin += bytes;
-        json["bufferViews"].push_back(v);
-        return int(json["bufferViews"].size()) - 1;
-    }
-    int accessor(int view, int component_type, const char* type, size_t count) {
-        Json a = {{"componentType", component_type}, {"type", type}, {"count", count}};
-        if (view >= 0) a["bufferView"] = view;
-        json["accessors"].push_back(a);
-        return int(json["accessors"].size()) - 1;
-    }
-    int floats(const std::vector<float>& v, const char* type, int target = 34962) {
-        size_t n = componentCount(type);
-        int a = accessor(view(bytesOf(v), target), 5126, type, v.size() / n);
-        if (std::string(type) == "VEC3") {
-            Json lo = Json::array(), hi = Json::array();
-            for (size_t j = 0; j < 3; ++j) {
-                float l = INFINITY, h = -INFINITY;
-                for (size_t i = j; i < v.size(); i += 3) l = std::min(l, v[i]), h = std::max(h, v[i]);
-                lo.push_back(l);
-                hi.push_back(h);
-            }
-            json["accessors"][size_t(a)]["min"] = lo;
-            json["accessors"][size_t(a)]["max"] = hi;
-        }
-        return a;
-    }
-    int indices(const std::vector<uint32_t>& v) { return accessor(view(bytesOf(v), 34963), 5125, "SCALAR", v.size()); }
-    // buffers[0] with `uri` ("" for a GLB BIN chunk); the JSON text.
-    std::string text(const std::string& uri = "model.bin") {
-        while (bin.size() % 4) bin.push_back('\0');
-        Json b = {{"byteLength", bin.size()}};
-        if (!uri.empty()) b["uri"] = uri;
-        json["buffers"] = Json::array({b});
-        return json.dump();
-    }
-    std::string glb() {
-        std::string j = text("");
-        while (j.size() % 4) j.push_back(' ');
-        std::string out = "glTF" + le32s(2) + le32s(uint32_t(12 + 8 + j.size() + 8 + bin.size()));
-        out += le32s(uint32_t(j.size())) + "JSON" + j;
-        out += le32s(uint32_t(bin.size())) + std::string("BIN\0", 4) + bin;
-        return out;
-    }
-};
 
 struct Grid {
     std::vector<float> positions, normals;

@@ -9,6 +9,7 @@
 //   - a negative skin weight: refused (a joint named twice with non-zero weights: left, see 4.).
 // Every input is checked to show its validator error code, every exit-0 output to validate.
 #include "e2e.h"
+#include "gltf_model.h"
 #include "gltf_oracle.h"
 
 #include <doctest/doctest.h>
@@ -23,56 +24,6 @@
 using namespace e2e;
 
 namespace {
-
-template <typename T>
-std::string bytesOf(const std::vector<T>& v) {
-    return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
-}
-
-// A glTF document under construction: JSON plus the bytes of buffer 0 (as in test_bad_input.cpp).
-struct Model {
-    Json json = {{"asset", {{"version", "2.0"}}}};
-    std::string bin;
-
-    int view(const std::string& bytes, int target = 0, int stride = 0) {
-        while (bin.size() % 4) bin.push_back('\0');
-        Json v = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes.size()}};
-        if (stride) v["byteStride"] = stride;
-        if (target) v["target"] = target;
-        bin += bytes;
-        json["bufferViews"].push_back(v);
-        return int(json["bufferViews"].size()) - 1;
-    }
-    int accessor(int view, int component_type, const char* type, size_t count, bool normalized = false) {
-        Json a = {{"componentType", component_type}, {"type", type}, {"count", count}};
-        if (view >= 0) a["bufferView"] = view;
-        if (normalized) a["normalized"] = true;
-        json["accessors"].push_back(a);
-        return int(json["accessors"].size()) - 1;
-    }
-    // min/max for every float accessor (POSITION and animation inputs need them; none is wrong).
-    int floats(const std::vector<float>& v, const char* type, int target = 34962) {
-        size_t n = componentCount(type);
-        int a = accessor(view(bytesOf(v), target), 5126, type, v.size() / n);
-        Json lo = Json::array(), hi = Json::array();
-        for (size_t j = 0; j < n; ++j) {
-            float l = INFINITY, h = -INFINITY;
-            for (size_t i = j; i < v.size(); i += n) l = std::min(l, v[i]), h = std::max(h, v[i]);
-            lo.push_back(l);
-            hi.push_back(h);
-        }
-        json["accessors"][size_t(a)]["min"] = lo;
-        json["accessors"][size_t(a)]["max"] = hi;
-        return a;
-    }
-    int indices(const std::vector<uint32_t>& v) { return accessor(view(bytesOf(v), 34963), 5125, "SCALAR", v.size()); }
-    std::string text() {
-        while (bin.size() % 4) bin.push_back('\0');
-        json["buffers"] = Json::array({Json{{"byteLength", bin.size()}, {"uri", "model.bin"}}});
-        return json.dump();
-    }
-    size_t vertices() const { return json["accessors"][0]["count"].get<size_t>(); }
-};
 
 // An n x n quad grid in z = 0 (a little relief), one node: POSITION is accessor 0 (view 0),
 // NORMAL 1 (view 1), indices 2 (view 2).
@@ -217,7 +168,7 @@ void animateTranslation(Model& m, size_t n, int input = -1) {
     if (input < 0) {
         std::vector<float> times(n);
         for (size_t i = 0; i < n; ++i) times[i] = float(i);
-        input = m.floats(times, "SCALAR", 0);
+        input = m.floats(times, "SCALAR", 0, true);
     }
     int output = m.accessor(-1, 5126, "VEC3", n);
     Json sampler = {{"input", input}, {"output", output}};
@@ -349,7 +300,7 @@ TEST_CASE("bad data: one accessor or view under two uses, or against its target,
          [](Model& m) {
              std::vector<float> times(m.vertices());
              for (size_t i = 0; i < times.size(); ++i) times[i] = float(i);
-             int t = m.floats(times, "SCALAR", 34962);
+             int t = m.floats(times, "SCALAR", 34962, true);
              m.json["meshes"][0]["primitives"][0]["attributes"]["_TIME"] = t;
              animateTranslation(m, times.size(), t);
          }},
