@@ -6,7 +6,7 @@
 //   - attribute formats the spec does not allow for the semantic: refused;
 //   - one accessor or bufferView under two uses, or against its target: repaired (a copy per use);
 //   - a byteStride on animation or inverse-bind-matrix data: tight strides repaired, others refused;
-//   - a negative skin weight: refused (a joint named twice with non-zero weights: left, see 4.).
+//   - a joint named twice with non-zero weights, a negative weight: refused.
 // Every input is checked to show its validator error code, every exit-0 output to validate.
 #include "e2e.h"
 #include "gltf_model.h"
@@ -418,15 +418,12 @@ TEST_CASE("bad data: animation and inverse-bind-matrix data with a byteStride") 
              true, skinnedRigid);
 }
 
-// ---- 4. ACCESSOR_WEIGHTS_NEGATIVE: refused; ACCESSOR_JOINTS_INDEX_DUPLICATE: left ----
-// Weights are carried over byte for byte; zeroing one would change the skinning, so a negative
-// weight of a mesh a skinned node shows is refused (validate.cpp, influences), as the Khronos
-// validator tests it. No corpus model has one. A joint named twice with non-zero weights is not
-// refused yet: tests/test_compress.cpp's Draco weight case has it in every vertex (joint 0 at
-// 0.75 and 0.25), and that file is not this change's; the check and its cases are ready on the
-// branch issue22-data-dup.
+// ---- 4. ACCESSOR_JOINTS_INDEX_DUPLICATE, ACCESSOR_WEIGHTS_NEGATIVE: refused ----
+// Joints and weights are carried over byte for byte; merging or zeroing an influence would change
+// the skinning, so both are refused (validate.cpp, influences), as the Khronos validator tests
+// them: joints with a non-zero weight, of a mesh a skinned node shows. No corpus model has either.
 
-TEST_CASE("bad data: a negative skin weight is refused") {
+TEST_CASE("bad data: a joint named twice with non-zero weights, or a negative weight, is refused") {
     auto skinned = [](size_t sets, const std::function<void(std::vector<std::vector<uint8_t>>&, std::vector<std::vector<float>>&)>& edit) {
         return [=](Model& m) {
             size_t n = m.vertices();
@@ -439,6 +436,19 @@ TEST_CASE("bad data: a negative skin weight is refused") {
         };
     };
     std::vector<DataCase> cases = {
+        {"ACCESSOR_JOINTS_INDEX_DUPLICATE",
+         "meshes[0].primitives[0].attributes.JOINTS_0: accessors[3]: element 7 names joint 1 twice with non-zero weights (JOINTS_0 component 0 and JOINTS_0 component 1)",
+         skinned(1, [](auto& j, auto& w) {
+             j[0][28] = j[0][29] = 1;
+             w[0][28] = w[0][29] = 0.5f;
+         })},
+        {"ACCESSOR_JOINTS_INDEX_DUPLICATE",
+         "meshes[0].primitives[0].attributes.JOINTS_1: accessors[5]: element 3 names joint 0 twice with non-zero weights (JOINTS_0 component 0 and JOINTS_1 component 2)",
+         skinned(2, [](auto& j, auto& w) {
+             j[1][14] = 0;
+             w[0][12] = 0.75f;
+             w[1][14] = 0.25f;
+         })},
         {"ACCESSOR_WEIGHTS_NEGATIVE", "meshes[0].primitives[0].attributes.WEIGHTS_0: accessors[4]: element 9 component 1 is the negative weight -0.25",
          skinned(1, [](auto& j, auto& w) {
              j[0][37] = 1;

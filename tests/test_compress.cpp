@@ -872,8 +872,10 @@ struct FloatAttribute {
     std::vector<float> values;
 };
 
-// One mesh of one indexed triangle primitive on node 0, as a GLB. With `skinned`, JOINTS_0 (all
-// joint 0) is added and node 0 has skin 0, whose one joint is node 1.
+// One mesh of one indexed triangle primitive on node 0, as a GLB. With `skinned`, JOINTS_0
+// (0, 1, 0, 0) in every vertex is added and node 0 has skin 0, whose joints are node 1 and its
+// child node 2: a WEIGHTS_0 may weigh joints 0 and 1, each named once with a non-zero weight
+// (ACCESSOR_JOINTS_INDEX_DUPLICATE otherwise).
 std::string smallGlb(const std::vector<FloatAttribute>& attributes, const std::vector<uint32_t>& indices, bool skinned) {
     Json doc = {{"asset", {{"version", "2.0"}}}, {"scene", 0}, {"scenes", {{{"nodes", {0}}}}}};
     std::string bin;
@@ -900,6 +902,7 @@ std::string smallGlb(const std::vector<FloatAttribute>& attributes, const std::v
     }
     if (skinned) {
         std::vector<uint8_t> joints(count * 4, 0);
+        for (size_t v = 0; v < count; ++v) joints[v * 4 + 1] = 1;
         size_t bv = view(joints.data(), joints.size(), 34962);
         doc["accessors"].push_back({{"bufferView", bv}, {"componentType", 5121}, {"count", count}, {"type", "VEC4"}});
         prim["attributes"]["JOINTS_0"] = doc["accessors"].size() - 1;
@@ -911,9 +914,10 @@ std::string smallGlb(const std::vector<FloatAttribute>& attributes, const std::v
     doc["nodes"] = Json::array({{{"mesh", 0}}});
     if (skinned) {
         doc["nodes"][0]["skin"] = 0;
-        doc["nodes"].push_back({{"name", "joint"}});
+        doc["nodes"].push_back({{"name", "joint"}, {"children", {2}}});
+        doc["nodes"].push_back({{"name", "joint1"}});
         doc["scenes"][0]["nodes"].push_back(1);
-        doc["skins"] = Json::array({{{"joints", {1}}}});
+        doc["skins"] = Json::array({{{"joints", {1, 2}}}});
     }
     doc["buffers"] = Json::array({{{"byteLength", bin.size()}}});
     return glbBytes(doc, bin);
@@ -1023,11 +1027,11 @@ TEST_CASE("compression: --draco positions share one grid whose side is the group
 }
 
 TEST_CASE("compression: --draco skin weights are on the grid k / (2^12 - 1), rounded to keep their sum") {
-    // Every vertex weighs (0.75, 0.25, 0, 0). Draco's weights are snapped to k / 4095 (12 bits,
-    // draco_generic_bits) by largest remainder: 0.75 * 4095 = 3071.25 and 0.25 * 4095 = 1023.75
-    // floor to 3071 + 1023 = 4094, and the one step left goes to the larger remainder, so the
-    // decoded weights are exactly 3071 / 4095 and 1024 / 4095. (On a grid of 4094 steps the
-    // snapped 3071 / 4094 would decode as 3072 / 4095.)
+    // Every vertex weighs joints (0, 1, 0, 0) by (0.75, 0.25, 0, 0). Draco's weights are snapped
+    // to k / 4095 (12 bits, draco_generic_bits) by largest remainder: 0.75 * 4095 = 3071.25 and
+    // 0.25 * 4095 = 1023.75 floor to 3071 + 1023 = 4094, and the one step left goes to the larger
+    // remainder, so the decoded weights are exactly 3071 / 4095 and 1024 / 4095. (On a grid of
+    // 4094 steps the snapped 3071 / 4094 would decode as 3072 / 4095.)
     TempDir tmp;
     const uint32_t n = 3;
     std::vector<float> pos, weights;

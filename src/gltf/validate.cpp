@@ -473,12 +473,13 @@ private:
             }
     }
 
-    // No weight of a skinned node's mesh is negative (ACCESSOR_WEIGHTS_NEGATIVE, tested as the
-    // Khronos validator does: over all its JOINTS_n/WEIGHTS_n sets, plain or decoded data). Refused,
-    // not repaired: weights are carried over byte for byte, and zeroing one would change the
-    // skinning. No model of the shared corpus has one. A joint named twice with non-zero weights
-    // (ACCESSOR_JOINTS_INDEX_DUPLICATE) is not refused yet: tests/test_compress.cpp's Draco weight
-    // case has every vertex weigh joint 0 twice (0.75 and 0.25), which this branch may not change.
+    // Per vertex of a skinned node's mesh, over all its JOINTS_n/WEIGHTS_n sets, a joint with a
+    // non-zero weight is named once and no weight is negative (ACCESSOR_JOINTS_INDEX_DUPLICATE,
+    // ACCESSOR_WEIGHTS_NEGATIVE, as the Khronos validator tests them: a zero weight may repeat a
+    // joint, and exporters pad with joint 0 so). Refused, not repaired: joints and weights are
+    // carried over byte for byte, and merging or zeroing an influence would change the skinning.
+    // No model of the shared corpus has either (CesiumMan and RobotExpressive have unnormalized
+    // weights only). Decoded Draco and meshopt data are checked too.
     void influences(int64_t m) {
         if (references_only_ || !influences_checked_.insert(m).second) return;
         const Json& prims = json_["meshes"][size_t(m)]["primitives"];
@@ -493,14 +494,32 @@ private:
                 sets.emplace_back(j->get<int64_t>(), w->get<int64_t>());
             }
             if (sets.empty()) continue;
+            std::vector<AccessorData> joints, weights;
+            bool vec4 = true;  // else refused in the first pass (attributeFormat)
             for (const auto& set : sets) {
-                AccessorData weights = readAccessor(doc_, set.second);
-                if (weights.components != 4) continue;  // refused in the first pass (attributeFormat)
-                for (size_t i = 0; i < weights.count; ++i)
-                    for (uint32_t c = 0; c < 4; ++c)
-                        if (double w = rawComponent(weights, i, c); w < 0)
-                            bad(at + "WEIGHTS_" + std::to_string(&set - sets.data()) + ": " + accessorName(set.second),
+                joints.push_back(readAccessor(doc_, set.first));
+                weights.push_back(readAccessor(doc_, set.second));
+                vec4 = vec4 && joints.back().components == 4 && weights.back().components == 4;
+            }
+            if (!vec4) continue;
+            std::vector<std::pair<double, size_t>> seen;  // joint, set*4+component, this vertex
+            for (size_t i = 0; i < joints[0].count; ++i) {
+                seen.clear();
+                for (size_t k = 0; k < sets.size(); ++k)
+                    for (uint32_t c = 0; c < 4; ++c) {
+                        double w = rawComponent(weights[k], i, c), joint = rawComponent(joints[k], i, c);
+                        if (w == 0) continue;
+                        for (const auto& s : seen)
+                            if (s.first == joint)
+                                bad(at + "JOINTS_" + std::to_string(k) + ": " + accessorName(sets[k].first),
+                                    "element " + std::to_string(i) + " names joint " + std::to_string(int64_t(joint)) + " twice with non-zero weights (JOINTS_" +
+                                        std::to_string(s.second / 4) + " component " + std::to_string(s.second % 4) + " and JOINTS_" + std::to_string(k) +
+                                        " component " + std::to_string(c) + ")");
+                        if (w < 0)
+                            bad(at + "WEIGHTS_" + std::to_string(k) + ": " + accessorName(sets[k].second),
                                 "element " + std::to_string(i) + " component " + std::to_string(c) + " is the negative weight " + fmt(w));
+                        seen.emplace_back(joint, k * 4 + c);
+                    }
             }
         }
     }
