@@ -6,7 +6,8 @@
 //   - attribute formats the spec does not allow for the semantic: refused;
 //   - one accessor or bufferView under two uses, or against its target: repaired (a copy per use);
 //   - a byteStride on animation or inverse-bind-matrix data: tight strides repaired, others refused;
-//   - a joint named twice with non-zero weights, a negative weight: refused.
+//   - a joint named twice with non-zero weights, a negative weight: refused;
+//   - animation key times, output formats and counts glTF does not allow: refused.
 // Every input is checked to show its validator error code, every exit-0 output to validate.
 #include "e2e.h"
 #include "gltf_model.h"
@@ -188,6 +189,15 @@ int inverseBindMatrices(Model& m, int target, int stride) {
     int a = m.accessor(m.view(bytesOf(bytes), target, stride == 64 ? 0 : stride), 5126, "MAT4", 2);
     m.json["skins"][0]["inverseBindMatrices"] = a;
     return a;
+}
+
+// A valid input (the validator reports no error in it): exit 0 and a valid output under each of `args`.
+void accepted(Model& m, const std::vector<std::string>& args = {""}) {
+    Case c;
+    c.gltf(m);
+    std::vector<Validation> v = validate(std::vector<std::string>{c.input});
+    if (!v.empty()) CHECK_MESSAGE(v[0].errors == 0, v[0].text);
+    for (const std::string& a : args) c.succeeds(a);
 }
 
 Model skinnedRigid() {
@@ -482,3 +492,99 @@ TEST_CASE("bad data: repeated joints at weight 0, and influences of a mesh no sk
     if (!v.empty()) CHECK_MESSAGE(v[0].errors == 0, v[0].text);
     d.succeeds();
 }
+
+// ---- 5. Animation samplers: key times, formats and counts: refused ----
+// ANIMATION_SAMPLER_INPUT_ACCESSOR_INVALID_FORMAT, ..._INPUT_ACCESSOR_TOO_FEW_ELEMENTS,
+// ACCESSOR_ANIMATION_INPUT_NEGATIVE, ..._NON_INCREASING, ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT,
+// ..._OUTPUT_ACCESSOR_INVALID_COUNT. The output carries animations as read, so each would be an
+// error in an exit-0 output; keys or values that do not fit say the data is not what the file
+// declares, and a repair would guess which were meant (validate.cpp, samplerData).
+
+namespace {
+
+// An animation of node 0's `path` with `interpolation` over key times `times` (input accessor 3)
+// and `outputs` values of `type` (accessor 4; rotations (0, 0, 0, 1), other values 0).
+void animate(Model& m, const std::vector<float>& times, size_t outputs, const char* type = "VEC3", const char* path = "translation",
+             const char* interpolation = "LINEAR") {
+    int input = m.floats(times, "SCALAR", 0, true);
+    size_t n = componentCount(type);
+    std::vector<float> values(outputs * n, 0.0f);
+    if (n == 4)
+        for (size_t i = 0; i < outputs; ++i) values[i * 4 + 3] = 1.0f;
+    int output = m.floats(values, type, 0);
+    Json sampler = {{"input", input}, {"output", output}, {"interpolation", interpolation}};
+    Json channel = {{"sampler", 0}, {"target", {{"node", 0}, {"path", path}}}};
+    m.json["animations"] = Json::array({Json{{"samplers", Json::array({sampler})}, {"channels", Json::array({channel})}}});
+}
+
+// The grid with two morph targets (POSITION deltas, zero), accessors 3 and 4.
+Model morphedGrid() {
+    Model m = gridModel();
+    std::vector<float> zeros(m.vertices() * 3, 0.0f);
+    Json targets = Json::array();
+    for (int k = 0; k < 2; ++k) targets.push_back({{"POSITION", m.floats(zeros, "VEC3")}});
+    m.json["meshes"][0]["primitives"][0]["targets"] = targets;
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("bad data: animation samplers whose key times, formats or counts glTF does not allow are refused") {
+    const char* kCount = "ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT";
+    runCases({{kCount,
+               "animations[0].samplers[0].output: accessors[4]: has 3 elements where 4 are needed (animations[0].channels[0], translation of "
+               "nodes[0]): one value per key of accessors[3] (4 keys)",
+               [](Model& m) { animate(m, {0, 1, 2, 3}, 3); }},
+              {kCount,
+               "animations[0].samplers[0].output: accessors[4]: has 4 elements where 12 are needed (animations[0].channels[0], translation of "
+               "nodes[0]): an in-tangent, a value and an out-tangent per key of accessors[3] (4 keys)",
+               [](Model& m) { animate(m, {0, 1, 2, 3}, 4, "VEC3", "translation", "CUBICSPLINE"); }},
+              {kCount,
+               "animations[0].samplers[0].output: accessors[4]: has 6 elements where 3 are needed (animations[0].channels[0], rotation of "
+               "nodes[0]): one value per key of accessors[3] (3 keys)",
+               [](Model& m) { animate(m, {0, 1, 2}, 6, "VEC4", "rotation", "STEP"); }},
+              {"ANIMATION_SAMPLER_INPUT_ACCESSOR_TOO_FEW_ELEMENTS",
+               "animations[0].samplers[0].input: accessors[3]: has 1 key; CUBICSPLINE needs at least 2",
+               [](Model& m) { animate(m, {0}, 3, "VEC3", "translation", "CUBICSPLINE"); }},
+              {"ANIMATION_SAMPLER_INPUT_ACCESSOR_INVALID_FORMAT",
+               "animations[0].samplers[0].input: accessors[3]: VEC2 FLOAT is not SCALAR FLOAT, the format of animation key times",
+               [](Model& m) {
+                   animate(m, {0, 1, 2}, 3);
+                   m.json["accessors"][3]["type"] = "VEC2";
+                   m.json["accessors"][3]["count"] = 1;
+                   m.json["accessors"][3]["min"] = {0, 1};
+                   m.json["accessors"][3]["max"] = {0, 1};
+                   m.json["accessors"][4]["count"] = 1;
+               }},
+              {"ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT",
+               "animations[0].samplers[0].output: accessors[4]: VEC4 FLOAT is not a format glTF allows for translation keys "
+               "(animations[0].channels[0], translation of nodes[0])",
+               [](Model& m) { animate(m, {0, 1, 2}, 3, "VEC4"); }},
+              {"ACCESSOR_ANIMATION_INPUT_NON_INCREASING",
+               "animations[0].samplers[0].input: accessors[3]: element 2 (1) is not after element 1 (2): key times must increase",
+               [](Model& m) { animate(m, {0, 2, 1}, 3); }},
+              {"ACCESSOR_ANIMATION_INPUT_NEGATIVE", "animations[0].samplers[0].input: accessors[3]: element 0 is the negative key time -1",
+               [](Model& m) { animate(m, {-1, 0, 1}, 3); }}},
+             false);
+    // weights: one value per key and morph target
+    runCases({{kCount,
+               "animations[0].samplers[0].output: accessors[6]: has 3 elements where 6 are needed (animations[0].channels[0], weights of "
+               "nodes[0]): one value per morph target (2) per key of accessors[5] (3 keys)",
+               [](Model& m) { animate(m, {0, 1, 2}, 3, "SCALAR", "weights"); }}},
+             false, morphedGrid);
+}
+
+TEST_CASE("bad data: animation samplers glTF allows are accepted") {
+    // CUBICSPLINE rotations (three values per key), STEP weights of two morph targets
+    Model rotation = morphedGrid(), weights = morphedGrid();
+    animate(rotation, {0, 0.5f, 2}, 9, "VEC4", "rotation", "CUBICSPLINE");
+    animate(weights, {0, 1, 2}, 6, "SCALAR", "weights", "STEP");
+    for (Model* m : {&rotation, &weights}) accepted(*m, {"", "--quantize", "--emit nodes"});
+    // implicit-zero key times: the validator does not read them, nor does gltf-lod (nor does it write them)
+    Model zeros = gridModel();
+    animateTranslation(zeros, 2);
+    zeros.json["accessors"][3].erase("bufferView");
+    zeros.json["accessors"][3]["max"] = {0};
+    accepted(zeros, {"", "--meshopt"});
+}
+

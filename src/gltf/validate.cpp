@@ -352,12 +352,18 @@ private:
         const std::string& type = acc["type"].get_ref<const std::string&>();
         bool norm = acc.value("normalized", false);
         if (formatAllowed(semantic, type, ct, norm, morph, quantization_)) return;
-        static const std::map<int, const char*> kNames = {{kGltfByte, "BYTE"}, {kGltfUnsignedByte, "UNSIGNED_BYTE"}, {kGltfShort, "SHORT"},
-                                                          {kGltfUnsignedShort, "UNSIGNED_SHORT"}, {kGltfUnsignedInt, "UNSIGNED_INT"}, {kGltfFloat, "FLOAT"}};
         bool with_quantization = !quantization_ && formatAllowed(semantic, type, ct, norm, morph, true);
-        bad(where, type + " " + kNames.at(ct) + (norm ? " normalized" : "") + " is not a format glTF allows for " +
+        bad(where, formatName(acc) + " is not a format glTF allows for " +
                        (morph ? "a morph target's " : "") + semantic.substr(0, semantic.find('_')) +
                        (with_quantization ? " without KHR_mesh_quantization, which the file does not use" : ""));
+    }
+
+    // An accessor's format as messages name it: "VEC3 FLOAT", "VEC4 UNSIGNED_BYTE normalized".
+    static std::string formatName(const Json& acc) {
+        static const std::map<int, const char*> kNames = {{kGltfByte, "BYTE"}, {kGltfUnsignedByte, "UNSIGNED_BYTE"}, {kGltfShort, "SHORT"},
+                                                          {kGltfUnsignedShort, "UNSIGNED_SHORT"}, {kGltfUnsignedInt, "UNSIGNED_INT"}, {kGltfFloat, "FLOAT"}};
+        return acc["type"].get<std::string>() + " " + kNames.at(int(acc["componentType"].get<int64_t>())) +
+               (acc.value("normalized", false) ? " normalized" : "");
     }
 
     void mesh(size_t m) {
@@ -605,6 +611,90 @@ private:
                 const Json* morphs = mesh ? member(json_["meshes"][size_t(mesh->get<int64_t>())]["primitives"][0], "targets") : nullptr;
                 if (!morphs) bad(at + ".target", "animates the weights of " + item("nodes", node) + ", whose mesh has no morph targets");
             }
+        }
+        samplerData(*samplers, *channels, where);
+    }
+
+    // Animation samplers as the Khronos validator checks them: key times SCALAR FLOAT, not negative
+    // and increasing, at least two for CUBICSPLINE (ANIMATION_SAMPLER_INPUT_ACCESSOR_INVALID_FORMAT,
+    // ..._TOO_FEW_ELEMENTS, ACCESSOR_ANIMATION_INPUT_NEGATIVE, ..._NON_INCREASING); per channel, an
+    // output format glTF allows for the path and one output per key (three with CUBICSPLINE, times
+    // the morph target count for weights: ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT,
+    // ..._INVALID_COUNT). The output carries animations as read, so each would be an error in an
+    // exit-0 output. Refused, not repaired: keys and values that do not fit say that the data is not
+    // what the file declares, and which were meant is a guess. After the other animation checks, so
+    // that their messages come first.
+    void samplerData(const Json& samplers, const Json& channels, const std::string& where) {
+        auto interpolation = [](const Json& sampler) {
+            const Json* v = member(sampler, "interpolation");  // a string (animation())
+            return v ? v->get<std::string>() : std::string("LINEAR");
+        };
+        for (size_t s = 0; s < samplers.size(); ++s) {
+            const Json& sampler = samplers[s];
+            int64_t input = sampler["input"].get<int64_t>();
+            const Json& acc = accessorJson(input);
+            std::string at = where + ".samplers[" + std::to_string(s) + "].input: " + accessorName(input);
+            if (acc["type"] != "SCALAR" || acc["componentType"] != kGltfFloat || acc.value("normalized", false))
+                bad(at, formatName(acc) + " is not SCALAR FLOAT, the format of animation key times");
+            int64_t keys = acc["count"].get<int64_t>();
+            if (interpolation(sampler) == "CUBICSPLINE" && keys < 2) bad(at, "has " + std::to_string(keys) + " key; CUBICSPLINE needs at least 2");
+            keyTimes(input, at);
+        }
+        for (size_t c = 0; c < channels.size(); ++c) {
+            const Json& channel = channels[c];
+            const Json& target = channel["target"];
+            const Json* node = member(target, "node");
+            if (!node) continue;  // KHR_animation_pointer
+            const std::string& path = target["path"].get_ref<const std::string&>();
+            int64_t s = channel["sampler"].get<int64_t>();
+            const Json& sampler = samplers[size_t(s)];
+            int64_t input = sampler["input"].get<int64_t>(), output = sampler["output"].get<int64_t>();
+            const Json& out = accessorJson(output);
+            std::string at = where + ".samplers[" + std::to_string(s) + "].output: " + accessorName(output);
+            std::string used = " (" + where + ".channels[" + std::to_string(c) + "], " + path + " of " + item("nodes", node->get<int64_t>()) + ")";
+            if (!outputFormatAllowed(path, out)) bad(at, formatName(out) + " is not a format glTF allows for " + path + " keys" + used);
+            int64_t keys = accessorJson(input)["count"].get<int64_t>(), per_key = 1;
+            std::string why = "one value";
+            if (interpolation(sampler) == "CUBICSPLINE") per_key = 3, why = "an in-tangent, a value and an out-tangent";
+            if (path == "weights") {
+                const Json& n = json_["nodes"][size_t(node->get<int64_t>())];
+                int64_t morphs = int64_t(json_["meshes"][size_t(n["mesh"].get<int64_t>())]["primitives"][0]["targets"].size());  // (animation())
+                per_key *= morphs;
+                why += " per morph target (" + std::to_string(morphs) + ")";
+            }
+            why += " per key";
+            int64_t expected = keys * per_key, count = out["count"].get<int64_t>();
+            if (expected != 0 && count != expected)
+                bad(at, "has " + std::to_string(count) + " elements where " + std::to_string(expected) + " are needed" + used + ": " + why + " of " +
+                            accessorName(input) + " (" + std::to_string(keys) + " keys)");
+        }
+    }
+
+    // The formats glTF allows for animation output per target path (the Khronos validator's table).
+    static bool outputFormatAllowed(const std::string& path, const Json& acc) {
+        int ct = int(acc["componentType"].get<int64_t>());
+        bool norm = acc.value("normalized", false), f = ct == kGltfFloat && !norm, small = norm && ct != kGltfFloat && ct != kGltfUnsignedInt;
+        const std::string& type = acc["type"].get_ref<const std::string&>();
+        if (path == "translation" || path == "scale") return type == "VEC3" && f;
+        if (path == "rotation") return type == "VEC4" && (f || small);
+        if (path == "weights") return type == "SCALAR" && (f || small);
+        return true;
+    }
+
+    // Key times are not negative and each is after the one before (data: the full pass). Not
+    // checked on implicit zeros (no bufferView, no sparse), which the validator does not read and
+    // the output keeps so.
+    void keyTimes(int64_t a, const std::string& where) {
+        const Json& acc = accessorJson(a);
+        if (references_only_ || (!member(acc, "bufferView") && !member(acc, "sparse")) || !times_checked_.insert(a).second) return;
+        AccessorData d = readAccessor(doc_, a);
+        double last = 0;
+        for (size_t i = 0; i < d.count; ++i) {
+            double t = rawComponent(d, i, 0);
+            if (t < 0) bad(where, "element " + std::to_string(i) + " is the negative key time " + fmt(t));
+            if (i > 0 && t <= last)
+                bad(where, "element " + std::to_string(i) + " (" + fmt(t) + ") is not after element " + std::to_string(i - 1) + " (" + fmt(last) + "): key times must increase");
+            last = t;
         }
     }
 
@@ -989,6 +1079,7 @@ private:
     std::vector<int64_t> parent_;         // per node, -1 = a root
     std::set<int64_t> floats_checked_, units_checked_;
     std::set<int64_t> influences_checked_;  // meshes
+    std::set<int64_t> times_checked_;       // animation input accessors
     bool quantization_ = false;             // KHR_mesh_quantization is used: more attribute formats
     std::set<std::pair<int64_t, size_t>> joints_checked_;  // accessor, joint count
     mutable std::map<size_t, int64_t> material_sets_;      // per material, the highest TEXCOORD_n it reads
