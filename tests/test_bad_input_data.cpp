@@ -7,7 +7,8 @@
 //   - one accessor or bufferView under two uses, or against its target: repaired (a copy per use);
 //   - a byteStride on animation or inverse-bind-matrix data: tight strides repaired, others refused;
 //   - a joint named twice with non-zero weights, a negative weight: refused;
-//   - animation key times, output formats and counts glTF does not allow: refused.
+//   - animation key times, output formats and counts glTF does not allow: refused;
+//   - skin joints without a common root, or not in the skinned node's scenes: refused.
 // Every input is checked to show its validator error code, every exit-0 output to validate.
 #include "e2e.h"
 #include "gltf_model.h"
@@ -588,3 +589,43 @@ TEST_CASE("bad data: animation samplers glTF allows are accepted") {
     accepted(zeros, {"", "--meshopt"});
 }
 
+// ---- 6. SKIN_NO_COMMON_ROOT, SKIN_SKELETON_INVALID, NODE_SKIN_NO_SCENE: refused ----
+// The output keeps the node hierarchy and the scenes (a chained mesh's LOD0 node is a child of its
+// node), so each would be an error in an exit-0 output; a repair would move nodes, and with them
+// their transforms, or show nodes a scene does not (validate.cpp, skinHierarchy). The skinned grid:
+// node 0 the mesh, its joints bone0 (node 1) and its child bone1 (node 2), scenes[0] lists 0 and 1.
+
+TEST_CASE("bad data: skins whose joints have no common root, or whose scene lacks them, are refused") {
+    runCases({{"SKIN_NO_COMMON_ROOT",
+               "skins[0].joints[1]: nodes[2] is in the tree of nodes[2], joints[0] in that of nodes[1]: the joints have no common root",
+               [](Model& m) {
+                   m.json["nodes"][1].erase("children");
+                   m.json["scenes"][0]["nodes"] = {0, 1, 2};
+               }},
+              {"SKIN_SKELETON_INVALID",
+               "skins[0].skeleton: nodes[2] is not a common root of the skin's joints (one of them or an ancestor of them all)",
+               [](Model& m) { m.json["skins"][0]["skeleton"] = 2; }},
+              {"NODE_SKIN_NO_SCENE", "nodes[0].skin: scenes[0] shows this node but not the joints of skins[0] (under nodes[1])",
+               [](Model& m) { m.json["scenes"] = Json::array({Json{{"nodes", {0}}}, Json{{"nodes", {1}}}}); }},
+              {"NODE_SKIN_NO_SCENE", "nodes[0].skin: scenes[0] shows this node but not the joints of skins[0] (under nodes[1])",
+               [](Model& m) { m.json["scenes"][0]["nodes"] = {0}; }}},
+             false, skinnedRigid);
+}
+
+TEST_CASE("bad data: skins with a common root in the skinned node's scenes are accepted") {
+    std::vector<std::function<void(Model&)>> edits = {
+        [](Model& m) { m.json["skins"][0]["skeleton"] = 1; },
+        // the skinned node under a joint, in the joints' tree
+        [](Model& m) {
+            m.json["nodes"][1]["children"] = {2, 0};
+            m.json["scenes"][0]["nodes"] = {1};
+        },
+        // the skinned node in no scene, the joints in one
+        [](Model& m) { m.json["scenes"][0]["nodes"] = {1}; },
+    };
+    for (const auto& edit : edits) {
+        Model m = skinnedRigid();
+        edit(m);
+        accepted(m, {"", "--emit nodes"});
+    }
+}

@@ -45,6 +45,7 @@ public:
         scenes();
         for (size_t s = 0; s < skin_count_; ++s) skin(s);
         for (size_t a = 0; a < animation_count; ++a) animation(a);
+        skinHierarchy();
         for (size_t i = 0; i < image_count; ++i) {
             const Json& image = json_["images"][i];
             std::string where = item("images", int64_t(i));
@@ -545,6 +546,86 @@ private:
             bad(where + ".inverseBindMatrices", accessorName(a) + " is not float MAT4 per joint");
         tightlyPacked(a, where + ".inverseBindMatrices", "inverse bind matrices");
         floatValues(a, where + ".inverseBindMatrices: " + accessorName(a));
+    }
+
+    // The joints of a skin have a common root, its `skeleton` (when given) is one, and every scene
+    // that shows a skinned node shows the root of its skin's joints too (SKIN_NO_COMMON_ROOT,
+    // SKIN_SKELETON_INVALID, NODE_SKIN_NO_SCENE, as the Khronos validator tests them: the common
+    // roots are the nodes that are, or are an ancestor of, every joint). The output keeps the node
+    // hierarchy and the scenes as repairDocument left them (a chained mesh's LOD0 node is a child
+    // of its node, in its scenes), so each would be an error in an exit-0 output. Refused, not
+    // repaired: a repair would move nodes, and so their transforms, or show nodes a scene does not.
+    // Run on the forest hierarchy() checked (no cycle), with the joints in range (skin()).
+    void skinHierarchy() const {
+        // enter/exit stamps of an iterative depth-first walk: a is n or an ancestor of n when
+        // enter[a] <= enter[n] and exit[n] <= exit[a]; root[n] is the root of n's tree.
+        std::vector<uint64_t> enter(node_count_, 0), exit(node_count_, 0);
+        std::vector<int64_t> root(node_count_, -1), first_child(node_count_, -1), next_sibling(node_count_, -1);
+        for (size_t n = node_count_; n-- > 0;)
+            if (int64_t p = parent_[n]; p >= 0) next_sibling[n] = first_child[size_t(p)], first_child[size_t(p)] = int64_t(n);
+        uint64_t clock = 0;
+        std::vector<int64_t> stack;
+        for (size_t r = 0; r < node_count_; ++r) {
+            if (parent_[r] >= 0) continue;
+            enter[r] = ++clock, root[r] = int64_t(r);
+            stack.assign(1, int64_t(r));
+            std::vector<int64_t> next(1, first_child[r]);
+            while (!stack.empty()) {
+                int64_t c = next.back();
+                if (c < 0) {
+                    exit[size_t(stack.back())] = ++clock;
+                    stack.pop_back(), next.pop_back();
+                    continue;
+                }
+                next.back() = next_sibling[size_t(c)];
+                enter[size_t(c)] = ++clock, root[size_t(c)] = int64_t(r);
+                stack.push_back(c), next.push_back(first_child[size_t(c)]);
+            }
+        }
+        std::vector<int64_t> skin_root(skin_count_, -1);
+        for (size_t s = 0; s < skin_count_; ++s) {
+            const Json& skin = json_["skins"][s];
+            const Json& joints = skin["joints"];
+            if (joints.empty()) continue;
+            std::string where = item("skins", int64_t(s));
+            size_t j0 = joints[0].get<size_t>();
+            uint64_t lo = enter[j0], hi = exit[j0];
+            for (size_t k = 1; k < joints.size(); ++k) {
+                size_t j = joints[k].get<size_t>();
+                if (root[j] != root[j0])
+                    bad(where + ".joints[" + std::to_string(k) + "]", item("nodes", int64_t(j)) + " is in the tree of " + item("nodes", root[j]) +
+                                                                       ", joints[0] in that of " + item("nodes", root[j0]) + ": the joints have no common root");
+                lo = std::min(lo, enter[j]), hi = std::max(hi, exit[j]);
+            }
+            skin_root[s] = root[j0];
+            if (const Json* skeleton = member(skin, "skeleton")) {
+                size_t k = skeleton->get<size_t>();  // in range (skin())
+                if (enter[k] > lo || exit[k] < hi)
+                    bad(where + ".skeleton", item("nodes", int64_t(k)) + " is not a common root of the skin's joints (one of them or an ancestor of them all)");
+            }
+        }
+        // The scenes that list each root (scenes() checked that they list roots only).
+        std::vector<std::vector<size_t>> shown_in(node_count_);
+        size_t scene_count = objects("scenes");
+        for (size_t sc = 0; sc < scene_count; ++sc)
+            if (const Json* nodes = member(json_["scenes"][sc], "nodes"))
+                for (const Json& n : *nodes) shown_in[n.get<size_t>()].push_back(sc);
+        for (std::vector<size_t>& scenes : shown_in) {
+            std::sort(scenes.begin(), scenes.end());
+            scenes.erase(std::unique(scenes.begin(), scenes.end()), scenes.end());
+        }
+        for (size_t n = 0; n < node_count_; ++n) {
+            const Json* skin = member(json_["nodes"][n], "skin");
+            if (!skin) continue;
+            int64_t s = skin->get<int64_t>(), r = root[n], joints_root = skin_root[size_t(s)];  // in range (node())
+            if (joints_root < 0 || joints_root == r) continue;
+            const std::vector<size_t>& mine = shown_in[size_t(r)];
+            const std::vector<size_t>& theirs = shown_in[size_t(joints_root)];
+            for (size_t sc : mine)
+                if (!std::binary_search(theirs.begin(), theirs.end(), sc))
+                    bad(item("nodes", int64_t(n)) + ".skin", item("scenes", int64_t(sc)) + " shows this node but not the joints of " + item("skins", s) +
+                                                              " (under " + item("nodes", joints_root) + ")");
+        }
     }
 
     // glTF forbids a byteStride on the views of animation samplers and inverse bind matrices
