@@ -8,7 +8,8 @@
 //   - a byteStride on animation or inverse-bind-matrix data: tight strides repaired, others refused;
 //   - a joint named twice with non-zero weights, a negative weight: refused;
 //   - animation key times, output formats and counts glTF does not allow: refused;
-//   - skin joints without a common root, or not in the skinned node's scenes: refused.
+//   - skin joints without a common root, or not in the skinned node's scenes, and inverse bind
+//     matrices whose last row is not (0, 0, 0, 1): refused.
 // Every input is checked to show its validator error code, every exit-0 output to validate.
 #include "e2e.h"
 #include "gltf_model.h"
@@ -17,6 +18,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <set>
@@ -628,4 +630,23 @@ TEST_CASE("bad data: skins with a common root in the skinned node's scenes are a
         edit(m);
         accepted(m, {"", "--emit nodes"});
     }
+}
+
+// ACCESSOR_INVALID_IBM: an inverse bind matrix whose last row is not (0, 0, 0, 1), compared exactly
+// as the validator does; the output carries the matrices as read, so refused (validate.cpp, bindMatrices).
+TEST_CASE("bad data: an inverse bind matrix whose last row is not (0, 0, 0, 1) is refused") {
+    auto matrixValue = [](size_t element, size_t component, float value) {
+        return [=](Model& m) {
+            int a = inverseBindMatrices(m, 0, 64);
+            size_t offset = m.json["bufferViews"][size_t(m.json["accessors"][size_t(a)]["bufferView"].get<int>())]["byteOffset"].get<size_t>();
+            std::memcpy(&m.bin[offset + (element * 16 + component) * 4], &value, 4);
+        };
+    };
+    runCases({{"ACCESSOR_INVALID_IBM",
+               "skins[0].inverseBindMatrices: accessors[5]: element 1 component 15 is 2, not the 1 of a matrix's last row (0, 0, 0, 1)",
+               matrixValue(1, 15, 2.0f)},
+              {"ACCESSOR_INVALID_IBM",
+               "skins[0].inverseBindMatrices: accessors[5]: element 0 component 3 is 0.5, not the 0 of a matrix's last row (0, 0, 0, 1)",
+               matrixValue(0, 3, 0.5f)}},
+             false, skinnedRigid);
 }

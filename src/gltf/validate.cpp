@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <cstring>
 #include <functional>
@@ -546,6 +547,22 @@ private:
             bad(where + ".inverseBindMatrices", accessorName(a) + " is not float MAT4 per joint");
         tightlyPacked(a, where + ".inverseBindMatrices", "inverse bind matrices");
         floatValues(a, where + ".inverseBindMatrices: " + accessorName(a));
+        bindMatrices(a, where + ".inverseBindMatrices: " + accessorName(a));
+    }
+
+    // Every inverse bind matrix ends in the row (0, 0, 0, 1) (ACCESSOR_INVALID_IBM, compared exactly,
+    // as the Khronos validator does; not on implicit zeros, which it does not read and the output
+    // keeps so). The output carries the matrices as read. Refused, not repaired: which matrix was
+    // meant is a guess. Data: the full pass.
+    void bindMatrices(int64_t a, const std::string& where) {
+        const Json& acc = accessorJson(a);
+        if (references_only_ || (!member(acc, "bufferView") && !member(acc, "sparse")) || !matrices_checked_.insert(a).second) return;
+        AccessorData d = readAccessor(doc_, a);
+        for (size_t i = 0; i < d.count; ++i)
+            for (uint32_t c : {3u, 7u, 11u, 15u})
+                if (double v = rawComponent(d, i, c); v != (c == 15 ? 1.0 : 0.0))
+                    bad(where, "element " + std::to_string(i) + " component " + std::to_string(c) + " is " + exact(v) + ", not the " +
+                                   (c == 15 ? "1" : "0") + " of a matrix's last row (0, 0, 0, 1)");
     }
 
     // The joints of a skin have a common root, its `skeleton` (when given) is one, and every scene
@@ -772,9 +789,10 @@ private:
         double last = 0;
         for (size_t i = 0; i < d.count; ++i) {
             double t = rawComponent(d, i, 0);
-            if (t < 0) bad(where, "element " + std::to_string(i) + " is the negative key time " + fmt(t));
+            if (t < 0) bad(where, "element " + std::to_string(i) + " is the negative key time " + exact(t));
             if (i > 0 && t <= last)
-                bad(where, "element " + std::to_string(i) + " (" + fmt(t) + ") is not after element " + std::to_string(i - 1) + " (" + fmt(last) + "): key times must increase");
+                bad(where, "element " + std::to_string(i) + " (" + exact(t) + ") is not after element " + std::to_string(i - 1) + " (" + exact(last) +
+                               "): key times must increase");
             last = t;
         }
     }
@@ -881,6 +899,12 @@ private:
         if (x < lo || x > hi || (above && x == lo))
             bad(where + "." + key, v->dump() + " is outside " + (above ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "]");
         return x;
+    }
+    // A float value in full (9 significant digits), where fmt's six decimals could hide the point.
+    static std::string exact(double x) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%.9g", x);
+        return text;
     }
     static std::string fmt(double x) {
         if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
@@ -1161,6 +1185,7 @@ private:
     std::set<int64_t> floats_checked_, units_checked_;
     std::set<int64_t> influences_checked_;  // meshes
     std::set<int64_t> times_checked_;       // animation input accessors
+    std::set<int64_t> matrices_checked_;    // inverse bind matrix accessors
     bool quantization_ = false;             // KHR_mesh_quantization is used: more attribute formats
     std::set<std::pair<int64_t, size_t>> joints_checked_;  // accessor, joint count
     mutable std::map<size_t, int64_t> material_sets_;      // per material, the highest TEXCOORD_n it reads
