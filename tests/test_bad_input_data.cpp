@@ -6,7 +6,10 @@
 //   - attribute formats the spec does not allow for the semantic: refused;
 //   - one accessor or bufferView under two uses, or against its target: repaired (a copy per use);
 //   - a byteStride on animation or inverse-bind-matrix data: tight strides repaired, others refused;
-//   - a negative skin weight: refused (a joint named twice with non-zero weights: left, see 4.).
+//   - a joint named twice with non-zero weights, a negative weight: refused;
+//   - animation key times, output formats and counts glTF does not allow: refused;
+//   - skin joints without a common root, or not in the skinned node's scenes, and inverse bind
+//     matrices whose last row is not (0, 0, 0, 1): refused.
 // Every input is checked to show its validator error code, every exit-0 output to validate.
 #include "e2e.h"
 #include "gltf_model.h"
@@ -15,6 +18,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <set>
@@ -188,6 +192,15 @@ int inverseBindMatrices(Model& m, int target, int stride) {
     int a = m.accessor(m.view(bytesOf(bytes), target, stride == 64 ? 0 : stride), 5126, "MAT4", 2);
     m.json["skins"][0]["inverseBindMatrices"] = a;
     return a;
+}
+
+// A valid input (the validator reports no error in it): exit 0 and a valid output under each of `args`.
+void accepted(Model& m, const std::vector<std::string>& args = {""}) {
+    Case c;
+    c.gltf(m);
+    std::vector<Validation> v = validate(std::vector<std::string>{c.input});
+    if (!v.empty()) CHECK_MESSAGE(v[0].errors == 0, v[0].text);
+    for (const std::string& a : args) c.succeeds(a);
 }
 
 Model skinnedRigid() {
@@ -418,15 +431,12 @@ TEST_CASE("bad data: animation and inverse-bind-matrix data with a byteStride") 
              true, skinnedRigid);
 }
 
-// ---- 4. ACCESSOR_WEIGHTS_NEGATIVE: refused; ACCESSOR_JOINTS_INDEX_DUPLICATE: left ----
-// Weights are carried over byte for byte; zeroing one would change the skinning, so a negative
-// weight of a mesh a skinned node shows is refused (validate.cpp, influences), as the Khronos
-// validator tests it. No corpus model has one. A joint named twice with non-zero weights is not
-// refused yet: tests/test_compress.cpp's Draco weight case has it in every vertex (joint 0 at
-// 0.75 and 0.25), and that file is not this change's; the check and its cases are ready on the
-// branch issue22-data-dup.
+// ---- 4. ACCESSOR_JOINTS_INDEX_DUPLICATE, ACCESSOR_WEIGHTS_NEGATIVE: refused ----
+// Joints and weights are carried over byte for byte; merging or zeroing an influence would change
+// the skinning, so both are refused (validate.cpp, influences), as the Khronos validator tests
+// them: joints with a non-zero weight, of a mesh a skinned node shows. No corpus model has either.
 
-TEST_CASE("bad data: a negative skin weight is refused") {
+TEST_CASE("bad data: a joint named twice with non-zero weights, or a negative weight, is refused") {
     auto skinned = [](size_t sets, const std::function<void(std::vector<std::vector<uint8_t>>&, std::vector<std::vector<float>>&)>& edit) {
         return [=](Model& m) {
             size_t n = m.vertices();
@@ -439,6 +449,19 @@ TEST_CASE("bad data: a negative skin weight is refused") {
         };
     };
     std::vector<DataCase> cases = {
+        {"ACCESSOR_JOINTS_INDEX_DUPLICATE",
+         "meshes[0].primitives[0].attributes.JOINTS_0: accessors[3]: element 7 names joint 1 twice with non-zero weights (JOINTS_0 component 0 and JOINTS_0 component 1)",
+         skinned(1, [](auto& j, auto& w) {
+             j[0][28] = j[0][29] = 1;
+             w[0][28] = w[0][29] = 0.5f;
+         })},
+        {"ACCESSOR_JOINTS_INDEX_DUPLICATE",
+         "meshes[0].primitives[0].attributes.JOINTS_1: accessors[5]: element 3 names joint 0 twice with non-zero weights (JOINTS_0 component 0 and JOINTS_1 component 2)",
+         skinned(2, [](auto& j, auto& w) {
+             j[1][14] = 0;
+             w[0][12] = 0.75f;
+             w[1][14] = 0.25f;
+         })},
         {"ACCESSOR_WEIGHTS_NEGATIVE", "meshes[0].primitives[0].attributes.WEIGHTS_0: accessors[4]: element 9 component 1 is the negative weight -0.25",
          skinned(1, [](auto& j, auto& w) {
              j[0][37] = 1;
@@ -471,4 +494,159 @@ TEST_CASE("bad data: repeated joints at weight 0, and influences of a mesh no sk
     v = validate(std::vector<std::string>{d.input});
     if (!v.empty()) CHECK_MESSAGE(v[0].errors == 0, v[0].text);
     d.succeeds();
+}
+
+// ---- 5. Animation samplers: key times, formats and counts: refused ----
+// ANIMATION_SAMPLER_INPUT_ACCESSOR_INVALID_FORMAT, ..._INPUT_ACCESSOR_TOO_FEW_ELEMENTS,
+// ACCESSOR_ANIMATION_INPUT_NEGATIVE, ..._NON_INCREASING, ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT,
+// ..._OUTPUT_ACCESSOR_INVALID_COUNT. The output carries animations as read, so each would be an
+// error in an exit-0 output; keys or values that do not fit say the data is not what the file
+// declares, and a repair would guess which were meant (validate.cpp, samplerData).
+
+namespace {
+
+// An animation of node 0's `path` with `interpolation` over key times `times` (input accessor 3)
+// and `outputs` values of `type` (accessor 4; rotations (0, 0, 0, 1), other values 0).
+void animate(Model& m, const std::vector<float>& times, size_t outputs, const char* type = "VEC3", const char* path = "translation",
+             const char* interpolation = "LINEAR") {
+    int input = m.floats(times, "SCALAR", 0, true);
+    size_t n = componentCount(type);
+    std::vector<float> values(outputs * n, 0.0f);
+    if (n == 4)
+        for (size_t i = 0; i < outputs; ++i) values[i * 4 + 3] = 1.0f;
+    int output = m.floats(values, type, 0);
+    Json sampler = {{"input", input}, {"output", output}, {"interpolation", interpolation}};
+    Json channel = {{"sampler", 0}, {"target", {{"node", 0}, {"path", path}}}};
+    m.json["animations"] = Json::array({Json{{"samplers", Json::array({sampler})}, {"channels", Json::array({channel})}}});
+}
+
+// The grid with two morph targets (POSITION deltas, zero), accessors 3 and 4.
+Model morphedGrid() {
+    Model m = gridModel();
+    std::vector<float> zeros(m.vertices() * 3, 0.0f);
+    Json targets = Json::array();
+    for (int k = 0; k < 2; ++k) targets.push_back({{"POSITION", m.floats(zeros, "VEC3")}});
+    m.json["meshes"][0]["primitives"][0]["targets"] = targets;
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("bad data: animation samplers whose key times, formats or counts glTF does not allow are refused") {
+    const char* kCount = "ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT";
+    runCases({{kCount,
+               "animations[0].samplers[0].output: accessors[4]: has 3 elements where 4 are needed (animations[0].channels[0], translation of "
+               "nodes[0]): one value per key of accessors[3] (4 keys)",
+               [](Model& m) { animate(m, {0, 1, 2, 3}, 3); }},
+              {kCount,
+               "animations[0].samplers[0].output: accessors[4]: has 4 elements where 12 are needed (animations[0].channels[0], translation of "
+               "nodes[0]): an in-tangent, a value and an out-tangent per key of accessors[3] (4 keys)",
+               [](Model& m) { animate(m, {0, 1, 2, 3}, 4, "VEC3", "translation", "CUBICSPLINE"); }},
+              {kCount,
+               "animations[0].samplers[0].output: accessors[4]: has 6 elements where 3 are needed (animations[0].channels[0], rotation of "
+               "nodes[0]): one value per key of accessors[3] (3 keys)",
+               [](Model& m) { animate(m, {0, 1, 2}, 6, "VEC4", "rotation", "STEP"); }},
+              {"ANIMATION_SAMPLER_INPUT_ACCESSOR_TOO_FEW_ELEMENTS",
+               "animations[0].samplers[0].input: accessors[3]: has 1 key; CUBICSPLINE needs at least 2",
+               [](Model& m) { animate(m, {0}, 3, "VEC3", "translation", "CUBICSPLINE"); }},
+              {"ANIMATION_SAMPLER_INPUT_ACCESSOR_INVALID_FORMAT",
+               "animations[0].samplers[0].input: accessors[3]: VEC2 FLOAT is not SCALAR FLOAT, the format of animation key times",
+               [](Model& m) {
+                   animate(m, {0, 1, 2}, 3);
+                   m.json["accessors"][3]["type"] = "VEC2";
+                   m.json["accessors"][3]["count"] = 1;
+                   m.json["accessors"][3]["min"] = {0, 1};
+                   m.json["accessors"][3]["max"] = {0, 1};
+                   m.json["accessors"][4]["count"] = 1;
+               }},
+              {"ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT",
+               "animations[0].samplers[0].output: accessors[4]: VEC4 FLOAT is not a format glTF allows for translation keys "
+               "(animations[0].channels[0], translation of nodes[0])",
+               [](Model& m) { animate(m, {0, 1, 2}, 3, "VEC4"); }},
+              {"ACCESSOR_ANIMATION_INPUT_NON_INCREASING",
+               "animations[0].samplers[0].input: accessors[3]: element 2 (1) is not after element 1 (2): key times must increase",
+               [](Model& m) { animate(m, {0, 2, 1}, 3); }},
+              {"ACCESSOR_ANIMATION_INPUT_NEGATIVE", "animations[0].samplers[0].input: accessors[3]: element 0 is the negative key time -1",
+               [](Model& m) { animate(m, {-1, 0, 1}, 3); }}},
+             false);
+    // weights: one value per key and morph target
+    runCases({{kCount,
+               "animations[0].samplers[0].output: accessors[6]: has 3 elements where 6 are needed (animations[0].channels[0], weights of "
+               "nodes[0]): one value per morph target (2) per key of accessors[5] (3 keys)",
+               [](Model& m) { animate(m, {0, 1, 2}, 3, "SCALAR", "weights"); }}},
+             false, morphedGrid);
+}
+
+TEST_CASE("bad data: animation samplers glTF allows are accepted") {
+    // CUBICSPLINE rotations (three values per key), STEP weights of two morph targets
+    Model rotation = morphedGrid(), weights = morphedGrid();
+    animate(rotation, {0, 0.5f, 2}, 9, "VEC4", "rotation", "CUBICSPLINE");
+    animate(weights, {0, 1, 2}, 6, "SCALAR", "weights", "STEP");
+    for (Model* m : {&rotation, &weights}) accepted(*m, {"", "--quantize", "--emit nodes"});
+    // implicit-zero key times: the validator does not read them, nor does gltf-lod (nor does it write them)
+    Model zeros = gridModel();
+    animateTranslation(zeros, 2);
+    zeros.json["accessors"][3].erase("bufferView");
+    zeros.json["accessors"][3]["max"] = {0};
+    accepted(zeros, {"", "--meshopt"});
+}
+
+// ---- 6. SKIN_NO_COMMON_ROOT, SKIN_SKELETON_INVALID, NODE_SKIN_NO_SCENE: refused ----
+// The output keeps the node hierarchy and the scenes (a chained mesh's LOD0 node is a child of its
+// node), so each would be an error in an exit-0 output; a repair would move nodes, and with them
+// their transforms, or show nodes a scene does not (validate.cpp, skinHierarchy). The skinned grid:
+// node 0 the mesh, its joints bone0 (node 1) and its child bone1 (node 2), scenes[0] lists 0 and 1.
+
+TEST_CASE("bad data: skins whose joints have no common root, or whose scene lacks them, are refused") {
+    runCases({{"SKIN_NO_COMMON_ROOT",
+               "skins[0].joints[1]: nodes[2] is in the tree of nodes[2], joints[0] in that of nodes[1]: the joints have no common root",
+               [](Model& m) {
+                   m.json["nodes"][1].erase("children");
+                   m.json["scenes"][0]["nodes"] = {0, 1, 2};
+               }},
+              {"SKIN_SKELETON_INVALID",
+               "skins[0].skeleton: nodes[2] is not a common root of the skin's joints (one of them or an ancestor of them all)",
+               [](Model& m) { m.json["skins"][0]["skeleton"] = 2; }},
+              {"NODE_SKIN_NO_SCENE", "nodes[0].skin: scenes[0] shows this node but not the joints of skins[0] (under nodes[1])",
+               [](Model& m) { m.json["scenes"] = Json::array({Json{{"nodes", {0}}}, Json{{"nodes", {1}}}}); }},
+              {"NODE_SKIN_NO_SCENE", "nodes[0].skin: scenes[0] shows this node but not the joints of skins[0] (under nodes[1])",
+               [](Model& m) { m.json["scenes"][0]["nodes"] = {0}; }}},
+             false, skinnedRigid);
+}
+
+TEST_CASE("bad data: skins with a common root in the skinned node's scenes are accepted") {
+    std::vector<std::function<void(Model&)>> edits = {
+        [](Model& m) { m.json["skins"][0]["skeleton"] = 1; },
+        // the skinned node under a joint, in the joints' tree
+        [](Model& m) {
+            m.json["nodes"][1]["children"] = {2, 0};
+            m.json["scenes"][0]["nodes"] = {1};
+        },
+        // the skinned node in no scene, the joints in one
+        [](Model& m) { m.json["scenes"][0]["nodes"] = {1}; },
+    };
+    for (const auto& edit : edits) {
+        Model m = skinnedRigid();
+        edit(m);
+        accepted(m, {"", "--emit nodes"});
+    }
+}
+
+// ACCESSOR_INVALID_IBM: an inverse bind matrix whose last row is not (0, 0, 0, 1), compared exactly
+// as the validator does; the output carries the matrices as read, so refused (validate.cpp, bindMatrices).
+TEST_CASE("bad data: an inverse bind matrix whose last row is not (0, 0, 0, 1) is refused") {
+    auto matrixValue = [](size_t element, size_t component, float value) {
+        return [=](Model& m) {
+            int a = inverseBindMatrices(m, 0, 64);
+            size_t offset = m.json["bufferViews"][size_t(m.json["accessors"][size_t(a)]["bufferView"].get<int>())]["byteOffset"].get<size_t>();
+            std::memcpy(&m.bin[offset + (element * 16 + component) * 4], &value, 4);
+        };
+    };
+    runCases({{"ACCESSOR_INVALID_IBM",
+               "skins[0].inverseBindMatrices: accessors[5]: element 1 component 15 is 2, not the 1 of a matrix's last row (0, 0, 0, 1)",
+               matrixValue(1, 15, 2.0f)},
+              {"ACCESSOR_INVALID_IBM",
+               "skins[0].inverseBindMatrices: accessors[5]: element 0 component 3 is 0.5, not the 0 of a matrix's last row (0, 0, 0, 1)",
+               matrixValue(0, 3, 0.5f)}},
+             false, skinnedRigid);
 }

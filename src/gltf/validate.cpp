@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <cstring>
 #include <functional>
@@ -45,6 +46,7 @@ public:
         scenes();
         for (size_t s = 0; s < skin_count_; ++s) skin(s);
         for (size_t a = 0; a < animation_count; ++a) animation(a);
+        skinHierarchy();
         for (size_t i = 0; i < image_count; ++i) {
             const Json& image = json_["images"][i];
             std::string where = item("images", int64_t(i));
@@ -352,12 +354,18 @@ private:
         const std::string& type = acc["type"].get_ref<const std::string&>();
         bool norm = acc.value("normalized", false);
         if (formatAllowed(semantic, type, ct, norm, morph, quantization_)) return;
-        static const std::map<int, const char*> kNames = {{kGltfByte, "BYTE"}, {kGltfUnsignedByte, "UNSIGNED_BYTE"}, {kGltfShort, "SHORT"},
-                                                          {kGltfUnsignedShort, "UNSIGNED_SHORT"}, {kGltfUnsignedInt, "UNSIGNED_INT"}, {kGltfFloat, "FLOAT"}};
         bool with_quantization = !quantization_ && formatAllowed(semantic, type, ct, norm, morph, true);
-        bad(where, type + " " + kNames.at(ct) + (norm ? " normalized" : "") + " is not a format glTF allows for " +
+        bad(where, formatName(acc) + " is not a format glTF allows for " +
                        (morph ? "a morph target's " : "") + semantic.substr(0, semantic.find('_')) +
                        (with_quantization ? " without KHR_mesh_quantization, which the file does not use" : ""));
+    }
+
+    // An accessor's format as messages name it: "VEC3 FLOAT", "VEC4 UNSIGNED_BYTE normalized".
+    static std::string formatName(const Json& acc) {
+        static const std::map<int, const char*> kNames = {{kGltfByte, "BYTE"}, {kGltfUnsignedByte, "UNSIGNED_BYTE"}, {kGltfShort, "SHORT"},
+                                                          {kGltfUnsignedShort, "UNSIGNED_SHORT"}, {kGltfUnsignedInt, "UNSIGNED_INT"}, {kGltfFloat, "FLOAT"}};
+        return acc["type"].get<std::string>() + " " + kNames.at(int(acc["componentType"].get<int64_t>())) +
+               (acc.value("normalized", false) ? " normalized" : "");
     }
 
     void mesh(size_t m) {
@@ -473,12 +481,13 @@ private:
             }
     }
 
-    // No weight of a skinned node's mesh is negative (ACCESSOR_WEIGHTS_NEGATIVE, tested as the
-    // Khronos validator does: over all its JOINTS_n/WEIGHTS_n sets, plain or decoded data). Refused,
-    // not repaired: weights are carried over byte for byte, and zeroing one would change the
-    // skinning. No model of the shared corpus has one. A joint named twice with non-zero weights
-    // (ACCESSOR_JOINTS_INDEX_DUPLICATE) is not refused yet: tests/test_compress.cpp's Draco weight
-    // case has every vertex weigh joint 0 twice (0.75 and 0.25), which this branch may not change.
+    // Per vertex of a skinned node's mesh, over all its JOINTS_n/WEIGHTS_n sets, a joint with a
+    // non-zero weight is named once and no weight is negative (ACCESSOR_JOINTS_INDEX_DUPLICATE,
+    // ACCESSOR_WEIGHTS_NEGATIVE, as the Khronos validator tests them: a zero weight may repeat a
+    // joint, and exporters pad with joint 0 so). Refused, not repaired: joints and weights are
+    // carried over byte for byte, and merging or zeroing an influence would change the skinning.
+    // No model of the shared corpus has either (CesiumMan and RobotExpressive have unnormalized
+    // weights only). Decoded Draco and meshopt data are checked too.
     void influences(int64_t m) {
         if (references_only_ || !influences_checked_.insert(m).second) return;
         const Json& prims = json_["meshes"][size_t(m)]["primitives"];
@@ -493,14 +502,32 @@ private:
                 sets.emplace_back(j->get<int64_t>(), w->get<int64_t>());
             }
             if (sets.empty()) continue;
+            std::vector<AccessorData> joints, weights;
+            bool vec4 = true;  // else refused in the first pass (attributeFormat)
             for (const auto& set : sets) {
-                AccessorData weights = readAccessor(doc_, set.second);
-                if (weights.components != 4) continue;  // refused in the first pass (attributeFormat)
-                for (size_t i = 0; i < weights.count; ++i)
-                    for (uint32_t c = 0; c < 4; ++c)
-                        if (double w = rawComponent(weights, i, c); w < 0)
-                            bad(at + "WEIGHTS_" + std::to_string(&set - sets.data()) + ": " + accessorName(set.second),
+                joints.push_back(readAccessor(doc_, set.first));
+                weights.push_back(readAccessor(doc_, set.second));
+                vec4 = vec4 && joints.back().components == 4 && weights.back().components == 4;
+            }
+            if (!vec4) continue;
+            std::vector<std::pair<double, size_t>> seen;  // joint, set*4+component, this vertex
+            for (size_t i = 0; i < joints[0].count; ++i) {
+                seen.clear();
+                for (size_t k = 0; k < sets.size(); ++k)
+                    for (uint32_t c = 0; c < 4; ++c) {
+                        double w = rawComponent(weights[k], i, c), joint = rawComponent(joints[k], i, c);
+                        if (w == 0) continue;
+                        for (const auto& s : seen)
+                            if (s.first == joint)
+                                bad(at + "JOINTS_" + std::to_string(k) + ": " + accessorName(sets[k].first),
+                                    "element " + std::to_string(i) + " names joint " + std::to_string(int64_t(joint)) + " twice with non-zero weights (JOINTS_" +
+                                        std::to_string(s.second / 4) + " component " + std::to_string(s.second % 4) + " and JOINTS_" + std::to_string(k) +
+                                        " component " + std::to_string(c) + ")");
+                        if (w < 0)
+                            bad(at + "WEIGHTS_" + std::to_string(k) + ": " + accessorName(sets[k].second),
                                 "element " + std::to_string(i) + " component " + std::to_string(c) + " is the negative weight " + fmt(w));
+                        seen.emplace_back(joint, k * 4 + c);
+                    }
             }
         }
     }
@@ -520,6 +547,102 @@ private:
             bad(where + ".inverseBindMatrices", accessorName(a) + " is not float MAT4 per joint");
         tightlyPacked(a, where + ".inverseBindMatrices", "inverse bind matrices");
         floatValues(a, where + ".inverseBindMatrices: " + accessorName(a));
+        bindMatrices(a, where + ".inverseBindMatrices: " + accessorName(a));
+    }
+
+    // Every inverse bind matrix ends in the row (0, 0, 0, 1) (ACCESSOR_INVALID_IBM, compared exactly,
+    // as the Khronos validator does; not on implicit zeros, which it does not read and the output
+    // keeps so). The output carries the matrices as read. Refused, not repaired: which matrix was
+    // meant is a guess. Data: the full pass.
+    void bindMatrices(int64_t a, const std::string& where) {
+        const Json& acc = accessorJson(a);
+        if (references_only_ || (!member(acc, "bufferView") && !member(acc, "sparse")) || !matrices_checked_.insert(a).second) return;
+        AccessorData d = readAccessor(doc_, a);
+        for (size_t i = 0; i < d.count; ++i)
+            for (uint32_t c : {3u, 7u, 11u, 15u})
+                if (double v = rawComponent(d, i, c); v != (c == 15 ? 1.0 : 0.0))
+                    bad(where, "element " + std::to_string(i) + " component " + std::to_string(c) + " is " + exact(v) + ", not the " +
+                                   (c == 15 ? "1" : "0") + " of a matrix's last row (0, 0, 0, 1)");
+    }
+
+    // The joints of a skin have a common root, its `skeleton` (when given) is one, and every scene
+    // that shows a skinned node shows the root of its skin's joints too (SKIN_NO_COMMON_ROOT,
+    // SKIN_SKELETON_INVALID, NODE_SKIN_NO_SCENE, as the Khronos validator tests them: the common
+    // roots are the nodes that are, or are an ancestor of, every joint). The output keeps the node
+    // hierarchy and the scenes as repairDocument left them (a chained mesh's LOD0 node is a child
+    // of its node, in its scenes), so each would be an error in an exit-0 output. Refused, not
+    // repaired: a repair would move nodes, and so their transforms, or show nodes a scene does not.
+    // Run on the forest hierarchy() checked (no cycle), with the joints in range (skin()).
+    void skinHierarchy() const {
+        // enter/exit stamps of an iterative depth-first walk: a is n or an ancestor of n when
+        // enter[a] <= enter[n] and exit[n] <= exit[a]; root[n] is the root of n's tree.
+        std::vector<uint64_t> enter(node_count_, 0), exit(node_count_, 0);
+        std::vector<int64_t> root(node_count_, -1), first_child(node_count_, -1), next_sibling(node_count_, -1);
+        for (size_t n = node_count_; n-- > 0;)
+            if (int64_t p = parent_[n]; p >= 0) next_sibling[n] = first_child[size_t(p)], first_child[size_t(p)] = int64_t(n);
+        uint64_t clock = 0;
+        std::vector<int64_t> stack;
+        for (size_t r = 0; r < node_count_; ++r) {
+            if (parent_[r] >= 0) continue;
+            enter[r] = ++clock, root[r] = int64_t(r);
+            stack.assign(1, int64_t(r));
+            std::vector<int64_t> next(1, first_child[r]);
+            while (!stack.empty()) {
+                int64_t c = next.back();
+                if (c < 0) {
+                    exit[size_t(stack.back())] = ++clock;
+                    stack.pop_back(), next.pop_back();
+                    continue;
+                }
+                next.back() = next_sibling[size_t(c)];
+                enter[size_t(c)] = ++clock, root[size_t(c)] = int64_t(r);
+                stack.push_back(c), next.push_back(first_child[size_t(c)]);
+            }
+        }
+        std::vector<int64_t> skin_root(skin_count_, -1);
+        for (size_t s = 0; s < skin_count_; ++s) {
+            const Json& skin = json_["skins"][s];
+            const Json& joints = skin["joints"];
+            if (joints.empty()) continue;
+            std::string where = item("skins", int64_t(s));
+            size_t j0 = joints[0].get<size_t>();
+            uint64_t lo = enter[j0], hi = exit[j0];
+            for (size_t k = 1; k < joints.size(); ++k) {
+                size_t j = joints[k].get<size_t>();
+                if (root[j] != root[j0])
+                    bad(where + ".joints[" + std::to_string(k) + "]", item("nodes", int64_t(j)) + " is in the tree of " + item("nodes", root[j]) +
+                                                                       ", joints[0] in that of " + item("nodes", root[j0]) + ": the joints have no common root");
+                lo = std::min(lo, enter[j]), hi = std::max(hi, exit[j]);
+            }
+            skin_root[s] = root[j0];
+            if (const Json* skeleton = member(skin, "skeleton")) {
+                size_t k = skeleton->get<size_t>();  // in range (skin())
+                if (enter[k] > lo || exit[k] < hi)
+                    bad(where + ".skeleton", item("nodes", int64_t(k)) + " is not a common root of the skin's joints (one of them or an ancestor of them all)");
+            }
+        }
+        // The scenes that list each root (scenes() checked that they list roots only).
+        std::vector<std::vector<size_t>> shown_in(node_count_);
+        size_t scene_count = objects("scenes");
+        for (size_t sc = 0; sc < scene_count; ++sc)
+            if (const Json* nodes = member(json_["scenes"][sc], "nodes"))
+                for (const Json& n : *nodes) shown_in[n.get<size_t>()].push_back(sc);
+        for (std::vector<size_t>& scenes : shown_in) {
+            std::sort(scenes.begin(), scenes.end());
+            scenes.erase(std::unique(scenes.begin(), scenes.end()), scenes.end());
+        }
+        for (size_t n = 0; n < node_count_; ++n) {
+            const Json* skin = member(json_["nodes"][n], "skin");
+            if (!skin) continue;
+            int64_t s = skin->get<int64_t>(), r = root[n], joints_root = skin_root[size_t(s)];  // in range (node())
+            if (joints_root < 0 || joints_root == r) continue;
+            const std::vector<size_t>& mine = shown_in[size_t(r)];
+            const std::vector<size_t>& theirs = shown_in[size_t(joints_root)];
+            for (size_t sc : mine)
+                if (!std::binary_search(theirs.begin(), theirs.end(), sc))
+                    bad(item("nodes", int64_t(n)) + ".skin", item("scenes", int64_t(sc)) + " shows this node but not the joints of " + item("skins", s) +
+                                                              " (under " + item("nodes", joints_root) + ")");
+        }
     }
 
     // glTF forbids a byteStride on the views of animation samplers and inverse bind matrices
@@ -586,6 +709,91 @@ private:
                 const Json* morphs = mesh ? member(json_["meshes"][size_t(mesh->get<int64_t>())]["primitives"][0], "targets") : nullptr;
                 if (!morphs) bad(at + ".target", "animates the weights of " + item("nodes", node) + ", whose mesh has no morph targets");
             }
+        }
+        samplerData(*samplers, *channels, where);
+    }
+
+    // Animation samplers as the Khronos validator checks them: key times SCALAR FLOAT, not negative
+    // and increasing, at least two for CUBICSPLINE (ANIMATION_SAMPLER_INPUT_ACCESSOR_INVALID_FORMAT,
+    // ..._TOO_FEW_ELEMENTS, ACCESSOR_ANIMATION_INPUT_NEGATIVE, ..._NON_INCREASING); per channel, an
+    // output format glTF allows for the path and one output per key (three with CUBICSPLINE, times
+    // the morph target count for weights: ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT,
+    // ..._INVALID_COUNT). The output carries animations as read, so each would be an error in an
+    // exit-0 output. Refused, not repaired: keys and values that do not fit say that the data is not
+    // what the file declares, and which were meant is a guess. After the other animation checks, so
+    // that their messages come first.
+    void samplerData(const Json& samplers, const Json& channels, const std::string& where) {
+        auto interpolation = [](const Json& sampler) {
+            const Json* v = member(sampler, "interpolation");  // a string (animation())
+            return v ? v->get<std::string>() : std::string("LINEAR");
+        };
+        for (size_t s = 0; s < samplers.size(); ++s) {
+            const Json& sampler = samplers[s];
+            int64_t input = sampler["input"].get<int64_t>();
+            const Json& acc = accessorJson(input);
+            std::string at = where + ".samplers[" + std::to_string(s) + "].input: " + accessorName(input);
+            if (acc["type"] != "SCALAR" || acc["componentType"] != kGltfFloat || acc.value("normalized", false))
+                bad(at, formatName(acc) + " is not SCALAR FLOAT, the format of animation key times");
+            int64_t keys = acc["count"].get<int64_t>();
+            if (interpolation(sampler) == "CUBICSPLINE" && keys < 2) bad(at, "has " + std::to_string(keys) + " key; CUBICSPLINE needs at least 2");
+            keyTimes(input, at);
+        }
+        for (size_t c = 0; c < channels.size(); ++c) {
+            const Json& channel = channels[c];
+            const Json& target = channel["target"];
+            const Json* node = member(target, "node");
+            if (!node) continue;  // KHR_animation_pointer
+            const std::string& path = target["path"].get_ref<const std::string&>();
+            int64_t s = channel["sampler"].get<int64_t>();
+            const Json& sampler = samplers[size_t(s)];
+            int64_t input = sampler["input"].get<int64_t>(), output = sampler["output"].get<int64_t>();
+            const Json& out = accessorJson(output);
+            std::string at = where + ".samplers[" + std::to_string(s) + "].output: " + accessorName(output);
+            std::string used = " (" + where + ".channels[" + std::to_string(c) + "], " + path + " of " + item("nodes", node->get<int64_t>()) + ")";
+            if (!outputFormatAllowed(path, out)) bad(at, formatName(out) + " is not a format glTF allows for " + path + " keys" + used);
+            int64_t keys = accessorJson(input)["count"].get<int64_t>(), per_key = 1;
+            std::string why = "one value";
+            if (interpolation(sampler) == "CUBICSPLINE") per_key = 3, why = "an in-tangent, a value and an out-tangent";
+            if (path == "weights") {
+                const Json& n = json_["nodes"][size_t(node->get<int64_t>())];
+                int64_t morphs = int64_t(json_["meshes"][size_t(n["mesh"].get<int64_t>())]["primitives"][0]["targets"].size());  // (animation())
+                per_key *= morphs;
+                why += " per morph target (" + std::to_string(morphs) + ")";
+            }
+            why += " per key";
+            int64_t expected = keys * per_key, count = out["count"].get<int64_t>();
+            if (expected != 0 && count != expected)
+                bad(at, "has " + std::to_string(count) + " elements where " + std::to_string(expected) + " are needed" + used + ": " + why + " of " +
+                            accessorName(input) + " (" + std::to_string(keys) + " keys)");
+        }
+    }
+
+    // The formats glTF allows for animation output per target path (the Khronos validator's table).
+    static bool outputFormatAllowed(const std::string& path, const Json& acc) {
+        int ct = int(acc["componentType"].get<int64_t>());
+        bool norm = acc.value("normalized", false), f = ct == kGltfFloat && !norm, small = norm && ct != kGltfFloat && ct != kGltfUnsignedInt;
+        const std::string& type = acc["type"].get_ref<const std::string&>();
+        if (path == "translation" || path == "scale") return type == "VEC3" && f;
+        if (path == "rotation") return type == "VEC4" && (f || small);
+        if (path == "weights") return type == "SCALAR" && (f || small);
+        return true;
+    }
+
+    // Key times are not negative and each is after the one before (data: the full pass). Not
+    // checked on implicit zeros (no bufferView, no sparse), which the validator does not read and
+    // the output keeps so.
+    void keyTimes(int64_t a, const std::string& where) {
+        const Json& acc = accessorJson(a);
+        if (references_only_ || (!member(acc, "bufferView") && !member(acc, "sparse")) || !times_checked_.insert(a).second) return;
+        AccessorData d = readAccessor(doc_, a);
+        double last = 0;
+        for (size_t i = 0; i < d.count; ++i) {
+            double t = rawComponent(d, i, 0);
+            if (t < 0) bad(where, "element " + std::to_string(i) + " is the negative key time " + exact(t));
+            if (i > 0 && t <= last)
+                bad(where, "element " + std::to_string(i) + " (" + exact(t) + ") is not after element " + std::to_string(i - 1) + " (" + exact(last) +
+                               "): key times must increase");
+            last = t;
         }
     }
 
@@ -691,6 +899,12 @@ private:
         if (x < lo || x > hi || (above && x == lo))
             bad(where + "." + key, v->dump() + " is outside " + (above ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "]");
         return x;
+    }
+    // A float value in full (9 significant digits), where fmt's six decimals could hide the point.
+    static std::string exact(double x) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%.9g", x);
+        return text;
     }
     static std::string fmt(double x) {
         if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
@@ -970,6 +1184,8 @@ private:
     std::vector<int64_t> parent_;         // per node, -1 = a root
     std::set<int64_t> floats_checked_, units_checked_;
     std::set<int64_t> influences_checked_;  // meshes
+    std::set<int64_t> times_checked_;       // animation input accessors
+    std::set<int64_t> matrices_checked_;    // inverse bind matrix accessors
     bool quantization_ = false;             // KHR_mesh_quantization is used: more attribute formats
     std::set<std::pair<int64_t, size_t>> joints_checked_;  // accessor, joint count
     mutable std::map<size_t, int64_t> material_sets_;      // per material, the highest TEXCOORD_n it reads
