@@ -650,3 +650,41 @@ TEST_CASE("bad data: an inverse bind matrix whose last row is not (0, 0, 0, 1) i
                matrixValue(0, 3, 0.5f)}},
              false, skinnedRigid);
 }
+
+// ---- IMAGE_MIME_TYPE_INVALID: repaired ----
+// An image in a bufferView whose mimeType says another type than its bytes gets the type of its
+// bytes (PNG or JPEG, the types a texture's core source allows), with a warning: the JSON alone
+// changes. An external image embedded into a .glb takes the type of its bytes too.
+
+namespace {
+
+// A valid 1 x 1 RGBA PNG (correct chunk CRCs), 68 bytes.
+const std::string kPng1x1("\x89\x50\x4e\x47\x0d\x0a\x1a\x0a\x00\x00\x00\x0d\x49\x48\x44\x52\x00\x00\x00\x01\x00\x00\x00\x01\x08\x06\x00"
+                          "\x00\x00\x1f\x15\xc4\x89\x00\x00\x00\x0b\x49\x44\x41\x54\x78\x9c\x63\x60\x00\x02\x00\x00\x05\x00\x01\x7a"
+                          "\x5e\xab\x3f\x00\x00\x00\x00\x49\x45\x4e\x44\xae\x42\x60\x82",
+                          68);
+
+// A texture (a core source; the grid has no texture coordinates, so no material reads it) whose
+// image is kPng1x1 in a bufferView, declared `mime`.
+std::function<void(Model&)> pngDeclaredAs(const char* mime) {
+    return [mime](Model& m) {
+        int v = m.view(kPng1x1);
+        m.json["images"] = Json::array({Json{{"bufferView", v}, {"mimeType", mime}}});
+        m.json["textures"] = Json::array({Json{{"source", 0}}});
+    };
+}
+
+}  // namespace
+
+TEST_CASE("bad data: an image in a bufferView declared with another type than its bytes gets its bytes' type") {
+    runCases({{"IMAGE_MIME_TYPE_INVALID", "images[0].mimeType: is \"image/jpeg\" but the image's bytes are image/png; set to image/png",
+               pngDeclaredAs("image/jpeg")}},
+             true, [] { return gridModel(); }, {"", "--draco"});
+    // Declared right: no warning, and the output is valid as well.
+    Model m = gridModel();
+    pngDeclaredAs("image/png")(m);
+    Case c;
+    c.gltf(m);
+    std::string out = c.succeeds();
+    CHECK(out.find("mimeType") == std::string::npos);
+}

@@ -175,6 +175,13 @@ void validateDocument(const Document& doc, bool references_only = false);
 // guessing validateDocument refuses.
 void repairDocument(Document& doc);
 
+// The MIME type an image's first bytes show (PNG, JPEG, WebP, KTX2), "" when none of them.
+std::string imageMagicType(const uint8_t* bytes, size_t n);
+// An image in a bufferView whose mimeType says another type than its bytes (the validator's
+// IMAGE_MIME_TYPE_INVALID) gets the type of its bytes, with a warning, where that is PNG or JPEG.
+// Run once the buffers are read and every view is checked to lie inside its buffer.
+void repairImageTypes(Document& doc);
+
 // The n elements of `elem` bytes at byte offset `offset` of bufferViews[view]: "" with *data
 // and *stride (the view's byteStride, elem when it has none) set when they lie inside the view,
 // else why not. The view itself must be valid (readDocument checks every view first).

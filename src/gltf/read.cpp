@@ -614,6 +614,7 @@ Document readDocument(const std::string& path, const ReadLimits& limits, const M
                 fail(ErrorKind::Input, path, where, "byteOffset/byteLength outside buffer " + std::to_string(buffer));
         }
     }
+    repairImageTypes(doc);
     // References first, against the input's own objects: the decode appends accessors and
     // views that a reference past the input's last one would otherwise reach.
     validateDocument(doc, true);

@@ -1399,6 +1399,46 @@ void splitSharedUses(Document& doc, const std::function<void(const std::string&,
 
 }  // namespace
 
+std::string imageMagicType(const uint8_t* b, size_t n) {
+    auto starts = [&](const char* magic, size_t k, size_t at = 0) { return n >= at + k && memcmp(b + at, magic, k) == 0; };
+    if (starts("\x89PNG\r\n\x1a\n", 8)) return "image/png";
+    if (starts("\xFF\xD8\xFF", 3)) return "image/jpeg";
+    if (starts("RIFF", 4) && starts("WEBP", 4, 8)) return "image/webp";
+    if (starts("\xABKTX 20\xBB\r\n\x1a\n", 12)) return "image/ktx2";
+    return "";
+}
+
+void repairImageTypes(Document& doc) {
+    Json& json = doc.json;
+    if (!json.contains("images") || !json["images"].is_array()) return;
+    const Json* views = member(json, "bufferViews");
+    for (size_t i = 0; i < json["images"].size(); ++i) {
+        Json& image = json["images"][i];
+        const Json* mime = member(image, "mimeType");
+        const Json* view = member(image, "bufferView");
+        if (!mime || !mime->is_string() || !view || !view->is_number_unsigned() || !views || !views->is_array() ||
+            view->get<uint64_t>() >= views->size())
+            continue;
+        // The views lie inside their buffers (readDocument checked them before).
+        const Json& v = (*views)[size_t(view->get<uint64_t>())];
+        const Json *buffer = member(v, "buffer"), *offset = member(v, "byteOffset"), *length = member(v, "byteLength");
+        if (!buffer || !buffer->is_number_unsigned() || buffer->get<uint64_t>() >= doc.buffers.size() || !length ||
+            !length->is_number_unsigned() || (offset && !offset->is_number_unsigned()))
+            continue;
+        const std::vector<uint8_t>& bytes = doc.buffers[size_t(buffer->get<uint64_t>())];
+        uint64_t at = offset ? offset->get<uint64_t>() : 0, n = length->get<uint64_t>();
+        if (at > bytes.size() || n > bytes.size() - at) continue;
+        // PNG and JPEG only: the types a texture's core source allows, so the repair never makes a
+        // texture invalid; other mismatches stay, and the validator names them.
+        std::string type = imageMagicType(bytes.data() + at, size_t(std::min<uint64_t>(n, 16)));
+        std::string declared = mime->get<std::string>();
+        if ((type != "image/png" && type != "image/jpeg") || type == declared) continue;
+        doc.warnings.push_back(located(doc.path, item("images", int64_t(i)) + ".mimeType",
+                                       "is \"" + declared + "\" but the image's bytes are " + type + "; set to " + type));
+        image["mimeType"] = type;
+    }
+}
+
 void repairDocument(Document& doc) {
     Json& json = doc.json;
     auto repaired = [&](const std::string& where, const std::string& what) { doc.warnings.push_back(located(doc.path, where, what)); };

@@ -164,8 +164,11 @@ std::vector<uint8_t> coreSources(const Json& json, size_t image_count) {
 // type, or a KTX2 or WebP image that a texture's core source names. One rule for the writer and
 // for the plan of copies (plannedImageCopies), so that what is declared is what is written.
 std::string embedMimeType(const Json& image, const std::vector<char>& bytes, const std::string& file, bool core_source) {
+    // The bytes say what the image is (a declared type that differs would be IMAGE_MIME_TYPE_INVALID
+    // once embedded); else the declared type, else the file's extension.
     const Json* mime = member(image, "mimeType");
-    std::string type = mime && mime->is_string() ? mime->get<std::string>() : imageMimeType(bytes, file);
+    std::string type = imageMagicType(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+    if (type.empty()) type = mime && mime->is_string() ? mime->get<std::string>() : imageMimeType(bytes, file);
     bool core = type == "image/png" || type == "image/jpeg";
     return type.empty() || (!core && core_source) ? std::string() : type;
 }
