@@ -93,6 +93,51 @@ TEST_CASE("existing lods: a second run over gltf-lod's output keeps every chain 
     checkSecondRun(sample("uv_sphere.glb"), "--levels 2 --meshopt --quantize");
 }
 
+// A kept chain is one LOD group when the second run compresses it, as a chain made in the run is:
+// Draco's grid per semantic and --quantize's position grid are the mesh's and its levels' together.
+// Before, each kept mesh was its own group and the levels switched with a jump. The Draco grids are
+// checked by tests/draco_check.mjs (npm draco3d): a tool-dependent case.
+TEST_CASE("existing lods: recompressing a kept chain gives its meshes one quantization grid" * doctest::test_suite("corpus")) {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    for (const char* s : {"uv_sphere.glb", "two_materials.gltf", "skinned_cylinder.glb"}) {
+        INFO(s);
+        const std::string tag = s;
+        std::string plain = tmp / (tag + ".plain.glb"), draco = tmp / (tag + ".draco.glb"), fresh = tmp / (tag + ".fresh.glb");
+        std::string q = tmp / (tag + ".q.glb"), fresh_q = tmp / (tag + ".fresh-q.glb");
+        REQUIRE(runOn(sample(s), "--levels 3 -q -o " + quote(plain)).code == 0);
+        Run d = runOn(plain, "-q --draco --draco-fallback -o " + quote(draco));
+        REQUIRE_MESSAGE(d.code == 0, d.out);
+        static int available = -1;
+        const std::string check = nodeToolCommand(GLTFLOD_DRACO_CHECK);
+        if (toolAvailable(&available, check, "npm draco3d", "the Draco grid check of recompressed chains")) {
+            Run c = runShell(check + " " + quote(draco) + " " + quote(plain));
+            CHECK_MESSAGE(c.code == 0, c.out);
+        }
+        // The same Draco payloads as compressing the chain as it is made.
+        REQUIRE(runOn(sample(s), "--levels 3 -q --draco --draco-fallback -o " + quote(fresh)).code == 0);
+        Gltf a(draco), b(fresh);
+        auto payloads = [](const Gltf& g) {
+            std::vector<std::string> out;
+            for (const Json& mesh : g.arr("meshes"))
+                for (const Json& prim : mesh["primitives"])
+                    if (prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression"))
+                        out.push_back(g.viewBytes(prim["extensions"]["KHR_draco_mesh_compression"]["bufferView"]));
+            return out;
+        };
+        CHECK(!payloads(a).empty());
+        CHECK((payloads(a) == payloads(b)));
+        // --quantize: the same accessors (componentType, count, min, max) and nodes (the
+        // dequantization transform) as quantizing the chain as it is made.
+        REQUIRE(runOn(plain, "-q --quantize -o " + quote(q)).code == 0);
+        REQUIRE(runOn(sample(s), "--levels 3 -q --quantize -o " + quote(fresh_q)).code == 0);
+        Gltf gq(q), gf(fresh_q);
+        CHECK(gq.arr("accessors") == gf.arr("accessors"));
+        CHECK(gq.arr("nodes") == gf.arr("nodes"));
+        checkValid({draco, q});
+    }
+}
+
 TEST_CASE("existing lods: a second run keeps the chains of a corpus model" * doctest::test_suite("corpus")) {
     const std::string truck = kModels + "/gltf/CesiumMilkTruck/glTF/CesiumMilkTruck.gltf";
     if (!corpusPresent(truck)) return;

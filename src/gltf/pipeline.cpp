@@ -13,6 +13,7 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <map>
 #include <mutex>
 
 namespace gltflod {
@@ -219,6 +220,53 @@ std::vector<uint8_t> authoredChainMeshes(const Document& doc, size_t mesh_count,
     return authored;
 }
 
+// The input's MSFT_lod chains as compression groups: the mesh of every node with MSFT_lod and the
+// meshes of the nodes its ids name share one quantization grid, as a chain made in this run does
+// (a second run over gltf-lod's own output, recompressing it, so switches levels without a jump).
+// Chains that share a mesh are one group; groups are disjoint, ordered by their first mesh.
+std::vector<MeshGroup> authoredChainGroups(const Json& json, size_t mesh_count) {
+    std::vector<MeshGroup> groups;
+    const Json* nodes = member(json, "nodes");
+    if (!nodes) return groups;
+    std::vector<size_t> parent(mesh_count);
+    for (size_t m = 0; m < mesh_count; ++m) parent[m] = m;
+    auto find = [&](size_t m) {
+        while (parent[m] != m) m = parent[m] = parent[parent[m]];
+        return m;
+    };
+    std::vector<uint8_t> chained(mesh_count, 0);
+    auto meshOf = [&](const Json& node) {
+        const Json* mesh = member(node, "mesh");
+        return mesh && mesh->is_number_integer() && mesh->get<int64_t>() >= 0 && size_t(mesh->get<int64_t>()) < mesh_count
+                   ? mesh->get<int64_t>()
+                   : int64_t(-1);
+    };
+    for (const Json& node : *nodes) {
+        const Json* ext = member(node, "extensions");
+        const Json* lod = ext ? member(*ext, "MSFT_lod") : nullptr;
+        if (!lod) continue;
+        std::vector<int64_t> chain = {meshOf(node)};
+        if (const Json* ids = member(*lod, "ids"))  // in range (validateDocument)
+            for (const Json& id : *ids) chain.push_back(meshOf((*nodes)[id.get<size_t>()]));
+        int64_t first = -1;
+        for (int64_t m : chain) {
+            if (m < 0) continue;
+            chained[size_t(m)] = 1;
+            if (first < 0) first = m;
+            else parent[find(size_t(m))] = find(size_t(first));
+        }
+    }
+    std::map<size_t, size_t> slot;  // a component's root: its group
+    for (size_t m = 0; m < mesh_count; ++m) {
+        if (!chained[m]) continue;
+        size_t r = find(m);
+        auto [it, fresh] = slot.emplace(r, groups.size());
+        if (fresh) groups.emplace_back();
+        groups[it->second].push_back(int64_t(m));
+    }
+    return groups;
+}
+
 // --emit files: <out>_LOD1 .. <out>_LODn first, then the output itself (LOD0) with `extra`; when
 // one fails or the run is cancelled (`cancel`, read before each file), the level files already
 // written are removed. `planned` (levelFileCount) files at least. Returns the output's size.
@@ -385,6 +433,7 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
     std::vector<int64_t> first_node(mesh_count, -1);
     // Authored chains (--existing-lods keep): their nodes and meshes are left as they are.
     std::vector<uint8_t> authored = authoredChainMeshes(doc, mesh_count, merged.lod0_nodes, &report.warnings);
+    std::vector<MeshGroup> authored_groups = authoredChainGroups(json, mesh_count);  // before this run's chains
     for (size_t i = 0; i < node_count; ++i) {
         const Json& node = (*nodes)[i];
         int64_t m = node.value("mesh", int64_t(-1));  // in range (validateDocument)
@@ -481,6 +530,9 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
             groups.push_back({int64_t(m)});
             groups.back().insert(groups.back().end(), lod_meshes[m].begin(), lod_meshes[m].end());
         }
+        // The authored chains' meshes are in no work mesh's group (authoredChainMeshes).
+        for (MeshGroup& g : authored_groups)
+            if (g.size() > 1) groups.push_back(std::move(g));
         CompressStats cs = compressDocument(doc, groups, options, report.warnings);
         report.compress_ms = cs.ms;
         report.draco_primitives = cs.draco_primitives;
