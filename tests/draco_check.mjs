@@ -325,10 +325,21 @@ function canonicalVertices(plainCount, sems, posSem) {
     const pos = sems.find((s) => s.sem === posSem);
     const pp = pos.plain;
     const cell = Math.max(Math.max(...pos.tol) * 2, 1e-30);
-    const key = (x, y, z) => `${Math.floor(x / cell)},${Math.floor(y / cell)},${Math.floor(z / cell)}`;
+    // Cell (x, y, z) = floor(coordinate / cell). Its key is a number (cells counted from the
+    // lowest one, 2^17 per axis, below 2^53) when the cells span fewer than 2^17 - 2 per axis, as
+    // on quantized positions; else a string (a number key for strings took a third of the time).
+    const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+    for (let i = 0; i < plainCount; ++i) for (let c = 0; c < 3; ++c) {
+        const v = Math.floor(pp[3 * i + c] / cell);
+        if (v < lo[c]) lo[c] = v;
+        if (v > hi[c]) hi[c] = v;
+    }
+    const numeric = plainCount > 0 && [0, 1, 2].every((c) => hi[c] - lo[c] < 2 ** 17 - 2);
+    const key = numeric ? (x, y, z) => (x - lo[0] + 1) + (y - lo[1] + 1) * 2 ** 17 + (z - lo[2] + 1) * 2 ** 34
+                        : (x, y, z) => `${x},${y},${z}`;
     const grid = new Map();
     for (let i = 0; i < plainCount; ++i) {
-        const k = key(pp[3 * i], pp[3 * i + 1], pp[3 * i + 2]);
+        const k = key(Math.floor(pp[3 * i] / cell), Math.floor(pp[3 * i + 1] / cell), Math.floor(pp[3 * i + 2] / cell));
         const list = grid.get(k);
         if (list) list.push(i); else grid.set(k, [i]);
     }
@@ -343,7 +354,7 @@ function canonicalVertices(plainCount, sems, posSem) {
     for (let i = 0; i < plainCount; ++i) {
         const x = Math.floor(pp[3 * i] / cell), y = Math.floor(pp[3 * i + 1] / cell), z = Math.floor(pp[3 * i + 2] / cell);
         for (let dz = -1; dz <= 1; ++dz) for (let dy = -1; dy <= 1; ++dy) for (let dx = -1; dx <= 1; ++dx) {
-            const list = grid.get(`${x + dx},${y + dy},${z + dz}`);
+            const list = grid.get(key(x + dx, y + dy, z + dz));
             if (!list) continue;
             for (const j of list) {
                 if (j >= i || !close(i, j)) continue;
