@@ -357,8 +357,8 @@ if(GLTFLOD_BUILD_TESTS)
   set_tests_properties(gltflod_corpus gltflod_corpus_compression gltflod_corpus_pipeline gltflod_corpus_core PROPERTIES TIMEOUT 7200)
   # ctest -j starts the costliest first (CPU seconds, 2-core VM): on a fresh clone it has no
   # timings of its own, and the longest entry started last would set CI's wall time.
-  set_tests_properties(gltflod_corpus_compression PROPERTIES COST 230)
   set_tests_properties(gltflod_corpus PROPERTIES COST 170)
+  set_tests_properties(gltflod_corpus_compression PROPERTIES COST 150)
   set_tests_properties(gltflod_corpus_pipeline PROPERTIES COST 160)
   set_tests_properties(gltflod_tests PROPERTIES COST 140)
   # The installed CMake package, consumed by examples/cmake with Ninja and Unix Makefiles.

@@ -439,22 +439,35 @@ const Variant kVariants[] = {{"draco", "--draco"},
 // and meshopt checks (tests/*_check.mjs) to `checks` (run later, in parallel). --draco and --draco-fallback write the same Draco
 // bitstreams (checked here), so the decoder check runs on the fallback output, which also checks
 // the fallback data against the decoded data.
+// Reuse::plain_output: the variants compress the plain output's chains (a second run with
+// --levels 0, which keeps them as authored and compresses them as one group each) instead of
+// simplifying the input again; the checks are the same, on the same chains. What they then no
+// longer see is the codecs on the input's own accessors (its layout, Draco or quantized input) and
+// on the levels as the run makes them: the cases that use it say why that is covered elsewhere.
+enum class Reuse { none, plain_output };
 void checkCompressedVariants(const std::string& input, const fs::path& dir, std::vector<std::vector<std::string>>& files,
-                             std::vector<std::string>& checks, const std::set<std::string>& skip = {}, int levels = 3) {
+                             std::vector<std::string>& checks, const std::set<std::string>& skip = {}, int levels = 3,
+                             Reuse reuse = Reuse::none) {
     INFO(input);
     const std::string lv = "--levels " + std::to_string(levels);
     std::string plain = (dir / "plain.glb").string();
-    // The runs are independent: start them all at once (CI time), check them in order.
+    // The runs are independent: start them all at once (CI time), check them in order. Over the
+    // plain output, they start once it is written.
     std::vector<std::future<Run>> runs;
     runs.push_back(std::async(std::launch::async, [=] { return runOn(input, lv + " -q -o " + quote(plain)); }));
-    for (const Variant& v : kVariants) {
-        if (skip.count(v.name)) continue;
-        std::string args = lv + " -o " + quote((dir / (std::string(v.name) + ".glb")).string()) + " " + v.args;
-        runs.push_back(std::async(std::launch::async, [=] { return runOn(input, args); }));
-    }
+    auto startVariants = [&] {
+        for (const Variant& v : kVariants) {
+            if (skip.count(v.name)) continue;
+            std::string args = " -o " + quote((dir / (std::string(v.name) + ".glb")).string()) + " " + v.args;
+            if (reuse == Reuse::none) runs.push_back(std::async(std::launch::async, [=] { return runOn(input, lv + args); }));
+            else runs.push_back(std::async(std::launch::async, [=] { return runOn(plain, "--levels 0" + args); }));
+        }
+    };
+    if (reuse == Reuse::none) startVariants();
     size_t next_run = 0;
     Run r = runs[next_run++].get();
     REQUIRE_MESSAGE(r.code == 0, r.out);
+    if (reuse != Reuse::none) startVariants();
     files.push_back({input, plain});
     std::vector<std::string> payloads;
     std::string meshopt_out;
@@ -564,8 +577,13 @@ TEST_CASE("compression: every model in ../shared/models as --draco, --draco-fall
         // model over kRepeatedRunTriangles gets one level (its codecs' ranges are those of its
         // mesh; the layout of longer chains is checked on the others) and no --draco, which
         // writes the bitstreams of --draco-fallback, the variant the independent decoder reads.
+        // Its variants compress the plain output (Reuse::plain_output): each would simplify its
+        // big meshes again (3 of the 4 simplifications, most of this case's time). The codecs on
+        // an input's own layout (interleaved, sparse, Draco and quantized inputs, unknown
+        // extensions) and on levels as they are made are checked on the smaller models, every
+        // variant from the input.
         if (declaredTriangles(model) <= kRepeatedRunTriangles) checkCompressedVariants(model, dir, files, checks, {"quantize"});
-        else checkCompressedVariants(model, dir, files, checks, {"quantize", "draco"}, 1);
+        else checkCompressedVariants(model, dir, files, checks, {"quantize", "draco"}, 1, Reuse::plain_output);
     }
     runDecoderChecks(checks, tmp.path);
     checkValidLikeInput(files);
