@@ -155,9 +155,6 @@ struct LodLevel {
     // tracked on (a one-sided distance, original vertices to the level, never below the exact
     // one); with SimplifyOptions::exact_error, measureLevelErrors (symmetric).
     float error = 0.0f;
-    // With SimplifyOptions::bound_error: the largest distance the bound measured, a lower bound of
-    // the symmetric Hausdorff distance (error is the upper one). Otherwise equal to error.
-    float error_lower = 0.0f;
     // The largest guard error (relative to the bounding-box diagonal) among the collapses that
     // made this level: the bucket bound the level stayed within.
     float guard_error = 0.0f;
@@ -309,11 +306,6 @@ public:
     LevelErrorBound(const LevelErrorBound&) = delete;
     LevelErrorBound& operator=(const LevelErrorBound&) = delete;
     double operator()(const MeshView& level) const;
-    // The same at another tolerance; *measured (when set) gets the largest distance it measured,
-    // a lower bound of the true distance (the cliff rule keeps a level within ratio x its
-    // predecessor's lower bound, so the true distances keep the ratio too), and *estimate whether
-    // the result is the out-of-budget estimate rather than a bound.
-    double operator()(const MeshView& level, double tolerance, double* measured, bool* estimate = nullptr) const;
 
 private:
     struct State;

@@ -823,11 +823,7 @@ struct BoundSide {
     const std::vector<uint8_t>* skip_face;
 };
 
-// *seen_out (when set) gets the largest distance measured: a lower bound of the true distance.
-double boundBoth(const BoundSide sides[2], double lower, double tolerance, double floor, double budget_scale = 1.0,
-                 double* seen_out = nullptr, bool* estimate = nullptr) {
-    if (seen_out) *seen_out = lower;
-    if (estimate) *estimate = false;
+double boundBoth(const BoundSide sides[2], double lower, double tolerance, double floor) {
     for (int k = 0; k < 2; ++k)
         if (sides[k].other->nodes.empty() && !sides[k].mesh->tris.empty()) return std::numeric_limits<double>::infinity();
     constexpr int kMaxDepth = 10;
@@ -883,13 +879,12 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
     std::make_heap(heap.begin(), heap.end(), less);
     double seen = lower;
     size_t queries = 0;
-    const size_t budget = size_t(budget_scale * double(2 * work + 4096));
+    const size_t budget = 2 * work + 4096;
     const double kLoose = 1.3;
     auto query = [&](int side, V3 p, uint32_t* slot, uint32_t hint) {
         ++queries;
         double d = distanceTo(*sides[side].other, p, slot, hint);
         seen = std::max(seen, d);
-        if (seen_out) *seen_out = seen;
         return d;
     };
     while (!heap.empty()) {
@@ -900,10 +895,7 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
         // Out of budget: the top bound is still an upper bound, but may be loose where big faces
         // lie over a finely curved original (the Lipschitz part needs samples about as close as
         // the error). Capped at kLoose x the largest distance measured, it is then an estimate.
-        if (queries >= budget || (q.depth >= kMaxDepth && q.measured)) {
-            if (estimate) *estimate = kLoose * seen < q.bound;
-            return std::min(q.bound, kLoose * seen);
-        }
+        if (queries >= budget || (q.depth >= kMaxDepth && q.measured)) return std::min(q.bound, kLoose * seen);
         if (!q.measured) {
             V3 centre = (q.p[0] + q.p[1] + q.p[2]) * (1.0 / 3.0);
             uint32_t slot;
@@ -991,25 +983,16 @@ LevelErrorBound::LevelErrorBound(const MeshView& original, double tolerance, dou
 
 LevelErrorBound::~LevelErrorBound() = default;
 
-double LevelErrorBound::operator()(const MeshView& l) const { return (*this)(l, state_->tolerance, nullptr); }
-
-double LevelErrorBound::operator()(const MeshView& l, double tolerance, double* measured, bool* estimate) const {
+double LevelErrorBound::operator()(const MeshView& l) const {
     const State& st = *state_;
-    if (measured) *measured = 0;
-    if (estimate) *estimate = false;
     const Mesh& a = st.original.mesh;
     const Bvh& original_bvh = st.original.bvh;
     std::vector<uint32_t> level_weld;
     Mesh b = prepareMesh(l, &level_weld);
     LevelMatch m = matchLevel(st.original, l, b, level_weld);
     Bvh level_bvh = buildBvh(b);
-    auto none = [&](bool empty) {
-        double d = empty ? 0.0 : std::numeric_limits<double>::infinity();
-        if (measured) *measured = d;
-        return d;
-    };
-    if (level_bvh.nodes.empty()) return none(a.tris.empty());
-    if (original_bvh.nodes.empty()) return none(b.tris.empty());
+    if (level_bvh.nodes.empty()) return a.tris.empty() ? 0.0 : std::numeric_limits<double>::infinity();
+    if (original_bvh.nodes.empty()) return b.tris.empty() ? 0.0 : std::numeric_limits<double>::infinity();
     std::vector<uint32_t> a_slot, b_slot;
     std::vector<double> a_d = vertexDistances(a, level_bvh, m.a_shared, a_slot);
     std::vector<double> b_d = vertexDistances(b, original_bvh, m.b_shared, b_slot);
@@ -1017,13 +1000,7 @@ double LevelErrorBound::operator()(const MeshView& l, double tolerance, double* 
     for (double d : a_d) lower = std::max(lower, d);
     for (double d : b_d) lower = std::max(lower, d);
     const BoundSide sides[2] = {{&a, &level_bvh, &a_d, &a_slot, &m.a_face}, {&b, &original_bvh, &b_d, &b_slot, &m.b_face}};
-    // A finer tolerance than the default gets a budget to match (the pieces to refine grow about
-    // as 1 / tolerance).
-    double scale = std::max(1.0, st.tolerance / std::max(tolerance, 1e-3));
-    double seen = lower;
-    double upper = std::max(lower, boundBoth(sides, lower, tolerance, st.floor, scale, &seen, estimate));
-    if (measured) *measured = std::max(lower, seen);
-    return upper;
+    return std::max(lower, boundBoth(sides, lower, st.tolerance, st.floor));
 }
 
 std::vector<double> boundLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count, double tolerance,

@@ -189,10 +189,8 @@ public:
                const uint32_t* reference = nullptr, size_t reference_index_count = 0);
     std::vector<LodLevel> run(const uint32_t* targets, size_t target_count);
     float diagonal() const { return 1.0f / inv_diagonal_; }
-    // Measures a level's error at its snapshot (mesh units), instead of the tracked distance: an
-    // upper bound at `tolerance` (0: the bound's own), and in *lower the largest distance measured.
-    // *estimate: the upper figure is the bound's out-of-budget estimate, not a bound.
-    std::function<float(const LodLevel&, float tolerance, float* lower, bool* estimate)> measure_;
+    // Measures a level's error at its snapshot (mesh units), instead of the tracked distance.
+    std::function<float(const LodLevel&)> measure_;
     // Under the cliff rule: the first level that came from an earlier state of the run (its
     // target's state was over the cap). The run ends there, since the state has gone past it;
     // simplifyChain goes on from that level. SIZE_MAX: none.
@@ -1821,34 +1819,12 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     auto measureLevel = [&](LodLevel& level, size_t k) {
         if (k > 0 && level.indices == levels[k - 1].indices) {
             level.error = levels[k - 1].error;  // a stuck run repeats a level, and its error
-            level.error_lower = levels[k - 1].error_lower;
         } else if (measure_) {
-            bool estimate = false;
-            level.error = measure_(level, 0.0f, &level.error_lower, &estimate);
-        } else {
-            level.error_lower = level.error;
+            level.error = measure_(level);
         }
     };
-    // The cliff rule compares a level's upper bound with ratio x its predecessor's lower bound, so
-    // that the true distances keep the ratio whatever the bounds' slack. The default tolerance
-    // (bound_tolerance) leaves up to that much between the two; where it decides, the bound is
-    // measured again this much finer.
-    const float kFineTolerance = 0.03f;
-    auto refine = [&](LodLevel& level) {
-        if (!measure_ || !(level.error > level.error_lower * (1.0f + kFineTolerance))) return;
-        float lower = 0;
-        bool estimate = false;
-        float upper = measure_(level, kFineTolerance, &lower, &estimate);
-        if (!estimate) level.error = std::min(level.error, upper);  // a finer estimate is no bound
-        level.error_lower = std::min(level.error, std::max(level.error_lower, lower));
-    };
     const float first_cap = std::max(options_.max_error_ratio * options_.error_ratio_floor, options_.first_level_error);
-    auto within = [&](LodLevel& level) {
-        if (level_cap_ <= 0 || level.error * inv_diagonal_ <= level_cap_ * 1.0001f) return true;
-        if (level.error_lower * inv_diagonal_ > level_cap_ * 1.0001f) return false;
-        refine(level);
-        return level.error * inv_diagonal_ <= level_cap_ * 1.0001f;
-    };
+    auto within = [&](const LodLevel& level) { return level_cap_ <= 0 || level.error * inv_diagonal_ <= level_cap_ * 1.0001f; };
     auto takeLevel = [&](size_t k) {
         LodLevel& level = levels[k];
         snapshot(level);
@@ -1871,11 +1847,8 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         }
         if (level.ratio_capped) stats_.ratio_capped_levels++;
         candidates.clear();
-        if (rule) {
-            refine(level);
-            level_cap_ = level.error * inv_diagonal_ <= kFreeLevelError ? first_cap
-                                                                         : options_.max_error_ratio * std::max(level.error_lower * inv_diagonal_, options_.error_ratio_floor);
-        }
+        if (rule) level_cap_ = level.error * inv_diagonal_ <= kFreeLevelError ? first_cap
+                                                                               : options_.max_error_ratio * std::max(level.error * inv_diagonal_, options_.error_ratio_floor);
     };
     auto takeSnapshots = [&] {
         while (next < target_count && live_faces_ <= targets[next]) takeLevel(next++);
@@ -2330,7 +2303,7 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
     float diagonal = 0;
     std::unique_ptr<LevelErrorBound> bound;
     bool nothing = false;  // set by the constructor's filtering: a mesh of degenerate triangles only
-    std::function<float(const LodLevel&, float, float*, bool*)> measure;
+    std::function<float(const LodLevel&)> measure;
     size_t from = SIZE_MAX;
     {
         Simplifier simplifier(indices, index_count, positions, vertex_count, positions_stride, options, st);
@@ -2338,20 +2311,10 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
         if (options.bound_error) {
             MeshView original{positions, vertex_count, positions_stride, indices, index_count};
             bound.reset(new LevelErrorBound(original, options.bound_tolerance, double(options.bound_floor) * simplifier.diagonal()));
-            measure = [&](const LodLevel& level, float tolerance, float* lower, bool* estimate) {
-                *lower = 0;
-                *estimate = false;
+            measure = [&](const LodLevel& level) {
                 if (nothing || (options.cancel && options.cancel->load())) return 0.0f;  // cancelled: discarded
                 MeshView view{positions, vertex_count, positions_stride, level.indices.data(), level.indices.size()};
-                double measured = 0;
-                double upper = (*bound)(view, tolerance > 0 ? tolerance : options.bound_tolerance, &measured, estimate);
-                // Rounded up to float, so that a bound met exactly (the farthest point a vertex) is
-                // not below the distance; the lower figure rounded down.
-                float up = float(upper), down = float(measured);
-                if (double(up) < upper) up = std::nextafter(up, std::numeric_limits<float>::infinity());
-                if (double(down) > measured) down = std::nextafter(down, 0.0f);
-                *lower = std::min(down, up);
-                return up;
+                return float((*bound)(view));
             };
             simplifier.measure_ = measure;
         }
@@ -2369,8 +2332,7 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
         SimplifyOptions o = options;
         o.reference_diagonal = diagonal;
         float relative = diagonal > 0 ? base.error / diagonal : 0.0f;
-        float lower = diagonal > 0 ? base.error_lower / diagonal : 0.0f;
-        if (relative > kFreeLevelError) o.first_level_error = o.max_error_ratio * std::max(lower, o.error_ratio_floor);
+        if (relative > kFreeLevelError) o.first_level_error = o.max_error_ratio * std::max(relative, o.error_ratio_floor);
         SimplifyStats more;
         Simplifier next(base.indices.data(), base.indices.size(), positions, vertex_count, positions_stride, o, more, indices,
                         index_count);
@@ -2407,7 +2369,6 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
         for (size_t k = 0; k < levels.size(); ++k) {
             float e = float(errors[which[k]]);
             levels[k].error = e > 1e-7f * diagonal && !nothing ? e : 0.0f;
-            levels[k].error_lower = levels[k].error;
         }
     }
     return levels;

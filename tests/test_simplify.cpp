@@ -920,43 +920,5 @@ TEST_CASE("simplify: bound_error bounds the Hausdorff distance; the cliff rule e
     // The simplifier holds the rule on its own estimate (the guard and the tracked distance); the
     // pipeline cuts a chain where the bound still passes it (keptLevels). Here it holds outright.
     CHECK(worst <= 3.0 * 1.0001);
-    // The rule compares each level's upper bound with 3x the previous level's lower bound (the
-    // largest distance measured), so that the true distances keep the ratio whatever the slack
-    // between the two bounds.
-    for (size_t k = 0; k < levels.size(); ++k) {
-        CAPTURE(k);
-        CHECK(levels[k].error_lower <= levels[k].error);
-        CHECK(levels[k].error_lower >= 0.0f);
-        if (k > 0 && levels[k].indices != levels[k - 1].indices)
-            CHECK(levels[k].error <= 3.0f * std::max(levels[k - 1].error_lower, 1e-3f * diag) * 1.0001f);
-    }
-}
-
-// LevelErrorBound at two tolerances: both bound the distance from above, the largest distance
-// measured from below, and each run brackets the distance within its tolerance. The original is
-// two unit squares in z = 0 with a gap of 1 between them; the level is two triangles on their
-// outer corners, bridging the gap. Every original point lies on the level, and the level's points
-// over the gap are up to 0.5 from the squares (x = 1.5): the distance is 0.5, and no vertex
-// measures it, so only the refinement finds it.
-TEST_CASE("metrics: LevelErrorBound gives an upper bound and the largest distance measured, finer at a finer tolerance") {
-    const std::vector<float> positions = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 2, 0, 0, 3, 0, 0, 3, 1, 0, 2, 1, 0};
-    const std::vector<uint32_t> squares = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
-    const std::vector<uint32_t> bridge = {0, 5, 6, 0, 6, 3};
-    gltflod::MeshView original{positions.data(), 8, 12, squares.data(), squares.size()};
-    gltflod::MeshView view{positions.data(), 8, 12, bridge.data(), bridge.size()};
-    gltflod::LevelErrorBound bound(original, 0.3, 0.0);
-    double coarse_lower = 0, fine_lower = 0;
-    double coarse = bound(view, 0.3, &coarse_lower);
-    double fine = bound(view, 0.03, &fine_lower);
-    CHECK(coarse == bound(view));  // the default tolerance is the constructor's
-    MESSAGE("coarse " << coarse_lower << " .. " << coarse << ", fine " << fine_lower << " .. " << fine);
-    CHECK(coarse >= 0.5 - 1e-6);
-    CHECK(fine >= 0.5 - 1e-6);
-    CHECK(coarse_lower <= 0.5 + 1e-6);
-    CHECK(fine_lower <= 0.5 + 1e-6);
-    CHECK(coarse_lower > 0.0);
-    CHECK(coarse <= coarse_lower * 1.3 + 1e-9);
-    CHECK(fine <= fine_lower * 1.03 + 1e-9);
-    CHECK(fine <= coarse + 1e-9);
 }
 
