@@ -138,4 +138,13 @@ std::string glbBytes(const Json& doc, const std::string& bin) {
     return out;
 }
 
+std::vector<std::string> dracoPayloads(const Gltf& g) {
+    std::vector<std::string> out;
+    for (const Json& mesh : g.arr("meshes"))
+        for (const Json& prim : mesh["primitives"])
+            if (prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression"))
+                out.push_back(g.viewBytes(prim["extensions"]["KHR_draco_mesh_compression"]["bufferView"]));
+    return out;
+}
+
 }  // namespace e2e

@@ -206,5 +206,7 @@ std::string imageDigest(const Gltf& g, size_t image);
 bool contains(const Json& arr, const std::string& s);
 // A GLB of this JSON and BIN chunk.
 std::string glbBytes(const Json& doc, const std::string& bin);
+// The bytes of every KHR_draco_mesh_compression payload, in mesh and primitive order.
+std::vector<std::string> dracoPayloads(const Gltf& g);
 
 }  // namespace e2e

@@ -414,16 +414,6 @@ std::pair<size_t, size_t> dracoPrimitives(const Gltf& g, bool fallback) {
     return {with, without};
 }
 
-// The bytes of every KHR_draco_mesh_compression payload, in mesh and primitive order.
-std::vector<std::string> dracoPayloads(const Gltf& g) {
-    std::vector<std::string> out;
-    for (const Json& mesh : g.arr("meshes"))
-        for (const Json& prim : mesh["primitives"])
-            if (prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression"))
-                out.push_back(g.viewBytes(prim["extensions"]["KHR_draco_mesh_compression"]["bufferView"]));
-    return out;
-}
-
 struct Variant {
     const char* name;
     const char* args;

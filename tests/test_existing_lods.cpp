@@ -117,16 +117,8 @@ TEST_CASE("existing lods: recompressing a kept chain gives its meshes one quanti
         // The same Draco payloads as compressing the chain as it is made.
         REQUIRE(runOn(sample(s), "--levels 3 -q --draco --draco-fallback -o " + quote(fresh)).code == 0);
         Gltf a(draco), b(fresh);
-        auto payloads = [](const Gltf& g) {
-            std::vector<std::string> out;
-            for (const Json& mesh : g.arr("meshes"))
-                for (const Json& prim : mesh["primitives"])
-                    if (prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression"))
-                        out.push_back(g.viewBytes(prim["extensions"]["KHR_draco_mesh_compression"]["bufferView"]));
-            return out;
-        };
-        CHECK(!payloads(a).empty());
-        CHECK((payloads(a) == payloads(b)));
+        CHECK(!dracoPayloads(a).empty());
+        CHECK((dracoPayloads(a) == dracoPayloads(b)));
         // --quantize: the same accessors (componentType, count, min, max) and nodes (the
         // dequantization transform) as quantizing the chain as it is made.
         REQUIRE(runOn(plain, "-q --quantize -o " + quote(q)).code == 0);
