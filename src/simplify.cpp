@@ -2314,7 +2314,11 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
             measure = [&](const LodLevel& level) {
                 if (nothing || (options.cancel && options.cancel->load())) return 0.0f;  // cancelled: discarded
                 MeshView view{positions, vertex_count, positions_stride, level.indices.data(), level.indices.size()};
-                return float((*bound)(view));
+                // Rounded up to float: a bound met exactly (the farthest point a vertex) must not
+                // come out below the distance.
+                double upper = (*bound)(view);
+                float up = float(upper);
+                return double(up) < upper ? std::nextafter(up, std::numeric_limits<float>::infinity()) : up;
             };
             simplifier.measure_ = measure;
         }
