@@ -11,6 +11,7 @@
 #   --out FILE   the results file (default bench/RESULTS.md); "-" for stdout
 #   --build DIR  the CMake build folder with GLTFLOD_BUILD_BENCH on (default build/)
 #   --note TEXT  an extra line for the section header (repeatable)
+#   --lod-arg A  one more argument for gltf-lod (repeatable), for an A/B of an option
 # Environment: GLTFLOD_SHARED_MODELS (default ../shared/models), JOBS (default 3), GLTFPACK (a
 # gltfpack 1.3 to use instead of installing build/peers/node_modules/.bin/gltfpack from npm).
 set -euo pipefail
@@ -20,6 +21,7 @@ build=$root/build
 out=$root/bench/RESULTS.md
 only=""
 notes=()
+lod_args=()
 models=${GLTFLOD_SHARED_MODELS:-$root/../shared/models}
 jobs=${JOBS:-3}
 command="bench/shape_bench.sh $*"
@@ -29,6 +31,7 @@ while [ $# -gt 0 ]; do
     --out) out=$2; shift 2 ;;
     --build) build=$(cd "$2" && pwd); shift 2 ;;
     --note) notes+=(--note "$2"); shift 2 ;;
+    --lod-arg) lod_args+=("$2"); shift 2 ;;
     -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     *) echo "shape_bench.sh: unknown option $1" >&2; exit 2 ;;
   esac
@@ -58,8 +61,9 @@ add() {  # shown path
   local dir=$work/$(printf '%03d' $n)
   mkdir -p "$dir"
   printf '%s\t%s\t%s\n' "$shown" "$path" "$dir" >> "$list"
-  printf '%q %q --levels 4 -o %q --report %q > %q 2>&1 || echo $? > %q\n' "$build/gltf-lod" "$path" "$dir/lod.glb" \
-    "$dir/report.json" "$dir/lod.log" "$dir/lod.failed" >> "$jobfile"
+  printf '%q %q --levels 4%s -o %q --report %q > %q 2>&1 || echo $? > %q\n' "$build/gltf-lod" "$path" \
+    "$(for a in "${lod_args[@]}"; do printf ' %q' "$a"; done)" "$dir/lod.glb" "$dir/report.json" "$dir/lod.log" \
+    "$dir/lod.failed" >> "$jobfile"
   # gltfpack reads neither Draco nor meshopt compression: those models get no gltfpack columns.
   local json
   if [[ "$path" == *.gltf ]]; then json=$(cat "$path"); else json=$(head -c 2000000 "$path" | tr -c '[:print:]' '\n'); fi

@@ -352,6 +352,7 @@ struct Row {
     gltflod::FoldedArea fold;
     gltflod::BorderEdges edges;
     double reported = 0;  // %
+    double diagonal = 0;  // the original's bounding-box diagonal (mesh units), the unit of the %s
     Peer gp[2], mo;
 };
 
@@ -475,7 +476,7 @@ ModelResult benchModel(const std::string& shown, const std::string& input, const
                 r.reached = mr.reached[k];
                 Mesh lod = readMesh(out, size_t(lods[k]), lod_path);
                 gltflod::SurfaceDeviation d = gltflod::compareSurfaces(ov, lod.view(), mopt);
-                r.hausdorff = d.hausdorff_pct, r.rms = d.rms_pct;
+                r.hausdorff = d.hausdorff_pct, r.rms = d.rms_pct, r.diagonal = d.bbox_diagonal;
                 r.reported = reported[k] >= 0 ? (d.bbox_diagonal > 0 ? 100.0 * reported[k] / d.bbox_diagonal : 0.0) : -reported[k];
                 r.fold = gltflod::foldedArea(ov, lod.view());
                 r.edges = gltflod::newBorderEdges(ov, lod.view());
@@ -523,6 +524,15 @@ ModelResult benchModel(const std::string& shown, const std::string& input, const
 // ---------------------------------------------------------------------------------------------
 
 constexpr double kTiePct = 1e-3;  // Hausdorff differences below this (% of the diagonal) are ties
+constexpr double kGapPct = 0.1;    // a border gap over this (% of the diagonal) is about 1 px at full view
+
+// The widest border gap of a level, % of the diagonal (infinite: the original had no border).
+double gapPct(const gltflod::BorderEdges& e, double diagonal) {
+    if (e.new_border_edges == 0) return 0;
+    return diagonal > 0 ? 100.0 * e.max_border_gap / diagonal : 0.0;
+}
+
+std::string gapCell(double pct) { return std::isinf(pct) ? std::string("no original border") : strf("%.3f %%", pct); }
 
 std::string pct(double v) {
     if (!std::isfinite(v)) return "inf";
@@ -580,7 +590,8 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
       << " / triangles) x triangles). *folded %*: gltflod::foldedArea (16 samples a face) as % of the level's area. "
          "*new border (opened)*: gltflod::newBorderEdges, border edges of the level that are not border edges of the "
          "original, and in parentheses those that open the surface (an end off the original's border, or ends on two "
-         "border loops); *new nm*: new non-manifold edges. *reported*: the report's level error (error_mesh_units, as % "
+         "border loops), then after / the widest gap between a new border edge and the original's border (% of the "
+         "diagonal; BorderEdges::max_border_gap); *new nm*: new non-manifold edges. *reported*: the report's level error (error_mesh_units, as % "
          "of the same diagonal as H) in %, *rep/H* reported over measured Hausdorff. "
          "*step*: H over the previous level's H. Peers: triangles / H %; *-sp folded %* and *-sp new border (opened)*: "
          "foldedArea and newBorderEdges of gltfpack -sp's level, for scale.\n\n";
@@ -590,8 +601,9 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
     size_t levels = 0, corpus_levels = 0, over_fold = 0, with_new = 0, with_opened = 0, with_nm = 0;
     size_t vs_gp = 0, vs_gp_over = 0, vs_mo = 0, vs_mo_over = 0, mo_stalled = 0, steps = 0, steps_over = 0, corpus_steps = 0,
            corpus_steps_over = 0, steps_from_exact = 0, rep_n = 0, rep_low = 0, rep_high = 0;
-    double worst_fold = 0;
-    std::string worst_fold_where;
+    double worst_fold = 0, worst_gap = 0;
+    std::string worst_fold_where, worst_gap_where;
+    size_t with_gap = 0, with_gap_small = 0, sp_with_gap = 0, sp_with_gap_small = 0;
     for (const ModelResult& m : models)
         for (const MeshResult& mr : m.meshes)
             for (size_t k = 0; k < mr.rows.size(); ++k) {
@@ -605,6 +617,13 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
                     ++sp_levels, sp_over_fold += r.gp[1].folded > 1.0;
                     sp_with_new += r.gp[1].edges.new_border_edges > 0;
                     sp_with_opened += r.gp[1].edges.opened_border_edges > 0;
+                }
+                double gap = gapPct(r.edges, r.diagonal);
+                with_gap += gap > kGapPct, with_gap_small += gap > kGapPct / 10;
+                if (gap > worst_gap) worst_gap = gap, worst_gap_where = strf("%s [%u] LOD%u", m.shown.c_str(), mr.mesh, r.level);
+                if (r.gp[1].present) {
+                    double sg = gapPct(r.gp[1].edges, r.diagonal);
+                    sp_with_gap += sg > kGapPct, sp_with_gap_small += sg > kGapPct / 10;
                 }
                 with_new += r.edges.new_border_edges > 0;
                 with_opened += r.edges.opened_border_edges > 0;
@@ -643,6 +662,12 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
               "ones (an end off the original's border, or across two border loops); %zu have new non-manifold edges. "
               "For scale: %zu of the %zu gltfpack -sp levels measured have new border edges, %zu opened ones.\n",
               with_new, levels, with_opened, with_nm, sp_with_new, sp_levels, sp_with_opened);
+    o << strf("  - **Gaps:** how far a new border edge lies from the original's border (BorderEdges::max_border_gap, "
+              "%% of the diagonal): what opens between the mesh and whatever its border met. **%zu** of %zu levels "
+              "have a gap over %g %% (about 1 px with the object filling a 1080 px view), %zu over %g %%; the worst "
+              "%s (%s). gltfpack -sp: %zu and %zu of %zu. A chord of a straight border has no gap.\n",
+              with_gap, levels, kGapPct, with_gap_small, kGapPct / 10, gapCell(worst_gap).c_str(),
+              worst_gap_where.empty() ? "–" : worst_gap_where.c_str(), sp_with_gap, sp_with_gap_small, sp_levels);
     o << strf("- **Hausdorff** (target: none above 1.1x the better gltfpack variant within +-25 %% of our count, else "
               "meshopt at our count): **%zu** of %zu levels above 1.1x gltfpack; **%zu** of %zu levels (no comparable "
               "gltfpack count) above 1.1x meshopt. Differences below %g %% of the diagonal are ties. %zu levels have no "
@@ -705,8 +730,8 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
 
     // ---- per model
     o << "### Per mesh and level\n\n";
-    o << "| model | mesh | level | asked | reached | H % | RMS % | folded % | new border (opened) | new nm | reported % "
-         "| rep/H | step | gltfpack tris / H % | -sp tris / H % | -sp folded % | -sp new border (opened) | meshopt tris / H % |\n";
+    o << "| model | mesh | level | asked | reached | H % | RMS % | folded % | new border (opened) / gap % | new nm | reported % "
+         "| rep/H | step | gltfpack tris / H % | -sp tris / H % | -sp folded % | -sp new border (opened) / gap % | meshopt tris / H % |\n";
     o << "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
     for (const ModelResult& m : models) {
         if (!m.error.empty()) {
@@ -728,11 +753,16 @@ std::string render(const std::vector<ModelResult>& models, const Args& a, double
                 std::string rep = r.hausdorff > kTiePct ? strf("%.2f", r.reported / r.hausdorff) : std::string("–");
                 o << "| " << m.shown << " | " << mesh << " | " << r.level << " | " << r.target << " | " << r.reached << " | "
                   << pct(r.hausdorff) << " | " << pct(r.rms) << " | " << strf("%.2f", 100.0 * r.fold.fraction) << " | "
-                  << r.edges.new_border_edges << " (" << r.edges.opened_border_edges << ") | " << r.edges.new_nonmanifold_edges
+                  << r.edges.new_border_edges << " (" << r.edges.opened_border_edges << ")"
+                  << (r.edges.new_border_edges ? strf(" / %.3f", gapPct(r.edges, r.diagonal)) : std::string())
+                  << " | " << r.edges.new_nonmanifold_edges
                   << " | " << pct(r.reported) << " | " << rep << " | " << step << " | " << peerCell(r.gp[0]) << " | "
                   << peerCell(r.gp[1]) << " | " << (r.gp[1].present ? strf("%.2f", r.gp[1].folded) : std::string("–"))
                   << " | "
-                  << (r.gp[1].present ? strf("%u (%u)", r.gp[1].edges.new_border_edges, r.gp[1].edges.opened_border_edges)
+                  << (r.gp[1].present ? strf("%u (%u)", r.gp[1].edges.new_border_edges, r.gp[1].edges.opened_border_edges) +
+                                            (r.gp[1].edges.new_border_edges
+                                                 ? strf(" / %.3f", gapPct(r.gp[1].edges, r.diagonal))
+                                                 : std::string())
                                       : std::string("–"))
                   << " | " << peerCell(r.mo) << " |\n";
             }

@@ -353,6 +353,12 @@ struct BorderEdges {
     // border, or endpoints on two different border loops of the original. The rest are chords of
     // one original border loop (a border collapse that shortens the border), not cracks.
     uint32_t opened_border_edges = 0;
+    // The largest distance (mesh units) from a new border edge to the original's border edges,
+    // sampled at 9 evenly spaced points of each new edge (ends included): how wide a gap opens
+    // where the mesh meets what its border touched. A chord of a straight border has 0; a
+    // corner cut off a tile has about the corner's height over the chord. INFINITY when the
+    // original has no border and the level has new border edges.
+    double max_border_gap = 0;
     uint32_t original_nonmanifold_edges = 0, level_nonmanifold_edges = 0;
     uint32_t new_nonmanifold_edges = 0;  // non-manifold edges of the level not non-manifold in the original
 };

@@ -330,6 +330,44 @@ WeldedEdges weldedEdges(const MeshView& v, const std::vector<uint32_t>& ids, uin
     return out;
 }
 
+double segmentDistance2(D3 p, D3 a, D3 b) {
+    D3 ab = b - a, ap = p - a;
+    double len2 = dot(ab, ab);
+    double t = len2 > 0 ? std::min(1.0, std::max(0.0, dot(ap, ab) / len2)) : 0;
+    D3 d = ap - ab * t;
+    return dot(d, d);
+}
+
+// Original border segments binned by the x of their lower end, so that a query skips those whose
+// x range is farther than the best distance so far (border loops are sparse in any direction).
+struct SegmentIndex {
+    std::vector<std::pair<D3, D3>> segs;  // sorted by min x
+    std::vector<double> max_len;          // the largest x extent of the segments up to each index
+
+    double distance(D3 p) const {
+        double best = INFINITY;
+        if (segs.empty()) return best;
+        // From the first segment starting at or right of p.x: rightwards until they start farther
+        // than the best distance, leftwards until none before can reach back to within it.
+        size_t mid = size_t(std::lower_bound(segs.begin(), segs.end(), p.x,
+                                             [](const std::pair<D3, D3>& s, double x) {
+                                                 return std::min(s.first.x, s.second.x) < x;
+                                             }) -
+                            segs.begin());
+        for (size_t i = mid; i < segs.size(); ++i) {
+            double lo = std::min(segs[i].first.x, segs[i].second.x);
+            if (lo - p.x > std::sqrt(best)) break;
+            best = std::min(best, segmentDistance2(p, segs[i].first, segs[i].second));
+        }
+        for (size_t i = mid; i-- > 0;) {
+            // Every segment up to i ends at or before its min x + max_len[i] <= this one's.
+            if (p.x - (std::min(segs[i].first.x, segs[i].second.x) + max_len[i]) > std::sqrt(best)) break;
+            best = std::min(best, segmentDistance2(p, segs[i].first, segs[i].second));
+        }
+        return std::sqrt(best);
+    }
+};
+
 uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t x) {
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
@@ -410,11 +448,27 @@ BorderEdges newBorderEdges(const MeshView& original, const MeshView& level) {
         uint32_t rx = findRoot(parent, x), ry = findRoot(parent, y);
         if (rx != ry) parent[std::max(rx, ry)] = std::min(rx, ry);
     }
+    // Welded positions, for the gaps.
+    std::vector<D3> at(welded);
+    for (int s = 0; s < 2; ++s)
+        for (uint32_t i = 0; i < ids[s].size(); ++i)
+            if (ids[s][i] != UINT32_MAX) readPosition(*views[s], i, at[ids[s][i]]);
+    SegmentIndex index;
+    for (uint64_t e : a.borders) index.segs.push_back({at[uint32_t(e >> 32)], at[uint32_t(e)]});
+    std::sort(index.segs.begin(), index.segs.end(), [](const std::pair<D3, D3>& p, const std::pair<D3, D3>& q) {
+        return std::min(p.first.x, p.second.x) < std::min(q.first.x, q.second.x);
+    });
+    double run = 0;
+    for (const auto& sg : index.segs) index.max_len.push_back(run = std::max(run, std::fabs(sg.first.x - sg.second.x)));
     for (uint64_t e : b.borders) {
         if (std::binary_search(a.borders.begin(), a.borders.end(), e)) continue;
         ++r.new_border_edges;
         uint32_t x = uint32_t(e >> 32), y = uint32_t(e);
         if (!on_border[x] || !on_border[y] || findRoot(parent, x) != findRoot(parent, y)) ++r.opened_border_edges;
+        // The gap: how far the new border edge is from the original's border, at 9 points.
+        double gap = 0;
+        for (int k = 0; k <= 8; ++k) gap = std::max(gap, index.distance(at[x] + (at[y] - at[x]) * (k / 8.0)));
+        r.max_border_gap = std::max(r.max_border_gap, gap);
     }
     for (uint64_t e : b.nonmanifold)
         r.new_nonmanifold_edges += !std::binary_search(a.nonmanifold.begin(), a.nonmanifold.end(), e);

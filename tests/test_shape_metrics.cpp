@@ -185,8 +185,10 @@ TEST_CASE("shape metrics: a quad with a face removed opens one border edge") {
     CHECK(e.original_border_edges == 4);
     CHECK(e.level_border_edges == 3);
     CHECK(e.new_border_edges == 1);
-    // Both ends of 0-2 are on the original's one border loop: a chord, not an opening.
+    // Both ends of 0-2 are on the original's one border loop: a chord, not an opening. Its
+    // midpoint is 0.5 from the square's sides: the corner cut off leaves that gap.
     CHECK(e.opened_border_edges == 0);
+    CHECK(e.max_border_gap == doctest::Approx(0.5).epsilon(1e-12));
     CHECK(gltflod::foldedArea(q.view(), l.view()).folded_area == 0);
 }
 
@@ -225,6 +227,7 @@ TEST_CASE("shape metrics: a closed box against the box with one side missing") {
         CHECK(e.level_border_edges == 4);  // the rim; the missing side's diagonal is gone entirely
         CHECK(e.new_border_edges == 4);
         CHECK(e.opened_border_edges == 4);
+        CHECK(std::isinf(e.max_border_gap));  // no original border to measure the gap from
         CHECK(e.new_nonmanifold_edges == 0);
         // The other way round, nothing is new: the open box's rim is not a border of the closed one.
         CHECK(gltflod::newBorderEdges(open.view(), closed.view()).new_border_edges == 0);
@@ -260,6 +263,17 @@ TEST_CASE("shape metrics: a border collapse shortens the border without opening 
     CHECK(e.level_border_edges == 5);
     CHECK(e.new_border_edges == 1);
     CHECK(e.opened_border_edges == 0);
+    CHECK(e.max_border_gap == 0);  // 0-1-2 is straight: the chord lies on it
+    // With 1 pulled out to (1, -0.25), the same collapse cuts a corner off the border: the
+    // chord's point (1, 0) is 0.25 / |(1, -0.25)| from the edge 0-1 (and from 1-2).
+    Mesh bent = s;
+    bent.p[4] = -0.25f;
+    Mesh lb = l;
+    lb.p = bent.p;
+    BorderEdges g = gltflod::newBorderEdges(bent.view(), lb.view());
+    CHECK(g.new_border_edges == 1);
+    CHECK(g.opened_border_edges == 0);
+    CHECK(g.max_border_gap == doctest::Approx(0.25 / std::sqrt(1.0625)).epsilon(1e-9));
     CHECK(gltflod::foldedArea(s.view(), l.view()).folded_area == 0);
 }
 
