@@ -35,6 +35,15 @@ const char* const kRecorded[] = {
 };
 const double kFractions[] = {0.5, 0.25, 0.1, 0.03};
 const double kTolerance = 0.02;
+// Sampling: the figures only have to be the same on every run and move with the levels, not
+// match Metro's density (compareSurfaces' default of 10 samples a face is what bench/ reports).
+// 2 samples a face (at least 20,000 a direction, as bench/shape_bench.sh) and 4 fold samples a
+// face took this case from 85 to 45 CPU-s on the 2-core VM (2026-12-24; the simplifications are
+// about 30 of them). Against this record, the mutants S2-sign and S1-flap of scripts/mutants.txt
+// (C(s, t) with the sign flipped, kappa without its flap term) fail 103 and 25 of its checks.
+const double kSamplesPerFace = 2.0;
+const size_t kMinSamples = 20000;
+const uint32_t kFoldSubdivisions = 2;
 
 struct Floors {  // absolute slack for figures at or near 0
     double pct = 1e-4, radians = 1e-4, fraction = 1e-5;
@@ -50,8 +59,13 @@ Json measure(const std::string& path) {
     Json out = Json::array();
     for (const gltflod::LodLevel& l : levels) {
         gltflod::MeshView level{m.positions.data(), m.vertexCount(), 12, l.indices.data(), l.indices.size()};
-        gltflod::SurfaceDeviation d = gltflod::compareSurfaces(m.view(), level);
-        gltflod::FoldedArea f = gltflod::foldedArea(m.view(), level);
+        gltflod::MetricOptions mo;
+        mo.samples_per_face = kSamplesPerFace;
+        mo.min_samples = kMinSamples;
+        gltflod::FoldOptions fo;
+        fo.subdivisions = kFoldSubdivisions;
+        gltflod::SurfaceDeviation d = gltflod::compareSurfaces(m.view(), level, mo);
+        gltflod::FoldedArea f = gltflod::foldedArea(m.view(), level, fo);
         out.push_back({{"triangles", l.triangle_count},
                        {"hausdorff_pct", d.hausdorff_pct},
                        {"rms_pct", d.rms_pct},
