@@ -198,6 +198,86 @@ TEST_CASE("rules: the wedge map must be injective: a slit's two wedges never mer
     // ordinary seam: 12 may slide along it onto 17 (both wedges map onto 17's two).
 }
 
+namespace {
+
+// quadGrid(4, 4) cut along the row y = 2 into two texture charts: Q, the faces below the row, keep
+// the ids 10..14 on it, and R, the faces above, use copies of them. Face (6, 12, 11), the upper
+// half of quad (1, 1), gets a copy of 6 (*s_second, 6's other wedge) and, when own_chart, copies
+// of 11 and 12 too (a chart of its own, P), else R's ids on the row (it belongs to R).
+TestMesh seamCornerGrid(bool own_chart, uint32_t* s_second, uint32_t* r11, uint32_t* r12) {
+    TestMesh g = quadGrid(4, 4);
+    uint32_t up[5];
+    for (uint32_t i = 0; i < 5; ++i) up[i] = g.duplicateVertex(10 + i);
+    for (size_t f = 0; f < g.indices.size(); f += 3) {
+        bool above = true;
+        for (int k = 0; k < 3; ++k) above &= g.positions[3 * g.indices[f + k] + 1] >= 2.0f;
+        if (above)
+            for (int k = 0; k < 3; ++k)
+                if (g.indices[f + k] >= 10 && g.indices[f + k] <= 14) g.indices[f + k] = up[g.indices[f + k] - 10];
+    }
+    *r11 = up[1];
+    *r12 = up[2];
+    *s_second = g.duplicateVertex(6);
+    uint32_t p11 = own_chart ? g.duplicateVertex(11) : up[1], p12 = own_chart ? g.duplicateVertex(12) : up[2];
+    size_t found = 0;
+    for (size_t f = 0; f < g.indices.size(); f += 3)
+        if (g.indices[f] == 6 && g.indices[f + 1] == 12 && g.indices[f + 2] == 11) {
+            g.indices[f] = *s_second, g.indices[f + 1] = p12, g.indices[f + 2] = p11;
+            found++;
+        }
+    REQUIRE(found == 1);
+    return g;
+}
+
+}  // namespace
+
+TEST_CASE("rules: the seam's link condition: a seam vertex never deletes the one-triangle chart between its seam edges") {
+    // seamCornerGrid: Q below the row y = 2, R above it, and the one-triangle chart P = (6, 12, 11)
+    // between them (its own id at each corner):
+    //
+    //   y=2  10----11====12----13----14     row y = 2: the seam between Q (below) and R (above)
+    //         |   / |P  //|   / |   / |     P's edges are seams all round: 11-12 (P | R),
+    //         |  /  |  // |  /  |  /  |     6-12 and 6-11 (P | Q)
+    //         | /   | // Q| /   | /   |
+    //   y=1   5-----6-----7-----8-----9
+    //
+    // Only the centre s = 6 may move; it is a seam vertex (wedges P and Q, seam edges 6-11 and
+    // 6-12), so its targets are its seam neighbours 11 and 12. Onto t = 12 (or 11, alike) P dies
+    // with Q's face on (s, t): every other rule lets it through. s's two wedges go to t's P and Q
+    // wedges (injective); s and t have exactly the far vertices of the two dying faces in common
+    // (11 and 7: the link condition holds); the faces glued together across P, R's above it and
+    // Q's on (s, 11), keep the Q | R seam on their new shared edge 11-12 (gluesConsistently); the
+    // grid is flat (nothing folds). But the other seam neighbour r = 11 already touches t, across
+    // P, whose third edge 11-12 is a seam: the collapse would fold the seam r-s-t onto r-t and
+    // delete the chart P. So nothing collapses.
+    uint32_t s2, r11, r12;
+    TestMesh chart = seamCornerGrid(true, &s2, &r11, &r12);
+    SimplifyStats st;
+    LodLevel l = firstCollapse(chart, lockAllBut(chart.vertexCount(), {6, s2}), {}, &st);
+    CHECK(l.indices == chart.indices);
+    CHECK(st.collapses == 0);
+    // The same triangle as part of R (its corners at 11 and 12 R's ids): the Q | R seam dips
+    // down round it, 11 - 6 - 12, and the face is an ear of the seam (11-12 is no seam), which
+    // the rule lets go. s slides along the seam onto 11: on the flat grid only C_b tells its two
+    // targets apart (A_fr = 1/2 per side, D1 = 0), and D2, the turn at r, is 1 - cos 45 degrees
+    // onto 11 against 1 onto 12. The seam becomes the chord 11-12 and each of s's wedges goes to
+    // 11's on its side: 6 (Q) onto 11, s2 (R) onto R's 11.
+    TestMesh ear = seamCornerGrid(false, &s2, &r11, &r12);
+    SimplifyStats est;
+    LodLevel e = firstCollapse(ear, lockAllBut(ear.vertexCount(), {6, s2}), {}, &est);
+    std::vector<uint32_t> expected;
+    for (size_t f = 0; f < ear.indices.size(); f += 3) {
+        uint32_t c[3] = {ear.indices[f], ear.indices[f + 1], ear.indices[f + 2]};
+        bool hs = false, ht = false;
+        for (uint32_t v : c) hs |= v == 6 || v == s2, ht |= v == 11 || v == r11;
+        if (hs && ht) continue;  // (5, 6, 11) and the ear die
+        for (uint32_t& v : c) v = v == 6 ? 11 : v == s2 ? r11 : v;
+        expected.insert(expected.end(), c, c + 3);
+    }
+    CHECK(est.collapses == 1);
+    CHECK(e.indices == expected);
+}
+
 TEST_CASE("rules: the last face of a far vertex, or of t, is never deleted") {
     // quadGrid(2, 2) plus a triangle (8, 9, 10) hanging off its corner 8 by that vertex alone.
     // 9 is the only vertex that may move; its targets are 8 and 10. Onto 8 the triangle dies and
@@ -208,6 +288,44 @@ TEST_CASE("rules: the last face of a far vertex, or of t, is never deleted") {
     SimplifyStats st;
     LodLevel l = firstCollapse(g, lockAllBut(g.vertexCount(), {s}), {}, &st);
     CHECK(l.indices == g.indices);
+    CHECK(st.collapses == 0);
+}
+
+TEST_CASE("rules: no collapse duplicates a face of t (a tetrahedron's apex, with t's normal turned by a fin)") {
+    // A tetrahedron on its base (t, b, a) in z = 0 (outward: -z), apex s above it, and a fin: a
+    // flat triangle (t, p, q) in z = 0 facing +z that touches the tetrahedron at t only (t is a
+    // bowtie vertex).
+    //
+    //     q (-1.5, 2) ------------ p (2.5, 2)     top view; the fin above y = 1, the base below
+    //            `.                .'
+    //               `.  fin     .'
+    //                  ` t (0.5, 1)
+    //                   / \.
+    //                  / s \      s = (0.5, 0.4, 0.5), above the base
+    //                 /     \.
+    //        (0, 0) a ------- b (1, 0)
+    //
+    // Only s may move. Whichever neighbour it goes to, two faces die and the third, e.g. (s, a, b)
+    // onto t, becomes (t, a, b): the base again, the other way round. s and t have exactly the far
+    // vertices a and b of the dying faces in common, so the link condition holds; the surviving
+    // face turns by the tetrahedron's dihedral angle at its edge (51 degrees at a-b, 62 at b-t and
+    // t-a: under the default 90); s, tracked on it, faces its own normal (+z). On a lone
+    // tetrahedron keepsFacesValid refuses it anyway: the area-weighted normals of t, a and b add
+    // up to the base's (-z, 2 x area 1), and the duplicate faces +z. The fin's (+z, 2 x area 4)
+    // at t turns that sum to +3 z, and only the duplicate-face rule is left: t already has a face
+    // on a and b.
+    TestMesh m;
+    uint32_t a = m.addVertex(0, 0, 0), b = m.addVertex(1, 0, 0), t = m.addVertex(0.5f, 1, 0);
+    uint32_t s = m.addVertex(0.5f, 0.4f, 0.5f);
+    uint32_t p = m.addVertex(2.5f, 2, 0), q = m.addVertex(-1.5f, 2, 0);
+    m.addTriangle(t, b, a);
+    m.addTriangle(s, t, a);
+    m.addTriangle(s, a, b);
+    m.addTriangle(s, b, t);
+    m.addTriangle(t, p, q);
+    SimplifyStats st;
+    LodLevel l = firstCollapse(m, lockAllBut(m.vertexCount(), {s}), {}, &st);
+    CHECK(l.indices == m.indices);
     CHECK(st.collapses == 0);
 }
 
