@@ -203,8 +203,9 @@ namespace {
 // quadGrid(4, 4) cut along the row y = 2 into two texture charts: Q, the faces below the row, keep
 // the ids 10..14 on it, and R, the faces above, use copies of them. Face (6, 12, 11), the upper
 // half of quad (1, 1), gets a copy of 6 (*s_second, 6's other wedge) and, when own_chart, copies
-// of 11 and 12 too (a chart of its own, P), else R's ids on the row (it belongs to R).
-TestMesh seamCornerGrid(bool own_chart, uint32_t* s_second, uint32_t* r11, uint32_t* r12) {
+// of 11 and 12 too (a chart of its own, P), else R's ids on the row (it belongs to R). *r11:
+// R's id of 11.
+TestMesh seamCornerGrid(bool own_chart, uint32_t* s_second, uint32_t* r11) {
     TestMesh g = quadGrid(4, 4);
     uint32_t up[5];
     for (uint32_t i = 0; i < 5; ++i) up[i] = g.duplicateVertex(10 + i);
@@ -216,7 +217,6 @@ TestMesh seamCornerGrid(bool own_chart, uint32_t* s_second, uint32_t* r11, uint3
                 if (g.indices[f + k] >= 10 && g.indices[f + k] <= 14) g.indices[f + k] = up[g.indices[f + k] - 10];
     }
     *r11 = up[1];
-    *r12 = up[2];
     *s_second = g.duplicateVertex(6);
     uint32_t p11 = own_chart ? g.duplicateVertex(11) : up[1], p12 = own_chart ? g.duplicateVertex(12) : up[2];
     size_t found = 0;
@@ -242,16 +242,17 @@ TEST_CASE("rules: the seam's link condition: a seam vertex never deletes the one
     //   y=1   5-----6-----7-----8-----9
     //
     // Only the centre s = 6 may move; it is a seam vertex (wedges P and Q, seam edges 6-11 and
-    // 6-12), so its targets are its seam neighbours 11 and 12. Onto t = 12 (or 11, alike) P dies
-    // with Q's face on (s, t): every other rule lets it through. s's two wedges go to t's P and Q
-    // wedges (injective); s and t have exactly the far vertices of the two dying faces in common
-    // (11 and 7: the link condition holds); the faces glued together across P, R's above it and
-    // Q's on (s, 11), keep the Q | R seam on their new shared edge 11-12 (gluesConsistently); the
-    // grid is flat (nothing folds). But the other seam neighbour r = 11 already touches t, across
-    // P, whose third edge 11-12 is a seam: the collapse would fold the seam r-s-t onto r-t and
-    // delete the chart P. So nothing collapses.
-    uint32_t s2, r11, r12;
-    TestMesh chart = seamCornerGrid(true, &s2, &r11, &r12);
+    // 6-12), so its targets are its seam neighbours 11 and 12. Onto t = 11 (the cheaper one; 12
+    // likewise) P dies with Q's face (5, 6, 11) on (s, t), and every other rule lets it
+    // through: s's two wedges go to t's P and Q wedges (injective); s and t have exactly the far
+    // vertices of the dying faces, 12 and 5, in common (the link condition holds); the two faces
+    // glued together across P, R's above it and Q's (6, 7, 12) on (s, 12), meet on the edge
+    // 11-12, a seam at both its ends as it was (gluesConsistently); the grid is flat (nothing
+    // folds). But the other seam neighbour r = 12 already touches t, across P, and P's third
+    // edge 11-12 is a seam too (P is no ear of the seam): the collapse would fold the seam
+    // r-s-t onto r-t and delete the chart P. So nothing collapses.
+    uint32_t s2, r11;
+    TestMesh chart = seamCornerGrid(true, &s2, &r11);
     SimplifyStats st;
     LodLevel l = firstCollapse(chart, lockAllBut(chart.vertexCount(), {6, s2}), {}, &st);
     CHECK(l.indices == chart.indices);
@@ -262,7 +263,7 @@ TEST_CASE("rules: the seam's link condition: a seam vertex never deletes the one
     // targets apart (A_fr = 1/2 per side, D1 = 0), and D2, the turn at r, is 1 - cos 45 degrees
     // onto 11 against 1 onto 12. The seam becomes the chord 11-12 and each of s's wedges goes to
     // 11's on its side: 6 (Q) onto 11, s2 (R) onto R's 11.
-    TestMesh ear = seamCornerGrid(false, &s2, &r11, &r12);
+    TestMesh ear = seamCornerGrid(false, &s2, &r11);
     SimplifyStats est;
     LodLevel e = firstCollapse(ear, lockAllBut(ear.vertexCount(), {6, s2}), {}, &est);
     std::vector<uint32_t> expected;
