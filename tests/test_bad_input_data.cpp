@@ -9,7 +9,10 @@
 //   - a joint named twice with non-zero weights, a negative weight: refused;
 //   - animation key times, output formats and counts glTF does not allow: refused;
 //   - skin joints without a common root, or not in the skinned node's scenes, and inverse bind
-//     matrices whose last row is not (0, 0, 0, 1): refused.
+//     matrices whose last row is not (0, 0, 0, 1): refused;
+//   - an image type (mimeType, a data: URI's media type) that contradicts the bytes, in a
+//     bufferView, a data: URI or an external file: repaired, and a data: URI of bytes of no
+//     image type moved into a bufferView; an image header cut short or malformed: refused.
 // Every input is checked to show its validator error code, every exit-0 output to validate.
 #include "e2e.h"
 #include "gltf_model.h"
@@ -687,4 +690,183 @@ TEST_CASE("bad data: an image in a bufferView declared with another type than it
     c.gltf(m);
     std::string out = c.succeeds();
     CHECK(out.find("mimeType") == std::string::npos);
+}
+
+// ---- Image bytes under a uri, and image headers (IMAGE_MIME_TYPE_INVALID, INVALID_URI,
+// IMAGE_UNEXPECTED_EOS, IMAGE_DATA_INVALID) ----
+// An external file or a data: URI whose declared type contradicts its bytes gets the bytes' type,
+// with a warning, as a bufferView's image does: the mimeType (PNG or JPEG), a data: URI's media
+// type (whatever the bytes are; the validator wants them equal). The file is copied or kept as it
+// is, so a .gltf output carries its declared type. An image whose header the validator finds cut
+// short or malformed is refused (validate.cpp, repairImageTypes): the output carries the bytes as
+// read, and the missing ones cannot be made up. KTX2 the validator does not read, nor a PNG past
+// its first IDAT chunk: those are accepted as they are.
+
+namespace {
+
+// A JPEG as far as the validator reads one: SOI, a 1 x 1 one-component frame header (SOF0), EOI.
+const std::string kJpeg("\xFF\xD8\xFF\xC0\x00\x0B\x08\x00\x01\x00\x01\x01\x01\x11\x00\xFF\xD9", 17);
+// A WebP header (VP8L, 1 x 1), 25 bytes: what the validator reads of one.
+const std::string kWebp = "RIFF" + le32s(17) + "WEBPVP8L" + le32s(5) + std::string("\x2F\x00\x00\x00\x10", 5);
+// A KTX2 file's signature and 8 zero bytes: the validator reads no further.
+const std::string kKtx2 = std::string("\xABKTX 20\xBB\r\n\x1A\n", 12) + std::string(8, '\0');
+
+std::string base64(const std::string& bytes) {
+    static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    for (size_t i = 0; i < bytes.size(); i += 3) {
+        size_t n = std::min<size_t>(3, bytes.size() - i);
+        uint32_t v = 0;
+        for (size_t k = 0; k < 3; ++k) v = v << 8 | (k < n ? uint8_t(bytes[i + k]) : 0u);
+        for (size_t k = 0; k < 4; ++k) out += k <= n ? digits[(v >> (18 - 6 * k)) & 63] : '=';
+    }
+    return out;
+}
+
+// images[0] is `bytes` in a bufferView declared `mime`, or (uri_media set) in a data: URI of that
+// media type, its mimeType `mime` unless "". `texture`: a texture's core source names it.
+std::function<void(Model&)> image(const std::string& bytes, const char* mime, const char* uri_media = nullptr, bool texture = false) {
+    return [=](Model& m) {
+        Json im = Json::object();
+        if (uri_media) im["uri"] = std::string("data:") + uri_media + ";base64," + base64(bytes);
+        else im["bufferView"] = m.view(bytes);
+        if (*mime) im["mimeType"] = mime;
+        m.json["images"] = Json::array({im});
+        if (texture) m.json["textures"] = Json::array({Json{{"source", 0}}});
+    };
+}
+
+// Each case's edit of the grid runs to exit 0, printing its warning (`fragment`, when not ""); then
+// one validator run over every input and output (the validator's start-up is most of a case's
+// time): each input shows its code (none at all when the code is ""), each output no error.
+void repairedAll(const std::vector<DataCase>& cases) {
+    std::vector<std::unique_ptr<Case>> runs;
+    std::vector<std::string> files;
+    std::vector<const DataCase*> ran;  // the cases that ran to exit 0, an input and an output each in files
+    for (const DataCase& k : cases) {
+        runs.push_back(std::make_unique<Case>());
+        Model m = gridModel();
+        k.edit(m);
+        runs.back()->gltf(m);
+        Run r = runs.back()->run("-o " + quote(runs.back()->tmp / "out.glb"));
+        INFO(std::string(k.fragment) << "\n" << r.out.substr(0, 3000));
+        CHECK(r.code == 0);
+        if (r.code != 0) continue;
+        if (*k.fragment) CHECK(r.out.find(std::string("model.gltf: ") + k.fragment) != std::string::npos);
+        ran.push_back(&k);
+        files.push_back(runs.back()->input);
+        files.push_back(runs.back()->tmp / "out.glb");
+    }
+    std::vector<Validation> v = validate(files);
+    for (size_t i = 0; i < v.size(); i += 2) {
+        const DataCase& k = *ran[i / 2];
+        INFO(std::string(k.fragment) << " (" << std::string(k.code) << ")");
+        if (*k.code) CHECK_MESSAGE(v[i].codes.count(k.code), v[i].text);
+        else CHECK_MESSAGE(v[i].errors == 0, v[i].text);
+        CHECK_MESSAGE(v[i + 1].errors == 0, v[i + 1].text);
+    }
+}
+
+}  // namespace
+
+TEST_CASE("bad data: a data: URI image whose media type or mimeType differs from its bytes gets its bytes' type") {
+    repairedAll({{"INVALID_URI", "images[0].uri: is a data: URI of \"image/png\" but its bytes are image/jpeg; set to image/jpeg",
+               image(kJpeg, "", "image/png", true)},
+              {"INVALID_URI", "images[0].uri: is a data: URI of \"application/octet-stream\" but its bytes are image/png; set to image/png",
+               image(kPng1x1, "image/png", "application/octet-stream", true)},
+              {"IMAGE_MIME_TYPE_INVALID", "images[0].mimeType: is \"image/png\" but the image's bytes are image/jpeg; set to image/jpeg",
+               image(kJpeg, "image/png", "image/jpeg", true)},
+              // a WebP (of an EXT_texture_webp texture): the media type follows the bytes whatever they are
+              {"INVALID_URI", "images[0].uri: is a data: URI of \"image/png\" but its bytes are image/webp; set to image/webp",
+               [](Model& m) {
+                   image(kWebp, "", "image/png")(m);
+                   m.json["textures"] = Json::array({Json{{"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}}});
+                   m.json["extensionsUsed"] = {"EXT_texture_webp"};
+               }}});
+    // Bytes of no type the validator knows are an invalid data: URI whatever it says, an
+    // unrecognized image (a warning) in a bufferView: moved into one, where the media type names
+    // an image type, else refused.
+    repairedAll({{"INVALID_URI",
+                  "images[0].uri: the data: URI's 20 bytes are no image the validator knows (PNG, JPEG, WebP or KTX2), as a data: URI's "
+                  "must be; moved into bufferViews[3]",
+                  image(std::string(20, 'x'), "", "image/png", true)}});
+    runCases({{"INVALID_URI",
+               "images[0].uri: the data: URI's 20 bytes are no image the validator knows (PNG, JPEG, WebP or KTX2), nor does its media "
+               "type \"application/octet-stream\" name one",
+               image(std::string(20, 'x'), "", "application/octet-stream")}},
+             false);
+}
+
+TEST_CASE("bad data: an image whose header the validator finds cut short or malformed is refused") {
+    std::string ihdr12 = kPng1x1, four_components = kJpeg, vp8q = kWebp;
+    ihdr12[11] = 12;
+    four_components[11] = 4;  // the frame header's component count
+    vp8q[15] = 'Q';
+    vp8q += std::string(5, '\0');  // the 30 bytes the validator reads of a chunk other than VP8L
+    const char* kEos = "IMAGE_UNEXPECTED_EOS";
+    runCases({{kEos, "images[0]: the PNG in bufferViews[3] (33 bytes) is cut short: it ends before its first IDAT chunk",
+               image(kPng1x1.substr(0, 33), "image/png")},
+              {kEos, "images[0]: the PNG in its data: URI (33 bytes) is cut short: it ends before its first IDAT chunk",
+               image(kPng1x1.substr(0, 33), "", "image/png", true)},
+              {kEos, "images[0]: the JPEG in bufferViews[3] (14 bytes) is cut short: it ends within its frame header (SOF segment)",
+               image(kJpeg.substr(0, 14), "image/jpeg")},
+              {kEos, "images[0]: the WebP in its data: URI (20 bytes) is cut short: it ends within its header (30 bytes, 25 for VP8L)",
+               image(kWebp.substr(0, 20), "", "image/webp")},
+              {"IMAGE_DATA_INVALID", "images[0]: the PNG in bufferViews[3] (68 bytes) is not a valid PNG: its IHDR chunk is 12 bytes long, not 13",
+               image(ihdr12, "image/png")},
+              {"IMAGE_DATA_INVALID", "images[0]: the JPEG in bufferViews[3] (17 bytes) is not a valid JPEG: its frame has 4 color components, not 1 or 3",
+               image(four_components, "image/jpeg")},
+              {"IMAGE_DATA_INVALID", "images[0]: the WebP in bufferViews[3] (30 bytes) is not a valid WebP: its first chunk is \"VP8Q\", not VP8, VP8L or VP8X",
+               image(vp8q, "image/webp")}},
+             false);
+}
+
+TEST_CASE("bad data: image bytes the validator does not read past are accepted") {
+    // A PNG cut within its IDAT chunk, a KTX2 of its signature only (no error in either: the
+    // validator reads up to the first IDAT, and no KTX2), a JPEG of its frame header.
+    repairedAll({{"", "", image(kPng1x1.substr(0, 45), "image/png", nullptr, true)},
+                 {"", "",
+                  [](Model& m) {
+                      image(kKtx2, "image/ktx2")(m);
+                      m.json["textures"] = Json::array({Json{{"extensions", {{"KHR_texture_basisu", {{"source", 0}}}}}}});
+                      m.json["extensionsUsed"] = {"KHR_texture_basisu"};
+                  }},
+                 {"", "", image(kJpeg, "", "image/jpeg", true)}});
+}
+
+TEST_CASE("bad data: an external image file whose mimeType contradicts its bytes gets its bytes' type, a cut-short one is refused") {
+    Model m = gridModel();
+    m.json["images"] = Json::array({Json{{"uri", "tex.png"}, {"mimeType", "image/jpeg"}}, Json{{"uri", "tex.jpg"}, {"mimeType", "image/png"}}});
+    m.json["textures"] = Json::array({Json{{"source", 0}}, Json{{"source", 1}}});
+    Case c;
+    c.gltf(m);
+    writeBytes(c.tmp / "tex.png", kPng1x1);
+    writeBytes(c.tmp / "tex.jpg", kJpeg);
+    std::vector<std::string> files = {c.input};
+    fs::create_directories(c.tmp.path / "sub");
+    // A .gltf beside the input (the files kept as they are), in another folder (copied: the
+    // .gltf default; kept, the uris rewritten), and a .glb (embedded).
+    for (const std::string out : {"out.gltf", "sub/out.gltf", "sub/kept.gltf --images keep", "out.glb"}) {
+        std::string file = out.substr(0, out.find(' ')), options = out.size() > file.size() ? out.substr(file.size()) : "";
+        Run r = c.run("-o " + quote(c.tmp / file) + options);
+        INFO(out << ": " << r.out);
+        REQUIRE(r.code == 0);
+        CHECK(r.out.find("model.gltf: images[0].mimeType: is \"image/jpeg\" but the image's bytes are image/png; set to image/png") != std::string::npos);
+        CHECK(r.out.find("model.gltf: images[1].mimeType: is \"image/png\" but the image's bytes are image/jpeg; set to image/jpeg") != std::string::npos);
+        files.push_back(c.tmp / file);
+    }
+    std::vector<Validation> v = validate(files);  // one validator run
+    for (size_t i = 0; i < v.size(); ++i) {
+        INFO(files[i] << ": " << v[i].text);
+        CHECK((i == 0 ? v[i].codes.count("IMAGE_MIME_TYPE_INVALID") == 1 : v[i].errors == 0));
+    }
+    CHECK(readBytes(c.tmp / "sub/tex.png") == kPng1x1);
+    // Cut after its IHDR chunk: refused, the image and its file named, nothing written.
+    writeBytes(c.tmp / "tex.png", kPng1x1.substr(0, 33));
+    fs::remove_all(c.tmp.path / "sub");
+    fs::remove(c.tmp / "out.gltf");
+    fs::remove(c.tmp / "out.bin");
+    fs::remove(c.tmp / "out.glb");
+    for (const char* args : {"", "--images keep", "--images copy"})
+        c.refused("images[0]: the PNG file " + c.tmp / "tex.png" + " (33 bytes) is cut short: it ends before its first IDAT chunk", args);
 }

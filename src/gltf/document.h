@@ -175,12 +175,27 @@ void validateDocument(const Document& doc, bool references_only = false);
 // guessing validateDocument refuses.
 void repairDocument(Document& doc);
 
-// The MIME type an image's first bytes show (PNG, JPEG, WebP, KTX2), "" when none of them.
+// The MIME type the Khronos validator reads in an image's first bytes (PNG, JPEG, WebP, KTX2:
+// the full signatures, in at least 14 bytes), "" when none of them.
 std::string imageMagicType(const uint8_t* bytes, size_t n);
-// An image in a bufferView whose mimeType says another type than its bytes (the validator's
-// IMAGE_MIME_TYPE_INVALID) gets the type of its bytes, with a warning, where that is PNG or JPEG.
-// Run once the buffers are read and every view is checked to lie inside its buffer.
-void repairImageTypes(Document& doc);
+// What the validator finds wrong in the header of a PNG, JPEG or WebP (the part it reads: a
+// PNG's chunks up to the first IDAT, a JPEG's segments up to the frame header, a WebP's first 30
+// bytes), as a phrase ("it ends before its first IDAT chunk"); "" when nothing or another type.
+// *truncated: the bytes end within that part (IMAGE_UNEXPECTED_EOS), else it is malformed
+// (IMAGE_DATA_INVALID).
+std::string imageHeaderProblem(const uint8_t* bytes, size_t n, bool* truncated);
+// The bytes images[image].uri gives (a data: URI decoded, else the first max_bytes of its file),
+// *name what messages call them ("file /path/tex.png", "in its data: URI"); false when there are
+// none to check (a missing or unreadable file, which the writer reports).
+using ImageUriReader = std::function<bool(size_t image, uint64_t max_bytes, std::vector<uint8_t>* bytes, std::string* name)>;
+// Every image's bytes (in a bufferView, a data: URI or a file) as the validator reads them: a
+// header it finds cut short or malformed is Error(Input) naming images[i] and the bytes; a data:
+// URI's media type other than its bytes' type (INVALID_URI) is set to it, a data: URI of bytes
+// of no type the validator knows moves into a new bufferView (where its media type names an image
+// type, else Error(Input)), and a mimeType that contradicts the bytes (IMAGE_MIME_TYPE_INVALID)
+// gets their type where that is PNG or JPEG, each repair with a warning. Run once the buffers are
+// read and every view is checked to lie inside its buffer.
+void repairImageTypes(Document& doc, const ImageUriReader& read_uri);
 
 // The n elements of `elem` bytes at byte offset `offset` of bufferViews[view]: "" with *data
 // and *stride (the view's byteStride, elem when it has none) set when they lie inside the view,

@@ -525,6 +525,7 @@ Document readDocument(const std::string& path, const ReadLimits& limits, const M
     checkExtensions(doc);
 
     // Every uri resolves inside the input's folder (or is data:), used or not.
+    std::map<size_t, std::string> image_files;  // images[i] -> its file (not in memory)
     for (const char* list : {"buffers", "images"})
         if (const Json* objects = member(doc.json, list)) {
             if (!objects->is_array()) fail(ErrorKind::Input, path, list, "is not an array");
@@ -538,6 +539,7 @@ Document readDocument(const std::string& path, const ReadLimits& limits, const M
                 if (!bad.empty()) fail(ErrorKind::Input, path, item(list, int64_t(i)), bad);
                 // Read or not, a buffer file is an input file the output must never overwrite.
                 if (std::string(list) == "buffers") doc.input_files.push_back(resolved);
+                else if (!memory) image_files[i] = resolved;
                 // In memory an image is resolved now: the writer embeds or copies these bytes.
                 if (memory && std::string(list) == "images" && !doc.memory_images.count(u)) {
                     std::vector<uint8_t> image;
@@ -614,7 +616,37 @@ Document readDocument(const std::string& path, const ReadLimits& limits, const M
                 fail(ErrorKind::Input, path, where, "byteOffset/byteLength outside buffer " + std::to_string(buffer));
         }
     }
-    repairImageTypes(doc);
+    // The bytes of an image's uri, for repairImageTypes: a data: URI decoded (base64 or
+    // percent-encoded), a file's first max_bytes (the in-memory input's from memory_images).
+    auto readImageUri = [&](size_t i, uint64_t max_bytes, std::vector<uint8_t>* out, std::string* name) {
+        const std::string& u = doc.json["images"][i]["uri"].get_ref<const std::string&>();
+        std::string where = item("images", int64_t(i)) + ".uri";
+        if (u.compare(0, 5, "data:") == 0) {
+            *name = "in its data: URI";
+            size_t comma = u.find(',');
+            if (comma == std::string::npos) fail(ErrorKind::Input, path, where, "is a data: URI without a comma");
+            if (u.rfind(";base64", comma) != std::string::npos) {
+                if (!decodeBase64(u.data() + comma + 1, u.size() - comma - 1, out)) fail(ErrorKind::Input, path, where, "is a data: URI of invalid base64");
+            } else {
+                std::string text = uriToPath(u.substr(comma + 1));
+                out->assign(text.begin(), text.end());
+            }
+            return true;
+        }
+        if (memory) {
+            auto it = doc.memory_images.find(u);
+            if (it == doc.memory_images.end()) return false;
+            *name = "image " + u;
+            out->assign(it->second.begin(), it->second.begin() + ptrdiff_t(std::min<uint64_t>(max_bytes, it->second.size())));
+            return true;
+        }
+        auto found = image_files.find(i);
+        struct stat st;
+        if (found == image_files.end() || stat(found->second.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;
+        *name = "file " + found->second;
+        return readFile(found->second, std::min<uint64_t>(max_bytes, uint64_t(st.st_size)), limits.max_memory, out).empty();
+    };
+    repairImageTypes(doc, readImageUri);
     // References first, against the input's own objects: the decode appends accessors and
     // views that a reference past the input's last one would otherwise reach.
     validateDocument(doc, true);

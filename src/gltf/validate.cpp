@@ -5,6 +5,7 @@
 #include "document.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -1400,41 +1401,205 @@ void splitSharedUses(Document& doc, const std::function<void(const std::string&,
 }  // namespace
 
 std::string imageMagicType(const uint8_t* b, size_t n) {
-    auto starts = [&](const char* magic, size_t k, size_t at = 0) { return n >= at + k && memcmp(b + at, magic, k) == 0; };
+    // The validator reads no type in fewer than 14 bytes (WebP's signature needs them).
+    auto starts = [&](const char* magic, size_t k, size_t at = 0) { return n >= 14 && memcmp(b + at, magic, k) == 0; };
     if (starts("\x89PNG\r\n\x1a\n", 8)) return "image/png";
     if (starts("\xFF\xD8\xFF", 3)) return "image/jpeg";
-    if (starts("RIFF", 4) && starts("WEBP", 4, 8)) return "image/webp";
+    if (starts("RIFF", 4) && starts("WEBPVP", 6, 8)) return "image/webp";
     if (starts("\xABKTX 20\xBB\r\n\x1a\n", 12)) return "image/ktx2";
     return "";
 }
 
-void repairImageTypes(Document& doc) {
+namespace {
+
+uint32_t be32(const uint8_t* p) { return uint32_t(p[0]) << 24 | uint32_t(p[1]) << 16 | uint32_t(p[2]) << 8 | uint32_t(p[3]); }
+
+// The PNG's chunks up to its first IDAT, as the validator's PngInfoDecoder reads them: the
+// chunks it reads have their lengths (IHDR 13 bytes, cHRM 32, sRGB 1, pHYs 9, gAMA 4), an IHDR
+// comes before the IDAT. Past the first IDAT it reads nothing.
+std::string pngHeaderProblem(const uint8_t* b, size_t n, bool* truncated) {
+    static const struct {
+        const char* name;
+        uint32_t length;
+    } kFixed[] = {{"IHDR", 13}, {"cHRM", 32}, {"sRGB", 1}, {"pHYs", 9}, {"gAMA", 4}};
+    bool header = false;
+    for (uint64_t at = 8;; at += 8 + uint64_t(be32(b + at)) + 4) {  // length, type, data, CRC
+        if (at + 8 > n) {
+            *truncated = true;
+            return "it ends before its first IDAT chunk";
+        }
+        uint32_t length = be32(b + at), type = be32(b + at + 4);
+        if (type == be32(reinterpret_cast<const uint8_t*>("IDAT"))) return header ? "" : "its first IDAT chunk comes before any IHDR chunk";
+        for (const auto& f : kFixed)
+            if (type == be32(reinterpret_cast<const uint8_t*>(f.name)) && length != f.length)
+                return std::string("its ") + f.name + " chunk is " + std::to_string(length) + " bytes long, not " + std::to_string(f.length);
+        if (type == be32(reinterpret_cast<const uint8_t*>("IHDR"))) header = true;
+    }
+}
+
+// The JPEG's marker segments up to its first frame header (SOF), as the validator's
+// JpegInfoDecoder reads them: the segment lengths chain to a frame header of 1 or 3 components.
+std::string jpegHeaderProblem(const uint8_t* b, size_t n, bool* truncated) {
+    auto isFrame = [](int m) { return ((m & 0xF0) == 0xC0 && m != 0xC4 && m != 0xC8 && m != 0xCC) || m == 0xDE; };
+    // Markers without a length: TEM, RSTn, SOI, EOI, and 0xFF (fill).
+    auto hasSegment = [](int m) { return !(m == 0x01 || (m & 0xF8) == 0xD0 || m == 0xD8 || m == 0xD9 || m == 0xFF); };
+    enum { kStart, kMarker, kLengthHigh, kLengthLow, kSegment } state = kStart;
+    int marker = 0;
+    size_t length = 0;
+    for (size_t i = 0; i < n;) {
+        const uint8_t byte = b[i];
+        switch (state) {
+        case kStart:
+            if (byte != 0xFF) return "it does not start with a marker";
+            state = kMarker;
+            break;
+        case kMarker:
+            if (hasSegment(byte)) marker = byte, state = kLengthHigh;
+            break;
+        case kLengthHigh:
+            length = size_t(byte) << 8;
+            state = kLengthLow;
+            break;
+        case kLengthLow:
+            length += byte;
+            if (length < 2) return "a marker segment has a length below 2";
+            state = kSegment;
+            break;
+        case kSegment: {
+            const size_t data = length - 2;
+            if (n - i < data) {
+                *truncated = true;
+                return isFrame(marker) ? "it ends within its frame header (SOF segment)" : "it ends before its frame header (SOF segment)";
+            }
+            if (isFrame(marker)) {
+                if (data < 6) return "its frame header (SOF segment) is " + std::to_string(data) + " bytes long, fewer than 6";
+                return b[i + 5] == 1 || b[i + 5] == 3 ? "" : "its frame has " + std::to_string(b[i + 5]) + " color components, not 1 or 3";
+            }
+            i += data;
+            state = kMarker;
+            continue;
+        }
+        }
+        ++i;
+    }
+    *truncated = true;
+    return "it ends before its frame header (SOF segment)";
+}
+
+// The WebP's header as the validator's WebPInfoDecoder reads it: 30 bytes (25 for VP8L), the
+// first chunk VP8, VP8L or VP8X.
+std::string webpHeaderProblem(const uint8_t* b, size_t n, bool* truncated) {
+    if (n < 25 || (n < 30 && b[15] != 'L')) {
+        *truncated = true;
+        return "it ends within its header (30 bytes, 25 for VP8L)";
+    }
+    std::string chunk(reinterpret_cast<const char*>(b) + 12, 4);
+    return chunk == "VP8 " || chunk == "VP8L" || chunk == "VP8X" ? "" : "its first chunk is \"" + chunk + "\", not VP8, VP8L or VP8X";
+}
+
+}  // namespace
+
+std::string imageHeaderProblem(const uint8_t* b, size_t n, bool* truncated) {
+    *truncated = false;
+    std::string type = imageMagicType(b, n);
+    if (type == "image/png") return pngHeaderProblem(b, n, truncated);
+    if (type == "image/jpeg") return jpegHeaderProblem(b, n, truncated);
+    if (type == "image/webp") return webpHeaderProblem(b, n, truncated);
+    return "";  // KTX2 and the rest: the validator reads no further
+}
+
+void repairImageTypes(Document& doc, const ImageUriReader& read_uri) {
     Json& json = doc.json;
     if (!json.contains("images") || !json["images"].is_array()) return;
-    const Json* views = member(json, "bufferViews");
+    // An external file's first 64 KiB hold its header, but for rare large chunks before it.
+    constexpr uint64_t kHeadBytes = 64 << 10;
     for (size_t i = 0; i < json["images"].size(); ++i) {
         Json& image = json["images"][i];
-        const Json* mime = member(image, "mimeType");
+        const Json* views = member(json, "bufferViews");  // looked up anew: a repair below can add the member
+        const std::string where = item("images", int64_t(i));
+        const Json* uri = member(image, "uri");
         const Json* view = member(image, "bufferView");
-        if (!mime || !mime->is_string() || !view || !view->is_number_unsigned() || !views || !views->is_array() ||
-            view->get<uint64_t>() >= views->size())
+        std::vector<uint8_t> owned;
+        const uint8_t* bytes = nullptr;
+        uint64_t n = 0;
+        std::string source;  // the bytes, as messages name them
+        bool data_uri = false;
+        if (uri && uri->is_string()) {
+            data_uri = uri->get_ref<const std::string&>().compare(0, 5, "data:") == 0;
+            if (!read_uri(i, kHeadBytes, &owned, &source)) continue;
+            // A file's head that ends within the header: the whole file says whether it does.
+            if (!data_uri && owned.size() == kHeadBytes) {
+                bool truncated = false;
+                imageHeaderProblem(owned.data(), owned.size(), &truncated);
+                if (truncated && !read_uri(i, UINT64_MAX, &owned, &source)) continue;
+            }
+            bytes = owned.data();
+            n = owned.size();
+        } else if (view && view->is_number_unsigned() && views && views->is_array() && view->get<uint64_t>() < views->size()) {
+            // The views lie inside their buffers (readDocument checked them before).
+            const Json& v = (*views)[size_t(view->get<uint64_t>())];
+            const Json *buffer = member(v, "buffer"), *offset = member(v, "byteOffset"), *length = member(v, "byteLength");
+            if (!buffer || !buffer->is_number_unsigned() || buffer->get<uint64_t>() >= doc.buffers.size() || !length ||
+                !length->is_number_unsigned() || (offset && !offset->is_number_unsigned()))
+                continue;
+            const std::vector<uint8_t>& data = doc.buffers[size_t(buffer->get<uint64_t>())];
+            uint64_t at = offset ? offset->get<uint64_t>() : 0;
+            n = length->get<uint64_t>();
+            if (at > data.size() || n > data.size() - at) continue;
+            bytes = data.data() + at;
+            source = "in " + item("bufferViews", int64_t(view->get<uint64_t>()));
+        } else {
             continue;
-        // The views lie inside their buffers (readDocument checked them before).
-        const Json& v = (*views)[size_t(view->get<uint64_t>())];
-        const Json *buffer = member(v, "buffer"), *offset = member(v, "byteOffset"), *length = member(v, "byteLength");
-        if (!buffer || !buffer->is_number_unsigned() || buffer->get<uint64_t>() >= doc.buffers.size() || !length ||
-            !length->is_number_unsigned() || (offset && !offset->is_number_unsigned()))
-            continue;
-        const std::vector<uint8_t>& bytes = doc.buffers[size_t(buffer->get<uint64_t>())];
-        uint64_t at = offset ? offset->get<uint64_t>() : 0, n = length->get<uint64_t>();
-        if (at > bytes.size() || n > bytes.size() - at) continue;
-        // PNG and JPEG only: the types a texture's core source allows, so the repair never makes a
-        // texture invalid; other mismatches stay, and the validator names them.
-        std::string type = imageMagicType(bytes.data() + at, size_t(std::min<uint64_t>(n, 16)));
-        std::string declared = mime->get<std::string>();
-        if ((type != "image/png" && type != "image/jpeg") || type == declared) continue;
-        doc.warnings.push_back(located(doc.path, item("images", int64_t(i)) + ".mimeType",
-                                       "is \"" + declared + "\" but the image's bytes are " + type + "; set to " + type));
+        }
+        const std::string type = imageMagicType(bytes, size_t(n));
+        // What the validator finds in the header (IMAGE_UNEXPECTED_EOS, IMAGE_DATA_INVALID) would
+        // be an error in the output, which carries the image as read; the bytes that are missing
+        // or wrong cannot be made up, so refused.
+        bool truncated = false;
+        std::string problem = imageHeaderProblem(bytes, size_t(n), &truncated);
+        if (!problem.empty()) {
+            const std::string format = type == "image/png" ? "PNG" : type == "image/jpeg" ? "JPEG" : "WebP";
+            fail(ErrorKind::Input, doc.path, where,
+                 "the " + format + " " + source + " (" + std::to_string(n) + " bytes) " + (truncated ? "is cut short: " : "is not a valid " + format + ": ") +
+                     problem);
+        }
+        // A data: URI's media type is the type of its bytes, and there must be one (INVALID_URI):
+        // the media type is set to the bytes' type. Bytes of no type the validator knows are an
+        // invalid data: URI whatever it says, but in a bufferView only an unrecognized image (a
+        // warning): moved into one, declared as the media type says, where that names an image type.
+        if (data_uri) {
+            const std::string& u = uri->get_ref<const std::string&>();
+            size_t end = u.find_first_of(";,", 5);
+            std::string media = u.substr(5, end == std::string::npos ? std::string::npos : end - 5), lower = media;
+            for (char& c : lower) c = char(tolower(c));
+            if (type.empty()) {
+                std::string what = "the data: URI's " + std::to_string(n) + " bytes are no image the validator knows (PNG, JPEG, WebP or KTX2)";
+                if (n == 0 || (lower != "image/png" && lower != "image/jpeg" && lower != "image/webp" && lower != "image/ktx2"))
+                    fail(ErrorKind::Input, doc.path, where + ".uri", what + ", nor does its media type \"" + media + "\" name one");
+                appendBuffer(doc, std::move(owned));
+                Json& all_views = arrayMember(json, "bufferViews");
+                all_views.push_back({{"buffer", doc.buffers.size() - 1}, {"byteLength", n}});
+                Json& moved = json["images"][i];  // anew: the members may have moved
+                moved.erase("uri");
+                moved["bufferView"] = all_views.size() - 1;
+                if (!moved.contains("mimeType")) moved["mimeType"] = lower;
+                doc.warnings.push_back(located(doc.path, where + ".uri", what + ", as a data: URI's must be; moved into " +
+                                                                              item("bufferViews", int64_t(all_views.size() - 1))));
+                continue;
+            }
+            if (lower != type) {
+                doc.warnings.push_back(located(doc.path, where + ".uri",
+                                               "is a data: URI of \"" + media + "\" but its bytes are " + type + "; set to " + type));
+                image["uri"] = "data:" + type + (end == std::string::npos ? std::string() : u.substr(end));
+            }
+        }
+        // A declared mimeType that contradicts the bytes (IMAGE_MIME_TYPE_INVALID): PNG and JPEG
+        // only, the types a texture's core source allows, so the repair never makes a texture
+        // invalid; other mismatches stay, and the validator names them.
+        const Json* mime = member(image, "mimeType");
+        if (!mime || !mime->is_string() || (type != "image/png" && type != "image/jpeg") || *mime == type) continue;
+        doc.warnings.push_back(located(doc.path, where + ".mimeType",
+                                       "is \"" + mime->get<std::string>() + "\" but the image's bytes are " + type + "; set to " + type));
         image["mimeType"] = type;
     }
 }
