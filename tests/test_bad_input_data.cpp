@@ -12,7 +12,8 @@
 //     matrices whose last row is not (0, 0, 0, 1): refused;
 //   - an image type (mimeType, a data: URI's media type) that contradicts the bytes, in a
 //     bufferView, a data: URI or an external file: repaired, and a data: URI of bytes of no
-//     image type moved into a bufferView; an image header cut short or malformed: refused.
+//     image type moved into a bufferView; an image header cut short or malformed: refused;
+//   - rotation keys that are not unit quaternions: refused.
 // Every input is checked to show its validator error code, every exit-0 output to validate.
 #include "e2e.h"
 #include "gltf_model.h"
@@ -869,4 +870,59 @@ TEST_CASE("bad data: an external image file whose mimeType contradicts its bytes
     fs::remove(c.tmp / "out.glb");
     for (const char* args : {"", "--images keep", "--images copy"})
         c.refused("images[0]: the PNG file " + c.tmp / "tex.png" + " (33 bytes) is cut short: it ends before its first IDAT chunk", args);
+}
+
+// ---- ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION: refused ----
+// Rotation keys are unit quaternions within the validator's tolerance (|length - 1| <= 0.00769),
+// normalized integers mapped as it maps them, CUBICSPLINE values checked and tangents not. The
+// output carries the keys as read; which length was meant is a guess (validate.cpp, rotationKeys).
+
+namespace {
+
+// The rotation sampler of animate() (output accessor 4) with element `i` set to `q`.
+std::function<void(Model&)> rotationKey(size_t keys, const char* interpolation, size_t i, std::vector<float> q) {
+    return [=](Model& m) {
+        std::vector<float> times;
+        for (size_t k = 0; k < keys; ++k) times.push_back(float(k));
+        size_t outputs = std::string(interpolation) == "CUBICSPLINE" ? 3 * keys : keys;
+        animate(m, times, outputs, "VEC4", "rotation", interpolation);
+        size_t offset = m.json["bufferViews"][size_t(m.json["accessors"][4]["bufferView"].get<int>())]["byteOffset"].get<size_t>();
+        std::memcpy(&m.bin[offset + i * 16], q.data(), 16);
+    };
+}
+
+// Rotation keys of normalized `component_type` (5120 byte, 5122 short) with these raw values.
+template <typename T>
+std::function<void(Model&)> normalizedRotations(int component_type, std::vector<T> values) {
+    return [=](Model& m) {
+        animate(m, {0, 1}, 2, "VEC4", "rotation");
+        m.json["accessors"][4] = {{"bufferView", m.view(bytesOf(values))}, {"componentType", component_type}, {"type", "VEC4"},
+                                  {"count", values.size() / 4}, {"normalized", true}};
+    };
+}
+
+}  // namespace
+
+TEST_CASE("bad data: rotation keys that are not unit quaternions are refused") {
+    const char* kCode = "ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION";
+    runCases({{kCode, "animations[0].samplers[0].output: accessors[4]: element 1 is not a unit quaternion (length 1.20000005)"
+                      " (animations[0].channels[0], rotation of nodes[0])",
+               rotationKey(3, "LINEAR", 1, {0, 0, 0, 1.2f})},
+              // just past the tolerance
+              {kCode, "animations[0].samplers[0].output: accessors[4]: element 2 is not a unit quaternion (length 1.00779998)"
+                      " (animations[0].channels[0], rotation of nodes[0])",
+               rotationKey(3, "STEP", 2, {0, 0, 0, 1.0078f})},
+              {kCode, "animations[0].samplers[0].output: accessors[4]: element 4 (the value of key 1) is not a unit quaternion (length 0)"
+                      " (animations[0].channels[0], rotation of nodes[0])",
+               rotationKey(2, "CUBICSPLINE", 4, {0, 0, 0, 0})},
+              {kCode, "animations[0].samplers[0].output: accessors[4]: element 1 is not a unit quaternion (length 0.488296152)"
+                      " (animations[0].channels[0], rotation of nodes[0])",
+               normalizedRotations<int16_t>(5122, {0, 0, 0, 32767, 0, 0, 0, 16000})}},
+             false);
+}
+
+TEST_CASE("bad data: rotation keys of unit length within the validator's tolerance are accepted") {
+    repairedAll({{"", "", rotationKey(3, "LINEAR", 1, {0, 0, 0, 1.0076f})},                // within 0.00769
+                 {"", "", rotationKey(2, "CUBICSPLINE", 3, {5, 5, 5, 5})},                 // a tangent: any length
+                 {"", "", normalizedRotations<int8_t>(5120, {0, 0, 0, 127, 0, 0, -128, 0})}});  // -128 maps to -1
 }

@@ -719,10 +719,10 @@ private:
     // ..._TOO_FEW_ELEMENTS, ACCESSOR_ANIMATION_INPUT_NEGATIVE, ..._NON_INCREASING); per channel, an
     // output format glTF allows for the path and one output per key (three with CUBICSPLINE, times
     // the morph target count for weights: ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_FORMAT,
-    // ..._INVALID_COUNT). The output carries animations as read, so each would be an error in an
-    // exit-0 output. Refused, not repaired: keys and values that do not fit say that the data is not
-    // what the file declares, and which were meant is a guess. After the other animation checks, so
-    // that their messages come first.
+    // ..._INVALID_COUNT), and unit rotation keys (rotationKeys). The output carries animations as
+    // read, so each would be an error in an exit-0 output. Refused, not repaired: keys and values
+    // that do not fit say that the data is not what the file declares, and which were meant is a
+    // guess. After the other animation checks, so that their messages come first.
     void samplerData(const Json& samplers, const Json& channels, const std::string& where) {
         auto interpolation = [](const Json& sampler) {
             const Json* v = member(sampler, "interpolation");  // a string (animation())
@@ -766,6 +766,41 @@ private:
             if (expected != 0 && count != expected)
                 bad(at, "has " + std::to_string(count) + " elements where " + std::to_string(expected) + " are needed" + used + ": " + why + " of " +
                             accessorName(input) + " (" + std::to_string(keys) + " keys)");
+            if (path == "rotation") rotationKeys(output, interpolation(sampler) == "CUBICSPLINE", at, used);
+        }
+    }
+
+    // Rotation keys are unit quaternions as the Khronos validator measures them
+    // (ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION): |length - 1| at most 0.00769,
+    // normalized integers mapped as the spec says (signed: max(v / (2^(bits-1) - 1), -1),
+    // unsigned: v / (2^bits - 1)), with CUBICSPLINE the values only, not the tangents. The output
+    // carries the keys as read; which length was meant is a guess, so refused. Not checked on
+    // implicit zeros, which the validator does not read.
+    void rotationKeys(int64_t a, bool cubic, const std::string& where, const std::string& used) {
+        const Json& acc = accessorJson(a);
+        if (references_only_ || acc["type"] != "VEC4" || (!member(acc, "bufferView") && !member(acc, "sparse")) ||
+            !rotations_checked_.emplace(a, cubic).second)
+            return;
+        int ct = int(acc["componentType"].get<int64_t>());
+        double scale = !acc.value("normalized", false) ? 1.0
+                       : ct == kGltfByte              ? 1.0 / 127
+                       : ct == kGltfUnsignedByte      ? 1.0 / 255
+                       : ct == kGltfShort             ? 1.0 / 32767
+                       : ct == kGltfUnsignedShort     ? 1.0 / 65535
+                                                      : 1.0;
+        bool is_signed = ct == kGltfByte || ct == kGltfShort;
+        AccessorData d = readAccessor(doc_, a);
+        for (size_t i = cubic ? 1 : 0; i < d.count; i += cubic ? 3 : 1) {
+            double sum = 0;
+            for (uint32_t j = 0; j < 4; ++j) {
+                double v = rawComponent(d, i, j) * scale;
+                if (scale != 1.0 && is_signed) v = std::max(v, -1.0);
+                sum += v * v;
+            }
+            double length = std::sqrt(sum);
+            if (!(std::fabs(length - 1.0) <= 0.00769))  // the validator's tolerance; NaN fails too
+                bad(where, "element " + std::to_string(i) + (cubic ? " (the value of key " + std::to_string(i / 3) + ")" : std::string()) +
+                               " is not a unit quaternion (length " + exact(length) + ")" + used);
         }
     }
 
@@ -1186,6 +1221,7 @@ private:
     std::set<int64_t> floats_checked_, units_checked_;
     std::set<int64_t> influences_checked_;  // meshes
     std::set<int64_t> times_checked_;       // animation input accessors
+    std::set<std::pair<int64_t, bool>> rotations_checked_;  // rotation output accessors, CUBICSPLINE or not
     std::set<int64_t> matrices_checked_;    // inverse bind matrix accessors
     bool quantization_ = false;             // KHR_mesh_quantization is used: more attribute formats
     std::set<std::pair<int64_t, size_t>> joints_checked_;  // accessor, joint count
