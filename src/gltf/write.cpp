@@ -125,13 +125,11 @@ std::string uriEncode(const std::string& path) {
     return out;
 }
 
-// glTF needs the MIME type of an image in a bufferView: from its first bytes, else its name.
+// glTF needs the MIME type of an image in a bufferView: from its first bytes (the signatures the
+// validator reads, imageMagicType), else its name.
 std::string imageMimeType(const std::vector<char>& b, const std::string& name) {
-    auto starts = [&](const char* magic, size_t n, size_t at = 0) { return b.size() >= at + n && memcmp(b.data() + at, magic, n) == 0; };
-    if (starts("\x89PNG", 4)) return "image/png";
-    if (starts("\xFF\xD8\xFF", 3)) return "image/jpeg";
-    if (starts("RIFF", 4) && starts("WEBP", 4, 8)) return "image/webp";
-    if (starts("\xABKTX 20", 7)) return "image/ktx2";
+    std::string type = imageMagicType(reinterpret_cast<const uint8_t*>(b.data()), b.size());
+    if (!type.empty()) return type;
     std::string ext = name.substr(name.find_last_of('.') == std::string::npos ? name.size() : name.find_last_of('.'));
     for (char& c : ext) c = char(tolower(c));
     if (ext == ".png") return "image/png";
