@@ -772,22 +772,22 @@ void repairedAll(const std::vector<DataCase>& cases) {
 
 TEST_CASE("bad data: a data: URI image whose media type or mimeType differs from its bytes gets its bytes' type") {
     repairedAll({{"INVALID_URI", "images[0].uri: is a data: URI of \"image/png\" but its bytes are image/jpeg; set to image/jpeg",
-               image(kJpeg, "", "image/png", true)},
-              {"INVALID_URI", "images[0].uri: is a data: URI of \"application/octet-stream\" but its bytes are image/png; set to image/png",
-               image(kPng1x1, "image/png", "application/octet-stream", true)},
-              {"IMAGE_MIME_TYPE_INVALID", "images[0].mimeType: is \"image/png\" but the image's bytes are image/jpeg; set to image/jpeg",
-               image(kJpeg, "image/png", "image/jpeg", true)},
-              // a WebP (of an EXT_texture_webp texture): the media type follows the bytes whatever they are
-              {"INVALID_URI", "images[0].uri: is a data: URI of \"image/png\" but its bytes are image/webp; set to image/webp",
-               [](Model& m) {
-                   image(kWebp, "", "image/png")(m);
-                   m.json["textures"] = Json::array({Json{{"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}}});
-                   m.json["extensionsUsed"] = {"EXT_texture_webp"};
-               }}});
-    // Bytes of no type the validator knows are an invalid data: URI whatever it says, an
-    // unrecognized image (a warning) in a bufferView: moved into one, where the media type names
-    // an image type, else refused.
-    repairedAll({{"INVALID_URI",
+                  image(kJpeg, "", "image/png", true)},
+                 {"INVALID_URI", "images[0].uri: is a data: URI of \"application/octet-stream\" but its bytes are image/png; set to image/png",
+                  image(kPng1x1, "image/png", "application/octet-stream", true)},
+                 {"IMAGE_MIME_TYPE_INVALID", "images[0].mimeType: is \"image/png\" but the image's bytes are image/jpeg; set to image/jpeg",
+                  image(kJpeg, "image/png", "image/jpeg", true)},
+                 // a WebP (of an EXT_texture_webp texture): the media type follows the bytes whatever they are
+                 {"INVALID_URI", "images[0].uri: is a data: URI of \"image/png\" but its bytes are image/webp; set to image/webp",
+                  [](Model& m) {
+                      image(kWebp, "", "image/png")(m);
+                      m.json["textures"] = Json::array({Json{{"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}}});
+                      m.json["extensionsUsed"] = {"EXT_texture_webp"};
+                  }},
+                 // Bytes of no type the validator knows are an invalid data: URI whatever it says, an
+                 // unrecognized image (a warning) in a bufferView: moved into one, where the media
+                 // type names an image type, else refused (below).
+                 {"INVALID_URI",
                   "images[0].uri: the data: URI's 20 bytes are no image the validator knows (PNG, JPEG, WebP or KTX2), as a data: URI's "
                   "must be; moved into bufferViews[3]",
                   image(std::string(20, 'x'), "", "image/png", true)}});

@@ -129,36 +129,38 @@ TEST_CASE("images: a KTX2 image that a texture's core source names is copied, no
 TEST_CASE("images: bytes that only begin like a PNG, or a signature in under 14 bytes, get their type from the file name") {
     if (!samplesPresent()) return;
     const std::string kHalfSignature = std::string("\x89PNG", 4) + "0123456789ab", kShort = std::string("\x89PNG\r\n\x1a\n", 8) + "01234";
-    TempDir top;
-    std::vector<std::string> outputs;
-    for (const std::string& bytes : {kHalfSignature, kShort})
-        for (const std::string name : {"tex.dat", "tex.png"}) {
-            CAPTURE(bytes.size());
-            CAPTURE(name);
-            const std::string dir = top / (std::to_string(bytes.size()) + name);
-            fs::create_directories(dir + "/in");
-            fs::create_directories(dir + "/out");
-            Json j = Json::parse(readBytes(sample("two_materials.gltf")));
-            j["images"] = Json::array({{{"uri", name}}});
-            j["textures"] = Json::array({{{"source", 0}}});
-            writeBytes(dir + "/in/scene.gltf", j.dump());
-            fs::copy_file(sample("two_materials.bin"), dir + "/in/two_materials.bin");
-            writeBytes(dir + "/in/" + name, bytes);
-            Run r = runCli("-q " + quote(dir + "/in/scene.gltf") + " -o " + quote(dir + "/out/o.glb"));
-            REQUIRE_MESSAGE(r.code == 0, r.out);
-            Gltf g(dir + "/out/o.glb");
-            const Json& image = g.doc["images"][0];
-            if (name == "tex.png") {
-                CHECK(image["mimeType"] == "image/png");
-                CHECK(g.imageBytes(0) == bytes);
-                CHECK(listDir(dir + "/out") == std::set<std::string>{"o.glb"});
-            } else {
-                CHECK(image == Json{{"uri", "tex.dat"}});
-                CHECK(listDir(dir + "/out") == std::set<std::string>{"o.glb", "tex.dat"});
-            }
-            outputs.push_back(dir + "/out/o.glb");
+    // One input, four images: each of the two byte strings named .dat and .png.
+    const std::vector<std::pair<std::string, std::string>> images = {
+        {"half.dat", kHalfSignature}, {"half.png", kHalfSignature}, {"short.dat", kShort}, {"short.png", kShort}};
+    TempDir dir;
+    fs::create_directories(dir.path / "in");
+    fs::create_directories(dir.path / "out");
+    Json j = Json::parse(readBytes(sample("two_materials.gltf")));
+    j["images"] = Json::array();
+    j["textures"] = Json::array();
+    for (const auto& [name, bytes] : images) {
+        j["images"].push_back({{"uri", name}});
+        j["textures"].push_back({{"source", j["textures"].size()}});
+        writeBytes(dir / ("in/" + name), bytes);
+    }
+    writeBytes(dir / "in/scene.gltf", j.dump());
+    fs::copy_file(sample("two_materials.bin"), dir / "in/two_materials.bin");
+    Run r = runCli("-q " + quote(dir / "in/scene.gltf") + " -o " + quote(dir / "out/o.glb"));
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    CHECK(listDir(dir.path / "out") == std::set<std::string>{"o.glb", "half.dat", "short.dat"});
+    Gltf g(dir / "out/o.glb");
+    for (size_t i = 0; i < images.size(); ++i) {
+        const auto& [name, bytes] = images[i];
+        CAPTURE(name);
+        const Json& image = g.doc["images"][i];
+        if (ext(name) == ".png") {
+            CHECK(image["mimeType"] == "image/png");
+            CHECK(g.imageBytes(i) == bytes);
+        } else {
+            CHECK(image == Json{{"uri", name}});
         }
-    checkValid(outputs);  // one validator run
+    }
+    checkValid({dir / "out/o.glb"});
 }
 
 TEST_CASE("images: --print-outputs lists exactly the files the run then writes (what a build system declares)") {
