@@ -657,7 +657,7 @@ TEST_CASE("bad data: an inverse bind matrix whose last row is not (0, 0, 0, 1) i
 
 // ---- IMAGE_MIME_TYPE_INVALID: repaired ----
 // An image in a bufferView whose mimeType says another type than its bytes gets the type of its
-// bytes (PNG or JPEG, the types a texture's core source allows), with a warning: the JSON alone
+// bytes (PNG, JPEG or WebP, the types the validator reads), with a warning: the JSON alone
 // changes. An external image embedded into a .glb takes the type of its bytes too.
 
 namespace {
@@ -770,7 +770,7 @@ void repairedAll(const std::vector<DataCase>& cases) {
 
 }  // namespace
 
-TEST_CASE("bad data: a data: URI image whose media type or mimeType differs from its bytes gets its bytes' type") {
+TEST_CASE("bad data: an image whose data: URI media type or mimeType differs from its bytes gets its bytes' type") {
     repairedAll({{"INVALID_URI", "images[0].uri: is a data: URI of \"image/png\" but its bytes are image/jpeg; set to image/jpeg",
                   image(kJpeg, "", "image/png", true)},
                  {"INVALID_URI", "images[0].uri: is a data: URI of \"application/octet-stream\" but its bytes are image/png; set to image/png",
@@ -781,6 +781,13 @@ TEST_CASE("bad data: a data: URI image whose media type or mimeType differs from
                  {"INVALID_URI", "images[0].uri: is a data: URI of \"image/png\" but its bytes are image/webp; set to image/webp",
                   [](Model& m) {
                       image(kWebp, "", "image/png")(m);
+                      m.json["textures"] = Json::array({Json{{"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}}});
+                      m.json["extensionsUsed"] = {"EXT_texture_webp"};
+                  }},
+                 // a WebP in a bufferView, declared PNG (of an EXT_texture_webp texture): the mimeType too
+                 {"IMAGE_MIME_TYPE_INVALID", "images[0].mimeType: is \"image/png\" but the image's bytes are image/webp; set to image/webp",
+                  [](Model& m) {
+                      image(kWebp, "image/png")(m);
                       m.json["textures"] = Json::array({Json{{"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}}});
                       m.json["extensionsUsed"] = {"EXT_texture_webp"};
                   }},

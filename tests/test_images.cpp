@@ -150,7 +150,7 @@ TEST_CASE("images: bytes that only begin like a PNG, or a signature in under 14 
     CHECK(listDir(dir.path / "out") == std::set<std::string>{"o.glb", "half.dat", "short.dat"});
     Gltf g(dir / "out/o.glb");
     for (size_t i = 0; i < images.size(); ++i) {
-        const auto& [name, bytes] = images[i];
+        const std::string &name = images[i].first, &bytes = images[i].second;
         CAPTURE(name);
         const Json& image = g.doc["images"][i];
         if (ext(name) == ".png") {

@@ -193,8 +193,8 @@ using ImageUriReader = std::function<bool(size_t image, uint64_t max_bytes, std:
 // URI's media type other than its bytes' type (INVALID_URI) is set to it, a data: URI of bytes
 // of no type the validator knows moves into a new bufferView (where its media type names an image
 // type, else Error(Input)), and a mimeType that contradicts the bytes (IMAGE_MIME_TYPE_INVALID)
-// gets their type where that is PNG or JPEG, each repair with a warning. Run once the buffers are
-// read and every view is checked to lie inside its buffer.
+// gets their type where that is PNG, JPEG or WebP, each repair with a warning. Run once the
+// buffers are read and every view is checked to lie inside its buffer.
 void repairImageTypes(Document& doc, const ImageUriReader& read_uri);
 
 // The n elements of `elem` bytes at byte offset `offset` of bufferViews[view]: "" with *data

@@ -1629,11 +1629,13 @@ void repairImageTypes(Document& doc, const ImageUriReader& read_uri) {
                 image["uri"] = "data:" + type + (end == std::string::npos ? std::string() : u.substr(end));
             }
         }
-        // A declared mimeType that contradicts the bytes (IMAGE_MIME_TYPE_INVALID): PNG and JPEG
-        // only, the types a texture's core source allows, so the repair never makes a texture
-        // invalid; other mismatches stay, and the validator names them.
+        // A declared mimeType that contradicts the bytes (IMAGE_MIME_TYPE_INVALID): PNG, JPEG and
+        // WebP, the types the validator reads. A WebP under a texture's core source is an error
+        // whatever is declared (IMAGE_NON_ENABLED_MIME_TYPE), under EXT_texture_webp the repair
+        // makes it valid. Not KTX2, which the validator does not read (so no mismatch), while a
+        // core source declared KTX2 would be TEXTURE_INVALID_IMAGE_MIME_TYPE.
         const Json* mime = member(image, "mimeType");
-        if (!mime || !mime->is_string() || (type != "image/png" && type != "image/jpeg") || *mime == type) continue;
+        if (!mime || !mime->is_string() || (type != "image/png" && type != "image/jpeg" && type != "image/webp") || *mime == type) continue;
         doc.warnings.push_back(located(doc.path, where + ".mimeType",
                                        "is \"" + mime->get<std::string>() + "\" but the image's bytes are " + type + "; set to " + type));
         image["mimeType"] = type;
