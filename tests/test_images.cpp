@@ -121,6 +121,48 @@ TEST_CASE("images: a KTX2 image that a texture's core source names is copied, no
     CHECK(listDir(dir.path / "out").empty());
 }
 
+// An embedded image's mimeType is its bytes' type where the validator reads one (the full
+// signature, in at least 14 bytes: imageMagicType), else its file's extension (imageMimeType).
+// Bytes that only start as a PNG's do, or a signature in fewer than 14 bytes, show no type: named
+// .png the image is embedded as a PNG, named otherwise it is copied, not embedded (a bufferView's
+// image needs a mimeType), and the output is valid either way.
+TEST_CASE("images: bytes that only begin like a PNG, or a signature in under 14 bytes, get their type from the file name") {
+    if (!samplesPresent()) return;
+    const std::string kHalfSignature = std::string("\x89PNG", 4) + "0123456789ab", kShort = std::string("\x89PNG\r\n\x1a\n", 8) + "01234";
+    // One input, four images: each of the two byte strings named .dat and .png.
+    const std::vector<std::pair<std::string, std::string>> images = {
+        {"half.dat", kHalfSignature}, {"half.png", kHalfSignature}, {"short.dat", kShort}, {"short.png", kShort}};
+    TempDir dir;
+    fs::create_directories(dir.path / "in");
+    fs::create_directories(dir.path / "out");
+    Json j = Json::parse(readBytes(sample("two_materials.gltf")));
+    j["images"] = Json::array();
+    j["textures"] = Json::array();
+    for (const auto& [name, bytes] : images) {
+        j["images"].push_back({{"uri", name}});
+        j["textures"].push_back({{"source", j["textures"].size()}});
+        writeBytes(dir / ("in/" + name), bytes);
+    }
+    writeBytes(dir / "in/scene.gltf", j.dump());
+    fs::copy_file(sample("two_materials.bin"), dir / "in/two_materials.bin");
+    Run r = runCli("-q " + quote(dir / "in/scene.gltf") + " -o " + quote(dir / "out/o.glb"));
+    REQUIRE_MESSAGE(r.code == 0, r.out);
+    CHECK(listDir(dir.path / "out") == std::set<std::string>{"o.glb", "half.dat", "short.dat"});
+    Gltf g(dir / "out/o.glb");
+    for (size_t i = 0; i < images.size(); ++i) {
+        const std::string &name = images[i].first, &bytes = images[i].second;
+        CAPTURE(name);
+        const Json& image = g.doc["images"][i];
+        if (ext(name) == ".png") {
+            CHECK(image["mimeType"] == "image/png");
+            CHECK(g.imageBytes(i) == bytes);
+        } else {
+            CHECK(image == Json{{"uri", name}});
+        }
+    }
+    checkValid({dir / "out/o.glb"});
+}
+
 TEST_CASE("images: --print-outputs lists exactly the files the run then writes (what a build system declares)") {
     if (!samplesPresent()) return;
     TempDir dir;
