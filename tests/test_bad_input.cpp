@@ -718,24 +718,31 @@ TEST_CASE("bad input: implicit-zero indices, strips and fans are budgeted at the
     }
 }
 
-TEST_CASE("bad input: an integer attribute over a wide range is budgeted for Draco's entropy coder") {
+TEST_CASE("bad input: an UNSIGNED_INT attribute is refused; an integer attribute's range is budgeted for Draco") {
     BadCase c;
     Model m = gridModel();
     size_t n = m.json["accessors"][0]["count"];
+    // glTF allows UNSIGNED_INT for indices only (MESH_PRIMITIVE_ATTRIBUTES_ACCESSOR_UNSIGNED_INT):
+    // the output would carry the attribute as read, so the input is refused, --draco or not.
     std::vector<uint32_t> ids(n);
     for (size_t i = 0; i < n; ++i) ids[i] = uint32_t(i * 53000000u);  // 0 .. 4.24e9
-    int v = m.view(bytesOf(ids), 34962);
-    int a = m.accessor(v, 5125, "SCALAR", n);
-    m.json["meshes"][0]["primitives"][0]["attributes"]["_ID"] = a;
+    m.json["meshes"][0]["primitives"][0]["attributes"]["_ID"] = m.accessor(m.view(bytesOf(ids), 34962), 5125, "SCALAR", n);
     c.gltf(m);
     CHECK(fs::file_size(c.input) < 2048);
-    c.fails(2, "model.gltf: meshes[0].primitives[0].attributes._ID: integer values from 0 to 4240000000 need about 67.84 GB for Draco's entropy coder, over the --max-memory budget of 1.07 GB", "--draco --max-memory 1G");
-    // A narrow range is fine (unsigned short: glTF allows no UNSIGNED_INT attribute).
-    std::vector<uint16_t> narrow(n);
-    for (size_t i = 0; i < n; ++i) narrow[i] = uint16_t(60000 + i);
+    const std::string u32 = "model.gltf: meshes[0].primitives[0].attributes._ID: accessors[3]: SCALAR UNSIGNED_INT is not a format glTF "
+                            "allows for a vertex attribute: UNSIGNED_INT is for indices only";
+    c.fails(2, u32);
+    c.fails(2, u32, "--draco --max-memory 1G");
+    // Draco's entropy coder sizes its tables by the range: unsigned shorts over 0 .. 65535 need
+    // about 8 x 2 x 65536 bytes, over a budget of 512 KiB; a narrow range fits.
+    std::vector<uint16_t> wide(n), narrow(n);
+    for (size_t i = 0; i < n; ++i) wide[i] = uint16_t(i == 0 ? 0 : i == 1 ? 65535 : i), narrow[i] = uint16_t(60000 + i);
+    m.json["meshes"][0]["primitives"][0]["attributes"]["_ID"] = m.accessor(m.view(bytesOf(wide), 34962), 5123, "SCALAR", n);
+    c.gltf(m);
+    c.fails(2, "model.gltf: meshes[0].primitives[0].attributes._ID: integer values from 0 to 65535 need about", "--draco --max-memory 512K");
     m.json["meshes"][0]["primitives"][0]["attributes"]["_ID"] = m.accessor(m.view(bytesOf(narrow), 34962), 5123, "SCALAR", n);
     c.gltf(m);
-    c.succeeds("--draco --max-memory 1G");
+    c.succeeds("--draco --max-memory 512K");
 }
 
 TEST_CASE("bad input: a buffer whose byteLength is larger than its file") {

@@ -99,9 +99,10 @@ bool usesGrid(const DracoAttribute& a) {
 // when it cannot go into Draco.
 // Draco stores integer attributes losslessly, and its entropy coder sizes its tables by the
 // largest symbol: about 8 bytes for each value of twice the attribute's range (prediction
-// residuals, signed). A JOINTS_0 of bytes needs 4 KB; UNSIGNED_INT ids spread over 2^32 would
-// need 68 GB (issue 22 measured 3.9-6.8 GB in use under --max-memory 1G). Budgeted here, before any
-// encoding, against --max-memory.
+// residuals, signed). A JOINTS_0 of bytes needs 4 KB, unsigned shorts over their whole range 1 MB;
+// UNSIGNED_INT ids spread over 2^32 would need 68 GB (issue 22 measured 3.9-6.8 GB in use under
+// --max-memory 1G), but the input check now refuses those (glTF keeps UNSIGNED_INT for indices).
+// Budgeted here, before any encoding, against --max-memory.
 void checkIntegerRange(const Document& doc, const std::string& object, const std::string& semantic, const AccessorData& a,
                        const LodOptions& options) {
     if (a.component_type == kGltfFloat || a.count == 0) return;

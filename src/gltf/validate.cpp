@@ -315,8 +315,11 @@ private:
 
     // The formats glTF allows per attribute semantic (MESH_PRIMITIVE_ATTRIBUTES_ACCESSOR_INVALID_FORMAT,
     // the Khronos validator's tables), widened by KHR_mesh_quantization; morph targets have their
-    // own; custom attributes (_NAME), and JOINTS_n/WEIGHTS_n of a morph target, may have any.
+    // own; custom attributes (_NAME), and JOINTS_n/WEIGHTS_n of a morph target, may have any, but
+    // a primitive's attributes not UNSIGNED_INT, which glTF allows for indices only
+    // (MESH_PRIMITIVE_ATTRIBUTES_ACCESSOR_UNSIGNED_INT; the validator does not look at targets).
     static bool formatAllowed(const std::string& semantic, const std::string& type, int ct, bool norm, bool morph, bool quantization) {
+        if (ct == kGltfUnsignedInt && !morph) return false;
         const bool f = ct == kGltfFloat && !norm, b = ct == kGltfByte, ub = ct == kGltfUnsignedByte, s = ct == kGltfShort,
                    us = ct == kGltfUnsignedShort, small = b || ub || s || us;
         const std::string name = semantic.substr(0, semantic.find('_'));
@@ -355,6 +358,7 @@ private:
         const std::string& type = acc["type"].get_ref<const std::string&>();
         bool norm = acc.value("normalized", false);
         if (formatAllowed(semantic, type, ct, norm, morph, quantization_)) return;
+        if (ct == kGltfUnsignedInt && !morph) return bad(where, formatName(acc) + " is not a format glTF allows for a vertex attribute: UNSIGNED_INT is for indices only");
         bool with_quantization = !quantization_ && formatAllowed(semantic, type, ct, norm, morph, true);
         bad(where, formatName(acc) + " is not a format glTF allows for " +
                        (morph ? "a morph target's " : "") + semantic.substr(0, semantic.find('_')) +
