@@ -829,6 +829,38 @@ TEST_CASE("bad data: an image whose header the validator finds cut short or malf
              false);
 }
 
+TEST_CASE("bad data: a WebP image without EXT_texture_webp, or a texture's core source neither PNG nor JPEG, is refused") {
+    // glTF allows WebP only with EXT_texture_webp, and a texture's core source only PNG or JPEG
+    // (other types go in an extension's source); the output would repeat either.
+    runCases({{"IMAGE_NON_ENABLED_MIME_TYPE",
+               "images[0]: is a WebP image, which glTF allows only with EXT_texture_webp, and the file does not use that extension",
+               image(kWebp, "image/webp")},
+              {"TEXTURE_INVALID_IMAGE_MIME_TYPE",
+               "textures[0].source: images[0] is image/webp, but a texture's core source must be PNG or JPEG",
+               [](Model& m) {
+                   image(kWebp, "image/webp", nullptr, true)(m);
+                   m.json["extensionsUsed"] = {"EXT_texture_webp"};
+               }},
+              {"TEXTURE_INVALID_IMAGE_MIME_TYPE", "textures[0].source: images[0] is image/ktx2, but a texture's core source must be PNG or JPEG",
+               image(kKtx2, "image/ktx2", nullptr, true)}},
+             false);
+    // Under the extension's source, with the extension used, a WebP is valid, and so is the output.
+    repairedAll({{"", "", [](Model& m) {
+                      image(kWebp, "image/webp")(m);
+                      m.json["textures"] = Json::array({Json{{"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}}});
+                      m.json["extensionsUsed"] = {"EXT_texture_webp"};
+                  }}});
+    // A KTX2 file under a core source with no mimeType is an unrecognized format to the validator
+    // (a warning, as in the corpus' AnisotropyBarnLamp), not a KTX2 source: accepted.
+    Model m = gridModel();
+    m.json["images"] = Json::array({Json{{"uri", "tex.ktx2"}}});
+    m.json["textures"] = Json::array({Json{{"source", 0}}});
+    Case c;
+    c.gltf(m);
+    writeBytes(c.tmp / "tex.ktx2", kKtx2);
+    c.succeeds();
+}
+
 TEST_CASE("bad data: image bytes the validator does not read past are accepted") {
     // A PNG cut within its IDAT chunk, a KTX2 of its signature only (no error in either: the
     // validator reads up to the first IDAT, and no KTX2), a JPEG of its frame header.

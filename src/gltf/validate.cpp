@@ -1553,6 +1553,7 @@ void repairImageTypes(Document& doc, const ImageUriReader& read_uri) {
     if (!json.contains("images") || !json["images"].is_array()) return;
     // An external file's first 64 KiB hold its header, but for rare large chunks before it.
     constexpr uint64_t kHeadBytes = 64 << 10;
+    std::vector<std::string> sniffed(json["images"].size());  // each image's type by its bytes
     for (size_t i = 0; i < json["images"].size(); ++i) {
         Json& image = json["images"][i];
         const Json* views = member(json, "bufferViews");  // looked up anew: a repair below can add the member
@@ -1592,6 +1593,7 @@ void repairImageTypes(Document& doc, const ImageUriReader& read_uri) {
             continue;
         }
         const std::string type = imageMagicType(bytes, size_t(n));
+        sniffed[i] = type;
         // What the validator finds in the header (IMAGE_UNEXPECTED_EOS, IMAGE_DATA_INVALID) would
         // be an error in the output, which carries the image as read; the bytes that are missing
         // or wrong cannot be made up, so refused.
@@ -1643,6 +1645,37 @@ void repairImageTypes(Document& doc, const ImageUriReader& read_uri) {
         doc.warnings.push_back(located(doc.path, where + ".mimeType",
                                        "is \"" + mime->get<std::string>() + "\" but the image's bytes are " + type + "; set to " + type));
         image["mimeType"] = type;
+    }
+    // An image's type as the validator takes it: the declared one, else its bytes' where it reads
+    // them (PNG, JPEG, WebP; KTX2 bytes are an unrecognized format to it, a warning).
+    auto typeOf = [&](size_t i) {
+        const Json* mime = member(json["images"][i], "mimeType");
+        if (mime && mime->is_string()) return mime->get<std::string>();
+        return sniffed[i] == "image/ktx2" ? std::string() : sniffed[i];
+    };
+    // A WebP image needs EXT_texture_webp (IMAGE_NON_ENABLED_MIME_TYPE), and a texture's core
+    // source must be PNG or JPEG (TEXTURE_INVALID_IMAGE_MIME_TYPE): the output would carry both
+    // as read, and which extension was meant is a guess, so refused. Declared or used: a use
+    // the declarations lack is added later (repairDocument).
+    std::vector<std::string> used;
+    usedExtensions(json, 0, &used);
+    for (const Json& name : json.value("extensionsUsed", Json::array()))
+        if (name.is_string()) used.push_back(name.get<std::string>());
+    bool webp = std::find(used.begin(), used.end(), "EXT_texture_webp") != used.end();
+    for (size_t i = 0; i < json["images"].size(); ++i)
+        if (typeOf(i) == "image/webp" && !webp)
+            fail(ErrorKind::Input, doc.path, item("images", int64_t(i)),
+                 "is a WebP image, which glTF allows only with EXT_texture_webp, and the file does not use that extension");
+    const Json* textures = member(json, "textures");
+    if (!textures || !textures->is_array()) return;
+    for (size_t t = 0; t < textures->size(); ++t) {
+        const Json* source = (*textures)[t].is_object() ? member((*textures)[t], "source") : nullptr;
+        if (!source || !source->is_number_unsigned() || source->get<uint64_t>() >= json["images"].size()) continue;
+        std::string type = typeOf(size_t(source->get<uint64_t>()));
+        if (!type.empty() && type != "image/png" && type != "image/jpeg")
+            fail(ErrorKind::Input, doc.path, item("textures", int64_t(t)) + ".source",
+                 item("images", source->get<int64_t>()) + " is " + type +
+                     ", but a texture's core source must be PNG or JPEG (an extension's source holds other types)");
     }
 }
 
