@@ -3,6 +3,7 @@
 
 #include "meshopt_io.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cctype>
 #include <cmath>
@@ -216,6 +217,18 @@ double rawComponent(const AccessorData& a, size_t i, uint32_t j) {
         case kGltfUnsignedShort: { uint16_t v; memcpy(&v, p, 2); return v; }
         case kGltfUnsignedInt: { uint32_t v; memcpy(&v, p, 4); return v; }
         default: { float v; memcpy(&v, p, 4); return v; }
+    }
+}
+
+double componentValue(const AccessorData& a, size_t i, uint32_t j) {
+    double v = rawComponent(a, i, j);
+    if (!a.normalized) return v;
+    switch (a.component_type) {
+        case kGltfByte: return std::max(v / 127, -1.0);
+        case kGltfUnsignedByte: return v / 255;
+        case kGltfShort: return std::max(v / 32767, -1.0);
+        case kGltfUnsignedShort: return v / 65535;
+        default: return v;
     }
 }
 

@@ -214,6 +214,9 @@ AccessorData gatherElements(const AccessorData& a, const std::vector<uint32_t>& 
 
 // Component j of element i as a number: the stored value, not normalized.
 double rawComponent(const AccessorData& a, size_t i, uint32_t j);
+// Component j of element i as glTF maps it: the stored value, or for a normalized accessor of
+// integers v / (2^bits - 1) unsigned and max(v / (2^(bits-1) - 1), -1) signed.
+double componentValue(const AccessorData& a, size_t i, uint32_t j);
 // Sets accessor.min / accessor.max to the stored values of a (integers as integers, as the spec
 // wants also for normalized accessors).
 void setBounds(Json& accessor, const AccessorData& a);

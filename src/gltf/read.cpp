@@ -723,19 +723,9 @@ AccessorData readAccessor(const Document& doc, int64_t index) {
 std::vector<float> positionsAsFloat(const AccessorData& a, const std::string& where) {
     if (a.type != "VEC3") fail(ErrorKind::Input, where, "", "POSITION is " + a.type + ", not VEC3");
     std::vector<float> out(a.count * 3);
-    double scale = 1.0, lo = -1e300;
-    if (a.normalized) {
-        switch (a.component_type) {
-            case kGltfByte: scale = 1.0 / 127; lo = -1; break;
-            case kGltfUnsignedByte: scale = 1.0 / 255; break;
-            case kGltfShort: scale = 1.0 / 32767; lo = -1; break;
-            case kGltfUnsignedShort: scale = 1.0 / 65535; break;
-            default: break;
-        }
-    }
     for (size_t i = 0; i < a.count; ++i)
         for (uint32_t j = 0; j < 3; ++j) {
-            float v = float(std::max(rawComponent(a, i, j) * scale, lo));
+            float v = float(componentValue(a, i, j));
             if (!std::isfinite(v)) fail(ErrorKind::Input, where, "", "POSITION " + std::to_string(i) + " is not finite");
             out[i * 3 + j] = v;
         }

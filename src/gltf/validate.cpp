@@ -239,8 +239,7 @@ private:
             return;
         if (!decoded(a) || !units_checked_.insert(a).second) return;
         AccessorData d = readAccessor(doc_, a);
-        double scale = ct == kGltfByte ? 1.0 / 127 : ct == kGltfShort ? 1.0 / 32767 : 1.0;
-        auto value = [&](size_t i, uint32_t j) { return ct == kGltfFloat ? rawComponent(d, i, j) : std::max(rawComponent(d, i, j) * scale, -1.0); };
+        auto value = [&](size_t i, uint32_t j) { return componentValue(d, i, j); };
         for (size_t i = 0; i < d.count; ++i) {
             double x = value(i, 0), y = value(i, 1), z = value(i, 2);
             double length = std::sqrt(x * x + y * y + z * z);
@@ -785,20 +784,11 @@ private:
         if (references_only_ || acc["type"] != "VEC4" || (!member(acc, "bufferView") && !member(acc, "sparse")) ||
             !rotations_checked_.emplace(a, cubic).second)
             return;
-        int ct = int(acc["componentType"].get<int64_t>());
-        double scale = !acc.value("normalized", false) ? 1.0
-                       : ct == kGltfByte              ? 1.0 / 127
-                       : ct == kGltfUnsignedByte      ? 1.0 / 255
-                       : ct == kGltfShort             ? 1.0 / 32767
-                       : ct == kGltfUnsignedShort     ? 1.0 / 65535
-                                                      : 1.0;
-        bool is_signed = ct == kGltfByte || ct == kGltfShort;
         AccessorData d = readAccessor(doc_, a);
         for (size_t i = cubic ? 1 : 0; i < d.count; i += cubic ? 3 : 1) {
             double sum = 0;
             for (uint32_t j = 0; j < 4; ++j) {
-                double v = rawComponent(d, i, j) * scale;
-                if (scale != 1.0 && is_signed) v = std::max(v, -1.0);
+                double v = componentValue(d, i, j);
                 sum += v * v;
             }
             double length = std::sqrt(sum);
