@@ -338,11 +338,20 @@ double segmentDistance2(D3 p, D3 a, D3 b) {
     return dot(d, d);
 }
 
-// Original border segments binned by the x of their lower end, so that a query skips those whose
-// x range is farther than the best distance so far (border loops are sparse in any direction).
+// Original border segments, each stored with its lower x first and sorted by that x, so that a
+// query skips those whose x range is farther than the best distance so far.
 struct SegmentIndex {
-    std::vector<std::pair<D3, D3>> segs;  // sorted by min x
+    std::vector<std::pair<D3, D3>> segs;  // first.x <= second.x, sorted by first.x
     std::vector<double> max_len;          // the largest x extent of the segments up to each index
+
+    void build(std::vector<std::pair<D3, D3>> s) {
+        for (auto& sg : s)
+            if (sg.second.x < sg.first.x) std::swap(sg.first, sg.second);
+        std::sort(s.begin(), s.end(), [](const std::pair<D3, D3>& p, const std::pair<D3, D3>& q) { return p.first.x < q.first.x; });
+        segs = std::move(s);
+        double run = 0;
+        for (const auto& sg : segs) max_len.push_back(run = std::max(run, sg.second.x - sg.first.x));
+    }
 
     double distance(D3 p) const {
         double best = INFINITY;
@@ -350,18 +359,15 @@ struct SegmentIndex {
         // From the first segment starting at or right of p.x: rightwards until they start farther
         // than the best distance, leftwards until none before can reach back to within it.
         size_t mid = size_t(std::lower_bound(segs.begin(), segs.end(), p.x,
-                                             [](const std::pair<D3, D3>& s, double x) {
-                                                 return std::min(s.first.x, s.second.x) < x;
-                                             }) -
+                                             [](const std::pair<D3, D3>& s, double x) { return s.first.x < x; }) -
                             segs.begin());
         for (size_t i = mid; i < segs.size(); ++i) {
-            double lo = std::min(segs[i].first.x, segs[i].second.x);
-            if (lo - p.x > std::sqrt(best)) break;
+            if (segs[i].first.x - p.x > std::sqrt(best)) break;
             best = std::min(best, segmentDistance2(p, segs[i].first, segs[i].second));
         }
         for (size_t i = mid; i-- > 0;) {
-            // Every segment up to i ends at or before its min x + max_len[i] <= this one's.
-            if (p.x - (std::min(segs[i].first.x, segs[i].second.x) + max_len[i]) > std::sqrt(best)) break;
+            // Every segment up to i ends at or before its first.x + max_len[i] <= this one's.
+            if (p.x - (segs[i].first.x + max_len[i]) > std::sqrt(best)) break;
             best = std::min(best, segmentDistance2(p, segs[i].first, segs[i].second));
         }
         return std::sqrt(best);
@@ -453,13 +459,10 @@ BorderEdges newBorderEdges(const MeshView& original, const MeshView& level) {
     for (int s = 0; s < 2; ++s)
         for (uint32_t i = 0; i < ids[s].size(); ++i)
             if (ids[s][i] != UINT32_MAX) readPosition(*views[s], i, at[ids[s][i]]);
+    std::vector<std::pair<D3, D3>> border;
+    for (uint64_t e : a.borders) border.push_back({at[uint32_t(e >> 32)], at[uint32_t(e)]});
     SegmentIndex index;
-    for (uint64_t e : a.borders) index.segs.push_back({at[uint32_t(e >> 32)], at[uint32_t(e)]});
-    std::sort(index.segs.begin(), index.segs.end(), [](const std::pair<D3, D3>& p, const std::pair<D3, D3>& q) {
-        return std::min(p.first.x, p.second.x) < std::min(q.first.x, q.second.x);
-    });
-    double run = 0;
-    for (const auto& sg : index.segs) index.max_len.push_back(run = std::max(run, std::fabs(sg.first.x - sg.second.x)));
+    index.build(std::move(border));
     for (uint64_t e : b.borders) {
         if (std::binary_search(a.borders.begin(), a.borders.end(), e)) continue;
         ++r.new_border_edges;
