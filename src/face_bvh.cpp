@@ -13,6 +13,15 @@ constexpr uint32_t kLeaf = 4;  // faces per leaf at most
 
 inline float dot3(const float* a, const float* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
+inline float boxBoxDistance2(const float alo[3], const float ahi[3], const float blo[3], const float bhi[3]) {
+    float d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+        float d = blo[a] > ahi[a] ? blo[a] - ahi[a] : alo[a] > bhi[a] ? alo[a] - bhi[a] : 0.0f;
+        d2 += d * d;
+    }
+    return d2;
+}
+
 inline float boxDistance2(const FaceBvh::Node& n, const float p[3]) {
     float d2 = 0;
     for (int a = 0; a < 3; ++a) {
@@ -62,7 +71,7 @@ float pointTriangleDistance(const float p[3], const float a[3], const float b[3]
 }
 
 FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* positions, size_t stride,
-                     size_t* scratch_bytes) {
+                     size_t* scratch_bytes, uint8_t* on_face) {
     FaceBvh bvh;
     std::vector<float> corners, centroids, normals;
     corners.reserve(face_count * 9);
@@ -75,6 +84,8 @@ FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* po
         float len = std::sqrt(dot3(n, n));
         if (!(len > 0) || !std::isfinite(len)) continue;
         corners.insert(corners.end(), c, c + 9);
+        if (on_face)
+            for (int k = 0; k < 3; ++k) on_face[indices[3 * f + k]] = 1;
         for (int a = 0; a < 3; ++a) normals.push_back(n[a] / len);
         for (int a = 0; a < 3; ++a) centroids.push_back((c[a] + c[3 + a] + c[6 + a]) * (1.0f / 3.0f));
     }
@@ -83,17 +94,20 @@ FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* po
     std::vector<uint32_t> order(n);
     for (uint32_t f = 0; f < n; ++f) order[f] = f;
     bvh.nodes.reserve(2 * (n / kLeaf) + 2);
-    bvh.nodes.push_back({{0, 0, 0}, {0, 0, 0}, 0, n});
+    bvh.nodes.push_back({{0, 0, 0}, {0, 0, 0}, 0, n, {0, 0, 0}, {0, 0, 0}});
     std::vector<uint32_t> stack{0};
     while (!stack.empty()) {
         uint32_t id = stack.back();
         stack.pop_back();
         uint32_t first = bvh.nodes[id].first, count = bvh.nodes[id].count;
-        float lo[3], hi[3], clo[3], chi[3];
-        for (int a = 0; a < 3; ++a) lo[a] = clo[a] = std::numeric_limits<float>::infinity(), hi[a] = chi[a] = -lo[a];
+        float lo[3], hi[3], clo[3], chi[3], nlo[3], nhi[3];
+        for (int a = 0; a < 3; ++a)
+            lo[a] = clo[a] = nlo[a] = std::numeric_limits<float>::infinity(), hi[a] = chi[a] = nhi[a] = -lo[a];
         for (uint32_t i = first; i < first + count; ++i) {
             uint32_t f = order[i];
             for (int a = 0; a < 3; ++a) {
+                nlo[a] = std::min(nlo[a], normals[3 * f + a]);
+                nhi[a] = std::max(nhi[a], normals[3 * f + a]);
                 for (int k = 0; k < 3; ++k) {
                     lo[a] = std::min(lo[a], corners[9 * f + 3 * k + a]);
                     hi[a] = std::max(hi[a], corners[9 * f + 3 * k + a]);
@@ -104,6 +118,10 @@ FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* po
         }
         memcpy(bvh.nodes[id].lo, lo, sizeof lo);
         memcpy(bvh.nodes[id].hi, hi, sizeof hi);
+        for (int a = 0; a < 3; ++a) {
+            bvh.nodes[id].nlo[a] = int8_t(std::max(-127.0f, std::floor(nlo[a] * 127.0f) - 1.0f));
+            bvh.nodes[id].nhi[a] = int8_t(std::min(127.0f, std::ceil(nhi[a] * 127.0f) + 1.0f));
+        }
         if (count <= kLeaf) continue;
         int axis = 0;
         for (int a = 1; a < 3; ++a)
@@ -117,8 +135,8 @@ FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* po
         uint32_t child = uint32_t(bvh.nodes.size());
         bvh.nodes[id].first = child;
         bvh.nodes[id].count = 0;
-        bvh.nodes.push_back({{0, 0, 0}, {0, 0, 0}, first, mid - first});
-        bvh.nodes.push_back({{0, 0, 0}, {0, 0, 0}, mid, first + count - mid});
+        bvh.nodes.push_back({{0, 0, 0}, {0, 0, 0}, first, mid - first, {0, 0, 0}, {0, 0, 0}});
+        bvh.nodes.push_back({{0, 0, 0}, {0, 0, 0}, mid, first + count - mid, {0, 0, 0}, {0, 0, 0}});
         stack.push_back(child);
         stack.push_back(child + 1);
     }
@@ -199,6 +217,39 @@ float nearestFaceAlignment(const FaceBvh& bvh, const float p[3], const float n[3
     }
     q.last = nearest_face;
     return best_cos;
+}
+
+bool facingAwayWithin(const FaceBvh& bvh, const float lo[3], const float hi[3], const float n[3], float reach) {
+    if (bvh.nodes.empty()) return false;
+    const float r2 = reach * reach;
+    uint32_t stack[64];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+        const FaceBvh::Node& node = bvh.nodes[stack[--top]];
+        if (boxBoxDistance2(node.lo, node.hi, lo, hi) > r2) continue;
+        // The least dot product of n with a normal in the node's component bounds; the bounds'
+        // extra step (1/127 a component) covers the rounding of a face's own dot3.
+        float least = 0;
+        for (int a = 0; a < 3; ++a) least += std::min(n[a] * node.nlo[a], n[a] * node.nhi[a]) * (1.0f / 127.0f);
+        if (least > 0) continue;
+        if (node.count == 0) {
+            stack[top++] = node.first;
+            stack[top++] = node.first + 1;
+            continue;
+        }
+        for (uint32_t f = node.first; f < node.first + node.count; ++f) {
+            if (!(dot3(n, &bvh.normals[3 * size_t(f)]) < 0)) continue;
+            const float* c = &bvh.corners[9 * size_t(f)];
+            float flo[3], fhi[3];
+            for (int a = 0; a < 3; ++a) {
+                flo[a] = std::min(c[a], std::min(c[3 + a], c[6 + a]));
+                fhi[a] = std::max(c[a], std::max(c[3 + a], c[6 + a]));
+            }
+            if (boxBoxDistance2(flo, fhi, lo, hi) <= r2) return true;
+        }
+    }
+    return false;
 }
 
 }  // namespace gltflod

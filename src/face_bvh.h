@@ -15,6 +15,9 @@ struct FaceBvh {
     struct Node {
         float lo[3], hi[3];
         uint32_t first, count;
+        // Bounds of the unit normals' components under the node, in 127ths, rounded outward by
+        // one more step (facingAwayWithin prunes the nodes all of whose faces face one way).
+        int8_t nlo[3], nhi[3];
     };
     std::vector<Node> nodes;
     std::vector<float> corners;  // 9 per face, in leaf order
@@ -24,9 +27,10 @@ struct FaceBvh {
 };
 
 // The faces (3 vertex ids each into positions, `stride` bytes apart) with non-zero area.
-// *scratch_bytes (when given): the most the build holds besides the result.
+// *scratch_bytes (when given): the most the build holds besides the result. on_face (when
+// given, one entry per vertex id): set to 1 for every corner of a face the tree holds.
 FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* positions, size_t stride,
-                     size_t* scratch_bytes = nullptr);
+                     size_t* scratch_bytes = nullptr, uint8_t* on_face = nullptr);
 
 // Distance from p to triangle (a, b, c): closest point by Voronoi regions (Ericson, RTCD 5.1.5).
 float pointTriangleDistance(const float p[3], const float a[3], const float b[3], const float c[3]);
@@ -47,5 +51,11 @@ struct FaceQuery {
 // to the first in leaf order). Returns the dot product of that face's normal with n, or 1 when the
 // set is empty. The answer depends on p, n and tol only, not on q's last face.
 float nearestFaceAlignment(const FaceBvh& bvh, const float p[3], const float n[3], float tol, FaceQuery& q);
+
+// Whether a face whose unit normal points away from n (dot3(n, normal) < 0, as
+// nearestFaceAlignment computes it) has its bounding box within `reach` of the box [lo, hi].
+// false proves that nearestFaceAlignment returns at least 0 at every point of the box whose
+// nearest face is within reach - tol of it: every face it weighs there faces n's way.
+bool facingAwayWithin(const FaceBvh& bvh, const float lo[3], const float hi[3], const float n[3], float reach);
 
 }  // namespace gltflod

@@ -160,6 +160,7 @@ struct MeshState {
     std::vector<uint32_t> complex_ids;                 // sorted
     std::vector<std::vector<uint32_t>> complex_corners;  // per complex vertex, live or dead
     FaceBvh surface;  // the input faces (SimplifyOptions::surface_orientation), read-only
+    std::vector<uint8_t> on_surface;  // per vertex: 1 when it is a corner of a face of `surface`
     std::vector<float> fold_area;  // per face: the area of its folded samples (surface_orientation)
     // Closed shells (SimplifyOptions::volume_weight): per vertex its shell (connected component
     // of faces), per shell its input volume, its volume now and the scale that turns a relative
@@ -257,6 +258,7 @@ private:
         Vec3 a, b, n;
         uint32_t face;
         float fold;  // foldChange: the area of its folded samples
+        bool on_surface;  // its corners are all corners of input faces (faceFold)
     };
     struct Placed {
         uint32_t point, face;
@@ -425,7 +427,7 @@ private:
         return sum;
     }
     double foldChange(Vec3 pt, double room);
-    double faceFold(Vec3 pt, Vec3 a, Vec3 b, Vec3 n);
+    double faceFold(Vec3 pt, Vec3 a, Vec3 b, Vec3 n, bool on_surface);
     void attachTracked();
     bool topologyAllows(uint32_t s, uint32_t t);
     bool seamEar(uint32_t t, uint32_t r) const;
@@ -546,9 +548,10 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
             for (size_t c = 0; c < ids.size(); ++c) ids[c] = corners_[c].v;
         }
         size_t bvh_scratch = 0;
-        mesh_.surface = buildFaceBvh(ids.data(), ids.size() / 3, positions, stride, &bvh_scratch);
-        phase(normals_phase + ids.size() * 4 + mesh_.surface.bytes() + bvh_scratch);
-        lasting += mesh_.surface.bytes();
+        mesh_.on_surface.assign(vertex_count, 0);
+        mesh_.surface = buildFaceBvh(ids.data(), ids.size() / 3, positions, stride, &bvh_scratch, mesh_.on_surface.data());
+        phase(normals_phase + ids.size() * 4 + mesh_.surface.bytes() + mesh_.on_surface.capacity() + bvh_scratch);
+        lasting += mesh_.surface.bytes() + mesh_.on_surface.capacity();
         double area = 0;
         for (size_t f = 0; f + 2 < ids.size(); f += 3)
             area += 0.5 * double(length(cross(pos(ids[f + 1]) - pos(ids[f]), pos(ids[f + 2]) - pos(ids[f]))));
@@ -608,7 +611,9 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
                 Vec3 p0 = pos(corners_[3 * f].v), p1 = pos(corners_[3 * f + 1].v), p2 = pos(corners_[3 * f + 2].v);
                 Vec3 n = cross(p1 - p0, p2 - p0);
                 if (!(dot(n, n) > 0)) continue;
-                fold_area_[f] = float(faceFold(p0, p1, p2, normalize(n)));
+                bool on = mesh_.on_surface[corners_[3 * f].v] && mesh_.on_surface[corners_[3 * f + 1].v] &&
+                          mesh_.on_surface[corners_[3 * f + 2].v];
+                fold_area_[f] = float(faceFold(p0, p1, p2, normalize(n), on));
                 folded_total_ += fold_area_[f];
             }
     }
@@ -1161,7 +1166,8 @@ float Simplifier::measureTracked(uint32_t s, uint32_t t) {
     for (size_t i = 0; i < fan_.size(); ++i) {
         if (fan_a_[i] == t || fan_b_[i] == t) continue;
         Vec3 a = pos(fan_a_[i]), b = pos(fan_b_[i]);
-        moved_.push_back({a, b, normalize(cross(a - pt, b - pt)), fan_[i] / 3, 0.0f});
+        bool on = !mesh_.on_surface.empty() && mesh_.on_surface[t] && mesh_.on_surface[fan_a_[i]] && mesh_.on_surface[fan_b_[i]];
+        moved_.push_back({a, b, normalize(cross(a - pt, b - pt)), fan_[i] / 3, 0.0f, on});
     }
     uint32_t s_vertex = vert(fan_[0]);
     placed_.clear();
@@ -1289,7 +1295,7 @@ double Simplifier::foldChange(Vec3 pt, double room) {
     for (uint32_t c : fan_) before += fold_area_[c / 3];
     for (MovedFace& m : moved_) {
         if (!(dot(m.n, m.n) > 0)) continue;  // a zero-area face has no side
-        m.fold += float(faceFold(pt, m.a, m.b, m.n));
+        m.fold += float(faceFold(pt, m.a, m.b, m.n, m.on_surface));
         after += m.fold;
         if (after - before > room && after - before > 0) break;  // refused whatever the rest holds
     }
@@ -1297,8 +1303,8 @@ double Simplifier::foldChange(Vec3 pt, double room) {
 }
 
 // The folded area of face (pt, a, b) with unit normal n: its 16 samples (foldChange) whose nearest
-// reference face points away from n.
-double Simplifier::faceFold(Vec3 pt, Vec3 a, Vec3 b, Vec3 n) {
+// reference face points away from n. on_surface: its corners lie on input faces.
+double Simplifier::faceFold(Vec3 pt, Vec3 a, Vec3 b, Vec3 n, bool on_surface) {
     // Faces within this distance of the nearest count as equally near (float noise of points on
     // an input face); among them the best-aligned decides, so back-to-back faces never fold. At
     // most a tenth of the face's own size: one far outlier vertex makes the diagonal so large
@@ -1308,6 +1314,27 @@ double Simplifier::faceFold(Vec3 pt, Vec3 a, Vec3 b, Vec3 n) {
     Vec3 e1 = a - pt, e2 = b - pt;
     const float tol = std::min(1e-5f * diagonal(), 0.1f * std::sqrt(std::max(dot(e1, e1), dot(e2, e2))));
     float share = 0.5f * length(cross(e1, e2)) * inv * inv;
+    if (on_surface) {
+        // A sample's nearest input face is no farther than its nearest corner, which lies on one;
+        // when no face pointing away from n comes that close (plus tol) to the face's box, no
+        // sample can fold, and one walk of the tree answers for all 16 (most faces on a smooth
+        // surface). The margin covers the rounding of the samples and of the distances.
+        float reach = 0;
+        forEachSubTriangleCentroid<float>(kSub, [&](float u, float v) {
+            Vec3 p = pt + e1 * u + e2 * v;
+            reach = std::max(reach, std::min({length(p - pt), length(p - a), length(p - b)}));
+        });
+        float scale = std::max({std::fabs(pt.x), std::fabs(pt.y), std::fabs(pt.z), std::fabs(a.x), std::fabs(a.y),
+                                std::fabs(a.z), std::fabs(b.x), std::fabs(b.y), std::fabs(b.z), surface_.scale});
+        const float margin = 64 * std::numeric_limits<float>::epsilon() * scale;
+        reach = reach * (1 + 1e-5f) + tol + 2 * margin;
+        float lo[3], hi[3];
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = std::min({(&pt.x)[k], (&a.x)[k], (&b.x)[k]}) - margin;
+            hi[k] = std::max({(&pt.x)[k], (&a.x)[k], (&b.x)[k]}) + margin;
+        }
+        if (std::isfinite(reach) && !facingAwayWithin(surface_, lo, hi, &n.x, reach)) return 0;
+    }
     float fold = 0;
     forEachSubTriangleCentroid<float>(kSub, [&](float u, float v) {
         Vec3 p = pt + e1 * u + e2 * v;
