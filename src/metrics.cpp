@@ -722,13 +722,26 @@ struct Original {
     std::vector<uint32_t> weld;
     Mesh mesh;
     Bvh bvh;
+    std::vector<uint32_t> vertex_slot;  // vertexSlots(mesh, bvh)
     std::vector<std::array<uint32_t, 3>> faces, sorted_faces;
 };
+
+// Per welded vertex of the mesh: the first slot of its BVH whose triangle uses it (kNone: none).
+std::vector<uint32_t> vertexSlots(const Mesh& mesh, const Bvh& bvh) {
+    std::vector<uint32_t> slots(mesh.verts.size() / 3, kNone);
+    for (uint32_t s = 0; s < bvh.source.size(); ++s)
+        for (int k = 0; k < 3; ++k) {
+            uint32_t v = mesh.tris[3 * size_t(bvh.source[s]) + k];
+            if (slots[v] == kNone) slots[v] = s;
+        }
+    return slots;
+}
 
 void prepareOriginal(const MeshView& view, Original& o) {
     o.view = view;
     o.mesh = prepareMesh(view, &o.weld);
     o.bvh = buildBvh(o.mesh);
+    o.vertex_slot = vertexSlots(o.mesh, o.bvh);
     o.faces.resize(o.mesh.triCount());
     for (size_t t = 0; t < o.mesh.triCount(); ++t) {
         o.faces[t] = {o.mesh.tris[3 * t], o.mesh.tris[3 * t + 1], o.mesh.tris[3 * t + 2]};
@@ -745,6 +758,7 @@ void prepareOriginal(const MeshView& view, Original& o) {
 // (LodLevel), so ids map through both welds; other views share nothing.
 struct LevelMatch {
     std::vector<uint8_t> a_shared, b_shared, a_face, b_face;
+    std::vector<uint32_t> b_to_a;  // per welded level vertex: the original's (kNone: not shared)
 };
 
 LevelMatch matchLevel(const Original& o, const MeshView& l, const Mesh& b, const std::vector<uint32_t>& level_weld) {
@@ -756,8 +770,9 @@ LevelMatch matchLevel(const Original& o, const MeshView& l, const Mesh& b, const
     m.b_face.assign(b.triCount(), 0);
     bool same_vertices = l.positions == o.view.positions && l.vertex_count == o.view.vertex_count &&
                          l.positions_stride == o.view.positions_stride;
+    std::vector<uint32_t>& b_to_a = m.b_to_a;
+    b_to_a.assign(b.verts.size() / 3, kNone);
     if (!same_vertices) return m;
-    std::vector<uint32_t> b_to_a(b.verts.size() / 3, kNone);
     for (size_t v = 0; v < l.vertex_count; ++v)
         if (level_weld[v] != kNone && o.weld[v] != kNone) {
             m.a_shared[o.weld[v]] = 1;
@@ -821,6 +836,9 @@ struct BoundSide {
     const std::vector<double>* vertex_d;
     const std::vector<uint32_t>* vertex_slot;
     const std::vector<uint8_t>* skip_face;
+    // Per vertex shared with the other surface (its slot kNone): a triangle of the other surface
+    // at it, a hint for the queries next to it only (kNone: none).
+    const std::vector<uint32_t>* shared_hint;
 };
 
 double boundBoth(const BoundSide sides[2], double lower, double tolerance, double floor) {
@@ -831,55 +849,99 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
     struct Piece {
         V3 p[3];
         double d[3];
-        uint32_t slot[3];  // the triangle of the other surface nearest each corner (kNone: shared)
-        double bound;
-        uint32_t id;       // insertion order: ties in the heap
-        uint8_t side, depth, measured;  // measured: the centroid bound is in `bound`
+        // The triangle of the other surface nearest each corner, or for a shared corner (hinted
+        // bit set) a triangle at it (or kNone): a hint for the queries, never a bound.
+        uint32_t slot[3];
+        uint8_t side, depth, measured;  // measured: the centroid bound is in the piece's heap entry
+        uint8_t hinted;                 // bit k: slot[k] is only a hint
     };
-    std::vector<Piece> heap;
-    uint32_t next_id = 0;
-    auto less = [](const Piece& x, const Piece& y) { return x.bound < y.bound || (x.bound == y.bound && x.id > y.id); };
+    // The heap holds 16-byte entries; the pieces stay put in `pieces`. id: insertion order, for
+    // ties, and the same id when a measured piece goes back.
+    struct Entry {
+        double bound;
+        uint32_t id, piece;
+    };
+    auto less = [](const Entry& x, const Entry& y) { return x.bound < y.bound || (x.bound == y.bound && x.id > y.id); };
     auto cornerBound = [&](const Piece& q) {
         const Bvh& b = *sides[q.side].other;
         double best = std::numeric_limits<double>::infinity();
         for (int i = 0; i < 3; ++i) {
-            if (q.slot[i] == kNone) continue;
+            if (q.slot[i] == kNone || (q.hinted >> i & 1)) continue;
             double m = 0;
             for (int k = 0; k < 3 && m < best; ++k) m = std::max(m, b.dist2(q.p[k], q.slot[i]));
             best = std::min(best, m);
         }
         return std::sqrt(best);
     };
-    auto cheapBound = [&](Piece& q) {
+    auto cheapBound = [&](const Piece& q) {
         double dmax = std::max(q.d[0], std::max(q.d[1], q.d[2]));
         double e = std::max(length(q.p[1] - q.p[0]), std::max(length(q.p[2] - q.p[1]), length(q.p[0] - q.p[2])));
-        q.bound = std::min(dmax + kCover * e, cornerBound(q));
+        return std::min(dmax + kCover * e, cornerBound(q));
+    };
+    // The first nearest triangle among corners i, j, k, or else the first triangle at one.
+    auto hintOf = [](const Piece& q, int i, int j, int k) {
+        for (int c : {i, j, k})
+            if (q.slot[c] != kNone && !(q.hinted >> c & 1)) return q.slot[c];
+        for (int c : {i, j, k})
+            if (q.slot[c] != kNone) return q.slot[c];
+        return kNone;
+    };
+    auto facePiece = [&](int k, size_t t) {
+        const Mesh& a = *sides[k].mesh;
+        Piece q;
+        for (int c = 0; c < 3; ++c) {
+            uint32_t v = a.tris[3 * t + c];
+            q.p[c] = a.vert(v);
+            q.d[c] = (*sides[k].vertex_d)[v];
+            q.slot[c] = (*sides[k].vertex_slot)[v];
+        }
+        q.hinted = 0;
+        for (int c = 0; c < 3; ++c)
+            if (q.slot[c] == kNone) {
+                q.slot[c] = (*sides[k].shared_hint)[a.tris[3 * t + c]];
+                q.hinted |= uint8_t(1 << c);
+            }
+        q.side = uint8_t(k);
+        q.depth = 0;
+        q.measured = 0;
+        return q;
     };
     size_t work = 0;
+    for (int k = 0; k < 2; ++k) work += sides[k].mesh->triCount();
+    const size_t budget = 2 * work + 4096;
+    // Every pop but the last spends a query, and the faces' pieces pop in the heap's order, so
+    // only the first budget + 1 of them in that order can ever be refined: the rest are never
+    // stored (a heap of the best so far, its worst on top, replaced as better ones come).
+    const size_t keep = budget + 1;
+    std::vector<Entry> heap;
+    uint32_t next_id = 0;
+    double seen = lower;
+    const double threshold = std::max((1.0 + tolerance) * seen, floor);
+    auto worse = [&](const Entry& x, const Entry& y) { return less(y, x); };
     for (int k = 0; k < 2; ++k) {
         const Mesh& a = *sides[k].mesh;
-        work += a.triCount();
         for (size_t t = 0; t < a.triCount(); ++t) {
             if ((*sides[k].skip_face)[t] || !(a.area(t) > 0)) continue;
-            Piece q;
-            for (int c = 0; c < 3; ++c) {
-                uint32_t v = a.tris[3 * t + c];
-                q.p[c] = a.vert(v);
-                q.d[c] = (*sides[k].vertex_d)[v];
-                q.slot[c] = (*sides[k].vertex_slot)[v];
+            Entry e{cheapBound(facePiece(k, t)), next_id++, uint32_t(t) | uint32_t(k) << 31};
+            if (!(e.bound > threshold)) continue;
+            if (heap.size() < keep) {
+                heap.push_back(e);
+                if (heap.size() == keep) std::make_heap(heap.begin(), heap.end(), worse);
+            } else if (less(heap.front(), e)) {
+                std::pop_heap(heap.begin(), heap.end(), worse);
+                heap.back() = e;
+                std::push_heap(heap.begin(), heap.end(), worse);
             }
-            q.side = uint8_t(k);
-            q.depth = 0;
-            q.measured = 0;
-            q.id = next_id++;
-            cheapBound(q);
-            if (q.bound > std::max((1.0 + tolerance) * lower, floor)) heap.push_back(q);
         }
     }
+    std::vector<Piece> pieces;
+    pieces.reserve(heap.size());
+    for (Entry& e : heap) {
+        pieces.push_back(facePiece(int(e.piece >> 31), e.piece & 0x7fffffffu));
+        e.piece = uint32_t(pieces.size() - 1);
+    }
     std::make_heap(heap.begin(), heap.end(), less);
-    double seen = lower;
     size_t queries = 0;
-    const size_t budget = 2 * work + 4096;
     const double kLoose = 1.3;
     auto query = [&](int side, V3 p, uint32_t* slot, uint32_t hint) {
         ++queries;
@@ -889,46 +951,56 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
     };
     while (!heap.empty()) {
         std::pop_heap(heap.begin(), heap.end(), less);
-        Piece q = heap.back();
+        Entry top = heap.back();
         heap.pop_back();
-        if (q.bound <= std::max((1.0 + tolerance) * seen, floor)) return std::max(q.bound, seen);
+        Piece& q = pieces[top.piece];
+        if (top.bound <= std::max((1.0 + tolerance) * seen, floor)) return std::max(top.bound, seen);
         // Out of budget: the top bound is still an upper bound, but may be loose where big faces
         // lie over a finely curved original (the Lipschitz part needs samples about as close as
         // the error). Capped at kLoose x the largest distance measured, it is then an estimate.
-        if (queries >= budget || (q.depth >= kMaxDepth && q.measured)) return std::min(q.bound, kLoose * seen);
+        if (queries >= budget || (q.depth >= kMaxDepth && q.measured)) return std::min(top.bound, kLoose * seen);
         if (!q.measured) {
             V3 centre = (q.p[0] + q.p[1] + q.p[2]) * (1.0 / 3.0);
             uint32_t slot;
-            uint32_t hint = q.slot[0] != kNone ? q.slot[0] : q.slot[1] != kNone ? q.slot[1] : q.slot[2];
-            double dc = query(q.side, centre, &slot, hint);
+            double dc = query(q.side, centre, &slot, hintOf(q, 0, 1, 2));
             double reach = 0, convex = 0;
             for (int k = 0; k < 3; ++k) {
                 reach = std::max(reach, length(q.p[k] - centre));
                 convex = std::max(convex, sides[q.side].other->dist2(q.p[k], slot));
             }
-            q.bound = std::min(q.bound, std::min(dc + reach, std::sqrt(convex)));
+            top.bound = std::min(top.bound, std::min(dc + reach, std::sqrt(convex)));
             q.measured = 1;
-            heap.push_back(q);
+            heap.push_back(top);
             std::push_heap(heap.begin(), heap.end(), less);
             continue;
         }
-        V3 m[3] = {(q.p[0] + q.p[1]) * 0.5, (q.p[1] + q.p[2]) * 0.5, (q.p[2] + q.p[0]) * 0.5};
+        const Piece parent = q;  // its slot takes the first child
+        V3 m[3] = {(parent.p[0] + parent.p[1]) * 0.5, (parent.p[1] + parent.p[2]) * 0.5, (parent.p[2] + parent.p[0]) * 0.5};
         double md[3];
         uint32_t ms[3];
-        for (int k = 0; k < 3; ++k) md[k] = query(q.side, m[k], &ms[k], q.slot[k] != kNone ? q.slot[k] : q.slot[(k + 1) % 3]);
-        const V3 cp[4][3] = {{q.p[0], m[0], m[2]}, {m[0], q.p[1], m[1]}, {m[2], m[1], q.p[2]}, {m[0], m[1], m[2]}};
-        const double cd[4][3] = {{q.d[0], md[0], md[2]}, {md[0], q.d[1], md[1]}, {md[2], md[1], q.d[2]}, {md[0], md[1], md[2]}};
-        const uint32_t cs[4][3] = {{q.slot[0], ms[0], ms[2]}, {ms[0], q.slot[1], ms[1]}, {ms[2], ms[1], q.slot[2]}, {ms[0], ms[1], ms[2]}};
+        for (int k = 0; k < 3; ++k)
+            md[k] = query(parent.side, m[k], &ms[k], hintOf(parent, k, (k + 1) % 3, (k + 2) % 3));
+        const V3 cp[4][3] = {{parent.p[0], m[0], m[2]}, {m[0], parent.p[1], m[1]}, {m[2], m[1], parent.p[2]}, {m[0], m[1], m[2]}};
+        const double cd[4][3] = {{parent.d[0], md[0], md[2]}, {md[0], parent.d[1], md[1]}, {md[2], md[1], parent.d[2]}, {md[0], md[1], md[2]}};
+        const uint32_t cs[4][3] = {{parent.slot[0], ms[0], ms[2]}, {ms[0], parent.slot[1], ms[1]}, {ms[2], ms[1], parent.slot[2]}, {ms[0], ms[1], ms[2]}};
+        // A child's corner k that is the parent's corner j keeps j's hinted bit.
+        const uint8_t ch[4] = {uint8_t(parent.hinted & 1), uint8_t(parent.hinted & 2), uint8_t(parent.hinted & 4), 0};
         for (int c = 0; c < 4; ++c) {
             Piece child;
             for (int k = 0; k < 3; ++k) child.p[k] = cp[c][k], child.d[k] = cd[c][k], child.slot[k] = cs[c][k];
-            child.side = q.side;
-            child.depth = uint8_t(q.depth + 1);
+            child.hinted = ch[c];
+            child.side = parent.side;
+            child.depth = uint8_t(parent.depth + 1);
             child.measured = 0;
-            child.id = next_id++;
-            cheapBound(child);
-            child.bound = std::min(child.bound, q.bound);  // a piece of q is within q's bound
-            heap.push_back(child);
+            uint32_t at = top.piece;
+            if (c > 0) {
+                at = uint32_t(pieces.size());
+                pieces.push_back(child);
+            } else {
+                pieces[at] = child;
+            }
+            // A piece of the parent is within the parent's bound.
+            heap.push_back({std::min(cheapBound(child), top.bound), next_id++, at});
             std::push_heap(heap.begin(), heap.end(), less);
         }
     }
@@ -999,7 +1071,16 @@ double LevelErrorBound::operator()(const MeshView& l) const {
     double lower = 0;
     for (double d : a_d) lower = std::max(lower, d);
     for (double d : b_d) lower = std::max(lower, d);
-    const BoundSide sides[2] = {{&a, &level_bvh, &a_d, &a_slot, &m.a_face}, {&b, &original_bvh, &b_d, &b_slot, &m.b_face}};
+    // Hints at the shared vertices: a triangle of the other surface that uses the same vertex.
+    std::vector<uint32_t> level_slot = vertexSlots(b, level_bvh);
+    std::vector<uint32_t> a_hint(a.verts.size() / 3, kNone), b_hint(b.verts.size() / 3, kNone);
+    for (size_t v = 0; v < m.b_to_a.size(); ++v)
+        if (m.b_to_a[v] != kNone) {
+            a_hint[m.b_to_a[v]] = level_slot[v];
+            b_hint[v] = st.original.vertex_slot[m.b_to_a[v]];
+        }
+    const BoundSide sides[2] = {{&a, &level_bvh, &a_d, &a_slot, &m.a_face, &a_hint},
+                                {&b, &original_bvh, &b_d, &b_slot, &m.b_face, &b_hint}};
     return std::max(lower, boundBoth(sides, lower, st.tolerance, st.floor));
 }
 
