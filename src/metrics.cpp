@@ -76,6 +76,14 @@ constexpr size_t kMaxThreads = 2;
 constexpr size_t kChunkSamples = 4096;  // samples per work chunk: small for balance, big for warm starts
 constexpr uint32_t kLeafSize = 4;
 constexpr size_t kMaxSamples = size_t(1) << 31;  // per direction; keeps every count in 32 bits
+// boundBoth's budget of queries, at most: about 0.75 s of them on one thread. Above it the B&B
+// cannot prove the bound anyway on a dense mesh (every shared-model level with more than 129k
+// triangles between both sides ran out of its 2-a-triangle budget; bunny_1M's top bound stayed
+// 27x the largest distance measured), so it ends with the estimate, from samples all over.
+constexpr size_t kBoundQueries = size_t(1) << 18;
+// After the measuring that such a mesh gets first, the heap's budget: on bunny_1M's four levels
+// 2^16 and 2^18 more queries raised no level's largest distance measured.
+constexpr size_t kBigBoundQueries = size_t(1) << 14;
 
 struct V3 {
     double x, y, z;
@@ -828,8 +836,10 @@ double distanceTo(const Bvh& b, V3 p, uint32_t* slot, uint32_t hint = kNone) {
 // one heap by bound, and only the top one is refined (its centroid measured, then split in four at
 // its edge midpoints), until the top bound is within `tolerance` of the largest distance measured
 // anywhere (`lower` to start with) or below `floor`, or a budget of queries proportional to the
-// meshes is spent. The top bound is then the answer: every other piece is bounded below it. One
-// thread, in a fixed order: the result never depends on the thread count.
+// meshes (at most kBoundQueries) is spent. The top bound is then the answer: every other piece is
+// bounded below it. The heap runs on one thread, in a fixed order, and the measuring before it
+// (a mesh too big for the budget) has one answer whatever the order: the result never depends on
+// the thread count.
 struct BoundSide {
     const Mesh* mesh;
     const Bvh* other;
@@ -908,7 +918,8 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
     };
     size_t work = 0;
     for (int k = 0; k < 2; ++k) work += sides[k].mesh->triCount();
-    const size_t budget = 2 * work + 4096;
+    const bool big = 2 * work + 4096 > kBoundQueries;
+    const size_t budget = big ? kBigBoundQueries : 2 * work + 4096;
     // Every pop but the last spends a query, and the faces' pieces pop in the heap's order, so
     // only the first budget + 1 of them in that order can ever be refined: the rest are never
     // stored (a heap of the best so far, its worst on top, replaced as better ones come).
@@ -916,6 +927,47 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
     std::vector<Entry> heap;
     uint32_t next_id = 0;
     double seen = lower;
+    // A mesh too big for the budget: side 1's faces (whose corners are shared, so say nothing)
+    // are first measured all over, in parallel: each at its centroid, which gives its first
+    // bound as a pop would, and each edge at its midpoint once (from the face that has it in
+    // ascending order). The estimate the budget ends with then rests on samples everywhere,
+    // not on the biggest faces only.
+    std::vector<double> centre_bound;
+    if (big) {
+        const Mesh& a = *sides[1].mesh;
+        centre_bound.assign(a.triCount(), std::numeric_limits<double>::infinity());
+        const size_t kChunk = 4096;
+        size_t chunks = (a.triCount() + kChunk - 1) / kChunk;
+        std::atomic<size_t> next{0};
+        std::vector<double> chunk_max(chunks, 0.0);
+        auto run = [&]() {
+            for (size_t c; (c = next.fetch_add(1)) < chunks;) {
+                double far = 0;
+                for (size_t t = c * kChunk; t < std::min(a.triCount(), (c + 1) * kChunk); ++t) {
+                    if ((*sides[1].skip_face)[t] || !(a.area(t) > 0)) continue;
+                    Piece q = facePiece(1, t);
+                    V3 centre = (q.p[0] + q.p[1] + q.p[2]) * (1.0 / 3.0);
+                    uint32_t slot;
+                    double dc = distanceTo(*sides[1].other, centre, &slot, hintOf(q, 0, 1, 2));
+                    double reach = 0, convex = 0;
+                    for (int k = 0; k < 3; ++k) {
+                        reach = std::max(reach, length(q.p[k] - centre));
+                        convex = std::max(convex, sides[1].other->dist2(q.p[k], slot));
+                    }
+                    centre_bound[t] = std::min(dc + reach, std::sqrt(convex));
+                    far = std::max(far, dc);
+                    for (int k = 0; k < 3; ++k) {
+                        if (!(a.tris[3 * t + k] < a.tris[3 * t + (k + 1) % 3])) continue;
+                        uint32_t ms;
+                        far = std::max(far, distanceTo(*sides[1].other, (q.p[k] + q.p[(k + 1) % 3]) * 0.5, &ms, slot));
+                    }
+                }
+                chunk_max[c] = far;
+            }
+        };
+        runWorkers(chunks, run);
+        for (double d : chunk_max) seen = std::max(seen, d);
+    }
     const double threshold = std::max((1.0 + tolerance) * seen, floor);
     auto worse = [&](const Entry& x, const Entry& y) { return less(y, x); };
     for (int k = 0; k < 2; ++k) {
@@ -923,6 +975,7 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
         for (size_t t = 0; t < a.triCount(); ++t) {
             if ((*sides[k].skip_face)[t] || !(a.area(t) > 0)) continue;
             Entry e{cheapBound(facePiece(k, t)), next_id++, uint32_t(t) | uint32_t(k) << 31};
+            if (k == 1 && !centre_bound.empty()) e.bound = std::min(e.bound, centre_bound[t]);
             if (!(e.bound > threshold)) continue;
             if (heap.size() < keep) {
                 heap.push_back(e);
@@ -938,6 +991,7 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
     pieces.reserve(heap.size());
     for (Entry& e : heap) {
         pieces.push_back(facePiece(int(e.piece >> 31), e.piece & 0x7fffffffu));
+        if (pieces.back().side == 1 && !centre_bound.empty()) pieces.back().measured = 1;
         e.piece = uint32_t(pieces.size() - 1);
     }
     std::make_heap(heap.begin(), heap.end(), less);
