@@ -73,23 +73,33 @@ float pointTriangleDistance(const float p[3], const float a[3], const float b[3]
 FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* positions, size_t stride,
                      size_t* scratch_bytes, uint8_t* on_face) {
     FaceBvh bvh;
-    std::vector<float> corners, centroids, normals;
-    corners.reserve(face_count * 9);
-    for (size_t f = 0; f < face_count; ++f) {
-        float c[9];
+    // The build holds only the kept faces' ids and centroids (16 bytes a face): corners are read
+    // from `positions` when needed, and the tree's own arrays are written once, at the end.
+    auto corners = [&](uint32_t f, float c[9]) {
         for (int k = 0; k < 3; ++k)
-            memcpy(c + 3 * k, reinterpret_cast<const char*>(positions) + size_t(indices[3 * f + k]) * stride, 12);
+            memcpy(c + 3 * k, reinterpret_cast<const char*>(positions) + size_t(indices[3 * size_t(f) + k]) * stride, 12);
+    };
+    // The unit normal of corners c; false for a face of no area (or an overflowing one).
+    auto unitNormal = [](const float c[9], float out[3]) {
         float e1[3] = {c[3] - c[0], c[4] - c[1], c[5] - c[2]}, e2[3] = {c[6] - c[0], c[7] - c[1], c[8] - c[2]};
         float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
         float len = std::sqrt(dot3(n, n));
-        if (!(len > 0) || !std::isfinite(len)) continue;
-        corners.insert(corners.end(), c, c + 9);
+        if (!(len > 0) || !std::isfinite(len)) return false;
+        for (int a = 0; a < 3; ++a) out[a] = n[a] / len;
+        return true;
+    };
+    std::vector<uint32_t> source;  // per kept face: its index among the input's
+    std::vector<float> centroids;
+    for (size_t f = 0; f < face_count; ++f) {
+        float c[9], n[3];
+        corners(uint32_t(f), c);
+        if (!unitNormal(c, n)) continue;
+        source.push_back(uint32_t(f));
         if (on_face)
             for (int k = 0; k < 3; ++k) on_face[indices[3 * f + k]] = 1;
-        for (int a = 0; a < 3; ++a) normals.push_back(n[a] / len);
         for (int a = 0; a < 3; ++a) centroids.push_back((c[a] + c[3 + a] + c[6 + a]) * (1.0f / 3.0f));
     }
-    uint32_t n = uint32_t(normals.size() / 3);
+    uint32_t n = uint32_t(source.size());
     if (n == 0) return bvh;
     std::vector<uint32_t> order(n);
     for (uint32_t f = 0; f < n; ++f) order[f] = f;
@@ -100,17 +110,16 @@ FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* po
         uint32_t id = stack.back();
         stack.pop_back();
         uint32_t first = bvh.nodes[id].first, count = bvh.nodes[id].count;
-        float lo[3], hi[3], clo[3], chi[3], nlo[3], nhi[3];
-        for (int a = 0; a < 3; ++a)
-            lo[a] = clo[a] = nlo[a] = std::numeric_limits<float>::infinity(), hi[a] = chi[a] = nhi[a] = -lo[a];
+        float lo[3], hi[3], clo[3], chi[3];
+        for (int a = 0; a < 3; ++a) lo[a] = clo[a] = std::numeric_limits<float>::infinity(), hi[a] = chi[a] = -lo[a];
         for (uint32_t i = first; i < first + count; ++i) {
             uint32_t f = order[i];
+            float c[9];
+            corners(source[f], c);
             for (int a = 0; a < 3; ++a) {
-                nlo[a] = std::min(nlo[a], normals[3 * f + a]);
-                nhi[a] = std::max(nhi[a], normals[3 * f + a]);
                 for (int k = 0; k < 3; ++k) {
-                    lo[a] = std::min(lo[a], corners[9 * f + 3 * k + a]);
-                    hi[a] = std::max(hi[a], corners[9 * f + 3 * k + a]);
+                    lo[a] = std::min(lo[a], c[3 * k + a]);
+                    hi[a] = std::max(hi[a], c[3 * k + a]);
                 }
                 clo[a] = std::min(clo[a], centroids[3 * f + a]);
                 chi[a] = std::max(chi[a], centroids[3 * f + a]);
@@ -118,10 +127,6 @@ FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* po
         }
         memcpy(bvh.nodes[id].lo, lo, sizeof lo);
         memcpy(bvh.nodes[id].hi, hi, sizeof hi);
-        for (int a = 0; a < 3; ++a) {
-            bvh.nodes[id].nlo[a] = int8_t(std::max(-127.0f, std::floor(nlo[a] * 127.0f) - 1.0f));
-            bvh.nodes[id].nhi[a] = int8_t(std::min(127.0f, std::ceil(nhi[a] * 127.0f) + 1.0f));
-        }
         if (count <= kLeaf) continue;
         int axis = 0;
         for (int a = 1; a < 3; ++a)
@@ -140,15 +145,38 @@ FaceBvh buildFaceBvh(const uint32_t* indices, size_t face_count, const float* po
         stack.push_back(child);
         stack.push_back(child + 1);
     }
-    bvh.corners.resize(size_t(n) * 9);
-    for (float v : corners) bvh.scale = std::max(bvh.scale, std::fabs(v));
-    bvh.normals.resize(size_t(n) * 3);
     if (scratch_bytes)
-        *scratch_bytes = (corners.capacity() + centroids.capacity() + normals.capacity()) * 4 + order.capacity() * 4 +
-                         stack.capacity() * 4;
+        *scratch_bytes = (source.capacity() + order.capacity() + stack.capacity()) * 4 + centroids.capacity() * 4;
+    std::vector<float>().swap(centroids);
+    bvh.corners.resize(size_t(n) * 9);
+    bvh.normals.resize(size_t(n) * 3);
     for (uint32_t i = 0; i < n; ++i) {
-        memcpy(&bvh.corners[9 * size_t(i)], &corners[9 * size_t(order[i])], 36);
-        memcpy(&bvh.normals[3 * size_t(i)], &normals[3 * size_t(order[i])], 12);
+        float* c = &bvh.corners[9 * size_t(i)];
+        corners(source[order[i]], c);
+        unitNormal(c, &bvh.normals[3 * size_t(i)]);
+        for (float v : {c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]}) bvh.scale = std::max(bvh.scale, std::fabs(v));
+    }
+    // Normal bounds from the leaves up: a node's children come after it in `nodes`. Rounding
+    // each child's bounds outward and then taking their union gives the same steps as rounding
+    // the union (floor and ceil are monotonic).
+    for (size_t id = bvh.nodes.size(); id-- > 0;) {
+        FaceBvh::Node& node = bvh.nodes[id];
+        if (node.count == 0) {
+            const FaceBvh::Node &l = bvh.nodes[node.first], &r = bvh.nodes[node.first + 1];
+            for (int a = 0; a < 3; ++a) node.nlo[a] = std::min(l.nlo[a], r.nlo[a]), node.nhi[a] = std::max(l.nhi[a], r.nhi[a]);
+            continue;
+        }
+        float nlo[3], nhi[3];
+        for (int a = 0; a < 3; ++a) nlo[a] = std::numeric_limits<float>::infinity(), nhi[a] = -nlo[a];
+        for (uint32_t f = node.first; f < node.first + node.count; ++f)
+            for (int a = 0; a < 3; ++a) {
+                nlo[a] = std::min(nlo[a], bvh.normals[3 * size_t(f) + a]);
+                nhi[a] = std::max(nhi[a], bvh.normals[3 * size_t(f) + a]);
+            }
+        for (int a = 0; a < 3; ++a) {
+            node.nlo[a] = int8_t(std::max(-127.0f, std::floor(nlo[a] * 127.0f) - 1.0f));
+            node.nhi[a] = int8_t(std::min(127.0f, std::ceil(nhi[a] * 127.0f) + 1.0f));
+        }
     }
     return bvh;
 }

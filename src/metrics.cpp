@@ -731,8 +731,16 @@ struct Original {
     Mesh mesh;
     Bvh bvh;
     std::vector<uint32_t> vertex_slot;  // vertexSlots(mesh, bvh)
-    std::vector<std::array<uint32_t, 3>> faces, sorted_faces;
+    std::vector<std::array<uint32_t, 3>> sorted_faces;  // every triangle's welded ids, ascending
 };
+
+// Triangle t's welded vertex ids in ascending order: the key that matches a face of one mesh to
+// the same face of another, whatever its winding's first corner.
+std::array<uint32_t, 3> faceKey(const Mesh& m, size_t t) {
+    std::array<uint32_t, 3> f = {m.tris[3 * t], m.tris[3 * t + 1], m.tris[3 * t + 2]};
+    std::sort(f.begin(), f.end());
+    return f;
+}
 
 // Per welded vertex of the mesh: the first slot of its BVH whose triangle uses it (kNone: none).
 std::vector<uint32_t> vertexSlots(const Mesh& mesh, const Bvh& bvh) {
@@ -750,12 +758,8 @@ void prepareOriginal(const MeshView& view, Original& o) {
     o.mesh = prepareMesh(view, &o.weld);
     o.bvh = buildBvh(o.mesh);
     o.vertex_slot = vertexSlots(o.mesh, o.bvh);
-    o.faces.resize(o.mesh.triCount());
-    for (size_t t = 0; t < o.mesh.triCount(); ++t) {
-        o.faces[t] = {o.mesh.tris[3 * t], o.mesh.tris[3 * t + 1], o.mesh.tris[3 * t + 2]};
-        std::sort(o.faces[t].begin(), o.faces[t].end());
-    }
-    o.sorted_faces = o.faces;
+    o.sorted_faces.resize(o.mesh.triCount());
+    for (size_t t = 0; t < o.mesh.triCount(); ++t) o.sorted_faces[t] = faceKey(o.mesh, t);
     std::sort(o.sorted_faces.begin(), o.sorted_faces.end());
 }
 
@@ -795,7 +799,7 @@ LevelMatch matchLevel(const Original& o, const MeshView& l, const Mesh& b, const
         if (m.b_face[t]) kept.push_back(f);
     }
     std::sort(kept.begin(), kept.end());
-    for (size_t t = 0; t < a.triCount(); ++t) m.a_face[t] = std::binary_search(kept.begin(), kept.end(), o.faces[t]);
+    for (size_t t = 0; t < a.triCount(); ++t) m.a_face[t] = std::binary_search(kept.begin(), kept.end(), faceKey(a, t));
     return m;
 }
 
