@@ -63,6 +63,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <numeric>
 #include <system_error>
 #include <thread>
@@ -929,7 +930,6 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
     // stored (a heap of the best so far, its worst on top, replaced as better ones come).
     const size_t keep = budget + 1;
     std::vector<Entry> heap;
-    uint32_t next_id = 0;
     double seen = lower;
     // A mesh too big for the budget: side 1's faces (whose corners are shared, so say nothing)
     // are first measured all over, in parallel: each at its centroid, which gives its first
@@ -973,24 +973,47 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
         for (double d : chunk_max) seen = std::max(seen, d);
     }
     const double threshold = std::max((1.0 + tolerance) * seen, floor);
-    auto worse = [&](const Entry& x, const Entry& y) { return less(y, x); };
-    for (int k = 0; k < 2; ++k) {
-        const Mesh& a = *sides[k].mesh;
-        for (size_t t = 0; t < a.triCount(); ++t) {
-            if ((*sides[k].skip_face)[t] || !(a.area(t) > 0)) continue;
-            Entry e{cheapBound(facePiece(k, t)), next_id++, uint32_t(t) | uint32_t(k) << 31};
-            if (k == 1 && !centre_bound.empty()) e.bound = std::min(e.bound, centre_bound[t]);
-            if (!(e.bound > threshold)) continue;
-            if (heap.size() < keep) {
-                heap.push_back(e);
-                if (heap.size() == keep) std::make_heap(heap.begin(), heap.end(), worse);
-            } else if (less(heap.front(), e)) {
-                std::pop_heap(heap.begin(), heap.end(), worse);
-                heap.back() = e;
-                std::push_heap(heap.begin(), heap.end(), worse);
-            }
-        }
+    // The faces' first bounds, in parallel chunks. A face's id is its position over side 0 then
+    // side 1 (the ties' order), and the children's ids come after them all. Each worker keeps the
+    // best `keep` of what it saw (a heap, its worst on top, replaced as better ones come); the best
+    // `keep` overall are among their union, and the order is total, so the chunks' order cannot
+    // change what is kept.
+    const size_t n0 = sides[0].mesh->triCount(), total = n0 + sides[1].mesh->triCount();
+    {
+        auto worse = [&](const Entry& x, const Entry& y) { return less(y, x); };
+        const size_t kChunk = 4096;
+        size_t chunks = (total + kChunk - 1) / kChunk;
+        std::atomic<size_t> next{0};
+        std::mutex merge;
+        auto run = [&]() {
+            std::vector<Entry> best;
+            for (size_t c; (c = next.fetch_add(1)) < chunks;)
+                for (size_t g = c * kChunk; g < std::min(total, (c + 1) * kChunk); ++g) {
+                    int k = g < n0 ? 0 : 1;
+                    size_t t = k ? g - n0 : g;
+                    const Mesh& a = *sides[k].mesh;
+                    if ((*sides[k].skip_face)[t] || !(a.area(t) > 0)) continue;
+                    Entry e{cheapBound(facePiece(k, t)), uint32_t(g), uint32_t(t) | uint32_t(k) << 31};
+                    if (k == 1 && !centre_bound.empty()) e.bound = std::min(e.bound, centre_bound[t]);
+                    if (!(e.bound > threshold)) continue;
+                    if (best.size() < keep) {
+                        best.push_back(e);
+                        if (best.size() == keep) std::make_heap(best.begin(), best.end(), worse);
+                    } else if (less(best.front(), e)) {
+                        std::pop_heap(best.begin(), best.end(), worse);
+                        best.back() = e;
+                        std::push_heap(best.begin(), best.end(), worse);
+                    }
+                }
+            std::lock_guard<std::mutex> lock(merge);
+            heap.insert(heap.end(), best.begin(), best.end());
+        };
+        runWorkers(chunks, run);
+        // One layout whatever the threads did: best first.
+        std::sort(heap.begin(), heap.end(), worse);
+        if (heap.size() > keep) heap.resize(keep);
     }
+    uint32_t next_id = uint32_t(total);
     std::vector<Piece> pieces;
     pieces.reserve(heap.size());
     for (Entry& e : heap) {
