@@ -724,6 +724,14 @@ std::string base64(const std::string& bytes) {
     return out;
 }
 
+// Every byte as %XX: a data: URI without ";base64" (RFC 2397).
+std::string percentEncoded(const std::string& bytes) {
+    static const char* hex = "0123456789ABCDEF";
+    std::string out;
+    for (unsigned char c : bytes) out += std::string("%") + hex[c >> 4] + hex[c & 15];
+    return out;
+}
+
 // images[0] is `bytes` in a bufferView declared `mime`, or (uri_media set) in a data: URI of that
 // media type, its mimeType `mime` unless "". `texture`: a texture's core source names it.
 std::function<void(Model&)> image(const std::string& bytes, const char* mime, const char* uri_media = nullptr, bool texture = false) {
@@ -777,6 +785,12 @@ TEST_CASE("bad data: an image whose data: URI media type or mimeType differs fro
                   image(kPng1x1, "image/png", "application/octet-stream", true)},
                  {"IMAGE_MIME_TYPE_INVALID", "images[0].mimeType: is \"image/png\" but the image's bytes are image/jpeg; set to image/jpeg",
                   image(kJpeg, "image/png", "image/jpeg", true)},
+                 // percent-encoded, not base64: the same bytes read the same way
+                 {"INVALID_URI", "images[0].uri: is a data: URI of \"image/png\" but its bytes are image/jpeg; set to image/jpeg",
+                  [](Model& m) {
+                      m.json["images"] = Json::array({Json{{"uri", "data:image/png," + percentEncoded(kJpeg)}}});
+                      m.json["textures"] = Json::array({Json{{"source", 0}}});
+                  }},
                  // a WebP (of an EXT_texture_webp texture): the media type follows the bytes whatever they are
                  {"INVALID_URI", "images[0].uri: is a data: URI of \"image/png\" but its bytes are image/webp; set to image/webp",
                   [](Model& m) {

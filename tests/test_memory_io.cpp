@@ -199,6 +199,28 @@ TEST_CASE("library: a .gltf in memory reads its .bin and image through the resol
         gltflod::processMemory(asset.input("scene.gltf"), optionsFor("", "o.glb"), &out);
         CHECK(asset.asked == std::vector<std::string>{"tex.png", "two_materials.bin"});
     }
+    SUBCASE("an image's bytes decide its type, as a file's do; one cut short is refused, named") {
+        // The resolver's bytes (memory_images), not a file, are what repairImageTypes reads.
+        Json j = Json::parse(asset.main);
+        j["images"][0]["mimeType"] = "image/jpeg";
+        asset.main = j.dump();
+        gltflod::LodReport r = gltflod::processMemory(asset.input("scene.gltf"), optionsFor("", "o.glb"), &out);
+        bool warned = false;
+        for (const std::string& w : r.warnings)
+            warned |= contains(w, "scene.gltf: images[0].mimeType: is \"image/jpeg\" but the image's bytes are image/png; set to image/png");
+        CHECK(warned);
+        REQUIRE(out.bytes.size() > 20);
+        uint32_t json_length = uint32_t(out.bytes[12]) | uint32_t(out.bytes[13]) << 8 | uint32_t(out.bytes[14]) << 16 | uint32_t(out.bytes[15]) << 24;
+        REQUIRE(out.bytes.size() >= 20 + size_t(json_length));
+        Json glb = Json::parse(std::string(out.bytes.begin() + 20, out.bytes.begin() + 20 + json_length));
+        CHECK(glb["images"][0]["mimeType"] == "image/png");
+        asset.files["tex.png"] = kPng.substr(0, 33);
+        gltflod::MemoryOutput kept;
+        Thrown t = thrown([&] { gltflod::processMemory(asset.input("scene.gltf"), optionsFor("", "o.glb"), &kept); });
+        CHECK(t.kind == int(gltflod::ErrorKind::Input));
+        CHECK(t.what == "scene.gltf: images[0]: the PNG image tex.png (33 bytes) is cut short: it ends before its first IDAT chunk");
+        CHECK(kept.bytes.empty());
+    }
     SUBCASE("an image the resolver does not have is a warning, as a missing file is") {
         asset.files.erase("tex.png");
         gltflod::LodReport r = gltflod::processMemory(asset.input("scene.gltf"), optionsFor("", "o.glb"), &out);
