@@ -395,6 +395,30 @@ TEST_CASE("metrics: boundLevelErrors is an upper bound of the Hausdorff distance
         MeshView level = empty.view();
         CHECK(std::isinf(gltflod::boundLevelErrors(a.view(), &level, 1)[0]));
     }
+    SUBCASE("a level too big for the query budget is measured all over, then estimated") {
+        // 145,800 triangles of a sheet, flat but for a rippled patch in the middle, and meshopt's
+        // level at half of them: together over 2^18 / 2 triangles, the size from which boundBoth
+        // measures every level face's centroid and edge midpoints before its heap. Out of budget
+        // the answer is 1.3x the largest distance measured, so that must come within 15 % of the
+        // dense Hausdorff distance (1.1x it at least), and 1.5x it at most. The heap alone spends
+        // its budget on the big flat faces and ends at 1.3x the vertices' distance: 1.00x here.
+        TriangleMesh sheet = grid(270, [](double u, double v, float p[3]) {
+            double r2 = (u - 0.5) * (u - 0.5) + (v - 0.5) * (v - 0.5);
+            p[0] = float(u), p[1] = float(v), p[2] = float(0.02 * std::exp(-r2 / 0.01) * std::sin(90 * u) * std::cos(70 * v));
+        });
+        std::vector<uint32_t> dst(sheet.indices.size());
+        size_t count = meshopt_simplify(dst.data(), sheet.indices.data(), sheet.indices.size(), sheet.positions.data(),
+                                        sheet.vertexCount(), 12, sheet.indices.size() / 2, FLT_MAX, 0, nullptr);
+        REQUIRE(count / 3 + sheet.indices.size() / 3 > (size_t(1) << 17));
+        MeshView level{sheet.positions.data(), sheet.vertexCount(), 12, dst.data(), count};
+        double bound = gltflod::boundLevelErrors(sheet.view(), &level, 1, 0.3, 0.0)[0];
+        MetricOptions dense;
+        dense.samples_per_face = 4;
+        SurfaceDeviation m = compareSurfaces(sheet.view(), level, dense);
+        MESSAGE("sheet: bound " << bound << ", sampled Hausdorff " << m.hausdorff << " (ratio " << bound / m.hausdorff << ")");
+        CHECK(bound >= 1.1 * m.hausdorff);
+        CHECK(bound <= 1.5 * m.hausdorff);
+    }
     // The simplified bunnies (at or above compareSurfaces' dense Hausdorff, within 1.5x of it) are
     // checked in "metrics: calibration against Metro on the bunny", on the 500- and 4000-face
     // meshopt levels that case makes anyway: they need the corpus (the ctest entry
