@@ -614,6 +614,17 @@ void runWorkers(size_t chunks, const Work& work) {
     for (std::thread& t : helpers) t.join();
 }
 
+// fn(c, begin, end) for each chunk c of [0, n) in pieces of `chunk` items, on runWorkers'
+// threads; fn must write only chunk c's slots.
+template <class Fn>
+void forChunks(size_t n, size_t chunk, const Fn& fn) {
+    size_t chunks = (n + chunk - 1) / chunk;
+    std::atomic<size_t> next{0};
+    runWorkers(chunks, [&]() {
+        for (size_t c; (c = next.fetch_add(1)) < chunks;) fn(c, c * chunk, std::min(n, (c + 1) * chunk));
+    });
+}
+
 // Per welded vertex, whether a triangle of non-zero area uses it: vertices only zero-area
 // triangles use are not on the surface (as in compareSurfaces).
 std::vector<uint8_t> surfaceVertices(const Mesh& a) {
@@ -689,31 +700,26 @@ double farthest(const Mesh& a, const Bvh& b, bool face_points, const std::vector
     if (b.nodes.empty()) return a.tris.empty() ? 0.0 : std::numeric_limits<double>::infinity();
     size_t items = face_points ? a.triCount() : a.verts.size() / 3;
     const size_t kChunk = 2048;
-    size_t chunks = (items + kChunk - 1) / kChunk;
-    std::vector<double> part(chunks, 0.0);
-    std::atomic<size_t> next{0};
-    auto work = [&]() {
-        for (size_t c; (c = next.fetch_add(1)) < chunks;) {
-            Nearest hit;
-            double worst = 0;
-            for (size_t i = c * kChunk; i < std::min(items, (c + 1) * kChunk); ++i) {
-                if (skip && (*skip)[i]) continue;
-                if (!face_points) {
-                    if (!on_surface[i]) continue;
-                    nearest(b, a.vert(uint32_t(i)), nullptr, hit);
-                    worst = std::max(worst, hit.d2);
-                    continue;
-                }
-                V3 p0 = a.corner(i, 0), p1 = a.corner(i, 1), p2 = a.corner(i, 2);
-                for (const double* w : kFacePoints) {
-                    nearest(b, p0 * w[0] + p1 * w[1] + p2 * w[2], nullptr, hit);
-                    worst = std::max(worst, hit.d2);
-                }
+    std::vector<double> part((items + kChunk - 1) / kChunk, 0.0);
+    forChunks(items, kChunk, [&](size_t c, size_t begin, size_t end) {
+        Nearest hit;
+        double worst = 0;
+        for (size_t i = begin; i < end; ++i) {
+            if (skip && (*skip)[i]) continue;
+            if (!face_points) {
+                if (!on_surface[i]) continue;
+                nearest(b, a.vert(uint32_t(i)), nullptr, hit);
+                worst = std::max(worst, hit.d2);
+                continue;
             }
-            part[c] = worst;
+            V3 p0 = a.corner(i, 0), p1 = a.corner(i, 1), p2 = a.corner(i, 2);
+            for (const double* w : kFacePoints) {
+                nearest(b, p0 * w[0] + p1 * w[1] + p2 * w[2], nullptr, hit);
+                worst = std::max(worst, hit.d2);
+            }
         }
-    };
-    runWorkers(chunks, work);
+        part[c] = worst;
+    });
     double worst = 0;
     for (double d : part) worst = std::max(worst, d);
     return std::sqrt(worst);
@@ -893,6 +899,16 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
         double e = std::max(length(q.p[1] - q.p[0]), std::max(length(q.p[2] - q.p[1]), length(q.p[0] - q.p[2])));
         return std::min(dmax + kCover * e, cornerBound(q));
     };
+    // The bound a measured centroid gives a piece: its distance dc (nearest triangle `slot`) plus
+    // the centroid's farthest corner, or the corners' farthest from that triangle (convexity).
+    auto centreBound = [&](const Piece& q, V3 centre, double dc, uint32_t slot) {
+        double reach = 0, convex = 0;
+        for (int k = 0; k < 3; ++k) {
+            reach = std::max(reach, length(q.p[k] - centre));
+            convex = std::max(convex, sides[q.side].other->dist2(q.p[k], slot));
+        }
+        return std::min(dc + reach, std::sqrt(convex));
+    };
     // The first nearest triangle among corners i, j, k, or else the first triangle at one.
     auto hintOf = [](const Piece& q, int i, int j, int k) {
         for (int c : {i, j, k})
@@ -941,35 +957,25 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
         const Mesh& a = *sides[1].mesh;
         centre_bound.assign(a.triCount(), std::numeric_limits<double>::infinity());
         const size_t kChunk = 4096;
-        size_t chunks = (a.triCount() + kChunk - 1) / kChunk;
-        std::atomic<size_t> next{0};
-        std::vector<double> chunk_max(chunks, 0.0);
-        auto run = [&]() {
-            for (size_t c; (c = next.fetch_add(1)) < chunks;) {
-                double far = 0;
-                for (size_t t = c * kChunk; t < std::min(a.triCount(), (c + 1) * kChunk); ++t) {
-                    if ((*sides[1].skip_face)[t] || !(a.area(t) > 0)) continue;
-                    Piece q = facePiece(1, t);
-                    V3 centre = (q.p[0] + q.p[1] + q.p[2]) * (1.0 / 3.0);
-                    uint32_t slot;
-                    double dc = distanceTo(*sides[1].other, centre, &slot, hintOf(q, 0, 1, 2));
-                    double reach = 0, convex = 0;
-                    for (int k = 0; k < 3; ++k) {
-                        reach = std::max(reach, length(q.p[k] - centre));
-                        convex = std::max(convex, sides[1].other->dist2(q.p[k], slot));
-                    }
-                    centre_bound[t] = std::min(dc + reach, std::sqrt(convex));
-                    far = std::max(far, dc);
-                    for (int k = 0; k < 3; ++k) {
-                        if (!(a.tris[3 * t + k] < a.tris[3 * t + (k + 1) % 3])) continue;
-                        uint32_t ms;
-                        far = std::max(far, distanceTo(*sides[1].other, (q.p[k] + q.p[(k + 1) % 3]) * 0.5, &ms, slot));
-                    }
+        std::vector<double> chunk_max((a.triCount() + kChunk - 1) / kChunk, 0.0);
+        forChunks(a.triCount(), kChunk, [&](size_t c, size_t begin, size_t end) {
+            double far = 0;
+            for (size_t t = begin; t < end; ++t) {
+                if ((*sides[1].skip_face)[t] || !(a.area(t) > 0)) continue;
+                Piece q = facePiece(1, t);
+                V3 centre = (q.p[0] + q.p[1] + q.p[2]) * (1.0 / 3.0);
+                uint32_t slot;
+                double dc = distanceTo(*sides[1].other, centre, &slot, hintOf(q, 0, 1, 2));
+                centre_bound[t] = centreBound(q, centre, dc, slot);
+                far = std::max(far, dc);
+                for (int k = 0; k < 3; ++k) {
+                    if (!(a.tris[3 * t + k] < a.tris[3 * t + (k + 1) % 3])) continue;
+                    uint32_t ms;
+                    far = std::max(far, distanceTo(*sides[1].other, (q.p[k] + q.p[(k + 1) % 3]) * 0.5, &ms, slot));
                 }
-                chunk_max[c] = far;
             }
-        };
-        runWorkers(chunks, run);
+            chunk_max[c] = far;
+        });
         for (double d : chunk_max) seen = std::max(seen, d);
     }
     const double threshold = std::max((1.0 + tolerance) * seen, floor);
@@ -1044,12 +1050,7 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
             V3 centre = (q.p[0] + q.p[1] + q.p[2]) * (1.0 / 3.0);
             uint32_t slot;
             double dc = query(q.side, centre, &slot, hintOf(q, 0, 1, 2));
-            double reach = 0, convex = 0;
-            for (int k = 0; k < 3; ++k) {
-                reach = std::max(reach, length(q.p[k] - centre));
-                convex = std::max(convex, sides[q.side].other->dist2(q.p[k], slot));
-            }
-            top.bound = std::min(top.bound, std::min(dc + reach, std::sqrt(convex)));
+            top.bound = std::min(top.bound, centreBound(q, centre, dc, slot));
             q.measured = 1;
             heap.push_back(top);
             std::push_heap(heap.begin(), heap.end(), less);
@@ -1095,20 +1096,14 @@ std::vector<double> vertexDistances(const Mesh& a, const Bvh& b, const std::vect
     slots.assign(d.size(), kNone);
     if (b.nodes.empty()) return d;
     std::vector<uint8_t> on_surface = surfaceVertices(a);
-    const size_t kChunk = 2048;
-    size_t chunks = (d.size() + kChunk - 1) / kChunk;
-    std::atomic<size_t> next{0};
-    auto work = [&]() {
-        for (size_t c; (c = next.fetch_add(1)) < chunks;) {
-            uint32_t hint = kNone;  // vertices come in the input's (spatially coherent) order
-            for (size_t i = c * kChunk; i < std::min(d.size(), (c + 1) * kChunk); ++i) {
-                if (shared[i] || !on_surface[i]) continue;
-                d[i] = distanceTo(b, a.vert(uint32_t(i)), &slots[i], hint);
-                hint = slots[i];
-            }
+    forChunks(d.size(), 2048, [&](size_t, size_t begin, size_t end) {
+        uint32_t hint = kNone;  // vertices come in the input's (spatially coherent) order
+        for (size_t i = begin; i < end; ++i) {
+            if (shared[i] || !on_surface[i]) continue;
+            d[i] = distanceTo(b, a.vert(uint32_t(i)), &slots[i], hint);
+            hint = slots[i];
         }
-    };
-    runWorkers(chunks, work);
+    });
     return d;
 }
 

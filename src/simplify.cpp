@@ -428,6 +428,11 @@ private:
     }
     double foldChange(Vec3 pt, double room);
     double faceFold(Vec3 pt, Vec3 a, Vec3 b, Vec3 n, bool on_surface);
+    // Whether vertices a, b and c are all corners of input faces of surface_ (faceFold's shortcut).
+    bool onSurface(uint32_t a, uint32_t b, uint32_t c) const {
+        const std::vector<uint8_t>& on = mesh_.on_surface;
+        return !on.empty() && on[a] && on[b] && on[c];
+    }
     void attachTracked();
     bool topologyAllows(uint32_t s, uint32_t t);
     bool seamEar(uint32_t t, uint32_t r) const;
@@ -611,8 +616,7 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
                 Vec3 p0 = pos(corners_[3 * f].v), p1 = pos(corners_[3 * f + 1].v), p2 = pos(corners_[3 * f + 2].v);
                 Vec3 n = cross(p1 - p0, p2 - p0);
                 if (!(dot(n, n) > 0)) continue;
-                bool on = mesh_.on_surface[corners_[3 * f].v] && mesh_.on_surface[corners_[3 * f + 1].v] &&
-                          mesh_.on_surface[corners_[3 * f + 2].v];
+                bool on = onSurface(corners_[3 * f].v, corners_[3 * f + 1].v, corners_[3 * f + 2].v);
                 fold_area_[f] = float(faceFold(p0, p1, p2, normalize(n), on));
                 folded_total_ += fold_area_[f];
             }
@@ -1166,8 +1170,7 @@ float Simplifier::measureTracked(uint32_t s, uint32_t t) {
     for (size_t i = 0; i < fan_.size(); ++i) {
         if (fan_a_[i] == t || fan_b_[i] == t) continue;
         Vec3 a = pos(fan_a_[i]), b = pos(fan_b_[i]);
-        bool on = !mesh_.on_surface.empty() && mesh_.on_surface[t] && mesh_.on_surface[fan_a_[i]] && mesh_.on_surface[fan_b_[i]];
-        moved_.push_back({a, b, normalize(cross(a - pt, b - pt)), fan_[i] / 3, 0.0f, on});
+        moved_.push_back({a, b, normalize(cross(a - pt, b - pt)), fan_[i] / 3, 0.0f, onSurface(t, fan_a_[i], fan_b_[i])});
     }
     uint32_t s_vertex = vert(fan_[0]);
     placed_.clear();
