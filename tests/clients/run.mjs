@@ -461,6 +461,11 @@ try {
       for (const c of nodesCases) {
         const r = await pages[client].evaluate((sp) => window.runNodes(sp), { url: fileUrl(c.file) });
         r.canary = await pages[client].evaluate((sp) => window.runNodes(sp), { url: fileUrl(c.canaryFile) });
+        if (client === 'three') {
+          // three.js with clients/three-node-visibility.js, on the file and on its canary.
+          r.plugin = await pages[client].evaluate((sp) => window.runNodes(sp), { url: fileUrl(c.file), visibility: true });
+          r.plugin.canary = await pages[client].evaluate((sp) => window.runNodes(sp), { url: fileUrl(c.canaryFile), visibility: true });
+        }
         res[client].push(r);
       }
     }));
@@ -477,6 +482,14 @@ try {
           `(${r.drawn.length} nodes)`, `drew nodes ${r.drawn.join(',')}, expected ${want.join(',')}`);
         if (client === 'babylon' && c.hidden.length)
           check(!same(r.canary.drawn, c.shown), `${name}: canary, the file without KHR_node_visibility, fails that check (${r.canary.drawn.length} nodes drawn)`,
+            'the check cannot see hidden levels drawn');
+        if (client !== 'three') continue;
+        const p = r.plugin;
+        if (!check(!p.error && !p.canary.error, `${name} with three-node-visibility.js: loads`, p.error || p.canary.error)) continue;
+        check(same(p.drawn, c.shown), `${name} with three-node-visibility.js: draws exactly LOD0 of every mesh (${p.drawn.length} nodes)`,
+          `drew nodes ${p.drawn.join(',')}, expected ${c.shown.join(',')}`);
+        if (c.hidden.length)
+          check(!same(p.canary.drawn, c.shown), `${name} with three-node-visibility.js: canary, the file without KHR_node_visibility, fails that check (${p.canary.drawn.length} nodes drawn)`,
             'the check cannot see hidden levels drawn');
       }
     });

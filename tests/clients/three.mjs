@@ -8,6 +8,7 @@ import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import GLTFLodExtension from 'three-gltf-extensions/loaders/MSFT_lod/MSFT_lod.js';
 import { SIZE, BACKGROUND, compare, coverage, toPng, errorText, framing, FOV, VIEW_DIR } from './common.mjs';
 import { setLodDistances } from '/clients/three-msft-lod.js';
+import { GLTFNodeVisibilityExtension } from '/clients/three-node-visibility.js';
 
 let renderer = null;
 function threeRenderer() {
@@ -22,13 +23,14 @@ function threeRenderer() {
 const draco = new DRACOLoader();
 draco.setDecoderPath('/node_modules/three/examples/jsm/libs/draco/gltf/');
 
-async function threeLoad(url) {
+async function threeLoad(url, { visibility = false } = {}) {
   threeRenderer();
   const loader = new GLTFLoader();
   loader.setDRACOLoader(draco);
   loader.setMeshoptDecoder(MeshoptDecoder);
   // loadingMode 'all' (the default): the THREE.LOD gets every level before the load resolves.
   loader.register((parser) => new GLTFLodExtension(parser, { loadingMode: 'all' }));
+  if (visibility) loader.register((parser) => new GLTFNodeVisibilityExtension(parser));
   try {
     return { gltf: await loader.loadAsync(url) };
   } catch (e) {
@@ -223,11 +225,12 @@ async function threeDistances(spec) {
   return out;
 }
 
-// --emit nodes (run.mjs --nodes): which glTF nodes' meshes three.js draws after a plain load: a
-// node (parser.associations) is drawn when it and all its ancestors are visible and it, or one of
-// its children that is a primitive of its mesh, is a mesh.
+// --emit nodes (run.mjs --nodes): which glTF nodes' meshes three.js draws after a load, plain or
+// (spec.visibility) with clients/three-node-visibility.js: a node (parser.associations) is drawn
+// when it and all its ancestors are visible and it, or one of its children that is a primitive of
+// its mesh, is a mesh.
 async function threeNodes(spec) {
-  const r = await threeLoad(spec.url);
+  const r = await threeLoad(spec.url, { visibility: !!spec.visibility });
   if (r.error) return { error: r.error };
   const parser = r.gltf.parser;
   const drawn = new Set();
