@@ -109,4 +109,15 @@ std::vector<Validation> validate(const std::vector<std::string>& files);
 // Every output validates without errors.
 void checkValid(const std::vector<std::string>& outputs);
 
+// The bad-input suites' check that each case's input shows its validator error code, in one
+// validator run: runs[i]->input is the input of cases[i], whose code and fragment name it.
+template <typename Runs, typename Cases>
+void checkInputCodes(const Runs& runs, const Cases& cases) {
+    std::vector<std::string> inputs;
+    for (const auto& c : runs) inputs.push_back(c->input);
+    std::vector<Validation> v = validate(inputs);
+    for (size_t i = 0; i < v.size(); ++i)
+        CHECK_MESSAGE(v[i].codes.count(cases[i].code), cases[i].fragment << " (" << cases[i].code << "): " << v[i].text);
+}
+
 }  // namespace e2e

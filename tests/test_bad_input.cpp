@@ -1144,17 +1144,6 @@ struct SchemaCase {
     std::function<void(Json&)> edit;
 };
 
-// Each case's input (kept until the end) must show its validator error code.
-void checkInputCodes(const std::vector<std::unique_ptr<BadCase>>& runs, const std::vector<SchemaCase>& cases) {
-    std::vector<std::string> inputs;
-    for (const auto& c : runs) inputs.push_back(c->input);
-    std::vector<Validation> v = validate(inputs);
-    for (size_t i = 0; i < v.size(); ++i) {
-        const std::string label = std::string(cases[i].fragment) + " (" + cases[i].code + "): " + v[i].text;
-        CHECK_MESSAGE(v[i].codes.count(cases[i].code), label);
-    }
-}
-
 }  // namespace
 
 TEST_CASE("bad input: schema errors in passed-through objects are refused, naming the object") {

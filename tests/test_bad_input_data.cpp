@@ -138,15 +138,6 @@ struct DataCase {
     std::function<void(Model&)> edit;
 };
 
-// Each case's input must show its validator error code (all in one validator run).
-void checkInputCodes(const std::vector<std::unique_ptr<Case>>& runs, const std::vector<DataCase>& cases) {
-    std::vector<std::string> inputs;
-    for (const auto& c : runs) inputs.push_back(c->input);
-    std::vector<Validation> v = validate(inputs);
-    for (size_t i = 0; i < v.size(); ++i)
-        CHECK_MESSAGE(v[i].codes.count(cases[i].code), cases[i].fragment << " (" << cases[i].code << "): " << v[i].text);
-}
-
 // Runs each case on the grid: refused (repair false) or repaired with its warning, exit 0 and a
 // valid output for every option set in `args` (repair true).
 void runCases(const std::vector<DataCase>& cases, bool repair, const std::function<Model()>& base = [] { return gridModel(); },

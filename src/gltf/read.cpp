@@ -125,20 +125,27 @@ bool decodeBase64(const char* s, size_t n, std::vector<uint8_t>* out) {
     return true;
 }
 
+// The bytes of a data: URI: base64 when ";base64" comes before the comma, else (where `percent`
+// allows it: images, which the validator reads so too) the percent-decoded text. "" or what is
+// wrong with it.
+std::string decodeDataUri(const std::string& uri, bool percent, std::vector<uint8_t>* out) {
+    size_t comma = uri.find(',');
+    if (comma == std::string::npos) return "data: URI has no comma";
+    if (uri.rfind(";base64", comma) != std::string::npos)
+        return decodeBase64(uri.data() + comma + 1, uri.size() - comma - 1, out) ? "" : "data: URI has invalid base64";
+    if (!percent) return "data: URI is not base64";
+    std::string text = uriToPath(uri.substr(comma + 1));
+    out->assign(text.begin(), text.end());
+    return "";
+}
+
 // Loads the bytes a URI (data: or a file inside the input's folder) points to, exactly `length`
 // of them; false with *why set on failure.
 bool loadUri(Document& doc, const std::string& uri, uint64_t length, const ReadLimits& limits, std::vector<uint8_t>* data,
              std::string* why, std::string* file) {
     if (uri.compare(0, 5, "data:") == 0) {
-        size_t comma = uri.find(',');
-        if (comma == std::string::npos || uri.rfind(";base64", comma) == std::string::npos) {
-            *why = "data: URI is not base64";
-            return false;
-        }
-        if (!decodeBase64(uri.data() + comma + 1, uri.size() - comma - 1, data)) {
-            *why = "data: URI has invalid base64";
-            return false;
-        }
+        *why = decodeDataUri(uri, false, data);
+        if (!why->empty()) return false;
         if (data->size() < length) {
             *why = "byteLength " + std::to_string(length) + " but the data: URI holds only " + std::to_string(data->size()) + " bytes";
             return false;
@@ -623,14 +630,8 @@ Document readDocument(const std::string& path, const ReadLimits& limits, const M
         std::string where = item("images", int64_t(i)) + ".uri";
         if (u.compare(0, 5, "data:") == 0) {
             *name = "in its data: URI";
-            size_t comma = u.find(',');
-            if (comma == std::string::npos) fail(ErrorKind::Input, path, where, "is a data: URI without a comma");
-            if (u.rfind(";base64", comma) != std::string::npos) {
-                if (!decodeBase64(u.data() + comma + 1, u.size() - comma - 1, out)) fail(ErrorKind::Input, path, where, "is a data: URI of invalid base64");
-            } else {
-                std::string text = uriToPath(u.substr(comma + 1));
-                out->assign(text.begin(), text.end());
-            }
+            std::string bad = decodeDataUri(u, true, out);
+            if (!bad.empty()) fail(ErrorKind::Input, path, where, bad);
             return true;
         }
         if (memory) {
