@@ -10,8 +10,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
-#include <stdexcept>
+#include <limits>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -305,7 +306,9 @@ public:
     ~LevelErrorBound();
     LevelErrorBound(const LevelErrorBound&) = delete;
     LevelErrorBound& operator=(const LevelErrorBound&) = delete;
-    double operator()(const MeshView& level) const;
+    // reject_above (mesh units): once a distance measured passes it, the level fails any cap at
+    // reject_above and the answer is that distance, a lower bound (the heap is skipped).
+    double operator()(const MeshView& level, double reject_above = std::numeric_limits<double>::infinity()) const;
 
 private:
     struct State;

@@ -862,7 +862,7 @@ struct BoundSide {
     const std::vector<uint32_t>* shared_hint;
 };
 
-double boundBoth(const BoundSide sides[2], double lower, double tolerance, double floor) {
+double boundBoth(const BoundSide sides[2], double lower, double tolerance, double floor, double reject_above) {
     for (int k = 0; k < 2; ++k)
         if (sides[k].other->nodes.empty() && !sides[k].mesh->tris.empty()) return std::numeric_limits<double>::infinity();
     constexpr int kMaxDepth = 10;
@@ -977,6 +977,7 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
             chunk_max[c] = far;
         });
         for (double d : chunk_max) seen = std::max(seen, d);
+        if (seen > reject_above) return seen;
     }
     const double threshold = std::max((1.0 + tolerance) * seen, floor);
     // The faces' first bounds, in parallel chunks. A face's id is its position over side 0 then
@@ -1037,6 +1038,7 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
         return d;
     };
     while (!heap.empty()) {
+        if (seen > reject_above) return seen;
         std::pop_heap(heap.begin(), heap.end(), less);
         Entry top = heap.back();
         heap.pop_back();
@@ -1131,7 +1133,7 @@ LevelErrorBound::LevelErrorBound(const MeshView& original, double tolerance, dou
 
 LevelErrorBound::~LevelErrorBound() = default;
 
-double LevelErrorBound::operator()(const MeshView& l) const {
+double LevelErrorBound::operator()(const MeshView& l, double reject_above) const {
     const State& st = *state_;
     const Mesh& a = st.original.mesh;
     const Bvh& original_bvh = st.original.bvh;
@@ -1147,6 +1149,7 @@ double LevelErrorBound::operator()(const MeshView& l) const {
     double lower = 0;
     for (double d : a_d) lower = std::max(lower, d);
     for (double d : b_d) lower = std::max(lower, d);
+    if (lower > reject_above) return lower;
     // Hints at the shared vertices: a triangle of the other surface that uses the same vertex.
     std::vector<uint32_t> level_slot = vertexSlots(b, level_bvh);
     std::vector<uint32_t> a_hint(a.verts.size() / 3, kNone), b_hint(b.verts.size() / 3, kNone);
@@ -1157,7 +1160,7 @@ double LevelErrorBound::operator()(const MeshView& l) const {
         }
     const BoundSide sides[2] = {{&a, &level_bvh, &a_d, &a_slot, &m.a_face, &a_hint},
                                 {&b, &original_bvh, &b_d, &b_slot, &m.b_face, &b_hint}};
-    return std::max(lower, boundBoth(sides, lower, st.tolerance, st.floor));
+    return std::max(lower, boundBoth(sides, lower, st.tolerance, st.floor, reject_above));
 }
 
 std::vector<double> boundLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count, double tolerance,

@@ -191,7 +191,8 @@ public:
     std::vector<LodLevel> run(const uint32_t* targets, size_t target_count);
     float diagonal() const { return 1.0f / inv_diagonal_; }
     // Measures a level's error at its snapshot (mesh units), instead of the tracked distance.
-    std::function<float(const LodLevel&)> measure_;
+    // Above reject_above it may stop at a distance measured over it (the level is refused).
+    std::function<float(const LodLevel&, double reject_above)> measure_;
     // Under the cliff rule: the first level that came from an earlier state of the run (its
     // target's state was over the cap). The run ends there, since the state has gone past it;
     // simplifyChain goes on from that level. SIZE_MAX: none.
@@ -1846,11 +1847,15 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     // Under the cliff rule a level whose error passes the cap is replaced by the coarsest earlier
     // candidate within it, or else by the previous level (a repeat, which the chain drops); the
     // next level's cap is ratio x the larger of this level's error and the floor.
+    // Under the cliff rule a level whose error passes the cap is never kept, so its measuring
+    // may stop once a distance measured passes it (with a margin over within's rounding).
     auto measureLevel = [&](LodLevel& level, size_t k) {
         if (k > 0 && level.indices == levels[k - 1].indices) {
             level.error = levels[k - 1].error;  // a stuck run repeats a level, and its error
         } else if (measure_) {
-            level.error = measure_(level);
+            double reject = rule && level_cap_ > 0 ? double(level_cap_) * 1.001 * double(diagonal())
+                                                   : std::numeric_limits<double>::infinity();
+            level.error = measure_(level, reject);
         }
     };
     const float first_cap = std::max(options_.max_error_ratio * options_.error_ratio_floor, options_.first_level_error);
@@ -2333,7 +2338,7 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
     float diagonal = 0;
     std::unique_ptr<LevelErrorBound> bound;
     bool nothing = false;  // set by the constructor's filtering: a mesh of degenerate triangles only
-    std::function<float(const LodLevel&)> measure;
+    std::function<float(const LodLevel&, double)> measure;
     size_t from = SIZE_MAX;
     {
         Simplifier simplifier(indices, index_count, positions, vertex_count, positions_stride, options, st);
@@ -2341,12 +2346,12 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
         if (options.bound_error) {
             MeshView original{positions, vertex_count, positions_stride, indices, index_count};
             bound.reset(new LevelErrorBound(original, options.bound_tolerance, double(options.bound_floor) * simplifier.diagonal()));
-            measure = [&](const LodLevel& level) {
+            measure = [&](const LodLevel& level, double reject_above) {
                 if (nothing || (options.cancel && options.cancel->load())) return 0.0f;  // cancelled: discarded
                 MeshView view{positions, vertex_count, positions_stride, level.indices.data(), level.indices.size()};
                 // Rounded up to float: a bound met exactly (the farthest point a vertex) must not
                 // come out below the distance.
-                double upper = (*bound)(view);
+                double upper = (*bound)(view, reject_above);
                 float up = float(upper);
                 return double(up) < upper ? std::nextafter(up, std::numeric_limits<float>::infinity()) : up;
             };

@@ -419,6 +419,26 @@ TEST_CASE("metrics: boundLevelErrors is an upper bound of the Hausdorff distance
         CHECK(bound >= 1.1 * m.hausdorff);
         CHECK(bound <= 1.5 * m.hausdorff);
     }
+    SUBCASE("reject_above: a level that passes it is answered by a distance measured over it") {
+        // A bumpy sheet and meshopt's level at a quarter of it: the bound proper is above the
+        // largest distance the vertices show, so a refusal at half the bound comes back early,
+        // with a measured distance between the two; above the bound nothing changes.
+        TriangleMesh sheet = grid(40, [](double u, double v, float p[3]) {
+            p[0] = float(u), p[1] = float(v), p[2] = float(0.05 * std::sin(9 * u) * std::cos(7 * v));
+        });
+        std::vector<uint32_t> dst(sheet.indices.size());
+        size_t count = meshopt_simplify(dst.data(), sheet.indices.data(), sheet.indices.size(), sheet.positions.data(),
+                                        sheet.vertexCount(), 12, sheet.indices.size() / 4, FLT_MAX, 0, nullptr);
+        MeshView level{sheet.positions.data(), sheet.vertexCount(), 12, dst.data(), count};
+        gltflod::LevelErrorBound bound(sheet.view(), 0.1, 0.0);
+        double full = bound(level);
+        SurfaceDeviation m = compareSurfaces(sheet.view(), level);
+        REQUIRE(full >= m.hausdorff * (1 - 1e-6));
+        CHECK(bound(level, 2 * full) == full);
+        double early = bound(level, 0.5 * full);
+        CHECK(early > 0.5 * full);
+        CHECK(early < full);
+    }
     // The simplified bunnies (at or above compareSurfaces' dense Hausdorff, within 1.5x of it) are
     // checked in "metrics: calibration against Metro on the bunny", on the 500- and 4000-face
     // meshopt levels that case makes anyway: they need the corpus (the ctest entry
