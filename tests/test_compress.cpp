@@ -579,6 +579,160 @@ TEST_CASE("compression: every model in ../shared/models as --draco, --draco-fall
     checkValidLikeInput(files);
 }
 
+// ---------------------------------------------------------------------------------------------
+// --emit files with --meshopt: each level file a scene of its own
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+std::string levelPath(const std::string& output, size_t level) {
+    if (level == 0) return output;
+    size_t dot = output.rfind('.');
+    return output.substr(0, dot) + "_LOD" + std::to_string(level) + output.substr(dot);
+}
+
+// A level file written with --meshopt holds only its own data: buffer 0 is the compressed
+// streams and raw views it uses, packed (gaps only to 4-byte alignment), and buffer 1, its
+// fallback buffer, is covered exactly by its compressed views' decoded layouts, none
+// overlapping. Returns how many views are compressed.
+size_t checkOwnBuffers(const std::string& path) {
+    INFO(path);
+    Gltf g(path);
+    const Json& buffers = g.arr("buffers");
+    REQUIRE(buffers.size() == 2);
+    CHECK_FALSE(isMeshoptFallback(buffers[0]));
+    CHECK(isMeshoptFallback(buffers[1]));
+    CHECK_FALSE(buffers[1].contains("uri"));
+    using Ranges = std::vector<std::pair<uint64_t, uint64_t>>;  // [begin, end)
+    Ranges data, fallback;
+    auto range = [](const Json& r) {
+        uint64_t begin = r.value("byteOffset", uint64_t(0));
+        return std::make_pair(begin, begin + r["byteLength"].get<uint64_t>());
+    };
+    size_t compressed = 0;
+    for (const Json& v : g.arr("bufferViews")) {
+        if (v.contains("extensions") && v["extensions"].contains("EXT_meshopt_compression")) {
+            ++compressed;
+            CHECK(v["buffer"] == 1);
+            fallback.push_back(range(v));
+            const Json& e = v["extensions"]["EXT_meshopt_compression"];
+            CHECK(e["buffer"] == 0);
+            data.push_back(range(e));
+        } else {
+            CHECK(v["buffer"] == 0);
+            data.push_back(range(v));
+        }
+    }
+    auto packed = [](Ranges r, uint64_t length, const char* what) {
+        INFO(what << ", byteLength " << length);
+        std::sort(r.begin(), r.end());
+        uint64_t end = 0;
+        for (const auto& [begin, stop] : r) {
+            CHECK(begin >= end);     // no overlap
+            CHECK(begin - end < 4);  // no gap but the alignment
+            end = stop;
+        }
+        CHECK(end <= length);
+        CHECK(length - end < 4);
+    };
+    packed(data, buffers[0]["byteLength"].get<uint64_t>(), "buffer 0");
+    packed(fallback, buffers[1]["byteLength"].get<uint64_t>(), "the fallback buffer");
+    CHECK(compressed > 0);
+    return compressed;
+}
+
+// One input as --emit files plain, with --meshopt (as .glb and as .gltf) and with --meshopt
+// --quantize; every level file of the meshopt runs is checked against the plain run's file of
+// the same level (which test_pipeline.cpp checks for vertex subsets and cracks): the same meshes
+// and nodes, the same triangles decoded (gltf-lod's reader here, npm meshoptimizer's decoder in
+// `checks`), buffers of its own. The files go to `files` (input first) for the validator.
+void checkMeshoptLevelFiles(const std::string& input, const fs::path& dir, const std::string& args,
+                            std::vector<std::vector<std::string>>& files, std::vector<std::string>& checks) {
+    INFO(input);
+    const std::string plain = (dir / "plain.glb").string(), mo = (dir / "meshopt.glb").string(),
+                      mo_gltf = (dir / "meshopt.gltf").string(), moq = (dir / "meshoptq.glb").string();
+    std::vector<std::string> cmds;
+    for (const auto& [out, extra] : {std::pair<std::string, const char*>{plain, ""}, {mo, " --meshopt"}, {mo_gltf, " --meshopt"},
+                                     {moq, " --meshopt --quantize"}})
+        cmds.push_back(quote(GLTFLOD_CLI_PATH) + " " + quote(input) + " -q --emit files " + args + extra + " -o " + quote(out));
+    fs::path jobs = dir / "jobs";
+    fs::create_directory(jobs);
+    std::vector<Run> runs = runParallel(cmds, jobs);
+    for (size_t i = 0; i < runs.size(); ++i) REQUIRE_MESSAGE(runs[i].code == 0, cmds[i] << "\n" << runs[i].out);
+    size_t levels = 0;
+    while (fs::exists(levelPath(plain, levels + 1))) ++levels;
+    REQUIRE(levels > 0);
+    for (const std::string& out : {mo, mo_gltf, moq}) {
+        CHECK(fs::exists(levelPath(out, levels)));
+        CHECK_FALSE(fs::exists(levelPath(out, levels + 1)));
+    }
+    for (size_t k = 0; k <= levels; ++k) {
+        const std::string p = levelPath(plain, k), a = levelPath(mo, k), b = levelPath(mo_gltf, k), q = levelPath(moq, k);
+        INFO("level " << k << ": " << a);
+        Gltf gp(p);
+        for (const std::string& f : {a, b, q}) {
+            INFO(f);
+            checkOwnBuffers(f);
+            Gltf g(f);
+            CHECK(contains(g.doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
+            // The same meshes as the plain level file (each only what it shows), the same nodes.
+            CHECK(g.arr("meshes").size() == gp.arr("meshes").size());
+            CHECK(g.arr("materials").size() == gp.arr("materials").size());
+            REQUIRE(g.arr("nodes").size() == gp.arr("nodes").size());
+            for (size_t i = 0; i < gp.arr("nodes").size(); ++i) CHECK(g.doc["nodes"][i].value("mesh", -1) == gp.doc["nodes"][i].value("mesh", -1));
+        }
+        checkMeshoptLossless(p, a);
+        checkMeshoptLossless(p, b);
+        checkQuantized(a, q);
+        if (meshoptCheckAvailable()) {
+            checks.push_back(meshoptCheckCommand() + " " + quote(a) + " " + quote(p));
+            checks.push_back(meshoptCheckCommand() + " " + quote(b) + " " + quote(p));
+            checks.push_back(meshoptCheckCommand() + " --lossy " + quote(q) + " " + quote(p));
+        }
+        files.push_back({input, p, a, b, q});
+    }
+}
+
+}  // namespace
+
+TEST_CASE("compression: --emit files --meshopt on every sample: each level file decodes to the plain one's, buffers of its own" *
+          doctest::test_suite("corpus")) {
+    REQUIRE(samplesPresent());
+    TempDir tmp;
+    std::vector<std::vector<std::string>> files;
+    std::vector<std::string> checks;
+    int n = 0;
+    for (const std::string& name : sampleFiles()) {
+        fs::path dir = tmp.path / std::to_string(n++);
+        fs::create_directory(dir);
+        checkMeshoptLevelFiles(sample(name.c_str()), dir, "", files, checks);
+    }
+    runDecoderChecks(checks, tmp.path);
+    checkValidLikeInput(files);
+}
+
+// Textures (.gltf and .glb), skins, morph targets and animations, instancing, sparse accessors,
+// quantized and Draco inputs.
+TEST_CASE("compression: --emit files --meshopt on corpus models" * doctest::test_suite("corpus")) {
+    const char* const models[] = {"gltf/CesiumMilkTruck/glTF/CesiumMilkTruck.gltf", "gltf/RobotExpressive/RobotExpressive.glb",
+                                  "gltf/teapots_galore/glTF/teapots_galore.gltf", "gltf/SimpleSparseAccessor/glTF/SimpleSparseAccessor.gltf",
+                                  "gltf/Lantern/glTF-Quantized/Lantern.gltf", "gltf/BoomBox/glTF-Draco/BoomBox.gltf",
+                                  "gltf/kenney-city/building-small-c.glb"};
+    TempDir tmp;
+    std::vector<std::vector<std::string>> files;
+    std::vector<std::string> checks;
+    int n = 0;
+    for (const char* m : models) {
+        const std::string model = kModels + "/" + m;
+        if (!corpusPresent(model)) continue;
+        fs::path dir = tmp.path / std::to_string(n++);
+        fs::create_directory(dir);
+        checkMeshoptLevelFiles(model, dir, "--jobs 1", files, checks);  // two runs at a time
+    }
+    runDecoderChecks(checks, tmp.path);
+    checkValidLikeInput(files);
+}
+
 TEST_CASE("compression: morph targets under Draco keep their vertex order") {
     REQUIRE(samplesPresent());
     std::vector<std::string> inputs = {sample("morph_shape.glb")};

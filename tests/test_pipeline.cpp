@@ -2046,7 +2046,7 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
     }
 }
 
-TEST_CASE("pipeline: --emit nodes and --emit files on every sample") {
+TEST_CASE("pipeline: --emit nodes and --emit files (also with --meshopt) on every sample") {
     REQUIRE(samplesPresent());
     TempDir tmp;
     std::vector<std::string> outputs;
@@ -2067,11 +2067,35 @@ TEST_CASE("pipeline: --emit nodes and --emit files on every sample") {
         CHECK(files.size() == 4);  // LOD0 and the three levels of every sample
         outputs.push_back(nodes_out);
         outputs.insert(outputs.end(), files.begin(), files.end());
+        // With --meshopt: the same checks on each file decoded by a --levels 0 run into the same
+        // name (this oracle reads no meshopt). test_compress.cpp compares them with the plain
+        // level files through npm meshoptimizer's decoder and checks that their buffers are their own.
+        std::string meshopt_out = tmp / (stem + ".meshopt" + ext(s));
+        Run rm = runOn(sample(s), "-o " + quote(meshopt_out) + " -q --emit files --meshopt");
+        INFO(rm.out);
+        REQUIRE(rm.code == 0);
+        fs::path decoded = tmp.path / (stem + ".decoded");
+        fs::create_directory(decoded);
+        for (size_t k = 0; k <= 4; ++k) {
+            std::string f = meshopt_out;
+            if (k > 0) f = f.substr(0, f.rfind('.')) + "_LOD" + std::to_string(k) + f.substr(f.rfind('.'));
+            INFO(f);
+            if (k == 4) {
+                CHECK_FALSE(fs::exists(f));
+                break;
+            }
+            REQUIRE(fs::exists(f));
+            CHECK(contains(Gltf(f).doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
+            Run rd = runOn(f, "-q --levels 0 -o " + quote((decoded / fs::path(f).filename()).string()));
+            INFO(rd.out);
+            REQUIRE(rd.code == 0);
+            outputs.push_back(f);
+        }
+        checkLevelFiles(*c.reference, (decoded / fs::path(meshopt_out).filename()).string(), c.chains, 3);
     }
     checkValid(outputs);
-    // A usage error for a mode that does not exist, and for files with meshopt.
+    // A usage error for a mode that does not exist.
     CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --emit lods").code == 1);
-    CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --emit files --meshopt").code == 1);
     CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --existing-lods drop").code == 1);
 }
 

@@ -2,9 +2,10 @@
 // compress.h's forEachAccessorRef. Level k's file is the scene with
 // every chained node showing its mesh's level k (or the coarsest it has), and only what that
 // file uses: meshes, accessors and bufferViews nothing refers to are dropped and the views that
-// are left are packed into one buffer.
+// are left are packed into one buffer (with --meshopt, plus a fallback buffer of the file's own).
 #include "compress.h"
 #include "lod.h"
+#include "meshopt_io.h"
 
 #include <cstring>
 
@@ -95,34 +96,70 @@ LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& b
     std::vector<uint8_t> used_view(view_count, 0);
     forEachViewRef(j, [&](Json& r) { used_view[r.get<size_t>()] = 1; });
     if (view_count) dropUnused(j, "bufferViews", used_view, [](Json& doc, auto fn) { forEachViewRef(doc, fn); });
-    // The views left, packed into one buffer at 4-byte aligned offsets. A view whose bytes are not
-    // in memory (a meshopt fallback buffer) cannot be packed: then nothing is dropped.
+    // The views left, packed into one buffer at 4-byte aligned offsets. A meshopt view brings its
+    // compressed bytes (the extension's range) instead, and its decoded layout moves into this
+    // file's own fallback buffer, packed the same way, so that each file's fallback covers only its
+    // views. A view whose bytes are not in memory cannot be packed: then nothing is dropped.
+    const Json* buffers_json = member(json, "buffers");
+    auto isFallback = [&](size_t b) {
+        return b < buffers.size() && buffers[b].empty() && buffers_json && b < buffers_json->size() &&
+               isMeshoptFallbackBuffer((*buffers_json)[b]);
+    };
+    auto inMemory = [&](const Json& range) {
+        size_t b = range["buffer"].get<size_t>();
+        uint64_t end = range.value("byteOffset", uint64_t(0)) + range["byteLength"].get<uint64_t>();
+        return b < buffers.size() && end <= buffers[b].size();
+    };
+    const Json* fallback_json = nullptr;  // the first fallback buffer a view uses: the file's own copies it
     if (j.contains("bufferViews"))
-        for (const Json& view : j["bufferViews"]) {
-            size_t b = view["buffer"].get<size_t>();
-            uint64_t end = view.value("byteOffset", uint64_t(0)) + view["byteLength"].get<uint64_t>();
-            if (b >= buffers.size() || end > buffers[b].size()) {
+        for (Json& view : j["bufferViews"]) {
+            const char* name = nullptr;
+            bool packable = inMemory(view);
+            if (!packable && findMeshoptExtension(view, &name) && isFallback(view["buffer"].get<size_t>())) {
+                packable = inMemory(view["extensions"][name]);
+                if (!fallback_json) fallback_json = &(*buffers_json)[view["buffer"].get<size_t>()];
+            }
+            if (!packable) {
                 f.json = std::move(unpruned);
                 f.buffers = buffers;
                 return f;
             }
         }
     std::vector<uint8_t> data;
+    uint64_t fallback = 0;
+    auto pack = [&](Json& range) {
+        const std::vector<uint8_t>& src = buffers[range["buffer"].get<size_t>()];
+        uint64_t offset = range.value("byteOffset", uint64_t(0)), length = range["byteLength"].get<uint64_t>();
+        data.resize((data.size() + 3) & ~size_t(3));
+        range["buffer"] = 0;
+        range["byteOffset"] = data.size();
+        data.insert(data.end(), src.begin() + int64_t(offset), src.begin() + int64_t(offset + length));
+    };
     if (j.contains("bufferViews"))
         for (Json& view : j["bufferViews"]) {
-            const std::vector<uint8_t>& src = buffers[view["buffer"].get<size_t>()];
-            uint64_t offset = view.value("byteOffset", uint64_t(0)), length = view["byteLength"].get<uint64_t>();
-            data.resize((data.size() + 3) & ~size_t(3));
-            view["buffer"] = 0;
-            if (data.size()) view["byteOffset"] = data.size();
-            else view.erase("byteOffset");
-            data.insert(data.end(), src.begin() + int64_t(offset), src.begin() + int64_t(offset + length));
+            const char* name = nullptr;
+            if (!findMeshoptExtension(view, &name) || !isFallback(view["buffer"].get<size_t>())) {
+                pack(view);
+                if (view["byteOffset"] == 0) view.erase("byteOffset");
+                continue;
+            }
+            pack(view["extensions"][name]);
+            fallback = (fallback + 3) & ~uint64_t(3);
+            view["buffer"] = 1;
+            view["byteOffset"] = fallback;
+            fallback += view["byteLength"].get<uint64_t>();
         }
     data.resize((data.size() + 3) & ~size_t(3));
     j.erase("buffers");
-    if (!data.empty()) {
+    if (!data.empty() || fallback_json) {
         j["buffers"] = Json::array({Json{{"byteLength", data.size()}}});
         f.buffers.push_back(std::move(data));
+    }
+    if (fallback_json) {
+        Json fallback_buffer = *fallback_json;
+        fallback_buffer["byteLength"] = fallback;
+        j["buffers"].push_back(std::move(fallback_buffer));
+        f.buffers.emplace_back();  // no data: the writer keeps it a buffer of its own
     }
     return f;
 }

@@ -186,8 +186,9 @@ size_t levelFileCount(const ResolvedConfig& config, const std::string& path, con
 // in node_mesh with levels shows lod_meshes[m][level - 1] (the coarsest it has when its chain is
 // shorter). Meshes no node shows are dropped unless keep_mesh marks them (the input's meshes no
 // node showed), and so are the accessors and bufferViews nothing refers to; the views left are
-// packed into one buffer (no uri: the writer names it). With an extension gltf-lod does not know,
-// nothing is dropped. Not for meshopt-compressed output (its fallback buffer).
+// packed into one buffer (no uri: the writer names it); meshopt views' compressed bytes go there
+// too and their decoded layouts into one fallback buffer of the file's own (buffers[1], empty).
+// With an extension gltf-lod does not know, nothing is dropped.
 struct LevelFile {
     Json json;
     std::vector<std::vector<uint8_t>> buffers;

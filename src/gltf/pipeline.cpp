@@ -119,7 +119,6 @@ void checkOptions(const LodOptions& o, bool levels, uint64_t max_memory, std::ve
     }
     if (!o.emit.empty() && o.emit != "msft_lod" && o.emit != "nodes" && o.emit != "files")
         usage("--emit must be msft_lod, nodes or files, not " + o.emit);
-    if (o.emit == "files" && o.meshopt) usage("--emit files does not go with --meshopt yet (its fallback buffer is not split per file)");
     if (o.existing_lods == "merge" && (o.emit == "nodes" || o.emit == "files"))
         usage("--existing-lods merge writes MSFT_lod chains: it does not go with --emit " + o.emit);
     if (!o.existing_lods.empty() && o.existing_lods != "keep" && o.existing_lods != "rebuild" && o.existing_lods != "merge")
