@@ -156,8 +156,8 @@ TEST_CASE("existing lods: --existing-lods rebuild drops the old chains and build
         // The first run (three levels, no codec) is the same for both rebuilds below: made once.
         std::string input = sample(s), x = ext(input), first = tmp / (std::string(s) + ".first" + x);
         REQUIRE(runOn(input, "-q --levels 3 -o " + quote(first)).code == 0);
-        for (const char* extra : {"", " --draco"}) {
-            std::string tag = std::string(s) + (*extra ? ".draco" : "");
+        for (const char* extra : {"", " --draco", " --meshopt"}) {
+            std::string tag = std::string(s) + (*extra ? "." + std::string(extra + 3) : "");  // .draco, .meshopt
             INFO(tag);
             std::string direct = tmp / (tag + ".direct" + x), rebuilt = tmp / (tag + ".rebuilt" + x);
             // Two levels now: what a run of --levels 2 on the input writes, the same chains and no
@@ -167,8 +167,17 @@ TEST_CASE("existing lods: --existing-lods rebuild drops the old chains and build
             INFO(r.out);
             REQUIRE(r.code == 0);
             CHECK(r.out.find("1 MSFT_lod chain dropped") != std::string::npos);
-            if (*extra) continue;  // this test's reader does not decode Draco: the plain run compares
             Gltf d(direct), b(rebuilt);
+            if (std::string(extra) == " --meshopt") {
+                // The old levels' meshes dropped with their data: the fallback buffer as big as
+                // the direct run's (this test's reader does not decode meshopt).
+                CHECK(d.arr("meshes").size() == b.arr("meshes").size());
+                CHECK(d.arr("accessors").size() == b.arr("accessors").size());
+                REQUIRE(b.arr("buffers").size() == 2);
+                CHECK(b.doc["buffers"][1]["byteLength"] == d.doc["buffers"][1]["byteLength"]);
+                outputs.push_back(rebuilt);
+            }
+            if (*extra) continue;  // this test's reader decodes neither codec: the plain run compares
             std::map<std::string, std::vector<size_t>> cd = checkSameChains(d, b);
             for (const auto& [name, tris] : cd) CHECK(tris.size() == 3);
             CHECK(d.arr("accessors").size() == b.arr("accessors").size());

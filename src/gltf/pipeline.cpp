@@ -557,7 +557,7 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
                          }});
     if (files) {
         report.output_bytes = writeLevelFiles(doc, node_mesh, lod_meshes, unshown, report, extra, write_options, options.cancel, level_files);
-    } else if (rebuilt && !options.meshopt) {
+    } else if (rebuilt) {
         // The old levels' meshes, which no node shows any more, are dropped with their data.
         LevelFile f = levelFile(json, doc.buffers, node_mesh, lod_meshes, 0, unshown);
         report.output_bytes = writeDocument(doc, f.json, f.buffers, report.output, &report.warnings, extra, write_options);
