@@ -976,6 +976,37 @@ std::vector<std::string> checkLevelFiles(const Gltf& reference, const std::strin
     }
     return files;
 }
+
+// --emit files --meshopt: the checks of checkLevelFiles on each file of the run, decoded by a
+// --levels 0 run into a folder beside it under the same name (this oracle reads no meshopt).
+// test_compress.cpp compares the files with the plain run's through npm meshoptimizer's decoder
+// and checks that their buffers are their own. Returns the meshopt files.
+std::vector<std::string> checkMeshoptLevelFiles(const std::string& input, const std::string& output, const Checked& c, size_t asked,
+                                                const std::string& args) {
+    Run r = runOn(input, "-o " + quote(output) + " -q --emit files --meshopt " + args);
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    fs::path decoded = output + ".decoded";
+    fs::create_directory(decoded);
+    std::vector<std::string> files;
+    for (size_t k = 0; k <= asked + 1; ++k) {
+        std::string f = output;
+        if (k > 0) f = f.substr(0, f.rfind('.')) + "_LOD" + std::to_string(k) + f.substr(f.rfind('.'));
+        INFO(f);
+        if (k == asked + 1) {
+            CHECK_FALSE(fs::exists(f));
+            break;
+        }
+        REQUIRE(fs::exists(f));
+        CHECK(contains(Gltf(f).doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
+        Run rd = runOn(f, "-q --levels 0 -o " + quote((decoded / fs::path(f).filename()).string()));
+        INFO(rd.out);
+        REQUIRE(rd.code == 0);
+        files.push_back(f);
+    }
+    checkLevelFiles(*c.reference, (decoded / fs::path(output).filename()).string(), c.chains, asked);
+    return files;
+}
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -2067,36 +2098,45 @@ TEST_CASE("pipeline: --emit nodes and --emit files (also with --meshopt) on ever
         CHECK(files.size() == 4);  // LOD0 and the three levels of every sample
         outputs.push_back(nodes_out);
         outputs.insert(outputs.end(), files.begin(), files.end());
-        // With --meshopt: the same checks on each file decoded by a --levels 0 run into the same
-        // name (this oracle reads no meshopt). test_compress.cpp compares them with the plain
-        // level files through npm meshoptimizer's decoder and checks that their buffers are their own.
         std::string meshopt_out = tmp / (stem + ".meshopt" + ext(s));
-        Run rm = runOn(sample(s), "-o " + quote(meshopt_out) + " -q --emit files --meshopt");
-        INFO(rm.out);
-        REQUIRE(rm.code == 0);
-        fs::path decoded = tmp.path / (stem + ".decoded");
-        fs::create_directory(decoded);
-        for (size_t k = 0; k <= 4; ++k) {
-            std::string f = meshopt_out;
-            if (k > 0) f = f.substr(0, f.rfind('.')) + "_LOD" + std::to_string(k) + f.substr(f.rfind('.'));
-            INFO(f);
-            if (k == 4) {
-                CHECK_FALSE(fs::exists(f));
-                break;
-            }
-            REQUIRE(fs::exists(f));
-            CHECK(contains(Gltf(f).doc.value("extensionsRequired", Json()), "EXT_meshopt_compression"));
-            Run rd = runOn(f, "-q --levels 0 -o " + quote((decoded / fs::path(f).filename()).string()));
-            INFO(rd.out);
-            REQUIRE(rd.code == 0);
-            outputs.push_back(f);
-        }
-        checkLevelFiles(*c.reference, (decoded / fs::path(meshopt_out).filename()).string(), c.chains, 3);
+        std::vector<std::string> mo = checkMeshoptLevelFiles(sample(s), meshopt_out, c, 3, "");
+        outputs.insert(outputs.end(), mo.begin(), mo.end());
     }
     checkValid(outputs);
     // A usage error for a mode that does not exist.
     CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --emit lods").code == 1);
     CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --existing-lods drop").code == 1);
+}
+
+// --emit files --meshopt on a few corpus models (textures, skins and morphs, instancing, a Draco
+// input): the level-file checks on the decoded files; the validator as in the corpus case.
+TEST_CASE("pipeline: --emit files --meshopt on corpus models" * doctest::test_suite("corpus")) {
+    TempDir tmp;
+    std::vector<std::string> ins, files;
+    std::vector<size_t> input_of;
+    for (const char* m : {"gltf/CesiumMilkTruck/glTF/CesiumMilkTruck.gltf", "gltf/RobotExpressive/RobotExpressive.glb",
+                          "gltf/teapots_galore/glTF/teapots_galore.gltf", "gltf/BoomBox/glTF-Draco/BoomBox.gltf"}) {
+        const std::string model = kModels + "/" + m;
+        if (!corpusPresent(model)) continue;
+        INFO(model);
+        fs::path dir = tmp.path / std::to_string(ins.size());
+        fs::create_directory(dir);
+        std::string out = (dir / ("out" + ext(model))).string();
+        Checked c = processAndCheck(model, out, "-o " + quote(out) + " -q --jobs 2");
+        for (const std::string& f : checkMeshoptLevelFiles(model, (dir / ("meshopt" + ext(model))).string(), c, 3, "--jobs 2")) {
+            files.push_back(f);
+            input_of.push_back(ins.size());
+        }
+        ins.push_back(model);
+    }
+    std::vector<Validation> vi = validate(ins), vf = validate(files);
+    for (size_t i = 0; i < vf.size() && vi.size() == ins.size(); ++i) {
+        const Validation& a = vi[input_of[i]];
+        INFO(files[i] << "\ninput: " << a.text << "output: " << vf[i].text);
+        for (const std::string& code : vf[i].codes) CHECK_MESSAGE(a.codes.count(code), "new validator error " << code);
+        if (a.errors == 0) CHECK(vf[i].errors == 0);
+    }
+    MESSAGE(files.size() << " --emit files --meshopt files validated");
 }
 
 TEST_CASE("pipeline: a corrupted Draco payload exits 2 and names KHR_draco_mesh_compression" * doctest::test_suite("corpus")) {
