@@ -642,7 +642,7 @@ size_t checkOwnBuffers(const std::string& path) {
 }
 
 // One input as --emit files plain, with --meshopt (as .glb and as .gltf) and with --meshopt
-// --quantize; every level file of the meshopt runs is checked against the plain run's file of
+// --quantize (as the input's format); every level file of the meshopt runs is checked against the plain run's file of
 // the same level (which test_pipeline.cpp checks for vertex subsets and cracks): the same meshes
 // and nodes, the same triangles decoded (gltf-lod's reader here, npm meshoptimizer's decoder in
 // `checks`), buffers of its own. The files go to `files` (input first) for the validator.
@@ -650,7 +650,7 @@ void checkMeshoptLevelFiles(const std::string& input, const fs::path& dir, const
                             std::vector<std::vector<std::string>>& files, std::vector<std::string>& checks) {
     INFO(input);
     const std::string plain = (dir / "plain.glb").string(), mo = (dir / "meshopt.glb").string(),
-                      mo_gltf = (dir / "meshopt.gltf").string(), moq = (dir / "meshoptq.glb").string();
+                      mo_gltf = (dir / "meshopt.gltf").string(), moq = (dir / ("meshoptq" + ext(input))).string();
     std::vector<std::string> cmds;
     for (const auto& [out, extra] : {std::pair<std::string, const char*>{plain, ""}, {mo, " --meshopt"}, {mo_gltf, " --meshopt"},
                                      {moq, " --meshopt --quantize"}})
