@@ -535,21 +535,28 @@ void checkValidLikeInput(const std::vector<std::vector<std::string>>& sets) {
 }  // namespace
 
 // The independent decoders (node) are what this checks: a tool-dependent case.
-TEST_CASE("compression: every sample as --draco, --draco-fallback, --meshopt, --quantize, --meshopt --quantize" *
-          doctest::test_suite("corpus")) {
+// Runs check(sample path, a folder of its own, files, checks) on every sample, then the decoder
+// checks it queued and the validator on the files it listed.
+template <typename Check>
+void checkEverySample(Check check) {
     REQUIRE(samplesPresent());
     TempDir tmp;
     std::vector<std::vector<std::string>> files;
     std::vector<std::string> checks;
     int n = 0;
     for (const std::string& name : sampleFiles()) {
-        const char* s = name.c_str();
         fs::path dir = tmp.path / std::to_string(n++);
         fs::create_directory(dir);
-        checkCompressedVariants(sample(s), dir, files, checks);
+        check(sample(name.c_str()), dir, files, checks);
     }
     runDecoderChecks(checks, tmp.path);
     checkValidLikeInput(files);
+}
+
+TEST_CASE("compression: every sample as --draco, --draco-fallback, --meshopt, --quantize, --meshopt --quantize" *
+          doctest::test_suite("corpus")) {
+    checkEverySample([](const std::string& input, const fs::path& dir, std::vector<std::vector<std::string>>& files,
+                        std::vector<std::string>& checks) { checkCompressedVariants(input, dir, files, checks); });
 }
 
 TEST_CASE("compression: every model in ../shared/models as --draco, --draco-fallback, --meshopt, --meshopt --quantize" *
@@ -697,18 +704,8 @@ void checkMeshoptLevelFiles(const std::string& input, const fs::path& dir, const
 
 TEST_CASE("compression: --emit files --meshopt on every sample: each level file decodes to the plain one's, buffers of its own" *
           doctest::test_suite("corpus")) {
-    REQUIRE(samplesPresent());
-    TempDir tmp;
-    std::vector<std::vector<std::string>> files;
-    std::vector<std::string> checks;
-    int n = 0;
-    for (const std::string& name : sampleFiles()) {
-        fs::path dir = tmp.path / std::to_string(n++);
-        fs::create_directory(dir);
-        checkMeshoptLevelFiles(sample(name.c_str()), dir, "", files, checks);
-    }
-    runDecoderChecks(checks, tmp.path);
-    checkValidLikeInput(files);
+    checkEverySample([](const std::string& input, const fs::path& dir, std::vector<std::vector<std::string>>& files,
+                        std::vector<std::string>& checks) { checkMeshoptLevelFiles(input, dir, "", files, checks); });
 }
 
 // Textures (.gltf and .glb), skins, morph targets and animations, instancing, sparse accessors,
