@@ -469,7 +469,9 @@ TEST_CASE("bad input: --quantize on a COLOR_0 that shares NORMAL's accessor (a v
     Model m = gridModel();
     m.json["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = 1;
     c.gltf(m);
-    for (const char* args : {"--quantize", "--meshopt --quantize", "--draco"}) c.succeeds(args);
+    // Plain too: COLOR_0's copy of the accessor must not leave two attribute accessors on one view
+    // without a byteStride (MESH_PRIMITIVE_ACCESSOR_WITHOUT_BYTESTRIDE, found by fuzzing).
+    for (const char* args : {"", "--quantize", "--meshopt --quantize", "--draco"}) c.succeeds(args);
 }
 
 TEST_CASE("bad input: JOINTS_0 values past the skin's joint count") {
@@ -1145,6 +1147,17 @@ struct SchemaCase {
 };
 
 }  // namespace
+
+TEST_CASE("bad input: --quantize leaves rotation keys of implicit zeros as they are") {
+    // A rotation sampler whose output accessor has no bufferView holds zero quaternions, which the
+    // validator does not read there; quantized into a view they are read, and are not unit length
+    // (ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION, found by fuzzing).
+    BadCase c;
+    Model m = gridModel();
+    animate(m.json, {{0, "rotation"}});
+    c.gltf(m);
+    for (const char* args : {"", "--quantize", "--meshopt --quantize"}) c.succeeds(args);
+}
 
 TEST_CASE("bad input: schema errors in passed-through objects are refused, naming the object") {
     auto set = [](const char* pointer, Json value) {

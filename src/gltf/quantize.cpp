@@ -234,7 +234,8 @@ void foldIntoSkin(Document& doc, int64_t skin, const PositionGrid& grid) {
 
 // Rotation keyframes (float VEC4 outputs of "rotation" channels) as normalized shorts, which core
 // glTF allows: 16 bits per component, half the bytes, error below 2^-16 per component. Samplers
-// shared with other paths, or with CUBICSPLINE tangents outside [-1, 1], stay float. Returns the
+// shared with other paths, with CUBICSPLINE tangents outside [-1, 1], or of implicit zeros stay
+// float. Returns the
 // number of accessors quantized.
 uint32_t quantizeRotations(Document& doc) {
     Json& json = doc.json;
@@ -257,6 +258,10 @@ uint32_t quantizeRotations(Document& doc) {
     for (const auto& [a, k] : kind) {
         if (k != 1 || a < 0) continue;
         if (componentType(doc, a) != kGltfFloat) continue;
+        // Without a bufferView the keys are implicit zeros (plus sparse values), which the
+        // validator does not read as quaternions; written into a view they would be, and a zero
+        // quaternion is not unit length. Left as they are.
+        if (!member(json["accessors"][size_t(a)], "bufferView")) continue;
         const AccessorData& d = elements(doc, a);
         if (d.type != "VEC4") continue;
         const float* v = reinterpret_cast<const float*>(d.bytes.data());

@@ -352,8 +352,10 @@ namespace {
 // of one use in both (a byteStride on indices, MESH_PRIMITIVE_INDICES_ACCESSOR_WITH_BYTESTRIDE; a
 // COLOR_0 sharing NORMAL's accessor got its signed-byte normals). Indices keep the accessor, and
 // so does the first semantic using it as an attribute; each other semantic gets one copy of the
-// accessor's JSON (same bufferView and data), appended as an input accessor. The same semantic in
-// several primitives still shares one accessor.
+// accessor's JSON (same data), appended as an input accessor, on a copy of its bufferView when
+// that has none of its own byteStride: two attribute accessors on one view need one
+// (MESH_PRIMITIVE_ACCESSOR_WITHOUT_BYTESTRIDE), and the copy reads the same bytes. The same
+// semantic in several primitives still shares one accessor.
 void unshareAccessors(Json& json) {
     if (!json.contains("meshes") || !json.contains("accessors")) return;
     std::map<int64_t, std::string> role;  // accessor -> "" (indices) or the first semantic
@@ -370,6 +372,13 @@ void unshareAccessors(Json& json) {
                 auto [c, first] = copy_of.emplace(std::make_pair(id, it.key()), -1);
                 if (first) {
                     Json copy = json["accessors"][size_t(id)];
+                    if (const Json* v = member(copy, "bufferView"); v && json.contains("bufferViews")) {
+                        const Json& view = json["bufferViews"][v->get<size_t>()];
+                        if (!view.contains("byteStride") && !view.contains("extensions")) {
+                            json["bufferViews"].push_back(view);
+                            copy["bufferView"] = json["bufferViews"].size() - 1;
+                        }
+                    }
                     json["accessors"].push_back(std::move(copy));
                     c->second = int64_t(json["accessors"].size()) - 1;
                 }
