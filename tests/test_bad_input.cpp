@@ -1148,6 +1148,24 @@ struct SchemaCase {
 
 }  // namespace
 
+TEST_CASE("bad input: bounds of data with an infinity are not rewritten (no null in min/max)") {
+    // An accessor no mesh uses, its max wrong and one element infinite: the bounds taken from its
+    // data would hold an infinity, written as null (ARRAY_TYPE_MISMATCH, found by fuzzing). The
+    // output keeps the input's bounds and errors (ACCESSOR_INVALID_FLOAT, ACCESSOR_MAX_MISMATCH).
+    BadCase c;
+    Model m = gridModel();
+    int a = m.floats({0, 0, 0, 1, 2, INFINITY}, "VEC3");
+    m.json["accessors"][a]["max"] = {0.5, 0.5, 0.5};
+    c.gltf(m);
+    std::string out = c.tmp / "out.glb";
+    Run r = c.run("-q -o " + quote(out));
+    REQUIRE(r.code == 0);
+    std::vector<Validation> v = validate({c.input, out});
+    REQUIRE(v.size() == 2);
+    CHECK(v[0].codes.count("ACCESSOR_INVALID_FLOAT"));
+    for (const std::string& code : v[1].codes) CHECK_MESSAGE(v[0].codes.count(code), "new validator error " << code << ": " << v[1].text);
+}
+
 TEST_CASE("bad input: --quantize leaves rotation keys of implicit zeros as they are") {
     // A rotation sampler whose output accessor has no bufferView holds zero quaternions, which the
     // validator does not read there; quantized into a view they are read, and are not unit length

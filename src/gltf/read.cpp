@@ -456,6 +456,13 @@ void repairBounds(Document& doc, const std::vector<uint8_t>& meshopt_view) {
         if (!hasBounds(a) && !required[i]) continue;
         Json fresh = a;
         setBounds(fresh, readAccessor(doc, int64_t(i)));
+        // Data with an infinity or NaN has no bounds JSON can write (they would come out null,
+        // ARRAY_TYPE_MISMATCH): the declared ones stay, with the input's own errors. (POSITION and
+        // the values the steps read are refused when not finite, by the validator pass.)
+        bool finite = true;
+        for (const char* key : {"min", "max"})
+            for (const Json& v : fresh[key]) finite = finite && v.is_number() && std::isfinite(v.get<double>());
+        if (!finite) continue;
         bool same = hasBounds(a) && a.contains("min") && a.contains("max") && a["min"].size() == fresh["min"].size() &&
                     a["max"].size() == fresh["max"].size();
         for (const char* key : {"min", "max"})
