@@ -1846,9 +1846,9 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     // Level k from the current state: its snapshot and error (bounded when a measure is set).
     // Under the cliff rule a level whose error passes the cap is replaced by the coarsest earlier
     // candidate within it, or else by the previous level (a repeat, which the chain drops); the
-    // next level's cap is ratio x the larger of this level's error and the floor.
-    // Under the cliff rule a level whose error passes the cap is never kept, so its measuring
-    // may stop once a distance measured passes it (with a margin over within's rounding).
+    // next level's cap is ratio x the larger of this level's error and the floor. Since a level
+    // over the cap is never kept, its measuring may stop once a distance measured passes the cap
+    // (by a margin over within's rounding).
     auto measureLevel = [&](LodLevel& level, size_t k) {
         if (k > 0 && level.indices == levels[k - 1].indices) {
             level.error = levels[k - 1].error;  // a stuck run repeats a level, and its error
