@@ -184,6 +184,30 @@ void checkValid(const std::vector<std::string>& outputs) {
     for (size_t i = 0; i < v.size(); ++i) CHECK_MESSAGE(v[i].errors == 0, v[i].text);
 }
 
+void checkNoNewErrors(const Validation& in, const Validation& out, const std::string& what) {
+    INFO(what << "\ninput: " << in.text << "output: " << out.text);
+    for (const std::string& code : out.codes) CHECK_MESSAGE(in.codes.count(code), "new validator error " << code);
+    if (in.errors == 0) CHECK(out.errors == 0);
+}
+
+void checkValidLikeInput(const std::vector<std::vector<std::string>>& sets) {
+    std::vector<std::string> all;
+    for (const auto& s : sets) all.insert(all.end(), s.begin(), s.end());
+    std::vector<Validation> v = validate(all);
+    if (v.empty()) return;
+    size_t at = 0;
+    for (const auto& s : sets) {
+        for (size_t k = 1; k < s.size(); ++k) checkNoNewErrors(v[at], v[at + k], s[k]);
+        at += s.size();
+    }
+}
+
+std::string levelFilePath(const std::string& output, size_t k) {
+    if (k == 0) return output;
+    size_t dot = output.rfind('.');
+    return output.substr(0, dot) + "_LOD" + std::to_string(k) + output.substr(dot);
+}
+
 std::string sample(const char* name) { return kSamples + "/" + name; }
 
 }  // namespace e2e

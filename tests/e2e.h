@@ -108,6 +108,14 @@ struct Validation {
 std::vector<Validation> validate(const std::vector<std::string>& files);
 // Every output validates without errors.
 void checkValid(const std::vector<std::string>& outputs);
+// An output's validation against its input's: no error the input does not have already, and
+// none at all when the input has none. `what` names the output in the failure.
+void checkNoNewErrors(const Validation& in, const Validation& out, const std::string& what);
+// The validator on every file of each set (its input first, then outputs), checkNoNewErrors on
+// each output; nothing when the validator is absent.
+void checkValidLikeInput(const std::vector<std::vector<std::string>>& sets);
+// --emit files: level k's file beside `output` (<stem>_LOD<k><ext>; `output` itself for k = 0).
+std::string levelFilePath(const std::string& output, size_t k);
 
 // The bad-input suites' check that each case's input shows its validator error code, in one
 // validator run: runs[i]->input is the input of cases[i], whose code and fragment name it.

@@ -602,7 +602,7 @@ TEST_CASE("bad input: decoded NORMAL and TANGENT that are not unit vectors (ACCE
         std::vector<Validation> v = validate({c.input, out});
         if (v.size() == 2) {
             CHECK(v[0].codes.count("ACCESSOR_VECTOR3_NON_UNIT"));
-            for (const std::string& code : v[1].codes) CHECK_MESSAGE(v[0].codes.count(code), "new validator error " << code);
+            checkNoNewErrors(v[0], v[1], out);
         }
     }
 }
@@ -1163,7 +1163,7 @@ TEST_CASE("bad input: bounds of data with an infinity are not rewritten (no null
     std::vector<Validation> v = validate({c.input, out});
     REQUIRE(v.size() == 2);
     CHECK(v[0].codes.count("ACCESSOR_INVALID_FLOAT"));
-    for (const std::string& code : v[1].codes) CHECK_MESSAGE(v[0].codes.count(code), "new validator error " << code << ": " << v[1].text);
+    checkNoNewErrors(v[0], v[1], out);
 }
 
 TEST_CASE("bad input: --quantize leaves rotation keys of implicit zeros as they are") {

@@ -512,26 +512,6 @@ void runDecoderChecks(const std::vector<std::string>& cmds, const fs::path& dir)
     MESSAGE(ok << " of " << runs.size() << " outputs passed the npm draco3d / meshoptimizer decode checks");
 }
 
-// The validator on every file: no error the input does not have already; none at all when the
-// input has none.
-void checkValidLikeInput(const std::vector<std::vector<std::string>>& sets) {
-    std::vector<std::string> all;
-    for (const auto& s : sets) all.insert(all.end(), s.begin(), s.end());
-    std::vector<Validation> v = validate(all);
-    if (v.empty()) return;
-    size_t at = 0;
-    for (const auto& s : sets) {
-        const Validation& in = v[at];
-        for (size_t k = 1; k < s.size(); ++k) {
-            const Validation& out = v[at + k];
-            INFO(s[k] << "\ninput: " << in.text << "output: " << out.text);
-            for (const std::string& code : out.codes) CHECK_MESSAGE(in.codes.count(code), "new validator error " << code);
-            if (in.errors == 0) CHECK(out.errors == 0);
-        }
-        at += s.size();
-    }
-}
-
 }  // namespace
 
 // The independent decoders (node) are what this checks: a tool-dependent case.
@@ -591,12 +571,6 @@ TEST_CASE("compression: every model in ../shared/models as --draco, --draco-fall
 // ---------------------------------------------------------------------------------------------
 
 namespace {
-
-std::string levelPath(const std::string& output, size_t level) {
-    if (level == 0) return output;
-    size_t dot = output.rfind('.');
-    return output.substr(0, dot) + "_LOD" + std::to_string(level) + output.substr(dot);
-}
 
 // A level file written with --meshopt holds only its own data: buffer 0 is the compressed
 // streams and raw views it uses, packed (gaps only to 4-byte alignment), and buffer 1, its
@@ -667,14 +641,14 @@ void checkMeshoptLevelFiles(const std::string& input, const fs::path& dir, const
     std::vector<Run> runs = runParallel(cmds, jobs);
     for (size_t i = 0; i < runs.size(); ++i) REQUIRE_MESSAGE(runs[i].code == 0, cmds[i] << "\n" << runs[i].out);
     size_t levels = 0;
-    while (fs::exists(levelPath(plain, levels + 1))) ++levels;
+    while (fs::exists(levelFilePath(plain, levels + 1))) ++levels;
     REQUIRE(levels > 0);
     for (const std::string& out : {mo, mo_gltf, moq}) {
-        CHECK(fs::exists(levelPath(out, levels)));
-        CHECK_FALSE(fs::exists(levelPath(out, levels + 1)));
+        CHECK(fs::exists(levelFilePath(out, levels)));
+        CHECK_FALSE(fs::exists(levelFilePath(out, levels + 1)));
     }
     for (size_t k = 0; k <= levels; ++k) {
-        const std::string p = levelPath(plain, k), a = levelPath(mo, k), b = levelPath(mo_gltf, k), q = levelPath(moq, k);
+        const std::string p = levelFilePath(plain, k), a = levelFilePath(mo, k), b = levelFilePath(mo_gltf, k), q = levelFilePath(moq, k);
         INFO("level " << k << ": " << a);
         Gltf gp(p);
         for (const std::string& f : {a, b, q}) {

@@ -940,8 +940,7 @@ std::vector<std::string> checkLevelFiles(const Gltf& reference, const std::strin
     std::vector<std::string> files;
     const Json in_nodes = repairedNodes(reference.doc);
     for (size_t k = 0; k <= levels + 1; ++k) {
-        std::string path = output;
-        if (k > 0) path = path.substr(0, path.rfind('.')) + "_LOD" + std::to_string(k) + path.substr(path.rfind('.'));
+        std::string path = levelFilePath(output, k);
         INFO("level file " << path);
         if (k == levels + 1) {
             CHECK_FALSE(fs::exists(path));
@@ -990,8 +989,7 @@ std::vector<std::string> checkMeshoptLevelFiles(const std::string& input, const 
     fs::create_directory(decoded);
     std::vector<std::string> files;
     for (size_t k = 0; k <= asked + 1; ++k) {
-        std::string f = output;
-        if (k > 0) f = f.substr(0, f.rfind('.')) + "_LOD" + std::to_string(k) + f.substr(f.rfind('.'));
+        std::string f = levelFilePath(output, k);
         INFO(f);
         if (k == asked + 1) {
             CHECK_FALSE(fs::exists(f));
@@ -2057,24 +2055,13 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
     std::vector<std::string> all = ins;
     all.insert(all.end(), outs.begin(), outs.end());
     std::vector<Validation> v = validate(all);
-    for (size_t i = 0; i < v.size() / 2; ++i) {
-        const Validation& a = v[i];
-        const Validation& b = v[i + ins.size()];
-        INFO(ins[i] << "\ninput: " << a.text << "output: " << b.text);
-        for (const std::string& code : b.codes) CHECK_MESSAGE(a.codes.count(code), "new validator error " << code);
-        if (a.errors == 0) CHECK(b.errors == 0);
-    }
+    for (size_t i = 0; i < v.size() / 2; ++i) checkNoNewErrors(v[i], v[i + ins.size()], outs[i]);
     // The --emit nodes and files outputs: the same rule.
     std::vector<std::string> files;
     for (const auto& e : emitted) files.push_back(e.second);
     std::vector<Validation> ve = validate(files);
     MESSAGE(files.size() << " --emit nodes/files and second-run outputs validated");
-    for (size_t i = 0; i < ve.size() && v.size() == 2 * ins.size(); ++i) {
-        const Validation& a = v[emitted[i].first];
-        INFO(emitted[i].second << "\ninput: " << a.text << "output: " << ve[i].text);
-        for (const std::string& code : ve[i].codes) CHECK_MESSAGE(a.codes.count(code), "new validator error " << code);
-        if (a.errors == 0) CHECK(ve[i].errors == 0);
-    }
+    for (size_t i = 0; i < ve.size() && v.size() == 2 * ins.size(); ++i) checkNoNewErrors(v[emitted[i].first], ve[i], emitted[i].second);
 }
 
 TEST_CASE("pipeline: --emit nodes and --emit files (also with --meshopt) on every sample") {
@@ -2130,12 +2117,7 @@ TEST_CASE("pipeline: --emit files --meshopt on corpus models" * doctest::test_su
         ins.push_back(model);
     }
     std::vector<Validation> vi = validate(ins), vf = validate(files);
-    for (size_t i = 0; i < vf.size() && vi.size() == ins.size(); ++i) {
-        const Validation& a = vi[input_of[i]];
-        INFO(files[i] << "\ninput: " << a.text << "output: " << vf[i].text);
-        for (const std::string& code : vf[i].codes) CHECK_MESSAGE(a.codes.count(code), "new validator error " << code);
-        if (a.errors == 0) CHECK(vf[i].errors == 0);
-    }
+    for (size_t i = 0; i < vf.size() && vi.size() == ins.size(); ++i) checkNoNewErrors(vi[input_of[i]], vf[i], files[i]);
     MESSAGE(files.size() << " --emit files --meshopt files validated");
 }
 

@@ -235,8 +235,7 @@ void foldIntoSkin(Document& doc, int64_t skin, const PositionGrid& grid) {
 // Rotation keyframes (float VEC4 outputs of "rotation" channels) as normalized shorts, which core
 // glTF allows: 16 bits per component, half the bytes, error below 2^-16 per component. Samplers
 // shared with other paths, with CUBICSPLINE tangents outside [-1, 1], or of implicit zeros stay
-// float. Returns the
-// number of accessors quantized.
+// float. Returns the number of accessors quantized.
 uint32_t quantizeRotations(Document& doc) {
     Json& json = doc.json;
     if (!json.contains("animations")) return 0;
