@@ -9,6 +9,7 @@
 #include "document.h"  // gltf-lod's own reader, used only to decode EXT_meshopt_compression outputs
 #include "e2e.h"
 #include "gltf_oracle.h"
+#include "gltf_model.h"
 
 #include <algorithm>
 #include <cmath>
@@ -234,6 +235,47 @@ void dequantizationFromSkin(const gltflod::Document& ref, const gltflod::Documen
     }
 }
 
+// A texture transform (KHR_texture_transform: uv' = offset + R(rotation) (scale uv)); identity
+// when absent.
+struct UvTransform {
+    double o[2] = {0, 0}, s[2] = {1, 1}, r = 0;
+    void apply(const double in[2], double out[2]) const {
+        double x = s[0] * in[0], y = s[1] * in[1], c = std::cos(r), n = std::sin(r);
+        out[0] = o[0] + c * x - n * y;
+        out[1] = o[1] + n * x + c * y;
+    }
+    void invert(const double in[2], double out[2]) const {
+        double x = in[0] - o[0], y = in[1] - o[1], c = std::cos(r), n = std::sin(r);
+        out[0] = (c * x + n * y) / s[0];
+        out[1] = (-n * x + c * y) / s[1];
+    }
+};
+
+// The transforms of every textureInfo (an object under a key ending in "Texture", at any depth)
+// of `material` reading texture coordinate set `set`, in walk order.
+void uvTransforms(const Json& material, int64_t set, std::vector<UvTransform>& out) {
+    if (!material.is_object()) return;
+    for (auto it = material.begin(); it != material.end(); ++it) {
+        if (!it.value().is_object()) continue;
+        const std::string& k = it.key();
+        if (k.size() > 7 && k.compare(k.size() - 7, 7, "Texture") == 0 && it.value().contains("index")) {
+            const Json& info = it.value();
+            const Json* tt = info.contains("extensions") && info["extensions"].contains("KHR_texture_transform")
+                                 ? &info["extensions"]["KHR_texture_transform"] : nullptr;
+            int64_t reads = info.value("texCoord", int64_t(0));
+            if (tt && tt->contains("texCoord")) reads = (*tt)["texCoord"].get<int64_t>();
+            if (reads == set) {
+                UvTransform t;
+                if (tt && tt->contains("offset")) t.o[0] = (*tt)["offset"][0].get<double>(), t.o[1] = (*tt)["offset"][1].get<double>();
+                if (tt && tt->contains("scale")) t.s[0] = (*tt)["scale"][0].get<double>(), t.s[1] = (*tt)["scale"][1].get<double>();
+                if (tt && tt->contains("rotation")) t.r = (*tt)["rotation"].get<double>();
+                out.push_back(t);
+            }
+        }
+        uvTransforms(it.value(), set, out);
+    }
+}
+
 size_t checkQuantized(const std::string& plain_path, const std::string& q_path) {
     gltflod::Document plain = gltflod::readDocument(plain_path), q = gltflod::readDocument(q_path);
     Gltf raw(q_path);  // the JSON as written (readDocument removes the meshopt extension it decodes)
@@ -340,9 +382,29 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
                     REQUIRE(name.rfind("TEXCOORD_", 0) == 0);
                     REQUIRE(db.component_type == 5123);
                     CHECK(db.normalized);
-                    tol = 0.5 / 4095 + 1.0 / 65535;
-                    for (size_t i = 0; i < n; ++i)
-                        worst = std::max(worst, std::fabs(gltflod::rawComponent(db, i / da.components, uint32_t(i % da.components)) / 65535.0 - x[i]));
+                    // What every texture reading the set shows: the output's value through the
+                    // output material's transform, taken back through the input's (quantize.cpp:
+                    // a grid of its own with a composed KHR_texture_transform, or the fixed [0, 1]
+                    // grid without one). Half a step of 1 / 4095, or of range / 65535 past 16 tiles.
+                    int64_t set = std::stoll(name.substr(9));
+                    std::vector<UvTransform> tq, tr;
+                    const Json& qprim = raw.doc["meshes"][m]["primitives"][p];
+                    const Json& rprim = ref.json["meshes"][m]["primitives"][p];
+                    if (qprim.contains("material")) uvTransforms(raw.doc["materials"][qprim["material"].get<size_t>()], set, tq);
+                    if (rprim.contains("material")) uvTransforms(ref.json["materials"][rprim["material"].get<size_t>()], set, tr);
+                    REQUIRE(tq.size() == tr.size());
+                    if (tq.empty()) tq.emplace_back(), tr.emplace_back();
+                    double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+                    for (size_t i = 0; i < n; ++i) lo[i % 2] = std::min(lo[i % 2], double(x[i])), hi[i % 2] = std::max(hi[i % 2], double(x[i]));
+                    double range = std::max(hi[0] - lo[0], hi[1] - lo[1]);
+                    tol = 0.5 * std::max(1.0 / 4095, range / 65535) + 1.0 / 65535;
+                    for (size_t t = 0; t < tq.size(); ++t)
+                        for (size_t v = 0; v < da.count; ++v) {
+                            double k[2] = {gltflod::rawComponent(db, v, 0) / 65535.0, gltflod::rawComponent(db, v, 1) / 65535.0}, shown[2], back[2];
+                            tq[t].apply(k, shown);
+                            tr[t].invert(shown, back);
+                            for (int c = 0; c < 2; ++c) worst = std::max(worst, std::fabs(back[c] - x[v * 2 + c]));
+                        }
                 }
                 CHECK_MESSAGE(worst <= tol, "worst error " << worst << " > tolerance " << tol);
             }
@@ -1109,6 +1171,92 @@ TEST_CASE("compression: --quantize rounds a texture coordinate's 12-bit grid val
     std::sort(want.begin(), want.end());
     std::sort(got.begin(), got.end());
     CHECK(got == want);
+}
+
+TEST_CASE("compression: --quantize puts textured UVs on a grid of their own under a composed KHR_texture_transform") {
+    // quantize.cpp planTexcoords: four 4 x 4 grids.
+    //   mesh 0: material 0, UVs tiled over [-2.5, 3.7] x [-1.25, 2.5]; material 0's base colour
+    //           texture has a transform with a rotation, its normal texture none;
+    //   mesh 1: material 0 too, UVs in [0.2, 0.4]: one grid for the class, over both meshes;
+    //   mesh 2: no material: the fixed [0, 1] grid, round(round(u x 4095) x 65535 / 4095);
+    //   mesh 3: material 1, whose primitive has a morph target moving TEXCOORD_0: the fixed grid,
+    //           and material 1 gets no transform.
+    // Every texture must show what it showed (checkQuantized through both materials' transforms),
+    // and the stored values of meshes 0 and 1 are the small grid values k = round((u - offset) x 4095).
+    TempDir tmp;
+    const uint32_t n = 4;
+    Model m;
+    std::vector<uint32_t> idx = gridIndices(n);
+    auto grid = [&](double u0, double u1, double v0, double v1, int material, bool morph) {
+        std::vector<float> pos, uv, duv;
+        for (uint32_t j = 0; j <= n; ++j)
+            for (uint32_t i = 0; i <= n; ++i) {
+                pos.insert(pos.end(), {float(i), float(j), 0.1f * float((i * 7 + j * 3) % 5)});
+                uv.insert(uv.end(), {float(u0 + (u1 - u0) * i / n), float(v0 + (v1 - v0) * j / n)});
+                duv.insert(duv.end(), {0.01f, 0.0f});
+            }
+        Json prim = {{"attributes", {{"POSITION", m.floats(pos, "VEC3")}, {"TEXCOORD_0", m.floats(uv, "VEC2")}}}, {"indices", m.indices(idx)}};
+        if (material >= 0) prim["material"] = material;
+        if (morph) prim["targets"] = Json::array({Json{{"TEXCOORD_0", m.floats(duv, "VEC2")}}});
+        Json mesh = {{"primitives", Json::array({prim})}};
+        if (morph) mesh["weights"] = {0.5};
+        m.json["meshes"].push_back(mesh);
+        m.json["nodes"].push_back({{"mesh", m.json["meshes"].size() - 1}});
+    };
+    grid(-2.5, 3.7, -1.25, 2.5, 0, false);
+    grid(0.2, 0.4, 0.2, 0.4, 0, false);
+    grid(0.1, 0.9, 0.3, 0.7, -1, false);
+    grid(0.1, 0.9, 0.3, 0.7, 1, true);
+    m.json["scenes"] = Json::array({Json{{"nodes", {0, 1, 2, 3}}}});
+    m.json["scene"] = 0;
+    m.json["images"] = Json::array({Json{{"uri", "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8BQDwAEhQGAhKmMIQAAAABJRU5ErkJggg=="}}});
+    m.json["textures"] = Json::array({Json{{"source", 0}}});
+    Json rotated = {{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"offset", {0.1, 0.2}}, {"rotation", 0.7}, {"scale", {2.0, 3.0}}}}}}};
+    m.json["materials"] = Json::array({Json{{"pbrMetallicRoughness", {{"baseColorTexture", rotated}}}, {"normalTexture", {{"index", 0}}}},
+                                       Json{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+    m.json["extensionsUsed"] = {"KHR_texture_transform"};
+    std::string input = tmp / "uv.glb", plain = tmp / "uv.plain.glb", out = tmp / "uv.q.glb";
+    writeBytes(input, m.glb());
+    for (const auto& [file, args] : {std::pair<std::string, const char*>{plain, ""}, {out, "--quantize"}}) {
+        Run r = runOn(input, std::string("--triangles 100000 ") + args + " -o " + quote(file));  // no level: every vertex stays
+        REQUIRE_MESSAGE(r.code == 0, r.out);
+    }
+    checkQuantized(plain, out);
+    checkValidLikeInput({{input, plain, out}});
+    Gltf q(out);
+    CHECK(contains(q.doc["extensionsUsed"], "KHR_texture_transform"));
+    const Json& mat0 = q.doc["materials"][0];
+    const Json& base = mat0["pbrMetallicRoughness"]["baseColorTexture"]["extensions"]["KHR_texture_transform"];
+    const Json& normal = mat0["normalTexture"]["extensions"]["KHR_texture_transform"];
+    CHECK(base["rotation"].get<double>() == 0.7);
+    CHECK(!normal.contains("rotation"));
+    // The class's grid: step 1 / 4095 from offset floor(-2.5 x 4095) / 4095 (u) and floor(-1.25 x 4095) / 4095 (v).
+    const double step = 1.0 / 4095, ou = std::floor(-2.5 * 4095) / 4095, ov = std::floor(-1.25 * 4095) / 4095;
+    CHECK(normal["scale"][0].get<double>() == doctest::Approx(step * 65535).epsilon(1e-9));
+    CHECK(normal["scale"][1].get<double>() == doctest::Approx(step * 65535).epsilon(1e-9));
+    CHECK(normal["offset"][0].get<double>() == doctest::Approx(ou).epsilon(1e-9));
+    CHECK(normal["offset"][1].get<double>() == doctest::Approx(ov).epsilon(1e-9));
+    CHECK(base["scale"][0].get<double>() == doctest::Approx(2 * step * 65535).epsilon(1e-9));
+    CHECK(!q.doc["materials"][1]["pbrMetallicRoughness"]["baseColorTexture"].contains("extensions"));
+    auto stored = [&](size_t mesh) { return q.accessor(q.doc["meshes"][mesh]["primitives"][0]["attributes"]["TEXCOORD_0"]); };
+    for (size_t mesh = 0; mesh < 4; ++mesh) {
+        INFO("mesh " << mesh);
+        e2e::AccessorData t = stored(mesh);
+        REQUIRE(t.component_type == 5123);
+        REQUIRE(t.normalized);
+        e2e::AccessorData src = Gltf(input).accessor(m.json["meshes"][mesh]["primitives"][0]["attributes"]["TEXCOORD_0"]);
+        std::multiset<std::pair<long, long>> want, got;
+        for (size_t v = 0; v < t.count; ++v) {
+            uint16_t x[2];
+            float u[2];
+            memcpy(x, t.bytes.data() + v * t.elem_size, 4);
+            memcpy(u, src.bytes.data() + v * src.elem_size, 8);
+            got.insert({x[0], x[1]});
+            if (mesh < 2) want.insert({std::lround((u[0] - ou) / step), std::lround((u[1] - ov) / step)});
+            else want.insert({std::lround(std::round(u[0] * 4095.0) * 65535.0 / 4095.0), std::lround(std::round(u[1] * 4095.0) * 65535.0 / 4095.0)});
+        }
+        CHECK(got == want);
+    }
 }
 
 TEST_CASE("compression: --draco positions share one grid whose side is the group's widest extent, here y") {

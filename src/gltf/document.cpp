@@ -42,6 +42,17 @@ std::string folderOf(const std::string& path) {
     return slash == std::string::npos ? "" : path.substr(0, slash + 1);
 }
 
+int64_t textureInfoSet(const Json& info) {
+    int64_t set = 0;
+    if (const Json* tc = member(info, "texCoord"))
+        if (tc->is_number_integer()) set = tc->get<int64_t>();
+    if (const Json* ext = member(info, "extensions"))
+        if (const Json* tt = member(*ext, "KHR_texture_transform"))
+            if (const Json* tc = member(*tt, "texCoord"))
+                if (tc->is_number_integer()) set = tc->get<int64_t>();
+    return set;
+}
+
 bool endsWith(const std::string& s, const char* suffix) {
     size_t n = strlen(suffix);
     return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;

@@ -293,6 +293,24 @@ int64_t intMember(const Json& j, const char* key, int64_t fallback, const std::s
 // "meshes[3]": an object of a top-level array, for messages.
 std::string item(const char* array, int64_t i);
 
+// The texture coordinate set a textureInfo reads: its texCoord, or KHR_texture_transform's
+// override (0 when neither is an integer).
+int64_t textureInfoSet(const Json& info);
+// Calls fn(info, key) for every textureInfo of a material: every object under a key ending in
+// "Texture", in the core properties and in any extension (so unknown extensions that follow the
+// naming are seen too). The walk stops at depth 8, which materials never come near. J is Json or
+// const Json.
+template <class J, class F>
+void forEachTextureInfo(J& material, F&& fn, int depth = 0) {
+    if (!material.is_object() || depth > 8) return;
+    for (auto it = material.begin(); it != material.end(); ++it) {
+        if (!it.value().is_object()) continue;
+        const std::string& key = it.key();
+        if (key.size() >= 7 && key.compare(key.size() - 7, 7, "Texture") == 0) fn(it.value(), key);
+        forEachTextureInfo(it.value(), fn, depth + 1);
+    }
+}
+
 // The accessor index a reference holds, -1 when it is not an integer.
 int64_t accessorIndex(const Json& j);
 // json[key] as an array (created, or replaced when it is something else).

@@ -125,40 +125,19 @@ struct MaterialUse {
     bool tangents = false;
 };
 
-int64_t texCoordOf(const Json& info) {
-    int64_t set = 0;
-    if (const Json* tc = member(info, "texCoord"))
-        if (tc->is_number_integer()) set = tc->get<int64_t>();
-    if (const Json* ext = member(info, "extensions"))
-        if (const Json* tt = member(*ext, "KHR_texture_transform"))
-            if (const Json* tc = member(*tt, "texCoord"))
-                if (tc->is_number_integer()) set = tc->get<int64_t>();
-    return set;
-}
-
-// Every object under a key "...Texture" is a textureInfo; the walk is bounded by the depth
-// limit, which materials never come near.
-void walkMaterial(const Json& j, MaterialUse& use, int depth) {
-    if (!j.is_object() || depth > 8) return;
-    for (auto it = j.begin(); it != j.end(); ++it) {
-        if (!it.value().is_object()) continue;
-        if (endsWith(it.key(), "Texture")) {
-            int64_t set = texCoordOf(it.value());
-            if (set >= 0 && set < 64) use.texcoords.push_back(set);
-            if (it.key() == "baseColorTexture" || it.key() == "diffuseTexture") use.primary = set;
-            if (it.key() == "normalTexture" || it.key() == "clearcoatNormalTexture") use.tangents = true;
-        }
-        if (it.key() == "KHR_materials_anisotropy") use.tangents = true;
-        walkMaterial(it.value(), use, depth + 1);
-    }
-}
-
 MaterialUse materialUse(const Json* material) {
     MaterialUse use;
     if (!material || !material->is_object()) return use;
-    walkMaterial(*material, use, 0);
-    if (const Json* ext = member(*material, "extensions"))
+    forEachTextureInfo(*material, [&](const Json& info, const std::string& key) {
+        int64_t set = textureInfoSet(info);
+        if (set >= 0 && set < 64) use.texcoords.push_back(set);
+        if (key == "baseColorTexture" || key == "diffuseTexture") use.primary = set;
+        if (key == "normalTexture" || key == "clearcoatNormalTexture") use.tangents = true;
+    });
+    if (const Json* ext = member(*material, "extensions")) {
+        if (member(*ext, "KHR_materials_anisotropy")) use.tangents = true;
         if (member(*ext, "KHR_materials_unlit")) use.normals = use.tangents = false;
+    }
     std::sort(use.texcoords.begin(), use.texcoords.end());
     use.texcoords.erase(std::unique(use.texcoords.begin(), use.texcoords.end()), use.texcoords.end());
     if (use.primary < 0 && !use.texcoords.empty()) use.primary = use.texcoords.front();

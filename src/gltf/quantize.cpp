@@ -1,6 +1,7 @@
 // KHR_mesh_quantization for --quantize: positions on one grid per mesh group (dequantization on
 // the nodes or folded into the skin), normals and tangents as bytes, texture coordinates as
-// shorts, skin weights as bytes keeping their sum, rotation keyframes as shorts.
+// shorts (on a grid per material class under a KHR_texture_transform), skin weights as bytes
+// keeping their sum, rotation keyframes as shorts.
 #include "compress.h"
 
 #include "draco_io.h"
@@ -33,10 +34,10 @@ AccessorData quantizeUnit(const AccessorData& a) {
     return q;
 }
 
-// Float texture coordinates in [0, 1] on a 12-bit grid, stored as normalized unsigned shorts
-// (the grid value k becomes round(k * 65535 / 4095), so it decodes to k / 4095 within 2^-17).
-// Coordinates outside [0, 1] would need a KHR_texture_transform on every material using them:
-// those accessors stay float (returns false).
+// Float texture coordinates in [0, 1] on the fixed 12-bit grid, stored as normalized unsigned
+// shorts (the grid value k becomes round(k * 65535 / 4095), so it decodes to k / 4095 within
+// 2^-17), for the UVs planTexcoords (below) leaves without a grid of their own. Coordinates
+// outside [0, 1] then stay float (returns false).
 bool quantizeTexcoord(const AccessorData& a, AccessorData& q) {
     const float* v = reinterpret_cast<const float*>(a.bytes.data());
     size_t n = a.count * a.components;
@@ -54,6 +55,186 @@ bool quantizeTexcoord(const AccessorData& a, AccessorData& q) {
         memcpy(&q.bytes[i * 2], &x, 2);
     }
     return true;
+}
+
+// Texture coordinates on a grid of their own, as gltfpack -cc has them: the grid values k are
+// stored as they are (normalized unsigned shorts k / 65535) and a KHR_texture_transform on each
+// texture reading the set maps them back (uv = offset + k x step). Small values compress far
+// better than the spread round(k x 65535 / 4095) of the fixed [0, 1] grid (FlightHelmet's UVs:
+// 154 KB against 106 KB), and coordinates outside [0, 1] (tiling) are quantized too. The step is
+// 1 / 4095, the fixed grid's (its points too, the offset snapped to it), or range / 65535 when
+// the range is above 16: never coarser than that grid within 16 tiles.
+struct UvGrid {
+    double offset[2] = {0, 0}, step[2] = {0, 0};
+};
+
+// One grid per material class (materials sharing a UV accessor, or variants of one primitive)
+// and set. A class set gets none, and keeps the fixed grid or floats, when the transform could
+// be wrong or cannot be written: no texture of the class reads the set, a primitive without
+// material or under two sets uses one of its accessors, one is not float VEC2 or has a value
+// that is not finite, a morph target moves the set, or the document animates properties
+// (KHR_animation_pointer, which could target a texture transform).
+struct UvPlan {
+    std::map<int64_t, UvGrid> accessors;                         // TEXCOORD accessor -> its grid
+    std::map<std::pair<size_t, int64_t>, UvGrid> materials;      // (material, set) -> the grid
+};
+
+size_t findRoot(std::vector<size_t>& parent, size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+}
+
+UvPlan planTexcoords(Document& doc) {
+    UvPlan plan;
+    Json& json = doc.json;
+    if (!json.contains("materials") || !json["materials"].is_array()) return plan;
+    if (const Json* used = member(json, "extensionsUsed"))
+        for (const Json& e : *used)
+            if (e == "KHR_animation_pointer") return plan;
+    size_t materials = json["materials"].size();
+    std::vector<size_t> parent(materials);
+    for (size_t i = 0; i < materials; ++i) parent[i] = i;
+    auto materialsOf = [&](const Json& prim) {
+        std::vector<size_t> out;
+        int64_t m = prim.contains("material") && prim["material"].is_number_integer() ? prim["material"].get<int64_t>() : -1;
+        if (m >= 0 && size_t(m) < materials) out.push_back(size_t(m));
+        if (const Json* ext = member(prim, "extensions"))
+            if (const Json* var = member(*ext, "KHR_materials_variants"))
+                if (const Json* maps = member(*var, "mappings"); maps && maps->is_array())
+                    for (const Json& mp : *maps)
+                        if (const Json* mm = member(mp, "material"); mm && mm->is_number_integer() && mm->get<int64_t>() >= 0 &&
+                                                                      size_t(mm->get<int64_t>()) < materials)
+                            out.push_back(size_t(mm->get<int64_t>()));
+        return out;
+    };
+    // Classes: the materials of one primitive, and those of primitives sharing a UV accessor.
+    std::map<int64_t, size_t> first_material;
+    std::set<int64_t> bare;  // UV accessors a primitive without material uses
+    for (const Json& mesh : json["meshes"])
+        for (const Json& prim : mesh["primitives"]) {
+            std::vector<size_t> ms = materialsOf(prim);
+            for (size_t i = 1; i < ms.size(); ++i) parent[findRoot(parent, ms[i])] = findRoot(parent, ms[0]);
+            for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+                if (!startsWith(it.key(), "TEXCOORD_")) continue;
+                int64_t a = accessorIndex(it.value());
+                if (ms.empty()) {
+                    bare.insert(a);
+                    continue;
+                }
+                auto [f, fresh] = first_material.emplace(a, ms[0]);
+                if (!fresh) parent[findRoot(parent, f->second)] = findRoot(parent, ms[0]);
+            }
+        }
+    struct ClassSet {
+        bool ok = true, read = false;
+        double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+    };
+    std::map<std::pair<size_t, int64_t>, ClassSet> sets;  // (class root, set)
+    std::map<int64_t, std::pair<size_t, int64_t>> use;    // accessor -> its class set
+    std::set<int64_t> conflicted;
+    for (const Json& mesh : json["meshes"])
+        for (const Json& prim : mesh["primitives"]) {
+            std::vector<size_t> ms = materialsOf(prim);
+            if (ms.empty()) continue;
+            size_t root = findRoot(parent, ms[0]);
+            for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+                int64_t set = startsWith(it.key(), "TEXCOORD_") ? std::strtoll(it.key().c_str() + 9, nullptr, 10) : -1;
+                if (set < 0) continue;
+                int64_t a = accessorIndex(it.value());
+                std::pair<size_t, int64_t> key{root, set};
+                ClassSet& cs = sets[key];
+                auto [u, fresh] = use.emplace(a, key);
+                if (!fresh && u->second != key) {
+                    conflicted.insert(a);
+                    cs.ok = sets[u->second].ok = false;
+                }
+                if (bare.count(a)) cs.ok = false;
+            }
+            if (prim.contains("targets"))
+                for (const Json& t : prim["targets"])
+                    for (auto it = t.begin(); it != t.end(); ++it)
+                        if (startsWith(it.key(), "TEXCOORD_")) sets[{root, std::strtoll(it.key().c_str() + 9, nullptr, 10)}].ok = false;
+        }
+    for (size_t m = 0; m < materials; ++m)
+        forEachTextureInfo(json["materials"][m], [&](const Json& info, const std::string&) {
+            auto it = sets.find({findRoot(parent, m), textureInfoSet(info)});
+            if (it != sets.end() && member(info, "index")) it->second.read = true;
+        });
+    for (const auto& [a, key] : use) {
+        ClassSet& cs = sets[key];
+        if (!cs.ok) continue;
+        const AccessorData& d = elements(doc, a);
+        if (d.component_type != kGltfFloat || d.components != 2) {
+            cs.ok = false;
+            continue;
+        }
+        const float* v = reinterpret_cast<const float*>(d.bytes.data());
+        for (size_t i = 0; i < d.count * 2 && cs.ok; ++i) {
+            if (!std::isfinite(v[i])) cs.ok = false;
+            cs.lo[i % 2] = std::min(cs.lo[i % 2], double(v[i]));
+            cs.hi[i % 2] = std::max(cs.hi[i % 2], double(v[i]));
+        }
+    }
+    std::map<std::pair<size_t, int64_t>, UvGrid> grids;
+    for (const auto& [key, cs] : sets) {
+        if (!cs.ok || !cs.read || cs.lo[0] > cs.hi[0]) continue;
+        UvGrid g;
+        for (int c = 0; c < 2; ++c) {
+            const double fine = 1.0 / double((1u << kTexcoordBits) - 1);
+            g.offset[c] = std::floor(cs.lo[c] / fine) * fine;
+            g.step[c] = fine;
+            if ((cs.hi[c] - g.offset[c]) / fine > 65535.0 - 1.0) {  // more than 16 tiles: 16 bits over the range
+                g.offset[c] = cs.lo[c];
+                g.step[c] = (cs.hi[c] - cs.lo[c]) / 65535.0;
+            }
+        }
+        grids.emplace(key, g);
+    }
+    for (const auto& [a, key] : use)
+        if (auto g = grids.find(key); g != grids.end() && !conflicted.count(a)) plan.accessors.emplace(a, g->second);
+    for (size_t m = 0; m < materials; ++m)
+        for (const auto& [key, g] : grids)
+            if (key.first == findRoot(parent, m)) plan.materials.emplace(std::make_pair(m, key.second), g);
+    return plan;
+}
+
+// u -> k = round((u - offset) / step), stored as the normalized unsigned short k.
+AccessorData quantizeTexcoordOnGrid(const AccessorData& a, const UvGrid& g) {
+    AccessorData q = a;
+    q.component_type = kGltfUnsignedShort;
+    q.normalized = true;
+    q.elem_size = 4;
+    q.bytes.assign(a.count * 4, 0);
+    const float* v = reinterpret_cast<const float*>(a.bytes.data());
+    for (size_t i = 0; i < a.count * 2; ++i) {
+        double k = std::round((double(v[i]) - g.offset[i % 2]) / g.step[i % 2]);
+        uint16_t x = uint16_t(std::min(65535.0, std::max(0.0, k)));
+        memcpy(&q.bytes[i * 2], &x, 2);
+    }
+    return q;
+}
+
+// Composes the grid's dequantization (uv = offset + k / 65535 x 65535 step) under each texture
+// transform of the material that reads the set: glTF's T(uv) = O + R (S uv) becomes
+// (O + R (S offset)) + R ((S 65535 step) k / 65535), the rotation kept.
+void writeUvTransforms(Json& material, size_t m, const UvPlan& plan) {
+    forEachTextureInfo(material, [&](Json& info, const std::string&) {
+        auto it = plan.materials.find({m, textureInfoSet(info)});
+        if (it == plan.materials.end()) return;
+        const UvGrid& g = it->second;
+        Json& tt = info["extensions"]["KHR_texture_transform"];
+        if (!tt.is_object()) tt = Json::object();
+        double o[2] = {0, 0}, sc[2] = {1, 1}, r = 0;
+        auto number = [](const Json& j, double fallback) { return j.is_number() ? j.get<double>() : fallback; };
+        if (const Json* off = member(tt, "offset"); off && off->is_array() && off->size() == 2)
+            o[0] = number((*off)[0], 0), o[1] = number((*off)[1], 0);
+        if (const Json* s = member(tt, "scale"); s && s->is_array() && s->size() == 2) sc[0] = number((*s)[0], 1), sc[1] = number((*s)[1], 1);
+        if (const Json* rot = member(tt, "rotation")) r = number(*rot, 0);
+        double so[2] = {sc[0] * g.offset[0], sc[1] * g.offset[1]};
+        double c = std::cos(r), s = std::sin(r);
+        tt["offset"] = {o[0] + c * so[0] - s * so[1], o[1] + s * so[0] + c * so[1]};
+        tt["scale"] = {sc[0] * g.step[0] * 65535.0, sc[1] * g.step[1] * 65535.0};
+    });
 }
 
 // Float WEIGHTS_n of a primitive as normalized unsigned bytes (8 bits, core glTF), rounded by
@@ -325,6 +506,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
     Json& json = doc.json;
     if (!json.contains("meshes")) return;
     bool any = false;
+    const UvPlan uv_plan = planTexcoords(doc);
     for (const MeshGroup& group : mergeBySkin(json, allGroups(json, groups))) {
         std::vector<int64_t> nodes;
         int64_t skin = -1;
@@ -426,6 +608,8 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                         if (unit) {
                             if (d.components != (sem == "NORMAL" ? 3u : 4u)) continue;
                             q = quantizeUnit(d);
+                        } else if (auto g = uv_plan.accessors.find(a); g != uv_plan.accessors.end()) {
+                            q = quantizeTexcoordOnGrid(d, g->second);
                         } else if (!quantizeTexcoord(d, q)) {
                             continue;
                         }
@@ -448,6 +632,10 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
             stats.quantized_meshes += uint32_t(group.size());
             any = true;
         }
+    }
+    if (!uv_plan.accessors.empty()) {
+        for (size_t m = 0; m < json["materials"].size(); ++m) writeUvTransforms(json["materials"][m], m, uv_plan);
+        addExtensionName(json, "extensionsUsed", "KHR_texture_transform");
     }
     stats.quantized_rotations = quantizeRotations(doc);
     if (any) {
