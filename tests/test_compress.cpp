@@ -184,6 +184,34 @@ void checkMeshoptLossless(const std::string& plain_path, const std::string& pack
 // within one 8-bit step and still summing to one, everything else unchanged. Returns the number of primitives whose positions were quantized.
 // The dequantization folded into skin `skin` of q: D = inverse(IBM_ref[j]) x IBM_q[j] must be
 // the same translate * uniform scale for every joint j. Sets *s and t.
+// D with A x D = B for column-major 4 x 4 matrices, checked to be translate(t) x uniform scale(s).
+void solveDequantization(const double* A, const double* B, double* s, double t[3], bool first);
+
+// A node's local matrix (column-major), from "matrix" or TRS.
+void localMatrix(const Json& node, double* m) {
+    if (node.contains("matrix")) {
+        for (int i = 0; i < 16; ++i) m[i] = node["matrix"][size_t(i)].get<double>();
+        return;
+    }
+    double t[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, sc[3] = {1, 1, 1};
+    for (int k = 0; k < 3; ++k) {
+        if (node.contains("translation")) t[k] = node["translation"][size_t(k)].get<double>();
+        if (node.contains("scale")) sc[k] = node["scale"][size_t(k)].get<double>();
+    }
+    for (int k = 0; k < 4; ++k)
+        if (node.contains("rotation")) q[k] = node["rotation"][size_t(k)].get<double>();
+    double x = q[0], y = q[1], z = q[2], w = q[3];
+    double r[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)},
+                      {2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)},
+                      {2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)}};
+    for (int c = 0; c < 3; ++c) {
+        for (int row = 0; row < 3; ++row) m[c * 4 + row] = r[row][c] * sc[c];
+        m[c * 4 + 3] = 0;
+    }
+    for (int row = 0; row < 3; ++row) m[12 + row] = t[row];
+    m[15] = 1;
+}
+
 void dequantizationFromSkin(const gltflod::Document& ref, const gltflod::Document& q, size_t skin, double* s, double t[3]) {
     auto matrices = [&](const gltflod::Document& d) {
         std::vector<double> m;
@@ -197,12 +225,19 @@ void dequantizationFromSkin(const gltflod::Document& ref, const gltflod::Documen
     std::vector<double> A = matrices(ref), B = matrices(q);
     REQUIRE(A.size() == B.size());
     for (size_t j = 0; j < A.size() / 16; ++j) {
-        // Solve A_j * D = B_j column by column (Gauss-Jordan with partial pivoting; column-major).
+        INFO("joint " << j);
+        solveDequantization(&A[j * 16], &B[j * 16], s, t, j == 0);
+    }
+}
+
+void solveDequantization(const double* A, const double* B, double* s, double t[3], bool first) {
+    {
+        // Solve A * D = B column by column (Gauss-Jordan with partial pivoting; column-major).
         double M[4][8];
         for (int r = 0; r < 4; ++r)
             for (int c = 0; c < 4; ++c) {
-                M[r][c] = A[j * 16 + c * 4 + r];
-                M[r][4 + c] = B[j * 16 + c * 4 + r];
+                M[r][c] = A[c * 4 + r];
+                M[r][4 + c] = B[c * 4 + r];
             }
         for (int c = 0; c < 4; ++c) {
             int piv = c;
@@ -219,11 +254,10 @@ void dequantizationFromSkin(const gltflod::Document& ref, const gltflod::Documen
         double D[4][4];
         for (int r = 0; r < 4; ++r)
             for (int c = 0; c < 4; ++c) D[r][c] = M[r][4 + c] / M[r][r];
-        if (j == 0) {
+        if (first) {
             *s = D[0][0];
             for (int r = 0; r < 3; ++r) t[r] = D[r][3];
         }
-        INFO("joint " << j);
         double scale_tol = 1e-4 * std::fabs(*s), move_tol = 1e-4 * (std::fabs(t[0]) + std::fabs(t[1]) + std::fabs(t[2]) + 1e3 * std::fabs(*s));
         for (int r = 0; r < 3; ++r) {
             CHECK(std::fabs(D[r][r] - *s) <= scale_tol);
@@ -286,9 +320,12 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
     for (size_t m = 0; m < a.size(); ++m) {
         // The dequantization transform: the same on every node that shows mesh m.
         std::vector<const gltflod::Json*> nodes;
+        std::vector<size_t> node_ids;
         if (q.json.contains("nodes"))
-            for (const auto& n : q.json["nodes"])
-                if (n.contains("mesh") && n["mesh"].get<size_t>() == m) nodes.push_back(&n);
+            for (size_t i = 0; i < q.json["nodes"].size(); ++i) {
+                const auto& n = q.json["nodes"][i];
+                if (n.contains("mesh") && n["mesh"].get<size_t>() == m) nodes.push_back(&n), node_ids.push_back(i);
+            }
         for (size_t p = 0; p < a[m].size(); ++p) {
             INFO(q_path << " meshes[" << m << "].primitives[" << p << "]");
             CHECK(rotated(a[m][p].indices) == rotated(b[m][p].indices));
@@ -321,16 +358,22 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
                         for (const gltflod::Json* node : nodes) CHECK((*node)["skin"].get<size_t>() == skin);
                         dequantizationFromSkin(ref, q, skin, &s, t);
                     } else {
-                        REQUIRE(t0.contains("scale"));
-                        for (const gltflod::Json* node : nodes) {
-                            CHECK((*node)["scale"] == t0["scale"]);
-                            CHECK((*node)["translation"] == t0["translation"]);
-                            CHECK_FALSE(node->contains("skin"));
+                        // Composed into each node's own transform: M_q = M_ref x D, the same D
+                        // (translate x uniform scale) on every node showing the mesh.
+                        for (size_t k = 0; k < nodes.size(); ++k) {
+                            CHECK_FALSE(nodes[k]->contains("skin"));
+                            double A[16], B[16];
+                            localMatrix(ref.json["nodes"][node_ids[k]], A);
+                            localMatrix(*nodes[k], B);
+                            double sk = 0, tk[3];
+                            solveDequantization(A, B, &sk, tk, true);
+                            if (k == 0) {
+                                s = sk;
+                                for (int c = 0; c < 3; ++c) t[c] = tk[c];
+                            }
+                            CHECK(std::fabs(sk - s) <= 1e-4 * std::fabs(s));
+                            for (int c = 0; c < 3; ++c) CHECK(std::fabs(tk[c] - t[c]) <= 1e-4 * (std::fabs(t[c]) + 1e3 * std::fabs(s)));
                         }
-                        s = t0["scale"][0].get<double>();
-                        CHECK(t0["scale"][1].get<double>() == s);
-                        CHECK(t0["scale"][2].get<double>() == s);
-                        for (int c = 0; c < 3; ++c) t[c] = t0["translation"][c].get<double>();
                     }
                     tol = 0.5 * s * 1.001 + 1e-6;
                     for (size_t i = 0; i < n; ++i) {
@@ -1021,6 +1064,32 @@ TEST_CASE("compression: --quantize puts the dequantization on a node only when n
     Json animated = doc;
     animated["animations"] = Json::array({{{"samplers", {{{"input", accessors}, {"output", accessors + 1}}}},
                                            {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}}}}}});
+    // A node with its own TRS (a rotation and a non-uniform scale): the dequantization D is
+    // composed into it (M x D keeps TRS form), which checkQuantized measures against the plain
+    // output through both nodes' matrices; one with a matrix likewise; one with a child is left.
+    const double h = std::sqrt(0.5);
+    Json trs = doc, matrix = doc, parent = doc;
+    trs["nodes"][0]["translation"] = {1.0, -2.0, 3.0};
+    trs["nodes"][0]["rotation"] = {0.0, h, 0.0, h};
+    trs["nodes"][0]["scale"] = {1.0, 2.0, 0.5};
+    matrix["nodes"][0]["matrix"] = {0.0, 0.0, -2.0, 0.0, 0.0, 3.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 5.0, 6.0, 7.0, 1.0};
+    parent["nodes"].push_back({{"name", "child"}});
+    parent["nodes"][0]["children"] = {parent["nodes"].size() - 1};
+    for (const auto& [name, d] : {std::pair<const char*, const Json*>{"trs", &trs}, {"matrix", &matrix}, {"parent", &parent}}) {
+        INFO(name);
+        std::string input = tmp / (std::string(name) + ".glb"), plain = tmp / (std::string(name) + ".plain.glb"), out = tmp / (std::string(name) + ".q.glb");
+        writeBytes(input, glbBytes(*d, bin));
+        for (const auto& [file, args] : {std::pair<std::string, const char*>{plain, ""}, {out, "--quantize"}}) {
+            Run r = runOn(input, std::string("--triangles 100000 ") + args + " -o " + quote(file));
+            REQUIRE_MESSAGE(r.code == 0, r.out);
+            if (std::string(name) == "parent" && *args) CHECK(r.out.find("nodes[0] has children") != std::string::npos);
+        }
+        CHECK(checkQuantized(plain, out) == (std::string(name) == "parent" ? 0u : 1u));
+        Gltf q(out);
+        if (std::string(name) == "trs") CHECK(q.doc["nodes"][0]["rotation"] == trs["nodes"][0]["rotation"]);
+        if (std::string(name) == "matrix") CHECK_FALSE(q.doc["nodes"][0].contains("scale"));
+        checkValid({out});
+    }
     for (bool animate : {false, true}) {
         INFO((animate ? "animated" : "still"));
         std::string input = tmp / (animate ? "animated.glb" : "still.glb"), out = tmp / (animate ? "animated.q.glb" : "still.q.glb");

@@ -145,13 +145,14 @@ uint32_t repack(Document& doc, bool meshopt, bool filters, const std::atomic<boo
 // Node-transform convention: quantized positions are q = round((p - offset) / range * (2^bits-1))
 // per component, returned as unsigned short x4 (w = 0); the accessor is an unsigned short VEC3
 // whose view pads each element to 8 bytes, 4-aligned as vertex attributes must be. The dequantization is a node transform, uniform so that normals and
-// tangents stay correct: translation = offset, scale = node_scale on all three axes.
+// tangents stay correct: D = translate(offset) x scale(node_scale), composed into the node's own
+// transform (M becomes M x D).
 //   - unnormalized (default, as gltfpack): the accessor is UNSIGNED_SHORT, normalized false,
 //     node_scale = range / (2^bits - 1);
 //   - normalized: UNSIGNED_SHORT, normalized true (decoded q / 65535),
 //     node_scale = range * 65535 / (2^bits - 1).
-// The transform goes on the nodes that show the mesh group, when they have no TRS, children or
-// animation of their own (the <name>_LOD0 and _LODk nodes the pipeline made have none), so every
+// The transform goes on the nodes that show the mesh group, when they have no children and no
+// animated transform (the <name>_LOD0 and _LODk nodes the pipeline made have neither), so every
 // level gets the same transform; one grid per mesh group (computed over all primitives and levels)
 // keeps levels and primitive borders crack free. Accessor min/max are the quantized integers.
 // Morph target POSITION deltas use the same scale without the offset (signed short). Skinned

@@ -305,6 +305,40 @@ bool groupWeightsOnGrid(Document& doc, const MeshGroup& group) {
     return true;
 }
 
+// The node's local transform M becomes M x D, D = translate(offset) x scale(s) the
+// dequantization. A matrix is multiplied out; for TRS, T R S translate(o) s = translate(T + R (S o))
+// R (S s), so the rotation stays and the node keeps TRS form (and its validity).
+void composeDequantization(Json& node, const PositionGrid& grid) {
+    const double s = grid.node_scale, o[3] = {grid.offset[0], grid.offset[1], grid.offset[2]};
+    auto number = [](const Json& j, double fallback) { return j.is_number() ? j.get<double>() : fallback; };
+    if (const Json* mj = member(node, "matrix"); mj && mj->is_array() && mj->size() == 16) {
+        double m[16];
+        for (int i = 0; i < 16; ++i) m[i] = number((*mj)[size_t(i)], 0);  // column-major
+        double t[3];
+        for (int r = 0; r < 3; ++r) t[r] = m[12 + r] + m[r] * o[0] + m[4 + r] * o[1] + m[8 + r] * o[2];
+        Json out = Json::array();
+        for (int c = 0; c < 3; ++c)
+            for (int r = 0; r < 4; ++r) out.push_back(m[c * 4 + r] * s);
+        out.insert(out.end(), {t[0], t[1], t[2], m[15]});
+        node["matrix"] = out;
+        return;
+    }
+    double t[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, sc[3] = {1, 1, 1};
+    if (const Json* j = member(node, "translation"); j && j->is_array() && j->size() == 3)
+        for (int k = 0; k < 3; ++k) t[k] = number((*j)[size_t(k)], 0);
+    if (const Json* j = member(node, "rotation"); j && j->is_array() && j->size() == 4)
+        for (int k = 0; k < 4; ++k) q[k] = number((*j)[size_t(k)], k == 3 ? 1 : 0);
+    if (const Json* j = member(node, "scale"); j && j->is_array() && j->size() == 3)
+        for (int k = 0; k < 3; ++k) sc[k] = number((*j)[size_t(k)], 1);
+    // v = S o rotated by the unit quaternion (x, y, z, w): v + 2 w (u x v) + 2 u x (u x v).
+    double v[3] = {sc[0] * o[0], sc[1] * o[1], sc[2] * o[2]}, u[3] = {q[0], q[1], q[2]}, w = q[3];
+    double c1[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    double c2[3] = {u[1] * c1[2] - u[2] * c1[1], u[2] * c1[0] - u[0] * c1[2], u[0] * c1[1] - u[1] * c1[0]};
+    for (int k = 0; k < 3; ++k) t[k] += v[k] + 2 * w * c1[k] + 2 * c2[k];
+    node["translation"] = {t[0], t[1], t[2]};
+    node["scale"] = {sc[0] * s, sc[1] * s, sc[2] * s};
+}
+
 // Why the positions of a group cannot be quantized, or "". Unskinned: the dequantization goes on
 // the nodes showing the meshes (collected in *nodes). Skinned (skinning ignores node transforms):
 // it is folded into the skin's inverse bind matrices (*skin), which needs every node showing the
@@ -359,8 +393,9 @@ std::string positionBlocker(const Document& doc, const MeshGroup& group, std::ve
         unskinned = true;
         if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing"))
             return "it is instanced (the node transform would apply after the instance transforms)";
-        for (const char* key : {"matrix", "translation", "rotation", "scale", "children"})
-            if (node.contains(key)) return "nodes[" + std::to_string(i) + "] has a transform or children";
+        // The dequantization is composed into the node's own transform (composeDequantization);
+        // children would inherit it, and an animation would overwrite it.
+        if (node.contains("children")) return "nodes[" + std::to_string(i) + "] has children";
         if (animated[i] || pointer_animations) return "nodes[" + std::to_string(i) + "] may have an animated transform";
         if (node.contains("extensions") && node["extensions"].contains("MSFT_lod"))
             for (const Json& id : node["extensions"]["MSFT_lod"]["ids"]) {
@@ -623,11 +658,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
             }
         if (quantize_positions && skin >= 0) foldIntoSkin(doc, skin, grid);
         if (quantize_positions)
-            for (int64_t n : nodes) {
-                Json& node = json["nodes"][size_t(n)];
-                node["translation"] = {grid.offset[0], grid.offset[1], grid.offset[2]};
-                node["scale"] = {grid.node_scale, grid.node_scale, grid.node_scale};
-            }
+            for (int64_t n : nodes) composeDequantization(json["nodes"][size_t(n)], grid);
         if (group_quantized) {
             stats.quantized_meshes += uint32_t(group.size());
             any = true;
