@@ -451,7 +451,8 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
                 }
                 CHECK_MESSAGE(worst <= tol, "worst error " << worst << " > tolerance " << tol);
             }
-            // Morph POSITION deltas of a quantized mesh: shorts in the same space, d / step.
+            // Morph POSITION deltas of a quantized mesh: shorts (or bytes, when all fit) in the same
+            // space, d / step; NORMAL and TANGENT deltas within [-1, 1]: normalized bytes.
             for (size_t t = 0; t < a[m][p].targets.size(); ++t)
                 for (const auto& entry : a[m][p].targets[t]) {
                     const auto& name = entry.first;  // not a structured binding: clang 14 cannot capture those
@@ -462,11 +463,20 @@ size_t checkQuantized(const std::string& plain_path, const std::string& q_path) 
                         CHECK((da.bytes == db.bytes));
                         continue;
                     }
-                    REQUIRE(name == "POSITION");
-                    REQUIRE(db.component_type == 5122);
-                    REQUIRE(position_step > 0);
                     const float* x = reinterpret_cast<const float*>(da.bytes.data());
                     double worst = 0;
+                    if (name == "NORMAL" || name == "TANGENT") {
+                        REQUIRE(db.component_type == 5120);
+                        CHECK(db.normalized);
+                        for (size_t i = 0; i < da.count * 3; ++i)
+                            worst = std::max(worst, std::fabs(gltflod::rawComponent(db, i / 3, uint32_t(i % 3)) / 127.0 - x[i]));
+                        CHECK(worst <= 0.5 / 127 + 1e-6);
+                        continue;
+                    }
+                    REQUIRE(name == "POSITION");
+                    REQUIRE((db.component_type == 5122 || db.component_type == 5120));
+                    CHECK_FALSE(db.normalized);
+                    REQUIRE(position_step > 0);
                     for (size_t i = 0; i < da.count * 3; ++i)
                         worst = std::max(worst, std::fabs(gltflod::rawComponent(db, i / 3, uint32_t(i % 3)) * position_step - x[i]));
                     CHECK(worst <= 0.5 * position_step * 1.001 + 1e-6);

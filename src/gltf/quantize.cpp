@@ -34,6 +34,38 @@ AccessorData quantizeUnit(const AccessorData& a) {
     return q;
 }
 
+// Morph target NORMAL / TANGENT deltas (float VEC3) as normalized bytes, round to nearest, when
+// every value lies in [-1, 1] (KHR_mesh_quantization allows them; larger deltas stay float).
+// The error, half of 1/127, is the base vectors' own. Not unit vectors: no octahedral filter.
+bool quantizeUnitDeltas(const AccessorData& a, AccessorData& q) {
+    if (a.components != 3) return false;
+    const float* v = reinterpret_cast<const float*>(a.bytes.data());
+    for (size_t i = 0; i < a.count * 3; ++i)
+        if (!(v[i] >= -1.0f && v[i] <= 1.0f)) return false;
+    q = a;
+    q.component_type = kGltfByte;
+    q.normalized = true;
+    q.elem_size = 3;
+    q.bytes.assign(a.count * 3, 0);
+    for (size_t i = 0; i < a.count * 3; ++i) q.bytes[i] = uint8_t(int8_t(std::round(v[i] * 127.0f)));
+    return true;
+}
+
+// Quantized POSITION deltas (signed shorts) as signed bytes when every value fits.
+AccessorData narrowDeltas(const AccessorData& d) {
+    size_t n = d.count * 3;
+    std::vector<int16_t> k(n);
+    memcpy(k.data(), d.bytes.data(), n * 2);
+    for (int16_t x : k)
+        if (x < -127 || x > 127) return d;
+    AccessorData q = d;
+    q.component_type = kGltfByte;
+    q.elem_size = 3;
+    q.bytes.resize(n);
+    for (size_t i = 0; i < n; ++i) q.bytes[i] = uint8_t(int8_t(k[i]));
+    return q;
+}
+
 // Float texture coordinates in [0, 1] on the fixed 12-bit grid, stored as normalized unsigned
 // shorts (the grid value k becomes round(k * 65535 / 4095), so it decodes to k / 4095 within
 // 2^-17), for the UVs planTexcoords (below) leaves without a grid of their own. Coordinates
@@ -568,7 +600,8 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
         PositionGrid grid;
         if (quantize_positions) grid = positionGrid(all_positions.data(), all_positions.size() / 3, 12, kPositionBits);
         all_positions = {};
-        // Morph target POSITION deltas live in the same (quantized) space: d / step, as shorts.
+        // Morph target POSITION deltas live in the same (quantized) space: d / step, as shorts, or
+        // as bytes when every value fits (as gltfpack).
         std::map<int64_t, AccessorData> deltas;
         if (quantize_positions)
             for (int64_t m : group)
@@ -592,6 +625,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                                     int16_t k = int16_t(x);
                                     memcpy(&q.bytes[i * 2], &k, 2);
                                 }
+                                if (blocker.empty()) q = narrowDeltas(q);
                                 deltas.emplace(a, std::move(q));
                             }
         if (!blocker.empty()) quantize_positions = false;
@@ -604,7 +638,7 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
         std::map<int64_t, int64_t> done;  // old accessor -> new, for accessors shared by primitives
         // Morph deltas apart: one accessor may be both a POSITION and a target's POSITION (the
         // positions and their deltas are different streams then).
-        std::map<int64_t, int64_t> done_deltas;
+        std::map<int64_t, int64_t> done_deltas, done_unit_deltas;
         bool group_quantized = false;
         const bool weights = groupWeightsOnGrid(doc, group);
         for (int64_t m : group)
@@ -618,6 +652,22 @@ void quantizePass(Document& doc, const std::vector<MeshGroup>& groups, std::vect
                         t["POSITION"] = done_deltas.at(a);
                         group_quantized = true;
                     }
+                if (prim.contains("targets"))
+                    for (Json& t : prim["targets"])
+                        for (const char* sem : {"NORMAL", "TANGENT"}) {
+                            if (!t.contains(sem)) continue;
+                            int64_t a = accessorIndex(t[sem]);
+                            if (auto d = done_unit_deltas.find(a); d != done_unit_deltas.end()) {
+                                t[sem] = d->second;
+                                continue;
+                            }
+                            if (componentType(doc, a) != kGltfFloat) continue;
+                            AccessorData q;
+                            if (!quantizeUnitDeltas(elements(doc, a), q)) continue;
+                            done_unit_deltas[a] = addAttribute(doc, std::move(q), hasBounds(doc, a));
+                            t[sem] = done_unit_deltas.at(a);
+                            group_quantized = true;
+                        }
                 for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
                     const std::string& sem = it.key();
                     int64_t a = accessorIndex(it.value());
