@@ -346,8 +346,16 @@ function compareTargets(where, cdoc, pdoc, cprim, pprim) {
 // permuted, unused ones dropped, and the triangles reordered. Then the primitive is compared as
 // what it draws: the multiset of triangles, each corner the bytes of all its attributes and morph
 // targets (rotation allowed, winding kept). Returns false when the layouts do not allow it.
+// An unindexed PLAIN primitive counts as indexed 0, 1, 2, ... (gltf-lod indexes it, merging
+// corners equal in every byte).
+function triangleIndices(doc, prim) {
+    if (prim.indices !== undefined) return readAccessor(doc, prim.indices).values;
+    const n = readAccessor(doc, prim.attributes.POSITION).acc.count;
+    return Uint32Array.from({length: n - (n % 3)}, (_, i) => i);
+}
+
 function samePrimitiveUpToOrder(where, cdoc, pdoc, cprim, pprim) {
-    if ((cprim.mode ?? 4) !== 4 || cprim.indices === undefined || pprim.indices === undefined) return false;
+    if ((cprim.mode ?? 4) !== 4 || cprim.indices === undefined || (pprim.indices === undefined && pprim.attributes?.POSITION === undefined)) return false;
     const streams = (doc, prim) => {
         const out = [];
         for (const sem of Object.keys(prim.attributes || {}).sort()) out.push([sem, prim.attributes[sem]]);
@@ -371,7 +379,7 @@ function samePrimitiveUpToOrder(where, cdoc, pdoc, cprim, pprim) {
     };
     const ck = keys(cs), pk = keys(ps);
     const tris = (doc, prim, k) => {
-        const idx = readAccessor(doc, prim.indices).values;
+        const idx = triangleIndices(doc, prim);
         const out = [];
         for (let t = 0; t + 2 < idx.length; t += 3) {
             const r = [[idx[t], idx[t + 1], idx[t + 2]], [idx[t + 1], idx[t + 2], idx[t]], [idx[t + 2], idx[t], idx[t + 1]]]
@@ -387,6 +395,7 @@ function samePrimitiveUpToOrder(where, cdoc, pdoc, cprim, pprim) {
     for (let i = 0; i < Math.min(a.length, b.length); ++i) if (a[i] !== b[i]) ++differ;
     if (differ) fail(where, `vertices reordered, and the triangles (as vertex data) differ from PLAIN's: ${differ} of ${b.length}`);
     if (ck.length > pk.length) fail(where, `COMPRESSED has ${ck.length} vertices, PLAIN ${pk.length}`);
+    if (pprim.indices === undefined && new Set(ck).size !== ck.length) fail(where, 'PLAIN is unindexed, and COMPRESSED still has vertices equal in every byte');
     return true;
 }
 
@@ -407,11 +416,11 @@ function comparePrimitive(where, cdoc, pdoc, cprim, pprim) {
     const quantized = Object.keys(pprim.attributes || {}).some((sem) => sem in (cprim.attributes || {}) &&
         readAccessor(cdoc, cprim.attributes[sem]).acc.componentType !== readAccessor(pdoc, pprim.attributes[sem]).acc.componentType);
     if ((!lossy || !quantized) && samePrimitiveUpToOrder(where, cdoc, pdoc, cprim, pprim)) return;
-    if (lossy && quantized && (cprim.mode ?? 4) === 4 && cprim.indices !== undefined && pprim.indices !== undefined) {
+    if (lossy && quantized && (cprim.mode ?? 4) === 4 && cprim.indices !== undefined) {
         // Quantized and reordered: only the shape of the data can be compared here (the C++
         // tests check the values against the lossless --meshopt output, which has the same order).
-        const ci = readAccessor(cdoc, cprim.indices), pi = readAccessor(pdoc, pprim.indices);
-        if (ci.acc.count !== pi.acc.count) fail(where, `index count ${ci.acc.count} vs PLAIN ${pi.acc.count}`);
+        const ci = readAccessor(cdoc, cprim.indices), pi = triangleIndices(pdoc, pprim);
+        if (ci.acc.count !== pi.length) fail(where, `index count ${ci.acc.count} vs PLAIN ${pi.length}`);
         ++permuted;
         return;
     }

@@ -123,9 +123,12 @@ std::vector<std::string> drawnTriangles(const Decoded& d) {
             k.append(reinterpret_cast<const char*>(a->bytes.data()) + size_t(v) * a->elem_size, a->elem_size);
         return k;
     };
+    std::vector<uint32_t> idx = d.indices;  // unindexed: corners 0, 1, 2, ...
+    if (idx.empty())
+        for (uint32_t v = 0; v < count / 3 * 3; ++v) idx.push_back(v);
     std::vector<std::string> out;
-    for (size_t f = 0; f + 2 < d.indices.size(); f += 3) {
-        const std::string k[3] = {key(d.indices[f]), key(d.indices[f + 1]), key(d.indices[f + 2])};
+    for (size_t f = 0; f + 2 < idx.size(); f += 3) {
+        const std::string k[3] = {key(idx[f]), key(idx[f + 1]), key(idx[f + 2])};
         std::string r[3] = {k[0] + '|' + k[1] + '|' + k[2], k[1] + '|' + k[2] + '|' + k[0], k[2] + '|' + k[0] + '|' + k[1]};
         out.push_back(std::min({r[0], r[1], r[2]}));
     }
@@ -156,9 +159,11 @@ void checkMeshoptLossless(const std::string& plain_path, const std::string& pack
                 CHECK(db.count <= da.count);
             }
             REQUIRE(a[m][p].targets.size() == b[m][p].targets.size());
-            if (a[m][p].indices.empty()) {  // not reordered: element for element
+            if (a[m][p].indices.empty() && b[m][p].indices.empty()) {  // not reordered: element for element
                 for (const auto& [name, da] : a[m][p].attributes) CHECK((da.bytes == b[m][p].attributes.at(name).bytes));
             } else {
+                // Unindexed triangles get indices (corners equal in every byte merged): the same
+                // triangles either way.
                 CHECK(drawnTriangles(a[m][p]) == drawnTriangles(b[m][p]));
             }
         }

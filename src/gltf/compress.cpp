@@ -47,18 +47,21 @@ CompressStats compressDocument(Document& doc, const std::vector<MeshGroup>& grou
     // and repack, per primitive or accessor): a cancelled run stops here rather than after the
     // whole scene is compressed.
     checkCancel(options.cancel, doc.path);
+    std::string unknown = unknownExtension(doc.json);
+    // Before quantizing: the vertex order (and which corners of an unindexed primitive merge)
+    // then depends on the exact bytes alone, the same as with --meshopt by itself.
+    if (options.meshopt && unknown.empty()) reorderForMeshopt(doc, options.cancel);
+    checkCancel(options.cancel, doc.path);
     if (options.quantize) quantizePass(doc, groups, warnings, stats);
     checkCancel(options.cancel, doc.path);
     if (options.draco) dracoPass(doc, groups, options, warnings, stats);
     checkCancel(options.cancel, doc.path);
-    std::string unknown = unknownExtension(doc.json);
     if (!unknown.empty()) {
         // Renumbering could break that extension's references: keep every object and byte.
         warnings.push_back(located(doc.path, "", "extension " + unknown + " may refer to accessors or bufferViews: unused data is kept" +
                                                      (options.meshopt ? " and EXT_meshopt_compression is not applied" : "")));
         emitAppended(doc);
     } else {
-        if (options.meshopt) reorderForMeshopt(doc, options.cancel);
         stats.meshopt_views = repack(doc, options.meshopt, options.quantize, options.cancel);
     }
     stats.ms = msSince(start);

@@ -17,9 +17,9 @@ namespace gltflod {
 // meshopt_optimizeVertexCacheStrip for that, at a slightly worse vertex cache hit rate, and so do
 // we (FlightHelmet LOD0 with --quantize: 709 KB before, 677 KB after). LOD0 keeps its input order
 // otherwise, which for scans is far from it, and the levels have the plain cache order. So every
-// indexed triangle primitive whose vertex accessors no other primitive uses gets that order:
-// vertices permuted (all attributes and morph targets alike, bytes unchanged), unused ones
-// dropped. Returns the number of primitives reordered.
+// triangle primitive whose vertex accessors no other primitive uses gets that order (unindexed
+// ones get indices first): vertices permuted (all attributes and morph targets alike, bytes
+// unchanged), unused ones dropped. Returns the number of primitives reordered.
 uint32_t reorderForMeshopt(Document& doc, const std::atomic<bool>* cancel) {
     Json& json = doc.json;
     if (!json.contains("meshes")) return 0;
@@ -33,18 +33,43 @@ uint32_t reorderForMeshopt(Document& doc, const std::atomic<bool>* cancel) {
         for (size_t p = 0; p < json["meshes"][m]["primitives"].size(); ++p) {
             checkCancel(cancel, doc.path);
             Json& prim = json["meshes"][m]["primitives"][p];
-            if (primitiveMode(prim) != kGltfTriangles || !prim.contains("indices") || !prim["attributes"].contains("POSITION")) continue;
+            if (primitiveMode(prim) != kGltfTriangles || !prim["attributes"].contains("POSITION")) continue;
+            const bool indexed = prim.contains("indices");
             std::vector<Json*> streams;  // attribute and target references
             for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) streams.push_back(&it.value());
             if (prim.contains("targets"))
                 for (Json& t : prim["targets"])
                     for (auto it = t.begin(); it != t.end(); ++it) streams.push_back(&it.value());
-            bool own = refs[size_t(accessorIndex(prim["indices"]))] == 1;
+            bool own = !indexed || refs[size_t(accessorIndex(prim["indices"]))] == 1;
             for (Json* ref : streams) own = own && refs[size_t(accessorIndex(*ref))] == 1;
             if (!own) continue;
             std::string where = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
             size_t vertex_count = elementCount(doc, accessorIndex(prim["attributes"]["POSITION"]));
-            std::vector<uint32_t> idx = indicesAsUint32(elements(doc, accessorIndex(prim["indices"])), where);
+            std::vector<uint32_t> idx;
+            if (indexed) {
+                idx = indicesAsUint32(elements(doc, accessorIndex(prim["indices"])), where);
+            } else {
+                // Unindexed (every corner its own vertex, as many exports): corners equal in every
+                // byte of every stream become one vertex, the first of them, so the codec sees an
+                // indexed mesh (Fox LOD0: 18.3 KB of mesh data before, as gltfpack -cc writes it
+                // after). Still the same vertices, byte for byte.
+                std::vector<meshopt_Stream> ms;
+                for (Json* ref : streams) {
+                    const AccessorData& d = elements(doc, accessorIndex(*ref));
+                    if (d.count != vertex_count || d.elem_size == 0) break;
+                    ms.push_back({d.bytes.data(), d.elem_size, d.elem_size});
+                }
+                size_t corners = vertex_count / 3 * 3;  // a trailing partial triangle draws nothing
+                if (ms.size() != streams.size() || corners == 0) continue;
+                std::vector<uint32_t> remap(vertex_count), first(vertex_count, ~0u);
+                idx.resize(corners);
+                for (uint32_t v = 0; v < corners; ++v) idx[v] = v;
+                meshopt_generateVertexRemapMulti(remap.data(), idx.data(), corners, vertex_count, ms.data(), ms.size());
+                for (uint32_t v = 0; v < corners; ++v) {
+                    if (first[remap[v]] == ~0u) first[remap[v]] = v;
+                    idx[v] = first[remap[v]];
+                }
+            }
             idx.resize(idx.size() / 3 * 3);
             bool in_range = !idx.empty();
             for (uint32_t v : idx) in_range = in_range && v < vertex_count;
@@ -53,7 +78,7 @@ uint32_t reorderForMeshopt(Document& doc, const std::atomic<bool>* cancel) {
             meshopt_optimizeVertexCacheStrip(cache.data(), idx.data(), idx.size(), vertex_count);
             std::vector<uint32_t> remap(vertex_count);
             size_t used = meshopt_optimizeVertexFetchRemap(remap.data(), cache.data(), cache.size(), vertex_count);
-            bool identity = used == vertex_count && cache == idx;
+            bool identity = indexed && used == vertex_count && cache == idx;
             for (size_t v = 0; identity && v < vertex_count; ++v) identity = remap[v] == v;
             if (identity) continue;
             std::vector<uint32_t> order(used);
