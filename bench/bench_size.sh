@@ -62,14 +62,14 @@ lines.append('- Mesh bytes (`bench/mesh_bytes.py`): the compressed bufferViews o
              '*without POSITION*: the same ratio over every other stream, since the two position grids differ '
              '(gltfpack: one for the scene; gltf-lod: one per mesh group, finer where meshes differ in size).')
 lines.append('')
-lines.append('| input | triangles (ours / gltfpack) | gltf-lod bytes | gltfpack -cc bytes | ratio | POSITION (ours / gltfpack) | TEXCOORD | NORMAL+TANGENT | indices | without POSITION | note |')
-lines.append('|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|---|')
+lines.append('| input | triangles (ours / gltfpack) | gltf-lod bytes | gltfpack -cc bytes | ratio | POSITION (ours / gltfpack) | TEXCOORD | NORMAL+TANGENT | indices | without POSITION | streams both wrote | note |')
+lines.append('|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|---|')
 won = lost = 0
 worst = []
 for line in open(rows):
     shown, us, gp, note = (line.rstrip('\n').split('\t') + [''])[:4]
     if us == '-' or gp == '-':
-        lines.append(f'| {shown} | | | | | | | | | | {note.strip()} |')
+        lines.append(f'| {shown} | | | | | | | | | | | {note.strip()} |')
         continue
     u, g = json.loads(us), json.loads(gp)
     ub, gb = u['by'], g['by']
@@ -79,16 +79,25 @@ for line in open(rows):
     ratio = u['total'] / g['total'] if g['total'] else float('inf')
     rest_u = u['total'] - ub.get('POSITION', 0); rest_g = g['total'] - gb.get('POSITION', 0)
     rest = f'{rest_u / rest_g:.3f}' if rest_g else ''
+    # gltfpack drops streams no material reads (UVs of untextured materials, lightmap UVs) and
+    # morph normal deltas; gltf-lod keeps everything. Compared on the semantics both wrote:
+    both = [k for k in ub if gb.get(k, 0) > 0 and ub[k] > 0]
+    bu, bg = sum(ub[k] for k in both), sum(gb[k] for k in both)
+    common = f'{bu / bg:.3f}' if bg else ''
+    dropped = [k for k in ub if ub[k] > 0 and gb.get(k, 0) == 0]
+    if dropped:
+        note = (note + ' gltfpack drops ' + ', '.join(dropped)).strip()
     if u['triangles'] != g['triangles']:
         note = (note + f' gltfpack writes {g["triangles"]} triangles of {u["triangles"]}').strip()
     if ratio <= 1: won += 1
-    else: lost += 1; worst.append((ratio, shown))
+    else: lost += 1; worst.append((ratio, shown, common))
     lines.append(f'| {shown} | {u["triangles"]} / {g["triangles"]} | {u["total"]} | {g["total"]} | {ratio:.3f} | '
-                 f'{pair("POSITION")} | {pair("TEXCOORD")} | {pair("NORMAL", "TANGENT")} | {pair("indices")} | {rest} | {note} |')
+                 f'{pair("POSITION")} | {pair("TEXCOORD")} | {pair("NORMAL", "TANGENT")} | {pair("indices")} | {rest} | {common} | {note} |')
 lines.append('')
 worst.sort(reverse=True)
 lines.append(f'Target: no larger than gltfpack -cc. Meets it: {won} inputs; misses it: {lost}' +
-             (': ' + ', '.join(f'{s} ({r:.3f})' for r, s in worst) if worst else '') + '.')
+             (': ' + ', '.join(f'{s} ({r:.3f}; {c} on the streams both wrote)' for r, s, c in worst) if worst else '') + '.')
+lines.append('Inputs gltfpack cannot read (Draco-compressed, or refused as invalid) have no gltfpack column.')
 lines.append('<!-- size:end -->')
 block = '\n'.join(lines) + '\n'
 if out == '-':
