@@ -93,9 +93,9 @@ bool quantizeTexcoord(const AccessorData& a, AccessorData& q) {
 // stored as they are (normalized unsigned shorts k / 65535) and a KHR_texture_transform on each
 // texture reading the set maps them back (uv = offset + k x step). Small values compress far
 // better than the spread round(k x 65535 / 4095) of the fixed [0, 1] grid (FlightHelmet's UVs:
-// 154 KB against 106 KB), and coordinates outside [0, 1] (tiling) are quantized too. The step is
-// 1 / 4095, the fixed grid's (its points too, the offset snapped to it), or range / 65535 when
-// the range is above 16: never coarser than that grid within 16 tiles.
+// 154 KB before, 110 KB after, gltfpack 106 KB), and coordinates outside [0, 1] (tiling) are
+// quantized too. The step is 1 / 4095, the fixed grid's (its points too, the offset snapped to
+// it), or range / 65535 when the range is above 16: never coarser than that grid within 16 tiles.
 struct UvGrid {
     double offset[2] = {0, 0}, step[2] = {0, 0};
 };
