@@ -1090,7 +1090,9 @@ TEST_CASE("compression: --quantize puts the dequantization on a node only when n
     matrix["nodes"][0]["matrix"] = {0.0, 0.0, -2.0, 0.0, 0.0, 3.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 5.0, 6.0, 7.0, 1.0};
     parent["nodes"].push_back({{"name", "child"}});
     parent["nodes"][0]["children"] = {parent["nodes"].size() - 1};
-    for (const auto& [name, d] : {std::pair<const char*, const Json*>{"trs", &trs}, {"matrix", &matrix}, {"parent", &parent}}) {
+    for (const auto& variant : {std::pair<const char*, const Json*>{"trs", &trs}, {"matrix", &matrix}, {"parent", &parent}}) {
+        const char* name = variant.first;  // not a structured binding: clang 14 cannot capture those
+        const Json* d = variant.second;
         INFO(name);
         std::string input = tmp / (std::string(name) + ".glb"), plain = tmp / (std::string(name) + ".plain.glb"), out = tmp / (std::string(name) + ".q.glb");
         writeBytes(input, glbBytes(*d, bin));
