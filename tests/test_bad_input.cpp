@@ -165,6 +165,32 @@ TEST_CASE("bad input: a non-indexed list whose vertex count is not a multiple of
     for (const char* args : {"", "--meshopt --quantize", "--draco"}) c.succeeds(args);
 }
 
+TEST_CASE("bad input: an unindexed primitive with more streams than meshoptimizer takes (16) merges or stays") {
+    // reorderForMeshopt merges corners equal in every byte with meshopt_generateVertexRemapMulti,
+    // which asserts on more than 16 streams. 9 morph targets of POSITION and NORMAL give 20
+    // streams of 240 bytes a vertex (packed into one stream), 30 give 62 of 744 (no merge: the
+    // primitive stays unindexed). Both must succeed; the first must come out indexed.
+    for (int targets : {9, 30}) {
+        INFO(targets << " targets");
+        BadCase c;
+        Model m = unindexedGridModel(4);
+        size_t n = m.vertices();
+        Json list = Json::array();
+        for (int t = 0; t < targets; ++t) {
+            std::vector<float> d(n * 3, 0.0f);
+            for (size_t i = 0; i < n; ++i) d[i * 3 + 2] = 0.01f * float(t + 1);
+            list.push_back({{"POSITION", m.floats(d, "VEC3")}, {"NORMAL", m.floats(std::vector<float>(n * 3, 0.0f), "VEC3")}});
+        }
+        m.json["meshes"][0]["primitives"][0]["targets"] = list;
+        c.gltf(m);
+        for (const char* args : {"--meshopt", "--meshopt --quantize"}) c.succeeds(args);
+        std::string out = c.tmp / "merged.gltf";
+        Run r = c.run("-q --meshopt --levels 0 -o " + quote(out));
+        REQUIRE(r.code == 0);
+        CHECK(Json::parse(readBytes(out))["meshes"][0]["primitives"][0].contains("indices") == (targets == 9));
+    }
+}
+
 TEST_CASE("bad input: non-indexed strips and fans of any vertex count") {
     for (int mode : {5, 6}) {
         BadCase c;

@@ -49,31 +49,48 @@ uint32_t reorderForMeshopt(Document& doc, const std::atomic<bool>* cancel) {
             if (indexed) {
                 idx = indicesAsUint32(elements(doc, accessorIndex(prim["indices"])), where);
             } else {
-                // Unindexed (every corner its own vertex, as many exports): corners equal in every
-                // byte of every stream become one vertex, the first of them, so the codec sees an
-                // indexed mesh (Fox LOD0: 18.3 KB of mesh data before, as gltfpack -cc writes it
-                // after). Still the same vertices, byte for byte.
-                std::vector<meshopt_Stream> ms;
-                for (Json* ref : streams) {
-                    const AccessorData& d = elements(doc, accessorIndex(*ref));
-                    if (d.count != vertex_count || d.elem_size == 0) break;
-                    ms.push_back({d.bytes.data(), d.elem_size, d.elem_size});
-                }
-                size_t corners = vertex_count / 3 * 3;  // a trailing partial triangle draws nothing
-                if (ms.size() != streams.size() || corners == 0) continue;
-                std::vector<uint32_t> remap(vertex_count), first(vertex_count, ~0u);
-                idx.resize(corners);
-                for (uint32_t v = 0; v < corners; ++v) idx[v] = v;
-                meshopt_generateVertexRemapMulti(remap.data(), idx.data(), corners, vertex_count, ms.data(), ms.size());
-                for (uint32_t v = 0; v < corners; ++v) {
-                    if (first[remap[v]] == ~0u) first[remap[v]] = v;
-                    idx[v] = first[remap[v]];
-                }
+                // Unindexed (every corner its own vertex, as many exports): corners 0, 1, 2, ...
+                idx.resize(vertex_count / 3 * 3);  // a trailing partial triangle draws nothing
+                for (uint32_t v = 0; v < idx.size(); ++v) idx[v] = v;
             }
             idx.resize(idx.size() / 3 * 3);
             bool in_range = !idx.empty();
             for (uint32_t v : idx) in_range = in_range && v < vertex_count;
             if (!in_range) continue;
+            // Vertices equal in every byte of every stream become one, the first of them, as
+            // gltfpack reindexes: the codec then sees shared vertices (unindexed Fox LOD0: 20.0 KB
+            // of mesh data before, 5.3 KB after, as gltfpack -cc). Still the same vertices, byte
+            // for byte.
+            std::vector<meshopt_Stream> ms;
+            size_t key_size = 0;
+            for (Json* ref : streams) {
+                const AccessorData& d = elements(doc, accessorIndex(*ref));
+                if (d.count != vertex_count || d.elem_size == 0) break;
+                ms.push_back({d.bytes.data(), d.elem_size, d.elem_size});
+                key_size += d.elem_size;
+            }
+            // meshoptimizer takes at most 16 streams (morph targets add two or three each), or one
+            // of at most 256 bytes: past 16, the vertices' bytes go into one packed stream.
+            std::vector<uint8_t> packed;
+            if (ms.size() == streams.size() && ms.size() > 16 && key_size <= 256) {
+                packed.resize(vertex_count * key_size);
+                for (size_t v = 0, at = 0; v < vertex_count; ++v)
+                    for (const meshopt_Stream& st : ms) {
+                        memcpy(&packed[at], static_cast<const uint8_t*>(st.data) + v * st.size, st.size);
+                        at += st.size;
+                    }
+                ms.assign(1, {packed.data(), key_size, key_size});
+            }
+            if (ms.size() == streams.size() ? ms.size() <= 16 : ms.size() == 1 && !packed.empty()) {
+                std::vector<uint32_t> same(vertex_count), first(vertex_count, ~0u);
+                meshopt_generateVertexRemapMulti(same.data(), idx.data(), idx.size(), vertex_count, ms.data(), ms.size());
+                for (uint32_t& v : idx) {
+                    if (first[same[v]] == ~0u) first[same[v]] = v;
+                    v = first[same[v]];
+                }
+            } else if (!indexed) {
+                continue;
+            }
             std::vector<uint32_t> cache(idx.size());
             meshopt_optimizeVertexCacheStrip(cache.data(), idx.data(), idx.size(), vertex_count);
             std::vector<uint32_t> remap(vertex_count);
