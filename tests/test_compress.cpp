@@ -183,14 +183,44 @@ void checkMeshoptLossless(const std::string& plain_path, const std::string& pack
     CHECK((samplerBytes(plain) == samplerBytes(packed)));
 }
 
-// KHR_mesh_quantization output against the plain output: positions (through the node transform
-// of every node showing the mesh) within half a 14-bit step of the mesh group's grid, normals and
-// tangents within half an 8-bit step, texture coordinates within half a 12-bit step, weights
-// within one 8-bit step and still summing to one, everything else unchanged. Returns the number of primitives whose positions were quantized.
-// The dequantization folded into skin `skin` of q: D = inverse(IBM_ref[j]) x IBM_q[j] must be
-// the same translate * uniform scale for every joint j. Sets *s and t.
-// D with A x D = B for column-major 4 x 4 matrices, checked to be translate(t) x uniform scale(s).
-void solveDequantization(const double* A, const double* B, double* s, double t[3], bool first);
+// D with A x D = B for column-major 4 x 4 matrices, checked to be translate(t) x uniform scale(s)
+// (s and t are set from this one when first, else compared with them).
+void solveDequantization(const double* A, const double* B, double* s, double t[3], bool first) {
+    // Solve A * D = B column by column (Gauss-Jordan with partial pivoting; column-major).
+    double M[4][8];
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) {
+            M[r][c] = A[c * 4 + r];
+            M[r][4 + c] = B[c * 4 + r];
+        }
+    for (int c = 0; c < 4; ++c) {
+        int piv = c;
+        for (int r = c + 1; r < 4; ++r)
+            if (std::fabs(M[r][c]) > std::fabs(M[piv][c])) piv = r;
+        for (int k = 0; k < 8; ++k) std::swap(M[c][k], M[piv][k]);
+        REQUIRE(std::fabs(M[c][c]) > 1e-12);
+        for (int r = 0; r < 4; ++r) {
+            if (r == c) continue;
+            double f = M[r][c] / M[c][c];
+            for (int k = 0; k < 8; ++k) M[r][k] -= f * M[c][k];
+        }
+    }
+    double D[4][4];
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) D[r][c] = M[r][4 + c] / M[r][r];
+    if (first) {
+        *s = D[0][0];
+        for (int r = 0; r < 3; ++r) t[r] = D[r][3];
+    }
+    double scale_tol = 1e-4 * std::fabs(*s), move_tol = 1e-4 * (std::fabs(t[0]) + std::fabs(t[1]) + std::fabs(t[2]) + 1e3 * std::fabs(*s));
+    for (int r = 0; r < 3; ++r) {
+        CHECK(std::fabs(D[r][r] - *s) <= scale_tol);
+        CHECK(std::fabs(D[r][3] - t[r]) <= move_tol);
+        for (int c = 0; c < 3; ++c)
+            if (c != r) CHECK(std::fabs(D[r][c]) <= scale_tol);
+        CHECK(std::fabs(D[3][r]) <= 1e-6);
+    }
+}
 
 // A node's local matrix (column-major), from "matrix" or TRS.
 void localMatrix(const Json& node, double* m) {
@@ -217,6 +247,8 @@ void localMatrix(const Json& node, double* m) {
     m[15] = 1;
 }
 
+// The dequantization folded into skin `skin` of q: D = inverse(IBM_ref[j]) x IBM_q[j] must be
+// the same translate * uniform scale for every joint j. Sets *s and t.
 void dequantizationFromSkin(const gltflod::Document& ref, const gltflod::Document& q, size_t skin, double* s, double t[3]) {
     auto matrices = [&](const gltflod::Document& d) {
         std::vector<double> m;
@@ -232,45 +264,6 @@ void dequantizationFromSkin(const gltflod::Document& ref, const gltflod::Documen
     for (size_t j = 0; j < A.size() / 16; ++j) {
         INFO("joint " << j);
         solveDequantization(&A[j * 16], &B[j * 16], s, t, j == 0);
-    }
-}
-
-void solveDequantization(const double* A, const double* B, double* s, double t[3], bool first) {
-    {
-        // Solve A * D = B column by column (Gauss-Jordan with partial pivoting; column-major).
-        double M[4][8];
-        for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c) {
-                M[r][c] = A[c * 4 + r];
-                M[r][4 + c] = B[c * 4 + r];
-            }
-        for (int c = 0; c < 4; ++c) {
-            int piv = c;
-            for (int r = c + 1; r < 4; ++r)
-                if (std::fabs(M[r][c]) > std::fabs(M[piv][c])) piv = r;
-            for (int k = 0; k < 8; ++k) std::swap(M[c][k], M[piv][k]);
-            REQUIRE(std::fabs(M[c][c]) > 1e-12);
-            for (int r = 0; r < 4; ++r) {
-                if (r == c) continue;
-                double f = M[r][c] / M[c][c];
-                for (int k = 0; k < 8; ++k) M[r][k] -= f * M[c][k];
-            }
-        }
-        double D[4][4];
-        for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c) D[r][c] = M[r][4 + c] / M[r][r];
-        if (first) {
-            *s = D[0][0];
-            for (int r = 0; r < 3; ++r) t[r] = D[r][3];
-        }
-        double scale_tol = 1e-4 * std::fabs(*s), move_tol = 1e-4 * (std::fabs(t[0]) + std::fabs(t[1]) + std::fabs(t[2]) + 1e3 * std::fabs(*s));
-        for (int r = 0; r < 3; ++r) {
-            CHECK(std::fabs(D[r][r] - *s) <= scale_tol);
-            CHECK(std::fabs(D[r][3] - t[r]) <= move_tol);
-            for (int c = 0; c < 3; ++c)
-                if (c != r) CHECK(std::fabs(D[r][c]) <= scale_tol);
-            CHECK(std::fabs(D[3][r]) <= 1e-6);
-        }
     }
 }
 
@@ -315,6 +308,11 @@ void uvTransforms(const Json& material, int64_t set, std::vector<UvTransform>& o
     }
 }
 
+// KHR_mesh_quantization output against the plain output: positions (through the node transform
+// of every node showing the mesh) within half a 14-bit step of the mesh group's grid, normals and
+// tangents within half an 8-bit step, texture coordinates (as every texture shows them) within
+// half a 12-bit step, weights within one 8-bit step and still summing to one, everything else
+// unchanged. Returns the number of primitives whose positions were quantized.
 size_t checkQuantized(const std::string& plain_path, const std::string& q_path) {
     gltflod::Document plain = gltflod::readDocument(plain_path), q = gltflod::readDocument(q_path);
     Gltf raw(q_path);  // the JSON as written (readDocument removes the meshopt extension it decodes)

@@ -42,6 +42,18 @@ std::string folderOf(const std::string& path) {
     return slash == std::string::npos ? "" : path.substr(0, slash + 1);
 }
 
+int64_t setNumber(const std::string& name, const char* prefix) {
+    if (!startsWith(name, prefix)) return -1;
+    const char* p = name.c_str() + strlen(prefix);
+    if (!*p) return -1;
+    int64_t n = 0;
+    for (; *p; ++p) {
+        if (*p < '0' || *p > '9' || n > 1000) return -1;
+        n = n * 10 + (*p - '0');
+    }
+    return n;
+}
+
 int64_t textureInfoSet(const Json& info) {
     int64_t set = 0;
     if (const Json* tc = member(info, "texCoord"))

@@ -293,6 +293,8 @@ int64_t intMember(const Json& j, const char* key, int64_t fallback, const std::s
 // "meshes[3]": an object of a top-level array, for messages.
 std::string item(const char* array, int64_t i);
 
+// The n of a semantic "<prefix>n" ("TEXCOORD_", "COLOR_", ...), or -1.
+int64_t setNumber(const std::string& name, const char* prefix);
 // The texture coordinate set a textureInfo reads: its texCoord, or KHR_texture_transform's
 // override (0 when neither is an integer).
 int64_t textureInfoSet(const Json& info);

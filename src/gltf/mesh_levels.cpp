@@ -144,19 +144,6 @@ MaterialUse materialUse(const Json* material) {
     return use;
 }
 
-// The n of a semantic "<prefix>n", or -1.
-int64_t setNumber(const std::string& name, const char* prefix) {
-    if (!startsWith(name, prefix)) return -1;
-    const char* p = name.c_str() + strlen(prefix);
-    if (!*p) return -1;
-    int64_t n = 0;
-    for (; *p; ++p) {
-        if (*p < '0' || *p > '9' || n > 1000) return -1;
-        n = n * 10 + (*p - '0');
-    }
-    return n;
-}
-
 SeamStream seamStream(const AccessorData& a) {
     SeamStream s;
     s.bytes = a.bytes.data();

@@ -19,7 +19,8 @@ namespace gltflod {
 // otherwise, which for scans is far from it, and the levels have the plain cache order. So every
 // triangle primitive whose vertex accessors no other primitive uses gets that order (unindexed
 // ones get indices first): vertices permuted (all attributes and morph targets alike, bytes
-// unchanged), unused ones dropped. Returns the number of primitives reordered.
+// unchanged), unused ones dropped. Runs before --quantize (compressDocument), which then
+// quantizes the reordered streams. Returns the number of primitives reordered.
 uint32_t reorderForMeshopt(Document& doc, const std::atomic<bool>* cancel) {
     Json& json = doc.json;
     if (!json.contains("meshes")) return 0;
@@ -69,19 +70,23 @@ uint32_t reorderForMeshopt(Document& doc, const std::atomic<bool>* cancel) {
                 ms.push_back({d.bytes.data(), d.elem_size, d.elem_size});
                 key_size += d.elem_size;
             }
+            bool mergeable = ms.size() == streams.size();
             // meshoptimizer takes at most 16 streams (morph targets add two or three each), or one
             // of at most 256 bytes: past 16, the vertices' bytes go into one packed stream.
             std::vector<uint8_t> packed;
-            if (ms.size() == streams.size() && ms.size() > 16 && key_size <= 256) {
-                packed.resize(vertex_count * key_size);
-                for (size_t v = 0, at = 0; v < vertex_count; ++v)
-                    for (const meshopt_Stream& st : ms) {
-                        memcpy(&packed[at], static_cast<const uint8_t*>(st.data) + v * st.size, st.size);
-                        at += st.size;
-                    }
-                ms.assign(1, {packed.data(), key_size, key_size});
+            if (mergeable && ms.size() > 16) {
+                mergeable = key_size <= 256;
+                if (mergeable) {
+                    packed.resize(vertex_count * key_size);
+                    for (size_t v = 0, at = 0; v < vertex_count; ++v)
+                        for (const meshopt_Stream& st : ms) {
+                            memcpy(&packed[at], static_cast<const uint8_t*>(st.data) + v * st.size, st.size);
+                            at += st.size;
+                        }
+                    ms.assign(1, {packed.data(), key_size, key_size});
+                }
             }
-            if (ms.size() == streams.size() ? ms.size() <= 16 : ms.size() == 1 && !packed.empty()) {
+            if (mergeable) {
                 std::vector<uint32_t> same(vertex_count), first(vertex_count, ~0u);
                 meshopt_generateVertexRemapMulti(same.data(), idx.data(), idx.size(), vertex_count, ms.data(), ms.size());
                 for (uint32_t& v : idx) {
@@ -104,10 +109,7 @@ uint32_t reorderForMeshopt(Document& doc, const std::atomic<bool>* cancel) {
             for (uint32_t& v : cache) v = remap[v];
             for (Json* ref : streams) {
                 int64_t a = accessorIndex(*ref);
-                int64_t n = addAttribute(doc, gatherElements(elements(doc, a), order), hasBounds(doc, a));
-                // Still what --quantize made of a NORMAL or TANGENT: the flag travels with the stream.
-                newAccessor(doc, n).unit_vectors = size_t(a) >= doc.input_accessors && newAccessor(doc, a).unit_vectors;
-                *ref = n;
+                *ref = addAttribute(doc, gatherElements(elements(doc, a), order), hasBounds(doc, a));
             }
             prim["indices"] = addIndices(doc, cache, uint32_t(used));
             ++reordered;

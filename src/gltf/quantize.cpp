@@ -111,6 +111,7 @@ struct UvPlan {
     std::map<std::pair<size_t, int64_t>, UvGrid> materials;      // (material, set) -> the grid
 };
 
+// Union-find: the root of i's class, halving the path on the way.
 size_t findRoot(std::vector<size_t>& parent, size_t i) {
     while (parent[i] != i) i = parent[i] = parent[parent[i]];
     return i;
@@ -147,7 +148,7 @@ UvPlan planTexcoords(Document& doc) {
             std::vector<size_t> ms = materialsOf(prim);
             for (size_t i = 1; i < ms.size(); ++i) parent[findRoot(parent, ms[i])] = findRoot(parent, ms[0]);
             for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
-                if (!startsWith(it.key(), "TEXCOORD_")) continue;
+                if (setNumber(it.key(), "TEXCOORD_") < 0) continue;
                 int64_t a = accessorIndex(it.value());
                 if (ms.empty()) {
                     bare.insert(a);
@@ -162,30 +163,26 @@ UvPlan planTexcoords(Document& doc) {
         double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
     };
     std::map<std::pair<size_t, int64_t>, ClassSet> sets;  // (class root, set)
-    std::map<int64_t, std::pair<size_t, int64_t>> use;    // accessor -> its class set
-    std::set<int64_t> conflicted;
+    std::map<int64_t, std::pair<size_t, int64_t>> use;    // accessor -> its first class set
     for (const Json& mesh : json["meshes"])
         for (const Json& prim : mesh["primitives"]) {
             std::vector<size_t> ms = materialsOf(prim);
             if (ms.empty()) continue;
             size_t root = findRoot(parent, ms[0]);
             for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
-                int64_t set = startsWith(it.key(), "TEXCOORD_") ? std::strtoll(it.key().c_str() + 9, nullptr, 10) : -1;
+                int64_t set = setNumber(it.key(), "TEXCOORD_");
                 if (set < 0) continue;
                 int64_t a = accessorIndex(it.value());
                 std::pair<size_t, int64_t> key{root, set};
                 ClassSet& cs = sets[key];
                 auto [u, fresh] = use.emplace(a, key);
-                if (!fresh && u->second != key) {
-                    conflicted.insert(a);
-                    cs.ok = sets[u->second].ok = false;
-                }
+                if (!fresh && u->second != key) cs.ok = sets[u->second].ok = false;  // neither gets a grid
                 if (bare.count(a)) cs.ok = false;
             }
             if (prim.contains("targets"))
                 for (const Json& t : prim["targets"])
                     for (auto it = t.begin(); it != t.end(); ++it)
-                        if (startsWith(it.key(), "TEXCOORD_")) sets[{root, std::strtoll(it.key().c_str() + 9, nullptr, 10)}].ok = false;
+                        if (int64_t set = setNumber(it.key(), "TEXCOORD_"); set >= 0) sets[{root, set}].ok = false;
         }
     for (size_t m = 0; m < materials; ++m)
         forEachTextureInfo(json["materials"][m], [&](const Json& info, const std::string&) {
@@ -223,7 +220,7 @@ UvPlan planTexcoords(Document& doc) {
         grids.emplace(key, g);
     }
     for (const auto& [a, key] : use)
-        if (auto g = grids.find(key); g != grids.end() && !conflicted.count(a)) plan.accessors.emplace(a, g->second);
+        if (auto g = grids.find(key); g != grids.end()) plan.accessors.emplace(a, g->second);
     for (size_t m = 0; m < materials; ++m)
         for (const auto& [key, g] : grids)
             if (key.first == findRoot(parent, m)) plan.materials.emplace(std::make_pair(m, key.second), g);
@@ -246,6 +243,9 @@ AccessorData quantizeTexcoordOnGrid(const AccessorData& a, const UvGrid& g) {
     return q;
 }
 
+// A JSON number, or fallback when it is something else.
+double numberOr(const Json& j, double fallback) { return j.is_number() ? j.get<double>() : fallback; }
+
 // Composes the grid's dequantization (uv = offset + k / 65535 x 65535 step) under each texture
 // transform of the material that reads the set: glTF's T(uv) = O + R (S uv) becomes
 // (O + R (S offset)) + R ((S 65535 step) k / 65535), the rotation kept.
@@ -257,11 +257,10 @@ void writeUvTransforms(Json& material, size_t m, const UvPlan& plan) {
         Json& tt = info["extensions"]["KHR_texture_transform"];
         if (!tt.is_object()) tt = Json::object();
         double o[2] = {0, 0}, sc[2] = {1, 1}, r = 0;
-        auto number = [](const Json& j, double fallback) { return j.is_number() ? j.get<double>() : fallback; };
         if (const Json* off = member(tt, "offset"); off && off->is_array() && off->size() == 2)
-            o[0] = number((*off)[0], 0), o[1] = number((*off)[1], 0);
-        if (const Json* s = member(tt, "scale"); s && s->is_array() && s->size() == 2) sc[0] = number((*s)[0], 1), sc[1] = number((*s)[1], 1);
-        if (const Json* rot = member(tt, "rotation")) r = number(*rot, 0);
+            o[0] = numberOr((*off)[0], 0), o[1] = numberOr((*off)[1], 0);
+        if (const Json* s = member(tt, "scale"); s && s->is_array() && s->size() == 2) sc[0] = numberOr((*s)[0], 1), sc[1] = numberOr((*s)[1], 1);
+        if (const Json* rot = member(tt, "rotation")) r = numberOr(*rot, 0);
         double so[2] = {sc[0] * g.offset[0], sc[1] * g.offset[1]};
         double c = std::cos(r), s = std::sin(r);
         tt["offset"] = {o[0] + c * so[0] - s * so[1], o[1] + s * so[0] + c * so[1]};
@@ -342,10 +341,9 @@ bool groupWeightsOnGrid(Document& doc, const MeshGroup& group) {
 // R (S s), so the rotation stays and the node keeps TRS form (and its validity).
 void composeDequantization(Json& node, const PositionGrid& grid) {
     const double s = grid.node_scale, o[3] = {grid.offset[0], grid.offset[1], grid.offset[2]};
-    auto number = [](const Json& j, double fallback) { return j.is_number() ? j.get<double>() : fallback; };
     if (const Json* mj = member(node, "matrix"); mj && mj->is_array() && mj->size() == 16) {
         double m[16];
-        for (int i = 0; i < 16; ++i) m[i] = number((*mj)[size_t(i)], 0);  // column-major
+        for (int i = 0; i < 16; ++i) m[i] = numberOr((*mj)[size_t(i)], 0);  // column-major
         double t[3];
         for (int r = 0; r < 3; ++r) t[r] = m[12 + r] + m[r] * o[0] + m[4 + r] * o[1] + m[8 + r] * o[2];
         Json out = Json::array();
@@ -357,11 +355,11 @@ void composeDequantization(Json& node, const PositionGrid& grid) {
     }
     double t[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, sc[3] = {1, 1, 1};
     if (const Json* j = member(node, "translation"); j && j->is_array() && j->size() == 3)
-        for (int k = 0; k < 3; ++k) t[k] = number((*j)[size_t(k)], 0);
+        for (int k = 0; k < 3; ++k) t[k] = numberOr((*j)[size_t(k)], 0);
     if (const Json* j = member(node, "rotation"); j && j->is_array() && j->size() == 4)
-        for (int k = 0; k < 4; ++k) q[k] = number((*j)[size_t(k)], k == 3 ? 1 : 0);
+        for (int k = 0; k < 4; ++k) q[k] = numberOr((*j)[size_t(k)], k == 3 ? 1 : 0);
     if (const Json* j = member(node, "scale"); j && j->is_array() && j->size() == 3)
-        for (int k = 0; k < 3; ++k) sc[k] = number((*j)[size_t(k)], 1);
+        for (int k = 0; k < 3; ++k) sc[k] = numberOr((*j)[size_t(k)], 1);
     // v = S o rotated by the unit quaternion (x, y, z, w): v + 2 w (u x v) + 2 u x (u x v).
     double v[3] = {sc[0] * o[0], sc[1] * o[1], sc[2] * o[2]}, u[3] = {q[0], q[1], q[2]}, w = q[3];
     double c1[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
@@ -544,10 +542,7 @@ std::vector<MeshGroup> mergeBySkin(const Json& json, std::vector<MeshGroup> grou
         for (int64_t m : groups[g]) group_of[size_t(m)] = int64_t(g);
     std::vector<size_t> parent(groups.size());
     for (size_t g = 0; g < parent.size(); ++g) parent[g] = g;
-    auto find = [&](size_t g) {
-        while (parent[g] != g) g = parent[g] = parent[parent[g]];
-        return g;
-    };
+    auto find = [&](size_t g) { return findRoot(parent, g); };
     std::map<int64_t, size_t> skin_group;
     for (const Json& node : json["nodes"]) {
         if (!node.contains("mesh") || !node.contains("skin")) continue;
