@@ -107,6 +107,10 @@ struct SimplifyOptions {
     // (relative to the bounding-box diagonal). Takes precedence over exact_error.
     bool bound_error = false;
     float bound_tolerance = 0.3f;
+    // Under the cliff rule, each level kept and each level about to be refused is measured again
+    // within (1 + fine_bound_tolerance): the cap is ratio x the previous level's lower bound, so
+    // the slack of the bound would otherwise come off every step the rule allows.
+    float fine_bound_tolerance = 0.05f;
     float bound_floor = 1e-4f;
     // The cliff rule: no level's error above max_error_ratio x the larger of the previous level's
     // error and error_ratio_floor (relative to the bounding-box diagonal). A level that would
@@ -156,6 +160,15 @@ struct LodLevel {
     // tracked on (a one-sided distance, original vertices to the level, never below the exact
     // one); with SimplifyOptions::exact_error, measureLevelErrors (symmetric).
     float error = 0.0f;
+    // With bound_error, the largest distance measured (mesh units): a lower bound of the
+    // Hausdorff distance (the bound itself below bound_floor, where it stops refining); otherwise
+    // the error. The cliff rule caps a bounded level at ratio x the previous level's, so that the
+    // step between their Hausdorff distances keeps the ratio whatever the bounds' slack.
+    float error_lower = 0.0f;
+    // error is an upper bound of the symmetric Hausdorff distance (bound_error, its budget not spent).
+    bool error_bounded = false;
+    // Under the cliff rule: error and error_lower come from the bound at fine_bound_tolerance.
+    bool fine_error = false;
     // The largest guard error (relative to the bounding-box diagonal) among the collapses that
     // made this level: the bucket bound the level stayed within.
     float guard_error = 0.0f;
@@ -308,7 +321,15 @@ public:
     LevelErrorBound& operator=(const LevelErrorBound&) = delete;
     // reject_above (mesh units): once a distance measured passes it, the level fails any cap at
     // reject_above and the answer is that distance, a lower bound (the heap is skipped).
-    double operator()(const MeshView& level, double reject_above = std::numeric_limits<double>::infinity()) const;
+    // info (optional): the largest distance measured, a lower bound of the distance, and whether
+    // the answer is an upper bound (false: the estimate of a spent budget, or a refusal's distance).
+    // tolerance: instead of the constructor's when not negative.
+    struct Info {
+        double lower = 0;
+        bool bounded = true;
+    };
+    double operator()(const MeshView& level, double reject_above = std::numeric_limits<double>::infinity(),
+                      Info* info = nullptr, double tolerance = -1) const;
 
 private:
     struct State;

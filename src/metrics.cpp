@@ -862,7 +862,13 @@ struct BoundSide {
     const std::vector<uint32_t>* shared_hint;
 };
 
-double boundBoth(const BoundSide sides[2], double lower, double tolerance, double floor, double reject_above) {
+// info gets the largest distance measured (a lower bound of the distance) and whether the answer
+// is a bound (not an estimate, nor a refusal's distance).
+double boundBoth(const BoundSide sides[2], double lower, double tolerance, double floor, double reject_above,
+                 LevelErrorBound::Info* info) {
+    double* measured = &info->lower;
+    *measured = lower;
+    info->bounded = true;
     for (int k = 0; k < 2; ++k)
         if (sides[k].other->nodes.empty() && !sides[k].mesh->tris.empty()) return std::numeric_limits<double>::infinity();
     constexpr int kMaxDepth = 10;
@@ -977,7 +983,11 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
             chunk_max[c] = far;
         });
         for (double d : chunk_max) seen = std::max(seen, d);
-        if (seen > reject_above) return seen;
+        *measured = seen;
+        if (seen > reject_above) {
+            info->bounded = false;
+            return seen;
+        }
     }
     const double threshold = std::max((1.0 + tolerance) * seen, floor);
     // The faces' first bounds, in parallel chunks. A face's id is its position over side 0 then
@@ -1035,10 +1045,14 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
         ++queries;
         double d = distanceTo(*sides[side].other, p, slot, hint);
         seen = std::max(seen, d);
+        *measured = seen;
         return d;
     };
     while (!heap.empty()) {
-        if (seen > reject_above) return seen;
+        if (seen > reject_above) {
+            info->bounded = false;
+            return seen;
+        }
         std::pop_heap(heap.begin(), heap.end(), less);
         Entry top = heap.back();
         heap.pop_back();
@@ -1047,7 +1061,10 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
         // Out of budget: the top bound is still an upper bound, but may be loose where big faces
         // lie over a finely curved original (the Lipschitz part needs samples about as close as
         // the error). Capped at kLoose x the largest distance measured, it is then an estimate.
-        if (queries >= budget || (q.depth >= kMaxDepth && q.measured)) return std::min(top.bound, kLoose * seen);
+        if (queries >= budget || (q.depth >= kMaxDepth && q.measured)) {
+            info->bounded = top.bound <= kLoose * seen;
+            return std::min(top.bound, kLoose * seen);
+        }
         if (!q.measured) {
             V3 centre = (q.p[0] + q.p[1] + q.p[2]) * (1.0 / 3.0);
             uint32_t slot;
@@ -1133,8 +1150,12 @@ LevelErrorBound::LevelErrorBound(const MeshView& original, double tolerance, dou
 
 LevelErrorBound::~LevelErrorBound() = default;
 
-double LevelErrorBound::operator()(const MeshView& l, double reject_above) const {
+double LevelErrorBound::operator()(const MeshView& l, double reject_above, Info* info, double tolerance) const {
     const State& st = *state_;
+    Info ignored;
+    if (!info) info = &ignored;
+    *info = Info{};
+    double* measured = &info->lower;
     const Mesh& a = st.original.mesh;
     const Bvh& original_bvh = st.original.bvh;
     std::vector<uint32_t> level_weld;
@@ -1149,7 +1170,11 @@ double LevelErrorBound::operator()(const MeshView& l, double reject_above) const
     double lower = 0;
     for (double d : a_d) lower = std::max(lower, d);
     for (double d : b_d) lower = std::max(lower, d);
-    if (lower > reject_above) return lower;
+    *measured = lower;
+    if (lower > reject_above) {
+        info->bounded = false;
+        return lower;
+    }
     // Hints at the shared vertices: a triangle of the other surface that uses the same vertex.
     std::vector<uint32_t> level_slot = vertexSlots(b, level_bvh);
     std::vector<uint32_t> a_hint(a.verts.size() / 3, kNone), b_hint(b.verts.size() / 3, kNone);
@@ -1160,7 +1185,7 @@ double LevelErrorBound::operator()(const MeshView& l, double reject_above) const
         }
     const BoundSide sides[2] = {{&a, &level_bvh, &a_d, &a_slot, &m.a_face, &a_hint},
                                 {&b, &original_bvh, &b_d, &b_slot, &m.b_face, &b_hint}};
-    return std::max(lower, boundBoth(sides, lower, st.tolerance, st.floor, reject_above));
+    return std::max(lower, boundBoth(sides, lower, tolerance >= 0 ? tolerance : st.tolerance, st.floor, reject_above, info));
 }
 
 std::vector<double> boundLevelErrors(const MeshView& original, const MeshView* levels, size_t level_count, double tolerance,

@@ -192,11 +192,15 @@ public:
     float diagonal() const { return 1.0f / inv_diagonal_; }
     // Measures a level's error at its snapshot (mesh units), instead of the tracked distance.
     // Above reject_above it may stop at a distance measured over it (the level is refused).
-    std::function<float(const LodLevel&, double reject_above)> measure_;
+    // Sets the level's error and error_lower; fine: at SimplifyOptions::fine_bound_tolerance.
+    std::function<void(LodLevel&, double reject_above, bool fine)> measure_;
     // Under the cliff rule: the first level that came from an earlier state of the run (its
     // target's state was over the cap). The run ends there, since the state has gone past it;
     // simplifyChain goes on from that level. SIZE_MAX: none.
     size_t rewound_ = SIZE_MAX;
+    // A run that goes on from an earlier level (simplifyChain under the cliff rule): that level's
+    // error and lower bound (relative to the diagonal), for the first level's cap. 0: none.
+    float base_upper_ = 0, base_lower_ = 0;
 
 private:
     // A worker of a cluster phase: shares primary's mesh state; its heaps, scratch, counters and
@@ -1714,6 +1718,8 @@ void Simplifier::snapshot(LodLevel& level) const {
     float worst = 0;
     for (float d : point_dist_) worst = std::max(worst, d);
     level.error = worst;
+    level.error_lower = worst;
+    level.error_bounded = level.fine_error = false;
 }
 
 // No legal collapse is left: count what holds the remaining vertices (SimplifyStats::stop).
@@ -1845,31 +1851,73 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     const uint32_t input_triangles = uint32_t(live_faces_);
     // Level k from the current state: its snapshot and error (bounded when a measure is set).
     // Under the cliff rule a level whose error passes the cap is replaced by the coarsest earlier
-    // candidate within it, or else by the previous level (a repeat, which the chain drops); the
-    // next level's cap is ratio x the larger of this level's error and the floor. Since a level
-    // over the cap is never kept, its measuring may stop once a distance measured passes the cap
-    // (by a margin over within's rounding).
-    auto measureLevel = [&](LodLevel& level, size_t k) {
+    // candidate within it, or else by the previous level (a repeat, which the chain drops).
+    const float first_cap = std::max(options_.max_error_ratio * options_.error_ratio_floor, options_.first_level_error);
+    // The previous level as the cap sees it (relative errors); none: the first level's cap. A
+    // level whose error is a bound must keep within ratio x the previous level's lower bound (its
+    // largest distance measured), so that the step between their Hausdorff distances keeps the
+    // ratio whatever the bounds' slack; an estimate (a spent budget) within ratio x the previous
+    // upper one, like with like. level_cap_, the guard's and the refusals', is ratio x the upper.
+    struct Previous {
+        bool none = true;
+        float upper = 0, lower = 0;
+        size_t level = SIZE_MAX;  // in `levels`, to measure again finely; SIZE_MAX: another run's
+    } prev;
+    if (base_upper_ > kFreeLevelError) prev = {false, base_upper_, base_lower_, SIZE_MAX};
+    auto capFor = [&](const LodLevel& level) {
+        if (prev.none) return first_cap;
+        float basis = level.error_bounded ? prev.lower : prev.upper;
+        return options_.max_error_ratio * std::max(basis, options_.error_ratio_floor);
+    };
+    auto within = [&](const LodLevel& level) { return level.error * inv_diagonal_ <= capFor(level) * 1.0001f; };
+    // A level over the guard's cap is never kept, so its measuring may stop once a distance
+    // measured passes it (by a margin over within's rounding).
+    auto measureLevel = [&](LodLevel& level, size_t k, bool fine) {
         if (k > 0 && level.indices == levels[k - 1].indices) {
             level.error = levels[k - 1].error;  // a stuck run repeats a level, and its error
+            level.error_lower = levels[k - 1].error_lower;
+            level.error_bounded = levels[k - 1].error_bounded;
+            level.fine_error = levels[k - 1].fine_error;
         } else if (measure_) {
             double reject = rule && level_cap_ > 0 ? double(level_cap_) * 1.001 * double(diagonal())
                                                    : std::numeric_limits<double>::infinity();
-            level.error = measure_(level, reject);
+            measure_(level, reject, fine);
+            level.fine_error = fine;
         }
     };
-    const float first_cap = std::max(options_.max_error_ratio * options_.error_ratio_floor, options_.first_level_error);
-    auto within = [&](const LodLevel& level) { return level_cap_ <= 0 || level.error * inv_diagonal_ <= level_cap_ * 1.0001f; };
+    // Measured finely; a bound kept over an estimate (a budget the fine tolerance spent).
+    auto refine = [&](LodLevel& level, size_t k) {
+        LodLevel coarse = level;
+        measureLevel(level, k, true);
+        if (coarse.error_bounded && !level.error_bounded) {
+            level.error = coarse.error, level.error_lower = coarse.error_lower, level.error_bounded = true;
+        }
+    };
+    // Before a bound refuses a level, the previous level and then this one are measured again
+    // finely: the coarse bounds' slack alone must not refuse it. Only such refusals pay for it.
+    auto fits = [&](LodLevel& level, size_t k) {
+        if (within(level)) return true;
+        if (!measure_ || !level.error_bounded) return false;
+        if (prev.level != SIZE_MAX && !levels[prev.level].fine_error) {
+            refine(levels[prev.level], prev.level);
+            prev.upper = levels[prev.level].error * inv_diagonal_;
+            prev.lower = levels[prev.level].error_lower * inv_diagonal_;
+            if (within(level)) return true;
+        }
+        if (level.error_lower * inv_diagonal_ > capFor(level) * 1.0001f || level.fine_error) return false;
+        refine(level, k);
+        return within(level);
+    };
     auto takeLevel = [&](size_t k) {
         LodLevel& level = levels[k];
         snapshot(level);
-        measureLevel(level, k);
-        if (rule && !within(level)) {
+        measureLevel(level, k, false);
+        if (rule && !fits(level, k)) {
             bool found = false;
             uint32_t before = k > 0 ? levels[k - 1].triangle_count : input_triangles;
             for (size_t j = candidates.size(); j-- > 0 && !found;) {
-                measureLevel(candidates[j], k);
-                if (within(candidates[j])) {
+                measureLevel(candidates[j], k, false);
+                if (fits(candidates[j], k)) {
                     level = std::move(candidates[j]);
                     found = true;
                 }
@@ -1882,8 +1930,14 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         }
         if (level.ratio_capped) stats_.ratio_capped_levels++;
         candidates.clear();
-        if (rule) level_cap_ = level.error * inv_diagonal_ <= kFreeLevelError ? first_cap
-                                                                               : options_.max_error_ratio * std::max(level.error * inv_diagonal_, options_.error_ratio_floor);
+        if (rule) {
+            // After a level with no measurable error the next one is capped as the first is.
+            if (level.error * inv_diagonal_ <= kFreeLevelError)
+                prev = Previous{};
+            else
+                prev = {false, level.error * inv_diagonal_, level.error_lower * inv_diagonal_, k};
+            level_cap_ = prev.none ? first_cap : options_.max_error_ratio * std::max(prev.upper, options_.error_ratio_floor);
+        }
     };
     auto takeSnapshots = [&] {
         while (next < target_count && live_faces_ <= targets[next]) takeLevel(next++);
@@ -1894,8 +1948,9 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     if (rule) {
         snapshot(input);
         input.error = 0;
+        input.error_lower = 0;
         candidates.push_back(input);
-        level_cap_ = first_cap;
+        level_cap_ = prev.none ? first_cap : options_.max_error_ratio * std::max(prev.upper, options_.error_ratio_floor);
     }
     takeSnapshots();
     if (next == target_count) return levels;
@@ -2338,7 +2393,7 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
     float diagonal = 0;
     std::unique_ptr<LevelErrorBound> bound;
     bool nothing = false;  // set by the constructor's filtering: a mesh of degenerate triangles only
-    std::function<float(const LodLevel&, double)> measure;
+    std::function<void(LodLevel&, double, bool)> measure;
     size_t from = SIZE_MAX;
     {
         Simplifier simplifier(indices, index_count, positions, vertex_count, positions_stride, options, st);
@@ -2346,14 +2401,23 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
         if (options.bound_error) {
             MeshView original{positions, vertex_count, positions_stride, indices, index_count};
             bound.reset(new LevelErrorBound(original, options.bound_tolerance, double(options.bound_floor) * simplifier.diagonal()));
-            measure = [&](const LodLevel& level, double reject_above) {
-                if (nothing || (options.cancel && options.cancel->load())) return 0.0f;  // cancelled: discarded
+            const double floor = double(options.bound_floor) * simplifier.diagonal();
+            measure = [&, floor](LodLevel& level, double reject_above, bool fine) {
+                level.error = level.error_lower = 0;
+                level.error_bounded = true;
+                if (nothing || (options.cancel && options.cancel->load())) return;  // cancelled: discarded
                 MeshView view{positions, vertex_count, positions_stride, level.indices.data(), level.indices.size()};
+                LevelErrorBound::Info info;
+                double upper = (*bound)(view, reject_above, &info, fine ? double(options.fine_bound_tolerance) : -1.0);
+                double lower = info.lower;
+                level.error_bounded = info.bounded;
                 // Rounded up to float: a bound met exactly (the farthest point a vertex) must not
-                // come out below the distance.
-                double upper = (*bound)(view, reject_above);
+                // come out below the distance. The lower one rounds down.
                 float up = float(upper);
-                return double(up) < upper ? std::nextafter(up, std::numeric_limits<float>::infinity()) : up;
+                level.error = double(up) < upper ? std::nextafter(up, std::numeric_limits<float>::infinity()) : up;
+                if (upper <= floor) lower = upper;
+                float low = float(lower);
+                level.error_lower = std::min(level.error, double(low) > lower ? std::nextafter(low, 0.0f) : low);
             };
             simplifier.measure_ = measure;
         }
@@ -2376,6 +2440,8 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
         Simplifier next(base.indices.data(), base.indices.size(), positions, vertex_count, positions_stride, o, more, indices,
                         index_count);
         next.measure_ = measure;
+        next.base_upper_ = relative;
+        next.base_lower_ = diagonal > 0 ? base.error_lower / diagonal : 0.0f;
         std::vector<LodLevel> rest = next.run(target_triangles + from + 1, target_count - from - 1);
         for (size_t i = 0; i < rest.size(); ++i) levels[from + 1 + i] = std::move(rest[i]);
         addCollapseCounts(st, more);
@@ -2407,7 +2473,7 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
         // interpolated in double); a mesh of only degenerate triangles has nothing to measure.
         for (size_t k = 0; k < levels.size(); ++k) {
             float e = float(errors[which[k]]);
-            levels[k].error = e > 1e-7f * diagonal && !nothing ? e : 0.0f;
+            levels[k].error = levels[k].error_lower = e > 1e-7f * diagonal && !nothing ? e : 0.0f;
         }
     }
     return levels;

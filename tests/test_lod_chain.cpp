@@ -22,6 +22,7 @@ LodLevel level(uint32_t triangles, float error) {
     LodLevel l;
     l.triangle_count = triangles;
     l.error = error;
+    l.error_lower = error;  // an exact error: its own lower bound
     return l;
 }
 
@@ -84,6 +85,25 @@ TEST_CASE("lod chain: kept levels") {
         o.max_error = 0.01f;
         CHECK(gltflod::keptLevels(levels, 1000, 2.0f, o).levels.empty());
         CHECK(gltflod::keptLevels(levels, 1000, 2.0f, o).cut == 0);
+    }
+    SUBCASE("the cliff rule: a level's error within ratio x the previous level's lower bound") {
+        // With bounded errors, error_lower is the largest distance measured: H_k <= error_k and
+        // error_lower_k-1 <= H_k-1, so the step between Hausdorff distances stays within 3x.
+        // An estimate (a spent budget: error_bounded false) is held to ratio x the previous error.
+        o.max_error_ratio = 3.0f;
+        LodLevel first = level(500, 0.01f);
+        first.error_lower = 0.008f;
+        LodLevel bounded = level(250, 0.024f), estimate = level(250, 0.027f);
+        bounded.error_bounded = true;
+        CHECK(gltflod::keptLevels({first, bounded}, 1000, 1.0f, o).levels == Kept{0, 1});
+        bounded.error = 0.027f;
+        gltflod::KeptLevels k = gltflod::keptLevels({first, bounded}, 1000, 1.0f, o);
+        CHECK(k.levels == Kept{0});  // within 3x the upper bound 0.01, not the lower 0.008
+        CHECK(k.cut == 1);
+        CHECK(k.ratio_cut);
+        CHECK(gltflod::keptLevels({first, estimate}, 1000, 1.0f, o).levels == Kept{0, 1});
+        first.error_lower = 0.01f;
+        CHECK(gltflod::keptLevels({first, bounded}, 1000, 1.0f, o).levels == Kept{0, 1});
     }
     SUBCASE("a zero diagonal (one point) counts as zero error") {
         o.max_error = 0.01f;

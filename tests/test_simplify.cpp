@@ -920,5 +920,19 @@ TEST_CASE("simplify: bound_error bounds the Hausdorff distance; the cliff rule e
     // The simplifier holds the rule on its own estimate (the guard and the tracked distance); the
     // pipeline cuts a chain where the bound still passes it (keptLevels). Here it holds outright.
     CHECK(worst <= 3.0 * 1.0001);
+    // And on the Hausdorff distances themselves, whatever the bounds' slack: a level's upper
+    // bound is within 3x the previous level's lower bound (the largest distance measured), so
+    // H_k <= error_k <= 3 x error_lower_k-1 <= 3 x H_k-1.
+    double worst_lower = 0;
+    for (size_t k = 0; k < levels.size(); ++k) {
+        CAPTURE(k);
+        CHECK(levels[k].error_lower <= levels[k].error);
+        CHECK(levels[k].error_lower >= 0.0f);
+        if (k > 0 && levels[k].indices != levels[k - 1].indices && levels[k - 1].error > gltflod::kFreeLevelError * diag &&
+            levels[k].error_bounded)
+            worst_lower = std::max(worst_lower, double(levels[k].error) / std::max(double(levels[k - 1].error_lower), 1e-3 * diag));
+    }
+    MESSAGE("with the rule: worst step over the previous lower bound " << worst_lower << "x");
+    CHECK(worst_lower <= 3.0 * 1.0001);
 }
 

@@ -58,11 +58,12 @@ KeptLevels keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triang
         // A simplifier that got stuck repeats a level; a repeat adds nothing.
         if (l.triangle_count >= previous || l.triangle_count < std::max<uint32_t>(options.min_triangles, 1)) continue;
         // The cliff rule, on the measured errors (the simplifier kept to it on its own estimate):
-        // a level more than max_error_ratio x the previous kept one ends the chain. After a level
-        // with no measurable error the next is capped as a first level is, by the simplifier.
+        // a level more than max_error_ratio x the previous kept one ends the chain (a bound, x
+        // the previous lower bound; an estimate, x the previous error). After a level with no
+        // measurable error the next is capped as a first level is, by the simplifier.
         if (options.max_error_ratio > 0 && !kept.levels.empty() &&
             levels[kept.levels.back()].error > kFreeLevelError * bbox_diagonal &&
-            l.error > options.max_error_ratio * levels[kept.levels.back()].error * 1.0001f) {
+            l.error > options.max_error_ratio * (l.error_bounded ? levels[kept.levels.back()].error_lower : levels[kept.levels.back()].error) * 1.0001f) {
             kept.cut = k;
             kept.ratio_cut = true;
             break;
@@ -109,7 +110,8 @@ ShortChain explainShortChain(const LodOptions& options, const std::vector<uint32
         out.detail = made + "; the next level (" + std::to_string(l.triangle_count) + " triangles) would be " +
                      percent(bbox_diagonal > 0 ? l.error / bbox_diagonal : 0.0) + " of the mesh's bounding-box diagonal from the original, " +
                      "more than " + std::to_string(options.max_error_ratio).substr(0, 4) + " times the previous level's " +
-                     percent(bbox_diagonal > 0 ? p.error / bbox_diagonal : 0.0) + " (--max-error-ratio)";
+                     percent(bbox_diagonal > 0 ? (l.error_bounded ? p.error_lower : p.error) / bbox_diagonal : 0.0) +
+                     (l.error_bounded ? " (the least its error can be)" : "") + " (--max-error-ratio)";
     } else if (std::any_of(levels.begin() + long(std::min(levels.size(), kept.levels.empty() ? 0 : kept.levels.back() + 1)),
                            levels.end(), [&](const LodLevel& l) {
                                return l.ratio_capped &&
