@@ -690,36 +690,61 @@ TEST_CASE("compression: every model in ../shared/models as --draco, --draco-fall
 
 namespace {
 
-// A level file written with --meshopt holds only its own data: buffer 0 is the compressed
-// streams and raw views it uses, packed (gaps only to 4-byte alignment), and buffer 1, its
-// fallback buffer, is covered exactly by its compressed views' decoded layouts, none
-// overlapping. Returns how many views are compressed.
+// A level file written with --meshopt holds only its own data: its own buffer is the compressed
+// streams and raw views it uses, packed (gaps only to 4-byte alignment), and its fallback buffer
+// is covered exactly by its compressed views' decoded layouts, none overlapping. A .gltf's files
+// may also refer to their shared .bin (<stem>_shared.bin, bytes two or more files use): there a
+// range only has to be inside it and 4-aligned. Returns how many views are compressed.
 size_t checkOwnBuffers(const std::string& path) {
     INFO(path);
+    auto endsWith = [](const std::string& s, const std::string& tail) {
+        return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+    };
     Gltf g(path);
     const Json& buffers = g.arr("buffers");
-    REQUIRE(buffers.size() == 2);
-    CHECK_FALSE(isMeshoptFallback(buffers[0]));
-    CHECK(isMeshoptFallback(buffers[1]));
-    CHECK_FALSE(buffers[1].contains("uri"));
+    int64_t own = -1, fallback_buffer = -1, shared = -1;
+    for (size_t b = 0; b < buffers.size(); ++b) {
+        INFO("buffer " << b << ": " << buffers[b].dump());
+        if (isMeshoptFallback(buffers[b])) {
+            CHECK(fallback_buffer < 0);
+            CHECK_FALSE(buffers[b].contains("uri"));
+            fallback_buffer = int64_t(b);
+        } else if (buffers[b].contains("uri") && endsWith(buffers[b]["uri"].get<std::string>(), "_shared.bin")) {
+            CHECK(shared < 0);
+            CHECK_FALSE(endsWith(path, ".glb"));
+            shared = int64_t(b);
+        } else {
+            CHECK(own < 0);
+            own = int64_t(b);
+        }
+    }
+    REQUIRE(fallback_buffer >= 0);
     using Ranges = std::vector<std::pair<uint64_t, uint64_t>>;  // [begin, end)
     Ranges data, fallback;
     auto range = [](const Json& r) {
         uint64_t begin = r.value("byteOffset", uint64_t(0));
         return std::make_pair(begin, begin + r["byteLength"].get<uint64_t>());
     };
+    auto data_range = [&](const Json& r) {
+        const int64_t b = r["buffer"].get<int64_t>();
+        if (b == shared) {
+            const auto ab = range(r);
+            CHECK(ab.first % 4 == 0);
+            CHECK(ab.second <= buffers[size_t(shared)]["byteLength"].get<uint64_t>());
+            return;
+        }
+        CHECK(b == own);
+        data.push_back(range(r));
+    };
     size_t compressed = 0;
     for (const Json& v : g.arr("bufferViews")) {
         if (v.contains("extensions") && v["extensions"].contains("EXT_meshopt_compression")) {
             ++compressed;
-            CHECK(v["buffer"] == 1);
+            CHECK(v["buffer"] == fallback_buffer);
             fallback.push_back(range(v));
-            const Json& e = v["extensions"]["EXT_meshopt_compression"];
-            CHECK(e["buffer"] == 0);
-            data.push_back(range(e));
+            data_range(v["extensions"]["EXT_meshopt_compression"]);
         } else {
-            CHECK(v["buffer"] == 0);
-            data.push_back(range(v));
+            data_range(v);
         }
     }
     auto packed = [](Ranges r, uint64_t length, const char* what) {
@@ -734,8 +759,9 @@ size_t checkOwnBuffers(const std::string& path) {
         CHECK(end <= length);
         CHECK(length - end < 4);
     };
-    packed(data, buffers[0]["byteLength"].get<uint64_t>(), "buffer 0");
-    packed(fallback, buffers[1]["byteLength"].get<uint64_t>(), "the fallback buffer");
+    if (own >= 0) packed(data, buffers[size_t(own)]["byteLength"].get<uint64_t>(), "the file's own buffer");
+    else CHECK(data.empty());
+    packed(fallback, buffers[size_t(fallback_buffer)]["byteLength"].get<uint64_t>(), "the fallback buffer");
     CHECK(compressed > 0);
     return compressed;
 }

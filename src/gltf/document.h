@@ -243,10 +243,17 @@ std::vector<uint32_t> indicesAsUint32(const AccessorData& a, const std::string& 
 // WriteOptions::memory (processMemory): every file goes into it, {path as the file would have,
 // bytes}, once all are complete, and the filesystem is not touched; a document read from memory
 // has its images in doc.memory_images, and "keep" leaves their uris as they are.
+// WriteOptions::shared_bin (--emit files, .gltf): the path of the level files' shared buffer
+// file, which writeLevelFiles writes once (writeBufferFile); buffers[shared_buffer] (empty, if
+// >= 0) stands for it: a buffer of its own, not merged, its uri that file's name beside the
+// output. With shared_bin set the .bin is written even when no data is left for it, since
+// --print-outputs names it from the input alone.
 struct WriteOptions {
     bool warnings_as_errors = false;
     std::string images;
     std::vector<MemoryFile>* memory = nullptr;
+    std::string shared_bin;
+    int64_t shared_buffer = -1;
 };
 // The image mode in effect for an output path ("embed", "copy" or "keep").
 std::string imagesMode(const std::string& requested, const std::string& out_path);
@@ -263,6 +270,9 @@ struct ExtraOutput {
 uint64_t writeDocument(const Document& doc, const Json& json, const std::vector<std::vector<uint8_t>>& buffers,
                        const std::string& out_path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& extra = {},
                        const WriteOptions& write_options = {});
+// One buffer file (the shared .bin of --emit files) through a temporary file renamed when it is
+// complete, or into WriteOptions::memory; refused when it would overwrite a file `doc` was read from.
+void writeBufferFile(const Document& doc, const std::string& path, const std::vector<uint8_t>& data, const WriteOptions& write_options);
 
 // schema_version and generator: the first fields of every report object (pipeline.cpp), a batch's
 // failed entries included.

@@ -3,11 +3,15 @@
 // every chained node showing its mesh's level k (or the coarsest it has), and only what that
 // file uses: meshes, accessors and bufferViews nothing refers to are dropped and the views that
 // are left are packed into one buffer (with --meshopt, plus a fallback buffer of the file's own).
+// With a .gltf output the bytes that two or more of the files use go once into a shared buffer
+// (sharedBuffer) that each of those files refers to.
 #include "compress.h"
 #include "lod.h"
 #include "meshopt_io.h"
 
 #include <cstring>
+#include <string_view>
+#include <unordered_map>
 
 namespace gltflod {
 namespace {
@@ -50,6 +54,9 @@ void dropUnused(Json& json, const char* key, const std::vector<uint8_t>& used, R
     if (json[key].empty()) json.erase(key);
 }
 
+// Only to bucket ranges: equal bytes are always compared.
+size_t hashBytes(const uint8_t* p, uint64_t n) { return std::hash<std::string_view>()(std::string_view(reinterpret_cast<const char*>(p), size_t(n))); }
+
 }  // namespace
 
 std::string levelFilePath(const std::string& output, size_t level) {
@@ -57,8 +64,75 @@ std::string levelFilePath(const std::string& output, size_t level) {
     return output.substr(0, dot) + "_LOD" + std::to_string(level) + output.substr(dot);
 }
 
+std::string sharedBufferPath(const std::string& output, const Json& json) {
+    const std::string dir = folderOf(output), stem = output.substr(dir.size(), output.rfind('.') - dir.size());
+    std::string name = stem + "_shared.bin";
+    // As the writer names a .bin: never the name of an image the files refer to.
+    auto taken = [&](const std::string& n) {
+        if (const Json* images = member(json, "images"); images && images->is_array())
+            for (const Json& im : *images)
+                if (const Json* uri = member(im, "uri"))
+                    if (uri->is_string() && uriToPath(uri->get<std::string>()) == n) return true;
+        return false;
+    };
+    while (taken(name)) name = stem + "_shared.lod" + std::to_string(name.size()) + ".bin";
+    return dir + name;
+}
+
+SharedBuffer sharedBuffer(const std::vector<std::vector<SourceRange>>& files, const std::vector<std::vector<uint8_t>>& buffers) {
+    struct Seen {
+        SourceRange range;
+        size_t file;
+        bool shared;
+    };
+    std::vector<Seen> seen;  // distinct bytes, in the order first met
+    std::unordered_map<size_t, std::vector<size_t>> bucket;  // hash -> seen
+    auto bytes = [&](const SourceRange& r) { return buffers[r.buffer].data() + r.offset; };
+    auto same = [&](const SourceRange& a, const SourceRange& b) {
+        if (a.length != b.length) return false;
+        return (a.buffer == b.buffer && a.offset == b.offset) || memcmp(bytes(a), bytes(b), size_t(a.length)) == 0;
+    };
+    for (size_t k = 0; k < files.size(); ++k)
+        for (const SourceRange& r : files[k]) {
+            if (!r.length) continue;
+            std::vector<size_t>& b = bucket[hashBytes(bytes(r), r.length)];
+            size_t found = SIZE_MAX;
+            for (size_t i : b)
+                if (same(seen[i].range, r)) {
+                    found = i;
+                    break;
+                }
+            if (found == SIZE_MAX) {
+                b.push_back(seen.size());
+                seen.push_back({r, k, false});
+            } else if (seen[found].file != k) {
+                seen[found].shared = true;
+            }
+        }
+    // Each range 4-aligned, as levelFile packs a file's own (accessors need at most 4).
+    SharedBuffer s;
+    for (const Seen& e : seen) {
+        if (!e.shared) continue;
+        s.data.resize((s.data.size() + 3) & ~size_t(3));
+        s.ranges[hashBytes(bytes(e.range), e.range.length)].push_back(s.data.size());
+        s.data.insert(s.data.end(), bytes(e.range), bytes(e.range) + e.range.length);
+    }
+    s.data.resize((s.data.size() + 3) & ~size_t(3));
+    return s;
+}
+
+int64_t findShared(const SharedBuffer& shared, const uint8_t* p, uint64_t n) {
+    if (!n) return -1;
+    auto it = shared.ranges.find(hashBytes(p, n));
+    if (it == shared.ranges.end()) return -1;
+    for (uint64_t at : it->second)
+        if (at + n <= shared.data.size() && memcmp(shared.data.data() + at, p, size_t(n)) == 0) return int64_t(at);
+    return -1;
+}
+
 LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& buffers, const std::vector<int64_t>& node_mesh,
-                    const std::vector<std::vector<int64_t>>& lod_meshes, size_t level, const std::vector<uint8_t>& keep_mesh) {
+                    const std::vector<std::vector<int64_t>>& lod_meshes, size_t level, const std::vector<uint8_t>& keep_mesh,
+                    const SharedBuffer* shared) {
     LevelFile f;
     f.json = json;
     Json& j = f.json;
@@ -127,9 +201,20 @@ LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& b
         }
     std::vector<uint8_t> data;
     uint64_t fallback = 0;
+    // The shared buffer comes after the file's own and its fallback buffer.
+    const int64_t shared_index = fallback_json ? 2 : 1;
+    bool uses_shared = false;
     auto pack = [&](Json& range) {
-        const std::vector<uint8_t>& src = buffers[range["buffer"].get<size_t>()];
+        const size_t b = range["buffer"].get<size_t>();
+        const std::vector<uint8_t>& src = buffers[b];
         uint64_t offset = range.value("byteOffset", uint64_t(0)), length = range["byteLength"].get<uint64_t>();
+        f.packed.push_back({b, offset, length});
+        if (int64_t at = shared ? findShared(*shared, src.data() + offset, length) : -1; at >= 0) {
+            range["buffer"] = shared_index;
+            range["byteOffset"] = at;
+            uses_shared = true;
+            return;
+        }
         data.resize((data.size() + 3) & ~size_t(3));
         range["buffer"] = 0;
         range["byteOffset"] = data.size();
@@ -151,7 +236,7 @@ LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& b
         }
     data.resize((data.size() + 3) & ~size_t(3));
     j.erase("buffers");
-    if (!data.empty() || fallback_json) {
+    if (!data.empty() || fallback_json || uses_shared) {  // buffer 0 (perhaps empty: the writer drops it) keeps the numbers
         j["buffers"] = Json::array({Json{{"byteLength", data.size()}}});
         f.buffers.push_back(std::move(data));
     }
@@ -160,6 +245,11 @@ LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& b
         fallback_buffer["byteLength"] = fallback;
         j["buffers"].push_back(std::move(fallback_buffer));
         f.buffers.emplace_back();  // no data: the writer keeps it a buffer of its own
+    }
+    if (uses_shared) {
+        j["buffers"].push_back(Json{{"byteLength", shared->data.size()}});  // the writer gives it its uri
+        f.buffers.emplace_back();                                            // written once, by writeLevelFiles
+        f.shared_buffer = shared_index;
     }
     return f;
 }

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstddef>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace gltflod {
@@ -189,11 +190,36 @@ size_t levelFileCount(const ResolvedConfig& config, const std::string& path, con
 // packed into one buffer (no uri: the writer names it); meshopt views' compressed bytes go there
 // too and their decoded layouts into one fallback buffer of the file's own (buffers[1], empty).
 // With an extension gltf-lod does not know, nothing is dropped.
+// `shared` (a .gltf output, sharedBuffer): a range whose bytes are in it is not packed but refers
+// to it, as a buffer after the file's own and its fallback (shared_buffer; empty in `buffers`,
+// byteLength set, no uri: the writer names it).
+struct SourceRange {  // bytes of the emitted document: buffers[buffer][offset, offset + length)
+    size_t buffer = 0;
+    uint64_t offset = 0, length = 0;
+};
+struct SharedBuffer {
+    std::vector<uint8_t> data;                                      // each range 4-aligned
+    std::unordered_map<size_t, std::vector<uint64_t>> ranges;       // hash of the bytes -> offsets in data
+};
 struct LevelFile {
     Json json;
     std::vector<std::vector<uint8_t>> buffers;
+    std::vector<SourceRange> packed;  // every range packed (shared or not), in the order of the views
+    int64_t shared_buffer = -1;       // the index of the shared buffer in json and buffers, if used
 };
 LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& buffers, const std::vector<int64_t>& node_mesh,
-                    const std::vector<std::vector<int64_t>>& lod_meshes, size_t level, const std::vector<uint8_t>& keep_mesh);
+                    const std::vector<std::vector<int64_t>>& lod_meshes, size_t level, const std::vector<uint8_t>& keep_mesh,
+                    const SharedBuffer* shared = nullptr);
+
+// --emit files with a .gltf output: the bytes that two or more of the files use (`files`: each
+// file's LevelFile::packed, the ranges of `buffers`), each once, whatever views they came from:
+// equal bytes are found by comparing them (a hash only buckets them).
+SharedBuffer sharedBuffer(const std::vector<std::vector<SourceRange>>& files, const std::vector<std::vector<uint8_t>>& buffers);
+// The offset of bytes equal to p[0, n) in shared.data, -1 if there are none.
+int64_t findShared(const SharedBuffer& shared, const uint8_t* p, uint64_t n);
+// The shared buffer's file beside a .gltf `output`: <stem>_shared.bin (another name if an image
+// of `json` has that one). A loader fetches a buffer whole, so the shared data has a file of its
+// own: a level file that referred to LOD0's <stem>.bin would download LOD0's meshes.
+std::string sharedBufferPath(const std::string& output, const Json& json);
 
 }  // namespace gltflod

@@ -269,24 +269,47 @@ std::vector<MeshGroup> authoredChainGroups(const Json& json, size_t mesh_count) 
 // --emit files: <out>_LOD1 .. <out>_LODn first, then the output itself (LOD0) with `extra`; when
 // one fails or the run is cancelled (`cancel`, read before each file), the level files already
 // written are removed. `planned` (levelFileCount) files at least. Returns the output's size.
+// A .gltf output's files refer to one shared buffer file (sharedBufferPath) for the bytes that
+// two or more of them use: found by a first pass over the files (only the ranges each would pack
+// are kept, not their bytes), written before them, removed with them.
 uint64_t writeLevelFiles(const Document& doc, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
                          const std::vector<uint8_t>& unshown, LodReport& report, const std::vector<ExtraOutput>& extra,
                          const WriteOptions& write_options, const std::atomic<bool>* cancel, size_t planned) {
     size_t levels = planned;  // levelFileCount: what --print-outputs names, also where chains end sooner
     for (const std::vector<int64_t>& l : lod_meshes) levels = std::max(levels, l.size());
+    const bool share = levels > 0 && endsWith(report.output, ".gltf");
+    SharedBuffer shared;
+    WriteOptions file_options = write_options;
+    if (share) {
+        std::vector<std::vector<SourceRange>> ranges(levels + 1);
+        for (size_t k = 0; k <= levels; ++k) ranges[k] = levelFile(doc.json, doc.buffers, node_mesh, lod_meshes, k, unshown).packed;
+        shared = sharedBuffer(ranges, doc.buffers);
+        file_options.shared_bin = sharedBufferPath(report.output, doc.json);
+    }
+    const SharedBuffer* use_shared = share ? &shared : nullptr;
     std::vector<std::string> written;
+    auto write = [&](size_t k, const std::string& path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& x) {
+        LevelFile f = levelFile(doc.json, doc.buffers, node_mesh, lod_meshes, k, unshown, use_shared);
+        WriteOptions o = file_options;
+        o.shared_buffer = f.shared_buffer;
+        return writeDocument(doc, f.json, f.buffers, path, warnings, x, o);
+    };
     try {
+        if (share) {
+            // Written even when nothing is shared: --print-outputs names it from the input alone.
+            checkCancel(cancel, doc.path);
+            writeBufferFile(doc, file_options.shared_bin, shared.data, write_options);
+            if (!write_options.memory) written.push_back(file_options.shared_bin);
+        }
         for (size_t k = 1; k <= levels; ++k) {
             checkCancel(cancel, doc.path);
-            LevelFile f = levelFile(doc.json, doc.buffers, node_mesh, lod_meshes, k, unshown);
             std::string path = levelFilePath(report.output, k);
             std::vector<std::string> warnings;  // the same image warnings as LOD0's: said once, below
-            writeDocument(doc, f.json, f.buffers, path, &warnings, {}, write_options);
+            write(k, path, &warnings, {});
             if (!write_options.memory) written.push_back(path);  // in memory a failed run hands over nothing
         }
         checkCancel(cancel, doc.path);
-        LevelFile f = levelFile(doc.json, doc.buffers, node_mesh, lod_meshes, 0, unshown);
-        return writeDocument(doc, f.json, f.buffers, report.output, &report.warnings, extra, write_options);
+        return write(0, report.output, &report.warnings, extra);
     } catch (...) {
         for (const std::string& path : written) {
             std::error_code ec;
@@ -547,7 +570,10 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
     for (MeshLodReport& r : merged.reports) report.meshes.push_back(std::move(r));
     std::stable_sort(report.meshes.begin(), report.meshes.end(), [](const MeshLodReport& a, const MeshLodReport& b) { return a.mesh < b.mesh; });
     checkCancel(options.cancel, doc.path);  // the last point before anything is written
-    const WriteOptions write_options{options.warnings_as_errors, options.images, written};
+    WriteOptions write_options;
+    write_options.warnings_as_errors = options.warnings_as_errors;
+    write_options.images = options.images;
+    write_options.memory = written;
     std::vector<ExtraOutput> extra;
     if (!options.report.empty())
         extra.push_back({options.report, [&](uint64_t main_size) {

@@ -89,7 +89,7 @@ std::set<std::string> inputsOf(const RunOptions& o, const std::string& input) {
 
 // The files one input's run writes, found from its JSON alone: {path, what} for the output, its
 // .bin, the depfile, the report, the copied images and, with --emit files, each level's file
-// (levelFileCount, as the run counts them) and its .bin.
+// (levelFileCount, as the run counts them) and its .bin, and a .gltf's shared .bin.
 std::vector<std::pair<std::string, std::string>> filesWritten(const RunOptions& o, const std::string& input, const Json& json,
                                                               const std::string& output, const std::string& depfile,
                                                               const std::string& report) {
@@ -110,8 +110,10 @@ std::vector<std::pair<std::string, std::string>> filesWritten(const RunOptions& 
     if (json.is_object()) {
         for (const auto& copy : plannedImageCopies(input, json, output, imagesMode(o.lod.images, output)))
             written.emplace_back(copy.second, "a copied image");
-        // The level files share the copied images (one folder), and each has its own .bin.
+        // The level files share the copied images (one folder), and each has its own .bin; a .gltf
+        // output's files also share one buffer file (writeLevelFiles writes it, empty or not).
         const size_t levels = levelFileCount(resolveConfig(o.lod), input, json);
+        if (levels > 0 && endsWith(output, ".gltf")) written.emplace_back(sharedBufferPath(output, json), "the level files' shared .bin");
         for (size_t k = 1; k <= levels; ++k) {
             const std::string level = levelFilePath(output, k);
             written.emplace_back(level, "a level file (--emit files)");

@@ -285,20 +285,29 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
     std::vector<int64_t> new_index(buffers.size(), 0);
     Json fallback_buffers = Json::array();
     // A fallback buffer of a decoded meshopt input has no view left on it: it is dropped.
+    // The shared buffer of --emit files (WriteOptions::shared_bin) is one too, with its uri.
     std::vector<uint8_t> referenced(buffers.size(), 0);
+    auto reference = [&](const Json& r) {
+        int64_t b = r.value("buffer", int64_t(-1));
+        if (b >= 0 && size_t(b) < buffers.size()) referenced[size_t(b)] = 1;
+    };
     if (const Json* views = member(json, "bufferViews"))
         for (const Json& v : *views) {
-            int64_t b = v.value("buffer", int64_t(-1));
-            if (b >= 0 && size_t(b) < buffers.size()) referenced[size_t(b)] = 1;
+            reference(v);
+            if (const Json* e = findMeshoptExtension(v)) reference(*e);  // compressed bytes in the shared buffer
         }
-    for (size_t b = 0; b < buffers.size(); ++b)
-        if (buffers[b].empty() && buffer_json && b < buffer_json->size() && isMeshoptFallbackBuffer((*buffer_json)[b])) {
+    const int64_t shared = write_options.shared_bin.empty() ? -1 : write_options.shared_buffer;
+    for (size_t b = 0; b < buffers.size(); ++b) {
+        const bool is_shared = int64_t(b) == shared;
+        if (buffers[b].empty() && buffer_json && b < buffer_json->size() && (is_shared || isMeshoptFallbackBuffer((*buffer_json)[b]))) {
             virtual_buffer[b] = 1;
             if (!referenced[b]) continue;
             Json fb = (*buffer_json)[b];
             fb.erase("uri");
+            if (is_shared) fb["uri"] = uriEncode(write_options.shared_bin.substr(folderOf(write_options.shared_bin).size()));
             fallback_buffers.push_back(std::move(fb));
         }
+    }
     // Merge order: doc.first_buffer (the LOD levels), then the others in index order.
     std::vector<size_t> order;
     if (doc.first_buffer >= 0 && size_t(doc.first_buffer) < buffers.size()) order.push_back(size_t(doc.first_buffer));
@@ -413,7 +422,7 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
     // with another: all checked before anything is written.
     {
         std::vector<std::string> outputs = {out_path};
-        if (!glb && total > 0) outputs.push_back(out_dir + bin_name);
+        if (!glb && (total > 0 || !write_options.shared_bin.empty())) outputs.push_back(out_dir + bin_name);
         for (const ExtraOutput& e : extra) outputs.push_back(e.path);
         std::set<std::pair<std::string, std::string>> copied;  // two images of one file: one copy
         for (const Copy& c : copies)
@@ -490,7 +499,7 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         files.add(out_path, header.data(), header.size(), bin.data(), bin.size());
         main_size = length;
     } else {
-        if (total) files.add(out_dir + bin_name, bin.data(), bin.size());
+        if (total || !write_options.shared_bin.empty()) files.add(out_dir + bin_name, bin.data(), bin.size());
         text.push_back('\n');
         files.add(out_path, text.data(), text.size());
         main_size = text.size();
@@ -507,6 +516,15 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
     extra_files.commit();
     files.commit();
     return main_size;
+}
+
+void writeBufferFile(const Document& doc, const std::string& path, const std::vector<uint8_t>& data, const WriteOptions& write_options) {
+    if (!write_options.memory && !doc.memory)
+        for (const std::string& in : doc.input_files)
+            if (canonical(in) == canonical(path)) fail(ErrorKind::Usage, path, "", "the output would overwrite a file the run reads");
+    OutputFiles files(write_options.memory);
+    files.add(path, data.data(), data.size());
+    files.commit();
 }
 
 }  // namespace gltflod
