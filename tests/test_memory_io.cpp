@@ -143,6 +143,24 @@ TEST_CASE("library: processMemory on a .glb gives the bytes process() writes") {
             CHECK(f.bytes == bytesOf(readBytes(dir / f.name)));
         }
     }
+    SUBCASE("--emit files into .gltf: the level files, their .bin and the shared .bin") {
+        gltflod::LodOptions o = optionsFor(input, dir / "out.gltf");
+        o.emit = "files";
+        gltflod::process(o);
+        o.output = "out.gltf";
+        gltflod::MemoryOutput files;
+        gltflod::processMemory(in, o, &files);
+        CHECK(files.bytes == bytesOf(readBytes(dir / "out.gltf")));
+        std::set<std::string> names;
+        for (const gltflod::MemoryFile& f : files.files) {
+            CAPTURE(f.name);
+            names.insert(f.name);
+            REQUIRE(fs::exists(dir / f.name));
+            CHECK(f.bytes == bytesOf(readBytes(dir / f.name)));
+        }
+        CHECK(names.count("out_shared.bin") == 1);
+        CHECK(names.count("out_LOD2.bin") == 1);
+    }
     SUBCASE("the default output name comes from the input's name") {
         gltflod::MemoryOutput named;
         CHECK(gltflod::processMemory(in, gltflod::LodOptions{}, &named).output == "uv_sphere.lod.glb");

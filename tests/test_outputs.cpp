@@ -2,9 +2,14 @@
 // --images and --emit mode), a failed run removes the stale files at its output paths (never one
 // it reads), and the temporary files a killed run left are removed by the next write.
 #include "e2e.h"
+#include "gltf_oracle.h"
+#include "lod.h"
+
+#include <gltflod.h>
 
 #include <doctest/doctest.h>
 
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -137,6 +142,7 @@ TEST_CASE("outputs: a failed run removes the stale files at its output paths, ne
     REQUIRE(written.count(out + "/o.bin") == 1);
     REQUIRE(written.count(out + "/tex.png") == 1);
     REQUIRE(written.count(out + "/o_LOD2.bin") == 1);
+    REQUIRE(written.count(out + "/o_shared.bin") == 1);
     writeBytes(out + "/unrelated.txt", "mine");
     const std::set<std::string> inputs = filesUnder(dir.path / "in");
     std::string bin = readBytes(dir / "in/two_materials.bin");
@@ -178,4 +184,144 @@ TEST_CASE("outputs: a failed run removes the stale files at its output paths, ne
         CHECK(left.count(out + "/other.gltf") == 0);
         CHECK(left.count(out + "/other.bin") == 0);
     }
+}
+
+// --emit files into .gltf: the bytes that two or more of the files use are in one <stem>_shared.bin
+// that each of them refers to; what only one file uses is in its own .bin. Compared with the same
+// run into .glb (which cannot share: each file embeds all it uses), each file is the same scene
+// with the same data, and fewer bytes are written.
+TEST_CASE("outputs: --emit files into .gltf writes the bytes several files use once, in <stem>_shared.bin" *
+          doctest::test_suite("corpus")) {
+    // Animations and skins in every file; CesiumMan's texture is in a bufferView (a .glb input).
+    const char* const models[] = {"gltf/Fox/glTF/Fox.gltf", "gltf/CesiumMan/glTF-Binary/CesiumMan.glb",
+                                  "gltf/CesiumMilkTruck/glTF/CesiumMilkTruck.gltf"};
+    TempDir tmp;
+    std::vector<std::vector<std::string>> sets;
+    int n = 0;
+    for (const char* m : models) {
+        const std::string model = kModels + "/" + m;
+        if (!corpusPresent(model)) continue;
+        for (const char* extra : {"", " --share-vertices"}) {
+            INFO(model << std::string(extra));
+            const fs::path dir = tmp.path / std::to_string(n++);
+            fs::create_directories(dir / "glb");
+            const std::string out = dir / "o.gltf", ref = dir / "glb/o.glb";
+            for (const std::string& o : {out, ref}) {
+                Run r = runCli("-q " + quote(model) + " --levels 4 --emit files" + extra + " -o " + quote(o));
+                REQUIRE_MESSAGE(r.code == 0, r.out);
+            }
+            const fs::path shared = dir / "o_shared.bin";
+            REQUIRE(fs::exists(shared));
+            const uint64_t shared_size = fs::file_size(shared);
+            CHECK(shared_size > 0);
+            std::map<std::string, std::set<size_t>> own;        // the bytes of a view in a file's own .bin -> the files
+            std::map<uint64_t, std::set<size_t>> shared_users;  // a view's offset in the shared .bin -> the files
+            uint64_t alone = 0, written = shared_size;          // the views' bytes each file holds alone; the .bin files'
+            std::vector<std::string> set = {model};
+            for (size_t k = 0; k <= 4; ++k) {
+                const std::string path = levelFilePath(out, k), own_bin = fs::path(path).stem().string() + ".bin";
+                INFO(path);
+                set.push_back(path);
+                Gltf g(path), r(levelFilePath(ref, k));
+                // Every file shows the animations: every one refers to the shared .bin.
+                int64_t shared_index = -1;
+                for (size_t b = 0; b < g.arr("buffers").size(); ++b) {
+                    const Json& buffer = g.doc["buffers"][b];
+                    REQUIRE(buffer.contains("uri"));
+                    if (buffer["uri"] == "o_shared.bin") {
+                        shared_index = int64_t(b);
+                        CHECK(buffer["byteLength"] == shared_size);
+                    } else {
+                        CHECK(buffer["uri"] == own_bin);
+                    }
+                }
+                CHECK(shared_index >= 0);
+                for (size_t v = 0; v < g.arr("bufferViews").size(); ++v) {
+                    const Json& view = g.doc["bufferViews"][v];
+                    const uint64_t offset = view.value("byteOffset", uint64_t(0));
+                    CHECK(offset % 4 == 0);
+                    const std::string bytes = g.viewBytes(v);
+                    alone += (bytes.size() + 3) & ~size_t(3);
+                    if (view["buffer"] == shared_index) shared_users[offset].insert(k);
+                    else own[bytes].insert(k);
+                }
+                // The same scene as the .glb run's file: the same JSON but where the bytes are,
+                // the same accessor data and images.
+                for (const char* key : {"nodes", "meshes", "materials", "skins", "animations", "accessors", "textures"})
+                    CHECK_MESSAGE(g.doc.value(key, Json()) == r.doc.value(key, Json()), key);
+                REQUIRE(g.arr("accessors").size() == r.arr("accessors").size());
+                for (size_t a = 0; a < g.arr("accessors").size(); ++a) CHECK_MESSAGE(g.accessor(a).bytes == r.accessor(a).bytes, "accessor " << a);
+                REQUIRE(g.arr("images").size() == r.arr("images").size());
+                for (size_t i = 0; i < g.arr("images").size(); ++i) CHECK(g.imageBytes(i) == r.imageBytes(i));
+                REQUIRE(fs::exists(dir / own_bin));  // --print-outputs names it, even when all its data is shared
+                written += fs::file_size(dir / own_bin);
+            }
+            // The shared .bin holds only what two files or more use, and no two files' own .bin hold
+            // the same view's bytes.
+            for (const auto& u : shared_users) CHECK_MESSAGE(u.second.size() >= 2, "the shared range at " << u.first);
+            for (const auto& o : own) CHECK_MESSAGE(o.second.size() == 1, o.first.size() << " bytes in the own .bin of several files");
+            CHECK(written < alone);
+            MESSAGE(model << std::string(extra) << ": .bin bytes " << alone << " alone, " << written << " shared");
+            sets.push_back(set);
+        }
+    }
+    checkValidLikeInput(sets);
+}
+
+TEST_CASE("outputs: --emit files into .gltf: a failed write removes the shared .bin with the level files") {
+    if (!samplesPresent()) return;
+    TempDir dir;
+    // A missing image is a warning in every file: with --warnings-as-errors the first level file
+    // fails, after the shared .bin was written.
+    fs::create_directories(dir.path / "in");
+    fs::create_directories(dir.path / "out");
+    Json j = Json::parse(readBytes(sample("two_materials.gltf")));
+    j["images"] = Json::array({{{"uri", "missing.png"}}});
+    j["textures"] = Json::array({{{"source", 0}}});
+    writeBytes(dir / "in/scene.gltf", j.dump());
+    fs::copy_file(sample("two_materials.bin"), dir / "in/two_materials.bin");
+    gltflod::LodOptions o;
+    o.input = dir / "in/scene.gltf";
+    o.output = dir / "out/o.gltf";
+    o.emit = "files";
+    o.levels = 2;
+    o.warnings_as_errors = true;
+    bool threw = false;
+    try {
+        gltflod::process(o);
+    } catch (const gltflod::Error& e) {
+        threw = true;
+        CHECK(e.kind == gltflod::ErrorKind::Warnings);
+    }
+    CHECK(threw);
+    CHECK(filesUnder(dir.path / "out").empty());
+    o.warnings_as_errors = false;
+    gltflod::process(o);
+    CHECK(filesUnder(dir.path / "out").count(dir / "out/o_shared.bin") == 1);
+}
+
+// sharedBuffer: equal bytes in two files or more, once, wherever they were; bytes are compared
+// (not hashes), one file's repeats are not shared, and each range starts 4-aligned.
+TEST_CASE("outputs: the shared buffer holds each range two files use once, found by its bytes") {
+    using gltflod::SourceRange;
+    const std::string a = "AAAAaaaa", b = "BBBBbbbb", c = "CCCCcccc", d = "DDDDdd", e = "DDDDde";
+    const std::string bytes = a + b + a + c + d + "xx" + d + "xx" + e + "xx";  // offsets 0 8 16 24 32 40 48
+    const std::vector<std::vector<uint8_t>> buffers = {std::vector<uint8_t>(bytes.begin(), bytes.end())};
+    const std::vector<std::vector<SourceRange>> files = {
+        {{0, 0, 8}, {0, 8, 8}, {0, 32, 6}},    // a, b, d
+        {{0, 16, 8}, {0, 24, 8}, {0, 40, 6}},  // a again (other bytes, the same), c, d again
+        {{0, 24, 8}, {0, 48, 6}},              // c, e (d's length, one byte differs)
+        {{0, 8, 8}, {0, 8, 8}},                // b twice in one file
+    };
+    const gltflod::SharedBuffer s = gltflod::sharedBuffer(files, buffers);
+    // a, b (files 0 and 3), c and d, in the order met, each 4-aligned: 8 + 8 + 6 + 2 + 8.
+    CHECK(std::string(s.data.begin(), s.data.end()) == a + b + d + std::string(2, '\0') + c);
+    auto find = [&](const std::string& x) { return gltflod::findShared(s, reinterpret_cast<const uint8_t*>(x.data()), x.size()); };
+    CHECK(find(a) == 0);
+    CHECK(find(b) == 8);
+    CHECK(find(d) == 16);
+    CHECK(find(c) == 24);
+    CHECK(find(e) == -1);
+    CHECK(find("AAAA") == -1);
+    CHECK(gltflod::sharedBuffer({files[3]}, buffers).data.empty());  // one file's repeats stay its own
 }
