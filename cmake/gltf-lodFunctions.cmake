@@ -21,8 +21,9 @@
 # the .bin) is passed as --images. Everything else a run writes is listed at configure time by the
 # installed tool (gltf-lod --print-outputs) and declared BYPRODUCTS too: the images IMAGES copy
 # copies, an image embed cannot embed and copies instead (a KTX2 or WebP a texture's core source
-# names), and the level files of OPTIONS --emit files (<name>_LOD1 ... and their .bin), so that
-# clean removes them and, with Ninja, a deleted one is written again. The configure re-runs when
+# names), and the level files of OPTIONS --emit files (<name>_LOD1 ... and their .bin, and for a
+# .gltf <name>_shared.bin), so that clean removes them and, with Ninja, a deleted one is written
+# again. The configure re-runs when
 # an input or the config changes, so that a new image or level is declared. In a build tree that
 # builds gltf-lod itself the tool does not exist yet at configure time: IMAGES copy and OPTIONS
 # --emit files are then a configure error, and under embed an image it cannot embed is copied
