@@ -198,8 +198,8 @@ struct SourceRange {  // bytes of the emitted document: buffers[buffer][offset, 
     uint64_t offset = 0, length = 0;
 };
 struct SharedBuffer {
-    std::vector<uint8_t> data;                                      // each range 4-aligned
-    std::unordered_map<size_t, std::vector<uint64_t>> ranges;       // hash of the bytes -> offsets in data
+    std::vector<uint8_t> data;                                 // each range 4-aligned
+    std::unordered_map<size_t, std::vector<uint64_t>> ranges;  // hash of the bytes -> offsets in data
 };
 struct LevelFile {
     Json json;
