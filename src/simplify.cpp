@@ -1897,7 +1897,10 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
     // finely: the coarse bounds' slack alone must not refuse it. Only such refusals pay for it.
     auto fits = [&](LodLevel& level, size_t k) {
         if (within(level)) return true;
-        if (!measure_ || !level.error_bounded) return false;
+        // The first level's cap is a limit of its own, not a ratio: a level starts a chain only
+        // when its coarse bound is within it (refined, the robot's head left its lossless
+        // stall at 1 % and went on to 8 % of its diagonal, its eyes turned to wedges).
+        if (!measure_ || !level.error_bounded || prev.none) return false;
         if (prev.level != SIZE_MAX && !levels[prev.level].fine_error) {
             refine(levels[prev.level], prev.level);
             prev.upper = levels[prev.level].error * inv_diagonal_;
