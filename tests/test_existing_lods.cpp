@@ -189,7 +189,7 @@ TEST_CASE("existing lods: --existing-lods rebuild drops the old chains and build
         outputs.push_back(tmp / (std::string(s) + ".draco.rebuilt" + x));
     }
     checkValid(outputs);
-    CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --existing-lods merge --emit nodes").code == 1);
+    CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --existing-lods merge --emit files").code == 1);
 }
 
 // ---- --existing-lods merge: <name>_LODn sibling nodes made into one MSFT_lod chain ----
@@ -427,6 +427,121 @@ TEST_CASE("existing lods merge: _LODn siblings become one MSFT_lod chain on _LOD
     INFO(d.out);
     CHECK(d.code == 0);
     checkValid({draco});
+}
+
+namespace {
+
+// Every primitive accessor of the mesh named `name` (POSITION, the other attributes, indices), as
+// digests of their bytes; empty when no mesh has the name.
+std::vector<std::string> meshDigests(const Gltf& g, const std::string& name) {
+    std::vector<std::string> out;
+    for (const Json& mesh : g.arr("meshes")) {
+        if (mesh.value("name", "") != name) continue;
+        for (const Json& prim : mesh["primitives"]) {
+            for (const auto& a : prim["attributes"].items()) out.push_back(a.key() + " " + accessorDigest(g, a.value().get<size_t>()));
+            if (prim.contains("indices")) out.push_back("indices " + accessorDigest(g, prim["indices"].get<size_t>()));
+        }
+    }
+    return out;
+}
+
+bool hidden(const Json& node) {
+    return node.contains("extensions") && node["extensions"].contains("KHR_node_visibility") &&
+           node["extensions"]["KHR_node_visibility"] == Json{{"visible", false}};
+}
+
+}  // namespace
+
+TEST_CASE("existing lods merge --emit nodes: authored _LODn siblings written in --emit nodes' layout, with measured errors") {
+    TempDir tmp;
+    Scene s = chairScene();
+    std::string in = s.write(tmp, "chairs.glb"), out = tmp / "out.glb", msft = tmp / "msft.glb", report_path = tmp / "report.json";
+    Run r = runOn(in, "--existing-lods merge --emit nodes -o " + quote(out) + " --report " + quote(report_path));
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    CHECK(r.out.find("2 _LODn chains merged in --emit nodes' layout (\"Chair_LOD0\" (nodes[1]) with 2 levels, \"Table_LOD0\" (nodes[4]) with 1 level)") !=
+          std::string::npos);
+    CHECK(count(r.out, "not merged") == 0);
+    CHECK(count(r.out, "already ha") == 0);
+    REQUIRE(runOn(in, "-q --existing-lods merge -o " + quote(msft)).code == 0);
+
+    Gltf g(out), input(in), m(msft);
+    const Json& nodes = g.arr("nodes");
+    // No MSFT_lod anywhere: the layout --emit nodes writes, KHR_node_visibility used, not required.
+    for (const Json& n : nodes) CHECK(!(n.contains("extensions") && n["extensions"].contains("MSFT_lod")));
+    CHECK(!contains(g.doc.value("extensionsUsed", Json::array()), std::string("MSFT_lod")));
+    CHECK(contains(g.doc["extensionsUsed"], std::string("KHR_node_visibility")));
+    CHECK(!contains(g.doc.value("extensionsRequired", Json::array()), std::string("KHR_node_visibility")));
+    // The authored siblings stay where they were, in the scene; LOD1..n hidden, LOD0 shown.
+    const Json& chair = nodes[nodeNamed(g, "Chair")];
+    CHECK(chair["children"] == Json::array({nodeNamed(g, "Chair_LOD0"), nodeNamed(g, "Chair_LOD1"), nodeNamed(g, "Chair_LOD2")}));
+    CHECK(chair["translation"] == Json::array({2.0, 0.0, 0.0}));
+    const Json& roots = g.doc["scenes"][0]["nodes"];
+    CHECK(contains(roots, nodeNamed(g, "Table_LOD0")));
+    CHECK(contains(roots, nodeNamed(g, "Table_LOD1")));
+    for (const char* name : {"Chair_LOD0", "Table_LOD0"}) CHECK_MESSAGE(!hidden(nodes[nodeNamed(g, name)]), name);
+    for (const char* name : {"Chair_LOD1", "Chair_LOD2", "Table_LOD1"}) CHECK_MESSAGE(hidden(nodes[nodeNamed(g, name)]), name);
+    // The measured errors and coverage on _LOD0, the same as the MSFT_lod merge writes.
+    for (const char* name : {"Chair_LOD0", "Table_LOD0"}) {
+        INFO(name);
+        const Json& e = nodes[nodeNamed(g, name)]["extras"];
+        const Json& em = m.arr("nodes")[nodeNamed(m, name)]["extras"];
+        CHECK(e["lod_errors"] == em["lod_errors"]);
+        CHECK(e["MSFT_screencoverage"] == em["MSFT_screencoverage"]);
+    }
+    const Json& errors = nodes[nodeNamed(g, "Chair_LOD0")]["extras"]["lod_errors"];
+    REQUIRE(errors.size() == 3);
+    CHECK(errors[1].get<double>() == doctest::Approx(kLift).epsilon(1e-5));
+    // The authored meshes, byte for byte, on the nodes that showed them; nothing simplified them
+    // again. Only the ordinary Box got generated levels, in the same layout: Box_LOD0..3 under Box.
+    const std::vector<std::pair<const char*, const char*>> shown = {
+        {"Chair_LOD0", "chair_hi"}, {"Chair_LOD1", "chair_mid"}, {"Chair_LOD2", "chair_lo"}, {"Table_LOD0", "table_hi"}, {"Table_LOD1", "table_lo"}};
+    for (const auto& p : shown) {
+        INFO(p.first);
+        const Json& n = nodes[nodeNamed(g, p.first)];
+        REQUIRE(n.contains("mesh"));
+        CHECK(g.arr("meshes")[n["mesh"].get<size_t>()].value("name", "") == p.second);
+        CHECK(!meshDigests(g, p.second).empty());
+        CHECK(meshDigests(g, p.second) == meshDigests(input, p.second));
+    }
+    CHECK(nodes.size() == s.json["nodes"].size() + 4);
+    CHECK(g.arr("meshes").size() == s.json["meshes"].size() + 3);
+    const Json& box = nodes[nodeNamed(g, "Box")];
+    CHECK(!box.contains("mesh"));
+    REQUIRE(box.contains("children"));
+    REQUIRE(box["children"].size() == 4);
+    for (size_t k = 0; k < 4; ++k) {
+        const Json& level = nodes[box["children"][k].get<size_t>()];
+        CHECK(level.value("name", "") == "Box_LOD" + std::to_string(k));
+        CHECK(hidden(level) == (k > 0));
+    }
+    CHECK(nodes[box["children"][0].get<size_t>()]["extras"]["lod_errors"].size() == 4);
+
+    // The report: the merged chain's levels with their nodes; no authored mesh got levels.
+    Json report = Json::parse(readBytes(report_path));
+    for (const Json& mesh : report["meshes"]) {
+        const std::string name = mesh["name"].get<std::string>();
+        if (name == "chair_hi") {
+            CHECK(mesh["merged"] == true);
+            REQUIRE(mesh["levels"].size() == 2);
+            CHECK(mesh["levels"][0]["node"] == "Chair_LOD1");
+            CHECK(mesh["levels"][1]["node"] == "Chair_LOD2");
+        } else if (name != "box" && name != "table_hi") {
+            CHECK_MESSAGE(mesh["levels"].empty(), "mesh " << name << " was simplified");
+        }
+    }
+
+    // Merging the output again in the same layout finds the same chains and writes the same nodes.
+    std::string again = tmp / "again.glb", draco = tmp / "draco.glb";
+    REQUIRE(runOn(out, "-q --existing-lods merge --emit nodes -o " + quote(again)).code == 0);
+    Gltf ga(again);
+    for (const char* name : {"Chair", "Chair_LOD0", "Chair_LOD1", "Chair_LOD2", "Table_LOD0", "Table_LOD1"})
+        CHECK_MESSAGE(ga.arr("nodes")[nodeNamed(ga, name)] == nodes[nodeNamed(g, name)], name);
+    // Compressed: valid, no error the input does not have.
+    Run d = runOn(in, "-q --existing-lods merge --emit nodes --draco -o " + quote(draco));
+    INFO(d.out);
+    CHECK(d.code == 0);
+    checkValidLikeInput({{in, out, again, draco}});
 }
 
 TEST_CASE("existing lods merge: a second run with defaults keeps the merged chains as they are") {

@@ -257,7 +257,7 @@ size_t dropAuthoredChains(Json& json) {
     return dropped;
 }
 
-MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vector<std::string>& warnings) {
+MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vector<std::string>& warnings, bool as_nodes) {
     MergedChains out;
     Json& json = doc.json;
     const std::string tag = " (--existing-lods merge)";
@@ -339,6 +339,9 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
     std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
 
     const double pixel_fraction = double(options.pixel_error) / double(options.viewport_height);
+    // What becomes of a level node's children, camera or light: hidden with it (--emit nodes), or
+    // out of the scene with it.
+    const std::string with_it = as_nodes ? ", which would be hidden with it" : ", which would leave the scene with it";
     std::vector<std::string> merged;
     bool dropped_visibility = false;
     for (const auto& entry : order) {
@@ -349,7 +352,7 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
         std::vector<std::string> labels;
         for (const Level& l : levels) labels.push_back(nodeLabel(nodes, l.node));
         auto refuse = [&](const std::string& why) {
-            warnings.push_back(doc.path + ": " + firstEight(labels) + " not merged into an MSFT_lod chain: " + why +
+            warnings.push_back(doc.path + ": " + firstEight(labels) + (as_nodes ? " not merged into a chain: " : " not merged into an MSFT_lod chain: ") + why +
                                "; the nodes are left as they are" + tag);
         };
         bool duplicate = false;
@@ -386,8 +389,8 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
             const Json& node = nodes[n];
             const std::string label = nodeLabel(nodes, n);
             if (intOr(node, "mesh") < 0) why = label + " has no mesh";
-            else if (node.contains("children")) why = label + " has children, which would leave the scene with it";
-            else if (node.contains("camera")) why = label + " has a camera, which would leave the scene with it";
+            else if (node.contains("children")) why = label + " has children" + with_it;
+            else if (node.contains("camera")) why = label + " has a camera" + with_it;
             else if (joint[n]) why = label + " is a joint or a skeleton of a skin";
             else if (animated[n]) why = label + " is the target of an animation channel (other than weights)";
             else if (intOr(node, "skin") != intOr(n0, "skin")) why = label + " has another skin than " + nodeLabel(nodes, lod0);
@@ -401,7 +404,7 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
                 if (const Json* ext = member(node, "extensions"))
                     for (auto it = ext->begin(); it != ext->end() && why.empty(); ++it)
                         if (it.key() != "EXT_mesh_gpu_instancing" && it.key() != "KHR_node_visibility")
-                            why = label + " has " + it.key() + ", which would leave the scene with it";
+                            why = label + " has " + it.key() + with_it;
             if (why.empty() && key == -1 && json.contains("scenes"))
                 for (const Json& scene : json["scenes"]) {
                     const Json roots = scene.value("nodes", Json::array());
@@ -482,6 +485,17 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
                                 nodeLabel(nodes, levels[k - 1].node) + ": kept in the names' order");
         }
         for (const std::string& note : notes) warnings.push_back(doc.path + ": \"" + base + "\" chain: " + note + tag);
+        std::vector<int64_t> chain_meshes = {m0};
+        for (int64_t id : ids) chain_meshes.push_back(intOr(nodes[size_t(id)], "mesh"));
+        out.meshes.push_back(std::move(chain_meshes));
+        if (as_nodes) {
+            // --emit nodes: the siblings already are that layout; they stay in the scene, hidden.
+            attachAuthoredChain(json, lod0, ids, r, pixel_fraction, true);
+            merged.push_back(nodeLabel(nodes, lod0) + " with " + std::to_string(ids.size()) + " level" + (ids.size() == 1 ? "" : "s"));
+            out.reports.push_back(std::move(r.report));
+            out.lod0_nodes.push_back(lod0);
+            continue;
+        }
         // The level nodes leave the scene: a runtime shows them through LOD0's MSFT_lod only.
         auto drop = [&](Json& list, size_t n) {
             Json kept = Json::array();
@@ -528,7 +542,7 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
         warnings.push_back(doc.path + ": no <name>_LOD0, <name>_LOD1... sibling nodes merged" + tag);
     else
         warnings.push_back(doc.path + ": " + std::to_string(merged.size()) + " _LODn chain" + (merged.size() == 1 ? "" : "s") +
-                           " merged into MSFT_lod (" + firstEight(merged) +
+                           (as_nodes ? " merged in --emit nodes' layout (" : " merged into MSFT_lod (") + firstEight(merged) +
                            "): the authored meshes kept as they are, not simplified and no level generated for them" + tag);
     return out;
 }

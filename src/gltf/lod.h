@@ -131,7 +131,10 @@ void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std
 // extras MSFT_screencoverage and lod_errors from r's levels (their errors, mesh units, and
 // r.radius) exactly as attachLodNodes derives them, fills r.report.levels' switching, and puts
 // MSFT_lod in extensionsUsed. No node is added or moved.
-void attachAuthoredChain(Json& json, size_t lod0, const std::vector<int64_t>& level_nodes, MeshResult& r, double pixel_fraction);
+// as_nodes (--emit nodes): no MSFT_lod; the level nodes (siblings of lod0 already) get
+// KHR_node_visibility {"visible": false}, which goes in extensionsUsed, as attachLodNodes' layout.
+void attachAuthoredChain(Json& json, size_t lod0, const std::vector<int64_t>& level_nodes, MeshResult& r, double pixel_fraction,
+                         bool as_nodes = false);
 
 // ---- Authored chains (existing_lods.cpp, --existing-lods rebuild and merge) ----
 
@@ -162,11 +165,15 @@ size_t dropAuthoredChains(Json& json);
 // MSFT_lod chain already are not looked at. Returns one report per merged chain (the LOD0 mesh,
 // its levels with errors in mesh units, `error` still relative to the LOD0 mesh's diagonal) and the
 // LOD0 nodes; warnings are appended.
+// With as_nodes (--emit nodes) the chain is written in --emit nodes' layout instead: the level
+// nodes stay where they are (siblings of _LOD0, in the scene), hidden by KHR_node_visibility
+// {"visible": false}, and _LOD0 gets the same extras; no MSFT_lod.
 struct MergedChains {
     std::vector<MeshLodReport> reports;
     std::vector<size_t> lod0_nodes;
+    std::vector<std::vector<int64_t>> meshes;  // each chain's meshes, LOD0's first: authored, never simplified
 };
-MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vector<std::string>& warnings);
+MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vector<std::string>& warnings, bool as_nodes = false);
 
 // ---- One file per level (emit_files.cpp, --emit files) ----
 

@@ -196,17 +196,23 @@ void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std
     }
 }
 
-void attachAuthoredChain(Json& json, size_t lod0, const std::vector<int64_t>& level_nodes, MeshResult& r, double pixel_fraction) {
+void attachAuthoredChain(Json& json, size_t lod0, const std::vector<int64_t>& level_nodes, MeshResult& r, double pixel_fraction,
+                         bool as_nodes) {
     reportSwitching(r, pixel_fraction);
     std::vector<float> errors_abs = switchingErrors(r);
     Json& node = json["nodes"][lod0];
-    node["extensions"]["MSFT_lod"]["ids"] = level_nodes;
+    if (as_nodes) {
+        for (int64_t id : level_nodes) json["nodes"][size_t(id)]["extensions"]["KHR_node_visibility"] = Json{{"visible", false}};
+    } else {
+        node["extensions"]["MSFT_lod"]["ids"] = level_nodes;
+    }
     node["extras"]["MSFT_screencoverage"] = screenCoverage(errors_abs, r.radius, pixel_fraction);
     node["extras"]["lod_errors"] = lodErrorsJson(errors_abs);
+    const char* used = as_nodes ? "KHR_node_visibility" : "MSFT_lod";
     if (!json.contains("extensionsUsed")) json["extensionsUsed"] = Json::array();
     bool listed = false;
-    for (const Json& e : json["extensionsUsed"]) listed |= e == "MSFT_lod";
-    if (!listed) json["extensionsUsed"].push_back("MSFT_lod");
+    for (const Json& e : json["extensionsUsed"]) listed |= e == used;
+    if (!listed) json["extensionsUsed"].push_back(used);
 }
 
 }  // namespace gltflod

@@ -119,8 +119,8 @@ void checkOptions(const LodOptions& o, bool levels, uint64_t max_memory, std::ve
     }
     if (!o.emit.empty() && o.emit != "msft_lod" && o.emit != "nodes" && o.emit != "files")
         usage("--emit must be msft_lod, nodes or files, not " + o.emit);
-    if (o.existing_lods == "merge" && (o.emit == "nodes" || o.emit == "files"))
-        usage("--existing-lods merge writes MSFT_lod chains: it does not go with --emit " + o.emit);
+    if (o.existing_lods == "merge" && o.emit == "files")
+        usage("--existing-lods merge writes MSFT_lod chains or --emit nodes' layout: it does not go with --emit files");
     if (!o.existing_lods.empty() && o.existing_lods != "keep" && o.existing_lods != "rebuild" && o.existing_lods != "merge")
         usage("--existing-lods must be keep, rebuild or merge, not " + o.existing_lods);
     if (!o.output.empty() && !endsWith(o.output, ".glb") && !endsWith(o.output, ".gltf"))
@@ -187,10 +187,14 @@ void addLevelFields(Json& jl, const LodLevelReport& l) {
 // node its ids name. They are kept as they are (never simplified again, also where another node
 // shows them), with one warning naming the chains; a run over gltf-lod's own output so writes the
 // same chains.
-// merged: nodes whose chains --existing-lods merge just made (said by its own line, not here).
-std::vector<uint8_t> authoredChainMeshes(const Document& doc, size_t mesh_count, const std::vector<size_t>& merged,
+// merged: the chains --existing-lods merge just made (said by its own line, not here); their meshes
+// are authored also where no MSFT_lod names them (--emit nodes' layout).
+std::vector<uint8_t> authoredChainMeshes(const Document& doc, size_t mesh_count, const MergedChains& merged,
                                          std::vector<std::string>* warnings) {
     std::vector<uint8_t> authored(mesh_count, 0);
+    for (const std::vector<int64_t>& chain : merged.meshes)
+        for (int64_t m : chain)
+            if (m >= 0 && size_t(m) < mesh_count) authored[size_t(m)] = 1;
     const Json* nodes = member(doc.json, "nodes");
     if (!nodes) return authored;
     std::vector<std::string> names;
@@ -206,7 +210,8 @@ std::vector<uint8_t> authoredChainMeshes(const Document& doc, size_t mesh_count,
         mark((*nodes)[i]);
         if (const Json* ids = member(*lod, "ids"))  // in range (validateDocument)
             for (const Json& id : *ids) mark((*nodes)[id.get<size_t>()]);
-        if (std::find(merged.begin(), merged.end(), i) == merged.end()) names.push_back(item("nodes", int64_t(i)));
+        if (std::find(merged.lod0_nodes.begin(), merged.lod0_nodes.end(), i) == merged.lod0_nodes.end())
+            names.push_back(item("nodes", int64_t(i)));
     }
     if (!names.empty()) {
         std::string list;
@@ -223,7 +228,8 @@ std::vector<uint8_t> authoredChainMeshes(const Document& doc, size_t mesh_count,
 // meshes of the nodes its ids name share one quantization grid, as a chain made in this run does
 // (a second run over gltf-lod's own output, recompressing it, so switches levels without a jump).
 // Chains that share a mesh are one group; groups are disjoint, ordered by their first mesh.
-std::vector<MeshGroup> authoredChainGroups(const Json& json, size_t mesh_count) {
+// `extra`: chains no MSFT_lod names (--existing-lods merge in --emit nodes' layout), grouped alike.
+std::vector<MeshGroup> authoredChainGroups(const Json& json, size_t mesh_count, const std::vector<std::vector<int64_t>>& extra) {
     std::vector<MeshGroup> groups;
     const Json* nodes = member(json, "nodes");
     if (!nodes) return groups;
@@ -240,6 +246,15 @@ std::vector<MeshGroup> authoredChainGroups(const Json& json, size_t mesh_count) 
                    ? mesh->get<int64_t>()
                    : int64_t(-1);
     };
+    auto join = [&](const std::vector<int64_t>& chain) {
+        int64_t first = -1;
+        for (int64_t m : chain) {
+            if (m < 0 || size_t(m) >= mesh_count) continue;
+            chained[size_t(m)] = 1;
+            if (first < 0) first = m;
+            else parent[find(size_t(m))] = find(size_t(first));
+        }
+    };
     for (const Json& node : *nodes) {
         const Json* ext = member(node, "extensions");
         const Json* lod = ext ? member(*ext, "MSFT_lod") : nullptr;
@@ -247,14 +262,9 @@ std::vector<MeshGroup> authoredChainGroups(const Json& json, size_t mesh_count) 
         std::vector<int64_t> chain = {meshOf(node)};
         if (const Json* ids = member(*lod, "ids"))  // in range (validateDocument)
             for (const Json& id : *ids) chain.push_back(meshOf((*nodes)[id.get<size_t>()]));
-        int64_t first = -1;
-        for (int64_t m : chain) {
-            if (m < 0) continue;
-            chained[size_t(m)] = 1;
-            if (first < 0) first = m;
-            else parent[find(size_t(m))] = find(size_t(first));
-        }
+        join(chain);
     }
+    for (const std::vector<int64_t>& chain : extra) join(chain);
     std::map<size_t, size_t> slot;  // a component's root: its group
     for (size_t m = 0; m < mesh_count; ++m) {
         if (!chained[m]) continue;
@@ -436,13 +446,14 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
                                   " dropped, the levels built again from LOD0 (--existing-lods rebuild)");
     // --existing-lods merge: <name>_LODn siblings become chains, which the rest keeps as authored.
     MergedChains merged;
-    if (options.existing_lods == "merge") merged = mergeNamedLods(doc, options, report.warnings);
+    if (options.existing_lods == "merge") merged = mergeNamedLods(doc, options, report.warnings, options.emit == "nodes");
     const Json* meshes = member(json, "meshes");
     const Json* nodes = member(json, "nodes");
     size_t mesh_count = meshes ? meshes->size() : 0;
     if (!merged.reports.empty()) {
         // The merged levels' errors in the scene's unit, as the made levels' (reportErrorsInSceneUnits),
-        // from the scene as it is now shown (the level nodes out of it).
+        // from the scene as it is now shown (the level nodes out of it; with --emit nodes in it,
+        // hidden, at LOD0's transform).
         std::vector<float> scales = capScales(doc, mesh_count);
         for (MeshLodReport& r : merged.reports)
             for (LodLevelReport& l : r.levels) l.error /= scales[r.mesh];
@@ -454,8 +465,8 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
     std::vector<uint8_t> used(mesh_count, 0);
     std::vector<int64_t> first_node(mesh_count, -1);
     // Authored chains (--existing-lods keep): their nodes and meshes are left as they are.
-    std::vector<uint8_t> authored = authoredChainMeshes(doc, mesh_count, merged.lod0_nodes, &report.warnings);
-    std::vector<MeshGroup> authored_groups = authoredChainGroups(json, mesh_count);  // before this run's chains
+    std::vector<uint8_t> authored = authoredChainMeshes(doc, mesh_count, merged, &report.warnings);
+    std::vector<MeshGroup> authored_groups = authoredChainGroups(json, mesh_count, merged.meshes);  // before this run's chains
     for (size_t i = 0; i < node_count; ++i) {
         const Json& node = (*nodes)[i];
         int64_t m = node.value("mesh", int64_t(-1));  // in range (validateDocument)
