@@ -176,6 +176,13 @@ struct LodLevel {
     bool ratio_capped = false;
 };
 
+// What the cliff rule scales a level's cap from: the previous level's lower bound when the
+// level's error is a bound, else the previous level's error (like with like). Simplifier::run
+// keeps the same rule on relative errors.
+inline float cliffBasis(const LodLevel& previous, const LodLevel& level) {
+    return level.error_bounded ? previous.error_lower : previous.error;
+}
+
 // Why a chain stopped before a target (SimplifyStats::stop).
 enum class SimplifyStop : uint8_t {
     kReached = 0,     // every target was reached

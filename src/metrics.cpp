@@ -866,8 +866,7 @@ struct BoundSide {
 // is a bound (not an estimate, nor a refusal's distance).
 double boundBoth(const BoundSide sides[2], double lower, double tolerance, double floor, double reject_above,
                  LevelErrorBound::Info* info) {
-    double* measured = &info->lower;
-    *measured = lower;
+    info->lower = lower;
     info->bounded = true;
     for (int k = 0; k < 2; ++k)
         if (sides[k].other->nodes.empty() && !sides[k].mesh->tris.empty()) return std::numeric_limits<double>::infinity();
@@ -983,7 +982,7 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
             chunk_max[c] = far;
         });
         for (double d : chunk_max) seen = std::max(seen, d);
-        *measured = seen;
+        info->lower = seen;
         if (seen > reject_above) {
             info->bounded = false;
             return seen;
@@ -1045,7 +1044,7 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
         ++queries;
         double d = distanceTo(*sides[side].other, p, slot, hint);
         seen = std::max(seen, d);
-        *measured = seen;
+        info->lower = seen;
         return d;
     };
     while (!heap.empty()) {
@@ -1155,7 +1154,6 @@ double LevelErrorBound::operator()(const MeshView& l, double reject_above, Info*
     Info ignored;
     if (!info) info = &ignored;
     *info = Info{};
-    double* measured = &info->lower;
     const Mesh& a = st.original.mesh;
     const Bvh& original_bvh = st.original.bvh;
     std::vector<uint32_t> level_weld;
@@ -1170,7 +1168,7 @@ double LevelErrorBound::operator()(const MeshView& l, double reject_above, Info*
     double lower = 0;
     for (double d : a_d) lower = std::max(lower, d);
     for (double d : b_d) lower = std::max(lower, d);
-    *measured = lower;
+    info->lower = lower;
     if (lower > reject_above) {
         info->bounded = false;
         return lower;

@@ -1864,10 +1864,10 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         size_t level = SIZE_MAX;  // in `levels`, to measure again finely; SIZE_MAX: another run's
     } prev;
     if (base_upper_ > kFreeLevelError) prev = {false, base_upper_, base_lower_, SIZE_MAX};
+    auto ratioCap = [&](float basis) { return options_.max_error_ratio * std::max(basis, options_.error_ratio_floor); };
+    auto guardCap = [&] { return prev.none ? first_cap : ratioCap(prev.upper); };
     auto capFor = [&](const LodLevel& level) {
-        if (prev.none) return first_cap;
-        float basis = level.error_bounded ? prev.lower : prev.upper;
-        return options_.max_error_ratio * std::max(basis, options_.error_ratio_floor);
+        return prev.none ? first_cap : ratioCap(level.error_bounded ? prev.lower : prev.upper);
     };
     auto within = [&](const LodLevel& level) { return level.error * inv_diagonal_ <= capFor(level) * 1.0001f; };
     // A level over the guard's cap is never kept, so its measuring may stop once a distance
@@ -1939,7 +1939,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
                 prev = Previous{};
             else
                 prev = {false, level.error * inv_diagonal_, level.error_lower * inv_diagonal_, k};
-            level_cap_ = prev.none ? first_cap : options_.max_error_ratio * std::max(prev.upper, options_.error_ratio_floor);
+            level_cap_ = guardCap();
         }
     };
     auto takeSnapshots = [&] {
@@ -1953,7 +1953,7 @@ std::vector<LodLevel> Simplifier::run(const uint32_t* targets, size_t target_cou
         input.error = 0;
         input.error_lower = 0;
         candidates.push_back(input);
-        level_cap_ = prev.none ? first_cap : options_.max_error_ratio * std::max(prev.upper, options_.error_ratio_floor);
+        level_cap_ = guardCap();
     }
     takeSnapshots();
     if (next == target_count) return levels;
@@ -2403,8 +2403,8 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
         nothing = st.input_triangles == st.degenerate_input + st.duplicate_input;
         if (options.bound_error) {
             MeshView original{positions, vertex_count, positions_stride, indices, index_count};
-            bound.reset(new LevelErrorBound(original, options.bound_tolerance, double(options.bound_floor) * simplifier.diagonal()));
             const double floor = double(options.bound_floor) * simplifier.diagonal();
+            bound.reset(new LevelErrorBound(original, options.bound_tolerance, floor));
             measure = [&, floor](LodLevel& level, double reject_above, bool fine) {
                 level.error = level.error_lower = 0;
                 level.error_bounded = true;

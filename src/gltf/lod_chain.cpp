@@ -63,7 +63,7 @@ KeptLevels keptLevels(const std::vector<LodLevel>& levels, uint32_t input_triang
         // measurable error the next is capped as a first level is, by the simplifier.
         if (options.max_error_ratio > 0 && !kept.levels.empty() &&
             levels[kept.levels.back()].error > kFreeLevelError * bbox_diagonal &&
-            l.error > options.max_error_ratio * (l.error_bounded ? levels[kept.levels.back()].error_lower : levels[kept.levels.back()].error) * 1.0001f) {
+            l.error > options.max_error_ratio * cliffBasis(levels[kept.levels.back()], l) * 1.0001f) {
             kept.cut = k;
             kept.ratio_cut = true;
             break;
@@ -110,7 +110,7 @@ ShortChain explainShortChain(const LodOptions& options, const std::vector<uint32
         out.detail = made + "; the next level (" + std::to_string(l.triangle_count) + " triangles) would be " +
                      percent(bbox_diagonal > 0 ? l.error / bbox_diagonal : 0.0) + " of the mesh's bounding-box diagonal from the original, " +
                      "more than " + std::to_string(options.max_error_ratio).substr(0, 4) + " times the previous level's " +
-                     percent(bbox_diagonal > 0 ? (l.error_bounded ? p.error_lower : p.error) / bbox_diagonal : 0.0) +
+                     percent(bbox_diagonal > 0 ? cliffBasis(p, l) / bbox_diagonal : 0.0) +
                      (l.error_bounded ? " (the least its error can be)" : "") + " (--max-error-ratio)";
     } else if (std::any_of(levels.begin() + long(std::min(levels.size(), kept.levels.empty() ? 0 : kept.levels.back() + 1)),
                            levels.end(), [&](const LodLevel& l) {

@@ -259,6 +259,23 @@ std::vector<std::pair<std::string, std::string>> plannedImageCopies(const std::s
     return out;
 }
 
+// The files the run reads, canonical: the input, its buffers and the images `json` refers to by
+// file. In memory there are none: an output cannot overwrite a blob.
+static std::set<std::string> readFiles(const Document& doc, const Json& json) {
+    std::set<std::string> out;
+    if (doc.memory) return out;
+    for (const std::string& in : doc.input_files) out.insert(canonical(in));
+    if (const Json* images = member(json, "images"))
+        for (const Json& im : *images) {
+            const Json* uri = member(im, "uri");
+            std::string file;
+            if (uri && uri->is_string() && uri->get<std::string>().compare(0, 5, "data:") != 0 &&
+                uriFile(doc.dir, uri->get<std::string>(), &file).empty())
+                out.insert(canonical(file));
+        }
+    return out;
+}
+
 uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vector<std::vector<uint8_t>>& buffers,
                        const std::string& out_path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& extra,
                        const WriteOptions& write_options) {
@@ -427,18 +444,7 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         std::set<std::pair<std::string, std::string>> copied;  // two images of one file: one copy
         for (const Copy& c : copies)
             if (copied.emplace(canonical(c.from), canonical(c.to)).second) outputs.push_back(c.to);
-        // In memory no output can overwrite an input: they are blobs.
-        std::vector<std::string> inputs = doc.memory ? std::vector<std::string>() : doc.input_files;
-        if (const Json* images = doc.memory ? nullptr : member(json_in, "images"))
-            for (const Json& im : *images) {
-                const Json* uri = member(im, "uri");
-                std::string file;
-                if (uri && uri->is_string() && uri->get<std::string>().compare(0, 5, "data:") != 0 &&
-                    uriFile(doc.dir, uri->get<std::string>(), &file).empty())
-                    inputs.push_back(file);
-            }
-        std::set<std::string> input_set, output_set;
-        for (const std::string& in : inputs) input_set.insert(canonical(in));
+        std::set<std::string> input_set = readFiles(doc, json_in), output_set;
         for (const std::string& o : outputs) {
             std::string c = canonical(o);
             if (input_set.count(c)) fail(ErrorKind::Usage, o, "", "the output would overwrite a file the run reads");
@@ -519,9 +525,8 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
 }
 
 void writeBufferFile(const Document& doc, const std::string& path, const std::vector<uint8_t>& data, const WriteOptions& write_options) {
-    if (!write_options.memory && !doc.memory)
-        for (const std::string& in : doc.input_files)
-            if (canonical(in) == canonical(path)) fail(ErrorKind::Usage, path, "", "the output would overwrite a file the run reads");
+    if (!write_options.memory && readFiles(doc, doc.json).count(canonical(path)))
+        fail(ErrorKind::Usage, path, "", "the output would overwrite a file the run reads");
     OutputFiles files(write_options.memory);
     files.add(path, data.data(), data.size());
     files.commit();
