@@ -952,13 +952,15 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
     const size_t keep = budget + 1;
     std::vector<Entry> heap;
     double seen = lower;
-    // A mesh too big for the budget: side 1's faces (whose corners are shared, so say nothing)
-    // are first measured all over, in parallel: each at its centroid, which gives its first
-    // bound as a pop would, and each edge at its midpoint once (from the face that has it in
-    // ascending order). The estimate the budget ends with then rests on samples everywhere,
-    // not on the biggest faces only.
+    // Side 1's faces (whose corners are shared, so say nothing) are first measured all over, in
+    // parallel: each at its centroid, which gives its first bound as a pop would, and each edge
+    // at its midpoint once (from the face that has it in ascending order). An estimate the budget
+    // ends with then rests on samples everywhere, not on the biggest faces only. Small meshes too:
+    // their budget also runs out where the error is small against the faces, and the farthest
+    // point is often a level edge's midpoint that the heap never reached (CesiumMan's LOD2: 0.083 %
+    // of the diagonal found without this, 0.101 % with it and by Metro-style sampling).
     std::vector<double> centre_bound;
-    if (big) {
+    {
         const Mesh& a = *sides[1].mesh;
         centre_bound.assign(a.triCount(), std::numeric_limits<double>::infinity());
         const size_t kChunk = 4096;
