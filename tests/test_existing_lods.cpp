@@ -189,7 +189,6 @@ TEST_CASE("existing lods: --existing-lods rebuild drops the old chains and build
         outputs.push_back(tmp / (std::string(s) + ".draco.rebuilt" + x));
     }
     checkValid(outputs);
-    CHECK(runCli(quote(sample("uv_sphere.glb")) + " -o " + quote(tmp / "x.glb") + " --existing-lods merge --emit files").code == 1);
 }
 
 // ---- --existing-lods merge: <name>_LODn sibling nodes made into one MSFT_lod chain ----
@@ -542,6 +541,93 @@ TEST_CASE("existing lods merge --emit nodes: authored _LODn siblings written in 
     INFO(d.out);
     CHECK(d.code == 0);
     checkValidLikeInput({{in, out, again, draco}});
+}
+
+namespace {
+
+// The name of the mesh the node named `node` shows ("" when it shows none).
+std::string shownMesh(const Gltf& g, const std::string& node) {
+    const Json& n = g.arr("nodes")[nodeNamed(g, node)];
+    return n.contains("mesh") ? g.arr("meshes")[n["mesh"].get<size_t>()].value("name", "") : "";
+}
+
+// Whether node i is in the tree of the default scene.
+bool inScene(const Gltf& g, size_t i) {
+    std::vector<size_t> todo;
+    for (const Json& r : g.doc["scenes"][g.doc.value("scene", 0)]["nodes"]) todo.push_back(r.get<size_t>());
+    while (!todo.empty()) {
+        size_t n = todo.back();
+        todo.pop_back();
+        if (n == i) return true;
+        for (const Json& c : g.arr("nodes")[n].value("children", Json::array())) todo.push_back(c.get<size_t>());
+    }
+    return false;
+}
+
+}  // namespace
+
+TEST_CASE("existing lods merge --emit files: authored _LODn siblings become one file per level, beside made chains") {
+    TempDir tmp;
+    Scene s = chairScene();
+    // Dots_LOD3 shows points: a group left as it is, decided from the JSON as --print-outputs
+    // counts the files (not merged, it would ask for a third level file with --levels 1).
+    for (int k = 0; k < 4; ++k) s.node("Dots_LOD" + std::to_string(k), int64_t(s.grid("dots" + std::to_string(k), 8 >> k)));
+    s.json["meshes"][s.json["meshes"].size() - 1]["primitives"][0]["mode"] = 0;
+    const std::string in = s.write(tmp, "chairs.glb");
+    const Gltf input(in);
+    const std::vector<std::string> authored = {"chair_hi", "chair_mid", "chair_lo", "table_hi", "table_lo"};
+    // The made chains (Box, Dots_LOD0..2) shorter than the Chair's two authored levels, and longer.
+    for (size_t levels : {1, 3})
+        for (const char* format : {"glb", "gltf"}) {
+            const fs::path dir = tmp.path / (std::to_string(levels) + format);
+            fs::create_directories(dir);
+            const std::string out = (dir / (std::string("o.") + format)).string();
+            const std::string args = quote(in) + " --existing-lods merge --emit files --levels " + std::to_string(levels) + " -o " + quote(out);
+            CAPTURE(args);
+            Run printed = runCli(args + " --print-outputs");
+            REQUIRE_MESSAGE(printed.code == 0, printed.out);
+            Run r = runCli(args);
+            REQUIRE_MESSAGE(r.code == 0, r.out);
+            CHECK(lineSet(printed.out) == filesUnder(dir));
+            CHECK(r.out.find("2 _LODn chains merged into one file per level (--emit files: \"Chair_LOD0\" (nodes[1]) with 2 levels, "
+                             "\"Table_LOD0\" (nodes[4]) with 1 level)") != std::string::npos);
+            CHECK(r.out.find("\"Dots_LOD3\" (nodes[10])'s mesh has no triangles") != std::string::npos);
+            // As many level files as the longest chain has levels, made or merged.
+            const size_t files = std::max<size_t>(levels, 2);
+            CHECK(fs::exists(levelFilePath(out, files)));
+            CHECK(!fs::exists(levelFilePath(out, files + 1)));
+            std::vector<std::string> written;
+            for (size_t k = 0; k <= files; ++k) {
+                INFO("level file " << k);
+                written.push_back(levelFilePath(out, k));
+                Gltf g(written.back());
+                // _LOD0 shows level k's authored mesh (the coarsest after the chain's end), byte for
+                // byte; no file holds an authored mesh it does not show.
+                const std::string chair = authored[std::min<size_t>(k, 2)], table = authored[3 + std::min<size_t>(k, 1)];
+                CHECK(shownMesh(g, "Chair_LOD0") == chair);
+                CHECK(shownMesh(g, "Table_LOD0") == table);
+                for (const std::string& m : authored) {
+                    CAPTURE(m);
+                    if (m == chair || m == table) CHECK((!meshDigests(g, m).empty() && meshDigests(g, m) == meshDigests(input, m)));
+                    else CHECK(meshDigests(g, m).empty());
+                }
+                // The other level nodes are out of the scene and show nothing.
+                for (const char* level : {"Chair_LOD1", "Chair_LOD2", "Table_LOD1"}) {
+                    CAPTURE(level);
+                    CHECK(!inScene(g, nodeNamed(g, level)));
+                    CHECK(shownMesh(g, level).empty());
+                }
+                CHECK(inScene(g, nodeNamed(g, "Chair_LOD0")));
+                CHECK(inScene(g, nodeNamed(g, "Table_LOD0")));
+                // The made chains beside them, one level per file, the coarsest repeated.
+                CHECK(shownMesh(g, "Box") == (k == 0 ? std::string("box") : "box_LOD" + std::to_string(std::min(k, levels))));
+                CHECK(shownMesh(g, "Dots_LOD0") == (k == 0 ? std::string("dots0") : "dots0_LOD" + std::to_string(std::min(k, levels))));
+                CHECK(shownMesh(g, "Dots_LOD3") == "dots3");
+                for (const Json& n : g.arr("nodes")) CHECK(!n.contains("extensions"));
+                CHECK(!g.doc.contains("extensionsUsed"));
+            }
+            checkValid(written);
+        }
 }
 
 TEST_CASE("existing lods merge: a second run with defaults keeps the merged chains as they are") {

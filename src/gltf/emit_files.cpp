@@ -1,6 +1,6 @@
 // --emit files: one complete file per level (contract in lod.h); accessor references are
 // compress.h's forEachAccessorRef. Level k's file is the scene with
-// every chained node showing its mesh's level k (or the coarsest it has), and only what that
+// every chained node showing its level k (or the coarsest it has), and only what that
 // file uses: meshes, accessors and bufferViews nothing refers to are dropped and the views that
 // are left are packed into one buffer (with --meshopt, plus a fallback buffer of the file's own).
 // With a .gltf output the bytes that two or more of the files use go once into a shared buffer
@@ -130,17 +130,14 @@ int64_t findShared(const SharedBuffer& shared, const uint8_t* p, uint64_t n) {
     return -1;
 }
 
-LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& buffers, const std::vector<int64_t>& node_mesh,
-                    const std::vector<std::vector<int64_t>>& lod_meshes, size_t level, const std::vector<uint8_t>& keep_mesh,
-                    const SharedBuffer* shared) {
+LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& buffers, const std::vector<std::vector<int64_t>>& node_levels,
+                    size_t level, const std::vector<uint8_t>& keep_mesh, const SharedBuffer* shared) {
     LevelFile f;
     f.json = json;
     Json& j = f.json;
-    for (size_t i = 0; i < node_mesh.size(); ++i) {
-        if (node_mesh[i] < 0) continue;
-        const std::vector<int64_t>& lods = lod_meshes[size_t(node_mesh[i])];
-        if (level == 0 || lods.empty()) continue;
-        j["nodes"][i]["mesh"] = lods[std::min(level, lods.size()) - 1];
+    for (size_t i = 0; i < node_levels.size() && level > 0; ++i) {
+        const std::vector<int64_t>& lods = node_levels[i];
+        if (!lods.empty()) j["nodes"][i]["mesh"] = lods[std::min(level, lods.size()) - 1];
     }
     if (!unknownExtension(j).empty()) {  // its references are unknown: nothing is dropped
         f.buffers = buffers;

@@ -171,6 +171,42 @@ float bboxDiagonal(const std::vector<float>& p) {
     return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
 }
 
+// The mesh a node shows, -1 when it shows none (or one out of range: the JSON may not be
+// validated yet, see levelFileCount).
+int64_t meshOf(const Json& json, const Json& node) {
+    const Json* meshes = member(json, "meshes");
+    int64_t m = intOr(node, "mesh");
+    return meshes && meshes->is_array() && m >= 0 && size_t(m) < meshes->size() ? m : -1;
+}
+
+// The morph targets of meshes[m] (its first primitive's; glTF gives every primitive as many).
+size_t morphTargets(const Json& json, int64_t m) {
+    const Json* prims = m >= 0 ? member(json["meshes"][size_t(m)], "primitives") : nullptr;
+    const Json* targets = prims && prims->is_array() && !prims->empty() ? member((*prims)[0], "targets") : nullptr;
+    return targets && targets->is_array() ? targets->size() : 0;
+}
+
+// Whether meshes[m] has a triangle, from the counts in the JSON alone: a primitive meshTriangles
+// reads (mode 4, 5 or 6, with POSITION) with three indices or more (three vertices when it has no
+// indices). So the merge decides its groups without reading a mesh (namedLodGroups).
+bool hasTriangles(const Json& json, int64_t m) {
+    const Json* accessors = member(json, "accessors");
+    const Json* prims = m >= 0 ? member(json["meshes"][size_t(m)], "primitives") : nullptr;
+    if (!prims || !prims->is_array() || !accessors || !accessors->is_array()) return false;
+    for (const Json& prim : *prims) {
+        const Json* mode = member(prim, "mode");
+        const int64_t md = mode && mode->is_number_integer() ? mode->get<int64_t>() : 4;
+        const Json* attributes = member(prim, "attributes");
+        const Json* pos = attributes ? member(*attributes, "POSITION") : nullptr;
+        const Json* counted = member(prim, "indices") ? member(prim, "indices") : pos;
+        if (md < 4 || md > 6 || !pos || !pos->is_number_integer() || !counted->is_number_integer()) continue;
+        const int64_t a = counted->get<int64_t>();
+        const Json* n = a >= 0 && size_t(a) < accessors->size() ? member((*accessors)[size_t(a)], "count") : nullptr;
+        if (n && n->is_number_integer() && n->get<int64_t>() >= 3) return true;
+    }
+    return false;
+}
+
 // A node as messages name it: "Chair_LOD1" (nodes[3]).
 std::string nodeLabel(const Json& nodes, size_t i) { return "\"" + nameOf(nodes[i]) + "\" (nodes[" + std::to_string(i) + "])"; }
 
@@ -257,27 +293,25 @@ size_t dropAuthoredChains(Json& json) {
     return dropped;
 }
 
-MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vector<std::string>& warnings, bool as_nodes) {
-    MergedChains out;
-    Json& json = doc.json;
-    const std::string tag = " (--existing-lods merge)";
-    if (!json.contains("nodes") || !json["nodes"].is_array()) {
-        warnings.push_back(doc.path + ": no <name>_LOD0, <name>_LOD1... sibling nodes to merge" + tag);
-        return out;
-    }
-    Json& nodes = json["nodes"];
+NamedLodGroups namedLodGroups(const Json& json, const std::string& emit) {
+    NamedLodGroups out;
+    const Json* nodes_json = member(json, "nodes");
+    if (!nodes_json || !nodes_json->is_array()) return out;
+    const Json& nodes = *nodes_json;
     const size_t count = nodes.size();
+    const bool as_nodes = emit == "nodes", files = emit == "files";
     NodeRoles roles = nodeRoles(json);
     const std::vector<int64_t>& parent = roles.parent;
     const std::vector<uint8_t>&root = roles.root, &joint = roles.joint;
-    std::vector<uint8_t> animated(count, 0), chained(count, 0);
+    // animated: a channel other than weights moves the node; weighted: a weights channel drives it.
+    std::vector<uint8_t> animated(count, 0), weighted(count, 0), chained(count, 0);
     if (json.contains("animations"))
         for (const Json& anim : json["animations"])
             for (const Json& c : anim.value("channels", Json::array())) {
                 const Json* target = member(c, "target");
                 const Json* node = target ? member(*target, "node") : nullptr;
                 const Json* path = target ? member(*target, "path") : nullptr;
-                if (node && nodeRef(*node, count) >= 0 && !(path && *path == "weights")) animated[size_t(nodeRef(*node, count))] = 1;
+                if (node && nodeRef(*node, count) >= 0) (path && *path == "weights" ? weighted : animated)[size_t(nodeRef(*node, count))] = 1;
                 // KHR_animation_pointer: "/nodes/<n>/..." animates node n (its visibility, say).
                 const Json* ext = target ? member(*target, "extensions") : nullptr;
                 const Json* ptr = ext ? member(*ext, "KHR_animation_pointer") : nullptr;
@@ -312,23 +346,18 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
         size_t node;
     };
     std::map<std::pair<int64_t, std::string>, std::vector<Level>> groups;
-    std::vector<std::string> near;
     for (size_t i = 0; i < count; ++i) {
         if (chained[i]) continue;
         std::string name = nameOf(nodes[i]), base;
         uint32_t level = 0;
         if (!lodName(name, &base, &level)) {
-            if (nearLodName(name)) near.push_back(nodeLabel(nodes, i));
+            if (nearLodName(name)) out.near.push_back(nodeLabel(nodes, i));
             continue;
         }
         int64_t key = parent[i] >= 0 ? parent[i] : root[i] ? -1 : -2;
         if (key == -2) continue;
         groups[{key, base}].push_back({level, i});
     }
-    if (!near.empty())
-        warnings.push_back(doc.path + ": " + std::to_string(near.size()) + " node" + (near.size() == 1 ? "" : "s") +
-                           " named like a level but not <name>_LOD<n> (" + firstEight(near) +
-                           "): not merged, the convention is Unity's: _LOD and the number" + tag);
     // In the order of each group's first node, so that messages and chains follow the file.
     std::vector<std::pair<size_t, const std::pair<const std::pair<int64_t, std::string>, std::vector<Level>>*>> order;
     for (const auto& g : groups) {
@@ -338,61 +367,54 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
     }
     std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
 
-    const double pixel_fraction = double(options.pixel_error) / double(options.viewport_height);
     // What becomes of a level node's children, camera or light: hidden with it (--emit nodes), or
     // out of the scene with it.
     const std::string with_it = as_nodes ? ", which would be hidden with it" : ", which would leave the scene with it";
-    std::vector<std::string> merged;
-    bool dropped_visibility = false;
     for (const auto& entry : order) {
-        const int64_t key = entry.second->first.first;
-        const std::string& base = entry.second->first.second;
+        NamedLodGroup g;
+        g.parent = entry.second->first.first;
+        g.base = entry.second->first.second;
         std::vector<Level> levels = entry.second->second;
         std::stable_sort(levels.begin(), levels.end(), [](const Level& a, const Level& b) { return a.level < b.level; });
-        std::vector<std::string> labels;
-        for (const Level& l : levels) labels.push_back(nodeLabel(nodes, l.node));
-        auto refuse = [&](const std::string& why) {
-            warnings.push_back(doc.path + ": " + firstEight(labels) + (as_nodes ? " not merged into a chain: " : " not merged into an MSFT_lod chain: ") + why +
-                               "; the nodes are left as they are" + tag);
-        };
-        bool duplicate = false;
-        for (size_t k = 1; k < levels.size(); ++k)
-            if (levels[k].level == levels[k - 1].level) {
-                refuse(nodeLabel(nodes, levels[k - 1].node) + " and " + nodeLabel(nodes, levels[k].node) + " are both level " +
-                       std::to_string(levels[k].level));
-                duplicate = true;
-                break;
-            }
-        if (duplicate) continue;
-        if (levels[0].level != 0) {
+        for (const Level& l : levels) {
+            g.nodes.push_back(l.node);
+            g.numbers.push_back(l.level);
+        }
+        std::string& why = g.refused;
+        for (size_t k = 1; k < levels.size() && why.empty(); ++k)
+            if (levels[k].level == levels[k - 1].level)
+                why = nodeLabel(nodes, levels[k - 1].node) + " and " + nodeLabel(nodes, levels[k].node) + " are both level " +
+                      std::to_string(levels[k].level);
+        if (why.empty() && levels[0].level != 0) {
             std::string elsewhere;
             for (size_t i = 0; i < count && elsewhere.empty(); ++i)
-                if (nameOf(nodes[i]) == base + "_LOD0")
-                {
+                if (nameOf(nodes[i]) == g.base + "_LOD0") {
                     const char* where = chained[i] ? " has an MSFT_lod chain already)"
                                         : parent[i] < 0 && !root[i] ? " is in no scene)"
                                                                     : " is under another parent)";
                     elsewhere = " (" + nodeLabel(nodes, i) + where;
                 }
-            refuse("no sibling \"" + base + "_LOD0\"" + elsewhere + ", the level every chain starts from");
-            continue;
+            why = "no sibling \"" + g.base + "_LOD0\"" + elsewhere + ", the level every chain starts from";
         }
-        if (levels.size() == 1) continue;  // a lone _LOD0: nothing to merge, an ordinary mesh
+        if (why.empty() && levels.size() == 1) continue;  // a lone _LOD0: nothing to merge, an ordinary mesh
         const size_t lod0 = levels[0].node;
         const Json& n0 = nodes[lod0];
-        const int64_t m0 = intOr(n0, "mesh");
-        std::string why;
-        if (m0 < 0) why = nodeLabel(nodes, lod0) + " has no mesh";
-        else if (n0.contains("extras") && !n0["extras"].is_object()) why = nodeLabel(nodes, lod0) + " has extras that are not an object";
+        const int64_t m0 = meshOf(json, n0);
+        if (why.empty() && m0 < 0) why = nodeLabel(nodes, lod0) + " has no mesh";
+        if (why.empty() && n0.contains("extras") && !n0["extras"].is_object())
+            why = nodeLabel(nodes, lod0) + " has extras that are not an object";
         for (size_t k = 1; k < levels.size() && why.empty(); ++k) {
             const size_t n = levels[k].node;
             const Json& node = nodes[n];
             const std::string label = nodeLabel(nodes, n);
-            if (intOr(node, "mesh") < 0) why = label + " has no mesh";
+            if (meshOf(json, node) < 0) why = label + " has no mesh";
             else if (node.contains("children")) why = label + " has children" + with_it;
             else if (node.contains("camera")) why = label + " has a camera" + with_it;
             else if (joint[n]) why = label + " is a joint or a skeleton of a skin";
             else if (animated[n]) why = label + " is the target of an animation channel (other than weights)";
+            else if (files && weighted[n])
+                why = label + " is the target of a weights animation channel, which a level file, showing its mesh on " +
+                      nodeLabel(nodes, lod0) + ", could not keep";
             else if (intOr(node, "skin") != intOr(n0, "skin")) why = label + " has another skin than " + nodeLabel(nodes, lod0);
             else if ((instancingOf(node) == nullptr) != (instancingOf(n0) == nullptr) ||
                      (instancingOf(node) && *instancingOf(node) != *instancingOf(n0)))
@@ -400,12 +422,16 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
             else if (!sameTransform(node, n0))
                 why = label + " has another local transform than " + nodeLabel(nodes, lod0) +
                       " (a runtime draws every level with LOD0's transform: give the nodes the same one)";
+            else if (files && morphTargets(json, meshOf(json, node)) != morphTargets(json, m0))
+                why = label + "'s mesh has " + std::to_string(morphTargets(json, meshOf(json, node))) + " morph targets and " +
+                      nodeLabel(nodes, lod0) + "'s " + std::to_string(morphTargets(json, m0)) +
+                      ": a level file shows the level on that node, with its weights";
             if (why.empty())
                 if (const Json* ext = member(node, "extensions"))
                     for (auto it = ext->begin(); it != ext->end() && why.empty(); ++it)
                         if (it.key() != "EXT_mesh_gpu_instancing" && it.key() != "KHR_node_visibility")
                             why = label + " has " + it.key() + with_it;
-            if (why.empty() && key == -1 && json.contains("scenes"))
+            if (why.empty() && g.parent == -1 && json.contains("scenes"))
                 for (const Json& scene : json["scenes"]) {
                     const Json roots = scene.value("nodes", Json::array());
                     bool has_level = false, has_lod0 = false;
@@ -416,26 +442,65 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
                     if (has_level && !has_lod0) why = label + " is in a scene " + nodeLabel(nodes, lod0) + " is not in";
                 }
         }
-        if (!why.empty()) {
-            refuse(why);
-            continue;
-        }
-        // The levels measured against LOD0, in LOD0's mesh space (the transforms are the same).
-        std::vector<MeshTriangles> tris(levels.size());
-        try {
-            for (size_t k = 0; k < levels.size(); ++k) tris[k] = meshTriangles(doc, size_t(intOr(nodes[levels[k].node], "mesh")));
-        } catch (const Error& e) {
-            refuse(std::string("its meshes cannot be read: ") + e.what());
-            continue;
-        }
         for (size_t k = 0; k < levels.size() && why.empty(); ++k)
-            if (tris[k].indices.empty()) why = nodeLabel(nodes, levels[k].node) + "'s mesh has no triangles";
-        if (!why.empty()) {
-            refuse(why);
+            if (!hasTriangles(json, meshOf(json, nodes[levels[k].node]))) why = nodeLabel(nodes, levels[k].node) + "'s mesh has no triangles";
+        out.groups.push_back(std::move(g));
+    }
+    return out;
+}
+
+MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vector<std::string>& warnings) {
+    MergedChains out;
+    Json& json = doc.json;
+    const std::string tag = " (--existing-lods merge)";
+    const bool as_nodes = options.emit == "nodes", files = options.emit == "files";
+    if (!json.contains("nodes") || !json["nodes"].is_array()) {
+        warnings.push_back(doc.path + ": no <name>_LOD0, <name>_LOD1... sibling nodes to merge" + tag);
+        return out;
+    }
+    const NamedLodGroups found = namedLodGroups(json, options.emit);
+    if (!found.near.empty())
+        warnings.push_back(doc.path + ": " + std::to_string(found.near.size()) + " node" + (found.near.size() == 1 ? "" : "s") +
+                           " named like a level but not <name>_LOD<n> (" + firstEight(found.near) +
+                           "): not merged, the convention is Unity's: _LOD and the number" + tag);
+    Json& nodes = json["nodes"];
+    const size_t count = nodes.size();
+
+    const double pixel_fraction = double(options.pixel_error) / double(options.viewport_height);
+    std::vector<std::string> merged;
+    bool dropped_visibility = false;
+    for (const NamedLodGroup& g : found.groups) {
+        std::vector<std::string> labels;
+        for (size_t n : g.nodes) labels.push_back(nodeLabel(nodes, n));
+        auto refuse = [&](const std::string& why) {
+            warnings.push_back(doc.path + ": " + firstEight(labels) + (as_nodes || files ? " not merged into a chain: " : " not merged into an MSFT_lod chain: ") +
+                               why + "; the nodes are left as they are" + tag);
+        };
+        if (!g.refused.empty()) {
+            refuse(g.refused);
             continue;
         }
-        std::vector<MeshView> views(levels.size());
-        for (size_t k = 0; k < levels.size(); ++k) {
+        // --emit files: the groups were decided from the JSON (namedLodGroups), as --print-outputs
+        // counts the level files; one whose meshes then cannot be measured cannot be left as it is.
+        auto unmeasured = [&](const std::string& why) {
+            if (files)
+                fail(ErrorKind::Input, doc.path, "", firstEight(labels) + ": " + why +
+                                                         "; --existing-lods merge --emit files decides its chains from the JSON alone, so "
+                                                         "that --print-outputs names the level files (rename the nodes to leave them as they are)");
+            refuse(why);
+        };
+        const size_t lod0 = g.nodes[0];
+        const int64_t m0 = intOr(nodes[lod0], "mesh");
+        // The levels measured against LOD0, in LOD0's mesh space (the transforms are the same).
+        std::vector<MeshTriangles> tris(g.nodes.size());
+        try {
+            for (size_t k = 0; k < g.nodes.size(); ++k) tris[k] = meshTriangles(doc, size_t(intOr(nodes[g.nodes[k]], "mesh")));
+        } catch (const Error& e) {
+            unmeasured(std::string("its meshes cannot be read: ") + e.what());
+            continue;
+        }
+        std::vector<MeshView> views(g.nodes.size());
+        for (size_t k = 0; k < g.nodes.size(); ++k) {
             views[k].positions = tris[k].positions.data();
             views[k].vertex_count = tris[k].positions.size() / 3;
             views[k].indices = tris[k].indices.data();
@@ -444,10 +509,11 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
         const float diagonal = bboxDiagonal(tris[0].positions);
         std::vector<double> errors = boundLevelErrors(views[0], views.data() + 1, views.size() - 1, options.simplify.bound_tolerance,
                                                       double(options.simplify.bound_floor) * diagonal);
+        std::string why;
         for (size_t k = 0; k < errors.size() && why.empty(); ++k)
-            if (!std::isfinite(errors[k])) why = nodeLabel(nodes, levels[k + 1].node) + " has no measurable distance to LOD0";
+            if (!std::isfinite(errors[k])) why = nodeLabel(nodes, g.nodes[k + 1]) + " has no measurable distance to LOD0";
         if (!why.empty()) {
-            refuse(why);
+            unmeasured(why);
             continue;
         }
 
@@ -460,11 +526,11 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
         r.report.triangles = uint32_t(tris[0].indices.size() / 3);
         r.report.vertices = uint32_t(tris[0].positions.size() / 3);
         r.report.nodes = 1;
-        r.report.levels_asked = uint32_t(levels.size() - 1);
+        r.report.levels_asked = uint32_t(g.nodes.size() - 1);
         r.report.merged = true;
         std::vector<int64_t> ids;
         std::vector<std::string> notes;
-        for (size_t k = 1; k < levels.size(); ++k) {
+        for (size_t k = 1; k < g.nodes.size(); ++k) {
             BuiltLevel b;
             b.error = float(errors[k - 1]);
             b.report.level = uint32_t(k);
@@ -472,59 +538,64 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
             b.report.vertices = uint32_t(tris[k].positions.size() / 3);
             b.report.error_mesh_units = b.error;
             b.report.error = diagonal > 0 ? b.error / diagonal : 0.0f;
-            b.report.node = nameOf(nodes[levels[k].node]);
+            b.report.node = nameOf(nodes[g.nodes[k]]);
             r.report.levels.push_back(b.report);
             r.levels.push_back(std::move(b));
-            ids.push_back(int64_t(levels[k].node));
-            if (levels[k].level != k)
-                notes.push_back("level " + std::to_string(k) + " is " + nodeLabel(nodes, levels[k].node) + " (no \"" + base + "_LOD" +
-                                std::to_string(levels[k - 1].level + 1) + "\"): the numbers' gaps closed up");
+            ids.push_back(int64_t(g.nodes[k]));
+            if (g.numbers[k] != k)
+                notes.push_back("level " + std::to_string(k) + " is " + nodeLabel(nodes, g.nodes[k]) + " (no \"" + g.base + "_LOD" +
+                                std::to_string(g.numbers[k - 1] + 1) + "\"): the numbers' gaps closed up");
             if (tris[k].indices.size() >= tris[k - 1].indices.size())
-                notes.push_back(nodeLabel(nodes, levels[k].node) + " has " + std::to_string(tris[k].indices.size() / 3) +
+                notes.push_back(nodeLabel(nodes, g.nodes[k]) + " has " + std::to_string(tris[k].indices.size() / 3) +
                                 " triangles, no fewer than the " + std::to_string(tris[k - 1].indices.size() / 3) + " of " +
-                                nodeLabel(nodes, levels[k - 1].node) + ": kept in the names' order");
+                                nodeLabel(nodes, g.nodes[k - 1]) + ": kept in the names' order");
         }
-        for (const std::string& note : notes) warnings.push_back(doc.path + ": \"" + base + "\" chain: " + note + tag);
+        for (const std::string& note : notes) warnings.push_back(doc.path + ": \"" + g.base + "\" chain: " + note + tag);
         std::vector<int64_t> chain_meshes = {m0};
         for (int64_t id : ids) chain_meshes.push_back(intOr(nodes[size_t(id)], "mesh"));
         out.meshes.push_back(std::move(chain_meshes));
-        if (as_nodes) {
-            // --emit nodes: the siblings already are that layout; they stay in the scene, hidden.
-            attachAuthoredChain(json, lod0, ids, r, pixel_fraction, true);
-            merged.push_back(nodeLabel(nodes, lod0) + " with " + std::to_string(ids.size()) + " level" + (ids.size() == 1 ? "" : "s"));
-            out.reports.push_back(std::move(r.report));
-            out.lod0_nodes.push_back(lod0);
-            continue;
-        }
-        // The level nodes leave the scene: a runtime shows them through LOD0's MSFT_lod only.
-        auto drop = [&](Json& list, size_t n) {
-            Json kept = Json::array();
-            for (const Json& c : list)
-                if (nodeRef(c, count) != int64_t(n)) kept.push_back(c);
-            list = std::move(kept);
-        };
-        for (int64_t id : ids) {
-            // KHR_node_visibility hid the level in the scene (--emit nodes' layout): in no scene,
-            // shown through MSFT_lod, it would only hide the level where a runtime reads it.
-            Json& level = nodes[size_t(id)];
-            if (level.contains("extensions") && level["extensions"].contains("KHR_node_visibility")) {
-                level["extensions"].erase("KHR_node_visibility");
-                if (level["extensions"].empty()) level.erase("extensions");
-                dropped_visibility = true;
-            }
-            if (key >= 0) {
-                Json& p = nodes[size_t(key)];
-                drop(p["children"], size_t(id));
-                if (p["children"].empty()) p.erase("children");
-            } else {
-                for (Json& scene : json["scenes"])
-                    if (scene.contains("nodes")) drop(scene["nodes"], size_t(id));
-            }
-        }
-        attachAuthoredChain(json, lod0, ids, r, pixel_fraction);
-        merged.push_back(nodeLabel(nodes, lod0) + " with " + std::to_string(ids.size()) + " level" + (ids.size() == 1 ? "" : "s"));
-        out.reports.push_back(std::move(r.report));
         out.lod0_nodes.push_back(lod0);
+        merged.push_back(nodeLabel(nodes, lod0) + " with " + std::to_string(ids.size()) + " level" + (ids.size() == 1 ? "" : "s"));
+        if (!as_nodes) {
+            // The level nodes leave the scene: a runtime shows them through LOD0's MSFT_lod only,
+            // or (--emit files) in their own file, on LOD0's node.
+            auto drop = [&](Json& list, size_t n) {
+                Json kept = Json::array();
+                for (const Json& c : list)
+                    if (nodeRef(c, count) != int64_t(n)) kept.push_back(c);
+                list = std::move(kept);
+            };
+            for (int64_t id : ids) {
+                // KHR_node_visibility hid the level in the scene (--emit nodes' layout): in no scene,
+                // shown through MSFT_lod, it would only hide the level where a runtime reads it.
+                Json& level = nodes[size_t(id)];
+                if (level.contains("extensions") && level["extensions"].contains("KHR_node_visibility")) {
+                    level["extensions"].erase("KHR_node_visibility");
+                    if (level["extensions"].empty()) level.erase("extensions");
+                    dropped_visibility = true;
+                }
+                if (files) {
+                    // Nothing shows the node any more (the level files show its mesh on LOD0's node):
+                    // without its mesh, no file holds the level's data unless it shows it. The node
+                    // stays, so that no reference to a node moves.
+                    for (const char* key : {"mesh", "skin", "weights"}) level.erase(key);
+                    if (level.contains("extensions")) {
+                        level["extensions"].erase("EXT_mesh_gpu_instancing");
+                        if (level["extensions"].empty()) level.erase("extensions");
+                    }
+                }
+                if (g.parent >= 0) {
+                    Json& p = nodes[size_t(g.parent)];
+                    drop(p["children"], size_t(id));
+                    if (p["children"].empty()) p.erase("children");
+                } else {
+                    for (Json& scene : json["scenes"])
+                        if (scene.contains("nodes")) drop(scene["nodes"], size_t(id));
+                }
+            }
+        }
+        attachAuthoredChain(json, lod0, ids, r, pixel_fraction, options.emit);
+        out.reports.push_back(std::move(r.report));
     }
     if (dropped_visibility) {  // KHR_node_visibility leaves the extension lists when no node has it any more
         bool any = false;
@@ -542,7 +613,8 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
         warnings.push_back(doc.path + ": no <name>_LOD0, <name>_LOD1... sibling nodes merged" + tag);
     else
         warnings.push_back(doc.path + ": " + std::to_string(merged.size()) + " _LODn chain" + (merged.size() == 1 ? "" : "s") +
-                           (as_nodes ? " merged in --emit nodes' layout (" : " merged into MSFT_lod (") + firstEight(merged) +
+                           (as_nodes ? " merged in --emit nodes' layout (" : files ? " merged into one file per level (--emit files: " : " merged into MSFT_lod (") +
+                           firstEight(merged) +
                            "): the authored meshes kept as they are, not simplified and no level generated for them" + tag);
     return out;
 }

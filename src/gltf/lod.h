@@ -131,10 +131,11 @@ void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std
 // extras MSFT_screencoverage and lod_errors from r's levels (their errors, mesh units, and
 // r.radius) exactly as attachLodNodes derives them, fills r.report.levels' switching, and puts
 // MSFT_lod in extensionsUsed. No node is added or moved.
-// as_nodes (--emit nodes): no MSFT_lod; the level nodes (siblings of lod0 already) get
-// KHR_node_visibility {"visible": false}, which goes in extensionsUsed, as attachLodNodes' layout.
+// emit "nodes": no MSFT_lod; the level nodes (siblings of lod0 already) get KHR_node_visibility
+// {"visible": false}, which goes in extensionsUsed, as attachLodNodes' layout. emit "files": only
+// the report's switching; the JSON is left as it is (each level is a file of its own).
 void attachAuthoredChain(Json& json, size_t lod0, const std::vector<int64_t>& level_nodes, MeshResult& r, double pixel_fraction,
-                         bool as_nodes = false);
+                         const std::string& emit);
 
 // ---- Authored chains (existing_lods.cpp, --existing-lods rebuild and merge) ----
 
@@ -147,33 +148,58 @@ void attachAuthoredChain(Json& json, size_t lod0, const std::vector<int64_t>& le
 // parent, which so gets the new chain in the same layout. Returns the number of chains dropped.
 size_t dropAuthoredChains(Json& json);
 
-// --existing-lods merge: every group of sibling nodes named <base>_LOD0, <base>_LOD1, ... (the
-// names Unity's importer reads, as Blender, Maya and Unity exports write them; under one parent,
-// or all scene roots) becomes one MSFT_lod chain on the _LOD0 node, its levels the other nodes in
-// the order of their numbers (gaps closed up, with a warning). Each level's error is measured
-// against LOD0 in LOD0's mesh space (boundLevelErrors, the tolerance and floor of
-// options.simplify, as gltf-lod's own levels are measured), and the coverage follows from it as
-// for gltf-lod's levels (attachAuthoredChain). The level nodes leave their parent's children (or
-// the scenes' roots): they are in no scene, as MSFT_lod wants. No mesh is changed. A group is left
-// as it is, with a warning naming the node and the reason, when it has no _LOD0, when two nodes
-// claim one number, when a level node has children, a camera, an extension other than
-// EXT_mesh_gpu_instancing and KHR_node_visibility (which a merged level loses: --emit nodes'
-// layout hides the levels with it), no mesh or no triangles, is a joint or animated (TRS, or any
-// KHR_animation_pointer into it), or has another local transform, skin or instancing than LOD0,
-// or when LOD0 has no triangles. A level with no
-// fewer triangles than the one before is kept in the names' order, with a warning. Nodes in an
-// MSFT_lod chain already are not looked at. Returns one report per merged chain (the LOD0 mesh,
-// its levels with errors in mesh units, `error` still relative to the LOD0 mesh's diagonal) and the
-// LOD0 nodes; warnings are appended.
-// With as_nodes (--emit nodes) the chain is written in --emit nodes' layout instead: the level
-// nodes stay where they are (siblings of _LOD0, in the scene), hidden by KHR_node_visibility
-// {"visible": false}, and _LOD0 gets the same extras; no MSFT_lod.
+// --existing-lods merge, the decision: the groups of sibling nodes named <base>_LOD0, <base>_LOD1,
+// ... (the names Unity's importer reads, as Blender, Maya and Unity exports write them; under one
+// parent, or all scene roots), from the JSON alone, so that levelFileCount (--print-outputs) finds
+// the groups the run merges. A group is refused (`refused` says why, naming the node) when it has no
+// _LOD0, when two nodes claim one number, when LOD0 has no mesh or extras that are not an object,
+// when a level node has children, a camera, an extension other than EXT_mesh_gpu_instancing and
+// KHR_node_visibility (which a merged level loses: --emit nodes' layout hides the levels with it), no
+// mesh, is a joint or animated (TRS, or any KHR_animation_pointer into it), has another local
+// transform, skin or instancing than LOD0, is in a scene LOD0 is not in, or when a mesh of the group
+// has no triangles (hasTriangles: counts, not data). With emit "files" also when a level is the
+// target of a weights channel or its mesh has another number of morph targets than LOD0's: a level
+// file shows the level's mesh on LOD0's node, with LOD0's weights. Nodes in an MSFT_lod chain
+// already are not looked at; a lone _LOD0 is no group. Not validated JSON must not crash it (it may
+// throw nlohmann's exceptions on malformed JSON, which the run refuses anyway).
+struct NamedLodGroup {
+    std::string base;
+    int64_t parent = -1;            // the parent node, -1: the scenes' roots
+    std::vector<size_t> nodes;      // in the order of their numbers: _LOD0 first when it is there
+    std::vector<uint32_t> numbers;  // each node's <n>
+    std::string refused;            // why the group is left as it is; empty: it is merged
+};
+struct NamedLodGroups {
+    std::vector<NamedLodGroup> groups;  // in the order of each group's first node
+    std::vector<std::string> near;      // nodes named like a level but not <name>_LOD<n> (Chair_lod1), as labels
+};
+NamedLodGroups namedLodGroups(const Json& json, const std::string& emit);
+
+// --existing-lods merge: every group namedLodGroups accepts becomes one chain on the _LOD0 node,
+// its levels the other nodes in the order of their numbers (gaps closed up, with a warning). Each
+// level's error is measured against LOD0 in LOD0's mesh space (boundLevelErrors, the tolerance and
+// floor of options.simplify, as gltf-lod's own levels are measured), and the coverage follows from
+// it as for gltf-lod's levels (attachAuthoredChain). No mesh is changed. The layout follows
+// options.emit:
+// - msft_lod: MSFT_lod on _LOD0; the level nodes leave their parent's children (or the scenes'
+//   roots): they are in no scene, as MSFT_lod wants.
+// - nodes: --emit nodes' layout: the level nodes stay where they are (siblings of _LOD0, in the
+//   scene), hidden by KHR_node_visibility {"visible": false}, and _LOD0 gets the same extras.
+// - files: the level nodes leave the scene as for msft_lod and lose their mesh, skin, weights and
+//   instancing (the node objects stay, so that no node reference moves); nothing is added to
+//   _LOD0: writeLevelFiles shows level k's mesh on it in the k-th level file (MergedChains::meshes).
+// A group whose meshes cannot be read or measured (a level of degenerate triangles only) is left
+// as it is with a warning; with emit "files" it is an Input error, since levelFileCount counted it
+// as merged. A level with no fewer triangles than the one before is kept in the names' order, with
+// a warning. Returns one report per merged chain (the LOD0 mesh, its levels with errors in mesh
+// units, `error` still relative to the LOD0 mesh's diagonal), the LOD0 nodes and each chain's
+// meshes; warnings are appended.
 struct MergedChains {
     std::vector<MeshLodReport> reports;
     std::vector<size_t> lod0_nodes;
     std::vector<std::vector<int64_t>> meshes;  // each chain's meshes, LOD0's first: authored, never simplified
 };
-MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vector<std::string>& warnings, bool as_nodes = false);
+MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vector<std::string>& warnings);
 
 // ---- One file per level (emit_files.cpp, --emit files) ----
 
@@ -185,14 +211,17 @@ struct ResolvedConfig;  // config.h
 // --emit files (config.base.options.emit; 0 otherwise): how many level files a run on the input
 // `path` writes, from its JSON as read (not validated: what is malformed is skipped, and nothing
 // throws): the most levels any mesh a node shows asks for after its rules and hints (skipped
-// meshes and, with --existing-lods keep, authored chains' meshes not counted). The run writes
+// meshes and, with --existing-lods keep, authored chains' meshes not counted), and with
+// --existing-lods merge the levels of every group namedLodGroups accepts (their meshes not
+// counted otherwise), found on a repaired copy (repairDocument), as the run finds them. The run writes
 // exactly this many (a chain that ends sooner shows its coarsest level in the files after it), so
 // that --print-outputs, which knows only the JSON, names every file a build system must declare.
 size_t levelFileCount(const ResolvedConfig& config, const std::string& path, const Json& json);
 
 // The JSON and buffers of level `level`'s file (0 = LOD0), from the emitted document: every node
-// in node_mesh with levels shows lod_meshes[m][level - 1] (the coarsest it has when its chain is
-// shorter). Meshes no node shows are dropped unless keep_mesh marks them (the input's meshes no
+// with levels shows node_levels[node][level - 1] (the coarsest it has when its chain is shorter):
+// a made chain's LOD meshes on the node that showed the mesh, a merged chain's authored levels on
+// its _LOD0 node (nodeLevels, pipeline.cpp). Meshes no node shows are dropped unless keep_mesh marks them (the input's meshes no
 // node showed), and so are the accessors and bufferViews nothing refers to; the views left are
 // packed into one buffer (no uri: the writer names it); meshopt views' compressed bytes go there
 // too and their decoded layouts into one fallback buffer of the file's own (buffers[1], empty).
@@ -214,9 +243,8 @@ struct LevelFile {
     std::vector<SourceRange> packed;  // every range packed (shared or not), in the order of the views
     int64_t shared_buffer = -1;       // the index of the shared buffer in json and buffers, if used
 };
-LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& buffers, const std::vector<int64_t>& node_mesh,
-                    const std::vector<std::vector<int64_t>>& lod_meshes, size_t level, const std::vector<uint8_t>& keep_mesh,
-                    const SharedBuffer* shared = nullptr);
+LevelFile levelFile(const Json& json, const std::vector<std::vector<uint8_t>>& buffers, const std::vector<std::vector<int64_t>>& node_levels,
+                    size_t level, const std::vector<uint8_t>& keep_mesh, const SharedBuffer* shared = nullptr);
 
 // --emit files with a .gltf output: the bytes that two or more of the files use (`files`: each
 // file's LevelFile::packed, the ranges of `buffers`), each once, whatever views they came from:

@@ -197,8 +197,10 @@ void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std
 }
 
 void attachAuthoredChain(Json& json, size_t lod0, const std::vector<int64_t>& level_nodes, MeshResult& r, double pixel_fraction,
-                         bool as_nodes) {
+                         const std::string& emit) {
     reportSwitching(r, pixel_fraction);
+    if (emit == "files") return;  // each level a file of its own: no node switches
+    const bool as_nodes = emit == "nodes";
     std::vector<float> errors_abs = switchingErrors(r);
     Json& node = json["nodes"][lod0];
     if (as_nodes) {

@@ -119,8 +119,6 @@ void checkOptions(const LodOptions& o, bool levels, uint64_t max_memory, std::ve
     }
     if (!o.emit.empty() && o.emit != "msft_lod" && o.emit != "nodes" && o.emit != "files")
         usage("--emit must be msft_lod, nodes or files, not " + o.emit);
-    if (o.existing_lods == "merge" && o.emit == "files")
-        usage("--existing-lods merge writes MSFT_lod chains or --emit nodes' layout: it does not go with --emit files");
     if (!o.existing_lods.empty() && o.existing_lods != "keep" && o.existing_lods != "rebuild" && o.existing_lods != "merge")
         usage("--existing-lods must be keep, rebuild or merge, not " + o.existing_lods);
     if (!o.output.empty() && !endsWith(o.output, ".glb") && !endsWith(o.output, ".gltf"))
@@ -276,30 +274,42 @@ std::vector<MeshGroup> authoredChainGroups(const Json& json, size_t mesh_count, 
     return groups;
 }
 
+// --emit files: per node, the meshes its levels 1..n show (levelFile; empty: the node is the same in
+// every file): a made chain's LOD meshes on the node that showed the mesh, and a merged chain's
+// authored levels on its _LOD0 node.
+std::vector<std::vector<int64_t>> nodeLevels(const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
+                                             const MergedChains& merged) {
+    std::vector<std::vector<int64_t>> out(node_mesh.size());
+    for (size_t i = 0; i < node_mesh.size(); ++i)
+        if (node_mesh[i] >= 0) out[i] = lod_meshes[size_t(node_mesh[i])];
+    for (size_t c = 0; c < merged.lod0_nodes.size(); ++c) out[merged.lod0_nodes[c]].assign(merged.meshes[c].begin() + 1, merged.meshes[c].end());
+    return out;
+}
+
 // --emit files: <out>_LOD1 .. <out>_LODn first, then the output itself (LOD0) with `extra`; when
 // one fails or the run is cancelled (`cancel`, read before each file), the level files already
 // written are removed. `planned` (levelFileCount) files at least. Returns the output's size.
 // A .gltf output's files refer to one shared buffer file (sharedBufferPath) for the bytes that
 // two or more of them use: found by a first pass over the files (only the ranges each would pack
 // are kept, not their bytes), written before them, removed with them.
-uint64_t writeLevelFiles(const Document& doc, const std::vector<int64_t>& node_mesh, const std::vector<std::vector<int64_t>>& lod_meshes,
-                         const std::vector<uint8_t>& unshown, LodReport& report, const std::vector<ExtraOutput>& extra,
-                         const WriteOptions& write_options, const std::atomic<bool>* cancel, size_t planned) {
+uint64_t writeLevelFiles(const Document& doc, const std::vector<std::vector<int64_t>>& node_levels, const std::vector<uint8_t>& unshown,
+                         LodReport& report, const std::vector<ExtraOutput>& extra, const WriteOptions& write_options,
+                         const std::atomic<bool>* cancel, size_t planned) {
     size_t levels = planned;  // levelFileCount: what --print-outputs names, also where chains end sooner
-    for (const std::vector<int64_t>& l : lod_meshes) levels = std::max(levels, l.size());
+    for (const std::vector<int64_t>& l : node_levels) levels = std::max(levels, l.size());
     const bool share = levels > 0 && endsWith(report.output, ".gltf");
     SharedBuffer shared;
     WriteOptions file_options = write_options;
     if (share) {
         std::vector<std::vector<SourceRange>> ranges(levels + 1);
-        for (size_t k = 0; k <= levels; ++k) ranges[k] = levelFile(doc.json, doc.buffers, node_mesh, lod_meshes, k, unshown).packed;
+        for (size_t k = 0; k <= levels; ++k) ranges[k] = levelFile(doc.json, doc.buffers, node_levels, k, unshown).packed;
         shared = sharedBuffer(ranges, doc.buffers);
         file_options.shared_bin = sharedBufferPath(report.output, doc.json);
     }
     const SharedBuffer* use_shared = share ? &shared : nullptr;
     std::vector<std::string> written;
     auto write = [&](size_t k, const std::string& path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& x) {
-        LevelFile f = levelFile(doc.json, doc.buffers, node_mesh, lod_meshes, k, unshown, use_shared);
+        LevelFile f = levelFile(doc.json, doc.buffers, node_levels, k, unshown, use_shared);
         WriteOptions o = file_options;
         o.shared_buffer = f.shared_buffer;
         return writeDocument(doc, f.json, f.buffers, path, warnings, x, o);
@@ -364,6 +374,22 @@ size_t levelFileCount(const ResolvedConfig& config, const std::string& path, con
     doc.path = path;
     doc.json = json;
     size_t most = 0;
+    // --existing-lods merge: the groups the run merges, decided from the JSON alone (namedLodGroups)
+    // on the document as the run sees it (repaired: scene roots, empty children), are chains of
+    // their own: their levels counted, their meshes authored.
+    if (o.existing_lods == "merge") {
+        try {
+            repairDocument(doc);
+            for (const NamedLodGroup& g : namedLodGroups(doc.json, o.emit).groups) {
+                if (!g.refused.empty()) continue;
+                most = std::max(most, g.nodes.size() - 1);
+                for (size_t n : g.nodes)
+                    if (meshOf(n) >= 0) authored[size_t(meshOf(n))] = 1;
+            }
+        } catch (const std::exception&) {
+            // JSON the run refuses (validateDocument): the count does not matter.
+        }
+    }
     std::vector<uint8_t> seen(mesh_count, 0);
     for (size_t n = 0; n < node_count; ++n) {
         int64_t m = meshOf(n);
@@ -446,7 +472,7 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
                                   " dropped, the levels built again from LOD0 (--existing-lods rebuild)");
     // --existing-lods merge: <name>_LODn siblings become chains, which the rest keeps as authored.
     MergedChains merged;
-    if (options.existing_lods == "merge") merged = mergeNamedLods(doc, options, report.warnings, options.emit == "nodes");
+    if (options.existing_lods == "merge") merged = mergeNamedLods(doc, options, report.warnings);
     const Json* meshes = member(json, "meshes");
     const Json* nodes = member(json, "nodes");
     size_t mesh_count = meshes ? meshes->size() : 0;
@@ -593,10 +619,11 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
                              return reportJson(report);
                          }});
     if (files) {
-        report.output_bytes = writeLevelFiles(doc, node_mesh, lod_meshes, unshown, report, extra, write_options, options.cancel, level_files);
+        report.output_bytes =
+            writeLevelFiles(doc, nodeLevels(node_mesh, lod_meshes, merged), unshown, report, extra, write_options, options.cancel, level_files);
     } else if (rebuilt) {
         // The old levels' meshes, which no node shows any more, are dropped with their data.
-        LevelFile f = levelFile(json, doc.buffers, node_mesh, lod_meshes, 0, unshown);
+        LevelFile f = levelFile(json, doc.buffers, {}, 0, unshown);
         report.output_bytes = writeDocument(doc, f.json, f.buffers, report.output, &report.warnings, extra, write_options);
     } else {
         report.output_bytes = writeDocument(doc, json, doc.buffers, report.output, &report.warnings, extra, write_options);
