@@ -300,6 +300,52 @@ TEST_CASE("outputs: --emit files into .gltf: a failed write removes the shared .
     CHECK(filesUnder(dir.path / "out").count(dir / "out/o_shared.bin") == 1);
 }
 
+// A write that fails after some files are in place (the run's short-chain warning with
+// --warnings-as-errors fails the output, written last, after every level file) removes everything
+// the run wrote: the shared .bin, the level files and their .bin, the copied images; and only that.
+TEST_CASE("outputs: --emit files into .gltf: a write that fails midway removes every file the run wrote, and only those") {
+    if (!samplesPresent()) return;
+    TempDir dir;
+    const std::string input = texturedInput(dir, "in", "scene");
+    const fs::path out = dir.path / "out";
+    fs::create_directories(out);
+    writeBytes(out / "unrelated.txt", "mine");
+    writeBytes(out / "o_LOD13.gltf", "not this run's");  // a path the run does not write
+    gltflod::LodOptions o;
+    o.input = input;
+    o.output = (out / "o.gltf").string();
+    o.emit = "files";
+    o.levels = 12;  // the chains reach 9: a warning
+    o.warnings_as_errors = true;
+    bool threw = false;
+    try {
+        gltflod::process(o);
+    } catch (const gltflod::Error& e) {
+        threw = true;
+        CHECK(e.kind == gltflod::ErrorKind::Warnings);
+        CHECK(std::string(e.what()).find("o.gltf: not written") != std::string::npos);
+    }
+    CHECK(threw);
+    CHECK(filesUnder(out) == std::set<std::string>{(out / "unrelated.txt").string(), (out / "o_LOD13.gltf").string()});
+    // What the same run writes when it succeeds: the files above are among them.
+    o.warnings_as_errors = false;
+    gltflod::process(o);
+    const std::set<std::string> written = filesUnder(out);
+    for (const char* f : {"o_LOD12.gltf", "o_LOD12.bin", "o_LOD1.bin", "o_shared.bin", "tex.png", "tex.ktx2"})
+        CHECK_MESSAGE(written.count((out / f).string()) == 1, std::string(f));
+
+    // A batch: b fails after a wrote the images b copies too; a's copies stay (the level files copy
+    // no image: only the output's all-or-nothing write does).
+    const std::string b = texturedInput(dir, "in", "b", 12);
+    fs::remove_all(out);
+    Run r = runCli("-q --jobs 1 --warnings-as-errors --emit files --format gltf --out-dir " + quote(out.string()) + " " + quote(input) + " " + quote(b));
+    CHECK(r.code == 5);
+    const std::set<std::string> left = filesUnder(out);
+    for (const char* f : {"scene.gltf", "scene_LOD3.gltf", "scene_shared.bin", "tex.png", "tex.ktx2"})
+        CHECK_MESSAGE(left.count((out / f).string()) == 1, std::string(f));
+    for (const std::string& f : left) CHECK_MESSAGE(fs::path(f).filename().string().rfind("b", 0) != 0, f);
+}
+
 // sharedBuffer: equal bytes in two files or more, once, wherever they were; bytes are compared
 // (not hashes), one file's repeats are not shared, and each range starts 4-aligned.
 TEST_CASE("outputs: the shared buffer holds each range two files use once, found by its bytes") {

@@ -248,12 +248,20 @@ std::vector<uint32_t> indicesAsUint32(const AccessorData& a, const std::string& 
 // >= 0) stands for it: a buffer of its own, not merged, its uri that file's name beside the
 // output. With shared_bin set the .bin is written even when no data is left for it, since
 // --print-outputs names it from the input alone.
+// WriteOptions::copy_images false (--emit files' level files): the image files are not copied (the
+// uris are what copy_images would give): the output, written last, copies the same ones in its
+// all-or-nothing step, so that a failed run leaves none, and never removes one that another input
+// of a batch copied too.
+// WriteOptions::placed: each file's path is appended once it is in place (renamed; not in memory),
+// also when a later rename fails: what writeLevelFiles removes when a later file fails.
 struct WriteOptions {
     bool warnings_as_errors = false;
     std::string images;
     std::vector<MemoryFile>* memory = nullptr;
     std::string shared_bin;
     int64_t shared_buffer = -1;
+    bool copy_images = true;
+    std::vector<std::string>* placed = nullptr;
 };
 // The image mode in effect for an output path ("embed", "copy" or "keep").
 std::string imagesMode(const std::string& requested, const std::string& out_path);

@@ -286,9 +286,11 @@ std::vector<std::vector<int64_t>> nodeLevels(const std::vector<int64_t>& node_me
     return out;
 }
 
-// --emit files: <out>_LOD1 .. <out>_LODn first, then the output itself (LOD0) with `extra`; when
-// one fails or the run is cancelled (`cancel`, read before each file), the level files already
-// written are removed. `planned` (levelFileCount) files at least. Returns the output's size.
+// --emit files: <out>_LOD1 .. <out>_LODn first, then the output itself (LOD0) with `extra` and the
+// copied images (the level files copy none: the same images, WriteOptions::copy_images); when one
+// fails or the run is cancelled (`cancel`, read before each file), every file already in place is
+// removed (the level files, their .bin, the shared .bin: WriteOptions::placed), and only those.
+// `planned` (levelFileCount) files at least. Returns the output's size.
 // A .gltf output's files refer to one shared buffer file (sharedBufferPath) for the bytes that
 // two or more of them use: found by a first pass over the files (only the ranges each would pack
 // are kept, not their bytes), written before them, removed with them.
@@ -307,31 +309,31 @@ uint64_t writeLevelFiles(const Document& doc, const std::vector<std::vector<int6
         file_options.shared_bin = sharedBufferPath(report.output, doc.json);
     }
     const SharedBuffer* use_shared = share ? &shared : nullptr;
-    std::vector<std::string> written;
+    std::vector<std::string> placed;  // in memory a failed run hands over nothing: none
+    file_options.placed = &placed;
     auto write = [&](size_t k, const std::string& path, std::vector<std::string>* warnings, const std::vector<ExtraOutput>& x) {
         LevelFile f = levelFile(doc.json, doc.buffers, node_levels, k, unshown, use_shared);
         WriteOptions o = file_options;
         o.shared_buffer = f.shared_buffer;
+        o.copy_images = k == 0;
         return writeDocument(doc, f.json, f.buffers, path, warnings, x, o);
     };
     try {
         if (share) {
             // Written even when nothing is shared: --print-outputs names it from the input alone.
             checkCancel(cancel, doc.path);
-            writeBufferFile(doc, file_options.shared_bin, shared.data, write_options);
-            if (!write_options.memory) written.push_back(file_options.shared_bin);
+            writeBufferFile(doc, file_options.shared_bin, shared.data, file_options);
         }
         for (size_t k = 1; k <= levels; ++k) {
             checkCancel(cancel, doc.path);
             std::string path = levelFilePath(report.output, k);
             std::vector<std::string> warnings;  // the same image warnings as LOD0's: said once, below
             write(k, path, &warnings, {});
-            if (!write_options.memory) written.push_back(path);  // in memory a failed run hands over nothing
         }
         checkCancel(cancel, doc.path);
         return write(0, report.output, &report.warnings, extra);
     } catch (...) {
-        for (const std::string& path : written) {
+        for (const std::string& path : placed) {
             std::error_code ec;
             std::filesystem::remove(path, ec);
         }

@@ -65,6 +65,8 @@ public:
         slot_ = -1;
     }
 
+    const std::string& path() const { return final_; }
+
 private:
     std::string final_, temp_;
     int slot_ = -1;
@@ -85,8 +87,12 @@ public:
         files_.push_back(std::make_unique<TempFile>(path));
         files_.back()->write(data, size, data2, size2);
     }
-    void commit() {
-        for (auto& f : files_) f->commit();
+    // `placed` (may be null) gets each file's path once it is renamed into place.
+    void commit(std::vector<std::string>* placed) {
+        for (auto& f : files_) {
+            f->commit();
+            if (placed) placed->push_back(f->path());
+        }
         if (memory_)
             for (MemoryFile& f : pending_) memory_->push_back(std::move(f));
         pending_.clear();
@@ -431,7 +437,7 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
                 if (!ec && !to.empty()) json["images"][i]["uri"] = uriEncode(to.generic_string());
                 continue;
             }
-            copies.push_back({doc.dir + rel, out_dir + rel, u});
+            if (write_options.copy_images) copies.push_back({doc.dir + rel, out_dir + rel, u});
         }
     }
 
@@ -519,8 +525,8 @@ uint64_t writeDocument(const Document& doc, const Json& json_in, const std::vect
         extra_files.add(e.path, contents.data(), contents.size());
     }
     // Everything is written; rename, the main file last so it never refers to a missing .bin.
-    extra_files.commit();
-    files.commit();
+    extra_files.commit(write_options.placed);
+    files.commit(write_options.placed);
     return main_size;
 }
 
@@ -529,7 +535,7 @@ void writeBufferFile(const Document& doc, const std::string& path, const std::ve
         fail(ErrorKind::Usage, path, "", "the output would overwrite a file the run reads");
     OutputFiles files(write_options.memory);
     files.add(path, data.data(), data.size());
-    files.commit();
+    files.commit(write_options.placed);
 }
 
 }  // namespace gltflod
