@@ -268,6 +268,24 @@ TEST_CASE("outputs: --emit files into .gltf writes the bytes several files use o
     checkValidLikeInput(sets);
 }
 
+namespace {
+
+// The Error process() throws; kind 0 when it throws none.
+struct Thrown {
+    int kind = 0;
+    std::string what;
+};
+Thrown processError(const gltflod::LodOptions& o) {
+    try {
+        gltflod::process(o);
+    } catch (const gltflod::Error& e) {
+        return {int(e.kind), e.what()};
+    }
+    return {};
+}
+
+}  // namespace
+
 TEST_CASE("outputs: --emit files into .gltf: a failed write removes the shared .bin with the level files") {
     if (!samplesPresent()) return;
     TempDir dir;
@@ -286,14 +304,7 @@ TEST_CASE("outputs: --emit files into .gltf: a failed write removes the shared .
     o.emit = "files";
     o.levels = 2;
     o.warnings_as_errors = true;
-    bool threw = false;
-    try {
-        gltflod::process(o);
-    } catch (const gltflod::Error& e) {
-        threw = true;
-        CHECK(e.kind == gltflod::ErrorKind::Warnings);
-    }
-    CHECK(threw);
+    CHECK(processError(o).kind == int(gltflod::ErrorKind::Warnings));
     CHECK(filesUnder(dir.path / "out").empty());
     o.warnings_as_errors = false;
     gltflod::process(o);
@@ -317,15 +328,9 @@ TEST_CASE("outputs: --emit files into .gltf: a write that fails midway removes e
     o.emit = "files";
     o.levels = 12;  // the chains reach 9: a warning
     o.warnings_as_errors = true;
-    bool threw = false;
-    try {
-        gltflod::process(o);
-    } catch (const gltflod::Error& e) {
-        threw = true;
-        CHECK(e.kind == gltflod::ErrorKind::Warnings);
-        CHECK(std::string(e.what()).find("o.gltf: not written") != std::string::npos);
-    }
-    CHECK(threw);
+    const Thrown failed = processError(o);
+    CHECK(failed.kind == int(gltflod::ErrorKind::Warnings));
+    CHECK(failed.what.find("o.gltf: not written") != std::string::npos);
     CHECK(filesUnder(out) == std::set<std::string>{(out / "unrelated.txt").string(), (out / "o_LOD13.gltf").string()});
     // What the same run writes when it succeeds: the files above are among them.
     o.warnings_as_errors = false;
