@@ -88,3 +88,35 @@ TEST_CASE("batch: usage errors") {
     CHECK(runCli("@" + quote(dir / "no-such-list.txt") + " --out-dir " + quote(dir.path.string())).code == 2);
     CHECK(listDir(dir.path).empty());
 }
+
+// Besides their outputs, two inputs must not write one file among the others each writes: o's
+// shared .bin is o_shared's .bin, o's level file is o_LOD1's output. Refused before any work,
+// naming both inputs; --print-outputs refuses the same plan.
+TEST_CASE("batch: two inputs whose .bin, shared .bin or level files clash are a usage error naming both") {
+    if (!samplesPresent()) return;
+    TempDir dir;
+    fs::create_directories(dir.path / "in");
+    for (const char* name : {"o.glb", "o_shared.glb", "o_LOD1.glb"}) fs::copy_file(sample("uv_sphere.glb"), dir / (std::string("in/") + name));
+    const std::string out = dir / "out", o = dir / "in/o.glb";
+    struct Case {
+        std::string other, args, clash, what;
+    };
+    for (const Case& c : {Case{dir / "in/o_shared.glb", "--emit files --format gltf", "o_shared.bin",
+                               "(the level files' shared .bin of " + o + ", the output's .bin of " + dir / "in/o_shared.glb" + ")"},
+                          Case{dir / "in/o_LOD1.glb", "--emit files", "o_LOD1.glb",
+                               "(a level file (--emit files) of " + o + ", the output of " + dir / "in/o_LOD1.glb" + ")"}}) {
+        const std::string args = quote(o) + " " + quote(c.other) + " --out-dir " + quote(out) + " " + c.args;
+        CAPTURE(args);
+        for (const char* mode : {"", " --print-outputs"}) {
+            Run r = runCli(args + mode);
+            CHECK(r.code == 1);
+            CHECK_MESSAGE(r.out.find("the inputs " + o + " and " + c.other + " would both write " + out + "/" + c.clash + " " + c.what) != std::string::npos,
+                          r.out);
+        }
+        CHECK(filesUnder(out).empty());
+    }
+    // Without --emit files the same names write distinct files.
+    Run r = runCli("-q " + quote(o) + " " + quote(dir / "in/o_LOD1.glb") + " " + quote(dir / "in/o_shared.glb") + " --out-dir " + quote(out) + " --format gltf");
+    CHECK_MESSAGE(r.code == 0, r.out);
+    CHECK(filesUnder(out).size() == 6);
+}

@@ -147,6 +147,26 @@ void checkOutputPaths(const RunOptions& o, const std::string& input, const std::
     }
 }
 
+// Two inputs of a batch must not write one file: besides the outputs (checkRunOptions), one's
+// .bin, depfile, level file or shared .bin may be another's (o_shared.gltf's .bin is o.gltf's
+// shared .bin with --emit files; o_LOD1.glb is o.glb's level file), and the second to write it
+// would replace the first's. Checked from the JSON alone (filesWritten), before any work; copied
+// images are checkImageCopies' (one image file copied for several inputs is fine).
+void checkBatchOutputs(const RunOptions& o) {
+    if (o.inputs.size() < 2) return;
+    std::map<std::string, std::pair<std::string, std::string>> writer;  // canonical path -> {input, what}
+    for (const std::string& in : o.inputs) {
+        const std::string out = outputPathFor(o, in);
+        for (const auto& [path, what] : filesWritten(o, in, readJsonOrNull(in), out, depfileFor(o, out), "")) {
+            if (what == "a copied image") continue;
+            auto [it, fresh] = writer.emplace(canonicalPath(path), std::make_pair(in, what));
+            if (!fresh && it->second.first != in)
+                throw Error(ErrorKind::Usage, "the inputs " + it->second.first + " and " + in + " would both write " + path + " (" +
+                                                  it->second.second + " of " + it->second.first + ", " + what + " of " + in + ")");
+        }
+    }
+}
+
 // A failed file leaves no previous output behind, as a compiler removes its -o file: a build
 // system would otherwise take the old output for up to date. Never a file the run reads, and a
 // depfile only when it is one: a file that starts with its own target's rule.
@@ -324,6 +344,7 @@ static RunResult runFiles(const RunOptions& options, const std::function<void(co
     try {
         prepareOutputFolders(options);
         checkImageCopies(options);
+        checkBatchOutputs(options);
     } catch (const Error&) {
         // Nothing is processed, and a failed run leaves no depfile: the stale ones go too.
         for (const std::string& in : options.inputs) {
@@ -597,6 +618,7 @@ RunResult printOutputs(const RunOptions& options) {
     checkRunOptions(options);
     if (options.inputs == std::vector<std::string>{"-"}) throw Error(ErrorKind::Usage, "--print-outputs cannot read standard input (-)");
     resolveConfig(options.lod);
+    checkBatchOutputs(options);  // a plan two inputs clash in is the run's usage error
     RunResult result;
     std::vector<std::string> all;
     for (const std::string& input : options.inputs) {
