@@ -630,6 +630,62 @@ TEST_CASE("existing lods merge --emit files: authored _LODn siblings become one 
         }
 }
 
+// A level file shows a level's mesh on _LOD0's node, with its weights and weight channels: with
+// --emit files a level a weights channel drives, or whose mesh has another number of morph targets,
+// is left as it is (from the JSON, as --print-outputs counts); --emit msft_lod merges both.
+TEST_CASE("existing lods merge --emit files: levels with other morph targets or their own weights channel are left as they are") {
+    TempDir tmp;
+    Scene s;
+    // One morph target (a zero displacement) on mesh m.
+    auto morph = [&](size_t m) {
+        const size_t count = s.json["accessors"][s.json["meshes"][m]["primitives"][0]["attributes"]["POSITION"].get<size_t>()]["count"];
+        s.json["accessors"].push_back({{"bufferView", s.view(std::string(count * 12, '\0'), 34962)}, {"componentType", 5126}, {"count", count},
+                                       {"type", "VEC3"}, {"min", {0.0, 0.0, 0.0}}, {"max", {0.0, 0.0, 0.0}}});
+        s.json["meshes"][m]["primitives"][0]["targets"] = Json::array({Json{{"POSITION", s.json["accessors"].size() - 1}}});
+        return int64_t(m);
+    };
+    const size_t good0 = s.node("Good_LOD0", morph(s.grid("good_hi", 4)));
+    s.node("Good_LOD1", morph(s.grid("good_lo", 2)));
+    const size_t morph0 = s.node("Morph_LOD0", morph(s.grid("morph_hi", 4)));
+    s.node("Morph_LOD1", int64_t(s.grid("morph_lo", 2)));  // no morph target
+    s.node("Weighted_LOD0", morph(s.grid("weighted_hi", 4)));
+    const size_t weighted1 = s.node("Weighted_LOD1", morph(s.grid("weighted_lo", 2)));
+    // Weight channels on Good_LOD0 (which its levels' files keep), Morph_LOD0 and Weighted_LOD1.
+    std::vector<float> times = {0.0f, 1.0f}, weights = {0.0f, 1.0f};
+    std::string tb(8, '\0'), wb(8, '\0');
+    memcpy(&tb[0], times.data(), 8);
+    memcpy(&wb[0], weights.data(), 8);
+    s.json["accessors"].push_back({{"bufferView", s.view(tb, 0)}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0.0}}, {"max", {1.0}}});
+    s.json["bufferViews"].back().erase("target");
+    s.json["accessors"].push_back({{"bufferView", s.view(wb, 0)}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}});
+    s.json["bufferViews"].back().erase("target");
+    const size_t acc = s.json["accessors"].size();
+    s.json["animations"] = Json::array({Json{{"samplers", Json::array({Json{{"input", acc - 2}, {"output", acc - 1}}})},
+                                             {"channels", Json::array({Json{{"sampler", 0}, {"target", {{"node", good0}, {"path", "weights"}}}},
+                                                                       Json{{"sampler", 0}, {"target", {{"node", morph0}, {"path", "weights"}}}},
+                                                                       Json{{"sampler", 0}, {"target", {{"node", weighted1}, {"path", "weights"}}}}})}}});
+    const std::string in = s.write(tmp, "morphs.glb");
+    fs::create_directories(tmp.path / "out");
+    const std::string out = tmp / "out/o.glb", args = quote(in) + " --existing-lods merge --emit files --levels 1 -o " + quote(out);
+    Run printed = runCli(args + " --print-outputs");
+    REQUIRE_MESSAGE(printed.code == 0, printed.out);
+    Run r = runCli(args);
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    CHECK(lineSet(printed.out) == filesUnder(tmp.path / "out"));
+    CHECK(r.out.find("1 _LODn chain merged into one file per level (--emit files: \"Good_LOD0\" (nodes[0]) with 1 level)") != std::string::npos);
+    CHECK(r.out.find("\"Morph_LOD1\" (nodes[3])'s mesh has 0 morph targets and \"Morph_LOD0\" (nodes[2])'s 1") != std::string::npos);
+    CHECK(r.out.find("\"Weighted_LOD1\" (nodes[5]) is the target of a weights animation channel") != std::string::npos);
+    Gltf level(levelFilePath(out, 1));
+    CHECK(shownMesh(level, "Good_LOD0") == "good_lo");
+    CHECK(level.doc["animations"][0]["channels"].size() == 3);  // Good_LOD0's drives good_lo there
+    checkValid({out, levelFilePath(out, 1)});
+    // MSFT_lod keeps each level's own node: all three merge.
+    Run msft = runCli(quote(in) + " --existing-lods merge --levels 1 -o " + quote(tmp / "msft.glb"));
+    CHECK(msft.code == 0);
+    CHECK(msft.out.find("3 _LODn chains merged into MSFT_lod") != std::string::npos);
+}
+
 TEST_CASE("existing lods merge: a second run with defaults keeps the merged chains as they are") {
     TempDir tmp;
     std::string in = chairScene().write(tmp, "chairs.glb"), first = tmp / "first.glb", second = tmp / "second.glb";
