@@ -96,7 +96,8 @@ TEST_CASE("batch: two inputs whose .bin, shared .bin or level files clash are a 
     if (!samplesPresent()) return;
     TempDir dir;
     fs::create_directories(dir.path / "in");
-    for (const char* name : {"o.glb", "o_shared.glb", "o_LOD1.glb"}) fs::copy_file(sample("uv_sphere.glb"), dir / (std::string("in/") + name));
+    for (const char* name : {"o.glb", "o_shared.glb", "o_LOD1.glb"})
+        fs::copy_file(sample("uv_sphere.glb"), dir / (std::string("in/") + name));
     const std::string out = dir / "out", o = dir / "in/o.glb";
     struct Case {
         std::string other, args, clash, what;
@@ -110,13 +111,14 @@ TEST_CASE("batch: two inputs whose .bin, shared .bin or level files clash are a 
         for (const char* mode : {"", " --print-outputs"}) {
             Run r = runCli(args + mode);
             CHECK(r.code == 1);
-            CHECK_MESSAGE(r.out.find("the inputs " + o + " and " + c.other + " would both write " + out + "/" + c.clash + " " + c.what) != std::string::npos,
-                          r.out);
+            const std::string message = "the inputs " + o + " and " + c.other + " would both write " + out + "/" + c.clash + " " + c.what;
+            CHECK_MESSAGE(r.out.find(message) != std::string::npos, r.out);
         }
         CHECK(filesUnder(out).empty());
     }
     // Without --emit files the same names write distinct files.
-    Run r = runCli("-q " + quote(o) + " " + quote(dir / "in/o_LOD1.glb") + " " + quote(dir / "in/o_shared.glb") + " --out-dir " + quote(out) + " --format gltf");
+    Run r = runCli("-q " + quote(o) + " " + quote(dir / "in/o_LOD1.glb") + " " + quote(dir / "in/o_shared.glb") + " --out-dir " + quote(out) +
+                   " --format gltf");
     CHECK_MESSAGE(r.code == 0, r.out);
     CHECK(filesUnder(out).size() == 6);
 }

@@ -655,15 +655,15 @@ TEST_CASE("existing lods merge --emit files: levels with other morph targets or 
     std::string tb(8, '\0'), wb(8, '\0');
     memcpy(&tb[0], times.data(), 8);
     memcpy(&wb[0], weights.data(), 8);
-    s.json["accessors"].push_back({{"bufferView", s.view(tb, 0)}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0.0}}, {"max", {1.0}}});
+    s.json["accessors"].push_back(
+        {{"bufferView", s.view(tb, 0)}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0.0}}, {"max", {1.0}}});
     s.json["bufferViews"].back().erase("target");
     s.json["accessors"].push_back({{"bufferView", s.view(wb, 0)}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}});
     s.json["bufferViews"].back().erase("target");
     const size_t acc = s.json["accessors"].size();
-    s.json["animations"] = Json::array({Json{{"samplers", Json::array({Json{{"input", acc - 2}, {"output", acc - 1}}})},
-                                             {"channels", Json::array({Json{{"sampler", 0}, {"target", {{"node", good0}, {"path", "weights"}}}},
-                                                                       Json{{"sampler", 0}, {"target", {{"node", morph0}, {"path", "weights"}}}},
-                                                                       Json{{"sampler", 0}, {"target", {{"node", weighted1}, {"path", "weights"}}}}})}}});
+    Json channels = Json::array();
+    for (size_t n : {good0, morph0, weighted1}) channels.push_back({{"sampler", 0}, {"target", {{"node", n}, {"path", "weights"}}}});
+    s.json["animations"] = Json::array({Json{{"samplers", Json::array({Json{{"input", acc - 2}, {"output", acc - 1}}})}, {"channels", channels}}});
     const std::string in = s.write(tmp, "morphs.glb");
     fs::create_directories(tmp.path / "out");
     const std::string out = tmp / "out/o.glb", args = quote(in) + " --existing-lods merge --emit files --levels 1 -o " + quote(out);

@@ -343,7 +343,8 @@ TEST_CASE("outputs: --emit files into .gltf: a write that fails midway removes e
     // no image: only the output's all-or-nothing write does).
     const std::string b = texturedInput(dir, "in", "b", 12);
     fs::remove_all(out);
-    Run r = runCli("-q --jobs 1 --warnings-as-errors --emit files --format gltf --out-dir " + quote(out.string()) + " " + quote(input) + " " + quote(b));
+    Run r = runCli("-q --jobs 1 --warnings-as-errors --emit files --format gltf --out-dir " + quote(out.string()) + " " + quote(input) + " " +
+                   quote(b));
     CHECK(r.code == 5);
     const std::set<std::string> left = filesUnder(out);
     for (const char* f : {"scene.gltf", "scene_LOD3.gltf", "scene_shared.bin", "tex.png", "tex.ktx2"})

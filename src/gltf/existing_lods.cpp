@@ -311,7 +311,8 @@ NamedLodGroups namedLodGroups(const Json& json, const std::string& emit) {
                 const Json* target = member(c, "target");
                 const Json* node = target ? member(*target, "node") : nullptr;
                 const Json* path = target ? member(*target, "path") : nullptr;
-                if (node && nodeRef(*node, count) >= 0) (path && *path == "weights" ? weighted : animated)[size_t(nodeRef(*node, count))] = 1;
+                if (node && nodeRef(*node, count) >= 0)
+                    (path && *path == "weights" ? weighted : animated)[size_t(nodeRef(*node, count))] = 1;
                 // KHR_animation_pointer: "/nodes/<n>/..." animates node n (its visibility, say).
                 const Json* ext = target ? member(*target, "extensions") : nullptr;
                 const Json* ptr = ext ? member(*ext, "KHR_animation_pointer") : nullptr;
@@ -443,7 +444,8 @@ NamedLodGroups namedLodGroups(const Json& json, const std::string& emit) {
                 }
         }
         for (size_t k = 0; k < levels.size() && why.empty(); ++k)
-            if (!hasTriangles(json, meshOf(json, nodes[levels[k].node]))) why = nodeLabel(nodes, levels[k].node) + "'s mesh has no triangles";
+            if (!hasTriangles(json, meshOf(json, nodes[levels[k].node])))
+                why = nodeLabel(nodes, levels[k].node) + "'s mesh has no triangles";
         out.groups.push_back(std::move(g));
     }
     return out;
@@ -473,8 +475,9 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
         std::vector<std::string> labels;
         for (size_t n : g.nodes) labels.push_back(nodeLabel(nodes, n));
         auto refuse = [&](const std::string& why) {
-            warnings.push_back(doc.path + ": " + firstEight(labels) + (as_nodes || files ? " not merged into a chain: " : " not merged into an MSFT_lod chain: ") +
-                               why + "; the nodes are left as they are" + tag);
+            warnings.push_back(doc.path + ": " + firstEight(labels) +
+                               (as_nodes || files ? " not merged into a chain: " : " not merged into an MSFT_lod chain: ") + why +
+                               "; the nodes are left as they are" + tag);
         };
         if (!g.refused.empty()) {
             refuse(g.refused);
@@ -484,9 +487,10 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
         // counts the level files; one whose meshes then cannot be measured cannot be left as it is.
         auto unmeasured = [&](const std::string& why) {
             if (files)
-                fail(ErrorKind::Input, doc.path, "", firstEight(labels) + ": " + why +
-                                                         "; --existing-lods merge --emit files decides its chains from the JSON alone, so "
-                                                         "that --print-outputs names the level files (rename the nodes to leave them as they are)");
+                fail(ErrorKind::Input, doc.path, "",
+                     firstEight(labels) + ": " + why +
+                         "; --existing-lods merge --emit files decides its chains from the JSON alone, so that --print-outputs names "
+                         "the level files (rename the nodes to leave them as they are)");
             refuse(why);
         };
         const size_t lod0 = g.nodes[0];
@@ -613,7 +617,9 @@ MergedChains mergeNamedLods(Document& doc, const LodOptions& options, std::vecto
         warnings.push_back(doc.path + ": no <name>_LOD0, <name>_LOD1... sibling nodes merged" + tag);
     else
         warnings.push_back(doc.path + ": " + std::to_string(merged.size()) + " _LODn chain" + (merged.size() == 1 ? "" : "s") +
-                           (as_nodes ? " merged in --emit nodes' layout (" : files ? " merged into one file per level (--emit files: " : " merged into MSFT_lod (") +
+                           (as_nodes ? " merged in --emit nodes' layout ("
+                            : files  ? " merged into one file per level (--emit files: "
+                                     : " merged into MSFT_lod (") +
                            firstEight(merged) +
                            "): the authored meshes kept as they are, not simplified and no level generated for them" + tag);
     return out;

@@ -188,12 +188,13 @@ NamedLodGroups namedLodGroups(const Json& json, const std::string& emit);
 // - files: the level nodes leave the scene as for msft_lod and lose their mesh, skin, weights and
 //   instancing (the node objects stay, so that no node reference moves); nothing is added to
 //   _LOD0: writeLevelFiles shows level k's mesh on it in the k-th level file (MergedChains::meshes).
-// A group whose meshes cannot be read or measured (a level of degenerate triangles only) is left
-// as it is with a warning; with emit "files" it is an Input error, since levelFileCount counted it
-// as merged. A level with no fewer triangles than the one before is kept in the names' order, with
-// a warning. Returns one report per merged chain (the LOD0 mesh, its levels with errors in mesh
-// units, `error` still relative to the LOD0 mesh's diagonal), the LOD0 nodes and each chain's
-// meshes; warnings are appended.
+// A group whose meshes cannot be read or measured (after validation and hasTriangles hardly
+// reachable: a mesh over 2^31 vertices, a distance that is not finite) is left as it is with a
+// warning; with emit "files" it is an Input error, since levelFileCount counted it as merged. A
+// level with no fewer triangles than the one before is kept in the names' order, with a warning.
+// Returns one report per merged chain (the LOD0 mesh, its levels with errors in mesh units, `error`
+// still relative to the LOD0 mesh's diagonal), the LOD0 nodes and each chain's meshes; warnings
+// are appended.
 struct MergedChains {
     std::vector<MeshLodReport> reports;
     std::vector<size_t> lod0_nodes;

@@ -282,7 +282,8 @@ std::vector<std::vector<int64_t>> nodeLevels(const std::vector<int64_t>& node_me
     std::vector<std::vector<int64_t>> out(node_mesh.size());
     for (size_t i = 0; i < node_mesh.size(); ++i)
         if (node_mesh[i] >= 0) out[i] = lod_meshes[size_t(node_mesh[i])];
-    for (size_t c = 0; c < merged.lod0_nodes.size(); ++c) out[merged.lod0_nodes[c]].assign(merged.meshes[c].begin() + 1, merged.meshes[c].end());
+    for (size_t c = 0; c < merged.lod0_nodes.size(); ++c)
+        out[merged.lod0_nodes[c]].assign(merged.meshes[c].begin() + 1, merged.meshes[c].end());
     return out;
 }
 
@@ -621,8 +622,8 @@ LodReport runPipeline(const LodOptions& requested, const MemoryInput* memory, st
                              return reportJson(report);
                          }});
     if (files) {
-        report.output_bytes =
-            writeLevelFiles(doc, nodeLevels(node_mesh, lod_meshes, merged), unshown, report, extra, write_options, options.cancel, level_files);
+        report.output_bytes = writeLevelFiles(doc, nodeLevels(node_mesh, lod_meshes, merged), unshown, report, extra, write_options,
+                                              options.cancel, level_files);
     } else if (rebuilt) {
         // The old levels' meshes, which no node shows any more, are dropped with their data.
         LevelFile f = levelFile(json, doc.buffers, {}, 0, unshown);
