@@ -1,7 +1,8 @@
 // Issue 18's failure classes on generated meshes (samples/make_samples.cpp, f1-f6): a thin post on
 // a base, a bevelled slab, a box with a doorway, a separate-shell "robot head", a finned part and a
 // brush-style room. Each runs through the command line as a user would, and its levels are read
-// back and measured against LOD0 with the library's own shape metrics.
+// back and measured against LOD0 with the library's own shape metrics. At the end, one corpus
+// model's chain against the cliff rule (issue 18, point 3).
 //
 // Two regimes:
 //   - defaults: every shape has a lossless minimum (coplanar faces merged, collinear rows dropped),
@@ -176,5 +177,34 @@ TEST_CASE("failure classes: forced lossy levels neither fold, open, lose a shell
                 CHECK(best->volume / s.volume >= 0.25);
             }
         }
+    }
+}
+
+// The cliff rule as the shape bench measures it, on a corpus model whose levels are all budget
+// estimates of the level bound: CesiumMan's LOD2 was 3.21x its LOD1 (compareSurfaces' Hausdorff)
+// while their estimates were 2.76x apart, because the bound never measured LOD2's farthest point,
+// a level edge's midpoint (metrics.cpp, boundBoth's first measuring of every level face).
+TEST_CASE("failure classes: CesiumMan's chain has no step over 3x in measured Hausdorff distance" * doctest::test_suite("corpus")) {
+    const std::string model = kModels + "/gltf/CesiumMan/glTF-Binary/CesiumMan.glb";
+    if (!corpusPresent()) {
+        MESSAGE("skipped: " << model << " is absent");
+        return;
+    }
+    TempDir tmp;
+    std::string out = tmp / "out.glb";
+    Run r = runOn(model, "--levels 4 -o " + quote(out) + " -q");
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    std::vector<LevelMesh> levels = readLevels(out);  // one mesh: meshes[k] is LODk
+    REQUIRE(levels.size() == 5);
+    double previous = 0;
+    for (size_t k = 1; k < levels.size(); ++k) {
+        CAPTURE(k);
+        gltflod::MetricOptions dense;  // 4x Metro's density: the default's 10 a face found 2.97x
+        dense.samples_per_face = 40;
+        double h = gltflod::compareSurfaces(levels[0].view(), levels[k].view(), dense).hausdorff_pct;
+        MESSAGE("CesiumMan LOD" << k << ": " << levels[k].indices.size() / 3 << " triangles, Hausdorff " << h << " %");
+        if (previous > 1e-3) CHECK(h <= 3.0 * previous);
+        previous = h;
     }
 }
