@@ -1996,7 +1996,7 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
     if (models.empty()) return;
     TempDir tmp;
     std::vector<std::string> ins, outs;
-    std::vector<std::pair<size_t, std::string>> emitted;  // (model, --emit nodes or files output)
+    std::vector<std::pair<size_t, std::string>> emitted;  // (model, an --emit nodes/files, --existing-lods or second-run output)
     int n = 0;
     for (const std::string& model : models) {
         INFO(model);
@@ -2021,6 +2021,26 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
             size_t asked = 0;
             for (const Json& node : c.reference->arr("nodes")) asked = node.contains("mesh") ? 3 : asked;
             for (const std::string& f : checkLevelFiles(*c.reference, files_out, c.chains, asked)) emitted.push_back({ins.size(), f});
+            // --existing-lods merge on the input (no _LODn groups in the corpus: nothing merges, and
+            // the run is the default one) and rebuild on the output (the old chains dropped, the
+            // same ones built again from LOD0, in the layout a first run gives): the same checks.
+            std::string merged_out = (dir / ("merged" + ext(model))).string();
+            Checked cm = processAndCheck(model, merged_out, "-o " + quote(merged_out) + " -q --jobs 2 --existing-lods merge");
+            REQUIRE(cm.chains.size() == c.chains.size());
+            for (size_t k = 0; k < c.chains.size(); ++k) CHECK(cm.chains[k].triangles == c.chains[k].triangles);
+            emitted.push_back({ins.size(), merged_out});
+            std::string rebuilt = (dir / ("rebuilt" + ext(model))).string();
+            Run rr = runOn(out, "-o " + quote(rebuilt) + " -q --jobs 2 --existing-lods rebuild");
+            INFO(rr.out);
+            REQUIRE(rr.code == 0);
+            Gltf first(out), again(rebuilt);
+            Json first_report = Json::parse(readBytes(report));  // why a mesh has no chain: the same in both
+            std::vector<NodeLods> cr = checkLodStructure(*c.reference, again, &first_report);
+            REQUIRE(cr.size() == c.chains.size());
+            for (size_t k = 0; k < c.chains.size(); ++k) CHECK(cr[k].triangles == c.chains[k].triangles);
+            CHECK(again.arr("nodes").size() == first.arr("nodes").size());
+            CHECK(again.arr("meshes").size() == first.arr("meshes").size());
+            emitted.push_back({ins.size(), rebuilt});
         }
         // A second run over the output (--existing-lods keep, the default) writes the same chains.
         std::string again = (dir / ("again" + ext(model))).string();
@@ -2060,7 +2080,7 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
     std::vector<std::string> files;
     for (const auto& e : emitted) files.push_back(e.second);
     std::vector<Validation> ve = validate(files);
-    MESSAGE(files.size() << " --emit nodes/files and second-run outputs validated");
+    MESSAGE(files.size() << " --emit nodes/files, --existing-lods merge/rebuild and second-run outputs validated");
     for (size_t i = 0; i < ve.size() && v.size() == 2 * ins.size(); ++i) checkNoNewErrors(v[emitted[i].first], ve[i], emitted[i].second);
 }
 
