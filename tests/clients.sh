@@ -7,14 +7,14 @@
 # Then tests/clients/gltf_transform.mjs runs a few plain outputs through glTF-Transform (npm) with
 # clients/gltf-transform-msft-lod.js. Exits non-zero on any failure; each failing line names the
 # file, the client and the check.
-# Usage: tests/clients.sh BUILD_DIR [--dump DIR] [--contact NAME:VARIANT:OUT.png] (from anywhere)
+# Usage: tests/clients.sh BUILD_DIR [--dump DIR] [--contact NAME:VARIANT:OUT.png] [--picture NAME:OUT.png] (from anywhere)
 #        tests/clients.sh --install   (only the npm ci; .ci/run does it while ctest runs)
 # The corpus (../shared/models beside the repository, or $GLTFLOD_SHARED_MODELS) is skipped with a
 # message when absent, unless GLTFLOD_REQUIRE_CORPUS=1.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 clients="$root/tests/clients"
-[ $# -ge 1 ] || { echo "usage: tests/clients.sh BUILD_DIR [--dump DIR] [--contact NAME:VARIANT:OUT.png] | --install"; exit 2; }
+[ $# -ge 1 ] || { echo "usage: tests/clients.sh BUILD_DIR [--dump DIR] [--contact NAME:VARIANT:OUT.png] [--picture NAME:OUT.png] | --install"; exit 2; }
 
 # npm ci once per lock file: node_modules/.gltflod-lock is a copy of the lock it was installed from.
 if ! cmp -s "$clients/package-lock.json" "$clients/node_modules/.gltflod-lock" 2> /dev/null; then

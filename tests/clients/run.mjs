@@ -4,7 +4,7 @@
 // ("Tests") for what is checked and why.
 //
 //   node tests/clients/run.mjs CASES.tsv [--canary NAME] [--dump DIR] [--contact NAME:VARIANT:OUT.png]
-//                              [--distances DISTANCES.tsv]
+//                              [--distances DISTANCES.tsv] [--picture NAME:OUT.png]
 //
 // CASES.tsv: one model a line, "name<TAB>input<TAB>variant=output<TAB>variant=output...".
 // --canary NAME adds to model NAME an output known to be wrong, made here from its "plain" output
@@ -15,7 +15,9 @@
 // a PNG (docs/clients_CesiumMilkTruck.png is made so).
 // --distances: the switching-distance test of clients/three-msft-lod.js and
 // clients/babylon-msft-lod.js (see distanceCases below); DISTANCES.tsv has one gltf-lod output a
-// line, "name<TAB>world scale of its mesh<TAB>output.glb<TAB>its --report".
+// line, "name<TAB>world scale of its mesh<TAB>output.glb<TAB>its --report". --picture writes
+// three.js's frames of distance case NAME at the first distance of LOD0, LOD1 and LOD2, as shown
+// and magnified (docs/clients_three_distances.png is made so, from uv_sphere_5m).
 // Every check prints one line; the last line is "N passed, N failed"; the exit code is 1 if any
 // check failed. Nothing is fetched from anywhere but the server started here on 127.0.0.1.
 import fs from 'node:fs';
@@ -40,14 +42,17 @@ const CASE_TIMEOUT_MS = 300000; // a hang protection only; no check depends on t
 
 const args = process.argv.slice(2);
 if (args.length < 1) {
-  console.error('usage: node run.mjs CASES.tsv [--canary NAME] [--dump DIR] [--contact NAME:VARIANT:OUT.png]');
+  console.error('usage: node run.mjs CASES.tsv [--canary NAME] [--dump DIR] [--contact NAME:VARIANT:OUT.png] [--picture NAME:OUT.png]');
   process.exit(2);
 }
-let contact = null, canary = null, dump = null, distancesFile = null, nodesFile = null;
+let contact = null, canary = null, dump = null, distancesFile = null, nodesFile = null, picture = null;
 for (let i = 1; i < args.length; i++) {
   if (args[i] === '--contact') {
     const [name, variant, ...rest] = args[++i].split(':');
     contact = { name, variant, out: rest.join(':') };
+  } else if (args[i] === '--picture') {
+    const [name, ...rest] = args[++i].split(':');
+    picture = { name, out: rest.join(':') };
   } else if (args[i] === '--dump') {
     dump = args[++i];
   } else if (args[i] === '--distances') {
@@ -380,9 +385,19 @@ try {
     await Promise.all(CLIENTS.map(async (client) => {
       dist[client] = [];
       for (const c of distanceCases) {
+        // --picture: three.js's frames at the first distance of LOD0, LOD1 and LOD2, for the README.
+        const frames = client === 'three' && picture && picture.name === c.name
+          ? [0, 1, 2].map((k) => c.expected.indexOf(k)).filter((i) => i >= 0)
+          : null;
         const r = await pages[client].evaluate((sp) => window.runDistances(sp),
           { url: fileUrl(c.file), distances: c.distances, fov: DIST_FOV, pixelError: DIST_PIXEL_ERROR, runs: runs[client],
-            outlineRadius: c.radius, viewportHeight: DIST_VIEWPORT });
+            outlineRadius: c.radius, viewportHeight: DIST_VIEWPORT, picture: frames, radius: c.radius });
+        if (frames) {
+          if (check(!!r.picture, `${client} ${c.name}: picture of ${frames.length} distances`, 'not made')) {
+            fs.writeFileSync(picture.out, Buffer.from(r.picture.split(',')[1], 'base64'));
+            console.log(`     wrote ${picture.out}`);
+          }
+        }
         r.coverageOnly = await pages[client].evaluate((sp) => window.runDistances(sp),
           { url: fileUrl(c.coverageOnly), distances: c.distances, fov: DIST_FOV, pixelError: DIST_PIXEL_ERROR,
             runs: [{ name: 'module', viewportHeight: DIST_VIEWPORT }] });

@@ -197,6 +197,19 @@ async function threeDistances(spec) {
   const gl = r.getContext();
   const px = new Uint8Array(SIZE * SIZE * 4);
   const out = { lods: lods.length, runs: {} };
+  // --picture (run.mjs): the module's frames at spec.picture's distance indices, as a viewer sees
+  // them (top) and magnified about the centre to the object's size (below), each labelled with
+  // the level shown.
+  let sheet = null, sheetCtx = null;
+  if (spec.picture && spec.picture.length) {
+    sheet = document.createElement('canvas');
+    sheet.width = SIZE * spec.picture.length;
+    sheet.height = 2 * SIZE + 24;
+    sheetCtx = sheet.getContext('2d');
+    sheetCtx.fillStyle = '#ffffff';
+    sheetCtx.fillRect(0, 0, sheet.width, sheet.height);
+    sheetCtx.imageSmoothingEnabled = false;
+  }
   for (const run of spec.runs) {
     const set = run.viewportHeight === null ? 0 : setLodDistances(root, cam, run.viewportHeight, { pixelError: spec.pixelError });
     const rows = [];
@@ -213,6 +226,19 @@ async function threeDistances(spec) {
         return visible.length === 1 ? visible[0] : -1;
       });
       const row = { distance: d, shown, coverage: coverage(px) };
+      const slot = sheet && run.name === 'module' ? spec.picture.indexOf(spec.distances.indexOf(d)) : -1;
+      if (slot >= 0) {
+        // The crop: the object's projected size and a margin (spec.radius, world units), else a quarter.
+        const across = spec.radius ? (spec.radius / (d * Math.tan(spec.fov / 2))) * SIZE : SIZE / 4;
+        const x = slot * SIZE, crop = Math.round(Math.min(SIZE, Math.max(16, 1.3 * across)));
+        sheetCtx.drawImage(r.domElement, x, 24, SIZE, SIZE);
+        sheetCtx.drawImage(r.domElement, (SIZE - crop) / 2, (SIZE - crop) / 2, crop, crop, x, 24 + SIZE, SIZE, SIZE);
+        sheetCtx.fillStyle = '#000000';
+        sheetCtx.font = '14px monospace';
+        sheetCtx.fillText(`${d.toPrecision(3)} m: LOD${shown[0]} (below: ${(SIZE / crop).toFixed(1)}x)`, x + 6, 17);
+        sheetCtx.strokeStyle = '#808080';
+        sheetCtx.strokeRect(x + 0.5, 24.5, SIZE - 1, 2 * SIZE - 1);
+      }
       if (spec.outlineRadius && run.viewportHeight && lods.length === 1 && shown[0] >= 0) {
         row.outlinePx = outlineError(scene, cam, lods[0], shown[0], spec.viewportHeight, spec.outlineRadius, d, px);
       }
@@ -220,6 +246,7 @@ async function threeDistances(spec) {
     }
     out.runs[run.name] = { set, levelDistances: lods.map((l) => l.levels.map((lv) => lv.distance)), rows };
   }
+  if (sheet) out.picture = sheet.toDataURL('image/png');
   scene.remove(root);
   dispose(root);
   return out;
