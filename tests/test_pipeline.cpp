@@ -2005,6 +2005,22 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
         std::string out = (dir / ("out" + ext(model))).string();
         std::string report = (dir / "report.json").string();
         Checked c = processAndCheck(model, out, "-o " + quote(out) + " -q --jobs 2 --report " + quote(report));
+        // A run over the output (stem, extra options) that must write the same chains, with as many
+        // nodes and meshes as the first output.
+        auto rerun = [&](const char* stem, const std::string& options) {
+            std::string path = (dir / (stem + ext(model))).string();
+            Run r = runOn(out, "-o " + quote(path) + " -q --jobs 2" + options);
+            INFO(r.out);
+            REQUIRE(r.code == 0);
+            Gltf first(out), again(path);
+            Json first_report = Json::parse(readBytes(report));  // why a mesh has no chain: the same in both
+            std::vector<NodeLods> chains = checkLodStructure(*c.reference, again, &first_report);
+            REQUIRE(chains.size() == c.chains.size());
+            for (size_t k = 0; k < c.chains.size(); ++k) CHECK(chains[k].triangles == c.chains[k].triangles);
+            CHECK(again.arr("nodes").size() == first.arr("nodes").size());
+            CHECK(again.arr("meshes").size() == first.arr("meshes").size());
+            emitted.push_back({ins.size(), path});
+        };
         // The same run as --emit nodes and --emit files: the same levels, the same checks (on the
         // models of up to kRepeatedRunTriangles; the bigger ones add simplification time only).
         if (declaredTriangles(model) <= kRepeatedRunTriangles) {
@@ -2029,32 +2045,10 @@ TEST_CASE("pipeline: every model in ../shared/models" * doctest::test_suite("cor
             REQUIRE(cm.chains.size() == c.chains.size());
             for (size_t k = 0; k < c.chains.size(); ++k) CHECK(cm.chains[k].triangles == c.chains[k].triangles);
             emitted.push_back({ins.size(), merged_out});
-            std::string rebuilt = (dir / ("rebuilt" + ext(model))).string();
-            Run rr = runOn(out, "-o " + quote(rebuilt) + " -q --jobs 2 --existing-lods rebuild");
-            INFO(rr.out);
-            REQUIRE(rr.code == 0);
-            Gltf first(out), again(rebuilt);
-            Json first_report = Json::parse(readBytes(report));  // why a mesh has no chain: the same in both
-            std::vector<NodeLods> cr = checkLodStructure(*c.reference, again, &first_report);
-            REQUIRE(cr.size() == c.chains.size());
-            for (size_t k = 0; k < c.chains.size(); ++k) CHECK(cr[k].triangles == c.chains[k].triangles);
-            CHECK(again.arr("nodes").size() == first.arr("nodes").size());
-            CHECK(again.arr("meshes").size() == first.arr("meshes").size());
-            emitted.push_back({ins.size(), rebuilt});
+            rerun("rebuilt", " --existing-lods rebuild");
         }
         // A second run over the output (--existing-lods keep, the default) writes the same chains.
-        std::string again = (dir / ("again" + ext(model))).string();
-        Run ra = runOn(out, "-o " + quote(again) + " -q --jobs 2");
-        INFO(ra.out);
-        REQUIRE(ra.code == 0);
-        Gltf first(out), second(again);
-        Json first_report = Json::parse(readBytes(report));  // why a mesh has no chain: the same in both
-        std::vector<NodeLods> c2 = checkLodStructure(*c.reference, second, &first_report);
-        REQUIRE(c2.size() == c.chains.size());
-        for (size_t k = 0; k < c.chains.size(); ++k) CHECK(c2[k].triangles == c.chains[k].triangles);
-        CHECK(second.arr("nodes").size() == first.arr("nodes").size());
-        CHECK(second.arr("meshes").size() == first.arr("meshes").size());
-        emitted.push_back({ins.size(), again});
+        rerun("again", "");
         checkCliffRule(Json::parse(readBytes(report)), 3.0);
         for (const NodeLods& ch : c.chains) {
             INFO("node[" << ch.node << "] triangles per level");
