@@ -69,6 +69,16 @@ void reportSwitching(MeshResult& r, double pixel_fraction) {
     }
 }
 
+// Lists the extension the chain's nodes use (MSFT_lod, or KHR_node_visibility for --emit nodes)
+// in extensionsUsed, once.
+void listLodExtension(Json& json, bool as_nodes) {
+    const char* used = as_nodes ? "KHR_node_visibility" : "MSFT_lod";
+    if (!json.contains("extensionsUsed")) json["extensionsUsed"] = Json::array();
+    bool listed = false;
+    for (const Json& e : json["extensionsUsed"]) listed |= e == used;
+    if (!listed) json["extensionsUsed"].push_back(used);
+}
+
 }  // namespace
 
 std::vector<std::vector<int64_t>> appendLodMeshes(Document& doc, std::vector<MeshResult>& results, const std::vector<size_t>& work,
@@ -188,11 +198,7 @@ void attachLodNodes(Json& json, const std::vector<int64_t>& node_mesh, const std
     bool any_lod = false;
     for (size_t i = 0; i < node_count; ++i) any_lod |= lod0_of[i] >= 0;
     if (any_lod) {
-        if (!json.contains("extensionsUsed")) json["extensionsUsed"] = Json::array();
-        const char* used = as_nodes ? "KHR_node_visibility" : "MSFT_lod";
-        bool listed = false;
-        for (const Json& e : json["extensionsUsed"]) listed |= e == used;
-        if (!listed) json["extensionsUsed"].push_back(used);
+        listLodExtension(json, as_nodes);
     }
 }
 
@@ -210,11 +216,7 @@ void attachAuthoredChain(Json& json, size_t lod0, const std::vector<int64_t>& le
     }
     node["extras"]["MSFT_screencoverage"] = screenCoverage(errors_abs, r.radius, pixel_fraction);
     node["extras"]["lod_errors"] = lodErrorsJson(errors_abs);
-    const char* used = as_nodes ? "KHR_node_visibility" : "MSFT_lod";
-    if (!json.contains("extensionsUsed")) json["extensionsUsed"] = Json::array();
-    bool listed = false;
-    for (const Json& e : json["extensionsUsed"]) listed |= e == used;
-    if (!listed) json["extensionsUsed"].push_back(used);
+    listLodExtension(json, as_nodes);
 }
 
 }  // namespace gltflod
