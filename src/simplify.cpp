@@ -440,7 +440,6 @@ private:
     }
     void attachTracked();
     bool topologyAllows(uint32_t s, uint32_t t);
-    bool seamEar(uint32_t t, uint32_t r) const;
     uint32_t faceCount(uint32_t v) const;
     bool gluesConsistently(uint32_t t, const uint32_t map_from[2], const uint32_t map_to[2]) const;
     bool keepsFacesValid(uint32_t t);
@@ -849,18 +848,6 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
     });
     if (common != removed) return false;
     if (!wedges_.empty() && !gluesConsistently(t, map_from, map_to)) return false;
-    // A seam is a polyline with a link condition of its own: when the other seam neighbour r of
-    // s already touches t, the collapse would fold the seam onto itself and delete the chart
-    // corner (or a whole one-triangle chart) between s-r and s-t, unless r touches t only
-    // across an ear of the seam.
-    if (kind_[s] == kSeam) {
-        for (size_t i = 0; i < k; ++i) {
-            uint32_t c2 = fan_[i], o = corners_[prv(c2)].o;
-            uint32_t r = fan_a_[i];
-            if (r == t || (wedge(c2) == wedge(prv(o)) && wedge(nxt(c2)) == wedge(nxt(o)))) continue;
-            if (common_to_both(r) && !seamEar(t, r)) return false;
-        }
-    }
     // A half seam at a manifold s (a neighbour whose wedge changes across edge s-a) may only merge
     // into the existing edge t-a: moving it elsewhere would move the seam.
     if (kind_[s] == kManifold && !wedges_.empty()) {
@@ -891,15 +878,6 @@ bool Simplifier::topologyAllows(uint32_t s, uint32_t t) {
         if (twin) return false;
     }
     return true;
-}
-
-// Whether s's seam neighbour r touches t only through a dying face (s, t, r) whose third edge
-// (t, r) is no seam: an ear of the seam, which the collapse cuts off as a border loses one (the
-// seam r-s-t becomes the chord r-t). When (t, r) is a seam too, that face is a chart of its own.
-bool Simplifier::seamEar(uint32_t t, uint32_t r) const {
-    for (size_t j = 0; j < fan_.size(); ++j)
-        if ((fan_a_[j] == t && fan_b_[j] == r) || (fan_a_[j] == r && fan_b_[j] == t)) return !seamAcross(nxt(fan_[j]));
-    return false;
 }
 
 // The corner of face (c's face) at welded vertex v, or kNone.
@@ -1148,6 +1126,26 @@ float Simplifier::textureDeviation(uint32_t t) const {
         }
         float dev = inside != kInf ? inside : any;
         if (dev != kInf) worst = std::max(worst, dev);
+    }
+    // A dying face whose chart keeps no face around s and ends at its far edge (a seam or a
+    // border) is a chart of its own, as a sliver chart of a scan's atlas between a seam vertex's
+    // two seam edges. Its texture is shown nowhere after the collapse and its neighbours' stretch
+    // over its area, so it counts as moved by the distance from its centroid to its farthest
+    // corner. Constant UVs (a palette chart) move no texture.
+    for (size_t i = 0; i < k; ++i) {
+        if (new_hard_[i] != kNone) continue;
+        uint32_t c = fan_[i], h = wedge(c);
+        bool kept = false;
+        for (size_t j = 0; j < k && !kept; ++j) kept = new_hard_[j] != kNone && wedge(fan_[j]) == h;
+        if (kept || (corners_[c].o != kNone && !seamAcross(nxt(c)))) continue;  // an ear: the chart goes on
+        const float* u0 = uv + 2 * size_t(actual(c));
+        const float* u1 = uv + 2 * size_t(actual(nxt(c)));
+        const float* u2 = uv + 2 * size_t(actual(prv(c)));
+        if (!(u0[0] == u0[0] && u0[1] == u0[1])) continue;  // no texture here
+        if (u0[0] == u1[0] && u0[1] == u1[1] && u0[0] == u2[0] && u0[1] == u2[1]) continue;
+        Vec3 a = pos(fan_a_[i]), b = pos(fan_b_[i]);
+        float perimeter = length(a - ps) + length(b - a) + length(ps - b);
+        if (perimeter > 0) worst = std::max(worst, length(cross(a - ps, b - ps)) / perimeter);
     }
     return worst * inv_diagonal_;
 }

@@ -494,6 +494,34 @@ struct CheckReport {
 // ---------------------------------------------------------------------------------------------
 
 // user_locked: per welded position, nonzero if vertex_lock locks some id at it.
+// Per face of ids (3 per face): its chart, the smallest face index of the faces joined to it
+// across edges whose two faces agree on both ids (union-find).
+inline std::vector<uint32_t> chartsByIds(const std::vector<uint32_t>& ids) {
+    size_t nf = ids.size() / 3;
+    std::vector<uint32_t> parent(nf);
+    for (size_t f = 0; f < nf; ++f) parent[f] = uint32_t(f);
+    auto find = [&](uint32_t f) {
+        while (parent[f] != f) f = parent[f] = parent[parent[f]];
+        return f;
+    };
+    std::vector<std::pair<uint64_t, uint32_t>> edges;  // (id pair, face)
+    edges.reserve(ids.size());
+    for (size_t f = 0; f < nf; ++f)
+        for (int k = 0; k < 3; ++k) {
+            uint32_t a = ids[3 * f + k], b = ids[3 * f + (k + 1) % 3];
+            edges.push_back({edgeKey(std::min(a, b), std::max(a, b)), uint32_t(f)});
+        }
+    std::sort(edges.begin(), edges.end());
+    for (size_t i = 1; i < edges.size(); ++i)
+        if (edges[i].first == edges[i - 1].first) {
+            uint32_t x = find(edges[i].second), y = find(edges[i - 1].second);
+            if (x != y) parent[std::max(x, y)] = std::min(x, y);
+        }
+    std::vector<uint32_t> out(nf);
+    for (size_t f = 0; f < nf; ++f) out[f] = find(uint32_t(f));
+    return out;
+}
+
 inline void checkLevel(const InputAnalysis& in, const gltflod::LodLevel& level, const gltflod::SimplifyOptions& options,
                        const std::vector<uint8_t>& user_locked, CheckReport* report) {
     const TestMesh& m = *in.mesh;
@@ -615,12 +643,38 @@ inline void checkLevel(const InputAnalysis& in, const gltflod::LodLevel& level, 
     // 7. Seams.
     if (!in.seams.wedges.empty()) {
         Seams out = analyzeSeams(idx, in.weld);
-        Violations sides("seam position still used, but not with all its ids (a side of the seam is gone)");
+        // A side may go only with its whole chart: a chart (input faces joined across edges whose
+        // two faces agree on both ids) none of whose faces the level keeps, as a one-triangle chart
+        // between a seam vertex's seam edges that a collapse deletes. A level face is the chart's
+        // when all three of its ids are (a vertex subset keeps each face within one chart). An id
+        // is exempt when every chart it belongs to is gone.
+        std::vector<uint32_t> chart = chartsByIds(in.kept);
+        std::vector<std::vector<uint32_t>> charts_of(in.vertex_count);  // id -> its charts
+        for (size_t c = 0; c < in.kept.size(); ++c) {
+            std::vector<uint32_t>& list = charts_of[in.kept[c]];
+            if (std::find(list.begin(), list.end(), chart[c / 3]) == list.end()) list.push_back(chart[c / 3]);
+        }
+        std::vector<uint8_t> id_used(in.vertex_count, 0), chart_alive(in.kept.size() / 3, 0);
+        for (uint32_t v : idx) id_used[v] = 1;
+        auto has = [&](uint32_t id, uint32_t ch) {
+            return std::find(charts_of[id].begin(), charts_of[id].end(), ch) != charts_of[id].end();
+        };
+        for (size_t f = 0; f + 2 < idx.size(); f += 3)
+            for (uint32_t ch : charts_of[idx[f]])
+                if (has(idx[f + 1], ch) && has(idx[f + 2], ch)) chart_alive[ch] = 1;
+        std::vector<uint8_t> id_alive_chart(in.vertex_count, 0);  // some chart of the id survives
+        for (uint32_t v = 0; v < in.vertex_count; ++v)
+            for (uint32_t ch : charts_of[v]) id_alive_chart[v] |= chart_alive[ch];
+        Violations sides("seam position still used, but not with all its ids (a side of the seam is gone, its chart not)");
         for (auto& w : in.seams.wedges) {
             if (!present[w.first]) continue;
             auto it = out.wedges.find(w.first);
             std::vector<uint32_t> have = it == out.wedges.end() ? std::vector<uint32_t>() : it->second;
-            if (have != w.second)
+            std::vector<uint32_t> expected;
+            for (uint32_t id : w.second)
+                if (id_used[id] || id_alive_chart[id]) expected.push_back(id);
+            if (expected.size() < 2) expected.clear();  // analyzeSeams lists positions with 2+ ids
+            if (have != expected)
                 sides.add([&] {
                     std::string s = "position " + std::to_string(w.first) + ": input ids";
                     for (uint32_t id : w.second) s += " " + std::to_string(id);

@@ -229,9 +229,37 @@ TestMesh seamCornerGrid(bool own_chart, uint32_t* s_second, uint32_t* r11) {
     return g;
 }
 
+// The faces of seamCornerGrid after s = 6 (wedges 6 and s2) slides onto t = 11: the faces with a
+// wedge of s and one of t die, every other wedge of s goes to t's on its side (6 onto 11, s2 onto
+// r11, when some face of s2 survives).
+std::vector<uint32_t> slidOnto11(const TestMesh& g, uint32_t s2, uint32_t r11) {
+    std::vector<uint32_t> out;
+    for (size_t f = 0; f < g.indices.size(); f += 3) {
+        uint32_t c[3] = {g.indices[f], g.indices[f + 1], g.indices[f + 2]};
+        bool hs = false, ht = false;
+        for (uint32_t v : c) {
+            hs |= v == 6 || v == s2;
+            ht |= g.positions[3 * v] == 1.0f && g.positions[3 * v + 1] == 2.0f;  // a wedge of 11
+        }
+        if (hs && ht) continue;
+        for (uint32_t& v : c) v = v == 6 ? 11 : v == s2 ? r11 : v;
+        out.insert(out.end(), c, c + 3);
+    }
+    return out;
+}
+
+// Texture coordinates equal to x and y for every wedge: each chart maps the plane as the others
+// do, so a chart's faces that stretch show their texture where it was (no deviation), and only a
+// chart that vanishes moves texture.
+std::vector<float> planarUvs(const TestMesh& g) {
+    std::vector<float> uv(2 * g.vertexCount());
+    for (size_t v = 0; v < g.vertexCount(); ++v) uv[2 * v] = g.positions[3 * v], uv[2 * v + 1] = g.positions[3 * v + 1];
+    return uv;
+}
+
 }  // namespace
 
-TEST_CASE("rules: the seam's link condition: a seam vertex never deletes the one-triangle chart between its seam edges") {
+TEST_CASE("rules: a seam vertex may delete the one-triangle chart between its seam edges") {
     // seamCornerGrid: Q below the row y = 2, R above it, and the one-triangle chart P = (6, 12, 11)
     // between them (its own id at each corner):
     //
@@ -243,40 +271,91 @@ TEST_CASE("rules: the seam's link condition: a seam vertex never deletes the one
     //
     // Only the centre s = 6 may move; it is a seam vertex (wedges P and Q, seam edges 6-11 and
     // 6-12), so its targets are its seam neighbours 11 and 12. Onto t = 11 (the cheaper one; 12
-    // likewise) P dies with Q's face (5, 6, 11) on (s, t), and every other rule lets it
-    // through: s's two wedges go to t's P and Q wedges (injective); s and t have exactly the far
-    // vertices of the dying faces, 12 and 5, in common (the link condition holds); the two faces
-    // glued together across P, R's above it and Q's (6, 7, 12) on (s, 12), meet on the edge
-    // 11-12, a seam at both its ends as it was (gluesConsistently); the grid is flat (nothing
-    // folds). But the other seam neighbour r = 12 already touches t, across P, and P's third
-    // edge 11-12 is a seam too (P is no ear of the seam): the collapse would fold the seam
-    // r-s-t onto r-t and delete the chart P. So nothing collapses.
+    // likewise) P dies with Q's face (5, 6, 11) on (s, t): s's two wedges go to t's P and Q wedges
+    // (injective); s and t have exactly the far vertices of the dying faces, 12 and 5, in common
+    // (the link condition holds); the two faces glued together across P, R's above it and Q's
+    // (6, 7, 12), meet on the edge 11-12, a seam at both its ends as it was (gluesConsistently);
+    // the grid is flat (nothing folds). P's texture is then shown nowhere: a scan's atlas has
+    // thousands of such sliver charts, and refusing every one held DragonCaustics at 25,596
+    // triangles where gltfpack 1.3 -sp reaches 22,804 (meshoptimizer has no such rule). So the
+    // collapse is legal, and the guard prices P's texture (the case below).
     uint32_t s2, r11;
     TestMesh chart = seamCornerGrid(true, &s2, &r11);
     SimplifyStats st;
     LodLevel l = firstCollapse(chart, lockAllBut(chart.vertexCount(), {6, s2}), {}, &st);
-    CHECK(l.indices == chart.indices);
-    CHECK(st.collapses == 0);
+    CHECK(st.collapses == 1);
+    CHECK(l.indices == slidOnto11(chart, s2, r11));
     // The same triangle as part of R (its corners at 11 and 12 R's ids): the Q | R seam dips
-    // down round it, 11 - 6 - 12, and the face is an ear of the seam (11-12 is no seam), which
-    // the rule lets go. s slides along the seam onto 11: on the flat grid only C_b tells its two
-    // targets apart (A_fr = 1/2 per side, D1 = 0), and D2, the turn at r, is 1 - cos 45 degrees
-    // onto 11 against 1 onto 12. The seam becomes the chord 11-12 and each of s's wedges goes to
-    // 11's on its side: 6 (Q) onto 11, s2 (R) onto R's 11.
-    TestMesh ear = seamCornerGrid(false, &s2, &r11);
+    // down round it, 11 - 6 - 12, and the face is an ear of the seam (11-12 is no seam): R goes
+    // on across 11-12, so no chart vanishes. s slides along the seam onto 11: on the flat grid
+    // only C_b tells its two targets apart (A_fr = 1/2 per side, D1 = 0), and D2, the turn at r,
+    // is 1 - cos 45 degrees onto 11 against 1 onto 12. The seam becomes the chord 11-12 and each
+    // of s's wedges goes to 11's on its side: 6 (Q) onto 11, s2 (R) onto R's 11.
+    uint32_t es2, er11;
+    TestMesh ear = seamCornerGrid(false, &es2, &er11);
     SimplifyStats est;
-    LodLevel e = firstCollapse(ear, lockAllBut(ear.vertexCount(), {6, s2}), {}, &est);
-    std::vector<uint32_t> expected;
-    for (size_t f = 0; f < ear.indices.size(); f += 3) {
-        uint32_t c[3] = {ear.indices[f], ear.indices[f + 1], ear.indices[f + 2]};
-        bool hs = false, ht = false;
-        for (uint32_t v : c) hs |= v == 6 || v == s2, ht |= v == 11 || v == r11;
-        if (hs && ht) continue;  // (5, 6, 11) and the ear die
-        for (uint32_t& v : c) v = v == 6 ? 11 : v == s2 ? r11 : v;
-        expected.insert(expected.end(), c, c + 3);
-    }
+    LodLevel e = firstCollapse(ear, lockAllBut(ear.vertexCount(), {6, es2}), {}, &est);
     CHECK(est.collapses == 1);
-    CHECK(e.indices == expected);
+    CHECK(e.indices == slidOnto11(ear, es2, er11));
+}
+
+namespace {
+
+// A fan round s = (0, 0) in z = 0: P = (s, r, t) with r = (1, 1), t = (0, 1), and Q, nine big
+// faces from t round to r through eight points at radius 100, from 110 to 360 degrees (so that
+// the quadric's face planes, weighted by sqrt(2 x area), dilute its seam planes). Above P, across
+// t-r, R = (t, r, w) with w = (0.5, 3). Each chart has its own ids, P's corners at t and r R's ids
+// when !lone (P is then an ear of R, the seam Q | R dipping down round it). *movable: s's two ids.
+TestMesh seamFan(bool lone, std::vector<uint32_t>* movable) {
+    TestMesh g;
+    uint32_t sq = g.addVertex(0, 0, 0), sp = g.addVertex(0, 0, 0);
+    uint32_t tq = g.addVertex(0, 1, 0), rq = g.addVertex(1, 1, 0);
+    uint32_t tr = g.addVertex(0, 1, 0), rr = g.addVertex(1, 1, 0), w = g.addVertex(0.5f, 3, 0);
+    uint32_t tp = lone ? g.addVertex(0, 1, 0) : tr, rp = lone ? g.addVertex(1, 1, 0) : rr;
+    g.addTriangle(sp, rp, tp);
+    g.addTriangle(tr, rr, w);
+    uint32_t prev = tq;
+    for (int i = 0; i < 8; ++i) {
+        float a = (110.0f + 250.0f * float(i) / 7.0f) * 3.14159265f / 180.0f;
+        uint32_t v = g.addVertex(100.0f * std::cos(a), 100.0f * std::sin(a), 0);
+        g.addTriangle(sq, prev, v);
+        prev = v;
+    }
+    g.addTriangle(sq, prev, rq);
+    *movable = {sq, sp};
+    return g;
+}
+
+}  // namespace
+
+TEST_CASE("rules: the guard counts a vanishing one-triangle chart's texture as moved by its inradius") {
+    // seamFan, with the guard and planar texture coordinates (each chart maps the plane as the
+    // others do, so stretched faces show their texture where it was: no deviation). s slides
+    // onto t (onto r a face of Q would fold); the quadric error is between 0.05 and 0.1. As an
+    // ear, P goes on as part of R and nothing else counts; as a chart of its own, P vanishes and
+    // its texture counts as moved by its inradius, 2 x area / perimeter = 1 / (2 + sqrt 2) =
+    // 0.293. Under a cap of 0.2 the ear slides and the lone chart stays; under 0.4 both go.
+    auto collapses = [](bool lone, float cap) {
+        std::vector<uint32_t> movable;
+        TestMesh g = seamFan(lone, &movable);
+        std::vector<float> uv = planarUvs(g);
+        std::vector<uint8_t> lock = lockAllBut(g.vertexCount(), movable);
+        float lo[2] = {1e9f, 1e9f}, hi[2] = {-1e9f, -1e9f};
+        for (size_t v = 0; v < g.vertexCount(); ++v)
+            for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], g.positions[3 * v + k]), hi[k] = std::max(hi[k], g.positions[3 * v + k]);
+        SimplifyOptions o;
+        o.vertex_lock = lock.data();
+        o.vertex_uvs = uv.data();
+        o.max_error = cap / std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
+        SimplifyStats st;
+        gltflod::simplify(g.indices.data(), g.indices.size(), g.positions.data(), g.vertexCount(), 12, g.triangleCount() - 1, o,
+                          &st);
+        return st.collapses;
+    };
+    CHECK(collapses(false, 0.2f) == 1);
+    CHECK(collapses(true, 0.2f) == 0);
+    CHECK(collapses(true, 0.4f) == 1);
+    CHECK(collapses(false, 0.03f) == 0);  // the quadric error is above 0.03: the cap decides
 }
 
 TEST_CASE("rules: the last face of a far vertex, or of t, is never deleted") {
