@@ -401,6 +401,7 @@ private:
     }
     bool mapCorners(uint32_t t, float* shade_cost);
     float textureDeviation(uint32_t t) const;
+    float vanishedChart() const;
     float fanDistance(Vec3 p, uint32_t t) const;
     float measureTracked(uint32_t s, uint32_t t);
     size_t buildShells();  // returns the bytes it held at its peak
@@ -1127,22 +1128,26 @@ float Simplifier::textureDeviation(uint32_t t) const {
         float dev = inside != kInf ? inside : any;
         if (dev != kInf) worst = std::max(worst, dev);
     }
-    // A dying face whose chart keeps no face around s and ends at its far edge (a seam or a
-    // border) is a chart of its own, as a sliver chart of a scan's atlas between a seam vertex's
-    // two seam edges. Its texture is shown nowhere after the collapse and its neighbours' stretch
-    // over its area, so it counts as moved by the distance from its centroid to its farthest
-    // corner. Constant UVs (a palette chart) move no texture.
+    return worst * inv_diagonal_;
+}
+
+// After mapCorners: a dying face whose chart keeps no face round s and ends at its far edge (a
+// seam or a border) is a chart of its own, as a sliver chart of a scan's atlas, or a one-triangle
+// material island, between a seam vertex's two seam edges. What it showed is shown nowhere after
+// the collapse, and its neighbours' attributes stretch over its area: every point of it shows
+// those of the chart across its nearest edge, so it counts as moved by its inradius (2 x area /
+// perimeter), textured or not. Relative to the diagonal; 0 when no chart vanishes.
+float Simplifier::vanishedChart() const {
+    float worst = 0;
+    size_t k = fan_.size();
+    if (k == 0) return 0;
+    Vec3 ps = pos(vert(fan_[0]));
     for (size_t i = 0; i < k; ++i) {
         if (new_hard_[i] != kNone) continue;
         uint32_t c = fan_[i], h = wedge(c);
         bool kept = false;
         for (size_t j = 0; j < k && !kept; ++j) kept = new_hard_[j] != kNone && wedge(fan_[j]) == h;
         if (kept || (corners_[c].o != kNone && !seamAcross(nxt(c)))) continue;  // an ear: the chart goes on
-        const float* u0 = uv + 2 * size_t(actual(c));
-        const float* u1 = uv + 2 * size_t(actual(nxt(c)));
-        const float* u2 = uv + 2 * size_t(actual(prv(c)));
-        if (!(u0[0] == u0[0] && u0[1] == u0[1])) continue;  // no texture here
-        if (u0[0] == u1[0] && u0[1] == u1[1] && u0[0] == u2[0] && u0[1] == u2[1]) continue;
         Vec3 a = pos(fan_a_[i]), b = pos(fan_b_[i]);
         float perimeter = length(a - ps) + length(b - a) + length(ps - b);
         if (perimeter > 0) worst = std::max(worst, length(cross(a - ps, b - ps)) / perimeter);
@@ -1603,15 +1608,18 @@ void Simplifier::evaluate(uint32_t s, bool verify, bool exact) {
 }
 
 // The guard error of collapsing fan_'s centre s onto t, relative to the diagonal: the quadric
-// distance, the reach of what s absorbed plus s's distance to the fan as it will be, and, with
-// UVs, the texture deviation. 0 when the guard is off.
+// distance, the reach of what s absorbed plus s's distance to the fan as it will be, with UVs the
+// texture deviation, and with hard seams what a vanishing chart moves. 0 when the guard is off.
 float Simplifier::candidateError(uint32_t s, uint32_t t) {
     if (quadrics_.empty()) return 0;
     Vec3 ps = pos(s), pt = pos(t);
     float error = std::max(quadricError(s, ps, pt), reach_[s] + fanDistance(ps, t) * inv_diagonal_);
-    if (options_.vertex_uvs) {
+    if (options_.vertex_uvs || !wedges_.empty()) {
         float unused_shade;
-        if (mapCorners(t, &unused_shade)) error = std::max(error, textureDeviation(t));
+        if (mapCorners(t, &unused_shade)) {
+            if (options_.vertex_uvs) error = std::max(error, textureDeviation(t));
+            if (!wedges_.empty()) error = std::max(error, vanishedChart());
+        }
     }
     return std::max(error, volumeError(s, t, fan_normal_sum_, false));
 }
@@ -1627,6 +1635,7 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
         float reach = reach_[s] + fanDistance(ps, t) * inv_diagonal_;
         float error = std::max(quadricError(s, ps, pt), reach);
         if (options_.vertex_uvs) error = std::max(error, textureDeviation(t));
+        if (!wedges_.empty()) error = std::max(error, vanishedChart());
         error = std::max(error, placed_worst_);
         if (!shell_.empty() && own_) {
             Vec3 sum = fanNormalSum();

@@ -328,14 +328,14 @@ TestMesh seamFan(bool lone, std::vector<uint32_t>* movable) {
 
 }  // namespace
 
-TEST_CASE("rules: the guard counts a vanishing one-triangle chart's texture as moved by its inradius") {
+TEST_CASE("rules: the guard counts a vanishing one-triangle chart as moved by its inradius, textured or not") {
     // seamFan, with the guard and planar texture coordinates (each chart maps the plane as the
     // others do, so stretched faces show their texture where it was: no deviation). s slides
     // onto t (onto r a face of Q would fold); the quadric error is between 0.05 and 0.1. As an
     // ear, P goes on as part of R and nothing else counts; as a chart of its own, P vanishes and
     // its texture counts as moved by its inradius, 2 x area / perimeter = 1 / (2 + sqrt 2) =
     // 0.293. Under a cap of 0.2 the ear slides and the lone chart stays; under 0.4 both go.
-    auto collapses = [](bool lone, float cap) {
+    auto collapses = [](bool lone, float cap, bool textured = true) {
         std::vector<uint32_t> movable;
         TestMesh g = seamFan(lone, &movable);
         std::vector<float> uv = planarUvs(g);
@@ -345,7 +345,7 @@ TEST_CASE("rules: the guard counts a vanishing one-triangle chart's texture as m
             for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], g.positions[3 * v + k]), hi[k] = std::max(hi[k], g.positions[3 * v + k]);
         SimplifyOptions o;
         o.vertex_lock = lock.data();
-        o.vertex_uvs = uv.data();
+        o.vertex_uvs = textured ? uv.data() : nullptr;
         o.max_error = cap / std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
         SimplifyStats st;
         gltflod::simplify(g.indices.data(), g.indices.size(), g.positions.data(), g.vertexCount(), 12, g.triangleCount() - 1, o,
@@ -356,6 +356,10 @@ TEST_CASE("rules: the guard counts a vanishing one-triangle chart's texture as m
     CHECK(collapses(true, 0.2f) == 0);
     CHECK(collapses(true, 0.4f) == 1);
     CHECK(collapses(false, 0.03f) == 0);  // the quadric error is above 0.03: the cap decides
+    // Without texture coordinates (a one-triangle material island, or --keep-seams): the same.
+    CHECK(collapses(false, 0.2f, false) == 1);
+    CHECK(collapses(true, 0.2f, false) == 0);
+    CHECK(collapses(true, 0.4f, false) == 1);
 }
 
 TEST_CASE("rules: the last face of a far vertex, or of t, is never deleted") {
