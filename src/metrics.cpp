@@ -1012,7 +1012,7 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
                     const Mesh& a = *sides[k].mesh;
                     if ((*sides[k].skip_face)[t] || !(a.area(t) > 0)) continue;
                     Entry e{cheapBound(facePiece(k, t)), uint32_t(g), uint32_t(t) | uint32_t(k) << 31};
-                    if (k == 1 && !centre_bound.empty()) e.bound = std::min(e.bound, centre_bound[t]);
+                    if (k == 1) e.bound = std::min(e.bound, centre_bound[t]);
                     if (!(e.bound > threshold)) continue;
                     if (best.size() < keep) {
                         best.push_back(e);
@@ -1036,7 +1036,7 @@ double boundBoth(const BoundSide sides[2], double lower, double tolerance, doubl
     pieces.reserve(heap.size());
     for (Entry& e : heap) {
         pieces.push_back(facePiece(int(e.piece >> 31), e.piece & 0x7fffffffu));
-        if (pieces.back().side == 1 && !centre_bound.empty()) pieces.back().measured = 1;
+        if (pieces.back().side == 1) pieces.back().measured = 1;  // at its centroid, above
         e.piece = uint32_t(pieces.size() - 1);
     }
     std::make_heap(heap.begin(), heap.end(), less);

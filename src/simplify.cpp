@@ -402,6 +402,12 @@ private:
     bool mapCorners(uint32_t t, float* shade_cost);
     float textureDeviation(uint32_t t) const;
     float vanishedChart() const;
+    // After mapCorners: what the collapse moves of the attributes, relative to the diagonal: the
+    // texture deviation (with UVs) and a vanishing chart (with hard seams).
+    float attributeError(uint32_t t) const {
+        float e = options_.vertex_uvs ? textureDeviation(t) : 0.0f;
+        return wedges_.empty() ? e : std::max(e, vanishedChart());
+    }
     float fanDistance(Vec3 p, uint32_t t) const;
     float measureTracked(uint32_t s, uint32_t t);
     size_t buildShells();  // returns the bytes it held at its peak
@@ -1616,10 +1622,7 @@ float Simplifier::candidateError(uint32_t s, uint32_t t) {
     float error = std::max(quadricError(s, ps, pt), reach_[s] + fanDistance(ps, t) * inv_diagonal_);
     if (options_.vertex_uvs || !wedges_.empty()) {
         float unused_shade;
-        if (mapCorners(t, &unused_shade)) {
-            if (options_.vertex_uvs) error = std::max(error, textureDeviation(t));
-            if (!wedges_.empty()) error = std::max(error, vanishedChart());
-        }
+        if (mapCorners(t, &unused_shade)) error = std::max(error, attributeError(t));
     }
     return std::max(error, volumeError(s, t, fan_normal_sum_, false));
 }
@@ -1634,8 +1637,7 @@ void Simplifier::collapse(uint32_t s, uint32_t t) {
         Vec3 ps = pos(s), pt = pos(t);
         float reach = reach_[s] + fanDistance(ps, t) * inv_diagonal_;
         float error = std::max(quadricError(s, ps, pt), reach);
-        if (options_.vertex_uvs) error = std::max(error, textureDeviation(t));
-        if (!wedges_.empty()) error = std::max(error, vanishedChart());
+        error = std::max(error, attributeError(t));
         error = std::max(error, placed_worst_);
         if (!shell_.empty() && own_) {
             Vec3 sum = fanNormalSum();

@@ -493,17 +493,12 @@ struct CheckReport {
 // One level
 // ---------------------------------------------------------------------------------------------
 
-// user_locked: per welded position, nonzero if vertex_lock locks some id at it.
-// Per face of ids (3 per face): its chart, the smallest face index of the faces joined to it
-// across edges whose two faces agree on both ids (union-find).
+// Per face of ids (3 per face): its chart, a root face of the faces joined to it across edges
+// whose two faces agree on both ids.
 inline std::vector<uint32_t> chartsByIds(const std::vector<uint32_t>& ids) {
     size_t nf = ids.size() / 3;
     std::vector<uint32_t> parent(nf);
-    for (size_t f = 0; f < nf; ++f) parent[f] = uint32_t(f);
-    auto find = [&](uint32_t f) {
-        while (parent[f] != f) f = parent[f] = parent[parent[f]];
-        return f;
-    };
+    std::iota(parent.begin(), parent.end(), 0u);
     std::vector<std::pair<uint64_t, uint32_t>> edges;  // (id pair, face)
     edges.reserve(ids.size());
     for (size_t f = 0; f < nf; ++f)
@@ -514,14 +509,15 @@ inline std::vector<uint32_t> chartsByIds(const std::vector<uint32_t>& ids) {
     std::sort(edges.begin(), edges.end());
     for (size_t i = 1; i < edges.size(); ++i)
         if (edges[i].first == edges[i - 1].first) {
-            uint32_t x = find(edges[i].second), y = find(edges[i - 1].second);
-            if (x != y) parent[std::max(x, y)] = std::min(x, y);
+            uint32_t x = findRoot(parent, edges[i].second), y = findRoot(parent, edges[i - 1].second);
+            if (x != y) parent[x] = y;
         }
     std::vector<uint32_t> out(nf);
-    for (size_t f = 0; f < nf; ++f) out[f] = find(uint32_t(f));
+    for (size_t f = 0; f < nf; ++f) out[f] = findRoot(parent, uint32_t(f));
     return out;
 }
 
+// user_locked: per welded position, nonzero if vertex_lock locks some id at it.
 inline void checkLevel(const InputAnalysis& in, const gltflod::LodLevel& level, const gltflod::SimplifyOptions& options,
                        const std::vector<uint8_t>& user_locked, CheckReport* report) {
     const TestMesh& m = *in.mesh;

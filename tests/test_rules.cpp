@@ -340,13 +340,10 @@ TEST_CASE("rules: the guard counts a vanishing one-triangle chart as moved by it
         TestMesh g = seamFan(lone, &movable);
         std::vector<float> uv = planarUvs(g);
         std::vector<uint8_t> lock = lockAllBut(g.vertexCount(), movable);
-        float lo[2] = {1e9f, 1e9f}, hi[2] = {-1e9f, -1e9f};
-        for (size_t v = 0; v < g.vertexCount(); ++v)
-            for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], g.positions[3 * v + k]), hi[k] = std::max(hi[k], g.positions[3 * v + k]);
         SimplifyOptions o;
         o.vertex_lock = lock.data();
         o.vertex_uvs = textured ? uv.data() : nullptr;
-        o.max_error = cap / std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
+        o.max_error = float(cap / bboxDiagonal(g));
         SimplifyStats st;
         gltflod::simplify(g.indices.data(), g.indices.size(), g.positions.data(), g.vertexCount(), 12, g.triangleCount() - 1, o,
                           &st);
