@@ -572,6 +572,118 @@ gltflod::DracoAttribute dracoAttribute(const char* semantic, const std::vector<T
 }
 }  // namespace
 
+namespace {
+// gridModel() skinned to two joints: JOINTS_0 (0, 1, 0, 0) as unsigned bytes and WEIGHTS_0 per
+// vertex the four values of `w` (float, or normalized unsigned bytes when `bytes`).
+Model skinnedGridModel(const std::vector<float>& w, bool bytes) {
+    Model m = gridModel();
+    size_t n = m.json["accessors"][0]["count"];
+    std::vector<uint8_t> joints(n * 4, 0);
+    std::vector<float> weights;
+    std::vector<uint8_t> weight_bytes;
+    for (size_t i = 0; i < n; ++i) {
+        joints[i * 4 + 1] = 1;
+        for (float x : w) weights.push_back(x), weight_bytes.push_back(uint8_t(std::lround(x * 255)));
+    }
+    Json& attrs = m.json["meshes"][0]["primitives"][0]["attributes"];
+    attrs["JOINTS_0"] = m.accessor(m.view(bytesOf(joints), 34962), 5121, "VEC4", n);
+    attrs["WEIGHTS_0"] = bytes ? m.accessor(m.view(bytesOf(weight_bytes), 34962), 5121, "VEC4", n, true) : m.floats(weights, "VEC4");
+    m.json["nodes"][0]["skin"] = 0;
+    m.json["nodes"].push_back({{"name", "bone0"}, {"children", {2}}});
+    m.json["nodes"].push_back({{"name", "bone1"}});
+    m.json["scenes"][0]["nodes"] = {0, 1};
+    m.json["skins"] = Json::array({Json{{"joints", {1, 2}}}});
+    return m;
+}
+}  // namespace
+
+namespace {
+// A Draco grid skinned to `joints` joints: JOINTS_0 (0, 1, 0, 0) as unsigned bytes, WEIGHTS_0 per
+// vertex the four values of `w` (float, stored losslessly).
+Model dracoSkinnedGrid(const std::vector<float>& w, int joints) {
+    Grid g = grid(4);
+    size_t n = g.positions.size() / 3;
+    std::vector<float> weights;
+    std::vector<uint8_t> ids;
+    for (size_t i = 0; i < n; ++i) weights.insert(weights.end(), w.begin(), w.end()), ids.insert(ids.end(), {0, uint8_t(joints - 1), 0, 0});
+    gltflod::DracoAttribute j = dracoAttribute("JOINTS_0", ids, 4);
+    j.component_type = 5121;
+    Model m = dracoGridModel(4, {dracoAttribute("POSITION", g.positions, 3), j, dracoAttribute("WEIGHTS_0", weights, 4, 0)},
+                             {{"POSITION", 0}, {"JOINTS_0", 1}, {"WEIGHTS_0", 2}});
+    m.json["accessors"][m.json["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"].get<size_t>()]["componentType"] = 5121;
+    m.json["nodes"][0]["skin"] = 0;
+    Json list = Json::array();
+    for (int k = 0; k < joints; ++k) {
+        list.push_back(m.json["nodes"].size());
+        m.json["nodes"].push_back({{"name", "bone" + std::to_string(k)}});
+    }
+    m.json["scenes"][0]["nodes"] = {0, list[0]};
+    if (joints > 1) m.json["nodes"][list[0].get<size_t>()]["children"] = Json::array({list[1]});
+    m.json["skins"] = Json::array({Json{{"joints", list}}});
+    return m;
+}
+}  // namespace
+
+TEST_CASE("bad input: decoded skin weights that do not sum to 1 are renormalized; all zero is refused") {
+    // The validator cannot see decoded weights in a compressed input (ACCESSOR_WEIGHTS_NON_NORMALIZED
+    // would show only in the plain output); plain weights are left as they are, as the validator
+    // reports them in the input. gltf-lod's own --meshopt of unnormalized plain weights must read back.
+    for (bool bytes : {false, true}) {
+        INFO((bytes ? "normalized unsigned bytes" : "float"));
+        BadCase c;
+        Model m = skinnedGridModel({0.6f, 0.2f, 0.0f, 0.0f}, bytes);
+        c.gltf(m);
+        std::string plain = c.tmp / "plain.glb";
+        Run p = c.run("-q --levels 1 -o " + quote(plain));
+        REQUIRE(p.code == 0);
+        std::vector<Validation> v0 = validate({c.input, plain});
+        if (v0.size() == 2) {
+            CHECK(v0[0].codes.count("ACCESSOR_WEIGHTS_NON_NORMALIZED"));  // the input's own, carried
+            checkNoNewErrors(v0[0], v0[1], plain);
+        }
+        std::string packed = c.tmp / "packed.glb";
+        REQUIRE(c.run("-q --levels 1 --meshopt -o " + quote(packed)).code == 0);
+        c.input = packed;
+        std::string out = c.tmp / "out.glb";
+        Run r = c.run("--levels 1 -o " + quote(out));
+        INFO(r.out);
+        REQUIRE(r.code == 0);
+        CHECK(r.out.find("packed.glb: meshes[0].primitives[0].attributes.WEIGHTS_0: accessors[") != std::string::npos);
+        CHECK(r.out.find("decoded elements whose weights do not sum to 1 renormalized") != std::string::npos);
+        std::vector<Validation> v = validate({packed, out});
+        if (v.size() == 2) {
+            CHECK(!v[0].codes.count("ACCESSOR_WEIGHTS_NON_NORMALIZED"));  // hidden by the compression
+            CHECK(!v[1].codes.count("ACCESSOR_WEIGHTS_NON_NORMALIZED"));
+            checkNoNewErrors(v[0], v[1], out);
+        }
+        // The weights keep their ratio (3 : 1) and their zeros.
+        e2e::Gltf g(out);
+        e2e::AccessorData a = g.accessor(g.doc["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"]);
+        REQUIRE(a.count > 0);
+        std::vector<double> first;
+        for (size_t k = 0; k < 4; ++k) first.push_back(bytes ? uint8_t(a.bytes[k]) / 255.0 : a.floatAt(0, k));
+        CHECK(first[0] == doctest::Approx(0.75).epsilon(bytes ? 0.01 : 1e-6));
+        CHECK(first[1] == doctest::Approx(0.25).epsilon(bytes ? 0.02 : 1e-6));
+        CHECK(first[2] == 0);
+        CHECK(first[3] == 0);
+    }
+    SUBCASE("Draco: weights that decode to zero everywhere") {
+        BadCase c;
+        Model m = dracoSkinnedGrid({0, 0, 0, 0}, 1);
+        c.gltf(m);
+        Run r = c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.WEIGHTS_0: accessors[");
+        CHECK(r.out.find("(decoded) has no non-zero weight") != std::string::npos);
+    }
+    SUBCASE("Draco: float weights 0.6 and 0.2") {
+        BadCase c;
+        Model m = dracoSkinnedGrid({0.6f, 0.2f, 0, 0}, 2);
+        c.gltf(m);
+        for (const char* args : {"", "--draco", "--meshopt --quantize"}) c.succeeds(args);
+        Run r = c.run("--levels 1 -o " + quote(c.tmp / "out.glb"));
+        CHECK(r.out.find("decoded elements whose weights do not sum to 1 renormalized") != std::string::npos);
+    }
+}
+
 TEST_CASE("bad input: decoded NORMAL and TANGENT that are not unit vectors (ACCESSOR_VECTOR3_NON_UNIT, ACCESSOR_INVALID_SIGN)") {
     // The validator cannot decode Draco or meshopt data, so these inputs look valid to it; the
     // output would carry the decoded values as plain data (or compressed again).

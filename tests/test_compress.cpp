@@ -74,6 +74,14 @@ struct Decoded {
     std::vector<uint32_t> indices;
 };
 
+// Reads a compressed output's values as decoded: no renormalized skin weights, so that a
+// lossless check compares what the codec gives back.
+gltflod::ReadLimits asDecoded() {
+    gltflod::ReadLimits limits;
+    limits.repair_decoded_weights = false;
+    return limits;
+}
+
 std::vector<std::vector<Decoded>> decodeMeshes(const gltflod::Document& doc) {
     std::vector<std::vector<Decoded>> out;
     for (const auto& mesh : doc.json["meshes"]) {
@@ -140,7 +148,7 @@ std::vector<std::string> drawnTriangles(const Decoded& d) {
 // (vertices may be permuted and unused ones dropped: see reorderForMeshopt), every skin and
 // animation accessor decodes to the plain output's bytes.
 void checkMeshoptLossless(const std::string& plain_path, const std::string& packed_path) {
-    gltflod::Document plain = gltflod::readDocument(plain_path), packed = gltflod::readDocument(packed_path);
+    gltflod::Document plain = gltflod::readDocument(plain_path, asDecoded()), packed = gltflod::readDocument(packed_path, asDecoded());
     std::vector<std::vector<Decoded>> a = decodeMeshes(plain), b = decodeMeshes(packed);
     REQUIRE(a.size() == b.size());
     for (size_t m = 0; m < a.size(); ++m) {
@@ -314,7 +322,7 @@ void uvTransforms(const Json& material, int64_t set, std::vector<UvTransform>& o
 // half a 12-bit step, weights within one 8-bit step and still summing to one, everything else
 // unchanged. Returns the number of primitives whose positions were quantized.
 size_t checkQuantized(const std::string& plain_path, const std::string& q_path) {
-    gltflod::Document plain = gltflod::readDocument(plain_path), q = gltflod::readDocument(q_path);
+    gltflod::Document plain = gltflod::readDocument(plain_path, asDecoded()), q = gltflod::readDocument(q_path, asDecoded());
     Gltf raw(q_path);  // the JSON as written (readDocument removes the meshopt extension it decodes)
     const gltflod::Document& ref = plain;
     std::vector<std::vector<Decoded>> a = decodeMeshes(plain), b = decodeMeshes(q);

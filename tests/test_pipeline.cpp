@@ -255,12 +255,16 @@ std::vector<NodeLods> checkLodStructure(const Gltf& in, const Gltf& out, const J
 }
 
 // The bytes of vertex v of a primitive: every attribute, then every target's deltas, by name.
+// With weight_ratios, the WEIGHTS_n sets count by their ratios instead (each weight over the
+// vertex's sum, to 1e-4): what is left of a vertex's weights once gltf-lod renormalizes decoded
+// ones (README, "Values").
 struct VertexKeys {
     std::vector<std::string> names;  // "ATTR" and "target<t>/ATTR", sorted
     std::vector<AccessorData> data;
     std::vector<std::string> formats;
     size_t count = 0;
-    VertexKeys(const Gltf& g, const Json& prim) {
+    bool weight_ratios = false;
+    VertexKeys(const Gltf& g, const Json& prim, bool ratios = false) : weight_ratios(ratios) {
         std::map<std::string, size_t> acc;
         for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) acc[it.key()] = it.value();
         const Json targets = prim.value("targets", Json::array());
@@ -277,13 +281,29 @@ struct VertexKeys {
     }
     std::string key(size_t v) const {
         std::string k;
-        for (const AccessorData& d : data) k.append(d.bytes, v * d.elem_size, d.elem_size);
+        std::vector<double> weights;
+        for (size_t i = 0; i < data.size(); ++i) {
+            const AccessorData& d = data[i];
+            if (!weight_ratios || names[i].rfind("WEIGHTS_", 0) != 0) {
+                k.append(d.bytes, v * d.elem_size, d.elem_size);
+                continue;
+            }
+            for (size_t c = 0; c < 4; ++c) {
+                const char* e = d.bytes.data() + v * d.elem_size;
+                weights.push_back(d.component_type == 5126 ? double(d.floatAt(v, c))
+                                  : d.component_type == 5123 ? (uint8_t(e[2 * c]) | uint8_t(e[2 * c + 1]) << 8) / 65535.0
+                                                             : uint8_t(e[c]) / 255.0);
+            }
+        }
+        double sum = 0;
+        for (double w : weights) sum += w;
+        for (double w : weights) k += std::to_string(sum > 0 ? std::lround(w / sum * 1e4) : 0) + ",";
         return k;
     }
 };
 
 // Every vertex of every LOD primitive equals, byte for byte, a vertex of the original primitive.
-void checkVertexSubset(const Gltf& in, const Gltf& out, const std::vector<NodeLods>& chains) {
+void checkVertexSubset(const Gltf& in, const Gltf& out, const std::vector<NodeLods>& chains, bool weight_ratios = false) {
     std::set<std::pair<size_t, size_t>> done;  // (input mesh, output mesh)
     for (const NodeLods& ch : chains) {
         size_t src_mesh = in.doc["nodes"][ch.node]["mesh"];
@@ -293,7 +313,7 @@ void checkVertexSubset(const Gltf& in, const Gltf& out, const std::vector<NodeLo
             const Json& b_prims = out.doc["meshes"][ch.meshes[k]]["primitives"];
             for (size_t p = 0; p < a_prims.size() && p < b_prims.size(); ++p) {
                 INFO("mesh[" << src_mesh << "] primitive[" << p << "] LOD" << k << " (output mesh[" << ch.meshes[k] << "])");
-                VertexKeys a(in, a_prims[p]), b(out, b_prims[p]);
+                VertexKeys a(in, a_prims[p], weight_ratios), b(out, b_prims[p], weight_ratios);
                 REQUIRE(a.names == b.names);
                 CHECK(a.formats == b.formats);
                 std::unordered_set<std::string> original;
@@ -934,7 +954,7 @@ Checked processAndCheck(const std::string& input, const std::string& output, con
 // (its last level when shorter), whose vertices are vertices of the reference's mesh and which has
 // no crack; the nodes are the input's, no MSFT_lod. Returns every file written.
 std::vector<std::string> checkLevelFiles(const Gltf& reference, const std::string& output, const std::vector<NodeLods>& expected,
-                                         size_t asked) {
+                                         size_t asked, bool decoded = false) {
     size_t levels = asked;
     for (const NodeLods& ch : expected) REQUIRE(ch.meshes.size() - 1 <= asked);
     std::vector<std::string> files;
@@ -970,7 +990,9 @@ std::vector<std::string> checkLevelFiles(const Gltf& reference, const std::strin
             CHECK_MESSAGE(f.meshTriangles(mesh) == want, "node[" << ch.node << "]: " << f.meshTriangles(mesh) << " triangles, the chain's level has " << want);
             chains.push_back(level);
         }
-        checkVertexSubset(reference, f, chains);
+        // Decoded from meshopt by gltf-lod: its skin weights are renormalized where they did not
+        // sum to 1 (RobotExpressive's), so those count by their ratios.
+        checkVertexSubset(reference, f, chains, decoded);
         checkNoCracks(reference, f, chains);
     }
     return files;
@@ -1002,7 +1024,7 @@ std::vector<std::string> checkMeshoptLevelFiles(const std::string& input, const 
         REQUIRE(rd.code == 0);
         files.push_back(f);
     }
-    checkLevelFiles(*c.reference, (decoded / fs::path(output).filename()).string(), c.chains, asked);
+    checkLevelFiles(*c.reference, (decoded / fs::path(output).filename()).string(), c.chains, asked, true);
     return files;
 }
 }  // namespace

@@ -129,6 +129,9 @@ struct ReadLimits {
     // Buffer and image uris outside the input's folder (absolute, "..", symbolic links out of
     // it) are an Input error unless this is set; schemes other than data: always are.
     bool allow_external_uris = false;
+    // Decoded skin weights that do not sum to 1 are renormalized (repairDecodedWeights, with a
+    // warning); off, they stay as decoded (the tests' lossless-decode checks read them so).
+    bool repair_decoded_weights = true;
 };
 
 // Reads a .gltf (external or data: URIs) or .glb file, decodes compressed input (decode.h) and

@@ -479,6 +479,150 @@ void repairBounds(Document& doc, const std::vector<uint8_t>& meshopt_view) {
     }
 }
 
+// Skin weights decoded from Draco or meshopt data that do not sum to one, as the Khronos validator
+// sums them (ACCESSOR_WEIGHTS_NON_NORMALIZED: per vertex over every WEIGHTS_n set, component by
+// component, the non-zero values added in single precision, within 2e-7 per non-zero value), are
+// renormalized in the decoded buffer, with a warning. The validator cannot see them in the
+// compressed input, so a plain output would carry an error its input does not show; plain weights
+// stay as they are (the validator reports them in the input too). This is the one decoded value
+// repaired rather than refused: a compressed output of plain unnormalized weights (gltf-lod's
+// own --meshopt of CesiumMan) must read back. A vertex whose decoded weights are all zero has
+// nothing to scale and is refused. Renormalizing keeps every zero at zero (float: each weight over
+// the sum, the rounding put into the largest; normalized integers: the largest remainders).
+void repairDecodedWeights(Document& doc) {
+    const Json* meshes = member(doc.json, "meshes");
+    if (!meshes || doc.decoded_buffers_from >= doc.buffers.size()) return;
+    for (size_t m = 0; m < meshes->size(); ++m) {
+        const Json& prims = (*meshes)[m]["primitives"];
+        for (size_t p = 0; p < prims.size(); ++p) {
+            const Json& attrs = prims[p]["attributes"];
+            std::string at = item("meshes", int64_t(m)) + ".primitives[" + std::to_string(p) + "].attributes.WEIGHTS_";
+            struct Set {
+                uint8_t* data;
+                size_t stride;
+                int type;
+                int64_t accessor;
+            };
+            std::vector<Set> sets;
+            bool decoded = true;
+            size_t count = 0;
+            for (size_t k = 0; decoded; ++k) {
+                const Json* w = member(attrs, ("WEIGHTS_" + std::to_string(k)).c_str());
+                if (!w) break;
+                int64_t a = w->get<int64_t>();  // in range, VEC4 float or normalized (validateDocument)
+                const Json& acc = doc.json["accessors"][size_t(a)];
+                const Json* view = member(acc, "bufferView");
+                int type = int(acc["componentType"].get<int64_t>());
+                if (!view || member(acc, "sparse") || acc["type"] != "VEC4" || (type != kGltfFloat && !acc.value("normalized", false))) {
+                    decoded = false;
+                    break;
+                }
+                const Json& v = doc.json["bufferViews"][size_t(view->get<int64_t>())];
+                size_t buffer = v["buffer"].get<size_t>();
+                decoded = buffer >= doc.decoded_buffers_from;
+                size_t elem = 4 * componentSize(type);
+                sets.push_back({doc.buffers[buffer].data() + v.value("byteOffset", uint64_t(0)) + acc.value("byteOffset", uint64_t(0)),
+                                v.contains("byteStride") ? v["byteStride"].get<size_t>() : elem, type, a});
+                count = acc["count"].get<size_t>();
+            }
+            if (!decoded || sets.empty()) continue;
+            std::vector<size_t> repaired(sets.size(), 0);
+            std::vector<double> w(sets.size() * 4);
+            auto get = [&](size_t k, size_t i, uint32_t c) -> double {
+                const uint8_t* e = sets[k].data + i * sets[k].stride;
+                if (sets[k].type == kGltfFloat) {
+                    float f;
+                    memcpy(&f, e + 4 * c, 4);
+                    return f;
+                }
+                if (sets[k].type == kGltfUnsignedShort) {
+                    uint16_t u;
+                    memcpy(&u, e + 2 * c, 2);
+                    return u / 65535.0;
+                }
+                return e[c] / 255.0;
+            };
+            auto normalized = [&]() {  // w, laid out component-major as the validator walks it
+                float x = 0;
+                double allowed = 0;
+                for (uint32_t c = 0; c < 4; ++c)
+                    for (size_t k = 0; k < sets.size(); ++k)
+                        if (double h = w[c * sets.size() + k]; h != 0) x = float(double(x) + h), allowed += 2e-7;
+                return std::fabs(double(x) - 1.0) <= allowed;
+            };
+            for (size_t i = 0; i < count; ++i) {
+                for (uint32_t c = 0; c < 4; ++c)
+                    for (size_t k = 0; k < sets.size(); ++k) w[c * sets.size() + k] = get(k, i, c);
+                if (normalized()) continue;
+                double sum = 0;
+                size_t largest = 0;
+                for (size_t j = 0; j < w.size(); ++j) {
+                    sum += w[j];
+                    if (w[j] > w[largest]) largest = j;
+                }
+                if (!(sum > 0))
+                    fail(ErrorKind::Input, doc.path, at + "0: " + item("accessors", sets[0].accessor),
+                         "element " + std::to_string(i) + " (decoded) has no non-zero weight");
+                for (size_t j = 0; j < w.size(); ++j) w[j] /= sum;
+                // Stored values: floats rounded, integers by largest remainders to the full scale.
+                std::vector<double> stored(w.size());
+                bool integers = sets[0].type != kGltfFloat;
+                for (const Set& s : sets) integers = integers && s.type == sets[0].type;
+                if (integers) {
+                    double scale = sets[0].type == kGltfUnsignedShort ? 65535.0 : 255.0;
+                    double total = 0;
+                    std::vector<std::pair<double, size_t>> rest;
+                    for (size_t j = 0; j < w.size(); ++j) {
+                        stored[j] = std::floor(w[j] * scale);
+                        total += stored[j];
+                        if (w[j] > 0) rest.emplace_back(w[j] * scale - stored[j], j);
+                    }
+                    std::sort(rest.begin(), rest.end(), [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
+                    for (size_t r = 0; r < rest.size() && total < scale; ++r, total += 1) stored[rest[r].second] += 1;
+                    for (size_t j = 0; j < w.size(); ++j) w[j] = stored[j] / scale;
+                } else {
+                    for (int attempt = 0; attempt < 4 && (attempt == 0 || !normalized()); ++attempt) {
+                        if (attempt == 0) {
+                            for (double& v : w) v = float(v);
+                            continue;
+                        }
+                        float x = 0;  // the validator's sum, its rounding put into the largest weight
+                        for (uint32_t c = 0; c < 4; ++c)
+                            for (size_t k = 0; k < sets.size(); ++k)
+                                if (double h = w[c * sets.size() + k]; h != 0) x = float(double(x) + h);
+                        w[largest] = float(w[largest] + (1.0 - double(x)));
+                    }
+                }
+                if (!normalized())
+                    fail(ErrorKind::Input, doc.path, at + "0: " + item("accessors", sets[0].accessor),
+                         "element " + std::to_string(i) + " (decoded): its weights cannot be renormalized");
+                for (size_t k = 0; k < sets.size(); ++k) {
+                    uint8_t* e = sets[k].data + i * sets[k].stride;
+                    bool changed = false;
+                    for (uint32_t c = 0; c < 4; ++c) {
+                        double v = w[c * sets.size() + k];
+                        changed |= v != get(k, i, c);
+                        if (sets[k].type == kGltfFloat) {
+                            float f = float(v);
+                            memcpy(e + 4 * c, &f, 4);
+                        } else if (sets[k].type == kGltfUnsignedShort) {
+                            uint16_t u = uint16_t(std::lround(v * 65535.0));
+                            memcpy(e + 2 * c, &u, 2);
+                        } else {
+                            e[c] = uint8_t(std::lround(v * 255.0));
+                        }
+                    }
+                    repaired[k] += changed ? 1 : 0;
+                }
+            }
+            for (size_t k = 0; k < sets.size(); ++k)
+                if (repaired[k])
+                    doc.warnings.push_back(located(doc.path, at + std::to_string(k) + ": " + item("accessors", sets[k].accessor),
+                                                   std::to_string(repaired[k]) + " decoded elements whose weights do not sum to 1 renormalized"));
+        }
+    }
+}
+
 }  // namespace
 
 Document readDocument(const std::string& path, const ReadLimits& limits, const MemoryInput* memory) {
@@ -669,6 +813,7 @@ Document readDocument(const std::string& path, const ReadLimits& limits, const M
     validateDocument(doc, true);
     decodeDracoPrimitives(&doc);
     validateDocument(doc);
+    if (limits.repair_decoded_weights) repairDecodedWeights(doc);
     // Bounds are data derived from the values, so wrong or missing ones are repaired from the data
     // (lossless): decoded meshopt data may disagree with the min/max declared beside it (the
     // validator cannot tell from the compressed file), plain data too (ACCESSOR_MIN_MISMATCH,
