@@ -185,6 +185,7 @@ float nearestFaceAlignment(const FaceBvh& bvh, const float p[3], const float n[3
     if (bvh.nodes.empty()) return 1.0f;
     auto distance = [&](uint32_t f) {
         const float* c = &bvh.corners[9 * size_t(f)];
+        q.distances++;
         return pointTriangleDistance(p, c, c + 3, c + 6);
     };
     // Any face's distance bounds the nearest one's from above: the last query's nearest face is

@@ -44,6 +44,7 @@ struct FaceQuery {
     };
     std::vector<Candidate> near;
     uint32_t last = ~0u;  // leaf-order index of the last query's nearest face
+    uint64_t distances = 0;  // point-to-face distances computed by the queries so far
 };
 
 // The face nearest to p; among the faces within `tol` of the nearest distance, the one whose unit

@@ -192,12 +192,28 @@ enum class SimplifyStop : uint8_t {
                       // (UV chart borders, primitive borders, other hard attributes)
     kErrorCap = 3,    // every collapse left would exceed SimplifyOptions::max_error
     kCancelled = 4,   // SimplifyOptions::cancel was set during the run: discard the levels
+    kOverlap = 5,     // not simplified: the faces overlap so much that every distance the run
+                      // measures would read most of them (a mesh of at least kOverlapProbeFaces
+                      // faces; SimplifyStats::probe_distances)
 };
 
 // A level whose error is at most this (relative to the bounding-box diagonal) shows the input
 // again, as far as the chain's errors go: the cliff rule measures the next step from LOD0, as for
 // the first level (bench/shape_bench.sh leaves steps from such levels out of its ratios too).
 constexpr float kFreeLevelError = 1e-5f;
+
+// The overlap probe (SimplifyStop::kOverlap): on a mesh of at least kOverlapProbeFaces faces with
+// the surface-orientation rule, kOverlapProbes nearest-face queries at vertices spread over the
+// input; a mean above overlapProbeMean(faces) point-to-face distances per query refuses the run.
+// A sound mesh reads a few dozen (the faces at the vertex); a mesh with many vertices flung far
+// from the rest (corrupt data) reads most of its faces per query, which would make the run's
+// fold rule and level-error bound quadratic (a 1.5 MB file held the tool for minutes). The run's
+// distances grow as faces x mean, so the limit is 2^28 / faces, and never below 256.
+constexpr size_t kOverlapProbeFaces = 4096;
+constexpr uint32_t kOverlapProbes = 64;
+constexpr uint64_t overlapProbeMean(size_t faces) {
+    return faces > 0 && (uint64_t(1) << 28) / faces > 256 ? (uint64_t(1) << 28) / faces : 256;
+}
 
 struct SimplifyStats {
     uint32_t input_triangles = 0;
@@ -219,6 +235,7 @@ struct SimplifyStats {
     SimplifyStop stop = SimplifyStop::kReached;
     uint32_t stuck_vertices = 0;       // when stopped early: vertices left with faces
     uint32_t stuck_on_seams = 0;       // of which on attribute seams (seam or seam-locked)
+    uint64_t probe_distances = 0;      // the overlap probe's distances (0: not probed)
 };
 
 // Simplifies a triangle mesh with SESIMP and returns one level per entry of target_triangles.

@@ -190,6 +190,13 @@ public:
                const uint32_t* reference = nullptr, size_t reference_index_count = 0);
     std::vector<LodLevel> run(const uint32_t* targets, size_t target_count);
     float diagonal() const { return 1.0f / inv_diagonal_; }
+    bool overlapping() const { return overlap_; }
+    // The live faces as a level (at construction: the filtered input).
+    LodLevel current() const {
+        LodLevel level;
+        snapshot(level);
+        return level;
+    }
     // Measures a level's error at its snapshot (mesh units), instead of the tracked distance.
     // Above reject_above it may stop at a distance measured over it (the level is refused).
     // Sets the level's error and error_lower; fine: at SimplifyOptions::fine_bound_tolerance.
@@ -198,6 +205,7 @@ public:
     // target's state was over the cap). The run ends there, since the state has gone past it;
     // simplifyChain goes on from that level. SIZE_MAX: none.
     size_t rewound_ = SIZE_MAX;
+    bool overlap_ = false;  // the overlap probe refused the run (SimplifyStop::kOverlap)
     // A run that goes on from an earlier level (simplifyChain under the cliff rule): that level's
     // error and lower bound (relative to the diagonal), for the first level's cap. 0: none.
     float base_upper_ = 0, base_lower_ = 0;
@@ -572,6 +580,23 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
         for (size_t f = 0; f + 2 < ids.size(); f += 3)
             area += 0.5 * double(length(cross(pos(ids[f + 1]) - pos(ids[f]), pos(ids[f + 2]) - pos(ids[f]))));
         fold_allowance_ = kFoldAllowance * area;
+        if (face_count >= kOverlapProbeFaces) {
+            // The overlap probe (gltflod.h), at the first corner of evenly spaced faces, with
+            // faceFold's tolerance.
+            FaceQuery probe;
+            for (uint32_t k = 0; k < kOverlapProbes; ++k) {
+                uint32_t f = uint32_t(uint64_t(k) * face_count / kOverlapProbes);
+                Vec3 p = pos(corners_[3 * f].v), a = pos(corners_[3 * f + 1].v), b = pos(corners_[3 * f + 2].v);
+                Vec3 n = cross(a - p, b - p);
+                float len = length(n);
+                n = len > 0 ? n * (1.0f / len) : Vec3{0, 0, 1};
+                float tol = std::min(1e-5f * diagonal, 0.1f * std::sqrt(std::max(dot(a - p, a - p), dot(b - p, b - p))));
+                probe.last = ~0u;
+                nearestFaceAlignment(surface_, &p.x, &n.x, tol, probe);
+            }
+            stats_.probe_distances = probe.distances;
+            overlap_ = probe.distances > overlapProbeMean(face_count) * kOverlapProbes;
+        }
     }
     // After the diagonal: a shell's scale is relative to it.
     if (options_.volume_weight > 0 && options.guard_slack > 0) {
@@ -2410,6 +2435,11 @@ std::vector<LodLevel> simplifyChain(const uint32_t* indices, size_t index_count,
     {
         Simplifier simplifier(indices, index_count, positions, vertex_count, positions_stride, options, st);
         nothing = st.input_triangles == st.degenerate_input + st.duplicate_input;
+        if (simplifier.overlapping()) {
+            // Every level is the input, unmeasured: measuring would be as slow as simplifying.
+            st.stop = SimplifyStop::kOverlap;
+            return std::vector<LodLevel>(target_count, simplifier.current());
+        }
         if (options.bound_error) {
             MeshView original{positions, vertex_count, positions_stride, indices, index_count};
             const double floor = double(options.bound_floor) * simplifier.diagonal();

@@ -228,6 +228,42 @@ TEST_CASE("bad input: JSON nested 100000 deep in extras (stack overflow when wri
     c.fails(2, "model.gltf: invalid JSON: nested deeper than");
 }
 
+TEST_CASE("bad input: a mesh whose faces overlap everywhere gets no level and a reason, instead of minutes of measuring") {
+    // Found by fuzzing: a vertex flung 2e8 away made one face of the skinned cylinder a sliver
+    // across everything, and with a third of a scan's vertices flung so, the fold rule and the
+    // level-error bound read most faces per distance: minutes for a 1.5 MB file. A sound grid of
+    // the same size still gets its levels.
+    for (bool flung : {false, true}) {
+        INFO((flung ? "flung" : "sound"));
+        BadCase c;
+        Model m;
+        Grid g = grid(128);  // 32,768 triangles: a limit of 8,192 distances a query
+        if (flung)
+            for (size_t v = 0; v < g.positions.size() / 3; v += 3) g.positions[3 * v + 2] = v % 2 ? 1e8f : -1e8f;
+        int pos = m.floats(g.positions, "VEC3");
+        int ind = m.indices(g.indices);
+        m.json["meshes"] = Json::array({Json{{"primitives", Json::array({Json{{"attributes", {{"POSITION", pos}}}, {"indices", ind}}})}}});
+        m.json["nodes"] = Json::array({Json{{"mesh", 0}, {"name", "grid"}}});
+        m.json["scenes"] = Json::array({Json{{"nodes", {0}}}});
+        m.json["scene"] = 0;
+        c.gltf(m);
+        std::string out = c.tmp / "out.glb", report = c.tmp / "report.json";
+        Run r = c.run("--levels 2 -o " + quote(out) + " --report " + quote(report));
+        INFO(r.out);
+        REQUIRE(r.code == 0);
+        checkValid({out});
+        Json j = Json::parse(readBytes(report));
+        const Json& mesh = j["meshes"][0];
+        if (flung) {
+            CHECK(mesh["short_reason"] == "overlap");
+            CHECK(mesh["levels"].empty());
+            CHECK(r.out.find("model.gltf: meshes[0] \"mesh0\": 0 of 2 levels: no level; not simplified: its faces overlap so much") != std::string::npos);
+        } else {
+            CHECK(mesh["levels"].size() == 2);
+        }
+    }
+}
+
 TEST_CASE("bad input: a million small objects in extras parse (the depth check was quadratic)") {
     // Before the depth check moved to a SAX pass this took over 100 s (a million) or 7 s (100,000);
     // now about a second. No clock here: the case only has to succeed, and hangs show in ctest's timeout.

@@ -189,6 +189,35 @@ TEST_CASE("simplify: a closed tetrahedron never goes below 4 faces") {
     CHECK(canonicalFaces(one.indices) == canonicalFaces(tet.indices));
 }
 
+TEST_CASE("simplify: a mesh whose faces overlap everywhere is refused by the overlap probe, a sound one is not") {
+    // bumpyGrid(128, 128): 32,768 faces (a limit of 8,192 distances a query). Flinging every third
+    // vertex far out makes nearly every face a sliver across the whole grid: each nearest-face
+    // query then reads most of them, and the run would be quadratic (SimplifyStop::kOverlap).
+    for (bool flung : {false, true}) {
+        INFO((flung ? "every third vertex flung 1e8 away" : "sound"));
+        TestMesh g = bumpyGrid(128, 128, 1.5f);
+        REQUIRE(g.triangleCount() >= gltflod::kOverlapProbeFaces);
+        if (flung)
+            for (size_t v = 0; v < g.vertexCount(); v += 3) g.positions[3 * v + 2] = v % 2 ? 1e8f : -1e8f;
+        const uint32_t targets[] = {16384, 8192};
+        gltflod::SimplifyStats st;
+        std::vector<gltflod::LodLevel> levels = gltflod::simplifyChain(g.indices.data(), g.indices.size(), g.positions.data(), g.vertexCount(), 12,
+                                                     targets, 2, gltflod::SimplifyOptions{}, &st);
+        REQUIRE(levels.size() == 2);
+        CHECK(st.probe_distances > 0);
+        if (flung) {
+            CHECK(st.stop == gltflod::SimplifyStop::kOverlap);
+            CHECK(st.probe_distances > gltflod::overlapProbeMean(g.triangleCount()) * gltflod::kOverlapProbes);
+            CHECK(st.collapses == 0);
+            for (const gltflod::LodLevel& l : levels) CHECK(l.triangle_count == g.triangleCount());
+        } else {
+            CHECK(st.stop == gltflod::SimplifyStop::kReached);
+            CHECK(st.probe_distances < 64 * gltflod::kOverlapProbes);  // a few dozen a query
+            CHECK(levels[1].triangle_count <= 8192);
+        }
+    }
+}
+
 TEST_CASE("simplify: a flat 8x8 grid collapses to 2 triangles on its 4 corners") {
     TestMesh g = quadGrid(8, 8);
     std::vector<LodLevel> levels = simplifyAndCheck(g, {64, 16, 2});

@@ -103,7 +103,15 @@ ShortChain explainShortChain(const LodOptions& options, const std::vector<uint32
         made += std::string(i ? ", " : "") + "LOD" + std::to_string(i + 1) + " " +
                 std::to_string(levels[kept.levels[i]].triangle_count);
     if (!kept.levels.empty()) made += " triangles";
-    if (kept.cut < levels.size() && kept.ratio_cut) {
+    if (stats.stop == SimplifyStop::kOverlap) {
+        out.reason = "overlap";
+        out.detail = made + "; not simplified: its faces overlap so much that a nearest-face query reads " +
+                     std::to_string(stats.probe_distances / kOverlapProbes) + " of them on average (" +
+                     std::to_string(overlapProbeMean(stats.input_triangles - stats.degenerate_input - stats.duplicate_input)) +
+                     " at most at its size; a sound mesh reads a few dozen), " +
+                     "which would make measuring its levels take time quadratic in its size (vertices far from the " +
+                     "rest, as corrupt data has)";
+    } else if (kept.cut < levels.size() && kept.ratio_cut) {
         const LodLevel& l = levels[kept.cut];
         const LodLevel& p = levels[kept.levels.back()];
         out.reason = "error_ratio";

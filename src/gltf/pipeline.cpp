@@ -153,6 +153,7 @@ const char* stopName(SimplifyStop stop) {
         case SimplifyStop::kTopology: return "topology";
         case SimplifyStop::kErrorCap: return "error_cap";
         case SimplifyStop::kCancelled: return "cancelled";  // not reported: the run throws
+        case SimplifyStop::kOverlap: return "overlap";
         case SimplifyStop::kReached: break;
     }
     return "not_reached";
