@@ -720,6 +720,50 @@ TEST_CASE("bad input: decoded skin weights that do not sum to 1 are renormalized
     }
 }
 
+TEST_CASE("bad input: data the validator cannot read in the input but would in the output is refused (found by fuzzing)") {
+    SUBCASE("WEIGHTS_0 of implicit zeros: the levels' copies sum to 0") {
+        BadCase c;
+        Model m = skinnedGridModel({1, 0, 0, 0}, false);
+        Json& attrs = m.json["meshes"][0]["primitives"][0]["attributes"];
+        m.json["accessors"][attrs["WEIGHTS_0"].get<size_t>()].erase("bufferView");
+        c.gltf(m);
+        c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.WEIGHTS_0: accessors[");
+        Run r = c.fails(2, "has no bufferView: its WEIGHTS_0 values would be zero");
+    }
+    SUBCASE("inverse bind matrices of implicit zeros (ACCESSOR_INVALID_IBM once --quantize writes them)") {
+        BadCase c;
+        Model m = skinnedGridModel({1, 0, 0, 0}, false);
+        std::vector<float> ibm(32, 0.0f);
+        for (int k = 0; k < 2; ++k) ibm[k * 16] = ibm[k * 16 + 5] = ibm[k * 16 + 10] = ibm[k * 16 + 15] = 1;
+        int a = m.floats(ibm, "MAT4", 0);
+        m.json["accessors"][size_t(a)].erase("bufferView");
+        m.json["skins"][0]["inverseBindMatrices"] = a;
+        c.gltf(m);
+        c.fails(2, "model.gltf: skins[0].inverseBindMatrices: accessors[" + std::to_string(a) + "] has no bufferView: its matrices would be zero");
+    }
+    SUBCASE("normalized-byte NORMAL with KHR_mesh_quantization required but not in extensionsUsed") {
+        // The validator then calls the format invalid and never reads the values; gltf-lod
+        // declares the extension (a repair), after which the output's values are read.
+        BadCase c;
+        Model m = gridModel();
+        size_t n = m.json["accessors"][0]["count"];
+        std::vector<int8_t> normals;
+        for (size_t i = 0; i < n; ++i) normals.insert(normals.end(), {0, 0, int8_t(i == 5 ? 64 : 127), 0});
+        int view = m.view(bytesOf(normals), 34962, 4);
+        int acc = m.accessor(view, 5120, "VEC3", n, true);
+        m.json["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = acc;
+        m.json["extensionsRequired"] = {"KHR_mesh_quantization"};
+        m.json["extensionsUsed"] = {"KHR_texture_transform"};  // as the fuzzed files had: a list without it
+        c.gltf(m);
+        Run r = c.fails(2, "model.gltf: meshes[0].primitives[0].attributes.NORMAL: accessors[" + std::to_string(acc) + "]: element 5");
+        CHECK(r.out.find("(KHR_mesh_quantization undeclared in the input) is not a unit vector") != std::string::npos);
+        // Declared, the validator reads the values in the input: left as they are.
+        m.json["extensionsUsed"] = {"KHR_mesh_quantization"};
+        c.gltf(m);
+        CHECK(c.run("-q -o " + quote(c.tmp / "ok.glb")).code == 0);
+    }
+}
+
 TEST_CASE("bad input: decoded NORMAL and TANGENT that are not unit vectors (ACCESSOR_VECTOR3_NON_UNIT, ACCESSOR_INVALID_SIGN)") {
     // The validator cannot decode Draco or meshopt data, so these inputs look valid to it; the
     // output would carry the decoded values as plain data (or compressed again).

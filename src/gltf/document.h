@@ -104,6 +104,10 @@ struct Document {
     std::map<int64_t, int64_t> decoded_copies;
     // Buffers from this index on hold decoded Draco and meshopt data (set by readDocument).
     size_t decoded_buffers_from = SIZE_MAX;
+    // repairDocument declared KHR_mesh_quantization, which the input used without extensionsUsed:
+    // the validator then rejects the quantized formats and never reads their values, so the
+    // plain NORMAL/TANGENT values are checked as decoded ones are (validateDocument).
+    bool undeclared_quantization = false;
     std::deque<NewAccessor> new_accessors;  // a deque: references stay valid while steps add more
     std::vector<std::vector<uint8_t>> new_views;
     std::vector<std::unique_ptr<AccessorData>> decoded;  // input accessors decoded for the steps, by id

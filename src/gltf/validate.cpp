@@ -237,19 +237,20 @@ private:
         bool normalized = acc.value("normalized", false);
         if (acc["type"] != (tangent ? "VEC4" : "VEC3") || !(ct == kGltfFloat || (normalized && (ct == kGltfByte || ct == kGltfShort))))
             return;
-        if (!decoded(a) || !units_checked_.insert(a).second) return;
+        if ((!decoded(a) && !doc_.undeclared_quantization) || !units_checked_.insert(a).second) return;
         AccessorData d = readAccessor(doc_, a);
         auto value = [&](size_t i, uint32_t j) { return componentValue(d, i, j); };
+        const std::string how = decoded(a) ? " (decoded)" : " (KHR_mesh_quantization undeclared in the input)";
         for (size_t i = 0; i < d.count; ++i) {
             double x = value(i, 0), y = value(i, 1), z = value(i, 2);
             double length = std::sqrt(x * x + y * y + z * z);
             // A zero vector is let through as plain data is: gltf-lod's own --meshopt output of
             // an input with a zero normal (dragon_100k) carries it, and must read back.
             if (length != 0.0 && !(std::fabs(length - 1.0) <= 0.00674))  // the validator's threshold; NaN fails too
-                bad(where, "element " + std::to_string(i) + " (decoded) is not a unit vector (length " + std::to_string(length) + ")");
+                bad(where, "element " + std::to_string(i) + how + " is not a unit vector (length " + std::to_string(length) + ")");
             if (tangent) {
                 double w = value(i, 3);
-                if (w != 1.0 && w != -1.0) bad(where, "element " + std::to_string(i) + " (decoded) has w " + std::to_string(w) + ", not 1 or -1");
+                if (w != 1.0 && w != -1.0) bad(where, "element " + std::to_string(i) + how + " has w " + std::to_string(w) + ", not 1 or -1");
             }
         }
     }
@@ -304,6 +305,15 @@ private:
                 if (!member(accessorJson(a), "bufferView"))
                     bad(at, "has no bufferView: its " + it.key() + " values would be zero vectors, which glTF forbids");
                 unitVectors(a, it.key() == "TANGENT", at);
+            }
+            // Implicit-zero weights sum to 0, which glTF forbids (ACCESSOR_WEIGHTS_NON_NORMALIZED);
+            // the validator does not read an accessor without data, but the levels' copies of it
+            // have data (found by fuzzing). A sparse one is zero wherever it substitutes nothing.
+            if (!references_only_ && !target && it.key().rfind("WEIGHTS_", 0) == 0 && !member(accessorJson(a), "bufferView")) {
+                const Json* sparse = member(accessorJson(a), "sparse");
+                if (!sparse || !sparse->is_object() || !(*sparse).contains("count") || !(*sparse)["count"].is_number_integer() ||
+                    (*sparse)["count"].get<int64_t>() < n)
+                    bad(at, "has no bufferView: its " + it.key() + " values would be zero, so its vertices would follow no joint (weights must sum to 1)");
             }
             if (*vertex_count < 0) *vertex_count = n;
             if (n != *vertex_count)
@@ -547,6 +557,10 @@ private:
         int64_t a = index(skin, "inverseBindMatrices", accessor_count_, where, "accessors");
         if (a < 0) return;
         const Json& acc = accessorJson(a);
+        // Implicit zeros end in the row (0, 0, 0, 0) (ACCESSOR_INVALID_IBM once --quantize writes
+        // them; found by fuzzing). A Draco file's skins are not compressed, so this is the input's.
+        if (!references_only_ && !member(acc, "bufferView") && !member(acc, "sparse"))
+            bad(where + ".inverseBindMatrices", accessorName(a) + " has no bufferView: its matrices would be zero, which glTF forbids");
         if (acc["componentType"] != kGltfFloat || acc["type"] != "MAT4" || acc["count"].get<int64_t>() < int64_t(joints->size()))
             bad(where + ".inverseBindMatrices", accessorName(a) + " is not float MAT4 per joint");
         tightlyPacked(a, where + ".inverseBindMatrices", "inverse bind matrices");
@@ -1700,6 +1714,7 @@ void repairDocument(Document& doc) {
         for (const std::string& name : used)
             if (declared.insert(name).second) {
                 arrayMember(json, "extensionsUsed").push_back(name);
+                if (name == "KHR_mesh_quantization") doc.undeclared_quantization = true;
                 repaired("extensionsUsed", "lacks " + name + ", which the document uses; added");
             }
     // A scene's nodes: each listed once (DUPLICATE_ELEMENTS), no empty list (EMPTY_ENTITY).
