@@ -353,6 +353,13 @@ private:
     static Vec3 rawNormalAt(uint32_t c, Vec3 pc, Vec3 pn, Vec3 pp) {
         return c % 3 == 0 ? cross(pn - pc, pp - pc) : c % 3 == 1 ? cross(pc - pp, pn - pp) : cross(pp - pn, pc - pn);
     }
+    // faceFold's tie tolerance for a face with edges e1, e2 from a corner: faces within it of the
+    // nearest count as equally near. At most a tenth of the face's own size: one far outlier vertex
+    // makes the diagonal so large that every face of the rest would be within 1e-5 of it, and
+    // each query would visit them all.
+    static float foldTolerance(float diagonal, Vec3 e1, Vec3 e2) {
+        return std::min(1e-5f * diagonal, 0.1f * std::sqrt(std::max(dot(e1, e1), dot(e2, e2))));
+    }
     Vec3 inputNormal(uint32_t v) const { return {input_normals_[v * 3], input_normals_[v * 3 + 1], input_normals_[v * 3 + 2]}; }
     float attributeDistance(uint32_t a, uint32_t b) const {
         const float* x = options_.vertex_attributes + size_t(a) * options_.attribute_count;
@@ -590,7 +597,7 @@ Simplifier::Simplifier(const uint32_t* indices, size_t index_count, const float*
                 Vec3 n = cross(a - p, b - p);
                 float len = length(n);
                 n = len > 0 ? n * (1.0f / len) : Vec3{0, 0, 1};
-                float tol = std::min(1e-5f * diagonal, 0.1f * std::sqrt(std::max(dot(a - p, a - p), dot(b - p, b - p))));
+                float tol = foldTolerance(diagonal, a - p, b - p);
                 probe.last = ~0u;
                 nearestFaceAlignment(surface_, &p.x, &n.x, tol, probe);
             }
@@ -1347,14 +1354,12 @@ double Simplifier::foldChange(Vec3 pt, double room) {
 // The folded area of face (pt, a, b) with unit normal n: its 16 samples (foldChange) whose nearest
 // reference face points away from n. on_surface: its corners lie on input faces.
 double Simplifier::faceFold(Vec3 pt, Vec3 a, Vec3 b, Vec3 n, bool on_surface) {
-    // Faces within this distance of the nearest count as equally near (float noise of points on
-    // an input face); among them the best-aligned decides, so back-to-back faces never fold. At
-    // most a tenth of the face's own size: one far outlier vertex makes the diagonal so large
-    // that every face of the rest would be within 1e-5 of it, and each query would visit them all.
+    // Faces within foldTolerance of the nearest count as equally near (float noise of points on
+    // an input face); among them the best-aligned decides, so back-to-back faces never fold.
     constexpr uint32_t kSub = 4;
     const float inv = 1.0f / kSub;
     Vec3 e1 = a - pt, e2 = b - pt;
-    const float tol = std::min(1e-5f * diagonal(), 0.1f * std::sqrt(std::max(dot(e1, e1), dot(e2, e2))));
+    const float tol = foldTolerance(diagonal(), e1, e2);
     float share = 0.5f * length(cross(e1, e2)) * inv * inv;
     if (on_surface) {
         // A sample's nearest input face is no farther than its nearest corner, which lies on one;

@@ -542,13 +542,18 @@ void repairDecodedWeights(Document& doc) {
                 }
                 return e[c] / 255.0;
             };
-            auto normalized = [&]() {  // w, laid out component-major as the validator walks it
+            // The validator's sum of w (laid out component-major, as it walks the sets), in single
+            // precision, and the rounding it allows: 2e-7 per non-zero weight.
+            auto validatorSum = [&](double* allowed) {
                 float x = 0;
-                double allowed = 0;
-                for (uint32_t c = 0; c < 4; ++c)
-                    for (size_t k = 0; k < sets.size(); ++k)
-                        if (double h = w[c * sets.size() + k]; h != 0) x = float(double(x) + h), allowed += 2e-7;
-                return std::fabs(double(x) - 1.0) <= allowed;
+                *allowed = 0;
+                for (double h : w)
+                    if (h != 0) x = float(double(x) + h), *allowed += 2e-7;
+                return x;
+            };
+            auto normalized = [&]() {
+                double allowed;
+                return std::fabs(double(validatorSum(&allowed)) - 1.0) <= allowed;
             };
             for (size_t i = 0; i < count; ++i) {
                 for (uint32_t c = 0; c < 4; ++c)
@@ -586,11 +591,8 @@ void repairDecodedWeights(Document& doc) {
                             for (double& v : w) v = float(v);
                             continue;
                         }
-                        float x = 0;  // the validator's sum, its rounding put into the largest weight
-                        for (uint32_t c = 0; c < 4; ++c)
-                            for (size_t k = 0; k < sets.size(); ++k)
-                                if (double h = w[c * sets.size() + k]; h != 0) x = float(double(x) + h);
-                        w[largest] = float(w[largest] + (1.0 - double(x)));
+                        double allowed;  // the rounding of the validator's sum goes into the largest weight
+                        w[largest] = float(w[largest] + (1.0 - double(validatorSum(&allowed))));
                     }
                 }
                 if (!normalized())
